@@ -1,0 +1,23 @@
+#pragma once
+// A one-line JSON object writer for command results on stdout.
+
+#include <string>
+#include <vector>
+
+namespace flatnav::apps {
+
+class JsonLine {
+ public:
+  JsonLine& add(const std::string& key, double value);
+  JsonLine& add(const std::string& key, long value);
+  JsonLine& add(const std::string& key, bool value);
+  JsonLine& add(const std::string& key, const std::string& value);
+  JsonLine& add_array(const std::string& key, const std::vector<double>& values);
+  [[nodiscard]] std::string str() const { return "{" + body_ + "}"; }
+
+ private:
+  void key(const std::string& name);
+  std::string body_;
+};
+
+}  // namespace flatnav::apps

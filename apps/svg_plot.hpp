@@ -1,0 +1,33 @@
+#pragma once
+// Small SVG charts for reports: stacked time-series panels and an x-y path
+// panel, with axes, ticks, legends and limit lines. Pure text generation.
+
+#include <string>
+#include <vector>
+
+namespace flatnav::apps {
+
+struct Series {
+  std::string label;
+  std::string color;               ///< Any SVG colour.
+  std::vector<double> xs;
+  std::vector<double> ys;
+  bool dashed = false;
+};
+
+struct Panel {
+  std::string title;
+  std::string x_label;
+  std::string y_label;
+  std::vector<Series> series;
+  bool equal_aspect = false;       ///< For maps and paths: one metre is as long on both axes.
+};
+
+/// One SVG document with the panels stacked vertically, each `panel_height_px` tall.
+[[nodiscard]] std::string render_panels(const std::string& title, const std::vector<Panel>& panels,
+                                        int width_px = 900, int panel_height_px = 230);
+
+/// Tick positions for [lo, hi]: 1, 2 or 5 times a power of ten, about `target` of them.
+[[nodiscard]] std::vector<double> nice_ticks(double lo, double hi, int target = 6);
+
+}  // namespace flatnav::apps

@@ -1,0 +1,4 @@
+# Benchmarks (Google Benchmark): the figures each issue names. Speed belongs
+# here, never in unit tests. Run e.g. build/bench/bench_primitives.
+add_executable(bench_primitives bench_primitives.cpp)
+target_link_libraries(bench_primitives PRIVATE flatnav::primitives benchmark::benchmark)

@@ -1,0 +1,24 @@
+# primitives: the flat-output core of flatnav. The ballbot model and its flat
+# map (state <-> S..S''''), nonic segments on unit time, the minimum-crackle
+# equality-constrained QP, time scaling and lean-limit stretching, and, at the
+# edge, the YAML/CSV readers and writers for robots, requests and trajectories.
+# Everything else in flatnav builds on this library; it depends only on Eigen
+# (math) and yaml-cpp (I/O files).
+add_library(flatnav_primitives
+  src/robot_model.cpp
+  src/flat_map.cpp
+  src/segment.cpp
+  src/segment_qp.cpp
+  src/time_scaling.cpp
+  src/keyframe.cpp
+  src/trajectory_sampling.cpp
+  src/io/robot_yaml.cpp
+  src/io/trajectory_request.cpp
+  src/io/trajectory_csv.cpp
+  src/io/yaml_helpers.cpp
+)
+add_library(flatnav::primitives ALIAS flatnav_primitives)
+target_include_directories(flatnav_primitives PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(flatnav_primitives PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)

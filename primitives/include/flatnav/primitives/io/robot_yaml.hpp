@@ -1,0 +1,22 @@
+#pragma once
+// Robot parameter files (YAML, SI units). Every key of RobotModel may appear;
+// an absent key keeps the CMU ballbot default; unknown keys are an error.
+// Lean limits may be written in radians (lean_limit_rad) or degrees
+// (lean_limit_deg), not both.
+
+#include <string>
+
+#include "flatnav/primitives/robot_model.hpp"
+
+namespace flatnav {
+
+/// Reads and validates a robot file. Throws InputError naming the file and the problem.
+[[nodiscard]] RobotModel read_robot_yaml(const std::string& path);
+
+/// Parses robot YAML text; `source` names it in error messages.
+[[nodiscard]] RobotModel parse_robot_yaml(const std::string& text, const std::string& source);
+
+/// The robot as YAML text (every key, radians).
+[[nodiscard]] std::string robot_to_yaml(const RobotModel& model);
+
+}  // namespace flatnav

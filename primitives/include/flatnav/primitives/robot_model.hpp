@@ -1,0 +1,46 @@
+#pragma once
+// The planar ballbot model: physical parameters, their validation, and the
+// constants the flat map is built from (alpha, beta, gamma, lambda1, lambda2).
+
+#include <string>
+
+namespace flatnav {
+
+/// Physical parameters of a ballbot, SI units and radians. Defaults are the CMU ballbot.
+struct RobotModel {
+  double ball_radius_m = 0.1058;
+  double ball_mass_kg = 2.44;
+  double ball_inertia_kgm2 = 0.0174;
+  double body_mass_kg = 51.66;
+  double body_inertia_kgm2 = 12.59;          ///< About the body's centre of mass.
+  double body_com_height_m = 0.69;           ///< Body centre of mass above the ball centre (l).
+  double gravity_mps2 = 9.81;
+  double footprint_radius_m = 0.25;          ///< Radius of the round body seen from above, for collision checks.
+  double lean_limit_rad = 0.087266462599716479;  ///< 5 degrees: normal operation.
+  double emergency_lean_limit_rad = 0.17453292519943295;  ///< 10 degrees: recovery only.
+  double speed_limit_mps = 1.0;
+  double control_rate_hz = 500.0;
+  double viscous_friction_nms = 3.68;        ///< Ball-body viscous friction, torque per rad/s.
+  double coulomb_friction_nm = 3.82;         ///< Ball-body Coulomb friction torque.
+  double height_m = 1.5;                     ///< Overall height above the floor, for 3-D maps.
+
+  /// An empty string when the parameters describe a physical robot, else what is wrong
+  /// (non-positive masses or lengths, negative inertias, NaN, alpha*gamma <= beta^2, ...).
+  [[nodiscard]] std::string validate() const;
+};
+
+/// Constants of the linearized planar model (Eqs. 6-10), derived from a RobotModel.
+struct FlatConstants {
+  double alpha = 0.0;    ///< I_ball + (m_ball + m_body) r^2
+  double beta = 0.0;     ///< m_body r l
+  double gamma = 0.0;    ///< I_body + m_body l^2
+  double lambda1 = 0.0;  ///< r (alpha/beta + 1), m
+  double lambda2 = 0.0;  ///< (r/beta)(alpha + gamma + 2 beta), m
+  double radius_m = 0.0;
+  double gravity_mps2 = 0.0;
+};
+
+/// The derived constants. Precondition: model.validate() is empty.
+[[nodiscard]] FlatConstants flat_constants(const RobotModel& model);
+
+}  // namespace flatnav

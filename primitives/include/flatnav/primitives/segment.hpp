@@ -1,0 +1,51 @@
+#pragma once
+// A nonic polynomial segment of the flat output on unit time, and its
+// evaluation and time scaling. S(t) = sum_k c_k s^k with s = t / duration_s,
+// so d^j S / dt^j = duration_s^-j d^j S / ds^j. Unit time keeps the
+// coefficients well conditioned (the paper's remark on t^9).
+
+#include <array>
+
+#include "flatnav/primitives/flat_map.hpp"
+
+namespace flatnav {
+
+inline constexpr int kNumCoefficients = 10;
+using Coefficients = std::array<double, kNumCoefficients>;
+
+/// One axis: a nonic in S over [0, duration_s].
+struct Segment {
+  Coefficients coefficients{};  ///< c_0..c_9 on unit time, S in metres.
+  double duration_s = 1.0;
+
+  /// d^order S / dt^order at time t_s (seconds from the segment start). Orders above 9 are 0.
+  /// t_s outside [0, duration_s] extrapolates the polynomial.
+  [[nodiscard]] double derivative(double t_s, int order) const;
+
+  /// (S, S', S'', S''', S'''') at t_s.
+  [[nodiscard]] FlatJet jet(double t_s) const;
+
+  /// Integral of (S^(5))^2 dt over the segment: the crackle cost.
+  [[nodiscard]] double crackle_cost() const;
+};
+
+/// Two axes with shared timing: x and y are planned independently.
+struct PlanarSegment {
+  Segment x;
+  Segment y;
+  [[nodiscard]] double duration_s() const { return x.duration_s; }
+};
+
+/// d^order/ds^order of sum_k c_k s^k on unit time.
+[[nodiscard]] double unit_derivative(const Coefficients& c, double s, int order);
+
+/// Row r with r . c = d^order/ds^order of the polynomial at unit time s.
+[[nodiscard]] Coefficients monomial_derivative_row(double s, int order);
+
+/// The same unit-time polynomial stretched to new_duration_s: every derivative of
+/// order j at the corresponding instant is scaled by (duration_s / new_duration_s)^j.
+/// Precondition: new_duration_s > 0.
+[[nodiscard]] Segment retimed(const Segment& segment, double new_duration_s);
+[[nodiscard]] PlanarSegment retimed(const PlanarSegment& segment, double new_duration_s);
+
+}  // namespace flatnav

@@ -1,0 +1,32 @@
+#pragma once
+// Sampling a planar segment into physical states at a fixed step, the form
+// the CSV writer, the simulator and the plots consume.
+
+#include <vector>
+
+#include "flatnav/primitives/segment.hpp"
+
+namespace flatnav {
+
+/// The full state of the robot at one instant of a trajectory.
+struct TrajectorySample {
+  double t_s = 0.0;
+  AxisState x;                  ///< Along the world x axis.
+  AxisState y;                  ///< Along the world y axis.
+  double ball_angle_x_rad = 0.0;
+  double ball_angle_y_rad = 0.0;
+  double torque_x_nm = 0.0;     ///< Eq. 19.
+  double torque_y_nm = 0.0;
+};
+
+/// The state at time t_s seconds from the segment start; start_time_s is added to `t_s` of the result.
+[[nodiscard]] TrajectorySample sample_at(const FlatConstants& k, const PlanarSegment& segment, double t_s,
+                                         double start_time_s = 0.0);
+
+/// One sample every dt_s from the start to the end, the last exactly at the end
+/// (a final step shorter than dt_s/1000 is merged into the end sample).
+/// Preconditions: dt_s > 0, finite.
+[[nodiscard]] std::vector<TrajectorySample> sample_trajectory(const FlatConstants& k, const PlanarSegment& segment,
+                                                              double start_time_s, double dt_s);
+
+}  // namespace flatnav

@@ -1,0 +1,84 @@
+#include "flatnav/primitives/io/robot_yaml.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "yaml_helpers.hpp"
+
+namespace flatnav {
+namespace {
+
+struct Field {
+  const char* key;
+  double RobotModel::*member;
+};
+
+constexpr Field kFields[] = {
+    {"ball_radius_m", &RobotModel::ball_radius_m},
+    {"ball_mass_kg", &RobotModel::ball_mass_kg},
+    {"ball_inertia_kgm2", &RobotModel::ball_inertia_kgm2},
+    {"body_mass_kg", &RobotModel::body_mass_kg},
+    {"body_inertia_kgm2", &RobotModel::body_inertia_kgm2},
+    {"body_com_height_m", &RobotModel::body_com_height_m},
+    {"gravity_mps2", &RobotModel::gravity_mps2},
+    {"footprint_radius_m", &RobotModel::footprint_radius_m},
+    {"lean_limit_rad", &RobotModel::lean_limit_rad},
+    {"emergency_lean_limit_rad", &RobotModel::emergency_lean_limit_rad},
+    {"speed_limit_mps", &RobotModel::speed_limit_mps},
+    {"control_rate_hz", &RobotModel::control_rate_hz},
+    {"viscous_friction_nms", &RobotModel::viscous_friction_nms},
+    {"coulomb_friction_nm", &RobotModel::coulomb_friction_nm},
+    {"height_m", &RobotModel::height_m},
+};
+
+/// Reads `<base>_rad` or `<base>_deg` (not both) into the radian member.
+void read_angle(const YAML::Node& root, const std::string& base, double RobotModel::*member, RobotModel& model,
+                const std::string& source) {
+  const auto rad = io::optional_number(root, (base + "_rad").c_str(), source, "");
+  const auto deg = io::optional_number(root, (base + "_deg").c_str(), source, "");
+  if (rad && deg) throw InputError(source, "give " + base + "_rad or " + base + "_deg, not both");
+  if (rad) model.*member = *rad;
+  if (deg) model.*member = *deg * M_PI / 180.0;
+}
+
+}  // namespace
+
+RobotModel parse_robot_yaml(const std::string& text, const std::string& source) {
+  const YAML::Node root = io::parse_yaml_map(text, source);
+  io::reject_unknown_keys(root,
+                      {"name", "ball_radius_m", "ball_mass_kg", "ball_inertia_kgm2", "body_mass_kg",
+                       "body_inertia_kgm2", "body_com_height_m", "gravity_mps2", "footprint_radius_m",
+                       "lean_limit_rad", "lean_limit_deg", "emergency_lean_limit_rad", "emergency_lean_limit_deg",
+                       "speed_limit_mps", "control_rate_hz", "viscous_friction_nms", "coulomb_friction_nm",
+                       "height_m"},
+                      source, "");
+  RobotModel model;
+  for (const Field& field : kFields) {
+    const std::string key = field.key;
+    if (key == "lean_limit_rad" || key == "emergency_lean_limit_rad") continue;
+    const YAML::Node node = root[field.key];
+    if (!node.IsDefined()) continue;
+    if (node.IsNull()) throw InputError(source, key + " has no value");
+    model.*field.member = io::to_finite_number(node, source, key);
+  }
+  read_angle(root, "lean_limit", &RobotModel::lean_limit_rad, model, source);
+  read_angle(root, "emergency_lean_limit", &RobotModel::emergency_lean_limit_rad, model, source);
+  if (const std::string problem = model.validate(); !problem.empty()) throw InputError(source, problem);
+  return model;
+}
+
+RobotModel read_robot_yaml(const std::string& path) { return parse_robot_yaml(io::read_text_file(path), path); }
+
+std::string robot_to_yaml(const RobotModel& model) {
+  std::ostringstream out;
+  out << "{";
+  bool first = true;
+  for (const Field& field : kFields) {
+    out << (first ? "" : ", ") << field.key << ": " << io::format_number(model.*field.member);
+    first = false;
+  }
+  out << "}";
+  return out.str();
+}
+
+}  // namespace flatnav

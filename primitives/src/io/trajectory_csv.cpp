@@ -1,0 +1,120 @@
+#include "flatnav/primitives/io/trajectory_csv.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "yaml_helpers.hpp"
+
+namespace flatnav {
+namespace {
+
+constexpr int kColumns = 15;
+
+void append_row(std::string& out, const TrajectorySample& s) {
+  const double values[kColumns] = {s.t_s,
+                                   s.x.x_m,
+                                   s.y.x_m,
+                                   s.x.v_mps,
+                                   s.y.v_mps,
+                                   s.x.lean_rad,
+                                   s.y.lean_rad,
+                                   s.x.lean_rate_radps,
+                                   s.y.lean_rate_radps,
+                                   s.x.lean_accel_radps2,
+                                   s.y.lean_accel_radps2,
+                                   s.ball_angle_x_rad,
+                                   s.ball_angle_y_rad,
+                                   s.torque_x_nm,
+                                   s.torque_y_nm};
+  char buffer[32];
+  for (int i = 0; i < kColumns; ++i) {
+    std::snprintf(buffer, sizeof buffer, "%.12g", values[i]);
+    out += buffer;
+    out += i + 1 < kColumns ? ',' : '\n';
+  }
+}
+
+TrajectorySample from_row(const double* v) {
+  TrajectorySample s;
+  s.t_s = v[0];
+  s.x = {v[1], v[3], v[5], v[7], v[9]};
+  s.y = {v[2], v[4], v[6], v[8], v[10]};
+  s.ball_angle_x_rad = v[11];
+  s.ball_angle_y_rad = v[12];
+  s.torque_x_nm = v[13];
+  s.torque_y_nm = v[14];
+  return s;
+}
+
+}  // namespace
+
+std::string trajectory_csv(const std::vector<TrajectorySample>& samples) {
+  std::string out = kTrajectoryCsvHeader;
+  out += '\n';
+  out.reserve(samples.size() * kColumns * 14);
+  for (const TrajectorySample& s : samples) append_row(out, s);
+  return out;
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path, "cannot be written (does its folder exist?)");
+    out << text;
+    out.close();
+    if (!out) {
+      std::remove(temporary.c_str());
+      throw InputError(path, "write failed");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, path, ec);
+  if (ec) {
+    std::remove(temporary.c_str());
+    throw InputError(path, "cannot be written: " + ec.message());
+  }
+}
+
+void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples) {
+  write_file_atomically(path, trajectory_csv(samples));
+}
+
+std::vector<TrajectorySample> parse_trajectory_csv(const std::string& text, const std::string& source) {
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != kTrajectoryCsvHeader) throw InputError(source, "not a flatnav trajectory CSV (unexpected header)");
+  std::vector<TrajectorySample> samples;
+  int line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    double values[kColumns];
+    const char* cursor = line.c_str();
+    for (int i = 0; i < kColumns; ++i) {
+      char* end = nullptr;
+      values[i] = std::strtod(cursor, &end);
+      const char expected = i + 1 < kColumns ? ',' : '\0';
+      if (end == cursor || *end != expected || !std::isfinite(values[i])) {
+        throw InputError(source, "line " + std::to_string(line_number) + ": column " + std::to_string(i + 1) +
+                                     " is not a finite number or the row has the wrong number of columns");
+      }
+      cursor = end + (expected ? 1 : 0);
+    }
+    samples.push_back(from_row(values));
+  }
+  if (samples.empty()) throw InputError(source, "no rows");
+  return samples;
+}
+
+std::vector<TrajectorySample> read_trajectory_csv(const std::string& path) {
+  return parse_trajectory_csv(io::read_text_file(path), path);
+}
+
+}  // namespace flatnav

@@ -1,0 +1,35 @@
+#pragma once
+// Internal helpers for reading YAML input strictly: every failure becomes an
+// InputError that names the source and the offending key.
+
+#include <yaml-cpp/yaml.h>
+
+#include <initializer_list>
+#include <optional>
+#include <string>
+
+#include "flatnav/primitives/io/input_error.hpp"
+
+namespace flatnav::io {
+
+/// The whole file as text; InputError when missing, unreadable, a directory, or empty.
+std::string read_text_file(const std::string& path);
+
+/// Parses YAML text into a map node; InputError on a syntax error or a non-map document.
+YAML::Node parse_yaml_map(const std::string& text, const std::string& source);
+
+/// InputError if the map has a key outside `allowed`.
+void reject_unknown_keys(const YAML::Node& map, std::initializer_list<const char*> allowed,
+                         const std::string& source, const std::string& where);
+
+/// A finite number at node; InputError naming `what` otherwise.
+double to_finite_number(const YAML::Node& node, const std::string& source, const std::string& what);
+
+/// An optional finite number: absent (or ~) is nullopt.
+std::optional<double> optional_number(const YAML::Node& map, const char* key, const std::string& source,
+                                      const std::string& where);
+
+/// Decimal text of a number that reads back to the same double.
+std::string format_number(double value);
+
+}  // namespace flatnav::io

@@ -1,0 +1,70 @@
+#include "flatnav/primitives/segment.hpp"
+
+#include <cmath>
+
+namespace flatnav {
+namespace {
+
+/// k! / (k - j)!, the factor a j-th derivative brings to s^k.
+constexpr double falling_factorial(int k, int j) {
+  double value = 1.0;
+  for (int i = 0; i < j; ++i) value *= static_cast<double>(k - i);
+  return value;
+}
+
+}  // namespace
+
+double unit_derivative(const Coefficients& c, double s, int order) {
+  if (order < 0 || order >= kNumCoefficients) return 0.0;
+  double value = 0.0;
+  for (int k = kNumCoefficients - 1; k >= order; --k) value = value * s + falling_factorial(k, order) * c[k];
+  return value;
+}
+
+Coefficients monomial_derivative_row(double s, int order) {
+  Coefficients row{};
+  if (order < 0 || order >= kNumCoefficients) return row;
+  double power = 1.0;
+  for (int k = order; k < kNumCoefficients; ++k) {
+    row[k] = falling_factorial(k, order) * power;
+    power *= s;
+  }
+  return row;
+}
+
+double Segment::derivative(double t_s, int order) const {
+  return unit_derivative(coefficients, t_s / duration_s, order) * std::pow(duration_s, -order);
+}
+
+FlatJet Segment::jet(double t_s) const {
+  const double s = t_s / duration_s;
+  const double inv_t = 1.0 / duration_s;
+  FlatJet jet{};
+  double scale = 1.0;
+  for (int j = 0; j < 5; ++j) {
+    jet[j] = unit_derivative(coefficients, s, j) * scale;
+    scale *= inv_t;
+  }
+  return jet;
+}
+
+double Segment::crackle_cost() const {
+  // integral_0^1 (d^5 S/ds^5)^2 ds in closed form, then T^-9 for physical time.
+  double unit_cost = 0.0;
+  for (int i = 5; i < kNumCoefficients; ++i) {
+    for (int j = 5; j < kNumCoefficients; ++j) {
+      unit_cost += falling_factorial(i, 5) * falling_factorial(j, 5) / (i + j - 9) * coefficients[i] * coefficients[j];
+    }
+  }
+  return unit_cost * std::pow(duration_s, -9);
+}
+
+Segment retimed(const Segment& segment, double new_duration_s) {
+  return {segment.coefficients, new_duration_s};
+}
+
+PlanarSegment retimed(const PlanarSegment& segment, double new_duration_s) {
+  return {retimed(segment.x, new_duration_s), retimed(segment.y, new_duration_s)};
+}
+
+}  // namespace flatnav

@@ -1,0 +1,40 @@
+# Tests mirror the modules: tests/primitives for the flat-output core,
+# tests/apps for the real `flatnav` executable. Run with ctest.
+include(GoogleTest)
+
+function(flatnav_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE flatnav::primitives GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
+endfunction()
+
+flatnav_test(test_primitives
+  primitives/test_robot_model.cpp
+  primitives/test_flat_map.cpp
+  primitives/test_segment.cpp
+  primitives/test_segment_qp.cpp
+  primitives/test_time_scaling.cpp
+  primitives/test_io.cpp
+)
+
+# The solve must not touch the heap: compile the QP with Eigen's allocation
+# guard armed, into its own executable (the library build has no guard).
+add_executable(test_qp_no_allocation
+  primitives/test_qp_no_allocation.cpp
+  ${PROJECT_SOURCE_DIR}/primitives/src/segment_qp.cpp
+  ${PROJECT_SOURCE_DIR}/primitives/src/segment.cpp
+  ${PROJECT_SOURCE_DIR}/primitives/src/flat_map.cpp
+  ${PROJECT_SOURCE_DIR}/primitives/src/robot_model.cpp
+)
+target_include_directories(test_qp_no_allocation PRIVATE ${PROJECT_SOURCE_DIR}/primitives/include)
+target_compile_definitions(test_qp_no_allocation PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_link_libraries(test_qp_no_allocation PRIVATE Eigen3::Eigen GTest::gtest_main)
+gtest_discover_tests(test_qp_no_allocation DISCOVERY_TIMEOUT 30)
+
+add_executable(test_cli apps/test_trajectory_cli.cpp)
+target_link_libraries(test_cli PRIVATE flatnav::primitives GTest::gtest_main)
+target_compile_definitions(test_cli PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>"
+                                             FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_cli flatnav)
+gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 30)
