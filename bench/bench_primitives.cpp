@@ -1,0 +1,76 @@
+// Benchmarks of the flat-output core (issue: foundation). Targets: one axis
+// <= 2 us, 2-D recovery with lean-limit stretching <= 50 us (medians).
+//   build/bench/bench_primitives --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/primitives/time_scaling.hpp"
+
+namespace flatnav {
+namespace {
+
+AxisProblem all_ten_conditions() {
+  AxisProblem p;
+  const double start[5] = {0.0, 0.3, 0.01, 0.0, 0.0}, end[5] = {1.5, 0.0, 0.0, 0.0, 0.0};
+  const Quantity q[5] = {Quantity::kPosition, Quantity::kVelocity, Quantity::kLean, Quantity::kLeanRate,
+                         Quantity::kLeanAccel};
+  for (int i = 0; i < 5; ++i) p.add(at_start(q[i], start[i]));
+  for (int i = 0; i < 5; ++i) p.add(at_end(q[i], end[i]));
+  return p;
+}
+
+AxisProblem final_position_free() {
+  AxisProblem p;
+  const double start[5] = {0.0, 0.8, 0.02, 0.0, 0.0};
+  const Quantity q[5] = {Quantity::kPosition, Quantity::kVelocity, Quantity::kLean, Quantity::kLeanRate,
+                         Quantity::kLeanAccel};
+  for (int i = 0; i < 5; ++i) p.add(at_start(q[i], start[i]));
+  for (int i = 1; i < 5; ++i) p.add(at_end(q[i], 0.0));
+  return p;
+}
+
+void BM_OneAxisAllTenConditions(benchmark::State& state) {
+  const FlatConstants k = flat_constants(RobotModel{});
+  const AxisProblem p = all_ten_conditions();
+  for (auto _ : state) benchmark::DoNotOptimize(solve_segment(k, p, 3.0));
+}
+BENCHMARK(BM_OneAxisAllTenConditions);
+
+void BM_OneAxisFinalPositionFree(benchmark::State& state) {
+  const FlatConstants k = flat_constants(RobotModel{});
+  const AxisProblem p = final_position_free();
+  for (auto _ : state) benchmark::DoNotOptimize(solve_segment(k, p, 3.0));
+}
+BENCHMARK(BM_OneAxisFinalPositionFree);
+
+void BM_TwoAxisRecoveryWithLeanStretch(benchmark::State& state) {
+  // Pushed to 1 m/s along x and 0.5 m/s along y with a 2 degree lean; stop wherever, within 5 degrees.
+  const FlatConstants k = flat_constants(RobotModel{});
+  const Keyframe from{0.0, {KeyframeAxis{0.0, 1.0, 0.0, 0.0, 0.0}, KeyframeAxis{0.0, 0.5, 0.035, 0.0, 0.0}}};
+  const Keyframe to{1.0, {KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0}}};
+  const PlanarProblem p = planar_problem(from, to);
+  double factor = 0.0;
+  for (auto _ : state) {
+    const StretchResult r = stretch_to_lean_limit(k, p, 1.0, 5.0 * M_PI / 180.0);
+    factor = r.stretch_factor;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["stretch_factor"] = factor;
+}
+BENCHMARK(BM_TwoAxisRecoveryWithLeanStretch);
+
+void BM_TwoAxisRestToRestClosedFormStretch(benchmark::State& state) {
+  const FlatConstants k = flat_constants(RobotModel{});
+  const Keyframe from{0.0, {KeyframeAxis{0.0, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{0.0, 0.0, 0.0, 0.0, 0.0}}};
+  const Keyframe to{1.0, {KeyframeAxis{2.0, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{1.0, 0.0, 0.0, 0.0, 0.0}}};
+  const PlanarProblem p = planar_problem(from, to);
+  for (auto _ : state) benchmark::DoNotOptimize(stretch_to_lean_limit(k, p, 3.0, 5.0 * M_PI / 180.0));
+}
+BENCHMARK(BM_TwoAxisRestToRestClosedFormStretch);
+
+}  // namespace
+}  // namespace flatnav
+
+BENCHMARK_MAIN();

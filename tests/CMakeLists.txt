@@ -38,3 +38,5 @@ target_compile_definitions(test_cli PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>"
                                              FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_cli flatnav)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 30)
+# Assertions must be live for Eigen's allocation guard to fire in a Release build.
+target_compile_options(test_qp_no_allocation PRIVATE -UNDEBUG)

@@ -1,0 +1,48 @@
+// Compiled with EIGEN_RUNTIME_NO_MALLOC and assertions on: any Eigen heap
+// allocation inside the solve aborts this test.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cstdlib>
+#include <new>
+
+#include "flatnav/primitives/segment_qp.hpp"
+
+namespace {
+int g_new_calls = 0;  // counts operator new in this test binary only
+}
+
+void* operator new(std::size_t size) {
+  ++g_new_calls;
+  if (void* p = std::malloc(size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace flatnav {
+namespace {
+
+TEST(SegmentQpNoAllocation, SolveAllocatesNothing) {
+  const FlatConstants k = flat_constants(RobotModel{});
+  AxisProblem p;
+  p.add(at_start(Quantity::kPosition, 0.0));
+  p.add(at_start(Quantity::kVelocity, 0.7));
+  p.add(at_start(Quantity::kLean, 0.02));
+  p.add(at_start(Quantity::kLeanRate, 0.0));
+  p.add(at_start(Quantity::kLeanAccel, 0.0));
+  p.add(at_end(Quantity::kVelocity, 0.0));
+  p.add(at_end(Quantity::kLean, 0.0));
+  p.add(at_end(Quantity::kLeanRate, 0.0));
+  p.add(at_end(Quantity::kLeanAccel, 0.0));
+  p.add(at_end(Quantity::kLeanAccel, 0.0));  // a redundant row exercises the row selection too
+  const int before = g_new_calls;
+  Eigen::internal::set_is_malloc_allowed(false);
+  const SegmentSolution sol = solve_segment(k, p, 3.0);
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(g_new_calls, before);
+  EXPECT_EQ(sol.status, SolveStatus::kOk);
+}
+
+}  // namespace
+}  // namespace flatnav

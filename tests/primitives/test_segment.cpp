@@ -1,0 +1,69 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "flatnav/primitives/segment.hpp"
+#include "../test_support.hpp"
+
+namespace flatnav {
+namespace {
+
+const Segment kSample{{0.2, -0.1, 0.5, 0.3, -0.8, 0.6, 0.1, -0.4, 0.2, -0.05}, 2.5};
+
+TEST(Segment, DerivativesMatchFiniteDifferencesOfTheLowerOrder) {
+  const double h = 1e-4;
+  for (int order = 1; order <= 9; ++order) {
+    for (double t : {0.0, 0.3, 1.1, 2.5}) {
+      const double numeric = (kSample.derivative(t + h, order - 1) - kSample.derivative(t - h, order - 1)) / (2 * h);
+      const double scale = 1.0 + std::abs(kSample.derivative(t, order));
+      EXPECT_NEAR(kSample.derivative(t, order), numeric, 1e-6 * scale) << "order " << order << " t " << t;
+    }
+  }
+}
+
+TEST(Segment, ValueIsThePolynomialInUnitTime) {
+  const double t = 1.7, s = t / kSample.duration_s;
+  double direct = 0.0;
+  for (int k = 0; k < 10; ++k) direct += kSample.coefficients[k] * std::pow(s, k);
+  EXPECT_NEAR(kSample.derivative(t, 0), direct, 1e-14);
+}
+
+TEST(Segment, OrdersAboveNineVanish) {
+  EXPECT_EQ(kSample.derivative(1.0, 10), 0.0);
+  EXPECT_EQ(kSample.derivative(1.0, 12), 0.0);
+}
+
+TEST(Segment, JetHoldsTheFirstFiveDerivatives) {
+  const FlatJet jet = kSample.jet(0.9);
+  for (int j = 0; j < 5; ++j) EXPECT_DOUBLE_EQ(jet[j], kSample.derivative(0.9, j));
+}
+
+TEST(Segment, MonomialRowDotCoefficientsIsTheUnitDerivative) {
+  for (int order = 0; order < 10; ++order) {
+    const Coefficients row = monomial_derivative_row(0.4, order);
+    double dot = 0.0;
+    for (int k = 0; k < 10; ++k) dot += row[k] * kSample.coefficients[k];
+    EXPECT_NEAR(dot, unit_derivative(kSample.coefficients, 0.4, order), 1e-12);
+  }
+}
+
+TEST(Segment, CrackleCostEqualsTheIntegralOfTheFifthDerivativeSquared) {
+  EXPECT_NEAR(kSample.crackle_cost(), test::crackle_by_quadrature(kSample.coefficients, kSample.duration_s),
+              1e-10 * kSample.crackle_cost());
+}
+
+TEST(Segment, RetimingScalesEachDerivativeByThePowerOfTheRatio) {
+  const double factor = 1.8;
+  const Segment slow = retimed(kSample, kSample.duration_s * factor);
+  for (int order = 0; order <= 6; ++order) {
+    for (double t : {0.0, 0.8, 2.5}) {
+      EXPECT_NEAR(slow.derivative(factor * t, order), kSample.derivative(t, order) * std::pow(factor, -order),
+                  1e-12 * (1 + std::abs(kSample.derivative(t, order))));
+    }
+  }
+  // Crackle is the fifth derivative squared over a longer time: factor^-9.
+  EXPECT_NEAR(slow.crackle_cost(), kSample.crackle_cost() * std::pow(factor, -9), 1e-12 * kSample.crackle_cost());
+}
+
+}  // namespace
+}  // namespace flatnav

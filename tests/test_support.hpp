@@ -1,0 +1,53 @@
+#pragma once
+// Shared test helpers: robots, problems and an independent dense QP.
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/primitives/segment_qp.hpp"
+
+namespace flatnav::test {
+
+inline FlatConstants cmu() { return flat_constants(RobotModel{}); }
+
+inline KeyframeAxis rest_at(double x_m) { return {x_m, 0.0, 0.0, 0.0, 0.0}; }
+
+inline Keyframe rest_keyframe(double t_s, double x_m, double y_m) { return {t_s, {rest_at(x_m), rest_at(y_m)}}; }
+
+/// The unit-time row of a condition, built here from the monomials and the jet weights.
+inline Eigen::Matrix<double, 1, 10> condition_row(const FlatConstants& k, const Condition& c, double duration_s) {
+  const FlatJet w = c.general ? c.weights : jet_weights(k, c.quantity);
+  Eigen::Matrix<double, 1, 10> row = Eigen::Matrix<double, 1, 10>::Zero();
+  for (int j = 0; j < 5; ++j) {
+    const Coefficients mono = monomial_derivative_row(c.s, j);
+    for (int i = 0; i < 10; ++i) row(i) += w[j] * std::pow(duration_s, -j) * mono[i];
+  }
+  return row;
+}
+
+inline Eigen::MatrixXd condition_matrix(const FlatConstants& k, const AxisProblem& p, double duration_s) {
+  Eigen::MatrixXd a(p.size(), 10);
+  for (int i = 0; i < p.size(); ++i) a.row(i) = condition_row(k, p[i], duration_s);
+  return a;
+}
+
+inline Eigen::VectorXd as_vector(const Coefficients& c) { return Eigen::Map<const Eigen::VectorXd>(c.data(), 10); }
+
+/// Crackle cost of unit-time coefficients by Gauss-Legendre quadrature of (d^5 S/ds^5)^2 (exact for degree <= 9).
+inline double crackle_by_quadrature(const Coefficients& c, double duration_s) {
+  static const double nodes[] = {-0.9739065285171717, -0.8650633666889845, -0.6794095682990244, -0.4333953941292472,
+                                 -0.1488743389816312, 0.1488743389816312,  0.4333953941292472,  0.6794095682990244,
+                                 0.8650633666889845,  0.9739065285171717};
+  static const double weights[] = {0.0666713443086881, 0.1494513491505806, 0.2190863625159820, 0.2692667193099963,
+                                   0.2955242247147529, 0.2955242247147529, 0.2692667193099963, 0.2190863625159820,
+                                   0.1494513491505806, 0.0666713443086881};
+  double sum = 0.0;
+  for (int i = 0; i < 10; ++i) {
+    const double d5 = unit_derivative(c, 0.5 * (nodes[i] + 1.0), 5);
+    sum += 0.5 * weights[i] * d5 * d5;
+  }
+  return sum * std::pow(duration_s, -9);
+}
+
+}  // namespace flatnav::test
