@@ -7,7 +7,6 @@ namespace flatnav {
 namespace {
 
 constexpr int kN = kNumCoefficients;
-constexpr int kMaxKkt = kN + kMaxConditions;
 // Relative pivot threshold below which a direction counts as not pinned down.
 constexpr double kRankThreshold = 1e-9;
 // Allowed violation of a (row-normalized) dependent condition before it is a contradiction.
@@ -15,10 +14,12 @@ constexpr double kConsistencyTolerance = 1e-8;
 
 using ConditionRows = Eigen::Matrix<double, Eigen::Dynamic, kN, Eigen::RowMajor, kMaxConditions, kN>;
 using ConditionValues = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxConditions, 1>;
-using LowOrderBlock = Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::ColMajor, kMaxConditions, 5>;
+using HighOrderBlock = Eigen::Matrix<double, 5, Eigen::Dynamic, Eigen::ColMajor, 5, kN>;
 using TransposedRows = Eigen::Matrix<double, kN, Eigen::Dynamic, Eigen::ColMajor, kN, kMaxConditions>;
-using KktMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxKkt, kMaxKkt>;
-using KktVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxKkt, 1>;
+using Applied = Eigen::Matrix<double, kN, Eigen::Dynamic, Eigen::ColMajor, kN, kN + 1>;
+using NullSpace = Eigen::Matrix<double, kN, Eigen::Dynamic, Eigen::ColMajor, kN, kN>;
+using ReducedMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kN, kN>;
+using ReducedVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kN, 1>;
 using CoefficientVector = Eigen::Matrix<double, kN, 1>;
 
 constexpr double falling_factorial(int k, int j) {
@@ -29,6 +30,16 @@ constexpr double falling_factorial(int k, int j) {
 
 using HessianTable = std::array<std::array<double, kN>, kN>;
 
+constexpr HessianTable make_falling_factorials() {
+  HessianTable table{};
+  for (int i = 0; i < kN; ++i) {
+    for (int j = 0; j < kN; ++j) table[i][j] = j <= i ? falling_factorial(i, j) : 0.0;
+  }
+  return table;
+}
+
+constexpr HessianTable kFallingFactorial = make_falling_factorials();
+
 constexpr HessianTable make_hessian() {
   HessianTable h{};
   for (int i = 5; i < kN; ++i) {
@@ -38,8 +49,6 @@ constexpr HessianTable make_hessian() {
 }
 
 constexpr HessianTable kHessian = make_hessian();
-// Scaling H to unit size keeps the KKT matrix balanced against the normalized condition rows.
-constexpr double kHessianScale = 1.0 / kHessian[kN - 1][kN - 1];
 
 bool is_finite(const FlatJet& jet) {
   for (double w : jet) {
@@ -56,15 +65,78 @@ bool valid_condition(const Condition& c) {
 /// Unit-time row of one condition: sum_j w_j T^-j d^j/ds^j of each monomial.
 void fill_row(const FlatConstants& k, const Condition& c, double duration_s, double* row) {
   const FlatJet w = c.general ? c.weights : jet_weights(k, c.quantity);
-  for (int i = 0; i < kN; ++i) row[i] = 0.0;
+  double power[kN];  // s^0 .. s^9
+  power[0] = 1.0;
+  for (int i = 1; i < kN; ++i) power[i] = power[i - 1] * c.s;
+  double scaled[5];  // w_j T^-j
   double time_scale = 1.0;
-  for (int j = 0; j < 5; ++j) {
-    if (w[j] != 0.0) {
-      const Coefficients mono = monomial_derivative_row(c.s, j);
-      for (int i = 0; i < kN; ++i) row[i] += w[j] * time_scale * mono[i];
+  for (int j = 0; j < 5; ++j, time_scale /= duration_s) scaled[j] = w[j] * time_scale;
+  for (int i = 0; i < kN; ++i) {
+    double value = 0.0;
+    for (int j = 0; j < 5 && j <= i; ++j) {
+      if (scaled[j] != 0.0) value += scaled[j] * kFallingFactorial[i][j] * power[i - j];
     }
-    time_scale /= duration_s;
+    row[i] = value;
   }
+}
+
+/// Null-space method for the KKT system [2H A'; A 0][c; mu] = [0; b]: with
+/// A' P = Q R (column-pivoted QR), c = Q1 y1 + Q2 z, where R' y = P' b fixes y1
+/// and z minimizes the cost on the null space of A.
+template <typename Transposed>
+SolveStatus solve_null_space(const ConditionRows& a, const ConditionValues& b, CoefficientVector& c) {
+  const int m = static_cast<int>(a.rows());
+  Eigen::ColPivHouseholderQR<Transposed> qr(Transposed(a.transpose()));
+  qr.setThreshold(kRankThreshold);
+  const int rank = static_cast<int>(qr.rank());
+  const auto& packed = qr.matrixQR();  // R in the upper triangle
+  const auto& permutation = qr.colsPermutation().indices();
+  Eigen::Matrix<double, kN, 1> y = Eigen::Matrix<double, kN, 1>::Zero();
+  for (int i = 0; i < m; ++i) {
+    double sum = b(permutation(i));
+    for (int j = 0; j < std::min(i, rank); ++j) sum -= packed(j, i) * y(j);
+    if (i < rank) {
+      y(i) = sum / packed(i, i);
+    } else if (std::abs(sum) > kConsistencyTolerance * (1.0 + std::abs(b(permutation(i))))) {
+      return SolveStatus::kInconsistent;  // a dependent condition asks for another value
+    }
+  }
+  // Apply Q to vectors instead of forming it: [c_p | null space] = Q [y1 0; 0 I].
+  const int free = kN - rank;
+  Applied applied = Applied::Zero(kN, 1 + free);
+  applied.col(0).head(rank) = y.head(rank);
+  applied.bottomRightCorner(free, free).setIdentity();
+  applied.applyOnTheLeft(qr.householderQ());
+  c = applied.col(0);
+  if (free > 0) {
+    const NullSpace basis = applied.rightCols(free);
+    // The cost vanishes on degree <= 4, so the free directions must all move degrees 5..9.
+    Eigen::ColPivHouseholderQR<HighOrderBlock> high_order(basis.bottomRows(5));
+    high_order.setThreshold(kRankThreshold);
+    if (free > 5 || high_order.rank() < free) {
+      return SolveStatus::kUnderdetermined;
+    }
+    const Eigen::Map<const Eigen::Matrix<double, kN, kN, Eigen::RowMajor>> h(&kHessian[0][0]);
+    const NullSpace h_basis = h * basis;
+    const ReducedMatrix reduced = basis.transpose() * h_basis;
+    const ReducedVector gradient = h_basis.transpose() * c;
+    const Eigen::LLT<ReducedMatrix> llt(reduced);
+    if (llt.info() != Eigen::Success) {
+      return SolveStatus::kUnderdetermined;
+    }
+    c -= basis * llt.solve(gradient);
+  }
+  return SolveStatus::kOk;
+}
+
+/// Ten conditions that fix the nonic outright: c = A^-1 b. False when A is
+/// near singular, so the caller falls back to the rank-revealing path.
+bool solve_square(const ConditionRows& a, const ConditionValues& b, CoefficientVector& c) {
+  const Eigen::Matrix<double, kN, kN> square = a;
+  const Eigen::PartialPivLU<Eigen::Matrix<double, kN, kN>> lu(square);
+  if (!(lu.rcond() > 1e-10)) return false;
+  c = lu.solve(Eigen::Matrix<double, kN, 1>(b));
+  return c.allFinite();
 }
 
 }  // namespace
@@ -116,47 +188,28 @@ SegmentSolution solve_segment(const FlatConstants& k, const AxisProblem& problem
     b(i) = problem[i].value / scale;
   }
 
-  // The cost vanishes on degree <= 4: the conditions alone must fix that part.
-  Eigen::ColPivHouseholderQR<LowOrderBlock> low_order(a.leftCols<5>());
-  low_order.setThreshold(kRankThreshold);
-  if (m < 5 || low_order.rank() < 5) {
-    result.status = SolveStatus::kUnderdetermined;
+  // Up to ten conditions (the common case) are padded with zero rows to a fully
+  // fixed-size 10 x 10 matrix, which Eigen unrolls; zero rows never change the rank.
+  CoefficientVector c;
+  SolveStatus status;
+  if (m == kN && solve_square(a, b, c)) {
+    status = SolveStatus::kOk;  // ten independent conditions: the QP has nothing left to choose
+  } else if (m <= kN) {
+    a.conservativeResize(kN, Eigen::NoChange);
+    b.conservativeResize(kN);
+    a.bottomRows(kN - m).setZero();
+    b.tail(kN - m).setZero();
+    status = solve_null_space<Eigen::Matrix<double, kN, kN>>(a, b, c);
+  } else {
+    status = solve_null_space<TransposedRows>(a, b, c);
+  }
+  if (status != SolveStatus::kOk) {
+    result.status = status;
     return result;
   }
-
-  // Keep a linearly independent subset of the conditions for the KKT system.
-  Eigen::ColPivHouseholderQR<TransposedRows> row_selection(a.transpose());
-  row_selection.setThreshold(kRankThreshold);
-  const int rank = static_cast<int>(row_selection.rank());
-  const auto& permutation = row_selection.colsPermutation().indices();
-
-  const int n = kN + rank;
-  KktMatrix kkt = KktMatrix::Zero(n, n);
-  KktVector rhs = KktVector::Zero(n);
-  for (int i = 0; i < kN; ++i) {
-    for (int j = 0; j < kN; ++j) kkt(i, j) = 2.0 * kHessianScale * kHessian[i][j];
-  }
-  for (int r = 0; r < rank; ++r) {
-    const int row = permutation(r);
-    kkt.block<1, kN>(kN + r, 0) = a.row(row);
-    kkt.block<kN, 1>(0, kN + r) = a.row(row).transpose();
-    rhs(kN + r) = b(row);
-  }
-  Eigen::PartialPivLU<KktMatrix> lu(kkt);
-  const KktVector solution = lu.solve(rhs);
-  const CoefficientVector c = solution.head<kN>();
   if (!c.allFinite()) {
     result.status = SolveStatus::kUnderdetermined;
     return result;
-  }
-
-  // Every condition, also the dropped dependent ones, must hold.
-  const ConditionValues residual = a * c - b;
-  for (int i = 0; i < m; ++i) {
-    if (std::abs(residual(i)) > kConsistencyTolerance * (1.0 + std::abs(b(i)))) {
-      result.status = SolveStatus::kInconsistent;
-      return result;
-    }
   }
 
   for (int i = 0; i < kN; ++i) result.segment.coefficients[i] = c(i);
