@@ -50,4 +50,24 @@ inline double crackle_by_quadrature(const Coefficients& c, double duration_s) {
   return sum * std::pow(duration_s, -9);
 }
 
+/// Worst |lambda1 theta'' + lambda2 phi'' - g phi| / g on [t0, t1] (step dt), with
+/// theta = x/r - phi taken from the states and second derivatives by a 5-point stencil of step h.
+template <typename StateAt>
+double internal_dynamics_residual(const FlatConstants& k, StateAt state_at, double t0, double t1, double dt, double h) {
+  auto theta = [&](double t) {
+    const AxisState s = state_at(t);
+    return s.x_m / k.radius_m - s.lean_rad;
+  };
+  auto phi = [&](double t) { return state_at(t).lean_rad; };
+  auto second = [&](auto f, double t) {
+    return (-f(t + 2 * h) + 16 * f(t + h) - 30 * f(t) + 16 * f(t - h) - f(t - 2 * h)) / (12 * h * h);
+  };
+  double worst = 0.0;
+  for (double t = t0; t <= t1; t += dt) {
+    const double residual = k.lambda1 * second(theta, t) + k.lambda2 * second(phi, t) - k.gravity_mps2 * phi(t);
+    worst = std::max(worst, std::abs(residual) / k.gravity_mps2);
+  }
+  return worst;
+}
+
 }  // namespace flatnav::test

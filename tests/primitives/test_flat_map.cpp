@@ -49,16 +49,8 @@ TEST(FlatMap, AnySmoothFlatOutputSatisfiesTheLinearizedInternalDynamics) {
   // numerically, and check lambda1 theta'' + lambda2 phi'' = g phi (Eq. 10).
   const FlatConstants k = test::cmu();
   Segment seg{{0.1, 0.4, -0.3, 0.9, 0.2, -0.7, 0.5, 0.1, -0.2, 0.05}, 2.0};
-  const double h = 1e-3;
-  auto theta = [&](double t) { return ball_angle_rad(k, seg.jet(t)); };
-  auto phi = [&](double t) { return from_flat(k, seg.jet(t)).lean_rad; };
-  auto second = [&](auto f, double t) {
-    return (-f(t + 2 * h) + 16 * f(t + h) - 30 * f(t) + 16 * f(t - h) - f(t - 2 * h)) / (12 * h * h);
-  };
-  for (double t = 0.1; t < 1.95; t += 0.1) {
-    const double residual = k.lambda1 * second(theta, t) + k.lambda2 * second(phi, t) - k.gravity_mps2 * phi(t);
-    EXPECT_NEAR(residual / k.gravity_mps2, 0.0, 1e-8) << "t = " << t;
-  }
+  auto state_at = [&](double t) { return from_flat(k, seg.jet(t)); };
+  EXPECT_LT(test::internal_dynamics_residual(k, state_at, 0.1, 1.9, 0.1, 1e-3), 1e-8);
 }
 
 TEST(FlatMap, BallPositionIsRadiusTimesBallPlusLean) {

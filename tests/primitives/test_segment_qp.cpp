@@ -77,19 +77,8 @@ TEST(SegmentQp, InternalDynamicsResidualIsTinyAlongTheSolution) {
   const FlatConstants k = cmu();
   const SegmentSolution sol = solve_segment(k, recovery(1.0, 0.02), 4.0);
   ASSERT_EQ(sol.status, SolveStatus::kOk);
-  const double h = 2e-3;
-  auto theta = [&](double t) {
-    const AxisState s = from_flat(k, sol.segment.jet(t));
-    return s.x_m / k.radius_m - s.lean_rad;
-  };
-  auto phi = [&](double t) { return from_flat(k, sol.segment.jet(t)).lean_rad; };
-  auto second = [&](auto f, double t) {
-    return (-f(t + 2 * h) + 16 * f(t + h) - 30 * f(t) + 16 * f(t - h) - f(t - 2 * h)) / (12 * h * h);
-  };
-  for (double t = 0.05; t < 3.95; t += 0.05) {
-    const double residual = k.lambda1 * second(theta, t) + k.lambda2 * second(phi, t) - k.gravity_mps2 * phi(t);
-    EXPECT_NEAR(residual / k.gravity_mps2, 0.0, 1e-8) << "t = " << t;
-  }
+  auto state_at = [&](double t) { return from_flat(k, sol.segment.jet(t)); };
+  EXPECT_LT(test::internal_dynamics_residual(k, state_at, 0.05, 3.95, 0.05, 2e-3), 1e-8);
 }
 
 TEST(SegmentQp, FreeConditionsAreAtTheOptimum) {
