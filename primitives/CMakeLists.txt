@@ -10,6 +10,7 @@ add_library(flatnav_primitives
   src/segment.cpp
   src/segment_qp.cpp
   src/time_scaling.cpp
+  src/planar_extrema.cpp
   src/keyframe.cpp
   src/trajectory_sampling.cpp
   src/io/robot_yaml.cpp

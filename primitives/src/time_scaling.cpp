@@ -1,57 +1,11 @@
 #include "flatnav/primitives/time_scaling.hpp"
 
-#include <algorithm>
 #include <cmath>
+
+#include "flatnav/primitives/scale_search.hpp"
 
 namespace flatnav {
 namespace {
-
-constexpr int kLeanSamples = 48;
-constexpr int kGoldenIterations = 30;
-// Bisection stops when the bracket is this tight: the result is within 0.5% of the shortest.
-constexpr double kBracketRatio = 1.005;
-constexpr double kMaxStretch = 1e4;
-// Probing this little above the estimate lands on the feasible side when the estimate is good.
-constexpr double kProbeAbove = 1.001;
-
-/// The lean of both axes as polynomials in unit time: d^2 S / ds^2, degree 7.
-struct LeanPolynomials {
-  double x[8];
-  double y[8];
-
-  explicit LeanPolynomials(const PlanarSegment& p) {
-    for (int k = 0; k < 8; ++k) {
-      x[k] = p.x.coefficients[k + 2] * (k + 2) * (k + 1);
-      y[k] = p.y.coefficients[k + 2] * (k + 2) * (k + 1);
-    }
-  }
-
-  /// Squared combined lean at unit time s, up to the factor (g T^2)^-2.
-  double squared(double s) const {
-    double ax = x[7], ay = y[7];
-    for (int k = 6; k >= 0; --k) ax = ax * s + x[k], ay = ay * s + y[k];
-    return ax * ax + ay * ay;
-  }
-};
-
-double golden_maximum(const LeanPolynomials& p, double lo, double hi) {
-  constexpr double kInvPhi = 0.6180339887498949;
-  double a = lo, b = hi;
-  double c = b - kInvPhi * (b - a), d = a + kInvPhi * (b - a);
-  double fc = p.squared(c), fd = p.squared(d);
-  for (int i = 0; i < kGoldenIterations; ++i) {
-    if (fc > fd) {
-      b = d, d = c, fd = fc;
-      c = b - kInvPhi * (b - a);
-      fc = p.squared(c);
-    } else {
-      a = c, c = d, fc = fd;
-      d = a + kInvPhi * (b - a);
-      fd = p.squared(d);
-    }
-  }
-  return std::max(fc, fd);
-}
 
 /// A lower bound on the combined lean that any duration must reach: fixed leans at either end.
 double fixed_boundary_lean_rad(const PlanarProblem& problem) {
@@ -73,19 +27,6 @@ bool axis_is_rest_to_rest(const AxisProblem& axis) {
   }
   // Any further condition might not survive time scaling.
   return axis.size() == 10;
-}
-
-struct Sample {
-  double duration_s;
-  double max_lean_rad;
-};
-
-/// Where the line through (log T, log lean) of both samples meets the limit.
-double secant_duration(const Sample& lo, const Sample& hi, double limit_rad) {
-  const double x0 = std::log(lo.duration_s), x1 = std::log(hi.duration_s);
-  const double f0 = std::log(lo.max_lean_rad / limit_rad), f1 = std::log(hi.max_lean_rad / limit_rad);
-  if (!(f0 > f1)) return std::sqrt(lo.duration_s * hi.duration_s);
-  return std::exp(x0 + (x1 - x0) * f0 / (f0 - f1));
 }
 
 struct Trial {
@@ -110,21 +51,6 @@ bool valid_arguments(double duration_s, double lean_limit_rad) {
 
 }  // namespace
 
-double max_combined_lean_rad(const PlanarSegment& segment, double gravity_mps2) {
-  const LeanPolynomials lean(segment);
-  double samples[kLeanSamples];
-  for (int i = 0; i < kLeanSamples; ++i) samples[i] = lean.squared(double(i) / (kLeanSamples - 1));
-  double best = std::max(samples[0], samples[kLeanSamples - 1]);
-  const double step = 1.0 / (kLeanSamples - 1);
-  for (int i = 1; i < kLeanSamples - 1; ++i) {
-    if (samples[i] >= samples[i - 1] && samples[i] >= samples[i + 1]) {
-      best = std::max(best, golden_maximum(lean, (i - 1) * step, (i + 1) * step));
-    }
-  }
-  const double t = segment.duration_s();
-  return std::sqrt(best) / (gravity_mps2 * t * t);
-}
-
 bool is_rest_to_rest(const PlanarProblem& problem) {
   return axis_is_rest_to_rest(problem.x) && axis_is_rest_to_rest(problem.y);
 }
@@ -136,39 +62,18 @@ StretchResult stretch_by_search(const FlatConstants& k, const PlanarProblem& pro
   if (first.status != SolveStatus::kOk || first.max_lean_rad <= lean_limit_rad) return to_result(first, duration_s);
   if (fixed_boundary_lean_rad(problem) > lean_limit_rad) return {SolveStatus::kLeanLimitUnreachable, {}, 1.0, 0.0};
 
-  // Bracket: lean falls roughly as T^-2, so start from that guess and double until feasible.
-  Sample lo{duration_s, first.max_lean_rad};
-  double guess = duration_s * std::max(1.01, std::sqrt(first.max_lean_rad / lean_limit_rad));
-  Trial feasible = try_duration(k, problem, guess);
-  while (feasible.status == SolveStatus::kOk && feasible.max_lean_rad > lean_limit_rad) {
-    lo = {guess, feasible.max_lean_rad};
-    guess *= 2.0;
-    if (guess > kMaxStretch * duration_s) return {SolveStatus::kLeanLimitUnreachable, {}, 1.0, 0.0};
-    feasible = try_duration(k, problem, guess);
-  }
-  if (feasible.status != SolveStatus::kOk) return to_result(feasible, duration_s);
-  Sample hi{guess, feasible.max_lean_rad};
-
-  // Shrink the bracket with secant steps on log(lean) against log(T), probing just
-  // above the estimate and then one bracket-width below it.
-  while (hi.duration_s / lo.duration_s > kBracketRatio) {
-    const double estimate = secant_duration(lo, hi, lean_limit_rad);
-    double probe = std::clamp(estimate * kProbeAbove, lo.duration_s * kProbeAbove, hi.duration_s / kProbeAbove);
-    if (probe <= lo.duration_s || probe >= hi.duration_s) probe = std::sqrt(lo.duration_s * hi.duration_s);
-    for (int side = 0; side < 2 && hi.duration_s / lo.duration_s > kBracketRatio; ++side) {
-      const Trial trial = try_duration(k, problem, probe);
-      if (trial.status != SolveStatus::kOk) return to_result(trial, duration_s);
-      if (trial.max_lean_rad <= lean_limit_rad) {
-        hi = {probe, trial.max_lean_rad};
-        feasible = trial;
-        probe = std::max(lo.duration_s * kProbeAbove, probe / kBracketRatio * kProbeAbove);
-      } else {
-        lo = {probe, trial.max_lean_rad};
-        break;
-      }
+  Trial best = first;  // the shortest feasible trial seen
+  auto trial = [&](double scale) {
+    const Trial t = try_duration(k, problem, duration_s * scale);
+    if (t.status == SolveStatus::kOk && t.max_lean_rad <= lean_limit_rad &&
+        (best.max_lean_rad > lean_limit_rad || t.segment.duration_s() < best.segment.duration_s())) {
+      best = t;
     }
-  }
-  return to_result(feasible, duration_s);
+    return ScaleTrial{t.status, t.max_lean_rad / lean_limit_rad};
+  };
+  const ScaleSearch search = find_shortest_scale(trial, first.max_lean_rad / lean_limit_rad);
+  if (search.status != SolveStatus::kOk) return {search.status, {}, 1.0, 0.0};
+  return to_result(best, duration_s);
 }
 
 StretchResult stretch_to_lean_limit(const FlatConstants& k, const PlanarProblem& problem, double duration_s,

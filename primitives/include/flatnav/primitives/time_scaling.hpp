@@ -2,13 +2,10 @@
 // The lean limit as a safety knob: find the shortest duration whose combined
 // lean sqrt(lean_x^2 + lean_y^2) stays within a limit.
 
+#include "flatnav/primitives/planar_extrema.hpp"
 #include "flatnav/primitives/segment_qp.hpp"
 
 namespace flatnav {
-
-/// Maximum of the combined lean |S''| / g over a planar segment, rad. The
-/// maximum is located by dense sampling and refined by golden-section search.
-[[nodiscard]] double max_combined_lean_rad(const PlanarSegment& segment, double gravity_mps2);
 
 /// True when both axes fix position at both ends and velocity, lean, lean rate
 /// and lean acceleration to zero there: then time scaling is exact.
