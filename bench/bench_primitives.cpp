@@ -5,6 +5,9 @@
 
 #include <cmath>
 
+#include <random>
+
+#include "flatnav/primitives/chain.hpp"
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
 
@@ -69,6 +72,39 @@ void BM_TwoAxisRestToRestClosedFormStretch(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(stretch_to_lean_limit(k, p, 3.0, 5.0 * M_PI / 180.0));
 }
 BENCHMARK(BM_TwoAxisRestToRestClosedFormStretch);
+
+/// Rest at both ends, positions only in between: free interior derivatives.
+std::vector<Keyframe> random_waypoints(int segments) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::vector<Keyframe> keyframes;
+  double x = 0.0, y = 0.0;
+  for (int i = 0; i <= segments; ++i) {
+    const bool end = i == 0 || i == segments;
+    auto axis = [&](double p) {
+      return end ? KeyframeAxis{p, 0.0, 0.0, 0.0, 0.0}
+                 : KeyframeAxis{p, std::nullopt, std::nullopt, std::nullopt, std::nullopt};
+    };
+    keyframes.push_back({double(i), {axis(x), axis(y)}});
+    x += 0.5 + u(rng);
+    y += u(rng);
+  }
+  return keyframes;
+}
+
+// Two axes; "per_segment" is the time per segment (target <= 0.5 us at 1,000).
+void BM_ChainTwoAxes(benchmark::State& state) {
+  const FlatConstants k = flat_constants(RobotModel{});
+  const int segments = static_cast<int>(state.range(0));
+  const std::vector<Keyframe> keyframes = random_waypoints(segments);
+  const std::vector<double> durations(segments, 1.0);
+  ChainSolver solver;  // reused, as the planner and the timing optimizer do
+  ChainSolution solution;
+  for (auto _ : state) benchmark::DoNotOptimize(solver.solve(k, keyframes, durations, solution));
+  state.counters["per_segment"] = benchmark::Counter(
+      double(segments), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ChainTwoAxes)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace flatnav

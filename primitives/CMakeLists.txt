@@ -12,6 +12,7 @@ add_library(flatnav_primitives
   src/time_scaling.cpp
   src/planar_extrema.cpp
   src/keyframe.cpp
+  src/chain.cpp
   src/trajectory_sampling.cpp
   src/io/robot_yaml.cpp
   src/io/trajectory_request.cpp

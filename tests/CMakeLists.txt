@@ -16,6 +16,7 @@ flatnav_test(test_primitives
   primitives/test_segment_qp.cpp
   primitives/test_time_scaling.cpp
   primitives/test_io.cpp
+  primitives/test_chain.cpp
 )
 
 # The solve must not touch the heap: compile the QP with Eigen's allocation

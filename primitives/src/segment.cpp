@@ -50,13 +50,20 @@ FlatJet Segment::jet(double t_s) const {
 
 double Segment::crackle_cost() const {
   // integral_0^1 (d^5 S/ds^5)^2 ds in closed form, then T^-9 for physical time.
+  constexpr auto weight = [] {
+    std::array<std::array<double, 5>, 5> w{};
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 5; ++j) w[i][j] = falling_factorial(i + 5, 5) * falling_factorial(j + 5, 5) / (i + j + 1);
+    return w;
+  }();
   double unit_cost = 0.0;
-  for (int i = 5; i < kNumCoefficients; ++i) {
-    for (int j = 5; j < kNumCoefficients; ++j) {
-      unit_cost += falling_factorial(i, 5) * falling_factorial(j, 5) / (i + j - 9) * coefficients[i] * coefficients[j];
-    }
+  for (int i = 0; i < 5; ++i) {
+    double row = 0.0;
+    for (int j = 0; j < 5; ++j) row += weight[i][j] * coefficients[j + 5];
+    unit_cost += row * coefficients[i + 5];
   }
-  return unit_cost * std::pow(duration_s, -9);
+  const double t2 = duration_s * duration_s, t4 = t2 * t2;
+  return unit_cost / (t4 * t4 * duration_s);
 }
 
 Segment retimed(const Segment& segment, double new_duration_s) {

@@ -1,0 +1,99 @@
+#pragma once
+// Keyframe chains: one nonic segment per keyframe interval, sharing the flat-
+// output jet (S..S'''') at every junction (C4: lean, lean rate and lean
+// acceleration continuous), minimizing the summed crackle. Conditions at each
+// keyframe are any subset of position, velocity, lean, lean rate and lean
+// acceleration per axis; absent ones are free.
+//
+// The unknowns are the jets at the keyframes: a nonic is the Hermite
+// interpolant of the jets at its two ends, so C4 holds by construction, and the
+// cost is a block-tridiagonal quadratic in the jets (5 x 5 blocks). The solve is
+// a block Cholesky in time linear in the number of segments; no matrix of the
+// whole chain is ever formed.
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/primitives/planar_extrema.hpp"
+
+namespace flatnav {
+
+/// Consecutive planar segments; segment i starts where segment i-1 ends.
+struct Chain {
+  std::vector<PlanarSegment> segments;
+  double start_time_s = 0.0;
+
+  [[nodiscard]] double duration_s() const;
+  /// Start time of every segment and the end time, size segments + 1.
+  [[nodiscard]] std::vector<double> junction_times_s() const;
+};
+
+struct ChainSolution {
+  SolveStatus status = SolveStatus::kInvalidInput;
+  Chain chain;        ///< Valid only when status == kOk.
+  double cost = 0.0;  ///< Crackle summed over both axes and all segments.
+};
+
+/// The minimum-crackle C4 chain through the keyframes with the given segment
+/// durations (size keyframes - 1). The keyframes' own times are ignored except
+/// the first, which becomes chain.start_time_s. kInvalidInput for fewer than two
+/// keyframes, a wrong number of durations, or a non-positive or non-finite
+/// number; kUnderdetermined when the conditions leave a degree <= 4 polynomial
+/// free on an axis; kInconsistent when a keyframe contradicts itself.
+[[nodiscard]] ChainSolution solve_chain(const FlatConstants& k, std::span<const Keyframe> keyframes,
+                                        std::span<const double> durations_s);
+
+/// The same solve keeping its workspace between calls, for callers that solve
+/// many chains (the planner, the timing optimizer): after the first call of a
+/// size, no allocation. `out` is overwritten; its status is also returned.
+class ChainSolver {
+ public:
+  ChainSolver();
+  ~ChainSolver();
+  ChainSolver(ChainSolver&&) noexcept;
+  ChainSolver& operator=(ChainSolver&&) noexcept;
+
+  SolveStatus solve(const FlatConstants& k, std::span<const Keyframe> keyframes, std::span<const double> durations_s,
+                    ChainSolution& out);
+
+ private:
+  struct Workspace;
+  std::unique_ptr<Workspace> workspace_;
+};
+
+/// The same with durations taken from the keyframe times (which must increase strictly).
+[[nodiscard]] ChainSolution solve_chain(const FlatConstants& k, std::span<const Keyframe> keyframes);
+
+/// d(cost)/d(duration_i) of an optimal chain, analytically: the keyframe
+/// conditions do not depend on the durations, so by the envelope theorem the
+/// derivative is that of each segment's crackle at its fixed end jets.
+[[nodiscard]] std::vector<double> crackle_gradient(const Chain& chain);
+
+/// Largest combined lean (rad) and speed (m/s) over the whole chain.
+[[nodiscard]] double max_combined_lean_rad(const Chain& chain, double gravity_mps2);
+[[nodiscard]] double max_speed_mps(const Chain& chain, const FlatConstants& k);
+
+/// Limits a chain must respect. A non-positive or infinite speed limit is ignored.
+struct ChainLimits {
+  double lean_limit_rad = 0.0;
+  double speed_limit_mps = 0.0;
+};
+
+struct ChainStretch {
+  SolveStatus status = SolveStatus::kInvalidInput;
+  ChainSolution solution;
+  double stretch_factor = 1.0;  ///< All durations were multiplied by this (>= 1).
+  double max_lean_rad = 0.0;
+  double max_speed_mps = 0.0;
+};
+
+/// Scales all durations by the smallest common factor >= 1 (within 1%) for
+/// which the re-solved chain keeps its combined lean (and speed) within the
+/// limits: the two-keyframe stretch, generalized. kLeanLimitUnreachable when a
+/// keyframe fixes a lean or speed above its limit or no factor up to 1e4 works.
+[[nodiscard]] ChainStretch stretch_chain(const FlatConstants& k, std::span<const Keyframe> keyframes,
+                                         std::span<const double> durations_s, const ChainLimits& limits);
+
+}  // namespace flatnav

@@ -1,0 +1,281 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "flatnav/primitives/chain.hpp"
+#include "flatnav/primitives/time_scaling.hpp"
+#include "../test_support.hpp"
+
+namespace flatnav {
+namespace {
+
+using test::cmu;
+constexpr double kDeg = M_PI / 180.0;
+using Durations = std::vector<double>;
+
+KeyframeAxis position_only(double x) { return {x, std::nullopt, std::nullopt, std::nullopt, std::nullopt}; }
+KeyframeAxis at_rest(double x) { return {x, 0.0, 0.0, 0.0, 0.0}; }
+
+/// Rest at both ends, only positions in between (free interior derivatives).
+std::vector<Keyframe> waypoints(const std::vector<std::array<double, 2>>& points, double dt = 1.0) {
+  std::vector<Keyframe> keyframes;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const bool end = i == 0 || i + 1 == points.size();
+    keyframes.push_back({dt * i,
+                         {end ? at_rest(points[i][0]) : position_only(points[i][0]),
+                          end ? at_rest(points[i][1]) : position_only(points[i][1])}});
+  }
+  return keyframes;
+}
+
+using VecL = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
+using MatL = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+
+/// The whole chain as one dense KKT system on all 10 N coefficients of one axis, in long double.
+std::vector<Coefficients> dense_chain(const FlatConstants& k, const std::vector<Keyframe>& keyframes,
+                                      const std::vector<double>& durations, int axis) {
+  const int n = static_cast<int>(durations.size()), unknowns = 10 * n;
+  std::vector<VecL> rows;
+  std::vector<double> values;
+  auto jet_row = [&](int segment, double s, const FlatJet& weights) {
+    VecL row = VecL::Zero(unknowns);
+    for (int j = 0; j < 5; ++j) {
+      const Coefficients mono = monomial_derivative_row(s, j);
+      for (int c = 0; c < 10; ++c) row(10 * segment + c) += weights[j] * std::pow(durations[segment], -j) * mono[c];
+    }
+    return row;
+  };
+  for (int junction = 1; junction < n; ++junction) {
+    for (int j = 0; j < 5; ++j) {
+      FlatJet unit{};
+      unit[j] = 1.0;
+      rows.push_back(jet_row(junction - 1, 1.0, unit) - jet_row(junction, 0.0, unit));
+      values.push_back(0.0);
+    }
+  }
+  for (int kf = 0; kf <= n; ++kf) {
+    const KeyframeAxis& a = keyframes[kf].axes[axis];
+    const std::pair<Quantity, std::optional<double>> fixed[] = {{Quantity::kPosition, a.x_m},
+                                                               {Quantity::kVelocity, a.v_mps},
+                                                               {Quantity::kLean, a.lean_rad},
+                                                               {Quantity::kLeanRate, a.lean_rate_radps},
+                                                               {Quantity::kLeanAccel, a.lean_accel_radps2}};
+    for (const auto& [q, v] : fixed) {
+      if (!v) continue;
+      rows.push_back(kf < n ? jet_row(kf, 0.0, jet_weights(k, q)) : jet_row(n - 1, 1.0, jet_weights(k, q)));
+      values.push_back(*v);
+    }
+  }
+  const int m = static_cast<int>(rows.size());
+  const auto table = crackle_hessian();
+  MatL kkt = MatL::Zero(unknowns + m, unknowns + m);
+  VecL rhs = VecL::Zero(unknowns + m);
+  for (int s = 0; s < n; ++s)
+    for (int i = 0; i < 10; ++i)
+      for (int j = 0; j < 10; ++j) kkt(10 * s + i, 10 * s + j) = 2 * table[i][j] * std::pow(durations[s], -9) / table[9][9];
+  for (int r = 0; r < m; ++r) {
+    const long double scale = rows[r].cwiseAbs().maxCoeff();
+    kkt.block(unknowns + r, 0, 1, unknowns) = rows[r].transpose() / scale;
+    kkt.block(0, unknowns + r, unknowns, 1) = rows[r] / scale;
+    rhs(unknowns + r) = values[r] / scale;
+  }
+  const VecL solution = kkt.fullPivLu().solve(rhs);
+  std::vector<Coefficients> out(n);
+  for (int s = 0; s < n; ++s)
+    for (int c = 0; c < 10; ++c) out[s][c] = static_cast<double>(solution(10 * s + c));
+  return out;
+}
+
+void expect_matches_dense(const FlatConstants& k, const std::vector<Keyframe>& keyframes,
+                          const std::vector<double>& durations) {
+  const ChainSolution sol = solve_chain(k, keyframes, durations);
+  ASSERT_EQ(sol.status, SolveStatus::kOk);
+  for (int axis = 0; axis < 2; ++axis) {
+    const auto dense = dense_chain(k, keyframes, durations, axis);
+    for (std::size_t s = 0; s < durations.size(); ++s) {
+      const Segment& seg = axis == 0 ? sol.chain.segments[s].x : sol.chain.segments[s].y;
+      double scale = 1.0;
+      for (double c : dense[s]) scale = std::max(scale, std::abs(c));
+      for (int c = 0; c < 10; ++c) EXPECT_NEAR(seg.coefficients[c], dense[s][c], 1e-9 * scale) << "seg " << s;
+    }
+  }
+}
+
+TEST(Chain, EqualsTheDenseKktOnSmallChains) {
+  const FlatConstants k = cmu();
+  expect_matches_dense(k, waypoints({{0, 0}, {1, 0.5}, {1.5, 2}, {3, 2}}), {1.5, 2.0, 1.2});
+  // Mixed conditions: a lean and a velocity fixed in the middle, the final position free.
+  std::vector<Keyframe> mixed = waypoints({{0, 0}, {1, 1}, {2, 0}});
+  mixed[1].axes[0].lean_rad = 0.02;
+  mixed[1].axes[1].v_mps = 0.3;
+  mixed[2].axes[0].x_m.reset();
+  expect_matches_dense(k, mixed, {2.0, 1.7});
+}
+
+TEST(Chain, TwoKeyframesEqualTheSegmentQp) {
+  const FlatConstants k = cmu();
+  const Keyframe from{0.0, {KeyframeAxis{0.0, 0.8, 0.0, 0.0, 0.0}, KeyframeAxis{0.0, 0.0, 0.03, 0.0, 0.0}}};
+  const Keyframe to{3.0, {KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0}, at_rest(1.0)}};
+  const std::vector<Keyframe> keyframes{from, to};
+  const ChainSolution chain = solve_chain(k, keyframes);
+  const PlanarSolution segment = solve_planar(k, planar_problem(from, to), 3.0);
+  ASSERT_EQ(chain.status, SolveStatus::kOk);
+  ASSERT_EQ(segment.status, SolveStatus::kOk);
+  for (int c = 0; c < 10; ++c) {
+    EXPECT_NEAR(chain.chain.segments[0].x.coefficients[c], segment.segment.x.coefficients[c], 1e-9);
+    EXPECT_NEAR(chain.chain.segments[0].y.coefficients[c], segment.segment.y.coefficients[c], 1e-9);
+  }
+}
+
+double jump(const Segment& before, const Segment& after, int order) {
+  return after.derivative(0.0, order) - before.derivative(before.duration_s, order);
+}
+
+TEST(Chain, JunctionsAreC4AndFreeJunctionsC8) {
+  const FlatConstants k = cmu();
+  std::vector<Keyframe> keyframes = waypoints({{0, 0}, {1, 0.5}, {1.5, 2}, {3, 2}, {2, 1}});
+  Keyframe unconstrained;  // a junction with nothing fixed
+  unconstrained.t_s = 2.5;
+  keyframes.insert(keyframes.begin() + 3, unconstrained);
+  const ChainSolution sol = solve_chain(k, keyframes, Durations{1, 1.5, 1, 1, 1});
+  ASSERT_EQ(sol.status, SolveStatus::kOk);
+  const auto& segs = sol.chain.segments;
+  for (std::size_t i = 1; i < segs.size(); ++i) {
+    for (const auto& [a, b] : {std::pair{&segs[i - 1].x, &segs[i].x}, std::pair{&segs[i - 1].y, &segs[i].y}}) {
+      for (int order = 0; order <= 4; ++order) {  // shared jets: C4 everywhere
+        EXPECT_NEAR(jump(*a, *b, order), 0.0, 1e-9 * (1.0 + std::abs(b->derivative(0.0, order))));
+      }
+      // Natural conditions of the free derivatives: with only x = (r/l1)(S + (l1 - l2) S''/g) fixed,
+      // S^(5), S^(6) and S^(8) are continuous; with nothing fixed, everything up to S^(9).
+      const bool free_junction = i == 3;
+      for (int order = 5; order <= 9; ++order) {
+        const bool continuous = free_junction || order == 5 || order == 6 || order == 8;
+        const double scale = 1.0 + std::abs(b->derivative(0.0, order));
+        if (continuous) {
+          EXPECT_NEAR(jump(*a, *b, order), 0.0, 1e-6 * scale) << "junction " << i << " order " << order;
+        } else {
+          EXPECT_GT(std::abs(jump(*a, *b, order)), 1e-3 * scale) << "junction " << i << " order " << order;
+        }
+      }
+    }
+  }
+}
+
+TEST(Chain, KeyframeConditionsAreMet) {
+  const FlatConstants k = cmu();
+  std::vector<Keyframe> keyframes = waypoints({{0, 0}, {1, 0.5}, {1.5, 2}, {3, 2}});
+  keyframes[2].axes[1].lean_rad = -0.01;
+  keyframes[2].axes[0].v_mps = 0.2;
+  const ChainSolution sol = solve_chain(k, keyframes, Durations{1.0, 2.0, 1.5});
+  ASSERT_EQ(sol.status, SolveStatus::kOk);
+  const auto times = sol.chain.junction_times_s();
+  for (std::size_t j = 0; j < keyframes.size(); ++j) {
+    const std::size_t s = std::min(j, sol.chain.segments.size() - 1);
+    const double t = j < sol.chain.segments.size() ? 0.0 : sol.chain.segments[s].duration_s();
+    for (int axis = 0; axis < 2; ++axis) {
+      const Segment& seg = axis == 0 ? sol.chain.segments[s].x : sol.chain.segments[s].y;
+      const AxisState state = from_flat(k, seg.jet(t));
+      const KeyframeAxis& want = keyframes[j].axes[axis];
+      if (want.x_m) {
+        EXPECT_NEAR(state.x_m, *want.x_m, 1e-9);
+      }
+      if (want.v_mps) {
+        EXPECT_NEAR(state.v_mps, *want.v_mps, 1e-9);
+      }
+      if (want.lean_rad) {
+        EXPECT_NEAR(state.lean_rad, *want.lean_rad, 1e-12);
+      }
+      if (want.lean_rate_radps) {
+        EXPECT_NEAR(state.lean_rate_radps, *want.lean_rate_radps, 1e-10);
+      }
+      if (want.lean_accel_radps2) {
+        EXPECT_NEAR(state.lean_accel_radps2, *want.lean_accel_radps2, 1e-9);
+      }
+    }
+  }
+  EXPECT_NEAR(times.back(), 4.5, 1e-12);
+}
+
+TEST(Chain, ErrorPathsAreReported) {
+  const FlatConstants k = cmu();
+  auto keyframes = waypoints({{0, 0}, {1, 0}, {2, 0}});
+  EXPECT_EQ(solve_chain(k, keyframes, Durations{1.0}).status, SolveStatus::kInvalidInput);             // wrong count
+  EXPECT_EQ(solve_chain(k, keyframes, Durations{1.0, -1.0}).status, SolveStatus::kInvalidInput);       // negative
+  EXPECT_EQ(solve_chain(k, keyframes, Durations{1.0, NAN}).status, SolveStatus::kInvalidInput);
+  keyframes[2].t_s = 1.0;  // not strictly increasing
+  EXPECT_EQ(solve_chain(k, keyframes).status, SolveStatus::kInvalidInput);
+  auto nan_value = waypoints({{0, 0}, {1, 0}});
+  nan_value[1].axes[0].x_m = NAN;
+  EXPECT_EQ(solve_chain(k, nan_value).status, SolveStatus::kInvalidInput);
+  // Only leans everywhere: position and velocity stay free (fewer than 5 independent conditions on S).
+  std::vector<Keyframe> leans(3);
+  for (int i = 0; i < 3; ++i) {
+    leans[i].t_s = i;
+    for (auto& a : leans[i].axes) a = {std::nullopt, std::nullopt, 0.0, 0.0, 0.0};
+  }
+  EXPECT_EQ(solve_chain(k, leans).status, SolveStatus::kUnderdetermined);
+  EXPECT_EQ(solve_chain(k, std::vector<Keyframe>{keyframes[0]}, std::vector<double>{}).status,
+            SolveStatus::kInvalidInput);
+}
+
+TEST(Chain, CrackleGradientMatchesFiniteDifferences) {
+  const FlatConstants k = cmu();
+  const auto keyframes = waypoints({{0, 0}, {1, 0.5}, {1.5, 2}, {3, 2}});
+  const std::vector<double> durations{1.3, 2.1, 1.7};
+  const ChainSolution sol = solve_chain(k, keyframes, durations);
+  ASSERT_EQ(sol.status, SolveStatus::kOk);
+  const std::vector<double> gradient = crackle_gradient(sol.chain);
+  ASSERT_EQ(gradient.size(), durations.size());
+  for (std::size_t i = 0; i < durations.size(); ++i) {
+    const double h = 1e-5 * durations[i];
+    auto plus = durations, minus = durations;
+    plus[i] += h;
+    minus[i] -= h;
+    const double numeric = (solve_chain(k, keyframes, plus).cost - solve_chain(k, keyframes, minus).cost) / (2 * h);
+    EXPECT_NEAR(gradient[i], numeric, 1e-6 * std::abs(numeric) + 1e-9) << "segment " << i;
+  }
+}
+
+TEST(Chain, StretchMeetsLeanAndSpeedLimitsTightly) {
+  const FlatConstants k = cmu();
+  const auto keyframes = waypoints({{0, 0}, {1, 0.5}, {1.5, 2}, {3, 2}});
+  const std::vector<double> durations{0.8, 0.8, 0.8};
+  const ChainLimits limits{5 * kDeg, 1.0};
+  const ChainStretch r = stretch_chain(k, keyframes, durations, limits);
+  ASSERT_EQ(r.status, SolveStatus::kOk);
+  EXPECT_GT(r.stretch_factor, 1.0);
+  EXPECT_LE(max_combined_lean_rad(r.solution.chain, k.gravity_mps2), limits.lean_limit_rad * (1 + 1e-9));
+  EXPECT_LE(max_speed_mps(r.solution.chain, k), limits.speed_limit_mps * (1 + 1e-9));
+  std::vector<double> shorter = durations;
+  for (double& d : shorter) d *= r.stretch_factor / 1.01;
+  const ChainSolution tight = solve_chain(k, keyframes, shorter);
+  EXPECT_TRUE(max_combined_lean_rad(tight.chain, k.gravity_mps2) > limits.lean_limit_rad ||
+              max_speed_mps(tight.chain, k) > limits.speed_limit_mps);
+}
+
+TEST(Chain, StretchReportsAFixedLeanAboveTheLimit) {
+  const FlatConstants k = cmu();
+  auto keyframes = waypoints({{0, 0}, {1, 0}, {2, 0}});
+  keyframes[1].axes[0].lean_rad = 6 * kDeg;
+  EXPECT_EQ(stretch_chain(k, keyframes, Durations{1, 1}, {5 * kDeg, 1.0}).status, SolveStatus::kLeanLimitUnreachable);
+}
+
+TEST(Chain, HundredThousandKeyframesSolve) {
+  const FlatConstants k = cmu();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::vector<std::array<double, 2>> points{{0, 0}};
+  for (int i = 1; i < 100000; ++i) points.push_back({points.back()[0] + 0.5 + u(rng), points.back()[1] + u(rng)});
+  const auto keyframes = waypoints(points);
+  const ChainSolution sol = solve_chain(k, keyframes);
+  ASSERT_EQ(sol.status, SolveStatus::kOk);
+  for (std::size_t j : {std::size_t{1}, std::size_t{50000}, std::size_t{99998}}) {
+    EXPECT_NEAR(from_flat(k, sol.chain.segments[j].x.jet(0.0)).x_m, points[j][0], 1e-8);
+    EXPECT_NEAR(from_flat(k, sol.chain.segments[j].y.jet(0.0)).x_m, points[j][1], 1e-8);
+  }
+  EXPECT_NEAR(from_flat(k, sol.chain.segments.back().x.jet(1.0)).v_mps, 0.0, 1e-7);
+}
+
+}  // namespace
+}  // namespace flatnav
