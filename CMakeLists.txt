@@ -20,6 +20,9 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(CLI11 2 REQUIRED)
+# NLopt (libnlopt-dev): Debian ships two CMake configs of that name, so find the C library directly.
+find_library(NLOPT_LIBRARY nlopt REQUIRED)
+find_path(NLOPT_INCLUDE_DIR nlopt.h REQUIRED)
 
 add_subdirectory(primitives)
 add_subdirectory(apps)

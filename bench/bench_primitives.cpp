@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "flatnav/primitives/auto_timing.hpp"
 #include "flatnav/primitives/chain.hpp"
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
@@ -105,6 +106,21 @@ void BM_ChainTwoAxes(benchmark::State& state) {
       double(segments), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_ChainTwoAxes)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+
+// Automatic timing of a 20-keyframe 2-D chain at the CMU limits (target <= 5 ms).
+void BM_AutoTiming20Keyframes(benchmark::State& state) {
+  const FlatConstants k = flat_constants(RobotModel{});
+  const std::vector<Keyframe> keyframes = random_waypoints(19);
+  const AutoTimingOptions options{{5.0 * M_PI / 180.0, 1.0}};
+  int evaluations = 0;
+  for (auto _ : state) {
+    const AutoTimingResult r = auto_time_chain(k, keyframes, options);
+    evaluations = r.evaluations;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["evaluations"] = evaluations;
+}
+BENCHMARK(BM_AutoTiming20Keyframes)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace flatnav

@@ -3,7 +3,7 @@
 # equality-constrained QP, time scaling and lean-limit stretching, and, at the
 # edge, the YAML/CSV readers and writers for robots, requests and trajectories.
 # Everything else in flatnav builds on this library; it depends only on Eigen
-# (math) and yaml-cpp (I/O files).
+# (math), NLopt (the timing optimizer) and yaml-cpp (I/O files).
 add_library(flatnav_primitives
   src/robot_model.cpp
   src/flat_map.cpp
@@ -13,6 +13,7 @@ add_library(flatnav_primitives
   src/planar_extrema.cpp
   src/keyframe.cpp
   src/chain.cpp
+  src/auto_timing.cpp
   src/trajectory_sampling.cpp
   src/io/robot_yaml.cpp
   src/io/trajectory_request.cpp
@@ -23,4 +24,5 @@ add_library(flatnav::primitives ALIAS flatnav_primitives)
 target_include_directories(flatnav_primitives PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(flatnav_primitives PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(flatnav_primitives PUBLIC Eigen3::Eigen PRIVATE yaml-cpp ${NLOPT_LIBRARY})
+target_include_directories(flatnav_primitives SYSTEM PRIVATE ${NLOPT_INCLUDE_DIR})

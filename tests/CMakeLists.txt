@@ -17,6 +17,7 @@ flatnav_test(test_primitives
   primitives/test_time_scaling.cpp
   primitives/test_io.cpp
   primitives/test_chain.cpp
+  primitives/test_auto_timing.cpp
 )
 
 # The solve must not touch the heap: compile the QP with Eigen's allocation

@@ -210,13 +210,14 @@ class ReducedFactor {
       if (j + 1 < n) diagonal += blocks[j].a00;
       Mat5 reduced = pattern.fixed == 0 ? diagonal : Mat5(pattern.basis.transpose() * diagonal * pattern.basis);
       for (int d = kJet - pattern.rank; d < kJet; ++d) reduced(d, d) = 1.0;  // decoupled dummies
-      const double scale = reduced.diagonal().cwiseAbs().maxCoeff();
+      const Vec5 own = reduced.diagonal();  // each direction's cost before elimination
       reduced -= carried;
       const Eigen::LLT<Mat5> llt(reduced);
       if (llt.info() != Eigen::Success) return SolveStatus::kUnderdetermined;
       l_[j] = llt.matrixL();
+      // A pivot that elimination reduced to nothing (relative to its own cost) is a free direction.
       for (int d = 0; d < kJet; ++d) {
-        if (!(l_[j](d, d) * l_[j](d, d) > kPivotTolerance * scale)) return SolveStatus::kUnderdetermined;
+        if (!(l_[j](d, d) * l_[j](d, d) > kPivotTolerance * own(d))) return SolveStatus::kUnderdetermined;
       }
       if (j + 1 < n) {
         const Pattern& next = patterns[axis.mask[j + 1]];
@@ -422,6 +423,16 @@ double max_speed_mps(const Chain& chain, const FlatConstants& k) {
   return worst;
 }
 
+bool keyframes_exceed_limits(std::span<const Keyframe> keyframes, const ChainLimits& limits) {
+  const bool limit_speed = std::isfinite(limits.speed_limit_mps) && limits.speed_limit_mps > 0.0;
+  for (const Keyframe& kf : keyframes) {
+    const double lean = std::hypot(kf.axes[0].lean_rad.value_or(0.0), kf.axes[1].lean_rad.value_or(0.0));
+    const double speed = std::hypot(kf.axes[0].v_mps.value_or(0.0), kf.axes[1].v_mps.value_or(0.0));
+    if (lean > limits.lean_limit_rad || (limit_speed && speed > limits.speed_limit_mps)) return true;
+  }
+  return false;
+}
+
 ChainStretch stretch_chain(const FlatConstants& k, std::span<const Keyframe> keyframes,
                            std::span<const double> durations_s, const ChainLimits& limits) {
   ChainStretch result;
@@ -448,14 +459,9 @@ ChainStretch stretch_chain(const FlatConstants& k, std::span<const Keyframe> key
   }
   const double first_ratio = measure(first);
   if (first_ratio <= 1.0) return finish(std::move(first), 1.0);
-  // A fixed lean or speed above its limit stays there whatever the timing.
-  for (const Keyframe& kf : keyframes) {
-    const double lean = std::hypot(kf.axes[0].lean_rad.value_or(0.0), kf.axes[1].lean_rad.value_or(0.0));
-    const double speed = std::hypot(kf.axes[0].v_mps.value_or(0.0), kf.axes[1].v_mps.value_or(0.0));
-    if (lean > limits.lean_limit_rad || (limit_speed && speed > limits.speed_limit_mps)) {
-      result.status = SolveStatus::kLeanLimitUnreachable;
-      return result;
-    }
+  if (keyframes_exceed_limits(keyframes, limits)) {
+    result.status = SolveStatus::kLeanLimitUnreachable;
+    return result;
   }
 
   std::vector<double> scaled(durations_s.begin(), durations_s.end());

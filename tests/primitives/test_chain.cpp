@@ -87,6 +87,7 @@ std::vector<Coefficients> dense_chain(const FlatConstants& k, const std::vector<
   return out;
 }
 
+/// Relative error of the coefficient vector of every segment against the dense KKT: at most 1e-9.
 void expect_matches_dense(const FlatConstants& k, const std::vector<Keyframe>& keyframes,
                           const std::vector<double>& durations) {
   const ChainSolution sol = solve_chain(k, keyframes, durations);
@@ -95,9 +96,8 @@ void expect_matches_dense(const FlatConstants& k, const std::vector<Keyframe>& k
     const auto dense = dense_chain(k, keyframes, durations, axis);
     for (std::size_t s = 0; s < durations.size(); ++s) {
       const Segment& seg = axis == 0 ? sol.chain.segments[s].x : sol.chain.segments[s].y;
-      double scale = 1.0;
-      for (double c : dense[s]) scale = std::max(scale, std::abs(c));
-      for (int c = 0; c < 10; ++c) EXPECT_NEAR(seg.coefficients[c], dense[s][c], 1e-9 * scale) << "seg " << s;
+      const Eigen::VectorXd mine = test::as_vector(seg.coefficients), reference = test::as_vector(dense[s]);
+      EXPECT_LE((mine - reference).norm(), 1e-9 * reference.norm()) << "axis " << axis << " segment " << s;
     }
   }
 }
@@ -111,6 +111,33 @@ TEST(Chain, EqualsTheDenseKktOnSmallChains) {
   mixed[1].axes[1].v_mps = 0.3;
   mixed[2].axes[0].x_m.reset();
   expect_matches_dense(k, mixed, {2.0, 1.7});
+}
+
+TEST(Chain, WidelyDifferentDurationsStayOptimal) {
+  // Durations 400 times apart weigh the segments' crackle 400^9 apart: a dense KKT loses its
+  // constraints here, so check optimality directly: pinning any junction's full state to a
+  // perturbed value (which splits the chain there) never gives a lower cost.
+  const FlatConstants k = cmu();
+  const auto keyframes = waypoints({{0, 0}, {0.05, 0.02}, {1, 0.5}, {8, 4}, {8.2, 4.1}});
+  const std::vector<double> durations{0.05, 1.0, 20.0, 0.3};
+  const ChainSolution sol = solve_chain(k, keyframes, durations);
+  ASSERT_EQ(sol.status, SolveStatus::kOk);
+  for (std::size_t j = 1; j + 1 < keyframes.size(); ++j) {
+    EXPECT_NEAR(from_flat(k, sol.chain.segments[j].x.jet(0.0)).x_m, *keyframes[j].axes[0].x_m, 1e-9);
+    const AxisState x = from_flat(k, sol.chain.segments[j].x.jet(0.0));
+    const AxisState y = from_flat(k, sol.chain.segments[j].y.jet(0.0));
+    for (double dv : {-1e-3, 0.0, 1e-3}) {
+      auto pinned = keyframes;
+      pinned[j] = keyframe_at_state(keyframes[j].t_s, {x.x_m, x.v_mps + dv, x.lean_rad, x.lean_rate_radps,
+                                                       x.lean_accel_radps2}, y);
+      const ChainSolution other = solve_chain(k, pinned, durations);
+      ASSERT_EQ(other.status, SolveStatus::kOk);
+      EXPECT_GE(other.cost, sol.cost * (1 - 1e-9)) << "junction " << j << " dv " << dv;
+      if (dv == 0.0) {
+        EXPECT_NEAR(other.cost, sol.cost, 1e-6 * sol.cost);
+      }
+    }
+  }
 }
 
 TEST(Chain, TwoKeyframesEqualTheSegmentQp) {

@@ -81,6 +81,9 @@ struct ChainLimits {
   double speed_limit_mps = 0.0;
 };
 
+/// True when a keyframe fixes a combined lean or speed above its limit: no timing can meet it.
+[[nodiscard]] bool keyframes_exceed_limits(std::span<const Keyframe> keyframes, const ChainLimits& limits);
+
 struct ChainStretch {
   SolveStatus status = SolveStatus::kInvalidInput;
   ChainSolution solution;
