@@ -9,7 +9,7 @@ namespace {
 std::string number(double value) {
   if (!std::isfinite(value)) return "null";  // JSON has no NaN or infinity
   char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.10g", value);
+  std::snprintf(buffer, sizeof buffer, "%.12g", value);
   return buffer;
 }
 

@@ -81,6 +81,14 @@ std::string axes(const Frame& f, const Panel& panel) {
   return out;
 }
 
+std::string markers(const Frame& f, const Series& s) {
+  std::string out;
+  for (std::size_t i = 0; i < std::min(s.xs.size(), s.ys.size()); ++i) {
+    out += "<circle cx='" + fmt(f.px(s.xs[i])) + "' cy='" + fmt(f.py(s.ys[i])) + "' r='3.5' fill='" + s.color + "'/>\n";
+  }
+  return out;
+}
+
 std::string polyline(const Frame& f, const Series& s) {
   std::string points;
   const std::size_t n = std::min(s.xs.size(), s.ys.size());
@@ -98,9 +106,13 @@ std::string legend(const Frame& f, const Panel& panel) {
   for (auto it = panel.series.rbegin(); it != panel.series.rend(); ++it) {
     const double w = 7.0 * it->label.size() + 26;
     x -= w;
-    out += "<line x1='" + fmt(x) + "' y1='" + fmt(f.top - 12) + "' x2='" + fmt(x + 16) + "' y2='" +
-           fmt(f.top - 12) + "' stroke='" + it->color + "' stroke-width='2'" +
-           (it->dashed ? " stroke-dasharray='4,3'" : "") + "/>\n";
+    if (it->points) {
+      out += "<circle cx='" + fmt(x + 8) + "' cy='" + fmt(f.top - 12) + "' r='3.5' fill='" + it->color + "'/>\n";
+    } else {
+      out += "<line x1='" + fmt(x) + "' y1='" + fmt(f.top - 12) + "' x2='" + fmt(x + 16) + "' y2='" +
+             fmt(f.top - 12) + "' stroke='" + it->color + "' stroke-width='2'" +
+             (it->dashed ? " stroke-dasharray='4,3'" : "") + "/>\n";
+    }
     out += "<text x='" + fmt(x + 20) + "' y='" + fmt(f.top - 8) + "' font-size='11'>" + escape(it->label) +
            "</text>\n";
   }
@@ -146,7 +158,7 @@ std::string render_panels(const std::string& title, const std::vector<Panel>& pa
     f.y.pad();
     if (panel.equal_aspect) equalize(f);
     out += axes(f, panel);
-    for (const Series& s : panel.series) out += polyline(f, s);
+    for (const Series& s : panel.series) out += s.points ? markers(f, s) : polyline(f, s);
     out += legend(f, panel);
   }
   return out + "</svg>\n";

@@ -13,6 +13,7 @@ struct Series {
   std::vector<double> xs;
   std::vector<double> ys;
   bool dashed = false;
+  bool points = false;             ///< Draw markers at the points instead of a line.
 };
 
 struct Panel {

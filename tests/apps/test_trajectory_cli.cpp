@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -75,7 +76,8 @@ TEST(TrajectoryCli, RestToRestMeetsItsKeyframesAndTheLeanLimit) {
   const CliRun r = flatnav("trajectory --request " + kRequests + "rest_to_rest.yaml --out " + csv.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const double duration = json_number(r.out, "duration_s");
-  EXPECT_GT(json_number(r.out, "stretch_factor"), 1.0);  // 2.2 m in 3 s needs more than 5 degrees
+  EXPECT_GT(json_number(r.out, "stretch_factor"), 1.0);  // 1 m in 2 s needs more than 5 degrees
+  EXPECT_EQ(json_number(r.out, "segments"), 1.0);
   EXPECT_LE(json_number(r.out, "max_lean_deg"), 5.0 + 1e-6);
   EXPECT_GE(json_number(r.out, "solve_time_us"), 0.0);
   EXPECT_EQ(slurp(csv).substr(0, slurp(csv).find('\n')), kTrajectoryCsvHeader);
@@ -84,8 +86,8 @@ TEST(TrajectoryCli, RestToRestMeetsItsKeyframesAndTheLeanLimit) {
   EXPECT_EQ(rows.front().t_s, 0.0);
   EXPECT_NEAR(rows.back().t_s, duration, 1e-9);
   for (std::size_t i = 1; i + 1 < rows.size(); ++i) ASSERT_NEAR(rows[i].t_s - rows[i - 1].t_s, 0.002, 1e-9);
-  EXPECT_NEAR(rows.back().x.x_m, 2.0, 1e-8);
-  EXPECT_NEAR(rows.back().y.x_m, 1.0, 1e-8);
+  EXPECT_NEAR(rows.back().x.x_m, 1.0, 1e-8);
+  EXPECT_NEAR(rows.back().y.x_m, 0.0, 1e-8);
   EXPECT_NEAR(rows.back().x.v_mps, 0.0, 1e-8);
   double max_lean = 0.0;
   for (const auto& row : rows) max_lean = std::max(max_lean, std::hypot(row.x.lean_rad, row.y.lean_rad));
@@ -123,6 +125,67 @@ TEST(TrajectoryCli, CsvSatisfiesTheEquationsOfMotion) {
   EXPECT_LT(worst_torque, 1e-3);
   EXPECT_NEAR(rows.front().x.v_mps, 0.8, 1e-9);
   EXPECT_NEAR(rows.back().x.v_mps, 0.0, 1e-8);
+}
+
+double max_speed(const std::vector<TrajectorySample>& rows) {
+  double best = 0.0;
+  for (const auto& row : rows) best = std::max(best, std::hypot(row.x.v_mps, row.y.v_mps));
+  return best;
+}
+
+double max_lean(const std::vector<TrajectorySample>& rows) {
+  double best = 0.0;
+  for (const auto& row : rows) best = std::max(best, std::hypot(row.x.lean_rad, row.y.lean_rad));
+  return best;
+}
+
+TEST(TrajectoryCli, TwoKeyframesFarApartAreStretchedToTheSpeedLimitToo) {
+  const fs::path csv = work_dir() / "far.csv";
+  const fs::path request = write("far.yaml", "lean_limit_deg: 5\nkeyframes:\n"
+                                             "  - {t: 0, x: [0, 0], v: [0, 0], lean: [0, 0], lean_rate: [0, 0], lean_accel: [0, 0]}\n"
+                                             "  - {t: 3, x: [6, 0], v: [0, 0], lean: [0, 0], lean_rate: [0, 0], lean_accel: [0, 0]}\n");
+  const CliRun r = flatnav("trajectory --request " + request.string() + " --out " + csv.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = read_trajectory_csv(csv.string());
+  EXPECT_LE(max_speed(rows), 1.0 + 1e-6);
+  EXPECT_GT(max_speed(rows), 0.99);  // no more stretch than the speed needs
+  EXPECT_LE(max_lean(rows), 5 * M_PI / 180 + 1e-9);
+  EXPECT_NEAR(rows.back().x.x_m, 6.0, 1e-8);
+}
+
+TEST(TrajectoryCli, ChainRequestPassesEveryKeyframeWithinTheLimits) {
+  const fs::path csv = work_dir() / "chain.csv";
+  const CliRun r = flatnav("trajectory --request " + kRequests + "waypoints.yaml --out " + csv.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(json_number(r.out, "segments"), 4.0);
+  const auto rows = read_trajectory_csv(csv.string());
+  EXPECT_LE(max_lean(rows), 5 * M_PI / 180 * (1 + 1e-6));
+  EXPECT_LE(max_speed(rows), 1.0 + 1e-6);
+  // The keyframe positions are passed in order, at the stretched keyframe times.
+  const double stretch = json_number(r.out, "stretch_factor");
+  const double xs[] = {0, 1, 2, 3, 3}, ys[] = {0, 0.5, 0, 1, 2.5};
+  for (int j = 0; j < 5; ++j) {
+    const double t = 2.0 * j * stretch;
+    const auto nearest = std::min_element(rows.begin(), rows.end(), [&](const auto& a, const auto& b) {
+      return std::abs(a.t_s - t) < std::abs(b.t_s - t);
+    });
+    ASSERT_LT(std::abs(nearest->t_s - t), 0.002);
+    EXPECT_NEAR(nearest->x.x_m, xs[j], 0.003) << "keyframe " << j;  // within one 2 ms step at <= 1 m/s
+    EXPECT_NEAR(nearest->y.x_m, ys[j], 0.003) << "keyframe " << j;
+  }
+}
+
+TEST(TrajectoryCli, AutoTimeChoosesDurationsWithinTheLimits) {
+  const fs::path csv = work_dir() / "auto.csv";
+  const CliRun r = flatnav("trajectory --request " + kRequests + "auto_time.yaml --out " + csv.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(json_number(r.out, "segments"), 6.0);
+  const auto rows = read_trajectory_csv(csv.string());
+  EXPECT_LE(max_lean(rows), 5 * M_PI / 180 * (1 + 1e-6));
+  EXPECT_LE(max_speed(rows), 1.0 + 1e-6);
+  EXPECT_NEAR(rows.back().x.x_m, 0.0, 1e-8);
+  EXPECT_NEAR(rows.back().y.x_m, 1.0, 1e-8);
+  EXPECT_NEAR(rows.back().t_s, json_number(r.out, "duration_s"), 1e-9);
 }
 
 TEST(TrajectoryCli, SvgIsWrittenWhenAsked) {
@@ -183,6 +246,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"nan_dt", kGoodHead + kGoodTail, "--dt nan", 2},
         BadCase{"zero_lean_limit", "lean_limit_deg: 0\n" + kGoodHead + kGoodTail, "", 2},
         BadCase{"missing_robot", kGoodHead + kGoodTail, "--robot /nonexistent/robot.yaml", 2},
+        BadCase{"auto_time_without_positions", "auto_time: true\n" + kGoodHead + "  - {v: [0, 0]}\n", "", 2},
+        BadCase{"auto_time_not_bool", "auto_time: maybe\n" + kGoodHead + kGoodTail, "", 2},
+        BadCase{"chain_missing_time", kGoodHead + "  - {x: [1, 0]}\n" + kGoodTail, "", 2},
+        BadCase{"negative_smoothness", "smoothness_weight: -1\n" + kGoodHead + kGoodTail, "", 2},
         BadCase{"unknown_option", kGoodHead + kGoodTail, "--frobnicate 3", 2},
         BadCase{"lean_limit_unreachable",
                 "lean_limit_deg: 5\nkeyframes:\n  - {t: 0, x: [0, 0], v: [0, 0], lean: [0.2, 0], lean_rate: [0, 0], "

@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "flatnav/primitives/chain.hpp"
 #include "flatnav/primitives/segment.hpp"
 
 namespace flatnav {
@@ -28,5 +29,8 @@ struct TrajectorySample {
 /// Preconditions: dt_s > 0, finite.
 [[nodiscard]] std::vector<TrajectorySample> sample_trajectory(const FlatConstants& k, const PlanarSegment& segment,
                                                               double start_time_s, double dt_s);
+
+/// The same over a whole chain, from chain.start_time_s to its end.
+[[nodiscard]] std::vector<TrajectorySample> sample_trajectory(const FlatConstants& k, const Chain& chain, double dt_s);
 
 }  // namespace flatnav

@@ -12,7 +12,10 @@
 //     - t: 3.0
 //       x: [2.0, ~]              # ~: free on that axis alone; an absent key: free on both
 //
-// Keyframe times must increase strictly.
+// Keyframe times must increase strictly. Any number of keyframes (2 or more).
+// With `auto_time: true` only the first keyframe needs a `t` (others are
+// ignored), every keyframe must give x: [x, y], and the durations are chosen
+// (see auto_timing.hpp); `smoothness_weight` (default 1) trades time for smoothness.
 
 #include <optional>
 #include <string>
@@ -24,6 +27,8 @@ namespace flatnav {
 
 struct TrajectoryRequest {
   std::optional<double> lean_limit_rad;  ///< Stretch time until the combined lean stays within it.
+  bool auto_time = false;                ///< Choose the durations; keyframe times after the first are ignored.
+  std::optional<double> smoothness_weight;
   std::vector<Keyframe> keyframes;
 };
 
