@@ -20,11 +20,13 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(CLI11 2 REQUIRED)
+find_package(octomap 1.9 REQUIRED)
 # NLopt (libnlopt-dev): Debian ships two CMake configs of that name, so find the C library directly.
 find_library(NLOPT_LIBRARY nlopt REQUIRED)
 find_path(NLOPT_INCLUDE_DIR nlopt.h REQUIRED)
 
 add_subdirectory(primitives)
+add_subdirectory(maps)
 add_subdirectory(apps)
 
 if(FLATNAV_BUILD_TESTS)

@@ -6,9 +6,13 @@ add_library(flatnav_apps
   svg_plot.cpp
   json_line.cpp
   common.cpp
+  map_command.cpp
+  map_view.cpp
+  raster.cpp
 )
 target_include_directories(flatnav_apps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(flatnav_apps PUBLIC flatnav::primitives)
+find_package(PNG REQUIRED)
+target_link_libraries(flatnav_apps PUBLIC flatnav::primitives flatnav::maps PRIVATE PNG::PNG)
 
 add_executable(flatnav main.cpp)
 target_link_libraries(flatnav PRIVATE flatnav_apps CLI11::CLI11)

@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "flatnav/primitives/io/input_error.hpp"
+#include "map_command.hpp"
 #include "trajectory_command.hpp"
 
 namespace {
@@ -26,6 +27,21 @@ void add_trajectory(CLI::App& app, flatnav::apps::TrajectoryOptions& options) {
   cmd->add_option("--svg", options.svg_path, "Also draw the trajectory (path, position, velocity, lean) as SVG");
 }
 
+void add_map(CLI::App& app, flatnav::apps::MapOptions& options) {
+  CLI::App* cmd = app.add_subcommand(
+      "map",
+      "Load a map (ROS map_server .yaml, Moving AI .map, OctoMap .bt/.ot), print a JSON line with its size, cell "
+      "counts and largest clearance, and optionally draw it.");
+  cmd->add_option("--map", options.map_path, "Map file")->required();
+  cmd->add_option("--robot", options.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  cmd->add_option("--svg", options.svg_path, "Draw the map (occupied, unknown, free shaded by clearance) as SVG");
+  cmd->add_option("--height-band", options.height_band,
+                  "OctoMap only: ZMIN,ZMAX in metres of the slice projected to 2-D (default: 0.1 to the robot's "
+                  "height)");
+  cmd->add_option("--resolution", options.resolution_m, "Moving AI only: metres per cell (default 1)");
+  cmd->add_flag("--unknown-free", options.unknown_is_free, "Treat unknown cells as free (default: obstacles)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -34,6 +50,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   flatnav::apps::TrajectoryOptions trajectory;
   add_trajectory(app, trajectory);
+  flatnav::apps::MapOptions map;
+  add_map(app, map);
 
   try {
     app.parse(argc, argv);
@@ -50,6 +68,7 @@ int main(int argc, char** argv) {
 
   try {
     if (app.got_subcommand("trajectory")) return flatnav::apps::run_trajectory(trajectory, std::cout, std::cerr);
+    if (app.got_subcommand("map")) return flatnav::apps::run_map(map, std::cout, std::cerr);
   } catch (const flatnav::InputError& e) {
     std::cerr << "flatnav: " << e.what() << "\n";
     return kExitBadInput;

@@ -24,5 +24,5 @@ add_library(flatnav::primitives ALIAS flatnav_primitives)
 target_include_directories(flatnav_primitives PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(flatnav_primitives PUBLIC Eigen3::Eigen PRIVATE yaml-cpp ${NLOPT_LIBRARY})
+target_link_libraries(flatnav_primitives PUBLIC Eigen3::Eigen yaml-cpp PRIVATE ${NLOPT_LIBRARY})
 target_include_directories(flatnav_primitives SYSTEM PRIVATE ${NLOPT_INCLUDE_DIR})

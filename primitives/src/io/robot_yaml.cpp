@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "yaml_helpers.hpp"
+#include "flatnav/primitives/io/yaml_helpers.hpp"
 
 namespace flatnav {
 namespace {

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "yaml_helpers.hpp"
+#include "flatnav/primitives/io/yaml_helpers.hpp"
 
 namespace flatnav {
 namespace {

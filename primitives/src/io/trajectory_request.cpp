@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "yaml_helpers.hpp"
+#include "flatnav/primitives/io/yaml_helpers.hpp"
 
 namespace flatnav {
 namespace {

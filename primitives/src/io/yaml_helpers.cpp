@@ -1,4 +1,4 @@
-#include "yaml_helpers.hpp"
+#include "flatnav/primitives/io/yaml_helpers.hpp"
 
 #include <cmath>
 #include <filesystem>

@@ -1,5 +1,5 @@
 #pragma once
-// Internal helpers for reading YAML input strictly: every failure becomes an
+// Helpers for the readers of every module (not part of the math API): reading YAML input strictly: every failure becomes an
 // InputError that names the source and the offending key.
 
 #include <yaml-cpp/yaml.h>

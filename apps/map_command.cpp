@@ -1,0 +1,63 @@
+#include "map_command.hpp"
+
+#include <cmath>
+#include <ostream>
+#include <sstream>
+
+#include "common.hpp"
+#include "flatnav/maps/clearance.hpp"
+#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/primitives/io/input_error.hpp"
+#include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "json_line.hpp"
+#include "map_view.hpp"
+
+namespace flatnav::apps {
+
+std::pair<double, double> parse_pair(const std::string& text, const std::string& option) {
+  std::istringstream in(text);
+  double a = 0.0, b = 0.0;
+  char comma = 0;
+  in >> a >> comma >> b;
+  const bool parsed = !in.fail() && comma == ',' && (in >> std::ws).eof();
+  if (!parsed || !std::isfinite(a) ||
+      !std::isfinite(b)) {
+    throw InputError(option, "expected two finite numbers as A,B, got '" + text + "'");
+  }
+  return {a, b};
+}
+
+int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
+  const RobotModel robot = load_robot(options.robot_path);
+  MapLoadOptions load;
+  if (options.resolution_m) {
+    require_positive("--resolution", *options.resolution_m);
+    load.moving_ai_resolution_m = *options.resolution_m;
+  }
+  if (!options.height_band.empty()) {
+    const auto [z_min, z_max] = parse_pair(options.height_band, "--height-band");
+    if (!(z_max > z_min)) throw InputError("--height-band", "ZMAX must be above ZMIN");
+    load.z_min_m = z_min;
+    load.z_max_m = z_max;
+  }
+  const OccupancyGrid grid = load_map(options.map_path, robot, load);
+  const ClearanceField field(grid, !options.unknown_is_free);
+  const CellCounts counts = count_cells(grid);
+  if (!options.svg_path.empty()) {
+    write_file_atomically(options.svg_path, map_svg(options.map_path, grid, field, robot.footprint_radius_m));
+  }
+  out << JsonLine()
+             .add("width", static_cast<long>(grid.width))
+             .add("height", static_cast<long>(grid.height))
+             .add("resolution_m", grid.resolution_m)
+             .add_array("origin", {grid.origin_x_m, grid.origin_y_m})
+             .add("free_cells", counts.free)
+             .add("occupied_cells", counts.occupied)
+             .add("unknown_cells", counts.unknown)
+             .add("max_clearance_m", field.max_clearance_m())
+             .str()
+      << "\n";
+  return 0;
+}
+
+}  // namespace flatnav::apps

@@ -1,0 +1,24 @@
+#pragma once
+// `flatnav map`: load a map, report its cells and clearance, optionally draw it.
+
+#include <iosfwd>
+#include <optional>
+#include <string>
+
+namespace flatnav::apps {
+
+struct MapOptions {
+  std::string map_path;
+  std::string robot_path;
+  std::string svg_path;
+  std::string height_band;                 ///< "ZMIN,ZMAX" for OctoMap files; empty: the robot's height.
+  std::optional<double> resolution_m;      ///< For Moving AI maps (default 1 m).
+  bool unknown_is_free = false;
+};
+
+int run_map(const MapOptions& options, std::ostream& out, std::ostream& err);
+
+/// Parses "A,B" into two finite numbers; InputError naming `option` otherwise.
+std::pair<double, double> parse_pair(const std::string& text, const std::string& option);
+
+}  // namespace flatnav::apps

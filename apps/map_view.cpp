@@ -1,0 +1,122 @@
+#include "map_view.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "raster.hpp"
+#include "svg_plot.hpp"
+
+namespace flatnav::apps {
+namespace {
+
+constexpr int kMaxPixels = 1600;
+
+std::string fmt(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  return buffer;
+}
+
+/// Free cells fade from orange (the footprint cannot fit) through yellow to white at 1.5 m.
+Rgb free_colour(double clearance_m, double radius_m) {
+  if (clearance_m < radius_m) return {246, 178, 107};
+  const double t = std::min(1.0, (clearance_m - radius_m) / 1.5);
+  return {255, static_cast<std::uint8_t>(236 + 19 * t), static_cast<std::uint8_t>(179 + 76 * t)};
+}
+
+Raster render(const OccupancyGrid& grid, const ClearanceField& field, double radius_m, int block) {
+  Raster raster;
+  raster.width = (grid.width + block - 1) / block;
+  raster.height = (grid.height + block - 1) / block;
+  raster.pixels.resize(std::size_t(raster.width) * raster.height);
+  for (int py = 0; py < raster.height; ++py) {
+    for (int px = 0; px < raster.width; ++px) {
+      // A block shows its most important cell: occupied, then unknown, then the least clearance.
+      int rank = -1;
+      double clearance = 1e30;
+      for (int dy = 0; dy < block; ++dy) {
+        const int iy = grid.height - 1 - (py * block + dy);
+        if (iy < 0) continue;
+        for (int dx = 0; dx < block && px * block + dx < grid.width; ++dx) {
+          const int ix = px * block + dx;
+          const Cell c = grid.at(ix, iy);
+          const int r = c == Cell::kOccupied ? 2 : c == Cell::kUnknown ? 1 : 0;
+          rank = std::max(rank, r);
+          if (c == Cell::kFree) clearance = std::min(clearance, double(field.cell_distance_m(ix, iy)));
+        }
+      }
+      raster.pixels[std::size_t(py) * raster.width + px] = rank == 2   ? Rgb{40, 40, 40}
+                                                           : rank == 1 ? Rgb{170, 170, 178}
+                                                                       : free_colour(clearance, radius_m);
+    }
+  }
+  return raster;
+}
+
+}  // namespace
+
+std::string map_svg(const std::string& title, const OccupancyGrid& grid, const ClearanceField& field,
+                    double footprint_radius_m, const std::vector<MapPath>& paths) {
+  const int block = std::max(1, (std::max(grid.width, grid.height) + kMaxPixels - 1) / kMaxPixels);
+  const Raster raster = render(grid, field, footprint_radius_m, block);
+  const double width_m = grid.width * grid.resolution_m, height_m = grid.height * grid.resolution_m;
+  const double scale = std::min(1000.0 / width_m, 800.0 / height_m);  // px per metre
+  const double left = 70, top = 50, w = width_m * scale, h = height_m * scale;
+  auto px = [&](double x) { return left + (x - grid.origin_x_m) * scale; };
+  auto py = [&](double y) { return top + h - (y - grid.origin_y_m) * scale; };
+  std::string out = "<?xml version='1.0' encoding='UTF-8'?>\n<svg xmlns='http://www.w3.org/2000/svg' width='" +
+                    fmt(w + left + 30) + "' height='" + fmt(h + top + 90) + "' font-family='sans-serif'>\n";
+  out += "<rect width='100%' height='100%' fill='#fafafa'/>\n";
+  out += "<text x='" + fmt(left) + "' y='24' font-size='16' font-weight='bold'>" + title + "</text>\n";
+  out += "<image x='" + fmt(left) + "' y='" + fmt(top) + "' width='" + fmt(w) + "' height='" + fmt(h) +
+         "' preserveAspectRatio='none' style='image-rendering:pixelated' href='data:image/png;base64," +
+         base64(encode_png(raster)) + "'/>\n";
+  out += "<rect x='" + fmt(left) + "' y='" + fmt(top) + "' width='" + fmt(w) + "' height='" + fmt(h) +
+         "' fill='none' stroke='#444'/>\n";
+  for (double t : nice_ticks(grid.origin_x_m, grid.origin_x_m + width_m)) {
+    out += "<text x='" + fmt(px(t)) + "' y='" + fmt(top + h + 15) + "' font-size='11' text-anchor='middle'>" + fmt(t) +
+           "</text>\n";
+  }
+  for (double t : nice_ticks(grid.origin_y_m, grid.origin_y_m + height_m)) {
+    out += "<text x='" + fmt(left - 6) + "' y='" + fmt(py(t) + 4) + "' font-size='11' text-anchor='end'>" + fmt(t) +
+           "</text>\n";
+  }
+  out += "<text x='" + fmt(left + w / 2) + "' y='" + fmt(top + h + 32) +
+         "' font-size='11' text-anchor='middle'>x (m)</text>\n";
+  for (const MapPath& path : paths) {
+    std::string points;
+    const std::size_t stride = std::max<std::size_t>(1, path.xs.size() / 4000);
+    for (std::size_t i = 0; i < path.xs.size(); i += stride) points += fmt(px(path.xs[i])) + "," + fmt(py(path.ys[i])) + " ";
+    out += "<polyline fill='none' stroke='" + path.color + "' stroke-width='2' points='" + points + "'/>\n";
+  }
+  // Metre scale bar and legend.
+  const std::vector<double> ticks = nice_ticks(0.0, width_m / 4, 1);
+  const double bar_m = ticks.size() > 1 ? ticks[1] : std::max(grid.resolution_m, width_m / 5);
+  const double bar_y = top + h + 55;
+  out += "<line x1='" + fmt(left) + "' y1='" + fmt(bar_y) + "' x2='" + fmt(left + bar_m * scale) + "' y2='" +
+         fmt(bar_y) + "' stroke='black' stroke-width='3'/>\n";
+  out += "<text x='" + fmt(left + bar_m * scale + 8) + "' y='" + fmt(bar_y + 4) + "' font-size='12'>" + fmt(bar_m) +
+         " m</text>\n";
+  const std::pair<const char*, const char*> legend[] = {{"#282828", "occupied"},
+                                                        {"#aaaab2", "unknown"},
+                                                        {"#f6b26b", "footprint does not fit"},
+                                                        {"#ffecb3", "free, near obstacles"},
+                                                        {"#ffffff", "free, 1.5 m or more"}};
+  double x = left + bar_m * scale + 80;
+  for (const auto& [colour, label] : legend) {
+    out += "<rect x='" + fmt(x) + "' y='" + fmt(bar_y - 8) + "' width='14' height='14' fill='" + colour +
+           "' stroke='#888'/>\n<text x='" + fmt(x + 18) + "' y='" + fmt(bar_y + 4) + "' font-size='12'>" + label +
+           "</text>\n";
+    x += 30 + 7.0 * std::string(label).size();
+  }
+  for (const MapPath& path : paths) {
+    out += "<line x1='" + fmt(x) + "' y1='" + fmt(bar_y) + "' x2='" + fmt(x + 16) + "' y2='" + fmt(bar_y) +
+           "' stroke='" + path.color + "' stroke-width='2'/>\n<text x='" + fmt(x + 20) + "' y='" + fmt(bar_y + 4) +
+           "' font-size='12'>" + path.label + "</text>\n";
+    x += 40 + 7.0 * path.label.size();
+  }
+  return out + "</svg>\n";
+}
+
+}  // namespace flatnav::apps

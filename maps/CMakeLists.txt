@@ -1,0 +1,21 @@
+# maps: the worlds flatnav plans in. A 2-D occupancy grid and its readers
+# (ROS map_server YAML + PGM, Moving AI .map, OctoMap .bt/.ot projected over a
+# height band), the exact Euclidean clearance field, the round-footprint check,
+# continuous collision checking of flat-output trajectories (stepping by the
+# clearance, never by a fixed step), and the 8-connected grid distance field
+# the planner's heuristic uses. Builds on primitives (segments and chains).
+add_library(flatnav_maps
+  src/occupancy_grid.cpp
+  src/clearance.cpp
+  src/collision.cpp
+  src/distance_field.cpp
+  src/io/map_server.cpp
+  src/io/moving_ai.cpp
+  src/io/octomap_reader.cpp
+  src/io/map_loader.cpp
+)
+add_library(flatnav::maps ALIAS flatnav_maps)
+target_include_directories(flatnav_maps PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(flatnav_maps PUBLIC flatnav::primitives PRIVATE octomap octomath)

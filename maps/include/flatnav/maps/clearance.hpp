@@ -1,0 +1,47 @@
+#pragma once
+// The clearance field: the exact Euclidean distance transform of the blocking
+// cells (Felzenszwalb & Huttenlocher, linear time), in metres, and the round
+// footprint check against it. Outside the map counts as blocked: a plan must
+// stay on its map.
+
+#include <vector>
+
+#include "flatnav/maps/occupancy_grid.hpp"
+
+namespace flatnav {
+
+class ClearanceField {
+ public:
+  /// Distances for `grid`; unknown cells block unless unknown_is_obstacle is false.
+  ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstacle = true);
+
+  /// Centre-to-centre distance from cell (ix, iy) to the nearest blocking cell, m (0 in one).
+  [[nodiscard]] float cell_distance_m(int ix, int iy) const { return distance_m_[std::size_t(iy) * width_ + ix]; }
+
+  /// A guaranteed lower bound on the distance from a world point to any blocking cell
+  /// (as a filled square) or to the outside of the map, m; 0 outside or inside a blocking cell.
+  /// It is the cell's EDT value less the point's offset from its cell centre and half a cell diagonal.
+  [[nodiscard]] double clearance_lower_bound_m(double x_m, double y_m) const;
+
+  /// True when a disk of this radius at the point surely touches nothing.
+  [[nodiscard]] bool footprint_free(double x_m, double y_m, double radius_m) const {
+    return clearance_lower_bound_m(x_m, y_m) > radius_m;
+  }
+
+  [[nodiscard]] double max_clearance_m() const { return max_clearance_m_; }
+  [[nodiscard]] int width() const { return width_; }
+  [[nodiscard]] int height() const { return height_; }
+  [[nodiscard]] double resolution_m() const { return resolution_m_; }
+
+ private:
+  int width_ = 0, height_ = 0;
+  double resolution_m_ = 0.0, origin_x_m_ = 0.0, origin_y_m_ = 0.0;
+  double max_clearance_m_ = 0.0;
+  std::vector<float> distance_m_;
+};
+
+/// The 1-D squared Euclidean distance transform of f (f = 0 at sites, a large number elsewhere),
+/// written to d; v and z are scratch of size n and n + 1. Exposed for tests.
+void squared_distance_transform_1d(const double* f, int n, double* d, int* v, double* z);
+
+}  // namespace flatnav

@@ -1,0 +1,32 @@
+#pragma once
+// Continuous collision checking of flat-output trajectories against a
+// clearance field. Not sampling at a fixed step: from each checked instant the
+// next is as far ahead as the robot can travel within its remaining clearance
+// at a guaranteed speed bound (a Bernstein bound on the ball velocity of the
+// segment), so no obstacle, however thin, can be jumped.
+
+#include "flatnav/maps/clearance.hpp"
+#include "flatnav/primitives/chain.hpp"
+
+namespace flatnav {
+
+struct CollisionReport {
+  bool collision_free = true;
+  double first_contact_s = 0.0;  ///< Time (chain clock) of the first contact; valid when !collision_free.
+  double min_clearance_m = 0.0;  ///< Smallest footprint clearance seen (lower bound minus radius), m.
+  double min_clearance_time_s = 0.0;
+  long steps = 0;                ///< Instants checked.
+};
+
+/// A guaranteed upper bound on |(vx, vy)| of the ball over a segment, m/s.
+[[nodiscard]] double speed_bound_mps(const PlanarSegment& segment, const FlatConstants& k);
+
+/// Bound on |p(s)| over [0, 1] of a polynomial from its Bernstein coefficients (convex hull property).
+[[nodiscard]] double bernstein_abs_bound(const std::array<double, kNumCoefficients>& monomial);
+
+/// Checks the round footprint along the whole chain. A point counts as contact
+/// when its clearance lower bound is within `tolerance_m` of the radius.
+[[nodiscard]] CollisionReport check_collision(const ClearanceField& field, const Chain& chain, const FlatConstants& k,
+                                              double footprint_radius_m, double tolerance_m = 1e-3);
+
+}  // namespace flatnav

@@ -1,0 +1,81 @@
+#include "flatnav/maps/clearance.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace flatnav {
+namespace {
+constexpr double kFar = 1e20;  // "no site": larger than any squared distance on a map
+}
+
+void squared_distance_transform_1d(const double* f, int n, double* d, int* v, double* z) {
+  // Lower envelope of the parabolas (q - p)^2 + f(p) (Felzenszwalb & Huttenlocher 2012).
+  int k = 0;
+  v[0] = 0;
+  z[0] = -std::numeric_limits<double>::infinity();
+  z[1] = std::numeric_limits<double>::infinity();
+  for (int q = 1; q < n; ++q) {
+    double s = ((f[q] + double(q) * q) - (f[v[k]] + double(v[k]) * v[k])) / (2.0 * q - 2.0 * v[k]);
+    while (s <= z[k]) {
+      --k;
+      s = ((f[q] + double(q) * q) - (f[v[k]] + double(v[k]) * v[k])) / (2.0 * q - 2.0 * v[k]);
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = std::numeric_limits<double>::infinity();
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q) ++k;
+    const double dq = q - v[k];
+    d[q] = dq * dq + f[v[k]];
+  }
+}
+
+ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstacle)
+    : width_(grid.width),
+      height_(grid.height),
+      resolution_m_(grid.resolution_m),
+      origin_x_m_(grid.origin_x_m),
+      origin_y_m_(grid.origin_y_m) {
+  // A ring of blocked cells around the map makes the outside an obstacle.
+  const int w = width_ + 2, h = height_ + 2;
+  std::vector<double> squared(std::size_t(w) * h, kFar);
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      const bool border = ix == 0 || iy == 0 || ix == w - 1 || iy == h - 1;
+      if (border || blocks(grid.at(ix - 1, iy - 1), unknown_is_obstacle)) squared[std::size_t(iy) * w + ix] = 0.0;
+    }
+  }
+  const int longest = std::max(w, h);
+  std::vector<double> f(longest), d(longest), z(longest + 1);
+  std::vector<int> v(longest);
+  for (int ix = 0; ix < w; ++ix) {  // columns
+    for (int iy = 0; iy < h; ++iy) f[iy] = squared[std::size_t(iy) * w + ix];
+    squared_distance_transform_1d(f.data(), h, d.data(), v.data(), z.data());
+    for (int iy = 0; iy < h; ++iy) squared[std::size_t(iy) * w + ix] = d[iy];
+  }
+  distance_m_.resize(std::size_t(width_) * height_);
+  for (int iy = 1; iy < h - 1; ++iy) {  // rows, keeping the interior
+    double* row = &squared[std::size_t(iy) * w];
+    squared_distance_transform_1d(row, w, d.data(), v.data(), z.data());
+    for (int ix = 1; ix < w - 1; ++ix) {
+      const double metres = std::sqrt(d[ix]) * resolution_m_;
+      distance_m_[std::size_t(iy - 1) * width_ + (ix - 1)] = static_cast<float>(metres);
+      max_clearance_m_ = std::max(max_clearance_m_, metres);
+    }
+  }
+}
+
+double ClearanceField::clearance_lower_bound_m(double x_m, double y_m) const {
+  const double fx = (x_m - origin_x_m_) / resolution_m_, fy = (y_m - origin_y_m_) / resolution_m_;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
+  const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
+  const double offset = std::hypot(fx - (ix + 0.5), fy - (iy + 0.5)) * resolution_m_;
+  const double bound = cell_distance_m(ix, iy) - offset - resolution_m_ * M_SQRT1_2;
+  return std::max(0.0, bound);
+}
+
+}  // namespace flatnav

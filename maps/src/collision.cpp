@@ -1,0 +1,84 @@
+#include "flatnav/maps/collision.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flatnav {
+namespace {
+
+/// Ball position of both axes as unit-time polynomials: (r/lambda1)(S + (lambda1 - lambda2) S''/g).
+PlanarPolynomial position_curve(const PlanarSegment& segment, const FlatConstants& k) {
+  const double t = segment.duration_s();
+  const double to_x = k.radius_m / k.lambda1;
+  const double lean = to_x * (k.lambda1 - k.lambda2) / (k.gravity_mps2 * t * t);
+  PlanarPolynomial curve;
+  for (auto [c, out] : {std::pair{&segment.x.coefficients, &curve.x}, std::pair{&segment.y.coefficients, &curve.y}}) {
+    for (int i = 0; i < kNumCoefficients; ++i) (*out)[i] = to_x * (*c)[i];
+    for (int i = 2; i < kNumCoefficients; ++i) (*out)[i - 2] += lean * i * (i - 1) * (*c)[i];
+  }
+  return curve;
+}
+
+double horner(const std::array<double, kNumCoefficients>& c, double s) {
+  double value = c[kNumCoefficients - 1];
+  for (int i = kNumCoefficients - 2; i >= 0; --i) value = value * s + c[i];
+  return value;
+}
+
+}  // namespace
+
+double bernstein_abs_bound(const std::array<double, kNumCoefficients>& a) {
+  constexpr int n = kNumCoefficients - 1;
+  double binomial[kNumCoefficients][kNumCoefficients] = {};
+  for (int i = 0; i <= n; ++i) {
+    binomial[i][0] = 1.0;
+    for (int j = 1; j <= i; ++j) binomial[i][j] = binomial[i - 1][j - 1] + (j < i ? binomial[i - 1][j] : 0.0);
+  }
+  double bound = 0.0;
+  for (int i = 0; i <= n; ++i) {
+    double b = 0.0;  // b_i = sum_k C(i,k) / C(n,k) a_k
+    for (int k = 0; k <= i; ++k) b += binomial[i][k] / binomial[n][k] * a[k];
+    bound = std::max(bound, std::abs(b));
+  }
+  return bound;
+}
+
+double speed_bound_mps(const PlanarSegment& segment, const FlatConstants& k) {
+  const PlanarPolynomial v = velocity_curve(segment, k);
+  return std::hypot(bernstein_abs_bound(v.x), bernstein_abs_bound(v.y));
+}
+
+CollisionReport check_collision(const ClearanceField& field, const Chain& chain, const FlatConstants& k,
+                                double footprint_radius_m, double tolerance_m) {
+  CollisionReport report;
+  report.min_clearance_m = std::numeric_limits<double>::infinity();
+  double segment_start_s = chain.start_time_s;
+  for (const PlanarSegment& segment : chain.segments) {
+    const double duration_s = segment.duration_s();
+    const PlanarPolynomial position = position_curve(segment, k);
+    const double speed = std::max(speed_bound_mps(segment, k), 1e-9);
+    double t_s = 0.0;
+    while (true) {
+      const double s = t_s / duration_s;
+      const double clearance =
+          field.clearance_lower_bound_m(horner(position.x, s), horner(position.y, s)) - footprint_radius_m;
+      ++report.steps;
+      if (clearance < report.min_clearance_m) {
+        report.min_clearance_m = clearance;
+        report.min_clearance_time_s = segment_start_s + t_s;
+      }
+      if (clearance <= tolerance_m) {
+        report.collision_free = false;
+        report.first_contact_s = segment_start_s + t_s;
+        return report;
+      }
+      if (t_s >= duration_s) break;
+      // Within clearance / speed the footprint cannot reach anything.
+      t_s = std::min(duration_s, t_s + clearance / speed);
+    }
+    segment_start_s += duration_s;
+  }
+  return report;
+}
+
+}  // namespace flatnav

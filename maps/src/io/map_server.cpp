@@ -1,0 +1,144 @@
+#include <yaml-cpp/yaml.h>
+
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+
+#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/primitives/io/yaml_helpers.hpp"
+
+namespace flatnav {
+namespace {
+
+/// Next whitespace-separated token of a PGM header, skipping # comments.
+std::string header_token(const std::string& bytes, std::size_t& pos, const std::string& source) {
+  while (pos < bytes.size()) {
+    if (std::isspace(static_cast<unsigned char>(bytes[pos]))) {
+      ++pos;
+    } else if (bytes[pos] == '#') {
+      while (pos < bytes.size() && bytes[pos] != '\n') ++pos;
+    } else {
+      break;
+    }
+  }
+  const std::size_t start = pos;
+  while (pos < bytes.size() && !std::isspace(static_cast<unsigned char>(bytes[pos]))) ++pos;
+  if (start == pos) throw InputError(source, "truncated PGM header");
+  return bytes.substr(start, pos - start);
+}
+
+int header_number(const std::string& bytes, std::size_t& pos, const std::string& source, const char* what) {
+  const std::string token = header_token(bytes, pos, source);
+  if (token.size() > 9 || token.find_first_not_of("0123456789") != std::string::npos) {
+    throw InputError(source, std::string("PGM ") + what + " is not a positive whole number: '" + token + "'");
+  }
+  return std::stoi(token);
+}
+
+enum class Mode { kTrinary, kScale, kRaw };
+
+Cell classify(int value, int maxval, bool negate, double occupied, double free, Mode mode) {
+  const int v = maxval == 255 ? value : static_cast<int>(std::lround(255.0 * value / maxval));
+  const int shade = negate ? 255 - v : v;
+  if (mode == Mode::kRaw) return v == 255 ? Cell::kUnknown : v >= 50 ? Cell::kOccupied : Cell::kFree;
+  const double p = (255.0 - shade) / 255.0;
+  if (p > occupied) return Cell::kOccupied;
+  if (p < free) return Cell::kFree;
+  if (mode == Mode::kTrinary) return Cell::kUnknown;
+  return p >= 0.5 ? Cell::kOccupied : Cell::kFree;
+}
+
+double threshold(const YAML::Node& root, const char* key, double fallback, const std::string& source) {
+  const auto value = io::optional_number(root, key, source, "");
+  if (!value) return fallback;
+  if (*value < 0.0 || *value > 1.0) throw InputError(source, std::string(key) + " must be within [0, 1]");
+  return *value;
+}
+
+}  // namespace
+
+PgmImage parse_pgm(const std::string& bytes, const std::string& source) {
+  if (bytes.size() < 2 || bytes[0] != 'P' || (bytes[1] != '5' && bytes[1] != '2')) {
+    throw InputError(source, "not a PGM image (expected P5 or P2)");
+  }
+  const bool binary = bytes[1] == '5';
+  std::size_t pos = 2;
+  PgmImage image;
+  image.width = header_number(bytes, pos, source, "width");
+  image.height = header_number(bytes, pos, source, "height");
+  image.maxval = header_number(bytes, pos, source, "maxval");
+  if (image.width <= 0 || image.height <= 0) throw InputError(source, "PGM width and height must be positive");
+  if (image.maxval < 1 || image.maxval > 255) throw InputError(source, "PGM maxval must be 1..255 (8-bit images only)");
+  const std::size_t count = std::size_t(image.width) * image.height;
+  if (count > std::size_t(1) << 28) throw InputError(source, "PGM image is too large");
+  image.pixels.resize(count);
+  if (binary) {
+    ++pos;  // exactly one whitespace byte ends the header
+    if (bytes.size() < pos + count) throw InputError(source, "truncated PGM: fewer pixels than width x height");
+    for (std::size_t i = 0; i < count; ++i) {
+      image.pixels[i] = static_cast<unsigned char>(bytes[pos + i]);
+      if (image.pixels[i] > image.maxval) throw InputError(source, "PGM pixel above maxval");
+    }
+  } else {
+    for (std::size_t i = 0; i < count; ++i) {
+      image.pixels[i] = header_number(bytes, pos, source, "pixel");
+      if (image.pixels[i] > image.maxval) throw InputError(source, "PGM pixel above maxval");
+    }
+  }
+  return image;
+}
+
+OccupancyGrid read_map_server(const std::string& yaml_path) {
+  const YAML::Node root = io::parse_yaml_map(io::read_text_file(yaml_path), yaml_path);
+  io::reject_unknown_keys(root, {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"},
+                          yaml_path, "");
+  const YAML::Node image_node = root["image"];
+  if (!image_node.IsDefined() || !image_node.IsScalar()) throw InputError(yaml_path, "image is missing");
+  const auto resolution = io::optional_number(root, "resolution", yaml_path, "");
+  if (!resolution) throw InputError(yaml_path, "resolution is missing");
+  if (*resolution <= 0.0) throw InputError(yaml_path, "resolution must be positive");
+  const YAML::Node origin = root["origin"];
+  double origin_xy[2] = {0.0, 0.0};
+  if (origin.IsDefined()) {
+    if (!origin.IsSequence() || origin.size() < 2 || origin.size() > 3) {
+      throw InputError(yaml_path, "origin must be [x, y, yaw]");
+    }
+    for (int i = 0; i < 2; ++i) origin_xy[i] = io::to_finite_number(origin[i], yaml_path, "origin");
+    if (origin.size() == 3 && io::to_finite_number(origin[2], yaml_path, "origin yaw") != 0.0) {
+      throw InputError(yaml_path, "rotated maps (origin yaw != 0) are not supported");
+    }
+  }
+  const double occupied = threshold(root, "occupied_thresh", 0.65, yaml_path);
+  const double free = threshold(root, "free_thresh", 0.196, yaml_path);
+  if (free > occupied) throw InputError(yaml_path, "free_thresh must not exceed occupied_thresh");
+  const auto negate_number = io::optional_number(root, "negate", yaml_path, "");
+  const bool negate = negate_number.value_or(0.0) != 0.0;
+  Mode mode = Mode::kTrinary;
+  if (const YAML::Node m = root["mode"]; m.IsDefined()) {
+    const std::string name = m.IsScalar() ? m.Scalar() : "";
+    if (name == "trinary") mode = Mode::kTrinary;
+    else if (name == "scale") mode = Mode::kScale;
+    else if (name == "raw") mode = Mode::kRaw;
+    else throw InputError(yaml_path, "mode must be trinary, scale or raw");
+  }
+
+  const std::filesystem::path image_path =
+      std::filesystem::path(yaml_path).parent_path() / std::filesystem::path(image_node.Scalar());
+  const PgmImage image = parse_pgm(io::read_text_file(image_path.string()), image_path.string());
+  OccupancyGrid grid;
+  grid.width = image.width;
+  grid.height = image.height;
+  grid.resolution_m = *resolution;
+  grid.origin_x_m = origin_xy[0];
+  grid.origin_y_m = origin_xy[1];
+  grid.cells.resize(image.pixels.size());
+  for (int row = 0; row < image.height; ++row) {  // image rows are top-down, grid rows bottom-up
+    for (int ix = 0; ix < image.width; ++ix) {
+      grid.at(ix, image.height - 1 - row) =
+          classify(image.pixels[std::size_t(row) * image.width + ix], image.maxval, negate, occupied, free, mode);
+    }
+  }
+  return grid;
+}
+
+}  // namespace flatnav

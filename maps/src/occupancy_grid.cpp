@@ -1,0 +1,22 @@
+#include "flatnav/maps/occupancy_grid.hpp"
+
+#include <cmath>
+
+namespace flatnav {
+
+CellIndex OccupancyGrid::cell_of(double x_m, double y_m) const {
+  return {static_cast<int>(std::floor((x_m - origin_x_m) / resolution_m)),
+          static_cast<int>(std::floor((y_m - origin_y_m) / resolution_m))};
+}
+
+CellCounts count_cells(const OccupancyGrid& grid) {
+  CellCounts counts;
+  for (Cell c : grid.cells) {
+    if (c == Cell::kFree) ++counts.free;
+    else if (c == Cell::kOccupied) ++counts.occupied;
+    else ++counts.unknown;
+  }
+  return counts;
+}
+
+}  // namespace flatnav
