@@ -66,7 +66,7 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
   auto px = [&](double x) { return left + (x - grid.origin_x_m) * scale; };
   auto py = [&](double y) { return top + h - (y - grid.origin_y_m) * scale; };
   std::string out = "<?xml version='1.0' encoding='UTF-8'?>\n<svg xmlns='http://www.w3.org/2000/svg' width='" +
-                    fmt(w + left + 30) + "' height='" + fmt(h + top + 90) + "' font-family='sans-serif'>\n";
+                    fmt(std::max(w + left + 30, 1100.0)) + "' height='" + fmt(h + top + 90) + "' font-family='sans-serif'>\n";
   out += "<rect width='100%' height='100%' fill='#fafafa'/>\n";
   out += "<text x='" + fmt(left) + "' y='24' font-size='16' font-weight='bold'>" + title + "</text>\n";
   out += "<image x='" + fmt(left) + "' y='" + fmt(top) + "' width='" + fmt(w) + "' height='" + fmt(h) +
@@ -91,8 +91,9 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
     out += "<polyline fill='none' stroke='" + path.color + "' stroke-width='2' points='" + points + "'/>\n";
   }
   // Metre scale bar and legend.
-  const std::vector<double> ticks = nice_ticks(0.0, width_m / 4, 1);
-  const double bar_m = ticks.size() > 1 ? ticks[1] : std::max(grid.resolution_m, width_m / 5);
+  // The largest 1, 2 or 5 times a power of ten up to a quarter of the map's width.
+  const double quarter = width_m / 4, power = std::pow(10.0, std::floor(std::log10(quarter)));
+  const double bar_m = quarter >= 5 * power ? 5 * power : quarter >= 2 * power ? 2 * power : power;
   const double bar_y = top + h + 55;
   out += "<line x1='" + fmt(left) + "' y1='" + fmt(bar_y) + "' x2='" + fmt(left + bar_m * scale) + "' y2='" +
          fmt(bar_y) + "' stroke='black' stroke-width='3'/>\n";
