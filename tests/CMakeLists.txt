@@ -42,3 +42,20 @@ add_dependencies(test_cli flatnav)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 30)
 # Assertions must be live for Eigen's allocation guard to fire in a Release build.
 target_compile_options(test_qp_no_allocation PRIVATE -UNDEBUG)
+
+add_executable(test_maps
+  maps/test_map_readers.cpp
+  maps/test_clearance.cpp
+  maps/test_collision.cpp
+  maps/test_distance_field.cpp
+)
+target_link_libraries(test_maps PRIVATE flatnav::maps octomap octomath GTest::gtest_main)
+target_compile_definitions(test_maps PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_maps DISCOVERY_TIMEOUT 30)
+
+add_executable(test_map_cli apps/test_map_cli.cpp)
+target_link_libraries(test_map_cli PRIVATE GTest::gtest_main)
+target_compile_definitions(test_map_cli PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>"
+                                                 FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_map_cli flatnav)
+gtest_discover_tests(test_map_cli DISCOVERY_TIMEOUT 30)

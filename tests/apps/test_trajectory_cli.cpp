@@ -10,49 +10,14 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli_support.hpp"
 #include "flatnav/primitives/io/trajectory_csv.hpp"
 #include "flatnav/primitives/robot_model.hpp"
 
 namespace flatnav {
 namespace {
 
-namespace fs = std::filesystem;
-
-struct CliRun {
-  int exit_code;
-  std::string out;
-  std::string err;
-};
-
-fs::path work_dir() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("flatnav_cli_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-CliRun flatnav(const std::string& args) {
-  const fs::path out = work_dir() / "stdout.txt", err = work_dir() / "stderr.txt";
-  const std::string command = std::string("timeout 10 ") + FLATNAV_EXE + " " + args + " >" + out.string() + " 2>" +
-                              err.string() + " </dev/null";
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-}
-
-fs::path write(const std::string& name, const std::string& text) {
-  const fs::path p = work_dir() / name;
-  std::ofstream(p) << text;
-  return p;
-}
+using namespace flatnav::cli_test;
 
 const std::string kRequests = FLATNAV_SOURCE_DIR "/config/requests/";
 

@@ -1,0 +1,98 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "flatnav/maps/clearance.hpp"
+#include "maps_test_support.hpp"
+
+namespace flatnav {
+namespace {
+
+OccupancyGrid random_grid(int w, int h, double density, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::bernoulli_distribution blocked(density);
+  OccupancyGrid g = test::free_grid(w, h, 0.1);
+  g.origin_x_m = -1.0;
+  g.origin_y_m = 2.0;
+  for (Cell& c : g.cells) c = blocked(rng) ? (blocked(rng) ? Cell::kOccupied : Cell::kUnknown) : Cell::kFree;
+  return g;
+}
+
+/// Brute force: centre distance to the nearest blocking cell or the ring outside the map, m.
+double brute_force_distance(const OccupancyGrid& g, int ix, int iy, bool unknown_blocks) {
+  double best = 1e30;
+  for (int y = -1; y <= g.height; ++y) {
+    for (int x = -1; x <= g.width; ++x) {
+      const bool outside = !g.contains(x, y);
+      if (outside || blocks(g.at(x, y), unknown_blocks)) best = std::min(best, std::hypot(x - ix, y - iy));
+    }
+  }
+  return best * g.resolution_m;
+}
+
+TEST(Clearance, EdtEqualsBruteForce) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const OccupancyGrid g = random_grid(23, 17, 0.08, seed);
+    for (bool unknown_blocks : {true, false}) {
+      const ClearanceField field(g, unknown_blocks);
+      double max_seen = 0.0;
+      for (int iy = 0; iy < g.height; ++iy) {
+        for (int ix = 0; ix < g.width; ++ix) {
+          const double expected = brute_force_distance(g, ix, iy, unknown_blocks);
+          ASSERT_NEAR(field.cell_distance_m(ix, iy), expected, 1e-6) << ix << "," << iy;
+          max_seen = std::max(max_seen, expected);
+        }
+      }
+      EXPECT_NEAR(field.max_clearance_m(), max_seen, 1e-6);
+    }
+  }
+}
+
+TEST(Clearance, LowerBoundNeverExceedsTheTrueDistanceAndIsTight) {
+  const OccupancyGrid g = random_grid(30, 30, 0.05, 7);
+  const ClearanceField field(g);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(g.origin_x_m, g.origin_x_m + 3.0), uy(g.origin_y_m, g.origin_y_m + 3.0);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double x = ux(rng), y = uy(rng);
+    // True distance from the point to every blocking square (and the outside of the map).
+    double truth = std::min({x - g.origin_x_m, g.origin_x_m + 3.0 - x, y - g.origin_y_m, g.origin_y_m + 3.0 - y});
+    for (int iy = 0; iy < g.height; ++iy) {
+      for (int ix = 0; ix < g.width; ++ix) {
+        if (!blocks(g.at(ix, iy), true)) continue;
+        const double x0 = g.origin_x_m + ix * 0.1, y0 = g.origin_y_m + iy * 0.1;
+        const double dx = std::max({x0 - x, 0.0, x - x0 - 0.1}), dy = std::max({y0 - y, 0.0, y - y0 - 0.1});
+        truth = std::min(truth, std::hypot(dx, dy));
+      }
+    }
+    const double bound = field.clearance_lower_bound_m(x, y);
+    ASSERT_LE(bound, truth + 1e-9);
+    ASSERT_GE(bound, truth - 2 * g.resolution_m - 1e-9);
+  }
+}
+
+TEST(Clearance, FootprintCheckAndOutsideTheMap) {
+  OccupancyGrid g = test::free_grid(40, 40, 0.05);  // 2 m x 2 m, wall on the column at x = 1.0 m
+  for (int iy = 0; iy < 40; ++iy) g.at(20, iy) = Cell::kOccupied;
+  const ClearanceField field(g);
+  EXPECT_TRUE(field.footprint_free(0.5, 1.0, 0.25));
+  EXPECT_FALSE(field.footprint_free(0.85, 1.0, 0.25));   // 0.15 m from the wall
+  EXPECT_FALSE(field.footprint_free(0.1, 1.0, 0.25));    // 0.1 m from the map's edge
+  EXPECT_EQ(field.clearance_lower_bound_m(-1.0, 1.0), 0.0);
+  EXPECT_EQ(field.clearance_lower_bound_m(1.02, 1.0), 0.0);  // inside the wall
+}
+
+TEST(Clearance, OneDimensionalTransformMatchesDefinition) {
+  const double big = 1e20;
+  const double f[7] = {big, 0, big, big, big, 0, big};
+  double d[7];
+  int v[7];
+  double z[8];
+  squared_distance_transform_1d(f, 7, d, v, z);
+  const double expected[7] = {1, 0, 1, 4, 1, 0, 1};
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(d[i], expected[i]);
+}
+
+}  // namespace
+}  // namespace flatnav

@@ -1,0 +1,97 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "flatnav/maps/collision.hpp"
+#include "flatnav/primitives/time_scaling.hpp"
+#include "maps_test_support.hpp"
+
+namespace flatnav {
+namespace {
+
+const FlatConstants kCmu = flat_constants(RobotModel{});
+
+Chain rest_to_rest(double x0, double y0, double x1, double y1, double duration_s) {
+  const Keyframe from{0.0, {KeyframeAxis{x0, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{y0, 0.0, 0.0, 0.0, 0.0}}};
+  const Keyframe to{duration_s, {KeyframeAxis{x1, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{y1, 0.0, 0.0, 0.0, 0.0}}};
+  const std::vector<Keyframe> keyframes{from, to};
+  return solve_chain(kCmu, keyframes).chain;
+}
+
+/// 10 m x 4 m at 5 cm with a one-cell wall across at x = 6 m.
+OccupancyGrid walled_room() {
+  OccupancyGrid g = test::free_grid(200, 80, 0.05);
+  for (int iy = 0; iy < 80; ++iy) g.at(120, iy) = Cell::kOccupied;
+  return g;
+}
+
+TEST(Collision, BernsteinBoundHoldsEverywhere) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::array<double, kNumCoefficients> c;
+    for (double& v : c) v = n(rng);
+    const double bound = bernstein_abs_bound(c);
+    for (int i = 0; i <= 1000; ++i) {
+      const double s = i / 1000.0;
+      double value = 0.0;
+      for (int k = kNumCoefficients - 1; k >= 0; --k) value = value * s + c[k];
+      ASSERT_LE(std::abs(value), bound + 1e-12);
+    }
+  }
+}
+
+TEST(Collision, SpeedBoundIsAboveTheSampledSpeed) {
+  const Chain chain = rest_to_rest(1, 1, 4, 2, 4.0);
+  const double bound = speed_bound_mps(chain.segments[0], kCmu);
+  EXPECT_GE(bound, max_speed_mps(chain.segments[0], kCmu));
+  EXPECT_LE(bound, 3.0 * max_speed_mps(chain.segments[0], kCmu));  // and not uselessly loose
+}
+
+TEST(Collision, FreeMotionIsCollisionFreeWithItsMinimumClearance) {
+  const ClearanceField field(walled_room());
+  const CollisionReport r = check_collision(field, rest_to_rest(1, 2, 4, 2, 5.0), kCmu, 0.25);
+  EXPECT_TRUE(r.collision_free);
+  // Closest at the start: 1 m from the map's left edge, less the radius and at most the bound's slack.
+  EXPECT_LE(r.min_clearance_m, 1.0 - 0.25);
+  EXPECT_GE(r.min_clearance_m, 1.0 - 0.25 - 0.05 * (0.5 * M_SQRT2 + M_SQRT1_2));
+  EXPECT_NEAR(r.min_clearance_time_s, 0.0, 0.5);
+  EXPECT_GT(r.steps, 2);
+}
+
+TEST(Collision, AThinWallIsNeverJumped) {
+  // Fast enough that a 0.1 s sampler would step over the 5 cm wall.
+  const ClearanceField field(walled_room());
+  const Chain chain = rest_to_rest(1, 2, 9, 2, 3.0);
+  const CollisionReport r = check_collision(field, chain, kCmu, 0.25);
+  ASSERT_FALSE(r.collision_free);
+  // Contact is when the footprint reaches the wall's face at x = 6.0 - 0.25 (less the bound's slack).
+  double t_true = 0.0;
+  for (double t = 0.0; t <= 3.0; t += 1e-4) {
+    if (from_flat(kCmu, chain.segments[0].x.jet(t)).x_m + 0.25 >= 6.0) {
+      t_true = t;
+      break;
+    }
+  }
+  EXPECT_LE(r.first_contact_s, t_true);
+  const double x_at_contact = from_flat(kCmu, chain.segments[0].x.jet(r.first_contact_s)).x_m;
+  EXPECT_GT(x_at_contact, 6.0 - 0.25 - 2 * 0.05 - 0.01);  // within the clearance bound's slack of the wall
+}
+
+TEST(Collision, ChainsAreCheckedAcrossSegmentsAndLeavingTheMapIsContact) {
+  const ClearanceField field(walled_room());
+  const std::vector<Keyframe> keyframes{
+      {0.0, {KeyframeAxis{1.0, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{1.0, 0.0, 0.0, 0.0, 0.0}}},
+      {3.0, {KeyframeAxis{3.0, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
+             KeyframeAxis{2.0, std::nullopt, std::nullopt, std::nullopt, std::nullopt}}},
+      {6.0, {KeyframeAxis{4.0, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{5.0, 0.0, 0.0, 0.0, 0.0}}}};  // y = 5: off the map
+  const Chain chain = solve_chain(kCmu, keyframes).chain;
+  const CollisionReport r = check_collision(field, chain, kCmu, 0.25);
+  ASSERT_FALSE(r.collision_free);
+  EXPECT_GT(r.first_contact_s, 3.0);  // in the second segment
+  EXPECT_GT(from_flat(kCmu, chain.segments[1].y.jet(r.first_contact_s - 3.0)).x_m, 4.0 - 0.25 - 0.2);
+}
+
+}  // namespace
+}  // namespace flatnav
