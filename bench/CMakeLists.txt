@@ -2,3 +2,7 @@
 # here, never in unit tests. Run e.g. build/bench/bench_primitives.
 add_executable(bench_primitives bench_primitives.cpp)
 target_link_libraries(bench_primitives PRIVATE flatnav::primitives benchmark::benchmark)
+
+add_executable(bench_maps bench_maps.cpp)
+target_link_libraries(bench_maps PRIVATE flatnav::maps benchmark::benchmark)
+target_compile_definitions(bench_maps PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
