@@ -36,6 +36,9 @@ TEST(Pgm, BadImagesAreRejected) {
   EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm(p5(1, 1, "a", 0), "x.pgm"); }), "maxval"));
   EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5\n-3 4\n255\n", "x.pgm"); }), "whole number"));
   EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm(p5(1, 1, "\xff", 100), "x.pgm"); }), "above maxval"));
+  // Found by fuzzing: a few bytes claiming a huge image must fail fast, without allocating it.
+  EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5 16000 16000 255 ", "x.pgm"); }), "truncated"));
+  EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P2 16000 16000 255 1 2 3", "x.pgm"); }), "truncated"));
 }
 
 TEST(MapServer, FollowsMapServerSemantics) {

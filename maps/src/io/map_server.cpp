@@ -71,10 +71,12 @@ PgmImage parse_pgm(const std::string& bytes, const std::string& source) {
   if (image.maxval < 1 || image.maxval > 255) throw InputError(source, "PGM maxval must be 1..255 (8-bit images only)");
   const std::size_t count = std::size_t(image.width) * image.height;
   if (count > std::size_t(1) << 28) throw InputError(source, "PGM image is too large");
+  // Every pixel takes at least one byte: a header promising more than the file holds is truncated
+  // (checked before allocating, so a tiny file cannot ask for gigabytes).
+  if (bytes.size() < pos + 1 + count) throw InputError(source, "truncated PGM: fewer pixels than width x height");
   image.pixels.resize(count);
   if (binary) {
     ++pos;  // exactly one whitespace byte ends the header
-    if (bytes.size() < pos + count) throw InputError(source, "truncated PGM: fewer pixels than width x height");
     for (std::size_t i = 0; i < count; ++i) {
       image.pixels[i] = static_cast<unsigned char>(bytes[pos + i]);
       if (image.pixels[i] > image.maxval) throw InputError(source, "PGM pixel above maxval");
@@ -88,8 +90,8 @@ PgmImage parse_pgm(const std::string& bytes, const std::string& source) {
   return image;
 }
 
-OccupancyGrid read_map_server(const std::string& yaml_path) {
-  const YAML::Node root = io::parse_yaml_map(io::read_text_file(yaml_path), yaml_path);
+MapServerSpec parse_map_server_yaml(const std::string& text, const std::string& yaml_path) {
+  const YAML::Node root = io::parse_yaml_map(text, yaml_path);
   io::reject_unknown_keys(root, {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"},
                           yaml_path, "");
   const YAML::Node image_node = root["image"];
@@ -113,29 +115,35 @@ OccupancyGrid read_map_server(const std::string& yaml_path) {
   if (free > occupied) throw InputError(yaml_path, "free_thresh must not exceed occupied_thresh");
   const auto negate_number = io::optional_number(root, "negate", yaml_path, "");
   const bool negate = negate_number.value_or(0.0) != 0.0;
-  Mode mode = Mode::kTrinary;
+  MapServerSpec spec{image_node.Scalar(), *resolution, origin_xy[0], origin_xy[1], negate, occupied, free, "trinary"};
   if (const YAML::Node m = root["mode"]; m.IsDefined()) {
-    const std::string name = m.IsScalar() ? m.Scalar() : "";
-    if (name == "trinary") mode = Mode::kTrinary;
-    else if (name == "scale") mode = Mode::kScale;
-    else if (name == "raw") mode = Mode::kRaw;
-    else throw InputError(yaml_path, "mode must be trinary, scale or raw");
+    spec.mode = m.IsScalar() ? m.Scalar() : "";
+    if (spec.mode != "trinary" && spec.mode != "scale" && spec.mode != "raw") {
+      throw InputError(yaml_path, "mode must be trinary, scale or raw");
+    }
   }
+  return spec;
+}
+
+OccupancyGrid read_map_server(const std::string& yaml_path) {
+  const MapServerSpec spec = parse_map_server_yaml(io::read_text_file(yaml_path), yaml_path);
+  const Mode mode = spec.mode == "scale" ? Mode::kScale : spec.mode == "raw" ? Mode::kRaw : Mode::kTrinary;
 
   const std::filesystem::path image_path =
-      std::filesystem::path(yaml_path).parent_path() / std::filesystem::path(image_node.Scalar());
+      std::filesystem::path(yaml_path).parent_path() / std::filesystem::path(spec.image);
   const PgmImage image = parse_pgm(io::read_text_file(image_path.string()), image_path.string());
   OccupancyGrid grid;
   grid.width = image.width;
   grid.height = image.height;
-  grid.resolution_m = *resolution;
-  grid.origin_x_m = origin_xy[0];
-  grid.origin_y_m = origin_xy[1];
+  grid.resolution_m = spec.resolution_m;
+  grid.origin_x_m = spec.origin_x_m;
+  grid.origin_y_m = spec.origin_y_m;
   grid.cells.resize(image.pixels.size());
   for (int row = 0; row < image.height; ++row) {  // image rows are top-down, grid rows bottom-up
     for (int ix = 0; ix < image.width; ++ix) {
       grid.at(ix, image.height - 1 - row) =
-          classify(image.pixels[std::size_t(row) * image.width + ix], image.maxval, negate, occupied, free, mode);
+          classify(image.pixels[std::size_t(row) * image.width + ix], image.maxval, spec.negate,
+                   spec.occupied_thresh, spec.free_thresh, mode);
     }
   }
   return grid;

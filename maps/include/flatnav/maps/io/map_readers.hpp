@@ -24,6 +24,19 @@
 namespace flatnav {
 
 [[nodiscard]] OccupancyGrid read_map_server(const std::string& yaml_path);
+
+/// The map_server YAML alone, validated (the image is not read).
+struct MapServerSpec {
+  std::string image;        ///< As written: relative to the YAML's folder.
+  double resolution_m = 0.0;
+  double origin_x_m = 0.0;
+  double origin_y_m = 0.0;
+  bool negate = false;
+  double occupied_thresh = 0.65;
+  double free_thresh = 0.196;
+  std::string mode = "trinary";
+};
+[[nodiscard]] MapServerSpec parse_map_server_yaml(const std::string& text, const std::string& source);
 [[nodiscard]] OccupancyGrid read_moving_ai(const std::string& path, double resolution_m = 1.0);
 [[nodiscard]] OccupancyGrid read_octomap(const std::string& path, double z_min_m, double z_max_m);
 

@@ -1,0 +1,4 @@
+image: a.pgm
+resolution: 0.05
+mode: scale
+negate: 1
