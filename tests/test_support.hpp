@@ -4,10 +4,22 @@
 #include <Eigen/Dense>
 #include <random>
 
+#include "flatnav/primitives/io/input_error.hpp"
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/segment_qp.hpp"
 
 namespace flatnav::test {
+
+/// The message of the InputError that f throws, or "" when it throws none.
+template <typename F>
+std::string input_error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 inline FlatConstants cmu() { return flat_constants(RobotModel{}); }
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "flatnav/maps/occupancy_grid.hpp"
-#include "flatnav/primitives/io/input_error.hpp"
+#include "../test_support.hpp"
 
 namespace flatnav::test {
 
@@ -39,16 +39,6 @@ inline OccupancyGrid free_grid(int w, int h, double res) {
   g.resolution_m = res;
   g.cells.assign(std::size_t(w) * h, Cell::kFree);
   return g;
-}
-
-template <typename F>
-std::string input_error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace flatnav::test

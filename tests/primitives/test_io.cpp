@@ -16,15 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string error_of(auto&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 fs::path temp_dir() {
@@ -62,18 +53,18 @@ TEST(RobotYaml, RoundTripsThroughItsOwnYaml) {
 }
 
 TEST(RobotYaml, BadInputNamesTheFileAndTheProblem) {
-  EXPECT_TRUE(contains(error_of([] { (void)parse_robot_yaml("body_mass_kg: -3\n", "r.yaml"); }), "r.yaml: body_mass_kg"));
-  EXPECT_TRUE(contains(error_of([] { (void)parse_robot_yaml("body_mass_kg: .nan\n", "r.yaml"); }), "finite"));
-  EXPECT_TRUE(contains(error_of([] { (void)parse_robot_yaml("body_mass_kg: heavy\n", "r.yaml"); }), "number"));
-  EXPECT_TRUE(contains(error_of([] { (void)parse_robot_yaml("bodymass: 3\n", "r.yaml"); }), "unknown key 'bodymass'"));
-  EXPECT_TRUE(contains(error_of([] { (void)parse_robot_yaml("a: [1, 2\n", "r.yaml"); }), "malformed YAML"));
-  EXPECT_TRUE(contains(error_of([] { (void)parse_robot_yaml("- 1\n- 2\n", "r.yaml"); }), "map"));
-  EXPECT_TRUE(contains(error_of([] { (void)parse_robot_yaml("lean_limit_deg: 5\nlean_limit_rad: 0.1\n", "r.yaml"); }),
+  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("body_mass_kg: -3\n", "r.yaml"); }), "r.yaml: body_mass_kg"));
+  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("body_mass_kg: .nan\n", "r.yaml"); }), "finite"));
+  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("body_mass_kg: heavy\n", "r.yaml"); }), "number"));
+  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("bodymass: 3\n", "r.yaml"); }), "unknown key 'bodymass'"));
+  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("a: [1, 2\n", "r.yaml"); }), "malformed YAML"));
+  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("- 1\n- 2\n", "r.yaml"); }), "map"));
+  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("lean_limit_deg: 5\nlean_limit_rad: 0.1\n", "r.yaml"); }),
                        "not both"));
-  EXPECT_TRUE(contains(error_of([] { (void)read_robot_yaml("/nonexistent/robot.yaml"); }), "no such file"));
+  EXPECT_TRUE(contains(test::input_error_of([] { (void)read_robot_yaml("/nonexistent/robot.yaml"); }), "no such file"));
   const fs::path empty = temp_dir() / "empty.yaml";
   std::ofstream(empty).close();
-  EXPECT_TRUE(contains(error_of([&] { (void)read_robot_yaml(empty.string()); }), "empty"));
+  EXPECT_TRUE(contains(test::input_error_of([&] { (void)read_robot_yaml(empty.string()); }), "empty"));
 }
 
 TEST(TrajectoryRequest, ParsesFreeComponentsAndAbsentKeys) {
@@ -96,7 +87,7 @@ TEST(TrajectoryRequest, ParsesFreeComponentsAndAbsentKeys) {
 TEST(TrajectoryRequest, MalformedRequestsAreBadInput) {
   const std::string ok_second = "  - {t: 1, x: [1, 0]}\n";
   auto parse = [&](const std::string& text) {
-    return error_of([&] { (void)parse_trajectory_request(text, "req.yaml"); });
+    return test::input_error_of([&] { (void)parse_trajectory_request(text, "req.yaml"); });
   };
   EXPECT_TRUE(contains(parse("keyframes:\n  - {t: 1, x: [0, 0]}\n  - {t: 1, x: [1, 0]}\n"), "increase strictly"));
   EXPECT_TRUE(contains(parse("keyframes:\n  - {t: 2, x: [0, 0]}\n" + ok_second), "increase strictly"));
@@ -130,15 +121,15 @@ TEST(TrajectoryCsv, RoundTripsWithTwelveDigits) {
 }
 
 TEST(TrajectoryCsv, BadCsvIsRejected) {
-  EXPECT_TRUE(contains(error_of([] { (void)parse_trajectory_csv("a,b\n1,2\n", "f.csv"); }), "header"));
+  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_trajectory_csv("a,b\n1,2\n", "f.csv"); }), "header"));
   const std::string header = std::string(kTrajectoryCsvHeader) + "\n";
-  EXPECT_TRUE(contains(error_of([&] { (void)parse_trajectory_csv(header + "1,2,3\n", "f.csv"); }), "line 2"));
-  EXPECT_TRUE(contains(error_of([&] { (void)parse_trajectory_csv(header, "f.csv"); }), "no rows"));
+  EXPECT_TRUE(contains(test::input_error_of([&] { (void)parse_trajectory_csv(header + "1,2,3\n", "f.csv"); }), "line 2"));
+  EXPECT_TRUE(contains(test::input_error_of([&] { (void)parse_trajectory_csv(header, "f.csv"); }), "no rows"));
 }
 
 TEST(TrajectoryCsv, FailedWriteLeavesNoFile) {
   const std::string path = "/nonexistent_dir_flatnav/out.csv";
-  EXPECT_TRUE(contains(error_of([&] { write_trajectory_csv(path, {}); }), "cannot be written"));
+  EXPECT_TRUE(contains(test::input_error_of([&] { write_trajectory_csv(path, {}); }), "cannot be written"));
   EXPECT_FALSE(fs::exists(path));
 }
 
