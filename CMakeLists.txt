@@ -27,6 +27,7 @@ find_path(NLOPT_INCLUDE_DIR nlopt.h REQUIRED)
 
 add_subdirectory(primitives)
 add_subdirectory(maps)
+add_subdirectory(sim)
 add_subdirectory(apps)
 
 if(FLATNAV_BUILD_TESTS)

@@ -59,3 +59,7 @@ target_compile_definitions(test_map_cli PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatn
                                                  FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_map_cli flatnav)
 gtest_discover_tests(test_map_cli DISCOVERY_TIMEOUT 30)
+
+add_executable(test_sim sim/test_dynamics.cpp sim/test_closed_loop.cpp)
+target_link_libraries(test_sim PRIVATE flatnav::sim GTest::gtest_main)
+gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 30)

@@ -28,6 +28,11 @@ std::string RobotModel::validate() const {
       {"lean_limit_rad", lean_limit_rad},     {"emergency_lean_limit_rad", emergency_lean_limit_rad},
       {"speed_limit_mps", speed_limit_mps},   {"control_rate_hz", control_rate_hz},
       {"height_m", height_m},
+      {"max_torque_nm", max_torque_nm},
+      {"balancer_bandwidth_radps", balancer_bandwidth_radps},
+      {"position_bandwidth_radps", position_bandwidth_radps},
+      {"position_damping_ratio", position_damping_ratio},
+      {"inverse_dynamics_bandwidth_radps", inverse_dynamics_bandwidth_radps},
   };
   for (const auto& [name, value] : positives) {
     if (auto error = check_positive(name, value); !error.empty()) return error;

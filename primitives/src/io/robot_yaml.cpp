@@ -29,6 +29,11 @@ constexpr Field kFields[] = {
     {"viscous_friction_nms", &RobotModel::viscous_friction_nms},
     {"coulomb_friction_nm", &RobotModel::coulomb_friction_nm},
     {"height_m", &RobotModel::height_m},
+    {"max_torque_nm", &RobotModel::max_torque_nm},
+    {"balancer_bandwidth_radps", &RobotModel::balancer_bandwidth_radps},
+    {"position_bandwidth_radps", &RobotModel::position_bandwidth_radps},
+    {"position_damping_ratio", &RobotModel::position_damping_ratio},
+    {"inverse_dynamics_bandwidth_radps", &RobotModel::inverse_dynamics_bandwidth_radps},
 };
 
 /// Reads `<base>_rad` or `<base>_deg` (not both) into the radian member.
@@ -50,7 +55,8 @@ RobotModel parse_robot_yaml(const std::string& text, const std::string& source) 
                        "body_inertia_kgm2", "body_com_height_m", "gravity_mps2", "footprint_radius_m",
                        "lean_limit_rad", "lean_limit_deg", "emergency_lean_limit_rad", "emergency_lean_limit_deg",
                        "speed_limit_mps", "control_rate_hz", "viscous_friction_nms", "coulomb_friction_nm",
-                       "height_m"},
+                       "height_m", "max_torque_nm", "balancer_bandwidth_radps", "position_bandwidth_radps",
+                       "position_damping_ratio", "inverse_dynamics_bandwidth_radps"},
                       source, "");
   RobotModel model;
   for (const Field& field : kFields) {

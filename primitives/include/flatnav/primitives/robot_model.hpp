@@ -23,6 +23,13 @@ struct RobotModel {
   double viscous_friction_nms = 3.68;        ///< Ball-body viscous friction, torque per rad/s.
   double coulomb_friction_nm = 3.82;         ///< Ball-body Coulomb friction torque.
   double height_m = 1.5;                     ///< Overall height above the floor, for 3-D maps.
+  double max_torque_nm = 60.0;               ///< Drive torque saturation per axis.
+  // Controller design knobs (sim/controllers.hpp turns them into gains by pole placement).
+  double balancer_bandwidth_radps = 12.0;    ///< Inner lean PID: triple closed-loop pole.
+  double position_bandwidth_radps = 1.2;     ///< Outer position PD: natural frequency (below the
+                                             ///< non-minimum-phase zero, sqrt(g / (lambda2 - lambda1))).
+  double position_damping_ratio = 0.9;
+  double inverse_dynamics_bandwidth_radps = 2.0;  ///< Flat-output error: quadruple closed-loop pole.
 
   /// An empty string when the parameters describe a physical robot, else what is wrong
   /// (non-positive masses or lengths, negative inertias, NaN, alpha*gamma <= beta^2, ...).

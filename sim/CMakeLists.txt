@@ -1,0 +1,20 @@
+# sim: the simulated ballbot that executes plans. The nonlinear planar model
+# per axis (mass matrix in (theta, phi), Coriolis and gravity terms, viscous
+# and smoothed Coulomb friction between ball and body) integrated with RK4 at
+# several times the control rate; the cascaded controller (lean PID inside,
+# position PD outside, plan lean as feed-forward), the inverse-dynamics
+# controller of Section IV-A and feed-forward alone; pushes, and recovery by a
+# stopping trajectory generated from the measured state. Builds on primitives.
+add_library(flatnav_sim
+  src/dynamics.cpp
+  src/controllers.cpp
+  src/reference.cpp
+  src/recovery.cpp
+  src/simulator.cpp
+  src/log_csv.cpp
+)
+add_library(flatnav::sim ALIAS flatnav_sim)
+target_include_directories(flatnav_sim PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(flatnav_sim PUBLIC flatnav::primitives)

@@ -1,0 +1,70 @@
+#pragma once
+// The three controllers, each run at the control rate on the measured state
+// (position, velocity, lean, lean rate per axis) and a reference state.
+//
+// Gains come from the robot's design knobs by pole placement on the linearized
+// model (see controller_gains):
+//  - the lean subsystem is phi'' = a phi + b tau with a = alpha beta g / (r D),
+//    b = -(alpha + beta) / D, D = alpha gamma - beta^2; the lean PID puts all
+//    three closed-loop poles at -balancer_bandwidth;
+//  - with the balancer much faster, the flat output's position (r/lambda1) S has
+//    acceleration c phi, c = r g / lambda1; the position PD on its errors gives
+//    s^2 + 2 zeta w s + w^2, w = position_bandwidth;
+//  - inverse dynamics makes S'''' = nu, and nu = g S''''_ref + K e puts the four
+//    poles of the flat-output error at -inverse_dynamics_bandwidth.
+
+#include <array>
+
+#include "flatnav/primitives/flat_map.hpp"
+#include "flatnav/primitives/robot_model.hpp"
+
+namespace flatnav {
+
+enum class ControllerKind {
+  kCascaded,         ///< Lean PID (balancer) inside, position PD outside, plan lean as feed-forward.
+  kInverseDynamics,  ///< Eq. 19 with phi'' = nu / g, nu = g S''''_ref + K e.
+  kFeedforward,      ///< The balancer tracking the plan's lean alone (the paper's experiments).
+};
+
+struct ControllerGains {
+  double lean_p = 0.0, lean_i = 0.0, lean_d = 0.0;  ///< N m per rad, per rad s, per rad/s.
+  double position_p = 0.0;                          ///< rad of lean per m of position error.
+  double velocity_p = 0.0;                          ///< rad of lean per m/s of velocity error.
+  std::array<double, 4> flat{};                     ///< K on (S, S', S'', S''') errors.
+};
+
+[[nodiscard]] ControllerGains controller_gains(const RobotModel& robot);
+
+/// What a controller sees per axis.
+struct Measured {
+  AxisState x;  ///< lean_accel unknown (0)
+  AxisState y;
+};
+
+/// A controller for both axes; owns the balancer's integrators (the only state).
+class Controller {
+ public:
+  Controller(ControllerKind kind, const RobotModel& robot);
+
+  /// Torques [x, y] for this control period. `lean_command_limit_rad` bounds the
+  /// combined lean the cascaded outer loop may ask for.
+  std::array<double, 2> update(const Measured& measured, const std::array<AxisState, 2>& reference,
+                               double lean_command_limit_rad, double dt_s);
+
+  void reset();
+  [[nodiscard]] ControllerKind kind() const { return kind_; }
+  [[nodiscard]] const ControllerGains& gains() const { return gains_; }
+
+ private:
+  double balancer(int axis, double lean_command, double lean_rate_command, const AxisState& m, double dt_s);
+
+  static constexpr double kCoulombSmoothing_radps = 0.05;
+  ControllerKind kind_;
+  FlatConstants constants_;
+  ControllerGains gains_;
+  double viscous_friction_nms_;
+  double coulomb_friction_nm_;
+  std::array<double, 2> lean_integral_{};
+};
+
+}  // namespace flatnav

@@ -1,0 +1,16 @@
+#pragma once
+// Simulation logs as CSV (SI units, radians):
+//   t,x,y,vx,vy,lean_x,lean_y,ref_x,ref_y,tau_x,tau_y,lean_rate_x,lean_rate_y,recovering
+
+#include <string>
+
+#include "flatnav/sim/simulator.hpp"
+
+namespace flatnav {
+
+inline constexpr const char* kSimulationLogHeader =
+    "t,x,y,vx,vy,lean_x,lean_y,ref_x,ref_y,tau_x,tau_y,lean_rate_x,lean_rate_y,recovering";
+
+[[nodiscard]] std::string simulation_log_csv(const std::vector<LogRow>& log);
+
+}  // namespace flatnav

@@ -1,0 +1,32 @@
+#pragma once
+// What the robot is asked to follow: a sampled trajectory (a CSV from any
+// flatnav command) or an analytic chain. Before the start it holds the first
+// state, after the end the last one, at rest.
+
+#include <array>
+#include <vector>
+
+#include "flatnav/primitives/chain.hpp"
+#include "flatnav/primitives/trajectory_sampling.hpp"
+
+namespace flatnav {
+
+class Reference {
+ public:
+  /// Samples with strictly increasing times (precondition).
+  static Reference from_samples(std::vector<TrajectorySample> samples);
+  static Reference from_chain(Chain chain, const FlatConstants& k);
+
+  /// Per axis: position, velocity, lean, lean rate, lean acceleration at t.
+  [[nodiscard]] std::array<AxisState, 2> at(double t_s) const;
+  [[nodiscard]] double start_time_s() const;
+  [[nodiscard]] double end_time_s() const;
+
+ private:
+  std::vector<TrajectorySample> samples_;
+  Chain chain_;
+  FlatConstants constants_;
+  bool analytic_ = false;
+};
+
+}  // namespace flatnav

@@ -1,0 +1,90 @@
+#include "flatnav/sim/controllers.hpp"
+
+#include <cmath>
+
+namespace flatnav {
+
+ControllerGains controller_gains(const RobotModel& robot) {
+  const FlatConstants k = flat_constants(robot);
+  const double det = k.alpha * k.gamma - k.beta * k.beta;
+  const double a = k.alpha * k.beta * k.gravity_mps2 / (k.radius_m * det);
+  const double b = -(k.alpha + k.beta) / det;
+  const double p = robot.balancer_bandwidth_radps;
+  ControllerGains g;
+  // s^3 + b Kd s^2 + (b Kp - a) s + b Ki = (s + p)^3 for tau = Kp e + Ki int(e) + Kd e', e = lean_cmd - lean.
+  g.lean_d = 3.0 * p / b;
+  g.lean_p = (3.0 * p * p + a) / b;
+  g.lean_i = p * p * p / b;
+  const double c = k.radius_m * k.gravity_mps2 / k.lambda1;
+  const double w = robot.position_bandwidth_radps;
+  g.position_p = w * w / c;
+  g.velocity_p = 2.0 * robot.position_damping_ratio * w / c;
+  const double q = robot.inverse_dynamics_bandwidth_radps;
+  g.flat = {q * q * q * q, 4 * q * q * q, 6 * q * q, 4 * q};  // (s + q)^4
+  return g;
+}
+
+Controller::Controller(ControllerKind kind, const RobotModel& robot)
+    : kind_(kind),
+      constants_(flat_constants(robot)),
+      gains_(controller_gains(robot)),
+      viscous_friction_nms_(robot.viscous_friction_nms),
+      coulomb_friction_nm_(robot.coulomb_friction_nm) {}
+
+void Controller::reset() { lean_integral_ = {0.0, 0.0}; }
+
+double Controller::balancer(int axis, double lean_command, double lean_rate_command, const AxisState& m, double dt) {
+  const double error = lean_command - m.lean_rad;
+  lean_integral_[axis] += error * dt;
+  return gains_.lean_p * error + gains_.lean_i * lean_integral_[axis] +
+         gains_.lean_d * (lean_rate_command - m.lean_rate_radps);
+}
+
+std::array<double, 2> Controller::update(const Measured& measured, const std::array<AxisState, 2>& reference,
+                                         double lean_command_limit_rad, double dt_s) {
+  const AxisState* m[2] = {&measured.x, &measured.y};
+  std::array<double, 2> torque{};
+  if (kind_ == ControllerKind::kInverseDynamics) {
+    const double g = constants_.gravity_mps2;
+    for (int axis = 0; axis < 2; ++axis) {
+      const FlatJet want = to_flat(constants_, reference[axis]);
+      const FlatJet have = to_flat(constants_, *m[axis]);
+      // nu is the commanded S'''' (phi'' = nu / g): the paper's "g S^(4)" would scale the feed-forward by g.
+      double nu = want[4];
+      for (int j = 0; j < 4; ++j) nu += gains_.flat[j] * (want[j] - have[j]);
+      const double phi = m[axis]->lean_rad, phi_rate = m[axis]->lean_rate_radps;
+      const double phi_accel = nu / g;
+      // The linearized internal dynamics fix theta'' once phi'' is chosen.
+      const double theta_accel = (g * phi - constants_.lambda2 * phi_accel) / constants_.lambda1;
+      // Eq. 19, plus the model's ball-body friction at the measured motor rate (all that is known is used).
+      const double theta_rate = m[axis]->v_mps / constants_.radius_m - phi_rate;
+      torque[axis] = constants_.alpha * theta_accel + (constants_.alpha + constants_.beta * std::cos(phi)) * phi_accel -
+                     constants_.beta * std::sin(phi) * phi_rate * phi_rate + viscous_friction_nms_ * theta_rate +
+                     coulomb_friction_nm_ * std::tanh(theta_rate / kCoulombSmoothing_radps);
+    }
+    return torque;
+  }
+  std::array<double, 2> lean_command{reference[0].lean_rad, reference[1].lean_rad};
+  if (kind_ == ControllerKind::kCascaded) {
+    // Errors of the flat output's position (r/lambda1) S = x + (r/lambda1)(lambda2 - lambda1) phi, whose
+    // acceleration is exactly (r g / lambda1) phi: feeding back the ball position itself would bring in
+    // the non-minimum-phase zero (the ball rolls back to lean forward) and destabilize the PD.
+    const double to_position = constants_.radius_m / constants_.lambda1;
+    for (int axis = 0; axis < 2; ++axis) {
+      const FlatJet want = to_flat(constants_, reference[axis]);
+      const FlatJet have = to_flat(constants_, *m[axis]);
+      lean_command[axis] += gains_.position_p * to_position * (want[0] - have[0]) +
+                            gains_.velocity_p * to_position * (want[1] - have[1]);
+    }
+    const double combined = std::hypot(lean_command[0], lean_command[1]);
+    if (combined > lean_command_limit_rad) {
+      for (double& l : lean_command) l *= lean_command_limit_rad / combined;
+    }
+  }
+  for (int axis = 0; axis < 2; ++axis) {
+    torque[axis] = balancer(axis, lean_command[axis], reference[axis].lean_rate_radps, *m[axis], dt_s);
+  }
+  return torque;
+}
+
+}  // namespace flatnav

@@ -1,0 +1,118 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/sim/recovery.hpp"
+#include "flatnav/sim/simulator.hpp"
+
+namespace flatnav {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+const RobotModel kRobot;
+const FlatConstants kCmu = flat_constants(kRobot);
+
+Reference rest_to_rest(double dx, double duration_s) {
+  const KeyframeAxis start{0.0, 0.0, 0.0, 0.0, 0.0}, goal{dx, 0.0, 0.0, 0.0, 0.0};
+  const PlanarSolution s = solve_planar(kCmu, planar_problem({0.0, {start, start}}, {duration_s, {goal, start}}), duration_s);
+  return Reference::from_chain(Chain{{s.segment}, 0.0}, kCmu);
+}
+
+double final_speed(const SimulationResult& r) { return std::hypot(r.log.back().x.v_mps, r.log.back().y.v_mps); }
+
+TEST(ClosedLoop, CascadedRestToRestEndsAtTheGoalWithinTheLimit) {
+  // The paper's Fig. 6(a): 1 m in 4 s.
+  const SimulationResult r = simulate(kRobot, rest_to_rest(1.0, 4.0), {});
+  EXPECT_FALSE(r.fell);
+  EXPECT_LT(r.final_error_m, 0.02);
+  EXPECT_LE(r.max_lean_rad, kRobot.lean_limit_rad + 1 * kDeg);
+  EXPECT_LT(final_speed(r), 0.02);
+}
+
+TEST(ClosedLoop, InverseDynamicsTracksTheSameTrajectory) {
+  SimulationOptions o;
+  o.controller = ControllerKind::kInverseDynamics;
+  const SimulationResult r = simulate(kRobot, rest_to_rest(1.0, 4.0), o);
+  EXPECT_FALSE(r.fell);
+  EXPECT_LT(r.final_error_m, 0.02);
+  EXPECT_LT(r.max_tracking_error_m, 0.05);
+}
+
+TEST(ClosedLoop, FeedforwardAloneMissesTheGoalThatFeedbackReaches) {
+  SimulationOptions ff;
+  ff.controller = ControllerKind::kFeedforward;
+  const SimulationResult open = simulate(kRobot, rest_to_rest(1.0, 4.0), ff);
+  const SimulationResult closed = simulate(kRobot, rest_to_rest(1.0, 4.0), {});
+  EXPECT_FALSE(open.fell);
+  EXPECT_GT(open.final_error_m, 0.03);  // no position feedback: the lean alone does not land it
+  EXPECT_GT(open.final_error_m, 3 * closed.final_error_m);
+}
+
+TEST(ClosedLoop, RecoversFromATwoDegreeLean) {
+  SimulationOptions o;
+  o.initial_lean_rad = std::array<double, 2>{2 * kDeg, 0.0};
+  o.recover = true;
+  const SimulationResult r = simulate(kRobot, rest_to_rest(0.0, 1.0), o);
+  EXPECT_FALSE(r.fell);
+  EXPECT_GE(r.recoveries, 1);
+  EXPECT_LT(final_speed(r), 0.05);
+  EXPECT_LT(std::abs(r.log.back().x.lean_rad), 0.5 * kDeg);
+}
+
+TEST(ClosedLoop, RecoversFromAOneMetrePerSecondPush) {
+  SimulationOptions o;
+  o.pushes = {{0.5, 1.0, 0.0}};
+  o.recover = true;
+  o.settle_s = 6.0;
+  const SimulationResult r = simulate(kRobot, rest_to_rest(0.0, 1.0), o);
+  EXPECT_FALSE(r.fell);
+  EXPECT_GE(r.recoveries, 1);
+  EXPECT_LT(final_speed(r), 0.05);
+  // The push really happened: right after it the ball moved at about 1 m/s.
+  double peak = 0.0;
+  for (const LogRow& row : r.log) peak = std::max(peak, row.x.v_mps);
+  EXPECT_GT(peak, 0.8);
+}
+
+TEST(ClosedLoop, NoiseIsSeededAndDelayIsTolerated) {
+  SimulationOptions o;
+  o.imu_noise_rad = 0.002;
+  o.control_delay_steps = 1;
+  o.seed = 4;
+  const SimulationResult a = simulate(kRobot, rest_to_rest(1.0, 4.0), o);
+  const SimulationResult b = simulate(kRobot, rest_to_rest(1.0, 4.0), o);
+  o.seed = 5;
+  const SimulationResult c = simulate(kRobot, rest_to_rest(1.0, 4.0), o);
+  ASSERT_EQ(a.log.size(), b.log.size());
+  EXPECT_EQ(a.log.back().x.x_m, b.log.back().x.x_m);
+  EXPECT_NE(a.log.back().x.x_m, c.log.back().x.x_m);
+  EXPECT_FALSE(a.fell);
+  EXPECT_LT(a.final_error_m, 0.05);
+}
+
+TEST(Recovery, StoppingTrajectoryStartsAtTheStateAndStopsWithinTheLimit) {
+  const AxisState x{0.3, 0.8, 0.01, 0.02, 0.0}, y{-0.1, -0.4, 0.02, 0.0, 0.0};
+  const StoppingTrajectory stop = stopping_trajectory(kCmu, x, y, 5 * kDeg, 10 * kDeg);
+  ASSERT_EQ(stop.status, SolveStatus::kOk);
+  EXPECT_FALSE(stop.emergency);
+  const AxisState x0 = from_flat(kCmu, stop.segment.x.jet(0.0));
+  EXPECT_NEAR(x0.x_m, 0.3, 1e-9);
+  EXPECT_NEAR(x0.v_mps, 0.8, 1e-9);
+  const AxisState end = from_flat(kCmu, stop.segment.x.jet(stop.segment.duration_s()));
+  EXPECT_NEAR(end.v_mps, 0.0, 1e-9);
+  EXPECT_LE(max_combined_lean_rad(stop.segment, kCmu.gravity_mps2), 5 * kDeg * (1 + 1e-9));
+}
+
+TEST(Recovery, FallsBackToTheEmergencyLimitAndReportsTheImpossible) {
+  const AxisState leaning{0.0, 0.0, 7 * kDeg, 0.0, 0.0}, still{};
+  const StoppingTrajectory emergency = stopping_trajectory(kCmu, leaning, still, 5 * kDeg, 10 * kDeg);
+  ASSERT_EQ(emergency.status, SolveStatus::kOk);
+  EXPECT_TRUE(emergency.emergency);
+  EXPECT_LE(max_combined_lean_rad(emergency.segment, kCmu.gravity_mps2), 10 * kDeg * (1 + 1e-9));
+  const AxisState fallen{0.0, 0.0, 12 * kDeg, 0.0, 0.0};
+  EXPECT_EQ(stopping_trajectory(kCmu, fallen, still, 5 * kDeg, 10 * kDeg).status, SolveStatus::kLeanLimitUnreachable);
+}
+
+}  // namespace
+}  // namespace flatnav

@@ -1,0 +1,71 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "flatnav/sim/dynamics.hpp"
+
+namespace flatnav {
+namespace {
+
+TEST(Dynamics, EnergyIsConservedWithoutFrictionOrTorque) {
+  const Plant plant(RobotModel{}, PlantOptions{false, false, 0.05});
+  PlantState state{PlantAxis{0.0, 0.05, 2.0, -0.1}, PlantAxis{0.0, -0.02, 0.0, 0.05}};
+  const double e0 = plant.energy_j(state[0]), e1 = plant.energy_j(state[1]);
+  for (int i = 0; i < 10000; ++i) plant.step(state, {0.0, 0.0}, 1e-4);  // 1 s: the robot falls a long way
+  EXPECT_GT(std::abs(state[0].phi_rad), 0.2);
+  EXPECT_NEAR(plant.energy_j(state[0]), e0, 1e-8 * std::abs(e0));
+  EXPECT_NEAR(plant.energy_j(state[1]), e1, 1e-8 * std::abs(e1));
+}
+
+TEST(Dynamics, AccelerationsSatisfyBothLagrangeEquations) {
+  const RobotModel robot;
+  const Plant plant(robot, PlantOptions{false, false, 0.05});
+  const FlatConstants& k = plant.constants;
+  const PlantAxis s{0.3, 0.12, 1.5, -0.4};
+  const double tau = 7.0;
+  const auto [theta_acc, phi_acc] = plant.accelerations(s, tau);
+  const double c = std::cos(s.phi_rad), sn = std::sin(s.phi_rad), w2 = s.phi_rate_radps * s.phi_rate_radps;
+  EXPECT_NEAR(k.alpha * theta_acc + (k.alpha + k.beta * c) * phi_acc - k.beta * sn * w2, tau, 1e-9);
+  EXPECT_NEAR((k.alpha + k.beta * c) * theta_acc + (k.alpha + k.gamma + 2 * k.beta * c) * phi_acc - k.beta * sn * w2 -
+                  k.beta * robot.gravity_mps2 / robot.ball_radius_m * sn,
+              0.0, 1e-9);
+}
+
+TEST(Dynamics, LinearizedAndNonlinearAgreeForSmallLeans) {
+  const RobotModel robot;
+  const Plant nonlinear(robot, PlantOptions{false, true, 0.05});
+  const Plant linear(robot, PlantOptions{true, true, 0.05});
+  PlantState a{PlantAxis{0.0, 0.005, 0.0, 0.0}, PlantAxis{}}, b = a;
+  double worst = 0.0, largest = 0.0;
+  for (int i = 0; i < 1500; ++i) {  // 0.3 s of a small balancing torque
+    const std::array<double, 2> tau{-600.0 * a[0].phi_rad - 50.0 * a[0].phi_rate_radps, 0.0};
+    nonlinear.step(a, tau, 2e-4);
+    linear.step(b, tau, 2e-4);
+    worst = std::max(worst, std::abs(a[0].phi_rad - b[0].phi_rad));
+    largest = std::max(largest, std::abs(a[0].phi_rad));
+  }
+  EXPECT_LT(worst, 1e-3 * largest);
+}
+
+TEST(Dynamics, TorqueSaturates) {
+  RobotModel robot;
+  robot.max_torque_nm = 5.0;
+  const Plant plant(robot, PlantOptions{false, false, 0.05});
+  PlantState a{}, b{};
+  plant.step(a, {5.0, 0.0}, 1e-3);
+  plant.step(b, {500.0, 0.0}, 1e-3);
+  EXPECT_DOUBLE_EQ(a[0].theta_rate_radps, b[0].theta_rate_radps);
+}
+
+TEST(Dynamics, ObservedStateRoundTrips) {
+  const FlatConstants k = flat_constants(RobotModel{});
+  const AxisState s{1.2, -0.3, 0.04, 0.1, 0.0};
+  const AxisState back = observed_state(k, plant_from_state(k, s));
+  EXPECT_NEAR(back.x_m, s.x_m, 1e-12);
+  EXPECT_NEAR(back.v_mps, s.v_mps, 1e-12);
+  EXPECT_NEAR(back.lean_rad, s.lean_rad, 1e-15);
+  EXPECT_NEAR(back.lean_rate_radps, s.lean_rate_radps, 1e-15);
+}
+
+}  // namespace
+}  // namespace flatnav
