@@ -9,10 +9,11 @@ add_library(flatnav_apps
   map_command.cpp
   map_view.cpp
   raster.cpp
+  simulate_command.cpp
 )
 target_include_directories(flatnav_apps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(PNG REQUIRED)
-target_link_libraries(flatnav_apps PUBLIC flatnav::primitives flatnav::maps PRIVATE PNG::PNG)
+target_link_libraries(flatnav_apps PUBLIC flatnav::primitives flatnav::maps flatnav::sim PRIVATE PNG::PNG)
 
 add_executable(flatnav main.cpp)
 target_link_libraries(flatnav PRIVATE flatnav_apps CLI11::CLI11)

@@ -8,6 +8,7 @@
 
 #include "flatnav/primitives/io/input_error.hpp"
 #include "map_command.hpp"
+#include "simulate_command.hpp"
 #include "trajectory_command.hpp"
 
 namespace {
@@ -42,6 +43,39 @@ void add_map(CLI::App& app, flatnav::apps::MapOptions& options) {
   cmd->add_flag("--unknown-free", options.unknown_is_free, "Treat unknown cells as free (default: obstacles)");
 }
 
+void add_simulate(CLI::App& app, flatnav::apps::SimulateOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "simulate",
+      "Execute a trajectory CSV in the nonlinear ballbot simulation; write the log CSV and print a JSON summary.");
+  cmd->add_option("--trajectory", o.trajectory_path, "Trajectory CSV (from flatnav trajectory, recover or plan)")
+      ->required();
+  cmd->add_option("--out", o.out_path, "Simulation log CSV")->required();
+  cmd->add_option("--robot", o.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  cmd->add_option("--controller", o.controller, "cascaded (default), inverse-dynamics or feedforward");
+  cmd->add_option("--initial-lean-deg", o.initial_lean_deg, "X,Y lean at the first instant, degrees");
+  cmd->add_option("--initial-velocity", o.initial_velocity, "VX,VY velocity at the first instant, m/s");
+  cmd->add_option("--push", o.pushes, "T,VX,VY: add (VX, VY) m/s to ball and body at time T (repeatable)");
+  cmd->add_flag("--recover", o.recover, "On a disturbance, replace the reference by a stopping trajectory");
+  cmd->add_option("--map", o.map_path, "Also check the executed path against this map (collided, min_clearance_m)");
+  cmd->add_option("--svg", o.svg_path, "Draw the run (over the map when --map is given)");
+  cmd->add_option("--seed", o.seed, "Seed of the IMU noise (default 1)");
+  cmd->add_option("--imu-noise-deg", o.imu_noise_deg, "Std dev of the measured lean, degrees (default 0: off)");
+  cmd->add_option("--control-delay-steps", o.control_delay_steps, "Torque applied this many control periods late");
+}
+
+void add_recover(CLI::App& app, flatnav::apps::RecoverOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "recover", "The stopping trajectory from a leaning, moving state (final position free) as a trajectory CSV.");
+  cmd->add_option("--lean-deg", o.lean_deg, "X,Y lean now, degrees")->required();
+  cmd->add_option("--velocity", o.velocity, "VX,VY velocity now, m/s")->required();
+  cmd->add_option("--lean-rate-deg", o.lean_rate_deg, "X,Y lean rate now, degrees/s (default 0,0)");
+  cmd->add_option("--out", o.out_path, "Output trajectory CSV")->required();
+  cmd->add_option("--duration", o.duration_s, "Fixed duration, s (default: the shortest within the lean limit)");
+  cmd->add_option("--robot", o.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  cmd->add_option("--dt", o.dt_s, "Sample step of the CSV in seconds (default: one control period)");
+  cmd->add_option("--svg", o.svg_path, "Also draw it as SVG");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -52,6 +86,10 @@ int main(int argc, char** argv) {
   add_trajectory(app, trajectory);
   flatnav::apps::MapOptions map;
   add_map(app, map);
+  flatnav::apps::SimulateOptions simulate;
+  add_simulate(app, simulate);
+  flatnav::apps::RecoverOptions recover;
+  add_recover(app, recover);
 
   try {
     app.parse(argc, argv);
@@ -69,6 +107,8 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("trajectory")) return flatnav::apps::run_trajectory(trajectory, std::cout, std::cerr);
     if (app.got_subcommand("map")) return flatnav::apps::run_map(map, std::cout, std::cerr);
+    if (app.got_subcommand("simulate")) return flatnav::apps::run_simulate(simulate, std::cout, std::cerr);
+    if (app.got_subcommand("recover")) return flatnav::apps::run_recover(recover, std::cout, std::cerr);
   } catch (const flatnav::InputError& e) {
     std::cerr << "flatnav: " << e.what() << "\n";
     return kExitBadInput;

@@ -6,3 +6,6 @@ target_link_libraries(bench_primitives PRIVATE flatnav::primitives benchmark::be
 add_executable(bench_maps bench_maps.cpp)
 target_link_libraries(bench_maps PRIVATE flatnav::maps benchmark::benchmark)
 target_compile_definitions(bench_maps PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE flatnav::sim benchmark::benchmark)

@@ -63,3 +63,10 @@ gtest_discover_tests(test_map_cli DISCOVERY_TIMEOUT 30)
 add_executable(test_sim sim/test_dynamics.cpp sim/test_closed_loop.cpp)
 target_link_libraries(test_sim PRIVATE flatnav::sim GTest::gtest_main)
 gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 30)
+
+add_executable(test_simulate_cli apps/test_simulate_cli.cpp)
+target_link_libraries(test_simulate_cli PRIVATE flatnav::primitives GTest::gtest_main)
+target_compile_definitions(test_simulate_cli PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>"
+                                                      FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_simulate_cli flatnav)
+gtest_discover_tests(test_simulate_cli DISCOVERY_TIMEOUT 30)

@@ -16,7 +16,7 @@ speed_limit_mps: 1.0
 control_rate_hz: 500
 viscous_friction_nms: 3.68
 coulomb_friction_nm: 3.82
-max_torque_nm: 60
+max_torque_nm: 150            # assumed: room over the ball-body friction (~55 N m at 1.5 m/s)
 # Controller design knobs; sim turns them into gains by pole placement on the linearized model.
 balancer_bandwidth_radps: 12        # inner lean PID, triple pole
 position_bandwidth_radps: 1.2       # outer position PD, below the non-minimum-phase zero (~2.9 rad/s)

@@ -61,7 +61,6 @@ SimulationResult simulate(const RobotModel& robot, const Reference& reference, c
   // The outer loop may command a little past the normal limit to correct errors; recovery may use the emergency one.
   constexpr double kCommandMargin_rad = 0.0175;  // 1 degree
   double lean_limit = robot.lean_limit_rad + kCommandMargin_rad;
-  std::array<double, 2> last_torque{0.0, 0.0};
 
   const double t0 = reference.start_time_s();
   for (long step = 0;; ++step) {
@@ -82,9 +81,9 @@ SimulationResult simulate(const RobotModel& robot, const Reference& reference, c
     }
     std::array<AxisState, 2> ref = active.at(t);
     if (options.recover && t - last_trigger_s > 0.2 && disturbed(ref, measured, options)) {
-      // Stop from the measured state; its lean acceleration from the model under the last torque.
+      // Stop from the measured state.
       AxisState now[2] = {measured.x, measured.y};
-      for (int axis = 0; axis < 2; ++axis) now[axis].lean_accel_radps2 = plant.accelerations(state[axis], last_torque[axis])[1];
+      // Lean acceleration is not measured: the stop starts from zero and lets the balancer absorb the rest.
       const auto begin = std::chrono::steady_clock::now();
       const StoppingTrajectory stop =
           stopping_trajectory(k, now[0], now[1], robot.lean_limit_rad, robot.emergency_lean_limit_rad);
@@ -105,7 +104,6 @@ SimulationResult simulate(const RobotModel& robot, const Reference& reference, c
       torque = delayed.front();
       delayed.pop_front();
     }
-    last_torque = torque;
 
     const AxisState x = observed_state(k, state[0]), y = observed_state(k, state[1]);
     result.log.push_back({t, x, y, ref[0].x_m, ref[1].x_m, torque[0], torque[1], active.stop.has_value()});

@@ -23,7 +23,8 @@ struct RobotModel {
   double viscous_friction_nms = 3.68;        ///< Ball-body viscous friction, torque per rad/s.
   double coulomb_friction_nm = 3.82;         ///< Ball-body Coulomb friction torque.
   double height_m = 1.5;                     ///< Overall height above the floor, for 3-D maps.
-  double max_torque_nm = 60.0;               ///< Drive torque saturation per axis.
+  double max_torque_nm = 150.0;              ///< Drive torque saturation per axis (an assumption: no published
+                                             ///< figure; it leaves room over the ~55 N m friction at 1.5 m/s).
   // Controller design knobs (sim/controllers.hpp turns them into gains by pole placement).
   double balancer_bandwidth_radps = 12.0;    ///< Inner lean PID: triple closed-loop pole.
   double position_bandwidth_radps = 1.2;     ///< Outer position PD: natural frequency (below the

@@ -1,0 +1,189 @@
+#include "simulate_command.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <ostream>
+#include <sstream>
+
+#include "common.hpp"
+#include "flatnav/maps/clearance.hpp"
+#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/primitives/io/input_error.hpp"
+#include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "flatnav/sim/log_csv.hpp"
+#include "flatnav/sim/recovery.hpp"
+#include "flatnav/sim/simulator.hpp"
+#include "json_line.hpp"
+#include "map_command.hpp"
+#include "map_view.hpp"
+#include "svg_plot.hpp"
+
+namespace flatnav::apps {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+ControllerKind parse_controller(const std::string& name) {
+  if (name == "cascaded") return ControllerKind::kCascaded;
+  if (name == "inverse-dynamics") return ControllerKind::kInverseDynamics;
+  if (name == "feedforward") return ControllerKind::kFeedforward;
+  throw InputError("--controller", "must be cascaded, inverse-dynamics or feedforward, not '" + name + "'");
+}
+
+Push parse_push(const std::string& text) {
+  std::istringstream in(text);
+  double values[3];
+  char commas[2];
+  in >> values[0] >> commas[0] >> values[1] >> commas[1] >> values[2];
+  const bool parsed = !in.fail() && commas[0] == ',' && commas[1] == ',' && (in >> std::ws).eof();
+  if (!parsed || !std::isfinite(values[0]) || !std::isfinite(values[1]) || !std::isfinite(values[2])) {
+    throw InputError("--push", "expected T,VX,VY (three finite numbers), got '" + text + "'");
+  }
+  return {values[0], values[1], values[2]};
+}
+
+std::vector<TrajectorySample> read_reference(const std::string& path) {
+  std::vector<TrajectorySample> samples = read_trajectory_csv(path);
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    if (!(samples[i].t_s > samples[i - 1].t_s)) {
+      throw InputError(path, "times must increase strictly (row " + std::to_string(i + 2) + ")");
+    }
+  }
+  return samples;
+}
+
+std::string simulation_svg(const std::vector<TrajectorySample>& plan, const SimulationResult& result,
+                           const RobotModel& robot) {
+  std::vector<double> pt, px, py, t, x, y, rx, ry, lean, limit, tx, ty;
+  for (const TrajectorySample& s : plan) pt.push_back(s.t_s), px.push_back(s.x.x_m), py.push_back(s.y.x_m);
+  for (const LogRow& row : result.log) {
+    t.push_back(row.t_s);
+    x.push_back(row.x.x_m);
+    y.push_back(row.y.x_m);
+    rx.push_back(row.ref_x_m);
+    ry.push_back(row.ref_y_m);
+    lean.push_back(std::hypot(row.x.lean_rad, row.y.lean_rad) / kDegToRad);
+    limit.push_back(robot.lean_limit_rad / kDegToRad);
+    tx.push_back(row.torque_x_nm);
+    ty.push_back(row.torque_y_nm);
+  }
+  const std::vector<Panel> panels = {
+      {"Path seen from above", "x (m)", "y (m)",
+       {{"plan", "#999999", px, py, true}, {"reference tracked", "#ff7f0e", rx, ry}, {"executed", "#1f77b4", x, y}},
+       true},
+      {"Position", "t (s)", "m",
+       {{"x ref", "#ff7f0e", t, rx, true}, {"x", "#1f77b4", t, x}, {"y ref", "#d62728", t, ry, true},
+        {"y", "#2ca02c", t, y}}},
+      {"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean}, {"limit", "#d62728", t, limit, true}}},
+      {"Drive torque", "t (s)", "N m", {{"tau x", "#1f77b4", t, tx}, {"tau y", "#ff7f0e", t, ty}}},
+  };
+  return render_panels(result.fell ? "flatnav simulate: the robot fell" : "flatnav simulate", panels);
+}
+
+}  // namespace
+
+int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream&) {
+  const RobotModel robot = load_robot(options.robot_path);
+  SimulationOptions sim;
+  sim.controller = parse_controller(options.controller);
+  sim.recover = options.recover;
+  sim.seed = options.seed;
+  if (!(options.imu_noise_deg >= 0.0) || !std::isfinite(options.imu_noise_deg)) {
+    throw InputError("--imu-noise-deg", "must be a finite number >= 0");
+  }
+  if (options.control_delay_steps < 0) throw InputError("--control-delay-steps", "must not be negative");
+  sim.imu_noise_rad = options.imu_noise_deg * kDegToRad;
+  sim.control_delay_steps = options.control_delay_steps;
+  if (!options.initial_lean_deg.empty()) {
+    const auto [lx, ly] = parse_pair(options.initial_lean_deg, "--initial-lean-deg");
+    sim.initial_lean_rad = std::array<double, 2>{lx * kDegToRad, ly * kDegToRad};
+  }
+  if (!options.initial_velocity.empty()) {
+    const auto [vx, vy] = parse_pair(options.initial_velocity, "--initial-velocity");
+    sim.initial_velocity_mps = std::array<double, 2>{vx, vy};
+  }
+  for (const std::string& push : options.pushes) sim.pushes.push_back(parse_push(push));
+  const std::vector<TrajectorySample> plan = read_reference(options.trajectory_path);
+  std::optional<OccupancyGrid> grid;
+  if (!options.map_path.empty()) grid = load_map(options.map_path, robot, {});
+
+  const SimulationResult result = simulate(robot, Reference::from_samples(plan), sim);
+  JsonLine json;
+  json.add("fell", result.fell)
+      .add("max_lean_deg", result.max_lean_rad / kDegToRad)
+      .add("max_tracking_error_m", result.max_tracking_error_m)
+      .add("final_error_m", result.final_error_m)
+      .add("max_torque_nm", result.max_torque_nm)
+      .add("recoveries", static_cast<long>(result.recoveries));
+  std::string svg;
+  if (grid) {
+    const ClearanceField field(*grid);
+    double min_clearance = 1e300;
+    for (const LogRow& row : result.log) {
+      min_clearance = std::min(min_clearance,
+                               field.clearance_lower_bound_m(row.x.x_m, row.y.x_m) - robot.footprint_radius_m);
+    }
+    json.add("collided", min_clearance <= 0.0).add("min_clearance_m", min_clearance);
+    if (!options.svg_path.empty()) {
+      MapPath planned{"plan", "#888888", {}, {}}, executed{"executed", "#1f77b4", {}, {}};
+      for (const TrajectorySample& s : plan) planned.xs.push_back(s.x.x_m), planned.ys.push_back(s.y.x_m);
+      for (const LogRow& row : result.log) executed.xs.push_back(row.x.x_m), executed.ys.push_back(row.y.x_m);
+      svg = map_svg("flatnav simulate on " + options.map_path, *grid, field, robot.footprint_radius_m,
+                    {planned, executed});
+    }
+  } else if (!options.svg_path.empty()) {
+    svg = simulation_svg(plan, result, robot);
+  }
+  write_file_atomically(options.out_path, simulation_log_csv(result.log));
+  if (!options.svg_path.empty()) write_file_atomically(options.svg_path, svg);
+  out << json.str() << "\n";
+  return 0;
+}
+
+int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& err) {
+  const RobotModel robot = load_robot(options.robot_path);
+  const FlatConstants k = flat_constants(robot);
+  if (options.duration_s) require_positive("--duration", *options.duration_s);
+  if (options.dt_s) require_positive("--dt", *options.dt_s);
+  const auto [lx, ly] = parse_pair(options.lean_deg, "--lean-deg");
+  const auto [vx, vy] = parse_pair(options.velocity, "--velocity");
+  const auto [rx, ry] = options.lean_rate_deg.empty() ? std::pair{0.0, 0.0}
+                                                       : parse_pair(options.lean_rate_deg, "--lean-rate-deg");
+  const AxisState x{0.0, vx, lx * kDegToRad, rx * kDegToRad, 0.0}, y{0.0, vy, ly * kDegToRad, ry * kDegToRad, 0.0};
+  const auto start = std::chrono::steady_clock::now();
+  const StoppingTrajectory stop =
+      stopping_trajectory(k, x, y, robot.lean_limit_rad, robot.emergency_lean_limit_rad, options.duration_s);
+  const double solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  if (stop.status == SolveStatus::kLeanLimitUnreachable) {
+    err << "flatnav recover: no solution: the lean is already past the emergency lean limit\n";
+    return 1;
+  }
+  if (stop.status != SolveStatus::kOk) throw InputError("flatnav recover", std::string(to_string(stop.status)));
+  const Chain chain{{stop.segment}, 0.0};
+  const auto samples = sample_trajectory(k, chain, options.dt_s.value_or(1.0 / robot.control_rate_hz));
+  write_trajectory_csv(options.out_path, samples);
+  if (!options.svg_path.empty()) {
+    std::vector<double> t, sx, sy, lean;
+    for (const auto& s : samples) {
+      t.push_back(s.t_s), sx.push_back(s.x.x_m), sy.push_back(s.y.x_m);
+      lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) / kDegToRad);
+    }
+    write_file_atomically(options.svg_path,
+                          render_panels("flatnav recover", {{"Stopping path seen from above", "x (m)", "y (m)",
+                                                             {{"ball", "#1f77b4", sx, sy}}, true},
+                                                            {"Combined lean", "t (s)", "degrees",
+                                                             {{"lean", "#2ca02c", t, lean}}}}));
+  }
+  const TrajectorySample& end = samples.back();
+  out << JsonLine()
+             .add("duration_s", chain.duration_s())
+             .add("max_lean_deg", max_combined_lean_rad(chain, k.gravity_mps2) / kDegToRad)
+             .add("stop_distance_m", std::hypot(end.x.x_m, end.y.x_m))
+             .add("emergency", stop.emergency)
+             .add("solve_time_us", solve_us)
+             .str()
+      << "\n";
+  return 0;
+}
+
+}  // namespace flatnav::apps
