@@ -12,12 +12,19 @@ constexpr double falling_factorial(int k, int j) {
   return value;
 }
 
+constexpr auto kFallingFactorials = [] {
+  std::array<std::array<double, kNumCoefficients>, kNumCoefficients> table{};
+  for (int k = 0; k < kNumCoefficients; ++k)
+    for (int j = 0; j <= k; ++j) table[k][j] = falling_factorial(k, j);
+  return table;
+}();
+
 }  // namespace
 
 double unit_derivative(const Coefficients& c, double s, int order) {
   if (order < 0 || order >= kNumCoefficients) return 0.0;
   double value = 0.0;
-  for (int k = kNumCoefficients - 1; k >= order; --k) value = value * s + falling_factorial(k, order) * c[k];
+  for (int k = kNumCoefficients - 1; k >= order; --k) value = value * s + kFallingFactorials[k][order] * c[k];
   return value;
 }
 

@@ -20,7 +20,7 @@ std::array<double, 2> Plant::accelerations(const PlantAxis& s, double tau_nm) co
   double friction = 0.0;
   if (options.friction) {
     friction = viscous_friction_nms * s.theta_rate_radps +
-               coulomb_friction_nm * std::tanh(s.theta_rate_radps / options.coulomb_smoothing_radps);
+               coulomb_friction_nm * smooth_sign(s.theta_rate_radps, options.coulomb_smoothing_radps);
   }
   const double m11 = k.alpha, m12 = k.alpha + k.beta * c, m22 = k.alpha + k.gamma + 2.0 * k.beta * c;
   const double f1 = tau_nm - friction + centripetal;

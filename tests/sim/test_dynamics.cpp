@@ -32,19 +32,21 @@ TEST(Dynamics, AccelerationsSatisfyBothLagrangeEquations) {
 }
 
 TEST(Dynamics, LinearizedAndNonlinearAgreeForSmallLeans) {
+  // Torque-free fall from half a degree: the models differ by terms of order phi^2.
   const RobotModel robot;
-  const Plant nonlinear(robot, PlantOptions{false, true, 0.05});
-  const Plant linear(robot, PlantOptions{true, true, 0.05});
-  PlantState a{PlantAxis{0.0, 0.005, 0.0, 0.0}, PlantAxis{}}, b = a;
-  double worst = 0.0, largest = 0.0;
-  for (int i = 0; i < 1500; ++i) {  // 0.3 s of a small balancing torque
-    const std::array<double, 2> tau{-600.0 * a[0].phi_rad - 50.0 * a[0].phi_rate_radps, 0.0};
-    nonlinear.step(a, tau, 2e-4);
-    linear.step(b, tau, 2e-4);
+  const Plant nonlinear(robot, PlantOptions{false, false, 0.05});
+  const Plant linear(robot, PlantOptions{true, false, 0.05});
+  PlantState a{PlantAxis{0.0, 0.5 * M_PI / 180, 0.0, 0.0}, PlantAxis{}}, b = a;
+  double worst = 0.0;
+  for (int i = 0; i < 1500; ++i) {  // 0.3 s
+    nonlinear.step(a, {0.0, 0.0}, 2e-4);
+    linear.step(b, {0.0, 0.0}, 2e-4);
     worst = std::max(worst, std::abs(a[0].phi_rad - b[0].phi_rad));
-    largest = std::max(largest, std::abs(a[0].phi_rad));
   }
-  EXPECT_LT(worst, 1e-3 * largest);
+  const double lean = std::abs(a[0].phi_rad);
+  EXPECT_GT(lean, 1.0 * M_PI / 180);          // it did fall a little
+  EXPECT_LT(worst, 0.01 * lean);              // yet the models agree to ~phi^2
+  EXPECT_GT(worst, 0.0);                      // and they are different models
 }
 
 TEST(Dynamics, TorqueSaturates) {

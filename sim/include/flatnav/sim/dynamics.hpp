@@ -7,9 +7,11 @@
 //   [a + b c  a + g + 2 b c] [phi''  ] = [b s phi'^2 + (b g0 / r) s     ]
 //
 // with a = alpha, b = beta, g = gamma, c = cos phi, s = sin phi (method.md),
-// D the ball-body friction: viscous plus Coulomb smoothed by tanh.
+// D the ball-body friction: viscous plus Coulomb, its sign smoothed as
+// w / sqrt(w^2 + eps^2) (cheaper than tanh, same shape).
 
 #include <array>
+#include <cmath>
 
 #include "flatnav/primitives/flat_map.hpp"
 #include "flatnav/primitives/robot_model.hpp"
@@ -29,7 +31,7 @@ using PlantState = std::array<PlantAxis, 2>;
 struct PlantOptions {
   bool linearized = false;            ///< sin phi ~ phi, cos phi ~ 1, no phi'^2 terms (Eqs. 8-9).
   bool friction = true;
-  double coulomb_smoothing_radps = 0.05;  ///< tanh width of the Coulomb term.
+  double coulomb_smoothing_radps = 0.05;  ///< Width of the Coulomb term's smoothed sign.
 };
 
 /// A plant built from a robot model: its constants and options.
@@ -51,6 +53,9 @@ struct Plant {
   /// Kinetic plus potential energy of one axis (J), the body's potential measured from the ball centre.
   [[nodiscard]] double energy_j(const PlantAxis& s) const;
 };
+
+/// The smoothed sign of the Coulomb friction: w / sqrt(w^2 + eps^2).
+[[nodiscard]] inline double smooth_sign(double w, double eps) { return w / std::sqrt(w * w + eps * eps); }
 
 /// Ball contact position, velocity, lean, lean rate (lean acceleration unknown: 0).
 [[nodiscard]] AxisState observed_state(const FlatConstants& k, const PlantAxis& s);

@@ -21,7 +21,7 @@ struct Push {
 
 struct SimulationOptions {
   ControllerKind controller = ControllerKind::kCascaded;
-  int physics_substeps = 5;                       ///< Physics steps per control period.
+  int physics_substeps = 4;                       ///< RK4 steps per control period (2 kHz at 500 Hz control).
   std::vector<Push> pushes;
   std::optional<std::array<double, 2>> initial_lean_rad;      ///< Overrides the reference's first state.
   std::optional<std::array<double, 2>> initial_velocity_mps;
