@@ -66,7 +66,7 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
   auto px = [&](double x) { return left + (x - grid.origin_x_m) * scale; };
   auto py = [&](double y) { return top + h - (y - grid.origin_y_m) * scale; };
   std::string out = "<?xml version='1.0' encoding='UTF-8'?>\n<svg xmlns='http://www.w3.org/2000/svg' width='" +
-                    fmt(std::max(w + left + 30, 1100.0)) + "' height='" + fmt(h + top + 90) + "' font-family='sans-serif'>\n";
+                    fmt(std::max(w + left + 30, 1100.0)) + "' height='" + fmt(h + top + 110) + "' font-family='sans-serif'>\n";
   out += "<rect width='100%' height='100%' fill='#fafafa'/>\n";
   out += "<text x='" + fmt(left) + "' y='24' font-size='16' font-weight='bold'>" + title + "</text>\n";
   out += "<image x='" + fmt(left) + "' y='" + fmt(top) + "' width='" + fmt(w) + "' height='" + fmt(h) +
@@ -111,9 +111,11 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
            "</text>\n";
     x += 30 + 7.0 * std::string(label).size();
   }
+  x = left;  // the paths' legend on a line of its own
   for (const MapPath& path : paths) {
-    out += "<line x1='" + fmt(x) + "' y1='" + fmt(bar_y) + "' x2='" + fmt(x + 16) + "' y2='" + fmt(bar_y) +
-           "' stroke='" + path.color + "' stroke-width='2'/>\n<text x='" + fmt(x + 20) + "' y='" + fmt(bar_y + 4) +
+    const double y = bar_y + 22;
+    out += "<line x1='" + fmt(x) + "' y1='" + fmt(y) + "' x2='" + fmt(x + 16) + "' y2='" + fmt(y) + "' stroke='" +
+           path.color + "' stroke-width='2'/>\n<text x='" + fmt(x + 20) + "' y='" + fmt(y + 4) +
            "' font-size='12'>" + path.label + "</text>\n";
     x += 40 + 7.0 * path.label.size();
   }
