@@ -10,6 +10,7 @@ add_library(flatnav_apps
   map_view.cpp
   raster.cpp
   simulate_command.cpp
+  primitives_command.cpp
 )
 target_include_directories(flatnav_apps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(PNG REQUIRED)

@@ -8,6 +8,7 @@
 
 #include "flatnav/primitives/io/input_error.hpp"
 #include "map_command.hpp"
+#include "primitives_command.hpp"
 #include "simulate_command.hpp"
 #include "trajectory_command.hpp"
 
@@ -76,6 +77,17 @@ void add_recover(CLI::App& app, flatnav::apps::RecoverOptions& o) {
   cmd->add_option("--svg", o.svg_path, "Also draw it as SVG");
 }
 
+void add_primitives(CLI::App& app, flatnav::apps::PrimitivesOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "primitives", "Generate a motion-primitive library on a lattice (YAML) and print a JSON summary line.");
+  cmd->add_option("--out", o.out_path, "Output library YAML (format flatnav-primitives/1)")->required();
+  cmd->add_option("--lattice", o.lattice_path,
+                  "Lattice YAML: resolution_m, speeds_mps, directions, durations_s, rest_steps_m, lean_limit_deg, "
+                  "speed_limit_mps (default: 0.1 m, 0/0.3/0.6/0.9 of the speed limit, 16 directions)");
+  cmd->add_option("--robot", o.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  cmd->add_option("--svg", o.svg_path, "Draw the primitives from each start speed");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -90,6 +102,8 @@ int main(int argc, char** argv) {
   add_simulate(app, simulate);
   flatnav::apps::RecoverOptions recover;
   add_recover(app, recover);
+  flatnav::apps::PrimitivesOptions primitives;
+  add_primitives(app, primitives);
 
   try {
     app.parse(argc, argv);
@@ -109,6 +123,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("map")) return flatnav::apps::run_map(map, std::cout, std::cerr);
     if (app.got_subcommand("simulate")) return flatnav::apps::run_simulate(simulate, std::cout, std::cerr);
     if (app.got_subcommand("recover")) return flatnav::apps::run_recover(recover, std::cout, std::cerr);
+    if (app.got_subcommand("primitives")) return flatnav::apps::run_primitives(primitives, std::cout, std::cerr);
   } catch (const flatnav::InputError& e) {
     std::cerr << "flatnav: " << e.what() << "\n";
     return kExitBadInput;

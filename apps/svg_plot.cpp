@@ -104,6 +104,7 @@ std::string legend(const Frame& f, const Panel& panel) {
   std::string out;
   double x = f.left + f.width - 8;
   for (auto it = panel.series.rbegin(); it != panel.series.rend(); ++it) {
+    if (it->label.empty()) continue;  // unlabelled series stay out of the legend
     const double w = 7.0 * it->label.size() + 26;
     x -= w;
     if (it->points) {

@@ -9,6 +9,8 @@
 
 #include "flatnav/primitives/auto_timing.hpp"
 #include "flatnav/primitives/chain.hpp"
+#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/primitives/lattice.hpp"
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
 
@@ -121,6 +123,26 @@ void BM_AutoTiming20Keyframes(benchmark::State& state) {
   state.counters["evaluations"] = evaluations;
 }
 BENCHMARK(BM_AutoTiming20Keyframes)->Unit(benchmark::kMillisecond);
+
+// The default primitive library on both cores (target <= 1 s).
+void BM_GenerateDefaultLibrary(benchmark::State& state) {
+  const RobotModel robot;
+  const FlatConstants k = flat_constants(robot);
+  std::size_t count = 0;
+  for (auto _ : state) count = generate_library(k, default_lattice(robot)).primitives.size();
+  state.counters["primitives"] = static_cast<double>(count);
+}
+BENCHMARK(BM_GenerateDefaultLibrary)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Online regeneration of one 2-D primitive from an arbitrary measured state (target <= 10 us).
+void BM_RegeneratePrimitive(benchmark::State& state) {
+  const FlatConstants k = flat_constants(RobotModel{});
+  const AxisState x{0.03, 0.55, 0.02, 0.05, 0.1}, y{-0.02, 0.1, -0.01, 0.0, 0.0};
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(regenerate_primitive(k, x, y, {1.2, 0.3}, {0.6, 0.0}, 0.0873, 1.0, 2.0));
+  }
+}
+BENCHMARK(BM_RegeneratePrimitive);
 
 }  // namespace
 }  // namespace flatnav

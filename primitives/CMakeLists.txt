@@ -14,6 +14,8 @@ add_library(flatnav_primitives
   src/keyframe.cpp
   src/chain.cpp
   src/auto_timing.cpp
+  src/lattice.cpp
+  src/io/primitive_library_yaml.cpp
   src/trajectory_sampling.cpp
   src/io/robot_yaml.cpp
   src/io/trajectory_request.cpp

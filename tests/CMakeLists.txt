@@ -18,6 +18,7 @@ flatnav_test(test_primitives
   primitives/test_io.cpp
   primitives/test_chain.cpp
   primitives/test_auto_timing.cpp
+  primitives/test_lattice.cpp
 )
 
 # The solve must not touch the heap: compile the QP with Eigen's allocation
@@ -70,3 +71,9 @@ target_compile_definitions(test_simulate_cli PRIVATE FLATNAV_EXE="$<TARGET_FILE:
                                                       FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_simulate_cli flatnav)
 gtest_discover_tests(test_simulate_cli DISCOVERY_TIMEOUT 30)
+
+add_executable(test_primitives_cli apps/test_primitives_cli.cpp)
+target_link_libraries(test_primitives_cli PRIVATE flatnav::primitives GTest::gtest_main)
+target_compile_definitions(test_primitives_cli PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>")
+add_dependencies(test_primitives_cli flatnav)
+gtest_discover_tests(test_primitives_cli DISCOVERY_TIMEOUT 30)

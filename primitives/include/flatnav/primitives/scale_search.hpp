@@ -22,23 +22,39 @@ struct ScaleSearch {
 
 /// Finds the smallest scale >= 1 whose trial is feasible, given that scale 1
 /// gave `ratio_at_one` > 1. Measures fall roughly as scale^-2 (leans) or
-/// scale^-1 (speeds): the search brackets from that guess, doubling, then
-/// shrinks the bracket by secant steps on log(ratio) against log(scale).
+/// scale^-1 (speeds): the search tries that guess, then doubles; when nothing
+/// up to max_scale is feasible it scans from 1 to the guess by factors of 1.25
+/// (for windows a non-monotone measure leaves); then it shrinks the bracket by
+/// secant steps on log(ratio) against log(scale).
 /// kLeanLimitUnreachable when no scale up to `max_scale` is feasible.
 template <typename Trial>
 ScaleSearch find_shortest_scale(Trial&& trial, double ratio_at_one, double bracket_ratio = 1.005,
                                 double max_scale = 1e4) {
   constexpr double kProbeAbove = 1.001;  // just above an estimate lands on the feasible side when it is good
+  constexpr double kScanStep = 1.25;
   double lo = 1.0, lo_ratio = ratio_at_one;
   double hi = std::max(1.01, std::sqrt(ratio_at_one));
   ScaleTrial at_hi = trial(hi);
-  while (at_hi.status == SolveStatus::kOk && at_hi.ratio > 1.0) {
+  if (at_hi.status != SolveStatus::kOk) return {at_hi.status, hi};
+  const double guess = hi;
+  while (at_hi.ratio > 1.0 && hi * 2.0 <= max_scale) {  // monotone: the answer lies above
     lo = hi, lo_ratio = at_hi.ratio;
     hi *= 2.0;
-    if (hi > max_scale) return {SolveStatus::kLeanLimitUnreachable, hi};
     at_hi = trial(hi);
+    if (at_hi.status != SolveStatus::kOk) return {at_hi.status, hi};
   }
-  if (at_hi.status != SolveStatus::kOk) return {at_hi.status, hi};
+  if (at_hi.ratio > 1.0) {
+    // Not monotone after all (fixed boundary leans and lean accelerations can make longer worse):
+    // scan up to the guess in small steps, so a window of feasible scales below it is not missed.
+    lo = 1.0, lo_ratio = ratio_at_one;
+    for (hi = kScanStep;; hi *= kScanStep) {
+      if (hi >= guess) return {SolveStatus::kLeanLimitUnreachable, hi};
+      at_hi = trial(hi);
+      if (at_hi.status != SolveStatus::kOk) return {at_hi.status, hi};
+      if (at_hi.ratio <= 1.0) break;
+      lo = hi, lo_ratio = at_hi.ratio;
+    }
+  }
   double hi_ratio = at_hi.ratio;
   while (hi / lo > bracket_ratio) {
     // Where the line through (log scale, log ratio) of both ends meets ratio 1.

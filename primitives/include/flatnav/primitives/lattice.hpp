@@ -1,0 +1,85 @@
+#pragma once
+// Motion primitives on a state lattice: positions on a grid, keyframe
+// velocities from a discrete set (speeds x directions, the ballbot is
+// omnidirectional), lean, lean rate and lean acceleration zero at lattice
+// states. A primitive joins two lattice states with one nonic per axis (all
+// ten conditions fixed) of the shortest duration that keeps the combined lean
+// and the speed within the robot's limits. Primitives are translation
+// invariant: S(0) = 0 and displacements are multiples of the resolution, so one
+// library serves the whole map.
+
+#include <array>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "flatnav/primitives/flat_map.hpp"
+#include "flatnav/primitives/segment.hpp"
+#include "flatnav/primitives/status.hpp"
+
+namespace flatnav {
+
+struct LatticeConfig {
+  double resolution_m = 0.1;
+  std::vector<double> speeds_mps{0.0, 0.3, 0.6, 0.9};  ///< 0 first; below the speed limit leaves room for the lean coupling.
+  int directions = 16;
+  std::vector<double> durations_s{1.0, 2.0, 4.0};  ///< Nominal durations that set the displacements of moving primitives
+                                                   ///< (4 s lets 0.9 m/s stop within 5 degrees).
+  std::vector<double> rest_steps_m{0.2, 0.5, 1.0};  ///< Step lengths of rest-to-rest primitives.
+  double lean_limit_rad = 0.087266462599716479;
+  double speed_limit_mps = 1.0;
+
+  /// Empty when valid, else what is wrong.
+  [[nodiscard]] std::string validate() const;
+};
+
+/// The discrete keyframe velocities: index 0 is rest, then speed-major, direction-minor.
+[[nodiscard]] std::vector<std::array<double, 2>> lattice_velocities(const LatticeConfig& config);
+
+struct Primitive {
+  int id = 0;
+  std::array<double, 2> start_velocity_mps{};
+  std::array<double, 2> end_velocity_mps{};
+  std::array<double, 2> displacement_m{};  ///< Multiple of the resolution.
+  double duration_s = 0.0;
+  double cost = 0.0;                       ///< What the planner minimizes: the duration in seconds.
+  PlanarSegment segment;                   ///< S_x(0) = S_y(0) = 0.
+};
+
+struct PrimitiveLibrary {
+  LatticeConfig lattice;
+  std::vector<Primitive> primitives;
+};
+
+struct GenerationReport {
+  int candidates = 0;
+  int infeasible = 0;  ///< Candidates no duration up to 100 s could fit within the limits.
+  int pruned = 0;      ///< Duplicates (same velocities and displacement), and detours: primitives that
+                       ///< need more than 2.5 times their nominal duration (they loop to lose time).
+};
+
+/// Generates the library on `threads` threads (0: all cores). Progress on `progress` when non-null.
+[[nodiscard]] PrimitiveLibrary generate_library(const FlatConstants& k, const LatticeConfig& config,
+                                                GenerationReport* report = nullptr, int threads = 0,
+                                                std::ostream* progress = nullptr);
+
+/// Online regeneration: the segment from a measured state (any position, velocity, lean, lean rate,
+/// lean acceleration) to a lattice state (position, velocity; lean, lean rate and lean acceleration
+/// zero), solved at `duration_s` and stretched when the lean or speed limit needs it.
+struct Regenerated {
+  SolveStatus status = SolveStatus::kInvalidInput;
+  PlanarSegment segment;
+};
+[[nodiscard]] Regenerated regenerate_primitive(const FlatConstants& k, const AxisState& from_x,
+                                               const AxisState& from_y, const std::array<double, 2>& to_position_m,
+                                               const std::array<double, 2>& to_velocity_mps, double lean_limit_rad,
+                                               double speed_limit_mps, double duration_s);
+
+/// The shortest duration (within 1%) of that segment which meets both limits, searched around guess_s;
+/// what generation uses. kLeanLimitUnreachable when none up to 100 s does.
+[[nodiscard]] Regenerated shortest_primitive(const FlatConstants& k, const AxisState& from_x, const AxisState& from_y,
+                                             const std::array<double, 2>& to_position_m,
+                                             const std::array<double, 2>& to_velocity_mps, double lean_limit_rad,
+                                             double speed_limit_mps, double guess_s);
+
+}  // namespace flatnav
