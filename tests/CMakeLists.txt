@@ -2,6 +2,15 @@
 # tests/apps for the real `flatnav` executable. Run with ctest.
 include(GoogleTest)
 
+# Tests that run the real `flatnav` executable.
+function(flatnav_cli_test name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE flatnav::primitives GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>" FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} flatnav)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
+endfunction()
+
 function(flatnav_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE flatnav::primitives GTest::gtest_main)
@@ -35,12 +44,7 @@ target_compile_definitions(test_qp_no_allocation PRIVATE EIGEN_RUNTIME_NO_MALLOC
 target_link_libraries(test_qp_no_allocation PRIVATE Eigen3::Eigen GTest::gtest_main)
 gtest_discover_tests(test_qp_no_allocation DISCOVERY_TIMEOUT 30)
 
-add_executable(test_cli apps/test_trajectory_cli.cpp)
-target_link_libraries(test_cli PRIVATE flatnav::primitives GTest::gtest_main)
-target_compile_definitions(test_cli PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>"
-                                             FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_cli flatnav)
-gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 30)
+flatnav_cli_test(test_cli apps/test_trajectory_cli.cpp)
 # Assertions must be live for Eigen's allocation guard to fire in a Release build.
 target_compile_options(test_qp_no_allocation PRIVATE -UNDEBUG)
 
@@ -54,26 +58,12 @@ target_link_libraries(test_maps PRIVATE flatnav::maps octomap octomath GTest::gt
 target_compile_definitions(test_maps PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_maps DISCOVERY_TIMEOUT 30)
 
-add_executable(test_map_cli apps/test_map_cli.cpp)
-target_link_libraries(test_map_cli PRIVATE GTest::gtest_main)
-target_compile_definitions(test_map_cli PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>"
-                                                 FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_map_cli flatnav)
-gtest_discover_tests(test_map_cli DISCOVERY_TIMEOUT 30)
+flatnav_cli_test(test_map_cli apps/test_map_cli.cpp)
 
 add_executable(test_sim sim/test_dynamics.cpp sim/test_closed_loop.cpp)
 target_link_libraries(test_sim PRIVATE flatnav::sim GTest::gtest_main)
 gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 30)
 
-add_executable(test_simulate_cli apps/test_simulate_cli.cpp)
-target_link_libraries(test_simulate_cli PRIVATE flatnav::primitives GTest::gtest_main)
-target_compile_definitions(test_simulate_cli PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>"
-                                                      FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_simulate_cli flatnav)
-gtest_discover_tests(test_simulate_cli DISCOVERY_TIMEOUT 30)
+flatnav_cli_test(test_simulate_cli apps/test_simulate_cli.cpp)
 
-add_executable(test_primitives_cli apps/test_primitives_cli.cpp)
-target_link_libraries(test_primitives_cli PRIVATE flatnav::primitives GTest::gtest_main)
-target_compile_definitions(test_primitives_cli PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>")
-add_dependencies(test_primitives_cli flatnav)
-gtest_discover_tests(test_primitives_cli DISCOVERY_TIMEOUT 30)
+flatnav_cli_test(test_primitives_cli apps/test_primitives_cli.cpp)

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -49,5 +50,10 @@ inline std::filesystem::path write(const std::string& name, const std::string& t
   return p;
 }
 
+/// The number after "key": in a one-line JSON object, NaN when absent.
+inline double json_number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\": ");
+  return at == std::string::npos ? NAN : std::stod(json.substr(at + key.size() + 4));
+}
 
 }  // namespace flatnav::cli_test

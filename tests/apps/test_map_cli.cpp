@@ -16,11 +16,6 @@ std::string shared_map(const std::string& name) {
   return fs::exists(p) ? p.string() : std::string();
 }
 
-double json_number(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\": ");
-  return at == std::string::npos ? NAN : std::stod(json.substr(at + key.size() + 4));
-}
-
 TEST(MapCli, ReportsAMapServerMapAndDrawsIt) {
   const std::string depot = shared_map("depot.yaml");
   if (depot.empty()) GTEST_SKIP() << "../shared/maps not present";

@@ -12,11 +12,6 @@ namespace {
 
 using namespace flatnav::cli_test;
 
-double json_number(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\": ");
-  return at == std::string::npos ? NAN : std::stod(json.substr(at + key.size() + 4));
-}
-
 TEST(PrimitivesCli, WritesALibraryThatReadsBack) {
   const fs::path lib = work_dir() / "lib.yaml", svg = work_dir() / "lib.svg";
   const fs::path lattice = write("lattice.yaml", "resolution_m: 0.2\nspeeds_mps: [0, 0.4, 0.8]\ndirections: 8\n");

@@ -14,11 +14,6 @@ using namespace flatnav::cli_test;
 
 const std::string kRequests = FLATNAV_SOURCE_DIR "/config/requests/";
 
-double json_number(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\": ");
-  return at == std::string::npos ? NAN : std::stod(json.substr(at + key.size() + 4));
-}
-
 bool json_flag(const std::string& json, const std::string& key) {
   return json.find("\"" + key + "\": true") != std::string::npos;
 }

@@ -21,12 +21,6 @@ using namespace flatnav::cli_test;
 
 const std::string kRequests = FLATNAV_SOURCE_DIR "/config/requests/";
 
-double json_number(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\": ");
-  if (at == std::string::npos) return NAN;
-  return std::stod(json.substr(at + key.size() + 4));
-}
-
 TEST(TrajectoryCli, HelpExitsZero) {
   EXPECT_EQ(flatnav("--help").exit_code, 0);
   const CliRun r = flatnav("trajectory --help");
