@@ -28,6 +28,7 @@ find_path(NLOPT_INCLUDE_DIR nlopt.h REQUIRED)
 add_subdirectory(primitives)
 add_subdirectory(maps)
 add_subdirectory(sim)
+add_subdirectory(planner)
 add_subdirectory(apps)
 
 if(FLATNAV_BUILD_TESTS)

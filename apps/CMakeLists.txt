@@ -11,10 +11,11 @@ add_library(flatnav_apps
   raster.cpp
   simulate_command.cpp
   primitives_command.cpp
+  plan_command.cpp
 )
 target_include_directories(flatnav_apps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(PNG REQUIRED)
-target_link_libraries(flatnav_apps PUBLIC flatnav::primitives flatnav::maps flatnav::sim PRIVATE PNG::PNG)
+target_link_libraries(flatnav_apps PUBLIC flatnav::primitives flatnav::maps flatnav::sim flatnav::planner PRIVATE PNG::PNG)
 
 add_executable(flatnav main.cpp)
 target_link_libraries(flatnav PRIVATE flatnav_apps CLI11::CLI11)

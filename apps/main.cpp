@@ -8,6 +8,7 @@
 
 #include "flatnav/primitives/io/input_error.hpp"
 #include "map_command.hpp"
+#include "plan_command.hpp"
 #include "primitives_command.hpp"
 #include "simulate_command.hpp"
 #include "trajectory_command.hpp"
@@ -88,6 +89,21 @@ void add_primitives(CLI::App& app, flatnav::apps::PrimitivesOptions& o) {
   cmd->add_option("--svg", o.svg_path, "Draw the primitives from each start speed");
 }
 
+void add_plan(CLI::App& app, flatnav::apps::PlanOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "plan", "Plan a collision-free trajectory on a map from a start at rest to a goal at rest (trajectory CSV).");
+  cmd->add_option("--map", o.map_path, "Map file (.yaml, .map, .bt, .ot)")->required();
+  cmd->add_option("--start", o.start, "X,Y start position, m (at rest)")->required();
+  cmd->add_option("--goal", o.goal, "X,Y goal position, m (at rest)")->required();
+  cmd->add_option("--out", o.out_path, "Output trajectory CSV")->required();
+  cmd->add_option("--robot", o.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  cmd->add_option("--primitives", o.primitives_path, "Primitive library YAML (default: built in memory)");
+  cmd->add_option("--planner", o.planner, "lattice (default; the only one in this version)");
+  cmd->add_option("--time-budget-ms", o.time_budget_ms, "Give up after this long (default 2000)");
+  cmd->add_option("--weight", o.heuristic_weight, "Weighted-A* heuristic weight >= 1 (default 2)");
+  cmd->add_option("--svg", o.svg_path, "Draw the map, the lattice keyframes and the plan");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -104,6 +120,8 @@ int main(int argc, char** argv) {
   add_recover(app, recover);
   flatnav::apps::PrimitivesOptions primitives;
   add_primitives(app, primitives);
+  flatnav::apps::PlanOptions plan;
+  add_plan(app, plan);
 
   try {
     app.parse(argc, argv);
@@ -124,6 +142,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("simulate")) return flatnav::apps::run_simulate(simulate, std::cout, std::cerr);
     if (app.got_subcommand("recover")) return flatnav::apps::run_recover(recover, std::cout, std::cerr);
     if (app.got_subcommand("primitives")) return flatnav::apps::run_primitives(primitives, std::cout, std::cerr);
+    if (app.got_subcommand("plan")) return flatnav::apps::run_plan(plan, std::cout, std::cerr);
   } catch (const flatnav::InputError& e) {
     std::cerr << "flatnav: " << e.what() << "\n";
     return kExitBadInput;

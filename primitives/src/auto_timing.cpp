@@ -21,8 +21,9 @@ double smoothstep_max_curvature() {
   return best;
 }
 
-constexpr int kEnforcementRounds = 30;
-constexpr double kBoundFactor = 20.0;  // durations may move this far from the starting point
+constexpr int kEnforcementRounds = 10;
+constexpr double kRunaway = 3.0;  // per-segment stretching gave up past this many times the optimized total
+constexpr double kBoundFactor = 5.0;  // durations may move this far from the starting point (keeps the chain well conditioned)
 
 bool has_positions(std::span<const Keyframe> keyframes) {
   for (const Keyframe& kf : keyframes) {
@@ -85,7 +86,7 @@ bool stretch_violating_segments(const FlatConstants& k, const Chain& chain, cons
     if (lean <= 1.0 && speed <= 1.0) continue;
     all_within = false;
     // The lean falls about as T^-2, the speed as T^-1.
-    const double factor = std::max(std::sqrt(std::max(lean, 1.0)), std::max(speed, 1.0));
+    const double factor = std::min(1.5, std::max(std::sqrt(std::max(lean, 1.0)), std::max(speed, 1.0)));
     durations[i] *= factor * 1.01;
   }
   return all_within;
@@ -155,13 +156,19 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   }
   result.unconstrained_durations_s = durations;
 
-  // Stage 2: the limits.
+  // Stage 2: the limits. Stretching single segments usually fixes them cheaply, but it can run away
+  // (a segment's neighbours share its end velocities); then the whole chain is stretched instead.
+  const std::vector<double> optimized = durations;
+  double optimized_total = 0.0;
+  for (double d : optimized) optimized_total += d;
   ChainSolver solver;
   ChainSolution solution;
   for (int round = 0; round < kEnforcementRounds; ++round) {
-    if (solver.solve(k, keyframes, durations, solution) != SolveStatus::kOk) {
-      result.status = solution.status;
-      return result;
+    double total = 0.0;
+    for (double d : durations) total += d;
+    if (total > kRunaway * optimized_total || solver.solve(k, keyframes, durations, solution) != SolveStatus::kOk) {
+      durations = optimized;
+      break;
     }
     if (stretch_violating_segments(k, solution.chain, options.limits, durations)) break;
   }

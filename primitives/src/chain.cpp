@@ -13,7 +13,7 @@ constexpr int kJet = 5;
 constexpr int kPatterns = 1 << kJet;  // which of the 5 named quantities a keyframe fixes
 constexpr double kRankThreshold = 1e-9;
 constexpr double kConsistencyTolerance = 1e-8;
-constexpr double kPivotTolerance = 1e-12;
+constexpr double kPivotTolerance = 1e-14;
 
 using Vec5 = Eigen::Matrix<double, kJet, 1>;
 using Mat5 = Eigen::Matrix<double, kJet, kJet>;

@@ -32,6 +32,8 @@ class ClearanceField {
   [[nodiscard]] int width() const { return width_; }
   [[nodiscard]] int height() const { return height_; }
   [[nodiscard]] double resolution_m() const { return resolution_m_; }
+  [[nodiscard]] double origin_x_m() const { return origin_x_m_; }
+  [[nodiscard]] double origin_y_m() const { return origin_y_m_; }
 
  private:
   int width_ = 0, height_ = 0;

@@ -1,0 +1,51 @@
+#pragma once
+// The lattice planner: from a measured start state to a goal at rest, a
+// collision-free C4 trajectory that keeps the combined lean and the speed
+// within the robot's limits.
+
+#include <string>
+#include <vector>
+
+#include "flatnav/maps/clearance.hpp"
+#include "flatnav/primitives/chain.hpp"
+#include "flatnav/primitives/lattice.hpp"
+
+namespace flatnav {
+
+enum class PlanStatus {
+  kOk,
+  kStartInCollision,   ///< The footprint at the start touches an obstacle (or leaves the map).
+  kGoalInCollision,
+  kGoalUnreachable,    ///< The search ran out of states: no lattice path exists.
+  kBudgetExhausted,    ///< Time or expansion budget spent before reaching the goal.
+  kSmoothingFailed,    ///< No collision-free chain could be built from the path (should not happen).
+};
+
+[[nodiscard]] const char* to_string(PlanStatus status);
+
+struct PlannerOptions {
+  double heuristic_weight = 2.0;     ///< Weighted A*: cost <= weight x optimal (on the lattice).
+  double time_budget_ms = 2000.0;
+  long max_expansions = 2000000;
+  double coarse_cell_m = 0.4;        ///< Cell of the heuristic's grid distance field.
+  bool smooth = true;                ///< Re-time the keyframes as one chain (else: the primitives as they are).
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kGoalUnreachable;
+  Chain chain;                        ///< Valid when kOk; starts at t = 0 at the start state.
+  std::vector<std::array<double, 2>> keyframes_m;  ///< Lattice positions the search went through.
+  std::vector<std::array<double, 2>> expanded_m;   ///< Positions of expanded states (the search's reach).
+  long expansions = 0;
+  double planning_time_ms = 0.0;
+  double min_clearance_m = 0.0;       ///< Of the final chain, by the continuous check.
+  bool smoothed = false;              ///< False when the primitives themselves were kept.
+};
+
+/// Plans from (start_x, start_y) (any measured state) to the goal position at rest.
+[[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const ClearanceField& field,
+                                         const PrimitiveLibrary& library, const AxisState& start_x,
+                                         const AxisState& start_y, const std::array<double, 2>& goal_m,
+                                         const PlannerOptions& options = {});
+
+}  // namespace flatnav

@@ -1,0 +1,54 @@
+// `flatnav plan` through the real executable.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "cli_support.hpp"
+#include "flatnav/primitives/io/trajectory_csv.hpp"
+
+namespace flatnav {
+namespace {
+
+using namespace flatnav::cli_test;
+
+const std::string kDepot = FLATNAV_SOURCE_DIR "/config/maps/depot.yaml";
+
+TEST(PlanCli, PlansOnTheBundledMapAndWritesATrajectory) {
+  const fs::path csv = work_dir() / "plan.csv", svg = work_dir() / "plan.svg";
+  const CliRun r = flatnav("plan --map " + kDepot + " --start 2.5,2 --goal 11,9.5 --out " + csv.string() +
+                           " --svg " + svg.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"status\": \"ok\""), std::string::npos);
+  const auto rows = read_trajectory_csv(csv.string());
+  EXPECT_NEAR(rows.front().x.x_m, 2.5, 1e-9);
+  EXPECT_NEAR(rows.back().x.x_m, 11.0, 1e-8);
+  EXPECT_NEAR(rows.back().y.x_m, 9.5, 1e-8);
+  EXPECT_NEAR(json_number(r.out, "duration_s"), rows.back().t_s, 1e-6);
+  EXPECT_GT(json_number(r.out, "min_clearance_m"), 0.0);
+  EXPECT_NE(slurp(svg).find("<svg"), std::string::npos);
+}
+
+TEST(PlanCli, NoPathExitsOneWithTheReason) {
+  const fs::path csv = work_dir() / "no_plan.csv";
+  fs::remove(csv);
+  const CliRun r = flatnav("plan --map " + kDepot + " --start 2.5,2 --goal 7.6,4.0 --out " + csv.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("\"status\": \"no_path\""), std::string::npos);
+  EXPECT_NE(r.err.find("goal is in collision"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(csv));
+}
+
+TEST(PlanCli, BadInputExitsTwo) {
+  const fs::path csv = work_dir() / "bad_plan.csv";
+  for (const std::string args : {"--start 2.5 --goal 11,9.5", "--start nan,2 --goal 11,9.5",
+                                  "--start 2.5,2 --goal 11,9.5 --planner rrt", "--start 2.5,2 --goal 11,9.5 --weight 0.5"}) {
+    const CliRun r = flatnav("plan --map " + kDepot + " " + args + " --out " + csv.string());
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(csv));
+}
+
+}  // namespace
+}  // namespace flatnav
