@@ -9,3 +9,7 @@ target_compile_definitions(bench_maps PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOUR
 
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE flatnav::sim benchmark::benchmark)
+
+add_executable(bench_planner bench_planner.cpp)
+target_link_libraries(bench_planner PRIVATE flatnav::planner benchmark::benchmark)
+target_compile_definitions(bench_planner PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -48,41 +48,17 @@ PlanarSegment translated(const FlatConstants& k, const PlanarSegment& s, double 
   return out;
 }
 
-/// Optimistic coarse passability (any fine cell whose centre clears the footprint, dilated by one
-/// coarse cell) and its grid distance from the goal: never longer than the true path, less the slack.
+/// Grid distance from the goal over the map's optimistic coarse grid: never longer than the true
+/// path, less the slack of the two cell-centre offsets.
 struct CoarseHeuristic {
-  OccupancyGrid coarse;
+  const OccupancyGrid& coarse;
   DistanceField distance;
-  double slack_m = 0.0;
+  double slack_m;
 
-  CoarseHeuristic(const ClearanceField& field, double origin_x, double origin_y, double radius_m, double cell_m,
-                  const std::array<double, 2>& goal_m) {
-    const int block = std::max(1, static_cast<int>(std::round(cell_m / field.resolution_m())));
-    coarse.resolution_m = block * field.resolution_m();
-    coarse.origin_x_m = origin_x;
-    coarse.origin_y_m = origin_y;
-    coarse.width = (field.width() + block - 1) / block;
-    coarse.height = (field.height() + block - 1) / block;
-    coarse.cells.assign(std::size_t(coarse.width) * coarse.height, Cell::kOccupied);
-    for (int iy = 0; iy < field.height(); ++iy) {
-      for (int ix = 0; ix < field.width(); ++ix) {
-        if (field.cell_distance_m(ix, iy) > radius_m) coarse.at(ix / block, iy / block) = Cell::kFree;
-      }
-    }
-    std::vector<std::uint8_t> passable = passable_cells(coarse);
-    std::vector<std::uint8_t> dilated = passable;
-    for (int iy = 0; iy < coarse.height; ++iy) {
-      for (int ix = 0; ix < coarse.width; ++ix) {
-        if (!passable[std::size_t(iy) * coarse.width + ix]) continue;
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx)
-            if (coarse.contains(ix + dx, iy + dy)) dilated[std::size_t(iy + dy) * coarse.width + ix + dx] = 1;
-      }
-    }
-    const CellIndex goal = coarse.cell_of(goal_m[0], goal_m[1]);
-    distance = grid_distance_field(coarse, dilated, goal);
-    slack_m = 2.0 * M_SQRT2 * coarse.resolution_m;
-  }
+  CoarseHeuristic(const PlanningMap& map, const std::array<double, 2>& goal_m)
+      : coarse(map.coarse()),
+        distance(grid_distance_field(map.coarse(), map.coarse_passable(), map.coarse().cell_of(goal_m[0], goal_m[1]))),
+        slack_m(2.0 * M_SQRT2 * map.coarse().resolution_m) {}
 
   /// Lower bound on the path length from a point to the goal, m (infinity: unreachable).
   [[nodiscard]] double lower_bound_m(double x, double y) const {
@@ -91,30 +67,6 @@ struct CoarseHeuristic {
     return std::max(0.0, distance.at(c.ix, c.iy) - slack_m);
   }
 };
-
-/// The cells (8-connected) where the footprint's centre could be, connected to the goal's: a position
-/// a valid primitive visits has clearance bound > radius, so its cell's centre distance is > radius,
-/// and a continuous path stays in one such component. Outside it the goal cannot be reached.
-std::vector<std::uint8_t> reachable_from(const ClearanceField& field, double radius, CellIndex goal) {
-  const int w = field.width(), h = field.height();
-  std::vector<std::uint8_t> seen(std::size_t(w) * h, 0);
-  auto open = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && field.cell_distance_m(x, y) > radius; };
-  if (!open(goal.ix, goal.iy)) return seen;
-  std::vector<int> queue{goal.iy * w + goal.ix};
-  seen[queue.front()] = 1;
-  for (std::size_t head = 0; head < queue.size(); ++head) {
-    const int x = queue[head] % w, y = queue[head] / w;
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        if (open(x + dx, y + dy) && !seen[std::size_t(y + dy) * w + x + dx]) {
-          seen[std::size_t(y + dy) * w + x + dx] = 1;
-          queue.push_back((y + dy) * w + x + dx);
-        }
-      }
-    }
-  }
-  return seen;
-}
 
 int velocity_index(const std::vector<std::array<double, 2>>& velocities, const std::array<double, 2>& v) {
   int best = 0;
@@ -149,9 +101,77 @@ const char* to_string(PlanStatus status) {
   return "unknown";
 }
 
+PlanningMap::PlanningMap(const ClearanceField& field, double footprint_radius_m, double coarse_cell_m)
+    : field_(&field), radius_m_(footprint_radius_m) {
+  // A position a valid primitive visits has clearance bound > radius, so its cell's centre distance
+  // is > radius, and a continuous path stays inside one 8-connected component of such cells.
+  const int w = field.width(), h = field.height();
+  labels_.assign(std::size_t(w) * h, 0);
+  auto open = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && field.cell_distance_m(x, y) > radius_m_; };
+  std::vector<int> queue;
+  int label = 0;
+  for (int start = 0; start < w * h; ++start) {
+    if (labels_[start] || !open(start % w, start / w)) continue;
+    labels_[start] = ++label;
+    queue.assign(1, start);
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const int x = queue[head] % w, y = queue[head] / w;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::size_t next = std::size_t(y + dy) * w + x + dx;
+          if (open(x + dx, y + dy) && !labels_[next]) labels_[next] = label, queue.push_back(static_cast<int>(next));
+        }
+      }
+    }
+  }
+  // Coarse grid, optimistic: a coarse cell is open if any fine cell in it is, dilated by one cell so
+  // the no-corner-cutting rule of the grid search cannot block what the fine grid allows.
+  const int block = std::max(1, static_cast<int>(std::round(coarse_cell_m / field.resolution_m())));
+  coarse_.resolution_m = block * field.resolution_m();
+  coarse_.origin_x_m = field.origin_x_m();
+  coarse_.origin_y_m = field.origin_y_m();
+  coarse_.width = (w + block - 1) / block;
+  coarse_.height = (h + block - 1) / block;
+  coarse_.cells.assign(std::size_t(coarse_.width) * coarse_.height, Cell::kOccupied);
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      if (labels_[std::size_t(iy) * w + ix]) coarse_.at(ix / block, iy / block) = Cell::kFree;
+    }
+  }
+  const std::vector<std::uint8_t> passable = passable_cells(coarse_);
+  coarse_passable_ = passable;
+  for (int iy = 0; iy < coarse_.height; ++iy) {
+    for (int ix = 0; ix < coarse_.width; ++ix) {
+      if (!passable[std::size_t(iy) * coarse_.width + ix]) continue;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (coarse_.contains(ix + dx, iy + dy)) coarse_passable_[std::size_t(iy + dy) * coarse_.width + ix + dx] = 1;
+    }
+  }
+}
+
+int PlanningMap::component(double x_m, double y_m) const {
+  const ClearanceField& f = *field_;
+  const int ix = static_cast<int>(std::floor((x_m - f.origin_x_m()) / f.resolution_m()));
+  const int iy = static_cast<int>(std::floor((y_m - f.origin_y_m()) / f.resolution_m()));
+  if (ix < 0 || iy < 0 || ix >= f.width() || iy >= f.height()) return 0;
+  return labels_[std::size_t(iy) * f.width() + ix];
+}
+
 PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const ClearanceField& field,
                            const PrimitiveLibrary& library, const AxisState& start_x, const AxisState& start_y,
                            const std::array<double, 2>& goal_m, const PlannerOptions& options) {
+  const auto begin = Clock::now();
+  const PlanningMap map(field, robot.footprint_radius_m, options.coarse_cell_m);
+  PlanResult result = plan_on_lattice(k, robot, map, library, start_x, start_y, goal_m, options);
+  result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+  return result;
+}
+
+PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const PlanningMap& map,
+                           const PrimitiveLibrary& library, const AxisState& start_x, const AxisState& start_y,
+                           const std::array<double, 2>& goal_m, const PlannerOptions& options) {
+  const ClearanceField& field = map.field();
   const auto begin = Clock::now();
   auto elapsed_ms = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - begin).count(); };
   PlanResult result;
@@ -172,17 +192,9 @@ PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, cons
     by_start[velocity_index(velocities, library.primitives[i].start_velocity_mps)].push_back(i);
   }
   const double v_max = lattice.speed_limit_mps;
-  const CoarseHeuristic heuristic(field, field.origin_x_m(), field.origin_y_m(), radius, options.coarse_cell_m, goal_m);
-  const std::vector<std::uint8_t> reachable = reachable_from(
-      field, radius,
-      {static_cast<int>(std::floor((goal_m[0] - field.origin_x_m()) / field.resolution_m())),
-       static_cast<int>(std::floor((goal_m[1] - field.origin_y_m()) / field.resolution_m()))});
-  auto connected = [&](double x, double y) {
-    const int ix = static_cast<int>(std::floor((x - field.origin_x_m()) / field.resolution_m()));
-    const int iy = static_cast<int>(std::floor((y - field.origin_y_m()) / field.resolution_m()));
-    return ix >= 0 && iy >= 0 && ix < field.width() && iy < field.height() &&
-           reachable[std::size_t(iy) * field.width() + ix];
-  };
+  const CoarseHeuristic heuristic(map, goal_m);
+  const int goal_component = map.component(goal_m[0], goal_m[1]);
+  auto connected = [&](double x, double y) { return goal_component != 0 && map.component(x, y) == goal_component; };
   if (!connected(start_x.x_m, start_y.x_m)) {
     result.status = PlanStatus::kGoalUnreachable;
     result.planning_time_ms = elapsed_ms();

@@ -3,6 +3,7 @@
 // collision-free C4 trajectory that keeps the combined lean and the speed
 // within the robot's limits.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,35 @@ struct PlanResult {
   bool smoothed = false;              ///< False when the primitives themselves were kept.
 };
 
+/// What the planner precomputes per map and footprint, once, for every query on it: the clearance
+/// field, the free-space components (8-connected cells whose centre clears the footprint: a goal in
+/// another component than the start is unreachable) and the coarse optimistic grid of the heuristic.
+class PlanningMap {
+ public:
+  PlanningMap(const ClearanceField& field, double footprint_radius_m, double coarse_cell_m = 0.4);
+
+  [[nodiscard]] const ClearanceField& field() const { return *field_; }
+  [[nodiscard]] double footprint_radius_m() const { return radius_m_; }
+  /// Component label of the cell holding a point; 0: blocked or outside.
+  [[nodiscard]] int component(double x_m, double y_m) const;
+  [[nodiscard]] const OccupancyGrid& coarse() const { return coarse_; }
+  [[nodiscard]] const std::vector<std::uint8_t>& coarse_passable() const { return coarse_passable_; }
+
+ private:
+  const ClearanceField* field_;
+  double radius_m_;
+  std::vector<int> labels_;
+  OccupancyGrid coarse_;
+  std::vector<std::uint8_t> coarse_passable_;
+};
+
 /// Plans from (start_x, start_y) (any measured state) to the goal position at rest.
+[[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const PlanningMap& map,
+                                         const PrimitiveLibrary& library, const AxisState& start_x,
+                                         const AxisState& start_y, const std::array<double, 2>& goal_m,
+                                         const PlannerOptions& options = {});
+
+/// The same, building the PlanningMap for this one query (its setup costs a pass over the map).
 [[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const ClearanceField& field,
                                          const PrimitiveLibrary& library, const AxisState& start_x,
                                          const AxisState& start_y, const std::array<double, 2>& goal_m,
