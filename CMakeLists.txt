@@ -40,3 +40,43 @@ if(FLATNAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# ---- Install and export: find_package(flatnav) + target_link_libraries(app flatnav::flatnav) ----
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+add_library(flatnav_all INTERFACE)
+set_target_properties(flatnav_all PROPERTIES EXPORT_NAME flatnav)
+target_link_libraries(flatnav_all INTERFACE flatnav_primitives flatnav_maps flatnav_sim flatnav_planner)
+foreach(lib primitives maps sim planner)
+  set_target_properties(flatnav_${lib} PROPERTIES EXPORT_NAME ${lib})
+  install(DIRECTORY ${lib}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
+install(TARGETS flatnav_primitives flatnav_maps flatnav_sim flatnav_planner flatnav_all
+        EXPORT flatnavTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS flatnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT flatnavTargets NAMESPACE flatnav:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flatnav)
+configure_package_config_file(cmake/flatnavConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/flatnavConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flatnav)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/flatnavConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/flatnavConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/flatnavConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flatnav)
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/flatnav)
+
+# Every public header compiles on its own.
+file(GLOB_RECURSE FLATNAV_PUBLIC_HEADERS CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/primitives/include/*.hpp ${PROJECT_SOURCE_DIR}/maps/include/*.hpp
+     ${PROJECT_SOURCE_DIR}/sim/include/*.hpp ${PROJECT_SOURCE_DIR}/planner/include/*.hpp)
+set(FLATNAV_HEADER_CHECKS)
+foreach(header ${FLATNAV_PUBLIC_HEADERS})
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${header})
+  string(MAKE_C_IDENTIFIER ${rel} id)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
+  file(WRITE ${tu}.in "#include \"${header}\"\n")
+  configure_file(${tu}.in ${tu} COPYONLY)
+  list(APPEND FLATNAV_HEADER_CHECKS ${tu})
+endforeach()
+add_library(flatnav_header_check OBJECT ${FLATNAV_HEADER_CHECKS})
+target_link_libraries(flatnav_header_check PRIVATE flatnav_all)

@@ -73,3 +73,6 @@ target_link_libraries(test_planner PRIVATE flatnav::planner GTest::gtest_main)
 target_compile_definitions(test_planner PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 30)
 flatnav_cli_test(test_plan_cli apps/test_plan_cli.cpp)
+
+# cmake --install, then another project's find_package(flatnav) + flatnav::flatnav builds and runs.
+add_test(NAME InstallAndConsume COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consumer/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
