@@ -55,7 +55,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, int pairs) {
       ++connected;
       PlannerOptions options;
       options.time_budget_ms = 5000;
-      const PlanResult r = plan_on_lattice(k, robot, map, library, {a[0], 0, 0, 0, 0}, {a[1], 0, 0, 0, 0}, b, options);
+      const PlanResult r = plan_on_lattice(k, map, library, {a[0], 0, 0, 0, 0}, {a[1], 0, 0, 0, 0}, b, options);
       times.push_back(r.planning_time_ms);
       if (r.status == PlanStatus::kOk) {
         ++successes;

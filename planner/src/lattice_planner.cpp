@@ -163,19 +163,19 @@ PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, cons
                            const std::array<double, 2>& goal_m, const PlannerOptions& options) {
   const auto begin = Clock::now();
   const PlanningMap map(field, robot.footprint_radius_m, options.coarse_cell_m);
-  PlanResult result = plan_on_lattice(k, robot, map, library, start_x, start_y, goal_m, options);
+  PlanResult result = plan_on_lattice(k, map, library, start_x, start_y, goal_m, options);
   result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
   return result;
 }
 
-PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const PlanningMap& map,
+PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
                            const PrimitiveLibrary& library, const AxisState& start_x, const AxisState& start_y,
                            const std::array<double, 2>& goal_m, const PlannerOptions& options) {
   const ClearanceField& field = map.field();
   const auto begin = Clock::now();
   auto elapsed_ms = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - begin).count(); };
   PlanResult result;
-  const double radius = robot.footprint_radius_m;
+  const double radius = map.footprint_radius_m();  // the footprint the map's components were built for
   if (!field.footprint_free(start_x.x_m, start_y.x_m, radius)) {
     result.status = PlanStatus::kStartInCollision;
     return result;
@@ -231,7 +231,6 @@ PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, cons
       break;
     }
     ++result.expansions;
-    if (result.expansions % 64 == 0) result.expanded_m.push_back({key.ix * res, key.iy * res});
     if (result.expansions > options.max_expansions ||
         (result.expansions % 256 == 0 && elapsed_ms() > options.time_budget_ms)) {
       result.status = PlanStatus::kBudgetExhausted;

@@ -53,15 +53,11 @@ struct Objective {
   ChainSolution solution;
   std::vector<double> durations;
   int evaluations = 0;
-  bool failed = false;
 
   double operator()(unsigned n, const double* log_durations, double* gradient) {
     ++evaluations;
     for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(log_durations[i]);
-    if (solver.solve(*k, keyframes, durations, solution) != SolveStatus::kOk) {
-      failed = true;
-      return HUGE_VAL;
-    }
+    if (solver.solve(*k, keyframes, durations, solution) != SolveStatus::kOk) return HUGE_VAL;
     double total_time = 0.0;
     for (double d : durations) total_time += d;
     if (gradient != nullptr) {

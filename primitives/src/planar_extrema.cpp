@@ -36,11 +36,7 @@ double golden_maximum(const PlanarPolynomial& p, double lo, double hi) {
 
 /// Coefficients of weight * d^order/ds^order of the unit-time polynomial, added to `out`.
 void add_derivative(const Coefficients& c, int order, double weight, std::array<double, kNumCoefficients>& out) {
-  for (int k = order; k < kNumCoefficients; ++k) {
-    double factor = 1.0;
-    for (int i = 0; i < order; ++i) factor *= k - i;
-    out[k - order] += weight * factor * c[k];
-  }
+  for (int k = order; k < kNumCoefficients; ++k) out[k - order] += weight * falling_factorial(k, order) * c[k];
 }
 
 }  // namespace

@@ -5,13 +5,6 @@
 namespace flatnav {
 namespace {
 
-/// k! / (k - j)!, the factor a j-th derivative brings to s^k.
-constexpr double falling_factorial(int k, int j) {
-  double value = 1.0;
-  for (int i = 0; i < j; ++i) value *= static_cast<double>(k - i);
-  return value;
-}
-
 constexpr auto kFallingFactorials = [] {
   std::array<std::array<double, kNumCoefficients>, kNumCoefficients> table{};
   for (int k = 0; k < kNumCoefficients; ++k)

@@ -22,12 +22,6 @@ using ReducedMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eige
 using ReducedVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kN, 1>;
 using CoefficientVector = Eigen::Matrix<double, kN, 1>;
 
-constexpr double falling_factorial(int k, int j) {
-  double value = 1.0;
-  for (int i = 0; i < j; ++i) value *= static_cast<double>(k - i);
-  return value;
-}
-
 using HessianTable = std::array<std::array<double, kN>, kN>;
 
 constexpr HessianTable make_falling_factorials() {

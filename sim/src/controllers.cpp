@@ -62,7 +62,7 @@ std::array<double, 2> Controller::update(const Measured& measured, const std::ar
       const double theta_rate = m[axis]->v_mps / constants_.radius_m - phi_rate;
       torque[axis] = constants_.alpha * theta_accel + (constants_.alpha + constants_.beta * std::cos(phi)) * phi_accel -
                      constants_.beta * std::sin(phi) * phi_rate * phi_rate + viscous_friction_nms_ * theta_rate +
-                     coulomb_friction_nm_ * smooth_sign(theta_rate, kCoulombSmoothing_radps);
+                     coulomb_friction_nm_ * smooth_sign(theta_rate, PlantOptions{}.coulomb_smoothing_radps);
     }
     return torque;
   }

@@ -36,7 +36,6 @@ struct PlanResult {
   PlanStatus status = PlanStatus::kGoalUnreachable;
   Chain chain;                        ///< Valid when kOk; starts at t = 0 at the start state.
   std::vector<std::array<double, 2>> keyframes_m;  ///< Lattice positions the search went through.
-  std::vector<std::array<double, 2>> expanded_m;   ///< Positions of expanded states (the search's reach).
   long expansions = 0;
   double planning_time_ms = 0.0;
   double min_clearance_m = 0.0;       ///< Of the final chain, by the continuous check.
@@ -65,8 +64,9 @@ class PlanningMap {
   std::vector<std::uint8_t> coarse_passable_;
 };
 
-/// Plans from (start_x, start_y) (any measured state) to the goal position at rest.
-[[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const PlanningMap& map,
+/// Plans from (start_x, start_y) (any measured state) to the goal position at rest. The footprint is
+/// the map's, the lean and speed limits the library's lattice.
+[[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
                                          const PrimitiveLibrary& library, const AxisState& start_x,
                                          const AxisState& start_y, const std::array<double, 2>& goal_m,
                                          const PlannerOptions& options = {});

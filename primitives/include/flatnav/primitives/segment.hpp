@@ -13,6 +13,13 @@ namespace flatnav {
 inline constexpr int kNumCoefficients = 10;
 using Coefficients = std::array<double, kNumCoefficients>;
 
+/// k! / (k - j)!, the factor a j-th derivative brings to s^k.
+constexpr double falling_factorial(int k, int j) {
+  double value = 1.0;
+  for (int i = 0; i < j; ++i) value *= static_cast<double>(k - i);
+  return value;
+}
+
 /// One axis: a nonic in S over [0, duration_s].
 struct Segment {
   Coefficients coefficients{};  ///< c_0..c_9 on unit time, S in metres.

@@ -58,7 +58,6 @@ class Controller {
  private:
   double balancer(int axis, double lean_command, double lean_rate_command, const AxisState& m, double dt_s);
 
-  static constexpr double kCoulombSmoothing_radps = 0.05;
   ControllerKind kind_;
   FlatConstants constants_;
   ControllerGains gains_;
