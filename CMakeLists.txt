@@ -24,6 +24,7 @@ find_package(octomap 1.9 REQUIRED)
 # NLopt (libnlopt-dev): Debian ships two CMake configs of that name, so find the C library directly.
 find_library(NLOPT_LIBRARY nlopt REQUIRED)
 find_path(NLOPT_INCLUDE_DIR nlopt.h REQUIRED)
+include(cmake/flatnavOmpl.cmake)
 
 add_subdirectory(primitives)
 add_subdirectory(maps)
@@ -62,6 +63,7 @@ configure_package_config_file(cmake/flatnavConfig.cmake.in ${CMAKE_CURRENT_BINAR
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flatnav)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/flatnavConfigVersion.cmake COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/flatnavConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/flatnavConfigVersion.cmake
+              cmake/flatnavOmpl.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flatnav)
 install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/flatnav)
 

@@ -9,6 +9,8 @@
 #include "flatnav/primitives/io/input_error.hpp"
 #include "map_command.hpp"
 #include "plan_command.hpp"
+
+#include <ompl/util/Console.h>
 #include "primitives_command.hpp"
 #include "simulate_command.hpp"
 #include "trajectory_command.hpp"
@@ -91,22 +93,30 @@ void add_primitives(CLI::App& app, flatnav::apps::PrimitivesOptions& o) {
 
 void add_plan(CLI::App& app, flatnav::apps::PlanOptions& o) {
   CLI::App* cmd = app.add_subcommand(
-      "plan", "Plan a collision-free trajectory on a map from a start at rest to a goal at rest (trajectory CSV).");
+      "plan", "Plan a collision-free trajectory on a map from a start at rest to a goal (trajectory CSV).");
   cmd->add_option("--map", o.map_path, "Map file (.yaml, .map, .bt, .ot)")->required();
   cmd->add_option("--start", o.start, "X,Y start position, m (at rest)")->required();
-  cmd->add_option("--goal", o.goal, "X,Y goal position, m (at rest)")->required();
+  cmd->add_option("--goal", o.goal, "X,Y goal position, m")->required();
+  cmd->add_option("--goal-velocity", o.goal_velocity, "VX,VY velocity at the goal, m/s (default: at rest)");
   cmd->add_option("--out", o.out_path, "Output trajectory CSV")->required();
   cmd->add_option("--robot", o.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
   cmd->add_option("--primitives", o.primitives_path, "Primitive library YAML (default: built in memory)");
-  cmd->add_option("--planner", o.planner, "lattice (default; the only one in this version)");
-  cmd->add_option("--time-budget-ms", o.time_budget_ms, "Give up after this long (default 2000)");
+  cmd->add_option("--planner", o.planner,
+                  "lattice (default: primitive lattice search), or OMPL keyframes smoothed the same way: "
+                  "ompl-rrtconnect, ompl-bitstar, ompl-prmstar");
+  cmd->add_flag("--anytime", o.anytime,
+                "lattice: ARA*, keep improving the plan (weight down to 1) until the time budget is spent");
+  cmd->add_option("--time-budget-ms", o.time_budget_ms,
+                  "Give up after this long; anytime and BIT*/PRM* use all of it (default 2000)");
   cmd->add_option("--weight", o.heuristic_weight, "Weighted-A* heuristic weight >= 1 (default 2)");
-  cmd->add_option("--svg", o.svg_path, "Draw the map, the lattice keyframes and the plan");
+  cmd->add_option("--svg", o.svg_path,
+                  "Draw the map, the search's reach, the keyframes and the plan coloured by speed; lean and speed below");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);  // errors are reported by flatnav, one line each
   CLI::App app{"flatnav: flat-output trajectories and navigation for the ballbot (Shomin & Hollis, ICRA 2013)"};
   app.set_version_flag("--version", "flatnav 0.1.0");
   app.require_subcommand(1);

@@ -54,7 +54,50 @@ Raster render(const OccupancyGrid& grid, const ClearanceField& field, double rad
   return raster;
 }
 
+/// A path drawn over the map: dots, one-colour polyline, or pieces coloured by value.
+template <typename Px, typename Py>
+std::string draw_path(const MapPath& path, Px px, Py py) {
+  std::string out;
+  const std::size_t n = std::min(path.xs.size(), path.ys.size());
+  if (path.points) {
+    const std::size_t stride = std::max<std::size_t>(1, n / 30000);
+    out += "<g fill='" + path.color + "' fill-opacity='0.5'>";
+    for (std::size_t i = 0; i < n; i += stride) {
+      out += "<circle cx='" + fmt(px(path.xs[i])) + "' cy='" + fmt(py(path.ys[i])) + "' r='" + fmt(path.point_radius_px) + "'/>";
+    }
+    return out + "</g>\n";
+  }
+  const std::size_t stride = std::max<std::size_t>(1, n / 4000);
+  const bool valued = path.values.size() == n && n > 1;
+  const std::size_t piece = valued ? std::max<std::size_t>(2, n / 300) : n;  // points per coloured piece
+  for (std::size_t begin = 0; begin + 1 < n || begin == 0; begin += piece - 1) {
+    const std::size_t end = std::min(n, begin + piece);
+    std::string colour = path.color;
+    if (valued) colour = ramp_colour(path.values[(begin + end - 1) / 2] / path.value_max);
+    std::string points;
+    for (std::size_t i = begin; i < end; i += stride) points += fmt(px(path.xs[i])) + "," + fmt(py(path.ys[i])) + " ";
+    if (end > begin) points += fmt(px(path.xs[end - 1])) + "," + fmt(py(path.ys[end - 1]));
+    out += "<polyline fill='none' stroke='" + colour + "' stroke-width='" + fmt(path.width_px) +
+           "' stroke-linecap='round' points='" + points + "'/>\n";
+    if (end >= n) break;
+  }
+  return out;
+}
+
 }  // namespace
+
+std::string ramp_colour(double t) {
+  t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0);
+  // Blue -> cyan-green -> yellow -> red, piecewise linear.
+  const double stops[4][3] = {{40, 80, 220}, {30, 170, 120}, {240, 200, 30}, {220, 40, 30}};
+  const double u = t * 3.0;
+  const int i = std::min(2, static_cast<int>(u));
+  const double f = u - i;
+  char buffer[8];
+  std::snprintf(buffer, sizeof buffer, "#%02x%02x%02x", int(stops[i][0] + f * (stops[i + 1][0] - stops[i][0])),
+                int(stops[i][1] + f * (stops[i + 1][1] - stops[i][1])), int(stops[i][2] + f * (stops[i + 1][2] - stops[i][2])));
+  return buffer;
+}
 
 std::string map_svg(const std::string& title, const OccupancyGrid& grid, const ClearanceField& field,
                     double footprint_radius_m, const std::vector<MapPath>& paths) {
@@ -84,12 +127,7 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
   }
   out += "<text x='" + fmt(left + w / 2) + "' y='" + fmt(top + h + 32) +
          "' font-size='11' text-anchor='middle'>x (m)</text>\n";
-  for (const MapPath& path : paths) {
-    std::string points;
-    const std::size_t stride = std::max<std::size_t>(1, path.xs.size() / 4000);
-    for (std::size_t i = 0; i < path.xs.size(); i += stride) points += fmt(px(path.xs[i])) + "," + fmt(py(path.ys[i])) + " ";
-    out += "<polyline fill='none' stroke='" + path.color + "' stroke-width='2' points='" + points + "'/>\n";
-  }
+  for (const MapPath& path : paths) out += draw_path(path, px, py);
   // Metre scale bar and legend.
   // The largest 1, 2 or 5 times a power of ten up to a quarter of the map's width.
   const double quarter = width_m / 4, power = std::pow(10.0, std::floor(std::log10(quarter)));
@@ -114,9 +152,23 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
   x = left;  // the paths' legend on a line of its own
   for (const MapPath& path : paths) {
     const double y = bar_y + 22;
-    out += "<line x1='" + fmt(x) + "' y1='" + fmt(y) + "' x2='" + fmt(x + 16) + "' y2='" + fmt(y) + "' stroke='" +
-           path.color + "' stroke-width='2'/>\n<text x='" + fmt(x + 20) + "' y='" + fmt(y + 4) +
-           "' font-size='12'>" + path.label + "</text>\n";
+    if (!path.values.empty()) {  // a colour bar: 0 ... value_max
+      for (int i = 0; i < 20; ++i) {
+        out += "<rect x='" + fmt(x + 3 * i) + "' y='" + fmt(y - 5) + "' width='3' height='10' fill='" +
+               ramp_colour(i / 19.0) + "'/>";
+      }
+      out += "\n<text x='" + fmt(x + 64) + "' y='" + fmt(y + 4) + "' font-size='12'>" + path.label + ": " +
+             path.value_label + " 0 to " + fmt(path.value_max) + "</text>\n";
+      x += 90 + 7.0 * (path.label.size() + path.value_label.size() + 10);
+      continue;
+    }
+    if (path.points) {
+      out += "<circle cx='" + fmt(x + 8) + "' cy='" + fmt(y) + "' r='3' fill='" + path.color + "' fill-opacity='0.5'/>";
+    } else {
+      out += "<line x1='" + fmt(x) + "' y1='" + fmt(y) + "' x2='" + fmt(x + 16) + "' y2='" + fmt(y) + "' stroke='" +
+             path.color + "' stroke-width='2'/>";
+    }
+    out += "\n<text x='" + fmt(x + 20) + "' y='" + fmt(y + 4) + "' font-size='12'>" + path.label + "</text>\n";
     x += 40 + 7.0 * path.label.size();
   }
   return out + "</svg>\n";

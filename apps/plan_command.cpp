@@ -5,40 +5,108 @@
 
 #include "common.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
-#include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/planner/ompl_planner.hpp"
 #include "flatnav/primitives/io/input_error.hpp"
 #include "flatnav/primitives/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "flatnav/primitives/trajectory_sampling.hpp"
 #include "json_line.hpp"
 #include "map_command.hpp"
 #include "map_view.hpp"
+#include "svg_plot.hpp"
 
 namespace flatnav::apps {
+namespace {
 
-int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
-  if (options.planner != "lattice") {
-    throw InputError("--planner", "only 'lattice' is available in this version, not '" + options.planner + "'");
+constexpr double kDegPerRad = 180.0 / M_PI;
+
+void check_planner_options(const PlanOptions& options) {
+  if (options.planner != "lattice" &&
+      !(options.planner.rfind("ompl-", 0) == 0 && parse_ompl_source(options.planner.substr(5)))) {
+    throw InputError("--planner", "expected lattice, ompl-rrtconnect, ompl-bitstar or ompl-prmstar, not '" +
+                                      options.planner + "'");
+  }
+  if (options.anytime && options.planner != "lattice") {
+    throw InputError("--anytime", "applies to --planner lattice only");
   }
   require_positive("--time-budget-ms", options.time_budget_ms);
   if (!(options.heuristic_weight >= 1.0) || !std::isfinite(options.heuristic_weight)) {
     throw InputError("--weight", "must be a finite number >= 1");
   }
+}
+
+}  // namespace
+
+std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const ClearanceField& field,
+                     const RobotModel& robot, const PlanResult& plan) {
+  const FlatConstants k = flat_constants(robot);
+  const auto samples = sample_trajectory(k, plan.chain, 0.02);
+  MapPath reach = MapPath::line("search reach", "#9467bd");
+  reach.points = true;
+  for (const auto& p : plan.reach_m) reach.xs.push_back(p[0]), reach.ys.push_back(p[1]);
+  MapPath keyframes = MapPath::line("keyframes", "#333333");
+  keyframes.points = true;
+  keyframes.point_radius_px = 2.5;
+  for (const auto& p : plan.keyframes_m) keyframes.xs.push_back(p[0]), keyframes.ys.push_back(p[1]);
+  MapPath path = MapPath::line("plan", "#1f77b4");
+  path.value_label = "speed (m/s)";
+  path.value_max = robot.speed_limit_mps;
+  path.width_px = 3.0;
+  std::vector<double> t, lean, lean_limit, speed, speed_limit;
+  for (const auto& s : samples) {
+    path.xs.push_back(s.x.x_m), path.ys.push_back(s.y.x_m);
+    const double v = std::hypot(s.x.v_mps, s.y.v_mps);
+    path.values.push_back(v);
+    t.push_back(s.t_s);
+    lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) * kDegPerRad);
+    lean_limit.push_back(robot.lean_limit_rad * kDegPerRad);
+    speed.push_back(v);
+    speed_limit.push_back(robot.speed_limit_mps);
+  }
+  const std::string map = map_svg(title, grid, field, robot.footprint_radius_m, {reach, keyframes, path});
+  const std::string panels = render_panels(
+      "Over time", {{"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean}, {"limit", "#d62728", t, lean_limit, true}}},
+                    {"Speed", "t (s)", "m/s", {{"speed", "#1f77b4", t, speed}, {"limit", "#d62728", t, speed_limit, true}}}});
+  return stack_svgs({map, panels});
+}
+
+int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
+  check_planner_options(options);
   const RobotModel robot = load_robot(options.robot_path);
   const FlatConstants k = flat_constants(robot);
   const auto [sx, sy] = parse_pair(options.start, "--start");
   const auto [gx, gy] = parse_pair(options.goal, "--goal");
+  PlanGoal goal{{gx, gy}, {0.0, 0.0}};
+  if (!options.goal_velocity.empty()) {
+    const auto [vx, vy] = parse_pair(options.goal_velocity, "--goal-velocity");
+    if (std::hypot(vx, vy) > robot.speed_limit_mps) throw InputError("--goal-velocity", "is above the robot's speed limit");
+    goal.velocity_mps = {vx, vy};
+  }
   const OccupancyGrid grid = load_map(options.map_path, robot, {});
-  const PrimitiveLibrary library = options.primitives_path.empty()
-                                       ? generate_library(k, default_lattice(robot))
-                                       : read_library_yaml(options.primitives_path).library;
   const ClearanceField field(grid);
-  PlannerOptions planner;
-  planner.time_budget_ms = options.time_budget_ms;
-  planner.heuristic_weight = options.heuristic_weight;
-  const PlanResult plan =
-      plan_on_lattice(k, robot, field, library, {sx, 0.0, 0.0, 0.0, 0.0}, {sy, 0.0, 0.0, 0.0, 0.0}, {gx, gy}, planner);
+  const PlanningMap map(field, robot.footprint_radius_m);
+  const AxisState start_x{sx, 0.0, 0.0, 0.0, 0.0}, start_y{sy, 0.0, 0.0, 0.0, 0.0};
+  PlanResult plan;
+  if (options.planner == "lattice") {
+    const PrimitiveLibrary library = options.primitives_path.empty()
+                                         ? generate_library(k, default_lattice(robot))
+                                         : read_library_yaml(options.primitives_path).library;
+    PlannerOptions planner;
+    planner.time_budget_ms = options.time_budget_ms;
+    planner.heuristic_weight = options.heuristic_weight;
+    planner.anytime = options.anytime;
+    planner.record_reach = !options.svg_path.empty();
+    plan = plan_on_lattice(k, map, library, start_x, start_y, goal, planner);
+  } else {
+    OmplPlanOptions ompl;
+    ompl.source = *parse_ompl_source(options.planner.substr(5));
+    ompl.time_budget_ms = options.time_budget_ms;
+    ompl.record_reach = !options.svg_path.empty();
+    plan = plan_with_ompl(k, map, {robot.lean_limit_rad, robot.speed_limit_mps}, start_x, start_y, goal, ompl);
+  }
   JsonLine json;
   json.add("status", std::string(plan.status == PlanStatus::kOk ? "ok" : "no_path"))
+      .add("planner", options.planner)
       .add("planning_time_ms", plan.planning_time_ms)
       .add("expansions", plan.expansions);
   if (plan.status != PlanStatus::kOk) {
@@ -48,25 +116,25 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     return 1;
   }
   const auto samples = sample_trajectory(k, plan.chain, 1.0 / robot.control_rate_hz);
-  double length = 0.0, max_lean = 0.0;
+  double length = 0.0, max_lean = 0.0, max_speed = 0.0;
   for (std::size_t i = 1; i < samples.size(); ++i) {
     length += std::hypot(samples[i].x.x_m - samples[i - 1].x.x_m, samples[i].y.x_m - samples[i - 1].y.x_m);
   }
-  for (const auto& s : samples) max_lean = std::max(max_lean, std::hypot(s.x.lean_rad, s.y.lean_rad));
-  std::string svg;
-  if (!options.svg_path.empty()) {
-    MapPath keyframes{"lattice keyframes", "#999999", {}, {}}, path{"plan", "#1f77b4", {}, {}};
-    for (const auto& p : plan.keyframes_m) keyframes.xs.push_back(p[0]), keyframes.ys.push_back(p[1]);
-    for (const auto& s : samples) path.xs.push_back(s.x.x_m), path.ys.push_back(s.y.x_m);
-    svg = map_svg("flatnav plan on " + options.map_path, grid, field, robot.footprint_radius_m, {keyframes, path});
+  for (const auto& s : samples) {
+    max_lean = std::max(max_lean, std::hypot(s.x.lean_rad, s.y.lean_rad));
+    max_speed = std::max(max_speed, std::hypot(s.x.v_mps, s.y.v_mps));
   }
+  const std::string svg =
+      options.svg_path.empty() ? "" : plan_svg("flatnav plan on " + options.map_path, grid, field, robot, plan);
   write_trajectory_csv(options.out_path, samples);
   if (!options.svg_path.empty()) write_file_atomically(options.svg_path, svg);
   json.add("duration_s", plan.chain.duration_s())
       .add("length_m", length)
-      .add("max_lean_deg", max_lean * 180.0 / M_PI)
+      .add("max_lean_deg", max_lean * kDegPerRad)
+      .add("max_speed_mps", max_speed)
       .add("min_clearance_m", plan.min_clearance_m)
-      .add("smoothed", plan.smoothed);
+      .add("smoothed", plan.smoothed)
+      .add("solutions", static_cast<long>(plan.solutions));
   out << json.str() << "\n";
   return 0;
 }

@@ -1,9 +1,13 @@
 #pragma once
-// `flatnav plan`: a trajectory on a map from a start at rest to a goal at rest.
+// `flatnav plan`: a trajectory on a map from a start at rest to a goal (at rest, or moving).
 
 #include <iosfwd>
-#include <optional>
 #include <string>
+
+#include "flatnav/maps/clearance.hpp"
+#include "flatnav/maps/occupancy_grid.hpp"
+#include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/primitives/robot_model.hpp"
 
 namespace flatnav::apps {
 
@@ -11,15 +15,22 @@ struct PlanOptions {
   std::string map_path;
   std::string start;            ///< "X,Y"
   std::string goal;             ///< "X,Y"
+  std::string goal_velocity;    ///< "VX,VY"; empty: at rest
   std::string out_path;
   std::string robot_path;
   std::string primitives_path;  ///< Empty: the default library, built in memory.
   std::string svg_path;
-  std::string planner = "lattice";
+  std::string planner = "lattice";  ///< lattice, ompl-rrtconnect, ompl-bitstar, ompl-prmstar
+  bool anytime = false;
   double time_budget_ms = 2000.0;
   double heuristic_weight = 2.0;
 };
 
 int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err);
+
+/// The picture of a plan: the map with the search's reach, the keyframes and the path coloured by
+/// speed, and below it the combined lean and the speed over time against their limits.
+[[nodiscard]] std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const ClearanceField& field,
+                                   const RobotModel& robot, const PlanResult& plan);
 
 }  // namespace flatnav::apps

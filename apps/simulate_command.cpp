@@ -125,7 +125,8 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
     }
     json.add("collided", min_clearance <= 0.0).add("min_clearance_m", min_clearance);
     if (!options.svg_path.empty()) {
-      MapPath planned{"plan", "#888888", {}, {}}, executed{"executed", "#1f77b4", {}, {}};
+      MapPath planned = MapPath::line("plan", "#888888");
+      MapPath executed = MapPath::line("executed", "#1f77b4");
       for (const TrajectorySample& s : plan) planned.xs.push_back(s.x.x_m), planned.ys.push_back(s.y.x_m);
       for (const LogRow& row : result.log) executed.xs.push_back(row.x.x_m), executed.ys.push_back(row.y.x_m);
       svg = map_svg("flatnav simulate on " + options.map_path, *grid, field, robot.footprint_radius_m,

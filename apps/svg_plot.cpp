@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 namespace flatnav::apps {
@@ -163,6 +164,37 @@ std::string render_panels(const std::string& title, const std::vector<Panel>& pa
     out += legend(f, panel);
   }
   return out + "</svg>\n";
+}
+
+}  // namespace flatnav::apps
+
+namespace flatnav::apps {
+namespace {
+
+/// The number in attribute `name='...'` of the first tag of an SVG document (0 when absent).
+double root_attribute(const std::string& document, const std::string& name) {
+  const std::size_t root = document.find("<svg");
+  if (root == std::string::npos) return 0.0;
+  const std::size_t at = document.find(" " + name + "='", root);
+  if (at == std::string::npos || at > document.find('>', root)) return 0.0;
+  return std::atof(document.c_str() + at + name.size() + 3);
+}
+
+}  // namespace
+
+std::string stack_svgs(const std::vector<std::string>& documents) {
+  double width = 0.0, height = 0.0;
+  std::string body;
+  for (const std::string& document : documents) {
+    const std::size_t root = document.find("<svg");
+    if (root == std::string::npos) continue;
+    // Nested <svg> elements keep their own coordinates; shift each one down.
+    body += "<svg y='" + fmt(height) + "'" + document.substr(root + 4) + "\n";
+    width = std::max(width, root_attribute(document, "width"));
+    height += root_attribute(document, "height");
+  }
+  return "<?xml version='1.0' encoding='UTF-8'?>\n<svg xmlns='http://www.w3.org/2000/svg' width='" + fmt(width) +
+         "' height='" + fmt(height) + "' font-family='sans-serif'>\n" + body + "</svg>\n";
 }
 
 }  // namespace flatnav::apps

@@ -28,6 +28,9 @@ struct Panel {
 [[nodiscard]] std::string render_panels(const std::string& title, const std::vector<Panel>& panels,
                                         int width_px = 900, int panel_height_px = 230);
 
+/// SVG documents one below the other in one document (each keeps its own size; the widest sets the width).
+[[nodiscard]] std::string stack_svgs(const std::vector<std::string>& documents);
+
 /// Tick positions for [lo, hi]: 1, 2 or 5 times a power of ten, about `target` of them.
 [[nodiscard]] std::vector<double> nice_ticks(double lo, double hi, int target = 6);
 

@@ -2,6 +2,8 @@
 // start/goal pairs in free space more than 3 m apart, fixed seed, on the Nav2
 // 100 m x 100 m map. Counters: success rate, median and p90 planning time (ms),
 // median plan duration over the lower bound (grid path length / speed limit).
+// Failed pairs are listed on stderr. Also: the anytime mode with a 300 ms budget
+// and RRT-Connect keyframes, on 100by100_15.
 // The per-map setup (clearance field, PlanningMap) is built once and not timed.
 //   build/bench/bench_planner --benchmark_min_time=0.01
 #include <benchmark/benchmark.h>
@@ -13,6 +15,8 @@
 #include "flatnav/maps/distance_field.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/planner/ompl_planner.hpp"
+#include <ompl/util/Console.h>
 #include "flatnav/primitives/io/primitive_library_yaml.hpp"
 
 namespace flatnav {
@@ -24,7 +28,10 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
 }
 
-void RunPairs(benchmark::State& state, const std::string& map_name, int pairs) {
+enum class Source { kLattice, kAnytime, kRrtConnect };
+
+void RunPairs(benchmark::State& state, const std::string& map_name, int pairs, Source source = Source::kLattice) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   const std::string path = FLATNAV_SOURCE_DIR "/../shared/maps/" + map_name;
   if (!std::filesystem::exists(path)) return state.SkipWithError("../shared/maps not present");
   const RobotModel robot;
@@ -55,8 +62,15 @@ void RunPairs(benchmark::State& state, const std::string& map_name, int pairs) {
       ++connected;
       PlannerOptions options;
       options.time_budget_ms = 5000;
-      const PlanResult r = plan_on_lattice(k, map, library, {a[0], 0, 0, 0, 0}, {a[1], 0, 0, 0, 0}, b, options);
+      if (source == Source::kAnytime) options.anytime = true, options.time_budget_ms = 300;
+      OmplPlanOptions ompl;
+      ompl.time_budget_ms = 5000;
+      const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
+      const PlanResult r = source == Source::kRrtConnect
+                               ? plan_with_ompl(k, map, {robot.lean_limit_rad, robot.speed_limit_mps}, sx, sy, {b, {}}, ompl)
+                               : plan_on_lattice(k, map, library, sx, sy, b, options);
       times.push_back(r.planning_time_ms);
+      if (r.status != PlanStatus::kOk) fprintf(stderr, "FAIL %s %.2f,%.2f -> %.2f,%.2f: %s, %ld exp %.0f ms\n", map_name.c_str(), a[0], a[1], b[0], b[1], to_string(r.status), r.expansions, r.planning_time_ms);
       if (r.status == PlanStatus::kOk) {
         ++successes;
         ratios.push_back(r.chain.duration_s() / (lower / robot.speed_limit_mps));
@@ -74,6 +88,10 @@ void BM_Plan100by100_15(benchmark::State& state) { RunPairs(state, "100by100_15.
 BENCHMARK(BM_Plan100by100_15)->Iterations(1)->Unit(benchmark::kMillisecond);
 void BM_Plan100by100_20(benchmark::State& state) { RunPairs(state, "100by100_20.yaml", 20); }
 BENCHMARK(BM_Plan100by100_20)->Iterations(1)->Unit(benchmark::kMillisecond);
+void BM_Plan100by100_15_Anytime300ms(benchmark::State& state) { RunPairs(state, "100by100_15.yaml", 20, Source::kAnytime); }
+BENCHMARK(BM_Plan100by100_15_Anytime300ms)->Iterations(1)->Unit(benchmark::kMillisecond);
+void BM_Plan100by100_15_OmplRrtConnect(benchmark::State& state) { RunPairs(state, "100by100_15.yaml", 20, Source::kRrtConnect); }
+BENCHMARK(BM_Plan100by100_15_OmplRrtConnect)->Iterations(1)->Unit(benchmark::kMillisecond);
 void BM_PlanWarehouse(benchmark::State& state) { RunPairs(state, "warehouse.yaml", 20); }
 BENCHMARK(BM_PlanWarehouse)->Iterations(1)->Unit(benchmark::kMillisecond);
 

@@ -8,5 +8,5 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -q
 $SUDO apt-get install -y -q --no-install-recommends \
   cmake g++ ninja-build \
-  libeigen3-dev libyaml-cpp-dev libcli11-dev libnlopt-dev liboctomap-dev libpng-dev \
+  libeigen3-dev libyaml-cpp-dev libcli11-dev libnlopt-dev liboctomap-dev libompl-dev libpng-dev \
   libgtest-dev libbenchmark-dev

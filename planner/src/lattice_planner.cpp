@@ -8,13 +8,13 @@
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/maps/distance_field.hpp"
-#include "flatnav/primitives/auto_timing.hpp"
+#include "flatnav/planner/trajectory_builder.hpp"
 
 namespace flatnav {
 namespace {
 
 constexpr double kClearanceMargin_m = 0.3;  // below this clearance a primitive costs more (up to twice)
-constexpr int kPinRounds = 4;
+constexpr std::uint64_t kGoalKey = ~std::uint64_t{0};  // the virtual goal every goal state connects to
 
 using Clock = std::chrono::steady_clock;
 
@@ -29,9 +29,10 @@ struct NodeKey {
 struct NodeInfo {
   double g = 0.0;
   std::uint64_t parent = 0;
-  int primitive = -1;  // from the parent; -1 at the start
+  int primitive = -1;  // from the parent; -1 at a start state
   NodeKey key{};
   bool closed = false;
+  bool inconsistent = false;  // improved after it was closed (ARA*'s INCONS list)
 };
 
 struct OpenEntry {
@@ -55,10 +56,10 @@ struct CoarseHeuristic {
   DistanceField distance;
   double slack_m;
 
-  CoarseHeuristic(const PlanningMap& map, const std::array<double, 2>& goal_m)
+  CoarseHeuristic(const PlanningMap& map, const std::array<double, 2>& goal_m, double tolerance_m)
       : coarse(map.coarse()),
         distance(grid_distance_field(map.coarse(), map.coarse_passable(), map.coarse().cell_of(goal_m[0], goal_m[1]))),
-        slack_m(2.0 * M_SQRT2 * map.coarse().resolution_m) {}
+        slack_m(2.0 * M_SQRT2 * map.coarse().resolution_m + tolerance_m) {}
 
   /// Lower bound on the path length from a point to the goal, m (infinity: unreachable).
   [[nodiscard]] double lower_bound_m(double x, double y) const {
@@ -76,15 +77,6 @@ int velocity_index(const std::vector<std::array<double, 2>>& velocities, const s
     if (d < best_d) best_d = d, best = i;
   }
   return best;
-}
-
-Keyframe position_keyframe(const std::array<double, 2>& p) {
-  return {0.0, {KeyframeAxis{p[0], std::nullopt, std::nullopt, std::nullopt, std::nullopt},
-                KeyframeAxis{p[1], std::nullopt, std::nullopt, std::nullopt, std::nullopt}}};
-}
-
-Keyframe rest_keyframe(const std::array<double, 2>& p) {
-  return {0.0, {KeyframeAxis{p[0], 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{p[1], 0.0, 0.0, 0.0, 0.0}}};
 }
 
 }  // namespace
@@ -168,197 +160,338 @@ PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, cons
   return result;
 }
 
-PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
-                           const PrimitiveLibrary& library, const AxisState& start_x, const AxisState& start_y,
-                           const std::array<double, 2>& goal_m, const PlannerOptions& options) {
-  const ClearanceField& field = map.field();
-  const auto begin = Clock::now();
-  auto elapsed_ms = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - begin).count(); };
-  PlanResult result;
-  const double radius = map.footprint_radius_m();  // the footprint the map's components were built for
-  if (!field.footprint_free(start_x.x_m, start_y.x_m, radius)) {
-    result.status = PlanStatus::kStartInCollision;
-    return result;
+namespace {
+
+/// A lattice path: the start state's connecting segment (if any), the primitives, the goal connection.
+struct LatticePath {
+  std::vector<NodeKey> nodes;
+  std::vector<int> primitives;  // primitives[i] leads from nodes[i] to nodes[i + 1]
+  std::optional<PlanarSegment> first, last;
+  double cost = 0.0;
+};
+
+/// Weighted A* over (lattice cell, velocity), and ARA* when asked: on each improvement the weight
+/// drops, the states improved after closing (INCONS) rejoin the open list, and the search goes on
+/// from where it was instead of starting over.
+class LatticeSearch {
+ public:
+  LatticeSearch(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, const PlanGoal& goal,
+                const PlannerOptions& options, Clock::time_point begin)
+      : k_(k), map_(map), library_(library), goal_(goal), options_(options), begin_(begin),
+        velocities_(lattice_velocities(library.lattice)), res_(library.lattice.resolution_m),
+        heuristic_(map, goal.position_m, options.goal_tolerance_m),
+        goal_component_(map.component(goal.position_m[0], goal.position_m[1])),
+        goal_velocity_(velocity_index(velocities_, goal.velocity_mps)) {
+    nodes_.reserve(1 << 16);
+    by_start_.resize(velocities_.size());
+    for (int i = 0; i < static_cast<int>(library.primitives.size()); ++i) {
+      const Primitive& p = library.primitives[i];
+      by_start_[velocity_index(velocities_, p.start_velocity_mps)].push_back(i);
+      steps_.push_back({std::lround(p.displacement_m[0] / res_), std::lround(p.displacement_m[1] / res_),
+                        velocity_index(velocities_, p.end_velocity_mps)});
+    }
   }
-  if (!field.footprint_free(goal_m[0], goal_m[1], radius)) {
-    result.status = PlanStatus::kGoalInCollision;
-    return result;
+
+  [[nodiscard]] bool connected(double x, double y) const {
+    return goal_component_ != 0 && map_.component(x, y) == goal_component_;
   }
-  const LatticeConfig& lattice = library.lattice;
-  const double res = lattice.resolution_m;
-  const auto velocities = lattice_velocities(lattice);
-  std::vector<std::vector<int>> by_start(velocities.size());
-  for (int i = 0; i < static_cast<int>(library.primitives.size()); ++i) {
-    by_start[velocity_index(velocities, library.primitives[i].start_velocity_mps)].push_back(i);
+
+  /// Adds a start state reached from the measured start by `segment` (none: the start is this state).
+  void add_start(const NodeKey& key, std::optional<PlanarSegment> segment, double cost) {
+    if (auto it = nodes_.find(key.packed()); it != nodes_.end() && it->second.g <= cost) return;
+    nodes_[key.packed()] = {cost, key.packed(), -1, key, false, false};
+    if (segment) first_segments_[key.packed()] = *segment; else first_segments_.erase(key.packed());
+    open_.push({cost + weight_ * h(key), cost, key.packed()});
   }
-  const double v_max = lattice.speed_limit_mps;
-  const CoarseHeuristic heuristic(map, goal_m);
-  const int goal_component = map.component(goal_m[0], goal_m[1]);
-  auto connected = [&](double x, double y) { return goal_component != 0 && map.component(x, y) == goal_component; };
-  if (!connected(start_x.x_m, start_y.x_m)) {
-    result.status = PlanStatus::kGoalUnreachable;
-    result.planning_time_ms = elapsed_ms();
-    return result;
+
+  [[nodiscard]] const std::vector<std::array<double, 2>>& velocities() const { return velocities_; }
+
+  /// Runs ARA* (or one weighted A*) to the end of the budget; the best path found, if any.
+  std::optional<LatticePath> run(PlanResult& result) {
+    weight_ = options_.heuristic_weight;
+    std::optional<LatticePath> best;
+    for (;;) {
+      const Outcome outcome = improve(result);
+      if (outcome == Outcome::kSolved) {
+        best = extract();
+        result.final_weight = weight_;
+        ++result.solutions;
+      }
+      if (outcome != Outcome::kSolved || !options_.anytime || weight_ <= 1.0) {
+        if (!best) result.status = outcome == Outcome::kBudget ? PlanStatus::kBudgetExhausted : PlanStatus::kGoalUnreachable;
+        return best;
+      }
+      weight_ = std::max(1.0, weight_ - options_.weight_step);
+      reopen();
+    }
   }
-  auto h = [&](double x, double y) {
+
+ private:
+  enum class Outcome { kSolved, kExhausted, kBudget };
+
+  [[nodiscard]] double elapsed_ms() const {
+    return std::chrono::duration<double, std::milli>(Clock::now() - begin_).count();
+  }
+  [[nodiscard]] bool out_of_budget(long expansions) const {
+    if (expansions > options_.max_expansions) return true;
+    if (expansions % 256 != 0) return false;
+    return elapsed_ms() > options_.time_budget_ms || (options_.stop_requested && options_.stop_requested());
+  }
+
+  /// Unweighted lower bound on the time to the goal from a state, s.
+  [[nodiscard]] double h(const NodeKey& key) const {
+    const double x = key.ix * res_, y = key.iy * res_;
     if (!connected(x, y)) return DistanceField::unreachable();
-    const double bound = std::max(std::hypot(goal_m[0] - x, goal_m[1] - y), heuristic.lower_bound_m(x, y));
-    return options.heuristic_weight * bound / v_max;
-  };
+    const double dx = goal_.position_m[0] - x, dy = goal_.position_m[1] - y;
+    const double euclid = std::max(0.0, std::sqrt(dx * dx + dy * dy) - options_.goal_tolerance_m);
+    return std::max(euclid, heuristic_.lower_bound_m(x, y)) / library_.lattice.speed_limit_mps;
+  }
 
-  // Start node: the lattice state nearest to where the measured motion leads in half a second.
-  const bool at_rest = std::hypot(start_x.v_mps, start_y.v_mps) < 0.05;
-  const double lead_s = at_rest ? 0.0 : 0.5;
-  const NodeKey start{std::lround((start_x.x_m + start_x.v_mps * lead_s) / res),
-                      std::lround((start_y.x_m + start_y.v_mps * lead_s) / res),
-                      at_rest ? 0 : velocity_index(velocities, {start_x.v_mps, start_y.v_mps})};
-  const NodeKey goal{std::lround(goal_m[0] / res), std::lround(goal_m[1] / res), 0};
+  /// The segment from a goal state to the exact goal (none when it is the goal), cached per state;
+  /// empty optional-of-optional: this state cannot end the plan.
+  const std::optional<std::optional<PlanarSegment>>& goal_connection(const NodeKey& key) {
+    auto [it, inserted] = goal_connections_.try_emplace(key.packed());
+    if (!inserted) return it->second;
+    const std::array<double, 2> p{key.ix * res_, key.iy * res_};
+    const std::array<double, 2>& v = velocities_[key.velocity];
+    const double distance = std::hypot(goal_.position_m[0] - p[0], goal_.position_m[1] - p[1]);
+    const double dv = std::hypot(goal_.velocity_mps[0] - v[0], goal_.velocity_mps[1] - v[1]);
+    if (distance < 1e-9 && dv < 1e-12) {
+      it->second.emplace(std::nullopt);
+      return it->second;
+    }
+    const LatticeConfig& lattice = library_.lattice;
+    const Regenerated last = shortest_primitive(k_, {p[0], v[0], 0, 0, 0}, {p[1], v[1], 0, 0, 0}, goal_.position_m,
+                                                goal_.velocity_mps, lattice.lean_limit_rad, lattice.speed_limit_mps,
+                                                std::max(1.0, 2.0 * distance / lattice.speed_limit_mps));
+    if (last.status == SolveStatus::kOk &&
+        check_collision(map_.field(), Chain{{last.segment}, 0.0}, k_, map_.footprint_radius_m()).collision_free) {
+      it->second.emplace(last.segment);
+    }
+    return it->second;
+  }
 
-  std::unordered_map<std::uint64_t, NodeInfo> nodes;
-  std::priority_queue<OpenEntry> open;
-  nodes[start.packed()] = {0.0, 0, -1, start, false};
-  open.push({h(start.ix * res, start.iy * res), 0.0, start.packed()});
-  bool found = false;
-  while (!open.empty()) {
-    const OpenEntry top = open.top();
-    open.pop();
-    NodeInfo& node = nodes[top.key];
-    if (node.closed || top.g > node.g) continue;
-    node.closed = true;
-    const NodeKey key = node.key;
-    if (key.ix == goal.ix && key.iy == goal.iy && key.velocity == 0) {
-      found = true;
-      break;
+  void consider_goal(const NodeKey& key, double g) {
+    if (key.velocity != goal_velocity_) return;
+    const double distance = std::hypot(goal_.position_m[0] - key.ix * res_, goal_.position_m[1] - key.iy * res_);
+    if (distance > options_.goal_tolerance_m + 1e-9) return;
+    const auto& connection = goal_connection(key);
+    if (!connection) return;
+    const double total = g + (*connection ? connection->value().duration_s() : 0.0);
+    if (total >= goal_g_) return;
+    goal_g_ = total;
+    goal_node_ = key.packed();
+    open_.push({goal_g_, goal_g_, kGoalKey});
+  }
+
+  Outcome improve(PlanResult& result) {
+    while (!open_.empty()) {
+      const OpenEntry top = open_.top();
+      open_.pop();
+      if (top.key == kGoalKey) {
+        if (top.g == goal_g_) return Outcome::kSolved;
+        continue;
+      }
+      if (top.f >= goal_g_) return Outcome::kSolved;  // nothing left can improve on the goal
+      NodeInfo& node = nodes_[top.key];
+      if (node.closed || top.g > node.g) continue;
+      node.closed = true;
+      ++result.expansions;
+      if (out_of_budget(result.expansions)) return Outcome::kBudget;
+      if (options_.record_reach) result.reach_m.push_back({float(node.key.ix * res_), float(node.key.iy * res_)});
+      consider_goal(node.key, node.g);
+      expand(node.key, node.g);
     }
-    ++result.expansions;
-    if (result.expansions > options.max_expansions ||
-        (result.expansions % 256 == 0 && elapsed_ms() > options.time_budget_ms)) {
-      result.status = PlanStatus::kBudgetExhausted;
-      result.planning_time_ms = elapsed_ms();
-      return result;
-    }
-    const double x0 = key.ix * res, y0 = key.iy * res, g0 = node.g;
-    for (int id : by_start[key.velocity]) {
-      const Primitive& p = library.primitives[id];
-      const NodeKey next{key.ix + std::lround(p.displacement_m[0] / res), key.iy + std::lround(p.displacement_m[1] / res),
-                         velocity_index(velocities, p.end_velocity_mps)};
-      const double hx = next.ix * res, hy = next.iy * res;
-      const double to_go = h(hx, hy);
+    return goal_g_ < DistanceField::unreachable() ? Outcome::kSolved : Outcome::kExhausted;
+  }
+
+  void expand(const NodeKey key, const double g0) {
+    const double x0 = key.ix * res_, y0 = key.iy * res_;
+    for (int id : by_start_[key.velocity]) {
+      const Primitive& p = library_.primitives[id];
+      const NodeKey next{key.ix + steps_[id].ix, key.iy + steps_[id].iy, steps_[id].velocity};
+      const double to_go = h(next);
       if (!std::isfinite(to_go)) continue;
-      auto it = nodes.find(next.packed());
-      if (it != nodes.end() && it->second.closed) continue;
-      const CollisionReport check = check_collision(field, Chain{{translated(k, p.segment, x0, y0)}, 0.0}, k, radius);
+      auto it = nodes_.find(next.packed());
+      // Weighted A* leaves closed states be; ARA* remembers their improvements for the next weight.
+      if (it != nodes_.end() && it->second.closed && !options_.anytime) continue;
+      // The cheapest it could cost; skip the check when that cannot improve the state.
+      if (it != nodes_.end() && g0 + p.cost >= it->second.g) continue;
+      const CollisionReport check =
+          check_collision(map_.field(), Chain{{translated(k_, p.segment, x0, y0)}, 0.0}, k_, map_.footprint_radius_m());
       if (!check.collision_free) continue;
       // Time, plus up to as much again where the clearance is below the margin (keep off walls where there is room).
       const double penalty = std::max(0.0, (kClearanceMargin_m - check.min_clearance_m) / kClearanceMargin_m);
       const double g = g0 + p.cost * (1.0 + penalty);
-      if (it != nodes.end() && g >= it->second.g) continue;
-      nodes[next.packed()] = {g, top.key, id, next, false};
-      open.push({g + to_go, g, next.packed()});
-    }
-  }
-  if (!found) {
-    result.status = PlanStatus::kGoalUnreachable;
-    result.planning_time_ms = elapsed_ms();
-    return result;
-  }
-
-  // Walk back: the primitives, in order.
-  std::vector<const NodeInfo*> path;
-  for (const NodeInfo* n = &nodes[goal.packed()];; n = &nodes[n->parent]) {
-    path.push_back(n);
-    if (n->primitive < 0) break;
-  }
-  std::reverse(path.begin(), path.end());
-  for (const NodeInfo* n : path) result.keyframes_m.push_back({n->key.ix * res, n->key.iy * res});
-
-  // The raw chain: measured start -> start node (regenerated), the primitives, lattice goal -> exact goal.
-  Chain raw;
-  const std::array<double, 2> start_node{start.ix * res, start.iy * res};
-  const std::array<double, 2> start_velocity = velocities[start.velocity];
-  // A start within a micrometre of its lattice state, at rest and upright, needs no connecting segment.
-  const bool start_on_lattice = at_rest && std::hypot(start_x.x_m - start_node[0], start_y.x_m - start_node[1]) < 1e-6 &&
-                                std::hypot(start_x.v_mps, start_y.v_mps) < 1e-9 &&
-                                std::abs(start_x.lean_rad) + std::abs(start_y.lean_rad) < 1e-12;
-  if (!start_on_lattice) {
-    const double distance = std::hypot(start_node[0] - start_x.x_m, start_node[1] - start_y.x_m);
-    const Regenerated first = shortest_primitive(k, start_x, start_y, start_node, start_velocity,
-                                                 lattice.lean_limit_rad, lattice.speed_limit_mps,
-                                                 std::max(0.5, 2.0 * distance / v_max));
-    if (first.status != SolveStatus::kOk) {
-      result.status = PlanStatus::kSmoothingFailed;
-      return result;
-    }
-    raw.segments.push_back(first.segment);
-  }
-  for (std::size_t i = 1; i < path.size(); ++i) {
-    const NodeKey& from = path[i - 1]->key;
-    raw.segments.push_back(
-        translated(k, library.primitives[path[i]->primitive].segment, from.ix * res, from.iy * res));
-  }
-  const std::array<double, 2> goal_node{goal.ix * res, goal.iy * res};
-  if (std::hypot(goal_m[0] - goal_node[0], goal_m[1] - goal_node[1]) > 1e-9) {
-    const AxisState gx{goal_node[0], 0.0, 0.0, 0.0, 0.0}, gy{goal_node[1], 0.0, 0.0, 0.0, 0.0};
-    const Regenerated last = shortest_primitive(k, gx, gy, goal_m, {0.0, 0.0}, lattice.lean_limit_rad,
-                                                lattice.speed_limit_mps, 1.0);
-    if (last.status != SolveStatus::kOk) {
-      result.status = PlanStatus::kSmoothingFailed;
-      return result;
-    }
-    raw.segments.push_back(last.segment);
-  }
-  if (raw.segments.empty()) raw.segments.push_back(PlanarSegment{});  // start is the goal: stay
-  const CollisionReport raw_check = check_collision(field, raw, k, radius);
-
-  Chain best = raw;
-  result.min_clearance_m = raw_check.min_clearance_m;
-  if (options.smooth && path.size() >= 2) {
-    // One chain through the keyframes, re-timed: measured start, lattice positions, exact goal at rest.
-    std::vector<Keyframe> keyframes{keyframe_at_state(0.0, start_x, start_y)};
-    for (std::size_t i = start_on_lattice ? 1 : 0; i + 1 < path.size(); ++i) {
-      keyframes.push_back(position_keyframe({path[i]->key.ix * res, path[i]->key.iy * res}));
-    }
-    keyframes.push_back(rest_keyframe(goal_m));
-    AutoTimingOptions timing{{lattice.lean_limit_rad, lattice.speed_limit_mps}};
-    for (int round = 0; round < kPinRounds; ++round) {
-      const AutoTimingResult smooth = auto_time_chain(k, keyframes, timing);
-      if (smooth.status != SolveStatus::kOk) break;
-      const CollisionReport check = check_collision(field, smooth.solution.chain, k, radius);
-      if (check.collision_free) {
-        // Both are C4, within the limits and checked; the limit enforcement of auto-timing can be
-        // conservative, so the smooth chain is kept unless the primitives themselves are faster.
-        if (raw_check.collision_free && raw.duration_s() < smooth.solution.chain.duration_s()) break;
-        best = smooth.solution.chain;
-        result.min_clearance_m = check.min_clearance_m;
-        result.smoothed = true;
-        break;
-      }
-      // Pin the keyframes around the contact to their lattice velocities and try again.
-      const std::vector<double> times = smooth.solution.chain.junction_times_s();
-      const std::size_t segment =
-          std::upper_bound(times.begin(), times.end(), check.first_contact_s) - times.begin() - 1;
-      for (std::size_t j = segment; j <= std::min(segment + 1, keyframes.size() - 2); ++j) {
-        if (j == 0) continue;  // the measured start is fixed already
-        const std::size_t node = start_on_lattice ? j : j - 1;  // keyframe j is path[node]
-        const std::array<double, 2> v = velocities[path[node]->key.velocity];
-        for (int axis = 0; axis < 2; ++axis) {
-          KeyframeAxis& a = keyframes[j].axes[axis];
-          a.v_mps = v[axis];
-          a.lean_rad = a.lean_rate_radps = a.lean_accel_radps2 = 0.0;
-        }
+      if (it != nodes_.end() && g >= it->second.g) continue;
+      NodeInfo& n = it != nodes_.end() ? it->second : nodes_[next.packed()];
+      const bool was_closed = n.closed;
+      n.g = g, n.parent = key.packed(), n.primitive = id, n.key = next;
+      if (was_closed) {
+        if (!n.inconsistent) n.inconsistent = true, inconsistent_.push_back(next.packed());
+      } else {
+        open_.push({g + weight_ * to_go, g, next.packed()});
       }
     }
   }
-  if (!result.smoothed && !raw_check.collision_free) {
-    result.status = PlanStatus::kSmoothingFailed;  // the regenerated ends touched something
+
+  /// ARA*'s move to the next weight: OPEN := OPEN + INCONS with the new weight, CLOSED := empty.
+  void reopen() {
+    std::vector<std::uint64_t> keys = std::move(inconsistent_);
+    inconsistent_.clear();
+    for (; !open_.empty(); open_.pop()) {
+      if (open_.top().key != kGoalKey && !nodes_.at(open_.top().key).closed) keys.push_back(open_.top().key);
+    }
+    for (auto& entry : nodes_) entry.second.closed = entry.second.inconsistent = false;
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    for (std::uint64_t key : keys) {
+      const NodeInfo& n = nodes_.at(key);
+      open_.push({n.g + weight_ * h(n.key), n.g, key});
+    }
+    open_.push({goal_g_, goal_g_, kGoalKey});
+  }
+
+  LatticePath extract() {
+    LatticePath path;
+    path.cost = goal_g_;
+    for (std::uint64_t key = goal_node_;;) {
+      const NodeInfo& n = nodes_.at(key);
+      path.nodes.push_back(n.key);
+      if (n.primitive < 0) break;
+      path.primitives.push_back(n.primitive);
+      key = n.parent;
+    }
+    std::reverse(path.nodes.begin(), path.nodes.end());
+    std::reverse(path.primitives.begin(), path.primitives.end());
+    if (auto it = first_segments_.find(path.nodes.front().packed()); it != first_segments_.end()) path.first = it->second;
+    path.last = *goal_connection(path.nodes.back());
+    return path;
+  }
+
+  const FlatConstants& k_;
+  const PlanningMap& map_;
+  const PrimitiveLibrary& library_;
+  const PlanGoal goal_;
+  const PlannerOptions& options_;
+  const Clock::time_point begin_;
+  const std::vector<std::array<double, 2>> velocities_;
+  const double res_;
+  const CoarseHeuristic heuristic_;
+  const int goal_component_;
+  const int goal_velocity_;
+  std::vector<std::vector<int>> by_start_;
+  std::vector<NodeKey> steps_;  // per primitive: its lattice displacement and end velocity
+  std::unordered_map<std::uint64_t, NodeInfo> nodes_;
+  std::unordered_map<std::uint64_t, PlanarSegment> first_segments_;
+  std::unordered_map<std::uint64_t, std::optional<std::optional<PlanarSegment>>> goal_connections_;
+  std::priority_queue<OpenEntry> open_;
+  std::vector<std::uint64_t> inconsistent_;
+  double weight_ = 1.0;
+  double goal_g_ = DistanceField::unreachable();
+  std::uint64_t goal_node_ = 0;
+};
+
+/// The lattice states a measured start connects to: around where its motion leads in half a second, at
+/// its nearest lattice velocity (and at rest), each reached by a regenerated segment that is collision-free.
+void add_start_states(const FlatConstants& k, const PlanningMap& map, const LatticeConfig& lattice,
+                      const AxisState& sx, const AxisState& sy, LatticeSearch& search) {
+  const double res = lattice.resolution_m;
+  const bool at_rest = std::hypot(sx.v_mps, sy.v_mps) < 0.05;
+  const long cx = std::lround(sx.x_m / res), cy = std::lround(sy.x_m / res);
+  const bool on_lattice = at_rest && std::hypot(sx.x_m - cx * res, sy.x_m - cy * res) < 1e-6 &&
+                          std::hypot(sx.v_mps, sy.v_mps) < 1e-9 && std::abs(sx.lean_rad) + std::abs(sy.lean_rad) < 1e-12 &&
+                          std::abs(sx.lean_rate_radps) + std::abs(sy.lean_rate_radps) < 1e-12;
+  if (on_lattice) {
+    search.add_start({cx, cy, 0}, std::nullopt, 0.0);
+    return;
+  }
+  const double lead_s = at_rest ? 0.0 : 0.5;
+  const long lx = std::lround((sx.x_m + sx.v_mps * lead_s) / res), ly = std::lround((sy.x_m + sy.v_mps * lead_s) / res);
+  std::vector<int> velocity_choices{at_rest ? 0 : velocity_index(search.velocities(), {sx.v_mps, sy.v_mps})};
+  if (velocity_choices[0] != 0) velocity_choices.push_back(0);
+  for (int v : velocity_choices) {
+    for (long dy = -1; dy <= 1; ++dy) {
+      for (long dx = -1; dx <= 1; ++dx) {
+        const NodeKey key{lx + dx, ly + dy, v};
+        const std::array<double, 2> p{key.ix * res, key.iy * res};
+        if (!search.connected(p[0], p[1])) continue;
+        const double distance = std::hypot(p[0] - sx.x_m, p[1] - sy.x_m);
+        const Regenerated first = shortest_primitive(k, sx, sy, p, search.velocities()[v], lattice.lean_limit_rad,
+                                                     lattice.speed_limit_mps,
+                                                     std::max(0.5, 2.0 * distance / lattice.speed_limit_mps));
+        if (first.status != SolveStatus::kOk) continue;
+        if (!check_collision(map.field(), Chain{{first.segment}, 0.0}, k, map.footprint_radius_m()).collision_free) continue;
+        search.add_start(key, first.segment, first.segment.duration_s());
+      }
+    }
+  }
+}
+
+/// The path as one chain of segments: the regenerated ends around the translated primitives.
+Chain primitive_chain(const FlatConstants& k, const PrimitiveLibrary& library, const LatticePath& path) {
+  const double res = library.lattice.resolution_m;
+  Chain chain;
+  if (path.first) chain.segments.push_back(*path.first);
+  for (std::size_t i = 0; i < path.primitives.size(); ++i) {
+    chain.segments.push_back(translated(k, library.primitives[path.primitives[i]].segment, path.nodes[i].ix * res,
+                                        path.nodes[i].iy * res));
+  }
+  if (path.last) chain.segments.push_back(*path.last);
+  if (chain.segments.empty()) chain.segments.push_back(PlanarSegment{});  // the start is the goal: stay
+  return chain;
+}
+
+}  // namespace
+
+PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
+                           const AxisState& start_x, const AxisState& start_y, const std::array<double, 2>& goal_m,
+                           const PlannerOptions& options) {
+  return plan_on_lattice(k, map, library, start_x, start_y, PlanGoal{goal_m, {0.0, 0.0}}, options);
+}
+
+PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
+                           const AxisState& start_x, const AxisState& start_y, const PlanGoal& goal,
+                           const PlannerOptions& options) {
+  const auto begin = Clock::now();
+  auto elapsed_ms = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - begin).count(); };
+  PlanResult result;
+  const ClearanceField& field = map.field();
+  const double radius = map.footprint_radius_m();
+  const auto finish = [&](PlanStatus status) {
+    result.status = status;
     result.planning_time_ms = elapsed_ms();
     return result;
+  };
+  if (!field.footprint_free(start_x.x_m, start_y.x_m, radius)) return finish(PlanStatus::kStartInCollision);
+  if (!field.footprint_free(goal.position_m[0], goal.position_m[1], radius)) return finish(PlanStatus::kGoalInCollision);
+  const LatticeConfig& lattice = library.lattice;
+  LatticeSearch search(k, map, library, goal, options, begin);
+  if (!search.connected(start_x.x_m, start_y.x_m)) return finish(PlanStatus::kGoalUnreachable);
+  add_start_states(k, map, lattice, start_x, start_y, search);
+  const std::optional<LatticePath> path = search.run(result);
+  if (!path) return finish(result.status);
+
+  const double res = lattice.resolution_m;
+  for (const NodeKey& n : path->nodes) result.keyframes_m.push_back({n.ix * res, n.iy * res});
+  TrajectoryBuildRequest request;
+  request.start_x = start_x, request.start_y = start_y;
+  request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
+  request.limits = {lattice.lean_limit_rad, lattice.speed_limit_mps};
+  request.footprint_radius_m = radius;
+  request.fallback = primitive_chain(k, library, *path);
+  request.smooth = options.smooth && path->nodes.size() >= 2;
+  // Interior keyframes: the lattice states (the first one only when a segment leads to it), not the
+  // last: the goal keyframe ends the chain.
+  for (std::size_t i = path->first ? 0 : 1; i + 1 < path->nodes.size(); ++i) {
+    request.waypoints.push_back({result.keyframes_m[i], search.velocities()[path->nodes[i].velocity]});
   }
-  result.chain = best;
-  result.chain.start_time_s = 0.0;
-  result.status = PlanStatus::kOk;
-  result.planning_time_ms = elapsed_ms();
-  return result;
+  const TrajectoryBuild built = build_trajectory(k, field, request);
+  if (!built.ok) return finish(PlanStatus::kSmoothingFailed);
+  result.chain = built.chain;
+  result.min_clearance_m = built.min_clearance_m;
+  result.smoothed = built.smoothed;
+  return finish(PlanStatus::kOk);
 }
 
 }  // namespace flatnav

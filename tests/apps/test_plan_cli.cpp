@@ -26,7 +26,26 @@ TEST(PlanCli, PlansOnTheBundledMapAndWritesATrajectory) {
   EXPECT_NEAR(rows.back().y.x_m, 9.5, 1e-8);
   EXPECT_NEAR(json_number(r.out, "duration_s"), rows.back().t_s, 1e-6);
   EXPECT_GT(json_number(r.out, "min_clearance_m"), 0.0);
-  EXPECT_NE(slurp(svg).find("<svg"), std::string::npos);
+  const std::string picture = slurp(svg);
+  for (const char* part : {"<svg", "search reach", "keyframes", "speed (m/s)", "Combined lean"}) {
+    EXPECT_NE(picture.find(part), std::string::npos) << part;
+  }
+}
+
+TEST(PlanCli, OmplKeyframesAnAnytimeSearchAndAMovingGoal) {
+  const fs::path csv = work_dir() / "plan_alt.csv";
+  for (const std::string args : {"--planner ompl-rrtconnect --time-budget-ms 500", "--anytime --time-budget-ms 800",
+                                  "--goal-velocity 0,0.4"}) {
+    const CliRun r = flatnav("plan --map " + kDepot + " --start 2.5,2 --goal 11,9.5 --out " + csv.string() + " " + args);
+    ASSERT_EQ(r.exit_code, 0) << args << ": " << r.err;
+    const auto rows = read_trajectory_csv(csv.string());
+    EXPECT_NEAR(rows.back().x.x_m, 11.0, 1e-8) << args;
+    EXPECT_NEAR(rows.back().y.x_m, 9.5, 1e-8) << args;
+    EXPECT_NEAR(rows.back().y.v_mps, args.find("goal-velocity") != std::string::npos ? 0.4 : 0.0, 1e-8) << args;
+    EXPECT_LE(json_number(r.out, "max_lean_deg"), 5.0 + 1e-6) << args;
+    EXPECT_LE(json_number(r.out, "max_speed_mps"), 1.0 + 1e-5) << args;
+    EXPECT_GE(json_number(r.out, "solutions"), 1.0) << args;
+  }
 }
 
 TEST(PlanCli, NoPathExitsOneWithTheReason) {
@@ -42,7 +61,10 @@ TEST(PlanCli, NoPathExitsOneWithTheReason) {
 TEST(PlanCli, BadInputExitsTwo) {
   const fs::path csv = work_dir() / "bad_plan.csv";
   for (const std::string args : {"--start 2.5 --goal 11,9.5", "--start nan,2 --goal 11,9.5",
-                                  "--start 2.5,2 --goal 11,9.5 --planner rrt", "--start 2.5,2 --goal 11,9.5 --weight 0.5"}) {
+                                  "--start 2.5,2 --goal 11,9.5 --planner rrt", "--start 2.5,2 --goal 11,9.5 --weight 0.5",
+                                  "--start 2.5,2 --goal 11,9.5 --planner ompl-rrtconnect --anytime",
+                                  "--start 2.5,2 --goal 11,9.5 --goal-velocity 3,0",
+                                  "--start 2.5,2 --goal 11,9.5 --goal-velocity inf,0"}) {
     const CliRun r = flatnav("plan --map " + kDepot + " " + args + " --out " + csv.string());
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

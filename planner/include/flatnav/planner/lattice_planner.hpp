@@ -3,7 +3,9 @@
 // collision-free C4 trajectory that keeps the combined lean and the speed
 // within the robot's limits.
 
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,10 +28,24 @@ enum class PlanStatus {
 
 struct PlannerOptions {
   double heuristic_weight = 2.0;     ///< Weighted A*: cost <= weight x optimal (on the lattice).
+  /// ARA*: a first solution with heuristic_weight, then the weight is lowered by weight_step (reusing
+  /// the search so far) and the plan improved until the weight reaches 1 or the time budget is spent.
+  bool anytime = false;
+  double weight_step = 0.5;
   double time_budget_ms = 2000.0;
   long max_expansions = 2000000;
   double coarse_cell_m = 0.4;        ///< Cell of the heuristic's grid distance field.
+  double goal_tolerance_m = 0.3;     ///< Lattice states this close to the goal may end the search (then a
+                                     ///< regenerated segment reaches the exact goal).
   bool smooth = true;                ///< Re-time the keyframes as one chain (else: the primitives as they are).
+  bool record_reach = false;         ///< Keep the positions of the expanded states (for pictures).
+  std::function<bool()> stop_requested;  ///< Optional: polled during the search; true ends it (as the budget).
+};
+
+/// Where the plan ends: a position, and a velocity (zero: at rest) held steady and upright there.
+struct PlanGoal {
+  std::array<double, 2> position_m{};
+  std::array<double, 2> velocity_mps{};
 };
 
 struct PlanResult {
@@ -40,6 +56,9 @@ struct PlanResult {
   double planning_time_ms = 0.0;
   double min_clearance_m = 0.0;       ///< Of the final chain, by the continuous check.
   bool smoothed = false;              ///< False when the primitives themselves were kept.
+  double final_weight = 0.0;          ///< Heuristic weight of the search that found the plan kept.
+  int solutions = 0;                  ///< Plans found (more than one only in anytime mode).
+  std::vector<std::array<float, 2>> reach_m;  ///< Expanded positions, when options.record_reach.
 };
 
 /// What the planner precomputes per map and footprint, once, for every query on it: the clearance
@@ -64,8 +83,15 @@ class PlanningMap {
   std::vector<std::uint8_t> coarse_passable_;
 };
 
-/// Plans from (start_x, start_y) (any measured state) to the goal position at rest. The footprint is
-/// the map's, the lean and speed limits the library's lattice.
+/// Plans from (start_x, start_y) (any measured state) to the goal. The footprint is the map's, the
+/// lean and speed limits the library's lattice. A goal velocity is rounded to the nearest lattice
+/// velocity for the search; the last segment reaches the exact goal state.
+[[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
+                                         const PrimitiveLibrary& library, const AxisState& start_x,
+                                         const AxisState& start_y, const PlanGoal& goal,
+                                         const PlannerOptions& options = {});
+
+/// The same to a goal at rest.
 [[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
                                          const PrimitiveLibrary& library, const AxisState& start_x,
                                          const AxisState& start_y, const std::array<double, 2>& goal_m,

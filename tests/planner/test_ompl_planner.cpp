@@ -1,0 +1,101 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/tools/benchmark/Benchmark.h>
+#include <ompl/util/Console.h>
+
+#include "flatnav/planner/ompl_planner.hpp"
+#include "planner_test_support.hpp"
+
+namespace flatnav {
+namespace {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using test::expect_valid_plan;
+using test::kCmu;
+using test::kRobot;
+
+const ChainLimits kLimits{kRobot.lean_limit_rad, kRobot.speed_limit_mps};
+
+class OmplPlanner : public ::testing::Test {
+ protected:
+  void SetUp() override { ompl::msg::setLogLevel(ompl::msg::LOG_WARN); }
+  const OccupancyGrid grid_ = test::walled_room();
+  const ClearanceField field_{grid_};
+  const PlanningMap map_{field_, kRobot.footprint_radius_m};
+};
+
+TEST_F(OmplPlanner, EveryKeyframeSourceGivesAValidTrajectoryAroundTheWall) {
+  for (const std::string name : {"rrtconnect", "bitstar", "prmstar"}) {
+    SCOPED_TRACE(name);
+    OmplPlanOptions options;
+    options.source = *parse_ompl_source(name);
+    options.time_budget_ms = 300;
+    const PlanResult plan = plan_with_ompl(kCmu, map_, kLimits, {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {{10.0, 2.0}, {}}, options);
+    expect_valid_plan(grid_, plan, {2.0, 2.0}, {10.0, 2.0});
+    ASSERT_GE(plan.keyframes_m.size(), 3u);  // it must turn round the wall's end
+  }
+  EXPECT_FALSE(parse_ompl_source("rrt-star").has_value());
+}
+
+TEST_F(OmplPlanner, TheMotionValidatorCatchesAThinWallBetweenTwoFreeStates) {
+  const ob::SpaceInformationPtr si = make_plane_space(map_);
+  ob::ScopedState<ob::RealVectorStateSpace> a(si->getStateSpace()), b(si->getStateSpace()), c(si->getStateSpace());
+  a[0] = 4.0, a[1] = 2.0, b[0] = 8.0, b[1] = 2.0, c[0] = 4.0, c[1] = 7.0;
+  EXPECT_TRUE(si->isValid(a.get()) && si->isValid(b.get()));
+  EXPECT_FALSE(si->checkMotion(a.get(), b.get()));  // through the wall
+  EXPECT_TRUE(si->checkMotion(a.get(), c.get()));   // along it
+}
+
+TEST_F(OmplPlanner, UnreachableAndBlockedGoalsAreReported) {
+  EXPECT_EQ(plan_with_ompl(kCmu, map_, kLimits, {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {{6.0, 2.0}, {}}).status,
+            PlanStatus::kGoalInCollision);
+  OccupancyGrid sealed = grid_;
+  for (int iy = 0; iy < sealed.height; ++iy)
+    for (int ix = 118; ix < 122; ++ix) sealed.at(ix, iy) = Cell::kOccupied;
+  const ClearanceField field(sealed);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
+  EXPECT_EQ(plan_with_ompl(kCmu, map, kLimits, {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {{10.0, 2.0}, {}}).status,
+            PlanStatus::kGoalUnreachable);
+}
+
+TEST_F(OmplPlanner, TheLatticePlannerRunsBehindOmplsInterfaceAndInItsBenchmark) {
+  og::SimpleSetup setup(make_plane_space(map_));
+  ob::ScopedState<ob::RealVectorStateSpace> start(setup.getStateSpace()), goal(setup.getStateSpace());
+  start[0] = 2.0, start[1] = 2.0, goal[0] = 10.0, goal[1] = 2.0;
+  setup.setStartAndGoalStates(start, goal);
+  auto lattice = std::make_shared<LatticeOmplPlanner>(setup.getSpaceInformation(), kCmu, map_, test::library());
+  setup.setPlanner(lattice);
+  ASSERT_EQ(setup.solve(5.0), ob::PlannerStatus::EXACT_SOLUTION);
+  const og::PathGeometric& path = setup.getSolutionPath();
+  ASSERT_GT(path.getStateCount(), 10u);
+  EXPECT_TRUE(path.check());  // every state and motion valid by the same checkers as OMPL's planners
+  expect_valid_plan(grid_, lattice->last_result(), {2.0, 2.0}, {10.0, 2.0});
+
+  ompl::tools::Benchmark benchmark(setup, "flatnav walled room");
+  benchmark.addPlanner(lattice);
+  benchmark.addPlanner(std::make_shared<og::RRTConnect>(setup.getSpaceInformation()));
+  ompl::tools::Benchmark::Request request(5.0, 1024.0, 2, 0.5, false, false, false);
+  benchmark.benchmark(request);
+  const std::string log = (std::filesystem::temp_directory_path() / "flatnav_ompl_benchmark.log").string();
+  ASSERT_TRUE(benchmark.saveResultsToFile(log.c_str()));
+  std::stringstream text;
+  text << std::ifstream(log).rdbuf();
+  EXPECT_NE(text.str().find("FlatnavLattice"), std::string::npos);
+  EXPECT_NE(text.str().find("RRTConnect"), std::string::npos);
+  const auto& runs = benchmark.getRecordedExperimentData().planners;
+  ASSERT_EQ(runs.size(), 2u);
+  for (const auto& planner : runs) EXPECT_EQ(planner.runs.size(), 2u) << planner.name;
+  std::filesystem::remove(log);
+}
+
+}  // namespace
+}  // namespace flatnav
