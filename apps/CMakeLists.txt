@@ -12,8 +12,11 @@ add_library(flatnav_apps
   simulate_command.cpp
   primitives_command.cpp
   plan_command.cpp
+  closed_loop.cpp
+  run_command.cpp
 )
 target_include_directories(flatnav_apps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(flatnav_apps PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 find_package(PNG REQUIRED)
 target_link_libraries(flatnav_apps PUBLIC flatnav::primitives flatnav::maps flatnav::sim flatnav::planner PRIVATE PNG::PNG)
 

@@ -10,6 +10,10 @@ namespace flatnav::apps {
 /// The robot from `path`, or the built-in CMU ballbot when `path` is empty.
 [[nodiscard]] RobotModel load_robot(const std::string& path);
 
+/// A file shipped with flatnav (e.g. "maps/depot.yaml" of config/): next to an installed executable
+/// (../share/flatnav/), else in the source tree it was built from. Empty when neither exists.
+[[nodiscard]] std::string bundled_file(const std::string& relative_path);
+
 /// InputError("--name", ...) unless value is finite and positive.
 void require_positive(const std::string& option, double value);
 

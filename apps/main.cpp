@@ -12,6 +12,7 @@
 
 #include <ompl/util/Console.h>
 #include "primitives_command.hpp"
+#include "run_command.hpp"
 #include "simulate_command.hpp"
 #include "trajectory_command.hpp"
 
@@ -113,6 +114,25 @@ void add_plan(CLI::App& app, flatnav::apps::PlanOptions& o) {
                   "Draw the map, the search's reach, the keyframes and the plan coloured by speed; lean and speed below");
 }
 
+void add_run(CLI::App& app, flatnav::apps::RunOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "run",
+      "Plan on a map, execute in the simulated ballbot, re-plan when pushed or off track, stop at the goal; write "
+      "plan.csv, simulation.csv and run.svg. With no --map: the demo on the bundled depot map (2.5,2 to 25,7.3, "
+      "pushed at 8 s).");
+  cmd->add_option("--map", o.map_path, "Map file (.yaml, .map, .bt, .ot); default: the bundled depot map");
+  cmd->add_option("--start", o.start, "X,Y start position, m (at rest); required with --map");
+  cmd->add_option("--goal", o.goal, "X,Y goal position, m (at rest); required with --map");
+  cmd->add_option("--robot", o.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  cmd->add_option("--primitives", o.primitives_path, "Primitive library YAML (default: built in memory)");
+  cmd->add_option("--controller", o.controller, "cascaded (default) or inverse-dynamics");
+  cmd->add_option("--push", o.pushes, "T,VX,VY: at T s add (VX, VY) m/s to the robot (repeatable)");
+  cmd->add_option("--seed", o.seed, "Seed of the IMU noise (default 1)");
+  cmd->add_option("--imu-noise-deg", o.imu_noise_deg, "Std dev of the measured lean, degrees (default 0)");
+  cmd->add_option("--time-budget-ms", o.time_budget_ms, "Planning budget per search (default 2000)");
+  cmd->add_option("--out-dir", o.out_dir, "Where the CSVs and run.svg go (default out/run)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -132,6 +152,8 @@ int main(int argc, char** argv) {
   add_primitives(app, primitives);
   flatnav::apps::PlanOptions plan;
   add_plan(app, plan);
+  flatnav::apps::RunOptions run;
+  add_run(app, run);
 
   try {
     app.parse(argc, argv);
@@ -153,6 +175,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("recover")) return flatnav::apps::run_recover(recover, std::cout, std::cerr);
     if (app.got_subcommand("primitives")) return flatnav::apps::run_primitives(primitives, std::cout, std::cerr);
     if (app.got_subcommand("plan")) return flatnav::apps::run_plan(plan, std::cout, std::cerr);
+    if (app.got_subcommand("run")) return flatnav::apps::run_run(run, std::cout, std::cerr);
   } catch (const flatnav::InputError& e) {
     std::cerr << "flatnav: " << e.what() << "\n";
     return kExitBadInput;

@@ -23,6 +23,8 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
+}  // namespace
+
 ControllerKind parse_controller(const std::string& name) {
   if (name == "cascaded") return ControllerKind::kCascaded;
   if (name == "inverse-dynamics") return ControllerKind::kInverseDynamics;
@@ -41,6 +43,8 @@ Push parse_push(const std::string& text) {
   }
   return {values[0], values[1], values[2]};
 }
+
+namespace {
 
 std::vector<TrajectorySample> read_reference(const std::string& path) {
   std::vector<TrajectorySample> samples = read_trajectory_csv(path);

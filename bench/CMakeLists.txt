@@ -13,3 +13,8 @@ target_link_libraries(bench_sim PRIVATE flatnav::sim benchmark::benchmark)
 add_executable(bench_planner bench_planner.cpp)
 target_link_libraries(bench_planner PRIVATE flatnav::planner benchmark::benchmark)
 target_compile_definitions(bench_planner PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Not a Google Benchmark: the closed-loop campaign (scripts/closed-loop-campaign.sh runs it).
+add_executable(closed_loop_trips closed_loop_trips.cpp)
+target_link_libraries(closed_loop_trips PRIVATE flatnav_apps)
+target_compile_definitions(closed_loop_trips PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

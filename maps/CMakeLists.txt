@@ -9,6 +9,7 @@ add_library(flatnav_maps
   src/clearance.cpp
   src/collision.cpp
   src/distance_field.cpp
+  src/generated_map.cpp
   src/io/map_server.cpp
   src/io/moving_ai.cpp
   src/io/octomap_reader.cpp

@@ -15,7 +15,7 @@ target_include_directories(flatnav_planner PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(flatnav_planner PUBLIC flatnav::primitives flatnav::maps)
-target_sources(flatnav_planner PRIVATE src/ompl_planner.cpp)
+target_sources(flatnav_planner PRIVATE src/ompl_planner.cpp src/replan.cpp)
 # OMPL (libompl-dev): its CMake config sets variables only, so it is wrapped in an imported target
 # (the same wrapper is made again by flatnavConfig.cmake for projects that use flatnav).
 target_link_libraries(flatnav_planner PUBLIC flatnav::ompl)

@@ -68,7 +68,7 @@ flatnav_cli_test(test_simulate_cli apps/test_simulate_cli.cpp)
 
 flatnav_cli_test(test_primitives_cli apps/test_primitives_cli.cpp)
 
-add_executable(test_planner planner/test_lattice_planner.cpp planner/test_ompl_planner.cpp)
+add_executable(test_planner planner/test_lattice_planner.cpp planner/test_ompl_planner.cpp planner/test_replan.cpp)
 target_link_libraries(test_planner PRIVATE flatnav::planner GTest::gtest_main)
 target_compile_definitions(test_planner PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 30)

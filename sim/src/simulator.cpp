@@ -28,95 +28,116 @@ bool disturbed(const std::array<AxisState, 2>& ref, const Measured& m, const Sim
          lean > o.recovery_lean_error_rad;
 }
 
-/// Builds the initial plant state from the reference's first instant and the overrides.
-PlantState initial_state(const FlatConstants& k, const Reference& reference, const SimulationOptions& o) {
+/// The reference's first instant with the overrides.
+std::array<AxisState, 2> initial_state(const Reference& reference, const SimulationOptions& o) {
   std::array<AxisState, 2> start = reference.at(reference.start_time_s());
   for (int axis = 0; axis < 2; ++axis) {
     if (o.initial_lean_rad) start[axis].lean_rad = (*o.initial_lean_rad)[axis], start[axis].lean_rate_radps = 0.0;
     if (o.initial_velocity_mps) start[axis].v_mps = (*o.initial_velocity_mps)[axis];
   }
-  return {plant_from_state(k, start[0]), plant_from_state(k, start[1])};
+  return start;
 }
 
 }  // namespace
 
-SimulationResult simulate(const RobotModel& robot, const Reference& reference, const SimulationOptions& options) {
-  const Plant plant(robot, options.plant);
-  const FlatConstants& k = plant.constants;
-  Controller controller(options.controller, robot);
-  const double control_dt = 1.0 / robot.control_rate_hz;
-  const double physics_dt = control_dt / std::max(1, options.physics_substeps);
-  std::mt19937 rng(options.seed);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  std::deque<std::array<double, 2>> delayed(static_cast<std::size_t>(std::max(0, options.control_delay_steps)),
-                                            std::array<double, 2>{0.0, 0.0});
+Simulation::Simulation(const RobotModel& robot, const std::array<AxisState, 2>& initial, double t0_s,
+                       const SimulationOptions& options)
+    : robot_(robot),
+      plant_(robot, options.plant),
+      options_(options),
+      controller_(options.controller, robot),
+      control_dt_s_(1.0 / robot.control_rate_hz),
+      t_s_(t0_s),
+      rng_(options.seed),
+      delayed_(static_cast<std::size_t>(std::max(0, options.control_delay_steps)), std::array<double, 2>{0.0, 0.0}),
+      state_{plant_from_state(plant_.constants, initial[0]), plant_from_state(plant_.constants, initial[1])},
+      pushes_(options.pushes) {
+  std::sort(pushes_.begin(), pushes_.end(), [](const Push& a, const Push& b) { return a.t_s < b.t_s; });
+  apply_pushes_and_measure();
+}
 
-  PlantState state = initial_state(k, reference, options);
+std::array<AxisState, 2> Simulation::true_state() const {
+  return {observed_state(plant_.constants, state_[0]), observed_state(plant_.constants, state_[1])};
+}
+
+void Simulation::apply_pushes_and_measure() {
+  const FlatConstants& k = plant_.constants;
+  while (next_push_ < pushes_.size() && pushes_[next_push_].t_s < t_s_ + control_dt_s_ / 2) {
+    // Ball and body together: the ball's absolute rotation speeds up, the lean rate is unchanged.
+    state_[0].theta_rate_radps += pushes_[next_push_].vx_mps / k.radius_m;
+    state_[1].theta_rate_radps += pushes_[next_push_].vy_mps / k.radius_m;
+    ++next_push_;
+  }
+  measured_ = {observed_state(k, state_[0]), observed_state(k, state_[1])};
+  if (options_.imu_noise_rad > 0.0) {
+    for (AxisState* m : {&measured_.x, &measured_.y}) {
+      m->lean_rad += options_.imu_noise_rad * noise_(rng_);
+      m->lean_rate_radps += options_.imu_noise_rad / control_dt_s_ * 0.1 * noise_(rng_);
+    }
+  }
+}
+
+void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_limit_rad, bool recovering) {
+  if (result_.fell) return;
+  std::array<double, 2> torque = controller_.update(measured_, ref, lean_command_limit_rad, control_dt_s_);
+  for (double& tau : torque) tau = std::clamp(tau, -robot_.max_torque_nm, robot_.max_torque_nm);
+  if (!delayed_.empty()) {
+    delayed_.push_back(torque);
+    torque = delayed_.front();
+    delayed_.pop_front();
+  }
+  const auto [x, y] = true_state();
+  result_.log.push_back({t_s_, x, y, ref[0].x_m, ref[1].x_m, torque[0], torque[1], recovering});
+  const double lean = std::hypot(x.lean_rad, y.lean_rad);
+  result_.max_lean_rad = std::max(result_.max_lean_rad, lean);
+  result_.max_tracking_error_m = std::max(result_.max_tracking_error_m, std::hypot(x.x_m - ref[0].x_m, y.x_m - ref[1].x_m));
+  result_.max_torque_nm = std::max({result_.max_torque_nm, std::abs(torque[0]), std::abs(torque[1])});
+  if (lean > options_.fall_lean_rad) {
+    result_.fell = true;
+    return;
+  }
+  const double physics_dt = control_dt_s_ / std::max(1, options_.physics_substeps);
+  for (int sub = 0; sub < std::max(1, options_.physics_substeps); ++sub) plant_.step(state_, torque, physics_dt);
+  t_s_ += control_dt_s_;
+  apply_pushes_and_measure();
+}
+
+SimulationResult simulate(const RobotModel& robot, const Reference& reference, const SimulationOptions& options) {
+  Simulation sim(robot, initial_state(reference, options), reference.start_time_s(), options);
+  const FlatConstants& k = sim.constants();
   ActiveReference active{&reference, std::nullopt};
-  SimulationResult result;
-  std::vector<Push> pushes = options.pushes;
-  std::sort(pushes.begin(), pushes.end(), [](const Push& a, const Push& b) { return a.t_s < b.t_s; });
-  std::size_t next_push = 0;
+  std::vector<double> recovery_solve_us;
+  int recoveries = 0;
   double last_trigger_s = -1e9;
   // The outer loop may command a little past the normal limit to correct errors; recovery may use the emergency one.
   constexpr double kCommandMargin_rad = 0.0175;  // 1 degree
   double lean_limit = robot.lean_limit_rad + kCommandMargin_rad;
-
-  const double t0 = reference.start_time_s();
-  for (long step = 0;; ++step) {
+  const double control_dt = 1.0 / robot.control_rate_hz, t0 = reference.start_time_s();
+  for (long step = 0; !sim.fell(); ++step) {
     const double t = t0 + step * control_dt;
     if (t > std::max(reference.end_time_s(), active.end_s()) + options.settle_s + 1e-9) break;
-    while (next_push < pushes.size() && pushes[next_push].t_s < t + control_dt / 2) {
-      // Ball and body together: the ball's absolute rotation speeds up, the lean rate is unchanged.
-      state[0].theta_rate_radps += pushes[next_push].vx_mps / k.radius_m;
-      state[1].theta_rate_radps += pushes[next_push].vy_mps / k.radius_m;
-      ++next_push;
-    }
-    Measured measured{observed_state(k, state[0]), observed_state(k, state[1])};
-    if (options.imu_noise_rad > 0.0) {
-      for (AxisState* m : {&measured.x, &measured.y}) {
-        m->lean_rad += options.imu_noise_rad * noise(rng);
-        m->lean_rate_radps += options.imu_noise_rad / control_dt * 0.1 * noise(rng);
-      }
-    }
+    const Measured& measured = sim.measured();
     std::array<AxisState, 2> ref = active.at(t);
     if (options.recover && t - last_trigger_s > 0.2 && disturbed(ref, measured, options)) {
-      // Stop from the measured state.
-      AxisState now[2] = {measured.x, measured.y};
-      // Lean acceleration is not measured: the stop starts from zero and lets the balancer absorb the rest.
+      // Stop from the measured state. Lean acceleration is not measured: the stop starts from zero
+      // and lets the balancer absorb the rest.
       const auto begin = std::chrono::steady_clock::now();
       const StoppingTrajectory stop =
-          stopping_trajectory(k, now[0], now[1], robot.lean_limit_rad, robot.emergency_lean_limit_rad);
-      result.recovery_solve_us.push_back(
-          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count());
+          stopping_trajectory(k, measured.x, measured.y, robot.lean_limit_rad, robot.emergency_lean_limit_rad);
+      recovery_solve_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count());
       if (stop.status == SolveStatus::kOk) {
         active.stop = Reference::from_chain(Chain{{stop.segment}, t}, k);
         lean_limit = robot.emergency_lean_limit_rad;
-        ++result.recoveries;
+        ++recoveries;
         ref = active.at(t);
       }
       last_trigger_s = t;
     }
-    std::array<double, 2> torque = controller.update(measured, ref, lean_limit, control_dt);
-    for (double& tau : torque) tau = std::clamp(tau, -robot.max_torque_nm, robot.max_torque_nm);
-    if (!delayed.empty()) {
-      delayed.push_back(torque);
-      torque = delayed.front();
-      delayed.pop_front();
-    }
-
-    const AxisState x = observed_state(k, state[0]), y = observed_state(k, state[1]);
-    result.log.push_back({t, x, y, ref[0].x_m, ref[1].x_m, torque[0], torque[1], active.stop.has_value()});
-    const double lean = std::hypot(x.lean_rad, y.lean_rad);
-    result.max_lean_rad = std::max(result.max_lean_rad, lean);
-    result.max_tracking_error_m = std::max(result.max_tracking_error_m, std::hypot(x.x_m - ref[0].x_m, y.x_m - ref[1].x_m));
-    result.max_torque_nm = std::max({result.max_torque_nm, std::abs(torque[0]), std::abs(torque[1])});
-    if (lean > options.fall_lean_rad) {
-      result.fell = true;
-      break;
-    }
-    for (int sub = 0; sub < std::max(1, options.physics_substeps); ++sub) plant.step(state, torque, physics_dt);
+    sim.step(ref, lean_limit, active.stop.has_value());
   }
+  SimulationResult result = sim.result();
+  result.recoveries = recoveries;
+  result.recovery_solve_us = std::move(recovery_solve_us);
   const std::array<AxisState, 2> goal = active.at(1e300);
   const LogRow& last = result.log.back();
   result.final_error_m = std::hypot(last.x.x_m - goal[0].x_m, last.y.x_m - goal[1].x_m);

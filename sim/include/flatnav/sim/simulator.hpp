@@ -3,7 +3,9 @@
 // rate, pushes, optional IMU noise and control delay, and recovery by a
 // stopping trajectory. Pure: same inputs (and seed), same log.
 
+#include <deque>
 #include <optional>
+#include <random>
 #include <vector>
 
 #include "flatnav/sim/controllers.hpp"
@@ -56,6 +58,48 @@ struct SimulationResult {
   std::vector<double> recovery_solve_us;  ///< Wall time of each stopping-trajectory solve.
 };
 
+/// The plant and its controller, one control period at a time, for a supervisor that decides what
+/// to track (simulate() below, or a closed loop that re-plans). Pushes, IMU noise and control delay
+/// come from the options; options.recover, settle_s and the recovery thresholds are the supervisor's.
+class Simulation {
+ public:
+  /// Starts at time t0_s in the given state of both axes (lean acceleration ignored).
+  Simulation(const RobotModel& robot, const std::array<AxisState, 2>& initial, double t0_s,
+             const SimulationOptions& options);
+
+  [[nodiscard]] double time_s() const { return t_s_; }
+  /// What the controller sees now: the state with IMU noise; lean acceleration 0 (not measured).
+  [[nodiscard]] const Measured& measured() const { return measured_; }
+  /// The true state now.
+  [[nodiscard]] std::array<AxisState, 2> true_state() const;
+  [[nodiscard]] bool fell() const { return result_.fell; }
+  [[nodiscard]] const SimulationResult& result() const { return result_; }
+  [[nodiscard]] const FlatConstants& constants() const { return plant_.constants; }
+
+  /// One control period tracking `reference` (its state at time_s()); `lean_command_limit_rad` bounds
+  /// the lean the cascaded outer loop may ask for; `recovering` is logged. No-op once fallen.
+  void step(const std::array<AxisState, 2>& reference, double lean_command_limit_rad, bool recovering);
+
+ private:
+  void apply_pushes_and_measure();
+
+  const RobotModel robot_;
+  const Plant plant_;
+  const SimulationOptions options_;
+  Controller controller_;
+  double control_dt_s_, t_s_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> noise_{0.0, 1.0};
+  std::deque<std::array<double, 2>> delayed_;
+  PlantState state_;
+  std::vector<Push> pushes_;
+  std::size_t next_push_ = 0;
+  Measured measured_;
+  SimulationResult result_;
+};
+
+/// Tracks the reference from its first state to its end plus options.settle_s, recovering by a
+/// stopping trajectory when options.recover and the tracking error passes the thresholds.
 [[nodiscard]] SimulationResult simulate(const RobotModel& robot, const Reference& reference,
                                         const SimulationOptions& options);
 

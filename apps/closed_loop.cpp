@@ -1,0 +1,208 @@
+#include "closed_loop.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include "flatnav/maps/collision.hpp"
+#include "flatnav/planner/ompl_planner.hpp"
+#include "flatnav/planner/replan.hpp"
+#include "flatnav/sim/recovery.hpp"
+#include "flatnav/sim/reference.hpp"
+
+namespace flatnav::apps {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kCommandMargin_rad = 0.0175;  // the outer loop may ask a degree past the limit to correct errors
+constexpr double kSettle_s = 0.5;              // after a stop, before planning again ...
+constexpr double kSettledSpeed_mps = 0.05;     // ... once this slow,
+constexpr double kMaxSettle_s = 3.0;           // or this long after the stop
+constexpr double kMinReplanGap_s = 0.3;
+
+double ms_since(Clock::time_point begin) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+}
+
+/// Off the plan: too far, or too fast and already drifting (the controller lags a fast lean-limited
+/// segment by a few tenths of a m/s while staying within centimetres: that alone is not a push).
+bool disturbed(const std::array<AxisState, 2>& ref, const Measured& m, const TripOptions& o) {
+  const double position = std::hypot(ref[0].x_m - m.x.x_m, ref[1].x_m - m.y.x_m);
+  const double velocity = std::hypot(ref[0].v_mps - m.x.v_mps, ref[1].v_mps - m.y.v_mps);
+  return position > o.replan_position_error_m ||
+         (velocity > o.replan_velocity_error_mps && position > o.replan_drift_m) ||
+         std::hypot(ref[0].lean_rad - m.x.lean_rad, ref[1].lean_rad - m.y.lean_rad) > o.replan_lean_error_rad;
+}
+
+/// The stop from the measured state: at the normal lean limit if that clears the map, else at the
+/// emergency one (shorter), else the one that gets furthest before contact.
+StoppingTrajectory checked_stop(const NavigationWorld& w, const Measured& m, double t_s) {
+  const RobotModel& robot = w.robot();
+  const FlatConstants& k = w.constants();
+  const StoppingTrajectory normal = stopping_trajectory(k, m.x, m.y, robot.lean_limit_rad, robot.emergency_lean_limit_rad);
+  auto clear = [&](const StoppingTrajectory& s) {
+    return s.status == SolveStatus::kOk &&
+           check_collision(w.field(), Chain{{s.segment}, t_s}, k, robot.footprint_radius_m).collision_free;
+  };
+  if (clear(normal) || normal.emergency) return normal;
+  StoppingTrajectory emergency =
+      stopping_trajectory(k, m.x, m.y, robot.emergency_lean_limit_rad, robot.emergency_lean_limit_rad);
+  emergency.emergency = true;
+  return emergency.status == SolveStatus::kOk ? emergency : normal;
+}
+
+/// The lattice planner, and RRT-Connect keyframes when the lattice search runs out of budget (clutter
+/// or passages finer than the lattice): a slower plan beats none.
+PlanResult plan_from(const NavigationWorld& w, const AxisState& x, const AxisState& y, const std::array<double, 2>& goal,
+                     const TripOptions& o) {
+  PlanResult r = plan_on_lattice(w.constants(), w.planning_map(), w.library(), x, y, goal, o.planner);
+  if (r.status != PlanStatus::kBudgetExhausted || !o.ompl_fallback) return r;
+  OmplPlanOptions ompl;
+  ompl.time_budget_ms = o.planner.time_budget_ms / 2;
+  PlanResult fallback = plan_with_ompl(w.constants(), w.planning_map(), {w.robot().lean_limit_rad, w.robot().speed_limit_mps},
+                                       x, y, {goal, {0.0, 0.0}}, ompl);
+  fallback.planning_time_ms += r.planning_time_ms;
+  return fallback;
+}
+
+double footprint_clearance_m(const NavigationWorld& w, const LogRow& row) {
+  return w.field().clearance_lower_bound_m(row.x.x_m, row.y.x_m) - w.robot().footprint_radius_m;
+}
+
+}  // namespace
+
+NavigationWorld::NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library)
+    : robot_(robot), k_(flat_constants(robot)), grid_(std::move(grid)), library_(std::move(library)) {
+  const auto begin = Clock::now();
+  field_ = std::make_unique<ClearanceField>(grid_);
+  planning_ = std::make_unique<PlanningMap>(*field_, robot_.footprint_radius_m);
+  setup_ms_ = ms_since(begin);
+}
+
+std::vector<TripSpec> random_trips(const NavigationWorld& world, int count, unsigned seed, const CampaignOptions& o) {
+  std::mt19937 rng(seed);
+  const OccupancyGrid& g = world.grid();
+  std::uniform_real_distribution<double> ux(g.origin_x_m, g.origin_x_m + g.width * g.resolution_m);
+  std::uniform_real_distribution<double> uy(g.origin_y_m, g.origin_y_m + g.height * g.resolution_m);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double radius = world.robot().footprint_radius_m + o.min_clearance_m;
+  auto random_free = [&] {
+    for (;;) {
+      const std::array<double, 2> p{ux(rng), uy(rng)};
+      if (world.field().footprint_free(p[0], p[1], radius) && world.planning_map().component(p[0], p[1]) != 0) return p;
+    }
+  };
+  std::vector<TripSpec> trips;
+  for (int attempts = 0; static_cast<int>(trips.size()) < count && attempts < 1000 * count; ++attempts) {
+    TripSpec trip{random_free(), random_free(), {}};
+    const double d = std::hypot(trip.goal_m[0] - trip.start_m[0], trip.goal_m[1] - trip.start_m[1]);
+    if (d < o.min_distance_m || d > o.max_distance_m) continue;
+    if (world.planning_map().component(trip.start_m[0], trip.start_m[1]) !=
+        world.planning_map().component(trip.goal_m[0], trip.goal_m[1])) continue;
+    for (double p = o.push_probability; unit(rng) < p; p *= o.push_probability) {
+      const double speed = 0.2 + (o.max_push_mps - 0.2) * unit(rng), heading = 2.0 * M_PI * unit(rng);
+      trip.pushes.push_back({o.first_push_s + (o.push_window_s - o.first_push_s) * unit(rng), speed * std::cos(heading),
+                             speed * std::sin(heading)});
+    }
+    trips.push_back(std::move(trip));
+  }
+  return trips;
+}
+
+TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& start_m,
+                    const std::array<double, 2>& goal_m, const TripOptions& options) {
+  const RobotModel& robot = world.robot();
+  const FlatConstants& k = world.constants();
+  const ChainLimits limits{robot.lean_limit_rad, robot.speed_limit_mps};
+  TripResult trip;
+  const AxisState rest_x{start_m[0], 0, 0, 0, 0}, rest_y{start_m[1], 0, 0, 0, 0};
+  const PlanResult first = plan_from(world, rest_x, rest_y, goal_m, options);
+  trip.plan_status = first.status;
+  trip.first_plan_ms = trip.planning_time_ms = first.planning_time_ms;
+  if (first.status != PlanStatus::kOk) return trip;
+  trip.first_plan = first.chain;
+
+  SimulationOptions sim_options;
+  sim_options.controller = options.controller;
+  sim_options.pushes = options.pushes;
+  sim_options.seed = options.seed;
+  sim_options.imu_noise_rad = options.imu_noise_rad;
+  Simulation sim(robot, {rest_x, rest_y}, 0.0, sim_options);
+
+  Chain plan = first.chain;
+  Reference reference = Reference::from_chain(plan, k);
+  bool stopping = false;
+  double last_replan_s = -1e9;
+  const double give_up_s = first.chain.duration_s() + options.overtime_s;
+  double emergency_until_s = -1.0;  // a rejoin at the emergency lean limit: until its segment ends
+  const double normal_limit = robot.lean_limit_rad + kCommandMargin_rad;
+  while (!sim.fell() && sim.time_s() < give_up_s) {
+    const double t = sim.time_s();
+    const Measured& m = sim.measured();
+    if (!stopping && t - last_replan_s > kMinReplanGap_s && disturbed(reference.at(t), m, options)) {
+      const auto begin = Clock::now();
+      Replan replan{t, {m.x.x_m, m.y.x_m}};
+      RejoinOptions rejoin_options;
+      rejoin_options.emergency_lean_limit_rad = robot.emergency_lean_limit_rad;
+      const Rejoin rejoin = rejoin_plan(k, world.field(), robot.footprint_radius_m, plan, t, m.x, m.y, limits, rejoin_options);
+      if (rejoin.ok) {
+        plan = rejoin.chain;
+        replan.emergency = rejoin.emergency;
+        emergency_until_s = rejoin.emergency ? t + plan.segments.front().duration_s() : -1.0;
+      } else {
+        const StoppingTrajectory stop = checked_stop(world, m, t);
+        replan.kind = ReplanKind::kStop;
+        replan.ok = stop.status == SolveStatus::kOk;
+        if (replan.ok) {
+          plan = Chain{{stop.segment}, t};
+          stopping = true;
+          replan.emergency = stop.emergency;
+          emergency_until_s = stop.emergency ? 1e300 : -1.0;
+        }
+      }
+      reference = Reference::from_chain(plan, k);
+      replan.time_ms = ms_since(begin);
+      trip.planning_time_ms += replan.time_ms;
+      trip.replans.push_back(replan);
+      last_replan_s = t;
+    }
+    const double plan_end_s = plan.start_time_s + plan.duration_s();
+    const bool settled = std::hypot(m.x.v_mps, m.y.v_mps) < kSettledSpeed_mps || t > plan_end_s + kMaxSettle_s;
+    if (stopping && t > plan_end_s + kSettle_s && settled) {
+      // Stopped and settled: search again from rest where it stands (the balancer absorbs the last
+      // mm/s). The simulation waits for the search, as the robot would, standing.
+      const AxisState here_x{m.x.x_m, 0, 0, 0, 0}, here_y{m.y.x_m, 0, 0, 0, 0};
+      const PlanResult again = plan_from(world, here_x, here_y, goal_m, options);
+      trip.planning_time_ms += again.planning_time_ms;
+      trip.replans.push_back({t, {m.x.x_m, m.y.x_m}, ReplanKind::kSearch, false, again.status == PlanStatus::kOk,
+                              again.planning_time_ms});
+      if (again.status != PlanStatus::kOk) break;  // nowhere to go: not reached
+      plan = again.chain;
+      plan.start_time_s = t;
+      reference = Reference::from_chain(plan, k);
+      stopping = false;
+      emergency_until_s = -1.0;
+      last_replan_s = t;
+    }
+    const double lean_limit = t < emergency_until_s ? robot.emergency_lean_limit_rad : normal_limit;
+    sim.step(reference.at(t), lean_limit, stopping);
+    const auto now = sim.true_state();
+    if (!stopping && t > plan.start_time_s + plan.duration_s() &&
+        std::hypot(now[0].x_m - goal_m[0], now[1].x_m - goal_m[1]) < options.goal_tolerance_m &&
+        std::hypot(now[0].v_mps, now[1].v_mps) < kSettledSpeed_mps) {
+      trip.reached = true;
+      break;
+    }
+  }
+  trip.simulation = sim.result();
+  trip.fell = sim.fell();
+  trip.duration_s = sim.time_s();
+  const LogRow& last = trip.simulation.log.back();
+  trip.final_error_m = std::hypot(last.x.x_m - goal_m[0], last.y.x_m - goal_m[1]);
+  trip.min_clearance_m = 1e300;
+  for (const LogRow& row : trip.simulation.log) trip.min_clearance_m = std::min(trip.min_clearance_m, footprint_clearance_m(world, row));
+  trip.collided = trip.min_clearance_m <= 0.0;
+  return trip;
+}
+
+}  // namespace flatnav::apps

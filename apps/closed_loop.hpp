@@ -1,0 +1,112 @@
+#pragma once
+// The closed loop end to end: plan on a map, execute the plan in the
+// simulation, re-plan from the measured state when the robot is pushed or
+// drifts, and stop at the goal. A push first tries to rejoin the plan (one
+// regenerated segment, well inside a control step); when that cannot be done
+// the robot follows a stopping trajectory checked against the map (up to the
+// emergency lean limit if the normal one would hit something) and then plans
+// again from where it stopped. Builds on the planner and the simulation.
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "flatnav/maps/clearance.hpp"
+#include "flatnav/maps/occupancy_grid.hpp"
+#include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/sim/simulator.hpp"
+
+namespace flatnav::apps {
+
+/// What every trip on one map shares, built once: the map, its clearance field, the planning map
+/// and the primitive library.
+class NavigationWorld {
+ public:
+  NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library);
+  NavigationWorld(const NavigationWorld&) = delete;
+  NavigationWorld& operator=(const NavigationWorld&) = delete;
+
+  [[nodiscard]] const RobotModel& robot() const { return robot_; }
+  [[nodiscard]] const FlatConstants& constants() const { return k_; }
+  [[nodiscard]] const OccupancyGrid& grid() const { return grid_; }
+  [[nodiscard]] const ClearanceField& field() const { return *field_; }
+  [[nodiscard]] const PlanningMap& planning_map() const { return *planning_; }
+  [[nodiscard]] const PrimitiveLibrary& library() const { return library_; }
+  [[nodiscard]] double setup_ms() const { return setup_ms_; }
+
+ private:
+  RobotModel robot_;
+  FlatConstants k_;
+  OccupancyGrid grid_;
+  std::unique_ptr<ClearanceField> field_;
+  std::unique_ptr<PlanningMap> planning_;
+  PrimitiveLibrary library_;
+  double setup_ms_ = 0.0;
+};
+
+struct TripOptions {
+  ControllerKind controller = ControllerKind::kCascaded;
+  std::vector<Push> pushes;
+  unsigned seed = 1;
+  double imu_noise_rad = 0.0;
+  PlannerOptions planner;
+  bool ompl_fallback = true;        ///< RRT-Connect keyframes when the lattice search exhausts its budget.
+  double goal_tolerance_m = 0.1;    ///< Reached: this close to the goal, and slower than 0.05 m/s.
+  double overtime_s = 40.0;         ///< Given up this long after the plan should have ended.
+  double replan_position_error_m = 0.15;  ///< Tracking errors that trigger a re-plan.
+  double replan_velocity_error_mps = 0.4;  ///< ... together with a drift of replan_drift_m.
+  double replan_drift_m = 0.05;
+  double replan_lean_error_rad = 0.0524;  // 3 degrees
+};
+
+/// How the loop answered: rejoined the plan (one regenerated segment), stopped (a map-checked stopping
+/// trajectory, when no rejoin fits), or searched again (after such a stop, from rest).
+enum class ReplanKind { kRejoin, kStop, kSearch };
+
+/// One re-plan: when, where, how, and its wall time.
+struct Replan {
+  double t_s = 0.0;
+  std::array<double, 2> position_m{};
+  ReplanKind kind = ReplanKind::kRejoin;
+  bool emergency = false;           ///< It needed the emergency lean limit.
+  bool ok = true;                   ///< False: no stop or no plan could be found.
+  double time_ms = 0.0;
+};
+
+struct TripResult {
+  PlanStatus plan_status = PlanStatus::kOk;  ///< Of the first plan; the trip ran only when kOk.
+  bool reached = false, fell = false, collided = false;
+  double duration_s = 0.0;           ///< Simulated time until reached (or given up).
+  double final_error_m = 0.0;
+  double min_clearance_m = 0.0;      ///< Of the executed footprint, by the clearance field.
+  double planning_time_ms = 0.0;     ///< First plan plus every re-plan.
+  double first_plan_ms = 0.0;
+  std::vector<Replan> replans;
+  Chain first_plan;
+  SimulationResult simulation;       ///< The log at the control rate.
+};
+
+/// A trip of a randomized campaign.
+struct TripSpec {
+  std::array<double, 2> start_m{}, goal_m{};
+  std::vector<Push> pushes;
+};
+
+struct CampaignOptions {
+  double min_distance_m = 3.0;    ///< Start to goal, straight line.
+  double max_distance_m = 40.0;
+  double min_clearance_m = 0.1;   ///< Of the footprint at start and goal.
+  double push_probability = 0.5;  ///< Per trip: pushed once (and again with this probability squared).
+  double max_push_mps = 0.5;      ///< Pushes are 0.2 m/s up to this, in a random direction.
+  double first_push_s = 3.0;      ///< Pushes come between this and push_window_s.
+  double push_window_s = 25.0;
+};
+
+/// `count` trips with start and goal in the same free-space component, seeded (same seed, same trips).
+[[nodiscard]] std::vector<TripSpec> random_trips(const NavigationWorld& world, int count, unsigned seed,
+                                                 const CampaignOptions& options = {});
+
+[[nodiscard]] TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& start_m,
+                                  const std::array<double, 2>& goal_m, const TripOptions& options);
+
+}  // namespace flatnav::apps

@@ -1,0 +1,166 @@
+#include "run_command.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <ostream>
+
+#include "common.hpp"
+#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/primitives/io/input_error.hpp"
+#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "flatnav/primitives/trajectory_sampling.hpp"
+#include "flatnav/sim/log_csv.hpp"
+#include "json_line.hpp"
+#include "map_command.hpp"
+#include "map_view.hpp"
+#include "simulate_command.hpp"
+#include "svg_plot.hpp"
+
+namespace flatnav::apps {
+namespace {
+
+constexpr double kDegPerRad = 180.0 / M_PI;
+// The demo of `flatnav run` with no map: corner to far aisle of the bundled depot, pushed on the way.
+constexpr const char* kDemoStart = "2.5,2";
+constexpr const char* kDemoGoal = "25,7.3";
+constexpr const char* kDemoPush = "8,0.3,-0.2";
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+std::string trip_svg(const std::string& title, const NavigationWorld& world, const TripResult& trip,
+                     const std::vector<Push>& pushes) {
+  const RobotModel& robot = world.robot();
+  MapPath planned = MapPath::line("first plan", "#777777");
+  for (const auto& s : sample_trajectory(world.constants(), trip.first_plan, 0.05)) {
+    planned.xs.push_back(s.x.x_m), planned.ys.push_back(s.y.x_m);
+  }
+  MapPath executed = MapPath::line("executed", "#1f77b4");
+  executed.value_label = "speed (m/s)";
+  executed.value_max = robot.speed_limit_mps;
+  executed.width_px = 3.0;
+  MapPath push_marks = MapPath::line("pushes", "#d62728"), replan_marks = MapPath::line("re-plans", "#000000");
+  push_marks.points = replan_marks.points = true;
+  push_marks.point_radius_px = 6.0;
+  replan_marks.point_radius_px = 3.0;
+  std::vector<double> t, lean, lean_limit, emergency, speed, speed_limit, push_t, push_lean;
+  std::size_t next_push = 0;
+  std::vector<Push> sorted = pushes;
+  std::sort(sorted.begin(), sorted.end(), [](const Push& a, const Push& b) { return a.t_s < b.t_s; });
+  for (const LogRow& row : trip.simulation.log) {
+    const double v = std::hypot(row.x.v_mps, row.y.v_mps), l = std::hypot(row.x.lean_rad, row.y.lean_rad) * kDegPerRad;
+    executed.xs.push_back(row.x.x_m), executed.ys.push_back(row.y.x_m), executed.values.push_back(v);
+    t.push_back(row.t_s), lean.push_back(l), speed.push_back(v);
+    lean_limit.push_back(robot.lean_limit_rad * kDegPerRad);
+    emergency.push_back(robot.emergency_lean_limit_rad * kDegPerRad);
+    speed_limit.push_back(robot.speed_limit_mps);
+    for (; next_push < sorted.size() && sorted[next_push].t_s <= row.t_s; ++next_push) {
+      push_marks.xs.push_back(row.x.x_m), push_marks.ys.push_back(row.y.x_m);
+      push_t.push_back(row.t_s), push_lean.push_back(l);
+    }
+  }
+  for (const Replan& r : trip.replans) replan_marks.xs.push_back(r.position_m[0]), replan_marks.ys.push_back(r.position_m[1]);
+  const std::string verdict = trip.fell ? "fell" : trip.collided ? "collided" : trip.reached ? "reached the goal" : "did not reach the goal";
+  const std::string map = map_svg(title + ": " + verdict, world.grid(), world.field(), robot.footprint_radius_m,
+                                  {planned, executed, replan_marks, push_marks});
+  Series push_series{"push", "#d62728", push_t, push_lean};
+  push_series.points = true;
+  const std::string panels = render_panels(
+      "Over time", {{"Combined lean", "t (s)", "degrees",
+                     {{"lean", "#2ca02c", t, lean}, {"limit", "#d62728", t, lean_limit, true},
+                      {"emergency limit", "#ff9896", t, emergency, true}, push_series}},
+                    {"Speed", "t (s)", "m/s", {{"speed", "#1f77b4", t, speed}, {"limit", "#d62728", t, speed_limit, true}}}});
+  return stack_svgs({map, panels});
+}
+
+int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
+  const bool demo = options.map_path.empty();
+  if (!demo && (options.start.empty() || options.goal.empty())) {
+    throw InputError("--map", "a map needs --start and --goal (without --map the bundled demo runs)");
+  }
+  const std::string map_path = demo ? bundled_file("maps/depot.yaml") : options.map_path;
+  if (map_path.empty()) throw InputError("flatnav run", "the bundled map config/maps/depot.yaml is not installed");
+  const RobotModel robot = load_robot(options.robot_path);
+  const FlatConstants k = flat_constants(robot);
+  TripOptions trip_options;
+  trip_options.controller = parse_controller(options.controller);
+  if (trip_options.controller == ControllerKind::kFeedforward) {
+    throw InputError("--controller", "feedforward has no feedback and cannot re-plan: use cascaded or inverse-dynamics");
+  }
+  trip_options.seed = options.seed;
+  if (!(options.imu_noise_deg >= 0.0) || !std::isfinite(options.imu_noise_deg)) {
+    throw InputError("--imu-noise-deg", "must be a finite number >= 0");
+  }
+  trip_options.imu_noise_rad = options.imu_noise_deg / kDegPerRad;
+  require_positive("--time-budget-ms", options.time_budget_ms);
+  trip_options.planner.time_budget_ms = options.time_budget_ms;
+  std::vector<std::string> pushes = options.pushes;
+  if (demo && pushes.empty()) pushes.push_back(kDemoPush);
+  for (const std::string& p : pushes) trip_options.pushes.push_back(parse_push(p));
+  const auto [sx, sy] = parse_pair(demo && options.start.empty() ? kDemoStart : options.start, "--start");
+  const auto [gx, gy] = parse_pair(demo && options.goal.empty() ? kDemoGoal : options.goal, "--goal");
+
+  PrimitiveLibrary library = options.primitives_path.empty() ? generate_library(k, default_lattice(robot))
+                                                             : read_library_yaml(options.primitives_path).library;
+  const NavigationWorld world(robot, load_map(map_path, robot, {}), std::move(library));
+  const TripResult trip = run_trip(world, {sx, sy}, {gx, gy}, trip_options);
+  JsonLine json;
+  if (trip.plan_status != PlanStatus::kOk) {
+    json.add("reached", false).add("status", std::string("no_path")).add("reason", std::string(to_string(trip.plan_status)));
+    out << json.str() << "\n";
+    err << "flatnav run: no path: " << to_string(trip.plan_status) << "\n";
+    return 1;
+  }
+  std::vector<double> replan_ms;
+  std::vector<double> response_ms;  // the immediate answers to a push: rejoin or stop
+  long rejoined = 0, stops = 0, searches = 0;
+  for (const Replan& r : trip.replans) {
+    replan_ms.push_back(r.time_ms);
+    if (r.kind != ReplanKind::kSearch) response_ms.push_back(r.time_ms);
+    rejoined += r.kind == ReplanKind::kRejoin, stops += r.kind == ReplanKind::kStop, searches += r.kind == ReplanKind::kSearch;
+  }
+  // Everything is rendered before anything is written, and each file is written whole.
+  const std::string plan_csv = trajectory_csv(sample_trajectory(k, trip.first_plan, 1.0 / robot.control_rate_hz));
+  const std::string log_csv = simulation_log_csv(trip.simulation.log);
+  const std::string svg = trip_svg("flatnav run on " + map_path, world, trip, trip_options.pushes);
+  const std::filesystem::path dir(options.out_dir);
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) throw InputError(options.out_dir, "cannot create the output directory: " + error.message());
+  write_file_atomically((dir / "plan.csv").string(), plan_csv);
+  write_file_atomically((dir / "simulation.csv").string(), log_csv);
+  write_file_atomically((dir / "run.svg").string(), svg);
+  json.add("reached", trip.reached)
+      .add("fell", trip.fell)
+      .add("collided", trip.collided)
+      .add("replans", static_cast<long>(trip.replans.size()))
+      .add("rejoined", rejoined)
+      .add("stops", stops)
+      .add("searches", searches)
+      .add("duration_s", trip.duration_s)
+      .add("final_error_m", trip.final_error_m)
+      .add("min_clearance_m", trip.min_clearance_m)
+      .add("max_lean_deg", trip.simulation.max_lean_rad * kDegPerRad)
+      .add("planning_time_ms", trip.planning_time_ms)
+      .add("first_plan_ms", trip.first_plan_ms)
+      .add_array("replan_ms", replan_ms)
+      .add("median_response_ms", median(response_ms))
+      .add("map_setup_ms", world.setup_ms())
+      .add("out_dir", options.out_dir);
+  out << json.str() << "\n";
+  if (!trip.reached || trip.fell || trip.collided) {
+    err << "flatnav run: the robot " << (trip.fell ? "fell" : trip.collided ? "touched an obstacle" : "did not reach the goal")
+        << " (report in " << options.out_dir << ")\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace flatnav::apps

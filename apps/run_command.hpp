@@ -1,0 +1,34 @@
+#pragma once
+// `flatnav run`: plan on a map, execute in the simulation with re-planning,
+// and report the trip (plan CSV, simulation log CSV, SVG report, JSON line).
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "closed_loop.hpp"
+
+namespace flatnav::apps {
+
+struct RunOptions {
+  std::string map_path;             ///< Empty: the bundled depot map, with the demo start, goal and push.
+  std::string start;                ///< "X,Y"
+  std::string goal;                 ///< "X,Y"
+  std::string robot_path;
+  std::string primitives_path;
+  std::string controller = "cascaded";
+  std::vector<std::string> pushes;  ///< "T,VX,VY" each
+  unsigned seed = 1;
+  double imu_noise_deg = 0.0;
+  double time_budget_ms = 2000.0;
+  std::string out_dir = "out/run";
+};
+
+int run_run(const RunOptions& options, std::ostream& out, std::ostream& err);
+
+/// The report: the map with the planned and executed paths (executed coloured by speed), pushes and
+/// re-plans marked; below, lean and speed over time against their limits.
+[[nodiscard]] std::string trip_svg(const std::string& title, const NavigationWorld& world, const TripResult& trip,
+                                   const std::vector<Push>& pushes);
+
+}  // namespace flatnav::apps

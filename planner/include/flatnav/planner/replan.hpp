@@ -1,0 +1,40 @@
+#pragma once
+// Re-planning from a measured state inside one control step: rather than search
+// again, regenerate one segment from the measured state (position, velocity,
+// lean, lean rate) to the full state of the current plan at one of its coming
+// keyframes, so the robot rejoins its plan. The segment is the minimum-crackle
+// nonic with all ten conditions fixed, over the time left until that keyframe,
+// stretched when the lean limit needs it; it must keep the speed limit (or not
+// go faster than the robot already does) and clear the map (continuous check).
+// The candidate arriving least late wins.
+
+#include "flatnav/maps/clearance.hpp"
+#include "flatnav/primitives/chain.hpp"
+
+namespace flatnav {
+
+struct RejoinOptions {
+  double min_lead_s = 0.6;  ///< Keyframes sooner than this are not targets (too abrupt).
+  double max_lead_s = 6.0;  ///< Nor later than this (plus the first one after, if none is in between).
+  int max_candidates = 8;
+  /// When no keyframe can be rejoined within the normal lean limit (a hard push), try again within
+  /// this one (the robot's emergency limit); 0: do not.
+  double emergency_lean_limit_rad = 0.0;
+};
+
+struct Rejoin {
+  bool ok = false;
+  Chain chain;             ///< From the measured state at t_now_s to the plan's end (valid when ok).
+  double delay_s = 0.0;    ///< How much later than the old plan it ends.
+  int candidates = 0;      ///< Keyframes tried.
+  bool emergency = false;  ///< It needed the emergency lean limit.
+};
+
+/// Rejoins `plan` (a chain on the plan clock) from the measured state at t_now_s. Not ok when no
+/// candidate keyframe can be reached within the limits without touching the map: then stop and
+/// plan again.
+[[nodiscard]] Rejoin rejoin_plan(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m,
+                                 const Chain& plan, double t_now_s, const AxisState& x, const AxisState& y,
+                                 const ChainLimits& limits, const RejoinOptions& options = {});
+
+}  // namespace flatnav

@@ -1,0 +1,80 @@
+#include "flatnav/planner/replan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "flatnav/maps/collision.hpp"
+#include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/primitives/planar_extrema.hpp"
+#include "flatnav/primitives/time_scaling.hpp"
+
+namespace flatnav {
+
+namespace {
+
+/// The best rejoin at one lean limit. The speed may not rise above the limit or the measured speed.
+Rejoin rejoin_within(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m, const Chain& plan,
+                     double t_now_s, const AxisState& x, const AxisState& y, const ChainLimits& limits,
+                     const RejoinOptions& options) {
+  Rejoin best;
+  const double speed_bound = std::max(limits.speed_limit_mps, std::hypot(x.v_mps, y.v_mps)) * (1.0 + 1e-3);
+  const std::vector<double> times = plan.junction_times_s();
+  const Keyframe from = keyframe_at_state(0.0, x, y);
+  double best_delay = 1e300;
+  std::size_t best_junction = 0;
+  PlanarSegment best_segment;
+  for (std::size_t j = 1; j < times.size() && best.candidates < options.max_candidates; ++j) {
+    const double lead = times[j] - t_now_s;
+    if (lead < options.min_lead_s) continue;
+    if (lead > options.max_lead_s && best.candidates > 0) break;
+    ++best.candidates;
+    // The plan's full state at the keyframe: the end of segment j - 1.
+    const PlanarSegment& before = plan.segments[j - 1];
+    const double end = before.duration_s();
+    const Keyframe to = keyframe_at_state(0.0, from_flat(k, before.x.jet(end)), from_flat(k, before.y.jet(end)));
+    // On schedule if it can; else a little later, so a robot pushed back need not race to catch up.
+    std::optional<PlanarSegment> found;
+    for (double scale : {1.0, 1.4, 2.0}) {
+      if ((scale - 1.0) * lead >= best_delay) break;
+      const StretchResult s = stretch_to_lean_limit(k, planar_problem(from, to), scale * lead, limits.lean_limit_rad);
+      if (s.status != SolveStatus::kOk || s.segment.duration_s() - lead >= best_delay) continue;
+      if (limits.speed_limit_mps > 0.0 && max_speed_mps(s.segment, k) > speed_bound) continue;
+      if (!check_collision(field, Chain{{s.segment}, t_now_s}, k, footprint_radius_m).collision_free) continue;
+      found = s.segment;
+      break;
+    }
+    if (!found) continue;
+    const double delay = found->duration_s() - lead;
+    const PlanarSegment& segment = *found;
+    best_delay = delay;
+    best_junction = j;
+    best_segment = segment;
+    if (delay < 1e-6) break;  // on schedule: nothing later can beat it
+  }
+  if (best_junction == 0) return best;
+  best.ok = true;
+  best.delay_s = best_delay;
+  best.chain.start_time_s = t_now_s;
+  best.chain.segments.reserve(plan.segments.size() - best_junction + 1);
+  best.chain.segments.push_back(best_segment);
+  best.chain.segments.insert(best.chain.segments.end(), plan.segments.begin() + static_cast<long>(best_junction),
+                             plan.segments.end());
+  return best;
+}
+
+}  // namespace
+
+Rejoin rejoin_plan(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m, const Chain& plan,
+                   double t_now_s, const AxisState& x, const AxisState& y, const ChainLimits& limits,
+                   const RejoinOptions& options) {
+  Rejoin normal = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, x, y, limits, options);
+  if (normal.ok || !(options.emergency_lean_limit_rad > limits.lean_limit_rad)) return normal;
+  Rejoin emergency = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, x, y,
+                                   {options.emergency_lean_limit_rad, limits.speed_limit_mps}, options);
+  emergency.emergency = emergency.ok;
+  emergency.candidates += normal.candidates;
+  return emergency;
+}
+
+}  // namespace flatnav

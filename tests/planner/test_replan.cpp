@@ -1,0 +1,61 @@
+#include <gtest/gtest.h>
+
+#include "flatnav/planner/replan.hpp"
+#include "flatnav/primitives/planar_extrema.hpp"
+#include "planner_test_support.hpp"
+
+namespace flatnav {
+namespace {
+
+using test::kCmu;
+using test::kRobot;
+
+TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
+  const OccupancyGrid grid = test::walled_room();
+  const ClearanceField field(grid);
+  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, test::library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {10.0, 2.0});
+  ASSERT_EQ(plan.status, PlanStatus::kOk);
+  const ChainLimits limits{kRobot.lean_limit_rad, kRobot.speed_limit_mps};
+  int rejoined = 0, tried = 0, emergencies = 0;
+  for (double t = 1.0; t < plan.chain.duration_s() - 1.0; t += 0.77) {
+    ++tried;
+    const auto samples = sample_trajectory(kCmu, plan.chain, 0.001);
+    const TrajectorySample& now = samples[static_cast<std::size_t>(t / 0.001)];
+    AxisState x = now.x, y = now.y;
+    x.v_mps += 0.2, y.v_mps -= 0.15;  // pushed
+    x.lean_accel_radps2 = y.lean_accel_radps2 = 0.0;  // not measured
+    RejoinOptions options;
+    options.emergency_lean_limit_rad = kRobot.emergency_lean_limit_rad;
+    const Rejoin r = rejoin_plan(kCmu, field, kRobot.footprint_radius_m, plan.chain, now.t_s, x, y, limits, options);
+    if (!r.ok) continue;
+    ++rejoined;
+    const PlanarSegment& first = r.chain.segments.front();
+    const AxisState s0 = from_flat(kCmu, first.x.jet(0.0));
+    EXPECT_NEAR(s0.x_m, x.x_m, 1e-9);
+    EXPECT_NEAR(s0.v_mps, x.v_mps, 1e-9);
+    EXPECT_NEAR(s0.lean_rad, x.lean_rad, 1e-9);
+    EXPECT_NEAR(r.chain.start_time_s, now.t_s, 1e-12);
+    EXPECT_LE(max_combined_lean_rad(first, kCmu.gravity_mps2),
+              (r.emergency ? kRobot.emergency_lean_limit_rad : kRobot.lean_limit_rad) * (1 + 1e-6));
+    emergencies += r.emergency;
+    EXPECT_LE(max_speed_mps(first, kCmu), std::max(kRobot.speed_limit_mps, std::hypot(x.v_mps, y.v_mps)) * (1 + 1e-3));
+    // The rest is the old plan: same end, later by the reported delay.
+    const auto end = sample_trajectory(kCmu, r.chain, 0.01).back();
+    EXPECT_NEAR(end.x.x_m, 10.0, 1e-8);
+    EXPECT_NEAR(end.y.x_m, 2.0, 1e-8);
+    EXPECT_NEAR(r.chain.start_time_s + r.chain.duration_s(), plan.chain.duration_s() + r.delay_s, 1e-6);
+    for (const auto& s : sample_trajectory(kCmu, Chain{{first}, 0.0}, 0.01)) {
+      ASSERT_TRUE(test::footprint_clear(grid, s.x.x_m, s.y.x_m, kRobot.footprint_radius_m));
+    }
+    // C4 where the rejoin segment meets the plan.
+    if (r.chain.segments.size() > 1) {
+      const FlatJet a = first.x.jet(first.duration_s()), b = r.chain.segments[1].x.jet(0.0);
+      for (int d = 0; d <= 4; ++d) EXPECT_NEAR(a[d], b[d], 1e-6 * (1 + std::abs(b[d]))) << d;
+    }
+  }
+  EXPECT_GE(rejoined, tried / 2) << rejoined << " of " << tried;
+  EXPECT_LT(emergencies, rejoined);
+}
+
+}  // namespace
+}  // namespace flatnav
