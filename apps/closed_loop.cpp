@@ -42,7 +42,7 @@ StoppingTrajectory checked_stop(const NavigationWorld& w, const Measured& m, dou
   const StoppingTrajectory normal = stopping_trajectory(k, m.x, m.y, robot.lean_limit_rad, robot.emergency_lean_limit_rad);
   auto clear = [&](const StoppingTrajectory& s) {
     return s.status == SolveStatus::kOk &&
-           check_collision(w.field(), Chain{{s.segment}, t_s}, k, robot.footprint_radius_m).collision_free;
+           check_collision(w.field(), Chain{{s.segment}, t_s}, k, w.planning_radius_m()).collision_free;
   };
   if (clear(normal) || normal.emergency) return normal;
   StoppingTrajectory emergency =
@@ -71,11 +71,13 @@ double footprint_clearance_m(const NavigationWorld& w, const LogRow& row) {
 
 }  // namespace
 
-NavigationWorld::NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library)
-    : robot_(robot), k_(flat_constants(robot)), grid_(std::move(grid)), library_(std::move(library)) {
+NavigationWorld::NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library,
+                                 double tracking_margin_m)
+    : robot_(robot), k_(flat_constants(robot)), grid_(std::move(grid)), library_(std::move(library)),
+      tracking_margin_m_(tracking_margin_m) {
   const auto begin = Clock::now();
   field_ = std::make_unique<ClearanceField>(grid_);
-  planning_ = std::make_unique<PlanningMap>(*field_, robot_.footprint_radius_m);
+  planning_ = std::make_unique<PlanningMap>(*field_, planning_radius_m());
   setup_ms_ = ms_since(begin);
 }
 
@@ -85,7 +87,7 @@ std::vector<TripSpec> random_trips(const NavigationWorld& world, int count, unsi
   std::uniform_real_distribution<double> ux(g.origin_x_m, g.origin_x_m + g.width * g.resolution_m);
   std::uniform_real_distribution<double> uy(g.origin_y_m, g.origin_y_m + g.height * g.resolution_m);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const double radius = world.robot().footprint_radius_m + o.min_clearance_m;
+  const double radius = world.planning_radius_m() + o.min_clearance_m;
   auto random_free = [&] {
     for (;;) {
       const std::array<double, 2> p{ux(rng), uy(rng)};
@@ -109,11 +111,33 @@ std::vector<TripSpec> random_trips(const NavigationWorld& world, int count, unsi
   return trips;
 }
 
+Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_s, const Measured& m) {
+  const auto begin = Clock::now();
+  const RobotModel& robot = world.robot();
+  Response out;
+  out.replan = {t_s, {m.x.x_m, m.y.x_m}};
+  RejoinOptions rejoin_options;
+  rejoin_options.emergency_lean_limit_rad = robot.emergency_lean_limit_rad;
+  const Rejoin rejoin = rejoin_plan(world.constants(), world.field(), world.planning_radius_m(), plan, t_s, m.x, m.y,
+                                    {robot.lean_limit_rad, robot.speed_limit_mps}, rejoin_options);
+  if (rejoin.ok) {
+    out.plan = rejoin.chain;
+    out.replan.emergency = rejoin.emergency;
+  } else {
+    const StoppingTrajectory stop = checked_stop(world, m, t_s);
+    out.replan.kind = ReplanKind::kStop;
+    out.replan.ok = stop.status == SolveStatus::kOk;
+    out.replan.emergency = stop.emergency;
+    if (out.replan.ok) out.plan = Chain{{stop.segment}, t_s};
+  }
+  out.replan.time_ms = ms_since(begin);
+  return out;
+}
+
 TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& start_m,
                     const std::array<double, 2>& goal_m, const TripOptions& options) {
   const RobotModel& robot = world.robot();
   const FlatConstants& k = world.constants();
-  const ChainLimits limits{robot.lean_limit_rad, robot.speed_limit_mps};
   TripResult trip;
   const AxisState rest_x{start_m[0], 0, 0, 0, 0}, rest_y{start_m[1], 0, 0, 0, 0};
   const PlanResult first = plan_from(world, rest_x, rest_y, goal_m, options);
@@ -133,37 +157,24 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
   Reference reference = Reference::from_chain(plan, k);
   bool stopping = false;
   double last_replan_s = -1e9;
-  const double give_up_s = first.chain.duration_s() + options.overtime_s;
   double emergency_until_s = -1.0;  // a rejoin at the emergency lean limit: until its segment ends
   const double normal_limit = robot.lean_limit_rad + kCommandMargin_rad;
-  while (!sim.fell() && sim.time_s() < give_up_s) {
+  // Given up when the robot is still not there overtime_s after its latest plan should have ended.
+  while (!sim.fell() && sim.time_s() < plan.start_time_s + plan.duration_s() + options.overtime_s) {
     const double t = sim.time_s();
     const Measured& m = sim.measured();
     if (!stopping && t - last_replan_s > kMinReplanGap_s && disturbed(reference.at(t), m, options)) {
-      const auto begin = Clock::now();
-      Replan replan{t, {m.x.x_m, m.y.x_m}};
-      RejoinOptions rejoin_options;
-      rejoin_options.emergency_lean_limit_rad = robot.emergency_lean_limit_rad;
-      const Rejoin rejoin = rejoin_plan(k, world.field(), robot.footprint_radius_m, plan, t, m.x, m.y, limits, rejoin_options);
-      if (rejoin.ok) {
-        plan = rejoin.chain;
-        replan.emergency = rejoin.emergency;
-        emergency_until_s = rejoin.emergency ? t + plan.segments.front().duration_s() : -1.0;
-      } else {
-        const StoppingTrajectory stop = checked_stop(world, m, t);
-        replan.kind = ReplanKind::kStop;
-        replan.ok = stop.status == SolveStatus::kOk;
-        if (replan.ok) {
-          plan = Chain{{stop.segment}, t};
-          stopping = true;
-          replan.emergency = stop.emergency;
-          emergency_until_s = stop.emergency ? 1e300 : -1.0;
-        }
+      const Response response = respond_to_disturbance(world, plan, t, m);
+      trip.replans.push_back(response.replan);
+      trip.planning_time_ms += response.replan.time_ms;
+      if (response.replan.ok) {
+        plan = response.plan;
+        reference = Reference::from_chain(plan, k);
+        stopping = response.replan.kind == ReplanKind::kStop;
+        emergency_until_s = !response.replan.emergency ? -1.0
+                            : stopping                 ? 1e300
+                                                       : t + plan.segments.front().duration_s();
       }
-      reference = Reference::from_chain(plan, k);
-      replan.time_ms = ms_since(begin);
-      trip.planning_time_ms += replan.time_ms;
-      trip.replans.push_back(replan);
       last_replan_s = t;
     }
     const double plan_end_s = plan.start_time_s + plan.duration_s();

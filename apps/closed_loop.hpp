@@ -19,10 +19,11 @@
 namespace flatnav::apps {
 
 /// What every trip on one map shares, built once: the map, its clearance field, the planning map
-/// and the primitive library.
+/// and the primitive library. Plans, rejoins and stops clear the footprint by a tracking margin
+/// (the controller follows a plan within a few centimetres), like an inflation layer.
 class NavigationWorld {
  public:
-  NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library);
+  NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library, double tracking_margin_m = 0.05);
   NavigationWorld(const NavigationWorld&) = delete;
   NavigationWorld& operator=(const NavigationWorld&) = delete;
 
@@ -33,6 +34,9 @@ class NavigationWorld {
   [[nodiscard]] const PlanningMap& planning_map() const { return *planning_; }
   [[nodiscard]] const PrimitiveLibrary& library() const { return library_; }
   [[nodiscard]] double setup_ms() const { return setup_ms_; }
+  /// Footprint radius plus the tracking margin: what plans are checked with.
+  [[nodiscard]] double planning_radius_m() const { return robot_.footprint_radius_m + tracking_margin_m_; }
+  [[nodiscard]] double tracking_margin_m() const { return tracking_margin_m_; }
 
  private:
   RobotModel robot_;
@@ -41,6 +45,7 @@ class NavigationWorld {
   std::unique_ptr<ClearanceField> field_;
   std::unique_ptr<PlanningMap> planning_;
   PrimitiveLibrary library_;
+  double tracking_margin_m_;
   double setup_ms_ = 0.0;
 };
 
@@ -52,7 +57,7 @@ struct TripOptions {
   PlannerOptions planner;
   bool ompl_fallback = true;        ///< RRT-Connect keyframes when the lattice search exhausts its budget.
   double goal_tolerance_m = 0.1;    ///< Reached: this close to the goal, and slower than 0.05 m/s.
-  double overtime_s = 40.0;         ///< Given up this long after the plan should have ended.
+  double overtime_s = 40.0;         ///< Given up this long after the latest plan should have ended.
   double replan_position_error_m = 0.15;  ///< Tracking errors that trigger a re-plan.
   double replan_velocity_error_mps = 0.4;  ///< ... together with a drift of replan_drift_m.
   double replan_drift_m = 0.05;
@@ -86,6 +91,17 @@ struct TripResult {
   SimulationResult simulation;       ///< The log at the control rate.
 };
 
+/// What the loop does the control step it notices a disturbance: rejoin the plan, else stop.
+struct Response {
+  Replan replan;  ///< kRejoin or kStop; ok false when not even a stop could be computed.
+  Chain plan;     ///< The new reference from t_s (the rejoined plan, or the stopping trajectory).
+};
+
+/// The response to a disturbance at t_s, measured state m, while following `plan`; within one control
+/// step (see bench_closed_loop).
+[[nodiscard]] Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_s,
+                                              const Measured& m);
+
 /// A trip of a randomized campaign.
 struct TripSpec {
   std::array<double, 2> start_m{}, goal_m{};
@@ -95,7 +111,7 @@ struct TripSpec {
 struct CampaignOptions {
   double min_distance_m = 3.0;    ///< Start to goal, straight line.
   double max_distance_m = 40.0;
-  double min_clearance_m = 0.1;   ///< Of the footprint at start and goal.
+  double min_clearance_m = 0.05;  ///< Of the footprint plus tracking margin at start and goal.
   double push_probability = 0.5;  ///< Per trip: pushed once (and again with this probability squared).
   double max_push_mps = 0.5;      ///< Pushes are 0.2 m/s up to this, in a random direction.
   double first_push_s = 3.0;      ///< Pushes come between this and push_window_s.

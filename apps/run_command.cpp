@@ -113,9 +113,15 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   const TripResult trip = run_trip(world, {sx, sy}, {gx, gy}, trip_options);
   JsonLine json;
   if (trip.plan_status != PlanStatus::kOk) {
-    json.add("reached", false).add("status", std::string("no_path")).add("reason", std::string(to_string(trip.plan_status)));
+    std::string reason = to_string(trip.plan_status);
+    const bool start = trip.plan_status == PlanStatus::kStartInCollision, goal = trip.plan_status == PlanStatus::kGoalInCollision;
+    const std::array<double, 2> p = start ? std::array<double, 2>{sx, sy} : std::array<double, 2>{gx, gy};
+    if ((start || goal) && world.field().footprint_free(p[0], p[1], robot.footprint_radius_m)) {
+      reason += " (within the 5 cm tracking margin of an obstacle: the loop keeps plans that far off)";
+    }
+    json.add("reached", false).add("status", std::string("no_path")).add("reason", reason);
     out << json.str() << "\n";
-    err << "flatnav run: no path: " << to_string(trip.plan_status) << "\n";
+    err << "flatnav run: no path: " << reason << "\n";
     return 1;
   }
   std::vector<double> replan_ms;

@@ -3,7 +3,7 @@
 // executed in the simulation with re-planning, and checked from the log
 // against the map. Prints one line per map and a total: trips, reached, falls,
 // collisions, median and p90 re-plan time, median trip duration.
-//   build/bench/closed_loop_trips [TRIPS_PER_MAP] [SEED]     (default 40, 7)
+//   build/bench/closed_loop_trips [TRIPS_PER_MAP] [SEED] [MAP_NAME_PART]     (default 50, 7, all maps)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -66,10 +66,10 @@ Tally campaign(const flatnav::apps::NavigationWorld& world, int trips, unsigned 
       if (p.kind != flatnav::apps::ReplanKind::kSearch) tally.rejoin_ms.push_back(p.time_ms);
     }
     if (!r.reached || r.fell || r.collided) {
-      std::fprintf(stderr, "  FAILED trip %.2f,%.2f -> %.2f,%.2f (%zu pushes): reached %d fell %d collided %d\n",
+      std::fprintf(stderr, "  FAILED trip --start %.17g,%.17g --goal %.17g,%.17g (%zu pushes): reached %d fell %d collided %d\n",
                    spec.start_m[0], spec.start_m[1], spec.goal_m[0], spec.goal_m[1], spec.pushes.size(), r.reached,
                    r.fell, r.collided);
-      for (const auto& p : spec.pushes) std::fprintf(stderr, "    --push %.3f,%.3f,%.3f\n", p.t_s, p.vx_mps, p.vy_mps);
+      for (const auto& p : spec.pushes) std::fprintf(stderr, "    --push %.17g,%.17g,%.17g\n", p.t_s, p.vx_mps, p.vy_mps);
       std::fprintf(stderr, "    duration %.1f s, first plan %.1f s, %zu re-plans, final error %.2f m\n", r.duration_s, r.first_plan.duration_s(), r.replans.size(), r.final_error_m);
     }
   }
@@ -80,7 +80,7 @@ Tally campaign(const flatnav::apps::NavigationWorld& world, int trips, unsigned 
 
 int main(int argc, char** argv) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-  const int trips = argc > 1 ? std::atoi(argv[1]) : 40;
+  const int trips = argc > 1 ? std::atoi(argv[1]) : 50;
   const unsigned seed = argc > 2 ? static_cast<unsigned>(std::atoi(argv[2])) : 7u;
   const flatnav::RobotModel robot;
   const flatnav::FlatConstants k = flatnav::flat_constants(robot);
@@ -93,7 +93,9 @@ int main(int argc, char** argv) {
   }
   maps.emplace_back("generated room", flatnav::generated_room(seed));
   Tally total;
+  const std::string only = argc > 3 ? argv[3] : "";
   for (auto& [name, grid] : maps) {
+    if (name.find(only) == std::string::npos) continue;
     const flatnav::apps::NavigationWorld world(robot, std::move(grid), library);
     const Tally t = campaign(world, trips, seed);
     t.print(name);

@@ -76,3 +76,10 @@ flatnav_cli_test(test_plan_cli apps/test_plan_cli.cpp)
 
 # cmake --install, then another project's find_package(flatnav) + flatnav::flatnav builds and runs.
 add_test(NAME InstallAndConsume COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consumer/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+
+# The closed-loop suite: seeded random trips, planned, simulated with re-planning, checked against the map.
+add_executable(test_closed_loop_trips apps/test_closed_loop_trips.cpp)
+target_link_libraries(test_closed_loop_trips PRIVATE flatnav_apps GTest::gtest_main)
+target_compile_definitions(test_closed_loop_trips PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_closed_loop_trips DISCOVERY_TIMEOUT 30 PROPERTIES LABELS closed-loop)
+flatnav_cli_test(test_run_cli apps/test_run_cli.cpp)

@@ -14,6 +14,7 @@ namespace flatnav {
 namespace {
 
 constexpr double kClearanceMargin_m = 0.3;  // below this clearance a primitive costs more (up to twice)
+constexpr double kGoalVelocityTolerance_mps = 0.35;
 constexpr std::uint64_t kGoalKey = ~std::uint64_t{0};  // the virtual goal every goal state connects to
 
 using Clock = std::chrono::steady_clock;
@@ -162,6 +163,12 @@ PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, cons
 
 namespace {
 
+/// How close a lattice state must be to end the search: a moving goal is met from farther, about
+/// where its own velocity was a second before.
+double goal_tolerance(const PlanGoal& goal, const PlannerOptions& options) {
+  return std::max(options.goal_tolerance_m, std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) * 1.0);
+}
+
 /// A lattice path: the start state's connecting segment (if any), the primitives, the goal connection.
 struct LatticePath {
   std::vector<NodeKey> nodes;
@@ -179,9 +186,17 @@ class LatticeSearch {
                 const PlannerOptions& options, Clock::time_point begin)
       : k_(k), map_(map), library_(library), goal_(goal), options_(options), begin_(begin),
         velocities_(lattice_velocities(library.lattice)), res_(library.lattice.resolution_m),
-        heuristic_(map, goal.position_m, options.goal_tolerance_m),
+        tolerance_m_(goal_tolerance(goal, options)),
+        heuristic_(map, goal.position_m, tolerance_m_),
         goal_component_(map.component(goal.position_m[0], goal.position_m[1])),
         goal_velocity_(velocity_index(velocities_, goal.velocity_mps)) {
+    // A goal at rest is reached at rest; a moving one from any lattice velocity near its own (the
+    // regenerated last segment makes up the difference), or the search would hunt for one heading.
+    for (int i = 0; i < static_cast<int>(velocities_.size()); ++i) {
+      const double dv = std::hypot(velocities_[i][0] - goal.velocity_mps[0], velocities_[i][1] - goal.velocity_mps[1]);
+      const bool moving_goal = std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) > 1e-9;
+      ends_goal_.push_back(i == goal_velocity_ || (moving_goal && dv <= kGoalVelocityTolerance_mps));
+    }
     nodes_.reserve(1 << 16);
     by_start_.resize(velocities_.size());
     for (int i = 0; i < static_cast<int>(library.primitives.size()); ++i) {
@@ -243,7 +258,7 @@ class LatticeSearch {
     const double x = key.ix * res_, y = key.iy * res_;
     if (!connected(x, y)) return DistanceField::unreachable();
     const double dx = goal_.position_m[0] - x, dy = goal_.position_m[1] - y;
-    const double euclid = std::max(0.0, std::sqrt(dx * dx + dy * dy) - options_.goal_tolerance_m);
+    const double euclid = std::max(0.0, std::sqrt(dx * dx + dy * dy) - tolerance_m_);
     return std::max(euclid, heuristic_.lower_bound_m(x, y)) / library_.lattice.speed_limit_mps;
   }
 
@@ -272,9 +287,9 @@ class LatticeSearch {
   }
 
   void consider_goal(const NodeKey& key, double g) {
-    if (key.velocity != goal_velocity_) return;
+    if (!ends_goal_[key.velocity]) return;
     const double distance = std::hypot(goal_.position_m[0] - key.ix * res_, goal_.position_m[1] - key.iy * res_);
-    if (distance > options_.goal_tolerance_m + 1e-9) return;
+    if (distance > tolerance_m_ + 1e-9) return;
     const auto& connection = goal_connection(key);
     if (!connection) return;
     const double total = g + (*connection ? connection->value().duration_s() : 0.0);
@@ -377,9 +392,11 @@ class LatticeSearch {
   const Clock::time_point begin_;
   const std::vector<std::array<double, 2>> velocities_;
   const double res_;
+  const double tolerance_m_;
   const CoarseHeuristic heuristic_;
   const int goal_component_;
   const int goal_velocity_;
+  std::vector<bool> ends_goal_;  // per lattice velocity: may a state at it end the search
   std::vector<std::vector<int>> by_start_;
   std::vector<NodeKey> steps_;  // per primitive: its lattice displacement and end velocity
   std::unordered_map<std::uint64_t, NodeInfo> nodes_;

@@ -120,7 +120,9 @@ TEST(LatticePlanner, AGoalWithAVelocityIsReachedMovingAndUpright) {
   const ClearanceField field(grid);
   const PlanningMap map(field, kRobot.footprint_radius_m);
   const PlanGoal goal{{10.0, 2.0}, {0.0, -0.5}};
-  const PlanResult plan = plan_on_lattice(kCmu, map, library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, goal);
+  PlannerOptions options;
+  options.time_budget_ms = 30000;  // not a speed test
+  const PlanResult plan = plan_on_lattice(kCmu, map, library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, goal, options);
   expect_valid_plan(grid, plan, {2.0, 2.0}, goal.position_m, goal.velocity_mps);
 }
 

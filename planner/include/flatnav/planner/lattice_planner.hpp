@@ -36,7 +36,8 @@ struct PlannerOptions {
   long max_expansions = 2000000;
   double coarse_cell_m = 0.4;        ///< Cell of the heuristic's grid distance field.
   double goal_tolerance_m = 0.3;     ///< Lattice states this close to the goal may end the search (then a
-                                     ///< regenerated segment reaches the exact goal).
+                                     ///< regenerated segment reaches the exact goal); for a moving goal at
+                                     ///< least its speed x 1 s, from lattice velocities within 0.35 m/s of its own.
   bool smooth = true;                ///< Re-time the keyframes as one chain (else: the primitives as they are).
   bool record_reach = false;         ///< Keep the positions of the expanded states (for pictures).
   std::function<bool()> stop_requested;  ///< Optional: polled during the search; true ends it (as the budget).

@@ -1,0 +1,119 @@
+// The closed-loop suite (ctest label closed-loop): seeded random trips on the bundled map, the real
+// maps in ../shared/maps and generated rooms, some pushed. Each trip is planned, executed in the
+// simulation with re-planning, and checked from the simulation log against the occupancy grid,
+// independently of the planner: it reaches the goal, never falls, and the footprint touches nothing.
+#include <gtest/gtest.h>
+
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include "closed_loop.hpp"
+#include "flatnav/maps/generated_map.hpp"
+#include "flatnav/maps/io/map_readers.hpp"
+#include "../planner/planner_test_support.hpp"
+
+namespace flatnav::apps {
+namespace {
+
+/// OMPL's sampler (the loop's fallback keyframe source) is seeded once for the whole binary, so a
+/// trip that falls back to it is reproducible.
+class SeededOmpl : public ::testing::Environment {
+ public:
+  void SetUp() override {
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    ompl::RNG::setSeed(12345);
+  }
+};
+const ::testing::Environment* const kSeededOmpl = ::testing::AddGlobalTestEnvironment(new SeededOmpl);
+
+constexpr int kTripsPerMap = 15;  // CI's bounded sample; bench/closed_loop_trips runs the big campaign
+
+/// Every logged state against the grid, by brute force over the cells under the footprint.
+void expect_safe_arrival(const NavigationWorld& world, const TripSpec& spec, const TripResult& trip) {
+  ASSERT_EQ(trip.plan_status, PlanStatus::kOk) << to_string(trip.plan_status);
+  EXPECT_FALSE(trip.fell);
+  EXPECT_TRUE(trip.reached) << "final error " << trip.final_error_m << " m after " << trip.duration_s << " s";
+  EXPECT_LT(trip.final_error_m, 0.1);
+  const double radius = world.robot().footprint_radius_m;
+  for (const LogRow& row : trip.simulation.log) {
+    ASSERT_TRUE(test::footprint_clear(world.grid(), row.x.x_m, row.y.x_m, radius))
+        << "contact at t " << row.t_s << " s, (" << row.x.x_m << ", " << row.y.x_m << ")";
+    ASSERT_LT(std::hypot(row.x.lean_rad, row.y.lean_rad), 0.349) << "t " << row.t_s;
+  }
+  const LogRow& first = trip.simulation.log.front();
+  EXPECT_NEAR(first.x.x_m, spec.start_m[0], 1e-9);
+  EXPECT_NEAR(first.y.x_m, spec.start_m[1], 1e-9);
+}
+
+void run_campaign(const NavigationWorld& world, unsigned seed) {
+  int pushed = 0;
+  for (const TripSpec& spec : random_trips(world, kTripsPerMap, seed)) {
+    SCOPED_TRACE(testing::Message() << "trip " << spec.start_m[0] << "," << spec.start_m[1] << " -> " << spec.goal_m[0]
+                                    << "," << spec.goal_m[1] << " with " << spec.pushes.size() << " pushes");
+    TripOptions options;
+    options.pushes = spec.pushes;
+    options.seed = seed;
+    pushed += !spec.pushes.empty();
+    expect_safe_arrival(world, spec, run_trip(world, spec.start_m, spec.goal_m, options));
+  }
+  EXPECT_GT(pushed, 0);
+}
+
+PrimitiveLibrary default_library() { return test::library(); }
+
+TEST(ClosedLoopTrips, OnTheBundledDepotMap) {
+  const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
+  run_campaign(world, 11);
+}
+
+TEST(ClosedLoopTrips, OnGeneratedRooms) {
+  for (unsigned seed : {3u, 4u}) {
+    const NavigationWorld world(test::kRobot, generated_room(seed), default_library());
+    run_campaign(world, seed);
+  }
+}
+
+TEST(ClosedLoopTrips, OnTheRealWarehouseMap) {
+  const std::string path = test::shared_map("warehouse.yaml");
+  if (path.empty()) GTEST_SKIP() << "../shared/maps not present";
+  const NavigationWorld world(test::kRobot, read_map_server(path), default_library());
+  run_campaign(world, 12);
+}
+
+TEST(ClosedLoopTrips, OnTheRealHundredMetreMap) {
+  const std::string path = test::shared_map("100by100_20.yaml");
+  if (path.empty()) GTEST_SKIP() << "../shared/maps not present";
+  const NavigationWorld world(test::kRobot, read_map_server(path), default_library());
+  run_campaign(world, 13);
+}
+
+TEST(ClosedLoop, APushIsAnsweredWithinAControlStepAndTheTripStillArrives) {
+  const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
+  TripOptions options;
+  options.pushes = {{8.0, 0.3, -0.2}};
+  const TripSpec spec{{2.5, 2.0}, {25.0, 7.3}, options.pushes};
+  const TripResult trip = run_trip(world, spec.start_m, spec.goal_m, options);
+  expect_safe_arrival(world, spec, trip);
+  ASSERT_FALSE(trip.replans.empty());
+  EXPECT_NEAR(trip.replans.front().t_s, 8.0, 0.5);  // noticed soon after the push
+  EXPECT_TRUE(trip.replans.front().ok);
+}
+
+TEST(ClosedLoop, WithoutPushesTheFirstPlanIsFollowedWithoutReplanning) {
+  const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
+  const TripSpec spec{{2.5, 2.0}, {25.0, 7.3}, {}};
+  const TripResult trip = run_trip(world, spec.start_m, spec.goal_m, {});
+  expect_safe_arrival(world, spec, trip);
+  EXPECT_TRUE(trip.replans.empty());
+  EXPECT_NEAR(trip.duration_s, trip.first_plan.duration_s(), 1.0);
+}
+
+TEST(ClosedLoop, AGoalInAnObstacleIsNotDriven) {
+  const NavigationWorld world(test::kRobot, generated_room(3), default_library());
+  const TripResult trip = run_trip(world, {1.0, 1.0}, {0.05, 0.05}, {});
+  EXPECT_EQ(trip.plan_status, PlanStatus::kGoalInCollision);
+  EXPECT_TRUE(trip.simulation.log.empty());
+}
+
+}  // namespace
+}  // namespace flatnav::apps
