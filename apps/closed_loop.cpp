@@ -7,6 +7,9 @@
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/planner/ompl_planner.hpp"
 #include "flatnav/planner/replan.hpp"
+#include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/primitives/planar_extrema.hpp"
+#include "flatnav/primitives/time_scaling.hpp"
 #include "flatnav/sim/recovery.hpp"
 #include "flatnav/sim/reference.hpp"
 
@@ -39,16 +42,51 @@ bool disturbed(const std::array<AxisState, 2>& ref, const Measured& m, const Tri
 StoppingTrajectory checked_stop(const NavigationWorld& w, const Measured& m, double t_s) {
   const RobotModel& robot = w.robot();
   const FlatConstants& k = w.constants();
-  const StoppingTrajectory normal = stopping_trajectory(k, m.x, m.y, robot.lean_limit_rad, robot.emergency_lean_limit_rad);
-  auto clear = [&](const StoppingTrajectory& s) {
-    return s.status == SolveStatus::kOk &&
-           check_collision(w.field(), Chain{{s.segment}, t_s}, k, w.planning_radius_m()).collision_free;
+  auto clear = [&](const PlanarSegment& segment) {
+    return check_collision(w.field(), Chain{{segment}, t_s}, k, w.planning_radius_m()).collision_free;
   };
-  if (clear(normal) || normal.emergency) return normal;
-  StoppingTrajectory emergency =
-      stopping_trajectory(k, m.x, m.y, robot.emergency_lean_limit_rad, robot.emergency_lean_limit_rad);
-  emergency.emergency = true;
-  return emergency.status == SolveStatus::kOk ? emergency : normal;
+  const StoppingTrajectory normal = stopping_trajectory(k, m.x, m.y, robot.lean_limit_rad, robot.emergency_lean_limit_rad);
+  if (normal.status == SolveStatus::kOk && clear(normal.segment)) return normal;
+  StoppingTrajectory straight = normal;
+  if (!normal.emergency) {
+    StoppingTrajectory emergency =
+        stopping_trajectory(k, m.x, m.y, robot.emergency_lean_limit_rad, robot.emergency_lean_limit_rad);
+    emergency.emergency = true;
+    if (emergency.status == SolveStatus::kOk && clear(emergency.segment)) return emergency;
+    if (emergency.status == SolveStatus::kOk) straight = emergency;
+  }
+  // Straight ahead hits something: swerve, stopping at a point beside the straight stop's end.
+  if (straight.status == SolveStatus::kOk) {
+    const double end = straight.segment.duration_s();
+    const AxisState ex = from_flat(k, straight.segment.x.jet(end)), ey = from_flat(k, straight.segment.y.jet(end));
+    const Keyframe from = keyframe_at_state(0.0, m.x, m.y);
+    for (double ring_m : {0.4, 0.8}) {
+      StoppingTrajectory best;
+      for (int i = 0; i < 8; ++i) {
+        const double a = M_PI / 4 * i;
+        const Keyframe to = keyframe_at_state(0.0, {ex.x_m + ring_m * std::cos(a), 0, 0, 0, 0}, {ey.x_m + ring_m * std::sin(a), 0, 0, 0, 0});
+        const StretchResult r = stretch_to_lean_limit(k, planar_problem(from, to), end, robot.emergency_lean_limit_rad);
+        if (r.status != SolveStatus::kOk || !clear(r.segment)) continue;
+        if (best.status != SolveStatus::kOk || r.segment.duration_s() < best.segment.duration_s()) {
+          best = {SolveStatus::kOk, r.segment, robot.emergency_lean_limit_rad, true};
+        }
+      }
+      if (best.status == SolveStatus::kOk) return best;
+    }
+    return straight;  // nothing clear: the straight stop, the shortest
+  }
+  // Not even the emergency limit can be met (a violent push: the lean is already running away). Best
+  // effort: of a few fixed durations, the stop with the least lean.
+  StoppingTrajectory best;
+  double best_lean = 1e300;
+  for (double duration_s : {1.0, 1.5, 2.0, 3.0, 4.0}) {
+    StoppingTrajectory s = stopping_trajectory(k, m.x, m.y, robot.emergency_lean_limit_rad,
+                                               robot.emergency_lean_limit_rad, duration_s);
+    if (s.status != SolveStatus::kOk) continue;
+    const double lean = max_combined_lean_rad(s.segment, k.gravity_mps2) + (clear(s.segment) ? 0.0 : 10.0);
+    if (lean < best_lean) best_lean = lean, best = s, best.emergency = true;
+  }
+  return best;
 }
 
 /// The lattice planner, and RRT-Connect keyframes when the lattice search runs out of budget (clutter

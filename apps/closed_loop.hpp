@@ -8,6 +8,7 @@
 // again from where it stopped. Builds on the planner and the simulation.
 
 #include <array>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -49,12 +50,22 @@ class NavigationWorld {
   double setup_ms_ = 0.0;
 };
 
+/// The planner as the loop uses it: a wider clearance margin than `flatnav plan`'s (0.6 m), and
+/// primitives that clear obstacles by their braking distance at the normal lean limit (0.47 m at
+/// 0.9 m/s, 0.05 m at 0.3 m/s), so a push near a wall has room to be absorbed.
+[[nodiscard]] inline PlannerOptions closed_loop_planner_options(const RobotModel& robot = {}) {
+  PlannerOptions options;
+  options.clearance_margin_m = 0.6;
+  options.braking_decel_mps2 = 9.81 * std::tan(robot.lean_limit_rad);
+  return options;
+}
+
 struct TripOptions {
   ControllerKind controller = ControllerKind::kCascaded;
   std::vector<Push> pushes;
   unsigned seed = 1;
   double imu_noise_rad = 0.0;
-  PlannerOptions planner;
+  PlannerOptions planner = closed_loop_planner_options();
   bool ompl_fallback = true;        ///< RRT-Connect keyframes when the lattice search exhausts its budget.
   double goal_tolerance_m = 0.1;    ///< Reached: this close to the goal, and slower than 0.05 m/s.
   double overtime_s = 40.0;         ///< Given up this long after the latest plan should have ended.
@@ -111,7 +122,8 @@ struct TripSpec {
 struct CampaignOptions {
   double min_distance_m = 3.0;    ///< Start to goal, straight line.
   double max_distance_m = 40.0;
-  double min_clearance_m = 0.05;  ///< Of the footprint plus tracking margin at start and goal.
+  double min_clearance_m = 0.5;   ///< Of the footprint plus tracking margin at start and goal: room
+                                  ///< to absorb a push there.
   double push_probability = 0.5;  ///< Per trip: pushed once (and again with this probability squared).
   double max_push_mps = 0.5;      ///< Pushes are 0.2 m/s up to this, in a random direction.
   double first_push_s = 3.0;      ///< Pushes come between this and push_window_s.

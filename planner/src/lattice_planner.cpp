@@ -13,7 +13,6 @@
 namespace flatnav {
 namespace {
 
-constexpr double kClearanceMargin_m = 0.3;  // below this clearance a primitive costs more (up to twice)
 constexpr double kGoalVelocityTolerance_mps = 0.35;
 constexpr std::uint64_t kGoalKey = ~std::uint64_t{0};  // the virtual goal every goal state connects to
 
@@ -202,6 +201,8 @@ class LatticeSearch {
     for (int i = 0; i < static_cast<int>(library.primitives.size()); ++i) {
       const Primitive& p = library.primitives[i];
       by_start_[velocity_index(velocities_, p.start_velocity_mps)].push_back(i);
+      speeds_.push_back(std::max(std::hypot(p.start_velocity_mps[0], p.start_velocity_mps[1]),
+                                 std::hypot(p.end_velocity_mps[0], p.end_velocity_mps[1])));
       steps_.push_back({std::lround(p.displacement_m[0] / res_), std::lround(p.displacement_m[1] / res_),
                         velocity_index(velocities_, p.end_velocity_mps)});
     }
@@ -336,8 +337,13 @@ class LatticeSearch {
           check_collision(map_.field(), Chain{{translated(k_, p.segment, x0, y0)}, 0.0}, k_, map_.footprint_radius_m());
       if (!check.collision_free) continue;
       // Time, plus up to as much again where the clearance is below the margin (keep off walls where there is room).
-      const double penalty = std::max(0.0, (kClearanceMargin_m - check.min_clearance_m) / kClearanceMargin_m);
-      const double g = g0 + p.cost * (1.0 + penalty);
+      // At speed, the robot needs room to stop: the braking distance, as clearance.
+      const double braking_m =
+          options_.braking_decel_mps2 > 0.0 ? speeds_[id] * speeds_[id] / (2.0 * options_.braking_decel_mps2) : 0.0;
+      if (check.min_clearance_m < braking_m) continue;
+      const double margin = options_.clearance_margin_m;
+      const double penalty = margin > 0.0 ? std::max(0.0, (margin - check.min_clearance_m) / margin) : 0.0;
+      const double g = g0 + p.cost * (1.0 + options_.clearance_weight * penalty);
       if (it != nodes_.end() && g >= it->second.g) continue;
       NodeInfo& n = it != nodes_.end() ? it->second : nodes_[next.packed()];
       const bool was_closed = n.closed;
@@ -399,6 +405,7 @@ class LatticeSearch {
   std::vector<bool> ends_goal_;  // per lattice velocity: may a state at it end the search
   std::vector<std::vector<int>> by_start_;
   std::vector<NodeKey> steps_;  // per primitive: its lattice displacement and end velocity
+  std::vector<double> speeds_;  // per primitive: the larger of its end speeds
   std::unordered_map<std::uint64_t, NodeInfo> nodes_;
   std::unordered_map<std::uint64_t, PlanarSegment> first_segments_;
   std::unordered_map<std::uint64_t, std::optional<std::optional<PlanarSegment>>> goal_connections_;

@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+
+#include <filesystem>
 #include <octomap/OcTree.h>
 
 #include "flatnav/maps/io/map_readers.hpp"
@@ -162,6 +164,27 @@ TEST(OctoMap, BadOctreesAreRejected) {
   const std::string high = write_octree("high.bt", {{{0.05, 0.05, 3.05}, true}});
   EXPECT_TRUE(has(input_error_of([&] { (void)read_octomap(high, 0.1, 1.5); }), "no known voxels"));
   EXPECT_TRUE(has(input_error_of([&] { (void)read_octomap(high, 1.5, 0.1); }), "z_max > z_min"));
+}
+
+TEST(MovingAi, AHeaderClaimingMoreCellsThanTheFileHoldsIsRejectedBeforeAllocating) {
+  // 100000 x 100000 would be 10 GB of cells: refused from the header and the file length.
+  EXPECT_TRUE(has(input_error_of([&] { (void)parse_moving_ai("type octile\nheight 100000\nwidth 100000\nmap\n..\n", "m"); }),
+                  "shorter"));
+}
+
+TEST(OctoMap, FuzzFindingsAreRejectedOrReadCleanly) {
+  // From scripts/fuzz.sh: an .ot tree whose keys cannot address the height band made octomap's box
+  // iterator call through a null tree (UBSan). Each must now parse or give a one-line InputError.
+  for (const auto& entry : std::filesystem::directory_iterator(FLATNAV_SOURCE_DIR "/tests/fuzz/regressions")) {
+    if (entry.path().string().find("octomap") == std::string::npos) continue;
+    SCOPED_TRACE(entry.path().string());
+    try {
+      const OccupancyGrid g = read_octomap(entry.path().string(), 0.1, 1.5);
+      EXPECT_EQ(g.cells.size(), std::size_t(g.width) * g.height);
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    }
+  }
 }
 
 TEST(OctoMap, TheRealBuildingLoads) {

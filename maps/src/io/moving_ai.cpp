@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "flatnav/maps/io/map_readers.hpp"
@@ -6,8 +8,12 @@
 namespace flatnav {
 
 OccupancyGrid read_moving_ai(const std::string& path, double resolution_m) {
+  return parse_moving_ai(io::read_text_file(path), path, resolution_m);
+}
+
+OccupancyGrid parse_moving_ai(const std::string& text, const std::string& path, double resolution_m) {
   if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) throw InputError(path, "resolution must be positive");
-  std::istringstream in(io::read_text_file(path));
+  std::istringstream in(text);
   std::string key, type;
   int height = -1, width = -1;
   if (!(in >> key >> type) || key != "type") throw InputError(path, "not a Moving AI map (expected 'type octile')");
@@ -20,6 +26,12 @@ OccupancyGrid read_moving_ai(const std::string& path, double resolution_m) {
   }
   if (height < 0 || width < 0) throw InputError(path, "expected both 'height' and 'width'");
   if (!(in >> key) || key != "map") throw InputError(path, "expected the 'map' line");
+  // Checked before allocating: a header may claim more cells than the file holds.
+  const auto rest = static_cast<std::size_t>(text.size() - std::min<std::size_t>(text.size(), static_cast<std::size_t>(in.tellg())));
+  if (rest < std::size_t(width) * std::size_t(height)) {
+    throw InputError(path, "the map claims " + std::to_string(width) + " x " + std::to_string(height) +
+                               " cells but the file is shorter");
+  }
   OccupancyGrid grid;
   grid.width = width;
   grid.height = height;

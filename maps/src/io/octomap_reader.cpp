@@ -4,8 +4,8 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <filesystem>
 #include <memory>
+#include <sstream>
 
 #include "flatnav/maps/io/map_readers.hpp"
 #include "flatnav/primitives/io/yaml_helpers.hpp"
@@ -30,15 +30,19 @@ class SilencedStderr {
   int saved_;
 };
 
-std::unique_ptr<octomap::OcTree> read_tree(const std::string& path) {
-  const std::string extension = std::filesystem::path(path).extension().string();
+constexpr std::size_t kMaxCells = 200'000'000;  // a 2-D projection larger than this is refused
+
+/// The tree in the bytes: binary (.bt) or full (.ot) OctoMap, told apart by their header line.
+std::unique_ptr<octomap::OcTree> read_tree(const std::string& bytes) {
   SilencedStderr quiet;
-  if (extension == ".bt") {
+  std::istringstream in(bytes);
+  if (bytes.rfind("# Octomap OcTree binary file", 0) == 0) {
     auto tree = std::make_unique<octomap::OcTree>(0.1);
-    if (!tree->readBinary(path)) return nullptr;
+    if (!tree->readBinary(in)) return nullptr;
     return tree;
   }
-  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(path));
+  if (bytes.rfind("# Octomap OcTree file", 0) != 0) return nullptr;
+  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(in));
   if (auto* tree = dynamic_cast<octomap::OcTree*>(any.get())) {
     any.release();
     return std::unique_ptr<octomap::OcTree>(tree);
@@ -49,11 +53,14 @@ std::unique_ptr<octomap::OcTree> read_tree(const std::string& path) {
 }  // namespace
 
 OccupancyGrid read_octomap(const std::string& path, double z_min_m, double z_max_m) {
-  (void)io::read_text_file(path);  // same missing / empty file errors as every reader
+  return parse_octomap(io::read_text_file(path), path, z_min_m, z_max_m);
+}
+
+OccupancyGrid parse_octomap(const std::string& bytes, const std::string& path, double z_min_m, double z_max_m) {
   if (!(z_max_m > z_min_m) || !std::isfinite(z_min_m) || !std::isfinite(z_max_m)) {
     throw InputError(path, "the height band must have z_max > z_min, both finite");
   }
-  const std::unique_ptr<octomap::OcTree> tree = read_tree(path);
+  const std::unique_ptr<octomap::OcTree> tree = read_tree(bytes);
   if (!tree) throw InputError(path, "not an OctoMap occupancy octree (.bt binary or .ot OcTree)");
   if (tree->size() == 0) throw InputError(path, "the octree is empty");
   double min_x, min_y, min_z, max_x, max_y, max_z;
@@ -66,11 +73,23 @@ OccupancyGrid read_octomap(const std::string& path, double z_min_m, double z_max
   grid.origin_y_m = std::floor(min_y / resolution) * resolution;
   grid.width = static_cast<int>(std::ceil((max_x - grid.origin_x_m) / resolution - 1e-9));
   grid.height = static_cast<int>(std::ceil((max_y - grid.origin_y_m) / resolution - 1e-9));
+  if (!(resolution > 0.0) || !std::isfinite(max_x - min_x) || !std::isfinite(max_y - min_y)) {
+    throw InputError(path, "the octree has no valid resolution or extent");
+  }
+  if ((max_x - grid.origin_x_m) / resolution * ((max_y - grid.origin_y_m) / resolution) > double(kMaxCells)) {
+    throw InputError(path, "the octree's footprint is too large for a 2-D grid (over 200 million cells)");
+  }
   if (grid.width <= 0 || grid.height <= 0) throw InputError(path, "the octree has no horizontal extent");
   grid.cells.assign(std::size_t(grid.width) * grid.height, Cell::kUnknown);
   long known = 0;
-  const octomap::point3d low(min_x, min_y, z_min_m), high(max_x, max_y, z_max_m);
-  for (auto it = tree->begin_leafs_bbx(low, high), end = tree->end_leafs_bbx(); it != end; ++it) {
+  // The band clamped to the tree's own extent: octomap's box iterator misbehaves (null tree) on a box
+  // its keys cannot address.
+  const double z_low = std::max(z_min_m, min_z), z_high = std::min(z_max_m, max_z);
+  const octomap::point3d low(min_x, min_y, z_low), high(max_x, max_y, z_high);
+  octomap::OcTreeKey low_key, high_key;
+  const bool band_in_tree = z_low <= z_high && tree->coordToKeyChecked(low, low_key) && tree->coordToKeyChecked(high, high_key);
+  for (auto it = band_in_tree ? tree->begin_leafs_bbx(low_key, high_key) : tree->end_leafs_bbx(), end = tree->end_leafs_bbx();
+       it != end; ++it) {
     const bool occupied = tree->isNodeOccupied(*it);
     const double half = it.getSize() / 2.0;
     const CellIndex lo = grid.cell_of(it.getX() - half + 1e-9, it.getY() - half + 1e-9);

@@ -39,6 +39,14 @@ struct PlannerOptions {
                                      ///< regenerated segment reaches the exact goal); for a moving goal at
                                      ///< least its speed x 1 s, from lattice velocities within 0.35 m/s of its own.
   bool smooth = true;                ///< Re-time the keyframes as one chain (else: the primitives as they are).
+  /// Clearance cost, like Nav2's inflation: a primitive whose footprint clearance c falls below the
+  /// margin costs duration x (1 + weight x (margin - c) / margin): plans keep off walls where there
+  /// is room (a push near a wall has room to be absorbed), and still pass where there is not.
+  double clearance_margin_m = 0.3;
+  double clearance_weight = 1.0;
+  /// When > 0, a primitive at speed v (the larger end speed) must clear obstacles by its braking
+  /// distance v^2 / (2 a): narrow passages are taken slowly (a push at speed needs room to stop).
+  double braking_decel_mps2 = 0.0;
   bool record_reach = false;         ///< Keep the positions of the expanded states (for pictures).
   std::function<bool()> stop_requested;  ///< Optional: polled during the search; true ends it (as the budget).
 };

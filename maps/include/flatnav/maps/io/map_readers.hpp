@@ -39,6 +39,10 @@ struct MapServerSpec {
 [[nodiscard]] MapServerSpec parse_map_server_yaml(const std::string& text, const std::string& source);
 [[nodiscard]] OccupancyGrid read_moving_ai(const std::string& path, double resolution_m = 1.0);
 [[nodiscard]] OccupancyGrid read_octomap(const std::string& path, double z_min_m, double z_max_m);
+/// The readers above on bytes already in memory (`source` names them in errors).
+[[nodiscard]] OccupancyGrid parse_moving_ai(const std::string& text, const std::string& source, double resolution_m = 1.0);
+[[nodiscard]] OccupancyGrid parse_octomap(const std::string& bytes, const std::string& source, double z_min_m,
+                                          double z_max_m);
 
 /// Parses PGM text (P5 or P2). `source` names it in errors. Rows top-down as stored.
 struct PgmImage {
