@@ -1,6 +1,7 @@
 #include "map_command.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <ostream>
 #include <sstream>
 
@@ -58,6 +59,16 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
              .str()
       << "\n";
   return 0;
+}
+
+void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std::string& option) {
+  const double x1 = grid.origin_x_m + grid.width * grid.resolution_m, y1 = grid.origin_y_m + grid.height * grid.resolution_m;
+  if (x_m < grid.origin_x_m || x_m > x1 || y_m < grid.origin_y_m || y_m > y1) {
+    char bounds[160];
+    std::snprintf(bounds, sizeof bounds, "is outside the map (x %.6g to %.6g, y %.6g to %.6g)", grid.origin_x_m, x1,
+                  grid.origin_y_m, y1);
+    throw InputError(option, bounds);
+  }
 }
 
 }  // namespace flatnav::apps

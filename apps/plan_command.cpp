@@ -83,6 +83,8 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     goal.velocity_mps = {vx, vy};
   }
   const OccupancyGrid grid = load_map(options.map_path, robot, {});
+  require_on_map(grid, sx, sy, "--start");
+  require_on_map(grid, gx, gy, "--goal");
   const ClearanceField field(grid);
   const PlanningMap map(field, robot.footprint_radius_m);
   const AxisState start_x{sx, 0.0, 0.0, 0.0, 0.0}, start_y{sy, 0.0, 0.0, 0.0, 0.0};

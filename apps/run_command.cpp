@@ -109,7 +109,10 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
 
   PrimitiveLibrary library = options.primitives_path.empty() ? generate_library(k, default_lattice(robot))
                                                              : read_library_yaml(options.primitives_path).library;
-  const NavigationWorld world(robot, load_map(map_path, robot, {}), std::move(library));
+  OccupancyGrid grid = load_map(map_path, robot, {});
+  require_on_map(grid, sx, sy, "--start");
+  require_on_map(grid, gx, gy, "--goal");
+  const NavigationWorld world(robot, std::move(grid), std::move(library));
   const TripResult trip = run_trip(world, {sx, sy}, {gx, gy}, trip_options);
   JsonLine json;
   if (trip.plan_status != PlanStatus::kOk) {

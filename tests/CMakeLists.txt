@@ -83,3 +83,4 @@ target_link_libraries(test_closed_loop_trips PRIVATE flatnav_apps GTest::gtest_m
 target_compile_definitions(test_closed_loop_trips PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_closed_loop_trips DISCOVERY_TIMEOUT 30 PROPERTIES LABELS closed-loop)
 flatnav_cli_test(test_run_cli apps/test_run_cli.cpp)
+flatnav_cli_test(test_bad_input_table apps/test_bad_input_table.cpp)

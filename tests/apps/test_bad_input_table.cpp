@@ -1,0 +1,193 @@
+// The bad-input contract, as one table over every command, through the real executable: missing,
+// unreadable and empty files, malformed YAML, CSV and PGM, wrong types, NaN and infinite numbers,
+// negative durations and resolutions, non-increasing keyframe times, zero lean limits, starts and
+// goals off the map or in obstacles, conflicting options. Each must exit 2 (1 for a well-formed
+// problem without a solution) with one line on stderr naming the file or option, write no output
+// file, and finish within a second.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "cli_support.hpp"
+
+namespace flatnav {
+namespace {
+
+using namespace flatnav::cli_test;
+
+struct BadCase {
+  std::string name;
+  std::string args;      ///< {dir}: the files below; {out}: the output that must not appear; {map}: the depot map
+  int exit_code;
+  std::string names;     ///< stderr must contain this (the file or the option)
+};
+
+std::string expand(std::string text, const std::string& key, const std::string& value) {
+  for (std::size_t at; (at = text.find(key)) != std::string::npos;) text.replace(at, key.size(), value);
+  return text;
+}
+
+const std::string kKeyframes =
+    "keyframes:\n  - t: 0.0\n    x: [0.0, 0.0]\n    v: [0.0, 0.0]\n  - t: 2.0\n    x: [1.0, 0.0]\n    v: [0.0, 0.0]\n";
+
+/// The bad files, written once.
+fs::path bad_files() {
+  static const fs::path dir = [] {
+    const fs::path d = work_dir() / "bad";
+    fs::create_directories(d / "a_directory.yaml");
+    auto put = [&](const std::string& name, const std::string& text) { std::ofstream(d / name) << text; };
+    put("empty.yaml", "");
+    put("malformed.yaml", "keyframes: [1, 2\n  - t: {\n");
+    put("wrong_type.yaml", "keyframes: 7\n");
+    put("nan_request.yaml", expand(kKeyframes, "x: [1.0, 0.0]", "x: [.nan, 0.0]"));
+    put("inf_limit.yaml", "lean_limit_deg: .inf\n" + kKeyframes);
+    put("zero_limit.yaml", "lean_limit_deg: 0\n" + kKeyframes);
+    put("backwards.yaml", expand(kKeyframes, "t: 2.0", "t: -1.0"));
+    put("robot_zero_lean.yaml", "lean_limit_rad: 0\n");
+    put("robot_negative_mass.yaml", "body_mass_kg: -51.66\n");
+    put("robot_nan.yaml", "ball_radius_m: .nan\n");
+    put("robot_text.yaml", "speed_limit_mps: fast\n");
+    put("map_negative_resolution.yaml", "image: depot.pgm\nresolution: -0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+                                        "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+    put("map_missing_image.yaml", "image: nowhere.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+                                  "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+    put("truncated.pgm", "P5\n100 100\n255\nabc");
+    put("map_truncated_pgm.yaml", "image: truncated.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+                                  "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+    put("huge.map", "type octile\nheight 90000\nwidth 90000\nmap\n..\n");
+    put("not_an_octree.bt", "# Octomap OcTree binary file\nid OcTree\nsize 12\nres 0.1\ndata\nxx");
+    put("empty.csv", "");
+    put("malformed.csv", "t,x,y\n0,1\n");
+    put("nan.csv", "t,x,y,vx,vy,lean_x,lean_y,lean_rate_x,lean_rate_y,lean_accel_x,lean_accel_y,theta_x,theta_y,tau_x,tau_y\n"
+                   "0,nan,0,0,0,0,0,0,0,0,0,0,0,0,0\n");
+    put("backwards.csv", "t,x,y,vx,vy,lean_x,lean_y,lean_rate_x,lean_rate_y,lean_accel_x,lean_accel_y,theta_x,theta_y,tau_x,tau_y\n"
+                         "0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n");
+    put("lattice_negative_resolution.yaml", "resolution_m: -0.1\n");
+    put("lattice_nan_speed.yaml", "speeds_mps: [0.0, .nan]\n");
+    put("lattice_zero_lean.yaml", "lean_limit_deg: 0\n");
+    put("library_malformed.yaml", "format: flatnav-primitives/1\nprimitives: [\n");
+    return d;
+  }();
+  return dir;
+}
+
+std::vector<BadCase> table() {
+  const std::string req = "trajectory --out {out} --request ";
+  return {
+      // trajectory
+      {"trajectory_missing_request", req + "{dir}/nope.yaml", 2, "nope.yaml"},
+      {"trajectory_unreadable_request", req + "{dir}/a_directory.yaml", 2, "a_directory.yaml"},
+      {"trajectory_empty_request", req + "{dir}/empty.yaml", 2, "empty.yaml"},
+      {"trajectory_malformed_yaml", req + "{dir}/malformed.yaml", 2, "malformed.yaml"},
+      {"trajectory_wrong_type", req + "{dir}/wrong_type.yaml", 2, "wrong_type.yaml"},
+      {"trajectory_nan", req + "{dir}/nan_request.yaml", 2, "nan_request.yaml"},
+      {"trajectory_infinite_limit", req + "{dir}/inf_limit.yaml", 2, "inf_limit.yaml"},
+      {"trajectory_zero_lean_limit", req + "{dir}/zero_limit.yaml", 2, "zero_limit.yaml"},
+      {"trajectory_non_increasing_times", req + "{dir}/backwards.yaml", 2, "backwards.yaml"},
+      {"trajectory_negative_dt", req + "{src}/config/requests/rest_to_rest.yaml --dt -0.01", 2, "--dt"},
+      {"trajectory_robot_zero_lean", req + "{src}/config/requests/rest_to_rest.yaml --robot {dir}/robot_zero_lean.yaml", 2, "robot_zero_lean.yaml"},
+      {"trajectory_robot_negative_mass", req + "{src}/config/requests/rest_to_rest.yaml --robot {dir}/robot_negative_mass.yaml", 2, "robot_negative_mass.yaml"},
+      {"trajectory_robot_nan", req + "{src}/config/requests/rest_to_rest.yaml --robot {dir}/robot_nan.yaml", 2, "robot_nan.yaml"},
+      {"trajectory_robot_wrong_type", req + "{src}/config/requests/rest_to_rest.yaml --robot {dir}/robot_text.yaml", 2, "robot_text.yaml"},
+      // map
+      {"map_missing", "map --svg {out} --map {dir}/nope.yaml", 2, "nope.yaml"},
+      {"map_empty_yaml", "map --svg {out} --map {dir}/empty.yaml", 2, "empty.yaml"},
+      {"map_malformed_yaml", "map --svg {out} --map {dir}/malformed.yaml", 2, "malformed.yaml"},
+      {"map_negative_resolution", "map --svg {out} --map {dir}/map_negative_resolution.yaml", 2, "map_negative_resolution.yaml"},
+      {"map_missing_image", "map --svg {out} --map {dir}/map_missing_image.yaml", 2, "nowhere.pgm"},
+      {"map_truncated_pgm", "map --svg {out} --map {dir}/map_truncated_pgm.yaml", 2, "truncated.pgm"},
+      {"map_huge_moving_ai", "map --svg {out} --map {dir}/huge.map", 2, "huge.map"},
+      {"map_negative_moving_ai_resolution", "map --svg {out} --map {src}/tests/fuzz/seeds/fuzz_moving_ai/small.map --resolution -1", 2, "resolution"},
+      {"map_bad_octree", "map --svg {out} --map {dir}/not_an_octree.bt", 2, "not_an_octree.bt"},
+      {"map_inverted_height_band", "map --svg {out} --map {src}/tests/fuzz/seeds/fuzz_octomap/small.bt --height-band 2,1", 2, "--height-band"},
+      {"map_nan_height_band", "map --svg {out} --map {src}/tests/fuzz/seeds/fuzz_octomap/small.bt --height-band nan,1", 2, "--height-band"},
+      // simulate
+      {"simulate_missing_trajectory", "simulate --out {out} --trajectory {dir}/nope.csv", 2, "nope.csv"},
+      {"simulate_empty_csv", "simulate --out {out} --trajectory {dir}/empty.csv", 2, "empty.csv"},
+      {"simulate_malformed_csv", "simulate --out {out} --trajectory {dir}/malformed.csv", 2, "malformed.csv"},
+      {"simulate_nan_csv", "simulate --out {out} --trajectory {dir}/nan.csv", 2, "nan.csv"},
+      {"simulate_non_increasing_times", "simulate --out {out} --trajectory {dir}/backwards.csv", 2, "backwards.csv"},
+      {"simulate_nan_push", "simulate --out {out} --trajectory {good_csv} --push nan,0,0", 2, "--push"},
+      {"simulate_unknown_controller", "simulate --out {out} --trajectory {good_csv} --controller magic", 2, "--controller"},
+      {"simulate_negative_noise", "simulate --out {out} --trajectory {good_csv} --imu-noise-deg -1", 2, "--imu-noise-deg"},
+      {"simulate_bad_map", "simulate --out {out} --trajectory {good_csv} --map {dir}/empty.yaml", 2, "empty.yaml"},
+      // recover
+      {"recover_nan_lean", "recover --out {out} --lean-deg nan,0 --velocity 0,0", 2, "--lean-deg"},
+      {"recover_infinite_velocity", "recover --out {out} --lean-deg 0,0 --velocity inf,0", 2, "--velocity"},
+      {"recover_negative_duration", "recover --out {out} --lean-deg 1,0 --velocity 0.5,0 --duration -1", 2, "--duration"},
+      {"recover_zero_dt", "recover --out {out} --lean-deg 1,0 --velocity 0.5,0 --dt 0", 2, "--dt"},
+      {"recover_past_the_emergency_limit", "recover --out {out} --lean-deg 15,0 --velocity 0,0", 1, "emergency"},
+      // primitives
+      {"primitives_missing_lattice", "primitives --out {out} --lattice {dir}/nope.yaml", 2, "nope.yaml"},
+      {"primitives_negative_resolution", "primitives --out {out} --lattice {dir}/lattice_negative_resolution.yaml", 2, "lattice_negative_resolution.yaml"},
+      {"primitives_nan_speed", "primitives --out {out} --lattice {dir}/lattice_nan_speed.yaml", 2, "lattice_nan_speed.yaml"},
+      {"primitives_zero_lean_limit", "primitives --out {out} --lattice {dir}/lattice_zero_lean.yaml", 2, "lattice_zero_lean.yaml"},
+      {"primitives_bad_robot", "primitives --out {out} --robot {dir}/robot_zero_lean.yaml", 2, "robot_zero_lean.yaml"},
+      // plan
+      {"plan_missing_map", "plan --out {out} --map {dir}/nope.yaml --start 1,1 --goal 2,2", 2, "nope.yaml"},
+      {"plan_start_off_the_map", "plan --out {out} --map {map} --start -5,2 --goal 11,9.5", 2, "--start"},
+      {"plan_goal_off_the_map", "plan --out {out} --map {map} --start 2.5,2 --goal 11,99", 2, "--goal"},
+      {"plan_goal_in_an_obstacle", "plan --out {out} --map {map} --start 2.5,2 --goal 7.6,4.0", 1, "goal is in collision"},
+      {"plan_start_in_an_obstacle", "plan --out {out} --map {map} --start 7.6,4.0 --goal 2.5,2", 1, "start is in collision"},
+      {"plan_nan_start", "plan --out {out} --map {map} --start nan,2 --goal 11,9.5", 2, "--start"},
+      {"plan_negative_budget", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --time-budget-ms -5", 2, "--time-budget-ms"},
+      {"plan_malformed_library", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --primitives {dir}/library_malformed.yaml", 2, "library_malformed.yaml"},
+      {"plan_conflicting_options", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --planner ompl-rrtconnect --anytime", 2, "--anytime"},
+      {"plan_bad_robot", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --robot {dir}/robot_nan.yaml", 2, "robot_nan.yaml"},
+      // run
+      {"run_map_without_start", "run --out-dir {out} --map {map} --goal 11,9.5", 2, "--start"},
+      {"run_start_off_the_map", "run --out-dir {out} --map {map} --start -5,2 --goal 11,9.5", 2, "--start"},
+      {"run_goal_in_an_obstacle", "run --out-dir {out} --map {map} --start 2.5,2 --goal 7.6,4.0", 1, "goal is in collision"},
+      {"run_missing_map", "run --out-dir {out} --map {dir}/nope.yaml --start 1,1 --goal 2,2", 2, "nope.yaml"},
+      {"run_bad_push", "run --out-dir {out} --push 1,2", 2, "--push"},
+      {"run_feedforward_cannot_replan", "run --out-dir {out} --controller feedforward", 2, "--controller"},
+      {"run_bad_robot", "run --out-dir {out} --robot {dir}/robot_negative_mass.yaml", 2, "robot_negative_mass.yaml"},
+  };
+}
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name << ": flatnav " << c.args; }
+
+class BadInputTable : public ::testing::TestWithParam<BadCase> {};
+
+bool sanitized() {
+#if defined(__SANITIZE_ADDRESS__)
+  return true;
+#else
+  return false;
+#endif
+}
+
+TEST_P(BadInputTable, ExitsWithOneLineNamingTheCauseAndWritesNothing) {
+  const BadCase& c = GetParam();
+  const fs::path out = work_dir() / ("out_" + c.name);
+  fs::remove_all(out);
+  static const fs::path good_csv = [] {
+    const fs::path p = work_dir() / "good.csv";
+    flatnav("trajectory --request " FLATNAV_SOURCE_DIR "/config/requests/rest_to_rest.yaml --out " + p.string());
+    return p;
+  }();
+  std::string args = expand(c.args, "{dir}", bad_files().string());
+  args = expand(args, "{out}", out.string());
+  args = expand(args, "{map}", FLATNAV_SOURCE_DIR "/config/maps/depot.yaml");
+  args = expand(args, "{src}", FLATNAV_SOURCE_DIR);
+  args = expand(args, "{good_csv}", good_csv.string());
+  const auto begin = std::chrono::steady_clock::now();
+  const CliRun r = flatnav(args);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  EXPECT_EQ(r.exit_code, c.exit_code) << args << "\n" << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(c.names), std::string::npos) << "stderr should name '" << c.names << "': " << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "partial output " << out;
+  if (!sanitized()) {
+    EXPECT_LT(seconds, 1.0) << args;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryCommand, BadInputTable, ::testing::ValuesIn(table()),
+                         [](const auto& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace flatnav
