@@ -201,6 +201,9 @@ class LatticeSearch {
     for (int i = 0; i < static_cast<int>(library.primitives.size()); ++i) {
       const Primitive& p = library.primitives[i];
       by_start_[velocity_index(velocities_, p.start_velocity_mps)].push_back(i);
+      // Smoothness: the time a lean-limited acceleration takes for the primitive's change of velocity.
+      const double dv = std::hypot(p.end_velocity_mps[0] - p.start_velocity_mps[0], p.end_velocity_mps[1] - p.start_velocity_mps[1]);
+      smoothness_s_.push_back(options.smoothness_weight * dv / (k.gravity_mps2 * std::tan(library.lattice.lean_limit_rad)));
       speeds_.push_back(std::max(std::hypot(p.start_velocity_mps[0], p.start_velocity_mps[1]),
                                  std::hypot(p.end_velocity_mps[0], p.end_velocity_mps[1])));
       steps_.push_back({std::lround(p.displacement_m[0] / res_), std::lround(p.displacement_m[1] / res_),
@@ -343,7 +346,7 @@ class LatticeSearch {
       if (check.min_clearance_m < braking_m) continue;
       const double margin = options_.clearance_margin_m;
       const double penalty = margin > 0.0 ? std::max(0.0, (margin - check.min_clearance_m) / margin) : 0.0;
-      const double g = g0 + p.cost * (1.0 + options_.clearance_weight * penalty);
+      const double g = g0 + p.cost * (1.0 + options_.clearance_weight * penalty) + smoothness_s_[id];
       if (it != nodes_.end() && g >= it->second.g) continue;
       NodeInfo& n = it != nodes_.end() ? it->second : nodes_[next.packed()];
       const bool was_closed = n.closed;
@@ -406,6 +409,7 @@ class LatticeSearch {
   std::vector<std::vector<int>> by_start_;
   std::vector<NodeKey> steps_;  // per primitive: its lattice displacement and end velocity
   std::vector<double> speeds_;  // per primitive: the larger of its end speeds
+  std::vector<double> smoothness_s_;  // per primitive: its smoothness cost, s
   std::unordered_map<std::uint64_t, NodeInfo> nodes_;
   std::unordered_map<std::uint64_t, PlanarSegment> first_segments_;
   std::unordered_map<std::uint64_t, std::optional<std::optional<PlanarSegment>>> goal_connections_;

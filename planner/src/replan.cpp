@@ -71,7 +71,8 @@ Rejoin rejoin_plan(const FlatConstants& k, const ClearanceField& field, double f
   Rejoin normal = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, x, y, limits, options);
   if (normal.ok || !(options.emergency_lean_limit_rad > limits.lean_limit_rad)) return normal;
   Rejoin emergency = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, x, y,
-                                   {options.emergency_lean_limit_rad, limits.speed_limit_mps}, options);
+                                   {options.emergency_lean_limit_rad, limits.speed_limit_mps * options.emergency_speed_factor},
+                                   options);
   emergency.emergency = emergency.ok;
   emergency.candidates += normal.candidates;
   return emergency;

@@ -38,7 +38,8 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
     EXPECT_LE(max_combined_lean_rad(first, kCmu.gravity_mps2),
               (r.emergency ? kRobot.emergency_lean_limit_rad : kRobot.lean_limit_rad) * (1 + 1e-6));
     emergencies += r.emergency;
-    EXPECT_LE(max_speed_mps(first, kCmu), std::max(kRobot.speed_limit_mps, std::hypot(x.v_mps, y.v_mps)) * (1 + 1e-3));
+    const double speed_limit = kRobot.speed_limit_mps * (r.emergency ? options.emergency_speed_factor : 1.0);
+    EXPECT_LE(max_speed_mps(first, kCmu), std::max(speed_limit, std::hypot(x.v_mps, y.v_mps)) * (1 + 1e-3));
     // The rest is the old plan: same end, later by the reported delay.
     const auto end = sample_trajectory(kCmu, r.chain, 0.01).back();
     EXPECT_NEAR(end.x.x_m, 10.0, 1e-8);

@@ -39,6 +39,10 @@ struct PlannerOptions {
                                      ///< regenerated segment reaches the exact goal); for a moving goal at
                                      ///< least its speed x 1 s, from lattice velocities within 0.35 m/s of its own.
   bool smooth = true;                ///< Re-time the keyframes as one chain (else: the primitives as they are).
+  /// Smoothness cost: each primitive also costs weight x |v_end - v_start| / (g tan(lean limit)), the
+  /// time a lean-limited acceleration takes for its change of velocity (turns and speed changes cost,
+  /// zig-zags most). Costs stay >= durations, so the heuristic stays admissible.
+  double smoothness_weight = 0.1;
   /// Clearance cost, like Nav2's inflation: a primitive whose footprint clearance c falls below the
   /// margin costs duration x (1 + weight x (margin - c) / margin): plans keep off walls where there
   /// is room (a push near a wall has room to be absorbed), and still pass where there is not.

@@ -20,6 +20,9 @@ struct RejoinOptions {
   /// When no keyframe can be rejoined within the normal lean limit (a hard push), try again within
   /// this one (the robot's emergency limit); 0: do not.
   double emergency_lean_limit_rad = 0.0;
+  /// ... and then the speed may pass its limit by this factor for the rejoining segment (a plan that
+  /// cruises at the limit cannot be caught up with otherwise).
+  double emergency_speed_factor = 1.15;
 };
 
 struct Rejoin {
