@@ -5,7 +5,7 @@
 #include <random>
 
 #include "flatnav/maps/collision.hpp"
-#include "flatnav/planner/ompl_planner.hpp"
+#include "flatnav/planner/ompl_keyframes.hpp"
 #include "flatnav/planner/replan.hpp"
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"

@@ -5,7 +5,7 @@
 
 #include "common.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
-#include "flatnav/planner/ompl_planner.hpp"
+#include "flatnav/planner/ompl_keyframes.hpp"
 #include "flatnav/primitives/io/input_error.hpp"
 #include "flatnav/primitives/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/io/trajectory_csv.hpp"

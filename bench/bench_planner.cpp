@@ -15,7 +15,7 @@
 #include "flatnav/maps/distance_field.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
-#include "flatnav/planner/ompl_planner.hpp"
+#include "flatnav/planner/ompl_keyframes.hpp"
 #include <ompl/util/Console.h>
 #include "flatnav/primitives/io/primitive_library_yaml.hpp"
 
