@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <queue>
 #include <unordered_map>
 
@@ -198,16 +199,23 @@ class LatticeSearch {
     }
     nodes_.reserve(1 << 16);
     by_start_.resize(velocities_.size());
+    // Primitive velocities are lattice velocities: look them up exactly (the nearest one otherwise).
+    std::map<std::array<double, 2>, int> exact;
+    for (int i = 0; i < static_cast<int>(velocities_.size()); ++i) exact.emplace(velocities_[i], i);
+    auto index_of = [&](const std::array<double, 2>& v) {
+      const auto it = exact.find(v);
+      return it != exact.end() ? it->second : velocity_index(velocities_, v);
+    };
     for (int i = 0; i < static_cast<int>(library.primitives.size()); ++i) {
       const Primitive& p = library.primitives[i];
-      by_start_[velocity_index(velocities_, p.start_velocity_mps)].push_back(i);
+      by_start_[index_of(p.start_velocity_mps)].push_back(i);
       // Smoothness: the time a lean-limited acceleration takes for the primitive's change of velocity.
       const double dv = std::hypot(p.end_velocity_mps[0] - p.start_velocity_mps[0], p.end_velocity_mps[1] - p.start_velocity_mps[1]);
       smoothness_s_.push_back(options.smoothness_weight * dv / (k.gravity_mps2 * std::tan(library.lattice.lean_limit_rad)));
       speeds_.push_back(std::max(std::hypot(p.start_velocity_mps[0], p.start_velocity_mps[1]),
                                  std::hypot(p.end_velocity_mps[0], p.end_velocity_mps[1])));
       steps_.push_back({std::lround(p.displacement_m[0] / res_), std::lround(p.displacement_m[1] / res_),
-                        velocity_index(velocities_, p.end_velocity_mps)});
+                        index_of(p.end_velocity_mps)});
     }
   }
 
