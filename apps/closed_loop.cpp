@@ -22,6 +22,13 @@ constexpr double kSettle_s = 0.5;              // after a stop, before planning 
 constexpr double kSettledSpeed_mps = 0.05;     // ... once this slow,
 constexpr double kMaxSettle_s = 3.0;           // or this long after the stop
 constexpr double kMinReplanGap_s = 0.3;
+constexpr double kEmergencyMargin_rad = 0.026;  // 1.5 degrees: the balancer overshoots an emergency stop by about that
+
+/// What emergency stops and rejoins are planned to: under the emergency limit by the tracking overshoot,
+/// so the executed lean stays within it.
+double emergency_plan_limit(const RobotModel& robot) {
+  return std::max(robot.lean_limit_rad, robot.emergency_lean_limit_rad - kEmergencyMargin_rad);
+}
 
 double ms_since(Clock::time_point begin) {
   return std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
@@ -45,12 +52,12 @@ StoppingTrajectory checked_stop(const NavigationWorld& w, const Measured& m, dou
   auto clear = [&](const PlanarSegment& segment) {
     return check_collision(w.field(), Chain{{segment}, t_s}, k, w.planning_radius_m()).collision_free;
   };
-  const StoppingTrajectory normal = stopping_trajectory(k, m.x, m.y, robot.lean_limit_rad, robot.emergency_lean_limit_rad);
+  const StoppingTrajectory normal = stopping_trajectory(k, m.x, m.y, robot.lean_limit_rad, emergency_plan_limit(robot));
   if (normal.status == SolveStatus::kOk && clear(normal.segment)) return normal;
   StoppingTrajectory straight = normal;
   if (!normal.emergency) {
     StoppingTrajectory emergency =
-        stopping_trajectory(k, m.x, m.y, robot.emergency_lean_limit_rad, robot.emergency_lean_limit_rad);
+        stopping_trajectory(k, m.x, m.y, emergency_plan_limit(robot), emergency_plan_limit(robot));
     emergency.emergency = true;
     if (emergency.status == SolveStatus::kOk && clear(emergency.segment)) return emergency;
     if (emergency.status == SolveStatus::kOk) straight = emergency;
@@ -65,10 +72,10 @@ StoppingTrajectory checked_stop(const NavigationWorld& w, const Measured& m, dou
       for (int i = 0; i < 8; ++i) {
         const double a = M_PI / 4 * i;
         const Keyframe to = keyframe_at_state(0.0, {ex.x_m + ring_m * std::cos(a), 0, 0, 0, 0}, {ey.x_m + ring_m * std::sin(a), 0, 0, 0, 0});
-        const StretchResult r = stretch_to_lean_limit(k, planar_problem(from, to), end, robot.emergency_lean_limit_rad);
+        const StretchResult r = stretch_to_lean_limit(k, planar_problem(from, to), end, emergency_plan_limit(robot));
         if (r.status != SolveStatus::kOk || !clear(r.segment)) continue;
         if (best.status != SolveStatus::kOk || r.segment.duration_s() < best.segment.duration_s()) {
-          best = {SolveStatus::kOk, r.segment, robot.emergency_lean_limit_rad, true};
+          best = {SolveStatus::kOk, r.segment, emergency_plan_limit(robot), true};
         }
       }
       if (best.status == SolveStatus::kOk) return best;
@@ -80,8 +87,8 @@ StoppingTrajectory checked_stop(const NavigationWorld& w, const Measured& m, dou
   StoppingTrajectory best;
   double best_lean = 1e300;
   for (double duration_s : {1.0, 1.5, 2.0, 3.0, 4.0}) {
-    StoppingTrajectory s = stopping_trajectory(k, m.x, m.y, robot.emergency_lean_limit_rad,
-                                               robot.emergency_lean_limit_rad, duration_s);
+    StoppingTrajectory s = stopping_trajectory(k, m.x, m.y, emergency_plan_limit(robot),
+                                               emergency_plan_limit(robot), duration_s);
     if (s.status != SolveStatus::kOk) continue;
     const double lean = max_combined_lean_rad(s.segment, k.gravity_mps2) + (clear(s.segment) ? 0.0 : 10.0);
     if (lean < best_lean) best_lean = lean, best = s, best.emergency = true;
@@ -155,7 +162,7 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
   Response out;
   out.replan = {t_s, {m.x.x_m, m.y.x_m}};
   RejoinOptions rejoin_options;
-  rejoin_options.emergency_lean_limit_rad = robot.emergency_lean_limit_rad;
+  rejoin_options.emergency_lean_limit_rad = emergency_plan_limit(robot);
   const Rejoin rejoin = rejoin_plan(world.constants(), world.field(), world.planning_radius_m(), plan, t_s, m.x, m.y,
                                     {robot.lean_limit_rad, robot.speed_limit_mps}, rejoin_options);
   if (rejoin.ok) {
