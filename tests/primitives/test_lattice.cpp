@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "flatnav/primitives/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
@@ -132,6 +133,31 @@ TEST(Lattice, LatticeFilesAreValidated) {
   EXPECT_NE(error("speeds_mps: [0, 2.0]\n").find("speed limit"), std::string::npos);
   EXPECT_NE(error("directions: 2.5\n").find("whole"), std::string::npos);
   EXPECT_NE(error("colour: red\n").find("unknown key"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace flatnav
+
+namespace flatnav {
+namespace {
+
+TEST(Lattice, LibraryFuzzFindingsAreInputErrors) {
+  // From scripts/fuzz.sh: a library without its `lattice` key made yaml-cpp throw InvalidNode (not an
+  // InputError) out of the reader. Missing sections are now reported, and any yaml-cpp exception
+  // left becomes an InputError naming the file.
+  for (const auto& entry : std::filesystem::directory_iterator(FLATNAV_SOURCE_DIR "/tests/fuzz/regressions")) {
+    if (entry.path().filename().string().rfind("library", 0) != 0) continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_THROW((void)read_library_yaml(entry.path().string()), InputError);
+  }
+  const std::string no_lattice = "format: flatnav-primitives/1\nrobot: {}\nprimitives: []\n";
+  try {
+    (void)parse_library_yaml(no_lattice, "lib.yaml");
+    ADD_FAILURE() << "accepted a library without a lattice";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lattice"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("lib.yaml"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -91,38 +91,40 @@ PgmImage parse_pgm(const std::string& bytes, const std::string& source) {
 }
 
 MapServerSpec parse_map_server_yaml(const std::string& text, const std::string& yaml_path) {
-  const YAML::Node root = io::parse_yaml_map(text, yaml_path);
-  io::reject_unknown_keys(root, {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"},
-                          yaml_path, "");
-  const YAML::Node image_node = root["image"];
-  if (!image_node.IsDefined() || !image_node.IsScalar()) throw InputError(yaml_path, "image is missing");
-  const auto resolution = io::optional_number(root, "resolution", yaml_path, "");
-  if (!resolution) throw InputError(yaml_path, "resolution is missing");
-  if (*resolution <= 0.0) throw InputError(yaml_path, "resolution must be positive");
-  const YAML::Node origin = root["origin"];
-  double origin_xy[2] = {0.0, 0.0};
-  if (origin.IsDefined()) {
-    if (!origin.IsSequence() || origin.size() < 2 || origin.size() > 3) {
-      throw InputError(yaml_path, "origin must be [x, y, yaw]");
+  return io::guard_yaml(yaml_path, [&] {
+    const YAML::Node root = io::parse_yaml_map(text, yaml_path);
+    io::reject_unknown_keys(root, {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"},
+                            yaml_path, "");
+    const YAML::Node image_node = root["image"];
+    if (!image_node.IsDefined() || !image_node.IsScalar()) throw InputError(yaml_path, "image is missing");
+    const auto resolution = io::optional_number(root, "resolution", yaml_path, "");
+    if (!resolution) throw InputError(yaml_path, "resolution is missing");
+    if (*resolution <= 0.0) throw InputError(yaml_path, "resolution must be positive");
+    const YAML::Node origin = root["origin"];
+    double origin_xy[2] = {0.0, 0.0};
+    if (origin.IsDefined()) {
+      if (!origin.IsSequence() || origin.size() < 2 || origin.size() > 3) {
+        throw InputError(yaml_path, "origin must be [x, y, yaw]");
+      }
+      for (int i = 0; i < 2; ++i) origin_xy[i] = io::to_finite_number(origin[i], yaml_path, "origin");
+      if (origin.size() == 3 && io::to_finite_number(origin[2], yaml_path, "origin yaw") != 0.0) {
+        throw InputError(yaml_path, "rotated maps (origin yaw != 0) are not supported");
+      }
     }
-    for (int i = 0; i < 2; ++i) origin_xy[i] = io::to_finite_number(origin[i], yaml_path, "origin");
-    if (origin.size() == 3 && io::to_finite_number(origin[2], yaml_path, "origin yaw") != 0.0) {
-      throw InputError(yaml_path, "rotated maps (origin yaw != 0) are not supported");
+    const double occupied = threshold(root, "occupied_thresh", 0.65, yaml_path);
+    const double free = threshold(root, "free_thresh", 0.196, yaml_path);
+    if (free > occupied) throw InputError(yaml_path, "free_thresh must not exceed occupied_thresh");
+    const auto negate_number = io::optional_number(root, "negate", yaml_path, "");
+    const bool negate = negate_number.value_or(0.0) != 0.0;
+    MapServerSpec spec{image_node.Scalar(), *resolution, origin_xy[0], origin_xy[1], negate, occupied, free, "trinary"};
+    if (const YAML::Node m = root["mode"]; m.IsDefined()) {
+      spec.mode = m.IsScalar() ? m.Scalar() : "";
+      if (spec.mode != "trinary" && spec.mode != "scale" && spec.mode != "raw") {
+        throw InputError(yaml_path, "mode must be trinary, scale or raw");
+      }
     }
-  }
-  const double occupied = threshold(root, "occupied_thresh", 0.65, yaml_path);
-  const double free = threshold(root, "free_thresh", 0.196, yaml_path);
-  if (free > occupied) throw InputError(yaml_path, "free_thresh must not exceed occupied_thresh");
-  const auto negate_number = io::optional_number(root, "negate", yaml_path, "");
-  const bool negate = negate_number.value_or(0.0) != 0.0;
-  MapServerSpec spec{image_node.Scalar(), *resolution, origin_xy[0], origin_xy[1], negate, occupied, free, "trinary"};
-  if (const YAML::Node m = root["mode"]; m.IsDefined()) {
-    spec.mode = m.IsScalar() ? m.Scalar() : "";
-    if (spec.mode != "trinary" && spec.mode != "scale" && spec.mode != "raw") {
-      throw InputError(yaml_path, "mode must be trinary, scale or raw");
-    }
-  }
-  return spec;
+    return spec;
+  });
 }
 
 OccupancyGrid read_map_server(const std::string& yaml_path) {

@@ -50,7 +50,7 @@ std::string lattice_yaml(const LatticeConfig& c) {
 }
 
 LatticeConfig lattice_from(const YAML::Node& map, const std::string& source, LatticeConfig c) {
-  if (!map.IsMap()) throw InputError(source, "lattice must be a map");
+  if (!map.IsDefined() || !map.IsMap()) throw InputError(source, "lattice must be a map");
   io::reject_unknown_keys(map,
                           {"resolution_m", "speeds_mps", "directions", "durations_s", "rest_steps_m", "lean_limit_deg",
                            "speed_limit_mps"},
@@ -120,26 +120,30 @@ std::string library_to_yaml(const RobotModel& robot, const PrimitiveLibrary& lib
 }
 
 LibraryFile parse_library_yaml(const std::string& text, const std::string& source) {
-  const YAML::Node root = io::parse_yaml_map(text, source);
-  io::reject_unknown_keys(root, {"format", "robot", "lattice", "primitives"}, source, "");
-  const YAML::Node format = root["format"];
-  if (!format.IsDefined() || !format.IsScalar() || format.Scalar() != kFormat) {
-    throw InputError(source, std::string("not a primitive library (format must be ") + kFormat + ")");
-  }
-  if (!root["robot"].IsMap()) throw InputError(source, "robot must be a map of parameters");
-  LibraryFile file;
-  file.robot = parse_robot_yaml(YAML::Dump(root["robot"]), source);
-  file.library.lattice = lattice_from(root["lattice"], source, default_lattice(file.robot));
-  const YAML::Node primitives = root["primitives"];
-  if (!primitives.IsDefined() || !primitives.IsSequence()) throw InputError(source, "primitives must be a list");
-  for (std::size_t i = 0; i < primitives.size(); ++i) file.library.primitives.push_back(primitive_from(primitives[i], i, source));
-  return file;
+  return io::guard_yaml(source, [&] {
+    const YAML::Node root = io::parse_yaml_map(text, source);
+    io::reject_unknown_keys(root, {"format", "robot", "lattice", "primitives"}, source, "");
+    const YAML::Node format = root["format"];
+    if (!format.IsDefined() || !format.IsScalar() || format.Scalar() != kFormat) {
+      throw InputError(source, std::string("not a primitive library (format must be ") + kFormat + ")");
+    }
+    if (!root["robot"].IsDefined() || !root["robot"].IsMap()) throw InputError(source, "robot must be a map of parameters");
+    LibraryFile file;
+    file.robot = parse_robot_yaml(YAML::Dump(root["robot"]), source);
+    file.library.lattice = lattice_from(root["lattice"], source, default_lattice(file.robot));
+    const YAML::Node primitives = root["primitives"];
+    if (!primitives.IsDefined() || !primitives.IsSequence()) throw InputError(source, "primitives must be a list");
+    for (std::size_t i = 0; i < primitives.size(); ++i) file.library.primitives.push_back(primitive_from(primitives[i], i, source));
+    return file;
+  });
 }
 
 LibraryFile read_library_yaml(const std::string& path) { return parse_library_yaml(io::read_text_file(path), path); }
 
 LatticeConfig parse_lattice_yaml(const std::string& text, const std::string& source, const RobotModel& robot) {
-  return lattice_from(io::parse_yaml_map(text, source), source, default_lattice(robot));
+  return io::guard_yaml(source, [&] {
+    return lattice_from(io::parse_yaml_map(text, source), source, default_lattice(robot));
+  });
 }
 
 LatticeConfig read_lattice_yaml(const std::string& path, const RobotModel& robot) {

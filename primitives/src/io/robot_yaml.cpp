@@ -49,28 +49,30 @@ void read_angle(const YAML::Node& root, const std::string& base, double RobotMod
 }  // namespace
 
 RobotModel parse_robot_yaml(const std::string& text, const std::string& source) {
-  const YAML::Node root = io::parse_yaml_map(text, source);
-  io::reject_unknown_keys(root,
-                      {"name", "ball_radius_m", "ball_mass_kg", "ball_inertia_kgm2", "body_mass_kg",
-                       "body_inertia_kgm2", "body_com_height_m", "gravity_mps2", "footprint_radius_m",
-                       "lean_limit_rad", "lean_limit_deg", "emergency_lean_limit_rad", "emergency_lean_limit_deg",
-                       "speed_limit_mps", "control_rate_hz", "viscous_friction_nms", "coulomb_friction_nm",
-                       "height_m", "max_torque_nm", "balancer_bandwidth_radps", "position_bandwidth_radps",
-                       "position_damping_ratio", "inverse_dynamics_bandwidth_radps"},
-                      source, "");
-  RobotModel model;
-  for (const Field& field : kFields) {
-    const std::string key = field.key;
-    if (key == "lean_limit_rad" || key == "emergency_lean_limit_rad") continue;
-    const YAML::Node node = root[field.key];
-    if (!node.IsDefined()) continue;
-    if (node.IsNull()) throw InputError(source, key + " has no value");
-    model.*field.member = io::to_finite_number(node, source, key);
-  }
-  read_angle(root, "lean_limit", &RobotModel::lean_limit_rad, model, source);
-  read_angle(root, "emergency_lean_limit", &RobotModel::emergency_lean_limit_rad, model, source);
-  if (const std::string problem = model.validate(); !problem.empty()) throw InputError(source, problem);
-  return model;
+  return io::guard_yaml(source, [&] {
+    const YAML::Node root = io::parse_yaml_map(text, source);
+    io::reject_unknown_keys(root,
+                        {"name", "ball_radius_m", "ball_mass_kg", "ball_inertia_kgm2", "body_mass_kg",
+                         "body_inertia_kgm2", "body_com_height_m", "gravity_mps2", "footprint_radius_m",
+                         "lean_limit_rad", "lean_limit_deg", "emergency_lean_limit_rad", "emergency_lean_limit_deg",
+                         "speed_limit_mps", "control_rate_hz", "viscous_friction_nms", "coulomb_friction_nm",
+                         "height_m", "max_torque_nm", "balancer_bandwidth_radps", "position_bandwidth_radps",
+                         "position_damping_ratio", "inverse_dynamics_bandwidth_radps"},
+                        source, "");
+    RobotModel model;
+    for (const Field& field : kFields) {
+      const std::string key = field.key;
+      if (key == "lean_limit_rad" || key == "emergency_lean_limit_rad") continue;
+      const YAML::Node node = root[field.key];
+      if (!node.IsDefined()) continue;
+      if (node.IsNull()) throw InputError(source, key + " has no value");
+      model.*field.member = io::to_finite_number(node, source, key);
+    }
+    read_angle(root, "lean_limit", &RobotModel::lean_limit_rad, model, source);
+    read_angle(root, "emergency_lean_limit", &RobotModel::emergency_lean_limit_rad, model, source);
+    if (const std::string problem = model.validate(); !problem.empty()) throw InputError(source, problem);
+    return model;
+  });
 }
 
 RobotModel read_robot_yaml(const std::string& path) { return parse_robot_yaml(io::read_text_file(path), path); }

@@ -42,50 +42,52 @@ Keyframe read_keyframe(const YAML::Node& node, std::size_t index, bool needs_tim
 }  // namespace
 
 TrajectoryRequest parse_trajectory_request(const std::string& text, const std::string& source) {
-  const YAML::Node root = io::parse_yaml_map(text, source);
-  io::reject_unknown_keys(root, {"lean_limit_deg", "lean_limit_rad", "keyframes", "auto_time", "smoothness_weight"},
-                          source, "");
-  TrajectoryRequest request;
-  const auto deg = io::optional_number(root, "lean_limit_deg", source, "");
-  const auto rad = io::optional_number(root, "lean_limit_rad", source, "");
-  if (deg && rad) throw InputError(source, "give lean_limit_deg or lean_limit_rad, not both");
-  if (deg) request.lean_limit_rad = *deg * kDegToRad;
-  if (rad) request.lean_limit_rad = *rad;
-  if (request.lean_limit_rad && !(*request.lean_limit_rad > 0.0 && *request.lean_limit_rad < M_PI / 4)) {
-    throw InputError(source, "the lean limit must be positive and below 45 degrees");
-  }
-  if (const YAML::Node auto_time = root["auto_time"]; auto_time.IsDefined()) {
-    if (!auto_time.IsScalar() || (auto_time.Scalar() != "true" && auto_time.Scalar() != "false")) {
-      throw InputError(source, "auto_time must be true or false");
+  return io::guard_yaml(source, [&] {
+    const YAML::Node root = io::parse_yaml_map(text, source);
+    io::reject_unknown_keys(root, {"lean_limit_deg", "lean_limit_rad", "keyframes", "auto_time", "smoothness_weight"},
+                            source, "");
+    TrajectoryRequest request;
+    const auto deg = io::optional_number(root, "lean_limit_deg", source, "");
+    const auto rad = io::optional_number(root, "lean_limit_rad", source, "");
+    if (deg && rad) throw InputError(source, "give lean_limit_deg or lean_limit_rad, not both");
+    if (deg) request.lean_limit_rad = *deg * kDegToRad;
+    if (rad) request.lean_limit_rad = *rad;
+    if (request.lean_limit_rad && !(*request.lean_limit_rad > 0.0 && *request.lean_limit_rad < M_PI / 4)) {
+      throw InputError(source, "the lean limit must be positive and below 45 degrees");
     }
-    request.auto_time = auto_time.Scalar() == "true";
-  }
-  request.smoothness_weight = io::optional_number(root, "smoothness_weight", source, "");
-  if (request.smoothness_weight && *request.smoothness_weight < 0.0) {
-    throw InputError(source, "smoothness_weight must not be negative");
-  }
-  const YAML::Node keyframes = root["keyframes"];
-  if (!keyframes.IsDefined() || keyframes.IsNull()) throw InputError(source, "keyframes is missing");
-  if (!keyframes.IsSequence()) throw InputError(source, "keyframes must be a list");
-  for (std::size_t i = 0; i < keyframes.size(); ++i) {
-    request.keyframes.push_back(read_keyframe(keyframes[i], i, i == 0 || !request.auto_time, source));
-  }
-  if (request.keyframes.size() < 2) throw InputError(source, "at least two keyframes are needed");
-  if (request.auto_time) {
-    for (std::size_t i = 0; i < request.keyframes.size(); ++i) {
-      const auto& axes = request.keyframes[i].axes;
-      if (!axes[0].x_m || !axes[1].x_m) {
-        throw InputError(source, "auto_time needs x: [x, y] at every keyframe (keyframes[" + std::to_string(i) + "])");
+    if (const YAML::Node auto_time = root["auto_time"]; auto_time.IsDefined()) {
+      if (!auto_time.IsScalar() || (auto_time.Scalar() != "true" && auto_time.Scalar() != "false")) {
+        throw InputError(source, "auto_time must be true or false");
+      }
+      request.auto_time = auto_time.Scalar() == "true";
+    }
+    request.smoothness_weight = io::optional_number(root, "smoothness_weight", source, "");
+    if (request.smoothness_weight && *request.smoothness_weight < 0.0) {
+      throw InputError(source, "smoothness_weight must not be negative");
+    }
+    const YAML::Node keyframes = root["keyframes"];
+    if (!keyframes.IsDefined() || keyframes.IsNull()) throw InputError(source, "keyframes is missing");
+    if (!keyframes.IsSequence()) throw InputError(source, "keyframes must be a list");
+    for (std::size_t i = 0; i < keyframes.size(); ++i) {
+      request.keyframes.push_back(read_keyframe(keyframes[i], i, i == 0 || !request.auto_time, source));
+    }
+    if (request.keyframes.size() < 2) throw InputError(source, "at least two keyframes are needed");
+    if (request.auto_time) {
+      for (std::size_t i = 0; i < request.keyframes.size(); ++i) {
+        const auto& axes = request.keyframes[i].axes;
+        if (!axes[0].x_m || !axes[1].x_m) {
+          throw InputError(source, "auto_time needs x: [x, y] at every keyframe (keyframes[" + std::to_string(i) + "])");
+        }
+      }
+      return request;
+    }
+    for (std::size_t i = 1; i < request.keyframes.size(); ++i) {
+      if (!(request.keyframes[i].t_s > request.keyframes[i - 1].t_s)) {
+        throw InputError(source, "keyframe times must increase strictly (keyframes[" + std::to_string(i) + "].t)");
       }
     }
     return request;
-  }
-  for (std::size_t i = 1; i < request.keyframes.size(); ++i) {
-    if (!(request.keyframes[i].t_s > request.keyframes[i - 1].t_s)) {
-      throw InputError(source, "keyframe times must increase strictly (keyframes[" + std::to_string(i) + "].t)");
-    }
-  }
-  return request;
+  });
 }
 
 TrajectoryRequest read_trajectory_request(const std::string& path) {

@@ -32,4 +32,15 @@ std::optional<double> optional_number(const YAML::Node& map, const char* key, co
 /// Decimal text of a number that reads back to the same double.
 std::string format_number(double value);
 
+/// Runs a reader body, turning any yaml-cpp exception that escapes it (e.g. InvalidNode from a
+/// missing key) into an InputError naming `source`: readers throw nothing else.
+template <typename Body>
+auto guard_yaml(const std::string& source, Body&& body) -> decltype(body()) {
+  try {
+    return body();
+  } catch (const YAML::Exception& e) {
+    throw InputError(source, "malformed YAML (" + e.msg + ")");
+  }
+}
+
 }  // namespace flatnav::io
