@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "flatnav/maps/collision.hpp"
@@ -44,8 +45,9 @@ bool disturbed(const std::array<AxisState, 2>& ref, const Measured& m, const Tri
          std::hypot(ref[0].lean_rad - m.x.lean_rad, ref[1].lean_rad - m.y.lean_rad) > o.replan_lean_error_rad;
 }
 
-/// The stop from the measured state: at the normal lean limit if that clears the map, else at the
-/// emergency one (shorter), else the one that gets furthest before contact.
+/// The stop from the measured state that clears the map: at the normal lean limit, else at the
+/// emergency one (shorter), else swerving to a point beside the straight stop; when none clears, the
+/// straight stop; when not even the emergency limit holds, the fixed-duration stop leaning least.
 StoppingTrajectory checked_stop(const NavigationWorld& w, const Measured& m, double t_s) {
   const RobotModel& robot = w.robot();
   const FlatConstants& k = w.constants();
@@ -110,10 +112,6 @@ PlanResult plan_from(const NavigationWorld& w, const AxisState& x, const AxisSta
   return fallback;
 }
 
-double footprint_clearance_m(const NavigationWorld& w, const LogRow& row) {
-  return w.field().clearance_lower_bound_m(row.x.x_m, row.y.x_m) - w.robot().footprint_radius_m;
-}
-
 }  // namespace
 
 NavigationWorld::NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library,
@@ -154,6 +152,12 @@ std::vector<TripSpec> random_trips(const NavigationWorld& world, int count, unsi
     trips.push_back(std::move(trip));
   }
   return trips;
+}
+
+double min_footprint_clearance_m(const ClearanceField& field, const std::vector<LogRow>& log, double footprint_radius_m) {
+  double least = std::numeric_limits<double>::infinity();
+  for (const LogRow& row : log) least = std::min(least, field.clearance_lower_bound_m(row.x.x_m, row.y.x_m));
+  return least - footprint_radius_m;
 }
 
 Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_s, const Measured& m) {
@@ -255,8 +259,7 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
   trip.duration_s = sim.time_s();
   const LogRow& last = trip.simulation.log.back();
   trip.final_error_m = std::hypot(last.x.x_m - goal_m[0], last.y.x_m - goal_m[1]);
-  trip.min_clearance_m = 1e300;
-  for (const LogRow& row : trip.simulation.log) trip.min_clearance_m = std::min(trip.min_clearance_m, footprint_clearance_m(world, row));
+  trip.min_clearance_m = min_footprint_clearance_m(world.field(), trip.simulation.log, robot.footprint_radius_m);
   trip.collided = trip.min_clearance_m <= 0.0;
   return trip;
 }

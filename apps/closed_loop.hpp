@@ -37,7 +37,6 @@ class NavigationWorld {
   [[nodiscard]] double setup_ms() const { return setup_ms_; }
   /// Footprint radius plus the tracking margin: what plans are checked with.
   [[nodiscard]] double planning_radius_m() const { return robot_.footprint_radius_m + tracking_margin_m_; }
-  [[nodiscard]] double tracking_margin_m() const { return tracking_margin_m_; }
 
  private:
   RobotModel robot_;
@@ -56,7 +55,7 @@ class NavigationWorld {
 [[nodiscard]] inline PlannerOptions closed_loop_planner_options(const RobotModel& robot = {}) {
   PlannerOptions options;
   options.clearance_margin_m = 0.6;
-  options.braking_decel_mps2 = 9.81 * std::tan(robot.lean_limit_rad);
+  options.braking_decel_mps2 = robot.gravity_mps2 * std::tan(robot.lean_limit_rad);
   return options;
 }
 
@@ -112,6 +111,10 @@ struct Response {
 /// step (see bench_closed_loop).
 [[nodiscard]] Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_s,
                                               const Measured& m);
+
+/// The least footprint clearance over a simulation log, by the clearance field (<= 0: contact).
+[[nodiscard]] double min_footprint_clearance_m(const ClearanceField& field, const std::vector<LogRow>& log,
+                                               double footprint_radius_m);
 
 /// A trip of a randomized campaign.
 struct TripSpec {

@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "flatnav/primitives/io/input_error.hpp"
+#include "flatnav/primitives/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/io/robot_yaml.hpp"
 
 namespace flatnav::apps {
@@ -21,6 +22,14 @@ std::string bundled_file(const std::string& relative_path) {
   }
   const fs::path source = fs::path(FLATNAV_SOURCE_DIR) / "config" / relative_path;
   return fs::exists(source, error) ? source.string() : std::string{};
+}
+
+void require_non_negative(const std::string& option, double value) {
+  if (!std::isfinite(value) || value < 0.0) throw InputError(option, "must be a finite number >= 0");
+}
+
+PrimitiveLibrary load_library(const std::string& path, const RobotModel& robot) {
+  return path.empty() ? generate_library(flat_constants(robot), default_lattice(robot)) : read_library_yaml(path).library;
 }
 
 void require_positive(const std::string& option, double value) {

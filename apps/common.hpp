@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "flatnav/primitives/lattice.hpp"
 #include "flatnav/primitives/robot_model.hpp"
 
 namespace flatnav::apps {
@@ -16,5 +17,11 @@ namespace flatnav::apps {
 
 /// InputError("--name", ...) unless value is finite and positive.
 void require_positive(const std::string& option, double value);
+
+/// InputError("--name", ...) unless value is finite and >= 0.
+void require_non_negative(const std::string& option, double value);
+
+/// The primitive library in `path`, or the default lattice's, generated in memory, when it is empty.
+[[nodiscard]] PrimitiveLibrary load_library(const std::string& path, const RobotModel& robot);
 
 }  // namespace flatnav::apps

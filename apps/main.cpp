@@ -18,6 +18,9 @@
 
 namespace {
 
+constexpr const char* kRobotHelp = "Robot parameter YAML (default: the built-in CMU ballbot)";
+constexpr const char* kPrimitivesHelp = "Primitive library YAML (default: built in memory)";
+
 constexpr int kExitBadInput = 2;
 
 void add_trajectory(CLI::App& app, flatnav::apps::TrajectoryOptions& options) {
@@ -28,7 +31,7 @@ void add_trajectory(CLI::App& app, flatnav::apps::TrajectoryOptions& options) {
   cmd->add_option("--request", options.request_path, "Trajectory request YAML (keyframes, optional lean_limit_deg)")
       ->required();
   cmd->add_option("--out", options.out_path, "Output trajectory CSV")->required();
-  cmd->add_option("--robot", options.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  cmd->add_option("--robot", options.robot_path, kRobotHelp);
   cmd->add_option("--dt", options.dt_s, "Sample step of the CSV in seconds (default: one control period, 0.002)");
   cmd->add_option("--svg", options.svg_path, "Also draw the trajectory (path, position, velocity, lean) as SVG");
 }
@@ -39,7 +42,7 @@ void add_map(CLI::App& app, flatnav::apps::MapOptions& options) {
       "Load a map (ROS map_server .yaml, Moving AI .map, OctoMap .bt/.ot), print a JSON line with its size, cell "
       "counts and largest clearance, and optionally draw it.");
   cmd->add_option("--map", options.map_path, "Map file")->required();
-  cmd->add_option("--robot", options.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  cmd->add_option("--robot", options.robot_path, kRobotHelp);
   cmd->add_option("--svg", options.svg_path, "Draw the map (occupied, unknown, free shaded by clearance) as SVG");
   cmd->add_option("--height-band", options.height_band,
                   "OctoMap only: ZMIN,ZMAX in metres of the slice projected to 2-D (default: 0.1 to the robot's "
@@ -55,7 +58,7 @@ void add_simulate(CLI::App& app, flatnav::apps::SimulateOptions& o) {
   cmd->add_option("--trajectory", o.trajectory_path, "Trajectory CSV (from flatnav trajectory, recover or plan)")
       ->required();
   cmd->add_option("--out", o.out_path, "Simulation log CSV")->required();
-  cmd->add_option("--robot", o.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  cmd->add_option("--robot", o.robot_path, kRobotHelp);
   cmd->add_option("--controller", o.controller, "cascaded (default), inverse-dynamics or feedforward");
   cmd->add_option("--initial-lean-deg", o.initial_lean_deg, "X,Y lean at the first instant, degrees");
   cmd->add_option("--initial-velocity", o.initial_velocity, "VX,VY velocity at the first instant, m/s");
@@ -76,7 +79,7 @@ void add_recover(CLI::App& app, flatnav::apps::RecoverOptions& o) {
   cmd->add_option("--lean-rate-deg", o.lean_rate_deg, "X,Y lean rate now, degrees/s (default 0,0)");
   cmd->add_option("--out", o.out_path, "Output trajectory CSV")->required();
   cmd->add_option("--duration", o.duration_s, "Fixed duration, s (default: the shortest within the lean limit)");
-  cmd->add_option("--robot", o.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  cmd->add_option("--robot", o.robot_path, kRobotHelp);
   cmd->add_option("--dt", o.dt_s, "Sample step of the CSV in seconds (default: one control period)");
   cmd->add_option("--svg", o.svg_path, "Also draw it as SVG");
 }
@@ -88,7 +91,7 @@ void add_primitives(CLI::App& app, flatnav::apps::PrimitivesOptions& o) {
   cmd->add_option("--lattice", o.lattice_path,
                   "Lattice YAML: resolution_m, speeds_mps, directions, durations_s, rest_steps_m, lean_limit_deg, "
                   "speed_limit_mps (default: 0.1 m, 0/0.3/0.6/0.9 of the speed limit, 16 directions)");
-  cmd->add_option("--robot", o.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  cmd->add_option("--robot", o.robot_path, kRobotHelp);
   cmd->add_option("--svg", o.svg_path, "Draw the primitives from each start speed");
 }
 
@@ -100,8 +103,8 @@ void add_plan(CLI::App& app, flatnav::apps::PlanOptions& o) {
   cmd->add_option("--goal", o.goal, "X,Y goal position, m")->required();
   cmd->add_option("--goal-velocity", o.goal_velocity, "VX,VY velocity at the goal, m/s (default: at rest)");
   cmd->add_option("--out", o.out_path, "Output trajectory CSV")->required();
-  cmd->add_option("--robot", o.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
-  cmd->add_option("--primitives", o.primitives_path, "Primitive library YAML (default: built in memory)");
+  cmd->add_option("--robot", o.robot_path, kRobotHelp);
+  cmd->add_option("--primitives", o.primitives_path, kPrimitivesHelp);
   cmd->add_option("--planner", o.planner,
                   "lattice (default: primitive lattice search), or OMPL keyframes smoothed the same way: "
                   "ompl-rrtconnect, ompl-bitstar, ompl-prmstar");
@@ -123,8 +126,8 @@ void add_run(CLI::App& app, flatnav::apps::RunOptions& o) {
   cmd->add_option("--map", o.map_path, "Map file (.yaml, .map, .bt, .ot); default: the bundled depot map");
   cmd->add_option("--start", o.start, "X,Y start position, m (at rest); required with --map");
   cmd->add_option("--goal", o.goal, "X,Y goal position, m (at rest); required with --map");
-  cmd->add_option("--robot", o.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
-  cmd->add_option("--primitives", o.primitives_path, "Primitive library YAML (default: built in memory)");
+  cmd->add_option("--robot", o.robot_path, kRobotHelp);
+  cmd->add_option("--primitives", o.primitives_path, kPrimitivesHelp);
   cmd->add_option("--controller", o.controller, "cascaded (default) or inverse-dynamics");
   cmd->add_option("--push", o.pushes, "T,VX,VY: at T s add (VX, VY) m/s to the robot (repeatable)");
   cmd->add_option("--seed", o.seed, "Seed of the IMU noise (default 1)");

@@ -68,18 +68,22 @@ std::string draw_path(const MapPath& path, Px px, Py py) {
     return out + "</g>\n";
   }
   const std::size_t stride = std::max<std::size_t>(1, n / 4000);
-  const bool valued = path.values.size() == n && n > 1;
-  const std::size_t piece = valued ? std::max<std::size_t>(2, n / 300) : n;  // points per coloured piece
-  for (std::size_t begin = 0; begin + 1 < n || begin == 0; begin += piece - 1) {
-    const std::size_t end = std::min(n, begin + piece);
-    std::string colour = path.color;
-    if (valued) colour = ramp_colour(path.values[(begin + end - 1) / 2] / path.value_max);
+  auto polyline = [&](std::size_t begin, std::size_t end, const std::string& colour) {
     std::string points;
     for (std::size_t i = begin; i < end; i += stride) points += fmt(px(path.xs[i])) + "," + fmt(py(path.ys[i])) + " ";
-    if (end > begin) points += fmt(px(path.xs[end - 1])) + "," + fmt(py(path.ys[end - 1]));
+    points += fmt(px(path.xs[end - 1])) + "," + fmt(py(path.ys[end - 1]));
     out += "<polyline fill='none' stroke='" + colour + "' stroke-width='" + fmt(path.width_px) +
            "' stroke-linecap='round' points='" + points + "'/>\n";
-    if (end >= n) break;
+  };
+  if (path.values.size() != n || n < 2) {
+    if (n > 0) polyline(0, n, path.color);
+    return out;
+  }
+  // Coloured by value: about 300 pieces, each the colour of its middle point, sharing their ends.
+  const std::size_t piece = std::max<std::size_t>(2, n / 300);
+  for (std::size_t begin = 0; begin + 1 < n; begin += piece - 1) {
+    const std::size_t end = std::min(n, begin + piece);
+    polyline(begin, end, ramp_colour(path.values[(begin + end - 1) / 2] / path.value_max));
   }
   return out;
 }

@@ -7,7 +7,6 @@
 #include "flatnav/maps/io/map_readers.hpp"
 #include "flatnav/planner/ompl_keyframes.hpp"
 #include "flatnav/primitives/io/input_error.hpp"
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/io/trajectory_csv.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 #include "json_line.hpp"
@@ -52,22 +51,16 @@ std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const 
   path.value_label = "speed (m/s)";
   path.value_max = robot.speed_limit_mps;
   path.width_px = 3.0;
-  std::vector<double> t, lean, lean_limit, speed, speed_limit;
+  std::vector<double> t, lean;
   for (const auto& s : samples) {
     path.xs.push_back(s.x.x_m), path.ys.push_back(s.y.x_m);
-    const double v = std::hypot(s.x.v_mps, s.y.v_mps);
-    path.values.push_back(v);
+    path.values.push_back(std::hypot(s.x.v_mps, s.y.v_mps));
     t.push_back(s.t_s);
     lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) * kDegPerRad);
-    lean_limit.push_back(robot.lean_limit_rad * kDegPerRad);
-    speed.push_back(v);
-    speed_limit.push_back(robot.speed_limit_mps);
   }
   const std::string map = map_svg(title, grid, field, robot.footprint_radius_m, {reach, keyframes, path});
-  const std::string panels = render_panels(
-      "Over time", {{"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean}, {"limit", "#d62728", t, lean_limit, true}}},
-                    {"Speed", "t (s)", "m/s", {{"speed", "#1f77b4", t, speed}, {"limit", "#d62728", t, speed_limit, true}}}});
-  return stack_svgs({map, panels});
+  return stack_svgs({map, lean_and_speed_panels(t, lean, path.values, robot.lean_limit_rad * kDegPerRad,
+                                                robot.speed_limit_mps)});
 }
 
 int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
@@ -90,9 +83,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   const AxisState start_x{sx, 0.0, 0.0, 0.0, 0.0}, start_y{sy, 0.0, 0.0, 0.0, 0.0};
   PlanResult plan;
   if (options.planner == "lattice") {
-    const PrimitiveLibrary library = options.primitives_path.empty()
-                                         ? generate_library(k, default_lattice(robot))
-                                         : read_library_yaml(options.primitives_path).library;
+    const PrimitiveLibrary library = load_library(options.primitives_path, robot);
     PlannerOptions planner;
     planner.time_budget_ms = options.time_budget_ms;
     planner.heuristic_weight = options.heuristic_weight;

@@ -8,7 +8,6 @@
 #include "common.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
 #include "flatnav/primitives/io/input_error.hpp"
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/io/trajectory_csv.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 #include "flatnav/sim/log_csv.hpp"
@@ -50,17 +49,14 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
   push_marks.points = replan_marks.points = true;
   push_marks.point_radius_px = 6.0;
   replan_marks.point_radius_px = 3.0;
-  std::vector<double> t, lean, lean_limit, emergency, speed, speed_limit, push_t, push_lean;
+  std::vector<double> t, lean, push_t, push_lean;
   std::size_t next_push = 0;
   std::vector<Push> sorted = pushes;
   std::sort(sorted.begin(), sorted.end(), [](const Push& a, const Push& b) { return a.t_s < b.t_s; });
   for (const LogRow& row : trip.simulation.log) {
     const double v = std::hypot(row.x.v_mps, row.y.v_mps), l = std::hypot(row.x.lean_rad, row.y.lean_rad) * kDegPerRad;
     executed.xs.push_back(row.x.x_m), executed.ys.push_back(row.y.x_m), executed.values.push_back(v);
-    t.push_back(row.t_s), lean.push_back(l), speed.push_back(v);
-    lean_limit.push_back(robot.lean_limit_rad * kDegPerRad);
-    emergency.push_back(robot.emergency_lean_limit_rad * kDegPerRad);
-    speed_limit.push_back(robot.speed_limit_mps);
+    t.push_back(row.t_s), lean.push_back(l);
     for (; next_push < sorted.size() && sorted[next_push].t_s <= row.t_s; ++next_push) {
       push_marks.xs.push_back(row.x.x_m), push_marks.ys.push_back(row.y.x_m);
       push_t.push_back(row.t_s), push_lean.push_back(l);
@@ -72,11 +68,10 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
                                   {planned, executed, replan_marks, push_marks});
   Series push_series{"push", "#d62728", push_t, push_lean};
   push_series.points = true;
-  const std::string panels = render_panels(
-      "Over time", {{"Combined lean", "t (s)", "degrees",
-                     {{"lean", "#2ca02c", t, lean}, {"limit", "#d62728", t, lean_limit, true},
-                      {"emergency limit", "#ff9896", t, emergency, true}, push_series}},
-                    {"Speed", "t (s)", "m/s", {{"speed", "#1f77b4", t, speed}, {"limit", "#d62728", t, speed_limit, true}}}});
+  const double t0 = t.empty() ? 0.0 : t.front(), t1 = t.empty() ? 1.0 : t.back();
+  const std::string panels = lean_and_speed_panels(
+      t, lean, executed.values, robot.lean_limit_rad * kDegPerRad, robot.speed_limit_mps,
+      {limit_line("emergency limit", "#ff9896", t0, t1, robot.emergency_lean_limit_rad * kDegPerRad), push_series});
   return stack_svgs({map, panels});
 }
 
@@ -90,14 +85,13 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   const RobotModel robot = load_robot(options.robot_path);
   const FlatConstants k = flat_constants(robot);
   TripOptions trip_options;
+  trip_options.planner = closed_loop_planner_options(robot);  // the braking margin from this robot's limits
   trip_options.controller = parse_controller(options.controller);
   if (trip_options.controller == ControllerKind::kFeedforward) {
     throw InputError("--controller", "feedforward has no feedback and cannot re-plan: use cascaded or inverse-dynamics");
   }
   trip_options.seed = options.seed;
-  if (!(options.imu_noise_deg >= 0.0) || !std::isfinite(options.imu_noise_deg)) {
-    throw InputError("--imu-noise-deg", "must be a finite number >= 0");
-  }
+  require_non_negative("--imu-noise-deg", options.imu_noise_deg);
   trip_options.imu_noise_rad = options.imu_noise_deg / kDegPerRad;
   require_positive("--time-budget-ms", options.time_budget_ms);
   trip_options.planner.time_budget_ms = options.time_budget_ms;
@@ -107,8 +101,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   const auto [sx, sy] = parse_pair(demo && options.start.empty() ? kDemoStart : options.start, "--start");
   const auto [gx, gy] = parse_pair(demo && options.goal.empty() ? kDemoGoal : options.goal, "--goal");
 
-  PrimitiveLibrary library = options.primitives_path.empty() ? generate_library(k, default_lattice(robot))
-                                                             : read_library_yaml(options.primitives_path).library;
+  PrimitiveLibrary library = load_library(options.primitives_path, robot);
   OccupancyGrid grid = load_map(map_path, robot, {});
   require_on_map(grid, sx, sy, "--start");
   require_on_map(grid, gx, gy, "--goal");
@@ -120,7 +113,8 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
     const bool start = trip.plan_status == PlanStatus::kStartInCollision, goal = trip.plan_status == PlanStatus::kGoalInCollision;
     const std::array<double, 2> p = start ? std::array<double, 2>{sx, sy} : std::array<double, 2>{gx, gy};
     if ((start || goal) && world.field().footprint_free(p[0], p[1], robot.footprint_radius_m)) {
-      reason += " (within the 5 cm tracking margin of an obstacle: the loop keeps plans that far off)";
+      reason += " (within the " + std::to_string(std::lround((world.planning_radius_m() - robot.footprint_radius_m) * 100)) +
+                " cm tracking margin of an obstacle: the loop keeps plans that far off)";
     }
     json.add("reached", false).add("status", std::string("no_path")).add("reason", reason);
     out << json.str() << "\n";

@@ -5,6 +5,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "closed_loop.hpp"
 #include "common.hpp"
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
@@ -58,7 +59,7 @@ std::vector<TrajectorySample> read_reference(const std::string& path) {
 
 std::string simulation_svg(const std::vector<TrajectorySample>& plan, const SimulationResult& result,
                            const RobotModel& robot) {
-  std::vector<double> pt, px, py, t, x, y, rx, ry, lean, limit, tx, ty;
+  std::vector<double> pt, px, py, t, x, y, rx, ry, lean, tx, ty;
   for (const TrajectorySample& s : plan) pt.push_back(s.t_s), px.push_back(s.x.x_m), py.push_back(s.y.x_m);
   for (const LogRow& row : result.log) {
     t.push_back(row.t_s);
@@ -67,7 +68,6 @@ std::string simulation_svg(const std::vector<TrajectorySample>& plan, const Simu
     rx.push_back(row.ref_x_m);
     ry.push_back(row.ref_y_m);
     lean.push_back(std::hypot(row.x.lean_rad, row.y.lean_rad) / kDegToRad);
-    limit.push_back(robot.lean_limit_rad / kDegToRad);
     tx.push_back(row.torque_x_nm);
     ty.push_back(row.torque_y_nm);
   }
@@ -78,7 +78,8 @@ std::string simulation_svg(const std::vector<TrajectorySample>& plan, const Simu
       {"Position", "t (s)", "m",
        {{"x ref", "#ff7f0e", t, rx, true}, {"x", "#1f77b4", t, x}, {"y ref", "#d62728", t, ry, true},
         {"y", "#2ca02c", t, y}}},
-      {"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean}, {"limit", "#d62728", t, limit, true}}},
+      {"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean},
+        limit_line("limit", "#d62728", t.empty() ? 0.0 : t.front(), t.empty() ? 1.0 : t.back(), robot.lean_limit_rad / kDegToRad)}},
       {"Drive torque", "t (s)", "N m", {{"tau x", "#1f77b4", t, tx}, {"tau y", "#ff7f0e", t, ty}}},
   };
   return render_panels(result.fell ? "flatnav simulate: the robot fell" : "flatnav simulate", panels);
@@ -92,9 +93,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   sim.controller = parse_controller(options.controller);
   sim.recover = options.recover;
   sim.seed = options.seed;
-  if (!(options.imu_noise_deg >= 0.0) || !std::isfinite(options.imu_noise_deg)) {
-    throw InputError("--imu-noise-deg", "must be a finite number >= 0");
-  }
+  require_non_negative("--imu-noise-deg", options.imu_noise_deg);
   if (options.control_delay_steps < 0) throw InputError("--control-delay-steps", "must not be negative");
   sim.imu_noise_rad = options.imu_noise_deg * kDegToRad;
   sim.control_delay_steps = options.control_delay_steps;
@@ -122,11 +121,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   std::string svg;
   if (grid) {
     const ClearanceField field(*grid);
-    double min_clearance = 1e300;
-    for (const LogRow& row : result.log) {
-      min_clearance = std::min(min_clearance,
-                               field.clearance_lower_bound_m(row.x.x_m, row.y.x_m) - robot.footprint_radius_m);
-    }
+    const double min_clearance = min_footprint_clearance_m(field, result.log, robot.footprint_radius_m);
     json.add("collided", min_clearance <= 0.0).add("min_clearance_m", min_clearance);
     if (!options.svg_path.empty()) {
       MapPath planned = MapPath::line("plan", "#888888");

@@ -197,4 +197,20 @@ std::string stack_svgs(const std::vector<std::string>& documents) {
          "' height='" + fmt(height) + "' font-family='sans-serif'>\n" + body + "</svg>\n";
 }
 
+Series limit_line(const std::string& label, const std::string& color, double t0, double t1, double value) {
+  return {label, color, {t0, t1}, {value, value}, true};
+}
+
+std::string lean_and_speed_panels(const std::vector<double>& t_s, const std::vector<double>& lean_deg,
+                                  const std::vector<double>& speed_mps, double lean_limit_deg, double speed_limit_mps,
+                                  std::vector<Series> extra_lean) {
+  const double t0 = t_s.empty() ? 0.0 : t_s.front(), t1 = t_s.empty() ? 1.0 : t_s.back();
+  std::vector<Series> lean{{"lean", "#2ca02c", t_s, lean_deg}, limit_line("limit", "#d62728", t0, t1, lean_limit_deg)};
+  for (Series& extra : extra_lean) lean.push_back(std::move(extra));
+  return render_panels("Over time",
+                       {{"Combined lean", "t (s)", "degrees", std::move(lean)},
+                        {"Speed", "t (s)", "m/s",
+                         {{"speed", "#1f77b4", t_s, speed_mps}, limit_line("limit", "#d62728", t0, t1, speed_limit_mps)}}});
+}
+
 }  // namespace flatnav::apps

@@ -28,6 +28,15 @@ struct Panel {
 [[nodiscard]] std::string render_panels(const std::string& title, const std::vector<Panel>& panels,
                                         int width_px = 900, int panel_height_px = 230);
 
+/// The panels under a plan or a trip: the combined lean and the speed over time, each against its
+/// limit (dashed); `extra_lean` (e.g. an emergency limit, push markers) is drawn on the lean panel.
+[[nodiscard]] std::string lean_and_speed_panels(const std::vector<double>& t_s, const std::vector<double>& lean_deg,
+                                                const std::vector<double>& speed_mps, double lean_limit_deg,
+                                                double speed_limit_mps, std::vector<Series> extra_lean = {});
+
+/// A dashed horizontal line at `value` from t0 to t1.
+[[nodiscard]] Series limit_line(const std::string& label, const std::string& color, double t0, double t1, double value);
+
 /// SVG documents one below the other in one document (each keeps its own size; the widest sets the width).
 [[nodiscard]] std::string stack_svgs(const std::vector<std::string>& documents);
 

@@ -18,15 +18,12 @@
 #include "flatnav/planner/ompl_keyframes.hpp"
 #include <ompl/util/Console.h>
 #include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "bench_stats.hpp"
 
 namespace flatnav {
 namespace {
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
-}
+using flatnav::bench::percentile;
 
 enum class Source { kLattice, kAnytime, kRrtConnect };
 

@@ -18,14 +18,11 @@
 #include "flatnav/maps/generated_map.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
 #include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "bench_stats.hpp"
 
 namespace {
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
-}
+using flatnav::bench::percentile;
 
 struct Tally {
   int trips = 0, reached = 0, falls = 0, collisions = 0, no_plan = 0;

@@ -15,6 +15,7 @@ namespace flatnav {
 namespace {
 
 constexpr double kGoalVelocityTolerance_mps = 0.35;
+constexpr double kMovingGoalLead_s = 1.0;  // a moving goal may be met from where it was this long before
 constexpr std::uint64_t kGoalKey = ~std::uint64_t{0};  // the virtual goal every goal state connects to
 
 using Clock = std::chrono::steady_clock;
@@ -166,7 +167,7 @@ namespace {
 /// How close a lattice state must be to end the search: a moving goal is met from farther, about
 /// where its own velocity was a second before.
 double goal_tolerance(const PlanGoal& goal, const PlannerOptions& options) {
-  return std::max(options.goal_tolerance_m, std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) * 1.0);
+  return std::max(options.goal_tolerance_m, std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) * kMovingGoalLead_s);
 }
 
 /// A lattice path: the start state's connecting segment (if any), the primitives, the goal connection.
@@ -189,12 +190,13 @@ class LatticeSearch {
         tolerance_m_(goal_tolerance(goal, options)),
         heuristic_(map, goal.position_m, tolerance_m_),
         goal_component_(map.component(goal.position_m[0], goal.position_m[1])),
-        goal_velocity_(velocity_index(velocities_, goal.velocity_mps)) {
+        goal_velocity_(velocity_index(velocities_, goal.velocity_mps)),
+        weight_(options.heuristic_weight) {
     // A goal at rest is reached at rest; a moving one from any lattice velocity near its own (the
     // regenerated last segment makes up the difference), or the search would hunt for one heading.
+    const bool moving_goal = std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) > 1e-9;
     for (int i = 0; i < static_cast<int>(velocities_.size()); ++i) {
       const double dv = std::hypot(velocities_[i][0] - goal.velocity_mps[0], velocities_[i][1] - goal.velocity_mps[1]);
-      const bool moving_goal = std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) > 1e-9;
       ends_goal_.push_back(i == goal_velocity_ || (moving_goal && dv <= kGoalVelocityTolerance_mps));
     }
     nodes_.reserve(1 << 16);
@@ -235,7 +237,6 @@ class LatticeSearch {
 
   /// Runs ARA* (or one weighted A*) to the end of the budget; the best path found, if any.
   std::optional<LatticePath> run(PlanResult& result) {
-    weight_ = options_.heuristic_weight;
     std::optional<LatticePath> best;
     for (;;) {
       const Outcome outcome = improve(result);
@@ -423,7 +424,7 @@ class LatticeSearch {
   std::unordered_map<std::uint64_t, std::optional<std::optional<PlanarSegment>>> goal_connections_;
   std::priority_queue<OpenEntry> open_;
   std::vector<std::uint64_t> inconsistent_;
-  double weight_ = 1.0;
+  double weight_;  // the current heuristic weight; ARA* lowers it
   double goal_g_ = DistanceField::unreachable();
   std::uint64_t goal_node_ = 0;
 };

@@ -157,11 +157,6 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
     return result;
   };
   const double radius = map.footprint_radius_m();
-  if (!map.field().footprint_free(start_x.x_m, start_y.x_m, radius)) return finish(PlanStatus::kStartInCollision);
-  if (!map.field().footprint_free(goal.position_m[0], goal.position_m[1], radius)) return finish(PlanStatus::kGoalInCollision);
-  const int component = map.component(goal.position_m[0], goal.position_m[1]);
-  if (component == 0 || map.component(start_x.x_m, start_y.x_m) != component) return finish(PlanStatus::kGoalUnreachable);
-
   const ob::SpaceInformationPtr si = make_plane_space(map, margin_m);
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   ob::ScopedState<ob::RealVectorStateSpace> start(si->getStateSpace()), target(si->getStateSpace());
@@ -218,9 +213,25 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
                           const AxisState& start_x, const AxisState& start_y, const PlanGoal& goal,
                           const OmplPlanOptions& options) {
   PlanResult result;
-  if (options.search_margin_m > 0.0 && map.field().footprint_free(start_x.x_m, start_y.x_m, map.footprint_radius_m() + options.search_margin_m) &&
-      map.field().footprint_free(goal.position_m[0], goal.position_m[1], map.footprint_radius_m() + options.search_margin_m)) {
-    result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, options.search_margin_m);
+  const ClearanceField& field = map.field();
+  const double radius = map.footprint_radius_m();
+  const int component = map.component(goal.position_m[0], goal.position_m[1]);
+  if (!field.footprint_free(start_x.x_m, start_y.x_m, radius)) {
+    result.status = PlanStatus::kStartInCollision;
+    return result;
+  }
+  if (!field.footprint_free(goal.position_m[0], goal.position_m[1], radius)) {
+    result.status = PlanStatus::kGoalInCollision;
+    return result;
+  }
+  if (component == 0 || map.component(start_x.x_m, start_y.x_m) != component) {
+    result.status = PlanStatus::kGoalUnreachable;
+    return result;
+  }
+  const double margin = options.search_margin_m;
+  if (margin > 0.0 && field.footprint_free(start_x.x_m, start_y.x_m, radius + margin) &&
+      field.footprint_free(goal.position_m[0], goal.position_m[1], radius + margin)) {
+    result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, margin);
     if (result.status == PlanStatus::kOk) return result;
   }
   const double spent_ms = result.planning_time_ms;

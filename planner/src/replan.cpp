@@ -10,7 +10,6 @@
 #include "flatnav/primitives/time_scaling.hpp"
 
 namespace flatnav {
-
 namespace {
 
 /// The best rejoin at one lean limit. The speed may not rise above the limit or the measured speed.
@@ -45,12 +44,10 @@ Rejoin rejoin_within(const FlatConstants& k, const ClearanceField& field, double
       break;
     }
     if (!found) continue;
-    const double delay = found->duration_s() - lead;
-    const PlanarSegment& segment = *found;
-    best_delay = delay;
+    best_delay = found->duration_s() - lead;
     best_junction = j;
-    best_segment = segment;
-    if (delay < 1e-6) break;  // on schedule: nothing later can beat it
+    best_segment = *found;
+    if (best_delay < 1e-6) break;  // on schedule: nothing later can beat it
   }
   if (best_junction == 0) return best;
   best.ok = true;

@@ -39,13 +39,12 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
                                  const TrajectoryBuildRequest& request) {
   TrajectoryBuild out;
   const double radius = request.footprint_radius_m;
-  std::optional<CollisionReport> fallback_check;
   if (request.fallback) {
-    fallback_check = check_collision(field, *request.fallback, k, radius);
-    if (fallback_check->collision_free) {
+    const CollisionReport check = check_collision(field, *request.fallback, k, radius);
+    if (check.collision_free) {
       out.ok = true;
       out.chain = *request.fallback;
-      out.min_clearance_m = fallback_check->min_clearance_m;
+      out.min_clearance_m = check.min_clearance_m;
     }
   }
   if (request.smooth) {
