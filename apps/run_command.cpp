@@ -82,6 +82,8 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   }
   const std::string map_path = demo ? bundled_file("maps/depot.yaml") : options.map_path;
   if (map_path.empty()) throw InputError("flatnav run", "the bundled map config/maps/depot.yaml is not installed");
+  // Pictures and messages name the map as the user gave it, never a path the user did not type.
+  const std::string map_name = demo ? std::string("the bundled depot map") : options.map_path;
   const RobotModel robot = load_robot(options.robot_path);
   const FlatConstants k = flat_constants(robot);
   TripOptions trip_options;
@@ -132,7 +134,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   // Everything is rendered before anything is written, and each file is written whole.
   const std::string plan_csv = trajectory_csv(sample_trajectory(k, trip.first_plan, 1.0 / robot.control_rate_hz));
   const std::string log_csv = simulation_log_csv(trip.simulation.log);
-  const std::string svg = trip_svg("flatnav run on " + map_path, world, trip, trip_options.pushes);
+  const std::string svg = trip_svg("flatnav run on " + map_name, world, trip, trip_options.pushes);
   const std::filesystem::path dir(options.out_dir);
   std::error_code error;
   std::filesystem::create_directories(dir, error);

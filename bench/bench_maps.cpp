@@ -13,10 +13,10 @@
 namespace flatnav {
 namespace {
 
-const std::string kBenchmarkMap = FLATNAV_SOURCE_DIR "/../shared/maps/100by100_15.yaml";
+const std::string kBenchmarkMap = FLATNAV_SOURCE_DIR "/tests/data/maps/100by100_15.yaml";
 
 void BM_LoadAndEdt2000(benchmark::State& state) {
-  if (!std::filesystem::exists(kBenchmarkMap)) return state.SkipWithError("../shared/maps not present");
+  if (!std::filesystem::exists(kBenchmarkMap)) return state.SkipWithError("tests/data/maps missing");
   for (auto _ : state) {
     const OccupancyGrid grid = read_map_server(kBenchmarkMap);
     const ClearanceField field(grid);
@@ -26,14 +26,14 @@ void BM_LoadAndEdt2000(benchmark::State& state) {
 BENCHMARK(BM_LoadAndEdt2000)->Unit(benchmark::kMillisecond);
 
 void BM_Edt2000(benchmark::State& state) {
-  if (!std::filesystem::exists(kBenchmarkMap)) return state.SkipWithError("../shared/maps not present");
+  if (!std::filesystem::exists(kBenchmarkMap)) return state.SkipWithError("tests/data/maps missing");
   const OccupancyGrid grid = read_map_server(kBenchmarkMap);
   for (auto _ : state) benchmark::DoNotOptimize(ClearanceField(grid).max_clearance_m());
 }
 BENCHMARK(BM_Edt2000)->Unit(benchmark::kMillisecond);
 
 void BM_DijkstraFullMap2000(benchmark::State& state) {
-  if (!std::filesystem::exists(kBenchmarkMap)) return state.SkipWithError("../shared/maps not present");
+  if (!std::filesystem::exists(kBenchmarkMap)) return state.SkipWithError("tests/data/maps missing");
   const OccupancyGrid grid = read_map_server(kBenchmarkMap);
   const auto passable = passable_cells(grid);
   CellIndex goal{1000, 1000};

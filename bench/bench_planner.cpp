@@ -29,8 +29,8 @@ enum class Source { kLattice, kAnytime, kRrtConnect };
 
 void RunPairs(benchmark::State& state, const std::string& map_name, int pairs, Source source = Source::kLattice) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-  const std::string path = FLATNAV_SOURCE_DIR "/../shared/maps/" + map_name;
-  if (!std::filesystem::exists(path)) return state.SkipWithError("../shared/maps not present");
+  const std::string path = FLATNAV_SOURCE_DIR "/tests/data/maps/" + map_name;
+  if (!std::filesystem::exists(path)) return state.SkipWithError("tests/data/maps missing");
   const RobotModel robot;
   const FlatConstants k = flat_constants(robot);
   const OccupancyGrid grid = read_map_server(path);

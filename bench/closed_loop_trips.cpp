@@ -1,5 +1,5 @@
 // The closed-loop campaign (issue: closed loop): seeded random trips on the
-// real maps (../shared/maps) and on generated rooms, some pushed, each planned,
+// real maps (tests/data/maps) and on generated rooms, some pushed, each planned,
 // executed in the simulation with re-planning, and checked from the log
 // against the map. Prints one line per map and a total: trips, reached, falls,
 // collisions, median and p90 re-plan time, median trip duration.
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
   std::vector<std::pair<std::string, flatnav::OccupancyGrid>> maps;
   maps.emplace_back("depot (bundled)", flatnav::read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"));
   for (const char* name : {"warehouse.yaml", "100by100_15.yaml"}) {
-    const std::string path = std::string(FLATNAV_SOURCE_DIR "/../shared/maps/") + name;
+    const std::string path = std::string(FLATNAV_SOURCE_DIR "/tests/data/maps/") + name;
     if (std::filesystem::exists(path)) maps.emplace_back(name, flatnav::read_map_server(path));
   }
   maps.emplace_back("generated room", flatnav::generated_room(seed));

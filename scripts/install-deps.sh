@@ -1,12 +1,23 @@
 #!/usr/bin/env bash
-# Installs the Debian packages flatnav builds against (Debian 12). Run as root
-# (or with sudo available). Safe to run again: apt-get skips what is installed.
+# Installs every Debian package that flatnav's build, tests and main job use (Debian 12).
+# Run as root (or with sudo available). Safe to run again: apt-get skips what is installed.
+# `--list` prints the packages of the install line below instead of installing them:
+# scripts/check-deps.sh reads it to verify, after a build, that they cover every system header
+# and library the build touched.
+#
+# OMPL's CMake configuration links the unversioned Boost libraries (libboost_serialization.so,
+# libboost_filesystem.so, libboost_system.so), which only the three Boost -dev packages ship.
 set -euo pipefail
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -q
+SUDO=""
+if [ "${1:-}" = "--list" ]; then
+  apt-get() { shift; printf '%s\n' "$@" | grep -v '^-'; }  # the one install line, as a list
+else
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  $SUDO apt-get update -q
+fi
 $SUDO apt-get install -y -q --no-install-recommends \
   cmake g++ ninja-build \
   libeigen3-dev libyaml-cpp-dev libcli11-dev libnlopt-dev liboctomap-dev libompl-dev libpng-dev \
+  libboost-serialization-dev libboost-filesystem-dev libboost-system-dev \
   libgtest-dev libbenchmark-dev

@@ -1,12 +1,14 @@
 # Tests mirror the modules: tests/primitives for the flat-output core,
 # tests/apps for the real `flatnav` executable. Run with ctest.
 include(GoogleTest)
+# Every test may read the repository (requests, robots, tests/data/maps): never anything beside it.
+add_compile_definitions(FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Tests that run the real `flatnav` executable.
 function(flatnav_cli_test name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE flatnav::primitives GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>" FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(${name} PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>")
   add_dependencies(${name} flatnav)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
 endfunction()
@@ -14,7 +16,6 @@ endfunction()
 function(flatnav_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE flatnav::primitives GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
 endfunction()
 
@@ -55,7 +56,6 @@ add_executable(test_maps
   maps/test_distance_field.cpp
 )
 target_link_libraries(test_maps PRIVATE flatnav::maps octomap octomath GTest::gtest_main)
-target_compile_definitions(test_maps PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_maps DISCOVERY_TIMEOUT 30)
 
 flatnav_cli_test(test_map_cli apps/test_map_cli.cpp)
@@ -70,7 +70,6 @@ flatnav_cli_test(test_primitives_cli apps/test_primitives_cli.cpp)
 
 add_executable(test_planner planner/test_lattice_planner.cpp planner/test_ompl_planner.cpp planner/test_replan.cpp)
 target_link_libraries(test_planner PRIVATE flatnav::planner GTest::gtest_main)
-target_compile_definitions(test_planner PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 30)
 flatnav_cli_test(test_plan_cli apps/test_plan_cli.cpp)
 
@@ -80,7 +79,10 @@ add_test(NAME InstallAndConsume COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consume
 # The closed-loop suite: seeded random trips, planned, simulated with re-planning, checked against the map.
 add_executable(test_closed_loop_trips apps/test_closed_loop_trips.cpp)
 target_link_libraries(test_closed_loop_trips PRIVATE flatnav_apps GTest::gtest_main)
-target_compile_definitions(test_closed_loop_trips PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_closed_loop_trips DISCOVERY_TIMEOUT 30 PROPERTIES LABELS closed-loop)
 flatnav_cli_test(test_run_cli apps/test_run_cli.cpp)
 flatnav_cli_test(test_bad_input_table apps/test_bad_input_table.cpp)
+
+# scripts/check-deps.sh on this build: passes as installed, names libboost_serialization.so without its package.
+add_test(NAME CheckDepsCatchesMissingPackage
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts/check_deps_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})

@@ -10,6 +10,13 @@
 
 namespace flatnav::test {
 
+/// A real map copied into the repository (tests/data/maps/, see SOURCES.md there), or the bundled
+/// depot map (config/maps/). Tests never read anything outside the repository.
+inline std::string data_map(const std::string& name) {
+  if (name.rfind("depot.", 0) == 0) return FLATNAV_SOURCE_DIR "/config/maps/" + name;
+  return FLATNAV_SOURCE_DIR "/tests/data/maps/" + name;
+}
+
 /// The message of the InputError that f throws, or "" when it throws none.
 template <typename F>
 std::string input_error_of(F&& f) {

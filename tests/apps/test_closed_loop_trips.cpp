@@ -1,5 +1,5 @@
 // The closed-loop suite (ctest label closed-loop): seeded random trips on the bundled map, the real
-// maps in ../shared/maps and generated rooms, some pushed. Each trip is planned, executed in the
+// maps in tests/data/maps and generated rooms, some pushed. Each trip is planned, executed in the
 // simulation with re-planning, and checked from the simulation log against the occupancy grid,
 // independently of the planner: it reaches the goal, never falls, and the footprint touches nothing.
 #include <gtest/gtest.h>
@@ -74,15 +74,13 @@ TEST(ClosedLoopTrips, OnGeneratedRooms) {
 }
 
 TEST(ClosedLoopTrips, OnTheRealWarehouseMap) {
-  const std::string path = test::shared_map("warehouse.yaml");
-  if (path.empty()) GTEST_SKIP() << "../shared/maps not present";
+  const std::string path = test::data_map("warehouse.yaml");
   const NavigationWorld world(test::kRobot, read_map_server(path), default_library());
   run_campaign(world, 12);
 }
 
 TEST(ClosedLoopTrips, OnTheRealHundredMetreMap) {
-  const std::string path = test::shared_map("100by100_20.yaml");
-  if (path.empty()) GTEST_SKIP() << "../shared/maps not present";
+  const std::string path = test::data_map("100by100_20.yaml");
   const NavigationWorld world(test::kRobot, read_map_server(path), default_library());
   run_campaign(world, 13);
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../test_support.hpp"
 #include "cli_support.hpp"
 
 namespace flatnav {
@@ -11,14 +12,8 @@ namespace {
 
 using namespace flatnav::cli_test;
 
-std::string shared_map(const std::string& name) {
-  const fs::path p = fs::path(FLATNAV_SOURCE_DIR) / ".." / "shared" / "maps" / name;
-  return fs::exists(p) ? p.string() : std::string();
-}
-
 TEST(MapCli, ReportsAMapServerMapAndDrawsIt) {
-  const std::string depot = shared_map("depot.yaml");
-  if (depot.empty()) GTEST_SKIP() << "../shared/maps not present";
+  const std::string depot = test::data_map("depot.yaml");
   const fs::path svg = work_dir() / "depot.svg";
   fs::remove(svg);
   const CliRun r = flatnav("map --map " + depot + " --svg " + svg.string());
@@ -37,8 +32,7 @@ TEST(MapCli, ReportsAMapServerMapAndDrawsIt) {
 }
 
 TEST(MapCli, ReadsOctoMapWithAHeightBandAndMovingAiWithAResolution) {
-  const std::string octree = shared_map("geb079.bt"), arena = shared_map("arena.map");
-  if (octree.empty()) GTEST_SKIP() << "../shared/maps not present";
+  const std::string octree = test::data_map("geb079.bt"), arena = test::data_map("arena.map");
   const CliRun low = flatnav("map --map " + octree + " --height-band 0.1,0.5");
   const CliRun high = flatnav("map --map " + octree + " --height-band 0.1,1.5");
   ASSERT_EQ(low.exit_code, 0) << low.err;
@@ -98,8 +92,7 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(MapCli, AHeightBandWithNoCellsIsBadInput) {
-  const std::string octree = shared_map("geb079.bt");
-  if (octree.empty()) GTEST_SKIP() << "../shared/maps not present";
+  const std::string octree = test::data_map("geb079.bt");
   const CliRun r = flatnav("map --map " + octree + " --height-band 40,41");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("no known voxels"), std::string::npos) << r.err;

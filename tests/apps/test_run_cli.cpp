@@ -33,6 +33,10 @@ TEST(RunCli, TheDemoNeedsNoArgumentsAndWritesTheWholeReport) {
   for (const char* part : {"<svg", "reached the goal", "first plan", "executed", "pushes", "emergency limit"}) {
     EXPECT_NE(svg.find(part), std::string::npos) << part;
   }
+  // The user typed no path: the picture names the map, not where this checkout happens to be.
+  EXPECT_NE(svg.find("the bundled depot map"), std::string::npos);
+  EXPECT_EQ(svg.find(FLATNAV_SOURCE_DIR), std::string::npos);
+  EXPECT_EQ(r.out.find(FLATNAV_SOURCE_DIR), std::string::npos) << r.out;
 }
 
 TEST(RunCli, AMapWithStartAndGoalAndTheInverseDynamicsController) {

@@ -1,5 +1,5 @@
 #pragma once
-// Helpers for the maps tests: temporary files, small grids, the shared real maps.
+// Helpers for the maps tests: temporary files, small grids, the real maps.
 
 #include <filesystem>
 #include <fstream>
@@ -23,12 +23,6 @@ inline std::filesystem::path write_file(const std::string& name, const std::stri
   const auto p = maps_tmp() / name;
   std::ofstream(p, std::ios::binary) << bytes;
   return p;
-}
-
-/// The real maps shipped beside the repository (../shared/maps); empty when absent.
-inline std::string shared_map(const std::string& name) {
-  const std::filesystem::path p = std::filesystem::path(FLATNAV_SOURCE_DIR) / ".." / "shared" / "maps" / name;
-  return std::filesystem::exists(p) ? p.string() : std::string();
 }
 
 /// A free grid with the given cells blocked.

@@ -12,8 +12,7 @@ namespace flatnav {
 namespace {
 
 TEST(DistanceField, MatchesMovingAiOptimalLengthsOnArena) {
-  const std::string map = test::shared_map("arena.map"), scen = test::shared_map("arena.map.scen");
-  if (map.empty()) GTEST_SKIP() << "../shared/maps not present";
+  const std::string map = test::data_map("arena.map"), scen = test::data_map("arena.map.scen");
   const OccupancyGrid grid = read_moving_ai(map, 1.0);
   const auto passable = passable_cells(grid);
   std::ifstream in(scen);

@@ -99,9 +99,8 @@ TEST(MapServer, BadYamlIsRejected) {
 }
 
 TEST(MapServer, RealNav2MapsLoadWithTheirDocumentedSizes) {
-  const std::string depot = test::shared_map("depot.yaml"), warehouse = test::shared_map("warehouse.yaml");
-  const std::string benchmark = test::shared_map("100by100_15.yaml");
-  if (depot.empty()) GTEST_SKIP() << "../shared/maps not present";
+  const std::string depot = test::data_map("depot.yaml"), warehouse = test::data_map("warehouse.yaml");
+  const std::string benchmark = test::data_map("100by100_15.yaml");
   const OccupancyGrid d = read_map_server(depot);
   EXPECT_EQ(d.width, 604);
   EXPECT_EQ(d.height, 307);
@@ -188,8 +187,7 @@ TEST(OctoMap, FuzzFindingsAreRejectedOrReadCleanly) {
 }
 
 TEST(OctoMap, TheRealBuildingLoads) {
-  const std::string path = test::shared_map("geb079.bt");
-  if (path.empty()) GTEST_SKIP() << "../shared/maps not present";
+  const std::string path = test::data_map("geb079.bt");
   const OccupancyGrid g = read_octomap(path, kFloorClearance_m, 1.5);
   EXPECT_NEAR(g.resolution_m, 0.08, 1e-9);
   const CellCounts counts = count_cells(g);

@@ -30,8 +30,7 @@ TEST(LatticePlanner, GoesAroundAWallAndMeetsEveryCondition) {
 }
 
 TEST(LatticePlanner, PlansOnTheRealDepotMap) {
-  const std::string depot = test::shared_map("depot.yaml");
-  if (depot.empty()) GTEST_SKIP() << "../shared/maps not present";
+  const std::string depot = test::data_map("depot.yaml");
   const OccupancyGrid grid = read_map_server(depot);
   const ClearanceField field(grid);
   const std::array<double, 2> start{2.53, 2.01}, goal{25.0, 7.3};

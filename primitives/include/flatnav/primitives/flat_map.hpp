@@ -2,7 +2,7 @@
 // The flat map of the linearized planar ballbot, both ways (Eqs. 11-17), and
 // the feed-forward torque (Eq. 19 nonlinear, Eq. 8 linear).
 //
-// Conventions (../shared/docs/method.md): phi is the lean, positive toward +x;
+// Conventions (docs/method.md): phi is the lean, positive toward +x;
 // theta is the ball angle relative to the body; the contact point is
 // x = r (theta + phi). Every state quantity at an instant is a linear function
 // of the flat-output jet (S, S', S'', S''', S'''') there.
