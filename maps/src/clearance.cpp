@@ -78,4 +78,30 @@ double ClearanceField::clearance_lower_bound_m(double x_m, double y_m) const {
   return std::max(0.0, bound);
 }
 
+double ClearanceField::clearance_m(double x_m, double y_m, double search_m) const {
+  const double bound = clearance_lower_bound_m(x_m, y_m);
+  if (bound >= search_m) return bound;
+  const double fx = (x_m - origin_x_m_) / resolution_m_, fy = (y_m - origin_y_m_) / resolution_m_;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
+  // The outside of the map blocks: the distance to the map's boundary.
+  double best = std::min({fx, width_ - fx, fy, height_ - fy}) * resolution_m_;
+  // Every blocking square within search_m of the point lies in this box of cells.
+  const double reach = search_m / resolution_m_;
+  const int x0 = std::max(0, static_cast<int>(std::floor(fx - reach))), x1 = std::min(width_ - 1, static_cast<int>(fx + reach));
+  const int y0 = std::max(0, static_cast<int>(std::floor(fy - reach))), y1 = std::min(height_ - 1, static_cast<int>(fy + reach));
+  double best_squared = best * best / (resolution_m_ * resolution_m_);  // in cells^2
+  for (int iy = y0; iy <= y1; ++iy) {
+    const double dy = std::max({iy - fy, 0.0, fy - (iy + 1)});
+    if (dy * dy >= best_squared) continue;
+    const float* row = &distance_m_[std::size_t(iy) * width_];
+    for (int ix = x0; ix <= x1; ++ix) {
+      if (row[ix] != 0.0f) continue;  // only blocking cells are at distance 0
+      const double dx = std::max({ix - fx, 0.0, fx - (ix + 1)});
+      best_squared = std::min(best_squared, dx * dx + dy * dy);
+    }
+  }
+  // Nothing found within search_m says only that the truth is at least search_m.
+  return std::max(bound, std::min(std::sqrt(best_squared) * resolution_m_, search_m));
+}
+
 }  // namespace flatnav

@@ -65,6 +65,7 @@ CollisionReport check_collision(const ClearanceField& field, const Chain& chain,
                                 double footprint_radius_m, double tolerance_m) {
   CollisionReport report;
   report.min_clearance_m = std::numeric_limits<double>::infinity();
+  const double search_m = footprint_radius_m + std::max(tolerance_m, field.resolution_m());
   double segment_start_s = chain.start_time_s;
   for (const PlanarSegment& segment : chain.segments) {
     const double duration_s = segment.duration_s();
@@ -73,8 +74,8 @@ CollisionReport check_collision(const ClearanceField& field, const Chain& chain,
     double t_s = 0.0;
     while (true) {
       const double s = t_s / duration_s;
-      const double clearance =
-          field.clearance_lower_bound_m(horner(position.x, s), horner(position.y, s)) - footprint_radius_m;
+      // Exact where it matters (within a cell of touching), the cheap lower bound elsewhere.
+      const double clearance = field.clearance_m(horner(position.x, s), horner(position.y, s), search_m) - footprint_radius_m;
       ++report.steps;
       if (clearance < report.min_clearance_m) {
         report.min_clearance_m = clearance;

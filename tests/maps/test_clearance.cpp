@@ -49,6 +49,22 @@ TEST(Clearance, EdtEqualsBruteForce) {
   }
 }
 
+/// True distance from a point to every blocking square of a 0.1 m grid (and to the outside of the map).
+double brute_force_clearance(const OccupancyGrid& g, double x, double y) {
+  const double w = g.width * g.resolution_m, h = g.height * g.resolution_m;
+  double truth = std::min({x - g.origin_x_m, g.origin_x_m + w - x, y - g.origin_y_m, g.origin_y_m + h - y});
+  for (int iy = 0; iy < g.height; ++iy) {
+    for (int ix = 0; ix < g.width; ++ix) {
+      if (!blocks(g.at(ix, iy), true)) continue;
+      const double x0 = g.origin_x_m + ix * g.resolution_m, y0 = g.origin_y_m + iy * g.resolution_m;
+      const double dx = std::max({x0 - x, 0.0, x - x0 - g.resolution_m});
+      const double dy = std::max({y0 - y, 0.0, y - y0 - g.resolution_m});
+      truth = std::min(truth, std::hypot(dx, dy));
+    }
+  }
+  return truth;
+}
+
 TEST(Clearance, LowerBoundNeverExceedsTheTrueDistanceAndIsTight) {
   const OccupancyGrid g = random_grid(30, 30, 0.05, 7);
   const ClearanceField field(g);
@@ -56,20 +72,44 @@ TEST(Clearance, LowerBoundNeverExceedsTheTrueDistanceAndIsTight) {
   std::uniform_real_distribution<double> ux(g.origin_x_m, g.origin_x_m + 3.0), uy(g.origin_y_m, g.origin_y_m + 3.0);
   for (int trial = 0; trial < 2000; ++trial) {
     const double x = ux(rng), y = uy(rng);
-    // True distance from the point to every blocking square (and the outside of the map).
-    double truth = std::min({x - g.origin_x_m, g.origin_x_m + 3.0 - x, y - g.origin_y_m, g.origin_y_m + 3.0 - y});
-    for (int iy = 0; iy < g.height; ++iy) {
-      for (int ix = 0; ix < g.width; ++ix) {
-        if (!blocks(g.at(ix, iy), true)) continue;
-        const double x0 = g.origin_x_m + ix * 0.1, y0 = g.origin_y_m + iy * 0.1;
-        const double dx = std::max({x0 - x, 0.0, x - x0 - 0.1}), dy = std::max({y0 - y, 0.0, y - y0 - 0.1});
-        truth = std::min(truth, std::hypot(dx, dy));
-      }
-    }
+    const double truth = brute_force_clearance(g, x, y);
     const double bound = field.clearance_lower_bound_m(x, y);
     ASSERT_LE(bound, truth + 1e-9);
     ASSERT_GE(bound, truth - 2 * g.resolution_m - 1e-9);
   }
+}
+
+TEST(Clearance, ExactClearanceEqualsBruteForceWithinTheSearchDistance) {
+  const OccupancyGrid g = random_grid(30, 30, 0.04, 5);
+  const ClearanceField field(g);
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> ux(g.origin_x_m, g.origin_x_m + 3.0), uy(g.origin_y_m, g.origin_y_m + 3.0);
+  int exact_cases = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double x = ux(rng), y = uy(rng), search = 0.35;
+    const double truth = brute_force_clearance(g, x, y);
+    const double exact = field.clearance_m(x, y, search);
+    ASSERT_LE(exact, truth + 1e-9) << x << "," << y;
+    if (truth < search) {
+      ASSERT_NEAR(exact, truth, 1e-9) << x << "," << y;
+      ++exact_cases;
+    } else {
+      ASSERT_GE(exact, field.clearance_lower_bound_m(x, y));
+    }
+  }
+  EXPECT_GT(exact_cases, 500);  // the comparison covered the near-contact band, not just open space
+}
+
+TEST(Clearance, FootprintCheckIsExactAtTheRadius) {
+  OccupancyGrid g = test::free_grid(40, 40, 0.05);  // 2 m x 2 m, wall on the column [1.0, 1.05)
+  for (int iy = 0; iy < 40; ++iy) g.at(20, iy) = Cell::kOccupied;
+  const ClearanceField field(g);
+  EXPECT_TRUE(field.footprint_free(1.0 - 0.26, 1.0, 0.25));   // 0.26 m from the wall
+  EXPECT_FALSE(field.footprint_free(1.0 - 0.24, 1.0, 0.25));
+  EXPECT_TRUE(field.footprint_free(0.26, 1.0, 0.25));          // 0.26 m from the map's edge
+  EXPECT_FALSE(field.footprint_free(0.24, 1.0, 0.25));
+  EXPECT_TRUE(field.footprint_free(0.26, 0.26, 0.25));         // in a corner of the map
+  EXPECT_TRUE(field.footprint_free(1.05 + 0.251, 1.0, 0.25));  // beyond the wall
 }
 
 TEST(Clearance, FootprintCheckAndOutsideTheMap) {

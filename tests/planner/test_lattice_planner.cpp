@@ -80,12 +80,13 @@ TEST(LatticePlanner, AGoalWhoseLatticeStateIsBlockedIsReachedFromANeighbour) {
   // A block right of the goal: the goal's footprint fits, that of its nearest lattice state does not.
   OccupancyGrid grid = walled_room();
   for (int iy = 30; iy < 60; ++iy)
-    for (int ix = 206; ix < 215; ++ix) grid.at(ix, iy) = Cell::kOccupied;
+    for (int ix = 205; ix < 215; ++ix) grid.at(ix, iy) = Cell::kOccupied;
   const ClearanceField field(grid);
   const double res = library().lattice.resolution_m, r = kRobot.footprint_radius_m;
   std::array<double, 2> goal{0.0, 2.0};
+  // The planner's contact tolerance is 1 mm: a lattice state that close to the block is blocked for it.
   for (double x = 9.5; x < 10.3 && goal[0] == 0.0; x += 0.002) {
-    if (field.footprint_free(x, 2.0, r) && !field.footprint_free(std::round(x / res) * res, 2.0, r)) goal[0] = x;
+    if (field.footprint_free(x, 2.0, r) && !field.footprint_free(std::round(x / res) * res, 2.0, r + 1e-3)) goal[0] = x;
   }
   ASSERT_NE(goal[0], 0.0) << "no such goal position next to the block";
   const std::array<double, 2> start{8.0, 2.0};

@@ -23,9 +23,16 @@ class ClearanceField {
   /// It is the cell's EDT value less the point's offset from its cell centre and half a cell diagonal.
   [[nodiscard]] double clearance_lower_bound_m(double x_m, double y_m) const;
 
-  /// True when a disk of this radius at the point surely touches nothing.
+  /// The exact distance from a world point to the nearest blocking cell (as a filled square) or
+  /// to the outside of the map, m, whenever it is below `search_m`; otherwise some value >= search_m
+  /// (never more than the truth). Costs a scan of the cells within search_m when the lower bound
+  /// cannot decide, so callers pass the distance that matters to them (a footprint radius).
+  [[nodiscard]] double clearance_m(double x_m, double y_m, double search_m) const;
+
+  /// True when a disk of this radius at the point touches nothing: exact, not conservative (a
+  /// footprint 1 mm from a wall or from the map's edge is free).
   [[nodiscard]] bool footprint_free(double x_m, double y_m, double radius_m) const {
-    return clearance_lower_bound_m(x_m, y_m) > radius_m;
+    return clearance_m(x_m, y_m, radius_m + resolution_m_) > radius_m;
   }
 
   [[nodiscard]] double max_clearance_m() const { return max_clearance_m_; }

@@ -13,7 +13,8 @@ namespace flatnav {
 struct CollisionReport {
   bool collision_free = true;
   double first_contact_s = 0.0;  ///< Time (chain clock) of the first contact; valid when !collision_free.
-  double min_clearance_m = 0.0;  ///< Smallest footprint clearance seen (lower bound minus radius), m.
+  double min_clearance_m = 0.0;  ///< Smallest footprint clearance seen (distance to the nearest blocking cell less
+                                 ///< the radius: exact within a cell of contact, a lower bound farther out), m.
   double min_clearance_time_s = 0.0;
   long steps = 0;                ///< Instants checked.
 };
@@ -25,7 +26,7 @@ struct CollisionReport {
 [[nodiscard]] double bernstein_abs_bound(const std::array<double, kNumCoefficients>& monomial);
 
 /// Checks the round footprint along the whole chain. A point counts as contact
-/// when its clearance lower bound is within `tolerance_m` of the radius.
+/// when its exact clearance is within `tolerance_m` of the radius.
 [[nodiscard]] CollisionReport check_collision(const ClearanceField& field, const Chain& chain, const FlatConstants& k,
                                               double footprint_radius_m, double tolerance_m = 1e-3);
 
