@@ -83,17 +83,15 @@ Solved solve_two_keyframes(const FlatConstants& k, const RobotModel& robot, cons
 /// auto_time: the durations are chosen within the lean limit (the request's, else the robot's) and the speed limit.
 Solved solve_auto_timed(const FlatConstants& k, const RobotModel& robot, const TrajectoryRequest& request) {
   AutoTimingOptions options{{request.lean_limit_rad.value_or(robot.lean_limit_rad), robot.speed_limit_mps}};
-  options.smoothness_weight = request.smoothness_weight.value_or(1.0);
+  options.smoothness_weight = request.smoothness_weight.value_or(options.smoothness_weight);
   const auto start = Clock::now();
   AutoTimingResult r = auto_time_chain(k, request.keyframes, options);
   Solved solved;
   solved.status = r.status;
   solved.solve_time_us = elapsed_us(start);
   if (r.status == SolveStatus::kOk) {
-    double optimized = 0.0;
-    for (double d : r.unconstrained_durations_s) optimized += d;
     solved.chain = std::move(r.solution.chain);
-    solved.stretch_factor = solved.chain.duration_s() / optimized;
+    solved.stretch_factor = r.stretch_factor;
   }
   return solved;
 }

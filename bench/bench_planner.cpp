@@ -1,24 +1,33 @@
-// Planner harness (issue: planner), the way Nav2 benchmarks its planners: random
-// start/goal pairs in free space more than 3 m apart, fixed seed, on the Nav2
-// 100 m x 100 m map. Counters: success rate, median and p90 planning time (ms),
-// median plan duration over the lower bound (grid path length / speed limit).
-// Failed pairs are listed on stderr. Also: the anytime mode with a 300 ms budget
-// and RRT-Connect keyframes, on 100by100_15.
-// The per-map setup (clearance field, PlanningMap) is built once and not timed.
-//   build/bench/bench_planner --benchmark_min_time=0.01
+// Planner harness, the way Nav2 benchmarks its planners: seeded random start/goal pairs more than
+// 3 m apart on real and generated maps. A pair counts when a 2-D grid search connects it for the
+// footprint (8-connected cells whose centre the footprint clears exactly): the planner must then
+// succeed. Per map, the counters:
+//   success_rate     plans found / connected pairs, at the default options (2 s budget)
+//   median_ms, p90_ms, max_ms   planning time, per-map setup untimed (as a robot stack keeps it)
+//   smoothed         fraction of plans that are the smoothed keyframe chain
+//   grid_source      plans whose keyframes came from the grid path, not the lattice
+//   stop_plans       plans that come to rest (< 0.05 m/s) away from start and goal; stops: how often
+//   duration_ratio   median plan duration over the straight-line lower bound (speed limit, and
+//                    acceleration g tan(lean limit))
+// Failed pairs are listed on stderr. Pairs per map: FLATNAV_BENCH_PAIRS (default 50); seed:
+// FLATNAV_BENCH_SEED (default 42).
+//   build/bench/bench_planner
+//   build/bench/bench_planner --benchmark_filter=warehouse
 #include <benchmark/benchmark.h>
+#include <ompl/util/Console.h>
 
 #include <algorithm>
-#include <filesystem>
+#include <cstdlib>
 #include <random>
 
+#include "bench_stats.hpp"
 #include "flatnav/maps/distance_field.hpp"
+#include "flatnav/maps/generated_map.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
 #include "flatnav/planner/ompl_keyframes.hpp"
-#include <ompl/util/Console.h>
 #include "flatnav/primitives/io/primitive_library_yaml.hpp"
-#include "bench_stats.hpp"
+#include "flatnav/primitives/trajectory_sampling.hpp"
 
 namespace flatnav {
 namespace {
@@ -27,18 +36,51 @@ using flatnav::bench::percentile;
 
 enum class Source { kLattice, kAnytime, kRrtConnect };
 
-void RunPairs(benchmark::State& state, const std::string& map_name, int pairs, Source source = Source::kLattice) {
+int env_int(const char* name, int fallback) {
+  const char* value = std::getenv(name);
+  return value ? std::atoi(value) : fallback;
+}
+
+OccupancyGrid load(const std::string& name) {
+  if (name == "building") return generated_building(1);
+  if (name == "building2") return generated_building(2, {.min_door_m = 0.55, .max_door_m = 0.9});
+  if (name == "depot") return read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml");
+  return read_map_server(FLATNAV_SOURCE_DIR "/tests/data/maps/" + name + ".yaml");
+}
+
+/// The shortest time any trajectory needs for a straight distance: accelerate at a = g tan(lean
+/// limit) to the speed limit, cruise, brake.
+double straight_line_lower_bound_s(double distance_m, const RobotModel& robot) {
+  const double a = robot.gravity_mps2 * std::tan(robot.lean_limit_rad), v = robot.speed_limit_mps;
+  return distance_m >= v * v / a ? distance_m / v + v / a : 2.0 * std::sqrt(distance_m / a);
+}
+
+/// Times the plan comes to rest away from its ends (0.3 m from start and goal).
+int interior_stops(const FlatConstants& k, const Chain& chain, const std::array<double, 2>& start,
+                   const std::array<double, 2>& goal) {
+  int stops = 0;
+  bool stopped = true;  // at the start
+  for (const auto& s : sample_trajectory(k, chain, 0.02)) {
+    const bool slow = std::hypot(s.x.v_mps, s.y.v_mps) < 0.05;
+    const bool away = std::hypot(s.x.x_m - start[0], s.y.x_m - start[1]) > 0.3 &&
+                      std::hypot(s.x.x_m - goal[0], s.y.x_m - goal[1]) > 0.3;
+    if (slow && !stopped && away) ++stops;
+    stopped = slow;
+  }
+  return stops;
+}
+
+void RunPairs(benchmark::State& state, const std::string& map_name, Source source = Source::kLattice) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-  const std::string path = FLATNAV_SOURCE_DIR "/tests/data/maps/" + map_name;
-  if (!std::filesystem::exists(path)) return state.SkipWithError("tests/data/maps missing");
+  const int pairs = env_int("FLATNAV_BENCH_PAIRS", 50);
   const RobotModel robot;
   const FlatConstants k = flat_constants(robot);
-  const OccupancyGrid grid = read_map_server(path);
+  const OccupancyGrid grid = load(map_name);
   const ClearanceField field(grid);
   const PrimitiveLibrary library = generate_library(k, default_lattice(robot));
   const PlanningMap map(field, robot.footprint_radius_m);  // once per map, as a robot stack would
-  const auto passable = passable_for_footprint(grid, field, robot.footprint_radius_m + 0.05);
-  std::mt19937 rng(42);
+  const auto passable = passable_for_footprint(grid, field, robot.footprint_radius_m);
+  std::mt19937 rng(static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
   std::uniform_int_distribution<int> ux(0, grid.width - 1), uy(0, grid.height - 1);
   auto random_free = [&] {
     for (;;) {
@@ -48,49 +90,61 @@ void RunPairs(benchmark::State& state, const std::string& map_name, int pairs, S
   };
   for (auto _ : state) {
     std::vector<double> times, ratios;
-    int successes = 0, connected = 0;
+    int successes = 0, connected = 0, smoothed = 0, grid_source = 0, stop_plans = 0, stops = 0;
     for (int i = 0; i < pairs; ++i) {
       std::array<double, 2> a = random_free(), b = random_free();
       while (std::hypot(a[0] - b[0], a[1] - b[1]) < 3.0) b = random_free();
       const CellIndex gb = grid.cell_of(b[0], b[1]), ga = grid.cell_of(a[0], a[1]);
-      const DistanceField d = grid_distance_field(grid, passable, gb);
-      const double lower = d.at(ga.ix, ga.iy);
-      if (!std::isfinite(lower)) continue;  // not connected: not counted
+      if (!std::isfinite(grid_distance_field(grid, passable, gb).at(ga.ix, ga.iy))) continue;  // not counted
       ++connected;
       PlannerOptions options;
-      options.time_budget_ms = 5000;
       if (source == Source::kAnytime) options.anytime = true, options.time_budget_ms = 300;
-      OmplPlanOptions ompl;
-      ompl.time_budget_ms = 5000;
       const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
       const PlanResult r = source == Source::kRrtConnect
-                               ? plan_with_ompl(k, map, {robot.lean_limit_rad, robot.speed_limit_mps}, sx, sy, {b, {}}, ompl)
+                               ? plan_with_ompl(k, map, {robot.lean_limit_rad, robot.speed_limit_mps}, sx, sy, {b, {}})
                                : plan_on_lattice(k, map, library, sx, sy, b, options);
       times.push_back(r.planning_time_ms);
-      if (r.status != PlanStatus::kOk) fprintf(stderr, "FAIL %s %.2f,%.2f -> %.2f,%.2f: %s, %ld exp %.0f ms\n", map_name.c_str(), a[0], a[1], b[0], b[1], to_string(r.status), r.expansions, r.planning_time_ms);
-      if (r.status == PlanStatus::kOk) {
-        ++successes;
-        ratios.push_back(r.chain.duration_s() / (lower / robot.speed_limit_mps));
+      if (r.status != PlanStatus::kOk) {
+        std::fprintf(stderr, "FAIL %s %.2f,%.2f -> %.2f,%.2f: %s, %ld expansions, %.0f ms\n", map_name.c_str(), a[0], a[1],
+                     b[0], b[1], to_string(r.status), r.expansions, r.planning_time_ms);
+        continue;
       }
+      ++successes;
+      smoothed += r.smoothed;
+      grid_source += r.source == KeyframeSource::kGrid;
+      const int n = interior_stops(k, r.chain, a, b);
+      stop_plans += n > 0, stops += n;
+      ratios.push_back(r.chain.duration_s() / straight_line_lower_bound_s(std::hypot(a[0] - b[0], a[1] - b[1]), robot));
     }
+    state.counters["pairs"] = connected;
     state.counters["success_rate"] = connected ? double(successes) / connected : 0.0;
     state.counters["median_ms"] = percentile(times, 0.5);
     state.counters["p90_ms"] = percentile(times, 0.9);
+    state.counters["max_ms"] = percentile(times, 1.0);
+    state.counters["smoothed"] = successes ? double(smoothed) / successes : 0.0;
+    state.counters["grid_source"] = grid_source;
+    state.counters["stop_plans"] = stop_plans;
+    state.counters["stops"] = stops;
     state.counters["duration_ratio"] = percentile(ratios, 0.5);
-    state.counters["pairs"] = connected;
   }
 }
 
-void BM_Plan100by100_15(benchmark::State& state) { RunPairs(state, "100by100_15.yaml", 20); }
-BENCHMARK(BM_Plan100by100_15)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_Plan100by100_20(benchmark::State& state) { RunPairs(state, "100by100_20.yaml", 20); }
-BENCHMARK(BM_Plan100by100_20)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_Plan100by100_15_Anytime300ms(benchmark::State& state) { RunPairs(state, "100by100_15.yaml", 20, Source::kAnytime); }
-BENCHMARK(BM_Plan100by100_15_Anytime300ms)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_Plan100by100_15_OmplRrtConnect(benchmark::State& state) { RunPairs(state, "100by100_15.yaml", 20, Source::kRrtConnect); }
-BENCHMARK(BM_Plan100by100_15_OmplRrtConnect)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_PlanWarehouse(benchmark::State& state) { RunPairs(state, "warehouse.yaml", 20); }
-BENCHMARK(BM_PlanWarehouse)->Iterations(1)->Unit(benchmark::kMillisecond);
+#define FLATNAV_PLANNER_BENCH(map, ...)                                                        \
+  void BM_Plan_##map(benchmark::State& state) { RunPairs(state, #map __VA_OPT__(, ) __VA_ARGS__); } \
+  BENCHMARK(BM_Plan_##map)->Iterations(1)->Unit(benchmark::kMillisecond)
+
+FLATNAV_PLANNER_BENCH(100by100_15);
+FLATNAV_PLANNER_BENCH(100by100_20);
+FLATNAV_PLANNER_BENCH(warehouse);
+FLATNAV_PLANNER_BENCH(depot);
+FLATNAV_PLANNER_BENCH(tb3_sandbox);
+FLATNAV_PLANNER_BENCH(building);
+FLATNAV_PLANNER_BENCH(building2);
+
+void BM_Plan_100by100_15_Anytime300ms(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kAnytime); }
+BENCHMARK(BM_Plan_100by100_15_Anytime300ms)->Iterations(1)->Unit(benchmark::kMillisecond);
+void BM_Plan_100by100_15_OmplRrtConnect(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kRrtConnect); }
+BENCHMARK(BM_Plan_100by100_15_OmplRrtConnect)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace flatnav

@@ -95,6 +95,15 @@ const char* to_string(PlanStatus status) {
   return "unknown";
 }
 
+const char* to_string(KeyframeSource source) {
+  switch (source) {
+    case KeyframeSource::kLattice: return "lattice";
+    case KeyframeSource::kGrid: return "grid";
+    case KeyframeSource::kOmpl: return "ompl";
+  }
+  return "unknown";
+}
+
 PlanningMap::PlanningMap(const ClearanceField& field, double footprint_radius_m, double coarse_cell_m)
     : field_(&field), radius_m_(footprint_radius_m) {
   // A position a valid primitive visits has clearance bound > radius, so its cell's centre distance

@@ -151,6 +151,7 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
                         const OmplPlanOptions& options, double margin_m) {
   const auto begin = Clock::now();
   PlanResult result;
+  result.source = KeyframeSource::kOmpl;
   const auto finish = [&](PlanStatus status) {
     result.status = status;
     result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
@@ -213,6 +214,7 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
                           const AxisState& start_x, const AxisState& start_y, const PlanGoal& goal,
                           const OmplPlanOptions& options) {
   PlanResult result;
+  result.source = KeyframeSource::kOmpl;
   const ClearanceField& field = map.field();
   const double radius = map.footprint_radius_m();
   const int component = map.component(goal.position_m[0], goal.position_m[1]);

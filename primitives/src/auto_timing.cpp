@@ -21,9 +21,12 @@ double smoothstep_max_curvature() {
   return best;
 }
 
-constexpr int kEnforcementRounds = 10;
-constexpr double kRunaway = 3.0;  // per-segment stretching gave up past this many times the optimized total
-constexpr double kBoundFactor = 5.0;  // durations may move this far from the starting point (keeps the chain well conditioned)
+constexpr double kBoundFactor = 5.0;    // durations may move this far from the starting point (keeps the chain well conditioned)
+constexpr int kPenaltyRounds = 4;       // mu grows tenfold per round until the exact maxima meet the limits
+constexpr double kPenaltyTarget = 0.99; // the penalty aims this far inside the limits: the samples miss a little
+constexpr int kSamples = 17;            // per segment, s = 0, 1/16, ..., 1
+constexpr double kCruiseFraction = 0.95;   // of the speed limit, for the starting profile
+constexpr double kProfileLeanFraction = 0.5;  // of g tan(lean limit): the lean ramps up, and the ball swings back first
 
 bool has_positions(std::span<const Keyframe> keyframes) {
   for (const Keyframe& kf : keyframes) {
@@ -34,7 +37,13 @@ bool has_positions(std::span<const Keyframe> keyframes) {
   return true;
 }
 
-bool valid_options(const AutoTimingOptions& o) {
+bool valid_options(const AutoTimingOptions& o, std::size_t segments) {
+  if (!o.initial_durations_s.empty()) {
+    if (o.initial_durations_s.size() != segments) return false;
+    for (double d : o.initial_durations_s) {
+      if (!std::isfinite(d) || d <= 0.0) return false;
+    }
+  }
   return std::isfinite(o.limits.lean_limit_rad) && o.limits.lean_limit_rad > 0.0 &&
          std::isfinite(o.smoothness_weight) && o.smoothness_weight >= 0.0 && o.max_evaluations > 0 &&
          std::isfinite(o.min_duration_s) && o.min_duration_s > 0.0;
@@ -44,27 +53,103 @@ bool limit_speed(const ChainLimits& limits) {
   return std::isfinite(limits.speed_limit_mps) && limits.speed_limit_mps > 0.0;
 }
 
+double total(const std::vector<double>& durations) {
+  double sum = 0.0;
+  for (double d : durations) sum += d;
+  return sum;
+}
+
+/// The monomial rows of the first three derivatives at the penalty's sample points.
+struct SampleRows {
+  Coefficients row[kSamples][3];
+  SampleRows() {
+    for (int m = 0; m < kSamples; ++m)
+      for (int order = 1; order <= 3; ++order) row[m][order - 1] = monomial_derivative_row(double(m) / (kSamples - 1), order);
+  }
+};
+
+double dot(const Coefficients& a, const Coefficients& b) {
+  double sum = 0.0;
+  for (int i = 0; i < kNumCoefficients; ++i) sum += a[i] * b[i];
+  return sum;
+}
+
+/// P: over the samples of every segment, (lean^2 / L^2 - 1)^2 where the combined lean passes L (and
+/// the same for the speed), with its partial derivatives for the adjoint.
+double limit_penalty(const FlatConstants& k, const Chain& chain, const ChainLimits& target, const SampleRows& rows,
+                     ChainFunctionGradient& partial) {
+  const double g = k.gravity_mps2, to_x = k.radius_m / k.lambda1, lean_coupling = (k.lambda1 - k.lambda2) / g;
+  const double inv_lean2 = 1.0 / (target.lean_limit_rad * target.lean_limit_rad);
+  const bool speed = limit_speed(target);
+  const double inv_speed2 = speed ? 1.0 / (target.speed_limit_mps * target.speed_limit_mps) : 0.0;
+  const std::size_t n = chain.segments.size();
+  partial.d_coefficients.assign(n, {});
+  partial.d_duration_s.assign(n, 0.0);
+  double penalty = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const PlanarSegment& seg = chain.segments[i];
+    const double t = seg.duration_s(), t2 = t * t, t3 = t2 * t;
+    const Coefficients* c[2] = {&seg.x.coefficients, &seg.y.coefficients};
+    for (int m = 0; m < kSamples; ++m) {
+      double d1[2], d2[2], d3[2], lean[2], v[2];
+      for (int a = 0; a < 2; ++a) {
+        d1[a] = dot(rows.row[m][0], *c[a]), d2[a] = dot(rows.row[m][1], *c[a]), d3[a] = dot(rows.row[m][2], *c[a]);
+        lean[a] = d2[a] / (g * t2);
+        v[a] = to_x * (d1[a] / t + lean_coupling * d3[a] / t3);
+      }
+      const double lean_excess = (lean[0] * lean[0] + lean[1] * lean[1]) * inv_lean2 - 1.0;
+      if (lean_excess > 0.0) {
+        penalty += lean_excess * lean_excess;
+        for (int a = 0; a < 2; ++a) {
+          const double d_lean = 2.0 * lean_excess * 2.0 * lean[a] * inv_lean2;  // dP / d lean_a
+          for (int j = 0; j < kNumCoefficients; ++j) partial.d_coefficients[i][a][j] += d_lean * rows.row[m][1][j] / (g * t2);
+          partial.d_duration_s[i] += d_lean * (-2.0 * lean[a] / t);
+        }
+      }
+      const double speed_excess = speed ? (v[0] * v[0] + v[1] * v[1]) * inv_speed2 - 1.0 : 0.0;
+      if (speed_excess > 0.0) {
+        penalty += speed_excess * speed_excess;
+        for (int a = 0; a < 2; ++a) {
+          const double d_v = 2.0 * speed_excess * 2.0 * v[a] * inv_speed2;
+          for (int j = 0; j < kNumCoefficients; ++j) {
+            partial.d_coefficients[i][a][j] += d_v * to_x * (rows.row[m][0][j] / t + lean_coupling * rows.row[m][2][j] / t3);
+          }
+          partial.d_duration_s[i] += d_v * to_x * (-d1[a] / t2 - 3.0 * lean_coupling * d3[a] / (t3 * t));
+        }
+      }
+    }
+  }
+  return penalty;
+}
+
 /// What the optimizer minimizes, over log-durations (which keeps them positive).
 struct Objective {
   const FlatConstants* k;
   std::span<const Keyframe> keyframes;
-  double weight;
+  ChainLimits target;
+  double weight = 0.0;
+  double mu = 0.0;
+  const SampleRows* rows;
   ChainSolver solver;
   ChainSolution solution;
-  std::vector<double> durations;
+  ChainFunctionGradient partial;
+  std::vector<double> durations, penalty_gradient;
   int evaluations = 0;
 
   double operator()(unsigned n, const double* log_durations, double* gradient) {
     ++evaluations;
     for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(log_durations[i]);
     if (solver.solve(*k, keyframes, durations, solution) != SolveStatus::kOk) return HUGE_VAL;
-    double total_time = 0.0;
-    for (double d : durations) total_time += d;
+    const double penalty = limit_penalty(*k, solution.chain, target, *rows, partial);
     if (gradient != nullptr) {
       const std::vector<double> crackle = crackle_gradient(solution.chain);
-      for (unsigned i = 0; i < n; ++i) gradient[i] = durations[i] * (1.0 + weight * crackle[i]);
+      penalty_gradient.resize(n);
+      solver.total_duration_derivative(partial, penalty_gradient);
+      for (unsigned i = 0; i < n; ++i) {
+        gradient[i] = durations[i] * (1.0 + weight * crackle[i] + mu * penalty_gradient[i]);
+      }
     }
-    return total_time + weight * solution.cost;
+    return total(durations) + weight * solution.cost + mu * penalty;
   }
 };
 
@@ -72,32 +157,30 @@ double objective_callback(unsigned n, const double* x, double* gradient, void* d
   return (*static_cast<Objective*>(data))(n, x, gradient);
 }
 
-/// Stretches every segment that breaks a limit; true when none does.
-bool stretch_violating_segments(const FlatConstants& k, const Chain& chain, const ChainLimits& limits,
-                                std::vector<double>& durations) {
-  bool all_within = true;
-  for (std::size_t i = 0; i < chain.segments.size(); ++i) {
-    const double lean = max_combined_lean_rad(chain.segments[i], k.gravity_mps2) / limits.lean_limit_rad;
-    const double speed = limit_speed(limits) ? max_speed_mps(chain.segments[i], k) / limits.speed_limit_mps : 0.0;
-    if (lean <= 1.0 && speed <= 1.0) continue;
-    all_within = false;
-    // The lean falls about as T^-2, the speed as T^-1.
-    const double factor = std::min(1.5, std::max(std::sqrt(std::max(lean, 1.0)), std::max(speed, 1.0)));
-    durations[i] *= factor * 1.01;
-  }
-  return all_within;
+/// The worst of max lean / lean limit and max speed / speed limit over the chain, exactly.
+double limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits& limits) {
+  double ratio = max_combined_lean_rad(chain, k.gravity_mps2) / limits.lean_limit_rad;
+  if (limit_speed(limits)) ratio = std::max(ratio, max_speed_mps(chain, k) / limits.speed_limit_mps);
+  return ratio;
+}
+
+std::array<double, 2> position(const Keyframe& kf) { return {*kf.axes[0].x_m, *kf.axes[1].x_m}; }
+
+/// The speed a keyframe fixes (both axes), if it does.
+std::optional<double> fixed_speed(const Keyframe& kf) {
+  if (!kf.axes[0].v_mps || !kf.axes[1].v_mps) return std::nullopt;
+  return std::hypot(*kf.axes[0].v_mps, *kf.axes[1].v_mps);
 }
 
 }  // namespace
 
 std::vector<double> rest_to_rest_durations(const FlatConstants& k, std::span<const Keyframe> keyframes,
                                            const AutoTimingOptions& options) {
-  const double curvature = smoothstep_max_curvature();
+  static const double curvature = smoothstep_max_curvature();
   std::vector<double> durations;
   for (std::size_t i = 1; i < keyframes.size(); ++i) {
-    const double dx = *keyframes[i].axes[0].x_m - *keyframes[i - 1].axes[0].x_m;
-    const double dy = *keyframes[i].axes[1].x_m - *keyframes[i - 1].axes[1].x_m;
-    const double distance = std::hypot(dx, dy);
+    const auto a = position(keyframes[i - 1]), b = position(keyframes[i]);
+    const double distance = std::hypot(b[0] - a[0], b[1] - a[1]);
     // Rest to rest, S = (lambda1 / r) x, so the lean peaks at (lambda1/r) d max|p''| / (g T^2).
     const double for_lean =
         std::sqrt(k.lambda1 / k.radius_m * distance * curvature / (k.gravity_mps2 * options.limits.lean_limit_rad));
@@ -108,28 +191,71 @@ std::vector<double> rest_to_rest_durations(const FlatConstants& k, std::span<con
   return durations;
 }
 
+std::vector<double> velocity_profile_durations(const FlatConstants& k, std::span<const Keyframe> keyframes,
+                                               const AutoTimingOptions& options) {
+  const std::size_t n = keyframes.size();
+  const double accel = kProfileLeanFraction * k.gravity_mps2 * std::tan(options.limits.lean_limit_rad);
+  const double cruise = limit_speed(options.limits) ? kCruiseFraction * options.limits.speed_limit_mps : 1e9;
+  std::vector<double> length(n - 1), speed(n);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const auto a = position(keyframes[i]), b = position(keyframes[i + 1]);
+    length[i] = std::hypot(b[0] - a[0], b[1] - a[1]);
+  }
+  for (std::size_t j = 0; j < n; ++j) {
+    speed[j] = cruise;
+    if (const auto fixed = fixed_speed(keyframes[j])) {
+      speed[j] = std::min(cruise, *fixed);
+    } else if (j == 0 || j + 1 == n) {
+      speed[j] = 0.0;  // an end that does not say: assume rest, the cautious guess
+    } else {
+      // Turning by theta within about half the shorter neighbour: radius (d/2) / tan(theta/2).
+      const auto p0 = position(keyframes[j - 1]), p1 = position(keyframes[j]), p2 = position(keyframes[j + 1]);
+      const double ax = p1[0] - p0[0], ay = p1[1] - p0[1], bx = p2[0] - p1[0], by = p2[1] - p1[1];
+      const double theta = std::atan2(std::abs(ax * by - ay * bx), ax * bx + ay * by);
+      const double half = std::tan(0.5 * theta);
+      if (half > 1e-9) speed[j] = std::min(cruise, std::sqrt(accel * 0.5 * std::min(length[j - 1], length[j]) / half));
+    }
+  }
+  for (std::size_t j = 1; j < n; ++j) speed[j] = std::min(speed[j], std::sqrt(speed[j - 1] * speed[j - 1] + 2 * accel * length[j - 1]));
+  for (std::size_t j = n - 1; j-- > 0;) speed[j] = std::min(speed[j], std::sqrt(speed[j + 1] * speed[j + 1] + 2 * accel * length[j]));
+  const std::vector<double> rest = rest_to_rest_durations(k, keyframes, options);
+  std::vector<double> durations(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double mean = 0.5 * (speed[i] + speed[i + 1]);
+    // A segment the profile barely moves through is timed as a move of its own.
+    const double profile = mean > 1e-3 ? length[i] / mean : rest[i];
+    durations[i] = std::clamp(profile, options.min_duration_s, rest[i] * 2.0);
+  }
+  return durations;
+}
+
 AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyframe> keyframes,
                                  const AutoTimingOptions& options) {
   AutoTimingResult result;
-  if (keyframes.size() < 2 || !has_positions(keyframes) || !valid_options(options)) return result;
+  if (keyframes.size() < 2 || !has_positions(keyframes) || !valid_options(options, keyframes.size() - 1)) return result;
   if (keyframes_exceed_limits(keyframes, options.limits)) {
     result.status = SolveStatus::kLeanLimitUnreachable;
     return result;
   }
-  std::vector<double> durations = rest_to_rest_durations(k, keyframes, options);
-  const ChainSolution initial = solve_chain(k, keyframes, durations);
-  if (initial.status != SolveStatus::kOk) {
-    result.status = initial.status;
+  std::vector<double> durations =
+      options.initial_durations_s.empty() ? velocity_profile_durations(k, keyframes, options) : options.initial_durations_s;
+  static const SampleRows rows;
+  ChainLimits target = options.limits;
+  target.lean_limit_rad *= kPenaltyTarget;
+  target.speed_limit_mps *= kPenaltyTarget;
+  Objective objective{&k, keyframes, target, 0.0, 0.0, &rows, ChainSolver{}, {}, {}, durations, {}};
+  if (objective.solver.solve(k, keyframes, durations, objective.solution) != SolveStatus::kOk) {
+    result.status = objective.solution.status;
     return result;
   }
+  result.initial_durations_s = durations;
+  // The weight makes the starting timing stationary under uniform scaling (sum T = 9 w J) at
+  // smoothness_weight 1, so the option is relative; time is worth mu0 of penalty at the start.
+  const double start_total = total(durations), start_cost = objective.solution.cost;
+  objective.weight = start_cost > 0.0 ? options.smoothness_weight * start_total / (9.0 * start_cost) : 0.0;
+  result.crackle_weight = objective.weight;
 
-  // Stage 1: time against smoothness. The weight makes the initial timing stationary
-  // under uniform scaling (sum T = 9 w J), so `smoothness_weight` is relative.
-  double total = 0.0;
-  for (double d : durations) total += d;
-  const double weight = initial.cost > 0.0 ? options.smoothness_weight * total / (9.0 * initial.cost) : 0.0;
   const unsigned n = static_cast<unsigned>(durations.size());
-  Objective objective{&k, keyframes, weight, ChainSolver{}, {}, durations};
   std::vector<double> x(n), lower(n), upper(n);
   for (unsigned i = 0; i < n; ++i) {
     x[i] = std::log(durations[i]);
@@ -141,33 +267,28 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   nlopt_set_lower_bounds(opt.get(), lower.data());
   nlopt_set_upper_bounds(opt.get(), upper.data());
   nlopt_set_xtol_rel(opt.get(), 1e-5);
-  nlopt_set_ftol_rel(opt.get(), 1e-10);
-  nlopt_set_maxeval(opt.get(), options.max_evaluations);
-  double minimum = 0.0;
-  const nlopt_result code = nlopt_optimize(opt.get(), x.data(), &minimum);
-  result.evaluations = objective.evaluations;
-  // Any failure of the optimizer leaves the (feasible) starting timing in place.
-  if (code > 0 || code == NLOPT_ROUNDOFF_LIMITED) {
-    for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
-  }
-  result.unconstrained_durations_s = durations;
-
-  // Stage 2: the limits. Stretching single segments usually fixes them cheaply, but it can run away
-  // (a segment's neighbours share its end velocities); then the whole chain is stretched instead.
-  const std::vector<double> optimized = durations;
-  double optimized_total = 0.0;
-  for (double d : optimized) optimized_total += d;
-  ChainSolver solver;
+  nlopt_set_ftol_rel(opt.get(), 1e-9);
   ChainSolution solution;
-  for (int round = 0; round < kEnforcementRounds; ++round) {
-    double total = 0.0;
-    for (double d : durations) total += d;
-    if (total > kRunaway * optimized_total || solver.solve(k, keyframes, durations, solution) != SolveStatus::kOk) {
-      durations = optimized;
-      break;
-    }
-    if (stretch_violating_segments(k, solution.chain, options.limits, durations)) break;
+  double ratio = 0.0;
+  for (int round = 0; round < kPenaltyRounds; ++round) {
+    objective.mu = 10.0 * start_total * std::pow(10.0, 2 * round);
+    const int left = options.max_evaluations - objective.evaluations;
+    if (left <= 0) break;
+    nlopt_set_maxeval(opt.get(), std::max(1, left / (kPenaltyRounds - round)));
+    std::vector<double> trial = x;
+    double minimum = 0.0;
+    const nlopt_result code = nlopt_optimize(opt.get(), trial.data(), &minimum);
+    // Any failure of the optimizer keeps the last good timing.
+    if (code > 0 || code == NLOPT_ROUNDOFF_LIMITED || code == NLOPT_MAXEVAL_REACHED) x = trial;
+    for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
+    if (objective.solver.solve(k, keyframes, durations, solution) != SolveStatus::kOk) break;
+    ratio = limit_ratio(k, solution.chain, options.limits);
+    if (ratio <= 1.0) break;
   }
+  result.evaluations = objective.evaluations;
+  for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
+  // The limits are the optimizer's; should the exact maxima still pass them (the penalty samples
+  // each segment), one uniform stretch of at most a few per cent settles it.
   const ChainStretch stretched = stretch_chain(k, keyframes, durations, options.limits);
   if (stretched.status != SolveStatus::kOk) {
     result.status = stretched.status;
@@ -177,6 +298,7 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   result.status = SolveStatus::kOk;
   result.solution = stretched.solution;
   result.durations_s = durations;
+  result.stretch_factor = stretched.stretch_factor;
   result.max_lean_rad = stretched.max_lean_rad;
   result.max_speed_mps = stretched.max_speed_mps;
   return result;

@@ -76,6 +76,25 @@ SegmentBlocks segment_blocks(double duration_over_tau) {
   return b;
 }
 
+/// d/d(ratio) of segment_blocks(ratio): each entry carries ratio^(i + j - 9).
+SegmentBlocks segment_blocks_derivative(double duration_over_tau) {
+  const Mat10& g = hermite().cost;
+  double power[2 * kJet - 1];  // ratio^(p - 10) for p = i + j = 0..8
+  power[2 * kJet - 2] = std::pow(duration_over_tau, -2);
+  for (int p = 2 * kJet - 3; p >= 0; --p) power[p] = power[p + 1] / duration_over_tau;
+  SegmentBlocks b;
+  for (int i = 0; i < kJet; ++i) {
+    for (int j = 0; j < kJet; ++j) {
+      const int order = i + j - 9;
+      const double scale = order * power[i + j];
+      b.a00(i, j) = scale * g(i, j);
+      b.a01(i, j) = scale * g(i, kJet + j);
+      b.a11(i, j) = scale * g(kJet + i, kJet + j);
+    }
+  }
+  return b;
+}
+
 /// Solves L x = b in place for lower-triangular L (fixed 5 x 5, unrolled by the compiler).
 template <typename Rhs>
 void lower_solve(const Mat5& l, Rhs& b) {
@@ -236,14 +255,26 @@ class ReducedFactor {
   void solve(const std::array<Pattern, kPatterns>& patterns, const AxisSetup& axis,
              std::span<const SegmentBlocks> blocks, std::vector<Vec5>& jets) const {
     const std::size_t n = axis.mask.size();
+    // The cost's gradient at u = particular, A p, per keyframe; the free part solves K z = -N' A p.
     std::vector<Vec5> z(n);
-    // Forward: L y = -N' (A p), the cost's gradient at u = particular.
     for (std::size_t j = 0; j < n; ++j) {
       Vec5 g = Vec5::Zero();
       if (j > 0) g += blocks[j - 1].a11 * axis.particular[j] + blocks[j - 1].a01.transpose() * axis.particular[j - 1];
       if (j + 1 < n) g += blocks[j].a00 * axis.particular[j] + blocks[j].a01 * axis.particular[j + 1];
+      z[j] = -g;
+    }
+    solve_reduced(patterns, axis, z);
+    jets.resize(n);
+    for (std::size_t j = 0; j < n; ++j) jets[j] = axis.particular[j] + free_part(patterns[axis.mask[j]], z[j]);
+  }
+
+  /// In place: from a gradient g in jet space per keyframe, the reduced solution z of K z = N' g.
+  void solve_reduced(const std::array<Pattern, kPatterns>& patterns, const AxisSetup& axis, std::vector<Vec5>& z) const {
+    const std::size_t n = axis.mask.size();
+    // Forward: L y = N' g.
+    for (std::size_t j = 0; j < n; ++j) {
       const Pattern& pattern = patterns[axis.mask[j]];
-      Vec5 rhs = pattern.fixed == 0 ? Vec5(-g) : Vec5(-(pattern.basis.transpose() * g));
+      Vec5 rhs = pattern.fixed == 0 ? z[j] : Vec5(pattern.basis.transpose() * z[j]);
       rhs.tail(pattern.rank).setZero();
       if (j > 0) rhs -= w_[j].transpose() * z[j - 1];
       lower_solve(l_[j], rhs);
@@ -254,11 +285,11 @@ class ReducedFactor {
       if (j + 1 < n) z[j] -= w_[j + 1] * z[j + 1];
       upper_solve(l_[j], z[j]);
     }
-    jets.resize(n);
-    for (std::size_t j = 0; j < n; ++j) {
-      const Pattern& pattern = patterns[axis.mask[j]];
-      jets[j] = pattern.fixed == 0 ? Vec5(axis.particular[j] + z[j]) : Vec5(axis.particular[j] + pattern.basis * z[j]);
-    }
+  }
+
+  /// N z: a reduced vector back in jet space.
+  static Vec5 free_part(const Pattern& pattern, const Vec5& z) {
+    return pattern.fixed == 0 ? z : Vec5(pattern.basis * z);
   }
 
  private:
@@ -311,12 +342,15 @@ std::vector<double> Chain::junction_times_s() const {
 }
 
 struct ChainSolver::Workspace {
+  double tau = 1.0;
   std::vector<double> ratio;
   std::vector<SegmentBlocks> blocks;
   std::array<Pattern, kPatterns> patterns{};
   AxisSetup axes[2];
   ReducedFactor factors[2];
+  bool shared_factor = false;
   std::vector<Vec5> jets[2];
+  std::vector<Vec5> adjoint;  // scratch of total_duration_derivative
 };
 
 ChainSolver::ChainSolver() : workspace_(std::make_unique<Workspace>()) {}
@@ -334,6 +368,7 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   double log_sum = 0.0;
   for (double d : durations_s) log_sum += std::log(d);
   const double tau = std::exp(log_sum / durations_s.size());
+  w.tau = tau;
   w.ratio.resize(durations_s.size());
   w.blocks.resize(durations_s.size());
   for (std::size_t i = 0; i < w.ratio.size(); ++i) {
@@ -348,6 +383,7 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   // Both axes usually fix the same quantities: then one factorization serves both.
   for (int axis = 0; axis < 2; ++axis) {
     const bool shared = axis == 1 && w.axes[1].mask == w.axes[0].mask;
+    if (axis == 1) w.shared_factor = shared;
     if (!shared) {
       out.status = w.factors[axis].factor(w.patterns, w.axes[axis], w.blocks);
       if (out.status != SolveStatus::kOk) return out.status;
@@ -367,6 +403,45 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
     }
   }
   return out.status = SolveStatus::kOk;
+}
+
+void ChainSolver::total_duration_derivative(const ChainFunctionGradient& partial, std::span<double> out) {
+  Workspace& w = *workspace_;
+  const std::size_t segments = w.ratio.size(), n = segments + 1;
+  const Mat10& inverse = hermite().inverse;
+  for (std::size_t i = 0; i < segments; ++i) out[i] = partial.d_duration_s[i];
+  for (int axis = 0; axis < 2; ++axis) {
+    // Through the coefficients c = inverse [u0 r^k; u1 r^k]: the jets' gradient, and the ratio's at fixed jets.
+    std::vector<Vec5>& gradient = w.adjoint;
+    gradient.assign(n, Vec5::Zero());
+    for (std::size_t i = 0; i < segments; ++i) {
+      const Coefficients& dc = partial.d_coefficients[i][axis];
+      double power[kJet];
+      power[0] = 1.0;
+      for (int k = 1; k < kJet; ++k) power[k] = power[k - 1] * w.ratio[i];
+      double d_ratio = 0.0;
+      for (int j = 0; j < 2 * kJet; ++j) {
+        double dw = 0.0;
+        for (int c = 0; c < kNumCoefficients; ++c) dw += dc[c] * inverse(c, j);
+        const int order = j % kJet;
+        const Vec5& u = w.jets[axis][i + j / kJet];
+        gradient[i + j / kJet](order) += dw * power[order];
+        if (order > 0) d_ratio += dw * u(order) * order * power[order - 1];
+      }
+      out[i] += d_ratio / w.tau;
+    }
+    // The optimum moves with the durations: K dz/dT_i = -N' (dA/dT_i) u. One adjoint solve, K lambda = N' g,
+    // gives every duration's share as -(N lambda)' (dA/dT_i) u.
+    const ReducedFactor& factor = w.factors[axis == 1 && w.shared_factor ? 0 : axis];
+    factor.solve_reduced(w.patterns, w.axes[axis], gradient);
+    for (std::size_t j = 0; j < n; ++j) gradient[j] = ReducedFactor::free_part(w.patterns[w.axes[axis].mask[j]], gradient[j]);
+    for (std::size_t i = 0; i < segments; ++i) {
+      const SegmentBlocks d = segment_blocks_derivative(w.ratio[i]);
+      const Vec5 &u0 = w.jets[axis][i], &u1 = w.jets[axis][i + 1];
+      const double moved = gradient[i].dot(d.a00 * u0 + d.a01 * u1) + gradient[i + 1].dot(d.a01.transpose() * u0 + d.a11 * u1);
+      out[i] -= moved / w.tau;
+    }
+  }
 }
 
 ChainSolution solve_chain(const FlatConstants& k, std::span<const Keyframe> keyframes,
@@ -399,10 +474,13 @@ std::vector<double> crackle_gradient(const Chain& chain) {
       Vec10 q;
       for (int k = 0; k < kJet; ++k) q(k) = q0[k], q(kJet + k) = q1[k];
       // J(T) = sum_ab G_ab q_a q_b T^(k_a + k_b - 9), k = derivative order.
+      double power[2 * kJet - 1];  // T^(p - 10) for p = k_a + k_b = 0..8
+      power[2 * kJet - 2] = 1.0 / (t * t);
+      for (int p = 2 * kJet - 3; p >= 0; --p) power[p] = power[p + 1] / t;
       for (int a = 0; a < 2 * kJet; ++a) {
         for (int b = 0; b < 2 * kJet; ++b) {
-          const int order = a % kJet + b % kJet - 9;
-          total += g(a, b) * q(a) * q(b) * order * std::pow(t, order - 1);
+          const int orders = a % kJet + b % kJet;
+          total += g(a, b) * q(a) * q(b) * (orders - 9) * power[orders];
         }
       }
     }

@@ -58,24 +58,62 @@ TEST(AutoTiming, MeetsTheLimitsAndEveryKeyframe) {
   EXPECT_LT(t, total(rest_to_rest_durations(k, keyframes, options)));
 }
 
-TEST(AutoTiming, StageOneIsALocalMinimumOfTimePlusCrackle) {
+double limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits& limits) {
+  return std::max(max_combined_lean_rad(chain, k.gravity_mps2) / limits.lean_limit_rad,
+                  max_speed_mps(chain, k) / limits.speed_limit_mps);
+}
+
+TEST(AutoTiming, TheTimingIsALocalMinimumOfTimePlusCrackleWithinTheLimits) {
   const FlatConstants k = cmu();
   const auto keyframes = path(8, 2);
   AutoTimingOptions options{{5 * kDeg, 1.0}};
   options.max_evaluations = 2000;
   const AutoTimingResult r = auto_time_chain(k, keyframes, options);
   ASSERT_EQ(r.status, SolveStatus::kOk);
-  // Recover the weight the way the contract defines it, then probe the objective.
-  const auto start = rest_to_rest_durations(k, keyframes, options);
-  const double weight = total(start) / (9.0 * solve_chain(k, keyframes, start).cost);
-  auto objective = [&](const std::vector<double>& d) { return total(d) + weight * solve_chain(k, keyframes, d).cost; };
-  const double best = objective(r.unconstrained_durations_s);
-  for (std::size_t i = 0; i < r.unconstrained_durations_s.size(); ++i) {
-    for (double f : {0.98, 1.02}) {
-      auto probe = r.unconstrained_durations_s;
+  auto objective = [&](const std::vector<double>& d) { return total(d) + r.crackle_weight * solve_chain(k, keyframes, d).cost; };
+  const double best = objective(r.durations_s);
+  int active = 0;
+  for (std::size_t i = 0; i < r.durations_s.size(); ++i) {
+    for (double f : {0.95, 1.05}) {
+      auto probe = r.durations_s;
       probe[i] *= f;
-      EXPECT_GE(objective(probe), best * (1 - 1e-6)) << "segment " << i << " factor " << f;
+      // Either the probe is worse, or it is faster only by breaking a limit.
+      const bool breaks_a_limit = limit_ratio(k, solve_chain(k, keyframes, probe).chain, options.limits) > 1.0;
+      active += breaks_a_limit;
+      if (!breaks_a_limit) EXPECT_GE(objective(probe), best * (1 - 1e-4)) << "segment " << i << " factor " << f;
     }
+  }
+  EXPECT_GT(active, 0);  // the limits, not the crackle alone, set the pace
+}
+
+TEST(AutoTiming, TheLimitsAreTheOptimizersNotAStretchAfterwards) {
+  const FlatConstants k = cmu();
+  const ChainLimits limits{5 * kDeg, 1.0};
+  const double accel = k.gravity_mps2 * std::tan(limits.lean_limit_rad);
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<Keyframe> keyframes;
+    double x = 0, y = 0;
+    for (int i = 0; i < 10; ++i) {  // ten keyframes about 2 m apart, nearly straight
+      const bool end = i == 0 || i == 9;
+      auto axis = [&](double p) {
+        return end ? KeyframeAxis{p, 0.0, 0.0, 0.0, 0.0} : KeyframeAxis{p, std::nullopt, std::nullopt, std::nullopt, std::nullopt};
+      };
+      keyframes.push_back({0.0, {axis(x), axis(y)}});
+      x += 2.0 + 0.5 * u(rng);
+      y += 0.5 * u(rng);
+    }
+    const Keyframe& last = keyframes.back();
+    const double distance = std::hypot(*last.axes[0].x_m, *last.axes[1].x_m);
+    const double lower_bound = distance / limits.speed_limit_mps + limits.speed_limit_mps / accel;
+    const AutoTimingResult r = auto_time_chain(k, keyframes, AutoTimingOptions{limits});
+    ASSERT_EQ(r.status, SolveStatus::kOk) << seed;
+    EXPECT_EQ(r.stretch_factor, 1.0) << seed;
+    EXPECT_LE(limit_ratio(k, r.solution.chain, limits), 1.0 + 1e-9) << seed;
+    EXPECT_LT(r.solution.chain.duration_s() / lower_bound, 1.3) << seed;
+    // The velocity profile it started from was already near; the optimizer kept it feasible.
+    EXPECT_LT(r.solution.chain.duration_s(), 1.1 * total(r.initial_durations_s)) << seed;
   }
 }
 

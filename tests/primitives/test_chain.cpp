@@ -264,6 +264,60 @@ TEST(Chain, CrackleGradientMatchesFiniteDifferences) {
   }
 }
 
+/// A test function of a chain: the sum over samples of squared leans and speeds (as S''/T^2 and
+/// S'/T on unit time), with its partial derivatives.
+double sampled_motion(const Chain& chain, ChainFunctionGradient* partial) {
+  double total = 0.0;
+  if (partial) {
+    partial->d_coefficients.assign(chain.segments.size(), {});
+    partial->d_duration_s.assign(chain.segments.size(), 0.0);
+  }
+  for (std::size_t i = 0; i < chain.segments.size(); ++i) {
+    const PlanarSegment& seg = chain.segments[i];
+    const double t = seg.duration_s();
+    for (int axis = 0; axis < 2; ++axis) {
+      const Coefficients& c = axis == 0 ? seg.x.coefficients : seg.y.coefficients;
+      for (double s = 0.0; s <= 1.0; s += 0.125) {
+        const double a = unit_derivative(c, s, 2) / (t * t), v = unit_derivative(c, s, 1) / t;
+        total += a * a + v * v;
+        if (!partial) continue;
+        const Coefficients row2 = monomial_derivative_row(s, 2), row1 = monomial_derivative_row(s, 1);
+        for (int k = 0; k < kNumCoefficients; ++k) {
+          partial->d_coefficients[i][axis][k] += 2 * a * row2[k] / (t * t) + 2 * v * row1[k] / t;
+        }
+        partial->d_duration_s[i] += 2 * a * (-2 * a / t) + 2 * v * (-v / t);
+      }
+    }
+  }
+  return total;
+}
+
+TEST(Chain, TotalDurationDerivativeMatchesFiniteDifferences) {
+  const FlatConstants k = cmu();
+  // Moving ends and an axis-mixed keyframe (x's velocity fixed, y's free), so the axes factor apart.
+  auto keyframes = waypoints({{0, 0}, {1, 0.5}, {1.5, 2}, {3, 2}, {4, 1}});
+  keyframes.front().axes[0].v_mps = 0.3;
+  keyframes[2].axes[0].v_mps = 0.4;
+  keyframes.back().axes[1].v_mps = -0.2;
+  const std::vector<double> durations{1.3, 2.1, 1.7, 0.9};
+  ChainSolver solver;
+  ChainSolution sol;
+  ASSERT_EQ(solver.solve(k, keyframes, durations, sol), SolveStatus::kOk);
+  ChainFunctionGradient partial;
+  sampled_motion(sol.chain, &partial);
+  std::vector<double> analytic(durations.size());
+  solver.total_duration_derivative(partial, analytic);
+  for (std::size_t i = 0; i < durations.size(); ++i) {
+    const double h = 1e-5 * durations[i];
+    auto plus = durations, minus = durations;
+    plus[i] += h;
+    minus[i] -= h;
+    const double numeric = (sampled_motion(solve_chain(k, keyframes, plus).chain, nullptr) -
+                            sampled_motion(solve_chain(k, keyframes, minus).chain, nullptr)) / (2 * h);
+    EXPECT_NEAR(analytic[i], numeric, 1e-5 * std::abs(numeric) + 1e-7) << "segment " << i;
+  }
+}
+
 TEST(Chain, StretchMeetsLeanAndSpeedLimitsTightly) {
   const FlatConstants k = cmu();
   const auto keyframes = waypoints({{0, 0}, {1, 0.5}, {1.5, 2}, {3, 2}});

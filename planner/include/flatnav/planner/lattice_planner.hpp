@@ -26,6 +26,16 @@ enum class PlanStatus {
 
 [[nodiscard]] const char* to_string(PlanStatus status);
 
+/// Where a plan's keyframes came from.
+enum class KeyframeSource {
+  kLattice,  ///< The lattice search over motion primitives.
+  kGrid,     ///< The footprint's 2-D grid path, where the lattice could not thread a passage.
+  kOmpl,     ///< An OMPL geometric planner's polyline.
+};
+
+/// "lattice", "grid", "ompl": as the JSON reports it.
+[[nodiscard]] const char* to_string(KeyframeSource source);
+
 struct PlannerOptions {
   double heuristic_weight = 2.0;     ///< Weighted A*: cost <= weight x optimal (on the lattice).
   /// ARA*: a first solution with heuristic_weight, then the weight is lowered by weight_step (reusing
@@ -63,6 +73,7 @@ struct PlanGoal {
 
 struct PlanResult {
   PlanStatus status = PlanStatus::kGoalUnreachable;
+  KeyframeSource source = KeyframeSource::kLattice;
   Chain chain;                        ///< Valid when kOk; starts at t = 0 at the start state.
   std::vector<std::array<double, 2>> keyframes_m;  ///< Lattice positions the search went through.
   long expansions = 0;

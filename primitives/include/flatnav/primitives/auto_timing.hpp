@@ -1,12 +1,18 @@
 #pragma once
 // Automatic timing of a keyframe chain: given keyframe positions without
-// times, choose the segment durations. Two stages:
-//  1. minimize  sum_i T_i + w * crackle(T)  over the durations with L-BFGS
-//     (NLopt), using the analytic gradient of the optimal crackle (envelope
-//     theorem, see crackle_gradient); w balances time against smoothness;
-//  2. enforce the combined lean and speed limits: stretch each segment that
-//     breaks them and re-solve, then, if needed, stretch the whole chain.
-// The limits are met by stage 2, not inside the optimizer.
+// times, choose the segment durations. One optimization, limits inside:
+//
+//   minimize  sum_i T_i + w * crackle(T) + mu * P(T)   over the durations (L-BFGS, NLopt)
+//
+// where crackle(T) is the optimal chain's crackle (its gradient by the envelope
+// theorem, see crackle_gradient) and P(T) penalizes the combined lean and the
+// speed above their limits at samples of every segment. P's gradient is exact:
+// the chain re-optimizes its free jets as the durations move, and one adjoint
+// solve per axis (ChainSolver::total_duration_derivative) carries that through.
+// mu grows over a few rounds until the exact maxima (not only the samples) are
+// within the limits. The optimizer starts from a velocity profile along the
+// keyframe polyline (cruise below the speed limit, lean-limited acceleration
+// and turns), or from durations the caller knows to be good.
 
 #include <span>
 #include <vector>
@@ -17,24 +23,38 @@ namespace flatnav {
 
 struct AutoTimingOptions {
   ChainLimits limits;               ///< Lean limit (required) and speed limit (ignored when <= 0).
-  double smoothness_weight = 1.0;   ///< Relative: 1 makes the lean-limited rest-to-rest timing optimal under uniform scaling.
-  int max_evaluations = 300;        ///< Objective evaluations allowed to the optimizer.
+  /// Relative weight of the crackle against time: 1 makes the starting timing stationary under
+  /// uniform scaling (sum T = 9 w crackle there); smaller is faster, larger smoother.
+  double smoothness_weight = 0.1;
+  int max_evaluations = 400;        ///< Objective evaluations allowed to the optimizer, over all rounds.
   double min_duration_s = 0.05;     ///< No segment gets shorter.
+  /// Where the optimizer starts (one per segment, all positive); empty: the velocity profile.
+  std::vector<double> initial_durations_s;
 };
 
 struct AutoTimingResult {
   SolveStatus status = SolveStatus::kInvalidInput;
   ChainSolution solution;           ///< Valid only when status == kOk; starts at keyframes[0].t_s.
   std::vector<double> durations_s;
-  std::vector<double> unconstrained_durations_s;  ///< Stage 1's optimum, before the limits were enforced.
+  std::vector<double> initial_durations_s;  ///< Where the optimizer started.
+  double crackle_weight = 0.0;      ///< The w of the objective, s per unit of crackle.
+  /// 1 when the optimizer's timing met the limits exactly; otherwise the factor (a few per cent at
+  /// most in practice) by which all durations were stretched afterwards to meet them.
+  double stretch_factor = 1.0;
   double max_lean_rad = 0.0;
   double max_speed_mps = 0.0;
   int evaluations = 0;              ///< Chain solves the optimizer used.
 };
 
-/// Per-segment durations of rest-to-rest motions at the limits: the starting point of the optimization.
+/// Per-segment durations of rest-to-rest motions at the limits: slow, but feasible on its own.
 [[nodiscard]] std::vector<double> rest_to_rest_durations(const FlatConstants& k, std::span<const Keyframe> keyframes,
                                                          const AutoTimingOptions& options);
+
+/// The optimizer's default starting point: a speed profile along the keyframe polyline (a cruise
+/// just below the speed limit, slower into turns, lean-limited acceleration and braking, the fixed
+/// speeds of the keyframes that fix one), each segment's duration its length over its mean speed.
+[[nodiscard]] std::vector<double> velocity_profile_durations(const FlatConstants& k, std::span<const Keyframe> keyframes,
+                                                             const AutoTimingOptions& options);
 
 /// Chooses durations for keyframes that all fix x and y (their times are ignored,
 /// except the first). kInvalidInput when a position is missing or an option is

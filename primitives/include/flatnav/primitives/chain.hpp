@@ -45,6 +45,14 @@ struct ChainSolution {
 [[nodiscard]] ChainSolution solve_chain(const FlatConstants& k, std::span<const Keyframe> keyframes,
                                         std::span<const double> durations_s);
 
+/// Partial derivatives of a scalar function F of a chain: with respect to each segment's unit-time
+/// coefficients (per axis, x then y) with its duration held, and to each duration with the
+/// coefficients held.
+struct ChainFunctionGradient {
+  std::vector<std::array<Coefficients, 2>> d_coefficients;
+  std::vector<double> d_duration_s;
+};
+
 /// The same solve keeping its workspace between calls, for callers that solve
 /// many chains (the planner, the timing optimizer): after the first call of a
 /// size, no allocation. `out` is overwritten; its status is also returned.
@@ -57,6 +65,13 @@ class ChainSolver {
 
   SolveStatus solve(const FlatConstants& k, std::span<const Keyframe> keyframes, std::span<const double> durations_s,
                     ChainSolution& out);
+
+  /// After a successful solve: dF/d(duration_i) of a function of the optimal chain, the chain
+  /// re-optimizing its free jets as the durations move (implicit differentiation of the optimality
+  /// conditions: one adjoint solve per axis with the factorization already made). `out` has one
+  /// entry per segment. This is what lets the timing optimizer treat the lean and speed limits as
+  /// penalties with exact gradients.
+  void total_duration_derivative(const ChainFunctionGradient& partial, std::span<double> out);
 
  private:
   struct Workspace;
