@@ -1,6 +1,7 @@
 // Planner harness, the way Nav2 benchmarks its planners: seeded random start/goal pairs more than
 // 3 m apart on real and generated maps. A pair counts when a 2-D grid search connects it for the
-// footprint (8-connected cells whose centre the footprint clears exactly): the planner must then
+// footprint (8-connected cells whose centre the footprint clears exactly, no corner cutting; a flood
+// fill of the harness's own): the planner must then
 // succeed. Per map, the counters:
 //   success_rate     plans found / connected pairs, at the default options (2 s budget)
 //   median_ms, p90_ms, max_ms   planning time, per-map setup untimed (as a robot stack keeps it)
@@ -70,6 +71,33 @@ int interior_stops(const FlatConstants& k, const Chain& chain, const std::array<
   return stops;
 }
 
+/// 8-connected components (no corner cutting) of the passable cells, by a plain flood fill: the
+/// harness's own answer to "does a 2-D grid search connect these two cells?", independent of the
+/// planner's grids.
+std::vector<int> grid_components(const OccupancyGrid& grid, const std::vector<std::uint8_t>& passable) {
+  const int w = grid.width, h = grid.height;
+  auto open = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && passable[std::size_t(y) * w + x]; };
+  std::vector<int> label(passable.size(), 0), queue;
+  int next_label = 0;
+  for (int start = 0; start < w * h; ++start) {
+    if (!passable[start] || label[start]) continue;
+    label[start] = ++next_label;
+    queue.assign(1, start);
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const int x = queue[head] % w, y = queue[head] / w;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          if ((dx || dy) && open(x + dx, y + dy) && (!dx || !dy || (open(x + dx, y) && open(x, y + dy)))) {
+            const int n = (y + dy) * w + x + dx;
+            if (!label[n]) label[n] = next_label, queue.push_back(n);
+          }
+        }
+      }
+    }
+  }
+  return label;
+}
+
 void RunPairs(benchmark::State& state, const std::string& map_name, Source source = Source::kLattice) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   const int pairs = env_int("FLATNAV_BENCH_PAIRS", 50);
@@ -80,6 +108,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
   const PrimitiveLibrary library = generate_library(k, default_lattice(robot));
   const PlanningMap map(field, robot.footprint_radius_m);  // once per map, as a robot stack would
   const auto passable = passable_for_footprint(grid, field, robot.footprint_radius_m);
+  const std::vector<int> component = grid_components(grid, passable);
   std::mt19937 rng(static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
   std::uniform_int_distribution<int> ux(0, grid.width - 1), uy(0, grid.height - 1);
   auto random_free = [&] {
@@ -95,7 +124,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       std::array<double, 2> a = random_free(), b = random_free();
       while (std::hypot(a[0] - b[0], a[1] - b[1]) < 3.0) b = random_free();
       const CellIndex gb = grid.cell_of(b[0], b[1]), ga = grid.cell_of(a[0], a[1]);
-      if (!std::isfinite(grid_distance_field(grid, passable, gb).at(ga.ix, ga.iy))) continue;  // not counted
+      if (component[std::size_t(ga.iy) * grid.width + ga.ix] != component[std::size_t(gb.iy) * grid.width + gb.ix]) continue;
       ++connected;
       PlannerOptions options;
       if (source == Source::kAnytime) options.anytime = true, options.time_budget_ms = 300;
@@ -112,6 +141,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       ++successes;
       smoothed += r.smoothed;
       grid_source += r.source == KeyframeSource::kGrid;
+      if (std::getenv("FLATNAV_DEBUG") && r.source == KeyframeSource::kGrid) std::fprintf(stderr, "GRID %.2f,%.2f %.2f,%.2f\n", a[0], a[1], b[0], b[1]);
       const int n = interior_stops(k, r.chain, a, b);
       stop_plans += n > 0, stops += n;
       ratios.push_back(r.chain.duration_s() / straight_line_lower_bound_s(std::hypot(a[0] - b[0], a[1] - b[1]), robot));

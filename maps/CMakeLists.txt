@@ -2,13 +2,15 @@
 # (ROS map_server YAML + PGM, Moving AI .map, OctoMap .bt/.ot projected over a
 # height band), the exact Euclidean clearance field, the round-footprint check,
 # continuous collision checking of flat-output trajectories (stepping by the
-# clearance, never by a fixed step), and the 8-connected grid distance field
-# the planner's heuristic uses. Builds on primitives (segments and chains).
+# clearance, never by a fixed step), the 8-connected grid distance field, and
+# the footprint grid with its lazy goal distance that the planner's heuristic
+# and grid paths use. Builds on primitives (segments and chains).
 add_library(flatnav_maps
   src/occupancy_grid.cpp
   src/clearance.cpp
   src/collision.cpp
   src/distance_field.cpp
+  src/footprint_grid.cpp
   src/generated_map.cpp
   src/io/map_server.cpp
   src/io/moving_ai.cpp

@@ -54,6 +54,7 @@ add_executable(test_maps
   maps/test_clearance.cpp
   maps/test_collision.cpp
   maps/test_distance_field.cpp
+  maps/test_footprint_grid.cpp
 )
 target_link_libraries(test_maps PRIVATE flatnav::maps octomap octomath GTest::gtest_main)
 gtest_discover_tests(test_maps DISCOVERY_TIMEOUT 30)

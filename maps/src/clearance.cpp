@@ -73,9 +73,19 @@ double ClearanceField::clearance_lower_bound_m(double x_m, double y_m) const {
   const double fx = (x_m - origin_x_m_) / resolution_m_, fy = (y_m - origin_y_m_) / resolution_m_;
   if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
   const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
-  const double offset = std::hypot(fx - (ix + 0.5), fy - (iy + 0.5)) * resolution_m_;
+  const double ox = fx - (ix + 0.5), oy = fy - (iy + 0.5);  // sqrt, not hypot: this is the checks' inner loop
+  const double offset = std::sqrt(ox * ox + oy * oy) * resolution_m_;
   const double bound = cell_distance_m(ix, iy) - offset - resolution_m_ * M_SQRT1_2;
   return std::max(0.0, bound);
+}
+
+double ClearanceField::clearance_upper_bound_m(double x_m, double y_m) const {
+  const double fx = (x_m - origin_x_m_) / resolution_m_, fy = (y_m - origin_y_m_) / resolution_m_;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
+  const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
+  const double ox = fx - (ix + 0.5), oy = fy - (iy + 0.5);
+  const double d = cell_distance_m(ix, iy);
+  return d == 0.0f ? 0.0 : d + std::sqrt(ox * ox + oy * oy) * resolution_m_ - 0.5 * resolution_m_;
 }
 
 double ClearanceField::clearance_m(double x_m, double y_m, double search_m) const {

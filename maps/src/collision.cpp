@@ -74,8 +74,15 @@ CollisionReport check_collision(const ClearanceField& field, const Chain& chain,
     double t_s = 0.0;
     while (true) {
       const double s = t_s / duration_s;
-      // Exact where it matters (within a cell of touching), the cheap lower bound elsewhere.
-      const double clearance = field.clearance_m(horner(position.x, s), horner(position.y, s), search_m) - footprint_radius_m;
+      // The cheap lower bound while it proves the footprint clear; the exact clearance where it cannot.
+      const double x = horner(position.x, s), y = horner(position.y, s);
+      // (and when the upper bound already shows contact, that is the answer too).
+      const double bound = field.clearance_lower_bound_m(x, y) - footprint_radius_m;
+      double clearance = bound;
+      if (bound <= tolerance_m) {
+        const double upper = field.clearance_upper_bound_m(x, y) - footprint_radius_m;
+        clearance = upper <= tolerance_m ? upper : field.clearance_m(x, y, search_m) - footprint_radius_m;
+      }
       ++report.steps;
       if (clearance < report.min_clearance_m) {
         report.min_clearance_m = clearance;

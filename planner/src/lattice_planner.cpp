@@ -6,6 +6,8 @@
 #include <map>
 #include <queue>
 #include <unordered_map>
+#include <cstdio>
+#include <cstdlib>
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/maps/distance_field.hpp"
@@ -17,6 +19,10 @@ namespace {
 constexpr double kGoalVelocityTolerance_mps = 0.35;
 constexpr double kMovingGoalLead_s = 1.0;  // a moving goal may be met from where it was this long before
 constexpr std::uint64_t kGoalKey = ~std::uint64_t{0};  // the virtual goal every goal state connects to
+constexpr double kOctileExcess = 1.0824;  // an 8-connected grid path is at most this much longer than the straight line
+constexpr double kProgress_s = 0.05;      // heuristic gain that counts as progress for the stall detector
+constexpr double kHold_s = 0.5;           // duration of the plan that stays (start equal to the goal)
+constexpr double kHeuristicCell_m = 0.3;  // the coarse footprint grid's blocks
 
 using Clock = std::chrono::steady_clock;
 
@@ -35,11 +41,13 @@ struct NodeInfo {
   NodeKey key{};
   bool closed = false;
   bool inconsistent = false;  // improved after it was closed (ARA*'s INCONS list)
+  double h = -1.0;            // the heuristic, once computed (-1: not yet)
 };
 
 struct OpenEntry {
   double f, g;
   std::uint64_t key;
+  bool exact_h = true;  // false: f used the straight-line heuristic, the grid's is still to come
   bool operator<(const OpenEntry& o) const { return f > o.f; }  // min-heap
 };
 
@@ -50,26 +58,6 @@ PlanarSegment translated(const FlatConstants& k, const PlanarSegment& s, double 
   out.y.coefficients[0] += k.lambda1 / k.radius_m * y0;
   return out;
 }
-
-/// Grid distance from the goal over the map's optimistic coarse grid: never longer than the true
-/// path, less the slack of the two cell-centre offsets.
-struct CoarseHeuristic {
-  const OccupancyGrid& coarse;
-  DistanceField distance;
-  double slack_m;
-
-  CoarseHeuristic(const PlanningMap& map, const std::array<double, 2>& goal_m, double tolerance_m)
-      : coarse(map.coarse()),
-        distance(grid_distance_field(map.coarse(), map.coarse_passable(), map.coarse().cell_of(goal_m[0], goal_m[1]))),
-        slack_m(2.0 * M_SQRT2 * map.coarse().resolution_m + tolerance_m) {}
-
-  /// Lower bound on the path length from a point to the goal, m (infinity: unreachable).
-  [[nodiscard]] double lower_bound_m(double x, double y) const {
-    const CellIndex c = coarse.cell_of(x, y);
-    if (!coarse.contains(c.ix, c.iy)) return DistanceField::unreachable();
-    return std::max(0.0, distance.at(c.ix, c.iy) - slack_m);
-  }
-};
 
 int velocity_index(const std::vector<std::array<double, 2>>& velocities, const std::array<double, 2>& v) {
   int best = 0;
@@ -104,68 +92,19 @@ const char* to_string(KeyframeSource source) {
   return "unknown";
 }
 
-PlanningMap::PlanningMap(const ClearanceField& field, double footprint_radius_m, double coarse_cell_m)
-    : field_(&field), radius_m_(footprint_radius_m) {
-  // A position a valid primitive visits has clearance bound > radius, so its cell's centre distance
-  // is > radius, and a continuous path stays inside one 8-connected component of such cells.
-  const int w = field.width(), h = field.height();
-  labels_.assign(std::size_t(w) * h, 0);
-  auto open = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && field.cell_distance_m(x, y) > radius_m_; };
-  std::vector<int> queue;
-  int label = 0;
-  for (int start = 0; start < w * h; ++start) {
-    if (labels_[start] || !open(start % w, start / w)) continue;
-    labels_[start] = ++label;
-    queue.assign(1, start);
-    for (std::size_t head = 0; head < queue.size(); ++head) {
-      const int x = queue[head] % w, y = queue[head] / w;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const std::size_t next = std::size_t(y + dy) * w + x + dx;
-          if (open(x + dx, y + dy) && !labels_[next]) labels_[next] = label, queue.push_back(static_cast<int>(next));
-        }
-      }
-    }
-  }
-  // Coarse grid, optimistic: a coarse cell is open if any fine cell in it is, dilated by one cell so
-  // the no-corner-cutting rule of the grid search cannot block what the fine grid allows.
-  const int block = std::max(1, static_cast<int>(std::round(coarse_cell_m / field.resolution_m())));
-  coarse_.resolution_m = block * field.resolution_m();
-  coarse_.origin_x_m = field.origin_x_m();
-  coarse_.origin_y_m = field.origin_y_m();
-  coarse_.width = (w + block - 1) / block;
-  coarse_.height = (h + block - 1) / block;
-  coarse_.cells.assign(std::size_t(coarse_.width) * coarse_.height, Cell::kOccupied);
-  for (int iy = 0; iy < h; ++iy) {
-    for (int ix = 0; ix < w; ++ix) {
-      if (labels_[std::size_t(iy) * w + ix]) coarse_.at(ix / block, iy / block) = Cell::kFree;
-    }
-  }
-  const std::vector<std::uint8_t> passable = passable_cells(coarse_);
-  coarse_passable_ = passable;
-  for (int iy = 0; iy < coarse_.height; ++iy) {
-    for (int ix = 0; ix < coarse_.width; ++ix) {
-      if (!passable[std::size_t(iy) * coarse_.width + ix]) continue;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (coarse_.contains(ix + dx, iy + dy)) coarse_passable_[std::size_t(iy + dy) * coarse_.width + ix + dx] = 1;
-    }
-  }
-}
-
-int PlanningMap::component(double x_m, double y_m) const {
-  const ClearanceField& f = *field_;
-  const int ix = static_cast<int>(std::floor((x_m - f.origin_x_m()) / f.resolution_m()));
-  const int iy = static_cast<int>(std::floor((y_m - f.origin_y_m()) / f.resolution_m()));
-  if (ix < 0 || iy < 0 || ix >= f.width() || iy >= f.height()) return 0;
-  return labels_[std::size_t(iy) * f.width() + ix];
-}
+PlanningMap::PlanningMap(const ClearanceField& field, double footprint_radius_m)
+    // The footprint grid's margin is the continuous check's contact tolerance: a cell is free where a
+    // trajectory may stand.
+    : field_(&field),
+      radius_m_(footprint_radius_m),
+      grid_(field, footprint_radius_m, 1e-3),
+      coarse_(grid_.coarsened(std::max(1, static_cast<int>(std::lround(kHeuristicCell_m / field.resolution_m()))))) {}
 
 PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const ClearanceField& field,
                            const PrimitiveLibrary& library, const AxisState& start_x, const AxisState& start_y,
                            const std::array<double, 2>& goal_m, const PlannerOptions& options) {
   const auto begin = Clock::now();
-  const PlanningMap map(field, robot.footprint_radius_m, options.coarse_cell_m);
+  const PlanningMap map(field, robot.footprint_radius_m);
   PlanResult result = plan_on_lattice(k, map, library, start_x, start_y, goal_m, options);
   result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
   return result;
@@ -179,6 +118,12 @@ double goal_tolerance(const PlanGoal& goal, const PlannerOptions& options) {
   return std::max(options.goal_tolerance_m, std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) * kMovingGoalLead_s);
 }
 
+double elapsed_ms(Clock::time_point since) { return std::chrono::duration<double, std::milli>(Clock::now() - since).count(); }
+
+bool collision_free(const FlatConstants& k, const PlanningMap& map, const PlanarSegment& segment) {
+  return check_collision(map.field(), Chain{{segment}, 0.0}, k, map.footprint_radius_m()).collision_free;
+}
+
 /// A lattice path: the start state's connecting segment (if any), the primitives, the goal connection.
 struct LatticePath {
   std::vector<NodeKey> nodes;
@@ -189,15 +134,17 @@ struct LatticePath {
 
 /// Weighted A* over (lattice cell, velocity), and ARA* when asked: on each improvement the weight
 /// drops, the states improved after closing (INCONS) rejoin the open list, and the search goes on
-/// from where it was instead of starting over.
+/// from where it was instead of starting over. The heuristic is the footprint grid's distance to the
+/// goal (settled lazily as the search asks) over the speed limit: it follows corridors and doors.
 class LatticeSearch {
  public:
   LatticeSearch(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, const PlanGoal& goal,
-                const PlannerOptions& options, Clock::time_point begin)
+                const std::array<double, 2>& start_m, const PlannerOptions& options, Clock::time_point begin)
       : k_(k), map_(map), library_(library), goal_(goal), options_(options), begin_(begin),
         velocities_(lattice_velocities(library.lattice)), res_(library.lattice.resolution_m),
         tolerance_m_(goal_tolerance(goal, options)),
-        heuristic_(map, goal.position_m, tolerance_m_),
+        slack_m_(tolerance_m_ + 2.0 * M_SQRT2 * map.coarse_footprint().resolution_m()),
+        distance_(map.coarse_footprint(), goal.position_m, start_m),
         goal_component_(map.component(goal.position_m[0], goal.position_m[1])),
         goal_velocity_(velocity_index(velocities_, goal.velocity_mps)),
         weight_(options.heuristic_weight) {
@@ -208,7 +155,7 @@ class LatticeSearch {
       const double dv = std::hypot(velocities_[i][0] - goal.velocity_mps[0], velocities_[i][1] - goal.velocity_mps[1]);
       ends_goal_.push_back(i == goal_velocity_ || (moving_goal && dv <= kGoalVelocityTolerance_mps));
     }
-    nodes_.reserve(1 << 16);
+    nodes_.reserve(1 << 12);
     by_start_.resize(velocities_.size());
     // Primitive velocities are lattice velocities: look them up exactly (the nearest one otherwise).
     std::map<std::array<double, 2>, int> exact;
@@ -227,6 +174,7 @@ class LatticeSearch {
                                  std::hypot(p.end_velocity_mps[0], p.end_velocity_mps[1])));
       steps_.push_back({std::lround(p.displacement_m[0] / res_), std::lround(p.displacement_m[1] / res_),
                         index_of(p.end_velocity_mps)});
+      reach_m_ = std::max(reach_m_, std::hypot(p.displacement_m[0], p.displacement_m[1]));
     }
   }
 
@@ -237,25 +185,35 @@ class LatticeSearch {
   /// Adds a start state reached from the measured start by `segment` (none: the start is this state).
   void add_start(const NodeKey& key, std::optional<PlanarSegment> segment, double cost) {
     if (auto it = nodes_.find(key.packed()); it != nodes_.end() && it->second.g <= cost) return;
-    nodes_[key.packed()] = {cost, key.packed(), -1, key, false, false};
+    const double to_go = h(key);
+    if (!std::isfinite(to_go)) return;
+    nodes_[key.packed()] = {cost, key.packed(), -1, key, false, false, to_go};
     if (segment) first_segments_[key.packed()] = *segment; else first_segments_.erase(key.packed());
-    open_.push({cost + weight_ * h(key), cost, key.packed()});
+    open_.push({cost + weight_ * to_go, cost, key.packed()});
   }
 
   [[nodiscard]] const std::vector<std::array<double, 2>>& velocities() const { return velocities_; }
+  [[nodiscard]] const std::vector<int>& primitives_from(int velocity) const { return by_start_[velocity]; }
+  [[nodiscard]] NodeKey step(const NodeKey& from, int primitive) const {
+    return {from.ix + steps_[primitive].ix, from.iy + steps_[primitive].iy, steps_[primitive].velocity};
+  }
+  [[nodiscard]] bool has_starts() const { return !open_.empty(); }
+  [[nodiscard]] const Primitive& primitive(int id) const { return library_.primitives[id]; }
+  GoalDistance& distance() { return distance_; }
 
-  /// Runs ARA* (or one weighted A*) to the end of the budget; the best path found, if any.
+  /// Runs ARA* (or one weighted A*) until the goal is reached and, in anytime mode, the budget is
+  /// spent; the best path found, if any. result.status tells why there is none.
   std::optional<LatticePath> run(PlanResult& result) {
     std::optional<LatticePath> best;
     for (;;) {
-      const Outcome outcome = improve(result);
+      const Outcome outcome = improve(result, !best);
       if (outcome == Outcome::kSolved) {
         best = extract();
         result.final_weight = weight_;
         ++result.solutions;
       }
       if (outcome != Outcome::kSolved || !options_.anytime || weight_ <= 1.0) {
-        if (!best) result.status = outcome == Outcome::kBudget ? PlanStatus::kBudgetExhausted : PlanStatus::kGoalUnreachable;
+        if (!best) result.status = outcome == Outcome::kExhausted ? PlanStatus::kGoalUnreachable : PlanStatus::kBudgetExhausted;
         return best;
       }
       weight_ = std::max(1.0, weight_ - options_.weight_step);
@@ -266,62 +224,83 @@ class LatticeSearch {
  private:
   enum class Outcome { kSolved, kExhausted, kBudget };
 
-  [[nodiscard]] double elapsed_ms() const {
-    return std::chrono::duration<double, std::milli>(Clock::now() - begin_).count();
-  }
   [[nodiscard]] bool out_of_budget(long expansions) const {
     if (expansions > options_.max_expansions) return true;
     if (expansions % 256 != 0) return false;
-    return elapsed_ms() > options_.time_budget_ms || (options_.stop_requested && options_.stop_requested());
+    const double share = options_.grid_fallback && !options_.anytime ? options_.lattice_budget_share : 1.0;
+    return elapsed_ms(begin_) > share * options_.time_budget_ms || (options_.stop_requested && options_.stop_requested());
   }
 
-  /// Unweighted lower bound on the time to the goal from a state, s.
-  [[nodiscard]] double h(const NodeKey& key) const {
+  /// Lower bound on the time to the goal from a state, s: the coarse footprint grid's distance (an
+  /// 8-connected path is at most kOctileExcess longer than the shortest one, less two blocks for the
+  /// ends; admissible up to the blocks' discretization), or the straight line, over the speed limit.
+  [[nodiscard]] double h(const NodeKey& key) {
+    const double x = key.ix * res_, y = key.iy * res_;
+    if (!connected(x, y)) return DistanceField::unreachable();
+    const double along = distance_.distance_m(x, y);
+    if (!std::isfinite(along)) return along;
+    const double dx = goal_.position_m[0] - x, dy = goal_.position_m[1] - y;
+    const double euclid = std::max(0.0, std::sqrt(dx * dx + dy * dy) - tolerance_m_);
+    return std::max(euclid, (along - slack_m_) / kOctileExcess) / library_.lattice.speed_limit_mps;
+  }
+
+  /// The straight line over the speed limit: what a successor is queued with until it is taken, when
+  /// the grid's heuristic (which settles cells of the lazy grid search) is computed only for it.
+  [[nodiscard]] double straight_h(const NodeKey& key) const {
     const double x = key.ix * res_, y = key.iy * res_;
     if (!connected(x, y)) return DistanceField::unreachable();
     const double dx = goal_.position_m[0] - x, dy = goal_.position_m[1] - y;
-    const double euclid = std::max(0.0, std::sqrt(dx * dx + dy * dy) - tolerance_m_);
-    return std::max(euclid, heuristic_.lower_bound_m(x, y)) / library_.lattice.speed_limit_mps;
+    const double euclid = std::sqrt(dx * dx + dy * dy);
+    return std::max(0.0, euclid - tolerance_m_) / library_.lattice.speed_limit_mps;
   }
 
-  /// The segment from a goal state to the exact goal (none when it is the goal), cached per state;
-  /// empty optional-of-optional: this state cannot end the plan.
-  const std::optional<std::optional<PlanarSegment>>& goal_connection(const NodeKey& key) {
-    auto [it, inserted] = goal_connections_.try_emplace(key.packed());
-    if (!inserted) return it->second;
-    const std::array<double, 2> p{key.ix * res_, key.iy * res_};
+  /// The state as a segment end: the lattice position and velocity, upright.
+  [[nodiscard]] std::array<AxisState, 2> state_of(const NodeKey& key) const {
     const std::array<double, 2>& v = velocities_[key.velocity];
-    const double distance = std::hypot(goal_.position_m[0] - p[0], goal_.position_m[1] - p[1]);
-    const double dv = std::hypot(goal_.velocity_mps[0] - v[0], goal_.velocity_mps[1] - v[1]);
-    if (distance < 1e-9 && dv < 1e-12) {
-      it->second.emplace(std::nullopt);
-      return it->second;
-    }
-    const LatticeConfig& lattice = library_.lattice;
-    const Regenerated last = shortest_primitive(k_, {p[0], v[0], 0, 0, 0}, {p[1], v[1], 0, 0, 0}, goal_.position_m,
-                                                goal_.velocity_mps, lattice.lean_limit_rad, lattice.speed_limit_mps,
-                                                std::max(1.0, 2.0 * distance / lattice.speed_limit_mps));
-    if (last.status == SolveStatus::kOk &&
-        check_collision(map_.field(), Chain{{last.segment}, 0.0}, k_, map_.footprint_radius_m()).collision_free) {
-      it->second.emplace(last.segment);
-    }
-    return it->second;
+    return {AxisState{key.ix * res_, v[0], 0, 0, 0}, AxisState{key.iy * res_, v[1], 0, 0, 0}};
   }
 
-  void consider_goal(const NodeKey& key, double g) {
-    if (!ends_goal_[key.velocity]) return;
-    const double distance = std::hypot(goal_.position_m[0] - key.ix * res_, goal_.position_m[1] - key.iy * res_);
-    if (distance > tolerance_m_ + 1e-9) return;
-    const auto& connection = goal_connection(key);
-    if (!connection) return;
-    const double total = g + (*connection ? connection->value().duration_s() : 0.0);
+  /// Offers the goal reached from a state by `segment` (none: the state is the goal) at total cost.
+  void offer_goal(const NodeKey& key, std::optional<PlanarSegment> segment, double total) {
     if (total >= goal_g_) return;
     goal_g_ = total;
     goal_node_ = key.packed();
+    goal_segment_ = std::move(segment);
     open_.push({goal_g_, goal_g_, kGoalKey});
   }
 
-  Outcome improve(PlanResult& result) {
+  /// The goal from a state being expanded: from a state at the goal's velocity near it, one
+  /// regenerated segment; and from a moving state whose primitive would end at the goal's velocity
+  /// near it, that primitive regenerated to end at the exact goal instead (no stop at a nearby cell).
+  void consider_goal(const NodeKey& key, double g) {
+    const auto [sx, sy] = state_of(key);
+    const double distance = std::hypot(goal_.position_m[0] - sx.x_m, goal_.position_m[1] - sy.x_m);
+    const LatticeConfig& lattice = library_.lattice;
+    if (ends_goal_[key.velocity] && distance <= tolerance_m_ + 1e-9) {
+      const double dv = std::hypot(goal_.velocity_mps[0] - sx.v_mps, goal_.velocity_mps[1] - sy.v_mps);
+      if (distance < 1e-9 && dv < 1e-12) return offer_goal(key, std::nullopt, g);
+      const Regenerated last = shortest_primitive(k_, sx, sy, goal_.position_m, goal_.velocity_mps, lattice.lean_limit_rad,
+                                                  lattice.speed_limit_mps, std::max(1.0, 2.0 * distance / lattice.speed_limit_mps));
+      if (last.status == SolveStatus::kOk && collision_free(k_, map_, last.segment)) {
+        offer_goal(key, last.segment, g + last.segment.duration_s());
+      }
+    }
+    if (distance > reach_m_ + tolerance_m_) return;
+    for (int id : by_start_[key.velocity]) {
+      const NodeKey end = step(key, id);
+      if (!ends_goal_[end.velocity] || end.velocity == key.velocity) continue;
+      if (std::hypot(goal_.position_m[0] - end.ix * res_, goal_.position_m[1] - end.iy * res_) > tolerance_m_ + 1e-9) continue;
+      const Primitive& p = library_.primitives[id];
+      if (g + p.cost >= goal_g_) continue;
+      const Regenerated last = regenerate_primitive(k_, sx, sy, goal_.position_m, goal_.velocity_mps,
+                                                    lattice.lean_limit_rad, lattice.speed_limit_mps, p.duration_s);
+      if (last.status != SolveStatus::kOk || !collision_free(k_, map_, last.segment)) continue;
+      offer_goal(key, last.segment, g + last.segment.duration_s());
+    }
+  }
+
+  Outcome improve(PlanResult& result, bool may_stall) {
+    long since_progress = 0;
     while (!open_.empty()) {
       const OpenEntry top = open_.top();
       open_.pop();
@@ -332,9 +311,25 @@ class LatticeSearch {
       if (top.f >= goal_g_) return Outcome::kSolved;  // nothing left can improve on the goal
       NodeInfo& node = nodes_[top.key];
       if (node.closed || top.g > node.g) continue;
+      if (!top.exact_h) {  // taken on the straight line's promise: queue it again with the grid's heuristic
+        if (node.h < 0.0) node.h = h(node.key);
+        if (!std::isfinite(node.h)) {
+          node.closed = true;  // cannot reach the goal
+          continue;
+        }
+        open_.push({top.g + weight_ * node.h, top.g, top.key, true});
+        continue;
+      }
       node.closed = true;
       ++result.expansions;
       if (out_of_budget(result.expansions)) return Outcome::kBudget;
+      // Flooding: many expansions and no state nearer the goal (the grid path goes where the primitives cannot).
+      const double to_go = weight_ > 0.0 ? (top.f - top.g) / weight_ : 0.0;
+      if (to_go < best_to_go_ - kProgress_s) {
+        best_to_go_ = to_go, since_progress = 0;
+      } else if (may_stall && options_.grid_fallback && ++since_progress > options_.stall_expansions) {
+        return Outcome::kBudget;
+      }
       if (options_.record_reach) result.reach_m.push_back({float(node.key.ix * res_), float(node.key.iy * res_)});
       consider_goal(node.key, node.g);
       expand(node.key, node.g);
@@ -346,14 +341,15 @@ class LatticeSearch {
     const double x0 = key.ix * res_, y0 = key.iy * res_;
     for (int id : by_start_[key.velocity]) {
       const Primitive& p = library_.primitives[id];
-      const NodeKey next{key.ix + steps_[id].ix, key.iy + steps_[id].iy, steps_[id].velocity};
-      const double to_go = h(next);
-      if (!std::isfinite(to_go)) continue;
+      const NodeKey next = step(key, id);
       auto it = nodes_.find(next.packed());
       // Weighted A* leaves closed states be; ARA* remembers their improvements for the next weight.
       if (it != nodes_.end() && it->second.closed && !options_.anytime) continue;
       // The cheapest it could cost; skip the check when that cannot improve the state.
       if (it != nodes_.end() && g0 + p.cost >= it->second.g) continue;
+      const bool known = it != nodes_.end() && it->second.h >= 0.0;
+      const double to_go = known ? it->second.h : straight_h(next);
+      if (!std::isfinite(to_go)) continue;
       const CollisionReport check =
           check_collision(map_.field(), Chain{{translated(k_, p.segment, x0, y0)}, 0.0}, k_, map_.footprint_radius_m());
       if (!check.collision_free) continue;
@@ -372,7 +368,7 @@ class LatticeSearch {
       if (was_closed) {
         if (!n.inconsistent) n.inconsistent = true, inconsistent_.push_back(next.packed());
       } else {
-        open_.push({g + weight_ * to_go, g, next.packed()});
+        open_.push({g + weight_ * to_go, g, next.packed(), known});
       }
     }
   }
@@ -388,8 +384,9 @@ class LatticeSearch {
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     for (std::uint64_t key : keys) {
-      const NodeInfo& n = nodes_.at(key);
-      open_.push({n.g + weight_ * h(n.key), n.g, key});
+      NodeInfo& n = nodes_.at(key);
+      if (n.h < 0.0) n.h = h(n.key);
+      open_.push({n.g + weight_ * n.h, n.g, key});
     }
     open_.push({goal_g_, goal_g_, kGoalKey});
   }
@@ -407,7 +404,7 @@ class LatticeSearch {
     std::reverse(path.nodes.begin(), path.nodes.end());
     std::reverse(path.primitives.begin(), path.primitives.end());
     if (auto it = first_segments_.find(path.nodes.front().packed()); it != first_segments_.end()) path.first = it->second;
-    path.last = *goal_connection(path.nodes.back());
+    path.last = goal_segment_;
     return path;
   }
 
@@ -420,9 +417,11 @@ class LatticeSearch {
   const std::vector<std::array<double, 2>> velocities_;
   const double res_;
   const double tolerance_m_;
-  const CoarseHeuristic heuristic_;
+  const double slack_m_;  // what the grid distance may exceed the true one by at the ends
+  GoalDistance distance_;
   const int goal_component_;
   const int goal_velocity_;
+  double reach_m_ = 0.0;  // the longest primitive displacement
   std::vector<bool> ends_goal_;  // per lattice velocity: may a state at it end the search
   std::vector<std::vector<int>> by_start_;
   std::vector<NodeKey> steps_;  // per primitive: its lattice displacement and end velocity
@@ -430,16 +429,19 @@ class LatticeSearch {
   std::vector<double> smoothness_s_;  // per primitive: its smoothness cost, s
   std::unordered_map<std::uint64_t, NodeInfo> nodes_;
   std::unordered_map<std::uint64_t, PlanarSegment> first_segments_;
-  std::unordered_map<std::uint64_t, std::optional<std::optional<PlanarSegment>>> goal_connections_;
   std::priority_queue<OpenEntry> open_;
   std::vector<std::uint64_t> inconsistent_;
   double weight_;  // the current heuristic weight; ARA* lowers it
   double goal_g_ = DistanceField::unreachable();
   std::uint64_t goal_node_ = 0;
+  std::optional<PlanarSegment> goal_segment_;
+  double best_to_go_ = DistanceField::unreachable();
 };
 
-/// The lattice states a measured start connects to: around where its motion leads in half a second, at
-/// its nearest lattice velocity (and at rest), each reached by a regenerated segment that is collision-free.
+/// The lattice states a measured start connects to. Straight into the lattice: every primitive from
+/// the start's nearest lattice velocity, applied at its nearest lattice cell, regenerated to begin at
+/// the exact start state (no hop to a neighbouring cell, no stop). Only when none of those is clear,
+/// the states around where its motion leads in half a second, at that velocity and at rest.
 void add_start_states(const FlatConstants& k, const PlanningMap& map, const LatticeConfig& lattice,
                       const AxisState& sx, const AxisState& sy, LatticeSearch& search) {
   const double res = lattice.resolution_m;
@@ -452,10 +454,22 @@ void add_start_states(const FlatConstants& k, const PlanningMap& map, const Latt
     search.add_start({cx, cy, 0}, std::nullopt, 0.0);
     return;
   }
+  const int velocity = at_rest ? 0 : velocity_index(search.velocities(), {sx.v_mps, sy.v_mps});
+  for (int id : search.primitives_from(velocity)) {
+    const NodeKey key = search.step({cx, cy, velocity}, id);
+    const std::array<double, 2> p{key.ix * res, key.iy * res};
+    if (!search.connected(p[0], p[1])) continue;
+    const double nominal = search.primitive(id).duration_s;
+    const Regenerated first = regenerate_primitive(k, sx, sy, p, search.velocities()[key.velocity], lattice.lean_limit_rad,
+                                                   lattice.speed_limit_mps, nominal);
+    if (first.status != SolveStatus::kOk || !collision_free(k, map, first.segment)) continue;
+    search.add_start(key, first.segment, first.segment.duration_s());
+  }
+  if (search.has_starts()) return;
   const double lead_s = at_rest ? 0.0 : 0.5;
   const long lx = std::lround((sx.x_m + sx.v_mps * lead_s) / res), ly = std::lround((sy.x_m + sy.v_mps * lead_s) / res);
-  std::vector<int> velocity_choices{at_rest ? 0 : velocity_index(search.velocities(), {sx.v_mps, sy.v_mps})};
-  if (velocity_choices[0] != 0) velocity_choices.push_back(0);
+  std::vector<int> velocity_choices{velocity};
+  if (velocity != 0) velocity_choices.push_back(0);
   for (int v : velocity_choices) {
     for (long dy = -1; dy <= 1; ++dy) {
       for (long dx = -1; dx <= 1; ++dx) {
@@ -466,8 +480,7 @@ void add_start_states(const FlatConstants& k, const PlanningMap& map, const Latt
         const Regenerated first = shortest_primitive(k, sx, sy, p, search.velocities()[v], lattice.lean_limit_rad,
                                                      lattice.speed_limit_mps,
                                                      std::max(0.5, 2.0 * distance / lattice.speed_limit_mps));
-        if (first.status != SolveStatus::kOk) continue;
-        if (!check_collision(map.field(), Chain{{first.segment}, 0.0}, k, map.footprint_radius_m()).collision_free) continue;
+        if (first.status != SolveStatus::kOk || !collision_free(k, map, first.segment)) continue;
         search.add_start(key, first.segment, first.segment.duration_s());
       }
     }
@@ -488,6 +501,73 @@ Chain primitive_chain(const FlatConstants& k, const PrimitiveLibrary& library, c
   return chain;
 }
 
+/// The segment that stays at a position at rest, upright.
+PlanarSegment hold(const FlatConstants& k, const std::array<double, 2>& p) {
+  PlanarSegment s;
+  s.x.coefficients[0] = k.lambda1 / k.radius_m * p[0];
+  s.y.coefficients[0] = k.lambda1 / k.radius_m * p[1];
+  s.x.duration_s = s.y.duration_s = kHold_s;
+  return s;
+}
+
+/// Clear for the footprint all along a straight line: no point of it nearer anything than its ends
+/// are (or than the margin, where they have more).
+bool line_clear(const ClearanceField& field, double radius, const std::array<double, 2>& a, const std::array<double, 2>& b) {
+  constexpr double kMargin_m = 0.02;
+  const double search = radius + kMargin_m + field.resolution_m();
+  const double need = std::min({radius + kMargin_m, field.clearance_m(a[0], a[1], search), field.clearance_m(b[0], b[1], search)});
+  const double length = std::hypot(b[0] - a[0], b[1] - a[1]);
+  const int steps = std::max(1, static_cast<int>(std::ceil(length / (0.5 * field.resolution_m()))));
+  for (int i = 1; i < steps; ++i) {
+    const double t = double(i) / steps;
+    if (field.clearance_m(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), search) < need - 1e-9) return false;
+  }
+  return true;
+}
+
+/// The grid path's vertices where it turns: from each, the farthest later cell in straight view
+/// (and within max_m), as line-of-sight shortcuts do.
+std::vector<std::array<double, 2>> shortcut(const ClearanceField& field, double radius,
+                                            const std::vector<std::array<double, 2>>& path, double max_m) {
+  std::vector<std::array<double, 2>> out{path.front()};
+  for (std::size_t i = 0; i + 1 < path.size();) {
+    std::size_t j = i + 1;
+    while (j + 1 < path.size() && std::hypot(path[j + 1][0] - path[i][0], path[j + 1][1] - path[i][1]) <= max_m &&
+           line_clear(field, radius, path[i], path[j + 1])) {
+      ++j;
+    }
+    out.push_back(path[j]);
+    i = j;
+  }
+  return out;
+}
+
+/// Keyframes from the footprint's grid path: its turning points, joined by rest-to-rest moves as the
+/// fallback, smoothed into one chain like the lattice's. `distance` is the coarse distance to the goal.
+TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, const LatticeConfig& lattice,
+                                const AxisState& sx, const AxisState& sy, const PlanGoal& goal, GoalDistance& distance,
+                                bool smooth, PlanResult& result) {
+  constexpr double kMaxKeyframeSpacing_m = 3.0;
+  // The fine grid's path, searched from the start toward the goal with the coarse distance as guide.
+  GoalDistance from_start(map.footprint(), {sx.x_m, sy.x_m}, goal.position_m, &distance);
+  std::vector<std::array<double, 2>> path = from_start.path_from(goal.position_m[0], goal.position_m[1]);
+  if (path.empty()) return {};
+  std::reverse(path.begin(), path.end());
+  path.push_back(goal.position_m);
+  const double radius = map.footprint_radius_m();
+  const std::vector<std::array<double, 2>> vertices = shortcut(map.field(), radius, path, kMaxKeyframeSpacing_m);
+  result.keyframes_m = vertices;
+  TrajectoryBuildRequest request;
+  request.start_x = sx, request.start_y = sy;
+  request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
+  request.limits = {lattice.lean_limit_rad, lattice.speed_limit_mps};
+  request.footprint_radius_m = radius;
+  request.fallback = rest_to_rest_chain(k, request.limits, sx, sy, vertices, goal.velocity_mps, &map.field(), radius);
+  request.smooth = smooth;
+  for (std::size_t i = 1; i + 1 < vertices.size(); ++i) request.waypoints.push_back({vertices[i], {0.0, 0.0}});
+  return build_trajectory(k, map.field(), request);
+}
+
 }  // namespace
 
 PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
@@ -500,40 +580,73 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
                            const AxisState& start_x, const AxisState& start_y, const PlanGoal& goal,
                            const PlannerOptions& options) {
   const auto begin = Clock::now();
-  auto elapsed_ms = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - begin).count(); };
   PlanResult result;
   const ClearanceField& field = map.field();
   const double radius = map.footprint_radius_m();
   const auto finish = [&](PlanStatus status) {
     result.status = status;
-    result.planning_time_ms = elapsed_ms();
+    result.planning_time_ms = elapsed_ms(begin);
     return result;
   };
   if (!field.footprint_free(start_x.x_m, start_y.x_m, radius)) return finish(PlanStatus::kStartInCollision);
   if (!field.footprint_free(goal.position_m[0], goal.position_m[1], radius)) return finish(PlanStatus::kGoalInCollision);
-  const LatticeConfig& lattice = library.lattice;
-  LatticeSearch search(k, map, library, goal, options, begin);
-  if (!search.connected(start_x.x_m, start_y.x_m)) return finish(PlanStatus::kGoalUnreachable);
-  add_start_states(k, map, lattice, start_x, start_y, search);
-  const std::optional<LatticePath> path = search.run(result);
-  if (!path) return finish(result.status);
-
-  const double res = lattice.resolution_m;
-  for (const NodeKey& n : path->nodes) result.keyframes_m.push_back({n.ix * res, n.iy * res});
-  TrajectoryBuildRequest request;
-  request.start_x = start_x, request.start_y = start_y;
-  request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
-  request.limits = {lattice.lean_limit_rad, lattice.speed_limit_mps};
-  request.footprint_radius_m = radius;
-  request.fallback = primitive_chain(k, library, *path);
-  request.smooth = options.smooth && path->nodes.size() >= 2;
-  // Interior keyframes: the lattice states (the first one only when a segment leads to it), not the
-  // last: the goal keyframe ends the chain.
-  for (std::size_t i = path->first ? 0 : 1; i + 1 < path->nodes.size(); ++i) {
-    request.waypoints.push_back({result.keyframes_m[i], search.velocities()[path->nodes[i].velocity]});
+  const std::array<double, 2> start_m{start_x.x_m, start_y.x_m};
+  const bool still = std::abs(start_x.v_mps) + std::abs(start_y.v_mps) + std::abs(start_x.lean_rad) + std::abs(start_y.lean_rad) +
+                         std::abs(start_x.lean_rate_radps) + std::abs(start_y.lean_rate_radps) + std::abs(start_x.lean_accel_radps2) +
+                         std::abs(start_y.lean_accel_radps2) < 1e-12;
+  if (still && std::hypot(goal.position_m[0] - start_m[0], goal.position_m[1] - start_m[1]) < 1e-9 &&
+      std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) < 1e-12) {
+    result.chain.segments.push_back(hold(k, start_m));
+    result.min_clearance_m = field.clearance_m(start_m[0], start_m[1], radius + 1.0) - radius;
+    result.smoothed = true;
+    return finish(PlanStatus::kOk);
   }
-  const TrajectoryBuild built = build_trajectory(k, field, request);
-  if (!built.ok) return finish(PlanStatus::kSmoothingFailed);
+  const LatticeConfig& lattice = library.lattice;
+  LatticeSearch search(k, map, library, goal, start_m, options, begin);
+  if (!search.connected(start_m[0], start_m[1])) return finish(PlanStatus::kGoalUnreachable);
+  const double t_setup = elapsed_ms(begin);
+  add_start_states(k, map, lattice, start_x, start_y, search);
+  const double t_starts = elapsed_ms(begin);
+  const std::optional<LatticePath> path = search.run(result);
+  const double t_search = elapsed_ms(begin);
+  struct DebugLine {
+    double a, b, c; const PlanResult& r; GoalDistance& d;
+    ~DebugLine() { if (std::getenv("FLATNAV_DEBUG")) fprintf(stderr, "DBG setup %.2f starts %.2f search %.2f total %.2f exp %ld settled %ld status %d source %d smoothed %d kf %zu\n", a, b, c, elapsed_ms(Clock::time_point()) * 0 + r.planning_time_ms, r.expansions, d.settled_cells(), int(r.status), int(r.source), int(r.smoothed), r.keyframes_m.size()); }
+  } debug_line{t_setup, t_starts, t_search, result, search.distance()};
+  if (path) {
+    const double res = lattice.resolution_m;
+    for (const NodeKey& n : path->nodes) result.keyframes_m.push_back({n.ix * res, n.iy * res});
+    TrajectoryBuildRequest request;
+    request.start_x = start_x, request.start_y = start_y;
+    request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
+    request.limits = {lattice.lean_limit_rad, lattice.speed_limit_mps};
+    request.footprint_radius_m = radius;
+    request.fallback = primitive_chain(k, library, *path);
+    request.smooth = options.smooth && path->nodes.size() >= 2;
+    // Interior keyframes: the lattice states (the first one only when a segment leads to it), the
+    // last one only when a segment leads on from it to the exact goal.
+    const std::size_t end = path->last ? path->nodes.size() : path->nodes.size() - 1;
+    for (std::size_t i = path->first ? 0 : 1; i < end; ++i) {
+      request.waypoints.push_back({result.keyframes_m[i], search.velocities()[path->nodes[i].velocity]});
+    }
+    const TrajectoryBuild built = build_trajectory(k, field, request);
+    if (built.ok) {
+      result.source = KeyframeSource::kLattice;
+      result.chain = built.chain;
+      result.min_clearance_m = built.min_clearance_m;
+      result.smoothed = built.smoothed;
+      return finish(PlanStatus::kOk);
+    }
+    result.status = PlanStatus::kSmoothingFailed;
+  }
+  // Start and goal share a component of the footprint grid, so the grid has a path even where the
+  // lattice found none (exhausted, out of its budget share, stalled, or its chain not clear).
+  if (!options.grid_fallback) return finish(result.status);
+  // The lattice could not thread the passage in its share of the budget: keyframes from the grid path.
+  const PlanStatus lattice_status = result.status;
+  const TrajectoryBuild built = build_from_grid(k, map, lattice, start_x, start_y, goal, search.distance(), options.smooth, result);
+  if (!built.ok) return finish(lattice_status);
+  result.source = KeyframeSource::kGrid;
   result.chain = built.chain;
   result.min_clearance_m = built.min_clearance_m;
   result.smoothed = built.smoothed;

@@ -58,28 +58,6 @@ void set_xy(const ob::StateSpacePtr& space, ob::State* state, const std::array<d
   state->as<ob::RealVectorStateSpace::StateType>()->values[1] = p[1];
 }
 
-/// Segments along the polyline, stopping at every vertex (each a straight rest-to-rest move, or the
-/// measured start's regenerated one); the last one reaches the goal state.
-std::optional<Chain> rest_to_rest_chain(const FlatConstants& k, const ChainLimits& limits, const AxisState& sx,
-                                        const AxisState& sy, const std::vector<std::array<double, 2>>& vertices,
-                                        const PlanGoal& goal) {
-  Chain chain;
-  AxisState from_x = sx, from_y = sy;
-  for (std::size_t i = 1; i < vertices.size(); ++i) {
-    const bool last = i + 1 == vertices.size();
-    const std::array<double, 2> to_v = last ? goal.velocity_mps : std::array<double, 2>{0.0, 0.0};
-    const double distance = std::hypot(vertices[i][0] - from_x.x_m, vertices[i][1] - from_y.x_m);
-    const Regenerated r = shortest_primitive(k, from_x, from_y, vertices[i], to_v, limits.lean_limit_rad,
-                                             limits.speed_limit_mps, std::max(1.0, 2.0 * distance / limits.speed_limit_mps));
-    if (r.status != SolveStatus::kOk) return std::nullopt;
-    chain.segments.push_back(r.segment);
-    from_x = {vertices[i][0], to_v[0], 0, 0, 0};
-    from_y = {vertices[i][1], to_v[1], 0, 0, 0};
-  }
-  if (chain.segments.empty()) chain.segments.push_back(PlanarSegment{});
-  return chain;
-}
-
 }  // namespace
 
 std::optional<OmplKeyframeSource> parse_ompl_source(const std::string& name) {
@@ -197,7 +175,7 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
   request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
   request.limits = limits;
   request.footprint_radius_m = radius;
-  request.fallback = rest_to_rest_chain(k, limits, start_x, start_y, vertices, goal);
+  request.fallback = rest_to_rest_chain(k, limits, start_x, start_y, vertices, goal.velocity_mps);
   request.smooth = options.smooth;
   for (std::size_t i = 1; i + 1 < vertices.size(); ++i) request.waypoints.push_back({vertices[i], {0.0, 0.0}});
   const TrajectoryBuild built = build_trajectory(k, map.field(), request);

@@ -75,6 +75,8 @@ TEST(Clearance, LowerBoundNeverExceedsTheTrueDistanceAndIsTight) {
     const double truth = brute_force_clearance(g, x, y);
     const double bound = field.clearance_lower_bound_m(x, y);
     ASSERT_LE(bound, truth + 1e-9);
+    ASSERT_GE(field.clearance_upper_bound_m(x, y), truth - 1e-9);
+    ASSERT_LE(field.clearance_upper_bound_m(x, y) - bound, 1.62 * g.resolution_m + 1e-9);
     ASSERT_GE(bound, truth - 2 * g.resolution_m - 1e-9);
   }
 }

@@ -60,9 +60,21 @@ TEST(LatticePlanner, ABudgetStopsTheSearch) {
   const ClearanceField field(grid);
   PlannerOptions options;
   options.max_expansions = 3;
+  options.grid_fallback = false;
   const PlanResult r =
       plan_on_lattice(kCmu, kRobot, field, library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {10.0, 2.0}, options);
   EXPECT_EQ(r.status, PlanStatus::kBudgetExhausted);
+}
+
+TEST(LatticePlanner, WhenTheLatticeRunsOutTheGridPathBuildsTheSameCheckedChain) {
+  const OccupancyGrid grid = walled_room();
+  const ClearanceField field(grid);
+  PlannerOptions options;
+  options.max_expansions = 3;
+  const std::array<double, 2> start{2.0, 2.0}, goal{10.0, 2.0};
+  const PlanResult r = plan_on_lattice(kCmu, kRobot, field, library(), {start[0], 0, 0, 0, 0}, {start[1], 0, 0, 0, 0}, goal, options);
+  EXPECT_EQ(r.source, KeyframeSource::kGrid);
+  expect_valid_plan(grid, r, start, goal);
 }
 
 TEST(LatticePlanner, AMovingStartIsConnectedByARegeneratedSegment) {

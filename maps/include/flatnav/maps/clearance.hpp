@@ -23,6 +23,12 @@ class ClearanceField {
   /// It is the cell's EDT value less the point's offset from its cell centre and half a cell diagonal.
   [[nodiscard]] double clearance_lower_bound_m(double x_m, double y_m) const;
 
+  /// A guaranteed upper bound on the same distance: the square of the cell's nearest blocking cell
+  /// is at most its centre distance plus the point's offset less half a cell away. Together with the
+  /// lower bound it brackets the truth within 1.62 cells, which settles most footprint checks
+  /// without the exact query. 0 outside the map.
+  [[nodiscard]] double clearance_upper_bound_m(double x_m, double y_m) const;
+
   /// The exact distance from a world point to the nearest blocking cell (as a filled square) or
   /// to the outside of the map, m, whenever it is below `search_m`; otherwise some value >= search_m
   /// (never more than the truth). Costs a scan of the cells within search_m when the lower bound

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "flatnav/maps/clearance.hpp"
+#include "flatnav/maps/footprint_grid.hpp"
 #include "flatnav/primitives/chain.hpp"
 #include "flatnav/primitives/lattice.hpp"
 
@@ -19,8 +20,8 @@ enum class PlanStatus {
   kOk,
   kStartInCollision,   ///< The footprint at the start touches an obstacle (or leaves the map).
   kGoalInCollision,
-  kGoalUnreachable,    ///< The search ran out of states: no lattice path exists.
-  kBudgetExhausted,    ///< Time or expansion budget spent before reaching the goal.
+  kGoalUnreachable,    ///< The footprint cannot reach the goal: another component of its grid.
+  kBudgetExhausted,    ///< Time or expansion budget spent before a plan was found.
   kSmoothingFailed,    ///< No collision-free chain could be built from the path (should not happen).
 };
 
@@ -44,7 +45,13 @@ struct PlannerOptions {
   double weight_step = 0.5;
   double time_budget_ms = 2000.0;
   long max_expansions = 2000000;
-  double coarse_cell_m = 0.4;        ///< Cell of the heuristic's grid distance field.
+  /// The lattice search may use this share of the budget; if it has not reached the goal by then (or
+  /// stalls, below), the keyframes come from the footprint's grid path instead.
+  double lattice_budget_share = 0.5;
+  /// The lattice search stalls when this many expansions bring it no nearer the goal (by the
+  /// heuristic): it is flooding a place its primitives cannot leave the way the grid path does.
+  long stall_expansions = 4000;
+  bool grid_fallback = true;         ///< Fall back to the grid path (else report the search's failure).
   double goal_tolerance_m = 0.3;     ///< Lattice states this close to the goal may end the search (then a
                                      ///< regenerated segment reaches the exact goal); for a moving goal at
                                      ///< least its speed x 1 s, from lattice velocities within 0.35 m/s of its own.
@@ -75,7 +82,7 @@ struct PlanResult {
   PlanStatus status = PlanStatus::kGoalUnreachable;
   KeyframeSource source = KeyframeSource::kLattice;
   Chain chain;                        ///< Valid when kOk; starts at t = 0 at the start state.
-  std::vector<std::array<double, 2>> keyframes_m;  ///< Lattice positions the search went through.
+  std::vector<std::array<double, 2>> keyframes_m;  ///< Positions the keyframe source went through.
   long expansions = 0;
   double planning_time_ms = 0.0;
   double min_clearance_m = 0.0;       ///< Of the final chain, by the continuous check.
@@ -86,30 +93,35 @@ struct PlanResult {
 };
 
 /// What the planner precomputes per map and footprint, once, for every query on it: the clearance
-/// field, the free-space components (8-connected cells whose centre clears the footprint: a goal in
-/// another component than the start is unreachable) and the coarse optimistic grid of the heuristic.
+/// field and the footprint grid (the cells whose centre the footprint clears, and their components:
+/// a goal in another component than the start is unreachable; grid paths run over these cells), and
+/// its coarse version for the heuristic.
 class PlanningMap {
  public:
-  PlanningMap(const ClearanceField& field, double footprint_radius_m, double coarse_cell_m = 0.4);
+  PlanningMap(const ClearanceField& field, double footprint_radius_m);
 
   [[nodiscard]] const ClearanceField& field() const { return *field_; }
   [[nodiscard]] double footprint_radius_m() const { return radius_m_; }
-  /// Component label of the cell holding a point; 0: blocked or outside.
-  [[nodiscard]] int component(double x_m, double y_m) const;
-  [[nodiscard]] const OccupancyGrid& coarse() const { return coarse_; }
-  [[nodiscard]] const std::vector<std::uint8_t>& coarse_passable() const { return coarse_passable_; }
+  [[nodiscard]] const FootprintGrid& footprint() const { return grid_; }
+  /// The footprint grid in blocks of about 0.2 m, optimistic: the heuristic's grid (a lazy search
+  /// over it settles a sixteenth of the cells the fine one would).
+  [[nodiscard]] const FootprintGrid& coarse_footprint() const { return coarse_; }
+  /// Component label of the footprint grid near a point; 0: the footprint fits nowhere near it.
+  [[nodiscard]] int component(double x_m, double y_m) const { return grid_.component_near(x_m, y_m); }
 
  private:
   const ClearanceField* field_;
   double radius_m_;
-  std::vector<int> labels_;
-  OccupancyGrid coarse_;
-  std::vector<std::uint8_t> coarse_passable_;
+  FootprintGrid grid_;
+  FootprintGrid coarse_;
 };
 
 /// Plans from (start_x, start_y) (any measured state) to the goal. The footprint is the map's, the
 /// lean and speed limits the library's lattice. A goal velocity is rounded to the nearest lattice
-/// velocity for the search; the last segment reaches the exact goal state.
+/// velocity for the search; the last segment reaches the exact goal state. Keyframes come from the
+/// lattice search or, where it cannot thread a passage within its share of the budget, from the
+/// footprint's grid path (PlanResult::source); either way they become one checked chain. A start
+/// equal to a goal at rest is a plan that stays.
 [[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
                                          const PrimitiveLibrary& library, const AxisState& start_x,
                                          const AxisState& start_y, const PlanGoal& goal,

@@ -1,11 +1,13 @@
 #pragma once
-// From keyframe positions found by any search (the lattice, an OMPL geometric
-// planner) to one collision-free C4 trajectory: the keyframes become one chain,
-// re-timed for least time plus crackle within the lean and speed limits and
-// re-checked continuously; where the smooth chain touches an obstacle, the
-// keyframes around the contact are pinned to a velocity and it is re-solved.
-// A fallback chain (the search's own segments) is kept when it is faster or
-// when smoothing cannot avoid the obstacle.
+// From keyframe positions found by any search (the lattice, the footprint's
+// grid path, an OMPL geometric planner) to one collision-free C4 trajectory:
+// the keyframes become one chain whose timing the optimizer chooses with the
+// lean and speed limits inside (auto_time_chain), checked continuously. Where
+// the smooth chain touches an obstacle, a keyframe is added in that interval at
+// the position the search's own segment had there (so the chain follows the
+// checked motion more closely), and past a few of those the keyframes around
+// the contact are pinned to a velocity. The search's own segments (the
+// fallback) are kept only when the smooth chain cannot avoid the obstacle.
 
 #include <array>
 #include <optional>
@@ -30,7 +32,10 @@ struct TrajectoryBuildRequest {
   std::array<double, 2> goal_velocity_mps{};  ///< Steady (upright) at the goal; zero: at rest.
   ChainLimits limits;
   double footprint_radius_m = 0.0;
-  std::optional<Chain> fallback;              ///< Segments from the search, already feasible (may be unchecked).
+  /// Segments from the search, already feasible (may be unchecked). When it has one segment per
+  /// keyframe interval (start, waypoints..., goal), its positions guide the smoothing at contacts,
+  /// and its durations are where the timing optimizer starts.
+  std::optional<Chain> fallback;
   bool smooth = true;
 };
 
@@ -48,5 +53,16 @@ struct TrajectoryBuild {
 
 /// Keyframe of a steady state: position, velocity, and upright (no lean, lean rate or lean acceleration).
 [[nodiscard]] Keyframe steady_keyframe(const std::array<double, 2>& position_m, const std::array<double, 2>& velocity_mps);
+
+/// Segments along a polyline stopping at every vertex: each a straight rest-to-rest move (the first
+/// from the measured start state), the last one reaching the goal state. With a field, each segment
+/// is checked and, where it touches, re-made with a gentler lean (down to 1/16 of the limit): a
+/// rest-to-rest move swings the ball back before it goes, by about 1 m per radian of lean, so a
+/// gentler one stays nearer its line. nullopt when a segment cannot be made (or kept clear).
+[[nodiscard]] std::optional<Chain> rest_to_rest_chain(const FlatConstants& k, const ChainLimits& limits,
+                                                      const AxisState& start_x, const AxisState& start_y,
+                                                      const std::vector<std::array<double, 2>>& vertices,
+                                                      const std::array<double, 2>& goal_velocity_mps,
+                                                      const ClearanceField* field = nullptr, double footprint_radius_m = 0.0);
 
 }  // namespace flatnav

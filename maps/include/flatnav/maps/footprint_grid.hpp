@@ -1,0 +1,112 @@
+#pragma once
+// Where a round footprint fits, cell by cell, and how far it is from there to a
+// goal. FootprintGrid marks the cells of a map whose centre the footprint
+// clears (exactly, with the clearance field's exact query) and labels their
+// 8-connected components; it is built once per map and footprint. GoalDistance
+// is the grid distance to one goal over those cells, computed lazily: a
+// backward A* from the goal toward the start, resumed whenever a cell that is
+// not settled yet is asked for (reverse resumable A*, Silver 2005), so a query
+// pays only for the cells its forward search actually asks about.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <queue>
+#include <vector>
+
+#include "flatnav/maps/clearance.hpp"
+
+namespace flatnav {
+
+class FootprintGrid {
+ public:
+  /// Free cells: the footprint at the centre clears every blocking cell by more than margin_m. Moves:
+  /// 8-connected between free cells, diagonally only past two free side cells.
+  FootprintGrid(const ClearanceField& field, double radius_m, double margin_m = 1e-3);
+
+  /// The same world in blocks of block x block cells: a block is free when any of its cells is, and a
+  /// move joins two blocks when a move of this grid joins cells of theirs. Optimistic: every path
+  /// here is a path there, so its distances are lower bounds up to a block or two.
+  [[nodiscard]] FootprintGrid coarsened(int block) const;
+
+  [[nodiscard]] int width() const { return width_; }
+  [[nodiscard]] int height() const { return height_; }
+  [[nodiscard]] double resolution_m() const { return resolution_m_; }
+  [[nodiscard]] double radius_m() const { return radius_m_; }
+  [[nodiscard]] bool contains(int ix, int iy) const { return ix >= 0 && iy >= 0 && ix < width_ && iy < height_; }
+  [[nodiscard]] bool free(int ix, int iy) const { return contains(ix, iy) && labels_[index(ix, iy)] != 0; }
+  /// Component label of a free cell (1, 2, ...); 0 for a blocked cell or one off the map.
+  [[nodiscard]] int component(int ix, int iy) const { return contains(ix, iy) ? labels_[index(ix, iy)] : 0; }
+  [[nodiscard]] std::array<double, 2> center_m(int ix, int iy) const {
+    return {origin_x_m_ + (ix + 0.5) * resolution_m_, origin_y_m_ + (iy + 0.5) * resolution_m_};
+  }
+  [[nodiscard]] CellIndex cell_of(double x_m, double y_m) const;
+  /// The free cell whose centre is nearest the point, within two cells; nullopt when there is none.
+  /// (A point the footprint clears can lie in a blocked cell: the cell's centre is up to half a
+  /// diagonal nearer the wall.)
+  [[nodiscard]] std::optional<CellIndex> free_cell_near(double x_m, double y_m) const;
+  /// The component of free_cell_near(point); 0 when there is none.
+  [[nodiscard]] int component_near(double x_m, double y_m) const;
+  [[nodiscard]] std::size_t index(int ix, int iy) const { return std::size_t(iy) * width_ + ix; }
+  /// Bit d set: the move in direction d (see kGridDx/kGridDy) from this free cell is allowed.
+  [[nodiscard]] std::uint8_t moves(std::size_t cell) const { return moves_[cell]; }
+
+ private:
+  FootprintGrid() = default;
+  void label_components();
+
+  int width_ = 0, height_ = 0;
+  double resolution_m_ = 0.0, origin_x_m_ = 0.0, origin_y_m_ = 0.0, radius_m_ = 0.0;
+  std::vector<std::int32_t> labels_;
+  std::vector<std::uint8_t> moves_;
+};
+
+/// The eight moves of the grids: the four sides first, then the diagonals.
+inline constexpr int kGridDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+inline constexpr int kGridDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+
+/// The octile distance (8-connected, diagonal steps sqrt(2) cells, no corner cutting) from cells of
+/// a FootprintGrid to one goal point, settled on demand. Not thread-safe; one per query.
+class GoalDistance {
+ public:
+  /// `toward_m` focuses the search (usually the start): cells between it and the goal settle first.
+  /// A guide (the distance to toward_m on a coarser grid) focuses it much more narrowly.
+  GoalDistance(const FootprintGrid& grid, const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m,
+               GoalDistance* guide = nullptr);
+
+  /// Distance (m) from a free cell's centre to the goal over free cells; infinity when none exists.
+  [[nodiscard]] double cell_distance_m(CellIndex cell);
+  /// The distance from a point: through the free cells near it; infinity when none reaches the goal.
+  [[nodiscard]] double distance_m(double x_m, double y_m);
+  /// The cell centres from the free cell near a point to the goal's cell, then the goal itself;
+  /// empty when the goal cannot be reached.
+  [[nodiscard]] std::vector<std::array<double, 2>> path_from(double x_m, double y_m);
+  [[nodiscard]] long settled_cells() const { return settled_count_; }
+
+ private:
+  // Ordered by f (in thousandths of a cell, so that near-ties are ties), then deeper first: among the
+  // many equally short octile paths, one is followed to the end instead of all being widened together.
+  struct Open {
+    std::int64_t f_milli;
+    float g;
+    std::int32_t cell;
+    bool operator<(const Open& o) const { return f_milli != o.f_milli ? f_milli > o.f_milli : g < o.g; }  // min-heap
+  };
+  void push(std::size_t cell, float g);
+  void settle_until(std::size_t cell);
+  [[nodiscard]] float heuristic_cells(int ix, int iy) const;
+
+  const FootprintGrid& grid_;
+  GoalDistance* guide_;
+  double guide_slack_m_ = 0.0;
+  std::array<double, 2> goal_m_;
+  CellIndex focus_;
+  // Both arrays are allocated zeroed (calloc), so the pages a query never touches cost nothing.
+  std::unique_ptr<float[], void (*)(void*)> distance_cells_;  // distance + 1 in cells; 0: not reached
+  std::unique_ptr<std::uint8_t[], void (*)(void*)> settled_;
+  std::priority_queue<Open> open_;
+  long settled_count_ = 0;
+};
+
+}  // namespace flatnav

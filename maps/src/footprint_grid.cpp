@@ -1,0 +1,250 @@
+#include "flatnav/maps/footprint_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+namespace flatnav {
+namespace {
+
+constexpr const int* kDx = kGridDx;
+constexpr const int* kDy = kGridDy;
+constexpr float kStep[8] = {1.0f, 1.0f, 1.0f, 1.0f, float(M_SQRT2), float(M_SQRT2), float(M_SQRT2), float(M_SQRT2)};
+
+/// The direction index of a step (dx, dy) in {-1, 0, 1}^2 other than (0, 0).
+int direction_of(int dx, int dy) {
+  for (int d = 0; d < 8; ++d) {
+    if (kDx[d] == dx && kDy[d] == dy) return d;
+  }
+  return -1;
+}
+
+template <typename T>
+std::unique_ptr<T[], void (*)(void*)> zeroed(std::size_t n) {
+  return {static_cast<T*>(std::calloc(n, sizeof(T))), &std::free};
+}
+
+}  // namespace
+
+FootprintGrid::FootprintGrid(const ClearanceField& field, double radius_m, double margin_m)
+    : width_(field.width()),
+      height_(field.height()),
+      resolution_m_(field.resolution_m()),
+      origin_x_m_(field.origin_x_m()),
+      origin_y_m_(field.origin_y_m()),
+      radius_m_(radius_m) {
+  const double needed = radius_m + margin_m, res = resolution_m_;
+  labels_.assign(std::size_t(width_) * height_, 0);
+  std::vector<std::uint8_t> open(labels_.size(), 0);
+  for (int iy = 0; iy < height_; ++iy) {
+    for (int ix = 0; ix < width_; ++ix) {
+      // The centre's exact clearance lies within [D - res/sqrt(2), D - res/2] of the centre-to-centre
+      // distance D: only the band between needs the exact query.
+      const double d = field.cell_distance_m(ix, iy);
+      bool fits = d - res * M_SQRT1_2 > needed;
+      if (!fits && d - 0.5 * res > needed) {
+        const auto c = center_m(ix, iy);
+        fits = field.clearance_m(c[0], c[1], needed + res) > needed;
+      }
+      open[index(ix, iy)] = fits;
+    }
+  }
+  auto is_open = [&](int x, int y) { return contains(x, y) && open[index(x, y)]; };
+  moves_.assign(labels_.size(), 0);
+  for (int iy = 0; iy < height_; ++iy) {
+    for (int ix = 0; ix < width_; ++ix) {
+      if (!is_open(ix, iy)) continue;
+      std::uint8_t mask = 0;
+      for (int d = 0; d < 8; ++d) {
+        // Into a free cell, and diagonally only past two free side cells (no corner cutting).
+        const bool ok = is_open(ix + kDx[d], iy + kDy[d]) && (d < 4 || (is_open(ix + kDx[d], iy) && is_open(ix, iy + kDy[d])));
+        if (ok) mask |= std::uint8_t(1u << d);
+      }
+      moves_[index(ix, iy)] = mask;
+      labels_[index(ix, iy)] = -1;  // free, not labelled yet
+    }
+  }
+  label_components();
+}
+
+void FootprintGrid::label_components() {
+  std::vector<int> queue;
+  std::int32_t label = 0;
+  for (int start = 0; start < width_ * height_; ++start) {
+    if (labels_[start] != -1) continue;
+    labels_[start] = ++label;
+    queue.assign(1, start);
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const int x = queue[head] % width_, y = queue[head] / width_;
+      for (int d = 0; d < 8; ++d) {
+        if (!(moves_[queue[head]] & (1u << d))) continue;
+        const std::size_t next = index(x + kDx[d], y + kDy[d]);
+        if (labels_[next] == -1) labels_[next] = label, queue.push_back(static_cast<int>(next));
+      }
+    }
+  }
+}
+
+FootprintGrid FootprintGrid::coarsened(int block) const {
+  FootprintGrid c;
+  c.width_ = (width_ + block - 1) / block;
+  c.height_ = (height_ + block - 1) / block;
+  c.resolution_m_ = resolution_m_ * block;
+  c.origin_x_m_ = origin_x_m_;
+  c.origin_y_m_ = origin_y_m_;
+  c.radius_m_ = radius_m_;
+  c.labels_.assign(std::size_t(c.width_) * c.height_, 0);
+  c.moves_.assign(c.labels_.size(), 0);
+  for (int iy = 0; iy < height_; ++iy) {
+    for (int ix = 0; ix < width_; ++ix) {
+      const std::size_t i = index(ix, iy);
+      if (labels_[i] == 0) continue;
+      const int bx = ix / block, by = iy / block;
+      c.labels_[c.index(bx, by)] = -1;
+      for (int d = 0; d < 8; ++d) {
+        if (!(moves_[i] & (1u << d))) continue;
+        const int nbx = (ix + kDx[d]) / block, nby = (iy + kDy[d]) / block;
+        if (nbx != bx || nby != by) c.moves_[c.index(bx, by)] |= std::uint8_t(1u << direction_of(nbx - bx, nby - by));
+      }
+    }
+  }
+  c.label_components();
+  return c;
+}
+
+CellIndex FootprintGrid::cell_of(double x_m, double y_m) const {
+  return {static_cast<int>(std::floor((x_m - origin_x_m_) / resolution_m_)),
+          static_cast<int>(std::floor((y_m - origin_y_m_) / resolution_m_))};
+}
+
+std::optional<CellIndex> FootprintGrid::free_cell_near(double x_m, double y_m) const {
+  const CellIndex c = cell_of(x_m, y_m);
+  if (free(c.ix, c.iy)) return c;
+  std::optional<CellIndex> best;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int dy = -2; dy <= 2; ++dy) {
+    for (int dx = -2; dx <= 2; ++dx) {
+      if (!free(c.ix + dx, c.iy + dy)) continue;
+      const auto p = center_m(c.ix + dx, c.iy + dy);
+      const double d = (p[0] - x_m) * (p[0] - x_m) + (p[1] - y_m) * (p[1] - y_m);  // squared suffices
+      if (d < best_d) best_d = d, best = CellIndex{c.ix + dx, c.iy + dy};
+    }
+  }
+  return best;
+}
+
+int FootprintGrid::component_near(double x_m, double y_m) const {
+  const auto c = free_cell_near(x_m, y_m);
+  return c ? component(c->ix, c->iy) : 0;
+}
+
+GoalDistance::GoalDistance(const FootprintGrid& grid, const std::array<double, 2>& goal_m,
+                           const std::array<double, 2>& toward_m, GoalDistance* guide)
+    : grid_(grid),
+      guide_(guide),
+      // The guide's cells are larger: its distances may pass ours by about two of its cells.
+      guide_slack_m_(guide ? 2.0 * M_SQRT2 * guide->grid_.resolution_m() : 0.0),
+      goal_m_(goal_m),
+      focus_(grid.cell_of(toward_m[0], toward_m[1])),
+      distance_cells_(zeroed<float>(std::size_t(grid.width()) * grid.height())),
+      settled_(zeroed<std::uint8_t>(std::size_t(grid.width()) * grid.height())) {
+  // The goal point need not be a cell centre: its cell starts at its distance to it, or, when the
+  // footprint clears the point but not that cell's centre, the free cells around it do.
+  const CellIndex g = grid.cell_of(goal_m[0], goal_m[1]);
+  const int reach = grid.free(g.ix, g.iy) ? 0 : 2;
+  for (int dy = -reach; dy <= reach; ++dy) {
+    for (int dx = -reach; dx <= reach; ++dx) {
+      const int x = g.ix + dx, y = g.iy + dy;
+      if (!grid.free(x, y)) continue;
+      const auto c = grid.center_m(x, y);
+      const float start = float(std::hypot(c[0] - goal_m[0], c[1] - goal_m[1]) / grid.resolution_m());
+      float& slot = distance_cells_[grid.index(x, y)];
+      if (slot == 0.0f || start + 1.0f < slot) slot = start + 1.0f;
+      push(grid.index(x, y), start);
+    }
+  }
+}
+
+float GoalDistance::heuristic_cells(int ix, int iy) const {
+  const int dx = std::abs(ix - focus_.ix), dy = std::abs(iy - focus_.iy);
+  const double octile = std::max(dx, dy) + (M_SQRT2 - 1.0) * std::min(dx, dy);
+  if (!guide_) return float(octile);
+  const auto c = grid_.center_m(ix, iy);
+  const double guided = (guide_->distance_m(c[0], c[1]) - guide_slack_m_) / grid_.resolution_m();
+  return float(std::max(octile, std::min(guided, 1e30)));
+}
+
+void GoalDistance::push(std::size_t cell, float g) {
+  const int w = grid_.width();
+  const float f = g + heuristic_cells(static_cast<int>(cell % w), static_cast<int>(cell / w));
+  open_.push({std::llround(double(f) * 1000.0), g, static_cast<std::int32_t>(cell)});
+}
+
+void GoalDistance::settle_until(std::size_t target) {
+  const int w = grid_.width();
+  while (!settled_[target] && !open_.empty()) {
+    const Open top = open_.top();
+    open_.pop();
+    if (settled_[top.cell]) continue;
+    settled_[top.cell] = 1;
+    ++settled_count_;
+    const int x = top.cell % w, y = top.cell / w;
+    const float g = distance_cells_[top.cell] - 1.0f;
+    const std::uint8_t moves = grid_.moves(top.cell);
+    for (int d = 0; d < 8; ++d) {
+      if (!(moves & (1u << d))) continue;
+      const std::size_t next = grid_.index(x + kDx[d], y + kDy[d]);
+      if (settled_[next]) continue;
+      const float candidate = g + kStep[d];
+      float& slot = distance_cells_[next];
+      if (slot != 0.0f && candidate + 1.0f >= slot) continue;
+      slot = candidate + 1.0f;
+      push(next, candidate);
+    }
+  }
+}
+
+double GoalDistance::cell_distance_m(CellIndex cell) {
+  if (!grid_.free(cell.ix, cell.iy)) return std::numeric_limits<double>::infinity();
+  const std::size_t i = grid_.index(cell.ix, cell.iy);
+  settle_until(i);
+  return settled_[i] ? (distance_cells_[i] - 1.0f) * grid_.resolution_m() : std::numeric_limits<double>::infinity();
+}
+
+double GoalDistance::distance_m(double x_m, double y_m) {
+  const auto cell = grid_.free_cell_near(x_m, y_m);
+  if (!cell) return std::numeric_limits<double>::infinity();
+  const auto c = grid_.center_m(cell->ix, cell->iy);
+  const double dx = c[0] - x_m, dy = c[1] - y_m;
+  return std::sqrt(dx * dx + dy * dy) + cell_distance_m(*cell);
+}
+
+std::vector<std::array<double, 2>> GoalDistance::path_from(double x_m, double y_m) {
+  std::vector<std::array<double, 2>> path;
+  const auto start = grid_.free_cell_near(x_m, y_m);
+  if (!start || !std::isfinite(cell_distance_m(*start))) return path;
+  int x = start->ix, y = start->iy;
+  path.push_back(grid_.center_m(x, y));
+  // Downhill over settled cells: a settled cell's predecessor on its shortest path is settled too.
+  for (;;) {
+    const float here = distance_cells_[grid_.index(x, y)];
+    int best = -1;
+    float best_value = std::numeric_limits<float>::infinity();
+    const std::uint8_t moves = grid_.moves(grid_.index(x, y));
+    for (int d = 0; d < 8; ++d) {
+      if (!(moves & (1u << d))) continue;
+      const std::size_t next = grid_.index(x + kDx[d], y + kDy[d]);
+      if (!settled_[next] || distance_cells_[next] >= here - 1e-4f) continue;
+      const float value = distance_cells_[next] + kStep[d];
+      if (value < best_value) best_value = value, best = d;
+    }
+    if (best < 0) break;  // a cell the search started from, next to the goal
+    x += kDx[best], y += kDy[best];
+    path.push_back(grid_.center_m(x, y));
+  }
+  path.push_back(goal_m_);
+  return path;
+}
+
+}  // namespace flatnav

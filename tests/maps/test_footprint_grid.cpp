@@ -1,0 +1,108 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "flatnav/maps/distance_field.hpp"
+#include "flatnav/maps/footprint_grid.hpp"
+#include "flatnav/maps/generated_map.hpp"
+#include "maps_test_support.hpp"
+
+namespace flatnav {
+namespace {
+
+OccupancyGrid cluttered(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::bernoulli_distribution blocked(0.003);
+  OccupancyGrid g = test::free_grid(120, 90, 0.05);
+  g.origin_x_m = -2.0;
+  for (Cell& c : g.cells) c = blocked(rng) ? Cell::kOccupied : Cell::kFree;
+  return g;
+}
+
+TEST(FootprintGrid, FreeCellsAreThoseWhoseCentreTheFootprintClearsExactly) {
+  const OccupancyGrid g = cluttered(1);
+  const ClearanceField field(g);
+  const FootprintGrid grid(field, 0.25, 1e-3);
+  int free = 0;
+  for (int iy = 0; iy < g.height; ++iy) {
+    for (int ix = 0; ix < g.width; ++ix) {
+      const bool expected = field.clearance_m(g.center_x_m(ix), g.center_y_m(iy), 1.0) > 0.25 + 1e-3;
+      ASSERT_EQ(grid.free(ix, iy), expected) << ix << "," << iy;
+      free += expected;
+    }
+  }
+  EXPECT_GT(free, 100);
+  EXPECT_LT(free, g.width * g.height);
+}
+
+TEST(FootprintGrid, GoalDistanceEqualsTheFullDijkstraWhereverItIsAsked) {
+  const OccupancyGrid g = cluttered(2);
+  const ClearanceField field(g);
+  const FootprintGrid grid(field, 0.25, 1e-3);
+  std::vector<std::uint8_t> passable(g.cells.size());
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) passable[grid.index(ix, iy)] = grid.free(ix, iy);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> ux(0, g.width - 1), uy(0, g.height - 1);
+  int compared = 0;
+  for (int trial = 0; trial < 5; ++trial) {
+    CellIndex goal{ux(rng), uy(rng)};
+    while (!grid.free(goal.ix, goal.iy)) goal = {ux(rng), uy(rng)};
+    const DistanceField full = grid_distance_field(g, passable, goal);
+    const auto goal_m = grid.center_m(goal.ix, goal.iy);
+    GoalDistance lazy(grid, goal_m, grid.center_m(ux(rng), uy(rng)));
+    for (int q = 0; q < 200; ++q) {
+      const CellIndex c{ux(rng), uy(rng)};
+      const double expected = grid.free(c.ix, c.iy) ? full.at(c.ix, c.iy) : DistanceField::unreachable();
+      const double got = lazy.cell_distance_m(c);
+      if (std::isfinite(expected)) {
+        ASSERT_NEAR(got, expected, 1e-4) << c.ix << "," << c.iy;
+        ++compared;
+      } else {
+        ASSERT_FALSE(std::isfinite(got));
+      }
+    }
+  }
+  EXPECT_GT(compared, 300);
+}
+
+TEST(FootprintGrid, ThePathDescendsThroughFreeCellsToTheGoal) {
+  const OccupancyGrid g = generated_building(3);
+  const ClearanceField field(g);
+  const FootprintGrid grid(field, 0.25, 1e-3);
+  const std::array<double, 2> start{2.0, 2.0}, goal{27.5, 17.5};
+  GoalDistance distance(grid, goal, start);
+  const auto path = distance.path_from(start[0], start[1]);
+  ASSERT_GE(path.size(), 3u);
+  double length = 0.0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double step = std::hypot(path[i + 1][0] - path[i][0], path[i + 1][1] - path[i][1]);
+    if (i + 2 < path.size()) {
+      EXPECT_LE(step, g.resolution_m * M_SQRT2 + 1e-9);  // neighbouring cells
+      const CellIndex c = grid.cell_of(path[i + 1][0], path[i + 1][1]);
+      EXPECT_TRUE(grid.free(c.ix, c.iy));
+    }
+    length += step;
+  }
+  EXPECT_EQ(path.back(), goal);
+  EXPECT_NEAR(length, distance.distance_m(start[0], start[1]), 2 * g.resolution_m);
+  EXPECT_GT(length, std::hypot(goal[0] - start[0], goal[1] - start[1]));  // through the doors
+  // Lazy: the search settled the corridor between start and goal, not the whole building.
+  EXPECT_LT(distance.settled_cells(), long(g.width) * g.height / 2);
+}
+
+TEST(FootprintGrid, AnotherComponentIsUnreachable) {
+  OccupancyGrid g = test::free_grid(100, 40, 0.05);
+  for (int iy = 0; iy < 40; ++iy) g.at(50, iy) = Cell::kOccupied;  // a wall across the map
+  const ClearanceField field(g);
+  const FootprintGrid grid(field, 0.25, 1e-3);
+  EXPECT_NE(grid.component_near(1.0, 1.0), grid.component_near(4.0, 1.0));
+  EXPECT_NE(grid.component_near(1.0, 1.0), 0);
+  GoalDistance distance(grid, {4.0, 1.0}, {1.0, 1.0});
+  EXPECT_FALSE(std::isfinite(distance.distance_m(1.0, 1.0)));
+  EXPECT_TRUE(distance.path_from(1.0, 1.0).empty());
+}
+
+}  // namespace
+}  // namespace flatnav
