@@ -82,7 +82,7 @@ Solved solve_two_keyframes(const FlatConstants& k, const RobotModel& robot, cons
 
 /// auto_time: the durations are chosen within the lean limit (the request's, else the robot's) and the speed limit.
 Solved solve_auto_timed(const FlatConstants& k, const RobotModel& robot, const TrajectoryRequest& request) {
-  AutoTimingOptions options{{request.lean_limit_rad.value_or(robot.lean_limit_rad), robot.speed_limit_mps}};
+  AutoTimingOptions options = auto_timing_within({request.lean_limit_rad.value_or(robot.lean_limit_rad), robot.speed_limit_mps});
   options.smoothness_weight = request.smoothness_weight.value_or(options.smoothness_weight);
   const auto start = Clock::now();
   AutoTimingResult r = auto_time_chain(k, request.keyframes, options);

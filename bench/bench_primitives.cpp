@@ -113,7 +113,7 @@ BENCHMARK(BM_ChainTwoAxes)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(bench
 void BM_AutoTiming20Keyframes(benchmark::State& state) {
   const FlatConstants k = flat_constants(RobotModel{});
   const std::vector<Keyframe> keyframes = random_waypoints(19);
-  const AutoTimingOptions options{{5.0 * M_PI / 180.0, 1.0}};
+  const AutoTimingOptions options = auto_timing_within({5.0 * M_PI / 180.0, 1.0});
   int evaluations = 0;
   for (auto _ : state) {
     const AutoTimingResult r = auto_time_chain(k, keyframes, options);

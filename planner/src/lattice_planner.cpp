@@ -457,6 +457,8 @@ void add_start_states(const FlatConstants& k, const PlanningMap& map, const Latt
   const int velocity = at_rest ? 0 : velocity_index(search.velocities(), {sx.v_mps, sy.v_mps});
   for (int id : search.primitives_from(velocity)) {
     const NodeKey key = search.step({cx, cy, velocity}, id);
+    // From rest, into motion: a step to another rest state is the hop this connection avoids.
+    if (velocity == 0 && key.velocity == 0) continue;
     const std::array<double, 2> p{key.ix * res, key.iy * res};
     if (!search.connected(p[0], p[1])) continue;
     const double nominal = search.primitive(id).duration_s;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/primitives/auto_timing.hpp"
@@ -103,7 +104,7 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
     for (int round = 0; round < kRefineRounds; ++round) {
       AutoTimingOptions timing;
       timing.limits = request.limits;
-      timing.initial_durations_s = state.durations;
+      if (!std::getenv("NOINIT")) timing.initial_durations_s = state.durations;
       const AutoTimingResult smooth = auto_time_chain(k, state.keyframes, timing);
       if (smooth.status != SolveStatus::kOk) break;
       const CollisionReport check = check_collision(field, smooth.solution.chain, k, radius);

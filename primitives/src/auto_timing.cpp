@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <cstdio>
+#include <cstdlib>
 
 namespace flatnav {
 namespace {
@@ -133,7 +135,7 @@ struct Objective {
   ChainSolver solver;
   ChainSolution solution;
   ChainFunctionGradient partial;
-  std::vector<double> durations, penalty_gradient;
+  std::vector<double> durations, penalty_gradient, crackle;
   int evaluations = 0;
 
   double operator()(unsigned n, const double* log_durations, double* gradient) {
@@ -142,7 +144,8 @@ struct Objective {
     if (solver.solve(*k, keyframes, durations, solution) != SolveStatus::kOk) return HUGE_VAL;
     const double penalty = limit_penalty(*k, solution.chain, target, *rows, partial);
     if (gradient != nullptr) {
-      const std::vector<double> crackle = crackle_gradient(solution.chain);
+      crackle.resize(n);
+      crackle_gradient(solution.chain, crackle);
       penalty_gradient.resize(n);
       solver.total_duration_derivative(partial, penalty_gradient);
       for (unsigned i = 0; i < n; ++i) {
@@ -243,7 +246,7 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   ChainLimits target = options.limits;
   target.lean_limit_rad *= kPenaltyTarget;
   target.speed_limit_mps *= kPenaltyTarget;
-  Objective objective{&k, keyframes, target, 0.0, 0.0, &rows, ChainSolver{}, {}, {}, durations, {}};
+  Objective objective{&k, keyframes, target, 0.0, 0.0, &rows, ChainSolver{}, {}, {}, durations, {}, {}};
   if (objective.solver.solve(k, keyframes, durations, objective.solution) != SolveStatus::kOk) {
     result.status = objective.solution.status;
     return result;
@@ -266,8 +269,9 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   nlopt_set_min_objective(opt.get(), objective_callback, &objective);
   nlopt_set_lower_bounds(opt.get(), lower.data());
   nlopt_set_upper_bounds(opt.get(), upper.data());
-  nlopt_set_xtol_rel(opt.get(), 1e-5);
-  nlopt_set_ftol_rel(opt.get(), 1e-9);
+  // A timing within a part in a thousand of its optimum is as good a plan: no need to polish further.
+  nlopt_set_xtol_rel(opt.get(), 1e-4);
+  nlopt_set_ftol_rel(opt.get(), 1e-8);
   ChainSolution solution;
   double ratio = 0.0;
   for (int round = 0; round < kPenaltyRounds; ++round) {
@@ -286,6 +290,7 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     if (ratio <= 1.0) break;
   }
   result.evaluations = objective.evaluations;
+  if (std::getenv("FLATNAV_DEBUG")) fprintf(stderr, "AT n=%u evals=%d\n", n, objective.evaluations);
   for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
   // The limits are the optimizer's; should the exact maxima still pass them (the penalty samples
   // each segment), one uniform stretch of at most a few per cent settles it.

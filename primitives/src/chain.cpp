@@ -20,6 +20,14 @@ using Mat5 = Eigen::Matrix<double, kJet, kJet>;
 using Vec10 = Eigen::Matrix<double, 2 * kJet, 1>;
 using Mat10 = Eigen::Matrix<double, 2 * kJet, 2 * kJet>;
 
+/// i! / (i - k)! for i < 10, k < 5: the factor the k-th derivative brings to s^i.
+constexpr auto kFalling = [] {
+  std::array<std::array<double, kJet>, kNumCoefficients> table{};
+  for (int i = 0; i < kNumCoefficients; ++i)
+    for (int k = 0; k < kJet; ++k) table[i][k] = falling_factorial(i, k);
+  return table;
+}();
+
 constexpr Quantity kKeyframeQuantities[kJet] = {Quantity::kPosition, Quantity::kVelocity, Quantity::kLean,
                                                Quantity::kLeanRate, Quantity::kLeanAccel};
 
@@ -462,30 +470,41 @@ ChainSolution solve_chain(const FlatConstants& k, std::span<const Keyframe> keyf
   return solve_chain(k, keyframes, durations);
 }
 
-std::vector<double> crackle_gradient(const Chain& chain) {
+void crackle_gradient(const Chain& chain, std::span<double> out) {
   const Mat10& g = hermite().cost;
-  std::vector<double> gradient;
-  gradient.reserve(chain.segments.size());
-  for (const PlanarSegment& s : chain.segments) {
+  for (std::size_t i = 0; i < chain.segments.size(); ++i) {
+    const PlanarSegment& s = chain.segments[i];
     const double t = s.duration_s();
+    double weight[2 * kJet - 1];  // (p - 9) T^(p - 10) for p = k_a + k_b = 0..8
+    double power = 1.0 / (t * t);
+    for (int p = 2 * kJet - 2; p >= 0; --p, power /= t) weight[p] = (p - 9) * power;
     double total = 0.0;
     for (const Segment* axis : {&s.x, &s.y}) {
-      const FlatJet q0 = axis->jet(0.0), q1 = axis->jet(t);
+      // The end jets straight from the coefficients: S^(k)(0) = k! c_k / T^k, S^(k)(T) = sum_i i!/(i-k)! c_i / T^k.
+      const Coefficients& c = axis->coefficients;
       Vec10 q;
-      for (int k = 0; k < kJet; ++k) q(k) = q0[k], q(kJet + k) = q1[k];
+      double inverse_power = 1.0;
+      for (int k = 0; k < kJet; ++k, inverse_power /= t) {
+        double at_end = 0.0;
+        for (int j = k; j < kNumCoefficients; ++j) at_end += kFalling[j][k] * c[j];
+        q(k) = kFalling[k][k] * c[k] * inverse_power;
+        q(kJet + k) = at_end * inverse_power;
+      }
       // J(T) = sum_ab G_ab q_a q_b T^(k_a + k_b - 9), k = derivative order.
-      double power[2 * kJet - 1];  // T^(p - 10) for p = k_a + k_b = 0..8
-      power[2 * kJet - 2] = 1.0 / (t * t);
-      for (int p = 2 * kJet - 3; p >= 0; --p) power[p] = power[p + 1] / t;
       for (int a = 0; a < 2 * kJet; ++a) {
-        for (int b = 0; b < 2 * kJet; ++b) {
-          const int orders = a % kJet + b % kJet;
-          total += g(a, b) * q(a) * q(b) * (orders - 9) * power[orders];
-        }
+        const int order_a = a % kJet;
+        double row = 0.0;
+        for (int b = 0; b < 2 * kJet; ++b) row += g(a, b) * q(b) * weight[order_a + b % kJet];
+        total += q(a) * row;
       }
     }
-    gradient.push_back(total);
+    out[i] = total;
   }
+}
+
+std::vector<double> crackle_gradient(const Chain& chain) {
+  std::vector<double> gradient(chain.segments.size());
+  crackle_gradient(chain, gradient);
   return gradient;
 }
 

@@ -39,7 +39,7 @@ double total(const std::vector<double>& d) {
 TEST(AutoTiming, MeetsTheLimitsAndEveryKeyframe) {
   const FlatConstants k = cmu();
   const auto keyframes = path(20, 1);
-  const AutoTimingOptions options{{5 * kDeg, 1.0}};
+  const AutoTimingOptions options = auto_timing_within({5 * kDeg, 1.0});
   const AutoTimingResult r = auto_time_chain(k, keyframes, options);
   ASSERT_EQ(r.status, SolveStatus::kOk);
   ASSERT_EQ(r.durations_s.size(), 19u);
@@ -66,7 +66,7 @@ double limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits
 TEST(AutoTiming, TheTimingIsALocalMinimumOfTimePlusCrackleWithinTheLimits) {
   const FlatConstants k = cmu();
   const auto keyframes = path(8, 2);
-  AutoTimingOptions options{{5 * kDeg, 1.0}};
+  AutoTimingOptions options = auto_timing_within({5 * kDeg, 1.0});
   options.max_evaluations = 2000;
   const AutoTimingResult r = auto_time_chain(k, keyframes, options);
   ASSERT_EQ(r.status, SolveStatus::kOk);
@@ -80,7 +80,9 @@ TEST(AutoTiming, TheTimingIsALocalMinimumOfTimePlusCrackleWithinTheLimits) {
       // Either the probe is worse, or it is faster only by breaking a limit.
       const bool breaks_a_limit = limit_ratio(k, solve_chain(k, keyframes, probe).chain, options.limits) > 1.0;
       active += breaks_a_limit;
-      if (!breaks_a_limit) EXPECT_GE(objective(probe), best * (1 - 1e-4)) << "segment " << i << " factor " << f;
+      if (!breaks_a_limit) {
+        EXPECT_GE(objective(probe), best * (1 - 1e-4)) << "segment " << i << " factor " << f;
+      }
     }
   }
   EXPECT_GT(active, 0);  // the limits, not the crackle alone, set the pace
@@ -107,7 +109,7 @@ TEST(AutoTiming, TheLimitsAreTheOptimizersNotAStretchAfterwards) {
     const Keyframe& last = keyframes.back();
     const double distance = std::hypot(*last.axes[0].x_m, *last.axes[1].x_m);
     const double lower_bound = distance / limits.speed_limit_mps + limits.speed_limit_mps / accel;
-    const AutoTimingResult r = auto_time_chain(k, keyframes, AutoTimingOptions{limits});
+    const AutoTimingResult r = auto_time_chain(k, keyframes, auto_timing_within(limits));
     ASSERT_EQ(r.status, SolveStatus::kOk) << seed;
     EXPECT_EQ(r.stretch_factor, 1.0) << seed;
     EXPECT_LE(limit_ratio(k, r.solution.chain, limits), 1.0 + 1e-9) << seed;
@@ -120,7 +122,7 @@ TEST(AutoTiming, TheLimitsAreTheOptimizersNotAStretchAfterwards) {
 TEST(AutoTiming, SmoothnessWeightTradesTimeForSmoothness) {
   const FlatConstants k = cmu();
   const auto keyframes = path(6, 3);
-  AutoTimingOptions smooth{{0.5, 0.0}}, quick{{0.5, 0.0}};
+  AutoTimingOptions smooth = auto_timing_within({0.5, 0.0}), quick = auto_timing_within({0.5, 0.0});
   smooth.smoothness_weight = 4.0;
   quick.smoothness_weight = 0.25;
   const AutoTimingResult a = auto_time_chain(k, keyframes, smooth);
@@ -134,14 +136,14 @@ TEST(AutoTiming, SmoothnessWeightTradesTimeForSmoothness) {
 TEST(AutoTiming, ReportsWhatCannotBeDone) {
   const FlatConstants k = cmu();
   auto keyframes = path(4, 4);
-  const AutoTimingOptions options{{5 * kDeg, 1.0}};
+  const AutoTimingOptions options = auto_timing_within({5 * kDeg, 1.0});
   auto fast = keyframes;
   fast[1].axes[0].v_mps = 1.5;  // a fixed speed above the limit
   EXPECT_EQ(auto_time_chain(k, fast, options).status, SolveStatus::kLeanLimitUnreachable);
   auto missing = keyframes;
   missing[2].axes[1].x_m.reset();
   EXPECT_EQ(auto_time_chain(k, missing, options).status, SolveStatus::kInvalidInput);
-  EXPECT_EQ(auto_time_chain(k, keyframes, AutoTimingOptions{{0.0, 1.0}}).status, SolveStatus::kInvalidInput);
+  EXPECT_EQ(auto_time_chain(k, keyframes, auto_timing_within({0.0, 1.0})).status, SolveStatus::kInvalidInput);
   EXPECT_EQ(auto_time_chain(k, std::span(keyframes).first(1), options).status, SolveStatus::kInvalidInput);
 }
 

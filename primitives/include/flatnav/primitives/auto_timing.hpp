@@ -32,6 +32,13 @@ struct AutoTimingOptions {
   std::vector<double> initial_durations_s;
 };
 
+/// The default options with these limits.
+[[nodiscard]] inline AutoTimingOptions auto_timing_within(const ChainLimits& limits) {
+  AutoTimingOptions options;
+  options.limits = limits;
+  return options;
+}
+
 struct AutoTimingResult {
   SolveStatus status = SolveStatus::kInvalidInput;
   ChainSolution solution;           ///< Valid only when status == kOk; starts at keyframes[0].t_s.

@@ -85,6 +85,8 @@ class ChainSolver {
 /// conditions do not depend on the durations, so by the envelope theorem the
 /// derivative is that of each segment's crackle at its fixed end jets.
 [[nodiscard]] std::vector<double> crackle_gradient(const Chain& chain);
+/// The same into `out` (one entry per segment), without allocating.
+void crackle_gradient(const Chain& chain, std::span<double> out);
 
 /// Largest combined lean (rad) and speed (m/s) over the whole chain.
 [[nodiscard]] double max_combined_lean_rad(const Chain& chain, double gravity_mps2);
