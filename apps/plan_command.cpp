@@ -127,6 +127,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
       .add("max_speed_mps", max_speed)
       .add("min_clearance_m", plan.min_clearance_m)
       .add("smoothed", plan.smoothed)
+      .add("source", std::string(to_string(plan.source)))
       .add("solutions", static_cast<long>(plan.solutions));
   out << json.str() << "\n";
   return 0;

@@ -121,8 +121,9 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
     std::vector<double> times, ratios;
     int successes = 0, connected = 0, smoothed = 0, grid_source = 0, stop_plans = 0, stops = 0;
     for (int i = 0; i < pairs; ++i) {
+      // Both ends drawn again until they are far enough apart (a small map may leave a start no goal 3 m away).
       std::array<double, 2> a = random_free(), b = random_free();
-      while (std::hypot(a[0] - b[0], a[1] - b[1]) < 3.0) b = random_free();
+      while (std::hypot(a[0] - b[0], a[1] - b[1]) < 3.0) a = random_free(), b = random_free();
       const CellIndex gb = grid.cell_of(b[0], b[1]), ga = grid.cell_of(a[0], a[1]);
       if (component[std::size_t(ga.iy) * grid.width + ga.ix] != component[std::size_t(gb.iy) * grid.width + gb.ix]) continue;
       ++connected;
@@ -154,7 +155,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
         for (std::size_t j = 1; j < samples.size(); ++j) length += std::hypot(samples[j].x.x_m - samples[j - 1].x.x_m, samples[j].y.x_m - samples[j - 1].y.x_m);
         const CellIndex ca = grid.cell_of(a[0], a[1]), cb = grid.cell_of(b[0], b[1]);
         const double shortest = grid_distance_field(grid, passable, cb).at(ca.ix, ca.iy);
-        std::fprintf(stderr, "RATIO %.3f grid_detour %.3f detour %.3f source %d smoothed %d time %.1f %.2f,%.2f %.2f,%.2f\n", ratios.back(), shortest / std::hypot(a[0] - b[0], a[1] - b[1]),
+        std::fprintf(stderr, "RATIO stops %d %.3f grid_detour %.3f detour %.3f source %d smoothed %d time %.1f %.2f,%.2f %.2f,%.2f\n", n, ratios.back(), shortest / std::hypot(a[0] - b[0], a[1] - b[1]),
                      length / std::hypot(a[0] - b[0], a[1] - b[1]), int(r.source), int(r.smoothed), r.planning_time_ms, a[0], a[1], b[0], b[1]);
       }
     }

@@ -548,7 +548,7 @@ std::vector<std::array<double, 2>> shortcut(const ClearanceField& field, double 
 /// fallback, smoothed into one chain like the lattice's. `distance` is the coarse distance to the goal.
 TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, const LatticeConfig& lattice,
                                 const AxisState& sx, const AxisState& sy, const PlanGoal& goal, GoalDistance& distance,
-                                bool smooth, PlanResult& result) {
+                                bool smooth, Clock::time_point deadline, PlanResult& result) {
   constexpr double kMaxKeyframeSpacing_m = 3.0;
   // The fine grid's path, searched from the start toward the goal with the coarse distance as guide.
   GoalDistance from_start(map.footprint(), {sx.x_m, sy.x_m}, goal.position_m, &distance);
@@ -566,7 +566,20 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   request.footprint_radius_m = radius;
   request.fallback = rest_to_rest_chain(k, request.limits, sx, sy, vertices, goal.velocity_mps, &map.field(), radius);
   request.smooth = smooth;
-  for (std::size_t i = 1; i + 1 < vertices.size(); ++i) request.waypoints.push_back({vertices[i], {0.0, 0.0}});
+  request.deadline = deadline;
+  // Where the smooth chain must be held to the path, it passes a turning point slowly along the
+  // path's mean direction there, not at rest.
+  constexpr double kPinSpeed_mps = 0.3;
+  for (std::size_t i = 1; i + 1 < vertices.size(); ++i) {
+    const double ax = vertices[i][0] - vertices[i - 1][0], ay = vertices[i][1] - vertices[i - 1][1];
+    const double bx = vertices[i + 1][0] - vertices[i][0], by = vertices[i + 1][1] - vertices[i][1];
+    const double la = std::hypot(ax, ay), lb = std::hypot(bx, by);
+    const double dx = (la > 0 ? ax / la : 0) + (lb > 0 ? bx / lb : 0), dy = (la > 0 ? ay / la : 0) + (lb > 0 ? by / lb : 0);
+    const double norm = std::hypot(dx, dy);  // 2 cos(turn / 2): slower into sharper turns
+    const std::array<double, 2> pin = norm > 1e-6 ? std::array<double, 2>{0.5 * kPinSpeed_mps * dx, 0.5 * kPinSpeed_mps * dy}
+                                                  : std::array<double, 2>{0.0, 0.0};
+    request.waypoints.push_back({vertices[i], pin});
+  }
   return build_trajectory(k, map.field(), request);
 }
 
@@ -604,6 +617,8 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     return finish(PlanStatus::kOk);
   }
   const LatticeConfig& lattice = library.lattice;
+  // Smoothing rounds stop starting after this, so the whole query keeps within the budget.
+  const auto deadline = begin + std::chrono::microseconds(static_cast<long long>(900.0 * options.time_budget_ms));
   LatticeSearch search(k, map, library, goal, start_m, options, begin);
   if (!search.connected(start_m[0], start_m[1])) return finish(PlanStatus::kGoalUnreachable);
   const double t_setup = elapsed_ms(begin);
@@ -625,6 +640,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     request.footprint_radius_m = radius;
     request.fallback = primitive_chain(k, library, *path);
     request.smooth = options.smooth && path->nodes.size() >= 2;
+    request.deadline = deadline;
     // Interior keyframes: the lattice states (the first one only when a segment leads to it), the
     // last one only when a segment leads on from it to the exact goal.
     const std::size_t end = path->last ? path->nodes.size() : path->nodes.size() - 1;
@@ -646,7 +662,8 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
   if (!options.grid_fallback) return finish(result.status);
   // The lattice could not thread the passage in its share of the budget: keyframes from the grid path.
   const PlanStatus lattice_status = result.status;
-  const TrajectoryBuild built = build_from_grid(k, map, lattice, start_x, start_y, goal, search.distance(), options.smooth, result);
+  const TrajectoryBuild built = build_from_grid(k, map, lattice, start_x, start_y, goal, search.distance(), options.smooth,
+                                               deadline, result);
   if (!built.ok) return finish(lattice_status);
   result.source = KeyframeSource::kGrid;
   result.chain = built.chain;

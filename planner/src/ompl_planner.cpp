@@ -126,7 +126,7 @@ namespace {
 
 PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const ChainLimits& limits,
                         const AxisState& start_x, const AxisState& start_y, const PlanGoal& goal,
-                        const OmplPlanOptions& options, double margin_m) {
+                        const OmplPlanOptions& options, double margin_m, double solve_budget_ms) {
   const auto begin = Clock::now();
   PlanResult result;
   result.source = KeyframeSource::kOmpl;
@@ -146,7 +146,7 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
   const ob::PlannerPtr planner = make_planner(options.source, si);
   planner->setProblemDefinition(pdef);
   planner->setup();
-  const ob::PlannerStatus status = planner->solve(options.time_budget_ms / 1000.0);
+  const ob::PlannerStatus status = planner->solve(solve_budget_ms / 1000.0);
   if (options.record_reach) {
     ob::PlannerData data(si);
     planner->getPlannerData(data);
@@ -208,15 +208,20 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
     result.status = PlanStatus::kGoalUnreachable;
     return result;
   }
+  // Both attempts share one budget: OMPL's searches get kSolveShare of it (BIT* and PRM* use all the
+  // time they are given), the chain built from the polyline the rest.
+  constexpr double kSolveShare = 0.8;
+  const auto begin = Clock::now();
+  const double budget = options.time_budget_ms;
   const double margin = options.search_margin_m;
   if (margin > 0.0 && field.footprint_free(start_x.x_m, start_y.x_m, radius + margin) &&
       field.footprint_free(goal.position_m[0], goal.position_m[1], radius + margin)) {
-    result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, margin);
+    result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, margin, 0.5 * kSolveShare * budget);
     if (result.status == PlanStatus::kOk) return result;
   }
-  const double spent_ms = result.planning_time_ms;
-  result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, 0.0);
-  result.planning_time_ms += spent_ms;
+  const double spent_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+  result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, 0.0, std::max(1.0, kSolveShare * budget - spent_ms));
+  result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
   return result;
 }
 

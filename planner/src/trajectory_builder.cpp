@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
+#include <limits>
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/primitives/auto_timing.hpp"
@@ -13,19 +13,22 @@
 namespace flatnav {
 namespace {
 
-constexpr int kRefineRounds = 6;    // smoothing attempts: keyframes added at contacts, then pins
-constexpr int kInsertRounds = 4;    // of which at most this many add keyframes
+constexpr int kRefineRounds = 6;    // smoothing attempts: keyframes added where the chain touches, then pins
+constexpr int kInsertRounds = 4;    // an interval is halved at most this often (then its ends are pinned)
 constexpr int kGentlerLeans = 4;    // a rest-to-rest segment that touches retries at 1/2, 1/4, ... of the lean
+constexpr double kNearEnds_m = 0.6;   // waypoints this near the start or the goal are left out: the exact ends
+                                      // are what matters there, and a lattice cell's offset would make a zig-zag
 
 Keyframe position_keyframe(const std::array<double, 2>& p) {
   return {0.0, {KeyframeAxis{p[0], std::nullopt, std::nullopt, std::nullopt, std::nullopt},
                 KeyframeAxis{p[1], std::nullopt, std::nullopt, std::nullopt, std::nullopt}}};
 }
 
-/// One interval of the chain being smoothed: which fallback segment it follows, over which part of it.
+/// One interval of the chain being smoothed: the stretch of the fallback it follows, as a parameter u
+/// over the fallback's segments (segment floor(u), at the fraction u - floor(u) of its time).
 struct Interval {
-  int segment = -1;  // -1: no fallback segment to follow
-  double s0 = 0.0, s1 = 1.0;
+  bool follows = false;  // false: no fallback to follow
+  double u0 = 0.0, u1 = 1.0;
 };
 
 /// The working set of keyframes, with the pin velocity of each interior one and what each interval follows.
@@ -33,27 +36,26 @@ struct SmoothingState {
   std::vector<Keyframe> keyframes;
   std::vector<std::array<double, 2>> pins;  // per keyframe (ends unused)
   std::vector<Interval> intervals;
-  std::vector<double> durations;            // where the optimizer starts; empty: its own profile
+  std::vector<double> durations;            // the last round's timing, where the next one starts
 };
 
 /// Adds a position keyframe in the middle of the interval, where the fallback's motion was then.
 bool insert_midpoint(const FlatConstants& k, const Chain& fallback, std::size_t interval, SmoothingState& state) {
   const Interval span = state.intervals[interval];
-  if (span.segment < 0) return false;
-  const PlanarSegment& seg = fallback.segments[span.segment];
-  const double s = 0.5 * (span.s0 + span.s1);
-  const double t = s * seg.duration_s();
+  if (!span.follows) return false;
+  const double u = 0.5 * (span.u0 + span.u1);
+  const std::size_t index = std::min(static_cast<std::size_t>(u), fallback.segments.size() - 1);
+  const PlanarSegment& seg = fallback.segments[index];
+  const double t = (u - index) * seg.duration_s();
   const std::array<double, 2> p{from_flat(k, seg.x.jet(t)).x_m, from_flat(k, seg.y.jet(t)).x_m};
   const std::array<double, 2> v{from_flat(k, seg.x.jet(t)).v_mps, from_flat(k, seg.y.jet(t)).v_mps};
   state.keyframes.insert(state.keyframes.begin() + interval + 1, position_keyframe(p));
   state.pins.insert(state.pins.begin() + interval + 1, v);
-  state.intervals[interval].s1 = s;
-  state.intervals.insert(state.intervals.begin() + interval + 1, Interval{span.segment, s, span.s1});
-  if (!state.durations.empty()) {
-    const double half = 0.5 * state.durations[interval];
-    state.durations[interval] = half;
-    state.durations.insert(state.durations.begin() + interval + 1, half);
-  }
+  state.intervals[interval].u1 = u;
+  state.intervals.insert(state.intervals.begin() + interval + 1, Interval{true, u, span.u1});
+  const double half = 0.5 * state.durations[interval];
+  state.durations[interval] = half;
+  state.durations.insert(state.durations.begin() + interval + 1, half);
   return true;
 }
 
@@ -71,20 +73,25 @@ void pin_around(SmoothingState& state, std::size_t interval) {
 
 SmoothingState initial_state(const TrajectoryBuildRequest& request) {
   SmoothingState state;
+  const std::array<double, 2> start{request.start_x.x_m, request.start_y.x_m};
   state.keyframes.push_back(keyframe_at_state(0.0, request.start_x, request.start_y));
   state.pins.push_back({request.start_x.v_mps, request.start_y.v_mps});
-  for (const WaypointHint& w : request.waypoints) {
+  const bool aligned = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
+  auto near = [](const std::array<double, 2>& a, const std::array<double, 2>& b) {
+    return std::hypot(a[0] - b[0], a[1] - b[1]) < kNearEnds_m;
+  };
+  double u0 = 0.0;
+  for (std::size_t j = 0; j < request.waypoints.size(); ++j) {
+    const WaypointHint& w = request.waypoints[j];
+    if (near(w.position_m, start) || near(w.position_m, request.goal_m)) continue;
     state.keyframes.push_back(position_keyframe(w.position_m));
     state.pins.push_back(w.pin_velocity_mps);
+    state.intervals.push_back({aligned, u0, double(j + 1)});
+    u0 = double(j + 1);
   }
   state.keyframes.push_back(steady_keyframe(request.goal_m, request.goal_velocity_mps));
   state.pins.push_back(request.goal_velocity_mps);
-  const std::size_t intervals = state.keyframes.size() - 1;
-  const bool aligned = request.fallback && request.fallback->segments.size() == intervals;
-  for (std::size_t i = 0; i < intervals; ++i) state.intervals.push_back({aligned ? static_cast<int>(i) : -1, 0.0, 1.0});
-  if (aligned) {
-    for (const PlanarSegment& s : request.fallback->segments) state.durations.push_back(s.duration_s());
-  }
+  state.intervals.push_back({aligned, u0, double(request.waypoints.size() + 1)});
   return state;
 }
 
@@ -100,28 +107,42 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
   const double radius = request.footprint_radius_m;
   if (request.smooth) {
     SmoothingState state = initial_state(request);
-    int inserted = 0;
+    std::vector<int> refinements(state.intervals.size(), 0);  // per interval: how often it was fixed
     for (int round = 0; round < kRefineRounds; ++round) {
+      if (round > 0 && request.deadline && std::chrono::steady_clock::now() > *request.deadline) break;
       AutoTimingOptions timing;
       timing.limits = request.limits;
-      if (!std::getenv("NOINIT")) timing.initial_durations_s = state.durations;
+      // The first round starts from the optimizer's own speed profile (the search's segments return
+      // upright at every keyframe, so their timing is slower than the chain needs); later rounds
+      // start from the round before.
+      if (round > 0) timing.initial_durations_s = state.durations;
       const AutoTimingResult smooth = auto_time_chain(k, state.keyframes, timing);
       if (smooth.status != SolveStatus::kOk) break;
-      const CollisionReport check = check_collision(field, smooth.solution.chain, k, radius);
-      if (check.collision_free) {
+      // Every interval that touches is fixed in this round, not only the first.
+      std::vector<std::size_t> touching;
+      double least = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < smooth.solution.chain.segments.size(); ++i) {
+        const CollisionReport check = check_collision(field, Chain{{smooth.solution.chain.segments[i]}, 0.0}, k, radius);
+        if (!check.collision_free) touching.push_back(i);
+        least = std::min(least, check.min_clearance_m);
+      }
+      if (touching.empty()) {
         out.ok = out.smoothed = true;
         out.chain = smooth.solution.chain;
-        out.min_clearance_m = check.min_clearance_m;
+        out.min_clearance_m = least;
         break;
       }
       state.durations = smooth.durations_s;
-      const std::vector<double> times = smooth.solution.chain.junction_times_s();
-      const std::size_t interval = std::upper_bound(times.begin(), times.end(), check.first_contact_s) - times.begin() - 1;
-      const bool added = inserted < kInsertRounds && request.fallback && insert_midpoint(k, *request.fallback, interval, state);
-      if (added) {
-        ++inserted;
-      } else {
-        pin_around(state, interval);
+      // From the last to the first, so that the earlier intervals keep their index.
+      for (auto it = touching.rbegin(); it != touching.rend(); ++it) {
+        const std::size_t interval = *it;
+        const bool add = refinements[interval] < kInsertRounds && request.fallback;
+        if (add && insert_midpoint(k, *request.fallback, interval, state)) {
+          const int times = ++refinements[interval];
+          refinements.insert(refinements.begin() + interval + 1, times);
+        } else {
+          pin_around(state, interval);
+        }
       }
     }
   }

@@ -26,7 +26,7 @@ double smoothstep_max_curvature() {
 constexpr double kBoundFactor = 5.0;    // durations may move this far from the starting point (keeps the chain well conditioned)
 constexpr int kPenaltyRounds = 4;       // mu grows tenfold per round until the exact maxima meet the limits
 constexpr double kPenaltyTarget = 0.99; // the penalty aims this far inside the limits: the samples miss a little
-constexpr int kSamples = 17;            // per segment, s = 0, 1/16, ..., 1
+constexpr int kSamples = 11;            // per segment, s = 0, 0.1, ..., 1
 constexpr double kCruiseFraction = 0.95;   // of the speed limit, for the starting profile
 constexpr double kProfileLeanFraction = 0.5;  // of g tan(lean limit): the lean ramps up, and the ball swings back first
 

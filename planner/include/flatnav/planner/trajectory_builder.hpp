@@ -10,6 +10,7 @@
 // fallback) are kept only when the smooth chain cannot avoid the obstacle.
 
 #include <array>
+#include <chrono>
 #include <optional>
 #include <vector>
 
@@ -33,10 +34,11 @@ struct TrajectoryBuildRequest {
   ChainLimits limits;
   double footprint_radius_m = 0.0;
   /// Segments from the search, already feasible (may be unchecked). When it has one segment per
-  /// keyframe interval (start, waypoints..., goal), its positions guide the smoothing at contacts,
-  /// and its durations are where the timing optimizer starts.
+  /// keyframe interval (start, waypoints..., goal), its positions guide the smoothing at contacts.
   std::optional<Chain> fallback;
   bool smooth = true;
+  /// No new smoothing round starts after this (the best so far, or the fallback, is returned).
+  std::optional<std::chrono::steady_clock::time_point> deadline;
 };
 
 struct TrajectoryBuild {
