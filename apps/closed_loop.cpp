@@ -6,7 +6,6 @@
 #include <random>
 
 #include "flatnav/maps/collision.hpp"
-#include "flatnav/planner/ompl_keyframes.hpp"
 #include "flatnav/planner/replan.hpp"
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
@@ -98,18 +97,11 @@ StoppingTrajectory checked_stop(const NavigationWorld& w, const Measured& m, dou
   return best;
 }
 
-/// The lattice planner, and RRT-Connect keyframes when the lattice search runs out of budget (clutter
-/// or passages finer than the lattice): a slower plan beats none.
+/// The planner of `flatnav plan` with the loop's options: the lattice, or the footprint's grid path
+/// where the lattice cannot thread a passage in time; the same for the first plan and after a stop.
 PlanResult plan_from(const NavigationWorld& w, const AxisState& x, const AxisState& y, const std::array<double, 2>& goal,
                      const TripOptions& o) {
-  PlanResult r = plan_on_lattice(w.constants(), w.planning_map(), w.library(), x, y, goal, o.planner);
-  if (r.status != PlanStatus::kBudgetExhausted || !o.ompl_fallback) return r;
-  OmplPlanOptions ompl;
-  ompl.time_budget_ms = o.planner.time_budget_ms / 2;
-  PlanResult fallback = plan_with_ompl(w.constants(), w.planning_map(), {w.robot().lean_limit_rad, w.robot().speed_limit_mps},
-                                       x, y, {goal, {0.0, 0.0}}, ompl);
-  fallback.planning_time_ms += r.planning_time_ms;
-  return fallback;
+  return plan_on_lattice(w.constants(), w.planning_map(), w.library(), x, y, goal, o.planner);
 }
 
 }  // namespace
@@ -156,7 +148,8 @@ std::vector<TripSpec> random_trips(const NavigationWorld& world, int count, unsi
 
 double min_footprint_clearance_m(const ClearanceField& field, const std::vector<LogRow>& log, double footprint_radius_m) {
   double least = std::numeric_limits<double>::infinity();
-  for (const LogRow& row : log) least = std::min(least, field.clearance_lower_bound_m(row.x.x_m, row.y.x_m));
+  // Exact near contact: a touch is a touch, not a cell's worth of doubt.
+  for (const LogRow& row : log) least = std::min(least, field.clearance_m(row.x.x_m, row.y.x_m, footprint_radius_m + 1.0));
   return least - footprint_radius_m;
 }
 

@@ -24,7 +24,7 @@ namespace flatnav::apps {
 /// (the controller follows a plan within a few centimetres), like an inflation layer.
 class NavigationWorld {
  public:
-  NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library, double tracking_margin_m = 0.05);
+  NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library, double tracking_margin_m = 0.1);
   NavigationWorld(const NavigationWorld&) = delete;
   NavigationWorld& operator=(const NavigationWorld&) = delete;
 
@@ -50,12 +50,15 @@ class NavigationWorld {
 };
 
 /// The planner as the loop uses it: a wider clearance margin than `flatnav plan`'s (0.6 m), and
-/// primitives that clear obstacles by their braking distance at the normal lean limit (0.47 m at
+/// plans that clear obstacles by their braking distance at the normal lean limit (0.47 m at
 /// 0.9 m/s, 0.05 m at 0.3 m/s), so a push near a wall has room to be absorbed.
 [[nodiscard]] inline PlannerOptions closed_loop_planner_options(const RobotModel& robot = {}) {
   PlannerOptions options;
   options.clearance_margin_m = 0.6;
   options.braking_decel_mps2 = robot.gravity_mps2 * std::tan(robot.lean_limit_rad);
+  // The robot stands while it searches: where braking distances leave the lattice only its slow
+  // primitives, the grid path's keyframes are sooner than a long search.
+  options.max_expansions = 3000;
   return options;
 }
 
@@ -65,7 +68,6 @@ struct TripOptions {
   unsigned seed = 1;
   double imu_noise_rad = 0.0;
   PlannerOptions planner = closed_loop_planner_options();
-  bool ompl_fallback = true;        ///< RRT-Connect keyframes when the lattice search exhausts its budget.
   double goal_tolerance_m = 0.1;    ///< Reached: this close to the goal, and slower than 0.05 m/s.
   double overtime_s = 40.0;         ///< Given up this long after the latest plan should have ended.
   double replan_position_error_m = 0.15;  ///< Tracking errors that trigger a re-plan.

@@ -128,9 +128,6 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       if (component[std::size_t(ga.iy) * grid.width + ga.ix] != component[std::size_t(gb.iy) * grid.width + gb.ix]) continue;
       ++connected;
       PlannerOptions options;
-      if (const char* w = std::getenv("FLATNAV_W")) options.heuristic_weight = std::atof(w);
-      if (const char* w = std::getenv("FLATNAV_CW")) options.clearance_weight = std::atof(w);
-      if (const char* w = std::getenv("FLATNAV_SW")) options.smoothness_weight = std::atof(w);
       if (source == Source::kAnytime) options.anytime = true, options.time_budget_ms = 300;
       const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
       const PlanResult r = source == Source::kRrtConnect
@@ -145,19 +142,9 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       ++successes;
       smoothed += r.smoothed;
       grid_source += r.source == KeyframeSource::kGrid;
-      if (std::getenv("FLATNAV_DEBUG") && r.source == KeyframeSource::kGrid) std::fprintf(stderr, "GRID %.2f,%.2f %.2f,%.2f\n", a[0], a[1], b[0], b[1]);
       const int n = interior_stops(k, r.chain, a, b);
       stop_plans += n > 0, stops += n;
       ratios.push_back(r.chain.duration_s() / straight_line_lower_bound_s(std::hypot(a[0] - b[0], a[1] - b[1]), robot));
-      if (std::getenv("FLATNAV_DEBUG")) {
-        double length = 0.0;
-        const auto samples = sample_trajectory(k, r.chain, 0.05);
-        for (std::size_t j = 1; j < samples.size(); ++j) length += std::hypot(samples[j].x.x_m - samples[j - 1].x.x_m, samples[j].y.x_m - samples[j - 1].y.x_m);
-        const CellIndex ca = grid.cell_of(a[0], a[1]), cb = grid.cell_of(b[0], b[1]);
-        const double shortest = grid_distance_field(grid, passable, cb).at(ca.ix, ca.iy);
-        std::fprintf(stderr, "RATIO stops %d %.3f grid_detour %.3f detour %.3f source %d smoothed %d time %.1f %.2f,%.2f %.2f,%.2f\n", n, ratios.back(), shortest / std::hypot(a[0] - b[0], a[1] - b[1]),
-                     length / std::hypot(a[0] - b[0], a[1] - b[1]), int(r.source), int(r.smoothed), r.planning_time_ms, a[0], a[1], b[0], b[1]);
-      }
     }
     state.counters["pairs"] = connected;
     state.counters["success_rate"] = connected ? double(successes) / connected : 0.0;

@@ -27,19 +27,22 @@ using flatnav::bench::percentile;
 struct Tally {
   int trips = 0, reached = 0, falls = 0, collisions = 0, no_plan = 0;
   double max_lean_deg = 0.0;
-  std::vector<double> replan_ms, rejoin_ms, durations_s;  // rejoin_ms: rejoins and stops
+  std::vector<double> replan_ms, rejoin_ms, search_ms, durations_s;  // rejoin_ms: rejoins and stops; search_ms: from rest
   void add(const Tally& o) {
     max_lean_deg = std::max(max_lean_deg, o.max_lean_deg);
     trips += o.trips, reached += o.reached, falls += o.falls, collisions += o.collisions, no_plan += o.no_plan;
     replan_ms.insert(replan_ms.end(), o.replan_ms.begin(), o.replan_ms.end());
     rejoin_ms.insert(rejoin_ms.end(), o.rejoin_ms.begin(), o.rejoin_ms.end());
+    search_ms.insert(search_ms.end(), o.search_ms.begin(), o.search_ms.end());
     durations_s.insert(durations_s.end(), o.durations_s.begin(), o.durations_s.end());
   }
   void print(const std::string& name) const {
     std::printf("%-22s trips %4d  reached %4d  falls %2d  collisions %2d  no first plan %2d  re-plans %4zu "
-                "(median %.3f ms, p90 %.3f ms; responses to a push (rejoin or stop) %zu, median %.3f ms)  median trip %.1f s  max lean %.1f deg\n",
+                "(median %.3f ms, p90 %.3f ms; responses to a push (rejoin or stop) %zu, median %.3f ms; searches from rest %zu, "
+                "median %.1f ms, p90 %.1f ms)  median trip %.1f s  max lean %.1f deg\n",
                 name.c_str(), trips, reached, falls, collisions, no_plan, replan_ms.size(), percentile(replan_ms, 0.5),
-                percentile(replan_ms, 0.9), rejoin_ms.size(), percentile(rejoin_ms, 0.5), percentile(durations_s, 0.5), max_lean_deg);
+                percentile(replan_ms, 0.9), rejoin_ms.size(), percentile(rejoin_ms, 0.5), search_ms.size(),
+                percentile(search_ms, 0.5), percentile(search_ms, 0.9), percentile(durations_s, 0.5), max_lean_deg);
   }
 };
 
@@ -64,7 +67,7 @@ Tally campaign(const flatnav::apps::NavigationWorld& world, int trips, unsigned 
     tally.max_lean_deg = std::max(tally.max_lean_deg, r.simulation.max_lean_rad * 180.0 / M_PI);
     for (const auto& p : r.replans) {
       tally.replan_ms.push_back(p.time_ms);
-      if (p.kind != flatnav::apps::ReplanKind::kSearch) tally.rejoin_ms.push_back(p.time_ms);
+      (p.kind == flatnav::apps::ReplanKind::kSearch ? tally.search_ms : tally.rejoin_ms).push_back(p.time_ms);
     }
     if (!r.reached || r.fell || r.collided) {
       std::fprintf(stderr, "  FAILED trip --start %.17g,%.17g --goal %.17g,%.17g (%zu pushes): reached %d fell %d collided %d\n",

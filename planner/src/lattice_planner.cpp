@@ -6,8 +6,6 @@
 #include <map>
 #include <queue>
 #include <unordered_map>
-#include <cstdio>
-#include <cstdlib>
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/maps/distance_field.hpp"
@@ -548,7 +546,7 @@ std::vector<std::array<double, 2>> shortcut(const ClearanceField& field, double 
 /// fallback, smoothed into one chain like the lattice's. `distance` is the coarse distance to the goal.
 TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, const LatticeConfig& lattice,
                                 const AxisState& sx, const AxisState& sy, const PlanGoal& goal, GoalDistance& distance,
-                                bool smooth, Clock::time_point deadline, PlanResult& result) {
+                                bool smooth, double braking_decel_mps2, Clock::time_point deadline, PlanResult& result) {
   constexpr double kMaxKeyframeSpacing_m = 3.0;
   // The fine grid's path, searched from the start toward the goal with the coarse distance as guide.
   GoalDistance from_start(map.footprint(), {sx.x_m, sy.x_m}, goal.position_m, &distance);
@@ -567,6 +565,7 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   request.fallback = rest_to_rest_chain(k, request.limits, sx, sy, vertices, goal.velocity_mps, &map.field(), radius);
   request.smooth = smooth;
   request.deadline = deadline;
+  request.braking_decel_mps2 = braking_decel_mps2;
   // Where the smooth chain must be held to the path, it passes a turning point slowly along the
   // path's mean direction there, not at rest.
   constexpr double kPinSpeed_mps = 0.3;
@@ -621,15 +620,8 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
   const auto deadline = begin + std::chrono::microseconds(static_cast<long long>(900.0 * options.time_budget_ms));
   LatticeSearch search(k, map, library, goal, start_m, options, begin);
   if (!search.connected(start_m[0], start_m[1])) return finish(PlanStatus::kGoalUnreachable);
-  const double t_setup = elapsed_ms(begin);
   add_start_states(k, map, lattice, start_x, start_y, search);
-  const double t_starts = elapsed_ms(begin);
   const std::optional<LatticePath> path = search.run(result);
-  const double t_search = elapsed_ms(begin);
-  struct DebugLine {
-    double a, b, c; const PlanResult& r; GoalDistance& d;
-    ~DebugLine() { if (std::getenv("FLATNAV_DEBUG")) fprintf(stderr, "DBG setup %.2f starts %.2f search %.2f total %.2f exp %ld settled %ld status %d source %d smoothed %d kf %zu\n", a, b, c, elapsed_ms(Clock::time_point()) * 0 + r.planning_time_ms, r.expansions, d.settled_cells(), int(r.status), int(r.source), int(r.smoothed), r.keyframes_m.size()); }
-  } debug_line{t_setup, t_starts, t_search, result, search.distance()};
   if (path) {
     const double res = lattice.resolution_m;
     for (const NodeKey& n : path->nodes) result.keyframes_m.push_back({n.ix * res, n.iy * res});
@@ -641,6 +633,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     request.fallback = primitive_chain(k, library, *path);
     request.smooth = options.smooth && path->nodes.size() >= 2;
     request.deadline = deadline;
+    request.braking_decel_mps2 = options.braking_decel_mps2;
     // Interior keyframes: the lattice states (the first one only when a segment leads to it), the
     // last one only when a segment leads on from it to the exact goal.
     const std::size_t end = path->last ? path->nodes.size() : path->nodes.size() - 1;
@@ -663,7 +656,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
   // The lattice could not thread the passage in its share of the budget: keyframes from the grid path.
   const PlanStatus lattice_status = result.status;
   const TrajectoryBuild built = build_from_grid(k, map, lattice, start_x, start_y, goal, search.distance(), options.smooth,
-                                               deadline, result);
+                                               options.braking_decel_mps2, deadline, result);
   if (!built.ok) return finish(lattice_status);
   result.source = KeyframeSource::kGrid;
   result.chain = built.chain;

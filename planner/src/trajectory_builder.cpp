@@ -16,6 +16,7 @@ namespace {
 constexpr int kRefineRounds = 6;    // smoothing attempts: keyframes added where the chain touches, then pins
 constexpr int kInsertRounds = 4;    // an interval is halved at most this often (then its ends are pinned)
 constexpr int kGentlerLeans = 4;    // a rest-to-rest segment that touches retries at 1/2, 1/4, ... of the lean
+constexpr double kSlowest_mps = 0.3;  // no interval's own speed limit is lower (the lattice's slowest speed, and the pinned one)
 constexpr double kNearEnds_m = 0.6;   // waypoints this near the start or the goal are left out: the exact ends
                                       // are what matters there, and a lattice cell's offset would make a zig-zag
 
@@ -37,6 +38,7 @@ struct SmoothingState {
   std::vector<std::array<double, 2>> pins;  // per keyframe (ends unused)
   std::vector<Interval> intervals;
   std::vector<double> durations;            // the last round's timing, where the next one starts
+  std::vector<double> speed_caps;           // per interval: its own speed limit (infinity: none)
 };
 
 /// Adds a position keyframe in the middle of the interval, where the fallback's motion was then.
@@ -56,6 +58,7 @@ bool insert_midpoint(const FlatConstants& k, const Chain& fallback, std::size_t 
   const double half = 0.5 * state.durations[interval];
   state.durations[interval] = half;
   state.durations.insert(state.durations.begin() + interval + 1, half);
+  state.speed_caps.insert(state.speed_caps.begin() + interval + 1, state.speed_caps[interval]);
   return true;
 }
 
@@ -92,6 +95,7 @@ SmoothingState initial_state(const TrajectoryBuildRequest& request) {
   state.keyframes.push_back(steady_keyframe(request.goal_m, request.goal_velocity_mps));
   state.pins.push_back(request.goal_velocity_mps);
   state.intervals.push_back({aligned, u0, double(request.waypoints.size() + 1)});
+  state.speed_caps.assign(state.intervals.size(), std::numeric_limits<double>::infinity());
   return state;
 }
 
@@ -116,17 +120,31 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
       // upright at every keyframe, so their timing is slower than the chain needs); later rounds
       // start from the round before.
       if (round > 0) timing.initial_durations_s = state.durations;
+      if (request.braking_decel_mps2 > 0.0) timing.segment_speed_limits_mps = state.speed_caps;
       const AutoTimingResult smooth = auto_time_chain(k, state.keyframes, timing);
       if (smooth.status != SolveStatus::kOk) break;
-      // Every interval that touches is fixed in this round, not only the first.
+      // Every interval that touches is fixed in this round, not only the first; one that passes an
+      // obstacle nearer than its braking distance gets a speed limit of its own.
       std::vector<std::size_t> touching;
+      bool too_fast = false;
       double least = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < smooth.solution.chain.segments.size(); ++i) {
-        const CollisionReport check = check_collision(field, Chain{{smooth.solution.chain.segments[i]}, 0.0}, k, radius);
-        if (!check.collision_free) touching.push_back(i);
+        const PlanarSegment& segment = smooth.solution.chain.segments[i];
+        const CollisionReport check = check_collision(field, Chain{{segment}, 0.0}, k, radius);
         least = std::min(least, check.min_clearance_m);
+        if (!check.collision_free) {
+          touching.push_back(i);
+        } else if (request.braking_decel_mps2 > 0.0) {
+          // Slower than the slowest cap is slow enough: a narrow door is taken at that speed.
+          const double speed = max_speed_mps(segment, k), room = std::max(0.0, check.min_clearance_m);
+          const double allowed = std::max(kSlowest_mps, std::sqrt(2.0 * request.braking_decel_mps2 * room));
+          if (speed > allowed * (1.0 + 1e-6)) {
+            state.speed_caps[i] = std::min(state.speed_caps[i], std::max(kSlowest_mps, 0.97 * allowed));
+            too_fast = true;
+          }
+        }
       }
-      if (touching.empty()) {
+      if (touching.empty() && !too_fast) {
         out.ok = out.smoothed = true;
         out.chain = smooth.solution.chain;
         out.min_clearance_m = least;
@@ -148,7 +166,7 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
   }
   if (!out.ok && request.fallback) {
     const CollisionReport check = check_collision(field, *request.fallback, k, radius);
-    if (check.collision_free) {
+    if (check.collision_free) {  // the search's segments kept their braking distance already
       out.ok = true;
       out.chain = *request.fallback;
       out.min_clearance_m = check.min_clearance_m;

@@ -4,9 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
-#include <cstdio>
-#include <cstdlib>
 
 namespace flatnav {
 namespace {
@@ -40,6 +39,12 @@ bool has_positions(std::span<const Keyframe> keyframes) {
 }
 
 bool valid_options(const AutoTimingOptions& o, std::size_t segments) {
+  if (!o.segment_speed_limits_mps.empty()) {
+    if (o.segment_speed_limits_mps.size() != segments) return false;
+    for (double v : o.segment_speed_limits_mps) {
+      if (!(v > 0.0)) return false;  // positive, or infinity for none
+    }
+  }
   if (!o.initial_durations_s.empty()) {
     if (o.initial_durations_s.size() != segments) return false;
     for (double d : o.initial_durations_s) {
@@ -76,19 +81,29 @@ double dot(const Coefficients& a, const Coefficients& b) {
   return sum;
 }
 
+/// The speed limit of segment i (scaled by `fraction` where it is a segment's own): the smaller of the
+/// chain's and the segment's; infinity when neither applies.
+double segment_speed_limit(const ChainLimits& limits, std::span<const double> segment_limits, std::size_t i,
+                           double fraction = 1.0) {
+  double limit = limit_speed(limits) ? limits.speed_limit_mps : std::numeric_limits<double>::infinity();
+  if (i < segment_limits.size() && std::isfinite(segment_limits[i])) limit = std::min(limit, fraction * segment_limits[i]);
+  return limit;
+}
+
 /// P: over the samples of every segment, (lean^2 / L^2 - 1)^2 where the combined lean passes L (and
 /// the same for the speed), with its partial derivatives for the adjoint.
-double limit_penalty(const FlatConstants& k, const Chain& chain, const ChainLimits& target, const SampleRows& rows,
-                     ChainFunctionGradient& partial) {
+double limit_penalty(const FlatConstants& k, const Chain& chain, const ChainLimits& target,
+                     std::span<const double> segment_speed_limits, const SampleRows& rows, ChainFunctionGradient& partial) {
   const double g = k.gravity_mps2, to_x = k.radius_m / k.lambda1, lean_coupling = (k.lambda1 - k.lambda2) / g;
   const double inv_lean2 = 1.0 / (target.lean_limit_rad * target.lean_limit_rad);
-  const bool speed = limit_speed(target);
-  const double inv_speed2 = speed ? 1.0 / (target.speed_limit_mps * target.speed_limit_mps) : 0.0;
   const std::size_t n = chain.segments.size();
   partial.d_coefficients.assign(n, {});
   partial.d_duration_s.assign(n, 0.0);
   double penalty = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
+    const double speed_limit = segment_speed_limit(target, segment_speed_limits, i, kPenaltyTarget);
+    const bool speed = std::isfinite(speed_limit);
+    const double inv_speed2 = speed ? 1.0 / (speed_limit * speed_limit) : 0.0;
     const PlanarSegment& seg = chain.segments[i];
     const double t = seg.duration_s(), t2 = t * t, t3 = t2 * t;
     const Coefficients* c[2] = {&seg.x.coefficients, &seg.y.coefficients};
@@ -129,6 +144,7 @@ struct Objective {
   const FlatConstants* k;
   std::span<const Keyframe> keyframes;
   ChainLimits target;
+  std::span<const double> segment_speed_limits;
   double weight = 0.0;
   double mu = 0.0;
   const SampleRows* rows;
@@ -142,7 +158,7 @@ struct Objective {
     ++evaluations;
     for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(log_durations[i]);
     if (solver.solve(*k, keyframes, durations, solution) != SolveStatus::kOk) return HUGE_VAL;
-    const double penalty = limit_penalty(*k, solution.chain, target, *rows, partial);
+    const double penalty = limit_penalty(*k, solution.chain, target, segment_speed_limits, *rows, partial);
     if (gradient != nullptr) {
       crackle.resize(n);
       crackle_gradient(solution.chain, crackle);
@@ -160,10 +176,16 @@ double objective_callback(unsigned n, const double* x, double* gradient, void* d
   return (*static_cast<Objective*>(data))(n, x, gradient);
 }
 
-/// The worst of max lean / lean limit and max speed / speed limit over the chain, exactly.
-double limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits& limits) {
-  double ratio = max_combined_lean_rad(chain, k.gravity_mps2) / limits.lean_limit_rad;
-  if (limit_speed(limits)) ratio = std::max(ratio, max_speed_mps(chain, k) / limits.speed_limit_mps);
+/// The worst of max lean / lean limit and max speed / speed limit over the chain's segments, exactly.
+double limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits& limits,
+                   std::span<const double> segment_speed_limits) {
+  double ratio = 0.0;
+  for (std::size_t i = 0; i < chain.segments.size(); ++i) {
+    const PlanarSegment& s = chain.segments[i];
+    ratio = std::max(ratio, max_combined_lean_rad(s, k.gravity_mps2) / limits.lean_limit_rad);
+    const double speed_limit = segment_speed_limit(limits, segment_speed_limits, i);
+    if (std::isfinite(speed_limit)) ratio = std::max(ratio, max_speed_mps(s, k) / speed_limit);
+  }
   return ratio;
 }
 
@@ -246,7 +268,8 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   ChainLimits target = options.limits;
   target.lean_limit_rad *= kPenaltyTarget;
   target.speed_limit_mps *= kPenaltyTarget;
-  Objective objective{&k, keyframes, target, 0.0, 0.0, &rows, ChainSolver{}, {}, {}, durations, {}, {}};
+  Objective objective{&k, keyframes, target, options.segment_speed_limits_mps, 0.0, 0.0, &rows, ChainSolver{}, {}, {},
+                      durations, {}, {}};
   if (objective.solver.solve(k, keyframes, durations, objective.solution) != SolveStatus::kOk) {
     result.status = objective.solution.status;
     return result;
@@ -286,24 +309,34 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     if (code > 0 || code == NLOPT_ROUNDOFF_LIMITED || code == NLOPT_MAXEVAL_REACHED) x = trial;
     for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
     if (objective.solver.solve(k, keyframes, durations, solution) != SolveStatus::kOk) break;
-    ratio = limit_ratio(k, solution.chain, options.limits);
+    ratio = limit_ratio(k, solution.chain, options.limits, options.segment_speed_limits_mps);
     if (ratio <= 1.0) break;
   }
   result.evaluations = objective.evaluations;
-  if (std::getenv("FLATNAV_DEBUG")) fprintf(stderr, "AT n=%u evals=%d\n", n, objective.evaluations);
   for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
   // The limits are the optimizer's; should the exact maxima still pass them (the penalty samples
-  // each segment), one uniform stretch of at most a few per cent settles it.
+  // each segment), a uniform stretch of at most a few per cent settles it: first for the segments'
+  // own speed limits (a speed falls about as 1/T), then, exactly, for the chain's.
+  double factor = 1.0;
+  for (int attempt = 0; attempt < 8 && !options.segment_speed_limits_mps.empty(); ++attempt) {
+    std::vector<double> scaled = durations;
+    for (double& d : scaled) d *= factor;
+    if (objective.solver.solve(k, keyframes, scaled, solution) != SolveStatus::kOk) break;
+    const double over = limit_ratio(k, solution.chain, options.limits, options.segment_speed_limits_mps);
+    if (over <= 1.0) break;
+    factor *= over * 1.005;
+  }
+  for (double& d : durations) d *= factor;
   const ChainStretch stretched = stretch_chain(k, keyframes, durations, options.limits);
   if (stretched.status != SolveStatus::kOk) {
     result.status = stretched.status;
     return result;
   }
   for (double& d : durations) d *= stretched.stretch_factor;
+  result.stretch_factor = factor * stretched.stretch_factor;
   result.status = SolveStatus::kOk;
   result.solution = stretched.solution;
   result.durations_s = durations;
-  result.stretch_factor = stretched.stretch_factor;
   result.max_lean_rad = stretched.max_lean_rad;
   result.max_speed_mps = stretched.max_speed_mps;
   return result;

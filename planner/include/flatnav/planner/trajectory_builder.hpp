@@ -37,6 +37,10 @@ struct TrajectoryBuildRequest {
   /// keyframe interval (start, waypoints..., goal), its positions guide the smoothing at contacts.
   std::optional<Chain> fallback;
   bool smooth = true;
+  /// When > 0, the smooth chain must also clear obstacles by its braking distance v^2 / (2 a) at its
+  /// speed (as the lattice primitives do with PlannerOptions::braking_decel_mps2): intervals that pass
+  /// nearer are given a speed limit of their own and the chain is timed again.
+  double braking_decel_mps2 = 0.0;
   /// No new smoothing round starts after this (the best so far, or the fallback, is returned).
   std::optional<std::chrono::steady_clock::time_point> deadline;
 };

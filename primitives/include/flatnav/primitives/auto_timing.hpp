@@ -30,6 +30,9 @@ struct AutoTimingOptions {
   double min_duration_s = 0.05;     ///< No segment gets shorter.
   /// Where the optimizer starts (one per segment, all positive); empty: the velocity profile.
   std::vector<double> initial_durations_s;
+  /// Optional speed limits of single segments (one per segment; infinity: none), on top of the
+  /// chain's: slower near obstacles, so that a push there has room to be stopped.
+  std::vector<double> segment_speed_limits_mps;
 };
 
 /// The default options with these limits.
