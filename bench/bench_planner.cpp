@@ -10,6 +10,8 @@
 //   stop_plans       plans that come to rest (< 0.05 m/s) away from start and goal; stops: how often
 //   duration_ratio   median plan duration over the straight-line lower bound (speed limit, and
 //                    acceleration g tan(lean limit))
+// BM_BudgetKept: the largest planning time over the budget of every keyframe source (lattice with
+// its grid fallback, RRT-Connect, BIT*) on random pairs of the narrow-door building.
 // Failed pairs are listed on stderr. Pairs per map: FLATNAV_BENCH_PAIRS (default 50); seed:
 // FLATNAV_BENCH_SEED (default 42).
 //   build/bench/bench_planner
@@ -170,6 +172,47 @@ FLATNAV_PLANNER_BENCH(depot);
 FLATNAV_PLANNER_BENCH(tb3_sandbox);
 FLATNAV_PLANNER_BENCH(building);
 FLATNAV_PLANNER_BENCH(building2);
+
+/// Every keyframe source keeps its budget: the largest planning time over the budget (+10% allowed),
+/// on the building with the narrowest doors, for budgets of 100 ms and 500 ms.
+void BM_BudgetKept(benchmark::State& state) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+  const RobotModel robot;
+  const FlatConstants k = flat_constants(robot);
+  const OccupancyGrid grid = load("building2");
+  const ClearanceField field(grid);
+  const PrimitiveLibrary library = generate_library(k, default_lattice(robot));
+  const PlanningMap map(field, robot.footprint_radius_m);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> ux(0, grid.width - 1), uy(0, grid.height - 1);
+  auto random_free = [&] {
+    for (;;) {
+      const int ix = ux(rng), iy = uy(rng);
+      if (map.footprint().free(ix, iy)) return std::array<double, 2>{grid.center_x_m(ix), grid.center_y_m(iy)};
+    }
+  };
+  for (auto _ : state) {
+    double worst = 0.0;
+    for (int i = 0; i < 10; ++i) {
+      const std::array<double, 2> a = random_free(), b = random_free();
+      const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
+      for (double budget : {100.0, 500.0}) {
+        PlannerOptions lattice;
+        lattice.time_budget_ms = budget;
+        worst = std::max(worst, plan_on_lattice(k, map, library, sx, sy, b, lattice).planning_time_ms / budget);
+        for (OmplKeyframeSource source : {OmplKeyframeSource::kRrtConnect, OmplKeyframeSource::kBitStar}) {
+          OmplPlanOptions ompl;
+          ompl.source = source;
+          ompl.time_budget_ms = budget;
+          const PlanResult r = plan_with_ompl(k, map, {robot.lean_limit_rad, robot.speed_limit_mps}, sx, sy, {b, {}}, ompl);
+          worst = std::max(worst, r.planning_time_ms / budget);
+        }
+      }
+    }
+    state.counters["worst_time_over_budget"] = worst;
+  }
+}
+BENCHMARK(BM_BudgetKept)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_Plan_100by100_15_Anytime300ms(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kAnytime); }
 BENCHMARK(BM_Plan_100by100_15_Anytime300ms)->Iterations(1)->Unit(benchmark::kMillisecond);
