@@ -250,8 +250,11 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
   trip.simulation = sim.result();
   trip.fell = sim.fell();
   trip.duration_s = sim.time_s();
-  const LogRow& last = trip.simulation.log.back();
-  trip.final_error_m = std::hypot(last.x.x_m - goal_m[0], last.y.x_m - goal_m[1]);
+  trip.final_error_m = std::hypot(rest_x.x_m - goal_m[0], rest_y.x_m - goal_m[1]);
+  if (!trip.simulation.log.empty()) {
+    const LogRow& last = trip.simulation.log.back();
+    trip.final_error_m = std::hypot(last.x.x_m - goal_m[0], last.y.x_m - goal_m[1]);
+  }
   trip.min_clearance_m = min_footprint_clearance_m(world.field(), trip.simulation.log, robot.footprint_radius_m);
   trip.collided = trip.min_clearance_m <= 0.0;
   return trip;

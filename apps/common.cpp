@@ -1,6 +1,7 @@
 #include "common.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <system_error>
 
@@ -29,7 +30,28 @@ void require_non_negative(const std::string& option, double value) {
 }
 
 PrimitiveLibrary load_library(const std::string& path, const RobotModel& robot) {
-  return path.empty() ? generate_library(flat_constants(robot), default_lattice(robot)) : read_library_yaml(path).library;
+  if (path.empty()) return generate_library(flat_constants(robot), default_lattice(robot));
+  LibraryFile file = read_library_yaml(path);
+  if (const std::string key = first_differing_key(file.robot, robot); !key.empty()) {
+    throw InputError(path, "was made for another robot: its " + key + " differs from the robot's (regenerate it, or pass its --robot)");
+  }
+  if (std::abs(file.library.lattice.lean_limit_rad - robot.lean_limit_rad) > 1e-12) {
+    throw InputError(path, "was made for another lean limit: its lattice lean_limit_deg differs from the robot's lean_limit");
+  }
+  if (std::abs(file.library.lattice.speed_limit_mps - robot.speed_limit_mps) > 1e-12) {
+    throw InputError(path, "was made for another speed limit: its lattice speed_limit_mps differs from the robot's");
+  }
+  return std::move(file.library);
+}
+
+void require_sample_count(const std::string& option, double duration_s, double dt_s) {
+  const double samples = duration_s / dt_s;
+  if (!(samples <= kMaxSamples)) {
+    char text[200];
+    std::snprintf(text, sizeof text, "the result would last %.6g s, %.3g samples at %.6g s each: the limit is %.0f samples",
+                  duration_s, samples, dt_s, kMaxSamples);
+    throw InputError(option, text);
+  }
 }
 
 void require_positive(const std::string& option, double value) {

@@ -2,6 +2,7 @@
 // Helpers every command shares: loading the robot, checking numbers.
 
 #include <string>
+#include <vector>
 
 #include "flatnav/primitives/lattice.hpp"
 #include "flatnav/primitives/robot_model.hpp"
@@ -22,6 +23,14 @@ void require_positive(const std::string& option, double value);
 void require_non_negative(const std::string& option, double value);
 
 /// The primitive library in `path`, or the default lattice's, generated in memory, when it is empty.
+/// A library made for another robot, or other limits, than `robot` is bad input: the message names
+/// the first key that differs.
 [[nodiscard]] PrimitiveLibrary load_library(const std::string& path, const RobotModel& robot);
+
+/// The most samples (rows of a CSV, states of a log) any command makes: bounds time and memory.
+inline constexpr double kMaxSamples = 1'000'000;
+
+/// InputError naming `option` unless duration_s / dt_s samples stay within kMaxSamples.
+void require_sample_count(const std::string& option, double duration_s, double dt_s);
 
 }  // namespace flatnav::apps

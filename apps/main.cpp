@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "flatnav/primitives/io/input_error.hpp"
+#include "flatnav/primitives/io/output_files.hpp"
 #include "map_command.hpp"
 #include "plan_command.hpp"
 
@@ -158,6 +159,20 @@ int main(int argc, char** argv) {
   flatnav::apps::RunOptions run;
   add_run(app, run);
 
+  // A misspelt command is named as such, not answered with "a subcommand is required".
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "flatnav: unknown command '" << argv[1] << "' (the commands: " << names << "; see --help)\n";
+      return kExitBadInput;
+    }
+  }
+  flatnav::io::remove_temporaries_on_signals();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

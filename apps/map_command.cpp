@@ -1,5 +1,8 @@
 #include "map_command.hpp"
 
+#include <filesystem>
+#include "flatnav/primitives/io/output_files.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <ostream>
@@ -29,6 +32,15 @@ std::pair<double, double> parse_pair(const std::string& text, const std::string&
 }
 
 int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
+  std::vector<std::string> inputs = map_files(options.map_path);
+  inputs.push_back(options.robot_path);
+  io::check_outputs({{"--svg", options.svg_path}}, inputs);
+  // Options of one format given with another are mistakes, not no-ops.
+  const std::string extension = std::filesystem::path(options.map_path).extension().string();
+  if (options.resolution_m && extension != ".map") throw InputError("--resolution", "applies to Moving AI .map files only");
+  if (!options.height_band.empty() && extension != ".bt" && extension != ".ot") {
+    throw InputError("--height-band", "applies to OctoMap .bt/.ot files only");
+  }
   const RobotModel robot = load_robot(options.robot_path);
   MapLoadOptions load;
   if (options.resolution_m) {
@@ -45,7 +57,7 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
   const ClearanceField field(grid, !options.unknown_is_free);
   const CellCounts counts = count_cells(grid);
   if (!options.svg_path.empty()) {
-    write_file_atomically(options.svg_path, map_svg(options.map_path, grid, field, robot.footprint_radius_m));
+    io::write_file_atomically(options.svg_path, map_svg(options.map_path, grid, field, robot.footprint_radius_m));
   }
   out << JsonLine()
              .add("width", static_cast<long>(grid.width))

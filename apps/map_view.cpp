@@ -115,7 +115,7 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
   std::string out = "<?xml version='1.0' encoding='UTF-8'?>\n<svg xmlns='http://www.w3.org/2000/svg' width='" +
                     fmt(std::max(w + left + 30, 1100.0)) + "' height='" + fmt(h + top + 110) + "' font-family='sans-serif'>\n";
   out += "<rect width='100%' height='100%' fill='#fafafa'/>\n";
-  out += "<text x='" + fmt(left) + "' y='24' font-size='16' font-weight='bold'>" + title + "</text>\n";
+  out += "<text x='" + fmt(left) + "' y='24' font-size='16' font-weight='bold'>" + xml_escape(title) + "</text>\n";
   out += "<image x='" + fmt(left) + "' y='" + fmt(top) + "' width='" + fmt(w) + "' height='" + fmt(h) +
          "' preserveAspectRatio='none' style='image-rendering:pixelated' href='data:image/png;base64," +
          base64(encode_png(raster)) + "'/>\n";
@@ -161,8 +161,8 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
         out += "<rect x='" + fmt(x + 3 * i) + "' y='" + fmt(y - 5) + "' width='3' height='10' fill='" +
                ramp_colour(i / 19.0) + "'/>";
       }
-      out += "\n<text x='" + fmt(x + 64) + "' y='" + fmt(y + 4) + "' font-size='12'>" + path.label + ": " +
-             path.value_label + " 0 to " + fmt(path.value_max) + "</text>\n";
+      out += "\n<text x='" + fmt(x + 64) + "' y='" + fmt(y + 4) + "' font-size='12'>" + xml_escape(path.label) + ": " +
+             xml_escape(path.value_label) + " 0 to " + fmt(path.value_max) + "</text>\n";
       x += 90 + 7.0 * (path.label.size() + path.value_label.size() + 10);
       continue;
     }
@@ -172,7 +172,7 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
       out += "<line x1='" + fmt(x) + "' y1='" + fmt(y) + "' x2='" + fmt(x + 16) + "' y2='" + fmt(y) + "' stroke='" +
              path.color + "' stroke-width='2'/>";
     }
-    out += "\n<text x='" + fmt(x + 20) + "' y='" + fmt(y + 4) + "' font-size='12'>" + path.label + "</text>\n";
+    out += "\n<text x='" + fmt(x + 20) + "' y='" + fmt(y + 4) + "' font-size='12'>" + xml_escape(path.label) + "</text>\n";
     x += 40 + 7.0 * path.label.size();
   }
   return out + "</svg>\n";

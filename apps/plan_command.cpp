@@ -1,5 +1,7 @@
 #include "plan_command.hpp"
 
+#include "flatnav/primitives/io/output_files.hpp"
+
 #include <cmath>
 #include <ostream>
 
@@ -64,6 +66,9 @@ std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const 
 }
 
 int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
+  std::vector<std::string> inputs = map_files(options.map_path);
+  inputs.insert(inputs.end(), {options.robot_path, options.primitives_path});
+  io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, inputs);
   check_planner_options(options);
   const RobotModel robot = load_robot(options.robot_path);
   const FlatConstants k = flat_constants(robot);
@@ -108,6 +113,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     err << "flatnav plan: no path: " << to_string(plan.status) << "\n";
     return 1;
   }
+  require_sample_count("--map", plan.chain.duration_s(), 1.0 / robot.control_rate_hz);
   const auto samples = sample_trajectory(k, plan.chain, 1.0 / robot.control_rate_hz);
   double length = 0.0, max_lean = 0.0, max_speed = 0.0;
   for (std::size_t i = 1; i < samples.size(); ++i) {
@@ -119,8 +125,10 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   }
   const std::string svg =
       options.svg_path.empty() ? "" : plan_svg("flatnav plan on " + options.map_path, grid, field, robot, plan);
-  write_trajectory_csv(options.out_path, samples);
-  if (!options.svg_path.empty()) write_file_atomically(options.svg_path, svg);
+  io::OutputSet files;
+  files.add(options.out_path, [&](std::FILE* f) { write_trajectory_csv(f, samples); });
+  if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);
+  files.commit();
   json.add("duration_s", plan.chain.duration_s())
       .add("length_m", length)
       .add("max_lean_deg", max_lean * kDegPerRad)

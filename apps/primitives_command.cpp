@@ -1,5 +1,7 @@
 #include "primitives_command.hpp"
 
+#include "flatnav/primitives/io/output_files.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -43,6 +45,7 @@ std::string library_svg(const FlatConstants& k, const PrimitiveLibrary& library)
 }  // namespace
 
 int run_primitives(const PrimitivesOptions& options, std::ostream& out, std::ostream& err) {
+  io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, {options.lattice_path, options.robot_path});
   const RobotModel robot = load_robot(options.robot_path);
   const FlatConstants k = flat_constants(robot);
   const LatticeConfig lattice =
@@ -57,8 +60,10 @@ int run_primitives(const PrimitivesOptions& options, std::ostream& out, std::ost
   }
   const std::string yaml = library_to_yaml(robot, library);
   const std::string svg = options.svg_path.empty() ? "" : library_svg(k, library);
-  write_file_atomically(options.out_path, yaml);
-  if (!options.svg_path.empty()) write_file_atomically(options.svg_path, svg);
+  io::OutputSet files;
+  files.add_text(options.out_path, yaml);
+  if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);
+  files.commit();
   std::map<std::array<double, 2>, int> starts;
   for (const Primitive& p : library.primitives) ++starts[p.start_velocity_mps];
   out << JsonLine()

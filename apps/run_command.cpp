@@ -1,5 +1,9 @@
 #include "run_command.hpp"
 
+#include <unistd.h>
+
+#include "flatnav/primitives/io/output_files.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -75,6 +79,23 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
   return stack_svgs({map, panels});
 }
 
+namespace {
+
+/// The report folder must be a folder (or not exist yet, below one that can be written).
+void check_report_folder(const std::filesystem::path& dir, const std::string& option_value) {
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec)) {
+    if (!std::filesystem::is_directory(dir, ec)) throw InputError("--out-dir", option_value + " exists and is not a folder");
+    if (::access(dir.c_str(), W_OK) != 0) throw InputError("--out-dir", option_value + " is not writable");
+    return;
+  }
+  std::filesystem::path parent = std::filesystem::absolute(dir, ec).parent_path();
+  while (!parent.empty() && !std::filesystem::exists(parent, ec)) parent = parent.parent_path();
+  if (parent.empty() || ::access(parent.c_str(), W_OK) != 0) throw InputError("--out-dir", option_value + " cannot be created");
+}
+
+}  // namespace
+
 int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   const bool demo = options.map_path.empty();
   if (!demo && (options.start.empty() || options.goal.empty())) {
@@ -84,6 +105,16 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   if (map_path.empty()) throw InputError("flatnav run", "the bundled map config/maps/depot.yaml is not installed");
   // Pictures and messages name the map as the user gave it, never a path the user did not type.
   const std::string map_name = demo ? std::string("the bundled depot map") : options.map_path;
+  // The report is one set of files in one folder: checked before any work, written together.
+  const std::filesystem::path dir(options.out_dir);
+  const std::vector<std::string> report{(dir / "plan.csv").string(), (dir / "simulation.csv").string(),
+                                        (dir / "run.svg").string()};
+  check_report_folder(dir, options.out_dir);
+  std::vector<std::string> inputs = map_files(map_path);
+  inputs.insert(inputs.end(), {options.robot_path, options.primitives_path});
+  if (std::filesystem::is_directory(dir)) {
+    io::check_outputs({{"--out-dir", report[0]}, {"--out-dir", report[1]}, {"--out-dir", report[2]}}, inputs);
+  }
   const RobotModel robot = load_robot(options.robot_path);
   const FlatConstants k = flat_constants(robot);
   TripOptions trip_options;
@@ -99,7 +130,10 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   trip_options.planner.time_budget_ms = options.time_budget_ms;
   std::vector<std::string> pushes = options.pushes;
   if (demo && pushes.empty()) pushes.push_back(kDemoPush);
-  for (const std::string& p : pushes) trip_options.pushes.push_back(parse_push(p));
+  for (const std::string& p : pushes) {
+    trip_options.pushes.push_back(parse_push(p));
+    if (trip_options.pushes.back().t_s < 0.0) throw InputError("--push", "at a negative time: the trip starts at t = 0");
+  }
   const auto [sx, sy] = parse_pair(demo && options.start.empty() ? kDemoStart : options.start, "--start");
   const auto [gx, gy] = parse_pair(demo && options.goal.empty() ? kDemoGoal : options.goal, "--goal");
 
@@ -120,6 +154,8 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
     }
     json.add("reached", false).add("status", std::string("no_path")).add("reason", reason);
     out << json.str() << "\n";
+    // No run, no report: an earlier run's files must not pass for this one's.
+    for (const std::string& file : report) std::filesystem::remove(file);
     err << "flatnav run: no path: " << reason << "\n";
     return 1;
   }
@@ -131,17 +167,17 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
     if (r.kind != ReplanKind::kSearch) response_ms.push_back(r.time_ms);
     rejoined += r.kind == ReplanKind::kRejoin, stops += r.kind == ReplanKind::kStop, searches += r.kind == ReplanKind::kSearch;
   }
-  // Everything is rendered before anything is written, and each file is written whole.
-  const std::string plan_csv = trajectory_csv(sample_trajectory(k, trip.first_plan, 1.0 / robot.control_rate_hz));
-  const std::string log_csv = simulation_log_csv(trip.simulation.log);
+  // Everything is rendered before anything is written, and the three files are replaced together.
+  const auto plan_samples = sample_trajectory(k, trip.first_plan, 1.0 / robot.control_rate_hz);
   const std::string svg = trip_svg("flatnav run on " + map_name, world, trip, trip_options.pushes);
-  const std::filesystem::path dir(options.out_dir);
   std::error_code error;
   std::filesystem::create_directories(dir, error);
-  if (error) throw InputError(options.out_dir, "cannot create the output directory: " + error.message());
-  write_file_atomically((dir / "plan.csv").string(), plan_csv);
-  write_file_atomically((dir / "simulation.csv").string(), log_csv);
-  write_file_atomically((dir / "run.svg").string(), svg);
+  if (error) throw InputError(options.out_dir, "cannot create the output folder: " + error.message());
+  io::OutputSet files;
+  files.add(report[0], [&](std::FILE* f) { write_trajectory_csv(f, plan_samples); });
+  files.add(report[1], [&](std::FILE* f) { write_simulation_log_csv(f, trip.simulation.log); });
+  files.add_text(report[2], svg);
+  files.commit();
   json.add("reached", trip.reached)
       .add("fell", trip.fell)
       .add("collided", trip.collided)

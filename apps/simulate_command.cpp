@@ -11,6 +11,8 @@
 #include "flatnav/maps/io/map_readers.hpp"
 #include "flatnav/primitives/io/input_error.hpp"
 #include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "flatnav/primitives/io/output_files.hpp"
+#include "flatnav/primitives/io/yaml_helpers.hpp"
 #include "flatnav/sim/log_csv.hpp"
 #include "flatnav/sim/recovery.hpp"
 #include "flatnav/sim/simulator.hpp"
@@ -23,6 +25,7 @@ namespace flatnav::apps {
 namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
+constexpr int kMaxDelaySteps = 10000;  // 20 s at 500 Hz: a longer delay is no controller
 
 }  // namespace
 
@@ -87,7 +90,10 @@ std::string simulation_svg(const std::vector<TrajectorySample>& plan, const Simu
 
 }  // namespace
 
-int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream&) {
+int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream& err) {
+  std::vector<std::string> inputs = options.map_path.empty() ? std::vector<std::string>{} : map_files(options.map_path);
+  inputs.insert(inputs.end(), {options.trajectory_path, options.robot_path});
+  io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, inputs);
   const RobotModel robot = load_robot(options.robot_path);
   SimulationOptions sim;
   sim.controller = parse_controller(options.controller);
@@ -95,6 +101,9 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   sim.seed = options.seed;
   require_non_negative("--imu-noise-deg", options.imu_noise_deg);
   if (options.control_delay_steps < 0) throw InputError("--control-delay-steps", "must not be negative");
+  if (options.control_delay_steps > kMaxDelaySteps) {
+    throw InputError("--control-delay-steps", "must be at most " + std::to_string(kMaxDelaySteps));
+  }
   sim.imu_noise_rad = options.imu_noise_deg * kDegToRad;
   sim.control_delay_steps = options.control_delay_steps;
   if (!options.initial_lean_deg.empty()) {
@@ -105,24 +114,35 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
     const auto [vx, vy] = parse_pair(options.initial_velocity, "--initial-velocity");
     sim.initial_velocity_mps = std::array<double, 2>{vx, vy};
   }
-  for (const std::string& push : options.pushes) sim.pushes.push_back(parse_push(push));
   const std::vector<TrajectorySample> plan = read_reference(options.trajectory_path);
+  const double end_s = plan.back().t_s + sim.settle_s;
+  for (const std::string& push : options.pushes) {
+    sim.pushes.push_back(parse_push(push));
+    if (sim.pushes.back().t_s < plan.front().t_s || sim.pushes.back().t_s > end_s) {
+      throw InputError("--push", "at t = " + push.substr(0, push.find(',')) + " s is outside the simulation (" +
+                                     io::format_number(plan.front().t_s) + " to " + io::format_number(end_s) + " s)");
+    }
+  }
+  require_sample_count("--trajectory", end_s - plan.front().t_s, 1.0 / robot.control_rate_hz);
   std::optional<OccupancyGrid> grid;
   if (!options.map_path.empty()) grid = load_map(options.map_path, robot, {});
 
   const SimulationResult result = simulate(robot, Reference::from_samples(plan), sim);
   JsonLine json;
   json.add("fell", result.fell)
+      .add("diverged", result.diverged)
       .add("max_lean_deg", result.max_lean_rad / kDegToRad)
       .add("max_tracking_error_m", result.max_tracking_error_m)
       .add("final_error_m", result.final_error_m)
       .add("max_torque_nm", result.max_torque_nm)
       .add("recoveries", static_cast<long>(result.recoveries));
   std::string svg;
+  bool collided = false;
   if (grid) {
     const ClearanceField field(*grid);
     const double min_clearance = min_footprint_clearance_m(field, result.log, robot.footprint_radius_m);
-    json.add("collided", min_clearance <= 0.0).add("min_clearance_m", min_clearance);
+    collided = min_clearance <= 0.0;
+    json.add("collided", collided).add("min_clearance_m", min_clearance);
     if (!options.svg_path.empty()) {
       MapPath planned = MapPath::line("plan", "#888888");
       MapPath executed = MapPath::line("executed", "#1f77b4");
@@ -134,13 +154,21 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   } else if (!options.svg_path.empty()) {
     svg = simulation_svg(plan, result, robot);
   }
-  write_file_atomically(options.out_path, simulation_log_csv(result.log));
-  if (!options.svg_path.empty()) write_file_atomically(options.svg_path, svg);
+  io::OutputSet files;
+  files.add(options.out_path, [&](std::FILE* f) { write_simulation_log_csv(f, result.log); });
+  if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);
+  files.commit();
   out << json.str() << "\n";
+  if (result.fell || collided) {
+    err << "flatnav simulate: the robot " << (result.diverged ? "went out of control (the state diverged)" : result.fell ? "fell" : "touched an obstacle")
+        << " (log in " << options.out_path << ")\n";
+    return 1;
+  }
   return 0;
 }
 
 int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& err) {
+  io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, {options.robot_path});
   const RobotModel robot = load_robot(options.robot_path);
   const FlatConstants k = flat_constants(robot);
   if (options.duration_s) require_positive("--duration", *options.duration_s);
@@ -155,25 +183,36 @@ int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& 
       stopping_trajectory(k, x, y, robot.lean_limit_rad, robot.emergency_lean_limit_rad, options.duration_s);
   const double solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   if (stop.status == SolveStatus::kLeanLimitUnreachable) {
-    err << "flatnav recover: no solution: the lean is already past the emergency lean limit\n";
+    const bool leaning = std::hypot(x.lean_rad, y.lean_rad) > robot.emergency_lean_limit_rad;
+    err << "flatnav recover: no solution: "
+        << (leaning ? "the lean is already past the emergency lean limit"
+            : options.duration_s ? "no stop of the given --duration stays within the emergency lean limit"
+                                 : "no stop from this speed stays within the emergency lean limit")
+        << "\n";
     return 1;
+  }
+  if (stop.status == SolveStatus::kIllConditioned && options.duration_s) {
+    throw InputError("--duration", "is too short or too long to solve accurately: " + std::string(to_string(stop.status)));
   }
   if (stop.status != SolveStatus::kOk) throw InputError("flatnav recover", std::string(to_string(stop.status)));
   const Chain chain{{stop.segment}, 0.0};
-  const auto samples = sample_trajectory(k, chain, options.dt_s.value_or(1.0 / robot.control_rate_hz));
-  write_trajectory_csv(options.out_path, samples);
+  const double dt_s = options.dt_s.value_or(1.0 / robot.control_rate_hz);
+  require_sample_count(options.duration_s ? "--duration" : "--dt", chain.duration_s(), dt_s);
+  const auto samples = sample_trajectory(k, chain, dt_s);
+  io::OutputSet files;
+  files.add(options.out_path, [&](std::FILE* f) { write_trajectory_csv(f, samples); });
   if (!options.svg_path.empty()) {
     std::vector<double> t, sx, sy, lean;
     for (const auto& s : samples) {
       t.push_back(s.t_s), sx.push_back(s.x.x_m), sy.push_back(s.y.x_m);
       lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) / kDegToRad);
     }
-    write_file_atomically(options.svg_path,
-                          render_panels("flatnav recover", {{"Stopping path seen from above", "x (m)", "y (m)",
-                                                             {{"ball", "#1f77b4", sx, sy}}, true},
-                                                            {"Combined lean", "t (s)", "degrees",
-                                                             {{"lean", "#2ca02c", t, lean}}}}));
+    files.add_text(options.svg_path, render_panels("flatnav recover", {{"Stopping path seen from above", "x (m)", "y (m)",
+                                                                        {{"ball", "#1f77b4", sx, sy}}, true},
+                                                                       {"Combined lean", "t (s)", "degrees",
+                                                                        {{"lean", "#2ca02c", t, lean}}}}));
   }
+  files.commit();
   const TrajectorySample& end = samples.back();
   out << JsonLine()
              .add("duration_s", chain.duration_s())

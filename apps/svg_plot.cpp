@@ -29,17 +29,6 @@ std::string fmt(double v) {
   return buffer;
 }
 
-std::string escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
-
 struct Frame {
   double left, top, width, height;
   Range x, y;
@@ -74,11 +63,11 @@ std::string axes(const Frame& f, const Panel& panel) {
            "</text>\n";
   }
   out += "<text x='" + fmt(f.left) + "' y='" + fmt(f.top - 8) + "' font-size='13' font-weight='bold'>" +
-         escape(panel.title) + "</text>\n";
+         xml_escape(panel.title) + "</text>\n";
   out += "<text x='" + fmt(f.left + f.width / 2) + "' y='" + fmt(f.top + f.height + 30) +
-         "' font-size='11' text-anchor='middle'>" + escape(panel.x_label) + "</text>\n";
+         "' font-size='11' text-anchor='middle'>" + xml_escape(panel.x_label) + "</text>\n";
   out += "<text transform='translate(" + fmt(f.left - 48) + "," + fmt(f.top + f.height / 2) +
-         ") rotate(-90)' font-size='11' text-anchor='middle'>" + escape(panel.y_label) + "</text>\n";
+         ") rotate(-90)' font-size='11' text-anchor='middle'>" + xml_escape(panel.y_label) + "</text>\n";
   return out;
 }
 
@@ -115,13 +104,26 @@ std::string legend(const Frame& f, const Panel& panel) {
              fmt(f.top - 12) + "' stroke='" + it->color + "' stroke-width='2'" +
              (it->dashed ? " stroke-dasharray='4,3'" : "") + "/>\n";
     }
-    out += "<text x='" + fmt(x + 20) + "' y='" + fmt(f.top - 8) + "' font-size='11'>" + escape(it->label) +
+    out += "<text x='" + fmt(x + 20) + "' y='" + fmt(f.top - 8) + "' font-size='11'>" + xml_escape(it->label) +
            "</text>\n";
   }
   return out;
 }
 
 }  // namespace
+
+std::string xml_escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else if (c == '\'') out += "&apos;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
+}
 
 std::vector<double> nice_ticks(double lo, double hi, int target) {
   std::vector<double> ticks;
@@ -146,7 +148,7 @@ std::string render_panels(const std::string& title, const std::vector<Panel>& pa
   std::string out = "<?xml version='1.0' encoding='UTF-8'?>\n<svg xmlns='http://www.w3.org/2000/svg' width='" +
                     fmt(width_px) + "' height='" + fmt(height) + "' font-family='sans-serif'>\n";
   out += "<rect width='100%' height='100%' fill='#fafafa'/>\n";
-  out += "<text x='" + fmt(margin_left) + "' y='24' font-size='16' font-weight='bold'>" + escape(title) +
+  out += "<text x='" + fmt(margin_left) + "' y='24' font-size='16' font-weight='bold'>" + xml_escape(title) +
          "</text>\n";
   for (std::size_t p = 0; p < panels.size(); ++p) {
     const Panel& panel = panels[p];

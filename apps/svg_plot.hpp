@@ -7,6 +7,9 @@
 
 namespace flatnav::apps {
 
+/// Text made safe inside SVG/XML elements and single- or double-quoted attributes.
+[[nodiscard]] std::string xml_escape(const std::string& text);
+
 struct Series {
   std::string label;
   std::string color;               ///< Any SVG colour.

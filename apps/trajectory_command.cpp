@@ -6,6 +6,8 @@
 
 #include "common.hpp"
 #include "flatnav/primitives/io/input_error.hpp"
+#include "flatnav/primitives/io/output_files.hpp"
+#include "flatnav/primitives/io/yaml_helpers.hpp"
 #include "flatnav/primitives/io/trajectory_csv.hpp"
 #include "flatnav/primitives/io/trajectory_request.hpp"
 #include "flatnav/primitives/auto_timing.hpp"
@@ -128,9 +130,29 @@ std::string trajectory_svg(const std::vector<TrajectorySample>& samples, const s
   return render_panels("flatnav trajectory", panels);
 }
 
+/// Why no duration meets the limits, when a keyframe says so itself: a fixed speed or lean above its limit.
+std::string unreachable_reason(const TrajectoryRequest& request, const RobotModel& robot) {
+  const double lean_limit = request.lean_limit_rad.value_or(robot.lean_limit_rad);
+  for (std::size_t i = 0; i < request.keyframes.size(); ++i) {
+    const auto& a = request.keyframes[i].axes;
+    const double speed = std::hypot(a[0].v_mps.value_or(0.0), a[1].v_mps.value_or(0.0));
+    const double lean = std::hypot(a[0].lean_rad.value_or(0.0), a[1].lean_rad.value_or(0.0));
+    if (speed > robot.speed_limit_mps) {
+      return "keyframes[" + std::to_string(i) + "] fixes a speed of " + io::format_number(speed) +
+             " m/s, above the robot's speed limit of " + io::format_number(robot.speed_limit_mps) + " m/s";
+    }
+    if (lean > lean_limit) {
+      return "keyframes[" + std::to_string(i) + "] fixes a lean of " + io::format_number(lean * kRadToDeg) +
+             " degrees, above the lean limit of " + io::format_number(lean_limit * kRadToDeg);
+    }
+  }
+  return std::string(to_string(SolveStatus::kLeanLimitUnreachable));
+}
+
 }  // namespace
 
 int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ostream& err) {
+  io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, {options.request_path, options.robot_path});
   if (options.dt_s) require_positive("--dt", *options.dt_s);
   const RobotModel robot = load_robot(options.robot_path);
   const FlatConstants k = flat_constants(robot);
@@ -141,10 +163,11 @@ int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ost
                         : request.keyframes.size() == 2 ? solve_two_keyframes(k, robot, request)
                                                          : solve_timed_chain(k, robot, request);
   if (solved.status == SolveStatus::kLeanLimitUnreachable) {
-    err << "flatnav trajectory: no solution: " << to_string(solved.status) << " (" << options.request_path << ")\n";
+    err << "flatnav trajectory: no solution: " << unreachable_reason(request, robot) << " (" << options.request_path << ")\n";
     return 1;
   }
   if (solved.status != SolveStatus::kOk) throw InputError(options.request_path, std::string(to_string(solved.status)));
+  require_sample_count("--dt", solved.chain.duration_s(), dt_s);
   const double max_lean_rad = max_combined_lean_rad(solved.chain, k.gravity_mps2);
   const double max_speed = max_speed_mps(solved.chain, k);
   if (!request.lean_limit_rad && !request.auto_time && max_lean_rad > robot.lean_limit_rad) {
@@ -162,8 +185,10 @@ int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ost
       options.svg_path.empty()
           ? ""
           : trajectory_svg(samples, request.keyframes, request.lean_limit_rad.value_or(robot.lean_limit_rad));
-  write_trajectory_csv(options.out_path, samples);
-  if (!options.svg_path.empty()) write_file_atomically(options.svg_path, svg);
+  io::OutputSet files;
+  files.add(options.out_path, [&](std::FILE* f) { write_trajectory_csv(f, samples); });
+  if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);
+  files.commit();
 
   out << JsonLine()
              .add("duration_s", solved.chain.duration_s())

@@ -21,6 +21,7 @@ add_library(flatnav_primitives
   src/io/trajectory_request.cpp
   src/io/trajectory_csv.cpp
   src/io/yaml_helpers.cpp
+  src/io/output_files.cpp
 )
 add_library(flatnav::primitives ALIAS flatnav_primitives)
 target_include_directories(flatnav_primitives PUBLIC

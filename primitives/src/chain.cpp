@@ -326,6 +326,29 @@ Segment segment_from_jets(const Vec5& u0, const Vec5& u1, double duration_s, dou
   return s;
 }
 
+/// Every fixed quantity of every keyframe, evaluated on the chain that is returned, in its own unit:
+/// a chain that misses its keyframes (durations far too short or long for double precision) is
+/// never handed out.
+bool meets_keyframes(const FlatConstants& k, std::span<const Keyframe> keyframes, const Chain& chain) {
+  constexpr double kTolerance = 1e-6;  // relative
+  for (std::size_t j = 0; j < keyframes.size(); ++j) {
+    const bool last = j == chain.segments.size();
+    const PlanarSegment& seg = chain.segments[last ? j - 1 : j];
+    const double t = last ? seg.duration_s() : 0.0;
+    for (int axis = 0; axis < 2; ++axis) {
+      const KeyframeAxis& a = keyframes[j].axes[axis];
+      const std::optional<double>* fields[kJet] = {&a.x_m, &a.v_mps, &a.lean_rad, &a.lean_rate_radps, &a.lean_accel_radps2};
+      const FlatJet jet = (axis == 0 ? seg.x : seg.y).jet(t);
+      for (int qi = 0; qi < kJet; ++qi) {
+        if (!fields[qi]->has_value()) continue;
+        const double want = **fields[qi], got = evaluate(k, kKeyframeQuantities[qi], jet);
+        if (!(std::abs(got - want) <= kTolerance * (1.0 + std::abs(want)))) return false;
+      }
+    }
+  }
+  return true;
+}
+
 bool valid_durations(std::span<const Keyframe> keyframes, std::span<const double> durations_s) {
   if (keyframes.size() < 2 || durations_s.size() + 1 != keyframes.size()) return false;
   if (!std::isfinite(keyframes.front().t_s)) return false;
@@ -410,6 +433,7 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
       if (!std::isfinite(c)) return out.status = SolveStatus::kUnderdetermined;
     }
   }
+  if (!meets_keyframes(k, keyframes, out.chain)) return out.status = SolveStatus::kIllConditioned;
   return out.status = SolveStatus::kOk;
 }
 

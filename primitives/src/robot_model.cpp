@@ -50,7 +50,14 @@ std::string RobotModel::validate() const {
   if (lean_limit_rad >= M_PI / 4) return "lean_limit_rad must be below 45 degrees";
   if (emergency_lean_limit_rad >= M_PI / 4) return "emergency_lean_limit_rad must be below 45 degrees";
   if (emergency_lean_limit_rad < lean_limit_rad) return "emergency_lean_limit_rad must not be below lean_limit_rad";
+  // The controller cannot run faster than the 2 kHz physics it drives (nor allocate without bound).
+  if (control_rate_hz > 2000.0) return "control_rate_hz must not exceed 2000 (the simulation's physics rate)";
   const FlatConstants k = flat_constants(*this);
+  // A body too light or too low against its ball barely leans: the flat map degenerates.
+  if (k.alpha > 1000.0 * k.beta) {
+    return "body_mass_kg x body_com_height_m is too small against the ball (alpha/beta > 1000): the flat output is "
+           "ill-conditioned";
+  }
   // The mass matrix must be positive definite, else the planar model has no dynamics.
   if (!(k.alpha * k.gamma > k.beta * k.beta * (1.0 + 1e-12))) {
     return "alpha*gamma <= beta^2: the mass matrix is not positive definite (add ball or body inertia)";

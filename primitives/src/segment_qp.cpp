@@ -157,6 +157,10 @@ double AxisProblem::value_of(Quantity quantity, double s) const {
 
 std::array<std::array<double, kNumCoefficients>, kNumCoefficients> crackle_hessian() { return kHessian; }
 
+namespace {
+constexpr double kConditionTolerance = 1e-6;  // relative: a met condition is met to about double precision
+}  // namespace
+
 SegmentSolution solve_segment(const FlatConstants& k, const AxisProblem& problem, double duration_s) {
   SegmentSolution result;
   if (!std::isfinite(duration_s) || duration_s <= 0.0) return result;  // kInvalidInput
@@ -206,6 +210,17 @@ SegmentSolution solve_segment(const FlatConstants& k, const AxisProblem& problem
     return result;
   }
 
+  // Never return a segment that misses its own conditions: check each one in its physical unit.
+  for (int i = 0; i < m; ++i) {
+    double row[kN];
+    fill_row(k, problem[i], duration_s, row);
+    double value = 0.0;
+    for (int j = 0; j < kN; ++j) value += row[j] * c(j);
+    if (!(std::abs(value - problem[i].value) <= kConditionTolerance * (1.0 + std::abs(problem[i].value)))) {
+      result.status = SolveStatus::kIllConditioned;
+      return result;
+    }
+  }
   for (int i = 0; i < kN; ++i) result.segment.coefficients[i] = c(i);
   result.segment.duration_s = duration_s;
   result.cost = result.segment.crackle_cost();

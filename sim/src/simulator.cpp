@@ -87,6 +87,14 @@ void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_l
     delayed_.pop_front();
   }
   const auto [x, y] = true_state();
+  // A state that is no longer finite is a robot out of control: fallen, and said so.
+  const bool finite = std::isfinite(x.x_m) && std::isfinite(y.x_m) && std::isfinite(x.v_mps) && std::isfinite(y.v_mps) &&
+                      std::isfinite(x.lean_rad) && std::isfinite(y.lean_rad) && std::isfinite(x.lean_rate_radps) &&
+                      std::isfinite(y.lean_rate_radps) && std::isfinite(torque[0]) && std::isfinite(torque[1]);
+  if (!finite) {
+    result_.fell = result_.diverged = true;
+    return;
+  }
   result_.log.push_back({t_s_, x, y, ref[0].x_m, ref[1].x_m, torque[0], torque[1], recovering});
   const double lean = std::hypot(x.lean_rad, y.lean_rad);
   result_.max_lean_rad = std::max(result_.max_lean_rad, lean);
@@ -139,8 +147,10 @@ SimulationResult simulate(const RobotModel& robot, const Reference& reference, c
   result.recoveries = recoveries;
   result.recovery_solve_us = std::move(recovery_solve_us);
   const std::array<AxisState, 2> goal = active.at(1e300);
-  const LogRow& last = result.log.back();
-  result.final_error_m = std::hypot(last.x.x_m - goal[0].x_m, last.y.x_m - goal[1].x_m);
+  if (!result.log.empty()) {
+    const LogRow& last = result.log.back();
+    result.final_error_m = std::hypot(last.x.x_m - goal[0].x_m, last.y.x_m - goal[1].x_m);
+  }
   return result;
 }
 

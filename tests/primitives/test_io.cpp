@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -104,13 +105,16 @@ TEST(TrajectoryRequest, MalformedRequestsAreBadInput) {
   EXPECT_TRUE(contains(parse("lean_limit_deg: 5\n"), "keyframes is missing"));
 }
 
-TEST(TrajectoryCsv, RoundTripsWithTwelveDigits) {
+TEST(TrajectoryCsv, RoundTripsWithTwelveDigitsAndTimesStayIncreasingFarFromZero) {
   const FlatConstants k = test::cmu();
   const PlanarSolution sol = solve_planar(
       k, planar_problem(test::rest_keyframe(0, 0, 0), test::rest_keyframe(2, 1, -1)), 2.0);
   ASSERT_EQ(sol.status, SolveStatus::kOk);
   const auto samples = sample_trajectory(k, sol.segment, 1.0, 0.01);
-  const auto back = parse_trajectory_csv(trajectory_csv(samples), "mem");
+  const std::string path = (fs::temp_directory_path() / ("flatnav_roundtrip_" + std::to_string(::getpid()) + ".csv")).string();
+  write_trajectory_csv(path, samples);
+  const auto back = read_trajectory_csv(path);
+  fs::remove(path);
   ASSERT_EQ(back.size(), samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) {
     EXPECT_NEAR(back[i].t_s, samples[i].t_s, 1e-11);
@@ -118,6 +122,12 @@ TEST(TrajectoryCsv, RoundTripsWithTwelveDigits) {
     EXPECT_NEAR(back[i].torque_x_nm, samples[i].torque_x_nm, 1e-11 * (1 + std::abs(samples[i].torque_x_nm)));
   }
   EXPECT_DOUBLE_EQ(samples.back().t_s, 3.0);
+  // An epoch-style clock: 2 ms steps near 1e9 s need 13 digits to stay distinct.
+  auto late = sample_trajectory(k, sol.segment, 1e9, 0.002);
+  write_trajectory_csv(path, late);
+  const auto late_back = read_trajectory_csv(path);
+  fs::remove(path);
+  for (std::size_t i = 1; i < late_back.size(); ++i) ASSERT_GT(late_back[i].t_s, late_back[i - 1].t_s) << i;
 }
 
 TEST(TrajectoryCsv, BadCsvIsRejected) {

@@ -103,11 +103,9 @@ MapServerSpec parse_map_server_yaml(const std::string& text, const std::string& 
     const YAML::Node origin = root["origin"];
     double origin_xy[2] = {0.0, 0.0};
     if (origin.IsDefined()) {
-      if (!origin.IsSequence() || origin.size() < 2 || origin.size() > 3) {
-        throw InputError(yaml_path, "origin must be [x, y, yaw]");
-      }
+      if (!origin.IsSequence() || origin.size() != 3) throw InputError(yaml_path, "origin must be [x, y, yaw] (three numbers)");
       for (int i = 0; i < 2; ++i) origin_xy[i] = io::to_finite_number(origin[i], yaml_path, "origin");
-      if (origin.size() == 3 && io::to_finite_number(origin[2], yaml_path, "origin yaw") != 0.0) {
+      if (io::to_finite_number(origin[2], yaml_path, "origin yaw") != 0.0) {
         throw InputError(yaml_path, "rotated maps (origin yaw != 0) are not supported");
       }
     }
@@ -115,6 +113,7 @@ MapServerSpec parse_map_server_yaml(const std::string& text, const std::string& 
     const double free = threshold(root, "free_thresh", 0.196, yaml_path);
     if (free > occupied) throw InputError(yaml_path, "free_thresh must not exceed occupied_thresh");
     const auto negate_number = io::optional_number(root, "negate", yaml_path, "");
+    if (negate_number && *negate_number != 0.0 && *negate_number != 1.0) throw InputError(yaml_path, "negate must be 0 or 1");
     const bool negate = negate_number.value_or(0.0) != 0.0;
     MapServerSpec spec{image_node.Scalar(), *resolution, origin_xy[0], origin_xy[1], negate, occupied, free, "trinary"};
     if (const YAML::Node m = root["mode"]; m.IsDefined()) {
@@ -125,6 +124,18 @@ MapServerSpec parse_map_server_yaml(const std::string& text, const std::string& 
     }
     return spec;
   });
+}
+
+std::vector<std::string> map_files(const std::string& path) {
+  std::vector<std::string> files{path};
+  const std::string extension = std::filesystem::path(path).extension().string();
+  if (extension != ".yaml" && extension != ".yml") return files;
+  try {  // a YAML that does not parse is reported when the map is read; its image is then unknown
+    const MapServerSpec spec = parse_map_server_yaml(io::read_text_file(path), path);
+    files.push_back((std::filesystem::path(path).parent_path() / spec.image).string());
+  } catch (const InputError&) {
+  }
+  return files;
 }
 
 OccupancyGrid read_map_server(const std::string& yaml_path) {

@@ -17,6 +17,7 @@ OccupancyGrid parse_moving_ai(const std::string& text, const std::string& path, 
   std::string key, type;
   int height = -1, width = -1;
   if (!(in >> key >> type) || key != "type") throw InputError(path, "not a Moving AI map (expected 'type octile')");
+  if (type != "octile") throw InputError(path, "Moving AI map type '" + type + "' is not supported (only 'type octile')");
   for (int i = 0; i < 2; ++i) {
     int value = 0;
     if (!(in >> key >> value) || (key != "height" && key != "width") || value <= 0 || value > 100000) {

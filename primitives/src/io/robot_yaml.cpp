@@ -1,5 +1,6 @@
 #include "flatnav/primitives/io/robot_yaml.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -70,12 +71,30 @@ RobotModel parse_robot_yaml(const std::string& text, const std::string& source) 
     }
     read_angle(root, "lean_limit", &RobotModel::lean_limit_rad, model, source);
     read_angle(root, "emergency_lean_limit", &RobotModel::emergency_lean_limit_rad, model, source);
-    if (const std::string problem = model.validate(); !problem.empty()) throw InputError(source, problem);
+    if (std::string problem = model.validate(); !problem.empty()) {
+      // Name the key as the file spells it: a limit given in degrees is reported in degrees.
+      for (const char* base : {"emergency_lean_limit", "lean_limit"}) {
+        const std::string rad = std::string(base) + "_rad", deg = std::string(base) + "_deg";
+        if (problem.rfind(rad, 0) == 0 && root[deg].IsDefined()) {
+          problem = deg + problem.substr(rad.size());
+          break;
+        }
+      }
+      throw InputError(source, problem);
+    }
     return model;
   });
 }
 
 RobotModel read_robot_yaml(const std::string& path) { return parse_robot_yaml(io::read_text_file(path), path); }
+
+std::string first_differing_key(const RobotModel& a, const RobotModel& b) {
+  for (const Field& field : kFields) {
+    const double x = a.*field.member, y = b.*field.member;
+    if (std::abs(x - y) > 1e-12 * std::max({1.0, std::abs(x), std::abs(y)})) return field.key;
+  }
+  return {};
+}
 
 std::string robot_to_yaml(const RobotModel& model) {
   std::ostringstream out;

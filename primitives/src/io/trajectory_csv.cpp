@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "flatnav/primitives/io/output_files.hpp"
 #include "flatnav/primitives/io/yaml_helpers.hpp"
 
 namespace flatnav {
@@ -13,7 +14,7 @@ namespace {
 
 constexpr int kColumns = 15;
 
-void append_row(std::string& out, const TrajectorySample& s) {
+void write_row(std::FILE* out, const TrajectorySample& s) {
   const double values[kColumns] = {s.t_s,
                                    s.x.x_m,
                                    s.y.x_m,
@@ -29,12 +30,11 @@ void append_row(std::string& out, const TrajectorySample& s) {
                                    s.ball_angle_y_rad,
                                    s.torque_x_nm,
                                    s.torque_y_nm};
-  char buffer[32];
-  for (int i = 0; i < kColumns; ++i) {
-    std::snprintf(buffer, sizeof buffer, "%.12g", values[i]);
-    out += buffer;
-    out += i + 1 < kColumns ? ',' : '\n';
-  }
+  // Time with every digit, so rows stay strictly increasing whatever the clock's offset (t near
+  // 1e9 s, epoch-style); the rest to 12 significant digits.
+  std::fprintf(out, "%.17g", values[0]);
+  for (int i = 1; i < kColumns; ++i) std::fprintf(out, ",%.12g", values[i]);
+  std::fputc('\n', out);
 }
 
 TrajectorySample from_row(const double* v) {
@@ -51,36 +51,13 @@ TrajectorySample from_row(const double* v) {
 
 }  // namespace
 
-std::string trajectory_csv(const std::vector<TrajectorySample>& samples) {
-  std::string out = kTrajectoryCsvHeader;
-  out += '\n';
-  out.reserve(samples.size() * kColumns * 14);
-  for (const TrajectorySample& s : samples) append_row(out, s);
-  return out;
-}
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, "cannot be written (does its folder exist?)");
-    out << text;
-    out.close();
-    if (!out) {
-      std::remove(temporary.c_str());
-      throw InputError(path, "write failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) {
-    std::remove(temporary.c_str());
-    throw InputError(path, "cannot be written: " + ec.message());
-  }
+void write_trajectory_csv(std::FILE* out, const std::vector<TrajectorySample>& samples) {
+  std::fprintf(out, "%s\n", kTrajectoryCsvHeader);
+  for (const TrajectorySample& s : samples) write_row(out, s);
 }
 
 void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples) {
-  write_file_atomically(path, trajectory_csv(samples));
+  io::write_atomically(path, [&](std::FILE* out) { write_trajectory_csv(out, samples); });
 }
 
 std::vector<TrajectorySample> parse_trajectory_csv(const std::string& text, const std::string& source) {

@@ -69,6 +69,9 @@ TrajectoryRequest parse_trajectory_request(const std::string& text, const std::s
     if (!keyframes.IsDefined() || keyframes.IsNull()) throw InputError(source, "keyframes is missing");
     if (!keyframes.IsSequence()) throw InputError(source, "keyframes must be a list");
     for (std::size_t i = 0; i < keyframes.size(); ++i) {
+      if (request.auto_time && i > 0 && keyframes[i].IsMap() && keyframes[i]["t"].IsDefined()) {
+        throw InputError(source, "keyframes[" + std::to_string(i) + "].t: with auto_time only the first keyframe has a time");
+      }
       request.keyframes.push_back(read_keyframe(keyframes[i], i, i == 0 || !request.auto_time, source));
     }
     if (request.keyframes.size() < 2) throw InputError(source, "at least two keyframes are needed");

@@ -1,6 +1,8 @@
 #include "flatnav/primitives/io/yaml_helpers.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -9,8 +11,17 @@ namespace flatnav::io {
 
 std::string read_text_file(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(path, "no such file");
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not a file");
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) throw InputError(path, "no such file");
+  if (std::filesystem::is_directory(status)) throw InputError(path, "is a directory, not a file");
+  // A device or FIFO could stream forever (/dev/zero): inputs are regular files of a bounded size.
+  if (!std::filesystem::is_regular_file(status)) throw InputError(path, "is not a regular file (a device or FIFO?)");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(path, "cannot be read");
+  if (size > kMaxInputBytes) {
+    throw InputError(path, "is " + std::to_string(size >> 20) + " MiB; inputs are limited to " +
+                               std::to_string(kMaxInputBytes >> 20) + " MiB");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot be read");
   std::ostringstream text;
@@ -20,6 +31,31 @@ std::string read_text_file(const std::string& path) {
   return text.str();
 }
 
+namespace {
+
+/// yaml-cpp keeps both entries of a repeated key (and `map[key]` finds the first): a repeated key
+/// anywhere in the document is an error, not a silent choice.
+void reject_duplicate_keys(const YAML::Node& node, const std::string& source, int depth = 0) {
+  if (depth > 64) throw InputError(source, "YAML nested too deeply");
+  if (node.IsMap()) {
+    std::vector<std::string> keys;
+    for (const auto& entry : node) {
+      if (entry.first.IsScalar()) {
+        const std::string& key = entry.first.Scalar();
+        if (std::find(keys.begin(), keys.end(), key) != keys.end()) {
+          throw InputError(source, "key '" + key + "' appears twice (line " + std::to_string(entry.first.Mark().line + 1) + ")");
+        }
+        keys.push_back(key);
+      }
+      reject_duplicate_keys(entry.second, source, depth + 1);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) reject_duplicate_keys(item, source, depth + 1);
+  }
+}
+
+}  // namespace
+
 YAML::Node parse_yaml_map(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {
@@ -28,6 +64,7 @@ YAML::Node parse_yaml_map(const std::string& text, const std::string& source) {
     throw InputError(source, "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root.IsMap()) throw InputError(source, "expected a YAML map of keys at the top level");
+  reject_duplicate_keys(root, source);
   return root;
 }
 

@@ -13,6 +13,8 @@ enum class SolveStatus {
   kUnderdetermined,       ///< Fewer than 5 independent conditions pin the degree <= 4 part: no unique minimizer.
   kInconsistent,          ///< The fixed conditions contradict each other: no segment meets them all.
   kLeanLimitUnreachable,  ///< No duration keeps the combined lean within the limit (e.g. a fixed lean above it).
+  kIllConditioned,        ///< The solution misses its own fixed conditions: the duration is too short or too
+                          ///< long for double precision (every solve is checked before it is returned).
 };
 
 /// A short human-readable phrase for a status, for one-line error messages.
@@ -24,6 +26,8 @@ constexpr std::string_view to_string(SolveStatus status) {
     case SolveStatus::kUnderdetermined: return "underdetermined: fewer than 5 independent conditions fix the trajectory";
     case SolveStatus::kInconsistent: return "inconsistent: the fixed conditions contradict each other";
     case SolveStatus::kLeanLimitUnreachable: return "the lean limit cannot be met by any duration";
+    case SolveStatus::kIllConditioned:
+      return "ill-conditioned: at this duration the solution would miss its own conditions (too short or too long)";
   }
   return "unknown status";
 }

@@ -2,7 +2,8 @@
 // Simulation logs as CSV (SI units, radians):
 //   t,x,y,vx,vy,lean_x,lean_y,ref_x,ref_y,tau_x,tau_y,lean_rate_x,lean_rate_y,recovering
 
-#include <string>
+#include <cstdio>
+#include <vector>
 
 #include "flatnav/sim/simulator.hpp"
 
@@ -11,6 +12,7 @@ namespace flatnav {
 inline constexpr const char* kSimulationLogHeader =
     "t,x,y,vx,vy,lean_x,lean_y,ref_x,ref_y,tau_x,tau_y,lean_rate_x,lean_rate_y,recovering";
 
-[[nodiscard]] std::string simulation_log_csv(const std::vector<LogRow>& log);
+/// Streams the log as CSV, header first.
+void write_simulation_log_csv(std::FILE* out, const std::vector<LogRow>& log);
 
 }  // namespace flatnav

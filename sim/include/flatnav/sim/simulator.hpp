@@ -50,6 +50,7 @@ struct LogRow {
 struct SimulationResult {
   std::vector<LogRow> log;
   bool fell = false;
+  bool diverged = false;            ///< The state stopped being finite (counted as fallen too).
   double max_lean_rad = 0.0;
   double max_tracking_error_m = 0.0;
   double final_error_m = 0.0;       ///< From the last reference's final position.

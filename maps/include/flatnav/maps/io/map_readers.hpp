@@ -17,6 +17,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "flatnav/maps/occupancy_grid.hpp"
 #include "flatnav/primitives/robot_model.hpp"
@@ -58,6 +59,10 @@ struct MapLoadOptions {
   std::optional<double> z_min_m;  ///< OctoMap height band; default from just above the floor ...
   std::optional<double> z_max_m;  ///< ... to the top of the robot.
 };
+
+/// The files a map consists of: the map file, and for a map_server YAML its image too (so that an
+/// output is never written over either).
+[[nodiscard]] std::vector<std::string> map_files(const std::string& path);
 
 /// Reads any supported map by its extension (.yaml, .map, .bt, .ot).
 [[nodiscard]] OccupancyGrid load_map(const std::string& path, const RobotModel& robot, const MapLoadOptions& options);

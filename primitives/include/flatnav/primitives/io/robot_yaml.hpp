@@ -16,6 +16,9 @@ namespace flatnav {
 /// Parses robot YAML text; `source` names it in error messages.
 [[nodiscard]] RobotModel parse_robot_yaml(const std::string& text, const std::string& source);
 
+/// The first robot key (as in the file format) whose value differs between a and b; "" when none.
+[[nodiscard]] std::string first_differing_key(const RobotModel& a, const RobotModel& b);
+
 /// The robot as YAML text (every key, radians).
 [[nodiscard]] std::string robot_to_yaml(const RobotModel& model);
 

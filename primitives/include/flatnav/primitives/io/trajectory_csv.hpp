@@ -1,8 +1,9 @@
 #pragma once
 // Trajectory CSV files, one row per sample:
 //   t,x,y,vx,vy,lean_x,lean_y,lean_rate_x,lean_rate_y,lean_accel_x,lean_accel_y,theta_x,theta_y,tau_x,tau_y
-// SI units and radians, 12 significant digits.
+// SI units and radians; t with 17 significant digits, the rest with 12.
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -13,18 +14,15 @@ namespace flatnav {
 inline constexpr const char* kTrajectoryCsvHeader =
     "t,x,y,vx,vy,lean_x,lean_y,lean_rate_x,lean_rate_y,lean_accel_x,lean_accel_y,theta_x,theta_y,tau_x,tau_y";
 
-/// The CSV text of the samples, header first.
-[[nodiscard]] std::string trajectory_csv(const std::vector<TrajectorySample>& samples);
+/// Streams the CSV of the samples, header first.
+void write_trajectory_csv(std::FILE* out, const std::vector<TrajectorySample>& samples);
 
-/// Writes the CSV atomically (a temporary file renamed into place): a failure
-/// leaves no partial file. Throws InputError when the file cannot be written.
+/// Writes the CSV atomically (io::write_atomically): a failure leaves no partial file. Throws
+/// InputError when the file cannot be written.
 void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples);
 
 /// Parses a trajectory CSV. Throws InputError on a wrong header, a short row or a non-number.
 [[nodiscard]] std::vector<TrajectorySample> read_trajectory_csv(const std::string& path);
 [[nodiscard]] std::vector<TrajectorySample> parse_trajectory_csv(const std::string& text, const std::string& source);
-
-/// Writes text to path atomically (temporary file + rename). Throws InputError on failure.
-void write_file_atomically(const std::string& path, const std::string& text);
 
 }  // namespace flatnav

@@ -12,7 +12,11 @@
 
 namespace flatnav::io {
 
-/// The whole file as text; InputError when missing, unreadable, a directory, or empty.
+/// The largest input file flatnav reads (a 2000 x 2000 map is 4 MB): bounds time and memory.
+inline constexpr unsigned long long kMaxInputBytes = 128ull << 20;
+
+/// The whole file as text; InputError when missing, unreadable, not a regular file (a directory, a
+/// device, a FIFO), larger than kMaxInputBytes, or empty.
 std::string read_text_file(const std::string& path);
 
 /// Parses YAML text into a map node; InputError on a syntax error or a non-map document.

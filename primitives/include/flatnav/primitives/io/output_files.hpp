@@ -1,0 +1,56 @@
+#pragma once
+// Writing output files without ever losing data (an I/O edge of every command).
+//
+// The rules:
+// - Every output is checked before any work starts: its folder exists and is writable; it is not an
+//   existing device, FIFO, socket or directory (those are refused, never replaced or written
+//   through: `--out /dev/null` is bad input); it is not one of the command's inputs (the same file by
+//   device and inode, however it is spelt); no two outputs are the same path.
+// - A regular file is replaced atomically: the content goes to a unique temporary in the same folder
+//   (mkstemp), renamed over the path only when complete. A symlink to a regular file stays a symlink:
+//   its target is replaced.
+// - Temporaries are removed on every error, and on SIGINT or SIGTERM once the handlers are installed.
+
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace flatnav::io {
+
+/// An output a command will write: the option that names it (for messages) and its path.
+struct OutputPath {
+  std::string option;
+  std::string path;
+};
+
+/// The checks above, before any work. Throws InputError naming the output's option.
+void check_outputs(const std::vector<OutputPath>& outputs, const std::vector<std::string>& inputs);
+
+/// Fills a unique temporary next to `path` with `write` and renames it over `path`; InputError naming
+/// `path` on failure, with no temporary left behind.
+void write_atomically(const std::string& path, const std::function<void(std::FILE*)>& write);
+void write_file_atomically(const std::string& path, const std::string& text);
+
+/// Several files that belong together (one run's report): all are written to temporaries first and
+/// renamed into place only when every one is complete.
+class OutputSet {
+ public:
+  void add(const std::string& path, std::function<void(std::FILE*)> write);
+  void add_text(const std::string& path, std::string text);
+  /// Writes them all, or none (InputError, temporaries removed).
+  void commit();
+
+ private:
+  struct Entry {
+    std::string path;
+    std::function<void(std::FILE*)> write;
+  };
+  std::vector<Entry> entries_;
+};
+
+/// Installs SIGINT and SIGTERM handlers that remove the temporaries being written, then end the
+/// process as the signal would. Call once, from main.
+void remove_temporaries_on_signals();
+
+}  // namespace flatnav::io

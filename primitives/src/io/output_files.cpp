@@ -1,0 +1,195 @@
+#include "flatnav/primitives/io/output_files.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+
+#include "flatnav/primitives/io/input_error.hpp"
+
+namespace flatnav::io {
+namespace fs = std::filesystem;
+namespace {
+
+// The temporaries being written, for the signal handler. A signal handler can reach nothing but
+// static storage, so this is the one piece of process-wide state in flatnav: fixed slots, written
+// only outside the handler, read only inside it (async-signal-safe: unlink on plain char arrays).
+constexpr int kSlots = 16;
+constexpr std::size_t kPathBytes = 4096;
+char g_temporary_paths[kSlots][kPathBytes];
+volatile std::sig_atomic_t g_slot_used[kSlots];
+
+int register_temporary(const std::string& path) {
+  if (path.size() >= kPathBytes) return -1;
+  for (int i = 0; i < kSlots; ++i) {
+    if (g_slot_used[i]) continue;
+    std::memcpy(g_temporary_paths[i], path.c_str(), path.size() + 1);
+    g_slot_used[i] = 1;
+    return i;
+  }
+  return -1;  // more than kSlots at once: still removed on errors, not on a signal
+}
+
+void release_temporary(int slot) {
+  if (slot >= 0) g_slot_used[slot] = 0;
+}
+
+extern "C" void remove_temporaries_and_reraise(int signal) {
+  for (int i = 0; i < kSlots; ++i) {
+    if (g_slot_used[i]) ::unlink(g_temporary_paths[i]);
+  }
+  std::signal(signal, SIG_DFL);
+  std::raise(signal);
+}
+
+/// Where a write really goes: a symlink's target (the link stays), otherwise the path itself.
+fs::path write_target(const std::string& path) {
+  std::error_code ec;
+  const fs::path p(path);
+  if (fs::is_symlink(fs::symlink_status(p, ec))) {
+    const fs::path resolved = fs::weakly_canonical(p, ec);
+    if (!ec) return resolved;
+  }
+  return p;
+}
+
+fs::path folder_of(const fs::path& p) { return p.has_parent_path() ? p.parent_path() : fs::path("."); }
+
+/// A temporary file being filled: unique (mkstemp) in the target's folder, removed unless kept.
+class Temporary {
+ public:
+  explicit Temporary(const fs::path& target) {
+    std::string pattern = folder_of(target).string();
+    pattern.append("/.").append(target.filename().string()).append(".XXXXXX");
+    const int fd = ::mkstemp(pattern.data());
+    if (fd < 0) throw InputError(target.string(), std::string("cannot be written: ") + std::strerror(errno));
+    path_ = pattern;
+    slot_ = register_temporary(path_);
+    // mkstemp makes 0600; an output gets the usual permissions (0666 less the umask).
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::fchmod(fd, 0666 & ~mask);
+    file_ = ::fdopen(fd, "wb");
+    if (!file_) {
+      ::close(fd);
+      remove();
+      throw InputError(target.string(), "cannot be written");
+    }
+  }
+  Temporary(const Temporary&) = delete;
+  Temporary& operator=(const Temporary&) = delete;
+  ~Temporary() {
+    if (file_) std::fclose(file_);
+    remove();
+  }
+
+  std::FILE* file() { return file_; }
+
+  /// Closes it; false when anything failed to reach the disk.
+  bool close() {
+    const bool ok = std::fflush(file_) == 0 && !std::ferror(file_);
+    const bool closed = std::fclose(file_) == 0;
+    file_ = nullptr;
+    return ok && closed;
+  }
+
+  /// Renames it over the target; afterwards there is nothing left to remove.
+  bool rename_to(const fs::path& target) {
+    if (std::rename(path_.c_str(), target.c_str()) != 0) return false;
+    path_.clear();
+    release_temporary(slot_);
+    slot_ = -1;
+    return true;
+  }
+
+ private:
+  void remove() {
+    if (!path_.empty()) ::unlink(path_.c_str());
+    path_.clear();
+    release_temporary(slot_);
+    slot_ = -1;
+  }
+
+  std::string path_;
+  int slot_ = -1;
+  std::FILE* file_ = nullptr;
+};
+
+}  // namespace
+
+void check_outputs(const std::vector<OutputPath>& outputs, const std::vector<std::string>& inputs) {
+  std::vector<fs::path> seen;
+  for (const OutputPath& out : outputs) {
+    if (out.path.empty()) continue;
+    std::error_code ec;
+    const fs::path p(out.path);
+    const fs::file_status status = fs::status(p, ec);  // follows symlinks
+    if (fs::exists(status)) {
+      if (!fs::is_regular_file(status)) {
+        throw InputError(out.option, out.path + " exists and is not a regular file (a device, FIFO or folder): "
+                                                "flatnav replaces only regular files");
+      }
+      for (const std::string& in : inputs) {
+        if (!in.empty() && fs::equivalent(fs::path(in), p, ec)) {
+          throw InputError(out.option, out.path + " is the input " + in + ": writing it would destroy it");
+        }
+      }
+    }
+    const fs::path folder = folder_of(write_target(out.path));
+    if (!fs::is_directory(folder, ec)) throw InputError(out.option, out.path + ": its folder does not exist");
+    if (::access(folder.c_str(), W_OK) != 0) throw InputError(out.option, out.path + ": its folder is not writable");
+    const fs::path canonical = fs::weakly_canonical(fs::absolute(p), ec);
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+      if (seen[i] == canonical) throw InputError(out.option, out.path + " is also the output of another option");
+    }
+    seen.push_back(canonical);
+  }
+}
+
+void write_atomically(const std::string& path, const std::function<void(std::FILE*)>& write) {
+  const fs::path target = write_target(path);
+  Temporary temporary(target);
+  write(temporary.file());
+  if (!temporary.close()) throw InputError(path, "write failed (disk full?)");
+  if (!temporary.rename_to(target)) throw InputError(path, std::string("cannot be written: ") + std::strerror(errno));
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  write_atomically(path, [&](std::FILE* f) { std::fwrite(text.data(), 1, text.size(), f); });
+}
+
+void OutputSet::add(const std::string& path, std::function<void(std::FILE*)> write) {
+  entries_.push_back({path, std::move(write)});
+}
+
+void OutputSet::add_text(const std::string& path, std::string text) {
+  auto shared = std::make_shared<std::string>(std::move(text));
+  add(path, [shared](std::FILE* f) { std::fwrite(shared->data(), 1, shared->size(), f); });
+}
+
+void OutputSet::commit() {
+  std::vector<std::unique_ptr<Temporary>> temporaries;
+  std::vector<fs::path> targets;
+  for (const Entry& e : entries_) {
+    targets.push_back(write_target(e.path));
+    temporaries.push_back(std::make_unique<Temporary>(targets.back()));
+    e.write(temporaries.back()->file());
+    if (!temporaries.back()->close()) throw InputError(e.path, "write failed (disk full?)");
+  }
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    if (!temporaries[i]->rename_to(targets[i])) {
+      throw InputError(entries_[i].path, std::string("cannot be written: ") + std::strerror(errno));
+    }
+  }
+}
+
+void remove_temporaries_on_signals() {
+  std::signal(SIGINT, remove_temporaries_and_reraise);
+  std::signal(SIGTERM, remove_temporaries_and_reraise);
+}
+
+}  // namespace flatnav::io
