@@ -180,6 +180,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   files.commit();
   json.add("reached", trip.reached)
       .add("fell", trip.fell)
+      .add("diverged", trip.simulation.diverged)
       .add("collided", trip.collided)
       .add("replans", static_cast<long>(trip.replans.size()))
       .add("rejoined", rejoined)

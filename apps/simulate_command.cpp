@@ -119,8 +119,9 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   for (const std::string& push : options.pushes) {
     sim.pushes.push_back(parse_push(push));
     if (sim.pushes.back().t_s < plan.front().t_s || sim.pushes.back().t_s > end_s) {
-      throw InputError("--push", "at t = " + push.substr(0, push.find(',')) + " s is outside the simulation (" +
-                                     io::format_number(plan.front().t_s) + " to " + io::format_number(end_s) + " s)");
+      char span[96];
+      std::snprintf(span, sizeof span, " s is outside the simulation (%.6g to %.6g s)", plan.front().t_s, end_s);
+      throw InputError("--push", "at t = " + push.substr(0, push.find(',')) + span);
     }
   }
   require_sample_count("--trajectory", end_s - plan.front().t_s, 1.0 / robot.control_rate_hz);
@@ -177,12 +178,15 @@ int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& 
   const auto [vx, vy] = parse_pair(options.velocity, "--velocity");
   const auto [rx, ry] = options.lean_rate_deg.empty() ? std::pair{0.0, 0.0}
                                                        : parse_pair(options.lean_rate_deg, "--lean-rate-deg");
+  if (std::hypot(vx, vy) > 10.0 * robot.speed_limit_mps) {
+    throw InputError("--velocity", "is more than ten times the robot's speed limit: no stop to plan");
+  }
   const AxisState x{0.0, vx, lx * kDegToRad, rx * kDegToRad, 0.0}, y{0.0, vy, ly * kDegToRad, ry * kDegToRad, 0.0};
   const auto start = std::chrono::steady_clock::now();
   const StoppingTrajectory stop =
       stopping_trajectory(k, x, y, robot.lean_limit_rad, robot.emergency_lean_limit_rad, options.duration_s);
   const double solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-  if (stop.status == SolveStatus::kLeanLimitUnreachable) {
+  if (stop.status == SolveStatus::kLeanLimitUnreachable || (stop.status == SolveStatus::kIllConditioned && !options.duration_s)) {
     const bool leaning = std::hypot(x.lean_rad, y.lean_rad) > robot.emergency_lean_limit_rad;
     err << "flatnav recover: no solution: "
         << (leaning ? "the lean is already past the emergency lean limit"

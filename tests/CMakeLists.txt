@@ -88,3 +88,4 @@ flatnav_cli_test(test_bad_input_table apps/test_bad_input_table.cpp)
 # scripts/check-deps.sh on this build: passes as installed, names libboost_serialization.so without its package.
 add_test(NAME CheckDepsCatchesMissingPackage
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts/check_deps_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+flatnav_cli_test(test_output_files apps/test_output_files.cpp)

@@ -159,6 +159,7 @@ std::array<std::array<double, kNumCoefficients>, kNumCoefficients> crackle_hessi
 
 namespace {
 constexpr double kConditionTolerance = 1e-6;  // relative: a met condition is met to about double precision
+constexpr double kWellConditioned_s[2] = {0.01, 1000.0};  // outside, a failure may be the duration's
 }  // namespace
 
 SegmentSolution solve_segment(const FlatConstants& k, const AxisProblem& problem, double duration_s) {
@@ -201,12 +202,13 @@ SegmentSolution solve_segment(const FlatConstants& k, const AxisProblem& problem
   } else {
     status = solve_null_space<TransposedRows>(a, b, c);
   }
+  if (status == SolveStatus::kOk && !c.allFinite()) status = SolveStatus::kUnderdetermined;
   if (status != SolveStatus::kOk) {
-    result.status = status;
-    return result;
-  }
-  if (!c.allFinite()) {
-    result.status = SolveStatus::kUnderdetermined;
+    // Conditions that determine a segment of one second but not this one: the duration is to blame.
+    const bool extreme = duration_s < kWellConditioned_s[0] || duration_s > kWellConditioned_s[1];
+    const bool blame_duration = (status == SolveStatus::kUnderdetermined || status == SolveStatus::kInconsistent) && extreme &&
+                                solve_segment(k, problem, 1.0).status == SolveStatus::kOk;
+    result.status = blame_duration ? SolveStatus::kIllConditioned : status;
     return result;
   }
 

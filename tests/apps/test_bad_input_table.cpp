@@ -3,8 +3,10 @@
 // negative durations and resolutions, non-increasing keyframe times, zero lean limits, starts and
 // goals off the map or in obstacles, conflicting options. Each must exit 2 (1 for a well-formed
 // problem without a solution) with one line on stderr naming the file or option, write no output
-// file, and finish within a second.
+// file, and finish within a second; the cases that used to run away in memory stay under 200 MB.
 #include <gtest/gtest.h>
+
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -23,6 +25,7 @@ struct BadCase {
   std::string args;      ///< {dir}: the files below; {out}: the output that must not appear; {map}: the depot map
   int exit_code;
   std::string names;     ///< stderr must contain this (the file or the option)
+  bool memory = false;   ///< a case that used to run away in memory: its peak RSS must stay under 200 MB
 };
 
 std::string expand(std::string text, const std::string& key, const std::string& value) {
@@ -69,6 +72,28 @@ fs::path bad_files() {
     put("lattice_nan_speed.yaml", "speeds_mps: [0.0, .nan]\n");
     put("lattice_zero_lean.yaml", "lean_limit_deg: 0\n");
     put("library_malformed.yaml", "format: flatnav-primitives/1\nprimitives: [\n");
+    // The adversarial user's cases (issue: reliability).
+    const std::string rest = "v: [0, 0], lean: [0, 0], lean_rate: [0, 0], lean_accel: [0, 0]}\n";
+    put("too_short.yaml", "keyframes:\n  - {t: 0, x: [0, 0], " + rest + "  - {t: 0.0001, x: [1, 0], " + rest);
+    put("too_short_5.yaml", "keyframes:\n  - {t: 0, x: [0, 0], " + rest + "  - {t: 0.00001, x: [1, 0], " + rest);
+    put("tiny_lean_limit.yaml", "lean_limit_deg: 1e-9\nkeyframes:\n  - {t: 0, x: [0, 0], " + rest + "  - {t: 2, x: [1, 0], " + rest);
+    put("auto_far.yaml", "auto_time: true\nkeyframes:\n  - {t: 0, x: [0, 0], " + rest + "  - {x: [1000000, 0], " + rest);
+    put("auto_later_t.yaml", "auto_time: true\nkeyframes:\n  - {t: 0, x: [0, 0], " + rest + "  - {t: 3, x: [1, 0], " + rest);
+    const std::string upright = "lean: [0, 0], lean_rate: [0, 0], lean_accel: [0, 0]}\n";
+    put("fast_ends.yaml", "lean_limit_deg: 5\nkeyframes:\n  - {t: 0, x: [0, 0], v: [5, 0], " + upright + "  - {t: 3, x: [15, 0], v: [5, 0], " + upright);
+    put("duplicate_key.yaml", "lean_limit_deg: 5\nlean_limit_deg: 6\n" + kKeyframes);
+    put("robot_light.yaml", "body_mass_kg: 1e-6\n");
+    put("robot_fast_rate.yaml", "control_rate_hz: 1000000\n");
+    put("robot_limits_deg.yaml", "lean_limit_deg: 8\nemergency_lean_limit_deg: 6\n");
+    put("robot_nine_degrees.yaml", "lean_limit_deg: 9\nemergency_lean_limit_deg: 12\n");
+    put("map_image_dev_zero.yaml", "image: /dev/zero\nresolution: 0.05\norigin: [0, 0, 0]\n");
+    put("map_two_number_origin.yaml", "image: depot.pgm\nresolution: 0.05\norigin: [0, 0]\n");
+    put("map_negate_two.yaml", "image: depot.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 2\n");
+    put("tile.map", "type tile\nheight 2\nwidth 2\nmap\n..\n..\n");
+    fs::copy_file(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml", d / "depot.yaml", fs::copy_options::overwrite_existing);
+    fs::copy_file(FLATNAV_SOURCE_DIR "/config/maps/depot.pgm", d / "depot.pgm", fs::copy_options::overwrite_existing);
+    fs::copy_file(FLATNAV_SOURCE_DIR "/config/requests/rest_to_rest.yaml", d / "request.yaml", fs::copy_options::overwrite_existing);
+    flatnav("primitives --robot " + (d / "robot_nine_degrees.yaml").string() + " --out " + (d / "library_nine_degrees.yaml").string());
     return d;
   }();
   return dir;
@@ -145,6 +170,45 @@ std::vector<BadCase> table() {
       {"run_bad_push", "run --out-dir {out} --push 1,2", 2, "--push"},
       {"run_feedforward_cannot_replan", "run --out-dir {out} --controller feedforward", 2, "--controller"},
       {"run_bad_robot", "run --out-dir {out} --robot {dir}/robot_negative_mass.yaml", 2, "robot_negative_mass.yaml"},
+      // Outputs never destroy data (the node and input tests: tests/apps/test_output_files.cpp).
+      {"trajectory_out_is_a_device", "trajectory --request {src}/config/requests/rest_to_rest.yaml --out /dev/null --svg {out}", 2, "--out"},
+      {"trajectory_out_is_the_request", "trajectory --request {dir}/request.yaml --out {dir}/request.yaml --svg {out}", 2, "--out"},
+      {"plan_out_is_the_map_image", "plan --map {dir}/depot.yaml --start 2.5,2 --goal 25,7.3 --out {dir}/depot.pgm --svg {out}", 2, "--out"},
+      {"trajectory_svg_is_the_out", "trajectory --request {src}/config/requests/rest_to_rest.yaml --out {out} --svg {out}", 2, "--svg"},
+      {"trajectory_svg_folder_missing", "trajectory --request {src}/config/requests/rest_to_rest.yaml --out {out} --svg /missing-dir/x.svg", 2, "--svg"},
+      {"run_out_dir_is_a_file", "run --out-dir {dir}/empty.yaml", 2, "--out-dir"},
+      // Silently wrong results
+      {"trajectory_duration_too_short", req + "{dir}/too_short.yaml", 2, "too_short.yaml"},
+      {"trajectory_duration_far_too_short", req + "{dir}/too_short_5.yaml", 2, "ill-conditioned"},
+      {"recover_duration_too_short", "recover --out {out} --lean-deg 0,0 --velocity 0.5,0 --duration 1e-4", 2, "--duration"},
+      {"plan_library_for_another_robot", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --primitives {dir}/library_nine_degrees.yaml", 2, "library_nine_degrees.yaml"},
+      // Hangs and runaway memory
+      {"map_image_is_dev_zero", "map --svg {out} --map {dir}/map_image_dev_zero.yaml", 2, "/dev/zero", true},
+      {"trajectory_request_is_dev_zero", "trajectory --out {out} --request /dev/zero", 2, "/dev/zero", true},
+      {"map_is_dev_zero", "map --svg {out} --map /dev/zero", 2, "/dev/zero", true},
+      {"trajectory_tiny_lean_limit", req + "{dir}/tiny_lean_limit.yaml", 2, "--dt", true},
+      {"recover_long_duration", "recover --out {out} --lean-deg 0,0 --velocity 0.5,0 --duration 1e5", 2, "--duration", true},
+      {"trajectory_auto_time_far", req + "{dir}/auto_far.yaml", 2, "--dt", true},
+      {"trajectory_tiny_dt", req + "{src}/config/requests/rest_to_rest.yaml --dt 1e-7", 2, "--dt", true},
+      {"simulate_huge_delay", "simulate --out {out} --trajectory {good_csv} --control-delay-steps 100000000", 2, "--control-delay-steps", true},
+      {"simulate_huge_control_rate", "simulate --out {out} --trajectory {good_csv} --robot {dir}/robot_fast_rate.yaml", 2, "robot_fast_rate.yaml", true},
+      // Wrong answers: the message names the real cause
+      {"trajectory_robot_too_light", req + "{src}/config/requests/rest_to_rest.yaml --robot {dir}/robot_light.yaml", 2, "robot_light.yaml"},
+      {"recover_absurd_velocity", "recover --out {out} --lean-deg 0,0 --velocity 1e6,0", 2, "--velocity"},
+      {"trajectory_speed_limit_binds", req + "{dir}/fast_ends.yaml", 1, "speed limit"},
+      {"trajectory_limits_in_degrees", req + "{src}/config/requests/rest_to_rest.yaml --robot {dir}/robot_limits_deg.yaml", 2, "emergency_lean_limit_deg"},
+      // Accepted without a word before
+      {"trajectory_duplicate_key", req + "{dir}/duplicate_key.yaml", 2, "appears twice"},
+      {"trajectory_auto_time_later_t", req + "{dir}/auto_later_t.yaml", 2, "keyframes[1].t"},
+      {"simulate_push_before_start", "simulate --out {out} --trajectory {good_csv} --push -1,0.1,0", 2, "--push"},
+      {"simulate_push_after_end", "simulate --out {out} --trajectory {good_csv} --push 100,0.1,0", 2, "--push"},
+      {"run_push_before_start", "run --out-dir {out} --push -1,0.1,0", 2, "--push"},
+      {"map_resolution_with_yaml", "map --svg {out} --map {map} --resolution 0.1", 2, "--resolution"},
+      {"map_height_band_with_yaml", "map --svg {out} --map {map} --height-band 0,1", 2, "--height-band"},
+      {"map_origin_two_numbers", "map --svg {out} --map {dir}/map_two_number_origin.yaml", 2, "origin"},
+      {"map_negate_two", "map --svg {out} --map {dir}/map_negate_two.yaml", 2, "negate"},
+      {"map_moving_ai_not_octile", "map --svg {out} --map {dir}/tile.map", 2, "tile.map"},
+      {"misspelt_command", "plna --out {out}", 2, "plna"},
   };
 }
 
@@ -181,6 +245,11 @@ TEST_P(BadInputTable, ExitsWithOneLineNamingTheCauseAndWritesNothing) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_NE(r.err.find(c.names), std::string::npos) << "stderr should name '" << c.names << "': " << r.err;
   EXPECT_FALSE(fs::exists(out)) << "partial output " << out;
+  if (c.memory) {
+    rusage children{};
+    getrusage(RUSAGE_CHILDREN, &children);  // the largest child this test process waited for
+    EXPECT_LT(children.ru_maxrss / 1024.0, 200.0) << "peak resident MB of " << args;
+  }
   if (!sanitized()) {
     EXPECT_LT(seconds, 1.0) << args;
   }

@@ -47,6 +47,20 @@ void read_angle(const YAML::Node& root, const std::string& base, double RobotMod
   if (deg) model.*member = *deg * M_PI / 180.0;
 }
 
+/// The message with each lean-limit key spelt as the file spells it (a limit given in degrees is
+/// reported under its _deg key).
+std::string spelt_as_in_file(std::string message, const YAML::Node& root) {
+  for (const char* base : {"emergency_lean_limit", "lean_limit"}) {
+    const std::string rad = std::string(base) + "_rad", deg = std::string(base) + "_deg";
+    if (!root[deg].IsDefined()) continue;
+    for (std::size_t at = message.find(rad); at != std::string::npos; at = message.find(rad, at + deg.size())) {
+      const bool inside_longer = at >= 10 && message.compare(at - 10, 10, "emergency_") == 0 && std::string(base) == "lean_limit";
+      if (!inside_longer) message.replace(at, rad.size(), deg);
+    }
+  }
+  return message;
+}
+
 }  // namespace
 
 RobotModel parse_robot_yaml(const std::string& text, const std::string& source) {
@@ -72,15 +86,7 @@ RobotModel parse_robot_yaml(const std::string& text, const std::string& source) 
     read_angle(root, "lean_limit", &RobotModel::lean_limit_rad, model, source);
     read_angle(root, "emergency_lean_limit", &RobotModel::emergency_lean_limit_rad, model, source);
     if (std::string problem = model.validate(); !problem.empty()) {
-      // Name the key as the file spells it: a limit given in degrees is reported in degrees.
-      for (const char* base : {"emergency_lean_limit", "lean_limit"}) {
-        const std::string rad = std::string(base) + "_rad", deg = std::string(base) + "_deg";
-        if (problem.rfind(rad, 0) == 0 && root[deg].IsDefined()) {
-          problem = deg + problem.substr(rad.size());
-          break;
-        }
-      }
-      throw InputError(source, problem);
+      throw InputError(source, spelt_as_in_file(problem, root));
     }
     return model;
   });

@@ -1,0 +1,170 @@
+// Outputs never destroy data, through the real executable: nodes stay nodes, inputs stay intact,
+// concurrent writers never mix, an interrupted write leaves nothing, a run's report is one set, and
+// a simulation that diverges says so.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli_support.hpp"
+
+namespace flatnav {
+namespace {
+
+using namespace flatnav::cli_test;
+
+const std::string kRequests = FLATNAV_SOURCE_DIR "/config/requests/";
+
+/// Files in a folder whose name starts with '.' and holds the temporary marker of output_files.
+std::vector<std::string> temporaries_in(const fs::path& dir) {
+  std::vector<std::string> found;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() > 1 && name[0] == '.') found.push_back(name);
+  }
+  return found;
+}
+
+TEST(OutputFiles, AFifoOrADeviceIsRefusedAndStaysWhatItWas) {
+  const fs::path dir = work_dir() / "nodes";
+  fs::create_directories(dir);
+  const fs::path fifo = dir / "pipe.csv";
+  fs::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  for (const std::string& target : {fifo.string(), std::string("/dev/null")}) {
+    const CliRun r = flatnav("trajectory --request " + kRequests + "rest_to_rest.yaml --out " + target);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+  }
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  EXPECT_TRUE(temporaries_in(dir).empty());
+}
+
+TEST(OutputFiles, AnInputNamedAsTheOutputIsLeftIntact) {
+  const fs::path dir = work_dir() / "inputs";
+  fs::create_directories(dir);
+  for (const char* f : {"depot.yaml", "depot.pgm"}) {
+    fs::copy_file(fs::path(FLATNAV_SOURCE_DIR "/config/maps") / f, dir / f, fs::copy_options::overwrite_existing);
+  }
+  const std::string image_before = slurp(dir / "depot.pgm");
+  const CliRun r = flatnav("plan --map " + (dir / "depot.yaml").string() + " --start 2.5,2 --goal 10,2 --out " +
+                           (dir / "depot.pgm").string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(slurp(dir / "depot.pgm"), image_before);
+  // The same file by another name (a symlink) is the same input.
+  fs::remove(dir / "alias.yaml");
+  fs::create_symlink(dir / "depot.yaml", dir / "alias.yaml");
+  const std::string yaml_before = slurp(dir / "depot.yaml");
+  const CliRun linked = flatnav("map --map " + (dir / "depot.yaml").string() + " --svg " + (dir / "alias.yaml").string());
+  EXPECT_EQ(linked.exit_code, 2) << linked.err;
+  EXPECT_EQ(slurp(dir / "depot.yaml"), yaml_before);
+}
+
+TEST(OutputFiles, ASymlinkToARegularFileStaysALinkAndItsTargetIsReplaced) {
+  const fs::path dir = work_dir() / "links";
+  fs::create_directories(dir);
+  fs::remove(dir / "target.csv");
+  fs::remove(dir / "link.csv");
+  std::ofstream(dir / "target.csv") << "old\n";
+  fs::create_symlink(dir / "target.csv", dir / "link.csv");
+  const CliRun r = flatnav("trajectory --request " + kRequests + "rest_to_rest.yaml --out " + (dir / "link.csv").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(dir / "link.csv"));
+  EXPECT_EQ(slurp(dir / "target.csv").rfind("t,x,y", 0), 0u);
+}
+
+TEST(OutputFiles, TwentyPairsOfConcurrentWritersLeaveOneWholeFileEachTime) {
+  const fs::path dir = work_dir() / "race";
+  fs::create_directories(dir);
+  // What each writer writes alone.
+  const std::string requests[2] = {kRequests + "rest_to_rest.yaml", kRequests + "waypoints.yaml"};
+  std::string whole[2];
+  for (int i = 0; i < 2; ++i) {
+    const fs::path alone = dir / ("alone" + std::to_string(i) + ".csv");
+    ASSERT_EQ(flatnav("trajectory --request " + requests[i] + " --out " + alone.string()).exit_code, 0);
+    whole[i] = slurp(alone);
+  }
+  ASSERT_NE(whole[0], whole[1]);
+  const fs::path shared = dir / "shared.csv";
+  for (int pair = 0; pair < 20; ++pair) {
+    pid_t children[2];
+    for (int i = 0; i < 2; ++i) {
+      children[i] = ::fork();
+      ASSERT_GE(children[i], 0);
+      if (children[i] == 0) {
+        ::freopen("/dev/null", "w", stdout);
+        ::execl(FLATNAV_EXE, FLATNAV_EXE, "trajectory", "--request", requests[i].c_str(), "--out", shared.c_str(),
+                static_cast<char*>(nullptr));
+        ::_exit(127);
+      }
+    }
+    for (pid_t child : children) {
+      int status = 0;
+      ::waitpid(child, &status, 0);
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "pair " << pair;
+    }
+    const std::string result = slurp(shared);
+    EXPECT_TRUE(result == whole[0] || result == whole[1]) << "pair " << pair << ": a mixed or partial file";
+  }
+  EXPECT_TRUE(temporaries_in(dir).empty());
+}
+
+TEST(OutputFiles, AnInterruptedWriteLeavesNoTemporary) {
+  const fs::path dir = work_dir() / "interrupted";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path out = dir / "big.csv";
+  // Near the sample limit, so that the write takes long enough to be interrupted.
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::execl(FLATNAV_EXE, FLATNAV_EXE, "trajectory", "--request", (kRequests + "rest_to_rest.yaml").c_str(), "--out",
+            out.c_str(), "--dt", "0.0000036", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  ::kill(child, SIGINT);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  EXPECT_TRUE(temporaries_in(dir).empty());
+  if (WIFSIGNALED(status)) {
+    EXPECT_EQ(WTERMSIG(status), SIGINT);
+    EXPECT_FALSE(fs::exists(out));  // nothing half written
+  } else {
+    EXPECT_EQ(WEXITSTATUS(status), 0);  // it finished first: then the file is whole
+    EXPECT_EQ(slurp(out).back(), '\n');
+  }
+}
+
+TEST(OutputFiles, ARunWithoutAPlanLeavesNoEarlierReportBehind) {
+  const fs::path dir = work_dir() / "report";
+  fs::remove_all(dir);
+  const std::string map = " --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml --out-dir " + dir.string();
+  ASSERT_EQ(flatnav("run --start 3,12 --goal 6,12" + map).exit_code, 0);
+  ASSERT_TRUE(fs::exists(dir / "run.svg"));
+  const CliRun blocked = flatnav("run --start 3,12 --goal 7.6,4.0" + map);
+  EXPECT_EQ(blocked.exit_code, 1) << blocked.err;
+  for (const char* f : {"plan.csv", "simulation.csv", "run.svg"}) EXPECT_FALSE(fs::exists(dir / f)) << f;
+}
+
+TEST(OutputFiles, ASimulationThatDivergesIsAFallAndExitsOne) {
+  const fs::path dir = work_dir() / "diverge";
+  fs::create_directories(dir);
+  const fs::path plan = dir / "plan.csv";
+  ASSERT_EQ(flatnav("trajectory --request " + kRequests + "rest_to_rest.yaml --out " + plan.string()).exit_code, 0);
+  const CliRun r = flatnav("simulate --trajectory " + plan.string() + " --out " + (dir / "log.csv").string() +
+                           " --push 1,1e10,0");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.out.find("\"diverged\": true"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"fell\": true"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(dir / "log.csv").find("nan"), std::string::npos);  // the log ends before the state does
+}
+
+}  // namespace
+}  // namespace flatnav
