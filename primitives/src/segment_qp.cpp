@@ -11,6 +11,8 @@ constexpr int kN = kNumCoefficients;
 constexpr double kRankThreshold = 1e-9;
 // Allowed violation of a (row-normalized) dependent condition before it is a contradiction.
 constexpr double kConsistencyTolerance = 1e-8;
+constexpr double kConditionTolerance = 1e-6;  // relative: a met condition is met to about double precision
+constexpr double kWellConditioned_s[2] = {0.01, 1000.0};  // durations where the fast path needs no check
 
 using ConditionRows = Eigen::Matrix<double, Eigen::Dynamic, kN, Eigen::RowMajor, kMaxConditions, kN>;
 using ConditionValues = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxConditions, 1>;
@@ -133,6 +135,119 @@ bool solve_square(const ConditionRows& a, const ConditionValues& b, CoefficientV
   return c.allFinite();
 }
 
+// ---- The fast path: precomputed solve operators per pattern of fixed end-jet components.
+//
+// On unit time a nonic is the Hermite interpolant of its scaled end jets w = (S^(j)(0) T^j,
+// S^(j)(T) T^j), j = 0..4, and its crackle is T^-9 w' G w with G = Hinv' H Hinv independent of T.
+// When the conditions fix whole jet components, the optimum over the free ones is therefore one
+// linear map per pattern of fixed components, w = P w_fixed, the same for every duration: a solve
+// is one 10 x 10 product, and time scaling stays exact (the T^j are applied to the values).
+
+using Mat10 = Eigen::Matrix<double, kN, kN>;
+
+struct PatternOperators {
+  std::array<Mat10, 1 << kN> to_coefficients;  // per mask of fixed components: c = op * (w, free ones ignored)
+  std::array<bool, 1 << kN> valid{};           // false: the free part is not pinned down (the KKT path decides)
+};
+
+PatternOperators build_pattern_operators() {
+  // Built in long double, so that the stored double operators are correct to the last digit.
+  using MatL = Eigen::Matrix<long double, kN, kN>;
+  using DynL = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  PatternOperators ops;
+  MatL interpolation;
+  for (int j = 0; j < 5; ++j) {
+    for (int i = 0; i < kN; ++i) {
+      interpolation(j, i) = i == j ? falling_factorial(i, j) : 0.0;  // S^(j)(0) on unit time
+      interpolation(5 + j, i) = falling_factorial(i, j);             // S^(j)(1)
+    }
+  }
+  const MatL hermite_inverse = interpolation.fullPivLu().inverse();
+  MatL h;
+  for (int i = 0; i < kN; ++i)
+    for (int j = 0; j < kN; ++j) h(i, j) = kHessian[i][j];
+  const MatL g = hermite_inverse.transpose() * h * hermite_inverse;
+  for (int mask = 0; mask < (1 << kN); ++mask) {
+    int free_index[kN], nf = 0;
+    for (int i = 0; i < kN; ++i) {
+      if (!(mask & (1 << i))) free_index[nf++] = i;
+    }
+    MatL p = MatL::Zero();  // w = p * w_fixed
+    for (int i = 0; i < kN; ++i) {
+      if (mask & (1 << i)) p(i, i) = 1.0;
+    }
+    if (nf > 0) {
+      DynL gff(nf, nf), gfd = DynL::Zero(nf, kN);
+      for (int a = 0; a < nf; ++a) {
+        for (int b = 0; b < nf; ++b) gff(a, b) = g(free_index[a], free_index[b]);
+        for (int d = 0; d < kN; ++d) {
+          if (mask & (1 << d)) gfd(a, d) = g(free_index[a], d);
+        }
+      }
+      // Positive definite, comfortably: G vanishes on degree <= 4, so a free part containing such a
+      // polynomial is not, and that problem is underdetermined.
+      const Eigen::LDLT<DynL> ldlt(gff);
+      if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
+          ldlt.vectorD().minCoeff() < 1e-9L * g.diagonal().maxCoeff()) {
+        continue;
+      }
+      const DynL free_part = -ldlt.solve(gfd);
+      for (int a = 0; a < nf; ++a) p.row(free_index[a]) = free_part.row(a);
+    }
+    ops.to_coefficients[mask] = (hermite_inverse * p).cast<double>();
+    ops.valid[mask] = true;
+  }
+  return ops;
+}
+
+const PatternOperators& pattern_operators() {
+  static const PatternOperators ops = build_pattern_operators();  // immutable tables, built once
+  return ops;
+}
+
+/// Turns the conditions into fixed jet components when they allow it: named quantities at s = 0 or
+/// 1, each end's lean fixed wherever its position is (x = a S + b S'') and its lean rate wherever its
+/// velocity is. False sends the problem to the general KKT solve.
+bool fixed_end_jets(const FlatConstants& k, const AxisProblem& problem, double duration_s, int& mask, double* w) {
+  double value[2][6] = {};
+  int seen[2] = {0, 0};
+  for (const Condition& c : problem) {
+    if (c.general || !(c.s == 0.0 || c.s == 1.0) ||
+        static_cast<int>(c.quantity) > static_cast<int>(Quantity::kFlatOutput)) {
+      return false;
+    }
+    const int end = c.s == 1.0 ? 1 : 0, q = static_cast<int>(c.quantity);
+    if (seen[end] & (1 << q)) return false;  // repeated: the KKT path checks consistency
+    seen[end] |= 1 << q;
+    value[end][q] = c.value;
+  }
+  const double g = k.gravity_mps2, a = k.radius_m / k.lambda1, b = a * (k.lambda1 - k.lambda2) / g;
+  constexpr int kX = 1 << 0, kV = 1 << 1, kLean = 1 << 2, kRate = 1 << 3, kAccel = 1 << 4, kS = 1 << 5;
+  mask = 0;
+  for (int end = 0; end < 2; ++end) {
+    const int f = seen[end];
+    double jet[5] = {};
+    int fixed = 0;
+    if (f & kLean) jet[2] = g * value[end][2], fixed |= 1 << 2;
+    if (f & kRate) jet[3] = g * value[end][3], fixed |= 1 << 3;
+    if (f & kAccel) jet[4] = g * value[end][4], fixed |= 1 << 4;
+    if ((f & kX) && (f & kS)) return false;
+    if (f & kX) {
+      if (!(f & kLean)) return false;
+      jet[0] = (value[end][0] - b * jet[2]) / a, fixed |= 1 << 0;
+    }
+    if (f & kS) jet[0] = value[end][5], fixed |= 1 << 0;
+    if (f & kV) {
+      if (!(f & kRate)) return false;
+      jet[1] = (value[end][1] - b * jet[3]) / a, fixed |= 1 << 1;
+    }
+    double power = 1.0;
+    for (int j = 0; j < 5; ++j, power *= duration_s) w[5 * end + j] = jet[j] * power;
+    mask |= fixed << (5 * end);
+  }
+  return true;
+}
+
 }  // namespace
 
 bool AxisProblem::add(const Condition& condition) {
@@ -157,15 +272,31 @@ double AxisProblem::value_of(Quantity quantity, double s) const {
 
 std::array<std::array<double, kNumCoefficients>, kNumCoefficients> crackle_hessian() { return kHessian; }
 
-namespace {
-constexpr double kConditionTolerance = 1e-6;  // relative: a met condition is met to about double precision
-constexpr double kWellConditioned_s[2] = {0.01, 1000.0};  // outside, a failure may be the duration's
-}  // namespace
-
 SegmentSolution solve_segment(const FlatConstants& k, const AxisProblem& problem, double duration_s) {
   SegmentSolution result;
   if (!std::isfinite(duration_s) || duration_s <= 0.0) return result;  // kInvalidInput
   const int m = problem.size();
+  for (int i = 0; i < m; ++i) {
+    if (!valid_condition(problem[i])) return result;
+  }
+  // The precomputed operator of the pattern, where one applies and the duration keeps it well conditioned.
+  int mask = 0;
+  double w[kN];
+  const bool moderate = duration_s >= kWellConditioned_s[0] && duration_s <= kWellConditioned_s[1];
+  if (moderate && fixed_end_jets(k, problem, duration_s, mask, w) && pattern_operators().valid[mask]) {
+    const Mat10& op = pattern_operators().to_coefficients[mask];
+    for (int i = 0; i < kN; ++i) {
+      double c = 0.0;
+      for (int j = 0; j < kN; ++j) {
+        if (mask & (1 << j)) c += op(i, j) * w[j];
+      }
+      result.segment.coefficients[i] = c;
+    }
+    result.segment.duration_s = duration_s;
+    result.cost = result.segment.crackle_cost();
+    result.status = SolveStatus::kOk;
+    return result;
+  }
 
   // Normalized rows: each condition scaled so its largest coefficient is 1.
   ConditionRows a(m, kN);

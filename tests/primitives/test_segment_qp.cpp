@@ -240,5 +240,63 @@ TEST(SegmentQp, SolutionMatchesAnIndependentDenseKkt) {
   for (int i = 0; i < 10; ++i) EXPECT_NEAR(sol.segment.coefficients[i], dense(i), 1e-8 * (1 + std::abs(dense(i))));
 }
 
+/// The minimum-crackle coefficients of a problem by a dense KKT solve in long double: the reference.
+Eigen::Matrix<long double, 10, 1> long_double_kkt(const FlatConstants& k, const AxisProblem& p, double duration) {
+  using MatL = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  const int m = p.size();
+  MatL kkt = MatL::Zero(10 + m, 10 + m);
+  const auto h = crackle_hessian();
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) kkt(i, j) = 2.0L * h[i][j] / h[9][9];
+  Eigen::Matrix<long double, Eigen::Dynamic, 1> rhs = Eigen::Matrix<long double, Eigen::Dynamic, 1>::Zero(10 + m);
+  for (int r = 0; r < m; ++r) {
+    // The row in long double too: sum_j w_j T^-j d^j/ds^j s^i at s = 0 or 1.
+    const FlatJet w = p[r].general ? p[r].weights : jet_weights(k, p[r].quantity);
+    for (int i = 0; i < 10; ++i) {
+      long double value = 0.0L, time_scale = 1.0L;
+      for (int j = 0; j < 5 && j <= i; ++j, time_scale /= duration) {
+        const long double monomial = p[r].s == 0.0 ? (i == j ? falling_factorial(i, j) : 0.0) : falling_factorial(i, j);
+        value += w[j] * time_scale * monomial;
+      }
+      kkt(10 + r, i) = kkt(i, 10 + r) = value;
+    }
+    rhs(10 + r) = p[r].value;
+  }
+  const Eigen::Matrix<long double, Eigen::Dynamic, 1> x = kkt.fullPivLu().solve(rhs);
+  return x.head<10>();
+}
+
+TEST(SegmentQp, PrecomputedOperatorsAgreeWithALongDoubleReferenceToTwelveDigits) {
+  const FlatConstants k = cmu();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Quantity kAll[5] = {Quantity::kPosition, Quantity::kVelocity, Quantity::kLean, Quantity::kLeanRate,
+                            Quantity::kLeanAccel};
+  // All ten; end position free; the recovery pattern (end at rest and upright, anywhere).
+  for (int end_free_mask : {0, 1}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      AxisProblem p;
+      const double duration = 0.5 + 2.0 * (u(rng) + 1.0);
+      for (int end = 0; end < 2; ++end) {
+        for (int q = 0; q < 5; ++q) {
+          if (end == 1 && (end_free_mask & (1 << q))) continue;
+          const bool recovery_end = end == 1 && trial % 2 == 1 && q > 0;  // at rest and upright
+          const double value = recovery_end ? 0.0 : q == 0 ? 3.0 * u(rng) : q == 1 ? 0.8 * u(rng) : 0.05 * u(rng);
+          p.add(end == 0 ? at_start(kAll[q], value) : at_end(kAll[q], value));
+        }
+      }
+      const SegmentSolution fast = solve_segment(k, p, duration);
+      ASSERT_EQ(fast.status, SolveStatus::kOk);
+      const auto reference = long_double_kkt(k, p, duration);
+      long double scale = 0.0L;
+      for (int i = 0; i < 10; ++i) scale = std::max(scale, std::abs(reference(i)));
+      for (int i = 0; i < 10; ++i) {
+        EXPECT_NEAR(fast.segment.coefficients[i], double(reference(i)), double(1e-12L * scale))
+            << "pattern " << end_free_mask << " trial " << trial << " c" << i;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace flatnav
