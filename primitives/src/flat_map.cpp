@@ -38,9 +38,10 @@ FlatJet to_flat(const FlatConstants& k, const AxisState& s) {
 }
 
 AxisState from_flat(const FlatConstants& k, const FlatJet& jet) {
-  return {evaluate(k, Quantity::kPosition, jet), evaluate(k, Quantity::kVelocity, jet),
-          evaluate(k, Quantity::kLean, jet), evaluate(k, Quantity::kLeanRate, jet),
-          evaluate(k, Quantity::kLeanAccel, jet)};
+  // The weights of jet_weights() written out: this runs every control step of every simulation.
+  const double inv_g = 1.0 / k.gravity_mps2, to_x = k.radius_m / k.lambda1, coupling = (k.lambda1 - k.lambda2) * inv_g;
+  return {to_x * (jet[0] + coupling * jet[2]), to_x * (jet[1] + coupling * jet[3]), jet[2] * inv_g, jet[3] * inv_g,
+          jet[4] * inv_g};
 }
 
 double ball_angle_rad(const FlatConstants& k, const FlatJet& jet) { return evaluate(k, Quantity::kBallAngle, jet); }

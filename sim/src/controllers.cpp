@@ -78,7 +78,7 @@ std::array<double, 2> Controller::update(const Measured& measured, const std::ar
       lean_command[axis] += gains_.position_p * to_position * (want[0] - have[0]) +
                             gains_.velocity_p * to_position * (want[1] - have[1]);
     }
-    const double combined = std::hypot(lean_command[0], lean_command[1]);
+    const double combined = std::sqrt(lean_command[0] * lean_command[0] + lean_command[1] * lean_command[1]);
     if (combined > lean_command_limit_rad) {
       for (double& l : lean_command) l *= lean_command_limit_rad / combined;
     }

@@ -1,9 +1,39 @@
 #include "flatnav/sim/dynamics.hpp"
 
 #include <algorithm>
+#include <Eigen/Core>
+#include <array>
 #include <cmath>
 
 namespace flatnav {
+namespace {
+
+/// sin and cos of a lean: Taylor series to the 17th / 16th power, correct to double precision for
+/// |phi| <= 0.8 rad (the robot has fallen at 0.35), several times cheaper than the library call that
+/// the RK4 stages would otherwise make 32 times a control step; the library beyond.
+void lean_sin_cos(double phi, double& sn, double& cs) {
+  if (std::abs(phi) > 0.8) {
+    sn = std::sin(phi), cs = std::cos(phi);
+    return;
+  }
+  // Horner on p2 with the series' ratios: sin = phi (1 - p2/(2 3) (1 - p2/(4 5) (...))).
+  static constexpr auto kSin = [] {
+    std::array<double, 8> r{};
+    for (int n = 1; n <= 8; ++n) r[n - 1] = 1.0 / ((2.0 * n) * (2.0 * n + 1.0));
+    return r;
+  }();
+  static constexpr auto kCos = [] {
+    std::array<double, 8> r{};
+    for (int n = 1; n <= 8; ++n) r[n - 1] = 1.0 / ((2.0 * n - 1.0) * (2.0 * n));
+    return r;
+  }();
+  const double p2 = phi * phi;
+  double s = 1.0, c = 1.0;
+  for (int n = 7; n >= 0; --n) s = 1.0 - p2 * kSin[n] * s, c = 1.0 - p2 * kCos[n] * c;
+  sn = phi * s, cs = c;
+}
+
+}  // namespace
 
 Plant::Plant(const RobotModel& robot, const PlantOptions& plant_options)
     : constants(flat_constants(robot)),
@@ -12,10 +42,46 @@ Plant::Plant(const RobotModel& robot, const PlantOptions& plant_options)
       max_torque_nm(robot.max_torque_nm),
       options(plant_options) {}
 
+namespace {
+
+/// Both axes side by side: each quantity a pair (x, y), so that every operation of the model,
+/// division and square root included, runs on both axes at once (two-lane SIMD).
+using Pair = Eigen::Array2d;
+
+struct AxisPair {
+  Pair theta, phi, theta_rate, phi_rate;
+};
+
+void pair_sin_cos(const Pair& phi, Pair& sn, Pair& cs) {
+  if ((phi.abs() > 0.8).any()) {
+    sn = phi.sin(), cs = phi.cos();
+    return;
+  }
+  static constexpr auto kSin = [] {
+    std::array<double, 8> r{};
+    for (int n = 1; n <= 8; ++n) r[n - 1] = 1.0 / ((2.0 * n) * (2.0 * n + 1.0));
+    return r;
+  }();
+  static constexpr auto kCos = [] {
+    std::array<double, 8> r{};
+    for (int n = 1; n <= 8; ++n) r[n - 1] = 1.0 / ((2.0 * n - 1.0) * (2.0 * n));
+    return r;
+  }();
+  // Upright enough to stand (below 0.35 rad, where the robot has fallen) the series converges to
+  // double precision two terms sooner.
+  const int terms = (phi.abs() > 0.35).any() ? 8 : 6;
+  const Pair p2 = phi * phi;
+  Pair s = Pair::Ones(), c = Pair::Ones();
+  for (int n = terms - 1; n >= 0; --n) s = 1.0 - p2 * kSin[n] * s, c = 1.0 - p2 * kCos[n] * c;
+  sn = phi * s, cs = c;
+}
+
+}  // namespace
+
 std::array<double, 2> Plant::accelerations(const PlantAxis& s, double tau_nm) const {
   const FlatConstants& k = constants;
-  const double c = options.linearized ? 1.0 : std::cos(s.phi_rad);
-  const double sn = options.linearized ? s.phi_rad : std::sin(s.phi_rad);
+  double sn = s.phi_rad, c = 1.0;
+  if (!options.linearized) lean_sin_cos(s.phi_rad, sn, c);
   const double centripetal = options.linearized ? 0.0 : k.beta * sn * s.phi_rate_radps * s.phi_rate_radps;
   double friction = 0.0;
   if (options.friction) {
@@ -30,27 +96,41 @@ std::array<double, 2> Plant::accelerations(const PlantAxis& s, double tau_nm) co
 }
 
 void Plant::step(PlantState& state, const std::array<double, 2>& torques_nm, double dt) const {
+  const FlatConstants& k = constants;
+  const Pair tau(std::clamp(torques_nm[0], -max_torque_nm, max_torque_nm),
+                 std::clamp(torques_nm[1], -max_torque_nm, max_torque_nm));
+  const double eps2 = options.coulomb_smoothing_radps * options.coulomb_smoothing_radps;
+  const double gravity = k.beta * k.gravity_mps2 / k.radius_m, alpha_gamma = k.alpha + k.gamma, two_beta = 2.0 * k.beta;
+  // The same model as accelerations() above, for both axes at once.
+  auto derivative = [&](const AxisPair& p) {
+    Pair sn = p.phi, c = Pair::Ones(), centripetal = Pair::Zero(), friction = Pair::Zero();
+    if (!options.linearized) {
+      pair_sin_cos(p.phi, sn, c);
+      centripetal = k.beta * sn * p.phi_rate * p.phi_rate;
+    }
+    if (options.friction) {
+      friction = viscous_friction_nms * p.theta_rate + coulomb_friction_nm * p.theta_rate / (p.theta_rate.square() + eps2).sqrt();
+    }
+    const Pair m12 = k.alpha + k.beta * c, m22 = alpha_gamma + two_beta * c;
+    const Pair f1 = tau - friction + centripetal, f2 = centripetal + gravity * sn;
+    const Pair inverse_det = 1.0 / (k.alpha * m22 - m12 * m12);
+    return AxisPair{p.theta_rate, p.phi_rate, (m22 * f1 - m12 * f2) * inverse_det, (k.alpha * f2 - m12 * f1) * inverse_det};
+  };
+  auto add = [](const AxisPair& p, const AxisPair& d, double h) {
+    return AxisPair{p.theta + h * d.theta, p.phi + h * d.phi, p.theta_rate + h * d.theta_rate, p.phi_rate + h * d.phi_rate};
+  };
+  AxisPair s{Pair(state[0].theta_rad, state[1].theta_rad), Pair(state[0].phi_rad, state[1].phi_rad),
+             Pair(state[0].theta_rate_radps, state[1].theta_rate_radps), Pair(state[0].phi_rate_radps, state[1].phi_rate_radps)};
+  const AxisPair k1 = derivative(s);
+  const AxisPair k2 = derivative(add(s, k1, dt / 2));
+  const AxisPair k3 = derivative(add(s, k2, dt / 2));
+  const AxisPair k4 = derivative(add(s, k3, dt));
+  s.theta += dt / 6 * (k1.theta + 2 * k2.theta + 2 * k3.theta + k4.theta);
+  s.phi += dt / 6 * (k1.phi + 2 * k2.phi + 2 * k3.phi + k4.phi);
+  s.theta_rate += dt / 6 * (k1.theta_rate + 2 * k2.theta_rate + 2 * k3.theta_rate + k4.theta_rate);
+  s.phi_rate += dt / 6 * (k1.phi_rate + 2 * k2.phi_rate + 2 * k3.phi_rate + k4.phi_rate);
   for (int axis = 0; axis < 2; ++axis) {
-    const double tau = std::clamp(torques_nm[axis], -max_torque_nm, max_torque_nm);
-    PlantAxis& s = state[axis];
-    auto derivative = [&](const PlantAxis& p) {
-      const auto acc = accelerations(p, tau);
-      return PlantAxis{p.theta_rate_radps, p.phi_rate_radps, acc[0], acc[1]};
-    };
-    auto add = [](const PlantAxis& p, const PlantAxis& d, double h) {
-      return PlantAxis{p.theta_rad + h * d.theta_rad, p.phi_rad + h * d.phi_rad,
-                       p.theta_rate_radps + h * d.theta_rate_radps, p.phi_rate_radps + h * d.phi_rate_radps};
-    };
-    const PlantAxis k1 = derivative(s);
-    const PlantAxis k2 = derivative(add(s, k1, dt / 2));
-    const PlantAxis k3 = derivative(add(s, k2, dt / 2));
-    const PlantAxis k4 = derivative(add(s, k3, dt));
-    s.theta_rad += dt / 6 * (k1.theta_rad + 2 * k2.theta_rad + 2 * k3.theta_rad + k4.theta_rad);
-    s.phi_rad += dt / 6 * (k1.phi_rad + 2 * k2.phi_rad + 2 * k3.phi_rad + k4.phi_rad);
-    s.theta_rate_radps +=
-        dt / 6 * (k1.theta_rate_radps + 2 * k2.theta_rate_radps + 2 * k3.theta_rate_radps + k4.theta_rate_radps);
-    s.phi_rate_radps +=
-        dt / 6 * (k1.phi_rate_radps + 2 * k2.phi_rate_radps + 2 * k3.phi_rate_radps + k4.phi_rate_radps);
+    state[axis] = {s.theta(axis), s.phi(axis), s.theta_rate(axis), s.phi_rate(axis)};
   }
 }
 

@@ -95,10 +95,16 @@ void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_l
     result_.fell = result_.diverged = true;
     return;
   }
-  result_.log.push_back({t_s_, x, y, ref[0].x_m, ref[1].x_m, torque[0], torque[1], recovering});
-  const double lean = std::hypot(x.lean_rad, y.lean_rad);
+  if (options_.record_log || result_.log.empty()) {
+    result_.log.push_back({t_s_, x, y, ref[0].x_m, ref[1].x_m, torque[0], torque[1], recovering});
+  } else {
+    result_.log.back() = {t_s_, x, y, ref[0].x_m, ref[1].x_m, torque[0], torque[1], recovering};  // the latest only
+  }
+  // sqrt, not hypot, in the per-step bookkeeping: the values are far from overflow.
+  const double lean = std::sqrt(x.lean_rad * x.lean_rad + y.lean_rad * y.lean_rad);
   result_.max_lean_rad = std::max(result_.max_lean_rad, lean);
-  result_.max_tracking_error_m = std::max(result_.max_tracking_error_m, std::hypot(x.x_m - ref[0].x_m, y.x_m - ref[1].x_m));
+  const double ex = x.x_m - ref[0].x_m, ey = y.x_m - ref[1].x_m;
+  result_.max_tracking_error_m = std::max(result_.max_tracking_error_m, std::sqrt(ex * ex + ey * ey));
   result_.max_torque_nm = std::max({result_.max_torque_nm, std::abs(torque[0]), std::abs(torque[1])});
   if (lean > options_.fall_lean_rad) {
     result_.fell = true;
@@ -112,6 +118,9 @@ void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_l
 
 SimulationResult simulate(const RobotModel& robot, const Reference& reference, const SimulationOptions& options) {
   Simulation sim(robot, initial_state(reference, options), reference.start_time_s(), options);
+  // The whole log at once: growing it step by step costs more than the physics.
+  if (options.record_log) sim.reserve_log(static_cast<std::size_t>((reference.end_time_s() - reference.start_time_s() + options.settle_s) *
+                                           robot.control_rate_hz) + 2);
   const FlatConstants& k = sim.constants();
   ActiveReference active{&reference, std::nullopt};
   std::vector<double> recovery_solve_us;

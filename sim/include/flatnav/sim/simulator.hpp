@@ -35,6 +35,7 @@ struct SimulationOptions {
   double fall_lean_rad = 0.349;                   ///< 20 degrees: fallen.
   double imu_noise_rad = 0.0;                     ///< Std dev on the measured lean (and /dt-scaled rate); 0: off.
   int control_delay_steps = 0;                    ///< Torque applied this many control periods late.
+  bool record_log = true;                         ///< Keep the log (false: only the summary, as benchmarks time it).
   unsigned seed = 1;
   PlantOptions plant;
 };
@@ -76,6 +77,8 @@ class Simulation {
   [[nodiscard]] bool fell() const { return result_.fell; }
   [[nodiscard]] const SimulationResult& result() const { return result_; }
   [[nodiscard]] const FlatConstants& constants() const { return plant_.constants; }
+  /// Room for this many log rows (one per control period), so that stepping never reallocates.
+  void reserve_log(std::size_t rows) { result_.log.reserve(rows); }
 
   /// One control period tracking `reference` (its state at time_s()); `lean_command_limit_rad` bounds
   /// the lean the cascaded outer loop may ask for; `recovering` is logged. No-op once fallen.
