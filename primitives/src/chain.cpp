@@ -264,7 +264,9 @@ class ReducedFactor {
              std::span<const SegmentBlocks> blocks, std::vector<Vec5>& jets) const {
     const std::size_t n = axis.mask.size();
     // The cost's gradient at u = particular, A p, per keyframe; the free part solves K z = -N' A p.
-    std::vector<Vec5> z(n);
+    // `jets` holds z until the end (the workspace keeps its size between calls: no allocation).
+    std::vector<Vec5>& z = jets;
+    z.resize(n);
     for (std::size_t j = 0; j < n; ++j) {
       Vec5 g = Vec5::Zero();
       if (j > 0) g += blocks[j - 1].a11 * axis.particular[j] + blocks[j - 1].a01.transpose() * axis.particular[j - 1];
@@ -272,7 +274,6 @@ class ReducedFactor {
       z[j] = -g;
     }
     solve_reduced(patterns, axis, z);
-    jets.resize(n);
     for (std::size_t j = 0; j < n; ++j) jets[j] = axis.particular[j] + free_part(patterns[axis.mask[j]], z[j]);
   }
 
@@ -334,11 +335,20 @@ bool meets_keyframes(const FlatConstants& k, std::span<const Keyframe> keyframes
   for (std::size_t j = 0; j < keyframes.size(); ++j) {
     const bool last = j == chain.segments.size();
     const PlanarSegment& seg = chain.segments[last ? j - 1 : j];
-    const double t = last ? seg.duration_s() : 0.0;
     for (int axis = 0; axis < 2; ++axis) {
       const KeyframeAxis& a = keyframes[j].axes[axis];
       const std::optional<double>* fields[kJet] = {&a.x_m, &a.v_mps, &a.lean_rad, &a.lean_rate_radps, &a.lean_accel_radps2};
-      const FlatJet jet = (axis == 0 ? seg.x : seg.y).jet(t);
+      const Segment& axis_segment = axis == 0 ? seg.x : seg.y;
+      // A segment's start jet is its first five coefficients: S^(k)(0) = k! c_k / T^k.
+      FlatJet jet{};
+      if (last) {
+        jet = axis_segment.jet(axis_segment.duration_s);
+      } else {
+        double inverse_power = 1.0;
+        for (int q = 0; q < kJet; ++q, inverse_power /= axis_segment.duration_s) {
+          jet[q] = kFalling[q][q] * axis_segment.coefficients[q] * inverse_power;
+        }
+      }
       for (int qi = 0; qi < kJet; ++qi) {
         if (!fields[qi]->has_value()) continue;
         const double want = **fields[qi], got = evaluate(k, kKeyframeQuantities[qi], jet);
