@@ -5,13 +5,29 @@
 #include <random>
 
 namespace flatnav {
+namespace {
+
+/// A free grid of the given size in metres, origin at (0, 0).
+OccupancyGrid free_world(double width_m, double height_m, double resolution_m) {
+  OccupancyGrid g;
+  g.resolution_m = resolution_m;
+  g.width = static_cast<int>(std::lround(width_m / resolution_m));
+  g.height = static_cast<int>(std::lround(height_m / resolution_m));
+  g.cells.assign(std::size_t(g.width) * g.height, Cell::kFree);
+  return g;
+}
+
+/// Marks the world rectangle [x0, x1) x [y0, y1) with a cell value.
+void fill(OccupancyGrid& g, double x0, double y0, double x1, double y1, Cell value) {
+  const CellIndex lo = g.cell_of(x0, y0), hi = g.cell_of(x1 - 1e-9, y1 - 1e-9);
+  for (int iy = std::max(0, lo.iy); iy <= std::min(g.height - 1, hi.iy); ++iy)
+    for (int ix = std::max(0, lo.ix); ix <= std::min(g.width - 1, hi.ix); ++ix) g.at(ix, iy) = value;
+}
+
+}  // namespace
 
 OccupancyGrid generated_room(unsigned seed, const GeneratedRoomOptions& o) {
-  OccupancyGrid g;
-  g.resolution_m = o.resolution_m;
-  g.width = static_cast<int>(std::lround(o.width_m / o.resolution_m));
-  g.height = static_cast<int>(std::lround(o.height_m / o.resolution_m));
-  g.cells.assign(std::size_t(g.width) * g.height, Cell::kFree);
+  OccupancyGrid g = free_world(o.width_m, o.height_m, o.resolution_m);
   const int wall = std::max(1, static_cast<int>(std::lround(o.wall_m / o.resolution_m)));
   for (int iy = 0; iy < g.height; ++iy) {
     for (int ix = 0; ix < g.width; ++ix) {
@@ -29,23 +45,9 @@ OccupancyGrid generated_room(unsigned seed, const GeneratedRoomOptions& o) {
   return g;
 }
 
-namespace {
-
-/// Marks the world rectangle [x0, x1) x [y0, y1) with a cell value.
-void fill(OccupancyGrid& g, double x0, double y0, double x1, double y1, Cell value) {
-  const CellIndex lo = g.cell_of(x0, y0), hi = g.cell_of(x1 - 1e-9, y1 - 1e-9);
-  for (int iy = std::max(0, lo.iy); iy <= std::min(g.height - 1, hi.iy); ++iy)
-    for (int ix = std::max(0, lo.ix); ix <= std::min(g.width - 1, hi.ix); ++ix) g.at(ix, iy) = value;
-}
-
-}  // namespace
 
 OccupancyGrid generated_building(unsigned seed, const GeneratedBuildingOptions& o) {
-  OccupancyGrid g;
-  g.resolution_m = o.resolution_m;
-  g.width = static_cast<int>(std::lround(o.width_m / o.resolution_m));
-  g.height = static_cast<int>(std::lround(o.height_m / o.resolution_m));
-  g.cells.assign(std::size_t(g.width) * g.height, Cell::kFree);
+  OccupancyGrid g = free_world(o.width_m, o.height_m, o.resolution_m);
   const double t = o.wall_m, room_w = o.width_m / o.rooms_x, room_h = o.height_m / o.rooms_y;
   fill(g, 0, 0, o.width_m, t, Cell::kOccupied);
   fill(g, 0, o.height_m - t, o.width_m, o.height_m, Cell::kOccupied);

@@ -8,29 +8,60 @@
 namespace flatnav {
 namespace {
 
-/// sin and cos of a lean: Taylor series to the 17th / 16th power, correct to double precision for
-/// |phi| <= 0.8 rad (the robot has fallen at 0.35), several times cheaper than the library call that
-/// the RK4 stages would otherwise make 32 times a control step; the library beyond.
-void lean_sin_cos(double phi, double& sn, double& cs) {
-  if (std::abs(phi) > 0.8) {
-    sn = std::sin(phi), cs = std::cos(phi);
+/// Both axes side by side: each quantity a pair (x, y), so that every operation of the model,
+/// division and square root included, runs on both axes at once (two-lane SIMD).
+using Pair = Eigen::Array2d;
+
+struct AxisPair {
+  Pair theta, phi, theta_rate, phi_rate;
+};
+
+/// sin and cos of the leans: their series (Horner on phi^2 with the terms' ratios), correct to double
+/// precision for |phi| <= 0.8 rad (the robot has fallen at 0.35), two terms shorter below 0.35, and
+/// several times cheaper than the library calls the RK4 stages would otherwise make 32 times a
+/// control step; the library beyond 0.8.
+void lean_sin_cos(const Pair& phi, Pair& sn, Pair& cs) {
+  if ((phi.abs() > 0.8).any()) {
+    sn = phi.sin(), cs = phi.cos();
     return;
   }
-  // Horner on p2 with the series' ratios: sin = phi (1 - p2/(2 3) (1 - p2/(4 5) (...))).
-  static constexpr auto kSin = [] {
+  static constexpr auto kSin = [] {  // sin = phi (1 - p2/(2 3) (1 - p2/(4 5) (...)))
     std::array<double, 8> r{};
     for (int n = 1; n <= 8; ++n) r[n - 1] = 1.0 / ((2.0 * n) * (2.0 * n + 1.0));
     return r;
   }();
-  static constexpr auto kCos = [] {
+  static constexpr auto kCos = [] {  // cos = 1 - p2/(1 2) (1 - p2/(3 4) (...))
     std::array<double, 8> r{};
     for (int n = 1; n <= 8; ++n) r[n - 1] = 1.0 / ((2.0 * n - 1.0) * (2.0 * n));
     return r;
   }();
-  const double p2 = phi * phi;
-  double s = 1.0, c = 1.0;
-  for (int n = 7; n >= 0; --n) s = 1.0 - p2 * kSin[n] * s, c = 1.0 - p2 * kCos[n] * c;
+  const int terms = (phi.abs() > 0.35).any() ? 8 : 6;
+  const Pair p2 = phi * phi;
+  Pair s = Pair::Ones(), c = Pair::Ones();
+  for (int n = terms - 1; n >= 0; --n) s = 1.0 - p2 * kSin[n] * s, c = 1.0 - p2 * kCos[n] * c;
   sn = phi * s, cs = c;
+}
+
+/// The model, once: (theta'', phi'') of both axes from the mass matrix, the Coriolis and gravity
+/// terms and the ball-body friction, under the (saturated) torques.
+void pair_accelerations(const Plant& plant, const AxisPair& p, const Pair& tau, Pair& theta_acc, Pair& phi_acc) {
+  const FlatConstants& k = plant.constants;
+  const PlantOptions& o = plant.options;
+  Pair sn = p.phi, c = Pair::Ones(), centripetal = Pair::Zero(), friction = Pair::Zero();
+  if (!o.linearized) {
+    lean_sin_cos(p.phi, sn, c);
+    centripetal = k.beta * sn * p.phi_rate * p.phi_rate;
+  }
+  if (o.friction) {
+    const double eps2 = o.coulomb_smoothing_radps * o.coulomb_smoothing_radps;
+    friction = plant.viscous_friction_nms * p.theta_rate +
+               plant.coulomb_friction_nm * p.theta_rate / (p.theta_rate.square() + eps2).sqrt();  // smooth_sign
+  }
+  const Pair m12 = k.alpha + k.beta * c, m22 = (k.alpha + k.gamma) + (2.0 * k.beta) * c;
+  const Pair f1 = tau - friction + centripetal, f2 = centripetal + (k.beta * k.gravity_mps2 / k.radius_m) * sn;
+  const Pair inverse_det = 1.0 / (k.alpha * m22 - m12 * m12);
+  theta_acc = (m22 * f1 - m12 * f2) * inverse_det;
+  phi_acc = (k.alpha * f2 - m12 * f1) * inverse_det;
 }
 
 }  // namespace
@@ -42,79 +73,21 @@ Plant::Plant(const RobotModel& robot, const PlantOptions& plant_options)
       max_torque_nm(robot.max_torque_nm),
       options(plant_options) {}
 
-namespace {
-
-/// Both axes side by side: each quantity a pair (x, y), so that every operation of the model,
-/// division and square root included, runs on both axes at once (two-lane SIMD).
-using Pair = Eigen::Array2d;
-
-struct AxisPair {
-  Pair theta, phi, theta_rate, phi_rate;
-};
-
-void pair_sin_cos(const Pair& phi, Pair& sn, Pair& cs) {
-  if ((phi.abs() > 0.8).any()) {
-    sn = phi.sin(), cs = phi.cos();
-    return;
-  }
-  static constexpr auto kSin = [] {
-    std::array<double, 8> r{};
-    for (int n = 1; n <= 8; ++n) r[n - 1] = 1.0 / ((2.0 * n) * (2.0 * n + 1.0));
-    return r;
-  }();
-  static constexpr auto kCos = [] {
-    std::array<double, 8> r{};
-    for (int n = 1; n <= 8; ++n) r[n - 1] = 1.0 / ((2.0 * n - 1.0) * (2.0 * n));
-    return r;
-  }();
-  // Upright enough to stand (below 0.35 rad, where the robot has fallen) the series converges to
-  // double precision two terms sooner.
-  const int terms = (phi.abs() > 0.35).any() ? 8 : 6;
-  const Pair p2 = phi * phi;
-  Pair s = Pair::Ones(), c = Pair::Ones();
-  for (int n = terms - 1; n >= 0; --n) s = 1.0 - p2 * kSin[n] * s, c = 1.0 - p2 * kCos[n] * c;
-  sn = phi * s, cs = c;
-}
-
-}  // namespace
-
 std::array<double, 2> Plant::accelerations(const PlantAxis& s, double tau_nm) const {
-  const FlatConstants& k = constants;
-  double sn = s.phi_rad, c = 1.0;
-  if (!options.linearized) lean_sin_cos(s.phi_rad, sn, c);
-  const double centripetal = options.linearized ? 0.0 : k.beta * sn * s.phi_rate_radps * s.phi_rate_radps;
-  double friction = 0.0;
-  if (options.friction) {
-    friction = viscous_friction_nms * s.theta_rate_radps +
-               coulomb_friction_nm * smooth_sign(s.theta_rate_radps, options.coulomb_smoothing_radps);
-  }
-  const double m11 = k.alpha, m12 = k.alpha + k.beta * c, m22 = k.alpha + k.gamma + 2.0 * k.beta * c;
-  const double f1 = tau_nm - friction + centripetal;
-  const double f2 = centripetal + k.beta * k.gravity_mps2 / k.radius_m * sn;
-  const double det = m11 * m22 - m12 * m12;
-  return {(m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det};
+  const AxisPair p{Pair::Constant(s.theta_rad), Pair::Constant(s.phi_rad), Pair::Constant(s.theta_rate_radps),
+                   Pair::Constant(s.phi_rate_radps)};
+  Pair theta_acc, phi_acc;
+  pair_accelerations(*this, p, Pair::Constant(tau_nm), theta_acc, phi_acc);
+  return {theta_acc(0), phi_acc(0)};
 }
 
 void Plant::step(PlantState& state, const std::array<double, 2>& torques_nm, double dt) const {
-  const FlatConstants& k = constants;
   const Pair tau(std::clamp(torques_nm[0], -max_torque_nm, max_torque_nm),
                  std::clamp(torques_nm[1], -max_torque_nm, max_torque_nm));
-  const double eps2 = options.coulomb_smoothing_radps * options.coulomb_smoothing_radps;
-  const double gravity = k.beta * k.gravity_mps2 / k.radius_m, alpha_gamma = k.alpha + k.gamma, two_beta = 2.0 * k.beta;
-  // The same model as accelerations() above, for both axes at once.
   auto derivative = [&](const AxisPair& p) {
-    Pair sn = p.phi, c = Pair::Ones(), centripetal = Pair::Zero(), friction = Pair::Zero();
-    if (!options.linearized) {
-      pair_sin_cos(p.phi, sn, c);
-      centripetal = k.beta * sn * p.phi_rate * p.phi_rate;
-    }
-    if (options.friction) {
-      friction = viscous_friction_nms * p.theta_rate + coulomb_friction_nm * p.theta_rate / (p.theta_rate.square() + eps2).sqrt();
-    }
-    const Pair m12 = k.alpha + k.beta * c, m22 = alpha_gamma + two_beta * c;
-    const Pair f1 = tau - friction + centripetal, f2 = centripetal + gravity * sn;
-    const Pair inverse_det = 1.0 / (k.alpha * m22 - m12 * m12);
-    return AxisPair{p.theta_rate, p.phi_rate, (m22 * f1 - m12 * f2) * inverse_det, (k.alpha * f2 - m12 * f1) * inverse_det};
+    AxisPair d{p.theta_rate, p.phi_rate, Pair(), Pair()};
+    pair_accelerations(*this, p, tau, d.theta_rate, d.phi_rate);
+    return d;
   };
   auto add = [](const AxisPair& p, const AxisPair& d, double h) {
     return AxisPair{p.theta + h * d.theta, p.phi + h * d.phi, p.theta_rate + h * d.theta_rate, p.phi_rate + h * d.phi_rate};
