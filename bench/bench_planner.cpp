@@ -100,6 +100,18 @@ std::vector<int> grid_components(const OccupancyGrid& grid, const std::vector<st
   return label;
 }
 
+/// Cell centres drawn at random (seeded) among the passable cells.
+auto free_cell_sampler(const OccupancyGrid& grid, std::vector<std::uint8_t> passable, unsigned seed) {
+  return [&grid, passable = std::move(passable), rng = std::mt19937(seed),
+          ux = std::uniform_int_distribution<int>(0, grid.width - 1),
+          uy = std::uniform_int_distribution<int>(0, grid.height - 1)]() mutable {
+    for (;;) {
+      const int ix = ux(rng), iy = uy(rng);
+      if (passable[std::size_t(iy) * grid.width + ix]) return std::array<double, 2>{grid.center_x_m(ix), grid.center_y_m(iy)};
+    }
+  };
+}
+
 void RunPairs(benchmark::State& state, const std::string& map_name, Source source = Source::kLattice) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   const int pairs = env_int("FLATNAV_BENCH_PAIRS", 50);
@@ -111,14 +123,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
   const PlanningMap map(field, robot.footprint_radius_m);  // once per map, as a robot stack would
   const auto passable = passable_for_footprint(grid, field, robot.footprint_radius_m);
   const std::vector<int> component = grid_components(grid, passable);
-  std::mt19937 rng(static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
-  std::uniform_int_distribution<int> ux(0, grid.width - 1), uy(0, grid.height - 1);
-  auto random_free = [&] {
-    for (;;) {
-      const int ix = ux(rng), iy = uy(rng);
-      if (passable[std::size_t(iy) * grid.width + ix]) return std::array<double, 2>{grid.center_x_m(ix), grid.center_y_m(iy)};
-    }
-  };
+  auto random_free = free_cell_sampler(grid, passable, static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
   for (auto _ : state) {
     std::vector<double> times, ratios;
     int successes = 0, connected = 0, smoothed = 0, grid_source = 0, stop_plans = 0, stops = 0;
@@ -183,14 +188,7 @@ void BM_BudgetKept(benchmark::State& state) {
   const ClearanceField field(grid);
   const PrimitiveLibrary library = generate_library(k, default_lattice(robot));
   const PlanningMap map(field, robot.footprint_radius_m);
-  std::mt19937 rng(7);
-  std::uniform_int_distribution<int> ux(0, grid.width - 1), uy(0, grid.height - 1);
-  auto random_free = [&] {
-    for (;;) {
-      const int ix = ux(rng), iy = uy(rng);
-      if (map.footprint().free(ix, iy)) return std::array<double, 2>{grid.center_x_m(ix), grid.center_y_m(iy)};
-    }
-  };
+  auto random_free = free_cell_sampler(grid, passable_for_footprint(grid, field, robot.footprint_radius_m), 7);
   for (auto _ : state) {
     double worst = 0.0;
     for (int i = 0; i < 10; ++i) {

@@ -28,7 +28,6 @@ Keyframe position_keyframe(const std::array<double, 2>& p) {
 /// One interval of the chain being smoothed: the stretch of the fallback it follows, as a parameter u
 /// over the fallback's segments (segment floor(u), at the fraction u - floor(u) of its time).
 struct Interval {
-  bool follows = false;  // false: no fallback to follow
   double u0 = 0.0, u1 = 1.0;
 };
 
@@ -37,6 +36,7 @@ struct SmoothingState {
   std::vector<Keyframe> keyframes;
   std::vector<std::array<double, 2>> pins;  // per keyframe (ends unused)
   std::vector<Interval> intervals;
+  bool follows_fallback = false;            // the fallback has one segment per keyframe interval
   std::vector<double> durations;            // the last round's timing, where the next one starts
   std::vector<double> speed_caps;           // per interval: its own speed limit (infinity: none)
 };
@@ -44,7 +44,7 @@ struct SmoothingState {
 /// Adds a position keyframe in the middle of the interval, where the fallback's motion was then.
 bool insert_midpoint(const FlatConstants& k, const Chain& fallback, std::size_t interval, SmoothingState& state) {
   const Interval span = state.intervals[interval];
-  if (!span.follows) return false;
+  if (!state.follows_fallback) return false;
   const double u = 0.5 * (span.u0 + span.u1);
   const std::size_t index = std::min(static_cast<std::size_t>(u), fallback.segments.size() - 1);
   const PlanarSegment& seg = fallback.segments[index];
@@ -54,7 +54,7 @@ bool insert_midpoint(const FlatConstants& k, const Chain& fallback, std::size_t 
   state.keyframes.insert(state.keyframes.begin() + interval + 1, position_keyframe(p));
   state.pins.insert(state.pins.begin() + interval + 1, v);
   state.intervals[interval].u1 = u;
-  state.intervals.insert(state.intervals.begin() + interval + 1, Interval{true, u, span.u1});
+  state.intervals.insert(state.intervals.begin() + interval + 1, Interval{u, span.u1});
   const double half = 0.5 * state.durations[interval];
   state.durations[interval] = half;
   state.durations.insert(state.durations.begin() + interval + 1, half);
@@ -89,12 +89,13 @@ SmoothingState initial_state(const TrajectoryBuildRequest& request) {
     if (near(w.position_m, start) || near(w.position_m, request.goal_m)) continue;
     state.keyframes.push_back(position_keyframe(w.position_m));
     state.pins.push_back(w.pin_velocity_mps);
-    state.intervals.push_back({aligned, u0, double(j + 1)});
+    state.intervals.push_back({u0, double(j + 1)});
     u0 = double(j + 1);
   }
   state.keyframes.push_back(steady_keyframe(request.goal_m, request.goal_velocity_mps));
   state.pins.push_back(request.goal_velocity_mps);
-  state.intervals.push_back({aligned, u0, double(request.waypoints.size() + 1)});
+  state.intervals.push_back({u0, double(request.waypoints.size() + 1)});
+  state.follows_fallback = aligned;
   state.speed_caps.assign(state.intervals.size(), std::numeric_limits<double>::infinity());
   return state;
 }

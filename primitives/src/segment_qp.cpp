@@ -302,7 +302,6 @@ SegmentSolution solve_segment(const FlatConstants& k, const AxisProblem& problem
   ConditionRows a(m, kN);
   ConditionValues b(m);
   for (int i = 0; i < m; ++i) {
-    if (!valid_condition(problem[i])) return result;
     fill_row(k, problem[i], duration_s, a.row(i).data());
     const double scale = a.row(i).cwiseAbs().maxCoeff();
     if (scale == 0.0) {
