@@ -31,6 +31,9 @@ void check_planner_options(const PlanOptions& options) {
     throw InputError("--anytime", "applies to --planner lattice only");
   }
   require_positive("--time-budget-ms", options.time_budget_ms);
+  if (!(options.keyframe_spacing_m >= 0.0) || !std::isfinite(options.keyframe_spacing_m)) {
+    throw InputError("--keyframe-spacing", "must be a finite number >= 0, m");
+  }
   if (!(options.heuristic_weight >= 1.0) || !std::isfinite(options.heuristic_weight)) {
     throw InputError("--weight", "must be a finite number >= 1");
   }
@@ -93,6 +96,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     planner.time_budget_ms = options.time_budget_ms;
     planner.heuristic_weight = options.heuristic_weight;
     planner.anytime = options.anytime;
+    planner.keyframe_spacing_m = options.keyframe_spacing_m;
     planner.record_reach = !options.svg_path.empty();
     plan = plan_on_lattice(k, map, library, start_x, start_y, goal, planner);
   } else {
@@ -100,6 +104,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     ompl.source = *parse_ompl_source(options.planner.substr(5));
     ompl.time_budget_ms = options.time_budget_ms;
     ompl.record_reach = !options.svg_path.empty();
+    ompl.keyframe_spacing_m = options.keyframe_spacing_m;
     plan = plan_with_ompl(k, map, {robot.lean_limit_rad, robot.speed_limit_mps}, start_x, start_y, goal, ompl);
   }
   JsonLine json;

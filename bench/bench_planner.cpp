@@ -10,10 +10,15 @@
 //   stop_plans       plans that come to rest (< 0.05 m/s) away from start and goal; stops: how often
 //   duration_ratio   median plan duration over the straight-line lower bound (speed limit, and
 //                    acceleration g tan(lean limit))
+//   path_bound_ratio median of the same bound along the shortest footprint path (8-connected cells,
+//                    string-pulled by line of sight) over the straight-line bound: what the map's
+//                    geometry alone costs, before any planner
+//   over_path_bound  median plan duration over the path bound: what the planner costs
+// *_Spacing125: the same with PlannerOptions::keyframe_spacing_m = 1.25 (faster plans, longer planning).
 // BM_BudgetKept: the largest planning time over the budget of every keyframe source (lattice with
 // its grid fallback, RRT-Connect, BIT*) on random pairs of the narrow-door building.
-// Failed pairs are listed on stderr. Pairs per map: FLATNAV_BENCH_PAIRS (default 50); seed:
-// FLATNAV_BENCH_SEED (default 42).
+// Failed pairs are listed on stderr (every pair with FLATNAV_BENCH_VERBOSE=1). Pairs per map:
+// FLATNAV_BENCH_PAIRS (default 50); seed: FLATNAV_BENCH_SEED (default 42).
 //   build/bench/bench_planner
 //   build/bench/bench_planner --benchmark_filter=warehouse
 #include <benchmark/benchmark.h>
@@ -21,6 +26,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <queue>
 #include <random>
 
 #include "bench_stats.hpp"
@@ -37,7 +43,7 @@ namespace {
 
 using flatnav::bench::percentile;
 
-enum class Source { kLattice, kAnytime, kRrtConnect };
+enum class Source { kLattice, kAnytime, kRrtConnect, kLatticeSpacing125 };
 
 int env_int(const char* name, int fallback) {
   const char* value = std::getenv(name);
@@ -100,6 +106,66 @@ std::vector<int> grid_components(const OccupancyGrid& grid, const std::vector<st
   return label;
 }
 
+/// Whether every cell the segment between two cell centres passes through is passable (sampled at a
+/// quarter cell, which no 8-connected corner can slip between).
+bool line_of_sight(const OccupancyGrid& grid, const std::vector<std::uint8_t>& passable, int from, int to) {
+  const double x0 = from % grid.width, y0 = from / grid.width, x1 = to % grid.width, y1 = to / grid.width;
+  const int steps = static_cast<int>(4.0 * std::hypot(x1 - x0, y1 - y0)) + 1;
+  for (int i = 0; i <= steps; ++i) {
+    const double t = double(i) / steps;
+    const int ix = static_cast<int>(x0 + t * (x1 - x0) + 0.5), iy = static_cast<int>(y0 + t * (y1 - y0) + 0.5);
+    if (!passable[std::size_t(iy) * grid.width + ix]) return false;
+  }
+  return true;
+}
+
+/// Length of the shortest 8-connected path between two passable cells (A* with the octile distance,
+/// no corner cutting),
+/// string-pulled: from each kept point, the path runs straight for as long as the line stays in view.
+/// Infinity when they are not connected.
+double shortest_path_length_m(const OccupancyGrid& grid, const std::vector<std::uint8_t>& passable, CellIndex a, CellIndex b) {
+  const int w = grid.width, h = grid.height, source = a.iy * w + a.ix, target = b.iy * w + b.ix;
+  auto open = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && passable[std::size_t(y) * w + x]; };
+  std::vector<double> dist(passable.size(), HUGE_VAL);
+  std::vector<int> parent(passable.size(), -1);
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  auto octile = [&](int c) {
+    const double dx = std::abs(c % w - b.ix), dy = std::abs(c / w - b.iy);
+    return std::max(dx, dy) + (M_SQRT2 - 1.0) * std::min(dx, dy);
+  };
+  dist[source] = 0.0;
+  queue.push({octile(source), source});
+  while (!queue.empty()) {
+    const auto [f, c] = queue.top();
+    queue.pop();
+    if (c == target) break;
+    const double d = dist[c];
+    if (f > d + octile(c) + 1e-9) continue;
+    const int x = c % w, y = c / w;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((!dx && !dy) || !open(x + dx, y + dy) || (dx && dy && !(open(x + dx, y) && open(x, y + dy)))) continue;
+        const int n = (y + dy) * w + x + dx;
+        const double nd = d + ((dx && dy) ? M_SQRT2 : 1.0);
+        if (nd < dist[n]) dist[n] = nd, parent[n] = c, queue.push({nd + octile(n), n});
+      }
+    }
+  }
+  if (dist[target] == HUGE_VAL) return HUGE_VAL;
+  std::vector<int> path;
+  for (int c = target; c != -1; c = parent[c]) path.push_back(c);
+  std::reverse(path.begin(), path.end());
+  double length_cells = 0.0;
+  for (std::size_t i = 0; i + 1 < path.size();) {
+    std::size_t j = i + 1;
+    while (j + 1 < path.size() && line_of_sight(grid, passable, path[i], path[j + 1])) ++j;
+    length_cells += std::hypot(path[j] % w - path[i] % w, path[j] / w - path[i] / w);
+    i = j;
+  }
+  return length_cells * grid.resolution_m;
+}
+
 /// Cell centres drawn at random (seeded) among the passable cells.
 auto free_cell_sampler(const OccupancyGrid& grid, std::vector<std::uint8_t> passable, unsigned seed) {
   return [&grid, passable = std::move(passable), rng = std::mt19937(seed),
@@ -115,6 +181,7 @@ auto free_cell_sampler(const OccupancyGrid& grid, std::vector<std::uint8_t> pass
 void RunPairs(benchmark::State& state, const std::string& map_name, Source source = Source::kLattice) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   const int pairs = env_int("FLATNAV_BENCH_PAIRS", 50);
+  const bool verbose = env_int("FLATNAV_BENCH_VERBOSE", 0) != 0;
   const RobotModel robot;
   const FlatConstants k = flat_constants(robot);
   const OccupancyGrid grid = load(map_name);
@@ -125,7 +192,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
   const std::vector<int> component = grid_components(grid, passable);
   auto random_free = free_cell_sampler(grid, passable, static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
   for (auto _ : state) {
-    std::vector<double> times, ratios;
+    std::vector<double> times, ratios, path_ratios, over_path;
     int successes = 0, connected = 0, smoothed = 0, grid_source = 0, stop_plans = 0, stops = 0;
     for (int i = 0; i < pairs; ++i) {
       // Both ends drawn again until they are far enough apart (a small map may leave a start no goal 3 m away).
@@ -136,6 +203,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       ++connected;
       PlannerOptions options;
       if (source == Source::kAnytime) options.anytime = true, options.time_budget_ms = 300;
+      if (source == Source::kLatticeSpacing125) options.keyframe_spacing_m = 1.25;
       const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
       const PlanResult r = source == Source::kRrtConnect
                                ? plan_with_ompl(k, map, {robot.lean_limit_rad, robot.speed_limit_mps}, sx, sy, {b, {}})
@@ -151,7 +219,16 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       grid_source += r.source == KeyframeSource::kGrid;
       const int n = interior_stops(k, r.chain, a, b);
       stop_plans += n > 0, stops += n;
-      ratios.push_back(r.chain.duration_s() / straight_line_lower_bound_s(std::hypot(a[0] - b[0], a[1] - b[1]), robot));
+      const double straight_bound_s = straight_line_lower_bound_s(std::hypot(a[0] - b[0], a[1] - b[1]), robot);
+      const double path_bound_s = straight_line_lower_bound_s(shortest_path_length_m(grid, passable, ga, gb), robot);
+      ratios.push_back(r.chain.duration_s() / straight_bound_s);
+      path_ratios.push_back(path_bound_s / straight_bound_s);
+      over_path.push_back(r.chain.duration_s() / path_bound_s);
+      if (verbose) {
+        std::fprintf(stderr, "pair %d %s: %.1f ms, source %s, smoothed %d, duration/straight bound %.2f, path bound/straight %.2f\n", i,
+                     map_name.c_str(), r.planning_time_ms, to_string(r.source), int(r.smoothed), r.chain.duration_s() / straight_bound_s,
+                     path_bound_s / straight_bound_s);
+      }
     }
     state.counters["pairs"] = connected;
     state.counters["success_rate"] = connected ? double(successes) / connected : 0.0;
@@ -163,6 +240,8 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
     state.counters["stop_plans"] = stop_plans;
     state.counters["stops"] = stops;
     state.counters["duration_ratio"] = percentile(ratios, 0.5);
+    state.counters["path_bound_ratio"] = percentile(path_ratios, 0.5);
+    state.counters["over_path_bound"] = percentile(over_path, 0.5);
   }
 }
 
@@ -214,6 +293,10 @@ BENCHMARK(BM_BudgetKept)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_Plan_100by100_15_Anytime300ms(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kAnytime); }
 BENCHMARK(BM_Plan_100by100_15_Anytime300ms)->Iterations(1)->Unit(benchmark::kMillisecond);
+void BM_Plan_100by100_15_Spacing125(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kLatticeSpacing125); }
+BENCHMARK(BM_Plan_100by100_15_Spacing125)->Iterations(1)->Unit(benchmark::kMillisecond);
+void BM_Plan_warehouse_Spacing125(benchmark::State& state) { RunPairs(state, "warehouse", Source::kLatticeSpacing125); }
+BENCHMARK(BM_Plan_warehouse_Spacing125)->Iterations(1)->Unit(benchmark::kMillisecond);
 void BM_Plan_100by100_15_OmplRrtConnect(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kRrtConnect); }
 BENCHMARK(BM_Plan_100by100_15_OmplRrtConnect)->Iterations(1)->Unit(benchmark::kMillisecond);
 

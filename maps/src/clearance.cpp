@@ -114,4 +114,16 @@ double ClearanceField::clearance_m(double x_m, double y_m, double search_m) cons
   return std::max(bound, std::min(std::sqrt(best_squared) * resolution_m_, search_m));
 }
 
+bool line_keeps_clearance(const ClearanceField& field, const std::array<double, 2>& a, const std::array<double, 2>& b,
+                          double clearance_m) {
+  const double search = clearance_m + field.resolution_m();
+  const double length = std::hypot(b[0] - a[0], b[1] - a[1]);
+  const int steps = std::max(1, static_cast<int>(std::ceil(length / (0.5 * field.resolution_m()))));
+  for (int i = 0; i <= steps; ++i) {
+    const double t = double(i) / steps;
+    if (field.clearance_m(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), search) < clearance_m - 1e-9) return false;
+  }
+  return true;
+}
+
 }  // namespace flatnav

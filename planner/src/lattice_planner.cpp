@@ -511,18 +511,12 @@ PlanarSegment hold(const FlatConstants& k, const std::array<double, 2>& p) {
 }
 
 /// Clear for the footprint all along a straight line: no point of it nearer anything than its ends
-/// are (or than the margin, where they have more).
+/// are (or than 2 cm more than the footprint, where they have more), so a line may leave a tight spot.
 bool line_clear(const ClearanceField& field, double radius, const std::array<double, 2>& a, const std::array<double, 2>& b) {
   constexpr double kMargin_m = 0.02;
   const double search = radius + kMargin_m + field.resolution_m();
   const double need = std::min({radius + kMargin_m, field.clearance_m(a[0], a[1], search), field.clearance_m(b[0], b[1], search)});
-  const double length = std::hypot(b[0] - a[0], b[1] - a[1]);
-  const int steps = std::max(1, static_cast<int>(std::ceil(length / (0.5 * field.resolution_m()))));
-  for (int i = 1; i < steps; ++i) {
-    const double t = double(i) / steps;
-    if (field.clearance_m(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), search) < need - 1e-9) return false;
-  }
-  return true;
+  return line_keeps_clearance(field, a, b, need);
 }
 
 /// The grid path's vertices where it turns: from each, the farthest later cell in straight view
@@ -546,7 +540,7 @@ std::vector<std::array<double, 2>> shortcut(const ClearanceField& field, double 
 /// fallback, smoothed into one chain like the lattice's. `distance` is the coarse distance to the goal.
 TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, const LatticeConfig& lattice,
                                 const AxisState& sx, const AxisState& sy, const PlanGoal& goal, GoalDistance& distance,
-                                bool smooth, double braking_decel_mps2, Clock::time_point deadline, PlanResult& result) {
+                                const PlannerOptions& options, Clock::time_point deadline, PlanResult& result) {
   constexpr double kMaxKeyframeSpacing_m = 3.0;
   // The fine grid's path, searched from the start toward the goal with the coarse distance as guide.
   GoalDistance from_start(map.footprint(), {sx.x_m, sy.x_m}, goal.position_m, &distance);
@@ -563,9 +557,10 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   request.limits = {lattice.lean_limit_rad, lattice.speed_limit_mps};
   request.footprint_radius_m = radius;
   request.fallback = rest_to_rest_chain(k, request.limits, sx, sy, vertices, goal.velocity_mps, &map.field(), radius);
-  request.smooth = smooth;
+  request.smooth = options.smooth;
   request.deadline = deadline;
-  request.braking_decel_mps2 = braking_decel_mps2;
+  request.braking_decel_mps2 = options.braking_decel_mps2;
+  request.keyframe_spacing_m = options.keyframe_spacing_m;
   // Where the smooth chain must be held to the path, it passes a turning point slowly along the
   // path's mean direction there, not at rest.
   constexpr double kPinSpeed_mps = 0.3;
@@ -634,6 +629,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     request.smooth = options.smooth && path->nodes.size() >= 2;
     request.deadline = deadline;
     request.braking_decel_mps2 = options.braking_decel_mps2;
+    request.keyframe_spacing_m = options.keyframe_spacing_m;
     // Interior keyframes: the lattice states (the first one only when a segment leads to it), the
     // last one only when a segment leads on from it to the exact goal.
     const std::size_t end = path->last ? path->nodes.size() : path->nodes.size() - 1;
@@ -655,8 +651,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
   if (!options.grid_fallback) return finish(result.status);
   // The lattice could not thread the passage in its share of the budget: keyframes from the grid path.
   const PlanStatus lattice_status = result.status;
-  const TrajectoryBuild built = build_from_grid(k, map, lattice, start_x, start_y, goal, search.distance(), options.smooth,
-                                               options.braking_decel_mps2, deadline, result);
+  const TrajectoryBuild built = build_from_grid(k, map, lattice, start_x, start_y, goal, search.distance(), options, deadline, result);
   if (!built.ok) return finish(lattice_status);
   result.source = KeyframeSource::kGrid;
   result.chain = built.chain;

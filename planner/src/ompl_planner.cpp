@@ -177,6 +177,7 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
   request.footprint_radius_m = radius;
   request.fallback = rest_to_rest_chain(k, limits, start_x, start_y, vertices, goal.velocity_mps);
   request.smooth = options.smooth;
+  request.keyframe_spacing_m = options.keyframe_spacing_m;
   for (std::size_t i = 1; i + 1 < vertices.size(); ++i) request.waypoints.push_back({vertices[i], {0.0, 0.0}});
   const TrajectoryBuild built = build_trajectory(k, map.field(), request);
   if (!built.ok) return finish(PlanStatus::kSmoothingFailed);

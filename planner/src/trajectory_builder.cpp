@@ -19,6 +19,7 @@ constexpr int kGentlerLeans = 4;    // a rest-to-rest segment that touches retri
 constexpr double kSlowest_mps = 0.3;  // no interval's own speed limit is lower (the lattice's slowest speed, and the pinned one)
 constexpr double kNearEnds_m = 0.6;   // waypoints this near the start or the goal are left out: the exact ends
                                       // are what matters there, and a lattice cell's offset would make a zig-zag
+constexpr double kDenseRoom_m = 0.15;  // intervals are divided only where their straight line has this much room
 
 Keyframe position_keyframe(const std::array<double, 2>& p) {
   return {0.0, {KeyframeAxis{p[0], std::nullopt, std::nullopt, std::nullopt, std::nullopt},
@@ -31,28 +32,45 @@ struct Interval {
   double u0 = 0.0, u1 = 1.0;
 };
 
-/// The working set of keyframes, with the pin velocity of each interior one and what each interval follows.
+/// The state a keyframe is pinned to where the smooth chain touches near it.
+using Pin = std::array<AxisState, 2>;
+
+/// Pin of a waypoint hint: its velocity, upright.
+Pin upright_pin(const std::array<double, 2>& position_m, const std::array<double, 2>& velocity_mps) {
+  return {AxisState{position_m[0], velocity_mps[0], 0, 0, 0}, AxisState{position_m[1], velocity_mps[1], 0, 0, 0}};
+}
+
+/// The working set of keyframes, with the pin of each interior one and what each interval follows.
 struct SmoothingState {
   std::vector<Keyframe> keyframes;
-  std::vector<std::array<double, 2>> pins;  // per keyframe (ends unused)
+  std::vector<Pin> pins;                    // per keyframe (ends unused)
   std::vector<Interval> intervals;
   bool follows_fallback = false;            // the fallback has one segment per keyframe interval
   std::vector<double> durations;            // the last round's timing, where the next one starts
   std::vector<double> speed_caps;           // per interval: its own speed limit (infinity: none)
 };
 
+/// Where the fallback's motion is at the parameter u (segment floor(u), at the fraction u - floor(u)
+/// of its time), pinned upright at its velocity there (its full state would hold the chain to the
+/// fallback only at the fallback's own durations, which the timing does not keep).
+Pin fallback_point(const FlatConstants& k, const Chain& fallback, double u) {
+  const std::size_t index = std::min(static_cast<std::size_t>(u), fallback.segments.size() - 1);
+  const PlanarSegment& seg = fallback.segments[index];
+  const double t = std::min(1.0, u - index) * seg.duration_s();
+  const AxisState x = from_flat(k, seg.x.jet(t)), y = from_flat(k, seg.y.jet(t));
+  return upright_pin({x.x_m, y.x_m}, {x.v_mps, y.v_mps});
+}
+
+std::array<double, 2> position_of(const Pin& pin) { return {pin[0].x_m, pin[1].x_m}; }
+
 /// Adds a position keyframe in the middle of the interval, where the fallback's motion was then.
 bool insert_midpoint(const FlatConstants& k, const Chain& fallback, std::size_t interval, SmoothingState& state) {
   const Interval span = state.intervals[interval];
   if (!state.follows_fallback) return false;
   const double u = 0.5 * (span.u0 + span.u1);
-  const std::size_t index = std::min(static_cast<std::size_t>(u), fallback.segments.size() - 1);
-  const PlanarSegment& seg = fallback.segments[index];
-  const double t = (u - index) * seg.duration_s();
-  const std::array<double, 2> p{from_flat(k, seg.x.jet(t)).x_m, from_flat(k, seg.y.jet(t)).x_m};
-  const std::array<double, 2> v{from_flat(k, seg.x.jet(t)).v_mps, from_flat(k, seg.y.jet(t)).v_mps};
-  state.keyframes.insert(state.keyframes.begin() + interval + 1, position_keyframe(p));
-  state.pins.insert(state.pins.begin() + interval + 1, v);
+  const Pin at = fallback_point(k, fallback, u);
+  state.keyframes.insert(state.keyframes.begin() + interval + 1, position_keyframe(position_of(at)));
+  state.pins.insert(state.pins.begin() + interval + 1, at);
   state.intervals[interval].u1 = u;
   state.intervals.insert(state.intervals.begin() + interval + 1, Interval{u, span.u1});
   const double half = 0.5 * state.durations[interval];
@@ -62,40 +80,77 @@ bool insert_midpoint(const FlatConstants& k, const Chain& fallback, std::size_t 
   return true;
 }
 
-/// Pins keyframes j and j + 1 (the ends of the interval that touched) to their hint velocities, upright.
+/// Pins keyframes j and j + 1 (the ends of the interval that touched) to their pins' states.
 void pin_around(SmoothingState& state, std::size_t interval) {
   for (std::size_t j = interval; j <= std::min(interval + 1, state.keyframes.size() - 2); ++j) {
     if (j == 0) continue;  // the measured start is fixed already
     for (int axis = 0; axis < 2; ++axis) {
       KeyframeAxis& a = state.keyframes[j].axes[axis];
-      a.v_mps = state.pins[j][axis];
-      a.lean_rad = a.lean_rate_radps = a.lean_accel_radps2 = 0.0;
+      const AxisState& pin = state.pins[j][axis];
+      a.v_mps = pin.v_mps;
+      a.lean_rad = pin.lean_rad, a.lean_rate_radps = pin.lean_rate_radps, a.lean_accel_radps2 = pin.lean_accel_radps2;
     }
   }
 }
 
-SmoothingState initial_state(const TrajectoryBuildRequest& request) {
-  SmoothingState state;
+/// The waypoints the chain starts from: none within kNearEnds_m of the ends.
+std::vector<std::size_t> kept_waypoints(const TrajectoryBuildRequest& request) {
   const std::array<double, 2> start{request.start_x.x_m, request.start_y.x_m};
-  state.keyframes.push_back(keyframe_at_state(0.0, request.start_x, request.start_y));
-  state.pins.push_back({request.start_x.v_mps, request.start_y.v_mps});
-  const bool aligned = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
   auto near = [](const std::array<double, 2>& a, const std::array<double, 2>& b) {
     return std::hypot(a[0] - b[0], a[1] - b[1]) < kNearEnds_m;
   };
-  double u0 = 0.0;
+  std::vector<std::size_t> kept;
   for (std::size_t j = 0; j < request.waypoints.size(); ++j) {
-    const WaypointHint& w = request.waypoints[j];
-    if (near(w.position_m, start) || near(w.position_m, request.goal_m)) continue;
-    state.keyframes.push_back(position_keyframe(w.position_m));
-    state.pins.push_back(w.pin_velocity_mps);
-    state.intervals.push_back({u0, double(j + 1)});
-    u0 = double(j + 1);
+    const std::array<double, 2>& p = request.waypoints[j].position_m;
+    if (!near(p, start) && !near(p, request.goal_m)) kept.push_back(j);
   }
-  state.keyframes.push_back(steady_keyframe(request.goal_m, request.goal_velocity_mps));
-  state.pins.push_back(request.goal_velocity_mps);
-  state.intervals.push_back({u0, double(request.waypoints.size() + 1)});
-  state.follows_fallback = aligned;
+  return kept;
+}
+
+/// Appends the keyframe with its pin and the interval that ends there (at the fallback parameter u1),
+/// first dividing the stretch from the last keyframe into pieces of at most the request's keyframe
+/// spacing where its straight line has room: a chain needs keyframes that close to cruise (one long
+/// nonic is a slow bell of speed). The pieces' ends are on the fallback's motion when the interval
+/// follows one segment of it, else on the straight line.
+void append_keyframe(const FlatConstants& k, const ClearanceField& field, const TrajectoryBuildRequest& request,
+                     const Chain* fallback, SmoothingState& state, Keyframe keyframe, const Pin& pin, double u1) {
+  const std::array<double, 2> from{*state.keyframes.back().axes[0].x_m, *state.keyframes.back().axes[1].x_m};
+  const std::array<double, 2> to{*keyframe.axes[0].x_m, *keyframe.axes[1].x_m};
+  const std::array<double, 2> from_v{state.pins.back()[0].v_mps, state.pins.back()[1].v_mps};
+  const double u0 = state.intervals.empty() ? 0.0 : state.intervals.back().u1;
+  const double length = std::hypot(to[0] - from[0], to[1] - from[1]);
+  const double spacing = request.keyframe_spacing_m;
+  const bool open = spacing > 0.0 && length > spacing && line_keeps_clearance(field, from, to, request.footprint_radius_m + kDenseRoom_m);
+  const int pieces = open ? static_cast<int>(std::ceil(length / spacing - 1e-9)) : 1;
+  double u = u0;
+  for (int i = 1; i < pieces; ++i) {
+    const double f = double(i) / pieces, next_u = u0 + f * (u1 - u0);
+    const Pin at = fallback && u1 - u0 <= 1.0
+                       ? fallback_point(k, *fallback, next_u)
+                       : upright_pin({from[0] + f * (to[0] - from[0]), from[1] + f * (to[1] - from[1])},
+                                     {from_v[0] + f * (pin[0].v_mps - from_v[0]), from_v[1] + f * (pin[1].v_mps - from_v[1])});
+    state.keyframes.push_back(position_keyframe(position_of(at)));
+    state.pins.push_back(at);
+    state.intervals.push_back({u, next_u});
+    u = next_u;
+  }
+  state.keyframes.push_back(keyframe);
+  state.pins.push_back(pin);
+  state.intervals.push_back({u, u1});
+}
+
+SmoothingState initial_state(const FlatConstants& k, const ClearanceField& field, const TrajectoryBuildRequest& request) {
+  SmoothingState state;
+  state.keyframes.push_back(keyframe_at_state(0.0, request.start_x, request.start_y));
+  state.pins.push_back({request.start_x, request.start_y});
+  state.follows_fallback = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
+  const Chain* fallback = state.follows_fallback ? &*request.fallback : nullptr;
+  for (std::size_t j : kept_waypoints(request)) {
+    const WaypointHint& w = request.waypoints[j];
+    append_keyframe(k, field, request, fallback, state, position_keyframe(w.position_m), upright_pin(w.position_m, w.pin_velocity_mps), double(j + 1));
+  }
+  append_keyframe(k, field, request, fallback, state, steady_keyframe(request.goal_m, request.goal_velocity_mps),
+                  upright_pin(request.goal_m, request.goal_velocity_mps), double(request.waypoints.size() + 1));
   state.speed_caps.assign(state.intervals.size(), std::numeric_limits<double>::infinity());
   return state;
 }
@@ -111,7 +166,7 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
   TrajectoryBuild out;
   const double radius = request.footprint_radius_m;
   if (request.smooth) {
-    SmoothingState state = initial_state(request);
+    SmoothingState state = initial_state(k, field, request);
     std::vector<int> refinements(state.intervals.size(), 0);  // per interval: how often it was fixed
     for (int round = 0; round < kRefineRounds; ++round) {
       if (round > 0 && request.deadline && std::chrono::steady_clock::now() > *request.deadline) break;

@@ -505,34 +505,21 @@ ChainSolution solve_chain(const FlatConstants& k, std::span<const Keyframe> keyf
 }
 
 void crackle_gradient(const Chain& chain, std::span<double> out) {
-  const Mat10& g = hermite().cost;
+  // A minimum-crackle segment conserves its Hamiltonian (Ostrogradsky's first integral of
+  // L = (S^(5))^2): H = 2 S^(9) S^(1) - 2 S^(8) S^(2) + 2 S^(7) S^(3) - 2 S^(6) S^(4) + (S^(5))^2, and
+  // the optimal cost at fixed end jets changes with the duration as dJ/dT = -H. At s = 0 of the
+  // unit-time polynomial S^(k)(0) = k! c_k / T^k, so H is five products of coefficients over T^10.
+  constexpr double f1 = 1, f2 = 2, f3 = 6, f4 = 24, f5 = 120, f6 = 720, f7 = 5040, f8 = 40320, f9 = 362880;
   for (std::size_t i = 0; i < chain.segments.size(); ++i) {
     const PlanarSegment& s = chain.segments[i];
-    const double t = s.duration_s();
-    double weight[2 * kJet - 1];  // (p - 9) T^(p - 10) for p = k_a + k_b = 0..8
-    double power = 1.0 / (t * t);
-    for (int p = 2 * kJet - 2; p >= 0; --p, power /= t) weight[p] = (p - 9) * power;
-    double total = 0.0;
+    const double t2 = s.duration_s() * s.duration_s(), t4 = t2 * t2, t10 = t4 * t4 * t2;
+    double h = 0.0;
     for (const Segment* axis : {&s.x, &s.y}) {
-      // The end jets straight from the coefficients: S^(k)(0) = k! c_k / T^k, S^(k)(T) = sum_i i!/(i-k)! c_i / T^k.
       const Coefficients& c = axis->coefficients;
-      Vec10 q;
-      double inverse_power = 1.0;
-      for (int k = 0; k < kJet; ++k, inverse_power /= t) {
-        double at_end = 0.0;
-        for (int j = k; j < kNumCoefficients; ++j) at_end += kFalling[j][k] * c[j];
-        q(k) = kFalling[k][k] * c[k] * inverse_power;
-        q(kJet + k) = at_end * inverse_power;
-      }
-      // J(T) = sum_ab G_ab q_a q_b T^(k_a + k_b - 9), k = derivative order.
-      for (int a = 0; a < 2 * kJet; ++a) {
-        const int order_a = a % kJet;
-        double row = 0.0;
-        for (int b = 0; b < 2 * kJet; ++b) row += g(a, b) * q(b) * weight[order_a + b % kJet];
-        total += q(a) * row;
-      }
+      h += 2.0 * (f9 * c[9] * f1 * c[1] - f8 * c[8] * f2 * c[2] + f7 * c[7] * f3 * c[3] - f6 * c[6] * f4 * c[4]) +
+           f5 * c[5] * f5 * c[5];
     }
-    out[i] = total;
+    out[i] = -h / t10;
   }
 }
 

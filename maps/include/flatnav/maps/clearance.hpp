@@ -4,6 +4,7 @@
 // footprint check against it. Outside the map counts as blocked: a plan must
 // stay on its map.
 
+#include <array>
 #include <vector>
 
 #include "flatnav/maps/occupancy_grid.hpp"
@@ -54,6 +55,11 @@ class ClearanceField {
   double max_clearance_m_ = 0.0;
   std::vector<float> distance_m_;
 };
+
+/// True when every point of the straight line from a to b (sampled at half a cell) has at least
+/// `clearance_m` of exact clearance.
+[[nodiscard]] bool line_keeps_clearance(const ClearanceField& field, const std::array<double, 2>& a,
+                                        const std::array<double, 2>& b, double clearance_m);
 
 /// The 1-D squared Euclidean distance transform of f (f = 0 at sites, a large number elsewhere),
 /// written to d; v and z are scratch of size n and n + 1. Exposed for tests.

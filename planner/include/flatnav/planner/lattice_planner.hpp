@@ -56,6 +56,10 @@ struct PlannerOptions {
                                      ///< regenerated segment reaches the exact goal); for a moving goal at
                                      ///< least its speed x 1 s, from lattice velocities within 0.35 m/s of its own.
   bool smooth = true;                ///< Re-time the keyframes as one chain (else: the primitives as they are).
+  /// Keyframe intervals longer than this (m) with room around them are divided for the chain
+  /// (TrajectoryBuildRequest::keyframe_spacing_m): 1.25 m makes plans 3-6% shorter in time for about
+  /// 40% more planning time (bench_planner's *_Spacing125 rows). 0: the search's keyframes only.
+  double keyframe_spacing_m = 0.0;
   /// Smoothness cost: each primitive also costs weight x |v_end - v_start| / (g tan(lean limit)), the
   /// time a lean-limited acceleration takes for its change of velocity (turns and speed changes cost,
   /// zig-zags most). Costs stay >= durations, so the heuristic stays admissible.

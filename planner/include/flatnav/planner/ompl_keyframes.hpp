@@ -27,6 +27,7 @@ struct OmplPlanOptions {
   /// goes, so polylines hugging a wall would not survive as trajectories. When that fails, the search
   /// is repeated with none (narrow doors).
   double search_margin_m = 0.05;
+  double keyframe_spacing_m = 0.0;  ///< As PlannerOptions::keyframe_spacing_m.
 };
 
 /// From any measured start to a goal state on the map, with keyframes from an OMPL geometric

@@ -37,6 +37,12 @@ struct TrajectoryBuildRequest {
   /// keyframe interval (start, waypoints..., goal), its positions guide the smoothing at contacts.
   std::optional<Chain> fallback;
   bool smooth = true;
+  /// Keyframe intervals longer than this (m) whose straight line keeps 0.15 m more than the footprint
+  /// are divided into equal pieces no longer (their ends on the search's motion where it is given):
+  /// the chain cruises through close keyframes and only bells between far ones (one nonic from rest
+  /// to rest over 10 m takes 2.2 times the lean- and speed-limited bound; in pieces of 1.25 m, 1.2).
+  /// Each piece is one more segment for the timing optimizer. <= 0: no division.
+  double keyframe_spacing_m = 0.0;
   /// When > 0, the smooth chain must also clear obstacles by its braking distance v^2 / (2 a) at its
   /// speed (as the lattice primitives do with PlannerOptions::braking_decel_mps2): intervals that pass
   /// nearer are given a speed limit of their own and the chain is timed again.
