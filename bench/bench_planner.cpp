@@ -276,12 +276,18 @@ void BM_BudgetKept(benchmark::State& state) {
       for (double budget : {100.0, 500.0}) {
         PlannerOptions lattice;
         lattice.time_budget_ms = budget;
-        worst = std::max(worst, plan_on_lattice(k, map, library, sx, sy, b, lattice).planning_time_ms / budget);
+        const double lattice_ratio = plan_on_lattice(k, map, library, sx, sy, b, lattice).planning_time_ms / budget;
+        if (lattice_ratio > 1.1) std::fprintf(stderr, "over budget: lattice, %.0f ms budget, %.2f of it\n", budget, lattice_ratio);
+        worst = std::max(worst, lattice_ratio);
         for (OmplKeyframeSource source : {OmplKeyframeSource::kRrtConnect, OmplKeyframeSource::kBitStar}) {
           OmplPlanOptions ompl;
           ompl.source = source;
           ompl.time_budget_ms = budget;
           const PlanResult r = plan_with_ompl(k, map, {robot.lean_limit_rad, robot.speed_limit_mps}, sx, sy, {b, {}}, ompl);
+          if (r.planning_time_ms > 1.1 * budget) {
+            std::fprintf(stderr, "over budget: %s, %.0f ms budget, %.2f of it\n",
+                         source == OmplKeyframeSource::kRrtConnect ? "RRT-Connect" : "BIT*", budget, r.planning_time_ms / budget);
+          }
           worst = std::max(worst, r.planning_time_ms / budget);
         }
       }

@@ -33,7 +33,13 @@ constexpr double kMinStep_m = 1e-4;  // a motion whose clearance margin falls be
 ob::PlannerPtr make_planner(OmplKeyframeSource source, const ob::SpaceInformationPtr& si) {
   switch (source) {
     case OmplKeyframeSource::kRrtConnect: return std::make_shared<og::RRTConnect>(si);
-    case OmplKeyframeSource::kBitStar: return std::make_shared<og::BITstar>(si);
+    case OmplKeyframeSource::kBitStar: {
+      auto bit = std::make_shared<og::BITstar>(si);
+      // One pruning pass over a large graph is a single step of BIT*'s loop, between two looks at the
+      // termination condition: with it, a 500 ms solve was seen to end after 2.5 s.
+      bit->setPruning(false);
+      return bit;
+    }
     case OmplKeyframeSource::kPrmStar: return std::make_shared<og::PRMstar>(si);
   }
   return nullptr;
@@ -126,7 +132,7 @@ namespace {
 
 PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const ChainLimits& limits,
                         const AxisState& start_x, const AxisState& start_y, const PlanGoal& goal,
-                        const OmplPlanOptions& options, double margin_m, double solve_budget_ms) {
+                        const OmplPlanOptions& options, double margin_m, double solve_budget_ms, Clock::time_point deadline) {
   const auto begin = Clock::now();
   PlanResult result;
   result.source = KeyframeSource::kOmpl;
@@ -178,6 +184,7 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
   request.fallback = rest_to_rest_chain(k, limits, start_x, start_y, vertices, goal.velocity_mps);
   request.smooth = options.smooth;
   request.keyframe_spacing_m = options.keyframe_spacing_m;
+  request.deadline = deadline;
   for (std::size_t i = 1; i + 1 < vertices.size(); ++i) request.waypoints.push_back({vertices[i], {0.0, 0.0}});
   const TrajectoryBuild built = build_trajectory(k, map.field(), request);
   if (!built.ok) return finish(PlanStatus::kSmoothingFailed);
@@ -215,13 +222,15 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
   const auto begin = Clock::now();
   const double budget = options.time_budget_ms;
   const double margin = options.search_margin_m;
+  // No smoothing round starts after this, so that the whole call keeps its budget.
+  const auto deadline = begin + std::chrono::microseconds(static_cast<long long>(900.0 * budget));
   if (margin > 0.0 && field.footprint_free(start_x.x_m, start_y.x_m, radius + margin) &&
       field.footprint_free(goal.position_m[0], goal.position_m[1], radius + margin)) {
-    result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, margin, 0.5 * kSolveShare * budget);
+    result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, margin, 0.5 * kSolveShare * budget, deadline);
     if (result.status == PlanStatus::kOk) return result;
   }
   const double spent_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
-  result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, 0.0, std::max(1.0, kSolveShare * budget - spent_ms));
+  result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, 0.0, std::max(1.0, kSolveShare * budget - spent_ms), deadline);
   result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
   return result;
 }
