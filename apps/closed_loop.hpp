@@ -58,7 +58,7 @@ class NavigationWorld {
   options.braking_decel_mps2 = robot.gravity_mps2 * std::tan(robot.lean_limit_rad);
   // The robot stands while it searches: where braking distances leave the lattice only its slow
   // primitives, the grid path's keyframes are sooner than a long search.
-  options.max_expansions = 3000;
+  options.max_expansions = 1500;
   return options;
 }
 
