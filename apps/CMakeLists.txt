@@ -12,13 +12,12 @@ add_library(flatnav_apps
   simulate_command.cpp
   primitives_command.cpp
   plan_command.cpp
-  closed_loop.cpp
   run_command.cpp
 )
 target_include_directories(flatnav_apps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(flatnav_apps PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 find_package(PNG REQUIRED)
-target_link_libraries(flatnav_apps PUBLIC flatnav::primitives flatnav::maps flatnav::sim flatnav::planner PRIVATE PNG::PNG)
+target_link_libraries(flatnav_apps PUBLIC flatnav::primitives flatnav::maps flatnav::sim flatnav::planner flatnav::nav PRIVATE PNG::PNG)
 
 add_executable(flatnav main.cpp)
 target_link_libraries(flatnav PRIVATE flatnav_apps CLI11::CLI11)

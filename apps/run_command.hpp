@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "closed_loop.hpp"
+#include "flatnav/nav/navigator.hpp"
 
 namespace flatnav::apps {
 

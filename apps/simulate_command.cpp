@@ -5,7 +5,7 @@
 #include <ostream>
 #include <sstream>
 
-#include "closed_loop.hpp"
+#include "flatnav/nav/navigator.hpp"
 #include "common.hpp"
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
@@ -14,7 +14,7 @@
 #include "flatnav/primitives/io/output_files.hpp"
 #include "flatnav/primitives/io/yaml_helpers.hpp"
 #include "flatnav/sim/log_csv.hpp"
-#include "flatnav/sim/recovery.hpp"
+#include "flatnav/primitives/stopping.hpp"
 #include "flatnav/sim/simulator.hpp"
 #include "json_line.hpp"
 #include "map_command.hpp"

@@ -16,9 +16,9 @@ target_compile_definitions(bench_planner PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_S
 
 # Not a Google Benchmark: the closed-loop campaign (scripts/closed-loop-campaign.sh runs it).
 add_executable(closed_loop_trips closed_loop_trips.cpp)
-target_link_libraries(closed_loop_trips PRIVATE flatnav_apps)
+target_link_libraries(closed_loop_trips PRIVATE flatnav::nav_testing)
 target_compile_definitions(closed_loop_trips PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_closed_loop bench_closed_loop.cpp)
-target_link_libraries(bench_closed_loop PRIVATE flatnav_apps benchmark::benchmark)
+target_link_libraries(bench_closed_loop PRIVATE flatnav::nav_testing benchmark::benchmark)
 target_compile_definitions(bench_closed_loop PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

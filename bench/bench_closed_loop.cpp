@@ -9,12 +9,12 @@
 
 #include <cmath>
 
-#include "closed_loop.hpp"
+#include "flatnav/nav/random_trips.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
 #include "flatnav/primitives/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 
-namespace flatnav::apps {
+namespace flatnav {
 namespace {
 
 struct PushedStates {
@@ -58,6 +58,6 @@ void BM_ResponseToAPush(benchmark::State& state) {
 BENCHMARK(BM_ResponseToAPush)->Unit(benchmark::kMicrosecond)->Iterations(640);
 
 }  // namespace
-}  // namespace flatnav::apps
+}  // namespace flatnav
 
 BENCHMARK_MAIN();

@@ -4,7 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "flatnav/primitives/keyframe.hpp"
-#include "flatnav/sim/recovery.hpp"
+#include "flatnav/primitives/stopping.hpp"
 #include "flatnav/sim/simulator.hpp"
 
 namespace flatnav {

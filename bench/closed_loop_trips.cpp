@@ -14,7 +14,7 @@
 
 #include <ompl/util/Console.h>
 
-#include "closed_loop.hpp"
+#include "flatnav/nav/random_trips.hpp"
 #include "flatnav/maps/generated_map.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
 #include "flatnav/primitives/io/primitive_library_yaml.hpp"
@@ -46,13 +46,13 @@ struct Tally {
   }
 };
 
-Tally campaign(const flatnav::apps::NavigationWorld& world, int trips, unsigned seed) {
+Tally campaign(const flatnav::NavigationWorld& world, int trips, unsigned seed) {
   Tally tally;
-  for (const auto& spec : flatnav::apps::random_trips(world, trips, seed)) {
-    flatnav::apps::TripOptions options;
+  for (const auto& spec : flatnav::random_trips(world, trips, seed)) {
+    flatnav::TripOptions options;
     options.pushes = spec.pushes;
     options.seed = seed;
-    const flatnav::apps::TripResult r = flatnav::apps::run_trip(world, spec.start_m, spec.goal_m, options);
+    const flatnav::TripResult r = flatnav::run_trip(world, spec.start_m, spec.goal_m, options);
     ++tally.trips;
     if (r.plan_status != flatnav::PlanStatus::kOk) {
       std::fprintf(stderr, "  NO PLAN %.2f,%.2f -> %.2f,%.2f: %s\n", spec.start_m[0], spec.start_m[1], spec.goal_m[0],
@@ -67,7 +67,7 @@ Tally campaign(const flatnav::apps::NavigationWorld& world, int trips, unsigned 
     tally.max_lean_deg = std::max(tally.max_lean_deg, r.simulation.max_lean_rad * 180.0 / M_PI);
     for (const auto& p : r.replans) {
       tally.replan_ms.push_back(p.time_ms);
-      (p.kind == flatnav::apps::ReplanKind::kSearch ? tally.search_ms : tally.rejoin_ms).push_back(p.time_ms);
+      (p.kind == flatnav::ReplanKind::kSearch ? tally.search_ms : tally.rejoin_ms).push_back(p.time_ms);
     }
     if (!r.reached || r.fell || r.collided) {
       std::fprintf(stderr, "  FAILED trip --start %.17g,%.17g --goal %.17g,%.17g (%zu pushes): reached %d fell %d collided %d\n",
@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
   const std::string only = argc > 3 ? argv[3] : "";
   for (auto& [name, grid] : maps) {
     if (name.find(only) == std::string::npos) continue;
-    const flatnav::apps::NavigationWorld world(robot, std::move(grid), library);
+    const flatnav::NavigationWorld world(robot, std::move(grid), library);
     const Tally t = campaign(world, trips, seed);
     t.print(name);
     total.add(t);

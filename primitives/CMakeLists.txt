@@ -1,6 +1,7 @@
 # primitives: the flat-output core of flatnav. The ballbot model and its flat
 # map (state <-> S..S''''), nonic segments on unit time, the minimum-crackle
-# equality-constrained QP, time scaling and lean-limit stretching, and, at the
+# equality-constrained QP, time scaling and lean-limit stretching, stopping
+# trajectories, keyframe chains and primitive libraries, and, at the
 # edge, the YAML/CSV readers and writers for robots, requests and trajectories.
 # Everything else in flatnav builds on this library; it depends only on Eigen
 # (math), NLopt (the timing optimizer) and yaml-cpp (I/O files).
@@ -15,6 +16,7 @@ add_library(flatnav_primitives
   src/chain.cpp
   src/auto_timing.cpp
   src/lattice.cpp
+  src/stopping.cpp
   src/io/primitive_library_yaml.cpp
   src/trajectory_sampling.cpp
   src/io/robot_yaml.cpp

@@ -9,7 +9,7 @@ add_library(flatnav_sim
   src/dynamics.cpp
   src/controllers.cpp
   src/reference.cpp
-  src/recovery.cpp
+  src/disturbance.cpp
   src/simulator.cpp
   src/log_csv.cpp
 )

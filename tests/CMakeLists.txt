@@ -79,8 +79,8 @@ flatnav_cli_test(test_plan_cli apps/test_plan_cli.cpp)
 add_test(NAME InstallAndConsume COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consumer/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 
 # The closed-loop suite: seeded random trips, planned, simulated with re-planning, checked against the map.
-add_executable(test_closed_loop_trips apps/test_closed_loop_trips.cpp)
-target_link_libraries(test_closed_loop_trips PRIVATE flatnav_apps GTest::gtest_main)
+add_executable(test_closed_loop_trips nav/test_closed_loop_trips.cpp nav/test_navigator.cpp)
+target_link_libraries(test_closed_loop_trips PRIVATE flatnav::nav_testing GTest::gtest_main)
 gtest_discover_tests(test_closed_loop_trips DISCOVERY_TIMEOUT 30 PROPERTIES LABELS closed-loop)
 flatnav_cli_test(test_run_cli apps/test_run_cli.cpp)
 flatnav_cli_test(test_bad_input_table apps/test_bad_input_table.cpp)

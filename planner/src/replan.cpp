@@ -75,4 +75,54 @@ Rejoin rejoin_plan(const FlatConstants& k, const ClearanceField& field, double f
   return emergency;
 }
 
+StoppingTrajectory map_checked_stop(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m,
+                                    double t_s, const AxisState& x, const AxisState& y, double lean_limit_rad,
+                                    double emergency_lean_limit_rad) {
+  auto clear = [&](const PlanarSegment& segment) {
+    return check_collision(field, Chain{{segment}, t_s}, k, footprint_radius_m).collision_free;
+  };
+  const StoppingTrajectory normal = stopping_trajectory(k, x, y, lean_limit_rad, emergency_lean_limit_rad);
+  if (normal.status == SolveStatus::kOk && clear(normal.segment)) return normal;
+  StoppingTrajectory straight = normal;
+  if (!normal.emergency) {
+    StoppingTrajectory emergency =
+        stopping_trajectory(k, x, y, emergency_lean_limit_rad, emergency_lean_limit_rad);
+    emergency.emergency = true;
+    if (emergency.status == SolveStatus::kOk && clear(emergency.segment)) return emergency;
+    if (emergency.status == SolveStatus::kOk) straight = emergency;
+  }
+  // Straight ahead hits something: swerve, stopping at a point beside the straight stop's end.
+  if (straight.status == SolveStatus::kOk) {
+    const double end = straight.segment.duration_s();
+    const AxisState ex = from_flat(k, straight.segment.x.jet(end)), ey = from_flat(k, straight.segment.y.jet(end));
+    const Keyframe from = keyframe_at_state(0.0, x, y);
+    for (double ring_m : {0.4, 0.8}) {
+      StoppingTrajectory best;
+      for (int i = 0; i < 8; ++i) {
+        const double a = M_PI / 4 * i;
+        const Keyframe to = keyframe_at_state(0.0, {ex.x_m + ring_m * std::cos(a), 0, 0, 0, 0}, {ey.x_m + ring_m * std::sin(a), 0, 0, 0, 0});
+        const StretchResult r = stretch_to_lean_limit(k, planar_problem(from, to), end, emergency_lean_limit_rad);
+        if (r.status != SolveStatus::kOk || !clear(r.segment)) continue;
+        if (best.status != SolveStatus::kOk || r.segment.duration_s() < best.segment.duration_s()) {
+          best = {SolveStatus::kOk, r.segment, emergency_lean_limit_rad, true};
+        }
+      }
+      if (best.status == SolveStatus::kOk) return best;
+    }
+    return straight;  // nothing clear: the straight stop, the shortest
+  }
+  // Not even the emergency limit can be met (a violent push: the lean is already running away). Best
+  // effort: of a few fixed durations, the stop with the least lean.
+  StoppingTrajectory best;
+  double best_lean = 1e300;
+  for (double duration_s : {1.0, 1.5, 2.0, 3.0, 4.0}) {
+    StoppingTrajectory s = stopping_trajectory(k, x, y, emergency_lean_limit_rad,
+                                               emergency_lean_limit_rad, duration_s);
+    if (s.status != SolveStatus::kOk) continue;
+    const double lean = max_combined_lean_rad(s.segment, k.gravity_mps2) + (clear(s.segment) ? 0.0 : 10.0);
+    if (lean < best_lean) best_lean = lean, best = s, best.emergency = true;
+  }
+  return best;
+}
+
 }  // namespace flatnav

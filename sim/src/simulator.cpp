@@ -6,7 +6,7 @@
 #include <deque>
 #include <random>
 
-#include "flatnav/sim/recovery.hpp"
+#include "flatnav/primitives/stopping.hpp"
 
 namespace flatnav {
 namespace {
@@ -19,14 +19,6 @@ struct ActiveReference {
   [[nodiscard]] std::array<AxisState, 2> at(double t_s) const { return stop ? stop->at(t_s) : plan->at(t_s); }
   [[nodiscard]] double end_s() const { return stop ? stop->end_time_s() : plan->end_time_s(); }
 };
-
-bool disturbed(const std::array<AxisState, 2>& ref, const Measured& m, const SimulationOptions& o) {
-  const double position = std::hypot(ref[0].x_m - m.x.x_m, ref[1].x_m - m.y.x_m);
-  const double velocity = std::hypot(ref[0].v_mps - m.x.v_mps, ref[1].v_mps - m.y.v_mps);
-  const double lean = std::hypot(ref[0].lean_rad - m.x.lean_rad, ref[1].lean_rad - m.y.lean_rad);
-  return position > o.recovery_position_error_m || velocity > o.recovery_velocity_error_mps ||
-         lean > o.recovery_lean_error_rad;
-}
 
 /// The reference's first instant with the overrides.
 std::array<AxisState, 2> initial_state(const Reference& reference, const SimulationOptions& o) {
@@ -126,16 +118,15 @@ SimulationResult simulate(const RobotModel& robot, const Reference& reference, c
   std::vector<double> recovery_solve_us;
   int recoveries = 0;
   double last_trigger_s = -1e9;
-  // The outer loop may command a little past the normal limit to correct errors; recovery may use the emergency one.
-  constexpr double kCommandMargin_rad = 0.0175;  // 1 degree
-  double lean_limit = robot.lean_limit_rad + kCommandMargin_rad;
+  // Recovery may command up to the emergency limit.
+  double lean_limit = normal_lean_command_limit_rad(robot);
   const double control_dt = 1.0 / robot.control_rate_hz, t0 = reference.start_time_s();
   for (long step = 0; !sim.fell(); ++step) {
     const double t = t0 + step * control_dt;
     if (t > std::max(reference.end_time_s(), active.end_s()) + options.settle_s + 1e-9) break;
     const Measured& measured = sim.measured();
     std::array<AxisState, 2> ref = active.at(t);
-    if (options.recover && t - last_trigger_s > 0.2 && disturbed(ref, measured, options)) {
+    if (options.recover && t - last_trigger_s > 0.2 && disturbed(ref, measured, options.recovery)) {
       // Stop from the measured state. Lean acceleration is not measured: the stop starts from zero
       // and lets the balancer absorb the rest.
       const auto begin = std::chrono::steady_clock::now();

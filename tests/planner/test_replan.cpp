@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "flatnav/maps/collision.hpp"
 #include "flatnav/planner/replan.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
 #include "planner_test_support.hpp"
@@ -56,6 +57,26 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
   }
   EXPECT_GE(rejoined, tried / 2) << rejoined << " of " << tried;
   EXPECT_LT(emergencies, rejoined);
+}
+
+TEST(MapCheckedStop, MovingTowardAWallItStopsClearOfIt) {
+  const OccupancyGrid grid = test::walled_room();  // a wall at x = 5.9 to 6.1 m from y = 0 to 5 m
+  const ClearanceField field(grid);
+  // 0.6 m/s toward the wall, 0.45 m from touching it: the stop at the normal limit runs into it.
+  const AxisState x{5.9 - kRobot.footprint_radius_m - 0.45, 0.6, 0.0, 0.0, 0.0}, y{2.5, 0.0, 0.0, 0.0, 0.0};
+  const StoppingTrajectory straight = stopping_trajectory(kCmu, x, y, kRobot.lean_limit_rad, kRobot.lean_limit_rad);
+  ASSERT_EQ(straight.status, SolveStatus::kOk);
+  ASSERT_FALSE(check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, kRobot.footprint_radius_m).collision_free);
+  const StoppingTrajectory stop =
+      map_checked_stop(kCmu, field, kRobot.footprint_radius_m, 0.0, x, y, kRobot.lean_limit_rad, kRobot.emergency_lean_limit_rad);
+  ASSERT_EQ(stop.status, SolveStatus::kOk);
+  EXPECT_TRUE(stop.emergency);
+  const double end = stop.segment.duration_s();
+  EXPECT_NEAR(from_flat(kCmu, stop.segment.x.jet(end)).v_mps, 0.0, 1e-9);
+  EXPECT_LE(max_combined_lean_rad(stop.segment, kCmu.gravity_mps2), kRobot.emergency_lean_limit_rad * (1 + 1e-6));
+  for (const auto& s : sample_trajectory(kCmu, Chain{{stop.segment}, 0.0}, 0.01)) {
+    ASSERT_TRUE(test::footprint_clear(grid, s.x.x_m, s.y.x_m, kRobot.footprint_radius_m)) << s.t_s;
+  }
 }
 
 }  // namespace

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "flatnav/primitives/keyframe.hpp"
-#include "flatnav/sim/recovery.hpp"
+#include "flatnav/primitives/stopping.hpp"
 #include "flatnav/sim/simulator.hpp"
 
 namespace flatnav {
@@ -112,6 +112,27 @@ TEST(Recovery, FallsBackToTheEmergencyLimitAndReportsTheImpossible) {
   EXPECT_LE(max_combined_lean_rad(emergency.segment, kCmu.gravity_mps2), 10 * kDeg * (1 + 1e-9));
   const AxisState fallen{0.0, 0.0, 12 * kDeg, 0.0, 0.0};
   EXPECT_EQ(stopping_trajectory(kCmu, fallen, still, 5 * kDeg, 10 * kDeg).status, SolveStatus::kLeanLimitUnreachable);
+}
+
+}  // namespace
+}  // namespace flatnav
+
+namespace flatnav {
+namespace {
+
+TEST(Disturbance, EachThresholdAloneTriggersAndAVelocityErrorNeedsDrift) {
+  const std::array<AxisState, 2> ref{AxisState{1.0, 0.5, 0.01, 0, 0}, AxisState{2.0, 0.0, 0.0, 0, 0}};
+  const DisturbanceThresholds t{.position_error_m = 0.15, .velocity_error_mps = 0.4, .drift_m = 0.05, .lean_error_rad = 0.05};
+  Measured m{ref[0], ref[1]};
+  EXPECT_FALSE(disturbed(ref, m, t));
+  m.y.x_m = 2.16;
+  EXPECT_TRUE(disturbed(ref, m, t));
+  m.y.x_m = 2.0, m.x.lean_rad = 0.07;
+  EXPECT_TRUE(disturbed(ref, m, t));
+  m.x.lean_rad = 0.01, m.x.v_mps = 1.0;  // 0.5 m/s off, but on the spot: a lag, not a push
+  EXPECT_FALSE(disturbed(ref, m, t));
+  m.x.x_m = 1.06;                        // ... and drifting
+  EXPECT_TRUE(disturbed(ref, m, t));
 }
 
 }  // namespace

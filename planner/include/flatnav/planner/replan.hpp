@@ -6,10 +6,12 @@
 // nonic with all ten conditions fixed, over the time left until that keyframe,
 // stretched when the lean limit needs it; it must keep the speed limit (or not
 // go faster than the robot already does) and clear the map (continuous check).
-// The candidate arriving least late wins.
+// The candidate arriving least late wins. When no candidate fits, the robot
+// stops instead, by a stopping trajectory checked against the map.
 
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/primitives/chain.hpp"
+#include "flatnav/primitives/stopping.hpp"
 
 namespace flatnav {
 
@@ -39,5 +41,14 @@ struct Rejoin {
 [[nodiscard]] Rejoin rejoin_plan(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m,
                                  const Chain& plan, double t_now_s, const AxisState& x, const AxisState& y,
                                  const ChainLimits& limits, const RejoinOptions& options = {});
+
+/// The stop from the measured state (x, y at t_now_s) that clears the map for the footprint: within
+/// the normal lean limit, else within the emergency one (shorter), else swerving to a point beside the
+/// straight stop; when none clears, the straight stop; when not even the emergency limit holds, the
+/// fixed-duration stop leaning least. `emergency` on the result says when it needs the emergency limit.
+[[nodiscard]] StoppingTrajectory map_checked_stop(const FlatConstants& k, const ClearanceField& field,
+                                                  double footprint_radius_m, double t_now_s, const AxisState& x,
+                                                  const AxisState& y, double lean_limit_rad,
+                                                  double emergency_lean_limit_rad);
 
 }  // namespace flatnav

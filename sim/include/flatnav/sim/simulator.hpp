@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "flatnav/sim/controllers.hpp"
+#include "flatnav/sim/disturbance.hpp"
 #include "flatnav/sim/dynamics.hpp"
 #include "flatnav/sim/reference.hpp"
 
@@ -29,9 +30,7 @@ struct SimulationOptions {
   std::optional<std::array<double, 2>> initial_velocity_mps;
   bool recover = false;                           ///< Replace the reference by a stopping trajectory on a disturbance.
   double settle_s = 3.0;                          ///< Simulated time after the last reference ends.
-  double recovery_position_error_m = 0.15;        ///< Tracking errors that count as a disturbance.
-  double recovery_velocity_error_mps = 0.25;
-  double recovery_lean_error_rad = 0.0524;        ///< 3 degrees
+  DisturbanceThresholds recovery;                 ///< Tracking errors that trigger the stop.
   double fall_lean_rad = 0.349;                   ///< 20 degrees: fallen.
   double imu_noise_rad = 0.0;                     ///< Std dev on the measured lean (and /dt-scaled rate); 0: off.
   int control_delay_steps = 0;                    ///< Torque applied this many control periods late.

@@ -1,23 +1,26 @@
 #pragma once
-// The closed loop end to end: plan on a map, execute the plan in the
-// simulation, re-plan from the measured state when the robot is pushed or
-// drifts, and stop at the goal. A push first tries to rejoin the plan (one
-// regenerated segment, well inside a control step); when that cannot be done
-// the robot follows a stopping trajectory checked against the map (up to the
-// emergency lean limit if the normal one would hit something) and then plans
-// again from where it stopped. Builds on the planner and the simulation.
+// Navigation: a plan on a map, followed control step by control step, and
+// answered when the robot is pushed or drifts. A push first tries to rejoin
+// the plan (one regenerated segment, well inside a control step); when that
+// cannot be done the robot follows a stopping trajectory checked against the
+// map (up to the emergency lean limit if the normal one would hit something)
+// and then plans again from where it stopped. The Navigator holds that policy;
+// run_trip drives it through the simulated ballbot.
 
 #include <array>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/occupancy_grid.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/sim/disturbance.hpp"
+#include "flatnav/sim/reference.hpp"
 #include "flatnav/sim/simulator.hpp"
 
-namespace flatnav::apps {
+namespace flatnav {
 
 /// What every trip on one map shares, built once: the map, its clearance field, the planning map
 /// and the primitive library. Plans, rejoins and stops clear the footprint by a tracking margin
@@ -56,9 +59,9 @@ class NavigationWorld {
   PlannerOptions options;
   options.clearance_margin_m = 0.6;
   options.braking_decel_mps2 = robot.gravity_mps2 * std::tan(robot.lean_limit_rad);
-  // The robot stands while it searches: where braking distances leave the lattice only its slow
-  // primitives, the grid path's keyframes are sooner than a long search.
-  options.max_expansions = 1500;
+  // Where braking distances leave the lattice only its slow primitives, the grid path's keyframes
+  // are sooner than a long search.
+  options.max_expansions = 3000;
   return options;
 }
 
@@ -68,12 +71,14 @@ struct TripOptions {
   unsigned seed = 1;
   double imu_noise_rad = 0.0;
   PlannerOptions planner = closed_loop_planner_options();
+  /// Searches from rest after a stop cap the lattice lower (the robot stands, just pushed, waiting):
+  /// the grid path's keyframes come sooner. The first plan keeps planner.max_expansions: the
+  /// lattice's paths keep off walls where the grid path's hug them.
+  long replan_max_expansions = 1500;
   double goal_tolerance_m = 0.1;    ///< Reached: this close to the goal, and slower than 0.05 m/s.
   double overtime_s = 40.0;         ///< Given up this long after the latest plan should have ended.
-  double replan_position_error_m = 0.15;  ///< Tracking errors that trigger a re-plan.
-  double replan_velocity_error_mps = 0.4;  ///< ... together with a drift of replan_drift_m.
-  double replan_drift_m = 0.05;
-  double replan_lean_error_rad = 0.0524;  // 3 degrees
+  /// Tracking errors that trigger a re-plan.
+  DisturbanceThresholds replan{.position_error_m = 0.15, .velocity_error_mps = 0.4, .drift_m = 0.05, .lean_error_rad = 0.0524};
 };
 
 /// How the loop answered: rejoined the plan (one regenerated segment), stopped (a map-checked stopping
@@ -118,28 +123,49 @@ struct Response {
 [[nodiscard]] double min_footprint_clearance_m(const ClearanceField& field, const std::vector<LogRow>& log,
                                                double footprint_radius_m);
 
-/// A trip of a randomized campaign.
-struct TripSpec {
-  std::array<double, 2> start_m{}, goal_m{};
-  std::vector<Push> pushes;
+/// What the navigator asks of the controller for one control step.
+struct NavigatorStep {
+  std::array<AxisState, 2> reference{};  ///< The state to track now (valid when tracking).
+  double lean_command_limit_rad = 0.0;   ///< The normal limit plus the command margin, or the emergency limit.
+  bool stopping = false;                 ///< Following a stopping trajectory.
+  bool tracking = false;                 ///< False: no plan to follow (none yet, or lost).
+  std::optional<Replan> replan;          ///< Set when this step re-planned.
 };
 
-struct CampaignOptions {
-  double min_distance_m = 3.0;    ///< Start to goal, straight line.
-  double max_distance_m = 40.0;
-  double min_clearance_m = 0.5;   ///< Of the footprint plus tracking margin at start and goal: room
-                                  ///< to absorb a push there.
-  double push_probability = 0.5;  ///< Per trip: pushed once (and again with this probability squared).
-  double max_push_mps = 0.5;      ///< Pushes are 0.2 m/s up to this, in a random direction.
-  double first_push_s = 3.0;      ///< Pushes come between this and push_window_s.
-  double push_window_s = 25.0;
+/// Owns the plan to a goal and answers each control step from the measured state: the reference and
+/// the lean command limit, and, on a disturbance, a rejoin or a map-checked stop; once stopped and
+/// settled, a new search from rest where the robot stands (the robot waits for it). Times are the
+/// plan clock, s.
+class Navigator {
+ public:
+  Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const TripOptions& options);
+
+  /// Plans from rest at position_m, starting at t_s; the navigator follows it when ok.
+  PlanResult plan_from_rest(const std::array<double, 2>& position_m, double t_s);
+  /// The answer for the control step at t_s.
+  [[nodiscard]] NavigatorStep respond(double t_s, const Measured& measured);
+  /// At the goal, slow, and past the plan's end (with the true or measured state at t_s).
+  [[nodiscard]] bool arrived(double t_s, const std::array<AxisState, 2>& state) const;
+  /// The search after a stop found no plan: there is nowhere to go from here.
+  [[nodiscard]] bool lost() const { return lost_; }
+  /// Overtime past the current plan's end: when a driver should give up.
+  [[nodiscard]] double give_up_time_s() const;
+  [[nodiscard]] const Chain& plan() const { return plan_; }
+
+ private:
+  const NavigationWorld& world_;
+  std::array<double, 2> goal_m_;
+  TripOptions options_;
+  Chain plan_;
+  std::optional<Reference> reference_;
+  bool stopping_ = false, lost_ = false;
+  double last_replan_s_ = -1e9;
+  double emergency_until_s_ = -1.0;  // a rejoin at the emergency lean limit: until its segment ends
 };
 
-/// `count` trips with start and goal in the same free-space component, seeded (same seed, same trips).
-[[nodiscard]] std::vector<TripSpec> random_trips(const NavigationWorld& world, int count, unsigned seed,
-                                                 const CampaignOptions& options = {});
-
+/// One trip through the simulated ballbot: the first plan from rest at start_m, then the navigator
+/// and the simulation step by step until the goal is reached, the robot falls or gives up.
 [[nodiscard]] TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& start_m,
                                   const std::array<double, 2>& goal_m, const TripOptions& options);
 
-}  // namespace flatnav::apps
+}  // namespace flatnav

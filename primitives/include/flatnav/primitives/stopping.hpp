@@ -1,5 +1,5 @@
 #pragma once
-// Recovery: a stopping trajectory from the measured state, generated within
+// Stopping trajectories: from a measured state to rest, generated within
 // one control step. The initial state is fixed (position, velocity, lean, lean
 // rate, lean acceleration), the end is at rest with the position free, and the
 // duration is the shortest that keeps the combined lean within the normal

@@ -1,4 +1,4 @@
-#include "flatnav/sim/recovery.hpp"
+#include "flatnav/primitives/stopping.hpp"
 
 #include "flatnav/primitives/keyframe.hpp"
 

@@ -7,12 +7,12 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
-#include "closed_loop.hpp"
+#include "flatnav/nav/random_trips.hpp"
 #include "flatnav/maps/generated_map.hpp"
 #include "flatnav/maps/io/map_readers.hpp"
 #include "../planner/planner_test_support.hpp"
 
-namespace flatnav::apps {
+namespace flatnav {
 namespace {
 
 /// OMPL's sampler (the loop's fallback keyframe source) is seeded once for the whole binary, so a
@@ -114,4 +114,4 @@ TEST(ClosedLoop, AGoalInAnObstacleIsNotDriven) {
 }
 
 }  // namespace
-}  // namespace flatnav::apps
+}  // namespace flatnav

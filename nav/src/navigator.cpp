@@ -1,0 +1,193 @@
+#include "flatnav/nav/navigator.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "flatnav/maps/collision.hpp"
+#include "flatnav/planner/replan.hpp"
+#include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/primitives/planar_extrema.hpp"
+#include "flatnav/primitives/time_scaling.hpp"
+#include "flatnav/primitives/stopping.hpp"
+#include "flatnav/sim/reference.hpp"
+
+namespace flatnav {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kSettle_s = 0.5;              // after a stop, before planning again ...
+constexpr double kSettledSpeed_mps = 0.05;     // ... once this slow,
+constexpr double kMaxSettle_s = 3.0;           // or this long after the stop
+constexpr double kMinReplanGap_s = 0.3;
+constexpr double kEmergencyMargin_rad = 0.026;  // 1.5 degrees: the balancer overshoots an emergency stop by about that
+
+/// What emergency stops and rejoins are planned to: under the emergency limit by the tracking overshoot,
+/// so the executed lean stays within it.
+double emergency_plan_limit(const RobotModel& robot) {
+  return std::max(robot.lean_limit_rad, robot.emergency_lean_limit_rad - kEmergencyMargin_rad);
+}
+
+double ms_since(Clock::time_point begin) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+}
+
+/// The planner of `flatnav plan` with the loop's options: the lattice, or the footprint's grid path
+/// where the lattice cannot thread a passage in time; the same for the first plan and after a stop.
+PlanResult plan_from(const NavigationWorld& w, const AxisState& x, const AxisState& y, const std::array<double, 2>& goal,
+                     const PlannerOptions& options) {
+  return plan_on_lattice(w.constants(), w.planning_map(), w.library(), x, y, goal, options);
+}
+
+}  // namespace
+
+NavigationWorld::NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library,
+                                 double tracking_margin_m)
+    : robot_(robot), k_(flat_constants(robot)), grid_(std::move(grid)), library_(std::move(library)),
+      tracking_margin_m_(tracking_margin_m) {
+  const auto begin = Clock::now();
+  field_ = std::make_unique<ClearanceField>(grid_);
+  planning_ = std::make_unique<PlanningMap>(*field_, planning_radius_m());
+  setup_ms_ = ms_since(begin);
+}
+
+double min_footprint_clearance_m(const ClearanceField& field, const std::vector<LogRow>& log, double footprint_radius_m) {
+  double least = std::numeric_limits<double>::infinity();
+  // Exact near contact: a touch is a touch, not a cell's worth of doubt.
+  for (const LogRow& row : log) least = std::min(least, field.clearance_m(row.x.x_m, row.y.x_m, footprint_radius_m + 1.0));
+  return least - footprint_radius_m;
+}
+
+Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_s, const Measured& m) {
+  const auto begin = Clock::now();
+  const RobotModel& robot = world.robot();
+  Response out;
+  out.replan = {t_s, {m.x.x_m, m.y.x_m}};
+  RejoinOptions rejoin_options;
+  rejoin_options.emergency_lean_limit_rad = emergency_plan_limit(robot);
+  const Rejoin rejoin = rejoin_plan(world.constants(), world.field(), world.planning_radius_m(), plan, t_s, m.x, m.y,
+                                    {robot.lean_limit_rad, robot.speed_limit_mps}, rejoin_options);
+  if (rejoin.ok) {
+    out.plan = rejoin.chain;
+    out.replan.emergency = rejoin.emergency;
+  } else {
+    const StoppingTrajectory stop = map_checked_stop(world.constants(), world.field(), world.planning_radius_m(), t_s, m.x,
+                                                     m.y, robot.lean_limit_rad, emergency_plan_limit(robot));
+    out.replan.kind = ReplanKind::kStop;
+    out.replan.ok = stop.status == SolveStatus::kOk;
+    out.replan.emergency = stop.emergency;
+    if (out.replan.ok) out.plan = Chain{{stop.segment}, t_s};
+  }
+  out.replan.time_ms = ms_since(begin);
+  return out;
+}
+
+Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const TripOptions& options)
+    : world_(world), goal_m_(goal_m), options_(options) {}
+
+PlanResult Navigator::plan_from_rest(const std::array<double, 2>& position_m, double t_s) {
+  const AxisState x{position_m[0], 0, 0, 0, 0}, y{position_m[1], 0, 0, 0, 0};
+  PlannerOptions planner = options_.planner;
+  if (reference_) planner.max_expansions = std::min(planner.max_expansions, options_.replan_max_expansions);  // after a stop
+  PlanResult result = plan_from(world_, x, y, goal_m_, planner);
+  if (result.status == PlanStatus::kOk) {
+    plan_ = result.chain;
+    plan_.start_time_s = t_s;
+    reference_ = Reference::from_chain(plan_, world_.constants());
+    stopping_ = false;
+    emergency_until_s_ = -1.0;
+  }
+  return result;
+}
+
+NavigatorStep Navigator::respond(double t_s, const Measured& m) {
+  NavigatorStep step;
+  if (!reference_) return step;  // no plan yet: stand
+  if (!stopping_ && t_s - last_replan_s_ > kMinReplanGap_s && disturbed(reference_->at(t_s), m, options_.replan)) {
+    const Response response = respond_to_disturbance(world_, plan_, t_s, m);
+    step.replan = response.replan;
+    if (response.replan.ok) {
+      plan_ = response.plan;
+      reference_ = Reference::from_chain(plan_, world_.constants());
+      stopping_ = response.replan.kind == ReplanKind::kStop;
+      emergency_until_s_ = !response.replan.emergency ? -1.0
+                           : stopping_                ? 1e300
+                                                      : t_s + plan_.segments.front().duration_s();
+    }
+    last_replan_s_ = t_s;
+  }
+  const double plan_end_s = plan_.start_time_s + plan_.duration_s();
+  const bool settled = std::hypot(m.x.v_mps, m.y.v_mps) < kSettledSpeed_mps || t_s > plan_end_s + kMaxSettle_s;
+  if (stopping_ && t_s > plan_end_s + kSettle_s && settled) {
+    // Stopped and settled: search again from rest where it stands (the balancer absorbs the last
+    // mm/s). The robot waits for the search, standing.
+    const PlanResult again = plan_from_rest({m.x.x_m, m.y.x_m}, t_s);
+    step.replan = Replan{t_s, {m.x.x_m, m.y.x_m}, ReplanKind::kSearch, false, again.status == PlanStatus::kOk,
+                         again.planning_time_ms};
+    if (again.status != PlanStatus::kOk) {
+      lost_ = true;  // nowhere to go
+      return step;
+    }
+    last_replan_s_ = t_s;
+  }
+  step.reference = reference_->at(t_s);
+  step.lean_command_limit_rad =
+      t_s < emergency_until_s_ ? world_.robot().emergency_lean_limit_rad : normal_lean_command_limit_rad(world_.robot());
+  step.stopping = stopping_;
+  step.tracking = true;
+  return step;
+}
+
+bool Navigator::arrived(double t_s, const std::array<AxisState, 2>& state) const {
+  return reference_ && !stopping_ && t_s > plan_.start_time_s + plan_.duration_s() &&
+         std::hypot(state[0].x_m - goal_m_[0], state[1].x_m - goal_m_[1]) < options_.goal_tolerance_m &&
+         std::hypot(state[0].v_mps, state[1].v_mps) < kSettledSpeed_mps;
+}
+
+double Navigator::give_up_time_s() const { return plan_.start_time_s + plan_.duration_s() + options_.overtime_s; }
+
+TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& start_m,
+                    const std::array<double, 2>& goal_m, const TripOptions& options) {
+  TripResult trip;
+  Navigator navigator(world, goal_m, options);
+  const PlanResult first = navigator.plan_from_rest(start_m, 0.0);
+  trip.plan_status = first.status;
+  trip.first_plan_ms = trip.planning_time_ms = first.planning_time_ms;
+  if (first.status != PlanStatus::kOk) return trip;
+  trip.first_plan = first.chain;
+
+  SimulationOptions sim_options;
+  sim_options.controller = options.controller;
+  sim_options.pushes = options.pushes;
+  sim_options.seed = options.seed;
+  sim_options.imu_noise_rad = options.imu_noise_rad;
+  Simulation sim(world.robot(), {AxisState{start_m[0], 0, 0, 0, 0}, AxisState{start_m[1], 0, 0, 0, 0}}, 0.0, sim_options);
+  // Given up when the robot is still not there overtime_s after its latest plan should have ended.
+  while (!sim.fell() && sim.time_s() < navigator.give_up_time_s()) {
+    const double t_s = sim.time_s();
+    const NavigatorStep step = navigator.respond(t_s, sim.measured());
+    if (step.replan) {
+      trip.replans.push_back(*step.replan);
+      trip.planning_time_ms += step.replan->time_ms;
+    }
+    if (navigator.lost()) break;
+    sim.step(step.reference, step.lean_command_limit_rad, step.stopping);
+    if (navigator.arrived(t_s, sim.true_state())) {
+      trip.reached = true;
+      break;
+    }
+  }
+  trip.simulation = sim.result();
+  trip.fell = sim.fell();
+  trip.duration_s = sim.time_s();
+  trip.final_error_m = std::hypot(start_m[0] - goal_m[0], start_m[1] - goal_m[1]);
+  if (!trip.simulation.log.empty()) {
+    const LogRow& last = trip.simulation.log.back();
+    trip.final_error_m = std::hypot(last.x.x_m - goal_m[0], last.y.x_m - goal_m[1]);
+  }
+  trip.min_clearance_m = min_footprint_clearance_m(world.field(), trip.simulation.log, world.robot().footprint_radius_m);
+  trip.collided = trip.min_clearance_m <= 0.0;
+  return trip;
+}
+
+}  // namespace flatnav

@@ -1,0 +1,28 @@
+#pragma once
+// The one disturbance detector: when the measured state has left the
+// reference far enough that the supervisor must act (simulate --recover stops;
+// the navigator rejoins the plan or stops). Both use it with their own
+// thresholds.
+
+#include <array>
+
+#include "flatnav/primitives/flat_map.hpp"
+#include "flatnav/sim/controllers.hpp"
+
+namespace flatnav {
+
+/// Tracking errors that count as a disturbance. A velocity error counts only together with a position
+/// error above `drift_m`: a controller lags a fast lean-limited segment by a few tenths of a m/s while
+/// staying within centimetres, and that alone is not a push.
+struct DisturbanceThresholds {
+  double position_error_m = 0.15;
+  double velocity_error_mps = 0.25;
+  double drift_m = 0.0;
+  double lean_error_rad = 0.0524;  ///< 3 degrees
+};
+
+/// True when the measured state is off the reference by any threshold.
+[[nodiscard]] bool disturbed(const std::array<AxisState, 2>& reference, const Measured& measured,
+                             const DisturbanceThresholds& thresholds);
+
+}  // namespace flatnav
