@@ -105,7 +105,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     ompl.time_budget_ms = options.time_budget_ms;
     ompl.record_reach = !options.svg_path.empty();
     ompl.keyframe_spacing_m = options.keyframe_spacing_m;
-    plan = plan_with_ompl(k, map, {robot.lean_limit_rad, robot.speed_limit_mps}, start_x, start_y, goal, ompl);
+    plan = plan_with_ompl(k, map, limits_of(robot).normal, start_x, start_y, goal, ompl);
   }
   JsonLine json;
   json.add("status", std::string(plan.status == PlanStatus::kOk ? "ok" : "no_path"))

@@ -60,7 +60,7 @@ OccupancyGrid load(const std::string& name) {
 /// The shortest time any trajectory needs for a straight distance: accelerate at a = g tan(lean
 /// limit) to the speed limit, cruise, brake.
 double straight_line_lower_bound_s(double distance_m, const RobotModel& robot) {
-  const double a = robot.gravity_mps2 * std::tan(robot.lean_limit_rad), v = robot.speed_limit_mps;
+  const double a = limits_of(robot).accel_mps2(), v = robot.speed_limit_mps;
   return distance_m >= v * v / a ? distance_m / v + v / a : 2.0 * std::sqrt(distance_m / a);
 }
 
@@ -206,7 +206,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       if (source == Source::kLatticeSpacing125) options.keyframe_spacing_m = 1.25;
       const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
       const PlanResult r = source == Source::kRrtConnect
-                               ? plan_with_ompl(k, map, {robot.lean_limit_rad, robot.speed_limit_mps}, sx, sy, {b, {}})
+                               ? plan_with_ompl(k, map, limits_of(robot).normal, sx, sy, {b, {}})
                                : plan_on_lattice(k, map, library, sx, sy, b, options);
       times.push_back(r.planning_time_ms);
       if (r.status != PlanStatus::kOk) {
@@ -283,7 +283,7 @@ void BM_BudgetKept(benchmark::State& state) {
           OmplPlanOptions ompl;
           ompl.source = source;
           ompl.time_budget_ms = budget;
-          const PlanResult r = plan_with_ompl(k, map, {robot.lean_limit_rad, robot.speed_limit_mps}, sx, sy, {b, {}}, ompl);
+          const PlanResult r = plan_with_ompl(k, map, limits_of(robot).normal, sx, sy, {b, {}}, ompl);
           if (r.planning_time_ms > 1.1 * budget) {
             std::fprintf(stderr, "over budget: %s, %.0f ms budget, %.2f of it\n",
                          source == OmplKeyframeSource::kRrtConnect ? "RRT-Connect" : "BIT*", budget, r.planning_time_ms / budget);

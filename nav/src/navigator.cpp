@@ -20,13 +20,6 @@ constexpr double kSettle_s = 0.5;              // after a stop, before planning 
 constexpr double kSettledSpeed_mps = 0.05;     // ... once this slow,
 constexpr double kMaxSettle_s = 3.0;           // or this long after the stop
 constexpr double kMinReplanGap_s = 0.3;
-constexpr double kEmergencyMargin_rad = 0.026;  // 1.5 degrees: the balancer overshoots an emergency stop by about that
-
-/// What emergency stops and rejoins are planned to: under the emergency limit by the tracking overshoot,
-/// so the executed lean stays within it.
-double emergency_plan_limit(const RobotModel& robot) {
-  return std::max(robot.lean_limit_rad, robot.emergency_lean_limit_rad - kEmergencyMargin_rad);
-}
 
 double ms_since(Clock::time_point begin) {
   return std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
@@ -43,7 +36,7 @@ PlanResult plan_from(const NavigationWorld& w, const AxisState& x, const AxisSta
 
 NavigationWorld::NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library,
                                  double tracking_margin_m)
-    : robot_(robot), k_(flat_constants(robot)), grid_(std::move(grid)), library_(std::move(library)),
+    : robot_(robot), limits_(limits_of(robot)), k_(flat_constants(robot)), grid_(std::move(grid)), library_(std::move(library)),
       tracking_margin_m_(tracking_margin_m) {
   const auto begin = Clock::now();
   field_ = std::make_unique<ClearanceField>(grid_);
@@ -64,15 +57,16 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
   Response out;
   out.replan = {t_s, {m.x.x_m, m.y.x_m}};
   RejoinOptions rejoin_options;
-  rejoin_options.emergency_lean_limit_rad = emergency_plan_limit(robot);
+  const Limits limits = limits_of(robot);
+  rejoin_options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
   const Rejoin rejoin = rejoin_plan(world.constants(), world.field(), world.planning_radius_m(), plan, t_s, m.x, m.y,
-                                    {robot.lean_limit_rad, robot.speed_limit_mps}, rejoin_options);
+                                    limits.normal, rejoin_options);
   if (rejoin.ok) {
     out.plan = rejoin.chain;
     out.replan.emergency = rejoin.emergency;
   } else {
     const StoppingTrajectory stop = map_checked_stop(world.constants(), world.field(), world.planning_radius_m(), t_s, m.x,
-                                                     m.y, robot.lean_limit_rad, emergency_plan_limit(robot));
+                                                     m.y, limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad());
     out.replan.kind = ReplanKind::kStop;
     out.replan.ok = stop.status == SolveStatus::kOk;
     out.replan.emergency = stop.emergency;
@@ -132,7 +126,7 @@ NavigatorStep Navigator::respond(double t_s, const Measured& m) {
   }
   step.reference = reference_->at(t_s);
   step.lean_command_limit_rad =
-      t_s < emergency_until_s_ ? world_.robot().emergency_lean_limit_rad : normal_lean_command_limit_rad(world_.robot());
+      t_s < emergency_until_s_ ? world_.limits().emergency_lean_rad : world_.limits().command_lean_rad();
   step.stopping = stopping_;
   step.tracking = true;
   return step;

@@ -167,7 +167,7 @@ class LatticeSearch {
       by_start_[index_of(p.start_velocity_mps)].push_back(i);
       // Smoothness: the time a lean-limited acceleration takes for the primitive's change of velocity.
       const double dv = std::hypot(p.end_velocity_mps[0] - p.start_velocity_mps[0], p.end_velocity_mps[1] - p.start_velocity_mps[1]);
-      smoothness_s_.push_back(options.smoothness_weight * dv / (k.gravity_mps2 * std::tan(library.lattice.lean_limit_rad)));
+      smoothness_s_.push_back(options.smoothness_weight * dv / library.limits().accel_mps2(k.gravity_mps2));
       speeds_.push_back(std::max(std::hypot(p.start_velocity_mps[0], p.start_velocity_mps[1]),
                                  std::hypot(p.end_velocity_mps[0], p.end_velocity_mps[1])));
       steps_.push_back({std::lround(p.displacement_m[0] / res_), std::lround(p.displacement_m[1] / res_),
@@ -538,8 +538,7 @@ std::vector<std::array<double, 2>> shortcut(const ClearanceField& field, double 
 
 /// Keyframes from the footprint's grid path: its turning points, joined by rest-to-rest moves as the
 /// fallback, smoothed into one chain like the lattice's. `distance` is the coarse distance to the goal.
-TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, const LatticeConfig& lattice,
-                                const AxisState& sx, const AxisState& sy, const PlanGoal& goal, GoalDistance& distance,
+TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, const AxisState& sx, const AxisState& sy, const PlanGoal& goal, GoalDistance& distance,
                                 const PlannerOptions& options, Clock::time_point deadline, PlanResult& result) {
   constexpr double kMaxKeyframeSpacing_m = 3.0;
   // The fine grid's path, searched from the start toward the goal with the coarse distance as guide.
@@ -554,7 +553,7 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   TrajectoryBuildRequest request;
   request.start_x = sx, request.start_y = sy;
   request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
-  request.limits = {lattice.lean_limit_rad, lattice.speed_limit_mps};
+  request.limits = result.limits;
   request.footprint_radius_m = radius;
   request.fallback = rest_to_rest_chain(k, request.limits, sx, sy, vertices, goal.velocity_mps, &map.field(), radius);
   request.smooth = options.smooth;
@@ -590,6 +589,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
                            const PlannerOptions& options) {
   const auto begin = Clock::now();
   PlanResult result;
+  result.limits = library.limits();
   const ClearanceField& field = map.field();
   const double radius = map.footprint_radius_m();
   const auto finish = [&](PlanStatus status) {
@@ -623,7 +623,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     TrajectoryBuildRequest request;
     request.start_x = start_x, request.start_y = start_y;
     request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
-    request.limits = {lattice.lean_limit_rad, lattice.speed_limit_mps};
+    request.limits = result.limits;
     request.footprint_radius_m = radius;
     request.fallback = primitive_chain(k, library, *path);
     request.smooth = options.smooth && path->nodes.size() >= 2;
@@ -651,7 +651,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
   if (!options.grid_fallback) return finish(result.status);
   // The lattice could not thread the passage in its share of the budget: keyframes from the grid path.
   const PlanStatus lattice_status = result.status;
-  const TrajectoryBuild built = build_from_grid(k, map, lattice, start_x, start_y, goal, search.distance(), options, deadline, result);
+  const TrajectoryBuild built = build_from_grid(k, map, start_x, start_y, goal, search.distance(), options, deadline, result);
   if (!built.ok) return finish(lattice_status);
   result.source = KeyframeSource::kGrid;
   result.chain = built.chain;

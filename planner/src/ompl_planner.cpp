@@ -136,6 +136,7 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
   const auto begin = Clock::now();
   PlanResult result;
   result.source = KeyframeSource::kOmpl;
+  result.limits = limits;
   const auto finish = [&](PlanStatus status) {
     result.status = status;
     result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
@@ -201,6 +202,7 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
                           const OmplPlanOptions& options) {
   PlanResult result;
   result.source = KeyframeSource::kOmpl;
+  result.limits = limits;
   const ClearanceField& field = map.field();
   const double radius = map.footprint_radius_m();
   const int component = map.component(goal.position_m[0], goal.position_m[1]);

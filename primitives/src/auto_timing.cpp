@@ -56,9 +56,6 @@ bool valid_options(const AutoTimingOptions& o, std::size_t segments) {
          std::isfinite(o.min_duration_s) && o.min_duration_s > 0.0;
 }
 
-bool limit_speed(const ChainLimits& limits) {
-  return std::isfinite(limits.speed_limit_mps) && limits.speed_limit_mps > 0.0;
-}
 
 double total(const std::vector<double>& durations) {
   double sum = 0.0;
@@ -85,7 +82,7 @@ double dot(const Coefficients& a, const Coefficients& b) {
 /// chain's and the segment's; infinity when neither applies.
 double segment_speed_limit(const ChainLimits& limits, std::span<const double> segment_limits, std::size_t i,
                            double fraction = 1.0) {
-  double limit = limit_speed(limits) ? limits.speed_limit_mps : std::numeric_limits<double>::infinity();
+  double limit = limits.limits_speed() ? limits.speed_limit_mps : std::numeric_limits<double>::infinity();
   if (i < segment_limits.size() && std::isfinite(segment_limits[i])) limit = std::min(limit, fraction * segment_limits[i]);
   return limit;
 }
@@ -210,7 +207,7 @@ std::vector<double> rest_to_rest_durations(const FlatConstants& k, std::span<con
     const double for_lean =
         std::sqrt(k.lambda1 / k.radius_m * distance * curvature / (k.gravity_mps2 * options.limits.lean_limit_rad));
     const double for_speed =
-        limit_speed(options.limits) ? kSmoothstepMaxSlope * distance / options.limits.speed_limit_mps : 0.0;
+        options.limits.limits_speed() ? kSmoothstepMaxSlope * distance / options.limits.speed_limit_mps : 0.0;
     durations.push_back(std::max({for_lean, for_speed, options.min_duration_s}));
   }
   return durations;
@@ -219,8 +216,8 @@ std::vector<double> rest_to_rest_durations(const FlatConstants& k, std::span<con
 std::vector<double> velocity_profile_durations(const FlatConstants& k, std::span<const Keyframe> keyframes,
                                                const AutoTimingOptions& options) {
   const std::size_t n = keyframes.size();
-  const double accel = kProfileLeanFraction * k.gravity_mps2 * std::tan(options.limits.lean_limit_rad);
-  const double cruise = limit_speed(options.limits) ? kCruiseFraction * options.limits.speed_limit_mps : 1e9;
+  const double accel = kProfileLeanFraction * options.limits.accel_mps2(k.gravity_mps2);
+  const double cruise = options.limits.limits_speed() ? kCruiseFraction * options.limits.speed_limit_mps : 1e9;
   std::vector<double> length(n - 1), speed(n);
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const auto a = position(keyframes[i]), b = position(keyframes[i + 1]);

@@ -542,7 +542,7 @@ double max_speed_mps(const Chain& chain, const FlatConstants& k) {
 }
 
 bool keyframes_exceed_limits(std::span<const Keyframe> keyframes, const ChainLimits& limits) {
-  const bool limit_speed = std::isfinite(limits.speed_limit_mps) && limits.speed_limit_mps > 0.0;
+  const bool limit_speed = limits.limits_speed();
   for (const Keyframe& kf : keyframes) {
     const double lean = std::hypot(kf.axes[0].lean_rad.value_or(0.0), kf.axes[1].lean_rad.value_or(0.0));
     const double speed = std::hypot(kf.axes[0].v_mps.value_or(0.0), kf.axes[1].v_mps.value_or(0.0));
@@ -555,7 +555,7 @@ ChainStretch stretch_chain(const FlatConstants& k, std::span<const Keyframe> key
                            std::span<const double> durations_s, const ChainLimits& limits) {
   ChainStretch result;
   if (!std::isfinite(limits.lean_limit_rad) || limits.lean_limit_rad <= 0.0) return result;
-  const bool limit_speed = std::isfinite(limits.speed_limit_mps) && limits.speed_limit_mps > 0.0;
+  const bool limit_speed = limits.limits_speed();
   auto measure = [&](const ChainSolution& s) {
     double ratio = max_combined_lean_rad(s.chain, k.gravity_mps2) / limits.lean_limit_rad;
     if (limit_speed) ratio = std::max(ratio, max_speed_mps(s.chain, k) / limits.speed_limit_mps);

@@ -6,6 +6,7 @@
 #include <deque>
 #include <random>
 
+#include "flatnav/primitives/limits.hpp"
 #include "flatnav/primitives/stopping.hpp"
 
 namespace flatnav {
@@ -118,8 +119,8 @@ SimulationResult simulate(const RobotModel& robot, const Reference& reference, c
   std::vector<double> recovery_solve_us;
   int recoveries = 0;
   double last_trigger_s = -1e9;
-  // Recovery may command up to the emergency limit.
-  double lean_limit = normal_lean_command_limit_rad(robot);
+  const Limits limits = limits_of(robot);
+  double lean_limit = limits.command_lean_rad();  // recovery may command up to the emergency limit
   const double control_dt = 1.0 / robot.control_rate_hz, t0 = reference.start_time_s();
   for (long step = 0; !sim.fell(); ++step) {
     const double t = t0 + step * control_dt;
@@ -131,11 +132,11 @@ SimulationResult simulate(const RobotModel& robot, const Reference& reference, c
       // and lets the balancer absorb the rest.
       const auto begin = std::chrono::steady_clock::now();
       const StoppingTrajectory stop =
-          stopping_trajectory(k, measured.x, measured.y, robot.lean_limit_rad, robot.emergency_lean_limit_rad);
+          stopping_trajectory(k, measured.x, measured.y, limits.normal.lean_limit_rad, limits.emergency_lean_rad);
       recovery_solve_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count());
       if (stop.status == SolveStatus::kOk) {
         active.stop = Reference::from_chain(Chain{{stop.segment}, t}, k);
-        lean_limit = robot.emergency_lean_limit_rad;
+        lean_limit = limits.emergency_lean_rad;
         ++recoveries;
         ref = active.at(t);
       }

@@ -27,7 +27,7 @@ TEST(Navigator, OnThePlanItTracksThePlanWithinTheNormalCommandLimit) {
     EXPECT_FALSE(step.stopping);
     EXPECT_NEAR(step.reference[0].x_m, reference.at(t)[0].x_m, 1e-12);
     EXPECT_NEAR(step.reference[1].v_mps, reference.at(t)[1].v_mps, 1e-12);
-    EXPECT_DOUBLE_EQ(step.lean_command_limit_rad, test::kRobot.lean_limit_rad + kLeanCommandMargin_rad);
+    EXPECT_DOUBLE_EQ(step.lean_command_limit_rad, limits_of(test::kRobot).command_lean_rad());
   }
   EXPECT_FALSE(navigator.arrived(1.0, reference.at(1.0)));
 }

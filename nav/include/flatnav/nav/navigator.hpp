@@ -16,6 +16,7 @@
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/occupancy_grid.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/primitives/limits.hpp"
 #include "flatnav/sim/disturbance.hpp"
 #include "flatnav/sim/reference.hpp"
 #include "flatnav/sim/simulator.hpp"
@@ -32,6 +33,7 @@ class NavigationWorld {
   NavigationWorld& operator=(const NavigationWorld&) = delete;
 
   [[nodiscard]] const RobotModel& robot() const { return robot_; }
+  [[nodiscard]] const Limits& limits() const { return limits_; }
   [[nodiscard]] const FlatConstants& constants() const { return k_; }
   [[nodiscard]] const OccupancyGrid& grid() const { return grid_; }
   [[nodiscard]] const ClearanceField& field() const { return *field_; }
@@ -43,6 +45,7 @@ class NavigationWorld {
 
  private:
   RobotModel robot_;
+  Limits limits_;
   FlatConstants k_;
   OccupancyGrid grid_;
   std::unique_ptr<ClearanceField> field_;
@@ -58,7 +61,7 @@ class NavigationWorld {
 [[nodiscard]] inline PlannerOptions closed_loop_planner_options(const RobotModel& robot = {}) {
   PlannerOptions options;
   options.clearance_margin_m = 0.6;
-  options.braking_decel_mps2 = robot.gravity_mps2 * std::tan(robot.lean_limit_rad);
+  options.braking_decel_mps2 = limits_of(robot).accel_mps2();
   // Where braking distances leave the lattice only its slow primitives, the grid path's keyframes
   // are sooner than a long search.
   options.max_expansions = 3000;

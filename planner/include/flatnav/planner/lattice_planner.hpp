@@ -86,6 +86,7 @@ struct PlanResult {
   PlanStatus status = PlanStatus::kGoalUnreachable;
   KeyframeSource source = KeyframeSource::kLattice;
   Chain chain;                        ///< Valid when kOk; starts at t = 0 at the start state.
+  ChainLimits limits;                 ///< The lean and speed limits the chain keeps.
   std::vector<std::array<double, 2>> keyframes_m;  ///< Positions the keyframe source went through.
   long expansions = 0;
   double planning_time_ms = 0.0;

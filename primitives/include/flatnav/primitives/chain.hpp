@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/primitives/limits.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
 
 namespace flatnav {
@@ -91,12 +92,6 @@ void crackle_gradient(const Chain& chain, std::span<double> out);
 /// Largest combined lean (rad) and speed (m/s) over the whole chain.
 [[nodiscard]] double max_combined_lean_rad(const Chain& chain, double gravity_mps2);
 [[nodiscard]] double max_speed_mps(const Chain& chain, const FlatConstants& k);
-
-/// Limits a chain must respect. A non-positive or infinite speed limit is ignored.
-struct ChainLimits {
-  double lean_limit_rad = 0.0;
-  double speed_limit_mps = 0.0;
-};
 
 /// True when a keyframe fixes a combined lean or speed above its limit: no timing can meet it.
 [[nodiscard]] bool keyframes_exceed_limits(std::span<const Keyframe> keyframes, const ChainLimits& limits);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "flatnav/primitives/flat_map.hpp"
+#include "flatnav/primitives/limits.hpp"
 #include "flatnav/primitives/segment.hpp"
 #include "flatnav/primitives/status.hpp"
 
@@ -49,6 +50,9 @@ struct Primitive {
 struct PrimitiveLibrary {
   LatticeConfig lattice;
   std::vector<Primitive> primitives;
+
+  /// The limits every primitive keeps, and so every plan made of them.
+  [[nodiscard]] ChainLimits limits() const { return {lattice.lean_limit_rad, lattice.speed_limit_mps}; }
 };
 
 struct GenerationReport {

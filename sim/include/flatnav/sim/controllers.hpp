@@ -35,15 +35,6 @@ struct ControllerGains {
 
 [[nodiscard]] ControllerGains controller_gains(const RobotModel& robot);
 
-/// How far past the normal lean limit the cascaded outer loop may command, to correct tracking errors
-/// (1 degree). The emergency limit, while recovering, has no such margin.
-inline constexpr double kLeanCommandMargin_rad = 0.0175;
-
-/// The lean command limit in normal driving.
-[[nodiscard]] inline double normal_lean_command_limit_rad(const RobotModel& robot) {
-  return robot.lean_limit_rad + kLeanCommandMargin_rad;
-}
-
 /// What a controller sees per axis.
 struct Measured {
   AxisState x;  ///< lean_accel unknown (0)
