@@ -12,6 +12,7 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Console.h>
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/prm/PRMstar.h>
@@ -281,6 +282,14 @@ ob::PlannerStatus LatticeOmplPlanner::solve(const ob::PlannerTerminationConditio
   ob::ScopedState<> state(space);
   for (const TrajectorySample& s : sample_trajectory(k_, last_.chain, path_step_s)) {
     set_xy(space, state.get(), {s.x.x_m, s.y.x_m});
+    // The problem's own validity checker has the last word (it may know more than the map, a
+    // keep-out zone say): a plan through a state it rejects is no solution.
+    if (!si_->isValid(state.get())) {
+      OMPL_WARN("%s: the plan passes (%.2f, %.2f), which the problem's validity checker rejects", getName().c_str(),
+                s.x.x_m, s.y.x_m);
+      last_.status = PlanStatus::kSmoothingFailed;
+      return ob::PlannerStatus::ABORT;
+    }
     path->append(state.get());
   }
   pdef_->addSolutionPath(path, false, 0.0, getName());

@@ -97,5 +97,24 @@ TEST_F(OmplPlanner, TheLatticePlannerRunsBehindOmplsInterfaceAndInItsBenchmark) 
   std::filesystem::remove(log);
 }
 
+TEST_F(OmplPlanner, TheLatticePlannerHonoursTheProblemsValidityChecker) {
+  // The problem's checker knows a keep-out band across the whole room, at 7.5 m < x < 8.5 m, which
+  // the map does not: every way to the goal crosses it.
+  const ob::SpaceInformationPtr si = make_plane_space(map_);
+  si->setStateValidityChecker([this](const ob::State* s) {
+    const double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+    return map_.field().footprint_free(v[0], v[1], kRobot.footprint_radius_m) && !(v[0] > 7.5 && v[0] < 8.5);
+  });
+  si->setup();
+  og::SimpleSetup setup(si);
+  ob::ScopedState<ob::RealVectorStateSpace> start(setup.getStateSpace()), goal(setup.getStateSpace());
+  start[0] = 2.0, start[1] = 2.0, goal[0] = 10.0, goal[1] = 2.0;
+  setup.setStartAndGoalStates(start, goal);
+  auto lattice = std::make_shared<LatticeOmplPlanner>(setup.getSpaceInformation(), kCmu, map_, test::library());
+  setup.setPlanner(lattice);
+  EXPECT_NE(setup.solve(5.0), ob::PlannerStatus::EXACT_SOLUTION);
+  EXPECT_FALSE(setup.haveExactSolutionPath());
+}
+
 }  // namespace
 }  // namespace flatnav

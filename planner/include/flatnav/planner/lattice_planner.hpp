@@ -9,33 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "flatnav/maps/clearance.hpp"
-#include "flatnav/maps/footprint_grid.hpp"
-#include "flatnav/primitives/chain.hpp"
+#include "flatnav/planner/plan_result.hpp"
+#include "flatnav/planner/planning_map.hpp"
 #include "flatnav/primitives/lattice.hpp"
 
 namespace flatnav {
-
-enum class PlanStatus {
-  kOk,
-  kStartInCollision,   ///< The footprint at the start touches an obstacle (or leaves the map).
-  kGoalInCollision,
-  kGoalUnreachable,    ///< The footprint cannot reach the goal: another component of its grid.
-  kBudgetExhausted,    ///< Time or expansion budget spent before a plan was found.
-  kSmoothingFailed,    ///< No collision-free chain could be built from the path (should not happen).
-};
-
-[[nodiscard]] const char* to_string(PlanStatus status);
-
-/// Where a plan's keyframes came from.
-enum class KeyframeSource {
-  kLattice,  ///< The lattice search over motion primitives.
-  kGrid,     ///< The footprint's 2-D grid path, where the lattice could not thread a passage.
-  kOmpl,     ///< An OMPL geometric planner's polyline.
-};
-
-/// "lattice", "grid", "ompl": as the JSON reports it.
-[[nodiscard]] const char* to_string(KeyframeSource source);
 
 struct PlannerOptions {
   double heuristic_weight = 2.0;     ///< Weighted A*: cost <= weight x optimal (on the lattice).
@@ -74,51 +52,6 @@ struct PlannerOptions {
   double braking_decel_mps2 = 0.0;
   bool record_reach = false;         ///< Keep the positions of the expanded states (for pictures).
   std::function<bool()> stop_requested;  ///< Optional: polled during the search; true ends it (as the budget).
-};
-
-/// Where the plan ends: a position, and a velocity (zero: at rest) held steady and upright there.
-struct PlanGoal {
-  std::array<double, 2> position_m{};
-  std::array<double, 2> velocity_mps{};
-};
-
-struct PlanResult {
-  PlanStatus status = PlanStatus::kGoalUnreachable;
-  KeyframeSource source = KeyframeSource::kLattice;
-  Chain chain;                        ///< Valid when kOk; starts at t = 0 at the start state.
-  ChainLimits limits;                 ///< The lean and speed limits the chain keeps.
-  std::vector<std::array<double, 2>> keyframes_m;  ///< Positions the keyframe source went through.
-  long expansions = 0;
-  double planning_time_ms = 0.0;
-  double min_clearance_m = 0.0;       ///< Of the final chain, by the continuous check.
-  bool smoothed = false;              ///< False when the primitives themselves were kept.
-  double final_weight = 0.0;          ///< Heuristic weight of the search that found the plan kept.
-  int solutions = 0;                  ///< Plans found (more than one only in anytime mode).
-  std::vector<std::array<float, 2>> reach_m;  ///< Expanded positions, when options.record_reach.
-};
-
-/// What the planner precomputes per map and footprint, once, for every query on it: the clearance
-/// field and the footprint grid (the cells whose centre the footprint clears, and their components:
-/// a goal in another component than the start is unreachable; grid paths run over these cells), and
-/// its coarse version for the heuristic.
-class PlanningMap {
- public:
-  PlanningMap(const ClearanceField& field, double footprint_radius_m);
-
-  [[nodiscard]] const ClearanceField& field() const { return *field_; }
-  [[nodiscard]] double footprint_radius_m() const { return radius_m_; }
-  [[nodiscard]] const FootprintGrid& footprint() const { return grid_; }
-  /// The footprint grid in blocks of about 0.2 m, optimistic: the heuristic's grid (a lazy search
-  /// over it settles a sixteenth of the cells the fine one would).
-  [[nodiscard]] const FootprintGrid& coarse_footprint() const { return coarse_; }
-  /// Component label of the footprint grid near a point; 0: the footprint fits nowhere near it.
-  [[nodiscard]] int component(double x_m, double y_m) const { return grid_.component_near(x_m, y_m); }
-
- private:
-  const ClearanceField* field_;
-  double radius_m_;
-  FootprintGrid grid_;
-  FootprintGrid coarse_;
 };
 
 /// Plans from (start_x, start_y) (any measured state) to the goal. The footprint is the map's, the

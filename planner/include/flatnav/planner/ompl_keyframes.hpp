@@ -9,7 +9,8 @@
 #include <optional>
 #include <string>
 
-#include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/planner/plan_result.hpp"
+#include "flatnav/planner/planning_map.hpp"
 
 namespace flatnav {
 

@@ -42,7 +42,9 @@ class ClearanceMotionValidator : public ompl::base::MotionValidator {
 /// 2-D RealVectorStateSpace (x, y in map metres) or SE2 (the yaw is ignored: the ballbot is
 /// omnidirectional); start at rest, goal a GoalState (or any goal that can be sampled). The solution
 /// path holds the trajectory's positions every `path_step_s`; the trajectory itself, with its
-/// timing, lean and velocities, is `last_result().chain`.
+/// timing, lean and velocities, is `last_result().chain`. The search checks the footprint on the
+/// planning map; the problem's StateValidityChecker then checks every path state, and a plan
+/// through a state it rejects is no solution (ABORT).
 class LatticeOmplPlanner : public ompl::base::Planner {
  public:
   LatticeOmplPlanner(const ompl::base::SpaceInformationPtr& si, const FlatConstants& k, const PlanningMap& map,
