@@ -52,7 +52,9 @@ int run_primitives(const PrimitivesOptions& options, std::ostream& out, std::ost
       options.lattice_path.empty() ? default_lattice(robot) : read_lattice_yaml(options.lattice_path, robot);
   GenerationReport report;
   const auto begin = std::chrono::steady_clock::now();
-  const PrimitiveLibrary library = generate_library(k, lattice, &report, 0, &err);
+  const PrimitiveLibrary library = generate_library(k, lattice, &report, 0, [&err](std::size_t done, std::size_t total) {
+    err << "flatnav primitives: " << done << " / " << total << "\n";
+  });
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
   if (library.primitives.empty()) {
     err << "flatnav primitives: no solution: no primitive fits the limits on this lattice\n";

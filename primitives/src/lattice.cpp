@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <map>
-#include <ostream>
 #include <thread>
 #include <tuple>
 
@@ -189,8 +188,16 @@ std::vector<Candidate> candidates(const LatticeConfig& c, const std::vector<std:
 
 }  // namespace
 
+LatticeConfig default_lattice(const RobotModel& robot) {
+  LatticeConfig c;
+  c.lean_limit_rad = robot.lean_limit_rad;
+  c.speed_limit_mps = robot.speed_limit_mps;
+  for (double& s : c.speeds_mps) s *= robot.speed_limit_mps;  // the defaults are fractions of a 1 m/s limit
+  return c;
+}
+
 PrimitiveLibrary generate_library(const FlatConstants& k, const LatticeConfig& config, GenerationReport* report,
-                                  int threads, std::ostream* progress) {
+                                  int threads, const GenerationProgress& progress) {
   PrimitiveLibrary library{config, {}};
   const auto velocities = lattice_velocities(config);
   std::vector<Candidate> todo = candidates(config, velocities);
@@ -226,7 +233,7 @@ PrimitiveLibrary generate_library(const FlatConstants& k, const LatticeConfig& c
       }
       if (progress && worker == 0 && i % 200 == 0 &&
           std::chrono::steady_clock::now() - begin > std::chrono::seconds(1)) {
-        *progress << "flatnav primitives: " << i << " / " << todo.size() << "\n";
+        progress(i, todo.size());
       }
     }
   };

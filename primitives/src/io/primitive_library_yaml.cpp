@@ -98,14 +98,6 @@ Primitive primitive_from(const YAML::Node& node, std::size_t index, const std::s
 
 }  // namespace
 
-LatticeConfig default_lattice(const RobotModel& robot) {
-  LatticeConfig c;
-  c.lean_limit_rad = robot.lean_limit_rad;
-  c.speed_limit_mps = robot.speed_limit_mps;
-  for (double& s : c.speeds_mps) s *= robot.speed_limit_mps;  // the defaults are fractions of a 1 m/s limit
-  return c;
-}
-
 std::string library_to_yaml(const RobotModel& robot, const PrimitiveLibrary& library) {
   std::string out = std::string("format: ") + kFormat + "\nrobot: " + robot_to_yaml(robot) +
                     "\nlattice: " + lattice_yaml(library.lattice) + "\nprimitives:\n";

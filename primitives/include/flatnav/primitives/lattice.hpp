@@ -9,12 +9,14 @@
 // library serves the whole map.
 
 #include <array>
-#include <iosfwd>
+#include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "flatnav/primitives/flat_map.hpp"
 #include "flatnav/primitives/limits.hpp"
+#include "flatnav/primitives/robot_model.hpp"
 #include "flatnav/primitives/segment.hpp"
 #include "flatnav/primitives/status.hpp"
 
@@ -33,6 +35,9 @@ struct LatticeConfig {
   /// Empty when valid, else what is wrong.
   [[nodiscard]] std::string validate() const;
 };
+
+/// The default lattice for a robot: its limits, and the default speeds as fractions of its speed limit.
+[[nodiscard]] LatticeConfig default_lattice(const RobotModel& robot);
 
 /// The discrete keyframe velocities: index 0 is rest, then speed-major, direction-minor.
 [[nodiscard]] std::vector<std::array<double, 2>> lattice_velocities(const LatticeConfig& config);
@@ -63,9 +68,13 @@ struct GenerationReport {
 };
 
 /// Generates the library on `threads` threads (0: all cores). Progress on `progress` when non-null.
+/// Called now and then during generation (from one worker thread, after the first second) with
+/// the candidates solved so far and their total.
+using GenerationProgress = std::function<void(std::size_t done, std::size_t total)>;
+
 [[nodiscard]] PrimitiveLibrary generate_library(const FlatConstants& k, const LatticeConfig& config,
                                                 GenerationReport* report = nullptr, int threads = 0,
-                                                std::ostream* progress = nullptr);
+                                                const GenerationProgress& progress = {});
 
 /// Online regeneration: the segment from a measured state (any position, velocity, lean, lean rate,
 /// lean acceleration) to a lattice state (position, velocity; lean, lean rate and lean acceleration

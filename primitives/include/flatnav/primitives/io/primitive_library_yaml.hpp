@@ -37,6 +37,5 @@ struct LibraryFile {
 /// A lattice file; absent keys keep the defaults; limits default to the robot's.
 [[nodiscard]] LatticeConfig parse_lattice_yaml(const std::string& text, const std::string& source, const RobotModel& robot);
 [[nodiscard]] LatticeConfig read_lattice_yaml(const std::string& path, const RobotModel& robot);
-[[nodiscard]] LatticeConfig default_lattice(const RobotModel& robot);
 
 }  // namespace flatnav
