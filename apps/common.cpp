@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <system_error>
 
 #include "flatnav/primitives/io/input_error.hpp"
@@ -56,6 +57,48 @@ void require_sample_count(const std::string& option, double duration_s, double d
 
 void require_positive(const std::string& option, double value) {
   if (!std::isfinite(value) || value <= 0.0) throw InputError(option, "must be a positive finite number");
+}
+
+std::pair<double, double> parse_pair(const std::string& text, const std::string& option) {
+  std::istringstream in(text);
+  double a = 0.0, b = 0.0;
+  char comma = 0;
+  in >> a >> comma >> b;
+  const bool parsed = !in.fail() && comma == ',' && (in >> std::ws).eof();
+  if (!parsed || !std::isfinite(a) ||
+      !std::isfinite(b)) {
+    throw InputError(option, "expected two finite numbers as A,B, got '" + text + "'");
+  }
+  return {a, b};
+}
+
+void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std::string& option) {
+  const double x1 = grid.origin_x_m + grid.width * grid.resolution_m, y1 = grid.origin_y_m + grid.height * grid.resolution_m;
+  if (x_m < grid.origin_x_m || x_m > x1 || y_m < grid.origin_y_m || y_m > y1) {
+    char bounds[160];
+    std::snprintf(bounds, sizeof bounds, "is outside the map (x %.6g to %.6g, y %.6g to %.6g)", grid.origin_x_m, x1,
+                  grid.origin_y_m, y1);
+    throw InputError(option, bounds);
+  }
+}
+
+ControllerKind parse_controller(const std::string& name) {
+  if (name == "cascaded") return ControllerKind::kCascaded;
+  if (name == "inverse-dynamics") return ControllerKind::kInverseDynamics;
+  if (name == "feedforward") return ControllerKind::kFeedforward;
+  throw InputError("--controller", "must be cascaded, inverse-dynamics or feedforward, not '" + name + "'");
+}
+
+Push parse_push(const std::string& text) {
+  std::istringstream in(text);
+  double values[3];
+  char commas[2];
+  in >> values[0] >> commas[0] >> values[1] >> commas[1] >> values[2];
+  const bool parsed = !in.fail() && commas[0] == ',' && commas[1] == ',' && (in >> std::ws).eof();
+  if (!parsed || !std::isfinite(values[0]) || !std::isfinite(values[1]) || !std::isfinite(values[2])) {
+    throw InputError("--push", "expected T,VX,VY (three finite numbers), got '" + text + "'");
+  }
+  return {values[0], values[1], values[2]};
 }
 
 }  // namespace flatnav::apps

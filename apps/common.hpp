@@ -2,10 +2,13 @@
 // Helpers every command shares: loading the robot, checking numbers.
 
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "flatnav/maps/occupancy_grid.hpp"
 #include "flatnav/primitives/lattice.hpp"
 #include "flatnav/primitives/robot_model.hpp"
+#include "flatnav/sim/simulator.hpp"
 
 namespace flatnav::apps {
 
@@ -26,6 +29,18 @@ void require_non_negative(const std::string& option, double value);
 /// A library made for another robot, or other limits, than `robot` is bad input: the message names
 /// the first key that differs.
 [[nodiscard]] PrimitiveLibrary load_library(const std::string& path, const RobotModel& robot);
+
+/// Parses "A,B" into two finite numbers; InputError naming `option` otherwise.
+[[nodiscard]] std::pair<double, double> parse_pair(const std::string& text, const std::string& option);
+
+/// InputError naming `option` unless (x, y) lies on the grid.
+void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std::string& option);
+
+/// "cascaded", "inverse-dynamics" or "feedforward"; InputError naming --controller otherwise.
+[[nodiscard]] ControllerKind parse_controller(const std::string& name);
+
+/// "T,VX,VY": a push at T s adding (VX, VY) m/s; InputError naming --push otherwise.
+[[nodiscard]] Push parse_push(const std::string& text);
 
 /// The most samples (rows of a CSV, states of a log) any command makes: bounds time and memory.
 inline constexpr double kMaxSamples = 1'000'000;

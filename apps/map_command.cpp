@@ -18,19 +18,6 @@
 
 namespace flatnav::apps {
 
-std::pair<double, double> parse_pair(const std::string& text, const std::string& option) {
-  std::istringstream in(text);
-  double a = 0.0, b = 0.0;
-  char comma = 0;
-  in >> a >> comma >> b;
-  const bool parsed = !in.fail() && comma == ',' && (in >> std::ws).eof();
-  if (!parsed || !std::isfinite(a) ||
-      !std::isfinite(b)) {
-    throw InputError(option, "expected two finite numbers as A,B, got '" + text + "'");
-  }
-  return {a, b};
-}
-
 int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
   std::vector<std::string> inputs = map_files(options.map_path);
   inputs.push_back(options.robot_path);
@@ -71,16 +58,6 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
              .str()
       << "\n";
   return 0;
-}
-
-void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std::string& option) {
-  const double x1 = grid.origin_x_m + grid.width * grid.resolution_m, y1 = grid.origin_y_m + grid.height * grid.resolution_m;
-  if (x_m < grid.origin_x_m || x_m > x1 || y_m < grid.origin_y_m || y_m > y1) {
-    char bounds[160];
-    std::snprintf(bounds, sizeof bounds, "is outside the map (x %.6g to %.6g, y %.6g to %.6g)", grid.origin_x_m, x1,
-                  grid.origin_y_m, y1);
-    throw InputError(option, bounds);
-  }
 }
 
 }  // namespace flatnav::apps

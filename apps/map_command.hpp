@@ -20,10 +20,4 @@ struct MapOptions {
 
 int run_map(const MapOptions& options, std::ostream& out, std::ostream& err);
 
-/// InputError naming `option` unless (x, y) lies on the grid.
-void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std::string& option);
-
-/// Parses "A,B" into two finite numbers; InputError naming `option` otherwise.
-std::pair<double, double> parse_pair(const std::string& text, const std::string& option);
-
 }  // namespace flatnav::apps

@@ -12,7 +12,6 @@
 #include "flatnav/primitives/io/trajectory_csv.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 #include "json_line.hpp"
-#include "map_command.hpp"
 #include "map_view.hpp"
 #include "svg_plot.hpp"
 

@@ -16,9 +16,7 @@
 #include "flatnav/primitives/trajectory_sampling.hpp"
 #include "flatnav/sim/log_csv.hpp"
 #include "json_line.hpp"
-#include "map_command.hpp"
 #include "map_view.hpp"
-#include "simulate_command.hpp"
 #include "svg_plot.hpp"
 
 namespace flatnav::apps {

@@ -17,7 +17,6 @@
 #include "flatnav/primitives/stopping.hpp"
 #include "flatnav/sim/simulator.hpp"
 #include "json_line.hpp"
-#include "map_command.hpp"
 #include "map_view.hpp"
 #include "svg_plot.hpp"
 
@@ -28,25 +27,6 @@ constexpr double kDegToRad = M_PI / 180.0;
 constexpr int kMaxDelaySteps = 10000;  // 20 s at 500 Hz: a longer delay is no controller
 
 }  // namespace
-
-ControllerKind parse_controller(const std::string& name) {
-  if (name == "cascaded") return ControllerKind::kCascaded;
-  if (name == "inverse-dynamics") return ControllerKind::kInverseDynamics;
-  if (name == "feedforward") return ControllerKind::kFeedforward;
-  throw InputError("--controller", "must be cascaded, inverse-dynamics or feedforward, not '" + name + "'");
-}
-
-Push parse_push(const std::string& text) {
-  std::istringstream in(text);
-  double values[3];
-  char commas[2];
-  in >> values[0] >> commas[0] >> values[1] >> commas[1] >> values[2];
-  const bool parsed = !in.fail() && commas[0] == ',' && commas[1] == ',' && (in >> std::ws).eof();
-  if (!parsed || !std::isfinite(values[0]) || !std::isfinite(values[1]) || !std::isfinite(values[2])) {
-    throw InputError("--push", "expected T,VX,VY (three finite numbers), got '" + text + "'");
-  }
-  return {values[0], values[1], values[2]};
-}
 
 namespace {
 

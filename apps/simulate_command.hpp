@@ -12,11 +12,6 @@
 
 namespace flatnav::apps {
 
-/// "cascaded", "inverse-dynamics" or "feedforward"; InputError naming --controller otherwise.
-[[nodiscard]] ControllerKind parse_controller(const std::string& name);
-/// "T,VX,VY"; InputError naming --push otherwise.
-[[nodiscard]] Push parse_push(const std::string& text);
-
 struct SimulateOptions {
   std::string trajectory_path;
   std::string out_path;
