@@ -92,7 +92,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   if (options.planner == "lattice") {
     const PrimitiveLibrary library = load_library(options.primitives_path, robot);
     PlannerOptions planner;
-    planner.time_budget_ms = options.time_budget_ms;
+    planner.termination.time_budget_ms = options.time_budget_ms;
     planner.heuristic_weight = options.heuristic_weight;
     planner.anytime = options.anytime;
     planner.keyframe_spacing_m = options.keyframe_spacing_m;

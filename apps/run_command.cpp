@@ -125,7 +125,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   require_non_negative("--imu-noise-deg", options.imu_noise_deg);
   trip_options.imu_noise_rad = options.imu_noise_deg / kDegPerRad;
   require_positive("--time-budget-ms", options.time_budget_ms);
-  trip_options.planner.time_budget_ms = options.time_budget_ms;
+  trip_options.planner.termination.time_budget_ms = options.time_budget_ms;
   std::vector<std::string> pushes = options.pushes;
   if (demo && pushes.empty()) pushes.push_back(kDemoPush);
   for (const std::string& p : pushes) {

@@ -202,7 +202,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       if (component[std::size_t(ga.iy) * grid.width + ga.ix] != component[std::size_t(gb.iy) * grid.width + gb.ix]) continue;
       ++connected;
       PlannerOptions options;
-      if (source == Source::kAnytime) options.anytime = true, options.time_budget_ms = 300;
+      if (source == Source::kAnytime) options.anytime = true, options.termination.time_budget_ms = 300;
       if (source == Source::kLatticeSpacing125) options.keyframe_spacing_m = 1.25;
       const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
       const PlanResult r = source == Source::kRrtConnect
@@ -275,7 +275,7 @@ void BM_BudgetKept(benchmark::State& state) {
       const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
       for (double budget : {100.0, 500.0}) {
         PlannerOptions lattice;
-        lattice.time_budget_ms = budget;
+        lattice.termination.time_budget_ms = budget;
         const double lattice_ratio = plan_on_lattice(k, map, library, sx, sy, b, lattice).planning_time_ms / budget;
         if (lattice_ratio > 1.1) std::fprintf(stderr, "over budget: lattice, %.0f ms budget, %.2f of it\n", budget, lattice_ratio);
         worst = std::max(worst, lattice_ratio);

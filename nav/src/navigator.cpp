@@ -82,7 +82,7 @@ Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& 
 PlanResult Navigator::plan_from_rest(const std::array<double, 2>& position_m, double t_s) {
   const AxisState x{position_m[0], 0, 0, 0, 0}, y{position_m[1], 0, 0, 0, 0};
   PlannerOptions planner = options_.planner;
-  if (reference_) planner.max_expansions = std::min(planner.max_expansions, options_.replan_max_expansions);  // after a stop
+  if (reference_) planner.termination.max_expansions = std::min(planner.termination.max_expansions, options_.replan_max_expansions);  // after a stop
   PlanResult result = plan_from(world_, x, y, goal_m_, planner);
   if (result.status == PlanStatus::kOk) {
     plan_ = result.chain;

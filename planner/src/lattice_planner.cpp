@@ -167,7 +167,7 @@ class LatticeSearch {
       by_start_[index_of(p.start_velocity_mps)].push_back(i);
       // Smoothness: the time a lean-limited acceleration takes for the primitive's change of velocity.
       const double dv = std::hypot(p.end_velocity_mps[0] - p.start_velocity_mps[0], p.end_velocity_mps[1] - p.start_velocity_mps[1]);
-      smoothness_s_.push_back(options.smoothness_weight * dv / library.limits().accel_mps2(k.gravity_mps2));
+      smoothness_s_.push_back(options.objective.smoothness_weight * dv / library.limits().accel_mps2(k.gravity_mps2));
       speeds_.push_back(std::max(std::hypot(p.start_velocity_mps[0], p.start_velocity_mps[1]),
                                  std::hypot(p.end_velocity_mps[0], p.end_velocity_mps[1])));
       steps_.push_back({std::lround(p.displacement_m[0] / res_), std::lround(p.displacement_m[1] / res_),
@@ -223,10 +223,11 @@ class LatticeSearch {
   enum class Outcome { kSolved, kExhausted, kBudget };
 
   [[nodiscard]] bool out_of_budget(long expansions) const {
-    if (expansions > options_.max_expansions) return true;
+    if (expansions > options_.termination.max_expansions) return true;
     if (expansions % 256 != 0) return false;
     const double share = options_.grid_fallback && !options_.anytime ? options_.lattice_budget_share : 1.0;
-    return elapsed_ms(begin_) > share * options_.time_budget_ms || (options_.stop_requested && options_.stop_requested());
+    const Termination& end = options_.termination;
+    return elapsed_ms(begin_) > share * end.time_budget_ms || (end.stop_requested && end.stop_requested());
   }
 
   /// Lower bound on the time to the goal from a state, s: the coarse footprint grid's distance (an
@@ -354,11 +355,11 @@ class LatticeSearch {
       // Time, plus up to as much again where the clearance is below the margin (keep off walls where there is room).
       // At speed, the robot needs room to stop: the braking distance, as clearance.
       const double braking_m =
-          options_.braking_decel_mps2 > 0.0 ? speeds_[id] * speeds_[id] / (2.0 * options_.braking_decel_mps2) : 0.0;
+          options_.objective.braking_decel_mps2 > 0.0 ? speeds_[id] * speeds_[id] / (2.0 * options_.objective.braking_decel_mps2) : 0.0;
       if (check.min_clearance_m < braking_m) continue;
-      const double margin = options_.clearance_margin_m;
+      const double margin = options_.objective.clearance_margin_m;
       const double penalty = margin > 0.0 ? std::max(0.0, (margin - check.min_clearance_m) / margin) : 0.0;
-      const double g = g0 + p.cost * (1.0 + options_.clearance_weight * penalty) + smoothness_s_[id];
+      const double g = g0 + p.cost * (1.0 + options_.objective.clearance_weight * penalty) + smoothness_s_[id];
       if (it != nodes_.end() && g >= it->second.g) continue;
       NodeInfo& n = it != nodes_.end() ? it->second : nodes_[next.packed()];
       const bool was_closed = n.closed;
@@ -558,7 +559,7 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   request.fallback = rest_to_rest_chain(k, request.limits, sx, sy, vertices, goal.velocity_mps, &map.field(), radius);
   request.smooth = options.smooth;
   request.deadline = deadline;
-  request.braking_decel_mps2 = options.braking_decel_mps2;
+  request.braking_decel_mps2 = options.objective.braking_decel_mps2;
   request.keyframe_spacing_m = options.keyframe_spacing_m;
   // Where the smooth chain must be held to the path, it passes a turning point slowly along the
   // path's mean direction there, not at rest.
@@ -612,7 +613,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
   }
   const LatticeConfig& lattice = library.lattice;
   // Smoothing rounds stop starting after this, so the whole query keeps within the budget.
-  const auto deadline = begin + std::chrono::microseconds(static_cast<long long>(900.0 * options.time_budget_ms));
+  const auto deadline = begin + std::chrono::microseconds(static_cast<long long>(900.0 * options.termination.time_budget_ms));
   LatticeSearch search(k, map, library, goal, start_m, options, begin);
   if (!search.connected(start_m[0], start_m[1])) return finish(PlanStatus::kGoalUnreachable);
   add_start_states(k, map, lattice, start_x, start_y, search);
@@ -628,7 +629,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     request.fallback = primitive_chain(k, library, *path);
     request.smooth = options.smooth && path->nodes.size() >= 2;
     request.deadline = deadline;
-    request.braking_decel_mps2 = options.braking_decel_mps2;
+    request.braking_decel_mps2 = options.objective.braking_decel_mps2;
     request.keyframe_spacing_m = options.keyframe_spacing_m;
     // Interior keyframes: the lattice states (the first one only when a segment leads to it), the
     // last one only when a segment leads on from it to the exact goal.

@@ -269,7 +269,7 @@ ob::PlannerStatus LatticeOmplPlanner::solve(const ob::PlannerTerminationConditio
     return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
   }
   PlannerOptions options = options_;
-  options.stop_requested = [&ptc] { return ptc(); };
+  options.termination.stop_requested = [&ptc] { return ptc(); };
   last_ = plan_on_lattice(k_, map_, library_, {start[0], 0, 0, 0, 0}, {start[1], 0, 0, 0, 0}, goal_xy, options);
   switch (last_.status) {
     case PlanStatus::kOk: break;

@@ -59,7 +59,7 @@ TEST(LatticePlanner, ABudgetStopsTheSearch) {
   const OccupancyGrid grid = walled_room();
   const ClearanceField field(grid);
   PlannerOptions options;
-  options.max_expansions = 3;
+  options.termination.max_expansions = 3;
   options.grid_fallback = false;
   const PlanResult r =
       plan_on_lattice(kCmu, kRobot, field, library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {10.0, 2.0}, options);
@@ -70,7 +70,7 @@ TEST(LatticePlanner, WhenTheLatticeRunsOutTheGridPathBuildsTheSameCheckedChain) 
   const OccupancyGrid grid = walled_room();
   const ClearanceField field(grid);
   PlannerOptions options;
-  options.max_expansions = 3;
+  options.termination.max_expansions = 3;
   const std::array<double, 2> start{2.0, 2.0}, goal{10.0, 2.0};
   const PlanResult r = plan_on_lattice(kCmu, kRobot, field, library(), {start[0], 0, 0, 0, 0}, {start[1], 0, 0, 0, 0}, goal, options);
   EXPECT_EQ(r.source, KeyframeSource::kGrid);
@@ -117,7 +117,7 @@ TEST(LatticePlanner, AnytimeModeImprovesOrKeepsTheFirstPlan) {
   PlannerOptions anytime = first;
   anytime.anytime = true;
   anytime.smooth = first.smooth = false;  // compare the searches' own plans
-  anytime.time_budget_ms = 20000;
+  anytime.termination.time_budget_ms = 20000;
   const PlanResult a = plan_on_lattice(kCmu, map, library(), {start[0], 0, 0, 0, 0}, {start[1], 0, 0, 0, 0}, goal, first);
   const PlanResult b = plan_on_lattice(kCmu, map, library(), {start[0], 0, 0, 0, 0}, {start[1], 0, 0, 0, 0}, goal, anytime);
   expect_valid_plan(grid, b, start, goal);
@@ -133,7 +133,7 @@ TEST(LatticePlanner, AGoalWithAVelocityIsReachedMovingAndUpright) {
   const PlanningMap map(field, kRobot.footprint_radius_m);
   const PlanGoal goal{{10.0, 2.0}, {0.0, -0.5}};
   PlannerOptions options;
-  options.time_budget_ms = 30000;  // not a speed test
+  options.termination.time_budget_ms = 30000;  // not a speed test
   const PlanResult plan = plan_on_lattice(kCmu, map, library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, goal, options);
   expect_valid_plan(grid, plan, {2.0, 2.0}, goal.position_m, goal.velocity_mps);
 }

@@ -60,11 +60,11 @@ class NavigationWorld {
 /// 0.9 m/s, 0.05 m at 0.3 m/s), so a push near a wall has room to be absorbed.
 [[nodiscard]] inline PlannerOptions closed_loop_planner_options(const RobotModel& robot = {}) {
   PlannerOptions options;
-  options.clearance_margin_m = 0.6;
-  options.braking_decel_mps2 = limits_of(robot).accel_mps2();
+  options.objective.clearance_margin_m = 0.6;
+  options.objective.braking_decel_mps2 = limits_of(robot).accel_mps2();
   // Where braking distances leave the lattice only its slow primitives, the grid path's keyframes
   // are sooner than a long search.
-  options.max_expansions = 3000;
+  options.termination.max_expansions = 3000;
   return options;
 }
 
@@ -75,7 +75,7 @@ struct TripOptions {
   double imu_noise_rad = 0.0;
   PlannerOptions planner = closed_loop_planner_options();
   /// Searches from rest after a stop cap the lattice lower (the robot stands, just pushed, waiting):
-  /// the grid path's keyframes come sooner. The first plan keeps planner.max_expansions: the
+  /// the grid path's keyframes come sooner. The first plan keeps planner.termination.max_expansions: the
   /// lattice's paths keep off walls where the grid path's hug them.
   long replan_max_expansions = 1500;
   double goal_tolerance_m = 0.1;    ///< Reached: this close to the goal, and slower than 0.05 m/s.

@@ -15,14 +15,36 @@
 
 namespace flatnav {
 
+/// What the search minimizes besides time (as OMPL's OptimizationObjective): the cost of a primitive.
+struct PlanningObjective {
+  /// Smoothness cost: each primitive also costs weight x |v_end - v_start| / (g tan(lean limit)), the
+  /// time a lean-limited acceleration takes for its change of velocity (turns and speed changes cost,
+  /// zig-zags most). Costs stay >= durations, so the heuristic stays admissible.
+  double smoothness_weight = 0.1;
+  /// Clearance cost, like Nav2's inflation: a primitive whose footprint clearance c falls below the
+  /// margin costs duration x (1 + weight x (margin - c) / margin): plans keep off walls where there
+  /// is room (a push near a wall has room to be absorbed), and still pass where there is not.
+  double clearance_margin_m = 0.3;
+  double clearance_weight = 1.0;
+  /// When > 0, a primitive at speed v (the larger end speed) must clear obstacles by its braking
+  /// distance v^2 / (2 a): narrow passages are taken slowly (a push at speed needs room to stop).
+  double braking_decel_mps2 = 0.0;
+};
+
+/// When a query ends without (a better) plan (as OMPL's PlannerTerminationCondition): its time
+/// budget, the search's expansion cap, or a caller's request.
+struct Termination {
+  double time_budget_ms = 2000.0;        ///< The whole query, smoothing included, keeps this (+10%).
+  long max_expansions = 2000000;
+  std::function<bool()> stop_requested;  ///< Optional: polled during the search; true ends it (as the budget).
+};
+
 struct PlannerOptions {
   double heuristic_weight = 2.0;     ///< Weighted A*: cost <= weight x optimal (on the lattice).
   /// ARA*: a first solution with heuristic_weight, then the weight is lowered by weight_step (reusing
   /// the search so far) and the plan improved until the weight reaches 1 or the time budget is spent.
   bool anytime = false;
   double weight_step = 0.5;
-  double time_budget_ms = 2000.0;
-  long max_expansions = 2000000;
   /// The lattice search may use this share of the budget; if it has not reached the goal by then (or
   /// stalls, below), the keyframes come from the footprint's grid path instead.
   double lattice_budget_share = 0.5;
@@ -38,20 +60,9 @@ struct PlannerOptions {
   /// (TrajectoryBuildRequest::keyframe_spacing_m): 1.25 m makes plans 3-6% shorter in time for about
   /// 40% more planning time (bench_planner's *_Spacing125 rows). 0: the search's keyframes only.
   double keyframe_spacing_m = 0.0;
-  /// Smoothness cost: each primitive also costs weight x |v_end - v_start| / (g tan(lean limit)), the
-  /// time a lean-limited acceleration takes for its change of velocity (turns and speed changes cost,
-  /// zig-zags most). Costs stay >= durations, so the heuristic stays admissible.
-  double smoothness_weight = 0.1;
-  /// Clearance cost, like Nav2's inflation: a primitive whose footprint clearance c falls below the
-  /// margin costs duration x (1 + weight x (margin - c) / margin): plans keep off walls where there
-  /// is room (a push near a wall has room to be absorbed), and still pass where there is not.
-  double clearance_margin_m = 0.3;
-  double clearance_weight = 1.0;
-  /// When > 0, a primitive at speed v (the larger end speed) must clear obstacles by its braking
-  /// distance v^2 / (2 a): narrow passages are taken slowly (a push at speed needs room to stop).
-  double braking_decel_mps2 = 0.0;
   bool record_reach = false;         ///< Keep the positions of the expanded states (for pictures).
-  std::function<bool()> stop_requested;  ///< Optional: polled during the search; true ends it (as the budget).
+  PlanningObjective objective;
+  Termination termination;
 };
 
 /// Plans from (start_x, start_y) (any measured state) to the goal. The footprint is the map's, the
