@@ -30,8 +30,9 @@ void check_planner_options(const PlanOptions& options) {
     throw InputError("--anytime", "applies to --planner lattice only");
   }
   require_positive("--time-budget-ms", options.time_budget_ms);
-  if (!(options.keyframe_spacing_m >= 0.0) || !std::isfinite(options.keyframe_spacing_m)) {
-    throw InputError("--keyframe-spacing", "must be a finite number >= 0, m");
+  const double spacing = options.keyframe_spacing_m;
+  if (!std::isfinite(spacing) || !(spacing == 0.0 || spacing >= 0.25)) {
+    throw InputError("--keyframe-spacing", "must be 0 (off) or a distance of at least 0.25 m");
   }
   if (!(options.heuristic_weight >= 1.0) || !std::isfinite(options.heuristic_weight)) {
     throw InputError("--weight", "must be a finite number >= 1");

@@ -116,7 +116,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   const RobotModel robot = load_robot(options.robot_path);
   const FlatConstants k = flat_constants(robot);
   TripOptions trip_options;
-  trip_options.planner = closed_loop_planner_options(robot);  // the braking margin from this robot's limits
+  trip_options.navigation.planner = closed_loop_planner_options(robot);  // the braking margin from this robot's limits
   trip_options.controller = parse_controller(options.controller);
   if (trip_options.controller == ControllerKind::kFeedforward) {
     throw InputError("--controller", "feedforward has no feedback and cannot re-plan: use cascaded or inverse-dynamics");
@@ -125,7 +125,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   require_non_negative("--imu-noise-deg", options.imu_noise_deg);
   trip_options.imu_noise_rad = options.imu_noise_deg / kDegPerRad;
   require_positive("--time-budget-ms", options.time_budget_ms);
-  trip_options.planner.termination.time_budget_ms = options.time_budget_ms;
+  trip_options.navigation.planner.termination.time_budget_ms = options.time_budget_ms;
   std::vector<std::string> pushes = options.pushes;
   if (demo && pushes.empty()) pushes.push_back(kDemoPush);
   for (const std::string& p : pushes) {

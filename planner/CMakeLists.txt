@@ -4,8 +4,10 @@
 # heuristic from a coarse grid distance field combined with a dynamic bound;
 # then the keyframes found become one keyframe chain, re-timed for least time
 # plus crackle within the lean and speed limits and re-checked, falling back
-# to the primitives themselves where the smooth chain would cut a corner.
-# Builds on primitives and maps.
+# to the primitives themselves where the smooth chain would cut a corner; the
+# footprint's grid path and OMPL planners as other keyframe sources; rejoining
+# a plan from a measured state, and the map-checked stop. Builds on primitives
+# and maps.
 add_library(flatnav_planner
   src/lattice_planner.cpp
   src/trajectory_builder.cpp

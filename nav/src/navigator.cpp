@@ -1,15 +1,12 @@
 #include "flatnav/nav/navigator.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/planner/replan.hpp"
-#include "flatnav/primitives/keyframe.hpp"
-#include "flatnav/primitives/planar_extrema.hpp"
-#include "flatnav/primitives/time_scaling.hpp"
-#include "flatnav/primitives/stopping.hpp"
 #include "flatnav/sim/reference.hpp"
 
 namespace flatnav {
@@ -26,7 +23,7 @@ double ms_since(Clock::time_point begin) {
 }
 
 /// The planner of `flatnav plan` with the loop's options: the lattice, or the footprint's grid path
-/// where the lattice cannot thread a passage in time; the same for the first plan and after a stop.
+/// where the lattice cannot thread a passage in time.
 PlanResult plan_from(const NavigationWorld& w, const AxisState& x, const AxisState& y, const std::array<double, 2>& goal,
                      const PlannerOptions& options) {
   return plan_on_lattice(w.constants(), w.planning_map(), w.library(), x, y, goal, options);
@@ -57,7 +54,7 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
   Response out;
   out.replan = {t_s, {m.x.x_m, m.y.x_m}};
   RejoinOptions rejoin_options;
-  const Limits limits = limits_of(robot);
+  const Limits& limits = world.limits();
   rejoin_options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
   const Rejoin rejoin = rejoin_plan(world.constants(), world.field(), world.planning_radius_m(), plan, t_s, m.x, m.y,
                                     limits.normal, rejoin_options);
@@ -76,19 +73,23 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
   return out;
 }
 
-Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const TripOptions& options)
+Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options)
     : world_(world), goal_m_(goal_m), options_(options) {}
 
 PlanResult Navigator::plan_from_rest(const std::array<double, 2>& position_m, double t_s) {
+  return search(position_m, t_s, options_.planner.termination.max_expansions);
+}
+
+PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_s, long max_expansions) {
   const AxisState x{position_m[0], 0, 0, 0, 0}, y{position_m[1], 0, 0, 0, 0};
   PlannerOptions planner = options_.planner;
-  if (reference_) planner.termination.max_expansions = std::min(planner.termination.max_expansions, options_.replan_max_expansions);  // after a stop
+  planner.termination.max_expansions = max_expansions;
   PlanResult result = plan_from(world_, x, y, goal_m_, planner);
   if (result.status == PlanStatus::kOk) {
     plan_ = result.chain;
     plan_.start_time_s = t_s;
     reference_ = Reference::from_chain(plan_, world_.constants());
-    stopping_ = false;
+    stopping_ = lost_ = false;
     emergency_until_s_ = -1.0;
   }
   return result;
@@ -112,15 +113,17 @@ NavigatorStep Navigator::respond(double t_s, const Measured& m) {
   }
   const double plan_end_s = plan_.start_time_s + plan_.duration_s();
   const bool settled = std::hypot(m.x.v_mps, m.y.v_mps) < kSettledSpeed_mps || t_s > plan_end_s + kMaxSettle_s;
-  if (stopping_ && t_s > plan_end_s + kSettle_s && settled) {
+  if (stopping_ && t_s > plan_end_s + kSettle_s && settled && t_s >= next_search_s_) {
     // Stopped and settled: search again from rest where it stands (the balancer absorbs the last
-    // mm/s). The robot waits for the search, standing.
-    const PlanResult again = plan_from_rest({m.x.x_m, m.y.x_m}, t_s);
+    // mm/s). The robot waits for the search, standing; the lattice is capped lower than for a
+    // first plan, so the grid path's keyframes come sooner.
+    const long cap = std::min(options_.planner.termination.max_expansions, options_.replan_max_expansions);
+    const PlanResult again = search({m.x.x_m, m.y.x_m}, t_s, cap);
     step.replan = Replan{t_s, {m.x.x_m, m.y.x_m}, ReplanKind::kSearch, false, again.status == PlanStatus::kOk,
                          again.planning_time_ms};
     if (again.status != PlanStatus::kOk) {
-      lost_ = true;  // nowhere to go
-      return step;
+      lost_ = true;  // nowhere to go from here: stand on the stop's end, and try again later
+      next_search_s_ = t_s + options_.retry_search_s;
     }
     last_replan_s_ = t_s;
   }
@@ -143,7 +146,7 @@ double Navigator::give_up_time_s() const { return plan_.start_time_s + plan_.dur
 TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& start_m,
                     const std::array<double, 2>& goal_m, const TripOptions& options) {
   TripResult trip;
-  Navigator navigator(world, goal_m, options);
+  Navigator navigator(world, goal_m, options.navigation);
   const PlanResult first = navigator.plan_from_rest(start_m, 0.0);
   trip.plan_status = first.status;
   trip.first_plan_ms = trip.planning_time_ms = first.planning_time_ms;
@@ -164,7 +167,7 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
       trip.replans.push_back(*step.replan);
       trip.planning_time_ms += step.replan->time_ms;
     }
-    if (navigator.lost()) break;
+    if (navigator.lost()) break;  // nowhere to go: not reached
     sim.step(step.reference, step.lean_command_limit_rad, step.stopping);
     if (navigator.arrived(t_s, sim.true_state())) {
       trip.reached = true;

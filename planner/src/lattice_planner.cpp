@@ -77,6 +77,7 @@ const char* to_string(PlanStatus status) {
     case PlanStatus::kGoalUnreachable: return "the goal is unreachable";
     case PlanStatus::kBudgetExhausted: return "the planning budget is exhausted";
     case PlanStatus::kSmoothingFailed: return "no collision-free trajectory could be built";
+    case PlanStatus::kRejectedByChecker: return "the plan passes a state the problem's validity checker rejects";
   }
   return "unknown";
 }

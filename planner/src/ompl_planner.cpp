@@ -282,15 +282,19 @@ ob::PlannerStatus LatticeOmplPlanner::solve(const ob::PlannerTerminationConditio
   ob::ScopedState<> state(space);
   for (const TrajectorySample& s : sample_trajectory(k_, last_.chain, path_step_s)) {
     set_xy(space, state.get(), {s.x.x_m, s.y.x_m});
-    // The problem's own validity checker has the last word (it may know more than the map, a
-    // keep-out zone say): a plan through a state it rejects is no solution.
-    if (!si_->isValid(state.get())) {
-      OMPL_WARN("%s: the plan passes (%.2f, %.2f), which the problem's validity checker rejects", getName().c_str(),
-                s.x.x_m, s.y.x_m);
-      last_.status = PlanStatus::kSmoothingFailed;
-      return ob::PlannerStatus::ABORT;
-    }
     path->append(state.get());
+  }
+  // The problem's own checkers have the last word (they may know more than the map, a keep-out zone
+  // say): a plan through a state or motion they reject is no solution.
+  bool accepted = true;
+  for (std::size_t i = 0; i < path->getStateCount() && accepted; ++i) {
+    accepted = si_->isValid(path->getState(i)) && (i == 0 || si_->checkMotion(path->getState(i - 1), path->getState(i)));
+  }
+  if (!accepted) {
+    OMPL_WARN("%s: the plan passes a state or motion the problem's validity checker rejects", getName().c_str());
+    last_.status = PlanStatus::kRejectedByChecker;
+    last_.chain = {};
+    return ob::PlannerStatus::ABORT;
   }
   pdef_->addSolutionPath(path, false, 0.0, getName());
   return ob::PlannerStatus::EXACT_SOLUTION;

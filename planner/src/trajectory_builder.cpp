@@ -19,6 +19,7 @@ constexpr int kGentlerLeans = 4;    // a rest-to-rest segment that touches retri
 constexpr double kSlowest_mps = 0.3;  // no interval's own speed limit is lower (the lattice's slowest speed, and the pinned one)
 constexpr double kNearEnds_m = 0.6;   // waypoints this near the start or the goal are left out: the exact ends
                                       // are what matters there, and a lattice cell's offset would make a zig-zag
+constexpr double kMinSpacing_m = 0.25;  // keyframe division never makes pieces shorter (a segment count bound)
 constexpr double kDenseRoom_m = 0.15;  // intervals are divided only where their straight line has this much room
 
 Keyframe position_keyframe(const std::array<double, 2>& p) {
@@ -119,7 +120,7 @@ void append_keyframe(const FlatConstants& k, const ClearanceField& field, const 
   const std::array<double, 2> from_v{state.pins.back()[0].v_mps, state.pins.back()[1].v_mps};
   const double u0 = state.intervals.empty() ? 0.0 : state.intervals.back().u1;
   const double length = std::hypot(to[0] - from[0], to[1] - from[1]);
-  const double spacing = request.keyframe_spacing_m;
+  const double spacing = request.keyframe_spacing_m > 0.0 ? std::max(request.keyframe_spacing_m, kMinSpacing_m) : 0.0;
   const bool open = spacing > 0.0 && length > spacing && line_keeps_clearance(field, from, to, request.footprint_radius_m + kDenseRoom_m);
   const int pieces = open ? static_cast<int>(std::ceil(length / spacing - 1e-9)) : 1;
   double u = u0;
@@ -169,7 +170,7 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
     SmoothingState state = initial_state(k, field, request);
     std::vector<int> refinements(state.intervals.size(), 0);  // per interval: how often it was fixed
     for (int round = 0; round < kRefineRounds; ++round) {
-      if (round > 0 && request.deadline && std::chrono::steady_clock::now() > *request.deadline) break;
+      if (request.deadline && std::chrono::steady_clock::now() > *request.deadline) break;
       AutoTimingOptions timing;
       timing.limits = request.limits;
       // The first round starts from the optimizer's own speed profile (the search's segments return

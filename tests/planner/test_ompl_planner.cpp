@@ -114,6 +114,7 @@ TEST_F(OmplPlanner, TheLatticePlannerHonoursTheProblemsValidityChecker) {
   setup.setPlanner(lattice);
   EXPECT_NE(setup.solve(5.0), ob::PlannerStatus::EXACT_SOLUTION);
   EXPECT_FALSE(setup.haveExactSolutionPath());
+  EXPECT_EQ(lattice->last_result().status, PlanStatus::kRejectedByChecker);
 }
 
 }  // namespace

@@ -50,6 +50,7 @@ TEST(TrajectoryBuilder, IntervalsWithoutRoomAreNotDivided) {
   const ClearanceField field(grid);
   const std::array<double, 2> a{1.0, 1.5}, b{9.0, 1.5};
   TrajectoryBuildRequest request = request_between(a, {{5.0, 1.5}}, b);
+  request.keyframe_spacing_m = 1.25;
   const TrajectoryBuild built = build_trajectory(kCmu, field, request);
   ASSERT_TRUE(built.ok);
   EXPECT_EQ(built.chain.segments.size(), 2u);

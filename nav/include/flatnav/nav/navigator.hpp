@@ -68,11 +68,8 @@ class NavigationWorld {
   return options;
 }
 
-struct TripOptions {
-  ControllerKind controller = ControllerKind::kCascaded;
-  std::vector<Push> pushes;
-  unsigned seed = 1;
-  double imu_noise_rad = 0.0;
+/// The navigation policy's knobs.
+struct NavigatorOptions {
   PlannerOptions planner = closed_loop_planner_options();
   /// Searches from rest after a stop cap the lattice lower (the robot stands, just pushed, waiting):
   /// the grid path's keyframes come sooner. The first plan keeps planner.termination.max_expansions: the
@@ -82,6 +79,16 @@ struct TripOptions {
   double overtime_s = 40.0;         ///< Given up this long after the latest plan should have ended.
   /// Tracking errors that trigger a re-plan.
   DisturbanceThresholds replan{.position_error_m = 0.15, .velocity_error_mps = 0.4, .drift_m = 0.05, .lean_error_rad = 0.0524};
+  double retry_search_s = 1.0;      ///< After a search from rest found nothing, the next one waits this long.
+};
+
+/// One trip through the simulation: the navigator's options and the simulated robot's.
+struct TripOptions {
+  NavigatorOptions navigation;
+  ControllerKind controller = ControllerKind::kCascaded;
+  std::vector<Push> pushes;
+  unsigned seed = 1;
+  double imu_noise_rad = 0.0;
 };
 
 /// How the loop answered: rejoined the plan (one regenerated segment), stopped (a map-checked stopping
@@ -141,15 +148,19 @@ struct NavigatorStep {
 /// plan clock, s.
 class Navigator {
  public:
-  Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const TripOptions& options);
+  /// The world must outlive the navigator.
+  Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options);
+  Navigator(NavigationWorld&&, const std::array<double, 2>&, const NavigatorOptions&) = delete;
 
-  /// Plans from rest at position_m, starting at t_s; the navigator follows it when ok.
+  /// Plans from rest at position_m, starting at t_s (the first plan of a trip); the navigator follows
+  /// it when ok.
   PlanResult plan_from_rest(const std::array<double, 2>& position_m, double t_s);
   /// The answer for the control step at t_s.
   [[nodiscard]] NavigatorStep respond(double t_s, const Measured& measured);
   /// At the goal, slow, and past the plan's end (with the true or measured state at t_s).
   [[nodiscard]] bool arrived(double t_s, const std::array<AxisState, 2>& state) const;
-  /// The search after a stop found no plan: there is nowhere to go from here.
+  /// The latest search after a stop found no plan: nowhere to go from here (the robot stands; the
+  /// search is tried again every retry_search_s).
   [[nodiscard]] bool lost() const { return lost_; }
   /// Overtime past the current plan's end: when a driver should give up.
   [[nodiscard]] double give_up_time_s() const;
@@ -158,11 +169,15 @@ class Navigator {
  private:
   const NavigationWorld& world_;
   std::array<double, 2> goal_m_;
-  TripOptions options_;
+  /// The search from rest at position_m, with the lattice capped at max_expansions.
+  PlanResult search(const std::array<double, 2>& position_m, double t_s, long max_expansions);
+
+  NavigatorOptions options_;
   Chain plan_;
   std::optional<Reference> reference_;
   bool stopping_ = false, lost_ = false;
   double last_replan_s_ = -1e9;
+  double next_search_s_ = -1e9;
   double emergency_until_s_ = -1.0;  // a rejoin at the emergency lean limit: until its segment ends
 };
 

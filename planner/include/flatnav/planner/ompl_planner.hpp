@@ -43,8 +43,9 @@ class ClearanceMotionValidator : public ompl::base::MotionValidator {
 /// omnidirectional); start at rest, goal a GoalState (or any goal that can be sampled). The solution
 /// path holds the trajectory's positions every `path_step_s`; the trajectory itself, with its
 /// timing, lean and velocities, is `last_result().chain`. The search checks the footprint on the
-/// planning map; the problem's StateValidityChecker then checks every path state, and a plan
-/// through a state it rejects is no solution (ABORT).
+/// planning map; the problem's own checkers then check every state and motion of the solution path,
+/// and a plan through a state or motion they reject is no solution (ABORT, last_result() status
+/// kRejectedByChecker).
 class LatticeOmplPlanner : public ompl::base::Planner {
  public:
   LatticeOmplPlanner(const ompl::base::SpaceInformationPtr& si, const FlatConstants& k, const PlanningMap& map,

@@ -17,6 +17,7 @@ enum class PlanStatus {
   kGoalUnreachable,    ///< The footprint cannot reach the goal: another component of its grid.
   kBudgetExhausted,    ///< Time or expansion budget spent before a plan was found.
   kSmoothingFailed,    ///< No collision-free chain could be built from the path (should not happen).
+  kRejectedByChecker,  ///< The plan passes a state or motion the problem's own validity checker rejects (OMPL).
 };
 
 [[nodiscard]] const char* to_string(PlanStatus status);

@@ -41,13 +41,14 @@ struct TrajectoryBuildRequest {
   /// are divided into equal pieces no longer (their ends on the search's motion where it is given):
   /// the chain cruises through close keyframes and only bells between far ones (one nonic from rest
   /// to rest over 10 m takes 2.2 times the lean- and speed-limited bound; in pieces of 1.25 m, 1.2).
-  /// Each piece is one more segment for the timing optimizer. <= 0: no division.
+  /// Each piece is one more segment for the timing optimizer. <= 0: no division; pieces are never
+  /// shorter than 0.25 m.
   double keyframe_spacing_m = 0.0;
   /// When > 0, the smooth chain must also clear obstacles by its braking distance v^2 / (2 a) at its
   /// speed (as the lattice primitives do with PlannerOptions::braking_decel_mps2): intervals that pass
   /// nearer are given a speed limit of their own and the chain is timed again.
   double braking_decel_mps2 = 0.0;
-  /// No new smoothing round starts after this (the best so far, or the fallback, is returned).
+  /// No smoothing round starts after this, the first included (the fallback is returned then).
   std::optional<std::chrono::steady_clock::time_point> deadline;
 };
 

@@ -6,6 +6,7 @@
 // from the robot; the primitive library and every plan carry the limits they
 // were made within.
 
+#include <algorithm>
 #include <cmath>
 
 #include "flatnav/primitives/robot_model.hpp"

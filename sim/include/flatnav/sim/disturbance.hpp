@@ -12,7 +12,7 @@
 namespace flatnav {
 
 /// Tracking errors that count as a disturbance. A velocity error counts only together with a position
-/// error above `drift_m`: a controller lags a fast lean-limited segment by a few tenths of a m/s while
+/// error above `drift_m` (when it is > 0): a controller lags a fast lean-limited segment by a few tenths of a m/s while
 /// staying within centimetres, and that alone is not a push.
 struct DisturbanceThresholds {
   double position_error_m = 0.15;
