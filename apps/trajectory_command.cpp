@@ -1,6 +1,5 @@
 #include "trajectory_command.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <ostream>
 
@@ -10,8 +9,7 @@
 #include "flatnav/primitives/io/yaml_helpers.hpp"
 #include "flatnav/primitives/io/trajectory_csv.hpp"
 #include "flatnav/primitives/io/trajectory_request.hpp"
-#include "flatnav/primitives/auto_timing.hpp"
-#include "flatnav/primitives/time_scaling.hpp"
+#include "flatnav/primitives/trajectory_request.hpp"
 #include "json_line.hpp"
 #include "svg_plot.hpp"
 
@@ -19,84 +17,6 @@ namespace flatnav::apps {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
-
-struct Solved {
-  SolveStatus status = SolveStatus::kInvalidInput;
-  Chain chain;
-  double stretch_factor = 1.0;
-  double solve_time_us = 0.0;
-};
-
-using Clock = std::chrono::steady_clock;
-
-double elapsed_us(Clock::time_point start) {
-  return std::chrono::duration<double, std::micro>(Clock::now() - start).count();
-}
-
-/// More keyframes with times: one chain, stretched as a whole to the request's lean
-/// limit and the robot's speed limit when a lean limit is given.
-Solved solve_timed_chain(const FlatConstants& k, const RobotModel& robot, const TrajectoryRequest& request) {
-  std::vector<double> durations;
-  for (std::size_t i = 1; i < request.keyframes.size(); ++i) {
-    durations.push_back(request.keyframes[i].t_s - request.keyframes[i - 1].t_s);
-  }
-  const auto start = Clock::now();
-  Solved solved;
-  if (request.lean_limit_rad) {
-    ChainStretch r = stretch_chain(k, request.keyframes, durations, {*request.lean_limit_rad, robot.speed_limit_mps});
-    solved.status = r.status;
-    solved.chain = std::move(r.solution.chain);
-    solved.stretch_factor = r.stretch_factor;
-  } else {
-    ChainSolution r = solve_chain(k, request.keyframes, durations);
-    solved.status = r.status;
-    solved.chain = std::move(r.chain);
-  }
-  solved.solve_time_us = elapsed_us(start);
-  return solved;
-}
-
-/// Two keyframes with times: the single-segment QP (exact rest-to-rest stretch);
-/// when the speed limit binds instead of the lean, the chain stretch handles both.
-Solved solve_two_keyframes(const FlatConstants& k, const RobotModel& robot, const TrajectoryRequest& request) {
-  const Keyframe& from = request.keyframes.front();
-  const Keyframe& to = request.keyframes.back();
-  const PlanarProblem problem = planar_problem(from, to);
-  const double duration_s = to.t_s - from.t_s;
-  const auto start = Clock::now();
-  Solved solved;
-  if (request.lean_limit_rad) {
-    const StretchResult r = stretch_to_lean_limit(k, problem, duration_s, *request.lean_limit_rad);
-    solved.status = r.status;
-    solved.chain = {{r.segment}, from.t_s};
-    solved.stretch_factor = r.stretch_factor;
-    if (r.status == SolveStatus::kOk && max_speed_mps(r.segment, k) > robot.speed_limit_mps) {
-      return solve_timed_chain(k, robot, request);
-    }
-  } else {
-    const PlanarSolution r = solve_planar(k, problem, duration_s);
-    solved.status = r.status;
-    solved.chain = {{r.segment}, from.t_s};
-  }
-  solved.solve_time_us = elapsed_us(start);
-  return solved;
-}
-
-/// auto_time: the durations are chosen within the lean limit (the request's, else the robot's) and the speed limit.
-Solved solve_auto_timed(const FlatConstants& k, const RobotModel& robot, const TrajectoryRequest& request) {
-  AutoTimingOptions options = auto_timing_within({request.lean_limit_rad.value_or(robot.lean_limit_rad), robot.speed_limit_mps});
-  options.smoothness_weight = request.smoothness_weight.value_or(options.smoothness_weight);
-  const auto start = Clock::now();
-  AutoTimingResult r = auto_time_chain(k, request.keyframes, options);
-  Solved solved;
-  solved.status = r.status;
-  solved.solve_time_us = elapsed_us(start);
-  if (r.status == SolveStatus::kOk) {
-    solved.chain = std::move(r.solution.chain);
-    solved.stretch_factor = r.stretch_factor;
-  }
-  return solved;
-}
 
 std::string trajectory_svg(const std::vector<TrajectorySample>& samples, const std::vector<Keyframe>& keyframes,
                            double lean_limit_rad) {
@@ -159,9 +79,7 @@ int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ost
   const double dt_s = options.dt_s.value_or(1.0 / robot.control_rate_hz);
   const TrajectoryRequest request = read_trajectory_request(options.request_path);
 
-  const Solved solved = request.auto_time                ? solve_auto_timed(k, robot, request)
-                        : request.keyframes.size() == 2 ? solve_two_keyframes(k, robot, request)
-                                                         : solve_timed_chain(k, robot, request);
+  const RequestSolution solved = solve_request(k, limits_of(robot).normal, request);
   if (solved.status == SolveStatus::kLeanLimitUnreachable) {
     err << "flatnav trajectory: no solution: " << unreachable_reason(request, robot) << " (" << options.request_path << ")\n";
     return 1;

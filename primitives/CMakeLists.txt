@@ -19,6 +19,7 @@ add_library(flatnav_primitives
   src/stopping.cpp
   src/io/primitive_library_yaml.cpp
   src/trajectory_sampling.cpp
+  src/trajectory_request.cpp
   src/io/robot_yaml.cpp
   src/io/trajectory_request.cpp
   src/io/trajectory_csv.cpp

@@ -29,6 +29,7 @@ flatnav_test(test_primitives
   primitives/test_chain.cpp
   primitives/test_auto_timing.cpp
   primitives/test_lattice.cpp
+  primitives/test_trajectory_request.cpp
 )
 
 # The solve must not touch the heap: compile the QP with Eigen's allocation

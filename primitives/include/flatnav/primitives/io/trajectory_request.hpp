@@ -21,16 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/primitives/trajectory_request.hpp"
 
 namespace flatnav {
-
-struct TrajectoryRequest {
-  std::optional<double> lean_limit_rad;  ///< Stretch time until the combined lean stays within it.
-  bool auto_time = false;                ///< Choose the durations; keyframe times after the first are ignored.
-  std::optional<double> smoothness_weight;
-  std::vector<Keyframe> keyframes;
-};
 
 /// Reads and validates a request. Throws InputError naming the file and the problem.
 [[nodiscard]] TrajectoryRequest read_trajectory_request(const std::string& path);
