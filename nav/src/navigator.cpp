@@ -56,14 +56,14 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
   RejoinOptions rejoin_options;
   const Limits& limits = world.limits();
   rejoin_options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
-  const Rejoin rejoin = rejoin_plan(world.constants(), world.field(), world.planning_radius_m(), plan, t_s, m.x, m.y,
+  const Rejoin rejoin = rejoin_plan(world.constants(), world.planning_map(), plan, t_s, m,
                                     limits.normal, rejoin_options);
   if (rejoin.ok) {
     out.plan = rejoin.chain;
     out.replan.emergency = rejoin.emergency;
   } else {
-    const StoppingTrajectory stop = map_checked_stop(world.constants(), world.field(), world.planning_radius_m(), t_s, m.x,
-                                                     m.y, limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad());
+    const StoppingTrajectory stop = map_checked_stop(world.constants(), world.planning_map(), t_s, m,
+                                                     limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad());
     out.replan.kind = ReplanKind::kStop;
     out.replan.ok = stop.status == SolveStatus::kOk;
     out.replan.emergency = stop.emergency;

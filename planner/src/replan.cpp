@@ -62,9 +62,11 @@ Rejoin rejoin_within(const FlatConstants& k, const ClearanceField& field, double
 
 }  // namespace
 
-Rejoin rejoin_plan(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m, const Chain& plan,
-                   double t_now_s, const AxisState& x, const AxisState& y, const ChainLimits& limits,
-                   const RejoinOptions& options) {
+Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_now_s,
+                   const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options) {
+  const ClearanceField& field = map.field();
+  const double footprint_radius_m = map.footprint_radius_m();
+  const AxisState &x = measured.x, &y = measured.y;
   Rejoin normal = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, x, y, limits, options);
   if (normal.ok || !(options.emergency_lean_limit_rad > limits.lean_limit_rad)) return normal;
   Rejoin emergency = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, x, y,
@@ -75,11 +77,11 @@ Rejoin rejoin_plan(const FlatConstants& k, const ClearanceField& field, double f
   return emergency;
 }
 
-StoppingTrajectory map_checked_stop(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m,
-                                    double t_s, const AxisState& x, const AxisState& y, double lean_limit_rad,
-                                    double emergency_lean_limit_rad) {
+StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, double t_s, const PlanarState& measured,
+                                    double lean_limit_rad, double emergency_lean_limit_rad) {
+  const AxisState &x = measured.x, &y = measured.y;
   auto clear = [&](const PlanarSegment& segment) {
-    return check_collision(field, Chain{{segment}, t_s}, k, footprint_radius_m).collision_free;
+    return check_collision(map.field(), Chain{{segment}, t_s}, k, map.footprint_radius_m()).collision_free;
   };
   const StoppingTrajectory normal = stopping_trajectory(k, x, y, lean_limit_rad, emergency_lean_limit_rad);
   if (normal.status == SolveStatus::kOk && clear(normal.segment)) return normal;

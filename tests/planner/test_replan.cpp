@@ -14,6 +14,7 @@ using test::kRobot;
 TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
   const OccupancyGrid grid = test::walled_room();
   const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
   const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, test::library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {10.0, 2.0});
   ASSERT_EQ(plan.status, PlanStatus::kOk);
   const ChainLimits limits{kRobot.lean_limit_rad, kRobot.speed_limit_mps};
@@ -27,7 +28,7 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
     x.lean_accel_radps2 = y.lean_accel_radps2 = 0.0;  // not measured
     RejoinOptions options;
     options.emergency_lean_limit_rad = kRobot.emergency_lean_limit_rad;
-    const Rejoin r = rejoin_plan(kCmu, field, kRobot.footprint_radius_m, plan.chain, now.t_s, x, y, limits, options);
+    const Rejoin r = rejoin_plan(kCmu, map, plan.chain, now.t_s, {x, y}, limits, options);
     if (!r.ok) continue;
     ++rejoined;
     const PlanarSegment& first = r.chain.segments.front();
@@ -68,7 +69,8 @@ TEST(MapCheckedStop, MovingTowardAWallItStopsClearOfIt) {
   ASSERT_EQ(straight.status, SolveStatus::kOk);
   ASSERT_FALSE(check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, kRobot.footprint_radius_m).collision_free);
   const StoppingTrajectory stop =
-      map_checked_stop(kCmu, field, kRobot.footprint_radius_m, 0.0, x, y, kRobot.lean_limit_rad, kRobot.emergency_lean_limit_rad);
+      map_checked_stop(kCmu, PlanningMap(field, kRobot.footprint_radius_m), 0.0, {x, y}, kRobot.lean_limit_rad,
+                       kRobot.emergency_lean_limit_rad);
   ASSERT_EQ(stop.status, SolveStatus::kOk);
   EXPECT_TRUE(stop.emergency);
   const double end = stop.segment.duration_s();

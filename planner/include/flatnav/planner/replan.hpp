@@ -9,7 +9,7 @@
 // The candidate arriving least late wins. When no candidate fits, the robot
 // stops instead, by a stopping trajectory checked against the map.
 
-#include "flatnav/maps/clearance.hpp"
+#include "flatnav/planner/planning_map.hpp"
 #include "flatnav/primitives/chain.hpp"
 #include "flatnav/primitives/stopping.hpp"
 
@@ -35,20 +35,19 @@ struct Rejoin {
   bool emergency = false;  ///< It needed the emergency lean limit.
 };
 
-/// Rejoins `plan` (a chain on the plan clock) from the measured state at t_now_s. Not ok when no
+/// Rejoins `plan` (a chain on the plan clock) from the measured state at t_now_s, clear of the map
+/// for its footprint. Not ok when no
 /// candidate keyframe can be reached within the limits without touching the map: then stop and
 /// plan again.
-[[nodiscard]] Rejoin rejoin_plan(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m,
-                                 const Chain& plan, double t_now_s, const AxisState& x, const AxisState& y,
-                                 const ChainLimits& limits, const RejoinOptions& options = {});
+[[nodiscard]] Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_now_s,
+                                 const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options = {});
 
-/// The stop from the measured state (x, y at t_now_s) that clears the map for the footprint: within
+/// The stop from the measured state at t_now_s that clears the map for its footprint: within
 /// the normal lean limit, else within the emergency one (shorter), else swerving to a point beside the
 /// straight stop; when none clears, the straight stop; when not even the emergency limit holds, the
 /// fixed-duration stop leaning least. `emergency` on the result says when it needs the emergency limit.
-[[nodiscard]] StoppingTrajectory map_checked_stop(const FlatConstants& k, const ClearanceField& field,
-                                                  double footprint_radius_m, double t_now_s, const AxisState& x,
-                                                  const AxisState& y, double lean_limit_rad,
+[[nodiscard]] StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, double t_now_s,
+                                                  const PlanarState& measured, double lean_limit_rad,
                                                   double emergency_lean_limit_rad);
 
 }  // namespace flatnav

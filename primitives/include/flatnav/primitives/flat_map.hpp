@@ -25,6 +25,12 @@ struct AxisState {
   double lean_accel_radps2 = 0.0;   ///< phi''
 };
 
+/// The planar ballbot's state: both axes.
+struct PlanarState {
+  AxisState x;
+  AxisState y;
+};
+
 /// The quantities a condition can fix. Each is a linear function of the flat jet.
 enum class Quantity {
   kPosition,       ///< x, m

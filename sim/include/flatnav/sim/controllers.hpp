@@ -35,11 +35,8 @@ struct ControllerGains {
 
 [[nodiscard]] ControllerGains controller_gains(const RobotModel& robot);
 
-/// What a controller sees per axis.
-struct Measured {
-  AxisState x;  ///< lean_accel unknown (0)
-  AxisState y;
-};
+/// What a controller sees: the planar state, with lean acceleration unknown (0).
+using Measured = PlanarState;
 
 /// A controller for both axes; owns the balancer's integrators (the only state).
 class Controller {
