@@ -233,7 +233,10 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
     if (result.status == PlanStatus::kOk) return result;
   }
   const double spent_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
-  result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, 0.0, std::max(1.0, kSolveShare * budget - spent_ms), deadline);
+  if (Clock::now() <= deadline) {  // else no time is left for the attempt without the margin
+    result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, 0.0, std::max(1.0, kSolveShare * budget - spent_ms),
+                          deadline);
+  }
   result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
   return result;
 }

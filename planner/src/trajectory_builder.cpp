@@ -170,7 +170,9 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
     SmoothingState state = initial_state(k, field, request);
     std::vector<int> refinements(state.intervals.size(), 0);  // per interval: how often it was fixed
     for (int round = 0; round < kRefineRounds; ++round) {
-      if (request.deadline && std::chrono::steady_clock::now() > *request.deadline) break;
+      // The first round always runs (an anytime search spends its budget up to the deadline, and its
+      // plan must still be smoothed); later ones only before the deadline.
+      if (round > 0 && request.deadline && std::chrono::steady_clock::now() > *request.deadline) break;
       AutoTimingOptions timing;
       timing.limits = request.limits;
       // The first round starts from the optimizer's own speed profile (the search's segments return

@@ -48,7 +48,7 @@ struct TrajectoryBuildRequest {
   /// speed (as the lattice primitives do with PlannerOptions::braking_decel_mps2): intervals that pass
   /// nearer are given a speed limit of their own and the chain is timed again.
   double braking_decel_mps2 = 0.0;
-  /// No smoothing round starts after this, the first included (the fallback is returned then).
+  /// No smoothing round after the first starts after this (the best so far, or the fallback, is returned).
   std::optional<std::chrono::steady_clock::time_point> deadline;
 };
 
