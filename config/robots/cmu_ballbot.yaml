@@ -22,3 +22,4 @@ balancer_bandwidth_radps: 12        # inner lean PID, triple pole
 position_bandwidth_radps: 1.2       # outer position PD, below the non-minimum-phase zero (~2.9 rad/s)
 position_damping_ratio: 0.9
 inverse_dynamics_bandwidth_radps: 2.0
+torque_feedforward: 1.0          # cascaded: share of the plan's torque (Eq. 19) added to the lean PID's

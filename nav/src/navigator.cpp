@@ -50,7 +50,6 @@ double min_footprint_clearance_m(const ClearanceField& field, const std::vector<
 
 Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_s, const Measured& m) {
   const auto begin = Clock::now();
-  const RobotModel& robot = world.robot();
   Response out;
   out.replan = {t_s, {m.x.x_m, m.y.x_m}};
   RejoinOptions rejoin_options;

@@ -46,6 +46,9 @@ std::string RobotModel::validate() const {
   for (const auto& [name, value] : non_negatives) {
     if (auto error = check_non_negative(name, value); !error.empty()) return error;
   }
+  if (!std::isfinite(torque_feedforward) || torque_feedforward < 0.0 || torque_feedforward > 1.0) {
+    return "torque_feedforward must be a number from 0 to 1";
+  }
   // The small-angle model and the flat map break down long before 90 degrees.
   if (lean_limit_rad >= M_PI / 4) return "lean_limit_rad must be below 45 degrees";
   if (emergency_lean_limit_rad >= M_PI / 4) return "emergency_lean_limit_rad must be below 45 degrees";

@@ -31,9 +31,21 @@ Controller::Controller(ControllerKind kind, const RobotModel& robot)
       constants_(flat_constants(robot)),
       gains_(controller_gains(robot)),
       viscous_friction_nms_(robot.viscous_friction_nms),
-      coulomb_friction_nm_(robot.coulomb_friction_nm) {}
+      coulomb_friction_nm_(robot.coulomb_friction_nm),
+      torque_feedforward_(robot.torque_feedforward) {}
 
 void Controller::reset() { lean_integral_ = {0.0, 0.0}; }
+
+double Controller::model_torque(double phi, double phi_rate, double phi_accel, double v_mps) const {
+  // The linearized internal dynamics fix theta'' once phi'' is chosen.
+  const double g = constants_.gravity_mps2;
+  const double theta_accel = (g * phi - constants_.lambda2 * phi_accel) / constants_.lambda1;
+  // Eq. 19, plus the model's ball-body friction at the motor rate (all that is known is used).
+  const double theta_rate = v_mps / constants_.radius_m - phi_rate;
+  return constants_.alpha * theta_accel + (constants_.alpha + constants_.beta * std::cos(phi)) * phi_accel -
+         constants_.beta * std::sin(phi) * phi_rate * phi_rate + viscous_friction_nms_ * theta_rate +
+         coulomb_friction_nm_ * smooth_sign(theta_rate, PlantOptions{}.coulomb_smoothing_radps);
+}
 
 double Controller::balancer(int axis, double lean_command, double lean_rate_command, const AxisState& m, double dt) {
   const double error = lean_command - m.lean_rad;
@@ -54,15 +66,7 @@ std::array<double, 2> Controller::update(const Measured& measured, const std::ar
       // nu is the commanded S'''' (phi'' = nu / g): the paper's "g S^(4)" would scale the feed-forward by g.
       double nu = want[4];
       for (int j = 0; j < 4; ++j) nu += gains_.flat[j] * (want[j] - have[j]);
-      const double phi = m[axis]->lean_rad, phi_rate = m[axis]->lean_rate_radps;
-      const double phi_accel = nu / g;
-      // The linearized internal dynamics fix theta'' once phi'' is chosen.
-      const double theta_accel = (g * phi - constants_.lambda2 * phi_accel) / constants_.lambda1;
-      // Eq. 19, plus the model's ball-body friction at the measured motor rate (all that is known is used).
-      const double theta_rate = m[axis]->v_mps / constants_.radius_m - phi_rate;
-      torque[axis] = constants_.alpha * theta_accel + (constants_.alpha + constants_.beta * std::cos(phi)) * phi_accel -
-                     constants_.beta * std::sin(phi) * phi_rate * phi_rate + viscous_friction_nms_ * theta_rate +
-                     coulomb_friction_nm_ * smooth_sign(theta_rate, PlantOptions{}.coulomb_smoothing_radps);
+      torque[axis] = model_torque(m[axis]->lean_rad, m[axis]->lean_rate_radps, nu / g, m[axis]->v_mps);
     }
     return torque;
   }
@@ -85,6 +89,11 @@ std::array<double, 2> Controller::update(const Measured& measured, const std::ar
   }
   for (int axis = 0; axis < 2; ++axis) {
     torque[axis] = balancer(axis, lean_command[axis], reference[axis].lean_rate_radps, *m[axis], dt_s);
+    if (kind_ == ControllerKind::kCascaded && torque_feedforward_ > 0.0) {
+      // The plan's own torque (Eq. 19 at the reference): the PID is left with the errors alone.
+      const AxisState& r = reference[axis];
+      torque[axis] += torque_feedforward_ * model_torque(r.lean_rad, r.lean_rate_radps, r.lean_accel_radps2, r.v_mps);
+    }
   }
   return torque;
 }

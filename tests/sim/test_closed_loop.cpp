@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "flatnav/primitives/auto_timing.hpp"
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/stopping.hpp"
 #include "flatnav/sim/simulator.hpp"
@@ -28,6 +29,39 @@ TEST(ClosedLoop, CascadedRestToRestEndsAtTheGoalWithinTheLimit) {
   EXPECT_LT(r.final_error_m, 0.02);
   EXPECT_LE(r.max_lean_rad, kRobot.lean_limit_rad + 1 * kDeg);
   EXPECT_LT(final_speed(r), 0.02);
+}
+
+/// A chain at the lean limit through a turn: 6 m east, then 4 m north, timed within 5 degrees and 1 m/s.
+Reference lean_limited_turn() {
+  auto at = [](double x, double y, bool rest) {
+    Keyframe k{0.0, {KeyframeAxis{x, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
+                     KeyframeAxis{y, std::nullopt, std::nullopt, std::nullopt, std::nullopt}}};
+    if (rest) for (auto& a : k.axes) a = {a.x_m, 0.0, 0.0, 0.0, 0.0};
+    return k;
+  };
+  const std::vector<Keyframe> keyframes{at(0, 0, true), at(3, 0, false), at(6, 0, false), at(6, 2, false), at(6, 4, true)};
+  const AutoTimingResult timed =
+      auto_time_chain(kCmu, keyframes, auto_timing_within({kRobot.lean_limit_rad, kRobot.speed_limit_mps}));
+  EXPECT_EQ(timed.status, SolveStatus::kOk);
+  return Reference::from_chain(timed.solution.chain, kCmu);
+}
+
+TEST(ClosedLoop, WithTheTorqueFeedForwardTheExecutedLeanFollowsThePlans) {
+  const Reference plan = lean_limited_turn();
+  double planned_lean_rad = 0.0;
+  for (double t = plan.start_time_s(); t <= plan.end_time_s(); t += 0.002) {
+    const std::array<AxisState, 2> r = plan.at(t);
+    planned_lean_rad = std::max(planned_lean_rad, std::hypot(r[0].lean_rad, r[1].lean_rad));
+  }
+  const SimulationResult with = simulate(kRobot, plan, {});
+  EXPECT_FALSE(with.fell);
+  EXPECT_LE(with.max_lean_rad, planned_lean_rad + 0.25 * kDeg);
+  EXPECT_LT(with.max_tracking_error_m, 0.03);
+  // The knob does what it says: the lean PID alone lags the plan, and leans further to catch up.
+  RobotModel pid_only = kRobot;
+  pid_only.torque_feedforward = 0.0;
+  const SimulationResult without = simulate(pid_only, plan, {});
+  EXPECT_GT(without.max_tracking_error_m, 2.0 * with.max_tracking_error_m);
 }
 
 TEST(ClosedLoop, InverseDynamicsTracksTheSameTrajectory) {

@@ -35,6 +35,7 @@ constexpr Field kFields[] = {
     {"position_bandwidth_radps", &RobotModel::position_bandwidth_radps},
     {"position_damping_ratio", &RobotModel::position_damping_ratio},
     {"inverse_dynamics_bandwidth_radps", &RobotModel::inverse_dynamics_bandwidth_radps},
+    {"torque_feedforward", &RobotModel::torque_feedforward},
 };
 
 /// Reads `<base>_rad` or `<base>_deg` (not both) into the radian member.
@@ -72,7 +73,7 @@ RobotModel parse_robot_yaml(const std::string& text, const std::string& source) 
                          "lean_limit_rad", "lean_limit_deg", "emergency_lean_limit_rad", "emergency_lean_limit_deg",
                          "speed_limit_mps", "control_rate_hz", "viscous_friction_nms", "coulomb_friction_nm",
                          "height_m", "max_torque_nm", "balancer_bandwidth_radps", "position_bandwidth_radps",
-                         "position_damping_ratio", "inverse_dynamics_bandwidth_radps"},
+                         "position_damping_ratio", "inverse_dynamics_bandwidth_radps", "torque_feedforward"},
                         source, "");
     RobotModel model;
     for (const Field& field : kFields) {

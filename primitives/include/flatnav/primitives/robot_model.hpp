@@ -31,6 +31,11 @@ struct RobotModel {
                                              ///< non-minimum-phase zero, sqrt(g / (lambda2 - lambda1))).
   double position_damping_ratio = 0.9;
   double inverse_dynamics_bandwidth_radps = 2.0;  ///< Flat-output error: quadruple closed-loop pole.
+  /// Cascaded controller: the share of the plan's torque (Eq. 19 at the reference state) added to the
+  /// lean PID's, 0 to 1. With all of it the PID only corrects errors: the executed lean follows the
+  /// plan's (over 30 plans on 100by100_15: executed minus planned lean 0.53 -> 0.00 degrees, tracking
+  /// error 4.3 -> 0.3 cm). 0: the PID alone, as before.
+  double torque_feedforward = 1.0;
 
   /// An empty string when the parameters describe a physical robot, else what is wrong
   /// (non-positive masses or lengths, negative inertias, NaN, alpha*gamma <= beta^2, ...).

@@ -54,12 +54,16 @@ class Controller {
 
  private:
   double balancer(int axis, double lean_command, double lean_rate_command, const AxisState& m, double dt_s);
+  /// Eq. 19: the torque that gives lean acceleration phi_accel at lean phi, lean rate phi_rate and ball
+  /// speed v (the internal dynamics fix theta''), with the model's ball-body friction.
+  [[nodiscard]] double model_torque(double phi, double phi_rate, double phi_accel, double v_mps) const;
 
   ControllerKind kind_;
   FlatConstants constants_;
   ControllerGains gains_;
   double viscous_friction_nms_;
   double coulomb_friction_nm_;
+  double torque_feedforward_;
   std::array<double, 2> lean_integral_{};
 };
 
