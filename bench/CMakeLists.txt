@@ -22,3 +22,8 @@ target_compile_definitions(closed_loop_trips PRIVATE FLATNAV_SOURCE_DIR="${PROJE
 add_executable(bench_closed_loop bench_closed_loop.cpp)
 target_link_libraries(bench_closed_loop PRIVATE flatnav::nav_testing benchmark::benchmark)
 target_compile_definitions(bench_closed_loop PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Not a Google Benchmark: executed lean and tracking error against the plan, without pushes.
+add_executable(tracking_on_plans tracking_on_plans.cpp)
+target_link_libraries(tracking_on_plans PRIVATE flatnav::nav_testing)
+target_compile_definitions(tracking_on_plans PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
