@@ -86,7 +86,8 @@ ControllerKind parse_controller(const std::string& name) {
   if (name == "cascaded") return ControllerKind::kCascaded;
   if (name == "inverse-dynamics") return ControllerKind::kInverseDynamics;
   if (name == "feedforward") return ControllerKind::kFeedforward;
-  throw InputError("--controller", "must be cascaded, inverse-dynamics or feedforward, not '" + name + "'");
+  if (name == "lqr") return ControllerKind::kLqr;
+  throw InputError("--controller", "must be cascaded, inverse-dynamics, lqr or feedforward, not '" + name + "'");
 }
 
 Push parse_push(const std::string& text) {

@@ -65,4 +65,10 @@ JsonLine& JsonLine::add_array(const std::string& name, const std::vector<double>
   return *this;
 }
 
+JsonLine& JsonLine::add_object(const std::string& name, const JsonLine& object) {
+  key(name);
+  body_ += object.str();
+  return *this;
+}
+
 }  // namespace flatnav::apps

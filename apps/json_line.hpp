@@ -13,6 +13,8 @@ class JsonLine {
   JsonLine& add(const std::string& key, bool value);
   JsonLine& add(const std::string& key, const std::string& value);
   JsonLine& add_array(const std::string& key, const std::vector<double>& values);
+  /// A nested object (another JsonLine) under `key`.
+  JsonLine& add_object(const std::string& key, const JsonLine& object);
   [[nodiscard]] std::string str() const { return "{" + body_ + "}"; }
 
  private:

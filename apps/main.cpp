@@ -60,7 +60,7 @@ void add_simulate(CLI::App& app, flatnav::apps::SimulateOptions& o) {
       ->required();
   cmd->add_option("--out", o.out_path, "Simulation log CSV")->required();
   cmd->add_option("--robot", o.robot_path, kRobotHelp);
-  cmd->add_option("--controller", o.controller, "cascaded (default), inverse-dynamics or feedforward");
+  cmd->add_option("--controller", o.controller, "cascaded (default), inverse-dynamics, lqr or feedforward");
   cmd->add_option("--initial-lean-deg", o.initial_lean_deg, "X,Y lean at the first instant, degrees");
   cmd->add_option("--initial-velocity", o.initial_velocity, "VX,VY velocity at the first instant, m/s");
   cmd->add_option("--push", o.pushes, "T,VX,VY: add (VX, VY) m/s to ball and body at time T (repeatable)");
@@ -132,7 +132,7 @@ void add_run(CLI::App& app, flatnav::apps::RunOptions& o) {
   cmd->add_option("--goal", o.goal, "X,Y goal position, m (at rest); required with --map");
   cmd->add_option("--robot", o.robot_path, kRobotHelp);
   cmd->add_option("--primitives", o.primitives_path, kPrimitivesHelp);
-  cmd->add_option("--controller", o.controller, "cascaded (default) or inverse-dynamics");
+  cmd->add_option("--controller", o.controller, "cascaded (default), inverse-dynamics or lqr");
   cmd->add_option("--push", o.pushes, "T,VX,VY: at T s add (VX, VY) m/s to the robot (repeatable)");
   cmd->add_option("--seed", o.seed, "Seed of the IMU noise (default 1)");
   cmd->add_option("--imu-noise-deg", o.imu_noise_deg, "Std dev of the measured lean, degrees (default 0)");

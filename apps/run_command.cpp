@@ -119,7 +119,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   trip_options.navigation.planner = closed_loop_planner_options(robot);  // the braking margin from this robot's limits
   trip_options.controller = parse_controller(options.controller);
   if (trip_options.controller == ControllerKind::kFeedforward) {
-    throw InputError("--controller", "feedforward has no feedback and cannot re-plan: use cascaded or inverse-dynamics");
+    throw InputError("--controller", "feedforward has no feedback and cannot re-plan: use cascaded, inverse-dynamics or lqr");
   }
   trip_options.seed = options.seed;
   require_non_negative("--imu-noise-deg", options.imu_noise_deg);

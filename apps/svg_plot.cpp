@@ -215,4 +215,23 @@ std::string lean_and_speed_panels(const std::vector<double>& t_s, const std::vec
                          {{"speed", "#1f77b4", t_s, speed_mps}, limit_line("limit", "#d62728", t0, t1, speed_limit_mps)}}});
 }
 
+Series histogram_series(const std::string& label, const std::string& color, const std::vector<double>& values,
+                        double lo, double hi, int bins) {
+  bins = std::max(1, bins);
+  if (!(hi > lo)) hi = lo + 1.0;
+  std::vector<double> counts(static_cast<std::size_t>(bins), 0.0);
+  const double width = (hi - lo) / bins;
+  for (double v : values) {
+    if (!std::isfinite(v)) continue;
+    counts[static_cast<std::size_t>(std::clamp(std::floor((v - lo) / width), 0.0, bins - 1.0))] += 1.0;
+  }
+  Series s{label, color, {lo}, {0.0}};
+  for (int i = 0; i < bins; ++i) {
+    s.xs.insert(s.xs.end(), {lo + i * width, lo + (i + 1) * width});
+    s.ys.insert(s.ys.end(), {counts[i], counts[i]});
+  }
+  s.xs.push_back(hi), s.ys.push_back(0.0);
+  return s;
+}
+
 }  // namespace flatnav::apps

@@ -40,6 +40,12 @@ struct Panel {
 /// A dashed horizontal line at `value` from t0 to t1.
 [[nodiscard]] Series limit_line(const std::string& label, const std::string& color, double t0, double t1, double value);
 
+/// A histogram of `values` in `bins` equal bins over [lo, hi] as a step outline (x: the value, y: how
+/// many), for a panel of render_panels; values outside the range count in the end bins, so that
+/// none goes missing. Outlines of several series overlay legibly where filled bars would hide each other.
+[[nodiscard]] Series histogram_series(const std::string& label, const std::string& color,
+                                      const std::vector<double>& values, double lo, double hi, int bins = 30);
+
 /// SVG documents one below the other in one document (each keeps its own size; the widest sets the width).
 [[nodiscard]] std::string stack_svgs(const std::vector<std::string>& documents);
 

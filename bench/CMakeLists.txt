@@ -14,10 +14,11 @@ add_executable(bench_planner bench_planner.cpp)
 target_link_libraries(bench_planner PRIVATE flatnav::planner benchmark::benchmark)
 target_compile_definitions(bench_planner PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# Not a Google Benchmark: the closed-loop campaign (scripts/closed-loop-campaign.sh runs it).
-add_executable(closed_loop_trips closed_loop_trips.cpp)
-target_link_libraries(closed_loop_trips PRIVATE flatnav::nav_testing)
-target_compile_definitions(closed_loop_trips PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Not a Google Benchmark: the closed-loop campaign (scripts/closed-loop-campaign.sh runs it). It
+# draws with the CLI's SVG helpers and reads options with CLI11.
+add_executable(campaign campaign.cpp)
+target_link_libraries(campaign PRIVATE flatnav::nav_testing flatnav_apps CLI11::CLI11)
+target_compile_definitions(campaign PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_closed_loop bench_closed_loop.cpp)
 target_link_libraries(bench_closed_loop PRIVATE flatnav::nav_testing benchmark::benchmark)

@@ -6,4 +6,4 @@
 # unless every trip arrives. Needs a build (scripts/build.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-./build/bench/closed_loop_trips "${1:-50}" "${2:-7}"
+./build/bench/campaign "$@"

@@ -3,11 +3,13 @@
 # and smoothed Coulomb friction between ball and body) integrated with RK4 at
 # several times the control rate; the cascaded controller (lean PID inside,
 # position PD outside, plan lean as feed-forward), the inverse-dynamics
-# controller of Section IV-A and feed-forward alone; pushes, and recovery by a
+# controller of Section IV-A, an LQR balancer (discrete Riccati design) and
+# feed-forward alone; pushes, and recovery by a
 # stopping trajectory generated from the measured state. Builds on primitives.
 add_library(flatnav_sim
   src/dynamics.cpp
   src/controllers.cpp
+  src/lqr.cpp
   src/reference.cpp
   src/disturbance.cpp
   src/simulator.cpp

@@ -62,7 +62,7 @@ gtest_discover_tests(test_maps DISCOVERY_TIMEOUT 30)
 
 flatnav_cli_test(test_map_cli apps/test_map_cli.cpp)
 
-add_executable(test_sim sim/test_dynamics.cpp sim/test_closed_loop.cpp)
+add_executable(test_sim sim/test_dynamics.cpp sim/test_closed_loop.cpp sim/test_lqr.cpp)
 target_link_libraries(test_sim PRIVATE flatnav::sim GTest::gtest_main)
 gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 30)
 

@@ -33,6 +33,11 @@ std::string RobotModel::validate() const {
       {"position_bandwidth_radps", position_bandwidth_radps},
       {"position_damping_ratio", position_damping_ratio},
       {"inverse_dynamics_bandwidth_radps", inverse_dynamics_bandwidth_radps},
+      {"lqr_position_m", lqr_position_m},
+      {"lqr_velocity_mps", lqr_velocity_mps},
+      {"lqr_lean_rad", lqr_lean_rad},
+      {"lqr_lean_rate_radps", lqr_lean_rate_radps},
+      {"lqr_torque_nm", lqr_torque_nm},
   };
   for (const auto& [name, value] : positives) {
     if (auto error = check_positive(name, value); !error.empty()) return error;

@@ -1,8 +1,11 @@
 #include "flatnav/sim/controllers.hpp"
 
 #include "flatnav/sim/dynamics.hpp"
+#include "flatnav/sim/lqr.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace flatnav {
 
@@ -32,7 +35,14 @@ Controller::Controller(ControllerKind kind, const RobotModel& robot)
       gains_(controller_gains(robot)),
       viscous_friction_nms_(robot.viscous_friction_nms),
       coulomb_friction_nm_(robot.coulomb_friction_nm),
-      torque_feedforward_(robot.torque_feedforward) {}
+      torque_feedforward_(robot.torque_feedforward),
+      max_torque_nm_(robot.max_torque_nm) {
+  if (kind_ == ControllerKind::kLqr) {
+    const DareSolution design = lqr_design(robot);
+    if (design.status != DareStatus::kConverged) throw std::invalid_argument("the LQR design (lqr_* weights) has no stabilizing solution");
+    lqr_gain_ = design.k;
+  }
+}
 
 void Controller::reset() { lean_integral_ = {0.0, 0.0}; }
 
@@ -47,17 +57,33 @@ double Controller::model_torque(double phi, double phi_rate, double phi_accel, d
          coulomb_friction_nm_ * smooth_sign(theta_rate, PlantOptions{}.coulomb_smoothing_radps);
 }
 
-double Controller::balancer(int axis, double lean_command, double lean_rate_command, const AxisState& m, double dt) {
+double Controller::balancer(int axis, double lean_command, double lean_rate_command, const AxisState& m,
+                            double feedforward_nm, double dt, bool& saturated) {
   const double error = lean_command - m.lean_rad;
-  lean_integral_[axis] += error * dt;
-  return gains_.lean_p * error + gains_.lean_i * lean_integral_[axis] +
-         gains_.lean_d * (lean_rate_command - m.lean_rate_radps);
+  const double pd = gains_.lean_p * error + gains_.lean_d * (lean_rate_command - m.lean_rate_radps) + feedforward_nm;
+  const double step = gains_.lean_i * error * dt;
+  const double unsaturated = pd + gains_.lean_i * lean_integral_[axis];
+  // Conditional integration: while the torque is saturated, the integrator may only unwind.
+  const bool winding = std::abs(unsaturated) >= max_torque_nm_ && step * unsaturated > 0.0;
+  if (!winding) lean_integral_[axis] += error * dt;
+  const double torque = pd + gains_.lean_i * lean_integral_[axis];
+  saturated = saturated || std::abs(torque) > max_torque_nm_;
+  return std::clamp(torque, -max_torque_nm_, max_torque_nm_);
 }
 
-std::array<double, 2> Controller::update(const Measured& measured, const std::array<AxisState, 2>& reference,
-                                         double lean_command_limit_rad, double dt_s) {
+double Controller::lqr_torque(const AxisState& r, const AxisState& m) const {
+  const Eigen::Vector4d error(m.x_m - r.x_m, m.v_mps - r.v_mps, m.lean_rad - r.lean_rad, m.lean_rate_radps - r.lean_rate_radps);
+  return model_torque(r.lean_rad, r.lean_rate_radps, r.lean_accel_radps2, r.v_mps) - lqr_gain_.dot(error);
+}
+
+ControlOutput Controller::update(const Measured& measured, const std::array<AxisState, 2>& reference,
+                                 double lean_command_limit_rad, double dt_s) {
   const AxisState* m[2] = {&measured.x, &measured.y};
-  std::array<double, 2> torque{};
+  ControlOutput out;
+  auto saturate = [&](double tau) {
+    out.torque_saturated = out.torque_saturated || std::abs(tau) > max_torque_nm_;
+    return std::clamp(tau, -max_torque_nm_, max_torque_nm_);
+  };
   if (kind_ == ControllerKind::kInverseDynamics) {
     const double g = constants_.gravity_mps2;
     for (int axis = 0; axis < 2; ++axis) {
@@ -66,9 +92,13 @@ std::array<double, 2> Controller::update(const Measured& measured, const std::ar
       // nu is the commanded S'''' (phi'' = nu / g): the paper's "g S^(4)" would scale the feed-forward by g.
       double nu = want[4];
       for (int j = 0; j < 4; ++j) nu += gains_.flat[j] * (want[j] - have[j]);
-      torque[axis] = model_torque(m[axis]->lean_rad, m[axis]->lean_rate_radps, nu / g, m[axis]->v_mps);
+      out.torque_nm[axis] = saturate(model_torque(m[axis]->lean_rad, m[axis]->lean_rate_radps, nu / g, m[axis]->v_mps));
     }
-    return torque;
+    return out;
+  }
+  if (kind_ == ControllerKind::kLqr) {
+    for (int axis = 0; axis < 2; ++axis) out.torque_nm[axis] = saturate(lqr_torque(reference[axis], *m[axis]));
+    return out;
   }
   std::array<double, 2> lean_command{reference[0].lean_rad, reference[1].lean_rad};
   if (kind_ == ControllerKind::kCascaded) {
@@ -82,20 +112,23 @@ std::array<double, 2> Controller::update(const Measured& measured, const std::ar
       lean_command[axis] += gains_.position_p * to_position * (want[0] - have[0]) +
                             gains_.velocity_p * to_position * (want[1] - have[1]);
     }
-    const double combined = std::sqrt(lean_command[0] * lean_command[0] + lean_command[1] * lean_command[1]);
-    if (combined > lean_command_limit_rad) {
-      for (double& l : lean_command) l *= lean_command_limit_rad / combined;
-    }
+  }
+  const double combined = std::sqrt(lean_command[0] * lean_command[0] + lean_command[1] * lean_command[1]);
+  if (combined > lean_command_limit_rad) {
+    for (double& l : lean_command) l *= lean_command_limit_rad / combined;
+    out.lean_saturated = true;
   }
   for (int axis = 0; axis < 2; ++axis) {
-    torque[axis] = balancer(axis, lean_command[axis], reference[axis].lean_rate_radps, *m[axis], dt_s);
+    double feedforward_nm = 0.0;
     if (kind_ == ControllerKind::kCascaded && torque_feedforward_ > 0.0) {
       // The plan's own torque (Eq. 19 at the reference): the PID is left with the errors alone.
       const AxisState& r = reference[axis];
-      torque[axis] += torque_feedforward_ * model_torque(r.lean_rad, r.lean_rate_radps, r.lean_accel_radps2, r.v_mps);
+      feedforward_nm = torque_feedforward_ * model_torque(r.lean_rad, r.lean_rate_radps, r.lean_accel_radps2, r.v_mps);
     }
+    out.torque_nm[axis] =
+        balancer(axis, lean_command[axis], reference[axis].lean_rate_radps, *m[axis], feedforward_nm, dt_s, out.torque_saturated);
   }
-  return torque;
+  return out;
 }
 
 }  // namespace flatnav

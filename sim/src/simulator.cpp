@@ -72,8 +72,8 @@ void Simulation::apply_pushes_and_measure() {
 
 void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_limit_rad, bool recovering) {
   if (result_.fell) return;
-  std::array<double, 2> torque = controller_.update(measured_, ref, lean_command_limit_rad, control_dt_s_);
-  for (double& tau : torque) tau = std::clamp(tau, -robot_.max_torque_nm, robot_.max_torque_nm);
+  const ControlOutput control = controller_.update(measured_, ref, lean_command_limit_rad, control_dt_s_);
+  std::array<double, 2> torque = control.torque_nm;
   if (!delayed_.empty()) {
     delayed_.push_back(torque);
     torque = delayed_.front();
@@ -88,14 +88,20 @@ void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_l
     result_.fell = result_.diverged = true;
     return;
   }
+  const LogRow row{t_s_,      x,         y,          ref[0].x_m,           ref[1].x_m,           torque[0],
+                   torque[1], recovering, ref[0].lean_rad, ref[1].lean_rad, control.lean_saturated};
   if (options_.record_log || result_.log.empty()) {
-    result_.log.push_back({t_s_, x, y, ref[0].x_m, ref[1].x_m, torque[0], torque[1], recovering});
+    result_.log.push_back(row);
   } else {
-    result_.log.back() = {t_s_, x, y, ref[0].x_m, ref[1].x_m, torque[0], torque[1], recovering};  // the latest only
+    result_.log.back() = row;  // the latest only
   }
+  record_saturation(control, lean_command_limit_rad);
   // sqrt, not hypot, in the per-step bookkeeping: the values are far from overflow.
   const double lean = std::sqrt(x.lean_rad * x.lean_rad + y.lean_rad * y.lean_rad);
+  const double planned_lean = std::sqrt(ref[0].lean_rad * ref[0].lean_rad + ref[1].lean_rad * ref[1].lean_rad);
   result_.max_lean_rad = std::max(result_.max_lean_rad, lean);
+  result_.max_lean_over_plan_rad = std::max(result_.max_lean_over_plan_rad, lean - planned_lean);
+  if (!recovering) result_.max_lean_driving_rad = std::max(result_.max_lean_driving_rad, lean);
   const double ex = x.x_m - ref[0].x_m, ey = y.x_m - ref[1].x_m;
   result_.max_tracking_error_m = std::max(result_.max_tracking_error_m, std::sqrt(ex * ex + ey * ey));
   result_.max_torque_nm = std::max({result_.max_torque_nm, std::abs(torque[0]), std::abs(torque[1])});
@@ -107,6 +113,15 @@ void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_l
   for (int sub = 0; sub < std::max(1, options_.physics_substeps); ++sub) plant_.step(state_, torque, physics_dt);
   t_s_ += control_dt_s_;
   apply_pushes_and_measure();
+}
+
+void Simulation::record_saturation(const ControlOutput& control, double lean_command_limit_rad) {
+  SaturationLog& log = result_.saturation;
+  if (control.lean_saturated) {
+    if (log.lean_steps++ == 0) log.first_lean_s = t_s_;
+    log.max_lean_limit_rad = std::max(log.max_lean_limit_rad, lean_command_limit_rad);
+  }
+  log.torque_steps += control.torque_saturated;
 }
 
 SimulationResult simulate(const RobotModel& robot, const Reference& reference, const SimulationOptions& options) {

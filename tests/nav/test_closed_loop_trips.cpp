@@ -26,7 +26,7 @@ class SeededOmpl : public ::testing::Environment {
 };
 const ::testing::Environment* const kSeededOmpl = ::testing::AddGlobalTestEnvironment(new SeededOmpl);
 
-constexpr int kTripsPerMap = 15;  // CI's bounded sample; bench/closed_loop_trips runs the big campaign
+constexpr int kTripsPerMap = 15;  // CI's bounded sample; bench/campaign runs the big campaign
 
 /// Every logged state against the grid, by brute force over the cells under the footprint.
 void expect_safe_arrival(const NavigationWorld& world, const TripSpec& spec, const TripResult& trip) {

@@ -36,6 +36,11 @@ constexpr Field kFields[] = {
     {"position_damping_ratio", &RobotModel::position_damping_ratio},
     {"inverse_dynamics_bandwidth_radps", &RobotModel::inverse_dynamics_bandwidth_radps},
     {"torque_feedforward", &RobotModel::torque_feedforward},
+    {"lqr_position_m", &RobotModel::lqr_position_m},
+    {"lqr_velocity_mps", &RobotModel::lqr_velocity_mps},
+    {"lqr_lean_rad", &RobotModel::lqr_lean_rad},
+    {"lqr_lean_rate_radps", &RobotModel::lqr_lean_rate_radps},
+    {"lqr_torque_nm", &RobotModel::lqr_torque_nm},
 };
 
 /// Reads `<base>_rad` or `<base>_deg` (not both) into the radian member.
@@ -73,7 +78,8 @@ RobotModel parse_robot_yaml(const std::string& text, const std::string& source) 
                          "lean_limit_rad", "lean_limit_deg", "emergency_lean_limit_rad", "emergency_lean_limit_deg",
                          "speed_limit_mps", "control_rate_hz", "viscous_friction_nms", "coulomb_friction_nm",
                          "height_m", "max_torque_nm", "balancer_bandwidth_radps", "position_bandwidth_radps",
-                         "position_damping_ratio", "inverse_dynamics_bandwidth_radps", "torque_feedforward"},
+                         "position_damping_ratio", "inverse_dynamics_bandwidth_radps", "torque_feedforward",
+                         "lqr_position_m", "lqr_velocity_mps", "lqr_lean_rad", "lqr_lean_rate_radps", "lqr_torque_nm"},
                         source, "");
     RobotModel model;
     for (const Field& field : kFields) {

@@ -136,7 +136,7 @@ struct Response {
 /// What the navigator asks of the controller for one control step.
 struct NavigatorStep {
   std::array<AxisState, 2> reference{};  ///< The state to track now (valid when tracking).
-  double lean_command_limit_rad = 0.0;   ///< The normal limit plus the command margin, or the emergency limit.
+  double lean_command_limit_rad = 0.0;   ///< The normal lean limit, or the emergency limit while recovering.
   bool stopping = false;                 ///< Following a stopping trajectory.
   bool tracking = false;                 ///< False: no plan to follow (none yet, or lost).
   std::optional<Replan> replan;          ///< Set when this step re-planned.

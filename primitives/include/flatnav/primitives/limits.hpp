@@ -2,7 +2,7 @@
 // The motion limits, flatnav's safety contract, in one place: what a plan
 // keeps (the normal lean and the speed), what recovery may use (the emergency
 // lean), and the quantities derived from them (the lean-limited acceleration,
-// the command margin of the outer loop, the emergency plans' margin). Built
+// the outer loop's command limit, the emergency plans' margin). Built
 // from the robot; the primitive library and every plan carry the limits they
 // were made within.
 
@@ -26,9 +26,6 @@ struct ChainLimits {
 
 /// The robot's limits: normal driving and recovery.
 struct Limits {
-  /// The cascaded outer loop may command this far past the normal lean limit to correct tracking
-  /// errors (1 degree). The emergency limit has no such margin.
-  static constexpr double kCommandMargin_rad = 0.0175;
   /// Emergency stops and rejoins are planned this far under the emergency limit (1.5 degrees): the
   /// balancer overshoots an emergency stop by about that.
   static constexpr double kEmergencyPlanMargin_rad = 0.026;
@@ -39,8 +36,9 @@ struct Limits {
 
   /// g tan(normal lean limit): the braking deceleration plans are sized for.
   [[nodiscard]] double accel_mps2() const { return normal.accel_mps2(gravity_mps2); }
-  /// The lean command limit in normal driving.
-  [[nodiscard]] double command_lean_rad() const { return normal.lean_limit_rad + kCommandMargin_rad; }
+  /// The lean command limit in normal driving: the normal limit itself. A controller's correction
+  /// never takes the commanded lean past the limit the plan keeps (the command is saturated).
+  [[nodiscard]] double command_lean_rad() const { return normal.lean_limit_rad; }
   /// The lean limit emergency stops and rejoins are planned to.
   [[nodiscard]] double emergency_plan_lean_rad() const {
     return std::max(normal.lean_limit_rad, emergency_lean_rad - kEmergencyPlanMargin_rad);

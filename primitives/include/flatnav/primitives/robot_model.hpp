@@ -36,6 +36,15 @@ struct RobotModel {
   /// plan's (over 30 plans on 100by100_15: executed minus planned lean 0.53 -> 0.00 degrees, tracking
   /// error 4.3 -> 0.3 cm). 0: the PID alone, as before.
   double torque_feedforward = 1.0;
+  /// LQR balancer (`--controller lqr`): the weights of the discrete Riccati design as the deviation
+  /// of each state, and of the torque, that is worth one unit of cost (Bryson's rule: Q and R are
+  /// diagonal, each entry 1 / scale^2). Smaller is tighter. State: ball position and velocity, lean
+  /// and lean rate of one axis, as errors from the plan.
+  double lqr_position_m = 0.02;
+  double lqr_velocity_mps = 0.1;
+  double lqr_lean_rad = 0.01;
+  double lqr_lean_rate_radps = 0.1;
+  double lqr_torque_nm = 10.0;
 
   /// An empty string when the parameters describe a physical robot, else what is wrong
   /// (non-positive masses or lengths, negative inertias, NaN, alpha*gamma <= beta^2, ...).

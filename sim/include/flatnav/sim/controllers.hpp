@@ -11,9 +11,18 @@
 //    acceleration c phi, c = r g / lambda1; the position PD on its errors gives
 //    s^2 + 2 zeta w s + w^2, w = position_bandwidth;
 //  - inverse dynamics makes S'''' = nu, and nu = g S''''_ref + K e puts the four
-//    poles of the flat-output error at -inverse_dynamics_bandwidth.
+//    poles of the flat-output error at -inverse_dynamics_bandwidth;
+//  - the LQR balancer's gains come from the discrete Riccati equation (sim/lqr.hpp)
+//    with the robot's lqr_* weights.
+//
+// Every controller that commands a lean (cascaded, feed-forward) keeps the
+// combined command within the limit it is given, and its balancer's integrator
+// stops winding while the torque is saturated; each update says whether either
+// limit acted.
 
 #include <array>
+
+#include <Eigen/Core>
 
 #include "flatnav/primitives/flat_map.hpp"
 #include "flatnav/primitives/robot_model.hpp"
@@ -24,6 +33,7 @@ enum class ControllerKind {
   kCascaded,         ///< Lean PID (balancer) inside, position PD outside, plan lean as feed-forward.
   kInverseDynamics,  ///< Eq. 19 with phi'' = nu / g, nu = g S''''_ref + K e.
   kFeedforward,      ///< The balancer tracking the plan's lean alone (the paper's experiments).
+  kLqr,              ///< Full-state feedback from the discrete Riccati equation, plus the plan's torque.
 };
 
 struct ControllerGains {
@@ -38,22 +48,32 @@ struct ControllerGains {
 /// What a controller sees: the planar state, with lean acceleration unknown (0).
 using Measured = PlanarState;
 
+/// One control period's output.
+struct ControlOutput {
+  std::array<double, 2> torque_nm{};  ///< Within +-max_torque_nm.
+  bool lean_saturated = false;        ///< The commanded lean was cut back to the limit.
+  bool torque_saturated = false;      ///< A torque hit max_torque_nm (the integrators held still).
+};
+
 /// A controller for both axes; owns the balancer's integrators (the only state).
 class Controller {
  public:
   Controller(ControllerKind kind, const RobotModel& robot);
 
-  /// Torques [x, y] for this control period. `lean_command_limit_rad` bounds the
-  /// combined lean the cascaded outer loop may ask for.
-  std::array<double, 2> update(const Measured& measured, const std::array<AxisState, 2>& reference,
-                               double lean_command_limit_rad, double dt_s);
+  /// Torques [x, y] for this control period. `lean_command_limit_rad` bounds the combined lean a
+  /// lean-commanding controller asks for (the LQR and inverse dynamics command torque directly).
+  ControlOutput update(const Measured& measured, const std::array<AxisState, 2>& reference,
+                       double lean_command_limit_rad, double dt_s);
 
   void reset();
   [[nodiscard]] ControllerKind kind() const { return kind_; }
   [[nodiscard]] const ControllerGains& gains() const { return gains_; }
 
  private:
-  double balancer(int axis, double lean_command, double lean_rate_command, const AxisState& m, double dt_s);
+  /// The lean PID plus `feedforward_nm`, saturated; the integrator holds while saturation would wind it.
+  double balancer(int axis, double lean_command, double lean_rate_command, const AxisState& m, double feedforward_nm,
+                  double dt_s, bool& saturated);
+  [[nodiscard]] double lqr_torque(const AxisState& reference, const AxisState& m) const;
   /// Eq. 19: the torque that gives lean acceleration phi_accel at lean phi, lean rate phi_rate and ball
   /// speed v (the internal dynamics fix theta''), with the model's ball-body friction.
   [[nodiscard]] double model_torque(double phi, double phi_rate, double phi_accel, double v_mps) const;
@@ -64,6 +84,8 @@ class Controller {
   double viscous_friction_nms_;
   double coulomb_friction_nm_;
   double torque_feedforward_;
+  double max_torque_nm_;
+  Eigen::RowVector4d lqr_gain_ = Eigen::RowVector4d::Zero();
   std::array<double, 2> lean_integral_{};
 };
 

@@ -45,6 +45,17 @@ struct LogRow {
   double ref_x_m = 0.0, ref_y_m = 0.0;
   double torque_x_nm = 0.0, torque_y_nm = 0.0;
   bool recovering = false;
+  double ref_lean_x_rad = 0.0, ref_lean_y_rad = 0.0;  ///< The planned lean being tracked.
+  bool lean_saturated = false;  ///< The commanded lean was cut back to the active limit this period.
+};
+
+/// When the controller's limits acted during a run: the commanded lean (cut back to the active lean
+/// limit) and the drive torque.
+struct SaturationLog {
+  long lean_steps = 0;              ///< Control periods with the lean command cut back.
+  double first_lean_s = -1.0;       ///< When it first happened (-1: never).
+  double max_lean_limit_rad = 0.0;  ///< The largest active limit the command was cut back to.
+  long torque_steps = 0;            ///< Control periods with a torque at max_torque_nm.
 };
 
 struct SimulationResult {
@@ -52,10 +63,15 @@ struct SimulationResult {
   bool fell = false;
   bool diverged = false;            ///< The state stopped being finite (counted as fallen too).
   double max_lean_rad = 0.0;
+  /// The largest executed combined lean past the planned combined lean at the same instant.
+  double max_lean_over_plan_rad = 0.0;
+  /// The largest executed combined lean while tracking a plan, not a stop after a disturbance.
+  double max_lean_driving_rad = 0.0;
   double max_tracking_error_m = 0.0;
   double final_error_m = 0.0;       ///< From the last reference's final position.
   double max_torque_nm = 0.0;
   int recoveries = 0;
+  SaturationLog saturation;
   std::vector<double> recovery_solve_us;  ///< Wall time of each stopping-trajectory solve.
 };
 
@@ -85,6 +101,7 @@ class Simulation {
 
  private:
   void apply_pushes_and_measure();
+  void record_saturation(const ControlOutput& control, double lean_command_limit_rad);
 
   const RobotModel robot_;
   const Plant plant_;

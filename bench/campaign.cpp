@@ -1,0 +1,397 @@
+// The closed-loop campaign: seeded random trips over several maps, each planned, executed in the
+// simulated ballbot with re-planning, and checked from the log against the map, once per
+// controller on the same trips. Runs on every core with a progress bar on a terminal, prints one
+// line per map and controller, and writes a summary JSON and campaign.svg (histograms of executed
+// minus planned lean, tracking error, pushed lean, re-plan time and trip duration, one colour per
+// controller). Exit 0 when every trip of every controller arrives without a fall or a contact, 1
+// otherwise, 2 on bad input. scripts/closed-loop-campaign.sh runs it; --help lists the options.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <ompl/util/Console.h>
+
+#include "bench_stats.hpp"
+#include "common.hpp"
+#include "flatnav/maps/generated_map.hpp"
+#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/nav/random_trips.hpp"
+#include "flatnav/primitives/io/input_error.hpp"
+#include "flatnav/primitives/io/output_files.hpp"
+#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "json_line.hpp"
+#include "svg_plot.hpp"
+
+namespace {
+
+using namespace flatnav;
+using bench::percentile;
+using Clock = std::chrono::steady_clock;
+constexpr double kDeg = 180.0 / M_PI;
+
+struct Args {
+  int trips = 1000;  // per controller, spread over the maps
+  unsigned seed = 7;
+  std::vector<std::string> controllers{"cascaded", "lqr", "inverse-dynamics"};
+  std::vector<std::string> maps;
+  int rooms = 1;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::string out_dir = "out/campaign";
+  std::string robot_path;
+};
+
+struct NamedMap {
+  std::string name;
+  OccupancyGrid grid;
+};
+
+/// What one trip did, reduced to the campaign's figures.
+struct TripRecord {
+  int map = 0, controller = 0;
+  TripSpec spec;
+  bool planned = false, pushed = false, reached = false, fell = false, collided = false;
+  double max_lean_deg = 0.0, lean_over_plan_deg = 0.0, tracking_cm = 0.0, duration_s = 0.0, saturated_s = 0.0;
+  std::vector<double> replan_ms, search_ms;
+  [[nodiscard]] bool ok() const { return planned && reached && !fell && !collided; }
+};
+
+TripRecord run_one(const NavigationWorld& world, const TripSpec& spec, ControllerKind controller, unsigned seed) {
+  TripOptions options;
+  options.navigation.planner = closed_loop_planner_options(world.robot());
+  options.controller = controller;
+  options.pushes = spec.pushes;
+  options.seed = seed;
+  const TripResult r = run_trip(world, spec.start_m, spec.goal_m, options);
+  TripRecord t;
+  t.spec = spec;
+  t.planned = r.plan_status == PlanStatus::kOk;
+  if (!t.planned) return t;
+  t.pushed = std::any_of(spec.pushes.begin(), spec.pushes.end(), [&](const Push& p) { return p.t_s < r.duration_s; });
+  t.reached = r.reached, t.fell = r.fell, t.collided = r.collided;
+  t.max_lean_deg = r.simulation.max_lean_rad * kDeg;
+  t.lean_over_plan_deg = r.simulation.max_lean_over_plan_rad * kDeg;
+  t.tracking_cm = 100.0 * r.simulation.max_tracking_error_m;
+  t.duration_s = r.duration_s;
+  t.saturated_s = static_cast<double>(r.simulation.saturation.lean_steps) / world.robot().control_rate_hz;
+  for (const Replan& p : r.replans) {
+    t.replan_ms.push_back(p.time_ms);
+    if (p.kind == ReplanKind::kSearch) t.search_ms.push_back(p.time_ms);
+  }
+  return t;
+}
+
+std::vector<NamedMap> load_maps(const Args& args) {
+  std::vector<NamedMap> maps;
+  std::vector<std::string> paths = args.maps;
+  if (paths.empty()) {
+    paths.push_back(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml");
+    for (const char* name : {"warehouse.yaml", "100by100_15.yaml"}) {
+      const std::string path = std::string(FLATNAV_SOURCE_DIR "/tests/data/maps/") + name;
+      if (std::filesystem::exists(path)) paths.push_back(path);
+    }
+  }
+  for (const std::string& path : paths) maps.push_back({std::filesystem::path(path).stem().string(), read_map_server(path)});
+  for (int i = 0; i < args.rooms; ++i) maps.push_back({"generated room " + std::to_string(i + 1), generated_room(args.seed + i)});
+  return maps;
+}
+
+/// Each worker thread builds its own worlds: nothing mutable is shared between trips.
+class WorldCache {
+ public:
+  WorldCache(const RobotModel& robot, const std::vector<NamedMap>& maps, const PrimitiveLibrary& library)
+      : robot_(robot), maps_(maps), library_(library), worlds_(maps.size()) {}
+  const NavigationWorld& at(int map) {
+    if (!worlds_[map]) worlds_[map] = std::make_unique<NavigationWorld>(robot_, maps_[map].grid, library_);
+    return *worlds_[map];
+  }
+
+ private:
+  const RobotModel& robot_;
+  const std::vector<NamedMap>& maps_;
+  const PrimitiveLibrary& library_;
+  std::vector<std::unique_ptr<NavigationWorld>> worlds_;
+};
+
+struct Job {
+  int map, controller;
+  const TripSpec* spec;
+};
+
+void draw_progress(std::size_t done, std::size_t total, int failed, double elapsed_s) {
+  constexpr int kWidth = 40;
+  const int filled = static_cast<int>(kWidth * done / std::max<std::size_t>(1, total));
+  const double eta_s = done == 0 ? 0.0 : elapsed_s * (total - done) / done;
+  std::fprintf(stderr, "\r[%s%s] %zu/%zu trips, %d failed, %.0f s, ETA %.0f s ", std::string(filled, '#').c_str(),
+               std::string(kWidth - filled, '.').c_str(), done, total, failed, elapsed_s, eta_s);
+  std::fflush(stderr);
+}
+
+std::vector<TripRecord> run_campaign(const RobotModel& robot, const std::vector<NamedMap>& maps, const PrimitiveLibrary& library,
+                                     const std::vector<Job>& jobs, const std::vector<ControllerKind>& kinds, const Args& args) {
+  std::vector<TripRecord> records(jobs.size());
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<int> failed{0};
+  auto worker = [&] {
+    WorldCache worlds(robot, maps, library);
+    for (std::size_t i; (i = next++) < jobs.size();) {
+      const Job& job = jobs[i];
+      records[i] = run_one(worlds.at(job.map), *job.spec, kinds[job.controller], args.seed);
+      records[i].map = job.map, records[i].controller = job.controller;
+      failed += !records[i].ok();
+      ++done;
+    }
+  };
+  const auto begin = Clock::now();
+  std::vector<std::thread> threads;
+  for (int j = 0; j < std::max(1, args.jobs); ++j) threads.emplace_back(worker);
+  const bool terminal = ::isatty(STDERR_FILENO) != 0;
+  while (done < jobs.size()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    if (terminal) draw_progress(done, jobs.size(), failed, std::chrono::duration<double>(Clock::now() - begin).count());
+  }
+  for (std::thread& t : threads) t.join();
+  if (terminal) std::fprintf(stderr, "\n");
+  return records;
+}
+
+/// The records of one controller (and one map, or every map with map < 0).
+std::vector<const TripRecord*> select(const std::vector<TripRecord>& all, int controller, int map = -1) {
+  std::vector<const TripRecord*> out;
+  for (const TripRecord& r : all) {
+    if (r.controller == controller && (map < 0 || r.map == map)) out.push_back(&r);
+  }
+  return out;
+}
+
+template <class F>
+std::vector<double> values(const std::vector<const TripRecord*>& records, F&& value, int pushed = -1) {
+  std::vector<double> out;
+  for (const TripRecord* r : records) {
+    if (r->planned && (pushed < 0 || r->pushed == (pushed == 1))) value(*r, out);
+  }
+  return out;
+}
+
+std::vector<double> field(const std::vector<const TripRecord*>& rs, double TripRecord::*member, int pushed = -1) {
+  return values(rs, [member](const TripRecord& r, std::vector<double>& out) { out.push_back(r.*member); }, pushed);
+}
+
+std::vector<double> replans(const std::vector<const TripRecord*>& rs, bool searches_only = false) {
+  return values(rs, [searches_only](const TripRecord& r, std::vector<double>& out) {
+    const auto& v = searches_only ? r.search_ms : r.replan_ms;
+    out.insert(out.end(), v.begin(), v.end());
+  });
+}
+
+apps::JsonLine quantiles(const std::vector<double>& v) {
+  apps::JsonLine j;
+  j.add("n", static_cast<long>(v.size())).add("p50", percentile(v, 0.5)).add("p99", percentile(v, 0.99)).add("max", percentile(v, 1.0));
+  return j;
+}
+
+struct Counts {
+  long trips = 0, no_plan = 0, reached = 0, falls = 0, collisions = 0, pushed = 0;
+};
+
+Counts count(const std::vector<const TripRecord*>& rs) {
+  Counts c;
+  for (const TripRecord* r : rs) {
+    ++c.trips;
+    if (!r->planned) {
+      ++c.no_plan;
+      continue;
+    }
+    c.reached += r->ok(), c.falls += r->fell, c.collisions += r->collided, c.pushed += r->pushed;
+  }
+  return c;
+}
+
+void print_line(const std::string& name, const std::vector<const TripRecord*>& rs) {
+  const Counts c = count(rs);
+  const std::vector<double> over = field(rs, &TripRecord::lean_over_plan_deg, 0), track = field(rs, &TripRecord::tracking_cm, 0);
+  const std::vector<double> pushed_lean = field(rs, &TripRecord::max_lean_deg, 1), search = replans(rs, true);
+  std::printf("%-34s trips %4ld reached %4ld falls %2ld contacts %2ld no plan %2ld | unpushed: lean over plan p99 %.2f max "
+              "%.2f deg, tracking p99 %.1f max %.1f cm | pushed %3ld: lean p99 %.1f max %.1f deg | searches from rest p90 "
+              "%.0f ms | trip p50 %.1f s\n",
+              name.c_str(), c.trips, c.reached, c.falls, c.collisions, c.no_plan, percentile(over, 0.99), percentile(over, 1.0),
+              percentile(track, 0.99), percentile(track, 1.0), c.pushed, percentile(pushed_lean, 0.99),
+              percentile(pushed_lean, 1.0), percentile(search, 0.9), percentile(field(rs, &TripRecord::duration_s), 0.5));
+}
+
+apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const RobotModel& robot) {
+  const Counts c = count(rs);
+  const std::vector<double> unpushed_lean = field(rs, &TripRecord::max_lean_deg, 0), pushed_lean = field(rs, &TripRecord::max_lean_deg, 1);
+  const std::vector<double> track = field(rs, &TripRecord::tracking_cm, 0);
+  const double lean_limit_deg = robot.lean_limit_rad * kDeg + 0.25, emergency_deg = robot.emergency_lean_limit_rad * kDeg;
+  auto share_within = [](const std::vector<double>& v, double limit) {
+    return v.empty() ? 1.0 : static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) / v.size();
+  };
+  apps::JsonLine j;
+  j.add("trips", c.trips).add("reached", c.reached).add("falls", c.falls).add("collisions", c.collisions).add("no_plan", c.no_plan);
+  j.add("pushed_trips", c.pushed);
+  j.add_object("unpushed_lean_over_plan_deg", quantiles(field(rs, &TripRecord::lean_over_plan_deg, 0)));
+  j.add_object("unpushed_max_lean_deg", quantiles(unpushed_lean));
+  j.add_object("unpushed_tracking_error_cm", quantiles(track));
+  j.add_object("pushed_max_lean_deg", quantiles(pushed_lean));
+  j.add_object("pushed_tracking_error_cm", quantiles(field(rs, &TripRecord::tracking_cm, 1)));
+  j.add_object("replan_ms", quantiles(replans(rs)));
+  j.add("search_from_rest_p90_ms", percentile(replans(rs, true), 0.9));
+  j.add_object("duration_s", quantiles(field(rs, &TripRecord::duration_s)));
+  j.add_object("lean_command_saturated_s", quantiles(field(rs, &TripRecord::saturated_s)));
+  j.add("unpushed_share_within_lean_limit", share_within(unpushed_lean, lean_limit_deg));
+  j.add("unpushed_share_within_3cm", share_within(track, 3.0));
+  j.add("pushed_share_within_emergency_limit", share_within(pushed_lean, emergency_deg));
+  return j;
+}
+
+const char* colour(const std::string& controller) {
+  static const std::map<std::string, const char*> colours{
+      {"cascaded", "#1f77b4"}, {"lqr", "#2ca02c"}, {"inverse-dynamics", "#ff7f0e"}, {"feedforward", "#9467bd"}};
+  const auto it = colours.find(controller);
+  return it == colours.end() ? "#444444" : it->second;
+}
+
+/// One histogram panel: the same bins for every controller.
+apps::Panel histogram_panel(const std::string& title, const std::string& x_label, const std::vector<std::vector<double>>& per_controller,
+                            const std::vector<std::string>& names) {
+  double lo = 0.0, hi = 0.0;
+  for (const auto& v : per_controller) {
+    for (double x : v) lo = std::min(lo, x), hi = std::max(hi, x);
+  }
+  apps::Panel panel{title, x_label, "trips", {}};
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    panel.series.push_back(apps::histogram_series(names[c], colour(names[c]), per_controller[c], lo, hi > lo ? hi : lo + 1.0, 40));
+  }
+  return panel;
+}
+
+std::string campaign_svg(const std::vector<TripRecord>& records, const std::vector<std::string>& names, std::size_t map_count) {
+  std::vector<std::vector<double>> over, track, pushed, replan, duration;
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    const auto rs = select(records, static_cast<int>(c));
+    over.push_back(field(rs, &TripRecord::lean_over_plan_deg, 0));
+    track.push_back(field(rs, &TripRecord::tracking_cm, 0));
+    pushed.push_back(field(rs, &TripRecord::max_lean_deg, 1));
+    replan.push_back(replans(rs));
+    duration.push_back(field(rs, &TripRecord::duration_s));
+  }
+  const std::string title = "closed-loop campaign: " + std::to_string(records.size() / std::max<std::size_t>(1, names.size())) +
+                            " trips per controller over " + std::to_string(map_count) + " maps";
+  return apps::render_panels(title, {histogram_panel("executed minus planned lean, unpushed trips (max per trip)", "deg", over, names),
+                                     histogram_panel("tracking error, unpushed trips (max per trip)", "cm", track, names),
+                                     histogram_panel("executed lean, pushed trips (max per trip)", "deg", pushed, names),
+                                     histogram_panel("re-plan wall time (every re-plan)", "ms", replan, names),
+                                     histogram_panel("trip duration", "s", duration, names)});
+}
+
+void report_failures(const std::vector<TripRecord>& records, const std::vector<NamedMap>& maps, const std::vector<std::string>& names) {
+  for (const TripRecord& r : records) {
+    if (r.ok()) continue;
+    std::fprintf(stderr, "  FAILED %s on %s: --start %.17g,%.17g --goal %.17g,%.17g", names[r.controller].c_str(),
+                 maps[r.map].name.c_str(), r.spec.start_m[0], r.spec.start_m[1], r.spec.goal_m[0], r.spec.goal_m[1]);
+    for (const Push& p : r.spec.pushes) std::fprintf(stderr, " --push %.17g,%.17g,%.17g", p.t_s, p.vx_mps, p.vy_mps);
+    std::fprintf(stderr, " (%s)\n", !r.planned ? "no first plan" : r.fell ? "fell" : r.collided ? "contact" : "not reached");
+  }
+}
+
+int run(const Args& args) {
+  if (args.trips < 1) throw InputError("--trips", "must be at least 1");
+  if (args.rooms < 0) throw InputError("--rooms", "must not be negative");
+  std::vector<ControllerKind> kinds;
+  for (const std::string& name : args.controllers) kinds.push_back(apps::parse_controller(name));
+  const RobotModel robot = apps::load_robot(args.robot_path);
+  const std::vector<NamedMap> maps = load_maps(args);
+  if (maps.empty()) throw InputError("--map", "no maps: give --map or --rooms");
+  const std::filesystem::path dir(args.out_dir);
+  const std::string json_path = (dir / "campaign.json").string(), svg_path = (dir / "campaign.svg").string();
+
+  const PrimitiveLibrary library = generate_library(flat_constants(robot), default_lattice(robot));
+  // The same trips for every controller: per map its share of --trips, seeded.
+  std::vector<std::vector<TripSpec>> specs;
+  for (std::size_t m = 0; m < maps.size(); ++m) {
+    const int share = args.trips / static_cast<int>(maps.size()) + (static_cast<int>(m) < args.trips % static_cast<int>(maps.size()));
+    const NavigationWorld world(robot, maps[m].grid, library);
+    specs.push_back(random_trips(world, share, args.seed + static_cast<unsigned>(m)));
+  }
+  std::vector<Job> jobs;
+  for (std::size_t c = 0; c < kinds.size(); ++c) {
+    for (std::size_t m = 0; m < maps.size(); ++m) {
+      for (const TripSpec& spec : specs[m]) jobs.push_back({static_cast<int>(m), static_cast<int>(c), &spec});
+    }
+  }
+  const auto begin = Clock::now();
+  const std::vector<TripRecord> records = run_campaign(robot, maps, library, jobs, kinds, args);
+  const double wall_s = std::chrono::duration<double>(Clock::now() - begin).count();
+
+  apps::JsonLine summary, per_controller;
+  bool all_ok = true;
+  for (std::size_t c = 0; c < kinds.size(); ++c) {
+    for (std::size_t m = 0; m < maps.size(); ++m) {
+      print_line(args.controllers[c] + " / " + maps[m].name, select(records, static_cast<int>(c), static_cast<int>(m)));
+    }
+    const auto rs = select(records, static_cast<int>(c));
+    print_line(args.controllers[c] + " / all maps", rs);
+    per_controller.add_object(args.controllers[c], controller_summary(rs, robot));
+    const Counts n = count(rs);
+    all_ok = all_ok && n.reached == n.trips;
+  }
+  report_failures(records, maps, args.controllers);
+  std::vector<double> map_count{static_cast<double>(maps.size())};
+  summary.add("trips_per_controller", static_cast<long>(jobs.size() / kinds.size()))
+      .add("maps", static_cast<long>(maps.size()))
+      .add("seed", static_cast<long>(args.seed))
+      .add("jobs", static_cast<long>(args.jobs))
+      .add("wall_s", wall_s)
+      .add("lean_limit_deg", robot.lean_limit_rad * kDeg)
+      .add("emergency_lean_limit_deg", robot.emergency_lean_limit_rad * kDeg)
+      .add_object("controllers", per_controller);
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) throw InputError("--out-dir", args.out_dir + ": cannot create the folder: " + error.message());
+  io::OutputSet files;
+  files.add_text(json_path, summary.str() + "\n");
+  files.add_text(svg_path, campaign_svg(records, args.controllers, maps.size()));
+  files.commit();
+  std::printf("%zu trips in %.0f s on %d threads; wrote %s and %s\n", jobs.size(), wall_s, args.jobs, json_path.c_str(),
+              svg_path.c_str());
+  return all_ok ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  Args args;
+  CLI::App app{"The closed-loop campaign: seeded random trips on several maps, planned, simulated with re-planning "
+               "and pushes, checked against the map, once per controller; a summary JSON and campaign.svg."};
+  app.add_option("--trips", args.trips, "Trips per controller, spread over the maps (default 1000)");
+  app.add_option("--seed", args.seed, "Seed of the trips and the pushes (default 7)");
+  app.add_option("--controllers", args.controllers, "Controllers, comma-separated (default cascaded,lqr,inverse-dynamics)")
+      ->delimiter(',');
+  app.add_option("--map", args.maps, "A map_server YAML map (repeatable; default the bundled depot, warehouse and 100by100_15)");
+  app.add_option("--rooms", args.rooms, "Generated rooms with doors added to the maps (default 1)");
+  app.add_option("--jobs", args.jobs, "Worker threads (default: every core)");
+  app.add_option("--out-dir", args.out_dir, "Where campaign.json and campaign.svg go (default out/campaign)");
+  app.add_option("--robot", args.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
+  try {
+    app.parse(argc, argv);
+    return run(args);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "campaign: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,50 @@
+#pragma once
+// The LQR balancer's design: the linearized planar model of one axis, held
+// over a control period (zero-order hold), and the discrete algebraic Riccati
+// equation solved for the state feedback. State z = (ball position x, ball
+// velocity v, lean phi, lean rate phi') of one axis, input the drive torque.
+// The ball-body viscous friction is in the model; the Coulomb term is not
+// linear and is left to the torque feed-forward.
+
+#include <Eigen/Core>
+
+#include "flatnav/primitives/robot_model.hpp"
+
+namespace flatnav {
+
+/// z[k+1] = A z[k] + B u[k] for one axis, z = (x_m, v_mps, phi_rad, phi_rate_radps), u in N m.
+struct AxisLinearModel {
+  Eigen::Matrix4d a = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d b = Eigen::Vector4d::Zero();
+};
+
+/// The continuous linearization around upright rest (Eqs. 8-9 with viscous friction) as z' = A z + B u.
+[[nodiscard]] AxisLinearModel continuous_axis_model(const RobotModel& robot);
+
+/// The continuous model held constant over dt_s (the exact zero-order-hold discretization).
+[[nodiscard]] AxisLinearModel discrete_axis_model(const RobotModel& robot, double dt_s);
+
+enum class DareStatus {
+  kConverged,     ///< P is the stabilizing solution, to relative tolerance 1e-12.
+  kNotConverged,  ///< The doubling iteration did not settle (not stabilizable or detectable).
+  kNotFinite,     ///< A weight or the model is not finite.
+};
+
+/// The stabilizing solution P of P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q and its gain K = (R + B'PB)^-1 B'PA
+/// (u = -K z), by the structure-preserving doubling algorithm (quadratic convergence).
+struct DareSolution {
+  DareStatus status = DareStatus::kNotConverged;
+  Eigen::Matrix4d p = Eigen::Matrix4d::Zero();
+  Eigen::RowVector4d k = Eigen::RowVector4d::Zero();
+  int iterations = 0;
+};
+
+[[nodiscard]] DareSolution solve_dare(const AxisLinearModel& model, const Eigen::Matrix4d& q, double r);
+
+/// The robot's LQR design at its control rate: Q and R from its lqr_* scales (Bryson's rule).
+[[nodiscard]] DareSolution lqr_design(const RobotModel& robot);
+
+/// |eigenvalues| of A - B K: all below 1 when the loop is stable.
+[[nodiscard]] Eigen::Vector4d closed_loop_pole_magnitudes(const AxisLinearModel& model, const Eigen::RowVector4d& k);
+
+}  // namespace flatnav

@@ -1,0 +1,145 @@
+// The LQR balancer: its Riccati design checked against the equation itself and an independent
+// scalar solution, its closed-loop poles, and the balancer in the nonlinear simulation.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/primitives/stopping.hpp"
+#include "flatnav/sim/lqr.hpp"
+#include "flatnav/sim/simulator.hpp"
+
+namespace flatnav {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+const RobotModel kRobot;
+const FlatConstants kCmu = flat_constants(kRobot);
+
+TEST(Lqr, TheDiscreteModelIsTheContinuousOneHeldOverAPeriod) {
+  const double dt = 0.002;
+  const AxisLinearModel c = continuous_axis_model(kRobot), d = discrete_axis_model(kRobot, dt);
+  // The series of the zero-order hold, summed term by term: A_d = sum (A dt)^n / n!, B_d = sum A^n dt^(n+1) / (n+1)! B.
+  Eigen::Matrix4d a_d = Eigen::Matrix4d::Zero(), term = Eigen::Matrix4d::Identity();
+  Eigen::Matrix4d b_sum = Eigen::Matrix4d::Zero();
+  for (int n = 0; n < 25; ++n) {
+    a_d += term;
+    b_sum += term * dt / (n + 1);
+    term = term * c.a * dt / (n + 1);
+  }
+  EXPECT_LT((d.a - a_d).norm(), 1e-12);
+  EXPECT_LT((d.b - b_sum * c.b).norm(), 1e-12 * (b_sum * c.b).norm());
+  // Upright is unstable: the open loop has a pole outside the unit circle (the inverted pendulum).
+  EXPECT_GT(Eigen::EigenSolver<Eigen::Matrix4d>(d.a, false).eigenvalues().cwiseAbs().maxCoeff(), 1.0);
+}
+
+TEST(Lqr, TheLinearModelMatchesThePlantNearUpright) {
+  // z'' from the continuous model against the nonlinear plant's accelerations at a small lean.
+  const AxisLinearModel c = continuous_axis_model(kRobot);
+  const Plant plant(kRobot, {.linearized = true, .friction = false});
+  const PlantAxis s{0.0, 0.01, 0.0, 0.0};
+  const auto [theta_acc, phi_acc] = plant.accelerations(s, 2.0);
+  const Eigen::Vector4d z(kCmu.radius_m * (s.theta_rad + s.phi_rad), 0.0, s.phi_rad, 0.0);
+  const Eigen::Vector4d dz = c.a * z + c.b * 2.0;
+  EXPECT_NEAR(dz[1], kCmu.radius_m * (theta_acc + phi_acc), 1e-9);
+  EXPECT_NEAR(dz[3], phi_acc, 1e-9);
+}
+
+TEST(Lqr, TheRiccatiSolutionSatisfiesItsEquation) {
+  const DareSolution design = lqr_design(kRobot);
+  ASSERT_EQ(design.status, DareStatus::kConverged);
+  const AxisLinearModel m = discrete_axis_model(kRobot, 1.0 / kRobot.control_rate_hz);
+  const Eigen::Vector4d scales(kRobot.lqr_position_m, kRobot.lqr_velocity_mps, kRobot.lqr_lean_rad, kRobot.lqr_lean_rate_radps);
+  const Eigen::Matrix4d q = scales.cwiseInverse().cwiseAbs2().asDiagonal();
+  const double r = 1.0 / (kRobot.lqr_torque_nm * kRobot.lqr_torque_nm);
+  const Eigen::Matrix4d& p = design.p;
+  const double s = r + m.b.dot(p * m.b);
+  const Eigen::Matrix4d residual =
+      m.a.transpose() * p * m.a - (m.a.transpose() * p * m.b) * (m.b.transpose() * p * m.a) / s + q - p;
+  EXPECT_LT(residual.norm(), 1e-9 * p.norm());
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(p).eigenvalues().minCoeff(), 0.0);
+  EXPECT_LT(design.iterations, 60);
+}
+
+TEST(Lqr, TheClosedLoopPolesAreInsideTheUnitCircle) {
+  const DareSolution design = lqr_design(kRobot);
+  ASSERT_EQ(design.status, DareStatus::kConverged);
+  const Eigen::Vector4d poles = closed_loop_pole_magnitudes(discrete_axis_model(kRobot, 1.0 / kRobot.control_rate_hz), design.k);
+  EXPECT_LT(poles.maxCoeff(), 1.0);
+}
+
+TEST(Lqr, AScalarRiccatiEquationHasItsClosedForm) {
+  // One state, embedded in the 4x4 solver as a decoupled block of stable unit-weight states.
+  const double a = 1.05, b = 0.3, q = 2.0, r = 0.5;
+  AxisLinearModel m;
+  m.a = Eigen::Matrix4d::Identity() * 0.5;
+  m.a(0, 0) = a;
+  m.b = Eigen::Vector4d(b, 0.0, 0.0, 0.0);
+  const DareSolution s = solve_dare(m, Eigen::Matrix4d::Identity() * q, r);
+  ASSERT_EQ(s.status, DareStatus::kConverged);
+  // p = q + a^2 p - a^2 b^2 p^2 / (r + b^2 p)  =>  b^2 p^2 + (r - a^2 r - q b^2) p - q r = 0.
+  const double qa = b * b, qb = r - a * a * r - q * b * b, qc = -q * r;
+  const double p = (-qb + std::sqrt(qb * qb - 4 * qa * qc)) / (2 * qa);
+  EXPECT_NEAR(s.p(0, 0), p, 1e-10 * p);
+  EXPECT_NEAR(s.k(0), a * b * p / (r + b * b * p), 1e-10);
+  // The decoupled stable states: p = q / (1 - 0.25).
+  EXPECT_NEAR(s.p(1, 1), q / 0.75, 1e-10);
+}
+
+TEST(Lqr, BadWeightsAreRefused) {
+  const AxisLinearModel m = discrete_axis_model(kRobot, 0.002);
+  EXPECT_EQ(solve_dare(m, Eigen::Matrix4d::Identity(), std::nan("")).status, DareStatus::kNotFinite);
+  EXPECT_EQ(solve_dare(m, Eigen::Matrix4d::Identity(), -1.0).status, DareStatus::kNotFinite);
+  RobotModel bad = kRobot;
+  bad.lqr_lean_rad = -0.01;
+  EXPECT_NE(bad.validate(), "");
+}
+
+Reference rest_to_rest(double dx, double duration_s) {
+  const KeyframeAxis start{0.0, 0.0, 0.0, 0.0, 0.0}, goal{dx, 0.0, 0.0, 0.0, 0.0};
+  const PlanarSolution s = solve_planar(kCmu, planar_problem({0.0, {start, start}}, {duration_s, {goal, start}}), duration_s);
+  return Reference::from_chain(Chain{{s.segment}, 0.0}, kCmu);
+}
+
+SimulationOptions lqr_options() {
+  SimulationOptions o;
+  o.controller = ControllerKind::kLqr;
+  return o;
+}
+
+TEST(Lqr, TracksARestToRestTrajectory) {
+  const SimulationResult r = simulate(kRobot, rest_to_rest(1.0, 4.0), lqr_options());
+  EXPECT_FALSE(r.fell);
+  EXPECT_LT(r.final_error_m, 0.01);
+  EXPECT_LT(r.max_tracking_error_m, 0.03);
+  EXPECT_LE(r.max_lean_over_plan_rad, 0.25 * kDeg);
+}
+
+TEST(Lqr, TracksARecoveryTrajectoryFromAMovingLeaningStart) {
+  // The stop from 0.6 m/s with a 3 degree lean, tracked from that state.
+  const AxisState x{0.0, 0.6, 3 * kDeg, 0.0, 0.0}, y{0.0, 0.0, 0.0, 0.0, 0.0};
+  const StoppingTrajectory stop = stopping_trajectory(kCmu, x, y, kRobot.lean_limit_rad, kRobot.emergency_lean_limit_rad);
+  ASSERT_EQ(stop.status, SolveStatus::kOk);
+  const SimulationResult r = simulate(kRobot, Reference::from_chain(Chain{{stop.segment}, 0.0}, kCmu), lqr_options());
+  EXPECT_FALSE(r.fell);
+  EXPECT_LT(r.max_tracking_error_m, 0.03);
+  EXPECT_LT(std::hypot(r.log.back().x.v_mps, r.log.back().y.v_mps), 0.02);
+}
+
+TEST(Lqr, SurvivesTheOneMetrePerSecondPushTheCascadedControllerSurvives) {
+  for (ControllerKind kind : {ControllerKind::kCascaded, ControllerKind::kLqr}) {
+    SimulationOptions o;
+    o.controller = kind;
+    o.pushes = {{0.5, 1.0, 0.0}};
+    o.recover = true;
+    o.settle_s = 6.0;
+    const SimulationResult r = simulate(kRobot, rest_to_rest(0.0, 1.0), o);
+    EXPECT_FALSE(r.fell) << static_cast<int>(kind);
+    EXPECT_GE(r.recoveries, 1);
+    EXPECT_LT(std::hypot(r.log.back().x.v_mps, r.log.back().y.v_mps), 0.05) << static_cast<int>(kind);
+  }
+}
+
+}  // namespace
+}  // namespace flatnav
