@@ -138,6 +138,9 @@ void add_run(CLI::App& app, flatnav::apps::RunOptions& o) {
   cmd->add_option("--imu-noise-deg", o.imu_noise_deg, "Std dev of the measured lean, degrees (default 0)");
   cmd->add_option("--time-budget-ms", o.time_budget_ms, "Planning budget per search (default 2000)");
   cmd->add_option("--out-dir", o.out_dir, "Where the CSVs and run.svg go (default out/run)");
+  cmd->add_option("--svg", o.svg_path,
+                  "Where the picture goes (default OUT_DIR/run.svg): the trip on the map; executed and planned lean, "
+                  "and speed, over time");
 }
 
 }  // namespace

@@ -51,7 +51,7 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
   push_marks.points = replan_marks.points = true;
   push_marks.point_radius_px = 6.0;
   replan_marks.point_radius_px = 3.0;
-  std::vector<double> t, lean, push_t, push_lean;
+  std::vector<double> t, lean, planned_lean, push_t, push_lean, saturated_t, saturated_lean;
   std::size_t next_push = 0;
   std::vector<Push> sorted = pushes;
   std::sort(sorted.begin(), sorted.end(), [](const Push& a, const Push& b) { return a.t_s < b.t_s; });
@@ -59,6 +59,8 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
     const double v = std::hypot(row.x.v_mps, row.y.v_mps), l = std::hypot(row.x.lean_rad, row.y.lean_rad) * kDegPerRad;
     executed.xs.push_back(row.x.x_m), executed.ys.push_back(row.y.x_m), executed.values.push_back(v);
     t.push_back(row.t_s), lean.push_back(l);
+    planned_lean.push_back(std::hypot(row.ref_lean_x_rad, row.ref_lean_y_rad) * kDegPerRad);
+    if (row.lean_saturated) saturated_t.push_back(row.t_s), saturated_lean.push_back(l);
     for (; next_push < sorted.size() && sorted[next_push].t_s <= row.t_s; ++next_push) {
       push_marks.xs.push_back(row.x.x_m), push_marks.ys.push_back(row.y.x_m);
       push_t.push_back(row.t_s), push_lean.push_back(l);
@@ -70,10 +72,15 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
                                   {planned, executed, replan_marks, push_marks});
   Series push_series{"push", "#d62728", push_t, push_lean};
   push_series.points = true;
+  Series planned_series{"planned lean", "#555555", t, planned_lean};
+  planned_series.dashed = true;
+  Series saturated_series{"lean command saturated", "#9467bd", saturated_t, saturated_lean};
+  saturated_series.points = true;
   const double t0 = t.empty() ? 0.0 : t.front(), t1 = t.empty() ? 1.0 : t.back();
   const std::string panels = lean_and_speed_panels(
       t, lean, executed.values, robot.lean_limit_rad * kDegPerRad, robot.speed_limit_mps,
-      {limit_line("emergency limit", "#ff9896", t0, t1, robot.emergency_lean_limit_rad * kDegPerRad), push_series});
+      {planned_series, limit_line("emergency limit", "#ff9896", t0, t1, robot.emergency_lean_limit_rad * kDegPerRad),
+       push_series, saturated_series});
   return stack_svgs({map, panels});
 }
 
@@ -106,12 +113,15 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   // The report is one set of files in one folder: checked before any work, written together.
   const std::filesystem::path dir(options.out_dir);
   const std::vector<std::string> report{(dir / "plan.csv").string(), (dir / "simulation.csv").string(),
-                                        (dir / "run.svg").string()};
+                                        options.svg_path.empty() ? (dir / "run.svg").string() : options.svg_path};
   check_report_folder(dir, options.out_dir);
   std::vector<std::string> inputs = map_files(map_path);
   inputs.insert(inputs.end(), {options.robot_path, options.primitives_path});
   if (std::filesystem::is_directory(dir)) {
-    io::check_outputs({{"--out-dir", report[0]}, {"--out-dir", report[1]}, {"--out-dir", report[2]}}, inputs);
+    io::check_outputs({{"--out-dir", report[0]}, {"--out-dir", report[1]}}, inputs);
+  }
+  if (options.svg_path.empty() ? std::filesystem::is_directory(dir) : true) {
+    io::check_outputs({{options.svg_path.empty() ? "--out-dir" : "--svg", report[2]}}, inputs);
   }
   const RobotModel robot = load_robot(options.robot_path);
   const FlatConstants k = flat_constants(robot);

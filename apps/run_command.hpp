@@ -22,12 +22,14 @@ struct RunOptions {
   double imu_noise_deg = 0.0;
   double time_budget_ms = 2000.0;
   std::string out_dir = "out/run";
+  std::string svg_path;             ///< Empty: <out_dir>/run.svg.
 };
 
 int run_run(const RunOptions& options, std::ostream& out, std::ostream& err);
 
 /// The report: the map with the planned and executed paths (executed coloured by speed), pushes and
-/// re-plans marked; below, lean and speed over time against their limits.
+/// re-plans marked; below, the executed lean next to the planned lean (the reference being tracked)
+/// and the speed over time, against their limits, with the instants the lean command was saturated.
 [[nodiscard]] std::string trip_svg(const std::string& title, const NavigationWorld& world, const TripResult& trip,
                                    const std::vector<Push>& pushes);
 

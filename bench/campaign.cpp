@@ -265,12 +265,12 @@ const char* colour(const std::string& controller) {
 
 /// One histogram panel: the same bins for every controller.
 apps::Panel histogram_panel(const std::string& title, const std::string& x_label, const std::vector<std::vector<double>>& per_controller,
-                            const std::vector<std::string>& names) {
+                            const std::vector<std::string>& names, const std::string& y_label = "trips") {
   double lo = 0.0, hi = 0.0;
   for (const auto& v : per_controller) {
     for (double x : v) lo = std::min(lo, x), hi = std::max(hi, x);
   }
-  apps::Panel panel{title, x_label, "trips", {}};
+  apps::Panel panel{title, x_label, y_label, {}};
   for (std::size_t c = 0; c < names.size(); ++c) {
     panel.series.push_back(apps::histogram_series(names[c], colour(names[c]), per_controller[c], lo, hi > lo ? hi : lo + 1.0, 40));
   }
@@ -292,17 +292,29 @@ std::string campaign_svg(const std::vector<TripRecord>& records, const std::vect
   return apps::render_panels(title, {histogram_panel("executed minus planned lean, unpushed trips (max per trip)", "deg", over, names),
                                      histogram_panel("tracking error, unpushed trips (max per trip)", "cm", track, names),
                                      histogram_panel("executed lean, pushed trips (max per trip)", "deg", pushed, names),
-                                     histogram_panel("re-plan wall time (every re-plan)", "ms", replan, names),
+                                     histogram_panel("re-plan wall time (every re-plan)", "ms", replan, names, "re-plans"),
                                      histogram_panel("trip duration", "s", duration, names)});
 }
 
-void report_failures(const std::vector<TripRecord>& records, const std::vector<NamedMap>& maps, const std::vector<std::string>& names) {
+/// The trip as `flatnav run` arguments, to replay it.
+void print_trip(const char* what, const TripRecord& r, const std::vector<NamedMap>& maps, const std::vector<std::string>& names,
+                const char* outcome) {
+  std::fprintf(stderr, "  %s %s on %s: --controller %s --start %.17g,%.17g --goal %.17g,%.17g", what, names[r.controller].c_str(),
+               maps[r.map].name.c_str(), names[r.controller].c_str(), r.spec.start_m[0], r.spec.start_m[1], r.spec.goal_m[0],
+               r.spec.goal_m[1]);
+  for (const Push& p : r.spec.pushes) std::fprintf(stderr, " --push %.17g,%.17g,%.17g", p.t_s, p.vx_mps, p.vy_mps);
+  std::fprintf(stderr, " (%s)\n", outcome);
+}
+
+void report_failures(const std::vector<TripRecord>& records, const std::vector<NamedMap>& maps, const std::vector<std::string>& names,
+                     double emergency_deg) {
   for (const TripRecord& r : records) {
-    if (r.ok()) continue;
-    std::fprintf(stderr, "  FAILED %s on %s: --start %.17g,%.17g --goal %.17g,%.17g", names[r.controller].c_str(),
-                 maps[r.map].name.c_str(), r.spec.start_m[0], r.spec.start_m[1], r.spec.goal_m[0], r.spec.goal_m[1]);
-    for (const Push& p : r.spec.pushes) std::fprintf(stderr, " --push %.17g,%.17g,%.17g", p.t_s, p.vx_mps, p.vy_mps);
-    std::fprintf(stderr, " (%s)\n", !r.planned ? "no first plan" : r.fell ? "fell" : r.collided ? "contact" : "not reached");
+    if (!r.ok()) {
+      print_trip("FAILED", r, maps, names, !r.planned ? "no first plan" : r.fell ? "fell" : r.collided ? "contact" : "not reached");
+    } else if (r.max_lean_deg > emergency_deg) {
+      const std::string lean = "leaned " + std::to_string(r.max_lean_deg) + " deg";
+      print_trip("PAST THE EMERGENCY LEAN", r, maps, names, lean.c_str());
+    }
   }
 }
 
@@ -347,7 +359,7 @@ int run(const Args& args) {
     const Counts n = count(rs);
     all_ok = all_ok && n.reached == n.trips;
   }
-  report_failures(records, maps, args.controllers);
+  report_failures(records, maps, args.controllers, robot.emergency_lean_limit_rad * kDeg);
   std::vector<double> map_count{static_cast<double>(maps.size())};
   summary.add("trips_per_controller", static_cast<long>(jobs.size() / kinds.size()))
       .add("maps", static_cast<long>(maps.size()))

@@ -23,3 +23,10 @@ position_bandwidth_radps: 1.2       # outer position PD, below the non-minimum-p
 position_damping_ratio: 0.9
 inverse_dynamics_bandwidth_radps: 2.0
 torque_feedforward: 1.0          # cascaded: share of the plan's torque (Eq. 19) added to the lean PID's
+# LQR balancer (--controller lqr): Bryson scales, Q = diag(1/scale^2) on the errors of ball position,
+# velocity, lean and lean rate, R = 1/scale^2 on the torque. Smaller is tighter (and leans more when pushed).
+lqr_position_m: 0.07
+lqr_velocity_mps: 0.3
+lqr_lean_rad: 0.005
+lqr_lean_rate_radps: 0.05
+lqr_torque_nm: 10

@@ -30,7 +30,7 @@ TEST(RunCli, TheDemoNeedsNoArgumentsAndWritesTheWholeReport) {
   const std::string log = slurp(dir / "simulation.csv");
   EXPECT_GT(std::count(log.begin(), log.end(), '\n'), 1000);
   const std::string svg = slurp(dir / "run.svg");
-  for (const char* part : {"<svg", "reached the goal", "first plan", "executed", "pushes", "emergency limit"}) {
+  for (const char* part : {"<svg", "reached the goal", "first plan", "executed", "pushes", "emergency limit", "planned lean"}) {
     EXPECT_NE(svg.find(part), std::string::npos) << part;
   }
   // The user typed no path: the picture names the map, not where this checkout happens to be.
@@ -45,6 +45,22 @@ TEST(RunCli, AMapWithStartAndGoalAndTheInverseDynamicsController) {
                            "--controller inverse-dynamics --push 4,0,0.3 --out-dir " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"reached\": true"), std::string::npos) << r.out;
+}
+
+TEST(RunCli, TheLqrControllerAndAPictureWhereTheUserAsks) {
+  const fs::path dir = work_dir() / "run_lqr", svg = work_dir() / "run_lqr_picture.svg";
+  fs::remove_all(dir);
+  fs::remove(svg);
+  const CliRun r = flatnav("run --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml --start 3,12 --goal 12,10.5 "
+                           "--controller lqr --push 4,0,0.3 --out-dir " + dir.string() + " --svg " + svg.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"reached\": true"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "run.svg"));
+  const std::string picture = slurp(svg);
+  EXPECT_NE(picture.find("planned lean"), std::string::npos);
+  // The log carries the planned lean beside the executed one, and the saturation flag.
+  const std::string log = slurp(dir / "simulation.csv");
+  EXPECT_EQ(log.rfind("t,x,y,vx,vy,lean_x,lean_y,ref_x,ref_y,tau_x,tau_y,lean_rate_x,lean_rate_y,recovering,ref_lean_x,ref_lean_y,lean_saturated\n", 0), 0u);
 }
 
 TEST(RunCli, BadInputExitsTwoAndNoPathExitsOne) {

@@ -78,7 +78,7 @@ struct NavigatorOptions {
   double goal_tolerance_m = 0.1;    ///< Reached: this close to the goal, and slower than 0.05 m/s.
   double overtime_s = 40.0;         ///< Given up this long after the latest plan should have ended.
   /// Tracking errors that trigger a re-plan.
-  DisturbanceThresholds replan{.position_error_m = 0.15, .velocity_error_mps = 0.4, .drift_m = 0.05, .lean_error_rad = 0.0524};
+  DisturbanceThresholds replan{.position_error_m = 0.15, .velocity_error_mps = 0.4, .drift_m = 0.01, .lean_error_rad = 0.0524};
   double retry_search_s = 1.0;      ///< After a search from rest found nothing, the next one waits this long.
 };
 
