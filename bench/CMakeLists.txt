@@ -28,3 +28,11 @@ target_compile_definitions(bench_closed_loop PRIVATE FLATNAV_SOURCE_DIR="${PROJE
 add_executable(tracking_on_plans tracking_on_plans.cpp)
 target_link_libraries(tracking_on_plans PRIVATE flatnav::nav_testing)
 target_compile_definitions(tracking_on_plans PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+if(FLATNAV_BUILD_TESTS)
+  # The campaign itself, on a small sample (tests/scripts/campaign_test.sh).
+  add_test(NAME CampaignWritesItsSummaryAndPicture
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts/campaign_test.sh $<TARGET_FILE:campaign>
+                   ${CMAKE_BINARY_DIR}/campaign_test)
+  set_tests_properties(CampaignWritesItsSummaryAndPicture PROPERTIES LABELS closed-loop)
+endif()
