@@ -99,6 +99,24 @@ void check_report_folder(const std::filesystem::path& dir, const std::string& op
   if (parent.empty() || ::access(parent.c_str(), W_OK) != 0) throw InputError("--out-dir", option_value + " cannot be created");
 }
 
+/// The report's three files, checked together before any work: none may be an input or another's
+/// path. Files inside a folder that does not exist yet are checked once the run creates it.
+void check_report_outputs(const std::filesystem::path& dir, const std::vector<std::string>& report, const std::string& svg_option,
+                          const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  const bool dir_exists = fs::is_directory(dir);
+  std::vector<io::OutputPath> outputs;
+  if (dir_exists) outputs = {{"--out-dir", report[0]}, {"--out-dir", report[1]}};
+  std::error_code ec;
+  const fs::path svg = fs::weakly_canonical(fs::absolute(report[2]), ec);
+  const bool svg_in_dir = svg.parent_path() == fs::weakly_canonical(fs::absolute(dir), ec);
+  if (dir_exists || !svg_in_dir) outputs.push_back({svg_option.empty() ? "--out-dir" : "--svg", report[2]});
+  for (int i = 0; i < 2; ++i) {
+    if (svg == fs::weakly_canonical(fs::absolute(report[i]), ec)) throw InputError("--svg", report[2] + " is also the run's " + fs::path(report[i]).filename().string());
+  }
+  io::check_outputs(outputs, inputs);
+}
+
 }  // namespace
 
 int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
@@ -117,12 +135,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   check_report_folder(dir, options.out_dir);
   std::vector<std::string> inputs = map_files(map_path);
   inputs.insert(inputs.end(), {options.robot_path, options.primitives_path});
-  if (std::filesystem::is_directory(dir)) {
-    io::check_outputs({{"--out-dir", report[0]}, {"--out-dir", report[1]}}, inputs);
-  }
-  if (options.svg_path.empty() ? std::filesystem::is_directory(dir) : true) {
-    io::check_outputs({{options.svg_path.empty() ? "--out-dir" : "--svg", report[2]}}, inputs);
-  }
+  check_report_outputs(dir, report, options.svg_path, inputs);
   const RobotModel robot = load_robot(options.robot_path);
   const FlatConstants k = flat_constants(robot);
   TripOptions trip_options;
@@ -162,8 +175,11 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
     }
     json.add("reached", false).add("status", std::string("no_path")).add("reason", reason);
     out << json.str() << "\n";
-    // No run, no report: an earlier run's files must not pass for this one's.
-    for (const std::string& file : report) std::filesystem::remove(file);
+    // No run, no report: an earlier run's files must not pass for this one's (a picture the user
+    // placed elsewhere with --svg is left alone, as `flatnav plan` leaves its own).
+    for (std::size_t i = 0; i < report.size(); ++i) {
+      if (i < 2 || options.svg_path.empty()) std::filesystem::remove(report[i]);
+    }
     err << "flatnav run: no path: " << reason << "\n";
     return 1;
   }
@@ -198,12 +214,15 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
       .add("final_error_m", trip.final_error_m)
       .add("min_clearance_m", trip.min_clearance_m)
       .add("max_lean_deg", trip.simulation.max_lean_rad * kDegPerRad)
+      .add("lean_command_saturated_s", trip.simulation.saturation.lean_steps / robot.control_rate_hz)
+      .add("torque_saturated_s", trip.simulation.saturation.torque_steps / robot.control_rate_hz)
       .add("planning_time_ms", trip.planning_time_ms)
       .add("first_plan_ms", trip.first_plan_ms)
       .add_array("replan_ms", replan_ms)
       .add("median_response_ms", median(response_ms))
       .add("map_setup_ms", world.setup_ms())
-      .add("out_dir", options.out_dir);
+      .add("out_dir", options.out_dir)
+      .add("svg", report[2]);
   out << json.str() << "\n";
   if (!trip.reached || trip.fell || trip.collided) {
     err << "flatnav run: the robot " << (trip.fell ? "fell" : trip.collided ? "touched an obstacle" : "did not reach the goal")

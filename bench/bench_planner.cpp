@@ -225,8 +225,9 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       path_ratios.push_back(path_bound_s / straight_bound_s);
       over_path.push_back(r.chain.duration_s() / path_bound_s);
       if (verbose) {
-        std::fprintf(stderr, "pair %d %s: %.1f ms, source %s, smoothed %d, duration/straight bound %.2f, path bound/straight %.2f\n", i,
-                     map_name.c_str(), r.planning_time_ms, to_string(r.source), int(r.smoothed), r.chain.duration_s() / straight_bound_s,
+        std::fprintf(stderr, "pair %d %s (--start %.2f,%.2f --goal %.2f,%.2f): %.1f ms, source %s, smoothed %d, %zu keyframes, "
+                     "duration/straight bound %.2f, path bound/straight %.2f\n", i, map_name.c_str(), a[0], a[1], b[0], b[1],
+                     r.planning_time_ms, to_string(r.source), int(r.smoothed), r.keyframes_m.size(), r.chain.duration_s() / straight_bound_s,
                      path_bound_s / straight_bound_s);
       }
     }

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
 
 #include "bench_stats.hpp"
 #include "common.hpp"
@@ -31,6 +32,7 @@
 #include "flatnav/primitives/io/input_error.hpp"
 #include "flatnav/primitives/io/output_files.hpp"
 #include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/sim/lqr.hpp"
 #include "json_line.hpp"
 #include "svg_plot.hpp"
 
@@ -39,7 +41,7 @@ namespace {
 using namespace flatnav;
 using bench::percentile;
 using Clock = std::chrono::steady_clock;
-constexpr double kDeg = 180.0 / M_PI;
+constexpr double kDegPerRad = 180.0 / M_PI;
 
 struct Args {
   int trips = 1000;  // per controller, spread over the maps
@@ -54,6 +56,7 @@ struct Args {
 
 struct NamedMap {
   std::string name;
+  std::string source;  ///< The file, or how the map was generated.
   OccupancyGrid grid;
 };
 
@@ -80,8 +83,8 @@ TripRecord run_one(const NavigationWorld& world, const TripSpec& spec, Controlle
   if (!t.planned) return t;
   t.pushed = std::any_of(spec.pushes.begin(), spec.pushes.end(), [&](const Push& p) { return p.t_s < r.duration_s; });
   t.reached = r.reached, t.fell = r.fell, t.collided = r.collided;
-  t.max_lean_deg = r.simulation.max_lean_rad * kDeg;
-  t.lean_over_plan_deg = r.simulation.max_lean_over_plan_rad * kDeg;
+  t.max_lean_deg = r.simulation.max_lean_rad * kDegPerRad;
+  t.lean_over_plan_deg = r.simulation.max_lean_over_plan_rad * kDegPerRad;
   t.tracking_cm = 100.0 * r.simulation.max_tracking_error_m;
   t.duration_s = r.duration_s;
   t.saturated_s = static_cast<double>(r.simulation.saturation.lean_steps) / world.robot().control_rate_hz;
@@ -102,8 +105,11 @@ std::vector<NamedMap> load_maps(const Args& args) {
       if (std::filesystem::exists(path)) paths.push_back(path);
     }
   }
-  for (const std::string& path : paths) maps.push_back({std::filesystem::path(path).stem().string(), read_map_server(path)});
-  for (int i = 0; i < args.rooms; ++i) maps.push_back({"generated room " + std::to_string(i + 1), generated_room(args.seed + i)});
+  for (const std::string& path : paths) maps.push_back({std::filesystem::path(path).stem().string(), path, read_map_server(path)});
+  for (int i = 0; i < args.rooms; ++i) {
+    const std::string name = "generated room " + std::to_string(i + 1);
+    maps.push_back({name, name + " (generated_room(" + std::to_string(args.seed + i) + "))", generated_room(args.seed + i)});
+  }
   return maps;
 }
 
@@ -143,26 +149,35 @@ std::vector<TripRecord> run_campaign(const RobotModel& robot, const std::vector<
   std::vector<TripRecord> records(jobs.size());
   std::atomic<std::size_t> next{0}, done{0};
   std::atomic<int> failed{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;  // the first exception of any worker, rethrown after the join
   auto worker = [&] {
     WorldCache worlds(robot, maps, library);
-    for (std::size_t i; (i = next++) < jobs.size();) {
-      const Job& job = jobs[i];
-      records[i] = run_one(worlds.at(job.map), *job.spec, kinds[job.controller], args.seed);
-      records[i].map = job.map, records[i].controller = job.controller;
-      failed += !records[i].ok();
-      ++done;
+    for (std::size_t i; (i = next++) < jobs.size(); ++done) {
+      try {
+        const Job& job = jobs[i];
+        records[i] = run_one(worlds.at(job.map), *job.spec, kinds[job.controller], args.seed);
+        records[i].map = job.map, records[i].controller = job.controller;
+        failed += !records[i].ok();
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = jobs.size();  // the others stop after their current trip
+      }
     }
   };
   const auto begin = Clock::now();
   std::vector<std::thread> threads;
   for (int j = 0; j < std::max(1, args.jobs); ++j) threads.emplace_back(worker);
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
-  while (done < jobs.size()) {
+  const auto elapsed_s = [&] { return std::chrono::duration<double>(Clock::now() - begin).count(); };
+  while (done < jobs.size() && next < jobs.size()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
-    if (terminal) draw_progress(done, jobs.size(), failed, std::chrono::duration<double>(Clock::now() - begin).count());
+    if (terminal) draw_progress(done, jobs.size(), failed, elapsed_s());
   }
   for (std::thread& t : threads) t.join();
-  if (terminal) std::fprintf(stderr, "\n");
+  if (terminal) draw_progress(done, jobs.size(), failed, elapsed_s()), std::fprintf(stderr, "\n");
+  if (error) std::rethrow_exception(error);
   return records;
 }
 
@@ -234,7 +249,7 @@ apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, cons
   const Counts c = count(rs);
   const std::vector<double> unpushed_lean = field(rs, &TripRecord::max_lean_deg, 0), pushed_lean = field(rs, &TripRecord::max_lean_deg, 1);
   const std::vector<double> track = field(rs, &TripRecord::tracking_cm, 0);
-  const double lean_limit_deg = robot.lean_limit_rad * kDeg + 0.25, emergency_deg = robot.emergency_lean_limit_rad * kDeg;
+  const double lean_limit_deg = robot.lean_limit_rad * kDegPerRad + 0.25, emergency_deg = robot.emergency_lean_limit_rad * kDegPerRad;
   auto share_within = [](const std::vector<double>& v, double limit) {
     return v.empty() ? 1.0 : static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) / v.size();
   };
@@ -250,7 +265,10 @@ apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, cons
   j.add("search_from_rest_p90_ms", percentile(replans(rs, true), 0.9));
   j.add_object("duration_s", quantiles(field(rs, &TripRecord::duration_s)));
   j.add_object("lean_command_saturated_s", quantiles(field(rs, &TripRecord::saturated_s)));
-  j.add("unpushed_share_within_lean_limit", share_within(unpushed_lean, lean_limit_deg));
+  j.add("unpushed_share_within_lean_limit_plus_0.25_deg", share_within(unpushed_lean, lean_limit_deg));
+  j.add("unpushed_replans", static_cast<long>(values(rs, [](const TripRecord& r, std::vector<double>& out) {
+                                               out.insert(out.end(), r.replan_ms.begin(), r.replan_ms.end());
+                                             }, 0).size()));
   j.add("unpushed_share_within_3cm", share_within(track, 3.0));
   j.add("pushed_share_within_emergency_limit", share_within(pushed_lean, emergency_deg));
   return j;
@@ -296,11 +314,13 @@ std::string campaign_svg(const std::vector<TripRecord>& records, const std::vect
                                      histogram_panel("trip duration", "s", duration, names)});
 }
 
-/// The trip as `flatnav run` arguments, to replay it.
+/// The trip as `flatnav run` arguments, to replay it on a map file (a generated room has none). The
+/// replay plans and re-plans against the wall clock, as the campaign does, so a trip near a budget
+/// may go differently.
 void print_trip(const char* what, const TripRecord& r, const std::vector<NamedMap>& maps, const std::vector<std::string>& names,
                 const char* outcome) {
   std::fprintf(stderr, "  %s %s on %s: --controller %s --start %.17g,%.17g --goal %.17g,%.17g", what, names[r.controller].c_str(),
-               maps[r.map].name.c_str(), names[r.controller].c_str(), r.spec.start_m[0], r.spec.start_m[1], r.spec.goal_m[0],
+               maps[r.map].source.c_str(), names[r.controller].c_str(), r.spec.start_m[0], r.spec.start_m[1], r.spec.goal_m[0],
                r.spec.goal_m[1]);
   for (const Push& p : r.spec.pushes) std::fprintf(stderr, " --push %.17g,%.17g,%.17g", p.t_s, p.vx_mps, p.vy_mps);
   std::fprintf(stderr, " (%s)\n", outcome);
@@ -318,16 +338,28 @@ void report_failures(const std::vector<TripRecord>& records, const std::vector<N
   }
 }
 
+/// The output folder, before any trip: a folder (or nothing yet) whose two files can be replaced.
+void check_out_dir(const std::filesystem::path& dir, const std::vector<std::string>& files, const std::string& option_value) {
+  std::error_code ec;
+  if (!std::filesystem::exists(dir, ec)) return;  // created at the end
+  if (!std::filesystem::is_directory(dir, ec)) throw InputError("--out-dir", option_value + " exists and is not a folder");
+  io::check_outputs({{"--out-dir", files[0]}, {"--out-dir", files[1]}}, {});
+}
+
 int run(const Args& args) {
   if (args.trips < 1) throw InputError("--trips", "must be at least 1");
   if (args.rooms < 0) throw InputError("--rooms", "must not be negative");
+  if (args.jobs < 1 || args.jobs > 256) throw InputError("--jobs", "must be from 1 to 256");
   std::vector<ControllerKind> kinds;
   for (const std::string& name : args.controllers) kinds.push_back(apps::parse_controller(name));
   const RobotModel robot = apps::load_robot(args.robot_path);
-  const std::vector<NamedMap> maps = load_maps(args);
-  if (maps.empty()) throw InputError("--map", "no maps: give --map or --rooms");
+  if (lqr_design(robot).status != DareStatus::kConverged) throw InputError("--robot", "the lqr_* weights have no stabilizing LQR design");
   const std::filesystem::path dir(args.out_dir);
   const std::string json_path = (dir / "campaign.json").string(), svg_path = (dir / "campaign.svg").string();
+  check_out_dir(dir, {json_path, svg_path}, args.out_dir);
+  const std::vector<NamedMap> maps = load_maps(args);
+  if (maps.empty()) throw InputError("--map", "no maps: give --map or --rooms");
+  ompl::RNG::setSeed(args.seed);  // the OMPL fallback's sampling, seeded like everything else
 
   const PrimitiveLibrary library = generate_library(flat_constants(robot), default_lattice(robot));
   // The same trips for every controller: per map its share of --trips, seeded.
@@ -359,15 +391,15 @@ int run(const Args& args) {
     const Counts n = count(rs);
     all_ok = all_ok && n.reached == n.trips;
   }
-  report_failures(records, maps, args.controllers, robot.emergency_lean_limit_rad * kDeg);
+  report_failures(records, maps, args.controllers, robot.emergency_lean_limit_rad * kDegPerRad);
   std::vector<double> map_count{static_cast<double>(maps.size())};
   summary.add("trips_per_controller", static_cast<long>(jobs.size() / kinds.size()))
       .add("maps", static_cast<long>(maps.size()))
       .add("seed", static_cast<long>(args.seed))
       .add("jobs", static_cast<long>(args.jobs))
       .add("wall_s", wall_s)
-      .add("lean_limit_deg", robot.lean_limit_rad * kDeg)
-      .add("emergency_lean_limit_deg", robot.emergency_lean_limit_rad * kDeg)
+      .add("lean_limit_deg", robot.lean_limit_rad * kDegPerRad)
+      .add("emergency_lean_limit_deg", robot.emergency_lean_limit_rad * kDegPerRad)
       .add_object("controllers", per_controller);
   std::error_code error;
   std::filesystem::create_directories(dir, error);
@@ -400,8 +432,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     return run(args);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    std::fprintf(stderr, "campaign: %s\n", e.what());  // one line, not CLI11's two
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "campaign: %s\n", e.what());
     return 2;

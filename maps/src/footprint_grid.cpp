@@ -140,7 +140,7 @@ int FootprintGrid::component_near(double x_m, double y_m) const {
 }
 
 GoalDistance::GoalDistance(const FootprintGrid& grid, const std::array<double, 2>& goal_m,
-                           const std::array<double, 2>& toward_m, GoalDistance* guide)
+                           const std::array<double, 2>& toward_m, GoalDistance* guide, const ClearanceCost& cost)
     : grid_(grid),
       guide_(guide),
       // The guide's cells are larger: its distances may pass ours by about two of its cells.
@@ -148,7 +148,11 @@ GoalDistance::GoalDistance(const FootprintGrid& grid, const std::array<double, 2
       goal_m_(goal_m),
       focus_(grid.cell_of(toward_m[0], toward_m[1])),
       distance_cells_(zeroed<float>(std::size_t(grid.width()) * grid.height())),
-      settled_(zeroed<std::uint8_t>(std::size_t(grid.width()) * grid.height())) {
+      settled_(zeroed<std::uint8_t>(std::size_t(grid.width()) * grid.height())),
+      cost_(cost),
+      step_factor_(zeroed<float>(cost.field && cost.margin_m > 0.0 && cost.weight > 0.0 ? std::size_t(grid.width()) * grid.height() : 0)) {
+  if (!cost_.field || !(cost_.margin_m > 0.0) || !(cost_.weight > 0.0)) cost_.field = nullptr;
+  if (cost_.field) heuristic_weight_ = float(std::max(1.0, cost_.heuristic_weight));
   // The goal point need not be a cell centre: its cell starts at its distance to it, or, when the
   // footprint clears the point but not that cell's centre, the free cells around it do.
   const CellIndex g = grid.cell_of(goal_m[0], goal_m[1]);
@@ -175,9 +179,22 @@ float GoalDistance::heuristic_cells(int ix, int iy) const {
   return float(std::max(octile, std::min(guided, 1e30)));
 }
 
+float GoalDistance::step_factor(std::size_t cell) {
+  if (!cost_.field) return 1.0f;
+  float& factor = step_factor_[cell];
+  if (factor == 0.0f) {
+    const int w = grid_.width();
+    const auto c = grid_.center_m(static_cast<int>(cell % w), static_cast<int>(cell / w));
+    const double radius = grid_.radius_m();
+    const double beyond = cost_.field->clearance_m(c[0], c[1], radius + cost_.margin_m + grid_.resolution_m()) - radius;
+    factor = float(1.0 + cost_.weight * std::max(0.0, cost_.margin_m - beyond) / cost_.margin_m);
+  }
+  return factor;
+}
+
 void GoalDistance::push(std::size_t cell, float g) {
   const int w = grid_.width();
-  const float f = g + heuristic_cells(static_cast<int>(cell % w), static_cast<int>(cell / w));
+  const float f = g + heuristic_weight_ * heuristic_cells(static_cast<int>(cell % w), static_cast<int>(cell / w));
   open_.push({std::llround(double(f) * 1000.0), g, static_cast<std::int32_t>(cell)});
 }
 
@@ -196,7 +213,7 @@ void GoalDistance::settle_until(std::size_t target) {
       if (!(moves & (1u << d))) continue;
       const std::size_t next = grid_.index(x + kDx[d], y + kDy[d]);
       if (settled_[next]) continue;
-      const float candidate = g + kStep[d];
+      const float candidate = g + kStep[d] * step_factor(next);
       float& slot = distance_cells_[next];
       if (slot != 0.0f && candidate + 1.0f >= slot) continue;
       slot = candidate + 1.0f;
@@ -231,12 +248,13 @@ std::vector<std::array<double, 2>> GoalDistance::path_from(double x_m, double y_
     const float here = distance_cells_[grid_.index(x, y)];
     int best = -1;
     float best_value = std::numeric_limits<float>::infinity();
+    const float factor = step_factor(grid_.index(x, y));  // the cost of having stepped into this cell
     const std::uint8_t moves = grid_.moves(grid_.index(x, y));
     for (int d = 0; d < 8; ++d) {
       if (!(moves & (1u << d))) continue;
       const std::size_t next = grid_.index(x + kDx[d], y + kDy[d]);
       if (!settled_[next] || distance_cells_[next] >= here - 1e-4f) continue;
-      const float value = distance_cells_[next] + kStep[d];
+      const float value = distance_cells_[next] + kStep[d] * factor;
       if (value < best_value) best_value = value, best = d;
     }
     if (best < 0) break;  // a cell the search started from, next to the goal

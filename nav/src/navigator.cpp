@@ -159,7 +159,7 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
   sim_options.imu_noise_rad = options.imu_noise_rad;
   Simulation sim(world.robot(), {AxisState{start_m[0], 0, 0, 0, 0}, AxisState{start_m[1], 0, 0, 0, 0}}, 0.0, sim_options);
   // Given up when the robot is still not there overtime_s after its latest plan should have ended.
-  while (!sim.fell() && sim.time_s() < navigator.give_up_time_s()) {
+  while (!sim.fell() && sim.time_s() < std::min(navigator.give_up_time_s(), options.max_duration_s)) {
     const double t_s = sim.time_s();
     const NavigatorStep step = navigator.respond(t_s, sim.measured());
     if (step.replan) {

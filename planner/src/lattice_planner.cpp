@@ -1,6 +1,7 @@
 #include "flatnav/planner/lattice_planner.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -512,25 +513,29 @@ PlanarSegment hold(const FlatConstants& k, const std::array<double, 2>& p) {
   return s;
 }
 
-/// Clear for the footprint all along a straight line: no point of it nearer anything than its ends
-/// are (or than 2 cm more than the footprint, where they have more), so a line may leave a tight spot.
-bool line_clear(const ClearanceField& field, double radius, const std::array<double, 2>& a, const std::array<double, 2>& b) {
-  constexpr double kMargin_m = 0.02;
-  const double search = radius + kMargin_m + field.resolution_m();
-  const double need = std::min({radius + kMargin_m, field.clearance_m(a[0], a[1], search), field.clearance_m(b[0], b[1], search)});
-  return line_keeps_clearance(field, a, b, need);
-}
-
 /// The grid path's vertices where it turns: from each, the farthest later cell in straight view
-/// (and within max_m), as line-of-sight shortcuts do.
+/// (and within max_m), as line-of-sight shortcuts do. A shortcut keeps the clearance the grid path
+/// kept where it replaces it, less 0.1 m (up to the footprint plus margin_m: the clearance cost's
+/// centred path is not pulled back against a wall), and always the footprint plus 2 cm, or what its
+/// ends have where they have less (so a line may leave a tight spot).
 std::vector<std::array<double, 2>> shortcut(const ClearanceField& field, double radius,
-                                            const std::vector<std::array<double, 2>>& path, double max_m) {
+                                            const std::vector<std::array<double, 2>>& path, double max_m, double margin_m) {
+  constexpr double kMargin_m = 0.02;
+  constexpr double kGive_m = 0.1;  // a shortcut may pass this much nearer than the path did: fewer, straighter lines
+  const double keep = radius + std::max(kMargin_m, margin_m);
+  std::vector<double> clearance(path.size());
+  for (std::size_t k = 0; k < path.size(); ++k) clearance[k] = field.clearance_m(path[k][0], path[k][1], keep + field.resolution_m());
   std::vector<std::array<double, 2>> out{path.front()};
   for (std::size_t i = 0; i + 1 < path.size();) {
     std::size_t j = i + 1;
-    while (j + 1 < path.size() && std::hypot(path[j + 1][0] - path[i][0], path[j + 1][1] - path[i][1]) <= max_m &&
-           line_clear(field, radius, path[i], path[j + 1])) {
-      ++j;
+    double least_on_path = std::min(clearance[i], clearance[j]);
+    for (; j + 1 < path.size(); ++j) {
+      if (std::hypot(path[j + 1][0] - path[i][0], path[j + 1][1] - path[i][1]) > max_m) break;
+      const double least = std::min(least_on_path, clearance[j + 1]);
+      const double need =
+          std::max(std::min({radius + kMargin_m, clearance[i], clearance[j + 1]}), std::min(keep, least) - kGive_m);
+      if (!line_keeps_clearance(field, path[i], path[j + 1], need)) break;
+      least_on_path = least;
     }
     out.push_back(path[j]);
     i = j;
@@ -544,13 +549,18 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
                                 const PlannerOptions& options, Clock::time_point deadline, PlanResult& result) {
   constexpr double kMaxKeyframeSpacing_m = 3.0;
   // The fine grid's path, searched from the start toward the goal with the coarse distance as guide.
-  GoalDistance from_start(map.footprint(), {sx.x_m, sy.x_m}, goal.position_m, &distance);
+  // With the lattice's clearance cost when asked, so the path keeps off walls where there is room.
+  const PlanningObjective& objective = options.objective;
+  const ClearanceCost cost{objective.grid_clearance_cost ? &map.field() : nullptr, objective.clearance_margin_m,
+                           objective.clearance_weight};
+  GoalDistance from_start(map.footprint(), {sx.x_m, sy.x_m}, goal.position_m, &distance, cost);
   std::vector<std::array<double, 2>> path = from_start.path_from(goal.position_m[0], goal.position_m[1]);
   if (path.empty()) return {};
   std::reverse(path.begin(), path.end());
   path.push_back(goal.position_m);
   const double radius = map.footprint_radius_m();
-  const std::vector<std::array<double, 2>> vertices = shortcut(map.field(), radius, path, kMaxKeyframeSpacing_m);
+  const std::vector<std::array<double, 2>> vertices =
+      shortcut(map.field(), radius, path, kMaxKeyframeSpacing_m, objective.grid_clearance_cost ? objective.clearance_margin_m : 0.0);
   result.keyframes_m = vertices;
   TrajectoryBuildRequest request;
   request.start_x = sx, request.start_y = sy;

@@ -314,13 +314,18 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   // The limits are the optimizer's; should the exact maxima still pass them (the penalty samples
   // each segment), a uniform stretch of at most a few per cent settles it: first for the segments'
   // own speed limits (a speed falls about as 1/T), then, exactly, for the chain's.
-  double factor = 1.0;
+  // Stretching cannot lower a speed the keyframes pin, so it stops when it stops helping, and it
+  // never passes kMaxUniformStretch (once, 8 such rounds multiplied a chain's time by a million);
+  // the caller sees the limits still passed and handles the interval.
+  constexpr double kMaxUniformStretch = 2.0;
+  double factor = 1.0, previous_over = std::numeric_limits<double>::infinity();
   for (int attempt = 0; attempt < 8 && !options.segment_speed_limits_mps.empty(); ++attempt) {
     std::vector<double> scaled = durations;
     for (double& d : scaled) d *= factor;
     if (objective.solver.solve(k, keyframes, scaled, solution) != SolveStatus::kOk) break;
     const double over = limit_ratio(k, solution.chain, options.limits, options.segment_speed_limits_mps);
-    if (over <= 1.0) break;
+    if (over <= 1.0 || over > 0.99 * previous_over || factor * over * 1.005 > kMaxUniformStretch) break;
+    previous_over = over;
     factor *= over * 1.005;
   }
   for (double& d : durations) d *= factor;

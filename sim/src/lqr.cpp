@@ -14,10 +14,10 @@ AxisLinearModel continuous_axis_model(const RobotModel& robot) {
   const Eigen::Matrix2d inverse_mass = mass.inverse();
   Eigen::Matrix4d a_q = Eigen::Matrix4d::Zero();
   a_q(0, 2) = a_q(1, 3) = 1.0;
-  const double gravity = k.beta * k.gravity_mps2 / k.radius_m, friction = robot.viscous_friction_nms;
+  const double gravity_torque_nm_per_rad = k.beta * k.gravity_mps2 / k.radius_m, friction_nms = robot.viscous_friction_nms;
   for (int row = 0; row < 2; ++row) {
-    a_q(2 + row, 1) = inverse_mass(row, 1) * gravity;
-    a_q(2 + row, 2) = -inverse_mass(row, 0) * friction;
+    a_q(2 + row, 1) = inverse_mass(row, 1) * gravity_torque_nm_per_rad;
+    a_q(2 + row, 2) = -inverse_mass(row, 0) * friction_nms;
   }
   Eigen::Vector4d b_q(0.0, 0.0, inverse_mass(0, 0), inverse_mass(1, 0));
   // z = T q: the ball rolls by r (theta + phi).
@@ -68,6 +68,13 @@ DareSolution solve_dare(const AxisLinearModel& model, const Eigen::Matrix4d& q, 
   out.p = h;
   const double gain_denominator = r + model.b.dot(h * model.b);
   out.k = (model.b.transpose() * h * model.a) / gain_denominator;
+  // Settled is not enough: an unstable mode the input cannot reach also settles the iteration (on a
+  // huge P). Only a gain that stabilizes the loop and satisfies the equation is the solution.
+  const Eigen::Matrix4d residual = model.a.transpose() * h * model.a -
+                                   (model.a.transpose() * h * model.b) * (model.b.transpose() * h * model.a) / gain_denominator + q - h;
+  if (!(closed_loop_pole_magnitudes(model, out.k).maxCoeff() < 1.0) || !(residual.norm() <= 1e-8 * h.norm())) {
+    out.status = DareStatus::kNotConverged;
+  }
   return out;
 }
 

@@ -95,13 +95,12 @@ void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_l
   } else {
     result_.log.back() = row;  // the latest only
   }
-  record_saturation(control, lean_command_limit_rad);
+  record_saturation(control);
   // sqrt, not hypot, in the per-step bookkeeping: the values are far from overflow.
   const double lean = std::sqrt(x.lean_rad * x.lean_rad + y.lean_rad * y.lean_rad);
   const double planned_lean = std::sqrt(ref[0].lean_rad * ref[0].lean_rad + ref[1].lean_rad * ref[1].lean_rad);
   result_.max_lean_rad = std::max(result_.max_lean_rad, lean);
   result_.max_lean_over_plan_rad = std::max(result_.max_lean_over_plan_rad, lean - planned_lean);
-  if (!recovering) result_.max_lean_driving_rad = std::max(result_.max_lean_driving_rad, lean);
   const double ex = x.x_m - ref[0].x_m, ey = y.x_m - ref[1].x_m;
   result_.max_tracking_error_m = std::max(result_.max_tracking_error_m, std::sqrt(ex * ex + ey * ey));
   result_.max_torque_nm = std::max({result_.max_torque_nm, std::abs(torque[0]), std::abs(torque[1])});
@@ -115,12 +114,9 @@ void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_l
   apply_pushes_and_measure();
 }
 
-void Simulation::record_saturation(const ControlOutput& control, double lean_command_limit_rad) {
+void Simulation::record_saturation(const ControlOutput& control) {
   SaturationLog& log = result_.saturation;
-  if (control.lean_saturated) {
-    if (log.lean_steps++ == 0) log.first_lean_s = t_s_;
-    log.max_lean_limit_rad = std::max(log.max_lean_limit_rad, lean_command_limit_rad);
-  }
+  if (control.lean_saturated && log.lean_steps++ == 0) log.first_lean_s = t_s_;
   log.torque_steps += control.torque_saturated;
 }
 

@@ -100,10 +100,15 @@ TEST(ClosedLoop, APushIsAnsweredWithinAControlStepAndTheTripStillArrives) {
 TEST(ClosedLoop, WithoutPushesTheFirstPlanIsFollowedWithoutReplanning) {
   const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
   const TripSpec spec{{2.5, 2.0}, {25.0, 7.3}, {}};
-  const TripResult trip = run_trip(world, spec.start_m, spec.goal_m, {});
-  expect_safe_arrival(world, spec, trip);
-  EXPECT_TRUE(trip.replans.empty());
-  EXPECT_NEAR(trip.duration_s, trip.first_plan.duration_s(), 1.0);
+  // Every feedback controller: a push is noticed after 1 cm of drift, and tracking a plan must not look like one.
+  for (ControllerKind kind : {ControllerKind::kCascaded, ControllerKind::kLqr, ControllerKind::kInverseDynamics}) {
+    TripOptions options;
+    options.controller = kind;
+    const TripResult trip = run_trip(world, spec.start_m, spec.goal_m, options);
+    expect_safe_arrival(world, spec, trip);
+    EXPECT_TRUE(trip.replans.empty()) << static_cast<int>(kind);
+    EXPECT_NEAR(trip.duration_s, trip.first_plan.duration_s(), 1.0);
+  }
 }
 
 TEST(ClosedLoop, AGoalInAnObstacleIsNotDriven) {
@@ -111,6 +116,31 @@ TEST(ClosedLoop, AGoalInAnObstacleIsNotDriven) {
   const TripResult trip = run_trip(world, {1.0, 1.0}, {0.05, 0.05}, {});
   EXPECT_EQ(trip.plan_status, PlanStatus::kGoalInCollision);
   EXPECT_TRUE(trip.simulation.log.empty());
+}
+
+}  // namespace
+}  // namespace flatnav
+
+namespace flatnav {
+namespace {
+
+TEST(ClosedLoopPlans, AGridPathPlanThroughTheAislesHasASaneDuration) {
+  // Warehouse: the lattice gives up at the loop's cap and the grid path's keyframes are timed instead.
+  // Once the timing's uniform stretch multiplied that chain's time by a million (it cannot lower a
+  // speed the keyframes pin), and the robot stood for the rest of the trip.
+  const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/tests/data/maps/warehouse.yaml"), default_library());
+  const std::array<double, 2> start{-4.0721145716075569, -21.063203354572629}, goal{-13.256367654222919, 10.169315739114055};
+  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), {start[0], 0, 0, 0, 0},
+                                          {start[1], 0, 0, 0, 0}, goal, closed_loop_planner_options(test::kRobot));
+  ASSERT_EQ(plan.status, PlanStatus::kOk);
+  double longest = 0.0, length_m = 0.0;
+  for (const auto& s : plan.chain.segments) longest = std::max(longest, s.duration_s());
+  for (std::size_t i = 1; i < plan.keyframes_m.size(); ++i) {
+    length_m += std::hypot(plan.keyframes_m[i][0] - plan.keyframes_m[i - 1][0], plan.keyframes_m[i][1] - plan.keyframes_m[i - 1][1]);
+  }
+  // No slower on average than the slowest speed an interval may be held to (0.3 m/s) allows.
+  EXPECT_LT(plan.chain.duration_s(), length_m / 0.3) << to_string(plan.source) << ", " << plan.chain.segments.size()
+                                                    << " segments, longest " << longest << " s, " << length_m << " m, " << plan.chain.duration_s() << " s, smoothed " << plan.smoothed;
 }
 
 }  // namespace

@@ -7,13 +7,15 @@
 
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/stopping.hpp"
+#include "flatnav/sim/controllers.hpp"
+#include "flatnav/sim/dynamics.hpp"
 #include "flatnav/sim/lqr.hpp"
 #include "flatnav/sim/simulator.hpp"
 
 namespace flatnav {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kRadPerDeg = M_PI / 180.0;
 const RobotModel kRobot;
 const FlatConstants kCmu = flat_constants(kRobot);
 
@@ -35,14 +37,20 @@ TEST(Lqr, TheDiscreteModelIsTheContinuousOneHeldOverAPeriod) {
 }
 
 TEST(Lqr, TheLinearModelMatchesThePlantNearUpright) {
-  // z'' from the continuous model against the nonlinear plant's accelerations at a small lean.
-  const AxisLinearModel c = continuous_axis_model(kRobot);
-  const Plant plant(kRobot, {.linearized = true, .friction = false});
-  const PlantAxis s{0.0, 0.01, 0.0, 0.0};
+  // z' from the continuous model against the linearized plant's accelerations, moving, with the
+  // viscous friction on (the Coulomb term is not linear and is left out of both).
+  RobotModel robot = kRobot;
+  robot.coulomb_friction_nm = 0.0;
+  const AxisLinearModel c = continuous_axis_model(robot);
+  const Plant plant(robot, {.linearized = true, .friction = true});
+  const PlantAxis s{0.2, 0.01, 0.3, -0.2};
   const auto [theta_acc, phi_acc] = plant.accelerations(s, 2.0);
-  const Eigen::Vector4d z(kCmu.radius_m * (s.theta_rad + s.phi_rad), 0.0, s.phi_rad, 0.0);
+  const double r = kCmu.radius_m;
+  const Eigen::Vector4d z(r * (s.theta_rad + s.phi_rad), r * (s.theta_rate_radps + s.phi_rate_radps), s.phi_rad, s.phi_rate_radps);
   const Eigen::Vector4d dz = c.a * z + c.b * 2.0;
-  EXPECT_NEAR(dz[1], kCmu.radius_m * (theta_acc + phi_acc), 1e-9);
+  EXPECT_NEAR(dz[0], z[1], 1e-12);
+  EXPECT_NEAR(dz[1], r * (theta_acc + phi_acc), 1e-9);
+  EXPECT_NEAR(dz[2], s.phi_rate_radps, 1e-12);
   EXPECT_NEAR(dz[3], phi_acc, 1e-9);
 }
 
@@ -94,6 +102,53 @@ TEST(Lqr, BadWeightsAreRefused) {
   RobotModel bad = kRobot;
   bad.lqr_lean_rad = -0.01;
   EXPECT_NE(bad.validate(), "");
+  // An unstable mode the input cannot reach has no stabilizing solution.
+  AxisLinearModel unreachable;
+  unreachable.a = Eigen::Matrix4d::Identity() * 0.5;
+  unreachable.a(0, 0) = 1.1;
+  unreachable.b = Eigen::Vector4d(0.0, 1.0, 0.0, 0.0);
+  EXPECT_EQ(solve_dare(unreachable, Eigen::Matrix4d::Identity(), 1.0).status, DareStatus::kNotConverged);
+}
+
+TEST(Controllers, TheLeanCommandIsCutBackToTheLimitAndSaysSo) {
+  // A reference 1 m ahead at rest: the outer loop asks for far more lean than 5 degrees.
+  Controller controller(ControllerKind::kCascaded, kRobot);
+  const Measured at_rest{};
+  const std::array<AxisState, 2> ahead{AxisState{1.0, 0, 0, 0, 0}, AxisState{0.0, 0, 0, 0, 0}};
+  EXPECT_TRUE(controller.update(at_rest, ahead, kRobot.lean_limit_rad, 0.002).lean_saturated);
+  controller.reset();
+  EXPECT_FALSE(controller.update(at_rest, ahead, 1.0, 0.002).lean_saturated);  // a 57 degree limit: not reached
+}
+
+TEST(Controllers, TheBalancerDoesNotWindUpWhileTheTorqueIsSaturated) {
+  RobotModel weak = kRobot;
+  weak.max_torque_nm = 1.0;
+  Controller controller(ControllerKind::kFeedforward, weak);
+  const std::array<AxisState, 2> lean_ahead{AxisState{0, 0, 0.05, 0, 0}, AxisState{0, 0, 0, 0, 0}};
+  const std::array<AxisState, 2> lean_behind{AxisState{0, 0, -0.05, 0, 0}, AxisState{0, 0, 0, 0, 0}};
+  const Measured upright{};
+  ControlOutput out;
+  for (int step = 0; step < 2500; ++step) out = controller.update(upright, lean_ahead, 1.0, 0.002);  // 5 s saturated
+  ASSERT_TRUE(out.torque_saturated);
+  EXPECT_LE(std::abs(out.torque_nm[0]), weak.max_torque_nm);
+  // Wound up, the integral (5 s of the error) would outweigh the proportional term of the reversed error.
+  const ControllerGains g = controller_gains(weak);
+  ASSERT_GT(std::abs(g.lean_i * 0.05 * 5.0), 2.0 * std::abs(g.lean_p * 0.05));
+  const double before = out.torque_nm[0];
+  out = controller.update(upright, lean_behind, 1.0, 0.002);
+  EXPECT_LT(before * out.torque_nm[0], 0.0) << "the reversed error reverses the torque at once";
+}
+
+TEST(Controllers, TorqueCommandingControllersStayWithinTheTorqueLimit) {
+  RobotModel weak = kRobot;
+  weak.max_torque_nm = 1.0;
+  const std::array<AxisState, 2> far{AxisState{2.0, 1.0, 0.1, 0, 0}, AxisState{0, 0, 0, 0, 0}};
+  for (ControllerKind kind : {ControllerKind::kLqr, ControllerKind::kInverseDynamics}) {
+    Controller controller(kind, weak);
+    const ControlOutput out = controller.update(Measured{}, far, 1.0, 0.002);
+    EXPECT_TRUE(out.torque_saturated);
+    EXPECT_LE(std::abs(out.torque_nm[0]), 1.0);
+  }
 }
 
 Reference rest_to_rest(double dx, double duration_s) {
@@ -113,12 +168,12 @@ TEST(Lqr, TracksARestToRestTrajectory) {
   EXPECT_FALSE(r.fell);
   EXPECT_LT(r.final_error_m, 0.01);
   EXPECT_LT(r.max_tracking_error_m, 0.03);
-  EXPECT_LE(r.max_lean_over_plan_rad, 0.25 * kDeg);
+  EXPECT_LE(r.max_lean_over_plan_rad, 0.25 * kRadPerDeg);
 }
 
 TEST(Lqr, TracksARecoveryTrajectoryFromAMovingLeaningStart) {
   // The stop from 0.6 m/s with a 3 degree lean, tracked from that state.
-  const AxisState x{0.0, 0.6, 3 * kDeg, 0.0, 0.0}, y{0.0, 0.0, 0.0, 0.0, 0.0};
+  const AxisState x{0.0, 0.6, 3 * kRadPerDeg, 0.0, 0.0}, y{0.0, 0.0, 0.0, 0.0, 0.0};
   const StoppingTrajectory stop = stopping_trajectory(kCmu, x, y, kRobot.lean_limit_rad, kRobot.emergency_lean_limit_rad);
   ASSERT_EQ(stop.status, SolveStatus::kOk);
   const SimulationResult r = simulate(kRobot, Reference::from_chain(Chain{{stop.segment}, 0.0}, kCmu), lqr_options());

@@ -66,14 +66,27 @@ class FootprintGrid {
 inline constexpr int kGridDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 inline constexpr int kGridDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
+/// A cost on cells near obstacles, like Nav2's inflation layer: a step into a cell whose footprint
+/// clearance c (beyond the footprint) is under margin_m costs its length x (1 + weight x (margin_m -
+/// c) / margin_m). Paths then keep off walls where there is room, and still pass where there is not.
+struct ClearanceCost {
+  const ClearanceField* field = nullptr;  ///< Null: no cost (plain distances).
+  double margin_m = 0.3;
+  double weight = 1.0;
+  /// Weighted A* on the costed search: the path is a guide, within this factor of the least cost,
+  /// found settling far fewer cells (the distance heuristic knows nothing of the cost).
+  double heuristic_weight = 1.0;
+};
+
 /// The octile distance (8-connected, diagonal steps sqrt(2) cells, no corner cutting) from cells of
-/// a FootprintGrid to one goal point, settled on demand. Not thread-safe; one per query.
+/// a FootprintGrid to one goal point, settled on demand, optionally with a clearance cost (then a
+/// cost in metres, never below the distance). Not thread-safe; one per query.
 class GoalDistance {
  public:
   /// `toward_m` focuses the search (usually the start): cells between it and the goal settle first.
   /// A guide (the distance to toward_m on a coarser grid) focuses it much more narrowly.
   GoalDistance(const FootprintGrid& grid, const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m,
-               GoalDistance* guide = nullptr);
+               GoalDistance* guide = nullptr, const ClearanceCost& cost = {});
 
   /// Distance (m) from a free cell's centre to the goal over free cells; infinity when none exists.
   [[nodiscard]] double cell_distance_m(CellIndex cell);
@@ -96,6 +109,8 @@ class GoalDistance {
   void push(std::size_t cell, float g);
   void settle_until(std::size_t cell);
   [[nodiscard]] float heuristic_cells(int ix, int iy) const;
+  /// 1 + the clearance cost's factor for stepping into the cell (1 without a cost), computed once.
+  [[nodiscard]] float step_factor(std::size_t cell);
 
   const FootprintGrid& grid_;
   GoalDistance* guide_;
@@ -105,6 +120,9 @@ class GoalDistance {
   // Both arrays are allocated zeroed (calloc), so the pages a query never touches cost nothing.
   std::unique_ptr<float[], void (*)(void*)> distance_cells_;  // distance + 1 in cells; 0: not reached
   std::unique_ptr<std::uint8_t[], void (*)(void*)> settled_;
+  ClearanceCost cost_;
+  float heuristic_weight_ = 1.0f;  // > 1 only with a clearance cost (weighted A*: a guide path, not a distance)
+  std::unique_ptr<float[], void (*)(void*)> step_factor_;  // 0: not computed yet (only with a cost)
   std::priority_queue<Open> open_;
   long settled_count_ = 0;
 };

@@ -55,13 +55,16 @@ class NavigationWorld {
   double setup_ms_ = 0.0;
 };
 
-/// The planner as the loop uses it: a wider clearance margin than `flatnav plan`'s (0.6 m), and
-/// plans that clear obstacles by their braking distance at the normal lean limit (0.47 m at
-/// 0.9 m/s, 0.05 m at 0.3 m/s), so a push near a wall has room to be absorbed.
+/// The planner as the loop uses it: a wider clearance margin than `flatnav plan`'s (0.6 m), also on
+/// the grid path, and plans that clear obstacles by their braking distance at the normal lean limit
+/// (0.47 m at 0.9 m/s, 0.05 m at 0.3 m/s), so a push near a wall has room to be absorbed.
 [[nodiscard]] inline PlannerOptions closed_loop_planner_options(const RobotModel& robot = {}) {
   PlannerOptions options;
   options.objective.clearance_margin_m = 0.6;
   options.objective.braking_decel_mps2 = limits_of(robot).accel_mps2();
+  // The grid path keeps off walls too: hugging them, a sideways push of 0.3-0.45 m/s beside a shelf
+  // touched it (2-6 trips in 1,000; none in 9,000 with this).
+  options.objective.grid_clearance_cost = true;
   // Where braking distances leave the lattice only its slow primitives, the grid path's keyframes
   // are sooner than a long search.
   options.termination.max_expansions = 3000;
@@ -89,6 +92,9 @@ struct TripOptions {
   std::vector<Push> pushes;
   unsigned seed = 1;
   double imu_noise_rad = 0.0;
+  /// Simulated time after which a trip is given up whatever the navigator does (each new plan moves
+  /// its own give-up time on, so a loop that keeps re-planning would otherwise never end).
+  double max_duration_s = 900.0;
 };
 
 /// How the loop answered: rejoined the plan (one regenerated segment), stopped (a map-checked stopping

@@ -29,6 +29,10 @@ struct PlanningObjective {
   /// When > 0, a primitive at speed v (the larger end speed) must clear obstacles by its braking
   /// distance v^2 / (2 a): narrow passages are taken slowly (a push at speed needs room to stop).
   double braking_decel_mps2 = 0.0;
+  /// The grid path (where the lattice cannot pass in time) keeps off walls by the same clearance
+  /// cost, and its shortcuts keep what it kept: a push beside a shelf has room to be stopped. Off,
+  /// the grid path hugs walls and is found faster (building maps: about 35% less planning time).
+  bool grid_clearance_cost = false;
 };
 
 /// When a query ends without (a better) plan (as OMPL's PlannerTerminationCondition): its time

@@ -52,7 +52,8 @@ using Measured = PlanarState;
 struct ControlOutput {
   std::array<double, 2> torque_nm{};  ///< Within +-max_torque_nm.
   bool lean_saturated = false;        ///< The commanded lean was cut back to the limit.
-  bool torque_saturated = false;      ///< A torque hit max_torque_nm (the integrators held still).
+  bool torque_saturated = false;      ///< A torque was cut back to max_torque_nm (the lean PID's integrator
+                                      ///< then only unwinds).
 };
 
 /// A controller for both axes; owns the balancer's integrators (the only state).

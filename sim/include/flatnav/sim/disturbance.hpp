@@ -12,8 +12,10 @@
 namespace flatnav {
 
 /// Tracking errors that count as a disturbance. A velocity error counts only together with a position
-/// error above `drift_m` (when it is > 0): a controller lags a fast lean-limited segment by a few tenths of a m/s while
-/// staying within centimetres, and that alone is not a push.
+/// error above `drift_m` (when it is > 0): a controller without the torque feed-forward lags a fast
+/// lean-limited segment by a few tenths of a m/s, and that alone is not a push. (The navigator's 1 cm
+/// lets it notice a push within a few control steps: with the feed-forward its controllers follow a
+/// plan within a few millimetres.)
 struct DisturbanceThresholds {
   double position_error_m = 0.15;
   double velocity_error_mps = 0.25;

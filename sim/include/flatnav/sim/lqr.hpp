@@ -25,8 +25,9 @@ struct AxisLinearModel {
 [[nodiscard]] AxisLinearModel discrete_axis_model(const RobotModel& robot, double dt_s);
 
 enum class DareStatus {
-  kConverged,     ///< P is the stabilizing solution, to relative tolerance 1e-12.
-  kNotConverged,  ///< The doubling iteration did not settle (not stabilizable or detectable).
+  kConverged,     ///< P is the stabilizing solution: the doubling step changed it by under 1e-13 relative,
+                  ///< it satisfies the equation to 1e-8 relative, and A - B K has its poles inside the unit circle.
+  kNotConverged,  ///< No stabilizing solution was found (the pair is not stabilizable, or not detectable).
   kNotFinite,     ///< A weight or the model is not finite.
 };
 

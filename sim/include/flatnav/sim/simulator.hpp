@@ -54,7 +54,6 @@ struct LogRow {
 struct SaturationLog {
   long lean_steps = 0;              ///< Control periods with the lean command cut back.
   double first_lean_s = -1.0;       ///< When it first happened (-1: never).
-  double max_lean_limit_rad = 0.0;  ///< The largest active limit the command was cut back to.
   long torque_steps = 0;            ///< Control periods with a torque at max_torque_nm.
 };
 
@@ -65,8 +64,6 @@ struct SimulationResult {
   double max_lean_rad = 0.0;
   /// The largest executed combined lean past the planned combined lean at the same instant.
   double max_lean_over_plan_rad = 0.0;
-  /// The largest executed combined lean while tracking a plan, not a stop after a disturbance.
-  double max_lean_driving_rad = 0.0;
   double max_tracking_error_m = 0.0;
   double final_error_m = 0.0;       ///< From the last reference's final position.
   double max_torque_nm = 0.0;
@@ -101,7 +98,7 @@ class Simulation {
 
  private:
   void apply_pushes_and_measure();
-  void record_saturation(const ControlOutput& control, double lean_command_limit_rad);
+  void record_saturation(const ControlOutput& control);
 
   const RobotModel robot_;
   const Plant plant_;
