@@ -295,7 +295,19 @@ apps::Panel histogram_panel(const std::string& title, const std::string& x_label
   return panel;
 }
 
-std::string campaign_svg(const std::vector<TripRecord>& records, const std::vector<std::string>& names, std::size_t map_count) {
+/// A dashed vertical line at x over the panel's histograms: the limit a reader judges them against.
+void add_limit(apps::Panel& panel, const std::string& label, double x) {
+  double top = 1.0;
+  for (const apps::Series& s : panel.series) {
+    for (double y : s.ys) top = std::max(top, y);
+  }
+  apps::Series line{label, "#d62728", {x, x}, {0.0, top}};
+  line.dashed = true;
+  panel.series.push_back(line);
+}
+
+std::string campaign_svg(const std::vector<TripRecord>& records, const std::vector<std::string>& names, std::size_t map_count,
+                         const RobotModel& robot) {
   std::vector<std::vector<double>> over, track, pushed, replan, duration;
   for (std::size_t c = 0; c < names.size(); ++c) {
     const auto rs = select(records, static_cast<int>(c));
@@ -307,9 +319,13 @@ std::string campaign_svg(const std::vector<TripRecord>& records, const std::vect
   }
   const std::string title = "closed-loop campaign: " + std::to_string(records.size() / std::max<std::size_t>(1, names.size())) +
                             " trips per controller over " + std::to_string(map_count) + " maps";
-  return apps::render_panels(title, {histogram_panel("executed minus planned lean, unpushed trips (max per trip)", "deg", over, names),
-                                     histogram_panel("tracking error, unpushed trips (max per trip)", "cm", track, names),
-                                     histogram_panel("executed lean, pushed trips (max per trip)", "deg", pushed, names),
+  apps::Panel over_panel = histogram_panel("executed minus planned lean, unpushed trips (max per trip)", "deg", over, names);
+  add_limit(over_panel, "0.25 deg", 0.25);
+  apps::Panel track_panel = histogram_panel("tracking error, unpushed trips (max per trip)", "cm", track, names);
+  add_limit(track_panel, "target 3 cm", 3.0);
+  apps::Panel pushed_panel = histogram_panel("executed lean, pushed trips (max per trip)", "deg", pushed, names);
+  add_limit(pushed_panel, "emergency limit", robot.emergency_lean_limit_rad * kDegPerRad);
+  return apps::render_panels(title, {over_panel, track_panel, pushed_panel,
                                      histogram_panel("re-plan wall time (every re-plan)", "ms", replan, names, "re-plans"),
                                      histogram_panel("trip duration", "s", duration, names)});
 }
@@ -406,7 +422,7 @@ int run(const Args& args) {
   if (error) throw InputError("--out-dir", args.out_dir + ": cannot create the folder: " + error.message());
   io::OutputSet files;
   files.add_text(json_path, summary.str() + "\n");
-  files.add_text(svg_path, campaign_svg(records, args.controllers, maps.size()));
+  files.add_text(svg_path, campaign_svg(records, args.controllers, maps.size(), robot));
   files.commit();
   std::printf("%zu trips in %.0f s on %d threads; wrote %s and %s\n", jobs.size(), wall_s, args.jobs, json_path.c_str(),
               svg_path.c_str());
