@@ -1,5 +1,7 @@
 #include "common.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -80,6 +82,18 @@ void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std
                   grid.origin_y_m, y1);
     throw InputError(option, bounds);
   }
+}
+
+void check_out_folder(const std::filesystem::path& dir, const std::string& option_value) {
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec)) {
+    if (!std::filesystem::is_directory(dir, ec)) throw InputError("--out-dir", option_value + " exists and is not a folder");
+    if (::access(dir.c_str(), W_OK) != 0) throw InputError("--out-dir", option_value + " is not writable");
+    return;
+  }
+  std::filesystem::path parent = std::filesystem::absolute(dir, ec).parent_path();
+  while (!parent.empty() && !std::filesystem::exists(parent, ec)) parent = parent.parent_path();
+  if (parent.empty() || ::access(parent.c_str(), W_OK) != 0) throw InputError("--out-dir", option_value + " cannot be created");
 }
 
 ControllerKind parse_controller(const std::string& name) {

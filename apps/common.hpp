@@ -1,6 +1,7 @@
 #pragma once
 // Helpers every command shares: loading the robot, checking numbers.
 
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,6 +39,10 @@ void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std
 
 /// "cascaded", "inverse-dynamics" or "feedforward"; InputError naming --controller otherwise.
 [[nodiscard]] ControllerKind parse_controller(const std::string& name);
+
+/// An --out-dir before any work: a writable folder, or one that can be created below a writable one.
+/// Throws InputError naming --out-dir and the value as the user gave it.
+void check_out_folder(const std::filesystem::path& dir, const std::string& option_value);
 
 /// "T,VX,VY": a push at T s adding (VX, VY) m/s; InputError naming --push otherwise.
 [[nodiscard]] Push parse_push(const std::string& text);

@@ -1,7 +1,5 @@
 #include "run_command.hpp"
 
-#include <unistd.h>
-
 #include "flatnav/primitives/io/output_files.hpp"
 
 #include <algorithm>
@@ -86,19 +84,6 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
 
 namespace {
 
-/// The report folder must be a folder (or not exist yet, below one that can be written).
-void check_report_folder(const std::filesystem::path& dir, const std::string& option_value) {
-  std::error_code ec;
-  if (std::filesystem::exists(dir, ec)) {
-    if (!std::filesystem::is_directory(dir, ec)) throw InputError("--out-dir", option_value + " exists and is not a folder");
-    if (::access(dir.c_str(), W_OK) != 0) throw InputError("--out-dir", option_value + " is not writable");
-    return;
-  }
-  std::filesystem::path parent = std::filesystem::absolute(dir, ec).parent_path();
-  while (!parent.empty() && !std::filesystem::exists(parent, ec)) parent = parent.parent_path();
-  if (parent.empty() || ::access(parent.c_str(), W_OK) != 0) throw InputError("--out-dir", option_value + " cannot be created");
-}
-
 /// The report's three files, checked together before any work: none may be an input or another's
 /// path. Files inside a folder that does not exist yet are checked once the run creates it.
 void check_report_outputs(const std::filesystem::path& dir, const std::vector<std::string>& report, const std::string& svg_option,
@@ -132,7 +117,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   const std::filesystem::path dir(options.out_dir);
   const std::vector<std::string> report{(dir / "plan.csv").string(), (dir / "simulation.csv").string(),
                                         options.svg_path.empty() ? (dir / "run.svg").string() : options.svg_path};
-  check_report_folder(dir, options.out_dir);
+  check_out_folder(dir, options.out_dir);
   std::vector<std::string> inputs = map_files(map_path);
   inputs.insert(inputs.end(), {options.robot_path, options.primitives_path});
   check_report_outputs(dir, report, options.svg_path, inputs);

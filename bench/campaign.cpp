@@ -354,12 +354,10 @@ void report_failures(const std::vector<TripRecord>& records, const std::vector<N
   }
 }
 
-/// The output folder, before any trip: a folder (or nothing yet) whose two files can be replaced.
+/// The output folder, before any trip: one `flatnav run` would accept, whose two files can be replaced.
 void check_out_dir(const std::filesystem::path& dir, const std::vector<std::string>& files, const std::string& option_value) {
-  std::error_code ec;
-  if (!std::filesystem::exists(dir, ec)) return;  // created at the end
-  if (!std::filesystem::is_directory(dir, ec)) throw InputError("--out-dir", option_value + " exists and is not a folder");
-  io::check_outputs({{"--out-dir", files[0]}, {"--out-dir", files[1]}}, {});
+  apps::check_out_folder(dir, option_value);
+  if (std::filesystem::is_directory(dir)) io::check_outputs({{"--out-dir", files[0]}, {"--out-dir", files[1]}}, {});
 }
 
 int run(const Args& args) {

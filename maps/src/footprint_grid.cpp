@@ -149,10 +149,9 @@ GoalDistance::GoalDistance(const FootprintGrid& grid, const std::array<double, 2
       focus_(grid.cell_of(toward_m[0], toward_m[1])),
       distance_cells_(zeroed<float>(std::size_t(grid.width()) * grid.height())),
       settled_(zeroed<std::uint8_t>(std::size_t(grid.width()) * grid.height())),
-      cost_(cost),
-      step_factor_(zeroed<float>(cost.field && cost.margin_m > 0.0 && cost.weight > 0.0 ? std::size_t(grid.width()) * grid.height() : 0)) {
-  if (!cost_.field || !(cost_.margin_m > 0.0) || !(cost_.weight > 0.0)) cost_.field = nullptr;
-  if (cost_.field) heuristic_weight_ = float(std::max(1.0, cost_.heuristic_weight));
+      cost_(charges(cost) ? cost : ClearanceCost{nullptr}),
+      heuristic_weight_(cost_.field ? float(std::max(1.0, cost.heuristic_weight)) : 1.0f),
+      step_factor_(zeroed<float>(cost_.field ? std::size_t(grid.width()) * grid.height() : 0)) {
   // The goal point need not be a cell centre: its cell starts at its distance to it, or, when the
   // footprint clears the point but not that cell's centre, the free cells around it do.
   const CellIndex g = grid.cell_of(goal_m[0], goal_m[1]);
@@ -178,6 +177,8 @@ float GoalDistance::heuristic_cells(int ix, int iy) const {
   const double guided = (guide_->distance_m(c[0], c[1]) - guide_slack_m_) / grid_.resolution_m();
   return float(std::max(octile, std::min(guided, 1e30)));
 }
+
+bool GoalDistance::charges(const ClearanceCost& cost) { return cost.field && cost.margin_m > 0.0 && cost.weight > 0.0; }
 
 float GoalDistance::step_factor(std::size_t cell) {
   if (!cost_.field) return 1.0f;

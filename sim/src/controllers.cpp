@@ -66,9 +66,12 @@ double Controller::balancer(int axis, double lean_command, double lean_rate_comm
   // Conditional integration: while the torque is saturated, the integrator may only unwind.
   const bool winding = std::abs(unsaturated) >= max_torque_nm_ && step * unsaturated > 0.0;
   if (!winding) lean_integral_[axis] += error * dt;
-  const double torque = pd + gains_.lean_i * lean_integral_[axis];
-  saturated = saturated || std::abs(torque) > max_torque_nm_;
-  return std::clamp(torque, -max_torque_nm_, max_torque_nm_);
+  return saturate(pd + gains_.lean_i * lean_integral_[axis], saturated);
+}
+
+double Controller::saturate(double torque_nm, bool& saturated) const {
+  saturated = saturated || std::abs(torque_nm) > max_torque_nm_;
+  return std::clamp(torque_nm, -max_torque_nm_, max_torque_nm_);
 }
 
 double Controller::lqr_torque(const AxisState& r, const AxisState& m) const {
@@ -80,10 +83,6 @@ ControlOutput Controller::update(const Measured& measured, const std::array<Axis
                                  double lean_command_limit_rad, double dt_s) {
   const AxisState* m[2] = {&measured.x, &measured.y};
   ControlOutput out;
-  auto saturate = [&](double tau) {
-    out.torque_saturated = out.torque_saturated || std::abs(tau) > max_torque_nm_;
-    return std::clamp(tau, -max_torque_nm_, max_torque_nm_);
-  };
   if (kind_ == ControllerKind::kInverseDynamics) {
     const double g = constants_.gravity_mps2;
     for (int axis = 0; axis < 2; ++axis) {
@@ -92,12 +91,13 @@ ControlOutput Controller::update(const Measured& measured, const std::array<Axis
       // nu is the commanded S'''' (phi'' = nu / g): the paper's "g S^(4)" would scale the feed-forward by g.
       double nu = want[4];
       for (int j = 0; j < 4; ++j) nu += gains_.flat[j] * (want[j] - have[j]);
-      out.torque_nm[axis] = saturate(model_torque(m[axis]->lean_rad, m[axis]->lean_rate_radps, nu / g, m[axis]->v_mps));
+      out.torque_nm[axis] =
+          saturate(model_torque(m[axis]->lean_rad, m[axis]->lean_rate_radps, nu / g, m[axis]->v_mps), out.torque_saturated);
     }
     return out;
   }
   if (kind_ == ControllerKind::kLqr) {
-    for (int axis = 0; axis < 2; ++axis) out.torque_nm[axis] = saturate(lqr_torque(reference[axis], *m[axis]));
+    for (int axis = 0; axis < 2; ++axis) out.torque_nm[axis] = saturate(lqr_torque(reference[axis], *m[axis]), out.torque_saturated);
     return out;
   }
   std::array<double, 2> lean_command{reference[0].lean_rad, reference[1].lean_rad};

@@ -109,6 +109,8 @@ class GoalDistance {
   void push(std::size_t cell, float g);
   void settle_until(std::size_t cell);
   [[nodiscard]] float heuristic_cells(int ix, int iy) const;
+  /// Whether the cost adds anything (a field, a positive margin and weight).
+  [[nodiscard]] static bool charges(const ClearanceCost& cost);
   /// 1 + the clearance cost's factor for stepping into the cell (1 without a cost), computed once.
   [[nodiscard]] float step_factor(std::size_t cell);
 
@@ -120,7 +122,7 @@ class GoalDistance {
   // Both arrays are allocated zeroed (calloc), so the pages a query never touches cost nothing.
   std::unique_ptr<float[], void (*)(void*)> distance_cells_;  // distance + 1 in cells; 0: not reached
   std::unique_ptr<std::uint8_t[], void (*)(void*)> settled_;
-  ClearanceCost cost_;
+  ClearanceCost cost_;             // field null: no cost
   float heuristic_weight_ = 1.0f;  // > 1 only with a clearance cost (weighted A*: a guide path, not a distance)
   std::unique_ptr<float[], void (*)(void*)> step_factor_;  // 0: not computed yet (only with a cost)
   std::priority_queue<Open> open_;

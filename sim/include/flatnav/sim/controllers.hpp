@@ -75,6 +75,8 @@ class Controller {
   double balancer(int axis, double lean_command, double lean_rate_command, const AxisState& m, double feedforward_nm,
                   double dt_s, bool& saturated);
   [[nodiscard]] double lqr_torque(const AxisState& reference, const AxisState& m) const;
+  /// The torque within +-max_torque_nm; sets `saturated` when it had to be cut back.
+  [[nodiscard]] double saturate(double torque_nm, bool& saturated) const;
   /// Eq. 19: the torque that gives lean acceleration phi_accel at lean phi, lean rate phi_rate and ball
   /// speed v (the internal dynamics fix theta''), with the model's ball-body friction.
   [[nodiscard]] double model_torque(double phi, double phi_rate, double phi_accel, double v_mps) const;
