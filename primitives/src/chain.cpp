@@ -1,6 +1,7 @@
 #include "flatnav/primitives/chain.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -10,10 +11,8 @@ namespace flatnav {
 namespace {
 
 constexpr int kJet = 5;
-constexpr int kPatterns = 1 << kJet;  // which of the 5 named quantities a keyframe fixes
-constexpr double kRankThreshold = 1e-9;
-constexpr double kConsistencyTolerance = 1e-8;
 constexpr double kPivotTolerance = 1e-14;
+constexpr int kNewtonSteps = 2;
 
 using Vec5 = Eigen::Matrix<double, kJet, 1>;
 using Mat5 = Eigen::Matrix<double, kJet, kJet>;
@@ -65,26 +64,7 @@ struct SegmentBlocks {
   Mat5 a00, a01, a11;
 };
 
-SegmentBlocks segment_blocks(double duration_over_tau) {
-  const Mat10& g = hermite().cost;
-  double power[kJet];
-  power[0] = 1.0;
-  for (int i = 1; i < kJet; ++i) power[i] = power[i - 1] * duration_over_tau;
-  const double r4 = power[4];
-  const double overall = 1.0 / (r4 * r4 * duration_over_tau);  // ratio^-9
-  SegmentBlocks b;
-  for (int i = 0; i < kJet; ++i) {
-    for (int j = 0; j < kJet; ++j) {
-      const double scale = overall * power[i] * power[j];
-      b.a00(i, j) = scale * g(i, j);
-      b.a01(i, j) = scale * g(i, kJet + j);
-      b.a11(i, j) = scale * g(kJet + i, kJet + j);
-    }
-  }
-  return b;
-}
-
-/// d/d(ratio) of segment_blocks(ratio): each entry carries ratio^(i + j - 9).
+/// d/d(ratio) of the jets' cost blocks, whose entries carry ratio^(i + j - 9) G(i, j).
 SegmentBlocks segment_blocks_derivative(double duration_over_tau) {
   const Mat10& g = hermite().cost;
   double power[2 * kJet - 1];  // ratio^(p - 10) for p = i + j = 0..8
@@ -103,207 +83,242 @@ SegmentBlocks segment_blocks_derivative(double duration_over_tau) {
   return b;
 }
 
-/// Solves L x = b in place for lower-triangular L (fixed 5 x 5, unrolled by the compiler).
-template <typename Rhs>
-void lower_solve(const Mat5& l, Rhs& b) {
-  for (int c = 0; c < b.cols(); ++c) {
-    for (int i = 0; i < kJet; ++i) {
-      double sum = b(i, c);
-      for (int j = 0; j < i; ++j) sum -= l(i, j) * b(j, c);
-      b(i, c) = sum / l(i, i);
-    }
-  }
-}
-
-/// Solves L' x = b in place.
-void upper_solve(const Mat5& l, Vec5& b) {
-  for (int i = kJet - 1; i >= 0; --i) {
-    double sum = b(i);
-    for (int j = i + 1; j < kJet; ++j) sum -= l(j, i) * b(j);
-    b(i) = sum / l(i, i);
-  }
-}
-
-/// How one condition pattern constrains a scaled jet: u = particular + basis z,
-/// the basis padded with zero columns to 5 (the padded z entries are dummies).
-struct Pattern {
-  bool built = false;
-  int rank = 0;
-  int fixed = 0;                              // number of conditions
-  std::array<int, kJet> quantity{};           // quantity index of each condition
-  std::array<double, kJet> row_scale{};
-  Eigen::Matrix<double, kJet, kJet> packed;   // R of the QR of the condition rows' transpose
-  Eigen::Matrix<int, kJet, 1> permutation;
-  Mat5 q;                                     // Q of that QR
-  Mat5 basis;                                 // null space, zero-padded
+/// Cholesky factor of a symmetric positive-definite 5 x 5 (its lower triangle is read): the lower
+/// triangle of `l` and the reciprocals of its diagonal, so that the solves multiply instead of divide.
+/// Written out: Eigen's LLT loops over dynamic blocks, which costs more than the arithmetic at this size.
+struct Cholesky5 {
+  Mat5 l;
+  Vec5 inverse_diagonal;
 };
 
-Pattern build_pattern(const FlatConstants& k, int mask, double tau) {
-  Pattern p;
-  p.built = true;
-  Eigen::Matrix<double, kJet, Eigen::Dynamic, Eigen::ColMajor, kJet, kJet> rows_t(kJet, 0);
-  for (int qi = 0; qi < kJet; ++qi) {
-    if (!(mask & (1 << qi))) continue;
-    const FlatJet w = jet_weights(k, kKeyframeQuantities[qi]);
-    Vec5 row;
-    double power = 1.0;
-    for (int j = 0; j < kJet; ++j, power /= tau) row(j) = w[j] * power;
-    const double scale = row.cwiseAbs().maxCoeff();
-    rows_t.conservativeResize(Eigen::NoChange, p.fixed + 1);
-    rows_t.col(p.fixed) = row / scale;
-    p.quantity[p.fixed] = qi;
-    p.row_scale[p.fixed] = scale;
-    ++p.fixed;
-  }
-  p.basis.setZero();
-  if (p.fixed == 0) {
-    p.q.setIdentity();
-    p.basis.setIdentity();
-    return p;
-  }
-  Eigen::ColPivHouseholderQR<Eigen::Matrix<double, kJet, Eigen::Dynamic, Eigen::ColMajor, kJet, kJet>> qr(rows_t);
-  qr.setThreshold(kRankThreshold);
-  p.rank = static_cast<int>(qr.rank());
-  p.packed.setZero();
-  p.packed.leftCols(p.fixed) = qr.matrixQR();
-  p.permutation.setZero();
-  p.permutation.head(p.fixed) = qr.colsPermutation().indices();
-  p.q = qr.householderQ();
-  p.basis.leftCols(kJet - p.rank) = p.q.rightCols(kJet - p.rank);
-  return p;
-}
-
-/// The particular scaled jet meeting the pattern's conditions with these values; false if they contradict.
-bool particular_jet(const Pattern& p, const std::array<double, kJet>& values, Vec5& out) {
-  Vec5 y = Vec5::Zero();
-  for (int i = 0; i < p.fixed; ++i) {
-    const int row = p.permutation(i);
-    const double b = values[p.quantity[row]] / p.row_scale[row];
-    double sum = b;
-    for (int j = 0; j < std::min(i, p.rank); ++j) sum -= p.packed(j, i) * y(j);
-    if (i < p.rank) {
-      y(i) = sum / p.packed(i, i);
-    } else if (std::abs(sum) > kConsistencyTolerance * (1.0 + std::abs(b))) {
-      return false;
+bool cholesky(const Mat5& a, Cholesky5& f) {
+  for (int j = 0; j < kJet; ++j) {
+    double d = a(j, j);
+    for (int k = 0; k < j; ++k) d -= f.l(j, k) * f.l(j, k);
+    if (!(d > 0.0)) return false;
+    f.l(j, j) = std::sqrt(d);
+    f.inverse_diagonal(j) = 1.0 / f.l(j, j);
+    for (int i = j + 1; i < kJet; ++i) {
+      double sum = a(i, j);
+      for (int k = 0; k < j; ++k) sum -= f.l(i, k) * f.l(j, k);
+      f.l(i, j) = sum * f.inverse_diagonal(j);
     }
   }
-  out = p.q * y;  // y is zero beyond the rank
   return true;
 }
 
-/// One axis of the chain: per keyframe its pattern and particular scaled jet.
-struct AxisSetup {
-  std::vector<int> mask;
-  std::vector<Vec5> particular;
-};
-
-SolveStatus setup_axis(const FlatConstants& k, std::span<const Keyframe> keyframes, int axis, double tau,
-                       std::array<Pattern, kPatterns>& patterns, AxisSetup& out) {
-  out.mask.resize(keyframes.size());
-  out.particular.resize(keyframes.size());
-  for (std::size_t j = 0; j < keyframes.size(); ++j) {
-    const KeyframeAxis& a = keyframes[j].axes[axis];
-    const std::optional<double>* fields[kJet] = {&a.x_m, &a.v_mps, &a.lean_rad, &a.lean_rate_radps,
-                                                 &a.lean_accel_radps2};
-    int mask = 0;
-    std::array<double, kJet> values{};
-    for (int qi = 0; qi < kJet; ++qi) {
-      if (!fields[qi]->has_value()) continue;
-      if (!std::isfinite(**fields[qi])) return SolveStatus::kInvalidInput;
-      mask |= 1 << qi;
-      values[qi] = **fields[qi];
-    }
-    if (!patterns[mask].built) patterns[mask] = build_pattern(k, mask, tau);
-    out.mask[j] = mask;
-    if (!particular_jet(patterns[mask], values, out.particular[j])) return SolveStatus::kInconsistent;
+/// Solves L x = b in place (every column of b).
+template <typename Rhs>
+void lower_solve(const Cholesky5& f, Rhs& b) {
+  for (int i = 0; i < kJet; ++i) {
+    for (int j = 0; j < i; ++j) b.row(i) -= f.l(i, j) * b.row(j);
+    b.row(i) *= f.inverse_diagonal(i);
   }
-  return SolveStatus::kOk;
 }
 
-/// Block-tridiagonal Cholesky of the reduced cost K (blocks N_j' A N_k): K = L L'
-/// with diagonal blocks l_[j] and sub-diagonal blocks w_[j]' (W_j = L_{j-1}^-1 K_{j-1,j}).
+/// Solves L' x = b in place (every column of b).
+template <typename Rhs>
+void upper_solve(const Cholesky5& f, Rhs& b) {
+  for (int i = kJet - 1; i >= 0; --i) {
+    for (int j = i + 1; j < kJet; ++j) b.row(i) -= f.l(j, i) * b.row(j);
+    b.row(i) *= f.inverse_diagonal(i);
+  }
+}
+
+/// The chain's unknowns at a keyframe, per axis, are its five named quantities, each scaled (by tau to
+/// its jet order, and to weigh 1 in that jet): v_q = y_q tau^q m_q. A keyframe condition then fixes one
+/// coordinate, so a condition pattern is a mask, and the constrained problem needs no null-space basis
+/// (nor can a keyframe contradict itself). The scaled jets are u = M v (u_k = S^(k) tau^k). M is
+/// sparse (position mixes S with S'', velocity S' with S'''), so it is applied through its nonzeros.
+class QuantityMap {
+ public:
+  QuantityMap() = default;
+  explicit QuantityMap(const FlatConstants& k) : weights_(quantity_weights(k)) {
+    // Back substitution keeps the structural zeros exact; a general inverse would blur them.
+    const bool upper = weights_.isUpperTriangular(0.0);
+    const Mat5 inverse = upper ? Mat5(weights_.triangularView<Eigen::Upper>().solve(Mat5::Identity()))
+                               : Mat5(weights_.fullPivLu().inverse());
+    // Each quantity is scaled so that it enters its own jet order with weight 1: M is then the identity
+    // plus small mixing terms, and the cost keeps the balance that tau gives the jets.
+    for (int col = 0; col < kJet; ++col) {
+      own_[col] = inverse(col, col) != 0.0 ? inverse(col, col) : 1.0;
+      for (int row = 0; row < kJet; ++row) {
+        if (inverse(row, col) != 0.0) entries_[count_++] = {row, col, inverse(row, col) / own_[col], 0.0};
+      }
+    }
+    build_cost_terms();
+    set_tau(1.0);
+  }
+
+  [[nodiscard]] bool built_for(const FlatConstants& k) const { return count_ > 0 && quantity_weights(k) == weights_; }
+
+  /// M at the chain's time scale: M(row, col) = M_1(row, col) tau^(row - col).
+  void set_tau(double tau) {
+    for (int e = 0; e < count_; ++e) entries_[e].value = entries_[e].unit_value * std::pow(tau, entries_[e].row - entries_[e].col);
+    for (int q = 0; q < kJet; ++q) scale_[q] = std::pow(tau, q) * own_[q];
+  }
+
+  /// The unknown that stands for `value` of quantity q.
+  [[nodiscard]] double scaled(int q, double value) const { return value * scale_[q]; }
+
+  /// u = M v.
+  [[nodiscard]] Vec5 to_jet(const Vec5& v) const {
+    Vec5 u = Vec5::Zero();
+    for (int e = 0; e < count_; ++e) u(entries_[e].row) += entries_[e].value * v(entries_[e].col);
+    return u;
+  }
+
+  /// M' g: a gradient with respect to the jets as one with respect to the quantities.
+  [[nodiscard]] Vec5 to_quantity_gradient(const Vec5& g) const {
+    Vec5 out = Vec5::Zero();
+    for (int e = 0; e < count_; ++e) out(entries_[e].col) += entries_[e].value * g(entries_[e].row);
+    return out;
+  }
+
+  /// The cost blocks M' a M of one segment in the quantities (ratio = duration / tau). In the jets,
+  /// entry (i, j) of a block carries ratio^(i + j - 9); M's entries carry tau^(row - col). So each
+  /// entry is ratio^(i + j - 9) times a polynomial in the duration whose matrices were built once, in
+  /// long double: a few multiply-adds per entry, and no rounding of a product at run time.
+  [[nodiscard]] SegmentBlocks segment_blocks(double ratio, double duration_s) const {
+    Vec5 power;
+    power(0) = 1.0;
+    for (int i = 1; i < kJet; ++i) power(i) = power(i - 1) * ratio;
+    const double r4 = power(4);
+    const Mat5 entry_scale = (1.0 / (r4 * r4 * ratio)) * (power * power.transpose());
+    SegmentBlocks sum{Mat5::Zero(), Mat5::Zero(), Mat5::Zero()};
+    for (int t = 0; t < term_count_; ++t) {
+      const double weight = integer_power(duration_s, terms_[t].order);
+      sum.a00 += weight * terms_[t].blocks.a00;
+      sum.a01 += weight * terms_[t].blocks.a01;
+      sum.a11 += weight * terms_[t].blocks.a11;
+    }
+    return {sum.a00.cwiseProduct(entry_scale), sum.a01.cwiseProduct(entry_scale), sum.a11.cwiseProduct(entry_scale)};
+  }
+
+ private:
+  static Mat5 quantity_weights(const FlatConstants& k) {
+    Mat5 weights;  // quantity = weights * physical jet
+    for (int q = 0; q < kJet; ++q) {
+      const FlatJet w = jet_weights(k, kKeyframeQuantities[q]);
+      for (int j = 0; j < kJet; ++j) weights(q, j) = w[j];
+    }
+    return weights;
+  }
+
+  static double integer_power(double base, int exponent) {
+    double result = 1.0;
+    const double factor = exponent < 0 ? 1.0 / base : base;
+    for (int i = 0; i < std::abs(exponent); ++i) result *= factor;
+    return result;
+  }
+
+  /// H_e = sum over entry pairs whose tau offsets add to e of M_1(k, i) G(k, l) M_1(l, j), per block.
+  void build_cost_terms() {
+    using Mat5L = Eigen::Matrix<long double, kJet, kJet>;
+    constexpr int kOffsets = 4 * (kJet - 1) + 1;  // e from -2 (kJet - 1) to 2 (kJet - 1)
+    std::array<std::array<Mat5L, 3>, kOffsets> h;
+    std::array<bool, kOffsets> present{};
+    for (auto& blocks : h)
+      for (Mat5L& b : blocks) b.setZero();
+    const Mat10& g = hermite().cost;
+    for (int p = 0; p < count_; ++p) {
+      for (int q = 0; q < count_; ++q) {
+        const Entry &left = entries_[p], &right = entries_[q];  // (k, i) and (l, j)
+        const int offset = (left.row - left.col) + (right.row - right.col) + 2 * (kJet - 1);
+        const long double weight = static_cast<long double>(left.unit_value) * right.unit_value;
+        present[offset] = true;
+        h[offset][0](left.col, right.col) += weight * g(left.row, right.row);
+        h[offset][1](left.col, right.col) += weight * g(left.row, kJet + right.row);
+        h[offset][2](left.col, right.col) += weight * g(kJet + left.row, kJet + right.row);
+      }
+    }
+    for (int offset = 0; offset < kOffsets; ++offset) {
+      if (!present[offset]) continue;
+      terms_[term_count_++] = {offset - 2 * (kJet - 1),
+                               {h[offset][0].cast<double>(), h[offset][1].cast<double>(), h[offset][2].cast<double>()}};
+    }
+  }
+
+  struct Entry {
+    int row = 0, col = 0;
+    double unit_value = 0.0;  // at tau = 1
+    double value = 0.0;       // at the current tau
+  };
+  struct CostTerm {
+    int order = 0;  // the power of the duration
+    SegmentBlocks blocks;
+  };
+  Mat5 weights_ = Mat5::Zero();
+  std::array<Entry, kJet * kJet> entries_{};
+  int count_ = 0;
+  std::array<double, kJet> own_{}, scale_{};
+  std::array<CostTerm, 4 * (kJet - 1) + 1> terms_{};
+  int term_count_ = 0;
+};
+
+/// 1 where a keyframe leaves a quantity free, 0 where it fixes it.
+Vec5 free_mask(int fixed_bits) {
+  Vec5 m;
+  for (int q = 0; q < kJet; ++q) m(q) = (fixed_bits >> q) & 1 ? 0.0 : 1.0;
+  return m;
+}
+
+/// Both axes side by side: column 0 is x, column 1 is y.
+using Mat52 = Eigen::Matrix<double, kJet, 2>;
+
+/// Block-tridiagonal Cholesky of the cost restricted to the free quantities, K = L L', with diagonal
+/// blocks l_[j] and sub-diagonal blocks w_[j]' (W_j = L_{j-1}^-1 K_{j-1,j}). A fixed quantity stays in
+/// its block as a decoupled unit pivot, so every block keeps the fixed 5 x 5 size.
 class ReducedFactor {
  public:
-  SolveStatus factor(const std::array<Pattern, kPatterns>& patterns, const AxisSetup& axis,
-                     std::span<const SegmentBlocks> blocks) {
-    const std::size_t n = axis.mask.size();
+  /// `diagonal[j]` and `coupling[j]` are the cost blocks in the quantities (coupling between j and
+  /// j + 1); `free[j]` the free mask of keyframe j on this axis.
+  SolveStatus factor(std::span<const Mat5> diagonal, std::span<const Mat5> coupling, std::span<const Vec5> free) {
+    const std::size_t n = diagonal.size();
     l_.resize(n);
     w_.resize(n);
+    free_.assign(free.begin(), free.end());
     Mat5 carried = Mat5::Zero();  // W_j' W_j from the previous step
     for (std::size_t j = 0; j < n; ++j) {
-      const Pattern& pattern = patterns[axis.mask[j]];
-      Mat5 diagonal = Mat5::Zero();
-      if (j > 0) diagonal += blocks[j - 1].a11;
-      if (j + 1 < n) diagonal += blocks[j].a00;
-      Mat5 reduced = pattern.fixed == 0 ? diagonal : Mat5(pattern.basis.transpose() * diagonal * pattern.basis);
-      for (int d = kJet - pattern.rank; d < kJet; ++d) reduced(d, d) = 1.0;  // decoupled dummies
-      const Vec5 own = reduced.diagonal();  // each direction's cost before elimination
+      const Vec5& m = free[j];
+      Mat5 reduced = (m * m.transpose()).cwiseProduct(diagonal[j]);
+      reduced.diagonal() += Vec5::Ones() - m;  // decoupled unit pivots for the fixed quantities
+      const Vec5 own = reduced.diagonal();     // each direction's cost before elimination
       reduced -= carried;
-      const Eigen::LLT<Mat5> llt(reduced);
-      if (llt.info() != Eigen::Success) return SolveStatus::kUnderdetermined;
-      l_[j] = llt.matrixL();
+      if (!cholesky(reduced, l_[j])) return SolveStatus::kUnderdetermined;
       // A pivot that elimination reduced to nothing (relative to its own cost) is a free direction.
       for (int d = 0; d < kJet; ++d) {
-        if (!(l_[j](d, d) * l_[j](d, d) > kPivotTolerance * own(d))) return SolveStatus::kUnderdetermined;
+        if (!(l_[j].l(d, d) * l_[j].l(d, d) > kPivotTolerance * own(d))) return SolveStatus::kUnderdetermined;
       }
       if (j + 1 < n) {
-        const Pattern& next = patterns[axis.mask[j + 1]];
-        Mat5 coupling = blocks[j].a01;
-        if (pattern.fixed != 0) coupling = pattern.basis.transpose() * coupling;
-        if (next.fixed != 0) coupling = coupling * next.basis;
-        lower_solve(l_[j], coupling);
-        w_[j + 1] = coupling;
-        carried.noalias() = coupling.transpose() * coupling;
+        Mat5 w = (m * free[j + 1].transpose()).cwiseProduct(coupling[j]);
+        lower_solve(l_[j], w);
+        w_[j + 1] = w;
+        carried.noalias() = w.transpose() * w;
       }
     }
     return SolveStatus::kOk;
   }
 
-  /// The scaled jets u_j of the optimum.
-  void solve(const std::array<Pattern, kPatterns>& patterns, const AxisSetup& axis,
-             std::span<const SegmentBlocks> blocks, std::vector<Vec5>& jets) const {
-    const std::size_t n = axis.mask.size();
-    // The cost's gradient at u = particular, A p, per keyframe; the free part solves K z = -N' A p.
-    // `jets` holds z until the end (the workspace keeps its size between calls: no allocation).
-    std::vector<Vec5>& z = jets;
-    z.resize(n);
-    for (std::size_t j = 0; j < n; ++j) {
-      Vec5 g = Vec5::Zero();
-      if (j > 0) g += blocks[j - 1].a11 * axis.particular[j] + blocks[j - 1].a01.transpose() * axis.particular[j - 1];
-      if (j + 1 < n) g += blocks[j].a00 * axis.particular[j] + blocks[j].a01 * axis.particular[j + 1];
-      z[j] = -g;
+  /// In place: from a gradient g in the quantities per keyframe, z with K z = N' g, zero at the fixed
+  /// quantities. Both columns are solved with this axis's factor.
+  void solve(std::vector<Mat52>& z) const {
+    const std::size_t n = z.size();
+    for (std::size_t j = 0; j < n; ++j) {  // forward: L y = N' g
+      z[j] = free_[j].asDiagonal() * z[j];
+      if (j > 0) z[j].noalias() -= w_[j].transpose() * z[j - 1];
+      lower_solve(l_[j], z[j]);
     }
-    solve_reduced(patterns, axis, z);
-    for (std::size_t j = 0; j < n; ++j) jets[j] = axis.particular[j] + free_part(patterns[axis.mask[j]], z[j]);
-  }
-
-  /// In place: from a gradient g in jet space per keyframe, the reduced solution z of K z = N' g.
-  void solve_reduced(const std::array<Pattern, kPatterns>& patterns, const AxisSetup& axis, std::vector<Vec5>& z) const {
-    const std::size_t n = axis.mask.size();
-    // Forward: L y = N' g.
-    for (std::size_t j = 0; j < n; ++j) {
-      const Pattern& pattern = patterns[axis.mask[j]];
-      Vec5 rhs = pattern.fixed == 0 ? z[j] : Vec5(pattern.basis.transpose() * z[j]);
-      rhs.tail(pattern.rank).setZero();
-      if (j > 0) rhs -= w_[j].transpose() * z[j - 1];
-      lower_solve(l_[j], rhs);
-      z[j] = rhs;
-    }
-    // Backward: L' z = y.
-    for (std::size_t j = n; j-- > 0;) {
-      if (j + 1 < n) z[j] -= w_[j + 1] * z[j + 1];
+    for (std::size_t j = n; j-- > 0;) {  // backward: L' z = y
+      if (j + 1 < n) z[j].noalias() -= w_[j + 1] * z[j + 1];
       upper_solve(l_[j], z[j]);
     }
   }
 
-  /// N z: a reduced vector back in jet space.
-  static Vec5 free_part(const Pattern& pattern, const Vec5& z) {
-    return pattern.fixed == 0 ? z : Vec5(pattern.basis * z);
-  }
-
  private:
-  std::vector<Mat5> l_;
+  std::vector<Cholesky5> l_;
   std::vector<Mat5> w_;
+  std::vector<Vec5> free_;
 };
 
 Segment segment_from_jets(const Vec5& u0, const Vec5& u1, double duration_s, double ratio) {
@@ -384,15 +399,91 @@ std::vector<double> Chain::junction_times_s() const {
 
 struct ChainSolver::Workspace {
   double tau = 1.0;
+  QuantityMap map;
   std::vector<double> ratio;
-  std::vector<SegmentBlocks> blocks;
-  std::array<Pattern, kPatterns> patterns{};
-  AxisSetup axes[2];
+  std::vector<Mat5> diagonal;  // per keyframe: the cost blocks it shares with both neighbours, in quantities
+  std::vector<Mat5> coupling;  // per segment: the block between its two keyframes, in quantities
+  std::vector<int> fixed_bits[2];
+  std::vector<Vec5> free[2];
+  std::vector<Mat52> particular;  // the fixed quantities, zero elsewhere
   ReducedFactor factors[2];
   bool shared_factor = false;
-  std::vector<Vec5> jets[2];
-  std::vector<Vec5> adjoint;  // scratch of total_duration_derivative
+  std::vector<Mat52> quantities;  // the optimum's v
+  std::vector<Mat52> jets;        // the optimum's scaled jets u = M v
+  std::vector<Mat52> scratch;     // a Newton step while solving; the adjoint in total_duration_derivative
+  std::vector<Mat52> y_only;      // the y axis's own solve when the axes fix different quantities
+
+  /// Each keyframe's conditions, per axis, as a mask and the scaled values; kInvalidInput for a NaN.
+  SolveStatus set_conditions(std::span<const Keyframe> keyframes);
+  /// The cost blocks of every segment, in the quantities.
+  void set_blocks(std::span<const double> durations_s);
+  /// In place: g becomes K^-1 N' g, per axis with that axis's factor.
+  void solve_reduced(std::vector<Mat52>& g);
+  /// quantities += K^-1 N' (-A quantities).
+  void newton_step();
+  [[nodiscard]] const ReducedFactor& factor_of(int axis) const { return factors[axis == 1 && shared_factor ? 0 : axis]; }
 };
+
+SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> keyframes) {
+  const std::size_t n = keyframes.size();
+  particular.assign(n, Mat52::Zero());
+  for (int axis = 0; axis < 2; ++axis) {
+    fixed_bits[axis].resize(n);
+    free[axis].resize(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const KeyframeAxis& a = keyframes[j].axes[axis];
+      const std::optional<double>* fields[kJet] = {&a.x_m, &a.v_mps, &a.lean_rad, &a.lean_rate_radps,
+                                                   &a.lean_accel_radps2};
+      int bits = 0;
+      for (int q = 0; q < kJet; ++q) {
+        if (!fields[q]->has_value()) continue;
+        if (!std::isfinite(**fields[q])) return SolveStatus::kInvalidInput;
+        bits |= 1 << q;
+        particular[j](q, axis) = map.scaled(q, **fields[q]);
+      }
+      fixed_bits[axis][j] = bits;
+      free[axis][j] = free_mask(bits);
+    }
+  }
+  return SolveStatus::kOk;
+}
+
+void ChainSolver::Workspace::set_blocks(std::span<const double> durations_s) {
+  const std::size_t segments = durations_s.size();
+  ratio.resize(segments);
+  diagonal.assign(segments + 1, Mat5::Zero());
+  coupling.resize(segments);
+  for (std::size_t i = 0; i < segments; ++i) {
+    ratio[i] = durations_s[i] / tau;
+    const SegmentBlocks b = map.segment_blocks(ratio[i], durations_s[i]);
+    diagonal[i] += b.a00;
+    diagonal[i + 1] += b.a11;
+    coupling[i] = b.a01;
+  }
+}
+
+void ChainSolver::Workspace::solve_reduced(std::vector<Mat52>& g) {
+  if (shared_factor) {
+    factors[0].solve(g);
+    return;
+  }
+  y_only = g;
+  factors[0].solve(g);
+  factors[1].solve(y_only);
+  for (std::size_t j = 0; j < g.size(); ++j) g[j].col(1) = y_only[j].col(1);
+}
+
+void ChainSolver::Workspace::newton_step() {
+  const std::size_t n = quantities.size();
+  scratch.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    scratch[j].noalias() = -diagonal[j] * quantities[j];
+    if (j > 0) scratch[j].noalias() -= coupling[j - 1].transpose() * quantities[j - 1];
+    if (j + 1 < n) scratch[j].noalias() -= coupling[j] * quantities[j + 1];
+  }
+  solve_reduced(scratch);
+  for (std::size_t j = 0; j < n; ++j) quantities[j] += scratch[j];
+}
 
 ChainSolver::ChainSolver() : workspace_(std::make_unique<Workspace>()) {}
 ChainSolver::~ChainSolver() = default;
@@ -408,36 +499,37 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   // One time scale for the jets' derivative orders keeps the 5 x 5 blocks balanced.
   double log_sum = 0.0;
   for (double d : durations_s) log_sum += std::log(d);
-  const double tau = std::exp(log_sum / durations_s.size());
-  w.tau = tau;
-  w.ratio.resize(durations_s.size());
-  w.blocks.resize(durations_s.size());
-  for (std::size_t i = 0; i < w.ratio.size(); ++i) {
-    w.ratio[i] = durations_s[i] / tau;
-    w.blocks[i] = segment_blocks(w.ratio[i]);
-  }
-  for (Pattern& p : w.patterns) p.built = false;  // they depend on tau
-  for (int axis = 0; axis < 2; ++axis) {
-    out.status = setup_axis(k, keyframes, axis, tau, w.patterns, w.axes[axis]);
+  w.tau = std::exp(log_sum / durations_s.size());
+  if (!w.map.built_for(k)) w.map = QuantityMap(k);
+  w.map.set_tau(w.tau);
+  out.status = w.set_conditions(keyframes);
+  if (out.status != SolveStatus::kOk) return out.status;
+  w.set_blocks(durations_s);
+  const std::size_t n = keyframes.size();
+
+  // Both axes usually fix the same quantities: then one factorization serves both.
+  w.shared_factor = w.fixed_bits[1] == w.fixed_bits[0];
+  for (int axis = 0; axis < (w.shared_factor ? 1 : 2); ++axis) {
+    out.status = w.factors[axis].factor(w.diagonal, w.coupling, w.free[axis]);
     if (out.status != SolveStatus::kOk) return out.status;
   }
-  // Both axes usually fix the same quantities: then one factorization serves both.
-  for (int axis = 0; axis < 2; ++axis) {
-    const bool shared = axis == 1 && w.axes[1].mask == w.axes[0].mask;
-    if (axis == 1) w.shared_factor = shared;
-    if (!shared) {
-      out.status = w.factors[axis].factor(w.patterns, w.axes[axis], w.blocks);
-      if (out.status != SolveStatus::kOk) return out.status;
-    }
-    w.factors[shared ? 0 : axis].solve(w.patterns, w.axes[axis], w.blocks, w.jets[axis]);
+  // Newton on the quadratic from the fixed values: the free quantities move by dz with K dz = -N' A v.
+  // The first step is the solve; the second is one step of iterative refinement, which takes back what
+  // rounding left along the cost's nearly flat directions (a quartic in S has no crackle at all).
+  w.quantities = w.particular;
+  for (int step = 0; step < kNewtonSteps; ++step) w.newton_step();
+  w.jets.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    w.jets[j].col(0) = w.map.to_jet(w.quantities[j].col(0));
+    w.jets[j].col(1) = w.map.to_jet(w.quantities[j].col(1));
   }
 
   out.chain.start_time_s = keyframes.front().t_s;
   out.chain.segments.resize(durations_s.size());
   for (std::size_t i = 0; i < durations_s.size(); ++i) {
     PlanarSegment& s = out.chain.segments[i];
-    s.x = segment_from_jets(w.jets[0][i], w.jets[0][i + 1], durations_s[i], w.ratio[i]);
-    s.y = segment_from_jets(w.jets[1][i], w.jets[1][i + 1], durations_s[i], w.ratio[i]);
+    s.x = segment_from_jets(w.jets[i].col(0), w.jets[i + 1].col(0), durations_s[i], w.ratio[i]);
+    s.y = segment_from_jets(w.jets[i].col(1), w.jets[i + 1].col(1), durations_s[i], w.ratio[i]);
     out.cost += s.x.crackle_cost() + s.y.crackle_cost();
     for (double c : s.x.coefficients) {
       if (!std::isfinite(c)) return out.status = SolveStatus::kUnderdetermined;
@@ -452,10 +544,10 @@ void ChainSolver::total_duration_derivative(const ChainFunctionGradient& partial
   const std::size_t segments = w.ratio.size(), n = segments + 1;
   const Mat10& inverse = hermite().inverse;
   for (std::size_t i = 0; i < segments; ++i) out[i] = partial.d_duration_s[i];
+  // Through the coefficients c = inverse [u0 r^k; u1 r^k]: the jets' gradient, and the ratio's at fixed jets.
+  std::vector<Mat52>& gradient = w.scratch;
+  gradient.assign(n, Mat52::Zero());
   for (int axis = 0; axis < 2; ++axis) {
-    // Through the coefficients c = inverse [u0 r^k; u1 r^k]: the jets' gradient, and the ratio's at fixed jets.
-    std::vector<Vec5>& gradient = w.adjoint;
-    gradient.assign(n, Vec5::Zero());
     for (std::size_t i = 0; i < segments; ++i) {
       const Coefficients& dc = partial.d_coefficients[i][axis];
       double power[kJet];
@@ -466,23 +558,30 @@ void ChainSolver::total_duration_derivative(const ChainFunctionGradient& partial
         double dw = 0.0;
         for (int c = 0; c < kNumCoefficients; ++c) dw += dc[c] * inverse(c, j);
         const int order = j % kJet;
-        const Vec5& u = w.jets[axis][i + j / kJet];
-        gradient[i + j / kJet](order) += dw * power[order];
-        if (order > 0) d_ratio += dw * u(order) * order * power[order - 1];
+        const double u = w.jets[i + j / kJet](order, axis);
+        gradient[i + j / kJet](order, axis) += dw * power[order];
+        if (order > 0) d_ratio += dw * u * order * power[order - 1];
       }
       out[i] += d_ratio / w.tau;
     }
-    // The optimum moves with the durations: K dz/dT_i = -N' (dA/dT_i) u. One adjoint solve, K lambda = N' g,
-    // gives every duration's share as -(N lambda)' (dA/dT_i) u.
-    const ReducedFactor& factor = w.factors[axis == 1 && w.shared_factor ? 0 : axis];
-    factor.solve_reduced(w.patterns, w.axes[axis], gradient);
-    for (std::size_t j = 0; j < n; ++j) gradient[j] = ReducedFactor::free_part(w.patterns[w.axes[axis].mask[j]], gradient[j]);
-    for (std::size_t i = 0; i < segments; ++i) {
-      const SegmentBlocks d = segment_blocks_derivative(w.ratio[i]);
-      const Vec5 &u0 = w.jets[axis][i], &u1 = w.jets[axis][i + 1];
-      const double moved = gradient[i].dot(d.a00 * u0 + d.a01 * u1) + gradient[i + 1].dot(d.a01.transpose() * u0 + d.a11 * u1);
-      out[i] -= moved / w.tau;
-    }
+  }
+  // The optimum moves with the durations: K dz/dT_i = -N' (dA/dT_i) u. One adjoint solve, K lambda = N' g,
+  // gives every duration's share as -(M N lambda)' (dA/dT_i) u.
+  for (Mat52& g : gradient) {
+    g.col(0) = w.map.to_quantity_gradient(g.col(0));
+    g.col(1) = w.map.to_quantity_gradient(g.col(1));
+  }
+  w.solve_reduced(gradient);
+  for (Mat52& g : gradient) {
+    g.col(0) = w.map.to_jet(g.col(0));
+    g.col(1) = w.map.to_jet(g.col(1));
+  }
+  for (std::size_t i = 0; i < segments; ++i) {
+    const SegmentBlocks d = segment_blocks_derivative(w.ratio[i]);
+    const Mat52 &u0 = w.jets[i], &u1 = w.jets[i + 1];
+    const Mat52 at_start = d.a00 * u0 + d.a01 * u1, at_end = d.a01.transpose() * u0 + d.a11 * u1;
+    const double moved = gradient[i].cwiseProduct(at_start).sum() + gradient[i + 1].cwiseProduct(at_end).sum();
+    out[i] -= moved / w.tau;
   }
 }
 

@@ -5,11 +5,14 @@
 // keyframe are any subset of position, velocity, lean, lean rate and lean
 // acceleration per axis; absent ones are free.
 //
-// The unknowns are the jets at the keyframes: a nonic is the Hermite
-// interpolant of the jets at its two ends, so C4 holds by construction, and the
-// cost is a block-tridiagonal quadratic in the jets (5 x 5 blocks). The solve is
-// a block Cholesky in time linear in the number of segments; no matrix of the
-// whole chain is ever formed.
+// The unknowns are the keyframes' five named quantities (scaled): a nonic is the
+// Hermite interpolant of the jets at its two ends, the jets a fixed sparse map of
+// the quantities, so C4 holds by construction, a keyframe condition fixes one
+// unknown, and the cost is a block-tridiagonal quadratic (5 x 5 blocks, built
+// from matrices precomputed once). The solve is a block Cholesky, shared by both
+// axes when they fix the same quantities, with one step of iterative refinement,
+// in time linear in the number of segments; no matrix of the whole chain is ever
+// formed.
 
 #include <memory>
 #include <span>
@@ -42,7 +45,7 @@ struct ChainSolution {
 /// the first, which becomes chain.start_time_s. kInvalidInput for fewer than two
 /// keyframes, a wrong number of durations, or a non-positive or non-finite
 /// number; kUnderdetermined when the conditions leave a degree <= 4 polynomial
-/// free on an axis; kInconsistent when a keyframe contradicts itself.
+/// free on an axis. (A keyframe cannot contradict itself: its five quantities are independent.)
 [[nodiscard]] ChainSolution solve_chain(const FlatConstants& k, std::span<const Keyframe> keyframes,
                                         std::span<const double> durations_s);
 
