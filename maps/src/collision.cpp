@@ -61,43 +61,65 @@ double speed_bound_mps(const PlanarSegment& segment, const FlatConstants& k) {
   return std::hypot(bernstein_abs_bound(v.x), bernstein_abs_bound(v.y));
 }
 
+PreparedSegment prepare_segment(const PlanarSegment& segment, const FlatConstants& k) {
+  return {position_curve(segment, k), segment.duration_s(), std::max(speed_bound_mps(segment, k), 1e-9)};
+}
+
+namespace {
+
+/// Walks one prepared segment, moved by (dx, dy), whose clock starts at start_s; false at the first contact.
+bool walk_segment(const ClearanceField& field, const PreparedSegment& segment, double dx_m, double dy_m,
+                  double footprint_radius_m, double tolerance_m, double start_s, CollisionReport& report) {
+  const double search_m = footprint_radius_m + std::max(tolerance_m, field.resolution_m());
+  double t_s = 0.0;
+  while (true) {
+    const double s = t_s / segment.duration_s;
+    const double x = horner(segment.position.x, s) + dx_m, y = horner(segment.position.y, s) + dy_m;
+    // The cheap lower bound while it proves the footprint clear; the exact clearance where it cannot
+    // (and when the upper bound already shows contact, that is the answer too).
+    const double bound = field.clearance_lower_bound_m(x, y) - footprint_radius_m;
+    double clearance = bound;
+    if (bound <= tolerance_m) {
+      const double upper = field.clearance_upper_bound_m(x, y) - footprint_radius_m;
+      clearance = upper <= tolerance_m ? upper : field.clearance_m(x, y, search_m) - footprint_radius_m;
+    }
+    ++report.steps;
+    if (clearance < report.min_clearance_m) {
+      report.min_clearance_m = clearance;
+      report.min_clearance_time_s = start_s + t_s;
+    }
+    if (clearance <= tolerance_m) {
+      report.collision_free = false;
+      report.first_contact_s = start_s + t_s;
+      return false;
+    }
+    if (t_s >= segment.duration_s) return true;
+    // Within clearance / speed the footprint cannot reach anything.
+    t_s = std::min(segment.duration_s, t_s + clearance / segment.speed_bound_mps);
+  }
+}
+
+}  // namespace
+
+CollisionReport check_collision(const ClearanceField& field, const PreparedSegment& segment, double dx_m, double dy_m,
+                                double footprint_radius_m, double tolerance_m) {
+  CollisionReport report;
+  report.min_clearance_m = std::numeric_limits<double>::infinity();
+  (void)walk_segment(field, segment, dx_m, dy_m, footprint_radius_m, tolerance_m, 0.0, report);
+  return report;
+}
+
 CollisionReport check_collision(const ClearanceField& field, const Chain& chain, const FlatConstants& k,
                                 double footprint_radius_m, double tolerance_m) {
   CollisionReport report;
   report.min_clearance_m = std::numeric_limits<double>::infinity();
-  const double search_m = footprint_radius_m + std::max(tolerance_m, field.resolution_m());
   double segment_start_s = chain.start_time_s;
   for (const PlanarSegment& segment : chain.segments) {
-    const double duration_s = segment.duration_s();
-    const PlanarPolynomial position = position_curve(segment, k);
-    const double speed = std::max(speed_bound_mps(segment, k), 1e-9);
-    double t_s = 0.0;
-    while (true) {
-      const double s = t_s / duration_s;
-      // The cheap lower bound while it proves the footprint clear; the exact clearance where it cannot.
-      const double x = horner(position.x, s), y = horner(position.y, s);
-      // (and when the upper bound already shows contact, that is the answer too).
-      const double bound = field.clearance_lower_bound_m(x, y) - footprint_radius_m;
-      double clearance = bound;
-      if (bound <= tolerance_m) {
-        const double upper = field.clearance_upper_bound_m(x, y) - footprint_radius_m;
-        clearance = upper <= tolerance_m ? upper : field.clearance_m(x, y, search_m) - footprint_radius_m;
-      }
-      ++report.steps;
-      if (clearance < report.min_clearance_m) {
-        report.min_clearance_m = clearance;
-        report.min_clearance_time_s = segment_start_s + t_s;
-      }
-      if (clearance <= tolerance_m) {
-        report.collision_free = false;
-        report.first_contact_s = segment_start_s + t_s;
-        return report;
-      }
-      if (t_s >= duration_s) break;
-      // Within clearance / speed the footprint cannot reach anything.
-      t_s = std::min(duration_s, t_s + clearance / speed);
+    if (!walk_segment(field, prepare_segment(segment, k), 0.0, 0.0, footprint_radius_m, tolerance_m, segment_start_s,
+                      report)) {
+      return report;
     }
-    segment_start_s += duration_s;
+    segment_start_s += segment.duration_s();
   }
   return report;
 }

@@ -170,6 +170,7 @@ class LatticeSearch {
       // Smoothness: the time a lean-limited acceleration takes for the primitive's change of velocity.
       const double dv = std::hypot(p.end_velocity_mps[0] - p.start_velocity_mps[0], p.end_velocity_mps[1] - p.start_velocity_mps[1]);
       smoothness_s_.push_back(options.objective.smoothness_weight * dv / library.limits().accel_mps2(k.gravity_mps2));
+      prepared_.push_back(prepare_segment(p.segment, k));
       speeds_.push_back(std::max(std::hypot(p.start_velocity_mps[0], p.start_velocity_mps[1]),
                                  std::hypot(p.end_velocity_mps[0], p.end_velocity_mps[1])));
       steps_.push_back({std::lround(p.displacement_m[0] / res_), std::lround(p.displacement_m[1] / res_),
@@ -351,8 +352,7 @@ class LatticeSearch {
       const bool known = it != nodes_.end() && it->second.h >= 0.0;
       const double to_go = known ? it->second.h : straight_h(next);
       if (!std::isfinite(to_go)) continue;
-      const CollisionReport check =
-          check_collision(map_.field(), Chain{{translated(k_, p.segment, x0, y0)}, 0.0}, k_, map_.footprint_radius_m());
+      const CollisionReport check = check_collision(map_.field(), prepared_[id], x0, y0, map_.footprint_radius_m());
       if (!check.collision_free) continue;
       // Time, plus up to as much again where the clearance is below the margin (keep off walls where there is room).
       // At speed, the robot needs room to stop: the braking distance, as clearance.
@@ -428,6 +428,7 @@ class LatticeSearch {
   std::vector<NodeKey> steps_;  // per primitive: its lattice displacement and end velocity
   std::vector<double> speeds_;  // per primitive: the larger of its end speeds
   std::vector<double> smoothness_s_;  // per primitive: its smoothness cost, s
+  std::vector<PreparedSegment> prepared_;  // per primitive: its path, ready to be checked from any cell
   std::unordered_map<std::uint64_t, NodeInfo> nodes_;
   std::unordered_map<std::uint64_t, PlanarSegment> first_segments_;
   std::priority_queue<OpenEntry> open_;

@@ -25,6 +25,20 @@ struct CollisionReport {
 /// Bound on |p(s)| over [0, 1] of a polynomial from its Bernstein coefficients (convex hull property).
 [[nodiscard]] double bernstein_abs_bound(const std::array<double, kNumCoefficients>& monomial);
 
+/// A segment's ball path prepared once for many checks at different offsets (a lattice primitive tried
+/// from every cell): its position polynomials on unit time and its speed bound.
+struct PreparedSegment {
+  PlanarPolynomial position;
+  double duration_s = 0.0;
+  double speed_bound_mps = 0.0;
+};
+
+[[nodiscard]] PreparedSegment prepare_segment(const PlanarSegment& segment, const FlatConstants& k);
+
+/// The same check as for a chain, of one prepared segment moved by (dx_m, dy_m), on its own clock.
+[[nodiscard]] CollisionReport check_collision(const ClearanceField& field, const PreparedSegment& segment, double dx_m,
+                                              double dy_m, double footprint_radius_m, double tolerance_m = 1e-3);
+
 /// Checks the round footprint along the whole chain. A point counts as contact
 /// when its exact clearance is within `tolerance_m` of the radius.
 [[nodiscard]] CollisionReport check_collision(const ClearanceField& field, const Chain& chain, const FlatConstants& k,
