@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace flatnav {
@@ -67,6 +68,25 @@ ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstac
       max_clearance_m_ = std::max(max_clearance_m_, metres);
     }
   }
+  index_row_neighbours();
+}
+
+void ClearanceField::index_row_neighbours() {
+  blocked_left_.resize(distance_m_.size());
+  blocked_right_.resize(distance_m_.size());
+  for (int iy = 0; iy < height_; ++iy) {
+    const std::size_t row = std::size_t(iy) * width_;
+    std::uint16_t run = kNoBlockedCell;
+    for (int ix = 0; ix < width_; ++ix) {
+      run = distance_m_[row + ix] == 0.0f ? 0 : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
+      blocked_left_[row + ix] = run;
+    }
+    run = kNoBlockedCell;
+    for (int ix = width_ - 1; ix >= 0; --ix) {
+      run = distance_m_[row + ix] == 0.0f ? 0 : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
+      blocked_right_[row + ix] = run;
+    }
+  }
 }
 
 double ClearanceField::clearance_lower_bound_m(double x_m, double y_m) const {
@@ -95,20 +115,24 @@ double ClearanceField::clearance_m(double x_m, double y_m, double search_m) cons
   if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
   // The outside of the map blocks: the distance to the map's boundary.
   double best = std::min({fx, width_ - fx, fy, height_ - fy}) * resolution_m_;
-  // Every blocking square within search_m of the point lies in this box of cells.
+  // Every blocking square within search_m of the point lies in these rows.
   const double reach = search_m / resolution_m_;
-  const int x0 = std::max(0, static_cast<int>(std::floor(fx - reach))), x1 = std::min(width_ - 1, static_cast<int>(fx + reach));
   const int y0 = std::max(0, static_cast<int>(std::floor(fy - reach))), y1 = std::min(height_ - 1, static_cast<int>(fy + reach));
   double best_squared = best * best / (resolution_m_ * resolution_m_);  // in cells^2
+  // In one row the nearest blocking square is the nearest blocking cell on either side of the point's
+  // column (or the point's own cell): two candidates a row, not a scan of the row.
+  const int column = std::min(width_ - 1, static_cast<int>(fx));
+  auto consider = [&](int ix, double dy) {
+    const double dx = std::max({ix - fx, 0.0, fx - (ix + 1)});
+    best_squared = std::min(best_squared, dx * dx + dy * dy);
+  };
   for (int iy = y0; iy <= y1; ++iy) {
     const double dy = std::max({iy - fy, 0.0, fy - (iy + 1)});
     if (dy * dy >= best_squared) continue;
-    const float* row = &distance_m_[std::size_t(iy) * width_];
-    for (int ix = x0; ix <= x1; ++ix) {
-      if (row[ix] != 0.0f) continue;  // only blocking cells are at distance 0
-      const double dx = std::max({ix - fx, 0.0, fx - (ix + 1)});
-      best_squared = std::min(best_squared, dx * dx + dy * dy);
-    }
+    const std::size_t at = std::size_t(iy) * width_ + column;
+    // Candidates beyond the box are farther than search_m: they change nothing below.
+    if (blocked_left_[at] != kNoBlockedCell) consider(column - blocked_left_[at], dy);
+    if (blocked_right_[at] != kNoBlockedCell) consider(column + blocked_right_[at], dy);
   }
   // Nothing found within search_m says only that the truth is at least search_m.
   return std::max(bound, std::min(std::sqrt(best_squared) * resolution_m_, search_m));

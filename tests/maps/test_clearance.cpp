@@ -81,8 +81,8 @@ TEST(Clearance, LowerBoundNeverExceedsTheTrueDistanceAndIsTight) {
   }
 }
 
-TEST(Clearance, ExactClearanceEqualsBruteForceWithinTheSearchDistance) {
-  const OccupancyGrid g = random_grid(30, 30, 0.04, 5);
+void expect_exact_clearance_equals_brute_force(double density, int min_exact_cases) {
+  const OccupancyGrid g = random_grid(30, 30, density, 5);
   const ClearanceField field(g);
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> ux(g.origin_x_m, g.origin_x_m + 3.0), uy(g.origin_y_m, g.origin_y_m + 3.0);
@@ -99,7 +99,13 @@ TEST(Clearance, ExactClearanceEqualsBruteForceWithinTheSearchDistance) {
       ASSERT_GE(exact, field.clearance_lower_bound_m(x, y));
     }
   }
-  EXPECT_GT(exact_cases, 500);  // the comparison covered the near-contact band, not just open space
+  EXPECT_GT(exact_cases, min_exact_cases);  // the comparison covered the near-contact band, not just open space
+}
+
+TEST(Clearance, ExactClearanceEqualsBruteForceWithinTheSearchDistance) {
+  expect_exact_clearance_equals_brute_force(0.04, 500);
+  // Sparse: most rows hold no blocking cell near the point, some none at all.
+  expect_exact_clearance_equals_brute_force(0.003, 20);
 }
 
 TEST(Clearance, FootprintCheckIsExactAtTheRadius) {

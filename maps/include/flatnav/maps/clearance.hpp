@@ -5,6 +5,7 @@
 // stay on its map.
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "flatnav/maps/occupancy_grid.hpp"
@@ -54,6 +55,11 @@ class ClearanceField {
   double resolution_m_ = 0.0, origin_x_m_ = 0.0, origin_y_m_ = 0.0;
   double max_clearance_m_ = 0.0;
   std::vector<float> distance_m_;
+  // Per cell, how many cells away the nearest blocking cell of its row is, leftwards and rightwards
+  // (0 on a blocking cell; kNoBlockedCell when none is within reach): the exact clearance's index.
+  static constexpr std::uint16_t kNoBlockedCell = 0xFFFF;
+  std::vector<std::uint16_t> blocked_left_, blocked_right_;
+  void index_row_neighbours();
 };
 
 /// True when every point of the straight line from a to b (sampled at half a cell) has at least
