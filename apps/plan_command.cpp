@@ -98,14 +98,14 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     planner.anytime = options.anytime;
     planner.keyframe_spacing_m = options.keyframe_spacing_m;
     planner.record_reach = !options.svg_path.empty();
-    plan = plan_on_lattice(k, map, library, start_x, start_y, goal, planner);
+    plan = plan_on_lattice(k, map, library, PlanarState{start_x, start_y}, goal, planner);
   } else {
     OmplPlanOptions ompl;
     ompl.source = *parse_ompl_source(options.planner.substr(5));
     ompl.time_budget_ms = options.time_budget_ms;
     ompl.record_reach = !options.svg_path.empty();
     ompl.keyframe_spacing_m = options.keyframe_spacing_m;
-    plan = plan_with_ompl(k, map, limits_of(robot).normal, start_x, start_y, goal, ompl);
+    plan = plan_with_ompl(k, map, limits_of(robot).normal, PlanarState{start_x, start_y}, goal, ompl);
   }
   JsonLine json;
   json.add("status", std::string(plan.status == PlanStatus::kOk ? "ok" : "no_path"))

@@ -164,7 +164,7 @@ int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& 
   const AxisState x{0.0, vx, lx * kDegToRad, rx * kDegToRad, 0.0}, y{0.0, vy, ly * kDegToRad, ry * kDegToRad, 0.0};
   const auto start = std::chrono::steady_clock::now();
   const StoppingTrajectory stop =
-      stopping_trajectory(k, x, y, robot.lean_limit_rad, robot.emergency_lean_limit_rad, options.duration_s);
+      stopping_trajectory(k, PlanarState{x, y}, robot.lean_limit_rad, robot.emergency_lean_limit_rad, options.duration_s);
   const double solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   if (stop.status == SolveStatus::kLeanLimitUnreachable || (stop.status == SolveStatus::kIllConditioned && !options.duration_s)) {
     const bool leaning = std::hypot(x.lean_rad, y.lean_rad) > robot.emergency_lean_limit_rad;

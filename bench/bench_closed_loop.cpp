@@ -21,19 +21,19 @@ struct PushedStates {
   const RobotModel robot;
   NavigationWorld world;
   Chain plan;
-  std::vector<std::pair<double, Measured>> states;
+  std::vector<std::pair<double, PlanarState>> states;
 
   PushedStates()
       : world(robot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"),
               generate_library(flat_constants(robot), default_lattice(robot))) {
-    plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), {2.5, 0, 0, 0, 0}, {2, 0, 0, 0, 0},
+    plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest({2.5, 2}),
                            std::array<double, 2>{25.0, 7.3})
                .chain;
     const auto samples = sample_trajectory(world.constants(), plan, 0.002);
     for (int i = 0; i < 64; ++i) {
       const TrajectorySample& s = samples[(samples.size() - 1) * (i + 1) / 66];
       const double heading = 2.0 * M_PI * i / 64.0;
-      Measured m{s.x, s.y};
+      PlanarState m{s.x, s.y};
       m.x.v_mps += 0.3 * std::cos(heading), m.y.v_mps += 0.3 * std::sin(heading);
       m.x.x_m += 0.05 * std::cos(heading), m.y.x_m += 0.05 * std::sin(heading);
       m.x.lean_accel_radps2 = m.y.lean_accel_radps2 = 0.0;

@@ -206,8 +206,8 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       if (source == Source::kLatticeSpacing125) options.keyframe_spacing_m = 1.25;
       const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
       const PlanResult r = source == Source::kRrtConnect
-                               ? plan_with_ompl(k, map, limits_of(robot).normal, sx, sy, {b, {}})
-                               : plan_on_lattice(k, map, library, sx, sy, b, options);
+                               ? plan_with_ompl(k, map, limits_of(robot).normal, PlanarState{sx, sy}, {b, {}})
+                               : plan_on_lattice(k, map, library, PlanarState{sx, sy}, b, options);
       times.push_back(r.planning_time_ms);
       if (r.status != PlanStatus::kOk) {
         std::fprintf(stderr, "FAIL %s %.2f,%.2f -> %.2f,%.2f: %s, %ld expansions, %.0f ms\n", map_name.c_str(), a[0], a[1],
@@ -277,14 +277,14 @@ void BM_BudgetKept(benchmark::State& state) {
       for (double budget : {100.0, 500.0}) {
         PlannerOptions lattice;
         lattice.termination.time_budget_ms = budget;
-        const double lattice_ratio = plan_on_lattice(k, map, library, sx, sy, b, lattice).planning_time_ms / budget;
+        const double lattice_ratio = plan_on_lattice(k, map, library, PlanarState{sx, sy}, b, lattice).planning_time_ms / budget;
         if (lattice_ratio > 1.1) std::fprintf(stderr, "over budget: lattice, %.0f ms budget, %.2f of it\n", budget, lattice_ratio);
         worst = std::max(worst, lattice_ratio);
         for (OmplKeyframeSource source : {OmplKeyframeSource::kRrtConnect, OmplKeyframeSource::kBitStar}) {
           OmplPlanOptions ompl;
           ompl.source = source;
           ompl.time_budget_ms = budget;
-          const PlanResult r = plan_with_ompl(k, map, limits_of(robot).normal, sx, sy, {b, {}}, ompl);
+          const PlanResult r = plan_with_ompl(k, map, limits_of(robot).normal, PlanarState{sx, sy}, {b, {}}, ompl);
           if (r.planning_time_ms > 1.1 * budget) {
             std::fprintf(stderr, "over budget: %s, %.0f ms budget, %.2f of it\n",
                          source == OmplKeyframeSource::kRrtConnect ? "RRT-Connect" : "BIT*", budget, r.planning_time_ms / budget);

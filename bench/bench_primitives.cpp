@@ -139,7 +139,7 @@ void BM_RegeneratePrimitive(benchmark::State& state) {
   const FlatConstants k = flat_constants(RobotModel{});
   const AxisState x{0.03, 0.55, 0.02, 0.05, 0.1}, y{-0.02, 0.1, -0.01, 0.0, 0.0};
   for (auto _ : state) {
-    benchmark::DoNotOptimize(regenerate_primitive(k, x, y, {1.2, 0.3}, {0.6, 0.0}, 0.0873, 1.0, 2.0));
+    benchmark::DoNotOptimize(regenerate_primitive(k, PlanarState{x, y}, {1.2, 0.3}, {0.6, 0.0}, 0.0873, 1.0, 2.0));
   }
 }
 BENCHMARK(BM_RegeneratePrimitive);

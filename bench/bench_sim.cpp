@@ -28,7 +28,7 @@ BENCHMARK(BM_Cascaded10sPlan)->Unit(benchmark::kMillisecond);
 void BM_StoppingTrajectoryAfterPush(benchmark::State& state) {
   const FlatConstants k = flat_constants(RobotModel{});
   const AxisState x{0.4, 1.2, 0.03, 0.05, 0.0}, y{0.1, 0.4, -0.01, 0.0, 0.0};
-  for (auto _ : state) benchmark::DoNotOptimize(stopping_trajectory(k, x, y, 0.0873, 0.1745));
+  for (auto _ : state) benchmark::DoNotOptimize(stopping_trajectory(k, PlanarState{x, y}, 0.0873, 0.1745));
 }
 BENCHMARK(BM_StoppingTrajectoryAfterPush)->Unit(benchmark::kMicrosecond);
 

@@ -26,7 +26,7 @@ double ms_since(Clock::time_point begin) {
 /// where the lattice cannot thread a passage in time.
 PlanResult plan_from(const NavigationWorld& w, const AxisState& x, const AxisState& y, const std::array<double, 2>& goal,
                      const PlannerOptions& options) {
-  return plan_on_lattice(w.constants(), w.planning_map(), w.library(), x, y, goal, options);
+  return plan_on_lattice(w.constants(), w.planning_map(), w.library(), PlanarState{x, y}, goal, options);
 }
 
 }  // namespace
@@ -48,7 +48,7 @@ double min_footprint_clearance_m(const ClearanceField& field, const std::vector<
   return least - footprint_radius_m;
 }
 
-Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_s, const Measured& m) {
+Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_s, const PlanarState& m) {
   const auto begin = Clock::now();
   Response out;
   out.replan = {t_s, {m.x.x_m, m.y.x_m}};
@@ -94,7 +94,7 @@ PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_s
   return result;
 }
 
-NavigatorStep Navigator::respond(double t_s, const Measured& m) {
+NavigatorStep Navigator::respond(double t_s, const PlanarState& m) {
   NavigatorStep step;
   if (!reference_) return step;  // no plan yet: stand
   if (!stopping_ && t_s - last_replan_s_ > kMinReplanGap_s && disturbed(reference_->at(t_s), m, options_.replan)) {
@@ -134,10 +134,10 @@ NavigatorStep Navigator::respond(double t_s, const Measured& m) {
   return step;
 }
 
-bool Navigator::arrived(double t_s, const std::array<AxisState, 2>& state) const {
+bool Navigator::arrived(double t_s, const PlanarState& state) const {
   return reference_ && !stopping_ && t_s > plan_.start_time_s + plan_.duration_s() &&
-         std::hypot(state[0].x_m - goal_m_[0], state[1].x_m - goal_m_[1]) < options_.goal_tolerance_m &&
-         std::hypot(state[0].v_mps, state[1].v_mps) < kSettledSpeed_mps;
+         std::hypot(state.x.x_m - goal_m_[0], state.y.x_m - goal_m_[1]) < options_.goal_tolerance_m &&
+         std::hypot(state.x.v_mps, state.y.v_mps) < kSettledSpeed_mps;
 }
 
 double Navigator::give_up_time_s() const { return plan_.start_time_s + plan_.duration_s() + options_.overtime_s; }

@@ -101,11 +101,11 @@ PlanningMap::PlanningMap(const ClearanceField& field, double footprint_radius_m)
       coarse_(grid_.coarsened(std::max(1, static_cast<int>(std::lround(kHeuristicCell_m / field.resolution_m()))))) {}
 
 PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const ClearanceField& field,
-                           const PrimitiveLibrary& library, const AxisState& start_x, const AxisState& start_y,
+                           const PrimitiveLibrary& library, const PlanarState& start,
                            const std::array<double, 2>& goal_m, const PlannerOptions& options) {
   const auto begin = Clock::now();
   const PlanningMap map(field, robot.footprint_radius_m);
-  PlanResult result = plan_on_lattice(k, map, library, start_x, start_y, goal_m, options);
+  PlanResult result = plan_on_lattice(k, map, library, start, goal_m, options);
   result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
   return result;
 }
@@ -257,7 +257,7 @@ class LatticeSearch {
   }
 
   /// The state as a segment end: the lattice position and velocity, upright.
-  [[nodiscard]] std::array<AxisState, 2> state_of(const NodeKey& key) const {
+  [[nodiscard]] PlanarState state_of(const NodeKey& key) const {
     const std::array<double, 2>& v = velocities_[key.velocity];
     return {AxisState{key.ix * res_, v[0], 0, 0, 0}, AxisState{key.iy * res_, v[1], 0, 0, 0}};
   }
@@ -275,13 +275,13 @@ class LatticeSearch {
   /// regenerated segment; and from a moving state whose primitive would end at the goal's velocity
   /// near it, that primitive regenerated to end at the exact goal instead (no stop at a nearby cell).
   void consider_goal(const NodeKey& key, double g) {
-    const auto [sx, sy] = state_of(key);
-    const double distance = std::hypot(goal_.position_m[0] - sx.x_m, goal_.position_m[1] - sy.x_m);
+    const PlanarState from = state_of(key);
+    const double distance = std::hypot(goal_.position_m[0] - from.x.x_m, goal_.position_m[1] - from.y.x_m);
     const LatticeConfig& lattice = library_.lattice;
     if (ends_goal_[key.velocity] && distance <= tolerance_m_ + 1e-9) {
-      const double dv = std::hypot(goal_.velocity_mps[0] - sx.v_mps, goal_.velocity_mps[1] - sy.v_mps);
+      const double dv = std::hypot(goal_.velocity_mps[0] - from.x.v_mps, goal_.velocity_mps[1] - from.y.v_mps);
       if (distance < 1e-9 && dv < 1e-12) return offer_goal(key, std::nullopt, g);
-      const Regenerated last = shortest_primitive(k_, sx, sy, goal_.position_m, goal_.velocity_mps, lattice.lean_limit_rad,
+      const Regenerated last = shortest_primitive(k_, from, goal_.position_m, goal_.velocity_mps, lattice.lean_limit_rad,
                                                   lattice.speed_limit_mps, std::max(1.0, 2.0 * distance / lattice.speed_limit_mps));
       if (last.status == SolveStatus::kOk && collision_free(k_, map_, last.segment)) {
         offer_goal(key, last.segment, g + last.segment.duration_s());
@@ -294,7 +294,7 @@ class LatticeSearch {
       if (std::hypot(goal_.position_m[0] - end.ix * res_, goal_.position_m[1] - end.iy * res_) > tolerance_m_ + 1e-9) continue;
       const Primitive& p = library_.primitives[id];
       if (g + p.cost >= goal_g_) continue;
-      const Regenerated last = regenerate_primitive(k_, sx, sy, goal_.position_m, goal_.velocity_mps,
+      const Regenerated last = regenerate_primitive(k_, from, goal_.position_m, goal_.velocity_mps,
                                                     lattice.lean_limit_rad, lattice.speed_limit_mps, p.duration_s);
       if (last.status != SolveStatus::kOk || !collision_free(k_, map_, last.segment)) continue;
       offer_goal(key, last.segment, g + last.segment.duration_s());
@@ -445,18 +445,18 @@ class LatticeSearch {
 /// the exact start state (no hop to a neighbouring cell, no stop). Only when none of those is clear,
 /// the states around where its motion leads in half a second, at that velocity and at rest.
 void add_start_states(const FlatConstants& k, const PlanningMap& map, const LatticeConfig& lattice,
-                      const AxisState& sx, const AxisState& sy, LatticeSearch& search) {
+                      const PlanarState& start, LatticeSearch& search) {
   const double res = lattice.resolution_m;
-  const bool at_rest = std::hypot(sx.v_mps, sy.v_mps) < 0.05;
-  const long cx = std::lround(sx.x_m / res), cy = std::lround(sy.x_m / res);
-  const bool on_lattice = at_rest && std::hypot(sx.x_m - cx * res, sy.x_m - cy * res) < 1e-6 &&
-                          std::hypot(sx.v_mps, sy.v_mps) < 1e-9 && std::abs(sx.lean_rad) + std::abs(sy.lean_rad) < 1e-12 &&
-                          std::abs(sx.lean_rate_radps) + std::abs(sy.lean_rate_radps) < 1e-12;
+  const bool at_rest = std::hypot(start.x.v_mps, start.y.v_mps) < 0.05;
+  const long cx = std::lround(start.x.x_m / res), cy = std::lround(start.y.x_m / res);
+  const bool on_lattice = at_rest && std::hypot(start.x.x_m - cx * res, start.y.x_m - cy * res) < 1e-6 &&
+                          std::hypot(start.x.v_mps, start.y.v_mps) < 1e-9 && std::abs(start.x.lean_rad) + std::abs(start.y.lean_rad) < 1e-12 &&
+                          std::abs(start.x.lean_rate_radps) + std::abs(start.y.lean_rate_radps) < 1e-12;
   if (on_lattice) {
     search.add_start({cx, cy, 0}, std::nullopt, 0.0);
     return;
   }
-  const int velocity = at_rest ? 0 : velocity_index(search.velocities(), {sx.v_mps, sy.v_mps});
+  const int velocity = at_rest ? 0 : velocity_index(search.velocities(), {start.x.v_mps, start.y.v_mps});
   for (int id : search.primitives_from(velocity)) {
     const NodeKey key = search.step({cx, cy, velocity}, id);
     // From rest, into motion: a step to another rest state is the hop this connection avoids.
@@ -464,14 +464,14 @@ void add_start_states(const FlatConstants& k, const PlanningMap& map, const Latt
     const std::array<double, 2> p{key.ix * res, key.iy * res};
     if (!search.connected(p[0], p[1])) continue;
     const double nominal = search.primitive(id).duration_s;
-    const Regenerated first = regenerate_primitive(k, sx, sy, p, search.velocities()[key.velocity], lattice.lean_limit_rad,
+    const Regenerated first = regenerate_primitive(k, start, p, search.velocities()[key.velocity], lattice.lean_limit_rad,
                                                    lattice.speed_limit_mps, nominal);
     if (first.status != SolveStatus::kOk || !collision_free(k, map, first.segment)) continue;
     search.add_start(key, first.segment, first.segment.duration_s());
   }
   if (search.has_starts()) return;
   const double lead_s = at_rest ? 0.0 : 0.5;
-  const long lx = std::lround((sx.x_m + sx.v_mps * lead_s) / res), ly = std::lround((sy.x_m + sy.v_mps * lead_s) / res);
+  const long lx = std::lround((start.x.x_m + start.x.v_mps * lead_s) / res), ly = std::lround((start.y.x_m + start.y.v_mps * lead_s) / res);
   std::vector<int> velocity_choices{velocity};
   if (velocity != 0) velocity_choices.push_back(0);
   for (int v : velocity_choices) {
@@ -480,8 +480,8 @@ void add_start_states(const FlatConstants& k, const PlanningMap& map, const Latt
         const NodeKey key{lx + dx, ly + dy, v};
         const std::array<double, 2> p{key.ix * res, key.iy * res};
         if (!search.connected(p[0], p[1])) continue;
-        const double distance = std::hypot(p[0] - sx.x_m, p[1] - sy.x_m);
-        const Regenerated first = shortest_primitive(k, sx, sy, p, search.velocities()[v], lattice.lean_limit_rad,
+        const double distance = std::hypot(p[0] - start.x.x_m, p[1] - start.y.x_m);
+        const Regenerated first = shortest_primitive(k, start, p, search.velocities()[v], lattice.lean_limit_rad,
                                                      lattice.speed_limit_mps,
                                                      std::max(0.5, 2.0 * distance / lattice.speed_limit_mps));
         if (first.status != SolveStatus::kOk || !collision_free(k, map, first.segment)) continue;
@@ -546,7 +546,7 @@ std::vector<std::array<double, 2>> shortcut(const ClearanceField& field, double 
 
 /// Keyframes from the footprint's grid path: its turning points, joined by rest-to-rest moves as the
 /// fallback, smoothed into one chain like the lattice's. `distance` is the coarse distance to the goal.
-TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, const AxisState& sx, const AxisState& sy, const PlanGoal& goal, GoalDistance& distance,
+TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, const PlanarState& start, const PlanGoal& goal, GoalDistance& distance,
                                 const PlannerOptions& options, Clock::time_point deadline, PlanResult& result) {
   constexpr double kMaxKeyframeSpacing_m = 3.0;
   // The fine grid's path, searched from the start toward the goal with the coarse distance as guide.
@@ -554,7 +554,7 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   const PlanningObjective& objective = options.objective;
   const ClearanceCost cost{objective.grid_clearance_cost ? &map.field() : nullptr, objective.clearance_margin_m,
                            objective.clearance_weight};
-  GoalDistance from_start(map.footprint(), {sx.x_m, sy.x_m}, goal.position_m, &distance, cost);
+  GoalDistance from_start(map.footprint(), {start.x.x_m, start.y.x_m}, goal.position_m, &distance, cost);
   std::vector<std::array<double, 2>> path = from_start.path_from(goal.position_m[0], goal.position_m[1]);
   if (path.empty()) return {};
   std::reverse(path.begin(), path.end());
@@ -564,11 +564,11 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
       shortcut(map.field(), radius, path, kMaxKeyframeSpacing_m, objective.grid_clearance_cost ? objective.clearance_margin_m : 0.0);
   result.keyframes_m = vertices;
   TrajectoryBuildRequest request;
-  request.start_x = sx, request.start_y = sy;
+  request.start = start;
   request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
   request.limits = result.limits;
   request.footprint_radius_m = radius;
-  request.fallback = rest_to_rest_chain(k, request.limits, sx, sy, vertices, goal.velocity_mps, &map.field(), radius);
+  request.fallback = rest_to_rest_chain(k, request.limits, start, vertices, goal.velocity_mps, &map.field(), radius);
   request.smooth = options.smooth;
   request.deadline = deadline;
   request.braking_decel_mps2 = options.objective.braking_decel_mps2;
@@ -592,13 +592,13 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
 }  // namespace
 
 PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
-                           const AxisState& start_x, const AxisState& start_y, const std::array<double, 2>& goal_m,
+                           const PlanarState& start, const std::array<double, 2>& goal_m,
                            const PlannerOptions& options) {
-  return plan_on_lattice(k, map, library, start_x, start_y, PlanGoal{goal_m, {0.0, 0.0}}, options);
+  return plan_on_lattice(k, map, library, start, PlanGoal{goal_m, {0.0, 0.0}}, options);
 }
 
 PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
-                           const AxisState& start_x, const AxisState& start_y, const PlanGoal& goal,
+                           const PlanarState& start, const PlanGoal& goal,
                            const PlannerOptions& options) {
   const auto begin = Clock::now();
   PlanResult result;
@@ -610,12 +610,12 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     result.planning_time_ms = elapsed_ms(begin);
     return result;
   };
-  if (!field.footprint_free(start_x.x_m, start_y.x_m, radius)) return finish(PlanStatus::kStartInCollision);
+  if (!field.footprint_free(start.x.x_m, start.y.x_m, radius)) return finish(PlanStatus::kStartInCollision);
   if (!field.footprint_free(goal.position_m[0], goal.position_m[1], radius)) return finish(PlanStatus::kGoalInCollision);
-  const std::array<double, 2> start_m{start_x.x_m, start_y.x_m};
-  const bool still = std::abs(start_x.v_mps) + std::abs(start_y.v_mps) + std::abs(start_x.lean_rad) + std::abs(start_y.lean_rad) +
-                         std::abs(start_x.lean_rate_radps) + std::abs(start_y.lean_rate_radps) + std::abs(start_x.lean_accel_radps2) +
-                         std::abs(start_y.lean_accel_radps2) < 1e-12;
+  const std::array<double, 2> start_m{start.x.x_m, start.y.x_m};
+  const bool still = std::abs(start.x.v_mps) + std::abs(start.y.v_mps) + std::abs(start.x.lean_rad) + std::abs(start.y.lean_rad) +
+                         std::abs(start.x.lean_rate_radps) + std::abs(start.y.lean_rate_radps) + std::abs(start.x.lean_accel_radps2) +
+                         std::abs(start.y.lean_accel_radps2) < 1e-12;
   if (still && std::hypot(goal.position_m[0] - start_m[0], goal.position_m[1] - start_m[1]) < 1e-9 &&
       std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) < 1e-12) {
     result.chain.segments.push_back(hold(k, start_m));
@@ -628,13 +628,13 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
   const auto deadline = begin + std::chrono::microseconds(static_cast<long long>(900.0 * options.termination.time_budget_ms));
   LatticeSearch search(k, map, library, goal, start_m, options, begin);
   if (!search.connected(start_m[0], start_m[1])) return finish(PlanStatus::kGoalUnreachable);
-  add_start_states(k, map, lattice, start_x, start_y, search);
+  add_start_states(k, map, lattice, start, search);
   const std::optional<LatticePath> path = search.run(result);
   if (path) {
     const double res = lattice.resolution_m;
     for (const NodeKey& n : path->nodes) result.keyframes_m.push_back({n.ix * res, n.iy * res});
     TrajectoryBuildRequest request;
-    request.start_x = start_x, request.start_y = start_y;
+    request.start = start;
     request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
     request.limits = result.limits;
     request.footprint_radius_m = radius;
@@ -664,7 +664,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
   if (!options.grid_fallback) return finish(result.status);
   // The lattice could not thread the passage in its share of the budget: keyframes from the grid path.
   const PlanStatus lattice_status = result.status;
-  const TrajectoryBuild built = build_from_grid(k, map, start_x, start_y, goal, search.distance(), options, deadline, result);
+  const TrajectoryBuild built = build_from_grid(k, map, start, goal, search.distance(), options, deadline, result);
   if (!built.ok) return finish(lattice_status);
   result.source = KeyframeSource::kGrid;
   result.chain = built.chain;

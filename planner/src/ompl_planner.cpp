@@ -132,7 +132,7 @@ ob::SpaceInformationPtr make_plane_space(const PlanningMap& map, double margin_m
 namespace {
 
 PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const ChainLimits& limits,
-                        const AxisState& start_x, const AxisState& start_y, const PlanGoal& goal,
+                        const PlanarState& start_state, const PlanGoal& goal,
                         const OmplPlanOptions& options, double margin_m, double solve_budget_ms, Clock::time_point deadline) {
   const auto begin = Clock::now();
   PlanResult result;
@@ -147,7 +147,7 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
   const ob::SpaceInformationPtr si = make_plane_space(map, margin_m);
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   ob::ScopedState<ob::RealVectorStateSpace> start(si->getStateSpace()), target(si->getStateSpace());
-  start[0] = start_x.x_m, start[1] = start_y.x_m;
+  start[0] = start_state.x.x_m, start[1] = start_state.y.x_m;
   target[0] = goal.position_m[0], target[1] = goal.position_m[1];
   pdef->setStartAndGoalStates(start, target, 1e-6);
   pdef->setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
@@ -173,17 +173,17 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
   simplifier.shortcutPath(path);
   std::vector<std::array<double, 2>> vertices;
   for (std::size_t i = 0; i < path.getStateCount(); ++i) vertices.push_back(xy_of(si->getStateSpace(), path.getState(i)));
-  vertices.front() = {start_x.x_m, start_y.x_m};
+  vertices.front() = {start_state.x.x_m, start_state.y.x_m};
   vertices.back() = goal.position_m;
   result.keyframes_m = vertices;
   result.solutions = 1;
 
   TrajectoryBuildRequest request;
-  request.start_x = start_x, request.start_y = start_y;
+  request.start = start_state;
   request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
   request.limits = limits;
   request.footprint_radius_m = radius;
-  request.fallback = rest_to_rest_chain(k, limits, start_x, start_y, vertices, goal.velocity_mps);
+  request.fallback = rest_to_rest_chain(k, limits, start_state, vertices, goal.velocity_mps);
   request.smooth = options.smooth;
   request.keyframe_spacing_m = options.keyframe_spacing_m;
   request.deadline = deadline;
@@ -199,7 +199,7 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
 }  // namespace
 
 PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const ChainLimits& limits,
-                          const AxisState& start_x, const AxisState& start_y, const PlanGoal& goal,
+                          const PlanarState& start_state, const PlanGoal& goal,
                           const OmplPlanOptions& options) {
   PlanResult result;
   result.source = KeyframeSource::kOmpl;
@@ -207,7 +207,7 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
   const ClearanceField& field = map.field();
   const double radius = map.footprint_radius_m();
   const int component = map.component(goal.position_m[0], goal.position_m[1]);
-  if (!field.footprint_free(start_x.x_m, start_y.x_m, radius)) {
+  if (!field.footprint_free(start_state.x.x_m, start_state.y.x_m, radius)) {
     result.status = PlanStatus::kStartInCollision;
     return result;
   }
@@ -215,7 +215,7 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
     result.status = PlanStatus::kGoalInCollision;
     return result;
   }
-  if (component == 0 || map.component(start_x.x_m, start_y.x_m) != component) {
+  if (component == 0 || map.component(start_state.x.x_m, start_state.y.x_m) != component) {
     result.status = PlanStatus::kGoalUnreachable;
     return result;
   }
@@ -227,14 +227,14 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
   const double margin = options.search_margin_m;
   // No smoothing round starts after this, so that the whole call keeps its budget.
   const auto deadline = begin + std::chrono::microseconds(static_cast<long long>(900.0 * budget));
-  if (margin > 0.0 && field.footprint_free(start_x.x_m, start_y.x_m, radius + margin) &&
+  if (margin > 0.0 && field.footprint_free(start_state.x.x_m, start_state.y.x_m, radius + margin) &&
       field.footprint_free(goal.position_m[0], goal.position_m[1], radius + margin)) {
-    result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, margin, 0.5 * kSolveShare * budget, deadline);
+    result = ompl_attempt(k, map, limits, start_state, goal, options, margin, 0.5 * kSolveShare * budget, deadline);
     if (result.status == PlanStatus::kOk) return result;
   }
   const double spent_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
   if (Clock::now() <= deadline) {  // else no time is left for the attempt without the margin
-    result = ompl_attempt(k, map, limits, start_x, start_y, goal, options, 0.0, std::max(1.0, kSolveShare * budget - spent_ms),
+    result = ompl_attempt(k, map, limits, start_state, goal, options, 0.0, std::max(1.0, kSolveShare * budget - spent_ms),
                           deadline);
   }
   result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
@@ -273,7 +273,7 @@ ob::PlannerStatus LatticeOmplPlanner::solve(const ob::PlannerTerminationConditio
   }
   PlannerOptions options = options_;
   options.termination.stop_requested = [&ptc] { return ptc(); };
-  last_ = plan_on_lattice(k_, map_, library_, {start[0], 0, 0, 0, 0}, {start[1], 0, 0, 0, 0}, goal_xy, options);
+  last_ = plan_on_lattice(k_, map_, library_, at_rest(start), goal_xy, options);
   switch (last_.status) {
     case PlanStatus::kOk: break;
     case PlanStatus::kStartInCollision: return ob::PlannerStatus::INVALID_START;

@@ -19,7 +19,7 @@ Rejoin rejoin_within(const FlatConstants& k, const ClearanceField& field, double
   Rejoin best;
   const double speed_bound = std::max(limits.speed_limit_mps, std::hypot(x.v_mps, y.v_mps)) * (1.0 + 1e-3);
   const std::vector<double> times = plan.junction_times_s();
-  const Keyframe from = keyframe_at_state(0.0, x, y);
+  const Keyframe from = keyframe_at_state(0.0, PlanarState{x, y});
   double best_delay = 1e300;
   std::size_t best_junction = 0;
   PlanarSegment best_segment;
@@ -31,7 +31,7 @@ Rejoin rejoin_within(const FlatConstants& k, const ClearanceField& field, double
     // The plan's full state at the keyframe: the end of segment j - 1.
     const PlanarSegment& before = plan.segments[j - 1];
     const double end = before.duration_s();
-    const Keyframe to = keyframe_at_state(0.0, from_flat(k, before.x.jet(end)), from_flat(k, before.y.jet(end)));
+    const Keyframe to = keyframe_at_state(0.0, PlanarState{from_flat(k, before.x.jet(end)), from_flat(k, before.y.jet(end))});
     // On schedule if it can; else a little later, so a robot pushed back need not race to catch up.
     std::optional<PlanarSegment> found;
     for (double scale : {1.0, 1.4, 2.0}) {
@@ -83,12 +83,12 @@ StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& m
   auto clear = [&](const PlanarSegment& segment) {
     return check_collision(map.field(), Chain{{segment}, t_s}, k, map.footprint_radius_m()).collision_free;
   };
-  const StoppingTrajectory normal = stopping_trajectory(k, x, y, lean_limit_rad, emergency_lean_limit_rad);
+  const StoppingTrajectory normal = stopping_trajectory(k, PlanarState{x, y}, lean_limit_rad, emergency_lean_limit_rad);
   if (normal.status == SolveStatus::kOk && clear(normal.segment)) return normal;
   StoppingTrajectory straight = normal;
   if (!normal.emergency) {
     StoppingTrajectory emergency =
-        stopping_trajectory(k, x, y, emergency_lean_limit_rad, emergency_lean_limit_rad);
+        stopping_trajectory(k, PlanarState{x, y}, emergency_lean_limit_rad, emergency_lean_limit_rad);
     emergency.emergency = true;
     if (emergency.status == SolveStatus::kOk && clear(emergency.segment)) return emergency;
     if (emergency.status == SolveStatus::kOk) straight = emergency;
@@ -97,12 +97,12 @@ StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& m
   if (straight.status == SolveStatus::kOk) {
     const double end = straight.segment.duration_s();
     const AxisState ex = from_flat(k, straight.segment.x.jet(end)), ey = from_flat(k, straight.segment.y.jet(end));
-    const Keyframe from = keyframe_at_state(0.0, x, y);
+    const Keyframe from = keyframe_at_state(0.0, PlanarState{x, y});
     for (double ring_m : {0.4, 0.8}) {
       StoppingTrajectory best;
       for (int i = 0; i < 8; ++i) {
         const double a = M_PI / 4 * i;
-        const Keyframe to = keyframe_at_state(0.0, {ex.x_m + ring_m * std::cos(a), 0, 0, 0, 0}, {ey.x_m + ring_m * std::sin(a), 0, 0, 0, 0});
+        const Keyframe to = keyframe_at_state(0.0, at_rest({ex.x_m + ring_m * std::cos(a), ey.x_m + ring_m * std::sin(a)}));
         const StretchResult r = stretch_to_lean_limit(k, planar_problem(from, to), end, emergency_lean_limit_rad);
         if (r.status != SolveStatus::kOk || !clear(r.segment)) continue;
         if (best.status != SolveStatus::kOk || r.segment.duration_s() < best.segment.duration_s()) {
@@ -118,7 +118,7 @@ StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& m
   StoppingTrajectory best;
   double best_lean = 1e300;
   for (double duration_s : {1.0, 1.5, 2.0, 3.0, 4.0}) {
-    StoppingTrajectory s = stopping_trajectory(k, x, y, emergency_lean_limit_rad,
+    StoppingTrajectory s = stopping_trajectory(k, PlanarState{x, y}, emergency_lean_limit_rad,
                                                emergency_lean_limit_rad, duration_s);
     if (s.status != SolveStatus::kOk) continue;
     const double lean = max_combined_lean_rad(s.segment, k.gravity_mps2) + (clear(s.segment) ? 0.0 : 10.0);

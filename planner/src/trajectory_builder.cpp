@@ -34,7 +34,7 @@ struct Interval {
 };
 
 /// The state a keyframe is pinned to where the smooth chain touches near it.
-using Pin = std::array<AxisState, 2>;
+using Pin = PlanarState;
 
 /// Pin of a waypoint hint: its velocity, upright.
 Pin upright_pin(const std::array<double, 2>& position_m, const std::array<double, 2>& velocity_mps) {
@@ -96,7 +96,7 @@ void pin_around(SmoothingState& state, std::size_t interval) {
 
 /// The waypoints the chain starts from: none within kNearEnds_m of the ends.
 std::vector<std::size_t> kept_waypoints(const TrajectoryBuildRequest& request) {
-  const std::array<double, 2> start{request.start_x.x_m, request.start_y.x_m};
+  const std::array<double, 2> start{request.start.x.x_m, request.start.y.x_m};
   auto near = [](const std::array<double, 2>& a, const std::array<double, 2>& b) {
     return std::hypot(a[0] - b[0], a[1] - b[1]) < kNearEnds_m;
   };
@@ -142,8 +142,8 @@ void append_keyframe(const FlatConstants& k, const ClearanceField& field, const 
 
 SmoothingState initial_state(const FlatConstants& k, const ClearanceField& field, const TrajectoryBuildRequest& request) {
   SmoothingState state;
-  state.keyframes.push_back(keyframe_at_state(0.0, request.start_x, request.start_y));
-  state.pins.push_back({request.start_x, request.start_y});
+  state.keyframes.push_back(keyframe_at_state(0.0, request.start));
+  state.pins.push_back(request.start);
   state.follows_fallback = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
   const Chain* fallback = state.follows_fallback ? &*request.fallback : nullptr;
   for (std::size_t j : kept_waypoints(request)) {
@@ -235,20 +235,20 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
   return out;
 }
 
-std::optional<Chain> rest_to_rest_chain(const FlatConstants& k, const ChainLimits& limits, const AxisState& sx,
-                                        const AxisState& sy, const std::vector<std::array<double, 2>>& vertices,
+std::optional<Chain> rest_to_rest_chain(const FlatConstants& k, const ChainLimits& limits, const PlanarState& start,
+                                        const std::vector<std::array<double, 2>>& vertices,
                                         const std::array<double, 2>& goal_velocity_mps, const ClearanceField* field,
                                         double footprint_radius_m) {
   Chain chain;
-  AxisState from_x = sx, from_y = sy;
+  PlanarState from = start;
   for (std::size_t i = 1; i < vertices.size(); ++i) {
     const bool last = i + 1 == vertices.size();
     const std::array<double, 2> to_v = last ? goal_velocity_mps : std::array<double, 2>{0.0, 0.0};
-    const double distance = std::hypot(vertices[i][0] - from_x.x_m, vertices[i][1] - from_y.x_m);
+    const double distance = std::hypot(vertices[i][0] - from.x.x_m, vertices[i][1] - from.y.x_m);
     std::optional<PlanarSegment> made;
     double lean = limits.lean_limit_rad;
     for (int attempt = 0; attempt <= (field ? kGentlerLeans : 0) && !made; ++attempt, lean *= 0.5) {
-      const Regenerated r = shortest_primitive(k, from_x, from_y, vertices[i], to_v, lean, limits.speed_limit_mps,
+      const Regenerated r = shortest_primitive(k, from, vertices[i], to_v, lean, limits.speed_limit_mps,
                                                std::max(1.0, 2.0 * distance / limits.speed_limit_mps));
       if (r.status != SolveStatus::kOk) continue;
       if (field && !check_collision(*field, Chain{{r.segment}, 0.0}, k, footprint_radius_m).collision_free) continue;
@@ -256,8 +256,7 @@ std::optional<Chain> rest_to_rest_chain(const FlatConstants& k, const ChainLimit
     }
     if (!made) return std::nullopt;
     chain.segments.push_back(*made);
-    from_x = {vertices[i][0], to_v[0], 0, 0, 0};
-    from_y = {vertices[i][1], to_v[1], 0, 0, 0};
+    from = {{vertices[i][0], to_v[0], 0, 0, 0}, {vertices[i][1], to_v[1], 0, 0, 0}};
   }
   if (chain.segments.empty()) chain.segments.push_back(PlanarSegment{});
   return chain;

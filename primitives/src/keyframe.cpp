@@ -25,11 +25,11 @@ PlanarProblem planar_problem(const Keyframe& from, const Keyframe& to) {
   return problem;
 }
 
-Keyframe keyframe_at_state(double t_s, const AxisState& x, const AxisState& y) {
+Keyframe keyframe_at_state(double t_s, const PlanarState& state) {
   auto full = [](const AxisState& s) {
     return KeyframeAxis{s.x_m, s.v_mps, s.lean_rad, s.lean_rate_radps, s.lean_accel_radps2};
   };
-  return {t_s, {full(x), full(y)}};
+  return {t_s, {full(state.x), full(state.y)}};
 }
 
 }  // namespace flatnav

@@ -18,10 +18,10 @@ constexpr double kSpeedTolerance = 1e-6;  // relative: cruising exactly at a spe
 constexpr double kLongest_s = 100.0;
 constexpr double kDetourFactor = 2.5;
 
-PlanarProblem lattice_problem(const AxisState& from_x, const AxisState& from_y, const std::array<double, 2>& to_p,
+PlanarProblem lattice_problem(const PlanarState& from_state, const std::array<double, 2>& to_p,
                               const std::array<double, 2>& to_v) {
-  const Keyframe from = keyframe_at_state(0.0, from_x, from_y);
-  const Keyframe to = keyframe_at_state(1.0, {to_p[0], to_v[0], 0.0, 0.0, 0.0}, {to_p[1], to_v[1], 0.0, 0.0, 0.0});
+  const Keyframe from = keyframe_at_state(0.0, from_state);
+  const Keyframe to = keyframe_at_state(1.0, PlanarState{{to_p[0], to_v[0], 0.0, 0.0, 0.0}, {to_p[1], to_v[1], 0.0, 0.0, 0.0}});
   return planar_problem(from, to);
 }
 
@@ -75,10 +75,10 @@ std::vector<std::array<double, 2>> lattice_velocities(const LatticeConfig& confi
   return velocities;
 }
 
-Regenerated regenerate_primitive(const FlatConstants& k, const AxisState& from_x, const AxisState& from_y,
+Regenerated regenerate_primitive(const FlatConstants& k, const PlanarState& from,
                                  const std::array<double, 2>& to_position_m, const std::array<double, 2>& to_velocity_mps,
                                  double lean_limit_rad, double speed_limit_mps, double duration_s) {
-  const PlanarProblem problem = lattice_problem(from_x, from_y, to_position_m, to_velocity_mps);
+  const PlanarProblem problem = lattice_problem(from, to_position_m, to_velocity_mps);
   const Trial first = try_duration(k, problem, duration_s, lean_limit_rad, speed_limit_mps);
   if (first.status != SolveStatus::kOk || first.ratio <= 1.0) return {first.status, first.segment};
   Trial best = first;
@@ -94,10 +94,10 @@ Regenerated regenerate_primitive(const FlatConstants& k, const AxisState& from_x
   return {SolveStatus::kOk, best.segment};
 }
 
-Regenerated shortest_primitive(const FlatConstants& k, const AxisState& from_x, const AxisState& from_y,
+Regenerated shortest_primitive(const FlatConstants& k, const PlanarState& from,
                                const std::array<double, 2>& to_position_m, const std::array<double, 2>& to_velocity_mps,
                                double lean_limit_rad, double speed_limit_mps, double guess_s) {
-  const PlanarProblem problem = lattice_problem(from_x, from_y, to_position_m, to_velocity_mps);
+  const PlanarProblem problem = lattice_problem(from, to_position_m, to_velocity_mps);
   auto attempt = [&](double t) { return try_duration(k, problem, t, lean_limit_rad, speed_limit_mps); };
   // Bracket [lo infeasible, hi feasible] around the guess, then bisect geometrically to 1%.
   double lo = guess_s, hi = guess_s;
@@ -223,12 +223,12 @@ PrimitiveLibrary generate_library(const FlatConstants& k, const LatticeConfig& c
       const double mean_speed = 0.5 * (std::hypot(velocities[c.start][0], velocities[c.start][1]) +
                                        std::hypot(velocities[c.end][0], velocities[c.end][1]));
       if (mean_speed == 0.0) {  // rest to rest: the shortest duration
-        solved[i] = shortest_primitive(k, x0, y0, to, velocities[c.end], config.lean_limit_rad, config.speed_limit_mps,
+        solved[i] = shortest_primitive(k, PlanarState{x0, y0}, to, velocities[c.end], config.lean_limit_rad, config.speed_limit_mps,
                                        c.nominal_s);
       } else {
         // Moving: the kinematic duration (distance over mean speed), stretched if the limits need it. The
         // shortest one overall would speed up between lattice velocities, or turn non-monotonic.
-        solved[i] = regenerate_primitive(k, x0, y0, to, velocities[c.end], config.lean_limit_rad,
+        solved[i] = regenerate_primitive(k, PlanarState{x0, y0}, to, velocities[c.end], config.lean_limit_rad,
                                          config.speed_limit_mps, std::hypot(to[0], to[1]) / mean_speed);
       }
       if (progress && worker == 0 && i % 200 == 0 &&

@@ -79,7 +79,7 @@ double Controller::lqr_torque(const AxisState& r, const AxisState& m) const {
   return model_torque(r.lean_rad, r.lean_rate_radps, r.lean_accel_radps2, r.v_mps) - lqr_gain_.dot(error);
 }
 
-ControlOutput Controller::update(const Measured& measured, const std::array<AxisState, 2>& reference,
+ControlOutput Controller::update(const PlanarState& measured, const PlanarState& reference,
                                  double lean_command_limit_rad, double dt_s) {
   const AxisState* m[2] = {&measured.x, &measured.y};
   ControlOutput out;

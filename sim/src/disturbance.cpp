@@ -4,10 +4,10 @@
 
 namespace flatnav {
 
-bool disturbed(const std::array<AxisState, 2>& ref, const Measured& m, const DisturbanceThresholds& o) {
-  const double position = std::hypot(ref[0].x_m - m.x.x_m, ref[1].x_m - m.y.x_m);
-  const double velocity = std::hypot(ref[0].v_mps - m.x.v_mps, ref[1].v_mps - m.y.v_mps);
-  const double lean = std::hypot(ref[0].lean_rad - m.x.lean_rad, ref[1].lean_rad - m.y.lean_rad);
+bool disturbed(const PlanarState& ref, const PlanarState& m, const DisturbanceThresholds& o) {
+  const double position = std::hypot(ref.x.x_m - m.x.x_m, ref.y.x_m - m.y.x_m);
+  const double velocity = std::hypot(ref.x.v_mps - m.x.v_mps, ref.y.v_mps - m.y.v_mps);
+  const double lean = std::hypot(ref.x.lean_rad - m.x.lean_rad, ref.y.lean_rad - m.y.lean_rad);
   return position > o.position_error_m || (velocity > o.velocity_error_mps && (o.drift_m <= 0.0 || position > o.drift_m)) ||
          lean > o.lean_error_rad;
 }

@@ -37,7 +37,7 @@ double Reference::end_time_s() const {
   return analytic_ ? chain_.start_time_s + chain_.duration_s() : samples_.back().t_s;
 }
 
-std::array<AxisState, 2> Reference::at(double t_s) const {
+PlanarState Reference::at(double t_s) const {
   if (analytic_) {
     double local = t_s - chain_.start_time_s;
     if (local <= 0.0) {

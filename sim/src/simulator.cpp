@@ -17,13 +17,13 @@ struct ActiveReference {
   const Reference* plan;
   std::optional<Reference> stop;
 
-  [[nodiscard]] std::array<AxisState, 2> at(double t_s) const { return stop ? stop->at(t_s) : plan->at(t_s); }
+  [[nodiscard]] PlanarState at(double t_s) const { return stop ? stop->at(t_s) : plan->at(t_s); }
   [[nodiscard]] double end_s() const { return stop ? stop->end_time_s() : plan->end_time_s(); }
 };
 
 /// The reference's first instant with the overrides.
-std::array<AxisState, 2> initial_state(const Reference& reference, const SimulationOptions& o) {
-  std::array<AxisState, 2> start = reference.at(reference.start_time_s());
+PlanarState initial_state(const Reference& reference, const SimulationOptions& o) {
+  PlanarState start = reference.at(reference.start_time_s());
   for (int axis = 0; axis < 2; ++axis) {
     if (o.initial_lean_rad) start[axis].lean_rad = (*o.initial_lean_rad)[axis], start[axis].lean_rate_radps = 0.0;
     if (o.initial_velocity_mps) start[axis].v_mps = (*o.initial_velocity_mps)[axis];
@@ -33,7 +33,7 @@ std::array<AxisState, 2> initial_state(const Reference& reference, const Simulat
 
 }  // namespace
 
-Simulation::Simulation(const RobotModel& robot, const std::array<AxisState, 2>& initial, double t0_s,
+Simulation::Simulation(const RobotModel& robot, const PlanarState& initial, double t0_s,
                        const SimulationOptions& options)
     : robot_(robot),
       plant_(robot, options.plant),
@@ -49,7 +49,7 @@ Simulation::Simulation(const RobotModel& robot, const std::array<AxisState, 2>& 
   apply_pushes_and_measure();
 }
 
-std::array<AxisState, 2> Simulation::true_state() const {
+PlanarState Simulation::true_state() const {
   return {observed_state(plant_.constants, state_[0]), observed_state(plant_.constants, state_[1])};
 }
 
@@ -70,7 +70,7 @@ void Simulation::apply_pushes_and_measure() {
   }
 }
 
-void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_limit_rad, bool recovering) {
+void Simulation::step(const PlanarState& ref, double lean_command_limit_rad, bool recovering) {
   if (result_.fell) return;
   const ControlOutput control = controller_.update(measured_, ref, lean_command_limit_rad, control_dt_s_);
   std::array<double, 2> torque = control.torque_nm;
@@ -88,8 +88,8 @@ void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_l
     result_.fell = result_.diverged = true;
     return;
   }
-  const LogRow row{t_s_,      x,         y,          ref[0].x_m,           ref[1].x_m,           torque[0],
-                   torque[1], recovering, ref[0].lean_rad, ref[1].lean_rad, control.lean_saturated};
+  const LogRow row{t_s_,      x,         y,          ref.x.x_m,           ref.y.x_m,           torque[0],
+                   torque[1], recovering, ref.x.lean_rad, ref.y.lean_rad, control.lean_saturated};
   if (options_.record_log || result_.log.empty()) {
     result_.log.push_back(row);
   } else {
@@ -98,10 +98,10 @@ void Simulation::step(const std::array<AxisState, 2>& ref, double lean_command_l
   record_saturation(control);
   // sqrt, not hypot, in the per-step bookkeeping: the values are far from overflow.
   const double lean = std::sqrt(x.lean_rad * x.lean_rad + y.lean_rad * y.lean_rad);
-  const double planned_lean = std::sqrt(ref[0].lean_rad * ref[0].lean_rad + ref[1].lean_rad * ref[1].lean_rad);
+  const double planned_lean = std::sqrt(ref.x.lean_rad * ref.x.lean_rad + ref.y.lean_rad * ref.y.lean_rad);
   result_.max_lean_rad = std::max(result_.max_lean_rad, lean);
   result_.max_lean_over_plan_rad = std::max(result_.max_lean_over_plan_rad, lean - planned_lean);
-  const double ex = x.x_m - ref[0].x_m, ey = y.x_m - ref[1].x_m;
+  const double ex = x.x_m - ref.x.x_m, ey = y.x_m - ref.y.x_m;
   result_.max_tracking_error_m = std::max(result_.max_tracking_error_m, std::sqrt(ex * ex + ey * ey));
   result_.max_torque_nm = std::max({result_.max_torque_nm, std::abs(torque[0]), std::abs(torque[1])});
   if (lean > options_.fall_lean_rad) {
@@ -136,14 +136,14 @@ SimulationResult simulate(const RobotModel& robot, const Reference& reference, c
   for (long step = 0; !sim.fell(); ++step) {
     const double t = t0 + step * control_dt;
     if (t > std::max(reference.end_time_s(), active.end_s()) + options.settle_s + 1e-9) break;
-    const Measured& measured = sim.measured();
-    std::array<AxisState, 2> ref = active.at(t);
+    const PlanarState& measured = sim.measured();
+    PlanarState ref = active.at(t);
     if (options.recover && t - last_trigger_s > 0.2 && disturbed(ref, measured, options.recovery)) {
       // Stop from the measured state. Lean acceleration is not measured: the stop starts from zero
       // and lets the balancer absorb the rest.
       const auto begin = std::chrono::steady_clock::now();
       const StoppingTrajectory stop =
-          stopping_trajectory(k, measured.x, measured.y, limits.normal.lean_limit_rad, limits.emergency_lean_rad);
+          stopping_trajectory(k, measured, limits.normal.lean_limit_rad, limits.emergency_lean_rad);
       recovery_solve_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count());
       if (stop.status == SolveStatus::kOk) {
         active.stop = Reference::from_chain(Chain{{stop.segment}, t}, k);
@@ -158,10 +158,10 @@ SimulationResult simulate(const RobotModel& robot, const Reference& reference, c
   SimulationResult result = sim.result();
   result.recoveries = recoveries;
   result.recovery_solve_us = std::move(recovery_solve_us);
-  const std::array<AxisState, 2> goal = active.at(1e300);
+  const PlanarState goal = active.at(1e300);
   if (!result.log.empty()) {
     const LogRow& last = result.log.back();
-    result.final_error_m = std::hypot(last.x.x_m - goal[0].x_m, last.y.x_m - goal[1].x_m);
+    result.final_error_m = std::hypot(last.x.x_m - goal.x.x_m, last.y.x_m - goal.y.x_m);
   }
   return result;
 }

@@ -130,8 +130,7 @@ TEST(ClosedLoopPlans, AGridPathPlanThroughTheAislesHasASaneDuration) {
   // speed the keyframes pin), and the robot stood for the rest of the trip.
   const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/tests/data/maps/warehouse.yaml"), default_library());
   const std::array<double, 2> start{-4.0721145716075569, -21.063203354572629}, goal{-13.256367654222919, 10.169315739114055};
-  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), {start[0], 0, 0, 0, 0},
-                                          {start[1], 0, 0, 0, 0}, goal, closed_loop_planner_options(test::kRobot));
+  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest(start), goal, closed_loop_planner_options(test::kRobot));
   ASSERT_EQ(plan.status, PlanStatus::kOk);
   double longest = 0.0, length_m = 0.0;
   for (const auto& s : plan.chain.segments) longest = std::max(longest, s.duration_s());

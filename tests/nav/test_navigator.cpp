@@ -14,7 +14,7 @@ const NavigationWorld& depot() {
   return world;
 }
 
-Measured measured_at(const std::array<AxisState, 2>& state) { return {state[0], state[1]}; }
+PlanarState measured_at(const PlanarState& state) { return {state[0], state[1]}; }
 
 TEST(Navigator, OnThePlanItTracksThePlanWithinTheNormalCommandLimit) {
   Navigator navigator(depot(), {25.0, 7.3}, {});
@@ -25,8 +25,8 @@ TEST(Navigator, OnThePlanItTracksThePlanWithinTheNormalCommandLimit) {
     ASSERT_TRUE(step.tracking);
     EXPECT_FALSE(step.replan.has_value());
     EXPECT_FALSE(step.stopping);
-    EXPECT_NEAR(step.reference[0].x_m, reference.at(t)[0].x_m, 1e-12);
-    EXPECT_NEAR(step.reference[1].v_mps, reference.at(t)[1].v_mps, 1e-12);
+    EXPECT_NEAR(step.reference.x.x_m, reference.at(t).x.x_m, 1e-12);
+    EXPECT_NEAR(step.reference.y.v_mps, reference.at(t).y.v_mps, 1e-12);
     EXPECT_DOUBLE_EQ(step.lean_command_limit_rad, limits_of(test::kRobot).command_lean_rad());
   }
   EXPECT_FALSE(navigator.arrived(1.0, reference.at(1.0)));
@@ -36,17 +36,17 @@ TEST(Navigator, APushedStateGetsANewPlanThatStartsThere) {
   Navigator navigator(depot(), {25.0, 7.3}, {});
   ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
   const Reference reference = Reference::from_chain(navigator.plan(), depot().constants());
-  std::array<AxisState, 2> pushed = reference.at(3.0);
-  pushed[1].v_mps -= 0.5;  // pushed sideways
-  pushed[1].x_m -= 0.2;
+  PlanarState pushed = reference.at(3.0);
+  pushed.y.v_mps -= 0.5;  // pushed sideways
+  pushed.y.x_m -= 0.2;
   const NavigatorStep step = navigator.respond(3.0, measured_at(pushed));
   ASSERT_TRUE(step.replan.has_value());
   ASSERT_TRUE(step.replan->ok);
   EXPECT_NE(step.replan->kind, ReplanKind::kSearch);
   // The new reference starts at the measured state, not at the old plan.
-  EXPECT_NEAR(step.reference[0].x_m, pushed[0].x_m, 1e-6);
-  EXPECT_NEAR(step.reference[1].x_m, pushed[1].x_m, 1e-6);
-  EXPECT_NEAR(step.reference[1].v_mps, pushed[1].v_mps, 1e-6);
+  EXPECT_NEAR(step.reference.x.x_m, pushed.x.x_m, 1e-6);
+  EXPECT_NEAR(step.reference.y.x_m, pushed.y.x_m, 1e-6);
+  EXPECT_NEAR(step.reference.y.v_mps, pushed.y.v_mps, 1e-6);
   // A second step right after does not re-plan again (the navigator waits for the response to act).
   EXPECT_FALSE(navigator.respond(3.002, measured_at(pushed)).replan.has_value());
 }

@@ -21,8 +21,7 @@ TEST(LatticePlanner, GoesAroundAWallAndMeetsEveryCondition) {
   const OccupancyGrid grid = walled_room();
   const ClearanceField field(grid);
   const std::array<double, 2> start{2.0, 2.0}, goal{10.0, 2.0};
-  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), {start[0], 0, 0, 0, 0},
-                                          {start[1], 0, 0, 0, 0}, goal);
+  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal);
   expect_valid_plan(grid, plan, start, goal);
   double top = 0.0;
   for (const auto& s : sample_trajectory(kCmu, plan.chain, 0.05)) top = std::max(top, s.y.x_m);
@@ -34,8 +33,7 @@ TEST(LatticePlanner, PlansOnTheRealDepotMap) {
   const OccupancyGrid grid = read_map_server(depot);
   const ClearanceField field(grid);
   const std::array<double, 2> start{2.53, 2.01}, goal{25.0, 7.3};
-  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), {start[0], 0, 0, 0, 0},
-                                          {start[1], 0, 0, 0, 0}, goal);
+  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal);
   expect_valid_plan(grid, plan, start, goal);
 }
 
@@ -45,12 +43,12 @@ TEST(LatticePlanner, ReportsGoalsInObstaclesAndUnreachableGoalsQuickly) {
   for (int iy = 0; iy < grid.height; ++iy)
     for (int ix = 118; ix < 122; ++ix) grid.at(ix, iy) = Cell::kOccupied;
   const ClearanceField field(grid);
-  EXPECT_EQ(plan_on_lattice(kCmu, kRobot, field, library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {6.0, 2.0}).status,
+  EXPECT_EQ(plan_on_lattice(kCmu, kRobot, field, library(), at_rest({2, 2}), {6.0, 2.0}).status,
             PlanStatus::kGoalInCollision);
-  EXPECT_EQ(plan_on_lattice(kCmu, kRobot, field, library(), {6.0, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {2.0, 2.0}).status,
+  EXPECT_EQ(plan_on_lattice(kCmu, kRobot, field, library(), at_rest({6.0, 2}), {2.0, 2.0}).status,
             PlanStatus::kStartInCollision);
   const PlanResult sealed =
-      plan_on_lattice(kCmu, kRobot, field, library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {10.0, 2.0});
+      plan_on_lattice(kCmu, kRobot, field, library(), at_rest({2, 2}), {10.0, 2.0});
   EXPECT_EQ(sealed.status, PlanStatus::kGoalUnreachable);
   EXPECT_LT(sealed.planning_time_ms, 1000.0);
 }
@@ -62,7 +60,7 @@ TEST(LatticePlanner, ABudgetStopsTheSearch) {
   options.termination.max_expansions = 3;
   options.grid_fallback = false;
   const PlanResult r =
-      plan_on_lattice(kCmu, kRobot, field, library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {10.0, 2.0}, options);
+      plan_on_lattice(kCmu, kRobot, field, library(), at_rest({2, 2}), {10.0, 2.0}, options);
   EXPECT_EQ(r.status, PlanStatus::kBudgetExhausted);
 }
 
@@ -72,7 +70,7 @@ TEST(LatticePlanner, WhenTheLatticeRunsOutTheGridPathBuildsTheSameCheckedChain) 
   PlannerOptions options;
   options.termination.max_expansions = 3;
   const std::array<double, 2> start{2.0, 2.0}, goal{10.0, 2.0};
-  const PlanResult r = plan_on_lattice(kCmu, kRobot, field, library(), {start[0], 0, 0, 0, 0}, {start[1], 0, 0, 0, 0}, goal, options);
+  const PlanResult r = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal, options);
   EXPECT_EQ(r.source, KeyframeSource::kGrid);
   expect_valid_plan(grid, r, start, goal);
 }
@@ -81,7 +79,7 @@ TEST(LatticePlanner, AMovingStartIsConnectedByARegeneratedSegment) {
   const OccupancyGrid grid = walled_room();
   const ClearanceField field(grid);
   const AxisState sx{2.0, 0.4, 0.01, 0.0, 0.0}, sy{3.0, 0.0, 0.0, 0.0, 0.0};
-  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), sx, sy, {4.0, 6.5});
+  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), PlanarState{sx, sy}, {4.0, 6.5});
   ASSERT_EQ(plan.status, PlanStatus::kOk) << to_string(plan.status);
   const AxisState first = from_flat(kCmu, plan.chain.segments.front().x.jet(0.0));
   EXPECT_NEAR(first.v_mps, 0.4, 1e-9);
@@ -102,8 +100,7 @@ TEST(LatticePlanner, AGoalWhoseLatticeStateIsBlockedIsReachedFromANeighbour) {
   }
   ASSERT_NE(goal[0], 0.0) << "no such goal position next to the block";
   const std::array<double, 2> start{8.0, 2.0};
-  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), {start[0], 0, 0, 0, 0},
-                                          {start[1], 0, 0, 0, 0}, goal);
+  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal);
   expect_valid_plan(grid, plan, start, goal);
 }
 
@@ -118,8 +115,8 @@ TEST(LatticePlanner, AnytimeModeImprovesOrKeepsTheFirstPlan) {
   anytime.anytime = true;
   anytime.smooth = first.smooth = false;  // compare the searches' own plans
   anytime.termination.time_budget_ms = 20000;
-  const PlanResult a = plan_on_lattice(kCmu, map, library(), {start[0], 0, 0, 0, 0}, {start[1], 0, 0, 0, 0}, goal, first);
-  const PlanResult b = plan_on_lattice(kCmu, map, library(), {start[0], 0, 0, 0, 0}, {start[1], 0, 0, 0, 0}, goal, anytime);
+  const PlanResult a = plan_on_lattice(kCmu, map, library(), at_rest(start), goal, first);
+  const PlanResult b = plan_on_lattice(kCmu, map, library(), at_rest(start), goal, anytime);
   expect_valid_plan(grid, b, start, goal);
   EXPECT_GT(b.solutions, 1);
   EXPECT_LT(b.final_weight, 3.0);
@@ -134,7 +131,7 @@ TEST(LatticePlanner, AGoalWithAVelocityIsReachedMovingAndUpright) {
   const PlanGoal goal{{10.0, 2.0}, {0.0, -0.5}};
   PlannerOptions options;
   options.termination.time_budget_ms = 30000;  // not a speed test
-  const PlanResult plan = plan_on_lattice(kCmu, map, library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, goal, options);
+  const PlanResult plan = plan_on_lattice(kCmu, map, library(), at_rest({2, 2}), goal, options);
   expect_valid_plan(grid, plan, {2.0, 2.0}, goal.position_m, goal.velocity_mps);
 }
 

@@ -39,7 +39,7 @@ TEST_F(OmplPlanner, EveryKeyframeSourceGivesAValidTrajectoryAroundTheWall) {
     OmplPlanOptions options;
     options.source = *parse_ompl_source(name);
     options.time_budget_ms = 300;
-    const PlanResult plan = plan_with_ompl(kCmu, map_, kLimits, {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {{10.0, 2.0}, {}}, options);
+    const PlanResult plan = plan_with_ompl(kCmu, map_, kLimits, at_rest({2, 2}), {{10.0, 2.0}, {}}, options);
     expect_valid_plan(grid_, plan, {2.0, 2.0}, {10.0, 2.0});
     ASSERT_GE(plan.keyframes_m.size(), 3u);  // it must turn round the wall's end
   }
@@ -56,14 +56,14 @@ TEST_F(OmplPlanner, TheMotionValidatorCatchesAThinWallBetweenTwoFreeStates) {
 }
 
 TEST_F(OmplPlanner, UnreachableAndBlockedGoalsAreReported) {
-  EXPECT_EQ(plan_with_ompl(kCmu, map_, kLimits, {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {{6.0, 2.0}, {}}).status,
+  EXPECT_EQ(plan_with_ompl(kCmu, map_, kLimits, at_rest({2, 2}), {{6.0, 2.0}, {}}).status,
             PlanStatus::kGoalInCollision);
   OccupancyGrid sealed = grid_;
   for (int iy = 0; iy < sealed.height; ++iy)
     for (int ix = 118; ix < 122; ++ix) sealed.at(ix, iy) = Cell::kOccupied;
   const ClearanceField field(sealed);
   const PlanningMap map(field, kRobot.footprint_radius_m);
-  EXPECT_EQ(plan_with_ompl(kCmu, map, kLimits, {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {{10.0, 2.0}, {}}).status,
+  EXPECT_EQ(plan_with_ompl(kCmu, map, kLimits, at_rest({2, 2}), {{10.0, 2.0}, {}}).status,
             PlanStatus::kGoalUnreachable);
 }
 

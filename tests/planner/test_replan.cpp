@@ -15,7 +15,7 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
   const OccupancyGrid grid = test::walled_room();
   const ClearanceField field(grid);
   const PlanningMap map(field, kRobot.footprint_radius_m);
-  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, test::library(), {2, 0, 0, 0, 0}, {2, 0, 0, 0, 0}, {10.0, 2.0});
+  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, test::library(), at_rest({2, 2}), {10.0, 2.0});
   ASSERT_EQ(plan.status, PlanStatus::kOk);
   const ChainLimits limits{kRobot.lean_limit_rad, kRobot.speed_limit_mps};
   int rejoined = 0, tried = 0, emergencies = 0;
@@ -65,7 +65,7 @@ TEST(MapCheckedStop, MovingTowardAWallItStopsClearOfIt) {
   const ClearanceField field(grid);
   // 0.6 m/s toward the wall, 0.45 m from touching it: the stop at the normal limit runs into it.
   const AxisState x{5.9 - kRobot.footprint_radius_m - 0.45, 0.6, 0.0, 0.0, 0.0}, y{2.5, 0.0, 0.0, 0.0, 0.0};
-  const StoppingTrajectory straight = stopping_trajectory(kCmu, x, y, kRobot.lean_limit_rad, kRobot.lean_limit_rad);
+  const StoppingTrajectory straight = stopping_trajectory(kCmu, PlanarState{x, y}, kRobot.lean_limit_rad, kRobot.lean_limit_rad);
   ASSERT_EQ(straight.status, SolveStatus::kOk);
   ASSERT_FALSE(check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, kRobot.footprint_radius_m).collision_free);
   const StoppingTrajectory stop =

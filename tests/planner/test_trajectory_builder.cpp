@@ -11,8 +11,7 @@ namespace {
 TrajectoryBuildRequest request_between(const std::array<double, 2>& a, const std::vector<std::array<double, 2>>& waypoints,
                                        const std::array<double, 2>& b) {
   TrajectoryBuildRequest request;
-  request.start_x = {a[0], 0, 0, 0, 0};
-  request.start_y = {a[1], 0, 0, 0, 0};
+  request.start = {{a[0], 0, 0, 0, 0}, {a[1], 0, 0, 0, 0}};
   for (const auto& w : waypoints) request.waypoints.push_back({w, {0.0, 0.0}});
   request.goal_m = b;
   request.limits = {kRobot.lean_limit_rad, kRobot.speed_limit_mps};

@@ -128,8 +128,8 @@ TEST(Chain, WidelyDifferentDurationsStayOptimal) {
     const AxisState y = from_flat(k, sol.chain.segments[j].y.jet(0.0));
     for (double dv : {-1e-3, 0.0, 1e-3}) {
       auto pinned = keyframes;
-      pinned[j] = keyframe_at_state(keyframes[j].t_s, {x.x_m, x.v_mps + dv, x.lean_rad, x.lean_rate_radps,
-                                                       x.lean_accel_radps2}, y);
+      pinned[j] = keyframe_at_state(keyframes[j].t_s, PlanarState{{x.x_m, x.v_mps + dv, x.lean_rad, x.lean_rate_radps,
+                                                       x.lean_accel_radps2}, y});
       const ChainSolution other = solve_chain(k, pinned, durations);
       ASSERT_EQ(other.status, SolveStatus::kOk);
       EXPECT_GE(other.cost, sol.cost * (1 - 1e-9)) << "junction " << j << " dv " << dv;

@@ -112,7 +112,7 @@ TEST(Lattice, FileRoundTripIsExactAndMalformedFilesAreRejected) {
 
 TEST(Lattice, RegenerationFromAMeasuredStateMeetsTheTargetAndLimits) {
   const AxisState x{0.03, 0.55, 0.02, 0.05, 0.1}, y{-0.02, 0.1, -0.01, 0.0, 0.0};
-  const Regenerated r = regenerate_primitive(kCmu, x, y, {1.2, 0.3}, {0.6, 0.0}, kRobot.lean_limit_rad, 1.0, 1.0);
+  const Regenerated r = regenerate_primitive(kCmu, PlanarState{x, y}, {1.2, 0.3}, {0.6, 0.0}, kRobot.lean_limit_rad, 1.0, 1.0);
   ASSERT_EQ(r.status, SolveStatus::kOk);
   const AxisState x0 = from_flat(kCmu, r.segment.x.jet(0.0));
   EXPECT_NEAR(x0.lean_accel_radps2, 0.1, 1e-9);

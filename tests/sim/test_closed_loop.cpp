@@ -50,8 +50,8 @@ TEST(ClosedLoop, WithTheTorqueFeedForwardTheExecutedLeanFollowsThePlans) {
   const Reference plan = lean_limited_turn();
   double planned_lean_rad = 0.0;
   for (double t = plan.start_time_s(); t <= plan.end_time_s(); t += 0.002) {
-    const std::array<AxisState, 2> r = plan.at(t);
-    planned_lean_rad = std::max(planned_lean_rad, std::hypot(r[0].lean_rad, r[1].lean_rad));
+    const PlanarState r = plan.at(t);
+    planned_lean_rad = std::max(planned_lean_rad, std::hypot(r.x.lean_rad, r.y.lean_rad));
   }
   const SimulationResult with = simulate(kRobot, plan, {});
   EXPECT_FALSE(with.fell);
@@ -127,7 +127,7 @@ TEST(ClosedLoop, NoiseIsSeededAndDelayIsTolerated) {
 
 TEST(Recovery, StoppingTrajectoryStartsAtTheStateAndStopsWithinTheLimit) {
   const AxisState x{0.3, 0.8, 0.01, 0.02, 0.0}, y{-0.1, -0.4, 0.02, 0.0, 0.0};
-  const StoppingTrajectory stop = stopping_trajectory(kCmu, x, y, 5 * kDeg, 10 * kDeg);
+  const StoppingTrajectory stop = stopping_trajectory(kCmu, PlanarState{x, y}, 5 * kDeg, 10 * kDeg);
   ASSERT_EQ(stop.status, SolveStatus::kOk);
   EXPECT_FALSE(stop.emergency);
   const AxisState x0 = from_flat(kCmu, stop.segment.x.jet(0.0));
@@ -140,12 +140,12 @@ TEST(Recovery, StoppingTrajectoryStartsAtTheStateAndStopsWithinTheLimit) {
 
 TEST(Recovery, FallsBackToTheEmergencyLimitAndReportsTheImpossible) {
   const AxisState leaning{0.0, 0.0, 7 * kDeg, 0.0, 0.0}, still{};
-  const StoppingTrajectory emergency = stopping_trajectory(kCmu, leaning, still, 5 * kDeg, 10 * kDeg);
+  const StoppingTrajectory emergency = stopping_trajectory(kCmu, PlanarState{leaning, still}, 5 * kDeg, 10 * kDeg);
   ASSERT_EQ(emergency.status, SolveStatus::kOk);
   EXPECT_TRUE(emergency.emergency);
   EXPECT_LE(max_combined_lean_rad(emergency.segment, kCmu.gravity_mps2), 10 * kDeg * (1 + 1e-9));
   const AxisState fallen{0.0, 0.0, 12 * kDeg, 0.0, 0.0};
-  EXPECT_EQ(stopping_trajectory(kCmu, fallen, still, 5 * kDeg, 10 * kDeg).status, SolveStatus::kLeanLimitUnreachable);
+  EXPECT_EQ(stopping_trajectory(kCmu, PlanarState{fallen, still}, 5 * kDeg, 10 * kDeg).status, SolveStatus::kLeanLimitUnreachable);
 }
 
 }  // namespace
@@ -155,9 +155,9 @@ namespace flatnav {
 namespace {
 
 TEST(Disturbance, EachThresholdAloneTriggersAndAVelocityErrorNeedsDrift) {
-  const std::array<AxisState, 2> ref{AxisState{1.0, 0.5, 0.01, 0, 0}, AxisState{2.0, 0.0, 0.0, 0, 0}};
+  const PlanarState ref{AxisState{1.0, 0.5, 0.01, 0, 0}, AxisState{2.0, 0.0, 0.0, 0, 0}};
   const DisturbanceThresholds t{.position_error_m = 0.15, .velocity_error_mps = 0.4, .drift_m = 0.05, .lean_error_rad = 0.05};
-  Measured m{ref[0], ref[1]};
+  PlanarState m{ref[0], ref[1]};
   EXPECT_FALSE(disturbed(ref, m, t));
   m.y.x_m = 2.16;
   EXPECT_TRUE(disturbed(ref, m, t));

@@ -113,8 +113,8 @@ TEST(Lqr, BadWeightsAreRefused) {
 TEST(Controllers, TheLeanCommandIsCutBackToTheLimitAndSaysSo) {
   // A reference 1 m ahead at rest: the outer loop asks for far more lean than 5 degrees.
   Controller controller(ControllerKind::kCascaded, kRobot);
-  const Measured at_rest{};
-  const std::array<AxisState, 2> ahead{AxisState{1.0, 0, 0, 0, 0}, AxisState{0.0, 0, 0, 0, 0}};
+  const PlanarState at_rest{};
+  const PlanarState ahead{AxisState{1.0, 0, 0, 0, 0}, AxisState{0.0, 0, 0, 0, 0}};
   EXPECT_TRUE(controller.update(at_rest, ahead, kRobot.lean_limit_rad, 0.002).lean_saturated);
   controller.reset();
   EXPECT_FALSE(controller.update(at_rest, ahead, 1.0, 0.002).lean_saturated);  // a 57 degree limit: not reached
@@ -124,9 +124,9 @@ TEST(Controllers, TheBalancerDoesNotWindUpWhileTheTorqueIsSaturated) {
   RobotModel weak = kRobot;
   weak.max_torque_nm = 1.0;
   Controller controller(ControllerKind::kFeedforward, weak);
-  const std::array<AxisState, 2> lean_ahead{AxisState{0, 0, 0.05, 0, 0}, AxisState{0, 0, 0, 0, 0}};
-  const std::array<AxisState, 2> lean_behind{AxisState{0, 0, -0.05, 0, 0}, AxisState{0, 0, 0, 0, 0}};
-  const Measured upright{};
+  const PlanarState lean_ahead{AxisState{0, 0, 0.05, 0, 0}, AxisState{0, 0, 0, 0, 0}};
+  const PlanarState lean_behind{AxisState{0, 0, -0.05, 0, 0}, AxisState{0, 0, 0, 0, 0}};
+  const PlanarState upright{};
   ControlOutput out;
   for (int step = 0; step < 2500; ++step) out = controller.update(upright, lean_ahead, 1.0, 0.002);  // 5 s saturated
   ASSERT_TRUE(out.torque_saturated);
@@ -142,10 +142,10 @@ TEST(Controllers, TheBalancerDoesNotWindUpWhileTheTorqueIsSaturated) {
 TEST(Controllers, TorqueCommandingControllersStayWithinTheTorqueLimit) {
   RobotModel weak = kRobot;
   weak.max_torque_nm = 1.0;
-  const std::array<AxisState, 2> far{AxisState{2.0, 1.0, 0.1, 0, 0}, AxisState{0, 0, 0, 0, 0}};
+  const PlanarState far{AxisState{2.0, 1.0, 0.1, 0, 0}, AxisState{0, 0, 0, 0, 0}};
   for (ControllerKind kind : {ControllerKind::kLqr, ControllerKind::kInverseDynamics}) {
     Controller controller(kind, weak);
-    const ControlOutput out = controller.update(Measured{}, far, 1.0, 0.002);
+    const ControlOutput out = controller.update(PlanarState{}, far, 1.0, 0.002);
     EXPECT_TRUE(out.torque_saturated);
     EXPECT_LE(std::abs(out.torque_nm[0]), 1.0);
   }
@@ -174,7 +174,7 @@ TEST(Lqr, TracksARestToRestTrajectory) {
 TEST(Lqr, TracksARecoveryTrajectoryFromAMovingLeaningStart) {
   // The stop from 0.6 m/s with a 3 degree lean, tracked from that state.
   const AxisState x{0.0, 0.6, 3 * kRadPerDeg, 0.0, 0.0}, y{0.0, 0.0, 0.0, 0.0, 0.0};
-  const StoppingTrajectory stop = stopping_trajectory(kCmu, x, y, kRobot.lean_limit_rad, kRobot.emergency_lean_limit_rad);
+  const StoppingTrajectory stop = stopping_trajectory(kCmu, PlanarState{x, y}, kRobot.lean_limit_rad, kRobot.emergency_lean_limit_rad);
   ASSERT_EQ(stop.status, SolveStatus::kOk);
   const SimulationResult r = simulate(kRobot, Reference::from_chain(Chain{{stop.segment}, 0.0}, kCmu), lqr_options());
   EXPECT_FALSE(r.fell);

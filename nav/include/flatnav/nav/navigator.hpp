@@ -133,7 +133,7 @@ struct Response {
 /// The response to a disturbance at t_s, measured state m, while following `plan`; within one control
 /// step (see bench_closed_loop).
 [[nodiscard]] Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_s,
-                                              const Measured& m);
+                                              const PlanarState& m);
 
 /// The least footprint clearance over a simulation log, by the clearance field (<= 0: contact).
 [[nodiscard]] double min_footprint_clearance_m(const ClearanceField& field, const std::vector<LogRow>& log,
@@ -141,7 +141,7 @@ struct Response {
 
 /// What the navigator asks of the controller for one control step.
 struct NavigatorStep {
-  std::array<AxisState, 2> reference{};  ///< The state to track now (valid when tracking).
+  PlanarState reference{};  ///< The state to track now (valid when tracking).
   double lean_command_limit_rad = 0.0;   ///< The normal lean limit, or the emergency limit while recovering.
   bool stopping = false;                 ///< Following a stopping trajectory.
   bool tracking = false;                 ///< False: no plan to follow (none yet, or lost).
@@ -162,9 +162,9 @@ class Navigator {
   /// it when ok.
   PlanResult plan_from_rest(const std::array<double, 2>& position_m, double t_s);
   /// The answer for the control step at t_s.
-  [[nodiscard]] NavigatorStep respond(double t_s, const Measured& measured);
+  [[nodiscard]] NavigatorStep respond(double t_s, const PlanarState& measured);
   /// At the goal, slow, and past the plan's end (with the true or measured state at t_s).
-  [[nodiscard]] bool arrived(double t_s, const std::array<AxisState, 2>& state) const;
+  [[nodiscard]] bool arrived(double t_s, const PlanarState& state) const;
   /// The latest search after a stop found no plan: nowhere to go from here (the robot stands; the
   /// search is tried again every retry_search_s).
   [[nodiscard]] bool lost() const { return lost_; }

@@ -69,27 +69,24 @@ struct PlannerOptions {
   Termination termination;
 };
 
-/// Plans from (start_x, start_y) (any measured state) to the goal. The footprint is the map's, the
+/// Plans from `start` (any measured state) to the goal. The footprint is the map's, the
 /// lean and speed limits the library's lattice. A goal velocity is rounded to the nearest lattice
 /// velocity for the search; the last segment reaches the exact goal state. Keyframes come from the
 /// lattice search or, where it cannot thread a passage within its share of the budget, from the
 /// footprint's grid path (PlanResult::source); either way they become one checked chain. A start
 /// equal to a goal at rest is a plan that stays.
 [[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
-                                         const PrimitiveLibrary& library, const AxisState& start_x,
-                                         const AxisState& start_y, const PlanGoal& goal,
+                                         const PrimitiveLibrary& library, const PlanarState& start, const PlanGoal& goal,
                                          const PlannerOptions& options = {});
 
 /// The same to a goal at rest.
 [[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
-                                         const PrimitiveLibrary& library, const AxisState& start_x,
-                                         const AxisState& start_y, const std::array<double, 2>& goal_m,
+                                         const PrimitiveLibrary& library, const PlanarState& start, const std::array<double, 2>& goal_m,
                                          const PlannerOptions& options = {});
 
 /// The same, building the PlanningMap for this one query (its setup costs a pass over the map).
 [[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const ClearanceField& field,
-                                         const PrimitiveLibrary& library, const AxisState& start_x,
-                                         const AxisState& start_y, const std::array<double, 2>& goal_m,
+                                         const PrimitiveLibrary& library, const PlanarState& start, const std::array<double, 2>& goal_m,
                                          const PlannerOptions& options = {});
 
 }  // namespace flatnav

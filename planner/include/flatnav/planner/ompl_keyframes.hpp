@@ -34,7 +34,7 @@ struct OmplPlanOptions {
 /// From any measured start to a goal state on the map, with keyframes from an OMPL geometric
 /// planner. `limits` are the lean and speed limits of the trajectory.
 [[nodiscard]] PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const ChainLimits& limits,
-                                        const AxisState& start_x, const AxisState& start_y, const PlanGoal& goal,
+                                        const PlanarState& start, const PlanGoal& goal,
                                         const OmplPlanOptions& options = {});
 
 }  // namespace flatnav

@@ -27,7 +27,7 @@ struct WaypointHint {
 };
 
 struct TrajectoryBuildRequest {
-  AxisState start_x, start_y;                 ///< The measured start state; t = 0.
+  PlanarState start;                          ///< The measured start state; t = 0.
   std::vector<WaypointHint> waypoints;        ///< Interior keyframes, in order.
   std::array<double, 2> goal_m{};
   std::array<double, 2> goal_velocity_mps{};  ///< Steady (upright) at the goal; zero: at rest.
@@ -73,7 +73,7 @@ struct TrajectoryBuild {
 /// rest-to-rest move swings the ball back before it goes, by about 1 m per radian of lean, so a
 /// gentler one stays nearer its line. nullopt when a segment cannot be made (or kept clear).
 [[nodiscard]] std::optional<Chain> rest_to_rest_chain(const FlatConstants& k, const ChainLimits& limits,
-                                                      const AxisState& start_x, const AxisState& start_y,
+                                                      const PlanarState& start,
                                                       const std::vector<std::array<double, 2>>& vertices,
                                                       const std::array<double, 2>& goal_velocity_mps,
                                                       const ClearanceField* field = nullptr, double footprint_radius_m = 0.0);

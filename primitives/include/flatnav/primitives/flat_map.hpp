@@ -29,7 +29,16 @@ struct AxisState {
 struct PlanarState {
   AxisState x;
   AxisState y;
+
+  /// Axis 0 is x, axis 1 is y: for code that treats both axes alike.
+  [[nodiscard]] const AxisState& operator[](int axis) const { return axis == 0 ? x : y; }
+  [[nodiscard]] AxisState& operator[](int axis) { return axis == 0 ? x : y; }
 };
+
+/// Standing still, upright, at a position.
+[[nodiscard]] inline PlanarState at_rest(const std::array<double, 2>& position_m) {
+  return {{position_m[0], 0.0, 0.0, 0.0, 0.0}, {position_m[1], 0.0, 0.0, 0.0, 0.0}};
+}
 
 /// The quantities a condition can fix. Each is a linear function of the flat jet.
 enum class Quantity {

@@ -30,6 +30,6 @@ bool add_keyframe_conditions(const KeyframeAxis& axis, double s, AxisProblem& pr
 [[nodiscard]] PlanarProblem planar_problem(const Keyframe& from, const Keyframe& to);
 
 /// A keyframe that fixes the whole state of both axes.
-[[nodiscard]] Keyframe keyframe_at_state(double t_s, const AxisState& x, const AxisState& y);
+[[nodiscard]] Keyframe keyframe_at_state(double t_s, const PlanarState& state);
 
 }  // namespace flatnav

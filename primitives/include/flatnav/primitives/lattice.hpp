@@ -83,14 +83,13 @@ struct Regenerated {
   SolveStatus status = SolveStatus::kInvalidInput;
   PlanarSegment segment;
 };
-[[nodiscard]] Regenerated regenerate_primitive(const FlatConstants& k, const AxisState& from_x,
-                                               const AxisState& from_y, const std::array<double, 2>& to_position_m,
+[[nodiscard]] Regenerated regenerate_primitive(const FlatConstants& k, const PlanarState& from, const std::array<double, 2>& to_position_m,
                                                const std::array<double, 2>& to_velocity_mps, double lean_limit_rad,
                                                double speed_limit_mps, double duration_s);
 
 /// The shortest duration (within 1%) of that segment which meets both limits, searched around guess_s;
 /// what generation uses. kLeanLimitUnreachable when none up to 100 s does.
-[[nodiscard]] Regenerated shortest_primitive(const FlatConstants& k, const AxisState& from_x, const AxisState& from_y,
+[[nodiscard]] Regenerated shortest_primitive(const FlatConstants& k, const PlanarState& from,
                                              const std::array<double, 2>& to_position_m,
                                              const std::array<double, 2>& to_velocity_mps, double lean_limit_rad,
                                              double speed_limit_mps, double guess_s);

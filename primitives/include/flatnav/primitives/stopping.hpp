@@ -19,7 +19,7 @@ struct StoppingTrajectory {
 };
 
 /// `duration_s`: fixed duration; when absent, the shortest from `shortest_guess_s` up that meets a limit.
-[[nodiscard]] StoppingTrajectory stopping_trajectory(const FlatConstants& k, const AxisState& x, const AxisState& y,
+[[nodiscard]] StoppingTrajectory stopping_trajectory(const FlatConstants& k, const PlanarState& state,
                                                      double lean_limit_rad, double emergency_lean_limit_rad,
                                                      std::optional<double> duration_s = std::nullopt,
                                                      double shortest_guess_s = 0.5);

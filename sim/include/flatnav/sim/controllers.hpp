@@ -45,9 +45,6 @@ struct ControllerGains {
 
 [[nodiscard]] ControllerGains controller_gains(const RobotModel& robot);
 
-/// What a controller sees: the planar state, with lean acceleration unknown (0).
-using Measured = PlanarState;
-
 /// One control period's output.
 struct ControlOutput {
   std::array<double, 2> torque_nm{};  ///< Within +-max_torque_nm.
@@ -63,7 +60,7 @@ class Controller {
 
   /// Torques [x, y] for this control period. `lean_command_limit_rad` bounds the combined lean a
   /// lean-commanding controller asks for (the LQR and inverse dynamics command torque directly).
-  ControlOutput update(const Measured& measured, const std::array<AxisState, 2>& reference,
+  ControlOutput update(const PlanarState& measured, const PlanarState& reference,
                        double lean_command_limit_rad, double dt_s);
 
   void reset();

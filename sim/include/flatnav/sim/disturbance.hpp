@@ -24,7 +24,7 @@ struct DisturbanceThresholds {
 };
 
 /// True when the measured state is off the reference by any threshold.
-[[nodiscard]] bool disturbed(const std::array<AxisState, 2>& reference, const Measured& measured,
+[[nodiscard]] bool disturbed(const PlanarState& reference, const PlanarState& measured,
                              const DisturbanceThresholds& thresholds);
 
 }  // namespace flatnav

@@ -18,7 +18,7 @@ class Reference {
   static Reference from_chain(Chain chain, const FlatConstants& k);
 
   /// Per axis: position, velocity, lean, lean rate, lean acceleration at t.
-  [[nodiscard]] std::array<AxisState, 2> at(double t_s) const;
+  [[nodiscard]] PlanarState at(double t_s) const;
   [[nodiscard]] double start_time_s() const;
   [[nodiscard]] double end_time_s() const;
 

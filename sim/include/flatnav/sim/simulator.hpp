@@ -78,14 +78,14 @@ struct SimulationResult {
 class Simulation {
  public:
   /// Starts at time t0_s in the given state of both axes (lean acceleration ignored).
-  Simulation(const RobotModel& robot, const std::array<AxisState, 2>& initial, double t0_s,
+  Simulation(const RobotModel& robot, const PlanarState& initial, double t0_s,
              const SimulationOptions& options);
 
   [[nodiscard]] double time_s() const { return t_s_; }
   /// What the controller sees now: the state with IMU noise; lean acceleration 0 (not measured).
-  [[nodiscard]] const Measured& measured() const { return measured_; }
+  [[nodiscard]] const PlanarState& measured() const { return measured_; }
   /// The true state now.
-  [[nodiscard]] std::array<AxisState, 2> true_state() const;
+  [[nodiscard]] PlanarState true_state() const;
   [[nodiscard]] bool fell() const { return result_.fell; }
   [[nodiscard]] const SimulationResult& result() const { return result_; }
   [[nodiscard]] const FlatConstants& constants() const { return plant_.constants; }
@@ -94,7 +94,7 @@ class Simulation {
 
   /// One control period tracking `reference` (its state at time_s()); `lean_command_limit_rad` bounds
   /// the lean the cascaded outer loop may ask for; `recovering` is logged. No-op once fallen.
-  void step(const std::array<AxisState, 2>& reference, double lean_command_limit_rad, bool recovering);
+  void step(const PlanarState& reference, double lean_command_limit_rad, bool recovering);
 
  private:
   void apply_pushes_and_measure();
@@ -111,7 +111,7 @@ class Simulation {
   PlantState state_;
   std::vector<Push> pushes_;
   std::size_t next_push_ = 0;
-  Measured measured_;
+  PlanarState measured_;
   SimulationResult result_;
 };
 
