@@ -50,7 +50,7 @@ void BM_ResponseToAPush(benchmark::State& state) {
     const auto& [t, m] = pushed.states[i++ % pushed.states.size()];
     const Response r = respond_to_disturbance(pushed.world, pushed.plan, t, m);
     benchmark::DoNotOptimize(r.plan.segments.data());
-    rejoined += r.replan.kind == ReplanKind::kRejoin && r.replan.ok;
+    rejoined += r.replan.kind == ReplanKind::kRejoin && r.replan.status == PlanStatus::kOk;
     ++calls;
   }
   state.counters["rejoined_fraction"] = double(rejoined) / double(calls);

@@ -57,16 +57,16 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
   rejoin_options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
   const Rejoin rejoin = rejoin_plan(world.constants(), world.planning_map(), plan, t_s, m,
                                     limits.normal, rejoin_options);
-  if (rejoin.ok) {
+  if (rejoin.status == PlanStatus::kOk) {
     out.plan = rejoin.chain;
     out.replan.emergency = rejoin.emergency;
   } else {
     const StoppingTrajectory stop = map_checked_stop(world.constants(), world.planning_map(), t_s, m,
                                                      limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad());
     out.replan.kind = ReplanKind::kStop;
-    out.replan.ok = stop.status == SolveStatus::kOk;
+    out.replan.status = stop.status == SolveStatus::kOk ? PlanStatus::kOk : PlanStatus::kNoSafeStop;
     out.replan.emergency = stop.emergency;
-    if (out.replan.ok) out.plan = Chain{{stop.segment}, t_s};
+    if (out.replan.status == PlanStatus::kOk) out.plan = Chain{{stop.segment}, t_s};
   }
   out.replan.time_ms = ms_since(begin);
   return out;
@@ -100,7 +100,7 @@ NavigatorStep Navigator::respond(double t_s, const PlanarState& m) {
   if (!stopping_ && t_s - last_replan_s_ > kMinReplanGap_s && disturbed(reference_->at(t_s), m, options_.replan)) {
     const Response response = respond_to_disturbance(world_, plan_, t_s, m);
     step.replan = response.replan;
-    if (response.replan.ok) {
+    if (response.replan.status == PlanStatus::kOk) {
       plan_ = response.plan;
       reference_ = Reference::from_chain(plan_, world_.constants());
       stopping_ = response.replan.kind == ReplanKind::kStop;
@@ -118,7 +118,7 @@ NavigatorStep Navigator::respond(double t_s, const PlanarState& m) {
     // first plan, so the grid path's keyframes come sooner.
     const long cap = std::min(options_.planner.termination.max_expansions, options_.replan_max_expansions);
     const PlanResult again = search({m.x.x_m, m.y.x_m}, t_s, cap);
-    step.replan = Replan{t_s, {m.x.x_m, m.y.x_m}, ReplanKind::kSearch, false, again.status == PlanStatus::kOk,
+    step.replan = Replan{t_s, {m.x.x_m, m.y.x_m}, ReplanKind::kSearch, false, again.status,
                          again.planning_time_ms};
     if (again.status != PlanStatus::kOk) {
       lost_ = true;  // nowhere to go from here: stand on the stop's end, and try again later

@@ -79,6 +79,8 @@ const char* to_string(PlanStatus status) {
     case PlanStatus::kBudgetExhausted: return "the planning budget is exhausted";
     case PlanStatus::kSmoothingFailed: return "no collision-free trajectory could be built";
     case PlanStatus::kRejectedByChecker: return "the plan passes a state the problem's validity checker rejects";
+    case PlanStatus::kNoRejoin: return "no keyframe of the plan can be rejoined within the limits";
+    case PlanStatus::kNoSafeStop: return "no stopping trajectory clears the map";
   }
   return "unknown";
 }
@@ -650,7 +652,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
       request.waypoints.push_back({result.keyframes_m[i], search.velocities()[path->nodes[i].velocity]});
     }
     const TrajectoryBuild built = build_trajectory(k, field, request);
-    if (built.ok) {
+    if (built.status == PlanStatus::kOk) {
       result.source = KeyframeSource::kLattice;
       result.chain = built.chain;
       result.min_clearance_m = built.min_clearance_m;
@@ -665,7 +667,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
   // The lattice could not thread the passage in its share of the budget: keyframes from the grid path.
   const PlanStatus lattice_status = result.status;
   const TrajectoryBuild built = build_from_grid(k, map, start, goal, search.distance(), options, deadline, result);
-  if (!built.ok) return finish(lattice_status);
+  if (built.status != PlanStatus::kOk) return finish(lattice_status);
   result.source = KeyframeSource::kGrid;
   result.chain = built.chain;
   result.min_clearance_m = built.min_clearance_m;

@@ -189,7 +189,7 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
   request.deadline = deadline;
   for (std::size_t i = 1; i + 1 < vertices.size(); ++i) request.waypoints.push_back({vertices[i], {0.0, 0.0}});
   const TrajectoryBuild built = build_trajectory(k, map.field(), request);
-  if (!built.ok) return finish(PlanStatus::kSmoothingFailed);
+  if (built.status != PlanStatus::kOk) return finish(built.status);
   result.chain = built.chain;
   result.min_clearance_m = built.min_clearance_m;
   result.smoothed = built.smoothed;

@@ -50,7 +50,7 @@ Rejoin rejoin_within(const FlatConstants& k, const ClearanceField& field, double
     if (best_delay < 1e-6) break;  // on schedule: nothing later can beat it
   }
   if (best_junction == 0) return best;
-  best.ok = true;
+  best.status = PlanStatus::kOk;
   best.delay_s = best_delay;
   best.chain.start_time_s = t_now_s;
   best.chain.segments.reserve(plan.segments.size() - best_junction + 1);
@@ -68,11 +68,11 @@ Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& 
   const double footprint_radius_m = map.footprint_radius_m();
   const AxisState &x = measured.x, &y = measured.y;
   Rejoin normal = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, x, y, limits, options);
-  if (normal.ok || !(options.emergency_lean_limit_rad > limits.lean_limit_rad)) return normal;
+  if (normal.status == PlanStatus::kOk || !(options.emergency_lean_limit_rad > limits.lean_limit_rad)) return normal;
   Rejoin emergency = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, x, y,
                                    {options.emergency_lean_limit_rad, limits.speed_limit_mps * options.emergency_speed_factor},
                                    options);
-  emergency.emergency = emergency.ok;
+  emergency.emergency = emergency.status == PlanStatus::kOk;
   emergency.candidates += normal.candidates;
   return emergency;
 }

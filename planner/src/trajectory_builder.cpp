@@ -204,7 +204,8 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
         }
       }
       if (touching.empty() && !too_fast) {
-        out.ok = out.smoothed = true;
+        out.status = PlanStatus::kOk;
+        out.smoothed = true;
         out.chain = smooth.solution.chain;
         out.min_clearance_m = least;
         break;
@@ -223,10 +224,10 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
       }
     }
   }
-  if (!out.ok && request.fallback) {
+  if (out.status != PlanStatus::kOk && request.fallback) {
     const CollisionReport check = check_collision(field, *request.fallback, k, radius);
     if (check.collision_free) {  // the search's segments kept their braking distance already
-      out.ok = true;
+      out.status = PlanStatus::kOk;
       out.chain = *request.fallback;
       out.min_clearance_m = check.min_clearance_m;
     }

@@ -42,7 +42,9 @@ Trial try_duration(const FlatConstants& k, const PlanarProblem& problem, double 
 
 }  // namespace
 
-std::string LatticeConfig::validate() const {
+Validation LatticeConfig::validate() const { return Validation::from_problem(first_problem()); }
+
+std::string LatticeConfig::first_problem() const {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!positive(resolution_m)) return "resolution_m must be positive";
   if (speeds_mps.empty() || speeds_mps.front() != 0.0) return "speeds_mps must start with 0";

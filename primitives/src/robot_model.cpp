@@ -20,7 +20,9 @@ std::string check_non_negative(const char* name, double value) {
 
 }  // namespace
 
-std::string RobotModel::validate() const {
+Validation RobotModel::validate() const { return Validation::from_problem(first_problem()); }
+
+std::string RobotModel::first_problem() const {
   const std::pair<const char*, double> positives[] = {
       {"ball_radius_m", ball_radius_m},       {"ball_mass_kg", ball_mass_kg},
       {"body_mass_kg", body_mass_kg},         {"body_com_height_m", body_com_height_m},

@@ -94,7 +94,7 @@ TEST(ClosedLoop, APushIsAnsweredWithinAControlStepAndTheTripStillArrives) {
   expect_safe_arrival(world, spec, trip);
   ASSERT_FALSE(trip.replans.empty());
   EXPECT_NEAR(trip.replans.front().t_s, 8.0, 0.5);  // noticed soon after the push
-  EXPECT_TRUE(trip.replans.front().ok);
+  EXPECT_EQ(trip.replans.front().status, PlanStatus::kOk);
 }
 
 TEST(ClosedLoop, WithoutPushesTheFirstPlanIsFollowedWithoutReplanning) {

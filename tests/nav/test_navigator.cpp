@@ -41,7 +41,7 @@ TEST(Navigator, APushedStateGetsANewPlanThatStartsThere) {
   pushed.y.x_m -= 0.2;
   const NavigatorStep step = navigator.respond(3.0, measured_at(pushed));
   ASSERT_TRUE(step.replan.has_value());
-  ASSERT_TRUE(step.replan->ok);
+  ASSERT_EQ(step.replan->status, PlanStatus::kOk);
   EXPECT_NE(step.replan->kind, ReplanKind::kSearch);
   // The new reference starts at the measured state, not at the old plan.
   EXPECT_NEAR(step.reference.x.x_m, pushed.x.x_m, 1e-6);

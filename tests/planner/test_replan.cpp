@@ -29,7 +29,7 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
     RejoinOptions options;
     options.emergency_lean_limit_rad = kRobot.emergency_lean_limit_rad;
     const Rejoin r = rejoin_plan(kCmu, map, plan.chain, now.t_s, {x, y}, limits, options);
-    if (!r.ok) continue;
+    if (r.status != PlanStatus::kOk) continue;
     ++rejoined;
     const PlanarSegment& first = r.chain.segments.front();
     const AxisState s0 = from_flat(kCmu, first.x.jet(0.0));

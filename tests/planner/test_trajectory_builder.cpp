@@ -28,7 +28,7 @@ TEST(TrajectoryBuilder, DividingLongOpenIntervalsMakesAFasterValidChain) {
   const TrajectoryBuild sparse = build_trajectory(kCmu, field, request);
   request.keyframe_spacing_m = 1.25;
   const TrajectoryBuild dense = build_trajectory(kCmu, field, request);
-  ASSERT_TRUE(sparse.ok && dense.ok);
+  ASSERT_TRUE(sparse.status == PlanStatus::kOk && dense.status == PlanStatus::kOk);
   EXPECT_EQ(sparse.chain.segments.size(), 3u);
   EXPECT_GE(dense.chain.segments.size(), 11u);  // 13 m in pieces of at most 1.25 m
   EXPECT_LT(dense.chain.duration_s(), 0.95 * sparse.chain.duration_s());
@@ -51,7 +51,7 @@ TEST(TrajectoryBuilder, IntervalsWithoutRoomAreNotDivided) {
   TrajectoryBuildRequest request = request_between(a, {{5.0, 1.5}}, b);
   request.keyframe_spacing_m = 1.25;
   const TrajectoryBuild built = build_trajectory(kCmu, field, request);
-  ASSERT_TRUE(built.ok);
+  ASSERT_EQ(built.status, PlanStatus::kOk);
   EXPECT_EQ(built.chain.segments.size(), 2u);
   PlanResult plan;
   plan.status = PlanStatus::kOk;

@@ -7,7 +7,7 @@
 namespace flatnav {
 namespace {
 
-TEST(RobotModel, CmuDefaultsAreValid) { EXPECT_EQ(RobotModel{}.validate(), ""); }
+TEST(RobotModel, CmuDefaultsAreValid) { EXPECT_TRUE(RobotModel{}.validate().valid()); }
 
 TEST(RobotModel, DerivedConstantsMatchTheDocumentedMagnitudes) {
   const FlatConstants k = flat_constants(RobotModel{});
@@ -34,19 +34,19 @@ TEST(RobotModel, LinearizedInternalDynamicsFollowFromTheNonlinearSecondRow) {
 TEST(RobotModel, RejectsNonPositiveMass) {
   RobotModel m;
   m.body_mass_kg = 0.0;
-  EXPECT_NE(m.validate().find("body_mass_kg"), std::string::npos);
+  EXPECT_NE(m.validate().problem.find("body_mass_kg"), std::string::npos);
   m = RobotModel{};
   m.ball_mass_kg = -1.0;
-  EXPECT_NE(m.validate().find("ball_mass_kg"), std::string::npos);
+  EXPECT_NE(m.validate().problem.find("ball_mass_kg"), std::string::npos);
 }
 
 TEST(RobotModel, RejectsNaNAndInfinity) {
   RobotModel m;
   m.ball_radius_m = std::nan("");
-  EXPECT_NE(m.validate().find("ball_radius_m"), std::string::npos);
+  EXPECT_NE(m.validate().problem.find("ball_radius_m"), std::string::npos);
   m = RobotModel{};
   m.body_inertia_kgm2 = INFINITY;
-  EXPECT_NE(m.validate().find("body_inertia_kgm2"), std::string::npos);
+  EXPECT_NE(m.validate().problem.find("body_inertia_kgm2"), std::string::npos);
 }
 
 TEST(RobotModel, RejectsASingularMassMatrix) {
@@ -55,16 +55,16 @@ TEST(RobotModel, RejectsASingularMassMatrix) {
   m.ball_inertia_kgm2 = 0.0;
   m.body_inertia_kgm2 = 0.0;
   m.ball_mass_kg = 1e-300;
-  EXPECT_NE(m.validate().find("alpha*gamma"), std::string::npos);
+  EXPECT_NE(m.validate().problem.find("alpha*gamma"), std::string::npos);
 }
 
 TEST(RobotModel, RejectsNonPositiveLimits) {
   RobotModel m;
   m.lean_limit_rad = 0.0;
-  EXPECT_NE(m.validate(), "");
+  EXPECT_FALSE(m.validate().valid());
   m = RobotModel{};
   m.control_rate_hz = -500;
-  EXPECT_NE(m.validate(), "");
+  EXPECT_FALSE(m.validate().valid());
 }
 
 }  // namespace

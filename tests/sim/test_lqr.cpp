@@ -101,7 +101,7 @@ TEST(Lqr, BadWeightsAreRefused) {
   EXPECT_EQ(solve_dare(m, Eigen::Matrix4d::Identity(), -1.0).status, DareStatus::kNotFinite);
   RobotModel bad = kRobot;
   bad.lqr_lean_rad = -0.01;
-  EXPECT_NE(bad.validate(), "");
+  EXPECT_FALSE(bad.validate().valid());
   // An unstable mode the input cannot reach has no stabilizing solution.
   AxisLinearModel unreachable;
   unreachable.a = Eigen::Matrix4d::Identity() * 0.5;

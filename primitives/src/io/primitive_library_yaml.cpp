@@ -65,7 +65,7 @@ LatticeConfig lattice_from(const YAML::Node& map, const std::string& source, Lat
   if (map["rest_steps_m"].IsDefined()) c.rest_steps_m = number_list(map["rest_steps_m"], source, "rest_steps_m");
   if (auto v = io::optional_number(map, "lean_limit_deg", source, "")) c.lean_limit_rad = *v / kRadToDeg;
   if (auto v = io::optional_number(map, "speed_limit_mps", source, "")) c.speed_limit_mps = *v;
-  if (const std::string problem = c.validate(); !problem.empty()) throw InputError(source, problem);
+  if (const Validation v = c.validate(); !v.valid()) throw InputError(source, v.problem);
   return c;
 }
 

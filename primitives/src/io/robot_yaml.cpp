@@ -92,8 +92,8 @@ RobotModel parse_robot_yaml(const std::string& text, const std::string& source) 
     }
     read_angle(root, "lean_limit", &RobotModel::lean_limit_rad, model, source);
     read_angle(root, "emergency_lean_limit", &RobotModel::emergency_lean_limit_rad, model, source);
-    if (std::string problem = model.validate(); !problem.empty()) {
-      throw InputError(source, spelt_as_in_file(problem, root));
+    if (const Validation v = model.validate(); !v.valid()) {
+      throw InputError(source, spelt_as_in_file(v.problem, root));
     }
     return model;
   });

@@ -107,7 +107,7 @@ struct Replan {
   std::array<double, 2> position_m{};
   ReplanKind kind = ReplanKind::kRejoin;
   bool emergency = false;           ///< It needed the emergency lean limit.
-  bool ok = true;                   ///< False: no stop or no plan could be found.
+  PlanStatus status = PlanStatus::kOk;  ///< kNoSafeStop: no stop; a search's own status when it failed.
   double time_ms = 0.0;
 };
 

@@ -18,6 +18,8 @@ enum class PlanStatus {
   kBudgetExhausted,    ///< Time or expansion budget spent before a plan was found.
   kSmoothingFailed,    ///< No collision-free chain could be built from the path (should not happen).
   kRejectedByChecker,  ///< The plan passes a state or motion the problem's own validity checker rejects (OMPL).
+  kNoRejoin,           ///< No keyframe of the plan can be rejoined within the limits clear of the map.
+  kNoSafeStop,         ///< No stopping trajectory clears the map, not even within the emergency limit.
 };
 
 [[nodiscard]] const char* to_string(PlanStatus status);

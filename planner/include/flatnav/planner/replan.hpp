@@ -9,6 +9,7 @@
 // The candidate arriving least late wins. When no candidate fits, the robot
 // stops instead, by a stopping trajectory checked against the map.
 
+#include "flatnav/planner/plan_result.hpp"
 #include "flatnav/planner/planning_map.hpp"
 #include "flatnav/primitives/chain.hpp"
 #include "flatnav/primitives/stopping.hpp"
@@ -28,17 +29,16 @@ struct RejoinOptions {
 };
 
 struct Rejoin {
-  bool ok = false;
-  Chain chain;             ///< From the measured state at t_now_s to the plan's end (valid when ok).
+  PlanStatus status = PlanStatus::kNoRejoin;  ///< kOk or kNoRejoin.
+  Chain chain;             ///< From the measured state at t_now_s to the plan's end (valid when kOk).
   double delay_s = 0.0;    ///< How much later than the old plan it ends.
   int candidates = 0;      ///< Keyframes tried.
   bool emergency = false;  ///< It needed the emergency lean limit.
 };
 
 /// Rejoins `plan` (a chain on the plan clock) from the measured state at t_now_s, clear of the map
-/// for its footprint. Not ok when no
-/// candidate keyframe can be reached within the limits without touching the map: then stop and
-/// plan again.
+/// for its footprint. kNoRejoin when no candidate keyframe can be reached within the limits without
+/// touching the map: then stop and plan again.
 [[nodiscard]] Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_now_s,
                                  const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options = {});
 

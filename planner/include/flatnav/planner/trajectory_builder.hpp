@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "flatnav/maps/clearance.hpp"
+#include "flatnav/planner/plan_result.hpp"
 #include "flatnav/primitives/chain.hpp"
 
 namespace flatnav {
@@ -53,14 +54,14 @@ struct TrajectoryBuildRequest {
 };
 
 struct TrajectoryBuild {
-  bool ok = false;
-  Chain chain;                 ///< Starts at t = 0 at the start state; valid when ok.
+  PlanStatus status = PlanStatus::kSmoothingFailed;  ///< kOk or kSmoothingFailed.
+  Chain chain;                 ///< Starts at t = 0 at the start state; valid when kOk.
   double min_clearance_m = 0;  ///< Of the chain, by the continuous check.
   bool smoothed = false;       ///< True when the re-timed chain was kept, false for the fallback.
 };
 
-/// The trajectory of the request on the field (see the file comment). Not ok when neither the smooth
-/// chain nor the fallback is collision-free.
+/// The trajectory of the request on the field (see the file comment). kSmoothingFailed when neither
+/// the smooth chain nor the fallback is collision-free.
 [[nodiscard]] TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& field,
                                                const TrajectoryBuildRequest& request);
 

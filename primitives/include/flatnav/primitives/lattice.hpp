@@ -32,8 +32,11 @@ struct LatticeConfig {
   double lean_limit_rad = 0.087266462599716479;
   double speed_limit_mps = 1.0;
 
-  /// Empty when valid, else what is wrong.
-  [[nodiscard]] std::string validate() const;
+  /// kOk, or kInvalidInput and what is wrong.
+  [[nodiscard]] Validation validate() const;
+
+ private:
+  [[nodiscard]] std::string first_problem() const;
 };
 
 /// The default lattice for a robot: its limits, and the default speeds as fractions of its speed limit.

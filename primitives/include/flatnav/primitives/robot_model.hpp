@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "flatnav/primitives/status.hpp"
+
 namespace flatnav {
 
 /// Physical parameters of a ballbot, SI units and radians. Defaults are the CMU ballbot.
@@ -48,9 +50,12 @@ struct RobotModel {
   double lqr_lean_rate_radps = 0.05;
   double lqr_torque_nm = 10.0;
 
-  /// An empty string when the parameters describe a physical robot, else what is wrong
+  /// kOk when the parameters describe a physical robot, else kInvalidInput and what is wrong
   /// (non-positive masses or lengths, negative inertias, NaN, alpha*gamma <= beta^2, ...).
-  [[nodiscard]] std::string validate() const;
+  [[nodiscard]] Validation validate() const;
+
+ private:
+  [[nodiscard]] std::string first_problem() const;
 };
 
 /// Constants of the linearized planar model (Eqs. 6-10), derived from a RobotModel.
@@ -64,7 +69,7 @@ struct FlatConstants {
   double gravity_mps2 = 0.0;
 };
 
-/// The derived constants. Precondition: model.validate() is empty.
+/// The derived constants. Precondition: model.validate().valid().
 [[nodiscard]] FlatConstants flat_constants(const RobotModel& model);
 
 }  // namespace flatnav

@@ -2,7 +2,9 @@
 // One status enum for every math routine in primitives: a caller switches on
 // it and never parses a message to learn what happened.
 
+#include <string>
 #include <string_view>
+#include <utility>
 
 namespace flatnav {
 
@@ -15,6 +17,20 @@ enum class SolveStatus {
   kLeanLimitUnreachable,  ///< No duration keeps the combined lean within the limit (e.g. a fixed lean above it).
   kIllConditioned,        ///< The solution misses its own fixed conditions: the duration is too short or too
                           ///< long for double precision (every solve is checked before it is returned).
+};
+
+/// The verdict on a parameter set (a robot, a lattice): kOk, or kInvalidInput and the first problem
+/// found, naming the field and what is wrong with it.
+struct Validation {
+  SolveStatus status = SolveStatus::kOk;
+  std::string problem;  ///< Empty when kOk.
+
+  [[nodiscard]] bool valid() const { return status == SolveStatus::kOk; }
+  /// kOk for no problem (an empty string), else kInvalidInput with it.
+  [[nodiscard]] static Validation from_problem(std::string problem) {
+    if (problem.empty()) return {};
+    return {SolveStatus::kInvalidInput, std::move(problem)};
+  }
 };
 
 /// A short human-readable phrase for a status, for one-line error messages.
