@@ -34,6 +34,7 @@ include(cmake/flatnavOmpl.cmake)
 add_subdirectory(primitives)
 add_subdirectory(maps)
 add_subdirectory(sim)
+add_subdirectory(io)
 add_subdirectory(planner)
 add_subdirectory(nav)
 add_subdirectory(apps)
@@ -56,12 +57,12 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 add_library(flatnav_all INTERFACE)
 set_target_properties(flatnav_all PROPERTIES EXPORT_NAME flatnav)
-target_link_libraries(flatnav_all INTERFACE flatnav_primitives flatnav_maps flatnav_sim flatnav_planner flatnav_nav)
-foreach(lib primitives maps sim planner nav)
+target_link_libraries(flatnav_all INTERFACE flatnav_primitives flatnav_maps flatnav_sim flatnav_io flatnav_planner flatnav_nav)
+foreach(lib primitives maps sim io planner nav)
   set_target_properties(flatnav_${lib} PROPERTIES EXPORT_NAME ${lib})
   install(DIRECTORY ${lib}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
-install(TARGETS flatnav_primitives flatnav_maps flatnav_sim flatnav_planner flatnav_nav flatnav_all
+install(TARGETS flatnav_primitives flatnav_maps flatnav_sim flatnav_io flatnav_planner flatnav_nav flatnav_all
         EXPORT flatnavTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -79,7 +80,7 @@ install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/flatnav)
 # Every public header compiles on its own.
 file(GLOB_RECURSE FLATNAV_PUBLIC_HEADERS CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/primitives/include/*.hpp ${PROJECT_SOURCE_DIR}/maps/include/*.hpp
-     ${PROJECT_SOURCE_DIR}/sim/include/*.hpp ${PROJECT_SOURCE_DIR}/planner/include/*.hpp
+     ${PROJECT_SOURCE_DIR}/sim/include/*.hpp ${PROJECT_SOURCE_DIR}/io/include/*.hpp ${PROJECT_SOURCE_DIR}/planner/include/*.hpp
      ${PROJECT_SOURCE_DIR}/nav/include/*.hpp)
 set(FLATNAV_HEADER_CHECKS)
 foreach(header ${FLATNAV_PUBLIC_HEADERS})

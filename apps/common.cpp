@@ -8,9 +8,9 @@
 #include <sstream>
 #include <system_error>
 
-#include "flatnav/primitives/io/input_error.hpp"
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
-#include "flatnav/primitives/io/robot_yaml.hpp"
+#include "flatnav/io/input_error.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/io/robot_yaml.hpp"
 
 namespace flatnav::apps {
 

@@ -6,8 +6,8 @@
 #include <exception>
 #include <iostream>
 
-#include "flatnav/primitives/io/input_error.hpp"
-#include "flatnav/primitives/io/output_files.hpp"
+#include "flatnav/io/input_error.hpp"
+#include "flatnav/io/output_files.hpp"
 #include "map_command.hpp"
 #include "plan_command.hpp"
 

@@ -1,7 +1,7 @@
 #include "map_command.hpp"
 
 #include <filesystem>
-#include "flatnav/primitives/io/output_files.hpp"
+#include "flatnav/io/output_files.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -10,9 +10,9 @@
 
 #include "common.hpp"
 #include "flatnav/maps/clearance.hpp"
-#include "flatnav/maps/io/map_readers.hpp"
-#include "flatnav/primitives/io/input_error.hpp"
-#include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/input_error.hpp"
+#include "flatnav/io/trajectory_csv.hpp"
 #include "json_line.hpp"
 #include "map_view.hpp"
 

@@ -1,15 +1,15 @@
 #include "plan_command.hpp"
 
-#include "flatnav/primitives/io/output_files.hpp"
+#include "flatnav/io/output_files.hpp"
 
 #include <cmath>
 #include <ostream>
 
 #include "common.hpp"
-#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/io/map_readers.hpp"
 #include "flatnav/planner/ompl_keyframes.hpp"
-#include "flatnav/primitives/io/input_error.hpp"
-#include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "flatnav/io/input_error.hpp"
+#include "flatnav/io/trajectory_csv.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 #include "json_line.hpp"
 #include "map_view.hpp"

@@ -1,6 +1,6 @@
 #include "primitives_command.hpp"
 
-#include "flatnav/primitives/io/output_files.hpp"
+#include "flatnav/io/output_files.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -8,8 +8,8 @@
 #include <ostream>
 
 #include "common.hpp"
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
-#include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/io/trajectory_csv.hpp"
 #include "json_line.hpp"
 #include "svg_plot.hpp"
 

@@ -1,6 +1,6 @@
 #include "run_command.hpp"
 
-#include "flatnav/primitives/io/output_files.hpp"
+#include "flatnav/io/output_files.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,11 +8,11 @@
 #include <ostream>
 
 #include "common.hpp"
-#include "flatnav/maps/io/map_readers.hpp"
-#include "flatnav/primitives/io/input_error.hpp"
-#include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/input_error.hpp"
+#include "flatnav/io/trajectory_csv.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
-#include "flatnav/sim/log_csv.hpp"
+#include "flatnav/io/log_csv.hpp"
 #include "json_line.hpp"
 #include "map_view.hpp"
 #include "svg_plot.hpp"

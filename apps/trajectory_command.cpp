@@ -4,11 +4,10 @@
 #include <ostream>
 
 #include "common.hpp"
-#include "flatnav/primitives/io/input_error.hpp"
-#include "flatnav/primitives/io/output_files.hpp"
-#include "flatnav/primitives/io/yaml_helpers.hpp"
-#include "flatnav/primitives/io/trajectory_csv.hpp"
-#include "flatnav/primitives/io/trajectory_request.hpp"
+#include "flatnav/io/input_error.hpp"
+#include "flatnav/io/output_files.hpp"
+#include "flatnav/io/trajectory_csv.hpp"
+#include "flatnav/io/trajectory_request.hpp"
 #include "flatnav/primitives/trajectory_request.hpp"
 #include "json_line.hpp"
 #include "svg_plot.hpp"

@@ -10,8 +10,8 @@
 #include <cmath>
 
 #include "flatnav/nav/random_trips.hpp"
-#include "flatnav/maps/io/map_readers.hpp"
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 
 namespace flatnav {

@@ -8,7 +8,7 @@
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/maps/distance_field.hpp"
-#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/io/map_readers.hpp"
 
 namespace flatnav {
 namespace {

@@ -32,10 +32,10 @@
 #include "bench_stats.hpp"
 #include "flatnav/maps/distance_field.hpp"
 #include "flatnav/maps/generated_map.hpp"
-#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/io/map_readers.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
 #include "flatnav/planner/ompl_keyframes.hpp"
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 
 namespace flatnav {

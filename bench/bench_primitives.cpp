@@ -9,7 +9,7 @@
 
 #include "flatnav/primitives/auto_timing.hpp"
 #include "flatnav/primitives/chain.hpp"
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/lattice.hpp"
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/time_scaling.hpp"

@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "bench_stats.hpp"
-#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/io/map_readers.hpp"
 #include "flatnav/nav/random_trips.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 
 int main(int argc, char** argv) {
   using namespace flatnav;

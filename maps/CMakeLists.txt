@@ -1,6 +1,5 @@
-# maps: the worlds flatnav plans in. A 2-D occupancy grid and its readers
-# (ROS map_server YAML + PGM, Moving AI .map, OctoMap .bt/.ot projected over a
-# height band), the exact Euclidean clearance field, the round-footprint check,
+# maps: the worlds flatnav plans in. A 2-D occupancy grid (its readers, ROS
+# map_server, Moving AI and OctoMap, are in io), the exact Euclidean clearance field, the round-footprint check,
 # continuous collision checking of flat-output trajectories (stepping by the
 # clearance, never by a fixed step), the 8-connected grid distance field, and
 # the footprint grid with its lazy goal distance that the planner's heuristic
@@ -12,13 +11,9 @@ add_library(flatnav_maps
   src/distance_field.cpp
   src/footprint_grid.cpp
   src/generated_map.cpp
-  src/io/map_server.cpp
-  src/io/moving_ai.cpp
-  src/io/octomap_reader.cpp
-  src/io/map_loader.cpp
 )
 add_library(flatnav::maps ALIAS flatnav_maps)
 target_include_directories(flatnav_maps PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(flatnav_maps PUBLIC flatnav::primitives PRIVATE octomap octomath)
+target_link_libraries(flatnav_maps PUBLIC flatnav::primitives)

@@ -1,10 +1,9 @@
 # primitives: the flat-output core of flatnav. The ballbot model and its flat
 # map (state <-> S..S''''), nonic segments on unit time, the minimum-crackle
 # equality-constrained QP, time scaling and lean-limit stretching, stopping
-# trajectories, keyframe chains and primitive libraries, and, at the
-# edge, the YAML/CSV readers and writers for robots, requests and trajectories.
-# Everything else in flatnav builds on this library; it depends only on Eigen
-# (math), NLopt (the timing optimizer) and yaml-cpp (I/O files).
+# trajectories, keyframe chains and primitive libraries. No file formats: those
+# are in io. Everything else in flatnav builds on this library; it depends only
+# on Eigen (math) and NLopt (the timing optimizer).
 add_library(flatnav_primitives
   src/robot_model.cpp
   src/flat_map.cpp
@@ -17,18 +16,12 @@ add_library(flatnav_primitives
   src/auto_timing.cpp
   src/lattice.cpp
   src/stopping.cpp
-  src/io/primitive_library_yaml.cpp
   src/trajectory_sampling.cpp
   src/trajectory_request.cpp
-  src/io/robot_yaml.cpp
-  src/io/trajectory_request.cpp
-  src/io/trajectory_csv.cpp
-  src/io/yaml_helpers.cpp
-  src/io/output_files.cpp
 )
 add_library(flatnav::primitives ALIAS flatnav_primitives)
 target_include_directories(flatnav_primitives PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(flatnav_primitives PUBLIC Eigen3::Eigen yaml-cpp PRIVATE ${NLOPT_LIBRARY})
+target_link_libraries(flatnav_primitives PUBLIC Eigen3::Eigen PRIVATE ${NLOPT_LIBRARY})
 target_include_directories(flatnav_primitives SYSTEM PRIVATE ${NLOPT_INCLUDE_DIR})

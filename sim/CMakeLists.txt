@@ -13,7 +13,6 @@ add_library(flatnav_sim
   src/reference.cpp
   src/disturbance.cpp
   src/simulator.cpp
-  src/log_csv.cpp
 )
 add_library(flatnav::sim ALIAS flatnav_sim)
 target_include_directories(flatnav_sim PUBLIC

@@ -7,7 +7,7 @@ add_compile_definitions(FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Tests that run the real `flatnav` executable.
 function(flatnav_cli_test name source)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE flatnav::primitives GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE flatnav::io GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE FLATNAV_EXE="$<TARGET_FILE:flatnav>")
   add_dependencies(${name} flatnav)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
@@ -15,7 +15,7 @@ endfunction()
 
 function(flatnav_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE flatnav::primitives GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE flatnav::io GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
 endfunction()
 
@@ -25,7 +25,6 @@ flatnav_test(test_primitives
   primitives/test_segment.cpp
   primitives/test_segment_qp.cpp
   primitives/test_time_scaling.cpp
-  primitives/test_io.cpp
   primitives/test_chain.cpp
   primitives/test_auto_timing.cpp
   primitives/test_lattice.cpp
@@ -50,14 +49,18 @@ flatnav_cli_test(test_cli apps/test_trajectory_cli.cpp)
 # Assertions must be live for Eigen's allocation guard to fire in a Release build.
 target_compile_options(test_qp_no_allocation PRIVATE -UNDEBUG)
 
+# The I/O edge: every reader and writer, and what each does with bad input.
+add_executable(test_io io/test_io.cpp io/test_map_readers.cpp)
+target_link_libraries(test_io PRIVATE flatnav::io octomap octomath GTest::gtest_main)
+gtest_discover_tests(test_io DISCOVERY_TIMEOUT 30)
+
 add_executable(test_maps
-  maps/test_map_readers.cpp
   maps/test_clearance.cpp
   maps/test_collision.cpp
   maps/test_distance_field.cpp
   maps/test_footprint_grid.cpp
 )
-target_link_libraries(test_maps PRIVATE flatnav::maps octomap octomath GTest::gtest_main)
+target_link_libraries(test_maps PRIVATE flatnav::io GTest::gtest_main)
 gtest_discover_tests(test_maps DISCOVERY_TIMEOUT 30)
 
 flatnav_cli_test(test_map_cli apps/test_map_cli.cpp)
@@ -72,7 +75,7 @@ flatnav_cli_test(test_primitives_cli apps/test_primitives_cli.cpp)
 
 add_executable(test_planner planner/test_lattice_planner.cpp planner/test_ompl_planner.cpp planner/test_replan.cpp
                planner/test_hard_cases.cpp planner/test_trajectory_builder.cpp)
-target_link_libraries(test_planner PRIVATE flatnav::planner GTest::gtest_main)
+target_link_libraries(test_planner PRIVATE flatnav::planner flatnav::io GTest::gtest_main)
 gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 30)
 flatnav_cli_test(test_plan_cli apps/test_plan_cli.cpp)
 
@@ -81,7 +84,7 @@ add_test(NAME InstallAndConsume COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consume
 
 # The closed-loop suite: seeded random trips, planned, simulated with re-planning, checked against the map.
 add_executable(test_closed_loop_trips nav/test_closed_loop_trips.cpp nav/test_navigator.cpp)
-target_link_libraries(test_closed_loop_trips PRIVATE flatnav::nav_testing GTest::gtest_main)
+target_link_libraries(test_closed_loop_trips PRIVATE flatnav::nav_testing flatnav::io GTest::gtest_main)
 gtest_discover_tests(test_closed_loop_trips DISCOVERY_TIMEOUT 30 PROPERTIES LABELS closed-loop)
 flatnav_cli_test(test_run_cli apps/test_run_cli.cpp)
 flatnav_cli_test(test_bad_input_table apps/test_bad_input_table.cpp)

@@ -4,7 +4,7 @@
 #include <Eigen/Dense>
 #include <random>
 
-#include "flatnav/primitives/io/input_error.hpp"
+#include "flatnav/io/input_error.hpp"
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/segment_qp.hpp"
 

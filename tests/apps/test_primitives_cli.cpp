@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "cli_support.hpp"
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 
 namespace flatnav {
 namespace {

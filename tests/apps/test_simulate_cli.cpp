@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "cli_support.hpp"
-#include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "flatnav/io/trajectory_csv.hpp"
 
 namespace flatnav {
 namespace {

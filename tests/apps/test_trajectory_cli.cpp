@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "cli_support.hpp"
-#include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "flatnav/io/trajectory_csv.hpp"
 #include "flatnav/primitives/robot_model.hpp"
 
 namespace flatnav {

@@ -4,6 +4,6 @@
 foreach(target fuzz_pgm fuzz_map_yaml fuzz_moving_ai fuzz_octomap fuzz_trajectory_request fuzz_robot_yaml
                fuzz_library_yaml fuzz_trajectory_csv)
   add_executable(${target} ${target}.cpp)
-  target_link_libraries(${target} PRIVATE flatnav::maps flatnav::primitives)
+  target_link_libraries(${target} PRIVATE flatnav::io)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

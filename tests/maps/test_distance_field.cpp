@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "flatnav/maps/distance_field.hpp"
-#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/io/map_readers.hpp"
 #include "maps_test_support.hpp"
 
 namespace flatnav {

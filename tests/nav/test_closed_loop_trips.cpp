@@ -9,7 +9,7 @@
 
 #include "flatnav/nav/random_trips.hpp"
 #include "flatnav/maps/generated_map.hpp"
-#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/io/map_readers.hpp"
 #include "../planner/planner_test_support.hpp"
 
 namespace flatnav {

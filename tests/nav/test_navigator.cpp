@@ -1,7 +1,7 @@
 // The Navigator on its own, one control step at a time, without the simulation driving it.
 #include <gtest/gtest.h>
 
-#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/io/map_readers.hpp"
 #include "flatnav/nav/navigator.hpp"
 #include "../planner/planner_test_support.hpp"
 

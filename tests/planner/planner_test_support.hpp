@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "flatnav/planner/lattice_planner.hpp"
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 #include "../maps/maps_test_support.hpp"
 

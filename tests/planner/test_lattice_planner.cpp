@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "flatnav/maps/io/map_readers.hpp"
+#include "flatnav/io/map_readers.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 #include "planner_test_support.hpp"
 

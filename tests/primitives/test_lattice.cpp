@@ -3,7 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
 #include "../test_support.hpp"
 

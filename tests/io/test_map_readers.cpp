@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <octomap/OcTree.h>
 
-#include "flatnav/maps/io/map_readers.hpp"
-#include "maps_test_support.hpp"
+#include "flatnav/io/map_readers.hpp"
+#include "../maps/maps_test_support.hpp"
 
 namespace flatnav {
 namespace {

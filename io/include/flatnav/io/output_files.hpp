@@ -18,6 +18,9 @@
 
 namespace flatnav::io {
 
+/// Decimal text of a number that reads back to the same double.
+[[nodiscard]] std::string format_number(double value);
+
 /// An output a command will write: the option that names it (for messages) and its path.
 struct OutputPath {
   std::string option;

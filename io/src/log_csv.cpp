@@ -1,4 +1,4 @@
-#include "flatnav/sim/log_csv.hpp"
+#include "flatnav/io/log_csv.hpp"
 
 namespace flatnav {
 

@@ -1,4 +1,4 @@
-#include "flatnav/primitives/io/yaml_helpers.hpp"
+#include "yaml_helpers.hpp"
 
 #include <algorithm>
 #include <cmath>

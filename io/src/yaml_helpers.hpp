@@ -1,6 +1,6 @@
 #pragma once
-// Helpers for the readers of every module (not part of the math API): reading YAML input strictly: every failure becomes an
-// InputError that names the source and the offending key.
+// Helpers for the readers (private to flatnav_io, which alone sees yaml-cpp): reading YAML input
+// strictly: every failure becomes an InputError that names the source and the offending key.
 
 #include <yaml-cpp/yaml.h>
 
@@ -8,7 +8,8 @@
 #include <optional>
 #include <string>
 
-#include "flatnav/primitives/io/input_error.hpp"
+#include "flatnav/io/input_error.hpp"
+#include "flatnav/io/output_files.hpp"
 
 namespace flatnav::io {
 
@@ -32,9 +33,6 @@ double to_finite_number(const YAML::Node& node, const std::string& source, const
 /// An optional finite number: absent (or ~) is nullopt.
 std::optional<double> optional_number(const YAML::Node& map, const char* key, const std::string& source,
                                       const std::string& where);
-
-/// Decimal text of a number that reads back to the same double.
-std::string format_number(double value);
 
 /// Runs a reader body, turning any yaml-cpp exception that escapes it (e.g. InvalidNode from a
 /// missing key) into an InputError naming `source`: readers throw nothing else.

@@ -1,8 +1,8 @@
-#include "flatnav/primitives/io/trajectory_request.hpp"
+#include "flatnav/io/trajectory_request.hpp"
 
 #include <cmath>
 
-#include "flatnav/primitives/io/yaml_helpers.hpp"
+#include "yaml_helpers.hpp"
 
 namespace flatnav {
 namespace {

@@ -1,4 +1,4 @@
-#include "flatnav/primitives/io/output_files.hpp"
+#include "flatnav/io/output_files.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "flatnav/primitives/io/input_error.hpp"
+#include "flatnav/io/input_error.hpp"
 
 namespace flatnav::io {
 namespace fs = std::filesystem;

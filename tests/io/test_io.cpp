@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "flatnav/primitives/io/input_error.hpp"
-#include "flatnav/primitives/io/robot_yaml.hpp"
-#include "flatnav/primitives/io/trajectory_csv.hpp"
-#include "flatnav/primitives/io/trajectory_request.hpp"
+#include "flatnav/io/input_error.hpp"
+#include "flatnav/io/robot_yaml.hpp"
+#include "flatnav/io/trajectory_csv.hpp"
+#include "flatnav/io/trajectory_request.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
 #include "../test_support.hpp"
 

@@ -1,10 +1,10 @@
-#include "flatnav/primitives/io/robot_yaml.hpp"
+#include "flatnav/io/robot_yaml.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "flatnav/primitives/io/yaml_helpers.hpp"
+#include "yaml_helpers.hpp"
 
 namespace flatnav {
 namespace {

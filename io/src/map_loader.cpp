@@ -1,7 +1,7 @@
 #include <filesystem>
 
-#include "flatnav/maps/io/map_readers.hpp"
-#include "flatnav/primitives/io/yaml_helpers.hpp"
+#include "flatnav/io/map_readers.hpp"
+#include "yaml_helpers.hpp"
 
 namespace flatnav {
 

@@ -2,8 +2,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "flatnav/maps/io/map_readers.hpp"
-#include "flatnav/primitives/io/yaml_helpers.hpp"
+#include "flatnav/io/map_readers.hpp"
+#include "yaml_helpers.hpp"
 
 namespace flatnav {
 

@@ -1,10 +1,10 @@
-#include "flatnav/primitives/io/primitive_library_yaml.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 
 #include <cmath>
 #include <cstdio>
 
-#include "flatnav/primitives/io/robot_yaml.hpp"
-#include "flatnav/primitives/io/yaml_helpers.hpp"
+#include "flatnav/io/robot_yaml.hpp"
+#include "yaml_helpers.hpp"
 
 namespace flatnav {
 namespace {

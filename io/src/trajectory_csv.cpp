@@ -1,4 +1,4 @@
-#include "flatnav/primitives/io/trajectory_csv.hpp"
+#include "flatnav/io/trajectory_csv.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "flatnav/primitives/io/output_files.hpp"
-#include "flatnav/primitives/io/yaml_helpers.hpp"
+#include "flatnav/io/output_files.hpp"
+#include "yaml_helpers.hpp"
 
 namespace flatnav {
 namespace {

@@ -1,0 +1,24 @@
+# flatnav_io: the I/O edge of the library. Every file format flatnav reads or writes lives here: robot
+# and primitive-library YAML, trajectory requests, ROS map_server YAML + PGM, Moving AI and OctoMap
+# maps, trajectory and simulation-log CSV, and the atomic, checked writing of every output. Readers
+# throw flatnav::InputError (the only exceptions in the library) and never return a half-read value;
+# yaml-cpp and OctoMap are private, so the math libraries below (primitives, maps, sim) stay free of
+# file formats and a consumer of io sees neither.
+add_library(flatnav_io
+  src/yaml_helpers.cpp
+  src/output_files.cpp
+  src/robot_yaml.cpp
+  src/primitive_library_yaml.cpp
+  src/trajectory_request.cpp
+  src/trajectory_csv.cpp
+  src/map_server.cpp
+  src/moving_ai.cpp
+  src/octomap_reader.cpp
+  src/map_loader.cpp
+  src/log_csv.cpp
+)
+add_library(flatnav::io ALIAS flatnav_io)
+target_include_directories(flatnav_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(flatnav_io PUBLIC flatnav::primitives flatnav::maps flatnav::sim PRIVATE yaml-cpp octomap octomath)
