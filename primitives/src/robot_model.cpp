@@ -1,7 +1,9 @@
 #include "flatnav/primitives/robot_model.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <string>
+#include <utility>
 
 namespace flatnav {
 namespace {
@@ -15,6 +17,15 @@ std::string check_positive(const char* name, double value) {
 std::string check_non_negative(const char* name, double value) {
   if (!std::isfinite(value)) return std::string(name) + " must be a finite number";
   if (value < 0.0) return std::string(name) + " must not be negative";
+  return {};
+}
+
+/// The first field of the table that `check` finds wrong (its message), or empty.
+template <std::size_t N, typename Check>
+std::string first_wrong(const std::pair<const char*, double> (&fields)[N], Check check) {
+  for (const auto& [name, value] : fields) {
+    if (std::string error = check(name, value); !error.empty()) return error;
+  }
   return {};
 }
 
@@ -41,18 +52,14 @@ std::string RobotModel::first_problem() const {
       {"lqr_lean_rate_radps", lqr_lean_rate_radps},
       {"lqr_torque_nm", lqr_torque_nm},
   };
-  for (const auto& [name, value] : positives) {
-    if (auto error = check_positive(name, value); !error.empty()) return error;
-  }
+  if (std::string error = first_wrong(positives, check_positive); !error.empty()) return error;
   const std::pair<const char*, double> non_negatives[] = {
       {"ball_inertia_kgm2", ball_inertia_kgm2},
       {"body_inertia_kgm2", body_inertia_kgm2},
       {"viscous_friction_nms", viscous_friction_nms},
       {"coulomb_friction_nm", coulomb_friction_nm},
   };
-  for (const auto& [name, value] : non_negatives) {
-    if (auto error = check_non_negative(name, value); !error.empty()) return error;
-  }
+  if (std::string error = first_wrong(non_negatives, check_non_negative); !error.empty()) return error;
   if (!std::isfinite(torque_feedforward) || torque_feedforward < 0.0 || torque_feedforward > 1.0) {
     return "torque_feedforward must be a number from 0 to 1";
   }

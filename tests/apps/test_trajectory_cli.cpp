@@ -112,14 +112,24 @@ TEST(TrajectoryCli, TwoKeyframesFarApartAreStretchedToTheSpeedLimitToo) {
   EXPECT_NEAR(rows.back().x.x_m, 6.0, 1e-8);
 }
 
-TEST(TrajectoryCli, ChainRequestPassesEveryKeyframeWithinTheLimits) {
-  const fs::path csv = work_dir() / "chain.csv";
-  const CliRun r = flatnav("trajectory --request " + kRequests + "waypoints.yaml --out " + csv.string());
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(json_number(r.out, "segments"), 4.0);
-  const auto rows = read_trajectory_csv(csv.string());
+/// Runs a bundled chain request into `csv_name`: it succeeds, has `segments` segments, and keeps the
+/// CMU ballbot's lean (5 degrees) and speed (1 m/s) limits. The run, for its JSON line.
+CliRun run_chain_request(const std::string& request, const std::string& csv_name, double segments,
+                         std::vector<TrajectorySample>& rows) {
+  const fs::path csv = work_dir() / csv_name;
+  const CliRun r = flatnav("trajectory --request " + kRequests + request + " --out " + csv.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(json_number(r.out, "segments"), segments);
+  rows = read_trajectory_csv(csv.string());
   EXPECT_LE(max_lean(rows), 5 * M_PI / 180 * (1 + 1e-6));
   EXPECT_LE(max_speed(rows), 1.0 + 1e-6);
+  return r;
+}
+
+TEST(TrajectoryCli, ChainRequestPassesEveryKeyframeWithinTheLimits) {
+  std::vector<TrajectorySample> rows;
+  const CliRun r = run_chain_request("waypoints.yaml", "chain.csv", 4.0, rows);
+  ASSERT_EQ(r.exit_code, 0);
   // The keyframe positions are passed in order, at the stretched keyframe times.
   const double stretch = json_number(r.out, "stretch_factor");
   const double xs[] = {0, 1, 2, 3, 3}, ys[] = {0, 0.5, 0, 1, 2.5};
@@ -135,13 +145,9 @@ TEST(TrajectoryCli, ChainRequestPassesEveryKeyframeWithinTheLimits) {
 }
 
 TEST(TrajectoryCli, AutoTimeChoosesDurationsWithinTheLimits) {
-  const fs::path csv = work_dir() / "auto.csv";
-  const CliRun r = flatnav("trajectory --request " + kRequests + "auto_time.yaml --out " + csv.string());
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(json_number(r.out, "segments"), 6.0);
-  const auto rows = read_trajectory_csv(csv.string());
-  EXPECT_LE(max_lean(rows), 5 * M_PI / 180 * (1 + 1e-6));
-  EXPECT_LE(max_speed(rows), 1.0 + 1e-6);
+  std::vector<TrajectorySample> rows;
+  const CliRun r = run_chain_request("auto_time.yaml", "auto.csv", 6.0, rows);
+  ASSERT_EQ(r.exit_code, 0);
   EXPECT_NEAR(rows.back().x.x_m, 0.0, 1e-8);
   EXPECT_NEAR(rows.back().y.x_m, 1.0, 1e-8);
   EXPECT_NEAR(rows.back().t_s, json_number(r.out, "duration_s"), 1e-9);

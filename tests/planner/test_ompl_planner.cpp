@@ -31,6 +31,16 @@ class OmplPlanner : public ::testing::Test {
   const OccupancyGrid grid_ = test::walled_room();
   const ClearanceField field_{grid_};
   const PlanningMap map_{field_, kRobot.footprint_radius_m};
+
+  /// The room's query, (2, 2) to (10, 2), set on `setup` with the lattice planner behind OMPL's interface.
+  std::shared_ptr<LatticeOmplPlanner> lattice_for_room_query(og::SimpleSetup& setup) const {
+    ob::ScopedState<ob::RealVectorStateSpace> start(setup.getStateSpace()), goal(setup.getStateSpace());
+    start[0] = 2.0, start[1] = 2.0, goal[0] = 10.0, goal[1] = 2.0;
+    setup.setStartAndGoalStates(start, goal);
+    auto lattice = std::make_shared<LatticeOmplPlanner>(setup.getSpaceInformation(), kCmu, map_, test::library());
+    setup.setPlanner(lattice);
+    return lattice;
+  }
 };
 
 TEST_F(OmplPlanner, EveryKeyframeSourceGivesAValidTrajectoryAroundTheWall) {
@@ -69,11 +79,7 @@ TEST_F(OmplPlanner, UnreachableAndBlockedGoalsAreReported) {
 
 TEST_F(OmplPlanner, TheLatticePlannerRunsBehindOmplsInterfaceAndInItsBenchmark) {
   og::SimpleSetup setup(make_plane_space(map_));
-  ob::ScopedState<ob::RealVectorStateSpace> start(setup.getStateSpace()), goal(setup.getStateSpace());
-  start[0] = 2.0, start[1] = 2.0, goal[0] = 10.0, goal[1] = 2.0;
-  setup.setStartAndGoalStates(start, goal);
-  auto lattice = std::make_shared<LatticeOmplPlanner>(setup.getSpaceInformation(), kCmu, map_, test::library());
-  setup.setPlanner(lattice);
+  const auto lattice = lattice_for_room_query(setup);
   ASSERT_EQ(setup.solve(5.0), ob::PlannerStatus::EXACT_SOLUTION);
   const og::PathGeometric& path = setup.getSolutionPath();
   ASSERT_GT(path.getStateCount(), 10u);
@@ -107,11 +113,7 @@ TEST_F(OmplPlanner, TheLatticePlannerHonoursTheProblemsValidityChecker) {
   });
   si->setup();
   og::SimpleSetup setup(si);
-  ob::ScopedState<ob::RealVectorStateSpace> start(setup.getStateSpace()), goal(setup.getStateSpace());
-  start[0] = 2.0, start[1] = 2.0, goal[0] = 10.0, goal[1] = 2.0;
-  setup.setStartAndGoalStates(start, goal);
-  auto lattice = std::make_shared<LatticeOmplPlanner>(setup.getSpaceInformation(), kCmu, map_, test::library());
-  setup.setPlanner(lattice);
+  const auto lattice = lattice_for_room_query(setup);
   EXPECT_NE(setup.solve(5.0), ob::PlannerStatus::EXACT_SOLUTION);
   EXPECT_FALSE(setup.haveExactSolutionPath());
   EXPECT_EQ(lattice->last_result().status, PlanStatus::kRejectedByChecker);
