@@ -30,6 +30,7 @@ find_package(octomap 1.9 REQUIRED)
 find_library(NLOPT_LIBRARY nlopt REQUIRED)
 find_path(NLOPT_INCLUDE_DIR nlopt.h REQUIRED)
 include(cmake/flatnavOmpl.cmake)
+include(cmake/flatnavLibrary.cmake)
 
 add_subdirectory(primitives)
 add_subdirectory(maps)

@@ -4,21 +4,18 @@
 # throw flatnav::InputError (the only exceptions in the library) and never return a half-read value;
 # yaml-cpp and OctoMap are private, so the math libraries below (primitives, maps, sim) stay free of
 # file formats and a consumer of io sees neither.
-add_library(flatnav_io
-  src/yaml_helpers.cpp
-  src/output_files.cpp
-  src/robot_yaml.cpp
-  src/primitive_library_yaml.cpp
-  src/trajectory_request.cpp
-  src/trajectory_csv.cpp
-  src/map_server.cpp
-  src/moving_ai.cpp
-  src/octomap_reader.cpp
-  src/map_loader.cpp
-  src/log_csv.cpp
-)
-add_library(flatnav::io ALIAS flatnav_io)
-target_include_directories(flatnav_io PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(flatnav_io PUBLIC flatnav::primitives flatnav::maps flatnav::sim PRIVATE yaml-cpp octomap octomath)
+flatnav_library(io
+  SOURCES
+    src/yaml_helpers.cpp
+    src/output_files.cpp
+    src/robot_yaml.cpp
+    src/primitive_library_yaml.cpp
+    src/trajectory_request.cpp
+    src/trajectory_csv.cpp
+    src/map_server.cpp
+    src/moving_ai.cpp
+    src/octomap_reader.cpp
+    src/map_loader.cpp
+    src/log_csv.cpp
+  PUBLIC flatnav::primitives flatnav::maps flatnav::sim
+  PRIVATE yaml-cpp octomap octomath)

@@ -4,16 +4,12 @@
 # clearance, never by a fixed step), the 8-connected grid distance field, and
 # the footprint grid with its lazy goal distance that the planner's heuristic
 # and grid paths use. Builds on primitives (segments and chains).
-add_library(flatnav_maps
-  src/occupancy_grid.cpp
-  src/clearance.cpp
-  src/collision.cpp
-  src/distance_field.cpp
-  src/footprint_grid.cpp
-  src/generated_map.cpp
-)
-add_library(flatnav::maps ALIAS flatnav_maps)
-target_include_directories(flatnav_maps PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(flatnav_maps PUBLIC flatnav::primitives)
+flatnav_library(maps
+  SOURCES
+    src/occupancy_grid.cpp
+    src/clearance.cpp
+    src/collision.cpp
+    src/distance_field.cpp
+    src/footprint_grid.cpp
+    src/generated_map.cpp
+  PUBLIC flatnav::primitives)

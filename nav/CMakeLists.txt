@@ -5,16 +5,11 @@
 # regenerated segment, or stops by a map-checked stopping trajectory and then
 # searches again from rest. run_trip drives it through the simulated ballbot,
 # as `flatnav run` and the closed-loop campaign do. Builds on planner and sim.
-add_library(flatnav_nav
-  src/navigator.cpp
-)
-add_library(flatnav::nav ALIAS flatnav_nav)
-target_include_directories(flatnav_nav PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(flatnav_nav PUBLIC flatnav::planner flatnav::sim)
+flatnav_library(nav
+  SOURCES
+    src/navigator.cpp
+  PUBLIC flatnav::planner flatnav::sim)
 
-# Testing and benchmark helper, not installed: seeded random trips for campaigns.
 add_library(flatnav_nav_testing testing/src/random_trips.cpp)
 add_library(flatnav::nav_testing ALIAS flatnav_nav_testing)
 target_include_directories(flatnav_nav_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)

@@ -8,16 +8,12 @@
 # footprint's grid path and OMPL planners as other keyframe sources; rejoining
 # a plan from a measured state, and the map-checked stop. Builds on primitives
 # and maps.
-add_library(flatnav_planner
-  src/lattice_planner.cpp
-  src/trajectory_builder.cpp
-)
-add_library(flatnav::planner ALIAS flatnav_planner)
-target_include_directories(flatnav_planner PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(flatnav_planner PUBLIC flatnav::primitives flatnav::maps)
-target_sources(flatnav_planner PRIVATE src/ompl_planner.cpp src/replan.cpp)
-# OMPL (libompl-dev): its CMake config sets variables only, so it is wrapped in an imported target
-# (the same wrapper is made again by flatnavConfig.cmake for projects that use flatnav).
-target_link_libraries(flatnav_planner PUBLIC flatnav::ompl)
+flatnav_library(planner
+  SOURCES
+    src/lattice_planner.cpp
+    src/trajectory_builder.cpp
+    src/ompl_planner.cpp
+    src/replan.cpp
+  # flatnav::ompl wraps OMPL in an imported target (cmake/flatnavOmpl.cmake): OMPL's own CMake config
+  # sets variables only; flatnavConfig.cmake makes the same wrapper for projects that use flatnav.
+  PUBLIC flatnav::primitives flatnav::maps flatnav::ompl)

@@ -4,24 +4,21 @@
 # trajectories, keyframe chains and primitive libraries. No file formats: those
 # are in io. Everything else in flatnav builds on this library; it depends only
 # on Eigen (math) and NLopt (the timing optimizer).
-add_library(flatnav_primitives
-  src/robot_model.cpp
-  src/flat_map.cpp
-  src/segment.cpp
-  src/segment_qp.cpp
-  src/time_scaling.cpp
-  src/planar_extrema.cpp
-  src/keyframe.cpp
-  src/chain.cpp
-  src/auto_timing.cpp
-  src/lattice.cpp
-  src/stopping.cpp
-  src/trajectory_sampling.cpp
-  src/trajectory_request.cpp
-)
-add_library(flatnav::primitives ALIAS flatnav_primitives)
-target_include_directories(flatnav_primitives PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(flatnav_primitives PUBLIC Eigen3::Eigen PRIVATE ${NLOPT_LIBRARY})
+flatnav_library(primitives
+  SOURCES
+    src/robot_model.cpp
+    src/flat_map.cpp
+    src/segment.cpp
+    src/segment_qp.cpp
+    src/time_scaling.cpp
+    src/planar_extrema.cpp
+    src/keyframe.cpp
+    src/chain.cpp
+    src/auto_timing.cpp
+    src/lattice.cpp
+    src/stopping.cpp
+    src/trajectory_sampling.cpp
+    src/trajectory_request.cpp
+  PUBLIC Eigen3::Eigen
+  PRIVATE ${NLOPT_LIBRARY})
 target_include_directories(flatnav_primitives SYSTEM PRIVATE ${NLOPT_INCLUDE_DIR})

@@ -6,16 +6,12 @@
 # controller of Section IV-A, an LQR balancer (discrete Riccati design) and
 # feed-forward alone; pushes, and recovery by a
 # stopping trajectory generated from the measured state. Builds on primitives.
-add_library(flatnav_sim
-  src/dynamics.cpp
-  src/controllers.cpp
-  src/lqr.cpp
-  src/reference.cpp
-  src/disturbance.cpp
-  src/simulator.cpp
-)
-add_library(flatnav::sim ALIAS flatnav_sim)
-target_include_directories(flatnav_sim PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(flatnav_sim PUBLIC flatnav::primitives)
+flatnav_library(sim
+  SOURCES
+    src/dynamics.cpp
+    src/controllers.cpp
+    src/lqr.cpp
+    src/reference.cpp
+    src/disturbance.cpp
+    src/simulator.cpp
+  PUBLIC flatnav::primitives)

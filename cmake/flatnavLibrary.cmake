@@ -1,0 +1,12 @@
+# flatnav_library(<name> SOURCES ... [PUBLIC deps ...] [PRIVATE deps ...])
+# One library per top-level folder: flatnav_<name>, alias flatnav::<name>, its include/ folder public
+# (from the build tree, and as include/ once installed).
+function(flatnav_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(flatnav_${name} ${ARG_SOURCES})
+  add_library(flatnav::${name} ALIAS flatnav_${name})
+  target_include_directories(flatnav_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+  target_link_libraries(flatnav_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+endfunction()
