@@ -15,6 +15,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(FLATNAV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FLATNAV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(FLATNAV_FUZZ "Build the libFuzzer targets (clang; instruments everything with ASan + UBSan)" OFF)
+option(FLATNAV_HEADER_CHECK "Compile every public header on its own (a build-time check; the sanitizer build skips it)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(FLATNAV_FUZZ)
@@ -79,18 +80,20 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/flatnavConfig.cmake ${CMAKE_CURRENT_BI
 install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/flatnav)
 
 # Every public header compiles on its own.
-file(GLOB_RECURSE FLATNAV_PUBLIC_HEADERS CONFIGURE_DEPENDS
-     ${PROJECT_SOURCE_DIR}/primitives/include/*.hpp ${PROJECT_SOURCE_DIR}/maps/include/*.hpp
-     ${PROJECT_SOURCE_DIR}/sim/include/*.hpp ${PROJECT_SOURCE_DIR}/io/include/*.hpp ${PROJECT_SOURCE_DIR}/planner/include/*.hpp
-     ${PROJECT_SOURCE_DIR}/nav/include/*.hpp)
-set(FLATNAV_HEADER_CHECKS)
-foreach(header ${FLATNAV_PUBLIC_HEADERS})
-  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${header})
-  string(MAKE_C_IDENTIFIER ${rel} id)
-  set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
-  file(WRITE ${tu}.in "#include \"${header}\"\n")
-  configure_file(${tu}.in ${tu} COPYONLY)
-  list(APPEND FLATNAV_HEADER_CHECKS ${tu})
-endforeach()
-add_library(flatnav_header_check OBJECT ${FLATNAV_HEADER_CHECKS})
-target_link_libraries(flatnav_header_check PRIVATE flatnav_all)
+if(FLATNAV_HEADER_CHECK)
+  file(GLOB_RECURSE FLATNAV_PUBLIC_HEADERS CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/primitives/include/*.hpp ${PROJECT_SOURCE_DIR}/maps/include/*.hpp
+       ${PROJECT_SOURCE_DIR}/sim/include/*.hpp ${PROJECT_SOURCE_DIR}/io/include/*.hpp ${PROJECT_SOURCE_DIR}/planner/include/*.hpp
+       ${PROJECT_SOURCE_DIR}/nav/include/*.hpp)
+  set(FLATNAV_HEADER_CHECKS)
+  foreach(header ${FLATNAV_PUBLIC_HEADERS})
+    file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${header})
+    string(MAKE_C_IDENTIFIER ${rel} id)
+    set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
+    file(WRITE ${tu}.in "#include \"${header}\"\n")
+    configure_file(${tu}.in ${tu} COPYONLY)
+    list(APPEND FLATNAV_HEADER_CHECKS ${tu})
+  endforeach()
+  add_library(flatnav_header_check OBJECT ${FLATNAV_HEADER_CHECKS})
+  target_link_libraries(flatnav_header_check PRIVATE flatnav_all)
+endif()
