@@ -1,6 +1,7 @@
 # flatnav: flat-output trajectory generation and navigation for the ballbot.
 # One library target per top-level folder; folders depend one way:
-# primitives <- (maps, sim) <- planner <- apps.
+# primitives <- (maps, sim) <- planner <- nav <- apps, and io (every file format) on
+# primitives, maps and sim, below apps.
 cmake_minimum_required(VERSION 3.25)
 project(flatnav VERSION 0.1.0 LANGUAGES CXX)
 

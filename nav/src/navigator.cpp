@@ -24,9 +24,9 @@ double ms_since(Clock::time_point begin) {
 
 /// The planner of `flatnav plan` with the loop's options: the lattice, or the footprint's grid path
 /// where the lattice cannot thread a passage in time.
-PlanResult plan_from(const NavigationWorld& w, const AxisState& x, const AxisState& y, const std::array<double, 2>& goal,
+PlanResult plan_from(const NavigationWorld& w, const PlanarState& start, const std::array<double, 2>& goal,
                      const PlannerOptions& options) {
-  return plan_on_lattice(w.constants(), w.planning_map(), w.library(), PlanarState{x, y}, goal, options);
+  return plan_on_lattice(w.constants(), w.planning_map(), w.library(), start, goal, options);
 }
 
 }  // namespace
@@ -80,10 +80,9 @@ PlanResult Navigator::plan_from_rest(const std::array<double, 2>& position_m, do
 }
 
 PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_s, long max_expansions) {
-  const AxisState x{position_m[0], 0, 0, 0, 0}, y{position_m[1], 0, 0, 0, 0};
   PlannerOptions planner = options_.planner;
   planner.termination.max_expansions = max_expansions;
-  PlanResult result = plan_from(world_, x, y, goal_m_, planner);
+  PlanResult result = plan_from(world_, at_rest(position_m), goal_m_, planner);
   if (result.status == PlanStatus::kOk) {
     plan_ = result.chain;
     plan_.start_time_s = t_s;

@@ -16,7 +16,6 @@ constexpr int kNewtonSteps = 2;
 
 using Vec5 = Eigen::Matrix<double, kJet, 1>;
 using Mat5 = Eigen::Matrix<double, kJet, kJet>;
-using Vec10 = Eigen::Matrix<double, 2 * kJet, 1>;
 using Mat10 = Eigen::Matrix<double, 2 * kJet, 2 * kJet>;
 
 /// i! / (i - k)! for i < 10, k < 5: the factor the k-th derivative brings to s^i.
@@ -421,7 +420,6 @@ struct ChainSolver::Workspace {
   void solve_reduced(std::vector<Mat52>& g);
   /// quantities += K^-1 N' (-A quantities).
   void newton_step();
-  [[nodiscard]] const ReducedFactor& factor_of(int axis) const { return factors[axis == 1 && shared_factor ? 0 : axis]; }
 };
 
 SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> keyframes) {

@@ -119,6 +119,7 @@ CliRun run_chain_request(const std::string& request, const std::string& csv_name
   const fs::path csv = work_dir() / csv_name;
   const CliRun r = flatnav("trajectory --request " + kRequests + request + " --out " + csv.string());
   EXPECT_EQ(r.exit_code, 0) << r.err;
+  if (r.exit_code != 0) return r;  // no CSV to read: the caller's ASSERT stops the test
   EXPECT_EQ(json_number(r.out, "segments"), segments);
   rows = read_trajectory_csv(csv.string());
   EXPECT_LE(max_lean(rows), 5 * M_PI / 180 * (1 + 1e-6));

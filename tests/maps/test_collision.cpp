@@ -93,5 +93,28 @@ TEST(Collision, ChainsAreCheckedAcrossSegmentsAndLeavingTheMapIsContact) {
   EXPECT_GT(from_flat(kCmu, chain.segments[1].y.jet(r.first_contact_s - 3.0)).x_m, 4.0 - 0.25 - 0.2);
 }
 
+TEST(Collision, APreparedSegmentMovedByAnOffsetIsCheckedAsTheMovedSegment) {
+  // The lattice tries each primitive from every cell: prepared once at the origin, moved by (dx, dy).
+  const ClearanceField field(walled_room());
+  const PlanarSegment at_origin = rest_to_rest(0.0, 0.0, 1.5, 0.4, 3.0).segments.front();
+  const PreparedSegment prepared = prepare_segment(at_origin, kCmu);
+  int contacts = 0;
+  for (const std::array<double, 2> offset : {std::array<double, 2>{1.0, 1.0}, {4.2, 2.0}, {5.0, 0.1}, {4.6, 3.5}, {8.0, 2.0}}) {
+    const Chain moved = rest_to_rest(offset[0], offset[1], offset[0] + 1.5, offset[1] + 0.4, 3.0);
+    const CollisionReport want = check_collision(field, moved, kCmu, 0.25);
+    const CollisionReport got = check_collision(field, prepared, offset[0], offset[1], 0.25);
+    ASSERT_EQ(got.collision_free, want.collision_free) << offset[0] << "," << offset[1];
+    // The same instants up to rounding (the moved chain is solved anew); a lower bound that rounding
+    // puts in the next cell may step differently, by less than a cell.
+    if (want.collision_free) {
+      EXPECT_NEAR(got.min_clearance_m, want.min_clearance_m, field.resolution_m());
+    } else {
+      EXPECT_NEAR(got.first_contact_s, want.first_contact_s, 0.05);
+      ++contacts;
+    }
+  }
+  EXPECT_GE(contacts, 2);  // the offsets across the wall and past the map edge do touch
+}
+
 }  // namespace
 }  // namespace flatnav

@@ -33,8 +33,8 @@ class ClearanceField {
 
   /// The exact distance from a world point to the nearest blocking cell (as a filled square) or
   /// to the outside of the map, m, whenever it is below `search_m`; otherwise some value >= search_m
-  /// (never more than the truth). Costs a scan of the cells within search_m when the lower bound
-  /// cannot decide, so callers pass the distance that matters to them (a footprint radius).
+  /// (never more than the truth). When the lower bound cannot decide, it looks at two cells in each
+  /// row within search_m (the nearest blocking cell on either side of the point's column).
   [[nodiscard]] double clearance_m(double x_m, double y_m, double search_m) const;
 
   /// True when a disk of this radius at the point touches nothing: exact, not conservative (a
@@ -56,7 +56,9 @@ class ClearanceField {
   double max_clearance_m_ = 0.0;
   std::vector<float> distance_m_;
   // Per cell, how many cells away the nearest blocking cell of its row is, leftwards and rightwards
-  // (0 on a blocking cell; kNoBlockedCell when none is within reach): the exact clearance's index.
+  // (0 on a blocking cell; kNoBlockedCell when that side of the row has none). Runs longer than
+  // 65,534 cells are recorded as 65,534: far past any search distance, and an under-report only.
+  // 4 bytes a cell, as much again as the distances: the exact clearance's index.
   static constexpr std::uint16_t kNoBlockedCell = 0xFFFF;
   std::vector<std::uint16_t> blocked_left_, blocked_right_;
   void index_row_neighbours();

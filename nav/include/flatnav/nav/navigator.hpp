@@ -126,7 +126,7 @@ struct TripResult {
 
 /// What the loop does the control step it notices a disturbance: rejoin the plan, else stop.
 struct Response {
-  Replan replan;  ///< kRejoin or kStop; ok false when not even a stop could be computed.
+  Replan replan;  ///< kRejoin or kStop; status kNoSafeStop when not even a stop could be computed.
   Chain plan;     ///< The new reference from t_s (the rejoined plan, or the stopping trajectory).
 };
 
