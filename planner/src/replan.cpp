@@ -14,12 +14,12 @@ namespace {
 
 /// The best rejoin at one lean limit. The speed may not rise above the limit or the measured speed.
 Rejoin rejoin_within(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m, const Chain& plan,
-                     double t_now_s, const AxisState& x, const AxisState& y, const ChainLimits& limits,
+                     double t_now_s, const PlanarState& measured, const ChainLimits& limits,
                      const RejoinOptions& options) {
   Rejoin best;
-  const double speed_bound = std::max(limits.speed_limit_mps, std::hypot(x.v_mps, y.v_mps)) * (1.0 + 1e-3);
+  const double speed_bound = std::max(limits.speed_limit_mps, std::hypot(measured.x.v_mps, measured.y.v_mps)) * (1.0 + 1e-3);
   const std::vector<double> times = plan.junction_times_s();
-  const Keyframe from = keyframe_at_state(0.0, PlanarState{x, y});
+  const Keyframe from = keyframe_at_state(0.0, measured);
   double best_delay = 1e300;
   std::size_t best_junction = 0;
   PlanarSegment best_segment;
@@ -66,10 +66,9 @@ Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& 
                    const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options) {
   const ClearanceField& field = map.field();
   const double footprint_radius_m = map.footprint_radius_m();
-  const AxisState &x = measured.x, &y = measured.y;
-  Rejoin normal = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, x, y, limits, options);
+  Rejoin normal = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, measured, limits, options);
   if (normal.status == PlanStatus::kOk || !(options.emergency_lean_limit_rad > limits.lean_limit_rad)) return normal;
-  Rejoin emergency = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, x, y,
+  Rejoin emergency = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, measured,
                                    {options.emergency_lean_limit_rad, limits.speed_limit_mps * options.emergency_speed_factor},
                                    options);
   emergency.emergency = emergency.status == PlanStatus::kOk;
@@ -79,16 +78,15 @@ Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& 
 
 StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, double t_s, const PlanarState& measured,
                                     double lean_limit_rad, double emergency_lean_limit_rad) {
-  const AxisState &x = measured.x, &y = measured.y;
   auto clear = [&](const PlanarSegment& segment) {
     return check_collision(map.field(), Chain{{segment}, t_s}, k, map.footprint_radius_m()).collision_free;
   };
-  const StoppingTrajectory normal = stopping_trajectory(k, PlanarState{x, y}, lean_limit_rad, emergency_lean_limit_rad);
+  const StoppingTrajectory normal = stopping_trajectory(k, measured, lean_limit_rad, emergency_lean_limit_rad);
   if (normal.status == SolveStatus::kOk && clear(normal.segment)) return normal;
   StoppingTrajectory straight = normal;
   if (!normal.emergency) {
     StoppingTrajectory emergency =
-        stopping_trajectory(k, PlanarState{x, y}, emergency_lean_limit_rad, emergency_lean_limit_rad);
+        stopping_trajectory(k, measured, emergency_lean_limit_rad, emergency_lean_limit_rad);
     emergency.emergency = true;
     if (emergency.status == SolveStatus::kOk && clear(emergency.segment)) return emergency;
     if (emergency.status == SolveStatus::kOk) straight = emergency;
@@ -97,7 +95,7 @@ StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& m
   if (straight.status == SolveStatus::kOk) {
     const double end = straight.segment.duration_s();
     const AxisState ex = from_flat(k, straight.segment.x.jet(end)), ey = from_flat(k, straight.segment.y.jet(end));
-    const Keyframe from = keyframe_at_state(0.0, PlanarState{x, y});
+    const Keyframe from = keyframe_at_state(0.0, measured);
     for (double ring_m : {0.4, 0.8}) {
       StoppingTrajectory best;
       for (int i = 0; i < 8; ++i) {
@@ -118,7 +116,7 @@ StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& m
   StoppingTrajectory best;
   double best_lean = 1e300;
   for (double duration_s : {1.0, 1.5, 2.0, 3.0, 4.0}) {
-    StoppingTrajectory s = stopping_trajectory(k, PlanarState{x, y}, emergency_lean_limit_rad,
+    StoppingTrajectory s = stopping_trajectory(k, measured, emergency_lean_limit_rad,
                                                emergency_lean_limit_rad, duration_s);
     if (s.status != SolveStatus::kOk) continue;
     const double lean = max_combined_lean_rad(s.segment, k.gravity_mps2) + (clear(s.segment) ? 0.0 : 10.0);

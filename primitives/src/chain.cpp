@@ -402,7 +402,6 @@ struct ChainSolver::Workspace {
   std::vector<double> ratio;
   std::vector<Mat5> diagonal;  // per keyframe: the cost blocks it shares with both neighbours, in quantities
   std::vector<Mat5> coupling;  // per segment: the block between its two keyframes, in quantities
-  std::vector<int> fixed_bits[2];
   std::vector<Vec5> free[2];
   std::vector<Mat52> particular;  // the fixed quantities, zero elsewhere
   ReducedFactor factors[2];
@@ -426,7 +425,6 @@ SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> key
   const std::size_t n = keyframes.size();
   particular.assign(n, Mat52::Zero());
   for (int axis = 0; axis < 2; ++axis) {
-    fixed_bits[axis].resize(n);
     free[axis].resize(n);
     for (std::size_t j = 0; j < n; ++j) {
       const KeyframeAxis& a = keyframes[j].axes[axis];
@@ -439,7 +437,6 @@ SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> key
         bits |= 1 << q;
         particular[j](q, axis) = map.scaled(q, **fields[q]);
       }
-      fixed_bits[axis][j] = bits;
       free[axis][j] = free_mask(bits);
     }
   }
@@ -506,7 +503,7 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   const std::size_t n = keyframes.size();
 
   // Both axes usually fix the same quantities: then one factorization serves both.
-  w.shared_factor = w.fixed_bits[1] == w.fixed_bits[0];
+  w.shared_factor = w.free[1] == w.free[0];
   for (int axis = 0; axis < (w.shared_factor ? 1 : 2); ++axis) {
     out.status = w.factors[axis].factor(w.diagonal, w.coupling, w.free[axis]);
     if (out.status != SolveStatus::kOk) return out.status;
