@@ -8,13 +8,13 @@
 
 #include "flatnav/maps/occupancy_grid.hpp"
 #include "flatnav/primitives/lattice.hpp"
-#include "flatnav/primitives/robot_model.hpp"
+#include "flatnav/primitives/robot.hpp"
 #include "flatnav/sim/simulator.hpp"
 
 namespace flatnav::apps {
 
 /// The robot from `path`, or the built-in CMU ballbot when `path` is empty.
-[[nodiscard]] RobotModel load_robot(const std::string& path);
+[[nodiscard]] Robot load_robot(const std::string& path);
 
 /// A file shipped with flatnav (e.g. "maps/depot.yaml" of config/): next to an installed executable
 /// (../share/flatnav/), else in the source tree it was built from. Empty when neither exists.
@@ -29,7 +29,7 @@ void require_non_negative(const std::string& option, double value);
 /// The primitive library in `path`, or the default lattice's, generated in memory, when it is empty.
 /// A library made for another robot, or other limits, than `robot` is bad input: the message names
 /// the first key that differs.
-[[nodiscard]] PrimitiveLibrary load_library(const std::string& path, const RobotModel& robot);
+[[nodiscard]] PrimitiveLibrary load_library(const std::string& path, const Robot& robot);
 
 /// Parses "A,B" into two finite numbers; InputError naming `option` otherwise.
 [[nodiscard]] std::pair<double, double> parse_pair(const std::string& text, const std::string& option);

@@ -28,7 +28,7 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
   if (!options.height_band.empty() && extension != ".bt" && extension != ".ot") {
     throw InputError("--height-band", "applies to OctoMap .bt/.ot files only");
   }
-  const RobotModel robot = load_robot(options.robot_path);
+  const Robot robot = load_robot(options.robot_path);
   MapLoadOptions load;
   if (options.resolution_m) {
     require_positive("--resolution", *options.resolution_m);
@@ -40,11 +40,11 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
     load.z_min_m = z_min;
     load.z_max_m = z_max;
   }
-  const OccupancyGrid grid = load_map(options.map_path, robot, load);
+  const OccupancyGrid grid = load_map(options.map_path, robot.model(), load);
   const ClearanceField field(grid, !options.unknown_is_free);
   const CellCounts counts = count_cells(grid);
   if (!options.svg_path.empty()) {
-    io::write_file_atomically(options.svg_path, map_svg(options.map_path, grid, field, robot.footprint_radius_m));
+    io::write_file_atomically(options.svg_path, map_svg(options.map_path, grid, field, robot.footprint_radius_m()));
   }
   out << JsonLine()
              .add("width", static_cast<long>(grid.width))

@@ -42,8 +42,8 @@ void check_planner_options(const PlanOptions& options) {
 }  // namespace
 
 std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const ClearanceField& field,
-                     const RobotModel& robot, const PlanResult& plan) {
-  const FlatConstants k = flat_constants(robot);
+                     const Robot& robot, const PlanResult& plan) {
+  const FlatConstants& k = robot.flat();
   const auto samples = sample_trajectory(k, plan.chain, 0.02);
   MapPath reach = MapPath::line("search reach", "#9467bd");
   reach.points = true;
@@ -54,7 +54,7 @@ std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const 
   for (const auto& p : plan.keyframes_m) keyframes.xs.push_back(p[0]), keyframes.ys.push_back(p[1]);
   MapPath path = MapPath::line("plan", "#1f77b4");
   path.value_label = "speed (m/s)";
-  path.value_max = robot.speed_limit_mps;
+  path.value_max = robot.limits().normal.speed_limit_mps;
   path.width_px = 3.0;
   std::vector<double> t, lean;
   for (const auto& s : samples) {
@@ -63,9 +63,9 @@ std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const 
     t.push_back(s.t_s);
     lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) * kDegPerRad);
   }
-  const std::string map = map_svg(title, grid, field, robot.footprint_radius_m, {reach, keyframes, path});
-  return stack_svgs({map, lean_and_speed_panels(t, lean, path.values, robot.lean_limit_rad * kDegPerRad,
-                                                robot.speed_limit_mps)});
+  const std::string map = map_svg(title, grid, field, robot.footprint_radius_m(), {reach, keyframes, path});
+  return stack_svgs({map, lean_and_speed_panels(t, lean, path.values, robot.limits().normal.lean_limit_rad * kDegPerRad,
+                                                robot.limits().normal.speed_limit_mps)});
 }
 
 int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
@@ -73,21 +73,21 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   inputs.insert(inputs.end(), {options.robot_path, options.primitives_path});
   io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, inputs);
   check_planner_options(options);
-  const RobotModel robot = load_robot(options.robot_path);
-  const FlatConstants k = flat_constants(robot);
+  const Robot robot = load_robot(options.robot_path);
+  const FlatConstants& k = robot.flat();
   const auto [sx, sy] = parse_pair(options.start, "--start");
   const auto [gx, gy] = parse_pair(options.goal, "--goal");
   PlanGoal goal{{gx, gy}, {0.0, 0.0}};
   if (!options.goal_velocity.empty()) {
     const auto [vx, vy] = parse_pair(options.goal_velocity, "--goal-velocity");
-    if (std::hypot(vx, vy) > robot.speed_limit_mps) throw InputError("--goal-velocity", "is above the robot's speed limit");
+    if (std::hypot(vx, vy) > robot.limits().normal.speed_limit_mps) throw InputError("--goal-velocity", "is above the robot's speed limit");
     goal.velocity_mps = {vx, vy};
   }
-  const OccupancyGrid grid = load_map(options.map_path, robot, {});
+  const OccupancyGrid grid = load_map(options.map_path, robot.model(), {});
   require_on_map(grid, sx, sy, "--start");
   require_on_map(grid, gx, gy, "--goal");
   const ClearanceField field(grid);
-  const PlanningMap map(field, robot.footprint_radius_m);
+  const PlanningMap map(field, robot.footprint_radius_m());
   const AxisState start_x{sx, 0.0, 0.0, 0.0, 0.0}, start_y{sy, 0.0, 0.0, 0.0, 0.0};
   PlanResult plan;
   if (options.planner == "lattice") {
@@ -105,7 +105,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     ompl.time_budget_ms = options.time_budget_ms;
     ompl.record_reach = !options.svg_path.empty();
     ompl.keyframe_spacing_m = options.keyframe_spacing_m;
-    plan = plan_with_ompl(k, map, limits_of(robot).normal, PlanarState{start_x, start_y}, goal, ompl);
+    plan = plan_with_ompl(k, map, robot.limits().normal, PlanarState{start_x, start_y}, goal, ompl);
   }
   JsonLine json;
   json.add("status", std::string(plan.status == PlanStatus::kOk ? "ok" : "no_path"))
@@ -118,8 +118,8 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     err << "flatnav plan: no path: " << to_string(plan.status) << "\n";
     return 1;
   }
-  require_sample_count("--map", plan.chain.duration_s(), 1.0 / robot.control_rate_hz);
-  const auto samples = sample_trajectory(k, plan.chain, 1.0 / robot.control_rate_hz);
+  require_sample_count("--map", plan.chain.duration_s(), 1.0 / robot.model().control_rate_hz);
+  const auto samples = sample_trajectory(k, plan.chain, 1.0 / robot.model().control_rate_hz);
   double length = 0.0, max_lean = 0.0, max_speed = 0.0;
   for (std::size_t i = 1; i < samples.size(); ++i) {
     length += std::hypot(samples[i].x.x_m - samples[i - 1].x.x_m, samples[i].y.x_m - samples[i - 1].y.x_m);

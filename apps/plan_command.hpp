@@ -7,7 +7,7 @@
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/occupancy_grid.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
-#include "flatnav/primitives/robot_model.hpp"
+#include "flatnav/primitives/robot.hpp"
 
 namespace flatnav::apps {
 
@@ -32,6 +32,6 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err);
 /// The picture of a plan: the map with the search's reach, the keyframes and the path coloured by
 /// speed, and below it the combined lean and the speed over time against their limits.
 [[nodiscard]] std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const ClearanceField& field,
-                                   const RobotModel& robot, const PlanResult& plan);
+                                   const Robot& robot, const PlanResult& plan);
 
 }  // namespace flatnav::apps

@@ -46,10 +46,10 @@ std::string library_svg(const FlatConstants& k, const PrimitiveLibrary& library)
 
 int run_primitives(const PrimitivesOptions& options, std::ostream& out, std::ostream& err) {
   io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, {options.lattice_path, options.robot_path});
-  const RobotModel robot = load_robot(options.robot_path);
-  const FlatConstants k = flat_constants(robot);
+  const Robot robot = load_robot(options.robot_path);
+  const FlatConstants& k = robot.flat();
   const LatticeConfig lattice =
-      options.lattice_path.empty() ? default_lattice(robot) : read_lattice_yaml(options.lattice_path, robot);
+      options.lattice_path.empty() ? default_lattice(robot.model()) : read_lattice_yaml(options.lattice_path, robot.model());
   GenerationReport report;
   const auto begin = std::chrono::steady_clock::now();
   const PrimitiveLibrary library = generate_library(k, lattice, &report, 0, [&err](std::size_t done, std::size_t total) {
@@ -60,7 +60,7 @@ int run_primitives(const PrimitivesOptions& options, std::ostream& out, std::ost
     err << "flatnav primitives: no solution: no primitive fits the limits on this lattice\n";
     return 1;
   }
-  const std::string yaml = library_to_yaml(robot, library);
+  const std::string yaml = library_to_yaml(robot.model(), library);
   const std::string svg = options.svg_path.empty() ? "" : library_svg(k, library);
   io::OutputSet files;
   files.add_text(options.out_path, yaml);

@@ -36,14 +36,14 @@ double median(std::vector<double> v) {
 
 std::string trip_svg(const std::string& title, const NavigationWorld& world, const TripResult& trip,
                      const std::vector<Push>& pushes) {
-  const RobotModel& robot = world.robot();
+  const Robot& robot = world.robot();
   MapPath planned = MapPath::line("first plan", "#777777");
   for (const auto& s : sample_trajectory(world.constants(), trip.first_plan, 0.05)) {
     planned.xs.push_back(s.x.x_m), planned.ys.push_back(s.y.x_m);
   }
   MapPath executed = MapPath::line("executed", "#1f77b4");
   executed.value_label = "speed (m/s)";
-  executed.value_max = robot.speed_limit_mps;
+  executed.value_max = robot.limits().normal.speed_limit_mps;
   executed.width_px = 3.0;
   MapPath push_marks = MapPath::line("pushes", "#d62728"), replan_marks = MapPath::line("re-plans", "#000000");
   push_marks.points = replan_marks.points = true;
@@ -66,7 +66,7 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
   }
   for (const Replan& r : trip.replans) replan_marks.xs.push_back(r.position_m[0]), replan_marks.ys.push_back(r.position_m[1]);
   const std::string verdict = trip.fell ? "fell" : trip.collided ? "collided" : trip.reached ? "reached the goal" : "did not reach the goal";
-  const std::string map = map_svg(title + ": " + verdict, world.grid(), world.field(), robot.footprint_radius_m,
+  const std::string map = map_svg(title + ": " + verdict, world.grid(), world.field(), robot.footprint_radius_m(),
                                   {planned, executed, replan_marks, push_marks});
   Series push_series{"push", "#d62728", push_t, push_lean};
   push_series.points = true;
@@ -76,8 +76,8 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
   saturated_series.points = true;
   const double t0 = t.empty() ? 0.0 : t.front(), t1 = t.empty() ? 1.0 : t.back();
   const std::string panels = lean_and_speed_panels(
-      t, lean, executed.values, robot.lean_limit_rad * kDegPerRad, robot.speed_limit_mps,
-      {planned_series, limit_line("emergency limit", "#ff9896", t0, t1, robot.emergency_lean_limit_rad * kDegPerRad),
+      t, lean, executed.values, robot.limits().normal.lean_limit_rad * kDegPerRad, robot.limits().normal.speed_limit_mps,
+      {planned_series, limit_line("emergency limit", "#ff9896", t0, t1, robot.limits().emergency_lean_rad * kDegPerRad),
        push_series, saturated_series});
   return stack_svgs({map, panels});
 }
@@ -121,8 +121,8 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   std::vector<std::string> inputs = map_files(map_path);
   inputs.insert(inputs.end(), {options.robot_path, options.primitives_path});
   check_report_outputs(dir, report, options.svg_path, inputs);
-  const RobotModel robot = load_robot(options.robot_path);
-  const FlatConstants k = flat_constants(robot);
+  const Robot robot = load_robot(options.robot_path);
+  const FlatConstants& k = robot.flat();
   TripOptions trip_options;
   trip_options.navigation.planner = closed_loop_planner_options(robot);  // the braking margin from this robot's limits
   trip_options.controller = parse_controller(options.controller);
@@ -144,7 +144,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   const auto [gx, gy] = parse_pair(demo && options.goal.empty() ? kDemoGoal : options.goal, "--goal");
 
   PrimitiveLibrary library = load_library(options.primitives_path, robot);
-  OccupancyGrid grid = load_map(map_path, robot, {});
+  OccupancyGrid grid = load_map(map_path, robot.model(), {});
   require_on_map(grid, sx, sy, "--start");
   require_on_map(grid, gx, gy, "--goal");
   const NavigationWorld world(robot, std::move(grid), std::move(library));
@@ -154,8 +154,8 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
     std::string reason = to_string(trip.plan_status);
     const bool start = trip.plan_status == PlanStatus::kStartInCollision, goal = trip.plan_status == PlanStatus::kGoalInCollision;
     const std::array<double, 2> p = start ? std::array<double, 2>{sx, sy} : std::array<double, 2>{gx, gy};
-    if ((start || goal) && world.field().footprint_free(p[0], p[1], robot.footprint_radius_m)) {
-      reason += " (within the " + std::to_string(std::lround((world.planning_radius_m() - robot.footprint_radius_m) * 100)) +
+    if ((start || goal) && world.field().footprint_free(p[0], p[1], robot.footprint_radius_m())) {
+      reason += " (within the " + std::to_string(std::lround((world.planning_radius_m() - robot.footprint_radius_m()) * 100)) +
                 " cm tracking margin of an obstacle: the loop keeps plans that far off)";
     }
     json.add("reached", false).add("status", std::string("no_path")).add("reason", reason);
@@ -177,7 +177,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
     rejoined += r.kind == ReplanKind::kRejoin, stops += r.kind == ReplanKind::kStop, searches += r.kind == ReplanKind::kSearch;
   }
   // Everything is rendered before anything is written, and the three files are replaced together.
-  const auto plan_samples = sample_trajectory(k, trip.first_plan, 1.0 / robot.control_rate_hz);
+  const auto plan_samples = sample_trajectory(k, trip.first_plan, 1.0 / robot.model().control_rate_hz);
   const std::string svg = trip_svg("flatnav run on " + map_name, world, trip, trip_options.pushes);
   std::error_code error;
   std::filesystem::create_directories(dir, error);
@@ -199,8 +199,8 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
       .add("final_error_m", trip.final_error_m)
       .add("min_clearance_m", trip.min_clearance_m)
       .add("max_lean_deg", trip.simulation.max_lean_rad * kDegPerRad)
-      .add("lean_command_saturated_s", trip.simulation.saturation.lean_steps / robot.control_rate_hz)
-      .add("torque_saturated_s", trip.simulation.saturation.torque_steps / robot.control_rate_hz)
+      .add("lean_command_saturated_s", trip.simulation.saturation.lean_steps / robot.model().control_rate_hz)
+      .add("torque_saturated_s", trip.simulation.saturation.torque_steps / robot.model().control_rate_hz)
       .add("planning_time_ms", trip.planning_time_ms)
       .add("first_plan_ms", trip.first_plan_ms)
       .add_array("replan_ms", replan_ms)

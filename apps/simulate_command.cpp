@@ -40,7 +40,7 @@ std::vector<TrajectorySample> read_reference(const std::string& path) {
 }
 
 std::string simulation_svg(const std::vector<TrajectorySample>& plan, const SimulationResult& result,
-                           const RobotModel& robot) {
+                           const Robot& robot) {
   std::vector<double> pt, px, py, t, x, y, rx, ry, lean, tx, ty;
   for (const TrajectorySample& s : plan) pt.push_back(s.t_s), px.push_back(s.x.x_m), py.push_back(s.y.x_m);
   for (const LogRow& row : result.log) {
@@ -61,7 +61,7 @@ std::string simulation_svg(const std::vector<TrajectorySample>& plan, const Simu
        {{"x ref", "#ff7f0e", t, rx, true}, {"x", "#1f77b4", t, x}, {"y ref", "#d62728", t, ry, true},
         {"y", "#2ca02c", t, y}}},
       {"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean},
-        limit_line("limit", "#d62728", t.empty() ? 0.0 : t.front(), t.empty() ? 1.0 : t.back(), robot.lean_limit_rad / kDegToRad)}},
+        limit_line("limit", "#d62728", t.empty() ? 0.0 : t.front(), t.empty() ? 1.0 : t.back(), robot.limits().normal.lean_limit_rad / kDegToRad)}},
       {"Drive torque", "t (s)", "N m", {{"tau x", "#1f77b4", t, tx}, {"tau y", "#ff7f0e", t, ty}}},
   };
   return render_panels(result.fell ? "flatnav simulate: the robot fell" : "flatnav simulate", panels);
@@ -73,7 +73,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   std::vector<std::string> inputs = options.map_path.empty() ? std::vector<std::string>{} : map_files(options.map_path);
   inputs.insert(inputs.end(), {options.trajectory_path, options.robot_path});
   io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, inputs);
-  const RobotModel robot = load_robot(options.robot_path);
+  const Robot robot = load_robot(options.robot_path);
   SimulationOptions sim;
   sim.controller = parse_controller(options.controller);
   sim.recover = options.recover;
@@ -103,9 +103,9 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
       throw InputError("--push", "at t = " + push.substr(0, push.find(',')) + span);
     }
   }
-  require_sample_count("--trajectory", end_s - plan.front().t_s, 1.0 / robot.control_rate_hz);
+  require_sample_count("--trajectory", end_s - plan.front().t_s, 1.0 / robot.model().control_rate_hz);
   std::optional<OccupancyGrid> grid;
-  if (!options.map_path.empty()) grid = load_map(options.map_path, robot, {});
+  if (!options.map_path.empty()) grid = load_map(options.map_path, robot.model(), {});
 
   const SimulationResult result = simulate(robot, Reference::from_samples(plan), sim);
   JsonLine json;
@@ -120,7 +120,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   bool collided = false;
   if (grid) {
     const ClearanceField field(*grid);
-    const double min_clearance = min_footprint_clearance_m(field, result.log, robot.footprint_radius_m);
+    const double min_clearance = min_footprint_clearance_m(field, result.log, robot.footprint_radius_m());
     collided = min_clearance <= 0.0;
     json.add("collided", collided).add("min_clearance_m", min_clearance);
     if (!options.svg_path.empty()) {
@@ -128,7 +128,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
       MapPath executed = MapPath::line("executed", "#1f77b4");
       for (const TrajectorySample& s : plan) planned.xs.push_back(s.x.x_m), planned.ys.push_back(s.y.x_m);
       for (const LogRow& row : result.log) executed.xs.push_back(row.x.x_m), executed.ys.push_back(row.y.x_m);
-      svg = map_svg("flatnav simulate on " + options.map_path, *grid, field, robot.footprint_radius_m,
+      svg = map_svg("flatnav simulate on " + options.map_path, *grid, field, robot.footprint_radius_m(),
                     {planned, executed});
     }
   } else if (!options.svg_path.empty()) {
@@ -149,24 +149,24 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
 
 int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& err) {
   io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, {options.robot_path});
-  const RobotModel robot = load_robot(options.robot_path);
-  const FlatConstants k = flat_constants(robot);
+  const Robot robot = load_robot(options.robot_path);
+  const FlatConstants& k = robot.flat();
   if (options.duration_s) require_positive("--duration", *options.duration_s);
   if (options.dt_s) require_positive("--dt", *options.dt_s);
   const auto [lx, ly] = parse_pair(options.lean_deg, "--lean-deg");
   const auto [vx, vy] = parse_pair(options.velocity, "--velocity");
   const auto [rx, ry] = options.lean_rate_deg.empty() ? std::pair{0.0, 0.0}
                                                        : parse_pair(options.lean_rate_deg, "--lean-rate-deg");
-  if (std::hypot(vx, vy) > 10.0 * robot.speed_limit_mps) {
+  if (std::hypot(vx, vy) > 10.0 * robot.limits().normal.speed_limit_mps) {
     throw InputError("--velocity", "is more than ten times the robot's speed limit: no stop to plan");
   }
   const AxisState x{0.0, vx, lx * kDegToRad, rx * kDegToRad, 0.0}, y{0.0, vy, ly * kDegToRad, ry * kDegToRad, 0.0};
   const auto start = std::chrono::steady_clock::now();
   const StoppingTrajectory stop =
-      stopping_trajectory(k, PlanarState{x, y}, robot.lean_limit_rad, robot.emergency_lean_limit_rad, options.duration_s);
+      stopping_trajectory(k, PlanarState{x, y}, robot.limits().normal.lean_limit_rad, robot.limits().emergency_lean_rad, options.duration_s);
   const double solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   if (stop.status == SolveStatus::kLeanLimitUnreachable || (stop.status == SolveStatus::kIllConditioned && !options.duration_s)) {
-    const bool leaning = std::hypot(x.lean_rad, y.lean_rad) > robot.emergency_lean_limit_rad;
+    const bool leaning = std::hypot(x.lean_rad, y.lean_rad) > robot.limits().emergency_lean_rad;
     err << "flatnav recover: no solution: "
         << (leaning ? "the lean is already past the emergency lean limit"
             : options.duration_s ? "no stop of the given --duration stays within the emergency lean limit"
@@ -179,7 +179,7 @@ int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& 
   }
   if (stop.status != SolveStatus::kOk) throw InputError("flatnav recover", std::string(to_string(stop.status)));
   const Chain chain{{stop.segment}, 0.0};
-  const double dt_s = options.dt_s.value_or(1.0 / robot.control_rate_hz);
+  const double dt_s = options.dt_s.value_or(1.0 / robot.model().control_rate_hz);
   require_sample_count(options.duration_s ? "--duration" : "--dt", chain.duration_s(), dt_s);
   const auto samples = sample_trajectory(k, chain, dt_s);
   io::OutputSet files;

@@ -73,35 +73,35 @@ std::string unreachable_reason(const TrajectoryRequest& request, const RobotMode
 int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ostream& err) {
   io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, {options.request_path, options.robot_path});
   if (options.dt_s) require_positive("--dt", *options.dt_s);
-  const RobotModel robot = load_robot(options.robot_path);
-  const FlatConstants k = flat_constants(robot);
-  const double dt_s = options.dt_s.value_or(1.0 / robot.control_rate_hz);
+  const Robot robot = load_robot(options.robot_path);
+  const FlatConstants& k = robot.flat();
+  const double dt_s = options.dt_s.value_or(1.0 / robot.model().control_rate_hz);
   const TrajectoryRequest request = read_trajectory_request(options.request_path);
 
-  const RequestSolution solved = solve_request(k, limits_of(robot).normal, request);
+  const RequestSolution solved = solve_request(k, robot.limits().normal, request);
   if (solved.status == SolveStatus::kLeanLimitUnreachable) {
-    err << "flatnav trajectory: no solution: " << unreachable_reason(request, robot) << " (" << options.request_path << ")\n";
+    err << "flatnav trajectory: no solution: " << unreachable_reason(request, robot.model()) << " (" << options.request_path << ")\n";
     return 1;
   }
   if (solved.status != SolveStatus::kOk) throw InputError(options.request_path, std::string(to_string(solved.status)));
   require_sample_count("--dt", solved.chain.duration_s(), dt_s);
   const double max_lean_rad = max_combined_lean_rad(solved.chain, k.gravity_mps2);
   const double max_speed = max_speed_mps(solved.chain, k);
-  if (!request.lean_limit_rad && !request.auto_time && max_lean_rad > robot.lean_limit_rad) {
+  if (!request.lean_limit_rad && !request.auto_time && max_lean_rad > robot.limits().normal.lean_limit_rad) {
     err << "flatnav trajectory: warning: the lean reaches " << max_lean_rad * kRadToDeg
-        << " degrees, above the robot's limit of " << robot.lean_limit_rad * kRadToDeg
+        << " degrees, above the robot's limit of " << robot.limits().normal.lean_limit_rad * kRadToDeg
         << "; add lean_limit_deg to the request to stretch the time\n";
   }
-  if (!request.auto_time && max_speed > robot.speed_limit_mps) {
+  if (!request.auto_time && max_speed > robot.limits().normal.speed_limit_mps) {
     err << "flatnav trajectory: warning: the speed reaches " << max_speed << " m/s, above the robot's limit of "
-        << robot.speed_limit_mps << " m/s\n";
+        << robot.limits().normal.speed_limit_mps << " m/s\n";
   }
 
   const auto samples = sample_trajectory(k, solved.chain, dt_s);
   const std::string svg =
       options.svg_path.empty()
           ? ""
-          : trajectory_svg(samples, request.keyframes, request.lean_limit_rad.value_or(robot.lean_limit_rad));
+          : trajectory_svg(samples, request.keyframes, request.lean_limit_rad.value_or(robot.limits().normal.lean_limit_rad));
   io::OutputSet files;
   files.add(options.out_path, [&](std::FILE* f) { write_trajectory_csv(f, samples); });
   if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);

@@ -87,7 +87,7 @@ TripRecord run_one(const NavigationWorld& world, const TripSpec& spec, Controlle
   t.lean_over_plan_deg = r.simulation.max_lean_over_plan_rad * kDegPerRad;
   t.tracking_cm = 100.0 * r.simulation.max_tracking_error_m;
   t.duration_s = r.duration_s;
-  t.saturated_s = static_cast<double>(r.simulation.saturation.lean_steps) / world.robot().control_rate_hz;
+  t.saturated_s = static_cast<double>(r.simulation.saturation.lean_steps) / world.robot().model().control_rate_hz;
   for (const Replan& p : r.replans) {
     t.replan_ms.push_back(p.time_ms);
     if (p.kind == ReplanKind::kSearch) t.search_ms.push_back(p.time_ms);
@@ -116,7 +116,7 @@ std::vector<NamedMap> load_maps(const Args& args) {
 /// Each worker thread builds its own worlds: nothing mutable is shared between trips.
 class WorldCache {
  public:
-  WorldCache(const RobotModel& robot, const std::vector<NamedMap>& maps, const PrimitiveLibrary& library)
+  WorldCache(const Robot& robot, const std::vector<NamedMap>& maps, const PrimitiveLibrary& library)
       : robot_(robot), maps_(maps), library_(library), worlds_(maps.size()) {}
   const NavigationWorld& at(int map) {
     if (!worlds_[map]) worlds_[map] = std::make_unique<NavigationWorld>(robot_, maps_[map].grid, library_);
@@ -124,7 +124,7 @@ class WorldCache {
   }
 
  private:
-  const RobotModel& robot_;
+  const Robot& robot_;
   const std::vector<NamedMap>& maps_;
   const PrimitiveLibrary& library_;
   std::vector<std::unique_ptr<NavigationWorld>> worlds_;
@@ -144,7 +144,7 @@ void draw_progress(std::size_t done, std::size_t total, int failed, double elaps
   std::fflush(stderr);
 }
 
-std::vector<TripRecord> run_campaign(const RobotModel& robot, const std::vector<NamedMap>& maps, const PrimitiveLibrary& library,
+std::vector<TripRecord> run_campaign(const Robot& robot, const std::vector<NamedMap>& maps, const PrimitiveLibrary& library,
                                      const std::vector<Job>& jobs, const std::vector<ControllerKind>& kinds, const Args& args) {
   std::vector<TripRecord> records(jobs.size());
   std::atomic<std::size_t> next{0}, done{0};
@@ -245,11 +245,11 @@ void print_line(const std::string& name, const std::vector<const TripRecord*>& r
               percentile(pushed_lean, 1.0), percentile(search, 0.9), percentile(field(rs, &TripRecord::duration_s), 0.5));
 }
 
-apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const RobotModel& robot) {
+apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const Robot& robot) {
   const Counts c = count(rs);
   const std::vector<double> unpushed_lean = field(rs, &TripRecord::max_lean_deg, 0), pushed_lean = field(rs, &TripRecord::max_lean_deg, 1);
   const std::vector<double> track = field(rs, &TripRecord::tracking_cm, 0);
-  const double lean_limit_deg = robot.lean_limit_rad * kDegPerRad + 0.25, emergency_deg = robot.emergency_lean_limit_rad * kDegPerRad;
+  const double lean_limit_deg = robot.limits().normal.lean_limit_rad * kDegPerRad + 0.25, emergency_deg = robot.limits().emergency_lean_rad * kDegPerRad;
   auto share_within = [](const std::vector<double>& v, double limit) {
     return v.empty() ? 1.0 : static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) / v.size();
   };
@@ -307,7 +307,7 @@ void add_limit(apps::Panel& panel, const std::string& label, double x) {
 }
 
 std::string campaign_svg(const std::vector<TripRecord>& records, const std::vector<std::string>& names, std::size_t map_count,
-                         const RobotModel& robot) {
+                         const Robot& robot) {
   std::vector<std::vector<double>> over, track, pushed, replan, duration;
   for (std::size_t c = 0; c < names.size(); ++c) {
     const auto rs = select(records, static_cast<int>(c));
@@ -324,7 +324,7 @@ std::string campaign_svg(const std::vector<TripRecord>& records, const std::vect
   apps::Panel track_panel = histogram_panel("tracking error, unpushed trips (max per trip)", "cm", track, names);
   add_limit(track_panel, "target 3 cm", 3.0);
   apps::Panel pushed_panel = histogram_panel("executed lean, pushed trips (max per trip)", "deg", pushed, names);
-  add_limit(pushed_panel, "emergency limit", robot.emergency_lean_limit_rad * kDegPerRad);
+  add_limit(pushed_panel, "emergency limit", robot.limits().emergency_lean_rad * kDegPerRad);
   return apps::render_panels(title, {over_panel, track_panel, pushed_panel,
                                      histogram_panel("re-plan wall time (every re-plan)", "ms", replan, names, "re-plans"),
                                      histogram_panel("trip duration", "s", duration, names)});
@@ -366,7 +366,7 @@ int run(const Args& args) {
   if (args.jobs < 1 || args.jobs > 256) throw InputError("--jobs", "must be from 1 to 256");
   std::vector<ControllerKind> kinds;
   for (const std::string& name : args.controllers) kinds.push_back(apps::parse_controller(name));
-  const RobotModel robot = apps::load_robot(args.robot_path);
+  const Robot robot = apps::load_robot(args.robot_path);
   if (lqr_design(robot).status != DareStatus::kConverged) throw InputError("--robot", "the lqr_* weights have no stabilizing LQR design");
   const std::filesystem::path dir(args.out_dir);
   const std::string json_path = (dir / "campaign.json").string(), svg_path = (dir / "campaign.svg").string();
@@ -375,7 +375,7 @@ int run(const Args& args) {
   if (maps.empty()) throw InputError("--map", "no maps: give --map or --rooms");
   ompl::RNG::setSeed(args.seed);  // the OMPL fallback's sampling, seeded like everything else
 
-  const PrimitiveLibrary library = generate_library(flat_constants(robot), default_lattice(robot));
+  const PrimitiveLibrary library = generate_library(robot.flat(), default_lattice(robot.model()));
   // The same trips for every controller: per map its share of --trips, seeded.
   std::vector<std::vector<TripSpec>> specs;
   for (std::size_t m = 0; m < maps.size(); ++m) {
@@ -405,15 +405,15 @@ int run(const Args& args) {
     const Counts n = count(rs);
     all_ok = all_ok && n.reached == n.trips;
   }
-  report_failures(records, maps, args.controllers, robot.emergency_lean_limit_rad * kDegPerRad);
+  report_failures(records, maps, args.controllers, robot.limits().emergency_lean_rad * kDegPerRad);
   std::vector<double> map_count{static_cast<double>(maps.size())};
   summary.add("trips_per_controller", static_cast<long>(jobs.size() / kinds.size()))
       .add("maps", static_cast<long>(maps.size()))
       .add("seed", static_cast<long>(args.seed))
       .add("jobs", static_cast<long>(args.jobs))
       .add("wall_s", wall_s)
-      .add("lean_limit_deg", robot.lean_limit_rad * kDegPerRad)
-      .add("emergency_lean_limit_deg", robot.emergency_lean_limit_rad * kDegPerRad)
+      .add("lean_limit_deg", robot.limits().normal.lean_limit_rad * kDegPerRad)
+      .add("emergency_lean_limit_deg", robot.limits().emergency_lean_rad * kDegPerRad)
       .add_object("controllers", per_controller);
   std::error_code error;
   std::filesystem::create_directories(dir, error);

@@ -31,9 +31,9 @@ PlanResult plan_from(const NavigationWorld& w, const PlanarState& start, const s
 
 }  // namespace
 
-NavigationWorld::NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library,
+NavigationWorld::NavigationWorld(const Robot& robot, OccupancyGrid grid, PrimitiveLibrary library,
                                  double tracking_margin_m)
-    : robot_(robot), limits_(limits_of(robot)), k_(flat_constants(robot)), grid_(std::move(grid)), library_(std::move(library)),
+    : robot_(robot), grid_(std::move(grid)), library_(std::move(library)),
       tracking_margin_m_(tracking_margin_m) {
   const auto begin = Clock::now();
   field_ = std::make_unique<ClearanceField>(grid_);
@@ -180,7 +180,7 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
     const LogRow& last = trip.simulation.log.back();
     trip.final_error_m = std::hypot(last.x.x_m - goal_m[0], last.y.x_m - goal_m[1]);
   }
-  trip.min_clearance_m = min_footprint_clearance_m(world.field(), trip.simulation.log, world.robot().footprint_radius_m);
+  trip.min_clearance_m = min_footprint_clearance_m(world.field(), trip.simulation.log, world.robot().footprint_radius_m());
   trip.collided = trip.min_clearance_m <= 0.0;
   return trip;
 }

@@ -569,8 +569,7 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   request.start = start;
   request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
   request.limits = result.limits;
-  request.footprint_radius_m = radius;
-  request.fallback = rest_to_rest_chain(k, request.limits, start, vertices, goal.velocity_mps, &map.field(), radius);
+  request.fallback = rest_to_rest_chain(k, request.limits, start, vertices, goal.velocity_mps, &map);
   request.smooth = options.smooth;
   request.deadline = deadline;
   request.braking_decel_mps2 = options.objective.braking_decel_mps2;
@@ -588,7 +587,7 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
                                                   : std::array<double, 2>{0.0, 0.0};
     request.waypoints.push_back({vertices[i], pin});
   }
-  return build_trajectory(k, map.field(), request);
+  return build_trajectory(k, map, request);
 }
 
 }  // namespace
@@ -639,7 +638,6 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     request.start = start;
     request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
     request.limits = result.limits;
-    request.footprint_radius_m = radius;
     request.fallback = primitive_chain(k, library, *path);
     request.smooth = options.smooth && path->nodes.size() >= 2;
     request.deadline = deadline;
@@ -651,7 +649,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     for (std::size_t i = path->first ? 0 : 1; i < end; ++i) {
       request.waypoints.push_back({result.keyframes_m[i], search.velocities()[path->nodes[i].velocity]});
     }
-    const TrajectoryBuild built = build_trajectory(k, field, request);
+    const TrajectoryBuild built = build_trajectory(k, map, request);
     if (built.status == PlanStatus::kOk) {
       result.source = KeyframeSource::kLattice;
       result.chain = built.chain;

@@ -182,13 +182,12 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
   request.start = start_state;
   request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
   request.limits = limits;
-  request.footprint_radius_m = radius;
   request.fallback = rest_to_rest_chain(k, limits, start_state, vertices, goal.velocity_mps);
   request.smooth = options.smooth;
   request.keyframe_spacing_m = options.keyframe_spacing_m;
   request.deadline = deadline;
   for (std::size_t i = 1; i + 1 < vertices.size(); ++i) request.waypoints.push_back({vertices[i], {0.0, 0.0}});
-  const TrajectoryBuild built = build_trajectory(k, map.field(), request);
+  const TrajectoryBuild built = build_trajectory(k, map, request);
   if (built.status != PlanStatus::kOk) return finish(built.status);
   result.chain = built.chain;
   result.min_clearance_m = built.min_clearance_m;

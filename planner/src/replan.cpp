@@ -13,7 +13,7 @@ namespace flatnav {
 namespace {
 
 /// The best rejoin at one lean limit. The speed may not rise above the limit or the measured speed.
-Rejoin rejoin_within(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m, const Chain& plan,
+Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain& plan,
                      double t_now_s, const PlanarState& measured, const ChainLimits& limits,
                      const RejoinOptions& options) {
   Rejoin best;
@@ -39,7 +39,7 @@ Rejoin rejoin_within(const FlatConstants& k, const ClearanceField& field, double
       const StretchResult s = stretch_to_lean_limit(k, planar_problem(from, to), scale * lead, limits.lean_limit_rad);
       if (s.status != SolveStatus::kOk || s.segment.duration_s() - lead >= best_delay) continue;
       if (limits.speed_limit_mps > 0.0 && max_speed_mps(s.segment, k) > speed_bound) continue;
-      if (!check_collision(field, Chain{{s.segment}, t_now_s}, k, footprint_radius_m).collision_free) continue;
+      if (!check_collision(map.field(), Chain{{s.segment}, t_now_s}, k, map.footprint_radius_m()).collision_free) continue;
       found = s.segment;
       break;
     }
@@ -64,11 +64,9 @@ Rejoin rejoin_within(const FlatConstants& k, const ClearanceField& field, double
 
 Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_now_s,
                    const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options) {
-  const ClearanceField& field = map.field();
-  const double footprint_radius_m = map.footprint_radius_m();
-  Rejoin normal = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, measured, limits, options);
+  Rejoin normal = rejoin_within(k, map, plan, t_now_s, measured, limits, options);
   if (normal.status == PlanStatus::kOk || !(options.emergency_lean_limit_rad > limits.lean_limit_rad)) return normal;
-  Rejoin emergency = rejoin_within(k, field, footprint_radius_m, plan, t_now_s, measured,
+  Rejoin emergency = rejoin_within(k, map, plan, t_now_s, measured,
                                    {options.emergency_lean_limit_rad, limits.speed_limit_mps * options.emergency_speed_factor},
                                    options);
   emergency.emergency = emergency.status == PlanStatus::kOk;

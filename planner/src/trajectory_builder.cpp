@@ -113,7 +113,7 @@ std::vector<std::size_t> kept_waypoints(const TrajectoryBuildRequest& request) {
 /// spacing where its straight line has room: a chain needs keyframes that close to cruise (one long
 /// nonic is a slow bell of speed). The pieces' ends are on the fallback's motion when the interval
 /// follows one segment of it, else on the straight line.
-void append_keyframe(const FlatConstants& k, const ClearanceField& field, const TrajectoryBuildRequest& request,
+void append_keyframe(const FlatConstants& k, const PlanningMap& map, const TrajectoryBuildRequest& request,
                      const Chain* fallback, SmoothingState& state, Keyframe keyframe, const Pin& pin, double u1) {
   const std::array<double, 2> from{*state.keyframes.back().axes[0].x_m, *state.keyframes.back().axes[1].x_m};
   const std::array<double, 2> to{*keyframe.axes[0].x_m, *keyframe.axes[1].x_m};
@@ -121,7 +121,7 @@ void append_keyframe(const FlatConstants& k, const ClearanceField& field, const 
   const double u0 = state.intervals.empty() ? 0.0 : state.intervals.back().u1;
   const double length = std::hypot(to[0] - from[0], to[1] - from[1]);
   const double spacing = request.keyframe_spacing_m > 0.0 ? std::max(request.keyframe_spacing_m, kMinSpacing_m) : 0.0;
-  const bool open = spacing > 0.0 && length > spacing && line_keeps_clearance(field, from, to, request.footprint_radius_m + kDenseRoom_m);
+  const bool open = spacing > 0.0 && length > spacing && line_keeps_clearance(map.field(), from, to, map.footprint_radius_m() + kDenseRoom_m);
   const int pieces = open ? static_cast<int>(std::ceil(length / spacing - 1e-9)) : 1;
   double u = u0;
   for (int i = 1; i < pieces; ++i) {
@@ -140,7 +140,7 @@ void append_keyframe(const FlatConstants& k, const ClearanceField& field, const 
   state.intervals.push_back({u, u1});
 }
 
-SmoothingState initial_state(const FlatConstants& k, const ClearanceField& field, const TrajectoryBuildRequest& request) {
+SmoothingState initial_state(const FlatConstants& k, const PlanningMap& map, const TrajectoryBuildRequest& request) {
   SmoothingState state;
   state.keyframes.push_back(keyframe_at_state(0.0, request.start));
   state.pins.push_back(request.start);
@@ -148,9 +148,9 @@ SmoothingState initial_state(const FlatConstants& k, const ClearanceField& field
   const Chain* fallback = state.follows_fallback ? &*request.fallback : nullptr;
   for (std::size_t j : kept_waypoints(request)) {
     const WaypointHint& w = request.waypoints[j];
-    append_keyframe(k, field, request, fallback, state, position_keyframe(w.position_m), upright_pin(w.position_m, w.pin_velocity_mps), double(j + 1));
+    append_keyframe(k, map, request, fallback, state, position_keyframe(w.position_m), upright_pin(w.position_m, w.pin_velocity_mps), double(j + 1));
   }
-  append_keyframe(k, field, request, fallback, state, steady_keyframe(request.goal_m, request.goal_velocity_mps),
+  append_keyframe(k, map, request, fallback, state, steady_keyframe(request.goal_m, request.goal_velocity_mps),
                   upright_pin(request.goal_m, request.goal_velocity_mps), double(request.waypoints.size() + 1));
   state.speed_caps.assign(state.intervals.size(), std::numeric_limits<double>::infinity());
   return state;
@@ -162,12 +162,13 @@ Keyframe steady_keyframe(const std::array<double, 2>& p, const std::array<double
   return {0.0, {KeyframeAxis{p[0], v[0], 0.0, 0.0, 0.0}, KeyframeAxis{p[1], v[1], 0.0, 0.0, 0.0}}};
 }
 
-TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& field,
+TrajectoryBuild build_trajectory(const FlatConstants& k, const PlanningMap& map,
                                  const TrajectoryBuildRequest& request) {
   TrajectoryBuild out;
-  const double radius = request.footprint_radius_m;
+  const ClearanceField& field = map.field();
+  const double radius = map.footprint_radius_m();
   if (request.smooth) {
-    SmoothingState state = initial_state(k, field, request);
+    SmoothingState state = initial_state(k, map, request);
     std::vector<int> refinements(state.intervals.size(), 0);  // per interval: how often it was fixed
     for (int round = 0; round < kRefineRounds; ++round) {
       // The first round always runs (an anytime search spends its budget up to the deadline, and its
@@ -238,8 +239,7 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& f
 
 std::optional<Chain> rest_to_rest_chain(const FlatConstants& k, const ChainLimits& limits, const PlanarState& start,
                                         const std::vector<std::array<double, 2>>& vertices,
-                                        const std::array<double, 2>& goal_velocity_mps, const ClearanceField* field,
-                                        double footprint_radius_m) {
+                                        const std::array<double, 2>& goal_velocity_mps, const PlanningMap* map) {
   Chain chain;
   PlanarState from = start;
   for (std::size_t i = 1; i < vertices.size(); ++i) {
@@ -248,11 +248,11 @@ std::optional<Chain> rest_to_rest_chain(const FlatConstants& k, const ChainLimit
     const double distance = std::hypot(vertices[i][0] - from.x.x_m, vertices[i][1] - from.y.x_m);
     std::optional<PlanarSegment> made;
     double lean = limits.lean_limit_rad;
-    for (int attempt = 0; attempt <= (field ? kGentlerLeans : 0) && !made; ++attempt, lean *= 0.5) {
+    for (int attempt = 0; attempt <= (map ? kGentlerLeans : 0) && !made; ++attempt, lean *= 0.5) {
       const Regenerated r = shortest_primitive(k, from, vertices[i], to_v, lean, limits.speed_limit_mps,
                                                std::max(1.0, 2.0 * distance / limits.speed_limit_mps));
       if (r.status != SolveStatus::kOk) continue;
-      if (field && !check_collision(*field, Chain{{r.segment}, 0.0}, k, footprint_radius_m).collision_free) continue;
+      if (map && !check_collision(map->field(), Chain{{r.segment}, 0.0}, k, map->footprint_radius_m()).collision_free) continue;
       made = r.segment;
     }
     if (!made) return std::nullopt;

@@ -9,8 +9,9 @@
 
 namespace flatnav {
 
-ControllerGains controller_gains(const RobotModel& robot) {
-  const FlatConstants k = flat_constants(robot);
+ControllerGains controller_gains(const Robot& robot_in) {
+  const FlatConstants& k = robot_in.flat();
+  const RobotModel& robot = robot_in.model();
   const double det = k.alpha * k.gamma - k.beta * k.beta;
   const double a = k.alpha * k.beta * k.gravity_mps2 / (k.radius_m * det);
   const double b = -(k.alpha + k.beta) / det;
@@ -29,14 +30,14 @@ ControllerGains controller_gains(const RobotModel& robot) {
   return g;
 }
 
-Controller::Controller(ControllerKind kind, const RobotModel& robot)
+Controller::Controller(ControllerKind kind, const Robot& robot)
     : kind_(kind),
-      constants_(flat_constants(robot)),
+      constants_(robot.flat()),
       gains_(controller_gains(robot)),
-      viscous_friction_nms_(robot.viscous_friction_nms),
-      coulomb_friction_nm_(robot.coulomb_friction_nm),
-      torque_feedforward_(robot.torque_feedforward),
-      max_torque_nm_(robot.max_torque_nm) {
+      viscous_friction_nms_(robot.model().viscous_friction_nms),
+      coulomb_friction_nm_(robot.model().coulomb_friction_nm),
+      torque_feedforward_(robot.model().torque_feedforward),
+      max_torque_nm_(robot.model().max_torque_nm) {
   if (kind_ == ControllerKind::kLqr) {
     const DareSolution design = lqr_design(robot);
     if (design.status != DareStatus::kConverged) throw std::invalid_argument("the LQR design (lqr_* weights) has no stabilizing solution");

@@ -66,11 +66,11 @@ void pair_accelerations(const Plant& plant, const AxisPair& p, const Pair& tau, 
 
 }  // namespace
 
-Plant::Plant(const RobotModel& robot, const PlantOptions& plant_options)
-    : constants(flat_constants(robot)),
-      viscous_friction_nms(robot.viscous_friction_nms),
-      coulomb_friction_nm(robot.coulomb_friction_nm),
-      max_torque_nm(robot.max_torque_nm),
+Plant::Plant(const Robot& robot, const PlantOptions& plant_options)
+    : constants(robot.flat()),
+      viscous_friction_nms(robot.model().viscous_friction_nms),
+      coulomb_friction_nm(robot.model().coulomb_friction_nm),
+      max_torque_nm(robot.model().max_torque_nm),
       options(plant_options) {}
 
 std::array<double, 2> Plant::accelerations(const PlantAxis& s, double tau_nm) const {

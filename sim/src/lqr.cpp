@@ -6,15 +6,15 @@
 
 namespace flatnav {
 
-AxisLinearModel continuous_axis_model(const RobotModel& robot) {
-  const FlatConstants k = flat_constants(robot);
+AxisLinearModel continuous_axis_model(const Robot& robot) {
+  const FlatConstants& k = robot.flat();
   // In q = (theta, phi, theta', phi'): M q'' = (tau - c theta', (beta g / r) phi).
   Eigen::Matrix2d mass;
   mass << k.alpha, k.alpha + k.beta, k.alpha + k.beta, k.alpha + k.gamma + 2.0 * k.beta;
   const Eigen::Matrix2d inverse_mass = mass.inverse();
   Eigen::Matrix4d a_q = Eigen::Matrix4d::Zero();
   a_q(0, 2) = a_q(1, 3) = 1.0;
-  const double gravity_torque_nm_per_rad = k.beta * k.gravity_mps2 / k.radius_m, friction_nms = robot.viscous_friction_nms;
+  const double gravity_torque_nm_per_rad = k.beta * k.gravity_mps2 / k.radius_m, friction_nms = robot.model().viscous_friction_nms;
   for (int row = 0; row < 2; ++row) {
     a_q(2 + row, 1) = inverse_mass(row, 1) * gravity_torque_nm_per_rad;
     a_q(2 + row, 2) = -inverse_mass(row, 0) * friction_nms;
@@ -30,7 +30,7 @@ AxisLinearModel continuous_axis_model(const RobotModel& robot) {
   return model;
 }
 
-AxisLinearModel discrete_axis_model(const RobotModel& robot, double dt_s) {
+AxisLinearModel discrete_axis_model(const Robot& robot, double dt_s) {
   const AxisLinearModel c = continuous_axis_model(robot);
   // exp([[A, B], [0, 0]] dt) = [[Ad, Bd], [0, 1]].
   Eigen::Matrix<double, 5, 5> augmented = Eigen::Matrix<double, 5, 5>::Zero();
@@ -78,11 +78,12 @@ DareSolution solve_dare(const AxisLinearModel& model, const Eigen::Matrix4d& q, 
   return out;
 }
 
-DareSolution lqr_design(const RobotModel& robot) {
+DareSolution lqr_design(const Robot& robot_in) {
+  const RobotModel& robot = robot_in.model();
   const Eigen::Vector4d scales(robot.lqr_position_m, robot.lqr_velocity_mps, robot.lqr_lean_rad, robot.lqr_lean_rate_radps);
   const Eigen::Matrix4d q = scales.cwiseInverse().cwiseAbs2().asDiagonal();
   const double r = 1.0 / (robot.lqr_torque_nm * robot.lqr_torque_nm);
-  return solve_dare(discrete_axis_model(robot, 1.0 / robot.control_rate_hz), q, r);
+  return solve_dare(discrete_axis_model(robot_in, robot_in.control_period_s()), q, r);
 }
 
 Eigen::Vector4d closed_loop_pole_magnitudes(const AxisLinearModel& model, const Eigen::RowVector4d& k) {

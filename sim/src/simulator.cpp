@@ -33,13 +33,12 @@ PlanarState initial_state(const Reference& reference, const SimulationOptions& o
 
 }  // namespace
 
-Simulation::Simulation(const RobotModel& robot, const PlanarState& initial, double t0_s,
+Simulation::Simulation(const Robot& robot, const PlanarState& initial, double t0_s,
                        const SimulationOptions& options)
-    : robot_(robot),
-      plant_(robot, options.plant),
+    : plant_(robot, options.plant),
       options_(options),
       controller_(options.controller, robot),
-      control_dt_s_(1.0 / robot.control_rate_hz),
+      control_dt_s_(robot.control_period_s()),
       t_s_(t0_s),
       rng_(options.seed),
       delayed_(static_cast<std::size_t>(std::max(0, options.control_delay_steps)), std::array<double, 2>{0.0, 0.0}),
@@ -120,19 +119,19 @@ void Simulation::record_saturation(const ControlOutput& control) {
   log.torque_steps += control.torque_saturated;
 }
 
-SimulationResult simulate(const RobotModel& robot, const Reference& reference, const SimulationOptions& options) {
+SimulationResult simulate(const Robot& robot, const Reference& reference, const SimulationOptions& options) {
   Simulation sim(robot, initial_state(reference, options), reference.start_time_s(), options);
   // The whole log at once: growing it step by step costs more than the physics.
   if (options.record_log) sim.reserve_log(static_cast<std::size_t>((reference.end_time_s() - reference.start_time_s() + options.settle_s) *
-                                           robot.control_rate_hz) + 2);
+                                           robot.model().control_rate_hz) + 2);
   const FlatConstants& k = sim.constants();
   ActiveReference active{&reference, std::nullopt};
   std::vector<double> recovery_solve_us;
   int recoveries = 0;
   double last_trigger_s = -1e9;
-  const Limits limits = limits_of(robot);
+  const Limits& limits = robot.limits();
   double lean_limit = limits.command_lean_rad();  // recovery may command up to the emergency limit
-  const double control_dt = 1.0 / robot.control_rate_hz, t0 = reference.start_time_s();
+  const double control_dt = robot.control_period_s(), t0 = reference.start_time_s();
   for (long step = 0; !sim.fell(); ++step) {
     const double t = t0 + step * control_dt;
     if (t > std::max(reference.end_time_s(), active.end_s()) + options.settle_s + 1e-9) break;

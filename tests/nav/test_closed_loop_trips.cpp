@@ -34,7 +34,7 @@ void expect_safe_arrival(const NavigationWorld& world, const TripSpec& spec, con
   EXPECT_FALSE(trip.fell);
   EXPECT_TRUE(trip.reached) << "final error " << trip.final_error_m << " m after " << trip.duration_s << " s";
   EXPECT_LT(trip.final_error_m, 0.1);
-  const double radius = world.robot().footprint_radius_m;
+  const double radius = world.robot().footprint_radius_m();
   for (const LogRow& row : trip.simulation.log) {
     ASSERT_TRUE(test::footprint_clear(world.grid(), row.x.x_m, row.y.x_m, radius))
         << "contact at t " << row.t_s << " s, (" << row.x.x_m << ", " << row.y.x_m << ")";

@@ -15,19 +15,19 @@ TrajectoryBuildRequest request_between(const std::array<double, 2>& a, const std
   for (const auto& w : waypoints) request.waypoints.push_back({w, {0.0, 0.0}});
   request.goal_m = b;
   request.limits = {kRobot.lean_limit_rad, kRobot.speed_limit_mps};
-  request.footprint_radius_m = kRobot.footprint_radius_m;
   return request;
 }
 
 TEST(TrajectoryBuilder, DividingLongOpenIntervalsMakesAFasterValidChain) {
   const OccupancyGrid grid = free_grid(300, 100, 0.05);  // 15 m x 5 m, empty
   const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
   const std::array<double, 2> a{1.0, 2.5}, b{14.0, 2.5};
   TrajectoryBuildRequest request = request_between(a, {{5.0, 2.5}, {10.0, 2.5}}, b);
   request.keyframe_spacing_m = 0.0;
-  const TrajectoryBuild sparse = build_trajectory(kCmu, field, request);
+  const TrajectoryBuild sparse = build_trajectory(kCmu, map, request);
   request.keyframe_spacing_m = 1.25;
-  const TrajectoryBuild dense = build_trajectory(kCmu, field, request);
+  const TrajectoryBuild dense = build_trajectory(kCmu, map, request);
   ASSERT_TRUE(sparse.status == PlanStatus::kOk && dense.status == PlanStatus::kOk);
   EXPECT_EQ(sparse.chain.segments.size(), 3u);
   EXPECT_GE(dense.chain.segments.size(), 11u);  // 13 m in pieces of at most 1.25 m
@@ -47,10 +47,11 @@ TEST(TrajectoryBuilder, IntervalsWithoutRoomAreNotDivided) {
     }
   }
   const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
   const std::array<double, 2> a{1.0, 1.5}, b{9.0, 1.5};
   TrajectoryBuildRequest request = request_between(a, {{5.0, 1.5}}, b);
   request.keyframe_spacing_m = 1.25;
-  const TrajectoryBuild built = build_trajectory(kCmu, field, request);
+  const TrajectoryBuild built = build_trajectory(kCmu, map, request);
   ASSERT_EQ(built.status, PlanStatus::kOk);
   EXPECT_EQ(built.chain.segments.size(), 2u);
   PlanResult plan;

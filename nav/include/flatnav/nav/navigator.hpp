@@ -16,7 +16,7 @@
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/occupancy_grid.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
-#include "flatnav/primitives/limits.hpp"
+#include "flatnav/primitives/robot.hpp"
 #include "flatnav/sim/disturbance.hpp"
 #include "flatnav/sim/reference.hpp"
 #include "flatnav/sim/simulator.hpp"
@@ -28,25 +28,23 @@ namespace flatnav {
 /// (the controller follows a plan within a few centimetres), like an inflation layer.
 class NavigationWorld {
  public:
-  NavigationWorld(const RobotModel& robot, OccupancyGrid grid, PrimitiveLibrary library, double tracking_margin_m = 0.1);
+  NavigationWorld(const Robot& robot, OccupancyGrid grid, PrimitiveLibrary library, double tracking_margin_m = 0.1);
   NavigationWorld(const NavigationWorld&) = delete;
   NavigationWorld& operator=(const NavigationWorld&) = delete;
 
-  [[nodiscard]] const RobotModel& robot() const { return robot_; }
-  [[nodiscard]] const Limits& limits() const { return limits_; }
-  [[nodiscard]] const FlatConstants& constants() const { return k_; }
+  [[nodiscard]] const Robot& robot() const { return robot_; }
+  [[nodiscard]] const Limits& limits() const { return robot_.limits(); }
+  [[nodiscard]] const FlatConstants& constants() const { return robot_.flat(); }
   [[nodiscard]] const OccupancyGrid& grid() const { return grid_; }
   [[nodiscard]] const ClearanceField& field() const { return *field_; }
   [[nodiscard]] const PlanningMap& planning_map() const { return *planning_; }
   [[nodiscard]] const PrimitiveLibrary& library() const { return library_; }
   [[nodiscard]] double setup_ms() const { return setup_ms_; }
   /// Footprint radius plus the tracking margin: what plans are checked with.
-  [[nodiscard]] double planning_radius_m() const { return robot_.footprint_radius_m + tracking_margin_m_; }
+  [[nodiscard]] double planning_radius_m() const { return robot_.footprint_radius_m() + tracking_margin_m_; }
 
  private:
-  RobotModel robot_;
-  Limits limits_;
-  FlatConstants k_;
+  Robot robot_;
   OccupancyGrid grid_;
   std::unique_ptr<ClearanceField> field_;
   std::unique_ptr<PlanningMap> planning_;
@@ -58,10 +56,10 @@ class NavigationWorld {
 /// The planner as the loop uses it: a wider clearance margin than `flatnav plan`'s (0.6 m), also on
 /// the grid path, and plans that clear obstacles by their braking distance at the normal lean limit
 /// (0.47 m at 0.9 m/s, 0.05 m at 0.3 m/s), so a push near a wall has room to be absorbed.
-[[nodiscard]] inline PlannerOptions closed_loop_planner_options(const RobotModel& robot = {}) {
+[[nodiscard]] inline PlannerOptions closed_loop_planner_options(const Robot& robot = {}) {
   PlannerOptions options;
   options.objective.clearance_margin_m = 0.6;
-  options.objective.braking_decel_mps2 = limits_of(robot).accel_mps2();
+  options.objective.braking_decel_mps2 = robot.limits().accel_mps2();
   // The grid path keeps off walls too: hugging them, a sideways push of 0.3-0.45 m/s beside a shelf
   // touched it (2-6 trips in 1,000; none in 9,000 with this).
   options.objective.grid_clearance_cost = true;

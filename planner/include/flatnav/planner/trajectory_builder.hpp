@@ -14,8 +14,8 @@
 #include <optional>
 #include <vector>
 
-#include "flatnav/maps/clearance.hpp"
 #include "flatnav/planner/plan_result.hpp"
+#include "flatnav/planner/planning_map.hpp"
 #include "flatnav/primitives/chain.hpp"
 
 namespace flatnav {
@@ -33,7 +33,6 @@ struct TrajectoryBuildRequest {
   std::array<double, 2> goal_m{};
   std::array<double, 2> goal_velocity_mps{};  ///< Steady (upright) at the goal; zero: at rest.
   ChainLimits limits;
-  double footprint_radius_m = 0.0;
   /// Segments from the search, already feasible (may be unchecked). When it has one segment per
   /// keyframe interval (start, waypoints..., goal), its positions guide the smoothing at contacts.
   std::optional<Chain> fallback;
@@ -60,16 +59,16 @@ struct TrajectoryBuild {
   bool smoothed = false;       ///< True when the re-timed chain was kept, false for the fallback.
 };
 
-/// The trajectory of the request on the field (see the file comment). kSmoothingFailed when neither
-/// the smooth chain nor the fallback is collision-free.
-[[nodiscard]] TrajectoryBuild build_trajectory(const FlatConstants& k, const ClearanceField& field,
+/// The trajectory of the request on the map, for the map's footprint (see the file comment).
+/// kSmoothingFailed when neither the smooth chain nor the fallback is collision-free.
+[[nodiscard]] TrajectoryBuild build_trajectory(const FlatConstants& k, const PlanningMap& map,
                                                const TrajectoryBuildRequest& request);
 
 /// Keyframe of a steady state: position, velocity, and upright (no lean, lean rate or lean acceleration).
 [[nodiscard]] Keyframe steady_keyframe(const std::array<double, 2>& position_m, const std::array<double, 2>& velocity_mps);
 
 /// Segments along a polyline stopping at every vertex: each a straight rest-to-rest move (the first
-/// from the measured start state), the last one reaching the goal state. With a field, each segment
+/// from the measured start state), the last one reaching the goal state. With a map, each segment
 /// is checked and, where it touches, re-made with a gentler lean (down to 1/16 of the limit): a
 /// rest-to-rest move swings the ball back before it goes, by about 1 m per radian of lean, so a
 /// gentler one stays nearer its line. nullopt when a segment cannot be made (or kept clear).
@@ -77,6 +76,6 @@ struct TrajectoryBuild {
                                                       const PlanarState& start,
                                                       const std::vector<std::array<double, 2>>& vertices,
                                                       const std::array<double, 2>& goal_velocity_mps,
-                                                      const ClearanceField* field = nullptr, double footprint_radius_m = 0.0);
+                                                      const PlanningMap* map = nullptr);
 
 }  // namespace flatnav

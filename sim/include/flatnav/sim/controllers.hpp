@@ -25,7 +25,7 @@
 #include <Eigen/Core>
 
 #include "flatnav/primitives/flat_map.hpp"
-#include "flatnav/primitives/robot_model.hpp"
+#include "flatnav/primitives/robot.hpp"
 
 namespace flatnav {
 
@@ -43,7 +43,7 @@ struct ControllerGains {
   std::array<double, 4> flat{};                     ///< K on (S, S', S'', S''') errors.
 };
 
-[[nodiscard]] ControllerGains controller_gains(const RobotModel& robot);
+[[nodiscard]] ControllerGains controller_gains(const Robot& robot);
 
 /// One control period's output.
 struct ControlOutput {
@@ -56,7 +56,7 @@ struct ControlOutput {
 /// A controller for both axes; owns the balancer's integrators (the only state).
 class Controller {
  public:
-  Controller(ControllerKind kind, const RobotModel& robot);
+  Controller(ControllerKind kind, const Robot& robot);
 
   /// Torques [x, y] for this control period. `lean_command_limit_rad` bounds the combined lean a
   /// lean-commanding controller asks for (the LQR and inverse dynamics command torque directly).

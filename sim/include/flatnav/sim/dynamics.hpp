@@ -14,7 +14,7 @@
 #include <cmath>
 
 #include "flatnav/primitives/flat_map.hpp"
-#include "flatnav/primitives/robot_model.hpp"
+#include "flatnav/primitives/robot.hpp"
 
 namespace flatnav {
 
@@ -42,7 +42,7 @@ struct Plant {
   double max_torque_nm = 0.0;
   PlantOptions options;
 
-  Plant(const RobotModel& robot, const PlantOptions& options = {});
+  explicit Plant(const Robot& robot, const PlantOptions& options = {});
 
   /// (theta'', phi'') of one axis under drive torque tau (already saturated).
   [[nodiscard]] std::array<double, 2> accelerations(const PlantAxis& s, double tau_nm) const;

@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "flatnav/primitives/robot_model.hpp"
+#include "flatnav/primitives/robot.hpp"
 
 namespace flatnav {
 
@@ -19,10 +19,10 @@ struct AxisLinearModel {
 };
 
 /// The continuous linearization around upright rest (Eqs. 8-9 with viscous friction) as z' = A z + B u.
-[[nodiscard]] AxisLinearModel continuous_axis_model(const RobotModel& robot);
+[[nodiscard]] AxisLinearModel continuous_axis_model(const Robot& robot);
 
 /// The continuous model held constant over dt_s (the exact zero-order-hold discretization).
-[[nodiscard]] AxisLinearModel discrete_axis_model(const RobotModel& robot, double dt_s);
+[[nodiscard]] AxisLinearModel discrete_axis_model(const Robot& robot, double dt_s);
 
 enum class DareStatus {
   kConverged,     ///< P is the stabilizing solution: the doubling step changed it by under 1e-13 relative,
@@ -43,7 +43,7 @@ struct DareSolution {
 [[nodiscard]] DareSolution solve_dare(const AxisLinearModel& model, const Eigen::Matrix4d& q, double r);
 
 /// The robot's LQR design at its control rate: Q and R from its lqr_* scales (Bryson's rule).
-[[nodiscard]] DareSolution lqr_design(const RobotModel& robot);
+[[nodiscard]] DareSolution lqr_design(const Robot& robot);
 
 /// |eigenvalues| of A - B K: all below 1 when the loop is stable.
 [[nodiscard]] Eigen::Vector4d closed_loop_pole_magnitudes(const AxisLinearModel& model, const Eigen::RowVector4d& k);

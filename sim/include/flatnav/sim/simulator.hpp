@@ -78,7 +78,7 @@ struct SimulationResult {
 class Simulation {
  public:
   /// Starts at time t0_s in the given state of both axes (lean acceleration ignored).
-  Simulation(const RobotModel& robot, const PlanarState& initial, double t0_s,
+  Simulation(const Robot& robot, const PlanarState& initial, double t0_s,
              const SimulationOptions& options);
 
   [[nodiscard]] double time_s() const { return t_s_; }
@@ -100,7 +100,6 @@ class Simulation {
   void apply_pushes_and_measure();
   void record_saturation(const ControlOutput& control);
 
-  const RobotModel robot_;
   const Plant plant_;
   const SimulationOptions options_;
   Controller controller_;
@@ -117,7 +116,7 @@ class Simulation {
 
 /// Tracks the reference from its first state to its end plus options.settle_s, recovering by a
 /// stopping trajectory when options.recover and the tracking error passes the thresholds.
-[[nodiscard]] SimulationResult simulate(const RobotModel& robot, const Reference& reference,
+[[nodiscard]] SimulationResult simulate(const Robot& robot, const Reference& reference,
                                         const SimulationOptions& options);
 
 }  // namespace flatnav
