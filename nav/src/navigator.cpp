@@ -48,25 +48,25 @@ double min_footprint_clearance_m(const ClearanceField& field, const std::vector<
   return least - footprint_radius_m;
 }
 
-Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_s, const PlanarState& m) {
+Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_plan_s, const PlanarState& m) {
   const auto begin = Clock::now();
   Response out;
-  out.replan = {t_s, {m.x.x_m, m.y.x_m}};
+  out.replan = {t_plan_s, {m.x.x_m, m.y.x_m}};
   RejoinOptions rejoin_options;
   const Limits& limits = world.limits();
   rejoin_options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
-  const Rejoin rejoin = rejoin_plan(world.constants(), world.planning_map(), plan, t_s, m,
+  const Rejoin rejoin = rejoin_plan(world.constants(), world.planning_map(), plan, t_plan_s, m,
                                     limits.normal, rejoin_options);
   if (rejoin.status == PlanStatus::kOk) {
     out.plan = rejoin.chain;
     out.replan.emergency = rejoin.emergency;
   } else {
-    const StoppingTrajectory stop = map_checked_stop(world.constants(), world.planning_map(), t_s, m,
+    const StoppingTrajectory stop = map_checked_stop(world.constants(), world.planning_map(), t_plan_s, m,
                                                      limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad());
     out.replan.kind = ReplanKind::kStop;
     out.replan.status = stop.status == SolveStatus::kOk ? PlanStatus::kOk : PlanStatus::kNoSafeStop;
     out.replan.emergency = stop.emergency;
-    if (out.replan.status == PlanStatus::kOk) out.plan = Chain{{stop.segment}, t_s};
+    if (out.replan.status == PlanStatus::kOk) out.plan = Chain{{stop.segment}, t_plan_s};
   }
   out.replan.time_ms = ms_since(begin);
   return out;
@@ -75,17 +75,17 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
 Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options)
     : world_(world), goal_m_(goal_m), options_(options) {}
 
-PlanResult Navigator::plan_from_rest(const std::array<double, 2>& position_m, double t_s) {
-  return search(position_m, t_s, options_.planner.termination.max_expansions);
+PlanResult Navigator::plan_from_rest(const std::array<double, 2>& position_m, double t_plan_s) {
+  return search(position_m, t_plan_s, options_.planner.termination.max_expansions);
 }
 
-PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_s, long max_expansions) {
+PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_plan_s, long max_expansions) {
   PlannerOptions planner = options_.planner;
   planner.termination.max_expansions = max_expansions;
   PlanResult result = plan_from(world_, at_rest(position_m), goal_m_, planner);
   if (result.status == PlanStatus::kOk) {
     plan_ = result.chain;
-    plan_.start_time_s = t_s;
+    plan_.start_time_s = t_plan_s;
     reference_ = Reference::from_chain(plan_, world_.constants());
     stopping_ = lost_ = false;
     emergency_until_s_ = -1.0;
@@ -93,11 +93,11 @@ PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_s
   return result;
 }
 
-NavigatorStep Navigator::respond(double t_s, const PlanarState& m) {
+NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
   NavigatorStep step;
   if (!reference_) return step;  // no plan yet: stand
-  if (!stopping_ && t_s - last_replan_s_ > kMinReplanGap_s && disturbed(reference_->at(t_s), m, options_.replan)) {
-    const Response response = respond_to_disturbance(world_, plan_, t_s, m);
+  if (!stopping_ && t_plan_s - last_replan_s_ > kMinReplanGap_s && disturbed(reference_->at(t_plan_s), m, options_.replan)) {
+    const Response response = respond_to_disturbance(world_, plan_, t_plan_s, m);
     step.replan = response.replan;
     if (response.replan.status == PlanStatus::kOk) {
       plan_ = response.plan;
@@ -105,36 +105,36 @@ NavigatorStep Navigator::respond(double t_s, const PlanarState& m) {
       stopping_ = response.replan.kind == ReplanKind::kStop;
       emergency_until_s_ = !response.replan.emergency ? -1.0
                            : stopping_                ? 1e300
-                                                      : t_s + plan_.segments.front().duration_s();
+                                                      : t_plan_s + plan_.segments.front().duration_s();
     }
-    last_replan_s_ = t_s;
+    last_replan_s_ = t_plan_s;
   }
   const double plan_end_s = plan_.start_time_s + plan_.duration_s();
-  const bool settled = std::hypot(m.x.v_mps, m.y.v_mps) < kSettledSpeed_mps || t_s > plan_end_s + kMaxSettle_s;
-  if (stopping_ && t_s > plan_end_s + kSettle_s && settled && t_s >= next_search_s_) {
+  const bool settled = std::hypot(m.x.v_mps, m.y.v_mps) < kSettledSpeed_mps || t_plan_s > plan_end_s + kMaxSettle_s;
+  if (stopping_ && t_plan_s > plan_end_s + kSettle_s && settled && t_plan_s >= next_search_s_) {
     // Stopped and settled: search again from rest where it stands (the balancer absorbs the last
     // mm/s). The robot waits for the search, standing; the lattice is capped lower than for a
     // first plan, so the grid path's keyframes come sooner.
     const long cap = std::min(options_.planner.termination.max_expansions, options_.replan_max_expansions);
-    const PlanResult again = search({m.x.x_m, m.y.x_m}, t_s, cap);
-    step.replan = Replan{t_s, {m.x.x_m, m.y.x_m}, ReplanKind::kSearch, false, again.status,
+    const PlanResult again = search({m.x.x_m, m.y.x_m}, t_plan_s, cap);
+    step.replan = Replan{t_plan_s, {m.x.x_m, m.y.x_m}, ReplanKind::kSearch, false, again.status,
                          again.planning_time_ms};
     if (again.status != PlanStatus::kOk) {
       lost_ = true;  // nowhere to go from here: stand on the stop's end, and try again later
-      next_search_s_ = t_s + options_.retry_search_s;
+      next_search_s_ = t_plan_s + options_.retry_search_s;
     }
-    last_replan_s_ = t_s;
+    last_replan_s_ = t_plan_s;
   }
-  step.reference = reference_->at(t_s);
+  step.reference = reference_->at(t_plan_s);
   step.lean_command_limit_rad =
-      t_s < emergency_until_s_ ? world_.limits().emergency_lean_rad : world_.limits().command_lean_rad();
+      t_plan_s < emergency_until_s_ ? world_.limits().emergency_lean_rad : world_.limits().command_lean_rad();
   step.stopping = stopping_;
   step.tracking = true;
   return step;
 }
 
-bool Navigator::arrived(double t_s, const PlanarState& state) const {
-  return reference_ && !stopping_ && t_s > plan_.start_time_s + plan_.duration_s() &&
+bool Navigator::arrived(double t_plan_s, const PlanarState& state) const {
+  return reference_ && !stopping_ && t_plan_s > plan_.start_time_s + plan_.duration_s() &&
          std::hypot(state.x.x_m - goal_m_[0], state.y.x_m - goal_m_[1]) < options_.goal_tolerance_m &&
          std::hypot(state.x.v_mps, state.y.v_mps) < kSettledSpeed_mps;
 }
@@ -159,15 +159,15 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
   Simulation sim(world.robot(), {AxisState{start_m[0], 0, 0, 0, 0}, AxisState{start_m[1], 0, 0, 0, 0}}, 0.0, sim_options);
   // Given up when the robot is still not there overtime_s after its latest plan should have ended.
   while (!sim.fell() && sim.time_s() < std::min(navigator.give_up_time_s(), options.max_duration_s)) {
-    const double t_s = sim.time_s();
-    const NavigatorStep step = navigator.respond(t_s, sim.measured());
+    const double t_plan_s = sim.time_s();
+    const NavigatorStep step = navigator.respond(t_plan_s, sim.measured());
     if (step.replan) {
       trip.replans.push_back(*step.replan);
       trip.planning_time_ms += step.replan->time_ms;
     }
     if (navigator.lost()) break;  // nowhere to go: not reached
     sim.step(step.reference, step.lean_command_limit_rad, step.stopping);
-    if (navigator.arrived(t_s, sim.true_state())) {
+    if (navigator.arrived(t_plan_s, sim.true_state())) {
       trip.reached = true;
       break;
     }

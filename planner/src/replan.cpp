@@ -14,7 +14,7 @@ namespace {
 
 /// The best rejoin at one lean limit. The speed may not rise above the limit or the measured speed.
 Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain& plan,
-                     double t_now_s, const PlanarState& measured, const ChainLimits& limits,
+                     double t_plan_s, const PlanarState& measured, const ChainLimits& limits,
                      const RejoinOptions& options) {
   Rejoin best;
   const double speed_bound = std::max(limits.speed_limit_mps, std::hypot(measured.x.v_mps, measured.y.v_mps)) * (1.0 + 1e-3);
@@ -24,7 +24,7 @@ Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain
   std::size_t best_junction = 0;
   PlanarSegment best_segment;
   for (std::size_t j = 1; j < times.size() && best.candidates < options.max_candidates; ++j) {
-    const double lead = times[j] - t_now_s;
+    const double lead = times[j] - t_plan_s;
     if (lead < options.min_lead_s) continue;
     if (lead > options.max_lead_s && best.candidates > 0) break;
     ++best.candidates;
@@ -39,7 +39,7 @@ Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain
       const StretchResult s = stretch_to_lean_limit(k, planar_problem(from, to), scale * lead, limits.lean_limit_rad);
       if (s.status != SolveStatus::kOk || s.segment.duration_s() - lead >= best_delay) continue;
       if (limits.speed_limit_mps > 0.0 && max_speed_mps(s.segment, k) > speed_bound) continue;
-      if (!check_collision(map.field(), Chain{{s.segment}, t_now_s}, k, map.footprint_radius_m()).collision_free) continue;
+      if (!check_collision(map.field(), Chain{{s.segment}, t_plan_s}, k, map.footprint_radius_m()).collision_free) continue;
       found = s.segment;
       break;
     }
@@ -52,7 +52,7 @@ Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain
   if (best_junction == 0) return best;
   best.status = PlanStatus::kOk;
   best.delay_s = best_delay;
-  best.chain.start_time_s = t_now_s;
+  best.chain.start_time_s = t_plan_s;
   best.chain.segments.reserve(plan.segments.size() - best_junction + 1);
   best.chain.segments.push_back(best_segment);
   best.chain.segments.insert(best.chain.segments.end(), plan.segments.begin() + static_cast<long>(best_junction),
@@ -62,11 +62,11 @@ Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain
 
 }  // namespace
 
-Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_now_s,
+Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_plan_s,
                    const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options) {
-  Rejoin normal = rejoin_within(k, map, plan, t_now_s, measured, limits, options);
+  Rejoin normal = rejoin_within(k, map, plan, t_plan_s, measured, limits, options);
   if (normal.status == PlanStatus::kOk || !(options.emergency_lean_limit_rad > limits.lean_limit_rad)) return normal;
-  Rejoin emergency = rejoin_within(k, map, plan, t_now_s, measured,
+  Rejoin emergency = rejoin_within(k, map, plan, t_plan_s, measured,
                                    {options.emergency_lean_limit_rad, limits.speed_limit_mps * options.emergency_speed_factor},
                                    options);
   emergency.emergency = emergency.status == PlanStatus::kOk;

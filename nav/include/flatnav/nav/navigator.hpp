@@ -125,12 +125,12 @@ struct TripResult {
 /// What the loop does the control step it notices a disturbance: rejoin the plan, else stop.
 struct Response {
   Replan replan;  ///< kRejoin or kStop; status kNoSafeStop when not even a stop could be computed.
-  Chain plan;     ///< The new reference from t_s (the rejoined plan, or the stopping trajectory).
+  Chain plan;     ///< The new reference from t_plan_s (the rejoined plan, or the stopping trajectory).
 };
 
-/// The response to a disturbance at t_s, measured state m, while following `plan`; within one control
+/// The response to a disturbance at t_plan_s, measured state m, while following `plan`; within one control
 /// step (see bench_closed_loop).
-[[nodiscard]] Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_s,
+[[nodiscard]] Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_plan_s,
                                               const PlanarState& m);
 
 /// The least footprint clearance over a simulation log, by the clearance field (<= 0: contact).
@@ -148,21 +148,20 @@ struct NavigatorStep {
 
 /// Owns the plan to a goal and answers each control step from the measured state: the reference and
 /// the lean command limit, and, on a disturbance, a rejoin or a map-checked stop; once stopped and
-/// settled, a new search from rest where the robot stands (the robot waits for it). Times are the
-/// plan clock, s.
+/// settled, a new search from rest where the robot stands (the robot waits for it).
 class Navigator {
  public:
   /// The world must outlive the navigator.
   Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options);
   Navigator(NavigationWorld&&, const std::array<double, 2>&, const NavigatorOptions&) = delete;
 
-  /// Plans from rest at position_m, starting at t_s (the first plan of a trip); the navigator follows
+  /// Plans from rest at position_m, starting at t_plan_s (the first plan of a trip); the navigator follows
   /// it when ok.
-  PlanResult plan_from_rest(const std::array<double, 2>& position_m, double t_s);
-  /// The answer for the control step at t_s.
-  [[nodiscard]] NavigatorStep respond(double t_s, const PlanarState& measured);
-  /// At the goal, slow, and past the plan's end (with the true or measured state at t_s).
-  [[nodiscard]] bool arrived(double t_s, const PlanarState& state) const;
+  PlanResult plan_from_rest(const std::array<double, 2>& position_m, double t_plan_s);
+  /// The answer for the control step at t_plan_s.
+  [[nodiscard]] NavigatorStep respond(double t_plan_s, const PlanarState& measured);
+  /// At the goal, slow, and past the plan's end (with the true or measured state at t_plan_s).
+  [[nodiscard]] bool arrived(double t_plan_s, const PlanarState& state) const;
   /// The latest search after a stop found no plan: nowhere to go from here (the robot stands; the
   /// search is tried again every retry_search_s).
   [[nodiscard]] bool lost() const { return lost_; }
@@ -174,7 +173,7 @@ class Navigator {
   const NavigationWorld& world_;
   std::array<double, 2> goal_m_;
   /// The search from rest at position_m, with the lattice capped at max_expansions.
-  PlanResult search(const std::array<double, 2>& position_m, double t_s, long max_expansions);
+  PlanResult search(const std::array<double, 2>& position_m, double t_plan_s, long max_expansions);
 
   NavigatorOptions options_;
   Chain plan_;

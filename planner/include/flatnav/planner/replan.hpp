@@ -30,23 +30,23 @@ struct RejoinOptions {
 
 struct Rejoin {
   PlanStatus status = PlanStatus::kNoRejoin;  ///< kOk or kNoRejoin.
-  Chain chain;             ///< From the measured state at t_now_s to the plan's end (valid when kOk).
+  Chain chain;             ///< From the measured state at t_plan_s to the plan's end (valid when kOk).
   double delay_s = 0.0;    ///< How much later than the old plan it ends.
   int candidates = 0;      ///< Keyframes tried.
   bool emergency = false;  ///< It needed the emergency lean limit.
 };
 
-/// Rejoins `plan` (a chain on the plan clock) from the measured state at t_now_s, clear of the map
+/// Rejoins `plan` (its start_time_s on the same clock as t_plan_s) from the measured state at t_plan_s, clear of the map
 /// for its footprint. kNoRejoin when no candidate keyframe can be reached within the limits without
 /// touching the map: then stop and plan again.
-[[nodiscard]] Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_now_s,
+[[nodiscard]] Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_plan_s,
                                  const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options = {});
 
-/// The stop from the measured state at t_now_s that clears the map for its footprint: within
+/// The stop from the measured state at t_plan_s that clears the map for its footprint: within
 /// the normal lean limit, else within the emergency one (shorter), else swerving to a point beside the
 /// straight stop; when none clears, the straight stop; when not even the emergency limit holds, the
 /// fixed-duration stop leaning least. `emergency` on the result says when it needs the emergency limit.
-[[nodiscard]] StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, double t_now_s,
+[[nodiscard]] StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, double t_plan_s,
                                                   const PlanarState& measured, double lean_limit_rad,
                                                   double emergency_lean_limit_rad);
 
