@@ -96,16 +96,20 @@ PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_p
 NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
   NavigatorStep step;
   if (!reference_) return step;  // no plan yet: stand
-  if (!stopping_ && t_plan_s - last_replan_s_ > kMinReplanGap_s && disturbed(reference_->at(t_plan_s), m, options_.replan)) {
+  if (t_plan_s - last_replan_s_ > kMinReplanGap_s && disturbed(reference_->at(t_plan_s), m, options_.replan)) {
     const Response response = respond_to_disturbance(world_, plan_, t_plan_s, m);
     step.replan = response.replan;
     if (response.replan.status == PlanStatus::kOk) {
       plan_ = response.plan;
       reference_ = Reference::from_chain(plan_, world_.constants());
-      stopping_ = response.replan.kind == ReplanKind::kStop;
-      emergency_until_s_ = !response.replan.emergency ? -1.0
-                           : stopping_                ? 1e300
-                                                      : t_plan_s + plan_.segments.front().duration_s();
+      // Pushed again while stopping: a rejoin is onto the stop, so the robot is still stopping, and
+      // the stop's own lean limit still holds.
+      const bool was_stopping = stopping_;
+      stopping_ = was_stopping || response.replan.kind == ReplanKind::kStop;
+      const double emergency_until_s = !response.replan.emergency ? -1.0
+                                       : stopping_                ? 1e300
+                                                                  : t_plan_s + plan_.segments.front().duration_s();
+      emergency_until_s_ = was_stopping ? std::max(emergency_until_s_, emergency_until_s) : emergency_until_s;
     }
     last_replan_s_ = t_plan_s;
   }
@@ -127,7 +131,7 @@ NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
   }
   step.reference = reference_->at(t_plan_s);
   step.lean_command_limit_rad =
-      t_plan_s < emergency_until_s_ ? world_.limits().emergency_lean_rad : world_.limits().command_lean_rad();
+      t_plan_s < emergency_until_s_ ? world_.limits().recovery_command_lean_rad() : world_.limits().command_lean_rad();
   step.stopping = stopping_;
   step.tracking = true;
   return step;

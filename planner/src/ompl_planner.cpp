@@ -143,7 +143,6 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
     result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
     return result;
   };
-  const double radius = map.footprint_radius_m();
   const ob::SpaceInformationPtr si = make_plane_space(map, margin_m);
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   ob::ScopedState<ob::RealVectorStateSpace> start(si->getStateSpace()), target(si->getStateSpace());

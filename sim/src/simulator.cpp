@@ -130,7 +130,7 @@ SimulationResult simulate(const Robot& robot, const Reference& reference, const 
   int recoveries = 0;
   double last_trigger_s = -1e9;
   const Limits& limits = robot.limits();
-  double lean_limit = limits.command_lean_rad();  // recovery may command up to the emergency limit
+  double lean_limit = limits.command_lean_rad();  // recovery may command up to the emergency plans' limit
   const double control_dt = robot.control_period_s(), t0 = reference.start_time_s();
   for (long step = 0; !sim.fell(); ++step) {
     const double t = t0 + step * control_dt;
@@ -142,11 +142,11 @@ SimulationResult simulate(const Robot& robot, const Reference& reference, const 
       // and lets the balancer absorb the rest.
       const auto begin = std::chrono::steady_clock::now();
       const StoppingTrajectory stop =
-          stopping_trajectory(k, measured, limits.normal.lean_limit_rad, limits.emergency_lean_rad);
+          stopping_trajectory(k, measured, limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad());
       recovery_solve_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count());
       if (stop.status == SolveStatus::kOk) {
         active.stop = Reference::from_chain(Chain{{stop.segment}, t}, k);
-        lean_limit = limits.emergency_lean_rad;
+        lean_limit = limits.recovery_command_lean_rad();
         ++recoveries;
         ref = active.at(t);
       }

@@ -51,6 +51,35 @@ TEST(Navigator, APushedStateGetsANewPlanThatStartsThere) {
   EXPECT_FALSE(navigator.respond(3.002, measured_at(pushed)).replan.has_value());
 }
 
+TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheRecoveryCommandLimit) {
+  Navigator navigator(depot(), {25.0, 7.3}, {});
+  ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
+  const Reference reference = Reference::from_chain(navigator.plan(), depot().constants());
+  PlanarState pushed = reference.at(3.0);
+  pushed.x.v_mps += 0.8;  // too fast to rejoin: a stop
+  pushed.y.v_mps -= 1.2;
+  pushed.y.x_m -= 0.05;
+  const NavigatorStep first = navigator.respond(3.0, measured_at(pushed));
+  ASSERT_TRUE(first.replan.has_value());
+  ASSERT_EQ(first.replan->status, PlanStatus::kOk);
+  ASSERT_EQ(first.replan->kind, ReplanKind::kStop);
+  ASSERT_TRUE(first.stopping);
+  const Limits& limits = depot().limits();
+  EXPECT_LE(first.lean_command_limit_rad, limits.recovery_command_lean_rad());
+  // Half a second into the stop, pushed back the other way: answered, and still stopping.
+  const Reference stop = Reference::from_chain(navigator.plan(), depot().constants());
+  PlanarState again = stop.at(3.5);
+  again.y.v_mps += 0.8;
+  again.y.x_m += 0.05;
+  const NavigatorStep second = navigator.respond(3.5, measured_at(again));
+  ASSERT_TRUE(second.replan.has_value());
+  ASSERT_EQ(second.replan->status, PlanStatus::kOk);
+  EXPECT_TRUE(second.stopping);
+  EXPECT_NEAR(second.reference.y.v_mps, again.y.v_mps, 1e-6);
+  EXPECT_LE(second.lean_command_limit_rad, limits.recovery_command_lean_rad());
+  EXPECT_LT(limits.recovery_command_lean_rad(), limits.emergency_lean_rad);
+}
+
 TEST(Navigator, WithoutAPlanItAsksNothing) {
   Navigator navigator(depot(), {25.0, 7.3}, {});
   EXPECT_FALSE(navigator.respond(0.0, measured_at({AxisState{2.5, 0, 0, 0, 0}, AxisState{2.0, 0, 0, 0, 0}})).tracking);

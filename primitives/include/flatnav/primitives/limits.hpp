@@ -43,6 +43,11 @@ struct Limits {
   [[nodiscard]] double emergency_plan_lean_rad() const {
     return std::max(normal.lean_limit_rad, emergency_lean_rad - kEmergencyPlanMargin_rad);
   }
+  /// The lean command limit while recovering: the emergency plans' own limit, not the emergency limit
+  /// itself. Commanded up to the emergency limit, the balancer overshot it when a second push came
+  /// during a stop (cascaded campaigns, seeds 7-9: 99.0-99.3% of pushed trips within 10 degrees; with
+  /// this, 99.5-99.8%).
+  [[nodiscard]] double recovery_command_lean_rad() const { return emergency_plan_lean_rad(); }
 };
 
 /// The robot's limits.
