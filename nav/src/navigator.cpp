@@ -62,7 +62,8 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
     out.replan.emergency = rejoin.emergency;
   } else {
     const StoppingTrajectory stop = map_checked_stop(world.constants(), world.planning_map(), t_plan_s, m,
-                                                     limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad());
+                                                     limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad(),
+                                                     world.robot().footprint_radius_m());
     out.replan.kind = ReplanKind::kStop;
     out.replan.status = stop.status == SolveStatus::kOk ? PlanStatus::kOk : PlanStatus::kNoSafeStop;
     out.replan.emergency = stop.emergency;

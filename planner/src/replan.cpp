@@ -74,14 +74,20 @@ Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& 
   return emergency;
 }
 
-StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, double t_s, const PlanarState& measured,
-                                    double lean_limit_rad, double emergency_lean_limit_rad) {
+namespace {
+
+/// The straight stop within the normal, else the emergency, lean limit; else one swerving to a point
+/// beside the straight stop's end; each checked with the footprint `radius_m`. `straight` is the
+/// straight stop (the shortest) whether it clears or not; kOk on the result only when it clears.
+StoppingTrajectory clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m, double t_s,
+                              const PlanarState& measured, double lean_limit_rad, double emergency_lean_limit_rad,
+                              StoppingTrajectory& straight) {
   auto clear = [&](const PlanarSegment& segment) {
-    return check_collision(map.field(), Chain{{segment}, t_s}, k, map.footprint_radius_m()).collision_free;
+    return check_collision(field, Chain{{segment}, t_s}, k, radius_m).collision_free;
   };
   const StoppingTrajectory normal = stopping_trajectory(k, measured, lean_limit_rad, emergency_lean_limit_rad);
+  straight = normal;
   if (normal.status == SolveStatus::kOk && clear(normal.segment)) return normal;
-  StoppingTrajectory straight = normal;
   if (!normal.emergency) {
     StoppingTrajectory emergency =
         stopping_trajectory(k, measured, emergency_lean_limit_rad, emergency_lean_limit_rad);
@@ -89,28 +95,48 @@ StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& m
     if (emergency.status == SolveStatus::kOk && clear(emergency.segment)) return emergency;
     if (emergency.status == SolveStatus::kOk) straight = emergency;
   }
+  if (straight.status != SolveStatus::kOk) return {};
   // Straight ahead hits something: swerve, stopping at a point beside the straight stop's end.
-  if (straight.status == SolveStatus::kOk) {
-    const double end = straight.segment.duration_s();
-    const AxisState ex = from_flat(k, straight.segment.x.jet(end)), ey = from_flat(k, straight.segment.y.jet(end));
-    const Keyframe from = keyframe_at_state(0.0, measured);
-    for (double ring_m : {0.4, 0.8}) {
-      StoppingTrajectory best;
-      for (int i = 0; i < 8; ++i) {
-        const double a = M_PI / 4 * i;
-        const Keyframe to = keyframe_at_state(0.0, at_rest({ex.x_m + ring_m * std::cos(a), ey.x_m + ring_m * std::sin(a)}));
-        const StretchResult r = stretch_to_lean_limit(k, planar_problem(from, to), end, emergency_lean_limit_rad);
-        if (r.status != SolveStatus::kOk || !clear(r.segment)) continue;
-        if (best.status != SolveStatus::kOk || r.segment.duration_s() < best.segment.duration_s()) {
-          best = {SolveStatus::kOk, r.segment, emergency_lean_limit_rad, true};
-        }
+  const double end = straight.segment.duration_s();
+  const AxisState ex = from_flat(k, straight.segment.x.jet(end)), ey = from_flat(k, straight.segment.y.jet(end));
+  const Keyframe from = keyframe_at_state(0.0, measured);
+  for (double ring_m : {0.4, 0.8, 1.2}) {
+    StoppingTrajectory best;
+    for (int i = 0; i < 16; ++i) {
+      const double a = M_PI / 8 * i;
+      const Keyframe to = keyframe_at_state(0.0, at_rest({ex.x_m + ring_m * std::cos(a), ey.x_m + ring_m * std::sin(a)}));
+      const StretchResult r = stretch_to_lean_limit(k, planar_problem(from, to), end, emergency_lean_limit_rad);
+      if (r.status != SolveStatus::kOk || !clear(r.segment)) continue;
+      if (best.status != SolveStatus::kOk || r.segment.duration_s() < best.segment.duration_s()) {
+        best = {SolveStatus::kOk, r.segment, emergency_lean_limit_rad, true};
       }
-      if (best.status == SolveStatus::kOk) return best;
     }
-    return straight;  // nothing clear: the straight stop, the shortest
+    if (best.status == SolveStatus::kOk) return best;
   }
+  return {};
+}
+
+}  // namespace
+
+StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, double t_s, const PlanarState& measured,
+                                    double lean_limit_rad, double emergency_lean_limit_rad, double bare_footprint_radius_m) {
+  StoppingTrajectory straight;
+  const StoppingTrajectory stop = clear_stop(k, map.field(), map.footprint_radius_m(), t_s, measured, lean_limit_rad,
+                                             emergency_lean_limit_rad, straight);
+  if (stop.status == SolveStatus::kOk) return stop;
+  // Nothing keeps the map's margin: a stop that only keeps the bare footprint clear is still no contact.
+  if (bare_footprint_radius_m > 0.0 && bare_footprint_radius_m < map.footprint_radius_m()) {
+    StoppingTrajectory unused;
+    const StoppingTrajectory bare = clear_stop(k, map.field(), bare_footprint_radius_m, t_s, measured, lean_limit_rad,
+                                               emergency_lean_limit_rad, unused);
+    if (bare.status == SolveStatus::kOk) return bare;
+  }
+  if (straight.status == SolveStatus::kOk) return straight;  // nothing clear: the straight stop, the shortest
   // Not even the emergency limit can be met (a violent push: the lean is already running away). Best
   // effort: of a few fixed durations, the stop with the least lean.
+  auto clear = [&](const PlanarSegment& segment) {
+    return check_collision(map.field(), Chain{{segment}, t_s}, k, map.footprint_radius_m()).collision_free;
+  };
   StoppingTrajectory best;
   double best_lean = 1e300;
   for (double duration_s : {1.0, 1.5, 2.0, 3.0, 4.0}) {

@@ -81,5 +81,43 @@ TEST(MapCheckedStop, MovingTowardAWallItStopsClearOfIt) {
   }
 }
 
+TEST(MapCheckedStop, WhenNoStopKeepsTheMarginOneClearOfTheBareFootprintIsTaken) {
+  // A pillar 0.4 m square at (6, 2.5) in an open room, approached at 1 m/s on a line 0.35 m beside its
+  // centre (the footprint overlaps it by 0.1 m) from a range of distances, on a planning map whose
+  // footprint holds a 0.5 m margin.
+  OccupancyGrid grid = test::free_grid(240, 100, 0.05);
+  for (int ix = 116; ix < 124; ++ix) {
+    for (int iy = 46; iy < 54; ++iy) grid.at(ix, iy) = Cell::kOccupied;
+  }
+  const ClearanceField field(grid);
+  const double bare = kRobot.footprint_radius_m;
+  const PlanningMap with_margin(field, bare + 0.5);
+  const double lean = kRobot.lean_limit_rad, emergency = limits_of(kRobot).emergency_plan_lean_rad();
+  const auto bare_clear = [&](const StoppingTrajectory& stop) {
+    return stop.status == SolveStatus::kOk &&
+           check_collision(field, Chain{{stop.segment}, 0.0}, kCmu, bare).collision_free;
+  };
+  int rescued = 0;
+  for (double d = 0.6; d < 1.4; d += 0.02) {
+    const PlanarState moving{{5.8 - bare - d, 1.0, 0.0, 0.0, 0.0}, {2.85, 0.0, 0.0, 0.0, 0.0}};
+    const StoppingTrajectory margin_only = map_checked_stop(kCmu, with_margin, 0.0, moving, lean, emergency);
+    const StoppingTrajectory stop = map_checked_stop(kCmu, with_margin, 0.0, moving, lean, emergency, bare);
+    ASSERT_EQ(stop.status, SolveStatus::kOk) << d;
+    // Never worse than without the bare pass, and better where the margin leaves only a contact.
+    if (bare_clear(margin_only)) {
+      EXPECT_TRUE(bare_clear(stop)) << d;
+    }
+    if (!bare_clear(margin_only) && bare_clear(stop)) ++rescued;
+    if (!bare_clear(stop)) continue;
+    EXPECT_LE(max_combined_lean_rad(stop.segment, kCmu.gravity_mps2), emergency * (1 + 1e-6)) << d;
+    const double end = stop.segment.duration_s();
+    EXPECT_NEAR(from_flat(kCmu, stop.segment.x.jet(end)).v_mps, 0.0, 1e-9) << d;
+    for (const auto& s : sample_trajectory(kCmu, Chain{{stop.segment}, 0.0}, 0.01)) {
+      ASSERT_TRUE(test::footprint_clear(grid, s.x.x_m, s.y.x_m, bare)) << d << " " << s.t_s;
+    }
+  }
+  EXPECT_GT(rescued, 0);
+}
+
 }  // namespace
 }  // namespace flatnav

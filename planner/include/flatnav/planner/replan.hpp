@@ -44,10 +44,12 @@ struct Rejoin {
 
 /// The stop from the measured state at t_plan_s that clears the map for its footprint: within
 /// the normal lean limit, else within the emergency one (shorter), else swerving to a point beside the
-/// straight stop; when none clears, the straight stop; when not even the emergency limit holds, the
-/// fixed-duration stop leaning least. `emergency` on the result says when it needs the emergency limit.
+/// straight stop; when none clears and `bare_footprint_radius_m` is below the map's footprint (which
+/// holds a tracking margin), the same with the bare footprint; when still none clears, the straight
+/// stop; when not even the emergency limit holds, the fixed-duration stop leaning least. `emergency`
+/// on the result says when it needs the emergency limit.
 [[nodiscard]] StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, double t_plan_s,
                                                   const PlanarState& measured, double lean_limit_rad,
-                                                  double emergency_lean_limit_rad);
+                                                  double emergency_lean_limit_rad, double bare_footprint_radius_m = 0.0);
 
 }  // namespace flatnav
