@@ -4,9 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/planner/replan.hpp"
+#include "flatnav/primitives/lattice.hpp"
 #include "flatnav/sim/reference.hpp"
 
 namespace flatnav {
@@ -27,6 +29,27 @@ double ms_since(Clock::time_point begin) {
 PlanResult plan_from(const NavigationWorld& w, const PlanarState& start, const std::array<double, 2>& goal,
                      const PlannerOptions& options) {
   return plan_on_lattice(w.constants(), w.planning_map(), w.library(), start, goal, options);
+}
+
+/// A stop may end inside the tracking margin (the last resort only keeps the bare footprint clear),
+/// where a search refuses the start. The shortest rest-to-rest step from there to the nearest point
+/// (rings of 16 up to 0.4 m) whose footprint keeps the margin, clear of the map for the bare footprint.
+std::optional<PlanarSegment> step_out_of_margin(const NavigationWorld& w, const std::array<double, 2>& p) {
+  const FlatConstants& k = w.constants();
+  const ChainLimits& limits = w.limits().normal;
+  for (double ring_m : {0.05, 0.1, 0.15, 0.2, 0.3, 0.4}) {
+    for (int i = 0; i < 16; ++i) {
+      const std::array<double, 2> to{p[0] + ring_m * std::cos(M_PI / 8 * i), p[1] + ring_m * std::sin(M_PI / 8 * i)};
+      if (!w.field().footprint_free(to[0], to[1], w.planning_radius_m())) continue;
+      const Regenerated step = shortest_primitive(k, at_rest(p), to, {0.0, 0.0}, limits.lean_limit_rad,
+                                                  limits.speed_limit_mps, 1.0);
+      if (step.status != SolveStatus::kOk) continue;
+      if (check_collision(w.field(), Chain{{step.segment}, 0.0}, k, w.robot().footprint_radius_m()).collision_free) {
+        return step.segment;
+      }
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -84,6 +107,20 @@ PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_p
   PlannerOptions planner = options_.planner;
   planner.termination.max_expansions = max_expansions;
   PlanResult result = plan_from(world_, at_rest(position_m), goal_m_, planner);
+  if (result.status == PlanStatus::kStartInCollision) {
+    // Stopped inside the tracking margin: step out of it first, then plan from there.
+    if (const std::optional<PlanarSegment> step = step_out_of_margin(world_, position_m)) {
+      const double end = step->duration_s();
+      PlanResult onward = plan_from(world_, at_rest({from_flat(world_.constants(), step->x.jet(end)).x_m,
+                                                     from_flat(world_.constants(), step->y.jet(end)).x_m}),
+                                    goal_m_, planner);
+      if (onward.status == PlanStatus::kOk) {
+        onward.chain.segments.insert(onward.chain.segments.begin(), *step);
+        onward.planning_time_ms += result.planning_time_ms;
+        result = std::move(onward);
+      }
+    }
+  }
   if (result.status == PlanStatus::kOk) {
     plan_ = result.chain;
     plan_.start_time_s = t_plan_s;

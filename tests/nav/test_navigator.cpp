@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "flatnav/io/map_readers.hpp"
+#include "flatnav/maps/collision.hpp"
 #include "flatnav/nav/navigator.hpp"
 #include "../planner/planner_test_support.hpp"
 
@@ -78,6 +79,36 @@ TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheReco
   EXPECT_NEAR(second.reference.y.v_mps, again.y.v_mps, 1e-6);
   EXPECT_LE(second.lean_command_limit_rad, limits.recovery_command_lean_rad());
   EXPECT_LT(limits.recovery_command_lean_rad(), limits.emergency_lean_rad);
+}
+
+TEST(Navigator, FromRestInsideTheTrackingMarginItStepsOutAndPlansOn) {
+  // Where a stop may end: the bare footprint clears the map, the footprint with the margin does not.
+  const NavigationWorld& world = depot();
+  std::optional<std::array<double, 2>> inside;
+  for (double x = 2.5; x < 25.0 && !inside; x += 0.5) {
+    for (double y = 0.0; y < 12.0 && !inside; y += 0.01) {
+      const double bare = world.robot().footprint_radius_m();
+      if (world.field().footprint_free(x, y, bare + 0.03) && !world.field().footprint_free(x, y, world.planning_radius_m())) {
+        inside = std::array<double, 2>{x, y};
+      }
+    }
+  }
+  ASSERT_TRUE(inside.has_value());
+  const std::array<double, 2> goal{25.0, 7.3};
+  ASSERT_EQ(plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest(*inside), goal).status,
+            PlanStatus::kStartInCollision);
+  Navigator navigator(world, goal, {});
+  ASSERT_EQ(navigator.plan_from_rest(*inside, 0.0).status, PlanStatus::kOk);
+  const Chain& plan = navigator.plan();
+  ASSERT_GE(plan.segments.size(), 2u);
+  const Reference reference = Reference::from_chain(plan, world.constants());
+  EXPECT_NEAR(reference.at(0.0).x.x_m, (*inside)[0], 1e-9);
+  EXPECT_NEAR(reference.at(0.0).y.x_m, (*inside)[1], 1e-9);
+  EXPECT_TRUE(check_collision(world.field(), plan, world.constants(), world.robot().footprint_radius_m()).collision_free);
+  // After the step the plan keeps the margin.
+  const Chain onward{{plan.segments.begin() + 1, plan.segments.end()}, plan.segments.front().duration_s()};
+  EXPECT_TRUE(check_collision(world.field(), onward, world.constants(), world.planning_radius_m()).collision_free);
+  EXPECT_LE(plan.segments.front().duration_s(), 3.0);
 }
 
 TEST(Navigator, WithoutAPlanItAsksNothing) {
