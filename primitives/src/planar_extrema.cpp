@@ -7,7 +7,7 @@ namespace flatnav {
 namespace {
 
 constexpr int kSamples = 48;
-constexpr int kGoldenIterations = 30;
+constexpr int kNewtonIterations = 12;
 
 double squared_norm(const PlanarPolynomial& p, double s) {
   double ax = p.x[kNumCoefficients - 1], ay = p.y[kNumCoefficients - 1];
@@ -15,23 +15,46 @@ double squared_norm(const PlanarPolynomial& p, double s) {
   return ax * ax + ay * ay;
 }
 
-double golden_maximum(const PlanarPolynomial& p, double lo, double hi) {
-  constexpr double kInvPhi = 0.6180339887498949;
-  double a = lo, b = hi;
-  double c = b - kInvPhi * (b - a), d = a + kInvPhi * (b - a);
-  double fc = squared_norm(p, c), fd = squared_norm(p, d);
-  for (int i = 0; i < kGoldenIterations; ++i) {
-    if (fc > fd) {
-      b = d, d = c, fd = fc;
-      c = b - kInvPhi * (b - a);
-      fc = squared_norm(p, c);
-    } else {
-      a = c, c = d, fc = fd;
-      d = a + kInvPhi * (b - a);
-      fd = squared_norm(p, d);
+/// f = |p|^2 at s with its first two derivatives (Horner on p, p' and p'' at once).
+struct NormJet {
+  double f = 0.0, df = 0.0, d2f = 0.0;
+};
+
+NormJet squared_norm_jet(const PlanarPolynomial& p, double s) {
+  double v[2], d1[2], d2[2];
+  const std::array<double, kNumCoefficients>* axes[2] = {&p.x, &p.y};
+  for (int a = 0; a < 2; ++a) {
+    const std::array<double, kNumCoefficients>& c = *axes[a];
+    double value = c[kNumCoefficients - 1], first = 0.0, second = 0.0;
+    for (int k = kNumCoefficients - 2; k >= 0; --k) {
+      second = second * s + 2.0 * first;
+      first = first * s + value;
+      value = value * s + c[k];
     }
+    v[a] = value, d1[a] = first, d2[a] = second;
   }
-  return std::max(fc, fd);
+  return {v[0] * v[0] + v[1] * v[1], 2.0 * (v[0] * d1[0] + v[1] * d1[1]),
+          2.0 * (d1[0] * d1[0] + v[0] * d2[0] + d1[1] * d1[1] + v[1] * d2[1])};
+}
+
+/// The maximum of |p|^2 on [lo, hi] around a sampled local maximum at `s`: Newton on the derivative,
+/// kept inside the bracket (bisection on the derivative's sign where a step would leave it or the
+/// curvature is not negative). A few steps where golden-section search needed thirty.
+double local_maximum(const PlanarPolynomial& p, double lo, double hi, double s) {
+  double best = squared_norm(p, s);
+  for (int i = 0; i < kNewtonIterations; ++i) {
+    const NormJet j = squared_norm_jet(p, s);
+    best = std::max(best, j.f);
+    if (j.df > 0.0) lo = s; else hi = s;
+    double next = j.d2f < 0.0 ? s - j.df / j.d2f : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - s) < 1e-12) {
+      s = next;
+      break;
+    }
+    s = next;
+  }
+  return std::max(best, squared_norm(p, s));
 }
 
 /// Coefficients of weight * d^order/ds^order of the unit-time polynomial, added to `out`.
@@ -48,7 +71,7 @@ double max_norm(const PlanarPolynomial& curve) {
   const double step = 1.0 / (kSamples - 1);
   for (int i = 1; i < kSamples - 1; ++i) {
     if (samples[i] >= samples[i - 1] && samples[i] >= samples[i + 1]) {
-      best = std::max(best, golden_maximum(curve, (i - 1) * step, (i + 1) * step));
+      best = std::max(best, local_maximum(curve, (i - 1) * step, (i + 1) * step, i * step));
     }
   }
   return std::sqrt(best);
