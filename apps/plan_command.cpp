@@ -118,8 +118,8 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     err << "flatnav plan: no path: " << to_string(plan.status) << "\n";
     return 1;
   }
-  require_sample_count("--map", plan.chain.duration_s(), 1.0 / robot.model().control_rate_hz);
-  const auto samples = sample_trajectory(k, plan.chain, 1.0 / robot.model().control_rate_hz);
+  require_sample_count("--map", plan.chain.duration_s(), robot.control_period_s());
+  const auto samples = sample_trajectory(k, plan.chain, robot.control_period_s());
   double length = 0.0, max_lean = 0.0, max_speed = 0.0;
   for (std::size_t i = 1; i < samples.size(); ++i) {
     length += std::hypot(samples[i].x.x_m - samples[i - 1].x.x_m, samples[i].y.x_m - samples[i - 1].y.x_m);

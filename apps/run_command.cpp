@@ -177,7 +177,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
     rejoined += r.kind == ReplanKind::kRejoin, stops += r.kind == ReplanKind::kStop, searches += r.kind == ReplanKind::kSearch;
   }
   // Everything is rendered before anything is written, and the three files are replaced together.
-  const auto plan_samples = sample_trajectory(k, trip.first_plan, 1.0 / robot.model().control_rate_hz);
+  const auto plan_samples = sample_trajectory(k, trip.first_plan, robot.control_period_s());
   const std::string svg = trip_svg("flatnav run on " + map_name, world, trip, trip_options.pushes);
   std::error_code error;
   std::filesystem::create_directories(dir, error);

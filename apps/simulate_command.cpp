@@ -103,7 +103,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
       throw InputError("--push", "at t = " + push.substr(0, push.find(',')) + span);
     }
   }
-  require_sample_count("--trajectory", end_s - plan.front().t_s, 1.0 / robot.model().control_rate_hz);
+  require_sample_count("--trajectory", end_s - plan.front().t_s, robot.control_period_s());
   std::optional<OccupancyGrid> grid;
   if (!options.map_path.empty()) grid = load_map(options.map_path, robot.model(), {});
 
@@ -179,7 +179,7 @@ int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& 
   }
   if (stop.status != SolveStatus::kOk) throw InputError("flatnav recover", std::string(to_string(stop.status)));
   const Chain chain{{stop.segment}, 0.0};
-  const double dt_s = options.dt_s.value_or(1.0 / robot.model().control_rate_hz);
+  const double dt_s = options.dt_s.value_or(robot.control_period_s());
   require_sample_count(options.duration_s ? "--duration" : "--dt", chain.duration_s(), dt_s);
   const auto samples = sample_trajectory(k, chain, dt_s);
   io::OutputSet files;

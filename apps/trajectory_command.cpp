@@ -75,7 +75,7 @@ int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ost
   if (options.dt_s) require_positive("--dt", *options.dt_s);
   const Robot robot = load_robot(options.robot_path);
   const FlatConstants& k = robot.flat();
-  const double dt_s = options.dt_s.value_or(1.0 / robot.model().control_rate_hz);
+  const double dt_s = options.dt_s.value_or(robot.control_period_s());
   const TrajectoryRequest request = read_trajectory_request(options.request_path);
 
   const RequestSolution solved = solve_request(k, robot.limits().normal, request);

@@ -18,14 +18,14 @@ namespace flatnav {
 namespace {
 
 struct PushedStates {
-  const RobotModel robot;
+  const Robot robot;
   NavigationWorld world;
   Chain plan;
   std::vector<std::pair<double, PlanarState>> states;
 
   PushedStates()
       : world(robot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"),
-              generate_library(flat_constants(robot), default_lattice(robot))) {
+              generate_library(robot.flat(), default_lattice(robot.model()))) {
     plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest({2.5, 2}),
                            std::array<double, 2>{25.0, 7.3})
                .chain;

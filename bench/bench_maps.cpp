@@ -6,6 +6,7 @@
 
 #include <filesystem>
 
+#include "flatnav/primitives/robot.hpp"
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/maps/distance_field.hpp"
 #include "flatnav/io/map_readers.hpp"
@@ -51,7 +52,7 @@ void BM_ContinuousCheck10s(benchmark::State& state) {
   grid.cells.assign(std::size_t(grid.width) * grid.height, Cell::kFree);
   for (int ix = 0; ix < grid.width; ++ix) grid.at(ix, 60) = Cell::kOccupied;
   const ClearanceField field(grid);
-  const FlatConstants k = flat_constants(RobotModel{});
+  const FlatConstants k = Robot().flat();
   auto axis = [](double x, bool rest) {
     return rest ? KeyframeAxis{x, 0.0, 0.0, 0.0, 0.0}
                 : KeyframeAxis{x, std::nullopt, std::nullopt, std::nullopt, std::nullopt};

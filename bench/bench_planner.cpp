@@ -30,6 +30,7 @@
 #include <random>
 
 #include "bench_stats.hpp"
+#include "flatnav/primitives/robot.hpp"
 #include "flatnav/maps/distance_field.hpp"
 #include "flatnav/maps/generated_map.hpp"
 #include "flatnav/io/map_readers.hpp"
@@ -59,8 +60,8 @@ OccupancyGrid load(const std::string& name) {
 
 /// The shortest time any trajectory needs for a straight distance: accelerate at a = g tan(lean
 /// limit) to the speed limit, cruise, brake.
-double straight_line_lower_bound_s(double distance_m, const RobotModel& robot) {
-  const double a = limits_of(robot).accel_mps2(), v = robot.speed_limit_mps;
+double straight_line_lower_bound_s(double distance_m, const Robot& robot) {
+  const double a = robot.limits().accel_mps2(), v = robot.limits().normal.speed_limit_mps;
   return distance_m >= v * v / a ? distance_m / v + v / a : 2.0 * std::sqrt(distance_m / a);
 }
 
@@ -182,13 +183,13 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   const int pairs = env_int("FLATNAV_BENCH_PAIRS", 50);
   const bool verbose = env_int("FLATNAV_BENCH_VERBOSE", 0) != 0;
-  const RobotModel robot;
-  const FlatConstants k = flat_constants(robot);
+  const Robot robot;
+  const FlatConstants& k = robot.flat();
   const OccupancyGrid grid = load(map_name);
   const ClearanceField field(grid);
-  const PrimitiveLibrary library = generate_library(k, default_lattice(robot));
-  const PlanningMap map(field, robot.footprint_radius_m);  // once per map, as a robot stack would
-  const auto passable = passable_for_footprint(grid, field, robot.footprint_radius_m);
+  const PrimitiveLibrary library = generate_library(k, default_lattice(robot.model()));
+  const PlanningMap map(field, robot.footprint_radius_m());  // once per map, as a robot stack would
+  const auto passable = passable_for_footprint(grid, field, robot.footprint_radius_m());
   const std::vector<int> component = grid_components(grid, passable);
   auto random_free = free_cell_sampler(grid, passable, static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
   for (auto _ : state) {
@@ -206,7 +207,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       if (source == Source::kLatticeSpacing125) options.keyframe_spacing_m = 1.25;
       const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
       const PlanResult r = source == Source::kRrtConnect
-                               ? plan_with_ompl(k, map, limits_of(robot).normal, PlanarState{sx, sy}, {b, {}})
+                               ? plan_with_ompl(k, map, robot.limits().normal, PlanarState{sx, sy}, {b, {}})
                                : plan_on_lattice(k, map, library, PlanarState{sx, sy}, b, options);
       times.push_back(r.planning_time_ms);
       if (r.status != PlanStatus::kOk) {
@@ -262,13 +263,13 @@ FLATNAV_PLANNER_BENCH(building2);
 /// on the building with the narrowest doors, for budgets of 100 ms and 500 ms.
 void BM_BudgetKept(benchmark::State& state) {
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
-  const RobotModel robot;
-  const FlatConstants k = flat_constants(robot);
+  const Robot robot;
+  const FlatConstants& k = robot.flat();
   const OccupancyGrid grid = load("building2");
   const ClearanceField field(grid);
-  const PrimitiveLibrary library = generate_library(k, default_lattice(robot));
-  const PlanningMap map(field, robot.footprint_radius_m);
-  auto random_free = free_cell_sampler(grid, passable_for_footprint(grid, field, robot.footprint_radius_m), 7);
+  const PrimitiveLibrary library = generate_library(k, default_lattice(robot.model()));
+  const PlanningMap map(field, robot.footprint_radius_m());
+  auto random_free = free_cell_sampler(grid, passable_for_footprint(grid, field, robot.footprint_radius_m()), 7);
   for (auto _ : state) {
     double worst = 0.0;
     for (int i = 0; i < 10; ++i) {
@@ -284,7 +285,7 @@ void BM_BudgetKept(benchmark::State& state) {
           OmplPlanOptions ompl;
           ompl.source = source;
           ompl.time_budget_ms = budget;
-          const PlanResult r = plan_with_ompl(k, map, limits_of(robot).normal, PlanarState{sx, sy}, {b, {}}, ompl);
+          const PlanResult r = plan_with_ompl(k, map, robot.limits().normal, PlanarState{sx, sy}, {b, {}}, ompl);
           if (r.planning_time_ms > 1.1 * budget) {
             std::fprintf(stderr, "over budget: %s, %.0f ms budget, %.2f of it\n",
                          source == OmplKeyframeSource::kRrtConnect ? "RRT-Connect" : "BIT*", budget, r.planning_time_ms / budget);

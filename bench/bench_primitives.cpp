@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "flatnav/primitives/robot.hpp"
 #include "flatnav/primitives/auto_timing.hpp"
 #include "flatnav/primitives/chain.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
@@ -38,14 +39,14 @@ AxisProblem final_position_free() {
 }
 
 void BM_OneAxisAllTenConditions(benchmark::State& state) {
-  const FlatConstants k = flat_constants(RobotModel{});
+  const FlatConstants k = Robot().flat();
   const AxisProblem p = all_ten_conditions();
   for (auto _ : state) benchmark::DoNotOptimize(solve_segment(k, p, 3.0));
 }
 BENCHMARK(BM_OneAxisAllTenConditions);
 
 void BM_OneAxisFinalPositionFree(benchmark::State& state) {
-  const FlatConstants k = flat_constants(RobotModel{});
+  const FlatConstants k = Robot().flat();
   const AxisProblem p = final_position_free();
   for (auto _ : state) benchmark::DoNotOptimize(solve_segment(k, p, 3.0));
 }
@@ -53,7 +54,7 @@ BENCHMARK(BM_OneAxisFinalPositionFree);
 
 void BM_TwoAxisRecoveryWithLeanStretch(benchmark::State& state) {
   // Pushed to 1 m/s along x and 0.5 m/s along y with a 2 degree lean; stop wherever, within 5 degrees.
-  const FlatConstants k = flat_constants(RobotModel{});
+  const FlatConstants k = Robot().flat();
   const Keyframe from{0.0, {KeyframeAxis{0.0, 1.0, 0.0, 0.0, 0.0}, KeyframeAxis{0.0, 0.5, 0.035, 0.0, 0.0}}};
   const Keyframe to{1.0, {KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0}}};
   const PlanarProblem p = planar_problem(from, to);
@@ -68,7 +69,7 @@ void BM_TwoAxisRecoveryWithLeanStretch(benchmark::State& state) {
 BENCHMARK(BM_TwoAxisRecoveryWithLeanStretch);
 
 void BM_TwoAxisRestToRestClosedFormStretch(benchmark::State& state) {
-  const FlatConstants k = flat_constants(RobotModel{});
+  const FlatConstants k = Robot().flat();
   const Keyframe from{0.0, {KeyframeAxis{0.0, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{0.0, 0.0, 0.0, 0.0, 0.0}}};
   const Keyframe to{1.0, {KeyframeAxis{2.0, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{1.0, 0.0, 0.0, 0.0, 0.0}}};
   const PlanarProblem p = planar_problem(from, to);
@@ -97,7 +98,7 @@ std::vector<Keyframe> random_waypoints(int segments) {
 
 // Two axes; "per_segment" is the time per segment (target <= 0.5 us at 1,000).
 void BM_ChainTwoAxes(benchmark::State& state) {
-  const FlatConstants k = flat_constants(RobotModel{});
+  const FlatConstants k = Robot().flat();
   const int segments = static_cast<int>(state.range(0));
   const std::vector<Keyframe> keyframes = random_waypoints(segments);
   const std::vector<double> durations(segments, 1.0);
@@ -111,7 +112,7 @@ BENCHMARK(BM_ChainTwoAxes)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(bench
 
 // Automatic timing of a 20-keyframe 2-D chain at the CMU limits (target <= 5 ms).
 void BM_AutoTiming20Keyframes(benchmark::State& state) {
-  const FlatConstants k = flat_constants(RobotModel{});
+  const FlatConstants k = Robot().flat();
   const std::vector<Keyframe> keyframes = random_waypoints(19);
   const AutoTimingOptions options = auto_timing_within({5.0 * M_PI / 180.0, 1.0});
   int evaluations = 0;
@@ -126,17 +127,17 @@ BENCHMARK(BM_AutoTiming20Keyframes)->Unit(benchmark::kMillisecond);
 
 // The default primitive library on both cores (target <= 1 s).
 void BM_GenerateDefaultLibrary(benchmark::State& state) {
-  const RobotModel robot;
-  const FlatConstants k = flat_constants(robot);
+  const Robot robot;
+  const FlatConstants& k = robot.flat();
   std::size_t count = 0;
-  for (auto _ : state) count = generate_library(k, default_lattice(robot)).primitives.size();
+  for (auto _ : state) count = generate_library(k, default_lattice(robot.model())).primitives.size();
   state.counters["primitives"] = static_cast<double>(count);
 }
 BENCHMARK(BM_GenerateDefaultLibrary)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Online regeneration of one 2-D primitive from an arbitrary measured state (target <= 10 us).
 void BM_RegeneratePrimitive(benchmark::State& state) {
-  const FlatConstants k = flat_constants(RobotModel{});
+  const FlatConstants k = Robot().flat();
   const AxisState x{0.03, 0.55, 0.02, 0.05, 0.1}, y{-0.02, 0.1, -0.01, 0.0, 0.0};
   for (auto _ : state) {
     benchmark::DoNotOptimize(regenerate_primitive(k, PlanarState{x, y}, {1.2, 0.3}, {0.6, 0.0}, 0.0873, 1.0, 2.0));

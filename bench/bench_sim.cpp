@@ -11,8 +11,8 @@ namespace flatnav {
 namespace {
 
 void BM_Cascaded10sPlan(benchmark::State& state) {
-  const RobotModel robot;
-  const FlatConstants k = flat_constants(robot);
+  const Robot robot;
+  const FlatConstants& k = robot.flat();
   const KeyframeAxis rest{0.0, 0.0, 0.0, 0.0, 0.0}, goal_x{3.0, 0.0, 0.0, 0.0, 0.0}, goal_y{1.5, 0.0, 0.0, 0.0, 0.0};
   const PlanarSolution plan = solve_planar(k, planar_problem({0.0, {rest, rest}}, {10.0, {goal_x, goal_y}}), 10.0);
   const Reference reference = Reference::from_chain(Chain{{plan.segment}, 0.0}, k);
@@ -26,7 +26,7 @@ BENCHMARK(BM_Cascaded10sPlan)->Unit(benchmark::kMillisecond);
 
 // The stopping trajectory from a pushed state (must fit far inside one 2 ms control step).
 void BM_StoppingTrajectoryAfterPush(benchmark::State& state) {
-  const FlatConstants k = flat_constants(RobotModel{});
+  const FlatConstants k = Robot().flat();
   const AxisState x{0.4, 1.2, 0.03, 0.05, 0.0}, y{0.1, 0.4, -0.01, 0.0, 0.0};
   for (auto _ : state) benchmark::DoNotOptimize(stopping_trajectory(k, PlanarState{x, y}, 0.0873, 0.1745));
 }

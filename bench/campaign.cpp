@@ -124,7 +124,7 @@ class WorldCache {
   }
 
  private:
-  const Robot& robot_;
+  const Robot robot_;
   const std::vector<NamedMap>& maps_;
   const PrimitiveLibrary& library_;
   std::vector<std::unique_ptr<NavigationWorld>> worlds_;

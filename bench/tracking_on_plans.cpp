@@ -19,10 +19,11 @@
 int main(int argc, char** argv) {
   using namespace flatnav;
   const int trips = argc > 1 ? std::atoi(argv[1]) : 30;
-  RobotModel robot;
-  if (argc > 2) robot.torque_feedforward = std::atof(argv[2]);
-  const FlatConstants k = flat_constants(robot);
-  const PrimitiveLibrary library = generate_library(k, default_lattice(robot));
+  RobotModel model;
+  if (argc > 2) model.torque_feedforward = std::atof(argv[2]);
+  const Robot robot(model);
+  const FlatConstants& k = robot.flat();
+  const PrimitiveLibrary library = generate_library(k, default_lattice(model));
   constexpr double kDeg = 180.0 / M_PI;
   for (const std::string& path : {std::string(FLATNAV_SOURCE_DIR "/tests/data/maps/100by100_15.yaml"),
                                  std::string(FLATNAV_SOURCE_DIR "/tests/data/maps/warehouse.yaml"),

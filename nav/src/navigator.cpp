@@ -32,8 +32,9 @@ PlanResult plan_from(const NavigationWorld& w, const PlanarState& start, const s
 }
 
 /// A stop may end inside the tracking margin (the last resort only keeps the bare footprint clear),
-/// where a search refuses the start. The shortest rest-to-rest step from there to the nearest point
-/// (rings of 16 up to 0.4 m) whose footprint keeps the margin, clear of the map for the bare footprint.
+/// where a search refuses the start. A rest-to-rest step from there, at the normal limits, to a point
+/// that keeps the margin: on the nearest ring (0.05 to 0.4 m, 16 directions) that has one, the first
+/// whose step keeps the bare footprint clear of the map.
 std::optional<PlanarSegment> step_out_of_margin(const NavigationWorld& w, const std::array<double, 2>& p) {
   const FlatConstants& k = w.constants();
   const ChainLimits& limits = w.limits().normal;
@@ -71,15 +72,18 @@ double min_footprint_clearance_m(const ClearanceField& field, const std::vector<
   return least - footprint_radius_m;
 }
 
-Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_plan_s, const PlanarState& m) {
+Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_plan_s, const PlanarState& m,
+                                 bool stopping) {
   const auto begin = Clock::now();
   Response out;
   out.replan = {t_plan_s, {m.x.x_m, m.y.x_m}};
   RejoinOptions rejoin_options;
   const Limits& limits = world.limits();
   rejoin_options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
-  const Rejoin rejoin = rejoin_plan(world.constants(), world.planning_map(), plan, t_plan_s, m,
-                                    limits.normal, rejoin_options);
+  // Rejoining a stop would drive back to where the first stop ended: stop again from here instead.
+  const Rejoin rejoin = stopping ? Rejoin{}
+                                 : rejoin_plan(world.constants(), world.planning_map(), plan, t_plan_s, m, limits.normal,
+                                               rejoin_options);
   if (rejoin.status == PlanStatus::kOk) {
     out.plan = rejoin.chain;
     out.replan.emergency = rejoin.emergency;
@@ -110,15 +114,19 @@ PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_p
   if (result.status == PlanStatus::kStartInCollision) {
     // Stopped inside the tracking margin: step out of it first, then plan from there.
     if (const std::optional<PlanarSegment> step = step_out_of_margin(world_, position_m)) {
+      const FlatConstants& k = world_.constants();
       const double end = step->duration_s();
-      PlanResult onward = plan_from(world_, at_rest({from_flat(world_.constants(), step->x.jet(end)).x_m,
-                                                     from_flat(world_.constants(), step->y.jet(end)).x_m}),
-                                    goal_m_, planner);
+      const std::array<double, 2> out_m{from_flat(k, step->x.jet(end)).x_m, from_flat(k, step->y.jet(end)).x_m};
+      PlanResult onward = plan_from(world_, at_rest(out_m), goal_m_, planner);
+      onward.planning_time_ms += result.planning_time_ms;
       if (onward.status == PlanStatus::kOk) {
         onward.chain.segments.insert(onward.chain.segments.begin(), *step);
-        onward.planning_time_ms += result.planning_time_ms;
-        result = std::move(onward);
+        onward.keyframes_m.insert(onward.keyframes_m.begin(), position_m);
+        // The step runs inside the margin: the plan's clearance is the step's, for the planning footprint.
+        const CollisionReport inside = check_collision(world_.field(), Chain{{*step}, 0.0}, k, world_.planning_radius_m());
+        onward.min_clearance_m = std::min(onward.min_clearance_m, inside.min_clearance_m);
       }
+      result = std::move(onward);
     }
   }
   if (result.status == PlanStatus::kOk) {
@@ -135,17 +143,16 @@ NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
   NavigatorStep step;
   if (!reference_) return step;  // no plan yet: stand
   if (t_plan_s - last_replan_s_ > kMinReplanGap_s && disturbed(reference_->at(t_plan_s), m, options_.replan)) {
-    const Response response = respond_to_disturbance(world_, plan_, t_plan_s, m);
+    const Response response = respond_to_disturbance(world_, plan_, t_plan_s, m, stopping_);
     step.replan = response.replan;
     if (response.replan.status == PlanStatus::kOk) {
       plan_ = response.plan;
       reference_ = Reference::from_chain(plan_, world_.constants());
-      // Pushed again while stopping: a rejoin is onto the stop, so the robot is still stopping, and
-      // the stop's own lean limit still holds.
+      // Pushed again while stopping, the answer is a new stop; the first stop's lean limit still holds.
       const bool was_stopping = stopping_;
-      stopping_ = was_stopping || response.replan.kind == ReplanKind::kStop;
+      stopping_ = response.replan.kind == ReplanKind::kStop;
       const double emergency_until_s = !response.replan.emergency ? -1.0
-                                       : stopping_                ? 1e300
+                                       : stopping_                ? std::numeric_limits<double>::infinity()
                                                                   : t_plan_s + plan_.segments.front().duration_s();
       emergency_until_s_ = was_stopping ? std::max(emergency_until_s_, emergency_until_s) : emergency_until_s;
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "flatnav/maps/collision.hpp"
@@ -76,29 +77,44 @@ Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& 
 
 namespace {
 
-/// The straight stop within the normal, else the emergency, lean limit; else one swerving to a point
-/// beside the straight stop's end; each checked with the footprint `radius_m`. `straight` is the
-/// straight stop (the shortest) whether it clears or not; kOk on the result only when it clears.
-StoppingTrajectory clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m, double t_s,
-                              const PlanarState& measured, double lean_limit_rad, double emergency_lean_limit_rad,
-                              StoppingTrajectory& straight) {
-  auto clear = [&](const PlanarSegment& segment) {
-    return check_collision(field, Chain{{segment}, t_s}, k, radius_m).collision_free;
-  };
-  const StoppingTrajectory normal = stopping_trajectory(k, measured, lean_limit_rad, emergency_lean_limit_rad);
-  straight = normal;
-  if (normal.status == SolveStatus::kOk && clear(normal.segment)) return normal;
-  if (!normal.emergency) {
-    StoppingTrajectory emergency =
-        stopping_trajectory(k, measured, emergency_lean_limit_rad, emergency_lean_limit_rad);
-    emergency.emergency = true;
-    if (emergency.status == SolveStatus::kOk && clear(emergency.segment)) return emergency;
-    if (emergency.status == SolveStatus::kOk) straight = emergency;
+/// The straight stops from the measured state (final position free): within the normal lean limit
+/// (or the emergency one when the normal cannot be met), and within the emergency one.
+struct StraightStops {
+  StoppingTrajectory normal, emergency;
+
+  /// The shortest that could be solved: the emergency one when there is one.
+  [[nodiscard]] const StoppingTrajectory& shortest() const {
+    return emergency.status == SolveStatus::kOk ? emergency : normal;
   }
-  if (straight.status != SolveStatus::kOk) return {};
+};
+
+StraightStops straight_stops(const FlatConstants& k, const PlanarState& measured, double lean_limit_rad,
+                             double emergency_lean_limit_rad) {
+  StraightStops stops;
+  stops.normal = stopping_trajectory(k, measured, lean_limit_rad, emergency_lean_limit_rad);
+  if (!stops.normal.emergency) {
+    stops.emergency = stopping_trajectory(k, measured, emergency_lean_limit_rad, emergency_lean_limit_rad);
+    stops.emergency.emergency = true;
+  }
+  return stops;
+}
+
+/// The first stop that keeps the footprint `radius_m` clear of the map: the normal straight stop, the
+/// emergency one, else one swerving to a point beside the shortest straight stop's end (on the nearest
+/// ring that has one, the quickest). kOk only when it clears.
+StoppingTrajectory clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m, double t_plan_s,
+                              const PlanarState& measured, const StraightStops& straight, double emergency_lean_limit_rad) {
+  auto clear = [&](const PlanarSegment& segment) {
+    return check_collision(field, Chain{{segment}, t_plan_s}, k, radius_m).collision_free;
+  };
+  for (const StoppingTrajectory* s : {&straight.normal, &straight.emergency}) {
+    if (s->status == SolveStatus::kOk && clear(s->segment)) return *s;
+  }
+  const StoppingTrajectory& shortest = straight.shortest();
+  if (shortest.status != SolveStatus::kOk) return {};
   // Straight ahead hits something: swerve, stopping at a point beside the straight stop's end.
-  const double end = straight.segment.duration_s();
-  const AxisState ex = from_flat(k, straight.segment.x.jet(end)), ey = from_flat(k, straight.segment.y.jet(end));
+  const double end = shortest.segment.duration_s();
+  const AxisState ex = from_flat(k, shortest.segment.x.jet(end)), ey = from_flat(k, shortest.segment.y.jet(end));
   const Keyframe from = keyframe_at_state(0.0, measured);
   for (double ring_m : {0.4, 0.8, 1.2}) {
     StoppingTrajectory best;
@@ -118,27 +134,28 @@ StoppingTrajectory clear_stop(const FlatConstants& k, const ClearanceField& fiel
 
 }  // namespace
 
-StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, double t_s, const PlanarState& measured,
-                                    double lean_limit_rad, double emergency_lean_limit_rad, double bare_footprint_radius_m) {
-  StoppingTrajectory straight;
-  const StoppingTrajectory stop = clear_stop(k, map.field(), map.footprint_radius_m(), t_s, measured, lean_limit_rad,
-                                             emergency_lean_limit_rad, straight);
+StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, double t_plan_s,
+                                    const PlanarState& measured, double lean_limit_rad, double emergency_lean_limit_rad,
+                                    double bare_footprint_radius_m) {
+  const StraightStops straight = straight_stops(k, measured, lean_limit_rad, emergency_lean_limit_rad);
+  const StoppingTrajectory stop =
+      clear_stop(k, map.field(), map.footprint_radius_m(), t_plan_s, measured, straight, emergency_lean_limit_rad);
   if (stop.status == SolveStatus::kOk) return stop;
   // Nothing keeps the map's margin: a stop that only keeps the bare footprint clear is still no contact.
   if (bare_footprint_radius_m > 0.0 && bare_footprint_radius_m < map.footprint_radius_m()) {
-    StoppingTrajectory unused;
-    const StoppingTrajectory bare = clear_stop(k, map.field(), bare_footprint_radius_m, t_s, measured, lean_limit_rad,
-                                               emergency_lean_limit_rad, unused);
+    const StoppingTrajectory bare =
+        clear_stop(k, map.field(), bare_footprint_radius_m, t_plan_s, measured, straight, emergency_lean_limit_rad);
     if (bare.status == SolveStatus::kOk) return bare;
   }
-  if (straight.status == SolveStatus::kOk) return straight;  // nothing clear: the straight stop, the shortest
+  // Nothing clear: the straight stop, the shortest.
+  if (straight.shortest().status == SolveStatus::kOk) return straight.shortest();
   // Not even the emergency limit can be met (a violent push: the lean is already running away). Best
   // effort: of a few fixed durations, the stop with the least lean.
   auto clear = [&](const PlanarSegment& segment) {
-    return check_collision(map.field(), Chain{{segment}, t_s}, k, map.footprint_radius_m()).collision_free;
+    return check_collision(map.field(), Chain{{segment}, t_plan_s}, k, map.footprint_radius_m()).collision_free;
   };
   StoppingTrajectory best;
-  double best_lean = 1e300;
+  double best_lean = std::numeric_limits<double>::infinity();
   for (double duration_s : {1.0, 1.5, 2.0, 3.0, 4.0}) {
     StoppingTrajectory s = stopping_trajectory(k, measured, emergency_lean_limit_rad,
                                                emergency_lean_limit_rad, duration_s);

@@ -39,7 +39,7 @@ NormJet squared_norm_jet(const PlanarPolynomial& p, double s) {
 
 /// The maximum of |p|^2 on [lo, hi] around a sampled local maximum at `s`: Newton on the derivative,
 /// kept inside the bracket (bisection on the derivative's sign where a step would leave it or the
-/// curvature is not negative). A few steps where golden-section search needed thirty.
+/// curvature is not negative): a few steps where golden-section search needed thirty.
 double local_maximum(const PlanarPolynomial& p, double lo, double hi, double s) {
   double best = squared_norm(p, s);
   for (int i = 0; i < kNewtonIterations; ++i) {

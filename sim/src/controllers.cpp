@@ -9,23 +9,23 @@
 
 namespace flatnav {
 
-ControllerGains controller_gains(const Robot& robot_in) {
-  const FlatConstants& k = robot_in.flat();
-  const RobotModel& robot = robot_in.model();
+ControllerGains controller_gains(const Robot& robot) {
+  const FlatConstants& k = robot.flat();
+  const RobotModel& model = robot.model();
   const double det = k.alpha * k.gamma - k.beta * k.beta;
   const double a = k.alpha * k.beta * k.gravity_mps2 / (k.radius_m * det);
   const double b = -(k.alpha + k.beta) / det;
-  const double p = robot.balancer_bandwidth_radps;
+  const double p = model.balancer_bandwidth_radps;
   ControllerGains g;
   // s^3 + b Kd s^2 + (b Kp - a) s + b Ki = (s + p)^3 for tau = Kp e + Ki int(e) + Kd e', e = lean_cmd - lean.
   g.lean_d = 3.0 * p / b;
   g.lean_p = (3.0 * p * p + a) / b;
   g.lean_i = p * p * p / b;
   const double c = k.radius_m * k.gravity_mps2 / k.lambda1;
-  const double w = robot.position_bandwidth_radps;
+  const double w = model.position_bandwidth_radps;
   g.position_p = w * w / c;
-  g.velocity_p = 2.0 * robot.position_damping_ratio * w / c;
-  const double q = robot.inverse_dynamics_bandwidth_radps;
+  g.velocity_p = 2.0 * model.position_damping_ratio * w / c;
+  const double q = model.inverse_dynamics_bandwidth_radps;
   g.flat = {q * q * q * q, 4 * q * q * q, 6 * q * q, 4 * q};  // (s + q)^4
   return g;
 }

@@ -78,12 +78,12 @@ DareSolution solve_dare(const AxisLinearModel& model, const Eigen::Matrix4d& q, 
   return out;
 }
 
-DareSolution lqr_design(const Robot& robot_in) {
-  const RobotModel& robot = robot_in.model();
-  const Eigen::Vector4d scales(robot.lqr_position_m, robot.lqr_velocity_mps, robot.lqr_lean_rad, robot.lqr_lean_rate_radps);
+DareSolution lqr_design(const Robot& robot) {
+  const RobotModel& model = robot.model();
+  const Eigen::Vector4d scales(model.lqr_position_m, model.lqr_velocity_mps, model.lqr_lean_rad, model.lqr_lean_rate_radps);
   const Eigen::Matrix4d q = scales.cwiseInverse().cwiseAbs2().asDiagonal();
-  const double r = 1.0 / (robot.lqr_torque_nm * robot.lqr_torque_nm);
-  return solve_dare(discrete_axis_model(robot_in, robot_in.control_period_s()), q, r);
+  const double r = 1.0 / (model.lqr_torque_nm * model.lqr_torque_nm);
+  return solve_dare(discrete_axis_model(robot, robot.control_period_s()), q, r);
 }
 
 Eigen::Vector4d closed_loop_pole_magnitudes(const AxisLinearModel& model, const Eigen::RowVector4d& k) {

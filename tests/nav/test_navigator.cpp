@@ -66,7 +66,9 @@ TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheReco
   ASSERT_EQ(first.replan->kind, ReplanKind::kStop);
   ASSERT_TRUE(first.stopping);
   const Limits& limits = depot().limits();
-  EXPECT_LE(first.lean_command_limit_rad, limits.recovery_command_lean_rad());
+  // A push this hard needs the emergency limit: the lean command may use the recovery limit.
+  ASSERT_TRUE(first.replan->emergency);
+  EXPECT_DOUBLE_EQ(first.lean_command_limit_rad, limits.recovery_command_lean_rad());
   // Half a second into the stop, pushed back the other way: answered, and still stopping.
   const Reference stop = Reference::from_chain(navigator.plan(), depot().constants());
   PlanarState again = stop.at(3.5);
@@ -75,10 +77,17 @@ TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheReco
   const NavigatorStep second = navigator.respond(3.5, measured_at(again));
   ASSERT_TRUE(second.replan.has_value());
   ASSERT_EQ(second.replan->status, PlanStatus::kOk);
+  EXPECT_EQ(second.replan->kind, ReplanKind::kStop);  // a new stop, not back onto the first one
   EXPECT_TRUE(second.stopping);
   EXPECT_NEAR(second.reference.y.v_mps, again.y.v_mps, 1e-6);
-  EXPECT_LE(second.lean_command_limit_rad, limits.recovery_command_lean_rad());
+  // The first stop's emergency window still holds, whatever the second needs; the command stays
+  // under the emergency limit itself, with room for the balancer's overshoot.
+  EXPECT_DOUBLE_EQ(second.lean_command_limit_rad, limits.recovery_command_lean_rad());
   EXPECT_LT(limits.recovery_command_lean_rad(), limits.emergency_lean_rad);
+  // Later in the second stop, still the recovery limit.
+  const Reference second_stop = Reference::from_chain(navigator.plan(), depot().constants());
+  EXPECT_DOUBLE_EQ(navigator.respond(3.6, measured_at(second_stop.at(3.6))).lean_command_limit_rad,
+                   limits.recovery_command_lean_rad());
 }
 
 TEST(Navigator, FromRestInsideTheTrackingMarginItStepsOutAndPlansOn) {

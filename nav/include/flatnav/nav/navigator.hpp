@@ -3,9 +3,11 @@
 // answered when the robot is pushed or drifts. A push first tries to rejoin
 // the plan (one regenerated segment, well inside a control step); when that
 // cannot be done the robot follows a stopping trajectory checked against the
-// map (up to the emergency lean limit if the normal one would hit something)
-// and then plans again from where it stopped. The Navigator holds that policy;
-// run_trip drives it through the simulated ballbot.
+// map (up to the emergency lean limit if the normal one would hit something;
+// for the bare footprint if none keeps the tracking margin), a push during a
+// stop gets a new stop, and once stopped it plans again from where it stands
+// (stepping back out of the tracking margin first if it ended inside). The
+// Navigator holds that policy; run_trip drives it through the simulated ballbot.
 
 #include <array>
 #include <cmath>
@@ -129,9 +131,10 @@ struct Response {
 };
 
 /// The response to a disturbance at t_plan_s, measured state m, while following `plan`; within one control
-/// step (see bench_closed_loop).
+/// step (see bench_closed_loop). While `stopping` (`plan` is a stop) it is a new stop from m, never a
+/// rejoin (that would drive back to the old stop's end).
 [[nodiscard]] Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_plan_s,
-                                              const PlanarState& m);
+                                              const PlanarState& m, bool stopping = false);
 
 /// The least footprint clearance over a simulation log, by the clearance field (<= 0: contact).
 [[nodiscard]] double min_footprint_clearance_m(const ClearanceField& field, const std::vector<LogRow>& log,
@@ -140,7 +143,7 @@ struct Response {
 /// What the navigator asks of the controller for one control step.
 struct NavigatorStep {
   PlanarState reference{};  ///< The state to track now (valid when tracking).
-  double lean_command_limit_rad = 0.0;   ///< The normal lean limit, or the emergency limit while recovering.
+  double lean_command_limit_rad = 0.0;   ///< The normal lean limit, or the recovery one (Limits::recovery_command_lean_rad).
   bool stopping = false;                 ///< Following a stopping trajectory.
   bool tracking = false;                 ///< False: no plan to follow (none yet, or lost).
   std::optional<Replan> replan;          ///< Set when this step re-planned.
@@ -156,7 +159,9 @@ class Navigator {
   Navigator(NavigationWorld&&, const std::array<double, 2>&, const NavigatorOptions&) = delete;
 
   /// Plans from rest at position_m, starting at t_plan_s (the first plan of a trip); the navigator follows
-  /// it when ok.
+  /// it when ok. A start inside the tracking margin (but clear for the bare footprint) first steps out
+  /// of it: the plan's first segment, kept clear of the map for the bare footprint, so min_clearance_m
+  /// is then negative; the status is then the search's from the step's end.
   PlanResult plan_from_rest(const std::array<double, 2>& position_m, double t_plan_s);
   /// The answer for the control step at t_plan_s.
   [[nodiscard]] NavigatorStep respond(double t_plan_s, const PlanarState& measured);
@@ -181,7 +186,9 @@ class Navigator {
   bool stopping_ = false, lost_ = false;
   double last_replan_s_ = -1e9;
   double next_search_s_ = -1e9;
-  double emergency_until_s_ = -1.0;  // a rejoin at the emergency lean limit: until its segment ends
+  // Until when the lean command may use the recovery limit: a rejoin at the emergency lean limit until
+  // its segment ends, an emergency stop until the next search.
+  double emergency_until_s_ = -1.0;
 };
 
 /// One trip through the simulated ballbot: the first plan from rest at start_m, then the navigator

@@ -26,8 +26,9 @@ struct ChainLimits {
 
 /// The robot's limits: normal driving and recovery.
 struct Limits {
-  /// Emergency stops and rejoins are planned this far under the emergency limit (1.5 degrees): the
-  /// balancer overshoots an emergency stop by about that.
+  /// Emergency stops and rejoins are planned this far under the emergency limit (1.5 degrees), and the
+  /// lean command is capped there while recovering: the balancer's overshoot has this much room below
+  /// the emergency limit, which bounds the executed lean.
   static constexpr double kEmergencyPlanMargin_rad = 0.026;
 
   ChainLimits normal;               ///< Plans keep these.
@@ -44,9 +45,7 @@ struct Limits {
     return std::max(normal.lean_limit_rad, emergency_lean_rad - kEmergencyPlanMargin_rad);
   }
   /// The lean command limit while recovering: the emergency plans' own limit, not the emergency limit
-  /// itself. Commanded up to the emergency limit, the balancer overshot it when a second push came
-  /// during a stop (cascaded campaigns, seeds 7-9: 99.0-99.3% of pushed trips within 10 degrees; with
-  /// this, 99.5-99.8%).
+  /// itself (commanded up to that, the balancer overshot it when a second push came during a stop).
   [[nodiscard]] double recovery_command_lean_rad() const { return emergency_plan_lean_rad(); }
 };
 

@@ -1,8 +1,9 @@
 #pragma once
 // Maxima of combined (2-D) quantities over a planar segment: the lean
 // sqrt(lean_x^2 + lean_y^2) and the speed sqrt(vx^2 + vy^2). Both are norms of
-// a 2-D polynomial curve on unit time; the maximum is located by sampling and
-// refined by golden-section search around every sampled local maximum.
+// a 2-D polynomial curve on unit time; the maximum is bracketed by sampling and
+// refined by Newton steps on the derivative of the squared norm around every
+// sampled local maximum (bisection where a step would leave the bracket).
 
 #include <array>
 
