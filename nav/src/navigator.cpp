@@ -31,11 +31,17 @@ PlanResult plan_from(const NavigationWorld& w, const PlanarState& start, const s
   return plan_on_lattice(w.constants(), w.planning_map(), w.library(), start, goal, options);
 }
 
+/// A rest-to-rest step and where it ends.
+struct Step {
+  PlanarSegment segment;
+  std::array<double, 2> end_m{};
+};
+
 /// A stop may end inside the tracking margin (the last resort only keeps the bare footprint clear),
 /// where a search refuses the start. A rest-to-rest step from there, at the normal limits, to a point
 /// that keeps the margin: on the nearest ring (0.05 to 0.4 m, 16 directions) that has one, the first
 /// whose step keeps the bare footprint clear of the map.
-std::optional<PlanarSegment> step_out_of_margin(const NavigationWorld& w, const std::array<double, 2>& p) {
+std::optional<Step> step_out_of_margin(const NavigationWorld& w, const std::array<double, 2>& p) {
   const FlatConstants& k = w.constants();
   const ChainLimits& limits = w.limits().normal;
   for (double ring_m : {0.05, 0.1, 0.15, 0.2, 0.3, 0.4}) {
@@ -46,7 +52,7 @@ std::optional<PlanarSegment> step_out_of_margin(const NavigationWorld& w, const 
                                                   limits.speed_limit_mps, 1.0);
       if (step.status != SolveStatus::kOk) continue;
       if (check_collision(w.field(), Chain{{step.segment}, 0.0}, k, w.robot().footprint_radius_m()).collision_free) {
-        return step.segment;
+        return Step{step.segment, to};
       }
     }
   }
@@ -88,7 +94,7 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
     out.plan = rejoin.chain;
     out.replan.emergency = rejoin.emergency;
   } else {
-    const StoppingTrajectory stop = map_checked_stop(world.constants(), world.planning_map(), t_plan_s, m,
+    const StoppingTrajectory stop = map_checked_stop(world.constants(), world.planning_map(), m,
                                                      limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad(),
                                                      world.robot().footprint_radius_m());
     out.replan.kind = ReplanKind::kStop;
@@ -113,17 +119,15 @@ PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_p
   PlanResult result = plan_from(world_, at_rest(position_m), goal_m_, planner);
   if (result.status == PlanStatus::kStartInCollision) {
     // Stopped inside the tracking margin: step out of it first, then plan from there.
-    if (const std::optional<PlanarSegment> step = step_out_of_margin(world_, position_m)) {
-      const FlatConstants& k = world_.constants();
-      const double end = step->duration_s();
-      const std::array<double, 2> out_m{from_flat(k, step->x.jet(end)).x_m, from_flat(k, step->y.jet(end)).x_m};
-      PlanResult onward = plan_from(world_, at_rest(out_m), goal_m_, planner);
+    if (const std::optional<Step> step = step_out_of_margin(world_, position_m)) {
+      PlanResult onward = plan_from(world_, at_rest(step->end_m), goal_m_, planner);
       onward.planning_time_ms += result.planning_time_ms;
       if (onward.status == PlanStatus::kOk) {
-        onward.chain.segments.insert(onward.chain.segments.begin(), *step);
+        onward.chain.segments.insert(onward.chain.segments.begin(), step->segment);
         onward.keyframes_m.insert(onward.keyframes_m.begin(), position_m);
         // The step runs inside the margin: the plan's clearance is the step's, for the planning footprint.
-        const CollisionReport inside = check_collision(world_.field(), Chain{{*step}, 0.0}, k, world_.planning_radius_m());
+        const CollisionReport inside =
+            check_collision(world_.field(), Chain{{step->segment}, 0.0}, world_.constants(), world_.planning_radius_m());
         onward.min_clearance_m = std::min(onward.min_clearance_m, inside.min_clearance_m);
       }
       result = std::move(onward);

@@ -102,6 +102,10 @@ PlanningMap::PlanningMap(const ClearanceField& field, double footprint_radius_m)
       grid_(field, footprint_radius_m, 1e-3),
       coarse_(grid_.coarsened(std::max(1, static_cast<int>(std::lround(kHeuristicCell_m / field.resolution_m()))))) {}
 
+bool collision_free(const FlatConstants& k, const PlanningMap& map, const PlanarSegment& segment) {
+  return check_collision(map.field(), Chain{{segment}, 0.0}, k, map.footprint_radius_m()).collision_free;
+}
+
 PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const ClearanceField& field,
                            const PrimitiveLibrary& library, const PlanarState& start,
                            const std::array<double, 2>& goal_m, const PlannerOptions& options) {
@@ -121,10 +125,6 @@ double goal_tolerance(const PlanGoal& goal, const PlannerOptions& options) {
 }
 
 double elapsed_ms(Clock::time_point since) { return std::chrono::duration<double, std::milli>(Clock::now() - since).count(); }
-
-bool collision_free(const FlatConstants& k, const PlanningMap& map, const PlanarSegment& segment) {
-  return check_collision(map.field(), Chain{{segment}, 0.0}, k, map.footprint_radius_m()).collision_free;
-}
 
 /// A lattice path: the start state's connecting segment (if any), the primitives, the goal connection.
 struct LatticePath {

@@ -40,7 +40,7 @@ Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain
       const StretchResult s = stretch_to_lean_limit(k, planar_problem(from, to), scale * lead, limits.lean_limit_rad);
       if (s.status != SolveStatus::kOk || s.segment.duration_s() - lead >= best_delay) continue;
       if (limits.speed_limit_mps > 0.0 && max_speed_mps(s.segment, k) > speed_bound) continue;
-      if (!check_collision(map.field(), Chain{{s.segment}, t_plan_s}, k, map.footprint_radius_m()).collision_free) continue;
+      if (!collision_free(k, map, s.segment)) continue;
       found = s.segment;
       break;
     }
@@ -102,10 +102,10 @@ StraightStops straight_stops(const FlatConstants& k, const PlanarState& measured
 /// The first stop that keeps the footprint `radius_m` clear of the map: the normal straight stop, the
 /// emergency one, else one swerving to a point beside the shortest straight stop's end (on the nearest
 /// ring that has one, the quickest). kOk only when it clears.
-StoppingTrajectory clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m, double t_plan_s,
-                              const PlanarState& measured, const StraightStops& straight, double emergency_lean_limit_rad) {
+StoppingTrajectory clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m, const PlanarState& measured,
+                              const StraightStops& straight, double emergency_lean_limit_rad) {
   auto clear = [&](const PlanarSegment& segment) {
-    return check_collision(field, Chain{{segment}, t_plan_s}, k, radius_m).collision_free;
+    return check_collision(field, Chain{{segment}, 0.0}, k, radius_m).collision_free;
   };
   for (const StoppingTrajectory* s : {&straight.normal, &straight.emergency}) {
     if (s->status == SolveStatus::kOk && clear(s->segment)) return *s;
@@ -134,33 +134,30 @@ StoppingTrajectory clear_stop(const FlatConstants& k, const ClearanceField& fiel
 
 }  // namespace
 
-StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, double t_plan_s,
-                                    const PlanarState& measured, double lean_limit_rad, double emergency_lean_limit_rad,
+StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
+                                    double lean_limit_rad, double emergency_lean_limit_rad,
                                     double bare_footprint_radius_m) {
   const StraightStops straight = straight_stops(k, measured, lean_limit_rad, emergency_lean_limit_rad);
   const StoppingTrajectory stop =
-      clear_stop(k, map.field(), map.footprint_radius_m(), t_plan_s, measured, straight, emergency_lean_limit_rad);
+      clear_stop(k, map.field(), map.footprint_radius_m(), measured, straight, emergency_lean_limit_rad);
   if (stop.status == SolveStatus::kOk) return stop;
   // Nothing keeps the map's margin: a stop that only keeps the bare footprint clear is still no contact.
   if (bare_footprint_radius_m > 0.0 && bare_footprint_radius_m < map.footprint_radius_m()) {
     const StoppingTrajectory bare =
-        clear_stop(k, map.field(), bare_footprint_radius_m, t_plan_s, measured, straight, emergency_lean_limit_rad);
+        clear_stop(k, map.field(), bare_footprint_radius_m, measured, straight, emergency_lean_limit_rad);
     if (bare.status == SolveStatus::kOk) return bare;
   }
   // Nothing clear: the straight stop, the shortest.
   if (straight.shortest().status == SolveStatus::kOk) return straight.shortest();
   // Not even the emergency limit can be met (a violent push: the lean is already running away). Best
   // effort: of a few fixed durations, the stop with the least lean.
-  auto clear = [&](const PlanarSegment& segment) {
-    return check_collision(map.field(), Chain{{segment}, t_plan_s}, k, map.footprint_radius_m()).collision_free;
-  };
   StoppingTrajectory best;
   double best_lean = std::numeric_limits<double>::infinity();
   for (double duration_s : {1.0, 1.5, 2.0, 3.0, 4.0}) {
     StoppingTrajectory s = stopping_trajectory(k, measured, emergency_lean_limit_rad,
                                                emergency_lean_limit_rad, duration_s);
     if (s.status != SolveStatus::kOk) continue;
-    const double lean = max_combined_lean_rad(s.segment, k.gravity_mps2) + (clear(s.segment) ? 0.0 : 10.0);
+    const double lean = max_combined_lean_rad(s.segment, k.gravity_mps2) + (collision_free(k, map, s.segment) ? 0.0 : 10.0);
     if (lean < best_lean) best_lean = lean, best = s, best.emergency = true;
   }
   return best;

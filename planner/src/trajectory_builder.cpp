@@ -252,7 +252,7 @@ std::optional<Chain> rest_to_rest_chain(const FlatConstants& k, const ChainLimit
       const Regenerated r = shortest_primitive(k, from, vertices[i], to_v, lean, limits.speed_limit_mps,
                                                std::max(1.0, 2.0 * distance / limits.speed_limit_mps));
       if (r.status != SolveStatus::kOk) continue;
-      if (map && !check_collision(map->field(), Chain{{r.segment}, 0.0}, k, map->footprint_radius_m()).collision_free) continue;
+      if (map && !collision_free(k, *map, r.segment)) continue;
       made = r.segment;
     }
     if (!made) return std::nullopt;

@@ -39,20 +39,23 @@ NormJet squared_norm_jet(const PlanarPolynomial& p, double s) {
 
 /// The maximum of |p|^2 on [lo, hi] around a sampled local maximum at `s`: Newton on the derivative,
 /// kept inside the bracket (bisection on the derivative's sign where a step would leave it or the
-/// curvature is not negative): a few steps where golden-section search needed thirty.
+/// curvature is not negative): a few steps where golden-section search needed thirty. Never below
+/// the value at `s`.
 double local_maximum(const PlanarPolynomial& p, double lo, double hi, double s) {
-  double best = squared_norm(p, s);
+  double best = 0.0;
   for (int i = 0; i < kNewtonIterations; ++i) {
     const NormJet j = squared_norm_jet(p, s);
     best = std::max(best, j.f);
-    if (j.df > 0.0) lo = s; else hi = s;
+    if (j.df > 0.0) {
+      lo = s;
+    } else {
+      hi = s;
+    }
     double next = j.d2f < 0.0 ? s - j.df / j.d2f : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (std::abs(next - s) < 1e-12) {
-      s = next;
-      break;
-    }
+    const bool converged = std::abs(next - s) < 1e-12;
     s = next;
+    if (converged) break;
   }
   return std::max(best, squared_norm(p, s));
 }

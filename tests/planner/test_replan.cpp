@@ -69,7 +69,7 @@ TEST(MapCheckedStop, MovingTowardAWallItStopsClearOfIt) {
   ASSERT_EQ(straight.status, SolveStatus::kOk);
   ASSERT_FALSE(check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, kRobot.footprint_radius_m).collision_free);
   const StoppingTrajectory stop =
-      map_checked_stop(kCmu, PlanningMap(field, kRobot.footprint_radius_m), 0.0, {x, y}, kRobot.lean_limit_rad,
+      map_checked_stop(kCmu, PlanningMap(field, kRobot.footprint_radius_m), {x, y}, kRobot.lean_limit_rad,
                        kRobot.emergency_lean_limit_rad);
   ASSERT_EQ(stop.status, SolveStatus::kOk);
   EXPECT_TRUE(stop.emergency);
@@ -100,8 +100,8 @@ TEST(MapCheckedStop, WhenNoStopKeepsTheMarginOneClearOfTheBareFootprintIsTaken) 
   int rescued = 0;
   for (double d = 0.6; d < 1.4; d += 0.02) {
     const PlanarState moving{{5.8 - bare - d, 1.0, 0.0, 0.0, 0.0}, {2.85, 0.0, 0.0, 0.0, 0.0}};
-    const StoppingTrajectory margin_only = map_checked_stop(kCmu, with_margin, 0.0, moving, lean, emergency);
-    const StoppingTrajectory stop = map_checked_stop(kCmu, with_margin, 0.0, moving, lean, emergency, bare);
+    const StoppingTrajectory margin_only = map_checked_stop(kCmu, with_margin, moving, lean, emergency);
+    const StoppingTrajectory stop = map_checked_stop(kCmu, with_margin, moving, lean, emergency, bare);
     ASSERT_EQ(stop.status, SolveStatus::kOk) << d;
     // Never worse than without the bare pass, and better where the margin leaves only a contact.
     if (bare_clear(margin_only)) {

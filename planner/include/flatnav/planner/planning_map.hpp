@@ -5,6 +5,7 @@
 
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/footprint_grid.hpp"
+#include "flatnav/primitives/segment.hpp"
 
 namespace flatnav {
 
@@ -31,5 +32,8 @@ class PlanningMap {
   FootprintGrid grid_;
   FootprintGrid coarse_;
 };
+
+/// True when the segment's continuous check keeps the map's footprint clear of the map.
+[[nodiscard]] bool collision_free(const FlatConstants& k, const PlanningMap& map, const PlanarSegment& segment);
 
 }  // namespace flatnav
