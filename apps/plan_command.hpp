@@ -24,7 +24,7 @@ struct PlanOptions {
   bool anytime = false;
   double time_budget_ms = 2000.0;
   double heuristic_weight = 2.0;
-  double keyframe_spacing_m = 0.0;  ///< PlannerOptions::keyframe_spacing_m (0: off).
+  double keyframe_spacing_m = kDefaultKeyframeSpacing_m;  ///< PlannerOptions::keyframe_spacing_m (0: off).
 };
 
 int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err);

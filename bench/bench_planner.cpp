@@ -14,11 +14,14 @@
 //                    string-pulled by line of sight) over the straight-line bound: what the map's
 //                    geometry alone costs, before any planner
 //   over_path_bound  median plan duration over the path bound: what the planner costs
-// *_Spacing125: the same with PlannerOptions::keyframe_spacing_m = 1.25 (faster plans, longer planning).
+//   over_path_length median plan length over the shortest footprint path's: what its route costs
+// *_NoDivision: the same with PlannerOptions::keyframe_spacing_m = 0, the search's keyframes only (less
+// planning, slower plans: what the keyframe division buys).
 // BM_BudgetKept: the largest planning time over the budget of every keyframe source (lattice with
 // its grid fallback, RRT-Connect, BIT*) on random pairs of the narrow-door building.
 // Failed pairs are listed on stderr (every pair with FLATNAV_BENCH_VERBOSE=1). Pairs per map:
-// FLATNAV_BENCH_PAIRS (default 50); seed: FLATNAV_BENCH_SEED (default 42).
+// FLATNAV_BENCH_PAIRS (default 50); seed: FLATNAV_BENCH_SEED (default 42); FLATNAV_BENCH_REPEATS (default 1)
+// plans each pair that many times and counts the median time (steadier figures on a shared machine).
 //   build/bench/bench_planner
 //   build/bench/bench_planner --benchmark_filter=warehouse
 #include <benchmark/benchmark.h>
@@ -44,7 +47,7 @@ namespace {
 
 using flatnav::bench::percentile;
 
-enum class Source { kLattice, kAnytime, kRrtConnect, kLatticeSpacing125 };
+enum class Source { kLattice, kAnytime, kRrtConnect, kLatticeNoDivision };
 
 int env_int(const char* name, int fallback) {
   const char* value = std::getenv(name);
@@ -63,6 +66,15 @@ OccupancyGrid load(const std::string& name) {
 double straight_line_lower_bound_s(double distance_m, const Robot& robot) {
   const double a = robot.limits().accel_mps2(), v = robot.limits().normal.speed_limit_mps;
   return distance_m >= v * v / a ? distance_m / v + v / a : 2.0 * std::sqrt(distance_m / a);
+}
+
+/// The length of the chain's path (its speed integrated at 20 ms).
+double chain_length_m(const FlatConstants& k, const Chain& chain) {
+  double length = 0.0;
+  const auto samples = sample_trajectory(k, chain, 0.02);
+  for (std::size_t i = 1; i < samples.size(); ++i)
+    length += std::hypot(samples[i].x.x_m - samples[i - 1].x.x_m, samples[i].y.x_m - samples[i - 1].y.x_m);
+  return length;
 }
 
 /// Times the plan comes to rest away from its ends (0.3 m from start and goal).
@@ -183,6 +195,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   const int pairs = env_int("FLATNAV_BENCH_PAIRS", 50);
   const bool verbose = env_int("FLATNAV_BENCH_VERBOSE", 0) != 0;
+  const int repeats = std::max(1, env_int("FLATNAV_BENCH_REPEATS", 1));
   const Robot robot;
   const FlatConstants& k = robot.flat();
   const OccupancyGrid grid = load(map_name);
@@ -193,7 +206,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
   const std::vector<int> component = grid_components(grid, passable);
   auto random_free = free_cell_sampler(grid, passable, static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
   for (auto _ : state) {
-    std::vector<double> times, ratios, path_ratios, over_path;
+    std::vector<double> times, ratios, path_ratios, over_path, over_length;
     int successes = 0, connected = 0, smoothed = 0, grid_source = 0, stop_plans = 0, stops = 0;
     for (int i = 0; i < pairs; ++i) {
       // Both ends drawn again until they are far enough apart (a small map may leave a start no goal 3 m away).
@@ -204,12 +217,19 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       ++connected;
       PlannerOptions options;
       if (source == Source::kAnytime) options.anytime = true, options.termination.time_budget_ms = 300;
-      if (source == Source::kLatticeSpacing125) options.keyframe_spacing_m = 1.25;
+      if (source == Source::kLatticeNoDivision) options.keyframe_spacing_m = 0.0;
       const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
-      const PlanResult r = source == Source::kRrtConnect
-                               ? plan_with_ompl(k, map, robot.limits().normal, PlanarState{sx, sy}, {b, {}})
-                               : plan_on_lattice(k, map, library, PlanarState{sx, sy}, b, options);
-      times.push_back(r.planning_time_ms);
+      const auto plan = [&] {
+        return source == Source::kRrtConnect
+                   ? plan_with_ompl(k, map, robot.limits().normal, PlanarState{sx, sy}, {b, {}})
+                   : plan_on_lattice(k, map, library, PlanarState{sx, sy}, b, options);
+      };
+      const PlanResult r = plan();
+      // Repeats time the same query again (the planner is deterministic up to its time budget); the
+      // median of the times counts, so that a stray interrupt on a shared machine does not.
+      std::vector<double> repeat_ms{r.planning_time_ms};
+      for (int again = 1; again < repeats; ++again) repeat_ms.push_back(plan().planning_time_ms);
+      times.push_back(percentile(repeat_ms, 0.5));
       if (r.status != PlanStatus::kOk) {
         std::fprintf(stderr, "FAIL %s %.2f,%.2f -> %.2f,%.2f: %s, %ld expansions, %.0f ms\n", map_name.c_str(), a[0], a[1],
                      b[0], b[1], to_string(r.status), r.expansions, r.planning_time_ms);
@@ -221,15 +241,17 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       const int n = interior_stops(k, r.chain, a, b);
       stop_plans += n > 0, stops += n;
       const double straight_bound_s = straight_line_lower_bound_s(std::hypot(a[0] - b[0], a[1] - b[1]), robot);
-      const double path_bound_s = straight_line_lower_bound_s(shortest_path_length_m(grid, passable, ga, gb), robot);
+      const double path_m = shortest_path_length_m(grid, passable, ga, gb);
+      const double path_bound_s = straight_line_lower_bound_s(path_m, robot);
+      over_length.push_back(chain_length_m(k, r.chain) / path_m);
       ratios.push_back(r.chain.duration_s() / straight_bound_s);
       path_ratios.push_back(path_bound_s / straight_bound_s);
       over_path.push_back(r.chain.duration_s() / path_bound_s);
       if (verbose) {
-        std::fprintf(stderr, "pair %d %s (--start %.2f,%.2f --goal %.2f,%.2f): %.1f ms, source %s, smoothed %d, %zu keyframes, "
-                     "duration/straight bound %.2f, path bound/straight %.2f\n", i, map_name.c_str(), a[0], a[1], b[0], b[1],
+        std::fprintf(stderr, "pair %d %s (--start %.4f,%.4f --goal %.4f,%.4f): %.1f ms, source %s, smoothed %d, %zu keyframes, "
+                     "duration/straight bound %.2f, path bound/straight %.2f, %d interior stops\n", i, map_name.c_str(), a[0], a[1], b[0], b[1],
                      r.planning_time_ms, to_string(r.source), int(r.smoothed), r.keyframes_m.size(), r.chain.duration_s() / straight_bound_s,
-                     path_bound_s / straight_bound_s);
+                     path_bound_s / straight_bound_s, n);
       }
     }
     state.counters["pairs"] = connected;
@@ -244,6 +266,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
     state.counters["duration_ratio"] = percentile(ratios, 0.5);
     state.counters["path_bound_ratio"] = percentile(path_ratios, 0.5);
     state.counters["over_path_bound"] = percentile(over_path, 0.5);
+    state.counters["over_path_length"] = percentile(over_length, 0.5);
   }
 }
 
@@ -301,10 +324,10 @@ BENCHMARK(BM_BudgetKept)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_Plan_100by100_15_Anytime300ms(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kAnytime); }
 BENCHMARK(BM_Plan_100by100_15_Anytime300ms)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_Plan_100by100_15_Spacing125(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kLatticeSpacing125); }
-BENCHMARK(BM_Plan_100by100_15_Spacing125)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_Plan_warehouse_Spacing125(benchmark::State& state) { RunPairs(state, "warehouse", Source::kLatticeSpacing125); }
-BENCHMARK(BM_Plan_warehouse_Spacing125)->Iterations(1)->Unit(benchmark::kMillisecond);
+void BM_Plan_100by100_15_NoDivision(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kLatticeNoDivision); }
+BENCHMARK(BM_Plan_100by100_15_NoDivision)->Iterations(1)->Unit(benchmark::kMillisecond);
+void BM_Plan_warehouse_NoDivision(benchmark::State& state) { RunPairs(state, "warehouse", Source::kLatticeNoDivision); }
+BENCHMARK(BM_Plan_warehouse_NoDivision)->Iterations(1)->Unit(benchmark::kMillisecond);
 void BM_Plan_100by100_15_OmplRrtConnect(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kRrtConnect); }
 BENCHMARK(BM_Plan_100by100_15_OmplRrtConnect)->Iterations(1)->Unit(benchmark::kMillisecond);
 

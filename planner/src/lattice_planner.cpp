@@ -574,6 +574,8 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   request.deadline = deadline;
   request.braking_decel_mps2 = options.objective.braking_decel_mps2;
   request.keyframe_spacing_m = options.keyframe_spacing_m;
+  request.ramp_keyframes = options.ramp_keyframes;
+  request.pull_waypoints = options.pull_waypoints;
   // Where the smooth chain must be held to the path, it passes a turning point slowly along the
   // path's mean direction there, not at rest.
   constexpr double kPinSpeed_mps = 0.3;
@@ -643,6 +645,8 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     request.deadline = deadline;
     request.braking_decel_mps2 = options.objective.braking_decel_mps2;
     request.keyframe_spacing_m = options.keyframe_spacing_m;
+    request.ramp_keyframes = options.ramp_keyframes;
+    request.pull_waypoints = options.pull_waypoints;
     // Interior keyframes: the lattice states (the first one only when a segment leads to it), the
     // last one only when a segment leads on from it to the exact goal.
     const std::size_t end = path->last ? path->nodes.size() : path->nodes.size() - 1;

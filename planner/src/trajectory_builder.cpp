@@ -14,6 +14,8 @@ namespace flatnav {
 namespace {
 
 constexpr int kRefineRounds = 6;    // smoothing attempts: keyframes added where the chain touches, then pins
+constexpr int kEndContactRounds = 3;  // rounds the first (last) interval touched before the search's end segment is kept
+constexpr int kEndStrips = 2;          // at most this many of the search's end segments are kept as they are
 constexpr int kInsertRounds = 4;    // an interval is halved at most this often (then its ends are pinned)
 constexpr int kGentlerLeans = 4;    // a rest-to-rest segment that touches retries at 1/2, 1/4, ... of the lean
 constexpr double kSlowest_mps = 0.3;  // no interval's own speed limit is lower (the lattice's slowest speed, and the pinned one)
@@ -21,6 +23,11 @@ constexpr double kNearEnds_m = 0.6;   // waypoints this near the start or the go
                                       // are what matters there, and a lattice cell's offset would make a zig-zag
 constexpr double kMinSpacing_m = 0.25;  // keyframe division never makes pieces shorter (a segment count bound)
 constexpr double kDenseRoom_m = 0.15;  // intervals are divided only where their straight line has this much room
+constexpr double kLineRoom_m = 0.02;  // dividing keyframes go on the straight line where it keeps this much more than the footprint
+constexpr double kPullRoom_m = 0.1;   // a waypoint is skipped where the line past it keeps this much more than the footprint
+constexpr double kMaxPull_m = 8.0;    // and is no longer than this
+constexpr double kRampRoom_m = 0.2;   // ramp keyframes only where the line past the footprint has this much room
+constexpr double kRamp_m[] = {0.15, 0.4, 0.75};  // ramp keyframes: distances from an end at rest
 
 Keyframe position_keyframe(const std::array<double, 2>& p) {
   return {0.0, {KeyframeAxis{p[0], std::nullopt, std::nullopt, std::nullopt, std::nullopt},
@@ -94,8 +101,11 @@ void pin_around(SmoothingState& state, std::size_t interval) {
   }
 }
 
-/// The waypoints the chain starts from: none within kNearEnds_m of the ends.
-std::vector<std::size_t> kept_waypoints(const TrajectoryBuildRequest& request) {
+/// The waypoints the chain starts from: none within kNearEnds_m of the ends, and, when the request
+/// pulls them, none that a straight line with room around it can skip (a lattice's keyframes zig-zag
+/// about the straight line between its headings: on an open map that made plans 4.5% longer than the
+/// shortest path).
+std::vector<std::size_t> kept_waypoints(const PlanningMap& map, const TrajectoryBuildRequest& request) {
   const std::array<double, 2> start{request.start.x.x_m, request.start.y.x_m};
   auto near = [](const std::array<double, 2>& a, const std::array<double, 2>& b) {
     return std::hypot(a[0] - b[0], a[1] - b[1]) < kNearEnds_m;
@@ -105,35 +115,110 @@ std::vector<std::size_t> kept_waypoints(const TrajectoryBuildRequest& request) {
     const std::array<double, 2>& p = request.waypoints[j].position_m;
     if (!near(p, start) && !near(p, request.goal_m)) kept.push_back(j);
   }
-  return kept;
+  if (!request.pull_waypoints) return kept;
+  const double room = map.footprint_radius_m() + kPullRoom_m;
+  auto at = [&](std::size_t i) { return i < kept.size() ? request.waypoints[kept[i]].position_m : request.goal_m; };
+  auto sight = [&](const std::array<double, 2>& a, const std::array<double, 2>& b) {
+    return std::hypot(b[0] - a[0], b[1] - a[1]) <= kMaxPull_m && line_keeps_clearance(map.field(), a, b, room);
+  };
+  std::vector<std::size_t> pulled;
+  std::array<double, 2> from = start;
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    if (sight(from, at(i + 1))) continue;  // waypoint i can go: the next one (or the goal) is in sight
+    pulled.push_back(kept[i]);
+    from = at(i);
+  }
+  return pulled;
+}
+
+/// A keyframe dividing an interval: where on the fallback's parameter it is, and its pin.
+struct Cut {
+  double u = 0.0;
+  Pin at;
+};
+
+/// The point of the fallback's segment [u0, u1] (one segment) whose projection on the direction from
+/// `from` reaches `along_m` (bisection: a segment from rest first swings back a little, then goes).
+Cut fallback_cut(const FlatConstants& k, const Chain& fallback, double u0, double u1,
+                 const std::array<double, 2>& from, const std::array<double, 2>& direction, double along_m) {
+  double lo = u0, hi = u1;
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const std::array<double, 2> p = position_of(fallback_point(k, fallback, mid));
+    const double along = (p[0] - from[0]) * direction[0] + (p[1] - from[1]) * direction[1];
+    (along < along_m ? lo : hi) = mid;
+  }
+  const double u = 0.5 * (lo + hi);
+  return {u, fallback_point(k, fallback, u)};
+}
+
+/// Distances along an interval of length L (m) where it is divided: ramp keyframes near an end at
+/// rest (a chain needs close keyframes there to lean to the limit at once, as a time-optimal start
+/// does: over 3.7 m from rest to rest, 1.27 times the bound with them, 1.44 without), and between
+/// them pieces no longer than `spacing` (0: none).
+std::vector<double> division_distances(double length, bool ramp_at_from, bool ramp_at_to, double spacing) {
+  // An interval with one ramping end may hold its ramp keyframes up to near its other end; one that
+  // ramps at both ends shares its length.
+  const double reach = ramp_at_from && ramp_at_to ? 0.5 * length - 0.05 : length - 0.1;
+  std::vector<double> cuts;
+  for (double d : kRamp_m)
+    if (ramp_at_from && d < reach) cuts.push_back(d);
+  const double a = cuts.empty() ? 0.0 : cuts.back();
+  std::vector<double> tail;
+  for (double d : kRamp_m)
+    if (ramp_at_to && d < reach) tail.push_back(length - d);
+  const double b = tail.empty() ? length : tail.back();
+  if (spacing > 0.0 && b - a > spacing) {
+    const int pieces = static_cast<int>(std::ceil((b - a) / spacing - 1e-9));
+    for (int i = 1; i < pieces; ++i) cuts.push_back(a + (b - a) * i / pieces);
+  }
+  cuts.insert(cuts.end(), tail.rbegin(), tail.rend());
+  return cuts;
 }
 
 /// Appends the keyframe with its pin and the interval that ends there (at the fallback parameter u1),
-/// first dividing the stretch from the last keyframe into pieces of at most the request's keyframe
-/// spacing where its straight line has room: a chain needs keyframes that close to cruise (one long
-/// nonic is a slow bell of speed). The pieces' ends are on the fallback's motion when the interval
-/// follows one segment of it, else on the straight line.
+/// first dividing the stretch from the last keyframe (division_distances): a chain needs keyframes
+/// that close to cruise (one long nonic is a slow bell of speed) and to start and stop briskly. Pieces
+/// by spacing are made only where the straight line has room; the ramp keyframes always. They go on
+/// the straight line where it is clear, else on the fallback's motion when the interval follows one
+/// segment of it (else the straight line of keyframes that a line of sight joined).
 void append_keyframe(const FlatConstants& k, const PlanningMap& map, const TrajectoryBuildRequest& request,
-                     const Chain* fallback, SmoothingState& state, Keyframe keyframe, const Pin& pin, double u1) {
+                     const Chain* fallback, SmoothingState& state, Keyframe keyframe, const Pin& pin, double u1,
+                     bool ramp_at_to) {
   const std::array<double, 2> from{*state.keyframes.back().axes[0].x_m, *state.keyframes.back().axes[1].x_m};
   const std::array<double, 2> to{*keyframe.axes[0].x_m, *keyframe.axes[1].x_m};
   const std::array<double, 2> from_v{state.pins.back()[0].v_mps, state.pins.back()[1].v_mps};
   const double u0 = state.intervals.empty() ? 0.0 : state.intervals.back().u1;
   const double length = std::hypot(to[0] - from[0], to[1] - from[1]);
   const double spacing = request.keyframe_spacing_m > 0.0 ? std::max(request.keyframe_spacing_m, kMinSpacing_m) : 0.0;
-  const bool open = spacing > 0.0 && length > spacing && line_keeps_clearance(map.field(), from, to, map.footprint_radius_m() + kDenseRoom_m);
-  const int pieces = open ? static_cast<int>(std::ceil(length / spacing - 1e-9)) : 1;
+  const bool open = spacing > 0.0 && length > spacing &&
+                    line_keeps_clearance(map.field(), from, to, map.footprint_radius_m() + kDenseRoom_m);
+  // A brisk start or stop swings the ball back about 9 cm at 5 degrees: only where it has room.
+  const auto roomy = [&](const std::array<double, 2>& end, const std::array<double, 2>& other) {
+    const double reach = std::min(1.0, kRamp_m[std::size(kRamp_m) - 1] / std::max(length, 1e-9));
+    const std::array<double, 2> inside{end[0] + reach * (other[0] - end[0]), end[1] + reach * (other[1] - end[1])};
+    return line_keeps_clearance(map.field(), end, inside, map.footprint_radius_m() + kRampRoom_m);
+  };
+  const bool ramp_at_from = state.keyframes.size() == 1 && request.ramp_keyframes && roomy(from, to);
+  ramp_at_to = ramp_at_to && request.ramp_keyframes && roomy(to, from);
+  // On the straight line where it is clear (the search's motion may overshoot an end and come back),
+  // else on the search's motion when the interval follows one segment of it.
+  const bool on_fallback = fallback && u1 - u0 <= 1.0 &&
+                           !line_keeps_clearance(map.field(), from, to, map.footprint_radius_m() + kLineRoom_m);
+  const std::array<double, 2> direction{length > 0 ? (to[0] - from[0]) / length : 0.0,
+                                        length > 0 ? (to[1] - from[1]) / length : 0.0};
   double u = u0;
-  for (int i = 1; i < pieces; ++i) {
-    const double f = double(i) / pieces, next_u = u0 + f * (u1 - u0);
-    const Pin at = fallback && u1 - u0 <= 1.0
-                       ? fallback_point(k, *fallback, next_u)
-                       : upright_pin({from[0] + f * (to[0] - from[0]), from[1] + f * (to[1] - from[1])},
-                                     {from_v[0] + f * (pin[0].v_mps - from_v[0]), from_v[1] + f * (pin[1].v_mps - from_v[1])});
-    state.keyframes.push_back(position_keyframe(position_of(at)));
-    state.pins.push_back(at);
-    state.intervals.push_back({u, next_u});
-    u = next_u;
+  for (double d : division_distances(length, ramp_at_from, ramp_at_to, open ? spacing : 0.0)) {
+    const double f = d / length;
+    const Cut cut = on_fallback ? fallback_cut(k, *fallback, u, u1, from, direction, d)
+                                : Cut{u0 + f * (u1 - u0),
+                                      upright_pin({from[0] + f * (to[0] - from[0]), from[1] + f * (to[1] - from[1])},
+                                                  {from_v[0] + f * (pin[0].v_mps - from_v[0]),
+                                                   from_v[1] + f * (pin[1].v_mps - from_v[1])})};
+    state.keyframes.push_back(position_keyframe(position_of(cut.at)));
+    state.pins.push_back(cut.at);
+    state.intervals.push_back({u, cut.u});
+    u = cut.u;
   }
   state.keyframes.push_back(keyframe);
   state.pins.push_back(pin);
@@ -146,14 +231,146 @@ SmoothingState initial_state(const FlatConstants& k, const PlanningMap& map, con
   state.pins.push_back(request.start);
   state.follows_fallback = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
   const Chain* fallback = state.follows_fallback ? &*request.fallback : nullptr;
-  for (std::size_t j : kept_waypoints(request)) {
+  for (std::size_t j : kept_waypoints(map, request)) {
     const WaypointHint& w = request.waypoints[j];
-    append_keyframe(k, map, request, fallback, state, position_keyframe(w.position_m), upright_pin(w.position_m, w.pin_velocity_mps), double(j + 1));
+    append_keyframe(k, map, request, fallback, state, position_keyframe(w.position_m), upright_pin(w.position_m, w.pin_velocity_mps), double(j + 1), false);
   }
   append_keyframe(k, map, request, fallback, state, steady_keyframe(request.goal_m, request.goal_velocity_mps),
-                  upright_pin(request.goal_m, request.goal_velocity_mps), double(request.waypoints.size() + 1));
+                  upright_pin(request.goal_m, request.goal_velocity_mps), double(request.waypoints.size() + 1),
+                  request.goal_velocity_mps[0] == 0.0 && request.goal_velocity_mps[1] == 0.0);
   state.speed_caps.assign(state.intervals.size(), std::numeric_limits<double>::infinity());
   return state;
+}
+
+/// Which ends of the chain kept touching while it was smoothed: the rounds in which an interval
+/// within the fallback's first (last) segment touched.
+struct EndContacts {
+  int start_rounds = 0, goal_rounds = 0;
+};
+
+/// The smoothing rounds of build_trajectory: the chain when one comes out collision-free.
+std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const PlanningMap& map,
+                                            const TrajectoryBuildRequest& request, EndContacts& ends) {
+  const ClearanceField& field = map.field();
+  const double radius = map.footprint_radius_m();
+  const double last_segment = request.fallback ? double(request.fallback->segments.size()) - 1.0 : 0.0;
+  SmoothingState state = initial_state(k, map, request);
+  std::vector<int> refinements(state.intervals.size(), 0);  // per interval: how often it was fixed
+  for (int round = 0; round < kRefineRounds; ++round) {
+    // The first round always runs (an anytime search spends its budget up to the deadline, and its
+    // plan must still be smoothed); later ones only before the deadline.
+    if (round > 0 && request.deadline && std::chrono::steady_clock::now() > *request.deadline) break;
+    AutoTimingOptions timing;
+    timing.limits = request.limits;
+    // The first round starts from the optimizer's own speed profile (the search's segments return
+    // upright at every keyframe, so their timing is slower than the chain needs); later rounds
+    // start from the round before.
+    if (round > 0) timing.initial_durations_s = state.durations;
+    if (request.braking_decel_mps2 > 0.0) timing.segment_speed_limits_mps = state.speed_caps;
+    const AutoTimingResult smooth = auto_time_chain(k, state.keyframes, timing);
+    if (smooth.status != SolveStatus::kOk) break;
+    // Every interval that touches is fixed in this round, not only the first; one that passes an
+    // obstacle nearer than its braking distance gets a speed limit of its own.
+    std::vector<std::size_t> touching;
+    bool too_fast = false;
+    double least = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < smooth.solution.chain.segments.size(); ++i) {
+      const PlanarSegment& segment = smooth.solution.chain.segments[i];
+      const CollisionReport check = check_collision(field, Chain{{segment}, 0.0}, k, radius);
+      least = std::min(least, check.min_clearance_m);
+      if (!check.collision_free) {
+        touching.push_back(i);
+      } else if (request.braking_decel_mps2 > 0.0) {
+        // Slower than the slowest cap is slow enough: a narrow door is taken at that speed.
+        const double speed = max_speed_mps(segment, k), room = std::max(0.0, check.min_clearance_m);
+        const double allowed = std::max(kSlowest_mps, std::sqrt(2.0 * request.braking_decel_mps2 * room));
+        if (speed > allowed * (1.0 + 1e-6)) {
+          state.speed_caps[i] = std::min(state.speed_caps[i], std::max(kSlowest_mps, 0.97 * allowed));
+          too_fast = true;
+        }
+      }
+    }
+    if (touching.empty() && !too_fast) {
+      TrajectoryBuild out;
+      out.status = PlanStatus::kOk;
+      out.smoothed = true;
+      out.chain = smooth.solution.chain;
+      out.min_clearance_m = least;
+      return out;
+    }
+    if (!touching.empty() && state.intervals[touching.front()].u1 <= 1.0) ++ends.start_rounds;
+    if (!touching.empty() && state.intervals[touching.back()].u0 >= last_segment) ++ends.goal_rounds;
+    state.durations = smooth.durations_s;
+    // From the last to the first, so that the earlier intervals keep their index.
+    for (auto it = touching.rbegin(); it != touching.rend(); ++it) {
+      const std::size_t interval = *it;
+      const bool add = refinements[interval] < kInsertRounds && request.fallback;
+      if (add && insert_midpoint(k, *request.fallback, interval, state)) {
+        const int times = ++refinements[interval];
+        refinements.insert(refinements.begin() + interval + 1, times);
+      } else {
+        pin_around(state, interval);
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+/// The full state at the end (or start) of a fallback segment.
+PlanarState segment_state(const FlatConstants& k, const PlanarSegment& segment, double t_s) {
+  return {from_flat(k, segment.x.jet(t_s)), from_flat(k, segment.y.jet(t_s))};
+}
+
+/// The request without the fallback's first segment: it starts where that segment ends.
+TrajectoryBuildRequest without_first_segment(const FlatConstants& k, const TrajectoryBuildRequest& request) {
+  TrajectoryBuildRequest rest = request;
+  const PlanarSegment& first = request.fallback->segments.front();
+  rest.start = segment_state(k, first, first.duration_s());
+  rest.waypoints.erase(rest.waypoints.begin());
+  rest.fallback->segments.erase(rest.fallback->segments.begin());
+  return rest;
+}
+
+/// The request without the fallback's last segment: it ends (steady, as lattice states are) where
+/// that segment starts.
+TrajectoryBuildRequest without_last_segment(const FlatConstants& k, const TrajectoryBuildRequest& request) {
+  TrajectoryBuildRequest rest = request;
+  const PlanarState from = segment_state(k, request.fallback->segments.back(), 0.0);
+  rest.goal_m = {from.x.x_m, from.y.x_m};
+  rest.goal_velocity_mps = {from.x.v_mps, from.y.v_mps};
+  rest.waypoints.pop_back();
+  rest.fallback->segments.pop_back();
+  return rest;
+}
+
+/// The search's first or last segment as it is, joined to the smooth chain of the rest.
+TrajectoryBuild joined(const FlatConstants& k, const PlanningMap& map, const PlanarSegment& kept, TrajectoryBuild rest,
+                       bool kept_first) {
+  const CollisionReport check = check_collision(map.field(), Chain{{kept}, 0.0}, k, map.footprint_radius_m());
+  if (!check.collision_free) return {};
+  auto& segments = rest.chain.segments;
+  segments.insert(kept_first ? segments.begin() : segments.end(), kept);
+  rest.min_clearance_m = std::min(rest.min_clearance_m, check.min_clearance_m);
+  return rest;
+}
+
+/// Smooths the request's keyframes; where the chain keeps touching beside a start or goal that has
+/// little room (a start 0.26 m from a wall: a brisk start swings the ball back into it), the
+/// search's own segment there is kept and the rest is smoothed.
+TrajectoryBuild smooth_with_ends(const FlatConstants& k, const PlanningMap& map, const TrajectoryBuildRequest& request,
+                                 int end_strips_left) {
+  EndContacts ends;
+  if (auto out = smooth_chain(k, map, request, ends)) return *out;
+  const bool follows = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
+  if (end_strips_left <= 0 || !follows || request.waypoints.empty()) return {};
+  if (ends.start_rounds >= kEndContactRounds) {
+    TrajectoryBuild rest = smooth_with_ends(k, map, without_first_segment(k, request), end_strips_left - 1);
+    if (rest.status == PlanStatus::kOk) return joined(k, map, request.fallback->segments.front(), std::move(rest), true);
+  } else if (ends.goal_rounds >= kEndContactRounds) {
+    TrajectoryBuild rest = smooth_with_ends(k, map, without_last_segment(k, request), end_strips_left - 1);
+    if (rest.status == PlanStatus::kOk) return joined(k, map, request.fallback->segments.back(), std::move(rest), false);
+  }
+  return {};
 }
 
 }  // namespace
@@ -165,68 +382,9 @@ Keyframe steady_keyframe(const std::array<double, 2>& p, const std::array<double
 TrajectoryBuild build_trajectory(const FlatConstants& k, const PlanningMap& map,
                                  const TrajectoryBuildRequest& request) {
   TrajectoryBuild out;
-  const ClearanceField& field = map.field();
-  const double radius = map.footprint_radius_m();
-  if (request.smooth) {
-    SmoothingState state = initial_state(k, map, request);
-    std::vector<int> refinements(state.intervals.size(), 0);  // per interval: how often it was fixed
-    for (int round = 0; round < kRefineRounds; ++round) {
-      // The first round always runs (an anytime search spends its budget up to the deadline, and its
-      // plan must still be smoothed); later ones only before the deadline.
-      if (round > 0 && request.deadline && std::chrono::steady_clock::now() > *request.deadline) break;
-      AutoTimingOptions timing;
-      timing.limits = request.limits;
-      // The first round starts from the optimizer's own speed profile (the search's segments return
-      // upright at every keyframe, so their timing is slower than the chain needs); later rounds
-      // start from the round before.
-      if (round > 0) timing.initial_durations_s = state.durations;
-      if (request.braking_decel_mps2 > 0.0) timing.segment_speed_limits_mps = state.speed_caps;
-      const AutoTimingResult smooth = auto_time_chain(k, state.keyframes, timing);
-      if (smooth.status != SolveStatus::kOk) break;
-      // Every interval that touches is fixed in this round, not only the first; one that passes an
-      // obstacle nearer than its braking distance gets a speed limit of its own.
-      std::vector<std::size_t> touching;
-      bool too_fast = false;
-      double least = std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i < smooth.solution.chain.segments.size(); ++i) {
-        const PlanarSegment& segment = smooth.solution.chain.segments[i];
-        const CollisionReport check = check_collision(field, Chain{{segment}, 0.0}, k, radius);
-        least = std::min(least, check.min_clearance_m);
-        if (!check.collision_free) {
-          touching.push_back(i);
-        } else if (request.braking_decel_mps2 > 0.0) {
-          // Slower than the slowest cap is slow enough: a narrow door is taken at that speed.
-          const double speed = max_speed_mps(segment, k), room = std::max(0.0, check.min_clearance_m);
-          const double allowed = std::max(kSlowest_mps, std::sqrt(2.0 * request.braking_decel_mps2 * room));
-          if (speed > allowed * (1.0 + 1e-6)) {
-            state.speed_caps[i] = std::min(state.speed_caps[i], std::max(kSlowest_mps, 0.97 * allowed));
-            too_fast = true;
-          }
-        }
-      }
-      if (touching.empty() && !too_fast) {
-        out.status = PlanStatus::kOk;
-        out.smoothed = true;
-        out.chain = smooth.solution.chain;
-        out.min_clearance_m = least;
-        break;
-      }
-      state.durations = smooth.durations_s;
-      // From the last to the first, so that the earlier intervals keep their index.
-      for (auto it = touching.rbegin(); it != touching.rend(); ++it) {
-        const std::size_t interval = *it;
-        const bool add = refinements[interval] < kInsertRounds && request.fallback;
-        if (add && insert_midpoint(k, *request.fallback, interval, state)) {
-          const int times = ++refinements[interval];
-          refinements.insert(refinements.begin() + interval + 1, times);
-        } else {
-          pin_around(state, interval);
-        }
-      }
-    }
-  }
+  if (request.smooth) out = smooth_with_ends(k, map, request, kEndStrips);
   if (out.status != PlanStatus::kOk && request.fallback) {
-    const CollisionReport check = check_collision(field, *request.fallback, k, radius);
+    const CollisionReport check = check_collision(map.field(), *request.fallback, k, map.footprint_radius_m());
     if (check.collision_free) {  // the search's segments kept their braking distance already
       out.status = PlanStatus::kOk;
       out.chain = *request.fallback;

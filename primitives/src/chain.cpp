@@ -540,11 +540,15 @@ void ChainSolver::total_duration_derivative(const ChainFunctionGradient& partial
   const Mat10& inverse = hermite().inverse;
   for (std::size_t i = 0; i < segments; ++i) out[i] = partial.d_duration_s[i];
   // Through the coefficients c = inverse [u0 r^k; u1 r^k]: the jets' gradient, and the ratio's at fixed jets.
+  // A function of a few segments (a penalty where the chain passes a limit) leaves the others' zero.
   std::vector<Mat52>& gradient = w.scratch;
   gradient.assign(n, Mat52::Zero());
+  bool any = false;
   for (int axis = 0; axis < 2; ++axis) {
     for (std::size_t i = 0; i < segments; ++i) {
       const Coefficients& dc = partial.d_coefficients[i][axis];
+      if (std::all_of(dc.begin(), dc.end(), [](double v) { return v == 0.0; })) continue;
+      any = true;
       double power[kJet];
       power[0] = 1.0;
       for (int k = 1; k < kJet; ++k) power[k] = power[k - 1] * w.ratio[i];
@@ -560,6 +564,7 @@ void ChainSolver::total_duration_derivative(const ChainFunctionGradient& partial
       out[i] += d_ratio / w.tau;
     }
   }
+  if (!any) return;  // no jet moves the function: the durations act on it directly only
   // The optimum moves with the durations: K dz/dT_i = -N' (dA/dT_i) u. One adjoint solve, K lambda = N' g,
   // gives every duration's share as -(M N lambda)' (dA/dT_i) u.
   for (Mat52& g : gradient) {

@@ -53,28 +53,38 @@ TEST(Navigator, APushedStateGetsANewPlanThatStartsThere) {
 }
 
 TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheRecoveryCommandLimit) {
-  Navigator navigator(depot(), {25.0, 7.3}, {});
-  ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
-  const Reference reference = Reference::from_chain(navigator.plan(), depot().constants());
-  PlanarState pushed = reference.at(3.0);
-  pushed.x.v_mps += 0.8;  // too fast to rejoin: a stop
-  pushed.y.v_mps -= 1.2;
-  pushed.y.x_m -= 0.05;
-  const NavigatorStep first = navigator.respond(3.0, measured_at(pushed));
-  ASSERT_TRUE(first.replan.has_value());
-  ASSERT_EQ(first.replan->status, PlanStatus::kOk);
-  ASSERT_EQ(first.replan->kind, ReplanKind::kStop);
-  ASSERT_TRUE(first.stopping);
+  // The first push must need the emergency limit: where that is depends on the plan, so the test
+  // looks along it for a moment where this push gets an emergency stop.
   const Limits& limits = depot().limits();
+  std::optional<Navigator> navigator;
+  NavigatorStep first;
+  double t_push_s = 0.0;
+  for (double t = 1.0; t < 12.0 && !navigator; t += 0.5) {
+    Navigator candidate(depot(), {25.0, 7.3}, {});
+    ASSERT_EQ(candidate.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
+    PlanarState pushed = Reference::from_chain(candidate.plan(), depot().constants()).at(t);
+    pushed.x.v_mps += 0.8;  // too fast to rejoin: a stop
+    pushed.y.v_mps -= 1.2;
+    pushed.y.x_m -= 0.05;
+    const NavigatorStep step = candidate.respond(t, measured_at(pushed));
+    if (!step.replan || step.replan->status != PlanStatus::kOk || step.replan->kind != ReplanKind::kStop ||
+        !step.replan->emergency) {
+      continue;
+    }
+    navigator.emplace(std::move(candidate));
+    first = step;
+    t_push_s = t;
+  }
+  ASSERT_TRUE(navigator.has_value()) << "no moment of the plan where the push needs an emergency stop";
+  ASSERT_TRUE(first.stopping);
   // A push this hard needs the emergency limit: the lean command may use the recovery limit.
-  ASSERT_TRUE(first.replan->emergency);
   EXPECT_DOUBLE_EQ(first.lean_command_limit_rad, limits.recovery_command_lean_rad());
   // Half a second into the stop, pushed back the other way: answered, and still stopping.
-  const Reference stop = Reference::from_chain(navigator.plan(), depot().constants());
-  PlanarState again = stop.at(3.5);
+  const Reference stop = Reference::from_chain(navigator->plan(), depot().constants());
+  PlanarState again = stop.at(t_push_s + 0.5);
   again.y.v_mps += 0.8;
   again.y.x_m += 0.05;
-  const NavigatorStep second = navigator.respond(3.5, measured_at(again));
+  const NavigatorStep second = navigator->respond(t_push_s + 0.5, measured_at(again));
   ASSERT_TRUE(second.replan.has_value());
   ASSERT_EQ(second.replan->status, PlanStatus::kOk);
   EXPECT_EQ(second.replan->kind, ReplanKind::kStop);  // a new stop, not back onto the first one
@@ -85,8 +95,8 @@ TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheReco
   EXPECT_DOUBLE_EQ(second.lean_command_limit_rad, limits.recovery_command_lean_rad());
   EXPECT_LT(limits.recovery_command_lean_rad(), limits.emergency_lean_rad);
   // Later in the second stop, still the recovery limit.
-  const Reference second_stop = Reference::from_chain(navigator.plan(), depot().constants());
-  EXPECT_DOUBLE_EQ(navigator.respond(3.6, measured_at(second_stop.at(3.6))).lean_command_limit_rad,
+  const Reference second_stop = Reference::from_chain(navigator->plan(), depot().constants());
+  EXPECT_DOUBLE_EQ(navigator->respond(t_push_s + 0.6, measured_at(second_stop.at(t_push_s + 0.6))).lean_command_limit_rad,
                    limits.recovery_command_lean_rad());
 }
 

@@ -24,6 +24,7 @@ TEST(TrajectoryBuilder, DividingLongOpenIntervalsMakesAFasterValidChain) {
   const PlanningMap map(field, kRobot.footprint_radius_m);
   const std::array<double, 2> a{1.0, 2.5}, b{14.0, 2.5};
   TrajectoryBuildRequest request = request_between(a, {{5.0, 2.5}, {10.0, 2.5}}, b);
+  request.ramp_keyframes = false, request.pull_waypoints = false;  // the division alone
   request.keyframe_spacing_m = 0.0;
   const TrajectoryBuild sparse = build_trajectory(kCmu, map, request);
   request.keyframe_spacing_m = 1.25;
@@ -39,7 +40,8 @@ TEST(TrajectoryBuilder, DividingLongOpenIntervalsMakesAFasterValidChain) {
 }
 
 TEST(TrajectoryBuilder, IntervalsWithoutRoomAreNotDivided) {
-  // A corridor 0.7 m wide: the footprint (0.25 m) has 0.1 m on each side, less than the room asked for.
+  // A corridor 0.7 m wide: the footprint (0.25 m) has 0.1 m on each side, less than the room that
+  // division (0.15 m) and ramp keyframes (0.2 m) ask for.
   OccupancyGrid grid = free_grid(200, 60, 0.05);
   for (int ix = 0; ix < 200; ++ix) {
     for (int iy = 0; iy < 60; ++iy) {
@@ -51,9 +53,93 @@ TEST(TrajectoryBuilder, IntervalsWithoutRoomAreNotDivided) {
   const std::array<double, 2> a{1.0, 1.5}, b{9.0, 1.5};
   TrajectoryBuildRequest request = request_between(a, {{5.0, 1.5}}, b);
   request.keyframe_spacing_m = 1.25;
+  request.pull_waypoints = false;
   const TrajectoryBuild built = build_trajectory(kCmu, map, request);
   ASSERT_EQ(built.status, PlanStatus::kOk);
   EXPECT_EQ(built.chain.segments.size(), 2u);
+  PlanResult plan;
+  plan.status = PlanStatus::kOk;
+  plan.chain = built.chain;
+  expect_valid_plan(grid, plan, a, b);
+}
+
+/// The largest combined lean of the chain before t_s.
+double max_lean_before(const Chain& chain, double t_s) {
+  double most = 0.0;
+  for (const auto& s : sample_trajectory(kCmu, chain, 0.01)) {
+    if (s.t_s <= t_s) most = std::max(most, std::hypot(s.x.lean_rad, s.y.lean_rad));
+  }
+  return most;
+}
+
+/// The length of the chain's path, sampled every 10 ms.
+double path_length_m(const Chain& chain) {
+  double length = 0.0;
+  const auto samples = sample_trajectory(kCmu, chain, 0.01);
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    length += std::hypot(samples[i].x.x_m - samples[i - 1].x.x_m, samples[i].y.x_m - samples[i - 1].y.x_m);
+  }
+  return length;
+}
+
+TEST(TrajectoryBuilder, RampKeyframesLeanToTheLimitAtOnceWhenStartingAndStopping) {
+  const OccupancyGrid grid = free_grid(300, 100, 0.05);  // 15 m x 5 m, empty
+  const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
+  const std::array<double, 2> a{1.0, 2.5}, b{14.0, 2.5};
+  TrajectoryBuildRequest request = request_between(a, {}, b);
+  request.keyframe_spacing_m = kDefaultKeyframeSpacing_m;
+  request.ramp_keyframes = false;
+  const TrajectoryBuild bare = build_trajectory(kCmu, map, request);
+  request.ramp_keyframes = true;
+  const TrajectoryBuild ramped = build_trajectory(kCmu, map, request);
+  ASSERT_TRUE(bare.status == PlanStatus::kOk && ramped.status == PlanStatus::kOk);
+  EXPECT_EQ(ramped.chain.segments.size(), bare.chain.segments.size() + 5);  // 3 ramp keyframes a side, one piece fewer
+  // With the ramps the start leans near the limit within its first 1.5 s, and the move comes within
+  // 15% of the bound (13 m at 1 m/s, accelerating at g tan 5 deg).
+  EXPECT_LT(ramped.chain.duration_s(), 0.95 * bare.chain.duration_s());
+  EXPECT_GT(max_lean_before(ramped.chain, 1.5), 0.8 * kRobot.lean_limit_rad);
+  const double bound_s = 13.0 / kRobot.speed_limit_mps + kRobot.speed_limit_mps / (kCmu.gravity_mps2 * std::tan(kRobot.lean_limit_rad));
+  EXPECT_LT(ramped.chain.duration_s(), 1.15 * bound_s);
+  PlanResult plan;
+  plan.status = PlanStatus::kOk;
+  plan.chain = ramped.chain;
+  expect_valid_plan(grid, plan, a, b);
+}
+
+TEST(TrajectoryBuilder, WaypointsALineOfSightCanSkipAreLeftOut) {
+  // A lattice's keyframes zig-zag about the straight line between its headings.
+  const OccupancyGrid grid = free_grid(300, 100, 0.05);
+  const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
+  const std::array<double, 2> a{1.0, 2.5}, b{13.0, 2.5};
+  TrajectoryBuildRequest request = request_between(a, {{4.0, 2.7}, {7.0, 2.3}, {10.0, 2.7}}, b);
+  request.pull_waypoints = false;
+  const TrajectoryBuild through = build_trajectory(kCmu, map, request);
+  request.pull_waypoints = true;
+  const TrajectoryBuild pulled = build_trajectory(kCmu, map, request);
+  ASSERT_TRUE(through.status == PlanStatus::kOk && pulled.status == PlanStatus::kOk);
+  // Pulled, the chain keeps one of the three (the line from the start to the goal is longer than 8 m):
+  // its path is within 0.5% of the straight line, nearer than the one through all three.
+  EXPECT_LT(path_length_m(pulled.chain), 12.0 * 1.005);
+  EXPECT_LT(path_length_m(pulled.chain), path_length_m(through.chain) - 0.02);
+  PlanResult plan;
+  plan.status = PlanStatus::kOk;
+  plan.chain = pulled.chain;
+  expect_valid_plan(grid, plan, a, b);
+}
+
+TEST(TrajectoryBuilder, AWaypointBehindAWallIsKept) {
+  // The straight line from start to goal crosses a wall that the waypoint leads around.
+  OccupancyGrid grid = free_grid(200, 120, 0.05);  // 10 m x 6 m
+  for (int ix = 95; ix < 105; ++ix) {
+    for (int iy = 0; iy < 80; ++iy) grid.at(ix, iy) = Cell::kOccupied;  // up to y = 4 m at x = 5 m
+  }
+  const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
+  const std::array<double, 2> a{2.0, 1.5}, b{8.0, 1.5};
+  const TrajectoryBuild built = build_trajectory(kCmu, map, request_between(a, {{5.0, 5.0}}, b));
+  ASSERT_EQ(built.status, PlanStatus::kOk);
   PlanResult plan;
   plan.status = PlanStatus::kOk;
   plan.chain = built.chain;

@@ -68,6 +68,13 @@ class NavigationWorld {
   // Where braking distances leave the lattice only its slow primitives, the grid path's keyframes
   // are sooner than a long search.
   options.termination.max_expansions = 3000;
+  // The chain through the search's keyframes only, as the search left them: the balancers follow its
+  // gentler lean. With flatnav plan's brisk ramps and divided intervals, trips take 15% less time but
+  // the cascaded balancer leans up to 0.42 deg past the plan where it starts and stops (1,000-trip
+  // campaign, seed 10; the limit is 0.25 deg).
+  options.keyframe_spacing_m = 0.0;
+  options.ramp_keyframes = false;
+  options.pull_waypoints = false;
   return options;
 }
 

@@ -11,6 +11,7 @@
 
 #include "flatnav/planner/plan_result.hpp"
 #include "flatnav/planner/planning_map.hpp"
+#include "flatnav/planner/trajectory_builder.hpp"
 #include "flatnav/primitives/lattice.hpp"
 
 namespace flatnav {
@@ -61,9 +62,10 @@ struct PlannerOptions {
                                      ///< least its speed x 1 s, from lattice velocities within 0.35 m/s of its own.
   bool smooth = true;                ///< Re-time the keyframes as one chain (else: the primitives as they are).
   /// Keyframe intervals longer than this (m) with room around them are divided for the chain
-  /// (TrajectoryBuildRequest::keyframe_spacing_m): 1.25 m makes plans 3-6% shorter in time for about
-  /// 40% more planning time (bench_planner's *_Spacing125 rows). 0: the search's keyframes only.
-  double keyframe_spacing_m = 0.0;
+  /// (TrajectoryBuildRequest::keyframe_spacing_m). 0: the search's keyframes only.
+  double keyframe_spacing_m = kDefaultKeyframeSpacing_m;
+  bool ramp_keyframes = true;        ///< TrajectoryBuildRequest::ramp_keyframes: brisk starts and stops.
+  bool pull_waypoints = true;        ///< TrajectoryBuildRequest::pull_waypoints: straight lines past the lattice's zig-zag.
   bool record_reach = false;         ///< Keep the positions of the expanded states (for pictures).
   PlanningObjective objective;
   Termination termination;

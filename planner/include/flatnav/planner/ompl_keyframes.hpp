@@ -11,6 +11,7 @@
 
 #include "flatnav/planner/plan_result.hpp"
 #include "flatnav/planner/planning_map.hpp"
+#include "flatnav/planner/trajectory_builder.hpp"
 
 namespace flatnav {
 
@@ -28,7 +29,7 @@ struct OmplPlanOptions {
   /// goes, so polylines hugging a wall would not survive as trajectories. When that fails, the search
   /// is repeated with none (narrow doors).
   double search_margin_m = 0.05;
-  double keyframe_spacing_m = 0.0;  ///< As PlannerOptions::keyframe_spacing_m.
+  double keyframe_spacing_m = kDefaultKeyframeSpacing_m;  ///< As PlannerOptions::keyframe_spacing_m.
 };
 
 /// From any measured start to a goal state on the map, with keyframes from an OMPL geometric

@@ -20,6 +20,11 @@
 
 namespace flatnav {
 
+/// The keyframe spacing the planners use unless told otherwise (TrajectoryBuildRequest::keyframe_spacing_m):
+/// on warehouse pairs, plans 10% faster than the search's keyframes alone (bench_planner's *_NoDivision
+/// rows), for about a third more planning time.
+inline constexpr double kDefaultKeyframeSpacing_m = 1.6;
+
 /// An interior keyframe: a position the trajectory passes, and the velocity it is pinned to when the
 /// smooth chain cuts a corner near it (for lattice keyframes their lattice velocity, else rest).
 struct WaypointHint {
@@ -44,6 +49,12 @@ struct TrajectoryBuildRequest {
   /// Each piece is one more segment for the timing optimizer. <= 0: no division; pieces are never
   /// shorter than 0.25 m.
   double keyframe_spacing_m = 0.0;
+  /// Keyframes 0.15, 0.4 and 0.75 m into the first interval and before a goal at rest: the chain can
+  /// then lean to the limit at once when it starts and stops, as a time-optimal motion does.
+  bool ramp_keyframes = true;
+  /// Waypoints that a straight line with 0.1 m of room past the footprint can skip are left out (the
+  /// chain then follows the lines, divided by keyframe_spacing_m, not a lattice's zig-zag).
+  bool pull_waypoints = true;
   /// When > 0, the smooth chain must also clear obstacles by its braking distance v^2 / (2 a) at its
   /// speed (as the lattice primitives do with PlannerOptions::braking_decel_mps2): intervals that pass
   /// nearer are given a speed limit of their own and the chain is timed again.
