@@ -115,7 +115,7 @@ std::vector<std::size_t> kept_waypoints(const PlanningMap& map, const Trajectory
     const std::array<double, 2>& p = request.waypoints[j].position_m;
     if (!near(p, start) && !near(p, request.goal_m)) kept.push_back(j);
   }
-  if (!request.pull_waypoints) return kept;
+  if (!request.pull_waypoints || request.keyframe_spacing_m <= 0.0) return kept;  // long lines need dividing
   const double room = map.footprint_radius_m() + kPullRoom_m;
   auto at = [&](std::size_t i) { return i < kept.size() ? request.waypoints[kept[i]].position_m : request.goal_m; };
   auto sight = [&](const std::array<double, 2>& a, const std::array<double, 2>& b) {

@@ -72,16 +72,6 @@ double max_lean_before(const Chain& chain, double t_s) {
   return most;
 }
 
-/// The length of the chain's path, sampled every 10 ms.
-double path_length_m(const Chain& chain) {
-  double length = 0.0;
-  const auto samples = sample_trajectory(kCmu, chain, 0.01);
-  for (std::size_t i = 1; i < samples.size(); ++i) {
-    length += std::hypot(samples[i].x.x_m - samples[i - 1].x.x_m, samples[i].y.x_m - samples[i - 1].y.x_m);
-  }
-  return length;
-}
-
 TEST(TrajectoryBuilder, RampKeyframesLeanToTheLimitAtOnceWhenStartingAndStopping) {
   const OccupancyGrid grid = free_grid(300, 100, 0.05);  // 15 m x 5 m, empty
   const ClearanceField field(grid);
@@ -113,16 +103,22 @@ TEST(TrajectoryBuilder, WaypointsALineOfSightCanSkipAreLeftOut) {
   const ClearanceField field(grid);
   const PlanningMap map(field, kRobot.footprint_radius_m);
   const std::array<double, 2> a{1.0, 2.5}, b{13.0, 2.5};
-  TrajectoryBuildRequest request = request_between(a, {{4.0, 2.7}, {7.0, 2.3}, {10.0, 2.7}}, b);
+  TrajectoryBuildRequest request = request_between(a, {{4.0, 2.7}, {7.0, 2.5}, {10.0, 2.3}}, b);
+  request.keyframe_spacing_m = kDefaultKeyframeSpacing_m;  // pulling makes long lines: only with division
   request.pull_waypoints = false;
   const TrajectoryBuild through = build_trajectory(kCmu, map, request);
   request.pull_waypoints = true;
   const TrajectoryBuild pulled = build_trajectory(kCmu, map, request);
   ASSERT_TRUE(through.status == PlanStatus::kOk && pulled.status == PlanStatus::kOk);
-  // Pulled, the chain keeps one of the three (the line from the start to the goal is longer than 8 m):
-  // its path is within 0.5% of the straight line, nearer than the one through all three.
-  EXPECT_LT(path_length_m(pulled.chain), 12.0 * 1.005);
-  EXPECT_LT(path_length_m(pulled.chain), path_length_m(through.chain) - 0.02);
+  // Pulled, the chain keeps only the middle one (the line from the start to the goal is longer than
+  // 8 m), which is on the straight line: it stays on the line, where the other swings 0.2 m off it.
+  const auto off_line_m = [](const Chain& chain) {
+    double most = 0.0;
+    for (const auto& s : sample_trajectory(kCmu, chain, 0.01)) most = std::max(most, std::abs(s.y.x_m - 2.5));
+    return most;
+  };
+  EXPECT_LT(off_line_m(pulled.chain), 0.03);
+  EXPECT_GT(off_line_m(through.chain), 0.15);
   PlanResult plan;
   plan.status = PlanStatus::kOk;
   plan.chain = pulled.chain;

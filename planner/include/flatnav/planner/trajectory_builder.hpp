@@ -52,8 +52,9 @@ struct TrajectoryBuildRequest {
   /// Keyframes 0.15, 0.4 and 0.75 m into the first interval and before a goal at rest: the chain can
   /// then lean to the limit at once when it starts and stops, as a time-optimal motion does.
   bool ramp_keyframes = true;
-  /// Waypoints that a straight line with 0.1 m of room past the footprint can skip are left out (the
-  /// chain then follows the lines, divided by keyframe_spacing_m, not a lattice's zig-zag).
+  /// Waypoints that a straight line with 0.1 m of room past the footprint can skip (up to 8 m) are
+  /// left out: the chain follows the lines, divided by keyframe_spacing_m, not a lattice's zig-zag.
+  /// Only with a keyframe spacing (an undivided 8 m line is one slow bell of speed).
   bool pull_waypoints = true;
   /// When > 0, the smooth chain must also clear obstacles by its braking distance v^2 / (2 a) at its
   /// speed (as the lattice primitives do with PlannerOptions::braking_decel_mps2): intervals that pass
