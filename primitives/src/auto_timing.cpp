@@ -102,25 +102,22 @@ double limit_penalty(const FlatConstants& k, const Chain& chain, const ChainLimi
     const bool speed = std::isfinite(speed_limit);
     const double inv_speed2 = speed ? 1.0 / (speed_limit * speed_limit) : 0.0;
     const PlanarSegment& seg = chain.segments[i];
-    // Reciprocals once per segment: the samples multiply (a division costs as much as ten products).
-    const double t = seg.duration_s(), inv_t = 1.0 / t, inv_t2 = inv_t * inv_t, inv_t3 = inv_t2 * inv_t;
-    const double lean_scale = inv_t2 / g, coupling_scale = lean_coupling * inv_t3;
+    const double t = seg.duration_s(), t2 = t * t, t3 = t2 * t;
     const Coefficients* c[2] = {&seg.x.coefficients, &seg.y.coefficients};
     for (int m = 0; m < kSamples; ++m) {
       double d1[2], d2[2], d3[2], lean[2], v[2];
       for (int a = 0; a < 2; ++a) {
         d1[a] = dot(rows.row[m][0], *c[a]), d2[a] = dot(rows.row[m][1], *c[a]), d3[a] = dot(rows.row[m][2], *c[a]);
-        lean[a] = d2[a] * lean_scale;
-        v[a] = to_x * (d1[a] * inv_t + d3[a] * coupling_scale);
+        lean[a] = d2[a] / (g * t2);
+        v[a] = to_x * (d1[a] / t + lean_coupling * d3[a] / t3);
       }
       const double lean_excess = (lean[0] * lean[0] + lean[1] * lean[1]) * inv_lean2 - 1.0;
       if (lean_excess > 0.0) {
         penalty += lean_excess * lean_excess;
         for (int a = 0; a < 2; ++a) {
           const double d_lean = 2.0 * lean_excess * 2.0 * lean[a] * inv_lean2;  // dP / d lean_a
-          const double per_row = d_lean * lean_scale;
-          for (int j = 0; j < kNumCoefficients; ++j) partial.d_coefficients[i][a][j] += per_row * rows.row[m][1][j];
-          partial.d_duration_s[i] += d_lean * (-2.0 * lean[a] * inv_t);
+          for (int j = 0; j < kNumCoefficients; ++j) partial.d_coefficients[i][a][j] += d_lean * rows.row[m][1][j] / (g * t2);
+          partial.d_duration_s[i] += d_lean * (-2.0 * lean[a] / t);
         }
       }
       const double speed_excess = speed ? (v[0] * v[0] + v[1] * v[1]) * inv_speed2 - 1.0 : 0.0;
@@ -128,11 +125,10 @@ double limit_penalty(const FlatConstants& k, const Chain& chain, const ChainLimi
         penalty += speed_excess * speed_excess;
         for (int a = 0; a < 2; ++a) {
           const double d_v = 2.0 * speed_excess * 2.0 * v[a] * inv_speed2;
-          const double per_d1 = d_v * to_x * inv_t, per_d3 = d_v * to_x * coupling_scale;
           for (int j = 0; j < kNumCoefficients; ++j) {
-            partial.d_coefficients[i][a][j] += per_d1 * rows.row[m][0][j] + per_d3 * rows.row[m][2][j];
+            partial.d_coefficients[i][a][j] += d_v * to_x * (rows.row[m][0][j] / t + lean_coupling * rows.row[m][2][j] / t3);
           }
-          partial.d_duration_s[i] += d_v * to_x * (-d1[a] * inv_t2 - 3.0 * d3[a] * coupling_scale * inv_t);
+          partial.d_duration_s[i] += d_v * to_x * (-d1[a] / t2 - 3.0 * lean_coupling * d3[a] / (t3 * t));
         }
       }
     }
