@@ -18,10 +18,18 @@ TrajectoryBuildRequest request_between(const std::array<double, 2>& a, const std
   return request;
 }
 
+/// An empty 15 m x 5 m floor with its clearance field and planning map (each refers to the one
+/// before it, so the floor is built in place and not copied).
+struct OpenFloor {
+  OccupancyGrid grid = free_grid(300, 100, 0.05);
+  ClearanceField field{grid};
+  PlanningMap map{field, kRobot.footprint_radius_m};
+};
+
 TEST(TrajectoryBuilder, DividingLongOpenIntervalsMakesAFasterValidChain) {
-  const OccupancyGrid grid = free_grid(300, 100, 0.05);  // 15 m x 5 m, empty
-  const ClearanceField field(grid);
-  const PlanningMap map(field, kRobot.footprint_radius_m);
+  const OpenFloor world;
+  const OccupancyGrid& grid = world.grid;
+  const PlanningMap& map = world.map;
   const std::array<double, 2> a{1.0, 2.5}, b{14.0, 2.5};
   TrajectoryBuildRequest request = request_between(a, {{5.0, 2.5}, {10.0, 2.5}}, b);
   request.ramp_keyframes = false, request.pull_waypoints = false;  // the division alone
@@ -73,9 +81,9 @@ double max_lean_before(const Chain& chain, double t_s) {
 }
 
 TEST(TrajectoryBuilder, RampKeyframesLeanToTheLimitAtOnceWhenStartingAndStopping) {
-  const OccupancyGrid grid = free_grid(300, 100, 0.05);  // 15 m x 5 m, empty
-  const ClearanceField field(grid);
-  const PlanningMap map(field, kRobot.footprint_radius_m);
+  const OpenFloor world;
+  const OccupancyGrid& grid = world.grid;
+  const PlanningMap& map = world.map;
   const std::array<double, 2> a{1.0, 2.5}, b{14.0, 2.5};
   TrajectoryBuildRequest request = request_between(a, {}, b);
   request.keyframe_spacing_m = kDefaultKeyframeSpacing_m;
@@ -99,9 +107,9 @@ TEST(TrajectoryBuilder, RampKeyframesLeanToTheLimitAtOnceWhenStartingAndStopping
 
 TEST(TrajectoryBuilder, WaypointsALineOfSightCanSkipAreLeftOut) {
   // A lattice's keyframes zig-zag about the straight line between its headings.
-  const OccupancyGrid grid = free_grid(300, 100, 0.05);
-  const ClearanceField field(grid);
-  const PlanningMap map(field, kRobot.footprint_radius_m);
+  const OpenFloor world;
+  const OccupancyGrid& grid = world.grid;
+  const PlanningMap& map = world.map;
   const std::array<double, 2> a{1.0, 2.5}, b{13.0, 2.5};
   TrajectoryBuildRequest request = request_between(a, {{4.0, 2.7}, {7.0, 2.5}, {10.0, 2.3}}, b);
   request.keyframe_spacing_m = kDefaultKeyframeSpacing_m;  // pulling makes long lines: only with division
@@ -136,6 +144,43 @@ TEST(TrajectoryBuilder, AWaypointBehindAWallIsKept) {
   const std::array<double, 2> a{2.0, 1.5}, b{8.0, 1.5};
   const TrajectoryBuild built = build_trajectory(kCmu, map, request_between(a, {{5.0, 5.0}}, b));
   ASSERT_EQ(built.status, PlanStatus::kOk);
+  PlanResult plan;
+  plan.status = PlanStatus::kOk;
+  plan.chain = built.chain;
+  expect_valid_plan(grid, plan, a, b);
+}
+
+TEST(TrajectoryBuilder, BesideAWallTheSearchsFirstSegmentIsKeptAndTheRestSmoothed) {
+  // A start 0.26 m from a wall, leaving it: any brisk start swings the ball back into the wall, so
+  // the smooth chain keeps touching in its first interval; the search's own (gentle) first segment
+  // is kept and the chain goes on from where it ends.
+  OccupancyGrid grid = free_grid(200, 100, 0.05);  // 10 m x 5 m
+  for (int ix = 0; ix < 10; ++ix) {
+    for (int iy = 0; iy < 100; ++iy) grid.at(ix, iy) = Cell::kOccupied;  // a wall up to x = 0.5 m
+  }
+  const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
+  const std::array<double, 2> a{0.76, 2.5}, b{9.0, 2.5};
+  TrajectoryBuildRequest request = request_between(a, {{2.5, 2.5}, {5.0, 2.5}, {7.5, 2.5}}, b);
+  request.keyframe_spacing_m = kDefaultKeyframeSpacing_m;
+  request.fallback = rest_to_rest_chain(kCmu, request.limits, request.start, {a, {2.5, 2.5}, {5.0, 2.5}, {7.5, 2.5}, b},
+                                        {0.0, 0.0}, &map);
+  ASSERT_TRUE(request.fallback.has_value());
+  const TrajectoryBuild built = build_trajectory(kCmu, map, request);
+  ASSERT_EQ(built.status, PlanStatus::kOk);
+  EXPECT_TRUE(built.smoothed);
+  ASSERT_GT(built.chain.segments.size(), 1u);
+  const PlanarSegment& kept = built.chain.segments.front();
+  const PlanarSegment& search = request.fallback->segments.front();
+  EXPECT_EQ(kept.duration_s(), search.duration_s());
+  EXPECT_EQ(kept.x.coefficients, search.x.coefficients);
+  EXPECT_EQ(kept.y.coefficients, search.y.coefficients);
+  // The chain goes on from the kept segment's end state: position, speed and lean are continuous.
+  const PlanarSegment& next = built.chain.segments[1];
+  const AxisState end = from_flat(kCmu, kept.x.jet(kept.duration_s())), on = from_flat(kCmu, next.x.jet(0.0));
+  EXPECT_NEAR(end.x_m, on.x_m, 1e-9);
+  EXPECT_NEAR(end.v_mps, on.v_mps, 1e-9);
+  EXPECT_NEAR(end.lean_rad, on.lean_rad, 1e-9);
   PlanResult plan;
   plan.status = PlanStatus::kOk;
   plan.chain = built.chain;
