@@ -116,7 +116,7 @@ void add_plan(CLI::App& app, flatnav::apps::PlanOptions& o) {
   cmd->add_option("--weight", o.heuristic_weight, "Weighted-A* heuristic weight >= 1 (default 2)");
   cmd->add_option("--keyframe-spacing", o.keyframe_spacing_m,
                   "Divide open keyframe intervals longer than this, m, for a faster chain (default 1.6); "
-                  "0: the search's keyframes only (plans slower, planning faster)");
+                  "0: no division, the search's waypoints kept (slower plans)");
   cmd->add_option("--svg", o.svg_path,
                   "Draw the map, the search's reach, the keyframes and the plan coloured by speed; lean and speed below");
 }

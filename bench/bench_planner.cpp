@@ -15,8 +15,8 @@
 //                    geometry alone costs, before any planner
 //   over_path_bound  median plan duration over the path bound: what the planner costs
 //   over_path_length median plan length over the shortest footprint path's: what its route costs
-// *_NoDivision: the same with PlannerOptions::keyframe_spacing_m = 0, the search's keyframes only (less
-// planning, slower plans: what the keyframe division buys).
+// *_NoDivision: the same with PlannerOptions::keyframe_spacing_m = 0: no division and no pulled
+// waypoints (the ramp keyframes stay): what the division buys.
 // BM_BudgetKept: the largest planning time over the budget of every keyframe source (lattice with
 // its grid fallback, RRT-Connect, BIT*) on random pairs of the narrow-door building.
 // Failed pairs are listed on stderr (every pair with FLATNAV_BENCH_VERBOSE=1). Pairs per map:

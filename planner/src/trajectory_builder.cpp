@@ -24,10 +24,12 @@ constexpr double kNearEnds_m = 0.6;   // waypoints this near the start or the go
 constexpr double kMinSpacing_m = 0.25;  // keyframe division never makes pieces shorter (a segment count bound)
 constexpr double kDenseRoom_m = 0.15;  // intervals are divided only where their straight line has this much room
 constexpr double kLineRoom_m = 0.02;  // dividing keyframes go on the straight line where it keeps this much more than the footprint
-constexpr double kPullRoom_m = 0.1;   // a waypoint is skipped where the line past it keeps this much more than the footprint
+constexpr double kPullRoom_m = kDenseRoom_m;  // a waypoint is skipped where the line past it keeps this much more than the
+                                              // footprint: as much as division asks, so a pulled line is divided
 constexpr double kMaxPull_m = 8.0;    // and is no longer than this
 constexpr double kRampRoom_m = 0.2;   // ramp keyframes only where the line past the footprint has this much room
 constexpr double kRamp_m[] = {0.15, 0.4, 0.75};  // ramp keyframes: distances from an end at rest
+constexpr double kRestSpeed_mps = 1e-6;           // an end this slow is at rest
 
 Keyframe position_keyframe(const std::array<double, 2>& p) {
   return {0.0, {KeyframeAxis{p[0], std::nullopt, std::nullopt, std::nullopt, std::nullopt},
@@ -131,6 +133,11 @@ std::vector<std::size_t> kept_waypoints(const PlanningMap& map, const Trajectory
   return pulled;
 }
 
+/// At rest for the ramp keyframes: still (a start after a kept segment of the search is moving).
+bool at_rest(const PlanarState& state) {
+  return std::hypot(state.x.v_mps, state.y.v_mps) < kRestSpeed_mps;
+}
+
 /// A keyframe dividing an interval: where on the fallback's parameter it is, and its pin.
 struct Cut {
   double u = 0.0;
@@ -199,7 +206,7 @@ void append_keyframe(const FlatConstants& k, const PlanningMap& map, const Traje
     const std::array<double, 2> inside{end[0] + reach * (other[0] - end[0]), end[1] + reach * (other[1] - end[1])};
     return line_keeps_clearance(map.field(), end, inside, map.footprint_radius_m() + kRampRoom_m);
   };
-  const bool ramp_at_from = state.keyframes.size() == 1 && request.ramp_keyframes && roomy(from, to);
+  const bool ramp_at_from = state.keyframes.size() == 1 && request.ramp_keyframes && at_rest(request.start) && roomy(from, to);
   ramp_at_to = ramp_at_to && request.ramp_keyframes && roomy(to, from);
   // On the straight line where it is clear (the search's motion may overshoot an end and come back),
   // else on the search's motion when the interval follows one segment of it.
@@ -237,13 +244,13 @@ SmoothingState initial_state(const FlatConstants& k, const PlanningMap& map, con
   }
   append_keyframe(k, map, request, fallback, state, steady_keyframe(request.goal_m, request.goal_velocity_mps),
                   upright_pin(request.goal_m, request.goal_velocity_mps), double(request.waypoints.size() + 1),
-                  request.goal_velocity_mps[0] == 0.0 && request.goal_velocity_mps[1] == 0.0);
+                  std::hypot(request.goal_velocity_mps[0], request.goal_velocity_mps[1]) < kRestSpeed_mps);
   state.speed_caps.assign(state.intervals.size(), std::numeric_limits<double>::infinity());
   return state;
 }
 
 /// Which ends of the chain kept touching while it was smoothed: the rounds in which an interval
-/// within the fallback's first (last) segment touched.
+/// reaching into the fallback's first (last) segment touched.
 struct EndContacts {
   int start_rounds = 0, goal_rounds = 0;
 };
@@ -298,8 +305,8 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
       out.min_clearance_m = least;
       return out;
     }
-    if (!touching.empty() && state.intervals[touching.front()].u1 <= 1.0) ++ends.start_rounds;
-    if (!touching.empty() && state.intervals[touching.back()].u0 >= last_segment) ++ends.goal_rounds;
+    if (!touching.empty() && state.intervals[touching.front()].u0 < 1.0) ++ends.start_rounds;
+    if (!touching.empty() && state.intervals[touching.back()].u1 > last_segment) ++ends.goal_rounds;
     state.durations = smooth.durations_s;
     // From the last to the first, so that the earlier intervals keep their index.
     for (auto it = touching.rbegin(); it != touching.rend(); ++it) {
@@ -362,11 +369,13 @@ TrajectoryBuild smooth_with_ends(const FlatConstants& k, const PlanningMap& map,
   EndContacts ends;
   if (auto out = smooth_chain(k, map, request, ends)) return *out;
   const bool follows = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
-  if (end_strips_left <= 0 || !follows || request.waypoints.empty()) return {};
+  const bool late = request.deadline && std::chrono::steady_clock::now() > *request.deadline;
+  if (end_strips_left <= 0 || !follows || request.waypoints.empty() || late) return {};
   if (ends.start_rounds >= kEndContactRounds) {
     TrajectoryBuild rest = smooth_with_ends(k, map, without_first_segment(k, request), end_strips_left - 1);
     if (rest.status == PlanStatus::kOk) return joined(k, map, request.fallback->segments.front(), std::move(rest), true);
-  } else if (ends.goal_rounds >= kEndContactRounds) {
+  }
+  if (ends.goal_rounds >= kEndContactRounds) {
     TrajectoryBuild rest = smooth_with_ends(k, map, without_last_segment(k, request), end_strips_left - 1);
     if (rest.status == PlanStatus::kOk) return joined(k, map, request.fallback->segments.back(), std::move(rest), false);
   }

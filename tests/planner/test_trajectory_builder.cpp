@@ -142,8 +142,13 @@ TEST(TrajectoryBuilder, AWaypointBehindAWallIsKept) {
   const ClearanceField field(grid);
   const PlanningMap map(field, kRobot.footprint_radius_m);
   const std::array<double, 2> a{2.0, 1.5}, b{8.0, 1.5};
-  const TrajectoryBuild built = build_trajectory(kCmu, map, request_between(a, {{5.0, 5.0}}, b));
+  TrajectoryBuildRequest request = request_between(a, {{5.0, 5.0}}, b);
+  request.keyframe_spacing_m = kDefaultKeyframeSpacing_m;  // pulling on
+  const TrajectoryBuild built = build_trajectory(kCmu, map, request);
   ASSERT_EQ(built.status, PlanStatus::kOk);
+  double highest_m = 0.0;
+  for (const auto& s : sample_trajectory(kCmu, built.chain, 0.01)) highest_m = std::max(highest_m, s.y.x_m);
+  EXPECT_GT(highest_m, 4.0);  // over the wall's end, by the waypoint
   PlanResult plan;
   plan.status = PlanStatus::kOk;
   plan.chain = built.chain;
@@ -175,12 +180,16 @@ TEST(TrajectoryBuilder, BesideAWallTheSearchsFirstSegmentIsKeptAndTheRestSmoothe
   EXPECT_EQ(kept.duration_s(), search.duration_s());
   EXPECT_EQ(kept.x.coefficients, search.x.coefficients);
   EXPECT_EQ(kept.y.coefficients, search.y.coefficients);
-  // The chain goes on from the kept segment's end state: position, speed and lean are continuous.
+  // The chain goes on from the kept segment's end state: its whole jet is continuous.
   const PlanarSegment& next = built.chain.segments[1];
-  const AxisState end = from_flat(kCmu, kept.x.jet(kept.duration_s())), on = from_flat(kCmu, next.x.jet(0.0));
-  EXPECT_NEAR(end.x_m, on.x_m, 1e-9);
-  EXPECT_NEAR(end.v_mps, on.v_mps, 1e-9);
-  EXPECT_NEAR(end.lean_rad, on.lean_rad, 1e-9);
+  for (const auto& [kept_axis, next_axis] : {std::pair{&kept.x, &next.x}, std::pair{&kept.y, &next.y}}) {
+    const AxisState end = from_flat(kCmu, kept_axis->jet(kept.duration_s())), on = from_flat(kCmu, next_axis->jet(0.0));
+    EXPECT_NEAR(end.x_m, on.x_m, 1e-9);
+    EXPECT_NEAR(end.v_mps, on.v_mps, 1e-9);
+    EXPECT_NEAR(end.lean_rad, on.lean_rad, 1e-9);
+    EXPECT_NEAR(end.lean_rate_radps, on.lean_rate_radps, 1e-7);
+    EXPECT_NEAR(end.lean_accel_radps2, on.lean_accel_radps2, 1e-6);
+  }
   PlanResult plan;
   plan.status = PlanStatus::kOk;
   plan.chain = built.chain;

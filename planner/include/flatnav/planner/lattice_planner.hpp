@@ -62,7 +62,7 @@ struct PlannerOptions {
                                      ///< least its speed x 1 s, from lattice velocities within 0.35 m/s of its own.
   bool smooth = true;                ///< Re-time the keyframes as one chain (else: the primitives as they are).
   /// Keyframe intervals longer than this (m) with room around them are divided for the chain
-  /// (TrajectoryBuildRequest::keyframe_spacing_m). 0: the search's keyframes only.
+  /// (TrajectoryBuildRequest::keyframe_spacing_m). 0: no division and no pulled waypoints.
   double keyframe_spacing_m = kDefaultKeyframeSpacing_m;
   bool ramp_keyframes = true;        ///< TrajectoryBuildRequest::ramp_keyframes: brisk starts and stops.
   bool pull_waypoints = true;        ///< TrajectoryBuildRequest::pull_waypoints: straight lines past the lattice's zig-zag.

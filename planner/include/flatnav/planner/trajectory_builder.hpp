@@ -6,8 +6,10 @@
 // the smooth chain touches an obstacle, a keyframe is added in that interval at
 // the position the search's own segment had there (so the chain follows the
 // checked motion more closely), and past a few of those the keyframes around
-// the contact are pinned to a velocity. The search's own segments (the
-// fallback) are kept only when the smooth chain cannot avoid the obstacle.
+// the contact are pinned to a velocity. Where it keeps touching beside the start
+// or the goal, the search's own first or last segment is kept and the rest
+// smoothed. The search's own segments (the fallback) are the result only when
+// no smooth chain avoids the obstacle.
 
 #include <array>
 #include <chrono>
@@ -20,9 +22,9 @@
 
 namespace flatnav {
 
-/// The keyframe spacing the planners use unless told otherwise (TrajectoryBuildRequest::keyframe_spacing_m):
-/// on warehouse pairs, plans 10% faster than the search's keyframes alone (bench_planner's *_NoDivision
-/// rows), for about a third more planning time.
+/// The keyframe spacing the planners use unless told otherwise (TrajectoryBuildRequest::keyframe_spacing_m).
+/// With it (and the waypoints it lets be pulled) warehouse plans take 1.36 of the straight-line bound
+/// where they take 1.41 without (bench_planner's *_NoDivision rows, seed 42), for similar planning time.
 inline constexpr double kDefaultKeyframeSpacing_m = 1.6;
 
 /// An interior keyframe: a position the trajectory passes, and the velocity it is pinned to when the
@@ -46,13 +48,15 @@ struct TrajectoryBuildRequest {
   /// are divided into equal pieces no longer (their ends on the search's motion where it is given):
   /// the chain cruises through close keyframes and only bells between far ones (one nonic from rest
   /// to rest over 10 m takes 2.2 times the lean- and speed-limited bound; in pieces of 1.25 m, 1.2).
-  /// Each piece is one more segment for the timing optimizer. <= 0: no division; pieces are never
-  /// shorter than 0.25 m.
+  /// Each piece is one more segment for the timing optimizer. <= 0: no division (and no pulled
+  /// waypoints); division pieces are never shorter than 0.25 m. The planners pass
+  /// kDefaultKeyframeSpacing_m unless told otherwise.
   double keyframe_spacing_m = 0.0;
-  /// Keyframes 0.15, 0.4 and 0.75 m into the first interval and before a goal at rest: the chain can
-  /// then lean to the limit at once when it starts and stops, as a time-optimal motion does.
+  /// Keyframes 0.15, 0.4 and 0.75 m from a start at rest and before a goal at rest, where the line
+  /// there keeps 0.2 m more than the footprint (a brisk start swings the ball back about 9 cm): the
+  /// chain can then lean to the limit at once, as a time-optimal motion does.
   bool ramp_keyframes = true;
-  /// Waypoints that a straight line with 0.1 m of room past the footprint can skip (up to 8 m) are
+  /// Waypoints that a straight line with 0.15 m of room past the footprint can skip (up to 8 m) are
   /// left out: the chain follows the lines, divided by keyframe_spacing_m, not a lattice's zig-zag.
   /// Only with a keyframe spacing (an undivided 8 m line is one slow bell of speed).
   bool pull_waypoints = true;
@@ -68,7 +72,8 @@ struct TrajectoryBuild {
   PlanStatus status = PlanStatus::kSmoothingFailed;  ///< kOk or kSmoothingFailed.
   Chain chain;                 ///< Starts at t = 0 at the start state; valid when kOk.
   double min_clearance_m = 0;  ///< Of the chain, by the continuous check.
-  bool smoothed = false;       ///< True when the re-timed chain was kept, false for the fallback.
+  bool smoothed = false;       ///< True when the re-timed chain was kept (its first or last segment may be
+                               ///< the search's own, kept beside a wall), false for the fallback.
 };
 
 /// The trajectory of the request on the map, for the map's footprint (see the file comment).
