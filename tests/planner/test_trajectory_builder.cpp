@@ -18,6 +18,22 @@ TrajectoryBuildRequest request_between(const std::array<double, 2>& a, const std
   return request;
 }
 
+/// The chain checked from outside as a plan from a to b on the grid (limits, clearance, dynamics).
+void expect_valid_chain(const OccupancyGrid& grid, const Chain& chain, const std::array<double, 2>& a,
+                        const std::array<double, 2>& b) {
+  PlanResult plan;
+  plan.status = PlanStatus::kOk;
+  plan.chain = chain;
+  expect_valid_plan(grid, plan, a, b);
+}
+
+/// Marks the cells [ix0, ix1) x [iy0, iy1) occupied.
+void add_wall(OccupancyGrid& grid, int ix0, int ix1, int iy0, int iy1) {
+  for (int ix = ix0; ix < ix1; ++ix) {
+    for (int iy = iy0; iy < iy1; ++iy) grid.at(ix, iy) = Cell::kOccupied;
+  }
+}
+
 /// An empty 15 m x 5 m floor with its clearance field and planning map (each refers to the one
 /// before it, so the floor is built in place and not copied).
 struct OpenFloor {
@@ -41,10 +57,7 @@ TEST(TrajectoryBuilder, DividingLongOpenIntervalsMakesAFasterValidChain) {
   EXPECT_EQ(sparse.chain.segments.size(), 3u);
   EXPECT_GE(dense.chain.segments.size(), 11u);  // 13 m in pieces of at most 1.25 m
   EXPECT_LT(dense.chain.duration_s(), 0.95 * sparse.chain.duration_s());
-  PlanResult plan;
-  plan.status = PlanStatus::kOk;
-  plan.chain = dense.chain;
-  expect_valid_plan(grid, plan, a, b);
+  expect_valid_chain(grid, dense.chain, a, b);
 }
 
 TEST(TrajectoryBuilder, IntervalsWithoutRoomAreNotDivided) {
@@ -65,10 +78,7 @@ TEST(TrajectoryBuilder, IntervalsWithoutRoomAreNotDivided) {
   const TrajectoryBuild built = build_trajectory(kCmu, map, request);
   ASSERT_EQ(built.status, PlanStatus::kOk);
   EXPECT_EQ(built.chain.segments.size(), 2u);
-  PlanResult plan;
-  plan.status = PlanStatus::kOk;
-  plan.chain = built.chain;
-  expect_valid_plan(grid, plan, a, b);
+  expect_valid_chain(grid, built.chain, a, b);
 }
 
 /// The largest combined lean of the chain before t_s.
@@ -99,10 +109,7 @@ TEST(TrajectoryBuilder, RampKeyframesLeanToTheLimitAtOnceWhenStartingAndStopping
   EXPECT_GT(max_lean_before(ramped.chain, 1.5), 0.8 * kRobot.lean_limit_rad);
   const double bound_s = 13.0 / kRobot.speed_limit_mps + kRobot.speed_limit_mps / (kCmu.gravity_mps2 * std::tan(kRobot.lean_limit_rad));
   EXPECT_LT(ramped.chain.duration_s(), 1.15 * bound_s);
-  PlanResult plan;
-  plan.status = PlanStatus::kOk;
-  plan.chain = ramped.chain;
-  expect_valid_plan(grid, plan, a, b);
+  expect_valid_chain(grid, ramped.chain, a, b);
 }
 
 TEST(TrajectoryBuilder, WaypointsALineOfSightCanSkipAreLeftOut) {
@@ -127,18 +134,13 @@ TEST(TrajectoryBuilder, WaypointsALineOfSightCanSkipAreLeftOut) {
   };
   EXPECT_LT(off_line_m(pulled.chain), 0.03);
   EXPECT_GT(off_line_m(through.chain), 0.15);
-  PlanResult plan;
-  plan.status = PlanStatus::kOk;
-  plan.chain = pulled.chain;
-  expect_valid_plan(grid, plan, a, b);
+  expect_valid_chain(grid, pulled.chain, a, b);
 }
 
 TEST(TrajectoryBuilder, AWaypointBehindAWallIsKept) {
   // The straight line from start to goal crosses a wall that the waypoint leads around.
   OccupancyGrid grid = free_grid(200, 120, 0.05);  // 10 m x 6 m
-  for (int ix = 95; ix < 105; ++ix) {
-    for (int iy = 0; iy < 80; ++iy) grid.at(ix, iy) = Cell::kOccupied;  // up to y = 4 m at x = 5 m
-  }
+  add_wall(grid, 95, 105, 0, 80);  // up to y = 4 m at x = 5 m
   const ClearanceField field(grid);
   const PlanningMap map(field, kRobot.footprint_radius_m);
   const std::array<double, 2> a{2.0, 1.5}, b{8.0, 1.5};
@@ -149,10 +151,7 @@ TEST(TrajectoryBuilder, AWaypointBehindAWallIsKept) {
   double highest_m = 0.0;
   for (const auto& s : sample_trajectory(kCmu, built.chain, 0.01)) highest_m = std::max(highest_m, s.y.x_m);
   EXPECT_GT(highest_m, 4.0);  // over the wall's end, by the waypoint
-  PlanResult plan;
-  plan.status = PlanStatus::kOk;
-  plan.chain = built.chain;
-  expect_valid_plan(grid, plan, a, b);
+  expect_valid_chain(grid, built.chain, a, b);
 }
 
 TEST(TrajectoryBuilder, BesideAWallTheSearchsFirstSegmentIsKeptAndTheRestSmoothed) {
@@ -160,9 +159,7 @@ TEST(TrajectoryBuilder, BesideAWallTheSearchsFirstSegmentIsKeptAndTheRestSmoothe
   // the smooth chain keeps touching in its first interval; the search's own (gentle) first segment
   // is kept and the chain goes on from where it ends.
   OccupancyGrid grid = free_grid(200, 100, 0.05);  // 10 m x 5 m
-  for (int ix = 0; ix < 10; ++ix) {
-    for (int iy = 0; iy < 100; ++iy) grid.at(ix, iy) = Cell::kOccupied;  // a wall up to x = 0.5 m
-  }
+  add_wall(grid, 0, 10, 0, 100);  // up to x = 0.5 m
   const ClearanceField field(grid);
   const PlanningMap map(field, kRobot.footprint_radius_m);
   const std::array<double, 2> a{0.76, 2.5}, b{9.0, 2.5};
@@ -190,10 +187,7 @@ TEST(TrajectoryBuilder, BesideAWallTheSearchsFirstSegmentIsKeptAndTheRestSmoothe
     EXPECT_NEAR(end.lean_rate_radps, on.lean_rate_radps, 1e-7);
     EXPECT_NEAR(end.lean_accel_radps2, on.lean_accel_radps2, 1e-6);
   }
-  PlanResult plan;
-  plan.status = PlanStatus::kOk;
-  plan.chain = built.chain;
-  expect_valid_plan(grid, plan, a, b);
+  expect_valid_chain(grid, built.chain, a, b);
 }
 
 }  // namespace
