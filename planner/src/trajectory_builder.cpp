@@ -148,8 +148,9 @@ struct Cut {
 /// `from` reaches `along_m` (bisection: a segment from rest first swings back a little, then goes).
 Cut fallback_cut(const FlatConstants& k, const Chain& fallback, double u0, double u1,
                  const std::array<double, 2>& from, const std::array<double, 2>& direction, double along_m) {
+  constexpr int kBisections = 30;  // u to a billionth of a segment
   double lo = u0, hi = u1;
-  for (int i = 0; i < 30; ++i) {
+  for (int i = 0; i < kBisections; ++i) {
     const double mid = 0.5 * (lo + hi);
     const std::array<double, 2> p = position_of(fallback_point(k, fallback, mid));
     const double along = (p[0] - from[0]) * direction[0] + (p[1] - from[1]) * direction[1];
@@ -159,25 +160,26 @@ Cut fallback_cut(const FlatConstants& k, const Chain& fallback, double u0, doubl
   return {u, fallback_point(k, fallback, u)};
 }
 
-/// Distances along an interval of length L (m) where it is divided: ramp keyframes near an end at
-/// rest (a chain needs close keyframes there to lean to the limit at once, as a time-optimal start
-/// does: over 3.7 m from rest to rest, 1.27 times the bound with them, 1.44 without), and between
-/// them pieces no longer than `spacing` (0: none).
-std::vector<double> division_distances(double length, bool ramp_at_from, bool ramp_at_to, double spacing) {
+/// Distances (m) along an interval where it is divided: ramp keyframes near an end at rest (a chain
+/// needs close keyframes there to lean to the limit at once, as a time-optimal start does: over 3.7 m
+/// from rest to rest, 1.27 times the bound with them, 1.44 without), and between them pieces no
+/// longer than `spacing_m` (0: none).
+std::vector<double> division_distances(double length_m, bool ramp_at_from, bool ramp_at_to, double spacing_m) {
   // An interval with one ramping end may hold its ramp keyframes up to near its other end; one that
-  // ramps at both ends shares its length.
-  const double reach = ramp_at_from && ramp_at_to ? 0.5 * length - 0.05 : length - 0.1;
+  // ramps at both ends shares its length. Either way the last piece keeps at least 0.1 m.
+  const double reach = ramp_at_from && ramp_at_to ? 0.5 * length_m - 0.05 : length_m - 0.1;
   std::vector<double> cuts;
   for (double d : kRamp_m)
     if (ramp_at_from && d < reach) cuts.push_back(d);
-  const double a = cuts.empty() ? 0.0 : cuts.back();
+  const double middle_from_m = cuts.empty() ? 0.0 : cuts.back();  // between the ramps
   std::vector<double> tail;
   for (double d : kRamp_m)
-    if (ramp_at_to && d < reach) tail.push_back(length - d);
-  const double b = tail.empty() ? length : tail.back();
-  if (spacing > 0.0 && b - a > spacing) {
-    const int pieces = static_cast<int>(std::ceil((b - a) / spacing - 1e-9));
-    for (int i = 1; i < pieces; ++i) cuts.push_back(a + (b - a) * i / pieces);
+    if (ramp_at_to && d < reach) tail.push_back(length_m - d);
+  const double middle_to_m = tail.empty() ? length_m : tail.back();
+  const double middle_m = middle_to_m - middle_from_m;
+  if (spacing_m > 0.0 && middle_m > spacing_m) {
+    const int pieces = static_cast<int>(std::ceil(middle_m / spacing_m - 1e-9));
+    for (int i = 1; i < pieces; ++i) cuts.push_back(middle_from_m + middle_m * i / pieces);
   }
   cuts.insert(cuts.end(), tail.rbegin(), tail.rend());
   return cuts;
@@ -240,7 +242,8 @@ SmoothingState initial_state(const FlatConstants& k, const PlanningMap& map, con
   const Chain* fallback = state.follows_fallback ? &*request.fallback : nullptr;
   for (std::size_t j : kept_waypoints(map, request)) {
     const WaypointHint& w = request.waypoints[j];
-    append_keyframe(k, map, request, fallback, state, position_keyframe(w.position_m), upright_pin(w.position_m, w.pin_velocity_mps), double(j + 1), false);
+    append_keyframe(k, map, request, fallback, state, position_keyframe(w.position_m), upright_pin(w.position_m, w.pin_velocity_mps),
+                    double(j + 1), /*ramp_at_to=*/false);
   }
   append_keyframe(k, map, request, fallback, state, steady_keyframe(request.goal_m, request.goal_velocity_mps),
                   upright_pin(request.goal_m, request.goal_velocity_mps), double(request.waypoints.size() + 1),
