@@ -60,15 +60,19 @@ struct SmoothingState {
   std::vector<double> speed_caps;           // per interval: its own speed limit (infinity: none)
 };
 
+/// The full state of a segment at t_s from its start (lighter than sample_at: no torque).
+PlanarState segment_state(const FlatConstants& k, const PlanarSegment& segment, double t_s) {
+  return {from_flat(k, segment.x.jet(t_s)), from_flat(k, segment.y.jet(t_s))};
+}
+
 /// Where the fallback's motion is at the parameter u (segment floor(u), at the fraction u - floor(u)
 /// of its time), pinned upright at its velocity there (its full state would hold the chain to the
 /// fallback only at the fallback's own durations, which the timing does not keep).
 Pin fallback_point(const FlatConstants& k, const Chain& fallback, double u) {
   const std::size_t index = std::min(static_cast<std::size_t>(u), fallback.segments.size() - 1);
   const PlanarSegment& seg = fallback.segments[index];
-  const double t = std::min(1.0, u - index) * seg.duration_s();
-  const AxisState x = from_flat(k, seg.x.jet(t)), y = from_flat(k, seg.y.jet(t));
-  return upright_pin({x.x_m, y.x_m}, {x.v_mps, y.v_mps});
+  const PlanarState at = segment_state(k, seg, std::min(1.0, u - index) * seg.duration_s());
+  return upright_pin({at.x.x_m, at.y.x_m}, {at.x.v_mps, at.y.v_mps});
 }
 
 std::array<double, 2> position_of(const Pin& pin) { return {pin[0].x_m, pin[1].x_m}; }
@@ -324,11 +328,6 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
     }
   }
   return std::nullopt;
-}
-
-/// The full state at the end (or start) of a fallback segment.
-PlanarState segment_state(const FlatConstants& k, const PlanarSegment& segment, double t_s) {
-  return {from_flat(k, segment.x.jet(t_s)), from_flat(k, segment.y.jet(t_s))};
 }
 
 /// The request without the fallback's first segment: it starts where that segment ends.
