@@ -2,6 +2,8 @@
 
 #include <nlopt.h>
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -23,7 +25,11 @@ double smoothstep_max_curvature() {
 }
 
 constexpr double kBoundFactor = 5.0;    // durations may move this far from the starting point (keeps the chain well conditioned)
-constexpr int kPenaltyRounds = 4;       // mu grows tenfold per round until the exact maxima meet the limits
+constexpr int kPenaltyRounds = 4;       // mu grows a hundredfold per round until the exact maxima meet the limits
+// mu of the first round, per second of the starting timing. A softer first round (1) converges
+// further in its evaluations: median planned durations 2% shorter on the benchmark maps, but 20-35%
+// more planning time, since more segments then sit past the penalty's target and need the adjoint.
+constexpr double kFirstPenaltyWeight = 10.0;
 constexpr double kPenaltyTarget = 0.99; // the penalty aims this far inside the limits: the samples miss a little
 constexpr int kSamples = 11;            // per segment, s = 0, 0.1, ..., 1
 constexpr double kCruiseFraction = 0.95;   // of the speed limit, for the starting profile
@@ -63,20 +69,21 @@ double total(const std::vector<double>& durations) {
   return sum;
 }
 
-/// The monomial rows of the first three derivatives at the penalty's sample points.
+/// The monomial rows of the first three derivatives at the penalty's sample points, one block of
+/// kSamples rows per derivative order: one fixed-size product gives a segment's samples.
+using SampleMatrix = Eigen::Matrix<double, 3 * kSamples, kNumCoefficients, Eigen::RowMajor>;
+using SampleValues = Eigen::Matrix<double, 3 * kSamples, 2>;  // per sample row, both axes
 struct SampleRows {
-  Coefficients row[kSamples][3];
+  SampleMatrix rows;
   SampleRows() {
-    for (int m = 0; m < kSamples; ++m)
-      for (int order = 1; order <= 3; ++order) row[m][order - 1] = monomial_derivative_row(double(m) / (kSamples - 1), order);
+    for (int order = 1; order <= 3; ++order) {
+      for (int m = 0; m < kSamples; ++m) {
+        const Coefficients row = monomial_derivative_row(double(m) / (kSamples - 1), order);
+        for (int j = 0; j < kNumCoefficients; ++j) rows((order - 1) * kSamples + m, j) = row[j];
+      }
+    }
   }
 };
-
-double dot(const Coefficients& a, const Coefficients& b) {
-  double sum = 0.0;
-  for (int i = 0; i < kNumCoefficients; ++i) sum += a[i] * b[i];
-  return sum;
-}
 
 /// The speed limit of segment i (scaled by `fraction` where it is a segment's own): the smaller of the
 /// chain's and the segment's; infinity when neither applies.
@@ -88,50 +95,61 @@ double segment_speed_limit(const ChainLimits& limits, std::span<const double> se
 }
 
 /// P: over the samples of every segment, (lean^2 / L^2 - 1)^2 where the combined lean passes L (and
-/// the same for the speed), with its partial derivatives for the adjoint.
+/// the same for the speed), with its partial derivatives for the adjoint. The partials go first to
+/// the sampled derivatives (`weights`), then, only for a segment with a sample past a limit, through
+/// the rows to the coefficients.
 double limit_penalty(const FlatConstants& k, const Chain& chain, const ChainLimits& target,
                      std::span<const double> segment_speed_limits, const SampleRows& rows, ChainFunctionGradient& partial) {
+  constexpr int kFirst = 0, kSecond = kSamples, kThird = 2 * kSamples;  // row blocks of SampleMatrix
   const double g = k.gravity_mps2, to_x = k.radius_m / k.lambda1, lean_coupling = (k.lambda1 - k.lambda2) / g;
   const double inv_lean2 = 1.0 / (target.lean_limit_rad * target.lean_limit_rad);
   const std::size_t n = chain.segments.size();
   partial.d_coefficients.assign(n, {});
   partial.d_duration_s.assign(n, 0.0);
   double penalty = 0.0;
+  Eigen::Matrix<double, kNumCoefficients, 2> c;
+  SampleValues d, weights;
   for (std::size_t i = 0; i < n; ++i) {
     const double speed_limit = segment_speed_limit(target, segment_speed_limits, i, kPenaltyTarget);
     const bool speed = std::isfinite(speed_limit);
     const double inv_speed2 = speed ? 1.0 / (speed_limit * speed_limit) : 0.0;
     const PlanarSegment& seg = chain.segments[i];
     const double t = seg.duration_s(), t2 = t * t, t3 = t2 * t;
-    const Coefficients* c[2] = {&seg.x.coefficients, &seg.y.coefficients};
+    for (int j = 0; j < kNumCoefficients; ++j) c(j, 0) = seg.x.coefficients[j], c(j, 1) = seg.y.coefficients[j];
+    d.noalias() = rows.rows.lazyProduct(c);
+    bool active = false;
     for (int m = 0; m < kSamples; ++m) {
-      double d1[2], d2[2], d3[2], lean[2], v[2];
+      double lean[2], v[2];
       for (int a = 0; a < 2; ++a) {
-        d1[a] = dot(rows.row[m][0], *c[a]), d2[a] = dot(rows.row[m][1], *c[a]), d3[a] = dot(rows.row[m][2], *c[a]);
-        lean[a] = d2[a] / (g * t2);
-        v[a] = to_x * (d1[a] / t + lean_coupling * d3[a] / t3);
+        lean[a] = d(kSecond + m, a) / (g * t2);
+        v[a] = to_x * (d(kFirst + m, a) / t + lean_coupling * d(kThird + m, a) / t3);
       }
       const double lean_excess = (lean[0] * lean[0] + lean[1] * lean[1]) * inv_lean2 - 1.0;
+      const double speed_excess = speed ? (v[0] * v[0] + v[1] * v[1]) * inv_speed2 - 1.0 : 0.0;
+      if (lean_excess <= 0.0 && speed_excess <= 0.0) continue;
+      if (!active) weights.setZero(), active = true;
       if (lean_excess > 0.0) {
         penalty += lean_excess * lean_excess;
         for (int a = 0; a < 2; ++a) {
           const double d_lean = 2.0 * lean_excess * 2.0 * lean[a] * inv_lean2;  // dP / d lean_a
-          for (int j = 0; j < kNumCoefficients; ++j) partial.d_coefficients[i][a][j] += d_lean * rows.row[m][1][j] / (g * t2);
+          weights(kSecond + m, a) += d_lean / (g * t2);
           partial.d_duration_s[i] += d_lean * (-2.0 * lean[a] / t);
         }
       }
-      const double speed_excess = speed ? (v[0] * v[0] + v[1] * v[1]) * inv_speed2 - 1.0 : 0.0;
       if (speed_excess > 0.0) {
         penalty += speed_excess * speed_excess;
         for (int a = 0; a < 2; ++a) {
           const double d_v = 2.0 * speed_excess * 2.0 * v[a] * inv_speed2;
-          for (int j = 0; j < kNumCoefficients; ++j) {
-            partial.d_coefficients[i][a][j] += d_v * to_x * (rows.row[m][0][j] / t + lean_coupling * rows.row[m][2][j] / t3);
-          }
-          partial.d_duration_s[i] += d_v * to_x * (-d1[a] / t2 - 3.0 * lean_coupling * d3[a] / (t3 * t));
+          weights(kFirst + m, a) += d_v * to_x / t;
+          weights(kThird + m, a) += d_v * to_x * lean_coupling / t3;
+          partial.d_duration_s[i] += d_v * to_x * (-d(kFirst + m, a) / t2 - 3.0 * lean_coupling * d(kThird + m, a) / (t3 * t));
         }
       }
     }
+    if (!active) continue;
+    const Eigen::Matrix<double, kNumCoefficients, 2> d_c = rows.rows.transpose().lazyProduct(weights);
+    for (int a = 0; a < 2; ++a)
+      for (int j = 0; j < kNumCoefficients; ++j) partial.d_coefficients[i][a][j] = d_c(j, a);
   }
   return penalty;
 }
@@ -295,7 +313,7 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   ChainSolution solution;
   double ratio = 0.0;
   for (int round = 0; round < kPenaltyRounds; ++round) {
-    objective.mu = 10.0 * start_total * std::pow(10.0, 2 * round);
+    objective.mu = kFirstPenaltyWeight * start_total * std::pow(10.0, 2 * round);
     const int left = options.max_evaluations - objective.evaluations;
     if (left <= 0) break;
     nlopt_set_maxeval(opt.get(), std::max(1, left / (kPenaltyRounds - round)));
