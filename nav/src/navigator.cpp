@@ -38,16 +38,21 @@ struct Step {
 };
 
 /// A stop may end inside the tracking margin (the last resort only keeps the bare footprint clear),
-/// where a search refuses the start. A rest-to-rest step from there, at the normal limits, to a point
-/// that keeps the margin: on the nearest ring (0.05 to 0.4 m, 16 directions) that has one, the first
-/// whose step keeps the bare footprint clear of the map.
-std::optional<Step> step_out_of_margin(const NavigationWorld& w, const std::array<double, 2>& p) {
+/// where a search refuses the start, or in a pocket beside an obstacle where the footprint with its
+/// margin fits but is cut off from the goal. A rest-to-rest step from there, at the normal limits, to
+/// a point that keeps the margin and lies in the goal's component of the footprint grid: on the
+/// nearest ring (0.05 to 0.4 m, 16 directions) that has one, the first whose step keeps the bare
+/// footprint clear of the map.
+std::optional<Step> step_out_of_margin(const NavigationWorld& w, const std::array<double, 2>& p,
+                                       const std::array<double, 2>& goal_m) {
+  const int goal_component = w.planning_map().component(goal_m[0], goal_m[1]);
   const FlatConstants& k = w.constants();
   const ChainLimits& limits = w.limits().normal;
   for (double ring_m : {0.05, 0.1, 0.15, 0.2, 0.3, 0.4}) {
     for (int i = 0; i < 16; ++i) {
       const std::array<double, 2> to{p[0] + ring_m * std::cos(M_PI / 8 * i), p[1] + ring_m * std::sin(M_PI / 8 * i)};
       if (!w.field().footprint_free(to[0], to[1], w.planning_radius_m())) continue;
+      if (w.planning_map().component(to[0], to[1]) != goal_component) continue;
       const Regenerated step = shortest_primitive(k, at_rest(p), to, {0.0, 0.0}, limits.lean_limit_rad,
                                                   limits.speed_limit_mps, 1.0);
       if (step.status != SolveStatus::kOk) continue;
@@ -117,9 +122,11 @@ PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_p
   PlannerOptions planner = options_.planner;
   planner.termination.max_expansions = max_expansions;
   PlanResult result = plan_from(world_, at_rest(position_m), goal_m_, planner);
-  if (result.status == PlanStatus::kStartInCollision) {
-    // Stopped inside the tracking margin: step out of it first, then plan from there.
-    if (const std::optional<Step> step = step_out_of_margin(world_, position_m)) {
+  const bool cut_off = result.status == PlanStatus::kGoalUnreachable &&
+                       world_.planning_map().component(goal_m_[0], goal_m_[1]) != 0;
+  if (result.status == PlanStatus::kStartInCollision || cut_off) {
+    // Stopped inside the tracking margin, or in a pocket of it: step out first, then plan from there.
+    if (const std::optional<Step> step = step_out_of_margin(world_, position_m, goal_m_)) {
       PlanResult onward = plan_from(world_, at_rest(step->end_m), goal_m_, planner);
       onward.planning_time_ms += result.planning_time_ms;
       if (onward.status == PlanStatus::kOk) {

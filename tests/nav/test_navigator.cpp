@@ -3,6 +3,7 @@
 
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/maps/collision.hpp"
+#include "flatnav/maps/generated_map.hpp"
 #include "flatnav/nav/navigator.hpp"
 #include "../planner/planner_test_support.hpp"
 
@@ -128,6 +129,43 @@ TEST(Navigator, FromRestInsideTheTrackingMarginItStepsOutAndPlansOn) {
   const Chain onward{{plan.segments.begin() + 1, plan.segments.end()}, plan.segments.front().duration_s()};
   EXPECT_TRUE(check_collision(world.field(), onward, world.constants(), world.planning_radius_m()).collision_free);
   EXPECT_LE(plan.segments.front().duration_s(), 3.0);
+}
+
+TEST(Navigator, FromRestWhereEveryMotionLeavesTheMarginItStepsOutAndPlansOn) {
+  // A stop that ends with the footprint and its margin just clear of an obstacle: no motion from there
+  // keeps the margin, so the search reports the goal unreachable (campaign seed 7, a pushed LQR trip,
+  // used to end there, lost).
+  const NavigationWorld world(test::kRobot, generated_room(7), test::library());
+  const std::array<double, 2> goal{1.83, 14.0};
+  ASSERT_NE(world.planning_map().component(goal[0], goal[1]), 0);
+  const OccupancyGrid& grid = world.grid();
+  const double margin_edge = world.planning_radius_m();
+  std::optional<std::array<double, 2>> boxed_in;
+  int tried = 0;
+  for (double y = 1.0; y < grid.height * grid.resolution_m - 1.0 && !boxed_in && tried < 40; y += 0.01) {
+    for (double x = 1.0; x < grid.width * grid.resolution_m - 1.0 && !boxed_in && tried < 40; x += 0.01) {
+      const double px = grid.origin_x_m + x, py = grid.origin_y_m + y;
+      const double clearance = world.field().clearance_m(px, py, margin_edge + 0.1);
+      if (clearance <= margin_edge || clearance > margin_edge + 0.002) continue;
+      ++tried;
+      const PlanResult plain = plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest({px, py}),
+                                               goal, NavigatorOptions{}.planner);
+      if (plain.status == PlanStatus::kGoalUnreachable) boxed_in = std::array<double, 2>{px, py};
+    }
+  }
+  ASSERT_TRUE(boxed_in.has_value()) << "no start boxed in by the margin among " << tried;
+  Navigator navigator(world, goal, {});
+  ASSERT_EQ(navigator.plan_from_rest(*boxed_in, 0.0).status, PlanStatus::kOk);
+  const Chain& plan = navigator.plan();
+  ASSERT_GE(plan.segments.size(), 2u);
+  const Reference reference = Reference::from_chain(plan, world.constants());
+  EXPECT_NEAR(reference.at(0.0).x.x_m, (*boxed_in)[0], 1e-9);
+  EXPECT_NEAR(reference.at(0.0).y.x_m, (*boxed_in)[1], 1e-9);
+  const PlanarState end = reference.at(plan.duration_s());
+  EXPECT_LT(std::hypot(end.x.x_m - goal[0], end.y.x_m - goal[1]), 1e-6);
+  EXPECT_TRUE(check_collision(world.field(), plan, world.constants(), world.robot().footprint_radius_m()).collision_free);
+  const Chain onward{{plan.segments.begin() + 1, plan.segments.end()}, plan.segments.front().duration_s()};
+  EXPECT_TRUE(check_collision(world.field(), onward, world.constants(), world.planning_radius_m()).collision_free);
 }
 
 TEST(Navigator, WithoutAPlanItAsksNothing) {
