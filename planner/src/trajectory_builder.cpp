@@ -14,6 +14,8 @@ namespace flatnav {
 namespace {
 
 constexpr int kRefineRounds = 6;    // smoothing attempts: keyframes added where the chain touches, then pins
+constexpr int kSpeedRounds = 6;     // and rounds that only lower speed caps (a clear chain, too fast beside
+                                    // an obstacle): they change no keyframe, so they count apart
 constexpr int kEndContactRounds = 3;  // rounds the first (last) interval touched before the search's end segment is kept
 constexpr int kEndStrips = 2;          // at most this many of the search's end segments are kept as they are
 constexpr int kInsertRounds = 4;    // an interval is halved at most this often (then its ends are pinned)
@@ -270,7 +272,7 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
   const double last_segment = request.fallback ? double(request.fallback->segments.size()) - 1.0 : 0.0;
   SmoothingState state = initial_state(k, map, request);
   std::vector<int> refinements(state.intervals.size(), 0);  // per interval: how often it was fixed
-  for (int round = 0; round < kRefineRounds; ++round) {
+  for (int round = 0, speed_rounds = 0; round < kRefineRounds + speed_rounds; ++round) {
     // The first round always runs (an anytime search spends its budget up to the deadline, and its
     // plan must still be smoothed); later ones only before the deadline.
     if (round > 0 && request.deadline && std::chrono::steady_clock::now() > *request.deadline) break;
@@ -312,6 +314,7 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
       out.min_clearance_m = least;
       return out;
     }
+    if (touching.empty() && speed_rounds < kSpeedRounds) ++speed_rounds;  // a speed round: not counted
     if (!touching.empty() && state.intervals[touching.front()].u0 < 1.0) ++ends.start_rounds;
     if (!touching.empty() && state.intervals[touching.back()].u1 > last_segment) ++ends.goal_rounds;
     state.durations = smooth.durations_s;

@@ -5,6 +5,7 @@
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/maps/generated_map.hpp"
 #include "flatnav/nav/navigator.hpp"
+#include "flatnav/primitives/planar_extrema.hpp"
 #include "../planner/planner_test_support.hpp"
 
 namespace flatnav {
@@ -166,6 +167,27 @@ TEST(Navigator, FromRestWhereEveryMotionLeavesTheMarginItStepsOutAndPlansOn) {
   EXPECT_TRUE(check_collision(world.field(), plan, world.constants(), world.robot().footprint_radius_m()).collision_free);
   const Chain onward{{plan.segments.begin() + 1, plan.segments.end()}, plan.segments.front().duration_s()};
   EXPECT_TRUE(check_collision(world.field(), onward, world.constants(), world.planning_radius_m()).collision_free);
+}
+
+TEST(ClosedLoopPlanner, AGridPathThatNeedsManySpeedCapRoundsComesBackSmoothWithinItsBrakingSpeeds) {
+  // Campaign seed 11: the lattice stops at its closed-loop cap on this 35 m trip, and the grid path's
+  // chain came out clear in every round but too fast beside a shelf. Six rounds of lowering the
+  // speed caps were not enough, and the plan fell back to rest-to-rest moves (119 s, and an LQR
+  // tracking error of 4.2 cm).
+  const NavigationWorld world(test::kRobot, read_map_server(test::data_map("warehouse.yaml")), test::library());
+  const PlannerOptions options = closed_loop_planner_options(world.robot());
+  const std::array<double, 2> start{6.107, 20.468}, goal{-11.294, -8.741};
+  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest(start), goal, options);
+  ASSERT_EQ(plan.status, PlanStatus::kOk);
+  EXPECT_TRUE(plan.smoothed);
+  test::expect_valid_plan(world.grid(), plan, start, goal);
+  // Each segment no faster than its braking distance allows, measured from outside.
+  for (const PlanarSegment& segment : plan.chain.segments) {
+    const CollisionReport check = check_collision(world.field(), Chain{{segment}, 0.0}, world.constants(), world.planning_radius_m());
+    ASSERT_TRUE(check.collision_free);
+    const double allowed = std::max(0.3, std::sqrt(2.0 * options.objective.braking_decel_mps2 * check.min_clearance_m));
+    EXPECT_LE(max_speed_mps(segment, world.constants()), allowed * 1.001);
+  }
 }
 
 TEST(Navigator, WithoutAPlanItAsksNothing) {
