@@ -245,11 +245,20 @@ void print_line(const std::string& name, const std::vector<const TripRecord*>& r
               percentile(pushed_lean, 1.0), percentile(search, 0.9), percentile(field(rs, &TripRecord::duration_s), 0.5));
 }
 
-apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const Robot& robot) {
+/// The campaign's targets per trip: unpushed, the lean limit plus 0.25 deg and 3 cm of tracking; pushed,
+/// the emergency lean limit.
+struct Targets {
+  double unpushed_lean_deg = 0.0, unpushed_tracking_cm = 3.0, emergency_lean_deg = 0.0;
+  explicit Targets(const Robot& robot)
+      : unpushed_lean_deg(robot.limits().normal.lean_limit_rad * kDegPerRad + 0.25),
+        emergency_lean_deg(robot.limits().emergency_lean_rad * kDegPerRad) {}
+};
+
+apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const Targets& targets) {
   const Counts c = count(rs);
   const std::vector<double> unpushed_lean = field(rs, &TripRecord::max_lean_deg, 0), pushed_lean = field(rs, &TripRecord::max_lean_deg, 1);
   const std::vector<double> track = field(rs, &TripRecord::tracking_cm, 0);
-  const double lean_limit_deg = robot.limits().normal.lean_limit_rad * kDegPerRad + 0.25, emergency_deg = robot.limits().emergency_lean_rad * kDegPerRad;
+  const double lean_limit_deg = targets.unpushed_lean_deg, emergency_deg = targets.emergency_lean_deg;
   auto share_within = [](const std::vector<double>& v, double limit) {
     return v.empty() ? 1.0 : static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) / v.size();
   };
@@ -269,7 +278,7 @@ apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, cons
   j.add("unpushed_replans", static_cast<long>(values(rs, [](const TripRecord& r, std::vector<double>& out) {
                                                out.insert(out.end(), r.replan_ms.begin(), r.replan_ms.end());
                                              }, 0).size()));
-  j.add("unpushed_share_within_3cm", share_within(track, 3.0));
+  j.add("unpushed_share_within_3cm", share_within(track, targets.unpushed_tracking_cm));
   j.add("pushed_share_within_emergency_limit", share_within(pushed_lean, emergency_deg));
   return j;
 }
@@ -342,14 +351,18 @@ void print_trip(const char* what, const TripRecord& r, const std::vector<NamedMa
   std::fprintf(stderr, " (%s)\n", outcome);
 }
 
+/// Lists the trips that failed or missed a target, each as a `flatnav run` replay.
 void report_failures(const std::vector<TripRecord>& records, const std::vector<NamedMap>& maps, const std::vector<std::string>& names,
-                     double emergency_deg) {
+                     const Targets& targets) {
   for (const TripRecord& r : records) {
     if (!r.ok()) {
       print_trip("FAILED", r, maps, names, !r.planned ? "no first plan" : r.fell ? "fell" : r.collided ? "contact" : "not reached");
-    } else if (r.max_lean_deg > emergency_deg) {
+    } else if (r.pushed && r.max_lean_deg > targets.emergency_lean_deg) {
       const std::string lean = "leaned " + std::to_string(r.max_lean_deg) + " deg";
       print_trip("PAST THE EMERGENCY LEAN", r, maps, names, lean.c_str());
+    } else if (!r.pushed && (r.max_lean_deg > targets.unpushed_lean_deg || r.tracking_cm > targets.unpushed_tracking_cm)) {
+      const std::string missed = "leaned " + std::to_string(r.max_lean_deg) + " deg, tracked to " + std::to_string(r.tracking_cm) + " cm";
+      print_trip("PAST AN UNPUSHED TARGET", r, maps, names, missed.c_str());
     }
   }
 }
@@ -401,11 +414,11 @@ int run(const Args& args) {
     }
     const auto rs = select(records, static_cast<int>(c));
     print_line(args.controllers[c] + " / all maps", rs);
-    per_controller.add_object(args.controllers[c], controller_summary(rs, robot));
+    per_controller.add_object(args.controllers[c], controller_summary(rs, Targets(robot)));
     const Counts n = count(rs);
     all_ok = all_ok && n.reached == n.trips;
   }
-  report_failures(records, maps, args.controllers, robot.limits().emergency_lean_rad * kDegPerRad);
+  report_failures(records, maps, args.controllers, Targets(robot));
   std::vector<double> map_count{static_cast<double>(maps.size())};
   summary.add("trips_per_controller", static_cast<long>(jobs.size() / kinds.size()))
       .add("maps", static_cast<long>(maps.size()))
