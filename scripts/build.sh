@@ -2,5 +2,5 @@
 # Configures and builds flatnav (Release) into build/; the CLI lands at build/flatnav.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLATNAV_BUILD_ROS=OFF  # the ROS nodes: scripts/ros-test.sh
 cmake --build build -j "$(nproc)"

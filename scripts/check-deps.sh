@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# check-deps.sh: does scripts/install-deps.sh install everything the build used?
+# check-deps.sh: does scripts/install-deps.sh (and, for a build with the ROS nodes, install-ros-deps.sh)
+# install everything the build used?
 #
 # Usage: scripts/check-deps.sh [--build-dir DIR] [--without PACKAGE]...
 #
@@ -23,7 +24,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --build-dir) build=${2:?--build-dir needs a directory}; shift 2 ;;
     --without) without+=("${2:?--without needs a package}"); shift 2 ;;
-    -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "check-deps: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -35,6 +36,12 @@ trap 'rm -rf "$tmp"' EXIT
 
 # ---- The packages install-deps.sh installs, less --without, and everything they pull in.
 bash scripts/install-deps.sh --list | sort -u > "$tmp/listed"
+# A build with the ROS nodes (build-ros/, scripts/ros-test.sh) also has install-ros-deps.sh's packages.
+scripts=install-deps.sh
+if grep -q '^FLATNAV_BUILD_ROS:BOOL=ON' "$build/CMakeCache.txt" 2>/dev/null; then
+  bash scripts/install-ros-deps.sh --list | sort -u | sort -u - "$tmp/listed" -o "$tmp/listed"
+  scripts="install-deps.sh and install-ros-deps.sh"
+fi
 for p in "${without[@]}"; do
   grep -qx "$p" "$tmp/listed" || { echo "check-deps: --without $p: install-deps.sh does not install it" >&2; exit 2; }
   sed -i "/^$(printf '%s' "$p" | sed 's/[.+]/\\&/g')\$/d" "$tmp/listed"
@@ -106,4 +113,4 @@ if [ $missing -ne 0 ]; then
   echo "check-deps: scripts/install-deps.sh misses packages the build uses (listed above)"
   exit 1
 fi
-echo "check-deps: all $(wc -l < "$tmp/files") system headers and libraries of $build come from install-deps.sh's $(wc -l < "$tmp/listed") packages or what they pull in"
+echo "check-deps: all $(wc -l < "$tmp/files") system headers and libraries of $build come from $scripts's $(wc -l < "$tmp/listed") packages or what they pull in"

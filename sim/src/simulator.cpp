@@ -55,9 +55,7 @@ PlanarState Simulation::true_state() const {
 void Simulation::apply_pushes_and_measure() {
   const FlatConstants& k = plant_.constants;
   while (next_push_ < pushes_.size() && pushes_[next_push_].t_s < t_s_ + control_dt_s_ / 2) {
-    // Ball and body together: the ball's absolute rotation speeds up, the lean rate is unchanged.
-    state_[0].theta_rate_radps += pushes_[next_push_].vx_mps / k.radius_m;
-    state_[1].theta_rate_radps += pushes_[next_push_].vy_mps / k.radius_m;
+    apply_push(pushes_[next_push_].vx_mps, pushes_[next_push_].vy_mps);
     ++next_push_;
   }
   measured_ = {observed_state(k, state_[0]), observed_state(k, state_[1])};
@@ -67,6 +65,20 @@ void Simulation::apply_pushes_and_measure() {
       m->lean_rate_radps += options_.imu_noise_rad / control_dt_s_ * 0.1 * noise_(rng_);
     }
   }
+}
+
+void Simulation::apply_push(double vx_mps, double vy_mps) {
+  // Ball and body together: the ball's absolute rotation speeds up, the lean rate is unchanged.
+  state_[0].theta_rate_radps += vx_mps / plant_.constants.radius_m;
+  state_[1].theta_rate_radps += vy_mps / plant_.constants.radius_m;
+}
+
+void Simulation::push_now(double vx_mps, double vy_mps) {
+  if (!std::isfinite(vx_mps) || !std::isfinite(vy_mps)) return;
+  apply_push(vx_mps, vy_mps);
+  const FlatConstants& k = plant_.constants;
+  measured_.x.x_m = observed_state(k, state_[0]).x_m, measured_.x.v_mps = observed_state(k, state_[0]).v_mps;
+  measured_.y.x_m = observed_state(k, state_[1]).x_m, measured_.y.v_mps = observed_state(k, state_[1]).v_mps;
 }
 
 void Simulation::step(const PlanarState& ref, double lean_command_limit_rad, bool recovering) {

@@ -171,3 +171,32 @@ TEST(Disturbance, EachThresholdAloneTriggersAndAVelocityErrorNeedsDrift) {
 
 }  // namespace
 }  // namespace flatnav
+
+namespace flatnav {
+namespace {
+
+TEST(Simulation, APushNowActsAsTheSameScheduledPush) {
+  // A node's push topic pushes the running simulation; it must do what a push in the options does.
+  const Robot robot(kRobot);
+  const PlanarState rest{AxisState{1.0, 0, 0, 0, 0}, AxisState{2.0, 0, 0, 0, 0}};
+  SimulationOptions scheduled;
+  scheduled.pushes = {Push{0.1, 0.3, -0.2}};
+  Simulation a(robot, rest, 0.0, scheduled), b(robot, rest, 0.0, SimulationOptions{});
+  const double limit = robot.limits().command_lean_rad();
+  for (int i = 0; i < 500; ++i) {
+    if (std::abs(b.time_s() - 0.1) < 1e-9) {
+      b.push_now(0.3, -0.2);
+      EXPECT_NEAR(b.measured().x.v_mps, a.measured().x.v_mps, 1e-12);
+      EXPECT_NEAR(b.measured().y.v_mps, a.measured().y.v_mps, 1e-12);
+      b.push_now(std::nan(""), 1.0);  // ignored
+    }
+    a.step(rest, limit, false), b.step(rest, limit, false);
+  }
+  EXPECT_GT(std::abs(a.true_state().x.x_m - 1.0), 1e-3);  // the push moved it
+  EXPECT_NEAR(b.true_state().x.x_m, a.true_state().x.x_m, 1e-12);
+  EXPECT_NEAR(b.true_state().y.x_m, a.true_state().y.x_m, 1e-12);
+  EXPECT_NEAR(b.true_state().x.lean_rad, a.true_state().x.lean_rad, 1e-12);
+}
+
+}  // namespace
+}  // namespace flatnav

@@ -1,0 +1,120 @@
+#pragma once
+// The ROS nodes' view of flatnav, in C++17: ROS 1's message headers do not compile as C++20, and
+// flatnav's headers are C++20, so the nodes see flatnav only through this header (plain structs of
+// SI values, no flatnav types), and bridge.cpp, a C++20 translation unit, does the work with the
+// same NavigationWorld, Navigator and Simulation that `flatnav run` uses. No ROS type appears here
+// either: a ROS 2 port rewrites the nodes, not this.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace flatnav::ros_bridge {
+
+/// A nav_msgs/OccupancyGrid's content: row-major from the origin cell (x fastest), -1 unknown, else
+/// the occupancy in percent. Origin: the world position of cell (0, 0)'s outer corner, unrotated.
+struct GridData {
+  int width = 0, height = 0;
+  double resolution_m = 0.0, origin_x_m = 0.0, origin_y_m = 0.0;
+  std::vector<std::int8_t> data;
+};
+
+/// The planar state of the ball and the lean, both axes (world frame, SI units, radians).
+struct PlanarStateData {
+  double x_m = 0.0, y_m = 0.0, vx_mps = 0.0, vy_mps = 0.0;
+  double lean_x_rad = 0.0, lean_y_rad = 0.0, lean_rate_x_radps = 0.0, lean_rate_y_radps = 0.0;
+};
+
+/// One sample of a plan: time (s, on the plan's clock), the state, the lean acceleration and the
+/// Eq. 19 torque feed-forward (N m) of both axes.
+struct TrajectoryPoint {
+  double t_s = 0.0;
+  PlanarStateData state;
+  double lean_accel_x_radps2 = 0.0, lean_accel_y_radps2 = 0.0;
+  double torque_x_nm = 0.0, torque_y_nm = 0.0;
+};
+
+/// Everything the planner node reads from the parameter server (the CLI's defaults when empty/zero).
+struct PlannerConfig {
+  std::string robot_yaml;       ///< Robot parameter YAML; empty: the built-in CMU ballbot.
+  std::string primitives_yaml;  ///< Primitive library YAML; empty: generated for the robot.
+  double time_budget_ms = 2000.0;
+  double tracking_margin_m = 0.1;
+};
+
+/// What the planner answers for one control step.
+struct ControlStep {
+  bool tracking = false;          ///< False: no plan to follow (no map, no goal, or none found).
+  bool new_plan = false;          ///< The plan changed this step (first plan, rejoin, stop or search).
+  bool stopping = false;          ///< Following a stopping trajectory.
+  bool arrived = false;           ///< At the goal and settled.
+  double lean_command_limit_rad = 0.0;
+  TrajectoryPoint reference;      ///< The state to track now, with its feed-forward.
+  std::string event;              ///< When new_plan: what it was ("plan", "rejoin", "stop", "search"), and its status.
+  double event_ms = 0.0;          ///< Its wall time.
+};
+
+/// The navigation of `flatnav run` as a node drives it: a map, a goal, and one answer per control step.
+class Planner {
+ public:
+  /// Throws std::runtime_error with a one-line reason on a bad robot or primitive file.
+  explicit Planner(const PlannerConfig& config);
+  ~Planner();
+  Planner(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;
+
+  /// Takes a new map (the goal, if any, is planned again from `measured`). Empty: ok; else why not.
+  [[nodiscard]] std::string set_map(const GridData& grid, const PlanarStateData& measured, double t_s);
+  /// Plans from the robot's position (at rest) to the goal. Empty: ok; else why not (no map yet, off
+  /// the map, not finite, in collision, unreachable).
+  [[nodiscard]] std::string set_goal(double x_m, double y_m, const PlanarStateData& measured, double t_s);
+  /// The answer for the control step at t_s (the plan's clock) from the measured state.
+  [[nodiscard]] ControlStep step(double t_s, const PlanarStateData& measured);
+  /// The current plan sampled every dt_s from its start (empty without one).
+  [[nodiscard]] std::vector<TrajectoryPoint> trajectory(double dt_s) const;
+  [[nodiscard]] bool has_map() const;
+  [[nodiscard]] double control_period_s() const;
+  [[nodiscard]] double lean_limit_rad() const;
+  /// Planning time of the latest first plan (set_goal / set_map), ms.
+  [[nodiscard]] double last_plan_ms() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The simulated ballbot (nonlinear plant, cascaded controller) following a trajectory.
+class Sim {
+ public:
+  /// Starts at rest at (x_m, y_m). Throws std::runtime_error on a bad robot file.
+  Sim(const std::string& robot_yaml, double x_m, double y_m);
+  ~Sim();
+  Sim(const Sim&) = delete;
+  Sim& operator=(const Sim&) = delete;
+
+  /// The trajectory to follow from now on (sorted by time; empty: hold position), with the lean
+  /// command limit and whether it is a stop.
+  void follow(std::vector<TrajectoryPoint> trajectory, double lean_command_limit_rad, bool stopping);
+  /// A new lean command limit and stop flag for the trajectory it follows (not positive: kept).
+  void follow_limits(double lean_command_limit_rad, bool stopping);
+  /// Adds (vx, vy) m/s to the ball at the next step.
+  void push(double vx_mps, double vy_mps);
+  /// One control period; false once the robot has fallen.
+  bool step();
+  [[nodiscard]] double time_s() const;
+  [[nodiscard]] double control_period_s() const;
+  [[nodiscard]] PlanarStateData state() const;
+  [[nodiscard]] bool fell() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The occupancy grid of a map_server YAML map, as map_server publishes it (trinary: 0 free, 100
+/// occupied, -1 unknown). Throws std::runtime_error with a one-line reason.
+[[nodiscard]] GridData read_map_yaml(const std::string& path);
+
+}  // namespace flatnav::ros_bridge

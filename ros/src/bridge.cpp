@@ -1,0 +1,251 @@
+// C++20: flatnav on one side, the C++17 bridge structs on the other.
+#include "flatnav/ros/bridge.hpp"
+
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+
+#include "common.hpp"  // apps: load_robot, load_library (the CLI's own defaults and checks)
+#include "flatnav/io/input_error.hpp"
+#include "flatnav/io/map_readers.hpp"
+#include "flatnav/nav/navigator.hpp"
+#include "flatnav/primitives/flat_map.hpp"
+#include "flatnav/primitives/trajectory_sampling.hpp"
+
+namespace flatnav::ros_bridge {
+namespace {
+
+PlanarState to_state(const PlanarStateData& s) {
+  return {AxisState{s.x_m, s.vx_mps, s.lean_x_rad, s.lean_rate_x_radps, 0.0},
+          AxisState{s.y_m, s.vy_mps, s.lean_y_rad, s.lean_rate_y_radps, 0.0}};
+}
+
+PlanarStateData to_data(const PlanarState& s) {
+  return {s.x.x_m, s.y.x_m, s.x.v_mps, s.y.v_mps, s.x.lean_rad, s.y.lean_rad, s.x.lean_rate_radps, s.y.lean_rate_radps};
+}
+
+bool finite(const PlanarStateData& s) {
+  for (double v : {s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps, s.lean_rate_y_radps})
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+TrajectoryPoint point_at(const FlatConstants& k, double t_s, const PlanarState& s) {
+  TrajectoryPoint p;
+  p.t_s = t_s;
+  p.state = to_data(s);
+  p.lean_accel_x_radps2 = s.x.lean_accel_radps2, p.lean_accel_y_radps2 = s.y.lean_accel_radps2;
+  p.torque_x_nm = torque_nonlinear_nm(k, to_flat(k, s.x));
+  p.torque_y_nm = torque_nonlinear_nm(k, to_flat(k, s.y));
+  return p;
+}
+
+/// The occupancy of a message cell, with map_server's trinary thresholds (as the YAML reader uses).
+Cell classify(std::int8_t value) {
+  static const MapServerSpec defaults;
+  if (value < 0 || value > 100) return Cell::kUnknown;
+  const double p = value / 100.0;
+  return p > defaults.occupied_thresh ? Cell::kOccupied : p < defaults.free_thresh ? Cell::kFree : Cell::kUnknown;
+}
+
+/// The grid, or why a message cannot be one.
+std::optional<std::string> to_grid(const GridData& g, OccupancyGrid& out) {
+  if (g.width <= 0 || g.height <= 0) return "the map is empty";
+  if (!(std::isfinite(g.resolution_m) && g.resolution_m > 0.0)) return "the map's resolution is not a positive number";
+  if (!std::isfinite(g.origin_x_m) || !std::isfinite(g.origin_y_m)) return "the map's origin is not finite";
+  if (g.data.size() != std::size_t(g.width) * std::size_t(g.height)) return "the map's data does not have width x height cells";
+  out.width = g.width, out.height = g.height, out.resolution_m = g.resolution_m;
+  out.origin_x_m = g.origin_x_m, out.origin_y_m = g.origin_y_m;
+  out.cells.resize(g.data.size());
+  for (std::size_t i = 0; i < g.data.size(); ++i) out.cells[i] = classify(g.data[i]);
+  return std::nullopt;
+}
+
+}  // namespace
+
+struct Planner::Impl {
+  Robot robot;
+  PrimitiveLibrary library;
+  NavigatorOptions options;
+  double tracking_margin_m = 0.1;
+  std::unique_ptr<NavigationWorld> world;
+  std::unique_ptr<Navigator> navigator;
+  std::optional<std::array<double, 2>> goal;
+  bool announce = false;  // a first plan the next step reports as new
+  std::string announce_event;
+  double last_plan_ms = 0.0;
+
+  std::string plan(const PlanarStateData& measured, double t_s) {
+    navigator = std::make_unique<Navigator>(*world, *goal, options);
+    const PlanResult r = navigator->plan_from_rest({measured.x_m, measured.y_m}, t_s);
+    last_plan_ms = r.planning_time_ms;
+    if (r.status != PlanStatus::kOk) {
+      navigator.reset();
+      return std::string("no plan: ") + to_string(r.status);
+    }
+    announce = true;
+    announce_event = "plan ok";
+    return {};
+  }
+};
+
+Planner::Planner(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) {
+  try {
+    impl_->robot = apps::load_robot(config.robot_yaml);
+    impl_->library = apps::load_library(config.primitives_yaml, impl_->robot);
+  } catch (const InputError& e) {
+    throw std::runtime_error(e.what());
+  }
+  if (!(std::isfinite(config.time_budget_ms) && config.time_budget_ms > 0.0))
+    throw std::runtime_error("time_budget_ms must be a positive number");
+  if (!(std::isfinite(config.tracking_margin_m) && config.tracking_margin_m >= 0.0))
+    throw std::runtime_error("tracking_margin_m must be a number >= 0");
+  impl_->options.planner = closed_loop_planner_options(impl_->robot);
+  impl_->options.planner.termination.time_budget_ms = config.time_budget_ms;
+  impl_->tracking_margin_m = config.tracking_margin_m;
+}
+
+Planner::~Planner() = default;
+
+std::string Planner::set_map(const GridData& data, const PlanarStateData& measured, double t_s) {
+  OccupancyGrid grid;
+  if (const auto why = to_grid(data, grid)) return *why;
+  impl_->navigator.reset();
+  impl_->world = std::make_unique<NavigationWorld>(impl_->robot, std::move(grid), impl_->library, impl_->tracking_margin_m);
+  if (!impl_->goal) return {};
+  if (!finite(measured)) return "the odometry is not finite";
+  return impl_->plan(measured, t_s);
+}
+
+std::string Planner::set_goal(double x_m, double y_m, const PlanarStateData& measured, double t_s) {
+  if (!std::isfinite(x_m) || !std::isfinite(y_m)) return "the goal is not finite";
+  if (!impl_->world) return "no map yet";
+  const CellIndex cell = impl_->world->grid().cell_of(x_m, y_m);
+  if (!impl_->world->grid().contains(cell.ix, cell.iy)) return "the goal is off the map";
+  if (!finite(measured)) return "the odometry is not finite";
+  impl_->goal = std::array<double, 2>{x_m, y_m};
+  return impl_->plan(measured, t_s);
+}
+
+ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
+  ControlStep out;
+  Impl& m = *impl_;
+  if (!m.navigator || !finite(measured) || !std::isfinite(t_s)) return out;
+  const NavigatorStep s = m.navigator->respond(t_s, to_state(measured));
+  out.tracking = s.tracking;
+  out.stopping = s.stopping;
+  out.lean_command_limit_rad = s.lean_command_limit_rad;
+  out.reference = point_at(m.world->constants(), t_s, s.reference);
+  if (m.announce) {
+    out.new_plan = true, out.event = m.announce_event, out.event_ms = m.last_plan_ms;
+    m.announce = false;
+  }
+  if (s.replan) {
+    static constexpr const char* kKinds[] = {"rejoin", "stop", "search"};
+    out.new_plan = s.replan->status == PlanStatus::kOk;
+    out.event = std::string(kKinds[int(s.replan->kind)]) + " " + (s.replan->status == PlanStatus::kOk ? "ok" : to_string(s.replan->status));
+    out.event_ms = s.replan->time_ms;
+  }
+  out.arrived = m.navigator->arrived(t_s, to_state(measured));
+  return out;
+}
+
+std::vector<TrajectoryPoint> Planner::trajectory(double dt_s) const {
+  std::vector<TrajectoryPoint> out;
+  if (!impl_->navigator || !(dt_s > 0.0)) return out;
+  const FlatConstants& k = impl_->world->constants();
+  for (const TrajectorySample& s : sample_trajectory(k, impl_->navigator->plan(), dt_s)) {
+    TrajectoryPoint p = point_at(k, s.t_s, {s.x, s.y});
+    p.torque_x_nm = s.torque_x_nm, p.torque_y_nm = s.torque_y_nm;
+    out.push_back(p);
+  }
+  return out;
+}
+
+bool Planner::has_map() const { return impl_->world != nullptr; }
+double Planner::control_period_s() const { return impl_->robot.control_period_s(); }
+double Planner::lean_limit_rad() const { return impl_->robot.limits().normal.lean_limit_rad; }
+double Planner::last_plan_ms() const { return impl_->last_plan_ms; }
+
+struct Sim::Impl {
+  Robot robot;
+  std::optional<Simulation> sim;
+  std::optional<Reference> reference;
+  PlanarState hold{};
+  double lean_command_limit_rad = 0.0;
+  bool stopping = false;
+};
+
+Sim::Sim(const std::string& robot_yaml, double x_m, double y_m) : impl_(std::make_unique<Impl>()) {
+  if (!std::isfinite(x_m) || !std::isfinite(y_m)) throw std::runtime_error("the start is not finite");
+  try {
+    impl_->robot = apps::load_robot(robot_yaml);
+  } catch (const InputError& e) {
+    throw std::runtime_error(e.what());
+  }
+  impl_->hold = {AxisState{x_m, 0, 0, 0, 0}, AxisState{y_m, 0, 0, 0, 0}};
+  impl_->sim.emplace(impl_->robot, impl_->hold, 0.0, SimulationOptions{});
+  impl_->lean_command_limit_rad = impl_->robot.limits().command_lean_rad();
+}
+
+Sim::~Sim() = default;
+
+void Sim::follow_limits(double lean_command_limit_rad, bool stopping) {
+  if (std::isfinite(lean_command_limit_rad) && lean_command_limit_rad > 0.0) impl_->lean_command_limit_rad = lean_command_limit_rad;
+  impl_->stopping = stopping;
+}
+
+void Sim::follow(std::vector<TrajectoryPoint> trajectory, double lean_command_limit_rad, bool stopping) {
+  Impl& m = *impl_;
+  follow_limits(lean_command_limit_rad, stopping);
+  if (trajectory.empty()) {
+    const PlanarState now = m.sim->true_state();
+    m.hold = {AxisState{now.x.x_m, 0, 0, 0, 0}, AxisState{now.y.x_m, 0, 0, 0, 0}};
+    m.reference.reset();
+    return;
+  }
+  std::vector<TrajectorySample> samples;
+  samples.reserve(trajectory.size());
+  for (const TrajectoryPoint& p : trajectory) {
+    TrajectorySample s;
+    s.t_s = p.t_s;
+    const PlanarState st = to_state(p.state);
+    s.x = st.x, s.y = st.y;
+    s.x.lean_accel_radps2 = p.lean_accel_x_radps2, s.y.lean_accel_radps2 = p.lean_accel_y_radps2;
+    s.torque_x_nm = p.torque_x_nm, s.torque_y_nm = p.torque_y_nm;
+    samples.push_back(s);
+  }
+  m.reference = Reference::from_samples(std::move(samples));
+}
+
+void Sim::push(double vx_mps, double vy_mps) { impl_->sim->push_now(vx_mps, vy_mps); }
+
+bool Sim::step() {
+  Impl& m = *impl_;
+  const PlanarState ref = m.reference ? m.reference->at(m.sim->time_s()) : m.hold;
+  m.sim->step(ref, m.lean_command_limit_rad, m.stopping);
+  return !m.sim->fell();
+}
+
+double Sim::time_s() const { return impl_->sim->time_s(); }
+double Sim::control_period_s() const { return impl_->robot.control_period_s(); }
+PlanarStateData Sim::state() const { return to_data(impl_->sim->measured()); }
+bool Sim::fell() const { return impl_->sim->fell(); }
+
+GridData read_map_yaml(const std::string& path) {
+  OccupancyGrid grid;
+  try {
+    grid = read_map_server(path);
+  } catch (const InputError& e) {
+    throw std::runtime_error(e.what());
+  }
+  GridData out;
+  out.width = grid.width, out.height = grid.height, out.resolution_m = grid.resolution_m;
+  out.origin_x_m = grid.origin_x_m, out.origin_y_m = grid.origin_y_m;
+  out.data.resize(grid.cells.size());
+  for (std::size_t i = 0; i < grid.cells.size(); ++i)
+    out.data[i] = grid.cells[i] == Cell::kFree ? 0 : grid.cells[i] == Cell::kOccupied ? 100 : -1;
+  return out;
+}
+
+}  // namespace flatnav::ros_bridge

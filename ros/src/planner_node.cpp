@@ -1,0 +1,169 @@
+// flatnav_planner_node: the navigation of `flatnav run` on a ROS master (C++17: ROS 1's headers).
+// Every /odom message is one control step: the Navigator answers it (the reference, and on a push
+// a rejoin or a map-checked stop, then a search from rest), and the node publishes what changed.
+#include <ros/ros.h>
+
+#include <geometry_msgs/PoseStamped.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <std_msgs/String.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flatnav/ros/bridge.hpp"
+#include "ros_messages.hpp"
+
+namespace {
+
+using flatnav::ros_bridge::ControlStep;
+using flatnav::ros_bridge::Planner;
+using flatnav::ros_bridge::PlanarStateData;
+
+class PlannerNode {
+ public:
+  PlannerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, std::unique_ptr<Planner> planner, std::string frame)
+      : planner_(std::move(planner)), frame_(std::move(frame)) {
+    path_ = nh.advertise<nav_msgs::Path>("flatnav/plan", 1, true);
+    trajectory_ = nh.advertise<std_msgs::Float64MultiArray>("flatnav/trajectory", 1, true);
+    feedforward_ = nh.advertise<std_msgs::Float64MultiArray>("flatnav/feedforward", 10);
+    status_ = nh.advertise<std_msgs::String>("flatnav/status", 10, true);
+    step_times_ = nh.advertise<std_msgs::String>("flatnav/step_times", 1);
+    map_ = nh.subscribe("map", 1, &PlannerNode::on_map, this);
+    goal_ = nh.subscribe("move_base_simple/goal", 1, &PlannerNode::on_goal, this);
+    odom_ = nh.subscribe("odom", 10, &PlannerNode::on_odom, this, ros::TransportHints().tcpNoDelay());
+    report_ = pnh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { report_step_times(); });
+  }
+
+ private:
+  void on_map(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
+    if (!frame_ok(msg->header.frame_id, "map")) return;
+    flatnav::ros_bridge::GridData grid = flatnav::ros_msgs::grid_from_message(*msg);
+    const std::string why = planner_->set_map(grid, measured_, t_s_);
+    if (!why.empty()) {
+      ROS_ERROR("flatnav_planner: map rejected: %s", why.c_str());
+      publish_status("map rejected: " + why);
+      return;
+    }
+    ROS_INFO("flatnav_planner: map %d x %d at %.3f m", msg->info.width, msg->info.height, msg->info.resolution);
+    publish_status("map ok");
+  }
+
+  void on_goal(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+    if (!frame_ok(msg->header.frame_id, "goal")) return;
+    if (!have_odom_) {
+      ROS_ERROR("flatnav_planner: goal ignored: no odometry yet");
+      publish_status("goal ignored: no odometry yet");
+      return;
+    }
+    const auto begin = std::chrono::steady_clock::now();
+    const std::string why = planner_->set_goal(msg->pose.position.x, msg->pose.position.y, measured_, t_s_);
+    if (!why.empty()) {
+      ROS_ERROR("flatnav_planner: goal (%g, %g) rejected: %s", msg->pose.position.x, msg->pose.position.y, why.c_str());
+      publish_status("goal rejected: " + why);
+      return;
+    }
+    publish_plan();
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+    ROS_INFO("flatnav_planner: planned to (%g, %g) in %.1f ms", msg->pose.position.x, msg->pose.position.y, ms);
+  }
+
+  // The control step.
+  void on_odom(const nav_msgs::Odometry::ConstPtr& msg) {
+    const auto begin = std::chrono::steady_clock::now();
+    const PlanarStateData m = flatnav::ros_msgs::state_from_odometry(*msg);
+    if (!flatnav::ros_msgs::finite(m) || !std::isfinite(msg->header.stamp.toSec())) {
+      ROS_ERROR_THROTTLE(1.0, "flatnav_planner: odometry with a value that is not finite: ignored");
+      return;
+    }
+    measured_ = m, t_s_ = msg->header.stamp.toSec(), have_odom_ = true;
+    const ControlStep step = planner_->step(t_s_, m);
+    if (step.new_plan) publish_plan(step.event, step.event_ms);
+    else if (!step.event.empty()) publish_status(step.event);
+    feedforward_.publish(flatnav::ros_msgs::feedforward_message(step, t_s_));
+    if (step.arrived && !arrived_) publish_status("arrived");
+    arrived_ = step.arrived;
+    step_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+  }
+
+  bool frame_ok(const std::string& frame, const char* what) {
+    if (frame.empty() || frame == frame_) return true;
+    ROS_ERROR("flatnav_planner: %s in frame '%s' ignored: this node plans in '%s'", what, frame.c_str(), frame_.c_str());
+    publish_status(std::string(what) + " ignored: frame '" + frame + "' is not '" + frame_ + "'");
+    return false;
+  }
+
+  // The Path first, from a tenth of a second's sampling: a viewer has it before the control-rate
+  // trajectory (about 500 samples a second) is sampled and sent.
+  void publish_plan(const std::string& event = "plan ok", double ms = -1.0) {
+    path_.publish(flatnav::ros_msgs::path_message(planner_->trajectory(kPathPeriod_s), frame_, kPathPeriod_s));
+    const std::vector<flatnav::ros_bridge::TrajectoryPoint> samples = planner_->trajectory(planner_->control_period_s());
+    trajectory_.publish(flatnav::ros_msgs::trajectory_message(samples, planner_->lean_limit_rad()));
+    publish_status(event, ms < 0.0 ? planner_->last_plan_ms() : ms);
+  }
+
+  void publish_status(const std::string& event, double ms = -1.0) {
+    std_msgs::String s;
+    char timing[64] = "";
+    if (ms >= 0.0) std::snprintf(timing, sizeof timing, ", \"planning_ms\": %.3f", ms);
+    s.data = "{\"event\": \"" + flatnav::ros_msgs::json_escaped(event) + "\"" + timing + "}";
+    status_.publish(s);
+  }
+
+  void report_step_times() {
+    if (step_ms_.empty()) return;
+    std::vector<double> v = step_ms_;
+    std::sort(v.begin(), v.end());
+    const double p99 = v[std::min(v.size() - 1, static_cast<std::size_t>(0.99 * v.size()))];
+    ROS_INFO("flatnav_planner: control step %zu calls, median %.3f ms, p99 %.3f ms, max %.3f ms", v.size(), v[v.size() / 2], p99,
+             v.back());
+    char text[160];
+    std::snprintf(text, sizeof text, "{\"calls\": %zu, \"p50_ms\": %.4f, \"p99_ms\": %.4f, \"max_ms\": %.4f}", v.size(),
+                  v[v.size() / 2], p99, v.back());
+    std_msgs::String s;
+    s.data = text;
+    step_times_.publish(s);
+  }
+
+  static constexpr double kPathPeriod_s = 0.1;
+  std::unique_ptr<Planner> planner_;
+  std::string frame_;
+  ros::Publisher path_, trajectory_, feedforward_, status_, step_times_;
+  ros::Subscriber map_, goal_, odom_;
+  ros::WallTimer report_;
+  PlanarStateData measured_;
+  double t_s_ = 0.0;
+  bool have_odom_ = false, arrived_ = false;
+  std::vector<double> step_ms_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "flatnav_planner");
+  ros::NodeHandle nh, pnh("~");
+  flatnav::ros_bridge::PlannerConfig config;
+  pnh.param<std::string>("robot", config.robot_yaml, "");
+  pnh.param<std::string>("primitives", config.primitives_yaml, "");
+  pnh.param("time_budget_ms", config.time_budget_ms, config.time_budget_ms);
+  pnh.param("tracking_margin_m", config.tracking_margin_m, config.tracking_margin_m);
+  std::string frame;
+  pnh.param<std::string>("frame_id", frame, "map");
+  std::unique_ptr<Planner> planner;
+  try {
+    planner = std::make_unique<Planner>(config);
+  } catch (const std::exception& e) {
+    ROS_FATAL("flatnav_planner: %s", e.what());
+    return 2;
+  }
+  PlannerNode node(nh, pnh, std::move(planner), frame);
+  ros::spin();
+  return 0;
+}

@@ -1,0 +1,183 @@
+#pragma once
+// The nodes' message conversions (C++17), in one place so that the planner and the simulated robot
+// read each other's messages the same way. The conventions (README, "ROS"):
+// - Odometry: pose.position x, y (m), twist.linear x, y (m/s) in the map frame. The body's lean is
+//   the orientation: lean_x (toward +x) a rotation about +y, lean_y (toward +y) one about -x, and
+//   their rates twist.angular.y and -twist.angular.x.
+// - /flatnav/trajectory (std_msgs/Float64MultiArray): dim[0] the samples (every control period),
+//   dim[1] the kTrajectoryColumns; data_offset 1, data[0] the plan's lean limit (rad).
+// - /flatnav/feedforward (std_msgs/Float64MultiArray): kFeedforwardFields, for the current instant;
+//   one per odometry message, also when not tracking (all zero but t_s and tracking = 0).
+
+#include <geometry_msgs/PoseStamped.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
+#include <std_msgs/Float64MultiArray.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "flatnav/ros/bridge.hpp"
+
+namespace flatnav::ros_msgs {
+
+using ros_bridge::ControlStep;
+using ros_bridge::GridData;
+using ros_bridge::PlanarStateData;
+using ros_bridge::TrajectoryPoint;
+
+inline constexpr const char* kTrajectoryColumns =
+    "t_s,x_m,y_m,vx_mps,vy_mps,lean_x_rad,lean_y_rad,lean_rate_x_radps,lean_rate_y_radps,lean_accel_x_radps2,"
+    "lean_accel_y_radps2,torque_x_nm,torque_y_nm";
+inline constexpr int kTrajectoryWidth = 13;
+inline constexpr const char* kFeedforwardFields =
+    "t_s,lean_x_rad,lean_y_rad,lean_rate_x_radps,lean_rate_y_radps,torque_x_nm,torque_y_nm,lean_command_limit_rad,stopping,tracking";
+inline constexpr int kFeedforwardWidth = 10;
+
+inline bool finite(const PlanarStateData& s) {
+  for (double v : {s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps, s.lean_rate_y_radps})
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+inline GridData grid_from_message(const nav_msgs::OccupancyGrid& msg) {
+  GridData g;
+  g.width = static_cast<int>(msg.info.width), g.height = static_cast<int>(msg.info.height);
+  g.resolution_m = msg.info.resolution;
+  g.origin_x_m = msg.info.origin.position.x, g.origin_y_m = msg.info.origin.position.y;
+  g.data.assign(msg.data.begin(), msg.data.end());
+  return g;
+}
+
+inline nav_msgs::OccupancyGrid grid_message(const GridData& g, const std::string& frame) {
+  nav_msgs::OccupancyGrid msg;
+  msg.header.frame_id = frame;
+  msg.info.width = static_cast<unsigned>(g.width), msg.info.height = static_cast<unsigned>(g.height);
+  msg.info.resolution = static_cast<float>(g.resolution_m);
+  msg.info.origin.position.x = g.origin_x_m, msg.info.origin.position.y = g.origin_y_m;
+  msg.info.origin.orientation.w = 1.0;
+  msg.data.assign(g.data.begin(), g.data.end());
+  return msg;
+}
+
+/// The lean as an orientation (roll = -lean_y, pitch = lean_x, no yaw) and back.
+inline geometry_msgs::Quaternion lean_orientation(double lean_x_rad, double lean_y_rad) {
+  const double cp = std::cos(0.5 * lean_x_rad), sp = std::sin(0.5 * lean_x_rad);
+  const double cr = std::cos(-0.5 * lean_y_rad), sr = std::sin(-0.5 * lean_y_rad);
+  geometry_msgs::Quaternion q;
+  q.w = cp * cr, q.x = cp * sr, q.y = sp * cr, q.z = -sp * sr;
+  return q;
+}
+
+inline PlanarStateData state_from_odometry(const nav_msgs::Odometry& msg) {
+  PlanarStateData s;
+  s.x_m = msg.pose.pose.position.x, s.y_m = msg.pose.pose.position.y;
+  s.vx_mps = msg.twist.twist.linear.x, s.vy_mps = msg.twist.twist.linear.y;
+  const geometry_msgs::Quaternion& q = msg.pose.pose.orientation;
+  const double roll = std::atan2(2.0 * (q.w * q.x + q.y * q.z), 1.0 - 2.0 * (q.x * q.x + q.y * q.y));
+  const double pitch = std::asin(std::max(-1.0, std::min(1.0, 2.0 * (q.w * q.y - q.z * q.x))));
+  s.lean_x_rad = pitch, s.lean_y_rad = -roll;
+  s.lean_rate_x_radps = msg.twist.twist.angular.y, s.lean_rate_y_radps = -msg.twist.twist.angular.x;
+  return s;
+}
+
+inline nav_msgs::Odometry odometry_message(const PlanarStateData& s, const std::string& frame, const std::string& child) {
+  nav_msgs::Odometry msg;
+  msg.header.frame_id = frame;
+  msg.child_frame_id = child;
+  msg.pose.pose.position.x = s.x_m, msg.pose.pose.position.y = s.y_m;
+  msg.pose.pose.orientation = lean_orientation(s.lean_x_rad, s.lean_y_rad);
+  msg.twist.twist.linear.x = s.vx_mps, msg.twist.twist.linear.y = s.vy_mps;
+  msg.twist.twist.angular.y = s.lean_rate_x_radps, msg.twist.twist.angular.x = -s.lean_rate_y_radps;
+  return msg;
+}
+
+inline std_msgs::Float64MultiArray trajectory_message(const std::vector<TrajectoryPoint>& samples, double lean_limit_rad) {
+  std_msgs::Float64MultiArray msg;
+  msg.layout.dim.resize(2);
+  msg.layout.dim[0].label = "samples";
+  msg.layout.dim[0].size = static_cast<unsigned>(samples.size());
+  msg.layout.dim[0].stride = static_cast<unsigned>(samples.size() * kTrajectoryWidth);
+  msg.layout.dim[1].label = kTrajectoryColumns;
+  msg.layout.dim[1].size = kTrajectoryWidth;
+  msg.layout.dim[1].stride = kTrajectoryWidth;
+  msg.layout.data_offset = 1;
+  msg.data.reserve(1 + samples.size() * kTrajectoryWidth);
+  msg.data.push_back(lean_limit_rad);
+  for (const TrajectoryPoint& p : samples) {
+    const PlanarStateData& s = p.state;
+    for (double v : {p.t_s, s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps, s.lean_rate_y_radps,
+                     p.lean_accel_x_radps2, p.lean_accel_y_radps2, p.torque_x_nm, p.torque_y_nm})
+      msg.data.push_back(v);
+  }
+  return msg;
+}
+
+/// The samples of a trajectory message; empty when it is not one (wrong layout or not finite).
+inline std::vector<TrajectoryPoint> trajectory_from_message(const std_msgs::Float64MultiArray& msg) {
+  std::vector<TrajectoryPoint> out;
+  const std::size_t offset = msg.layout.data_offset;
+  if (msg.layout.dim.size() != 2 || msg.layout.dim[1].size != kTrajectoryWidth || offset > msg.data.size() ||
+      (msg.data.size() - offset) % kTrajectoryWidth != 0)
+    return out;
+  for (std::size_t i = offset; i + kTrajectoryWidth <= msg.data.size(); i += kTrajectoryWidth) {
+    const double* d = &msg.data[i];
+    for (int j = 0; j < kTrajectoryWidth; ++j)
+      if (!std::isfinite(d[j])) return {};
+    TrajectoryPoint p;
+    p.t_s = d[0];
+    p.state = {d[1], d[2], d[3], d[4], d[5], d[6], d[7], d[8]};
+    p.lean_accel_x_radps2 = d[9], p.lean_accel_y_radps2 = d[10], p.torque_x_nm = d[11], p.torque_y_nm = d[12];
+    if (!out.empty() && !(p.t_s > out.back().t_s)) return {};
+    out.push_back(p);
+  }
+  return out;
+}
+
+/// The answer to the odometry stamped t_s: the feed-forward of the current instant when tracking
+/// (every control step has one, so that a simulation in lockstep knows the step was answered).
+inline std_msgs::Float64MultiArray feedforward_message(const ControlStep& step, double t_s) {
+  std_msgs::Float64MultiArray msg;
+  msg.layout.dim.resize(1);
+  msg.layout.dim[0].label = kFeedforwardFields;
+  msg.layout.dim[0].size = kFeedforwardWidth;
+  msg.layout.dim[0].stride = kFeedforwardWidth;
+  const TrajectoryPoint& r = step.reference;
+  msg.data = {t_s, r.state.lean_x_rad, r.state.lean_y_rad, r.state.lean_rate_x_radps, r.state.lean_rate_y_radps, r.torque_x_nm,
+              r.torque_y_nm, step.lean_command_limit_rad, step.stopping ? 1.0 : 0.0, step.tracking ? 1.0 : 0.0};
+  return msg;
+}
+
+/// The plan's positions every period_s (and its end), each pose stamped with its plan time.
+inline nav_msgs::Path path_message(const std::vector<TrajectoryPoint>& samples, const std::string& frame, double period_s) {
+  nav_msgs::Path path;
+  path.header.frame_id = frame;
+  if (samples.empty()) return path;
+  path.header.stamp = ros::Time(std::max(0.0, samples.front().t_s));
+  double next_s = samples.front().t_s;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const TrajectoryPoint& p = samples[i];
+    if (p.t_s + 1e-9 < next_s && i + 1 != samples.size()) continue;
+    geometry_msgs::PoseStamped pose;
+    pose.header.frame_id = frame;
+    pose.header.stamp = ros::Time(std::max(0.0, p.t_s));
+    pose.pose.position.x = p.state.x_m, pose.pose.position.y = p.state.y_m;
+    pose.pose.orientation.w = 1.0;
+    path.poses.push_back(pose);
+    next_s = p.t_s + period_s;
+  }
+  return path;
+}
+
+inline std::string json_escaped(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += (static_cast<unsigned char>(c) < 0x20) ? ' ' : c;
+  }
+  return out;
+}
+
+}  // namespace flatnav::ros_msgs

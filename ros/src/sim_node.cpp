@@ -1,0 +1,167 @@
+// flatnav_sim_node: the simulated ballbot (nonlinear plant, cascaded controller) on a ROS master.
+// It follows /flatnav/trajectory with the lean command limit of /flatnav/feedforward, takes pushes on
+// /flatnav/push, and publishes /odom, the odom -> base_link transform and the lean every control
+// period. With /use_sim_time it drives /clock from its own time, rate_factor times real time.
+#include <ros/ros.h>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/Vector3.h>
+#include <geometry_msgs/Vector3Stamped.h>
+#include <rosgraph_msgs/Clock.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "flatnav/ros/bridge.hpp"
+#include "ros_messages.hpp"
+
+namespace {
+
+using flatnav::ros_bridge::Sim;
+
+class SimNode {
+ public:
+  SimNode(ros::NodeHandle& nh, std::unique_ptr<Sim> sim, double rate_factor, bool sim_time, std::string odom_frame,
+          std::string base_frame)
+      : sim_(std::move(sim)), rate_factor_(rate_factor), sim_time_(sim_time), odom_frame_(std::move(odom_frame)),
+        base_frame_(std::move(base_frame)), lockstep_(sim_time) {
+    odom_ = nh.advertise<nav_msgs::Odometry>("odom", 10);
+    lean_ = nh.advertise<geometry_msgs::Vector3Stamped>("flatnav/lean", 10);
+    if (sim_time_) clock_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    trajectory_ = nh.subscribe("flatnav/trajectory", 1, &SimNode::on_trajectory, this);
+    feedforward_ = nh.subscribe("flatnav/feedforward", 10, &SimNode::on_feedforward, this, ros::TransportHints().tcpNoDelay());
+    push_ = nh.subscribe("flatnav/push", 10, &SimNode::on_push, this);
+  }
+
+  void run() {
+    ros::WallRate rate(1.0 / (sim_->control_period_s() / rate_factor_));
+    publish();  // the state at t = 0, before the first step
+    while (ros::ok()) {
+      ros::spinOnce();
+      wait_for_answer();
+      if (!sim_->step()) {
+        ROS_ERROR_ONCE("flatnav_sim: the robot fell at t = %.3f s", sim_->time_s());
+      }
+      publish();
+      rate.sleep();
+    }
+  }
+
+ private:
+  void on_trajectory(const std_msgs::Float64MultiArray::ConstPtr& msg) {
+    auto samples = flatnav::ros_msgs::trajectory_from_message(*msg);
+    if (samples.empty()) {
+      ROS_ERROR("flatnav_sim: a trajectory message that is not one (layout, order or values): ignored");
+      return;
+    }
+    sim_->follow(std::move(samples), lean_limit_rad_, stopping_);
+  }
+
+  /// In lockstep (simulated time), the step waits until the planner answered the last odometry, as
+  /// a real robot's time would not run on while the planner plans: otherwise a plan made in 0.3 s of
+  /// wall time would start rate_factor x 0.3 s in the past. Without a planner there is no waiting.
+  void wait_for_answer() {
+    if (!lockstep_ || feedforward_.getNumPublishers() == 0) return;
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(kLockstepTimeout_s);
+    ros::WallTime resend = ros::WallTime::now() + ros::WallDuration(kResend_s);
+    while (ros::ok() && answered_s_ + 1e-9 < sim_->time_s() && ros::WallTime::now() < give_up) {
+      ros::WallDuration(5e-5).sleep();
+      ros::spinOnce();
+      // A message sent before the planner connected is lost: the same state again, until answered.
+      if (ros::WallTime::now() > resend) publish(), resend = ros::WallTime::now() + ros::WallDuration(kResend_s);
+    }
+  }
+
+  void on_feedforward(const std_msgs::Float64MultiArray::ConstPtr& msg) {
+    if (msg->data.size() != flatnav::ros_msgs::kFeedforwardWidth) return;
+    if (std::isfinite(msg->data[0])) answered_s_ = std::max(answered_s_, msg->data[0]);
+    const double limit = msg->data[7];
+    const bool stopping = msg->data[8] > 0.5;
+    if (msg->data[9] < 0.5 || !std::isfinite(limit) || limit <= 0.0) return;
+    if (limit != lean_limit_rad_ || stopping != stopping_) {
+      lean_limit_rad_ = limit, stopping_ = stopping;
+      sim_->follow_limits(lean_limit_rad_, stopping_);
+    }
+  }
+
+  void on_push(const geometry_msgs::Vector3::ConstPtr& msg) {
+    if (!std::isfinite(msg->x) || !std::isfinite(msg->y)) {
+      ROS_ERROR("flatnav_sim: a push that is not finite: ignored");
+      return;
+    }
+    ROS_INFO("flatnav_sim: pushed by (%.3f, %.3f) m/s at t = %.3f s", msg->x, msg->y, sim_->time_s());
+    sim_->push(msg->x, msg->y);
+  }
+
+  void publish() {
+    const ros::Time now(sim_->time_s());
+    if (sim_time_) {
+      rosgraph_msgs::Clock c;
+      c.clock = now;
+      clock_.publish(c);
+    }
+    const flatnav::ros_bridge::PlanarStateData s = sim_->state();
+    nav_msgs::Odometry odom = flatnav::ros_msgs::odometry_message(s, odom_frame_, base_frame_);
+    odom.header.stamp = now;
+    odom_.publish(odom);
+    geometry_msgs::TransformStamped tf;
+    tf.header = odom.header;
+    tf.child_frame_id = base_frame_;
+    tf.transform.translation.x = s.x_m, tf.transform.translation.y = s.y_m;
+    tf.transform.rotation = odom.pose.pose.orientation;
+    broadcaster_.sendTransform(tf);
+    geometry_msgs::Vector3Stamped lean;
+    lean.header = odom.header;
+    lean.vector.x = s.lean_x_rad, lean.vector.y = s.lean_y_rad;
+    lean_.publish(lean);
+  }
+
+  std::unique_ptr<Sim> sim_;
+  double rate_factor_;
+  bool sim_time_;
+  std::string odom_frame_, base_frame_;
+  static constexpr double kLockstepTimeout_s = 2.0;  // then the planner is taken to be gone
+  static constexpr double kResend_s = 0.02;
+  bool lockstep_ = true;
+  double answered_s_ = -1.0;  // the latest odometry time the planner answered
+  double lean_limit_rad_ = 0.0;
+  bool stopping_ = false;
+  ros::Publisher odom_, lean_, clock_;
+  ros::Subscriber trajectory_, feedforward_, push_;
+  tf2_ros::TransformBroadcaster broadcaster_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "flatnav_sim");
+  ros::NodeHandle nh, pnh("~");
+  std::string robot, odom_frame, base_frame;
+  double x = 0.0, y = 0.0, rate_factor = 1.0;
+  bool sim_time = false;
+  pnh.param<std::string>("robot", robot, "");
+  pnh.param("start_x", x, 0.0);
+  pnh.param("start_y", y, 0.0);
+  pnh.param("rate_factor", rate_factor, 1.0);
+  pnh.param<std::string>("odom_frame", odom_frame, "map");
+  pnh.param<std::string>("base_frame", base_frame, "base_link");
+  nh.param("/use_sim_time", sim_time, false);
+  if (!std::isfinite(rate_factor) || rate_factor <= 0.0) {
+    ROS_FATAL("flatnav_sim: rate_factor must be a positive number");
+    return 2;
+  }
+  std::unique_ptr<Sim> sim;
+  try {
+    sim = std::make_unique<Sim>(robot, x, y);
+  } catch (const std::exception& e) {
+    ROS_FATAL("flatnav_sim: %s", e.what());
+    return 2;
+  }
+  SimNode node(nh, std::move(sim), rate_factor, sim_time, odom_frame, base_frame);
+  node.run();
+  return 0;
+}

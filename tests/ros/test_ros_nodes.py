@@ -1,0 +1,296 @@
+#!/usr/bin/python3
+"""The ROS nodes end to end on a real master (ctest label `ros`; Debian's system Python, which has rospy).
+
+A private `rosmaster --core` on a free loopback port, stopped on every exit. On the bundled depot map:
+  - bad messages (an empty map, goals off the map, in another frame or not finite, odometry that is not
+    finite): the planner logs each, reports it on /flatnav/status, and still plans afterwards;
+  - a goal: a nav_msgs/Path within 1 s that starts at the odometry pose and ends at the goal;
+  - the simulated robot then reaches the goal within 0.1 m, inside the lean limit (+ 0.25 deg), with
+    its footprint clear of the map's occupied cells;
+  - a push on /flatnav/push mid-trip: a re-plan (rejoin or stop), a new Path, and the goal still reached.
+Usage: test_ros_nodes.py NODE_DIR MAP_YAML
+"""
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+LEAN_LIMIT_DEG = 5.0
+FOOTPRINT_M = 0.25
+RATE_FACTOR = 8.0
+
+
+def free_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def read_map(yaml_path):
+    """Occupied cell centres' grid, as the YAML reader sees it (trinary, default thresholds)."""
+    spec = {}
+    for line in open(yaml_path):
+        if ":" in line:
+            key, value = line.split(":", 1)
+            spec[key.strip()] = value.split("#")[0].strip()
+    image = os.path.join(os.path.dirname(yaml_path), spec["image"])
+    data = open(image, "rb").read()
+    fields, pos = [], 0
+    while len(fields) < 4:
+        while data[pos:pos + 1].isspace():
+            pos += 1
+        if data[pos:pos + 1] == b"#":
+            while data[pos:pos + 1] != b"\n":
+                pos += 1
+            continue
+        start = pos
+        while not data[pos:pos + 1].isspace():
+            pos += 1
+        fields.append(data[start:pos])
+    pos += 1
+    width, height, maxval = int(fields[1]), int(fields[2]), int(fields[3])
+    pixels = data[pos:pos + width * height]
+    resolution = float(spec["resolution"])
+    origin = [float(v) for v in spec["origin"].strip("[]").split(",")[:2]]
+    negate = spec.get("negate", "0") not in ("0", "false")
+    occupied = set()
+    for row in range(height):
+        for ix in range(width):
+            v = pixels[row * width + ix] * 255 // maxval
+            shade = 255 - v if negate else v
+            if (255 - shade) / 255.0 > float(spec.get("occupied_thresh", 0.65)):
+                occupied.add((ix, height - 1 - row))
+    return resolution, origin, occupied
+
+
+def footprint_clear(grid, x, y):
+    resolution, origin, occupied = grid
+    r = int(math.ceil(FOOTPRINT_M / resolution)) + 1
+    cx, cy = int((x - origin[0]) / resolution), int((y - origin[1]) / resolution)
+    for ix in range(cx - r, cx + r + 1):
+        for iy in range(cy - r, cy + r + 1):
+            if (ix, iy) not in occupied:
+                continue
+            x0, y0 = origin[0] + ix * resolution, origin[1] + iy * resolution
+            dx = max(x0 - x, 0.0, x - x0 - resolution)
+            dy = max(y0 - y, 0.0, y - y0 - resolution)
+            if math.hypot(dx, dy) < FOOTPRINT_M:
+                return False
+    return True
+
+
+class Master:
+    """rosmaster --core on a free port, with the nodes; everything stopped on exit."""
+
+    def __init__(self):
+        self.port = free_port()
+        self.env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % self.port, ROS_HOSTNAME="127.0.0.1",
+                        ROS_LOG_DIR=tempfile.mkdtemp(prefix="flatnav-ros-log-"))
+        os.environ.update({k: self.env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_LOG_DIR")})
+        self.procs = []
+        self.logs = {}
+        self.start("master", ["rosmaster", "--core", "-p", str(self.port)])
+        deadline = time.time() + 10
+        while time.time() < deadline:
+            try:
+                with socket.create_connection(("127.0.0.1", self.port), timeout=0.2):
+                    return
+            except OSError:
+                time.sleep(0.05)
+        raise RuntimeError("rosmaster did not start")
+
+    def start(self, name, argv):
+        log = tempfile.NamedTemporaryFile(prefix="flatnav-%s-" % name, suffix=".log", delete=False)
+        self.logs[name] = log.name
+        p = subprocess.Popen(argv, env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        self.procs.append((name, p))
+        return p
+
+    def alive(self, name):
+        return all(p.poll() is None for n, p in self.procs if n == name)
+
+    def log(self, name):
+        return open(self.logs[name]).read()
+
+    def stop(self):
+        for _, p in reversed(self.procs):
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGTERM)
+        for _, p in reversed(self.procs):
+            try:
+                p.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+
+
+class Recorder:
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.odom, self.leans, self.paths, self.statuses = [], [], [], []
+        self.step_times = ""
+
+    def on_odom(self, msg):
+        if not all(map(math.isfinite, (msg.pose.pose.position.x, msg.pose.pose.position.y))):
+            return  # the test's own bad message, not the robot
+        with self.lock:
+            self.odom.append((msg.header.stamp.to_sec(), msg.pose.pose.position.x, msg.pose.pose.position.y))
+
+    def on_lean(self, msg):
+        with self.lock:
+            self.leans.append(math.hypot(msg.vector.x, msg.vector.y))
+
+    def on_path(self, msg):
+        with self.lock:
+            self.paths.append((time.time(), msg))
+
+    def on_status(self, msg):
+        with self.lock:
+            self.statuses.append(msg.data)
+
+    def on_step_times(self, msg):
+        with self.lock:
+            self.step_times = msg.data
+
+
+def wait_for(condition, timeout_s, what):
+    deadline = time.time() + timeout_s
+    while time.time() < deadline:
+        if condition():
+            return
+        time.sleep(0.01)
+    raise AssertionError("timed out (%.0f s wall) waiting for %s" % (timeout_s, what))
+
+
+def check(condition, message):
+    if not condition:
+        raise AssertionError(message)
+
+
+def main():
+    node_dir, map_yaml = sys.argv[1], sys.argv[2]
+    grid = read_map(map_yaml)
+    master = Master()
+    try:
+        run(master, node_dir, map_yaml, grid)
+    except BaseException:
+        for name in master.logs:
+            if name != "master":
+                sys.stderr.write("---- %s log ----\n%s\n" % (name, master.log(name)[-3000:]))
+        raise
+    finally:
+        master.stop()
+    print("ros end to end: ok")
+
+
+def run(master, node_dir, map_yaml, grid):
+    subprocess.check_call(["rosparam", "set", "/use_sim_time", "true"], env=master.env)
+    import rospy
+    from geometry_msgs.msg import PoseStamped, Vector3, Vector3Stamped
+    from nav_msgs.msg import OccupancyGrid, Odometry, Path
+    from std_msgs.msg import String
+
+    master.start("map", [os.path.join(node_dir, "flatnav_map_node"), "_yaml:=" + map_yaml])
+    master.start("planner", [os.path.join(node_dir, "flatnav_planner_node")])
+    master.start("sim", [os.path.join(node_dir, "flatnav_sim_node"), "_start_x:=2.5", "_start_y:=2.0",
+                         "_rate_factor:=%g" % RATE_FACTOR])
+    rospy.init_node("flatnav_test", anonymous=True, disable_signals=True)
+    rec = Recorder()
+    rospy.Subscriber("/odom", Odometry, rec.on_odom, queue_size=1000)
+    rospy.Subscriber("/flatnav/lean", Vector3Stamped, rec.on_lean, queue_size=1000)
+    rospy.Subscriber("/flatnav/plan", Path, rec.on_path, queue_size=10)
+    rospy.Subscriber("/flatnav/status", String, rec.on_status, queue_size=100)
+    rospy.Subscriber("/flatnav/step_times", String, rec.on_step_times, queue_size=10)
+    goal_pub = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=10)
+    map_pub = rospy.Publisher("/map", OccupancyGrid, queue_size=1, latch=False)
+    odom_pub = rospy.Publisher("/odom", Odometry, queue_size=10)
+    push_pub = rospy.Publisher("/flatnav/push", Vector3, queue_size=10)
+    wait_for(lambda: rec.odom and any("map ok" in s for s in rec.statuses), 15, "odometry and the map at the planner")
+    # The planner and this test both subscribe to /odom: two connections to this test's publisher.
+    wait_for(lambda: goal_pub.get_num_connections() > 0 and push_pub.get_num_connections() > 0 and
+             map_pub.get_num_connections() > 0 and odom_pub.get_num_connections() > 1, 10,
+             "the planner and the sim to subscribe")
+
+    def goal(x, y, frame="map"):
+        msg = PoseStamped()
+        msg.header.frame_id = frame
+        msg.pose.position.x, msg.pose.position.y = x, y
+        msg.pose.orientation.w = 1.0
+        return msg
+
+    def expect_status(fragment, what):
+        wait_for(lambda: any(fragment in s for s in rec.statuses), 5, what)
+
+    # ---- Bad messages: each one logged and reported, the node still up.
+    map_pub.publish(OccupancyGrid())
+    expect_status("map rejected: the map is empty", "the empty map's rejection")
+    goal_pub.publish(goal(500.0, 500.0))
+    expect_status("goal rejected: the goal is off the map", "the off-map goal's rejection")
+    goal_pub.publish(goal(float("nan"), 3.0))
+    expect_status("goal rejected: the goal is not finite", "the NaN goal's rejection")
+    goal_pub.publish(goal(10.0, 5.0, frame="elsewhere"))
+    expect_status("goal ignored: frame 'elsewhere'", "the foreign frame's rejection")
+    bad = Odometry()
+    bad.pose.pose.position.x = float("nan")
+    odom_pub.publish(bad)
+    wait_for(lambda: "odometry with a value that is not finite" in master.log("planner"), 5, "the NaN odometry's log line")
+    check(master.alive("planner") and master.alive("sim"), "a node died on a bad message")
+    for fragment in ("map rejected", "off the map", "not finite", "frame 'elsewhere'"):
+        check(fragment in master.log("planner"), "the planner did not log '%s'" % fragment)
+
+    # ---- A goal: the Path within 1 s, from the odometry pose to the goal.
+    target = (25.0, 7.3)
+    with rec.lock:
+        sent_paths = len(rec.paths)
+        _, sx, sy = rec.odom[-1]
+    sent = time.time()
+    goal_pub.publish(goal(*target))
+    wait_for(lambda: len(rec.paths) > sent_paths, 1.0, "the Path (1 s)")
+    arrived_s, path = rec.paths[-1]
+    planned = [st for st in rec.statuses if "plan ok" in st]
+    print("goal to Path: %.1f ms (wall, through the master); the planner's report: %s"
+          % (1000.0 * (arrived_s - sent), planned[-1] if planned else "none"))
+    first, last = path.poses[0].pose.position, path.poses[-1].pose.position
+    check(math.hypot(first.x - sx, first.y - sy) < 0.01, "the Path starts at (%.3f, %.3f), not at the odometry (%.3f, %.3f)"
+          % (first.x, first.y, sx, sy))
+    check(math.hypot(last.x - target[0], last.y - target[1]) < 1e-6, "the Path ends at (%.3f, %.3f), %d poses; statuses %s"
+          % (last.x, last.y, len(path.poses), rec.statuses))
+    stamps = [p.header.stamp.to_sec() for p in path.poses]
+    check(all(b > a for a, b in zip(stamps, stamps[1:])), "the Path's poses are not stamped in plan-time order")
+
+    # ---- A push mid-trip: a re-plan and a new Path; then the goal.
+    with rec.lock:
+        t_goal = rec.odom[-1][0]
+    wait_for(lambda: rec.odom[-1][0] > t_goal + 6.0, 10, "6 s of driving")
+    with rec.lock:
+        paths_before_push, statuses_before_push, leans_before_push = len(rec.paths), len(rec.statuses), len(rec.leans)
+    push = Vector3()
+    push.x, push.y = 0.0, 0.4
+    push_pub.publish(push)
+    wait_for(lambda: any(("rejoin ok" in s or "stop ok" in s) for s in rec.statuses[statuses_before_push:]), 5,
+             "a re-plan after the push")
+    wait_for(lambda: len(rec.paths) > paths_before_push, 5, "a Path after the push")
+
+    def at_goal():
+        with rec.lock:
+            _, x, y = rec.odom[-1]
+        return math.hypot(x - target[0], y - target[1]) < 0.1 and any("arrived" in s for s in rec.statuses)
+    wait_for(at_goal, 30, "the robot at the goal")
+    with rec.lock:
+        track, leans = list(rec.odom), list(rec.leans)
+    check(max(leans) <= math.radians(10.0), "the pushed robot leaned %.2f deg" % math.degrees(max(leans)))
+    unpushed = leans[:leans_before_push]
+    check(max(unpushed) <= math.radians(LEAN_LIMIT_DEG + 0.25), "leaned %.2f deg before the push" % math.degrees(max(unpushed)))
+    for t, x, y in track[::5]:
+        check(footprint_clear(grid, x, y), "the footprint touches the map at t = %.3f s (%.3f, %.3f)" % (t, x, y))
+    wait_for(lambda: rec.step_times, 5, "the planner's step times")
+    print("planner control step times: " + rec.step_times)
+    check(master.alive("planner") and master.alive("sim") and master.alive("map"), "a node stopped")
+
+
+if __name__ == "__main__":
+    main()
