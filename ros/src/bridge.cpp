@@ -71,9 +71,8 @@ struct Planner::Impl {
   std::unique_ptr<NavigationWorld> world;
   std::unique_ptr<Navigator> navigator;
   std::optional<std::array<double, 2>> goal;
-  bool announce = false;  // a first plan the next step reports as new
-  std::string announce_event;
   double last_plan_ms = 0.0;
+  std::string plan_error;  // why set_map's re-plan found none
 
   std::string plan(const PlanarStateData& measured, double t_s) {
     navigator = std::make_unique<Navigator>(*world, *goal, options);
@@ -83,8 +82,6 @@ struct Planner::Impl {
       navigator.reset();
       return std::string("no plan: ") + to_string(r.status);
     }
-    announce = true;
-    announce_event = "plan ok";
     return {};
   }
 };
@@ -112,9 +109,10 @@ std::string Planner::set_map(const GridData& data, const PlanarStateData& measur
   if (const auto why = to_grid(data, grid)) return *why;
   impl_->navigator.reset();
   impl_->world = std::make_unique<NavigationWorld>(impl_->robot, std::move(grid), impl_->library, impl_->tracking_margin_m);
+  impl_->plan_error.clear();
   if (!impl_->goal) return {};
-  if (!finite(measured)) return "the odometry is not finite";
-  return impl_->plan(measured, t_s);
+  impl_->plan_error = finite(measured) ? impl_->plan(measured, t_s) : "the odometry is not finite";
+  return {};
 }
 
 std::string Planner::set_goal(double x_m, double y_m, const PlanarStateData& measured, double t_s) {
@@ -136,10 +134,6 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
   out.stopping = s.stopping;
   out.lean_command_limit_rad = s.lean_command_limit_rad;
   out.reference = point_at(m.world->constants(), t_s, s.reference);
-  if (m.announce) {
-    out.new_plan = true, out.event = m.announce_event, out.event_ms = m.last_plan_ms;
-    m.announce = false;
-  }
   if (s.replan) {
     static constexpr const char* kKinds[] = {"rejoin", "stop", "search"};
     out.new_plan = s.replan->status == PlanStatus::kOk;
@@ -163,6 +157,8 @@ std::vector<TrajectoryPoint> Planner::trajectory(double dt_s) const {
 }
 
 bool Planner::has_map() const { return impl_->world != nullptr; }
+bool Planner::has_plan() const { return impl_->navigator != nullptr; }
+std::string Planner::map_plan_error() const { return impl_->plan_error; }
 double Planner::control_period_s() const { return impl_->robot.control_period_s(); }
 double Planner::lean_limit_rad() const { return impl_->robot.limits().normal.lean_limit_rad; }
 double Planner::last_plan_ms() const { return impl_->last_plan_ms; }

@@ -54,6 +54,12 @@ class PlannerNode {
     }
     ROS_INFO("flatnav_planner: map %d x %d at %.3f m", msg->info.width, msg->info.height, msg->info.resolution);
     publish_status("map ok");
+    if (planner_->has_plan()) {
+      publish_plan("plan ok (new map)");
+    } else if (!planner_->map_plan_error().empty()) {
+      ROS_ERROR("flatnav_planner: on the new map: %s", planner_->map_plan_error().c_str());
+      publish_status("new map: " + planner_->map_plan_error());
+    }
   }
 
   void on_goal(const geometry_msgs::PoseStamped::ConstPtr& msg) {

@@ -58,18 +58,23 @@ def read_map(yaml_path):
     resolution = float(spec["resolution"])
     origin = [float(v) for v in spec["origin"].strip("[]").split(",")[:2]]
     negate = spec.get("negate", "0") not in ("0", "false")
-    occupied = set()
+    occupied, cells = set(), [0] * (width * height)  # cells: as map_server publishes them, row 0 at the origin
     for row in range(height):
         for ix in range(width):
             v = pixels[row * width + ix] * 255 // maxval
             shade = 255 - v if negate else v
-            if (255 - shade) / 255.0 > float(spec.get("occupied_thresh", 0.65)):
-                occupied.add((ix, height - 1 - row))
-    return resolution, origin, occupied
+            p = (255 - shade) / 255.0
+            iy = height - 1 - row
+            if p > float(spec.get("occupied_thresh", 0.65)):
+                occupied.add((ix, iy))
+                cells[iy * width + ix] = 100
+            elif p >= float(spec.get("free_thresh", 0.196)):
+                cells[iy * width + ix] = -1
+    return resolution, origin, occupied, (width, height, cells)
 
 
 def footprint_clear(grid, x, y):
-    resolution, origin, occupied = grid
+    resolution, origin, occupied, _ = grid
     r = int(math.ceil(FOOTPRINT_M / resolution)) + 1
     cx, cy = int((x - origin[0]) / resolution), int((y - origin[1]) / resolution)
     for ix in range(cx - r, cx + r + 1):
@@ -287,6 +292,21 @@ def run(master, node_dir, map_yaml, grid):
     check(max(unpushed) <= math.radians(LEAN_LIMIT_DEG + 0.25), "leaned %.2f deg before the push" % math.degrees(max(unpushed)))
     for t, x, y in track[::5]:
         check(footprint_clear(grid, x, y), "the footprint touches the map at t = %.3f s (%.3f, %.3f)" % (t, x, y))
+    # ---- A new map (the same depot, sent again): the goal is planned again, a new Path.
+    with rec.lock:
+        paths_before_map = len(rec.paths)
+    resolution, origin, _, (width, height, cells) = grid
+    new_map = OccupancyGrid()
+    new_map.header.frame_id = "map"
+    new_map.info.width, new_map.info.height, new_map.info.resolution = width, height, resolution
+    new_map.info.origin.position.x, new_map.info.origin.position.y = origin
+    new_map.info.origin.orientation.w = 1.0
+    new_map.data = cells
+    map_pub.publish(new_map)
+    expect_status("plan ok (new map)", "the re-plan on the new map")
+    wait_for(lambda: len(rec.paths) > paths_before_map, 5, "a Path on the new map")
+    end = rec.paths[-1][1].poses[-1].pose.position
+    check(math.hypot(end.x - target[0], end.y - target[1]) < 1e-6, "the new map's Path does not end at the goal")
     wait_for(lambda: rec.step_times, 5, "the planner's step times")
     print("planner control step times: " + rec.step_times)
     check(master.alive("planner") and master.alive("sim") and master.alive("map"), "a node stopped")

@@ -47,7 +47,7 @@ struct PlannerConfig {
 /// What the planner answers for one control step.
 struct ControlStep {
   bool tracking = false;          ///< False: no plan to follow (no map, no goal, or none found).
-  bool new_plan = false;          ///< The plan changed this step (first plan, rejoin, stop or search).
+  bool new_plan = false;          ///< The plan changed this step (rejoin, stop or search; set_goal and set_map say so themselves).
   bool stopping = false;          ///< Following a stopping trajectory.
   bool arrived = false;           ///< At the goal and settled.
   double lean_command_limit_rad = 0.0;
@@ -65,7 +65,8 @@ class Planner {
   Planner(const Planner&) = delete;
   Planner& operator=(const Planner&) = delete;
 
-  /// Takes a new map (the goal, if any, is planned again from `measured`). Empty: ok; else why not.
+  /// Takes a new map (the goal, if any, is planned again from `measured`, at rest). Empty: the map is
+  /// taken (then has_plan() says whether there is a plan, map_plan_error() why not); else why not.
   [[nodiscard]] std::string set_map(const GridData& grid, const PlanarStateData& measured, double t_s);
   /// Plans from the robot's position (at rest) to the goal. Empty: ok; else why not (no map yet, off
   /// the map, not finite, in collision, unreachable).
@@ -75,6 +76,8 @@ class Planner {
   /// The current plan sampled every dt_s from its start (empty without one).
   [[nodiscard]] std::vector<TrajectoryPoint> trajectory(double dt_s) const;
   [[nodiscard]] bool has_map() const;
+  [[nodiscard]] bool has_plan() const;
+  [[nodiscard]] std::string map_plan_error() const;
   [[nodiscard]] double control_period_s() const;
   [[nodiscard]] double lean_limit_rad() const;
   /// Planning time of the latest first plan (set_goal / set_map), ms.
