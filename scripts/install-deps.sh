@@ -8,14 +8,7 @@
 # OMPL's CMake configuration links the unversioned Boost libraries (libboost_serialization.so,
 # libboost_filesystem.so, libboost_system.so), which only the three Boost -dev packages ship.
 set -euo pipefail
-export DEBIAN_FRONTEND=noninteractive
-SUDO=""
-if [ "${1:-}" = "--list" ]; then
-  apt-get() { shift; printf '%s\n' "$@" | grep -v '^-'; }  # the one install line, as a list
-else
-  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-  $SUDO apt-get update -q
-fi
+source "$(dirname "$0")/apt-common.sh" "$@"
 $SUDO apt-get install -y -q --no-install-recommends \
   cmake g++ ninja-build \
   libeigen3-dev libyaml-cpp-dev libcli11-dev libnlopt-dev liboctomap-dev libompl-dev libpng-dev \

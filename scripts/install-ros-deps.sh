@@ -4,14 +4,7 @@
 # the test and the launch file (about 100 packages, 40 s here). Run as root (or with sudo available).
 # `--list` prints the packages instead of installing them (scripts/check-deps.sh reads it).
 set -euo pipefail
-export DEBIAN_FRONTEND=noninteractive
-SUDO=""
-if [ "${1:-}" = "--list" ]; then
-  apt-get() { shift; printf '%s\n' "$@" | grep -v '^-'; }  # the one install line, as a list
-else
-  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-  $SUDO apt-get update -q
-fi
+source "$(dirname "$0")/apt-common.sh" "$@"
 $SUDO apt-get install -y -q --no-install-recommends \
   pkg-config libroscpp-dev libnav-msgs-dev libgeometry-msgs-dev libstd-msgs-dev libros-rosgraph-msgs-dev libtf2-ros-dev \
   python3-rosmaster python3-rostopic python3-rosparam python3-roslaunch python3-rospy \
