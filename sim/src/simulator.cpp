@@ -76,9 +76,9 @@ void Simulation::apply_push(double vx_mps, double vy_mps) {
 void Simulation::push_now(double vx_mps, double vy_mps) {
   if (!std::isfinite(vx_mps) || !std::isfinite(vy_mps)) return;
   apply_push(vx_mps, vy_mps);
-  const FlatConstants& k = plant_.constants;
-  measured_.x.x_m = observed_state(k, state_[0]).x_m, measured_.x.v_mps = observed_state(k, state_[0]).v_mps;
-  measured_.y.x_m = observed_state(k, state_[1]).x_m, measured_.y.v_mps = observed_state(k, state_[1]).v_mps;
+  // Only the speed moves at once (the IMU noise on the lean is kept as drawn).
+  measured_.x.v_mps = observed_state(plant_.constants, state_[0]).v_mps;
+  measured_.y.v_mps = observed_state(plant_.constants, state_[1]).v_mps;
 }
 
 void Simulation::step(const PlanarState& ref, double lean_command_limit_rad, bool recovering) {

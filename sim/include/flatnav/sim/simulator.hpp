@@ -96,7 +96,7 @@ class Simulation {
   /// the lean the cascaded outer loop may ask for; `recovering` is logged. No-op once fallen.
   void step(const PlanarState& reference, double lean_command_limit_rad, bool recovering);
   /// A push as it happens (a node's push topic): adds (vx, vy) m/s to the ball now, before the next
-  /// step; the measured position and speed show it at once. Not finite: ignored.
+  /// step; the measured speed shows it at once. Not finite: ignored.
   void push_now(double vx_mps, double vy_mps);
 
  private:
