@@ -256,7 +256,8 @@ def run(master, node_dir, map_yaml, grid):
     goal_pub.publish(goal(*target))
     wait_for(lambda: len(rec.paths) > sent_paths, 1.0, "the Path (1 s)")
     arrived_s, path = rec.paths[-1]
-    planned = [st for st in rec.statuses if "plan ok" in st]
+    expect_status('"plan ok"', "the planner's report of the plan")
+    planned = [st for st in rec.statuses if '"plan ok"' in st]
     print("goal to Path: %.1f ms (wall, through the master); the planner's report: %s"
           % (1000.0 * (arrived_s - sent), planned[-1] if planned else "none"))
     first, last = path.poses[0].pose.position, path.poses[-1].pose.position
