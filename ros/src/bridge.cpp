@@ -40,6 +40,10 @@ TrajectoryPoint point_at(const FlatConstants& k, double t_s, const PlanarState& 
   return p;
 }
 
+// Positions are taken only this far out, so that cell indices fit an int.
+constexpr double kFar_m = 1e6;
+constexpr double kFinestResolution_m = 1e-4;
+
 /// The occupancy of a message cell, with map_server's trinary thresholds (as the YAML reader uses).
 Cell classify(std::int8_t value) {
   static const MapServerSpec defaults;
@@ -52,7 +56,9 @@ Cell classify(std::int8_t value) {
 std::optional<std::string> to_grid(const GridData& g, OccupancyGrid& out) {
   if (g.width <= 0 || g.height <= 0) return "the map is empty";
   if (!(std::isfinite(g.resolution_m) && g.resolution_m > 0.0)) return "the map's resolution is not a positive number";
-  if (!std::isfinite(g.origin_x_m) || !std::isfinite(g.origin_y_m)) return "the map's origin is not finite";
+  if (!(std::abs(g.origin_x_m) < kFar_m && std::abs(g.origin_y_m) < kFar_m)) return "the map's origin is not finite or too far out";
+  if (!(g.resolution_m >= kFinestResolution_m)) return "the map's resolution is finer than 0.1 mm";
+  if (double(g.width) * g.resolution_m > kFar_m || double(g.height) * g.resolution_m > kFar_m) return "the map is too large";
   if (g.data.size() != std::size_t(g.width) * std::size_t(g.height)) return "the map's data does not have width x height cells";
   out.width = g.width, out.height = g.height, out.resolution_m = g.resolution_m;
   out.origin_x_m = g.origin_x_m, out.origin_y_m = g.origin_y_m;
@@ -117,6 +123,7 @@ std::string Planner::set_map(const GridData& data, const PlanarStateData& measur
 
 std::string Planner::set_goal(double x_m, double y_m, const PlanarStateData& measured, double t_s) {
   if (!std::isfinite(x_m) || !std::isfinite(y_m)) return "the goal is not finite";
+  if (!(std::abs(x_m) < kFar_m && std::abs(y_m) < kFar_m)) return "the goal is off the map";
   if (!impl_->world) return "no map yet";
   const CellIndex cell = impl_->world->grid().cell_of(x_m, y_m);
   if (!impl_->world->grid().contains(cell.ix, cell.iy)) return "the goal is off the map";

@@ -27,6 +27,25 @@ using flatnav::ros_bridge::ControlStep;
 using flatnav::ros_bridge::Planner;
 using flatnav::ros_bridge::PlanarStateData;
 
+/// The control step's wall time over the whole run, in 1 us bins up to 50 ms (fixed memory, however
+/// long the run: the percentiles are exact to a microsecond).
+struct StepTimes {
+  static constexpr int kBins = 50000;
+  std::vector<long> counts = std::vector<long>(kBins + 1, 0);
+  long calls = 0;
+  double max_ms = 0.0;
+  void add(double ms) {
+    ++calls, max_ms = std::max(max_ms, ms);
+    ++counts[static_cast<std::size_t>(std::min<double>(kBins, std::max(0.0, ms * 1000.0)))];
+  }
+  [[nodiscard]] double percentile_ms(double q) const {
+    long seen = 0;
+    for (int i = 0; i <= kBins; ++i)
+      if ((seen += counts[i]) >= q * calls) return (i + 1) / 1000.0;
+    return max_ms;
+  }
+};
+
 class PlannerNode {
  public:
   PlannerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, std::unique_ptr<Planner> planner, std::string frame)
@@ -45,8 +64,11 @@ class PlannerNode {
  private:
   void on_map(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
     if (!frame_ok(msg->header.frame_id, "map")) return;
-    flatnav::ros_bridge::GridData grid = flatnav::ros_msgs::grid_from_message(*msg);
-    const std::string why = planner_->set_map(grid, measured_, t_s_);
+    flatnav::ros_bridge::GridData grid;
+    const bool had_plan = planner_->has_plan();
+    const std::string why = flatnav::ros_msgs::grid_from_message(*msg, grid)
+                                ? planner_->set_map(grid, measured_, t_s_)
+                                : std::string("the map is rotated (its origin's orientation is not the identity)");
     if (!why.empty()) {
       ROS_ERROR("flatnav_planner: map rejected: %s", why.c_str());
       publish_status("map rejected: " + why);
@@ -60,6 +82,7 @@ class PlannerNode {
       ROS_ERROR("flatnav_planner: on the new map: %s", planner_->map_plan_error().c_str());
       publish_status("new map: " + planner_->map_plan_error());
     }
+    if (had_plan && !planner_->has_plan()) publish_hold();
   }
 
   void on_goal(const geometry_msgs::PoseStamped::ConstPtr& msg) {
@@ -70,10 +93,12 @@ class PlannerNode {
       return;
     }
     const auto begin = std::chrono::steady_clock::now();
+    const bool had_plan = planner_->has_plan();
     const std::string why = planner_->set_goal(msg->pose.position.x, msg->pose.position.y, measured_, t_s_);
     if (!why.empty()) {
       ROS_ERROR("flatnav_planner: goal (%g, %g) rejected: %s", msg->pose.position.x, msg->pose.position.y, why.c_str());
       publish_status("goal rejected: " + why);
+      if (had_plan && !planner_->has_plan()) publish_hold();
       return;
     }
     publish_plan();
@@ -85,18 +110,22 @@ class PlannerNode {
   void on_odom(const nav_msgs::Odometry::ConstPtr& msg) {
     const auto begin = std::chrono::steady_clock::now();
     const PlanarStateData m = flatnav::ros_msgs::state_from_odometry(*msg);
-    if (!flatnav::ros_msgs::finite(m) || !std::isfinite(msg->header.stamp.toSec())) {
-      ROS_ERROR_THROTTLE(1.0, "flatnav_planner: odometry with a value that is not finite: ignored");
+    if (!flatnav::ros_msgs::finite(m)) {
+      // Answered all the same (not tracking), so that a simulation in lockstep does not wait on it.
+      ROS_ERROR_THROTTLE(1.0, "flatnav_planner: odometry with a value that is not finite (or not a unit quaternion): ignored");
+      if (!bad_odometry_reported_) publish_status("odometry ignored: a value is not finite");
+      bad_odometry_reported_ = true;
+      feedforward_.publish(flatnav::ros_msgs::feedforward_message(ControlStep{}, msg->header.stamp.toSec(), 0));
       return;
     }
     measured_ = m, t_s_ = msg->header.stamp.toSec(), have_odom_ = true;
     const ControlStep step = planner_->step(t_s_, m);
     if (step.new_plan) publish_plan(step.event, step.event_ms);
     else if (!step.event.empty()) publish_status(step.event);
-    feedforward_.publish(flatnav::ros_msgs::feedforward_message(step, t_s_));
+    feedforward_.publish(flatnav::ros_msgs::feedforward_message(step, t_s_, step.tracking ? plan_number_ : 0));
     if (step.arrived && !arrived_) publish_status("arrived");
     arrived_ = step.arrived;
-    step_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+    step_times_ms_.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
   }
 
   bool frame_ok(const std::string& frame, const char* what) {
@@ -109,10 +138,19 @@ class PlannerNode {
   // The Path first, from a tenth of a second's sampling: a viewer has it before the control-rate
   // trajectory (about 500 samples a second) is sampled and sent.
   void publish_plan(const std::string& event = "plan ok", double ms = -1.0) {
+    ++plan_number_;
     path_.publish(flatnav::ros_msgs::path_message(planner_->trajectory(kPathPeriod_s), frame_, kPathPeriod_s));
     const std::vector<flatnav::ros_bridge::TrajectoryPoint> samples = planner_->trajectory(planner_->control_period_s());
-    trajectory_.publish(flatnav::ros_msgs::trajectory_message(samples, planner_->lean_limit_rad()));
+    trajectory_.publish(flatnav::ros_msgs::trajectory_message(samples, planner_->lean_limit_rad(), plan_number_));
     publish_status(event, ms < 0.0 ? planner_->last_plan_ms() : ms);
+  }
+
+  // The plan was dropped (a new goal or map without one): an empty Path and trajectory, hold.
+  void publish_hold() {
+    ++plan_number_;
+    path_.publish(flatnav::ros_msgs::path_message({}, frame_, kPathPeriod_s));
+    trajectory_.publish(flatnav::ros_msgs::trajectory_message({}, planner_->lean_limit_rad(), plan_number_));
+    publish_status("no plan: holding");
   }
 
   void publish_status(const std::string& event, double ms = -1.0) {
@@ -124,15 +162,13 @@ class PlannerNode {
   }
 
   void report_step_times() {
-    if (step_ms_.empty()) return;
-    std::vector<double> v = step_ms_;
-    std::sort(v.begin(), v.end());
-    const double p99 = v[std::min(v.size() - 1, static_cast<std::size_t>(0.99 * v.size()))];
-    ROS_INFO("flatnav_planner: control step %zu calls, median %.3f ms, p99 %.3f ms, max %.3f ms", v.size(), v[v.size() / 2], p99,
-             v.back());
+    const StepTimes& t = step_times_ms_;
+    if (t.calls == 0) return;
+    const double p50 = t.percentile_ms(0.5), p99 = t.percentile_ms(0.99);
+    ROS_INFO("flatnav_planner: control step %ld calls, median %.3f ms, p99 %.3f ms, max %.3f ms", t.calls, p50, p99, t.max_ms);
     char text[160];
-    std::snprintf(text, sizeof text, "{\"calls\": %zu, \"p50_ms\": %.4f, \"p99_ms\": %.4f, \"max_ms\": %.4f}", v.size(),
-                  v[v.size() / 2], p99, v.back());
+    std::snprintf(text, sizeof text, "{\"calls\": %ld, \"p50_ms\": %.4f, \"p99_ms\": %.4f, \"max_ms\": %.4f}", t.calls, p50,
+                  p99, t.max_ms);
     std_msgs::String s;
     s.data = text;
     step_times_.publish(s);
@@ -146,8 +182,9 @@ class PlannerNode {
   ros::WallTimer report_;
   PlanarStateData measured_;
   double t_s_ = 0.0;
-  bool have_odom_ = false, arrived_ = false;
-  std::vector<double> step_ms_;
+  bool have_odom_ = false, arrived_ = false, bad_odometry_reported_ = false;
+  long plan_number_ = 0;  // of the latest trajectory sent
+  StepTimes step_times_ms_;
 };
 
 }  // namespace

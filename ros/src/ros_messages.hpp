@@ -4,10 +4,14 @@
 // - Odometry: pose.position x, y (m), twist.linear x, y (m/s) in the map frame. The body's lean is
 //   the orientation: lean_x (toward +x) a rotation about +y, lean_y (toward +y) one about -x, and
 //   their rates twist.angular.y and -twist.angular.x.
+//   The orientation is taken to have no yaw (the simulated robot's has none); one that is not a
+//   unit quaternion is refused.
 // - /flatnav/trajectory (std_msgs/Float64MultiArray): dim[0] the samples (every control period),
-//   dim[1] the kTrajectoryColumns; data_offset 1, data[0] the plan's lean limit (rad).
+//   dim[1] the kTrajectoryColumns; data_offset 2, data[0] the plan's lean limit (rad), data[1] the
+//   plan's number (counts up from 1). No samples: no plan, hold where you are.
 // - /flatnav/feedforward (std_msgs/Float64MultiArray): kFeedforwardFields, for the current instant;
-//   one per odometry message, also when not tracking (all zero but t_s and tracking = 0).
+//   one per odometry message, also when not tracking (all zero but t_s, plan and tracking = 0).
+//   `plan` is the number of the plan it belongs to: a simulation in lockstep waits until it holds it.
 
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/OccupancyGrid.h>
@@ -33,8 +37,9 @@ inline constexpr const char* kTrajectoryColumns =
     "lean_accel_y_radps2,torque_x_nm,torque_y_nm";
 inline constexpr int kTrajectoryWidth = 13;
 inline constexpr const char* kFeedforwardFields =
-    "t_s,lean_x_rad,lean_y_rad,lean_rate_x_radps,lean_rate_y_radps,torque_x_nm,torque_y_nm,lean_command_limit_rad,stopping,tracking";
-inline constexpr int kFeedforwardWidth = 10;
+    "t_s,lean_x_rad,lean_y_rad,lean_rate_x_radps,lean_rate_y_radps,torque_x_nm,torque_y_nm,lean_command_limit_rad,stopping,tracking,plan";
+inline constexpr int kFeedforwardWidth = 11;
+inline constexpr std::size_t kTrajectoryOffset = 2;
 
 inline bool finite(const PlanarStateData& s) {
   for (double v : {s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps, s.lean_rate_y_radps})
@@ -42,13 +47,16 @@ inline bool finite(const PlanarStateData& s) {
   return true;
 }
 
-inline GridData grid_from_message(const nav_msgs::OccupancyGrid& msg) {
-  GridData g;
+/// The map's content; false for a map rotated about its origin (the YAML reader refuses those too).
+inline bool grid_from_message(const nav_msgs::OccupancyGrid& msg, GridData& g) {
+  const geometry_msgs::Quaternion& q = msg.info.origin.orientation;
+  const bool unrotated = std::abs(q.x) < 1e-9 && std::abs(q.y) < 1e-9 && std::abs(q.z) < 1e-9;
+  if (!unrotated) return false;
   g.width = static_cast<int>(msg.info.width), g.height = static_cast<int>(msg.info.height);
   g.resolution_m = msg.info.resolution;
   g.origin_x_m = msg.info.origin.position.x, g.origin_y_m = msg.info.origin.position.y;
   g.data.assign(msg.data.begin(), msg.data.end());
-  return g;
+  return true;
 }
 
 inline nav_msgs::OccupancyGrid grid_message(const GridData& g, const std::string& frame) {
@@ -71,8 +79,14 @@ inline geometry_msgs::Quaternion lean_orientation(double lean_x_rad, double lean
   return q;
 }
 
+/// The state; a NaN position when the orientation is not a unit quaternion (so it is refused as not finite).
 inline PlanarStateData state_from_odometry(const nav_msgs::Odometry& msg) {
   PlanarStateData s;
+  const geometry_msgs::Quaternion& o = msg.pose.pose.orientation;
+  if (!(std::abs(o.w * o.w + o.x * o.x + o.y * o.y + o.z * o.z - 1.0) < 1e-6)) {
+    s.x_m = std::nan("");
+    return s;
+  }
   s.x_m = msg.pose.pose.position.x, s.y_m = msg.pose.pose.position.y;
   s.vx_mps = msg.twist.twist.linear.x, s.vy_mps = msg.twist.twist.linear.y;
   const geometry_msgs::Quaternion& q = msg.pose.pose.orientation;
@@ -94,7 +108,8 @@ inline nav_msgs::Odometry odometry_message(const PlanarStateData& s, const std::
   return msg;
 }
 
-inline std_msgs::Float64MultiArray trajectory_message(const std::vector<TrajectoryPoint>& samples, double lean_limit_rad) {
+inline std_msgs::Float64MultiArray trajectory_message(const std::vector<TrajectoryPoint>& samples, double lean_limit_rad,
+                                                      long plan) {
   std_msgs::Float64MultiArray msg;
   msg.layout.dim.resize(2);
   msg.layout.dim[0].label = "samples";
@@ -103,9 +118,10 @@ inline std_msgs::Float64MultiArray trajectory_message(const std::vector<Trajecto
   msg.layout.dim[1].label = kTrajectoryColumns;
   msg.layout.dim[1].size = kTrajectoryWidth;
   msg.layout.dim[1].stride = kTrajectoryWidth;
-  msg.layout.data_offset = 1;
-  msg.data.reserve(1 + samples.size() * kTrajectoryWidth);
+  msg.layout.data_offset = kTrajectoryOffset;
+  msg.data.reserve(kTrajectoryOffset + samples.size() * kTrajectoryWidth);
   msg.data.push_back(lean_limit_rad);
+  msg.data.push_back(static_cast<double>(plan));
   for (const TrajectoryPoint& p : samples) {
     const PlanarStateData& s = p.state;
     for (double v : {p.t_s, s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps, s.lean_rate_y_radps,
@@ -115,30 +131,32 @@ inline std_msgs::Float64MultiArray trajectory_message(const std::vector<Trajecto
   return msg;
 }
 
-/// The samples of a trajectory message; empty when it is not one (wrong layout or not finite).
-inline std::vector<TrajectoryPoint> trajectory_from_message(const std_msgs::Float64MultiArray& msg) {
-  std::vector<TrajectoryPoint> out;
+/// A trajectory message's plan number and samples (none: hold); false when it is not one (wrong
+/// layout, order or values).
+inline bool trajectory_from_message(const std_msgs::Float64MultiArray& msg, long& plan, std::vector<TrajectoryPoint>& out) {
+  out.clear();
   const std::size_t offset = msg.layout.data_offset;
-  if (msg.layout.dim.size() != 2 || msg.layout.dim[1].size != kTrajectoryWidth || offset > msg.data.size() ||
-      (msg.data.size() - offset) % kTrajectoryWidth != 0)
-    return out;
+  if (msg.layout.dim.size() != 2 || msg.layout.dim[1].size != kTrajectoryWidth || offset != kTrajectoryOffset ||
+      offset > msg.data.size() || (msg.data.size() - offset) % kTrajectoryWidth != 0 || !std::isfinite(msg.data[1]))
+    return false;
+  plan = static_cast<long>(msg.data[1]);
   for (std::size_t i = offset; i + kTrajectoryWidth <= msg.data.size(); i += kTrajectoryWidth) {
     const double* d = &msg.data[i];
     for (int j = 0; j < kTrajectoryWidth; ++j)
-      if (!std::isfinite(d[j])) return {};
+      if (!std::isfinite(d[j])) return false;
     TrajectoryPoint p;
     p.t_s = d[0];
     p.state = {d[1], d[2], d[3], d[4], d[5], d[6], d[7], d[8]};
     p.lean_accel_x_radps2 = d[9], p.lean_accel_y_radps2 = d[10], p.torque_x_nm = d[11], p.torque_y_nm = d[12];
-    if (!out.empty() && !(p.t_s > out.back().t_s)) return {};
+    if (!out.empty() && !(p.t_s > out.back().t_s)) return false;
     out.push_back(p);
   }
-  return out;
+  return true;
 }
 
 /// The answer to the odometry stamped t_s: the feed-forward of the current instant when tracking
 /// (every control step has one, so that a simulation in lockstep knows the step was answered).
-inline std_msgs::Float64MultiArray feedforward_message(const ControlStep& step, double t_s) {
+inline std_msgs::Float64MultiArray feedforward_message(const ControlStep& step, double t_s, long plan) {
   std_msgs::Float64MultiArray msg;
   msg.layout.dim.resize(1);
   msg.layout.dim[0].label = kFeedforwardFields;
@@ -146,7 +164,8 @@ inline std_msgs::Float64MultiArray feedforward_message(const ControlStep& step, 
   msg.layout.dim[0].stride = kFeedforwardWidth;
   const TrajectoryPoint& r = step.reference;
   msg.data = {t_s, r.state.lean_x_rad, r.state.lean_y_rad, r.state.lean_rate_x_radps, r.state.lean_rate_y_radps, r.torque_x_nm,
-              r.torque_y_nm, step.lean_command_limit_rad, step.stopping ? 1.0 : 0.0, step.tracking ? 1.0 : 0.0};
+              r.torque_y_nm, step.lean_command_limit_rad, step.stopping ? 1.0 : 0.0, step.tracking ? 1.0 : 0.0,
+              static_cast<double>(plan)};
   return msg;
 }
 

@@ -28,7 +28,7 @@ class SimNode {
   SimNode(ros::NodeHandle& nh, std::unique_ptr<Sim> sim, double rate_factor, bool sim_time, std::string odom_frame,
           std::string base_frame)
       : sim_(std::move(sim)), rate_factor_(rate_factor), sim_time_(sim_time), odom_frame_(std::move(odom_frame)),
-        base_frame_(std::move(base_frame)), lockstep_(sim_time) {
+        base_frame_(std::move(base_frame)), lockstep_(sim_time), wall_start_(sim_time ? ros::Time(0.0) : ros::Time::now()) {
     odom_ = nh.advertise<nav_msgs::Odometry>("odom", 10);
     lean_ = nh.advertise<geometry_msgs::Vector3Stamped>("flatnav/lean", 10);
     if (sim_time_) clock_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
@@ -53,12 +53,14 @@ class SimNode {
 
  private:
   void on_trajectory(const std_msgs::Float64MultiArray::ConstPtr& msg) {
-    auto samples = flatnav::ros_msgs::trajectory_from_message(*msg);
-    if (samples.empty()) {
+    std::vector<flatnav::ros_bridge::TrajectoryPoint> samples;
+    long plan = 0;
+    if (!flatnav::ros_msgs::trajectory_from_message(*msg, plan, samples)) {
       ROS_ERROR("flatnav_sim: a trajectory message that is not one (layout, order or values): ignored");
       return;
     }
-    sim_->follow(std::move(samples), lean_limit_rad_, stopping_);
+    held_plan_ = std::max(held_plan_, plan);
+    sim_->follow(std::move(samples), lean_limit_rad_, stopping_);  // none: hold where it is
   }
 
   /// In lockstep (simulated time), the step waits until the planner answered the last odometry, as
@@ -68,7 +70,8 @@ class SimNode {
     if (!lockstep_ || feedforward_.getNumPublishers() == 0) return;
     const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(kLockstepTimeout_s);
     ros::WallTime resend = ros::WallTime::now() + ros::WallDuration(kResend_s);
-    while (ros::ok() && answered_s_ + 1e-9 < sim_->time_s() && ros::WallTime::now() < give_up) {
+    // Answered, and the plan the answer belongs to is here (the trajectory comes on its own connection).
+    while (ros::ok() && (answered_s_ + 1e-9 < sim_->time_s() || held_plan_ < wanted_plan_) && ros::WallTime::now() < give_up) {
       ros::WallDuration(5e-5).sleep();
       ros::spinOnce();
       // A message sent before the planner connected is lost: the same state again, until answered.
@@ -79,6 +82,7 @@ class SimNode {
   void on_feedforward(const std_msgs::Float64MultiArray::ConstPtr& msg) {
     if (msg->data.size() != flatnav::ros_msgs::kFeedforwardWidth) return;
     if (std::isfinite(msg->data[0])) answered_s_ = std::max(answered_s_, msg->data[0]);
+    if (std::isfinite(msg->data[10])) wanted_plan_ = std::max(wanted_plan_, static_cast<long>(msg->data[10]));
     const double limit = msg->data[7];
     const bool stopping = msg->data[8] > 0.5;
     if (msg->data[9] < 0.5 || !std::isfinite(limit) || limit <= 0.0) return;
@@ -98,7 +102,7 @@ class SimNode {
   }
 
   void publish() {
-    const ros::Time now(sim_->time_s());
+    const ros::Time now = sim_time_ ? ros::Time(sim_->time_s()) : wall_start_ + ros::Duration(sim_->time_s());
     if (sim_time_) {
       rosgraph_msgs::Clock c;
       c.clock = now;
@@ -128,6 +132,8 @@ class SimNode {
   static constexpr double kResend_s = 0.02;
   bool lockstep_ = true;
   double answered_s_ = -1.0;  // the latest odometry time the planner answered
+  long wanted_plan_ = 0, held_plan_ = 0;  // the plan number the answers name, and the latest one received
+  ros::Time wall_start_;  // without simulated time, stamps are this plus the simulation's time
   double lean_limit_rad_ = 0.0;
   bool stopping_ = false;
   ros::Publisher odom_, lean_, clock_;

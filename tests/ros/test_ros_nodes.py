@@ -2,11 +2,16 @@
 """The ROS nodes end to end on a real master (ctest label `ros`; Debian's system Python, which has rospy).
 
 A private `rosmaster --core` on a free loopback port, stopped on every exit. On the bundled depot map:
-  - bad messages (an empty map, goals off the map, in another frame or not finite, odometry that is not
-    finite): the planner logs each, reports it on /flatnav/status, and still plans afterwards;
+  - bad messages (an empty map, a rotated one, goals off the map, in another frame or not finite,
+    odometry that is not finite): the planner logs each, reports it on /flatnav/status, and still
+    plans afterwards;
   - a goal: a nav_msgs/Path within 1 s that starts at the odometry pose and ends at the goal;
-  - the simulated robot then reaches the goal within 0.1 m, inside the lean limit (+ 0.25 deg), with
-    its footprint clear of the map's occupied cells;
+  - the simulation in lockstep: when the Path arrives, the robot's clock has not run on past the
+    plan's start while it was planned;
+  - the simulated robot then reaches the goal within 0.1 m, inside the lean limit (+ 0.25 deg) until
+    the push and the emergency limit (10 deg) after it, with its footprint clear of the map's
+    occupied cells at every odometry message; the lean read back from the odometry's orientation
+    (the documented convention) is the lean the sim publishes;
   - a push on /flatnav/push mid-trip: a re-plan (rejoin or stop), a new Path, and the goal still reached.
 Usage: test_ros_nodes.py NODE_DIR MAP_YAML
 """
@@ -137,17 +142,23 @@ class Recorder:
     def __init__(self):
         self.lock = threading.Lock()
         self.odom, self.leans, self.paths, self.statuses = [], [], [], []
+        self.odom_leans, self.lean_vectors = {}, {}
         self.step_times = ""
 
     def on_odom(self, msg):
         if not all(map(math.isfinite, (msg.pose.pose.position.x, msg.pose.pose.position.y))):
             return  # the test's own bad message, not the robot
+        q = msg.pose.pose.orientation  # roll = -lean_y, pitch = lean_x, no yaw
+        roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x * q.x + q.y * q.y))
+        pitch = math.asin(max(-1.0, min(1.0, 2 * (q.w * q.y - q.z * q.x))))
         with self.lock:
             self.odom.append((msg.header.stamp.to_sec(), msg.pose.pose.position.x, msg.pose.pose.position.y))
+            self.odom_leans[msg.header.stamp.to_sec()] = (pitch, -roll)
 
     def on_lean(self, msg):
         with self.lock:
             self.leans.append(math.hypot(msg.vector.x, msg.vector.y))
+            self.lean_vectors[msg.header.stamp.to_sec()] = (msg.vector.x, msg.vector.y)
 
     def on_path(self, msg):
         with self.lock:
@@ -205,8 +216,8 @@ def run(master, node_dir, map_yaml, grid):
                          "_rate_factor:=%g" % RATE_FACTOR])
     rospy.init_node("flatnav_test", anonymous=True, disable_signals=True)
     rec = Recorder()
-    rospy.Subscriber("/odom", Odometry, rec.on_odom, queue_size=1000)
-    rospy.Subscriber("/flatnav/lean", Vector3Stamped, rec.on_lean, queue_size=1000)
+    rospy.Subscriber("/odom", Odometry, rec.on_odom, queue_size=100000)
+    rospy.Subscriber("/flatnav/lean", Vector3Stamped, rec.on_lean, queue_size=100000)
     rospy.Subscriber("/flatnav/plan", Path, rec.on_path, queue_size=10)
     rospy.Subscriber("/flatnav/status", String, rec.on_status, queue_size=100)
     rospy.Subscriber("/flatnav/step_times", String, rec.on_step_times, queue_size=10)
@@ -233,6 +244,12 @@ def run(master, node_dir, map_yaml, grid):
     # ---- Bad messages: each one logged and reported, the node still up.
     map_pub.publish(OccupancyGrid())
     expect_status("map rejected: the map is empty", "the empty map's rejection")
+    rotated = OccupancyGrid()
+    rotated.info.width, rotated.info.height, rotated.info.resolution = 2, 2, 0.05
+    rotated.info.origin.orientation.z, rotated.info.origin.orientation.w = math.sin(0.25), math.cos(0.25)
+    rotated.data = [0, 0, 0, 0]
+    map_pub.publish(rotated)
+    expect_status("map rejected: the map is rotated", "the rotated map's rejection")
     goal_pub.publish(goal(500.0, 500.0))
     expect_status("goal rejected: the goal is off the map", "the off-map goal's rejection")
     goal_pub.publish(goal(float("nan"), 3.0))
@@ -243,6 +260,7 @@ def run(master, node_dir, map_yaml, grid):
     bad.pose.pose.position.x = float("nan")
     odom_pub.publish(bad)
     wait_for(lambda: "odometry with a value that is not finite" in master.log("planner"), 5, "the NaN odometry's log line")
+    expect_status("odometry ignored: a value is not finite", "the NaN odometry's status")
     check(master.alive("planner") and master.alive("sim"), "a node died on a bad message")
     for fragment in ("map rejected", "off the map", "not finite", "frame 'elsewhere'"):
         check(fragment in master.log("planner"), "the planner did not log '%s'" % fragment)
@@ -255,7 +273,9 @@ def run(master, node_dir, map_yaml, grid):
     sent = time.time()
     goal_pub.publish(goal(*target))
     wait_for(lambda: len(rec.paths) > sent_paths, 1.0, "the Path (1 s)")
-    arrived_s, path = rec.paths[-1]
+    arrived_s, path = rec.paths[sent_paths]
+    with rec.lock:
+        odom_at_path = rec.odom[-1][0]
     expect_status('"plan ok"', "the planner's report of the plan")
     planned = [st for st in rec.statuses if '"plan ok"' in st]
     print("goal to Path: %.1f ms (wall, through the master); the planner's report: %s"
@@ -267,6 +287,10 @@ def run(master, node_dir, map_yaml, grid):
           % (last.x, last.y, len(path.poses), rec.statuses))
     stamps = [p.header.stamp.to_sec() for p in path.poses]
     check(all(b > a for a, b in zip(stamps, stamps[1:])), "the Path's poses are not stamped in plan-time order")
+    # Lockstep: while the plan was made (tens of ms of wall time, x8 in simulated time) the robot's
+    # clock waited; it may have run on only the few steps since the Path was sent.
+    check(odom_at_path - stamps[0] < 0.1, "the robot's clock ran %.3f s past the plan's start while it was planned"
+          % (odom_at_path - stamps[0]))
 
     # ---- A push mid-trip: a re-plan and a new Path; then the goal.
     with rec.lock:
@@ -291,8 +315,14 @@ def run(master, node_dir, map_yaml, grid):
     check(max(leans) <= math.radians(10.0), "the pushed robot leaned %.2f deg" % math.degrees(max(leans)))
     unpushed = leans[:leans_before_push]
     check(max(unpushed) <= math.radians(LEAN_LIMIT_DEG + 0.25), "leaned %.2f deg before the push" % math.degrees(max(unpushed)))
-    for t, x, y in track[::5]:
+    for t, x, y in track:
         check(footprint_clear(grid, x, y), "the footprint touches the map at t = %.3f s (%.3f, %.3f)" % (t, x, y))
+    with rec.lock:
+        common = [t for t in rec.lean_vectors if t in rec.odom_leans]
+        worst = max(math.hypot(rec.odom_leans[t][0] - rec.lean_vectors[t][0], rec.odom_leans[t][1] - rec.lean_vectors[t][1])
+                    for t in common)
+    check(len(common) > 1000 and worst < 1e-9, "the odometry's orientation reads back the lean to %.3g rad (%d samples)"
+          % (worst, len(common)))
     # ---- A new map (the same depot, sent again): the goal is planned again, a new Path.
     with rec.lock:
         paths_before_map = len(rec.paths)
@@ -308,8 +338,17 @@ def run(master, node_dir, map_yaml, grid):
     wait_for(lambda: len(rec.paths) > paths_before_map, 5, "a Path on the new map")
     end = rec.paths[-1][1].poses[-1].pose.position
     check(math.hypot(end.x - target[0], end.y - target[1]) < 1e-6, "the new map's Path does not end at the goal")
+    # ---- A goal with no plan (inside a wall) drops the plan: an empty Path and trajectory, hold.
+    with rec.lock:
+        paths_before_wall = len(rec.paths)
+    ix, iy = min(grid[2])
+    goal_pub.publish(goal(origin[0] + (ix + 0.5) * resolution, origin[1] + (iy + 0.5) * resolution))
+    expect_status("no plan: holding", "the hold after a goal without a plan")
+    wait_for(lambda: len(rec.paths) > paths_before_wall, 5, "the empty Path")
+    check(not rec.paths[-1][1].poses, "the Path after a dropped plan is not empty")
+    check(any("goal rejected: no plan" in st for st in rec.statuses), "no status says why the goal has no plan")
     wait_for(lambda: rec.step_times, 5, "the planner's step times")
-    print("planner control step times: " + rec.step_times)
+    print("planner control step times: " + rec.step_times)  # the 2 ms target is measured here, not asserted
     check(master.alive("planner") and master.alive("sim") and master.alive("map"), "a node stopped")
 
 
