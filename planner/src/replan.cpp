@@ -9,6 +9,7 @@
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
+#include "flatnav/primitives/trajectory_sampling.hpp"
 
 namespace flatnav {
 namespace {
@@ -32,7 +33,7 @@ Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain
     // The plan's full state at the keyframe: the end of segment j - 1.
     const PlanarSegment& before = plan.segments[j - 1];
     const double end = before.duration_s();
-    const Keyframe to = keyframe_at_state(0.0, PlanarState{from_flat(k, before.x.jet(end)), from_flat(k, before.y.jet(end))});
+    const Keyframe to = keyframe_at_state(0.0, segment_state(k, before, end));
     // On schedule if it can; else a little later, so a robot pushed back need not race to catch up.
     std::optional<PlanarSegment> found;
     for (double scale : {1.0, 1.4, 2.0}) {
@@ -114,7 +115,7 @@ StoppingTrajectory clear_stop(const FlatConstants& k, const ClearanceField& fiel
   if (shortest.status != SolveStatus::kOk) return {};
   // Straight ahead hits something: swerve, stopping at a point beside the straight stop's end.
   const double end = shortest.segment.duration_s();
-  const AxisState ex = from_flat(k, shortest.segment.x.jet(end)), ey = from_flat(k, shortest.segment.y.jet(end));
+  const auto [ex, ey] = segment_state(k, shortest.segment, end);
   const Keyframe from = keyframe_at_state(0.0, measured);
   for (double ring_m : {0.4, 0.8, 1.2}) {
     StoppingTrajectory best;

@@ -62,11 +62,6 @@ struct SmoothingState {
   std::vector<double> speed_caps;           // per interval: its own speed limit (infinity: none)
 };
 
-/// The full state of a segment at t_s from its start (lighter than sample_at: no torque).
-PlanarState segment_state(const FlatConstants& k, const PlanarSegment& segment, double t_s) {
-  return {from_flat(k, segment.x.jet(t_s)), from_flat(k, segment.y.jet(t_s))};
-}
-
 /// Where the fallback's motion is at the parameter u (segment floor(u), at the fraction u - floor(u)
 /// of its time), pinned upright at its velocity there (its full state would hold the chain to the
 /// fallback only at the fallback's own durations, which the timing does not keep).

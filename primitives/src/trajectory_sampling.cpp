@@ -2,6 +2,10 @@
 
 namespace flatnav {
 
+PlanarState segment_state(const FlatConstants& k, const PlanarSegment& segment, double t_s) {
+  return {from_flat(k, segment.x.jet(t_s)), from_flat(k, segment.y.jet(t_s))};
+}
+
 TrajectorySample sample_at(const FlatConstants& k, const PlanarSegment& segment, double t_s, double start_time_s) {
   const FlatJet jx = segment.x.jet(t_s);
   const FlatJet jy = segment.y.jet(t_s);

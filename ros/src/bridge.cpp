@@ -24,12 +24,6 @@ PlanarStateData to_data(const PlanarState& s) {
   return {s.x.x_m, s.y.x_m, s.x.v_mps, s.y.v_mps, s.x.lean_rad, s.y.lean_rad, s.x.lean_rate_radps, s.y.lean_rate_radps};
 }
 
-bool finite(const PlanarStateData& s) {
-  for (double v : {s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps, s.lean_rate_y_radps})
-    if (!std::isfinite(v)) return false;
-  return true;
-}
-
 TrajectoryPoint point_at(const FlatConstants& k, double t_s, const PlanarState& s) {
   TrajectoryPoint p;
   p.t_s = t_s;
@@ -163,7 +157,6 @@ std::vector<TrajectoryPoint> Planner::trajectory(double dt_s) const {
   return out;
 }
 
-bool Planner::has_map() const { return impl_->world != nullptr; }
 bool Planner::has_plan() const { return impl_->navigator != nullptr; }
 std::string Planner::map_plan_error() const { return impl_->plan_error; }
 double Planner::control_period_s() const { return impl_->robot.control_period_s(); }
@@ -198,9 +191,8 @@ void Sim::follow_limits(double lean_command_limit_rad, bool stopping) {
   impl_->stopping = stopping;
 }
 
-void Sim::follow(std::vector<TrajectoryPoint> trajectory, double lean_command_limit_rad, bool stopping) {
+void Sim::follow(std::vector<TrajectoryPoint> trajectory) {
   Impl& m = *impl_;
-  follow_limits(lean_command_limit_rad, stopping);
   if (trajectory.empty()) {
     const PlanarState now = m.sim->true_state();
     m.hold = {AxisState{now.x.x_m, 0, 0, 0, 0}, AxisState{now.y.x_m, 0, 0, 0, 0}};

@@ -110,7 +110,7 @@ class PlannerNode {
   void on_odom(const nav_msgs::Odometry::ConstPtr& msg) {
     const auto begin = std::chrono::steady_clock::now();
     const PlanarStateData m = flatnav::ros_msgs::state_from_odometry(*msg);
-    if (!flatnav::ros_msgs::finite(m)) {
+    if (!flatnav::ros_bridge::finite(m)) {
       // Answered all the same (not tracking), so that a simulation in lockstep does not wait on it.
       ROS_ERROR_THROTTLE(1.0, "flatnav_planner: odometry with a value that is not finite (or not a unit quaternion): ignored");
       if (!bad_odometry_reported_) publish_status("odometry ignored: a value is not finite");

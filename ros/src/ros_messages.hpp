@@ -41,12 +41,6 @@ inline constexpr const char* kFeedforwardFields =
 inline constexpr int kFeedforwardWidth = 11;
 inline constexpr std::size_t kTrajectoryOffset = 2;
 
-inline bool finite(const PlanarStateData& s) {
-  for (double v : {s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps, s.lean_rate_y_radps})
-    if (!std::isfinite(v)) return false;
-  return true;
-}
-
 /// The map's content; false for a map rotated about its origin (the YAML reader refuses those too).
 inline bool grid_from_message(const nav_msgs::OccupancyGrid& msg, GridData& g) {
   const geometry_msgs::Quaternion& q = msg.info.origin.orientation;

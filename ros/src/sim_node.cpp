@@ -60,7 +60,7 @@ class SimNode {
       return;
     }
     held_plan_ = std::max(held_plan_, plan);
-    sim_->follow(std::move(samples), lean_limit_rad_, stopping_);  // none: hold where it is
+    sim_->follow(std::move(samples));  // none: hold where it is
   }
 
   /// In lockstep (simulated time), the step waits until the planner answered the last odometry, as

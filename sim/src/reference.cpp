@@ -42,15 +42,15 @@ PlanarState Reference::at(double t_s) const {
     double local = t_s - chain_.start_time_s;
     if (local <= 0.0) {
       const PlanarSegment& s = chain_.segments.front();
-      return {from_flat(constants_, s.x.jet(0.0)), from_flat(constants_, s.y.jet(0.0))};
+      return segment_state(constants_, s, 0.0);
     }
     for (const PlanarSegment& s : chain_.segments) {
-      if (local <= s.duration_s()) return {from_flat(constants_, s.x.jet(local)), from_flat(constants_, s.y.jet(local))};
+      if (local <= s.duration_s()) return segment_state(constants_, s, local);
       local -= s.duration_s();
     }
     const PlanarSegment& s = chain_.segments.back();
-    return {at_rest(from_flat(constants_, s.x.jet(s.duration_s()))),
-            at_rest(from_flat(constants_, s.y.jet(s.duration_s())))};
+    const PlanarState end = segment_state(constants_, s, s.duration_s());
+    return {at_rest(end.x), at_rest(end.y)};
   }
   if (t_s <= samples_.front().t_s) return {samples_.front().x, samples_.front().y};
   if (t_s >= samples_.back().t_s) return {at_rest(samples_.back().x), at_rest(samples_.back().y)};

@@ -102,6 +102,29 @@ TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheReco
                    limits.recovery_command_lean_rad());
 }
 
+/// From rest at `start` the navigator plans on: a first segment that steps out, clear for the bare
+/// footprint, from the exact start, then a plan to the goal that keeps the tracking margin. The plan.
+Chain expect_steps_out_and_plans_on(const NavigationWorld& world, const std::array<double, 2>& start,
+                                    const std::array<double, 2>& goal) {
+  Navigator navigator(world, goal, {});
+  EXPECT_EQ(navigator.plan_from_rest(start, 0.0).status, PlanStatus::kOk);
+  const Chain plan = navigator.plan();
+  if (plan.segments.size() < 2) {
+    ADD_FAILURE() << "no step out: " << plan.segments.size() << " segments";
+    return plan;
+  }
+  const Reference reference = Reference::from_chain(plan, world.constants());
+  EXPECT_NEAR(reference.at(0.0).x.x_m, start[0], 1e-9);
+  EXPECT_NEAR(reference.at(0.0).y.x_m, start[1], 1e-9);
+  const PlanarState end = reference.at(plan.duration_s());
+  EXPECT_LT(std::hypot(end.x.x_m - goal[0], end.y.x_m - goal[1]), 1e-6);
+  EXPECT_TRUE(check_collision(world.field(), plan, world.constants(), world.robot().footprint_radius_m()).collision_free);
+  // After the step the plan keeps the margin.
+  const Chain onward{{plan.segments.begin() + 1, plan.segments.end()}, plan.segments.front().duration_s()};
+  EXPECT_TRUE(check_collision(world.field(), onward, world.constants(), world.planning_radius_m()).collision_free);
+  return plan;
+}
+
 TEST(Navigator, FromRestInsideTheTrackingMarginItStepsOutAndPlansOn) {
   // Where a stop may end: the bare footprint clears the map, the footprint with the margin does not.
   const NavigationWorld& world = depot();
@@ -118,17 +141,8 @@ TEST(Navigator, FromRestInsideTheTrackingMarginItStepsOutAndPlansOn) {
   const std::array<double, 2> goal{25.0, 7.3};
   ASSERT_EQ(plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest(*inside), goal).status,
             PlanStatus::kStartInCollision);
-  Navigator navigator(world, goal, {});
-  ASSERT_EQ(navigator.plan_from_rest(*inside, 0.0).status, PlanStatus::kOk);
-  const Chain& plan = navigator.plan();
-  ASSERT_GE(plan.segments.size(), 2u);
-  const Reference reference = Reference::from_chain(plan, world.constants());
-  EXPECT_NEAR(reference.at(0.0).x.x_m, (*inside)[0], 1e-9);
-  EXPECT_NEAR(reference.at(0.0).y.x_m, (*inside)[1], 1e-9);
-  EXPECT_TRUE(check_collision(world.field(), plan, world.constants(), world.robot().footprint_radius_m()).collision_free);
-  // After the step the plan keeps the margin.
-  const Chain onward{{plan.segments.begin() + 1, plan.segments.end()}, plan.segments.front().duration_s()};
-  EXPECT_TRUE(check_collision(world.field(), onward, world.constants(), world.planning_radius_m()).collision_free);
+  const Chain plan = expect_steps_out_and_plans_on(world, *inside, goal);
+  ASSERT_FALSE(plan.segments.empty());
   EXPECT_LE(plan.segments.front().duration_s(), 3.0);
 }
 
@@ -155,18 +169,7 @@ TEST(Navigator, FromRestWhereEveryMotionLeavesTheMarginItStepsOutAndPlansOn) {
     }
   }
   ASSERT_TRUE(boxed_in.has_value()) << "no start boxed in by the margin among " << tried;
-  Navigator navigator(world, goal, {});
-  ASSERT_EQ(navigator.plan_from_rest(*boxed_in, 0.0).status, PlanStatus::kOk);
-  const Chain& plan = navigator.plan();
-  ASSERT_GE(plan.segments.size(), 2u);
-  const Reference reference = Reference::from_chain(plan, world.constants());
-  EXPECT_NEAR(reference.at(0.0).x.x_m, (*boxed_in)[0], 1e-9);
-  EXPECT_NEAR(reference.at(0.0).y.x_m, (*boxed_in)[1], 1e-9);
-  const PlanarState end = reference.at(plan.duration_s());
-  EXPECT_LT(std::hypot(end.x.x_m - goal[0], end.y.x_m - goal[1]), 1e-6);
-  EXPECT_TRUE(check_collision(world.field(), plan, world.constants(), world.robot().footprint_radius_m()).collision_free);
-  const Chain onward{{plan.segments.begin() + 1, plan.segments.end()}, plan.segments.front().duration_s()};
-  EXPECT_TRUE(check_collision(world.field(), onward, world.constants(), world.planning_radius_m()).collision_free);
+  (void)expect_steps_out_and_plans_on(world, *boxed_in, goal);
 }
 
 TEST(ClosedLoopPlanner, AGridPathThatNeedsManySpeedCapRoundsComesBackSmoothWithinItsBrakingSpeeds) {

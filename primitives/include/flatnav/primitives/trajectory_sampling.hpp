@@ -20,6 +20,10 @@ struct TrajectorySample {
   double torque_y_nm = 0.0;
 };
 
+/// The full state of both axes at t_s seconds from the segment start (lighter than sample_at: no
+/// ball angle, no torque).
+[[nodiscard]] PlanarState segment_state(const FlatConstants& k, const PlanarSegment& segment, double t_s);
+
 /// The state at time t_s seconds from the segment start; start_time_s is added to `t_s` of the result.
 [[nodiscard]] TrajectorySample sample_at(const FlatConstants& k, const PlanarSegment& segment, double t_s,
                                          double start_time_s = 0.0);

@@ -6,6 +6,7 @@
 // either: a ROS 2 port rewrites the nodes, not this.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -26,6 +27,13 @@ struct PlanarStateData {
   double x_m = 0.0, y_m = 0.0, vx_mps = 0.0, vy_mps = 0.0;
   double lean_x_rad = 0.0, lean_y_rad = 0.0, lean_rate_x_radps = 0.0, lean_rate_y_radps = 0.0;
 };
+
+/// All eight values finite.
+[[nodiscard]] inline bool finite(const PlanarStateData& s) {
+  for (double v : {s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps, s.lean_rate_y_radps})
+    if (!std::isfinite(v)) return false;
+  return true;
+}
 
 /// One sample of a plan: time (s, on the plan's clock), the state, the lean acceleration and the
 /// Eq. 19 torque feed-forward (N m) of both axes.
@@ -75,7 +83,6 @@ class Planner {
   [[nodiscard]] ControlStep step(double t_s, const PlanarStateData& measured);
   /// The current plan sampled every dt_s from its start (empty without one).
   [[nodiscard]] std::vector<TrajectoryPoint> trajectory(double dt_s) const;
-  [[nodiscard]] bool has_map() const;
   [[nodiscard]] bool has_plan() const;
   [[nodiscard]] std::string map_plan_error() const;
   [[nodiscard]] double control_period_s() const;
@@ -97,10 +104,9 @@ class Sim {
   Sim(const Sim&) = delete;
   Sim& operator=(const Sim&) = delete;
 
-  /// The trajectory to follow from now on (sorted by time; empty: hold position), with the lean
-  /// command limit and whether it is a stop.
-  void follow(std::vector<TrajectoryPoint> trajectory, double lean_command_limit_rad, bool stopping);
-  /// A new lean command limit and stop flag for the trajectory it follows (not positive: kept).
+  /// The trajectory to follow from now on (sorted by time; empty: hold position).
+  void follow(std::vector<TrajectoryPoint> trajectory);
+  /// The lean command limit (not positive: kept) and whether the trajectory it follows is a stop.
   void follow_limits(double lean_command_limit_rad, bool stopping);
   /// Adds (vx, vy) m/s to the ball at the next step.
   void push(double vx_mps, double vy_mps);
