@@ -13,6 +13,7 @@ add_library(flatnav_apps
   primitives_command.cpp
   plan_command.cpp
   run_command.cpp
+  trip_bag.cpp
 )
 target_include_directories(flatnav_apps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(flatnav_apps PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

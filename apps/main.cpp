@@ -141,6 +141,9 @@ void add_run(CLI::App& app, flatnav::apps::RunOptions& o) {
   cmd->add_option("--svg", o.svg_path,
                   "Where the picture goes (default OUT_DIR/run.svg): the trip on the map; executed and planned lean, "
                   "and speed, over time");
+  cmd->add_option("--bag", o.bag_path,
+                  "Also write the trip as a ROS 1 bag (format 2.0; /map, /flatnav/plan, /odom, /flatnav/lean, /flatnav/push, "
+                  "/flatnav/status), for rosbag info, rqt_bag and rosbag play");
 }
 
 }  // namespace

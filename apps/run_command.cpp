@@ -3,6 +3,7 @@
 #include "flatnav/io/output_files.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <ostream>
@@ -16,6 +17,7 @@
 #include "json_line.hpp"
 #include "map_view.hpp"
 #include "svg_plot.hpp"
+#include "trip_bag.hpp"
 
 namespace flatnav::apps {
 namespace {
@@ -87,7 +89,7 @@ namespace {
 /// The report's three files, checked together before any work: none may be an input or another's
 /// path. Files inside a folder that does not exist yet are checked once the run creates it.
 void check_report_outputs(const std::filesystem::path& dir, const std::vector<std::string>& report, const std::string& svg_option,
-                          const std::vector<std::string>& inputs) {
+                          const std::string& bag_path, const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
   const bool dir_exists = fs::is_directory(dir);
   std::vector<io::OutputPath> outputs;
@@ -98,6 +100,13 @@ void check_report_outputs(const std::filesystem::path& dir, const std::vector<st
   if (dir_exists || !svg_in_dir) outputs.push_back({svg_option.empty() ? "--out-dir" : "--svg", report[2]});
   for (int i = 0; i < 2; ++i) {
     if (svg == fs::weakly_canonical(fs::absolute(report[i]), ec)) throw InputError("--svg", report[2] + " is also the run's " + fs::path(report[i]).filename().string());
+  }
+  if (!bag_path.empty()) {
+    const fs::path bag = fs::weakly_canonical(fs::absolute(bag_path), ec);
+    for (const std::string& r : report) {
+      if (bag == fs::weakly_canonical(fs::absolute(r), ec)) throw InputError("--bag", bag_path + " is also the run's " + fs::path(r).filename().string());
+    }
+    if (dir_exists || bag.parent_path() != fs::weakly_canonical(fs::absolute(dir), ec)) outputs.push_back({"--bag", bag_path});
   }
   io::check_outputs(outputs, inputs);
 }
@@ -120,7 +129,8 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   check_out_folder(dir, options.out_dir);
   std::vector<std::string> inputs = map_files(map_path);
   inputs.insert(inputs.end(), {options.robot_path, options.primitives_path});
-  check_report_outputs(dir, report, options.svg_path, inputs);
+  check_report_outputs(dir, report, options.svg_path, options.bag_path, inputs);
+  const double start_wall_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   const Robot robot = load_robot(options.robot_path);
   const FlatConstants& k = robot.flat();
   TripOptions trip_options;
@@ -186,6 +196,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   files.add(report[0], [&](std::FILE* f) { write_trajectory_csv(f, plan_samples); });
   files.add(report[1], [&](std::FILE* f) { write_simulation_log_csv(f, trip.simulation.log); });
   files.add_text(report[2], svg);
+  if (!options.bag_path.empty()) files.add_text(options.bag_path, trip_bag(world, trip, trip_options.pushes, start_wall_s));
   files.commit();
   json.add("reached", trip.reached)
       .add("fell", trip.fell)
@@ -208,6 +219,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
       .add("map_setup_ms", world.setup_ms())
       .add("out_dir", options.out_dir)
       .add("svg", report[2]);
+  if (!options.bag_path.empty()) json.add("bag", options.bag_path);
   out << json.str() << "\n";
   if (!trip.reached || trip.fell || trip.collided) {
     err << "flatnav run: the robot " << (trip.fell ? "fell" : trip.collided ? "touched an obstacle" : "did not reach the goal")

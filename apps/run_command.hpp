@@ -23,6 +23,7 @@ struct RunOptions {
   double time_budget_ms = 2000.0;
   std::string out_dir = "out/run";
   std::string svg_path;             ///< Empty: <out_dir>/run.svg.
+  std::string bag_path;             ///< Empty: no bag; else the trip as a ROS 1 bag (trip_bag.hpp).
 };
 
 int run_run(const RunOptions& options, std::ostream& out, std::ostream& err);

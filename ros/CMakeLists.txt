@@ -24,3 +24,9 @@ add_test(NAME RosNodesEndToEnd
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/ros/test_ros_nodes.py ${CMAKE_CURRENT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR}/config/maps/depot.yaml)
 set_tests_properties(RosNodesEndToEnd PROPERTIES LABELS ros TIMEOUT 60)
+
+# `flatnav run --bag` read back by rosbag (info and the Python API).
+add_test(NAME RosTripBagReadsBack
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/ros/test_trip_bag.py $<TARGET_FILE:flatnav>
+                 ${PROJECT_SOURCE_DIR}/config/maps/depot.yaml)
+set_tests_properties(RosTripBagReadsBack PROPERTIES LABELS ros TIMEOUT 60)

@@ -223,6 +223,7 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
     const NavigatorStep step = navigator.respond(t_plan_s, sim.measured());
     if (step.replan) {
       trip.replans.push_back(*step.replan);
+      trip.replan_plans.push_back(navigator.plan());
       trip.planning_time_ms += step.replan->time_ms;
     }
     if (navigator.lost()) break;  // nowhere to go: not reached

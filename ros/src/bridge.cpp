@@ -8,6 +8,7 @@
 #include "common.hpp"  // apps: load_robot, load_library (the CLI's own defaults and checks)
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/rosbag.hpp"
 #include "flatnav/nav/navigator.hpp"
 #include "flatnav/primitives/flat_map.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
@@ -136,9 +137,8 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
   out.lean_command_limit_rad = s.lean_command_limit_rad;
   out.reference = point_at(m.world->constants(), t_s, s.reference);
   if (s.replan) {
-    static constexpr const char* kKinds[] = {"rejoin", "stop", "search"};
     out.new_plan = s.replan->status == PlanStatus::kOk;
-    out.event = std::string(kKinds[int(s.replan->kind)]) + " " + (s.replan->status == PlanStatus::kOk ? "ok" : to_string(s.replan->status));
+    out.event = std::string(to_string(s.replan->kind)) + " " + (s.replan->status == PlanStatus::kOk ? "ok" : to_string(s.replan->status));
     out.event_ms = s.replan->time_ms;
   }
   out.arrived = m.navigator->arrived(t_s, to_state(measured));
@@ -239,8 +239,12 @@ GridData read_map_yaml(const std::string& path) {
   out.origin_x_m = grid.origin_x_m, out.origin_y_m = grid.origin_y_m;
   out.data.resize(grid.cells.size());
   for (std::size_t i = 0; i < grid.cells.size(); ++i)
-    out.data[i] = grid.cells[i] == Cell::kFree ? 0 : grid.cells[i] == Cell::kOccupied ? 100 : -1;
+    out.data[i] = io::ros_occupancy(grid.cells[i]);
   return out;
+}
+
+std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad) {
+  return io::lean_quaternion_xyzw(lean_x_rad, lean_y_rad);
 }
 
 }  // namespace flatnav::ros_bridge

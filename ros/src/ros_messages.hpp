@@ -64,12 +64,11 @@ inline nav_msgs::OccupancyGrid grid_message(const GridData& g, const std::string
   return msg;
 }
 
-/// The lean as an orientation (roll = -lean_y, pitch = lean_x, no yaw) and back.
+/// The lean as an orientation (roll = -lean_y, pitch = lean_x, no yaw): the bridge's convention.
 inline geometry_msgs::Quaternion lean_orientation(double lean_x_rad, double lean_y_rad) {
-  const double cp = std::cos(0.5 * lean_x_rad), sp = std::sin(0.5 * lean_x_rad);
-  const double cr = std::cos(-0.5 * lean_y_rad), sr = std::sin(-0.5 * lean_y_rad);
+  const std::array<double, 4> xyzw = ros_bridge::lean_quaternion_xyzw(lean_x_rad, lean_y_rad);
   geometry_msgs::Quaternion q;
-  q.w = cp * cr, q.x = cp * sr, q.y = sp * cr, q.z = -sp * sr;
+  q.x = xyzw[0], q.y = xyzw[1], q.z = xyzw[2], q.w = xyzw[3];
   return q;
 }
 

@@ -63,6 +63,29 @@ TEST(RunCli, TheLqrControllerAndAPictureWhereTheUserAsks) {
   EXPECT_EQ(log.rfind("t,x,y,vx,vy,lean_x,lean_y,ref_x,ref_y,tau_x,tau_y,lean_rate_x,lean_rate_y,recovering,ref_lean_x,ref_lean_y,lean_saturated\n", 0), 0u);
 }
 
+TEST(RunCli, TheBagComesWithTheReportAndABadBagPathIsRefusedBeforeAnyWork) {
+  // Its content is read back by ROS's own rosbag in tests/ros/test_trip_bag.py (label ros).
+  const fs::path dir = work_dir() / "run_bag", bag = work_dir() / "run_bag.bag";
+  fs::remove_all(dir);
+  fs::remove(bag);
+  const std::string trip = "run --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml --start 3,12 --goal 12,10.5 --out-dir " + dir.string();
+  const CliRun r = flatnav(trip + " --bag " + bag.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"bag\": \"" + bag.string() + "\""), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(bag).rfind("#ROSBAG V2.0\n", 0), 0u);
+  for (const std::string& bad : {(dir / "plan.csv").string(), std::string("/nonexistent/trip.bag"), dir.string()}) {
+    const CliRun refused = flatnav(trip + " --bag " + bad);
+    EXPECT_EQ(refused.exit_code, 2) << bad << ": " << refused.out;
+    EXPECT_NE(refused.err.find("--bag"), std::string::npos) << refused.err;
+  }
+  const fs::path no_path_bag = work_dir() / "run_bag_no_path.bag";
+  fs::remove(no_path_bag);
+  const CliRun blocked = flatnav("run --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml --start 3,12 --goal 7.6,4.0 --out-dir " +
+                                 dir.string() + " --bag " + no_path_bag.string());
+  EXPECT_EQ(blocked.exit_code, 1) << blocked.err;
+  EXPECT_FALSE(fs::exists(no_path_bag));
+}
+
 TEST(RunCli, BadInputExitsTwoAndNoPathExitsOne) {
   const fs::path dir = work_dir() / "run_bad";
   fs::remove_all(dir);

@@ -107,6 +107,9 @@ struct TripOptions {
 /// How the loop answered: rejoined the plan (one regenerated segment), stopped (a map-checked stopping
 /// trajectory, when no rejoin fits), or searched again (after such a stop, from rest).
 enum class ReplanKind { kRejoin, kStop, kSearch };
+[[nodiscard]] constexpr const char* to_string(ReplanKind kind) {
+  return kind == ReplanKind::kRejoin ? "rejoin" : kind == ReplanKind::kStop ? "stop" : "search";
+}
 
 /// One re-plan: when, where, how, and its wall time.
 struct Replan {
@@ -128,6 +131,7 @@ struct TripResult {
   double first_plan_ms = 0.0;
   std::vector<Replan> replans;
   Chain first_plan;
+  std::vector<Chain> replan_plans;   ///< The plan followed after replans[i] (the old one when it failed).
   SimulationResult simulation;       ///< The log at the control rate.
 };
 

@@ -126,4 +126,8 @@ class Sim {
 /// occupied, -1 unknown). Throws std::runtime_error with a one-line reason.
 [[nodiscard]] GridData read_map_yaml(const std::string& path);
 
+/// The lean as the body's orientation, (x, y, z, w): flatnav's one ROS convention (io/rosbag.hpp),
+/// which `flatnav run --bag` writes too.
+[[nodiscard]] std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad);
+
 }  // namespace flatnav::ros_bridge
