@@ -187,7 +187,7 @@ float GoalDistance::step_factor(std::size_t cell) {
     const int w = grid_.width();
     const auto c = grid_.center_m(static_cast<int>(cell % w), static_cast<int>(cell / w));
     const double radius = grid_.radius_m();
-    const double beyond = cost_.field->clearance_m(c[0], c[1], radius + cost_.margin_m + grid_.resolution_m()) - radius;
+    const double beyond = cost_.field->clearance_m(c[0], c[1], radius + cost_.margin_m + grid_.resolution_m()) - radius + cost_.cell_slack_m;
     factor = float(1.0 + cost_.weight * std::max(0.0, cost_.margin_m - beyond) / cost_.margin_m);
   }
   return factor;

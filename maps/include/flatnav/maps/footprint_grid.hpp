@@ -76,6 +76,9 @@ struct ClearanceCost {
   /// Weighted A* on the costed search: the path is a guide, within this factor of the least cost,
   /// found settling far fewer cells (the distance heuristic knows nothing of the cost).
   double heuristic_weight = 1.0;
+  /// Added to each cell centre's clearance before it is charged: half the cell's diagonal makes the
+  /// cost a lower bound for any point of the cell (a heuristic's use).
+  double cell_slack_m = 0.0;
 };
 
 /// The octile distance (8-connected, diagonal steps sqrt(2) cells, no corner cutting) from cells of

@@ -45,7 +45,13 @@ struct Termination {
 };
 
 struct PlannerOptions {
-  double heuristic_weight = 2.0;     ///< Weighted A*: cost <= weight x optimal (on the lattice).
+  double heuristic_weight = 2.0;     ///< Weighted A*: cost <= weight x optimal + goal_slack_s (on the lattice).
+  /// The search ends once no open state promises a plan more than this much cheaper (cost in s) than
+  /// the goal already found. Near a goal at rest, states still moving look cheaper than they are (the
+  /// heuristic knows nothing of braking): 0 expands them all first (depot, 2.5,2 to 25,7.3: 3,000
+  /// expansions). The chain is re-timed afterwards, so a second of lattice cost changes little.
+  /// ARA* (anytime) does not use it: it spends its budget improving the plan.
+  double goal_slack_s = 1.0;
   /// ARA*: a first solution with heuristic_weight, then the weight is lowered by weight_step (reusing
   /// the search so far) and the plan improved until the weight reaches 1 or the time budget is spent.
   bool anytime = false;
