@@ -19,6 +19,8 @@ constexpr double kSettle_s = 0.5;              // after a stop, before planning 
 constexpr double kSettledSpeed_mps = 0.05;     // ... once this slow,
 constexpr double kMaxSettle_s = 3.0;           // or this long after the stop
 constexpr double kMinReplanGap_s = 0.3;
+// Slower than this, a new goal is planned from rest where the robot stands (the balancer holds it).
+constexpr double kMovingSpeed_mps = 0.05;
 
 double ms_since(Clock::time_point begin) {
   return std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
@@ -118,6 +120,28 @@ PlanResult Navigator::plan_from_rest(const std::array<double, 2>& position_m, do
   return search(position_m, t_plan_s, options_.planner.termination.max_expansions);
 }
 
+PlanResult Navigator::plan_from_state(const PlanarState& measured, double t_plan_s) {
+  const std::array<double, 2> position_m{measured.x.x_m, measured.y.x_m};
+  const double speed_mps = std::hypot(measured.x.v_mps, measured.y.v_mps);
+  if (speed_mps < kMovingSpeed_mps) return plan_from_rest(position_m, t_plan_s);
+  PlanResult moving = plan_from(world_, measured, goal_m_, options_.planner);
+  if (moving.status != PlanStatus::kOk) {
+    PlanResult from_rest = plan_from_rest(position_m, t_plan_s);
+    from_rest.planning_time_ms += moving.planning_time_ms;
+    return from_rest;
+  }
+  follow(moving.chain, t_plan_s);
+  return moving;
+}
+
+void Navigator::follow(const Chain& plan, double t_plan_s) {
+  plan_ = plan;
+  plan_.start_time_s = t_plan_s;
+  reference_ = Reference::from_chain(plan_, world_.constants());
+  stopping_ = lost_ = false;
+  emergency_until_s_ = -1.0;
+}
+
 PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_plan_s, long max_expansions) {
   PlannerOptions planner = options_.planner;
   planner.termination.max_expansions = max_expansions;
@@ -140,13 +164,7 @@ PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_p
       result = std::move(onward);
     }
   }
-  if (result.status == PlanStatus::kOk) {
-    plan_ = result.chain;
-    plan_.start_time_s = t_plan_s;
-    reference_ = Reference::from_chain(plan_, world_.constants());
-    stopping_ = lost_ = false;
-    emergency_until_s_ = -1.0;
-  }
+  if (result.status == PlanStatus::kOk) follow(result.chain, t_plan_s);
   return result;
 }
 

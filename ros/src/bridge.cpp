@@ -77,7 +77,7 @@ struct Planner::Impl {
 
   std::string plan(const PlanarStateData& measured, double t_s) {
     navigator = std::make_unique<Navigator>(*world, *goal, options);
-    const PlanResult r = navigator->plan_from_rest({measured.x_m, measured.y_m}, t_s);
+    const PlanResult r = navigator->plan_from_state(to_state(measured), t_s);
     last_plan_ms = r.planning_time_ms;
     if (r.status != PlanStatus::kOk) {
       navigator.reset();

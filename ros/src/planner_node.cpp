@@ -9,12 +9,15 @@
 #include <nav_msgs/Path.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/String.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -109,7 +112,15 @@ class PlannerNode {
   // The control step.
   void on_odom(const nav_msgs::Odometry::ConstPtr& msg) {
     const auto begin = std::chrono::steady_clock::now();
-    const PlanarStateData m = flatnav::ros_msgs::state_from_odometry(*msg);
+    PlanarStateData m = flatnav::ros_msgs::state_from_odometry(*msg);
+    const std::string& frame = msg->header.frame_id;
+    if (!frame.empty() && frame != frame_ && flatnav::ros_bridge::finite(m) && !to_planning_frame(frame, msg->header.stamp, m)) {
+      ROS_ERROR_THROTTLE(1.0, "flatnav_planner: odometry in frame '%s' ignored: no transform to '%s'", frame.c_str(), frame_.c_str());
+      if (untransformed_frames_.insert(frame).second)
+        publish_status("odometry ignored: no transform from '" + frame + "' to '" + frame_ + "'");
+      feedforward_.publish(flatnav::ros_msgs::feedforward_message(ControlStep{}, msg->header.stamp.toSec(), 0));
+      return;
+    }
     if (!flatnav::ros_bridge::finite(m)) {
       // Answered all the same (not tracking), so that a simulation in lockstep does not wait on it.
       ROS_ERROR_THROTTLE(1.0, "flatnav_planner: odometry with a value that is not finite (or not a unit quaternion): ignored");
@@ -118,6 +129,7 @@ class PlannerNode {
       feedforward_.publish(flatnav::ros_msgs::feedforward_message(ControlStep{}, msg->header.stamp.toSec(), 0));
       return;
     }
+    if (!have_odom_) publish_status("odometry ok");
     measured_ = m, t_s_ = msg->header.stamp.toSec(), have_odom_ = true;
     const ControlStep step = planner_->step(t_s_, m);
     if (step.new_plan) publish_plan(step.event, step.event_ms);
@@ -126,6 +138,20 @@ class PlannerNode {
     if (step.arrived && !arrived_) publish_status("arrived");
     arrived_ = step.arrived;
     step_times_ms_.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+  }
+
+  /// The state brought from `frame` into the planning frame through tf: at its stamp, or the latest
+  /// transform (a static one has no time); false when tf has none.
+  bool to_planning_frame(const std::string& frame, const ros::Time& stamp, PlanarStateData& m) {
+    geometry_msgs::TransformStamped t;
+    try {
+      t = tf_.canTransform(frame_, frame, stamp) ? tf_.lookupTransform(frame_, frame, stamp) : tf_.lookupTransform(frame_, frame, ros::Time(0));
+    } catch (const tf2::TransformException&) {
+      return false;
+    }
+    m = flatnav::ros_msgs::transformed(m, t.transform.translation.x, t.transform.translation.y,
+                                       flatnav::ros_msgs::yaw_of(t.transform.rotation));
+    return true;
   }
 
   bool frame_ok(const std::string& frame, const char* what) {
@@ -183,6 +209,9 @@ class PlannerNode {
   PlanarStateData measured_;
   double t_s_ = 0.0;
   bool have_odom_ = false, arrived_ = false, bad_odometry_reported_ = false;
+  std::set<std::string> untransformed_frames_;  // reported once each (tf may also lag at start-up)
+  tf2_ros::Buffer tf_;
+  tf2_ros::TransformListener tf_listener_{tf_};
   long plan_number_ = 0;  // of the latest trajectory sent
   StepTimes step_times_ms_;
 };

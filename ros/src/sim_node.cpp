@@ -9,6 +9,7 @@
 #include <geometry_msgs/Vector3Stamped.h>
 #include <rosgraph_msgs/Clock.h>
 #include <std_msgs/Float64MultiArray.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <algorithm>
@@ -153,7 +154,9 @@ int main(int argc, char** argv) {
   pnh.param("start_x", x, 0.0);
   pnh.param("start_y", y, 0.0);
   pnh.param("rate_factor", rate_factor, 1.0);
-  pnh.param<std::string>("odom_frame", odom_frame, "map");
+  std::string map_frame;
+  pnh.param<std::string>("odom_frame", odom_frame, "odom");
+  pnh.param<std::string>("map_frame", map_frame, "map");
   pnh.param<std::string>("base_frame", base_frame, "base_link");
   nh.param("/use_sim_time", sim_time, false);
   if (!std::isfinite(rate_factor) || rate_factor <= 0.0) {
@@ -166,6 +169,15 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     ROS_FATAL("flatnav_sim: %s", e.what());
     return 2;
+  }
+  // The simulated odometry does not drift: map -> odom is the identity, sent once (latched).
+  tf2_ros::StaticTransformBroadcaster static_broadcaster;
+  if (!map_frame.empty() && map_frame != odom_frame) {
+    geometry_msgs::TransformStamped identity;
+    identity.header.frame_id = map_frame;
+    identity.child_frame_id = odom_frame;
+    identity.transform.rotation.w = 1.0;
+    static_broadcaster.sendTransform(identity);
   }
   SimNode node(nh, std::move(sim), rate_factor, sim_time, odom_frame, base_frame);
   node.run();

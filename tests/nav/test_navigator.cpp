@@ -54,6 +54,36 @@ TEST(Navigator, APushedStateGetsANewPlanThatStartsThere) {
   EXPECT_FALSE(navigator.respond(3.002, measured_at(pushed)).replan.has_value());
 }
 
+TEST(Navigator, ANewGoalWhileDrivingIsPlannedFromTheMovingState) {
+  Navigator first(depot(), {25.0, 7.3}, {});
+  ASSERT_EQ(first.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
+  const PlanarState driving = Reference::from_chain(first.plan(), depot().constants()).at(4.0);
+  ASSERT_GT(std::hypot(driving.x.v_mps, driving.y.v_mps), 0.3);
+  Navigator second(depot(), {12.0, 10.5}, {});
+  const PlanResult r = second.plan_from_state(driving, 4.0);
+  ASSERT_EQ(r.status, PlanStatus::kOk);
+  // The new plan continues the motion: the whole measured state at its start, not a stop first.
+  const Reference reference = Reference::from_chain(second.plan(), depot().constants());
+  const PlanarState start = reference.at(4.0);
+  for (const auto& [planned, measured] : {std::pair{start.x, driving.x}, std::pair{start.y, driving.y}}) {
+    EXPECT_NEAR(planned.x_m, measured.x_m, 1e-6);
+    EXPECT_NEAR(planned.v_mps, measured.v_mps, 1e-6);
+    EXPECT_NEAR(planned.lean_rad, measured.lean_rad, 1e-6);
+    EXPECT_NEAR(planned.lean_rate_radps, measured.lean_rate_radps, 1e-6);
+  }
+  double slowest_mps = 1e9;
+  for (double t = 4.0; t < 5.0; t += 0.01) slowest_mps = std::min(slowest_mps, std::hypot(reference.at(t).x.v_mps, reference.at(t).y.v_mps));
+  EXPECT_GT(slowest_mps, 0.1);
+  const PlanarState end = reference.at(4.0 + r.chain.duration_s());
+  EXPECT_NEAR(end.x.x_m, 12.0, 1e-6);
+  EXPECT_NEAR(end.y.x_m, 10.5, 1e-6);
+  // Nearly at rest it is planned from rest where the robot stands.
+  PlanarState creeping = driving;
+  creeping.x.v_mps = 0.01, creeping.y.v_mps = 0.0;
+  ASSERT_EQ(second.plan_from_state(creeping, 9.0).status, PlanStatus::kOk);
+  EXPECT_NEAR(Reference::from_chain(second.plan(), depot().constants()).at(9.0).x.v_mps, 0.0, 1e-9);
+}
+
 TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheRecoveryCommandLimit) {
   // The first push must need the emergency limit: where that is depends on the plan, so the test
   // looks along it for a moment where this push gets an emergency stop.

@@ -3,16 +3,17 @@
 
 A private `rosmaster --core` on a free loopback port, stopped on every exit. On the bundled depot map:
   - bad messages (an empty map, a rotated one, goals off the map, in another frame or not finite,
-    odometry that is not finite): the planner logs each, reports it on /flatnav/status, and still
-    plans afterwards;
+    odometry that is not finite or in a frame tf cannot bring to the map): the planner logs each,
+    reports it on /flatnav/status, and still plans afterwards;
   - a goal: a nav_msgs/Path within 1 s that starts at the odometry pose and ends at the goal;
   - the simulation in lockstep: when the Path arrives, the robot's clock has not run on past the
     plan's start while it was planned;
-  - the simulated robot then reaches the goal within 0.1 m, inside the lean limit (+ 0.25 deg) until
+  - the simulated robot (odometry in `odom`, which tf ties to `map`) then reaches the goal within 0.1 m, inside the lean limit (+ 0.25 deg) until
     the push and the emergency limit (10 deg) after it, with its footprint clear of the map's
     occupied cells at every odometry message; the lean read back from the odometry's orientation
     (the documented convention) is the lean the sim publishes;
-  - a push on /flatnav/push mid-trip: a re-plan (rejoin or stop), a new Path, and the goal still reached.
+  - a push on /flatnav/push mid-trip: a re-plan (rejoin or stop), a new Path, and the goal still reached;
+  - the goal sent again while driving: the new plan starts with the robot's position and velocity.
 Usage: test_ros_nodes.py NODE_DIR MAP_YAML
 """
 import math
@@ -143,6 +144,8 @@ class Recorder:
         self.lock = threading.Lock()
         self.odom, self.leans, self.paths, self.statuses = [], [], [], []
         self.odom_leans, self.lean_vectors = {}, {}
+        self.velocities, self.trajectories = [], []
+        self.frames = set()
         self.step_times = ""
 
     def on_odom(self, msg):
@@ -151,14 +154,22 @@ class Recorder:
         q = msg.pose.pose.orientation  # roll = -lean_y, pitch = lean_x, no yaw
         roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x * q.x + q.y * q.y))
         pitch = math.asin(max(-1.0, min(1.0, 2 * (q.w * q.y - q.z * q.x))))
+        if msg.header.frame_id == "nowhere":
+            return  # the test's own bad message
         with self.lock:
+            self.frames.add((msg.header.frame_id, msg.child_frame_id))
             self.odom.append((msg.header.stamp.to_sec(), msg.pose.pose.position.x, msg.pose.pose.position.y))
+            self.velocities.append((msg.twist.twist.linear.x, msg.twist.twist.linear.y))
             self.odom_leans[msg.header.stamp.to_sec()] = (pitch, -roll)
 
     def on_lean(self, msg):
         with self.lock:
             self.leans.append(math.hypot(msg.vector.x, msg.vector.y))
             self.lean_vectors[msg.header.stamp.to_sec()] = (msg.vector.x, msg.vector.y)
+
+    def on_trajectory(self, msg):
+        with self.lock:
+            self.trajectories.append(msg)
 
     def on_path(self, msg):
         with self.lock:
@@ -208,7 +219,7 @@ def run(master, node_dir, map_yaml, grid):
     import rospy
     from geometry_msgs.msg import PoseStamped, Vector3, Vector3Stamped
     from nav_msgs.msg import OccupancyGrid, Odometry, Path
-    from std_msgs.msg import String
+    from std_msgs.msg import Float64MultiArray, String
 
     master.start("map", [os.path.join(node_dir, "flatnav_map_node"), "_yaml:=" + map_yaml])
     master.start("planner", [os.path.join(node_dir, "flatnav_planner_node")])
@@ -219,13 +230,16 @@ def run(master, node_dir, map_yaml, grid):
     rospy.Subscriber("/odom", Odometry, rec.on_odom, queue_size=100000)
     rospy.Subscriber("/flatnav/lean", Vector3Stamped, rec.on_lean, queue_size=100000)
     rospy.Subscriber("/flatnav/plan", Path, rec.on_path, queue_size=10)
+    rospy.Subscriber("/flatnav/trajectory", Float64MultiArray, rec.on_trajectory, queue_size=10)
     rospy.Subscriber("/flatnav/status", String, rec.on_status, queue_size=100)
     rospy.Subscriber("/flatnav/step_times", String, rec.on_step_times, queue_size=10)
     goal_pub = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=10)
     map_pub = rospy.Publisher("/map", OccupancyGrid, queue_size=1, latch=False)
     odom_pub = rospy.Publisher("/odom", Odometry, queue_size=10)
     push_pub = rospy.Publisher("/flatnav/push", Vector3, queue_size=10)
-    wait_for(lambda: rec.odom and any("map ok" in s for s in rec.statuses), 15, "odometry and the map at the planner")
+    # "odometry ok": the planner has placed the sim's odometry in the map (tf's map -> odom has come).
+    wait_for(lambda: rec.odom and any("map ok" in s for s in rec.statuses) and any("odometry ok" in s for s in rec.statuses),
+             15, "odometry and the map at the planner")
     # The planner and this test both subscribe to /odom: two connections to this test's publisher.
     wait_for(lambda: goal_pub.get_num_connections() > 0 and push_pub.get_num_connections() > 0 and
              map_pub.get_num_connections() > 0 and odom_pub.get_num_connections() > 1, 10,
@@ -261,6 +275,11 @@ def run(master, node_dir, map_yaml, grid):
     odom_pub.publish(bad)
     wait_for(lambda: "odometry with a value that is not finite" in master.log("planner"), 5, "the NaN odometry's log line")
     expect_status("odometry ignored: a value is not finite", "the NaN odometry's status")
+    lost = Odometry()
+    lost.header.frame_id = "nowhere"
+    lost.pose.pose.orientation.w = 1.0
+    odom_pub.publish(lost)
+    expect_status("odometry ignored: no transform from 'nowhere' to 'map'", "the untransformable odometry's status")
     check(master.alive("planner") and master.alive("sim"), "a node died on a bad message")
     for fragment in ("map rejected", "off the map", "not finite", "frame 'elsewhere'"):
         check(fragment in master.log("planner"), "the planner did not log '%s'" % fragment)
@@ -305,6 +324,29 @@ def run(master, node_dir, map_yaml, grid):
              "a re-plan after the push")
     wait_for(lambda: len(rec.paths) > paths_before_push, 5, "a Path after the push")
 
+    # ---- The goal sent again while driving: planned from the moving state, not from rest. The new
+    # trajectory starts where the robot was at the plan's start, with its velocity (in lockstep, the
+    # odometry the planner had is the latest one, give or take a control step).
+    def speed():
+        with rec.lock:
+            return math.hypot(*rec.velocities[-1])
+    wait_for(lambda: speed() > 0.3, 10, "driving again after the push")
+    with rec.lock:
+        paths_before_goal, trajectories_before_goal = len(rec.paths), len(rec.trajectories)
+    goal_pub.publish(goal(*target))
+    wait_for(lambda: len(rec.paths) > paths_before_goal and len(rec.trajectories) > trajectories_before_goal, 5,
+             "the Path and trajectory of the goal sent while driving")
+    with rec.lock:
+        trajectory = rec.trajectories[-1]
+        first = trajectory.data[trajectory.layout.data_offset:trajectory.layout.data_offset + 13]
+        at_start = min(range(len(rec.odom)), key=lambda i: abs(rec.odom[i][0] - first[0]))
+        _, x, y = rec.odom[at_start]
+        vx, vy = rec.velocities[at_start]
+    check(math.hypot(first[1] - x, first[2] - y) < 0.05 and math.hypot(first[3] - vx, first[4] - vy) < 0.05,
+          "the plan of a goal sent while driving starts at (%.3f, %.3f) at (%.3f, %.3f) m/s, the robot at (%.3f, %.3f) "
+          "at (%.3f, %.3f) m/s" % (first[1], first[2], first[3], first[4], x, y, vx, vy))
+    print("goal while driving at %.2f m/s: planned from the moving state" % math.hypot(vx, vy))
+
     def at_goal():
         with rec.lock:
             _, x, y = rec.odom[-1]
@@ -321,6 +363,7 @@ def run(master, node_dir, map_yaml, grid):
         common = [t for t in rec.lean_vectors if t in rec.odom_leans]
         worst = max(math.hypot(rec.odom_leans[t][0] - rec.lean_vectors[t][0], rec.odom_leans[t][1] - rec.lean_vectors[t][1])
                     for t in common)
+    check(rec.frames == {("odom", "base_link")}, "the sim's odometry frames are %s, not odom -> base_link" % rec.frames)
     check(len(common) > 1000 and worst < 1e-9, "the odometry's orientation reads back the lean to %.3g rad (%d samples)"
           % (worst, len(common)))
     # ---- A new map (the same depot, sent again): the goal is planned again, a new Path.

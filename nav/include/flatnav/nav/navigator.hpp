@@ -174,6 +174,10 @@ class Navigator {
   /// of it: the plan's first segment, kept clear of the map for the bare footprint, so min_clearance_m
   /// is then negative; the status is then the search's from the step's end.
   PlanResult plan_from_rest(const std::array<double, 2>& position_m, double t_plan_s);
+  /// Plans from the measured state at t_plan_s (a new goal or map while driving): a moving state is
+  /// connected straight into the lattice, so the plan starts with the robot's own velocity and lean;
+  /// when no plan leaves from it (or the robot is at rest), as plan_from_rest at its position.
+  PlanResult plan_from_state(const PlanarState& measured, double t_plan_s);
   /// The answer for the control step at t_plan_s.
   [[nodiscard]] NavigatorStep respond(double t_plan_s, const PlanarState& measured);
   /// At the goal, slow, and past the plan's end (with the true or measured state at t_plan_s).
@@ -190,6 +194,8 @@ class Navigator {
   std::array<double, 2> goal_m_;
   /// The search from rest at position_m, with the lattice capped at max_expansions.
   PlanResult search(const std::array<double, 2>& position_m, double t_plan_s, long max_expansions);
+  /// Makes `plan`, started at t_plan_s, the one followed.
+  void follow(const Chain& plan, double t_plan_s);
 
   NavigatorOptions options_;
   Chain plan_;
