@@ -40,9 +40,15 @@ void add_trajectory(CLI::App& app, flatnav::apps::TrajectoryOptions& options) {
 void add_map(CLI::App& app, flatnav::apps::MapOptions& options) {
   CLI::App* cmd = app.add_subcommand(
       "map",
-      "Load a map (ROS map_server .yaml, Moving AI .map, OctoMap .bt/.ot), print a JSON line with its size, cell "
-      "counts and largest clearance, and optionally draw it.");
-  cmd->add_option("--map", options.map_path, "Map file")->required();
+      "Load a map (ROS map_server .yaml, Moving AI .map, OctoMap .bt/.ot) or generate a room, print a JSON line with "
+      "its size, cell counts and largest clearance, and optionally draw it and write it as a map_server map.");
+  CLI::Option* map = cmd->add_option("--map", options.map_path, "Map file");
+  CLI::Option* room = cmd->add_option("--generated-room", options.generated_room,
+                                      "Instead of --map: the generated room with doors of this seed (the campaign's "
+                                      "'generated_room(SEED)'; write it with --out to replay a campaign trip)");
+  map->excludes(room);
+  cmd->add_option("--out", options.out_path,
+                  "Also write the map as a ROS map_server map: this .yaml and a trinary .pgm of the same name beside it");
   cmd->add_option("--robot", options.robot_path, kRobotHelp);
   cmd->add_option("--svg", options.svg_path, "Draw the map (occupied, unknown, free shaded by clearance) as SVG");
   cmd->add_option("--height-band", options.height_band,

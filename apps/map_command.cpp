@@ -11,6 +11,8 @@
 #include "common.hpp"
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/map_writer.hpp"
+#include "flatnav/maps/generated_map.hpp"
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
 #include "json_line.hpp"
@@ -19,9 +21,16 @@
 namespace flatnav::apps {
 
 int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
-  std::vector<std::string> inputs = map_files(options.map_path);
+  if (options.map_path.empty() == !options.generated_room) throw InputError("--map", "give --map FILE or --generated-room SEED");
+  std::vector<std::string> inputs = options.generated_room ? std::vector<std::string>{} : map_files(options.map_path);
   inputs.push_back(options.robot_path);
-  io::check_outputs({{"--svg", options.svg_path}}, inputs);
+  std::vector<io::OutputPath> outputs{{"--svg", options.svg_path}};
+  if (!options.out_path.empty()) {
+    if (std::filesystem::path(options.out_path).extension() != ".yaml") throw InputError("--out", "must name a .yaml file (its image goes beside it, .pgm)");
+    outputs.push_back({"--out", options.out_path});
+    outputs.push_back({"--out", map_server_image_path(options.out_path)});
+  }
+  io::check_outputs(outputs, inputs);
   // Options of one format given with another are mistakes, not no-ops.
   const std::string extension = std::filesystem::path(options.map_path).extension().string();
   if (options.resolution_m && extension != ".map") throw InputError("--resolution", "applies to Moving AI .map files only");
@@ -40,12 +49,14 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
     load.z_min_m = z_min;
     load.z_max_m = z_max;
   }
-  const OccupancyGrid grid = load_map(options.map_path, robot.model(), load);
+  const std::string name = options.generated_room ? "generated_room(" + std::to_string(*options.generated_room) + ")" : options.map_path;
+  const OccupancyGrid grid = options.generated_room ? generated_room(*options.generated_room) : load_map(options.map_path, robot.model(), load);
   const ClearanceField field(grid, !options.unknown_is_free);
   const CellCounts counts = count_cells(grid);
   if (!options.svg_path.empty()) {
-    io::write_file_atomically(options.svg_path, map_svg(options.map_path, grid, field, robot.footprint_radius_m()));
+    io::write_file_atomically(options.svg_path, map_svg(name, grid, field, robot.footprint_radius_m()));
   }
+  if (!options.out_path.empty()) write_map_server(options.out_path, grid);
   out << JsonLine()
              .add("width", static_cast<long>(grid.width))
              .add("height", static_cast<long>(grid.height))

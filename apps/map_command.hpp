@@ -1,5 +1,6 @@
 #pragma once
-// `flatnav map`: load a map, report its cells and clearance, optionally draw it.
+// `flatnav map`: load a map (or generate a room), report its cells and clearance, optionally draw it
+// and write it as a map_server map.
 
 #include <iosfwd>
 #include <optional>
@@ -11,6 +12,8 @@ namespace flatnav::apps {
 
 struct MapOptions {
   std::string map_path;
+  std::optional<unsigned> generated_room;  ///< Instead of --map: generated_room(seed), as the campaign makes it.
+  std::string out_path;                    ///< Empty: none; else the map as map_server YAML + PGM (same name).
   std::string robot_path;
   std::string svg_path;
   std::string height_band;                 ///< "ZMIN,ZMAX" for OctoMap files; empty: the robot's height.

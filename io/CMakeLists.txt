@@ -1,7 +1,7 @@
 # flatnav_io: the I/O edge of the library. Every file format flatnav reads or writes lives here: robot
-# and primitive-library YAML, trajectory requests, ROS map_server YAML + PGM, Moving AI and OctoMap
-# maps, trajectory and simulation-log CSV, ROS 1 bags (written without ROS), and the atomic, checked
-# writing of every output. Readers
+# and primitive-library YAML, trajectory requests, ROS map_server YAML + PGM (read and written),
+# Moving AI and OctoMap maps, trajectory and simulation-log CSV, ROS 1 bags (written without ROS),
+# and the atomic, checked writing of every output. Readers
 # throw flatnav::InputError (the only exceptions in the library) and never return a half-read value;
 # yaml-cpp and OctoMap are private, so the math libraries below (primitives, maps, sim) stay free of
 # file formats and a consumer of io sees neither.
@@ -17,6 +17,7 @@ flatnav_library(io
     src/moving_ai.cpp
     src/octomap_reader.cpp
     src/map_loader.cpp
+    src/map_writer.cpp
     src/log_csv.cpp
     src/rosbag.cpp
   PUBLIC flatnav::primitives flatnav::maps flatnav::sim

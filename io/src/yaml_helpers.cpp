@@ -1,6 +1,7 @@
 #include "yaml_helpers.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <vector>
 #include <filesystem>
@@ -103,10 +104,9 @@ std::optional<double> optional_number(const YAML::Node& map, const char* key, co
 }
 
 std::string format_number(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof text, value).ptr;  // the shortest text that reads back exactly
+  return std::string(text, end);
 }
 
 }  // namespace flatnav::io

@@ -124,7 +124,7 @@ namespace {
 /// then knows a goal among obstacles costs more to reach, and floods less around it (building maps,
 /// seeds 42 and 7: p90 planning time 10-25% lower, interior stops 6 -> 2).
 ClearanceCost heuristic_cost(const PlanningMap& map, const PlannerOptions& options) {
-  if (options.objective.clearance_margin_m <= 0.0 || options.objective.clearance_weight <= 0.0) return {};
+  if (!options.clearance_aware_heuristic || options.objective.clearance_margin_m <= 0.0 || options.objective.clearance_weight <= 0.0) return {};
   ClearanceCost cost{&map.field(), options.objective.clearance_margin_m, options.objective.clearance_weight};
   cost.cell_slack_m = M_SQRT1_2 * map.coarse_footprint().resolution_m();
   return cost;

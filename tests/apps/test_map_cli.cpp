@@ -31,6 +31,23 @@ TEST(MapCli, ReportsAMapServerMapAndDrawsIt) {
   EXPECT_NE(text.find(" m</text>"), std::string::npos);  // the metre scale
 }
 
+TEST(MapCli, AGeneratedRoomIsWrittenAsAMapServerMapThatTheOtherCommandsRead) {
+  const fs::path yaml = work_dir() / "room7.yaml", pgm = work_dir() / "room7.pgm";
+  fs::remove(yaml), fs::remove(pgm);
+  const CliRun made = flatnav("map --generated-room 7 --out " + yaml.string());
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  ASSERT_TRUE(fs::exists(pgm));
+  const CliRun read = flatnav("map --map " + yaml.string());
+  ASSERT_EQ(read.exit_code, 0) << read.err;
+  EXPECT_EQ(read.out, made.out);  // the same size, cells and clearance
+  for (const std::string& bad : {std::string("map"), "map --generated-room 7 --map " + yaml.string(),
+                                 "map --generated-room 7 --out " + (work_dir() / "room7.pgm").string(), std::string("map --generated-room -1")}) {
+    const CliRun r = flatnav(bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.out;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << ": " << r.err;
+  }
+}
+
 TEST(MapCli, ReadsOctoMapWithAHeightBandAndMovingAiWithAResolution) {
   const std::string octree = test::data_map("geb079.bt"), arena = test::data_map("arena.map");
   const CliRun low = flatnav("map --map " + octree + " --height-band 0.1,0.5");

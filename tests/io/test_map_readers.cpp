@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <unistd.h>
 #include <octomap/OcTree.h>
 
 #include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/map_writer.hpp"
+#include "flatnav/maps/generated_map.hpp"
 #include "../maps/maps_test_support.hpp"
 
 namespace flatnav {
@@ -17,6 +20,27 @@ bool has(const std::string& text, const std::string& part) { return text.find(pa
 std::string p5(int w, int h, const std::string& pixels, int maxval = 255) {
   return "P5\n# a comment\n" + std::to_string(w) + " " + std::to_string(h) + "\n" + std::to_string(maxval) + "\n" +
          pixels;
+}
+
+TEST(MapServerWriter, AGridWrittenReadsBackCellForCell) {
+  OccupancyGrid grid = generated_room(9);
+  grid.origin_x_m = -3.25, grid.origin_y_m = 0.1;  // not exact in binary: the YAML must keep it
+  for (int ix = 0; ix < 40; ++ix) grid.at(ix, 5) = Cell::kUnknown;
+  grid.at(0, 0) = Cell::kOccupied, grid.at(grid.width - 1, grid.height - 1) = Cell::kFree;
+  const auto dir = std::filesystem::temp_directory_path() / ("flatnav_map_writer_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string yaml = (dir / "room.yaml").string();
+  write_map_server(yaml, grid);
+  ASSERT_TRUE(std::filesystem::exists(dir / "room.pgm"));
+  const OccupancyGrid back = read_map_server(yaml);
+  EXPECT_EQ(back.width, grid.width);
+  EXPECT_EQ(back.height, grid.height);
+  EXPECT_EQ(back.resolution_m, grid.resolution_m);
+  EXPECT_EQ(back.origin_x_m, grid.origin_x_m);
+  EXPECT_EQ(back.origin_y_m, grid.origin_y_m);
+  EXPECT_TRUE(back.cells == grid.cells);
+  EXPECT_EQ(count_cells(back).unknown, 40);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Pgm, ReadsBinaryAndAsciiWithComments) {

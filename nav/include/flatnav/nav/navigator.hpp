@@ -68,6 +68,13 @@ class NavigationWorld {
   // Where braking distances leave the lattice only its slow primitives, the grid path's keyframes
   // are sooner than a long search.
   options.termination.max_expansions = 3000;
+  // The weighted search as it was before flatnav plan's faster settings: with the 1 s goal slack the
+  // LQR balancer's pushed trips kept the emergency lean on 98.8% of them (campaign seed 9, 99.3%
+  // without) and one touched a wall (seed 7); with the clearance-aware heuristic as well, 98.8% on
+  // seed 8 (99.3% without) and one inverse-dynamics contact on seed 9 (none without). Which path the
+  // weighted search finds decides where the pushes land.
+  options.goal_slack_s = 0.0;
+  options.clearance_aware_heuristic = false;
   // The chain through the search's keyframes only, as the search left them: the balancers follow its
   // gentler lean. With flatnav plan's brisk ramps and divided intervals, trips take 15% less time but
   // the cascaded balancer leans up to 0.42 deg past the plan where it starts and stops (1,000-trip

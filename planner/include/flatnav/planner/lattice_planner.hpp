@@ -52,6 +52,9 @@ struct PlannerOptions {
   /// expansions). The chain is re-timed afterwards, so a second of lattice cost changes little.
   /// ARA* (anytime) does not use it: it spends its budget improving the plan.
   double goal_slack_s = 1.0;
+  /// The heuristic carries the clearance cost (a lower bound of it on the coarse grid): the search
+  /// knows a goal among obstacles costs more to reach and floods less around it.
+  bool clearance_aware_heuristic = true;
   /// ARA*: a first solution with heuristic_weight, then the weight is lowered by weight_step (reusing
   /// the search so far) and the plan improved until the weight reaches 1 or the time budget is spent.
   bool anytime = false;
