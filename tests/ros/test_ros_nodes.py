@@ -12,8 +12,8 @@ A private `rosmaster --core` on a free loopback port, stopped on every exit. On 
     the push and the emergency limit (10 deg) after it, with its footprint clear of the map's
     occupied cells at every odometry message; the lean read back from the odometry's orientation
     (the documented convention) is the lean the sim publishes;
-  - a push on /flatnav/push mid-trip: a re-plan (rejoin or stop), a new Path, and the goal still reached;
-  - the goal sent again while driving: the new plan starts with the robot's position and velocity.
+  - the goal sent again while driving: the new plan starts with the robot's position and velocity;
+  - a push on /flatnav/push mid-trip: a re-plan (rejoin or stop), a new Path, and the goal still reached.
 Usage: test_ros_nodes.py NODE_DIR MAP_YAML
 """
 import math
@@ -311,26 +311,15 @@ def run(master, node_dir, map_yaml, grid):
     check(odom_at_path - stamps[0] < 0.1, "the robot's clock ran %.3f s past the plan's start while it was planned"
           % (odom_at_path - stamps[0]))
 
-    # ---- A push mid-trip: a re-plan and a new Path; then the goal.
-    with rec.lock:
-        t_goal = rec.odom[-1][0]
-    wait_for(lambda: rec.odom[-1][0] > t_goal + 6.0, 10, "6 s of driving")
-    with rec.lock:
-        paths_before_push, statuses_before_push, leans_before_push = len(rec.paths), len(rec.statuses), len(rec.leans)
-    push = Vector3()
-    push.x, push.y = 0.0, 0.4
-    push_pub.publish(push)
-    wait_for(lambda: any(("rejoin ok" in s or "stop ok" in s) for s in rec.statuses[statuses_before_push:]), 5,
-             "a re-plan after the push")
-    wait_for(lambda: len(rec.paths) > paths_before_push, 5, "a Path after the push")
-
     # ---- The goal sent again while driving: planned from the moving state, not from rest. The new
     # trajectory starts where the robot was at the plan's start, with its velocity (in lockstep, the
     # odometry the planner had is the latest one, give or take a control step).
     def speed():
         with rec.lock:
             return math.hypot(*rec.velocities[-1])
-    wait_for(lambda: speed() > 0.3, 10, "driving again after the push")
+    with rec.lock:
+        t_plan = rec.odom[-1][0]
+    wait_for(lambda: rec.odom[-1][0] > t_plan + 3.0 and speed() > 0.3, 10, "3 s of driving")
     with rec.lock:
         paths_before_goal, trajectories_before_goal = len(rec.paths), len(rec.trajectories)
     goal_pub.publish(goal(*target))
@@ -346,6 +335,20 @@ def run(master, node_dir, map_yaml, grid):
           "the plan of a goal sent while driving starts at (%.3f, %.3f) at (%.3f, %.3f) m/s, the robot at (%.3f, %.3f) "
           "at (%.3f, %.3f) m/s" % (first[1], first[2], first[3], first[4], x, y, vx, vy))
     print("goal while driving at %.2f m/s: planned from the moving state" % math.hypot(vx, vy))
+
+    # ---- A push mid-trip: a re-plan and a new Path; then the goal.
+    with rec.lock:
+        t_goal = rec.odom[-1][0]
+    wait_for(lambda: rec.odom[-1][0] > t_goal + 3.0, 10, "3 s more of driving")
+    with rec.lock:
+        paths_before_push, statuses_before_push, leans_before_push = len(rec.paths), len(rec.statuses), len(rec.leans)
+    push = Vector3()
+    push.x, push.y = 0.0, 0.4
+    push_pub.publish(push)
+    wait_for(lambda: any(("rejoin ok" in s or "stop ok" in s) for s in rec.statuses[statuses_before_push:]), 5,
+             "a re-plan after the push")
+    wait_for(lambda: len(rec.paths) > paths_before_push, 5, "a Path after the push")
+
 
     def at_goal():
         with rec.lock:
