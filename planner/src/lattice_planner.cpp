@@ -207,6 +207,18 @@ class LatticeSearch {
     open_.push({cost + weight_ * to_go, cost, key.packed()});
   }
 
+  /// A start state reached from the exact start at rest by primitive `id` regenerated, queued at the
+  /// primitive's nominal duration and regenerated only when the search takes it: of the primitives
+  /// from rest, the search takes the few that head toward the goal (100by100_15: connecting them all
+  /// first was a quarter of the planning time).
+  void add_lazy_start(const NodeKey& key, int id, const PlanarState& start) {
+    lazy_start_ = start;
+    const double nominal = library_.primitives[id].duration_s;
+    if (auto it = nodes_.find(key.packed()); it != nodes_.end() && it->second.g <= nominal) return;
+    add_start(key, std::nullopt, nominal);
+    if (nodes_.count(key.packed())) lazy_starts_[key.packed()] = id;
+  }
+
   [[nodiscard]] const std::vector<std::array<double, 2>>& velocities() const { return velocities_; }
   [[nodiscard]] const std::vector<int>& primitives_from(int velocity) const { return by_start_[velocity]; }
   [[nodiscard]] NodeKey step(const NodeKey& from, int primitive) const {
@@ -332,6 +344,14 @@ class LatticeSearch {
       if (top.f + goal_slack_s_ >= goal_g_) return Outcome::kSolved;  // nothing left improves on the goal enough
       NodeInfo& node = nodes_[top.key];
       if (node.closed || top.g > node.g) continue;
+      if (auto lazy = lazy_starts_.find(top.key); lazy != lazy_starts_.end()) {
+        const int id = lazy->second;
+        lazy_starts_.erase(lazy);
+        if (node.primitive < 0) {  // still reached from the start: connect it now, queue it at its true cost
+          verify_lazy_start(node, id);
+          continue;
+        }
+      }
       if (!top.exact_h) {  // taken on the straight line's promise: queue it again with the grid's heuristic
         if (node.h < 0.0) node.h = h(node.key);
         if (!std::isfinite(node.h)) {
@@ -355,9 +375,59 @@ class LatticeSearch {
       consider_goal(node.key, node.g);
       expand(node.key, node.g);
     }
-    return goal_g_ < DistanceField::unreachable() ? Outcome::kSolved : Outcome::kExhausted;
+    if (goal_g_ < DistanceField::unreachable()) return Outcome::kSolved;
+    if (lazy_start_ && !lazy_start_verified_ && !nearby_starts_tried_) {  // no primitive left from rest
+      nearby_starts_tried_ = true;
+      add_nearby_starts(*lazy_start_);
+      if (!open_.empty()) return improve(result, may_stall);
+    }
+    return Outcome::kExhausted;
   }
 
+  void verify_lazy_start(NodeInfo& node, int id) {
+    const LatticeConfig& lattice = library_.lattice;
+    const Regenerated first = regenerate_primitive(k_, *lazy_start_, {node.key.ix * res_, node.key.iy * res_},
+                                                   velocities_[node.key.velocity], lattice.lean_limit_rad,
+                                                   lattice.speed_limit_mps, library_.primitives[id].duration_s);
+    if (first.status != SolveStatus::kOk || !collision_free(k_, map_, first.segment)) {
+      node.g = DistanceField::unreachable();  // not from here; an expansion may still reach the state
+      return;
+    }
+    lazy_start_verified_ = true;
+    node.g = first.segment.duration_s();
+    first_segments_[node.key.packed()] = first.segment;
+    open_.push({node.g + weight_ * node.h, node.g, node.key.packed()});
+  }
+
+ public:
+  /// Start states at the 3 x 3 lattice cells around a point ahead of the start (at its own lattice
+  /// velocity and at rest), each reached by the shortest regenerated segment: where no primitive
+  /// leaves from the start.
+  void add_nearby_starts(const PlanarState& start) {
+    const LatticeConfig& lattice = library_.lattice;
+    const bool at_rest = std::hypot(start.x.v_mps, start.y.v_mps) < 0.05;
+    const int velocity = at_rest ? 0 : velocity_index(velocities_, {start.x.v_mps, start.y.v_mps});
+    const double lead_s = at_rest ? 0.0 : 0.5;
+    const long lx = std::lround((start.x.x_m + start.x.v_mps * lead_s) / res_), ly = std::lround((start.y.x_m + start.y.v_mps * lead_s) / res_);
+    std::vector<int> velocity_choices{velocity};
+    if (velocity != 0) velocity_choices.push_back(0);
+    for (int v : velocity_choices) {
+      for (long dy = -1; dy <= 1; ++dy) {
+        for (long dx = -1; dx <= 1; ++dx) {
+          const NodeKey key{lx + dx, ly + dy, v};
+          const std::array<double, 2> p{key.ix * res_, key.iy * res_};
+          if (!connected(p[0], p[1])) continue;
+          const double distance = std::hypot(p[0] - start.x.x_m, p[1] - start.y.x_m);
+          const Regenerated first = shortest_primitive(k_, start, p, velocities_[v], lattice.lean_limit_rad, lattice.speed_limit_mps,
+                                                       std::max(0.5, 2.0 * distance / lattice.speed_limit_mps));
+          if (first.status != SolveStatus::kOk || !collision_free(k_, map_, first.segment)) continue;
+          add_start(key, first.segment, first.segment.duration_s());
+        }
+      }
+    }
+  }
+
+ private:
   void expand(const NodeKey key, const double g0) {
     const double x0 = key.ix * res_, y0 = key.iy * res_;
     for (int id : by_start_[key.velocity]) {
@@ -450,6 +520,9 @@ class LatticeSearch {
   std::vector<PreparedSegment> prepared_;  // per primitive: its path, ready to be checked from any cell
   std::unordered_map<std::uint64_t, NodeInfo> nodes_;
   std::unordered_map<std::uint64_t, PlanarSegment> first_segments_;
+  std::unordered_map<std::uint64_t, int> lazy_starts_;  // start states still to connect: their primitive
+  std::optional<PlanarState> lazy_start_;               // the exact start they leave from (at rest)
+  bool lazy_start_verified_ = false, nearby_starts_tried_ = false;
   std::priority_queue<OpenEntry> open_;
   std::vector<std::uint64_t> inconsistent_;
   double weight_;  // the current heuristic weight; ARA* lowers it
@@ -483,32 +556,17 @@ void add_start_states(const FlatConstants& k, const PlanningMap& map, const Latt
     if (velocity == 0 && key.velocity == 0) continue;
     const std::array<double, 2> p{key.ix * res, key.iy * res};
     if (!search.connected(p[0], p[1])) continue;
+    if (at_rest) {
+      search.add_lazy_start(key, id, start);
+      continue;
+    }
     const double nominal = search.primitive(id).duration_s;
     const Regenerated first = regenerate_primitive(k, start, p, search.velocities()[key.velocity], lattice.lean_limit_rad,
                                                    lattice.speed_limit_mps, nominal);
     if (first.status != SolveStatus::kOk || !collision_free(k, map, first.segment)) continue;
     search.add_start(key, first.segment, first.segment.duration_s());
   }
-  if (search.has_starts()) return;
-  const double lead_s = at_rest ? 0.0 : 0.5;
-  const long lx = std::lround((start.x.x_m + start.x.v_mps * lead_s) / res), ly = std::lround((start.y.x_m + start.y.v_mps * lead_s) / res);
-  std::vector<int> velocity_choices{velocity};
-  if (velocity != 0) velocity_choices.push_back(0);
-  for (int v : velocity_choices) {
-    for (long dy = -1; dy <= 1; ++dy) {
-      for (long dx = -1; dx <= 1; ++dx) {
-        const NodeKey key{lx + dx, ly + dy, v};
-        const std::array<double, 2> p{key.ix * res, key.iy * res};
-        if (!search.connected(p[0], p[1])) continue;
-        const double distance = std::hypot(p[0] - start.x.x_m, p[1] - start.y.x_m);
-        const Regenerated first = shortest_primitive(k, start, p, search.velocities()[v], lattice.lean_limit_rad,
-                                                     lattice.speed_limit_mps,
-                                                     std::max(0.5, 2.0 * distance / lattice.speed_limit_mps));
-        if (first.status != SolveStatus::kOk || !collision_free(k, map, first.segment)) continue;
-        search.add_start(key, first.segment, first.segment.duration_s());
-      }
-    }
-  }
+  if (!search.has_starts()) search.add_nearby_starts(start);
 }
 
 /// The path as one chain of segments: the regenerated ends around the translated primitives.
