@@ -53,10 +53,10 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
   const OccupancyGrid grid = options.generated_room ? generated_room(*options.generated_room) : load_map(options.map_path, robot.model(), load);
   const ClearanceField field(grid, !options.unknown_is_free);
   const CellCounts counts = count_cells(grid);
-  if (!options.svg_path.empty()) {
-    io::write_file_atomically(options.svg_path, map_svg(name, grid, field, robot.footprint_radius_m()));
-  }
-  if (!options.out_path.empty()) write_map_server(options.out_path, grid);
+  io::OutputSet files;  // the picture and the map together, or neither
+  if (!options.svg_path.empty()) files.add_text(options.svg_path, map_svg(name, grid, field, robot.footprint_radius_m()));
+  if (!options.out_path.empty()) add_map_server(files, options.out_path, grid);
+  files.commit();
   out << JsonLine()
              .add("width", static_cast<long>(grid.width))
              .add("height", static_cast<long>(grid.height))

@@ -1,5 +1,7 @@
 #include "trip_bag.hpp"
 
+#include <optional>
+
 #include "flatnav/io/rosbag.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 #include "json_line.hpp"
@@ -12,9 +14,11 @@ constexpr const char* kBaseFrame = "base_link";
 constexpr double kPathPeriod_s = 0.1;  // as the planner node samples its Path
 enum Topic { kMap, kPlan, kOdom, kLean, kPush, kStatus };
 
-std::vector<std::uint8_t> status_message(const std::string& event, double planning_ms) {
+/// As the planner node sends it: the planning time only with a plan.
+std::vector<std::uint8_t> status_message(const std::string& event, std::optional<double> planning_ms) {
   JsonLine json;
-  json.add("event", event).add("planning_ms", planning_ms);
+  json.add("event", event);
+  if (planning_ms) json.add("planning_ms", *planning_ms);
   return io::RosMessage().str(json.str()).take();
 }
 
@@ -41,8 +45,8 @@ std::string trip_bag(const NavigationWorld& world, const TripResult& trip, const
     const Replan& r = trip.replans[i];
     const bool ok = r.status == PlanStatus::kOk;
     const std::string event = std::string(to_string(r.kind)) + " " + (ok ? "ok" : to_string(r.status));
-    if (ok && i < trip.replan_plans.size()) add_plan(r.t_s, trip.replan_plans[i], event, r.time_ms);
-    else bag.add_message(kStatus, stamp(r.t_s), status_message(event, r.time_ms));
+    if (ok) add_plan(r.t_s, trip.replan_plans[i], event, r.time_ms);
+    else bag.add_message(kStatus, stamp(r.t_s), status_message(event, std::nullopt));
   }
   std::uint32_t seq = 0;
   for (const LogRow& row : trip.simulation.log) {

@@ -17,11 +17,11 @@ inline constexpr const char* kBagTopics[] = {"/map", "/flatnav/plan", "/odom", "
 /// - /map (nav_msgs/OccupancyGrid, latched): the grid, once at the start;
 /// - /flatnav/plan (nav_msgs/Path, latched): the first plan, then each re-plan's plan when it made one;
 ///   a pose every 0.1 s, stamped with its plan time;
-/// - /odom (nav_msgs/Odometry) and /flatnav/lean (geometry_msgs/Vector3Stamped): the simulated robot's
-///   true state, every control period;
+/// - /odom (nav_msgs/Odometry, in `map`, child `base_link`; no /tf is written) and /flatnav/lean
+///   (geometry_msgs/Vector3Stamped): the simulated robot's true state, every control period;
 /// - /flatnav/push (geometry_msgs/Vector3): each push's velocity change (m/s), at its time;
 /// - /flatnav/status (std_msgs/String, latched): a JSON event line for the first plan and each re-plan,
-///   {"event": "plan ok", "planning_ms": ...} as the planner node publishes it.
+///   {"event": "plan ok", "planning_ms": ...} as the planner node publishes it (the time only with a plan).
 [[nodiscard]] std::string trip_bag(const NavigationWorld& world, const TripResult& trip, const std::vector<Push>& pushes,
                                    double start_wall_s);
 

@@ -7,7 +7,10 @@
 namespace flatnav {
 
 std::string map_server_yaml(const OccupancyGrid& grid, const std::string& image_name) {
-  return "image: " + image_name + "\nresolution: " + io::format_number(grid.resolution_m) + "\norigin: [" +
+  std::string quoted = "'";  // a YAML single-quoted scalar: any name reads back (' doubled)
+  for (char c : image_name) quoted += c == '\'' ? std::string("''") : std::string(1, c);
+  quoted += "'";
+  return "image: " + quoted + "\nresolution: " + io::format_number(grid.resolution_m) + "\norigin: [" +
          io::format_number(grid.origin_x_m) + ", " + io::format_number(grid.origin_y_m) +
          ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n";
 }
@@ -29,11 +32,15 @@ std::string map_server_image_path(const std::string& yaml_path) {
   return std::filesystem::path(yaml_path).replace_extension(".pgm").string();
 }
 
-void write_map_server(const std::string& yaml_path, const OccupancyGrid& grid) {
+void add_map_server(io::OutputSet& files, const std::string& yaml_path, const OccupancyGrid& grid) {
   const std::string image = map_server_image_path(yaml_path);
-  io::OutputSet files;
   files.add_text(yaml_path, map_server_yaml(grid, std::filesystem::path(image).filename().string()));
   files.add_text(image, map_server_pgm(grid));
+}
+
+void write_map_server(const std::string& yaml_path, const OccupancyGrid& grid) {
+  io::OutputSet files;
+  add_map_server(files, yaml_path, grid);
   files.commit();
 }
 

@@ -25,7 +25,8 @@ RosTime RosTime::from_seconds(double seconds) {
 }
 
 std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad) {
-  // Pitch lean_x about +y, then roll -lean_y about +x (fixed axes, no yaw).
+  // q = q_y(lean_x) q_x(-lean_y): roll -lean_y about x first, then pitch lean_x about the fixed y
+  // (tf2's setRPY(-lean_y, lean_x, 0)); the body's up axis is (sin lean_x cos lean_y, sin lean_y, ...).
   const double cp = std::cos(0.5 * lean_x_rad), sp = std::sin(0.5 * lean_x_rad);
   const double cr = std::cos(-0.5 * lean_y_rad), sr = std::sin(-0.5 * lean_y_rad);
   return {cp * sr, sp * cr, -sp * sr, cp * cr};

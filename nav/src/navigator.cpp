@@ -126,7 +126,10 @@ PlanResult Navigator::plan_from_state(const PlanarState& measured, double t_plan
   if (speed_mps < kMovingSpeed_mps) return plan_from_rest(position_m, t_plan_s);
   PlanResult moving = plan_from(world_, measured, goal_m_, options_.planner);
   if (moving.status != PlanStatus::kOk) {
-    PlanResult from_rest = plan_from_rest(position_m, t_plan_s);
+    // From rest in what is left of the budget (a tenth of it at least): the answer keeps the budget.
+    const double budget_ms = options_.planner.termination.time_budget_ms;
+    const double left_ms = std::max(0.1 * budget_ms, budget_ms - moving.planning_time_ms);
+    PlanResult from_rest = search(position_m, t_plan_s, options_.planner.termination.max_expansions, left_ms);
     from_rest.planning_time_ms += moving.planning_time_ms;
     return from_rest;
   }
@@ -142,9 +145,11 @@ void Navigator::follow(const Chain& plan, double t_plan_s) {
   emergency_until_s_ = -1.0;
 }
 
-PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_plan_s, long max_expansions) {
+PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_plan_s, long max_expansions,
+                             std::optional<double> time_budget_ms) {
   PlannerOptions planner = options_.planner;
   planner.termination.max_expansions = max_expansions;
+  if (time_budget_ms) planner.termination.time_budget_ms = *time_budget_ms;
   PlanResult result = plan_from(world_, at_rest(position_m), goal_m_, planner);
   const bool cut_off = result.status == PlanStatus::kGoalUnreachable &&
                        world_.planning_map().component(goal_m_[0], goal_m_[1]) != 0;

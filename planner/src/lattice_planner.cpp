@@ -158,6 +158,8 @@ class LatticeSearch {
         velocities_(lattice_velocities(library.lattice)), res_(library.lattice.resolution_m),
         tolerance_m_(goal_tolerance(goal, options)),
         slack_m_(tolerance_m_ + 2.0 * M_SQRT2 * map.coarse_footprint().resolution_m()),
+        // The ends' allowance at the costliest rate, so that the costed distance stays a lower bound.
+        grid_slack_m_(slack_m_ * (heuristic_cost(map, options).field ? 1.0 + options.objective.clearance_weight : 1.0)),
         distance_(map.coarse_footprint(), goal.position_m, start_m, nullptr, heuristic_cost(map, options)),
         goal_component_(map.component(goal.position_m[0], goal.position_m[1])),
         goal_velocity_(velocity_index(velocities_, goal.velocity_mps)),
@@ -274,7 +276,7 @@ class LatticeSearch {
     if (!std::isfinite(along)) return along;
     const double dx = goal_.position_m[0] - x, dy = goal_.position_m[1] - y;
     const double euclid = std::max(0.0, std::sqrt(dx * dx + dy * dy) - tolerance_m_);
-    return std::max(euclid, (along - slack_m_) / kOctileExcess) / library_.lattice.speed_limit_mps;
+    return std::max(euclid, (along - grid_slack_m_) / kOctileExcess) / library_.lattice.speed_limit_mps;
   }
 
   /// The straight line over the speed limit: what a successor is queued with until it is taken, when
@@ -341,17 +343,13 @@ class LatticeSearch {
         if (top.g == goal_g_) return Outcome::kSolved;
         continue;
       }
-      if (top.f + goal_slack_s_ >= goal_g_) return Outcome::kSolved;  // nothing left improves on the goal enough
-      NodeInfo& node = nodes_[top.key];
-      if (node.closed || top.g > node.g) continue;
-      if (auto lazy = lazy_starts_.find(top.key); lazy != lazy_starts_.end()) {
-        const int id = lazy->second;
-        lazy_starts_.erase(lazy);
-        if (node.primitive < 0) {  // still reached from the start: connect it now, queue it at its true cost
-          verify_lazy_start(node, id);
-          continue;
-        }
+      if (top.f + goal_slack_s_ >= goal_g_) {  // nothing left improves on the goal enough
+        open_.push(top);                       // still open for ARA*'s next weight
+        return Outcome::kSolved;
       }
+      NodeInfo& node = nodes_[top.key];
+      if (node.closed || top.g > node.g || !std::isfinite(node.g)) continue;
+      if (connect_lazy_start(node)) continue;  // queued again at its true cost (or not a start after all)
       if (!top.exact_h) {  // taken on the straight line's promise: queue it again with the grid's heuristic
         if (node.h < 0.0) node.h = h(node.key);
         if (!std::isfinite(node.h)) {
@@ -377,11 +375,23 @@ class LatticeSearch {
     }
     if (goal_g_ < DistanceField::unreachable()) return Outcome::kSolved;
     if (lazy_start_ && !lazy_start_verified_ && !nearby_starts_tried_) {  // no primitive left from rest
-      nearby_starts_tried_ = true;
       add_nearby_starts(*lazy_start_);
       if (!open_.empty()) return improve(result, may_stall);
     }
     return Outcome::kExhausted;
+  }
+
+  /// Connects a lazy start state now (true when it was one and still reached from the start). Done
+  /// before an expansion compares its offer with the state's cost too: the nominal cost is not the
+  /// true one, and an offer dropped against it would be lost for good.
+  bool connect_lazy_start(NodeInfo& node) {
+    const auto lazy = lazy_starts_.find(node.key.packed());
+    if (lazy == lazy_starts_.end()) return false;
+    const int id = lazy->second;
+    lazy_starts_.erase(lazy);
+    if (node.primitive >= 0) return false;  // an expansion has reached it since
+    verify_lazy_start(node, id);
+    return true;
   }
 
   void verify_lazy_start(NodeInfo& node, int id) {
@@ -404,6 +414,7 @@ class LatticeSearch {
   /// velocity and at rest), each reached by the shortest regenerated segment: where no primitive
   /// leaves from the start.
   void add_nearby_starts(const PlanarState& start) {
+    nearby_starts_tried_ = true;
     const LatticeConfig& lattice = library_.lattice;
     const bool at_rest = std::hypot(start.x.v_mps, start.y.v_mps) < 0.05;
     const int velocity = at_rest ? 0 : velocity_index(velocities_, {start.x.v_mps, start.y.v_mps});
@@ -436,6 +447,7 @@ class LatticeSearch {
       auto it = nodes_.find(next.packed());
       // Weighted A* leaves closed states be; ARA* remembers their improvements for the next weight.
       if (it != nodes_.end() && it->second.closed && !options_.anytime) continue;
+      if (it != nodes_.end()) connect_lazy_start(it->second);
       // The cheapest it could cost; skip the check when that cannot improve the state.
       if (it != nodes_.end() && g0 + p.cost >= it->second.g) continue;
       const bool known = it != nodes_.end() && it->second.h >= 0.0;
@@ -508,6 +520,7 @@ class LatticeSearch {
   const double res_;
   const double tolerance_m_;
   const double slack_m_;  // what the grid distance may exceed the true one by at the ends
+  const double grid_slack_m_;  // the same for the grid's cost (with the clearance cost: at its costliest)
   GoalDistance distance_;
   const int goal_component_;
   const int goal_velocity_;

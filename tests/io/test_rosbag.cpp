@@ -190,6 +190,12 @@ TEST(RosBag, TheLeanQuaternionTurnsTheBodyTowardTheLean) {
   EXPECT_NEAR(ux[1], 0.0, 1e-15);
   EXPECT_NEAR(uy[1], std::sin(0.1), 1e-15);
   EXPECT_NEAR(uy[0], 0.0, 1e-15);
+  // Both at once: roll -lean_y about x, then pitch lean_x about the fixed y.
+  const double lx = 0.07, ly = -0.05;
+  const auto both = up(io::lean_quaternion_xyzw(lx, ly));
+  EXPECT_NEAR(both[0], std::sin(lx) * std::cos(ly), 1e-15);
+  EXPECT_NEAR(both[1], std::sin(ly), 1e-15);
+  EXPECT_NEAR(both[2], std::cos(lx) * std::cos(ly), 1e-15);
 }
 
 }  // namespace

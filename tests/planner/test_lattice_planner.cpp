@@ -37,6 +37,35 @@ TEST(LatticePlanner, PlansOnTheRealDepotMap) {
   expect_valid_plan(grid, plan, start, goal);
 }
 
+// The depot demo's pair: the goal sits among posts, where states still moving look cheaper than the
+// goal once found (the heuristic knows nothing of braking).
+TEST(LatticePlanner, AGoalFoundBeforeTheSearchStallsIsKeptNotTradedForTheGridPath) {
+  const OccupancyGrid grid = read_map_server(test::data_map("depot.yaml"));
+  const ClearanceField field(grid);
+  const std::array<double, 2> start{2.5, 2.0}, goal{25.0, 7.3};
+  PlannerOptions options;
+  options.goal_slack_s = 0.0;  // the search then runs on past the goal it found until it stalls
+  options.clearance_aware_heuristic = false;
+  const PlanResult r = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal, options);
+  EXPECT_GT(r.expansions, options.stall_expansions);  // it did stall
+  EXPECT_EQ(r.source, KeyframeSource::kLattice);
+  expect_valid_plan(grid, r, start, goal);
+}
+
+TEST(LatticePlanner, TheGoalSlackAndTheClearanceAwareHeuristicEndTheSearchSooner) {
+  const OccupancyGrid grid = read_map_server(test::data_map("depot.yaml"));
+  const ClearanceField field(grid);
+  const std::array<double, 2> start{2.5, 2.0}, goal{25.0, 7.3};
+  PlannerOptions exhaustive;
+  exhaustive.goal_slack_s = 0.0;
+  exhaustive.clearance_aware_heuristic = false;
+  const PlanResult slow = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal, exhaustive);
+  const PlanResult fast = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal, PlannerOptions{});
+  expect_valid_plan(grid, fast, start, goal);
+  EXPECT_EQ(fast.source, KeyframeSource::kLattice);
+  EXPECT_LT(fast.expansions, slow.expansions / 4);
+}
+
 TEST(LatticePlanner, ReportsGoalsInObstaclesAndUnreachableGoalsQuickly) {
   OccupancyGrid grid = walled_room();
   // Close the wall all the way up: the right half is sealed off.

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "flatnav/io/output_files.hpp"
 #include "flatnav/maps/occupancy_grid.hpp"
 
 namespace flatnav {
@@ -18,5 +19,7 @@ namespace flatnav {
 [[nodiscard]] std::string map_server_image_path(const std::string& yaml_path);
 /// Writes YAML and PGM together (both or neither; InputError on failure).
 void write_map_server(const std::string& yaml_path, const OccupancyGrid& grid);
+/// The same two files added to a set that a command writes together.
+void add_map_server(io::OutputSet& files, const std::string& yaml_path, const OccupancyGrid& grid);
 
 }  // namespace flatnav

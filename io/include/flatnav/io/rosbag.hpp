@@ -58,7 +58,6 @@ class RosMessage {
   RosMessage& header(std::uint32_t seq, RosTime stamp, std::string_view frame_id);
   /// geometry_msgs/Pose.
   RosMessage& pose(double x_m, double y_m, const std::array<double, 4>& q_xyzw);
-  [[nodiscard]] const std::vector<std::uint8_t>& bytes() const { return bytes_; }
   [[nodiscard]] std::vector<std::uint8_t> take() { return std::move(bytes_); }
 
  private:
@@ -85,7 +84,6 @@ class BagWriter {
   /// A topic (one connection) of one type; latched topics are marked so (a player re-sends them).
   int add_topic(std::string topic, const RosMessageType& type, bool latching = false);
   void add_message(int topic, RosTime stamp, std::vector<std::uint8_t> bytes);
-  [[nodiscard]] std::size_t message_count() const { return messages_.size(); }
   /// The whole file.
   [[nodiscard]] std::string file_bytes() const;
 

@@ -199,8 +199,10 @@ class Navigator {
  private:
   const NavigationWorld& world_;
   std::array<double, 2> goal_m_;
-  /// The search from rest at position_m, with the lattice capped at max_expansions.
-  PlanResult search(const std::array<double, 2>& position_m, double t_plan_s, long max_expansions);
+  /// The search from rest at position_m, with the lattice capped at max_expansions (and the budget
+  /// at time_budget_ms, when given).
+  PlanResult search(const std::array<double, 2>& position_m, double t_plan_s, long max_expansions,
+                    std::optional<double> time_budget_ms = std::nullopt);
   /// Makes `plan`, started at t_plan_s, the one followed.
   void follow(const Chain& plan, double t_plan_s);
 
