@@ -39,29 +39,36 @@ TEST(LatticePlanner, PlansOnTheRealDepotMap) {
 
 // The depot demo's pair: the goal sits among posts, where states still moving look cheaper than the
 // goal once found (the heuristic knows nothing of braking).
+struct DepotDemo {
+  OccupancyGrid grid = read_map_server(test::data_map("depot.yaml"));
+  ClearanceField field{grid};
+  std::array<double, 2> start{2.5, 2.0}, goal{25.0, 7.3};
+  [[nodiscard]] PlanResult plan(const PlannerOptions& options) const {
+    return plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal, options);
+  }
+  /// The search runs on past the goal it found until it stalls.
+  [[nodiscard]] static PlannerOptions without_slack_or_clearance_heuristic() {
+    PlannerOptions options;
+    options.goal_slack_s = 0.0;
+    options.clearance_aware_heuristic = false;
+    return options;
+  }
+};
+
 TEST(LatticePlanner, AGoalFoundBeforeTheSearchStallsIsKeptNotTradedForTheGridPath) {
-  const OccupancyGrid grid = read_map_server(test::data_map("depot.yaml"));
-  const ClearanceField field(grid);
-  const std::array<double, 2> start{2.5, 2.0}, goal{25.0, 7.3};
-  PlannerOptions options;
-  options.goal_slack_s = 0.0;  // the search then runs on past the goal it found until it stalls
-  options.clearance_aware_heuristic = false;
-  const PlanResult r = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal, options);
+  const DepotDemo demo;
+  const PlannerOptions options = DepotDemo::without_slack_or_clearance_heuristic();
+  const PlanResult r = demo.plan(options);
   EXPECT_GT(r.expansions, options.stall_expansions);  // it did stall
   EXPECT_EQ(r.source, KeyframeSource::kLattice);
-  expect_valid_plan(grid, r, start, goal);
+  expect_valid_plan(demo.grid, r, demo.start, demo.goal);
 }
 
 TEST(LatticePlanner, TheGoalSlackAndTheClearanceAwareHeuristicEndTheSearchSooner) {
-  const OccupancyGrid grid = read_map_server(test::data_map("depot.yaml"));
-  const ClearanceField field(grid);
-  const std::array<double, 2> start{2.5, 2.0}, goal{25.0, 7.3};
-  PlannerOptions exhaustive;
-  exhaustive.goal_slack_s = 0.0;
-  exhaustive.clearance_aware_heuristic = false;
-  const PlanResult slow = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal, exhaustive);
-  const PlanResult fast = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal, PlannerOptions{});
-  expect_valid_plan(grid, fast, start, goal);
+  const DepotDemo demo;
+  const PlanResult slow = demo.plan(DepotDemo::without_slack_or_clearance_heuristic());
+  const PlanResult fast = demo.plan(PlannerOptions{});
+  expect_valid_plan(demo.grid, fast, demo.start, demo.goal);
   EXPECT_EQ(fast.source, KeyframeSource::kLattice);
   EXPECT_LT(fast.expansions, slow.expansions / 4);
 }
