@@ -19,6 +19,7 @@ flatnav_library(primitives
     src/stopping.cpp
     src/trajectory_sampling.cpp
     src/trajectory_request.cpp
+    src/planar_frames.cpp
   PUBLIC Eigen3::Eigen
   PRIVATE ${NLOPT_LIBRARY})
 target_include_directories(flatnav_primitives SYSTEM PRIVATE ${NLOPT_INCLUDE_DIR})

@@ -30,6 +30,7 @@ flatnav_test(test_primitives
   primitives/test_lattice.cpp
   primitives/test_planar_extrema.cpp
   primitives/test_trajectory_request.cpp
+  primitives/test_planar_frames.cpp
 )
 
 # The solve must not touch the heap: compile the QP with Eigen's allocation

@@ -11,6 +11,7 @@
 #include "flatnav/io/rosbag.hpp"
 #include "flatnav/nav/navigator.hpp"
 #include "flatnav/primitives/flat_map.hpp"
+#include "flatnav/primitives/planar_frames.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 
 namespace flatnav::ros_bridge {
@@ -242,6 +243,12 @@ GridData read_map_yaml(const std::string& path) {
     out.data[i] = io::ros_occupancy(grid.cells[i]);
   return out;
 }
+
+PlanarStateData in_parent_frame(const PlanarStateData& s, double x_m, double y_m, double yaw_rad) {
+  return to_data(flatnav::in_parent_frame(to_state(s), {x_m, y_m, yaw_rad}));
+}
+
+double yaw_of_quaternion(double w, double x, double y, double z) { return flatnav::yaw_of_quaternion(w, x, y, z); }
 
 std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad) {
   return io::lean_quaternion_xyzw(lean_x_rad, lean_y_rad);

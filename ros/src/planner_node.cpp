@@ -149,8 +149,9 @@ class PlannerNode {
     } catch (const tf2::TransformException&) {
       return false;
     }
-    m = flatnav::ros_msgs::transformed(m, t.transform.translation.x, t.transform.translation.y,
-                                       flatnav::ros_msgs::yaw_of(t.transform.rotation));
+    const geometry_msgs::Quaternion& q = t.transform.rotation;
+    m = flatnav::ros_bridge::in_parent_frame(m, t.transform.translation.x, t.transform.translation.y,
+                                             flatnav::ros_bridge::yaw_of_quaternion(q.w, q.x, q.y, q.z));
     return true;
   }
 

@@ -91,25 +91,6 @@ inline PlanarStateData state_from_odometry(const nav_msgs::Odometry& msg) {
   return s;
 }
 
-/// The state in another frame, the planar transform (x, y, yaw) of whose origin is given: positions
-/// are moved and turned, velocities and the lean (a vector in the plane) turned.
-inline PlanarStateData transformed(const PlanarStateData& s, double tx_m, double ty_m, double yaw_rad) {
-  const double c = std::cos(yaw_rad), n = std::sin(yaw_rad);
-  const auto turn = [&](double x, double y, double& ox, double& oy) { ox = c * x - n * y, oy = n * x + c * y; };
-  PlanarStateData out;
-  turn(s.x_m, s.y_m, out.x_m, out.y_m);
-  out.x_m += tx_m, out.y_m += ty_m;
-  turn(s.vx_mps, s.vy_mps, out.vx_mps, out.vy_mps);
-  turn(s.lean_x_rad, s.lean_y_rad, out.lean_x_rad, out.lean_y_rad);
-  turn(s.lean_rate_x_radps, s.lean_rate_y_radps, out.lean_rate_x_radps, out.lean_rate_y_radps);
-  return out;
-}
-
-/// The yaw of a rotation (its roll and pitch are ignored: frames of a ground robot are level).
-inline double yaw_of(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-}
-
 inline nav_msgs::Odometry odometry_message(const PlanarStateData& s, const std::string& frame, const std::string& child) {
   nav_msgs::Odometry msg;
   msg.header.frame_id = frame;

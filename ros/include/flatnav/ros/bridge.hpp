@@ -126,6 +126,11 @@ class Sim {
 /// occupied, -1 unknown). Throws std::runtime_error with a one-line reason.
 [[nodiscard]] GridData read_map_yaml(const std::string& path);
 
+/// The state given in a frame whose origin sits at (x, y) turned by yaw in the planning frame, in the
+/// planning frame (primitives/planar_frames.hpp; the yaw of a tf rotation from yaw_of_quaternion).
+[[nodiscard]] PlanarStateData in_parent_frame(const PlanarStateData& s, double x_m, double y_m, double yaw_rad);
+[[nodiscard]] double yaw_of_quaternion(double w, double x, double y, double z);
+
 /// The lean as the body's orientation, (x, y, z, w): flatnav's one ROS convention (io/rosbag.hpp),
 /// which `flatnav run --bag` writes too.
 [[nodiscard]] std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad);

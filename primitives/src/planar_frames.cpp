@@ -1,0 +1,25 @@
+#include "flatnav/primitives/planar_frames.hpp"
+
+#include <cmath>
+
+namespace flatnav {
+
+PlanarState in_parent_frame(const PlanarState& in_child, const PlanarPose& child_in_parent) {
+  const double c = std::cos(child_in_parent.yaw_rad), s = std::sin(child_in_parent.yaw_rad);
+  PlanarState out;
+  const auto turn = [&](double AxisState::*field) {
+    out.x.*field = c * (in_child.x.*field) - s * (in_child.y.*field);
+    out.y.*field = s * (in_child.x.*field) + c * (in_child.y.*field);
+  };
+  for (double AxisState::*field : {&AxisState::x_m, &AxisState::v_mps, &AxisState::lean_rad, &AxisState::lean_rate_radps,
+                                   &AxisState::lean_accel_radps2})
+    turn(field);
+  out.x.x_m += child_in_parent.x_m, out.y.x_m += child_in_parent.y_m;
+  return out;
+}
+
+double yaw_of_quaternion(double w, double x, double y, double z) {
+  return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+}
+
+}  // namespace flatnav

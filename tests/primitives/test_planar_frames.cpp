@@ -1,0 +1,51 @@
+// A state seen from a turned and moved frame, and a quaternion's yaw.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "flatnav/primitives/planar_frames.hpp"
+
+namespace flatnav {
+namespace {
+
+TEST(PlanarFrames, AQuarterTurnMovesPositionsAndTurnsTheVectors) {
+  // The child frame sits at (1, 2), turned a quarter to the left: its +x is the parent's +y.
+  const PlanarState in_child{AxisState{0.5, 0.3, 0.02, 0.1, 0.4}, AxisState{0.0, -0.2, -0.01, 0.05, 0.0}};
+  const PlanarState p = in_parent_frame(in_child, {1.0, 2.0, M_PI / 2});
+  EXPECT_NEAR(p.x.x_m, 1.0, 1e-15);   // 1 - 0
+  EXPECT_NEAR(p.y.x_m, 2.5, 1e-15);   // 2 + 0.5
+  EXPECT_NEAR(p.x.v_mps, 0.2, 1e-15);  // -(-0.2)
+  EXPECT_NEAR(p.y.v_mps, 0.3, 1e-15);
+  EXPECT_NEAR(p.x.lean_rad, 0.01, 1e-15);
+  EXPECT_NEAR(p.y.lean_rad, 0.02, 1e-15);
+  EXPECT_NEAR(p.x.lean_rate_radps, -0.05, 1e-15);
+  EXPECT_NEAR(p.y.lean_accel_radps2, 0.4, 1e-15);
+}
+
+TEST(PlanarFrames, TheInverseTransformGivesTheStateBack) {
+  const PlanarState s{AxisState{3.0, 0.7, 0.05, -0.1, 0.2}, AxisState{-1.0, 0.4, -0.03, 0.2, -0.1}};
+  const PlanarPose pose{0.4, -2.5, 0.7};
+  const double c = std::cos(pose.yaw_rad), n = std::sin(pose.yaw_rad);
+  const PlanarPose inverse{-(c * pose.x_m + n * pose.y_m), n * pose.x_m - c * pose.y_m, -pose.yaw_rad};
+  const PlanarState back = in_parent_frame(in_parent_frame(s, pose), inverse);
+  for (int axis = 0; axis < 2; ++axis) {
+    EXPECT_NEAR(back[axis].x_m, s[axis].x_m, 1e-14);
+    EXPECT_NEAR(back[axis].v_mps, s[axis].v_mps, 1e-14);
+    EXPECT_NEAR(back[axis].lean_rad, s[axis].lean_rad, 1e-15);
+    EXPECT_NEAR(back[axis].lean_rate_radps, s[axis].lean_rate_radps, 1e-15);
+  }
+  // Lengths do not change: a turn.
+  EXPECT_NEAR(std::hypot(in_parent_frame(s, pose).x.v_mps, in_parent_frame(s, pose).y.v_mps), std::hypot(0.7, 0.4), 1e-15);
+}
+
+TEST(PlanarFrames, TheYawOfAQuaternionAboutZAndWithTiltLeftOut) {
+  for (double yaw : {0.0, 0.3, -2.0, 3.0}) {
+    EXPECT_NEAR(yaw_of_quaternion(std::cos(yaw / 2), 0.0, 0.0, std::sin(yaw / 2)), yaw, 1e-12) << yaw;
+  }
+  // A yaw of 0.5 then a small roll about the fixed x axis: q = q_x(0.1) q_z(0.5).
+  const double cr = std::cos(0.05), sr = std::sin(0.05), cy = std::cos(0.25), sy = std::sin(0.25);
+  EXPECT_NEAR(yaw_of_quaternion(cr * cy, sr * cy, -sr * sy, cr * sy), 0.5, 0.01);
+}
+
+}  // namespace
+}  // namespace flatnav
