@@ -120,7 +120,8 @@ namespace {
 
 /// The lattice's clearance cost on the heuristic's coarse grid, as a lower bound: a primitive costs its
 /// time x (1 + weight x the penalty of its least clearance), at least its length over the speed limit
-/// x the factor of every cell it crosses (each cell charged for the clearest point in it). The search
+/// x the factor of every cell it crosses (each cell charged for the clearest point in it; see h() for
+/// the ends). The search
 /// then knows a goal among obstacles costs more to reach, and floods less around it (building maps,
 /// seeds 42 and 7: p90 planning time 10-25% lower, interior stops 6 -> 2).
 ClearanceCost heuristic_cost(const PlanningMap& map, const PlannerOptions& options) {
@@ -158,8 +159,7 @@ class LatticeSearch {
         velocities_(lattice_velocities(library.lattice)), res_(library.lattice.resolution_m),
         tolerance_m_(goal_tolerance(goal, options)),
         slack_m_(tolerance_m_ + 2.0 * M_SQRT2 * map.coarse_footprint().resolution_m()),
-        // The ends' allowance at the costliest rate, so that the costed distance stays a lower bound.
-        grid_slack_m_(slack_m_ * (heuristic_cost(map, options).field ? 1.0 + options.objective.clearance_weight : 1.0)),
+
         distance_(map.coarse_footprint(), goal.position_m, start_m, nullptr, heuristic_cost(map, options)),
         goal_component_(map.component(goal.position_m[0], goal.position_m[1])),
         goal_velocity_(velocity_index(velocities_, goal.velocity_mps)),
@@ -268,7 +268,11 @@ class LatticeSearch {
   /// Lower bound on the time to the goal from a state, s: the coarse footprint grid's distance (an
   /// 8-connected path is at most kOctileExcess longer than the shortest one, less two blocks for the
   /// ends; admissible up to the blocks' discretization; with the clearance cost, heuristic_cost), or
-  /// the straight line, over the speed limit.
+  /// the straight line, over the speed limit. With the cost, the ends' allowance is taken at the plain
+  /// rate: near walls h may then exceed the true cost by up to weight x slack_m_ / speed limit (about
+  /// 1 s). Taken at the costliest rate instead, h is a strict bound, but warehouse plans stopped more
+  /// (3 / 1 / 4 of 50 against 1 / 1 / 1, seeds 42 / 7 / 123) and p90 doubled; the search is weighted
+  /// by 2 anyway.
   [[nodiscard]] double h(const NodeKey& key) {
     const double x = key.ix * res_, y = key.iy * res_;
     if (!connected(x, y)) return DistanceField::unreachable();
@@ -276,7 +280,7 @@ class LatticeSearch {
     if (!std::isfinite(along)) return along;
     const double dx = goal_.position_m[0] - x, dy = goal_.position_m[1] - y;
     const double euclid = std::max(0.0, std::sqrt(dx * dx + dy * dy) - tolerance_m_);
-    return std::max(euclid, (along - grid_slack_m_) / kOctileExcess) / library_.lattice.speed_limit_mps;
+    return std::max(euclid, (along - slack_m_) / kOctileExcess) / library_.lattice.speed_limit_mps;
   }
 
   /// The straight line over the speed limit: what a successor is queued with until it is taken, when
@@ -520,7 +524,6 @@ class LatticeSearch {
   const double res_;
   const double tolerance_m_;
   const double slack_m_;  // what the grid distance may exceed the true one by at the ends
-  const double grid_slack_m_;  // the same for the grid's cost (with the clearance cost: at its costliest)
   GoalDistance distance_;
   const int goal_component_;
   const int goal_velocity_;
