@@ -86,28 +86,27 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
 
 namespace {
 
-/// The report's three files, checked together before any work: none may be an input or another's
-/// path. Files inside a folder that does not exist yet are checked once the run creates it.
+/// The report's files, checked together before any work: none may be an input or another's path.
+/// Files inside a folder that does not exist yet are checked once the run creates it.
 void check_report_outputs(const std::filesystem::path& dir, const std::vector<std::string>& report, const std::string& svg_option,
                           const std::string& bag_path, const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
   const bool dir_exists = fs::is_directory(dir);
+  std::error_code ec;
+  const auto canonical = [&](const fs::path& p) { return fs::weakly_canonical(fs::absolute(p), ec); };
   std::vector<io::OutputPath> outputs;
   if (dir_exists) outputs = {{"--out-dir", report[0]}, {"--out-dir", report[1]}};
-  std::error_code ec;
-  const fs::path svg = fs::weakly_canonical(fs::absolute(report[2]), ec);
-  const bool svg_in_dir = svg.parent_path() == fs::weakly_canonical(fs::absolute(dir), ec);
-  if (dir_exists || !svg_in_dir) outputs.push_back({svg_option.empty() ? "--out-dir" : "--svg", report[2]});
-  for (int i = 0; i < 2; ++i) {
-    if (svg == fs::weakly_canonical(fs::absolute(report[i]), ec)) throw InputError("--svg", report[2] + " is also the run's " + fs::path(report[i]).filename().string());
-  }
-  if (!bag_path.empty()) {
-    const fs::path bag = fs::weakly_canonical(fs::absolute(bag_path), ec);
-    for (const std::string& r : report) {
-      if (bag == fs::weakly_canonical(fs::absolute(r), ec)) throw InputError("--bag", bag_path + " is also the run's " + fs::path(r).filename().string());
+  // A file the user may place elsewhere (the picture, the bag): not one of the report's first
+  // `others` files.
+  const auto placed = [&](const std::string& option, const std::string& path, std::size_t others) {
+    const fs::path p = canonical(path);
+    for (std::size_t i = 0; i < others; ++i) {
+      if (p == canonical(report[i])) throw InputError(option, path + " is also the run's " + fs::path(report[i]).filename().string());
     }
-    if (dir_exists || bag.parent_path() != fs::weakly_canonical(fs::absolute(dir), ec)) outputs.push_back({"--bag", bag_path});
-  }
+    if (dir_exists || p.parent_path() != canonical(dir)) outputs.push_back({option, path});
+  };
+  placed(svg_option.empty() ? "--out-dir" : "--svg", report[2], 2);
+  if (!bag_path.empty()) placed("--bag", bag_path, report.size());
   io::check_outputs(outputs, inputs);
 }
 

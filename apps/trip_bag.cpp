@@ -1,5 +1,6 @@
 #include "trip_bag.hpp"
 
+#include <iterator>
 #include <optional>
 
 #include "flatnav/io/rosbag.hpp"
@@ -30,14 +31,14 @@ std::string trip_bag(const NavigationWorld& world, const TripResult& trip, const
   io::BagWriter bag;
   const io::RosMessageType* types[] = {&io::ros_types::kOccupancyGrid, &io::ros_types::kPath, &io::ros_types::kOdometry,
                                        &io::ros_types::kVector3Stamped, &io::ros_types::kVector3, &io::ros_types::kString};
-  for (int i = 0; i < 6; ++i) bag.add_topic(kBagTopics[i], *types[i], i == kMap || i == kPlan || i == kStatus);
+  static_assert(std::size(types) == std::size(kBagTopics));
+  for (int i = 0; i < int(std::size(types)); ++i) bag.add_topic(kBagTopics[i], *types[i], i == kMap || i == kPlan || i == kStatus);
 
   const FlatConstants& k = world.constants();
-  const double dt_s = world.robot().control_period_s();
   bag.add_message(kMap, stamp(0.0), io::occupancy_grid_message(world.grid(), kMapFrame, stamp(0.0)));
   std::uint32_t plans = 0;
   const auto add_plan = [&](double t_s, const Chain& plan, const std::string& event, double ms) {
-    bag.add_message(kPlan, stamp(t_s), io::path_message(sample_trajectory(k, plan, dt_s), kPathPeriod_s, kMapFrame, start_wall_s, plans++));
+    bag.add_message(kPlan, stamp(t_s), io::path_message(sample_trajectory(k, plan, kPathPeriod_s), kMapFrame, start_wall_s, plans++));
     bag.add_message(kStatus, stamp(t_s), status_message(event, ms));
   };
   add_plan(0.0, trip.first_plan, "plan ok", trip.first_plan_ms);

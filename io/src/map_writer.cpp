@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/output_files.hpp"
 
 namespace flatnav {
@@ -10,9 +11,11 @@ std::string map_server_yaml(const OccupancyGrid& grid, const std::string& image_
   std::string quoted = "'";  // a YAML single-quoted scalar: any name reads back (' doubled)
   for (char c : image_name) quoted += c == '\'' ? std::string("''") : std::string(1, c);
   quoted += "'";
+  const MapServerSpec defaults;  // the thresholds the reader assumes, written out for other readers
   return "image: " + quoted + "\nresolution: " + io::format_number(grid.resolution_m) + "\norigin: [" +
-         io::format_number(grid.origin_x_m) + ", " + io::format_number(grid.origin_y_m) +
-         ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n";
+         io::format_number(grid.origin_x_m) + ", " + io::format_number(grid.origin_y_m) + ", 0.0]\nnegate: 0\noccupied_thresh: " +
+         io::format_number(defaults.occupied_thresh) + "\nfree_thresh: " + io::format_number(defaults.free_thresh) +
+         "\nmode: " + defaults.mode + "\n";
 }
 
 std::string map_server_pgm(const OccupancyGrid& grid) {

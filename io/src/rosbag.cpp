@@ -73,21 +73,14 @@ std::vector<std::uint8_t> occupancy_grid_message(const OccupancyGrid& grid, std:
   return m.take();
 }
 
-std::vector<std::uint8_t> path_message(const std::vector<TrajectorySample>& samples, double period_s, std::string_view frame,
+std::vector<std::uint8_t> path_message(const std::vector<TrajectorySample>& samples, std::string_view frame,
                                        double stamp_offset_s, std::uint32_t seq) {
-  std::vector<const TrajectorySample*> kept;
-  double next_s = samples.empty() ? 0.0 : samples.front().t_s;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (samples[i].t_s + 1e-9 < next_s && i + 1 != samples.size()) continue;
-    kept.push_back(&samples[i]);
-    next_s = samples[i].t_s + period_s;
-  }
   const auto stamp = [&](double t_s) { return RosTime::from_seconds(std::max(0.0, stamp_offset_s + t_s)); };
   RosMessage m;
   m.header(seq, stamp(samples.empty() ? 0.0 : samples.front().t_s), frame);
-  m.u32(static_cast<std::uint32_t>(kept.size()));
-  for (std::uint32_t i = 0; i < kept.size(); ++i) {
-    m.header(i, stamp(kept[i]->t_s), frame).pose(kept[i]->x.x_m, kept[i]->y.x_m, {0.0, 0.0, 0.0, 1.0});
+  m.u32(static_cast<std::uint32_t>(samples.size()));
+  for (std::uint32_t i = 0; i < samples.size(); ++i) {
+    m.header(i, stamp(samples[i].t_s), frame).pose(samples[i].x.x_m, samples[i].y.x_m, {0.0, 0.0, 0.0, 1.0});
   }
   return m.take();
 }

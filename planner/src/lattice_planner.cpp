@@ -121,9 +121,8 @@ namespace {
 /// The lattice's clearance cost on the heuristic's coarse grid, as a lower bound: a primitive costs its
 /// time x (1 + weight x the penalty of its least clearance), at least its length over the speed limit
 /// x the factor of every cell it crosses (each cell charged for the clearest point in it; see h() for
-/// the ends). The search
-/// then knows a goal among obstacles costs more to reach, and floods less around it (building maps,
-/// seeds 42 and 7: p90 planning time 10-25% lower, interior stops 6 -> 2).
+/// the ends). The search then knows a goal among obstacles costs more to reach, and floods less
+/// around it (building maps, seeds 42 and 7: p90 planning time 10-25% lower, interior stops 6 -> 2).
 ClearanceCost heuristic_cost(const PlanningMap& map, const PlannerOptions& options) {
   if (!options.clearance_aware_heuristic || options.objective.clearance_margin_m <= 0.0 || options.objective.clearance_weight <= 0.0) return {};
   ClearanceCost cost{&map.field(), options.objective.clearance_margin_m, options.objective.clearance_weight};
@@ -159,7 +158,6 @@ class LatticeSearch {
         velocities_(lattice_velocities(library.lattice)), res_(library.lattice.resolution_m),
         tolerance_m_(goal_tolerance(goal, options)),
         slack_m_(tolerance_m_ + 2.0 * M_SQRT2 * map.coarse_footprint().resolution_m()),
-
         distance_(map.coarse_footprint(), goal.position_m, start_m, nullptr, heuristic_cost(map, options)),
         goal_component_(map.component(goal.position_m[0], goal.position_m[1])),
         goal_velocity_(velocity_index(velocities_, goal.velocity_mps)),
@@ -207,6 +205,16 @@ class LatticeSearch {
     nodes_[key.packed()] = {cost, key.packed(), -1, key, false, false, to_go};
     if (segment) first_segments_[key.packed()] = *segment; else first_segments_.erase(key.packed());
     open_.push({cost + weight_ * to_go, cost, key.packed()});
+  }
+
+  /// Primitive `id`, regenerated to leave the exact start and end at `key`'s lattice state, when it
+  /// keeps the lattice's limits and clears the map.
+  [[nodiscard]] std::optional<PlanarSegment> start_segment(const PlanarState& start, const NodeKey& key, int id) const {
+    const LatticeConfig& lattice = library_.lattice;
+    const Regenerated first = regenerate_primitive(k_, start, {key.ix * res_, key.iy * res_}, velocities_[key.velocity],
+                                                   lattice.lean_limit_rad, lattice.speed_limit_mps, library_.primitives[id].duration_s);
+    if (first.status != SolveStatus::kOk || !collision_free(k_, map_, first.segment)) return std::nullopt;
+    return first.segment;
   }
 
   /// A start state reached from the exact start at rest by primitive `id` regenerated, queued at the
@@ -378,7 +386,8 @@ class LatticeSearch {
       expand(node.key, node.g);
     }
     if (goal_g_ < DistanceField::unreachable()) return Outcome::kSolved;
-    if (lazy_start_ && !lazy_start_verified_ && !nearby_starts_tried_) {  // no primitive left from rest
+    // No primitive left from rest (lazy starts hold no first segment until one connects).
+    if (lazy_start_ && first_segments_.empty() && !nearby_starts_tried_) {
       add_nearby_starts(*lazy_start_);
       if (!open_.empty()) return improve(result, may_stall);
     }
@@ -399,17 +408,13 @@ class LatticeSearch {
   }
 
   void verify_lazy_start(NodeInfo& node, int id) {
-    const LatticeConfig& lattice = library_.lattice;
-    const Regenerated first = regenerate_primitive(k_, *lazy_start_, {node.key.ix * res_, node.key.iy * res_},
-                                                   velocities_[node.key.velocity], lattice.lean_limit_rad,
-                                                   lattice.speed_limit_mps, library_.primitives[id].duration_s);
-    if (first.status != SolveStatus::kOk || !collision_free(k_, map_, first.segment)) {
+    const std::optional<PlanarSegment> first = start_segment(*lazy_start_, node.key, id);
+    if (!first) {
       node.g = DistanceField::unreachable();  // not from here; an expansion may still reach the state
       return;
     }
-    lazy_start_verified_ = true;
-    node.g = first.segment.duration_s();
-    first_segments_[node.key.packed()] = first.segment;
+    node.g = first->duration_s();
+    first_segments_[node.key.packed()] = *first;
     open_.push({node.g + weight_ * node.h, node.g, node.key.packed()});
   }
 
@@ -538,7 +543,7 @@ class LatticeSearch {
   std::unordered_map<std::uint64_t, PlanarSegment> first_segments_;
   std::unordered_map<std::uint64_t, int> lazy_starts_;  // start states still to connect: their primitive
   std::optional<PlanarState> lazy_start_;               // the exact start they leave from (at rest)
-  bool lazy_start_verified_ = false, nearby_starts_tried_ = false;
+  bool nearby_starts_tried_ = false;
   std::priority_queue<OpenEntry> open_;
   std::vector<std::uint64_t> inconsistent_;
   double weight_;  // the current heuristic weight; ARA* lowers it
@@ -553,8 +558,7 @@ class LatticeSearch {
 /// the start's nearest lattice velocity, applied at its nearest lattice cell, regenerated to begin at
 /// the exact start state (no hop to a neighbouring cell, no stop). Only when none of those is clear,
 /// the states around where its motion leads in half a second, at that velocity and at rest.
-void add_start_states(const FlatConstants& k, const PlanningMap& map, const LatticeConfig& lattice,
-                      const PlanarState& start, LatticeSearch& search) {
+void add_start_states(const LatticeConfig& lattice, const PlanarState& start, LatticeSearch& search) {
   const double res = lattice.resolution_m;
   const bool at_rest = std::hypot(start.x.v_mps, start.y.v_mps) < 0.05;
   const long cx = std::lround(start.x.x_m / res), cy = std::lround(start.y.x_m / res);
@@ -570,17 +574,12 @@ void add_start_states(const FlatConstants& k, const PlanningMap& map, const Latt
     const NodeKey key = search.step({cx, cy, velocity}, id);
     // From rest, into motion: a step to another rest state is the hop this connection avoids.
     if (velocity == 0 && key.velocity == 0) continue;
-    const std::array<double, 2> p{key.ix * res, key.iy * res};
-    if (!search.connected(p[0], p[1])) continue;
+    if (!search.connected(key.ix * res, key.iy * res)) continue;
     if (at_rest) {
       search.add_lazy_start(key, id, start);
       continue;
     }
-    const double nominal = search.primitive(id).duration_s;
-    const Regenerated first = regenerate_primitive(k, start, p, search.velocities()[key.velocity], lattice.lean_limit_rad,
-                                                   lattice.speed_limit_mps, nominal);
-    if (first.status != SolveStatus::kOk || !collision_free(k, map, first.segment)) continue;
-    search.add_start(key, first.segment, first.segment.duration_s());
+    if (const std::optional<PlanarSegment> first = search.start_segment(start, key, id)) search.add_start(key, *first, first->duration_s());
   }
   if (!search.has_starts()) search.add_nearby_starts(start);
 }
@@ -723,7 +722,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
   const auto deadline = begin + std::chrono::microseconds(static_cast<long long>(900.0 * options.termination.time_budget_ms));
   LatticeSearch search(k, map, library, goal, start_m, options, begin);
   if (!search.connected(start_m[0], start_m[1])) return finish(PlanStatus::kGoalUnreachable);
-  add_start_states(k, map, lattice, start, search);
+  add_start_states(lattice, start, search);
   const std::optional<LatticePath> path = search.run(result);
   if (path) {
     const double res = lattice.resolution_m;

@@ -118,15 +118,14 @@ class PlannerNode {
       ROS_ERROR_THROTTLE(1.0, "flatnav_planner: odometry in frame '%s' ignored: no transform to '%s'", frame.c_str(), frame_.c_str());
       if (untransformed_frames_.insert(frame).second)
         publish_status("odometry ignored: no transform from '" + frame + "' to '" + frame_ + "'");
-      feedforward_.publish(flatnav::ros_msgs::feedforward_message(ControlStep{}, msg->header.stamp.toSec(), 0));
+      answer_refused(msg->header.stamp.toSec());
       return;
     }
     if (!flatnav::ros_bridge::finite(m)) {
-      // Answered all the same (not tracking), so that a simulation in lockstep does not wait on it.
       ROS_ERROR_THROTTLE(1.0, "flatnav_planner: odometry with a value that is not finite (or not a unit quaternion): ignored");
       if (!bad_odometry_reported_) publish_status("odometry ignored: a value is not finite");
       bad_odometry_reported_ = true;
-      feedforward_.publish(flatnav::ros_msgs::feedforward_message(ControlStep{}, msg->header.stamp.toSec(), 0));
+      answer_refused(msg->header.stamp.toSec());
       return;
     }
     if (!have_odom_) publish_status("odometry ok");
@@ -139,6 +138,10 @@ class PlannerNode {
     arrived_ = step.arrived;
     step_times_ms_.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
   }
+
+  /// Refused odometry is answered all the same (not tracking), so that a simulation in lockstep does
+  /// not wait on it.
+  void answer_refused(double t_s) { feedforward_.publish(flatnav::ros_msgs::feedforward_message(ControlStep{}, t_s, 0)); }
 
   /// The state brought from `frame` into the planning frame through tf: at its stamp, or the latest
   /// transform (a static one has no time); false when tf has none.
@@ -166,7 +169,7 @@ class PlannerNode {
   // trajectory (about 500 samples a second) is sampled and sent.
   void publish_plan(const std::string& event = "plan ok", double ms = -1.0) {
     ++plan_number_;
-    path_.publish(flatnav::ros_msgs::path_message(planner_->trajectory(kPathPeriod_s), frame_, kPathPeriod_s));
+    path_.publish(flatnav::ros_msgs::path_message(planner_->trajectory(kPathPeriod_s), frame_));
     const std::vector<flatnav::ros_bridge::TrajectoryPoint> samples = planner_->trajectory(planner_->control_period_s());
     trajectory_.publish(flatnav::ros_msgs::trajectory_message(samples, planner_->lean_limit_rad(), plan_number_));
     publish_status(event, ms < 0.0 ? planner_->last_plan_ms() : ms);
@@ -175,7 +178,7 @@ class PlannerNode {
   // The plan was dropped (a new goal or map without one): an empty Path and trajectory, hold.
   void publish_hold() {
     ++plan_number_;
-    path_.publish(flatnav::ros_msgs::path_message({}, frame_, kPathPeriod_s));
+    path_.publish(flatnav::ros_msgs::path_message({}, frame_));
     trajectory_.publish(flatnav::ros_msgs::trajectory_message({}, planner_->lean_limit_rad(), plan_number_));
     publish_status("no plan: holding");
   }

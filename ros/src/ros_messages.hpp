@@ -163,23 +163,19 @@ inline std_msgs::Float64MultiArray feedforward_message(const ControlStep& step, 
   return msg;
 }
 
-/// The plan's positions every period_s (and its end), each pose stamped with its plan time.
-inline nav_msgs::Path path_message(const std::vector<TrajectoryPoint>& samples, const std::string& frame, double period_s) {
+/// A pose per sample (the plan sampled at the Path's period), each stamped with its plan time.
+inline nav_msgs::Path path_message(const std::vector<TrajectoryPoint>& samples, const std::string& frame) {
   nav_msgs::Path path;
   path.header.frame_id = frame;
   if (samples.empty()) return path;
   path.header.stamp = ros::Time(std::max(0.0, samples.front().t_s));
-  double next_s = samples.front().t_s;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const TrajectoryPoint& p = samples[i];
-    if (p.t_s + 1e-9 < next_s && i + 1 != samples.size()) continue;
+  for (const TrajectoryPoint& p : samples) {
     geometry_msgs::PoseStamped pose;
     pose.header.frame_id = frame;
     pose.header.stamp = ros::Time(std::max(0.0, p.t_s));
     pose.pose.position.x = p.state.x_m, pose.pose.position.y = p.state.y_m;
     pose.pose.orientation.w = 1.0;
     path.poses.push_back(pose);
-    next_s = p.t_s + period_s;
   }
   return path;
 }

@@ -68,10 +68,10 @@ class RosMessage {
 
 /// nav_msgs/OccupancyGrid of a grid (rows from the bottom, as map_server sends them).
 [[nodiscard]] std::vector<std::uint8_t> occupancy_grid_message(const OccupancyGrid& grid, std::string_view frame, RosTime stamp);
-/// nav_msgs/Path through the samples, one pose every period_s (and the last), each stamped
-/// stamp_offset_s + its time; poses carry no orientation (w = 1), as the planner node sends them.
-[[nodiscard]] std::vector<std::uint8_t> path_message(const std::vector<TrajectorySample>& samples, double period_s,
-                                                      std::string_view frame, double stamp_offset_s, std::uint32_t seq);
+/// nav_msgs/Path with a pose per sample, each stamped stamp_offset_s + its time; poses carry no
+/// orientation (w = 1), as the planner node sends them.
+[[nodiscard]] std::vector<std::uint8_t> path_message(const std::vector<TrajectorySample>& samples, std::string_view frame,
+                                                      double stamp_offset_s, std::uint32_t seq);
 /// nav_msgs/Odometry of a planar state: position and velocity in `frame`, the lean as orientation and
 /// its rate as angular velocity; zero covariances.
 [[nodiscard]] std::vector<std::uint8_t> odometry_message(const AxisState& x, const AxisState& y, std::string_view frame,
