@@ -31,6 +31,29 @@ TEST(Dynamics, AccelerationsSatisfyBothLagrangeEquations) {
               0.0, 1e-9);
 }
 
+TEST(Dynamics, TheLeanSeriesHoldDoublePrecisionAtEveryLean) {
+  // The model takes sin and cos of the lean from series of three lengths (to 0.15, 0.35 and 0.8 rad)
+  // and from the library beyond: at both ends of each range, the Lagrange equations with the
+  // library's sin and cos must hold to rounding.
+  const RobotModel robot;
+  const Plant plant(robot, PlantOptions{false, false, 0.05});
+  const FlatConstants& k = plant.constants;
+  for (double lean : {1e-3, 0.1, 0.15, 0.1501, 0.3, 0.35, 0.3501, 0.6, 0.8, 0.8001, 1.2}) {
+    for (double sign : {-1.0, 1.0}) {
+      const PlantAxis s{0.3, sign * lean, 1.5, -0.4};
+      const double tau = 7.0;
+      const auto [theta_acc, phi_acc] = plant.accelerations(s, tau);
+      const double c = std::cos(s.phi_rad), sn = std::sin(s.phi_rad), w2 = s.phi_rate_radps * s.phi_rate_radps;
+      const double gravity = k.beta * robot.gravity_mps2 / robot.ball_radius_m;
+      EXPECT_NEAR(k.alpha * theta_acc + (k.alpha + k.beta * c) * phi_acc - k.beta * sn * w2, tau, 1e-12 * tau) << lean;
+      EXPECT_NEAR((k.alpha + k.beta * c) * theta_acc + (k.alpha + k.gamma + 2 * k.beta * c) * phi_acc - k.beta * sn * w2 -
+                      gravity * sn,
+                  0.0, 1e-12 * (tau + gravity))
+          << sign * lean;
+    }
+  }
+}
+
 TEST(Dynamics, LinearizedAndNonlinearAgreeForSmallLeans) {
   // Torque-free fall from half a degree: the models differ by terms of order phi^2.
   const RobotModel robot;
