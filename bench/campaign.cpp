@@ -66,6 +66,7 @@ struct TripRecord {
   TripSpec spec;
   bool planned = false, pushed = false, reached = false, fell = false, collided = false;
   double max_lean_deg = 0.0, lean_over_plan_deg = 0.0, tracking_cm = 0.0, duration_s = 0.0, saturated_s = 0.0;
+  double min_clearance_cm = 0.0;  ///< Of the executed footprint.
   std::vector<double> replan_ms, search_ms;
   [[nodiscard]] bool ok() const { return planned && reached && !fell && !collided; }
 };
@@ -87,6 +88,7 @@ TripRecord run_one(const NavigationWorld& world, const TripSpec& spec, Controlle
   t.lean_over_plan_deg = r.simulation.max_lean_over_plan_rad * kDegPerRad;
   t.tracking_cm = 100.0 * r.simulation.max_tracking_error_m;
   t.duration_s = r.duration_s;
+  t.min_clearance_cm = 100.0 * r.min_clearance_m;
   t.saturated_s = static_cast<double>(r.simulation.saturation.lean_steps) / world.robot().model().control_rate_hz;
   for (const Replan& p : r.replans) {
     t.replan_ms.push_back(p.time_ms);
@@ -216,8 +218,12 @@ apps::JsonLine quantiles(const std::vector<double>& v) {
   return j;
 }
 
+/// A pushed trip whose footprint came this close to the map without touching it: contacts are
+/// rare, so the near misses are what shows whether a change moved the margin.
+constexpr double kNearMiss_cm = 5.0;
+
 struct Counts {
-  long trips = 0, no_plan = 0, reached = 0, falls = 0, collisions = 0, pushed = 0;
+  long trips = 0, no_plan = 0, reached = 0, falls = 0, collisions = 0, pushed = 0, near_misses = 0;
 };
 
 Counts count(const std::vector<const TripRecord*>& rs) {
@@ -229,6 +235,7 @@ Counts count(const std::vector<const TripRecord*>& rs) {
       continue;
     }
     c.reached += r->ok(), c.falls += r->fell, c.collisions += r->collided, c.pushed += r->pushed;
+    c.near_misses += !r->collided && r->min_clearance_cm < kNearMiss_cm;
   }
   return c;
 }
@@ -237,10 +244,10 @@ void print_line(const std::string& name, const std::vector<const TripRecord*>& r
   const Counts c = count(rs);
   const std::vector<double> over = field(rs, &TripRecord::lean_over_plan_deg, 0), track = field(rs, &TripRecord::tracking_cm, 0);
   const std::vector<double> pushed_lean = field(rs, &TripRecord::max_lean_deg, 1), search = replans(rs, true);
-  std::printf("%-34s trips %4ld reached %4ld falls %2ld contacts %2ld no plan %2ld | unpushed: lean over plan p99 %.2f max "
+  std::printf("%-34s trips %4ld reached %4ld falls %2ld contacts %2ld near %2ld no plan %2ld | unpushed: lean over plan p99 %.2f max "
               "%.2f deg, tracking p99 %.1f max %.1f cm | pushed %3ld: lean p99 %.1f max %.1f deg | searches from rest p90 "
               "%.0f ms | trip p50 %.1f s\n",
-              name.c_str(), c.trips, c.reached, c.falls, c.collisions, c.no_plan, percentile(over, 0.99), percentile(over, 1.0),
+              name.c_str(), c.trips, c.reached, c.falls, c.collisions, c.near_misses, c.no_plan, percentile(over, 0.99), percentile(over, 1.0),
               percentile(track, 0.99), percentile(track, 1.0), c.pushed, percentile(pushed_lean, 0.99),
               percentile(pushed_lean, 1.0), percentile(search, 0.9), percentile(field(rs, &TripRecord::duration_s), 0.5));
 }
@@ -265,6 +272,7 @@ apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, cons
   apps::JsonLine j;
   j.add("trips", c.trips).add("reached", c.reached).add("falls", c.falls).add("collisions", c.collisions).add("no_plan", c.no_plan);
   j.add("pushed_trips", c.pushed);
+  j.add("near_misses_under_5cm", c.near_misses);
   j.add_object("unpushed_lean_over_plan_deg", quantiles(field(rs, &TripRecord::lean_over_plan_deg, 0)));
   j.add_object("unpushed_max_lean_deg", quantiles(unpushed_lean));
   j.add_object("unpushed_tracking_error_cm", quantiles(track));
