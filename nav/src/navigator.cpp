@@ -101,13 +101,16 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
     out.plan = rejoin.chain;
     out.replan.emergency = rejoin.emergency;
   } else {
-    const StoppingTrajectory stop = map_checked_stop(world.constants(), world.planning_map(), m,
+    const CheckedStop stop = map_checked_stop(world.constants(), world.planning_map(), m,
                                                      limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad(),
                                                      world.robot().footprint_radius_m());
     out.replan.kind = ReplanKind::kStop;
     out.replan.status = stop.status == SolveStatus::kOk ? PlanStatus::kOk : PlanStatus::kNoSafeStop;
     out.replan.emergency = stop.emergency;
-    if (out.replan.status == PlanStatus::kOk) out.plan = Chain{{stop.segment}, t_plan_s};
+    if (out.replan.status == PlanStatus::kOk) {
+      out.plan = stop.chain;
+      out.plan.start_time_s = t_plan_s;
+    }
   }
   out.replan.time_ms = ms_since(begin);
   return out;

@@ -1,6 +1,7 @@
 #include "flatnav/planner/replan.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -100,16 +101,63 @@ StraightStops straight_stops(const FlatConstants& k, const PlanarState& measured
   return stops;
 }
 
+CheckedStop as_checked(const StoppingTrajectory& stop) {
+  return {stop.status, Chain{{stop.segment}, 0.0}, stop.emergency};
+}
+
+/// Braking stops: the lean brought to a share of the emergency limit against the motion (lean rate
+/// zero there) after a ramp, then released to rest (final position free). The single minimum-crackle
+/// stop spreads its lean over a smooth bump; holding the lean near the limit stops sooner (from
+/// 0.5 m/s upright: 0.25 m against 0.34 m).
+constexpr double kRamps_s[] = {0.15, 0.2, 0.25, 0.3, 0.4};
+constexpr double kReleases_s[] = {0.3, 0.5, 0.7, 1.0, 1.4, 2.0};
+constexpr double kLeanShares[] = {0.75, 0.9, 0.97};
+
+/// Of the braking stops that keep the footprint `radius_m` clear, the one that keeps it clearest (a
+/// braking stop is the last resort, taken where the others touch: margin matters more than time).
+/// Stops looking once one clears by `enough_m`. kOk only when one clears.
+CheckedStop braking_stop(const FlatConstants& k, const ClearanceField& field, double radius_m, const PlanarState& measured,
+                         double emergency_lean_limit_rad, double enough_m) {
+  const double speed = std::hypot(measured.x.v_mps, measured.y.v_mps);
+  if (!(speed > 1e-3)) return {};
+  const std::array<double, 2> against{-measured.x.v_mps / speed, -measured.y.v_mps / speed};
+  const Keyframe from = keyframe_at_state(0.0, measured);
+  CheckedStop best;
+  double best_clearance_m = 0.0;
+  std::array<Keyframe, 3> keyframes{from, Keyframe{}, Keyframe{}};
+  for (double share : kLeanShares) {
+    for (double ramp_s : kRamps_s) {
+      for (double release_s : kReleases_s) {
+        for (int axis = 0; axis < 2; ++axis) {
+          keyframes[1].axes[axis] = KeyframeAxis{std::nullopt, std::nullopt, share * emergency_lean_limit_rad * against[axis], 0.0,
+                                                 std::nullopt};
+          keyframes[2].axes[axis] = KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0};
+        }
+        const std::array<double, 2> durations_s{ramp_s, release_s};
+        ChainSolution s = solve_chain(k, keyframes, durations_s);
+        if (s.status != SolveStatus::kOk || max_combined_lean_rad(s.chain, k.gravity_mps2) > emergency_lean_limit_rad) continue;
+        const CollisionReport report = check_collision(field, s.chain, k, radius_m);
+        if (!report.collision_free || (best.status == SolveStatus::kOk && report.min_clearance_m <= best_clearance_m)) continue;
+        best = {SolveStatus::kOk, std::move(s.chain), true};
+        best.chain.start_time_s = 0.0;
+        best_clearance_m = report.min_clearance_m;
+        if (best_clearance_m >= enough_m) return best;
+      }
+    }
+  }
+  return best;
+}
+
 /// The first stop that keeps the footprint `radius_m` clear of the map: the normal straight stop, the
 /// emergency one, else one swerving to a point beside the shortest straight stop's end (on the nearest
-/// ring that has one, the quickest). kOk only when it clears.
-StoppingTrajectory clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m, const PlanarState& measured,
-                              const StraightStops& straight, double emergency_lean_limit_rad) {
+/// ring that has one, the quickest), else the clearest braking stop. kOk only when it clears.
+CheckedStop clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m, const PlanarState& measured,
+                       const StraightStops& straight, double emergency_lean_limit_rad, double enough_m) {
   auto clear = [&](const PlanarSegment& segment) {
     return check_collision(field, Chain{{segment}, 0.0}, k, radius_m).collision_free;
   };
   for (const StoppingTrajectory* s : {&straight.normal, &straight.emergency}) {
-    if (s->status == SolveStatus::kOk && clear(s->segment)) return *s;
+    if (s->status == SolveStatus::kOk && clear(s->segment)) return as_checked(*s);
   }
   const StoppingTrajectory& shortest = straight.shortest();
   if (shortest.status != SolveStatus::kOk) return {};
@@ -128,28 +176,28 @@ StoppingTrajectory clear_stop(const FlatConstants& k, const ClearanceField& fiel
         best = {SolveStatus::kOk, r.segment, emergency_lean_limit_rad, true};
       }
     }
-    if (best.status == SolveStatus::kOk) return best;
+    if (best.status == SolveStatus::kOk) return as_checked(best);
   }
-  return {};
+  return braking_stop(k, field, radius_m, measured, emergency_lean_limit_rad, enough_m);
 }
 
 }  // namespace
 
-StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
-                                    double lean_limit_rad, double emergency_lean_limit_rad,
-                                    double bare_footprint_radius_m) {
+CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
+                             double lean_limit_rad, double emergency_lean_limit_rad, double bare_footprint_radius_m) {
   const StraightStops straight = straight_stops(k, measured, lean_limit_rad, emergency_lean_limit_rad);
-  const StoppingTrajectory stop =
-      clear_stop(k, map.field(), map.footprint_radius_m(), measured, straight, emergency_lean_limit_rad);
+  const bool bare_pass = bare_footprint_radius_m > 0.0 && bare_footprint_radius_m < map.footprint_radius_m();
+  // A braking stop clear by the margin would also clear the map's footprint: one that clear is enough.
+  const double margin_m = bare_pass ? map.footprint_radius_m() - bare_footprint_radius_m : 0.0;
+  CheckedStop stop = clear_stop(k, map.field(), map.footprint_radius_m(), measured, straight, emergency_lean_limit_rad, 0.0);
   if (stop.status == SolveStatus::kOk) return stop;
   // Nothing keeps the map's margin: a stop that only keeps the bare footprint clear is still no contact.
-  if (bare_footprint_radius_m > 0.0 && bare_footprint_radius_m < map.footprint_radius_m()) {
-    const StoppingTrajectory bare =
-        clear_stop(k, map.field(), bare_footprint_radius_m, measured, straight, emergency_lean_limit_rad);
-    if (bare.status == SolveStatus::kOk) return bare;
+  if (bare_pass) {
+    stop = clear_stop(k, map.field(), bare_footprint_radius_m, measured, straight, emergency_lean_limit_rad, margin_m);
+    if (stop.status == SolveStatus::kOk) return stop;
   }
   // Nothing clear: the straight stop, the shortest.
-  if (straight.shortest().status == SolveStatus::kOk) return straight.shortest();
+  if (straight.shortest().status == SolveStatus::kOk) return as_checked(straight.shortest());
   // Not even the emergency limit can be met (a violent push: the lean is already running away). Best
   // effort: of a few fixed durations, the stop with the least lean.
   StoppingTrajectory best;
@@ -161,7 +209,7 @@ StoppingTrajectory map_checked_stop(const FlatConstants& k, const PlanningMap& m
     const double lean = max_combined_lean_rad(s.segment, k.gravity_mps2) + (collision_free(k, map, s.segment) ? 0.0 : 10.0);
     if (lean < best_lean) best_lean = lean, best = s, best.emergency = true;
   }
-  return best;
+  return as_checked(best);
 }
 
 }  // namespace flatnav

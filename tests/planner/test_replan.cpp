@@ -60,6 +60,32 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
   EXPECT_LT(emergencies, rejoined);
 }
 
+/// A stop starts at the measured state, ends at rest, keeps the lean limit and is C4 at its junctions.
+void expect_stops_at_rest(const CheckedStop& stop, const PlanarState& measured, double lean_limit_rad) {
+  ASSERT_EQ(stop.status, SolveStatus::kOk);
+  ASSERT_FALSE(stop.chain.segments.empty());
+  EXPECT_EQ(stop.chain.start_time_s, 0.0);
+  const PlanarState start = segment_state(kCmu, stop.chain.segments.front(), 0.0);
+  for (int axis = 0; axis < 2; ++axis) {
+    EXPECT_NEAR(start[axis].x_m, measured[axis].x_m, 1e-9);
+    EXPECT_NEAR(start[axis].v_mps, measured[axis].v_mps, 1e-9);
+    EXPECT_NEAR(start[axis].lean_rad, measured[axis].lean_rad, 1e-9);
+  }
+  const PlanarSegment& last = stop.chain.segments.back();
+  const PlanarState end = segment_state(kCmu, last, last.duration_s());
+  for (int axis = 0; axis < 2; ++axis) {
+    EXPECT_NEAR(end[axis].v_mps, 0.0, 1e-9);
+    EXPECT_NEAR(end[axis].lean_rad, 0.0, 1e-9);
+    EXPECT_NEAR(end[axis].lean_rate_radps, 0.0, 1e-9);
+  }
+  for (std::size_t i = 1; i < stop.chain.segments.size(); ++i) {
+    const PlanarSegment& a = stop.chain.segments[i - 1];
+    const FlatJet before = a.x.jet(a.duration_s()), after = stop.chain.segments[i].x.jet(0.0);
+    for (int d = 0; d <= 4; ++d) EXPECT_NEAR(before[d], after[d], 1e-6 * (1 + std::abs(after[d]))) << d;
+  }
+  EXPECT_LE(max_combined_lean_rad(stop.chain, kCmu.gravity_mps2), lean_limit_rad * (1 + 1e-6));
+}
+
 TEST(MapCheckedStop, MovingTowardAWallItStopsClearOfIt) {
   const OccupancyGrid grid = test::walled_room();  // a wall at x = 5.9 to 6.1 m from y = 0 to 5 m
   const ClearanceField field(grid);
@@ -68,15 +94,13 @@ TEST(MapCheckedStop, MovingTowardAWallItStopsClearOfIt) {
   const StoppingTrajectory straight = stopping_trajectory(kCmu, PlanarState{x, y}, kRobot.lean_limit_rad, kRobot.lean_limit_rad);
   ASSERT_EQ(straight.status, SolveStatus::kOk);
   ASSERT_FALSE(check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, kRobot.footprint_radius_m).collision_free);
-  const StoppingTrajectory stop =
+  const CheckedStop stop =
       map_checked_stop(kCmu, PlanningMap(field, kRobot.footprint_radius_m), {x, y}, kRobot.lean_limit_rad,
                        kRobot.emergency_lean_limit_rad);
   ASSERT_EQ(stop.status, SolveStatus::kOk);
   EXPECT_TRUE(stop.emergency);
-  const double end = stop.segment.duration_s();
-  EXPECT_NEAR(from_flat(kCmu, stop.segment.x.jet(end)).v_mps, 0.0, 1e-9);
-  EXPECT_LE(max_combined_lean_rad(stop.segment, kCmu.gravity_mps2), kRobot.emergency_lean_limit_rad * (1 + 1e-6));
-  for (const auto& s : sample_trajectory(kCmu, Chain{{stop.segment}, 0.0}, 0.01)) {
+  expect_stops_at_rest(stop, {x, y}, kRobot.emergency_lean_limit_rad);
+  for (const auto& s : sample_trajectory(kCmu, stop.chain, 0.01)) {
     ASSERT_TRUE(test::footprint_clear(grid, s.x.x_m, s.y.x_m, kRobot.footprint_radius_m)) << s.t_s;
   }
 }
@@ -93,15 +117,14 @@ TEST(MapCheckedStop, WhenNoStopKeepsTheMarginOneClearOfTheBareFootprintIsTaken) 
   const double bare = kRobot.footprint_radius_m;
   const PlanningMap with_margin(field, bare + 0.5);
   const double lean = kRobot.lean_limit_rad, emergency = limits_of(kRobot).emergency_plan_lean_rad();
-  const auto bare_clear = [&](const StoppingTrajectory& stop) {
-    return stop.status == SolveStatus::kOk &&
-           check_collision(field, Chain{{stop.segment}, 0.0}, kCmu, bare).collision_free;
+  const auto bare_clear = [&](const CheckedStop& stop) {
+    return stop.status == SolveStatus::kOk && check_collision(field, stop.chain, kCmu, bare).collision_free;
   };
   int rescued = 0;
   for (double d = 0.6; d < 1.4; d += 0.02) {
     const PlanarState moving{{5.8 - bare - d, 1.0, 0.0, 0.0, 0.0}, {2.85, 0.0, 0.0, 0.0, 0.0}};
-    const StoppingTrajectory margin_only = map_checked_stop(kCmu, with_margin, moving, lean, emergency);
-    const StoppingTrajectory stop = map_checked_stop(kCmu, with_margin, moving, lean, emergency, bare);
+    const CheckedStop margin_only = map_checked_stop(kCmu, with_margin, moving, lean, emergency);
+    const CheckedStop stop = map_checked_stop(kCmu, with_margin, moving, lean, emergency, bare);
     ASSERT_EQ(stop.status, SolveStatus::kOk) << d;
     // Never worse than without the bare pass, and better where the margin leaves only a contact.
     if (bare_clear(margin_only)) {
@@ -109,14 +132,44 @@ TEST(MapCheckedStop, WhenNoStopKeepsTheMarginOneClearOfTheBareFootprintIsTaken) 
     }
     if (!bare_clear(margin_only) && bare_clear(stop)) ++rescued;
     if (!bare_clear(stop)) continue;
-    EXPECT_LE(max_combined_lean_rad(stop.segment, kCmu.gravity_mps2), emergency * (1 + 1e-6)) << d;
-    const double end = stop.segment.duration_s();
-    EXPECT_NEAR(from_flat(kCmu, stop.segment.x.jet(end)).v_mps, 0.0, 1e-9) << d;
-    for (const auto& s : sample_trajectory(kCmu, Chain{{stop.segment}, 0.0}, 0.01)) {
+    expect_stops_at_rest(stop, moving, emergency);
+    for (const auto& s : sample_trajectory(kCmu, stop.chain, 0.01)) {
       ASSERT_TRUE(test::footprint_clear(grid, s.x.x_m, s.y.x_m, bare)) << d << " " << s.t_s;
     }
   }
   EXPECT_GT(rescued, 0);
+}
+
+TEST(MapCheckedStop, WhereEveryOneSegmentStopTouchesAWallABrakingStopClearsIt) {
+  // Straight at the long wall of the walled room at 0.5 m/s, from a range of distances: no swerve
+  // helps (the wall is long), so where the straight emergency stop touches it, only braking, with
+  // the lean held near the emergency limit, can stop short of it.
+  const OccupancyGrid grid = test::walled_room();  // a wall at x = 5.9 to 6.1 m from y = 0 to 5 m
+  const ClearanceField field(grid);
+  const double bare = kRobot.footprint_radius_m, emergency = limits_of(kRobot).emergency_plan_lean_rad();
+  const PlanningMap map(field, bare);
+  int rescued = 0;
+  for (double d = 0.02; d < 0.4; d += 0.01) {
+    const PlanarState moving{{5.9 - bare - d, 0.5, 0.0, 0.0, 0.0}, {2.5, 0.0, 0.0, 0.0, 0.0}};
+    const StoppingTrajectory straight = stopping_trajectory(kCmu, moving, emergency, emergency);
+    ASSERT_EQ(straight.status, SolveStatus::kOk);
+    const bool straight_clear = check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, bare).collision_free;
+    const CheckedStop stop = map_checked_stop(kCmu, map, moving, kRobot.lean_limit_rad, emergency);
+    if (stop.status != SolveStatus::kOk || !check_collision(field, stop.chain, kCmu, bare).collision_free) {
+      EXPECT_FALSE(straight_clear) << d;  // never worse than the straight stop
+      continue;
+    }
+    expect_stops_at_rest(stop, moving, emergency);
+    for (const auto& s : sample_trajectory(kCmu, stop.chain, 0.01)) {
+      ASSERT_TRUE(test::footprint_clear(grid, s.x.x_m, s.y.x_m, bare)) << d << " " << s.t_s;
+    }
+    if (!straight_clear) {
+      ++rescued;
+      EXPECT_EQ(stop.chain.segments.size(), 2u) << d;
+    }
+  }
+  // From 0.5 m/s upright the straight stop runs 0.34 m, a braking one 0.25-0.29 m.
+  EXPECT_GE(rescued, 3);
 }
 
 }  // namespace
