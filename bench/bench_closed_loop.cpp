@@ -12,6 +12,7 @@
 #include "flatnav/nav/random_trips.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/planner/replan.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 
 namespace flatnav {
@@ -56,6 +57,35 @@ void BM_ResponseToAPush(benchmark::State& state) {
   state.counters["rejoined_fraction"] = double(rejoined) / double(calls);
 }
 BENCHMARK(BM_ResponseToAPush)->Unit(benchmark::kMicrosecond)->Iterations(640);
+
+/// The slowest response: moving at 0.5 m/s straight at a long wall, 2 to 30 cm from touching it, so
+/// that no one-segment stop clears it (straight, or swerving) with the tracking margin or without,
+/// and the braking stops are searched on both passes; the last few distances find none at all.
+void BM_MapCheckedStopAtAWall(benchmark::State& state) {
+  const Robot robot;
+  OccupancyGrid grid;
+  grid.width = 240, grid.height = 160, grid.resolution_m = 0.05;
+  grid.cells.assign(std::size_t(grid.width) * grid.height, Cell::kFree);
+  for (int iy = 0; iy < 100; ++iy) {
+    for (int ix = 118; ix < 122; ++ix) grid.at(ix, iy) = Cell::kOccupied;  // x = 5.9 to 6.1 m
+  }
+  const ClearanceField field(grid);
+  const double bare = robot.footprint_radius_m(), emergency = robot.limits().emergency_plan_lean_rad();
+  const PlanningMap map(field, bare + 0.1);
+  std::vector<PlanarState> states;
+  for (int cm = 2; cm <= 30; cm += 2) states.push_back({{5.9 - bare - 0.01 * cm, 0.5, 0.0, 0.0, 0.0}, {2.5, 0.0, 0.0, 0.0, 0.0}});
+  std::size_t i = 0;
+  long braking = 0, calls = 0;
+  for (auto _ : state) {
+    const CheckedStop stop = map_checked_stop(robot.flat(), map, states[i++ % states.size()], robot.limits().normal.lean_limit_rad,
+                                              emergency, bare);
+    benchmark::DoNotOptimize(stop.chain.segments.data());
+    braking += stop.chain.segments.size() == 2;
+    ++calls;
+  }
+  state.counters["braking_fraction"] = double(braking) / double(calls);
+}
+BENCHMARK(BM_MapCheckedStopAtAWall)->Unit(benchmark::kMicrosecond)->Iterations(150);
 
 }  // namespace
 }  // namespace flatnav

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <vector>
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/primitives/keyframe.hpp"
@@ -107,52 +108,65 @@ CheckedStop as_checked(const StoppingTrajectory& stop) {
 
 /// Braking stops: the lean brought to a share of the emergency limit against the motion (lean rate
 /// zero there) after a ramp, then released to rest (final position free). The single minimum-crackle
-/// stop spreads its lean over a smooth bump; holding the lean near the limit stops sooner (from
-/// 0.5 m/s upright: 0.25 m against 0.34 m).
-constexpr double kRamps_s[] = {0.15, 0.2, 0.25, 0.3, 0.4};
-constexpr double kReleases_s[] = {0.3, 0.5, 0.7, 1.0, 1.4, 2.0};
-constexpr double kLeanShares[] = {0.75, 0.9, 0.97};
+/// stop spreads its lean over a smooth bump; holding the lean near the limit stops sooner: from
+/// 0.5 m/s upright the ball runs 0.25 m where the straight stop runs 0.34 m; from 0.6 m/s leaning
+/// 0.1 rad forward, 0.54 m against 1.03 m. The ramps, releases and shares come from a wider search
+/// (ramps 0.1-0.5 s, releases 0.2-2 s, shares 0.6-1, at 0.2-1 m/s): these 33 get within 3 cm of its
+/// shortest run-out everywhere.
+struct BrakingTiming {
+  double ramp_s, release_s;
+};
+constexpr BrakingTiming kBrakingTimings[] = {{0.1, 0.4},  {0.15, 0.5}, {0.2, 0.6}, {0.2, 0.7}, {0.25, 0.7}, {0.25, 0.85},
+                                             {0.3, 0.85}, {0.3, 1.0},  {0.35, 1.0}, {0.4, 1.2}, {0.5, 1.4}};
+constexpr double kBrakingLeanShares[] = {0.6, 0.8, 0.97};
 
-/// Of the braking stops that keep the footprint `radius_m` clear, the one that keeps it clearest (a
-/// braking stop is the last resort, taken where the others touch: margin matters more than time).
-/// Stops looking once one clears by `enough_m`. kOk only when one clears.
-CheckedStop braking_stop(const FlatConstants& k, const ClearanceField& field, double radius_m, const PlanarState& measured,
-                         double emergency_lean_limit_rad, double enough_m) {
+/// The braking stops from the measured state that keep the emergency lean limit (chains from t = 0),
+/// solved once for both footprints' checks.
+std::vector<Chain> braking_stops(const FlatConstants& k, const PlanarState& measured, double emergency_lean_limit_rad) {
+  std::vector<Chain> stops;
   const double speed = std::hypot(measured.x.v_mps, measured.y.v_mps);
-  if (!(speed > 1e-3)) return {};
+  if (!(speed > 1e-3)) return stops;  // standing: nothing to brake
   const std::array<double, 2> against{-measured.x.v_mps / speed, -measured.y.v_mps / speed};
-  const Keyframe from = keyframe_at_state(0.0, measured);
-  CheckedStop best;
-  double best_clearance_m = 0.0;
-  std::array<Keyframe, 3> keyframes{from, Keyframe{}, Keyframe{}};
-  for (double share : kLeanShares) {
-    for (double ramp_s : kRamps_s) {
-      for (double release_s : kReleases_s) {
-        for (int axis = 0; axis < 2; ++axis) {
-          keyframes[1].axes[axis] = KeyframeAxis{std::nullopt, std::nullopt, share * emergency_lean_limit_rad * against[axis], 0.0,
-                                                 std::nullopt};
-          keyframes[2].axes[axis] = KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0};
-        }
-        const std::array<double, 2> durations_s{ramp_s, release_s};
-        ChainSolution s = solve_chain(k, keyframes, durations_s);
-        if (s.status != SolveStatus::kOk || max_combined_lean_rad(s.chain, k.gravity_mps2) > emergency_lean_limit_rad) continue;
-        const CollisionReport report = check_collision(field, s.chain, k, radius_m);
-        if (!report.collision_free || (best.status == SolveStatus::kOk && report.min_clearance_m <= best_clearance_m)) continue;
-        best = {SolveStatus::kOk, std::move(s.chain), true};
-        best.chain.start_time_s = 0.0;
-        best_clearance_m = report.min_clearance_m;
-        if (best_clearance_m >= enough_m) return best;
-      }
+  std::array<Keyframe, 3> keyframes{keyframe_at_state(0.0, measured), Keyframe{}, Keyframe{}};
+  for (int axis = 0; axis < 2; ++axis) keyframes[2].axes[axis] = KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0};
+  for (double share : kBrakingLeanShares) {
+    for (int axis = 0; axis < 2; ++axis) {
+      keyframes[1].axes[axis] =
+          KeyframeAxis{std::nullopt, std::nullopt, share * emergency_lean_limit_rad * against[axis], 0.0, std::nullopt};
+    }
+    for (const BrakingTiming& timing : kBrakingTimings) {
+      const std::array<double, 2> durations_s{timing.ramp_s, timing.release_s};
+      ChainSolution s = solve_chain(k, keyframes, durations_s);
+      if (s.status != SolveStatus::kOk || max_combined_lean_rad(s.chain, k.gravity_mps2) > emergency_lean_limit_rad) continue;
+      s.chain.start_time_s = 0.0;
+      stops.push_back(std::move(s.chain));
     }
   }
-  return best;
+  return stops;
+}
+
+/// Of the braking stops, the one that keeps the footprint `radius_m` clearest (they are the last
+/// resort, taken where the one-segment stops touch: margin matters more than time), or the first
+/// that clears by `enough_m`. kOk only when one clears.
+CheckedStop clearest_braking_stop(const FlatConstants& k, const ClearanceField& field, double radius_m,
+                                  const std::vector<Chain>& stops, double enough_m) {
+  const Chain* best = nullptr;
+  double best_clearance_m = 0.0;
+  for (const Chain& stop : stops) {
+    const CollisionReport report = check_collision(field, stop, k, radius_m);
+    if (!report.collision_free || (best && report.min_clearance_m <= best_clearance_m)) continue;
+    best = &stop, best_clearance_m = report.min_clearance_m;
+    if (best_clearance_m >= enough_m) break;
+  }
+  if (!best) return {};
+  return {SolveStatus::kOk, *best, true};
 }
 
 /// The first stop that keeps the footprint `radius_m` clear of the map: the normal straight stop, the
 /// emergency one, else one swerving to a point beside the shortest straight stop's end (on the nearest
-/// ring that has one, the quickest), else the clearest braking stop. kOk only when it clears.
+/// ring that has one, the quickest). kOk only when it clears.
 CheckedStop clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m, const PlanarState& measured,
-                       const StraightStops& straight, double emergency_lean_limit_rad, double enough_m) {
+                       const StraightStops& straight, double emergency_lean_limit_rad) {
   auto clear = [&](const PlanarSegment& segment) {
     return check_collision(field, Chain{{segment}, 0.0}, k, radius_m).collision_free;
   };
@@ -178,7 +192,7 @@ CheckedStop clear_stop(const FlatConstants& k, const ClearanceField& field, doub
     }
     if (best.status == SolveStatus::kOk) return as_checked(best);
   }
-  return braking_stop(k, field, radius_m, measured, emergency_lean_limit_rad, enough_m);
+  return {};
 }
 
 }  // namespace
@@ -186,14 +200,18 @@ CheckedStop clear_stop(const FlatConstants& k, const ClearanceField& field, doub
 CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
                              double lean_limit_rad, double emergency_lean_limit_rad, double bare_footprint_radius_m) {
   const StraightStops straight = straight_stops(k, measured, lean_limit_rad, emergency_lean_limit_rad);
-  const bool bare_pass = bare_footprint_radius_m > 0.0 && bare_footprint_radius_m < map.footprint_radius_m();
-  // A braking stop clear by the margin would also clear the map's footprint: one that clear is enough.
-  const double margin_m = bare_pass ? map.footprint_radius_m() - bare_footprint_radius_m : 0.0;
-  CheckedStop stop = clear_stop(k, map.field(), map.footprint_radius_m(), measured, straight, emergency_lean_limit_rad, 0.0);
+  CheckedStop stop = clear_stop(k, map.field(), map.footprint_radius_m(), measured, straight, emergency_lean_limit_rad);
+  if (stop.status == SolveStatus::kOk) return stop;
+  const std::vector<Chain> braking = braking_stops(k, measured, emergency_lean_limit_rad);
+  stop = clearest_braking_stop(k, map.field(), map.footprint_radius_m(), braking, 0.0);
   if (stop.status == SolveStatus::kOk) return stop;
   // Nothing keeps the map's margin: a stop that only keeps the bare footprint clear is still no contact.
-  if (bare_pass) {
-    stop = clear_stop(k, map.field(), bare_footprint_radius_m, measured, straight, emergency_lean_limit_rad, margin_m);
+  if (bare_footprint_radius_m > 0.0 && bare_footprint_radius_m < map.footprint_radius_m()) {
+    stop = clear_stop(k, map.field(), bare_footprint_radius_m, measured, straight, emergency_lean_limit_rad);
+    if (stop.status == SolveStatus::kOk) return stop;
+    // One clear by the margin would also have cleared the map's footprint: that clear is enough.
+    stop = clearest_braking_stop(k, map.field(), bare_footprint_radius_m, braking,
+                                 map.footprint_radius_m() - bare_footprint_radius_m);
     if (stop.status == SolveStatus::kOk) return stop;
   }
   // Nothing clear: the straight stop, the shortest.
