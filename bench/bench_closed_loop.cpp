@@ -60,7 +60,7 @@ BENCHMARK(BM_ResponseToAPush)->Unit(benchmark::kMicrosecond)->Iterations(640);
 
 /// The slowest response: moving at 0.5 m/s straight at a long wall, 2 to 30 cm from touching it, so
 /// that no one-segment stop clears it (straight, or swerving) with the tracking margin or without,
-/// and the braking stops are searched on both passes; the last few distances find none at all.
+/// and the braking stops are searched on both passes; the nearest few distances find none at all.
 void BM_MapCheckedStopAtAWall(benchmark::State& state) {
   const Robot robot;
   OccupancyGrid grid;

@@ -218,8 +218,8 @@ apps::JsonLine quantiles(const std::vector<double>& v) {
   return j;
 }
 
-/// A pushed trip whose footprint came this close to the map without touching it: contacts are
-/// rare, so the near misses are what shows whether a change moved the margin.
+/// A trip (pushed or not) whose footprint came this close to the map without touching it: contacts
+/// are rare, so the near misses are what shows whether a change moved the margin.
 constexpr double kNearMiss_cm = 5.0;
 
 struct Counts {

@@ -101,9 +101,8 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
     out.plan = rejoin.chain;
     out.replan.emergency = rejoin.emergency;
   } else {
-    const CheckedStop stop = map_checked_stop(world.constants(), world.planning_map(), m,
-                                                     limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad(),
-                                                     world.robot().footprint_radius_m());
+    const CheckedStop stop = map_checked_stop(world.constants(), world.planning_map(), m, limits.normal.lean_limit_rad,
+                                              limits.emergency_plan_lean_rad(), world.robot().footprint_radius_m());
     out.replan.kind = ReplanKind::kStop;
     out.replan.status = stop.status == SolveStatus::kOk ? PlanStatus::kOk : PlanStatus::kNoSafeStop;
     out.replan.emergency = stop.emergency;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "flatnav/maps/collision.hpp"
@@ -102,13 +103,14 @@ StraightStops straight_stops(const FlatConstants& k, const PlanarState& measured
   return stops;
 }
 
+/// A one-segment stop as a chain from t = 0.
 CheckedStop as_checked(const StoppingTrajectory& stop) {
   return {stop.status, Chain{{stop.segment}, 0.0}, stop.emergency};
 }
 
 /// Braking stops: the lean brought to a share of the emergency limit against the motion (lean rate
 /// zero there) after a ramp, then released to rest (final position free). The single minimum-crackle
-/// stop spreads its lean over a smooth bump; holding the lean near the limit stops sooner: from
+/// stop spreads its lean over a smooth bump; holding the lean at the limit stops sooner: from
 /// 0.5 m/s upright the ball runs 0.25 m where the straight stop runs 0.34 m; from 0.6 m/s leaning
 /// 0.1 rad forward, 0.54 m against 1.03 m. The ramps, releases and shares come from a wider search
 /// (ramps 0.1-0.5 s, releases 0.2-2 s, shares 0.6-1, at 0.2-1 m/s): these 33 get within 3 cm of its
@@ -121,9 +123,11 @@ constexpr BrakingTiming kBrakingTimings[] = {{0.1, 0.4},  {0.15, 0.5}, {0.2, 0.6
 constexpr double kBrakingLeanShares[] = {0.6, 0.8, 0.97};
 
 /// The braking stops from the measured state that keep the emergency lean limit (chains from t = 0),
-/// solved once for both footprints' checks.
+/// gentlest lean share first, then quickest; solved once for both footprints' checks.
 std::vector<Chain> braking_stops(const FlatConstants& k, const PlanarState& measured, double emergency_lean_limit_rad) {
   std::vector<Chain> stops;
+  ChainSolver solver;  // one workspace for all 33
+  ChainSolution s;
   const double speed = std::hypot(measured.x.v_mps, measured.y.v_mps);
   if (!(speed > 1e-3)) return stops;  // standing: nothing to brake
   const std::array<double, 2> against{-measured.x.v_mps / speed, -measured.y.v_mps / speed};
@@ -136,27 +140,33 @@ std::vector<Chain> braking_stops(const FlatConstants& k, const PlanarState& meas
     }
     for (const BrakingTiming& timing : kBrakingTimings) {
       const std::array<double, 2> durations_s{timing.ramp_s, timing.release_s};
-      ChainSolution s = solve_chain(k, keyframes, durations_s);
-      if (s.status != SolveStatus::kOk || max_combined_lean_rad(s.chain, k.gravity_mps2) > emergency_lean_limit_rad) continue;
-      s.chain.start_time_s = 0.0;
-      stops.push_back(std::move(s.chain));
+      if (solver.solve(k, keyframes, durations_s, s) != SolveStatus::kOk ||
+          max_combined_lean_rad(s.chain, k.gravity_mps2) > emergency_lean_limit_rad) {
+        continue;
+      }
+      stops.push_back(s.chain);
+      stops.back().start_time_s = 0.0;
     }
   }
   return stops;
 }
 
-/// Of the braking stops, the one that keeps the footprint `radius_m` clearest (they are the last
-/// resort, taken where the one-segment stops touch: margin matters more than time), or the first
-/// that clears by `enough_m`. kOk only when one clears.
-CheckedStop clearest_braking_stop(const FlatConstants& k, const ClearanceField& field, double radius_m,
-                                  const std::vector<Chain>& stops, double enough_m) {
+/// Which of the braking stops that clear to take.
+enum class BrakingPick {
+  kFirst,     ///< In their order: the gentlest (it keeps the tracking margin, which is room enough).
+  kClearest,  ///< The one keeping the most room (the bare footprint: no margin is left to spend).
+};
+
+/// The braking stop that keeps the footprint `radius_m` clear, by `pick`. kOk only when one clears.
+CheckedStop pick_braking_stop(const FlatConstants& k, const ClearanceField& field, double radius_m,
+                              const std::vector<Chain>& stops, BrakingPick pick) {
   const Chain* best = nullptr;
   double best_clearance_m = 0.0;
   for (const Chain& stop : stops) {
     const CollisionReport report = check_collision(field, stop, k, radius_m);
     if (!report.collision_free || (best && report.min_clearance_m <= best_clearance_m)) continue;
     best = &stop, best_clearance_m = report.min_clearance_m;
-    if (best_clearance_m >= enough_m) break;
+    if (pick == BrakingPick::kFirst) break;
   }
   if (!best) return {};
   return {SolveStatus::kOk, *best, true};
@@ -203,15 +213,13 @@ CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, con
   CheckedStop stop = clear_stop(k, map.field(), map.footprint_radius_m(), measured, straight, emergency_lean_limit_rad);
   if (stop.status == SolveStatus::kOk) return stop;
   const std::vector<Chain> braking = braking_stops(k, measured, emergency_lean_limit_rad);
-  stop = clearest_braking_stop(k, map.field(), map.footprint_radius_m(), braking, 0.0);
+  stop = pick_braking_stop(k, map.field(), map.footprint_radius_m(), braking, BrakingPick::kFirst);
   if (stop.status == SolveStatus::kOk) return stop;
   // Nothing keeps the map's margin: a stop that only keeps the bare footprint clear is still no contact.
   if (bare_footprint_radius_m > 0.0 && bare_footprint_radius_m < map.footprint_radius_m()) {
     stop = clear_stop(k, map.field(), bare_footprint_radius_m, measured, straight, emergency_lean_limit_rad);
     if (stop.status == SolveStatus::kOk) return stop;
-    // One clear by the margin would also have cleared the map's footprint: that clear is enough.
-    stop = clearest_braking_stop(k, map.field(), bare_footprint_radius_m, braking,
-                                 map.footprint_radius_m() - bare_footprint_radius_m);
+    stop = pick_braking_stop(k, map.field(), bare_footprint_radius_m, braking, BrakingPick::kClearest);
     if (stop.status == SolveStatus::kOk) return stop;
   }
   // Nothing clear: the straight stop, the shortest.

@@ -1,5 +1,7 @@
 #include "flatnav/sim/dynamics.hpp"
 
+#include "flatnav/sim/detail/lean_series.hpp"
+
 #include <algorithm>
 #include <Eigen/Core>
 #include <array>
@@ -10,61 +12,12 @@ namespace {
 
 /// Both axes side by side: each quantity a pair (x, y), so that every operation of the model,
 /// division and square root included, runs on both axes at once (two-lane SIMD).
-using Pair = Eigen::Array2d;
+using Pair = detail::LeanPair;
+using detail::lean_sin_cos;
 
 struct AxisPair {
   Pair theta, phi, theta_rate, phi_rate;
 };
-
-/// sum over i of a[i] x^i by Estrin's scheme: pairs of terms first, then pairs of pairs with x^2,
-/// x^4, ...: the multiplications of a level are independent, so their latencies overlap, where
-/// Horner's rule chains every one of them (the model is latency-bound, not throughput-bound).
-template <int Degree>
-[[gnu::always_inline]] inline Pair estrin(const Pair& x, const std::array<double, Degree + 1>& a) {
-  std::array<Pair, (Degree + 2) / 2> terms;
-  int n = Degree + 1;
-  for (int i = 0; i < n; i += 2) terms[i / 2] = i + 1 < n ? Pair(a[i] + a[i + 1] * x) : Pair(Pair::Constant(a[i]));
-  Pair power = x * x;
-  for (n = (n + 1) / 2; n > 1; n = (n + 1) / 2, power = power * power) {
-    for (int i = 0; i < n; i += 2) terms[i / 2] = i + 1 < n ? Pair(terms[i] + terms[i + 1] * power) : terms[i];
-  }
-  return terms[0];
-}
-
-/// The Taylor coefficients of sin(phi) / phi and cos(phi) as polynomials in phi^2, to degree D.
-template <int D>
-constexpr std::array<double, D + 1> series(bool sine) {
-  std::array<double, D + 1> a{};
-  double factorial = 1.0;  // (2n + 1)! or (2n)!
-  for (int n = 0, k = 1; n <= D; ++n) {
-    a[n] = (n % 2 ? -1.0 : 1.0) / factorial;
-    for (int step = 0; step < 2; ++step, ++k) factorial *= sine ? k + 1 : k;
-  }
-  return a;
-}
-
-/// sin and cos of the leans from their series, correct to double precision: degree 5 in phi^2 up to
-/// 0.15 rad (normal driving), 6 up to 0.35 (the robot has fallen at 0.35), 8 up to 0.8; the library
-/// beyond. Several times cheaper than the library calls the RK4 stages would otherwise make 32 times
-/// a control step.
-void lean_sin_cos(const Pair& phi, Pair& sn, Pair& cs) {
-  const double largest = phi.abs().maxCoeff();
-  if (largest > 0.8) {
-    sn = phi.sin(), cs = phi.cos();
-    return;
-  }
-  const Pair p2 = phi * phi;
-  if (largest <= 0.15) {
-    static constexpr auto kSin = series<5>(true), kCos = series<5>(false);
-    sn = phi * estrin<5>(p2, kSin), cs = estrin<5>(p2, kCos);
-  } else if (largest <= 0.35) {
-    static constexpr auto kSin = series<6>(true), kCos = series<6>(false);
-    sn = phi * estrin<6>(p2, kSin), cs = estrin<6>(p2, kCos);
-  } else {
-    static constexpr auto kSin = series<8>(true), kCos = series<8>(false);
-    sn = phi * estrin<8>(p2, kSin), cs = estrin<8>(p2, kCos);
-  }
-}
 
 /// The model, once: (theta'', phi'') of both axes from the mass matrix, the Coriolis and gravity
 /// terms and the ball-body friction, under the (saturated) torques.

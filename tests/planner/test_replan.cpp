@@ -70,6 +70,7 @@ void expect_stops_at_rest(const CheckedStop& stop, const PlanarState& measured, 
     EXPECT_NEAR(start[axis].x_m, measured[axis].x_m, 1e-9);
     EXPECT_NEAR(start[axis].v_mps, measured[axis].v_mps, 1e-9);
     EXPECT_NEAR(start[axis].lean_rad, measured[axis].lean_rad, 1e-9);
+    EXPECT_NEAR(start[axis].lean_rate_radps, measured[axis].lean_rate_radps, 1e-9);
   }
   const PlanarSegment& last = stop.chain.segments.back();
   const PlanarState end = segment_state(kCmu, last, last.duration_s());
@@ -79,9 +80,10 @@ void expect_stops_at_rest(const CheckedStop& stop, const PlanarState& measured, 
     EXPECT_NEAR(end[axis].lean_rate_radps, 0.0, 1e-9);
   }
   for (std::size_t i = 1; i < stop.chain.segments.size(); ++i) {
-    const PlanarSegment& a = stop.chain.segments[i - 1];
-    const FlatJet before = a.x.jet(a.duration_s()), after = stop.chain.segments[i].x.jet(0.0);
-    for (int d = 0; d <= 4; ++d) EXPECT_NEAR(before[d], after[d], 1e-6 * (1 + std::abs(after[d]))) << d;
+    const PlanarSegment &a = stop.chain.segments[i - 1], &b = stop.chain.segments[i];
+    for (const auto& [before, after] : {std::pair{a.x.jet(a.duration_s()), b.x.jet(0.0)}, std::pair{a.y.jet(a.duration_s()), b.y.jet(0.0)}}) {
+      for (int d = 0; d <= 4; ++d) EXPECT_NEAR(before[d], after[d], 1e-6 * (1 + std::abs(after[d]))) << d;
+    }
   }
   EXPECT_LE(max_combined_lean_rad(stop.chain, kCmu.gravity_mps2), lean_limit_rad * (1 + 1e-6));
 }
@@ -168,8 +170,34 @@ TEST(MapCheckedStop, WhereEveryOneSegmentStopTouchesAWallABrakingStopClearsIt) {
       EXPECT_EQ(stop.chain.segments.size(), 2u) << d;
     }
   }
-  // From 0.5 m/s upright the straight stop runs 0.34 m, a braking one 0.25-0.29 m.
-  EXPECT_GE(rescued, 3);
+  // From 0.5 m/s upright the straight stop runs 0.34 m, the shortest braking one 0.25 m: every
+  // distance from 0.26 to 0.34 m.
+  EXPECT_GE(rescued, 7);
+}
+
+TEST(MapCheckedStop, WithATrackingMarginTheBareFootprintsBrakingStopIsTheLastResort) {
+  // The same wall with a planning footprint 0.1 m wider than the robot: where no stop keeps that
+  // margin, the braking stops are checked again for the bare footprint, and the one taken must keep
+  // the bare footprint clear where the one-segment stops cannot.
+  const OccupancyGrid grid = test::walled_room();
+  const ClearanceField field(grid);
+  const double bare = kRobot.footprint_radius_m, emergency = limits_of(kRobot).emergency_plan_lean_rad();
+  const PlanningMap with_margin(field, bare + 0.1);
+  int rescued = 0;
+  for (double d = 0.2; d < 0.4; d += 0.01) {
+    const PlanarState moving{{5.9 - bare - d, 0.5, 0.0, 0.0, 0.0}, {2.5, 0.0, 0.0, 0.0, 0.0}};
+    const CheckedStop stop = map_checked_stop(kCmu, with_margin, moving, kRobot.lean_limit_rad, emergency, bare);
+    ASSERT_EQ(stop.status, SolveStatus::kOk) << d;
+    const bool keeps_margin = check_collision(field, stop.chain, kCmu, bare + 0.1).collision_free;
+    const bool bare_clear = check_collision(field, stop.chain, kCmu, bare).collision_free;
+    if (d > 0.26) {
+      EXPECT_TRUE(bare_clear) << d;  // a braking stop clears the bare footprint from 0.26 m
+    }
+    if (!bare_clear) continue;
+    expect_stops_at_rest(stop, moving, emergency);
+    if (!keeps_margin && stop.chain.segments.size() == 2) ++rescued;
+  }
+  EXPECT_GE(rescued, 5);  // from 0.26 m to the 0.36 m where the braking stops keep the margin
 }
 
 }  // namespace

@@ -11,7 +11,7 @@ rm -rf "$dir"
   echo "campaign failed:"; cat "$dir.out" "$dir.err"; exit 1; }
 json=$(cat "$dir/campaign.json")
 for key in '"trips_per_controller": 8' '"cascaded": {' '"lqr": {' '"falls": 0' '"unpushed_tracking_error_cm"' \
-           '"pushed_share_within_emergency_limit"' '"replan_ms"'; do
+           '"pushed_share_within_emergency_limit"' '"replan_ms"' '"near_misses_under_5cm"'; do
   grep -qF -- "$key" <<<"$json" || { echo "campaign.json lacks $key: $json"; exit 1; }
 done
 svg=$(cat "$dir/campaign.svg")

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "flatnav/sim/detail/lean_series.hpp"
 #include "flatnav/sim/dynamics.hpp"
 
 namespace flatnav {
@@ -31,10 +33,34 @@ TEST(Dynamics, AccelerationsSatisfyBothLagrangeEquations) {
               0.0, 1e-9);
 }
 
-TEST(Dynamics, TheLeanSeriesHoldDoublePrecisionAtEveryLean) {
-  // The model takes sin and cos of the lean from series of three lengths (to 0.15, 0.35 and 0.8 rad)
-  // and from the library beyond: at both ends of each range, the Lagrange equations with the
-  // library's sin and cos must hold to rounding.
+/// |got - want| in units in the last place of want.
+double ulps(double got, double want) { return std::abs(got - want) / (std::nextafter(std::abs(want), 1e300) - std::abs(want)); }
+
+TEST(Dynamics, TheLeanSeriesMatchTheLibraryToAFewUlpsAtEveryLean) {
+  // The plant takes sin and cos of both axes' leans from series of three lengths, chosen by the larger
+  // lean (to 0.15, 0.35 and 0.8 rad), and from the library beyond. On a dense grid of each range, and
+  // with the other axis's lean putting the pair in a longer range, every value must stay within 4
+  // ulps of the library's (a series one term short misses by 15 or more).
+  double worst = 0.0;
+  for (int i = 0; i <= 1600; ++i) {
+    const double lean = 1e-4 + i * (0.9 - 1e-4) / 1600;
+    for (double other : {0.0, 0.1, 0.3, 0.5, 0.79, 0.81}) {
+      for (double sign : {-1.0, 1.0}) {
+        const detail::LeanPair phi(sign * lean, other);
+        detail::LeanPair sn, cs;
+        detail::lean_sin_cos(phi, sn, cs);
+        for (int axis = 0; axis < 2; ++axis) {
+          worst = std::max({worst, ulps(sn(axis), std::sin(phi(axis))), ulps(cs(axis), std::cos(phi(axis)))});
+        }
+      }
+    }
+  }
+  EXPECT_LE(worst, 4.0);
+}
+
+TEST(Dynamics, AccelerationsSatisfyBothLagrangeEquationsAtEveryLean) {
+  // The model with the series, at both ends of every series range: both Lagrange equations (with the
+  // library's sin and cos) to rounding.
   const RobotModel robot;
   const Plant plant(robot, PlantOptions{false, false, 0.05});
   const FlatConstants& k = plant.constants;
@@ -45,11 +71,11 @@ TEST(Dynamics, TheLeanSeriesHoldDoublePrecisionAtEveryLean) {
       const auto [theta_acc, phi_acc] = plant.accelerations(s, tau);
       const double c = std::cos(s.phi_rad), sn = std::sin(s.phi_rad), w2 = s.phi_rate_radps * s.phi_rate_radps;
       const double gravity = k.beta * robot.gravity_mps2 / robot.ball_radius_m;
-      EXPECT_NEAR(k.alpha * theta_acc + (k.alpha + k.beta * c) * phi_acc - k.beta * sn * w2, tau, 1e-12 * tau) << lean;
+      EXPECT_NEAR(k.alpha * theta_acc + (k.alpha + k.beta * c) * phi_acc - k.beta * sn * w2, tau, 1e-12 * tau) << s.phi_rad;
       EXPECT_NEAR((k.alpha + k.beta * c) * theta_acc + (k.alpha + k.gamma + 2 * k.beta * c) * phi_acc - k.beta * sn * w2 -
                       gravity * sn,
                   0.0, 1e-12 * (tau + gravity))
-          << sign * lean;
+          << s.phi_rad;
     }
   }
 }

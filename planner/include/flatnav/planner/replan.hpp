@@ -42,9 +42,9 @@ struct Rejoin {
 [[nodiscard]] Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_plan_s,
                                  const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options = {});
 
-/// A stop checked against the map. Its chain starts at t = 0 at the measured state and ends at rest:
-/// one segment (straight, or swerving to a point beside the straight stop's end), or two (braking: the
-/// lean brought to near the emergency limit against the motion, then released).
+/// A stop checked against the map. When kOk its chain starts at t = 0 at the measured state and ends
+/// at rest: one segment (straight, or swerving to a point beside the straight stop's end), or two
+/// (braking: the lean brought to a share of the emergency limit against the motion, then released).
 struct CheckedStop {
   SolveStatus status = SolveStatus::kInvalidInput;
   Chain chain;
@@ -53,11 +53,11 @@ struct CheckedStop {
 
 /// The stop from the measured state that clears the map for its footprint: within the normal lean
 /// limit, else within the emergency one (shorter), else swerving to a point beside the straight stop,
-/// else braking (two segments: the lean held near the emergency limit against the motion, which stops
-/// in about three quarters of the straight stop's distance); when none clears and `bare_footprint_radius_m` is
-/// below the map's footprint (which holds a tracking margin), the same with the bare footprint; when
-/// still none clears, the straight stop; when not even the emergency limit holds, the fixed-duration
-/// stop leaning least.
+/// else braking (two segments; the first of 33, gentlest first, that clears; its run-out is 0.5 to
+/// 0.75 of the straight stop's); when none clears and `bare_footprint_radius_m` is below the map's
+/// footprint (which holds a tracking margin), the same with the bare footprint, the clearest braking
+/// stop then; when still none clears, the straight stop; when not even the emergency limit holds, the
+/// fixed-duration stop leaning least.
 [[nodiscard]] CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
                                            double lean_limit_rad, double emergency_lean_limit_rad,
                                            double bare_footprint_radius_m = 0.0);
