@@ -49,6 +49,21 @@ struct StepTimes {
   }
 };
 
+/// At most one log line a second by the wall clock. roscpp's ROS_*_THROTTLE runs on ros::Time, which
+/// under /use_sim_time starts at 0: it swallowed every line of the first simulated second.
+class WallThrottle {
+ public:
+  [[nodiscard]] bool ready() {
+    const auto now = std::chrono::steady_clock::now();
+    if (now < next_) return false;
+    next_ = now + std::chrono::seconds(1);
+    return true;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point next_{};
+};
+
 class PlannerNode {
  public:
   PlannerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, std::unique_ptr<Planner> planner, std::string frame)
@@ -115,14 +130,16 @@ class PlannerNode {
     PlanarStateData m = flatnav::ros_msgs::state_from_odometry(*msg);
     const std::string& frame = msg->header.frame_id;
     if (!frame.empty() && frame != frame_ && flatnav::ros_bridge::finite(m) && !to_planning_frame(frame, msg->header.stamp, m)) {
-      ROS_ERROR_THROTTLE(1.0, "flatnav_planner: odometry in frame '%s' ignored: no transform to '%s'", frame.c_str(), frame_.c_str());
+      if (untransformed_log_.ready())
+        ROS_ERROR("flatnav_planner: odometry in frame '%s' ignored: no transform to '%s'", frame.c_str(), frame_.c_str());
       if (untransformed_frames_.insert(frame).second)
         publish_status("odometry ignored: no transform from '" + frame + "' to '" + frame_ + "'");
       answer_refused(msg->header.stamp.toSec());
       return;
     }
     if (!flatnav::ros_bridge::finite(m)) {
-      ROS_ERROR_THROTTLE(1.0, "flatnav_planner: odometry with a value that is not finite (or not a unit quaternion): ignored");
+      if (bad_odometry_log_.ready())
+        ROS_ERROR("flatnav_planner: odometry with a value that is not finite (or not a unit quaternion): ignored");
       if (!bad_odometry_reported_) publish_status("odometry ignored: a value is not finite");
       bad_odometry_reported_ = true;
       answer_refused(msg->header.stamp.toSec());
@@ -214,6 +231,7 @@ class PlannerNode {
   double t_s_ = 0.0;
   bool have_odom_ = false, arrived_ = false, bad_odometry_reported_ = false;
   std::set<std::string> untransformed_frames_;  // reported once each (tf may also lag at start-up)
+  WallThrottle untransformed_log_, bad_odometry_log_;
   tf2_ros::Buffer tf_;
   tf2_ros::TransformListener tf_listener_{tf_};
   long plan_number_ = 0;  // of the latest trajectory sent
