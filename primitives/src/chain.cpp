@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "flatnav/primitives/scale_search.hpp"
 
@@ -82,44 +83,28 @@ SegmentBlocks segment_blocks_derivative(double duration_over_tau) {
   return b;
 }
 
-/// Cholesky factor of a symmetric positive-definite 5 x 5 (its lower triangle is read): the lower
-/// triangle of `l` and the reciprocals of its diagonal, so that the solves multiply instead of divide.
-/// Written out: Eigen's LLT loops over dynamic blocks, which costs more than the arithmetic at this size.
+/// Cholesky factor of a keyframe's block of free quantities (its leading F x F): the lower triangle
+/// of `l` and the reciprocals of its diagonal, so that the solves multiply instead of divide. Written
+/// out: Eigen's LLT loops over dynamic blocks, which costs more than the arithmetic at this size.
 struct Cholesky5 {
   Mat5 l;
   Vec5 inverse_diagonal;
 };
 
-bool cholesky(const Mat5& a, Cholesky5& f) {
-  for (int j = 0; j < kJet; ++j) {
-    double d = a(j, j);
-    for (int k = 0; k < j; ++k) d -= f.l(j, k) * f.l(j, k);
-    if (!(d > 0.0)) return false;
-    f.l(j, j) = std::sqrt(d);
-    f.inverse_diagonal(j) = 1.0 / f.l(j, j);
-    for (int i = j + 1; i < kJet; ++i) {
-      double sum = a(i, j);
-      for (int k = 0; k < j; ++k) sum -= f.l(i, k) * f.l(j, k);
-      f.l(i, j) = sum * f.inverse_diagonal(j);
-    }
-  }
-  return true;
-}
-
-/// Solves L x = b in place (every column of b).
-template <typename Rhs>
+/// Solves L x = b in place on the leading F rows (every column of b).
+template <int F, typename Rhs>
 void lower_solve(const Cholesky5& f, Rhs& b) {
-  for (int i = 0; i < kJet; ++i) {
+  for (int i = 0; i < F; ++i) {
     for (int j = 0; j < i; ++j) b.row(i) -= f.l(i, j) * b.row(j);
     b.row(i) *= f.inverse_diagonal(i);
   }
 }
 
-/// Solves L' x = b in place (every column of b).
-template <typename Rhs>
+/// Solves L' x = b in place on the leading F rows (every column of b).
+template <int F, typename Rhs>
 void upper_solve(const Cholesky5& f, Rhs& b) {
-  for (int i = kJet - 1; i >= 0; --i) {
-    for (int j = i + 1; j < kJet; ++j) b.row(i) -= f.l(j, i) * b.row(j);
+  for (int i = F - 1; i >= 0; --i) {
+    for (int j = i + 1; j < F; ++j) b.row(i) -= f.l(j, i) * b.row(j);
     b.row(i) *= f.inverse_diagonal(i);
   }
 }
@@ -266,8 +251,10 @@ Vec5 free_mask(int fixed_bits) {
 using Mat52 = Eigen::Matrix<double, kJet, 2>;
 
 /// Block-tridiagonal Cholesky of the cost restricted to the free quantities, K = L L', with diagonal
-/// blocks l_[j] and sub-diagonal blocks w_[j]' (W_j = L_{j-1}^-1 K_{j-1,j}). A fixed quantity stays in
-/// its block as a decoupled unit pivot, so every block keeps the fixed 5 x 5 size.
+/// blocks l_[j] and sub-diagonal blocks w_[j]' (W_j = L_{j-1}^-1 K_{j-1,j}). Each block holds only its
+/// keyframe's free quantities (the top-left count x count of the 5 x 5 storage): a keyframe through a
+/// position has four, an end at rest none, and the cubic work shrinks with them. The kernels take the
+/// count as a template argument, so that their loops unroll as the fixed 5 x 5 ones did.
 class ReducedFactor {
  public:
   /// `diagonal[j]` and `coupling[j]` are the cost blocks in the quantities (coupling between j and
@@ -276,25 +263,28 @@ class ReducedFactor {
     const std::size_t n = diagonal.size();
     l_.resize(n);
     w_.resize(n);
-    free_.assign(free.begin(), free.end());
-    Mat5 carried = Mat5::Zero();  // W_j' W_j from the previous step
+    index_.resize(n);
+    count_.resize(n);
     for (std::size_t j = 0; j < n; ++j) {
-      const Vec5& m = free[j];
-      Mat5 reduced = (m * m.transpose()).cwiseProduct(diagonal[j]);
-      reduced.diagonal() += Vec5::Ones() - m;  // decoupled unit pivots for the fixed quantities
-      const Vec5 own = reduced.diagonal();     // each direction's cost before elimination
-      reduced -= carried;
-      if (!cholesky(reduced, l_[j])) return SolveStatus::kUnderdetermined;
-      // A pivot that elimination reduced to nothing (relative to its own cost) is a free direction.
-      for (int d = 0; d < kJet; ++d) {
-        if (!(l_[j].l(d, d) * l_[j].l(d, d) > kPivotTolerance * own(d))) return SolveStatus::kUnderdetermined;
+      count_[j] = 0;
+      for (int q = 0; q < kJet; ++q) {
+        if (free[j](q) != 0.0) index_[j][count_[j]++] = q;
       }
-      if (j + 1 < n) {
-        Mat5 w = (m * free[j + 1].transpose()).cwiseProduct(coupling[j]);
-        lower_solve(l_[j], w);
-        w_[j + 1] = w;
-        carried.noalias() = w.transpose() * w;
-      }
+    }
+    Mat5 carried = Mat5::Zero();  // W_j' W_j from the previous step (lower triangle)
+    for (std::size_t j = 0; j < n; ++j) {
+      const bool ok = dispatch(count_[j], [&](auto size) {
+        constexpr int kSize = decltype(size)::value;
+        if (!pivot_block<kSize>(j, diagonal[j], carried)) return false;
+        if (j + 1 < n) {
+          dispatch(count_[j + 1], [&](auto next) {
+            coupling_block<kSize, decltype(next)::value>(j, coupling[j], carried);
+            return true;
+          });
+        }
+        return true;
+      });
+      if (!ok) return SolveStatus::kUnderdetermined;
     }
     return SolveStatus::kOk;
   }
@@ -303,21 +293,116 @@ class ReducedFactor {
   /// quantities. Both columns are solved with this axis's factor.
   void solve(std::vector<Mat52>& z) const {
     const std::size_t n = z.size();
+    for (std::size_t j = 0; j < n; ++j) {  // gather the free rows to the top
+      for (int a = 0; a < count_[j]; ++a) z[j].row(a) = z[j].row(index_[j][a]);
+    }
     for (std::size_t j = 0; j < n; ++j) {  // forward: L y = N' g
-      z[j] = free_[j].asDiagonal() * z[j];
-      if (j > 0) z[j].noalias() -= w_[j].transpose() * z[j - 1];
-      lower_solve(l_[j], z[j]);
+      dispatch(count_[j], [&](auto size) {
+        forward_block<decltype(size)::value>(j, z);
+        return true;
+      });
     }
     for (std::size_t j = n; j-- > 0;) {  // backward: L' z = y
-      if (j + 1 < n) z[j].noalias() -= w_[j + 1] * z[j + 1];
-      upper_solve(l_[j], z[j]);
+      dispatch(count_[j], [&](auto size) {
+        backward_block<decltype(size)::value>(j, z);
+        return true;
+      });
+    }
+    for (std::size_t j = 0; j < n; ++j) {  // scatter back, zero at the fixed quantities
+      const Mat52 compact = z[j];
+      z[j].setZero();
+      for (int a = 0; a < count_[j]; ++a) z[j].row(index_[j][a]) = compact.row(a);
     }
   }
 
  private:
+  /// Calls f with the count as a compile-time constant.
+  template <typename F>
+  static bool dispatch(int count, F&& f) {
+    switch (count) {
+      case 0: return f(std::integral_constant<int, 0>{});
+      case 1: return f(std::integral_constant<int, 1>{});
+      case 2: return f(std::integral_constant<int, 2>{});
+      case 3: return f(std::integral_constant<int, 3>{});
+      case 4: return f(std::integral_constant<int, 4>{});
+      default: return f(std::integral_constant<int, 5>{});
+    }
+  }
+
+  /// Keyframe j's pivot block, less what the previous keyframes carried. False when it is not
+  /// positive definite, or a pivot vanished.
+  template <int F>
+  bool pivot_block(std::size_t j, const Mat5& diagonal, const Mat5& carried) {
+    const std::array<int, kJet>& idx = index_[j];
+    Cholesky5& l = l_[j];
+    for (int c = 0; c < F; ++c) {
+      double d = diagonal(idx[c], idx[c]) - carried(c, c);
+      for (int k = 0; k < c; ++k) d -= l.l(c, k) * l.l(c, k);
+      // A pivot that elimination reduced to nothing (relative to its own cost) is a free direction.
+      if (!(d > kPivotTolerance * diagonal(idx[c], idx[c]))) return false;
+      l.l(c, c) = std::sqrt(d);
+      l.inverse_diagonal(c) = 1.0 / l.l(c, c);
+      for (int r = c + 1; r < F; ++r) {
+        double sum = diagonal(idx[r], idx[c]) - carried(r, c);
+        for (int k = 0; k < c; ++k) sum -= l.l(r, k) * l.l(c, k);
+        l.l(r, c) = sum * l.inverse_diagonal(c);
+      }
+    }
+    return true;
+  }
+
+  /// W_{j+1} = L_j^-1 K_{j,j+1} (F x G) and what it carries on to keyframe j + 1, W' W.
+  template <int F, int G>
+  void coupling_block(std::size_t j, const Mat5& coupling, Mat5& carried) {
+    const std::array<int, kJet>&idx = index_[j], &next = index_[j + 1];
+    const Cholesky5& l = l_[j];
+    Mat5& w = w_[j + 1];
+    for (int b = 0; b < G; ++b) {
+      for (int a = 0; a < F; ++a) {
+        double v = coupling(idx[a], next[b]);
+        for (int k = 0; k < a; ++k) v -= l.l(a, k) * w(k, b);
+        w(a, b) = v * l.inverse_diagonal(a);
+      }
+    }
+    for (int r = 0; r < G; ++r) {
+      for (int c = 0; c <= r; ++c) {
+        double sum = 0.0;
+        for (int a = 0; a < F; ++a) sum += w(a, r) * w(a, c);
+        carried(r, c) = sum;
+      }
+    }
+  }
+
+  /// Forward substitution at keyframe j: y_j -= W_j' y_{j-1}, then L_j y_j = that.
+  template <int F>
+  void forward_block(std::size_t j, std::vector<Mat52>& z) const {
+    Mat52& y = z[j];
+    if (j > 0) {
+      const int e = count_[j - 1];
+      for (int b = 0; b < e; ++b) {
+        for (int a = 0; a < F; ++a) y.row(a) -= w_[j](b, a) * z[j - 1].row(b);
+      }
+    }
+    lower_solve<F>(l_[j], y);
+  }
+
+  /// Back substitution at keyframe j: y_j -= W_{j+1} z_{j+1}, then L_j' z_j = that.
+  template <int F>
+  void backward_block(std::size_t j, std::vector<Mat52>& z) const {
+    Mat52& y = z[j];
+    if (j + 1 < z.size()) {
+      const int g = count_[j + 1];
+      for (int b = 0; b < g; ++b) {
+        for (int a = 0; a < F; ++a) y.row(a) -= w_[j + 1](a, b) * z[j + 1].row(b);
+      }
+    }
+    upper_solve<F>(l_[j], y);
+  }
+
   std::vector<Cholesky5> l_;
   std::vector<Mat5> w_;
-  std::vector<Vec5> free_;
+  std::vector<std::array<int, kJet>> index_;  // the free quantities of each keyframe, ascending
+  std::vector<int> count_;
 };
 
 Segment segment_from_jets(const Vec5& u0, const Vec5& u1, double duration_s, double ratio) {
