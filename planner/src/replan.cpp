@@ -126,10 +126,10 @@ constexpr double kBrakingLeanShares[] = {0.6, 0.8, 0.97};
 /// gentlest lean share first, then quickest; solved once for both footprints' checks.
 std::vector<Chain> braking_stops(const FlatConstants& k, const PlanarState& measured, double emergency_lean_limit_rad) {
   std::vector<Chain> stops;
-  ChainSolver solver;  // one workspace for all 33
-  ChainSolution s;
   const double speed = std::hypot(measured.x.v_mps, measured.y.v_mps);
   if (!(speed > 1e-3)) return stops;  // standing: nothing to brake
+  ChainSolver solver;  // one workspace for all 33
+  ChainSolution s;
   const std::array<double, 2> against{-measured.x.v_mps / speed, -measured.y.v_mps / speed};
   std::array<Keyframe, 3> keyframes{keyframe_at_state(0.0, measured), Keyframe{}, Keyframe{}};
   for (int axis = 0; axis < 2; ++axis) keyframes[2].axes[axis] = KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0};
