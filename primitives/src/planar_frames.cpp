@@ -1,5 +1,6 @@
 #include "flatnav/primitives/planar_frames.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace flatnav {
@@ -20,6 +21,11 @@ PlanarState in_parent_frame(const PlanarState& in_child, const PlanarPose& child
 
 double yaw_of_quaternion(double w, double x, double y, double z) {
   return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+}
+
+PlanarLean lean_of_quaternion(double w, double x, double y, double z) {
+  const double up_x = 2.0 * (x * z + w * y), up_y = 2.0 * (y * z - w * x), up_z = 1.0 - 2.0 * (x * x + y * y);
+  return {std::atan2(up_x, up_z), std::asin(std::clamp(up_y, -1.0, 1.0))};
 }
 
 }  // namespace flatnav

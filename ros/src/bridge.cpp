@@ -250,6 +250,11 @@ PlanarStateData in_parent_frame(const PlanarStateData& s, double x_m, double y_m
 
 double yaw_of_quaternion(double w, double x, double y, double z) { return flatnav::yaw_of_quaternion(w, x, y, z); }
 
+std::array<double, 2> lean_of_quaternion(double w, double x, double y, double z) {
+  const PlanarLean lean = flatnav::lean_of_quaternion(w, x, y, z);
+  return {lean.x_rad, lean.y_rad};
+}
+
 std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad) {
   return io::lean_quaternion_xyzw(lean_x_rad, lean_y_rad);
 }

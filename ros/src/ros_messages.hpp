@@ -73,21 +73,25 @@ inline geometry_msgs::Quaternion lean_orientation(double lean_x_rad, double lean
   return q;
 }
 
-/// The state; a NaN position when the orientation is not a unit quaternion (so it is refused as not finite).
+/// The state in the odometry's frame; a NaN position when the orientation is not a unit quaternion (so
+/// it is refused as not finite). The lean comes from the body's up axis, so a robot may face any way;
+/// the twist is in the body's frame (child_frame_id, as nav_msgs/Odometry specifies), so it is turned
+/// by the body's heading: velocity, and the lean rates (lean_x' about y, lean_y' about -x).
 inline PlanarStateData state_from_odometry(const nav_msgs::Odometry& msg) {
   PlanarStateData s;
-  const geometry_msgs::Quaternion& o = msg.pose.pose.orientation;
-  if (!(std::abs(o.w * o.w + o.x * o.x + o.y * o.y + o.z * o.z - 1.0) < 1e-6)) {
+  const geometry_msgs::Quaternion& q = msg.pose.pose.orientation;
+  if (!(std::abs(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z - 1.0) < 1e-6)) {
     s.x_m = std::nan("");
     return s;
   }
   s.x_m = msg.pose.pose.position.x, s.y_m = msg.pose.pose.position.y;
-  s.vx_mps = msg.twist.twist.linear.x, s.vy_mps = msg.twist.twist.linear.y;
-  const geometry_msgs::Quaternion& q = msg.pose.pose.orientation;
-  const double roll = std::atan2(2.0 * (q.w * q.x + q.y * q.z), 1.0 - 2.0 * (q.x * q.x + q.y * q.y));
-  const double pitch = std::asin(std::max(-1.0, std::min(1.0, 2.0 * (q.w * q.y - q.z * q.x))));
-  s.lean_x_rad = pitch, s.lean_y_rad = -roll;
-  s.lean_rate_x_radps = msg.twist.twist.angular.y, s.lean_rate_y_radps = -msg.twist.twist.angular.x;
+  const double heading = ros_bridge::yaw_of_quaternion(q.w, q.x, q.y, q.z);
+  const double c = std::cos(heading), n = std::sin(heading);
+  const geometry_msgs::Vector3 &v = msg.twist.twist.linear, &w = msg.twist.twist.angular;
+  s.vx_mps = c * v.x - n * v.y, s.vy_mps = n * v.x + c * v.y;
+  const std::array<double, 2> lean = ros_bridge::lean_of_quaternion(q.w, q.x, q.y, q.z);
+  s.lean_x_rad = lean[0], s.lean_y_rad = lean[1];
+  s.lean_rate_x_radps = c * w.y + n * w.x, s.lean_rate_y_radps = n * w.y - c * w.x;
   return s;
 }
 

@@ -1,6 +1,7 @@
-// A state seen from a turned and moved frame, and a quaternion's yaw.
+// A state seen from a turned and moved frame, and a quaternion's yaw and lean.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "flatnav/primitives/planar_frames.hpp"
@@ -45,6 +46,31 @@ TEST(PlanarFrames, TheYawOfAQuaternionAboutZAndWithTiltLeftOut) {
   // A yaw of 0.5 then a small roll about the fixed x axis: q = q_x(0.1) q_z(0.5).
   const double cr = std::cos(0.05), sr = std::sin(0.05), cy = std::cos(0.25), sy = std::sin(0.25);
   EXPECT_NEAR(yaw_of_quaternion(cr * cy, sr * cy, -sr * sy, cr * sy), 0.5, 0.01);
+}
+
+TEST(PlanarFrames, TheLeanOfAnOrientationIsItsUpAxisWhateverTheHeading) {
+  for (const auto& [lean_x, lean_y] : {std::pair{0.05, -0.02}, std::pair{-0.12, 0.08}, std::pair{0.3, 0.25}}) {
+    // No yaw: the convention itself, roll -lean_y then pitch lean_x, read back exactly.
+    const Eigen::Matrix3d tilt = (Eigen::AngleAxisd(lean_x, Eigen::Vector3d::UnitY()) *
+                                  Eigen::AngleAxisd(-lean_y, Eigen::Vector3d::UnitX())).toRotationMatrix();
+    const Eigen::Quaterniond upright_heading(tilt);
+    const PlanarLean plain = lean_of_quaternion(upright_heading.w(), upright_heading.x(), upright_heading.y(), upright_heading.z());
+    EXPECT_NEAR(plain.x_rad, lean_x, 1e-14);
+    EXPECT_NEAR(plain.y_rad, lean_y, 1e-14);
+    for (double heading : {0.4, M_PI / 2, -2.5, M_PI}) {
+      // The same body turned about the vertical: its up axis turns with it, so the lean does too.
+      const Eigen::Matrix3d r = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix() * tilt;
+      const Eigen::Vector3d up = r.col(2);
+      const Eigen::Quaterniond q(r);
+      const PlanarLean lean = lean_of_quaternion(q.w(), q.x(), q.y(), q.z());
+      EXPECT_NEAR(std::sin(lean.x_rad) * std::cos(lean.y_rad), up.x(), 1e-14) << heading;
+      EXPECT_NEAR(std::sin(lean.y_rad), up.y(), 1e-14) << heading;
+      EXPECT_NEAR(std::cos(lean.x_rad) * std::cos(lean.y_rad), up.z(), 1e-14) << heading;
+      EXPECT_NEAR(std::remainder(yaw_of_quaternion(q.w(), q.x(), q.y(), q.z()) - heading, 2 * M_PI), 0.0, 1e-12) << heading;
+      // How far it leans does not depend on the heading.
+      EXPECT_NEAR(std::acos(std::cos(lean.x_rad) * std::cos(lean.y_rad)), std::acos(std::cos(lean_x) * std::cos(lean_y)), 1e-12);
+    }
+  }
 }
 
 }  // namespace

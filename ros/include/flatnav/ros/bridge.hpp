@@ -130,6 +130,8 @@ class Sim {
 /// planning frame (primitives/planar_frames.hpp; the yaw of a tf rotation from yaw_of_quaternion).
 [[nodiscard]] PlanarStateData in_parent_frame(const PlanarStateData& s, double x_m, double y_m, double yaw_rad);
 [[nodiscard]] double yaw_of_quaternion(double w, double x, double y, double z);
+/// The lean (x, y; rad) of an orientation, from its up axis: right for any yaw (primitives/planar_frames.hpp).
+[[nodiscard]] std::array<double, 2> lean_of_quaternion(double w, double x, double y, double z);
 
 /// The lean as the body's orientation, (x, y, z, w): flatnav's one ROS convention (io/rosbag.hpp),
 /// which `flatnav run --bag` writes too.
