@@ -84,14 +84,13 @@ inline PlanarStateData state_from_odometry(const nav_msgs::Odometry& msg) {
     s.x_m = std::nan("");
     return s;
   }
-  s.x_m = msg.pose.pose.position.x, s.y_m = msg.pose.pose.position.y;
-  const double heading = ros_bridge::yaw_of_quaternion(q.w, q.x, q.y, q.z);
-  const double c = std::cos(heading), n = std::sin(heading);
   const geometry_msgs::Vector3 &v = msg.twist.twist.linear, &w = msg.twist.twist.angular;
-  s.vx_mps = c * v.x - n * v.y, s.vy_mps = n * v.x + c * v.y;
+  PlanarStateData in_body;  // the twist alone, in the body's frame
+  in_body.vx_mps = v.x, in_body.vy_mps = v.y, in_body.lean_rate_x_radps = w.y, in_body.lean_rate_y_radps = -w.x;
+  s = ros_bridge::in_parent_frame(in_body, msg.pose.pose.position.x, msg.pose.pose.position.y,
+                                  ros_bridge::yaw_of_quaternion(q.w, q.x, q.y, q.z));
   const std::array<double, 2> lean = ros_bridge::lean_of_quaternion(q.w, q.x, q.y, q.z);
   s.lean_x_rad = lean[0], s.lean_y_rad = lean[1];
-  s.lean_rate_x_radps = c * w.y + n * w.x, s.lean_rate_y_radps = n * w.y - c * w.x;
   return s;
 }
 
