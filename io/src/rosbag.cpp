@@ -7,6 +7,8 @@
 #include <cstring>
 #include <map>
 
+#include "flatnav/primitives/planar_frames.hpp"
+
 namespace flatnav::io {
 
 namespace ros_types {
@@ -22,14 +24,6 @@ RosTime RosTime::from_seconds(double seconds) {
   auto sec = static_cast<std::uint32_t>(whole);
   if (nsec >= 1000000000u) ++sec, nsec -= 1000000000u;
   return {sec, nsec};
-}
-
-std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad) {
-  // q = q_y(lean_x) q_x(-lean_y): roll -lean_y about x first, then pitch lean_x about the fixed y
-  // (tf2's setRPY(-lean_y, lean_x, 0)); the body's up axis is (sin lean_x cos lean_y, sin lean_y, ...).
-  const double cp = std::cos(0.5 * lean_x_rad), sp = std::sin(0.5 * lean_x_rad);
-  const double cr = std::cos(-0.5 * lean_y_rad), sr = std::sin(-0.5 * lean_y_rad);
-  return {cp * sr, sp * cr, -sp * sr, cp * cr};
 }
 
 std::int8_t ros_occupancy(Cell cell) { return cell == Cell::kFree ? 0 : cell == Cell::kOccupied ? 100 : -1; }

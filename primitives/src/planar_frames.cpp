@@ -23,6 +23,13 @@ double yaw_of_quaternion(double w, double x, double y, double z) {
   return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
 }
 
+std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad) {
+  // q = q_y(lean_x) q_x(-lean_y)
+  const double cp = std::cos(0.5 * lean_x_rad), sp = std::sin(0.5 * lean_x_rad);
+  const double cr = std::cos(-0.5 * lean_y_rad), sr = std::sin(-0.5 * lean_y_rad);
+  return {cp * sr, sp * cr, -sp * sr, cp * cr};
+}
+
 PlanarLean lean_of_quaternion(double w, double x, double y, double z) {
   const double up_x = 2.0 * (x * z + w * y), up_y = 2.0 * (y * z - w * x), up_z = 1.0 - 2.0 * (x * x + y * y);
   return {std::atan2(up_x, up_z), std::asin(std::clamp(up_y, -1.0, 1.0))};

@@ -256,7 +256,7 @@ std::array<double, 2> lean_of_quaternion(double w, double x, double y, double z)
 }
 
 std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad) {
-  return io::lean_quaternion_xyzw(lean_x_rad, lean_y_rad);
+  return flatnav::lean_quaternion_xyzw(lean_x_rad, lean_y_rad);
 }
 
 }  // namespace flatnav::ros_bridge

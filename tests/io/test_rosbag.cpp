@@ -179,24 +179,5 @@ TEST(RosBag, OdometryHasTheWireLayoutOfItsDefinition) {
   EXPECT_EQ(read_le<double>(bytes, twist_at + 32), 0.4);   // about y: lean_rate_x
 }
 
-TEST(RosBag, TheLeanQuaternionTurnsTheBodyTowardTheLean) {
-  // Leaning toward +x (lean_x > 0) tips the body's up axis toward +x; toward +y tips it toward +y.
-  const auto up = [](const std::array<double, 4>& q) {
-    const double x = q[0], y = q[1], z = q[2], w = q[3];
-    return std::array<double, 3>{2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)};
-  };
-  const auto ux = up(io::lean_quaternion_xyzw(0.1, 0.0)), uy = up(io::lean_quaternion_xyzw(0.0, 0.1));
-  EXPECT_NEAR(ux[0], std::sin(0.1), 1e-15);
-  EXPECT_NEAR(ux[1], 0.0, 1e-15);
-  EXPECT_NEAR(uy[1], std::sin(0.1), 1e-15);
-  EXPECT_NEAR(uy[0], 0.0, 1e-15);
-  // Both at once: roll -lean_y about x, then pitch lean_x about the fixed y.
-  const double lx = 0.07, ly = -0.05;
-  const auto both = up(io::lean_quaternion_xyzw(lx, ly));
-  EXPECT_NEAR(both[0], std::sin(lx) * std::cos(ly), 1e-15);
-  EXPECT_NEAR(both[1], std::sin(ly), 1e-15);
-  EXPECT_NEAR(both[2], std::cos(lx) * std::cos(ly), 1e-15);
-}
-
 }  // namespace
 }  // namespace flatnav

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
 
 #include "flatnav/primitives/planar_frames.hpp"
@@ -46,6 +47,30 @@ TEST(PlanarFrames, TheYawOfAQuaternionAboutZAndWithTiltLeftOut) {
   // A yaw of 0.5 then a small roll about the fixed x axis: q = q_x(0.1) q_z(0.5).
   const double cr = std::cos(0.05), sr = std::sin(0.05), cy = std::cos(0.25), sy = std::sin(0.25);
   EXPECT_NEAR(yaw_of_quaternion(cr * cy, sr * cy, -sr * sy, cr * sy), 0.5, 0.01);
+}
+
+TEST(PlanarFrames, TheLeanQuaternionTurnsTheBodyTowardTheLean) {
+  // Leaning toward +x (lean_x > 0) tips the body's up axis toward +x; toward +y tips it toward +y.
+  const auto up = [](const std::array<double, 4>& q) {
+    const double x = q[0], y = q[1], z = q[2], w = q[3];
+    return std::array<double, 3>{2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)};
+  };
+  const auto ux = up(lean_quaternion_xyzw(0.1, 0.0)), uy = up(lean_quaternion_xyzw(0.0, 0.1));
+  EXPECT_NEAR(ux[0], std::sin(0.1), 1e-15);
+  EXPECT_NEAR(ux[1], 0.0, 1e-15);
+  EXPECT_NEAR(uy[1], std::sin(0.1), 1e-15);
+  EXPECT_NEAR(uy[0], 0.0, 1e-15);
+  // Both at once: roll -lean_y about x, then pitch lean_x about the fixed y.
+  const double lx = 0.07, ly = -0.05;
+  const auto both = up(lean_quaternion_xyzw(lx, ly));
+  EXPECT_NEAR(both[0], std::sin(lx) * std::cos(ly), 1e-15);
+  EXPECT_NEAR(both[1], std::sin(ly), 1e-15);
+  EXPECT_NEAR(both[2], std::cos(lx) * std::cos(ly), 1e-15);
+  // And back.
+  const auto [qx, qy, qz, qw] = lean_quaternion_xyzw(lx, ly);
+  const PlanarLean back = lean_of_quaternion(qw, qx, qy, qz);
+  EXPECT_NEAR(back.x_rad, lx, 1e-15);
+  EXPECT_NEAR(back.y_rad, ly, 1e-15);
 }
 
 TEST(PlanarFrames, TheLeanOfAnOrientationIsItsUpAxisWhateverTheHeading) {

@@ -38,10 +38,6 @@ struct RosTime {
   [[nodiscard]] static RosTime from_seconds(double seconds);
 };
 
-/// The ROS lean convention (README, "ROS"): lean_x (toward +x) a rotation about +y, lean_y (toward +y)
-/// one about -x, no yaw. Returned as (x, y, z, w).
-[[nodiscard]] std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad);
-
 /// map_server's cell values: 0 free, 100 occupied, -1 unknown.
 [[nodiscard]] std::int8_t ros_occupancy(Cell cell);
 

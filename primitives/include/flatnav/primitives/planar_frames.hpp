@@ -3,6 +3,8 @@
 // yaw (ROS's map -> odom, for one). Positions are moved and turned; velocities and the lean, vectors
 // in the plane, are turned; the lean's acceleration too.
 
+#include <array>
+
 #include "flatnav/primitives/flat_map.hpp"
 
 namespace flatnav {
@@ -23,10 +25,13 @@ struct PlanarLean {
   double x_rad = 0.0, y_rad = 0.0;
 };
 
-/// The lean of a body whose orientation in a frame is the unit quaternion (w, x, y, z), read off its
-/// up axis there, u = R e_z = (sin lean_x cos lean_y, sin lean_y, cos lean_x cos lean_y): whatever the
-/// body's heading (its yaw about the vertical). With no yaw the orientation is roll -lean_y, then
-/// pitch lean_x (flatnav's ROS convention, io/rosbag.hpp's lean_quaternion_xyzw).
+/// flatnav's lean as an orientation (README, "ROS"): roll -lean_y about x first, then pitch lean_x
+/// about the fixed y, no yaw (tf2's setRPY(-lean_y, lean_x, 0)); the body's up axis is then
+/// u = R e_z = (sin lean_x cos lean_y, sin lean_y, cos lean_x cos lean_y). Returned as (x, y, z, w).
+[[nodiscard]] std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad);
+
+/// The inverse: the lean of a body whose orientation in a frame is the unit quaternion (w, x, y, z),
+/// read off its up axis there, whatever the body's heading (its yaw about the vertical).
 [[nodiscard]] PlanarLean lean_of_quaternion(double w, double x, double y, double z);
 
 }  // namespace flatnav

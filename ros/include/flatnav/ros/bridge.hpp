@@ -133,7 +133,7 @@ class Sim {
 /// The lean (x, y; rad) of an orientation, from its up axis: right for any yaw (primitives/planar_frames.hpp).
 [[nodiscard]] std::array<double, 2> lean_of_quaternion(double w, double x, double y, double z);
 
-/// The lean as the body's orientation, (x, y, z, w): flatnav's one ROS convention (io/rosbag.hpp),
+/// The lean as the body's orientation, (x, y, z, w): flatnav's one ROS convention (primitives/planar_frames.hpp),
 /// which `flatnav run --bag` writes too.
 [[nodiscard]] std::array<double, 4> lean_quaternion_xyzw(double lean_x_rad, double lean_y_rad);
 
