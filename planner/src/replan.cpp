@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -108,32 +109,42 @@ CheckedStop as_checked(const StoppingTrajectory& stop) {
   return {stop.status, Chain{{stop.segment}, 0.0}, stop.emergency};
 }
 
-/// Braking stops: the lean brought to a share of the emergency limit against the motion (lean rate
-/// zero there) after a ramp, then released to rest (final position free). The single minimum-crackle
-/// stop spreads its lean over a smooth bump; holding the lean at the limit stops sooner: from
-/// 0.5 m/s upright the ball runs 0.25 m where the straight stop runs 0.34 m; from 0.6 m/s leaning
-/// 0.1 rad forward, 0.54 m against 1.03 m. The ramps, releases and shares come from a wider search
-/// (ramps 0.1-0.5 s, releases 0.2-2 s, shares 0.6-1, at 0.2-1 m/s): these 33 get within 3 cm of its
-/// shortest run-out everywhere.
+/// Braking stops: the lean brought to a share of the emergency limit against the motion, or turned
+/// off it (lean rate zero there), after a ramp, then released to rest (final position free). The
+/// single minimum-crackle stop spreads its lean over a smooth bump; holding the lean at the limit
+/// stops sooner: from 0.5 m/s upright the ball runs 0.25 m where the straight stop runs 0.34 m; from
+/// 0.6 m/s leaning 0.1 rad forward, 0.54 m against 1.03 m. The ramps, releases and shares come from
+/// a wider search (ramps 0.1-0.5 s, releases 0.2-2 s, shares 0.6-1, at 0.2-1 m/s): straight against
+/// the motion, these get within 3 cm of its shortest run-out everywhere. (0.2, 0.85) is the one
+/// turned stop that cleared the campaign's box corner (below).
 struct BrakingTiming {
   double ramp_s, release_s;
 };
-constexpr BrakingTiming kBrakingTimings[] = {{0.1, 0.4},  {0.15, 0.5}, {0.2, 0.6}, {0.2, 0.7}, {0.25, 0.7}, {0.25, 0.85},
-                                             {0.3, 0.85}, {0.3, 1.0},  {0.35, 1.0}, {0.4, 1.2}, {0.5, 1.4}};
+constexpr BrakingTiming kBrakingTimings[] = {{0.1, 0.4},  {0.15, 0.5}, {0.2, 0.6},  {0.2, 0.7},  {0.2, 0.85}, {0.25, 0.7},
+                                             {0.25, 0.85}, {0.3, 0.85}, {0.3, 1.0}, {0.35, 1.0}, {0.4, 1.2},  {0.5, 1.4}};
 constexpr double kBrakingLeanShares[] = {0.6, 0.8, 0.97};
+/// Where the lean is held, turned from straight against the motion (either way): turned, the stop
+/// swerves as it brakes. A push of 0.27 m/s toward a box corner 0.17 m off (campaign seed 10): every
+/// stop straight against the motion touches it (by 1 cm at best); held 60 degrees off, one clears by
+/// 1-2 cm.
+constexpr double kBrakingTurns_rad[] = {0.0, M_PI / 6, -M_PI / 6, M_PI / 3, -M_PI / 3};
 
-/// The braking stops from the measured state that keep the emergency lean limit (chains from t = 0),
-/// gentlest lean share first, then quickest; solved once for both footprints' checks.
-std::vector<Chain> braking_stops(const FlatConstants& k, const PlanarState& measured, double emergency_lean_limit_rad) {
-  std::vector<Chain> stops;
+/// The braking stops from the measured state with the lean held `turn_rad` off straight against the
+/// motion that keep the emergency lean limit (chains from t = 0), gentlest lean share first, then
+/// quickest (straight: 36; turned: the 12 at the largest share), appended to `stops`.
+void add_braking_stops(const FlatConstants& k, const PlanarState& measured, double emergency_lean_limit_rad,
+                       double turn_rad, ChainSolver& solver, std::vector<Chain>& stops) {
   const double speed = std::hypot(measured.x.v_mps, measured.y.v_mps);
-  if (!(speed > 1e-3)) return stops;  // standing: nothing to brake
-  ChainSolver solver;  // one workspace for all 33
+  if (!(speed > 1e-3)) return;  // standing: nothing to brake
   ChainSolution s;
-  const std::array<double, 2> against{-measured.x.v_mps / speed, -measured.y.v_mps / speed};
+  const double back_x = -measured.x.v_mps / speed, back_y = -measured.y.v_mps / speed;
+  const double c = std::cos(turn_rad), sn = std::sin(turn_rad);
+  const std::array<double, 2> against{c * back_x - sn * back_y, sn * back_x + c * back_y};
   std::array<Keyframe, 3> keyframes{keyframe_at_state(0.0, measured), Keyframe{}, Keyframe{}};
   for (int axis = 0; axis < 2; ++axis) keyframes[2].axes[axis] = KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0};
-  for (double share : kBrakingLeanShares) {
+  // Turned, only the lean nearest the limit: it is both the hardest braking and the widest swerve.
+  const std::span<const double> shares = turn_rad == 0.0 ? std::span(kBrakingLeanShares) : std::span(kBrakingLeanShares).last(1);
+  for (double share : shares) {
     for (int axis = 0; axis < 2; ++axis) {
       keyframes[1].axes[axis] =
           KeyframeAxis{std::nullopt, std::nullopt, share * emergency_lean_limit_rad * against[axis], 0.0, std::nullopt};
@@ -148,7 +159,6 @@ std::vector<Chain> braking_stops(const FlatConstants& k, const PlanarState& meas
       stops.back().start_time_s = 0.0;
     }
   }
-  return stops;
 }
 
 /// Which of the braking stops that clear to take.
@@ -159,7 +169,7 @@ enum class BrakingPick {
 
 /// The braking stop that keeps the footprint `radius_m` clear, by `pick`. kOk only when one clears.
 CheckedStop pick_braking_stop(const FlatConstants& k, const ClearanceField& field, double radius_m,
-                              const std::vector<Chain>& stops, BrakingPick pick) {
+                              std::span<const Chain> stops, BrakingPick pick) {
   const Chain* best = nullptr;
   double best_clearance_m = 0.0;
   for (const Chain& stop : stops) {
@@ -212,9 +222,16 @@ CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, con
   const StraightStops straight = straight_stops(k, measured, lean_limit_rad, emergency_lean_limit_rad);
   CheckedStop stop = clear_stop(k, map.field(), map.footprint_radius_m(), measured, straight, emergency_lean_limit_rad);
   if (stop.status == SolveStatus::kOk) return stop;
-  const std::vector<Chain> braking = braking_stops(k, measured, emergency_lean_limit_rad);
-  stop = pick_braking_stop(k, map.field(), map.footprint_radius_m(), braking, BrakingPick::kFirst);
-  if (stop.status == SolveStatus::kOk) return stop;
+  // Braking straight against the motion first; turned off it, swerving, only when that touches.
+  std::vector<Chain> braking;
+  ChainSolver solver;  // one workspace for every braking stop
+  for (double turn_rad : kBrakingTurns_rad) {
+    const std::size_t first = braking.size();
+    add_braking_stops(k, measured, emergency_lean_limit_rad, turn_rad, solver, braking);
+    stop = pick_braking_stop(k, map.field(), map.footprint_radius_m(), std::span(braking).subspan(first),
+                             BrakingPick::kFirst);
+    if (stop.status == SolveStatus::kOk) return stop;
+  }
   // Nothing keeps the map's margin: a stop that only keeps the bare footprint clear is still no contact.
   if (bare_footprint_radius_m > 0.0 && bare_footprint_radius_m < map.footprint_radius_m()) {
     stop = clear_stop(k, map.field(), bare_footprint_radius_m, measured, straight, emergency_lean_limit_rad);

@@ -54,6 +54,23 @@ TEST(Navigator, APushedStateGetsANewPlanThatStartsThere) {
   EXPECT_FALSE(navigator.respond(3.002, measured_at(pushed)).replan.has_value());
 }
 
+TEST(Navigator, APushIsNoticedTheControlStepItLandsBeforeAnyDrift) {
+  // The push's velocity alone is enough: a balancer that lets it carry the robot on for a few control
+  // steps (the inverse-dynamics one, campaign seed 10) may leave no clear stop by the time it drifts.
+  Navigator navigator(depot(), {25.0, 7.3}, {});
+  ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
+  const Reference reference = Reference::from_chain(navigator.plan(), depot().constants());
+  PlanarState followed = reference.at(3.0);
+  followed.x.v_mps += 0.15;  // a tracking error no push makes: not noticed
+  EXPECT_FALSE(navigator.respond(3.0, measured_at(followed)).replan.has_value());
+  PlanarState pushed = reference.at(3.002);
+  pushed.x.v_mps -= 0.17, pushed.y.v_mps -= 0.17;  // 0.24 m/s, the position still on the plan
+  const NavigatorStep step = navigator.respond(3.002, measured_at(pushed));
+  ASSERT_TRUE(step.replan.has_value());
+  EXPECT_EQ(step.replan->status, PlanStatus::kOk);
+  EXPECT_NEAR(step.reference.y.v_mps, pushed.y.v_mps, 1e-6);
+}
+
 TEST(Navigator, ANewGoalWhileDrivingIsPlannedFromTheMovingState) {
   Navigator first(depot(), {25.0, 7.3}, {});
   ASSERT_EQ(first.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);

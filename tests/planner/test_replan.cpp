@@ -175,6 +175,44 @@ TEST(MapCheckedStop, WhereEveryOneSegmentStopTouchesAWallABrakingStopClearsIt) {
   EXPECT_GE(rescued, 7);
 }
 
+TEST(MapCheckedStop, WhereBrakingStraightBackTouchesACornerABrakingStopTurnedOffItSwervesClear) {
+  // A box corner just below and ahead of the robot, pushed toward it at 0.4 m/s (the campaign's one
+  // contact left, seed 10: a 0.27 m/s push toward a corner 0.17 m off). Braking straight against
+  // the motion runs into the corner; with the lean held turned off it (30 or 60 degrees) the stop
+  // swerves as the ball slows, and clears.
+  OccupancyGrid grid = test::free_grid(120, 120, 0.05);
+  for (int ix = 20; ix < 48; ++ix) {
+    for (int iy = 20; iy < 48; ++iy) grid.at(ix, iy) = Cell::kOccupied;  // x, y = 1.0 to 2.4 m
+  }
+  const ClearanceField field(grid);
+  const double bare = kRobot.footprint_radius_m, emergency = limits_of(kRobot).emergency_plan_lean_rad();
+  const PlanningMap map(field, bare);
+  int rescued = 0;
+  for (int i = 0; i < 75; ++i) {
+    const double d = 0.05 + 0.01 * (i % 25), y = 2.4 + 0.05 * (i / 25);  // beside the box's top face
+    const PlanarState pushed{{2.4 + bare + d, -0.4, 0.0, 0.0, 0.0}, {y, 0.0, 0.0, 0.0, 0.0}};
+    const StoppingTrajectory straight = stopping_trajectory(kCmu, pushed, emergency, emergency);
+    ASSERT_EQ(straight.status, SolveStatus::kOk);
+    const bool straight_clear = check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, bare).collision_free;
+    const CheckedStop stop = map_checked_stop(kCmu, map, pushed, kRobot.lean_limit_rad, emergency);
+    if (stop.status != SolveStatus::kOk || !check_collision(field, stop.chain, kCmu, bare).collision_free) {
+      EXPECT_FALSE(straight_clear) << d;  // never worse than the straight stop
+      continue;
+    }
+    expect_stops_at_rest(stop, pushed, emergency);
+    for (const auto& s : sample_trajectory(kCmu, stop.chain, 0.01)) {
+      ASSERT_TRUE(test::footprint_clear(grid, s.x.x_m, s.y.x_m, bare)) << d << " " << y << " " << s.t_s;
+    }
+    if (straight_clear || stop.chain.segments.size() != 2) continue;
+    // The lean held at the junction: turned off straight against the motion (+x).
+    const PlanarSegment& ramp = stop.chain.segments.front();
+    const PlanarState held = segment_state(kCmu, ramp, ramp.duration_s());
+    const double turn_deg = std::atan2(held.y.lean_rad, held.x.lean_rad) * 180.0 / M_PI;
+    if (std::abs(turn_deg) > 20.0) ++rescued;
+  }
+  EXPECT_GE(rescued, 4);  // 0.16-0.20 m off the box, where every stop straight back touches
+}
+
 TEST(MapCheckedStop, WithATrackingMarginTheBareFootprintsBrakingStopIsTheLastResort) {
   // The same wall with a planning footprint 0.1 m wider than the robot: where no stop keeps that
   // margin, the braking stops are checked again for the bare footprint, and the one taken must keep

@@ -94,8 +94,11 @@ struct NavigatorOptions {
   long replan_max_expansions = 1500;
   double goal_tolerance_m = 0.1;    ///< Reached: this close to the goal, and slower than 0.05 m/s.
   double overtime_s = 40.0;         ///< Given up this long after the latest plan should have ended.
-  /// Tracking errors that trigger a re-plan.
-  DisturbanceThresholds replan{.position_error_m = 0.15, .velocity_error_mps = 0.4, .drift_m = 0.01, .lean_error_rad = 0.0524};
+  /// Tracking errors that trigger a re-plan. The velocity error counts at once (no drift first): on
+  /// campaign seed 10 a 0.27 m/s push toward a box corner 0.17 m off, under the inverse-dynamics
+  /// balancer, was seen after 1 cm of drift (0.04 s) and touched; seen at once, a turned braking stop
+  /// clears it.
+  DisturbanceThresholds replan{.position_error_m = 0.15, .velocity_error_mps = 0.2, .drift_m = 0.0, .lean_error_rad = 0.0524};
   double retry_search_s = 1.0;      ///< After a search from rest found nothing, the next one waits this long.
 };
 

@@ -44,7 +44,8 @@ struct Rejoin {
 
 /// A stop checked against the map. When kOk its chain starts at t = 0 at the measured state and ends
 /// at rest: one segment (straight, or swerving to a point beside the straight stop's end), or two
-/// (braking: the lean brought to a share of the emergency limit against the motion, then released).
+/// (braking: the lean brought to a share of the emergency limit against the motion, or turned 30 or
+/// 60 degrees off it so that the stop swerves, then released).
 struct CheckedStop {
   SolveStatus status = SolveStatus::kInvalidInput;
   Chain chain;
@@ -53,8 +54,9 @@ struct CheckedStop {
 
 /// The stop from the measured state that clears the map for its footprint: within the normal lean
 /// limit, else within the emergency one (shorter), else swerving to a point beside the straight stop,
-/// else braking (two segments; the first of 33, gentlest first, that clears; its run-out is 0.5 to
-/// 0.75 of the straight stop's); when none clears and `bare_footprint_radius_m` is below the map's
+/// else braking (two segments; the first of 36 straight against the motion, gentlest first, that
+/// clears, whose run-out is 0.5 to 0.75 of the straight stop's; else the 12 nearest the limit turned
+/// off it, by 30 degrees either way, then 60); when none clears and `bare_footprint_radius_m` is below the map's
 /// footprint (which holds a tracking margin), the same with the bare footprint, the clearest braking
 /// stop then; when still none clears, the straight stop; when not even the emergency limit holds, the
 /// fixed-duration stop leaning least.

@@ -13,9 +13,9 @@ namespace flatnav {
 
 /// Tracking errors that count as a disturbance. A velocity error counts only together with a position
 /// error above `drift_m` (when it is > 0): a controller without the torque feed-forward lags a fast
-/// lean-limited segment by a few tenths of a m/s, and that alone is not a push. (The navigator's 1 cm
-/// lets it notice a push within a few control steps: with the feed-forward its controllers follow a
-/// plan within a few millimetres.)
+/// lean-limited segment by a few tenths of a m/s, and that alone is not a push. (The navigator asks
+/// for no drift: with the feed-forward its controllers follow a plan within millimetres, and a push
+/// noticed a few control steps late may already have no clear stop left.)
 struct DisturbanceThresholds {
   double position_error_m = 0.15;
   double velocity_error_mps = 0.25;
