@@ -3,7 +3,8 @@
 // regenerated segment, else a map-checked stopping trajectory — must fit in
 // one 2 ms control step. 64 pushed states along a plan on the bundled depot
 // map: the plan's state at 64 instants with 0.3 m/s added in 64 directions and
-// 5 cm of drift, as the loop sees them (lean acceleration unmeasured).
+// 5 cm of drift (lean acceleration unmeasured). The loop now notices a push before
+// it drifts; the drift keeps these states comparable with earlier figures.
 //   build/bench/bench_closed_loop --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 

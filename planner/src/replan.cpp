@@ -115,18 +115,18 @@ CheckedStop as_checked(const StoppingTrajectory& stop) {
 /// stops sooner: from 0.5 m/s upright the ball runs 0.25 m where the straight stop runs 0.34 m; from
 /// 0.6 m/s leaning 0.1 rad forward, 0.54 m against 1.03 m. The ramps, releases and shares come from
 /// a wider search (ramps 0.1-0.5 s, releases 0.2-2 s, shares 0.6-1, at 0.2-1 m/s): straight against
-/// the motion, these get within 3 cm of its shortest run-out everywhere. (0.2, 0.85) is the one
-/// turned stop that cleared the campaign's box corner (below).
+/// the motion, the 11 without (0.2, 0.85) get within 3 cm of its shortest run-out everywhere.
+/// (0.2, 0.85) was added as the one turned stop that cleared the campaign's box corner (below).
 struct BrakingTiming {
   double ramp_s, release_s;
 };
-constexpr BrakingTiming kBrakingTimings[] = {{0.1, 0.4},  {0.15, 0.5}, {0.2, 0.6},  {0.2, 0.7},  {0.2, 0.85}, {0.25, 0.7},
+constexpr BrakingTiming kBrakingTimings[] = {{0.1, 0.4},  {0.15, 0.5}, {0.2, 0.6},  {0.2, 0.7},  {0.25, 0.7}, {0.2, 0.85},
                                              {0.25, 0.85}, {0.3, 0.85}, {0.3, 1.0}, {0.35, 1.0}, {0.4, 1.2},  {0.5, 1.4}};
 constexpr double kBrakingLeanShares[] = {0.6, 0.8, 0.97};
 /// Where the lean is held, turned from straight against the motion (either way): turned, the stop
 /// swerves as it brakes. A push of 0.27 m/s toward a box corner 0.17 m off (campaign seed 10): every
 /// stop straight against the motion touches it (by 1 cm at best); held 60 degrees off, one clears by
-/// 1-2 cm.
+/// 1-2 cm as planned (7 mm as the inverse-dynamics balancer drove it).
 constexpr double kBrakingTurns_rad[] = {0.0, M_PI / 6, -M_PI / 6, M_PI / 3, -M_PI / 3};
 
 /// The braking stops from the measured state with the lean held `turn_rad` off straight against the

@@ -77,7 +77,16 @@ double Controller::saturate(double torque_nm, bool& saturated) const {
 
 double Controller::lqr_torque(const AxisState& r, const AxisState& m) const {
   const Eigen::Vector4d error(m.x_m - r.x_m, m.v_mps - r.v_mps, m.lean_rad - r.lean_rad, m.lean_rate_radps - r.lean_rate_radps);
-  return model_torque(r.lean_rad, r.lean_rate_radps, r.lean_accel_radps2, r.v_mps) - lqr_gain_.dot(error);
+  // The Coulomb friction at the ball's measured speed, not the planned one: where the plan creeps on
+  // one axis (mm/s) the friction's steep smoothed sign holds the ball back, and without an integrator
+  // the LQR lagged 4.3 cm (campaign seed 14, warehouse). The planned lean rate stands in for the
+  // measured one, which carries the IMU's noise.
+  const auto coulomb_nm = [&](double v_mps) {
+    return coulomb_friction_nm_ *
+           smooth_sign(v_mps / constants_.radius_m - r.lean_rate_radps, PlantOptions{}.coulomb_smoothing_radps);
+  };
+  return model_torque(r.lean_rad, r.lean_rate_radps, r.lean_accel_radps2, r.v_mps) + coulomb_nm(m.v_mps) -
+         coulomb_nm(r.v_mps) - lqr_gain_.dot(error);
 }
 
 ControlOutput Controller::update(const PlanarState& measured, const PlanarState& reference,

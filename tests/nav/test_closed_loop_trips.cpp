@@ -100,7 +100,7 @@ TEST(ClosedLoop, APushIsAnsweredWithinAControlStepAndTheTripStillArrives) {
 TEST(ClosedLoop, WithoutPushesTheFirstPlanIsFollowedWithoutReplanning) {
   const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
   const TripSpec spec{{2.5, 2.0}, {25.0, 7.3}, {}};
-  // Every feedback controller: a push is noticed after 1 cm of drift, and tracking a plan must not look like one.
+  // Every feedback controller: a push is noticed by 0.2 m/s of velocity error at once, and tracking a plan must not look like one.
   for (ControllerKind kind : {ControllerKind::kCascaded, ControllerKind::kLqr, ControllerKind::kInverseDynamics}) {
     TripOptions options;
     options.controller = kind;

@@ -171,6 +171,19 @@ TEST(Lqr, TracksARestToRestTrajectory) {
   EXPECT_LE(r.max_lean_over_plan_rad, 0.25 * kRadPerDeg);
 }
 
+TEST(Lqr, FollowsAPlanThatCreepsOnOneAxis) {
+  // 2 m along y while x creeps 4 cm (mm/s): there the Coulomb friction's steep smoothed sign holds
+  // the ball back unless it is compensated at the ball's measured speed (it lagged by centimetres).
+  const KeyframeAxis rest{0.0, 0.0, 0.0, 0.0, 0.0};
+  const KeyframeAxis crept{0.04, 0.0, 0.0, 0.0, 0.0}, moved{2.0, 0.0, 0.0, 0.0, 0.0};
+  const PlanarSolution s = solve_planar(kCmu, planar_problem({0.0, {rest, rest}}, {12.0, {crept, moved}}), 12.0);
+  ASSERT_EQ(s.status, SolveStatus::kOk);
+  const SimulationResult r = simulate(kRobot, Reference::from_chain(Chain{{s.segment}, 0.0}, kCmu), lqr_options());
+  EXPECT_FALSE(r.fell);
+  EXPECT_LT(r.max_tracking_error_m, 0.002);
+  EXPECT_LT(r.final_error_m, 0.002);
+}
+
 TEST(Lqr, TracksARecoveryTrajectoryFromAMovingLeaningStart) {
   // The stop from 0.6 m/s with a 3 degree lean, tracked from that state.
   const AxisState x{0.0, 0.6, 3 * kRadPerDeg, 0.0, 0.0}, y{0.0, 0.0, 0.0, 0.0, 0.0};

@@ -55,8 +55,8 @@ struct CheckedStop {
 /// The stop from the measured state that clears the map for its footprint: within the normal lean
 /// limit, else within the emergency one (shorter), else swerving to a point beside the straight stop,
 /// else braking (two segments; the first of 36 straight against the motion, gentlest first, that
-/// clears, whose run-out is 0.5 to 0.75 of the straight stop's; else the 12 nearest the limit turned
-/// off it, by 30 degrees either way, then 60); when none clears and `bare_footprint_radius_m` is below the map's
+/// clears, whose run-out is 0.5 to 0.75 of the straight stop's; else, turned off it by 30 degrees
+/// either way, then 60, the 12 nearest the limit for each turn, 48 in all); when none clears and `bare_footprint_radius_m` is below the map's
 /// footprint (which holds a tracking margin), the same with the bare footprint, the clearest braking
 /// stop then; when still none clears, the straight stop; when not even the emergency limit holds, the
 /// fixed-duration stop leaning least.

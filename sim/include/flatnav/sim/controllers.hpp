@@ -33,7 +33,8 @@ enum class ControllerKind {
   kCascaded,         ///< Lean PID (balancer) inside, position PD outside, plan lean as feed-forward.
   kInverseDynamics,  ///< Eq. 19 with phi'' = nu / g, nu = g S''''_ref + K e.
   kFeedforward,      ///< The balancer tracking the plan's lean alone (the paper's experiments).
-  kLqr,              ///< Full-state feedback from the discrete Riccati equation, plus the plan's torque.
+  kLqr,              ///< Full-state feedback from the discrete Riccati equation, plus the plan's torque
+                     ///< (its Coulomb friction at the measured ball speed).
 };
 
 struct ControllerGains {
