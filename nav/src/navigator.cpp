@@ -116,7 +116,7 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
 }
 
 Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options)
-    : world_(world), goal_m_(goal_m), options_(options) {}
+    : world_(world), goal_m_(goal_m), options_(options), detector_(options.replan) {}
 
 PlanResult Navigator::plan_from_rest(const std::array<double, 2>& position_m, double t_plan_s) {
   return search(position_m, t_plan_s, options_.planner.termination.max_expansions);
@@ -178,7 +178,9 @@ PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_p
 NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
   NavigatorStep step;
   if (!reference_) return step;  // no plan yet: stand
-  if (t_plan_s - last_replan_s_ > kMinReplanGap_s && disturbed(reference_->at(t_plan_s), m, options_.replan)) {
+  const double dt_s = last_respond_s_ < 0.0 ? 0.0 : std::clamp(t_plan_s - last_respond_s_, 0.0, 0.1);
+  last_respond_s_ = t_plan_s;
+  if (t_plan_s - last_replan_s_ > kMinReplanGap_s && detector_.disturbed(reference_->at(t_plan_s), m, dt_s)) {
     const Response response = respond_to_disturbance(world_, plan_, t_plan_s, m, stopping_);
     step.replan = response.replan;
     if (response.replan.status == PlanStatus::kOk) {

@@ -126,24 +126,29 @@ constexpr double kBrakingLeanShares[] = {0.6, 0.8, 0.97};
 /// Where the lean is held, turned from straight against the motion (either way): turned, the stop
 /// swerves as it brakes. A push of 0.27 m/s toward a box corner 0.17 m off (campaign seed 10): every
 /// stop straight against the motion touches it (by 1 cm at best); held 60 degrees off, one clears by
-/// 1-2 cm as planned (7 mm as the inverse-dynamics balancer drove it).
-constexpr double kBrakingTurns_rad[] = {0.0, M_PI / 6, -M_PI / 6, M_PI / 3, -M_PI / 3};
+/// 1-2 cm as planned (7 mm as the inverse-dynamics balancer drove it). Turned, only the lean nearest
+/// the limit is tried: it is both the hardest braking and the widest swerve.
+struct BrakingTurn {
+  double turn_rad;
+  bool every_share;  ///< Every share of kBrakingLeanShares, or only the largest.
+};
+constexpr BrakingTurn kBrakingTurns[] = {
+    {0.0, true}, {M_PI / 6, false}, {-M_PI / 6, false}, {M_PI / 3, false}, {-M_PI / 3, false}};
 
-/// The braking stops from the measured state with the lean held `turn_rad` off straight against the
-/// motion that keep the emergency lean limit (chains from t = 0), gentlest lean share first, then
-/// quickest (straight: 36; turned: the 12 at the largest share), appended to `stops`.
+/// The braking stops from the measured state with the lean held `turn.turn_rad` off straight against
+/// the motion that keep the emergency lean limit (chains from t = 0), gentlest lean share first, then
+/// quickest (straight: up to 36; turned: up to 12), appended to `stops`.
 void add_braking_stops(const FlatConstants& k, const PlanarState& measured, double emergency_lean_limit_rad,
-                       double turn_rad, ChainSolver& solver, std::vector<Chain>& stops) {
+                       const BrakingTurn& turn, ChainSolver& solver, std::vector<Chain>& stops) {
   const double speed = std::hypot(measured.x.v_mps, measured.y.v_mps);
   if (!(speed > 1e-3)) return;  // standing: nothing to brake
   ChainSolution s;
   const double back_x = -measured.x.v_mps / speed, back_y = -measured.y.v_mps / speed;
-  const double c = std::cos(turn_rad), sn = std::sin(turn_rad);
+  const double c = std::cos(turn.turn_rad), sn = std::sin(turn.turn_rad);
   const std::array<double, 2> against{c * back_x - sn * back_y, sn * back_x + c * back_y};
   std::array<Keyframe, 3> keyframes{keyframe_at_state(0.0, measured), Keyframe{}, Keyframe{}};
   for (int axis = 0; axis < 2; ++axis) keyframes[2].axes[axis] = KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0};
-  // Turned, only the lean nearest the limit: it is both the hardest braking and the widest swerve.
-  const std::span<const double> shares = turn_rad == 0.0 ? std::span(kBrakingLeanShares) : std::span(kBrakingLeanShares).last(1);
+  const std::span<const double> shares = turn.every_share ? std::span(kBrakingLeanShares) : std::span(kBrakingLeanShares).last(1);
   for (double share : shares) {
     for (int axis = 0; axis < 2; ++axis) {
       keyframes[1].axes[axis] =
@@ -215,6 +220,22 @@ CheckedStop clear_stop(const FlatConstants& k, const ClearanceField& field, doub
   return {};
 }
 
+/// The first braking stop that keeps the map's footprint clear: straight back first (the gentlest
+/// that clears), turned off it, swerving, only when that touches. Every stop solved on the way is
+/// left in `braking` for the bare footprint's pass.
+CheckedStop first_clear_braking_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
+                                     double emergency_lean_limit_rad, std::vector<Chain>& braking) {
+  ChainSolver solver;  // one workspace for every braking stop
+  for (const BrakingTurn& turn : kBrakingTurns) {
+    const std::size_t first = braking.size();
+    add_braking_stops(k, measured, emergency_lean_limit_rad, turn, solver, braking);
+    const CheckedStop stop = pick_braking_stop(k, map.field(), map.footprint_radius_m(),
+                                               std::span(braking).subspan(first), BrakingPick::kFirst);
+    if (stop.status == SolveStatus::kOk) return stop;
+  }
+  return {};
+}
+
 }  // namespace
 
 CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
@@ -222,16 +243,9 @@ CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, con
   const StraightStops straight = straight_stops(k, measured, lean_limit_rad, emergency_lean_limit_rad);
   CheckedStop stop = clear_stop(k, map.field(), map.footprint_radius_m(), measured, straight, emergency_lean_limit_rad);
   if (stop.status == SolveStatus::kOk) return stop;
-  // Braking straight against the motion first; turned off it, swerving, only when that touches.
   std::vector<Chain> braking;
-  ChainSolver solver;  // one workspace for every braking stop
-  for (double turn_rad : kBrakingTurns_rad) {
-    const std::size_t first = braking.size();
-    add_braking_stops(k, measured, emergency_lean_limit_rad, turn_rad, solver, braking);
-    stop = pick_braking_stop(k, map.field(), map.footprint_radius_m(), std::span(braking).subspan(first),
-                             BrakingPick::kFirst);
-    if (stop.status == SolveStatus::kOk) return stop;
-  }
+  stop = first_clear_braking_stop(k, map, measured, emergency_lean_limit_rad, braking);
+  if (stop.status == SolveStatus::kOk) return stop;
   // Nothing keeps the map's margin: a stop that only keeps the bare footprint clear is still no contact.
   if (bare_footprint_radius_m > 0.0 && bare_footprint_radius_m < map.footprint_radius_m()) {
     stop = clear_stop(k, map.field(), bare_footprint_radius_m, measured, straight, emergency_lean_limit_rad);

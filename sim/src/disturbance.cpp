@@ -1,5 +1,6 @@
 #include "flatnav/sim/disturbance.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace flatnav {
@@ -10,6 +11,22 @@ bool disturbed(const PlanarState& ref, const PlanarState& m, const DisturbanceTh
   const double lean = std::hypot(ref.x.lean_rad - m.x.lean_rad, ref.y.lean_rad - m.y.lean_rad);
   return position > o.position_error_m || (velocity > o.velocity_error_mps && (o.drift_m <= 0.0 || position > o.drift_m)) ||
          lean > o.lean_error_rad;
+}
+
+double DisturbanceDetector::velocity_threshold_mps() const {
+  return std::max(thresholds_.velocity_error_mps, thresholds_.velocity_noise_sigmas * std::sqrt(velocity_mean_square_));
+}
+
+bool DisturbanceDetector::disturbed(const PlanarState& ref, const PlanarState& m, double dt_s) {
+  DisturbanceThresholds now = thresholds_;
+  now.velocity_error_mps = velocity_threshold_mps();
+  if (flatnav::disturbed(ref, m, now)) return true;
+  if (thresholds_.velocity_noise_sigmas > 0.0 && dt_s > 0.0) {
+    const double error_sq = std::pow(ref.x.v_mps - m.x.v_mps, 2) + std::pow(ref.y.v_mps - m.y.v_mps, 2);
+    const double weight = std::min(1.0, dt_s / thresholds_.noise_time_s);
+    velocity_mean_square_ += weight * (error_sq - velocity_mean_square_);
+  }
+  return false;
 }
 
 }  // namespace flatnav

@@ -111,6 +111,22 @@ TEST(ClosedLoop, WithoutPushesTheFirstPlanIsFollowedWithoutReplanning) {
   }
 }
 
+TEST(ClosedLoop, WithANoisyImuEveryControllerStillArrives) {
+  // 0.2 degrees of lean noise (0.17 rad/s on the lean rate) jitters the ball by up to 0.2 m/s: the
+  // velocity threshold rises above that jitter (with the fixed 0.2 m/s, a stop every 0.3 s and the
+  // cascaded and LQR balancers fell; with 0.4 m/s after 1 cm, the LQR never arrived).
+  const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
+  const TripSpec spec{{2.5, 2.0}, {25.0, 7.3}, {}};
+  for (ControllerKind kind : {ControllerKind::kCascaded, ControllerKind::kLqr, ControllerKind::kInverseDynamics}) {
+    TripOptions options;
+    options.controller = kind;
+    options.imu_noise_rad = 0.2 * M_PI / 180.0;
+    const TripResult trip = run_trip(world, spec.start_m, spec.goal_m, options);
+    expect_safe_arrival(world, spec, trip);
+    EXPECT_LT(trip.duration_s, 2.0 * trip.first_plan.duration_s()) << static_cast<int>(kind);
+  }
+}
+
 TEST(ClosedLoop, AGoalInAnObstacleIsNotDriven) {
   const NavigationWorld world(test::kRobot, generated_room(3), default_library());
   const TripResult trip = run_trip(world, {1.0, 1.0}, {0.05, 0.05}, {});

@@ -167,7 +167,12 @@ TEST(MapCheckedStop, WhereEveryOneSegmentStopTouchesAWallABrakingStopClearsIt) {
     }
     if (!straight_clear) {
       ++rescued;
-      EXPECT_EQ(stop.chain.segments.size(), 2u) << d;
+      ASSERT_EQ(stop.chain.segments.size(), 2u) << d;
+      // Straight at a long wall, braking straight back clears first: the lean is held along -x.
+      const PlanarSegment& ramp = stop.chain.segments.front();
+      const PlanarState held = segment_state(kCmu, ramp, ramp.duration_s());
+      EXPECT_LT(held.x.lean_rad, 0.0) << d;
+      EXPECT_NEAR(held.y.lean_rad, 0.0, 1e-9) << d;
     }
   }
   // From 0.5 m/s upright the straight stop runs 0.34 m, the shortest braking one 0.25 m: every

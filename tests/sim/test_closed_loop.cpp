@@ -169,6 +169,40 @@ TEST(Disturbance, EachThresholdAloneTriggersAndAVelocityErrorNeedsDrift) {
   EXPECT_TRUE(disturbed(ref, m, t));
 }
 
+/// The detector after `steps` control steps whose velocity error alternates +-jitter_mps along x.
+DisturbanceDetector after_jitter(double jitter_mps, int steps) {
+  DisturbanceDetector detector({.velocity_error_mps = 0.2, .velocity_noise_sigmas = 4.0, .noise_time_s = 1.0});
+  const PlanarState ref{AxisState{1.0, 0.5, 0, 0, 0}, AxisState{2.0, 0.0, 0, 0, 0}};
+  for (int i = 0; i < steps; ++i) {
+    PlanarState m = ref;
+    m.x.v_mps += i % 2 == 0 ? jitter_mps : -jitter_mps;
+    EXPECT_FALSE(detector.disturbed(ref, m, 0.002)) << i;
+  }
+  return detector;
+}
+
+TEST(Disturbance, TheVelocityThresholdRisesAboveANoisySensorsJitterAndOnlyThen) {
+  const PlanarState ref{AxisState{1.0, 0.5, 0, 0, 0}, AxisState{2.0, 0.0, 0, 0, 0}};
+  PlanarState pushed = ref;
+  // An exact sensor: the floor stays far under the fixed threshold, and 0.21 m/s is a push.
+  DisturbanceDetector exact = after_jitter(0.002, 2000);
+  EXPECT_DOUBLE_EQ(exact.velocity_threshold_mps(), 0.2);
+  pushed.y.v_mps = 0.21;
+  EXPECT_TRUE(exact.disturbed(ref, pushed, 0.002));
+  // Jitter of 0.1 m/s for 4 s (four time constants): the threshold is 4 RMS, within 2% of 0.4 m/s.
+  DisturbanceDetector noisy = after_jitter(0.1, 2000);
+  EXPECT_NEAR(noisy.velocity_threshold_mps(), 0.4, 0.008);
+  pushed.y.v_mps = 0.3;
+  EXPECT_FALSE(noisy.disturbed(ref, pushed, 0.002));
+  pushed.y.v_mps = 0.45;
+  EXPECT_TRUE(noisy.disturbed(ref, pushed, 0.002));
+  // A push is not counted into the floor: noticed, it leaves the threshold as it was.
+  const double before = noisy.velocity_threshold_mps();
+  pushed.y.v_mps = 1.0;
+  EXPECT_TRUE(noisy.disturbed(ref, pushed, 0.002));
+  EXPECT_DOUBLE_EQ(noisy.velocity_threshold_mps(), before);
+}
+
 }  // namespace
 }  // namespace flatnav
 

@@ -98,7 +98,8 @@ struct NavigatorOptions {
   /// campaign seed 10 a 0.27 m/s push toward a box corner 0.17 m off, under the inverse-dynamics
   /// balancer, was seen after 1 cm of drift (0.04 s) and touched; seen at once, a turned braking stop
   /// clears it.
-  DisturbanceThresholds replan{.position_error_m = 0.15, .velocity_error_mps = 0.2, .drift_m = 0.0, .lean_error_rad = 0.0524};
+  DisturbanceThresholds replan{.position_error_m = 0.15, .velocity_error_mps = 0.2, .drift_m = 0.0, .lean_error_rad = 0.0524,
+                               .velocity_noise_sigmas = 4.0};
   double retry_search_s = 1.0;      ///< After a search from rest found nothing, the next one waits this long.
 };
 
@@ -210,6 +211,8 @@ class Navigator {
   void follow(const Chain& plan, double t_plan_s);
 
   NavigatorOptions options_;
+  DisturbanceDetector detector_;
+  double last_respond_s_ = -1.0;  ///< When respond was last called (< 0: never).
   Chain plan_;
   std::optional<Reference> reference_;
   bool stopping_ = false, lost_ = false;

@@ -21,10 +21,29 @@ struct DisturbanceThresholds {
   double velocity_error_mps = 0.25;
   double drift_m = 0.0;
   double lean_error_rad = 0.0524;  ///< 3 degrees
+  /// When > 0, the velocity threshold rises to this many times the velocity error's running RMS
+  /// (DisturbanceDetector), so that a noisy sensor's jitter is not taken for pushes.
+  double velocity_noise_sigmas = 0.0;
+  double noise_time_s = 1.0;  ///< Time constant of that running RMS.
 };
 
 /// True when the measured state is off the reference by any threshold.
 [[nodiscard]] bool disturbed(const PlanarState& reference, const PlanarState& measured,
                              const DisturbanceThresholds& thresholds);
+
+/// `disturbed` with a noise floor: the velocity error's running mean square over the undisturbed
+/// control steps, so that the velocity threshold is never under velocity_noise_sigmas RMS. With
+/// an exact sensor the floor stays at mm/s and the fixed threshold holds.
+class DisturbanceDetector {
+ public:
+  explicit DisturbanceDetector(const DisturbanceThresholds& thresholds) : thresholds_(thresholds) {}
+  /// The check for one control step, dt_s after the previous one (the first: 0).
+  [[nodiscard]] bool disturbed(const PlanarState& reference, const PlanarState& measured, double dt_s);
+  [[nodiscard]] double velocity_threshold_mps() const;
+
+ private:
+  DisturbanceThresholds thresholds_;
+  double velocity_mean_square_ = 0.0;
+};
 
 }  // namespace flatnav
