@@ -13,7 +13,6 @@ namespace {
 
 constexpr int kJet = 5;
 constexpr double kPivotTolerance = 1e-14;
-constexpr int kNewtonSteps = 2;
 
 using Vec5 = Eigen::Matrix<double, kJet, 1>;
 using Mat5 = Eigen::Matrix<double, kJet, kJet>;
@@ -38,18 +37,23 @@ struct Hermite {
 };
 
 Hermite make_hermite() {
-  Mat10 interpolation;
+  // In long double: the interpolation matrix and the crackle Hessian are integers (exact), but the
+  // inverse of the nonic's interpolation is ill-conditioned; built in double, its rounding put the
+  // chain 1e-9 off the exact optimum.
+  using Mat10L = Eigen::Matrix<long double, 2 * kJet, 2 * kJet>;
+  Mat10L interpolation;
   for (int j = 0; j < kJet; ++j) {
     const Coefficients at_start = monomial_derivative_row(0.0, j), at_end = monomial_derivative_row(1.0, j);
     for (int i = 0; i < kNumCoefficients; ++i) interpolation(j, i) = at_start[i], interpolation(kJet + j, i) = at_end[i];
   }
   const auto table = crackle_hessian();
-  Mat10 h;
+  Mat10L h;
   for (int i = 0; i < 10; ++i)
     for (int j = 0; j < 10; ++j) h(i, j) = table[i][j];
+  const Mat10L inverse = interpolation.fullPivLu().inverse();
   Hermite hermite;
-  hermite.inverse = interpolation.fullPivLu().inverse();
-  hermite.cost = hermite.inverse.transpose() * h * hermite.inverse;
+  hermite.inverse = inverse.cast<double>();
+  hermite.cost = (inverse.transpose() * h * inverse).cast<double>();
   return hermite;
 }
 
@@ -163,20 +167,27 @@ class QuantityMap {
   /// entry (i, j) of a block carries ratio^(i + j - 9); M's entries carry tau^(row - col). So each
   /// entry is ratio^(i + j - 9) times a polynomial in the duration whose matrices were built once, in
   /// long double: a few multiply-adds per entry, and no rounding of a product at run time.
-  [[nodiscard]] SegmentBlocks segment_blocks(double ratio, double duration_s) const {
+  /// Written in place: a00 added to `start` (which holds the previous segment's end block), a01 to
+  /// `coupling` and a11 to `end`, both overwritten.
+  void add_segment_blocks(double ratio, double duration_s, Mat5& start, Mat5& coupling, Mat5& end) const {
     Vec5 power;
     power(0) = 1.0;
     for (int i = 1; i < kJet; ++i) power(i) = power(i - 1) * ratio;
     const double r4 = power(4);
     const Mat5 entry_scale = (1.0 / (r4 * r4 * ratio)) * (power * power.transpose());
-    SegmentBlocks sum{Mat5::Zero(), Mat5::Zero(), Mat5::Zero()};
-    for (int t = 0; t < term_count_; ++t) {
-      const double weight = integer_power(duration_s, terms_[t].order);
-      sum.a00 += weight * terms_[t].blocks.a00;
-      sum.a01 += weight * terms_[t].blocks.a01;
-      sum.a11 += weight * terms_[t].blocks.a11;
+    std::array<double, kMaxCostTerms> weight;
+    for (int t = 0; t < term_count_; ++t) weight[t] = integer_power(duration_s, terms_[t].order);
+    Mat5 a00 = weight[0] * terms_[0].blocks.a00;
+    coupling = weight[0] * terms_[0].blocks.a01;
+    end = weight[0] * terms_[0].blocks.a11;
+    for (int t = 1; t < term_count_; ++t) {
+      a00 += weight[t] * terms_[t].blocks.a00;
+      coupling += weight[t] * terms_[t].blocks.a01;
+      end += weight[t] * terms_[t].blocks.a11;
     }
-    return {sum.a00.cwiseProduct(entry_scale), sum.a01.cwiseProduct(entry_scale), sum.a11.cwiseProduct(entry_scale)};
+    start += a00.cwiseProduct(entry_scale);
+    coupling = coupling.cwiseProduct(entry_scale);
+    end = end.cwiseProduct(entry_scale);
   }
 
  private:
@@ -236,7 +247,8 @@ class QuantityMap {
   std::array<Entry, kJet * kJet> entries_{};
   int count_ = 0;
   std::array<double, kJet> own_{}, scale_{};
-  std::array<CostTerm, 4 * (kJet - 1) + 1> terms_{};
+  static constexpr int kMaxCostTerms = 4 * (kJet - 1) + 1;
+  std::array<CostTerm, kMaxCostTerms> terms_{};
   int term_count_ = 0;
 };
 
@@ -531,14 +543,13 @@ SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> key
 void ChainSolver::Workspace::set_blocks(std::span<const double> durations_s) {
   const std::size_t segments = durations_s.size();
   ratio.resize(segments);
-  diagonal.assign(segments + 1, Mat5::Zero());
+  diagonal.resize(segments + 1);
   coupling.resize(segments);
+  diagonal[0].setZero();
   for (std::size_t i = 0; i < segments; ++i) {
     ratio[i] = durations_s[i] / tau;
-    const SegmentBlocks b = map.segment_blocks(ratio[i], durations_s[i]);
-    diagonal[i] += b.a00;
-    diagonal[i + 1] += b.a11;
-    coupling[i] = b.a01;
+    // Written in place: the end block goes to the next keyframe's diagonal, which it starts.
+    map.add_segment_blocks(ratio[i], durations_s[i], diagonal[i], coupling[i], diagonal[i + 1]);
   }
 }
 
@@ -593,11 +604,13 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
     out.status = w.factors[axis].factor(w.diagonal, w.coupling, w.free[axis]);
     if (out.status != SolveStatus::kOk) return out.status;
   }
-  // Newton on the quadratic from the fixed values: the free quantities move by dz with K dz = -N' A v.
-  // The first step is the solve; the second is one step of iterative refinement, which takes back what
-  // rounding left along the cost's nearly flat directions (a quartic in S has no crackle at all).
+  // One Newton step on the quadratic from the fixed values: the free quantities move by dz with
+  // K dz = -N' A v. A second step (iterative refinement) was taken until the Hermite tables were
+  // built in long double. Since, the solve alone matches a dense KKT in long double to 2.5e-12 on
+  // equal durations, and to 1e-6 on the long segments of durations 0.3-3 s, whose crackle weighs
+  // 10^9 less; a second step took those to 5e-9-4e-9 (not further with a third) at 20% of the time.
   w.quantities = w.particular;
-  for (int step = 0; step < kNewtonSteps; ++step) w.newton_step();
+  w.newton_step();
   w.jets.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
     w.jets[j].col(0) = w.map.to_jet(w.quantities[j].col(0));

@@ -250,8 +250,10 @@ TEST_P(BadInputTable, ExitsWithOneLineNamingTheCauseAndWritesNothing) {
     getrusage(RUSAGE_CHILDREN, &children);  // the largest child this test process waited for
     EXPECT_LT(children.ru_maxrss / 1024.0, 200.0) << "peak resident MB of " << args;
   }
+  // A guard against hangs, not a timing: refusals take 0.01-0.9 s (the slowest reads a library and a
+  // map first), and a loaded 2-core machine running ctest -j2 took 1.06 s for that one.
   if (!sanitized()) {
-    EXPECT_LT(seconds, 1.0) << args;
+    EXPECT_LT(seconds, 5.0) << args;
   }
 }
 

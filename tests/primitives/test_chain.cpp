@@ -87,9 +87,10 @@ std::vector<Coefficients> dense_chain(const FlatConstants& k, const std::vector<
   return out;
 }
 
-/// Relative error of the coefficient vector of every segment against the dense KKT: at most 1e-9.
+/// Relative error of the coefficient vector of every segment against the dense KKT: at most
+/// `tolerance` (the dense KKT itself moves by 1e-11 when its inputs are rounded differently).
 void expect_matches_dense(const FlatConstants& k, const std::vector<Keyframe>& keyframes,
-                          const std::vector<double>& durations) {
+                          const std::vector<double>& durations, double tolerance = 1e-10) {
   const ChainSolution sol = solve_chain(k, keyframes, durations);
   ASSERT_EQ(sol.status, SolveStatus::kOk);
   for (int axis = 0; axis < 2; ++axis) {
@@ -97,7 +98,7 @@ void expect_matches_dense(const FlatConstants& k, const std::vector<Keyframe>& k
     for (std::size_t s = 0; s < durations.size(); ++s) {
       const Segment& seg = axis == 0 ? sol.chain.segments[s].x : sol.chain.segments[s].y;
       const Eigen::VectorXd mine = test::as_vector(seg.coefficients), reference = test::as_vector(dense[s]);
-      EXPECT_LE((mine - reference).norm(), 1e-9 * reference.norm()) << "axis " << axis << " segment " << s;
+      EXPECT_LE((mine - reference).norm(), tolerance * reference.norm()) << "axis " << axis << " segment " << s;
     }
   }
 }
@@ -111,6 +112,27 @@ TEST(Chain, EqualsTheDenseKktOnSmallChains) {
   mixed[1].axes[1].v_mps = 0.3;
   mixed[2].axes[0].x_m.reset();
   expect_matches_dense(k, mixed, {2.0, 1.7});
+  // Six keyframes: with the Hermite tables rounded from double arithmetic this missed by 1.2e-9.
+  expect_matches_dense(k, waypoints({{0, 0}, {1, 0.5}, {1.5, 2}, {3, 2}, {3.5, 1}, {5, 1.5}}), {0.9, 1.4, 1.1, 1.2, 1.0});
+}
+
+TEST(Chain, EqualsTheDenseKktWithMixedDurations) {
+  // Durations 0.3-3 s weigh the segments' crackle up to 10^9 apart (duration^-9): the reduced solve
+  // keeps 1e-6 of the dense KKT on the long segments, whose crackle weighs least (the dense KKT holds
+  // 4e-12 under rounding of its inputs; a second Newton step gave 5e-9 here, 20% slower); equal
+  // durations keep 2.5e-12.
+  const FlatConstants k = cmu();
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> step(-0.5, 0.5), duration(0.3, 3.0);
+  for (int segments : {5, 10, 20}) {
+    std::vector<std::array<double, 2>> points{{0.0, 0.0}};
+    Durations durations;
+    for (int i = 0; i < segments; ++i) {
+      points.push_back({points.back()[0] + 0.5 + step(rng), points.back()[1] + step(rng)});
+      durations.push_back(duration(rng));
+    }
+    expect_matches_dense(k, waypoints(points), durations, 2e-6);
+  }
 }
 
 TEST(Chain, WidelyDifferentDurationsStayOptimal) {
