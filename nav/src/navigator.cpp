@@ -178,9 +178,9 @@ PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_p
 NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
   NavigatorStep step;
   if (!reference_) return step;  // no plan yet: stand
-  const double dt_s = last_respond_s_ < 0.0 ? 0.0 : std::clamp(t_plan_s - last_respond_s_, 0.0, 0.1);
-  last_respond_s_ = t_plan_s;
-  if (t_plan_s - last_replan_s_ > kMinReplanGap_s && detector_.disturbed(reference_->at(t_plan_s), m, dt_s)) {
+  // Checked every step (the noise floor follows every step), acted on only kMinReplanGap_s apart.
+  const bool disturbed = detector_.disturbed(reference_->at(t_plan_s), m, t_plan_s);
+  if (t_plan_s - last_replan_s_ > kMinReplanGap_s && disturbed) {
     const Response response = respond_to_disturbance(world_, plan_, t_plan_s, m, stopping_);
     step.replan = response.replan;
     if (response.replan.status == PlanStatus::kOk) {

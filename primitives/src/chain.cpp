@@ -13,6 +13,7 @@ namespace {
 
 constexpr int kJet = 5;
 constexpr double kPivotTolerance = 1e-14;
+constexpr int kNewtonSteps = 2;
 
 using Vec5 = Eigen::Matrix<double, kJet, 1>;
 using Mat5 = Eigen::Matrix<double, kJet, kJet>;
@@ -175,6 +176,7 @@ class QuantityMap {
     for (int i = 1; i < kJet; ++i) power(i) = power(i - 1) * ratio;
     const double r4 = power(4);
     const Mat5 entry_scale = (1.0 / (r4 * r4 * ratio)) * (power * power.transpose());
+    // term_count_ >= 1: the map's diagonal entries always give the order-0 term.
     std::array<double, kMaxCostTerms> weight;
     for (int t = 0; t < term_count_; ++t) weight[t] = integer_power(duration_s, terms_[t].order);
     Mat5 a00 = weight[0] * terms_[0].blocks.a00;
@@ -604,13 +606,13 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
     out.status = w.factors[axis].factor(w.diagonal, w.coupling, w.free[axis]);
     if (out.status != SolveStatus::kOk) return out.status;
   }
-  // One Newton step on the quadratic from the fixed values: the free quantities move by dz with
-  // K dz = -N' A v. A second step (iterative refinement) was taken until the Hermite tables were
-  // built in long double. Since, the solve alone matches a dense KKT in long double to 2.5e-12 on
-  // equal durations, and to 1e-6 on the long segments of durations 0.3-3 s, whose crackle weighs
-  // 10^9 less; a second step took those to 5e-9-4e-9 (not further with a third) at 20% of the time.
+  // Newton on the quadratic from the fixed values: the free quantities move by dz with K dz = -N' A v.
+  // The first step is the solve; the second is one step of iterative refinement. The solve alone
+  // already matches a dense long-double KKT (2.5e-12 on equal durations; 1e-6 on the long segments of
+  // durations 0.3-3 s, whose crackle weighs up to 10^9 less, with or without refinement), but without
+  // the refinement the timing optimizer (tolerance 1e-8) took 156 chain solves where it takes 100.
   w.quantities = w.particular;
-  w.newton_step();
+  for (int step = 0; step < kNewtonSteps; ++step) w.newton_step();
   w.jets.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
     w.jets[j].col(0) = w.map.to_jet(w.quantities[j].col(0));

@@ -75,13 +75,22 @@ struct Planner::Impl {
   std::optional<std::array<double, 2>> goal;
   double last_plan_ms = 0.0;
   std::string plan_error;  // why set_map's re-plan found none
+  std::optional<DisturbanceDetector> noise;  // the odometry's noise floor, kept from navigator to navigator
+
+  void drop_navigator() {
+    if (navigator) noise = navigator->detector();
+    navigator.reset();
+  }
 
   std::string plan(const PlanarStateData& measured, double t_s) {
+    drop_navigator();
     navigator = std::make_unique<Navigator>(*world, *goal, options);
+    // The same odometry: its noise floor carries on (a fresh one would take the first jitter for a push).
+    if (noise) navigator->keep_noise_floor_of(*noise);
     const PlanResult r = navigator->plan_from_state(to_state(measured), t_s);
     last_plan_ms = r.planning_time_ms;
     if (r.status != PlanStatus::kOk) {
-      navigator.reset();
+      drop_navigator();
       return std::string("no plan: ") + to_string(r.status);
     }
     return {};
@@ -109,7 +118,7 @@ Planner::~Planner() = default;
 std::string Planner::set_map(const GridData& data, const PlanarStateData& measured, double t_s) {
   OccupancyGrid grid;
   if (const auto why = to_grid(data, grid)) return *why;
-  impl_->navigator.reset();
+  impl_->drop_navigator();  // it refers to the old world
   impl_->world = std::make_unique<NavigationWorld>(impl_->robot, std::move(grid), impl_->library, impl_->tracking_margin_m);
   impl_->plan_error.clear();
   if (!impl_->goal) return {};

@@ -55,7 +55,12 @@ double Controller::model_torque(double phi, double phi_rate, double phi_accel, d
   const double theta_rate = v_mps / constants_.radius_m - phi_rate;
   return constants_.alpha * theta_accel + (constants_.alpha + constants_.beta * std::cos(phi)) * phi_accel -
          constants_.beta * std::sin(phi) * phi_rate * phi_rate + viscous_friction_nms_ * theta_rate +
-         coulomb_friction_nm_ * smooth_sign(theta_rate, PlantOptions{}.coulomb_smoothing_radps);
+         coulomb_torque_nm(theta_rate);
+}
+
+double Controller::coulomb_torque_nm(double theta_rate_radps) const {
+  // The plant's own smoothing: the compensation cancels the friction only with the same width.
+  return coulomb_friction_nm_ * smooth_sign(theta_rate_radps, PlantOptions{}.coulomb_smoothing_radps);
 }
 
 double Controller::balancer(int axis, double lean_command, double lean_rate_command, const AxisState& m,
@@ -80,11 +85,9 @@ double Controller::lqr_torque(const AxisState& r, const AxisState& m) const {
   // The Coulomb friction at the ball's measured speed, not the planned one: where the plan creeps on
   // one axis (mm/s) the friction's steep smoothed sign holds the ball back, and without an integrator
   // the LQR lagged 4.3 cm (campaign seed 14, warehouse). The planned lean rate stands in for the
-  // measured one, which carries the IMU's noise.
-  const auto coulomb_nm = [&](double v_mps) {
-    return coulomb_friction_nm_ *
-           smooth_sign(v_mps / constants_.radius_m - r.lean_rate_radps, PlantOptions{}.coulomb_smoothing_radps);
-  };
+  // measured one, which carries the IMU's noise. (The viscous term stays at the planned speed: the
+  // LQR's linear model has it, and its gains answer for the rest.)
+  const auto coulomb_nm = [&](double v_mps) { return coulomb_torque_nm(v_mps / constants_.radius_m - r.lean_rate_radps); };
   return model_torque(r.lean_rad, r.lean_rate_radps, r.lean_accel_radps2, r.v_mps) + coulomb_nm(m.v_mps) -
          coulomb_nm(r.v_mps) - lqr_gain_.dot(error);
 }

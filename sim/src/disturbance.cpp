@@ -14,17 +14,20 @@ bool disturbed(const PlanarState& ref, const PlanarState& m, const DisturbanceTh
 }
 
 double DisturbanceDetector::velocity_threshold_mps() const {
-  return std::max(thresholds_.velocity_error_mps, thresholds_.velocity_noise_sigmas * std::sqrt(velocity_mean_square_));
+  const double floor_mps = thresholds_.velocity_noise_sigmas * std::sqrt(velocity_mean_square_);
+  return std::max(thresholds_.velocity_error_mps, std::min(floor_mps, thresholds_.velocity_noise_cap_mps));
 }
 
-bool DisturbanceDetector::disturbed(const PlanarState& ref, const PlanarState& m, double dt_s) {
+bool DisturbanceDetector::disturbed(const PlanarState& ref, const PlanarState& m, double t_s) {
+  const double dt_s = last_t_s_ ? std::clamp(t_s - *last_t_s_, 0.0, kMaxGap_s) : 0.0;
+  last_t_s_ = t_s;
   DisturbanceThresholds now = thresholds_;
   now.velocity_error_mps = velocity_threshold_mps();
   if (flatnav::disturbed(ref, m, now)) return true;
+  const double error_mps = std::hypot(ref.x.v_mps - m.x.v_mps, ref.y.v_mps - m.y.v_mps);
   if (thresholds_.velocity_noise_sigmas > 0.0 && dt_s > 0.0) {
-    const double error_sq = std::pow(ref.x.v_mps - m.x.v_mps, 2) + std::pow(ref.y.v_mps - m.y.v_mps, 2);
     const double weight = std::min(1.0, dt_s / thresholds_.noise_time_s);
-    velocity_mean_square_ += weight * (error_sq - velocity_mean_square_);
+    velocity_mean_square_ += weight * (error_mps * error_mps - velocity_mean_square_);
   }
   return false;
 }

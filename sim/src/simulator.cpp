@@ -141,6 +141,7 @@ SimulationResult simulate(const Robot& robot, const Reference& reference, const 
   std::vector<double> recovery_solve_us;
   int recoveries = 0;
   double last_trigger_s = -1e9;
+  DisturbanceDetector detector(options.recovery);
   const Limits& limits = robot.limits();
   double lean_limit = limits.command_lean_rad();  // recovery may command up to the emergency plans' limit
   const double control_dt = robot.control_period_s(), t0 = reference.start_time_s();
@@ -149,7 +150,8 @@ SimulationResult simulate(const Robot& robot, const Reference& reference, const 
     if (t > std::max(reference.end_time_s(), active.end_s()) + options.settle_s + 1e-9) break;
     const PlanarState& measured = sim.measured();
     PlanarState ref = active.at(t);
-    if (options.recover && t - last_trigger_s > 0.2 && disturbed(ref, measured, options.recovery)) {
+    const bool disturbed = options.recover && detector.disturbed(ref, measured, t);
+    if (disturbed && t - last_trigger_s > 0.2) {
       // Stop from the measured state. Lean acceleration is not measured: the stop starts from zero
       // and lets the balancer absorb the rest.
       const auto begin = std::chrono::steady_clock::now();

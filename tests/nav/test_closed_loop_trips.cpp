@@ -112,9 +112,10 @@ TEST(ClosedLoop, WithoutPushesTheFirstPlanIsFollowedWithoutReplanning) {
 }
 
 TEST(ClosedLoop, WithANoisyImuEveryControllerStillArrives) {
-  // 0.2 degrees of lean noise (0.17 rad/s on the lean rate) jitters the ball by up to 0.2 m/s: the
+  // 0.2 degrees of lean noise (0.17 rad/s on the lean rate) jitters the ball by tenths of a m/s: the
   // velocity threshold rises above that jitter (with the fixed 0.2 m/s, a stop every 0.3 s and the
-  // cascaded and LQR balancers fell; with 0.4 m/s after 1 cm, the LQR never arrived).
+  // cascaded and LQR balancers fell; with 0.4 m/s after 1 cm, the LQR never arrived). Now 1, 7 and
+  // 11 re-plans.
   const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
   const TripSpec spec{{2.5, 2.0}, {25.0, 7.3}, {}};
   for (ControllerKind kind : {ControllerKind::kCascaded, ControllerKind::kLqr, ControllerKind::kInverseDynamics}) {
@@ -124,6 +125,7 @@ TEST(ClosedLoop, WithANoisyImuEveryControllerStillArrives) {
     const TripResult trip = run_trip(world, spec.start_m, spec.goal_m, options);
     expect_safe_arrival(world, spec, trip);
     EXPECT_LT(trip.duration_s, 2.0 * trip.first_plan.duration_s()) << static_cast<int>(kind);
+    EXPECT_LT(trip.replans.size(), 40u) << static_cast<int>(kind);
   }
 }
 

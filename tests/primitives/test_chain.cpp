@@ -117,10 +117,9 @@ TEST(Chain, EqualsTheDenseKktOnSmallChains) {
 }
 
 TEST(Chain, EqualsTheDenseKktWithMixedDurations) {
-  // Durations 0.3-3 s weigh the segments' crackle up to 10^9 apart (duration^-9): the reduced solve
-  // keeps 1e-6 of the dense KKT on the long segments, whose crackle weighs least (the dense KKT holds
-  // 4e-12 under rounding of its inputs; a second Newton step gave 5e-9 here, 20% slower); equal
-  // durations keep 2.5e-12.
+  // Durations 0.3-3 s weigh the segments' crackle up to 10^9 apart (duration^-9): the long segments,
+  // whose crackle weighs least, keep 1e-6 of the dense KKT (which holds 4e-12 under rounding of its
+  // inputs). Equal durations keep 2.5e-12.
   const FlatConstants k = cmu();
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> step(-0.5, 0.5), duration(0.3, 3.0);
@@ -132,6 +131,31 @@ TEST(Chain, EqualsTheDenseKktWithMixedDurations) {
       durations.push_back(duration(rng));
     }
     expect_matches_dense(k, waypoints(points), durations, 2e-6);
+  }
+}
+
+TEST(Chain, AReusedSolverGivesWhatAFreshOneGives) {
+  // Its workspace grows and shrinks with the chain (the cost blocks are written in place).
+  const FlatConstants k = cmu();
+  ChainSolver solver;
+  ChainSolution reused;
+  for (int segments : {10, 3, 10, 1}) {
+    std::vector<std::array<double, 2>> points{{0.0, 0.0}};
+    Durations durations;
+    for (int i = 0; i < segments; ++i) {
+      points.push_back({points.back()[0] + 0.7, points.back()[1] + (i % 2 ? 0.3 : -0.2)});
+      durations.push_back(1.0 + 0.1 * i);
+    }
+    const auto keyframes = waypoints(points);
+    ASSERT_EQ(solver.solve(k, keyframes, durations, reused), SolveStatus::kOk) << segments;
+    const ChainSolution fresh = solve_chain(k, keyframes, durations);
+    ASSERT_EQ(fresh.chain.segments.size(), reused.chain.segments.size());
+    for (std::size_t s = 0; s < fresh.chain.segments.size(); ++s) {
+      for (int c = 0; c < kNumCoefficients; ++c) {
+        EXPECT_EQ(reused.chain.segments[s].x.coefficients[c], fresh.chain.segments[s].x.coefficients[c]) << segments;
+        EXPECT_EQ(reused.chain.segments[s].y.coefficients[c], fresh.chain.segments[s].y.coefficients[c]) << segments;
+      }
+    }
   }
 }
 

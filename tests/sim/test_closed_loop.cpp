@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 
 #include "flatnav/primitives/auto_timing.hpp"
@@ -169,16 +171,36 @@ TEST(Disturbance, EachThresholdAloneTriggersAndAVelocityErrorNeedsDrift) {
   EXPECT_TRUE(disturbed(ref, m, t));
 }
 
-/// The detector after `steps` control steps whose velocity error alternates +-jitter_mps along x.
-DisturbanceDetector after_jitter(double jitter_mps, int steps) {
-  DisturbanceDetector detector({.velocity_error_mps = 0.2, .velocity_noise_sigmas = 4.0, .noise_time_s = 1.0});
+/// `steps` control steps whose velocity error alternates +-jitter_mps along x, from t_s.
+void jitter(DisturbanceDetector& detector, double jitter_mps, int steps, double t_s = 0.0) {
   const PlanarState ref{AxisState{1.0, 0.5, 0, 0, 0}, AxisState{2.0, 0.0, 0, 0, 0}};
   for (int i = 0; i < steps; ++i) {
     PlanarState m = ref;
     m.x.v_mps += i % 2 == 0 ? jitter_mps : -jitter_mps;
-    EXPECT_FALSE(detector.disturbed(ref, m, 0.002)) << i;
+    EXPECT_FALSE(detector.disturbed(ref, m, t_s + 0.002 * i)) << i;
   }
+}
+
+/// A detector with the navigator's settings after 4 s of +-jitter_mps.
+DisturbanceDetector after_jitter(double jitter_mps, int steps) {
+  DisturbanceDetector detector({.velocity_error_mps = 0.2, .velocity_noise_sigmas = 4.0, .noise_time_s = 1.0});
+  jitter(detector, jitter_mps, steps);
   return detector;
+}
+
+/// When an exact sensor's detector notices a push that accelerates the robot off its plan at
+/// `rate_mps2` (velocity error a t, drift a t^2 / 2), s after it begins; never: infinity.
+double noticed_after_s(double rate_mps2) {
+  DisturbanceDetector detector = after_jitter(0.002, 2000);
+  const PlanarState ref{AxisState{1.0, 0.5, 0, 0, 0}, AxisState{2.0, 0.0, 0, 0, 0}};
+  for (int i = 0; i < 1000; ++i) {
+    const double t_s = 0.002 * i;
+    PlanarState m = ref;
+    m.y.v_mps = rate_mps2 * t_s;
+    m.y.x_m += 0.5 * rate_mps2 * t_s * t_s;
+    if (detector.disturbed(ref, m, 4.0 + t_s)) return t_s;
+  }
+  return std::numeric_limits<double>::infinity();
 }
 
 TEST(Disturbance, TheVelocityThresholdRisesAboveANoisySensorsJitterAndOnlyThen) {
@@ -188,19 +210,33 @@ TEST(Disturbance, TheVelocityThresholdRisesAboveANoisySensorsJitterAndOnlyThen) 
   DisturbanceDetector exact = after_jitter(0.002, 2000);
   EXPECT_DOUBLE_EQ(exact.velocity_threshold_mps(), 0.2);
   pushed.y.v_mps = 0.21;
-  EXPECT_TRUE(exact.disturbed(ref, pushed, 0.002));
-  // Jitter of 0.1 m/s for 4 s (four time constants): the threshold is 4 RMS, within 2% of 0.4 m/s.
-  DisturbanceDetector noisy = after_jitter(0.1, 2000);
-  EXPECT_NEAR(noisy.velocity_threshold_mps(), 0.4, 0.008);
-  pushed.y.v_mps = 0.3;
-  EXPECT_FALSE(noisy.disturbed(ref, pushed, 0.002));
-  pushed.y.v_mps = 0.45;
-  EXPECT_TRUE(noisy.disturbed(ref, pushed, 0.002));
+  EXPECT_TRUE(exact.disturbed(ref, pushed, 4.0));
+  // Jitter of 0.08 m/s for 4 s (four time constants): the threshold is 4 RMS, within 2% of 0.32 m/s.
+  DisturbanceDetector noisy = after_jitter(0.08, 2000);
+  EXPECT_NEAR(noisy.velocity_threshold_mps(), 0.32, 0.0064);
+  pushed.y.v_mps = 0.28;
+  EXPECT_FALSE(noisy.disturbed(ref, pushed, 4.0));
+  pushed.y.v_mps = 0.35;
+  EXPECT_TRUE(noisy.disturbed(ref, pushed, 4.002));
   // A push is not counted into the floor: noticed, it leaves the threshold as it was.
   const double before = noisy.velocity_threshold_mps();
   pushed.y.v_mps = 1.0;
-  EXPECT_TRUE(noisy.disturbed(ref, pushed, 0.002));
+  EXPECT_TRUE(noisy.disturbed(ref, pushed, 4.004));
   EXPECT_DOUBLE_EQ(noisy.velocity_threshold_mps(), before);
+  // The floor never rises above its cap (1 m/s), however much the sensor jitters.
+  jitter(noisy, 0.15, 2000, 4.006);
+  EXPECT_NEAR(noisy.velocity_threshold_mps(), 0.6, 0.012);
+  jitter(noisy, 0.3, 2000, 8.008);
+  EXPECT_DOUBLE_EQ(noisy.velocity_threshold_mps(), 1.0);
+}
+
+TEST(Disturbance, AnErrorGrowingOverTenthsOfASecondIsNoticedByItsDrift) {
+  // Every undisturbed step feeds the floor, so an error growing slower than about 5 m/s^2 raises
+  // its own velocity threshold as it grows (4 RMS of a ramp keeps ahead of it after 0.19 s): a push
+  // that builds up over tenths of a second is noticed by its drift, at 0.15 m.
+  EXPECT_NEAR(noticed_after_s(10.0), 0.02, 0.0021);  // sudden: by its velocity, at 0.2 m/s
+  EXPECT_NEAR(noticed_after_s(1.0), std::sqrt(2 * 0.15 / 1.0), 0.0021);  // by its drift, 0.55 s on
+  EXPECT_NEAR(noticed_after_s(0.5), std::sqrt(2 * 0.15 / 0.5), 0.0021);
 }
 
 }  // namespace

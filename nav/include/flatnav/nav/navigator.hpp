@@ -96,8 +96,9 @@ struct NavigatorOptions {
   double overtime_s = 40.0;         ///< Given up this long after the latest plan should have ended.
   /// Tracking errors that trigger a re-plan. The velocity error counts at once (no drift first): on
   /// campaign seed 10 a 0.27 m/s push toward a box corner 0.17 m off, under the inverse-dynamics
-  /// balancer, was seen after 1 cm of drift (0.04 s) and touched; seen at once, a turned braking stop
-  /// clears it.
+  /// balancer, was seen only at 0.15 m with 0.4 m/s after 1 cm (0.46 s on), and after 0.04 s with
+  /// 0.2 m/s after 1 cm, and touched either way; seen at once, a turned braking stop clears it. The
+  /// velocity threshold rises above a noisy sensor's jitter (DisturbanceDetector).
   DisturbanceThresholds replan{.position_error_m = 0.15, .velocity_error_mps = 0.2, .drift_m = 0.0, .lean_error_rad = 0.0524,
                                .velocity_noise_sigmas = 4.0};
   double retry_search_s = 1.0;      ///< After a search from rest found nothing, the next one waits this long.
@@ -199,6 +200,10 @@ class Navigator {
   /// Overtime past the current plan's end: when a driver should give up.
   [[nodiscard]] double give_up_time_s() const;
   [[nodiscard]] const Chain& plan() const { return plan_; }
+  /// The push detector, with the noise floor it has measured.
+  [[nodiscard]] const DisturbanceDetector& detector() const { return detector_; }
+  /// Carries on the sensor noise floor another navigator measured (a new goal or map, the same robot).
+  void keep_noise_floor_of(const DisturbanceDetector& previous) { detector_.keep_noise_floor_of(previous); }
 
  private:
   const NavigationWorld& world_;
@@ -212,7 +217,6 @@ class Navigator {
 
   NavigatorOptions options_;
   DisturbanceDetector detector_;
-  double last_respond_s_ = -1.0;  ///< When respond was last called (< 0: never).
   Chain plan_;
   std::optional<Reference> reference_;
   bool stopping_ = false, lost_ = false;

@@ -78,6 +78,8 @@ class Controller {
   /// Eq. 19: the torque that gives lean acceleration phi_accel at lean phi, lean rate phi_rate and ball
   /// speed v (the internal dynamics fix theta''), with the model's ball-body friction.
   [[nodiscard]] double model_torque(double phi, double phi_rate, double phi_accel, double v_mps) const;
+  /// The model's ball-body Coulomb friction at the motor rate theta' (smoothed as in the plant).
+  [[nodiscard]] double coulomb_torque_nm(double theta_rate_radps) const;
 
   ControllerKind kind_;
   FlatConstants constants_;

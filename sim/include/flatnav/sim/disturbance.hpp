@@ -6,6 +6,8 @@
 
 #include <array>
 
+#include <optional>
+
 #include "flatnav/primitives/flat_map.hpp"
 #include "flatnav/sim/controllers.hpp"
 
@@ -22,28 +24,40 @@ struct DisturbanceThresholds {
   double drift_m = 0.0;
   double lean_error_rad = 0.0524;  ///< 3 degrees
   /// When > 0, the velocity threshold rises to this many times the velocity error's running RMS
-  /// (DisturbanceDetector), so that a noisy sensor's jitter is not taken for pushes.
+  /// (DisturbanceDetector only), so that a noisy sensor's jitter is not taken for pushes ...
   double velocity_noise_sigmas = 0.0;
-  double noise_time_s = 1.0;  ///< Time constant of that running RMS.
+  double velocity_noise_cap_mps = 1.0;  ///< ... but never above this.
+  double noise_time_s = 1.0;            ///< Time constant of that running RMS.
 };
 
 /// True when the measured state is off the reference by any threshold.
 [[nodiscard]] bool disturbed(const PlanarState& reference, const PlanarState& measured,
                              const DisturbanceThresholds& thresholds);
 
-/// `disturbed` with a noise floor: the velocity error's running mean square over the undisturbed
-/// control steps, so that the velocity threshold is never under velocity_noise_sigmas RMS. With
-/// an exact sensor the floor stays at mm/s and the fixed threshold holds.
+/// `disturbed` with a noise floor: the velocity error's running mean square, so that the velocity
+/// threshold is velocity_noise_sigmas RMS when that is above the fixed one, up to the cap. Every
+/// undisturbed step feeds it, so an error that grows over tenths of a second (slower than about
+/// 5 m/s^2) raises its own threshold as it grows and is noticed by its drift instead: building up at
+/// 1 m/s^2, after 0.55 s (0.15 m), where 0.4 m/s after 1 cm noticed it after 0.4 s. Feeding the
+/// floor only small errors (under half the threshold, or clipped there), or capping it at 0.4 m/s,
+/// mended that but not the noise: with 0.2 degrees of IMU noise the trips stopped hundreds of times
+/// and the LQR fell. With an exact sensor the floor stays at mm/s and the fixed threshold holds.
 class DisturbanceDetector {
  public:
   explicit DisturbanceDetector(const DisturbanceThresholds& thresholds) : thresholds_(thresholds) {}
-  /// The check for one control step, dt_s after the previous one (the first: 0).
-  [[nodiscard]] bool disturbed(const PlanarState& reference, const PlanarState& measured, double dt_s);
+  /// The check for the control step at t_s. The floor is weighed by time, so measurements at any
+  /// rate do; a gap counts as at most kMaxGap_s.
+  [[nodiscard]] bool disturbed(const PlanarState& reference, const PlanarState& measured, double t_s);
   [[nodiscard]] double velocity_threshold_mps() const;
+  /// Carries on the noise floor another detector measured (the same sensor under a new plan or goal).
+  void keep_noise_floor_of(const DisturbanceDetector& other) { velocity_mean_square_ = other.velocity_mean_square_; }
+
+  static constexpr double kMaxGap_s = 0.1;
 
  private:
   DisturbanceThresholds thresholds_;
   double velocity_mean_square_ = 0.0;
+  std::optional<double> last_t_s_;
 };
 
 }  // namespace flatnav
