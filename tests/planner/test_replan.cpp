@@ -142,38 +142,55 @@ TEST(MapCheckedStop, WhenNoStopKeepsTheMarginOneClearOfTheBareFootprintIsTaken) 
   EXPECT_GT(rescued, 0);
 }
 
+/// The map-checked stop from `moving` (bare footprint, no margin) and whether it and the straight
+/// emergency stop clear the map. A stop that clears must end at rest within the limit with its
+/// footprint clear of the grid at every sample; one that does not must be no worse than the straight.
+struct StopOutcome {
+  CheckedStop stop;
+  bool clear = false, straight_clear = false;
+};
+StopOutcome checked_stop_from(const OccupancyGrid& grid, const ClearanceField& field, const PlanarState& moving) {
+  const double bare = kRobot.footprint_radius_m, emergency = limits_of(kRobot).emergency_plan_lean_rad();
+  StopOutcome out;
+  const StoppingTrajectory straight = stopping_trajectory(kCmu, moving, emergency, emergency);
+  EXPECT_EQ(straight.status, SolveStatus::kOk);
+  out.straight_clear = check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, bare).collision_free;
+  out.stop = map_checked_stop(kCmu, PlanningMap(field, bare), moving, kRobot.lean_limit_rad, emergency);
+  out.clear = out.stop.status == SolveStatus::kOk && check_collision(field, out.stop.chain, kCmu, bare).collision_free;
+  if (!out.clear) {
+    EXPECT_FALSE(out.straight_clear);  // never worse than the straight stop
+    return out;
+  }
+  expect_stops_at_rest(out.stop, moving, emergency);
+  for (const auto& s : sample_trajectory(kCmu, out.stop.chain, 0.01)) {
+    EXPECT_TRUE(test::footprint_clear(grid, s.x.x_m, s.y.x_m, bare)) << s.t_s;
+  }
+  return out;
+}
+
+/// The lean held at a braking stop's junction, as an angle from +x, degrees.
+double held_lean_deg(const CheckedStop& stop) {
+  const PlanarSegment& ramp = stop.chain.segments.front();
+  const PlanarState held = segment_state(kCmu, ramp, ramp.duration_s());
+  return std::atan2(held.y.lean_rad, held.x.lean_rad) * 180.0 / M_PI;
+}
+
 TEST(MapCheckedStop, WhereEveryOneSegmentStopTouchesAWallABrakingStopClearsIt) {
   // Straight at the long wall of the walled room at 0.5 m/s, from a range of distances: no swerve
   // helps (the wall is long), so where the straight emergency stop touches it, only braking, with
   // the lean held near the emergency limit, can stop short of it.
   const OccupancyGrid grid = test::walled_room();  // a wall at x = 5.9 to 6.1 m from y = 0 to 5 m
   const ClearanceField field(grid);
-  const double bare = kRobot.footprint_radius_m, emergency = limits_of(kRobot).emergency_plan_lean_rad();
-  const PlanningMap map(field, bare);
   int rescued = 0;
   for (double d = 0.02; d < 0.4; d += 0.01) {
-    const PlanarState moving{{5.9 - bare - d, 0.5, 0.0, 0.0, 0.0}, {2.5, 0.0, 0.0, 0.0, 0.0}};
-    const StoppingTrajectory straight = stopping_trajectory(kCmu, moving, emergency, emergency);
-    ASSERT_EQ(straight.status, SolveStatus::kOk);
-    const bool straight_clear = check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, bare).collision_free;
-    const CheckedStop stop = map_checked_stop(kCmu, map, moving, kRobot.lean_limit_rad, emergency);
-    if (stop.status != SolveStatus::kOk || !check_collision(field, stop.chain, kCmu, bare).collision_free) {
-      EXPECT_FALSE(straight_clear) << d;  // never worse than the straight stop
-      continue;
-    }
-    expect_stops_at_rest(stop, moving, emergency);
-    for (const auto& s : sample_trajectory(kCmu, stop.chain, 0.01)) {
-      ASSERT_TRUE(test::footprint_clear(grid, s.x.x_m, s.y.x_m, bare)) << d << " " << s.t_s;
-    }
-    if (!straight_clear) {
-      ++rescued;
-      ASSERT_EQ(stop.chain.segments.size(), 2u) << d;
-      // Straight at a long wall, braking straight back clears first: the lean is held along -x.
-      const PlanarSegment& ramp = stop.chain.segments.front();
-      const PlanarState held = segment_state(kCmu, ramp, ramp.duration_s());
-      EXPECT_LT(held.x.lean_rad, 0.0) << d;
-      EXPECT_NEAR(held.y.lean_rad, 0.0, 1e-9) << d;
-    }
+    const PlanarState moving{{5.9 - kRobot.footprint_radius_m - d, 0.5, 0.0, 0.0, 0.0}, {2.5, 0.0, 0.0, 0.0, 0.0}};
+    SCOPED_TRACE(d);
+    const StopOutcome o = checked_stop_from(grid, field, moving);
+    if (!o.clear || o.straight_clear) continue;
+    ++rescued;
+    ASSERT_EQ(o.stop.chain.segments.size(), 2u);
+    // Straight at a long wall, braking straight back clears first: the lean is held along -x.
+    EXPECT_NEAR(std::abs(held_lean_deg(o.stop)), 180.0, 1e-6);
   }
   // From 0.5 m/s upright the straight stop runs 0.34 m, the shortest braking one 0.25 m: every
   // distance from 0.26 to 0.34 m.
@@ -190,30 +207,15 @@ TEST(MapCheckedStop, WhereBrakingStraightBackTouchesACornerABrakingStopTurnedOff
     for (int iy = 20; iy < 48; ++iy) grid.at(ix, iy) = Cell::kOccupied;  // x, y = 1.0 to 2.4 m
   }
   const ClearanceField field(grid);
-  const double bare = kRobot.footprint_radius_m, emergency = limits_of(kRobot).emergency_plan_lean_rad();
-  const PlanningMap map(field, bare);
   int rescued = 0;
   for (int i = 0; i < 75; ++i) {
     const double d = 0.05 + 0.01 * (i % 25), y = 2.4 + 0.05 * (i / 25);  // beside the box's top face
-    const PlanarState pushed{{2.4 + bare + d, -0.4, 0.0, 0.0, 0.0}, {y, 0.0, 0.0, 0.0, 0.0}};
-    const StoppingTrajectory straight = stopping_trajectory(kCmu, pushed, emergency, emergency);
-    ASSERT_EQ(straight.status, SolveStatus::kOk);
-    const bool straight_clear = check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, bare).collision_free;
-    const CheckedStop stop = map_checked_stop(kCmu, map, pushed, kRobot.lean_limit_rad, emergency);
-    if (stop.status != SolveStatus::kOk || !check_collision(field, stop.chain, kCmu, bare).collision_free) {
-      EXPECT_FALSE(straight_clear) << d;  // never worse than the straight stop
-      continue;
-    }
-    expect_stops_at_rest(stop, pushed, emergency);
-    for (const auto& s : sample_trajectory(kCmu, stop.chain, 0.01)) {
-      ASSERT_TRUE(test::footprint_clear(grid, s.x.x_m, s.y.x_m, bare)) << d << " " << y << " " << s.t_s;
-    }
-    if (straight_clear || stop.chain.segments.size() != 2) continue;
+    const PlanarState pushed{{2.4 + kRobot.footprint_radius_m + d, -0.4, 0.0, 0.0, 0.0}, {y, 0.0, 0.0, 0.0, 0.0}};
+    SCOPED_TRACE(testing::Message() << d << " " << y);
+    const StopOutcome o = checked_stop_from(grid, field, pushed);
+    if (!o.clear || o.straight_clear || o.stop.chain.segments.size() != 2) continue;
     // The lean held at the junction: turned off straight against the motion (+x).
-    const PlanarSegment& ramp = stop.chain.segments.front();
-    const PlanarState held = segment_state(kCmu, ramp, ramp.duration_s());
-    const double turn_deg = std::atan2(held.y.lean_rad, held.x.lean_rad) * 180.0 / M_PI;
-    if (std::abs(turn_deg) > 20.0) ++rescued;
+    if (std::abs(held_lean_deg(o.stop)) > 20.0) ++rescued;
   }
   EXPECT_GE(rescued, 4);  // 0.16-0.20 m off the box, where every stop straight back touches
 }
