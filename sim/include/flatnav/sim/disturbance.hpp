@@ -5,7 +5,6 @@
 // thresholds.
 
 #include <array>
-
 #include <optional>
 
 #include "flatnav/primitives/flat_map.hpp"
