@@ -114,8 +114,8 @@ TEST(ClosedLoop, WithoutPushesTheFirstPlanIsFollowedWithoutReplanning) {
 TEST(ClosedLoop, WithANoisyImuEveryControllerStillArrives) {
   // 0.2 degrees of lean noise (0.17 rad/s on the lean rate) jitters the ball by tenths of a m/s: the
   // velocity threshold rises above that jitter (with the fixed 0.2 m/s, a stop every 0.3 s and the
-  // cascaded and LQR balancers fell; with 0.4 m/s after 1 cm, the LQR never arrived). Now 1, 7 and
-  // 11 re-plans.
+  // cascaded and LQR balancers fell; with 0.4 m/s after 1 cm, the LQR never arrived). Now 2, 8 and
+  // 13 re-plans (1, 7 and 11 of them stops).
   const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
   const TripSpec spec{{2.5, 2.0}, {25.0, 7.3}, {}};
   for (ControllerKind kind : {ControllerKind::kCascaded, ControllerKind::kLqr, ControllerKind::kInverseDynamics}) {
