@@ -61,8 +61,18 @@ void run_campaign(const NavigationWorld& world, unsigned seed) {
 
 PrimitiveLibrary default_library() { return test::library(); }
 
+/// The bundled depot's world, built once for the tests that drive on it.
+const NavigationWorld& depot() {
+  static const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"),
+                                     default_library());
+  return world;
+}
+
+constexpr ControllerKind kFeedbackControllers[] = {ControllerKind::kCascaded, ControllerKind::kLqr,
+                                                   ControllerKind::kInverseDynamics};
+
 TEST(ClosedLoopTrips, OnTheBundledDepotMap) {
-  const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
+  const NavigationWorld& world = depot();
   run_campaign(world, 11);
 }
 
@@ -86,7 +96,7 @@ TEST(ClosedLoopTrips, OnTheRealHundredMetreMap) {
 }
 
 TEST(ClosedLoop, APushIsAnsweredWithinAControlStepAndTheTripStillArrives) {
-  const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
+  const NavigationWorld& world = depot();
   TripOptions options;
   options.pushes = {{8.0, 0.3, -0.2}};
   const TripSpec spec{{2.5, 2.0}, {25.0, 7.3}, options.pushes};
@@ -98,10 +108,10 @@ TEST(ClosedLoop, APushIsAnsweredWithinAControlStepAndTheTripStillArrives) {
 }
 
 TEST(ClosedLoop, WithoutPushesTheFirstPlanIsFollowedWithoutReplanning) {
-  const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
+  const NavigationWorld& world = depot();
   const TripSpec spec{{2.5, 2.0}, {25.0, 7.3}, {}};
   // Every feedback controller: a push is noticed by 0.2 m/s of velocity error at once, and tracking a plan must not look like one.
-  for (ControllerKind kind : {ControllerKind::kCascaded, ControllerKind::kLqr, ControllerKind::kInverseDynamics}) {
+  for (ControllerKind kind : kFeedbackControllers) {
     TripOptions options;
     options.controller = kind;
     const TripResult trip = run_trip(world, spec.start_m, spec.goal_m, options);
@@ -116,9 +126,9 @@ TEST(ClosedLoop, WithANoisyImuEveryControllerStillArrives) {
   // velocity threshold rises above that jitter (with the fixed 0.2 m/s, a stop every 0.3 s and the
   // cascaded and LQR balancers fell; with 0.4 m/s after 1 cm, the LQR never arrived). Now 2, 8 and
   // 13 re-plans (1, 7 and 11 of them stops).
-  const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"), default_library());
+  const NavigationWorld& world = depot();
   const TripSpec spec{{2.5, 2.0}, {25.0, 7.3}, {}};
-  for (ControllerKind kind : {ControllerKind::kCascaded, ControllerKind::kLqr, ControllerKind::kInverseDynamics}) {
+  for (ControllerKind kind : kFeedbackControllers) {
     TripOptions options;
     options.controller = kind;
     options.imu_noise_rad = 0.2 * M_PI / 180.0;
