@@ -119,8 +119,8 @@ void Simulation::step(const PlanarState& ref, double lean_command_limit_rad, boo
     result_.fell = true;
     return;
   }
-  const double physics_dt = control_dt_s_ / std::max(1, options_.physics_substeps);
-  for (int sub = 0; sub < std::max(1, options_.physics_substeps); ++sub) plant_.step(state_, torque, physics_dt);
+  const int substeps = std::max(1, options_.physics_substeps);
+  plant_.advance(state_, torque, control_dt_s_ / substeps, substeps);
   t_s_ += control_dt_s_;
   apply_pushes_and_measure();
 }

@@ -50,6 +50,10 @@ struct Plant {
   /// One RK4 step of dt with the torques held; torques are saturated to max_torque_nm first.
   void step(PlantState& state, const std::array<double, 2>& torques_nm, double dt_s) const;
 
+  /// `steps` RK4 steps of dt each with the torques held: step() that many times, without leaving
+  /// the two-axis registers between steps.
+  void advance(PlantState& state, const std::array<double, 2>& torques_nm, double dt_s, int steps) const;
+
   /// Kinetic plus potential energy of one axis (J), the body's potential measured from the ball centre.
   [[nodiscard]] double energy_j(const PlantAxis& s) const;
 };

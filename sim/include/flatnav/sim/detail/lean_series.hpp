@@ -44,7 +44,7 @@ constexpr std::array<double, D + 1> series(bool sine) {
 /// 0.15 rad (normal driving), 6 up to 0.35 (the robot has fallen at 0.35), 8 up to 0.8; the library
 /// beyond. Several times cheaper than the library calls the RK4 stages would otherwise make 32 times
 /// a control step.
-inline void lean_sin_cos(const LeanPair& phi, LeanPair& sn, LeanPair& cs) {
+[[gnu::always_inline]] inline void lean_sin_cos(const LeanPair& phi, LeanPair& sn, LeanPair& cs) {
   const double largest_rad = phi.abs().maxCoeff();
   if (largest_rad > 0.8) {
     sn = phi.sin(), cs = phi.cos();
