@@ -25,8 +25,8 @@ struct AxisPair {
 /// The motor rate of each RK4 stage comes from the previous stage's acceleration, so the friction
 /// (square root, then division) is the chain every stage waits on. It is written to end as soon as
 /// it can: its division is by sqrt(w^2 + eps^2) det at once, and the rest of each acceleration is
-/// formed beside it: 51 cycles a stage, where dividing the friction first and the whole by det
-/// afterwards took 72.
+/// formed beside it. By the instructions' latencies that is about 51 cycles a stage, where dividing
+/// the friction first and the whole by det afterwards was about 72.
 [[gnu::always_inline]] inline void pair_accelerations(const Plant& plant, const AxisPair& p, const Pair& tau, Pair& theta_acc,
                                                       Pair& phi_acc) {
   const FlatConstants& k = plant.constants;
