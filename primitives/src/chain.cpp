@@ -13,7 +13,6 @@ namespace {
 
 constexpr int kJet = 5;
 constexpr double kPivotTolerance = 1e-14;
-constexpr int kNewtonSteps = 2;
 
 using Vec5 = Eigen::Matrix<double, kJet, 1>;
 using Mat5 = Eigen::Matrix<double, kJet, kJet>;
@@ -86,32 +85,6 @@ SegmentBlocks segment_blocks_derivative(double duration_over_tau) {
     }
   }
   return b;
-}
-
-/// Cholesky factor of a keyframe's block of free quantities (its leading F x F): the lower triangle
-/// of `l` and the reciprocals of its diagonal, so that the solves multiply instead of divide. Written
-/// out: Eigen's LLT loops over dynamic blocks, which costs more than the arithmetic at this size.
-struct Cholesky5 {
-  Mat5 l;
-  Vec5 inverse_diagonal;
-};
-
-/// Solves L x = b in place on the leading F rows (every column of b).
-template <int F, typename Rhs>
-void lower_solve(const Cholesky5& f, Rhs& b) {
-  for (int i = 0; i < F; ++i) {
-    for (int j = 0; j < i; ++j) b.row(i) -= f.l(i, j) * b.row(j);
-    b.row(i) *= f.inverse_diagonal(i);
-  }
-}
-
-/// Solves L' x = b in place on the leading F rows (every column of b).
-template <int F, typename Rhs>
-void upper_solve(const Cholesky5& f, Rhs& b) {
-  for (int i = F - 1; i >= 0; --i) {
-    for (int j = i + 1; j < F; ++j) b.row(i) -= f.l(j, i) * b.row(j);
-    b.row(i) *= f.inverse_diagonal(i);
-  }
 }
 
 /// The chain's unknowns at a keyframe, per axis, are its five named quantities, each scaled (by tau to
@@ -262,21 +235,26 @@ Vec5 free_mask(int fixed_bits) {
 }
 
 /// Both axes side by side: column 0 is x, column 1 is y.
-using Mat52 = Eigen::Matrix<double, kJet, 2>;
+using Mat52 = Eigen::Matrix<double, kJet, 2, Eigen::RowMajor>;
 
-/// Block-tridiagonal Cholesky of the cost restricted to the free quantities, K = L L', with diagonal
-/// blocks l_[j] and sub-diagonal blocks w_[j]' (W_j = L_{j-1}^-1 K_{j-1,j}). Each block holds only its
-/// keyframe's free quantities (the top-left count x count of the 5 x 5 storage): a keyframe through a
-/// position has four, an end at rest none, and the cubic work shrinks with them. The kernels take the
-/// count as a template argument, so that their loops unroll as the fixed 5 x 5 ones did.
+/// Block-tridiagonal LDL' of the cost restricted to the free quantities: K = L D L', L with unit
+/// lower diagonal blocks L_j and sub-diagonal blocks X_j = W_j' D_{j-1}^-1 (W_j = L_{j-1}^-1 K_{j-1,j}).
+/// Each block holds only its keyframe's free quantities (the top-left count x count of the 5 x 5
+/// storage): a keyframe through a position has four, an end at rest none, and the cubic work shrinks
+/// with them. The kernels take the counts as template arguments, so that their loops unroll.
+///
+/// The sweeps of a solve run from keyframe to keyframe, each waiting on the last, so the factor
+/// also keeps P_j = L_j^-1 X_j and Q_j = L_j^-T X_{j+1}': what a sweep must wait for is then one
+/// small product a keyframe, and the triangular solves within a keyframe run beside it. LDL', not
+/// Cholesky, for the same reason: the factorization's chain then holds one division a pivot and no
+/// square root.
 class ReducedFactor {
  public:
   /// `diagonal[j]` and `coupling[j]` are the cost blocks in the quantities (coupling between j and
   /// j + 1); `free[j]` the free mask of keyframe j on this axis.
   SolveStatus factor(std::span<const Mat5> diagonal, std::span<const Mat5> coupling, std::span<const Vec5> free) {
     const std::size_t n = diagonal.size();
-    l_.resize(n);
-    w_.resize(n);
+    blocks_.resize(n);
     index_.resize(n);
     count_.resize(n);
     for (std::size_t j = 0; j < n; ++j) {
@@ -285,16 +263,16 @@ class ReducedFactor {
         if (free[j](q) != 0.0) index_[j][count_[j]++] = q;
       }
     }
-    Mat5 carried = Mat5::Zero();  // W_j' W_j from the previous step (lower triangle)
+    Mat5 carried = Mat5::Zero();  // W_j' D_{j-1}^-1 W_j from the previous keyframe (lower triangle)
+    Mat5 xt = Mat5::Zero();       // D_{j-1}^-1 W_j = X_j'
     for (std::size_t j = 0; j < n; ++j) {
+      const int previous = j > 0 ? count_[j - 1] : 0, next = j + 1 < n ? count_[j + 1] : 0;
       const bool ok = dispatch(count_[j], [&](auto size) {
         constexpr int kSize = decltype(size)::value;
         if (!pivot_block<kSize>(j, diagonal[j], carried)) return false;
+        dispatch(previous, [&](auto e) { return left_block<kSize, decltype(e)::value>(j, xt); });
         if (j + 1 < n) {
-          dispatch(count_[j + 1], [&](auto next) {
-            coupling_block<kSize, decltype(next)::value>(j, coupling[j], carried);
-            return true;
-          });
+          dispatch(next, [&](auto g) { return right_block<kSize, decltype(g)::value>(j, coupling[j], carried, xt); });
         }
         return true;
       });
@@ -305,31 +283,31 @@ class ReducedFactor {
 
   /// In place: from a gradient g in the quantities per keyframe, z with K z = N' g, zero at the fixed
   /// quantities. Both columns are solved with this axis's factor.
-  void solve(std::vector<Mat52>& z) const {
+  void solve(std::vector<Mat52>& z) {
     const std::size_t n = z.size();
-    for (std::size_t j = 0; j < n; ++j) {  // gather the free rows to the top
-      for (int a = 0; a < count_[j]; ++a) z[j].row(a) = z[j].row(index_[j][a]);
-    }
-    for (std::size_t j = 0; j < n; ++j) {  // forward: L y = N' g
+    for (std::size_t j = 0; j < n; ++j) {  // forward: L D a = N' g, kept as D a
       dispatch(count_[j], [&](auto size) {
         forward_block<decltype(size)::value>(j, z);
         return true;
       });
     }
-    for (std::size_t j = n; j-- > 0;) {  // backward: L' z = y
+    for (std::size_t j = n; j-- > 0;) {  // backward: L' z = a, scattered back
       dispatch(count_[j], [&](auto size) {
         backward_block<decltype(size)::value>(j, z);
         return true;
       });
     }
-    for (std::size_t j = 0; j < n; ++j) {  // scatter back, zero at the fixed quantities
-      const Mat52 compact = z[j];
-      z[j].setZero();
-      for (int a = 0; a < count_[j]; ++a) z[j].row(index_[j][a]) = compact.row(a);
-    }
   }
 
  private:
+  struct Block {
+    Mat5 l;            // unit lower: the strict lower triangle
+    Vec5 inverse_d;    // D_j^-1
+    Mat5 p;            // P_j = L_j^-1 X_j: count_j x count_{j-1}
+    Mat5 q;            // Q_j = L_j^-T X_{j+1}': count_j x count_{j+1}
+    Mat52 compact;     // a solve's values at the free quantities, between the sweeps
+  };
+
   /// Calls f with the count as a compile-time constant.
   template <typename F>
   static bool dispatch(int count, F&& f) {
@@ -343,78 +321,114 @@ class ReducedFactor {
     }
   }
 
-  /// Keyframe j's pivot block, less what the previous keyframes carried. False when it is not
-  /// positive definite, or a pivot vanished.
+  /// Keyframe j's pivot block, less what the previous keyframes carried, as L_j D_j L_j'. False when
+  /// it is not positive definite, or a pivot vanished.
   template <int F>
   bool pivot_block(std::size_t j, const Mat5& diagonal, const Mat5& carried) {
     const std::array<int, kJet>& idx = index_[j];
-    Cholesky5& l = l_[j];
+    Block& b = blocks_[j];
+    Mat5 ld;  // L D, below the diagonal
     for (int c = 0; c < F; ++c) {
       double d = diagonal(idx[c], idx[c]) - carried(c, c);
-      for (int k = 0; k < c; ++k) d -= l.l(c, k) * l.l(c, k);
+      for (int k = 0; k < c; ++k) d -= b.l(c, k) * ld(c, k);
       // A pivot that elimination reduced to nothing (relative to its own cost) is a free direction.
       if (!(d > kPivotTolerance * diagonal(idx[c], idx[c]))) return false;
-      l.l(c, c) = std::sqrt(d);
-      l.inverse_diagonal(c) = 1.0 / l.l(c, c);
+      b.inverse_d(c) = 1.0 / d;
       for (int r = c + 1; r < F; ++r) {
         double sum = diagonal(idx[r], idx[c]) - carried(r, c);
-        for (int k = 0; k < c; ++k) sum -= l.l(r, k) * l.l(c, k);
-        l.l(r, c) = sum * l.inverse_diagonal(c);
+        for (int k = 0; k < c; ++k) sum -= b.l(r, k) * ld(c, k);
+        ld(r, c) = sum;
+        b.l(r, c) = sum * b.inverse_d(c);
       }
     }
     return true;
   }
 
-  /// W_{j+1} = L_j^-1 K_{j,j+1} (F x G) and what it carries on to keyframe j + 1, W' W.
+  /// x = L_j^-1 x in place on the leading F rows of E columns (unit diagonal: no division).
+  template <int F, int Columns>
+  static void unit_lower_solve(const Mat5& l, Mat5& x) {
+    for (int col = 0; col < Columns; ++col)
+      for (int i = 1; i < F; ++i)
+        for (int k = 0; k < i; ++k) x(i, col) -= l(i, k) * x(k, col);
+  }
+
+  /// x = L_j^-T x in place on the leading F rows of G columns.
+  template <int F, int Columns>
+  static void unit_upper_solve(const Mat5& l, Mat5& x) {
+    for (int col = 0; col < Columns; ++col)
+      for (int i = F - 2; i >= 0; --i)
+        for (int k = i + 1; k < F; ++k) x(i, col) -= l(k, i) * x(k, col);
+  }
+
+  /// P_j = L_j^-1 X_j (F x E), X_j = xt', xt from the previous keyframe.
+  template <int F, int E>
+  bool left_block(std::size_t j, const Mat5& xt) {
+    Block& b = blocks_[j];
+    for (int a = 0; a < F; ++a)
+      for (int e = 0; e < E; ++e) b.p(a, e) = xt(e, a);
+    unit_lower_solve<F, E>(b.l, b.p);
+    return true;
+  }
+
+  /// W_{j+1} = L_j^-1 K_{j,j+1} (F x G); xt = D_j^-1 W_{j+1} = X_{j+1}'; Q_j = L_j^-T xt; and what is
+  /// carried on to keyframe j + 1, W' D_j^-1 W.
   template <int F, int G>
-  void coupling_block(std::size_t j, const Mat5& coupling, Mat5& carried) {
+  bool right_block(std::size_t j, const Mat5& coupling, Mat5& carried, Mat5& xt) {
     const std::array<int, kJet>&idx = index_[j], &next = index_[j + 1];
-    const Cholesky5& l = l_[j];
-    Mat5& w = w_[j + 1];
-    for (int b = 0; b < G; ++b) {
-      for (int a = 0; a < F; ++a) {
-        double v = coupling(idx[a], next[b]);
-        for (int k = 0; k < a; ++k) v -= l.l(a, k) * w(k, b);
-        w(a, b) = v * l.inverse_diagonal(a);
-      }
-    }
+    Block& b = blocks_[j];
+    Mat5 w;
+    for (int a = 0; a < F; ++a)
+      for (int g = 0; g < G; ++g) w(a, g) = coupling(idx[a], next[g]);
+    unit_lower_solve<F, G>(b.l, w);
+    for (int a = 0; a < F; ++a)
+      for (int g = 0; g < G; ++g) xt(a, g) = w(a, g) * b.inverse_d(a);
     for (int r = 0; r < G; ++r) {
       for (int c = 0; c <= r; ++c) {
         double sum = 0.0;
-        for (int a = 0; a < F; ++a) sum += w(a, r) * w(a, c);
+        for (int a = 0; a < F; ++a) sum += w(a, r) * xt(a, c);
         carried(r, c) = sum;
       }
     }
+    b.q = xt;
+    unit_upper_solve<F, G>(b.l, b.q);
+    return true;
   }
 
-  /// Forward substitution at keyframe j: y_j -= W_j' y_{j-1}, then L_j y_j = that.
+  /// Forward sweep at keyframe j: a_j = L_j^-1 g_j - P_j a_{j-1}, from the free rows of g_j.
   template <int F>
-  void forward_block(std::size_t j, std::vector<Mat52>& z) const {
-    Mat52& y = z[j];
+  void forward_block(std::size_t j, const std::vector<Mat52>& g) {
+    Block& b = blocks_[j];
+    Mat52& a = b.compact;
+    for (int i = 0; i < F; ++i) a.row(i) = g[j].row(index_[j][i]);
+    for (int i = 1; i < F; ++i)
+      for (int k = 0; k < i; ++k) a.row(i) -= b.l(i, k) * a.row(k);
     if (j > 0) {
+      const Mat52& before = blocks_[j - 1].compact;
       const int e = count_[j - 1];
-      for (int b = 0; b < e; ++b) {
-        for (int a = 0; a < F; ++a) y.row(a) -= w_[j](b, a) * z[j - 1].row(b);
-      }
+      for (int i = 0; i < F; ++i)
+        for (int k = 0; k < e; ++k) a.row(i) -= b.p(i, k) * before.row(k);
     }
-    lower_solve<F>(l_[j], y);
   }
 
-  /// Back substitution at keyframe j: y_j -= W_{j+1} z_{j+1}, then L_j' z_j = that.
+  /// Backward sweep at keyframe j: z_j = L_j^-T D_j^-1 a_j - Q_j z_{j+1}, scattered into z[j].
   template <int F>
-  void backward_block(std::size_t j, std::vector<Mat52>& z) const {
-    Mat52& y = z[j];
+  void backward_block(std::size_t j, std::vector<Mat52>& z) {
+    Block& b = blocks_[j];
+    Mat52& y = b.compact;
+    for (int i = 0; i < F; ++i) y.row(i) *= b.inverse_d(i);
+    for (int i = F - 2; i >= 0; --i)
+      for (int k = i + 1; k < F; ++k) y.row(i) -= b.l(k, i) * y.row(k);
     if (j + 1 < z.size()) {
+      const Mat52& after = blocks_[j + 1].compact;
       const int g = count_[j + 1];
-      for (int b = 0; b < g; ++b) {
-        for (int a = 0; a < F; ++a) y.row(a) -= w_[j + 1](a, b) * z[j + 1].row(b);
-      }
+      for (int i = 0; i < F; ++i)
+        for (int k = 0; k < g; ++k) y.row(i) -= b.q(i, k) * after.row(k);
     }
-    upper_solve<F>(l_[j], y);
+    z[j].setZero();
+    for (int i = 0; i < F; ++i) z[j].row(index_[j][i]) = y.row(i);
   }
 
-  std::vector<Cholesky5> l_;
-  std::vector<Mat5> w_;
+  std::vector<Block> blocks_;
   std::vector<std::array<int, kJet>> index_;  // the free quantities of each keyframe, ascending
   std::vector<int> count_;
 };
@@ -503,11 +517,12 @@ struct ChainSolver::Workspace {
   std::vector<Mat5> coupling;  // per segment: the block between its two keyframes, in quantities
   std::vector<Vec5> free[2];
   std::vector<Mat52> particular;  // the fixed quantities, zero elsewhere
+  std::vector<int> fixed_bits;    // per keyframe: the quantities either axis fixes
   ReducedFactor factors[2];
   bool shared_factor = false;
   std::vector<Mat52> quantities;  // the optimum's v
   std::vector<Mat52> jets;        // the optimum's scaled jets u = M v
-  std::vector<Mat52> scratch;     // a Newton step while solving; the adjoint in total_duration_derivative
+  std::vector<Mat52> scratch;     // the solve's right-hand side; the adjoint in total_duration_derivative
   std::vector<Mat52> y_only;      // the y axis's own solve when the axes fix different quantities
 
   /// Each keyframe's conditions, per axis, as a mask and the scaled values; kInvalidInput for a NaN.
@@ -516,13 +531,15 @@ struct ChainSolver::Workspace {
   void set_blocks(std::span<const double> durations_s);
   /// In place: g becomes K^-1 N' g, per axis with that axis's factor.
   void solve_reduced(std::vector<Mat52>& g);
-  /// quantities += K^-1 N' (-A quantities).
-  void newton_step();
+  /// quantities = particular + K^-1 N' (-A particular), whose product with A needs only the columns
+  /// of the fixed quantities (an interior keyframe through a position has one).
+  void solve_from_fixed_values();
 };
 
 SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> keyframes) {
   const std::size_t n = keyframes.size();
   particular.assign(n, Mat52::Zero());
+  fixed_bits.assign(n, 0);
   for (int axis = 0; axis < 2; ++axis) {
     free[axis].resize(n);
     for (std::size_t j = 0; j < n; ++j) {
@@ -537,6 +554,7 @@ SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> key
         particular[j](q, axis) = map.scaled(q, **fields[q]);
       }
       free[axis][j] = free_mask(bits);
+      fixed_bits[j] |= bits;
     }
   }
   return SolveStatus::kOk;
@@ -566,16 +584,21 @@ void ChainSolver::Workspace::solve_reduced(std::vector<Mat52>& g) {
   for (std::size_t j = 0; j < g.size(); ++j) g[j].col(1) = y_only[j].col(1);
 }
 
-void ChainSolver::Workspace::newton_step() {
-  const std::size_t n = quantities.size();
+void ChainSolver::Workspace::solve_from_fixed_values() {
+  const std::size_t n = particular.size();
   scratch.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
-    scratch[j].noalias() = -diagonal[j] * quantities[j];
-    if (j > 0) scratch[j].noalias() -= coupling[j - 1].transpose() * quantities[j - 1];
-    if (j + 1 < n) scratch[j].noalias() -= coupling[j] * quantities[j + 1];
+    Mat52& r = scratch[j];
+    r.setZero();
+    for (int q = 0; q < kJet; ++q) {
+      if ((fixed_bits[j] >> q) & 1) r.noalias() -= diagonal[j].col(q) * particular[j].row(q);
+      if (j > 0 && (fixed_bits[j - 1] >> q) & 1) r.noalias() -= coupling[j - 1].row(q).transpose() * particular[j - 1].row(q);
+      if (j + 1 < n && (fixed_bits[j + 1] >> q) & 1) r.noalias() -= coupling[j].col(q) * particular[j + 1].row(q);
+    }
   }
   solve_reduced(scratch);
-  for (std::size_t j = 0; j < n; ++j) quantities[j] += scratch[j];
+  quantities.resize(n);
+  for (std::size_t j = 0; j < n; ++j) quantities[j] = particular[j] + scratch[j];
 }
 
 ChainSolver::ChainSolver() : workspace_(std::make_unique<Workspace>()) {}
@@ -606,13 +629,12 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
     out.status = w.factors[axis].factor(w.diagonal, w.coupling, w.free[axis]);
     if (out.status != SolveStatus::kOk) return out.status;
   }
-  // Newton on the quadratic from the fixed values: the free quantities move by dz with K dz = -N' A v.
-  // The first step is the solve; the second is one step of iterative refinement. The solve alone
-  // already matches a dense long-double KKT (2.5e-12 on equal durations; 1e-6 on the long segments of
-  // durations 0.3-3 s, whose crackle weighs up to 10^9 less, with or without refinement), but without
-  // the refinement the timing optimizer (tolerance 1e-8) took 156 chain solves where it takes 100.
-  w.quantities = w.particular;
-  for (int step = 0; step < kNewtonSteps; ++step) w.newton_step();
+  // The free quantities from the fixed ones: K z = -N' A p. One solve is enough. It matches a dense
+  // long-double KKT to 2.5e-12 on equal durations, and to 1e-6 on the long segments of durations
+  // 0.3-3 s, whose crackle weighs up to 10^9 less. A step of iterative refinement changed neither
+  // figure, nor the timing optimizer's count of chain solves (101 in BM_AutoTiming20Keyframes), and
+  // cost a fifth of the solve.
+  w.solve_from_fixed_values();
   w.jets.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
     w.jets[j].col(0) = w.map.to_jet(w.quantities[j].col(0));
