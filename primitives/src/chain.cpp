@@ -114,6 +114,9 @@ class QuantityMap {
 
   [[nodiscard]] bool built_for(const FlatConstants& k) const { return count_ > 0 && quantity_weights(k) == weights_; }
 
+  /// Row q: quantity q's weights on the physical jet (jet_weights()).
+  [[nodiscard]] const Mat5& weights() const { return weights_; }
+
   /// M at the chain's time scale: M(row, col) = M_1(row, col) tau^(row - col).
   void set_tau(double tau) {
     for (int e = 0; e < count_; ++e) entries_[e].value = entries_[e].unit_value * std::pow(tau, entries_[e].row - entries_[e].col);
@@ -250,11 +253,11 @@ using Mat52 = Eigen::Matrix<double, kJet, 2, Eigen::RowMajor>;
 /// square root.
 class ReducedFactor {
  public:
-  /// `diagonal[j]` and `coupling[j]` are the cost blocks in the quantities (coupling between j and
-  /// j + 1); `free[j]` the free mask of keyframe j on this axis.
-  SolveStatus factor(std::span<const Mat5> diagonal, std::span<const Mat5> coupling, std::span<const Vec5> free) {
-    const std::size_t n = diagonal.size();
+  /// Starts a factorization of keyframes with these free masks (this axis's).
+  void begin(std::span<const Vec5> free) {
+    const std::size_t n = free.size();
     blocks_.resize(n);
+    p_.resize(n);
     index_.resize(n);
     count_.resize(n);
     for (std::size_t j = 0; j < n; ++j) {
@@ -263,35 +266,36 @@ class ReducedFactor {
         if (free[j](q) != 0.0) index_[j][count_[j]++] = q;
       }
     }
-    Mat5 carried = Mat5::Zero();  // W_j' D_{j-1}^-1 W_j from the previous keyframe (lower triangle)
-    Mat5 xt = Mat5::Zero();       // D_{j-1}^-1 W_j = X_j'
-    for (std::size_t j = 0; j < n; ++j) {
-      const int previous = j > 0 ? count_[j - 1] : 0, next = j + 1 < n ? count_[j + 1] : 0;
-      const bool ok = dispatch(count_[j], [&](auto size) {
-        constexpr int kSize = decltype(size)::value;
-        if (!pivot_block<kSize>(j, diagonal[j], carried)) return false;
-        dispatch(previous, [&](auto e) { return left_block<kSize, decltype(e)::value>(j, xt); });
-        if (j + 1 < n) {
-          dispatch(next, [&](auto g) { return right_block<kSize, decltype(g)::value>(j, coupling[j], carried, xt); });
-        }
-        return true;
-      });
-      if (!ok) return SolveStatus::kUnderdetermined;
-    }
-    return SolveStatus::kOk;
+    carried_.setZero();
+    xt_.setZero();
   }
 
-  /// In place: from a gradient g in the quantities per keyframe, z with K z = N' g, zero at the fixed
-  /// quantities. Both columns are solved with this axis's factor.
-  void solve(std::vector<Mat52>& z) {
-    const std::size_t n = z.size();
-    for (std::size_t j = 0; j < n; ++j) {  // forward: L D a = N' g, kept as D a
-      dispatch(count_[j], [&](auto size) {
-        forward_block<decltype(size)::value>(j, z);
-        return true;
-      });
-    }
-    for (std::size_t j = n; j-- > 0;) {  // backward: L' z = a, scattered back
+  /// Factors keyframe j, whose cost block (in the quantities) is `diagonal` and whose block with
+  /// keyframe j + 1 is `coupling` (null at the last keyframe). Keyframes come in order. False when the
+  /// reduced block is not positive definite, or a pivot vanished.
+  bool factor_keyframe(std::size_t j, const Mat5& diagonal, const Mat5* coupling) {
+    const int previous = j > 0 ? count_[j - 1] : 0, next = coupling ? count_[j + 1] : 0;
+    return dispatch(count_[j], [&](auto size) {
+      constexpr int kSize = decltype(size)::value;
+      if (!pivot_block<kSize>(j, diagonal, carried_)) return false;
+      dispatch(previous, [&](auto e) { return left_block<kSize, decltype(e)::value>(j, xt_); });
+      if (coupling) dispatch(next, [&](auto g) { return right_block<kSize, decltype(g)::value>(j, *coupling, carried_, xt_); });
+      return true;
+    });
+  }
+
+  /// The forward sweep at keyframe j, once it is factored: L D a = N' g, g_j the gradient there.
+  void forward(std::size_t j, const Mat52& g_j) {
+    dispatch(count_[j], [&](auto size) {
+      forward_block<decltype(size)::value>(j, g_j);
+      return true;
+    });
+  }
+
+  /// The backward sweep, after every keyframe's forward one: z[j] the solution at keyframe j, zero
+  /// at the fixed quantities.
+  void backward(std::vector<Mat52>& z) {
+    for (std::size_t j = z.size(); j-- > 0;) {
       dispatch(count_[j], [&](auto size) {
         backward_block<decltype(size)::value>(j, z);
         return true;
@@ -299,11 +303,19 @@ class ReducedFactor {
     }
   }
 
+  /// In place: from a gradient g in the quantities per keyframe, z with K z = N' g, zero at the fixed
+  /// quantities. Both columns are solved with this axis's factor.
+  void solve(std::vector<Mat52>& z) {
+    for (std::size_t j = 0; j < z.size(); ++j) forward(j, z[j]);
+    backward(z);
+  }
+
  private:
+  /// What the backward sweep reads, together. (P_j, which only the forward sweep reads, is kept
+  /// apart: the backward sweep at 10,000 segments runs from memory, and reads every byte of this.)
   struct Block {
     Mat5 l;            // unit lower: the strict lower triangle
     Vec5 inverse_d;    // D_j^-1
-    Mat5 p;            // P_j = L_j^-1 X_j: count_j x count_{j-1}
     Mat5 q;            // Q_j = L_j^-T X_{j+1}': count_j x count_{j+1}
     Mat52 compact;     // a solve's values at the free quantities, between the sweeps
   };
@@ -365,8 +377,8 @@ class ReducedFactor {
   bool left_block(std::size_t j, const Mat5& xt) {
     Block& b = blocks_[j];
     for (int a = 0; a < F; ++a)
-      for (int e = 0; e < E; ++e) b.p(a, e) = xt(e, a);
-    unit_lower_solve<F, E>(b.l, b.p);
+      for (int e = 0; e < E; ++e) p_[j](a, e) = xt(e, a);
+    unit_lower_solve<F, E>(b.l, p_[j]);
     return true;
   }
 
@@ -396,17 +408,17 @@ class ReducedFactor {
 
   /// Forward sweep at keyframe j: a_j = L_j^-1 g_j - P_j a_{j-1}, from the free rows of g_j.
   template <int F>
-  void forward_block(std::size_t j, const std::vector<Mat52>& g) {
+  void forward_block(std::size_t j, const Mat52& g_j) {
     Block& b = blocks_[j];
     Mat52& a = b.compact;
-    for (int i = 0; i < F; ++i) a.row(i) = g[j].row(index_[j][i]);
+    for (int i = 0; i < F; ++i) a.row(i) = g_j.row(index_[j][i]);
     for (int i = 1; i < F; ++i)
       for (int k = 0; k < i; ++k) a.row(i) -= b.l(i, k) * a.row(k);
     if (j > 0) {
       const Mat52& before = blocks_[j - 1].compact;
       const int e = count_[j - 1];
       for (int i = 0; i < F; ++i)
-        for (int k = 0; k < e; ++k) a.row(i) -= b.p(i, k) * before.row(k);
+        for (int k = 0; k < e; ++k) a.row(i) -= p_[j](i, k) * before.row(k);
     }
   }
 
@@ -429,8 +441,11 @@ class ReducedFactor {
   }
 
   std::vector<Block> blocks_;
+  std::vector<Mat5> p_;  // P_j = L_j^-1 X_j: count_j x count_{j-1}
   std::vector<std::array<int, kJet>> index_;  // the free quantities of each keyframe, ascending
   std::vector<int> count_;
+  Mat5 carried_;  // while factoring: W_j' D_{j-1}^-1 W_j from the previous keyframe (lower triangle)
+  Mat5 xt_;       // while factoring: D_{j-1}^-1 W_j = X_j'
 };
 
 Segment segment_from_jets(const Vec5& u0, const Vec5& u1, double duration_s, double ratio) {
@@ -454,10 +469,11 @@ Segment segment_from_jets(const Vec5& u0, const Vec5& u1, double duration_s, dou
   return s;
 }
 
-/// Every fixed quantity of every keyframe, evaluated on the chain that is returned, in its own unit:
+/// Every fixed quantity of every keyframe, evaluated on the chain that is returned, in its own unit
+/// (the map's weights: the same sums as evaluate(), without its divisions):
 /// a chain that misses its keyframes (durations far too short or long for double precision) is
 /// never handed out.
-bool meets_keyframes(const FlatConstants& k, std::span<const Keyframe> keyframes, const Chain& chain) {
+bool meets_keyframes(const QuantityMap& map, std::span<const Keyframe> keyframes, const Chain& chain) {
   constexpr double kTolerance = 1e-6;  // relative
   for (std::size_t j = 0; j < keyframes.size(); ++j) {
     const bool last = j == chain.segments.size();
@@ -467,18 +483,20 @@ bool meets_keyframes(const FlatConstants& k, std::span<const Keyframe> keyframes
       const std::optional<double>* fields[kJet] = {&a.x_m, &a.v_mps, &a.lean_rad, &a.lean_rate_radps, &a.lean_accel_radps2};
       const Segment& axis_segment = axis == 0 ? seg.x : seg.y;
       // A segment's start jet is its first five coefficients: S^(k)(0) = k! c_k / T^k.
-      FlatJet jet{};
+      Vec5 jet;
       if (last) {
-        jet = axis_segment.jet(axis_segment.duration_s);
+        const FlatJet end = axis_segment.jet(axis_segment.duration_s);
+        for (int q = 0; q < kJet; ++q) jet(q) = end[q];
       } else {
+        const double inverse_duration = 1.0 / axis_segment.duration_s;
         double inverse_power = 1.0;
-        for (int q = 0; q < kJet; ++q, inverse_power /= axis_segment.duration_s) {
-          jet[q] = kFalling[q][q] * axis_segment.coefficients[q] * inverse_power;
+        for (int q = 0; q < kJet; ++q, inverse_power *= inverse_duration) {
+          jet(q) = kFalling[q][q] * axis_segment.coefficients[q] * inverse_power;
         }
       }
       for (int qi = 0; qi < kJet; ++qi) {
         if (!fields[qi]->has_value()) continue;
-        const double want = **fields[qi], got = evaluate(k, kKeyframeQuantities[qi], jet);
+        const double want = **fields[qi], got = map.weights().row(qi).dot(jet);
         if (!(std::abs(got - want) <= kTolerance * (1.0 + std::abs(want)))) return false;
       }
     }
@@ -513,8 +531,6 @@ struct ChainSolver::Workspace {
   double tau = 1.0;
   QuantityMap map;
   std::vector<double> ratio;
-  std::vector<Mat5> diagonal;  // per keyframe: the cost blocks it shares with both neighbours, in quantities
-  std::vector<Mat5> coupling;  // per segment: the block between its two keyframes, in quantities
   std::vector<Vec5> free[2];
   std::vector<Mat52> particular;  // the fixed quantities, zero elsewhere
   std::vector<int> fixed_bits;    // per keyframe: the quantities either axis fixes
@@ -527,13 +543,16 @@ struct ChainSolver::Workspace {
 
   /// Each keyframe's conditions, per axis, as a mask and the scaled values; kInvalidInput for a NaN.
   SolveStatus set_conditions(std::span<const Keyframe> keyframes);
-  /// The cost blocks of every segment, in the quantities.
-  void set_blocks(std::span<const double> durations_s);
   /// In place: g becomes K^-1 N' g, per axis with that axis's factor.
   void solve_reduced(std::vector<Mat52>& g);
-  /// quantities = particular + K^-1 N' (-A particular), whose product with A needs only the columns
-  /// of the fixed quantities (an interior keyframe through a position has one).
-  void solve_from_fixed_values();
+  /// The optimum: quantities = particular + K^-1 N' (-A particular). One pass over the keyframes
+  /// forms each segment's cost blocks, the gradient at the fixed values, the factor and the forward
+  /// sweep, so that no block is stored (the pass is memory-bound at 10,000 segments); then the
+  /// backward sweep.
+  SolveStatus solve_from_fixed_values(std::span<const double> durations_s);
+  /// Keyframe j's share of -A particular: it needs only the columns of the fixed quantities (an
+  /// interior keyframe through a position has one).
+  [[nodiscard]] Mat52 fixed_values_gradient(std::size_t j, const Mat5& diagonal, const Mat5* before, const Mat5* after) const;
 };
 
 SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> keyframes) {
@@ -560,19 +579,6 @@ SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> key
   return SolveStatus::kOk;
 }
 
-void ChainSolver::Workspace::set_blocks(std::span<const double> durations_s) {
-  const std::size_t segments = durations_s.size();
-  ratio.resize(segments);
-  diagonal.resize(segments + 1);
-  coupling.resize(segments);
-  diagonal[0].setZero();
-  for (std::size_t i = 0; i < segments; ++i) {
-    ratio[i] = durations_s[i] / tau;
-    // Written in place: the end block goes to the next keyframe's diagonal, which it starts.
-    map.add_segment_blocks(ratio[i], durations_s[i], diagonal[i], coupling[i], diagonal[i + 1]);
-  }
-}
-
 void ChainSolver::Workspace::solve_reduced(std::vector<Mat52>& g) {
   if (shared_factor) {
     factors[0].solve(g);
@@ -584,21 +590,49 @@ void ChainSolver::Workspace::solve_reduced(std::vector<Mat52>& g) {
   for (std::size_t j = 0; j < g.size(); ++j) g[j].col(1) = y_only[j].col(1);
 }
 
-void ChainSolver::Workspace::solve_from_fixed_values() {
-  const std::size_t n = particular.size();
-  scratch.resize(n);
-  for (std::size_t j = 0; j < n; ++j) {
-    Mat52& r = scratch[j];
-    r.setZero();
-    for (int q = 0; q < kJet; ++q) {
-      if ((fixed_bits[j] >> q) & 1) r.noalias() -= diagonal[j].col(q) * particular[j].row(q);
-      if (j > 0 && (fixed_bits[j - 1] >> q) & 1) r.noalias() -= coupling[j - 1].row(q).transpose() * particular[j - 1].row(q);
-      if (j + 1 < n && (fixed_bits[j + 1] >> q) & 1) r.noalias() -= coupling[j].col(q) * particular[j + 1].row(q);
-    }
+Mat52 ChainSolver::Workspace::fixed_values_gradient(std::size_t j, const Mat5& diagonal, const Mat5* before,
+                                                   const Mat5* after) const {
+  Mat52 g = Mat52::Zero();
+  for (int q = 0; q < kJet; ++q) {
+    if ((fixed_bits[j] >> q) & 1) g.noalias() -= diagonal.col(q) * particular[j].row(q);
+    if (before && (fixed_bits[j - 1] >> q) & 1) g.noalias() -= before->row(q).transpose() * particular[j - 1].row(q);
+    if (after && (fixed_bits[j + 1] >> q) & 1) g.noalias() -= after->col(q) * particular[j + 1].row(q);
   }
-  solve_reduced(scratch);
+  return g;
+}
+
+SolveStatus ChainSolver::Workspace::solve_from_fixed_values(std::span<const double> durations_s) {
+  const std::size_t segments = durations_s.size(), n = segments + 1;
+  const int axes = shared_factor ? 1 : 2;
+  for (int axis = 0; axis < axes; ++axis) factors[axis].begin(free[axis]);
+  ratio.resize(segments);
+  // A keyframe's diagonal block is the end block of the segment before it plus the start block of
+  // the one after; the coupling blocks of both segments enter its gradient.
+  Mat5 diagonal = Mat5::Zero(), next_diagonal, before, after;
+  for (std::size_t j = 0; j < n; ++j) {
+    const bool last = j == segments;
+    if (!last) {
+      ratio[j] = durations_s[j] / tau;
+      map.add_segment_blocks(ratio[j], durations_s[j], diagonal, after, next_diagonal);
+    }
+    const Mat52 g = fixed_values_gradient(j, diagonal, j > 0 ? &before : nullptr, last ? nullptr : &after);
+    for (int axis = 0; axis < axes; ++axis) {
+      if (!factors[axis].factor_keyframe(j, diagonal, last ? nullptr : &after)) return SolveStatus::kUnderdetermined;
+      factors[axis].forward(j, g);
+    }
+    before = after;
+    diagonal = next_diagonal;
+  }
+  scratch.resize(n);
+  factors[0].backward(scratch);
+  if (!shared_factor) {
+    y_only.resize(n);
+    factors[1].backward(y_only);
+    for (std::size_t j = 0; j < n; ++j) scratch[j].col(1) = y_only[j].col(1);
+  }
   quantities.resize(n);
   for (std::size_t j = 0; j < n; ++j) quantities[j] = particular[j] + scratch[j];
+  return SolveStatus::kOk;
 }
 
 ChainSolver::ChainSolver() : workspace_(std::make_unique<Workspace>()) {}
@@ -620,21 +654,16 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   w.map.set_tau(w.tau);
   out.status = w.set_conditions(keyframes);
   if (out.status != SolveStatus::kOk) return out.status;
-  w.set_blocks(durations_s);
   const std::size_t n = keyframes.size();
-
   // Both axes usually fix the same quantities: then one factorization serves both.
   w.shared_factor = w.free[1] == w.free[0];
-  for (int axis = 0; axis < (w.shared_factor ? 1 : 2); ++axis) {
-    out.status = w.factors[axis].factor(w.diagonal, w.coupling, w.free[axis]);
-    if (out.status != SolveStatus::kOk) return out.status;
-  }
   // The free quantities from the fixed ones: K z = -N' A p. One solve is enough. It matches a dense
   // long-double KKT to 2.5e-12 on equal durations, and to 1e-6 on the long segments of durations
   // 0.3-3 s, whose crackle weighs up to 10^9 less. A step of iterative refinement changed neither
   // figure, nor the timing optimizer's count of chain solves (101 in BM_AutoTiming20Keyframes), and
   // cost a fifth of the solve.
-  w.solve_from_fixed_values();
+  out.status = w.solve_from_fixed_values(durations_s);
+  if (out.status != SolveStatus::kOk) return out.status;
   w.jets.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
     w.jets[j].col(0) = w.map.to_jet(w.quantities[j].col(0));
@@ -652,7 +681,7 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
       if (!std::isfinite(c)) return out.status = SolveStatus::kUnderdetermined;
     }
   }
-  if (!meets_keyframes(k, keyframes, out.chain)) return out.status = SolveStatus::kIllConditioned;
+  if (!meets_keyframes(w.map, keyframes, out.chain)) return out.status = SolveStatus::kIllConditioned;
   return out.status = SolveStatus::kOk;
 }
 
