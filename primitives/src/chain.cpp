@@ -17,6 +17,9 @@ constexpr double kPivotTolerance = 1e-14;
 using Vec5 = Eigen::Matrix<double, kJet, 1>;
 using Mat5 = Eigen::Matrix<double, kJet, kJet>;
 using Mat10 = Eigen::Matrix<double, 2 * kJet, 2 * kJet>;
+/// Both axes side by side: column 0 is x, column 1 is y. Row-major, so that a row is the pair that
+/// every operation of the solve takes on both axes at once.
+using Mat52 = Eigen::Matrix<double, kJet, 2, Eigen::RowMajor>;
 
 /// i! / (i - k)! for i < 10, k < 5: the factor the k-th derivative brings to s^i.
 constexpr auto kFalling = [] {
@@ -126,17 +129,17 @@ class QuantityMap {
   /// The unknown that stands for `value` of quantity q.
   [[nodiscard]] double scaled(int q, double value) const { return value * scale_[q]; }
 
-  /// u = M v.
-  [[nodiscard]] Vec5 to_jet(const Vec5& v) const {
-    Vec5 u = Vec5::Zero();
-    for (int e = 0; e < count_; ++e) u(entries_[e].row) += entries_[e].value * v(entries_[e].col);
+  /// u = M v, both axes.
+  [[nodiscard]] Mat52 to_jet(const Mat52& v) const {
+    Mat52 u = Mat52::Zero();
+    for (int e = 0; e < count_; ++e) u.row(entries_[e].row) += entries_[e].value * v.row(entries_[e].col);
     return u;
   }
 
-  /// M' g: a gradient with respect to the jets as one with respect to the quantities.
-  [[nodiscard]] Vec5 to_quantity_gradient(const Vec5& g) const {
-    Vec5 out = Vec5::Zero();
-    for (int e = 0; e < count_; ++e) out(entries_[e].col) += entries_[e].value * g(entries_[e].row);
+  /// M' g, both axes: a gradient with respect to the jets as one with respect to the quantities.
+  [[nodiscard]] Mat52 to_quantity_gradient(const Mat52& g) const {
+    Mat52 out = Mat52::Zero();
+    for (int e = 0; e < count_; ++e) out.row(entries_[e].col) += entries_[e].value * g.row(entries_[e].row);
     return out;
   }
 
@@ -237,8 +240,6 @@ Vec5 free_mask(int fixed_bits) {
   return m;
 }
 
-/// Both axes side by side: column 0 is x, column 1 is y.
-using Mat52 = Eigen::Matrix<double, kJet, 2, Eigen::RowMajor>;
 
 /// Block-tridiagonal LDL' of the cost restricted to the free quantities: K = L D L', L with unit
 /// lower diagonal blocks L_j and sub-diagonal blocks X_j = W_j' D_{j-1}^-1 (W_j = L_{j-1}^-1 K_{j-1,j}).
@@ -448,24 +449,27 @@ class ReducedFactor {
   Mat5 xt_;       // while factoring: D_{j-1}^-1 W_j = X_j'
 };
 
-Segment segment_from_jets(const Vec5& u0, const Vec5& u1, double duration_s, double ratio) {
-  double w[2 * kJet];
+/// Both axes' segments between the scaled jets u0 and u1, computed side by side.
+PlanarSegment segment_from_jets(const Mat52& u0, const Mat52& u1, double duration_s, double ratio) {
+  using Pair = Eigen::Array2d;
+  Pair w[2 * kJet];
   double power = 1.0;
-  for (int k = 0; k < kJet; ++k, power *= ratio) w[k] = u0(k) * power, w[kJet + k] = u1(k) * power;
+  for (int k = 0; k < kJet; ++k, power *= ratio) w[k] = u0.row(k).array() * power, w[kJet + k] = u1.row(k).array() * power;
   const Mat10& inverse = hermite().inverse;
-  Segment s;
+  PlanarSegment s;
   // The start jet alone fixes c_0..c_4 (c_k = S^(k)(0) / k!): only the upper half needs a product.
   double factorial = 1.0;
   for (int i = 0; i < kJet; ++i) {
-    s.coefficients[i] = w[i] / factorial;
+    const Pair c = w[i] / factorial;
+    s.x.coefficients[i] = c(0), s.y.coefficients[i] = c(1);
     factorial *= i + 1;
   }
   for (int i = kJet; i < kNumCoefficients; ++i) {
-    double c = 0.0;
+    Pair c = Pair::Zero();
     for (int j = 0; j < 2 * kJet; ++j) c += inverse(i, j) * w[j];
-    s.coefficients[i] = c;
+    s.x.coefficients[i] = c(0), s.y.coefficients[i] = c(1);
   }
-  s.duration_s = duration_s;
+  s.x.duration_s = s.y.duration_s = duration_s;
   return s;
 }
 
@@ -666,16 +670,14 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   if (out.status != SolveStatus::kOk) return out.status;
   w.jets.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
-    w.jets[j].col(0) = w.map.to_jet(w.quantities[j].col(0));
-    w.jets[j].col(1) = w.map.to_jet(w.quantities[j].col(1));
+    w.jets[j] = w.map.to_jet(w.quantities[j]);
   }
 
   out.chain.start_time_s = keyframes.front().t_s;
   out.chain.segments.resize(durations_s.size());
   for (std::size_t i = 0; i < durations_s.size(); ++i) {
     PlanarSegment& s = out.chain.segments[i];
-    s.x = segment_from_jets(w.jets[i].col(0), w.jets[i + 1].col(0), durations_s[i], w.ratio[i]);
-    s.y = segment_from_jets(w.jets[i].col(1), w.jets[i + 1].col(1), durations_s[i], w.ratio[i]);
+    s = segment_from_jets(w.jets[i], w.jets[i + 1], durations_s[i], w.ratio[i]);
     out.cost += s.x.crackle_cost() + s.y.crackle_cost();
     for (double c : s.x.coefficients) {
       if (!std::isfinite(c)) return out.status = SolveStatus::kUnderdetermined;
@@ -719,13 +721,11 @@ void ChainSolver::total_duration_derivative(const ChainFunctionGradient& partial
   // The optimum moves with the durations: K dz/dT_i = -N' (dA/dT_i) u. One adjoint solve, K lambda = N' g,
   // gives every duration's share as -(M N lambda)' (dA/dT_i) u.
   for (Mat52& g : gradient) {
-    g.col(0) = w.map.to_quantity_gradient(g.col(0));
-    g.col(1) = w.map.to_quantity_gradient(g.col(1));
+    g = w.map.to_quantity_gradient(g);
   }
   w.solve_reduced(gradient);
   for (Mat52& g : gradient) {
-    g.col(0) = w.map.to_jet(g.col(0));
-    g.col(1) = w.map.to_jet(g.col(1));
+    g = w.map.to_jet(g);
   }
   for (std::size_t i = 0; i < segments; ++i) {
     const SegmentBlocks d = segment_blocks_derivative(w.ratio[i]);
