@@ -233,14 +233,6 @@ class QuantityMap {
   int term_count_ = 0;
 };
 
-/// 1 where a keyframe leaves a quantity free, 0 where it fixes it.
-Vec5 free_mask(int fixed_bits) {
-  Vec5 m;
-  for (int q = 0; q < kJet; ++q) m(q) = (fixed_bits >> q) & 1 ? 0.0 : 1.0;
-  return m;
-}
-
-
 /// Block-tridiagonal LDL' of the cost restricted to the free quantities: K = L D L', L with unit
 /// lower diagonal blocks L_j and sub-diagonal blocks X_j = W_j' D_{j-1}^-1 (W_j = L_{j-1}^-1 K_{j-1,j}).
 /// Each block holds only its keyframe's free quantities (the top-left count x count of the 5 x 5
@@ -254,9 +246,9 @@ Vec5 free_mask(int fixed_bits) {
 /// square root.
 class ReducedFactor {
  public:
-  /// Starts a factorization of keyframes with these free masks (this axis's).
-  void begin(std::span<const Vec5> free) {
-    const std::size_t n = free.size();
+  /// Starts a factorization of keyframes that fix these quantities (bit q: quantity q; this axis's).
+  void begin(std::span<const int> fixed_bits) {
+    const std::size_t n = fixed_bits.size();
     blocks_.resize(n);
     p_.resize(n);
     index_.resize(n);
@@ -264,7 +256,7 @@ class ReducedFactor {
     for (std::size_t j = 0; j < n; ++j) {
       count_[j] = 0;
       for (int q = 0; q < kJet; ++q) {
-        if (free[j](q) != 0.0) index_[j][count_[j]++] = q;
+        if (!((fixed_bits[j] >> q) & 1)) index_[j][count_[j]++] = q;
       }
     }
     carried_.setZero();
@@ -285,10 +277,11 @@ class ReducedFactor {
     });
   }
 
-  /// The forward sweep at keyframe j, once it is factored: L D a = N' g, g_j the gradient there.
-  void forward(std::size_t j, const Mat52& g_j) {
+  /// The forward sweep at keyframe j, once it is factored: L D a = N' g, g_j the gradient there
+  /// (which may be z[j]). z[j] holds a_j at the free quantities, compacted to its top rows.
+  void forward(std::size_t j, const Mat52& g_j, std::vector<Mat52>& z) {
     dispatch(count_[j], [&](auto size) {
-      forward_block<decltype(size)::value>(j, g_j);
+      forward_block<decltype(size)::value>(j, g_j, z);
       return true;
     });
   }
@@ -307,7 +300,7 @@ class ReducedFactor {
   /// In place: from a gradient g in the quantities per keyframe, z with K z = N' g, zero at the fixed
   /// quantities. Both columns are solved with this axis's factor.
   void solve(std::vector<Mat52>& z) {
-    for (std::size_t j = 0; j < z.size(); ++j) forward(j, z[j]);
+    for (std::size_t j = 0; j < z.size(); ++j) forward(j, z[j], z);
     backward(z);
   }
 
@@ -318,7 +311,6 @@ class ReducedFactor {
     Mat5 l;            // unit lower: the strict lower triangle
     Vec5 inverse_d;    // D_j^-1
     Mat5 q;            // Q_j = L_j^-T X_{j+1}': count_j x count_{j+1}
-    Mat52 compact;     // a solve's values at the free quantities, between the sweeps
   };
 
   /// Calls f with the count as a compile-time constant.
@@ -409,33 +401,35 @@ class ReducedFactor {
 
   /// Forward sweep at keyframe j: a_j = L_j^-1 g_j - P_j a_{j-1}, from the free rows of g_j.
   template <int F>
-  void forward_block(std::size_t j, const Mat52& g_j) {
-    Block& b = blocks_[j];
-    Mat52& a = b.compact;
+  void forward_block(std::size_t j, const Mat52& g_j, std::vector<Mat52>& z) {
+    const Block& b = blocks_[j];
+    Mat52 a;
     for (int i = 0; i < F; ++i) a.row(i) = g_j.row(index_[j][i]);
     for (int i = 1; i < F; ++i)
       for (int k = 0; k < i; ++k) a.row(i) -= b.l(i, k) * a.row(k);
     if (j > 0) {
-      const Mat52& before = blocks_[j - 1].compact;
+      const Mat52& before = z[j - 1];
       const int e = count_[j - 1];
       for (int i = 0; i < F; ++i)
         for (int k = 0; k < e; ++k) a.row(i) -= p_[j](i, k) * before.row(k);
     }
+    for (int i = 0; i < F; ++i) z[j].row(i) = a.row(i);
   }
 
   /// Backward sweep at keyframe j: z_j = L_j^-T D_j^-1 a_j - Q_j z_{j+1}, scattered into z[j].
   template <int F>
   void backward_block(std::size_t j, std::vector<Mat52>& z) {
-    Block& b = blocks_[j];
-    Mat52& y = b.compact;
+    const Block& b = blocks_[j];
+    Mat52 y = z[j];
     for (int i = 0; i < F; ++i) y.row(i) *= b.inverse_d(i);
     for (int i = F - 2; i >= 0; --i)
       for (int k = i + 1; k < F; ++k) y.row(i) -= b.l(k, i) * y.row(k);
     if (j + 1 < z.size()) {
-      const Mat52& after = blocks_[j + 1].compact;
+      const Mat52& after = z[j + 1];  // scattered already
+      const std::array<int, kJet>& next = index_[j + 1];
       const int g = count_[j + 1];
       for (int i = 0; i < F; ++i)
-        for (int k = 0; k < g; ++k) y.row(i) -= b.q(i, k) * after.row(k);
+        for (int k = 0; k < g; ++k) y.row(i) -= b.q(i, k) * after.row(next[k]);
     }
     z[j].setZero();
     for (int i = 0; i < F; ++i) z[j].row(index_[j][i]) = y.row(i);
@@ -535,12 +529,11 @@ struct ChainSolver::Workspace {
   double tau = 1.0;
   QuantityMap map;
   std::vector<double> ratio;
-  std::vector<Vec5> free[2];
+  std::vector<int> fixed[2];       // per axis and keyframe: the quantities it fixes (bit q: quantity q)
   std::vector<Mat52> particular;  // the fixed quantities, zero elsewhere
   std::vector<int> fixed_bits;    // per keyframe: the quantities either axis fixes
   ReducedFactor factors[2];
   bool shared_factor = false;
-  std::vector<Mat52> quantities;  // the optimum's v
   std::vector<Mat52> jets;        // the optimum's scaled jets u = M v
   std::vector<Mat52> scratch;     // the solve's right-hand side; the adjoint in total_duration_derivative
   std::vector<Mat52> y_only;      // the y axis's own solve when the axes fix different quantities
@@ -549,7 +542,7 @@ struct ChainSolver::Workspace {
   SolveStatus set_conditions(std::span<const Keyframe> keyframes);
   /// In place: g becomes K^-1 N' g, per axis with that axis's factor.
   void solve_reduced(std::vector<Mat52>& g);
-  /// The optimum: quantities = particular + K^-1 N' (-A particular). One pass over the keyframes
+  /// The optimum's jets, from its quantities particular + K^-1 N' (-A particular). One pass over the keyframes
   /// forms each segment's cost blocks, the gradient at the fixed values, the factor and the forward
   /// sweep, so that no block is stored (the pass is memory-bound at 10,000 segments); then the
   /// backward sweep.
@@ -564,7 +557,7 @@ SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> key
   particular.assign(n, Mat52::Zero());
   fixed_bits.assign(n, 0);
   for (int axis = 0; axis < 2; ++axis) {
-    free[axis].resize(n);
+    fixed[axis].resize(n);
     for (std::size_t j = 0; j < n; ++j) {
       const KeyframeAxis& a = keyframes[j].axes[axis];
       const std::optional<double>* fields[kJet] = {&a.x_m, &a.v_mps, &a.lean_rad, &a.lean_rate_radps,
@@ -576,7 +569,7 @@ SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> key
         bits |= 1 << q;
         particular[j](q, axis) = map.scaled(q, **fields[q]);
       }
-      free[axis][j] = free_mask(bits);
+      fixed[axis][j] = bits;
       fixed_bits[j] |= bits;
     }
   }
@@ -608,8 +601,10 @@ Mat52 ChainSolver::Workspace::fixed_values_gradient(std::size_t j, const Mat5& d
 SolveStatus ChainSolver::Workspace::solve_from_fixed_values(std::span<const double> durations_s) {
   const std::size_t segments = durations_s.size(), n = segments + 1;
   const int axes = shared_factor ? 1 : 2;
-  for (int axis = 0; axis < axes; ++axis) factors[axis].begin(free[axis]);
+  for (int axis = 0; axis < axes; ++axis) factors[axis].begin(fixed[axis]);
   ratio.resize(segments);
+  scratch.resize(n);
+  if (!shared_factor) y_only.resize(n);
   // A keyframe's diagonal block is the end block of the segment before it plus the start block of
   // the one after; the coupling blocks of both segments enter its gradient.
   Mat5 diagonal = Mat5::Zero(), next_diagonal, before, after;
@@ -622,20 +617,18 @@ SolveStatus ChainSolver::Workspace::solve_from_fixed_values(std::span<const doub
     const Mat52 g = fixed_values_gradient(j, diagonal, j > 0 ? &before : nullptr, last ? nullptr : &after);
     for (int axis = 0; axis < axes; ++axis) {
       if (!factors[axis].factor_keyframe(j, diagonal, last ? nullptr : &after)) return SolveStatus::kUnderdetermined;
-      factors[axis].forward(j, g);
+      factors[axis].forward(j, g, axis == 0 ? scratch : y_only);
     }
     before = after;
     diagonal = next_diagonal;
   }
-  scratch.resize(n);
   factors[0].backward(scratch);
   if (!shared_factor) {
-    y_only.resize(n);
     factors[1].backward(y_only);
     for (std::size_t j = 0; j < n; ++j) scratch[j].col(1) = y_only[j].col(1);
   }
-  quantities.resize(n);
-  for (std::size_t j = 0; j < n; ++j) quantities[j] = particular[j] + scratch[j];
+  jets.resize(n);
+  for (std::size_t j = 0; j < n; ++j) jets[j] = map.to_jet(particular[j] + scratch[j]);
   return SolveStatus::kOk;
 }
 
@@ -658,9 +651,8 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   w.map.set_tau(w.tau);
   out.status = w.set_conditions(keyframes);
   if (out.status != SolveStatus::kOk) return out.status;
-  const std::size_t n = keyframes.size();
   // Both axes usually fix the same quantities: then one factorization serves both.
-  w.shared_factor = w.free[1] == w.free[0];
+  w.shared_factor = w.fixed[1] == w.fixed[0];
   // The free quantities from the fixed ones: K z = -N' A p. One solve is enough. It matches a dense
   // long-double KKT to 2.5e-12 on equal durations, and to 1e-6 on the long segments of durations
   // 0.3-3 s, whose crackle weighs up to 10^9 less. A step of iterative refinement changed neither
@@ -668,10 +660,6 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   // cost a fifth of the solve.
   out.status = w.solve_from_fixed_values(durations_s);
   if (out.status != SolveStatus::kOk) return out.status;
-  w.jets.resize(n);
-  for (std::size_t j = 0; j < n; ++j) {
-    w.jets[j] = w.map.to_jet(w.quantities[j]);
-  }
 
   out.chain.start_time_s = keyframes.front().t_s;
   out.chain.segments.resize(durations_s.size());
