@@ -96,19 +96,31 @@ std::vector<Keyframe> random_waypoints(int segments) {
   return keyframes;
 }
 
-// Two axes; "per_segment" is the time per segment (target <= 0.5 us at 1,000).
-void BM_ChainTwoAxes(benchmark::State& state) {
+/// Times one chain solve per iteration; "per_segment" is the time per segment.
+void time_chain(benchmark::State& state, const std::vector<double>& durations) {
   const FlatConstants k = Robot().flat();
-  const int segments = static_cast<int>(state.range(0));
+  const int segments = static_cast<int>(durations.size());
   const std::vector<Keyframe> keyframes = random_waypoints(segments);
-  const std::vector<double> durations(segments, 1.0);
   ChainSolver solver;  // reused, as the planner and the timing optimizer do
   ChainSolution solution;
   for (auto _ : state) benchmark::DoNotOptimize(solver.solve(k, keyframes, durations, solution));
   state.counters["per_segment"] = benchmark::Counter(
       double(segments), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
+
+// Two axes, 1 s segments (target <= 0.3 us per segment at 1,000, and time(10,000) / time(1,000) <= 11).
+void BM_ChainTwoAxes(benchmark::State& state) { time_chain(state, std::vector<double>(state.range(0), 1.0)); }
 BENCHMARK(BM_ChainTwoAxes)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+
+// The same with every duration drawn from 0.5-2 s: no two segments share their cost blocks.
+void BM_ChainTwoAxesMixedDurations(benchmark::State& state) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> duration(0.5, 2.0);
+  std::vector<double> durations(state.range(0));
+  for (double& d : durations) d = duration(rng);
+  time_chain(state, durations);
+}
+BENCHMARK(BM_ChainTwoAxesMixedDurations)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
 // Automatic timing of a 20-keyframe 2-D chain at the CMU limits (target <= 5 ms).
 void BM_AutoTiming20Keyframes(benchmark::State& state) {

@@ -1,5 +1,6 @@
 #include "flatnav/primitives/segment.hpp"
 
+#include <Eigen/Core>
 #include <cmath>
 
 namespace flatnav {
@@ -46,6 +47,26 @@ FlatJet Segment::jet(double t_s) const {
     scale *= inv_t;
   }
   return jet;
+}
+
+std::array<FlatJet, 2> planar_jets(const PlanarSegment& segment, double t_s) {
+  const Segment &x = segment.x, &y = segment.y;
+  if (x.duration_s != y.duration_s) return {x.jet(t_s), y.jet(t_s)};
+  // Segment::jet's arithmetic, lane by lane (so equal to it to the bit): the simulation's reference
+  // evaluates this every control step.
+  using Pair = Eigen::Array2d;
+  const double s = t_s / x.duration_s, inv_t = 1.0 / x.duration_s;
+  std::array<FlatJet, 2> jets{};
+  double scale = 1.0;
+  for (int j = 0; j < 5; ++j) {
+    Pair value = Pair::Zero();
+    for (int k = kNumCoefficients - 1; k >= j; --k) {
+      value = value * s + kFallingFactorials[k][j] * Pair(x.coefficients[k], y.coefficients[k]);
+    }
+    jets[0][j] = value(0) * scale, jets[1][j] = value(1) * scale;
+    scale *= inv_t;
+  }
+  return jets;
 }
 
 double Segment::crackle_cost() const {

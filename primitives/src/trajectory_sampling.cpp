@@ -3,12 +3,12 @@
 namespace flatnav {
 
 PlanarState segment_state(const FlatConstants& k, const PlanarSegment& segment, double t_s) {
-  return {from_flat(k, segment.x.jet(t_s)), from_flat(k, segment.y.jet(t_s))};
+  const auto [x, y] = planar_jets(segment, t_s);
+  return {from_flat(k, x), from_flat(k, y)};
 }
 
 TrajectorySample sample_at(const FlatConstants& k, const PlanarSegment& segment, double t_s, double start_time_s) {
-  const FlatJet jx = segment.x.jet(t_s);
-  const FlatJet jy = segment.y.jet(t_s);
+  const auto [jx, jy] = planar_jets(segment, t_s);
   return {start_time_s + t_s,          from_flat(k, jx),          from_flat(k, jy),
           ball_angle_rad(k, jx),       ball_angle_rad(k, jy),     torque_nonlinear_nm(k, jx),
           torque_nonlinear_nm(k, jy)};

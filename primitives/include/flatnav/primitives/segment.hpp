@@ -43,6 +43,9 @@ struct PlanarSegment {
   [[nodiscard]] double duration_s() const { return x.duration_s; }
 };
 
+/// Both axes' jets at t_s: each equal to its Segment::jet(t_s), computed side by side.
+[[nodiscard]] std::array<FlatJet, 2> planar_jets(const PlanarSegment& segment, double t_s);
+
 /// d^order/ds^order of sum_k c_k s^k on unit time.
 [[nodiscard]] double unit_derivative(const Coefficients& c, double s, int order);
 
