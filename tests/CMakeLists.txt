@@ -47,6 +47,11 @@ target_compile_definitions(test_qp_no_allocation PRIVATE EIGEN_RUNTIME_NO_MALLOC
 target_link_libraries(test_qp_no_allocation PRIVATE Eigen3::Eigen GTest::gtest_main)
 gtest_discover_tests(test_qp_no_allocation DISCOVERY_TIMEOUT 30)
 
+# A reused chain solver must not touch the heap: its own executable, which counts every allocation.
+add_executable(test_chain_no_allocation primitives/test_chain_no_allocation.cpp)
+target_link_libraries(test_chain_no_allocation PRIVATE flatnav::primitives GTest::gtest_main)
+gtest_discover_tests(test_chain_no_allocation DISCOVERY_TIMEOUT 30)
+
 flatnav_cli_test(test_cli apps/test_trajectory_cli.cpp)
 # Assertions must be live for Eigen's allocation guard to fire in a Release build.
 target_compile_options(test_qp_no_allocation PRIVATE -UNDEBUG)
