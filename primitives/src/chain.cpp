@@ -467,39 +467,39 @@ PlanarSegment segment_from_jets(const Mat52& u0, const Mat52& u1, double duratio
   return s;
 }
 
-/// Every fixed quantity of every keyframe, evaluated on the chain that is returned, in its own unit
-/// (the map's weights: the same sums as evaluate(), without its divisions):
-/// a chain that misses its keyframes (durations far too short or long for double precision) is
-/// never handed out.
-bool meets_keyframes(const QuantityMap& map, std::span<const Keyframe> keyframes, const Chain& chain) {
+/// Every fixed quantity of a keyframe, evaluated on the chain that is returned, in its own unit
+/// (the map's weights: the same sums as evaluate(), without its divisions): at the start of the
+/// segment after it, or at the end of the last segment. A chain that misses its keyframes (durations
+/// far too short or long for double precision) is never handed out.
+bool meets_keyframe(const QuantityMap& map, const Keyframe& keyframe, const PlanarSegment& segment, bool at_end) {
   constexpr double kTolerance = 1e-6;  // relative
-  for (std::size_t j = 0; j < keyframes.size(); ++j) {
-    const bool last = j == chain.segments.size();
-    const PlanarSegment& seg = chain.segments[last ? j - 1 : j];
-    for (int axis = 0; axis < 2; ++axis) {
-      const KeyframeAxis& a = keyframes[j].axes[axis];
-      const std::optional<double>* fields[kJet] = {&a.x_m, &a.v_mps, &a.lean_rad, &a.lean_rate_radps, &a.lean_accel_radps2};
-      const Segment& axis_segment = axis == 0 ? seg.x : seg.y;
-      // A segment's start jet is its first five coefficients: S^(k)(0) = k! c_k / T^k.
-      Vec5 jet;
-      if (last) {
-        const FlatJet end = axis_segment.jet(axis_segment.duration_s);
-        for (int q = 0; q < kJet; ++q) jet(q) = end[q];
-      } else {
-        const double inverse_duration = 1.0 / axis_segment.duration_s;
-        double inverse_power = 1.0;
-        for (int q = 0; q < kJet; ++q, inverse_power *= inverse_duration) {
-          jet(q) = kFalling[q][q] * axis_segment.coefficients[q] * inverse_power;
-        }
+  for (int axis = 0; axis < 2; ++axis) {
+    const KeyframeAxis& a = keyframe.axes[axis];
+    const std::optional<double>* fields[kJet] = {&a.x_m, &a.v_mps, &a.lean_rad, &a.lean_rate_radps, &a.lean_accel_radps2};
+    const Segment& axis_segment = axis == 0 ? segment.x : segment.y;
+    // A segment's start jet is its first five coefficients: S^(k)(0) = k! c_k / T^k.
+    Vec5 jet;
+    if (at_end) {
+      const FlatJet end = axis_segment.jet(axis_segment.duration_s);
+      for (int q = 0; q < kJet; ++q) jet(q) = end[q];
+    } else {
+      const double inverse_duration = 1.0 / axis_segment.duration_s;
+      double inverse_power = 1.0;
+      for (int q = 0; q < kJet; ++q, inverse_power *= inverse_duration) {
+        jet(q) = kFalling[q][q] * axis_segment.coefficients[q] * inverse_power;
       }
-      for (int qi = 0; qi < kJet; ++qi) {
-        if (!fields[qi]->has_value()) continue;
-        const double want = **fields[qi], got = map.weights().row(qi).dot(jet);
-        if (!(std::abs(got - want) <= kTolerance * (1.0 + std::abs(want)))) return false;
-      }
+    }
+    for (int qi = 0; qi < kJet; ++qi) {
+      if (!fields[qi]->has_value()) continue;
+      const double want = **fields[qi], got = map.weights().row(qi).dot(jet);
+      if (!(std::abs(got - want) <= kTolerance * (1.0 + std::abs(want)))) return false;
     }
   }
   return true;
+}
+
+bool all_finite(const Coefficients& c) {
+  return std::all_of(c.begin(), c.end(), [](double v) { return std::isfinite(v); });
 }
 
 bool valid_durations(std::span<const Keyframe> keyframes, std::span<const double> durations_s) {
@@ -662,17 +662,20 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   if (out.status != SolveStatus::kOk) return out.status;
 
   out.chain.start_time_s = keyframes.front().t_s;
-  out.chain.segments.resize(durations_s.size());
-  for (std::size_t i = 0; i < durations_s.size(); ++i) {
+  const std::size_t segments = durations_s.size();
+  out.chain.segments.resize(segments);
+  // Each keyframe is checked as its segment is formed, while both are in cache. Non-finite
+  // coefficients anywhere outrank a missed keyframe.
+  bool meets = true;
+  for (std::size_t i = 0; i < segments; ++i) {
     PlanarSegment& s = out.chain.segments[i];
     s = segment_from_jets(w.jets[i], w.jets[i + 1], durations_s[i], w.ratio[i]);
+    if (!all_finite(s.x.coefficients) || !all_finite(s.y.coefficients)) return out.status = SolveStatus::kUnderdetermined;
     out.cost += s.x.crackle_cost() + s.y.crackle_cost();
-    for (double c : s.x.coefficients) {
-      if (!std::isfinite(c)) return out.status = SolveStatus::kUnderdetermined;
-    }
+    meets = meets && meets_keyframe(w.map, keyframes[i], s, false);
   }
-  if (!meets_keyframes(w.map, keyframes, out.chain)) return out.status = SolveStatus::kIllConditioned;
-  return out.status = SolveStatus::kOk;
+  meets = meets && meets_keyframe(w.map, keyframes[segments], out.chain.segments.back(), true);
+  return out.status = meets ? SolveStatus::kOk : SolveStatus::kIllConditioned;
 }
 
 void ChainSolver::total_duration_derivative(const ChainFunctionGradient& partial, std::span<double> out) {
