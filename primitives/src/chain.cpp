@@ -535,7 +535,7 @@ struct ChainSolver::Workspace {
   ReducedFactor factors[2];
   bool shared_factor = false;
   std::vector<Mat52> jets;        // the optimum's scaled jets u = M v
-  std::vector<Mat52> scratch;     // the solve's right-hand side; the adjoint in total_duration_derivative
+  std::vector<Mat52> scratch;     // the adjoint in total_duration_derivative
   std::vector<Mat52> y_only;      // the y axis's own solve when the axes fix different quantities
 
   /// Each keyframe's conditions, per axis, as a mask and the scaled values; kInvalidInput for a NaN.
@@ -603,7 +603,7 @@ SolveStatus ChainSolver::Workspace::solve_from_fixed_values(std::span<const doub
   const int axes = shared_factor ? 1 : 2;
   for (int axis = 0; axis < axes; ++axis) factors[axis].begin(fixed[axis]);
   ratio.resize(segments);
-  scratch.resize(n);
+  jets.resize(n);
   if (!shared_factor) y_only.resize(n);
   // A keyframe's diagonal block is the end block of the segment before it plus the start block of
   // the one after; the coupling blocks of both segments enter its gradient.
@@ -617,18 +617,18 @@ SolveStatus ChainSolver::Workspace::solve_from_fixed_values(std::span<const doub
     const Mat52 g = fixed_values_gradient(j, diagonal, j > 0 ? &before : nullptr, last ? nullptr : &after);
     for (int axis = 0; axis < axes; ++axis) {
       if (!factors[axis].factor_keyframe(j, diagonal, last ? nullptr : &after)) return SolveStatus::kUnderdetermined;
-      factors[axis].forward(j, g, axis == 0 ? scratch : y_only);
+      factors[axis].forward(j, g, axis == 0 ? jets : y_only);
     }
     before = after;
     diagonal = next_diagonal;
   }
-  factors[0].backward(scratch);
+  factors[0].backward(jets);
   if (!shared_factor) {
     factors[1].backward(y_only);
-    for (std::size_t j = 0; j < n; ++j) scratch[j].col(1) = y_only[j].col(1);
+    for (std::size_t j = 0; j < n; ++j) jets[j].col(1) = y_only[j].col(1);
   }
-  jets.resize(n);
-  for (std::size_t j = 0; j < n; ++j) jets[j] = map.to_jet(particular[j] + scratch[j]);
+  // The solve ran in the jets' own storage (one array less to stream through at 10,000 segments).
+  for (std::size_t j = 0; j < n; ++j) jets[j] = map.to_jet(particular[j] + jets[j]);
   return SolveStatus::kOk;
 }
 
