@@ -308,8 +308,7 @@ class ReducedFactor {
   /// What the backward sweep reads, together. (P_j, which only the forward sweep reads, is kept
   /// apart: the backward sweep at 10,000 segments runs from memory, and reads every byte of this.)
   struct Block {
-    Mat5 l;            // unit lower: the strict lower triangle
-    Vec5 inverse_d;    // D_j^-1
+    Mat5 l;            // unit lower below the diagonal; on it, D_j^-1 (the unit diagonal is implied)
     Mat5 q;            // Q_j = L_j^-T X_{j+1}': count_j x count_{j+1}
   };
 
@@ -338,12 +337,12 @@ class ReducedFactor {
       for (int k = 0; k < c; ++k) d -= b.l(c, k) * ld(c, k);
       // A pivot that elimination reduced to nothing (relative to its own cost) is a free direction.
       if (!(d > kPivotTolerance * diagonal(idx[c], idx[c]))) return false;
-      b.inverse_d(c) = 1.0 / d;
+      b.l(c, c) = 1.0 / d;
       for (int r = c + 1; r < F; ++r) {
         double sum = diagonal(idx[r], idx[c]) - carried(r, c);
         for (int k = 0; k < c; ++k) sum -= b.l(r, k) * ld(c, k);
         ld(r, c) = sum;
-        b.l(r, c) = sum * b.inverse_d(c);
+        b.l(r, c) = sum * b.l(c, c);
       }
     }
     return true;
@@ -386,7 +385,7 @@ class ReducedFactor {
       for (int g = 0; g < G; ++g) w(a, g) = coupling(idx[a], next[g]);
     unit_lower_solve<F, G>(b.l, w);
     for (int a = 0; a < F; ++a)
-      for (int g = 0; g < G; ++g) xt(a, g) = w(a, g) * b.inverse_d(a);
+      for (int g = 0; g < G; ++g) xt(a, g) = w(a, g) * b.l(a, a);
     for (int r = 0; r < G; ++r) {
       for (int c = 0; c <= r; ++c) {
         double sum = 0.0;
@@ -421,7 +420,7 @@ class ReducedFactor {
   void backward_block(std::size_t j, std::vector<Mat52>& z) {
     const Block& b = blocks_[j];
     Mat52 y = z[j];
-    for (int i = 0; i < F; ++i) y.row(i) *= b.inverse_d(i);
+    for (int i = 0; i < F; ++i) y.row(i) *= b.l(i, i);
     for (int i = F - 2; i >= 0; --i)
       for (int k = i + 1; k < F; ++k) y.row(i) -= b.l(k, i) * y.row(k);
     if (j + 1 < z.size()) {
