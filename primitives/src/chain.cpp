@@ -670,7 +670,7 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
     PlanarSegment& s = out.chain.segments[i];
     s = segment_from_jets(w.jets[i], w.jets[i + 1], durations_s[i], w.ratio[i]);
     if (!all_finite(s.x.coefficients) || !all_finite(s.y.coefficients)) return out.status = SolveStatus::kUnderdetermined;
-    out.cost += s.x.crackle_cost() + s.y.crackle_cost();
+    out.cost += planar_crackle_cost(s);
     meets = meets && meets_keyframe(w.map, keyframes[i], s, false);
   }
   meets = meets && meets_keyframe(w.map, keyframes[segments], out.chain.segments.back(), true);

@@ -69,22 +69,39 @@ std::array<FlatJet, 2> planar_jets(const PlanarSegment& segment, double t_s) {
   return jets;
 }
 
+/// integral_0^1 (d^5 S/ds^5)^2 ds = c[5..9]' W c[5..9].
+constexpr auto kCrackleWeights = [] {
+  std::array<std::array<double, 5>, 5> w{};
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) w[i][j] = falling_factorial(i + 5, 5) * falling_factorial(j + 5, 5) / (i + j + 1);
+  return w;
+}();
+
 double Segment::crackle_cost() const {
-  // integral_0^1 (d^5 S/ds^5)^2 ds in closed form, then T^-9 for physical time.
-  constexpr auto weight = [] {
-    std::array<std::array<double, 5>, 5> w{};
-    for (int i = 0; i < 5; ++i)
-      for (int j = 0; j < 5; ++j) w[i][j] = falling_factorial(i + 5, 5) * falling_factorial(j + 5, 5) / (i + j + 1);
-    return w;
-  }();
+  // The unit-time integral in closed form, then T^-9 for physical time.
   double unit_cost = 0.0;
   for (int i = 0; i < 5; ++i) {
     double row = 0.0;
-    for (int j = 0; j < 5; ++j) row += weight[i][j] * coefficients[j + 5];
+    for (int j = 0; j < 5; ++j) row += kCrackleWeights[i][j] * coefficients[j + 5];
     unit_cost += row * coefficients[i + 5];
   }
   const double t2 = duration_s * duration_s, t4 = t2 * t2;
   return unit_cost / (t4 * t4 * duration_s);
+}
+
+double planar_crackle_cost(const PlanarSegment& segment) {
+  const Segment &x = segment.x, &y = segment.y;
+  if (x.duration_s != y.duration_s) return x.crackle_cost() + y.crackle_cost();
+  // crackle_cost()'s arithmetic, lane by lane.
+  using Pair = Eigen::Array2d;
+  Pair unit_cost = Pair::Zero();
+  for (int i = 0; i < 5; ++i) {
+    Pair row = Pair::Zero();
+    for (int j = 0; j < 5; ++j) row += kCrackleWeights[i][j] * Pair(x.coefficients[j + 5], y.coefficients[j + 5]);
+    unit_cost += row * Pair(x.coefficients[i + 5], y.coefficients[i + 5]);
+  }
+  const double t2 = x.duration_s * x.duration_s, t4 = t2 * t2, t9 = t4 * t4 * x.duration_s;
+  return unit_cost(0) / t9 + unit_cost(1) / t9;
 }
 
 Segment retimed(const Segment& segment, double new_duration_s) {

@@ -38,7 +38,7 @@ TEST(Segment, JetHoldsTheFirstFiveDerivatives) {
   for (int j = 0; j < 5; ++j) EXPECT_DOUBLE_EQ(jet[j], kSample.derivative(0.9, j));
 }
 
-TEST(Segment, PlanarJetsAreEachAxisJet) {
+TEST(Segment, PlanarJetsAndCostAreEachAxisOwn) {
   const Segment other{{-1.0, 0.4, 0.05, -0.2, 0.3, -0.1, 0.7, 0.02, -0.3, 0.11}, 2.5};
   const PlanarSegment planar{kSample, other};
   for (double t : {0.0, 0.37, 1.25, 2.5, 3.1}) {
@@ -46,9 +46,11 @@ TEST(Segment, PlanarJetsAreEachAxisJet) {
     EXPECT_EQ(x, kSample.jet(t)) << "t " << t;  // to the bit: the same arithmetic
     EXPECT_EQ(y, other.jet(t)) << "t " << t;
   }
+  EXPECT_EQ(planar_crackle_cost(planar), kSample.crackle_cost() + other.crackle_cost());  // to the bit
   // Axes of different durations are each evaluated on their own time.
   const PlanarSegment uneven{kSample, Segment{other.coefficients, 1.5}};
   EXPECT_EQ(planar_jets(uneven, 1.2)[1], (Segment{other.coefficients, 1.5}.jet(1.2)));
+  EXPECT_EQ(planar_crackle_cost(uneven), (kSample.crackle_cost() + Segment{other.coefficients, 1.5}.crackle_cost()));
 }
 
 TEST(Segment, MonomialRowDotCoefficientsIsTheUnitDerivative) {

@@ -46,6 +46,9 @@ struct PlanarSegment {
 /// Both axes' jets at t_s: each equal to its Segment::jet(t_s), computed side by side.
 [[nodiscard]] std::array<FlatJet, 2> planar_jets(const PlanarSegment& segment, double t_s);
 
+/// Both axes' crackle costs summed: x.crackle_cost() + y.crackle_cost(), computed side by side.
+[[nodiscard]] double planar_crackle_cost(const PlanarSegment& segment);
+
 /// d^order/ds^order of sum_k c_k s^k on unit time.
 [[nodiscard]] double unit_derivative(const Coefficients& c, double s, int order);
 
