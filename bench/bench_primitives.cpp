@@ -1,5 +1,5 @@
-// Benchmarks of the flat-output core (issue: foundation). Targets: one axis
-// <= 2 us, 2-D recovery with lean-limit stretching <= 50 us (medians).
+// Benchmarks of the flat-output core (issues: foundation, core speed). Targets: one axis
+// <= 0.2 us (ten conditions), 2-D recovery with lean-limit stretching <= 20 us (medians).
 //   build/bench/bench_primitives --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -147,7 +147,7 @@ void BM_GenerateDefaultLibrary(benchmark::State& state) {
 }
 BENCHMARK(BM_GenerateDefaultLibrary)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Online regeneration of one 2-D primitive from an arbitrary measured state (target <= 10 us).
+// Online regeneration of one 2-D primitive from an arbitrary measured state (target <= 2 us).
 void BM_RegeneratePrimitive(benchmark::State& state) {
   const FlatConstants k = Robot().flat();
   const AxisState x{0.03, 0.55, 0.02, 0.05, 0.1}, y{-0.02, 0.1, -0.01, 0.0, 0.0};

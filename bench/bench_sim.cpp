@@ -1,5 +1,5 @@
-// Benchmark of the simulation (issue: simulation). Target: a 10 s plan with the
-// cascaded controller runs at 1,000x real time or more ("x_real_time" counter).
+// Benchmark of the simulation (issues: simulation, core speed). Target: a 10 s plan with the
+// cascaded controller runs at 5,000x real time or more ("x_real_time" counter).
 //   build/bench/bench_sim --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
