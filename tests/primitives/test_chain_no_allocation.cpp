@@ -3,24 +3,11 @@
 // it replaces the global operator new to count every allocation (Eigen's, std::vector's, any).
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include "flatnav/primitives/chain.hpp"
 #include "flatnav/primitives/robot.hpp"
-
-namespace {
-int g_new_calls = 0;  // counts operator new in this test binary only
-}
-
-void* operator new(std::size_t size) {
-  ++g_new_calls;
-  if (void* p = std::malloc(size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "../allocation_counter.hpp"
 
 namespace flatnav {
 namespace {
@@ -49,11 +36,11 @@ TEST(ChainNoAllocation, AReusedSolverAllocatesNothing) {
     ChainSolver solver;
     ChainSolution solution;
     ASSERT_EQ(solver.solve(k, keyframes, durations, solution), SolveStatus::kOk);
-    const int before = g_new_calls;
+    const int before = test::allocation_count;
     // Other durations, the same sizes: the workspace and the returned chain are reused.
     for (double& d : durations) d *= 1.1;
     ASSERT_EQ(solver.solve(k, keyframes, durations, solution), SolveStatus::kOk);
-    EXPECT_EQ(g_new_calls, before) << (vary ? "axes fixing different quantities" : "axes fixing the same");
+    EXPECT_EQ(test::allocation_count, before) << (vary ? "axes fixing different quantities" : "axes fixing the same");
   }
 }
 

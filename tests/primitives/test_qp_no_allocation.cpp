@@ -3,22 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-#include <cstdlib>
-#include <new>
 
 #include "flatnav/primitives/segment_qp.hpp"
-
-namespace {
-int g_new_calls = 0;  // counts operator new in this test binary only
-}
-
-void* operator new(std::size_t size) {
-  ++g_new_calls;
-  if (void* p = std::malloc(size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "../allocation_counter.hpp"
 
 namespace flatnav {
 namespace {
@@ -36,11 +23,11 @@ TEST(SegmentQpNoAllocation, SolveAllocatesNothing) {
   p.add(at_end(Quantity::kLeanRate, 0.0));
   p.add(at_end(Quantity::kLeanAccel, 0.0));
   p.add(at_end(Quantity::kLeanAccel, 0.0));  // a redundant row exercises the row selection too
-  const int before = g_new_calls;
+  const int before = test::allocation_count;
   Eigen::internal::set_is_malloc_allowed(false);
   const SegmentSolution sol = solve_segment(k, p, 3.0);
   Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_EQ(g_new_calls, before);
+  EXPECT_EQ(test::allocation_count, before);
   EXPECT_EQ(sol.status, SolveStatus::kOk);
 }
 
