@@ -277,7 +277,7 @@ class ReducedFactor {
     });
   }
 
-  /// The forward sweep at keyframe j, once it is factored: L D a = N' g, g_j the gradient there
+  /// The forward sweep at keyframe j, once it is factored: L a = N' g, g_j the gradient there
   /// (which may be z[j]). z[j] holds a_j at the free quantities, compacted to its top rows.
   void forward(std::size_t j, const Mat52& g_j, std::vector<Mat52>& z) {
     dispatch(count_[j], [&](auto size) {
@@ -348,7 +348,7 @@ class ReducedFactor {
     return true;
   }
 
-  /// x = L_j^-1 x in place on the leading F rows of E columns (unit diagonal: no division).
+  /// x = L_j^-1 x in place on the leading F rows of its first Columns columns (unit diagonal).
   template <int F, int Columns>
   static void unit_lower_solve(const Mat5& l, Mat5& x) {
     for (int col = 0; col < Columns; ++col)
@@ -467,7 +467,8 @@ PlanarSegment segment_from_jets(const Mat52& u0, const Mat52& u1, double duratio
 }
 
 /// Every fixed quantity of a keyframe, evaluated on the chain that is returned, in its own unit
-/// (the map's weights: the same sums as evaluate(), without its divisions): at the start of the
+/// (the map's weights: the sums evaluate() makes, without rebuilding jet_weights() and its divisions
+/// at every call): at the start of the
 /// segment after it, or at the end of the last segment. A chain that misses its keyframes (durations
 /// far too short or long for double precision) is never handed out.
 bool meets_keyframe(const QuantityMap& map, const Keyframe& keyframe, const PlanarSegment& segment, bool at_end) {
@@ -543,7 +544,7 @@ struct ChainSolver::Workspace {
   void solve_reduced(std::vector<Mat52>& g);
   /// The optimum's jets, from its quantities particular + K^-1 N' (-A particular). One pass over the keyframes
   /// forms each segment's cost blocks, the gradient at the fixed values, the factor and the forward
-  /// sweep, so that no block is stored (the pass is memory-bound at 10,000 segments); then the
+  /// sweep, so that no cost block is stored (the pass is memory-bound at 10,000 segments); then the
   /// backward sweep.
   SolveStatus solve_from_fixed_values(std::span<const double> durations_s);
   /// Keyframe j's share of -A particular: it needs only the columns of the fixed quantities (an
@@ -653,10 +654,11 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   // Both axes usually fix the same quantities: then one factorization serves both.
   w.shared_factor = w.fixed[1] == w.fixed[0];
   // The free quantities from the fixed ones: K z = -N' A p. One solve is enough. It matches a dense
-  // long-double KKT to 2.5e-12 on equal durations, and to 1e-6 on the long segments of durations
-  // 0.3-3 s, whose crackle weighs up to 10^9 less. A step of iterative refinement changed neither
-  // figure, nor the timing optimizer's count of chain solves (101 in BM_AutoTiming20Keyframes), and
-  // cost a fifth of the solve.
+  // long-double KKT to 2.5e-12 on equal durations; on durations 0.3-3 s, whose crackle weighs up to
+  // 10^9 apart, the long segments keep 1e-9 to 8e-8 (tested to 2e-6), as with the earlier Cholesky
+  // and its step of iterative refinement (1e-9 to 5e-8). With this factor that step changed neither
+  // figure nor the timing optimizer's count of chain solves (101 in BM_AutoTiming20Keyframes with and
+  // without it; with the Cholesky, 156 without it), and it cost a fifth of the solve.
   out.status = w.solve_from_fixed_values(durations_s);
   if (out.status != SolveStatus::kOk) return out.status;
 

@@ -54,8 +54,8 @@ double Controller::model_torque(double phi, double phi_rate, double phi_accel, d
   const double theta_accel = (g * phi - constants_.lambda2 * phi_accel) / constants_.lambda1;
   // Eq. 19, plus the model's ball-body friction at the motor rate (all that is known is used).
   const double theta_rate = v_mps / constants_.radius_m - phi_rate;
-  // The plant's series, not the library's sin and cos: as exact, and a tenth of the simulation's
-  // time (5%) went to those calls.
+  // The plant's series, not the library's sin and cos: within 4 ulps of them (test), and 5% of the
+  // simulation's time went to those calls.
   detail::LeanPair sin_phi, cos_phi;
   detail::lean_sin_cos(detail::LeanPair::Constant(phi), sin_phi, cos_phi);
   return constants_.alpha * theta_accel + (constants_.alpha + constants_.beta * cos_phi(0)) * phi_accel -

@@ -118,8 +118,8 @@ TEST(Chain, EqualsTheDenseKktOnSmallChains) {
 
 TEST(Chain, EqualsTheDenseKktWithMixedDurations) {
   // Durations 0.3-3 s weigh the segments' crackle up to 10^9 apart (duration^-9): the long segments,
-  // whose crackle weighs least, keep 1e-6 of the dense KKT (which holds 4e-12 under rounding of its
-  // inputs). Equal durations keep 2.5e-12.
+  // whose crackle weighs least, keep 1e-9 to 8e-8 of the dense KKT (which holds 4e-12 under rounding
+  // of its inputs; measured at 10 and 20 segments), held here to 2e-6. Equal durations keep 2.5e-12.
   const FlatConstants k = cmu();
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> step(-0.5, 0.5), duration(0.3, 3.0);
@@ -290,6 +290,12 @@ TEST(Chain, ErrorPathsAreReported) {
   EXPECT_EQ(solve_chain(k, leans).status, SolveStatus::kUnderdetermined);
   EXPECT_EQ(solve_chain(k, std::vector<Keyframe>{keyframes[0]}, std::vector<double>{}).status,
             SolveStatus::kInvalidInput);
+  // 1 m from rest to rest in 10 us or 1 us: the jets run to 1e20 and beyond, and the returned segment
+  // misses its end keyframe (checked at the end of the last segment).
+  const auto far = waypoints({{0, 0}, {1, 0.5}});
+  for (double duration : {1e-5, 1e-6}) {
+    EXPECT_EQ(solve_chain(k, far, Durations{duration}).status, SolveStatus::kIllConditioned) << duration;
+  }
 }
 
 TEST(Chain, CrackleGradientMatchesFiniteDifferences) {

@@ -1,6 +1,7 @@
 // A reused ChainSolver must not touch the heap once it has solved a chain of the same size: the
 // planner and the timing optimizer re-solve chains many times a plan. Its own executable, because
-// it replaces the global operator new to count every allocation (Eigen's, std::vector's, any).
+// it replaces the global operator new to count every allocation through it (std::vector's, and
+// Eigen's dynamic matrices, which the solver would reach only through containers of them).
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -28,20 +29,31 @@ std::vector<Keyframe> chain_keyframes(int segments, bool vary) {
 }
 
 TEST(ChainNoAllocation, AReusedSolverAllocatesNothing) {
+  // One solver through both patterns (shared and separate axis factors) and the adjoint the timing
+  // optimizer asks for; then the same again with other durations, counted.
   const FlatConstants k = Robot().flat();
-  for (bool vary : {false, true}) {
-    const std::vector<Keyframe> keyframes = chain_keyframes(50, vary);
-    std::vector<double> durations(50);
-    for (std::size_t i = 0; i < durations.size(); ++i) durations[i] = 0.8 + 0.02 * double(i);
-    ChainSolver solver;
-    ChainSolution solution;
-    ASSERT_EQ(solver.solve(k, keyframes, durations, solution), SolveStatus::kOk);
-    const int before = test::allocation_count;
-    // Other durations, the same sizes: the workspace and the returned chain are reused.
-    for (double& d : durations) d *= 1.1;
-    ASSERT_EQ(solver.solve(k, keyframes, durations, solution), SolveStatus::kOk);
-    EXPECT_EQ(test::allocation_count, before) << (vary ? "axes fixing different quantities" : "axes fixing the same");
-  }
+  const std::vector<Keyframe> shared = chain_keyframes(50, false), separate = chain_keyframes(50, true);
+  std::vector<double> durations(50);
+  for (std::size_t i = 0; i < durations.size(); ++i) durations[i] = 0.8 + 0.02 * double(i);
+  ChainFunctionGradient partial;
+  partial.d_coefficients.assign(50, {});
+  partial.d_duration_s.assign(50, 0.0);
+  partial.d_coefficients[7][0][6] = 1.0;  // a function of one coefficient: the adjoint solve runs
+  std::vector<double> gradient(50);
+  ChainSolver solver;
+  ChainSolution solution;
+  auto solve_both = [&] {
+    for (const std::vector<Keyframe>* keyframes : {&shared, &separate}) {
+      ASSERT_EQ(solver.solve(k, *keyframes, durations, solution), SolveStatus::kOk);
+      solver.total_duration_derivative(partial, gradient);
+    }
+  };
+  solve_both();
+  const int before = test::allocation_count;
+  for (double& d : durations) d *= 1.1;  // other durations, the same sizes
+  solve_both();
+  EXPECT_EQ(test::allocation_count, before);
+  EXPECT_NE(gradient[7], 0.0);  // the adjoint did run
 }
 
 }  // namespace

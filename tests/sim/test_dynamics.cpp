@@ -33,6 +33,43 @@ TEST(Dynamics, AccelerationsSatisfyBothLagrangeEquations) {
               0.0, 1e-9);
 }
 
+TEST(Dynamics, AccelerationsSatisfyBothLagrangeEquationsWithFriction) {
+  // The friction enters the first equation only: tau - b_v w - C w / sqrt(w^2 + eps^2), w = theta'.
+  // Motor rates on both sides of the Coulomb term's smoothing width, and at it.
+  const RobotModel robot;
+  const Plant plant(robot, PlantOptions{false, true, 0.05});
+  const FlatConstants& k = plant.constants;
+  ASSERT_GT(robot.coulomb_friction_nm, 0.0);
+  ASSERT_GT(robot.viscous_friction_nms, 0.0);
+  for (double w : {-3.0, -0.05, 0.0, 0.01, 0.05, 1.5}) {
+    const PlantAxis s{0.3, 0.12, w, -0.4};
+    const double tau = 7.0;
+    const auto [theta_acc, phi_acc] = plant.accelerations(s, tau);
+    const double c = std::cos(s.phi_rad), sn = std::sin(s.phi_rad), w2 = s.phi_rate_radps * s.phi_rate_radps;
+    const double drive = tau - robot.viscous_friction_nms * w - robot.coulomb_friction_nm * w / std::sqrt(w * w + 0.05 * 0.05);
+    EXPECT_NEAR(k.alpha * theta_acc + (k.alpha + k.beta * c) * phi_acc - k.beta * sn * w2, drive, 1e-12 * tau) << w;
+    EXPECT_NEAR((k.alpha + k.beta * c) * theta_acc + (k.alpha + k.gamma + 2 * k.beta * c) * phi_acc - k.beta * sn * w2 -
+                    k.beta * robot.gravity_mps2 / robot.ball_radius_m * sn,
+                0.0, 1e-12 * tau)
+        << w;
+  }
+}
+
+TEST(Dynamics, AdvancingNStepsIsNStepsToTheBit) {
+  const Plant plant(RobotModel{}, PlantOptions{});
+  PlantState one_by_one{PlantAxis{0.1, 0.05, 2.0, -0.1}, PlantAxis{-0.2, -0.02, 0.3, 0.05}};
+  PlantState at_once = one_by_one;
+  for (int i = 0; i < 4; ++i) plant.step(one_by_one, {3.0, -2.0}, 5e-4);
+  plant.advance(at_once, {3.0, -2.0}, 5e-4, 4);
+  for (int axis = 0; axis < 2; ++axis) {
+    EXPECT_EQ(at_once[axis].theta_rad, one_by_one[axis].theta_rad);
+    EXPECT_EQ(at_once[axis].phi_rad, one_by_one[axis].phi_rad);
+    EXPECT_EQ(at_once[axis].theta_rate_radps, one_by_one[axis].theta_rate_radps);
+    EXPECT_EQ(at_once[axis].phi_rate_radps, one_by_one[axis].phi_rate_radps);
+  }
+  EXPECT_NE(at_once[0].phi_rad, 0.05);  // it moved
+}
+
 /// |got - want| in units in the last place of want.
 double ulps(double got, double want) { return std::abs(got - want) / (std::nextafter(std::abs(want), 1e300) - std::abs(want)); }
 
