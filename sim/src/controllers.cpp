@@ -131,8 +131,10 @@ ControlOutput Controller::update(const PlanarState& measured, const PlanarState&
                             gains_.velocity_p * to_position * (want[1] - have[1]);
     }
   }
-  const double combined = std::sqrt(lean_command[0] * lean_command[0] + lean_command[1] * lean_command[1]);
-  if (combined > lean_command_limit_rad) {
+  // Squares compared first: the square root (on the way to every torque) only when the lean is cut.
+  const double combined_squared = lean_command[0] * lean_command[0] + lean_command[1] * lean_command[1];
+  if (combined_squared > lean_command_limit_rad * lean_command_limit_rad) {
+    const double combined = std::sqrt(combined_squared);
     for (double& l : lean_command) l *= lean_command_limit_rad / combined;
     out.lean_saturated = true;
   }
