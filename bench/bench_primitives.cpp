@@ -13,6 +13,7 @@
 #include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/lattice.hpp"
 #include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/primitives/planar_extrema.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
 
 namespace flatnav {
@@ -146,6 +147,20 @@ void BM_GenerateDefaultLibrary(benchmark::State& state) {
   state.counters["primitives"] = static_cast<double>(count);
 }
 BENCHMARK(BM_GenerateDefaultLibrary)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The exact maximum combined lean of one segment, over every segment of the default library in
+// turn (real lean curves: one peak, two, or at an end).
+void BM_MaxCombinedLean(benchmark::State& state) {
+  const Robot robot;
+  const PrimitiveLibrary library = generate_library(robot.flat(), default_lattice(robot.model()));
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(max_combined_lean_rad(library.primitives[i].segment, robot.flat().gravity_mps2));
+    if (++i == library.primitives.size()) i = 0;
+  }
+  state.counters["segments"] = static_cast<double>(library.primitives.size());
+}
+BENCHMARK(BM_MaxCombinedLean);
 
 // Online regeneration of one 2-D primitive from an arbitrary measured state (target <= 2 us).
 void BM_RegeneratePrimitive(benchmark::State& state) {

@@ -2,31 +2,46 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace flatnav {
 namespace {
 
-constexpr int kSamples = 48;
-constexpr int kNewtonIterations = 12;
+constexpr int kNewtonIterations = 30;
+constexpr int kMaxDepth = 40;  // halvings: pieces 1e-12 wide
+// A piece whose bound passes the best value found by less than this share of it is not worth
+// splitting: the answer is then at most this much low, far below any use of it.
+constexpr double kRelativeSlack = 1e-13;
+// Rounding in the coefficients of |p|^2, as a share of their largest on [0, 1].
+constexpr double kCoefficientNoise = 1e-14;
 
-double squared_norm(const PlanarPolynomial& p, double s) {
-  double ax = p.x[kNumCoefficients - 1], ay = p.y[kNumCoefficients - 1];
-  for (int k = kNumCoefficients - 2; k >= 0; --k) ax = ax * s + p.x[k], ay = ay * s + p.y[k];
-  return ax * ax + ay * ay;
+/// C(n, k) for n up to the degree of |p|^2, exact in double.
+constexpr int kMaxSquaredDegree = 2 * (kNumCoefficients - 1);
+constexpr std::array<std::array<double, kMaxSquaredDegree + 1>, kMaxSquaredDegree + 1> make_binomials() {
+  std::array<std::array<double, kMaxSquaredDegree + 1>, kMaxSquaredDegree + 1> c{};
+  for (int n = 0; n <= kMaxSquaredDegree; ++n) {
+    c[n][0] = 1.0;
+    for (int k = 1; k <= n; ++k) c[n][k] = c[n - 1][k - 1] + (k <= n - 1 ? c[n - 1][k] : 0.0);
+  }
+  return c;
 }
+constexpr auto kBinomial = make_binomials();
 
 /// f = |p|^2 at s with its first two derivatives (Horner on p, p' and p'' at once).
 struct NormJet {
   double f = 0.0, df = 0.0, d2f = 0.0;
 };
 
+/// The curve's degree N, a template parameter throughout, so that every loop below has a fixed
+/// length and the pieces' coefficients can live in registers.
+template <int N>
 NormJet squared_norm_jet(const PlanarPolynomial& p, double s) {
   double v[2], d1[2], d2[2];
   const std::array<double, kNumCoefficients>* axes[2] = {&p.x, &p.y};
   for (int a = 0; a < 2; ++a) {
     const std::array<double, kNumCoefficients>& c = *axes[a];
-    double value = c[kNumCoefficients - 1], first = 0.0, second = 0.0;
-    for (int k = kNumCoefficients - 2; k >= 0; --k) {
+    double value = c[N], first = 0.0, second = 0.0;
+    for (int k = N - 1; k >= 0; --k) {
       second = second * s + 2.0 * first;
       first = first * s + value;
       value = value * s + c[k];
@@ -37,27 +52,167 @@ NormJet squared_norm_jet(const PlanarPolynomial& p, double s) {
           2.0 * (d1[0] * d1[0] + v[0] * d2[0] + d1[1] * d1[1] + v[1] * d2[1])};
 }
 
-/// The maximum of |p|^2 on [lo, hi] around a sampled local maximum at `s`: Newton on the derivative,
-/// kept inside the bracket (bisection on the derivative's sign where a step would leave it or the
-/// curvature is not negative): a few steps where golden-section search needed thirty. Never below
-/// the value at `s`.
+/// The maximum of |p|^2 on [lo, hi], where its derivative changes sign once, from + to -: Newton on
+/// the derivative from `s`, kept inside the bracket (bisection on the derivative's sign where a step
+/// would leave it or the curvature is not negative). Never below the value at any point it visits.
+template <int N>
 double local_maximum(const PlanarPolynomial& p, double lo, double hi, double s) {
   double best = 0.0;
   for (int i = 0; i < kNewtonIterations; ++i) {
-    const NormJet j = squared_norm_jet(p, s);
+    const NormJet j = squared_norm_jet<N>(p, s);
     best = std::max(best, j.f);
     if (j.df > 0.0) {
       lo = s;
     } else {
       hi = s;
     }
+    // Near the peak f is a parabola: a Newton step would gain df^2 / (2 |d2f|). Below 1e-15 of f,
+    // the value in hand is the maximum.
+    if (j.d2f < 0.0 && j.df * j.df <= -2e-15 * j.d2f * j.f) return best;
     double next = j.d2f < 0.0 ? s - j.df / j.d2f : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    const bool converged = std::abs(next - s) < 1e-12;
+    if (hi - lo < 1e-13) break;
     s = next;
-    if (converged) break;
   }
-  return std::max(best, squared_norm(p, s));
+  return std::max(best, squared_norm_jet<N>(p, s).f);
+}
+
+/// |p|^2 on [lo, hi] in the Bernstein basis of degree D = 2N: f(s) = sum_k b_k B_k((s - lo) / (hi - lo)).
+/// The b_k bound f on the piece (convex hull), b_0 and b_D are its end values, and the signs of
+/// their differences bound how often f' changes sign there (Descartes' rule in this basis).
+template <int D>
+struct BernsteinPiece {
+  // Left uninitialized: the search's stack of pieces is not cleared on every call.
+  std::array<double, D + 1> b;
+  double lo, hi;
+  int depth;
+};
+
+/// |p|^2 on [0, 1] in the Bernstein basis of degree 2N: each axis goes to degree N's basis
+/// (b_i = sum_k C(i, k) / C(N, k) a_k), where B_i B_j = C(N, i) C(N, j) / C(2N, i + j) B_{i+j}.
+template <int N>
+BernsteinPiece<2 * N> squared_norm_on_unit_interval(const PlanarPolynomial& p) {
+  // Row i of the map from monomials to C(N, i) times the Bernstein coefficients: the product's weights.
+  constexpr auto to_weighted = [] {
+    std::array<std::array<double, N + 1>, N + 1> m{};
+    for (int i = 0; i <= N; ++i) {
+      for (int k = 0; k <= i; ++k) m[i][k] = kBinomial[N][i] * kBinomial[i][k] / kBinomial[N][k];
+    }
+    return m;
+  }();
+  constexpr auto inverse_binomial = [] {
+    std::array<double, 2 * N + 1> c{};
+    for (int m = 0; m <= 2 * N; ++m) c[m] = 1.0 / kBinomial[2 * N][m];
+    return c;
+  }();
+  double bx[N + 1], by[N + 1];
+  for (int i = 0; i <= N; ++i) {
+    double x = 0.0, y = 0.0;
+    for (int k = 0; k <= i; ++k) x += to_weighted[i][k] * p.x[k], y += to_weighted[i][k] * p.y[k];
+    bx[i] = x, by[i] = y;
+  }
+  BernsteinPiece<2 * N> piece;
+  piece.lo = 0.0, piece.hi = 1.0, piece.depth = 0;
+  // Each coefficient summed in a register: accumulating in place chains loads on stores.
+  for (int m = 0; m <= 2 * N; ++m) {
+    double sum = 0.0;
+    for (int i = std::max(0, m - N); 2 * i < m; ++i) sum += bx[i] * bx[m - i] + by[i] * by[m - i];
+    sum *= 2.0;
+    if (m % 2 == 0) sum += bx[m / 2] * bx[m / 2] + by[m / 2] * by[m / 2];
+    piece.b[m] = sum * inverse_binomial[m];
+  }
+  return piece;
+}
+
+/// de Casteljau at the middle: `piece` becomes its left half, and the right half is returned.
+template <int D>
+BernsteinPiece<D> split_in_half(BernsteinPiece<D>& piece) {
+  std::array<double, D + 1> work = piece.b;
+  BernsteinPiece<D> right;
+  right.hi = piece.hi, right.lo = piece.hi = 0.5 * (piece.lo + piece.hi);
+  right.depth = ++piece.depth;
+  right.b[D] = work[D];
+  // Unrolled completely, `work` stays in registers: in a loop, the vector stores of one level and
+  // the shifted loads of the next defeat store forwarding, and the split costs three times as much.
+#pragma GCC unroll 20
+  for (int level = 1; level <= D; ++level) {
+#pragma GCC unroll 20
+    for (int k = 0; k <= D - level; ++k) work[k] = 0.5 * (work[k] + work[k + 1]);
+    piece.b[level] = work[0];
+    right.b[D - level] = work[D - level];
+  }
+  return right;
+}
+
+/// How f behaves on a piece, read from the signs of its coefficients' differences. Differences
+/// within `noise` count as zero: where the robot is at rest, f has a high-order zero, and the
+/// rounding in coefficients that should be 0 would otherwise read as wiggles to split on.
+enum class Shape { kMonotone, kOnePeak, kOneDip, kUnknown };
+
+template <int D>
+Shape shape_of(const BernsteinPiece<D>& piece, double noise) {
+  int changes = 0, sign = 0, first = 0;
+  for (int k = 0; k < D; ++k) {
+    const double d = piece.b[k + 1] - piece.b[k];
+    const int s = (d > noise) - (d < -noise);
+    if (s == 0) continue;
+    if (sign == 0) first = s;
+    if (sign != 0 && s != sign) ++changes;
+    sign = s;
+  }
+  if (changes == 0) return Shape::kMonotone;
+  if (changes == 1) return first > 0 ? Shape::kOnePeak : Shape::kOneDip;
+  return Shape::kUnknown;
+}
+
+/// max |p|^2 on [0, 1] for a curve of degree N. Branch and bound on Bernstein pieces: a piece whose
+/// hull stays below the best value found is done; so is one where f is monotone (its ends are values
+/// already counted) or has one dip; one peak is refined by Newton; anything else is halved.
+/// Depth-first, so the stack stays short.
+template <int N>
+double max_squared_norm(const PlanarPolynomial& curve) {
+  constexpr int D = 2 * N;
+  std::array<BernsteinPiece<D>, kMaxDepth + 2> stack;
+  int size = 0;
+  stack[size++] = squared_norm_on_unit_interval<N>(curve);
+  double best = std::max(stack[0].b[0], stack[0].b[D]);
+  const double noise = kCoefficientNoise * *std::max_element(stack[0].b.begin(), stack[0].b.end());
+  while (size > 0) {
+    BernsteinPiece<D> piece = stack[--size];
+    const auto top = std::max_element(piece.b.begin(), piece.b.end());
+    const double bound = *top;
+    if (bound <= best * (1.0 + kRelativeSlack)) continue;
+    const Shape shape = shape_of(piece, noise);
+    if (shape == Shape::kMonotone || shape == Shape::kOneDip) continue;
+    if (shape == Shape::kOnePeak) {
+      const double start = piece.lo + (piece.hi - piece.lo) * double(top - piece.b.begin()) / D;
+      best = std::max(best, local_maximum<N>(curve, piece.lo, piece.hi, start));
+      continue;
+    }
+    if (piece.depth >= kMaxDepth) {  // a piece 1e-12 wide: its bound is its value
+      best = std::max(best, bound);
+      continue;
+    }
+    stack[size + 1] = split_in_half(piece);
+    stack[size] = piece;
+    best = std::max(best, piece.b[D]);  // the value at the middle
+    size += 2;
+  }
+  return best;
+}
+
+/// The degree of the curve: its highest non-zero coefficient in either axis (0 for a constant).
+int curve_degree(const PlanarPolynomial& p) {
+  int degree = kNumCoefficients - 1;
+  while (degree > 0 && p.x[degree] == 0.0 && p.y[degree] == 0.0) --degree;
+  return degree;
+}
+
+template <int... N>
+double max_squared_norm_of_degree(const PlanarPolynomial& curve, int degree, std::integer_sequence<int, N...>) {
+  double result = 0.0;
+  ((degree == N ? (result = max_squared_norm<N>(curve), true) : false) || ...);
+  return result;
 }
 
 /// Coefficients of weight * d^order/ds^order of the unit-time polynomial, added to `out`.
@@ -68,16 +223,9 @@ void add_derivative(const Coefficients& c, int order, double weight, std::array<
 }  // namespace
 
 double max_norm(const PlanarPolynomial& curve) {
-  double samples[kSamples];
-  for (int i = 0; i < kSamples; ++i) samples[i] = squared_norm(curve, double(i) / (kSamples - 1));
-  double best = std::max(samples[0], samples[kSamples - 1]);
-  const double step = 1.0 / (kSamples - 1);
-  for (int i = 1; i < kSamples - 1; ++i) {
-    if (samples[i] >= samples[i - 1] && samples[i] >= samples[i + 1]) {
-      best = std::max(best, local_maximum(curve, (i - 1) * step, (i + 1) * step, i * step));
-    }
-  }
-  return std::sqrt(best);
+  const int degree = curve_degree(curve);
+  if (degree == 0) return std::hypot(curve.x[0], curve.y[0]);
+  return std::sqrt(max_squared_norm_of_degree(curve, degree, std::make_integer_sequence<int, kNumCoefficients>{}));
 }
 
 PlanarPolynomial lean_curve(const PlanarSegment& segment, double gravity_mps2) {

@@ -1,9 +1,12 @@
 #pragma once
 // Maxima of combined (2-D) quantities over a planar segment: the lean
 // sqrt(lean_x^2 + lean_y^2) and the speed sqrt(vx^2 + vy^2). Both are norms of
-// a 2-D polynomial curve on unit time; the maximum is bracketed by sampling and
-// refined by Newton steps on the derivative of the squared norm around every
-// sampled local maximum (bisection where a step would leave the bracket).
+// a 2-D polynomial curve on unit time. The maximum is exact, with no sampling:
+// |p|^2 in the Bernstein basis bounds itself on every piece of [0, 1], and the
+// signs of its coefficients' differences bound how often its derivative
+// changes sign there. Pieces below the best value found are dropped, a piece
+// with one peak is refined by Newton steps on the derivative (bisection where
+// a step would leave it), and any other piece is halved.
 
 #include <array>
 
