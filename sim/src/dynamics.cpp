@@ -24,9 +24,10 @@ struct AxisPair {
 ///
 /// The motor rate of each RK4 stage comes from the previous stage's acceleration, so the friction
 /// (square root, then division) is the chain every stage waits on. It is written to end as soon as
-/// it can: its division is by sqrt(w^2 + eps^2) det at once, and the rest of each acceleration is
-/// formed beside it. By the instructions' latencies that is about 51 cycles a stage, where dividing
-/// the friction first and the whole by det afterwards was about 72.
+/// it can: one division a stage, by det sqrt(w^2 + eps^2), with both numerators formed beside it.
+/// Dividing the friction first and the whole by det afterwards was about 72 cycles a stage by the
+/// instructions' latencies; 1/det and then a division by the square root, 1.5% slower than this
+/// (timed alternately).
 [[gnu::always_inline]] inline void pair_accelerations(const Plant& plant, const AxisPair& p, const Pair& tau, Pair& theta_acc,
                                                       Pair& phi_acc) {
   const FlatConstants& k = plant.constants;
@@ -38,9 +39,10 @@ struct AxisPair {
   }
   const Pair m12 = k.alpha + k.beta * c, m22 = (k.alpha + k.gamma) + (2.0 * k.beta) * c;
   const Pair f2 = centripetal + (k.beta * k.gravity_mps2 / k.radius_m) * sn;
-  const Pair inverse_det = 1.0 / (k.alpha * m22 - m12 * m12);
+  const Pair det = k.alpha * m22 - m12 * m12;
   Pair f1 = tau + centripetal;  // without the Coulomb term
   if (!o.friction) {
+    const Pair inverse_det = 1.0 / det;
     theta_acc = (m22 * f1 - m12 * f2) * inverse_det;
     phi_acc = (k.alpha * f2 - m12 * f1) * inverse_det;
     return;
@@ -48,9 +50,10 @@ struct AxisPair {
   f1 -= plant.viscous_friction_nms * p.theta_rate;
   const double eps2 = o.coulomb_smoothing_radps * o.coulomb_smoothing_radps;
   const Pair coulomb = plant.coulomb_friction_nm * p.theta_rate;  // over sqrt(w^2 + eps^2): smooth_sign
-  const Pair coulomb_scale = inverse_det / (p.theta_rate.square() + eps2).sqrt();
-  theta_acc = (m22 * f1 - m12 * f2) * inverse_det - (m22 * coulomb) * coulomb_scale;
-  phi_acc = (k.alpha * f2 - m12 * f1) * inverse_det + (m12 * coulomb) * coulomb_scale;
+  const Pair root = (p.theta_rate.square() + eps2).sqrt();
+  const Pair inverse = 1.0 / (det * root);  // the one division, after the square root and det
+  theta_acc = ((m22 * f1 - m12 * f2) * root - m22 * coulomb) * inverse;
+  phi_acc = ((k.alpha * f2 - m12 * f1) * root + m12 * coulomb) * inverse;
 }
 
 /// The state's time derivative.
