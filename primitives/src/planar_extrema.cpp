@@ -52,9 +52,12 @@ NormJet squared_norm_jet(const PlanarPolynomial& p, double s) {
           2.0 * (d1[0] * d1[0] + v[0] * d2[0] + d1[1] * d1[1] + v[1] * d2[1])};
 }
 
-/// The maximum of |p|^2 on [lo, hi], where its derivative changes sign once, from + to -: Newton on
-/// the derivative from `s`, kept inside the bracket (bisection on the derivative's sign where a step
-/// would leave it or the curvature is not negative). Never below the value at any point it visits.
+/// The maximum of |p|^2 on [lo, hi], where its derivative has one simple root, from + to -: Newton
+/// on the derivative from `s`, kept inside the bracket (bisection on the derivative's sign where a
+/// step would leave it or the curvature is not negative). Never below the value at any point it
+/// visits. A shoulder (a near-double root of f' below the peak) would stall it; Descartes' rule
+/// counts roots with their multiplicity, so a piece holding one shows three sign changes and is
+/// halved instead.
 template <int N>
 double local_maximum(const PlanarPolynomial& p, double lo, double hi, double s) {
   double best = 0.0;
@@ -165,6 +168,16 @@ Shape shape_of(const BernsteinPiece<D>& piece, double noise) {
   return Shape::kUnknown;
 }
 
+/// Whether shape_of() counted some non-zero difference as zero.
+template <int D>
+bool hides_differences(const BernsteinPiece<D>& piece, double noise) {
+  for (int k = 0; k < D; ++k) {
+    const double d = piece.b[k + 1] - piece.b[k];
+    if (d != 0.0 && std::abs(d) <= noise) return true;
+  }
+  return false;
+}
+
 /// max |p|^2 on [0, 1] for a curve of degree N. Branch and bound on Bernstein pieces: a piece whose
 /// hull stays below the best value found is done; so is one where f is monotone (its ends are values
 /// already counted) or has one dip; one peak is refined by Newton; anything else is halved.
@@ -175,6 +188,9 @@ double max_squared_norm(const PlanarPolynomial& curve) {
   std::array<BernsteinPiece<D>, kMaxDepth + 2> stack;
   int size = 0;
   stack[size++] = squared_norm_on_unit_interval<N>(curve);
+  // The end value |p(1)|^2 sums every coefficient: a NaN anywhere is there, and would drop out of
+  // the comparisons below.
+  if (std::isnan(stack[0].b[D])) return stack[0].b[D];
   double best = std::max(stack[0].b[0], stack[0].b[D]);
   const double noise = kCoefficientNoise * *std::max_element(stack[0].b.begin(), stack[0].b.end());
   while (size > 0) {
@@ -183,7 +199,14 @@ double max_squared_norm(const PlanarPolynomial& curve) {
     const double bound = *top;
     if (bound <= best * (1.0 + kRelativeSlack)) continue;
     const Shape shape = shape_of(piece, noise);
-    if (shape == Shape::kMonotone || shape == Shape::kOneDip) continue;
+    if (shape == Shape::kMonotone || shape == Shape::kOneDip) {
+      // The maximum is at an end, already counted, unless the hidden differences rose above it: by
+      // at most their sum, so the answer errs high, never low.
+      if (hides_differences(piece, noise)) {
+        best = std::max(best, std::min(bound, std::max(piece.b[0], piece.b[D]) + D * noise));
+      }
+      continue;
+    }
     if (shape == Shape::kOnePeak) {
       const double start = piece.lo + (piece.hi - piece.lo) * double(top - piece.b.begin()) / D;
       best = std::max(best, local_maximum<N>(curve, piece.lo, piece.hi, start));

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <utility>
 #include <vector>
@@ -132,6 +133,16 @@ TEST(PlanarExtrema, FlatCurvesHaveTheirOwnNorm) {
   PlanarPolynomial line;  // |(s, 1 - s)| is largest at the ends, 1
   line.x[1] = 1.0, line.y[0] = 1.0, line.y[1] = -1.0;
   EXPECT_NEAR(max_norm(line), 1.0, 1e-15);
+}
+
+TEST(PlanarExtrema, ANaNCoefficientAnywhereGivesNaN) {
+  // A NaN in a high coefficient leaves b_0 = a_0 finite: it must not be dropped for the end value.
+  for (int k = 0; k < kNumCoefficients; ++k) {
+    PlanarPolynomial p;
+    p.x[0] = 0.1, p.x[1] = 1.0;
+    (k % 2 == 0 ? p.y : p.x)[k] = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_TRUE(std::isnan(max_norm(p))) << k;
+  }
 }
 
 }  // namespace

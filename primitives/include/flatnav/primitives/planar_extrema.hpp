@@ -1,7 +1,7 @@
 #pragma once
 // Maxima of combined (2-D) quantities over a planar segment: the lean
 // sqrt(lean_x^2 + lean_y^2) and the speed sqrt(vx^2 + vy^2). Both are norms of
-// a 2-D polynomial curve on unit time. The maximum is exact, with no sampling:
+// a 2-D polynomial curve on unit time. The maximum is found without sampling:
 // |p|^2 in the Bernstein basis bounds itself on every piece of [0, 1], and the
 // signs of its coefficients' differences bound how often its derivative
 // changes sign there. Pieces below the best value found are dropped, a piece
@@ -20,7 +20,9 @@ struct PlanarPolynomial {
   std::array<double, kNumCoefficients> y{};
 };
 
-/// max over s in [0, 1] of |(x(s), y(s))|.
+/// max over s in [0, 1] of |(x(s), y(s))|. It errs high, not low: never below the maximum by more
+/// than 1e-13 of it (plus the rounding of evaluating the curve); above it by rounding, or on strongly
+/// oscillating curves (Chebyshev-like) by up to about 1e-8 of it. NaN if a coefficient is NaN.
 [[nodiscard]] double max_norm(const PlanarPolynomial& curve);
 
 /// The lean (S''/g) of both axes as a unit-time curve, rad.
