@@ -28,6 +28,7 @@ flatnav_test(test_primitives
   primitives/test_chain.cpp
   primitives/test_auto_timing.cpp
   primitives/test_lattice.cpp
+  primitives/test_bernstein.cpp
   primitives/test_planar_extrema.cpp
   primitives/test_trajectory_request.cpp
   primitives/test_planar_frames.cpp

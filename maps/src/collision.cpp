@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include "flatnav/primitives/bernstein.hpp"
+
 namespace flatnav {
 namespace {
 
@@ -28,31 +30,9 @@ double horner(const std::array<double, kNumCoefficients>& c, double s) {
 
 }  // namespace
 
-namespace {
-
-/// C(i, k) / C(n, k) for the degree-n Bernstein basis: the monomial-to-Bernstein change of basis.
-constexpr auto kBernsteinRatios = [] {
-  constexpr int n = kNumCoefficients - 1;
-  std::array<std::array<double, kNumCoefficients>, kNumCoefficients> binomial{};
-  for (int i = 0; i <= n; ++i) {
-    binomial[i][0] = 1.0;
-    for (int j = 1; j <= i; ++j) binomial[i][j] = binomial[i - 1][j - 1] + (j < i ? binomial[i - 1][j] : 0.0);
-  }
-  std::array<std::array<double, kNumCoefficients>, kNumCoefficients> ratio{};
-  for (int i = 0; i <= n; ++i)
-    for (int k = 0; k <= i; ++k) ratio[i][k] = binomial[i][k] / binomial[n][k];
-  return ratio;
-}();
-
-}  // namespace
-
 double bernstein_abs_bound(const std::array<double, kNumCoefficients>& a) {
   double bound = 0.0;
-  for (int i = 0; i < kNumCoefficients; ++i) {
-    double b = 0.0;  // b_i = sum_k C(i,k) / C(n,k) a_k
-    for (int k = 0; k <= i; ++k) b += kBernsteinRatios[i][k] * a[k];
-    bound = std::max(bound, std::abs(b));
-  }
+  for (const double b : to_bernstein<kNumCoefficients - 1>(a)) bound = std::max(bound, std::abs(b));
   return bound;
 }
 

@@ -4,28 +4,20 @@
 #include <cmath>
 #include <utility>
 
+#include "flatnav/primitives/bernstein.hpp"
+
 namespace flatnav {
 namespace {
 
 constexpr int kNewtonIterations = 30;
 constexpr int kMaxDepth = 40;  // halvings: pieces 1e-12 wide
+// The width of a piece kMaxDepth halvings deep (exact: halving [0, 1] rounds nothing).
+constexpr double kMinWidth = 1.0 / double(1LL << kMaxDepth);
 // A piece whose bound passes the best value found by less than this share of it is not worth
 // splitting: the answer is then at most this much low, far below any use of it.
 constexpr double kRelativeSlack = 1e-13;
 // Rounding in the coefficients of |p|^2, as a share of their largest on [0, 1].
 constexpr double kCoefficientNoise = 1e-14;
-
-/// C(n, k) for n up to the degree of |p|^2, exact in double.
-constexpr int kMaxSquaredDegree = 2 * (kNumCoefficients - 1);
-constexpr std::array<std::array<double, kMaxSquaredDegree + 1>, kMaxSquaredDegree + 1> make_binomials() {
-  std::array<std::array<double, kMaxSquaredDegree + 1>, kMaxSquaredDegree + 1> c{};
-  for (int n = 0; n <= kMaxSquaredDegree; ++n) {
-    c[n][0] = 1.0;
-    for (int k = 1; k <= n; ++k) c[n][k] = c[n - 1][k - 1] + (k <= n - 1 ? c[n - 1][k] : 0.0);
-  }
-  return c;
-}
-constexpr auto kBinomial = make_binomials();
 
 /// f = |p|^2 at s with its first two derivatives (Horner on p, p' and p'' at once).
 struct NormJet {
@@ -74,8 +66,8 @@ double local_maximum(const PlanarPolynomial& p, double lo, double hi, double s) 
     if (j.d2f < 0.0 && j.df * j.df <= -2e-15 * j.d2f * j.f) return best;
     double next = j.d2f < 0.0 ? s - j.df / j.d2f : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (hi - lo < 1e-13) break;
     s = next;
+    if (hi - lo < 1e-13) break;
   }
   return std::max(best, squared_norm_jet<N>(p, s).f);
 }
@@ -88,41 +80,32 @@ struct BernsteinPiece {
   // Left uninitialized: the search's stack of pieces is not cleared on every call.
   std::array<double, D + 1> b;
   double lo, hi;
-  int depth;
 };
 
-/// |p|^2 on [0, 1] in the Bernstein basis of degree 2N: each axis goes to degree N's basis
-/// (b_i = sum_k C(i, k) / C(N, k) a_k), where B_i B_j = C(N, i) C(N, j) / C(2N, i + j) B_{i+j}.
+/// 1 / C(D, m): a variable template, built at compile time (a constexpr local would be copied onto
+/// the stack at every call).
+template <int D>
+constexpr auto kInverseBinomials = [] {
+  std::array<double, D + 1> c{};
+  for (int m = 0; m <= D; ++m) c[m] = 1.0 / binomial(D, m);
+  return c;
+}();
+
+/// |p|^2 on [0, 1] in the Bernstein basis of degree 2N: each axis goes to degree N's basis, where
+/// B_i B_j = C(N, i) C(N, j) / C(2N, i + j) B_{i+j}.
 template <int N>
 BernsteinPiece<2 * N> squared_norm_on_unit_interval(const PlanarPolynomial& p) {
-  // Row i of the map from monomials to C(N, i) times the Bernstein coefficients: the product's weights.
-  constexpr auto to_weighted = [] {
-    std::array<std::array<double, N + 1>, N + 1> m{};
-    for (int i = 0; i <= N; ++i) {
-      for (int k = 0; k <= i; ++k) m[i][k] = kBinomial[N][i] * kBinomial[i][k] / kBinomial[N][k];
-    }
-    return m;
-  }();
-  constexpr auto inverse_binomial = [] {
-    std::array<double, 2 * N + 1> c{};
-    for (int m = 0; m <= 2 * N; ++m) c[m] = 1.0 / kBinomial[2 * N][m];
-    return c;
-  }();
-  double bx[N + 1], by[N + 1];
-  for (int i = 0; i <= N; ++i) {
-    double x = 0.0, y = 0.0;
-    for (int k = 0; k <= i; ++k) x += to_weighted[i][k] * p.x[k], y += to_weighted[i][k] * p.y[k];
-    bx[i] = x, by[i] = y;
-  }
+  std::array<double, N + 1> bx = to_bernstein<N>(p.x), by = to_bernstein<N>(p.y);
+  for (int i = 0; i <= N; ++i) bx[i] *= binomial(N, i), by[i] *= binomial(N, i);  // the product's weights
   BernsteinPiece<2 * N> piece;
-  piece.lo = 0.0, piece.hi = 1.0, piece.depth = 0;
+  piece.lo = 0.0, piece.hi = 1.0;
   // Each coefficient summed in a register: accumulating in place chains loads on stores.
   for (int m = 0; m <= 2 * N; ++m) {
     double sum = 0.0;
     for (int i = std::max(0, m - N); 2 * i < m; ++i) sum += bx[i] * bx[m - i] + by[i] * by[m - i];
     sum *= 2.0;
     if (m % 2 == 0) sum += bx[m / 2] * bx[m / 2] + by[m / 2] * by[m / 2];
-    piece.b[m] = sum * inverse_binomial[m];
+    piece.b[m] = sum * kInverseBinomials<2 * N>[m];
   }
   return piece;
 }
@@ -133,7 +116,6 @@ BernsteinPiece<D> split_in_half(BernsteinPiece<D>& piece) {
   std::array<double, D + 1> work = piece.b;
   BernsteinPiece<D> right;
   right.hi = piece.hi, right.lo = piece.hi = 0.5 * (piece.lo + piece.hi);
-  right.depth = ++piece.depth;
   right.b[D] = work[D];
   // Unrolled completely, `work` stays in registers: in a loop, the vector stores of one level and
   // the shifted loads of the next defeat store forwarding, and the split costs three times as much.
@@ -168,7 +150,8 @@ Shape shape_of(const BernsteinPiece<D>& piece, double noise) {
   return Shape::kUnknown;
 }
 
-/// Whether shape_of() counted some non-zero difference as zero.
+/// Whether shape_of() counted some non-zero difference as zero. A pass of its own, only for the
+/// pieces about to be dropped: tracked inside shape_of(), it slowed every piece.
 template <int D>
 bool hides_differences(const BernsteinPiece<D>& piece, double noise) {
   for (int k = 0; k < D; ++k) {
@@ -212,7 +195,7 @@ double max_squared_norm(const PlanarPolynomial& curve) {
       best = std::max(best, local_maximum<N>(curve, piece.lo, piece.hi, start));
       continue;
     }
-    if (piece.depth >= kMaxDepth) {  // a piece 1e-12 wide: its bound is its value
+    if (piece.hi - piece.lo <= kMinWidth) {  // a piece 1e-12 wide: its bound is its value
       best = std::max(best, bound);
       continue;
     }
