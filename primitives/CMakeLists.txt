@@ -7,6 +7,7 @@
 flatnav_library(primitives
   SOURCES
     src/robot_model.cpp
+    src/robot.cpp
     src/flat_map.cpp
     src/segment.cpp
     src/segment_qp.cpp
@@ -23,3 +24,16 @@ flatnav_library(primitives
   PUBLIC Eigen3::Eigen
   PRIVATE ${NLOPT_LIBRARY})
 target_include_directories(flatnav_primitives SYSTEM PRIVATE ${NLOPT_INCLUDE_DIR})
+
+# The QP's constant tables as constant data: generated once by the build, compiled into the library.
+add_executable(flatnav_generate_qp_tables tools/generate_qp_tables.cpp src/qp_table_builder.cpp)
+target_include_directories(flatnav_generate_qp_tables PRIVATE include)
+target_link_libraries(flatnav_generate_qp_tables PRIVATE Eigen3::Eigen)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/qp_tables.cpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
+  COMMAND flatnav_generate_qp_tables ${CMAKE_CURRENT_BINARY_DIR}/generated/qp_tables.cpp
+  DEPENDS flatnav_generate_qp_tables
+  COMMENT "Generating the QP's constant tables")
+target_sources(flatnav_primitives PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/qp_tables.cpp)
+target_include_directories(flatnav_primitives PRIVATE src)

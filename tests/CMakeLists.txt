@@ -42,11 +42,18 @@ add_executable(test_qp_no_allocation
   ${PROJECT_SOURCE_DIR}/primitives/src/segment.cpp
   ${PROJECT_SOURCE_DIR}/primitives/src/flat_map.cpp
   ${PROJECT_SOURCE_DIR}/primitives/src/robot_model.cpp
+  ${PROJECT_BINARY_DIR}/primitives/generated/qp_tables.cpp
 )
-target_include_directories(test_qp_no_allocation PRIVATE ${PROJECT_SOURCE_DIR}/primitives/include)
+target_include_directories(test_qp_no_allocation PRIVATE ${PROJECT_SOURCE_DIR}/primitives/include ${PROJECT_SOURCE_DIR}/primitives/src)
 target_compile_definitions(test_qp_no_allocation PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_link_libraries(test_qp_no_allocation PRIVATE Eigen3::Eigen GTest::gtest_main)
 gtest_discover_tests(test_qp_no_allocation DISCOVERY_TIMEOUT 30)
+
+# The QP's compiled tables are the builder's, to the bit (the builder's source compiled in).
+add_executable(test_qp_tables primitives/test_qp_tables.cpp ${PROJECT_SOURCE_DIR}/primitives/src/qp_table_builder.cpp)
+target_include_directories(test_qp_tables PRIVATE ${PROJECT_SOURCE_DIR}/primitives/src)
+target_link_libraries(test_qp_tables PRIVATE flatnav::primitives GTest::gtest_main)
+gtest_discover_tests(test_qp_tables DISCOVERY_TIMEOUT 30)
 
 # A reused chain solver must not touch the heap: its own executable, which counts every allocation.
 add_executable(test_chain_no_allocation primitives/test_chain_no_allocation.cpp)

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <array>
 #include <memory>
 
 namespace flatnav {
@@ -14,12 +15,12 @@ namespace {
 
 // Of the nonic smoothstep p(s) (rest to rest from 0 to 1): max |p'| and max |p''|.
 constexpr double kSmoothstepMaxSlope = 315.0 / 128.0;
-double smoothstep_max_curvature() {
+constexpr double smoothstep_max_curvature() {
   double best = 0.0;
   for (int i = 0; i <= 2000; ++i) {
     const double s = i / 2000.0;
     const double p2 = s * s * s * (2520 + s * (-12600 + s * (22680 + s * (-17640 + s * 5040))));
-    best = std::max(best, std::abs(p2));
+    best = std::max(best, p2 < 0.0 ? -p2 : p2);
   }
   return best;
 }
@@ -73,16 +74,21 @@ double total(const std::vector<double>& durations) {
 /// kSamples rows per derivative order: one fixed-size product gives a segment's samples.
 using SampleMatrix = Eigen::Matrix<double, 3 * kSamples, kNumCoefficients, Eigen::RowMajor>;
 using SampleValues = Eigen::Matrix<double, 3 * kSamples, 2>;  // per sample row, both axes
-struct SampleRows {
-  SampleMatrix rows;
-  SampleRows() {
-    for (int order = 1; order <= 3; ++order) {
-      for (int m = 0; m < kSamples; ++m) {
-        const Coefficients row = monomial_derivative_row(double(m) / (kSamples - 1), order);
-        for (int j = 0; j < kNumCoefficients; ++j) rows((order - 1) * kSamples + m, j) = row[j];
+constexpr auto kSampleRowTable = [] {
+  std::array<double, 3 * kSamples * kNumCoefficients> table{};  // row-major, as SampleMatrix
+  for (int order = 1; order <= 3; ++order) {
+    for (int m = 0; m < kSamples; ++m) {
+      const double s = double(m) / (kSamples - 1);
+      double power = 1.0;
+      for (int j = order; j < kNumCoefficients; ++j, power *= s) {
+        table[((order - 1) * kSamples + m) * kNumCoefficients + j] = falling_factorial(j, order) * power;
       }
     }
   }
+  return table;
+}();
+struct SampleRows {
+  Eigen::Map<const SampleMatrix> rows{kSampleRowTable.data()};  // a compile-time table
 };
 
 /// The speed limit of segment i (scaled by `fraction` where it is a segment's own): the smaller of the
@@ -216,7 +222,7 @@ std::optional<double> fixed_speed(const Keyframe& kf) {
 
 std::vector<double> rest_to_rest_durations(const FlatConstants& k, std::span<const Keyframe> keyframes,
                                            const AutoTimingOptions& options) {
-  static const double curvature = smoothstep_max_curvature();
+  constexpr double curvature = smoothstep_max_curvature();
   std::vector<double> durations;
   for (std::size_t i = 1; i < keyframes.size(); ++i) {
     const auto a = position(keyframes[i - 1]), b = position(keyframes[i]);
@@ -279,7 +285,7 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   }
   std::vector<double> durations =
       options.initial_durations_s.empty() ? velocity_profile_durations(k, keyframes, options) : options.initial_durations_s;
-  static const SampleRows rows;
+  const SampleRows rows;
   ChainLimits target = options.limits;
   target.lean_limit_rad *= kPenaltyTarget;
   target.speed_limit_mps *= kPenaltyTarget;

@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "flatnav/primitives/scale_search.hpp"
+#include "qp_tables.hpp"
 
 namespace flatnav {
 namespace {
@@ -32,38 +33,14 @@ constexpr auto kFalling = [] {
 constexpr Quantity kKeyframeQuantities[kJet] = {Quantity::kPosition, Quantity::kVelocity, Quantity::kLean,
                                                Quantity::kLeanRate, Quantity::kLeanAccel};
 
-/// The nonic as the Hermite interpolant of its end jets on unit time:
-/// c = inverse * [u0; u1], and its crackle c' H c = [u0; u1]' cost [u0; u1].
+/// The nonic as the Hermite interpolant of its end jets on unit time, c = inverse * [u0; u1], and
+/// its crackle c' H c = [u0; u1]' cost [u0; u1]: the QP's constant tables (qp_tables.hpp).
 struct Hermite {
-  Mat10 inverse;
-  Mat10 cost;
+  Eigen::Map<const Mat10, Eigen::Aligned16> inverse{qp_tables::kTables.hermite_inverse.data()};
+  Eigen::Map<const Mat10, Eigen::Aligned16> cost{qp_tables::kTables.hermite_cost.data()};
 };
 
-Hermite make_hermite() {
-  // In long double: the interpolation matrix and the crackle Hessian are integers (exact), but the
-  // inverse of the nonic's interpolation is ill-conditioned; built in double, its rounding put the
-  // chain 1e-9 off the exact optimum.
-  using Mat10L = Eigen::Matrix<long double, 2 * kJet, 2 * kJet>;
-  Mat10L interpolation;
-  for (int j = 0; j < kJet; ++j) {
-    const Coefficients at_start = monomial_derivative_row(0.0, j), at_end = monomial_derivative_row(1.0, j);
-    for (int i = 0; i < kNumCoefficients; ++i) interpolation(j, i) = at_start[i], interpolation(kJet + j, i) = at_end[i];
-  }
-  const auto table = crackle_hessian();
-  Mat10L h;
-  for (int i = 0; i < 10; ++i)
-    for (int j = 0; j < 10; ++j) h(i, j) = table[i][j];
-  const Mat10L inverse = interpolation.fullPivLu().inverse();
-  Hermite hermite;
-  hermite.inverse = inverse.cast<double>();
-  hermite.cost = (inverse.transpose() * h * inverse).cast<double>();
-  return hermite;
-}
-
-const Hermite& hermite() {
-  static const Hermite tables = make_hermite();  // immutable constants, computed once
-  return tables;
-}
+Hermite hermite() { return {}; }
 
 /// The cost blocks of one segment in scaled jets u[k] = q[k] tau^k, times tau^9:
 /// cost = [u0; u1]' [a00 a01; a01' a11] [u0; u1].
@@ -73,7 +50,7 @@ struct SegmentBlocks {
 
 /// d/d(ratio) of the jets' cost blocks, whose entries carry ratio^(i + j - 9) G(i, j).
 SegmentBlocks segment_blocks_derivative(double duration_over_tau) {
-  const Mat10& g = hermite().cost;
+  const auto g = hermite().cost;
   double power[2 * kJet - 1];  // ratio^(p - 10) for p = i + j = 0..8
   power[2 * kJet - 2] = std::pow(duration_over_tau, -2);
   for (int p = 2 * kJet - 3; p >= 0; --p) power[p] = power[p + 1] / duration_over_tau;
@@ -196,7 +173,7 @@ class QuantityMap {
     std::array<bool, kOffsets> present{};
     for (auto& blocks : h)
       for (Mat5L& b : blocks) b.setZero();
-    const Mat10& g = hermite().cost;
+    const auto g = hermite().cost;
     for (int p = 0; p < count_; ++p) {
       for (int q = 0; q < count_; ++q) {
         const Entry &left = entries_[p], &right = entries_[q];  // (k, i) and (l, j)
@@ -448,7 +425,7 @@ PlanarSegment segment_from_jets(const Mat52& u0, const Mat52& u1, double duratio
   Pair w[2 * kJet];
   double power = 1.0;
   for (int k = 0; k < kJet; ++k, power *= ratio) w[k] = u0.row(k).array() * power, w[kJet + k] = u1.row(k).array() * power;
-  const Mat10& inverse = hermite().inverse;
+  const auto inverse = hermite().inverse;
   PlanarSegment s;
   // The start jet alone fixes c_0..c_4 (c_k = S^(k)(0) / k!): only the upper half needs a product.
   double factorial = 1.0;
@@ -682,7 +659,7 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
 void ChainSolver::total_duration_derivative(const ChainFunctionGradient& partial, std::span<double> out) {
   Workspace& w = *workspace_;
   const std::size_t segments = w.ratio.size(), n = segments + 1;
-  const Mat10& inverse = hermite().inverse;
+  const auto inverse = hermite().inverse;
   for (std::size_t i = 0; i < segments; ++i) out[i] = partial.d_duration_s[i];
   // Through the coefficients c = inverse [u0 r^k; u1 r^k]: the jets' gradient, and the ratio's at fixed jets.
   // A function of a few segments (a penalty where the chain passes a limit) leaves the others' zero.

@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "qp_tables.hpp"
+
 namespace flatnav {
 namespace {
 
@@ -145,64 +147,9 @@ bool solve_square(const ConditionRows& a, const ConditionValues& b, CoefficientV
 
 using Mat10 = Eigen::Matrix<double, kN, kN>;
 
-struct PatternOperators {
-  std::array<Mat10, 1 << kN> to_coefficients;  // per mask of fixed components: c = op * (w, free ones ignored)
-  std::array<bool, 1 << kN> valid{};           // false: the free part is not pinned down (the KKT path decides)
-};
-
-PatternOperators build_pattern_operators() {
-  // Built in long double, so that the stored double operators are correct to the last digit.
-  using MatL = Eigen::Matrix<long double, kN, kN>;
-  using DynL = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
-  PatternOperators ops;
-  MatL interpolation;
-  for (int j = 0; j < 5; ++j) {
-    for (int i = 0; i < kN; ++i) {
-      interpolation(j, i) = i == j ? falling_factorial(i, j) : 0.0;  // S^(j)(0) on unit time
-      interpolation(5 + j, i) = falling_factorial(i, j);             // S^(j)(1)
-    }
-  }
-  const MatL hermite_inverse = interpolation.fullPivLu().inverse();
-  MatL h;
-  for (int i = 0; i < kN; ++i)
-    for (int j = 0; j < kN; ++j) h(i, j) = kHessian[i][j];
-  const MatL g = hermite_inverse.transpose() * h * hermite_inverse;
-  for (int mask = 0; mask < (1 << kN); ++mask) {
-    int free_index[kN], nf = 0;
-    for (int i = 0; i < kN; ++i) {
-      if (!(mask & (1 << i))) free_index[nf++] = i;
-    }
-    MatL p = MatL::Zero();  // w = p * w_fixed
-    for (int i = 0; i < kN; ++i) {
-      if (mask & (1 << i)) p(i, i) = 1.0;
-    }
-    if (nf > 0) {
-      DynL gff(nf, nf), gfd = DynL::Zero(nf, kN);
-      for (int a = 0; a < nf; ++a) {
-        for (int b = 0; b < nf; ++b) gff(a, b) = g(free_index[a], free_index[b]);
-        for (int d = 0; d < kN; ++d) {
-          if (mask & (1 << d)) gfd(a, d) = g(free_index[a], d);
-        }
-      }
-      // Positive definite, comfortably: G vanishes on degree <= 4, so a free part containing such a
-      // polynomial is not, and that problem is underdetermined.
-      const Eigen::LDLT<DynL> ldlt(gff);
-      if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
-          ldlt.vectorD().minCoeff() < 1e-9L * g.diagonal().maxCoeff()) {
-        continue;
-      }
-      const DynL free_part = -ldlt.solve(gfd);
-      for (int a = 0; a < nf; ++a) p.row(free_index[a]) = free_part.row(a);
-    }
-    ops.to_coefficients[mask] = (hermite_inverse * p).cast<double>();
-    ops.valid[mask] = true;
-  }
-  return ops;
-}
-
-const PatternOperators& pattern_operators() {
-  static const PatternOperators ops = build_pattern_operators();  // immutable tables, built once
-  return ops;
+/// The solve operator of a pattern of fixed components (qp_tables.hpp), when it is valid.
+Eigen::Map<const Mat10, Eigen::Aligned16> pattern_operator(int mask) {
+  return Eigen::Map<const Mat10, Eigen::Aligned16>(qp_tables::kTables.pattern_operators[mask].data());
 }
 
 /// Turns the conditions into fixed jet components when they allow it: named quantities at s = 0 or
@@ -283,8 +230,8 @@ SegmentSolution solve_segment(const FlatConstants& k, const AxisProblem& problem
   int mask = 0;
   double w[kN];
   const bool moderate = duration_s >= kWellConditioned_s[0] && duration_s <= kWellConditioned_s[1];
-  if (moderate && fixed_end_jets(k, problem, duration_s, mask, w) && pattern_operators().valid[mask]) {
-    const Mat10& op = pattern_operators().to_coefficients[mask];
+  if (moderate && fixed_end_jets(k, problem, duration_s, mask, w) && qp_tables::kTables.pattern_valid[mask]) {
+    const auto op = pattern_operator(mask);
     for (int i = 0; i < kN; ++i) {
       double c = 0.0;
       for (int j = 0; j < kN; ++j) {

@@ -88,4 +88,37 @@ StretchResult stretch_to_lean_limit(const FlatConstants& k, const PlanarProblem&
   return {SolveStatus::kOk, segment, stretched_s / duration_s, max_combined_lean_rad(segment, k.gravity_mps2)};
 }
 
+StretchResult stretch_to_limits(const FlatConstants& k, const PlanarProblem& problem, double duration_s,
+                                double lean_limit_rad, double speed_limit_mps) {
+  if (!(speed_limit_mps > 0.0)) return {};
+  const StretchResult lean = stretch_to_lean_limit(k, problem, duration_s, lean_limit_rad);
+  if (lean.status != SolveStatus::kOk) return lean;
+  const double speed_ratio = max_speed_mps(lean.segment, k) / speed_limit_mps;
+  if (speed_ratio <= 1.0) return lean;
+  // Scales from the lean-stretched duration: the lean only falls further, the speed as about 1 / scale.
+  const double base_s = lean.segment.duration_s();
+  const bool exact = is_rest_to_rest(problem);
+  StretchResult best{SolveStatus::kLeanLimitUnreachable, {}, 1.0, 0.0};
+  auto trial = [&](double scale) {
+    const double t_s = base_s * scale;
+    PlanarSegment segment = retimed(lean.segment, t_s);
+    // Retimed exactly, the lean falls as scale^-2 from what already kept the limit.
+    double lean_rad = lean.max_lean_rad / (scale * scale);
+    if (!exact) {
+      const PlanarSolution solved = solve_planar(k, problem, t_s);
+      if (solved.status != SolveStatus::kOk) return ScaleTrial{solved.status, 0.0};
+      segment = solved.segment;
+      lean_rad = max_combined_lean_rad(segment, k.gravity_mps2);
+    }
+    const double ratio = std::max(lean_rad / lean_limit_rad, max_speed_mps(segment, k) / speed_limit_mps);
+    if (ratio <= 1.0 && (best.status != SolveStatus::kOk || t_s < best.segment.duration_s())) {
+      best = {SolveStatus::kOk, segment, t_s / duration_s, lean_rad};
+    }
+    return ScaleTrial{SolveStatus::kOk, ratio};
+  };
+  const ScaleSearch search = find_shortest_scale(trial, speed_ratio);
+  if (search.status != SolveStatus::kOk) return {search.status, {}, 1.0, 0.0};
+  return best;
+}
+
 }  // namespace flatnav

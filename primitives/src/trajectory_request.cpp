@@ -1,6 +1,7 @@
 #include "flatnav/primitives/trajectory_request.hpp"
 
 #include <chrono>
+#include <limits>
 
 #include "flatnav/primitives/auto_timing.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
@@ -37,8 +38,8 @@ RequestSolution solve_timed_chain(const FlatConstants& k, const ChainLimits& rob
   return solved;
 }
 
-/// Two keyframes with times: the single-segment QP (exact rest-to-rest stretch);
-/// when the speed limit binds instead of the lean, the chain stretch handles both.
+/// Two keyframes with times: the single-segment QP, stretched to the lean and speed limits when a
+/// lean limit is given (exactly for rest to rest).
 RequestSolution solve_two_keyframes(const FlatConstants& k, const ChainLimits& robot, const TrajectoryRequest& request) {
   const Keyframe& from = request.keyframes.front();
   const Keyframe& to = request.keyframes.back();
@@ -47,13 +48,11 @@ RequestSolution solve_two_keyframes(const FlatConstants& k, const ChainLimits& r
   const auto start = Clock::now();
   RequestSolution solved;
   if (request.lean_limit_rad) {
-    const StretchResult r = stretch_to_lean_limit(k, problem, duration_s, *request.lean_limit_rad);
+    const double speed_limit_mps = robot.limits_speed() ? robot.speed_limit_mps : std::numeric_limits<double>::infinity();
+    const StretchResult r = stretch_to_limits(k, problem, duration_s, *request.lean_limit_rad, speed_limit_mps);
     solved.status = r.status;
     solved.chain = {{r.segment}, from.t_s};
     solved.stretch_factor = r.stretch_factor;
-    if (r.status == SolveStatus::kOk && robot.limits_speed() && max_speed_mps(r.segment, k) > robot.speed_limit_mps) {
-      return solve_timed_chain(k, robot, request);
-    }
   } else {
     const PlanarSolution r = solve_planar(k, problem, duration_s);
     solved.status = r.status;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "flatnav/primitives/time_scaling.hpp"
+#include "flatnav/primitives/trajectory_sampling.hpp"
 #include "../test_support.hpp"
 
 namespace flatnav {
@@ -133,6 +134,51 @@ TEST(TimeScaling, SolverFailuresPassThrough) {
   EXPECT_EQ(stretch_to_lean_limit(k, underdetermined, 2.0, 0.1).status, SolveStatus::kUnderdetermined);
   EXPECT_EQ(stretch_to_lean_limit(k, rest_problem(1, 0), 2.0, -0.1).status, SolveStatus::kInvalidInput);
   EXPECT_EQ(stretch_to_lean_limit(k, rest_problem(1, 0), 2.0, NAN).status, SolveStatus::kInvalidInput);
+}
+
+
+double dense_max_speed(const FlatConstants& k, const PlanarSegment& p) {
+  double best = 0.0;
+  for (int i = 0; i <= 20000; ++i) {
+    const double t = p.duration_s() * i / 20000.0;
+    const PlanarState s = segment_state(k, p, t);
+    best = std::max(best, std::hypot(s.x.v_mps, s.y.v_mps));
+  }
+  return best;
+}
+
+TEST(TimeScaling, StretchToLimitsKeepsBothLimitsAndIsTheShortest) {
+  const FlatConstants k = cmu();
+  const double lean_limit = 5 * kDeg, speed_limit = 1.0;
+  // Rest to rest (retimed exactly) and from a moving start (re-solved per candidate).
+  for (const PlanarProblem& problem : {rest_problem(2.0, 0.5), rest_problem(0.0, 4.0), moving_problem(0.9, -0.4, 0.03)}) {
+    const StretchResult r = stretch_to_limits(k, problem, 1.0, lean_limit, speed_limit);
+    ASSERT_EQ(r.status, SolveStatus::kOk);
+    EXPECT_LE(dense_max_lean(r.segment, k.gravity_mps2), lean_limit * (1 + 1e-9));
+    EXPECT_LE(dense_max_speed(k, r.segment), speed_limit * (1 + 1e-6));
+    EXPECT_NEAR(r.max_lean_rad, dense_max_lean(r.segment, k.gravity_mps2), 1e-6);
+    // The same problem 1% faster passes a limit: the stretch is the shortest within its bracket.
+    const PlanarSolution faster = solve_planar(k, problem, 0.99 * r.segment.duration_s());
+    ASSERT_EQ(faster.status, SolveStatus::kOk);
+    EXPECT_TRUE(dense_max_speed(k, faster.segment) > speed_limit || dense_max_lean(faster.segment, k.gravity_mps2) > lean_limit);
+    // Its boundary values are the problem's: the re-solve at its duration is the same segment.
+    const PlanarSolution again = solve_planar(k, problem, r.segment.duration_s());
+    for (int i = 0; i < kNumCoefficients; ++i) {
+      EXPECT_NEAR(again.segment.x.coefficients[i], r.segment.x.coefficients[i], 1e-9 * (1 + std::abs(again.segment.x.coefficients[i])));
+      EXPECT_NEAR(again.segment.y.coefficients[i], r.segment.y.coefficients[i], 1e-9 * (1 + std::abs(again.segment.y.coefficients[i])));
+    }
+  }
+}
+
+TEST(TimeScaling, StretchToLimitsOnlyLeanBindsIsTheLeanStretch) {
+  const FlatConstants k = cmu();
+  const PlanarProblem problem = rest_problem(0.5, 0.0);
+  const StretchResult lean = stretch_to_lean_limit(k, problem, 1.0, 5 * kDeg);
+  const StretchResult both = stretch_to_limits(k, problem, 1.0, 5 * kDeg, 1.0);
+  ASSERT_EQ(both.status, SolveStatus::kOk);
+  EXPECT_EQ(both.segment.duration_s(), lean.segment.duration_s());
+  EXPECT_EQ(stretch_to_limits(k, problem, 1.0, 5 * kDeg, 0.0).status, SolveStatus::kInvalidInput);
+  EXPECT_EQ(stretch_to_limits(k, problem, 1.0, 5 * kDeg, std::nan("")).status, SolveStatus::kInvalidInput);
 }
 
 }  // namespace

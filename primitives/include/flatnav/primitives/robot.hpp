@@ -15,8 +15,10 @@ class Robot {
   /// Derives the constants and limits. Precondition: model.validate().valid() (the readers and the CLI
   /// check it where the parameters come in). Implicit, so that a RobotModel stands in where a Robot
   /// is asked for (tests, a one-off simulation); code that keeps a robot builds the Robot once.
-  Robot(const RobotModel& model = {})  // NOLINT(google-explicit-constructor)
-      : model_(model), flat_(flat_constants(model)), limits_(limits_of(model)) {}
+  /// Construction also runs one lean-stretched segment solve for this robot and discards it (about a
+  /// microsecond once the process is warm): the solver's code and tables are then in memory and in
+  /// cache, so the first solve a caller times is not a cold one.
+  Robot(const RobotModel& model = {});  // NOLINT(google-explicit-constructor)
 
   [[nodiscard]] const RobotModel& model() const { return model_; }
   [[nodiscard]] const FlatConstants& flat() const { return flat_; }

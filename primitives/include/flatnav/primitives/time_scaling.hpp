@@ -27,6 +27,13 @@ struct StretchResult {
 [[nodiscard]] StretchResult stretch_to_lean_limit(const FlatConstants& k, const PlanarProblem& problem,
                                                   double duration_s, double lean_limit_rad);
 
+/// stretch_to_lean_limit, then, when the segment's speed passes speed_limit_mps, the shortest longer
+/// duration (within 0.5%) that keeps both limits: one segment, no chain. A rest-to-rest segment is
+/// retimed exactly (no re-solve); others are re-solved per candidate. max_lean_rad is the result's.
+/// kInvalidInput on a speed limit that is not positive (infinity: no speed limit).
+[[nodiscard]] StretchResult stretch_to_limits(const FlatConstants& k, const PlanarProblem& problem, double duration_s,
+                                              double lean_limit_rad, double speed_limit_mps);
+
 /// The same, always through the general re-solving search (the closed form is
 /// skipped); exposed so the two can be compared.
 [[nodiscard]] StretchResult stretch_by_search(const FlatConstants& k, const PlanarProblem& problem,
