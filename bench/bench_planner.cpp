@@ -17,8 +17,8 @@
 //   over_path_length median plan length over the shortest footprint path's: what its route costs
 // *_NoDivision: the same with PlannerOptions::keyframe_spacing_m = 0: no division and no pulled
 // waypoints (the ramp keyframes stay): what the division buys.
-// BM_BudgetKept: the largest planning time over the budget of every keyframe source (lattice with
-// its grid fallback, RRT-Connect, BIT*) on random pairs of the narrow-door building.
+// BM_BudgetKept_<map>: the lattice planner's wall time against budgets of 1 to 50 ms on every
+// bench map; BM_BudgetKept_Ompl: OMPL's keyframe sources against 100 and 500 ms.
 // Failed pairs are listed on stderr (every pair with FLATNAV_BENCH_VERBOSE=1). Pairs per map:
 // FLATNAV_BENCH_PAIRS (default 50); seed: FLATNAV_BENCH_SEED (default 42); FLATNAV_BENCH_REPEATS (default 1)
 // plans each pair that many times and counts the median time (steadier figures on a shared machine).
@@ -28,6 +28,7 @@
 #include <ompl/util/Console.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <queue>
 #include <random>
@@ -202,6 +203,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
   const ClearanceField field(grid);
   const PrimitiveLibrary library = generate_library(k, default_lattice(robot.model()));
   const PlanningMap map(field, robot.footprint_radius_m());  // once per map, as a robot stack would
+  LatticePlanner planner(k, map, library);
   const auto passable = passable_for_footprint(grid, field, robot.footprint_radius_m());
   const std::vector<int> component = grid_components(grid, passable);
   auto random_free = free_cell_sampler(grid, passable, static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
@@ -222,7 +224,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       const auto plan = [&] {
         return source == Source::kRrtConnect
                    ? plan_with_ompl(k, map, robot.limits().normal, PlanarState{sx, sy}, {b, {}})
-                   : plan_on_lattice(k, map, library, PlanarState{sx, sy}, b, options);
+                   : planner.plan(PlanarState{sx, sy}, b, options);
       };
       const PlanResult r = plan();
       // Repeats time the same query again (the planner is deterministic up to its time budget); the
@@ -282,33 +284,99 @@ FLATNAV_PLANNER_BENCH(tb3_sandbox);
 FLATNAV_PLANNER_BENCH(building);
 FLATNAV_PLANNER_BENCH(building2);
 
-/// Every keyframe source keeps its budget: the largest planning time over the budget (+10% allowed),
-/// on the building with the narrowest doors, for budgets of 100 ms and 500 ms.
-void BM_BudgetKept(benchmark::State& state) {
+/// Connected pairs of free cells at least 3 m apart (seeded): the harness's own flood fill says a
+/// 2-D grid search joins them for the footprint.
+std::vector<std::array<std::array<double, 2>, 2>> connected_pairs(const OccupancyGrid& grid, const ClearanceField& field,
+                                                                  double footprint_radius_m, int count, unsigned seed) {
+  const auto passable = passable_for_footprint(grid, field, footprint_radius_m);
+  const std::vector<int> component = grid_components(grid, passable);
+  auto random_free = free_cell_sampler(grid, passable, seed);
+  std::vector<std::array<std::array<double, 2>, 2>> pairs;
+  for (int tries = 0; static_cast<int>(pairs.size()) < count && tries < 100 * count; ++tries) {
+    const std::array<double, 2> a = random_free(), b = random_free();
+    if (std::hypot(a[0] - b[0], a[1] - b[1]) < 3.0) continue;
+    const CellIndex ga = grid.cell_of(a[0], a[1]), gb = grid.cell_of(b[0], b[1]);
+    if (component[std::size_t(ga.iy) * grid.width + ga.ix] != component[std::size_t(gb.iy) * grid.width + gb.ix]) continue;
+    pairs.push_back({a, b});
+  }
+  return pairs;
+}
+
+/// The lattice planner keeps its budget: for budgets of 1, 2, 5, 10, 20 and 50 ms, the wall time of
+/// every call (timed around it, not as the planner reports) on FLATNAV_BENCH_BUDGET_PAIRS connected
+/// pairs (default 100), one LatticePlanner per map. The target: p99 of the wall time at most budget + max(10%, 0.5 ms). Counters per
+/// budget B: p99_over_B (p99 wall time over that allowance: <= 1 meets it), max_ms_B, and plans_B
+/// (the share of pairs that got a plan within B).
+void BudgetKept(benchmark::State& state, const std::string& map_name) {
+  const Robot robot;
+  const FlatConstants& k = robot.flat();
+  const OccupancyGrid grid = load(map_name);
+  const ClearanceField field(grid);
+  const PrimitiveLibrary library = generate_library(k, default_lattice(robot.model()));
+  const PlanningMap map(field, robot.footprint_radius_m());
+  LatticePlanner planner(k, map, library);  // once per map, as a robot stack keeps it
+  const bool verbose = env_int("FLATNAV_BENCH_VERBOSE", 0) != 0;
+  const auto pairs = connected_pairs(grid, field, robot.footprint_radius_m(), env_int("FLATNAV_BENCH_BUDGET_PAIRS", 100),
+                                     static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
+  for (auto _ : state) {
+    for (double budget : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0}) {
+      std::vector<double> wall_ms;
+      int plans = 0;
+      for (const auto& [a, b] : pairs) {
+        PlannerOptions options;
+        options.termination.time_budget_ms = budget;
+        const auto begin = std::chrono::steady_clock::now();
+        const PlanResult r = planner.plan(at_rest(a), b, options);
+        wall_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+        plans += r.status == PlanStatus::kOk;
+        if (verbose && wall_ms.back() > budget + std::max(0.1 * budget, 0.5)) {
+          std::fprintf(stderr, "over: %s %.0f ms budget, %.2f ms (--start %.3f,%.3f --goal %.3f,%.3f): %s, %s, %ld expansions\n",
+                       map_name.c_str(), budget, wall_ms.back(), a[0], a[1], b[0], b[1], to_string(r.status), to_string(r.source),
+                       r.expansions);
+        }
+      }
+      const std::string b = std::to_string(static_cast<int>(budget));
+      const double allowance_ms = budget + std::max(0.1 * budget, 0.5);
+      state.counters["p99_over_" + b] = percentile(wall_ms, 0.99) / allowance_ms;
+      state.counters["max_ms_" + b] = percentile(wall_ms, 1.0);
+      state.counters["plans_" + b] = pairs.empty() ? 0.0 : double(plans) / pairs.size();
+    }
+    state.counters["pairs"] = static_cast<double>(pairs.size());
+  }
+}
+
+#define FLATNAV_BUDGET_BENCH(map)                                               \
+  void BM_BudgetKept_##map(benchmark::State& state) { BudgetKept(state, #map); } \
+  BENCHMARK(BM_BudgetKept_##map)->Iterations(1)->Unit(benchmark::kMillisecond)
+
+FLATNAV_BUDGET_BENCH(100by100_15);
+FLATNAV_BUDGET_BENCH(100by100_20);
+FLATNAV_BUDGET_BENCH(warehouse);
+FLATNAV_BUDGET_BENCH(depot);
+FLATNAV_BUDGET_BENCH(tb3_sandbox);
+FLATNAV_BUDGET_BENCH(building);
+FLATNAV_BUDGET_BENCH(building2);
+
+/// Every OMPL keyframe source keeps its budget too: the largest planning time over the budget (+10%
+/// allowed), on the building with the narrowest doors, for budgets of 100 ms and 500 ms.
+void BM_BudgetKept_Ompl(benchmark::State& state) {
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
   const Robot robot;
   const FlatConstants& k = robot.flat();
   const OccupancyGrid grid = load("building2");
   const ClearanceField field(grid);
-  const PrimitiveLibrary library = generate_library(k, default_lattice(robot.model()));
   const PlanningMap map(field, robot.footprint_radius_m());
   auto random_free = free_cell_sampler(grid, passable_for_footprint(grid, field, robot.footprint_radius_m()), 7);
   for (auto _ : state) {
     double worst = 0.0;
     for (int i = 0; i < 10; ++i) {
       const std::array<double, 2> a = random_free(), b = random_free();
-      const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
       for (double budget : {100.0, 500.0}) {
-        PlannerOptions lattice;
-        lattice.termination.time_budget_ms = budget;
-        const double lattice_ratio = plan_on_lattice(k, map, library, PlanarState{sx, sy}, b, lattice).planning_time_ms / budget;
-        if (lattice_ratio > 1.1) std::fprintf(stderr, "over budget: lattice, %.0f ms budget, %.2f of it\n", budget, lattice_ratio);
-        worst = std::max(worst, lattice_ratio);
         for (OmplKeyframeSource source : {OmplKeyframeSource::kRrtConnect, OmplKeyframeSource::kBitStar}) {
           OmplPlanOptions ompl;
           ompl.source = source;
           ompl.time_budget_ms = budget;
-          const PlanResult r = plan_with_ompl(k, map, robot.limits().normal, PlanarState{sx, sy}, {b, {}}, ompl);
+          const PlanResult r = plan_with_ompl(k, map, robot.limits().normal, at_rest(a), {b, {}}, ompl);
           if (r.planning_time_ms > 1.1 * budget) {
             std::fprintf(stderr, "over budget: %s, %.0f ms budget, %.2f of it\n",
                          source == OmplKeyframeSource::kRrtConnect ? "RRT-Connect" : "BIT*", budget, r.planning_time_ms / budget);
@@ -320,7 +388,7 @@ void BM_BudgetKept(benchmark::State& state) {
     state.counters["worst_time_over_budget"] = worst;
   }
 }
-BENCHMARK(BM_BudgetKept)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BudgetKept_Ompl)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_Plan_100by100_15_Anytime300ms(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kAnytime); }
 BENCHMARK(BM_Plan_100by100_15_Anytime300ms)->Iterations(1)->Unit(benchmark::kMillisecond);

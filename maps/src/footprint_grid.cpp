@@ -20,10 +20,6 @@ int direction_of(int dx, int dy) {
   return -1;
 }
 
-template <typename T>
-std::unique_ptr<T[], void (*)(void*)> zeroed(std::size_t n) {
-  return {static_cast<T*>(std::calloc(n, sizeof(T))), &std::free};
-}
 
 }  // namespace
 
@@ -139,32 +135,73 @@ int FootprintGrid::component_near(double x_m, double y_m) const {
   return c ? component(c->ix, c->iy) : 0;
 }
 
-GoalDistance::GoalDistance(const FootprintGrid& grid, const std::array<double, 2>& goal_m,
-                           const std::array<double, 2>& toward_m, GoalDistance* guide, const ClearanceCost& cost)
+GoalDistance::GoalDistance(const FootprintGrid& grid, detail::Pages pages)
     : grid_(grid),
-      guide_(guide),
-      // The guide's cells are larger: its distances may pass ours by about two of its cells.
-      guide_slack_m_(guide ? 2.0 * M_SQRT2 * guide->grid_.resolution_m() : 0.0),
-      goal_m_(goal_m),
-      focus_(grid.cell_of(toward_m[0], toward_m[1])),
-      distance_cells_(zeroed<float>(std::size_t(grid.width()) * grid.height())),
-      settled_(zeroed<std::uint8_t>(std::size_t(grid.width()) * grid.height())),
-      cost_(charges(cost) ? cost : ClearanceCost{nullptr}),
-      heuristic_weight_(cost_.field ? float(std::max(1.0, cost.heuristic_weight)) : 1.0f),
-      step_factor_(zeroed<float>(cost_.field ? std::size_t(grid.width()) * grid.height() : 0)) {
+      distance_cells_(std::size_t(grid.width()) * grid.height(), pages),
+      marks_(std::size_t(grid.width()) * grid.height(), pages),
+      pages_(pages),
+      cost_{nullptr},
+      step_factor_(std::size_t(grid.width()) * grid.height(), pages),
+      factored_cost_{nullptr} {}
+
+GoalDistance::GoalDistance(const FootprintGrid& grid, const std::array<double, 2>& goal_m,
+                           const std::array<double, 2>& toward_m, GoalDistance* guide, const ClearanceCost& cost,
+                           const Deadline& deadline)
+    : GoalDistance(grid) {
+  restart(goal_m, toward_m, guide, cost, deadline);
+}
+
+bool GoalDistance::searches(const std::array<double, 2>& goal_m, const ClearanceCost& cost) const {
+  const ClearanceCost c = charges(cost) ? cost : ClearanceCost{nullptr};
+  return has_goal_ && goal_m == goal_m_ && c.field == cost_.field && (!c.field || (c.margin_m == cost_.margin_m &&
+         c.weight == cost_.weight && c.heuristic_weight == cost_.heuristic_weight && c.cell_slack_m == cost_.cell_slack_m));
+}
+
+void GoalDistance::restart(const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m, GoalDistance* guide,
+                           const ClearanceCost& cost, const Deadline& deadline) {
+  // A new epoch: every cell's mark is now older, so unreached, at once, whatever the last search touched.
+  if (epoch_ >= kLastEpoch) {
+    marks_ = detail::ZeroedArray<std::uint32_t>(std::size_t(grid_.width()) * grid_.height(), pages_);
+    epoch_ = 0;
+  }
+  ++epoch_;
+  open_.clear();
+  cost_ = charges(cost) ? cost : ClearanceCost{nullptr};
+  // Step factors depend on the cost and the cell only: they stay while the cost does.
+  const bool same_cost = cost_.field == factored_cost_.field && cost_.margin_m == factored_cost_.margin_m &&
+                         cost_.weight == factored_cost_.weight && cost_.cell_slack_m == factored_cost_.cell_slack_m;
+  if (!same_cost) {
+    for (std::int32_t cell : factored_) step_factor_[cell] = 0.0f;
+    factored_.clear();
+    factored_cost_ = cost_;
+  }
+  guide_ = guide;
+  // The guide's cells are larger: its distances may pass ours by about two of its cells.
+  guide_slack_m_ = guide ? 2.0 * M_SQRT2 * guide->grid_.resolution_m() : 0.0;
+  goal_m_ = goal_m;
+  focus_ = grid_.cell_of(toward_m[0], toward_m[1]);
+  heuristic_weight_ = cost_.field ? float(std::max(1.0, cost.heuristic_weight)) : 1.0f;
+  settled_count_ = 0;
+  deadline_ = deadline, expired_ = false;
+  has_goal_ = true;
+  seed_goal();
+}
+
+void GoalDistance::seed_goal() {
   // The goal point need not be a cell centre: its cell starts at its distance to it, or, when the
   // footprint clears the point but not that cell's centre, the free cells around it do.
-  const CellIndex g = grid.cell_of(goal_m[0], goal_m[1]);
-  const int reach = grid.free(g.ix, g.iy) ? 0 : 2;
+  const CellIndex g = grid_.cell_of(goal_m_[0], goal_m_[1]);
+  const int reach = grid_.free(g.ix, g.iy) ? 0 : 2;
   for (int dy = -reach; dy <= reach; ++dy) {
     for (int dx = -reach; dx <= reach; ++dx) {
       const int x = g.ix + dx, y = g.iy + dy;
-      if (!grid.free(x, y)) continue;
-      const auto c = grid.center_m(x, y);
-      const float start = float(std::hypot(c[0] - goal_m[0], c[1] - goal_m[1]) / grid.resolution_m());
-      float& slot = distance_cells_[grid.index(x, y)];
-      if (slot == 0.0f || start + 1.0f < slot) slot = start + 1.0f;
-      push(grid.index(x, y), start);
+      if (!grid_.free(x, y)) continue;
+      const auto c = grid_.center_m(x, y);
+      const float start = float(std::hypot(c[0] - goal_m_[0], c[1] - goal_m_[1]) / grid_.resolution_m());
+      const std::size_t cell = grid_.index(x, y);
+      if (!reached(cell) || start < distance_cells_[cell]) distance_cells_[cell] = start;
+      marks_[cell] = 2 * epoch_;
+      push(cell, start);
     }
   }
 }
@@ -184,6 +221,7 @@ float GoalDistance::step_factor(std::size_t cell) {
   if (!cost_.field) return 1.0f;
   float& factor = step_factor_[cell];
   if (factor == 0.0f) {
+    factored_.push_back(static_cast<std::int32_t>(cell));
     const int w = grid_.width();
     const auto c = grid_.center_m(static_cast<int>(cell % w), static_cast<int>(cell / w));
     const double radius = grid_.radius_m();
@@ -196,28 +234,36 @@ float GoalDistance::step_factor(std::size_t cell) {
 void GoalDistance::push(std::size_t cell, float g) {
   const int w = grid_.width();
   const float f = g + heuristic_weight_ * heuristic_cells(static_cast<int>(cell % w), static_cast<int>(cell / w));
-  open_.push({std::llround(double(f) * 1000.0), g, static_cast<std::int32_t>(cell)});
+  open_.push_back({std::llround(double(f) * 1000.0), g, static_cast<std::int32_t>(cell)});
+  std::push_heap(open_.begin(), open_.end());
 }
 
 void GoalDistance::settle_until(std::size_t target) {
+  constexpr long kCellsPerClockRead = 16;
   const int w = grid_.width();
-  while (!settled_[target] && !open_.empty()) {
-    const Open top = open_.top();
-    open_.pop();
-    if (settled_[top.cell]) continue;
-    settled_[top.cell] = 1;
+  if (expired_) return;
+  while (!settled(target) && !open_.empty()) {
+    if (++pops_ % kCellsPerClockRead == 0 && deadline_.passed()) {
+      expired_ = true;
+      return;
+    }
+    std::pop_heap(open_.begin(), open_.end());
+    const Open top = open_.back();
+    open_.pop_back();
+    if (settled(top.cell)) continue;
+    marks_[top.cell] = 2 * epoch_ + 1;
     ++settled_count_;
     const int x = top.cell % w, y = top.cell / w;
-    const float g = distance_cells_[top.cell] - 1.0f;
+    const float g = distance_cells_[top.cell];
     const std::uint8_t moves = grid_.moves(top.cell);
     for (int d = 0; d < 8; ++d) {
       if (!(moves & (1u << d))) continue;
       const std::size_t next = grid_.index(x + kDx[d], y + kDy[d]);
-      if (settled_[next]) continue;
+      if (settled(next)) continue;
       const float candidate = g + kStep[d] * step_factor(next);
-      float& slot = distance_cells_[next];
-      if (slot != 0.0f && candidate + 1.0f >= slot) continue;
-      slot = candidate + 1.0f;
+      if (reached(next) && candidate >= distance_cells_[next]) continue;
+      distance_cells_[next] = candidate;
+      marks_[next] = 2 * epoch_;
       push(next, candidate);
     }
   }
@@ -227,7 +273,7 @@ double GoalDistance::cell_distance_m(CellIndex cell) {
   if (!grid_.free(cell.ix, cell.iy)) return std::numeric_limits<double>::infinity();
   const std::size_t i = grid_.index(cell.ix, cell.iy);
   settle_until(i);
-  return settled_[i] ? (distance_cells_[i] - 1.0f) * grid_.resolution_m() : std::numeric_limits<double>::infinity();
+  return settled(i) ? distance_cells_[i] * grid_.resolution_m() : std::numeric_limits<double>::infinity();
 }
 
 double GoalDistance::distance_m(double x_m, double y_m) {
@@ -254,7 +300,7 @@ std::vector<std::array<double, 2>> GoalDistance::path_from(double x_m, double y_
     for (int d = 0; d < 8; ++d) {
       if (!(moves & (1u << d))) continue;
       const std::size_t next = grid_.index(x + kDx[d], y + kDy[d]);
-      if (!settled_[next] || distance_cells_[next] >= here - 1e-4f) continue;
+      if (!settled(next) || distance_cells_[next] >= here - 1e-4f) continue;
       const float value = distance_cells_[next] + kStep[d] * factor;
       if (value < best_value) best_value = value, best = d;
     }

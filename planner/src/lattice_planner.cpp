@@ -35,6 +35,7 @@ struct NodeKey {
 
 struct NodeInfo {
   double g = 0.0;
+  float clearance_m = HUGE_VALF;  // the least footprint clearance of its path from the start, by the checks
   std::uint64_t parent = 0;
   int primitive = -1;  // from the parent; -1 at a start state
   NodeKey key{};
@@ -138,12 +139,155 @@ double goal_tolerance(const PlanGoal& goal, const PlannerOptions& options) {
 
 double elapsed_ms(Clock::time_point since) { return std::chrono::duration<double, std::milli>(Clock::now() - since).count(); }
 
+/// A segment that the continuous check found clear, and its least footprint clearance.
+struct CheckedSegment {
+  PlanarSegment segment;
+  double clearance_m = 0.0;
+};
+
 /// A lattice path: the start state's connecting segment (if any), the primitives, the goal connection.
 struct LatticePath {
   std::vector<NodeKey> nodes;
   std::vector<int> primitives;  // primitives[i] leads from nodes[i] to nodes[i + 1]
   std::optional<PlanarSegment> first, last;
   double cost = 0.0;
+  double clearance_m = 0.0;     // the least clearance of all its segments, as each was checked
+};
+
+/// What every query with one library needs of its primitives, computed once per planner.
+struct LibraryTables {
+  LibraryTables(const FlatConstants& k, const PrimitiveLibrary& library)
+      : velocities(lattice_velocities(library.lattice)), by_start(velocities.size()) {
+    const double res = library.lattice.resolution_m;
+    // Primitive velocities are lattice velocities: look them up exactly (the nearest one otherwise).
+    std::map<std::array<double, 2>, int> exact;
+    for (int i = 0; i < static_cast<int>(velocities.size()); ++i) exact.emplace(velocities[i], i);
+    auto index_of = [&](const std::array<double, 2>& v) {
+      const auto it = exact.find(v);
+      return it != exact.end() ? it->second : velocity_index(velocities, v);
+    };
+    for (int i = 0; i < static_cast<int>(library.primitives.size()); ++i) {
+      const Primitive& p = library.primitives[i];
+      by_start[index_of(p.start_velocity_mps)].push_back(i);
+      // Smoothness: the time a lean-limited acceleration takes for the primitive's change of velocity.
+      const double dv = std::hypot(p.end_velocity_mps[0] - p.start_velocity_mps[0], p.end_velocity_mps[1] - p.start_velocity_mps[1]);
+      velocity_change_s.push_back(dv / library.limits().accel_mps2(k.gravity_mps2));
+      prepared.push_back(prepare_segment(p.segment, k));
+      speeds.push_back(std::max(std::hypot(p.start_velocity_mps[0], p.start_velocity_mps[1]),
+                                std::hypot(p.end_velocity_mps[0], p.end_velocity_mps[1])));
+      steps.push_back({std::lround(p.displacement_m[0] / res), std::lround(p.displacement_m[1] / res), index_of(p.end_velocity_mps)});
+      reach_m = std::max(reach_m, std::hypot(p.displacement_m[0], p.displacement_m[1]));
+    }
+  }
+
+  std::vector<std::array<double, 2>> velocities;
+  std::vector<std::vector<int>> by_start;  // per lattice velocity: the primitives that leave from it
+  std::vector<NodeKey> steps;              // per primitive: its lattice displacement and end velocity
+  std::vector<double> speeds;              // per primitive: the larger of its end speeds
+  std::vector<double> velocity_change_s;   // per primitive: |dv| over the lean-limited acceleration
+  std::vector<PreparedSegment> prepared;   // per primitive: its path, ready to be checked from any cell
+  double reach_m = 0.0;                    // the longest primitive displacement
+};
+
+/// A min-heap of open entries that keeps its storage when cleared.
+class OpenList {
+ public:
+  void push(const OpenEntry& e) {
+    entries_.push_back(e);
+    std::push_heap(entries_.begin(), entries_.end());
+  }
+  [[nodiscard]] const OpenEntry& top() const { return entries_.front(); }
+  void pop() {
+    std::pop_heap(entries_.begin(), entries_.end());
+    entries_.pop_back();
+  }
+  [[nodiscard]] bool empty() const { return entries_.empty(); }
+  void clear() { entries_.clear(); }
+
+ private:
+  std::vector<OpenEntry> entries_;
+};
+
+/// The lattice states a search has seen, by packed key: open addressing in one array, cleared in
+/// constant time (a new epoch), so a query never pays for the size of the one before. Pointers
+/// into it hold until the next insertion.
+class NodeTable {
+ public:
+  struct Slot {
+    std::uint64_t first = 0;    // the key
+    NodeInfo second;
+    std::uint32_t epoch = 0;    // live when the table's
+  };
+
+  NodeTable() : slots_(kInitialSlots) {}
+  [[nodiscard]] Slot* find(std::uint64_t key) {
+    for (std::size_t i = home(key);; i = (i + 1) & mask()) {
+      Slot& slot = slots_[i];
+      if (slot.epoch != epoch_) return nullptr;
+      if (slot.first == key) return &slot;
+    }
+  }
+  [[nodiscard]] static constexpr Slot* end() { return nullptr; }
+  [[nodiscard]] std::size_t count(std::uint64_t key) { return find(key) ? 1 : 0; }
+  [[nodiscard]] NodeInfo& at(std::uint64_t key) { return find(key)->second; }
+  /// The state's entry, added (default) when it is not there yet.
+  NodeInfo& operator[](std::uint64_t key) {
+    if (Slot* slot = find(key)) return slot->second;
+    if (2 * (size_ + 1) > slots_.size()) grow();
+    return insert(key);
+  }
+  void clear() {
+    size_ = 0;
+    if (++epoch_ == 0) {  // the epoch wrapped: every slot must read as empty again
+      for (Slot& slot : slots_) slot.epoch = 0;
+      epoch_ = 1;
+    }
+  }
+  template <typename F>
+  void for_each(F&& f) {
+    for (Slot& slot : slots_)
+      if (slot.epoch == epoch_) f(slot.second);
+  }
+
+ private:
+  static constexpr std::size_t kInitialSlots = std::size_t{1} << 13;
+  [[nodiscard]] std::size_t mask() const { return slots_.size() - 1; }
+  [[nodiscard]] std::size_t home(std::uint64_t key) const {
+    key ^= key >> 33, key *= 0xff51afd7ed558ccdULL, key ^= key >> 33;  // a 64-bit mix (MurmurHash3's finalizer)
+    return static_cast<std::size_t>(key) & mask();
+  }
+  NodeInfo& insert(std::uint64_t key) {
+    std::size_t i = home(key);
+    while (slots_[i].epoch == epoch_) i = (i + 1) & mask();
+    slots_[i] = {key, NodeInfo{}, epoch_};
+    ++size_;
+    return slots_[i].second;
+  }
+  void grow() {
+    std::vector<Slot> old(2 * slots_.size());
+    old.swap(slots_);
+    const std::uint32_t live = epoch_;
+    size_ = 0;
+    for (const Slot& slot : old) {
+      if (slot.epoch == live) insert(slot.first) = slot.second;
+    }
+  }
+
+  std::vector<Slot> slots_;
+  std::size_t size_ = 0;
+  std::uint32_t epoch_ = 1;
+};
+
+/// The search's containers, kept by the planner from query to query: cleared, not freed.
+struct SearchMemory {
+  NodeTable nodes;
+  std::unordered_map<std::uint64_t, PlanarSegment> first_segments;
+  std::unordered_map<std::uint64_t, int> lazy_starts;  // start states still to connect: their primitive
+  OpenList open;
+  std::vector<std::uint64_t> inconsistent;
+  void clear() {
+    nodes.clear(), first_segments.clear(), lazy_starts.clear(), open.clear(), inconsistent.clear();
+  }
 };
 
 /// Weighted A* over (lattice cell, velocity), and ARA* when asked: on each improvement the weight
@@ -152,44 +296,31 @@ struct LatticePath {
 /// goal (settled lazily as the search asks) over the speed limit: it follows corridors and doors.
 class LatticeSearch {
  public:
-  LatticeSearch(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, const PlanGoal& goal,
-                const std::array<double, 2>& start_m, const PlannerOptions& options, Clock::time_point begin)
-      : k_(k), map_(map), library_(library), goal_(goal), options_(options), begin_(begin),
-        velocities_(lattice_velocities(library.lattice)), res_(library.lattice.resolution_m),
+  /// `deadline` ends the whole query; the search itself also ends at `search_deadline`. `distance` is
+  /// the heuristic's goal distance, to this goal, on the map's coarse footprint grid; `memory` is
+  /// cleared first.
+  LatticeSearch(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, const LibraryTables& tables,
+                SearchMemory& memory, GoalDistance& distance, const PlanGoal& goal, const PlannerOptions& options,
+                const Deadline& deadline, const Deadline& search_deadline)
+      : k_(k), map_(map), library_(library), tables_(tables), goal_(goal), options_(options), deadline_(deadline),
+        search_deadline_(search_deadline),
+        velocities_(tables.velocities), res_(library.lattice.resolution_m),
         tolerance_m_(goal_tolerance(goal, options)),
         slack_m_(tolerance_m_ + 2.0 * M_SQRT2 * map.coarse_footprint().resolution_m()),
-        distance_(map.coarse_footprint(), goal.position_m, start_m, nullptr, heuristic_cost(map, options)),
+        distance_(distance),
         goal_component_(map.component(goal.position_m[0], goal.position_m[1])),
         goal_velocity_(velocity_index(velocities_, goal.velocity_mps)),
+        reach_m_(tables.reach_m), by_start_(tables.by_start), steps_(tables.steps), speeds_(tables.speeds),
+        prepared_(tables.prepared), nodes_(memory.nodes), first_segments_(memory.first_segments),
+        lazy_starts_(memory.lazy_starts), open_(memory.open), inconsistent_(memory.inconsistent),
         weight_(options.heuristic_weight), goal_slack_s_(options.anytime ? 0.0 : options.goal_slack_s) {
+    memory.clear();
     // A goal at rest is reached at rest; a moving one from any lattice velocity near its own (the
     // regenerated last segment makes up the difference), or the search would hunt for one heading.
     const bool moving_goal = std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) > 1e-9;
     for (int i = 0; i < static_cast<int>(velocities_.size()); ++i) {
       const double dv = std::hypot(velocities_[i][0] - goal.velocity_mps[0], velocities_[i][1] - goal.velocity_mps[1]);
       ends_goal_.push_back(i == goal_velocity_ || (moving_goal && dv <= kGoalVelocityTolerance_mps));
-    }
-    nodes_.reserve(1 << 12);
-    by_start_.resize(velocities_.size());
-    // Primitive velocities are lattice velocities: look them up exactly (the nearest one otherwise).
-    std::map<std::array<double, 2>, int> exact;
-    for (int i = 0; i < static_cast<int>(velocities_.size()); ++i) exact.emplace(velocities_[i], i);
-    auto index_of = [&](const std::array<double, 2>& v) {
-      const auto it = exact.find(v);
-      return it != exact.end() ? it->second : velocity_index(velocities_, v);
-    };
-    for (int i = 0; i < static_cast<int>(library.primitives.size()); ++i) {
-      const Primitive& p = library.primitives[i];
-      by_start_[index_of(p.start_velocity_mps)].push_back(i);
-      // Smoothness: the time a lean-limited acceleration takes for the primitive's change of velocity.
-      const double dv = std::hypot(p.end_velocity_mps[0] - p.start_velocity_mps[0], p.end_velocity_mps[1] - p.start_velocity_mps[1]);
-      smoothness_s_.push_back(options.objective.smoothness_weight * dv / library.limits().accel_mps2(k.gravity_mps2));
-      prepared_.push_back(prepare_segment(p.segment, k));
-      speeds_.push_back(std::max(std::hypot(p.start_velocity_mps[0], p.start_velocity_mps[1]),
-                                 std::hypot(p.end_velocity_mps[0], p.end_velocity_mps[1])));
-      steps_.push_back({std::lround(p.displacement_m[0] / res_), std::lround(p.displacement_m[1] / res_),
-                        index_of(p.end_velocity_mps)});
-      reach_m_ = std::max(reach_m_, std::hypot(p.displacement_m[0], p.displacement_m[1]));
     }
   }
 
@@ -198,23 +329,31 @@ class LatticeSearch {
   }
 
   /// Adds a start state reached from the measured start by `segment` (none: the start is this state).
-  void add_start(const NodeKey& key, std::optional<PlanarSegment> segment, double cost) {
+  void add_start(const NodeKey& key, std::optional<CheckedSegment> segment, double cost) {
     if (auto it = nodes_.find(key.packed()); it != nodes_.end() && it->second.g <= cost) return;
     const double to_go = h(key);
     if (!std::isfinite(to_go)) return;
-    nodes_[key.packed()] = {cost, key.packed(), -1, key, false, false, to_go};
-    if (segment) first_segments_[key.packed()] = *segment; else first_segments_.erase(key.packed());
+    const float clearance_m = segment ? static_cast<float>(segment->clearance_m) : HUGE_VALF;
+    nodes_[key.packed()] = {cost, clearance_m, key.packed(), -1, key, false, false, to_go};
+    if (segment) first_segments_[key.packed()] = segment->segment; else first_segments_.erase(key.packed());
     open_.push({cost + weight_ * to_go, cost, key.packed()});
+  }
+
+  /// The segment's least clearance when it keeps the map's footprint clear of the map.
+  [[nodiscard]] std::optional<CheckedSegment> checked(const PlanarSegment& segment) const {
+    const CollisionReport check = check_collision(map_.field(), Chain{{segment}, 0.0}, k_, map_.footprint_radius_m());
+    if (!check.collision_free) return std::nullopt;
+    return CheckedSegment{segment, check.min_clearance_m};
   }
 
   /// Primitive `id`, regenerated to leave the exact start and end at `key`'s lattice state, when it
   /// keeps the lattice's limits and clears the map.
-  [[nodiscard]] std::optional<PlanarSegment> start_segment(const PlanarState& start, const NodeKey& key, int id) const {
+  [[nodiscard]] std::optional<CheckedSegment> start_segment(const PlanarState& start, const NodeKey& key, int id) const {
     const LatticeConfig& lattice = library_.lattice;
     const Regenerated first = regenerate_primitive(k_, start, {key.ix * res_, key.iy * res_}, velocities_[key.velocity],
                                                    lattice.lean_limit_rad, lattice.speed_limit_mps, library_.primitives[id].duration_s);
-    if (first.status != SolveStatus::kOk || !collision_free(k_, map_, first.segment)) return std::nullopt;
-    return first.segment;
+    if (first.status != SolveStatus::kOk) return std::nullopt;
+    return checked(first.segment);
   }
 
   /// A start state reached from the exact start at rest by primitive `id` regenerated, queued at the
@@ -237,6 +376,8 @@ class LatticeSearch {
   [[nodiscard]] bool has_starts() const { return !open_.empty(); }
   [[nodiscard]] const Primitive& primitive(int id) const { return library_.primitives[id]; }
   GoalDistance& distance() { return distance_; }
+  /// The whole query's deadline passed (the search, or the heuristic's grid search, stopped at it).
+  [[nodiscard]] bool expired() const { return distance_.expired() || deadline_.passed(); }
 
   /// Runs ARA* (or one weighted A*) until the goal is reached and, in anytime mode, the budget is
   /// spent; the best path found, if any. result.status tells why there is none.
@@ -254,7 +395,8 @@ class LatticeSearch {
         ++result.solutions;
       }
       if (outcome != Outcome::kSolved || !options_.anytime || weight_ <= 1.0) {
-        if (!best) result.status = outcome == Outcome::kExhausted ? PlanStatus::kGoalUnreachable : PlanStatus::kBudgetExhausted;
+        const bool exhausted = outcome == Outcome::kExhausted && !expired();
+        if (!best) result.status = exhausted ? PlanStatus::kGoalUnreachable : PlanStatus::kBudgetExhausted;
         return best;
       }
       weight_ = std::max(1.0, weight_ - options_.weight_step);
@@ -266,11 +408,9 @@ class LatticeSearch {
   enum class Outcome { kSolved, kExhausted, kBudget };
 
   [[nodiscard]] bool out_of_budget(long expansions) const {
-    if (expansions > options_.termination.max_expansions) return true;
-    if (expansions % 256 != 0) return false;
-    const double share = options_.grid_fallback && !options_.anytime ? options_.lattice_budget_share : 1.0;
+    if (expansions > options_.termination.max_expansions || distance_.expired() || search_deadline_.passed()) return true;
     const Termination& end = options_.termination;
-    return elapsed_ms(begin_) > share * end.time_budget_ms || (end.stop_requested && end.stop_requested());
+    return expansions % 64 == 0 && end.stop_requested && end.stop_requested();
   }
 
   /// Lower bound on the time to the goal from a state, s: the coarse footprint grid's distance (an
@@ -308,11 +448,13 @@ class LatticeSearch {
   }
 
   /// Offers the goal reached from a state by `segment` (none: the state is the goal) at total cost.
-  void offer_goal(const NodeKey& key, std::optional<PlanarSegment> segment, double total) {
+  void offer_goal(const NodeKey& key, std::optional<CheckedSegment> segment, double total) {
     if (total >= goal_g_) return;
     goal_g_ = total;
     goal_node_ = key.packed();
-    goal_segment_ = std::move(segment);
+    goal_clearance_m_ = segment ? segment->clearance_m : HUGE_VAL;
+    goal_segment_.reset();
+    if (segment) goal_segment_ = segment->segment;
     open_.push({goal_g_, goal_g_, kGoalKey});
   }
 
@@ -328,8 +470,8 @@ class LatticeSearch {
       if (distance < 1e-9 && dv < 1e-12) return offer_goal(key, std::nullopt, g);
       const Regenerated last = shortest_primitive(k_, from, goal_.position_m, goal_.velocity_mps, lattice.lean_limit_rad,
                                                   lattice.speed_limit_mps, std::max(1.0, 2.0 * distance / lattice.speed_limit_mps));
-      if (last.status == SolveStatus::kOk && collision_free(k_, map_, last.segment)) {
-        offer_goal(key, last.segment, g + last.segment.duration_s());
+      if (last.status == SolveStatus::kOk) {
+        if (const std::optional<CheckedSegment> clear = checked(last.segment)) offer_goal(key, clear, g + last.segment.duration_s());
       }
     }
     if (distance > reach_m_ + tolerance_m_) return;
@@ -341,8 +483,8 @@ class LatticeSearch {
       if (g + p.cost >= goal_g_) continue;
       const Regenerated last = regenerate_primitive(k_, from, goal_.position_m, goal_.velocity_mps,
                                                     lattice.lean_limit_rad, lattice.speed_limit_mps, p.duration_s);
-      if (last.status != SolveStatus::kOk || !collision_free(k_, map_, last.segment)) continue;
-      offer_goal(key, last.segment, g + last.segment.duration_s());
+      if (last.status != SolveStatus::kOk) continue;
+      if (const std::optional<CheckedSegment> clear = checked(last.segment)) offer_goal(key, clear, g + last.segment.duration_s());
     }
   }
 
@@ -383,7 +525,7 @@ class LatticeSearch {
       }
       if (options_.record_reach) result.reach_m.push_back({float(node.key.ix * res_), float(node.key.iy * res_)});
       consider_goal(node.key, node.g);
-      expand(node.key, node.g);
+      expand(node.key, node.g, node.clearance_m);
     }
     if (goal_g_ < DistanceField::unreachable()) return Outcome::kSolved;
     // No primitive left from rest (lazy starts hold no first segment until one connects).
@@ -408,13 +550,14 @@ class LatticeSearch {
   }
 
   void verify_lazy_start(NodeInfo& node, int id) {
-    const std::optional<PlanarSegment> first = start_segment(*lazy_start_, node.key, id);
+    const std::optional<CheckedSegment> first = start_segment(*lazy_start_, node.key, id);
     if (!first) {
       node.g = DistanceField::unreachable();  // not from here; an expansion may still reach the state
       return;
     }
-    node.g = first->duration_s();
-    first_segments_[node.key.packed()] = *first;
+    node.g = first->segment.duration_s();
+    node.clearance_m = static_cast<float>(first->clearance_m);
+    first_segments_[node.key.packed()] = first->segment;
     open_.push({node.g + weight_ * node.h, node.g, node.key.packed()});
   }
 
@@ -440,15 +583,15 @@ class LatticeSearch {
           const double distance = std::hypot(p[0] - start.x.x_m, p[1] - start.y.x_m);
           const Regenerated first = shortest_primitive(k_, start, p, velocities_[v], lattice.lean_limit_rad, lattice.speed_limit_mps,
                                                        std::max(0.5, 2.0 * distance / lattice.speed_limit_mps));
-          if (first.status != SolveStatus::kOk || !collision_free(k_, map_, first.segment)) continue;
-          add_start(key, first.segment, first.segment.duration_s());
+          if (first.status != SolveStatus::kOk) continue;
+          if (const std::optional<CheckedSegment> clear = checked(first.segment)) add_start(key, clear, first.segment.duration_s());
         }
       }
     }
   }
 
  private:
-  void expand(const NodeKey key, const double g0) {
+  void expand(const NodeKey key, const double g0, const float clearance_m) {
     const double x0 = key.ix * res_, y0 = key.iy * res_;
     for (int id : by_start_[key.velocity]) {
       const Primitive& p = library_.primitives[id];
@@ -471,11 +614,13 @@ class LatticeSearch {
       if (check.min_clearance_m < braking_m) continue;
       const double margin = options_.objective.clearance_margin_m;
       const double penalty = margin > 0.0 ? std::max(0.0, (margin - check.min_clearance_m) / margin) : 0.0;
-      const double g = g0 + p.cost * (1.0 + options_.objective.clearance_weight * penalty) + smoothness_s_[id];
+      const double smoothness_s = options_.objective.smoothness_weight * tables_.velocity_change_s[id];
+      const double g = g0 + p.cost * (1.0 + options_.objective.clearance_weight * penalty) + smoothness_s;
       if (it != nodes_.end() && g >= it->second.g) continue;
       NodeInfo& n = it != nodes_.end() ? it->second : nodes_[next.packed()];
       const bool was_closed = n.closed;
       n.g = g, n.parent = key.packed(), n.primitive = id, n.key = next;
+      n.clearance_m = std::min(clearance_m, static_cast<float>(check.min_clearance_m));
       if (was_closed) {
         if (!n.inconsistent) n.inconsistent = true, inconsistent_.push_back(next.packed());
       } else {
@@ -491,7 +636,7 @@ class LatticeSearch {
     for (; !open_.empty(); open_.pop()) {
       if (open_.top().key != kGoalKey && !nodes_.at(open_.top().key).closed) keys.push_back(open_.top().key);
     }
-    for (auto& entry : nodes_) entry.second.closed = entry.second.inconsistent = false;
+    nodes_.for_each([](NodeInfo& n) { n.closed = n.inconsistent = false; });
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     for (std::uint64_t key : keys) {
@@ -505,6 +650,7 @@ class LatticeSearch {
   LatticePath extract() {
     LatticePath path;
     path.cost = goal_g_;
+    path.clearance_m = std::min(goal_clearance_m_, static_cast<double>(nodes_.at(goal_node_).clearance_m));
     for (std::uint64_t key = goal_node_;;) {
       const NodeInfo& n = nodes_.at(key);
       path.nodes.push_back(n.key);
@@ -522,35 +668,37 @@ class LatticeSearch {
   const FlatConstants& k_;
   const PlanningMap& map_;
   const PrimitiveLibrary& library_;
+  const LibraryTables& tables_;
   const PlanGoal goal_;
   const PlannerOptions& options_;
-  const Clock::time_point begin_;
-  const std::vector<std::array<double, 2>> velocities_;
+  const Deadline deadline_;
+  const Deadline search_deadline_;
+  const std::vector<std::array<double, 2>>& velocities_;
   const double res_;
   const double tolerance_m_;
   const double slack_m_;  // what the grid distance may exceed the true one by at the ends
-  GoalDistance distance_;
+  GoalDistance& distance_;
   const int goal_component_;
   const int goal_velocity_;
-  double reach_m_ = 0.0;  // the longest primitive displacement
+  const double reach_m_;  // the longest primitive displacement
   std::vector<bool> ends_goal_;  // per lattice velocity: may a state at it end the search
-  std::vector<std::vector<int>> by_start_;
-  std::vector<NodeKey> steps_;  // per primitive: its lattice displacement and end velocity
-  std::vector<double> speeds_;  // per primitive: the larger of its end speeds
-  std::vector<double> smoothness_s_;  // per primitive: its smoothness cost, s
-  std::vector<PreparedSegment> prepared_;  // per primitive: its path, ready to be checked from any cell
-  std::unordered_map<std::uint64_t, NodeInfo> nodes_;
-  std::unordered_map<std::uint64_t, PlanarSegment> first_segments_;
-  std::unordered_map<std::uint64_t, int> lazy_starts_;  // start states still to connect: their primitive
+  const std::vector<std::vector<int>>& by_start_;
+  const std::vector<NodeKey>& steps_;  // per primitive: its lattice displacement and end velocity
+  const std::vector<double>& speeds_;  // per primitive: the larger of its end speeds
+  const std::vector<PreparedSegment>& prepared_;  // per primitive: its path, ready to be checked from any cell
+  NodeTable& nodes_;
+  std::unordered_map<std::uint64_t, PlanarSegment>& first_segments_;
+  std::unordered_map<std::uint64_t, int>& lazy_starts_;  // start states still to connect: their primitive
   std::optional<PlanarState> lazy_start_;               // the exact start they leave from (at rest)
   bool nearby_starts_tried_ = false;
-  std::priority_queue<OpenEntry> open_;
-  std::vector<std::uint64_t> inconsistent_;
+  OpenList& open_;
+  std::vector<std::uint64_t>& inconsistent_;
   double weight_;  // the current heuristic weight; ARA* lowers it
   double goal_g_ = DistanceField::unreachable();
   const double goal_slack_s_;  // PlannerOptions::goal_slack_s; none for ARA*, which spends its budget improving
   std::uint64_t goal_node_ = 0;
   std::optional<PlanarSegment> goal_segment_;
+  double goal_clearance_m_ = HUGE_VAL;  // of goal_segment_
   double best_to_go_ = DistanceField::unreachable();
 };
 
@@ -574,12 +722,15 @@ void add_start_states(const LatticeConfig& lattice, const PlanarState& start, La
     const NodeKey key = search.step({cx, cy, velocity}, id);
     // From rest, into motion: a step to another rest state is the hop this connection avoids.
     if (velocity == 0 && key.velocity == 0) continue;
+    if (search.expired()) return;
     if (!search.connected(key.ix * res, key.iy * res)) continue;
     if (at_rest) {
       search.add_lazy_start(key, id, start);
       continue;
     }
-    if (const std::optional<PlanarSegment> first = search.start_segment(start, key, id)) search.add_start(key, *first, first->duration_s());
+    if (const std::optional<CheckedSegment> first = search.start_segment(start, key, id)) {
+      search.add_start(key, first, first->segment.duration_s());
+    }
   }
   if (!search.has_starts()) search.add_nearby_starts(start);
 }
@@ -613,14 +764,19 @@ PlanarSegment hold(const FlatConstants& k, const std::array<double, 2>& p) {
 /// centred path is not pulled back against a wall), and always the footprint plus 2 cm, or what its
 /// ends have where they have less (so a line may leave a tight spot).
 std::vector<std::array<double, 2>> shortcut(const ClearanceField& field, double radius,
-                                            const std::vector<std::array<double, 2>>& path, double max_m, double margin_m) {
+                                            const std::vector<std::array<double, 2>>& path, double max_m, double margin_m,
+                                            const Deadline& deadline) {
   constexpr double kMargin_m = 0.02;
   constexpr double kGive_m = 0.1;  // a shortcut may pass this much nearer than the path did: fewer, straighter lines
   const double keep = radius + std::max(kMargin_m, margin_m);
   std::vector<double> clearance(path.size());
-  for (std::size_t k = 0; k < path.size(); ++k) clearance[k] = field.clearance_m(path[k][0], path[k][1], keep + field.resolution_m());
+  for (std::size_t k = 0; k < path.size(); ++k) {
+    if (k % 64 == 63 && deadline.passed()) return {};
+    clearance[k] = field.clearance_m(path[k][0], path[k][1], keep + field.resolution_m());
+  }
   std::vector<std::array<double, 2>> out{path.front()};
   for (std::size_t i = 0; i + 1 < path.size();) {
+    if (deadline.passed()) return {};
     std::size_t j = i + 1;
     double least_on_path = std::min(clearance[i], clearance[j]);
     for (; j + 1 < path.size(); ++j) {
@@ -640,27 +796,38 @@ std::vector<std::array<double, 2>> shortcut(const ClearanceField& field, double 
 /// Keyframes from the footprint's grid path: its turning points, joined by rest-to-rest moves as the
 /// fallback, smoothed into one chain like the lattice's. `distance` is the coarse distance to the goal.
 TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, const PlanarState& start, const PlanGoal& goal, GoalDistance& distance,
-                                const PlannerOptions& options, Clock::time_point deadline, PlanResult& result) {
+                                GoalDistance& from_start, const PlannerOptions& options, const Deadline& deadline, PlanResult& result) {
   constexpr double kMaxKeyframeSpacing_m = 3.0;
   // The fine grid's path, searched from the start toward the goal with the coarse distance as guide.
   // With the lattice's clearance cost when asked, so the path keeps off walls where there is room.
   const PlanningObjective& objective = options.objective;
   const ClearanceCost cost{objective.grid_clearance_cost ? &map.field() : nullptr, objective.clearance_margin_m,
                            objective.clearance_weight};
-  GoalDistance from_start(map.footprint(), {start.x.x_m, start.y.x_m}, goal.position_m, &distance, cost);
+  from_start.restart({start.x.x_m, start.y.x_m}, goal.position_m, &distance, cost, deadline);
   std::vector<std::array<double, 2>> path = from_start.path_from(goal.position_m[0], goal.position_m[1]);
-  if (path.empty()) return {};
+  TrajectoryBuild none;
+  if (deadline.passed()) none.status = PlanStatus::kBudgetExhausted;
+  if (path.empty() || deadline.passed()) return none;
   std::reverse(path.begin(), path.end());
   path.push_back(goal.position_m);
   const double radius = map.footprint_radius_m();
   const std::vector<std::array<double, 2>> vertices =
-      shortcut(map.field(), radius, path, kMaxKeyframeSpacing_m, objective.grid_clearance_cost ? objective.clearance_margin_m : 0.0);
+      shortcut(map.field(), radius, path, kMaxKeyframeSpacing_m, objective.grid_clearance_cost ? objective.clearance_margin_m : 0.0,
+               deadline);
+  if (deadline.passed()) {
+    none.status = PlanStatus::kBudgetExhausted;
+    return none;
+  }
   result.keyframes_m = vertices;
   TrajectoryBuildRequest request;
   request.start = start;
   request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
   request.limits = result.limits;
-  request.fallback = rest_to_rest_chain(k, request.limits, start, vertices, goal.velocity_mps, &map);
+  request.fallback = rest_to_rest_chain(k, request.limits, start, vertices, goal.velocity_mps, &map, deadline);
+  if (deadline.passed()) {
+    none.status = PlanStatus::kBudgetExhausted;
+    return none;
+  }
   request.smooth = options.smooth;
   request.deadline = deadline;
   request.braking_decel_mps2 = options.objective.braking_decel_mps2;
@@ -685,15 +852,64 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
 
 }  // namespace
 
-PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
-                           const PlanarState& start, const std::array<double, 2>& goal_m,
-                           const PlannerOptions& options) {
-  return plan_on_lattice(k, map, library, start, PlanGoal{goal_m, {0.0, 0.0}}, options);
+struct LatticePlanner::Impl {
+  Impl(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, detail::Pages pages)
+      : k(k), map(map), library(library), tables(k, library), heuristic(map.coarse_footprint(), pages),
+        from_start(map.footprint(), pages) {}
+  PlanResult plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options);
+  /// The heuristic's goal distance for this query: the last one's when it searched this goal with
+  /// this cost (under the new deadline), else a new search.
+  GoalDistance& heuristic_for(const PlanGoal& goal, const std::array<double, 2>& start_m, const PlannerOptions& options,
+                              const Deadline& deadline) {
+    const ClearanceCost cost = heuristic_cost(map, options);
+    if (heuristic.searches(goal.position_m, cost)) {
+      heuristic.set_deadline(deadline);
+    } else {
+      heuristic.restart(goal.position_m, start_m, nullptr, cost, deadline);
+    }
+    return heuristic;
+  }
+
+  const FlatConstants k;
+  const PlanningMap& map;
+  const PrimitiveLibrary& library;
+  const LibraryTables tables;
+  SearchMemory memory;
+  GoalDistance heuristic;   // on the coarse footprint grid, to the last query's goal
+  GoalDistance from_start;  // the grid path's search, on the footprint grid
+};
+
+LatticePlanner::LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library)
+    : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kPrefaulted)) {}
+LatticePlanner::LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, OneQuery)
+    : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kLazy)) {}
+LatticePlanner::~LatticePlanner() = default;
+LatticePlanner::LatticePlanner(LatticePlanner&&) noexcept = default;
+LatticePlanner& LatticePlanner::operator=(LatticePlanner&&) noexcept = default;
+
+const PlanningMap& LatticePlanner::map() const { return impl_->map; }
+const PrimitiveLibrary& LatticePlanner::library() const { return impl_->library; }
+
+PlanResult LatticePlanner::plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options) {
+  return impl_->plan(start, goal, options);
+}
+
+PlanResult LatticePlanner::plan(const PlanarState& start, const std::array<double, 2>& goal_m, const PlannerOptions& options) {
+  return impl_->plan(start, PlanGoal{goal_m, {0.0, 0.0}}, options);
 }
 
 PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
-                           const PlanarState& start, const PlanGoal& goal,
+                           const PlanarState& start, const std::array<double, 2>& goal_m,
                            const PlannerOptions& options) {
+  return LatticePlanner(k, map, library, LatticePlanner::OneQuery{}).plan(start, goal_m, options);
+}
+
+PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
+                           const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options) {
+  return LatticePlanner(k, map, library, LatticePlanner::OneQuery{}).plan(start, goal, options);
+}
+
+PlanResult LatticePlanner::Impl::plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options) {
   const auto begin = Clock::now();
   PlanResult result;
   result.limits = library.limits();
@@ -718,9 +934,15 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     return finish(PlanStatus::kOk);
   }
   const LatticeConfig& lattice = library.lattice;
-  // Smoothing rounds stop starting after this, so the whole query keeps within the budget.
-  const auto deadline = begin + std::chrono::microseconds(static_cast<long long>(900.0 * options.termination.time_budget_ms));
-  LatticeSearch search(k, map, library, goal, start_m, options, begin);
+  // The budget is a deadline for the whole query; the lattice search has its share of it (all of it
+  // when there is no grid path to fall back on, or in anytime mode).
+  const double budget_ms = options.termination.time_budget_ms;
+  const Deadline deadline = Deadline::after_ms(budget_ms, begin);
+  const double search_share = options.grid_fallback && !options.anytime ? options.lattice_budget_share : 1.0;
+  const Deadline search_deadline = Deadline::after_ms(search_share * budget_ms, begin);
+  if (deadline.passed()) return finish(PlanStatus::kBudgetExhausted);
+  LatticeSearch search(k, map, library, tables, memory, heuristic_for(goal, start_m, options, deadline), goal, options, deadline,
+                       search_deadline);
   if (!search.connected(start_m[0], start_m[1])) return finish(PlanStatus::kGoalUnreachable);
   add_start_states(lattice, start, search);
   const std::optional<LatticePath> path = search.run(result);
@@ -732,6 +954,7 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
     request.goal_m = goal.position_m, request.goal_velocity_mps = goal.velocity_mps;
     request.limits = result.limits;
     request.fallback = primitive_chain(k, library, *path);
+    request.fallback_clearance_m = path->clearance_m;
     request.smooth = options.smooth && path->nodes.size() >= 2;
     request.deadline = deadline;
     request.braking_decel_mps2 = options.objective.braking_decel_mps2;
@@ -756,10 +979,11 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
   }
   // Start and goal share a component of the footprint grid, so the grid has a path even where the
   // lattice found none (exhausted, out of its budget share, stalled, or its chain not clear).
-  if (!options.grid_fallback) return finish(result.status);
+  if (!options.grid_fallback || deadline.passed()) return finish(deadline.passed() ? PlanStatus::kBudgetExhausted : result.status);
   // The lattice could not thread the passage in its share of the budget: keyframes from the grid path.
   const PlanStatus lattice_status = result.status;
-  const TrajectoryBuild built = build_from_grid(k, map, start, goal, search.distance(), options, deadline, result);
+  const TrajectoryBuild built = build_from_grid(k, map, start, goal, search.distance(), from_start, options, deadline, result);
+  if (built.status == PlanStatus::kBudgetExhausted || deadline.passed()) return finish(PlanStatus::kBudgetExhausted);
   if (built.status != PlanStatus::kOk) return finish(lattice_status);
   result.source = KeyframeSource::kGrid;
   result.chain = built.chain;

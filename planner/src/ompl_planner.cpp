@@ -184,7 +184,7 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
   request.fallback = rest_to_rest_chain(k, limits, start_state, vertices, goal.velocity_mps);
   request.smooth = options.smooth;
   request.keyframe_spacing_m = options.keyframe_spacing_m;
-  request.deadline = deadline;
+  request.deadline = Deadline(deadline);
   for (std::size_t i = 1; i + 1 < vertices.size(); ++i) request.waypoints.push_back({vertices[i], {0.0, 0.0}});
   const TrajectoryBuild built = build_trajectory(k, map, request);
   if (built.status != PlanStatus::kOk) return finish(built.status);

@@ -127,6 +127,7 @@ std::vector<std::size_t> kept_waypoints(const PlanningMap& map, const Trajectory
   std::vector<std::size_t> pulled;
   std::array<double, 2> from = start;
   for (std::size_t i = 0; i < kept.size(); ++i) {
+    if (request.deadline.passed()) return kept;  // the smoothing stops at once anyway
     if (sight(from, at(i + 1))) continue;  // waypoint i can go: the next one (or the goal) is in sight
     pulled.push_back(kept[i]);
     from = at(i);
@@ -242,6 +243,7 @@ SmoothingState initial_state(const FlatConstants& k, const PlanningMap& map, con
   state.follows_fallback = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
   const Chain* fallback = state.follows_fallback ? &*request.fallback : nullptr;
   for (std::size_t j : kept_waypoints(map, request)) {
+    if (request.deadline.passed()) break;  // the smoothing stops at once anyway
     const WaypointHint& w = request.waypoints[j];
     append_keyframe(k, map, request, fallback, state, position_keyframe(w.position_m), upright_pin(w.position_m, w.pin_velocity_mps),
                     double(j + 1), /*ramp_at_to=*/false);
@@ -266,13 +268,13 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
   const double radius = map.footprint_radius_m();
   const double last_segment = request.fallback ? double(request.fallback->segments.size()) - 1.0 : 0.0;
   SmoothingState state = initial_state(k, map, request);
+  if (request.deadline.passed()) return std::nullopt;
   std::vector<int> refinements(state.intervals.size(), 0);  // per interval: how often it was fixed
   for (int round = 0, speed_rounds = 0; round < kRefineRounds + speed_rounds; ++round) {
-    // The first round always runs (an anytime search spends its budget up to the deadline, and its
-    // plan must still be smoothed); later ones only before the deadline.
-    if (round > 0 && request.deadline && std::chrono::steady_clock::now() > *request.deadline) break;
+    if (request.deadline.passed()) break;
     AutoTimingOptions timing;
     timing.limits = request.limits;
+    timing.deadline = request.deadline;
     // The first round starts from the optimizer's own speed profile (the search's segments return
     // upright at every keyframe, so their timing is slower than the chain needs); later rounds
     // start from the round before.
@@ -286,6 +288,7 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
     bool too_fast = false;
     double least = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < smooth.solution.chain.segments.size(); ++i) {
+      if (request.deadline.passed()) return std::nullopt;
       const PlanarSegment& segment = smooth.solution.chain.segments[i];
       const CollisionReport check = check_collision(field, Chain{{segment}, 0.0}, k, radius);
       least = std::min(least, check.min_clearance_m);
@@ -369,8 +372,7 @@ TrajectoryBuild smooth_with_ends(const FlatConstants& k, const PlanningMap& map,
   EndContacts ends;
   if (auto out = smooth_chain(k, map, request, ends)) return *out;
   const bool follows = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
-  const bool late = request.deadline && std::chrono::steady_clock::now() > *request.deadline;
-  if (end_strips_left <= 0 || !follows || request.waypoints.empty() || late) return {};
+  if (end_strips_left <= 0 || !follows || request.waypoints.empty() || request.deadline.passed()) return {};
   if (ends.start_rounds >= kEndContactRounds) {
     TrajectoryBuild rest = smooth_with_ends(k, map, without_first_segment(k, request), end_strips_left - 1);
     if (rest.status == PlanStatus::kOk) return joined(k, map, request.fallback->segments.front(), std::move(rest), true);
@@ -380,6 +382,32 @@ TrajectoryBuild smooth_with_ends(const FlatConstants& k, const PlanningMap& map,
     if (rest.status == PlanStatus::kOk) return joined(k, map, request.fallback->segments.back(), std::move(rest), false);
   }
   return {};
+}
+
+/// The fallback as the result, when it clears the map: as the search checked it, or checked here
+/// segment by segment until the deadline.
+TrajectoryBuild fallback_build(const FlatConstants& k, const PlanningMap& map, const TrajectoryBuildRequest& request) {
+  TrajectoryBuild out;
+  if (request.fallback_clearance_m) {
+    out.status = PlanStatus::kOk;
+    out.chain = *request.fallback;
+    out.min_clearance_m = *request.fallback_clearance_m;
+    return out;
+  }
+  double least = std::numeric_limits<double>::infinity();
+  for (const PlanarSegment& segment : request.fallback->segments) {
+    if (request.deadline.passed()) {
+      out.status = PlanStatus::kBudgetExhausted;
+      return out;
+    }
+    const CollisionReport check = check_collision(map.field(), Chain{{segment}, 0.0}, k, map.footprint_radius_m());
+    if (!check.collision_free) return out;  // kSmoothingFailed
+    least = std::min(least, check.min_clearance_m);
+  }
+  out.status = PlanStatus::kOk;  // the search's segments kept their braking distance already
+  out.chain = *request.fallback;
+  out.min_clearance_m = least;
+  return out;
 }
 
 }  // namespace
@@ -392,24 +420,20 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const PlanningMap& map,
                                  const TrajectoryBuildRequest& request) {
   TrajectoryBuild out;
   if (request.smooth) out = smooth_with_ends(k, map, request, kEndStrips);
-  if (out.status != PlanStatus::kOk && request.fallback) {
-    const CollisionReport check = check_collision(map.field(), *request.fallback, k, map.footprint_radius_m());
-    if (check.collision_free) {  // the search's segments kept their braking distance already
-      out.status = PlanStatus::kOk;
-      out.chain = *request.fallback;
-      out.min_clearance_m = check.min_clearance_m;
-    }
-  }
+  if (out.status != PlanStatus::kOk && request.fallback) out = fallback_build(k, map, request);
+  else if (out.status != PlanStatus::kOk && request.deadline.passed()) out.status = PlanStatus::kBudgetExhausted;
   out.chain.start_time_s = 0.0;
   return out;
 }
 
 std::optional<Chain> rest_to_rest_chain(const FlatConstants& k, const ChainLimits& limits, const PlanarState& start,
                                         const std::vector<std::array<double, 2>>& vertices,
-                                        const std::array<double, 2>& goal_velocity_mps, const PlanningMap* map) {
+                                        const std::array<double, 2>& goal_velocity_mps, const PlanningMap* map,
+                                        const Deadline& deadline) {
   Chain chain;
   PlanarState from = start;
   for (std::size_t i = 1; i < vertices.size(); ++i) {
+    if (deadline.passed()) return std::nullopt;
     const bool last = i + 1 == vertices.size();
     const std::array<double, 2> to_v = last ? goal_velocity_mps : std::array<double, 2>{0.0, 0.0};
     const double distance = std::hypot(vertices[i][0] - from.x.x_m, vertices[i][1] - from.y.x_m);

@@ -174,9 +174,15 @@ struct Objective {
   ChainFunctionGradient partial;
   std::vector<double> durations, penalty_gradient, crackle;
   int evaluations = 0;
+  Deadline deadline;
+  nlopt_opt optimizer = nullptr;  // stopped from here when the deadline passes
 
   double operator()(unsigned n, const double* log_durations, double* gradient) {
     ++evaluations;
+    if (deadline.passed()) {
+      nlopt_force_stop(optimizer);
+      return HUGE_VAL;
+    }
     for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(log_durations[i]);
     if (solver.solve(*k, keyframes, durations, solution) != SolveStatus::kOk) return HUGE_VAL;
     const double penalty = limit_penalty(*k, solution.chain, target, segment_speed_limits, *rows, partial);
@@ -310,6 +316,8 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     upper[i] = std::log(durations[i] * kBoundFactor);
   }
   const std::unique_ptr<nlopt_opt_s, decltype(&nlopt_destroy)> opt(nlopt_create(NLOPT_LD_LBFGS, n), &nlopt_destroy);
+  objective.deadline = options.deadline;
+  objective.optimizer = opt.get();
   nlopt_set_min_objective(opt.get(), objective_callback, &objective);
   nlopt_set_lower_bounds(opt.get(), lower.data());
   nlopt_set_upper_bounds(opt.get(), upper.data());
@@ -334,6 +342,10 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     if (ratio <= 1.0) break;
   }
   result.evaluations = objective.evaluations;
+  if (options.deadline.passed()) {
+    result.status = SolveStatus::kDeadlinePassed;
+    return result;
+  }
   for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
   // The limits are the optimizer's; should the exact maxima still pass them (the penalty samples
   // each segment), a uniform stretch of at most a few per cent settles it: first for the segments'

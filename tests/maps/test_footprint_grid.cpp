@@ -104,5 +104,57 @@ TEST(FootprintGrid, AnotherComponentIsUnreachable) {
   EXPECT_TRUE(distance.path_from(1.0, 1.0).empty());
 }
 
+
+TEST(FootprintGrid, ARestartedGoalDistanceAnswersAsAFreshOne) {
+  const OccupancyGrid g = cluttered(4);
+  const ClearanceField field(g);
+  const FootprintGrid grid(field, 0.25, 1e-3);
+  const ClearanceCost cost{&field, 0.3, 1.0};
+  GoalDistance reused(grid);
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> ux(0, g.width - 1), uy(0, g.height - 1);
+  int compared = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const std::array<double, 2> goal = grid.center_m(ux(rng), uy(rng)), toward = grid.center_m(ux(rng), uy(rng));
+    const ClearanceCost c = trial % 2 ? cost : ClearanceCost{nullptr};  // the cost changes between queries too
+    reused.restart(goal, toward, nullptr, c);
+    GoalDistance fresh(grid, goal, toward, nullptr, c);
+    EXPECT_TRUE(reused.searches(goal, c));
+    for (int i = 0; i < 40; ++i) {
+      const CellIndex cell{ux(rng), uy(rng)};
+      const double a = reused.cell_distance_m(cell), b = fresh.cell_distance_m(cell);
+      if (std::isinf(b)) {
+        EXPECT_TRUE(std::isinf(a));
+      } else {
+        EXPECT_DOUBLE_EQ(a, b);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 100);
+}
+
+TEST(FootprintGrid, AGoalDistancePastItsDeadlineStopsAndResumesExactly) {
+  const OccupancyGrid g = cluttered(6);
+  const ClearanceField field(g);
+  const FootprintGrid grid(field, 0.25, 1e-3);
+  const std::array<double, 2> goal = grid.center_m(5, 5), far = grid.center_m(g.width - 5, g.height - 5);
+  GoalDistance full(grid, goal, far);
+  const double expected = full.distance_m(far[0], far[1]);
+  ASSERT_TRUE(std::isfinite(expected));
+  GoalDistance late(grid, goal, far, nullptr, {}, Deadline(Deadline::Clock::now()));
+  EXPECT_TRUE(std::isinf(late.distance_m(far[0], far[1])));
+  EXPECT_TRUE(late.expired());
+  late.set_deadline({});
+  EXPECT_FALSE(late.expired());
+  EXPECT_DOUBLE_EQ(late.distance_m(far[0], far[1]), expected);
+  // The same goal, focused elsewhere by a later query, keeps its settled cells and stays exact.
+  const std::array<double, 2> elsewhere = grid.center_m(g.width - 5, 5);
+  EXPECT_TRUE(late.searches(goal, {}));
+  // (Equal up to the float sums of equally short paths taken in another order.)
+  EXPECT_NEAR(late.distance_m(elsewhere[0], elsewhere[1]), GoalDistance(grid, goal, elsewhere).distance_m(elsewhere[0], elsewhere[1]),
+              1e-5);
+}
+
 }  // namespace
 }  // namespace flatnav

@@ -12,10 +12,11 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
-#include <queue>
 #include <vector>
 
 #include "flatnav/maps/clearance.hpp"
+#include "flatnav/maps/detail/zeroed_array.hpp"
+#include "flatnav/primitives/deadline.hpp"
 
 namespace flatnav {
 
@@ -83,13 +84,36 @@ struct ClearanceCost {
 
 /// The octile distance (8-connected, diagonal steps sqrt(2) cells, no corner cutting) from cells of
 /// a FootprintGrid to one goal point, settled on demand, optionally with a clearance cost (then a
-/// cost in metres, never below the distance). Not thread-safe; one per query.
+/// cost in metres, never below the distance). Not thread-safe: one per thread. A search that passes
+/// its deadline stops where it is (the cells it did not reach read as unreachable, and expired()
+/// says so); it resumes from there under a later deadline. One GoalDistance serves query after
+/// query: restart() clears only the cells the last search touched, and a later query to the same
+/// goal can keep every distance settled so far (they are exact whatever start focused them).
 class GoalDistance {
  public:
+  /// A workspace for the grid, with no goal yet (every distance reads as unreachable). Its arrays are
+  /// allocated here: as lazy zero pages that cost nothing until a search touches them, or prefaulted
+  /// (about 12 bytes a cell, zeroed here) so that no later search takes a page fault.
+  explicit GoalDistance(const FootprintGrid& grid, detail::Pages pages = detail::Pages::kLazy);
   /// `toward_m` focuses the search (usually the start): cells between it and the goal settle first.
   /// A guide (the distance to toward_m on a coarser grid) focuses it much more narrowly.
   GoalDistance(const FootprintGrid& grid, const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m,
-               GoalDistance* guide = nullptr, const ClearanceCost& cost = {});
+               GoalDistance* guide = nullptr, const ClearanceCost& cost = {}, const Deadline& deadline = {});
+  GoalDistance(const GoalDistance&) = delete;
+  GoalDistance& operator=(const GoalDistance&) = delete;
+
+  /// A new search, as the second constructor starts it, in this workspace (no allocation once the
+  /// workspace has held a search as large).
+  void restart(const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m, GoalDistance* guide = nullptr,
+               const ClearanceCost& cost = {}, const Deadline& deadline = {});
+  /// Whether this search is the one to that goal with that cost (so a query may keep it).
+  [[nodiscard]] bool searches(const std::array<double, 2>& goal_m, const ClearanceCost& cost) const;
+
+  /// The deadline for the settling from now on (it clears expired()).
+  void set_deadline(const Deadline& deadline) { deadline_ = deadline, expired_ = false; }
+  /// The deadline passed while cells were being settled: distances asked since may read as unreachable.
+  [[nodiscard]] bool expired() const { return expired_; }
+  [[nodiscard]] const std::array<double, 2>& goal_m() const { return goal_m_; }
 
   /// Distance (m) from a free cell's centre to the goal over free cells; infinity when none exists.
   [[nodiscard]] double cell_distance_m(CellIndex cell);
@@ -110,6 +134,8 @@ class GoalDistance {
     bool operator<(const Open& o) const { return f_milli != o.f_milli ? f_milli > o.f_milli : g < o.g; }  // min-heap
   };
   void push(std::size_t cell, float g);
+  /// The goal's cells (or the free ones around it) opened at their distance to the goal point.
+  void seed_goal();
   void settle_until(std::size_t cell);
   [[nodiscard]] float heuristic_cells(int ix, int iy) const;
   /// Whether the cost adds anything (a field, a positive margin and weight).
@@ -118,18 +144,30 @@ class GoalDistance {
   [[nodiscard]] float step_factor(std::size_t cell);
 
   const FootprintGrid& grid_;
-  GoalDistance* guide_;
+  GoalDistance* guide_ = nullptr;
   double guide_slack_m_ = 0.0;
-  std::array<double, 2> goal_m_;
-  CellIndex focus_;
-  // Both arrays are allocated zeroed (calloc), so the pages a query never touches cost nothing.
-  std::unique_ptr<float[], void (*)(void*)> distance_cells_;  // distance + 1 in cells; 0: not reached
-  std::unique_ptr<std::uint8_t[], void (*)(void*)> settled_;
+  std::array<double, 2> goal_m_{};
+  CellIndex focus_{};
+  bool has_goal_ = false;
+  [[nodiscard]] bool reached(std::size_t cell) const { return marks_[cell] >> 1 == epoch_; }
+  [[nodiscard]] bool settled(std::size_t cell) const { return marks_[cell] == 2 * epoch_ + 1; }
+
+  // The arrays are zeroed pages, so the pages a query never touches cost nothing.
+  detail::ZeroedArray<float> distance_cells_;  // distance in cells, where reached
+  detail::ZeroedArray<std::uint32_t> marks_;   // 2 x epoch: reached by this search; 2 x epoch + 1: settled
+  detail::Pages pages_ = detail::Pages::kLazy;
+  static constexpr std::uint32_t kLastEpoch = (std::uint32_t{1} << 31) - 2;
+  std::uint32_t epoch_ = 0;                    // the search's; 0: none yet (marks start at 0)
   ClearanceCost cost_;             // field null: no cost
   float heuristic_weight_ = 1.0f;  // > 1 only with a clearance cost (weighted A*: a guide path, not a distance)
-  std::unique_ptr<float[], void (*)(void*)> step_factor_;  // 0: not computed yet (only with a cost)
-  std::priority_queue<Open> open_;
+  detail::ZeroedArray<float> step_factor_;  // 0: not computed yet (only with a cost)
+  ClearanceCost factored_cost_;             // the cost step_factor_ holds
+  std::vector<std::int32_t> factored_;      // the cells whose step_factor_ is computed
+  std::vector<Open> open_;                  // a heap (std::push_heap with Open::operator<)
   long settled_count_ = 0;
+  Deadline deadline_;
+  bool expired_ = false;
+  long pops_ = 0;  // of the open list, over every settle: the clock is read every few
 };
 
 }  // namespace flatnav

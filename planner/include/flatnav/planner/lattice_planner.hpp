@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -78,6 +79,35 @@ struct PlannerOptions {
   bool record_reach = false;         ///< Keep the positions of the expanded states (for pictures).
   PlanningObjective objective;
   Termination termination;
+};
+
+/// The lattice planner of one map and library, for query after query (as an OMPL Planner holds its
+/// SpaceInformation): the per-primitive tables are computed when it is constructed, the search keeps
+/// its memory, and the heuristic's goal distance stays from one query to the next to the same goal,
+/// so a re-plan reuses every distance settled so far (they are exact whatever start focused them).
+/// The map and the library must outlive it. Not thread-safe: one per thread.
+class LatticePlanner {
+ public:
+  /// Builds the tables and allocates the search's workspaces, prefaulted (about 12 bytes a map cell,
+  /// zeroed here: 10 ms for four million cells), so that no query takes a page fault in them.
+  LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library);
+  /// For a planner that answers one query (plan_on_lattice): workspace pages are faulted in as used.
+  struct OneQuery {};
+  LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, OneQuery);
+  ~LatticePlanner();
+  LatticePlanner(LatticePlanner&&) noexcept;
+  LatticePlanner& operator=(LatticePlanner&&) noexcept;
+
+  /// As plan_on_lattice below.
+  [[nodiscard]] PlanResult plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options = {});
+  [[nodiscard]] PlanResult plan(const PlanarState& start, const std::array<double, 2>& goal_m,
+                                const PlannerOptions& options = {});
+  [[nodiscard]] const PlanningMap& map() const;
+  [[nodiscard]] const PrimitiveLibrary& library() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Plans from `start` (any measured state) to the goal. The footprint is the map's, the

@@ -12,13 +12,13 @@
 // no smooth chain avoids the obstacle.
 
 #include <array>
-#include <chrono>
 #include <optional>
 #include <vector>
 
 #include "flatnav/planner/plan_result.hpp"
 #include "flatnav/planner/planning_map.hpp"
 #include "flatnav/primitives/chain.hpp"
+#include "flatnav/primitives/deadline.hpp"
 
 namespace flatnav {
 
@@ -64,12 +64,16 @@ struct TrajectoryBuildRequest {
   /// speed (as the lattice primitives do with PlannerOptions::braking_decel_mps2): intervals that pass
   /// nearer are given a speed limit of their own and the chain is timed again.
   double braking_decel_mps2 = 0.0;
-  /// No smoothing round after the first starts after this (the best so far, or the fallback, is returned).
-  std::optional<std::chrono::steady_clock::time_point> deadline;
+  /// The build's deadline: smoothing stops where it passes (no round starts after it, and a round
+  /// under way is dropped), and the fallback is returned instead; without a fallback, kBudgetExhausted.
+  Deadline deadline;
+  /// The fallback's least clearance when the search checked every one of its segments already (a
+  /// lattice path: each primitive was checked as it was expanded): the fallback then needs no check.
+  std::optional<double> fallback_clearance_m;
 };
 
 struct TrajectoryBuild {
-  PlanStatus status = PlanStatus::kSmoothingFailed;  ///< kOk or kSmoothingFailed.
+  PlanStatus status = PlanStatus::kSmoothingFailed;  ///< kOk, kSmoothingFailed or kBudgetExhausted.
   Chain chain;                 ///< Starts at t = 0 at the start state; valid when kOk.
   double min_clearance_m = 0;  ///< Of the chain, by the continuous check.
   bool smoothed = false;       ///< True when the re-timed chain was kept (its first or last segment may be
@@ -77,7 +81,8 @@ struct TrajectoryBuild {
 };
 
 /// The trajectory of the request on the map, for the map's footprint (see the file comment).
-/// kSmoothingFailed when neither the smooth chain nor the fallback is collision-free.
+/// kSmoothingFailed when neither the smooth chain nor the fallback is collision-free;
+/// kBudgetExhausted when the deadline passed before either was complete.
 [[nodiscard]] TrajectoryBuild build_trajectory(const FlatConstants& k, const PlanningMap& map,
                                                const TrajectoryBuildRequest& request);
 
@@ -89,10 +94,11 @@ struct TrajectoryBuild {
 /// is checked and, where it touches, re-made with a gentler lean (down to 1/16 of the limit): a
 /// rest-to-rest move swings the ball back before it goes, by about 1 m per radian of lean, so a
 /// gentler one stays nearer its line. nullopt when a segment cannot be made (or kept clear).
+/// Also nullopt once `deadline` passes.
 [[nodiscard]] std::optional<Chain> rest_to_rest_chain(const FlatConstants& k, const ChainLimits& limits,
                                                       const PlanarState& start,
                                                       const std::vector<std::array<double, 2>>& vertices,
                                                       const std::array<double, 2>& goal_velocity_mps,
-                                                      const PlanningMap* map = nullptr);
+                                                      const PlanningMap* map = nullptr, const Deadline& deadline = {});
 
 }  // namespace flatnav

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "flatnav/primitives/chain.hpp"
+#include "flatnav/primitives/deadline.hpp"
 
 namespace flatnav {
 
@@ -33,6 +34,9 @@ struct AutoTimingOptions {
   /// Optional speed limits of single segments (one per segment; infinity: none), on top of the
   /// chain's: slower near obstacles, so that a push there has room to be stopped.
   std::vector<double> segment_speed_limits_mps;
+  /// Checked at every evaluation: once it passes, the optimizer stops and the result is
+  /// kDeadlinePassed (no chain). The finishing stretch, a few chain solves, is not interrupted.
+  Deadline deadline;
 };
 
 /// The default options with these limits.
@@ -69,7 +73,8 @@ struct AutoTimingResult {
 /// Chooses durations for keyframes that all fix x and y (their times are ignored,
 /// except the first). kInvalidInput when a position is missing or an option is
 /// not positive; kLeanLimitUnreachable when a keyframe fixes a lean or speed
-/// above its limit; a chain solver status otherwise.
+/// above its limit; kDeadlinePassed when options.deadline passed first; a chain
+/// solver status otherwise.
 [[nodiscard]] AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyframe> keyframes,
                                                const AutoTimingOptions& options);
 

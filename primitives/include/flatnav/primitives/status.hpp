@@ -17,6 +17,7 @@ enum class SolveStatus {
   kLeanLimitUnreachable,  ///< No duration keeps the combined lean within the limit (e.g. a fixed lean above it).
   kIllConditioned,        ///< The solution misses its own fixed conditions: the duration is too short or too
                           ///< long for double precision (every solve is checked before it is returned).
+  kDeadlinePassed,        ///< The caller's Deadline passed before a result was complete: nothing is returned.
 };
 
 /// The verdict on a parameter set (a robot, a lattice): kOk, or kInvalidInput and the first problem
@@ -44,6 +45,7 @@ constexpr std::string_view to_string(SolveStatus status) {
     case SolveStatus::kLeanLimitUnreachable: return "the lean limit cannot be met by any duration";
     case SolveStatus::kIllConditioned:
       return "ill-conditioned: at this duration the solution would miss its own conditions (too short or too long)";
+    case SolveStatus::kDeadlinePassed: return "the deadline passed before the result was complete";
   }
   return "unknown status";
 }

@@ -1,0 +1,63 @@
+#pragma once
+// An array of zeros. Large ones are fresh anonymous pages from the kernel (mmap), small ones calloc
+// (calloc alone does not promise fresh pages: once glibc's mmap threshold has risen, a large calloc
+// reuses heap memory and clears all of it first). Lazy pages cost nothing until they are touched,
+// then a page fault each; prefaulted ones are all mapped at once, here, so that later use of the
+// array takes none (a workspace built once and used in time-budgeted queries).
+
+#include <sys/mman.h>
+
+#include <cstddef>
+#include <cstdlib>
+#include <new>
+#include <type_traits>
+#include <utility>
+
+namespace flatnav::detail {
+
+enum class Pages { kLazy, kPrefaulted };
+
+template <typename T>
+class ZeroedArray {
+  static_assert(std::is_trivial_v<T>, "the zeros are the elements' values");
+
+ public:
+  ZeroedArray() = default;
+  /// n elements, all zero. Throws std::bad_alloc when the memory cannot be had.
+  explicit ZeroedArray(std::size_t n, Pages pages = Pages::kLazy) : bytes_(n * sizeof(T)) {
+    if (n == 0) return;
+    if (bytes_ >= kMapBytes) {
+      const int populate = pages == Pages::kPrefaulted ? MAP_POPULATE : 0;
+      void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | populate, -1, 0);
+      if (p == MAP_FAILED) throw std::bad_alloc();
+      data_ = static_cast<T*>(p);
+    } else {
+      data_ = static_cast<T*>(std::calloc(n, sizeof(T)));
+      if (data_ == nullptr) throw std::bad_alloc();
+    }
+  }
+  ZeroedArray(ZeroedArray&& other) noexcept : data_(std::exchange(other.data_, nullptr)), bytes_(other.bytes_) {}
+  ZeroedArray& operator=(ZeroedArray&& other) noexcept {
+    if (this != &other) release(), data_ = std::exchange(other.data_, nullptr), bytes_ = other.bytes_;
+    return *this;
+  }
+  ZeroedArray(const ZeroedArray&) = delete;
+  ZeroedArray& operator=(const ZeroedArray&) = delete;
+  ~ZeroedArray() { release(); }
+
+  T& operator[](std::size_t i) { return data_[i]; }
+  const T& operator[](std::size_t i) const { return data_[i]; }
+
+ private:
+  static constexpr std::size_t kMapBytes = std::size_t{128} << 10;
+  void release() {
+    if (data_ == nullptr) return;
+    if (bytes_ >= kMapBytes) munmap(data_, bytes_);
+    else std::free(data_);
+    data_ = nullptr;
+  }
+  T* data_ = nullptr;
+  std::size_t bytes_ = 0;
+};
+
+}  // namespace flatnav::detail
