@@ -171,5 +171,67 @@ TEST(LatticePlanner, AGoalWithAVelocityIsReachedMovingAndUpright) {
   expect_valid_plan(grid, plan, {2.0, 2.0}, goal.position_m, goal.velocity_mps);
 }
 
+
+TEST(LatticePlanner, ABudgetTooSmallForAnythingEndsAtOnceWithThatReason) {
+  const OccupancyGrid grid = walled_room();
+  const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
+  LatticePlanner planner(kCmu, map, library());
+  for (double budget_ms : {1e-9, 0.0, -1.0, std::nan("")}) {
+    PlannerOptions options;
+    options.termination.time_budget_ms = budget_ms;
+    const PlanResult r = planner.plan(at_rest({2, 2}), std::array<double, 2>{10.0, 2.0}, options);
+    EXPECT_EQ(r.status, PlanStatus::kBudgetExhausted) << budget_ms;
+    EXPECT_EQ(r.expansions, 0) << budget_ms;
+    EXPECT_TRUE(r.chain.segments.empty()) << budget_ms;
+  }
+  // Bad endpoints are still named first: they are the caller's to fix, whatever the budget.
+  PlannerOptions none;
+  none.termination.time_budget_ms = 1e-9;
+  EXPECT_EQ(planner.plan(at_rest({6.0, 2.0}), std::array<double, 2>{10.0, 2.0}, none).status, PlanStatus::kStartInCollision);
+}
+
+TEST(LatticePlanner, AnyPlanReturnedWithinATightBudgetIsCompleteAndChecked) {
+  // Budgets from far too small to enough: each answer is a whole checked plan or budget exhausted.
+  const OccupancyGrid grid = walled_room();
+  const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
+  LatticePlanner planner(kCmu, map, library());
+  const std::array<double, 2> start{2.0, 2.0}, goal{10.0, 2.0};
+  int plans = 0;
+  for (double budget_ms : {0.05, 0.2, 0.5, 1.0, 2.0, 5.0, 20.0, 200.0}) {
+    PlannerOptions options;
+    options.termination.time_budget_ms = budget_ms;
+    const PlanResult r = planner.plan(at_rest(start), goal, options);
+    ASSERT_TRUE(r.status == PlanStatus::kOk || r.status == PlanStatus::kBudgetExhausted) << to_string(r.status);
+    if (r.status != PlanStatus::kOk) continue;
+    ++plans;
+    expect_valid_plan(grid, r, start, goal);
+  }
+  EXPECT_GE(plans, 1);  // 200 ms is plenty here
+}
+
+TEST(LatticePlanner, AReusedPlannerAnswersAsAFreshOne) {
+  // The same goal from other starts keeps the heuristic's distances; other goals restart it. Either
+  // way each answer is the one a planner built for that query alone gives.
+  const OccupancyGrid grid = walled_room();
+  const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
+  LatticePlanner reused(kCmu, map, library());
+  const std::array<std::array<double, 2>, 4> starts{{{2.0, 2.0}, {2.0, 6.5}, {9.0, 6.5}, {4.0, 1.0}}};
+  for (const std::array<double, 2>& goal : {std::array<double, 2>{10.0, 2.0}, std::array<double, 2>{10.0, 2.0},
+                                            std::array<double, 2>{3.0, 7.0}}) {
+    for (const std::array<double, 2>& start : starts) {
+      if (std::hypot(start[0] - goal[0], start[1] - goal[1]) < 1.0) continue;
+      const PlanResult a = reused.plan(at_rest(start), goal);
+      const PlanResult b = plan_on_lattice(kCmu, map, library(), at_rest(start), goal);
+      ASSERT_EQ(a.status, b.status);
+      EXPECT_EQ(a.expansions, b.expansions);
+      ASSERT_EQ(a.chain.segments.size(), b.chain.segments.size());
+      EXPECT_NEAR(a.chain.duration_s(), b.chain.duration_s(), 1e-9);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace flatnav
