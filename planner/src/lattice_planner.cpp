@@ -10,6 +10,7 @@
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/maps/distance_field.hpp"
+#include "flatnav/planner/replan.hpp"
 #include "flatnav/planner/trajectory_builder.hpp"
 
 namespace flatnav {
@@ -857,6 +858,8 @@ struct LatticePlanner::Impl {
       : k(k), map(map), library(library), tables(k, library), heuristic(map.coarse_footprint(), pages),
         from_start(map.footprint(), pages) {}
   PlanResult plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options);
+  /// The plan from a start within the limits, its budget counted from `begin`.
+  PlanResult plan_from(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options, Clock::time_point begin);
   /// The heuristic's goal distance for this query: the last one's when it searched this goal with
   /// this cost (under the new deadline), else a new search.
   GoalDistance& heuristic_for(const PlanGoal& goal, const std::array<double, 2>& start_m, const PlannerOptions& options,
@@ -911,6 +914,28 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
 
 PlanResult LatticePlanner::Impl::plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options) {
   const auto begin = Clock::now();
+  if (options.emergency_lean_limit_rad <= 0.0 || within_limits(start, library.limits())) return plan_from(start, goal, options, begin);
+  // Past the limits (a hard push): brake back within them first, then plan from there.
+  const std::optional<BrakingPrefix> prefix = brake_into_limits(k, map, start, library.limits(), options.emergency_lean_limit_rad);
+  if (!prefix) {
+    PlanResult none;
+    none.status = PlanStatus::kNoSafeStop;
+    none.limits = library.limits();
+    none.planning_time_ms = elapsed_ms(begin);
+    return none;
+  }
+  PlanResult result = plan_from(prefix->end, goal, options, begin);
+  if (result.status != PlanStatus::kOk) return result;
+  auto& segments = result.chain.segments;
+  segments.insert(segments.begin(), prefix->chain.segments.begin(), prefix->chain.segments.end());
+  result.keyframes_m.insert(result.keyframes_m.begin(), {start.x.x_m, start.y.x_m});
+  result.min_clearance_m = std::min(result.min_clearance_m, check_collision(map.field(), prefix->chain, k, map.footprint_radius_m()).min_clearance_m);
+  result.braked_first = true;
+  return result;
+}
+
+PlanResult LatticePlanner::Impl::plan_from(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options,
+                                           Clock::time_point begin) {
   PlanResult result;
   result.limits = library.limits();
   const ClearanceField& field = map.field();

@@ -269,4 +269,33 @@ CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, con
   return as_checked(best);
 }
 
+bool within_limits(const PlanarState& state, const ChainLimits& limits, double fraction) {
+  const double speed = std::hypot(state.x.v_mps, state.y.v_mps), lean = std::hypot(state.x.lean_rad, state.y.lean_rad);
+  return (!limits.limits_speed() || speed <= fraction * limits.speed_limit_mps) && lean <= fraction * limits.lean_limit_rad;
+}
+
+std::optional<BrakingPrefix> brake_into_limits(const FlatConstants& k, const PlanningMap& map, const PlanarState& state,
+                                               const ChainLimits& limits, double emergency_lean_limit_rad) {
+  constexpr double kInside = 0.9;
+  constexpr double kStep_s = 0.01;  // where the cut may fall: the first such instant inside the limits
+  const CheckedStop stop = map_checked_stop(k, map, state, limits.lean_limit_rad, emergency_lean_limit_rad);
+  if (stop.status != SolveStatus::kOk) return std::nullopt;
+  BrakingPrefix prefix;
+  prefix.emergency = stop.emergency;
+  for (const PlanarSegment& segment : stop.chain.segments) {
+    for (double t = kStep_s; t < segment.duration_s() + 0.5 * kStep_s; t += kStep_s) {
+      const double cut = std::min(t, segment.duration_s());
+      const PlanarState at = segment_state(k, segment, cut);
+      if (!within_limits(at, limits, kInside)) continue;
+      prefix.chain.segments.push_back(cut < segment.duration_s() ? truncated(segment, cut) : segment);
+      prefix.end = at;
+      // Map-checked as a whole stop, but the last resort may not be clear: the prefix must be.
+      if (!check_collision(map.field(), prefix.chain, k, map.footprint_radius_m()).collision_free) return std::nullopt;
+      return prefix;
+    }
+    prefix.chain.segments.push_back(segment);
+  }
+  return std::nullopt;
+}
+
 }  // namespace flatnav

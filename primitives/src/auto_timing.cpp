@@ -296,7 +296,7 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   target.lean_limit_rad *= kPenaltyTarget;
   target.speed_limit_mps *= kPenaltyTarget;
   Objective objective{&k, keyframes, target, options.segment_speed_limits_mps, 0.0, 0.0, &rows, ChainSolver{}, {}, {},
-                      durations, {}, {}};
+                      durations, {}, {}, 0, options.deadline, nullptr};
   if (objective.solver.solve(k, keyframes, durations, objective.solution) != SolveStatus::kOk) {
     result.status = objective.solution.status;
     return result;
@@ -316,7 +316,6 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     upper[i] = std::log(durations[i] * kBoundFactor);
   }
   const std::unique_ptr<nlopt_opt_s, decltype(&nlopt_destroy)> opt(nlopt_create(NLOPT_LD_LBFGS, n), &nlopt_destroy);
-  objective.deadline = options.deadline;
   objective.optimizer = opt.get();
   nlopt_set_min_objective(opt.get(), objective_callback, &objective);
   nlopt_set_lower_bounds(opt.get(), lower.data());

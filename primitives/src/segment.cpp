@@ -112,4 +112,16 @@ PlanarSegment retimed(const PlanarSegment& segment, double new_duration_s) {
   return {retimed(segment.x, new_duration_s), retimed(segment.y, new_duration_s)};
 }
 
+Segment truncated(const Segment& segment, double duration_s) {
+  Segment out{segment.coefficients, duration_s};
+  const double ratio = duration_s / segment.duration_s;
+  double power = 1.0;
+  for (double& c : out.coefficients) c *= power, power *= ratio;
+  return out;
+}
+
+PlanarSegment truncated(const PlanarSegment& segment, double duration_s) {
+  return {truncated(segment.x, duration_s), truncated(segment.y, duration_s)};
+}
+
 }  // namespace flatnav

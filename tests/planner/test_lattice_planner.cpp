@@ -233,5 +233,49 @@ TEST(LatticePlanner, AReusedPlannerAnswersAsAFreshOne) {
   }
 }
 
+
+TEST(LatticePlanner, AStartPastTheLimitsBrakesBackWithinThemThenPlans) {
+  // Pushed to 1.4 m/s, past the 1 m/s limit and leaning: without braking there is no lattice start.
+  const OccupancyGrid grid = walled_room();
+  const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
+  const Limits limits = limits_of(kRobot);
+  const PlanarState pushed{AxisState{2.0, 1.2, -0.04, 0.0, 0.0}, AxisState{5.5, 0.7, -0.02, 0.0, 0.0}};
+  const std::array<double, 2> goal{10.0, 2.0};
+  PlannerOptions without;
+  EXPECT_NE(plan_on_lattice(kCmu, map, library(), pushed, goal, without).status, PlanStatus::kOk);
+  PlannerOptions options;
+  options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
+  const PlanResult r = plan_on_lattice(kCmu, map, library(), pushed, goal, options);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << to_string(r.status);
+  EXPECT_TRUE(r.braked_first);
+  const auto samples = sample_trajectory(kCmu, r.chain, 0.005);
+  // It starts at the pushed state itself (position, velocity and lean) and ends at rest at the goal.
+  EXPECT_NEAR(samples.front().x.v_mps, 1.2, 1e-9);
+  EXPECT_NEAR(samples.front().y.v_mps, 0.7, 1e-9);
+  EXPECT_NEAR(samples.front().x.lean_rad, -0.04, 1e-9);
+  EXPECT_NEAR(samples.back().x.x_m, goal[0], 1e-8);
+  EXPECT_NEAR(samples.back().y.x_m, goal[1], 1e-8);
+  EXPECT_NEAR(std::hypot(samples.back().x.v_mps, samples.back().y.v_mps), 0.0, 1e-8);
+  // Never past the emergency lean; once back within the limits, it stays there; clear of the map.
+  bool inside = false;
+  for (const auto& sample : samples) {
+    const double lean = std::hypot(sample.x.lean_rad, sample.y.lean_rad), speed = std::hypot(sample.x.v_mps, sample.y.v_mps);
+    ASSERT_LE(lean, options.emergency_lean_limit_rad * (1 + 1e-6)) << sample.t_s;
+    inside = inside || (lean <= 0.9 * kRobot.lean_limit_rad && speed <= 0.9 * kRobot.speed_limit_mps);
+    if (inside) {
+      ASSERT_LE(lean, kRobot.lean_limit_rad * (1 + 1e-6)) << sample.t_s;
+      ASSERT_LE(speed, kRobot.speed_limit_mps * (1 + 1e-5)) << sample.t_s;
+    }
+    ASSERT_TRUE(test::footprint_clear(grid, sample.x.x_m, sample.y.x_m, kRobot.footprint_radius_m)) << sample.t_s;
+  }
+  EXPECT_TRUE(inside);
+  // Continuous through the cut: consecutive samples never jump.
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    ASSERT_LT(std::hypot(samples[i].x.v_mps - samples[i - 1].x.v_mps, samples[i].y.v_mps - samples[i - 1].y.v_mps), 0.02) << i;
+    ASSERT_LT(std::abs(samples[i].x.lean_rad - samples[i - 1].x.lean_rad), 0.005) << i;
+  }
+}
+
 }  // namespace
 }  // namespace flatnav

@@ -80,5 +80,20 @@ TEST(Segment, RetimingScalesEachDerivativeByThePowerOfTheRatio) {
   EXPECT_NEAR(slow.crackle_cost(), kSample.crackle_cost() * std::pow(factor, -9), 1e-12 * kSample.crackle_cost());
 }
 
+
+TEST(Segment, ATruncatedSegmentIsTheSameCurveOverItsShorterSpan) {
+  Segment s;
+  for (int i = 0; i < kNumCoefficients; ++i) s.coefficients[i] = 0.3 * std::sin(1.7 * i + 0.4);
+  s.duration_s = 2.5;
+  const Segment head = truncated(s, 0.9);
+  EXPECT_EQ(head.duration_s, 0.9);
+  for (double t : {0.0, 0.2, 0.45, 0.77, 0.9}) {
+    for (int order = 0; order <= 5; ++order) {
+      EXPECT_NEAR(head.derivative(t, order), s.derivative(t, order), 1e-10 * (1 + std::abs(s.derivative(t, order))))
+          << "t " << t << " order " << order;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace flatnav

@@ -77,6 +77,10 @@ struct PlannerOptions {
   bool ramp_keyframes = true;        ///< TrajectoryBuildRequest::ramp_keyframes: brisk starts and stops.
   bool pull_waypoints = true;        ///< TrajectoryBuildRequest::pull_waypoints: straight lines past the lattice's zig-zag.
   bool record_reach = false;         ///< Keep the positions of the expanded states (for pictures).
+  /// A start past the library's speed or lean limit (a hard push) first brakes back within them by a
+  /// map-checked stop, up to this lean (the robot's emergency limit), and the plan goes on from where
+  /// it is back inside (PlanResult::braked_first). 0: no braking; such a start finds no lattice start.
+  double emergency_lean_limit_rad = 0.0;
   PlanningObjective objective;
   Termination termination;
 };

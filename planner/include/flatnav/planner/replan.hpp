@@ -9,6 +9,8 @@
 // The candidate arriving least late wins. When no candidate fits, the robot
 // stops instead, by a stopping trajectory checked against the map.
 
+#include <optional>
+
 #include "flatnav/planner/plan_result.hpp"
 #include "flatnav/planner/planning_map.hpp"
 #include "flatnav/primitives/chain.hpp"
@@ -63,5 +65,23 @@ struct CheckedStop {
 [[nodiscard]] CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
                                            double lean_limit_rad, double emergency_lean_limit_rad,
                                            double bare_footprint_radius_m = 0.0);
+
+/// Within `fraction` of the limits: the speed and the combined lean.
+[[nodiscard]] bool within_limits(const PlanarState& state, const ChainLimits& limits, double fraction = 1.0);
+
+/// How a plan starts from a state past the speed or lean limit (a hard push): braking by the
+/// map-checked stop, within the emergency lean limit, until the robot is back within 90% of both
+/// limits, where a plan within them can take over.
+struct BrakingPrefix {
+  Chain chain;       ///< From the state (t = 0) to `end`: the stop's first part, cut exactly there.
+  PlanarState end;   ///< Within 90% of the limits.
+  bool emergency = false;
+};
+
+/// The braking prefix from `state`, clear of the map for its footprint; nullopt when no clear stop
+/// brings the robot back within the limits.
+[[nodiscard]] std::optional<BrakingPrefix> brake_into_limits(const FlatConstants& k, const PlanningMap& map,
+                                                             const PlanarState& state, const ChainLimits& limits,
+                                                             double emergency_lean_limit_rad);
 
 }  // namespace flatnav

@@ -61,4 +61,10 @@ struct PlanarSegment {
 [[nodiscard]] Segment retimed(const Segment& segment, double new_duration_s);
 [[nodiscard]] PlanarSegment retimed(const PlanarSegment& segment, double new_duration_s);
 
+/// The first duration_s of the segment as a segment of its own, exactly: the same S(t) for t in
+/// [0, duration_s], its unit-time coefficients rescaled (c_k (duration_s / T)^k).
+/// Precondition: 0 < duration_s.
+[[nodiscard]] Segment truncated(const Segment& segment, double duration_s);
+[[nodiscard]] PlanarSegment truncated(const PlanarSegment& segment, double duration_s);
+
 }  // namespace flatnav
