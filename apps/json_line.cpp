@@ -71,4 +71,20 @@ JsonLine& JsonLine::add_object(const std::string& name, const JsonLine& object) 
   return *this;
 }
 
+JsonLine& JsonLine::add_objects(const std::string& name, const std::vector<JsonLine>& objects) {
+  key(name);
+  body_ += "[";
+  for (std::size_t i = 0; i < objects.size(); ++i) body_ += (i ? ", " : "") + objects[i].str();
+  body_ += "]";
+  return *this;
+}
+
+JsonLine& JsonLine::add_strings(const std::string& name, const std::vector<std::string>& values) {
+  key(name);
+  body_ += "[";
+  for (std::size_t i = 0; i < values.size(); ++i) body_ += (i ? ", " : "") + quoted(values[i]);
+  body_ += "]";
+  return *this;
+}
+
 }  // namespace flatnav::apps

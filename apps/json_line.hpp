@@ -15,6 +15,9 @@ class JsonLine {
   JsonLine& add_array(const std::string& key, const std::vector<double>& values);
   /// A nested object (another JsonLine) under `key`.
   JsonLine& add_object(const std::string& key, const JsonLine& object);
+  /// An array of objects under `key`.
+  JsonLine& add_objects(const std::string& key, const std::vector<JsonLine>& objects);
+  JsonLine& add_strings(const std::string& key, const std::vector<std::string>& values);
   [[nodiscard]] std::string str() const { return "{" + body_ + "}"; }
 
  private:

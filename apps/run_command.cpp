@@ -179,11 +179,17 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   }
   std::vector<double> replan_ms;
   std::vector<double> response_ms;  // the immediate answers to a push: rejoin or stop
-  long rejoined = 0, stops = 0, searches = 0;
+  std::vector<JsonLine> replan_events;
+  long rejoined = 0, brakes = 0, searches = 0;
   for (const Replan& r : trip.replans) {
     replan_ms.push_back(r.time_ms);
     if (r.kind != ReplanKind::kSearch) response_ms.push_back(r.time_ms);
-    rejoined += r.kind == ReplanKind::kRejoin, stops += r.kind == ReplanKind::kStop, searches += r.kind == ReplanKind::kSearch;
+    rejoined += r.kind == ReplanKind::kRejoin, brakes += r.kind == ReplanKind::kStop, searches += r.kind == ReplanKind::kSearch;
+    JsonLine event;
+    event.add("t_s", r.t_s).add("kind", std::string(to_string(r.kind))).add("reason", std::string(r.reason))
+        .add("status", std::string(r.status == PlanStatus::kOk ? "ok" : r.late ? "late" : to_string(r.status)))
+        .add("time_ms", r.time_ms);
+    replan_events.push_back(event);
   }
   // Everything is rendered before anything is written, and the three files are replaced together.
   const auto plan_samples = sample_trajectory(k, trip.first_plan, robot.control_period_s());
@@ -203,7 +209,9 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
       .add("collided", trip.collided)
       .add("replans", static_cast<long>(trip.replans.size()))
       .add("rejoined", rejoined)
-      .add("stops", stops)
+      .add("brakes", brakes)
+      .add("stops", static_cast<long>(trip.stop_reasons.size()))
+      .add_strings("stop_reasons", trip.stop_reasons)
       .add("searches", searches)
       .add("duration_s", trip.duration_s)
       .add("final_error_m", trip.final_error_m)
@@ -215,6 +223,11 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
       .add("first_plan_ms", trip.first_plan_ms)
       .add_array("replan_ms", replan_ms)
       .add("median_response_ms", median(response_ms))
+      .add_objects("replan_events", replan_events)
+      .add("control_steps", trip.control_step.count())
+      .add("control_step_us_p50", trip.control_step.percentile_us(0.5))
+      .add("control_step_us_p999", trip.control_step.percentile_us(0.999))
+      .add("control_step_us_max", trip.control_step.max_us())
       .add("map_setup_ms", world.setup_ms())
       .add("out_dir", options.out_dir)
       .add("svg", report[2]);

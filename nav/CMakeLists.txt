@@ -8,7 +8,8 @@
 flatnav_library(nav
   SOURCES
     src/navigator.cpp
-  PUBLIC flatnav::planner flatnav::sim)
+    src/planning_worker.cpp
+  PUBLIC flatnav::planner flatnav::sim Threads::Threads)
 
 add_library(flatnav_nav_testing testing/src/random_trips.cpp)
 add_library(flatnav::nav_testing ALIAS flatnav_nav_testing)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <string_view>
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/planner/replan.hpp"
@@ -26,45 +27,14 @@ double ms_since(Clock::time_point begin) {
   return std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
 }
 
-/// The planner of `flatnav plan` with the loop's options: the lattice, or the footprint's grid path
-/// where the lattice cannot thread a passage in time.
-PlanResult plan_from(const NavigationWorld& w, const PlanarState& start, const std::array<double, 2>& goal,
-                     const PlannerOptions& options) {
-  return plan_on_lattice(w.constants(), w.planning_map(), w.library(), start, goal, options);
+/// Which tracking error set the detector off (the first that is past its threshold).
+const char* disturbance_reason(const PlanarState& ref, const PlanarState& m, const DisturbanceThresholds& o) {
+  if (std::hypot(ref.x.x_m - m.x.x_m, ref.y.x_m - m.y.x_m) > o.position_error_m) return "position error";
+  if (std::hypot(ref.x.lean_rad - m.x.lean_rad, ref.y.lean_rad - m.y.lean_rad) > o.lean_error_rad) return "lean error";
+  return "velocity error";
 }
 
-/// A rest-to-rest step and where it ends.
-struct Step {
-  PlanarSegment segment;
-  std::array<double, 2> end_m{};
-};
-
-/// A stop may end inside the tracking margin (the last resort only keeps the bare footprint clear),
-/// where a search refuses the start, or in a pocket beside an obstacle where the footprint with its
-/// margin fits but is cut off from the goal. A rest-to-rest step from there, at the normal limits, to
-/// a point that keeps the margin and lies in the goal's component of the footprint grid: on the
-/// nearest ring (0.05 to 0.4 m, 16 directions) that has one, the first whose step keeps the bare
-/// footprint clear of the map.
-std::optional<Step> step_out_of_margin(const NavigationWorld& w, const std::array<double, 2>& p,
-                                       const std::array<double, 2>& goal_m) {
-  const int goal_component = w.planning_map().component(goal_m[0], goal_m[1]);
-  const FlatConstants& k = w.constants();
-  const ChainLimits& limits = w.limits().normal;
-  for (double ring_m : {0.05, 0.1, 0.15, 0.2, 0.3, 0.4}) {
-    for (int i = 0; i < 16; ++i) {
-      const std::array<double, 2> to{p[0] + ring_m * std::cos(M_PI / 8 * i), p[1] + ring_m * std::sin(M_PI / 8 * i)};
-      if (!w.field().footprint_free(to[0], to[1], w.planning_radius_m())) continue;
-      if (w.planning_map().component(to[0], to[1]) != goal_component) continue;
-      const Regenerated step = shortest_primitive(k, at_rest(p), to, {0.0, 0.0}, limits.lean_limit_rad,
-                                                  limits.speed_limit_mps, 1.0);
-      if (step.status != SolveStatus::kOk) continue;
-      if (check_collision(w.field(), Chain{{step.segment}, 0.0}, k, w.robot().footprint_radius_m()).collision_free) {
-        return Step{step.segment, to};
-      }
-    }
-  }
-  return std::nullopt;
-}
+double speed_of(const PlanarState& s) { return std::hypot(s.x.v_mps, s.y.v_mps); }
 
 }  // namespace
 
@@ -115,101 +85,170 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
   return out;
 }
 
-Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options)
-    : world_(world), goal_m_(goal_m), options_(options), detector_(options.replan) {}
+std::shared_ptr<PlanningWorker> make_planning_worker(const NavigationWorld& world, const PlannerOptions& options) {
+  return std::make_shared<PlanningWorker>(std::make_unique<WorldSearcher>(world, options), world.constants());
+}
+
+Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options,
+                     std::shared_ptr<PlanningWorker> worker)
+    : world_(world), goal_m_(goal_m), options_(options),
+      worker_(worker ? std::move(worker) : make_planning_worker(world, options.planner)), detector_(options.replan) {}
+
+void Navigator::request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason,
+                        double budget_ms, long max_expansions) {
+  SearchRequest r;
+  r.id = next_id_++;
+  r.start = start;
+  r.start_time_s = adopt_at_s;
+  r.goal_m = goal_m_;
+  r.budget_ms = budget_ms;
+  r.max_expansions = max_expansions;
+  r.from_rest = from_rest;
+  worker_->submit(r);
+  pending_ = Pending{r.id, adopt_at_s, moving, reason};
+  answer_.reset();
+}
+
+PlanResult Navigator::wait_and_follow(double t_plan_s) {
+  SearchAnswer answer = worker_->wait_for(pending_->id);
+  pending_.reset();
+  if (answer.result.status == PlanStatus::kOk) {
+    answer.result.chain.start_time_s = t_plan_s;
+    follow(answer.result.chain, std::move(*answer.reference));
+  }
+  answer.result.planning_time_ms = answer.search_ms;
+  return std::move(answer.result);
+}
 
 PlanResult Navigator::plan_from_rest(const std::array<double, 2>& position_m, double t_plan_s) {
-  return search(position_m, t_plan_s, options_.planner.termination.max_expansions);
+  request(at_rest(position_m), t_plan_s, false, true, "from rest", options_.planner.termination.time_budget_ms,
+          options_.planner.termination.max_expansions);
+  return wait_and_follow(t_plan_s);
 }
 
 PlanResult Navigator::plan_from_state(const PlanarState& measured, double t_plan_s) {
-  const std::array<double, 2> position_m{measured.x.x_m, measured.y.x_m};
-  const double speed_mps = std::hypot(measured.x.v_mps, measured.y.v_mps);
-  if (speed_mps < kMovingSpeed_mps) return plan_from_rest(position_m, t_plan_s);
-  PlanResult moving = plan_from(world_, measured, goal_m_, options_.planner);
-  if (moving.status != PlanStatus::kOk) {
-    // From rest in what is left of the budget (a tenth of it at least): the answer keeps the budget.
-    const double budget_ms = options_.planner.termination.time_budget_ms;
-    const double left_ms = std::max(0.1 * budget_ms, budget_ms - moving.planning_time_ms);
-    PlanResult from_rest = search(position_m, t_plan_s, options_.planner.termination.max_expansions, left_ms);
-    from_rest.planning_time_ms += moving.planning_time_ms;
-    return from_rest;
-  }
-  follow(moving.chain, t_plan_s);
-  return moving;
+  if (speed_of(measured) < kMovingSpeed_mps) return plan_from_rest({measured.x.x_m, measured.y.x_m}, t_plan_s);
+  const auto begin = std::chrono::steady_clock::now();
+  request(measured, t_plan_s, false, false, "new goal", options_.planner.termination.time_budget_ms, 0);
+  PlanResult moving = wait_and_follow(t_plan_s);
+  if (moving.status == PlanStatus::kOk) return moving;
+  // From rest where it is, in what is left of the budget.
+  const double left_ms = options_.planner.termination.time_budget_ms - ms_since(begin);
+  request(at_rest({measured.x.x_m, measured.y.x_m}), t_plan_s, false, true, "from rest", left_ms,
+          options_.planner.termination.max_expansions);
+  PlanResult from_rest = wait_and_follow(t_plan_s);
+  from_rest.planning_time_ms = ms_since(begin);
+  return from_rest;
 }
 
-void Navigator::follow(const Chain& plan, double t_plan_s) {
-  plan_ = plan;
-  plan_.start_time_s = t_plan_s;
-  reference_ = Reference::from_chain(plan_, world_.constants());
+void Navigator::request_goal(const std::array<double, 2>& goal_m, const PlanarState& measured, double t_plan_s) {
+  goal_m_ = goal_m;
+  lost_ = false;
+  const double budget_ms = options_.planner.termination.time_budget_ms;
+  if (reference_ && !stopping_) {
+    const double adopt_s = t_plan_s + options_.search_horizon_s;
+    request(reference_->at(adopt_s), adopt_s, true, false, "new goal", options_.moving_search_budget_ms, 0);
+  } else if (reference_ || speed_of(measured) < kMovingSpeed_mps) {
+    // Standing (or stopping): from where the reference ends at rest, or where the robot stands.
+    const PlanarState at = reference_ ? reference_->at(reference_->end_time_s()) : measured;
+    request(at_rest({at.x.x_m, at.y.x_m}), t_plan_s, false, true, "new goal", budget_ms, options_.planner.termination.max_expansions);
+  } else {
+    request(measured, t_plan_s, false, false, "new goal", budget_ms, 0);
+  }
+}
+
+void Navigator::follow(Chain plan, Reference reference) {
+  plan_ = std::move(plan);
+  reference_ = std::move(reference);
   stopping_ = lost_ = false;
   emergency_until_s_ = -1.0;
 }
 
-PlanResult Navigator::search(const std::array<double, 2>& position_m, double t_plan_s, long max_expansions,
-                             std::optional<double> time_budget_ms) {
-  PlannerOptions planner = options_.planner;
-  planner.termination.max_expansions = max_expansions;
-  if (time_budget_ms) planner.termination.time_budget_ms = *time_budget_ms;
-  PlanResult result = plan_from(world_, at_rest(position_m), goal_m_, planner);
-  const bool cut_off = result.status == PlanStatus::kGoalUnreachable &&
-                       world_.planning_map().component(goal_m_[0], goal_m_[1]) != 0;
-  if (result.status == PlanStatus::kStartInCollision || cut_off) {
-    // Stopped inside the tracking margin, or in a pocket of it: step out first, then plan from there.
-    if (const std::optional<Step> step = step_out_of_margin(world_, position_m, goal_m_)) {
-      PlanResult onward = plan_from(world_, at_rest(step->end_m), goal_m_, planner);
-      onward.planning_time_ms += result.planning_time_ms;
-      if (onward.status == PlanStatus::kOk) {
-        onward.chain.segments.insert(onward.chain.segments.begin(), step->segment);
-        onward.keyframes_m.insert(onward.keyframes_m.begin(), position_m);
-        // The step runs inside the margin: the plan's clearance is the step's, for the planning footprint.
-        const CollisionReport inside =
-            check_collision(world_.field(), Chain{{step->segment}, 0.0}, world_.constants(), world_.planning_radius_m());
-        onward.min_clearance_m = std::min(onward.min_clearance_m, inside.min_clearance_m);
-      }
-      result = std::move(onward);
-    }
+void Navigator::take_answer(double t_plan_s, NavigatorStep& step) {
+  if (!pending_) return;
+  if (!answer_) {
+    if (std::optional<SearchAnswer> got = worker_->poll(); got && got->id == pending_->id) answer_ = std::move(got);
   }
-  if (result.status == PlanStatus::kOk) follow(result.chain, t_plan_s);
-  return result;
+  if (t_plan_s < pending_->adopt_at_s) return;  // not yet the hand-over
+  if (!answer_ && options_.lockstep) {
+    const auto begin = std::chrono::steady_clock::now();
+    answer_ = worker_->wait_for(pending_->id);
+    step.waited_ms = ms_since(begin);
+  }
+  if (!answer_) {
+    // A real clock: a moving hand-over that passes without an answer is missed; the robot carries
+    // on with what it has (a stop runs to rest, and a search from rest follows).
+    const double period_s = 1.0 / world_.robot().model().control_rate_hz;
+    if (pending_->moving && t_plan_s > pending_->adopt_at_s + 1.5 * period_s) {
+      step.replan = Replan{t_plan_s, {0.0, 0.0}, ReplanKind::kSearch, false, PlanStatus::kBudgetExhausted, 0.0, pending_->reason, true};
+      pending_.reset();
+    }
+    return;
+  }
+  const Pending pending = *pending_;
+  pending_.reset();
+  PlanResult& result = answer_->result;
+  step.replan = Replan{t_plan_s, {0.0, 0.0}, ReplanKind::kSearch, false, result.status, answer_->search_ms, pending.reason, false};
+  last_replan_s_ = t_plan_s;
+  if (result.status != PlanStatus::kOk) {
+    answer_.reset();
+    if (!pending.moving) {
+      lost_ = true;  // nowhere to go from here: stand, and try again later
+      next_search_s_ = t_plan_s + options_.retry_search_s;
+    }
+    return;
+  }
+  const double braking_s = result.braking_s;
+  follow(std::move(result.chain), std::move(answer_->reference).value());
+  answer_.reset();
+  if (braking_s > 0.0) emergency_until_s_ = pending.adopt_at_s + braking_s;
+}
+
+void Navigator::answer_disturbance(double t_plan_s, const PlanarState& m, NavigatorStep& step) {
+  const Response response = respond_to_disturbance(world_, plan_, t_plan_s, m, stopping_);
+  step.replan = response.replan;
+  step.replan->reason = disturbance_reason(reference_->at(t_plan_s), m, options_.replan);
+  last_replan_s_ = t_plan_s;
+  if (response.replan.status != PlanStatus::kOk) return;
+  plan_ = response.plan;
+  reference_ = Reference::from_chain(plan_, world_.constants());
+  // Pushed again while stopping, the answer is a new stop; the first stop's lean limit still holds.
+  const bool was_stopping = stopping_;
+  stopping_ = response.replan.kind == ReplanKind::kStop;
+  const double emergency_until_s = !response.replan.emergency ? -1.0
+                                   : stopping_                ? std::numeric_limits<double>::infinity()
+                                                              : t_plan_s + plan_.segments.front().duration_s();
+  emergency_until_s_ = was_stopping ? std::max(emergency_until_s_, emergency_until_s) : emergency_until_s;
+  lost_ = false;
+  if (!stopping_) {
+    pending_.reset();  // a search under way started from a reference that is no longer followed
+    answer_.reset();
+    return;
+  }
+  // Carry on rather than stand: a plan from where the stop will be, taken over there.
+  const double adopt_s = t_plan_s + options_.search_horizon_s;
+  if (adopt_s < plan_.start_time_s + plan_.duration_s()) {
+    request(reference_->at(adopt_s), adopt_s, true, false, "moving", options_.moving_search_budget_ms, 0);
+  }
 }
 
 NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
   NavigatorStep step;
+  take_answer(t_plan_s, step);
   if (!reference_) return step;  // no plan yet: stand
   // Checked every step (the noise floor follows every step), acted on only kMinReplanGap_s apart.
   const bool disturbed = detector_.disturbed(reference_->at(t_plan_s), m, t_plan_s);
-  if (t_plan_s - last_replan_s_ > kMinReplanGap_s && disturbed) {
-    const Response response = respond_to_disturbance(world_, plan_, t_plan_s, m, stopping_);
-    step.replan = response.replan;
-    if (response.replan.status == PlanStatus::kOk) {
-      plan_ = response.plan;
-      reference_ = Reference::from_chain(plan_, world_.constants());
-      // Pushed again while stopping, the answer is a new stop; the first stop's lean limit still holds.
-      const bool was_stopping = stopping_;
-      stopping_ = response.replan.kind == ReplanKind::kStop;
-      const double emergency_until_s = !response.replan.emergency ? -1.0
-                                       : stopping_                ? std::numeric_limits<double>::infinity()
-                                                                  : t_plan_s + plan_.segments.front().duration_s();
-      emergency_until_s_ = was_stopping ? std::max(emergency_until_s_, emergency_until_s) : emergency_until_s;
-    }
-    last_replan_s_ = t_plan_s;
-  }
+  if (t_plan_s - last_replan_s_ > kMinReplanGap_s && disturbed) answer_disturbance(t_plan_s, m, step);
   const double plan_end_s = plan_.start_time_s + plan_.duration_s();
-  const bool settled = std::hypot(m.x.v_mps, m.y.v_mps) < kSettledSpeed_mps || t_plan_s > plan_end_s + kMaxSettle_s;
-  if (stopping_ && t_plan_s > plan_end_s + kSettle_s && settled && t_plan_s >= next_search_s_) {
-    // Stopped and settled: search again from rest where it stands (the balancer absorbs the last
-    // mm/s). The robot waits for the search, standing; the lattice is capped lower than for a
-    // first plan, so the grid path's keyframes come sooner.
+  const bool settled = speed_of(m) < kSettledSpeed_mps || t_plan_s > plan_end_s + kMaxSettle_s;
+  if (stopping_ && !pending_ && t_plan_s > plan_end_s + kSettle_s && settled && t_plan_s >= next_search_s_) {
+    // Stopped and settled (the balancer absorbs the last mm/s), no moving plan: search from rest where
+    // it stands, while it stands on the stop's end. The lattice is capped lower than for a first
+    // plan, so the grid path's keyframes come sooner.
     const long cap = std::min(options_.planner.termination.max_expansions, options_.replan_max_expansions);
-    const PlanResult again = search({m.x.x_m, m.y.x_m}, t_plan_s, cap);
-    step.replan = Replan{t_plan_s, {m.x.x_m, m.y.x_m}, ReplanKind::kSearch, false, again.status,
-                         again.planning_time_ms};
-    if (again.status != PlanStatus::kOk) {
-      lost_ = true;  // nowhere to go from here: stand on the stop's end, and try again later
-      next_search_s_ = t_plan_s + options_.retry_search_s;
-    }
+    const double adopt_s = t_plan_s + options_.search_horizon_s;
+    request(at_rest({m.x.x_m, m.y.x_m}), adopt_s, false, true, lost_ ? "retry" : "from rest",
+            options_.planner.termination.time_budget_ms, cap);
     last_replan_s_ = t_plan_s;
   }
   step.reference = reference_->at(t_plan_s);
@@ -221,17 +260,41 @@ NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
 }
 
 bool Navigator::arrived(double t_plan_s, const PlanarState& state) const {
-  return reference_ && !stopping_ && t_plan_s > plan_.start_time_s + plan_.duration_s() &&
+  return reference_ && !stopping_ && !pending_ && t_plan_s > plan_.start_time_s + plan_.duration_s() &&
          std::hypot(state.x.x_m - goal_m_[0], state.y.x_m - goal_m_[1]) < options_.goal_tolerance_m &&
-         std::hypot(state.x.v_mps, state.y.v_mps) < kSettledSpeed_mps;
+         speed_of(state) < kSettledSpeed_mps;
 }
 
 double Navigator::give_up_time_s() const { return plan_.start_time_s + plan_.duration_s() + options_.overtime_s; }
 
+void StepTimes::add(double us) {
+  ++count_;
+  max_us_ = std::max(max_us_, us);
+  ++bins_[static_cast<std::size_t>(std::clamp(us, 0.0, double(kBins)))];
+}
+
+double StepTimes::percentile_us(double q) const {
+  const double needed = q * static_cast<double>(count_);
+  long seen = 0;
+  for (int i = 0; i <= kBins; ++i) {
+    seen += bins_[i];
+    if (seen > 0 && seen >= needed) return std::min(double(i + 1), max_us_);
+  }
+  return max_us_;
+}
+
+void StepTimes::merge(const StepTimes& other) {
+  for (int i = 0; i <= kBins; ++i) bins_[i] += other.bins_[i];
+  count_ += other.count_;
+  max_us_ = std::max(max_us_, other.max_us_);
+}
+
 TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& start_m,
                     const std::array<double, 2>& goal_m, const TripOptions& options) {
   TripResult trip;
-  Navigator navigator(world, goal_m, options.navigation);
+  NavigatorOptions navigation = options.navigation;
+  navigation.lockstep = true;  // the simulation's clock waits at a hand-over: the same trip on any machine
+  Navigator navigator(world, goal_m, navigation, options.worker);
   const PlanResult first = navigator.plan_from_rest(start_m, 0.0);
   trip.plan_status = first.status;
   trip.first_plan_ms = trip.planning_time_ms = first.planning_time_ms;
@@ -244,15 +307,29 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
   sim_options.seed = options.seed;
   sim_options.imu_noise_rad = options.imu_noise_rad;
   Simulation sim(world.robot(), {AxisState{start_m[0], 0, 0, 0, 0}, AxisState{start_m[1], 0, 0, 0, 0}}, 0.0, sim_options);
+  const char* last_moving_failure = nullptr;  // why the latest moving search found no plan
+  bool was_stopping = false;
   // Given up when the robot is still not there overtime_s after its latest plan should have ended.
   while (!sim.fell() && sim.time_s() < std::min(navigator.give_up_time_s(), options.max_duration_s)) {
     const double t_plan_s = sim.time_s();
+    const auto begin = std::chrono::steady_clock::now();
     const NavigatorStep step = navigator.respond(t_plan_s, sim.measured());
+    trip.control_step.add(1000.0 * (ms_since(begin) - step.waited_ms));
     if (step.replan) {
-      trip.replans.push_back(*step.replan);
+      const Replan& r = *step.replan;
+      trip.replans.push_back(r);
+      trip.replans.back().position_m = {sim.measured().x.x_m, sim.measured().y.x_m};
       trip.replan_plans.push_back(navigator.plan());
-      trip.planning_time_ms += step.replan->time_ms;
+      trip.planning_time_ms += r.time_ms;
+      if (r.kind == ReplanKind::kSearch && r.status != PlanStatus::kOk && std::string_view(r.reason) == "moving") {
+        last_moving_failure = r.late ? "late" : to_string(r.status);
+      }
+      // A search from rest after a stop: the robot stood still first.
+      if (r.kind == ReplanKind::kSearch && was_stopping && std::string_view(r.reason) != "moving") {
+        trip.stop_reasons.push_back(last_moving_failure ? last_moving_failure : "no moving plan asked for");
+      }
     }
+    was_stopping = step.stopping;
     if (navigator.lost()) break;  // nowhere to go: not reached
     sim.step(step.reference, step.lean_command_limit_rad, step.stopping);
     if (navigator.arrived(t_plan_s, sim.true_state())) {

@@ -930,7 +930,7 @@ PlanResult LatticePlanner::Impl::plan(const PlanarState& start, const PlanGoal& 
   segments.insert(segments.begin(), prefix->chain.segments.begin(), prefix->chain.segments.end());
   result.keyframes_m.insert(result.keyframes_m.begin(), {start.x.x_m, start.y.x_m});
   result.min_clearance_m = std::min(result.min_clearance_m, check_collision(map.field(), prefix->chain, k, map.footprint_radius_m()).min_clearance_m);
-  result.braked_first = true;
+  result.braking_s = prefix->chain.duration_s();
   return result;
 }
 

@@ -248,7 +248,7 @@ TEST(LatticePlanner, AStartPastTheLimitsBrakesBackWithinThemThenPlans) {
   options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
   const PlanResult r = plan_on_lattice(kCmu, map, library(), pushed, goal, options);
   ASSERT_EQ(r.status, PlanStatus::kOk) << to_string(r.status);
-  EXPECT_TRUE(r.braked_first);
+  EXPECT_GT(r.braking_s, 0.0);
   const auto samples = sample_trajectory(kCmu, r.chain, 0.005);
   // It starts at the pushed state itself (position, velocity and lean) and ends at rest at the goal.
   EXPECT_NEAR(samples.front().x.v_mps, 1.2, 1e-9);

@@ -1,22 +1,25 @@
 #pragma once
-// Navigation: a plan on a map, followed control step by control step, and
-// answered when the robot is pushed or drifts. A push first tries to rejoin
-// the plan (one regenerated segment, well inside a control step); when that
-// cannot be done the robot follows a stopping trajectory checked against the
-// map (up to the emergency lean limit if the normal one would hit something;
-// for the bare footprint if none keeps the tracking margin), a push during a
-// stop gets a new stop, and once stopped it plans again from where it stands
-// (stepping back out of the tracking margin first if it ended inside). The
-// Navigator holds that policy; run_trip drives it through the simulated ballbot.
+// Navigation: a plan on a map, followed control step by control step, and answered when the robot
+// is pushed or drifts. The control step does bounded work only: it samples the reference, checks
+// for a disturbance and answers one within the step (a regenerated segment back onto the plan, or,
+// when none fits, a stopping trajectory checked against the map), and hands searches to a worker
+// thread. After a stop starts, a plan from the moving stop is searched at once and taken over at a
+// control step boundary where the stop's reference meets its start, so the robot carries on; it
+// stops and searches from rest only where no moving plan exists. The Navigator holds that policy;
+// run_trip drives it through the simulated ballbot, as `flatnav run`, the campaign and the ROS
+// planner node do.
 
 #include <array>
+#include <cstdint>
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/occupancy_grid.hpp"
+#include "flatnav/nav/planning_worker.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
 #include "flatnav/primitives/robot.hpp"
 #include "flatnav/sim/disturbance.hpp"
@@ -88,63 +91,49 @@ class NavigationWorld {
 /// The navigation policy's knobs.
 struct NavigatorOptions {
   PlannerOptions planner = closed_loop_planner_options();
-  /// Searches from rest after a stop cap the lattice lower (the robot stands, just pushed, waiting):
-  /// the grid path's keyframes come sooner. The first plan keeps planner.termination.max_expansions: the
-  /// lattice's paths keep off walls where the grid path's hug them.
+  /// Searches from rest after a stop cap the lattice lower: the grid path's keyframes come sooner.
+  /// The first plan keeps planner.termination.max_expansions: the lattice's paths keep off walls
+  /// where the grid path's hug them.
   long replan_max_expansions = 1500;
   double goal_tolerance_m = 0.1;    ///< Reached: this close to the goal, and slower than 0.05 m/s.
   double overtime_s = 40.0;         ///< Given up this long after the latest plan should have ended.
-  /// Tracking errors that trigger a re-plan. The velocity error counts at once (no drift first): on
-  /// campaign seed 10 a 0.27 m/s push toward a box corner 0.17 m off, under the inverse-dynamics
-  /// balancer, was seen only at 0.15 m with 0.4 m/s after 1 cm (0.46 s on), and after 0.04 s with
-  /// 0.2 m/s after 1 cm, and touched either way; seen at once, a turned braking stop clears it. The
-  /// velocity threshold rises above a noisy sensor's jitter (DisturbanceDetector).
+  /// Tracking errors that trigger a re-plan. The velocity error counts at once, with no drift first
+  /// (a push noticed a few steps late may have no clear stop left); its threshold rises above a noisy
+  /// sensor's jitter (DisturbanceDetector).
   DisturbanceThresholds replan{.position_error_m = 0.15, .velocity_error_mps = 0.2, .drift_m = 0.0, .lean_error_rad = 0.0524,
                                .velocity_noise_sigmas = 4.0};
   double retry_search_s = 1.0;      ///< After a search from rest found nothing, the next one waits this long.
+  /// A search from a moving state (on a braking stop after a push, or to a new goal while driving)
+  /// starts from the state the current reference will have this long after it is asked for, and the
+  /// plan is adopted there, at the first control step at or after that time: the hand-over is
+  /// continuous. Its budget is moving_search_budget_ms, which must end before that time.
+  double search_horizon_s = 0.2;
+  double moving_search_budget_ms = 150.0;
+  /// The clock's kind. A real clock never waits: an answer late for its hand-over is dropped (the
+  /// robot carries on with what it has). A lockstep simulation's clock stands still while it waits,
+  /// at the hand-over, for an answer not there yet: trips are the same whatever the machine's load.
+  bool lockstep = false;
 };
 
-/// One trip through the simulation: the navigator's options and the simulated robot's.
-struct TripOptions {
-  NavigatorOptions navigation;
-  ControllerKind controller = ControllerKind::kCascaded;
-  std::vector<Push> pushes;
-  unsigned seed = 1;
-  double imu_noise_rad = 0.0;
-  /// Simulated time after which a trip is given up whatever the navigator does (each new plan moves
-  /// its own give-up time on, so a loop that keeps re-planning would otherwise never end).
-  double max_duration_s = 900.0;
-};
-
-/// How the loop answered: rejoined the plan (one regenerated segment), stopped (a map-checked stopping
-/// trajectory, when no rejoin fits), or searched again (after such a stop, from rest).
+/// How the loop answered: rejoined the plan (one regenerated segment), started a stopping trajectory
+/// (when no rejoin fits), or adopted a searched plan (from the moving stop, or from rest after one).
 enum class ReplanKind { kRejoin, kStop, kSearch };
 [[nodiscard]] constexpr const char* to_string(ReplanKind kind) {
   return kind == ReplanKind::kRejoin ? "rejoin" : kind == ReplanKind::kStop ? "stop" : "search";
 }
 
-/// One re-plan: when, where, how, and its wall time.
+/// One re-plan: when, where, how, why, and its wall time.
 struct Replan {
   double t_s = 0.0;
   std::array<double, 2> position_m{};
   ReplanKind kind = ReplanKind::kRejoin;
   bool emergency = false;           ///< It needed the emergency lean limit.
   PlanStatus status = PlanStatus::kOk;  ///< kNoSafeStop: no stop; a search's own status when it failed.
-  double time_ms = 0.0;
-};
-
-struct TripResult {
-  PlanStatus plan_status = PlanStatus::kOk;  ///< Of the first plan; the trip ran only when kOk.
-  bool reached = false, fell = false, collided = false;
-  double duration_s = 0.0;           ///< Simulated time until reached (or given up).
-  double final_error_m = 0.0;
-  double min_clearance_m = 0.0;      ///< Of the executed footprint, by the clearance field.
-  double planning_time_ms = 0.0;     ///< First plan plus every re-plan.
-  double first_plan_ms = 0.0;
-  std::vector<Replan> replans;
-  Chain first_plan;
-  std::vector<Chain> replan_plans;   ///< The plan followed after replans[i] (the old one when it failed).
-  SimulationResult simulation;       ///< The log at the control rate.
+  double time_ms = 0.0;             ///< The rejoin's or stop's own time; a search's on the worker.
+  /// Why: what the tracking error was ("velocity error", "position error", "lean error") for a
+  /// rejoin or stop; for a search, where it started from ("moving", "from rest", "new goal", "retry").
+  const char* reason = "";
+  bool late = false;                ///< A search whose answer came after its hand-over (dropped).
 };
 
 /// What the loop does the control step it notices a disturbance: rejoin the plan, else stop.
@@ -169,62 +158,148 @@ struct NavigatorStep {
   double lean_command_limit_rad = 0.0;   ///< The normal lean limit, or the recovery one (Limits::recovery_command_lean_rad).
   bool stopping = false;                 ///< Following a stopping trajectory.
   bool tracking = false;                 ///< False: no plan to follow (none yet, or lost).
-  std::optional<Replan> replan;          ///< Set when this step re-planned.
+  std::optional<Replan> replan;          ///< Set when this step re-planned (or a search it waited for ended).
+  double waited_ms = 0.0;                ///< Lockstep only: how long this step waited for a search.
 };
 
-/// Owns the plan to a goal and answers each control step from the measured state: the reference and
-/// the lean command limit, and, on a disturbance, a rejoin or a map-checked stop; once stopped and
-/// settled, a new search from rest where the robot stands (the robot waits for it).
+/// A worker with flatnav's own searcher for this world (WorldSearcher) and these planner options.
+[[nodiscard]] std::shared_ptr<PlanningWorker> make_planning_worker(const NavigationWorld& world, const PlannerOptions& options);
+
+/// Owns the plan to a goal and answers each control step from the measured state with bounded work:
+/// the reference and the lean command limit; on a disturbance, a rejoin or a map-checked stop (both
+/// well inside a control step); and searches, which run on a PlanningWorker's thread. After a stop
+/// starts, a search from the moving stop is asked for at once, from where the stop will be
+/// options.search_horizon_s later, and adopted there: the robot carries on without standing still.
+/// Only when no moving plan is found does the stop run to rest, and then a search from rest follows.
+/// The control step never waits for a search (in lockstep mode it waits at a hand-over, as the
+/// simulation's clock allows). Not thread-safe: one control thread drives it.
 class Navigator {
  public:
-  /// The world must outlive the navigator.
-  Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options);
-  Navigator(NavigationWorld&&, const std::array<double, 2>&, const NavigatorOptions&) = delete;
+  /// The world (and the worker, which may be shared by navigators on one thread, one at a time) must
+  /// outlive the navigator. Without a worker it makes its own (make_planning_worker).
+  Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options,
+            std::shared_ptr<PlanningWorker> worker = nullptr);
+  Navigator(NavigationWorld&&, const std::array<double, 2>&, const NavigatorOptions&, std::shared_ptr<PlanningWorker> = nullptr) = delete;
 
-  /// Plans from rest at position_m, starting at t_plan_s (the first plan of a trip); the navigator follows
-  /// it when ok. A start inside the tracking margin (but clear for the bare footprint) first steps out
-  /// of it: the plan's first segment, kept clear of the map for the bare footprint, so min_clearance_m
-  /// is then negative; the status is then the search's from the step's end.
+  /// Plans from rest at position_m, starting at t_plan_s, and waits for it (the first plan of a trip,
+  /// the robot standing); the navigator follows it when ok. A start inside the tracking margin (but
+  /// clear for the bare footprint) first steps out of it: the plan's first segment, kept clear of the
+  /// map for the bare footprint, so min_clearance_m is then negative.
   PlanResult plan_from_rest(const std::array<double, 2>& position_m, double t_plan_s);
-  /// Plans from the measured state at t_plan_s (a new goal or map while driving): a moving state is
-  /// connected straight into the lattice, so the plan starts with the robot's own velocity and lean;
-  /// when no plan leaves from it (or the robot is at rest), as plan_from_rest at its position.
+  /// Plans from the measured state at t_plan_s and waits for it: a moving state is connected straight
+  /// into the lattice (braking first when it is past the limits), so the plan starts with the robot's
+  /// own velocity and lean; when no plan leaves from it (or the robot is at rest), as plan_from_rest.
   PlanResult plan_from_state(const PlanarState& measured, double t_plan_s);
+  /// A new goal, without waiting: the search runs on the worker. Following a plan, the new one starts
+  /// from where the current reference will be options.search_horizon_s on, and takes over there;
+  /// without one, from the measured state (at rest where slow), taken over when it is there.
+  void request_goal(const std::array<double, 2>& goal_m, const PlanarState& measured, double t_plan_s);
   /// The answer for the control step at t_plan_s.
   [[nodiscard]] NavigatorStep respond(double t_plan_s, const PlanarState& measured);
-  /// At the goal, slow, and past the plan's end (with the true or measured state at t_plan_s).
+  /// At the goal, slow, past the plan's end, and no search pending (with the true or measured state at t_plan_s).
   [[nodiscard]] bool arrived(double t_plan_s, const PlanarState& state) const;
   /// The latest search after a stop found no plan: nowhere to go from here (the robot stands; the
   /// search is tried again every retry_search_s).
   [[nodiscard]] bool lost() const { return lost_; }
+  /// A search is asked for or under way.
+  [[nodiscard]] bool searching() const { return pending_.has_value(); }
   /// Overtime past the current plan's end: when a driver should give up.
   [[nodiscard]] double give_up_time_s() const;
   [[nodiscard]] const Chain& plan() const { return plan_; }
+  [[nodiscard]] const std::array<double, 2>& goal_m() const { return goal_m_; }
   /// The push detector, with the noise floor it has measured.
   [[nodiscard]] const DisturbanceDetector& detector() const { return detector_; }
   /// Carries on the sensor noise floor another navigator measured (a new goal or map, the same robot).
   void keep_noise_floor_of(const DisturbanceDetector& previous) { detector_.keep_noise_floor_of(previous); }
 
  private:
+  /// A search asked of the worker and not answered yet.
+  struct Pending {
+    long id = 0;
+    double adopt_at_s = 0.0;  ///< The hand-over: the first control step at or after it.
+    bool moving = false;      ///< From a moving reference: only adopted at its hand-over, never late.
+    const char* reason = "";
+  };
+  /// Asks the worker for a plan from `start`, to be followed from adopt_at_s.
+  void request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason, double budget_ms,
+               long max_expansions);
+  /// Takes a finished search in at its hand-over (the step's replan says so).
+  void take_answer(double t_plan_s, NavigatorStep& step);
+  /// On a disturbance: a rejoin, or a stop and a search from the moving stop.
+  void answer_disturbance(double t_plan_s, const PlanarState& m, NavigatorStep& step);
+  /// Waits for the search (a synchronous plan) and follows its plan when ok.
+  PlanResult wait_and_follow(double t_plan_s);
+  /// Makes `plan` (its reference built) the one followed, started at its own start_time_s.
+  void follow(Chain plan, Reference reference);
+
   const NavigationWorld& world_;
   std::array<double, 2> goal_m_;
-  /// The search from rest at position_m, with the lattice capped at max_expansions (and the budget
-  /// at time_budget_ms, when given).
-  PlanResult search(const std::array<double, 2>& position_m, double t_plan_s, long max_expansions,
-                    std::optional<double> time_budget_ms = std::nullopt);
-  /// Makes `plan`, started at t_plan_s, the one followed.
-  void follow(const Chain& plan, double t_plan_s);
-
   NavigatorOptions options_;
+  std::shared_ptr<PlanningWorker> worker_;
   DisturbanceDetector detector_;
   Chain plan_;
   std::optional<Reference> reference_;
+  std::optional<Pending> pending_;
+  std::optional<SearchAnswer> answer_;  // taken from the worker, waiting for its hand-over
+  long next_id_ = 1;
   bool stopping_ = false, lost_ = false;
   double last_replan_s_ = -1e9;
   double next_search_s_ = -1e9;
   // Until when the lean command may use the recovery limit: a rejoin at the emergency lean limit until
-  // its segment ends, an emergency stop until the next search.
+  // its segment ends, an emergency stop until the next plan, a plan that brakes first until it has.
   double emergency_until_s_ = -1.0;
+};
+
+/// A driver's measure of the control step (the navigator's respond) over a run: a histogram in
+/// microsecond bins up to 100 ms, fixed memory however long the run; percentiles exact to a bin.
+class StepTimes {
+ public:
+  void add(double us);
+  [[nodiscard]] long count() const { return count_; }
+  [[nodiscard]] double max_us() const { return max_us_; }
+  /// The q-quantile (0..1), to the microsecond bin above it.
+  [[nodiscard]] double percentile_us(double q) const;
+  /// Adds another run's steps (a campaign's trips).
+  void merge(const StepTimes& other);
+
+ private:
+  static constexpr int kBins = 100000;
+  std::vector<std::uint32_t> bins_ = std::vector<std::uint32_t>(kBins + 1, 0);
+  long count_ = 0;
+  double max_us_ = 0.0;
+};
+
+/// One trip through the simulation: the navigator's options and the simulated robot's.
+struct TripOptions {
+  NavigatorOptions navigation;
+  ControllerKind controller = ControllerKind::kCascaded;
+  std::vector<Push> pushes;
+  unsigned seed = 1;
+  double imu_noise_rad = 0.0;
+  /// Simulated time after which a trip is given up whatever the navigator does (each new plan moves
+  /// its own give-up time on, so a loop that keeps re-planning would otherwise never end).
+  double max_duration_s = 900.0;
+  /// The planning worker to use (its searcher for this world); none: the trip makes its own. A
+  /// campaign reuses one per world and thread: its workspaces are built once.
+  std::shared_ptr<PlanningWorker> worker;
+};
+
+struct TripResult {
+  PlanStatus plan_status = PlanStatus::kOk;  ///< Of the first plan; the trip ran only when kOk.
+  bool reached = false, fell = false, collided = false;
+  double duration_s = 0.0;           ///< Simulated time until reached (or given up).
+  double final_error_m = 0.0;
+  double min_clearance_m = 0.0;      ///< Of the executed footprint, by the clearance field.
+  double planning_time_ms = 0.0;     ///< First plan plus every re-plan.
+  double first_plan_ms = 0.0;
+  std::vector<Replan> replans;
+  Chain first_plan;
+  std::vector<Chain> replan_plans;   ///< The plan followed after replans[i] (the old one when it failed).
+  /// Times the robot came to rest on a stopping trajectory (where no moving plan was found), and why
+  /// not: the moving search's status (its to_string), or "late" when its answer missed its hand-over.
+  std::vector<std::string> stop_reasons;
+  StepTimes control_step;            ///< The navigator's respond, per control step (waits for searches left out).
+  SimulationResult simulation;       ///< The log at the control rate.
 };
 
 /// One trip through the simulated ballbot: the first plan from rest at start_m, then the navigator

@@ -79,7 +79,7 @@ struct PlannerOptions {
   bool record_reach = false;         ///< Keep the positions of the expanded states (for pictures).
   /// A start past the library's speed or lean limit (a hard push) first brakes back within them by a
   /// map-checked stop, up to this lean (the robot's emergency limit), and the plan goes on from where
-  /// it is back inside (PlanResult::braked_first). 0: no braking; such a start finds no lattice start.
+  /// it is back inside (PlanResult::braking_s). 0: no braking; such a start finds no lattice start.
   double emergency_lean_limit_rad = 0.0;
   PlanningObjective objective;
   Termination termination;

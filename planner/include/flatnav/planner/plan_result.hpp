@@ -53,7 +53,7 @@ struct PlanResult {
   double final_weight = 0.0;          ///< Heuristic weight of the search that found the plan kept.
   int solutions = 0;                  ///< Plans found (more than one only in anytime mode).
   std::vector<std::array<float, 2>> reach_m;  ///< Expanded positions, when options.record_reach.
-  bool braked_first = false;          ///< The start was past the limits: the chain first brakes back within them.
+  double braking_s = 0.0;            ///< > 0: the start was past the limits, and the chain brakes back within them this long first.
 };
 
 }  // namespace flatnav

@@ -1,0 +1,163 @@
+#include "flatnav/nav/planning_worker.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "flatnav/maps/collision.hpp"
+#include "flatnav/nav/navigator.hpp"
+#include "flatnav/primitives/lattice.hpp"
+
+namespace flatnav {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// A rest-to-rest step and where it ends.
+struct Step {
+  PlanarSegment segment;
+  std::array<double, 2> end_m{};
+};
+
+/// A stop may end inside the tracking margin (the last resort only keeps the bare footprint clear),
+/// where a search refuses the start, or in a pocket beside an obstacle where the footprint with its
+/// margin fits but is cut off from the goal. A rest-to-rest step from there, at the normal limits, to
+/// a point that keeps the margin and lies in the goal's component of the footprint grid: on the
+/// nearest ring (0.05 to 0.4 m, 16 directions) that has one, the first whose step keeps the bare
+/// footprint clear of the map.
+std::optional<Step> step_out_of_margin(const NavigationWorld& w, const std::array<double, 2>& p,
+                                       const std::array<double, 2>& goal_m, const Deadline& deadline) {
+  const int goal_component = w.planning_map().component(goal_m[0], goal_m[1]);
+  const FlatConstants& k = w.constants();
+  const ChainLimits& limits = w.limits().normal;
+  for (double ring_m : {0.05, 0.1, 0.15, 0.2, 0.3, 0.4}) {
+    for (int i = 0; i < 16; ++i) {
+      if (deadline.passed()) return std::nullopt;
+      const std::array<double, 2> to{p[0] + ring_m * std::cos(M_PI / 8 * i), p[1] + ring_m * std::sin(M_PI / 8 * i)};
+      if (!w.field().footprint_free(to[0], to[1], w.planning_radius_m())) continue;
+      if (w.planning_map().component(to[0], to[1]) != goal_component) continue;
+      const Regenerated step = shortest_primitive(k, at_rest(p), to, {0.0, 0.0}, limits.lean_limit_rad,
+                                                  limits.speed_limit_mps, 1.0);
+      if (step.status != SolveStatus::kOk) continue;
+      if (check_collision(w.field(), Chain{{step.segment}, 0.0}, k, w.robot().footprint_radius_m()).collision_free) {
+        return Step{step.segment, to};
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+WorldSearcher::WorldSearcher(const NavigationWorld& world, const PlannerOptions& options)
+    : world_(world), options_(options), planner_(world.constants(), world.planning_map(), world.library()) {
+  options_.emergency_lean_limit_rad = world.limits().emergency_plan_lean_rad();
+}
+
+PlanResult WorldSearcher::search(const SearchRequest& request, const std::atomic<bool>& cancelled) {
+  PlannerOptions options = options_;
+  if (request.budget_ms > 0.0) options.termination.time_budget_ms = request.budget_ms;
+  if (request.max_expansions > 0) options.termination.max_expansions = request.max_expansions;
+  options.termination.stop_requested = [&cancelled] { return cancelled.load(std::memory_order_relaxed); };
+  if (request.from_rest) return search_from_rest({request.start.x.x_m, request.start.y.x_m}, request.goal_m, options);
+  return planner_.plan(request.start, request.goal_m, options);
+}
+
+PlanResult WorldSearcher::search_from_rest(const std::array<double, 2>& position_m, const std::array<double, 2>& goal_m,
+                                           const PlannerOptions& options) {
+  const auto begin = Clock::now();
+  const Deadline deadline = Deadline::after_ms(options.termination.time_budget_ms, begin);
+  PlanResult result = planner_.plan(at_rest(position_m), goal_m, options);
+  const bool cut_off = result.status == PlanStatus::kGoalUnreachable && world_.planning_map().component(goal_m[0], goal_m[1]) != 0;
+  if (result.status != PlanStatus::kStartInCollision && !cut_off) return result;
+  // Stopped inside the tracking margin, or in a pocket of it: step out first, then plan from there in
+  // what is left of the budget.
+  const std::optional<Step> step = step_out_of_margin(world_, position_m, goal_m, deadline);
+  if (!step) return result;
+  PlannerOptions onward_options = options;
+  onward_options.termination.time_budget_ms = deadline.remaining_ms();
+  PlanResult onward = planner_.plan(at_rest(step->end_m), goal_m, onward_options);
+  onward.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+  if (onward.status != PlanStatus::kOk) return onward;
+  onward.chain.segments.insert(onward.chain.segments.begin(), step->segment);
+  onward.keyframes_m.insert(onward.keyframes_m.begin(), position_m);
+  // The step runs inside the margin: the plan's clearance is the step's, for the planning footprint.
+  const CollisionReport inside =
+      check_collision(world_.field(), Chain{{step->segment}, 0.0}, world_.constants(), world_.planning_radius_m());
+  onward.min_clearance_m = std::min(onward.min_clearance_m, inside.min_clearance_m);
+  return onward;
+}
+
+PlanningWorker::PlanningWorker(std::unique_ptr<Searcher> searcher, const FlatConstants& k)
+    : searcher_(std::move(searcher)), constants_(k), thread_([this] { run(); }) {}
+
+PlanningWorker::~PlanningWorker() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+    cancel_.store(true);
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+void PlanningWorker::submit(const SearchRequest& request) {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    request_ = request;
+    if (searching_) cancel_.store(true);
+  }
+  wake_.notify_one();
+}
+
+std::optional<SearchAnswer> PlanningWorker::poll() {
+  const std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+  if (!lock.owns_lock() || !answer_) return std::nullopt;
+  std::optional<SearchAnswer> out = std::move(answer_);
+  answer_.reset();
+  return out;
+}
+
+SearchAnswer PlanningWorker::wait_for(long id) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    answered_.wait(lock, [&] { return answer_.has_value(); });
+    SearchAnswer out = std::move(*answer_);
+    answer_.reset();
+    if (out.id == id) return out;
+  }
+}
+
+bool PlanningWorker::busy() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return searching_ || request_.has_value();
+}
+
+void PlanningWorker::run() {
+  for (;;) {
+    SearchRequest request;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [&] { return stop_ || request_.has_value(); });
+      if (stop_) return;
+      request = *request_;
+      request_.reset();
+      searching_ = true;
+      cancel_.store(false);
+    }
+    const auto begin = Clock::now();
+    SearchAnswer answer{request.id, searcher_->search(request, cancel_), std::nullopt, 0.0};
+    if (answer.result.status == PlanStatus::kOk) {
+      answer.result.chain.start_time_s = request.start_time_s;
+      answer.reference = Reference::from_chain(answer.result.chain, constants_);
+    }
+    answer.search_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      answer_ = std::move(answer);
+      searching_ = false;
+    }
+    answered_.notify_all();
+  }
+}
+
+}  // namespace flatnav
