@@ -101,6 +101,10 @@ add_test(NAME InstallAndConsume COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consume
 add_executable(test_closed_loop_trips nav/test_closed_loop_trips.cpp nav/test_navigator.cpp)
 target_link_libraries(test_closed_loop_trips PRIVATE flatnav::nav_testing flatnav::io GTest::gtest_main)
 gtest_discover_tests(test_closed_loop_trips DISCOVERY_TIMEOUT 30 PROPERTIES LABELS closed-loop)
+# The navigator on a real clock, with its planning worker (a ThreadSanitizer build runs these too).
+add_executable(test_nav nav/test_planning_worker.cpp)
+target_link_libraries(test_nav PRIVATE flatnav::nav flatnav::io GTest::gtest_main)
+gtest_discover_tests(test_nav DISCOVERY_TIMEOUT 30 PROPERTIES LABELS nav)
 flatnav_cli_test(test_run_cli apps/test_run_cli.cpp)
 flatnav_cli_test(test_bad_input_table apps/test_bad_input_table.cpp)
 

@@ -199,6 +199,11 @@ void Navigator::take_answer(double t_plan_s, NavigatorStep& step) {
     return;
   }
   const double braking_s = result.braking_s;
+  if (!pending.moving && t_plan_s > pending.adopt_at_s) {
+    // From rest, taken over late: the robot still stands where the plan starts, so it starts now.
+    result.chain.start_time_s = t_plan_s;
+    answer_->reference->start_at(t_plan_s);
+  }
   follow(std::move(result.chain), std::move(answer_->reference).value());
   answer_.reset();
   if (braking_s > 0.0) emergency_until_s_ = pending.adopt_at_s + braking_s;
@@ -242,12 +247,13 @@ NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
   const double plan_end_s = plan_.start_time_s + plan_.duration_s();
   const bool settled = speed_of(m) < kSettledSpeed_mps || t_plan_s > plan_end_s + kMaxSettle_s;
   if (stopping_ && !pending_ && t_plan_s > plan_end_s + kSettle_s && settled && t_plan_s >= next_search_s_) {
-    // Stopped and settled (the balancer absorbs the last mm/s), no moving plan: search from rest where
-    // it stands, while it stands on the stop's end. The lattice is capped lower than for a first
-    // plan, so the grid path's keyframes come sooner.
+    // Stopped and settled (the balancer absorbs the last mm/s), no moving plan: search from rest at the
+    // stop's end, where the robot stands on it (so the plan takes over without a jump). The lattice
+    // is capped lower than for a first plan, so the grid path's keyframes come sooner.
     const long cap = std::min(options_.planner.termination.max_expansions, options_.replan_max_expansions);
     const double adopt_s = t_plan_s + options_.search_horizon_s;
-    request(at_rest({m.x.x_m, m.y.x_m}), adopt_s, false, true, lost_ ? "retry" : "from rest",
+    const PlanarState end = reference_->at(plan_end_s);
+    request(at_rest({end.x.x_m, end.y.x_m}), adopt_s, false, true, lost_ ? "retry" : "from rest",
             options_.planner.termination.time_budget_ms, cap);
     last_replan_s_ = t_plan_s;
   }

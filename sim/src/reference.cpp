@@ -32,6 +32,15 @@ Reference Reference::from_chain(Chain chain, const FlatConstants& k) {
   return r;
 }
 
+void Reference::start_at(double start_time_s) {
+  if (analytic_) {
+    chain_.start_time_s = start_time_s;
+    return;
+  }
+  const double shift = start_time_s - samples_.front().t_s;
+  for (TrajectorySample& sample : samples_) sample.t_s += shift;
+}
+
 double Reference::start_time_s() const { return analytic_ ? chain_.start_time_s : samples_.front().t_s; }
 double Reference::end_time_s() const {
   return analytic_ ? chain_.start_time_s + chain_.duration_s() : samples_.back().t_s;

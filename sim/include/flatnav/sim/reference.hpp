@@ -20,6 +20,8 @@ class Reference {
   /// Per axis: position, velocity, lean, lean rate, lean acceleration at t.
   [[nodiscard]] PlanarState at(double t_s) const;
   [[nodiscard]] double start_time_s() const;
+  /// The same trajectory, started at start_time_s instead (shifted in time; nothing allocated).
+  void start_at(double start_time_s);
   [[nodiscard]] double end_time_s() const;
 
  private:
