@@ -65,24 +65,34 @@ struct TripRecord {
   int map = 0, controller = 0;
   TripSpec spec;
   bool planned = false, pushed = false, reached = false, fell = false, collided = false;
+  bool twin = false;  ///< A pushed trip's spec run without its pushes: only to measure the time a push cost.
+  int stops = 0;      ///< Times it came to rest on a stop (no moving plan), and why (the reasons).
+  std::vector<std::string> stop_reasons;
+  double unpushed_duration_s = 0.0;  ///< Pushed trips: the twin's duration.
   double max_lean_deg = 0.0, lean_over_plan_deg = 0.0, tracking_cm = 0.0, duration_s = 0.0, saturated_s = 0.0;
   double min_clearance_cm = 0.0;  ///< Of the executed footprint.
-  std::vector<double> replan_ms, search_ms;
+  std::vector<double> replan_ms, search_ms, moving_search_ms;
   [[nodiscard]] bool ok() const { return planned && reached && !fell && !collided; }
 };
 
-TripRecord run_one(const NavigationWorld& world, const TripSpec& spec, ControllerKind controller, unsigned seed) {
+TripRecord run_one(const NavigationWorld& world, std::shared_ptr<PlanningWorker> worker, const TripSpec& spec,
+                   ControllerKind controller, unsigned seed, bool twin, StepTimes& control_step) {
   TripOptions options;
   options.navigation.planner = closed_loop_planner_options(world.robot());
   options.controller = controller;
-  options.pushes = spec.pushes;
+  if (!twin) options.pushes = spec.pushes;
   options.seed = seed;
+  options.worker = std::move(worker);
   const TripResult r = run_trip(world, spec.start_m, spec.goal_m, options);
+  control_step.merge(r.control_step);
   TripRecord t;
   t.spec = spec;
+  t.twin = twin;
+  t.stops = static_cast<int>(r.stop_reasons.size());
+  t.stop_reasons = r.stop_reasons;
   t.planned = r.plan_status == PlanStatus::kOk;
   if (!t.planned) return t;
-  t.pushed = std::any_of(spec.pushes.begin(), spec.pushes.end(), [&](const Push& p) { return p.t_s < r.duration_s; });
+  t.pushed = !twin && std::any_of(spec.pushes.begin(), spec.pushes.end(), [&](const Push& p) { return p.t_s < r.duration_s; });
   t.reached = r.reached, t.fell = r.fell, t.collided = r.collided;
   t.max_lean_deg = r.simulation.max_lean_rad * kDegPerRad;
   t.lean_over_plan_deg = r.simulation.max_lean_over_plan_rad * kDegPerRad;
@@ -92,7 +102,8 @@ TripRecord run_one(const NavigationWorld& world, const TripSpec& spec, Controlle
   t.saturated_s = static_cast<double>(r.simulation.saturation.lean_steps) / world.robot().model().control_rate_hz;
   for (const Replan& p : r.replans) {
     t.replan_ms.push_back(p.time_ms);
-    if (p.kind == ReplanKind::kSearch) t.search_ms.push_back(p.time_ms);
+    if (p.kind == ReplanKind::kSearch && !p.late && std::string(p.reason) == "moving") t.moving_search_ms.push_back(p.time_ms);
+    else if (p.kind == ReplanKind::kSearch) t.search_ms.push_back(p.time_ms);
   }
   return t;
 }
@@ -115,14 +126,25 @@ std::vector<NamedMap> load_maps(const Args& args) {
   return maps;
 }
 
-/// Each worker thread builds its own worlds: nothing mutable is shared between trips.
+/// Each thread builds its own worlds, and a planning worker for each (its planner's workspaces are
+/// built once, not per trip): nothing mutable is shared between threads.
 class WorldCache {
  public:
   WorldCache(const Robot& robot, const std::vector<NamedMap>& maps, const PrimitiveLibrary& library)
-      : robot_(robot), maps_(maps), library_(library), worlds_(maps.size()) {}
+      : robot_(robot), maps_(maps), library_(library), worlds_(maps.size()), workers_(maps.size()) {}
+  ~WorldCache() {
+    for (auto& worker : workers_) worker.reset();  // each before its world
+  }
   const NavigationWorld& at(int map) {
-    if (!worlds_[map]) worlds_[map] = std::make_unique<NavigationWorld>(robot_, maps_[map].grid, library_);
+    if (!worlds_[map]) {
+      worlds_[map] = std::make_unique<NavigationWorld>(robot_, maps_[map].grid, library_);
+      workers_[map] = make_planning_worker(*worlds_[map], closed_loop_planner_options(robot_));
+    }
     return *worlds_[map];
+  }
+  std::shared_ptr<PlanningWorker> worker(int map) {
+    (void)at(map);
+    return workers_[map];
   }
 
  private:
@@ -130,11 +152,13 @@ class WorldCache {
   const std::vector<NamedMap>& maps_;
   const PrimitiveLibrary& library_;
   std::vector<std::unique_ptr<NavigationWorld>> worlds_;
+  std::vector<std::shared_ptr<PlanningWorker>> workers_;
 };
 
 struct Job {
   int map, controller;
   const TripSpec* spec;
+  bool twin = false;  ///< The spec without its pushes.
 };
 
 void draw_progress(std::size_t done, std::size_t total, int failed, double elapsed_s) {
@@ -147,18 +171,22 @@ void draw_progress(std::size_t done, std::size_t total, int failed, double elaps
 }
 
 std::vector<TripRecord> run_campaign(const Robot& robot, const std::vector<NamedMap>& maps, const PrimitiveLibrary& library,
-                                     const std::vector<Job>& jobs, const std::vector<ControllerKind>& kinds, const Args& args) {
+                                     const std::vector<Job>& jobs, const std::vector<ControllerKind>& kinds, const Args& args,
+                                     std::vector<StepTimes>& control_steps) {
   std::vector<TripRecord> records(jobs.size());
+  control_steps.assign(kinds.size(), StepTimes{});
   std::atomic<std::size_t> next{0}, done{0};
   std::atomic<int> failed{0};
   std::mutex error_mutex;
   std::exception_ptr error;  // the first exception of any worker, rethrown after the join
   auto worker = [&] {
     WorldCache worlds(robot, maps, library);
+    std::vector<StepTimes> steps(kinds.size());
     for (std::size_t i; (i = next++) < jobs.size(); ++done) {
       try {
         const Job& job = jobs[i];
-        records[i] = run_one(worlds.at(job.map), *job.spec, kinds[job.controller], args.seed);
+        records[i] = run_one(worlds.at(job.map), worlds.worker(job.map), *job.spec, kinds[job.controller], args.seed, job.twin,
+                             steps[job.controller]);
         records[i].map = job.map, records[i].controller = job.controller;
         failed += !records[i].ok();
       } catch (...) {
@@ -167,6 +195,8 @@ std::vector<TripRecord> run_campaign(const Robot& robot, const std::vector<Named
         next = jobs.size();  // the others stop after their current trip
       }
     }
+    const std::lock_guard<std::mutex> lock(error_mutex);
+    for (std::size_t c = 0; c < kinds.size(); ++c) control_steps[c].merge(steps[c]);
   };
   const auto begin = Clock::now();
   std::vector<std::thread> threads;
@@ -187,7 +217,7 @@ std::vector<TripRecord> run_campaign(const Robot& robot, const std::vector<Named
 std::vector<const TripRecord*> select(const std::vector<TripRecord>& all, int controller, int map = -1) {
   std::vector<const TripRecord*> out;
   for (const TripRecord& r : all) {
-    if (r.controller == controller && (map < 0 || r.map == map)) out.push_back(&r);
+    if (!r.twin && r.controller == controller && (map < 0 || r.map == map)) out.push_back(&r);
   }
   return out;
 }
@@ -240,16 +270,25 @@ Counts count(const std::vector<const TripRecord*>& rs) {
   return c;
 }
 
+/// The time each pushed trip lost to its pushes: its duration over its twin's (the same trip unpushed).
+std::vector<double> time_lost_s(const std::vector<const TripRecord*>& rs) {
+  return values(rs, [](const TripRecord& r, std::vector<double>& out) {
+    if (r.ok() && r.unpushed_duration_s > 0.0) out.push_back(r.duration_s - r.unpushed_duration_s);
+  }, 1);
+}
+
 void print_line(const std::string& name, const std::vector<const TripRecord*>& rs) {
   const Counts c = count(rs);
   const std::vector<double> over = field(rs, &TripRecord::lean_over_plan_deg, 0), track = field(rs, &TripRecord::tracking_cm, 0);
   const std::vector<double> pushed_lean = field(rs, &TripRecord::max_lean_deg, 1), search = replans(rs, true);
   std::printf("%-34s trips %4ld reached %4ld falls %2ld contacts %2ld near %2ld no plan %2ld | unpushed: lean over plan p99 %.2f max "
-              "%.2f deg, tracking p99 %.1f max %.1f cm | pushed %3ld: lean p99 %.1f max %.1f deg | searches from rest p90 "
-              "%.0f ms | trip p50 %.1f s\n",
+              "%.2f deg, tracking p99 %.1f max %.1f cm | pushed %3ld: lean p99 %.1f max %.1f deg, stopped %ld, lost p50 %.1f s | "
+              "searches from rest p90 %.0f ms | trip p50 %.1f s\n",
               name.c_str(), c.trips, c.reached, c.falls, c.collisions, c.near_misses, c.no_plan, percentile(over, 0.99), percentile(over, 1.0),
               percentile(track, 0.99), percentile(track, 1.0), c.pushed, percentile(pushed_lean, 0.99),
-              percentile(pushed_lean, 1.0), percentile(search, 0.9), percentile(field(rs, &TripRecord::duration_s), 0.5));
+              percentile(pushed_lean, 1.0),
+              static_cast<long>(std::count_if(rs.begin(), rs.end(), [](const TripRecord* r) { return r->pushed && r->stops > 0; })),
+              percentile(time_lost_s(rs), 0.5), percentile(search, 0.9), percentile(field(rs, &TripRecord::duration_s), 0.5));
 }
 
 /// The campaign's targets per trip: unpushed, the lean limit plus 0.25 deg and 3 cm of tracking; pushed,
@@ -261,7 +300,24 @@ struct Targets {
         emergency_lean_deg(robot.limits().emergency_lean_rad * kDegPerRad) {}
 };
 
-apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const Targets& targets) {
+/// How often each reason for a full stop came up.
+apps::JsonLine stop_reasons(const std::vector<const TripRecord*>& rs) {
+  std::map<std::string, long> counts;
+  for (const TripRecord* r : rs)
+    for (const std::string& why : r->stop_reasons) ++counts[why];
+  apps::JsonLine j;
+  for (const auto& [why, n] : counts) j.add(why, n);
+  return j;
+}
+
+apps::JsonLine step_times(const StepTimes& t) {
+  apps::JsonLine j;
+  j.add("steps", t.count()).add("p50", t.percentile_us(0.5)).add("p99", t.percentile_us(0.99)).add("p999", t.percentile_us(0.999))
+      .add("max", t.max_us());
+  return j;
+}
+
+apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const Targets& targets, const StepTimes& control_step) {
   const Counts c = count(rs);
   const std::vector<double> unpushed_lean = field(rs, &TripRecord::max_lean_deg, 0), pushed_lean = field(rs, &TripRecord::max_lean_deg, 1);
   const std::vector<double> track = field(rs, &TripRecord::tracking_cm, 0);
@@ -288,6 +344,23 @@ apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, cons
                                              }, 0).size()));
   j.add("unpushed_share_within_3cm", share_within(track, targets.unpushed_tracking_cm));
   j.add("pushed_share_within_emergency_limit", share_within(pushed_lean, emergency_deg));
+  const long pushed_with_stops = static_cast<long>(values(rs, [](const TripRecord& r, std::vector<double>& out) {
+                                                     if (r.stops > 0) out.push_back(1.0);
+                                                   }, 1).size());
+  j.add("pushed_trips_with_stops", pushed_with_stops);
+  j.add("pushed_share_with_stops", c.pushed ? static_cast<double>(pushed_with_stops) / c.pushed : 0.0);
+  j.add("stops", static_cast<long>(values(rs, [](const TripRecord& r, std::vector<double>& out) {
+                                      out.insert(out.end(), r.stops, 1.0);
+                                    }).size()));
+  j.add_object("stop_reasons", stop_reasons(rs));
+  j.add_object("time_lost_to_push_s", quantiles(time_lost_s(rs)));
+  j.add("time_lost_to_push_median_s", percentile(time_lost_s(rs), 0.5));
+  const std::vector<double> moving = values(rs, [](const TripRecord& r, std::vector<double>& out) {
+    out.insert(out.end(), r.moving_search_ms.begin(), r.moving_search_ms.end());
+  });
+  j.add_object("moving_search_ms", quantiles(moving));
+  j.add("moving_search_p90_ms", percentile(moving, 0.9));
+  j.add_object("control_step_us", step_times(control_step));
   return j;
 }
 
@@ -334,7 +407,7 @@ std::string campaign_svg(const std::vector<TripRecord>& records, const std::vect
     replan.push_back(replans(rs));
     duration.push_back(field(rs, &TripRecord::duration_s));
   }
-  const std::string title = "closed-loop campaign: " + std::to_string(records.size() / std::max<std::size_t>(1, names.size())) +
+  const std::string title = "closed-loop campaign: " + std::to_string(select(records, 0).size()) +
                             " trips per controller over " + std::to_string(map_count) + " maps";
   apps::Panel over_panel = histogram_panel("executed minus planned lean, unpushed trips (max per trip)", "deg", over, names);
   add_limit(over_panel, "0.25 deg", 0.25);
@@ -407,11 +480,19 @@ int run(const Args& args) {
   std::vector<Job> jobs;
   for (std::size_t c = 0; c < kinds.size(); ++c) {
     for (std::size_t m = 0; m < maps.size(); ++m) {
-      for (const TripSpec& spec : specs[m]) jobs.push_back({static_cast<int>(m), static_cast<int>(c), &spec});
+      for (const TripSpec& spec : specs[m]) {
+        jobs.push_back({static_cast<int>(m), static_cast<int>(c), &spec, false});
+        if (!spec.pushes.empty()) jobs.push_back({static_cast<int>(m), static_cast<int>(c), &spec, true});
+      }
     }
   }
   const auto begin = Clock::now();
-  const std::vector<TripRecord> records = run_campaign(robot, maps, library, jobs, kinds, args);
+  std::vector<StepTimes> control_steps;
+  std::vector<TripRecord> records = run_campaign(robot, maps, library, jobs, kinds, args, control_steps);
+  // Each pushed trip's twin follows it in the job list.
+  for (std::size_t i = 0; i + 1 < records.size(); ++i) {
+    if (!jobs[i].twin && jobs[i + 1].twin) records[i].unpushed_duration_s = records[i + 1].ok() ? records[i + 1].duration_s : 0.0;
+  }
   const double wall_s = std::chrono::duration<double>(Clock::now() - begin).count();
 
   apps::JsonLine summary, per_controller;
@@ -422,13 +503,13 @@ int run(const Args& args) {
     }
     const auto rs = select(records, static_cast<int>(c));
     print_line(args.controllers[c] + " / all maps", rs);
-    per_controller.add_object(args.controllers[c], controller_summary(rs, Targets(robot)));
+    per_controller.add_object(args.controllers[c], controller_summary(rs, Targets(robot), control_steps[c]));
     const Counts n = count(rs);
     all_ok = all_ok && n.reached == n.trips;
   }
   report_failures(records, maps, args.controllers, Targets(robot));
   std::vector<double> map_count{static_cast<double>(maps.size())};
-  summary.add("trips_per_controller", static_cast<long>(jobs.size() / kinds.size()))
+  summary.add("trips_per_controller", static_cast<long>(select(records, 0).size()))
       .add("maps", static_cast<long>(maps.size()))
       .add("seed", static_cast<long>(args.seed))
       .add("jobs", static_cast<long>(args.jobs))

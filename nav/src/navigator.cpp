@@ -273,24 +273,39 @@ bool Navigator::arrived(double t_plan_s, const PlanarState& state) const {
 
 double Navigator::give_up_time_s() const { return plan_.start_time_s + plan_.duration_s() + options_.overtime_s; }
 
+int StepTimes::bin_of(double us) {
+  if (!(us >= 0.0)) return 0;
+  if (us < 100.0) return static_cast<int>(us * 10.0);
+  if (us < 10000.0) return kFine + static_cast<int>((us - 100.0) / 10.0);
+  if (us < 1e6) return kFine + kMedium + static_cast<int>((us - 10000.0) / 1000.0);
+  return kBins - 1;
+}
+
+double StepTimes::upper_edge_us(int bin) {
+  if (bin < kFine) return 0.1 * (bin + 1);
+  if (bin < kFine + kMedium) return 100.0 + 10.0 * (bin - kFine + 1);
+  if (bin < kBins - 1) return 10000.0 + 1000.0 * (bin - kFine - kMedium + 1);
+  return HUGE_VAL;
+}
+
 void StepTimes::add(double us) {
   ++count_;
   max_us_ = std::max(max_us_, us);
-  ++bins_[static_cast<std::size_t>(std::clamp(us, 0.0, double(kBins)))];
+  ++bins_[bin_of(us)];
 }
 
 double StepTimes::percentile_us(double q) const {
   const double needed = q * static_cast<double>(count_);
   long seen = 0;
-  for (int i = 0; i <= kBins; ++i) {
+  for (int i = 0; i < kBins; ++i) {
     seen += bins_[i];
-    if (seen > 0 && seen >= needed) return std::min(double(i + 1), max_us_);
+    if (seen > 0 && seen >= needed) return std::min(upper_edge_us(i), max_us_);
   }
   return max_us_;
 }
 
 void StepTimes::merge(const StepTimes& other) {
-  for (int i = 0; i <= kBins; ++i) bins_[i] += other.bins_[i];
+  for (int i = 0; i < kBins; ++i) bins_[i] += other.bins_[i];
   count_ += other.count_;
   max_us_ = std::max(max_us_, other.max_us_);
 }

@@ -250,21 +250,25 @@ class Navigator {
   double emergency_until_s_ = -1.0;
 };
 
-/// A driver's measure of the control step (the navigator's respond) over a run: a histogram in
-/// microsecond bins up to 100 ms, fixed memory however long the run; percentiles exact to a bin.
+/// A driver's measure of the control step (the navigator's respond) over a run, in fixed memory
+/// however long the run: a histogram of 0.1 us bins up to 100 us, 10 us bins up to 10 ms and 1 ms
+/// bins up to 1 s. Percentiles are exact to their bin (read at its upper edge); the maximum is exact.
 class StepTimes {
  public:
   void add(double us);
   [[nodiscard]] long count() const { return count_; }
   [[nodiscard]] double max_us() const { return max_us_; }
-  /// The q-quantile (0..1), to the microsecond bin above it.
+  /// The q-quantile (0..1), at its bin's upper edge (never above the maximum).
   [[nodiscard]] double percentile_us(double q) const;
   /// Adds another run's steps (a campaign's trips).
   void merge(const StepTimes& other);
 
  private:
-  static constexpr int kBins = 100000;
-  std::vector<std::uint32_t> bins_ = std::vector<std::uint32_t>(kBins + 1, 0);
+  static constexpr int kFine = 1000, kMedium = 990, kCoarse = 990;  // 0-100 us, 100 us-10 ms, 10 ms-1 s
+  static constexpr int kBins = kFine + kMedium + kCoarse + 1;          // and one for anything longer
+  [[nodiscard]] static int bin_of(double us);
+  [[nodiscard]] static double upper_edge_us(int bin);
+  std::array<std::uint32_t, kBins> bins_{};
   long count_ = 0;
   double max_us_ = 0.0;
 };
