@@ -164,6 +164,24 @@ void Navigator::follow(Chain plan, Reference reference) {
   emergency_until_s_ = -1.0;
 }
 
+void Navigator::retry_moving(double t_plan_s) {
+  const Pending late = *pending_;
+  pending_.reset();
+  answer_.reset();
+  const double adopt_s = t_plan_s + options_.search_horizon_s;
+  const double plan_end_s = plan_.start_time_s + plan_.duration_s();
+  if (late.attempt < kMovingAttempts && adopt_s < plan_end_s) {
+    request(reference_->at(adopt_s), adopt_s, true, false, late.reason, options_.moving_search_budget_ms, 0);
+    pending_->attempt = late.attempt + 1;
+  } else if (!stopping_) {
+    // A new goal whose moving plans keep coming late: planned from rest where the current plan ends.
+    const PlanarState end = reference_->at(plan_end_s);
+    request(at_rest({end.x.x_m, end.y.x_m}), plan_end_s, false, true, late.reason, options_.planner.termination.time_budget_ms,
+            options_.planner.termination.max_expansions);
+  }
+  // A stop's moving plans coming late: the stop runs to rest, and a search from rest follows.
+}
+
 void Navigator::take_answer(double t_plan_s, NavigatorStep& step) {
   if (!pending_) return;
   if (!answer_) {
@@ -175,16 +193,15 @@ void Navigator::take_answer(double t_plan_s, NavigatorStep& step) {
     answer_ = worker_->wait_for(pending_->id);
     step.waited_ms = ms_since(begin);
   }
-  if (!answer_) {
-    // A real clock: a moving hand-over that passes without an answer is missed; the robot carries
-    // on with what it has (a stop runs to rest, and a search from rest follows).
-    const double period_s = 1.0 / world_.robot().model().control_rate_hz;
-    if (pending_->moving && t_plan_s > pending_->adopt_at_s + 1.5 * period_s) {
-      step.replan = Replan{t_plan_s, {0.0, 0.0}, ReplanKind::kSearch, false, PlanStatus::kBudgetExhausted, 0.0, pending_->reason, true};
-      pending_.reset();
-    }
+  const double period_s = 1.0 / world_.robot().model().control_rate_hz;
+  if (pending_->moving && t_plan_s > pending_->adopt_at_s + 1.5 * period_s) {
+    // A real clock: the hand-over passed before the answer came. Taken over now, the plan would
+    // start from a state the reference has left: dropped, and asked for again further on.
+    step.replan = Replan{t_plan_s, {0.0, 0.0}, ReplanKind::kSearch, false, PlanStatus::kBudgetExhausted, 0.0, pending_->reason, true};
+    retry_moving(t_plan_s);
     return;
   }
+  if (!answer_) return;  // the hand-over is this step or the next: a little longer
   const Pending pending = *pending_;
   pending_.reset();
   PlanResult& result = answer_->result;
@@ -195,6 +212,12 @@ void Navigator::take_answer(double t_plan_s, NavigatorStep& step) {
     if (!pending.moving) {
       lost_ = true;  // nowhere to go from here: stand, and try again later
       next_search_s_ = t_plan_s + options_.retry_search_s;
+    } else if (!stopping_ && reference_) {
+      // A new goal with no plan from the moving state: from rest where the current plan ends.
+      const double plan_end_s = plan_.start_time_s + plan_.duration_s();
+      const PlanarState end = reference_->at(plan_end_s);
+      request(at_rest({end.x.x_m, end.y.x_m}), plan_end_s, false, true, pending.reason,
+              options_.planner.termination.time_budget_ms, options_.planner.termination.max_expansions);
     }
     return;
   }

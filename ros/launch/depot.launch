@@ -7,12 +7,15 @@
   <arg name="start_x" default="2.5"/>
   <arg name="start_y" default="2.0"/>
   <arg name="rate_factor" default="1.0"/>
+  <!-- A plan from a moving state takes over this far ahead (plan-clock s): raise it with rate_factor. -->
+  <arg name="search_horizon_s" default="0.2"/>
   <param name="/use_sim_time" value="true"/>
   <node pkg="flatnav" type="flatnav_map_node" name="flatnav_map" output="screen">
     <param name="yaml" value="$(arg map)"/>
   </node>
   <node pkg="flatnav" type="flatnav_planner_node" name="flatnav_planner" output="screen">
     <param name="time_budget_ms" value="2000"/>
+    <param name="search_horizon_s" value="$(arg search_horizon_s)"/>
   </node>
   <node pkg="flatnav" type="flatnav_sim_node" name="flatnav_sim" output="screen">
     <param name="start_x" value="$(arg start_x)"/>

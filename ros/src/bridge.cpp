@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <optional>
+#include <string_view>
 #include <stdexcept>
 
 #include "common.hpp"  // apps: load_robot, load_library (the CLI's own defaults and checks)
@@ -65,35 +66,65 @@ std::optional<std::string> to_grid(const GridData& g, OccupancyGrid& out) {
 
 }  // namespace
 
+struct PlanCopy::Data {
+  Chain chain;
+  FlatConstants constants;
+};
+
+PlanCopy::PlanCopy() = default;
+PlanCopy::~PlanCopy() = default;
+PlanCopy::PlanCopy(const PlanCopy&) = default;
+PlanCopy& PlanCopy::operator=(const PlanCopy&) = default;
+bool PlanCopy::empty() const { return !data_ || data_->chain.segments.empty(); }
+
+std::vector<TrajectoryPoint> PlanCopy::sample(double dt_s) const {
+  std::vector<TrajectoryPoint> out;
+  if (empty() || !(dt_s > 0.0)) return out;
+  const FlatConstants& k = data_->constants;
+  for (const TrajectorySample& s : sample_trajectory(k, data_->chain, dt_s)) {
+    TrajectoryPoint p = point_at(k, s.t_s, {s.x, s.y});
+    p.torque_x_nm = s.torque_x_nm, p.torque_y_nm = s.torque_y_nm;
+    out.push_back(p);
+  }
+  return out;
+}
+
 struct Planner::Impl {
   Robot robot;
   PrimitiveLibrary library;
   NavigatorOptions options;
   double tracking_margin_m = 0.1;
   std::unique_ptr<NavigationWorld> world;
-  std::unique_ptr<Navigator> navigator;
+  std::unique_ptr<Navigator> navigator;  // per world: a new goal is asked of the same one
   std::optional<std::array<double, 2>> goal;
-  double last_plan_ms = 0.0;
-  std::string plan_error;  // why set_map's re-plan found none
+  /// What the goal's search reports when its answer comes ("plan ok", or "plan ok (new map)"); empty
+  /// when no goal's search is pending.
+  std::string goal_event;
   std::optional<DisturbanceDetector> noise;  // the odometry's noise floor, kept from navigator to navigator
 
   void drop_navigator() {
     if (navigator) noise = navigator->detector();
     navigator.reset();
+    goal_event.clear();
   }
 
-  std::string plan(const PlanarStateData& measured, double t_s) {
-    drop_navigator();
-    navigator = std::make_unique<Navigator>(*world, *goal, options);
-    // The same odometry: its noise floor carries on (a fresh one would take the first jitter for a push).
-    if (noise) navigator->keep_noise_floor_of(*noise);
-    const PlanResult r = navigator->plan_from_state(to_state(measured), t_s);
-    last_plan_ms = r.planning_time_ms;
-    if (r.status != PlanStatus::kOk) {
-      drop_navigator();
-      return std::string("no plan: ") + to_string(r.status);
-    }
+  /// Why the goal cannot have a plan at all, at once (empty: it may).
+  std::string at_once(const std::array<double, 2>& g, const PlanarStateData& measured) const {
+    if (!world->field().footprint_free(g[0], g[1], world->planning_radius_m())) return std::string("no plan: ") + to_string(PlanStatus::kGoalInCollision);
+    const int component = world->planning_map().component(g[0], g[1]);
+    if (component == 0) return std::string("no plan: ") + to_string(PlanStatus::kGoalUnreachable);
+    (void)measured;
     return {};
+  }
+
+  void plan(const PlanarStateData& measured, double t_s, const char* event) {
+    if (!navigator) {
+      navigator = std::make_unique<Navigator>(*world, *goal, options);
+      // The same odometry: its noise floor carries on (a fresh one would take the first jitter for a push).
+      if (noise) navigator->keep_noise_floor_of(*noise);
+    }
+    navigator->request_goal(*goal, to_state(measured), t_s);
+    goal_event = event;
   }
 };
 
@@ -108,8 +139,11 @@ Planner::Planner(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) 
     throw std::runtime_error("time_budget_ms must be a positive number");
   if (!(std::isfinite(config.tracking_margin_m) && config.tracking_margin_m >= 0.0))
     throw std::runtime_error("tracking_margin_m must be a number >= 0");
+  if (!(std::isfinite(config.search_horizon_s) && config.search_horizon_s > 0.0))
+    throw std::runtime_error("search_horizon_s must be a positive number");
   impl_->options.planner = closed_loop_planner_options(impl_->robot);
   impl_->options.planner.termination.time_budget_ms = config.time_budget_ms;
+  impl_->options.search_horizon_s = config.search_horizon_s;
   impl_->tracking_margin_m = config.tracking_margin_m;
 }
 
@@ -120,9 +154,9 @@ std::string Planner::set_map(const GridData& data, const PlanarStateData& measur
   if (const auto why = to_grid(data, grid)) return *why;
   impl_->drop_navigator();  // it refers to the old world
   impl_->world = std::make_unique<NavigationWorld>(impl_->robot, std::move(grid), impl_->library, impl_->tracking_margin_m);
-  impl_->plan_error.clear();
-  if (!impl_->goal) return {};
-  impl_->plan_error = finite(measured) ? impl_->plan(measured, t_s) : "the odometry is not finite";
+  if (!impl_->goal || !finite(measured)) return {};
+  if (!impl_->at_once(*impl_->goal, measured).empty()) return {};  // no plan on this map: hold (has_plan() is false)
+  impl_->plan(measured, t_s, "plan ok (new map)");
   return {};
 }
 
@@ -133,8 +167,15 @@ std::string Planner::set_goal(double x_m, double y_m, const PlanarStateData& mea
   const CellIndex cell = impl_->world->grid().cell_of(x_m, y_m);
   if (!impl_->world->grid().contains(cell.ix, cell.iy)) return "the goal is off the map";
   if (!finite(measured)) return "the odometry is not finite";
-  impl_->goal = std::array<double, 2>{x_m, y_m};
-  return impl_->plan(measured, t_s);
+  const std::array<double, 2> goal{x_m, y_m};
+  if (std::string why = impl_->at_once(goal, measured); !why.empty()) {
+    impl_->drop_navigator();
+    impl_->goal.reset();
+    return why;
+  }
+  impl_->goal = goal;
+  impl_->plan(measured, t_s, "plan ok");
+  return {};
 }
 
 ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
@@ -147,31 +188,48 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
   out.lean_command_limit_rad = s.lean_command_limit_rad;
   out.reference = point_at(m.world->constants(), t_s, s.reference);
   if (s.replan) {
-    out.new_plan = s.replan->status == PlanStatus::kOk;
-    out.event = std::string(to_string(s.replan->kind)) + " " + (s.replan->status == PlanStatus::kOk ? "ok" : to_string(s.replan->status));
-    out.event_ms = s.replan->time_ms;
+    const Replan& r = *s.replan;
+    const bool ok = r.status == PlanStatus::kOk;
+    const bool goal_answer = !m.goal_event.empty() && r.kind == ReplanKind::kSearch && !r.late &&
+                             std::string_view(r.reason) == "new goal";
+    out.new_plan = ok;
+    out.event_ms = r.time_ms;
+    if (goal_answer && ok) {
+      out.event = m.goal_event;
+      m.goal_event.clear();
+    } else if (goal_answer && !s.tracking) {
+      out.event = std::string("no plan: ") + to_string(r.status);  // the goal's plan, and none to follow
+      out.dropped_plan = true;
+      m.drop_navigator();
+      m.goal.reset();
+      return out;
+    } else {
+      out.event = std::string(to_string(r.kind)) + " " + (ok ? "ok" : r.late ? "late" : to_string(r.status));
+    }
+  }
+  if (out.new_plan) {
+    auto data = std::make_shared<PlanCopy::Data>();
+    data->chain = m.navigator->plan();
+    data->constants = m.world->constants();
+    out.plan.data_ = std::move(data);
   }
   out.arrived = m.navigator->arrived(t_s, to_state(measured));
   return out;
 }
 
-std::vector<TrajectoryPoint> Planner::trajectory(double dt_s) const {
-  std::vector<TrajectoryPoint> out;
-  if (!impl_->navigator || !(dt_s > 0.0)) return out;
-  const FlatConstants& k = impl_->world->constants();
-  for (const TrajectorySample& s : sample_trajectory(k, impl_->navigator->plan(), dt_s)) {
-    TrajectoryPoint p = point_at(k, s.t_s, {s.x, s.y});
-    p.torque_x_nm = s.torque_x_nm, p.torque_y_nm = s.torque_y_nm;
-    out.push_back(p);
-  }
-  return out;
+PlanCopy Planner::plan() const {
+  PlanCopy copy;
+  if (!impl_->navigator || !impl_->navigator->following()) return copy;
+  auto data = std::make_shared<PlanCopy::Data>();
+  data->chain = impl_->navigator->plan();
+  data->constants = impl_->world->constants();
+  copy.data_ = std::move(data);
+  return copy;
 }
 
 bool Planner::has_plan() const { return impl_->navigator != nullptr; }
-std::string Planner::map_plan_error() const { return impl_->plan_error; }
 double Planner::control_period_s() const { return impl_->robot.control_period_s(); }
 double Planner::lean_limit_rad() const { return impl_->robot.limits().normal.lean_limit_rad; }
-double Planner::last_plan_ms() const { return impl_->last_plan_ms; }
 
 struct Sim::Impl {
   Robot robot;

@@ -1,6 +1,9 @@
 // flatnav_planner_node: the navigation of `flatnav run` on a ROS master (C++17: ROS 1's headers).
 // Every /odom message is one control step: the Navigator answers it (the reference, and on a push
-// a rejoin or a map-checked stop, then a search from rest), and the node publishes what changed.
+// a rejoin or a map-checked stop, then a plan from the moving stop), and the node publishes what
+// changed. The step never waits: searches run on the navigator's worker thread (a goal or a map
+// only asks for one), and a new plan's Path and trajectory are sampled and published on the node's
+// publishing thread, so that a long plan's thousands of samples never hold up a control step.
 #include <ros/ros.h>
 
 #include <geometry_msgs/PoseStamped.h>
@@ -14,6 +17,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -27,6 +34,7 @@
 namespace {
 
 using flatnav::ros_bridge::ControlStep;
+using flatnav::ros_bridge::PlanCopy;
 using flatnav::ros_bridge::Planner;
 using flatnav::ros_bridge::PlanarStateData;
 
@@ -64,6 +72,78 @@ class WallThrottle {
   std::chrono::steady_clock::time_point next_{};
 };
 
+std::string status_json(const std::string& event, double ms) {
+  char timing[64] = "";
+  if (ms >= 0.0) std::snprintf(timing, sizeof timing, ", \"planning_ms\": %.3f", ms);
+  return "{\"event\": \"" + flatnav::ros_msgs::json_escaped(event) + "\"" + timing + "}";
+}
+
+/// The Path and the trajectory of each new plan, sampled and published on a thread of its own, in the
+/// order the plans came, each followed by the status line that reports it.
+class PlanPublisher {
+ public:
+  PlanPublisher(ros::Publisher path, ros::Publisher trajectory, ros::Publisher status, std::string frame, double period_s,
+                double lean_limit_rad)
+      : path_(std::move(path)), trajectory_(std::move(trajectory)), status_(std::move(status)), frame_(std::move(frame)),
+        period_s_(period_s), lean_limit_rad_(lean_limit_rad), thread_([this] { run(); }) {}
+  ~PlanPublisher() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+  PlanPublisher(const PlanPublisher&) = delete;
+  PlanPublisher& operator=(const PlanPublisher&) = delete;
+
+  /// Queues plan `number` (empty: hold where you are) and the status line to publish after it.
+  void publish(PlanCopy plan, long number, std::string status) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      queue_.push_back({std::move(plan), number, std::move(status)});
+    }
+    wake_.notify_one();
+  }
+
+ private:
+  struct Item {
+    PlanCopy plan;
+    long number = 0;
+    std::string status;
+  };
+
+  void run() {
+    for (;;) {
+      Item item;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+        if (queue_.empty()) return;  // stopped, and everything queued was sent
+        item = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      // The Path first, from a tenth of a second's sampling: a viewer has it before the control-rate
+      // trajectory (about 500 samples a second) is sampled and sent.
+      path_.publish(flatnav::ros_msgs::path_message(item.plan.sample(kPathPeriod_s), frame_));
+      trajectory_.publish(flatnav::ros_msgs::trajectory_message(item.plan.sample(period_s_), lean_limit_rad_, item.number));
+      std_msgs::String s;
+      s.data = item.status;
+      status_.publish(s);
+    }
+  }
+
+  static constexpr double kPathPeriod_s = 0.1;
+  ros::Publisher path_, trajectory_, status_;
+  std::string frame_;
+  double period_s_, lean_limit_rad_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Item> queue_;
+  bool stop_ = false;
+  std::thread thread_;  // last: started once everything above is constructed
+};
+
 class PlannerNode {
  public:
   PlannerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, std::unique_ptr<Planner> planner, std::string frame)
@@ -73,6 +153,8 @@ class PlannerNode {
     feedforward_ = nh.advertise<std_msgs::Float64MultiArray>("flatnav/feedforward", 10);
     status_ = nh.advertise<std_msgs::String>("flatnav/status", 10, true);
     step_times_ = nh.advertise<std_msgs::String>("flatnav/step_times", 1);
+    publisher_ = std::make_unique<PlanPublisher>(path_, trajectory_, status_, frame_, planner_->control_period_s(),
+                                                 planner_->lean_limit_rad());
     map_ = nh.subscribe("map", 1, &PlannerNode::on_map, this);
     goal_ = nh.subscribe("move_base_simple/goal", 1, &PlannerNode::on_goal, this);
     odom_ = nh.subscribe("odom", 10, &PlannerNode::on_odom, this, ros::TransportHints().tcpNoDelay());
@@ -94,13 +176,10 @@ class PlannerNode {
     }
     ROS_INFO("flatnav_planner: map %d x %d at %.3f m", msg->info.width, msg->info.height, msg->info.resolution);
     publish_status("map ok");
-    if (planner_->has_plan()) {
-      publish_plan("plan ok (new map)");
-    } else if (!planner_->map_plan_error().empty()) {
-      ROS_ERROR("flatnav_planner: on the new map: %s", planner_->map_plan_error().c_str());
-      publish_status("new map: " + planner_->map_plan_error());
+    if (had_plan && !planner_->has_plan()) {
+      ROS_ERROR("flatnav_planner: the goal has no plan on the new map");
+      publish_hold("new map: no plan for the goal: holding");
     }
-    if (had_plan && !planner_->has_plan()) publish_hold();
   }
 
   void on_goal(const geometry_msgs::PoseStamped::ConstPtr& msg) {
@@ -110,18 +189,16 @@ class PlannerNode {
       publish_status("goal ignored: no odometry yet");
       return;
     }
-    const auto begin = std::chrono::steady_clock::now();
     const bool had_plan = planner_->has_plan();
     const std::string why = planner_->set_goal(msg->pose.position.x, msg->pose.position.y, measured_, t_s_);
     if (!why.empty()) {
       ROS_ERROR("flatnav_planner: goal (%g, %g) rejected: %s", msg->pose.position.x, msg->pose.position.y, why.c_str());
       publish_status("goal rejected: " + why);
-      if (had_plan && !planner_->has_plan()) publish_hold();
+      if (had_plan && !planner_->has_plan()) publish_hold("no plan: holding");
       return;
     }
-    publish_plan();
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
-    ROS_INFO("flatnav_planner: planned to (%g, %g) in %.1f ms", msg->pose.position.x, msg->pose.position.y, ms);
+    ROS_INFO("flatnav_planner: planning to (%g, %g)", msg->pose.position.x, msg->pose.position.y);
+    publish_status("planning");
   }
 
   // The control step.
@@ -147,9 +224,16 @@ class PlannerNode {
     }
     if (!have_odom_) publish_status("odometry ok");
     measured_ = m, t_s_ = msg->header.stamp.toSec(), have_odom_ = true;
-    const ControlStep step = planner_->step(t_s_, m);
-    if (step.new_plan) publish_plan(step.event, step.event_ms);
-    else if (!step.event.empty()) publish_status(step.event);
+    ControlStep step = planner_->step(t_s_, m);
+    if (step.new_plan) {
+      publish_plan(std::move(step.plan), step.event, step.event_ms);
+    } else if (step.dropped_plan) {
+      ROS_ERROR("flatnav_planner: %s", step.event.c_str());
+      publish_status("goal rejected: " + step.event);
+      publish_hold("no plan: holding");
+    } else if (!step.event.empty()) {
+      publish_status(step.event, step.event_ms);
+    }
     feedforward_.publish(flatnav::ros_msgs::feedforward_message(step, t_s_, step.tracking ? plan_number_ : 0));
     if (step.arrived && !arrived_) publish_status("arrived");
     arrived_ = step.arrived;
@@ -182,46 +266,40 @@ class PlannerNode {
     return false;
   }
 
-  // The Path first, from a tenth of a second's sampling: a viewer has it before the control-rate
-  // trajectory (about 500 samples a second) is sampled and sent.
-  void publish_plan(const std::string& event = "plan ok", double ms = -1.0) {
+  /// A new plan: its Path and trajectory go out on the publishing thread, then the status line.
+  void publish_plan(PlanCopy plan, const std::string& event, double ms) {
     ++plan_number_;
-    path_.publish(flatnav::ros_msgs::path_message(planner_->trajectory(kPathPeriod_s), frame_));
-    const std::vector<flatnav::ros_bridge::TrajectoryPoint> samples = planner_->trajectory(planner_->control_period_s());
-    trajectory_.publish(flatnav::ros_msgs::trajectory_message(samples, planner_->lean_limit_rad(), plan_number_));
-    publish_status(event, ms < 0.0 ? planner_->last_plan_ms() : ms);
+    publisher_->publish(std::move(plan), plan_number_, status_json(event, ms));
+    if (event.rfind("plan ok", 0) == 0) ROS_INFO("flatnav_planner: %s in %.1f ms", event.c_str(), ms);
   }
 
   // The plan was dropped (a new goal or map without one): an empty Path and trajectory, hold.
-  void publish_hold() {
+  void publish_hold(const std::string& event) {
     ++plan_number_;
-    path_.publish(flatnav::ros_msgs::path_message({}, frame_));
-    trajectory_.publish(flatnav::ros_msgs::trajectory_message({}, planner_->lean_limit_rad(), plan_number_));
-    publish_status("no plan: holding");
+    publisher_->publish(PlanCopy{}, plan_number_, status_json(event, -1.0));
   }
 
   void publish_status(const std::string& event, double ms = -1.0) {
     std_msgs::String s;
-    char timing[64] = "";
-    if (ms >= 0.0) std::snprintf(timing, sizeof timing, ", \"planning_ms\": %.3f", ms);
-    s.data = "{\"event\": \"" + flatnav::ros_msgs::json_escaped(event) + "\"" + timing + "}";
+    s.data = status_json(event, ms);
     status_.publish(s);
   }
 
   void report_step_times() {
     const StepTimes& t = step_times_ms_;
     if (t.calls == 0) return;
-    const double p50 = t.percentile_ms(0.5), p99 = t.percentile_ms(0.99);
-    ROS_INFO("flatnav_planner: control step %ld calls, median %.3f ms, p99 %.3f ms, max %.3f ms", t.calls, p50, p99, t.max_ms);
-    char text[160];
-    std::snprintf(text, sizeof text, "{\"calls\": %ld, \"p50_ms\": %.4f, \"p99_ms\": %.4f, \"max_ms\": %.4f}", t.calls, p50,
-                  p99, t.max_ms);
+    const double p50 = t.percentile_ms(0.5), p99 = t.percentile_ms(0.99), p999 = t.percentile_ms(0.999);
+    ROS_INFO("flatnav_planner: control step %ld calls, median %.3f ms, p99 %.3f ms, p99.9 %.3f ms, max %.3f ms", t.calls, p50,
+             p99, p999, t.max_ms);
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "{\"calls\": %ld, \"p50_ms\": %.4f, \"p99_ms\": %.4f, \"p999_ms\": %.4f, \"max_ms\": %.4f}", t.calls, p50,
+                  p99, p999, t.max_ms);
     std_msgs::String s;
     s.data = text;
     step_times_.publish(s);
   }
 
-  static constexpr double kPathPeriod_s = 0.1;
   std::unique_ptr<Planner> planner_;
   std::string frame_;
   ros::Publisher path_, trajectory_, feedforward_, status_, step_times_;
@@ -236,6 +314,7 @@ class PlannerNode {
   tf2_ros::TransformListener tf_listener_{tf_};
   long plan_number_ = 0;  // of the latest trajectory sent
   StepTimes step_times_ms_;
+  std::unique_ptr<PlanPublisher> publisher_;  // last: stopped (its queue sent) first
 };
 
 }  // namespace
@@ -248,6 +327,7 @@ int main(int argc, char** argv) {
   pnh.param<std::string>("primitives", config.primitives_yaml, "");
   pnh.param("time_budget_ms", config.time_budget_ms, config.time_budget_ms);
   pnh.param("tracking_margin_m", config.tracking_margin_m, config.tracking_margin_m);
+  pnh.param("search_horizon_s", config.search_horizon_s, config.search_horizon_s);
   std::string frame;
   pnh.param<std::string>("frame_id", frame, "map");
   std::unique_ptr<Planner> planner;

@@ -222,7 +222,9 @@ def run(master, node_dir, map_yaml, grid):
     from std_msgs.msg import Float64MultiArray, String
 
     master.start("map", [os.path.join(node_dir, "flatnav_map_node"), "_yaml:=" + map_yaml])
-    master.start("planner", [os.path.join(node_dir, "flatnav_planner_node")])
+    # The simulation runs RATE_FACTOR times faster than the wall clock: the hand-over of a plan from a
+    # moving state is that much further off in plan-clock seconds (0.25 s of wall time).
+    master.start("planner", [os.path.join(node_dir, "flatnav_planner_node"), "_search_horizon_s:=%g" % (0.25 * RATE_FACTOR)])
     master.start("sim", [os.path.join(node_dir, "flatnav_sim_node"), "_start_x:=2.5", "_start_y:=2.0",
                          "_rate_factor:=%g" % RATE_FACTOR])
     rospy.init_node("flatnav_test", anonymous=True, disable_signals=True)

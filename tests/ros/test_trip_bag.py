@@ -85,7 +85,7 @@ def main():
         bag.close()
 
         replans = result["replans"]
-        made_plans = result["rejoined"] + result["stops"] + result["searches"]
+        made_plans = result["rejoined"] + result["brakes"] + result["searches"]
         counts = {topic: len(m) for topic, m in messages.items()}
         print("bag: %d messages %s, %.1f MB" % (sum(counts.values()), counts, os.path.getsize(bag_path) / 1e6))
         check(counts["/map"] == 1, "one map")

@@ -203,6 +203,8 @@ class Navigator {
   [[nodiscard]] bool lost() const { return lost_; }
   /// A search is asked for or under way.
   [[nodiscard]] bool searching() const { return pending_.has_value(); }
+  /// A plan is followed (else the robot is told nothing: none yet, or a goal's first search failed).
+  [[nodiscard]] bool following() const { return reference_.has_value(); }
   /// Overtime past the current plan's end: when a driver should give up.
   [[nodiscard]] double give_up_time_s() const;
   [[nodiscard]] const Chain& plan() const { return plan_; }
@@ -219,7 +221,12 @@ class Navigator {
     double adopt_at_s = 0.0;  ///< The hand-over: the first control step at or after it.
     bool moving = false;      ///< From a moving reference: only adopted at its hand-over, never late.
     const char* reason = "";
+    int attempt = 1;          ///< Moving searches are asked for again when late, up to kMovingAttempts.
   };
+  static constexpr int kMovingAttempts = 3;
+  /// A moving search missed its hand-over: asked for again further on while the reference has room,
+  /// else (a new goal) from rest where the current plan ends, or (a stop) not: the stop runs to rest.
+  void retry_moving(double t_plan_s);
   /// Asks the worker for a plan from `start`, to be followed from adopt_at_s.
   void request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason, double budget_ms,
                long max_expansions);

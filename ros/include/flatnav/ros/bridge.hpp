@@ -50,21 +50,49 @@ struct PlannerConfig {
   std::string primitives_yaml;  ///< Primitive library YAML; empty: generated for the robot.
   double time_budget_ms = 2000.0;
   double tracking_margin_m = 0.1;
+  /// A plan from a moving state (a new goal while driving, or on a stop after a push) starts where the
+  /// reference will be this long (plan-clock seconds) after it is asked for, and takes over there;
+  /// its search must end within it (on a clock that runs faster than the wall clock, more).
+  double search_horizon_s = 0.2;
+};
+
+/// A plan copied out of the planner, for another thread to sample (the node publishes from one, so
+/// that sampling a long plan never holds up a control step). Cheap to copy: the plan is shared.
+class PlanCopy {
+ public:
+  PlanCopy();
+  ~PlanCopy();
+  PlanCopy(const PlanCopy&);
+  PlanCopy& operator=(const PlanCopy&);
+  [[nodiscard]] bool empty() const;
+  /// The plan sampled every dt_s from its start, on the plan's clock (empty for an empty plan).
+  [[nodiscard]] std::vector<TrajectoryPoint> sample(double dt_s) const;
+
+ private:
+  friend class Planner;
+  struct Data;
+  std::shared_ptr<const Data> data_;
 };
 
 /// What the planner answers for one control step.
 struct ControlStep {
   bool tracking = false;          ///< False: no plan to follow (no map, no goal, or none found).
-  bool new_plan = false;          ///< The plan changed this step (rejoin, stop or search; set_goal and set_map say so themselves).
+  bool new_plan = false;          ///< The plan changed this step (a goal's first plan, a rejoin, a stop or a search).
+  bool dropped_plan = false;      ///< The goal's search found no plan: there is none now (hold).
+  PlanCopy plan;                  ///< When new_plan: the plan now followed.
   bool stopping = false;          ///< Following a stopping trajectory.
   bool arrived = false;           ///< At the goal and settled.
   double lean_command_limit_rad = 0.0;
   TrajectoryPoint reference;      ///< The state to track now, with its feed-forward.
-  std::string event;              ///< When new_plan: what it was ("plan", "rejoin", "stop", "search"), and its status.
+  /// When anything happened: "plan ok" (a goal's plan; "plan ok (new map)" after a map), "no plan: why",
+  /// or a re-plan's kind ("rejoin", "stop", "search") and status.
+  std::string event;
   double event_ms = 0.0;          ///< Its wall time.
 };
 
-/// The navigation of `flatnav run` as a node drives it: a map, a goal, and one answer per control step.
+/// The navigation of `flatnav run` as a node drives it: a map, a goal, and one answer per control
+/// step. Searches run on a worker thread of the navigator's: set_goal and set_map ask for one and
+/// return at once, and a later step reports the plan (event "plan ok") or why there is none.
 class Planner {
  public:
   /// Throws std::runtime_error with a one-line reason on a bad robot or primitive file.
@@ -73,22 +101,21 @@ class Planner {
   Planner(const Planner&) = delete;
   Planner& operator=(const Planner&) = delete;
 
-  /// Takes a new map (the goal, if any, is planned again from `measured`, at rest). Empty: the map is
-  /// taken (then has_plan() says whether there is a plan, map_plan_error() why not); else why not.
+  /// Takes a new map; the goal, if any, is planned again from `measured` (the answer in a later step:
+  /// "plan ok (new map)", or "no plan: why"). Empty: the map is taken; else why not.
   [[nodiscard]] std::string set_map(const GridData& grid, const PlanarStateData& measured, double t_s);
-  /// Plans from the robot's position (at rest) to the goal. Empty: ok; else why not (no map yet, off
-  /// the map, not finite, in collision, unreachable).
+  /// Asks for a plan to the goal (from where the plan followed will be, or from the robot at rest).
+  /// Empty: asked (the answer in a later step); else why not, at once: no map yet, off the map, not
+  /// finite, "no plan: " in collision or unreachable (then any plan is dropped: hold).
   [[nodiscard]] std::string set_goal(double x_m, double y_m, const PlanarStateData& measured, double t_s);
   /// The answer for the control step at t_s (the plan's clock) from the measured state.
   [[nodiscard]] ControlStep step(double t_s, const PlanarStateData& measured);
-  /// The current plan sampled every dt_s from its start (empty without one).
-  [[nodiscard]] std::vector<TrajectoryPoint> trajectory(double dt_s) const;
+  /// The plan followed now (empty without one).
+  [[nodiscard]] PlanCopy plan() const;
+  /// A plan is followed, or one is being searched for a goal.
   [[nodiscard]] bool has_plan() const;
-  [[nodiscard]] std::string map_plan_error() const;
   [[nodiscard]] double control_period_s() const;
   [[nodiscard]] double lean_limit_rad() const;
-  /// Planning time of the latest first plan (set_goal / set_map), ms.
-  [[nodiscard]] double last_plan_ms() const;
 
  private:
   struct Impl;
