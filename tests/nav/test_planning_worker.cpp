@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
+#include <string_view>
 #include <thread>
 
 #include "flatnav/io/map_readers.hpp"
@@ -22,13 +24,15 @@ const NavigationWorld& depot() {
   return world;
 }
 
-/// flatnav's own searcher, made slow: every search sleeps first.
+/// flatnav's own searcher, made slow: every search sleeps first (as a slow search does, it stops early
+/// when its answer is no longer wanted).
 class SleepingSearcher final : public Searcher {
  public:
   SleepingSearcher(const NavigationWorld& world, const PlannerOptions& options, std::chrono::milliseconds sleep)
       : inner_(world, options), sleep_(sleep) {}
   PlanResult search(const SearchRequest& request, const std::atomic<bool>& cancelled) override {
-    std::this_thread::sleep_for(sleep_);
+    const auto until = Clock::now() + sleep_;
+    while (Clock::now() < until && !cancelled) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     ++searches;
     return inner_.search(request, cancelled);
   }
@@ -49,9 +53,15 @@ struct RealClockRun {
   std::vector<double> t_s;
 };
 
-/// The depot trip's first plan, then `seconds` of it on the wall clock at the control rate, pushed at
-/// t_push_s: each step is paced to its period boundary, as a robot's control loop is.
-RealClockRun run_on_the_wall_clock(Navigator& navigator, double t_push_s, double seconds) {
+/// A searched plan was taken over (`reason`: from where).
+bool adopted(const Replan& r, const char* reason) {
+  return r.kind == ReplanKind::kSearch && r.status == PlanStatus::kOk && std::string_view(r.reason) == reason;
+}
+
+/// The depot trip's first plan, then up to `seconds` of it on the wall clock at the control rate,
+/// pushed at t_push_s, until half a second after a plan searched `until` is taken over: each step is
+/// paced to its period boundary, as a robot's control loop is.
+RealClockRun run_on_the_wall_clock(Navigator& navigator, double t_push_s, double seconds, const char* until) {
   const NavigationWorld& world = depot();
   SimulationOptions sim_options;
   sim_options.pushes = {{t_push_s, 0.6, -0.6}};
@@ -65,7 +75,8 @@ RealClockRun run_on_the_wall_clock(Navigator& navigator, double t_push_s, double
   RealClockRun run;
   const auto start = Clock::now();
   const double t0 = sim.time_s();
-  for (int i = 0; sim.time_s() < t0 + seconds; ++i) {
+  std::optional<double> end_s;
+  for (int i = 0; sim.time_s() < t0 + seconds && (!end_s || sim.time_s() < *end_s); ++i) {
     const auto boundary = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(i * period_s));
     std::this_thread::sleep_until(boundary);
     const auto begin = Clock::now();
@@ -73,6 +84,7 @@ RealClockRun run_on_the_wall_clock(Navigator& navigator, double t_push_s, double
     const NavigatorStep step = navigator.respond(sim.time_s(), sim.measured());
     run.slowest_step_ms = std::max(run.slowest_step_ms, std::chrono::duration<double, std::milli>(Clock::now() - begin).count());
     if (step.replan) run.replans.push_back(*step.replan);
+    if (step.replan && adopted(*step.replan, until)) end_s = sim.time_s() + 0.5;
     run.steps.push_back(step);
     run.measured.push_back(sim.measured());
     run.t_s.push_back(sim.time_s());
@@ -113,7 +125,7 @@ TEST(NavigatorOnARealClock, ASlowSearchNeverHoldsUpAControlStepAndIsTakenOverWit
   SleepingSearcher* sleeping = searcher.get();
   Navigator navigator(world, {25.0, 7.3}, options, std::make_shared<PlanningWorker>(std::move(searcher), world.constants()));
   ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
-  const RealClockRun run = run_on_the_wall_clock(navigator, 8.0, 1.5);
+  const RealClockRun run = run_on_the_wall_clock(navigator, 8.0, 10.0, "moving");
   // The step's own work is a small fraction of the 100 ms the search sleeps, and every step started
   // on its boundary give or take the scheduler (a step that waited for the search would be 100 ms late).
   EXPECT_LT(run.slowest_step_ms, 20.0);
@@ -153,7 +165,7 @@ TEST(NavigatorOnARealClock, AMovingPlanTooLateForItsHandOverIsDroppedAndTheStopR
   auto searcher = std::make_unique<SleepingSearcher>(world, options.planner, std::chrono::milliseconds(400));
   Navigator navigator(world, {25.0, 7.3}, options, std::make_shared<PlanningWorker>(std::move(searcher), world.constants()));
   ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
-  const RealClockRun run = run_on_the_wall_clock(navigator, 8.0, 4.5);
+  const RealClockRun run = run_on_the_wall_clock(navigator, 8.0, 15.0, "from rest");
   EXPECT_LT(run.slowest_step_ms, 20.0);
   ASSERT_GE(run.replans.size(), 3u);
   EXPECT_EQ(run.replans[0].kind, ReplanKind::kStop);
