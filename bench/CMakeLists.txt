@@ -14,6 +14,11 @@ add_executable(bench_planner bench_planner.cpp)
 target_link_libraries(bench_planner PRIVATE flatnav::planner flatnav::io benchmark::benchmark)
 target_compile_definitions(bench_planner PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The first call in a fresh process against a warm one (each sample a child process of its own).
+add_executable(bench_cold bench_cold.cpp)
+target_link_libraries(bench_cold PRIVATE flatnav::planner flatnav::io benchmark::benchmark)
+target_compile_definitions(bench_cold PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # Not a Google Benchmark: the closed-loop campaign (scripts/closed-loop-campaign.sh runs it). It
 # draws with the CLI's SVG helpers and reads options with CLI11.
 add_executable(campaign campaign.cpp)

@@ -5,10 +5,16 @@
 // map: the plan's state at 64 instants with 0.3 m/s added in 64 directions and
 // 5 cm of drift (lean acceleration unmeasured). The loop now notices a push before
 // it drifts; the drift keeps these states comparable with earlier figures.
+// BM_PushedTrips_<map>: the control step and the searches from a moving state over pushed trips.
 //   build/bench/bench_closed_loop --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <string>
+#include <string_view>
+
+#include "bench_stats.hpp"
 
 #include "flatnav/nav/random_trips.hpp"
 #include "flatnav/io/map_readers.hpp"
@@ -87,6 +93,68 @@ void BM_MapCheckedStopAtAWall(benchmark::State& state) {
   state.counters["braking_fraction"] = double(braking) / double(calls);
 }
 BENCHMARK(BM_MapCheckedStopAtAWall)->Unit(benchmark::kMicrosecond)->Iterations(150);
+
+/// Seeded random trips, every one pushed (once, and again with probability 1/2), through the
+/// simulation with the navigator as `flatnav run` drives it: the control step (the navigator's
+/// respond, wall time, waits for searches at a hand-over left out) over every step of every trip,
+/// and the searches from the moving state (after a push, on the stop: their own wall time on the
+/// worker). FLATNAV_BENCH_TRIPS trips per map (default 40), seed FLATNAV_BENCH_SEED (default 42).
+/// Counters: step_us_p50, _p99, _p999, _max; moving_search_ms_p50, _p90, _max and moving_searches;
+/// brakes (stops started), stops (came to rest: no moving plan), trips, reached.
+void TripsOnAMap(benchmark::State& state, const char* map_file) {
+  const char* trips_env = std::getenv("FLATNAV_BENCH_TRIPS");
+  const char* seed_env = std::getenv("FLATNAV_BENCH_SEED");
+  const int count = trips_env ? std::max(1, std::atoi(trips_env)) : 40;
+  const unsigned seed = seed_env ? static_cast<unsigned>(std::atoi(seed_env)) : 42u;
+  const Robot robot;
+  const NavigationWorld world(robot, read_map_server(std::string(FLATNAV_SOURCE_DIR "/") + map_file),
+                              generate_library(robot.flat(), default_lattice(robot.model())));
+  CampaignOptions campaign;
+  campaign.push_probability = 1.0 - 1e-9;  // pushed once, and again with about the same odds: capped below
+  std::vector<TripSpec> specs = random_trips(world, count, seed, campaign);
+  for (TripSpec& spec : specs) {
+    if (spec.pushes.size() > 2) spec.pushes.resize(2);
+  }
+  TripOptions options;
+  options.navigation.planner = closed_loop_planner_options(robot);
+  options.worker = make_planning_worker(world, options.navigation.planner);
+  for (auto _ : state) {
+    StepTimes steps;
+    std::vector<double> moving_ms;
+    long brakes = 0, stops = 0, reached = 0;
+    for (const TripSpec& spec : specs) {
+      options.pushes = spec.pushes;
+      const TripResult trip = run_trip(world, spec.start_m, spec.goal_m, options);
+      steps.merge(trip.control_step);
+      reached += trip.reached;
+      stops += static_cast<long>(trip.stop_reasons.size());
+      for (const Replan& r : trip.replans) {
+        brakes += r.kind == ReplanKind::kStop;
+        if (r.kind == ReplanKind::kSearch && !r.late && std::string_view(r.reason) == "moving") moving_ms.push_back(r.time_ms);
+      }
+    }
+    state.counters["step_us_p50"] = steps.percentile_us(0.5);
+    state.counters["step_us_p99"] = steps.percentile_us(0.99);
+    state.counters["step_us_p999"] = steps.percentile_us(0.999);
+    state.counters["step_us_max"] = steps.max_us();
+    state.counters["steps"] = static_cast<double>(steps.count());
+    state.counters["moving_searches"] = static_cast<double>(moving_ms.size());
+    state.counters["moving_search_ms_p50"] = bench::percentile(moving_ms, 0.5);
+    state.counters["moving_search_ms_p90"] = bench::percentile(moving_ms, 0.9);
+    state.counters["moving_search_ms_max"] = bench::percentile(moving_ms, 1.0);
+    state.counters["brakes"] = static_cast<double>(brakes);
+    state.counters["stops"] = static_cast<double>(stops);
+    state.counters["trips"] = static_cast<double>(specs.size());
+    state.counters["reached"] = static_cast<double>(reached);
+  }
+}
+
+void BM_PushedTrips_Depot(benchmark::State& state) { TripsOnAMap(state, "config/maps/depot.yaml"); }
+BENCHMARK(BM_PushedTrips_Depot)->Iterations(1)->Unit(benchmark::kMillisecond);
+void BM_PushedTrips_Warehouse(benchmark::State& state) { TripsOnAMap(state, "tests/data/maps/warehouse.yaml"); }
+BENCHMARK(BM_PushedTrips_Warehouse)->Iterations(1)->Unit(benchmark::kMillisecond);
+void BM_PushedTrips_100by100_15(benchmark::State& state) { TripsOnAMap(state, "tests/data/maps/100by100_15.yaml"); }
+BENCHMARK(BM_PushedTrips_100by100_15)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace flatnav

@@ -151,6 +151,27 @@ GoalDistance::GoalDistance(const FootprintGrid& grid, const std::array<double, 2
   restart(goal_m, toward_m, guide, cost, deadline);
 }
 
+bool GoalDistance::same_cost(const ClearanceCost& a, const ClearanceCost& b) {
+  return a.field == b.field && a.margin_m == b.margin_m && a.weight == b.weight && a.cell_slack_m == b.cell_slack_m;
+}
+
+void GoalDistance::use_cost(const ClearanceCost& cost) {
+  cost_ = charges(cost) ? cost : ClearanceCost{nullptr};
+  // Step factors depend on the cost and the cell only: they stay while the cost does.
+  if (same_cost(cost_, factored_cost_)) return;
+  for (std::int32_t cell : factored_) step_factor_[cell] = 0.0f;
+  factored_.clear();
+  factored_cost_ = cost_;
+}
+
+void GoalDistance::prefill_step_factors(const ClearanceCost& cost) {
+  use_cost(cost);
+  if (!cost_.field) return;
+  for (int iy = 0; iy < grid_.height(); ++iy)
+    for (int ix = 0; ix < grid_.width(); ++ix)
+      if (grid_.free(ix, iy)) static_cast<void>(step_factor(grid_.index(ix, iy)));
+}
+
 bool GoalDistance::searches(const std::array<double, 2>& goal_m, const ClearanceCost& cost) const {
   const ClearanceCost c = charges(cost) ? cost : ClearanceCost{nullptr};
   return has_goal_ && goal_m == goal_m_ && c.field == cost_.field && (!c.field || (c.margin_m == cost_.margin_m &&
@@ -166,15 +187,7 @@ void GoalDistance::restart(const std::array<double, 2>& goal_m, const std::array
   }
   ++epoch_;
   open_.clear();
-  cost_ = charges(cost) ? cost : ClearanceCost{nullptr};
-  // Step factors depend on the cost and the cell only: they stay while the cost does.
-  const bool same_cost = cost_.field == factored_cost_.field && cost_.margin_m == factored_cost_.margin_m &&
-                         cost_.weight == factored_cost_.weight && cost_.cell_slack_m == factored_cost_.cell_slack_m;
-  if (!same_cost) {
-    for (std::int32_t cell : factored_) step_factor_[cell] = 0.0f;
-    factored_.clear();
-    factored_cost_ = cost_;
-  }
+  use_cost(cost);
   guide_ = guide;
   // The guide's cells are larger: its distances may pass ours by about two of its cells.
   guide_slack_m_ = guide ? 2.0 * M_SQRT2 * guide->grid_.resolution_m() : 0.0;

@@ -49,7 +49,7 @@ std::optional<Step> step_out_of_margin(const NavigationWorld& w, const std::arra
 }  // namespace
 
 WorldSearcher::WorldSearcher(const NavigationWorld& world, const PlannerOptions& options)
-    : world_(world), options_(options), planner_(world.constants(), world.planning_map(), world.library()) {
+    : world_(world), options_(options), planner_(world.constants(), world.planning_map(), world.library(), options) {
   options_.emergency_lean_limit_rad = world.limits().emergency_plan_lean_rad();
 }
 

@@ -204,6 +204,7 @@ class OpenList {
   }
   [[nodiscard]] bool empty() const { return entries_.empty(); }
   void clear() { entries_.clear(); }
+  void reserve(std::size_t n) { entries_.reserve(n); }
 
  private:
   std::vector<OpenEntry> entries_;
@@ -251,7 +252,8 @@ class NodeTable {
   }
 
  private:
-  static constexpr std::size_t kInitialSlots = std::size_t{1} << 13;
+  // 64k states (4 MB): what most queries see, allocated and touched when the planner is built.
+  static constexpr std::size_t kInitialSlots = std::size_t{1} << 16;
   [[nodiscard]] std::size_t mask() const { return slots_.size() - 1; }
   [[nodiscard]] std::size_t home(std::uint64_t key) const {
     key ^= key >> 33, key *= 0xff51afd7ed558ccdULL, key ^= key >> 33;  // a 64-bit mix (MurmurHash3's finalizer)
@@ -854,9 +856,13 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
 }  // namespace
 
 struct LatticePlanner::Impl {
-  Impl(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, detail::Pages pages)
+  Impl(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, detail::Pages pages,
+       const PlannerOptions* typical)
       : k(k), map(map), library(library), tables(k, library), heuristic(map.coarse_footprint(), pages),
-        from_start(map.footprint(), pages) {}
+        from_start(map.footprint(), pages) {
+    if (typical) heuristic.prefill_step_factors(heuristic_cost(map, *typical));
+    memory.open.reserve(std::size_t{1} << 16);
+  }
   PlanResult plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options);
   /// The plan from a start within the limits, its budget counted from `begin`.
   PlanResult plan_from(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options, Clock::time_point begin);
@@ -882,10 +888,11 @@ struct LatticePlanner::Impl {
   GoalDistance from_start;  // the grid path's search, on the footprint grid
 };
 
-LatticePlanner::LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library)
-    : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kPrefaulted)) {}
+LatticePlanner::LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
+                               const PlannerOptions& typical)
+    : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kPrefaulted, &typical)) {}
 LatticePlanner::LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, OneQuery)
-    : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kLazy)) {}
+    : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kLazy, nullptr)) {}
 LatticePlanner::~LatticePlanner() = default;
 LatticePlanner::LatticePlanner(LatticePlanner&&) noexcept = default;
 LatticePlanner& LatticePlanner::operator=(LatticePlanner&&) noexcept = default;

@@ -106,6 +106,10 @@ class GoalDistance {
   /// workspace has held a search as large).
   void restart(const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m, GoalDistance* guide = nullptr,
                const ClearanceCost& cost = {}, const Deadline& deadline = {});
+  /// Computes the cost's step factor of every free cell now, before any search (a search otherwise
+  /// computes each the first time it steps into the cell; either way they stay while later searches
+  /// use the same cost).
+  void prefill_step_factors(const ClearanceCost& cost);
   /// Whether this search is the one to that goal with that cost (so a query may keep it).
   [[nodiscard]] bool searches(const std::array<double, 2>& goal_m, const ClearanceCost& cost) const;
 
@@ -142,6 +146,9 @@ class GoalDistance {
   [[nodiscard]] static bool charges(const ClearanceCost& cost);
   /// 1 + the clearance cost's factor for stepping into the cell (1 without a cost), computed once.
   [[nodiscard]] float step_factor(std::size_t cell);
+  /// Makes step_factor_ hold `cost`'s factors (clearing another cost's).
+  void use_cost(const ClearanceCost& cost);
+  [[nodiscard]] static bool same_cost(const ClearanceCost& a, const ClearanceCost& b);
 
   const FootprintGrid& grid_;
   GoalDistance* guide_ = nullptr;

@@ -93,8 +93,11 @@ struct PlannerOptions {
 class LatticePlanner {
  public:
   /// Builds the tables and allocates the search's workspaces, prefaulted (about 12 bytes a map cell,
-  /// zeroed here: 10 ms for four million cells), so that no query takes a page fault in them.
-  LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library);
+  /// zeroed here: 10 ms for four million cells), so that no query takes a page fault in them, and
+  /// computes the heuristic's clearance cost on every coarse cell for queries with `typical`'s
+  /// objective (others compute theirs as they go, and keep it).
+  LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
+                 const PlannerOptions& typical = {});
   /// For a planner that answers one query (plan_on_lattice): workspace pages are faulted in as used.
   struct OneQuery {};
   LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, OneQuery);
