@@ -120,7 +120,7 @@ void TripsOnAMap(benchmark::State& state, const char* map_file) {
   options.worker = make_planning_worker(world, options.navigation.planner);
   for (auto _ : state) {
     StepTimes steps;
-    std::vector<double> moving_ms;
+    std::vector<double> moving_ms, stop_ms, rejoin_ms;
     long brakes = 0, stops = 0, reached = 0;
     for (const TripSpec& spec : specs) {
       options.pushes = spec.pushes;
@@ -130,6 +130,8 @@ void TripsOnAMap(benchmark::State& state, const char* map_file) {
       stops += static_cast<long>(trip.stop_reasons.size());
       for (const Replan& r : trip.replans) {
         brakes += r.kind == ReplanKind::kStop;
+        if (r.kind == ReplanKind::kStop) stop_ms.push_back(r.time_ms);
+        if (r.kind == ReplanKind::kRejoin) rejoin_ms.push_back(r.time_ms);
         if (r.kind == ReplanKind::kSearch && !r.late && std::string_view(r.reason) == "moving") moving_ms.push_back(r.time_ms);
       }
     }
@@ -143,6 +145,9 @@ void TripsOnAMap(benchmark::State& state, const char* map_file) {
     state.counters["moving_search_ms_p90"] = bench::percentile(moving_ms, 0.9);
     state.counters["moving_search_ms_max"] = bench::percentile(moving_ms, 1.0);
     state.counters["brakes"] = static_cast<double>(brakes);
+    state.counters["stop_ms_max"] = bench::percentile(stop_ms, 1.0);
+    state.counters["rejoin_ms_max"] = bench::percentile(rejoin_ms, 1.0);
+    state.counters["rejoins"] = static_cast<double>(rejoin_ms.size());
     state.counters["stops"] = static_cast<double>(stops);
     state.counters["trips"] = static_cast<double>(specs.size());
     state.counters["reached"] = static_cast<double>(reached);

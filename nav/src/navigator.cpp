@@ -95,7 +95,7 @@ Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& 
       worker_(worker ? std::move(worker) : make_planning_worker(world, options.planner)), detector_(options.replan) {}
 
 void Navigator::request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason,
-                        double budget_ms, long max_expansions) {
+                        double budget_ms, long max_expansions, std::shared_ptr<const Chain> rejoin) {
   SearchRequest r;
   r.id = next_id_++;
   r.start = start;
@@ -104,6 +104,7 @@ void Navigator::request(const PlanarState& start, double adopt_at_s, bool moving
   r.budget_ms = budget_ms;
   r.max_expansions = max_expansions;
   r.from_rest = from_rest;
+  r.rejoin = std::move(rejoin);
   worker_->submit(r);
   pending_ = Pending{r.id, adopt_at_s, moving, reason};
   answer_.reset();
@@ -143,6 +144,7 @@ PlanResult Navigator::plan_from_state(const PlanarState& measured, double t_plan
 
 void Navigator::request_goal(const std::array<double, 2>& goal_m, const PlanarState& measured, double t_plan_s) {
   goal_m_ = goal_m;
+  goal_plan_.reset();  // to the old goal: no rejoining it
   lost_ = false;
   const double budget_ms = options_.planner.termination.time_budget_ms;
   if (reference_ && !stopping_) {
@@ -159,6 +161,7 @@ void Navigator::request_goal(const std::array<double, 2>& goal_m, const PlanarSt
 
 void Navigator::follow(Chain plan, Reference reference) {
   plan_ = std::move(plan);
+  goal_plan_ = std::make_shared<const Chain>(plan_);
   reference_ = std::move(reference);
   stopping_ = lost_ = false;
   emergency_until_s_ = -1.0;
@@ -171,7 +174,8 @@ void Navigator::retry_moving(double t_plan_s) {
   const double adopt_s = t_plan_s + options_.search_horizon_s;
   const double plan_end_s = plan_.start_time_s + plan_.duration_s();
   if (late.attempt < kMovingAttempts && adopt_s < plan_end_s) {
-    request(reference_->at(adopt_s), adopt_s, true, false, late.reason, options_.moving_search_budget_ms, 0);
+    request(reference_->at(adopt_s), adopt_s, true, false, late.reason, options_.moving_search_budget_ms, 0,
+            stopping_ ? goal_plan_ : nullptr);
     pending_->attempt = late.attempt + 1;
   } else if (!stopping_) {
     // A new goal whose moving plans keep coming late: planned from rest where the current plan ends.
@@ -240,6 +244,7 @@ void Navigator::answer_disturbance(double t_plan_s, const PlanarState& m, Naviga
   if (response.replan.status != PlanStatus::kOk) return;
   plan_ = response.plan;
   reference_ = Reference::from_chain(plan_, world_.constants());
+  if (response.replan.kind == ReplanKind::kRejoin) goal_plan_ = std::make_shared<const Chain>(plan_);
   // Pushed again while stopping, the answer is a new stop; the first stop's lean limit still holds.
   const bool was_stopping = stopping_;
   stopping_ = response.replan.kind == ReplanKind::kStop;
@@ -256,7 +261,7 @@ void Navigator::answer_disturbance(double t_plan_s, const PlanarState& m, Naviga
   // Carry on rather than stand: a plan from where the stop will be, taken over there.
   const double adopt_s = t_plan_s + options_.search_horizon_s;
   if (adopt_s < plan_.start_time_s + plan_.duration_s()) {
-    request(reference_->at(adopt_s), adopt_s, true, false, "moving", options_.moving_search_budget_ms, 0);
+    request(reference_->at(adopt_s), adopt_s, true, false, "moving", options_.moving_search_budget_ms, 0, goal_plan_);
   }
 }
 

@@ -2,9 +2,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/nav/navigator.hpp"
+#include "flatnav/planner/replan.hpp"
 #include "flatnav/primitives/lattice.hpp"
 
 namespace flatnav {
@@ -59,7 +62,44 @@ PlanResult WorldSearcher::search(const SearchRequest& request, const std::atomic
   if (request.max_expansions > 0) options.termination.max_expansions = request.max_expansions;
   options.termination.stop_requested = [&cancelled] { return cancelled.load(std::memory_order_relaxed); };
   if (request.from_rest) return search_from_rest({request.start.x.x_m, request.start.y.x_m}, request.goal_m, options);
+  if (request.rejoin) {
+    PlanResult rejoined = rejoin(request);
+    if (rejoined.status == PlanStatus::kOk) return rejoined;
+  }
   return planner_.plan(request.start, request.goal_m, options);
+}
+
+PlanResult WorldSearcher::rejoin(const SearchRequest& request) {
+  const auto begin = Clock::now();
+  const FlatConstants& k = world_.constants();
+  const Limits& limits = world_.limits();
+  PlanResult result;
+  result.status = PlanStatus::kNoRejoin;
+  result.limits = limits.normal;
+  Chain chain{{}, 0.0};
+  PlanarState from = request.start;
+  if (!within_limits(from, limits.normal)) {
+    const std::optional<BrakingPrefix> prefix =
+        brake_into_limits(k, world_.planning_map(), from, limits.normal, limits.emergency_plan_lean_rad());
+    if (!prefix) return result;
+    chain.segments = prefix->chain.segments;
+    result.braking_s = prefix->chain.duration_s();
+    from = prefix->end;
+  }
+  RejoinOptions options;
+  options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
+  const Rejoin back = rejoin_plan(k, world_.planning_map(), *request.rejoin, request.start_time_s + chain.duration_s(), from,
+                                  limits.normal, options);
+  if (back.status != PlanStatus::kOk) return result;
+  chain.segments.insert(chain.segments.end(), back.chain.segments.begin(), back.chain.segments.end());
+  const CollisionReport check = check_collision(world_.field(), chain, k, world_.planning_radius_m());
+  if (!check.collision_free) return result;
+  result.status = PlanStatus::kOk;
+  result.chain = std::move(chain);
+  result.min_clearance_m = check.min_clearance_m;
+  result.smoothed = true;
+  result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+  return result;
 }
 
 PlanResult WorldSearcher::search_from_rest(const std::array<double, 2>& position_m, const std::array<double, 2>& goal_m,

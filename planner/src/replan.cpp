@@ -274,10 +274,36 @@ bool within_limits(const PlanarState& state, const ChainLimits& limits, double f
   return (!limits.limits_speed() || speed <= fraction * limits.speed_limit_mps) && lean <= fraction * limits.lean_limit_rad;
 }
 
-std::optional<BrakingPrefix> brake_into_limits(const FlatConstants& k, const PlanningMap& map, const PlanarState& state,
-                                               const ChainLimits& limits, double emergency_lean_limit_rad) {
-  constexpr double kInside = 0.9;
-  constexpr double kStep_s = 0.01;  // where the cut may fall: the first such instant inside the limits
+namespace {
+
+/// One segment from `state` to steady, upright motion along its own heading at `fraction` of the
+/// speed limit (or its own speed, when slower), its end position free: the shortest within the
+/// normal lean limit, else within the emergency one.
+std::optional<BrakingPrefix> slow_down(const FlatConstants& k, const PlanningMap& map, const PlanarState& state,
+                                       const ChainLimits& limits, double emergency_lean_limit_rad, double fraction) {
+  const double speed = std::hypot(state.x.v_mps, state.y.v_mps);
+  const double target = limits.limits_speed() ? std::min(speed, fraction * limits.speed_limit_mps) : speed;
+  const double scale = speed > 1e-9 ? target / speed : 0.0;
+  const KeyframeAxis x_end{std::nullopt, state.x.v_mps * scale, 0.0, 0.0, 0.0}, y_end{std::nullopt, state.y.v_mps * scale, 0.0, 0.0, 0.0};
+  const PlanarProblem problem = planar_problem(keyframe_at_state(0.0, state), Keyframe{1.0, {x_end, y_end}});
+  for (const double limit : {limits.lean_limit_rad, emergency_lean_limit_rad}) {
+    const StretchResult r = stretch_to_lean_limit(k, problem, 0.3, limit);
+    if (r.status == SolveStatus::kLeanLimitUnreachable) continue;
+    if (r.status != SolveStatus::kOk || !collision_free(k, map, r.segment)) return std::nullopt;
+    BrakingPrefix prefix;
+    prefix.chain.segments.push_back(r.segment);
+    prefix.end = segment_state(k, r.segment, r.segment.duration_s());
+    prefix.emergency = limit != limits.lean_limit_rad;
+    return prefix;
+  }
+  return std::nullopt;
+}
+
+/// The map-checked stop from `state`, cut exactly at the first instant (on a 10 ms grid) where the
+/// robot is back within `fraction` of both limits.
+std::optional<BrakingPrefix> cut_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& state,
+                                      const ChainLimits& limits, double emergency_lean_limit_rad, double fraction) {
+  constexpr double kStep_s = 0.01;
   const CheckedStop stop = map_checked_stop(k, map, state, limits.lean_limit_rad, emergency_lean_limit_rad);
   if (stop.status != SolveStatus::kOk) return std::nullopt;
   BrakingPrefix prefix;
@@ -286,7 +312,7 @@ std::optional<BrakingPrefix> brake_into_limits(const FlatConstants& k, const Pla
     for (double t = kStep_s; t < segment.duration_s() + 0.5 * kStep_s; t += kStep_s) {
       const double cut = std::min(t, segment.duration_s());
       const PlanarState at = segment_state(k, segment, cut);
-      if (!within_limits(at, limits, kInside)) continue;
+      if (!within_limits(at, limits, fraction)) continue;
       prefix.chain.segments.push_back(cut < segment.duration_s() ? truncated(segment, cut) : segment);
       prefix.end = at;
       // Map-checked as a whole stop, but the last resort may not be clear: the prefix must be.
@@ -296,6 +322,15 @@ std::optional<BrakingPrefix> brake_into_limits(const FlatConstants& k, const Pla
     prefix.chain.segments.push_back(segment);
   }
   return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<BrakingPrefix> brake_into_limits(const FlatConstants& k, const PlanningMap& map, const PlanarState& state,
+                                               const ChainLimits& limits, double emergency_lean_limit_rad) {
+  constexpr double kInside = 0.9;
+  if (auto slowed = slow_down(k, map, state, limits, emergency_lean_limit_rad, kInside)) return slowed;
+  return cut_stop(k, map, state, limits, emergency_lean_limit_rad, kInside);
 }
 
 }  // namespace flatnav

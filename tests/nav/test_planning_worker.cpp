@@ -185,7 +185,7 @@ TEST(NavigatorOnARealClock, AMovingPlanTooLateForItsHandOverIsDroppedAndTheStopR
 TEST(PlanningWorker, AnswersTheLatestRequestAndDropsNone) {
   const NavigationWorld& world = depot();
   PlanningWorker worker(std::make_unique<WorldSearcher>(world, closed_loop_planner_options(world.robot())), world.constants());
-  SearchRequest first{1, at_rest({2.5, 2.0}), 0.0, {25.0, 7.3}, 2000.0, 0, true};
+  SearchRequest first{1, at_rest({2.5, 2.0}), 0.0, {25.0, 7.3}, 2000.0, 0, true, nullptr};
   SearchRequest second = first;
   second.id = 2, second.goal_m = {12.0, 10.5}, second.start_time_s = 5.0;
   worker.submit(first);

@@ -229,7 +229,7 @@ class Navigator {
   void retry_moving(double t_plan_s);
   /// Asks the worker for a plan from `start`, to be followed from adopt_at_s.
   void request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason, double budget_ms,
-               long max_expansions);
+               long max_expansions, std::shared_ptr<const Chain> rejoin = nullptr);
   /// Takes a finished search in at its hand-over (the step's replan says so).
   void take_answer(double t_plan_s, NavigatorStep& step);
   /// On a disturbance: a rejoin, or a stop and a search from the moving stop.
@@ -245,6 +245,7 @@ class Navigator {
   std::shared_ptr<PlanningWorker> worker_;
   DisturbanceDetector detector_;
   Chain plan_;
+  std::shared_ptr<const Chain> goal_plan_;  // the latest plan to the goal (not a stop): a moving search rejoins it first
   std::optional<Reference> reference_;
   std::optional<Pending> pending_;
   std::optional<SearchAnswer> answer_;  // taken from the worker, waiting for its hand-over

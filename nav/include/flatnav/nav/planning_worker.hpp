@@ -31,6 +31,10 @@ struct SearchRequest {
   double budget_ms = 0.0;          ///< A deadline from when the worker takes the request up.
   long max_expansions = 0;         ///< The lattice's cap for this search; 0: the searcher's own.
   bool from_rest = false;          ///< The robot stands at `start`: it may step out of the tracking margin first.
+  /// The plan to this goal the robot followed before it was pushed (on the navigator's clock): the
+  /// searcher first tries to rejoin it from `start` (braking within the limits first when `start` is
+  /// past them), which reuses its route, before it searches anew. None: search.
+  std::shared_ptr<const Chain> rejoin;
 };
 
 /// The answer to a request: the plan, and, when it is ok, the plan ready to follow (built on the
@@ -53,9 +57,10 @@ class Searcher {
 
 /// flatnav's searcher for a navigator: the lattice planner of one world, kept from search to search
 /// (its tables, workspaces and the goal distance of the last goal), with the navigator's planner
-/// options. A start past the speed or lean limit brakes back within them first (within the
-/// emergency lean); a robot standing inside the tracking margin (a stop may end there) or cut off
-/// from the goal in a pocket of it steps out first. The world must outlive it.
+/// options. A moving start first tries to rejoin the plan it was pushed off (request.rejoin); a
+/// start past the speed or lean limit brakes back within them first (within the emergency lean); a
+/// robot standing inside the tracking margin (a stop may end there) or cut off from the goal in a
+/// pocket of it steps out first. The world must outlive it.
 class WorldSearcher final : public Searcher {
  public:
   WorldSearcher(const NavigationWorld& world, const PlannerOptions& options);
@@ -64,6 +69,8 @@ class WorldSearcher final : public Searcher {
  private:
   [[nodiscard]] PlanResult search_from_rest(const std::array<double, 2>& position_m, const std::array<double, 2>& goal_m,
                                             const PlannerOptions& options);
+  /// The rejoin of request.rejoin from request.start at request.start_time_s; kNoRejoin when none fits.
+  [[nodiscard]] PlanResult rejoin(const SearchRequest& request);
   const NavigationWorld& world_;
   PlannerOptions options_;
   LatticePlanner planner_;

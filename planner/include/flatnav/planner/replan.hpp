@@ -69,11 +69,12 @@ struct CheckedStop {
 /// Within `fraction` of the limits: the speed and the combined lean.
 [[nodiscard]] bool within_limits(const PlanarState& state, const ChainLimits& limits, double fraction = 1.0);
 
-/// How a plan starts from a state past the speed or lean limit (a hard push): braking by the
-/// map-checked stop, within the emergency lean limit, until the robot is back within 90% of both
-/// limits, where a plan within them can take over.
+/// How a plan starts from a state past the speed or lean limit (a hard push): slowing, within the
+/// emergency lean limit, until the robot is back within 90% of both limits, where a plan within them
+/// can take over. One segment to steady upright motion along its own heading at 90% of the speed
+/// limit when it clears the map; else the map-checked stop, cut where the robot is back inside.
 struct BrakingPrefix {
-  Chain chain;       ///< From the state (t = 0) to `end`: the stop's first part, cut exactly there.
+  Chain chain;       ///< From the state (t = 0) to `end`.
   PlanarState end;   ///< Within 90% of the limits.
   bool emergency = false;
 };
