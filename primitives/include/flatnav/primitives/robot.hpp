@@ -15,9 +15,9 @@ class Robot {
   /// Derives the constants and limits. Precondition: model.validate().valid() (the readers and the CLI
   /// check it where the parameters come in). Implicit, so that a RobotModel stands in where a Robot
   /// is asked for (tests, a one-off simulation); code that keeps a robot builds the Robot once.
-  /// Construction also runs one lean-stretched segment solve for this robot and discards it (about a
-  /// microsecond once the process is warm): the solver's code and tables are then in memory and in
-  /// cache, so the first solve a caller times is not a cold one.
+  /// Construction also runs a lean-stretched segment and a stop for this robot and discards them
+  /// (a few microseconds once the process is warm): the solver's code and tables are then in memory
+  /// and in cache, so the first solve a caller times is not a cold one.
   Robot(const RobotModel& model = {});  // NOLINT(google-explicit-constructor)
 
   [[nodiscard]] const RobotModel& model() const { return model_; }
