@@ -224,7 +224,9 @@ class PlannerNode {
     }
     if (!have_odom_) publish_status("odometry ok");
     measured_ = m, t_s_ = msg->header.stamp.toSec(), have_odom_ = true;
+    const auto stepped = std::chrono::steady_clock::now();
     ControlStep step = planner_->step(t_s_, m);
+    navigator_times_ms_.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - stepped).count());
     if (step.new_plan) {
       publish_plan(std::move(step.plan), step.event, step.event_ms);
     } else if (step.dropped_plan) {
@@ -291,10 +293,12 @@ class PlannerNode {
     const double p50 = t.percentile_ms(0.5), p99 = t.percentile_ms(0.99), p999 = t.percentile_ms(0.999);
     ROS_INFO("flatnav_planner: control step %ld calls, median %.3f ms, p99 %.3f ms, p99.9 %.3f ms, max %.3f ms", t.calls, p50,
              p99, p999, t.max_ms);
-    char text[200];
+    const StepTimes& n = navigator_times_ms_;
+    char text[320];
     std::snprintf(text, sizeof text,
-                  "{\"calls\": %ld, \"p50_ms\": %.4f, \"p99_ms\": %.4f, \"p999_ms\": %.4f, \"max_ms\": %.4f}", t.calls, p50,
-                  p99, p999, t.max_ms);
+                  "{\"calls\": %ld, \"p50_ms\": %.4f, \"p99_ms\": %.4f, \"p999_ms\": %.4f, \"max_ms\": %.4f, "
+                  "\"navigator_p999_ms\": %.4f, \"navigator_max_ms\": %.4f}",
+                  t.calls, p50, p99, p999, t.max_ms, n.calls ? n.percentile_ms(0.999) : 0.0, n.max_ms);
     std_msgs::String s;
     s.data = text;
     step_times_.publish(s);
@@ -314,6 +318,7 @@ class PlannerNode {
   tf2_ros::TransformListener tf_listener_{tf_};
   long plan_number_ = 0;  // of the latest trajectory sent
   StepTimes step_times_ms_;
+  StepTimes navigator_times_ms_;  // the navigator's own share of each step (the rest is ROS: tf, messages)
   std::unique_ptr<PlanPublisher> publisher_;  // last: stopped (its queue sent) first
 };
 
