@@ -2,6 +2,7 @@
 
 #include "flatnav/io/output_files.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <ostream>
 
@@ -90,6 +91,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   const PlanningMap map(field, robot.footprint_radius_m());
   const AxisState start_x{sx, 0.0, 0.0, 0.0, 0.0}, start_y{sy, 0.0, 0.0, 0.0, 0.0};
   PlanResult plan;
+  double setup_ms = 0.0;  // the planner's own, built before the query: not in its budget
   if (options.planner == "lattice") {
     const PrimitiveLibrary library = load_library(options.primitives_path, robot);
     PlannerOptions planner;
@@ -98,7 +100,10 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     planner.anytime = options.anytime;
     planner.keyframe_spacing_m = options.keyframe_spacing_m;
     planner.record_reach = !options.svg_path.empty();
-    plan = plan_on_lattice(k, map, library, PlanarState{start_x, start_y}, goal, planner);
+    const auto begin = std::chrono::steady_clock::now();
+    LatticePlanner lattice(k, map, library, planner);
+    setup_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+    plan = lattice.plan(PlanarState{start_x, start_y}, goal, planner);
   } else {
     OmplPlanOptions ompl;
     ompl.source = *parse_ompl_source(options.planner.substr(5));
@@ -111,6 +116,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   json.add("status", std::string(plan.status == PlanStatus::kOk ? "ok" : "no_path"))
       .add("planner", options.planner)
       .add("planning_time_ms", plan.planning_time_ms)
+      .add("setup_ms", setup_ms)
       .add("expansions", plan.expansions);
   if (plan.status != PlanStatus::kOk) {
     json.add("reason", std::string(to_string(plan.status)));

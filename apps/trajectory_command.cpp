@@ -1,5 +1,6 @@
 #include "trajectory_command.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <ostream>
 
@@ -73,7 +74,9 @@ std::string unreachable_reason(const TrajectoryRequest& request, const RobotMode
 int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ostream& err) {
   io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, {options.request_path, options.robot_path});
   if (options.dt_s) require_positive("--dt", *options.dt_s);
-  const Robot robot = load_robot(options.robot_path);
+  const auto setup = std::chrono::steady_clock::now();
+  const Robot robot = load_robot(options.robot_path);  // its construction warms the solver: one-time work
+  const double setup_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - setup).count();
   const FlatConstants& k = robot.flat();
   const double dt_s = options.dt_s.value_or(robot.control_period_s());
   const TrajectoryRequest request = read_trajectory_request(options.request_path);
@@ -112,6 +115,7 @@ int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ost
              .add("max_lean_deg", max_lean_rad * kRadToDeg)
              .add("stretch_factor", solved.stretch_factor)
              .add("solve_time_us", solved.solve_time_us)
+             .add("setup_us", setup_us)
              .add("segments", static_cast<long>(solved.chain.segments.size()))
              .str()
       << "\n";
