@@ -966,11 +966,13 @@ PlanResult LatticePlanner::Impl::plan_from(const PlanarState& start, const PlanG
     return finish(PlanStatus::kOk);
   }
   const LatticeConfig& lattice = library.lattice;
-  // The budget is a deadline for the whole query; the lattice search has its share of it (all of it
-  // when there is no grid path to fall back on, or in anytime mode).
+  // The budget is a deadline for the whole query; the lattice search has its share of it (in anytime
+  // mode, what the smoothing of its best plan leaves; without a grid path to fall back on, all of it).
   const double budget_ms = options.termination.time_budget_ms;
   const Deadline deadline = Deadline::after_ms(budget_ms, begin);
-  const double search_share = options.grid_fallback && !options.anytime ? options.lattice_budget_share : 1.0;
+  const double search_share = options.anytime        ? options.anytime_search_share
+                              : options.grid_fallback ? options.lattice_budget_share
+                                                      : 1.0;
   const Deadline search_deadline = Deadline::after_ms(search_share * budget_ms, begin);
   if (deadline.passed()) return finish(PlanStatus::kBudgetExhausted);
   LatticeSearch search(k, map, library, tables, memory, heuristic_for(goal, start_m, options, deadline), goal, options, deadline,

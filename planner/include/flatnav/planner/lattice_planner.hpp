@@ -60,6 +60,8 @@ struct PlannerOptions {
   /// the search so far) and the plan improved until the weight reaches 1 or the time budget is spent.
   bool anytime = false;
   double weight_step = 0.5;
+  /// ARA* improves its plan for this share of the budget; the rest is the smoothing's.
+  double anytime_search_share = 0.8;
   /// The lattice search may use this share of the budget; if it has not reached the goal by then (or
   /// stalls, below), the keyframes come from the footprint's grid path instead.
   double lattice_budget_share = 0.5;
