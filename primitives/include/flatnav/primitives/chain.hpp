@@ -8,11 +8,10 @@
 // The unknowns are the keyframes' five named quantities (scaled): a nonic is the
 // Hermite interpolant of the jets at its two ends, the jets a fixed sparse map of
 // the quantities, so C4 holds by construction, a keyframe condition fixes one
-// unknown, and the cost is a block-tridiagonal quadratic (5 x 5 blocks, built
-// from matrices precomputed once). The solve is a block Cholesky, shared by both
-// axes when they fix the same quantities, with one step of iterative refinement,
-// in time linear in the number of segments; no matrix of the whole chain is ever
-// formed.
+// unknown, and the cost is a block-tridiagonal quadratic (5 x 5 blocks, from the
+// Hermite tables the build generates as constant data). The solve is a block LDL',
+// shared by both axes when they fix the same quantities, in time linear in the
+// number of segments; no matrix of the whole chain is ever formed.
 
 #include <memory>
 #include <span>

@@ -1,9 +1,12 @@
 #pragma once
 // The minimum-crackle segment: minimize integral (S^(5))^2 dt over a nonic
 // subject to linear equality conditions on the flat-output jet at instants of
-// the segment. Absent conditions are free. Solved through the KKT system
-// [2H A'; A 0][c; mu] = [0; b] with fixed-capacity Eigen types: no heap
-// allocation anywhere in solve_segment.
+// the segment. Absent conditions are free. Conditions that fix whole end-jet
+// components take one precomputed operator per pattern of them (1,024 in all,
+// constant data the build generates: no solve builds a table, the first one in a
+// process included); others go through the KKT system [2H A'; A 0][c; mu] =
+// [0; b] with fixed-capacity Eigen types. No heap allocation anywhere in
+// solve_segment.
 
 #include <array>
 
