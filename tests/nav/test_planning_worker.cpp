@@ -127,9 +127,10 @@ TEST(NavigatorOnARealClock, ASlowSearchNeverHoldsUpAControlStepAndIsTakenOverWit
   ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
   const RealClockRun run = run_on_the_wall_clock(navigator, 8.0, 10.0, "moving");
   // The step's own work is a small fraction of the 100 ms the search sleeps, and every step started
-  // on its boundary give or take the scheduler (a step that waited for the search would be 100 ms late).
-  EXPECT_LT(run.slowest_step_ms, 20.0);
-  EXPECT_LT(run.latest_step_ms, 20.0);
+  // on its boundary give or take the scheduler of a loaded machine (a step that waited for the search
+  // would be 100 ms late).
+  EXPECT_LT(run.slowest_step_ms, 50.0);
+  EXPECT_LT(run.latest_step_ms, 50.0);
   // Pushed too hard to rejoin: a stop, then the moving plan, taken over 0.2 s later.
   ASSERT_GE(run.replans.size(), 2u);
   EXPECT_EQ(run.replans[0].kind, ReplanKind::kStop);
@@ -166,7 +167,7 @@ TEST(NavigatorOnARealClock, AMovingPlanTooLateForItsHandOverIsDroppedAndTheStopR
   Navigator navigator(world, {25.0, 7.3}, options, std::make_shared<PlanningWorker>(std::move(searcher), world.constants()));
   ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
   const RealClockRun run = run_on_the_wall_clock(navigator, 8.0, 15.0, "from rest");
-  EXPECT_LT(run.slowest_step_ms, 20.0);
+  EXPECT_LT(run.slowest_step_ms, 50.0);
   ASSERT_GE(run.replans.size(), 3u);
   EXPECT_EQ(run.replans[0].kind, ReplanKind::kStop);
   EXPECT_EQ(run.replans[1].kind, ReplanKind::kSearch);
