@@ -1,5 +1,8 @@
 #include "flatnav/nav/planning_worker.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -173,6 +176,10 @@ bool PlanningWorker::busy() {
 }
 
 void PlanningWorker::run() {
+  // Searches run at the normal priority whatever the creator's: a control thread on a real-time
+  // policy may start the worker without its searches taking the robot's cores.
+  const sched_param normal{};
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
   for (;;) {
     SearchRequest request;
     {

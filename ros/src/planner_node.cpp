@@ -15,6 +15,9 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
@@ -23,6 +26,7 @@
 #include <thread>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <set>
 #include <string>
@@ -114,6 +118,8 @@ class PlanPublisher {
   };
 
   void run() {
+    const sched_param normal{};  // sampling and sending at the normal priority, whatever the node's
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
     for (;;) {
       Item item;
       {
@@ -342,7 +348,17 @@ int main(int argc, char** argv) {
     ROS_FATAL("flatnav_planner: %s", e.what());
     return 2;
   }
+  int realtime_priority = 0;
+  pnh.param("realtime_priority", realtime_priority, 0);
   PlannerNode node(nh, pnh, std::move(planner), frame);
+  if (realtime_priority > 0) {
+    // The callbacks (the control step) run on this thread: on SCHED_FIFO nothing of normal priority
+    // preempts a step. The threads the node starts (searches, publishing) set themselves back to normal.
+    const sched_param param{realtime_priority};
+    const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+    if (error != 0) ROS_ERROR("flatnav_planner: realtime_priority %d refused: %s", realtime_priority, std::strerror(error));
+    else ROS_INFO("flatnav_planner: control step on SCHED_FIFO at priority %d", realtime_priority);
+  }
   ros::spin();
   return 0;
 }

@@ -3,7 +3,8 @@
 simulated robot at real time (rate_factor 1), pushed once at 8 s of driving, until it arrives; prints
 the node's own /flatnav/step_times (p50, p99, p99.9 and max of the odometry callback over the trip).
 Not a test (nothing is asserted): the measurement behind the ROS figure of the real-time issue.
-Usage: ros_step_times.py NODE_DIR MAP_YAML   (about 45 s)
+Usage: ros_step_times.py NODE_DIR MAP_YAML [REALTIME_PRIORITY]   (about 45 s; the priority: the
+planner's ~realtime_priority, SCHED_FIFO for its control step, 0 none)
 """
 import os
 import subprocess
@@ -16,6 +17,7 @@ from test_ros_nodes import Master, Recorder, wait_for  # noqa: E402
 
 def main():
     node_dir, map_yaml = sys.argv[1], sys.argv[2]
+    priority = int(sys.argv[3]) if len(sys.argv) > 3 else 0
     master = Master()
     try:
         subprocess.check_call(["rosparam", "set", "/use_sim_time", "true"], env=master.env)
@@ -24,7 +26,7 @@ def main():
         from nav_msgs.msg import Odometry
         from std_msgs.msg import String
         master.start("map", [os.path.join(node_dir, "flatnav_map_node"), "_yaml:=" + map_yaml])
-        master.start("planner", [os.path.join(node_dir, "flatnav_planner_node")])
+        master.start("planner", [os.path.join(node_dir, "flatnav_planner_node"), "_realtime_priority:=%d" % priority])
         master.start("sim", [os.path.join(node_dir, "flatnav_sim_node"), "_start_x:=2.5", "_start_y:=2.0", "_rate_factor:=1"])
         rospy.init_node("flatnav_step_times", anonymous=True, disable_signals=True)
         rec = Recorder()

@@ -77,7 +77,8 @@ class WorldSearcher final : public Searcher {
 };
 
 /// The worker thread and its mailbox. Constructed with its searcher; the destructor cancels a
-/// search under way, waits for it and joins.
+/// search under way, waits for it and joins. The thread runs at the normal scheduling priority
+/// (SCHED_OTHER) whatever its creator's, so a control thread on a real-time policy may create it.
 class PlanningWorker {
  public:
   PlanningWorker(std::unique_ptr<Searcher> searcher, const FlatConstants& k);
