@@ -55,9 +55,7 @@ std::optional<Step> step_out_of_margin(const NavigationWorld& w, const std::arra
 }  // namespace
 
 WorldSearcher::WorldSearcher(const NavigationWorld& world, const PlannerOptions& options)
-    : world_(world), options_(options), planner_(world.constants(), world.planning_map(), world.library(), options) {
-  options_.emergency_lean_limit_rad = world.limits().emergency_plan_lean_rad();
-}
+    : world_(world), options_(options), planner_(world.constants(), world.planning_map(), world.library(), options) {}
 
 PlanResult WorldSearcher::search(const SearchRequest& request, const std::atomic<bool>& cancelled) {
   PlannerOptions options = options_;
@@ -65,40 +63,43 @@ PlanResult WorldSearcher::search(const SearchRequest& request, const std::atomic
   if (request.max_expansions > 0) options.termination.max_expansions = request.max_expansions;
   options.termination.stop_requested = [&cancelled] { return cancelled.load(std::memory_order_relaxed); };
   if (request.from_rest) return search_from_rest({request.start.x.x_m, request.start.y.x_m}, request.goal_m, options);
-  if (request.rejoin) {
-    PlanResult rejoined = rejoin(request);
-    if (rejoined.status == PlanStatus::kOk) return rejoined;
+  // Past the limits: braking back within them first, once, whether a rejoin or a search goes on.
+  const Limits& limits = world_.limits();
+  std::optional<BrakingPrefix> prefix;
+  if (!within_limits(request.start, limits.normal)) {
+    prefix = brake_into_limits(world_.constants(), world_.planning_map(), request.start, limits.normal,
+                               limits.emergency_plan_lean_rad());
+    if (!prefix) {
+      PlanResult none;
+      none.status = PlanStatus::kNoSafeStop;
+      return none;
+    }
   }
-  return planner_.plan(request.start, request.goal_m, options);
+  const PlanarState& from = prefix ? prefix->end : request.start;
+  const double from_s = request.start_time_s + (prefix ? prefix->chain.duration_s() : 0.0);
+  PlanResult onward = request.rejoin ? rejoin(*request.rejoin, from, from_s) : PlanResult{};
+  if (onward.status != PlanStatus::kOk) onward = planner_.plan(from, request.goal_m, options);
+  return prefix ? after_braking(world_.constants(), *prefix, std::move(onward)) : onward;
 }
 
-PlanResult WorldSearcher::rejoin(const SearchRequest& request) {
+PlanResult WorldSearcher::rejoin(const Chain& plan, const PlanarState& from, double t_s) {
   const auto begin = Clock::now();
   const FlatConstants& k = world_.constants();
   const Limits& limits = world_.limits();
   PlanResult result;
   result.status = PlanStatus::kNoRejoin;
   result.limits = limits.normal;
-  Chain chain{{}, 0.0};
-  PlanarState from = request.start;
-  if (!within_limits(from, limits.normal)) {
-    const std::optional<BrakingPrefix> prefix =
-        brake_into_limits(k, world_.planning_map(), from, limits.normal, limits.emergency_plan_lean_rad());
-    if (!prefix) return result;
-    chain.segments = prefix->chain.segments;
-    result.braking_s = prefix->chain.duration_s();
-    from = prefix->end;
-  }
   RejoinOptions options;
   options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
-  const Rejoin back = rejoin_plan(k, world_.planning_map(), *request.rejoin, request.start_time_s + chain.duration_s(), from,
-                                  limits.normal, options);
+  Rejoin back = rejoin_plan(k, world_.planning_map(), plan, t_s, from, limits.normal, options);
   if (back.status != PlanStatus::kOk) return result;
-  chain.segments.insert(chain.segments.end(), back.chain.segments.begin(), back.chain.segments.end());
-  const CollisionReport check = check_collision(world_.field(), chain, k, world_.planning_radius_m());
+  // rejoin_plan checked its segment, and the old plan's rest was checked when it was planned: this
+  // check of the whole gives the answer's clearance (and holds should the map's check have changed).
+  const CollisionReport check = check_collision(world_.field(), back.chain, k, world_.planning_radius_m());
   if (!check.collision_free) return result;
   result.status = PlanStatus::kOk;
-  result.chain = std::move(chain);
+  result.chain = std::move(back.chain);
+  result.chain.start_time_s = 0.0;
   result.min_clearance_m = check.min_clearance_m;
   result.smoothed = true;
   result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();

@@ -307,22 +307,21 @@ class LatticeSearch {
                 const Deadline& deadline, const Deadline& search_deadline)
       : k_(k), map_(map), library_(library), tables_(tables), goal_(goal), options_(options), deadline_(deadline),
         search_deadline_(search_deadline),
-        velocities_(tables.velocities), res_(library.lattice.resolution_m),
+        res_(library.lattice.resolution_m),
         tolerance_m_(goal_tolerance(goal, options)),
         slack_m_(tolerance_m_ + 2.0 * M_SQRT2 * map.coarse_footprint().resolution_m()),
         distance_(distance),
         goal_component_(map.component(goal.position_m[0], goal.position_m[1])),
-        goal_velocity_(velocity_index(velocities_, goal.velocity_mps)),
-        reach_m_(tables.reach_m), by_start_(tables.by_start), steps_(tables.steps), speeds_(tables.speeds),
-        prepared_(tables.prepared), nodes_(memory.nodes), first_segments_(memory.first_segments),
+        goal_velocity_(velocity_index(tables.velocities, goal.velocity_mps)),
+        nodes_(memory.nodes), first_segments_(memory.first_segments),
         lazy_starts_(memory.lazy_starts), open_(memory.open), inconsistent_(memory.inconsistent),
         weight_(options.heuristic_weight), goal_slack_s_(options.anytime ? 0.0 : options.goal_slack_s) {
     memory.clear();
     // A goal at rest is reached at rest; a moving one from any lattice velocity near its own (the
     // regenerated last segment makes up the difference), or the search would hunt for one heading.
     const bool moving_goal = std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) > 1e-9;
-    for (int i = 0; i < static_cast<int>(velocities_.size()); ++i) {
-      const double dv = std::hypot(velocities_[i][0] - goal.velocity_mps[0], velocities_[i][1] - goal.velocity_mps[1]);
+    for (int i = 0; i < static_cast<int>(tables_.velocities.size()); ++i) {
+      const double dv = std::hypot(tables_.velocities[i][0] - goal.velocity_mps[0], tables_.velocities[i][1] - goal.velocity_mps[1]);
       ends_goal_.push_back(i == goal_velocity_ || (moving_goal && dv <= kGoalVelocityTolerance_mps));
     }
   }
@@ -353,7 +352,7 @@ class LatticeSearch {
   /// keeps the lattice's limits and clears the map.
   [[nodiscard]] std::optional<CheckedSegment> start_segment(const PlanarState& start, const NodeKey& key, int id) const {
     const LatticeConfig& lattice = library_.lattice;
-    const Regenerated first = regenerate_primitive(k_, start, {key.ix * res_, key.iy * res_}, velocities_[key.velocity],
+    const Regenerated first = regenerate_primitive(k_, start, {key.ix * res_, key.iy * res_}, tables_.velocities[key.velocity],
                                                    lattice.lean_limit_rad, lattice.speed_limit_mps, library_.primitives[id].duration_s);
     if (first.status != SolveStatus::kOk) return std::nullopt;
     return checked(first.segment);
@@ -371,10 +370,10 @@ class LatticeSearch {
     if (nodes_.count(key.packed())) lazy_starts_[key.packed()] = id;
   }
 
-  [[nodiscard]] const std::vector<std::array<double, 2>>& velocities() const { return velocities_; }
-  [[nodiscard]] const std::vector<int>& primitives_from(int velocity) const { return by_start_[velocity]; }
+  [[nodiscard]] const std::vector<std::array<double, 2>>& velocities() const { return tables_.velocities; }
+  [[nodiscard]] const std::vector<int>& primitives_from(int velocity) const { return tables_.by_start[velocity]; }
   [[nodiscard]] NodeKey step(const NodeKey& from, int primitive) const {
-    return {from.ix + steps_[primitive].ix, from.iy + steps_[primitive].iy, steps_[primitive].velocity};
+    return {from.ix + tables_.steps[primitive].ix, from.iy + tables_.steps[primitive].iy, tables_.steps[primitive].velocity};
   }
   [[nodiscard]] bool has_starts() const { return !open_.empty(); }
   [[nodiscard]] const Primitive& primitive(int id) const { return library_.primitives[id]; }
@@ -446,7 +445,7 @@ class LatticeSearch {
 
   /// The state as a segment end: the lattice position and velocity, upright.
   [[nodiscard]] PlanarState state_of(const NodeKey& key) const {
-    const std::array<double, 2>& v = velocities_[key.velocity];
+    const std::array<double, 2>& v = tables_.velocities[key.velocity];
     return {AxisState{key.ix * res_, v[0], 0, 0, 0}, AxisState{key.iy * res_, v[1], 0, 0, 0}};
   }
 
@@ -477,8 +476,8 @@ class LatticeSearch {
         if (const std::optional<CheckedSegment> clear = checked(last.segment)) offer_goal(key, clear, g + last.segment.duration_s());
       }
     }
-    if (distance > reach_m_ + tolerance_m_) return;
-    for (int id : by_start_[key.velocity]) {
+    if (distance > tables_.reach_m + tolerance_m_) return;
+    for (int id : tables_.by_start[key.velocity]) {
       const NodeKey end = step(key, id);
       if (!ends_goal_[end.velocity] || end.velocity == key.velocity) continue;
       if (std::hypot(goal_.position_m[0] - end.ix * res_, goal_.position_m[1] - end.iy * res_) > tolerance_m_ + 1e-9) continue;
@@ -572,7 +571,7 @@ class LatticeSearch {
     nearby_starts_tried_ = true;
     const LatticeConfig& lattice = library_.lattice;
     const bool at_rest = std::hypot(start.x.v_mps, start.y.v_mps) < 0.05;
-    const int velocity = at_rest ? 0 : velocity_index(velocities_, {start.x.v_mps, start.y.v_mps});
+    const int velocity = at_rest ? 0 : velocity_index(tables_.velocities, {start.x.v_mps, start.y.v_mps});
     const double lead_s = at_rest ? 0.0 : 0.5;
     const long lx = std::lround((start.x.x_m + start.x.v_mps * lead_s) / res_), ly = std::lround((start.y.x_m + start.y.v_mps * lead_s) / res_);
     std::vector<int> velocity_choices{velocity};
@@ -584,7 +583,7 @@ class LatticeSearch {
           const std::array<double, 2> p{key.ix * res_, key.iy * res_};
           if (!connected(p[0], p[1])) continue;
           const double distance = std::hypot(p[0] - start.x.x_m, p[1] - start.y.x_m);
-          const Regenerated first = shortest_primitive(k_, start, p, velocities_[v], lattice.lean_limit_rad, lattice.speed_limit_mps,
+          const Regenerated first = shortest_primitive(k_, start, p, tables_.velocities[v], lattice.lean_limit_rad, lattice.speed_limit_mps,
                                                        std::max(0.5, 2.0 * distance / lattice.speed_limit_mps));
           if (first.status != SolveStatus::kOk) continue;
           if (const std::optional<CheckedSegment> clear = checked(first.segment)) add_start(key, clear, first.segment.duration_s());
@@ -596,7 +595,7 @@ class LatticeSearch {
  private:
   void expand(const NodeKey key, const double g0, const float clearance_m) {
     const double x0 = key.ix * res_, y0 = key.iy * res_;
-    for (int id : by_start_[key.velocity]) {
+    for (int id : tables_.by_start[key.velocity]) {
       const Primitive& p = library_.primitives[id];
       const NodeKey next = step(key, id);
       auto it = nodes_.find(next.packed());
@@ -608,12 +607,12 @@ class LatticeSearch {
       const bool known = it != nodes_.end() && it->second.h >= 0.0;
       const double to_go = known ? it->second.h : straight_h(next);
       if (!std::isfinite(to_go)) continue;
-      const CollisionReport check = check_collision(map_.field(), prepared_[id], x0, y0, map_.footprint_radius_m());
+      const CollisionReport check = check_collision(map_.field(), tables_.prepared[id], x0, y0, map_.footprint_radius_m());
       if (!check.collision_free) continue;
       // Time, plus up to as much again where the clearance is below the margin (keep off walls where there is room).
       // At speed, the robot needs room to stop: the braking distance, as clearance.
       const double braking_m =
-          options_.objective.braking_decel_mps2 > 0.0 ? speeds_[id] * speeds_[id] / (2.0 * options_.objective.braking_decel_mps2) : 0.0;
+          options_.objective.braking_decel_mps2 > 0.0 ? tables_.speeds[id] * tables_.speeds[id] / (2.0 * options_.objective.braking_decel_mps2) : 0.0;
       if (check.min_clearance_m < braking_m) continue;
       const double margin = options_.objective.clearance_margin_m;
       const double penalty = margin > 0.0 ? std::max(0.0, (margin - check.min_clearance_m) / margin) : 0.0;
@@ -676,19 +675,13 @@ class LatticeSearch {
   const PlannerOptions& options_;
   const Deadline deadline_;
   const Deadline search_deadline_;
-  const std::vector<std::array<double, 2>>& velocities_;
   const double res_;
   const double tolerance_m_;
   const double slack_m_;  // what the grid distance may exceed the true one by at the ends
   GoalDistance& distance_;
   const int goal_component_;
   const int goal_velocity_;
-  const double reach_m_;  // the longest primitive displacement
   std::vector<bool> ends_goal_;  // per lattice velocity: may a state at it end the search
-  const std::vector<std::vector<int>>& by_start_;
-  const std::vector<NodeKey>& steps_;  // per primitive: its lattice displacement and end velocity
-  const std::vector<double>& speeds_;  // per primitive: the larger of its end speeds
-  const std::vector<PreparedSegment>& prepared_;  // per primitive: its path, ready to be checked from any cell
   NodeTable& nodes_;
   std::unordered_map<std::uint64_t, PlanarSegment>& first_segments_;
   std::unordered_map<std::uint64_t, int>& lazy_starts_;  // start states still to connect: their primitive
@@ -931,14 +924,7 @@ PlanResult LatticePlanner::Impl::plan(const PlanarState& start, const PlanGoal& 
     none.planning_time_ms = elapsed_ms(begin);
     return none;
   }
-  PlanResult result = plan_from(prefix->end, goal, options, begin);
-  if (result.status != PlanStatus::kOk) return result;
-  auto& segments = result.chain.segments;
-  segments.insert(segments.begin(), prefix->chain.segments.begin(), prefix->chain.segments.end());
-  result.keyframes_m.insert(result.keyframes_m.begin(), {start.x.x_m, start.y.x_m});
-  result.min_clearance_m = std::min(result.min_clearance_m, check_collision(map.field(), prefix->chain, k, map.footprint_radius_m()).min_clearance_m);
-  result.braking_s = prefix->chain.duration_s();
-  return result;
+  return after_braking(k, *prefix, plan_from(prefix->end, goal, options, begin));
 }
 
 PlanResult LatticePlanner::Impl::plan_from(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options,

@@ -289,11 +289,14 @@ std::optional<BrakingPrefix> slow_down(const FlatConstants& k, const PlanningMap
   for (const double limit : {limits.lean_limit_rad, emergency_lean_limit_rad}) {
     const StretchResult r = stretch_to_lean_limit(k, problem, 0.3, limit);
     if (r.status == SolveStatus::kLeanLimitUnreachable) continue;
-    if (r.status != SolveStatus::kOk || !collision_free(k, map, r.segment)) return std::nullopt;
+    if (r.status != SolveStatus::kOk) return std::nullopt;
     BrakingPrefix prefix;
     prefix.chain.segments.push_back(r.segment);
+    const CollisionReport check = check_collision(map.field(), prefix.chain, k, map.footprint_radius_m());
+    if (!check.collision_free) return std::nullopt;
     prefix.end = segment_state(k, r.segment, r.segment.duration_s());
     prefix.emergency = limit != limits.lean_limit_rad;
+    prefix.clearance_m = check.min_clearance_m;
     return prefix;
   }
   return std::nullopt;
@@ -316,7 +319,9 @@ std::optional<BrakingPrefix> cut_stop(const FlatConstants& k, const PlanningMap&
       prefix.chain.segments.push_back(cut < segment.duration_s() ? truncated(segment, cut) : segment);
       prefix.end = at;
       // Map-checked as a whole stop, but the last resort may not be clear: the prefix must be.
-      if (!check_collision(map.field(), prefix.chain, k, map.footprint_radius_m()).collision_free) return std::nullopt;
+      const CollisionReport check = check_collision(map.field(), prefix.chain, k, map.footprint_radius_m());
+      if (!check.collision_free) return std::nullopt;
+      prefix.clearance_m = check.min_clearance_m;
       return prefix;
     }
     prefix.chain.segments.push_back(segment);
@@ -331,6 +336,17 @@ std::optional<BrakingPrefix> brake_into_limits(const FlatConstants& k, const Pla
   constexpr double kInside = 0.9;
   if (auto slowed = slow_down(k, map, state, limits, emergency_lean_limit_rad, kInside)) return slowed;
   return cut_stop(k, map, state, limits, emergency_lean_limit_rad, kInside);
+}
+
+PlanResult after_braking(const FlatConstants& k, const BrakingPrefix& prefix, PlanResult onward) {
+  if (onward.status != PlanStatus::kOk) return onward;
+  auto& segments = onward.chain.segments;
+  segments.insert(segments.begin(), prefix.chain.segments.begin(), prefix.chain.segments.end());
+  const PlanarState start = segment_state(k, prefix.chain.segments.front(), 0.0);
+  onward.keyframes_m.insert(onward.keyframes_m.begin(), {start.x.x_m, start.y.x_m});
+  onward.min_clearance_m = std::min(onward.min_clearance_m, prefix.clearance_m);
+  onward.braking_s = prefix.chain.duration_s();
+  return onward;
 }
 
 }  // namespace flatnav

@@ -69,8 +69,8 @@ class WorldSearcher final : public Searcher {
  private:
   [[nodiscard]] PlanResult search_from_rest(const std::array<double, 2>& position_m, const std::array<double, 2>& goal_m,
                                             const PlannerOptions& options);
-  /// The rejoin of request.rejoin from request.start at request.start_time_s; kNoRejoin when none fits.
-  [[nodiscard]] PlanResult rejoin(const SearchRequest& request);
+  /// The rejoin of `plan` (on the navigator's clock) from `from` at t_s; kNoRejoin when none fits.
+  [[nodiscard]] PlanResult rejoin(const Chain& plan, const PlanarState& from, double t_s);
   const NavigationWorld& world_;
   PlannerOptions options_;
   LatticePlanner planner_;

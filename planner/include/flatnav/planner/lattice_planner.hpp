@@ -40,7 +40,7 @@ struct PlanningObjective {
 /// When a query ends without (a better) plan (as OMPL's PlannerTerminationCondition): its time
 /// budget, the search's expansion cap, or a caller's request.
 struct Termination {
-  double time_budget_ms = 2000.0;        ///< The whole query, smoothing included, keeps this (+10%).
+  double time_budget_ms = 2000.0;        ///< A deadline for the whole query from its call, smoothing included.
   long max_expansions = 2000000;
   std::function<bool()> stop_requested;  ///< Optional: polled during the search; true ends it (as the budget).
 };

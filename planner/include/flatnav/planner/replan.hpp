@@ -77,6 +77,7 @@ struct BrakingPrefix {
   Chain chain;       ///< From the state (t = 0) to `end`.
   PlanarState end;   ///< Within 90% of the limits.
   bool emergency = false;
+  double clearance_m = 0.0;  ///< The chain's least footprint clearance, by its check.
 };
 
 /// The braking prefix from `state`, clear of the map for its footprint; nullopt when no clear stop
@@ -84,5 +85,9 @@ struct BrakingPrefix {
 [[nodiscard]] std::optional<BrakingPrefix> brake_into_limits(const FlatConstants& k, const PlanningMap& map,
                                                              const PlanarState& state, const ChainLimits& limits,
                                                              double emergency_lean_limit_rad);
+
+/// `onward` (a plan from prefix.end) started with the prefix: its segments, its start keyframe, its
+/// clearance, and braking_s. An onward plan that is not ok is returned as it is.
+[[nodiscard]] PlanResult after_braking(const FlatConstants& k, const BrakingPrefix& prefix, PlanResult onward);
 
 }  // namespace flatnav
