@@ -167,21 +167,25 @@ void Navigator::follow(Chain plan, Reference reference) {
   emergency_until_s_ = -1.0;
 }
 
+double Navigator::plan_end_s() const { return plan_.start_time_s + plan_.duration_s(); }
+
+void Navigator::request_from_plan_end(const char* reason) {
+  const PlanarState end = reference_->at(plan_end_s());
+  request(at_rest({end.x.x_m, end.y.x_m}), plan_end_s(), false, true, reason, options_.planner.termination.time_budget_ms,
+          options_.planner.termination.max_expansions);
+}
+
 void Navigator::retry_moving(double t_plan_s) {
   const Pending late = *pending_;
   pending_.reset();
   answer_.reset();
   const double adopt_s = t_plan_s + options_.search_horizon_s;
-  const double plan_end_s = plan_.start_time_s + plan_.duration_s();
-  if (late.attempt < kMovingAttempts && adopt_s < plan_end_s) {
+  if (late.attempt < kMovingAttempts && adopt_s < plan_end_s()) {
     request(reference_->at(adopt_s), adopt_s, true, false, late.reason, options_.moving_search_budget_ms, 0,
             stopping_ ? goal_plan_ : nullptr);
     pending_->attempt = late.attempt + 1;
   } else if (!stopping_) {
-    // A new goal whose moving plans keep coming late: planned from rest where the current plan ends.
-    const PlanarState end = reference_->at(plan_end_s);
-    request(at_rest({end.x.x_m, end.y.x_m}), plan_end_s, false, true, late.reason, options_.planner.termination.time_budget_ms,
-            options_.planner.termination.max_expansions);
+    request_from_plan_end(late.reason);  // a new goal whose moving plans keep coming late
   }
   // A stop's moving plans coming late: the stop runs to rest, and a search from rest follows.
 }
@@ -217,11 +221,7 @@ void Navigator::take_answer(double t_plan_s, NavigatorStep& step) {
       lost_ = true;  // nowhere to go from here: stand, and try again later
       next_search_s_ = t_plan_s + options_.retry_search_s;
     } else if (!stopping_ && reference_) {
-      // A new goal with no plan from the moving state: from rest where the current plan ends.
-      const double plan_end_s = plan_.start_time_s + plan_.duration_s();
-      const PlanarState end = reference_->at(plan_end_s);
-      request(at_rest({end.x.x_m, end.y.x_m}), plan_end_s, false, true, pending.reason,
-              options_.planner.termination.time_budget_ms, options_.planner.termination.max_expansions);
+      request_from_plan_end(pending.reason);  // a new goal with no plan from the moving state
     }
     return;
   }
@@ -260,7 +260,7 @@ void Navigator::answer_disturbance(double t_plan_s, const PlanarState& m, Naviga
   }
   // Carry on rather than stand: a plan from where the stop will be, taken over there.
   const double adopt_s = t_plan_s + options_.search_horizon_s;
-  if (adopt_s < plan_.start_time_s + plan_.duration_s()) {
+  if (adopt_s < plan_end_s()) {
     request(reference_->at(adopt_s), adopt_s, true, false, "moving", options_.moving_search_budget_ms, 0, goal_plan_);
   }
 }
@@ -268,19 +268,20 @@ void Navigator::answer_disturbance(double t_plan_s, const PlanarState& m, Naviga
 NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
   NavigatorStep step;
   take_answer(t_plan_s, step);
+  if (step.replan) step.replan->position_m = {m.x.x_m, m.y.x_m};
   if (!reference_) return step;  // no plan yet: stand
   // Checked every step (the noise floor follows every step), acted on only kMinReplanGap_s apart.
   const bool disturbed = detector_.disturbed(reference_->at(t_plan_s), m, t_plan_s);
   if (t_plan_s - last_replan_s_ > kMinReplanGap_s && disturbed) answer_disturbance(t_plan_s, m, step);
-  const double plan_end_s = plan_.start_time_s + plan_.duration_s();
-  const bool settled = speed_of(m) < kSettledSpeed_mps || t_plan_s > plan_end_s + kMaxSettle_s;
-  if (stopping_ && !pending_ && t_plan_s > plan_end_s + kSettle_s && settled && t_plan_s >= next_search_s_) {
+  const double stop_end_s = plan_end_s();
+  const bool settled = speed_of(m) < kSettledSpeed_mps || t_plan_s > stop_end_s + kMaxSettle_s;
+  if (stopping_ && !pending_ && t_plan_s > stop_end_s + kSettle_s && settled && t_plan_s >= next_search_s_) {
     // Stopped and settled (the balancer absorbs the last mm/s), no moving plan: search from rest at the
     // stop's end, where the robot stands on it (so the plan takes over without a jump). The lattice
     // is capped lower than for a first plan, so the grid path's keyframes come sooner.
     const long cap = std::min(options_.planner.termination.max_expansions, options_.replan_max_expansions);
     const double adopt_s = t_plan_s + options_.search_horizon_s;
-    const PlanarState end = reference_->at(plan_end_s);
+    const PlanarState end = reference_->at(stop_end_s);
     request(at_rest({end.x.x_m, end.y.x_m}), adopt_s, false, true, lost_ ? "retry" : "from rest",
             options_.planner.termination.time_budget_ms, cap);
     last_replan_s_ = t_plan_s;
@@ -294,12 +295,12 @@ NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
 }
 
 bool Navigator::arrived(double t_plan_s, const PlanarState& state) const {
-  return reference_ && !stopping_ && !pending_ && t_plan_s > plan_.start_time_s + plan_.duration_s() &&
+  return reference_ && !stopping_ && !pending_ && t_plan_s > plan_end_s() &&
          std::hypot(state.x.x_m - goal_m_[0], state.y.x_m - goal_m_[1]) < options_.goal_tolerance_m &&
          speed_of(state) < kSettledSpeed_mps;
 }
 
-double Navigator::give_up_time_s() const { return plan_.start_time_s + plan_.duration_s() + options_.overtime_s; }
+double Navigator::give_up_time_s() const { return plan_end_s() + options_.overtime_s; }
 
 int StepTimes::bin_of(double us) {
   if (!(us >= 0.0)) return 0;
@@ -367,7 +368,6 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
     if (step.replan) {
       const Replan& r = *step.replan;
       trip.replans.push_back(r);
-      trip.replans.back().position_m = {sim.measured().x.x_m, sim.measured().y.x_m};
       trip.replan_plans.push_back(navigator.plan());
       trip.planning_time_ms += r.time_ms;
       if (r.kind == ReplanKind::kSearch && r.status != PlanStatus::kOk && std::string_view(r.reason) == "moving") {

@@ -227,6 +227,9 @@ class Navigator {
   /// A moving search missed its hand-over: asked for again further on while the reference has room,
   /// else (a new goal) from rest where the current plan ends, or (a stop) not: the stop runs to rest.
   void retry_moving(double t_plan_s);
+  /// Asks for a plan from rest where the current plan ends, taken over there.
+  void request_from_plan_end(const char* reason);
+  [[nodiscard]] double plan_end_s() const;
   /// Asks the worker for a plan from `start`, to be followed from adopt_at_s.
   void request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason, double budget_ms,
                long max_expansions, std::shared_ptr<const Chain> rejoin = nullptr);
