@@ -5,7 +5,7 @@
 // map: the plan's state at 64 instants with 0.3 m/s added in 64 directions and
 // 5 cm of drift (lean acceleration unmeasured). The loop now notices a push before
 // it drifts; the drift keeps these states comparable with earlier figures.
-// BM_PushedTrips_<map>: the control step and the searches from a moving state over pushed trips.
+// BM_PushedTrips/<map>: the control step and the searches from a moving state over pushed trips.
 //   build/bench/bench_closed_loop --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -101,11 +101,9 @@ BENCHMARK(BM_MapCheckedStopAtAWall)->Unit(benchmark::kMicrosecond)->Iterations(1
 /// worker). FLATNAV_BENCH_TRIPS trips per map (default 40), seed FLATNAV_BENCH_SEED (default 42).
 /// Counters: step_us_p50, _p99, _p999, _max; moving_search_ms_p50, _p90, _max and moving_searches;
 /// brakes (stops started), stops (came to rest: no moving plan), trips, reached.
-void TripsOnAMap(benchmark::State& state, const char* map_file) {
-  const char* trips_env = std::getenv("FLATNAV_BENCH_TRIPS");
-  const char* seed_env = std::getenv("FLATNAV_BENCH_SEED");
-  const int count = trips_env ? std::max(1, std::atoi(trips_env)) : 40;
-  const unsigned seed = seed_env ? static_cast<unsigned>(std::atoi(seed_env)) : 42u;
+void BM_PushedTrips(benchmark::State& state, const char* map_file) {
+  const int count = std::max(1, bench::env_int("FLATNAV_BENCH_TRIPS", 40));
+  const unsigned seed = static_cast<unsigned>(bench::env_int("FLATNAV_BENCH_SEED", 42));
   const Robot robot;
   const NavigationWorld world(robot, read_map_server(std::string(FLATNAV_SOURCE_DIR "/") + map_file),
                               generate_library(robot.flat(), default_lattice(robot.model())));
@@ -154,12 +152,9 @@ void TripsOnAMap(benchmark::State& state, const char* map_file) {
   }
 }
 
-void BM_PushedTrips_Depot(benchmark::State& state) { TripsOnAMap(state, "config/maps/depot.yaml"); }
-BENCHMARK(BM_PushedTrips_Depot)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_PushedTrips_Warehouse(benchmark::State& state) { TripsOnAMap(state, "tests/data/maps/warehouse.yaml"); }
-BENCHMARK(BM_PushedTrips_Warehouse)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_PushedTrips_100by100_15(benchmark::State& state) { TripsOnAMap(state, "tests/data/maps/100by100_15.yaml"); }
-BENCHMARK(BM_PushedTrips_100by100_15)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PushedTrips, Depot, "config/maps/depot.yaml")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PushedTrips, Warehouse, "tests/data/maps/warehouse.yaml")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PushedTrips, 100by100_15, "tests/data/maps/100by100_15.yaml")->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace flatnav

@@ -147,9 +147,8 @@ bool run_child(const std::string& name, double& first_us, double& warm_us) {
   return WIFEXITED(status) && WEXITSTATUS(status) == 0 && std::sscanf(buffer, "%lf %lf", &first_us, &warm_us) == 2;
 }
 
-void ColdAgainstWarm(benchmark::State& state, const std::string& probe) {
-  const char* env = std::getenv("FLATNAV_BENCH_COLD_SAMPLES");
-  const int samples = env ? std::max(1, std::atoi(env)) : 20;
+void BM_Cold(benchmark::State& state, const std::string& probe) {
+  const int samples = std::max(1, bench::env_int("FLATNAV_BENCH_COLD_SAMPLES", 20));
   for (auto _ : state) {
     std::vector<double> first, warm;
     for (int i = 0; i < samples; ++i) {
@@ -168,16 +167,11 @@ void ColdAgainstWarm(benchmark::State& state, const std::string& probe) {
   }
 }
 
-void BM_Cold_Segment(benchmark::State& state) { ColdAgainstWarm(state, "segment"); }
-BENCHMARK(BM_Cold_Segment)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_Cold_Stretch(benchmark::State& state) { ColdAgainstWarm(state, "stretch"); }
-BENCHMARK(BM_Cold_Stretch)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_Cold_Plan_Depot(benchmark::State& state) { ColdAgainstWarm(state, "plan_0"); }
-BENCHMARK(BM_Cold_Plan_Depot)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_Cold_Plan_Warehouse(benchmark::State& state) { ColdAgainstWarm(state, "plan_1"); }
-BENCHMARK(BM_Cold_Plan_Warehouse)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_Cold_Plan_100by100_15(benchmark::State& state) { ColdAgainstWarm(state, "plan_2"); }
-BENCHMARK(BM_Cold_Plan_100by100_15)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Cold, Segment, "segment")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Cold, Stretch, "stretch")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Cold, Plan_Depot, "plan_0")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Cold, Plan_Warehouse, "plan_1")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Cold, Plan_100by100_15, "plan_2")->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace flatnav

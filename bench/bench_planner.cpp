@@ -17,7 +17,7 @@
 //   over_path_length median plan length over the shortest footprint path's: what its route costs
 // *_NoDivision: the same with PlannerOptions::keyframe_spacing_m = 0: no division and no pulled
 // waypoints (the ramp keyframes stay): what the division buys.
-// BM_BudgetKept_<map>: the lattice planner's wall time against budgets of 1 to 50 ms on every
+// BM_BudgetKept/<map>: the lattice planner's wall time against budgets of 1 to 50 ms on every
 // bench map; BM_BudgetKept_Ompl: OMPL's keyframe sources against 100 and 500 ms.
 // Failed pairs are listed on stderr (every pair with FLATNAV_BENCH_VERBOSE=1). Pairs per map:
 // FLATNAV_BENCH_PAIRS (default 50); seed: FLATNAV_BENCH_SEED (default 42); FLATNAV_BENCH_REPEATS (default 1)
@@ -46,14 +46,10 @@
 namespace flatnav {
 namespace {
 
+using flatnav::bench::env_int;
 using flatnav::bench::percentile;
 
 enum class Source { kLattice, kAnytime, kRrtConnect, kLatticeNoDivision };
-
-int env_int(const char* name, int fallback) {
-  const char* value = std::getenv(name);
-  return value ? std::atoi(value) : fallback;
-}
 
 OccupancyGrid load(const std::string& name) {
   if (name == "building") return generated_building(1);
@@ -307,7 +303,7 @@ std::vector<std::array<std::array<double, 2>, 2>> connected_pairs(const Occupanc
 /// pairs (default 100), one LatticePlanner per map. The target: p99 of the wall time at most budget + max(10%, 0.5 ms). Counters per
 /// budget B: p99_over_B (p99 wall time over that allowance: <= 1 meets it), max_ms_B, and plans_B
 /// (the share of pairs that got a plan within B).
-void BudgetKept(benchmark::State& state, const std::string& map_name) {
+void BM_BudgetKept(benchmark::State& state, const std::string& map_name) {
   const Robot robot;
   const FlatConstants& k = robot.flat();
   const OccupancyGrid grid = load(map_name);
@@ -345,17 +341,13 @@ void BudgetKept(benchmark::State& state, const std::string& map_name) {
   }
 }
 
-#define FLATNAV_BUDGET_BENCH(map)                                               \
-  void BM_BudgetKept_##map(benchmark::State& state) { BudgetKept(state, #map); } \
-  BENCHMARK(BM_BudgetKept_##map)->Iterations(1)->Unit(benchmark::kMillisecond)
-
-FLATNAV_BUDGET_BENCH(100by100_15);
-FLATNAV_BUDGET_BENCH(100by100_20);
-FLATNAV_BUDGET_BENCH(warehouse);
-FLATNAV_BUDGET_BENCH(depot);
-FLATNAV_BUDGET_BENCH(tb3_sandbox);
-FLATNAV_BUDGET_BENCH(building);
-FLATNAV_BUDGET_BENCH(building2);
+BENCHMARK_CAPTURE(BM_BudgetKept, 100by100_15, "100by100_15")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BudgetKept, 100by100_20, "100by100_20")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BudgetKept, warehouse, "warehouse")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BudgetKept, depot, "depot")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BudgetKept, tb3_sandbox, "tb3_sandbox")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BudgetKept, building, "building")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BudgetKept, building2, "building2")->Iterations(1)->Unit(benchmark::kMillisecond);
 
 /// Every OMPL keyframe source keeps its budget too: the largest planning time over the budget (+10%
 /// allowed), on the building with the narrowest doors, for budgets of 100 ms and 500 ms.

@@ -14,6 +14,16 @@ namespace {
 
 using Mat10 = Eigen::Matrix<double, kSize, kSize>;
 
+/// Rows j and 5 + j: S^(j) at s = 0 and at s = 1 of the monomials, from segment.hpp's own rows.
+Mat10 end_jet_rows() {
+  Mat10 rows;
+  for (int j = 0; j < 5; ++j) {
+    const Coefficients at0 = monomial_derivative_row(0.0, j), at1 = monomial_derivative_row(1.0, j);
+    for (int i = 0; i < kSize; ++i) rows(j, i) = at0[i], rows(5 + j, i) = at1[i];
+  }
+  return rows;
+}
+
 TEST(QpTables, CompiledTablesAreTheBuildersToTheBit) {
   const Tables built = build_tables();
   EXPECT_EQ(std::memcmp(built.hermite_inverse.data(), kTables.hermite_inverse.data(), sizeof(Matrix)), 0);
@@ -33,21 +43,13 @@ TEST(QpTables, CompiledTablesAreTheBuildersToTheBit) {
 
 TEST(QpTables, HermiteInverseInterpolatesTheEndJets) {
   const Eigen::Map<const Mat10> inverse(kTables.hermite_inverse.data());
-  Mat10 rows;
-  for (int j = 0; j < 5; ++j) {
-    const Coefficients at0 = monomial_derivative_row(0.0, j), at1 = monomial_derivative_row(1.0, j);
-    for (int i = 0; i < kSize; ++i) rows(j, i) = at0[i], rows(5 + j, i) = at1[i];
-  }
+  const Mat10 rows = end_jet_rows();
   EXPECT_LT((rows * inverse - Mat10::Identity()).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 TEST(QpTables, APatternsOperatorKeepsItsFixedComponentsAndIsOptimalInTheFreeOnes) {
   const Eigen::Map<const Mat10> cost(kTables.hermite_cost.data());
-  Mat10 rows;
-  for (int j = 0; j < 5; ++j) {
-    const Coefficients at0 = monomial_derivative_row(0.0, j), at1 = monomial_derivative_row(1.0, j);
-    for (int i = 0; i < kSize; ++i) rows(j, i) = at0[i], rows(5 + j, i) = at1[i];
-  }
+  const Mat10 rows = end_jet_rows();
   Eigen::Matrix<double, kSize, 1> w;
   for (int i = 0; i < kSize; ++i) w(i) = 0.3 * i - 1.1;
   for (int mask : {0b0000011111, 0b0001111111, 0b1111100111, 0b0011100111}) {
