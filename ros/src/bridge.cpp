@@ -108,12 +108,13 @@ struct Planner::Impl {
     goal_event.clear();
   }
 
-  /// Why the goal cannot have a plan at all, at once (empty: it may).
+  /// Why the goal cannot have a plan at all, at once (empty: it may): in collision, or in no
+  /// component of the footprint grid or another than the robot's (a robot inside the tracking
+  /// margin is in none; its search steps out first).
   std::string at_once(const std::array<double, 2>& g, const PlanarStateData& measured) const {
     if (!world->field().footprint_free(g[0], g[1], world->planning_radius_m())) return std::string("no plan: ") + to_string(PlanStatus::kGoalInCollision);
-    const int component = world->planning_map().component(g[0], g[1]);
-    if (component == 0) return std::string("no plan: ") + to_string(PlanStatus::kGoalUnreachable);
-    (void)measured;
+    const int goal = world->planning_map().component(g[0], g[1]), robot = world->planning_map().component(measured.x_m, measured.y_m);
+    if (goal == 0 || (robot != 0 && robot != goal)) return std::string("no plan: ") + to_string(PlanStatus::kGoalUnreachable);
     return {};
   }
 
@@ -207,24 +208,9 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
       out.event = std::string(to_string(r.kind)) + " " + (ok ? "ok" : r.late ? "late" : to_string(r.status));
     }
   }
-  if (out.new_plan) {
-    auto data = std::make_shared<PlanCopy::Data>();
-    data->chain = m.navigator->plan();
-    data->constants = m.world->constants();
-    out.plan.data_ = std::move(data);
-  }
+  if (out.new_plan) out.plan.data_ = std::make_shared<const PlanCopy::Data>(PlanCopy::Data{m.navigator->plan(), m.world->constants()});
   out.arrived = m.navigator->arrived(t_s, to_state(measured));
   return out;
-}
-
-PlanCopy Planner::plan() const {
-  PlanCopy copy;
-  if (!impl_->navigator || !impl_->navigator->following()) return copy;
-  auto data = std::make_shared<PlanCopy::Data>();
-  data->chain = impl_->navigator->plan();
-  data->constants = impl_->world->constants();
-  copy.data_ = std::move(data);
-  return copy;
 }
 
 bool Planner::has_plan() const { return impl_->navigator != nullptr; }

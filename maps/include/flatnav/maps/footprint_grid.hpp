@@ -117,7 +117,6 @@ class GoalDistance {
   void set_deadline(const Deadline& deadline) { deadline_ = deadline, expired_ = false; }
   /// The deadline passed while cells were being settled: distances asked since may read as unreachable.
   [[nodiscard]] bool expired() const { return expired_; }
-  [[nodiscard]] const std::array<double, 2>& goal_m() const { return goal_m_; }
 
   /// Distance (m) from a free cell's centre to the goal over free cells; infinity when none exists.
   [[nodiscard]] double cell_distance_m(CellIndex cell);

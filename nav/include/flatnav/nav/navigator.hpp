@@ -201,14 +201,9 @@ class Navigator {
   /// The latest search after a stop found no plan: nowhere to go from here (the robot stands; the
   /// search is tried again every retry_search_s).
   [[nodiscard]] bool lost() const { return lost_; }
-  /// A search is asked for or under way.
-  [[nodiscard]] bool searching() const { return pending_.has_value(); }
-  /// A plan is followed (else the robot is told nothing: none yet, or a goal's first search failed).
-  [[nodiscard]] bool following() const { return reference_.has_value(); }
   /// Overtime past the current plan's end: when a driver should give up.
   [[nodiscard]] double give_up_time_s() const;
   [[nodiscard]] const Chain& plan() const { return plan_; }
-  [[nodiscard]] const std::array<double, 2>& goal_m() const { return goal_m_; }
   /// The push detector, with the noise floor it has measured.
   [[nodiscard]] const DisturbanceDetector& detector() const { return detector_; }
   /// Carries on the sensor noise floor another navigator measured (a new goal or map, the same robot).

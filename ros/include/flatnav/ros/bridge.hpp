@@ -110,8 +110,6 @@ class Planner {
   [[nodiscard]] std::string set_goal(double x_m, double y_m, const PlanarStateData& measured, double t_s);
   /// The answer for the control step at t_s (the plan's clock) from the measured state.
   [[nodiscard]] ControlStep step(double t_s, const PlanarStateData& measured);
-  /// The plan followed now (empty without one).
-  [[nodiscard]] PlanCopy plan() const;
   /// A plan is followed, or one is being searched for a goal.
   [[nodiscard]] bool has_plan() const;
   [[nodiscard]] double control_period_s() const;
