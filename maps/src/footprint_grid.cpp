@@ -174,8 +174,7 @@ void GoalDistance::prefill_step_factors(const ClearanceCost& cost) {
 
 bool GoalDistance::searches(const std::array<double, 2>& goal_m, const ClearanceCost& cost) const {
   const ClearanceCost c = charges(cost) ? cost : ClearanceCost{nullptr};
-  return has_goal_ && goal_m == goal_m_ && c.field == cost_.field && (!c.field || (c.margin_m == cost_.margin_m &&
-         c.weight == cost_.weight && c.heuristic_weight == cost_.heuristic_weight && c.cell_slack_m == cost_.cell_slack_m));
+  return has_goal_ && goal_m == goal_m_ && same_cost(c, cost_) && c.heuristic_weight == cost_.heuristic_weight;
 }
 
 void GoalDistance::restart(const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m, GoalDistance* guide,

@@ -30,9 +30,6 @@ class Deadline {
   /// True once the clock has reached the deadline (reads the clock: about 20 ns).
   [[nodiscard]] bool passed() const { return bounded() && Clock::now() >= at_; }
   [[nodiscard]] constexpr bool bounded() const { return at_ != Clock::time_point::max(); }
-  [[nodiscard]] constexpr Clock::time_point time() const { return at_; }
-  /// The earlier of the two.
-  [[nodiscard]] constexpr Deadline earlier(const Deadline& other) const { return other.at_ < at_ ? other : *this; }
   /// Milliseconds left (negative once passed; infinity without a deadline).
   [[nodiscard]] double remaining_ms() const {
     if (!bounded()) return HUGE_VAL;
