@@ -36,10 +36,12 @@ PrimitiveLibrary load_library(const std::string& path, const Robot& robot) {
   if (path.empty()) return generate_library(robot.flat(), default_lattice(robot.model()));
   LibraryFile file = read_library_yaml(path);
   if (const std::string key = first_differing_key(file.robot, robot.model()); !key.empty()) {
-    throw InputError(path, "was made for another robot: its " + key + " differs from the robot's (regenerate it, or pass its --robot)");
+    throw InputError(path, "was made for another robot: its " + key +
+                               " differs from the robot's (regenerate it, or pass its --robot)");
   }
   if (std::abs(file.library.lattice.lean_limit_rad - robot.limits().normal.lean_limit_rad) > 1e-12) {
-    throw InputError(path, "was made for another lean limit: its lattice lean_limit_deg differs from the robot's lean_limit");
+    throw InputError(path,
+                     "was made for another lean limit: its lattice lean_limit_deg differs from the robot's lean_limit");
   }
   if (std::abs(file.library.lattice.speed_limit_mps - robot.limits().normal.speed_limit_mps) > 1e-12) {
     throw InputError(path, "was made for another speed limit: its lattice speed_limit_mps differs from the robot's");
@@ -51,8 +53,9 @@ void require_sample_count(const std::string& option, double duration_s, double d
   const double samples = duration_s / dt_s;
   if (!(samples <= kMaxSamples)) {
     char text[200];
-    std::snprintf(text, sizeof text, "the result would last %.6g s, %.3g samples at %.6g s each: the limit is %.0f samples",
-                  duration_s, samples, dt_s, kMaxSamples);
+    std::snprintf(text, sizeof text,
+                  "the result would last %.6g s, %.3g samples at %.6g s each: the limit is %.0f samples", duration_s,
+                  samples, dt_s, kMaxSamples);
     throw InputError(option, text);
   }
 }
@@ -67,15 +70,15 @@ std::pair<double, double> parse_pair(const std::string& text, const std::string&
   char comma = 0;
   in >> a >> comma >> b;
   const bool parsed = !in.fail() && comma == ',' && (in >> std::ws).eof();
-  if (!parsed || !std::isfinite(a) ||
-      !std::isfinite(b)) {
+  if (!parsed || !std::isfinite(a) || !std::isfinite(b)) {
     throw InputError(option, "expected two finite numbers as A,B, got '" + text + "'");
   }
   return {a, b};
 }
 
 void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std::string& option) {
-  const double x1 = grid.origin_x_m + grid.width * grid.resolution_m, y1 = grid.origin_y_m + grid.height * grid.resolution_m;
+  const double x1 = grid.origin_x_m + grid.width * grid.resolution_m,
+               y1 = grid.origin_y_m + grid.height * grid.resolution_m;
   if (x_m < grid.origin_x_m || x_m > x1 || y_m < grid.origin_y_m || y_m > y1) {
     char bounds[160];
     std::snprintf(bounds, sizeof bounds, "is outside the map (x %.6g to %.6g, y %.6g to %.6g)", grid.origin_x_m, x1,
@@ -87,13 +90,15 @@ void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std
 void check_out_folder(const std::filesystem::path& dir, const std::string& option_value) {
   std::error_code ec;
   if (std::filesystem::exists(dir, ec)) {
-    if (!std::filesystem::is_directory(dir, ec)) throw InputError("--out-dir", option_value + " exists and is not a folder");
+    if (!std::filesystem::is_directory(dir, ec))
+      throw InputError("--out-dir", option_value + " exists and is not a folder");
     if (::access(dir.c_str(), W_OK) != 0) throw InputError("--out-dir", option_value + " is not writable");
     return;
   }
   std::filesystem::path parent = std::filesystem::absolute(dir, ec).parent_path();
   while (!parent.empty() && !std::filesystem::exists(parent, ec)) parent = parent.parent_path();
-  if (parent.empty() || ::access(parent.c_str(), W_OK) != 0) throw InputError("--out-dir", option_value + " cannot be created");
+  if (parent.empty() || ::access(parent.c_str(), W_OK) != 0)
+    throw InputError("--out-dir", option_value + " cannot be created");
 }
 
 ControllerKind parse_controller(const std::string& name) {

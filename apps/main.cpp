@@ -47,8 +47,9 @@ void add_map(CLI::App& app, flatnav::apps::MapOptions& options) {
                                       "Instead of --map: the generated room with doors of this seed (the campaign's "
                                       "'generated_room(SEED)'; write it with --out to replay a campaign trip)");
   map->excludes(room);
-  cmd->add_option("--out", options.out_path,
-                  "Also write the map as a ROS map_server map: this .yaml and a trinary .pgm of the same name beside it");
+  cmd->add_option(
+      "--out", options.out_path,
+      "Also write the map as a ROS map_server map: this .yaml and a trinary .pgm of the same name beside it");
   cmd->add_option("--robot", options.robot_path, kRobotHelp);
   cmd->add_option("--svg", options.svg_path, "Draw the map (occupied, unknown, free shaded by clearance) as SVG");
   cmd->add_option("--height-band", options.height_band,
@@ -123,8 +124,9 @@ void add_plan(CLI::App& app, flatnav::apps::PlanOptions& o) {
   cmd->add_option("--keyframe-spacing", o.keyframe_spacing_m,
                   "Divide open keyframe intervals longer than this, m, for a faster chain (default 1.6); "
                   "0: no division, the search's waypoints kept (slower plans)");
-  cmd->add_option("--svg", o.svg_path,
-                  "Draw the map, the search's reach, the keyframes and the plan coloured by speed; lean and speed below");
+  cmd->add_option(
+      "--svg", o.svg_path,
+      "Draw the map, the search's reach, the keyframes and the plan coloured by speed; lean and speed below");
 }
 
 void add_run(CLI::App& app, flatnav::apps::RunOptions& o) {
@@ -147,9 +149,10 @@ void add_run(CLI::App& app, flatnav::apps::RunOptions& o) {
   cmd->add_option("--svg", o.svg_path,
                   "Where the picture goes (default OUT_DIR/run.svg): the trip on the map; executed and planned lean, "
                   "and speed, over time");
-  cmd->add_option("--bag", o.bag_path,
-                  "Also write the trip as a ROS 1 bag (format 2.0; /map, /flatnav/plan, /odom, /flatnav/lean, /flatnav/push, "
-                  "/flatnav/status), for rosbag info, rqt_bag and rosbag play");
+  cmd->add_option(
+      "--bag", o.bag_path,
+      "Also write the trip as a ROS 1 bag (format 2.0; /map, /flatnav/plan, /odom, /flatnav/lean, /flatnav/push, "
+      "/flatnav/status), for rosbag info, rqt_bag and rosbag play");
 }
 
 }  // namespace

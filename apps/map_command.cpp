@@ -9,31 +9,34 @@
 #include <sstream>
 
 #include "common.hpp"
-#include "flatnav/maps/clearance.hpp"
+#include "flatnav/io/input_error.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/map_writer.hpp"
-#include "flatnav/maps/generated_map.hpp"
-#include "flatnav/io/input_error.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
+#include "flatnav/maps/clearance.hpp"
+#include "flatnav/maps/generated_map.hpp"
 #include "json_line.hpp"
 #include "map_view.hpp"
 
 namespace flatnav::apps {
 
 int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
-  if (options.map_path.empty() == !options.generated_room) throw InputError("--map", "give --map FILE or --generated-room SEED");
+  if (options.map_path.empty() == !options.generated_room)
+    throw InputError("--map", "give --map FILE or --generated-room SEED");
   std::vector<std::string> inputs = options.generated_room ? std::vector<std::string>{} : map_files(options.map_path);
   inputs.push_back(options.robot_path);
   std::vector<io::OutputPath> outputs{{"--svg", options.svg_path}};
   if (!options.out_path.empty()) {
-    if (std::filesystem::path(options.out_path).extension() != ".yaml") throw InputError("--out", "must name a .yaml file (its image goes beside it, .pgm)");
+    if (std::filesystem::path(options.out_path).extension() != ".yaml")
+      throw InputError("--out", "must name a .yaml file (its image goes beside it, .pgm)");
     outputs.push_back({"--out", options.out_path});
     outputs.push_back({"--out", map_server_image_path(options.out_path)});
   }
   io::check_outputs(outputs, inputs);
   // Options of one format given with another are mistakes, not no-ops.
   const std::string extension = std::filesystem::path(options.map_path).extension().string();
-  if (options.resolution_m && extension != ".map") throw InputError("--resolution", "applies to Moving AI .map files only");
+  if (options.resolution_m && extension != ".map")
+    throw InputError("--resolution", "applies to Moving AI .map files only");
   if (!options.height_band.empty() && extension != ".bt" && extension != ".ot") {
     throw InputError("--height-band", "applies to OctoMap .bt/.ot files only");
   }
@@ -49,12 +52,15 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
     load.z_min_m = z_min;
     load.z_max_m = z_max;
   }
-  const std::string name = options.generated_room ? "generated_room(" + std::to_string(*options.generated_room) + ")" : options.map_path;
-  const OccupancyGrid grid = options.generated_room ? generated_room(*options.generated_room) : load_map(options.map_path, robot.model(), load);
+  const std::string name =
+      options.generated_room ? "generated_room(" + std::to_string(*options.generated_room) + ")" : options.map_path;
+  const OccupancyGrid grid = options.generated_room ? generated_room(*options.generated_room)
+                                                    : load_map(options.map_path, robot.model(), load);
   const ClearanceField field(grid, !options.unknown_is_free);
   const CellCounts counts = count_cells(grid);
   io::OutputSet files;  // the picture and the map together, or neither
-  if (!options.svg_path.empty()) files.add_text(options.svg_path, map_svg(name, grid, field, robot.footprint_radius_m()));
+  if (!options.svg_path.empty())
+    files.add_text(options.svg_path, map_svg(name, grid, field, robot.footprint_radius_m()));
   if (!options.out_path.empty()) add_map_server(files, options.out_path, grid);
   files.commit();
   out << JsonLine()

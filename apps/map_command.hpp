@@ -16,8 +16,8 @@ struct MapOptions {
   std::string out_path;                    ///< Empty: none; else the map as map_server YAML + PGM (same name).
   std::string robot_path;
   std::string svg_path;
-  std::string height_band;                 ///< "ZMIN,ZMAX" for OctoMap files; empty: the robot's height.
-  std::optional<double> resolution_m;      ///< For Moving AI maps (default 1 m).
+  std::string height_band;             ///< "ZMIN,ZMAX" for OctoMap files; empty: the robot's height.
+  std::optional<double> resolution_m;  ///< For Moving AI maps (default 1 m).
   bool unknown_is_free = false;
 };
 

@@ -63,7 +63,8 @@ std::string draw_path(const MapPath& path, Px px, Py py) {
     const std::size_t stride = std::max<std::size_t>(1, n / 30000);
     out += "<g fill='" + path.color + "' fill-opacity='0.5'>";
     for (std::size_t i = 0; i < n; i += stride) {
-      out += "<circle cx='" + fmt(px(path.xs[i])) + "' cy='" + fmt(py(path.ys[i])) + "' r='" + fmt(path.point_radius_px) + "'/>";
+      out += "<circle cx='" + fmt(px(path.xs[i])) + "' cy='" + fmt(py(path.ys[i])) + "' r='" +
+             fmt(path.point_radius_px) + "'/>";
     }
     return out + "</g>\n";
   }
@@ -99,7 +100,8 @@ std::string ramp_colour(double t) {
   const double f = u - i;
   char buffer[8];
   std::snprintf(buffer, sizeof buffer, "#%02x%02x%02x", int(stops[i][0] + f * (stops[i + 1][0] - stops[i][0])),
-                int(stops[i][1] + f * (stops[i + 1][1] - stops[i][1])), int(stops[i][2] + f * (stops[i + 1][2] - stops[i][2])));
+                int(stops[i][1] + f * (stops[i + 1][1] - stops[i][1])),
+                int(stops[i][2] + f * (stops[i + 1][2] - stops[i][2])));
   return buffer;
 }
 
@@ -113,7 +115,8 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
   auto px = [&](double x) { return left + (x - grid.origin_x_m) * scale; };
   auto py = [&](double y) { return top + h - (y - grid.origin_y_m) * scale; };
   std::string out = "<?xml version='1.0' encoding='UTF-8'?>\n<svg xmlns='http://www.w3.org/2000/svg' width='" +
-                    fmt(std::max(w + left + 30, 1100.0)) + "' height='" + fmt(h + top + 110) + "' font-family='sans-serif'>\n";
+                    fmt(std::max(w + left + 30, 1100.0)) + "' height='" + fmt(h + top + 110) +
+                    "' font-family='sans-serif'>\n";
   out += "<rect width='100%' height='100%' fill='#fafafa'/>\n";
   out += "<text x='" + fmt(left) + "' y='24' font-size='16' font-weight='bold'>" + xml_escape(title) + "</text>\n";
   out += "<image x='" + fmt(left) + "' y='" + fmt(top) + "' width='" + fmt(w) + "' height='" + fmt(h) +
@@ -172,7 +175,8 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
       out += "<line x1='" + fmt(x) + "' y1='" + fmt(y) + "' x2='" + fmt(x + 16) + "' y2='" + fmt(y) + "' stroke='" +
              path.color + "' stroke-width='2'/>";
     }
-    out += "\n<text x='" + fmt(x + 20) + "' y='" + fmt(y + 4) + "' font-size='12'>" + xml_escape(path.label) + "</text>\n";
+    out +=
+        "\n<text x='" + fmt(x + 20) + "' y='" + fmt(y + 4) + "' font-size='12'>" + xml_escape(path.label) + "</text>\n";
     x += 40 + 7.0 * path.label.size();
   }
   return out + "</svg>\n";

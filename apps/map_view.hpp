@@ -19,7 +19,7 @@ struct MapPath {
   std::vector<double> values;
   double value_max = 1.0;
   std::string value_label;
-  bool points = false;           ///< Dots at the points (e.g. the search's reach) instead of a line.
+  bool points = false;  ///< Dots at the points (e.g. the search's reach) instead of a line.
   double point_radius_px = 1.2;
   double width_px = 2.0;
 

@@ -7,10 +7,10 @@
 #include <ostream>
 
 #include "common.hpp"
-#include "flatnav/io/map_readers.hpp"
-#include "flatnav/planner/ompl_keyframes.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
+#include "flatnav/planner/ompl_keyframes.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 #include "json_line.hpp"
 #include "map_view.hpp"
@@ -24,8 +24,8 @@ constexpr double kDegPerRad = 180.0 / M_PI;
 void check_planner_options(const PlanOptions& options) {
   if (options.planner != "lattice" &&
       !(options.planner.rfind("ompl-", 0) == 0 && parse_ompl_source(options.planner.substr(5)))) {
-    throw InputError("--planner", "expected lattice, ompl-rrtconnect, ompl-bitstar or ompl-prmstar, not '" +
-                                      options.planner + "'");
+    throw InputError("--planner",
+                     "expected lattice, ompl-rrtconnect, ompl-bitstar or ompl-prmstar, not '" + options.planner + "'");
   }
   if (options.anytime && options.planner != "lattice") {
     throw InputError("--anytime", "applies to --planner lattice only");
@@ -81,7 +81,8 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   PlanGoal goal{{gx, gy}, {0.0, 0.0}};
   if (!options.goal_velocity.empty()) {
     const auto [vx, vy] = parse_pair(options.goal_velocity, "--goal-velocity");
-    if (std::hypot(vx, vy) > robot.limits().normal.speed_limit_mps) throw InputError("--goal-velocity", "is above the robot's speed limit");
+    if (std::hypot(vx, vy) > robot.limits().normal.speed_limit_mps)
+      throw InputError("--goal-velocity", "is above the robot's speed limit");
     goal.velocity_mps = {vx, vy};
   }
   const OccupancyGrid grid = load_map(options.map_path, robot.model(), {});

@@ -13,9 +13,9 @@ namespace flatnav::apps {
 
 struct PlanOptions {
   std::string map_path;
-  std::string start;            ///< "X,Y"
-  std::string goal;             ///< "X,Y"
-  std::string goal_velocity;    ///< "VX,VY"; empty: at rest
+  std::string start;          ///< "X,Y"
+  std::string goal;           ///< "X,Y"
+  std::string goal_velocity;  ///< "VX,VY"; empty: at rest
   std::string out_path;
   std::string robot_path;
   std::string primitives_path;  ///< Empty: the default library, built in memory.

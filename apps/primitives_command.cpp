@@ -23,8 +23,11 @@ std::string library_svg(const FlatConstants& k, const PrimitiveLibrary& library)
   const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
   for (std::size_t speed = 0; speed < library.lattice.speeds_mps.size(); ++speed) {
     const auto start = velocities[speed == 0 ? 0 : 1 + (speed - 1) * library.lattice.directions];
-    Panel panel{"From " + std::to_string(library.lattice.speeds_mps[speed]).substr(0, 4) + " m/s along +x", "x (m)",
-                "y (m)", {}, true};
+    Panel panel{"From " + std::to_string(library.lattice.speeds_mps[speed]).substr(0, 4) + " m/s along +x",
+                "x (m)",
+                "y (m)",
+                {},
+                true};
     int drawn = 0;
     for (const Primitive& p : library.primitives) {
       if (p.start_velocity_mps != start) continue;
@@ -45,16 +48,17 @@ std::string library_svg(const FlatConstants& k, const PrimitiveLibrary& library)
 }  // namespace
 
 int run_primitives(const PrimitivesOptions& options, std::ostream& out, std::ostream& err) {
-  io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, {options.lattice_path, options.robot_path});
+  io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}},
+                    {options.lattice_path, options.robot_path});
   const Robot robot = load_robot(options.robot_path);
   const FlatConstants& k = robot.flat();
-  const LatticeConfig lattice =
-      options.lattice_path.empty() ? default_lattice(robot.model()) : read_lattice_yaml(options.lattice_path, robot.model());
+  const LatticeConfig lattice = options.lattice_path.empty() ? default_lattice(robot.model())
+                                                             : read_lattice_yaml(options.lattice_path, robot.model());
   GenerationReport report;
   const auto begin = std::chrono::steady_clock::now();
-  const PrimitiveLibrary library = generate_library(k, lattice, &report, 0, [&err](std::size_t done, std::size_t total) {
-    err << "flatnav primitives: " << done << " / " << total << "\n";
-  });
+  const PrimitiveLibrary library = generate_library(
+      k, lattice, &report, 0,
+      [&err](std::size_t done, std::size_t total) { err << "flatnav primitives: " << done << " / " << total << "\n"; });
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
   if (library.primitives.empty()) {
     err << "flatnav primitives: no solution: no primitive fits the limits on this lattice\n";

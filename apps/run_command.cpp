@@ -9,11 +9,11 @@
 #include <ostream>
 
 #include "common.hpp"
-#include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/log_csv.hpp"
+#include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
-#include "flatnav/io/log_csv.hpp"
 #include "json_line.hpp"
 #include "map_view.hpp"
 #include "svg_plot.hpp"
@@ -66,8 +66,12 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
       push_t.push_back(row.t_s), push_lean.push_back(l);
     }
   }
-  for (const Replan& r : trip.replans) replan_marks.xs.push_back(r.position_m[0]), replan_marks.ys.push_back(r.position_m[1]);
-  const std::string verdict = trip.fell ? "fell" : trip.collided ? "collided" : trip.reached ? "reached the goal" : "did not reach the goal";
+  for (const Replan& r : trip.replans)
+    replan_marks.xs.push_back(r.position_m[0]), replan_marks.ys.push_back(r.position_m[1]);
+  const std::string verdict = trip.fell       ? "fell"
+                              : trip.collided ? "collided"
+                              : trip.reached  ? "reached the goal"
+                                              : "did not reach the goal";
   const std::string map = map_svg(title + ": " + verdict, world.grid(), world.field(), robot.footprint_radius_m(),
                                   {planned, executed, replan_marks, push_marks});
   Series push_series{"push", "#d62728", push_t, push_lean};
@@ -78,7 +82,8 @@ std::string trip_svg(const std::string& title, const NavigationWorld& world, con
   saturated_series.points = true;
   const double t0 = t.empty() ? 0.0 : t.front(), t1 = t.empty() ? 1.0 : t.back();
   const std::string panels = lean_and_speed_panels(
-      t, lean, executed.values, robot.limits().normal.lean_limit_rad * kDegPerRad, robot.limits().normal.speed_limit_mps,
+      t, lean, executed.values, robot.limits().normal.lean_limit_rad * kDegPerRad,
+      robot.limits().normal.speed_limit_mps,
       {planned_series, limit_line("emergency limit", "#ff9896", t0, t1, robot.limits().emergency_lean_rad * kDegPerRad),
        push_series, saturated_series});
   return stack_svgs({map, panels});
@@ -88,8 +93,9 @@ namespace {
 
 /// The report's files, checked together before any work: none may be an input or another's path.
 /// Files inside a folder that does not exist yet are checked once the run creates it.
-void check_report_outputs(const std::filesystem::path& dir, const std::vector<std::string>& report, const std::string& svg_option,
-                          const std::string& bag_path, const std::vector<std::string>& inputs) {
+void check_report_outputs(const std::filesystem::path& dir, const std::vector<std::string>& report,
+                          const std::string& svg_option, const std::string& bag_path,
+                          const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
   const bool dir_exists = fs::is_directory(dir);
   std::error_code ec;
@@ -101,7 +107,8 @@ void check_report_outputs(const std::filesystem::path& dir, const std::vector<st
   const auto placed = [&](const std::string& option, const std::string& path, std::size_t others) {
     const fs::path p = canonical(path);
     for (std::size_t i = 0; i < others; ++i) {
-      if (p == canonical(report[i])) throw InputError(option, path + " is also the run's " + fs::path(report[i]).filename().string());
+      if (p == canonical(report[i]))
+        throw InputError(option, path + " is also the run's " + fs::path(report[i]).filename().string());
     }
     if (dir_exists || p.parent_path() != canonical(dir)) outputs.push_back({option, path});
   };
@@ -129,14 +136,16 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   std::vector<std::string> inputs = map_files(map_path);
   inputs.insert(inputs.end(), {options.robot_path, options.primitives_path});
   check_report_outputs(dir, report, options.svg_path, options.bag_path, inputs);
-  const double start_wall_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const double start_wall_s =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   const Robot robot = load_robot(options.robot_path);
   const FlatConstants& k = robot.flat();
   TripOptions trip_options;
   trip_options.navigation.planner = closed_loop_planner_options(robot);  // the braking margin from this robot's limits
   trip_options.controller = parse_controller(options.controller);
   if (trip_options.controller == ControllerKind::kFeedforward) {
-    throw InputError("--controller", "feedforward has no feedback and cannot re-plan: use cascaded, inverse-dynamics or lqr");
+    throw InputError("--controller",
+                     "feedforward has no feedback and cannot re-plan: use cascaded, inverse-dynamics or lqr");
   }
   trip_options.seed = options.seed;
   require_non_negative("--imu-noise-deg", options.imu_noise_deg);
@@ -147,7 +156,8 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   if (demo && pushes.empty()) pushes.push_back(kDemoPush);
   for (const std::string& p : pushes) {
     trip_options.pushes.push_back(parse_push(p));
-    if (trip_options.pushes.back().t_s < 0.0) throw InputError("--push", "at a negative time: the trip starts at t = 0");
+    if (trip_options.pushes.back().t_s < 0.0)
+      throw InputError("--push", "at a negative time: the trip starts at t = 0");
   }
   const auto [sx, sy] = parse_pair(demo && options.start.empty() ? kDemoStart : options.start, "--start");
   const auto [gx, gy] = parse_pair(demo && options.goal.empty() ? kDemoGoal : options.goal, "--goal");
@@ -161,10 +171,12 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   JsonLine json;
   if (trip.plan_status != PlanStatus::kOk) {
     std::string reason = to_string(trip.plan_status);
-    const bool start = trip.plan_status == PlanStatus::kStartInCollision, goal = trip.plan_status == PlanStatus::kGoalInCollision;
+    const bool start = trip.plan_status == PlanStatus::kStartInCollision,
+               goal = trip.plan_status == PlanStatus::kGoalInCollision;
     const std::array<double, 2> p = start ? std::array<double, 2>{sx, sy} : std::array<double, 2>{gx, gy};
     if ((start || goal) && world.field().footprint_free(p[0], p[1], robot.footprint_radius_m())) {
-      reason += " (within the " + std::to_string(std::lround((world.planning_radius_m() - robot.footprint_radius_m()) * 100)) +
+      reason += " (within the " +
+                std::to_string(std::lround((world.planning_radius_m() - robot.footprint_radius_m()) * 100)) +
                 " cm tracking margin of an obstacle: the loop keeps plans that far off)";
     }
     json.add("reached", false).add("status", std::string("no_path")).add("reason", reason);
@@ -184,10 +196,15 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   for (const Replan& r : trip.replans) {
     replan_ms.push_back(r.time_ms);
     if (r.kind != ReplanKind::kSearch) response_ms.push_back(r.time_ms);
-    rejoined += r.kind == ReplanKind::kRejoin, brakes += r.kind == ReplanKind::kStop, searches += r.kind == ReplanKind::kSearch;
+    rejoined += r.kind == ReplanKind::kRejoin, brakes += r.kind == ReplanKind::kStop,
+        searches += r.kind == ReplanKind::kSearch;
     JsonLine event;
-    event.add("t_s", r.t_s).add("kind", std::string(to_string(r.kind))).add("reason", std::string(r.reason))
-        .add("status", std::string(r.status == PlanStatus::kOk ? "ok" : r.late ? "late" : to_string(r.status)))
+    event.add("t_s", r.t_s)
+        .add("kind", std::string(to_string(r.kind)))
+        .add("reason", std::string(r.reason))
+        .add("status", std::string(r.status == PlanStatus::kOk ? "ok"
+                                   : r.late                    ? "late"
+                                                               : to_string(r.status)))
         .add("time_ms", r.time_ms);
     replan_events.push_back(event);
   }
@@ -201,7 +218,8 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   files.add(report[0], [&](std::FILE* f) { write_trajectory_csv(f, plan_samples); });
   files.add(report[1], [&](std::FILE* f) { write_simulation_log_csv(f, trip.simulation.log); });
   files.add_text(report[2], svg);
-  if (!options.bag_path.empty()) files.add_text(options.bag_path, trip_bag(world, trip, trip_options.pushes, start_wall_s));
+  if (!options.bag_path.empty())
+    files.add_text(options.bag_path, trip_bag(world, trip, trip_options.pushes, start_wall_s));
   files.commit();
   json.add("reached", trip.reached)
       .add("fell", trip.fell)
@@ -234,7 +252,10 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   if (!options.bag_path.empty()) json.add("bag", options.bag_path);
   out << json.str() << "\n";
   if (!trip.reached || trip.fell || trip.collided) {
-    err << "flatnav run: the robot " << (trip.fell ? "fell" : trip.collided ? "touched an obstacle" : "did not reach the goal")
+    err << "flatnav run: the robot "
+        << (trip.fell       ? "fell"
+            : trip.collided ? "touched an obstacle"
+                            : "did not reach the goal")
         << " (report in " << options.out_dir << ")\n";
     return 1;
   }

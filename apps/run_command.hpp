@@ -11,9 +11,9 @@
 namespace flatnav::apps {
 
 struct RunOptions {
-  std::string map_path;             ///< Empty: the bundled depot map, with the demo start, goal and push.
-  std::string start;                ///< "X,Y"
-  std::string goal;                 ///< "X,Y"
+  std::string map_path;  ///< Empty: the bundled depot map, with the demo start, goal and push.
+  std::string start;     ///< "X,Y"
+  std::string goal;      ///< "X,Y"
   std::string robot_path;
   std::string primitives_path;
   std::string controller = "cascaded";
@@ -22,8 +22,8 @@ struct RunOptions {
   double imu_noise_deg = 0.0;
   double time_budget_ms = 2000.0;
   std::string out_dir = "out/run";
-  std::string svg_path;             ///< Empty: <out_dir>/run.svg.
-  std::string bag_path;             ///< Empty: no bag; else the trip as a ROS 1 bag (trip_bag.hpp).
+  std::string svg_path;  ///< Empty: <out_dir>/run.svg.
+  std::string bag_path;  ///< Empty: no bag; else the trip as a ROS 1 bag (trip_bag.hpp).
 };
 
 int run_run(const RunOptions& options, std::ostream& out, std::ostream& err);

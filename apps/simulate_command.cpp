@@ -5,14 +5,14 @@
 #include <ostream>
 #include <sstream>
 
-#include "flatnav/nav/navigator.hpp"
 #include "common.hpp"
-#include "flatnav/maps/clearance.hpp"
-#include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/input_error.hpp"
-#include "flatnav/io/trajectory_csv.hpp"
-#include "flatnav/io/output_files.hpp"
 #include "flatnav/io/log_csv.hpp"
+#include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/output_files.hpp"
+#include "flatnav/io/trajectory_csv.hpp"
+#include "flatnav/maps/clearance.hpp"
+#include "flatnav/nav/navigator.hpp"
 #include "flatnav/primitives/stopping.hpp"
 #include "flatnav/sim/simulator.hpp"
 #include "json_line.hpp"
@@ -54,14 +54,24 @@ std::string simulation_svg(const std::vector<TrajectorySample>& plan, const Simu
     ty.push_back(row.torque_y_nm);
   }
   const std::vector<Panel> panels = {
-      {"Path seen from above", "x (m)", "y (m)",
+      {"Path seen from above",
+       "x (m)",
+       "y (m)",
        {{"plan", "#999999", px, py, true}, {"reference tracked", "#ff7f0e", rx, ry}, {"executed", "#1f77b4", x, y}},
        true},
-      {"Position", "t (s)", "m",
-       {{"x ref", "#ff7f0e", t, rx, true}, {"x", "#1f77b4", t, x}, {"y ref", "#d62728", t, ry, true},
+      {"Position",
+       "t (s)",
+       "m",
+       {{"x ref", "#ff7f0e", t, rx, true},
+        {"x", "#1f77b4", t, x},
+        {"y ref", "#d62728", t, ry, true},
         {"y", "#2ca02c", t, y}}},
-      {"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean},
-        limit_line("limit", "#d62728", t.empty() ? 0.0 : t.front(), t.empty() ? 1.0 : t.back(), robot.limits().normal.lean_limit_rad / kDegToRad)}},
+      {"Combined lean",
+       "t (s)",
+       "degrees",
+       {{"lean", "#2ca02c", t, lean},
+        limit_line("limit", "#d62728", t.empty() ? 0.0 : t.front(), t.empty() ? 1.0 : t.back(),
+                   robot.limits().normal.lean_limit_rad / kDegToRad)}},
       {"Drive torque", "t (s)", "N m", {{"tau x", "#1f77b4", t, tx}, {"tau y", "#ff7f0e", t, ty}}},
   };
   return render_panels(result.fell ? "flatnav simulate: the robot fell" : "flatnav simulate", panels);
@@ -140,7 +150,10 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   files.commit();
   out << json.str() << "\n";
   if (result.fell || collided) {
-    err << "flatnav simulate: the robot " << (result.diverged ? "went out of control (the state diverged)" : result.fell ? "fell" : "touched an obstacle")
+    err << "flatnav simulate: the robot "
+        << (result.diverged ? "went out of control (the state diverged)"
+            : result.fell   ? "fell"
+                            : "touched an obstacle")
         << " (log in " << options.out_path << ")\n";
     return 1;
   }
@@ -155,27 +168,29 @@ int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& 
   if (options.dt_s) require_positive("--dt", *options.dt_s);
   const auto [lx, ly] = parse_pair(options.lean_deg, "--lean-deg");
   const auto [vx, vy] = parse_pair(options.velocity, "--velocity");
-  const auto [rx, ry] = options.lean_rate_deg.empty() ? std::pair{0.0, 0.0}
-                                                       : parse_pair(options.lean_rate_deg, "--lean-rate-deg");
+  const auto [rx, ry] =
+      options.lean_rate_deg.empty() ? std::pair{0.0, 0.0} : parse_pair(options.lean_rate_deg, "--lean-rate-deg");
   if (std::hypot(vx, vy) > 10.0 * robot.limits().normal.speed_limit_mps) {
     throw InputError("--velocity", "is more than ten times the robot's speed limit: no stop to plan");
   }
   const AxisState x{0.0, vx, lx * kDegToRad, rx * kDegToRad, 0.0}, y{0.0, vy, ly * kDegToRad, ry * kDegToRad, 0.0};
   const auto start = std::chrono::steady_clock::now();
-  const StoppingTrajectory stop =
-      stopping_trajectory(k, PlanarState{x, y}, robot.limits().normal.lean_limit_rad, robot.limits().emergency_lean_rad, options.duration_s);
+  const StoppingTrajectory stop = stopping_trajectory(k, PlanarState{x, y}, robot.limits().normal.lean_limit_rad,
+                                                      robot.limits().emergency_lean_rad, options.duration_s);
   const double solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-  if (stop.status == SolveStatus::kLeanLimitUnreachable || (stop.status == SolveStatus::kIllConditioned && !options.duration_s)) {
+  if (stop.status == SolveStatus::kLeanLimitUnreachable ||
+      (stop.status == SolveStatus::kIllConditioned && !options.duration_s)) {
     const bool leaning = std::hypot(x.lean_rad, y.lean_rad) > robot.limits().emergency_lean_rad;
     err << "flatnav recover: no solution: "
-        << (leaning ? "the lean is already past the emergency lean limit"
+        << (leaning              ? "the lean is already past the emergency lean limit"
             : options.duration_s ? "no stop of the given --duration stays within the emergency lean limit"
                                  : "no stop from this speed stays within the emergency lean limit")
         << "\n";
     return 1;
   }
   if (stop.status == SolveStatus::kIllConditioned && options.duration_s) {
-    throw InputError("--duration", "is too short or too long to solve accurately: " + std::string(to_string(stop.status)));
+    throw InputError("--duration",
+                     "is too short or too long to solve accurately: " + std::string(to_string(stop.status)));
   }
   if (stop.status != SolveStatus::kOk) throw InputError("flatnav recover", std::string(to_string(stop.status)));
   const Chain chain{{stop.segment}, 0.0};
@@ -190,10 +205,11 @@ int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& 
       t.push_back(s.t_s), sx.push_back(s.x.x_m), sy.push_back(s.y.x_m);
       lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) / kDegToRad);
     }
-    files.add_text(options.svg_path, render_panels("flatnav recover", {{"Stopping path seen from above", "x (m)", "y (m)",
-                                                                        {{"ball", "#1f77b4", sx, sy}}, true},
-                                                                       {"Combined lean", "t (s)", "degrees",
-                                                                        {{"lean", "#2ca02c", t, lean}}}}));
+    files.add_text(
+        options.svg_path,
+        render_panels("flatnav recover",
+                      {{"Stopping path seen from above", "x (m)", "y (m)", {{"ball", "#1f77b4", sx, sy}}, true},
+                       {"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean}}}}));
   }
   files.commit();
   const TrajectorySample& end = samples.back();

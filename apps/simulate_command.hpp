@@ -17,9 +17,9 @@ struct SimulateOptions {
   std::string out_path;
   std::string robot_path;
   std::string controller = "cascaded";
-  std::string initial_lean_deg;       ///< "X,Y"
-  std::string initial_velocity;       ///< "VX,VY"
-  std::vector<std::string> pushes;    ///< "T,VX,VY" each
+  std::string initial_lean_deg;     ///< "X,Y"
+  std::string initial_velocity;     ///< "VX,VY"
+  std::vector<std::string> pushes;  ///< "T,VX,VY" each
   bool recover = false;
   std::string map_path;
   std::string svg_path;
@@ -31,9 +31,9 @@ struct SimulateOptions {
 int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream& err);
 
 struct RecoverOptions {
-  std::string lean_deg;               ///< "X,Y", required
-  std::string velocity;               ///< "VX,VY", required
-  std::string lean_rate_deg;          ///< "X,Y"
+  std::string lean_deg;       ///< "X,Y", required
+  std::string velocity;       ///< "VX,VY", required
+  std::string lean_rate_deg;  ///< "X,Y"
   std::string out_path;
   std::string robot_path;
   std::string svg_path;

@@ -46,8 +46,8 @@ void equalize(Frame& f) {
 
 std::string axes(const Frame& f, const Panel& panel) {
   std::string out;
-  out += "<rect x='" + fmt(f.left) + "' y='" + fmt(f.top) + "' width='" + fmt(f.width) + "' height='" +
-         fmt(f.height) + "' fill='white' stroke='#444'/>\n";
+  out += "<rect x='" + fmt(f.left) + "' y='" + fmt(f.top) + "' width='" + fmt(f.width) + "' height='" + fmt(f.height) +
+         "' fill='white' stroke='#444'/>\n";
   for (double t : nice_ticks(f.x.lo, f.x.hi)) {
     const double x = f.px(t);
     out += "<line x1='" + fmt(x) + "' y1='" + fmt(f.top) + "' x2='" + fmt(x) + "' y2='" + fmt(f.top + f.height) +
@@ -100,9 +100,8 @@ std::string legend(const Frame& f, const Panel& panel) {
     if (it->points) {
       out += "<circle cx='" + fmt(x + 8) + "' cy='" + fmt(f.top - 12) + "' r='3.5' fill='" + it->color + "'/>\n";
     } else {
-      out += "<line x1='" + fmt(x) + "' y1='" + fmt(f.top - 12) + "' x2='" + fmt(x + 16) + "' y2='" +
-             fmt(f.top - 12) + "' stroke='" + it->color + "' stroke-width='2'" +
-             (it->dashed ? " stroke-dasharray='4,3'" : "") + "/>\n";
+      out += "<line x1='" + fmt(x) + "' y1='" + fmt(f.top - 12) + "' x2='" + fmt(x + 16) + "' y2='" + fmt(f.top - 12) +
+             "' stroke='" + it->color + "' stroke-width='2'" + (it->dashed ? " stroke-dasharray='4,3'" : "") + "/>\n";
     }
     out += "<text x='" + fmt(x + 20) + "' y='" + fmt(f.top - 8) + "' font-size='11'>" + xml_escape(it->label) +
            "</text>\n";
@@ -115,12 +114,18 @@ std::string legend(const Frame& f, const Panel& panel) {
 std::string xml_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else if (c == '\'') out += "&apos;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else if (c == '\'')
+      out += "&apos;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out += c;
   }
   return out;
 }
@@ -148,12 +153,16 @@ std::string render_panels(const std::string& title, const std::vector<Panel>& pa
   std::string out = "<?xml version='1.0' encoding='UTF-8'?>\n<svg xmlns='http://www.w3.org/2000/svg' width='" +
                     fmt(width_px) + "' height='" + fmt(height) + "' font-family='sans-serif'>\n";
   out += "<rect width='100%' height='100%' fill='#fafafa'/>\n";
-  out += "<text x='" + fmt(margin_left) + "' y='24' font-size='16' font-weight='bold'>" + xml_escape(title) +
-         "</text>\n";
+  out +=
+      "<text x='" + fmt(margin_left) + "' y='24' font-size='16' font-weight='bold'>" + xml_escape(title) + "</text>\n";
   for (std::size_t p = 0; p < panels.size(); ++p) {
     const Panel& panel = panels[p];
-    Frame f{margin_left, header + gap * 0.5 + p * (panel_height_px + gap), width_px - margin_left - margin_right,
-            double(panel_height_px), {}, {}};
+    Frame f{margin_left,
+            header + gap * 0.5 + p * (panel_height_px + gap),
+            width_px - margin_left - margin_right,
+            double(panel_height_px),
+            {},
+            {}};
     for (const Series& s : panel.series) {
       for (double v : s.xs) f.x.include(v);
       for (double v : s.ys) f.y.include(v);
@@ -209,10 +218,12 @@ std::string lean_and_speed_panels(const std::vector<double>& t_s, const std::vec
   const double t0 = t_s.empty() ? 0.0 : t_s.front(), t1 = t_s.empty() ? 1.0 : t_s.back();
   std::vector<Series> lean{{"lean", "#2ca02c", t_s, lean_deg}, limit_line("limit", "#d62728", t0, t1, lean_limit_deg)};
   for (Series& extra : extra_lean) lean.push_back(std::move(extra));
-  return render_panels("Over time",
-                       {{"Combined lean", "t (s)", "degrees", std::move(lean)},
-                        {"Speed", "t (s)", "m/s",
-                         {{"speed", "#1f77b4", t_s, speed_mps}, limit_line("limit", "#d62728", t0, t1, speed_limit_mps)}}});
+  return render_panels(
+      "Over time", {{"Combined lean", "t (s)", "degrees", std::move(lean)},
+                    {"Speed",
+                     "t (s)",
+                     "m/s",
+                     {{"speed", "#1f77b4", t_s, speed_mps}, limit_line("limit", "#d62728", t0, t1, speed_limit_mps)}}});
 }
 
 Series histogram_series(const std::string& label, const std::string& color, const std::vector<double>& values,

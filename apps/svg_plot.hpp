@@ -12,11 +12,11 @@ namespace flatnav::apps {
 
 struct Series {
   std::string label;
-  std::string color;               ///< Any SVG colour.
+  std::string color;  ///< Any SVG colour.
   std::vector<double> xs;
   std::vector<double> ys;
   bool dashed = false;
-  bool points = false;             ///< Draw markers at the points instead of a line.
+  bool points = false;  ///< Draw markers at the points instead of a line.
 };
 
 struct Panel {
@@ -24,12 +24,12 @@ struct Panel {
   std::string x_label;
   std::string y_label;
   std::vector<Series> series;
-  bool equal_aspect = false;       ///< For maps and paths: one metre is as long on both axes.
+  bool equal_aspect = false;  ///< For maps and paths: one metre is as long on both axes.
 };
 
 /// One SVG document with the panels stacked vertically, each `panel_height_px` tall.
-[[nodiscard]] std::string render_panels(const std::string& title, const std::vector<Panel>& panels,
-                                        int width_px = 900, int panel_height_px = 230);
+[[nodiscard]] std::string render_panels(const std::string& title, const std::vector<Panel>& panels, int width_px = 900,
+                                        int panel_height_px = 230);
 
 /// The panels under a plan or a trip: the combined lean and the speed over time, each against its
 /// limit (dashed); `extra_lean` (e.g. an emergency limit, push markers) is drawn on the lean panel.

@@ -37,11 +37,19 @@ std::string trajectory_svg(const std::vector<TrajectorySample>& samples, const s
     limit.push_back(lean_limit_rad * kRadToDeg);
   }
   const std::vector<Panel> panels = {
-      {"Ball path seen from above", "x (m)", "y (m)",
-       {{"ball contact point", "#1f77b4", x, y}, {"keyframes", "#d62728", key_x, key_y, false, true}}, true},
+      {"Ball path seen from above",
+       "x (m)",
+       "y (m)",
+       {{"ball contact point", "#1f77b4", x, y}, {"keyframes", "#d62728", key_x, key_y, false, true}},
+       true},
       {"Position", "t (s)", "m", {{"x", "#1f77b4", t, x}, {"y", "#ff7f0e", t, y}}},
-      {"Velocity", "t (s)", "m/s", {{"vx", "#1f77b4", t, vx}, {"vy", "#ff7f0e", t, vy}, {"speed", "#2ca02c", t, speed}}},
-      {"Lean", "t (s)", "degrees",
+      {"Velocity",
+       "t (s)",
+       "m/s",
+       {{"vx", "#1f77b4", t, vx}, {"vy", "#ff7f0e", t, vy}, {"speed", "#2ca02c", t, speed}}},
+      {"Lean",
+       "t (s)",
+       "degrees",
        {{"lean x", "#1f77b4", t, lx},
         {"lean y", "#ff7f0e", t, ly},
         {"combined", "#2ca02c", t, lean},
@@ -72,7 +80,8 @@ std::string unreachable_reason(const TrajectoryRequest& request, const RobotMode
 }  // namespace
 
 int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ostream& err) {
-  io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}}, {options.request_path, options.robot_path});
+  io::check_outputs({{"--out", options.out_path}, {"--svg", options.svg_path}},
+                    {options.request_path, options.robot_path});
   if (options.dt_s) require_positive("--dt", *options.dt_s);
   const auto setup = std::chrono::steady_clock::now();
   const Robot robot = load_robot(options.robot_path);  // its construction warms the solver: one-time work
@@ -83,7 +92,8 @@ int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ost
 
   const RequestSolution solved = solve_request(k, robot.limits().normal, request);
   if (solved.status == SolveStatus::kLeanLimitUnreachable) {
-    err << "flatnav trajectory: no solution: " << unreachable_reason(request, robot.model()) << " (" << options.request_path << ")\n";
+    err << "flatnav trajectory: no solution: " << unreachable_reason(request, robot.model()) << " ("
+        << options.request_path << ")\n";
     return 1;
   }
   if (solved.status != SolveStatus::kOk) throw InputError(options.request_path, std::string(to_string(solved.status)));
@@ -101,10 +111,10 @@ int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ost
   }
 
   const auto samples = sample_trajectory(k, solved.chain, dt_s);
-  const std::string svg =
-      options.svg_path.empty()
-          ? ""
-          : trajectory_svg(samples, request.keyframes, request.lean_limit_rad.value_or(robot.limits().normal.lean_limit_rad));
+  const std::string svg = options.svg_path.empty()
+                              ? ""
+                              : trajectory_svg(samples, request.keyframes,
+                                               request.lean_limit_rad.value_or(robot.limits().normal.lean_limit_rad));
   io::OutputSet files;
   files.add(options.out_path, [&](std::FILE* f) { write_trajectory_csv(f, samples); });
   if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);

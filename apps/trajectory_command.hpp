@@ -9,10 +9,10 @@ namespace flatnav::apps {
 
 struct TrajectoryOptions {
   std::string request_path;
-  std::string out_path;                ///< Trajectory CSV.
-  std::string robot_path;              ///< Empty: the built-in CMU ballbot.
-  std::string svg_path;                ///< Empty: no plot.
-  std::optional<double> dt_s;          ///< Empty: one control period of the robot.
+  std::string out_path;        ///< Trajectory CSV.
+  std::string robot_path;      ///< Empty: the built-in CMU ballbot.
+  std::string svg_path;        ///< Empty: no plot.
+  std::optional<double> dt_s;  ///< Empty: one control period of the robot.
 };
 
 /// Runs the command; prints the JSON result line on `out` and problems on `err`.

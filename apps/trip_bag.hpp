@@ -11,7 +11,8 @@
 namespace flatnav::apps {
 
 /// The bag's topics, in connection order.
-inline constexpr const char* kBagTopics[] = {"/map", "/flatnav/plan", "/odom", "/flatnav/lean", "/flatnav/push", "/flatnav/status"};
+inline constexpr const char* kBagTopics[] = {"/map",          "/flatnav/plan", "/odom",
+                                             "/flatnav/lean", "/flatnav/push", "/flatnav/status"};
 
 /// The trip as a bag's bytes, every stamp start_wall_s + its simulated time:
 /// - /map (nav_msgs/OccupancyGrid, latched): the grid, once at the start;
@@ -22,7 +23,7 @@ inline constexpr const char* kBagTopics[] = {"/map", "/flatnav/plan", "/odom", "
 /// - /flatnav/push (geometry_msgs/Vector3): each push's velocity change (m/s), at its time;
 /// - /flatnav/status (std_msgs/String, latched): a JSON event line for the first plan and each re-plan,
 ///   {"event": "plan ok", "planning_ms": ...} as the planner node publishes it (the time only with a plan).
-[[nodiscard]] std::string trip_bag(const NavigationWorld& world, const TripResult& trip, const std::vector<Push>& pushes,
-                                   double start_wall_s);
+[[nodiscard]] std::string trip_bag(const NavigationWorld& world, const TripResult& trip,
+                                   const std::vector<Push>& pushes, double start_wall_s);
 
 }  // namespace flatnav::apps

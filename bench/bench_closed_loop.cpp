@@ -16,9 +16,9 @@
 
 #include "bench_stats.hpp"
 
-#include "flatnav/nav/random_trips.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/nav/random_trips.hpp"
 #include "flatnav/planner/replan.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 
@@ -80,12 +80,13 @@ void BM_MapCheckedStopAtAWall(benchmark::State& state) {
   const double bare = robot.footprint_radius_m(), emergency = robot.limits().emergency_plan_lean_rad();
   const PlanningMap map(field, bare + 0.1);
   std::vector<PlanarState> states;
-  for (int cm = 2; cm <= 30; cm += 2) states.push_back({{5.9 - bare - 0.01 * cm, 0.5, 0.0, 0.0, 0.0}, {2.5, 0.0, 0.0, 0.0, 0.0}});
+  for (int cm = 2; cm <= 30; cm += 2)
+    states.push_back({{5.9 - bare - 0.01 * cm, 0.5, 0.0, 0.0, 0.0}, {2.5, 0.0, 0.0, 0.0, 0.0}});
   std::size_t i = 0;
   long braking = 0, calls = 0;
   for (auto _ : state) {
-    const CheckedStop stop = map_checked_stop(robot.flat(), map, states[i++ % states.size()], robot.limits().normal.lean_limit_rad,
-                                              emergency, bare);
+    const CheckedStop stop = map_checked_stop(robot.flat(), map, states[i++ % states.size()],
+                                              robot.limits().normal.lean_limit_rad, emergency, bare);
     benchmark::DoNotOptimize(stop.chain.segments.data());
     braking += stop.chain.segments.size() == 2;
     ++calls;
@@ -130,7 +131,8 @@ void BM_PushedTrips(benchmark::State& state, const char* map_file) {
         brakes += r.kind == ReplanKind::kStop;
         if (r.kind == ReplanKind::kStop) stop_ms.push_back(r.time_ms);
         if (r.kind == ReplanKind::kRejoin) rejoin_ms.push_back(r.time_ms);
-        if (r.kind == ReplanKind::kSearch && !r.late && std::string_view(r.reason) == "moving") moving_ms.push_back(r.time_ms);
+        if (r.kind == ReplanKind::kSearch && !r.late && std::string_view(r.reason) == "moving")
+          moving_ms.push_back(r.time_ms);
       }
     }
     state.counters["step_us_p50"] = steps.percentile_us(0.5);
@@ -153,8 +155,12 @@ void BM_PushedTrips(benchmark::State& state, const char* map_file) {
 }
 
 BENCHMARK_CAPTURE(BM_PushedTrips, Depot, "config/maps/depot.yaml")->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PushedTrips, Warehouse, "tests/data/maps/warehouse.yaml")->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PushedTrips, 100by100_15, "tests/data/maps/100by100_15.yaml")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PushedTrips, Warehouse, "tests/data/maps/warehouse.yaml")
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PushedTrips, 100by100_15, "tests/data/maps/100by100_15.yaml")
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace flatnav

@@ -66,7 +66,8 @@ int probe_segment() {
   auto t = Clock::now();
   PlanarSolution s = solve_planar(robot.flat(), problem, 2.0);
   const double first = us_since(t);
-  const double warm = warm_median_us(1000, [&] { benchmark::DoNotOptimize(s = solve_planar(robot.flat(), problem, 2.0)); });
+  const double warm =
+      warm_median_us(1000, [&] { benchmark::DoNotOptimize(s = solve_planar(robot.flat(), problem, 2.0)); });
   std::printf("%.4f %.4f\n", first, warm);
   return s.status == SolveStatus::kOk ? 0 : 1;
 }
@@ -79,7 +80,8 @@ int probe_stretch() {
   StretchResult s = stretch_to_limits(robot.flat(), problem, 1.0, limits.lean_limit_rad, limits.speed_limit_mps);
   const double first = us_since(t);
   const double warm = warm_median_us(200, [&] {
-    benchmark::DoNotOptimize(s = stretch_to_limits(robot.flat(), problem, 1.0, limits.lean_limit_rad, limits.speed_limit_mps));
+    benchmark::DoNotOptimize(
+        s = stretch_to_limits(robot.flat(), problem, 1.0, limits.lean_limit_rad, limits.speed_limit_mps));
   });
   std::printf("%.4f %.4f\n", first, warm);
   return s.status == SolveStatus::kOk ? 0 : 1;
@@ -183,7 +185,8 @@ int main(int argc, char** argv) {
     if (probe == "stretch") return flatnav::probe_stretch();
     if (probe.rfind("plan_", 0) == 0) {
       const int i = std::atoi(probe.c_str() + 5);
-      if (i >= 0 && i < static_cast<int>(std::size(flatnav::kPlanCases))) return flatnav::probe_plan(flatnav::kPlanCases[i]);
+      if (i >= 0 && i < static_cast<int>(std::size(flatnav::kPlanCases)))
+        return flatnav::probe_plan(flatnav::kPlanCases[i]);
     }
     std::fprintf(stderr, "bench_cold: unknown probe %s\n", probe.c_str());
     return 2;

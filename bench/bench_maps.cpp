@@ -6,10 +6,10 @@
 
 #include <filesystem>
 
-#include "flatnav/primitives/robot.hpp"
+#include "flatnav/io/map_readers.hpp"
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/maps/distance_field.hpp"
-#include "flatnav/io/map_readers.hpp"
+#include "flatnav/primitives/robot.hpp"
 
 namespace flatnav {
 namespace {

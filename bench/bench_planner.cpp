@@ -34,13 +34,13 @@
 #include <random>
 
 #include "bench_stats.hpp"
-#include "flatnav/primitives/robot.hpp"
+#include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/maps/distance_field.hpp"
 #include "flatnav/maps/generated_map.hpp"
-#include "flatnav/io/map_readers.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
 #include "flatnav/planner/ompl_keyframes.hpp"
-#include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/primitives/robot.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 
 namespace flatnav {
@@ -133,7 +133,8 @@ bool line_of_sight(const OccupancyGrid& grid, const std::vector<std::uint8_t>& p
 /// no corner cutting),
 /// string-pulled: from each kept point, the path runs straight for as long as the line stays in view.
 /// Infinity when they are not connected.
-double shortest_path_length_m(const OccupancyGrid& grid, const std::vector<std::uint8_t>& passable, CellIndex a, CellIndex b) {
+double shortest_path_length_m(const OccupancyGrid& grid, const std::vector<std::uint8_t>& passable, CellIndex a,
+                              CellIndex b) {
   const int w = grid.width, h = grid.height, source = a.iy * w + a.ix, target = b.iy * w + b.ix;
   auto open = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && passable[std::size_t(y) * w + x]; };
   std::vector<double> dist(passable.size(), HUGE_VAL);
@@ -183,7 +184,8 @@ auto free_cell_sampler(const OccupancyGrid& grid, std::vector<std::uint8_t> pass
           uy = std::uniform_int_distribution<int>(0, grid.height - 1)]() mutable {
     for (;;) {
       const int ix = ux(rng), iy = uy(rng);
-      if (passable[std::size_t(iy) * grid.width + ix]) return std::array<double, 2>{grid.center_x_m(ix), grid.center_y_m(iy)};
+      if (passable[std::size_t(iy) * grid.width + ix])
+        return std::array<double, 2>{grid.center_x_m(ix), grid.center_y_m(iy)};
     }
   };
 }
@@ -211,7 +213,8 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       std::array<double, 2> a = random_free(), b = random_free();
       while (std::hypot(a[0] - b[0], a[1] - b[1]) < 3.0) a = random_free(), b = random_free();
       const CellIndex gb = grid.cell_of(b[0], b[1]), ga = grid.cell_of(a[0], a[1]);
-      if (component[std::size_t(ga.iy) * grid.width + ga.ix] != component[std::size_t(gb.iy) * grid.width + gb.ix]) continue;
+      if (component[std::size_t(ga.iy) * grid.width + ga.ix] != component[std::size_t(gb.iy) * grid.width + gb.ix])
+        continue;
       ++connected;
       PlannerOptions options;
       if (source == Source::kAnytime) options.anytime = true, options.termination.time_budget_ms = 300;
@@ -229,8 +232,8 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       for (int again = 1; again < repeats; ++again) repeat_ms.push_back(plan().planning_time_ms);
       times.push_back(percentile(repeat_ms, 0.5));
       if (r.status != PlanStatus::kOk) {
-        std::fprintf(stderr, "FAIL %s %.2f,%.2f -> %.2f,%.2f: %s, %ld expansions, %.0f ms\n", map_name.c_str(), a[0], a[1],
-                     b[0], b[1], to_string(r.status), r.expansions, r.planning_time_ms);
+        std::fprintf(stderr, "FAIL %s %.2f,%.2f -> %.2f,%.2f: %s, %ld expansions, %.0f ms\n", map_name.c_str(), a[0],
+                     a[1], b[0], b[1], to_string(r.status), r.expansions, r.planning_time_ms);
         continue;
       }
       ++successes;
@@ -246,9 +249,11 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       path_ratios.push_back(path_bound_s / straight_bound_s);
       over_path.push_back(r.chain.duration_s() / path_bound_s);
       if (verbose) {
-        std::fprintf(stderr, "pair %d %s (--start %.4f,%.4f --goal %.4f,%.4f): %.1f ms, source %s, smoothed %d, %zu keyframes, "
-                     "duration/straight bound %.2f, path bound/straight %.2f, %d interior stops\n", i, map_name.c_str(), a[0], a[1], b[0], b[1],
-                     r.planning_time_ms, to_string(r.source), int(r.smoothed), r.keyframes_m.size(), r.chain.duration_s() / straight_bound_s,
+        std::fprintf(stderr,
+                     "pair %d %s (--start %.4f,%.4f --goal %.4f,%.4f): %.1f ms, source %s, smoothed %d, %zu keyframes, "
+                     "duration/straight bound %.2f, path bound/straight %.2f, %d interior stops\n",
+                     i, map_name.c_str(), a[0], a[1], b[0], b[1], r.planning_time_ms, to_string(r.source),
+                     int(r.smoothed), r.keyframes_m.size(), r.chain.duration_s() / straight_bound_s,
                      path_bound_s / straight_bound_s, n);
       }
     }
@@ -268,7 +273,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
   }
 }
 
-#define FLATNAV_PLANNER_BENCH(map, ...)                                                        \
+#define FLATNAV_PLANNER_BENCH(map, ...)                                                             \
   void BM_Plan_##map(benchmark::State& state) { RunPairs(state, #map __VA_OPT__(, ) __VA_ARGS__); } \
   BENCHMARK(BM_Plan_##map)->Iterations(1)->Unit(benchmark::kMillisecond)
 
@@ -282,7 +287,8 @@ FLATNAV_PLANNER_BENCH(building2);
 
 /// Connected pairs of free cells at least 3 m apart (seeded): the harness's own flood fill says a
 /// 2-D grid search joins them for the footprint.
-std::vector<std::array<std::array<double, 2>, 2>> connected_pairs(const OccupancyGrid& grid, const ClearanceField& field,
+std::vector<std::array<std::array<double, 2>, 2>> connected_pairs(const OccupancyGrid& grid,
+                                                                  const ClearanceField& field,
                                                                   double footprint_radius_m, int count, unsigned seed) {
   const auto passable = passable_for_footprint(grid, field, footprint_radius_m);
   const std::vector<int> component = grid_components(grid, passable);
@@ -292,7 +298,8 @@ std::vector<std::array<std::array<double, 2>, 2>> connected_pairs(const Occupanc
     const std::array<double, 2> a = random_free(), b = random_free();
     if (std::hypot(a[0] - b[0], a[1] - b[1]) < 3.0) continue;
     const CellIndex ga = grid.cell_of(a[0], a[1]), gb = grid.cell_of(b[0], b[1]);
-    if (component[std::size_t(ga.iy) * grid.width + ga.ix] != component[std::size_t(gb.iy) * grid.width + gb.ix]) continue;
+    if (component[std::size_t(ga.iy) * grid.width + ga.ix] != component[std::size_t(gb.iy) * grid.width + gb.ix])
+      continue;
     pairs.push_back({a, b});
   }
   return pairs;
@@ -300,9 +307,9 @@ std::vector<std::array<std::array<double, 2>, 2>> connected_pairs(const Occupanc
 
 /// The lattice planner keeps its budget: for budgets of 1, 2, 5, 10, 20 and 50 ms, the wall time of
 /// every call (timed around it, not as the planner reports) on FLATNAV_BENCH_BUDGET_PAIRS connected
-/// pairs (default 100), one LatticePlanner per map. The target: p99 of the wall time at most budget + max(10%, 0.5 ms). Counters per
-/// budget B: p99_over_B (p99 wall time over that allowance: <= 1 meets it), max_ms_B, and plans_B
-/// (the share of pairs that got a plan within B).
+/// pairs (default 100), one LatticePlanner per map. The target: p99 of the wall time at most budget + max(10%, 0.5 ms).
+/// Counters per budget B: p99_over_B (p99 wall time over that allowance: <= 1 meets it), max_ms_B, and plans_B (the
+/// share of pairs that got a plan within B).
 void BM_BudgetKept(benchmark::State& state, const std::string& map_name) {
   const Robot robot;
   const FlatConstants& k = robot.flat();
@@ -312,8 +319,9 @@ void BM_BudgetKept(benchmark::State& state, const std::string& map_name) {
   const PlanningMap map(field, robot.footprint_radius_m());
   LatticePlanner planner(k, map, library);  // once per map, as a robot stack keeps it
   const bool verbose = env_int("FLATNAV_BENCH_VERBOSE", 0) != 0;
-  const auto pairs = connected_pairs(grid, field, robot.footprint_radius_m(), env_int("FLATNAV_BENCH_BUDGET_PAIRS", 100),
-                                     static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
+  const auto pairs =
+      connected_pairs(grid, field, robot.footprint_radius_m(), env_int("FLATNAV_BENCH_BUDGET_PAIRS", 100),
+                      static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
   for (auto _ : state) {
     for (double budget : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0}) {
       std::vector<double> wall_ms;
@@ -326,9 +334,10 @@ void BM_BudgetKept(benchmark::State& state, const std::string& map_name) {
         wall_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
         plans += r.status == PlanStatus::kOk;
         if (verbose && wall_ms.back() > budget + std::max(0.1 * budget, 0.5)) {
-          std::fprintf(stderr, "over: %s %.0f ms budget, %.2f ms (--start %.3f,%.3f --goal %.3f,%.3f): %s, %s, %ld expansions\n",
-                       map_name.c_str(), budget, wall_ms.back(), a[0], a[1], b[0], b[1], to_string(r.status), to_string(r.source),
-                       r.expansions);
+          std::fprintf(
+              stderr, "over: %s %.0f ms budget, %.2f ms (--start %.3f,%.3f --goal %.3f,%.3f): %s, %s, %ld expansions\n",
+              map_name.c_str(), budget, wall_ms.back(), a[0], a[1], b[0], b[1], to_string(r.status),
+              to_string(r.source), r.expansions);
         }
       }
       const std::string b = std::to_string(static_cast<int>(budget));
@@ -371,7 +380,8 @@ void BM_BudgetKept_Ompl(benchmark::State& state) {
           const PlanResult r = plan_with_ompl(k, map, robot.limits().normal, at_rest(a), {b, {}}, ompl);
           if (r.planning_time_ms > 1.1 * budget) {
             std::fprintf(stderr, "over budget: %s, %.0f ms budget, %.2f of it\n",
-                         source == OmplKeyframeSource::kRrtConnect ? "RRT-Connect" : "BIT*", budget, r.planning_time_ms / budget);
+                         source == OmplKeyframeSource::kRrtConnect ? "RRT-Connect" : "BIT*", budget,
+                         r.planning_time_ms / budget);
           }
           worst = std::max(worst, r.planning_time_ms / budget);
         }
@@ -384,11 +394,15 @@ BENCHMARK(BM_BudgetKept_Ompl)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_Plan_100by100_15_Anytime300ms(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kAnytime); }
 BENCHMARK(BM_Plan_100by100_15_Anytime300ms)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_Plan_100by100_15_NoDivision(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kLatticeNoDivision); }
+void BM_Plan_100by100_15_NoDivision(benchmark::State& state) {
+  RunPairs(state, "100by100_15", Source::kLatticeNoDivision);
+}
 BENCHMARK(BM_Plan_100by100_15_NoDivision)->Iterations(1)->Unit(benchmark::kMillisecond);
 void BM_Plan_warehouse_NoDivision(benchmark::State& state) { RunPairs(state, "warehouse", Source::kLatticeNoDivision); }
 BENCHMARK(BM_Plan_warehouse_NoDivision)->Iterations(1)->Unit(benchmark::kMillisecond);
-void BM_Plan_100by100_15_OmplRrtConnect(benchmark::State& state) { RunPairs(state, "100by100_15", Source::kRrtConnect); }
+void BM_Plan_100by100_15_OmplRrtConnect(benchmark::State& state) {
+  RunPairs(state, "100by100_15", Source::kRrtConnect);
+}
 BENCHMARK(BM_Plan_100by100_15_OmplRrtConnect)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -7,13 +7,13 @@
 
 #include <random>
 
-#include "flatnav/primitives/robot.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/auto_timing.hpp"
 #include "flatnav/primitives/chain.hpp"
-#include "flatnav/io/primitive_library_yaml.hpp"
-#include "flatnav/primitives/lattice.hpp"
 #include "flatnav/primitives/keyframe.hpp"
+#include "flatnav/primitives/lattice.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
+#include "flatnav/primitives/robot.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
 
 namespace flatnav {
@@ -57,7 +57,8 @@ void BM_TwoAxisRecoveryWithLeanStretch(benchmark::State& state) {
   // Pushed to 1 m/s along x and 0.5 m/s along y with a 2 degree lean; stop wherever, within 5 degrees.
   const FlatConstants k = Robot().flat();
   const Keyframe from{0.0, {KeyframeAxis{0.0, 1.0, 0.0, 0.0, 0.0}, KeyframeAxis{0.0, 0.5, 0.035, 0.0, 0.0}}};
-  const Keyframe to{1.0, {KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0}}};
+  const Keyframe to{1.0,
+                    {KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0}}};
   const PlanarProblem p = planar_problem(from, to);
   double factor = 0.0;
   for (auto _ : state) {
@@ -105,8 +106,8 @@ void time_chain(benchmark::State& state, const std::vector<double>& durations) {
   ChainSolver solver;  // reused, as the planner and the timing optimizer do
   ChainSolution solution;
   for (auto _ : state) benchmark::DoNotOptimize(solver.solve(k, keyframes, durations, solution));
-  state.counters["per_segment"] = benchmark::Counter(
-      double(segments), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_segment"] =
+      benchmark::Counter(double(segments), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 // Two axes, 1 s segments (target <= 0.3 us per segment at 1,000, and time(10,000) / time(1,000) <= 11).

@@ -17,7 +17,7 @@ void BM_Cascaded10sPlan(benchmark::State& state) {
   const PlanarSolution plan = solve_planar(k, planar_problem({0.0, {rest, rest}}, {10.0, {goal_x, goal_y}}), 10.0);
   const Reference reference = Reference::from_chain(Chain{{plan.segment}, 0.0}, k);
   SimulationOptions options;
-  options.settle_s = 0.0;  // exactly the 10 s plan
+  options.settle_s = 0.0;      // exactly the 10 s plan
   options.record_log = false;  // the physics and the controller, not the memory of the log
   for (auto _ : state) benchmark::DoNotOptimize(simulate(robot, reference, options).final_error_m);
   state.counters["x_real_time"] = benchmark::Counter(10.0, benchmark::Counter::kIsIterationInvariantRate);

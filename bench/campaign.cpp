@@ -26,12 +26,12 @@
 
 #include "bench_stats.hpp"
 #include "common.hpp"
-#include "flatnav/maps/generated_map.hpp"
-#include "flatnav/io/map_readers.hpp"
-#include "flatnav/nav/random_trips.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/output_files.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/maps/generated_map.hpp"
+#include "flatnav/nav/random_trips.hpp"
 #include "flatnav/sim/lqr.hpp"
 #include "json_line.hpp"
 #include "svg_plot.hpp"
@@ -92,7 +92,8 @@ TripRecord run_one(const NavigationWorld& world, std::shared_ptr<PlanningWorker>
   t.stop_reasons = r.stop_reasons;
   t.planned = r.plan_status == PlanStatus::kOk;
   if (!t.planned) return t;
-  t.pushed = !twin && std::any_of(spec.pushes.begin(), spec.pushes.end(), [&](const Push& p) { return p.t_s < r.duration_s; });
+  t.pushed =
+      !twin && std::any_of(spec.pushes.begin(), spec.pushes.end(), [&](const Push& p) { return p.t_s < r.duration_s; });
   t.reached = r.reached, t.fell = r.fell, t.collided = r.collided;
   t.max_lean_deg = r.simulation.max_lean_rad * kDegPerRad;
   t.lean_over_plan_deg = r.simulation.max_lean_over_plan_rad * kDegPerRad;
@@ -102,8 +103,10 @@ TripRecord run_one(const NavigationWorld& world, std::shared_ptr<PlanningWorker>
   t.saturated_s = static_cast<double>(r.simulation.saturation.lean_steps) / world.robot().model().control_rate_hz;
   for (const Replan& p : r.replans) {
     t.replan_ms.push_back(p.time_ms);
-    if (p.kind == ReplanKind::kSearch && !p.late && std::string(p.reason) == "moving") t.moving_search_ms.push_back(p.time_ms);
-    else if (p.kind == ReplanKind::kSearch) t.search_ms.push_back(p.time_ms);
+    if (p.kind == ReplanKind::kSearch && !p.late && std::string(p.reason) == "moving")
+      t.moving_search_ms.push_back(p.time_ms);
+    else if (p.kind == ReplanKind::kSearch)
+      t.search_ms.push_back(p.time_ms);
   }
   return t;
 }
@@ -118,10 +121,12 @@ std::vector<NamedMap> load_maps(const Args& args) {
       if (std::filesystem::exists(path)) paths.push_back(path);
     }
   }
-  for (const std::string& path : paths) maps.push_back({std::filesystem::path(path).stem().string(), path, read_map_server(path)});
+  for (const std::string& path : paths)
+    maps.push_back({std::filesystem::path(path).stem().string(), path, read_map_server(path)});
   for (int i = 0; i < args.rooms; ++i) {
     const std::string name = "generated room " + std::to_string(i + 1);
-    maps.push_back({name, name + " (generated_room(" + std::to_string(args.seed + i) + "))", generated_room(args.seed + i)});
+    maps.push_back(
+        {name, name + " (generated_room(" + std::to_string(args.seed + i) + "))", generated_room(args.seed + i)});
   }
   return maps;
 }
@@ -170,8 +175,9 @@ void draw_progress(std::size_t done, std::size_t total, int failed, double elaps
   std::fflush(stderr);
 }
 
-std::vector<TripRecord> run_campaign(const Robot& robot, const std::vector<NamedMap>& maps, const PrimitiveLibrary& library,
-                                     const std::vector<Job>& jobs, const std::vector<ControllerKind>& kinds, const Args& args,
+std::vector<TripRecord> run_campaign(const Robot& robot, const std::vector<NamedMap>& maps,
+                                     const PrimitiveLibrary& library, const std::vector<Job>& jobs,
+                                     const std::vector<ControllerKind>& kinds, const Args& args,
                                      std::vector<StepTimes>& control_steps) {
   std::vector<TripRecord> records(jobs.size());
   control_steps.assign(kinds.size(), StepTimes{});
@@ -185,8 +191,8 @@ std::vector<TripRecord> run_campaign(const Robot& robot, const std::vector<Named
     for (std::size_t i; (i = next++) < jobs.size(); ++done) {
       try {
         const Job& job = jobs[i];
-        records[i] = run_one(worlds.at(job.map), worlds.worker(job.map), *job.spec, kinds[job.controller], args.seed, job.twin,
-                             steps[job.controller]);
+        records[i] = run_one(worlds.at(job.map), worlds.worker(job.map), *job.spec, kinds[job.controller], args.seed,
+                             job.twin, steps[job.controller]);
         records[i].map = job.map, records[i].controller = job.controller;
         failed += !records[i].ok();
       } catch (...) {
@@ -232,7 +238,8 @@ std::vector<double> values(const std::vector<const TripRecord*>& records, F&& va
 }
 
 std::vector<double> field(const std::vector<const TripRecord*>& rs, double TripRecord::*member, int pushed = -1) {
-  return values(rs, [member](const TripRecord& r, std::vector<double>& out) { out.push_back(r.*member); }, pushed);
+  return values(
+      rs, [member](const TripRecord& r, std::vector<double>& out) { out.push_back(r.*member); }, pushed);
 }
 
 std::vector<double> replans(const std::vector<const TripRecord*>& rs, bool searches_only = false) {
@@ -244,7 +251,10 @@ std::vector<double> replans(const std::vector<const TripRecord*>& rs, bool searc
 
 apps::JsonLine quantiles(const std::vector<double>& v) {
   apps::JsonLine j;
-  j.add("n", static_cast<long>(v.size())).add("p50", percentile(v, 0.5)).add("p99", percentile(v, 0.99)).add("max", percentile(v, 1.0));
+  j.add("n", static_cast<long>(v.size()))
+      .add("p50", percentile(v, 0.5))
+      .add("p99", percentile(v, 0.99))
+      .add("max", percentile(v, 1.0));
   return j;
 }
 
@@ -272,23 +282,31 @@ Counts count(const std::vector<const TripRecord*>& rs) {
 
 /// The time each pushed trip lost to its pushes: its duration over its twin's (the same trip unpushed).
 std::vector<double> time_lost_s(const std::vector<const TripRecord*>& rs) {
-  return values(rs, [](const TripRecord& r, std::vector<double>& out) {
-    if (r.ok() && r.unpushed_duration_s > 0.0) out.push_back(r.duration_s - r.unpushed_duration_s);
-  }, 1);
+  return values(
+      rs,
+      [](const TripRecord& r, std::vector<double>& out) {
+        if (r.ok() && r.unpushed_duration_s > 0.0) out.push_back(r.duration_s - r.unpushed_duration_s);
+      },
+      1);
 }
 
 void print_line(const std::string& name, const std::vector<const TripRecord*>& rs) {
   const Counts c = count(rs);
-  const std::vector<double> over = field(rs, &TripRecord::lean_over_plan_deg, 0), track = field(rs, &TripRecord::tracking_cm, 0);
+  const std::vector<double> over = field(rs, &TripRecord::lean_over_plan_deg, 0),
+                            track = field(rs, &TripRecord::tracking_cm, 0);
   const std::vector<double> pushed_lean = field(rs, &TripRecord::max_lean_deg, 1), search = replans(rs, true);
-  std::printf("%-34s trips %4ld reached %4ld falls %2ld contacts %2ld near %2ld no plan %2ld | unpushed: lean over plan p99 %.2f max "
-              "%.2f deg, tracking p99 %.1f max %.1f cm | pushed %3ld: lean p99 %.1f max %.1f deg, stopped %ld, lost p50 %.1f s | "
-              "searches from rest p90 %.0f ms | trip p50 %.1f s\n",
-              name.c_str(), c.trips, c.reached, c.falls, c.collisions, c.near_misses, c.no_plan, percentile(over, 0.99), percentile(over, 1.0),
-              percentile(track, 0.99), percentile(track, 1.0), c.pushed, percentile(pushed_lean, 0.99),
-              percentile(pushed_lean, 1.0),
-              static_cast<long>(std::count_if(rs.begin(), rs.end(), [](const TripRecord* r) { return r->pushed && r->stops > 0; })),
-              percentile(time_lost_s(rs), 0.5), percentile(search, 0.9), percentile(field(rs, &TripRecord::duration_s), 0.5));
+  std::printf(
+      "%-34s trips %4ld reached %4ld falls %2ld contacts %2ld near %2ld no plan %2ld | unpushed: lean over plan p99 "
+      "%.2f max "
+      "%.2f deg, tracking p99 %.1f max %.1f cm | pushed %3ld: lean p99 %.1f max %.1f deg, stopped %ld, lost p50 %.1f s "
+      "| "
+      "searches from rest p90 %.0f ms | trip p50 %.1f s\n",
+      name.c_str(), c.trips, c.reached, c.falls, c.collisions, c.near_misses, c.no_plan, percentile(over, 0.99),
+      percentile(over, 1.0), percentile(track, 0.99), percentile(track, 1.0), c.pushed, percentile(pushed_lean, 0.99),
+      percentile(pushed_lean, 1.0),
+      static_cast<long>(
+          std::count_if(rs.begin(), rs.end(), [](const TripRecord* r) { return r->pushed && r->stops > 0; })),
+      percentile(time_lost_s(rs), 0.5), percentile(search, 0.9), percentile(field(rs, &TripRecord::duration_s), 0.5));
 }
 
 /// The campaign's targets per trip: unpushed, the lean limit plus 0.25 deg and 3 cm of tracking; pushed,
@@ -312,21 +330,32 @@ apps::JsonLine stop_reasons(const std::vector<const TripRecord*>& rs) {
 
 apps::JsonLine step_times(const StepTimes& t) {
   apps::JsonLine j;
-  j.add("steps", t.count()).add("p50", t.percentile_us(0.5)).add("p99", t.percentile_us(0.99)).add("p999", t.percentile_us(0.999))
+  j.add("steps", t.count())
+      .add("p50", t.percentile_us(0.5))
+      .add("p99", t.percentile_us(0.99))
+      .add("p999", t.percentile_us(0.999))
       .add("max", t.max_us());
   return j;
 }
 
-apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const Targets& targets, const StepTimes& control_step) {
+apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const Targets& targets,
+                                  const StepTimes& control_step) {
   const Counts c = count(rs);
-  const std::vector<double> unpushed_lean = field(rs, &TripRecord::max_lean_deg, 0), pushed_lean = field(rs, &TripRecord::max_lean_deg, 1);
+  const std::vector<double> unpushed_lean = field(rs, &TripRecord::max_lean_deg, 0),
+                            pushed_lean = field(rs, &TripRecord::max_lean_deg, 1);
   const std::vector<double> track = field(rs, &TripRecord::tracking_cm, 0);
   const double lean_limit_deg = targets.unpushed_lean_deg, emergency_deg = targets.emergency_lean_deg;
   auto share_within = [](const std::vector<double>& v, double limit) {
-    return v.empty() ? 1.0 : static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) / v.size();
+    return v.empty() ? 1.0
+                     : static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) /
+                           v.size();
   };
   apps::JsonLine j;
-  j.add("trips", c.trips).add("reached", c.reached).add("falls", c.falls).add("collisions", c.collisions).add("no_plan", c.no_plan);
+  j.add("trips", c.trips)
+      .add("reached", c.reached)
+      .add("falls", c.falls)
+      .add("collisions", c.collisions)
+      .add("no_plan", c.no_plan);
   j.add("pushed_trips", c.pushed);
   j.add("near_misses_under_5cm", c.near_misses);
   j.add_object("unpushed_lean_over_plan_deg", quantiles(field(rs, &TripRecord::lean_over_plan_deg, 0)));
@@ -339,19 +368,27 @@ apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, cons
   j.add_object("duration_s", quantiles(field(rs, &TripRecord::duration_s)));
   j.add_object("lean_command_saturated_s", quantiles(field(rs, &TripRecord::saturated_s)));
   j.add("unpushed_share_within_lean_limit_plus_0.25_deg", share_within(unpushed_lean, lean_limit_deg));
-  j.add("unpushed_replans", static_cast<long>(values(rs, [](const TripRecord& r, std::vector<double>& out) {
-                                               out.insert(out.end(), r.replan_ms.begin(), r.replan_ms.end());
-                                             }, 0).size()));
+  j.add("unpushed_replans", static_cast<long>(values(
+                                                  rs,
+                                                  [](const TripRecord& r, std::vector<double>& out) {
+                                                    out.insert(out.end(), r.replan_ms.begin(), r.replan_ms.end());
+                                                  },
+                                                  0)
+                                                  .size()));
   j.add("unpushed_share_within_3cm", share_within(track, targets.unpushed_tracking_cm));
   j.add("pushed_share_within_emergency_limit", share_within(pushed_lean, emergency_deg));
-  const long pushed_with_stops = static_cast<long>(values(rs, [](const TripRecord& r, std::vector<double>& out) {
-                                                     if (r.stops > 0) out.push_back(1.0);
-                                                   }, 1).size());
+  const long pushed_with_stops = static_cast<long>(values(
+                                                       rs,
+                                                       [](const TripRecord& r, std::vector<double>& out) {
+                                                         if (r.stops > 0) out.push_back(1.0);
+                                                       },
+                                                       1)
+                                                       .size());
   j.add("pushed_trips_with_stops", pushed_with_stops);
   j.add("pushed_share_with_stops", c.pushed ? static_cast<double>(pushed_with_stops) / c.pushed : 0.0);
   j.add("stops", static_cast<long>(values(rs, [](const TripRecord& r, std::vector<double>& out) {
-                                      out.insert(out.end(), r.stops, 1.0);
-                                    }).size()));
+                                     out.insert(out.end(), r.stops, 1.0);
+                                   }).size()));
   j.add_object("stop_reasons", stop_reasons(rs));
   j.add_object("time_lost_to_push_s", quantiles(time_lost_s(rs)));
   j.add("time_lost_to_push_median_s", percentile(time_lost_s(rs), 0.5));
@@ -372,7 +409,8 @@ const char* colour(const std::string& controller) {
 }
 
 /// One histogram panel: the same bins for every controller.
-apps::Panel histogram_panel(const std::string& title, const std::string& x_label, const std::vector<std::vector<double>>& per_controller,
+apps::Panel histogram_panel(const std::string& title, const std::string& x_label,
+                            const std::vector<std::vector<double>>& per_controller,
                             const std::vector<std::string>& names, const std::string& y_label = "trips") {
   double lo = 0.0, hi = 0.0;
   for (const auto& v : per_controller) {
@@ -380,7 +418,8 @@ apps::Panel histogram_panel(const std::string& title, const std::string& x_label
   }
   apps::Panel panel{title, x_label, y_label, {}};
   for (std::size_t c = 0; c < names.size(); ++c) {
-    panel.series.push_back(apps::histogram_series(names[c], colour(names[c]), per_controller[c], lo, hi > lo ? hi : lo + 1.0, 40));
+    panel.series.push_back(
+        apps::histogram_series(names[c], colour(names[c]), per_controller[c], lo, hi > lo ? hi : lo + 1.0, 40));
   }
   return panel;
 }
@@ -396,8 +435,8 @@ void add_limit(apps::Panel& panel, const std::string& label, double x) {
   panel.series.push_back(line);
 }
 
-std::string campaign_svg(const std::vector<TripRecord>& records, const std::vector<std::string>& names, std::size_t map_count,
-                         const Robot& robot) {
+std::string campaign_svg(const std::vector<TripRecord>& records, const std::vector<std::string>& names,
+                         std::size_t map_count, const Robot& robot) {
   std::vector<std::vector<double>> over, track, pushed, replan, duration;
   for (std::size_t c = 0; c < names.size(); ++c) {
     const auto rs = select(records, static_cast<int>(c));
@@ -409,47 +448,56 @@ std::string campaign_svg(const std::vector<TripRecord>& records, const std::vect
   }
   const std::string title = "closed-loop campaign: " + std::to_string(select(records, 0).size()) +
                             " trips per controller over " + std::to_string(map_count) + " maps";
-  apps::Panel over_panel = histogram_panel("executed minus planned lean, unpushed trips (max per trip)", "deg", over, names);
+  apps::Panel over_panel =
+      histogram_panel("executed minus planned lean, unpushed trips (max per trip)", "deg", over, names);
   add_limit(over_panel, "0.25 deg", 0.25);
   apps::Panel track_panel = histogram_panel("tracking error, unpushed trips (max per trip)", "cm", track, names);
   add_limit(track_panel, "target 3 cm", 3.0);
   apps::Panel pushed_panel = histogram_panel("executed lean, pushed trips (max per trip)", "deg", pushed, names);
   add_limit(pushed_panel, "emergency limit", robot.limits().emergency_lean_rad * kDegPerRad);
-  return apps::render_panels(title, {over_panel, track_panel, pushed_panel,
-                                     histogram_panel("re-plan wall time (every re-plan)", "ms", replan, names, "re-plans"),
-                                     histogram_panel("trip duration", "s", duration, names)});
+  return apps::render_panels(title,
+                             {over_panel, track_panel, pushed_panel,
+                              histogram_panel("re-plan wall time (every re-plan)", "ms", replan, names, "re-plans"),
+                              histogram_panel("trip duration", "s", duration, names)});
 }
 
 /// The trip as `flatnav run` arguments, to replay it on a map file (a generated room has none). The
 /// replay plans and re-plans against the wall clock, as the campaign does, so a trip near a budget
 /// may go differently.
-void print_trip(const char* what, const TripRecord& r, const std::vector<NamedMap>& maps, const std::vector<std::string>& names,
-                const char* outcome) {
-  std::fprintf(stderr, "  %s %s on %s: --controller %s --start %.17g,%.17g --goal %.17g,%.17g", what, names[r.controller].c_str(),
-               maps[r.map].source.c_str(), names[r.controller].c_str(), r.spec.start_m[0], r.spec.start_m[1], r.spec.goal_m[0],
-               r.spec.goal_m[1]);
+void print_trip(const char* what, const TripRecord& r, const std::vector<NamedMap>& maps,
+                const std::vector<std::string>& names, const char* outcome) {
+  std::fprintf(stderr, "  %s %s on %s: --controller %s --start %.17g,%.17g --goal %.17g,%.17g", what,
+               names[r.controller].c_str(), maps[r.map].source.c_str(), names[r.controller].c_str(), r.spec.start_m[0],
+               r.spec.start_m[1], r.spec.goal_m[0], r.spec.goal_m[1]);
   for (const Push& p : r.spec.pushes) std::fprintf(stderr, " --push %.17g,%.17g,%.17g", p.t_s, p.vx_mps, p.vy_mps);
   std::fprintf(stderr, " (%s)\n", outcome);
 }
 
 /// Lists the trips that failed or missed a target, each as a `flatnav run` replay.
-void report_failures(const std::vector<TripRecord>& records, const std::vector<NamedMap>& maps, const std::vector<std::string>& names,
-                     const Targets& targets) {
+void report_failures(const std::vector<TripRecord>& records, const std::vector<NamedMap>& maps,
+                     const std::vector<std::string>& names, const Targets& targets) {
   for (const TripRecord& r : records) {
     if (!r.ok()) {
-      print_trip("FAILED", r, maps, names, !r.planned ? "no first plan" : r.fell ? "fell" : r.collided ? "contact" : "not reached");
+      print_trip("FAILED", r, maps, names,
+                 !r.planned   ? "no first plan"
+                 : r.fell     ? "fell"
+                 : r.collided ? "contact"
+                              : "not reached");
     } else if (r.pushed && r.max_lean_deg > targets.emergency_lean_deg) {
       const std::string lean = "leaned " + std::to_string(r.max_lean_deg) + " deg";
       print_trip("PAST THE EMERGENCY LEAN", r, maps, names, lean.c_str());
-    } else if (!r.pushed && (r.max_lean_deg > targets.unpushed_lean_deg || r.tracking_cm > targets.unpushed_tracking_cm)) {
-      const std::string missed = "leaned " + std::to_string(r.max_lean_deg) + " deg, tracked to " + std::to_string(r.tracking_cm) + " cm";
+    } else if (!r.pushed &&
+               (r.max_lean_deg > targets.unpushed_lean_deg || r.tracking_cm > targets.unpushed_tracking_cm)) {
+      const std::string missed =
+          "leaned " + std::to_string(r.max_lean_deg) + " deg, tracked to " + std::to_string(r.tracking_cm) + " cm";
       print_trip("PAST AN UNPUSHED TARGET", r, maps, names, missed.c_str());
     }
   }
 }
 
 /// The output folder, before any trip: one `flatnav run` would accept, whose two files can be replaced.
-void check_out_dir(const std::filesystem::path& dir, const std::vector<std::string>& files, const std::string& option_value) {
+void check_out_dir(const std::filesystem::path& dir, const std::vector<std::string>& files,
+                   const std::string& option_value) {
   apps::check_out_folder(dir, option_value);
   if (std::filesystem::is_directory(dir)) io::check_outputs({{"--out-dir", files[0]}, {"--out-dir", files[1]}}, {});
 }
@@ -461,7 +509,8 @@ int run(const Args& args) {
   std::vector<ControllerKind> kinds;
   for (const std::string& name : args.controllers) kinds.push_back(apps::parse_controller(name));
   const Robot robot = apps::load_robot(args.robot_path);
-  if (lqr_design(robot).status != DareStatus::kConverged) throw InputError("--robot", "the lqr_* weights have no stabilizing LQR design");
+  if (lqr_design(robot).status != DareStatus::kConverged)
+    throw InputError("--robot", "the lqr_* weights have no stabilizing LQR design");
   const std::filesystem::path dir(args.out_dir);
   const std::string json_path = (dir / "campaign.json").string(), svg_path = (dir / "campaign.svg").string();
   check_out_dir(dir, {json_path, svg_path}, args.out_dir);
@@ -473,7 +522,8 @@ int run(const Args& args) {
   // The same trips for every controller: per map its share of --trips, seeded.
   std::vector<std::vector<TripSpec>> specs;
   for (std::size_t m = 0; m < maps.size(); ++m) {
-    const int share = args.trips / static_cast<int>(maps.size()) + (static_cast<int>(m) < args.trips % static_cast<int>(maps.size()));
+    const int share =
+        args.trips / static_cast<int>(maps.size()) + (static_cast<int>(m) < args.trips % static_cast<int>(maps.size()));
     const NavigationWorld world(robot, maps[m].grid, library);
     specs.push_back(random_trips(world, share, args.seed + static_cast<unsigned>(m)));
   }
@@ -491,7 +541,8 @@ int run(const Args& args) {
   std::vector<TripRecord> records = run_campaign(robot, maps, library, jobs, kinds, args, control_steps);
   // Each pushed trip's twin follows it in the job list.
   for (std::size_t i = 0; i + 1 < records.size(); ++i) {
-    if (!jobs[i].twin && jobs[i + 1].twin) records[i].unpushed_duration_s = records[i + 1].ok() ? records[i + 1].duration_s : 0.0;
+    if (!jobs[i].twin && jobs[i + 1].twin)
+      records[i].unpushed_duration_s = records[i + 1].ok() ? records[i + 1].duration_s : 0.0;
   }
   const double wall_s = std::chrono::duration<double>(Clock::now() - begin).count();
 
@@ -534,13 +585,16 @@ int run(const Args& args) {
 int main(int argc, char** argv) {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   Args args;
-  CLI::App app{"The closed-loop campaign: seeded random trips on several maps, planned, simulated with re-planning "
-               "and pushes, checked against the map, once per controller; a summary JSON and campaign.svg."};
+  CLI::App app{
+      "The closed-loop campaign: seeded random trips on several maps, planned, simulated with re-planning "
+      "and pushes, checked against the map, once per controller; a summary JSON and campaign.svg."};
   app.add_option("--trips", args.trips, "Trips per controller, spread over the maps (default 1000)");
   app.add_option("--seed", args.seed, "Seed of the trips and the pushes (default 7)");
-  app.add_option("--controllers", args.controllers, "Controllers, comma-separated (default cascaded,lqr,inverse-dynamics)")
+  app.add_option("--controllers", args.controllers,
+                 "Controllers, comma-separated (default cascaded,lqr,inverse-dynamics)")
       ->delimiter(',');
-  app.add_option("--map", args.maps, "A map_server YAML map (repeatable; default the bundled depot, warehouse and 100by100_15)");
+  app.add_option("--map", args.maps,
+                 "A map_server YAML map (repeatable; default the bundled depot, warehouse and 100by100_15)");
   app.add_option("--rooms", args.rooms, "Generated rooms with doors added to the maps (default 1)");
   app.add_option("--jobs", args.jobs, "Worker threads (default: every core)");
   app.add_option("--out-dir", args.out_dir, "Where campaign.json and campaign.svg go (default out/campaign)");

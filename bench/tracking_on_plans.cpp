@@ -12,9 +12,9 @@
 
 #include "bench_stats.hpp"
 #include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/nav/random_trips.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
-#include "flatnav/io/primitive_library_yaml.hpp"
 
 int main(int argc, char** argv) {
   using namespace flatnav;
@@ -26,13 +26,14 @@ int main(int argc, char** argv) {
   const PrimitiveLibrary library = generate_library(k, default_lattice(model));
   constexpr double kDeg = 180.0 / M_PI;
   for (const std::string& path : {std::string(FLATNAV_SOURCE_DIR "/tests/data/maps/100by100_15.yaml"),
-                                 std::string(FLATNAV_SOURCE_DIR "/tests/data/maps/warehouse.yaml"),
-                                 std::string(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml")}) {
+                                  std::string(FLATNAV_SOURCE_DIR "/tests/data/maps/warehouse.yaml"),
+                                  std::string(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml")}) {
     const NavigationWorld world(robot, read_map_server(path), library);
     double worst_lean = 0.0, worst_excess = 0.0;
     std::vector<double> tracking;
     for (const TripSpec& spec : random_trips(world, trips, 5)) {
-      const PlanResult plan = plan_on_lattice(k, world.planning_map(), library, at_rest(spec.start_m), spec.goal_m, closed_loop_planner_options(robot));
+      const PlanResult plan = plan_on_lattice(k, world.planning_map(), library, at_rest(spec.start_m), spec.goal_m,
+                                              closed_loop_planner_options(robot));
       if (plan.status != PlanStatus::kOk) continue;
       SimulationOptions options;
       options.record_log = false;
@@ -41,9 +42,10 @@ int main(int argc, char** argv) {
       worst_excess = std::max(worst_excess, run.max_lean_rad - max_combined_lean_rad(plan.chain, k.gravity_mps2));
       tracking.push_back(run.max_tracking_error_m);
     }
-    std::printf("%-18s plans %3zu  max lean %.2f deg  executed - planned %.2f deg  tracking max %.1f cm, median %.1f cm\n",
-                std::filesystem::path(path).filename().c_str(), tracking.size(), worst_lean * kDeg, worst_excess * kDeg,
-                100.0 * bench::percentile(tracking, 1.0), 100.0 * bench::percentile(tracking, 0.5));
+    std::printf(
+        "%-18s plans %3zu  max lean %.2f deg  executed - planned %.2f deg  tracking max %.1f cm, median %.1f cm\n",
+        std::filesystem::path(path).filename().c_str(), tracking.size(), worst_lean * kDeg, worst_excess * kDeg,
+        100.0 * bench::percentile(tracking, 1.0), 100.0 * bench::percentile(tracking, 0.5));
   }
   return 0;
 }

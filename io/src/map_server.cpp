@@ -103,7 +103,8 @@ MapServerSpec parse_map_server_yaml(const std::string& text, const std::string& 
     const YAML::Node origin = root["origin"];
     double origin_xy[2] = {0.0, 0.0};
     if (origin.IsDefined()) {
-      if (!origin.IsSequence() || origin.size() != 3) throw InputError(yaml_path, "origin must be [x, y, yaw] (three numbers)");
+      if (!origin.IsSequence() || origin.size() != 3)
+        throw InputError(yaml_path, "origin must be [x, y, yaw] (three numbers)");
       for (int i = 0; i < 2; ++i) origin_xy[i] = io::to_finite_number(origin[i], yaml_path, "origin");
       if (io::to_finite_number(origin[2], yaml_path, "origin yaw") != 0.0) {
         throw InputError(yaml_path, "rotated maps (origin yaw != 0) are not supported");
@@ -113,7 +114,8 @@ MapServerSpec parse_map_server_yaml(const std::string& text, const std::string& 
     const double free = threshold(root, "free_thresh", 0.196, yaml_path);
     if (free > occupied) throw InputError(yaml_path, "free_thresh must not exceed occupied_thresh");
     const auto negate_number = io::optional_number(root, "negate", yaml_path, "");
-    if (negate_number && *negate_number != 0.0 && *negate_number != 1.0) throw InputError(yaml_path, "negate must be 0 or 1");
+    if (negate_number && *negate_number != 0.0 && *negate_number != 1.0)
+      throw InputError(yaml_path, "negate must be 0 or 1");
     const bool negate = negate_number.value_or(0.0) != 0.0;
     MapServerSpec spec{image_node.Scalar(), *resolution, origin_xy[0], origin_xy[1], negate, occupied, free, "trinary"};
     if (const YAML::Node m = root["mode"]; m.IsDefined()) {
@@ -154,9 +156,8 @@ OccupancyGrid read_map_server(const std::string& yaml_path) {
   grid.cells.resize(image.pixels.size());
   for (int row = 0; row < image.height; ++row) {  // image rows are top-down, grid rows bottom-up
     for (int ix = 0; ix < image.width; ++ix) {
-      grid.at(ix, image.height - 1 - row) =
-          classify(image.pixels[std::size_t(row) * image.width + ix], image.maxval, spec.negate,
-                   spec.occupied_thresh, spec.free_thresh, mode);
+      grid.at(ix, image.height - 1 - row) = classify(image.pixels[std::size_t(row) * image.width + ix], image.maxval,
+                                                     spec.negate, spec.occupied_thresh, spec.free_thresh, mode);
     }
   }
   return grid;

@@ -13,9 +13,9 @@ std::string map_server_yaml(const OccupancyGrid& grid, const std::string& image_
   quoted += "'";
   const MapServerSpec defaults;  // the thresholds the reader assumes, written out for other readers
   return "image: " + quoted + "\nresolution: " + io::format_number(grid.resolution_m) + "\norigin: [" +
-         io::format_number(grid.origin_x_m) + ", " + io::format_number(grid.origin_y_m) + ", 0.0]\nnegate: 0\noccupied_thresh: " +
-         io::format_number(defaults.occupied_thresh) + "\nfree_thresh: " + io::format_number(defaults.free_thresh) +
-         "\nmode: " + defaults.mode + "\n";
+         io::format_number(grid.origin_x_m) + ", " + io::format_number(grid.origin_y_m) +
+         ", 0.0]\nnegate: 0\noccupied_thresh: " + io::format_number(defaults.occupied_thresh) +
+         "\nfree_thresh: " + io::format_number(defaults.free_thresh) + "\nmode: " + defaults.mode + "\n";
 }
 
 std::string map_server_pgm(const OccupancyGrid& grid) {

@@ -17,7 +17,8 @@ OccupancyGrid parse_moving_ai(const std::string& text, const std::string& path, 
   std::string key, type;
   int height = -1, width = -1;
   if (!(in >> key >> type) || key != "type") throw InputError(path, "not a Moving AI map (expected 'type octile')");
-  if (type != "octile") throw InputError(path, "Moving AI map type '" + type + "' is not supported (only 'type octile')");
+  if (type != "octile")
+    throw InputError(path, "Moving AI map type '" + type + "' is not supported (only 'type octile')");
   for (int i = 0; i < 2; ++i) {
     int value = 0;
     if (!(in >> key >> value) || (key != "height" && key != "width") || value <= 0 || value > 100000) {
@@ -28,7 +29,8 @@ OccupancyGrid parse_moving_ai(const std::string& text, const std::string& path, 
   if (height < 0 || width < 0) throw InputError(path, "expected both 'height' and 'width'");
   if (!(in >> key) || key != "map") throw InputError(path, "expected the 'map' line");
   // Checked before allocating: a header may claim more cells than the file holds.
-  const auto rest = static_cast<std::size_t>(text.size() - std::min<std::size_t>(text.size(), static_cast<std::size_t>(in.tellg())));
+  const auto rest =
+      static_cast<std::size_t>(text.size() - std::min<std::size_t>(text.size(), static_cast<std::size_t>(in.tellg())));
   if (rest < std::size_t(width) * std::size_t(height)) {
     throw InputError(path, "the map claims " + std::to_string(width) + " x " + std::to_string(height) +
                                " cells but the file is shorter");

@@ -87,8 +87,10 @@ OccupancyGrid parse_octomap(const std::string& bytes, const std::string& path, d
   const double z_low = std::max(z_min_m, min_z), z_high = std::min(z_max_m, max_z);
   const octomap::point3d low(min_x, min_y, z_low), high(max_x, max_y, z_high);
   octomap::OcTreeKey low_key, high_key;
-  const bool band_in_tree = z_low <= z_high && tree->coordToKeyChecked(low, low_key) && tree->coordToKeyChecked(high, high_key);
-  for (auto it = band_in_tree ? tree->begin_leafs_bbx(low_key, high_key) : tree->end_leafs_bbx(), end = tree->end_leafs_bbx();
+  const bool band_in_tree =
+      z_low <= z_high && tree->coordToKeyChecked(low, low_key) && tree->coordToKeyChecked(high, high_key);
+  for (auto it = band_in_tree ? tree->begin_leafs_bbx(low_key, high_key) : tree->end_leafs_bbx(),
+            end = tree->end_leafs_bbx();
        it != end; ++it) {
     const bool occupied = tree->isNodeOccupied(*it);
     const double half = it.getSize() / 2.0;
@@ -97,8 +99,10 @@ OccupancyGrid parse_octomap(const std::string& bytes, const std::string& path, d
     for (int iy = std::max(0, lo.iy); iy <= std::min(grid.height - 1, hi.iy); ++iy) {
       for (int ix = std::max(0, lo.ix); ix <= std::min(grid.width - 1, hi.ix); ++ix) {
         Cell& cell = grid.at(ix, iy);
-        if (occupied) cell = Cell::kOccupied;  // occupied wins, as in octomap_server's projection
-        else if (cell == Cell::kUnknown) cell = Cell::kFree;
+        if (occupied)
+          cell = Cell::kOccupied;  // occupied wins, as in octomap_server's projection
+        else if (cell == Cell::kUnknown)
+          cell = Cell::kFree;
       }
     }
     ++known;

@@ -130,8 +130,9 @@ void check_outputs(const std::vector<OutputPath>& outputs, const std::vector<std
     const fs::file_status status = fs::status(p, ec);  // follows symlinks
     if (fs::exists(status)) {
       if (!fs::is_regular_file(status)) {
-        throw InputError(out.option, out.path + " exists and is not a regular file (a device, FIFO or folder): "
-                                                "flatnav replaces only regular files");
+        throw InputError(out.option, out.path +
+                                         " exists and is not a regular file (a device, FIFO or folder): "
+                                         "flatnav replaces only regular files");
       }
       for (const std::string& in : inputs) {
         if (!in.empty() && fs::equivalent(fs::path(in), p, ec)) {

@@ -51,10 +51,10 @@ std::string lattice_yaml(const LatticeConfig& c) {
 
 LatticeConfig lattice_from(const YAML::Node& map, const std::string& source, LatticeConfig c) {
   if (!map.IsDefined() || !map.IsMap()) throw InputError(source, "lattice must be a map");
-  io::reject_unknown_keys(map,
-                          {"resolution_m", "speeds_mps", "directions", "durations_s", "rest_steps_m", "lean_limit_deg",
-                           "speed_limit_mps"},
-                          source, "lattice: ");
+  io::reject_unknown_keys(
+      map,
+      {"resolution_m", "speeds_mps", "directions", "durations_s", "rest_steps_m", "lean_limit_deg", "speed_limit_mps"},
+      source, "lattice: ");
   if (auto v = io::optional_number(map, "resolution_m", source, "")) c.resolution_m = *v;
   if (map["speeds_mps"].IsDefined()) c.speeds_mps = number_list(map["speeds_mps"], source, "speeds_mps");
   if (auto v = io::optional_number(map, "directions", source, "")) {
@@ -119,13 +119,15 @@ LibraryFile parse_library_yaml(const std::string& text, const std::string& sourc
     if (!format.IsDefined() || !format.IsScalar() || format.Scalar() != kFormat) {
       throw InputError(source, std::string("not a primitive library (format must be ") + kFormat + ")");
     }
-    if (!root["robot"].IsDefined() || !root["robot"].IsMap()) throw InputError(source, "robot must be a map of parameters");
+    if (!root["robot"].IsDefined() || !root["robot"].IsMap())
+      throw InputError(source, "robot must be a map of parameters");
     LibraryFile file;
     file.robot = parse_robot_yaml(YAML::Dump(root["robot"]), source);
     file.library.lattice = lattice_from(root["lattice"], source, default_lattice(file.robot));
     const YAML::Node primitives = root["primitives"];
     if (!primitives.IsDefined() || !primitives.IsSequence()) throw InputError(source, "primitives must be a list");
-    for (std::size_t i = 0; i < primitives.size(); ++i) file.library.primitives.push_back(primitive_from(primitives[i], i, source));
+    for (std::size_t i = 0; i < primitives.size(); ++i)
+      file.library.primitives.push_back(primitive_from(primitives[i], i, source));
     return file;
   });
 }
@@ -133,9 +135,8 @@ LibraryFile parse_library_yaml(const std::string& text, const std::string& sourc
 LibraryFile read_library_yaml(const std::string& path) { return parse_library_yaml(io::read_text_file(path), path); }
 
 LatticeConfig parse_lattice_yaml(const std::string& text, const std::string& source, const RobotModel& robot) {
-  return io::guard_yaml(source, [&] {
-    return lattice_from(io::parse_yaml_map(text, source), source, default_lattice(robot));
-  });
+  return io::guard_yaml(source,
+                        [&] { return lattice_from(io::parse_yaml_map(text, source), source, default_lattice(robot)); });
 }
 
 LatticeConfig read_lattice_yaml(const std::string& path, const RobotModel& robot) {

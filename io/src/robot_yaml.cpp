@@ -60,7 +60,8 @@ std::string spelt_as_in_file(std::string message, const YAML::Node& root) {
     const std::string rad = std::string(base) + "_rad", deg = std::string(base) + "_deg";
     if (!root[deg].IsDefined()) continue;
     for (std::size_t at = message.find(rad); at != std::string::npos; at = message.find(rad, at + deg.size())) {
-      const bool inside_longer = at >= 10 && message.compare(at - 10, 10, "emergency_") == 0 && std::string(base) == "lean_limit";
+      const bool inside_longer =
+          at >= 10 && message.compare(at - 10, 10, "emergency_") == 0 && std::string(base) == "lean_limit";
       if (!inside_longer) message.replace(at, rad.size(), deg);
     }
   }
@@ -73,14 +74,36 @@ RobotModel parse_robot_yaml(const std::string& text, const std::string& source) 
   return io::guard_yaml(source, [&] {
     const YAML::Node root = io::parse_yaml_map(text, source);
     io::reject_unknown_keys(root,
-                        {"name", "ball_radius_m", "ball_mass_kg", "ball_inertia_kgm2", "body_mass_kg",
-                         "body_inertia_kgm2", "body_com_height_m", "gravity_mps2", "footprint_radius_m",
-                         "lean_limit_rad", "lean_limit_deg", "emergency_lean_limit_rad", "emergency_lean_limit_deg",
-                         "speed_limit_mps", "control_rate_hz", "viscous_friction_nms", "coulomb_friction_nm",
-                         "height_m", "max_torque_nm", "balancer_bandwidth_radps", "position_bandwidth_radps",
-                         "position_damping_ratio", "inverse_dynamics_bandwidth_radps", "torque_feedforward",
-                         "lqr_position_m", "lqr_velocity_mps", "lqr_lean_rad", "lqr_lean_rate_radps", "lqr_torque_nm"},
-                        source, "");
+                            {"name",
+                             "ball_radius_m",
+                             "ball_mass_kg",
+                             "ball_inertia_kgm2",
+                             "body_mass_kg",
+                             "body_inertia_kgm2",
+                             "body_com_height_m",
+                             "gravity_mps2",
+                             "footprint_radius_m",
+                             "lean_limit_rad",
+                             "lean_limit_deg",
+                             "emergency_lean_limit_rad",
+                             "emergency_lean_limit_deg",
+                             "speed_limit_mps",
+                             "control_rate_hz",
+                             "viscous_friction_nms",
+                             "coulomb_friction_nm",
+                             "height_m",
+                             "max_torque_nm",
+                             "balancer_bandwidth_radps",
+                             "position_bandwidth_radps",
+                             "position_damping_ratio",
+                             "inverse_dynamics_bandwidth_radps",
+                             "torque_feedforward",
+                             "lqr_position_m",
+                             "lqr_velocity_mps",
+                             "lqr_lean_rad",
+                             "lqr_lean_rate_radps",
+                             "lqr_torque_nm"},
+                            source, "");
     RobotModel model;
     for (const Field& field : kFields) {
       const std::string key = field.key;

@@ -105,9 +105,16 @@ void BagWriter::add_message(int topic, RosTime stamp, std::vector<std::uint8_t> 
 namespace {
 
 constexpr std::string_view kVersionLine = "#ROSBAG V2.0\n";
-constexpr std::size_t kFileHeaderLength = 4096;  // the header record's header and padding, as rosbag pads it
+constexpr std::size_t kFileHeaderLength = 4096;      // the header record's header and padding, as rosbag pads it
 constexpr std::size_t kChunkThreshold = 768 * 1024;  // rosbag's default chunk size
-enum Op : std::uint8_t { kMessageData = 0x02, kFileHeader = 0x03, kIndexData = 0x04, kChunk = 0x05, kChunkInfo = 0x06, kConnection = 0x07 };
+enum Op : std::uint8_t {
+  kMessageData = 0x02,
+  kFileHeader = 0x03,
+  kIndexData = 0x04,
+  kChunk = 0x05,
+  kChunkInfo = 0x06,
+  kConnection = 0x07
+};
 
 bool operator<(RosTime a, RosTime b) { return a.sec != b.sec ? a.sec < b.sec : a.nsec < b.nsec; }
 
@@ -150,7 +157,10 @@ struct Connection {
 
 void append_connection(std::string& out, std::uint32_t id, const Connection& c) {
   Fields data;
-  data.add("topic", c.topic).add("type", c.type.name).add("md5sum", c.type.md5sum).add("message_definition", c.type.definition);
+  data.add("topic", c.topic)
+      .add("type", c.type.name)
+      .add("md5sum", c.type.md5sum)
+      .add("message_definition", c.type.definition);
   if (c.latching) data.add("latching", "1");
   append_record(out, Fields().op(kConnection).add("conn", le(id)).add("topic", c.topic), data.text());
 }
@@ -173,7 +183,9 @@ std::string BagWriter::file_bytes() const {
   std::vector<ChunkSummary> chunks;
   std::vector<bool> announced(topics_.size(), false);
   std::string file_body;
-  const auto connection = [&](std::size_t id) { return Connection{topics_[id].name, topics_[id].type, topics_[id].latching}; };
+  const auto connection = [&](std::size_t id) {
+    return Connection{topics_[id].name, topics_[id].type, topics_[id].latching};
+  };
   for (std::size_t next = 0; next < order.size();) {
     // One chunk: records up to the threshold, each connection announced before its first message.
     ChunkSummary chunk;
@@ -191,17 +203,23 @@ std::string BagWriter::file_bytes() const {
                     std::string_view(reinterpret_cast<const char*>(m.bytes.data()), m.bytes.size()));
     }
     chunk.position = kFileHeaderLength + 8 + header_at + file_body.size();
-    append_record(file_body, Fields().op(kChunk).add("compression", "none").add("size", le(static_cast<std::uint32_t>(data.size()))),
-                  data);
+    append_record(
+        file_body,
+        Fields().op(kChunk).add("compression", "none").add("size", le(static_cast<std::uint32_t>(data.size()))), data);
     for (const auto& [id, entries] : index) {
       append_record(file_body,
-                    Fields().op(kIndexData).add("ver", le(std::uint32_t{1})).add("conn", le(id)).add("count", le(chunk.counts[id])),
+                    Fields()
+                        .op(kIndexData)
+                        .add("ver", le(std::uint32_t{1}))
+                        .add("conn", le(id))
+                        .add("count", le(chunk.counts[id])),
                     entries);
     }
     chunks.push_back(std::move(chunk));
   }
   const std::uint64_t index_position = kFileHeaderLength + 8 + header_at + file_body.size();
-  for (std::size_t id = 0; id < topics_.size(); ++id) append_connection(file_body, static_cast<std::uint32_t>(id), connection(id));
+  for (std::size_t id = 0; id < topics_.size(); ++id)
+    append_connection(file_body, static_cast<std::uint32_t>(id), connection(id));
   for (const ChunkSummary& c : chunks) {
     std::string counts;
     for (const auto& [id, n] : c.counts) counts += le(id) + le(n);

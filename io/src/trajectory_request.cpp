@@ -10,8 +10,8 @@ namespace {
 constexpr double kDegToRad = M_PI / 180.0;
 
 /// One [x, y] pair whose components may be ~ (free on that axis).
-void read_pair(const YAML::Node& keyframe, const char* key, std::optional<double> KeyframeAxis::*member,
-               Keyframe& out, const std::string& source, const std::string& where) {
+void read_pair(const YAML::Node& keyframe, const char* key, std::optional<double> KeyframeAxis::*member, Keyframe& out,
+               const std::string& source, const std::string& where) {
   const YAML::Node node = keyframe[key];
   if (!node.IsDefined() || node.IsNull()) return;
   const std::string what = where + key;
@@ -70,7 +70,8 @@ TrajectoryRequest parse_trajectory_request(const std::string& text, const std::s
     if (!keyframes.IsSequence()) throw InputError(source, "keyframes must be a list");
     for (std::size_t i = 0; i < keyframes.size(); ++i) {
       if (request.auto_time && i > 0 && keyframes[i].IsMap() && keyframes[i]["t"].IsDefined()) {
-        throw InputError(source, "keyframes[" + std::to_string(i) + "].t: with auto_time only the first keyframe has a time");
+        throw InputError(source,
+                         "keyframes[" + std::to_string(i) + "].t: with auto_time only the first keyframe has a time");
       }
       request.keyframes.push_back(read_keyframe(keyframes[i], i, i == 0 || !request.auto_time, source));
     }
@@ -79,7 +80,8 @@ TrajectoryRequest parse_trajectory_request(const std::string& text, const std::s
       for (std::size_t i = 0; i < request.keyframes.size(); ++i) {
         const auto& axes = request.keyframes[i].axes;
         if (!axes[0].x_m || !axes[1].x_m) {
-          throw InputError(source, "auto_time needs x: [x, y] at every keyframe (keyframes[" + std::to_string(i) + "])");
+          throw InputError(source,
+                           "auto_time needs x: [x, y] at every keyframe (keyframes[" + std::to_string(i) + "])");
         }
       }
       return request;

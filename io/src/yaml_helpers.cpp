@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 namespace flatnav::io {
 
@@ -44,7 +44,8 @@ void reject_duplicate_keys(const YAML::Node& node, const std::string& source, in
       if (entry.first.IsScalar()) {
         const std::string& key = entry.first.Scalar();
         if (std::find(keys.begin(), keys.end(), key) != keys.end()) {
-          throw InputError(source, "key '" + key + "' appears twice (line " + std::to_string(entry.first.Mark().line + 1) + ")");
+          throw InputError(
+              source, "key '" + key + "' appears twice (line " + std::to_string(entry.first.Mark().line + 1) + ")");
         }
         keys.push_back(key);
       }

@@ -24,8 +24,8 @@ std::string read_text_file(const std::string& path);
 YAML::Node parse_yaml_map(const std::string& text, const std::string& source);
 
 /// InputError if the map has a key outside `allowed`.
-void reject_unknown_keys(const YAML::Node& map, std::initializer_list<const char*> allowed,
-                         const std::string& source, const std::string& where);
+void reject_unknown_keys(const YAML::Node& map, std::initializer_list<const char*> allowed, const std::string& source,
+                         const std::string& where);
 
 /// A finite number at node; InputError naming `what` otherwise.
 double to_finite_number(const YAML::Node& node, const std::string& source, const std::string& what);

@@ -78,12 +78,16 @@ void ClearanceField::index_row_neighbours() {
     const std::size_t row = std::size_t(iy) * width_;
     std::uint16_t run = kNoBlockedCell;
     for (int ix = 0; ix < width_; ++ix) {
-      run = distance_m_[row + ix] == 0.0f ? 0 : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
+      run = distance_m_[row + ix] == 0.0f
+                ? 0
+                : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
       blocked_left_[row + ix] = run;
     }
     run = kNoBlockedCell;
     for (int ix = width_ - 1; ix >= 0; --ix) {
-      run = distance_m_[row + ix] == 0.0f ? 0 : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
+      run = distance_m_[row + ix] == 0.0f
+                ? 0
+                : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
       blocked_right_[row + ix] = run;
     }
   }
@@ -117,7 +121,8 @@ double ClearanceField::clearance_m(double x_m, double y_m, double search_m) cons
   double best = std::min({fx, width_ - fx, fy, height_ - fy}) * resolution_m_;
   // Every blocking square within search_m of the point lies in these rows.
   const double reach = search_m / resolution_m_;
-  const int y0 = std::max(0, static_cast<int>(std::floor(fy - reach))), y1 = std::min(height_ - 1, static_cast<int>(fy + reach));
+  const int y0 = std::max(0, static_cast<int>(std::floor(fy - reach))),
+            y1 = std::min(height_ - 1, static_cast<int>(fy + reach));
   double best_squared = best * best / (resolution_m_ * resolution_m_);  // in cells^2
   // In one row the nearest blocking square is the nearest blocking cell on either side of the point's
   // column (or the point's own cell): two candidates a row, not a scan of the row.
@@ -145,7 +150,8 @@ bool line_keeps_clearance(const ClearanceField& field, const std::array<double, 
   const int steps = std::max(1, static_cast<int>(std::ceil(length / (0.5 * field.resolution_m()))));
   for (int i = 0; i <= steps; ++i) {
     const double t = double(i) / steps;
-    if (field.clearance_m(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), search) < clearance_m - 1e-9) return false;
+    if (field.clearance_m(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), search) < clearance_m - 1e-9)
+      return false;
   }
   return true;
 }

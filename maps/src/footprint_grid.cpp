@@ -20,7 +20,6 @@ int direction_of(int dx, int dy) {
   return -1;
 }
 
-
 }  // namespace
 
 FootprintGrid::FootprintGrid(const ClearanceField& field, double radius_m, double margin_m)
@@ -54,7 +53,8 @@ FootprintGrid::FootprintGrid(const ClearanceField& field, double radius_m, doubl
       std::uint8_t mask = 0;
       for (int d = 0; d < 8; ++d) {
         // Into a free cell, and diagonally only past two free side cells (no corner cutting).
-        const bool ok = is_open(ix + kDx[d], iy + kDy[d]) && (d < 4 || (is_open(ix + kDx[d], iy) && is_open(ix, iy + kDy[d])));
+        const bool ok =
+            is_open(ix + kDx[d], iy + kDy[d]) && (d < 4 || (is_open(ix + kDx[d], iy) && is_open(ix, iy + kDy[d])));
         if (ok) mask |= std::uint8_t(1u << d);
       }
       moves_[index(ix, iy)] = mask;
@@ -177,8 +177,8 @@ bool GoalDistance::searches(const std::array<double, 2>& goal_m, const Clearance
   return has_goal_ && goal_m == goal_m_ && same_cost(c, cost_) && c.heuristic_weight == cost_.heuristic_weight;
 }
 
-void GoalDistance::restart(const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m, GoalDistance* guide,
-                           const ClearanceCost& cost, const Deadline& deadline) {
+void GoalDistance::restart(const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m,
+                           GoalDistance* guide, const ClearanceCost& cost, const Deadline& deadline) {
   // A new epoch: every cell's mark is now older, so unreached, at once, whatever the last search touched.
   if (epoch_ >= kLastEpoch) {
     marks_ = detail::ZeroedArray<std::uint32_t>(std::size_t(grid_.width()) * grid_.height(), pages_);
@@ -237,7 +237,8 @@ float GoalDistance::step_factor(std::size_t cell) {
     const int w = grid_.width();
     const auto c = grid_.center_m(static_cast<int>(cell % w), static_cast<int>(cell / w));
     const double radius = grid_.radius_m();
-    const double beyond = cost_.field->clearance_m(c[0], c[1], radius + cost_.margin_m + grid_.resolution_m()) - radius + cost_.cell_slack_m;
+    const double beyond = cost_.field->clearance_m(c[0], c[1], radius + cost_.margin_m + grid_.resolution_m()) -
+                          radius + cost_.cell_slack_m;
     factor = float(1.0 + cost_.weight * std::max(0.0, cost_.margin_m - beyond) / cost_.margin_m);
   }
   return factor;

@@ -45,7 +45,6 @@ OccupancyGrid generated_room(unsigned seed, const GeneratedRoomOptions& o) {
   return g;
 }
 
-
 OccupancyGrid generated_building(unsigned seed, const GeneratedBuildingOptions& o) {
   OccupancyGrid g = free_world(o.width_m, o.height_m, o.resolution_m);
   const double t = o.wall_m, room_w = o.width_m / o.rooms_x, room_h = o.height_m / o.rooms_y;
@@ -84,7 +83,8 @@ OccupancyGrid generated_building(unsigned seed, const GeneratedBuildingOptions& 
         const double w = side(rng), h = side(rng);
         const double free_w = room_w - 2 * kOffWalls_m - w, free_h = room_h - 2 * kOffWalls_m - h;
         if (free_w <= 0 || free_h <= 0) continue;
-        const double x0 = i * room_w + kOffWalls_m + unit(rng) * free_w, y0 = j * room_h + kOffWalls_m + unit(rng) * free_h;
+        const double x0 = i * room_w + kOffWalls_m + unit(rng) * free_w,
+                     y0 = j * room_h + kOffWalls_m + unit(rng) * free_h;
         fill(g, x0, y0, x0 + w, y0 + h, Cell::kOccupied);
       }
     }

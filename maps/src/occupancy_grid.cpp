@@ -12,9 +12,12 @@ CellIndex OccupancyGrid::cell_of(double x_m, double y_m) const {
 CellCounts count_cells(const OccupancyGrid& grid) {
   CellCounts counts;
   for (Cell c : grid.cells) {
-    if (c == Cell::kFree) ++counts.free;
-    else if (c == Cell::kOccupied) ++counts.occupied;
-    else ++counts.unknown;
+    if (c == Cell::kFree)
+      ++counts.free;
+    else if (c == Cell::kOccupied)
+      ++counts.occupied;
+    else
+      ++counts.unknown;
   }
   return counts;
 }

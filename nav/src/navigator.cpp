@@ -16,9 +16,9 @@ namespace flatnav {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr double kSettle_s = 0.5;              // after a stop, before planning again ...
-constexpr double kSettledSpeed_mps = 0.05;     // ... once this slow,
-constexpr double kMaxSettle_s = 3.0;           // or this long after the stop
+constexpr double kSettle_s = 0.5;           // after a stop, before planning again ...
+constexpr double kSettledSpeed_mps = 0.05;  // ... once this slow,
+constexpr double kMaxSettle_s = 3.0;        // or this long after the stop
 constexpr double kMinReplanGap_s = 0.3;
 // Slower than this, a new goal is planned from rest where the robot stands (the balancer holds it).
 constexpr double kMovingSpeed_mps = 0.05;
@@ -40,23 +40,24 @@ double speed_of(const PlanarState& s) { return std::hypot(s.x.v_mps, s.y.v_mps);
 
 NavigationWorld::NavigationWorld(const Robot& robot, OccupancyGrid grid, PrimitiveLibrary library,
                                  double tracking_margin_m)
-    : robot_(robot), grid_(std::move(grid)), library_(std::move(library)),
-      tracking_margin_m_(tracking_margin_m) {
+    : robot_(robot), grid_(std::move(grid)), library_(std::move(library)), tracking_margin_m_(tracking_margin_m) {
   const auto begin = Clock::now();
   field_ = std::make_unique<ClearanceField>(grid_);
   planning_ = std::make_unique<PlanningMap>(*field_, planning_radius_m());
   setup_ms_ = ms_since(begin);
 }
 
-double min_footprint_clearance_m(const ClearanceField& field, const std::vector<LogRow>& log, double footprint_radius_m) {
+double min_footprint_clearance_m(const ClearanceField& field, const std::vector<LogRow>& log,
+                                 double footprint_radius_m) {
   double least = std::numeric_limits<double>::infinity();
   // Exact near contact: a touch is a touch, not a cell's worth of doubt.
-  for (const LogRow& row : log) least = std::min(least, field.clearance_m(row.x.x_m, row.y.x_m, footprint_radius_m + 1.0));
+  for (const LogRow& row : log)
+    least = std::min(least, field.clearance_m(row.x.x_m, row.y.x_m, footprint_radius_m + 1.0));
   return least - footprint_radius_m;
 }
 
 Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_plan_s, const PlanarState& m,
-                                 bool stopping) {
+                                bool stopping) {
   const auto begin = Clock::now();
   Response out;
   out.replan = {t_plan_s, {m.x.x_m, m.y.x_m}};
@@ -64,9 +65,9 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
   const Limits& limits = world.limits();
   rejoin_options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
   // Rejoining a stop would drive back to where the first stop ended: stop again from here instead.
-  const Rejoin rejoin = stopping ? Rejoin{}
-                                 : rejoin_plan(world.constants(), world.planning_map(), plan, t_plan_s, m, limits.normal,
-                                               rejoin_options);
+  const Rejoin rejoin =
+      stopping ? Rejoin{}
+               : rejoin_plan(world.constants(), world.planning_map(), plan, t_plan_s, m, limits.normal, rejoin_options);
   if (rejoin.status == PlanStatus::kOk) {
     out.plan = rejoin.chain;
     out.replan.emergency = rejoin.emergency;
@@ -91,8 +92,11 @@ std::shared_ptr<PlanningWorker> make_planning_worker(const NavigationWorld& worl
 
 Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options,
                      std::shared_ptr<PlanningWorker> worker)
-    : world_(world), goal_m_(goal_m), options_(options),
-      worker_(worker ? std::move(worker) : make_planning_worker(world, options.planner)), detector_(options.replan) {}
+    : world_(world),
+      goal_m_(goal_m),
+      options_(options),
+      worker_(worker ? std::move(worker) : make_planning_worker(world, options.planner)),
+      detector_(options.replan) {}
 
 void Navigator::request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason,
                         double budget_ms, long max_expansions, std::shared_ptr<const Chain> rejoin) {
@@ -153,7 +157,8 @@ void Navigator::request_goal(const std::array<double, 2>& goal_m, const PlanarSt
   } else if (reference_ || speed_of(measured) < kMovingSpeed_mps) {
     // Standing (or stopping): from where the reference ends at rest, or where the robot stands.
     const PlanarState at = reference_ ? reference_->at(reference_->end_time_s()) : measured;
-    request(at_rest({at.x.x_m, at.y.x_m}), t_plan_s, false, true, "new goal", budget_ms, options_.planner.termination.max_expansions);
+    request(at_rest({at.x.x_m, at.y.x_m}), t_plan_s, false, true, "new goal", budget_ms,
+            options_.planner.termination.max_expansions);
   } else {
     request(measured, t_plan_s, false, false, "new goal", budget_ms, 0);
   }
@@ -171,8 +176,8 @@ double Navigator::plan_end_s() const { return plan_.start_time_s + plan_.duratio
 
 void Navigator::request_from_plan_end(const char* reason) {
   const PlanarState end = reference_->at(plan_end_s());
-  request(at_rest({end.x.x_m, end.y.x_m}), plan_end_s(), false, true, reason, options_.planner.termination.time_budget_ms,
-          options_.planner.termination.max_expansions);
+  request(at_rest({end.x.x_m, end.y.x_m}), plan_end_s(), false, true, reason,
+          options_.planner.termination.time_budget_ms, options_.planner.termination.max_expansions);
 }
 
 void Navigator::retry_moving(double t_plan_s) {
@@ -205,7 +210,8 @@ void Navigator::take_answer(double t_plan_s, NavigatorStep& step) {
   if (pending_->moving && t_plan_s > pending_->adopt_at_s + 1.5 * period_s) {
     // A real clock: the hand-over passed before the answer came. Taken over now, the plan would
     // start from a state the reference has left: dropped, and asked for again further on.
-    step.replan = Replan{t_plan_s, {0.0, 0.0}, ReplanKind::kSearch, false, PlanStatus::kBudgetExhausted, 0.0, pending_->reason, true};
+    step.replan = Replan{t_plan_s,         {0.0, 0.0}, ReplanKind::kSearch, false, PlanStatus::kBudgetExhausted, 0.0,
+                         pending_->reason, true};
     retry_moving(t_plan_s);
     return;
   }
@@ -213,7 +219,8 @@ void Navigator::take_answer(double t_plan_s, NavigatorStep& step) {
   const Pending pending = *pending_;
   pending_.reset();
   PlanResult& result = answer_->result;
-  step.replan = Replan{t_plan_s, {0.0, 0.0}, ReplanKind::kSearch, false, result.status, answer_->search_ms, pending.reason, false};
+  step.replan = Replan{t_plan_s,      {0.0, 0.0},         ReplanKind::kSearch, false,
+                       result.status, answer_->search_ms, pending.reason,      false};
   last_replan_s_ = t_plan_s;
   if (result.status != PlanStatus::kOk) {
     answer_.reset();
@@ -356,7 +363,8 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
   sim_options.pushes = options.pushes;
   sim_options.seed = options.seed;
   sim_options.imu_noise_rad = options.imu_noise_rad;
-  Simulation sim(world.robot(), {AxisState{start_m[0], 0, 0, 0, 0}, AxisState{start_m[1], 0, 0, 0, 0}}, 0.0, sim_options);
+  Simulation sim(world.robot(), {AxisState{start_m[0], 0, 0, 0, 0}, AxisState{start_m[1], 0, 0, 0, 0}}, 0.0,
+                 sim_options);
   const char* last_moving_failure = nullptr;  // why the latest moving search found no plan
   bool was_stopping = false;
   // Given up when the robot is still not there overtime_s after its latest plan should have ended.
@@ -394,7 +402,8 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
     const LogRow& last = trip.simulation.log.back();
     trip.final_error_m = std::hypot(last.x.x_m - goal_m[0], last.y.x_m - goal_m[1]);
   }
-  trip.min_clearance_m = min_footprint_clearance_m(world.field(), trip.simulation.log, world.robot().footprint_radius_m());
+  trip.min_clearance_m =
+      min_footprint_clearance_m(world.field(), trip.simulation.log, world.robot().footprint_radius_m());
   trip.collided = trip.min_clearance_m <= 0.0;
   return trip;
 }

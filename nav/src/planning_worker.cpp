@@ -41,8 +41,8 @@ std::optional<Step> step_out_of_margin(const NavigationWorld& w, const std::arra
       const std::array<double, 2> to{p[0] + ring_m * std::cos(M_PI / 8 * i), p[1] + ring_m * std::sin(M_PI / 8 * i)};
       if (!w.field().footprint_free(to[0], to[1], w.planning_radius_m())) continue;
       if (w.planning_map().component(to[0], to[1]) != goal_component) continue;
-      const Regenerated step = shortest_primitive(k, at_rest(p), to, {0.0, 0.0}, limits.lean_limit_rad,
-                                                  limits.speed_limit_mps, 1.0);
+      const Regenerated step =
+          shortest_primitive(k, at_rest(p), to, {0.0, 0.0}, limits.lean_limit_rad, limits.speed_limit_mps, 1.0);
       if (step.status != SolveStatus::kOk) continue;
       if (check_collision(w.field(), Chain{{step.segment}, 0.0}, k, w.robot().footprint_radius_m()).collision_free) {
         return Step{step.segment, to};
@@ -111,7 +111,8 @@ PlanResult WorldSearcher::search_from_rest(const std::array<double, 2>& position
   const auto begin = Clock::now();
   const Deadline deadline = Deadline::after_ms(options.termination.time_budget_ms, begin);
   PlanResult result = planner_.plan(at_rest(position_m), goal_m, options);
-  const bool cut_off = result.status == PlanStatus::kGoalUnreachable && world_.planning_map().component(goal_m[0], goal_m[1]) != 0;
+  const bool cut_off =
+      result.status == PlanStatus::kGoalUnreachable && world_.planning_map().component(goal_m[0], goal_m[1]) != 0;
   if (result.status != PlanStatus::kStartInCollision && !cut_off) return result;
   // Stopped inside the tracking margin, or in a pocket of it: step out first, then plan from there in
   // what is left of the budget.

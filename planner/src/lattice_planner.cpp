@@ -1,9 +1,9 @@
 #include "flatnav/planner/lattice_planner.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <queue>
 #include <unordered_map>
@@ -17,7 +17,7 @@ namespace flatnav {
 namespace {
 
 constexpr double kGoalVelocityTolerance_mps = 0.35;
-constexpr double kMovingGoalLead_s = 1.0;  // a moving goal may be met from where it was this long before
+constexpr double kMovingGoalLead_s = 1.0;              // a moving goal may be met from where it was this long before
 constexpr std::uint64_t kGoalKey = ~std::uint64_t{0};  // the virtual goal every goal state connects to
 constexpr double kOctileExcess = 1.0824;  // an 8-connected grid path is at most this much longer than the straight line
 constexpr double kProgress_s = 0.05;      // heuristic gain that counts as progress for the stall detector
@@ -126,7 +126,9 @@ namespace {
 /// the ends). The search then knows a goal among obstacles costs more to reach, and floods less
 /// around it (building maps, seeds 42 and 7: p90 planning time 10-25% lower, interior stops 6 -> 2).
 ClearanceCost heuristic_cost(const PlanningMap& map, const PlannerOptions& options) {
-  if (!options.clearance_aware_heuristic || options.objective.clearance_margin_m <= 0.0 || options.objective.clearance_weight <= 0.0) return {};
+  if (!options.clearance_aware_heuristic || options.objective.clearance_margin_m <= 0.0 ||
+      options.objective.clearance_weight <= 0.0)
+    return {};
   ClearanceCost cost{&map.field(), options.objective.clearance_margin_m, options.objective.clearance_weight};
   cost.cell_slack_m = M_SQRT1_2 * map.coarse_footprint().resolution_m();
   return cost;
@@ -138,7 +140,9 @@ double goal_tolerance(const PlanGoal& goal, const PlannerOptions& options) {
   return std::max(options.goal_tolerance_m, std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) * kMovingGoalLead_s);
 }
 
-double elapsed_ms(Clock::time_point since) { return std::chrono::duration<double, std::milli>(Clock::now() - since).count(); }
+double elapsed_ms(Clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+}
 
 /// A segment that the continuous check found clear, and its least footprint clearance.
 struct CheckedSegment {
@@ -152,7 +156,7 @@ struct LatticePath {
   std::vector<int> primitives;  // primitives[i] leads from nodes[i] to nodes[i + 1]
   std::optional<PlanarSegment> first, last;
   double cost = 0.0;
-  double clearance_m = 0.0;     // the least clearance of all its segments, as each was checked
+  double clearance_m = 0.0;  // the least clearance of all its segments, as each was checked
 };
 
 /// What every query with one library needs of its primitives, computed once per planner.
@@ -171,12 +175,14 @@ struct LibraryTables {
       const Primitive& p = library.primitives[i];
       by_start[index_of(p.start_velocity_mps)].push_back(i);
       // Smoothness: the time a lean-limited acceleration takes for the primitive's change of velocity.
-      const double dv = std::hypot(p.end_velocity_mps[0] - p.start_velocity_mps[0], p.end_velocity_mps[1] - p.start_velocity_mps[1]);
+      const double dv =
+          std::hypot(p.end_velocity_mps[0] - p.start_velocity_mps[0], p.end_velocity_mps[1] - p.start_velocity_mps[1]);
       velocity_change_s.push_back(dv / library.limits().accel_mps2(k.gravity_mps2));
       prepared.push_back(prepare_segment(p.segment, k));
       speeds.push_back(std::max(std::hypot(p.start_velocity_mps[0], p.start_velocity_mps[1]),
                                 std::hypot(p.end_velocity_mps[0], p.end_velocity_mps[1])));
-      steps.push_back({std::lround(p.displacement_m[0] / res), std::lround(p.displacement_m[1] / res), index_of(p.end_velocity_mps)});
+      steps.push_back({std::lround(p.displacement_m[0] / res), std::lround(p.displacement_m[1] / res),
+                       index_of(p.end_velocity_mps)});
       reach_m = std::max(reach_m, std::hypot(p.displacement_m[0], p.displacement_m[1]));
     }
   }
@@ -216,9 +222,9 @@ class OpenList {
 class NodeTable {
  public:
   struct Slot {
-    std::uint64_t first = 0;    // the key
+    std::uint64_t first = 0;  // the key
     NodeInfo second;
-    std::uint32_t epoch = 0;    // live when the table's
+    std::uint32_t epoch = 0;  // live when the table's
   };
 
   NodeTable() : slots_(kInitialSlots) {}
@@ -288,9 +294,7 @@ struct SearchMemory {
   std::unordered_map<std::uint64_t, int> lazy_starts;  // start states still to connect: their primitive
   OpenList open;
   std::vector<std::uint64_t> inconsistent;
-  void clear() {
-    nodes.clear(), first_segments.clear(), lazy_starts.clear(), open.clear(), inconsistent.clear();
-  }
+  void clear() { nodes.clear(), first_segments.clear(), lazy_starts.clear(), open.clear(), inconsistent.clear(); }
 };
 
 /// Weighted A* over (lattice cell, velocity), and ARA* when asked: on each improvement the weight
@@ -302,10 +306,16 @@ class LatticeSearch {
   /// `deadline` ends the whole query; the search itself also ends at `search_deadline`. `distance` is
   /// the heuristic's goal distance, to this goal, on the map's coarse footprint grid; `memory` is
   /// cleared first.
-  LatticeSearch(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, const LibraryTables& tables,
-                SearchMemory& memory, GoalDistance& distance, const PlanGoal& goal, const PlannerOptions& options,
-                const Deadline& deadline, const Deadline& search_deadline)
-      : k_(k), map_(map), library_(library), tables_(tables), goal_(goal), options_(options), deadline_(deadline),
+  LatticeSearch(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
+                const LibraryTables& tables, SearchMemory& memory, GoalDistance& distance, const PlanGoal& goal,
+                const PlannerOptions& options, const Deadline& deadline, const Deadline& search_deadline)
+      : k_(k),
+        map_(map),
+        library_(library),
+        tables_(tables),
+        goal_(goal),
+        options_(options),
+        deadline_(deadline),
         search_deadline_(search_deadline),
         res_(library.lattice.resolution_m),
         tolerance_m_(goal_tolerance(goal, options)),
@@ -313,15 +323,20 @@ class LatticeSearch {
         distance_(distance),
         goal_component_(map.component(goal.position_m[0], goal.position_m[1])),
         goal_velocity_(velocity_index(tables.velocities, goal.velocity_mps)),
-        nodes_(memory.nodes), first_segments_(memory.first_segments),
-        lazy_starts_(memory.lazy_starts), open_(memory.open), inconsistent_(memory.inconsistent),
-        weight_(options.heuristic_weight), goal_slack_s_(options.anytime ? 0.0 : options.goal_slack_s) {
+        nodes_(memory.nodes),
+        first_segments_(memory.first_segments),
+        lazy_starts_(memory.lazy_starts),
+        open_(memory.open),
+        inconsistent_(memory.inconsistent),
+        weight_(options.heuristic_weight),
+        goal_slack_s_(options.anytime ? 0.0 : options.goal_slack_s) {
     memory.clear();
     // A goal at rest is reached at rest; a moving one from any lattice velocity near its own (the
     // regenerated last segment makes up the difference), or the search would hunt for one heading.
     const bool moving_goal = std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) > 1e-9;
     for (int i = 0; i < static_cast<int>(tables_.velocities.size()); ++i) {
-      const double dv = std::hypot(tables_.velocities[i][0] - goal.velocity_mps[0], tables_.velocities[i][1] - goal.velocity_mps[1]);
+      const double dv =
+          std::hypot(tables_.velocities[i][0] - goal.velocity_mps[0], tables_.velocities[i][1] - goal.velocity_mps[1]);
       ends_goal_.push_back(i == goal_velocity_ || (moving_goal && dv <= kGoalVelocityTolerance_mps));
     }
   }
@@ -337,7 +352,10 @@ class LatticeSearch {
     if (!std::isfinite(to_go)) return;
     const float clearance_m = segment ? static_cast<float>(segment->clearance_m) : HUGE_VALF;
     nodes_[key.packed()] = {cost, clearance_m, key.packed(), -1, key, false, false, to_go};
-    if (segment) first_segments_[key.packed()] = segment->segment; else first_segments_.erase(key.packed());
+    if (segment)
+      first_segments_[key.packed()] = segment->segment;
+    else
+      first_segments_.erase(key.packed());
     open_.push({cost + weight_ * to_go, cost, key.packed()});
   }
 
@@ -350,10 +368,12 @@ class LatticeSearch {
 
   /// Primitive `id`, regenerated to leave the exact start and end at `key`'s lattice state, when it
   /// keeps the lattice's limits and clears the map.
-  [[nodiscard]] std::optional<CheckedSegment> start_segment(const PlanarState& start, const NodeKey& key, int id) const {
+  [[nodiscard]] std::optional<CheckedSegment> start_segment(const PlanarState& start, const NodeKey& key,
+                                                            int id) const {
     const LatticeConfig& lattice = library_.lattice;
-    const Regenerated first = regenerate_primitive(k_, start, {key.ix * res_, key.iy * res_}, tables_.velocities[key.velocity],
-                                                   lattice.lean_limit_rad, lattice.speed_limit_mps, library_.primitives[id].duration_s);
+    const Regenerated first =
+        regenerate_primitive(k_, start, {key.ix * res_, key.iy * res_}, tables_.velocities[key.velocity],
+                             lattice.lean_limit_rad, lattice.speed_limit_mps, library_.primitives[id].duration_s);
     if (first.status != SolveStatus::kOk) return std::nullopt;
     return checked(first.segment);
   }
@@ -373,7 +393,8 @@ class LatticeSearch {
   [[nodiscard]] const std::vector<std::array<double, 2>>& velocities() const { return tables_.velocities; }
   [[nodiscard]] const std::vector<int>& primitives_from(int velocity) const { return tables_.by_start[velocity]; }
   [[nodiscard]] NodeKey step(const NodeKey& from, int primitive) const {
-    return {from.ix + tables_.steps[primitive].ix, from.iy + tables_.steps[primitive].iy, tables_.steps[primitive].velocity};
+    return {from.ix + tables_.steps[primitive].ix, from.iy + tables_.steps[primitive].iy,
+            tables_.steps[primitive].velocity};
   }
   [[nodiscard]] bool has_starts() const { return !open_.empty(); }
   [[nodiscard]] const Primitive& primitive(int id) const { return library_.primitives[id]; }
@@ -410,7 +431,8 @@ class LatticeSearch {
   enum class Outcome { kSolved, kExhausted, kBudget };
 
   [[nodiscard]] bool out_of_budget(long expansions) const {
-    if (expansions > options_.termination.max_expansions || distance_.expired() || search_deadline_.passed()) return true;
+    if (expansions > options_.termination.max_expansions || distance_.expired() || search_deadline_.passed())
+      return true;
     const Termination& end = options_.termination;
     return expansions % 64 == 0 && end.stop_requested && end.stop_requested();
   }
@@ -470,23 +492,27 @@ class LatticeSearch {
     if (ends_goal_[key.velocity] && distance <= tolerance_m_ + 1e-9) {
       const double dv = std::hypot(goal_.velocity_mps[0] - from.x.v_mps, goal_.velocity_mps[1] - from.y.v_mps);
       if (distance < 1e-9 && dv < 1e-12) return offer_goal(key, std::nullopt, g);
-      const Regenerated last = shortest_primitive(k_, from, goal_.position_m, goal_.velocity_mps, lattice.lean_limit_rad,
-                                                  lattice.speed_limit_mps, std::max(1.0, 2.0 * distance / lattice.speed_limit_mps));
+      const Regenerated last =
+          shortest_primitive(k_, from, goal_.position_m, goal_.velocity_mps, lattice.lean_limit_rad,
+                             lattice.speed_limit_mps, std::max(1.0, 2.0 * distance / lattice.speed_limit_mps));
       if (last.status == SolveStatus::kOk) {
-        if (const std::optional<CheckedSegment> clear = checked(last.segment)) offer_goal(key, clear, g + last.segment.duration_s());
+        if (const std::optional<CheckedSegment> clear = checked(last.segment))
+          offer_goal(key, clear, g + last.segment.duration_s());
       }
     }
     if (distance > tables_.reach_m + tolerance_m_) return;
     for (int id : tables_.by_start[key.velocity]) {
       const NodeKey end = step(key, id);
       if (!ends_goal_[end.velocity] || end.velocity == key.velocity) continue;
-      if (std::hypot(goal_.position_m[0] - end.ix * res_, goal_.position_m[1] - end.iy * res_) > tolerance_m_ + 1e-9) continue;
+      if (std::hypot(goal_.position_m[0] - end.ix * res_, goal_.position_m[1] - end.iy * res_) > tolerance_m_ + 1e-9)
+        continue;
       const Primitive& p = library_.primitives[id];
       if (g + p.cost >= goal_g_) continue;
       const Regenerated last = regenerate_primitive(k_, from, goal_.position_m, goal_.velocity_mps,
                                                     lattice.lean_limit_rad, lattice.speed_limit_mps, p.duration_s);
       if (last.status != SolveStatus::kOk) continue;
-      if (const std::optional<CheckedSegment> clear = checked(last.segment)) offer_goal(key, clear, g + last.segment.duration_s());
+      if (const std::optional<CheckedSegment> clear = checked(last.segment))
+        offer_goal(key, clear, g + last.segment.duration_s());
     }
   }
 
@@ -573,7 +599,8 @@ class LatticeSearch {
     const bool at_rest = std::hypot(start.x.v_mps, start.y.v_mps) < 0.05;
     const int velocity = at_rest ? 0 : velocity_index(tables_.velocities, {start.x.v_mps, start.y.v_mps});
     const double lead_s = at_rest ? 0.0 : 0.5;
-    const long lx = std::lround((start.x.x_m + start.x.v_mps * lead_s) / res_), ly = std::lround((start.y.x_m + start.y.v_mps * lead_s) / res_);
+    const long lx = std::lround((start.x.x_m + start.x.v_mps * lead_s) / res_),
+               ly = std::lround((start.y.x_m + start.y.v_mps * lead_s) / res_);
     std::vector<int> velocity_choices{velocity};
     if (velocity != 0) velocity_choices.push_back(0);
     for (int v : velocity_choices) {
@@ -583,10 +610,12 @@ class LatticeSearch {
           const std::array<double, 2> p{key.ix * res_, key.iy * res_};
           if (!connected(p[0], p[1])) continue;
           const double distance = std::hypot(p[0] - start.x.x_m, p[1] - start.y.x_m);
-          const Regenerated first = shortest_primitive(k_, start, p, tables_.velocities[v], lattice.lean_limit_rad, lattice.speed_limit_mps,
-                                                       std::max(0.5, 2.0 * distance / lattice.speed_limit_mps));
+          const Regenerated first =
+              shortest_primitive(k_, start, p, tables_.velocities[v], lattice.lean_limit_rad, lattice.speed_limit_mps,
+                                 std::max(0.5, 2.0 * distance / lattice.speed_limit_mps));
           if (first.status != SolveStatus::kOk) continue;
-          if (const std::optional<CheckedSegment> clear = checked(first.segment)) add_start(key, clear, first.segment.duration_s());
+          if (const std::optional<CheckedSegment> clear = checked(first.segment))
+            add_start(key, clear, first.segment.duration_s());
         }
       }
     }
@@ -607,12 +636,15 @@ class LatticeSearch {
       const bool known = it != nodes_.end() && it->second.h >= 0.0;
       const double to_go = known ? it->second.h : straight_h(next);
       if (!std::isfinite(to_go)) continue;
-      const CollisionReport check = check_collision(map_.field(), tables_.prepared[id], x0, y0, map_.footprint_radius_m());
+      const CollisionReport check =
+          check_collision(map_.field(), tables_.prepared[id], x0, y0, map_.footprint_radius_m());
       if (!check.collision_free) continue;
       // Time, plus up to as much again where the clearance is below the margin (keep off walls where there is room).
       // At speed, the robot needs room to stop: the braking distance, as clearance.
       const double braking_m =
-          options_.objective.braking_decel_mps2 > 0.0 ? tables_.speeds[id] * tables_.speeds[id] / (2.0 * options_.objective.braking_decel_mps2) : 0.0;
+          options_.objective.braking_decel_mps2 > 0.0
+              ? tables_.speeds[id] * tables_.speeds[id] / (2.0 * options_.objective.braking_decel_mps2)
+              : 0.0;
       if (check.min_clearance_m < braking_m) continue;
       const double margin = options_.objective.clearance_margin_m;
       const double penalty = margin > 0.0 ? std::max(0.0, (margin - check.min_clearance_m) / margin) : 0.0;
@@ -662,7 +694,8 @@ class LatticeSearch {
     }
     std::reverse(path.nodes.begin(), path.nodes.end());
     std::reverse(path.primitives.begin(), path.primitives.end());
-    if (auto it = first_segments_.find(path.nodes.front().packed()); it != first_segments_.end()) path.first = it->second;
+    if (auto it = first_segments_.find(path.nodes.front().packed()); it != first_segments_.end())
+      path.first = it->second;
     path.last = goal_segment_;
     return path;
   }
@@ -685,7 +718,7 @@ class LatticeSearch {
   NodeTable& nodes_;
   std::unordered_map<std::uint64_t, PlanarSegment>& first_segments_;
   std::unordered_map<std::uint64_t, int>& lazy_starts_;  // start states still to connect: their primitive
-  std::optional<PlanarState> lazy_start_;               // the exact start they leave from (at rest)
+  std::optional<PlanarState> lazy_start_;                // the exact start they leave from (at rest)
   bool nearby_starts_tried_ = false;
   OpenList& open_;
   std::vector<std::uint64_t>& inconsistent_;
@@ -707,7 +740,8 @@ void add_start_states(const LatticeConfig& lattice, const PlanarState& start, La
   const bool at_rest = std::hypot(start.x.v_mps, start.y.v_mps) < 0.05;
   const long cx = std::lround(start.x.x_m / res), cy = std::lround(start.y.x_m / res);
   const bool on_lattice = at_rest && std::hypot(start.x.x_m - cx * res, start.y.x_m - cy * res) < 1e-6 &&
-                          std::hypot(start.x.v_mps, start.y.v_mps) < 1e-9 && std::abs(start.x.lean_rad) + std::abs(start.y.lean_rad) < 1e-12 &&
+                          std::hypot(start.x.v_mps, start.y.v_mps) < 1e-9 &&
+                          std::abs(start.x.lean_rad) + std::abs(start.y.lean_rad) < 1e-12 &&
                           std::abs(start.x.lean_rate_radps) + std::abs(start.y.lean_rate_radps) < 1e-12;
   if (on_lattice) {
     search.add_start({cx, cy, 0}, std::nullopt, 0.0);
@@ -737,8 +771,8 @@ Chain primitive_chain(const FlatConstants& k, const PrimitiveLibrary& library, c
   Chain chain;
   if (path.first) chain.segments.push_back(*path.first);
   for (std::size_t i = 0; i < path.primitives.size(); ++i) {
-    chain.segments.push_back(translated(k, library.primitives[path.primitives[i]].segment, path.nodes[i].ix * res,
-                                        path.nodes[i].iy * res));
+    chain.segments.push_back(
+        translated(k, library.primitives[path.primitives[i]].segment, path.nodes[i].ix * res, path.nodes[i].iy * res));
   }
   if (path.last) chain.segments.push_back(*path.last);
   if (chain.segments.empty()) chain.segments.push_back(PlanarSegment{});  // the start is the goal: stay
@@ -760,8 +794,8 @@ PlanarSegment hold(const FlatConstants& k, const std::array<double, 2>& p) {
 /// centred path is not pulled back against a wall), and always the footprint plus 2 cm, or what its
 /// ends have where they have less (so a line may leave a tight spot).
 std::vector<std::array<double, 2>> shortcut(const ClearanceField& field, double radius,
-                                            const std::vector<std::array<double, 2>>& path, double max_m, double margin_m,
-                                            const Deadline& deadline) {
+                                            const std::vector<std::array<double, 2>>& path, double max_m,
+                                            double margin_m, const Deadline& deadline) {
   constexpr double kMargin_m = 0.02;
   constexpr double kGive_m = 0.1;  // a shortcut may pass this much nearer than the path did: fewer, straighter lines
   const double keep = radius + std::max(kMargin_m, margin_m);
@@ -791,8 +825,9 @@ std::vector<std::array<double, 2>> shortcut(const ClearanceField& field, double 
 
 /// Keyframes from the footprint's grid path: its turning points, joined by rest-to-rest moves as the
 /// fallback, smoothed into one chain like the lattice's. `distance` is the coarse distance to the goal.
-TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, const PlanarState& start, const PlanGoal& goal, GoalDistance& distance,
-                                GoalDistance& from_start, const PlannerOptions& options, const Deadline& deadline, PlanResult& result) {
+TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, const PlanarState& start,
+                                const PlanGoal& goal, GoalDistance& distance, GoalDistance& from_start,
+                                const PlannerOptions& options, const Deadline& deadline, PlanResult& result) {
   constexpr double kMaxKeyframeSpacing_m = 3.0;
   // The fine grid's path, searched from the start toward the goal with the coarse distance as guide.
   // With the lattice's clearance cost when asked, so the path keeps off walls where there is room.
@@ -808,8 +843,8 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   path.push_back(goal.position_m);
   const double radius = map.footprint_radius_m();
   const std::vector<std::array<double, 2>> vertices =
-      shortcut(map.field(), radius, path, kMaxKeyframeSpacing_m, objective.grid_clearance_cost ? objective.clearance_margin_m : 0.0,
-               deadline);
+      shortcut(map.field(), radius, path, kMaxKeyframeSpacing_m,
+               objective.grid_clearance_cost ? objective.clearance_margin_m : 0.0, deadline);
   if (deadline.passed()) {
     none.status = PlanStatus::kBudgetExhausted;
     return none;
@@ -837,10 +872,12 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
     const double ax = vertices[i][0] - vertices[i - 1][0], ay = vertices[i][1] - vertices[i - 1][1];
     const double bx = vertices[i + 1][0] - vertices[i][0], by = vertices[i + 1][1] - vertices[i][1];
     const double la = std::hypot(ax, ay), lb = std::hypot(bx, by);
-    const double dx = (la > 0 ? ax / la : 0) + (lb > 0 ? bx / lb : 0), dy = (la > 0 ? ay / la : 0) + (lb > 0 ? by / lb : 0);
+    const double dx = (la > 0 ? ax / la : 0) + (lb > 0 ? bx / lb : 0),
+                 dy = (la > 0 ? ay / la : 0) + (lb > 0 ? by / lb : 0);
     const double norm = std::hypot(dx, dy);  // 2 cos(turn / 2): slower into sharper turns
-    const std::array<double, 2> pin = norm > 1e-6 ? std::array<double, 2>{0.5 * kPinSpeed_mps * dx, 0.5 * kPinSpeed_mps * dy}
-                                                  : std::array<double, 2>{0.0, 0.0};
+    const std::array<double, 2> pin = norm > 1e-6
+                                          ? std::array<double, 2>{0.5 * kPinSpeed_mps * dx, 0.5 * kPinSpeed_mps * dy}
+                                          : std::array<double, 2>{0.0, 0.0};
     request.waypoints.push_back({vertices[i], pin});
   }
   return build_trajectory(k, map, request);
@@ -851,14 +888,19 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
 struct LatticePlanner::Impl {
   Impl(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, detail::Pages pages,
        const PlannerOptions* typical)
-      : k(k), map(map), library(library), tables(k, library), heuristic(map.coarse_footprint(), pages),
+      : k(k),
+        map(map),
+        library(library),
+        tables(k, library),
+        heuristic(map.coarse_footprint(), pages),
         from_start(map.footprint(), pages) {
     if (typical) heuristic.prefill_step_factors(heuristic_cost(map, *typical));
     memory.open.reserve(std::size_t{1} << 16);
   }
   PlanResult plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options);
   /// The plan from a start within the limits, its budget counted from `begin`.
-  PlanResult plan_from(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options, Clock::time_point begin);
+  PlanResult plan_from(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options,
+                       Clock::time_point begin);
   /// The heuristic's goal distance for this query: the last one's when it searched this goal with
   /// this cost (under the new deadline), else a new search.
   GoalDistance& heuristic_for(const PlanGoal& goal, const std::array<double, 2>& start_m, const PlannerOptions& options,
@@ -884,7 +926,8 @@ struct LatticePlanner::Impl {
 LatticePlanner::LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
                                const PlannerOptions& typical)
     : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kPrefaulted, &typical)) {}
-LatticePlanner::LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, OneQuery)
+LatticePlanner::LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
+                               OneQuery)
     : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kLazy, nullptr)) {}
 LatticePlanner::~LatticePlanner() = default;
 LatticePlanner::LatticePlanner(LatticePlanner&&) noexcept = default;
@@ -897,7 +940,8 @@ PlanResult LatticePlanner::plan(const PlanarState& start, const PlanGoal& goal, 
   return impl_->plan(start, goal, options);
 }
 
-PlanResult LatticePlanner::plan(const PlanarState& start, const std::array<double, 2>& goal_m, const PlannerOptions& options) {
+PlanResult LatticePlanner::plan(const PlanarState& start, const std::array<double, 2>& goal_m,
+                                const PlannerOptions& options) {
   return impl_->plan(start, PlanGoal{goal_m, {0.0, 0.0}}, options);
 }
 
@@ -914,9 +958,11 @@ PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const
 
 PlanResult LatticePlanner::Impl::plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options) {
   const auto begin = Clock::now();
-  if (options.emergency_lean_limit_rad <= 0.0 || within_limits(start, library.limits())) return plan_from(start, goal, options, begin);
+  if (options.emergency_lean_limit_rad <= 0.0 || within_limits(start, library.limits()))
+    return plan_from(start, goal, options, begin);
   // Past the limits (a hard push): brake back within them first, then plan from there.
-  const std::optional<BrakingPrefix> prefix = brake_into_limits(k, map, start, library.limits(), options.emergency_lean_limit_rad);
+  const std::optional<BrakingPrefix> prefix =
+      brake_into_limits(k, map, start, library.limits(), options.emergency_lean_limit_rad);
   if (!prefix) {
     PlanResult none;
     none.status = PlanStatus::kNoSafeStop;
@@ -927,8 +973,8 @@ PlanResult LatticePlanner::Impl::plan(const PlanarState& start, const PlanGoal& 
   return after_braking(k, *prefix, plan_from(prefix->end, goal, options, begin));
 }
 
-PlanResult LatticePlanner::Impl::plan_from(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options,
-                                           Clock::time_point begin) {
+PlanResult LatticePlanner::Impl::plan_from(const PlanarState& start, const PlanGoal& goal,
+                                           const PlannerOptions& options, Clock::time_point begin) {
   PlanResult result;
   result.limits = library.limits();
   const ClearanceField& field = map.field();
@@ -939,11 +985,14 @@ PlanResult LatticePlanner::Impl::plan_from(const PlanarState& start, const PlanG
     return result;
   };
   if (!field.footprint_free(start.x.x_m, start.y.x_m, radius)) return finish(PlanStatus::kStartInCollision);
-  if (!field.footprint_free(goal.position_m[0], goal.position_m[1], radius)) return finish(PlanStatus::kGoalInCollision);
+  if (!field.footprint_free(goal.position_m[0], goal.position_m[1], radius))
+    return finish(PlanStatus::kGoalInCollision);
   const std::array<double, 2> start_m{start.x.x_m, start.y.x_m};
-  const bool still = std::abs(start.x.v_mps) + std::abs(start.y.v_mps) + std::abs(start.x.lean_rad) + std::abs(start.y.lean_rad) +
-                         std::abs(start.x.lean_rate_radps) + std::abs(start.y.lean_rate_radps) + std::abs(start.x.lean_accel_radps2) +
-                         std::abs(start.y.lean_accel_radps2) < 1e-12;
+  const bool still = std::abs(start.x.v_mps) + std::abs(start.y.v_mps) + std::abs(start.x.lean_rad) +
+                         std::abs(start.y.lean_rad) + std::abs(start.x.lean_rate_radps) +
+                         std::abs(start.y.lean_rate_radps) + std::abs(start.x.lean_accel_radps2) +
+                         std::abs(start.y.lean_accel_radps2) <
+                     1e-12;
   if (still && std::hypot(goal.position_m[0] - start_m[0], goal.position_m[1] - start_m[1]) < 1e-9 &&
       std::hypot(goal.velocity_mps[0], goal.velocity_mps[1]) < 1e-12) {
     result.chain.segments.push_back(hold(k, start_m));
@@ -956,13 +1005,13 @@ PlanResult LatticePlanner::Impl::plan_from(const PlanarState& start, const PlanG
   // mode, what the smoothing of its best plan leaves; without a grid path to fall back on, all of it).
   const double budget_ms = options.termination.time_budget_ms;
   const Deadline deadline = Deadline::after_ms(budget_ms, begin);
-  const double search_share = options.anytime        ? options.anytime_search_share
+  const double search_share = options.anytime         ? options.anytime_search_share
                               : options.grid_fallback ? options.lattice_budget_share
                                                       : 1.0;
   const Deadline search_deadline = Deadline::after_ms(search_share * budget_ms, begin);
   if (deadline.passed()) return finish(PlanStatus::kBudgetExhausted);
-  LatticeSearch search(k, map, library, tables, memory, heuristic_for(goal, start_m, options, deadline), goal, options, deadline,
-                       search_deadline);
+  LatticeSearch search(k, map, library, tables, memory, heuristic_for(goal, start_m, options, deadline), goal, options,
+                       deadline, search_deadline);
   if (!search.connected(start_m[0], start_m[1])) return finish(PlanStatus::kGoalUnreachable);
   add_start_states(lattice, start, search);
   const std::optional<LatticePath> path = search.run(result);
@@ -999,10 +1048,12 @@ PlanResult LatticePlanner::Impl::plan_from(const PlanarState& start, const PlanG
   }
   // Start and goal share a component of the footprint grid, so the grid has a path even where the
   // lattice found none (exhausted, out of its budget share, stalled, or its chain not clear).
-  if (!options.grid_fallback || deadline.passed()) return finish(deadline.passed() ? PlanStatus::kBudgetExhausted : result.status);
+  if (!options.grid_fallback || deadline.passed())
+    return finish(deadline.passed() ? PlanStatus::kBudgetExhausted : result.status);
   // The lattice could not thread the passage in its share of the budget: keyframes from the grid path.
   const PlanStatus lattice_status = result.status;
-  const TrajectoryBuild built = build_from_grid(k, map, start, goal, search.distance(), from_start, options, deadline, result);
+  const TrajectoryBuild built =
+      build_from_grid(k, map, start, goal, search.distance(), from_start, options, deadline, result);
   if (built.status == PlanStatus::kBudgetExhausted || deadline.passed()) return finish(PlanStatus::kBudgetExhausted);
   if (built.status != PlanStatus::kOk) return finish(lattice_status);
   result.source = KeyframeSource::kGrid;

@@ -12,11 +12,11 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
-#include <ompl/util/Console.h>
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/prm/PRMstar.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
 
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/planner/trajectory_builder.hpp"
@@ -83,7 +83,8 @@ double ClearanceMotionValidator::free_fraction(const double* a, const double* b)
   const double radius = radius_m_;
   for (double s = 0.0;;) {
     const double t = length > 0.0 ? s / length : 1.0;
-    const double margin = map_.field().clearance_lower_bound_m(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])) - radius;
+    const double margin =
+        map_.field().clearance_lower_bound_m(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])) - radius;
     if (margin < kMinStep_m) return t;
     if (s >= length) return 1.0;
     s = std::min(length, s + margin);
@@ -132,8 +133,8 @@ ob::SpaceInformationPtr make_plane_space(const PlanningMap& map, double margin_m
 namespace {
 
 PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const ChainLimits& limits,
-                        const PlanarState& start_state, const PlanGoal& goal,
-                        const OmplPlanOptions& options, double margin_m, double solve_budget_ms, Clock::time_point deadline) {
+                        const PlanarState& start_state, const PlanGoal& goal, const OmplPlanOptions& options,
+                        double margin_m, double solve_budget_ms, Clock::time_point deadline) {
   const auto begin = Clock::now();
   PlanResult result;
   result.source = KeyframeSource::kOmpl;
@@ -171,7 +172,8 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
   simplifier.reduceVertices(path);
   simplifier.shortcutPath(path);
   std::vector<std::array<double, 2>> vertices;
-  for (std::size_t i = 0; i < path.getStateCount(); ++i) vertices.push_back(xy_of(si->getStateSpace(), path.getState(i)));
+  for (std::size_t i = 0; i < path.getStateCount(); ++i)
+    vertices.push_back(xy_of(si->getStateSpace(), path.getState(i)));
   vertices.front() = {start_state.x.x_m, start_state.y.x_m};
   vertices.back() = goal.position_m;
   result.keyframes_m = vertices;
@@ -197,8 +199,7 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
 }  // namespace
 
 PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const ChainLimits& limits,
-                          const PlanarState& start_state, const PlanGoal& goal,
-                          const OmplPlanOptions& options) {
+                          const PlanarState& start_state, const PlanGoal& goal, const OmplPlanOptions& options) {
   PlanResult result;
   result.source = KeyframeSource::kOmpl;
   result.limits = limits;
@@ -232,8 +233,8 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
   }
   const double spent_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
   if (Clock::now() <= deadline) {  // else no time is left for the attempt without the margin
-    result = ompl_attempt(k, map, limits, start_state, goal, options, 0.0, std::max(1.0, kSolveShare * budget - spent_ms),
-                          deadline);
+    result = ompl_attempt(k, map, limits, start_state, goal, options, 0.0,
+                          std::max(1.0, kSolveShare * budget - spent_ms), deadline);
   }
   result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
   return result;
@@ -289,7 +290,8 @@ ob::PlannerStatus LatticeOmplPlanner::solve(const ob::PlannerTerminationConditio
   // say): a plan through a state or motion they reject is no solution.
   bool accepted = true;
   for (std::size_t i = 0; i < path->getStateCount() && accepted; ++i) {
-    accepted = si_->isValid(path->getState(i)) && (i == 0 || si_->checkMotion(path->getState(i - 1), path->getState(i)));
+    accepted =
+        si_->isValid(path->getState(i)) && (i == 0 || si_->checkMotion(path->getState(i - 1), path->getState(i)));
   }
   if (!accepted) {
     OMPL_WARN("%s: the plan passes a state or motion the problem's validity checker rejects", getName().c_str());

@@ -19,11 +19,11 @@ namespace flatnav {
 namespace {
 
 /// The best rejoin at one lean limit. The speed may not rise above the limit or the measured speed.
-Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain& plan,
-                     double t_plan_s, const PlanarState& measured, const ChainLimits& limits,
-                     const RejoinOptions& options) {
+Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_plan_s,
+                     const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options) {
   Rejoin best;
-  const double speed_bound = std::max(limits.speed_limit_mps, std::hypot(measured.x.v_mps, measured.y.v_mps)) * (1.0 + 1e-3);
+  const double speed_bound =
+      std::max(limits.speed_limit_mps, std::hypot(measured.x.v_mps, measured.y.v_mps)) * (1.0 + 1e-3);
   const std::vector<double> times = plan.junction_times_s();
   const Keyframe from = keyframe_at_state(0.0, measured);
   double best_delay = 1e300;
@@ -72,9 +72,9 @@ Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& 
                    const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options) {
   Rejoin normal = rejoin_within(k, map, plan, t_plan_s, measured, limits, options);
   if (normal.status == PlanStatus::kOk || !(options.emergency_lean_limit_rad > limits.lean_limit_rad)) return normal;
-  Rejoin emergency = rejoin_within(k, map, plan, t_plan_s, measured,
-                                   {options.emergency_lean_limit_rad, limits.speed_limit_mps * options.emergency_speed_factor},
-                                   options);
+  Rejoin emergency = rejoin_within(
+      k, map, plan, t_plan_s, measured,
+      {options.emergency_lean_limit_rad, limits.speed_limit_mps * options.emergency_speed_factor}, options);
   emergency.emergency = emergency.status == PlanStatus::kOk;
   emergency.candidates += normal.candidates;
   return emergency;
@@ -120,8 +120,9 @@ CheckedStop as_checked(const StoppingTrajectory& stop) {
 struct BrakingTiming {
   double ramp_s, release_s;
 };
-constexpr BrakingTiming kBrakingTimings[] = {{0.1, 0.4},  {0.15, 0.5}, {0.2, 0.6},  {0.2, 0.7},  {0.25, 0.7}, {0.2, 0.85},
-                                             {0.25, 0.85}, {0.3, 0.85}, {0.3, 1.0}, {0.35, 1.0}, {0.4, 1.2},  {0.5, 1.4}};
+constexpr BrakingTiming kBrakingTimings[] = {{0.1, 0.4},  {0.15, 0.5}, {0.2, 0.6},   {0.2, 0.7},
+                                             {0.25, 0.7}, {0.2, 0.85}, {0.25, 0.85}, {0.3, 0.85},
+                                             {0.3, 1.0},  {0.35, 1.0}, {0.4, 1.2},   {0.5, 1.4}};
 constexpr double kBrakingLeanShares[] = {0.6, 0.8, 0.97};
 /// Where the lean is held, turned from straight against the motion (either way): turned, the stop
 /// swerves as it brakes. A push of 0.27 m/s toward a box corner 0.17 m off (campaign seed 10): every
@@ -148,7 +149,8 @@ void add_braking_stops(const FlatConstants& k, const PlanarState& measured, doub
   const std::array<double, 2> against{c * back_x - sn * back_y, sn * back_x + c * back_y};
   std::array<Keyframe, 3> keyframes{keyframe_at_state(0.0, measured), Keyframe{}, Keyframe{}};
   for (int axis = 0; axis < 2; ++axis) keyframes[2].axes[axis] = KeyframeAxis{std::nullopt, 0.0, 0.0, 0.0, 0.0};
-  const std::span<const double> shares = turn.every_share ? std::span(kBrakingLeanShares) : std::span(kBrakingLeanShares).last(1);
+  const std::span<const double> shares =
+      turn.every_share ? std::span(kBrakingLeanShares) : std::span(kBrakingLeanShares).last(1);
   for (double share : shares) {
     for (int axis = 0; axis < 2; ++axis) {
       keyframes[1].axes[axis] =
@@ -190,8 +192,8 @@ CheckedStop pick_braking_stop(const FlatConstants& k, const ClearanceField& fiel
 /// The first stop that keeps the footprint `radius_m` clear of the map: the normal straight stop, the
 /// emergency one, else one swerving to a point beside the shortest straight stop's end (on the nearest
 /// ring that has one, the quickest). kOk only when it clears.
-CheckedStop clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m, const PlanarState& measured,
-                       const StraightStops& straight, double emergency_lean_limit_rad) {
+CheckedStop clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m,
+                       const PlanarState& measured, const StraightStops& straight, double emergency_lean_limit_rad) {
   auto clear = [&](const PlanarSegment& segment) {
     return check_collision(field, Chain{{segment}, 0.0}, k, radius_m).collision_free;
   };
@@ -208,7 +210,8 @@ CheckedStop clear_stop(const FlatConstants& k, const ClearanceField& field, doub
     StoppingTrajectory best;
     for (int i = 0; i < 16; ++i) {
       const double a = M_PI / 8 * i;
-      const Keyframe to = keyframe_at_state(0.0, at_rest({ex.x_m + ring_m * std::cos(a), ey.x_m + ring_m * std::sin(a)}));
+      const Keyframe to =
+          keyframe_at_state(0.0, at_rest({ex.x_m + ring_m * std::cos(a), ey.x_m + ring_m * std::sin(a)}));
       const StretchResult r = stretch_to_lean_limit(k, planar_problem(from, to), end, emergency_lean_limit_rad);
       if (r.status != SolveStatus::kOk || !clear(r.segment)) continue;
       if (best.status != SolveStatus::kOk || r.segment.duration_s() < best.segment.duration_s()) {
@@ -260,10 +263,11 @@ CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, con
   StoppingTrajectory best;
   double best_lean = std::numeric_limits<double>::infinity();
   for (double duration_s : {1.0, 1.5, 2.0, 3.0, 4.0}) {
-    StoppingTrajectory s = stopping_trajectory(k, measured, emergency_lean_limit_rad,
-                                               emergency_lean_limit_rad, duration_s);
+    StoppingTrajectory s =
+        stopping_trajectory(k, measured, emergency_lean_limit_rad, emergency_lean_limit_rad, duration_s);
     if (s.status != SolveStatus::kOk) continue;
-    const double lean = max_combined_lean_rad(s.segment, k.gravity_mps2) + (collision_free(k, map, s.segment) ? 0.0 : 10.0);
+    const double lean =
+        max_combined_lean_rad(s.segment, k.gravity_mps2) + (collision_free(k, map, s.segment) ? 0.0 : 10.0);
     if (lean < best_lean) best_lean = lean, best = s, best.emergency = true;
   }
   return as_checked(best);
@@ -271,7 +275,8 @@ CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, con
 
 bool within_limits(const PlanarState& state, const ChainLimits& limits, double fraction) {
   const double speed = std::hypot(state.x.v_mps, state.y.v_mps), lean = std::hypot(state.x.lean_rad, state.y.lean_rad);
-  return (!limits.limits_speed() || speed <= fraction * limits.speed_limit_mps) && lean <= fraction * limits.lean_limit_rad;
+  return (!limits.limits_speed() || speed <= fraction * limits.speed_limit_mps) &&
+         lean <= fraction * limits.lean_limit_rad;
 }
 
 namespace {
@@ -284,7 +289,8 @@ std::optional<BrakingPrefix> slow_down(const FlatConstants& k, const PlanningMap
   const double speed = std::hypot(state.x.v_mps, state.y.v_mps);
   const double target = limits.limits_speed() ? std::min(speed, fraction * limits.speed_limit_mps) : speed;
   const double scale = speed > 1e-9 ? target / speed : 0.0;
-  const KeyframeAxis x_end{std::nullopt, state.x.v_mps * scale, 0.0, 0.0, 0.0}, y_end{std::nullopt, state.y.v_mps * scale, 0.0, 0.0, 0.0};
+  const KeyframeAxis x_end{std::nullopt, state.x.v_mps * scale, 0.0, 0.0, 0.0},
+      y_end{std::nullopt, state.y.v_mps * scale, 0.0, 0.0, 0.0};
   const PlanarProblem problem = planar_problem(keyframe_at_state(0.0, state), Keyframe{1.0, {x_end, y_end}});
   for (const double limit : {limits.lean_limit_rad, emergency_lean_limit_rad}) {
     const StretchResult r = stretch_to_lean_limit(k, problem, 0.3, limit);

@@ -13,29 +13,33 @@
 namespace flatnav {
 namespace {
 
-constexpr int kRefineRounds = 6;    // smoothing attempts: keyframes added where the chain touches, then pins
-constexpr int kSpeedRounds = 6;     // and rounds that only lower speed caps (a clear chain, too fast beside
-                                    // an obstacle): they change no keyframe, so they count apart
-constexpr int kEndContactRounds = 3;  // rounds the first (last) interval touched before the search's end segment is kept
-constexpr int kEndStrips = 2;          // at most this many of the search's end segments are kept as they are
-constexpr int kInsertRounds = 4;    // an interval is halved at most this often (then its ends are pinned)
-constexpr int kGentlerLeans = 4;    // a rest-to-rest segment that touches retries at 1/2, 1/4, ... of the lean
-constexpr double kSlowest_mps = 0.3;  // no interval's own speed limit is lower (the lattice's slowest speed, and the pinned one)
-constexpr double kNearEnds_m = 0.6;   // waypoints this near the start or the goal are left out: the exact ends
-                                      // are what matters there, and a lattice cell's offset would make a zig-zag
+constexpr int kRefineRounds = 6;  // smoothing attempts: keyframes added where the chain touches, then pins
+constexpr int kSpeedRounds = 6;   // and rounds that only lower speed caps (a clear chain, too fast beside
+                                  // an obstacle): they change no keyframe, so they count apart
+constexpr int kEndContactRounds =
+    3;                            // rounds the first (last) interval touched before the search's end segment is kept
+constexpr int kEndStrips = 2;     // at most this many of the search's end segments are kept as they are
+constexpr int kInsertRounds = 4;  // an interval is halved at most this often (then its ends are pinned)
+constexpr int kGentlerLeans = 4;  // a rest-to-rest segment that touches retries at 1/2, 1/4, ... of the lean
+constexpr double kSlowest_mps =
+    0.3;  // no interval's own speed limit is lower (the lattice's slowest speed, and the pinned one)
+constexpr double kNearEnds_m = 0.6;     // waypoints this near the start or the goal are left out: the exact ends
+                                        // are what matters there, and a lattice cell's offset would make a zig-zag
 constexpr double kMinSpacing_m = 0.25;  // keyframe division never makes pieces shorter (a segment count bound)
-constexpr double kDenseRoom_m = 0.15;  // intervals are divided only where their straight line has this much room
-constexpr double kLineRoom_m = 0.02;  // dividing keyframes go on the straight line where it keeps this much more than the footprint
-constexpr double kPullRoom_m = kDenseRoom_m;  // a waypoint is skipped where the line past it keeps this much more than the
-                                              // footprint: as much as division asks, so a pulled line is divided
-constexpr double kMaxPull_m = 8.0;    // and is no longer than this
-constexpr double kRampRoom_m = 0.2;   // ramp keyframes only where the line past the footprint has this much room
+constexpr double kDenseRoom_m = 0.15;   // intervals are divided only where their straight line has this much room
+constexpr double kLineRoom_m =
+    0.02;  // dividing keyframes go on the straight line where it keeps this much more than the footprint
+constexpr double kPullRoom_m = kDenseRoom_m;  // a waypoint is skipped where the line past it keeps this much more than
+                                              // the footprint: as much as division asks, so a pulled line is divided
+constexpr double kMaxPull_m = 8.0;            // and is no longer than this
+constexpr double kRampRoom_m = 0.2;  // ramp keyframes only where the line past the footprint has this much room
 constexpr double kRamp_m[] = {0.15, 0.4, 0.75};  // ramp keyframes: distances from an end at rest
-constexpr double kRestSpeed_mps = 1e-6;           // an end this slow is at rest
+constexpr double kRestSpeed_mps = 1e-6;          // an end this slow is at rest
 
 Keyframe position_keyframe(const std::array<double, 2>& p) {
-  return {0.0, {KeyframeAxis{p[0], std::nullopt, std::nullopt, std::nullopt, std::nullopt},
-                KeyframeAxis{p[1], std::nullopt, std::nullopt, std::nullopt, std::nullopt}}};
+  return {0.0,
+          {KeyframeAxis{p[0], std::nullopt, std::nullopt, std::nullopt, std::nullopt},
+           KeyframeAxis{p[1], std::nullopt, std::nullopt, std::nullopt, std::nullopt}}};
 }
 
 /// One interval of the chain being smoothed: the stretch of the fallback it follows, as a parameter u
@@ -55,11 +59,11 @@ Pin upright_pin(const std::array<double, 2>& position_m, const std::array<double
 /// The working set of keyframes, with the pin of each interior one and what each interval follows.
 struct SmoothingState {
   std::vector<Keyframe> keyframes;
-  std::vector<Pin> pins;                    // per keyframe (ends unused)
+  std::vector<Pin> pins;  // per keyframe (ends unused)
   std::vector<Interval> intervals;
-  bool follows_fallback = false;            // the fallback has one segment per keyframe interval
-  std::vector<double> durations;            // the last round's timing, where the next one starts
-  std::vector<double> speed_caps;           // per interval: its own speed limit (infinity: none)
+  bool follows_fallback = false;   // the fallback has one segment per keyframe interval
+  std::vector<double> durations;   // the last round's timing, where the next one starts
+  std::vector<double> speed_caps;  // per interval: its own speed limit (infinity: none)
 };
 
 /// Where the fallback's motion is at the parameter u (segment floor(u), at the fraction u - floor(u)
@@ -128,7 +132,7 @@ std::vector<std::size_t> kept_waypoints(const PlanningMap& map, const Trajectory
   std::array<double, 2> from = start;
   for (std::size_t i = 0; i < kept.size(); ++i) {
     if (request.deadline.passed()) return kept;  // the smoothing stops at once anyway
-    if (sight(from, at(i + 1))) continue;  // waypoint i can go: the next one (or the goal) is in sight
+    if (sight(from, at(i + 1))) continue;        // waypoint i can go: the next one (or the goal) is in sight
     pulled.push_back(kept[i]);
     from = at(i);
   }
@@ -136,9 +140,7 @@ std::vector<std::size_t> kept_waypoints(const PlanningMap& map, const Trajectory
 }
 
 /// At rest for the ramp keyframes: still (a start after a kept segment of the search is moving).
-bool at_rest(const PlanarState& state) {
-  return std::hypot(state.x.v_mps, state.y.v_mps) < kRestSpeed_mps;
-}
+bool at_rest(const PlanarState& state) { return std::hypot(state.x.v_mps, state.y.v_mps) < kRestSpeed_mps; }
 
 /// A keyframe dividing an interval: where on the fallback's parameter it is, and its pin.
 struct Cut {
@@ -148,8 +150,8 @@ struct Cut {
 
 /// The point of the fallback's segment [u0, u1] (one segment) whose projection on the direction from
 /// `from` reaches `along_m` (bisection: a segment from rest first swings back a little, then goes).
-Cut fallback_cut(const FlatConstants& k, const Chain& fallback, double u0, double u1,
-                 const std::array<double, 2>& from, const std::array<double, 2>& direction, double along_m) {
+Cut fallback_cut(const FlatConstants& k, const Chain& fallback, double u0, double u1, const std::array<double, 2>& from,
+                 const std::array<double, 2>& direction, double along_m) {
   constexpr int kBisections = 30;  // u to a billionth of a segment
   double lo = u0, hi = u1;
   for (int i = 0; i < kBisections; ++i) {
@@ -210,7 +212,8 @@ void append_keyframe(const FlatConstants& k, const PlanningMap& map, const Traje
     const std::array<double, 2> inside{end[0] + reach * (other[0] - end[0]), end[1] + reach * (other[1] - end[1])};
     return line_keeps_clearance(map.field(), end, inside, map.footprint_radius_m() + kRampRoom_m);
   };
-  const bool ramp_at_from = state.keyframes.size() == 1 && request.ramp_keyframes && at_rest(request.start) && roomy(from, to);
+  const bool ramp_at_from =
+      state.keyframes.size() == 1 && request.ramp_keyframes && at_rest(request.start) && roomy(from, to);
   ramp_at_to = ramp_at_to && request.ramp_keyframes && roomy(to, from);
   // On the straight line where it is clear (the search's motion may overshoot an end and come back),
   // else on the search's motion when the interval follows one segment of it.
@@ -245,8 +248,8 @@ SmoothingState initial_state(const FlatConstants& k, const PlanningMap& map, con
   for (std::size_t j : kept_waypoints(map, request)) {
     if (request.deadline.passed()) break;  // the smoothing stops at once anyway
     const WaypointHint& w = request.waypoints[j];
-    append_keyframe(k, map, request, fallback, state, position_keyframe(w.position_m), upright_pin(w.position_m, w.pin_velocity_mps),
-                    double(j + 1), /*ramp_at_to=*/false);
+    append_keyframe(k, map, request, fallback, state, position_keyframe(w.position_m),
+                    upright_pin(w.position_m, w.pin_velocity_mps), double(j + 1), /*ramp_at_to=*/false);
   }
   append_keyframe(k, map, request, fallback, state, steady_keyframe(request.goal_m, request.goal_velocity_mps),
                   upright_pin(request.goal_m, request.goal_velocity_mps), double(request.waypoints.size() + 1),
@@ -375,11 +378,13 @@ TrajectoryBuild smooth_with_ends(const FlatConstants& k, const PlanningMap& map,
   if (end_strips_left <= 0 || !follows || request.waypoints.empty() || request.deadline.passed()) return {};
   if (ends.start_rounds >= kEndContactRounds) {
     TrajectoryBuild rest = smooth_with_ends(k, map, without_first_segment(k, request), end_strips_left - 1);
-    if (rest.status == PlanStatus::kOk) return joined(k, map, request.fallback->segments.front(), std::move(rest), true);
+    if (rest.status == PlanStatus::kOk)
+      return joined(k, map, request.fallback->segments.front(), std::move(rest), true);
   }
   if (ends.goal_rounds >= kEndContactRounds) {
     TrajectoryBuild rest = smooth_with_ends(k, map, without_last_segment(k, request), end_strips_left - 1);
-    if (rest.status == PlanStatus::kOk) return joined(k, map, request.fallback->segments.back(), std::move(rest), false);
+    if (rest.status == PlanStatus::kOk)
+      return joined(k, map, request.fallback->segments.back(), std::move(rest), false);
   }
   return {};
 }
@@ -420,8 +425,10 @@ TrajectoryBuild build_trajectory(const FlatConstants& k, const PlanningMap& map,
                                  const TrajectoryBuildRequest& request) {
   TrajectoryBuild out;
   if (request.smooth) out = smooth_with_ends(k, map, request, kEndStrips);
-  if (out.status != PlanStatus::kOk && request.fallback) out = fallback_build(k, map, request);
-  else if (out.status != PlanStatus::kOk && request.deadline.passed()) out.status = PlanStatus::kBudgetExhausted;
+  if (out.status != PlanStatus::kOk && request.fallback)
+    out = fallback_build(k, map, request);
+  else if (out.status != PlanStatus::kOk && request.deadline.passed())
+    out.status = PlanStatus::kBudgetExhausted;
   out.chain.start_time_s = 0.0;
   return out;
 }

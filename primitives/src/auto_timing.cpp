@@ -5,9 +5,9 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
-#include <array>
 #include <memory>
 
 namespace flatnav {
@@ -25,15 +25,16 @@ constexpr double smoothstep_max_curvature() {
   return best;
 }
 
-constexpr double kBoundFactor = 5.0;    // durations may move this far from the starting point (keeps the chain well conditioned)
-constexpr int kPenaltyRounds = 4;       // mu grows a hundredfold per round until the exact maxima meet the limits
+constexpr double kBoundFactor =
+    5.0;  // durations may move this far from the starting point (keeps the chain well conditioned)
+constexpr int kPenaltyRounds = 4;  // mu grows a hundredfold per round until the exact maxima meet the limits
 // mu of the first round, per second of the starting timing. A softer first round (1) converges
 // further in its evaluations: median planned durations 2% shorter on the benchmark maps, but 20-35%
 // more planning time, since more segments then sit past the penalty's target and need the adjoint.
 constexpr double kFirstPenaltyWeight = 10.0;
-constexpr double kPenaltyTarget = 0.99; // the penalty aims this far inside the limits: the samples miss a little
-constexpr int kSamples = 11;            // per segment, s = 0, 0.1, ..., 1
-constexpr double kCruiseFraction = 0.95;   // of the speed limit, for the starting profile
+constexpr double kPenaltyTarget = 0.99;       // the penalty aims this far inside the limits: the samples miss a little
+constexpr int kSamples = 11;                  // per segment, s = 0, 0.1, ..., 1
+constexpr double kCruiseFraction = 0.95;      // of the speed limit, for the starting profile
 constexpr double kProfileLeanFraction = 0.5;  // of g tan(lean limit): the lean ramps up, and the ball swings back first
 
 bool has_positions(std::span<const Keyframe> keyframes) {
@@ -62,7 +63,6 @@ bool valid_options(const AutoTimingOptions& o, std::size_t segments) {
          std::isfinite(o.smoothness_weight) && o.smoothness_weight >= 0.0 && o.max_evaluations > 0 &&
          std::isfinite(o.min_duration_s) && o.min_duration_s > 0.0;
 }
-
 
 double total(const std::vector<double>& durations) {
   double sum = 0.0;
@@ -96,7 +96,8 @@ struct SampleRows {
 double segment_speed_limit(const ChainLimits& limits, std::span<const double> segment_limits, std::size_t i,
                            double fraction = 1.0) {
   double limit = limits.limits_speed() ? limits.speed_limit_mps : std::numeric_limits<double>::infinity();
-  if (i < segment_limits.size() && std::isfinite(segment_limits[i])) limit = std::min(limit, fraction * segment_limits[i]);
+  if (i < segment_limits.size() && std::isfinite(segment_limits[i]))
+    limit = std::min(limit, fraction * segment_limits[i]);
   return limit;
 }
 
@@ -105,7 +106,8 @@ double segment_speed_limit(const ChainLimits& limits, std::span<const double> se
 /// the sampled derivatives (`weights`), then, only for a segment with a sample past a limit, through
 /// the rows to the coefficients.
 double limit_penalty(const FlatConstants& k, const Chain& chain, const ChainLimits& target,
-                     std::span<const double> segment_speed_limits, const SampleRows& rows, ChainFunctionGradient& partial) {
+                     std::span<const double> segment_speed_limits, const SampleRows& rows,
+                     ChainFunctionGradient& partial) {
   constexpr int kFirst = 0, kSecond = kSamples, kThird = 2 * kSamples;  // row blocks of SampleMatrix
   const double g = k.gravity_mps2, to_x = k.radius_m / k.lambda1, lean_coupling = (k.lambda1 - k.lambda2) / g;
   const double inv_lean2 = 1.0 / (target.lean_limit_rad * target.lean_limit_rad);
@@ -148,7 +150,8 @@ double limit_penalty(const FlatConstants& k, const Chain& chain, const ChainLimi
           const double d_v = 2.0 * speed_excess * 2.0 * v[a] * inv_speed2;
           weights(kFirst + m, a) += d_v * to_x / t;
           weights(kThird + m, a) += d_v * to_x * lean_coupling / t3;
-          partial.d_duration_s[i] += d_v * to_x * (-d(kFirst + m, a) / t2 - 3.0 * lean_coupling * d(kThird + m, a) / (t3 * t));
+          partial.d_duration_s[i] +=
+              d_v * to_x * (-d(kFirst + m, a) / t2 - 3.0 * lean_coupling * d(kThird + m, a) / (t3 * t));
         }
       }
     }
@@ -268,8 +271,10 @@ std::vector<double> velocity_profile_durations(const FlatConstants& k, std::span
       if (half > 1e-9) speed[j] = std::min(cruise, std::sqrt(accel * 0.5 * std::min(length[j - 1], length[j]) / half));
     }
   }
-  for (std::size_t j = 1; j < n; ++j) speed[j] = std::min(speed[j], std::sqrt(speed[j - 1] * speed[j - 1] + 2 * accel * length[j - 1]));
-  for (std::size_t j = n - 1; j-- > 0;) speed[j] = std::min(speed[j], std::sqrt(speed[j + 1] * speed[j + 1] + 2 * accel * length[j]));
+  for (std::size_t j = 1; j < n; ++j)
+    speed[j] = std::min(speed[j], std::sqrt(speed[j - 1] * speed[j - 1] + 2 * accel * length[j - 1]));
+  for (std::size_t j = n - 1; j-- > 0;)
+    speed[j] = std::min(speed[j], std::sqrt(speed[j + 1] * speed[j + 1] + 2 * accel * length[j]));
   const std::vector<double> rest = rest_to_rest_durations(k, keyframes, options);
   std::vector<double> durations(n - 1);
   for (std::size_t i = 0; i + 1 < n; ++i) {
@@ -289,14 +294,29 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     result.status = SolveStatus::kLeanLimitUnreachable;
     return result;
   }
-  std::vector<double> durations =
-      options.initial_durations_s.empty() ? velocity_profile_durations(k, keyframes, options) : options.initial_durations_s;
+  std::vector<double> durations = options.initial_durations_s.empty()
+                                      ? velocity_profile_durations(k, keyframes, options)
+                                      : options.initial_durations_s;
   const SampleRows rows;
   ChainLimits target = options.limits;
   target.lean_limit_rad *= kPenaltyTarget;
   target.speed_limit_mps *= kPenaltyTarget;
-  Objective objective{&k, keyframes, target, options.segment_speed_limits_mps, 0.0, 0.0, &rows, ChainSolver{}, {}, {},
-                      durations, {}, {}, 0, options.deadline, nullptr};
+  Objective objective{&k,
+                      keyframes,
+                      target,
+                      options.segment_speed_limits_mps,
+                      0.0,
+                      0.0,
+                      &rows,
+                      ChainSolver{},
+                      {},
+                      {},
+                      durations,
+                      {},
+                      {},
+                      0,
+                      options.deadline,
+                      nullptr};
   if (objective.solver.solve(k, keyframes, durations, objective.solution) != SolveStatus::kOk) {
     result.status = objective.solution.status;
     return result;

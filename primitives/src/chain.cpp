@@ -31,7 +31,7 @@ constexpr auto kFalling = [] {
 }();
 
 constexpr Quantity kKeyframeQuantities[kJet] = {Quantity::kPosition, Quantity::kVelocity, Quantity::kLean,
-                                               Quantity::kLeanRate, Quantity::kLeanAccel};
+                                                Quantity::kLeanRate, Quantity::kLeanAccel};
 
 /// The nonic as the Hermite interpolant of its end jets on unit time, c = inverse * [u0; u1], and
 /// its crackle c' H c = [u0; u1]' cost [u0; u1]: the QP's constant tables (qp_tables.hpp).
@@ -99,7 +99,8 @@ class QuantityMap {
 
   /// M at the chain's time scale: M(row, col) = M_1(row, col) tau^(row - col).
   void set_tau(double tau) {
-    for (int e = 0; e < count_; ++e) entries_[e].value = entries_[e].unit_value * std::pow(tau, entries_[e].row - entries_[e].col);
+    for (int e = 0; e < count_; ++e)
+      entries_[e].value = entries_[e].unit_value * std::pow(tau, entries_[e].row - entries_[e].col);
     for (int q = 0; q < kJet; ++q) scale_[q] = std::pow(tau, q) * own_[q];
   }
 
@@ -249,7 +250,8 @@ class ReducedFactor {
       constexpr int kSize = decltype(size)::value;
       if (!pivot_block<kSize>(j, diagonal, carried_)) return false;
       dispatch(previous, [&](auto e) { return left_block<kSize, decltype(e)::value>(j, xt_); });
-      if (coupling) dispatch(next, [&](auto g) { return right_block<kSize, decltype(g)::value>(j, *coupling, carried_, xt_); });
+      if (coupling)
+        dispatch(next, [&](auto g) { return right_block<kSize, decltype(g)::value>(j, *coupling, carried_, xt_); });
       return true;
     });
   }
@@ -285,8 +287,8 @@ class ReducedFactor {
   /// What the backward sweep reads, together. (P_j, which only the forward sweep reads, is kept
   /// apart: the backward sweep at 10,000 segments runs from memory, and reads every byte of this.)
   struct Block {
-    Mat5 l;            // unit lower below the diagonal; on it, D_j^-1 (the unit diagonal is implied)
-    Mat5 q;            // Q_j = L_j^-T X_{j+1}': count_j x count_{j+1}
+    Mat5 l;  // unit lower below the diagonal; on it, D_j^-1 (the unit diagonal is implied)
+    Mat5 q;  // Q_j = L_j^-T X_{j+1}': count_j x count_{j+1}
   };
 
   /// Calls f with the count as a compile-time constant.
@@ -412,7 +414,7 @@ class ReducedFactor {
   }
 
   std::vector<Block> blocks_;
-  std::vector<Mat5> p_;  // P_j = L_j^-1 X_j: count_j x count_{j-1}
+  std::vector<Mat5> p_;                       // P_j = L_j^-1 X_j: count_j x count_{j-1}
   std::vector<std::array<int, kJet>> index_;  // the free quantities of each keyframe, ascending
   std::vector<int> count_;
   Mat5 carried_;  // while factoring: W_j' D_{j-1}^-1 W_j from the previous keyframe (lower triangle)
@@ -424,7 +426,8 @@ PlanarSegment segment_from_jets(const Mat52& u0, const Mat52& u1, double duratio
   using Pair = Eigen::Array2d;
   Pair w[2 * kJet];
   double power = 1.0;
-  for (int k = 0; k < kJet; ++k, power *= ratio) w[k] = u0.row(k).array() * power, w[kJet + k] = u1.row(k).array() * power;
+  for (int k = 0; k < kJet; ++k, power *= ratio)
+    w[k] = u0.row(k).array() * power, w[kJet + k] = u1.row(k).array() * power;
   const auto inverse = hermite().inverse;
   PlanarSegment s;
   // The start jet alone fixes c_0..c_4 (c_k = S^(k)(0) / k!): only the upper half needs a product.
@@ -452,7 +455,8 @@ bool meets_keyframe(const QuantityMap& map, const Keyframe& keyframe, const Plan
   constexpr double kTolerance = 1e-6;  // relative
   for (int axis = 0; axis < 2; ++axis) {
     const KeyframeAxis& a = keyframe.axes[axis];
-    const std::optional<double>* fields[kJet] = {&a.x_m, &a.v_mps, &a.lean_rad, &a.lean_rate_radps, &a.lean_accel_radps2};
+    const std::optional<double>* fields[kJet] = {&a.x_m, &a.v_mps, &a.lean_rad, &a.lean_rate_radps,
+                                                 &a.lean_accel_radps2};
     const Segment& axis_segment = axis == 0 ? segment.x : segment.y;
     // A segment's start jet is its first five coefficients: S^(k)(0) = k! c_k / T^k.
     Vec5 jet;
@@ -506,14 +510,14 @@ struct ChainSolver::Workspace {
   double tau = 1.0;
   QuantityMap map;
   std::vector<double> ratio;
-  std::vector<int> fixed[2];       // per axis and keyframe: the quantities it fixes (bit q: quantity q)
+  std::vector<int> fixed[2];      // per axis and keyframe: the quantities it fixes (bit q: quantity q)
   std::vector<Mat52> particular;  // the fixed quantities, zero elsewhere
   std::vector<int> fixed_bits;    // per keyframe: the quantities either axis fixes
   ReducedFactor factors[2];
   bool shared_factor = false;
-  std::vector<Mat52> jets;        // the optimum's scaled jets u = M v
-  std::vector<Mat52> scratch;     // the adjoint in total_duration_derivative
-  std::vector<Mat52> y_only;      // the y axis's own solve when the axes fix different quantities
+  std::vector<Mat52> jets;     // the optimum's scaled jets u = M v
+  std::vector<Mat52> scratch;  // the adjoint in total_duration_derivative
+  std::vector<Mat52> y_only;   // the y axis's own solve when the axes fix different quantities
 
   /// Each keyframe's conditions, per axis, as a mask and the scaled values; kInvalidInput for a NaN.
   SolveStatus set_conditions(std::span<const Keyframe> keyframes);
@@ -526,7 +530,8 @@ struct ChainSolver::Workspace {
   SolveStatus solve_from_fixed_values(std::span<const double> durations_s);
   /// Keyframe j's share of -A particular: it needs only the columns of the fixed quantities (an
   /// interior keyframe through a position has one).
-  [[nodiscard]] Mat52 fixed_values_gradient(std::size_t j, const Mat5& diagonal, const Mat5* before, const Mat5* after) const;
+  [[nodiscard]] Mat52 fixed_values_gradient(std::size_t j, const Mat5& diagonal, const Mat5* before,
+                                            const Mat5* after) const;
 };
 
 SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> keyframes) {
@@ -565,7 +570,7 @@ void ChainSolver::Workspace::solve_reduced(std::vector<Mat52>& g) {
 }
 
 Mat52 ChainSolver::Workspace::fixed_values_gradient(std::size_t j, const Mat5& diagonal, const Mat5* before,
-                                                   const Mat5* after) const {
+                                                    const Mat5* after) const {
   Mat52 g = Mat52::Zero();
   for (int q = 0; q < kJet; ++q) {
     if ((fixed_bits[j] >> q) & 1) g.noalias() -= diagonal.col(q) * particular[j].row(q);
@@ -648,7 +653,8 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   for (std::size_t i = 0; i < segments; ++i) {
     PlanarSegment& s = out.chain.segments[i];
     s = segment_from_jets(w.jets[i], w.jets[i + 1], durations_s[i], w.ratio[i]);
-    if (!all_finite(s.x.coefficients) || !all_finite(s.y.coefficients)) return out.status = SolveStatus::kUnderdetermined;
+    if (!all_finite(s.x.coefficients) || !all_finite(s.y.coefficients))
+      return out.status = SolveStatus::kUnderdetermined;
     out.cost += planar_crackle_cost(s);
     meets = meets && meets_keyframe(w.map, keyframes[i], s, false);
   }

@@ -6,7 +6,7 @@ namespace flatnav {
 
 FlatJet jet_weights(const FlatConstants& k, Quantity quantity) {
   const double g = k.gravity_mps2;
-  const double to_x = k.radius_m / k.lambda1;           // x = (r/l1) (S + (l1 - l2) S''/g)
+  const double to_x = k.radius_m / k.lambda1;  // x = (r/l1) (S + (l1 - l2) S''/g)
   const double lean_coupling = (k.lambda1 - k.lambda2) / g;
   switch (quantity) {
     case Quantity::kPosition: return {to_x, 0.0, to_x * lean_coupling, 0.0, 0.0};

@@ -21,7 +21,8 @@ constexpr double kDetourFactor = 2.5;
 PlanarProblem lattice_problem(const PlanarState& from_state, const std::array<double, 2>& to_p,
                               const std::array<double, 2>& to_v) {
   const Keyframe from = keyframe_at_state(0.0, from_state);
-  const Keyframe to = keyframe_at_state(1.0, PlanarState{{to_p[0], to_v[0], 0.0, 0.0, 0.0}, {to_p[1], to_v[1], 0.0, 0.0, 0.0}});
+  const Keyframe to =
+      keyframe_at_state(1.0, PlanarState{{to_p[0], to_v[0], 0.0, 0.0, 0.0}, {to_p[1], to_v[1], 0.0, 0.0, 0.0}});
   return planar_problem(from, to);
 }
 
@@ -53,7 +54,8 @@ std::string LatticeConfig::first_problem() const {
       return "speeds_mps must increase strictly";
     }
   }
-  if (!positive(speed_limit_mps) || speeds_mps.back() > speed_limit_mps) return "speeds_mps must not exceed the speed limit";
+  if (!positive(speed_limit_mps) || speeds_mps.back() > speed_limit_mps)
+    return "speeds_mps must not exceed the speed limit";
   if (directions < 1 || directions > 64) return "directions must be 1..64";
   if (durations_s.empty()) return "durations_s must not be empty";
   for (double d : durations_s) {
@@ -62,7 +64,8 @@ std::string LatticeConfig::first_problem() const {
   for (double d : rest_steps_m) {
     if (!positive(d)) return "rest_steps_m must be positive";
   }
-  if (!positive(lean_limit_rad) || lean_limit_rad >= M_PI / 4) return "the lean limit must be positive and below 45 degrees";
+  if (!positive(lean_limit_rad) || lean_limit_rad >= M_PI / 4)
+    return "the lean limit must be positive and below 45 degrees";
   return {};
 }
 
@@ -78,15 +81,17 @@ std::vector<std::array<double, 2>> lattice_velocities(const LatticeConfig& confi
 }
 
 Regenerated regenerate_primitive(const FlatConstants& k, const PlanarState& from,
-                                 const std::array<double, 2>& to_position_m, const std::array<double, 2>& to_velocity_mps,
-                                 double lean_limit_rad, double speed_limit_mps, double duration_s) {
+                                 const std::array<double, 2>& to_position_m,
+                                 const std::array<double, 2>& to_velocity_mps, double lean_limit_rad,
+                                 double speed_limit_mps, double duration_s) {
   const PlanarProblem problem = lattice_problem(from, to_position_m, to_velocity_mps);
   const Trial first = try_duration(k, problem, duration_s, lean_limit_rad, speed_limit_mps);
   if (first.status != SolveStatus::kOk || first.ratio <= 1.0) return {first.status, first.segment};
   Trial best = first;
   auto trial = [&](double scale) {
     const Trial t = try_duration(k, problem, duration_s * scale, lean_limit_rad, speed_limit_mps);
-    if (t.status == SolveStatus::kOk && t.ratio <= 1.0 && (best.ratio > 1.0 || t.segment.duration_s() < best.segment.duration_s())) {
+    if (t.status == SolveStatus::kOk && t.ratio <= 1.0 &&
+        (best.ratio > 1.0 || t.segment.duration_s() < best.segment.duration_s())) {
       best = t;
     }
     return ScaleTrial{t.status, t.ratio};
@@ -171,8 +176,11 @@ std::vector<Candidate> candidates(const LatticeConfig& c, const std::vector<std:
         for (double step : c.rest_steps_m) {
           for (int d = 0; d < c.directions; ++d) {
             const double angle = 2.0 * M_PI * d / c.directions;
-            out.push_back({0, 0, {std::lround(step * std::cos(angle) / c.resolution_m),
-                                  std::lround(step * std::sin(angle) / c.resolution_m)}, 1.0});
+            out.push_back({0,
+                           0,
+                           {std::lround(step * std::cos(angle) / c.resolution_m),
+                            std::lround(step * std::sin(angle) / c.resolution_m)},
+                           1.0});
           }
         }
         continue;
@@ -225,8 +233,8 @@ PrimitiveLibrary generate_library(const FlatConstants& k, const LatticeConfig& c
       const double mean_speed = 0.5 * (std::hypot(velocities[c.start][0], velocities[c.start][1]) +
                                        std::hypot(velocities[c.end][0], velocities[c.end][1]));
       if (mean_speed == 0.0) {  // rest to rest: the shortest duration
-        solved[i] = shortest_primitive(k, PlanarState{x0, y0}, to, velocities[c.end], config.lean_limit_rad, config.speed_limit_mps,
-                                       c.nominal_s);
+        solved[i] = shortest_primitive(k, PlanarState{x0, y0}, to, velocities[c.end], config.lean_limit_rad,
+                                       config.speed_limit_mps, c.nominal_s);
       } else {
         // Moving: the kinematic duration (distance over mean speed), stretched if the limits need it. The
         // shortest one overall would speed up between lattice velocities, or turn non-monotonic.

@@ -260,6 +260,8 @@ double max_combined_lean_rad(const PlanarSegment& segment, double gravity_mps2) 
   return max_norm(lean_curve(segment, gravity_mps2));
 }
 
-double max_speed_mps(const PlanarSegment& segment, const FlatConstants& k) { return max_norm(velocity_curve(segment, k)); }
+double max_speed_mps(const PlanarSegment& segment, const FlatConstants& k) {
+  return max_norm(velocity_curve(segment, k));
+}
 
 }  // namespace flatnav

@@ -12,8 +12,8 @@ PlanarState in_parent_frame(const PlanarState& in_child, const PlanarPose& child
     out.x.*field = c * (in_child.x.*field) - s * (in_child.y.*field);
     out.y.*field = s * (in_child.x.*field) + c * (in_child.y.*field);
   };
-  for (double AxisState::*field : {&AxisState::x_m, &AxisState::v_mps, &AxisState::lean_rad, &AxisState::lean_rate_radps,
-                                   &AxisState::lean_accel_radps2})
+  for (double AxisState::*field : {&AxisState::x_m, &AxisState::v_mps, &AxisState::lean_rad,
+                                   &AxisState::lean_rate_radps, &AxisState::lean_accel_radps2})
     turn(field);
   out.x.x_m += child_in_parent.x_m, out.y.x_m += child_in_parent.y_m;
   return out;

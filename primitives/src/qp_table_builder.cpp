@@ -53,7 +53,8 @@ bool pattern_map(const MatL& g, int mask, MatL& p) {
       if (mask & (1 << d)) gfd(a, d) = g(free_index[a], d);
   }
   const Eigen::LDLT<DynL> ldlt(gff);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || ldlt.vectorD().minCoeff() < 1e-9L * g.diagonal().maxCoeff()) {
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
+      ldlt.vectorD().minCoeff() < 1e-9L * g.diagonal().maxCoeff()) {
     return false;
   }
   const DynL free_part = -ldlt.solve(gfd);

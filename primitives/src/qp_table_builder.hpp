@@ -9,8 +9,8 @@
 
 namespace flatnav::qp_tables {
 
-inline constexpr int kSize = 10;                 ///< Nonic coefficients, and end-jet components (5 per end).
-inline constexpr int kPatterns = 1 << kSize;     ///< Patterns of fixed end-jet components (bit i: component i fixed).
+inline constexpr int kSize = 10;                   ///< Nonic coefficients, and end-jet components (5 per end).
+inline constexpr int kPatterns = 1 << kSize;       ///< Patterns of fixed end-jet components (bit i: component i fixed).
 using Matrix = std::array<double, kSize * kSize>;  ///< Column-major, as Eigen stores a 10 x 10.
 
 struct Tables {

@@ -18,8 +18,8 @@ void warm_solver(const FlatConstants& k, const Limits& limits) {
     to.axes[axis] = from.axes[axis];
   }
   to.axes[0].x_m = 2.0;
-  const StretchResult warm = stretch_to_limits(k, planar_problem(from, to), 1.0, limits.normal.lean_limit_rad,
-                                               limits.normal.speed_limit_mps);
+  const StretchResult warm =
+      stretch_to_limits(k, planar_problem(from, to), 1.0, limits.normal.lean_limit_rad, limits.normal.speed_limit_mps);
   static_cast<void>(warm);
   const PlanarState moving{AxisState{0.0, 0.8, 0.03, 0.0, 0.0}, AxisState{0.0, 0.3, 0.01, 0.0, 0.0}};
   static_cast<void>(stopping_trajectory(k, moving, limits.normal.lean_limit_rad, limits.emergency_lean_rad));

@@ -35,11 +35,16 @@ Validation RobotModel::validate() const { return Validation::from_problem(first_
 
 std::string RobotModel::first_problem() const {
   const std::pair<const char*, double> positives[] = {
-      {"ball_radius_m", ball_radius_m},       {"ball_mass_kg", ball_mass_kg},
-      {"body_mass_kg", body_mass_kg},         {"body_com_height_m", body_com_height_m},
-      {"gravity_mps2", gravity_mps2},         {"footprint_radius_m", footprint_radius_m},
-      {"lean_limit_rad", lean_limit_rad},     {"emergency_lean_limit_rad", emergency_lean_limit_rad},
-      {"speed_limit_mps", speed_limit_mps},   {"control_rate_hz", control_rate_hz},
+      {"ball_radius_m", ball_radius_m},
+      {"ball_mass_kg", ball_mass_kg},
+      {"body_mass_kg", body_mass_kg},
+      {"body_com_height_m", body_com_height_m},
+      {"gravity_mps2", gravity_mps2},
+      {"footprint_radius_m", footprint_radius_m},
+      {"lean_limit_rad", lean_limit_rad},
+      {"emergency_lean_limit_rad", emergency_lean_limit_rad},
+      {"speed_limit_mps", speed_limit_mps},
+      {"control_rate_hz", control_rate_hz},
       {"height_m", height_m},
       {"max_torque_nm", max_torque_nm},
       {"balancer_bandwidth_radps", balancer_bandwidth_radps},

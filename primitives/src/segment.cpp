@@ -104,9 +104,7 @@ double planar_crackle_cost(const PlanarSegment& segment) {
   return unit_cost(0) / t9 + unit_cost(1) / t9;
 }
 
-Segment retimed(const Segment& segment, double new_duration_s) {
-  return {segment.coefficients, new_duration_s};
-}
+Segment retimed(const Segment& segment, double new_duration_s) { return {segment.coefficients, new_duration_s}; }
 
 PlanarSegment retimed(const PlanarSegment& segment, double new_duration_s) {
   return {retimed(segment.x, new_duration_s), retimed(segment.y, new_duration_s)};

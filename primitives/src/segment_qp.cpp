@@ -13,7 +13,7 @@ constexpr int kN = kNumCoefficients;
 constexpr double kRankThreshold = 1e-9;
 // Allowed violation of a (row-normalized) dependent condition before it is a contradiction.
 constexpr double kConsistencyTolerance = 1e-8;
-constexpr double kConditionTolerance = 1e-6;  // relative: a met condition is met to about double precision
+constexpr double kConditionTolerance = 1e-6;              // relative: a met condition is met to about double precision
 constexpr double kWellConditioned_s[2] = {0.01, 1000.0};  // durations where the fast path needs no check
 
 using ConditionRows = Eigen::Matrix<double, Eigen::Dynamic, kN, Eigen::RowMajor, kMaxConditions, kN>;
@@ -283,8 +283,8 @@ SegmentSolution solve_segment(const FlatConstants& k, const AxisProblem& problem
   if (status != SolveStatus::kOk) {
     // Conditions that determine a segment of one second but not this one: the duration is to blame.
     const bool extreme = duration_s < kWellConditioned_s[0] || duration_s > kWellConditioned_s[1];
-    const bool blame_duration = (status == SolveStatus::kUnderdetermined || status == SolveStatus::kInconsistent) && extreme &&
-                                solve_segment(k, problem, 1.0).status == SolveStatus::kOk;
+    const bool blame_duration = (status == SolveStatus::kUnderdetermined || status == SolveStatus::kInconsistent) &&
+                                extreme && solve_segment(k, problem, 1.0).status == SolveStatus::kOk;
     result.status = blame_duration ? SolveStatus::kIllConditioned : status;
     return result;
   }

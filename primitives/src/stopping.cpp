@@ -4,9 +4,9 @@
 
 namespace flatnav {
 
-StoppingTrajectory stopping_trajectory(const FlatConstants& k, const PlanarState& state,
-                                       double lean_limit_rad, double emergency_lean_limit_rad,
-                                       std::optional<double> duration_s, double shortest_guess_s) {
+StoppingTrajectory stopping_trajectory(const FlatConstants& k, const PlanarState& state, double lean_limit_rad,
+                                       double emergency_lean_limit_rad, std::optional<double> duration_s,
+                                       double shortest_guess_s) {
   const Keyframe now = keyframe_at_state(0.0, state);
   const KeyframeAxis stopped{std::nullopt, 0.0, 0.0, 0.0, 0.0};  // at rest, anywhere
   const PlanarProblem problem = planar_problem(now, Keyframe{1.0, {stopped, stopped}});

@@ -40,7 +40,8 @@ RequestSolution solve_timed_chain(const FlatConstants& k, const ChainLimits& rob
 
 /// Two keyframes with times: the single-segment QP, stretched to the lean and speed limits when a
 /// lean limit is given (exactly for rest to rest).
-RequestSolution solve_two_keyframes(const FlatConstants& k, const ChainLimits& robot, const TrajectoryRequest& request) {
+RequestSolution solve_two_keyframes(const FlatConstants& k, const ChainLimits& robot,
+                                    const TrajectoryRequest& request) {
   const Keyframe& from = request.keyframes.front();
   const Keyframe& to = request.keyframes.back();
   const PlanarProblem problem = planar_problem(from, to);
@@ -48,7 +49,8 @@ RequestSolution solve_two_keyframes(const FlatConstants& k, const ChainLimits& r
   const auto start = Clock::now();
   RequestSolution solved;
   if (request.lean_limit_rad) {
-    const double speed_limit_mps = robot.limits_speed() ? robot.speed_limit_mps : std::numeric_limits<double>::infinity();
+    const double speed_limit_mps =
+        robot.limits_speed() ? robot.speed_limit_mps : std::numeric_limits<double>::infinity();
     const StretchResult r = stretch_to_limits(k, problem, duration_s, *request.lean_limit_rad, speed_limit_mps);
     solved.status = r.status;
     solved.chain = {{r.segment}, from.t_s};
@@ -64,7 +66,8 @@ RequestSolution solve_two_keyframes(const FlatConstants& k, const ChainLimits& r
 
 /// auto_time: the durations are chosen within the lean limit (the request's, else the robot's) and the speed limit.
 RequestSolution solve_auto_timed(const FlatConstants& k, const ChainLimits& robot, const TrajectoryRequest& request) {
-  AutoTimingOptions options = auto_timing_within({request.lean_limit_rad.value_or(robot.lean_limit_rad), robot.speed_limit_mps});
+  AutoTimingOptions options =
+      auto_timing_within({request.lean_limit_rad.value_or(robot.lean_limit_rad), robot.speed_limit_mps});
   options.smoothness_weight = request.smoothness_weight.value_or(options.smoothness_weight);
   const auto start = Clock::now();
   AutoTimingResult r = auto_time_chain(k, request.keyframes, options);
@@ -80,7 +83,8 @@ RequestSolution solve_auto_timed(const FlatConstants& k, const ChainLimits& robo
 
 }  // namespace
 
-RequestSolution solve_request(const FlatConstants& k, const ChainLimits& robot_limits, const TrajectoryRequest& request) {
+RequestSolution solve_request(const FlatConstants& k, const ChainLimits& robot_limits,
+                              const TrajectoryRequest& request) {
   if (request.auto_time) return solve_auto_timed(k, robot_limits, request);
   return request.keyframes.size() == 2 ? solve_two_keyframes(k, robot_limits, request)
                                        : solve_timed_chain(k, robot_limits, request);

@@ -9,9 +9,8 @@ PlanarState segment_state(const FlatConstants& k, const PlanarSegment& segment, 
 
 TrajectorySample sample_at(const FlatConstants& k, const PlanarSegment& segment, double t_s, double start_time_s) {
   const auto [jx, jy] = planar_jets(segment, t_s);
-  return {start_time_s + t_s,          from_flat(k, jx),          from_flat(k, jy),
-          ball_angle_rad(k, jx),       ball_angle_rad(k, jy),     torque_nonlinear_nm(k, jx),
-          torque_nonlinear_nm(k, jy)};
+  return {start_time_s + t_s,    from_flat(k, jx),           from_flat(k, jy),          ball_angle_rad(k, jx),
+          ball_angle_rad(k, jy), torque_nonlinear_nm(k, jx), torque_nonlinear_nm(k, jy)};
 }
 
 std::vector<TrajectorySample> sample_trajectory(const FlatConstants& k, const PlanarSegment& segment,
@@ -34,7 +33,8 @@ std::vector<TrajectorySample> sample_trajectory(const FlatConstants& k, const Ch
       segment_start_s += chain.segments[segment].duration_s();
       ++segment;
     }
-    samples.push_back(sample_at(k, chain.segments[segment], t_s - segment_start_s, chain.start_time_s + segment_start_s));
+    samples.push_back(
+        sample_at(k, chain.segments[segment], t_s - segment_start_s, chain.start_time_s + segment_start_s));
   }
   const PlanarSegment& last = chain.segments.back();
   samples.push_back(sample_at(k, last, last.duration_s(), chain.start_time_s + duration_s - last.duration_s()));

@@ -3,8 +3,8 @@
 
 #include <cmath>
 #include <optional>
-#include <string_view>
 #include <stdexcept>
+#include <string_view>
 
 #include "common.hpp"  // apps: load_robot, load_library (the CLI's own defaults and checks)
 #include "flatnav/io/input_error.hpp"
@@ -53,10 +53,13 @@ Cell classify(std::int8_t value) {
 std::optional<std::string> to_grid(const GridData& g, OccupancyGrid& out) {
   if (g.width <= 0 || g.height <= 0) return "the map is empty";
   if (!(std::isfinite(g.resolution_m) && g.resolution_m > 0.0)) return "the map's resolution is not a positive number";
-  if (!(std::abs(g.origin_x_m) < kFar_m && std::abs(g.origin_y_m) < kFar_m)) return "the map's origin is not finite or too far out";
+  if (!(std::abs(g.origin_x_m) < kFar_m && std::abs(g.origin_y_m) < kFar_m))
+    return "the map's origin is not finite or too far out";
   if (!(g.resolution_m >= kFinestResolution_m)) return "the map's resolution is finer than 0.1 mm";
-  if (double(g.width) * g.resolution_m > kFar_m || double(g.height) * g.resolution_m > kFar_m) return "the map is too large";
-  if (g.data.size() != std::size_t(g.width) * std::size_t(g.height)) return "the map's data does not have width x height cells";
+  if (double(g.width) * g.resolution_m > kFar_m || double(g.height) * g.resolution_m > kFar_m)
+    return "the map is too large";
+  if (g.data.size() != std::size_t(g.width) * std::size_t(g.height))
+    return "the map's data does not have width x height cells";
   out.width = g.width, out.height = g.height, out.resolution_m = g.resolution_m;
   out.origin_x_m = g.origin_x_m, out.origin_y_m = g.origin_y_m;
   out.cells.resize(g.data.size());
@@ -112,9 +115,12 @@ struct Planner::Impl {
   /// component of the footprint grid or another than the robot's (a robot inside the tracking
   /// margin is in none; its search steps out first).
   std::string at_once(const std::array<double, 2>& g, const PlanarStateData& measured) const {
-    if (!world->field().footprint_free(g[0], g[1], world->planning_radius_m())) return std::string("no plan: ") + to_string(PlanStatus::kGoalInCollision);
-    const int goal = world->planning_map().component(g[0], g[1]), robot = world->planning_map().component(measured.x_m, measured.y_m);
-    if (goal == 0 || (robot != 0 && robot != goal)) return std::string("no plan: ") + to_string(PlanStatus::kGoalUnreachable);
+    if (!world->field().footprint_free(g[0], g[1], world->planning_radius_m()))
+      return std::string("no plan: ") + to_string(PlanStatus::kGoalInCollision);
+    const int goal = world->planning_map().component(g[0], g[1]),
+              robot = world->planning_map().component(measured.x_m, measured.y_m);
+    if (goal == 0 || (robot != 0 && robot != goal))
+      return std::string("no plan: ") + to_string(PlanStatus::kGoalUnreachable);
     return {};
   }
 
@@ -154,7 +160,8 @@ std::string Planner::set_map(const GridData& data, const PlanarStateData& measur
   OccupancyGrid grid;
   if (const auto why = to_grid(data, grid)) return *why;
   impl_->drop_navigator();  // it refers to the old world
-  impl_->world = std::make_unique<NavigationWorld>(impl_->robot, std::move(grid), impl_->library, impl_->tracking_margin_m);
+  impl_->world =
+      std::make_unique<NavigationWorld>(impl_->robot, std::move(grid), impl_->library, impl_->tracking_margin_m);
   if (!impl_->goal || !finite(measured)) return {};
   if (!impl_->at_once(*impl_->goal, measured).empty()) return {};  // no plan on this map: hold (has_plan() is false)
   impl_->plan(measured, t_s, "plan ok (new map)");
@@ -191,8 +198,8 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
   if (s.replan) {
     const Replan& r = *s.replan;
     const bool ok = r.status == PlanStatus::kOk;
-    const bool goal_answer = !m.goal_event.empty() && r.kind == ReplanKind::kSearch && !r.late &&
-                             std::string_view(r.reason) == "new goal";
+    const bool goal_answer =
+        !m.goal_event.empty() && r.kind == ReplanKind::kSearch && !r.late && std::string_view(r.reason) == "new goal";
     out.new_plan = ok;
     out.event_ms = r.time_ms;
     if (goal_answer && ok) {
@@ -208,7 +215,8 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
       out.event = std::string(to_string(r.kind)) + " " + (ok ? "ok" : r.late ? "late" : to_string(r.status));
     }
   }
-  if (out.new_plan) out.plan.data_ = std::make_shared<const PlanCopy::Data>(PlanCopy::Data{m.navigator->plan(), m.world->constants()});
+  if (out.new_plan)
+    out.plan.data_ = std::make_shared<const PlanCopy::Data>(PlanCopy::Data{m.navigator->plan(), m.world->constants()});
   out.arrived = m.navigator->arrived(t_s, to_state(measured));
   return out;
 }
@@ -241,7 +249,8 @@ Sim::Sim(const std::string& robot_yaml, double x_m, double y_m) : impl_(std::mak
 Sim::~Sim() = default;
 
 void Sim::follow_limits(double lean_command_limit_rad, bool stopping) {
-  if (std::isfinite(lean_command_limit_rad) && lean_command_limit_rad > 0.0) impl_->lean_command_limit_rad = lean_command_limit_rad;
+  if (std::isfinite(lean_command_limit_rad) && lean_command_limit_rad > 0.0)
+    impl_->lean_command_limit_rad = lean_command_limit_rad;
   impl_->stopping = stopping;
 }
 
@@ -292,8 +301,7 @@ GridData read_map_yaml(const std::string& path) {
   out.width = grid.width, out.height = grid.height, out.resolution_m = grid.resolution_m;
   out.origin_x_m = grid.origin_x_m, out.origin_y_m = grid.origin_y_m;
   out.data.resize(grid.cells.size());
-  for (std::size_t i = 0; i < grid.cells.size(); ++i)
-    out.data[i] = io::ros_occupancy(grid.cells[i]);
+  for (std::size_t i = 0; i < grid.cells.size(); ++i) out.data[i] = io::ros_occupancy(grid.cells[i]);
   return out;
 }
 

@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
   msg.header.stamp = ros::Time::now();
   msg.info.map_load_time = msg.header.stamp;
   pub.publish(msg);
-  ROS_INFO("flatnav_map: %s, %d x %d cells at %.3f m, on /map", path.c_str(), grid.width, grid.height, grid.resolution_m);
+  ROS_INFO("flatnav_map: %s, %d x %d cells at %.3f m, on /map", path.c_str(), grid.width, grid.height,
+           grid.resolution_m);
   ros::spin();
   return 0;
 }

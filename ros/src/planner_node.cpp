@@ -20,16 +20,16 @@
 
 #include <algorithm>
 #include <chrono>
-#include <condition_variable>
-#include <deque>
-#include <mutex>
-#include <thread>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "flatnav/ros/bridge.hpp"
@@ -38,9 +38,9 @@
 namespace {
 
 using flatnav::ros_bridge::ControlStep;
+using flatnav::ros_bridge::PlanarStateData;
 using flatnav::ros_bridge::PlanCopy;
 using flatnav::ros_bridge::Planner;
-using flatnav::ros_bridge::PlanarStateData;
 
 /// The control step's wall time over the whole run, in 1 us bins up to 50 ms (fixed memory, however
 /// long the run: the percentiles are exact to a microsecond).
@@ -86,10 +86,15 @@ std::string status_json(const std::string& event, double ms) {
 /// order the plans came, each followed by the status line that reports it.
 class PlanPublisher {
  public:
-  PlanPublisher(ros::Publisher path, ros::Publisher trajectory, ros::Publisher status, std::string frame, double period_s,
-                double lean_limit_rad)
-      : path_(std::move(path)), trajectory_(std::move(trajectory)), status_(std::move(status)), frame_(std::move(frame)),
-        period_s_(period_s), lean_limit_rad_(lean_limit_rad), thread_([this] { run(); }) {}
+  PlanPublisher(ros::Publisher path, ros::Publisher trajectory, ros::Publisher status, std::string frame,
+                double period_s, double lean_limit_rad)
+      : path_(std::move(path)),
+        trajectory_(std::move(trajectory)),
+        status_(std::move(status)),
+        frame_(std::move(frame)),
+        period_s_(period_s),
+        lean_limit_rad_(lean_limit_rad),
+        thread_([this] { run(); }) {}
   ~PlanPublisher() {
     {
       const std::lock_guard<std::mutex> lock(mutex_);
@@ -132,7 +137,8 @@ class PlanPublisher {
       // The Path first, from a tenth of a second's sampling: a viewer has it before the control-rate
       // trajectory (about 500 samples a second) is sampled and sent.
       path_.publish(flatnav::ros_msgs::path_message(item.plan.sample(kPathPeriod_s), frame_));
-      trajectory_.publish(flatnav::ros_msgs::trajectory_message(item.plan.sample(period_s_), lean_limit_rad_, item.number));
+      trajectory_.publish(
+          flatnav::ros_msgs::trajectory_message(item.plan.sample(period_s_), lean_limit_rad_, item.number));
       std_msgs::String s;
       s.data = item.status;
       status_.publish(s);
@@ -212,9 +218,11 @@ class PlannerNode {
     const auto begin = std::chrono::steady_clock::now();
     PlanarStateData m = flatnav::ros_msgs::state_from_odometry(*msg);
     const std::string& frame = msg->header.frame_id;
-    if (!frame.empty() && frame != frame_ && flatnav::ros_bridge::finite(m) && !to_planning_frame(frame, msg->header.stamp, m)) {
+    if (!frame.empty() && frame != frame_ && flatnav::ros_bridge::finite(m) &&
+        !to_planning_frame(frame, msg->header.stamp, m)) {
       if (untransformed_log_.ready())
-        ROS_ERROR("flatnav_planner: odometry in frame '%s' ignored: no transform to '%s'", frame.c_str(), frame_.c_str());
+        ROS_ERROR("flatnav_planner: odometry in frame '%s' ignored: no transform to '%s'", frame.c_str(),
+                  frame_.c_str());
       if (untransformed_frames_.insert(frame).second)
         publish_status("odometry ignored: no transform from '" + frame + "' to '" + frame_ + "'");
       answer_refused(msg->header.stamp.toSec());
@@ -232,7 +240,8 @@ class PlannerNode {
     measured_ = m, t_s_ = msg->header.stamp.toSec(), have_odom_ = true;
     const auto stepped = std::chrono::steady_clock::now();
     ControlStep step = planner_->step(t_s_, m);
-    navigator_times_ms_.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - stepped).count());
+    navigator_times_ms_.add(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - stepped).count());
     if (step.new_plan) {
       publish_plan(std::move(step.plan), step.event, step.event_ms);
     } else if (step.dropped_plan) {
@@ -250,14 +259,17 @@ class PlannerNode {
 
   /// Refused odometry is answered all the same (not tracking), so that a simulation in lockstep does
   /// not wait on it.
-  void answer_refused(double t_s) { feedforward_.publish(flatnav::ros_msgs::feedforward_message(ControlStep{}, t_s, 0)); }
+  void answer_refused(double t_s) {
+    feedforward_.publish(flatnav::ros_msgs::feedforward_message(ControlStep{}, t_s, 0));
+  }
 
   /// The state brought from `frame` into the planning frame through tf: at its stamp, or the latest
   /// transform (a static one has no time); false when tf has none.
   bool to_planning_frame(const std::string& frame, const ros::Time& stamp, PlanarStateData& m) {
     geometry_msgs::TransformStamped t;
     try {
-      t = tf_.canTransform(frame_, frame, stamp) ? tf_.lookupTransform(frame_, frame, stamp) : tf_.lookupTransform(frame_, frame, ros::Time(0));
+      t = tf_.canTransform(frame_, frame, stamp) ? tf_.lookupTransform(frame_, frame, stamp)
+                                                 : tf_.lookupTransform(frame_, frame, ros::Time(0));
     } catch (const tf2::TransformException&) {
       return false;
     }
@@ -269,7 +281,8 @@ class PlannerNode {
 
   bool frame_ok(const std::string& frame, const char* what) {
     if (frame.empty() || frame == frame_) return true;
-    ROS_ERROR("flatnav_planner: %s in frame '%s' ignored: this node plans in '%s'", what, frame.c_str(), frame_.c_str());
+    ROS_ERROR("flatnav_planner: %s in frame '%s' ignored: this node plans in '%s'", what, frame.c_str(),
+              frame_.c_str());
     publish_status(std::string(what) + " ignored: frame '" + frame + "' is not '" + frame_ + "'");
     return false;
   }
@@ -297,8 +310,8 @@ class PlannerNode {
     const StepTimes& t = step_times_ms_;
     if (t.calls == 0) return;
     const double p50 = t.percentile_ms(0.5), p99 = t.percentile_ms(0.99), p999 = t.percentile_ms(0.999);
-    ROS_INFO("flatnav_planner: control step %ld calls, median %.3f ms, p99 %.3f ms, p99.9 %.3f ms, max %.3f ms", t.calls, p50,
-             p99, p999, t.max_ms);
+    ROS_INFO("flatnav_planner: control step %ld calls, median %.3f ms, p99 %.3f ms, p99.9 %.3f ms, max %.3f ms",
+             t.calls, p50, p99, p999, t.max_ms);
     const StepTimes& n = navigator_times_ms_;
     char text[320];
     std::snprintf(text, sizeof text,
@@ -324,7 +337,7 @@ class PlannerNode {
   tf2_ros::TransformListener tf_listener_{tf_};
   long plan_number_ = 0;  // of the latest trajectory sent
   StepTimes step_times_ms_;
-  StepTimes navigator_times_ms_;  // the navigator's own share of each step (the rest is ROS: tf, messages)
+  StepTimes navigator_times_ms_;              // the navigator's own share of each step (the rest is ROS: tf, messages)
   std::unique_ptr<PlanPublisher> publisher_;  // last: stopped (its queue sent) first
 };
 
@@ -356,8 +369,10 @@ int main(int argc, char** argv) {
     // preempts a step. The threads the node starts (searches, publishing) set themselves back to normal.
     const sched_param param{realtime_priority};
     const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
-    if (error != 0) ROS_ERROR("flatnav_planner: realtime_priority %d refused: %s", realtime_priority, std::strerror(error));
-    else ROS_INFO("flatnav_planner: control step on SCHED_FIFO at priority %d", realtime_priority);
+    if (error != 0)
+      ROS_ERROR("flatnav_planner: realtime_priority %d refused: %s", realtime_priority, std::strerror(error));
+    else
+      ROS_INFO("flatnav_planner: control step on SCHED_FIFO at priority %d", realtime_priority);
   }
   ros::spin();
   return 0;

@@ -38,7 +38,8 @@ inline constexpr const char* kTrajectoryColumns =
     "lean_accel_y_radps2,torque_x_nm,torque_y_nm";
 inline constexpr int kTrajectoryWidth = 13;
 inline constexpr const char* kFeedforwardFields =
-    "t_s,lean_x_rad,lean_y_rad,lean_rate_x_radps,lean_rate_y_radps,torque_x_nm,torque_y_nm,lean_command_limit_rad,stopping,tracking,plan";
+    "t_s,lean_x_rad,lean_y_rad,lean_rate_x_radps,lean_rate_y_radps,torque_x_nm,torque_y_nm,lean_command_limit_rad,"
+    "stopping,tracking,plan";
 inline constexpr int kFeedforwardWidth = 11;
 inline constexpr std::size_t kTrajectoryOffset = 2;
 
@@ -94,7 +95,8 @@ inline PlanarStateData state_from_odometry(const nav_msgs::Odometry& msg) {
   return s;
 }
 
-inline nav_msgs::Odometry odometry_message(const PlanarStateData& s, const std::string& frame, const std::string& child) {
+inline nav_msgs::Odometry odometry_message(const PlanarStateData& s, const std::string& frame,
+                                           const std::string& child) {
   nav_msgs::Odometry msg;
   msg.header.frame_id = frame;
   msg.child_frame_id = child;
@@ -105,8 +107,8 @@ inline nav_msgs::Odometry odometry_message(const PlanarStateData& s, const std::
   return msg;
 }
 
-inline std_msgs::Float64MultiArray trajectory_message(const std::vector<TrajectoryPoint>& samples, double lean_limit_rad,
-                                                      long plan) {
+inline std_msgs::Float64MultiArray trajectory_message(const std::vector<TrajectoryPoint>& samples,
+                                                      double lean_limit_rad, long plan) {
   std_msgs::Float64MultiArray msg;
   msg.layout.dim.resize(2);
   msg.layout.dim[0].label = "samples";
@@ -121,8 +123,8 @@ inline std_msgs::Float64MultiArray trajectory_message(const std::vector<Trajecto
   msg.data.push_back(static_cast<double>(plan));
   for (const TrajectoryPoint& p : samples) {
     const PlanarStateData& s = p.state;
-    for (double v : {p.t_s, s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps, s.lean_rate_y_radps,
-                     p.lean_accel_x_radps2, p.lean_accel_y_radps2, p.torque_x_nm, p.torque_y_nm})
+    for (double v : {p.t_s, s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps,
+                     s.lean_rate_y_radps, p.lean_accel_x_radps2, p.lean_accel_y_radps2, p.torque_x_nm, p.torque_y_nm})
       msg.data.push_back(v);
   }
   return msg;
@@ -130,7 +132,8 @@ inline std_msgs::Float64MultiArray trajectory_message(const std::vector<Trajecto
 
 /// A trajectory message's plan number and samples (none: hold); false when it is not one (wrong
 /// layout, order or values).
-inline bool trajectory_from_message(const std_msgs::Float64MultiArray& msg, long& plan, std::vector<TrajectoryPoint>& out) {
+inline bool trajectory_from_message(const std_msgs::Float64MultiArray& msg, long& plan,
+                                    std::vector<TrajectoryPoint>& out) {
   out.clear();
   const std::size_t offset = msg.layout.data_offset;
   if (msg.layout.dim.size() != 2 || msg.layout.dim[1].size != kTrajectoryWidth || offset != kTrajectoryOffset ||
@@ -160,8 +163,16 @@ inline std_msgs::Float64MultiArray feedforward_message(const ControlStep& step, 
   msg.layout.dim[0].size = kFeedforwardWidth;
   msg.layout.dim[0].stride = kFeedforwardWidth;
   const TrajectoryPoint& r = step.reference;
-  msg.data = {t_s, r.state.lean_x_rad, r.state.lean_y_rad, r.state.lean_rate_x_radps, r.state.lean_rate_y_radps, r.torque_x_nm,
-              r.torque_y_nm, step.lean_command_limit_rad, step.stopping ? 1.0 : 0.0, step.tracking ? 1.0 : 0.0,
+  msg.data = {t_s,
+              r.state.lean_x_rad,
+              r.state.lean_y_rad,
+              r.state.lean_rate_x_radps,
+              r.state.lean_rate_y_radps,
+              r.torque_x_nm,
+              r.torque_y_nm,
+              step.lean_command_limit_rad,
+              step.stopping ? 1.0 : 0.0,
+              step.tracking ? 1.0 : 0.0,
               static_cast<double>(plan)};
   return msg;
 }

@@ -28,13 +28,19 @@ class SimNode {
  public:
   SimNode(ros::NodeHandle& nh, std::unique_ptr<Sim> sim, double rate_factor, bool sim_time, std::string odom_frame,
           std::string base_frame)
-      : sim_(std::move(sim)), rate_factor_(rate_factor), sim_time_(sim_time), odom_frame_(std::move(odom_frame)),
-        base_frame_(std::move(base_frame)), lockstep_(sim_time), wall_start_(sim_time ? ros::Time(0.0) : ros::Time::now()) {
+      : sim_(std::move(sim)),
+        rate_factor_(rate_factor),
+        sim_time_(sim_time),
+        odom_frame_(std::move(odom_frame)),
+        base_frame_(std::move(base_frame)),
+        lockstep_(sim_time),
+        wall_start_(sim_time ? ros::Time(0.0) : ros::Time::now()) {
     odom_ = nh.advertise<nav_msgs::Odometry>("odom", 10);
     lean_ = nh.advertise<geometry_msgs::Vector3Stamped>("flatnav/lean", 10);
     if (sim_time_) clock_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
     trajectory_ = nh.subscribe("flatnav/trajectory", 1, &SimNode::on_trajectory, this);
-    feedforward_ = nh.subscribe("flatnav/feedforward", 10, &SimNode::on_feedforward, this, ros::TransportHints().tcpNoDelay());
+    feedforward_ =
+        nh.subscribe("flatnav/feedforward", 10, &SimNode::on_feedforward, this, ros::TransportHints().tcpNoDelay());
     push_ = nh.subscribe("flatnav/push", 10, &SimNode::on_push, this);
   }
 
@@ -72,7 +78,8 @@ class SimNode {
     const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(kLockstepTimeout_s);
     ros::WallTime resend = ros::WallTime::now() + ros::WallDuration(kResend_s);
     // Answered, and the plan the answer belongs to is here (the trajectory comes on its own connection).
-    while (ros::ok() && (answered_s_ + 1e-9 < sim_->time_s() || held_plan_ < wanted_plan_) && ros::WallTime::now() < give_up) {
+    while (ros::ok() && (answered_s_ + 1e-9 < sim_->time_s() || held_plan_ < wanted_plan_) &&
+           ros::WallTime::now() < give_up) {
       ros::WallDuration(5e-5).sleep();
       ros::spinOnce();
       // A message sent before the planner connected is lost: the same state again, until answered.
@@ -132,9 +139,9 @@ class SimNode {
   static constexpr double kLockstepTimeout_s = 2.0;  // then the planner is taken to be gone
   static constexpr double kResend_s = 0.02;
   bool lockstep_ = true;
-  double answered_s_ = -1.0;  // the latest odometry time the planner answered
+  double answered_s_ = -1.0;              // the latest odometry time the planner answered
   long wanted_plan_ = 0, held_plan_ = 0;  // the plan number the answers name, and the latest one received
-  ros::Time wall_start_;  // without simulated time, stamps are this plus the simulation's time
+  ros::Time wall_start_;                  // without simulated time, stamps are this plus the simulation's time
   double lean_limit_rad_ = 0.0;
   bool stopping_ = false;
   ros::Publisher odom_, lean_, clock_;

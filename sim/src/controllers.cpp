@@ -41,7 +41,8 @@ Controller::Controller(ControllerKind kind, const Robot& robot)
       max_torque_nm_(robot.model().max_torque_nm) {
   if (kind_ == ControllerKind::kLqr) {
     const DareSolution design = lqr_design(robot);
-    if (design.status != DareStatus::kConverged) throw std::invalid_argument("the LQR design (lqr_* weights) has no stabilizing solution");
+    if (design.status != DareStatus::kConverged)
+      throw std::invalid_argument("the LQR design (lqr_* weights) has no stabilizing solution");
     lqr_gain_ = design.k;
   }
 }
@@ -86,13 +87,16 @@ double Controller::saturate(double torque_nm, bool& saturated) const {
 }
 
 double Controller::lqr_torque(const AxisState& r, const AxisState& m) const {
-  const Eigen::Vector4d error(m.x_m - r.x_m, m.v_mps - r.v_mps, m.lean_rad - r.lean_rad, m.lean_rate_radps - r.lean_rate_radps);
+  const Eigen::Vector4d error(m.x_m - r.x_m, m.v_mps - r.v_mps, m.lean_rad - r.lean_rad,
+                              m.lean_rate_radps - r.lean_rate_radps);
   // The Coulomb friction at the ball's measured speed, not the planned one: where the plan creeps on
   // one axis (mm/s) the friction's steep smoothed sign holds the ball back, and without an integrator
   // the LQR lagged 4.3 cm (campaign seed 14, warehouse). The planned lean rate stands in for the
   // measured one, which carries the IMU's noise. (The viscous term stays at the planned speed: the
   // LQR's linear model has it, and its gains answer for the rest.)
-  const auto coulomb_nm = [&](double v_mps) { return coulomb_torque_nm(v_mps / constants_.radius_m - r.lean_rate_radps); };
+  const auto coulomb_nm = [&](double v_mps) {
+    return coulomb_torque_nm(v_mps / constants_.radius_m - r.lean_rate_radps);
+  };
   return model_torque(r.lean_rad, r.lean_rate_radps, r.lean_accel_radps2, r.v_mps) + coulomb_nm(m.v_mps) -
          coulomb_nm(r.v_mps) - lqr_gain_.dot(error);
 }
@@ -109,13 +113,14 @@ ControlOutput Controller::update(const PlanarState& measured, const PlanarState&
       // nu is the commanded S'''' (phi'' = nu / g): the paper's "g S^(4)" would scale the feed-forward by g.
       double nu = want[4];
       for (int j = 0; j < 4; ++j) nu += gains_.flat[j] * (want[j] - have[j]);
-      out.torque_nm[axis] =
-          saturate(model_torque(m[axis]->lean_rad, m[axis]->lean_rate_radps, nu / g, m[axis]->v_mps), out.torque_saturated);
+      out.torque_nm[axis] = saturate(model_torque(m[axis]->lean_rad, m[axis]->lean_rate_radps, nu / g, m[axis]->v_mps),
+                                     out.torque_saturated);
     }
     return out;
   }
   if (kind_ == ControllerKind::kLqr) {
-    for (int axis = 0; axis < 2; ++axis) out.torque_nm[axis] = saturate(lqr_torque(reference[axis], *m[axis]), out.torque_saturated);
+    for (int axis = 0; axis < 2; ++axis)
+      out.torque_nm[axis] = saturate(lqr_torque(reference[axis], *m[axis]), out.torque_saturated);
     return out;
   }
   std::array<double, 2> lean_command{reference[0].lean_rad, reference[1].lean_rad};
@@ -127,8 +132,8 @@ ControlOutput Controller::update(const PlanarState& measured, const PlanarState&
     for (int axis = 0; axis < 2; ++axis) {
       const FlatJet want = to_flat(constants_, reference[axis]);
       const FlatJet have = to_flat(constants_, *m[axis]);
-      lean_command[axis] += gains_.position_p * to_position * (want[0] - have[0]) +
-                            gains_.velocity_p * to_position * (want[1] - have[1]);
+      lean_command[axis] +=
+          gains_.position_p * to_position * (want[0] - have[0]) + gains_.velocity_p * to_position * (want[1] - have[1]);
     }
   }
   // Squares compared first: the square root (on the way to every torque) only when the lean is cut.
@@ -145,8 +150,8 @@ ControlOutput Controller::update(const PlanarState& measured, const PlanarState&
       const AxisState& r = reference[axis];
       feedforward_nm = torque_feedforward_ * model_torque(r.lean_rad, r.lean_rate_radps, r.lean_accel_radps2, r.v_mps);
     }
-    out.torque_nm[axis] =
-        balancer(axis, lean_command[axis], reference[axis].lean_rate_radps, *m[axis], feedforward_nm, dt_s, out.torque_saturated);
+    out.torque_nm[axis] = balancer(axis, lean_command[axis], reference[axis].lean_rate_radps, *m[axis], feedforward_nm,
+                                   dt_s, out.torque_saturated);
   }
   return out;
 }

@@ -2,8 +2,8 @@
 
 #include "flatnav/sim/detail/lean_series.hpp"
 
-#include <algorithm>
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -28,8 +28,8 @@ struct AxisPair {
 /// Dividing the friction first and the whole by det afterwards was about 72 cycles a stage by the
 /// instructions' latencies; 1/det and then a division by the square root, 1.5% slower than this
 /// (timed alternately).
-[[gnu::always_inline]] inline void pair_accelerations(const Plant& plant, const AxisPair& p, const Pair& tau, Pair& theta_acc,
-                                                      Pair& phi_acc) {
+[[gnu::always_inline]] inline void pair_accelerations(const Plant& plant, const AxisPair& p, const Pair& tau,
+                                                      Pair& theta_acc, Pair& phi_acc) {
   const FlatConstants& k = plant.constants;
   const PlantOptions& o = plant.options;
   Pair sn = p.phi, c = Pair::Ones(), centripetal = Pair::Zero();
@@ -65,7 +65,8 @@ struct AxisPair {
 
 /// p + h d.
 [[gnu::always_inline]] inline AxisPair add(const AxisPair& p, const AxisPair& d, double h) {
-  return AxisPair{p.theta + h * d.theta, p.phi + h * d.phi, p.theta_rate + h * d.theta_rate, p.phi_rate + h * d.phi_rate};
+  return AxisPair{p.theta + h * d.theta, p.phi + h * d.phi, p.theta_rate + h * d.theta_rate,
+                  p.phi_rate + h * d.phi_rate};
 }
 
 }  // namespace
@@ -94,7 +95,8 @@ void Plant::advance(PlantState& state, const std::array<double, 2>& torques_nm, 
                  std::clamp(torques_nm[1], -max_torque_nm, max_torque_nm));
   // The state stays in pairs from the first step to the last.
   AxisPair s{Pair(state[0].theta_rad, state[1].theta_rad), Pair(state[0].phi_rad, state[1].phi_rad),
-             Pair(state[0].theta_rate_radps, state[1].theta_rate_radps), Pair(state[0].phi_rate_radps, state[1].phi_rate_radps)};
+             Pair(state[0].theta_rate_radps, state[1].theta_rate_radps),
+             Pair(state[0].phi_rate_radps, state[1].phi_rate_radps)};
   for (int i = 0; i < steps; ++i) {
     const AxisPair k1 = pair_derivative(*this, s, tau);
     const AxisPair k2 = pair_derivative(*this, add(s, k1, dt / 2), tau);

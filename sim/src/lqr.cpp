@@ -14,7 +14,8 @@ AxisLinearModel continuous_axis_model(const Robot& robot) {
   const Eigen::Matrix2d inverse_mass = mass.inverse();
   Eigen::Matrix4d a_q = Eigen::Matrix4d::Zero();
   a_q(0, 2) = a_q(1, 3) = 1.0;
-  const double gravity_torque_nm_per_rad = k.beta * k.gravity_mps2 / k.radius_m, friction_nms = robot.model().viscous_friction_nms;
+  const double gravity_torque_nm_per_rad = k.beta * k.gravity_mps2 / k.radius_m,
+               friction_nms = robot.model().viscous_friction_nms;
   for (int row = 0; row < 2; ++row) {
     a_q(2 + row, 1) = inverse_mass(row, 1) * gravity_torque_nm_per_rad;
     a_q(2 + row, 2) = -inverse_mass(row, 0) * friction_nms;
@@ -70,8 +71,9 @@ DareSolution solve_dare(const AxisLinearModel& model, const Eigen::Matrix4d& q, 
   out.k = (model.b.transpose() * h * model.a) / gain_denominator;
   // Settled is not enough: an unstable mode the input cannot reach also settles the iteration (on a
   // huge P). Only a gain that stabilizes the loop and satisfies the equation is the solution.
-  const Eigen::Matrix4d residual = model.a.transpose() * h * model.a -
-                                   (model.a.transpose() * h * model.b) * (model.b.transpose() * h * model.a) / gain_denominator + q - h;
+  const Eigen::Matrix4d residual =
+      model.a.transpose() * h * model.a -
+      (model.a.transpose() * h * model.b) * (model.b.transpose() * h * model.a) / gain_denominator + q - h;
   if (!(closed_loop_pole_magnitudes(model, out.k).maxCoeff() < 1.0) || !(residual.norm() <= 1e-8 * h.norm())) {
     out.status = DareStatus::kNotConverged;
   }
@@ -80,7 +82,8 @@ DareSolution solve_dare(const AxisLinearModel& model, const Eigen::Matrix4d& q, 
 
 DareSolution lqr_design(const Robot& robot) {
   const RobotModel& model = robot.model();
-  const Eigen::Vector4d scales(model.lqr_position_m, model.lqr_velocity_mps, model.lqr_lean_rad, model.lqr_lean_rate_radps);
+  const Eigen::Vector4d scales(model.lqr_position_m, model.lqr_velocity_mps, model.lqr_lean_rad,
+                               model.lqr_lean_rate_radps);
   const Eigen::Matrix4d q = scales.cwiseInverse().cwiseAbs2().asDiagonal();
   const double r = 1.0 / (model.lqr_torque_nm * model.lqr_torque_nm);
   return solve_dare(discrete_axis_model(robot, robot.control_period_s()), q, r);

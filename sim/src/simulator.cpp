@@ -33,8 +33,7 @@ PlanarState initial_state(const Reference& reference, const SimulationOptions& o
 
 }  // namespace
 
-Simulation::Simulation(const Robot& robot, const PlanarState& initial, double t0_s,
-                       const SimulationOptions& options)
+Simulation::Simulation(const Robot& robot, const PlanarState& initial, double t0_s, const SimulationOptions& options)
     : plant_(robot, options.plant),
       options_(options),
       controller_(options.controller, robot),
@@ -92,15 +91,25 @@ void Simulation::step(const PlanarState& ref, double lean_command_limit_rad, boo
   }
   const auto [x, y] = true_state();
   // A state that is no longer finite is a robot out of control: fallen, and said so.
-  const bool finite = std::isfinite(x.x_m) && std::isfinite(y.x_m) && std::isfinite(x.v_mps) && std::isfinite(y.v_mps) &&
-                      std::isfinite(x.lean_rad) && std::isfinite(y.lean_rad) && std::isfinite(x.lean_rate_radps) &&
-                      std::isfinite(y.lean_rate_radps) && std::isfinite(torque[0]) && std::isfinite(torque[1]);
+  const bool finite = std::isfinite(x.x_m) && std::isfinite(y.x_m) && std::isfinite(x.v_mps) &&
+                      std::isfinite(y.v_mps) && std::isfinite(x.lean_rad) && std::isfinite(y.lean_rad) &&
+                      std::isfinite(x.lean_rate_radps) && std::isfinite(y.lean_rate_radps) &&
+                      std::isfinite(torque[0]) && std::isfinite(torque[1]);
   if (!finite) {
     result_.fell = result_.diverged = true;
     return;
   }
-  const LogRow row{t_s_,      x,         y,          ref.x.x_m,           ref.y.x_m,           torque[0],
-                   torque[1], recovering, ref.x.lean_rad, ref.y.lean_rad, control.lean_saturated};
+  const LogRow row{t_s_,
+                   x,
+                   y,
+                   ref.x.x_m,
+                   ref.y.x_m,
+                   torque[0],
+                   torque[1],
+                   recovering,
+                   ref.x.lean_rad,
+                   ref.y.lean_rad,
+                   control.lean_saturated};
   if (options_.record_log || result_.log.empty()) {
     result_.log.push_back(row);
   } else {
@@ -134,8 +143,10 @@ void Simulation::record_saturation(const ControlOutput& control) {
 SimulationResult simulate(const Robot& robot, const Reference& reference, const SimulationOptions& options) {
   Simulation sim(robot, initial_state(reference, options), reference.start_time_s(), options);
   // The whole log at once: growing it step by step costs more than the physics.
-  if (options.record_log) sim.reserve_log(static_cast<std::size_t>((reference.end_time_s() - reference.start_time_s() + options.settle_s) *
-                                           robot.model().control_rate_hz) + 2);
+  if (options.record_log)
+    sim.reserve_log(static_cast<std::size_t>((reference.end_time_s() - reference.start_time_s() + options.settle_s) *
+                                             robot.model().control_rate_hz) +
+                    2);
   const FlatConstants& k = sim.constants();
   ActiveReference active{&reference, std::nullopt};
   std::vector<double> recovery_solve_us;
@@ -157,7 +168,8 @@ SimulationResult simulate(const Robot& robot, const Reference& reference, const 
       const auto begin = std::chrono::steady_clock::now();
       const StoppingTrajectory stop =
           stopping_trajectory(k, measured, limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad());
-      recovery_solve_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count());
+      recovery_solve_us.push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin).count());
       if (stop.status == SolveStatus::kOk) {
         active.stop = Reference::from_chain(Chain{{stop.segment}, t}, k);
         lean_limit = limits.recovery_command_lean_rad();

@@ -21,9 +21,9 @@ TEST(MapCli, ReportsAMapServerMapAndDrawsIt) {
   EXPECT_EQ(json_number(r.out, "width"), 604);
   EXPECT_EQ(json_number(r.out, "height"), 307);
   EXPECT_EQ(json_number(r.out, "resolution_m"), 0.05);
-  EXPECT_EQ(json_number(r.out, "free_cells") + json_number(r.out, "occupied_cells") +
-                json_number(r.out, "unknown_cells"),
-            604 * 307);
+  EXPECT_EQ(
+      json_number(r.out, "free_cells") + json_number(r.out, "occupied_cells") + json_number(r.out, "unknown_cells"),
+      604 * 307);
   EXPECT_GT(json_number(r.out, "max_clearance_m"), 1.0);
   EXPECT_NE(r.out.find("\"origin\": ["), std::string::npos);
   const std::string text = slurp(svg);
@@ -41,7 +41,8 @@ TEST(MapCli, AGeneratedRoomIsWrittenAsAMapServerMapThatTheOtherCommandsRead) {
   ASSERT_EQ(read.exit_code, 0) << read.err;
   EXPECT_EQ(read.out, made.out);  // the same size, cells and clearance
   for (const std::string& bad : {std::string("map"), "map --generated-room 7 --map " + yaml.string(),
-                                 "map --generated-room 7 --out " + (work_dir() / "room7.pgm").string(), std::string("map --generated-room -1")}) {
+                                 "map --generated-room 7 --out " + (work_dir() / "room7.pgm").string(),
+                                 std::string("map --generated-room -1")}) {
     const CliRun r = flatnav(bad);
     EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.out;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << ": " << r.err;
@@ -65,7 +66,7 @@ TEST(MapCli, ReadsOctoMapWithAHeightBandAndMovingAiWithAResolution) {
 
 struct BadMap {
   const char* name;
-  std::string yaml;      // written as <name>.yaml next to ok.pgm / bad images; empty: use args only
+  std::string yaml;  // written as <name>.yaml next to ok.pgm / bad images; empty: use args only
   std::string args;
 };
 

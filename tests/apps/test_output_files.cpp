@@ -61,7 +61,8 @@ TEST(OutputFiles, AnInputNamedAsTheOutputIsLeftIntact) {
   fs::remove(dir / "alias.yaml");
   fs::create_symlink(dir / "depot.yaml", dir / "alias.yaml");
   const std::string yaml_before = slurp(dir / "depot.yaml");
-  const CliRun linked = flatnav("map --map " + (dir / "depot.yaml").string() + " --svg " + (dir / "alias.yaml").string());
+  const CliRun linked =
+      flatnav("map --map " + (dir / "depot.yaml").string() + " --svg " + (dir / "alias.yaml").string());
   EXPECT_EQ(linked.exit_code, 2) << linked.err;
   EXPECT_EQ(slurp(dir / "depot.yaml"), yaml_before);
 }
@@ -73,7 +74,8 @@ TEST(OutputFiles, ASymlinkToARegularFileStaysALinkAndItsTargetIsReplaced) {
   fs::remove(dir / "link.csv");
   std::ofstream(dir / "target.csv") << "old\n";
   fs::create_symlink(dir / "target.csv", dir / "link.csv");
-  const CliRun r = flatnav("trajectory --request " + kRequests + "rest_to_rest.yaml --out " + (dir / "link.csv").string());
+  const CliRun r =
+      flatnav("trajectory --request " + kRequests + "rest_to_rest.yaml --out " + (dir / "link.csv").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::is_symlink(dir / "link.csv"));
   EXPECT_EQ(slurp(dir / "target.csv").rfind("t,x,y", 0), 0u);
@@ -158,8 +160,8 @@ TEST(OutputFiles, ASimulationThatDivergesIsAFallAndExitsOne) {
   fs::create_directories(dir);
   const fs::path plan = dir / "plan.csv";
   ASSERT_EQ(flatnav("trajectory --request " + kRequests + "rest_to_rest.yaml --out " + plan.string()).exit_code, 0);
-  const CliRun r = flatnav("simulate --trajectory " + plan.string() + " --out " + (dir / "log.csv").string() +
-                           " --push 1,1e10,0");
+  const CliRun r =
+      flatnav("simulate --trajectory " + plan.string() + " --out " + (dir / "log.csv").string() + " --push 1,1e10,0");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.out.find("\"diverged\": true"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"fell\": true"), std::string::npos) << r.out;

@@ -16,8 +16,8 @@ const std::string kDepot = FLATNAV_SOURCE_DIR "/config/maps/depot.yaml";
 
 TEST(PlanCli, PlansOnTheBundledMapAndWritesATrajectory) {
   const fs::path csv = work_dir() / "plan.csv", svg = work_dir() / "plan.svg";
-  const CliRun r = flatnav("plan --map " + kDepot + " --start 2.5,2 --goal 11,9.5 --out " + csv.string() +
-                           " --svg " + svg.string());
+  const CliRun r =
+      flatnav("plan --map " + kDepot + " --start 2.5,2 --goal 11,9.5 --out " + csv.string() + " --svg " + svg.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"status\": \"ok\""), std::string::npos);
   const auto rows = read_trajectory_csv(csv.string());
@@ -34,9 +34,10 @@ TEST(PlanCli, PlansOnTheBundledMapAndWritesATrajectory) {
 
 TEST(PlanCli, OmplKeyframesAnAnytimeSearchAndAMovingGoal) {
   const fs::path csv = work_dir() / "plan_alt.csv";
-  for (const std::string args : {"--planner ompl-rrtconnect --time-budget-ms 500", "--anytime --time-budget-ms 800",
-                                  "--goal-velocity 0,0.4"}) {
-    const CliRun r = flatnav("plan --map " + kDepot + " --start 2.5,2 --goal 11,9.5 --out " + csv.string() + " " + args);
+  for (const std::string args :
+       {"--planner ompl-rrtconnect --time-budget-ms 500", "--anytime --time-budget-ms 800", "--goal-velocity 0,0.4"}) {
+    const CliRun r =
+        flatnav("plan --map " + kDepot + " --start 2.5,2 --goal 11,9.5 --out " + csv.string() + " " + args);
     ASSERT_EQ(r.exit_code, 0) << args << ": " << r.err;
     const auto rows = read_trajectory_csv(csv.string());
     EXPECT_NEAR(rows.back().x.x_m, 11.0, 1e-8) << args;
@@ -60,11 +61,10 @@ TEST(PlanCli, NoPathExitsOneWithTheReason) {
 
 TEST(PlanCli, BadInputExitsTwo) {
   const fs::path csv = work_dir() / "bad_plan.csv";
-  for (const std::string args : {"--start 2.5 --goal 11,9.5", "--start nan,2 --goal 11,9.5",
-                                  "--start 2.5,2 --goal 11,9.5 --planner rrt", "--start 2.5,2 --goal 11,9.5 --weight 0.5",
-                                  "--start 2.5,2 --goal 11,9.5 --planner ompl-rrtconnect --anytime",
-                                  "--start 2.5,2 --goal 11,9.5 --goal-velocity 3,0",
-                                  "--start 2.5,2 --goal 11,9.5 --goal-velocity inf,0"}) {
+  for (const std::string args :
+       {"--start 2.5 --goal 11,9.5", "--start nan,2 --goal 11,9.5", "--start 2.5,2 --goal 11,9.5 --planner rrt",
+        "--start 2.5,2 --goal 11,9.5 --weight 0.5", "--start 2.5,2 --goal 11,9.5 --planner ompl-rrtconnect --anytime",
+        "--start 2.5,2 --goal 11,9.5 --goal-velocity 3,0", "--start 2.5,2 --goal 11,9.5 --goal-velocity inf,0"}) {
     const CliRun r = flatnav("plan --map " + kDepot + " " + args + " --out " + csv.string());
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

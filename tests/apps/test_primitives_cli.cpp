@@ -15,7 +15,8 @@ using namespace flatnav::cli_test;
 TEST(PrimitivesCli, WritesALibraryThatReadsBack) {
   const fs::path lib = work_dir() / "lib.yaml", svg = work_dir() / "lib.svg";
   const fs::path lattice = write("lattice.yaml", "resolution_m: 0.2\nspeeds_mps: [0, 0.4, 0.8]\ndirections: 8\n");
-  const CliRun r = flatnav("primitives --out " + lib.string() + " --lattice " + lattice.string() + " --svg " + svg.string());
+  const CliRun r =
+      flatnav("primitives --out " + lib.string() + " --lattice " + lattice.string() + " --svg " + svg.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const LibraryFile file = read_library_yaml(lib.string());
   EXPECT_EQ(json_number(r.out, "count"), static_cast<double>(file.library.primitives.size()));

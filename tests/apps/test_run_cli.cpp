@@ -30,7 +30,8 @@ TEST(RunCli, TheDemoNeedsNoArgumentsAndWritesTheWholeReport) {
   const std::string log = slurp(dir / "simulation.csv");
   EXPECT_GT(std::count(log.begin(), log.end(), '\n'), 1000);
   const std::string svg = slurp(dir / "run.svg");
-  for (const char* part : {"<svg", "reached the goal", "first plan", "executed", "pushes", "emergency limit", "planned lean"}) {
+  for (const char* part :
+       {"<svg", "reached the goal", "first plan", "executed", "pushes", "emergency limit", "planned lean"}) {
     EXPECT_NE(svg.find(part), std::string::npos) << part;
   }
   // The user typed no path: the picture names the map, not where this checkout happens to be.
@@ -41,8 +42,10 @@ TEST(RunCli, TheDemoNeedsNoArgumentsAndWritesTheWholeReport) {
 
 TEST(RunCli, AMapWithStartAndGoalAndTheInverseDynamicsController) {
   const fs::path dir = work_dir() / "run_map";
-  const CliRun r = flatnav("run --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml --start 3,12 --goal 12,10.5 "
-                           "--controller inverse-dynamics --push 4,0,0.3 --out-dir " + dir.string());
+  const CliRun r = flatnav("run --map " FLATNAV_SOURCE_DIR
+                           "/config/maps/depot.yaml --start 3,12 --goal 12,10.5 "
+                           "--controller inverse-dynamics --push 4,0,0.3 --out-dir " +
+                           dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"reached\": true"), std::string::npos) << r.out;
 }
@@ -51,8 +54,10 @@ TEST(RunCli, TheLqrControllerAndAPictureWhereTheUserAsks) {
   const fs::path dir = work_dir() / "run_lqr", svg = work_dir() / "run_lqr_picture.svg";
   fs::remove_all(dir);
   fs::remove(svg);
-  const CliRun r = flatnav("run --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml --start 3,12 --goal 12,10.5 "
-                           "--controller lqr --push 4,0,0.3 --out-dir " + dir.string() + " --svg " + svg.string());
+  const CliRun r = flatnav("run --map " FLATNAV_SOURCE_DIR
+                           "/config/maps/depot.yaml --start 3,12 --goal 12,10.5 "
+                           "--controller lqr --push 4,0,0.3 --out-dir " +
+                           dir.string() + " --svg " + svg.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"reached\": true"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir / "run.svg"));
@@ -60,7 +65,10 @@ TEST(RunCli, TheLqrControllerAndAPictureWhereTheUserAsks) {
   EXPECT_NE(picture.find("planned lean"), std::string::npos);
   // The log carries the planned lean beside the executed one, and the saturation flag.
   const std::string log = slurp(dir / "simulation.csv");
-  EXPECT_EQ(log.rfind("t,x,y,vx,vy,lean_x,lean_y,ref_x,ref_y,tau_x,tau_y,lean_rate_x,lean_rate_y,recovering,ref_lean_x,ref_lean_y,lean_saturated\n", 0), 0u);
+  EXPECT_EQ(log.rfind("t,x,y,vx,vy,lean_x,lean_y,ref_x,ref_y,tau_x,tau_y,lean_rate_x,lean_rate_y,recovering,ref_lean_x,"
+                      "ref_lean_y,lean_saturated\n",
+                      0),
+            0u);
 }
 
 TEST(RunCli, TheBagComesWithTheReportAndABadBagPathIsRefusedBeforeAnyWork) {
@@ -68,7 +76,8 @@ TEST(RunCli, TheBagComesWithTheReportAndABadBagPathIsRefusedBeforeAnyWork) {
   const fs::path dir = work_dir() / "run_bag", bag = work_dir() / "run_bag.bag";
   fs::remove_all(dir);
   fs::remove(bag);
-  const std::string trip = "run --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml --start 3,12 --goal 12,10.5 --out-dir " + dir.string();
+  const std::string trip =
+      "run --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml --start 3,12 --goal 12,10.5 --out-dir " + dir.string();
   const CliRun r = flatnav(trip + " --bag " + bag.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"bag\": \"" + bag.string() + "\""), std::string::npos) << r.out;
@@ -80,8 +89,9 @@ TEST(RunCli, TheBagComesWithTheReportAndABadBagPathIsRefusedBeforeAnyWork) {
   }
   const fs::path no_path_bag = work_dir() / "run_bag_no_path.bag";
   fs::remove(no_path_bag);
-  const CliRun blocked = flatnav("run --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml --start 3,12 --goal 7.6,4.0 --out-dir " +
-                                 dir.string() + " --bag " + no_path_bag.string());
+  const CliRun blocked =
+      flatnav("run --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml --start 3,12 --goal 7.6,4.0 --out-dir " +
+              dir.string() + " --bag " + no_path_bag.string());
   EXPECT_EQ(blocked.exit_code, 1) << blocked.err;
   EXPECT_FALSE(fs::exists(no_path_bag));
 }
@@ -90,9 +100,10 @@ TEST(RunCli, BadInputExitsTwoAndNoPathExitsOne) {
   const fs::path dir = work_dir() / "run_bad";
   fs::remove_all(dir);
   const std::string map = " --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml";
-  for (const std::string& args : std::vector<std::string>{map + " --start 3,12", map + " --goal 3,12", " --controller feedforward",
-                                  " --controller pid", " --push 4,0", " --push nan,0,0", " --imu-noise-deg -1",
-                                  " --time-budget-ms 0", " --map /nonexistent.yaml --start 1,1 --goal 2,2"}) {
+  for (const std::string& args :
+       std::vector<std::string>{map + " --start 3,12", map + " --goal 3,12", " --controller feedforward",
+                                " --controller pid", " --push 4,0", " --push nan,0,0", " --imu-noise-deg -1",
+                                " --time-budget-ms 0", " --map /nonexistent.yaml --start 1,1 --goal 2,2"}) {
     const CliRun r = flatnav("run" + args + " --out-dir " + dir.string());
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;

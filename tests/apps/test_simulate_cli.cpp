@@ -26,7 +26,8 @@ fs::path planned(const std::string& request) {
 
 TEST(SimulateCli, ExecutesAPlanAndLogsEveryControlStep) {
   const fs::path plan = planned("rest_to_rest"), log = work_dir() / "sim.csv", svg = work_dir() / "sim.svg";
-  const CliRun r = flatnav("simulate --trajectory " + plan.string() + " --out " + log.string() + " --svg " + svg.string());
+  const CliRun r =
+      flatnav("simulate --trajectory " + plan.string() + " --out " + log.string() + " --svg " + svg.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(json_flag(r.out, "fell"));
   EXPECT_LT(json_number(r.out, "final_error_m"), 0.02);
@@ -91,7 +92,8 @@ class SimulateCliBadInput : public ::testing::TestWithParam<BadRun> {};
 
 TEST_P(SimulateCliBadInput, ExitsWithOneLineAndNoOutput) {
   write("not_a_trajectory.csv", "a,b,c\n1,2,3\n");
-  write("backwards.csv", std::string(kTrajectoryCsvHeader) + "\n1,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n");
+  write("backwards.csv",
+        std::string(kTrajectoryCsvHeader) + "\n1,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n");
   const fs::path out = work_dir() / (std::string(GetParam().name) + ".out.csv");
   fs::remove(out);
   const CliRun r = flatnav(GetParam().args + " --out " + out.string());

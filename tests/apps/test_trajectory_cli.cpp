@@ -57,9 +57,9 @@ TEST(TrajectoryCli, RestToRestMeetsItsKeyframesAndTheLeanLimit) {
 TEST(TrajectoryCli, CsvSatisfiesTheEquationsOfMotion) {
   // From the columns alone: lambda1 theta'' + lambda2 phi'' = g phi, x = r (theta + phi), tau by Eq. 19.
   const fs::path csv = work_dir() / "recovery.csv";
-  ASSERT_EQ(flatnav("trajectory --request " + kRequests + "recovery.yaml --out " + csv.string() + " --dt 0.001")
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      flatnav("trajectory --request " + kRequests + "recovery.yaml --out " + csv.string() + " --dt 0.001").exit_code,
+      0);
   const auto rows = read_trajectory_csv(csv.string());
   const FlatConstants k = flat_constants(RobotModel{});
   const double h = 0.001;
@@ -77,7 +77,8 @@ TEST(TrajectoryCli, CsvSatisfiesTheEquationsOfMotion) {
     worst_torque = std::max(worst_torque, std::abs(tau - rows[i].torque_x_nm) / max_torque);
   }
   for (const auto& row : rows) {
-    worst_position = std::max(worst_position, std::abs(row.x.x_m - k.radius_m * (row.ball_angle_x_rad + row.x.lean_rad)));
+    worst_position =
+        std::max(worst_position, std::abs(row.x.x_m - k.radius_m * (row.ball_angle_x_rad + row.x.lean_rad)));
   }
   EXPECT_LT(worst_dynamics / k.gravity_mps2, 1e-5);
   EXPECT_LT(worst_position, 1e-9);
@@ -100,9 +101,11 @@ double max_lean(const std::vector<TrajectorySample>& rows) {
 
 TEST(TrajectoryCli, TwoKeyframesFarApartAreStretchedToTheSpeedLimitToo) {
   const fs::path csv = work_dir() / "far.csv";
-  const fs::path request = write("far.yaml", "lean_limit_deg: 5\nkeyframes:\n"
-                                             "  - {t: 0, x: [0, 0], v: [0, 0], lean: [0, 0], lean_rate: [0, 0], lean_accel: [0, 0]}\n"
-                                             "  - {t: 3, x: [6, 0], v: [0, 0], lean: [0, 0], lean_rate: [0, 0], lean_accel: [0, 0]}\n");
+  const fs::path request =
+      write("far.yaml",
+            "lean_limit_deg: 5\nkeyframes:\n"
+            "  - {t: 0, x: [0, 0], v: [0, 0], lean: [0, 0], lean_rate: [0, 0], lean_accel: [0, 0]}\n"
+            "  - {t: 3, x: [6, 0], v: [0, 0], lean: [0, 0], lean_rate: [0, 0], lean_accel: [0, 0]}\n");
   const CliRun r = flatnav("trajectory --request " + request.string() + " --out " + csv.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto rows = read_trajectory_csv(csv.string());
@@ -198,18 +201,15 @@ const std::string kGoodHead =
 INSTANTIATE_TEST_SUITE_P(
     Cases, TrajectoryCliBadInput,
     ::testing::Values(
-        BadCase{"missing_request", "", "--request /nonexistent/req.yaml", 2},
-        BadCase{"no_request_option", "", "", 2},
-        BadCase{"malformed_yaml", "keyframes: [\n", "", 2},
-        BadCase{"empty_file", "\n", "", 2},
+        BadCase{"missing_request", "", "--request /nonexistent/req.yaml", 2}, BadCase{"no_request_option", "", "", 2},
+        BadCase{"malformed_yaml", "keyframes: [\n", "", 2}, BadCase{"empty_file", "\n", "", 2},
         BadCase{"nan_position", "keyframes:\n  - {t: 0, x: [.nan, 0]}\n" + kGoodTail, "", 2},
         BadCase{"infinite_time", "keyframes:\n  - {t: -.inf, x: [0, 0]}\n" + kGoodTail, "", 2},
         BadCase{"non_numeric", "keyframes:\n  - {t: zero, x: [0, 0]}\n" + kGoodTail, "", 2},
         BadCase{"decreasing_times", "keyframes:\n  - {t: 5, x: [0, 0]}\n" + kGoodTail, "", 2},
         BadCase{"underdetermined", "keyframes:\n  - {t: 0, x: [0, 0]}\n  - {t: 3, x: [1, 0]}\n", "", 2},
         BadCase{"negative_dt", kGoodHead + kGoodTail, "--dt -0.002", 2},
-        BadCase{"zero_dt", kGoodHead + kGoodTail, "--dt 0", 2},
-        BadCase{"nan_dt", kGoodHead + kGoodTail, "--dt nan", 2},
+        BadCase{"zero_dt", kGoodHead + kGoodTail, "--dt 0", 2}, BadCase{"nan_dt", kGoodHead + kGoodTail, "--dt nan", 2},
         BadCase{"zero_lean_limit", "lean_limit_deg: 0\n" + kGoodHead + kGoodTail, "", 2},
         BadCase{"missing_robot", kGoodHead + kGoodTail, "--robot /nonexistent/robot.yaml", 2},
         BadCase{"auto_time_without_positions", "auto_time: true\n" + kGoodHead + "  - {v: [0, 0]}\n", "", 2},
@@ -227,7 +227,7 @@ TEST(TrajectoryCli, BadRobotFileIsBadInput) {
   const fs::path robot = write("bad_robot.yaml", "body_mass_kg: -51.66\n");
   const fs::path out = work_dir() / "bad_robot.csv";
   const CliRun r = flatnav("trajectory --request " + kRequests + "rest_to_rest.yaml --out " + out.string() +
-                        " --robot " + robot.string());
+                           " --robot " + robot.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("bad_robot.yaml"), std::string::npos);
   EXPECT_NE(r.err.find("body_mass_kg"), std::string::npos);

@@ -8,8 +8,8 @@
 int main() {
   const flatnav::FlatConstants k = flatnav::flat_constants(flatnav::RobotModel{});
   const flatnav::KeyframeAxis rest{0.0, 0.0, 0.0, 0.0, 0.0}, there{1.0, 0.0, 0.0, 0.0, 0.0};
-  const auto r = flatnav::stretch_to_lean_limit(k, flatnav::planar_problem({0.0, {rest, rest}}, {2.0, {there, rest}}), 2.0,
-                                                0.0873);
+  const auto r = flatnav::stretch_to_lean_limit(k, flatnav::planar_problem({0.0, {rest, rest}}, {2.0, {there, rest}}),
+                                                2.0, 0.0873);
   const double x = flatnav::from_flat(k, r.segment.x.jet(r.segment.duration_s())).x_m;
   std::printf("consumer: %s, ends at x = %.6f m after %.3f s\n", flatnav::to_string(r.status).data(), x,
               r.segment.duration_s());

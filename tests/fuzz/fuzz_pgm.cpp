@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <string>
 
-#include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/map_readers.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

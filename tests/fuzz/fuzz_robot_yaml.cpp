@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string>
 
-#include "flatnav/io/robot_yaml.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/robot_yaml.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -1,11 +1,12 @@
-// libFuzzer target: the trajectory request YAML reader. Any input either parses into a valid value or throws InputError.
+// libFuzzer target: the trajectory request YAML reader. Any input either parses into a valid value or throws
+// InputError.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
-#include "flatnav/io/trajectory_request.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/trajectory_request.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

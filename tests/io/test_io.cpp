@@ -5,12 +5,12 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../test_support.hpp"
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/io/robot_yaml.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
 #include "flatnav/io/trajectory_request.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
-#include "../test_support.hpp"
 
 namespace flatnav {
 namespace {
@@ -54,14 +54,19 @@ TEST(RobotYaml, RoundTripsThroughItsOwnYaml) {
 }
 
 TEST(RobotYaml, BadInputNamesTheFileAndTheProblem) {
-  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("body_mass_kg: -3\n", "r.yaml"); }), "r.yaml: body_mass_kg"));
-  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("body_mass_kg: .nan\n", "r.yaml"); }), "finite"));
-  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("body_mass_kg: heavy\n", "r.yaml"); }), "number"));
-  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("bodymass: 3\n", "r.yaml"); }), "unknown key 'bodymass'"));
+  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("body_mass_kg: -3\n", "r.yaml"); }),
+                       "r.yaml: body_mass_kg"));
+  EXPECT_TRUE(
+      contains(test::input_error_of([] { (void)parse_robot_yaml("body_mass_kg: .nan\n", "r.yaml"); }), "finite"));
+  EXPECT_TRUE(
+      contains(test::input_error_of([] { (void)parse_robot_yaml("body_mass_kg: heavy\n", "r.yaml"); }), "number"));
+  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("bodymass: 3\n", "r.yaml"); }),
+                       "unknown key 'bodymass'"));
   EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("a: [1, 2\n", "r.yaml"); }), "malformed YAML"));
   EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("- 1\n- 2\n", "r.yaml"); }), "map"));
-  EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_robot_yaml("lean_limit_deg: 5\nlean_limit_rad: 0.1\n", "r.yaml"); }),
-                       "not both"));
+  EXPECT_TRUE(contains(
+      test::input_error_of([] { (void)parse_robot_yaml("lean_limit_deg: 5\nlean_limit_rad: 0.1\n", "r.yaml"); }),
+      "not both"));
   EXPECT_TRUE(contains(test::input_error_of([] { (void)read_robot_yaml("/nonexistent/robot.yaml"); }), "no such file"));
   const fs::path empty = temp_dir() / "empty.yaml";
   std::ofstream(empty).close();
@@ -107,11 +112,12 @@ TEST(TrajectoryRequest, MalformedRequestsAreBadInput) {
 
 TEST(TrajectoryCsv, RoundTripsWithTwelveDigitsAndTimesStayIncreasingFarFromZero) {
   const FlatConstants k = test::cmu();
-  const PlanarSolution sol = solve_planar(
-      k, planar_problem(test::rest_keyframe(0, 0, 0), test::rest_keyframe(2, 1, -1)), 2.0);
+  const PlanarSolution sol =
+      solve_planar(k, planar_problem(test::rest_keyframe(0, 0, 0), test::rest_keyframe(2, 1, -1)), 2.0);
   ASSERT_EQ(sol.status, SolveStatus::kOk);
   const auto samples = sample_trajectory(k, sol.segment, 1.0, 0.01);
-  const std::string path = (fs::temp_directory_path() / ("flatnav_roundtrip_" + std::to_string(::getpid()) + ".csv")).string();
+  const std::string path =
+      (fs::temp_directory_path() / ("flatnav_roundtrip_" + std::to_string(::getpid()) + ".csv")).string();
   write_trajectory_csv(path, samples);
   const auto back = read_trajectory_csv(path);
   fs::remove(path);
@@ -133,7 +139,8 @@ TEST(TrajectoryCsv, RoundTripsWithTwelveDigitsAndTimesStayIncreasingFarFromZero)
 TEST(TrajectoryCsv, BadCsvIsRejected) {
   EXPECT_TRUE(contains(test::input_error_of([] { (void)parse_trajectory_csv("a,b\n1,2\n", "f.csv"); }), "header"));
   const std::string header = std::string(kTrajectoryCsvHeader) + "\n";
-  EXPECT_TRUE(contains(test::input_error_of([&] { (void)parse_trajectory_csv(header + "1,2,3\n", "f.csv"); }), "line 2"));
+  EXPECT_TRUE(
+      contains(test::input_error_of([&] { (void)parse_trajectory_csv(header + "1,2,3\n", "f.csv"); }), "line 2"));
   EXPECT_TRUE(contains(test::input_error_of([&] { (void)parse_trajectory_csv(header, "f.csv"); }), "no rows"));
 }
 
@@ -145,8 +152,8 @@ TEST(TrajectoryCsv, FailedWriteLeavesNoFile) {
 
 TEST(TrajectorySampling, StepsByDtAndEndsExactlyAtTheEnd) {
   const FlatConstants k = test::cmu();
-  const PlanarSolution sol = solve_planar(
-      k, planar_problem(test::rest_keyframe(0, 0, 0), test::rest_keyframe(1.005, 1, 0)), 1.005);
+  const PlanarSolution sol =
+      solve_planar(k, planar_problem(test::rest_keyframe(0, 0, 0), test::rest_keyframe(1.005, 1, 0)), 1.005);
   ASSERT_EQ(sol.status, SolveStatus::kOk);
   const auto samples = sample_trajectory(k, sol.segment, 0.0, 0.01);
   ASSERT_EQ(samples.size(), 102u);  // 0, 0.01, ..., 1.00, then 1.005

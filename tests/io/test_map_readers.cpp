@@ -1,13 +1,13 @@
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <unistd.h>
 #include <octomap/OcTree.h>
+#include <unistd.h>
+#include <filesystem>
 
+#include "../maps/maps_test_support.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/map_writer.hpp"
 #include "flatnav/maps/generated_map.hpp"
-#include "../maps/maps_test_support.hpp"
 
 namespace flatnav {
 namespace {
@@ -162,11 +162,11 @@ std::string write_octree(const std::string& name, const std::vector<std::pair<oc
 }
 
 TEST(OctoMap, ProjectsTheHeightBandWithOccupiedWinning) {
-  const std::string path = write_octree(
-      "t.bt", {{{0.05, 0.05, 0.55}, false}, {{0.05, 0.05, 1.05}, true},  // same column: occupied wins
-               {{0.35, 0.05, 0.55}, false},                               // free only
-               {{0.65, 0.05, 2.55}, true},                                // above the band: ignored
-               {{0.95, 0.05, 0.05}, true}});                              // floor: below the band
+  const std::string path = write_octree("t.bt", {{{0.05, 0.05, 0.55}, false},
+                                                 {{0.05, 0.05, 1.05}, true},    // same column: occupied wins
+                                                 {{0.35, 0.05, 0.55}, false},   // free only
+                                                 {{0.65, 0.05, 2.55}, true},    // above the band: ignored
+                                                 {{0.95, 0.05, 0.05}, true}});  // floor: below the band
   const OccupancyGrid g = read_octomap(path, 0.1, 1.5);
   const auto cell = [&](double x, double y) {
     const CellIndex c = g.cell_of(x, y);
@@ -191,8 +191,9 @@ TEST(OctoMap, BadOctreesAreRejected) {
 
 TEST(MovingAi, AHeaderClaimingMoreCellsThanTheFileHoldsIsRejectedBeforeAllocating) {
   // 100000 x 100000 would be 10 GB of cells: refused from the header and the file length.
-  EXPECT_TRUE(has(input_error_of([&] { (void)parse_moving_ai("type octile\nheight 100000\nwidth 100000\nmap\n..\n", "m"); }),
-                  "shorter"));
+  EXPECT_TRUE(
+      has(input_error_of([&] { (void)parse_moving_ai("type octile\nheight 100000\nwidth 100000\nmap\n..\n", "m"); }),
+          "shorter"));
 }
 
 TEST(OctoMap, FuzzFindingsAreRejectedOrReadCleanly) {

@@ -160,8 +160,8 @@ TEST(RosBag, TimesRoundToTheNearestNanosecondAndCarryIntoSeconds) {
 
 TEST(RosBag, OdometryHasTheWireLayoutOfItsDefinition) {
   // Header (seq, stamp, "map"), child "base_link", pose 7 float64 + 36 covariance, twist 6 + 36.
-  const std::vector<std::uint8_t> odom = io::odometry_message({1, 2, 0.03, 0.4, 0}, {5, 6, -0.07, 0.8, 0}, "map", "base_link",
-                                                              RosTime{7, 8}, 9);
+  const std::vector<std::uint8_t> odom =
+      io::odometry_message({1, 2, 0.03, 0.4, 0}, {5, 6, -0.07, 0.8, 0}, "map", "base_link", RosTime{7, 8}, 9);
   ASSERT_EQ(odom.size(), 4u + 8u + (4u + 3u) + (4u + 9u) + 8u * (7 + 36) + 8u * (6 + 36));
   const std::string bytes(odom.begin(), odom.end());
   EXPECT_EQ(read_le<std::uint32_t>(bytes, 0), 9u);
@@ -173,8 +173,8 @@ TEST(RosBag, OdometryHasTheWireLayoutOfItsDefinition) {
   for (int i = 0; i < 4; ++i) norm += std::pow(read_le<double>(bytes, pose_at + 24 + 8 * i), 2);
   EXPECT_NEAR(norm, 1.0, 1e-15);
   const std::size_t twist_at = pose_at + 8 * (7 + 36);
-  EXPECT_EQ(read_le<double>(bytes, twist_at), 2.0);       // vx
-  EXPECT_EQ(read_le<double>(bytes, twist_at + 8), 6.0);   // vy
+  EXPECT_EQ(read_le<double>(bytes, twist_at), 2.0);        // vx
+  EXPECT_EQ(read_le<double>(bytes, twist_at + 8), 6.0);    // vy
   EXPECT_EQ(read_le<double>(bytes, twist_at + 24), -0.8);  // about x: -lean_rate_y
   EXPECT_EQ(read_le<double>(bytes, twist_at + 32), 0.4);   // about y: lean_rate_x
 }

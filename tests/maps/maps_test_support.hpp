@@ -5,8 +5,8 @@
 #include <fstream>
 #include <string>
 
-#include "flatnav/maps/occupancy_grid.hpp"
 #include "../test_support.hpp"
+#include "flatnav/maps/occupancy_grid.hpp"
 
 namespace flatnav::test {
 

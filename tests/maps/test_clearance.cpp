@@ -112,9 +112,9 @@ TEST(Clearance, FootprintCheckIsExactAtTheRadius) {
   OccupancyGrid g = test::free_grid(40, 40, 0.05);  // 2 m x 2 m, wall on the column [1.0, 1.05)
   for (int iy = 0; iy < 40; ++iy) g.at(20, iy) = Cell::kOccupied;
   const ClearanceField field(g);
-  EXPECT_TRUE(field.footprint_free(1.0 - 0.26, 1.0, 0.25));   // 0.26 m from the wall
+  EXPECT_TRUE(field.footprint_free(1.0 - 0.26, 1.0, 0.25));  // 0.26 m from the wall
   EXPECT_FALSE(field.footprint_free(1.0 - 0.24, 1.0, 0.25));
-  EXPECT_TRUE(field.footprint_free(0.26, 1.0, 0.25));          // 0.26 m from the map's edge
+  EXPECT_TRUE(field.footprint_free(0.26, 1.0, 0.25));  // 0.26 m from the map's edge
   EXPECT_FALSE(field.footprint_free(0.24, 1.0, 0.25));
   EXPECT_TRUE(field.footprint_free(0.26, 0.26, 0.25));         // in a corner of the map
   EXPECT_TRUE(field.footprint_free(1.05 + 0.251, 1.0, 0.25));  // beyond the wall
@@ -125,8 +125,8 @@ TEST(Clearance, FootprintCheckAndOutsideTheMap) {
   for (int iy = 0; iy < 40; ++iy) g.at(20, iy) = Cell::kOccupied;
   const ClearanceField field(g);
   EXPECT_TRUE(field.footprint_free(0.5, 1.0, 0.25));
-  EXPECT_FALSE(field.footprint_free(0.85, 1.0, 0.25));   // 0.15 m from the wall
-  EXPECT_FALSE(field.footprint_free(0.1, 1.0, 0.25));    // 0.1 m from the map's edge
+  EXPECT_FALSE(field.footprint_free(0.85, 1.0, 0.25));  // 0.15 m from the wall
+  EXPECT_FALSE(field.footprint_free(0.1, 1.0, 0.25));   // 0.1 m from the map's edge
   EXPECT_EQ(field.clearance_lower_bound_m(-1.0, 1.0), 0.0);
   EXPECT_EQ(field.clearance_lower_bound_m(1.02, 1.0), 0.0);  // inside the wall
 }

@@ -83,8 +83,9 @@ TEST(Collision, ChainsAreCheckedAcrossSegmentsAndLeavingTheMapIsContact) {
   const ClearanceField field(walled_room());
   const std::vector<Keyframe> keyframes{
       {0.0, {KeyframeAxis{1.0, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{1.0, 0.0, 0.0, 0.0, 0.0}}},
-      {3.0, {KeyframeAxis{3.0, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
-             KeyframeAxis{2.0, std::nullopt, std::nullopt, std::nullopt, std::nullopt}}},
+      {3.0,
+       {KeyframeAxis{3.0, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
+        KeyframeAxis{2.0, std::nullopt, std::nullopt, std::nullopt, std::nullopt}}},
       {6.0, {KeyframeAxis{4.0, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{5.0, 0.0, 0.0, 0.0, 0.0}}}};  // y = 5: off the map
   const Chain chain = solve_chain(kCmu, keyframes).chain;
   const CollisionReport r = check_collision(field, chain, kCmu, 0.25);
@@ -99,7 +100,8 @@ TEST(Collision, APreparedSegmentMovedByAnOffsetIsCheckedAsTheMovedSegment) {
   const PlanarSegment at_origin = rest_to_rest(0.0, 0.0, 1.5, 0.4, 3.0).segments.front();
   const PreparedSegment prepared = prepare_segment(at_origin, kCmu);
   int contacts = 0;
-  for (const std::array<double, 2> offset : {std::array<double, 2>{1.0, 1.0}, {4.2, 2.0}, {5.0, 0.1}, {4.6, 3.5}, {8.0, 2.0}}) {
+  for (const std::array<double, 2> offset :
+       {std::array<double, 2>{1.0, 1.0}, {4.2, 2.0}, {5.0, 0.1}, {4.6, 3.5}, {8.0, 2.0}}) {
     const Chain moved = rest_to_rest(offset[0], offset[1], offset[0] + 1.5, offset[1] + 0.4, 3.0);
     const CollisionReport want = check_collision(field, moved, kCmu, 0.25);
     const CollisionReport got = check_collision(field, prepared, offset[0], offset[1], 0.25);

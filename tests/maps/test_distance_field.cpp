@@ -4,8 +4,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "flatnav/maps/distance_field.hpp"
 #include "flatnav/io/map_readers.hpp"
+#include "flatnav/maps/distance_field.hpp"
 #include "maps_test_support.hpp"
 
 namespace flatnav {

@@ -104,7 +104,6 @@ TEST(FootprintGrid, AnotherComponentIsUnreachable) {
   EXPECT_TRUE(distance.path_from(1.0, 1.0).empty());
 }
 
-
 TEST(FootprintGrid, ARestartedGoalDistanceAnswersAsAFreshOne) {
   const OccupancyGrid g = cluttered(4);
   const ClearanceField field(g);
@@ -152,8 +151,8 @@ TEST(FootprintGrid, AGoalDistancePastItsDeadlineStopsAndResumesExactly) {
   const std::array<double, 2> elsewhere = grid.center_m(g.width - 5, 5);
   EXPECT_TRUE(late.searches(goal, {}));
   // (Equal up to the float sums of equally short paths taken in another order.)
-  EXPECT_NEAR(late.distance_m(elsewhere[0], elsewhere[1]), GoalDistance(grid, goal, elsewhere).distance_m(elsewhere[0], elsewhere[1]),
-              1e-5);
+  EXPECT_NEAR(late.distance_m(elsewhere[0], elsewhere[1]),
+              GoalDistance(grid, goal, elsewhere).distance_m(elsewhere[0], elsewhere[1]), 1e-5);
 }
 
 }  // namespace

@@ -7,10 +7,10 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
-#include "flatnav/nav/random_trips.hpp"
-#include "flatnav/maps/generated_map.hpp"
-#include "flatnav/io/map_readers.hpp"
 #include "../planner/planner_test_support.hpp"
+#include "flatnav/io/map_readers.hpp"
+#include "flatnav/maps/generated_map.hpp"
+#include "flatnav/nav/random_trips.hpp"
 
 namespace flatnav {
 namespace {
@@ -110,7 +110,8 @@ TEST(ClosedLoop, APushIsAnsweredWithinAControlStepAndTheTripStillArrives) {
 TEST(ClosedLoop, WithoutPushesTheFirstPlanIsFollowedWithoutReplanning) {
   const NavigationWorld& world = depot();
   const TripSpec spec{{2.5, 2.0}, {25.0, 7.3}, {}};
-  // Every feedback controller: a push is noticed by 0.2 m/s of velocity error at once, and tracking a plan must not look like one.
+  // Every feedback controller: a push is noticed by 0.2 m/s of velocity error at once, and tracking a plan must not
+  // look like one.
   for (ControllerKind kind : kFeedbackControllers) {
     TripOptions options;
     options.controller = kind;
@@ -156,18 +157,23 @@ TEST(ClosedLoopPlans, AGridPathPlanThroughTheAislesHasASaneDuration) {
   // Warehouse: the lattice gives up at the loop's cap and the grid path's keyframes are timed instead.
   // Once the timing's uniform stretch multiplied that chain's time by a million (it cannot lower a
   // speed the keyframes pin), and the robot stood for the rest of the trip.
-  const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/tests/data/maps/warehouse.yaml"), default_library());
-  const std::array<double, 2> start{-4.0721145716075569, -21.063203354572629}, goal{-13.256367654222919, 10.169315739114055};
-  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest(start), goal, closed_loop_planner_options(test::kRobot));
+  const NavigationWorld world(test::kRobot, read_map_server(FLATNAV_SOURCE_DIR "/tests/data/maps/warehouse.yaml"),
+                              default_library());
+  const std::array<double, 2> start{-4.0721145716075569, -21.063203354572629},
+      goal{-13.256367654222919, 10.169315739114055};
+  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest(start),
+                                          goal, closed_loop_planner_options(test::kRobot));
   ASSERT_EQ(plan.status, PlanStatus::kOk);
   double longest = 0.0, length_m = 0.0;
   for (const auto& s : plan.chain.segments) longest = std::max(longest, s.duration_s());
   for (std::size_t i = 1; i < plan.keyframes_m.size(); ++i) {
-    length_m += std::hypot(plan.keyframes_m[i][0] - plan.keyframes_m[i - 1][0], plan.keyframes_m[i][1] - plan.keyframes_m[i - 1][1]);
+    length_m += std::hypot(plan.keyframes_m[i][0] - plan.keyframes_m[i - 1][0],
+                           plan.keyframes_m[i][1] - plan.keyframes_m[i - 1][1]);
   }
   // No slower on average than the slowest speed an interval may be held to (0.3 m/s) allows.
-  EXPECT_LT(plan.chain.duration_s(), length_m / 0.3) << to_string(plan.source) << ", " << plan.chain.segments.size()
-                                                    << " segments, longest " << longest << " s, " << length_m << " m, " << plan.chain.duration_s() << " s, smoothed " << plan.smoothed;
+  EXPECT_LT(plan.chain.duration_s(), length_m / 0.3)
+      << to_string(plan.source) << ", " << plan.chain.segments.size() << " segments, longest " << longest << " s, "
+      << length_m << " m, " << plan.chain.duration_s() << " s, smoothed " << plan.smoothed;
 }
 
 }  // namespace

@@ -1,12 +1,12 @@
 // The Navigator on its own, one control step at a time, without the simulation driving it.
 #include <gtest/gtest.h>
 
+#include "../planner/planner_test_support.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/maps/generated_map.hpp"
 #include "flatnav/nav/navigator.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
-#include "../planner/planner_test_support.hpp"
 
 namespace flatnav {
 namespace {
@@ -89,7 +89,8 @@ TEST(Navigator, ANewGoalWhileDrivingIsPlannedFromTheMovingState) {
     EXPECT_NEAR(planned.lean_rate_radps, measured.lean_rate_radps, 1e-6);
   }
   double slowest_mps = 1e9;
-  for (double t = 4.0; t < 5.0; t += 0.01) slowest_mps = std::min(slowest_mps, std::hypot(reference.at(t).x.v_mps, reference.at(t).y.v_mps));
+  for (double t = 4.0; t < 5.0; t += 0.01)
+    slowest_mps = std::min(slowest_mps, std::hypot(reference.at(t).x.v_mps, reference.at(t).y.v_mps));
   EXPECT_GT(slowest_mps, 0.1);
   const PlanarState end = reference.at(4.0 + r.chain.duration_s());
   EXPECT_NEAR(end.x.x_m, 12.0, 1e-6);
@@ -145,8 +146,9 @@ TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheReco
   EXPECT_LT(limits.recovery_command_lean_rad(), limits.emergency_lean_rad);
   // Later in the second stop, still the recovery limit.
   const Reference second_stop = Reference::from_chain(navigator->plan(), depot().constants());
-  EXPECT_DOUBLE_EQ(navigator->respond(t_push_s + 0.6, measured_at(second_stop.at(t_push_s + 0.6))).lean_command_limit_rad,
-                   limits.recovery_command_lean_rad());
+  EXPECT_DOUBLE_EQ(
+      navigator->respond(t_push_s + 0.6, measured_at(second_stop.at(t_push_s + 0.6))).lean_command_limit_rad,
+      limits.recovery_command_lean_rad());
 }
 
 /// From rest at `start` the navigator plans on: a first segment that steps out, clear for the bare
@@ -165,7 +167,8 @@ Chain expect_steps_out_and_plans_on(const NavigationWorld& world, const std::arr
   EXPECT_NEAR(reference.at(0.0).y.x_m, start[1], 1e-9);
   const PlanarState end = reference.at(plan.duration_s());
   EXPECT_LT(std::hypot(end.x.x_m - goal[0], end.y.x_m - goal[1]), 1e-6);
-  EXPECT_TRUE(check_collision(world.field(), plan, world.constants(), world.robot().footprint_radius_m()).collision_free);
+  EXPECT_TRUE(
+      check_collision(world.field(), plan, world.constants(), world.robot().footprint_radius_m()).collision_free);
   // After the step the plan keeps the margin.
   const Chain onward{{plan.segments.begin() + 1, plan.segments.end()}, plan.segments.front().duration_s()};
   EXPECT_TRUE(check_collision(world.field(), onward, world.constants(), world.planning_radius_m()).collision_free);
@@ -179,7 +182,8 @@ TEST(Navigator, FromRestInsideTheTrackingMarginItStepsOutAndPlansOn) {
   for (double x = 2.5; x < 25.0 && !inside; x += 0.5) {
     for (double y = 0.0; y < 12.0 && !inside; y += 0.01) {
       const double bare = world.robot().footprint_radius_m();
-      if (world.field().footprint_free(x, y, bare + 0.03) && !world.field().footprint_free(x, y, world.planning_radius_m())) {
+      if (world.field().footprint_free(x, y, bare + 0.03) &&
+          !world.field().footprint_free(x, y, world.planning_radius_m())) {
         inside = std::array<double, 2>{x, y};
       }
     }
@@ -210,8 +214,8 @@ TEST(Navigator, FromRestWhereEveryMotionLeavesTheMarginItStepsOutAndPlansOn) {
       const double clearance = world.field().clearance_m(px, py, margin_edge + 0.1);
       if (clearance <= margin_edge || clearance > margin_edge + 0.002) continue;
       ++tried;
-      const PlanResult plain = plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest({px, py}),
-                                               goal, NavigatorOptions{}.planner);
+      const PlanResult plain = plan_on_lattice(world.constants(), world.planning_map(), world.library(),
+                                               at_rest({px, py}), goal, NavigatorOptions{}.planner);
       if (plain.status == PlanStatus::kGoalUnreachable) boxed_in = std::array<double, 2>{px, py};
     }
   }
@@ -227,13 +231,15 @@ TEST(ClosedLoopPlanner, AGridPathThatNeedsManySpeedCapRoundsComesBackSmoothWithi
   const NavigationWorld world(test::kRobot, read_map_server(test::data_map("warehouse.yaml")), test::library());
   const PlannerOptions options = closed_loop_planner_options(world.robot());
   const std::array<double, 2> start{6.107, 20.468}, goal{-11.294, -8.741};
-  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest(start), goal, options);
+  const PlanResult plan =
+      plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest(start), goal, options);
   ASSERT_EQ(plan.status, PlanStatus::kOk);
   EXPECT_TRUE(plan.smoothed);
   test::expect_valid_plan(world.grid(), plan, start, goal);
   // Each segment no faster than its braking distance allows, measured from outside.
   for (const PlanarSegment& segment : plan.chain.segments) {
-    const CollisionReport check = check_collision(world.field(), Chain{{segment}, 0.0}, world.constants(), world.planning_radius_m());
+    const CollisionReport check =
+        check_collision(world.field(), Chain{{segment}, 0.0}, world.constants(), world.planning_radius_m());
     ASSERT_TRUE(check.collision_free);
     const double allowed = std::max(0.3, std::sqrt(2.0 * options.objective.braking_decel_mps2 * check.min_clearance_m));
     EXPECT_LE(max_speed_mps(segment, world.constants()), allowed * 1.001);

@@ -9,9 +9,9 @@
 #include <string_view>
 #include <thread>
 
+#include "../planner/planner_test_support.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/nav/navigator.hpp"
-#include "../planner/planner_test_support.hpp"
 
 namespace flatnav {
 namespace {
@@ -45,8 +45,8 @@ class SleepingSearcher final : public Searcher {
 
 /// What a real-clock run around a push saw.
 struct RealClockRun {
-  double slowest_step_ms = 0.0;    ///< The longest respond(), wall time.
-  double latest_step_ms = 0.0;     ///< The most a step started after its period boundary.
+  double slowest_step_ms = 0.0;  ///< The longest respond(), wall time.
+  double latest_step_ms = 0.0;   ///< The most a step started after its period boundary.
   std::vector<Replan> replans;
   std::vector<NavigatorStep> steps;
   std::vector<PlanarState> measured;
@@ -77,12 +77,15 @@ RealClockRun run_on_the_wall_clock(Navigator& navigator, double t_push_s, double
   const double t0 = sim.time_s();
   std::optional<double> end_s;
   for (int i = 0; sim.time_s() < t0 + seconds && (!end_s || sim.time_s() < *end_s); ++i) {
-    const auto boundary = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(i * period_s));
+    const auto boundary =
+        start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(i * period_s));
     std::this_thread::sleep_until(boundary);
     const auto begin = Clock::now();
-    run.latest_step_ms = std::max(run.latest_step_ms, std::chrono::duration<double, std::milli>(begin - boundary).count());
+    run.latest_step_ms =
+        std::max(run.latest_step_ms, std::chrono::duration<double, std::milli>(begin - boundary).count());
     const NavigatorStep step = navigator.respond(sim.time_s(), sim.measured());
-    run.slowest_step_ms = std::max(run.slowest_step_ms, std::chrono::duration<double, std::milli>(Clock::now() - begin).count());
+    run.slowest_step_ms =
+        std::max(run.slowest_step_ms, std::chrono::duration<double, std::milli>(Clock::now() - begin).count());
     if (step.replan) run.replans.push_back(*step.replan);
     if (step.replan && adopted(*step.replan, until)) end_s = sim.time_s() + 0.5;
     run.steps.push_back(step);
@@ -111,7 +114,8 @@ HandOver hand_overs(const RealClockRun& run, double period_s) {
     const double dx = b.x.x_m - a.x.x_m - 0.5 * (a.x.v_mps + b.x.v_mps) * period_s;
     const double dy = b.y.x_m - a.y.x_m - 0.5 * (a.y.v_mps + b.y.v_mps) * period_s;
     worst.position_jump_m = std::max(worst.position_jump_m, std::hypot(dx, dy));
-    worst.velocity_jump_mps = std::max(worst.velocity_jump_mps, std::hypot(b.x.v_mps - a.x.v_mps, b.y.v_mps - a.y.v_mps));
+    worst.velocity_jump_mps =
+        std::max(worst.velocity_jump_mps, std::hypot(b.x.v_mps - a.x.v_mps, b.y.v_mps - a.y.v_mps));
   }
   return worst;
 }
@@ -123,7 +127,8 @@ TEST(NavigatorOnARealClock, ASlowSearchNeverHoldsUpAControlStepAndIsTakenOverWit
   // Each search sleeps 100 ms, under the 0.2 s hand-over: the moving plan is there in time.
   auto searcher = std::make_unique<SleepingSearcher>(world, options.planner, std::chrono::milliseconds(100));
   SleepingSearcher* sleeping = searcher.get();
-  Navigator navigator(world, {25.0, 7.3}, options, std::make_shared<PlanningWorker>(std::move(searcher), world.constants()));
+  Navigator navigator(world, {25.0, 7.3}, options,
+                      std::make_shared<PlanningWorker>(std::move(searcher), world.constants()));
   ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
   const RealClockRun run = run_on_the_wall_clock(navigator, 8.0, 10.0, "moving");
   // The step's own work is a small fraction of the 100 ms the search sleeps, and every step started
@@ -155,7 +160,8 @@ TEST(NavigatorOnARealClock, ASlowSearchNeverHoldsUpAControlStepAndIsTakenOverWit
   const HandOver handed = hand_overs(run, world.robot().control_period_s());
   EXPECT_EQ(handed.count, 1);
   EXPECT_LT(handed.position_jump_m, 1e-6);
-  EXPECT_LT(handed.velocity_jump_mps, 2.0 * world.limits().emergency_plan_lean_rad() * 9.81 * world.robot().control_period_s());
+  EXPECT_LT(handed.velocity_jump_mps,
+            2.0 * world.limits().emergency_plan_lean_rad() * 9.81 * world.robot().control_period_s());
 }
 
 TEST(NavigatorOnARealClock, AMovingPlanTooLateForItsHandOverIsDroppedAndTheStopRunsToRest) {
@@ -164,7 +170,8 @@ TEST(NavigatorOnARealClock, AMovingPlanTooLateForItsHandOverIsDroppedAndTheStopR
   options.planner = closed_loop_planner_options(world.robot());
   // 400 ms: past the 0.2 s hand-over. The robot brakes to rest, then searches from rest.
   auto searcher = std::make_unique<SleepingSearcher>(world, options.planner, std::chrono::milliseconds(400));
-  Navigator navigator(world, {25.0, 7.3}, options, std::make_shared<PlanningWorker>(std::move(searcher), world.constants()));
+  Navigator navigator(world, {25.0, 7.3}, options,
+                      std::make_shared<PlanningWorker>(std::move(searcher), world.constants()));
   ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
   const RealClockRun run = run_on_the_wall_clock(navigator, 8.0, 15.0, "from rest");
   EXPECT_LT(run.slowest_step_ms, 50.0);
@@ -185,7 +192,8 @@ TEST(NavigatorOnARealClock, AMovingPlanTooLateForItsHandOverIsDroppedAndTheStopR
 
 TEST(PlanningWorker, AnswersTheLatestRequestAndDropsNone) {
   const NavigationWorld& world = depot();
-  PlanningWorker worker(std::make_unique<WorldSearcher>(world, closed_loop_planner_options(world.robot())), world.constants());
+  PlanningWorker worker(std::make_unique<WorldSearcher>(world, closed_loop_planner_options(world.robot())),
+                        world.constants());
   SearchRequest first{1, at_rest({2.5, 2.0}), 0.0, {25.0, 7.3}, 2000.0, 0, true, nullptr};
   SearchRequest second = first;
   second.id = 2, second.goal_m = {12.0, 10.5}, second.start_time_s = 5.0;

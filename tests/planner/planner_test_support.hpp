@@ -7,10 +7,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "flatnav/planner/lattice_planner.hpp"
-#include "flatnav/io/primitive_library_yaml.hpp"
-#include "flatnav/primitives/trajectory_sampling.hpp"
 #include "../maps/maps_test_support.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/primitives/trajectory_sampling.hpp"
 
 namespace flatnav::test {
 

@@ -3,19 +3,19 @@
 #include <cmath>
 
 #include "flatnav/io/map_readers.hpp"
-#include "flatnav/planner/lattice_planner.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/planner/lattice_planner.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 #include "planner_test_support.hpp"
 
 namespace flatnav {
 namespace {
 
+using test::expect_valid_plan;
 using test::kCmu;
 using test::kRobot;
 using test::library;
 using test::walled_room;
-using test::expect_valid_plan;
 
 TEST(LatticePlanner, GoesAroundAWallAndMeetsEveryCondition) {
   const OccupancyGrid grid = walled_room();
@@ -83,8 +83,7 @@ TEST(LatticePlanner, ReportsGoalsInObstaclesAndUnreachableGoalsQuickly) {
             PlanStatus::kGoalInCollision);
   EXPECT_EQ(plan_on_lattice(kCmu, kRobot, field, library(), at_rest({6.0, 2}), {2.0, 2.0}).status,
             PlanStatus::kStartInCollision);
-  const PlanResult sealed =
-      plan_on_lattice(kCmu, kRobot, field, library(), at_rest({2, 2}), {10.0, 2.0});
+  const PlanResult sealed = plan_on_lattice(kCmu, kRobot, field, library(), at_rest({2, 2}), {10.0, 2.0});
   EXPECT_EQ(sealed.status, PlanStatus::kGoalUnreachable);
   EXPECT_LT(sealed.planning_time_ms, 1000.0);
 }
@@ -95,8 +94,7 @@ TEST(LatticePlanner, ABudgetStopsTheSearch) {
   PlannerOptions options;
   options.termination.max_expansions = 3;
   options.grid_fallback = false;
-  const PlanResult r =
-      plan_on_lattice(kCmu, kRobot, field, library(), at_rest({2, 2}), {10.0, 2.0}, options);
+  const PlanResult r = plan_on_lattice(kCmu, kRobot, field, library(), at_rest({2, 2}), {10.0, 2.0}, options);
   EXPECT_EQ(r.status, PlanStatus::kBudgetExhausted);
 }
 
@@ -171,7 +169,6 @@ TEST(LatticePlanner, AGoalWithAVelocityIsReachedMovingAndUpright) {
   expect_valid_plan(grid, plan, {2.0, 2.0}, goal.position_m, goal.velocity_mps);
 }
 
-
 TEST(LatticePlanner, ABudgetTooSmallForAnythingEndsAtOnceWithThatReason) {
   const OccupancyGrid grid = walled_room();
   const ClearanceField field(grid);
@@ -188,7 +185,8 @@ TEST(LatticePlanner, ABudgetTooSmallForAnythingEndsAtOnceWithThatReason) {
   // Bad endpoints are still named first: they are the caller's to fix, whatever the budget.
   PlannerOptions none;
   none.termination.time_budget_ms = 1e-9;
-  EXPECT_EQ(planner.plan(at_rest({6.0, 2.0}), std::array<double, 2>{10.0, 2.0}, none).status, PlanStatus::kStartInCollision);
+  EXPECT_EQ(planner.plan(at_rest({6.0, 2.0}), std::array<double, 2>{10.0, 2.0}, none).status,
+            PlanStatus::kStartInCollision);
 }
 
 TEST(LatticePlanner, AnyPlanReturnedWithinATightBudgetIsCompleteAndChecked) {
@@ -219,8 +217,8 @@ TEST(LatticePlanner, AReusedPlannerAnswersAsAFreshOne) {
   const PlanningMap map(field, kRobot.footprint_radius_m);
   LatticePlanner reused(kCmu, map, library());
   const std::array<std::array<double, 2>, 4> starts{{{2.0, 2.0}, {2.0, 6.5}, {9.0, 6.5}, {4.0, 1.0}}};
-  for (const std::array<double, 2>& goal : {std::array<double, 2>{10.0, 2.0}, std::array<double, 2>{10.0, 2.0},
-                                            std::array<double, 2>{3.0, 7.0}}) {
+  for (const std::array<double, 2>& goal :
+       {std::array<double, 2>{10.0, 2.0}, std::array<double, 2>{10.0, 2.0}, std::array<double, 2>{3.0, 7.0}}) {
     for (const std::array<double, 2>& start : starts) {
       if (std::hypot(start[0] - goal[0], start[1] - goal[1]) < 1.0) continue;
       const PlanResult a = reused.plan(at_rest(start), goal);
@@ -232,7 +230,6 @@ TEST(LatticePlanner, AReusedPlannerAnswersAsAFreshOne) {
     }
   }
 }
-
 
 TEST(LatticePlanner, AStartPastTheLimitsBrakesBackWithinThemThenPlans) {
   // Pushed to 1.4 m/s, past the 1 m/s limit and leaning: without braking there is no lattice start.
@@ -260,7 +257,8 @@ TEST(LatticePlanner, AStartPastTheLimitsBrakesBackWithinThemThenPlans) {
   // Never past the emergency lean; once back within the limits, it stays there; clear of the map.
   bool inside = false;
   for (const auto& sample : samples) {
-    const double lean = std::hypot(sample.x.lean_rad, sample.y.lean_rad), speed = std::hypot(sample.x.v_mps, sample.y.v_mps);
+    const double lean = std::hypot(sample.x.lean_rad, sample.y.lean_rad),
+                 speed = std::hypot(sample.x.v_mps, sample.y.v_mps);
     ASSERT_LE(lean, options.emergency_lean_limit_rad * (1 + 1e-6)) << sample.t_s;
     inside = inside || (lean <= 0.9 * kRobot.lean_limit_rad && speed <= 0.9 * kRobot.speed_limit_mps);
     if (inside) {
@@ -272,7 +270,9 @@ TEST(LatticePlanner, AStartPastTheLimitsBrakesBackWithinThemThenPlans) {
   EXPECT_TRUE(inside);
   // Continuous through the cut: consecutive samples never jump.
   for (std::size_t i = 1; i < samples.size(); ++i) {
-    ASSERT_LT(std::hypot(samples[i].x.v_mps - samples[i - 1].x.v_mps, samples[i].y.v_mps - samples[i - 1].y.v_mps), 0.02) << i;
+    ASSERT_LT(std::hypot(samples[i].x.v_mps - samples[i - 1].x.v_mps, samples[i].y.v_mps - samples[i - 1].y.v_mps),
+              0.02)
+        << i;
     ASSERT_LT(std::abs(samples[i].x.lean_rad - samples[i - 1].x.lean_rad), 0.005) << i;
   }
 }

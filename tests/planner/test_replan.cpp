@@ -24,7 +24,7 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
     const auto samples = sample_trajectory(kCmu, plan.chain, 0.001);
     const TrajectorySample& now = samples[static_cast<std::size_t>(t / 0.001)];
     AxisState x = now.x, y = now.y;
-    x.v_mps += 0.2, y.v_mps -= 0.15;  // pushed
+    x.v_mps += 0.2, y.v_mps -= 0.15;                  // pushed
     x.lean_accel_radps2 = y.lean_accel_radps2 = 0.0;  // not measured
     RejoinOptions options;
     options.emergency_lean_limit_rad = kRobot.emergency_lean_limit_rad;
@@ -81,7 +81,8 @@ void expect_stops_at_rest(const CheckedStop& stop, const PlanarState& measured, 
   }
   for (std::size_t i = 1; i < stop.chain.segments.size(); ++i) {
     const PlanarSegment &a = stop.chain.segments[i - 1], &b = stop.chain.segments[i];
-    for (const auto& [before, after] : {std::pair{a.x.jet(a.duration_s()), b.x.jet(0.0)}, std::pair{a.y.jet(a.duration_s()), b.y.jet(0.0)}}) {
+    for (const auto& [before, after] :
+         {std::pair{a.x.jet(a.duration_s()), b.x.jet(0.0)}, std::pair{a.y.jet(a.duration_s()), b.y.jet(0.0)}}) {
       for (int d = 0; d <= 4; ++d) EXPECT_NEAR(before[d], after[d], 1e-6 * (1 + std::abs(after[d]))) << d;
     }
   }
@@ -93,12 +94,12 @@ TEST(MapCheckedStop, MovingTowardAWallItStopsClearOfIt) {
   const ClearanceField field(grid);
   // 0.6 m/s toward the wall, 0.45 m from touching it: the stop at the normal limit runs into it.
   const AxisState x{5.9 - kRobot.footprint_radius_m - 0.45, 0.6, 0.0, 0.0, 0.0}, y{2.5, 0.0, 0.0, 0.0, 0.0};
-  const StoppingTrajectory straight = stopping_trajectory(kCmu, PlanarState{x, y}, kRobot.lean_limit_rad, kRobot.lean_limit_rad);
+  const StoppingTrajectory straight =
+      stopping_trajectory(kCmu, PlanarState{x, y}, kRobot.lean_limit_rad, kRobot.lean_limit_rad);
   ASSERT_EQ(straight.status, SolveStatus::kOk);
   ASSERT_FALSE(check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, kRobot.footprint_radius_m).collision_free);
-  const CheckedStop stop =
-      map_checked_stop(kCmu, PlanningMap(field, kRobot.footprint_radius_m), {x, y}, kRobot.lean_limit_rad,
-                       kRobot.emergency_lean_limit_rad);
+  const CheckedStop stop = map_checked_stop(kCmu, PlanningMap(field, kRobot.footprint_radius_m), {x, y},
+                                            kRobot.lean_limit_rad, kRobot.emergency_lean_limit_rad);
   ASSERT_EQ(stop.status, SolveStatus::kOk);
   EXPECT_TRUE(stop.emergency);
   expect_stops_at_rest(stop, {x, y}, kRobot.emergency_lean_limit_rad);

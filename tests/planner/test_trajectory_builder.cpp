@@ -8,7 +8,8 @@ namespace flatnav::test {
 namespace {
 
 /// Start at rest at `a`, waypoints in between, rest at `b`, on the field.
-TrajectoryBuildRequest request_between(const std::array<double, 2>& a, const std::vector<std::array<double, 2>>& waypoints,
+TrajectoryBuildRequest request_between(const std::array<double, 2>& a,
+                                       const std::vector<std::array<double, 2>>& waypoints,
                                        const std::array<double, 2>& b) {
   TrajectoryBuildRequest request;
   request.start = {{a[0], 0, 0, 0, 0}, {a[1], 0, 0, 0, 0}};
@@ -107,7 +108,8 @@ TEST(TrajectoryBuilder, RampKeyframesLeanToTheLimitAtOnceWhenStartingAndStopping
   // 15% of the bound (13 m at 1 m/s, accelerating at g tan 5 deg).
   EXPECT_LT(ramped.chain.duration_s(), 0.95 * bare.chain.duration_s());
   EXPECT_GT(max_lean_before(ramped.chain, 1.5), 0.8 * kRobot.lean_limit_rad);
-  const double bound_s = 13.0 / kRobot.speed_limit_mps + kRobot.speed_limit_mps / (kCmu.gravity_mps2 * std::tan(kRobot.lean_limit_rad));
+  const double bound_s =
+      13.0 / kRobot.speed_limit_mps + kRobot.speed_limit_mps / (kCmu.gravity_mps2 * std::tan(kRobot.lean_limit_rad));
   EXPECT_LT(ramped.chain.duration_s(), 1.15 * bound_s);
   expect_valid_chain(grid, ramped.chain, a, b);
 }
@@ -140,7 +142,7 @@ TEST(TrajectoryBuilder, WaypointsALineOfSightCanSkipAreLeftOut) {
 TEST(TrajectoryBuilder, AWaypointBehindAWallIsKept) {
   // The straight line from start to goal crosses a wall that the waypoint leads around.
   OccupancyGrid grid = free_grid(200, 120, 0.05);  // 10 m x 6 m
-  add_wall(grid, 95, 105, 0, 80);  // up to y = 4 m at x = 5 m
+  add_wall(grid, 95, 105, 0, 80);                  // up to y = 4 m at x = 5 m
   const ClearanceField field(grid);
   const PlanningMap map(field, kRobot.footprint_radius_m);
   const std::array<double, 2> a{2.0, 1.5}, b{8.0, 1.5};
@@ -159,7 +161,7 @@ TEST(TrajectoryBuilder, BesideAWallTheSearchsFirstSegmentIsKeptAndTheRestSmoothe
   // the smooth chain keeps touching in its first interval; the search's own (gentle) first segment
   // is kept and the chain goes on from where it ends.
   OccupancyGrid grid = free_grid(200, 100, 0.05);  // 10 m x 5 m
-  add_wall(grid, 0, 10, 0, 100);  // up to x = 0.5 m
+  add_wall(grid, 0, 10, 0, 100);                   // up to x = 0.5 m
   const ClearanceField field(grid);
   const PlanningMap map(field, kRobot.footprint_radius_m);
   const std::array<double, 2> a{0.76, 2.5}, b{9.0, 2.5};

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <random>
 
-#include "flatnav/primitives/auto_timing.hpp"
 #include "../test_support.hpp"
+#include "flatnav/primitives/auto_timing.hpp"
 
 namespace flatnav {
 namespace {
@@ -70,7 +70,9 @@ TEST(AutoTiming, TheTimingIsALocalMinimumOfTimePlusCrackleWithinTheLimits) {
   options.max_evaluations = 2000;
   const AutoTimingResult r = auto_time_chain(k, keyframes, options);
   ASSERT_EQ(r.status, SolveStatus::kOk);
-  auto objective = [&](const std::vector<double>& d) { return total(d) + r.crackle_weight * solve_chain(k, keyframes, d).cost; };
+  auto objective = [&](const std::vector<double>& d) {
+    return total(d) + r.crackle_weight * solve_chain(k, keyframes, d).cost;
+  };
   const double best = objective(r.durations_s);
   int active = 0;
   for (std::size_t i = 0; i < r.durations_s.size(); ++i) {
@@ -100,7 +102,8 @@ TEST(AutoTiming, TheLimitsAreTheOptimizersNotAStretchAfterwards) {
     for (int i = 0; i < 10; ++i) {  // ten keyframes about 2 m apart, nearly straight
       const bool end = i == 0 || i == 9;
       auto axis = [&](double p) {
-        return end ? KeyframeAxis{p, 0.0, 0.0, 0.0, 0.0} : KeyframeAxis{p, std::nullopt, std::nullopt, std::nullopt, std::nullopt};
+        return end ? KeyframeAxis{p, 0.0, 0.0, 0.0, 0.0}
+                   : KeyframeAxis{p, std::nullopt, std::nullopt, std::nullopt, std::nullopt};
       };
       keyframes.push_back({0.0, {axis(x), axis(y)}});
       x += 2.0 + 0.5 * u(rng);

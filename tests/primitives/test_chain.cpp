@@ -3,9 +3,9 @@
 #include <cmath>
 #include <random>
 
+#include "../test_support.hpp"
 #include "flatnav/primitives/chain.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
-#include "../test_support.hpp"
 
 namespace flatnav {
 namespace {
@@ -57,10 +57,10 @@ std::vector<Coefficients> dense_chain(const FlatConstants& k, const std::vector<
   for (int kf = 0; kf <= n; ++kf) {
     const KeyframeAxis& a = keyframes[kf].axes[axis];
     const std::pair<Quantity, std::optional<double>> fixed[] = {{Quantity::kPosition, a.x_m},
-                                                               {Quantity::kVelocity, a.v_mps},
-                                                               {Quantity::kLean, a.lean_rad},
-                                                               {Quantity::kLeanRate, a.lean_rate_radps},
-                                                               {Quantity::kLeanAccel, a.lean_accel_radps2}};
+                                                                {Quantity::kVelocity, a.v_mps},
+                                                                {Quantity::kLean, a.lean_rad},
+                                                                {Quantity::kLeanRate, a.lean_rate_radps},
+                                                                {Quantity::kLeanAccel, a.lean_accel_radps2}};
     for (const auto& [q, v] : fixed) {
       if (!v) continue;
       rows.push_back(kf < n ? jet_row(kf, 0.0, jet_weights(k, q)) : jet_row(n - 1, 1.0, jet_weights(k, q)));
@@ -73,7 +73,8 @@ std::vector<Coefficients> dense_chain(const FlatConstants& k, const std::vector<
   VecL rhs = VecL::Zero(unknowns + m);
   for (int s = 0; s < n; ++s)
     for (int i = 0; i < 10; ++i)
-      for (int j = 0; j < 10; ++j) kkt(10 * s + i, 10 * s + j) = 2 * table[i][j] * std::pow(durations[s], -9) / table[9][9];
+      for (int j = 0; j < 10; ++j)
+        kkt(10 * s + i, 10 * s + j) = 2 * table[i][j] * std::pow(durations[s], -9) / table[9][9];
   for (int r = 0; r < m; ++r) {
     const long double scale = rows[r].cwiseAbs().maxCoeff();
     kkt.block(unknowns + r, 0, 1, unknowns) = rows[r].transpose() / scale;
@@ -113,7 +114,8 @@ TEST(Chain, EqualsTheDenseKktOnSmallChains) {
   mixed[2].axes[0].x_m.reset();
   expect_matches_dense(k, mixed, {2.0, 1.7});
   // Six keyframes: with the Hermite tables rounded from double arithmetic this missed by 1.2e-9.
-  expect_matches_dense(k, waypoints({{0, 0}, {1, 0.5}, {1.5, 2}, {3, 2}, {3.5, 1}, {5, 1.5}}), {0.9, 1.4, 1.1, 1.2, 1.0});
+  expect_matches_dense(k, waypoints({{0, 0}, {1, 0.5}, {1.5, 2}, {3, 2}, {3.5, 1}, {5, 1.5}}),
+                       {0.9, 1.4, 1.1, 1.2, 1.0});
 }
 
 TEST(Chain, EqualsTheDenseKktWithMixedDurations) {
@@ -174,8 +176,8 @@ TEST(Chain, WidelyDifferentDurationsStayOptimal) {
     const AxisState y = from_flat(k, sol.chain.segments[j].y.jet(0.0));
     for (double dv : {-1e-3, 0.0, 1e-3}) {
       auto pinned = keyframes;
-      pinned[j] = keyframe_at_state(keyframes[j].t_s, PlanarState{{x.x_m, x.v_mps + dv, x.lean_rad, x.lean_rate_radps,
-                                                       x.lean_accel_radps2}, y});
+      pinned[j] = keyframe_at_state(
+          keyframes[j].t_s, PlanarState{{x.x_m, x.v_mps + dv, x.lean_rad, x.lean_rate_radps, x.lean_accel_radps2}, y});
       const ChainSolution other = solve_chain(k, pinned, durations);
       ASSERT_EQ(other.status, SolveStatus::kOk);
       EXPECT_GE(other.cost, sol.cost * (1 - 1e-9)) << "junction " << j << " dv " << dv;
@@ -273,8 +275,8 @@ TEST(Chain, KeyframeConditionsAreMet) {
 TEST(Chain, ErrorPathsAreReported) {
   const FlatConstants k = cmu();
   auto keyframes = waypoints({{0, 0}, {1, 0}, {2, 0}});
-  EXPECT_EQ(solve_chain(k, keyframes, Durations{1.0}).status, SolveStatus::kInvalidInput);             // wrong count
-  EXPECT_EQ(solve_chain(k, keyframes, Durations{1.0, -1.0}).status, SolveStatus::kInvalidInput);       // negative
+  EXPECT_EQ(solve_chain(k, keyframes, Durations{1.0}).status, SolveStatus::kInvalidInput);        // wrong count
+  EXPECT_EQ(solve_chain(k, keyframes, Durations{1.0, -1.0}).status, SolveStatus::kInvalidInput);  // negative
   EXPECT_EQ(solve_chain(k, keyframes, Durations{1.0, NAN}).status, SolveStatus::kInvalidInput);
   keyframes[2].t_s = 1.0;  // not strictly increasing
   EXPECT_EQ(solve_chain(k, keyframes).status, SolveStatus::kInvalidInput);
@@ -365,7 +367,8 @@ TEST(Chain, TotalDurationDerivativeMatchesFiniteDifferences) {
     plus[i] += h;
     minus[i] -= h;
     const double numeric = (sampled_motion(solve_chain(k, keyframes, plus).chain, nullptr) -
-                            sampled_motion(solve_chain(k, keyframes, minus).chain, nullptr)) / (2 * h);
+                            sampled_motion(solve_chain(k, keyframes, minus).chain, nullptr)) /
+                           (2 * h);
     EXPECT_NEAR(analytic[i], numeric, 1e-5 * std::abs(numeric) + 1e-7) << "segment " << i;
   }
 }

@@ -6,9 +6,9 @@
 
 #include <vector>
 
+#include "../allocation_counter.hpp"
 #include "flatnav/primitives/chain.hpp"
 #include "flatnav/primitives/robot.hpp"
-#include "../allocation_counter.hpp"
 
 namespace flatnav {
 namespace {
@@ -20,7 +20,8 @@ std::vector<Keyframe> chain_keyframes(int segments, bool vary) {
   for (int i = 0; i <= segments; ++i) {
     const bool end = i == 0 || i == segments;
     auto axis = [&](double p) {
-      return end ? KeyframeAxis{p, 0.0, 0.0, 0.0, 0.0} : KeyframeAxis{p, std::nullopt, std::nullopt, std::nullopt, std::nullopt};
+      return end ? KeyframeAxis{p, 0.0, 0.0, 0.0, 0.0}
+                 : KeyframeAxis{p, std::nullopt, std::nullopt, std::nullopt, std::nullopt};
     };
     keyframes.push_back({double(i), {axis(0.8 * i), axis(0.3 * (i % 3))}});
   }

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <random>
 
+#include "../test_support.hpp"
 #include "flatnav/primitives/flat_map.hpp"
 #include "flatnav/primitives/segment.hpp"
-#include "../test_support.hpp"
 
 namespace flatnav {
 namespace {

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <filesystem>
 
+#include "../test_support.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
-#include "../test_support.hpp"
 
 namespace flatnav {
 namespace {
@@ -100,19 +100,23 @@ TEST(Lattice, FileRoundTripIsExactAndMalformedFilesAreRejected) {
     ASSERT_EQ(a.segment.x.coefficients, b.segment.x.coefficients);
     ASSERT_EQ(a.segment.y.coefficients, b.segment.y.coefficients);
   }
-  auto error = [](const std::string& t) { return test::input_error_of([&] { (void)parse_library_yaml(t, "lib.yaml"); }); };
+  auto error = [](const std::string& t) {
+    return test::input_error_of([&] { (void)parse_library_yaml(t, "lib.yaml"); });
+  };
   EXPECT_NE(error("format: something-else/1\n").find("not a primitive library"), std::string::npos);
   EXPECT_NE(error(text.substr(0, text.size() / 2)).size(), 0u);  // cut in the middle of a primitive
   std::string bad = text;
   bad.replace(bad.find("duration_s: "), 12, "duration_s: -");
   EXPECT_NE(error(bad).find("duration_s"), std::string::npos);
-  EXPECT_NE(error("format: flatnav-primitives/1\nrobot: {}\nlattice: {directions: 0}\nprimitives: []\n").find("directions"),
-            std::string::npos);
+  EXPECT_NE(
+      error("format: flatnav-primitives/1\nrobot: {}\nlattice: {directions: 0}\nprimitives: []\n").find("directions"),
+      std::string::npos);
 }
 
 TEST(Lattice, RegenerationFromAMeasuredStateMeetsTheTargetAndLimits) {
   const AxisState x{0.03, 0.55, 0.02, 0.05, 0.1}, y{-0.02, 0.1, -0.01, 0.0, 0.0};
-  const Regenerated r = regenerate_primitive(kCmu, PlanarState{x, y}, {1.2, 0.3}, {0.6, 0.0}, kRobot.lean_limit_rad, 1.0, 1.0);
+  const Regenerated r =
+      regenerate_primitive(kCmu, PlanarState{x, y}, {1.2, 0.3}, {0.6, 0.0}, kRobot.lean_limit_rad, 1.0, 1.0);
   ASSERT_EQ(r.status, SolveStatus::kOk);
   const AxisState x0 = from_flat(kCmu, r.segment.x.jet(0.0));
   EXPECT_NEAR(x0.lean_accel_radps2, 0.1, 1e-9);

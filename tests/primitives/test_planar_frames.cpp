@@ -14,8 +14,8 @@ TEST(PlanarFrames, AQuarterTurnMovesPositionsAndTurnsTheVectors) {
   // The child frame sits at (1, 2), turned a quarter to the left: its +x is the parent's +y.
   const PlanarState in_child{AxisState{0.5, 0.3, 0.02, 0.1, 0.4}, AxisState{0.0, -0.2, -0.01, 0.05, 0.0}};
   const PlanarState p = in_parent_frame(in_child, {1.0, 2.0, M_PI / 2});
-  EXPECT_NEAR(p.x.x_m, 1.0, 1e-15);   // 1 - 0
-  EXPECT_NEAR(p.y.x_m, 2.5, 1e-15);   // 2 + 0.5
+  EXPECT_NEAR(p.x.x_m, 1.0, 1e-15);    // 1 - 0
+  EXPECT_NEAR(p.y.x_m, 2.5, 1e-15);    // 2 + 0.5
   EXPECT_NEAR(p.x.v_mps, 0.2, 1e-15);  // -(-0.2)
   EXPECT_NEAR(p.y.v_mps, 0.3, 1e-15);
   EXPECT_NEAR(p.x.lean_rad, 0.01, 1e-15);
@@ -37,7 +37,8 @@ TEST(PlanarFrames, TheInverseTransformGivesTheStateBack) {
     EXPECT_NEAR(back[axis].lean_rate_radps, s[axis].lean_rate_radps, 1e-15);
   }
   // Lengths do not change: a turn.
-  EXPECT_NEAR(std::hypot(in_parent_frame(s, pose).x.v_mps, in_parent_frame(s, pose).y.v_mps), std::hypot(0.7, 0.4), 1e-15);
+  EXPECT_NEAR(std::hypot(in_parent_frame(s, pose).x.v_mps, in_parent_frame(s, pose).y.v_mps), std::hypot(0.7, 0.4),
+              1e-15);
 }
 
 TEST(PlanarFrames, TheYawOfAQuaternionAboutZAndWithTiltLeftOut) {
@@ -76,10 +77,12 @@ TEST(PlanarFrames, TheLeanQuaternionTurnsTheBodyTowardTheLean) {
 TEST(PlanarFrames, TheLeanOfAnOrientationIsItsUpAxisWhateverTheHeading) {
   for (const auto& [lean_x, lean_y] : {std::pair{0.05, -0.02}, std::pair{-0.12, 0.08}, std::pair{0.3, 0.25}}) {
     // No yaw: the convention itself, roll -lean_y then pitch lean_x, read back exactly.
-    const Eigen::Matrix3d tilt = (Eigen::AngleAxisd(lean_x, Eigen::Vector3d::UnitY()) *
-                                  Eigen::AngleAxisd(-lean_y, Eigen::Vector3d::UnitX())).toRotationMatrix();
+    const Eigen::Matrix3d tilt =
+        (Eigen::AngleAxisd(lean_x, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(-lean_y, Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
     const Eigen::Quaterniond upright_heading(tilt);
-    const PlanarLean plain = lean_of_quaternion(upright_heading.w(), upright_heading.x(), upright_heading.y(), upright_heading.z());
+    const PlanarLean plain =
+        lean_of_quaternion(upright_heading.w(), upright_heading.x(), upright_heading.y(), upright_heading.z());
     EXPECT_NEAR(plain.x_rad, lean_x, 1e-14);
     EXPECT_NEAR(plain.y_rad, lean_y, 1e-14);
     for (double heading : {0.4, M_PI / 2, -2.5, M_PI}) {
@@ -91,9 +94,11 @@ TEST(PlanarFrames, TheLeanOfAnOrientationIsItsUpAxisWhateverTheHeading) {
       EXPECT_NEAR(std::sin(lean.x_rad) * std::cos(lean.y_rad), up.x(), 1e-14) << heading;
       EXPECT_NEAR(std::sin(lean.y_rad), up.y(), 1e-14) << heading;
       EXPECT_NEAR(std::cos(lean.x_rad) * std::cos(lean.y_rad), up.z(), 1e-14) << heading;
-      EXPECT_NEAR(std::remainder(yaw_of_quaternion(q.w(), q.x(), q.y(), q.z()) - heading, 2 * M_PI), 0.0, 1e-12) << heading;
+      EXPECT_NEAR(std::remainder(yaw_of_quaternion(q.w(), q.x(), q.y(), q.z()) - heading, 2 * M_PI), 0.0, 1e-12)
+          << heading;
       // How far it leans does not depend on the heading.
-      EXPECT_NEAR(std::acos(std::cos(lean.x_rad) * std::cos(lean.y_rad)), std::acos(std::cos(lean_x) * std::cos(lean_y)), 1e-12);
+      EXPECT_NEAR(std::acos(std::cos(lean.x_rad) * std::cos(lean.y_rad)),
+                  std::acos(std::cos(lean_x) * std::cos(lean_y)), 1e-12);
     }
   }
 }

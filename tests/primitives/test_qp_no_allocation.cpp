@@ -4,8 +4,8 @@
 
 #include <Eigen/Core>
 
-#include "flatnav/primitives/segment_qp.hpp"
 #include "../allocation_counter.hpp"
+#include "flatnav/primitives/segment_qp.hpp"
 
 namespace flatnav {
 namespace {

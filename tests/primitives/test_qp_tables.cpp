@@ -31,7 +31,8 @@ TEST(QpTables, CompiledTablesAreTheBuildersToTheBit) {
   int valid = 0;
   for (int mask = 0; mask < kPatterns; ++mask) {
     ASSERT_EQ(built.pattern_valid[mask], kTables.pattern_valid[mask]) << "mask " << mask;
-    ASSERT_EQ(std::memcmp(built.pattern_operators[mask].data(), kTables.pattern_operators[mask].data(), sizeof(Matrix)), 0)
+    ASSERT_EQ(std::memcmp(built.pattern_operators[mask].data(), kTables.pattern_operators[mask].data(), sizeof(Matrix)),
+              0)
         << "mask " << mask;
     valid += kTables.pattern_valid[mask];
   }
@@ -61,8 +62,10 @@ TEST(QpTables, APatternsOperatorKeepsItsFixedComponentsAndIsOptimalInTheFreeOnes
     const Eigen::Matrix<double, kSize, 1> jets = rows * (op * fixed);
     const Eigen::Matrix<double, kSize, 1> gradient = 2.0 * cost * jets;
     for (int i = 0; i < kSize; ++i) {
-      if (mask & (1 << i)) EXPECT_NEAR(jets(i), w(i), 1e-9) << "mask " << mask << " component " << i;
-      else EXPECT_NEAR(gradient(i), 0.0, 1e-6) << "mask " << mask << " free component " << i;
+      if (mask & (1 << i))
+        EXPECT_NEAR(jets(i), w(i), 1e-9) << "mask " << mask << " component " << i;
+      else
+        EXPECT_NEAR(gradient(i), 0.0, 1e-6) << "mask " << mask << " free component " << i;
     }
   }
 }

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "flatnav/primitives/segment.hpp"
 #include "../test_support.hpp"
+#include "flatnav/primitives/segment.hpp"
 
 namespace flatnav {
 namespace {
@@ -79,7 +79,6 @@ TEST(Segment, RetimingScalesEachDerivativeByThePowerOfTheRatio) {
   // Crackle is the fifth derivative squared over a longer time: factor^-9.
   EXPECT_NEAR(slow.crackle_cost(), kSample.crackle_cost() * std::pow(factor, -9), 1e-12 * kSample.crackle_cost());
 }
-
 
 TEST(Segment, ATruncatedSegmentIsTheSameCurveOverItsShorterSpan) {
   Segment s;

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <random>
 
-#include "flatnav/primitives/segment_qp.hpp"
 #include "../test_support.hpp"
+#include "flatnav/primitives/segment_qp.hpp"
 
 namespace flatnav {
 namespace {
@@ -18,8 +18,8 @@ double smoothstep9(double s) {
 
 AxisProblem rest_to_rest(double x0, double x1) {
   AxisProblem p;
-  for (Quantity q : {Quantity::kPosition, Quantity::kVelocity, Quantity::kLean, Quantity::kLeanRate,
-                     Quantity::kLeanAccel}) {
+  for (Quantity q :
+       {Quantity::kPosition, Quantity::kVelocity, Quantity::kLean, Quantity::kLeanRate, Quantity::kLeanAccel}) {
     p.add(at_start(q, q == Quantity::kPosition ? x0 : 0.0));
     p.add(at_end(q, q == Quantity::kPosition ? x1 : 0.0));
   }
@@ -140,8 +140,8 @@ TEST(SegmentQp, FlatOutputAndBallAngleConditionsAreHonoured) {
 TEST(SegmentQp, GeneralLinearConditionsInTheMiddleAreMet) {
   const FlatConstants k = cmu();
   AxisProblem p;
-  for (Quantity q : {Quantity::kPosition, Quantity::kVelocity, Quantity::kLean, Quantity::kLeanRate,
-                     Quantity::kLeanAccel}) {
+  for (Quantity q :
+       {Quantity::kPosition, Quantity::kVelocity, Quantity::kLean, Quantity::kLeanRate, Quantity::kLeanAccel}) {
     p.add(at_start(q, 0.0));
   }
   p.add(at_end(Quantity::kVelocity, 0.0));

@@ -2,9 +2,9 @@
 
 #include <cmath>
 
+#include "../test_support.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
-#include "../test_support.hpp"
 
 namespace flatnav {
 namespace {
@@ -47,8 +47,8 @@ TEST(TimeScaling, RestToRestStretchIsTheClosedForm) {
   double max_p2 = 0.0;
   for (int i = 0; i <= 100000; ++i) {
     const double s = i / 100000.0;
-    const double p2 = 2520 * std::pow(s, 3) - 12600 * std::pow(s, 4) + 22680 * std::pow(s, 5) -
-                      17640 * std::pow(s, 6) + 5040 * std::pow(s, 7);
+    const double p2 = 2520 * std::pow(s, 3) - 12600 * std::pow(s, 4) + 22680 * std::pow(s, 5) - 17640 * std::pow(s, 6) +
+                      5040 * std::pow(s, 7);
     max_p2 = std::max(max_p2, std::abs(p2));
   }
   const double dx = 2.0, dy = 1.0, limit = 5 * kDeg;
@@ -136,7 +136,6 @@ TEST(TimeScaling, SolverFailuresPassThrough) {
   EXPECT_EQ(stretch_to_lean_limit(k, rest_problem(1, 0), 2.0, NAN).status, SolveStatus::kInvalidInput);
 }
 
-
 double dense_max_speed(const FlatConstants& k, const PlanarSegment& p) {
   double best = 0.0;
   for (int i = 0; i <= 20000; ++i) {
@@ -151,7 +150,8 @@ TEST(TimeScaling, StretchToLimitsKeepsBothLimitsAndIsTheShortest) {
   const FlatConstants k = cmu();
   const double lean_limit = 5 * kDeg, speed_limit = 1.0;
   // Rest to rest (retimed exactly) and from a moving start (re-solved per candidate).
-  for (const PlanarProblem& problem : {rest_problem(2.0, 0.5), rest_problem(0.0, 4.0), moving_problem(0.9, -0.4, 0.03)}) {
+  for (const PlanarProblem& problem :
+       {rest_problem(2.0, 0.5), rest_problem(0.0, 4.0), moving_problem(0.9, -0.4, 0.03)}) {
     const StretchResult r = stretch_to_limits(k, problem, 1.0, lean_limit, speed_limit);
     ASSERT_EQ(r.status, SolveStatus::kOk);
     EXPECT_LE(dense_max_lean(r.segment, k.gravity_mps2), lean_limit * (1 + 1e-9));
@@ -160,12 +160,15 @@ TEST(TimeScaling, StretchToLimitsKeepsBothLimitsAndIsTheShortest) {
     // The same problem 1% faster passes a limit: the stretch is the shortest within its bracket.
     const PlanarSolution faster = solve_planar(k, problem, 0.99 * r.segment.duration_s());
     ASSERT_EQ(faster.status, SolveStatus::kOk);
-    EXPECT_TRUE(dense_max_speed(k, faster.segment) > speed_limit || dense_max_lean(faster.segment, k.gravity_mps2) > lean_limit);
+    EXPECT_TRUE(dense_max_speed(k, faster.segment) > speed_limit ||
+                dense_max_lean(faster.segment, k.gravity_mps2) > lean_limit);
     // Its boundary values are the problem's: the re-solve at its duration is the same segment.
     const PlanarSolution again = solve_planar(k, problem, r.segment.duration_s());
     for (int i = 0; i < kNumCoefficients; ++i) {
-      EXPECT_NEAR(again.segment.x.coefficients[i], r.segment.x.coefficients[i], 1e-9 * (1 + std::abs(again.segment.x.coefficients[i])));
-      EXPECT_NEAR(again.segment.y.coefficients[i], r.segment.y.coefficients[i], 1e-9 * (1 + std::abs(again.segment.y.coefficients[i])));
+      EXPECT_NEAR(again.segment.x.coefficients[i], r.segment.x.coefficients[i],
+                  1e-9 * (1 + std::abs(again.segment.x.coefficients[i])));
+      EXPECT_NEAR(again.segment.y.coefficients[i], r.segment.y.coefficients[i],
+                  1e-9 * (1 + std::abs(again.segment.y.coefficients[i])));
     }
   }
 }

@@ -18,7 +18,8 @@ const FlatConstants kCmu = flat_constants(kRobot);
 
 Reference rest_to_rest(double dx, double duration_s) {
   const KeyframeAxis start{0.0, 0.0, 0.0, 0.0, 0.0}, goal{dx, 0.0, 0.0, 0.0, 0.0};
-  const PlanarSolution s = solve_planar(kCmu, planar_problem({0.0, {start, start}}, {duration_s, {goal, start}}), duration_s);
+  const PlanarSolution s =
+      solve_planar(kCmu, planar_problem({0.0, {start, start}}, {duration_s, {goal, start}}), duration_s);
   return Reference::from_chain(Chain{{s.segment}, 0.0}, kCmu);
 }
 
@@ -36,12 +37,15 @@ TEST(ClosedLoop, CascadedRestToRestEndsAtTheGoalWithinTheLimit) {
 /// A chain at the lean limit through a turn: 6 m east, then 4 m north, timed within 5 degrees and 1 m/s.
 Reference lean_limited_turn() {
   auto at = [](double x, double y, bool rest) {
-    Keyframe k{0.0, {KeyframeAxis{x, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
-                     KeyframeAxis{y, std::nullopt, std::nullopt, std::nullopt, std::nullopt}}};
-    if (rest) for (auto& a : k.axes) a = {a.x_m, 0.0, 0.0, 0.0, 0.0};
+    Keyframe k{0.0,
+               {KeyframeAxis{x, std::nullopt, std::nullopt, std::nullopt, std::nullopt},
+                KeyframeAxis{y, std::nullopt, std::nullopt, std::nullopt, std::nullopt}}};
+    if (rest)
+      for (auto& a : k.axes) a = {a.x_m, 0.0, 0.0, 0.0, 0.0};
     return k;
   };
-  const std::vector<Keyframe> keyframes{at(0, 0, true), at(3, 0, false), at(6, 0, false), at(6, 2, false), at(6, 4, true)};
+  const std::vector<Keyframe> keyframes{at(0, 0, true), at(3, 0, false), at(6, 0, false), at(6, 2, false),
+                                        at(6, 4, true)};
   const AutoTimingResult timed =
       auto_time_chain(kCmu, keyframes, auto_timing_within({kRobot.lean_limit_rad, kRobot.speed_limit_mps}));
   EXPECT_EQ(timed.status, SolveStatus::kOk);
@@ -147,7 +151,8 @@ TEST(Recovery, FallsBackToTheEmergencyLimitAndReportsTheImpossible) {
   EXPECT_TRUE(emergency.emergency);
   EXPECT_LE(max_combined_lean_rad(emergency.segment, kCmu.gravity_mps2), 10 * kDeg * (1 + 1e-9));
   const AxisState fallen{0.0, 0.0, 12 * kDeg, 0.0, 0.0};
-  EXPECT_EQ(stopping_trajectory(kCmu, PlanarState{fallen, still}, 5 * kDeg, 10 * kDeg).status, SolveStatus::kLeanLimitUnreachable);
+  EXPECT_EQ(stopping_trajectory(kCmu, PlanarState{fallen, still}, 5 * kDeg, 10 * kDeg).status,
+            SolveStatus::kLeanLimitUnreachable);
 }
 
 }  // namespace
@@ -158,7 +163,8 @@ namespace {
 
 TEST(Disturbance, EachThresholdAloneTriggersAndAVelocityErrorNeedsDrift) {
   const PlanarState ref{AxisState{1.0, 0.5, 0.01, 0, 0}, AxisState{2.0, 0.0, 0.0, 0, 0}};
-  const DisturbanceThresholds t{.position_error_m = 0.15, .velocity_error_mps = 0.4, .drift_m = 0.05, .lean_error_rad = 0.05};
+  const DisturbanceThresholds t{
+      .position_error_m = 0.15, .velocity_error_mps = 0.4, .drift_m = 0.05, .lean_error_rad = 0.05};
   PlanarState m{ref[0], ref[1]};
   EXPECT_FALSE(disturbed(ref, m, t));
   m.y.x_m = 2.16;
@@ -167,7 +173,7 @@ TEST(Disturbance, EachThresholdAloneTriggersAndAVelocityErrorNeedsDrift) {
   EXPECT_TRUE(disturbed(ref, m, t));
   m.x.lean_rad = 0.01, m.x.v_mps = 1.0;  // 0.5 m/s off, but on the spot: a lag, not a push
   EXPECT_FALSE(disturbed(ref, m, t));
-  m.x.x_m = 1.06;                        // ... and drifting
+  m.x.x_m = 1.06;  // ... and drifting
   EXPECT_TRUE(disturbed(ref, m, t));
 }
 
@@ -234,7 +240,7 @@ TEST(Disturbance, AnErrorGrowingOverTenthsOfASecondIsNoticedByItsDrift) {
   // Every undisturbed step feeds the floor, so an error growing slower than about 5 m/s^2 raises
   // its own velocity threshold as it grows (4 RMS of a ramp keeps ahead of it after 0.19 s): a push
   // that builds up over tenths of a second is noticed by its drift, at 0.15 m.
-  EXPECT_NEAR(noticed_after_s(10.0), 0.02, 0.0021);  // sudden: by its velocity, at 0.2 m/s
+  EXPECT_NEAR(noticed_after_s(10.0), 0.02, 0.0021);                      // sudden: by its velocity, at 0.2 m/s
   EXPECT_NEAR(noticed_after_s(1.0), std::sqrt(2 * 0.15 / 1.0), 0.0021);  // by its drift, 0.55 s on
   EXPECT_NEAR(noticed_after_s(0.5), std::sqrt(2 * 0.15 / 0.5), 0.0021);
 }

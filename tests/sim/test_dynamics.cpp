@@ -46,7 +46,8 @@ TEST(Dynamics, AccelerationsSatisfyBothLagrangeEquationsWithFriction) {
     const double tau = 7.0;
     const auto [theta_acc, phi_acc] = plant.accelerations(s, tau);
     const double c = std::cos(s.phi_rad), sn = std::sin(s.phi_rad), w2 = s.phi_rate_radps * s.phi_rate_radps;
-    const double drive = tau - robot.viscous_friction_nms * w - robot.coulomb_friction_nm * w / std::sqrt(w * w + 0.05 * 0.05);
+    const double drive =
+        tau - robot.viscous_friction_nms * w - robot.coulomb_friction_nm * w / std::sqrt(w * w + 0.05 * 0.05);
     EXPECT_NEAR(k.alpha * theta_acc + (k.alpha + k.beta * c) * phi_acc - k.beta * sn * w2, drive, 1e-12 * tau) << w;
     EXPECT_NEAR((k.alpha + k.beta * c) * theta_acc + (k.alpha + k.gamma + 2 * k.beta * c) * phi_acc - k.beta * sn * w2 -
                     k.beta * robot.gravity_mps2 / robot.ball_radius_m * sn,
@@ -71,7 +72,9 @@ TEST(Dynamics, AdvancingNStepsIsNStepsToTheBit) {
 }
 
 /// |got - want| in units in the last place of want.
-double ulps(double got, double want) { return std::abs(got - want) / (std::nextafter(std::abs(want), 1e300) - std::abs(want)); }
+double ulps(double got, double want) {
+  return std::abs(got - want) / (std::nextafter(std::abs(want), 1e300) - std::abs(want));
+}
 
 TEST(Dynamics, TheLeanSeriesMatchTheLibraryToAFewUlpsAtEveryLean) {
   // The plant takes sin and cos of both axes' leans from series of three lengths, chosen by the larger
@@ -108,9 +111,10 @@ TEST(Dynamics, AccelerationsSatisfyBothLagrangeEquationsAtEveryLean) {
       const auto [theta_acc, phi_acc] = plant.accelerations(s, tau);
       const double c = std::cos(s.phi_rad), sn = std::sin(s.phi_rad), w2 = s.phi_rate_radps * s.phi_rate_radps;
       const double gravity = k.beta * robot.gravity_mps2 / robot.ball_radius_m;
-      EXPECT_NEAR(k.alpha * theta_acc + (k.alpha + k.beta * c) * phi_acc - k.beta * sn * w2, tau, 1e-12 * tau) << s.phi_rad;
-      EXPECT_NEAR((k.alpha + k.beta * c) * theta_acc + (k.alpha + k.gamma + 2 * k.beta * c) * phi_acc - k.beta * sn * w2 -
-                      gravity * sn,
+      EXPECT_NEAR(k.alpha * theta_acc + (k.alpha + k.beta * c) * phi_acc - k.beta * sn * w2, tau, 1e-12 * tau)
+          << s.phi_rad;
+      EXPECT_NEAR((k.alpha + k.beta * c) * theta_acc + (k.alpha + k.gamma + 2 * k.beta * c) * phi_acc -
+                      k.beta * sn * w2 - gravity * sn,
                   0.0, 1e-12 * (tau + gravity))
           << s.phi_rad;
     }
@@ -130,9 +134,9 @@ TEST(Dynamics, LinearizedAndNonlinearAgreeForSmallLeans) {
     worst = std::max(worst, std::abs(a[0].phi_rad - b[0].phi_rad));
   }
   const double lean = std::abs(a[0].phi_rad);
-  EXPECT_GT(lean, 1.0 * M_PI / 180);          // it did fall a little
-  EXPECT_LT(worst, 0.01 * lean);              // yet the models agree to ~phi^2
-  EXPECT_GT(worst, 0.0);                      // and they are different models
+  EXPECT_GT(lean, 1.0 * M_PI / 180);  // it did fall a little
+  EXPECT_LT(worst, 0.01 * lean);      // yet the models agree to ~phi^2
+  EXPECT_GT(worst, 0.0);              // and they are different models
 }
 
 TEST(Dynamics, TorqueSaturates) {

@@ -46,7 +46,8 @@ TEST(Lqr, TheLinearModelMatchesThePlantNearUpright) {
   const PlantAxis s{0.2, 0.01, 0.3, -0.2};
   const auto [theta_acc, phi_acc] = plant.accelerations(s, 2.0);
   const double r = kCmu.radius_m;
-  const Eigen::Vector4d z(r * (s.theta_rad + s.phi_rad), r * (s.theta_rate_radps + s.phi_rate_radps), s.phi_rad, s.phi_rate_radps);
+  const Eigen::Vector4d z(r * (s.theta_rad + s.phi_rad), r * (s.theta_rate_radps + s.phi_rate_radps), s.phi_rad,
+                          s.phi_rate_radps);
   const Eigen::Vector4d dz = c.a * z + c.b * 2.0;
   EXPECT_NEAR(dz[0], z[1], 1e-12);
   EXPECT_NEAR(dz[1], r * (theta_acc + phi_acc), 1e-9);
@@ -58,7 +59,8 @@ TEST(Lqr, TheRiccatiSolutionSatisfiesItsEquation) {
   const DareSolution design = lqr_design(kRobot);
   ASSERT_EQ(design.status, DareStatus::kConverged);
   const AxisLinearModel m = discrete_axis_model(kRobot, 1.0 / kRobot.control_rate_hz);
-  const Eigen::Vector4d scales(kRobot.lqr_position_m, kRobot.lqr_velocity_mps, kRobot.lqr_lean_rad, kRobot.lqr_lean_rate_radps);
+  const Eigen::Vector4d scales(kRobot.lqr_position_m, kRobot.lqr_velocity_mps, kRobot.lqr_lean_rad,
+                               kRobot.lqr_lean_rate_radps);
   const Eigen::Matrix4d q = scales.cwiseInverse().cwiseAbs2().asDiagonal();
   const double r = 1.0 / (kRobot.lqr_torque_nm * kRobot.lqr_torque_nm);
   const Eigen::Matrix4d& p = design.p;
@@ -73,7 +75,8 @@ TEST(Lqr, TheRiccatiSolutionSatisfiesItsEquation) {
 TEST(Lqr, TheClosedLoopPolesAreInsideTheUnitCircle) {
   const DareSolution design = lqr_design(kRobot);
   ASSERT_EQ(design.status, DareStatus::kConverged);
-  const Eigen::Vector4d poles = closed_loop_pole_magnitudes(discrete_axis_model(kRobot, 1.0 / kRobot.control_rate_hz), design.k);
+  const Eigen::Vector4d poles =
+      closed_loop_pole_magnitudes(discrete_axis_model(kRobot, 1.0 / kRobot.control_rate_hz), design.k);
   EXPECT_LT(poles.maxCoeff(), 1.0);
 }
 
@@ -153,7 +156,8 @@ TEST(Controllers, TorqueCommandingControllersStayWithinTheTorqueLimit) {
 
 Reference rest_to_rest(double dx, double duration_s) {
   const KeyframeAxis start{0.0, 0.0, 0.0, 0.0, 0.0}, goal{dx, 0.0, 0.0, 0.0, 0.0};
-  const PlanarSolution s = solve_planar(kCmu, planar_problem({0.0, {start, start}}, {duration_s, {goal, start}}), duration_s);
+  const PlanarSolution s =
+      solve_planar(kCmu, planar_problem({0.0, {start, start}}, {duration_s, {goal, start}}), duration_s);
   return Reference::from_chain(Chain{{s.segment}, 0.0}, kCmu);
 }
 
@@ -187,7 +191,8 @@ TEST(Lqr, FollowsAPlanThatCreepsOnOneAxis) {
 TEST(Lqr, TracksARecoveryTrajectoryFromAMovingLeaningStart) {
   // The stop from 0.6 m/s with a 3 degree lean, tracked from that state.
   const AxisState x{0.0, 0.6, 3 * kRadPerDeg, 0.0, 0.0}, y{0.0, 0.0, 0.0, 0.0, 0.0};
-  const StoppingTrajectory stop = stopping_trajectory(kCmu, PlanarState{x, y}, kRobot.lean_limit_rad, kRobot.emergency_lean_limit_rad);
+  const StoppingTrajectory stop =
+      stopping_trajectory(kCmu, PlanarState{x, y}, kRobot.lean_limit_rad, kRobot.emergency_lean_limit_rad);
   ASSERT_EQ(stop.status, SolveStatus::kOk);
   const SimulationResult r = simulate(kRobot, Reference::from_chain(Chain{{stop.segment}, 0.0}, kCmu), lqr_options());
   EXPECT_FALSE(r.fell);

@@ -24,7 +24,8 @@ std::vector<TripSpec> random_trips(const NavigationWorld& world, int count, unsi
     const double d = std::hypot(trip.goal_m[0] - trip.start_m[0], trip.goal_m[1] - trip.start_m[1]);
     if (d < o.min_distance_m || d > o.max_distance_m) continue;
     if (world.planning_map().component(trip.start_m[0], trip.start_m[1]) !=
-        world.planning_map().component(trip.goal_m[0], trip.goal_m[1])) continue;
+        world.planning_map().component(trip.goal_m[0], trip.goal_m[1]))
+      continue;
     for (double p = o.push_probability; unit(rng) < p; p *= o.push_probability) {
       const double speed = 0.2 + (o.max_push_mps - 0.2) * unit(rng), heading = 2.0 * M_PI * unit(rng);
       trip.pushes.push_back({o.first_push_s + (o.push_window_s - o.first_push_s) * unit(rng), speed * std::cos(heading),

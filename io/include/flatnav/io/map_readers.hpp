@@ -28,7 +28,7 @@ namespace flatnav {
 
 /// The map_server YAML alone, validated (the image is not read).
 struct MapServerSpec {
-  std::string image;        ///< As written: relative to the YAML's folder.
+  std::string image;  ///< As written: relative to the YAML's folder.
   double resolution_m = 0.0;
   double origin_x_m = 0.0;
   double origin_y_m = 0.0;
@@ -41,7 +41,8 @@ struct MapServerSpec {
 [[nodiscard]] OccupancyGrid read_moving_ai(const std::string& path, double resolution_m = 1.0);
 [[nodiscard]] OccupancyGrid read_octomap(const std::string& path, double z_min_m, double z_max_m);
 /// The readers above on bytes already in memory (`source` names them in errors).
-[[nodiscard]] OccupancyGrid parse_moving_ai(const std::string& text, const std::string& source, double resolution_m = 1.0);
+[[nodiscard]] OccupancyGrid parse_moving_ai(const std::string& text, const std::string& source,
+                                            double resolution_m = 1.0);
 [[nodiscard]] OccupancyGrid parse_octomap(const std::string& bytes, const std::string& source, double z_min_m,
                                           double z_max_m);
 

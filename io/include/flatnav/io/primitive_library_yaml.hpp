@@ -35,7 +35,8 @@ struct LibraryFile {
 [[nodiscard]] LibraryFile read_library_yaml(const std::string& path);
 
 /// A lattice file; absent keys keep the defaults; limits default to the robot's.
-[[nodiscard]] LatticeConfig parse_lattice_yaml(const std::string& text, const std::string& source, const RobotModel& robot);
+[[nodiscard]] LatticeConfig parse_lattice_yaml(const std::string& text, const std::string& source,
+                                               const RobotModel& robot);
 [[nodiscard]] LatticeConfig read_lattice_yaml(const std::string& path, const RobotModel& robot);
 
 }  // namespace flatnav

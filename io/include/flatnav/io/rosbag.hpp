@@ -63,15 +63,17 @@ class RosMessage {
 };
 
 /// nav_msgs/OccupancyGrid of a grid (rows from the bottom, as map_server sends them).
-[[nodiscard]] std::vector<std::uint8_t> occupancy_grid_message(const OccupancyGrid& grid, std::string_view frame, RosTime stamp);
+[[nodiscard]] std::vector<std::uint8_t> occupancy_grid_message(const OccupancyGrid& grid, std::string_view frame,
+                                                               RosTime stamp);
 /// nav_msgs/Path with a pose per sample, each stamped stamp_offset_s + its time; poses carry no
 /// orientation (w = 1), as the planner node sends them.
-[[nodiscard]] std::vector<std::uint8_t> path_message(const std::vector<TrajectorySample>& samples, std::string_view frame,
-                                                      double stamp_offset_s, std::uint32_t seq);
+[[nodiscard]] std::vector<std::uint8_t> path_message(const std::vector<TrajectorySample>& samples,
+                                                     std::string_view frame, double stamp_offset_s, std::uint32_t seq);
 /// nav_msgs/Odometry of a planar state: position and velocity in `frame`, the lean as orientation and
 /// its rate as angular velocity; zero covariances.
 [[nodiscard]] std::vector<std::uint8_t> odometry_message(const AxisState& x, const AxisState& y, std::string_view frame,
-                                                          std::string_view child_frame, RosTime stamp, std::uint32_t seq);
+                                                         std::string_view child_frame, RosTime stamp,
+                                                         std::uint32_t seq);
 
 /// A bag in memory. Messages may come in any order: the file holds them by time (stable), which
 /// readers need within each chunk's index.

@@ -16,7 +16,7 @@ struct CollisionReport {
   double min_clearance_m = 0.0;  ///< Smallest footprint clearance seen (distance to the nearest blocking cell less
                                  ///< the radius: exact within a cell of contact, a lower bound farther out), m.
   double min_clearance_time_s = 0.0;
-  long steps = 0;                ///< Instants checked.
+  long steps = 0;  ///< Instants checked.
 };
 
 /// A guaranteed upper bound on |(vx, vy)| of the ball over a segment, m/s.

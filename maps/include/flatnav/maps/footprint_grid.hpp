@@ -104,8 +104,8 @@ class GoalDistance {
 
   /// A new search, as the second constructor starts it, in this workspace (no allocation once the
   /// workspace has held a search as large).
-  void restart(const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m, GoalDistance* guide = nullptr,
-               const ClearanceCost& cost = {}, const Deadline& deadline = {});
+  void restart(const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m,
+               GoalDistance* guide = nullptr, const ClearanceCost& cost = {}, const Deadline& deadline = {});
   /// Computes the cost's step factor of every free cell now, before any search (a search otherwise
   /// computes each the first time it steps into the cell; either way they stay while later searches
   /// use the same cost).
@@ -163,7 +163,7 @@ class GoalDistance {
   detail::ZeroedArray<std::uint32_t> marks_;   // 2 x epoch: reached by this search; 2 x epoch + 1: settled
   detail::Pages pages_ = detail::Pages::kLazy;
   static constexpr std::uint32_t kLastEpoch = (std::uint32_t{1} << 31) - 2;
-  std::uint32_t epoch_ = 0;                    // the search's; 0: none yet (marks start at 0)
+  std::uint32_t epoch_ = 0;        // the search's; 0: none yet (marks start at 0)
   ClearanceCost cost_;             // field null: no cost
   float heuristic_weight_ = 1.0f;  // > 1 only with a clearance cost (weighted A*: a guide path, not a distance)
   detail::ZeroedArray<float> step_factor_;  // 0: not computed yet (only with a cost)

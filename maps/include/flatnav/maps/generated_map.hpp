@@ -21,10 +21,10 @@ struct GeneratedRoomOptions {
 struct GeneratedBuildingOptions {
   double width_m = 30.0, height_m = 20.0;
   double resolution_m = 0.05;
-  int rooms_x = 4, rooms_y = 3;             ///< Rooms on a grid; every wall between two rooms has one door.
-  double wall_m = 0.15;                     ///< Thickness of the walls, outer and inner.
+  int rooms_x = 4, rooms_y = 3;               ///< Rooms on a grid; every wall between two rooms has one door.
+  double wall_m = 0.15;                       ///< Thickness of the walls, outer and inner.
   double min_door_m = 0.6, max_door_m = 1.3;  ///< Door widths, uniform.
-  int boxes_per_room = 2;                   ///< Furniture, kept 0.9 m off the walls so no door is blocked.
+  int boxes_per_room = 2;                     ///< Furniture, kept 0.9 m off the walls so no door is blocked.
   double min_box_m = 0.3, max_box_m = 1.5;
 };
 

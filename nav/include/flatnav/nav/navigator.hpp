@@ -10,8 +10,8 @@
 // planner node do.
 
 #include <array>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -95,14 +95,17 @@ struct NavigatorOptions {
   /// The first plan keeps planner.termination.max_expansions: the lattice's paths keep off walls
   /// where the grid path's hug them.
   long replan_max_expansions = 1500;
-  double goal_tolerance_m = 0.1;    ///< Reached: this close to the goal, and slower than 0.05 m/s.
-  double overtime_s = 40.0;         ///< Given up this long after the latest plan should have ended.
+  double goal_tolerance_m = 0.1;  ///< Reached: this close to the goal, and slower than 0.05 m/s.
+  double overtime_s = 40.0;       ///< Given up this long after the latest plan should have ended.
   /// Tracking errors that trigger a re-plan. The velocity error counts at once, with no drift first
   /// (a push noticed a few steps late may have no clear stop left); its threshold rises above a noisy
   /// sensor's jitter (DisturbanceDetector).
-  DisturbanceThresholds replan{.position_error_m = 0.15, .velocity_error_mps = 0.2, .drift_m = 0.0, .lean_error_rad = 0.0524,
+  DisturbanceThresholds replan{.position_error_m = 0.15,
+                               .velocity_error_mps = 0.2,
+                               .drift_m = 0.0,
+                               .lean_error_rad = 0.0524,
                                .velocity_noise_sigmas = 4.0};
-  double retry_search_s = 1.0;      ///< After a search from rest found nothing, the next one waits this long.
+  double retry_search_s = 1.0;  ///< After a search from rest found nothing, the next one waits this long.
   /// A search from a moving state (on a braking stop after a push, or to a new goal while driving)
   /// starts from the state the current reference will have this long after it is asked for, and the
   /// plan is adopted there, at the first control step at or after that time: the hand-over is
@@ -127,13 +130,13 @@ struct Replan {
   double t_s = 0.0;
   std::array<double, 2> position_m{};
   ReplanKind kind = ReplanKind::kRejoin;
-  bool emergency = false;           ///< It needed the emergency lean limit.
+  bool emergency = false;               ///< It needed the emergency lean limit.
   PlanStatus status = PlanStatus::kOk;  ///< kNoSafeStop: no stop; a search's own status when it failed.
-  double time_ms = 0.0;             ///< The rejoin's or stop's own time; a search's on the worker.
+  double time_ms = 0.0;                 ///< The rejoin's or stop's own time; a search's on the worker.
   /// Why: what the tracking error was ("velocity error", "position error", "lean error") for a
   /// rejoin or stop; for a search, where it started from ("moving", "from rest", "new goal", "retry").
   const char* reason = "";
-  bool late = false;                ///< A search whose answer came after its hand-over (dropped).
+  bool late = false;  ///< A search whose answer came after its hand-over (dropped).
 };
 
 /// What the loop does the control step it notices a disturbance: rejoin the plan, else stop.
@@ -155,15 +158,17 @@ struct Response {
 /// What the navigator asks of the controller for one control step.
 struct NavigatorStep {
   PlanarState reference{};  ///< The state to track now (valid when tracking).
-  double lean_command_limit_rad = 0.0;   ///< The normal lean limit, or the recovery one (Limits::recovery_command_lean_rad).
-  bool stopping = false;                 ///< Following a stopping trajectory.
-  bool tracking = false;                 ///< False: no plan to follow (none yet, or lost).
-  std::optional<Replan> replan;          ///< Set when this step re-planned (or a search it waited for ended).
-  double waited_ms = 0.0;                ///< Lockstep only: how long this step waited for a search.
+  double lean_command_limit_rad =
+      0.0;                       ///< The normal lean limit, or the recovery one (Limits::recovery_command_lean_rad).
+  bool stopping = false;         ///< Following a stopping trajectory.
+  bool tracking = false;         ///< False: no plan to follow (none yet, or lost).
+  std::optional<Replan> replan;  ///< Set when this step re-planned (or a search it waited for ended).
+  double waited_ms = 0.0;        ///< Lockstep only: how long this step waited for a search.
 };
 
 /// A worker with flatnav's own searcher for this world (WorldSearcher) and these planner options.
-[[nodiscard]] std::shared_ptr<PlanningWorker> make_planning_worker(const NavigationWorld& world, const PlannerOptions& options);
+[[nodiscard]] std::shared_ptr<PlanningWorker> make_planning_worker(const NavigationWorld& world,
+                                                                   const PlannerOptions& options);
 
 /// Owns the plan to a goal and answers each control step from the measured state with bounded work:
 /// the reference and the lean command limit; on a disturbance, a rejoin or a map-checked stop (both
@@ -179,7 +184,8 @@ class Navigator {
   /// outlive the navigator. Without a worker it makes its own (make_planning_worker).
   Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options,
             std::shared_ptr<PlanningWorker> worker = nullptr);
-  Navigator(NavigationWorld&&, const std::array<double, 2>&, const NavigatorOptions&, std::shared_ptr<PlanningWorker> = nullptr) = delete;
+  Navigator(NavigationWorld&&, const std::array<double, 2>&, const NavigatorOptions&,
+            std::shared_ptr<PlanningWorker> = nullptr) = delete;
 
   /// Plans from rest at position_m, starting at t_plan_s, and waits for it (the first plan of a trip,
   /// the robot standing); the navigator follows it when ok. A start inside the tracking margin (but
@@ -216,7 +222,7 @@ class Navigator {
     double adopt_at_s = 0.0;  ///< The hand-over: the first control step at or after it.
     bool moving = false;      ///< From a moving reference: only adopted at its hand-over, never late.
     const char* reason = "";
-    int attempt = 1;          ///< Moving searches are asked for again when late, up to kMovingAttempts.
+    int attempt = 1;  ///< Moving searches are asked for again when late, up to kMovingAttempts.
   };
   static constexpr int kMovingAttempts = 3;
   /// A moving search missed its hand-over: asked for again further on while the reference has room,
@@ -226,8 +232,8 @@ class Navigator {
   void request_from_plan_end(const char* reason);
   [[nodiscard]] double plan_end_s() const;
   /// Asks the worker for a plan from `start`, to be followed from adopt_at_s.
-  void request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason, double budget_ms,
-               long max_expansions, std::shared_ptr<const Chain> rejoin = nullptr);
+  void request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason,
+               double budget_ms, long max_expansions, std::shared_ptr<const Chain> rejoin = nullptr);
   /// Takes a finished search in at its hand-over (the step's replan says so).
   void take_answer(double t_plan_s, NavigatorStep& step);
   /// On a disturbance: a rejoin, or a stop and a search from the moving stop.
@@ -243,7 +249,8 @@ class Navigator {
   std::shared_ptr<PlanningWorker> worker_;
   DisturbanceDetector detector_;
   Chain plan_;
-  std::shared_ptr<const Chain> goal_plan_;  // the latest plan to the goal (not a stop): a moving search rejoins it first
+  std::shared_ptr<const Chain>
+      goal_plan_;  // the latest plan to the goal (not a stop): a moving search rejoins it first
   std::optional<Reference> reference_;
   std::optional<Pending> pending_;
   std::optional<SearchAnswer> answer_;  // taken from the worker, waiting for its hand-over
@@ -271,7 +278,7 @@ class StepTimes {
 
  private:
   static constexpr int kFine = 1000, kMedium = 990, kCoarse = 990;  // 0-100 us, 100 us-10 ms, 10 ms-1 s
-  static constexpr int kBins = kFine + kMedium + kCoarse + 1;          // and one for anything longer
+  static constexpr int kBins = kFine + kMedium + kCoarse + 1;       // and one for anything longer
   [[nodiscard]] static int bin_of(double us);
   [[nodiscard]] static double upper_edge_us(int bin);
   std::array<std::uint32_t, kBins> bins_{};
@@ -297,19 +304,19 @@ struct TripOptions {
 struct TripResult {
   PlanStatus plan_status = PlanStatus::kOk;  ///< Of the first plan; the trip ran only when kOk.
   bool reached = false, fell = false, collided = false;
-  double duration_s = 0.0;           ///< Simulated time until reached (or given up).
+  double duration_s = 0.0;  ///< Simulated time until reached (or given up).
   double final_error_m = 0.0;
-  double min_clearance_m = 0.0;      ///< Of the executed footprint, by the clearance field.
-  double planning_time_ms = 0.0;     ///< First plan plus every re-plan.
+  double min_clearance_m = 0.0;   ///< Of the executed footprint, by the clearance field.
+  double planning_time_ms = 0.0;  ///< First plan plus every re-plan.
   double first_plan_ms = 0.0;
   std::vector<Replan> replans;
   Chain first_plan;
-  std::vector<Chain> replan_plans;   ///< The plan followed after replans[i] (the old one when it failed).
+  std::vector<Chain> replan_plans;  ///< The plan followed after replans[i] (the old one when it failed).
   /// Times the robot came to rest on a stopping trajectory (where no moving plan was found), and why
   /// not: the moving search's status (its to_string), or "late" when its answer missed its hand-over.
   std::vector<std::string> stop_reasons;
-  StepTimes control_step;            ///< The navigator's respond, per control step (waits for searches left out).
-  SimulationResult simulation;       ///< The log at the control rate.
+  StepTimes control_step;       ///< The navigator's respond, per control step (waits for searches left out).
+  SimulationResult simulation;  ///< The log at the control rate.
 };
 
 /// One trip through the simulated ballbot: the first plan from rest at start_m, then the navigator

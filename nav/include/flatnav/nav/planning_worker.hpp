@@ -24,13 +24,13 @@ class NavigationWorld;
 
 /// One search: a plan from `start` to a goal at rest, within a budget.
 struct SearchRequest {
-  long id = 0;                     ///< The navigator's; the answer carries it back.
-  PlanarState start{};             ///< The plan's chain starts here, at t = 0 of its own clock.
-  double start_time_s = 0.0;       ///< Where the answer's chain and reference start on the navigator's clock.
+  long id = 0;                ///< The navigator's; the answer carries it back.
+  PlanarState start{};        ///< The plan's chain starts here, at t = 0 of its own clock.
+  double start_time_s = 0.0;  ///< Where the answer's chain and reference start on the navigator's clock.
   std::array<double, 2> goal_m{};
-  double budget_ms = 0.0;          ///< A deadline from when the worker takes the request up.
-  long max_expansions = 0;         ///< The lattice's cap for this search; 0: the searcher's own.
-  bool from_rest = false;          ///< The robot stands at `start`: it may step out of the tracking margin first.
+  double budget_ms = 0.0;   ///< A deadline from when the worker takes the request up.
+  long max_expansions = 0;  ///< The lattice's cap for this search; 0: the searcher's own.
+  bool from_rest = false;   ///< The robot stands at `start`: it may step out of the tracking margin first.
   /// The plan to this goal the robot followed before it was pushed (on the navigator's clock): the
   /// searcher first tries to rejoin it from `start` (braking within the limits first when `start` is
   /// past them), which reuses its route, before it searches anew. None: search.
@@ -43,7 +43,7 @@ struct SearchAnswer {
   long id = 0;
   PlanResult result;
   std::optional<Reference> reference;
-  double search_ms = 0.0;          ///< The search's own wall time, on the worker.
+  double search_ms = 0.0;  ///< The search's own wall time, on the worker.
 };
 
 /// What a worker runs: a plan for a request. Called on the worker's thread only. `cancelled` turns
@@ -67,8 +67,8 @@ class WorldSearcher final : public Searcher {
   [[nodiscard]] PlanResult search(const SearchRequest& request, const std::atomic<bool>& cancelled) override;
 
  private:
-  [[nodiscard]] PlanResult search_from_rest(const std::array<double, 2>& position_m, const std::array<double, 2>& goal_m,
-                                            const PlannerOptions& options);
+  [[nodiscard]] PlanResult search_from_rest(const std::array<double, 2>& position_m,
+                                            const std::array<double, 2>& goal_m, const PlannerOptions& options);
   /// The rejoin of `plan` (on the navigator's clock) from `from` at t_s; kNoRejoin when none fits.
   [[nodiscard]] PlanResult rejoin(const Chain& plan, const PlanarState& from, double t_s);
   const NavigationWorld& world_;
@@ -111,7 +111,7 @@ class PlanningWorker {
   bool searching_ = false;
   bool stop_ = false;
   std::atomic<bool> cancel_{false};  // for the search under way
-  std::thread thread_;  // last: started once everything above is constructed
+  std::thread thread_;               // last: started once everything above is constructed
 };
 
 }  // namespace flatnav

@@ -40,13 +40,13 @@ struct PlanningObjective {
 /// When a query ends without (a better) plan (as OMPL's PlannerTerminationCondition): its time
 /// budget, the search's expansion cap, or a caller's request.
 struct Termination {
-  double time_budget_ms = 2000.0;        ///< A deadline for the whole query from its call, smoothing included.
+  double time_budget_ms = 2000.0;  ///< A deadline for the whole query from its call, smoothing included.
   long max_expansions = 2000000;
   std::function<bool()> stop_requested;  ///< Optional: polled during the search; true ends it (as the budget).
 };
 
 struct PlannerOptions {
-  double heuristic_weight = 2.0;     ///< Weighted A*: cost <= weight x optimal + goal_slack_s (on the lattice).
+  double heuristic_weight = 2.0;  ///< Weighted A*: cost <= weight x optimal + goal_slack_s (on the lattice).
   /// The search ends once no open state promises a plan more than this much cheaper (cost in s) than
   /// the goal already found. Near a goal at rest, states still moving look cheaper than they are (the
   /// heuristic knows nothing of braking): 0 expands them all first (depot, 2.5,2 to 25,7.3: 3,000
@@ -68,17 +68,17 @@ struct PlannerOptions {
   /// The lattice search stalls when this many expansions bring it no nearer the goal (by the
   /// heuristic): it is flooding a place its primitives cannot leave the way the grid path does.
   long stall_expansions = 2500;
-  bool grid_fallback = true;         ///< Fall back to the grid path (else report the search's failure).
-  double goal_tolerance_m = 0.3;     ///< Lattice states this close to the goal may end the search (then a
-                                     ///< regenerated segment reaches the exact goal); for a moving goal at
-                                     ///< least its speed x 1 s, from lattice velocities within 0.35 m/s of its own.
-  bool smooth = true;                ///< Re-time the keyframes as one chain (else: the primitives as they are).
+  bool grid_fallback = true;      ///< Fall back to the grid path (else report the search's failure).
+  double goal_tolerance_m = 0.3;  ///< Lattice states this close to the goal may end the search (then a
+                                  ///< regenerated segment reaches the exact goal); for a moving goal at
+                                  ///< least its speed x 1 s, from lattice velocities within 0.35 m/s of its own.
+  bool smooth = true;             ///< Re-time the keyframes as one chain (else: the primitives as they are).
   /// Keyframe intervals longer than this (m) with room around them are divided for the chain
   /// (TrajectoryBuildRequest::keyframe_spacing_m). 0: no division and no pulled waypoints.
   double keyframe_spacing_m = kDefaultKeyframeSpacing_m;
-  bool ramp_keyframes = true;        ///< TrajectoryBuildRequest::ramp_keyframes: brisk starts and stops.
-  bool pull_waypoints = true;        ///< TrajectoryBuildRequest::pull_waypoints: straight lines past the lattice's zig-zag.
-  bool record_reach = false;         ///< Keep the positions of the expanded states (for pictures).
+  bool ramp_keyframes = true;  ///< TrajectoryBuildRequest::ramp_keyframes: brisk starts and stops.
+  bool pull_waypoints = true;  ///< TrajectoryBuildRequest::pull_waypoints: straight lines past the lattice's zig-zag.
+  bool record_reach = false;   ///< Keep the positions of the expanded states (for pictures).
   /// A start past the library's speed or lean limit (a hard push) first brakes back within them by a
   /// map-checked stop, up to this lean (the robot's emergency limit), and the plan goes on from where
   /// it is back inside (PlanResult::braking_s). 0: no braking; such a start finds no lattice start.
@@ -126,17 +126,17 @@ class LatticePlanner {
 /// footprint's grid path (PlanResult::source); either way they become one checked chain. A start
 /// equal to a goal at rest is a plan that stays.
 [[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
-                                         const PrimitiveLibrary& library, const PlanarState& start, const PlanGoal& goal,
-                                         const PlannerOptions& options = {});
+                                         const PrimitiveLibrary& library, const PlanarState& start,
+                                         const PlanGoal& goal, const PlannerOptions& options = {});
 
 /// The same to a goal at rest.
 [[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
-                                         const PrimitiveLibrary& library, const PlanarState& start, const std::array<double, 2>& goal_m,
-                                         const PlannerOptions& options = {});
+                                         const PrimitiveLibrary& library, const PlanarState& start,
+                                         const std::array<double, 2>& goal_m, const PlannerOptions& options = {});
 
 /// The same, building the PlanningMap for this one query (its setup costs a pass over the map).
 [[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const ClearanceField& field,
-                                         const PrimitiveLibrary& library, const PlanarState& start, const std::array<double, 2>& goal_m,
-                                         const PlannerOptions& options = {});
+                                         const PrimitiveLibrary& library, const PlanarState& start,
+                                         const std::array<double, 2>& goal_m, const PlannerOptions& options = {});
 
 }  // namespace flatnav

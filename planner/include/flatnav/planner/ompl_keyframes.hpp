@@ -24,7 +24,7 @@ struct OmplPlanOptions {
   OmplKeyframeSource source = OmplKeyframeSource::kRrtConnect;
   double time_budget_ms = 1000.0;  ///< For the OMPL solve (BIT* and PRM* use all of it to improve).
   bool smooth = true;
-  bool record_reach = false;       ///< Keep the planner's graph vertices in PlanResult::reach_m.
+  bool record_reach = false;  ///< Keep the planner's graph vertices in PlanResult::reach_m.
   /// Extra clearance for the OMPL search: a rest-to-rest move swings the ball back a little before it
   /// goes, so polylines hugging a wall would not survive as trajectories. When that fails, the search
   /// is repeated with none (narrow doors).

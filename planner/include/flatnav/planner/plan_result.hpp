@@ -12,7 +12,7 @@ namespace flatnav {
 
 enum class PlanStatus {
   kOk,
-  kStartInCollision,   ///< The footprint at the start touches an obstacle (or leaves the map).
+  kStartInCollision,  ///< The footprint at the start touches an obstacle (or leaves the map).
   kGoalInCollision,
   kGoalUnreachable,    ///< The footprint cannot reach the goal: another component of its grid.
   kBudgetExhausted,    ///< Time or expansion budget spent before a plan was found.
@@ -43,17 +43,18 @@ struct PlanGoal {
 struct PlanResult {
   PlanStatus status = PlanStatus::kGoalUnreachable;
   KeyframeSource source = KeyframeSource::kLattice;
-  Chain chain;                        ///< Valid when kOk; starts at t = 0 at the start state.
-  ChainLimits limits;                 ///< The lean and speed limits the chain keeps.
+  Chain chain;                                     ///< Valid when kOk; starts at t = 0 at the start state.
+  ChainLimits limits;                              ///< The lean and speed limits the chain keeps.
   std::vector<std::array<double, 2>> keyframes_m;  ///< Positions the keyframe source went through.
   long expansions = 0;
   double planning_time_ms = 0.0;
-  double min_clearance_m = 0.0;       ///< Of the final chain, by the continuous check.
-  bool smoothed = false;              ///< False when the primitives themselves were kept.
-  double final_weight = 0.0;          ///< Heuristic weight of the search that found the plan kept.
-  int solutions = 0;                  ///< Plans found (more than one only in anytime mode).
+  double min_clearance_m = 0.0;               ///< Of the final chain, by the continuous check.
+  bool smoothed = false;                      ///< False when the primitives themselves were kept.
+  double final_weight = 0.0;                  ///< Heuristic weight of the search that found the plan kept.
+  int solutions = 0;                          ///< Plans found (more than one only in anytime mode).
   std::vector<std::array<float, 2>> reach_m;  ///< Expanded positions, when options.record_reach.
-  double braking_s = 0.0;            ///< > 0: the start was past the limits, and the chain brakes back within them this long first.
+  double braking_s =
+      0.0;  ///< > 0: the start was past the limits, and the chain brakes back within them this long first.
 };
 
 }  // namespace flatnav

@@ -38,11 +38,12 @@ struct Rejoin {
   bool emergency = false;  ///< It needed the emergency lean limit.
 };
 
-/// Rejoins `plan` (its start_time_s on the same clock as t_plan_s) from the measured state at t_plan_s, clear of the map
-/// for its footprint. kNoRejoin when no candidate keyframe can be reached within the limits without
-/// touching the map: then stop and plan again.
+/// Rejoins `plan` (its start_time_s on the same clock as t_plan_s) from the measured state at t_plan_s, clear of the
+/// map for its footprint. kNoRejoin when no candidate keyframe can be reached within the limits without touching the
+/// map: then stop and plan again.
 [[nodiscard]] Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_plan_s,
-                                 const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options = {});
+                                 const PlanarState& measured, const ChainLimits& limits,
+                                 const RejoinOptions& options = {});
 
 /// A stop checked against the map. When kOk its chain starts at t = 0 at the measured state and ends
 /// at rest: one segment (straight, or swerving to a point beside the straight stop's end), or two
@@ -58,10 +59,10 @@ struct CheckedStop {
 /// limit, else within the emergency one (shorter), else swerving to a point beside the straight stop,
 /// else braking (two segments; the first of 36 straight against the motion, gentlest first, that
 /// clears, whose run-out is 0.5 to 0.75 of the straight stop's; else, turned off it by 30 degrees
-/// either way, then 60, the 12 nearest the limit for each turn, 48 in all); when none clears and `bare_footprint_radius_m` is below the map's
-/// footprint (which holds a tracking margin), the same with the bare footprint, the clearest braking
-/// stop then; when still none clears, the straight stop; when not even the emergency limit holds, the
-/// fixed-duration stop leaning least.
+/// either way, then 60, the 12 nearest the limit for each turn, 48 in all); when none clears and
+/// `bare_footprint_radius_m` is below the map's footprint (which holds a tracking margin), the same with the bare
+/// footprint, the clearest braking stop then; when still none clears, the straight stop; when not even the emergency
+/// limit holds, the fixed-duration stop leaning least.
 [[nodiscard]] CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
                                            double lean_limit_rad, double emergency_lean_limit_rad,
                                            double bare_footprint_radius_m = 0.0);
@@ -74,8 +75,8 @@ struct CheckedStop {
 /// can take over. One segment to steady upright motion along its own heading at 90% of the speed
 /// limit when it clears the map; else the map-checked stop, cut where the robot is back inside.
 struct BrakingPrefix {
-  Chain chain;       ///< From the state (t = 0) to `end`.
-  PlanarState end;   ///< Within 90% of the limits.
+  Chain chain;      ///< From the state (t = 0) to `end`.
+  PlanarState end;  ///< Within 90% of the limits.
   bool emergency = false;
   double clearance_m = 0.0;  ///< The chain's least footprint clearance, by its check.
 };

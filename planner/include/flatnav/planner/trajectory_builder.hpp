@@ -35,8 +35,8 @@ struct WaypointHint {
 };
 
 struct TrajectoryBuildRequest {
-  PlanarState start;                          ///< The measured start state; t = 0.
-  std::vector<WaypointHint> waypoints;        ///< Interior keyframes, in order.
+  PlanarState start;                    ///< The measured start state; t = 0.
+  std::vector<WaypointHint> waypoints;  ///< Interior keyframes, in order.
   std::array<double, 2> goal_m{};
   std::array<double, 2> goal_velocity_mps{};  ///< Steady (upright) at the goal; zero: at rest.
   ChainLimits limits;
@@ -74,10 +74,10 @@ struct TrajectoryBuildRequest {
 
 struct TrajectoryBuild {
   PlanStatus status = PlanStatus::kSmoothingFailed;  ///< kOk, kSmoothingFailed or kBudgetExhausted.
-  Chain chain;                 ///< Starts at t = 0 at the start state; valid when kOk.
-  double min_clearance_m = 0;  ///< Of the chain, by the continuous check.
-  bool smoothed = false;       ///< True when the re-timed chain was kept (its first or last segment may be
-                               ///< the search's own, kept beside a wall), false for the fallback.
+  Chain chain;                                       ///< Starts at t = 0 at the start state; valid when kOk.
+  double min_clearance_m = 0;                        ///< Of the chain, by the continuous check.
+  bool smoothed = false;  ///< True when the re-timed chain was kept (its first or last segment may be
+                          ///< the search's own, kept beside a wall), false for the fallback.
 };
 
 /// The trajectory of the request on the map, for the map's footprint (see the file comment).
@@ -87,7 +87,8 @@ struct TrajectoryBuild {
                                                const TrajectoryBuildRequest& request);
 
 /// Keyframe of a steady state: position, velocity, and upright (no lean, lean rate or lean acceleration).
-[[nodiscard]] Keyframe steady_keyframe(const std::array<double, 2>& position_m, const std::array<double, 2>& velocity_mps);
+[[nodiscard]] Keyframe steady_keyframe(const std::array<double, 2>& position_m,
+                                       const std::array<double, 2>& velocity_mps);
 
 /// Segments along a polyline stopping at every vertex: each a straight rest-to-rest move (the first
 /// from the measured start state), the last one reaching the goal state. With a map, each segment

@@ -23,12 +23,12 @@
 namespace flatnav {
 
 struct AutoTimingOptions {
-  ChainLimits limits;               ///< Lean limit (required) and speed limit (ignored when <= 0).
+  ChainLimits limits;  ///< Lean limit (required) and speed limit (ignored when <= 0).
   /// Relative weight of the crackle against time: 1 makes the starting timing stationary under
   /// uniform scaling (sum T = 9 w crackle there); smaller is faster, larger smoother.
   double smoothness_weight = 0.1;
-  int max_evaluations = 400;        ///< Objective evaluations allowed to the optimizer, over all rounds.
-  double min_duration_s = 0.05;     ///< No segment gets shorter.
+  int max_evaluations = 400;     ///< Objective evaluations allowed to the optimizer, over all rounds.
+  double min_duration_s = 0.05;  ///< No segment gets shorter.
   /// Where the optimizer starts (one per segment, all positive); empty: the velocity profile.
   std::vector<double> initial_durations_s;
   /// Optional speed limits of single segments (one per segment; infinity: none), on top of the
@@ -48,16 +48,16 @@ struct AutoTimingOptions {
 
 struct AutoTimingResult {
   SolveStatus status = SolveStatus::kInvalidInput;
-  ChainSolution solution;           ///< Valid only when status == kOk; starts at keyframes[0].t_s.
+  ChainSolution solution;  ///< Valid only when status == kOk; starts at keyframes[0].t_s.
   std::vector<double> durations_s;
   std::vector<double> initial_durations_s;  ///< Where the optimizer started.
-  double crackle_weight = 0.0;      ///< The w of the objective, s per unit of crackle.
+  double crackle_weight = 0.0;              ///< The w of the objective, s per unit of crackle.
   /// 1 when the optimizer's timing met the limits exactly; otherwise the factor (a few per cent at
   /// most in practice) by which all durations were stretched afterwards to meet them.
   double stretch_factor = 1.0;
   double max_lean_rad = 0.0;
   double max_speed_mps = 0.0;
-  int evaluations = 0;              ///< Chain solves the optimizer used.
+  int evaluations = 0;  ///< Chain solves the optimizer used.
 };
 
 /// Per-segment durations of rest-to-rest motions at the limits: slow, but feasible on its own.
@@ -67,7 +67,8 @@ struct AutoTimingResult {
 /// The optimizer's default starting point: a speed profile along the keyframe polyline (a cruise
 /// just below the speed limit, slower into turns, lean-limited acceleration and braking, the fixed
 /// speeds of the keyframes that fix one), each segment's duration its length over its mean speed.
-[[nodiscard]] std::vector<double> velocity_profile_durations(const FlatConstants& k, std::span<const Keyframe> keyframes,
+[[nodiscard]] std::vector<double> velocity_profile_durations(const FlatConstants& k,
+                                                             std::span<const Keyframe> keyframes,
                                                              const AutoTimingOptions& options);
 
 /// Chooses durations for keyframes that all fix x and y (their times are ignored,

@@ -18,11 +18,11 @@ using FlatJet = std::array<double, 5>;
 
 /// The state of one planar axis at one instant, with the lean's acceleration.
 struct AxisState {
-  double x_m = 0.0;                 ///< Ball contact position.
-  double v_mps = 0.0;               ///< Ball contact velocity.
-  double lean_rad = 0.0;            ///< Body lean phi; positive accelerates toward +x.
-  double lean_rate_radps = 0.0;     ///< phi'
-  double lean_accel_radps2 = 0.0;   ///< phi''
+  double x_m = 0.0;                ///< Ball contact position.
+  double v_mps = 0.0;              ///< Ball contact velocity.
+  double lean_rad = 0.0;           ///< Body lean phi; positive accelerates toward +x.
+  double lean_rate_radps = 0.0;    ///< phi'
+  double lean_accel_radps2 = 0.0;  ///< phi''
 };
 
 /// The planar ballbot's state: both axes.

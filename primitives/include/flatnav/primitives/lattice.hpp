@@ -24,10 +24,11 @@ namespace flatnav {
 
 struct LatticeConfig {
   double resolution_m = 0.1;
-  std::vector<double> speeds_mps{0.0, 0.3, 0.6, 0.9};  ///< 0 first; below the speed limit leaves room for the lean coupling.
+  std::vector<double> speeds_mps{0.0, 0.3, 0.6,
+                                 0.9};  ///< 0 first; below the speed limit leaves room for the lean coupling.
   int directions = 16;
-  std::vector<double> durations_s{1.0, 2.0, 4.0};  ///< Nominal durations that set the displacements of moving primitives
-                                                   ///< (4 s lets 0.9 m/s stop within 5 degrees).
+  std::vector<double> durations_s{1.0, 2.0, 4.0};   ///< Nominal durations that set the displacements of moving
+                                                    ///< primitives (4 s lets 0.9 m/s stop within 5 degrees).
   std::vector<double> rest_steps_m{0.2, 0.5, 1.0};  ///< Step lengths of rest-to-rest primitives.
   double lean_limit_rad = 0.087266462599716479;
   double speed_limit_mps = 1.0;
@@ -51,8 +52,8 @@ struct Primitive {
   std::array<double, 2> end_velocity_mps{};
   std::array<double, 2> displacement_m{};  ///< Multiple of the resolution.
   double duration_s = 0.0;
-  double cost = 0.0;                       ///< What the planner minimizes: the duration in seconds.
-  PlanarSegment segment;                   ///< S_x(0) = S_y(0) = 0.
+  double cost = 0.0;      ///< What the planner minimizes: the duration in seconds.
+  PlanarSegment segment;  ///< S_x(0) = S_y(0) = 0.
 };
 
 struct PrimitiveLibrary {
@@ -86,7 +87,8 @@ struct Regenerated {
   SolveStatus status = SolveStatus::kInvalidInput;
   PlanarSegment segment;
 };
-[[nodiscard]] Regenerated regenerate_primitive(const FlatConstants& k, const PlanarState& from, const std::array<double, 2>& to_position_m,
+[[nodiscard]] Regenerated regenerate_primitive(const FlatConstants& k, const PlanarState& from,
+                                               const std::array<double, 2>& to_position_m,
                                                const std::array<double, 2>& to_velocity_mps, double lean_limit_rad,
                                                double speed_limit_mps, double duration_s);
 

@@ -14,23 +14,23 @@ struct RobotModel {
   double ball_mass_kg = 2.44;
   double ball_inertia_kgm2 = 0.0174;
   double body_mass_kg = 51.66;
-  double body_inertia_kgm2 = 12.59;          ///< About the body's centre of mass.
-  double body_com_height_m = 0.69;           ///< Body centre of mass above the ball centre (l).
+  double body_inertia_kgm2 = 12.59;  ///< About the body's centre of mass.
+  double body_com_height_m = 0.69;   ///< Body centre of mass above the ball centre (l).
   double gravity_mps2 = 9.81;
-  double footprint_radius_m = 0.25;          ///< Radius of the round body seen from above, for collision checks.
+  double footprint_radius_m = 0.25;              ///< Radius of the round body seen from above, for collision checks.
   double lean_limit_rad = 0.087266462599716479;  ///< 5 degrees: normal operation.
   double emergency_lean_limit_rad = 0.17453292519943295;  ///< 10 degrees: recovery only.
   double speed_limit_mps = 1.0;
   double control_rate_hz = 500.0;
-  double viscous_friction_nms = 3.68;        ///< Ball-body viscous friction, torque per rad/s.
-  double coulomb_friction_nm = 3.82;         ///< Ball-body Coulomb friction torque.
-  double height_m = 1.5;                     ///< Overall height above the floor, for 3-D maps.
-  double max_torque_nm = 150.0;              ///< Drive torque saturation per axis (an assumption: no published
-                                             ///< figure; it leaves room over the ~55 N m friction at 1.5 m/s).
+  double viscous_friction_nms = 3.68;  ///< Ball-body viscous friction, torque per rad/s.
+  double coulomb_friction_nm = 3.82;   ///< Ball-body Coulomb friction torque.
+  double height_m = 1.5;               ///< Overall height above the floor, for 3-D maps.
+  double max_torque_nm = 150.0;        ///< Drive torque saturation per axis (an assumption: no published
+                                       ///< figure; it leaves room over the ~55 N m friction at 1.5 m/s).
   // Controller design knobs (sim/controllers.hpp turns them into gains by pole placement).
-  double balancer_bandwidth_radps = 12.0;    ///< Inner lean PID: triple closed-loop pole.
-  double position_bandwidth_radps = 1.2;     ///< Outer position PD: natural frequency (below the
-                                             ///< non-minimum-phase zero, sqrt(g / (lambda2 - lambda1))).
+  double balancer_bandwidth_radps = 12.0;  ///< Inner lean PID: triple closed-loop pole.
+  double position_bandwidth_radps = 1.2;   ///< Outer position PD: natural frequency (below the
+                                           ///< non-minimum-phase zero, sqrt(g / (lambda2 - lambda1))).
   double position_damping_ratio = 0.9;
   double inverse_dynamics_bandwidth_radps = 2.0;  ///< Flat-output error: quadruple closed-loop pole.
   /// Cascaded controller: the share of the plan's torque (Eq. 19 at the reference state) added to the

@@ -24,7 +24,7 @@ inline constexpr int kMaxConditions = 20;
 /// conditions carry their own weights: sum_j weights[j] * S^(j)(s * T) = value.
 struct Condition {
   double s = 0.0;
-  bool general = false;          ///< true: use `weights`; false: use `quantity`.
+  bool general = false;  ///< true: use `weights`; false: use `quantity`.
   Quantity quantity = Quantity::kPosition;
   FlatJet weights{};
   double value = 0.0;
@@ -63,8 +63,8 @@ struct PlanarProblem {
 
 struct SegmentSolution {
   SolveStatus status = SolveStatus::kInvalidInput;
-  Segment segment;        ///< Valid only when status == kOk.
-  double cost = 0.0;      ///< Crackle integral of the solution.
+  Segment segment;    ///< Valid only when status == kOk.
+  double cost = 0.0;  ///< Crackle integral of the solution.
 };
 
 struct PlanarSolution {
@@ -75,12 +75,10 @@ struct PlanarSolution {
 /// The minimum-crackle nonic of duration_s meeting every condition.
 /// kUnderdetermined when the conditions leave a polynomial of degree <= 4 free
 /// (the cost cannot pick one); kInconsistent when no nonic meets them all.
-[[nodiscard]] SegmentSolution solve_segment(const FlatConstants& k, const AxisProblem& problem,
-                                            double duration_s);
+[[nodiscard]] SegmentSolution solve_segment(const FlatConstants& k, const AxisProblem& problem, double duration_s);
 
 /// Both axes with the same duration; the first failing axis' status otherwise.
-[[nodiscard]] PlanarSolution solve_planar(const FlatConstants& k, const PlanarProblem& problem,
-                                          double duration_s);
+[[nodiscard]] PlanarSolution solve_planar(const FlatConstants& k, const PlanarProblem& problem, double duration_s);
 
 /// The cost Hessian on unit time: J = T^-9 c' H c.
 [[nodiscard]] std::array<std::array<double, kNumCoefficients>, kNumCoefficients> crackle_hessian();

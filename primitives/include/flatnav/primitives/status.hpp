@@ -38,9 +38,11 @@ struct Validation {
 constexpr std::string_view to_string(SolveStatus status) {
   switch (status) {
     case SolveStatus::kOk: return "ok";
-    case SolveStatus::kInvalidInput: return "invalid input (NaN, infinite, non-positive duration or time outside the segment)";
+    case SolveStatus::kInvalidInput:
+      return "invalid input (NaN, infinite, non-positive duration or time outside the segment)";
     case SolveStatus::kTooManyConditions: return "too many conditions for one segment";
-    case SolveStatus::kUnderdetermined: return "underdetermined: fewer than 5 independent conditions fix the trajectory";
+    case SolveStatus::kUnderdetermined:
+      return "underdetermined: fewer than 5 independent conditions fix the trajectory";
     case SolveStatus::kInconsistent: return "inconsistent: the fixed conditions contradict each other";
     case SolveStatus::kLeanLimitUnreachable: return "the lean limit cannot be met by any duration";
     case SolveStatus::kIllConditioned:

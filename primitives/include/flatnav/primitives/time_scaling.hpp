@@ -13,9 +13,9 @@ namespace flatnav {
 
 struct StretchResult {
   SolveStatus status = SolveStatus::kInvalidInput;
-  PlanarSegment segment;       ///< Valid only when status == kOk.
-  double stretch_factor = 1.0; ///< duration / requested duration, >= 1.
-  double max_lean_rad = 0.0;   ///< Combined lean maximum of `segment`.
+  PlanarSegment segment;        ///< Valid only when status == kOk.
+  double stretch_factor = 1.0;  ///< duration / requested duration, >= 1.
+  double max_lean_rad = 0.0;    ///< Combined lean maximum of `segment`.
 };
 
 /// Solves the problem at duration_s and, when its combined lean exceeds
@@ -36,7 +36,7 @@ struct StretchResult {
 
 /// The same, always through the general re-solving search (the closed form is
 /// skipped); exposed so the two can be compared.
-[[nodiscard]] StretchResult stretch_by_search(const FlatConstants& k, const PlanarProblem& problem,
-                                              double duration_s, double lean_limit_rad);
+[[nodiscard]] StretchResult stretch_by_search(const FlatConstants& k, const PlanarProblem& problem, double duration_s,
+                                              double lean_limit_rad);
 
 }  // namespace flatnav

@@ -21,7 +21,7 @@ struct TrajectoryRequest {
 
 struct RequestSolution {
   SolveStatus status = SolveStatus::kInvalidInput;
-  Chain chain;                 ///< Valid when kOk.
+  Chain chain;  ///< Valid when kOk.
   double stretch_factor = 1.0;
   double solve_time_us = 0.0;  ///< Wall time of the solve alone.
 };

@@ -12,11 +12,11 @@ namespace flatnav {
 /// The full state of the robot at one instant of a trajectory.
 struct TrajectorySample {
   double t_s = 0.0;
-  AxisState x;                  ///< Along the world x axis.
-  AxisState y;                  ///< Along the world y axis.
+  AxisState x;  ///< Along the world x axis.
+  AxisState y;  ///< Along the world y axis.
   double ball_angle_x_rad = 0.0;
   double ball_angle_y_rad = 0.0;
-  double torque_x_nm = 0.0;     ///< Eq. 19.
+  double torque_x_nm = 0.0;  ///< Eq. 19.
   double torque_y_nm = 0.0;
 };
 

@@ -30,7 +30,8 @@ struct PlanarStateData {
 
 /// All eight values finite.
 [[nodiscard]] inline bool finite(const PlanarStateData& s) {
-  for (double v : {s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps, s.lean_rate_y_radps})
+  for (double v :
+       {s.x_m, s.y_m, s.vx_mps, s.vy_mps, s.lean_x_rad, s.lean_y_rad, s.lean_rate_x_radps, s.lean_rate_y_radps})
     if (!std::isfinite(v)) return false;
   return true;
 }
@@ -76,18 +77,18 @@ class PlanCopy {
 
 /// What the planner answers for one control step.
 struct ControlStep {
-  bool tracking = false;          ///< False: no plan to follow (no map, no goal, or none found).
-  bool new_plan = false;          ///< The plan changed this step (a goal's first plan, a rejoin, a stop or a search).
-  bool dropped_plan = false;      ///< The goal's search found no plan: there is none now (hold).
-  PlanCopy plan;                  ///< When new_plan: the plan now followed.
-  bool stopping = false;          ///< Following a stopping trajectory.
-  bool arrived = false;           ///< At the goal and settled.
+  bool tracking = false;      ///< False: no plan to follow (no map, no goal, or none found).
+  bool new_plan = false;      ///< The plan changed this step (a goal's first plan, a rejoin, a stop or a search).
+  bool dropped_plan = false;  ///< The goal's search found no plan: there is none now (hold).
+  PlanCopy plan;              ///< When new_plan: the plan now followed.
+  bool stopping = false;      ///< Following a stopping trajectory.
+  bool arrived = false;       ///< At the goal and settled.
   double lean_command_limit_rad = 0.0;
-  TrajectoryPoint reference;      ///< The state to track now, with its feed-forward.
+  TrajectoryPoint reference;  ///< The state to track now, with its feed-forward.
   /// When anything happened: "plan ok" (a goal's plan; "plan ok (new map)" after a map), "no plan: why",
   /// or a re-plan's kind ("rejoin", "stop", "search") and status.
   std::string event;
-  double event_ms = 0.0;          ///< Its wall time.
+  double event_ms = 0.0;  ///< Its wall time.
 };
 
 /// The navigation of `flatnav run` as a node drives it: a map, a goal, and one answer per control

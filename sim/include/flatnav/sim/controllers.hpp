@@ -61,8 +61,8 @@ class Controller {
 
   /// Torques [x, y] for this control period. `lean_command_limit_rad` bounds the combined lean a
   /// lean-commanding controller asks for (the LQR and inverse dynamics command torque directly).
-  ControlOutput update(const PlanarState& measured, const PlanarState& reference,
-                       double lean_command_limit_rad, double dt_s);
+  ControlOutput update(const PlanarState& measured, const PlanarState& reference, double lean_command_limit_rad,
+                       double dt_s);
 
   void reset();
   [[nodiscard]] ControllerKind kind() const { return kind_; }

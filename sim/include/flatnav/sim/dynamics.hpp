@@ -29,7 +29,7 @@ struct PlantAxis {
 using PlantState = std::array<PlantAxis, 2>;
 
 struct PlantOptions {
-  bool linearized = false;            ///< sin phi ~ phi, cos phi ~ 1, no phi'^2 terms (Eqs. 8-9).
+  bool linearized = false;  ///< sin phi ~ phi, cos phi ~ 1, no phi'^2 terms (Eqs. 8-9).
   bool friction = true;
   double coulomb_smoothing_radps = 0.05;  ///< Width of the Coulomb term's smoothed sign.
 };

@@ -24,24 +24,24 @@ struct Push {
 
 struct SimulationOptions {
   ControllerKind controller = ControllerKind::kCascaded;
-  int physics_substeps = 4;                       ///< RK4 steps per control period (2 kHz at 500 Hz control).
+  int physics_substeps = 4;  ///< RK4 steps per control period (2 kHz at 500 Hz control).
   std::vector<Push> pushes;
-  std::optional<std::array<double, 2>> initial_lean_rad;      ///< Overrides the reference's first state.
+  std::optional<std::array<double, 2>> initial_lean_rad;  ///< Overrides the reference's first state.
   std::optional<std::array<double, 2>> initial_velocity_mps;
-  bool recover = false;                           ///< Replace the reference by a stopping trajectory on a disturbance.
-  double settle_s = 3.0;                          ///< Simulated time after the last reference ends.
-  DisturbanceThresholds recovery;                 ///< Tracking errors that trigger the stop.
-  double fall_lean_rad = 0.349;                   ///< 20 degrees: fallen.
-  double imu_noise_rad = 0.0;                     ///< Std dev on the measured lean (and /dt-scaled rate); 0: off.
-  int control_delay_steps = 0;                    ///< Torque applied this many control periods late.
-  bool record_log = true;                         ///< Keep the log (false: only the summary, as benchmarks time it).
+  bool recover = false;            ///< Replace the reference by a stopping trajectory on a disturbance.
+  double settle_s = 3.0;           ///< Simulated time after the last reference ends.
+  DisturbanceThresholds recovery;  ///< Tracking errors that trigger the stop.
+  double fall_lean_rad = 0.349;    ///< 20 degrees: fallen.
+  double imu_noise_rad = 0.0;      ///< Std dev on the measured lean (and /dt-scaled rate); 0: off.
+  int control_delay_steps = 0;     ///< Torque applied this many control periods late.
+  bool record_log = true;          ///< Keep the log (false: only the summary, as benchmarks time it).
   unsigned seed = 1;
   PlantOptions plant;
 };
 
 struct LogRow {
   double t_s = 0.0;
-  AxisState x, y;          ///< True state (lean_accel unset).
+  AxisState x, y;  ///< True state (lean_accel unset).
   double ref_x_m = 0.0, ref_y_m = 0.0;
   double torque_x_nm = 0.0, torque_y_nm = 0.0;
   bool recovering = false;
@@ -52,20 +52,20 @@ struct LogRow {
 /// When the controller's limits acted during a run: the commanded lean (cut back to the active lean
 /// limit) and the drive torque.
 struct SaturationLog {
-  long lean_steps = 0;              ///< Control periods with the lean command cut back.
-  double first_lean_s = -1.0;       ///< When it first happened (-1: never).
-  long torque_steps = 0;            ///< Control periods with a torque at max_torque_nm.
+  long lean_steps = 0;         ///< Control periods with the lean command cut back.
+  double first_lean_s = -1.0;  ///< When it first happened (-1: never).
+  long torque_steps = 0;       ///< Control periods with a torque at max_torque_nm.
 };
 
 struct SimulationResult {
   std::vector<LogRow> log;
   bool fell = false;
-  bool diverged = false;            ///< The state stopped being finite (counted as fallen too).
+  bool diverged = false;  ///< The state stopped being finite (counted as fallen too).
   double max_lean_rad = 0.0;
   /// The largest executed combined lean past the planned combined lean at the same instant.
   double max_lean_over_plan_rad = 0.0;
   double max_tracking_error_m = 0.0;
-  double final_error_m = 0.0;       ///< From the last reference's final position.
+  double final_error_m = 0.0;  ///< From the last reference's final position.
   double max_torque_nm = 0.0;
   int recoveries = 0;
   SaturationLog saturation;
@@ -78,8 +78,7 @@ struct SimulationResult {
 class Simulation {
  public:
   /// Starts at time t0_s in the given state of both axes (lean acceleration ignored).
-  Simulation(const Robot& robot, const PlanarState& initial, double t0_s,
-             const SimulationOptions& options);
+  Simulation(const Robot& robot, const PlanarState& initial, double t0_s, const SimulationOptions& options);
 
   [[nodiscard]] double time_s() const { return t_s_; }
   /// What the controller sees now: the state with IMU noise; lean acceleration 0 (not measured).

@@ -52,8 +52,10 @@ class ZeroedArray {
   static constexpr std::size_t kMapBytes = std::size_t{128} << 10;
   void release() {
     if (data_ == nullptr) return;
-    if (bytes_ >= kMapBytes) munmap(data_, bytes_);
-    else std::free(data_);
+    if (bytes_ >= kMapBytes)
+      munmap(data_, bytes_);
+    else
+      std::free(data_);
     data_ = nullptr;
   }
   T* data_ = nullptr;

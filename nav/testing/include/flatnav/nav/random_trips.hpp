@@ -16,7 +16,7 @@ struct TripSpec {
 };
 
 struct CampaignOptions {
-  double min_distance_m = 3.0;    ///< Start to goal, straight line.
+  double min_distance_m = 3.0;  ///< Start to goal, straight line.
   double max_distance_m = 40.0;
   double min_clearance_m = 0.5;   ///< Of the footprint plus tracking margin at start and goal: room
                                   ///< to absorb a push there.

@@ -20,7 +20,8 @@ template <int Degree>
 [[gnu::always_inline]] inline LeanPair estrin(const LeanPair& x, const std::array<double, Degree + 1>& a) {
   std::array<LeanPair, (Degree + 2) / 2> terms;
   int n = Degree + 1;
-  for (int i = 0; i < n; i += 2) terms[i / 2] = i + 1 < n ? LeanPair(a[i] + a[i + 1] * x) : LeanPair(LeanPair::Constant(a[i]));
+  for (int i = 0; i < n; i += 2)
+    terms[i / 2] = i + 1 < n ? LeanPair(a[i] + a[i + 1] * x) : LeanPair(LeanPair::Constant(a[i]));
   LeanPair power = x * x;
   for (n = (n + 1) / 2; n > 1; n = (n + 1) / 2, power = power * power) {
     for (int i = 0; i < n; i += 2) terms[i / 2] = i + 1 < n ? LeanPair(terms[i] + terms[i + 1] * power) : terms[i];
