@@ -1,7 +1,8 @@
 # flatnav: flat-output trajectory generation and navigation for the ballbot.
 # One library target per top-level folder; folders depend one way:
-# primitives <- (maps, sim) <- planner <- nav <- apps, and io (every file format) on
-# primitives, maps and sim, below apps.
+# primitives <- control <- sim; primitives <- maps <- planner; (planner, control) <- nav;
+# (nav, sim) <- trips; io (every file format) on primitives, maps and sim; apps (the CLI) and ros
+# on all of them (docs/architecture.md).
 cmake_minimum_required(VERSION 3.25)
 project(flatnav VERSION 0.1.0 LANGUAGES CXX)
 
@@ -24,7 +25,11 @@ if(PkgConfig_FOUND)
 endif()
 option(FLATNAV_BUILD_ROS "Build the ROS 1 nodes in ros/ (needs scripts/install-ros-deps.sh)" ${FLATNAV_ROS_FOUND})
 
+option(FLATNAV_WERROR "Treat warnings as errors (CI builds with it on)" OFF)
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(FLATNAV_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(FLATNAV_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -g)
   add_link_options(-fsanitize=address,undefined)
@@ -42,11 +47,13 @@ include(cmake/flatnavOmpl.cmake)
 include(cmake/flatnavLibrary.cmake)
 
 add_subdirectory(primitives)
+add_subdirectory(control)
 add_subdirectory(maps)
 add_subdirectory(sim)
 add_subdirectory(io)
 add_subdirectory(planner)
 add_subdirectory(nav)
+add_subdirectory(trips)
 add_subdirectory(apps)
 if(FLATNAV_BUILD_ROS)
   if(NOT FLATNAV_ROS_FOUND)
@@ -74,12 +81,12 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 add_library(flatnav_all INTERFACE)
 set_target_properties(flatnav_all PROPERTIES EXPORT_NAME flatnav)
-target_link_libraries(flatnav_all INTERFACE flatnav_primitives flatnav_maps flatnav_sim flatnav_io flatnav_planner flatnav_nav)
-foreach(lib primitives maps sim io planner nav)
+target_link_libraries(flatnav_all INTERFACE flatnav_primitives flatnav_control flatnav_maps flatnav_sim flatnav_io flatnav_planner flatnav_nav flatnav_trips)
+foreach(lib primitives control maps sim io planner nav trips)
   set_target_properties(flatnav_${lib} PROPERTIES EXPORT_NAME ${lib})
   install(DIRECTORY ${lib}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
-install(TARGETS flatnav_primitives flatnav_maps flatnav_sim flatnav_io flatnav_planner flatnav_nav flatnav_all
+install(TARGETS flatnav_primitives flatnav_control flatnav_maps flatnav_sim flatnav_io flatnav_planner flatnav_nav flatnav_trips flatnav_all
         EXPORT flatnavTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -98,8 +105,8 @@ install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/flatnav)
 if(FLATNAV_HEADER_CHECK)
   file(GLOB_RECURSE FLATNAV_PUBLIC_HEADERS CONFIGURE_DEPENDS
        ${PROJECT_SOURCE_DIR}/primitives/include/*.hpp ${PROJECT_SOURCE_DIR}/maps/include/*.hpp
-       ${PROJECT_SOURCE_DIR}/sim/include/*.hpp ${PROJECT_SOURCE_DIR}/io/include/*.hpp ${PROJECT_SOURCE_DIR}/planner/include/*.hpp
-       ${PROJECT_SOURCE_DIR}/nav/include/*.hpp)
+       ${PROJECT_SOURCE_DIR}/control/include/*.hpp ${PROJECT_SOURCE_DIR}/sim/include/*.hpp ${PROJECT_SOURCE_DIR}/io/include/*.hpp ${PROJECT_SOURCE_DIR}/planner/include/*.hpp
+       ${PROJECT_SOURCE_DIR}/nav/include/*.hpp ${PROJECT_SOURCE_DIR}/trips/include/*.hpp)
   set(FLATNAV_HEADER_CHECKS)
   foreach(header ${FLATNAV_PUBLIC_HEADERS})
     file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${header})

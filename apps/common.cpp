@@ -9,12 +9,8 @@
 #include <system_error>
 
 #include "flatnav/io/input_error.hpp"
-#include "flatnav/io/primitive_library_yaml.hpp"
-#include "flatnav/io/robot_yaml.hpp"
 
 namespace flatnav::apps {
-
-Robot load_robot(const std::string& path) { return Robot(path.empty() ? RobotModel{} : read_robot_yaml(path)); }
 
 std::string bundled_file(const std::string& relative_path) {
   namespace fs = std::filesystem;
@@ -30,23 +26,6 @@ std::string bundled_file(const std::string& relative_path) {
 
 void require_non_negative(const std::string& option, double value) {
   if (!std::isfinite(value) || value < 0.0) throw InputError(option, "must be a finite number >= 0");
-}
-
-PrimitiveLibrary load_library(const std::string& path, const Robot& robot) {
-  if (path.empty()) return generate_library(robot.flat(), default_lattice(robot.model()));
-  LibraryFile file = read_library_yaml(path);
-  if (const std::string key = first_differing_key(file.robot, robot.model()); !key.empty()) {
-    throw InputError(path, "was made for another robot: its " + key +
-                               " differs from the robot's (regenerate it, or pass its --robot)");
-  }
-  if (std::abs(file.library.lattice.lean_limit_rad - robot.limits().normal.lean_limit_rad) > 1e-12) {
-    throw InputError(path,
-                     "was made for another lean limit: its lattice lean_limit_deg differs from the robot's lean_limit");
-  }
-  if (std::abs(file.library.lattice.speed_limit_mps - robot.limits().normal.speed_limit_mps) > 1e-12) {
-    throw InputError(path, "was made for another speed limit: its lattice speed_limit_mps differs from the robot's");
-  }
-  return std::move(file.library);
 }
 
 void require_sample_count(const std::string& option, double duration_s, double dt_s) {

@@ -1,5 +1,5 @@
 #pragma once
-// Helpers every command shares: loading the robot, checking numbers.
+// Helpers every command shares: finding bundled files, parsing and checking option values.
 
 #include <filesystem>
 #include <string>
@@ -13,9 +13,6 @@
 
 namespace flatnav::apps {
 
-/// The robot from `path`, or the built-in CMU ballbot when `path` is empty.
-[[nodiscard]] Robot load_robot(const std::string& path);
-
 /// A file shipped with flatnav (e.g. "maps/depot.yaml" of config/): next to an installed executable
 /// (../share/flatnav/), else in the source tree it was built from. Empty when neither exists.
 [[nodiscard]] std::string bundled_file(const std::string& relative_path);
@@ -25,11 +22,6 @@ void require_positive(const std::string& option, double value);
 
 /// InputError("--name", ...) unless value is finite and >= 0.
 void require_non_negative(const std::string& option, double value);
-
-/// The primitive library in `path`, or the default lattice's, generated in memory, when it is empty.
-/// A library made for another robot, or other limits, than `robot` is bad input: the message names
-/// the first key that differs.
-[[nodiscard]] PrimitiveLibrary load_library(const std::string& path, const Robot& robot);
 
 /// Parses "A,B" into two finite numbers; InputError naming `option` otherwise.
 [[nodiscard]] std::pair<double, double> parse_pair(const std::string& text, const std::string& option);

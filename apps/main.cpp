@@ -6,6 +6,7 @@
 #include <exception>
 #include <iostream>
 
+#include "campaign_command.hpp"
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/io/output_files.hpp"
 #include "map_command.hpp"
@@ -155,6 +156,25 @@ void add_run(CLI::App& app, flatnav::apps::RunOptions& o) {
       "/flatnav/status), for rosbag info, rqt_bag and rosbag play");
 }
 
+void add_campaign(CLI::App& app, flatnav::apps::CampaignCommandOptions& options) {
+  CLI::App* cmd = app.add_subcommand(
+      "campaign",
+      "The closed-loop campaign: seeded random trips on several maps, planned, simulated with re-planning and "
+      "pushes, checked against the map, once per controller; writes campaign.json and campaign.svg. Exit 0 when "
+      "every trip arrives without a fall or a contact, 1 otherwise.");
+  cmd->add_option("--trips", options.trips, "Trips per controller, spread over the maps (default 1000)");
+  cmd->add_option("--seed", options.seed, "Seed of the trips and the pushes (default 7)");
+  cmd->add_option("--controllers", options.controllers,
+                  "Controllers, comma-separated (default cascaded,lqr,inverse-dynamics)")
+      ->delimiter(',');
+  cmd->add_option("--map", options.maps,
+                  "A map_server YAML map (repeatable; default the bundled depot, warehouse and 100by100_15)");
+  cmd->add_option("--rooms", options.rooms, "Generated rooms with doors added to the maps (default 1)");
+  cmd->add_option("--jobs", options.jobs, "Worker threads (default: every core)");
+  cmd->add_option("--out-dir", options.out_dir, "Where campaign.json and campaign.svg go (default out/campaign)");
+  cmd->add_option("--robot", options.robot_path, kRobotHelp);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -176,6 +196,8 @@ int main(int argc, char** argv) {
   add_plan(app, plan);
   flatnav::apps::RunOptions run;
   add_run(app, run);
+  flatnav::apps::CampaignCommandOptions campaign;
+  add_campaign(app, campaign);
 
   // A misspelt command is named as such, not answered with "a subcommand is required".
   if (argc > 1 && argv[1][0] != '-') {
@@ -212,6 +234,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("primitives")) return flatnav::apps::run_primitives(primitives, std::cout, std::cerr);
     if (app.got_subcommand("plan")) return flatnav::apps::run_plan(plan, std::cout, std::cerr);
     if (app.got_subcommand("run")) return flatnav::apps::run_run(run, std::cout, std::cerr);
+    if (app.got_subcommand("campaign")) return flatnav::apps::run_campaign(campaign);
   } catch (const flatnav::InputError& e) {
     std::cerr << "flatnav: " << e.what() << "\n";
     return kExitBadInput;

@@ -10,13 +10,14 @@
 
 #include "common.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/json_line.hpp"
 #include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/map_view.hpp"
 #include "flatnav/io/map_writer.hpp"
+#include "flatnav/io/robot_yaml.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/generated_map.hpp"
-#include "json_line.hpp"
-#include "map_view.hpp"
 
 namespace flatnav::apps {
 
@@ -60,10 +61,10 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
   const CellCounts counts = count_cells(grid);
   io::OutputSet files;  // the picture and the map together, or neither
   if (!options.svg_path.empty())
-    files.add_text(options.svg_path, map_svg(name, grid, field, robot.footprint_radius_m()));
+    files.add_text(options.svg_path, io::map_svg(name, grid, field, robot.footprint_radius_m()));
   if (!options.out_path.empty()) add_map_server(files, options.out_path, grid);
   files.commit();
-  out << JsonLine()
+  out << io::JsonLine()
              .add("width", static_cast<long>(grid.width))
              .add("height", static_cast<long>(grid.height))
              .add("resolution_m", grid.resolution_m)

@@ -8,13 +8,15 @@
 
 #include "common.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/json_line.hpp"
 #include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/map_view.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/io/robot_yaml.hpp"
+#include "flatnav/io/svg_plot.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
 #include "flatnav/planner/ompl_keyframes.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
-#include "json_line.hpp"
-#include "map_view.hpp"
-#include "svg_plot.hpp"
 
 namespace flatnav::apps {
 namespace {
@@ -46,14 +48,14 @@ std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const 
                      const Robot& robot, const PlanResult& plan) {
   const FlatConstants& k = robot.flat();
   const auto samples = sample_trajectory(k, plan.chain, 0.02);
-  MapPath reach = MapPath::line("search reach", "#9467bd");
+  io::MapPath reach = io::MapPath::line("search reach", "#9467bd");
   reach.points = true;
   for (const auto& p : plan.reach_m) reach.xs.push_back(p[0]), reach.ys.push_back(p[1]);
-  MapPath keyframes = MapPath::line("keyframes", "#333333");
+  io::MapPath keyframes = io::MapPath::line("keyframes", "#333333");
   keyframes.points = true;
   keyframes.point_radius_px = 2.5;
   for (const auto& p : plan.keyframes_m) keyframes.xs.push_back(p[0]), keyframes.ys.push_back(p[1]);
-  MapPath path = MapPath::line("plan", "#1f77b4");
+  io::MapPath path = io::MapPath::line("plan", "#1f77b4");
   path.value_label = "speed (m/s)";
   path.value_max = robot.limits().normal.speed_limit_mps;
   path.width_px = 3.0;
@@ -64,9 +66,10 @@ std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const 
     t.push_back(s.t_s);
     lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) * kDegPerRad);
   }
-  const std::string map = map_svg(title, grid, field, robot.footprint_radius_m(), {reach, keyframes, path});
-  return stack_svgs({map, lean_and_speed_panels(t, lean, path.values, robot.limits().normal.lean_limit_rad * kDegPerRad,
-                                                robot.limits().normal.speed_limit_mps)});
+  const std::string map = io::map_svg(title, grid, field, robot.footprint_radius_m(), {reach, keyframes, path});
+  return io::stack_svgs(
+      {map, io::lean_and_speed_panels(t, lean, path.values, robot.limits().normal.lean_limit_rad * kDegPerRad,
+                                      robot.limits().normal.speed_limit_mps)});
 }
 
 int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
@@ -113,7 +116,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     ompl.keyframe_spacing_m = options.keyframe_spacing_m;
     plan = plan_with_ompl(k, map, robot.limits().normal, PlanarState{start_x, start_y}, goal, ompl);
   }
-  JsonLine json;
+  io::JsonLine json;
   json.add("status", std::string(plan.status == PlanStatus::kOk ? "ok" : "no_path"))
       .add("planner", options.planner)
       .add("planning_time_ms", plan.planning_time_ms)

@@ -8,10 +8,11 @@
 #include <ostream>
 
 #include "common.hpp"
+#include "flatnav/io/json_line.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/io/robot_yaml.hpp"
+#include "flatnav/io/svg_plot.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
-#include "json_line.hpp"
-#include "svg_plot.hpp"
 
 namespace flatnav::apps {
 namespace {
@@ -19,19 +20,19 @@ namespace {
 /// One panel per start speed (first direction), every primitive from that start velocity drawn.
 std::string library_svg(const FlatConstants& k, const PrimitiveLibrary& library) {
   const auto velocities = lattice_velocities(library.lattice);
-  std::vector<Panel> panels;
+  std::vector<io::Panel> panels;
   const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
   for (std::size_t speed = 0; speed < library.lattice.speeds_mps.size(); ++speed) {
     const auto start = velocities[speed == 0 ? 0 : 1 + (speed - 1) * library.lattice.directions];
-    Panel panel{"From " + std::to_string(library.lattice.speeds_mps[speed]).substr(0, 4) + " m/s along +x",
-                "x (m)",
-                "y (m)",
-                {},
-                true};
+    io::Panel panel{"From " + std::to_string(library.lattice.speeds_mps[speed]).substr(0, 4) + " m/s along +x",
+                    "x (m)",
+                    "y (m)",
+                    {},
+                    true};
     int drawn = 0;
     for (const Primitive& p : library.primitives) {
       if (p.start_velocity_mps != start) continue;
-      Series s{drawn == 0 ? "primitives" : "", colours[drawn % 8], {}, {}};
+      io::Series s{drawn == 0 ? "primitives" : "", colours[drawn % 8], {}, {}};
       for (int i = 0; i <= 40; ++i) {
         const double t = p.duration_s * i / 40.0;
         s.xs.push_back(from_flat(k, p.segment.x.jet(t)).x_m);
@@ -42,7 +43,7 @@ std::string library_svg(const FlatConstants& k, const PrimitiveLibrary& library)
     }
     if (drawn > 0) panels.push_back(std::move(panel));
   }
-  return render_panels("flatnav primitives (" + std::to_string(library.primitives.size()) + ")", panels, 900, 420);
+  return io::render_panels("flatnav primitives (" + std::to_string(library.primitives.size()) + ")", panels, 900, 420);
 }
 
 }  // namespace
@@ -72,7 +73,7 @@ int run_primitives(const PrimitivesOptions& options, std::ostream& out, std::ost
   files.commit();
   std::map<std::array<double, 2>, int> starts;
   for (const Primitive& p : library.primitives) ++starts[p.start_velocity_mps];
-  out << JsonLine()
+  out << io::JsonLine()
              .add("count", static_cast<long>(library.primitives.size()))
              .add("generation_time_ms", ms)
              .add("start_velocities", static_cast<long>(starts.size()))

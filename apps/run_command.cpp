@@ -10,14 +10,17 @@
 
 #include "common.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/json_line.hpp"
 #include "flatnav/io/log_csv.hpp"
 #include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/map_view.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/io/robot_yaml.hpp"
+#include "flatnav/io/svg_plot.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
+#include "flatnav/io/trip_bag.hpp"
+#include "flatnav/io/trip_svg.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
-#include "json_line.hpp"
-#include "map_view.hpp"
-#include "svg_plot.hpp"
-#include "trip_bag.hpp"
 
 namespace flatnav::apps {
 namespace {
@@ -34,62 +37,33 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-}  // namespace
-
-std::string trip_svg(const std::string& title, const NavigationWorld& world, const TripResult& trip,
-                     const std::vector<Push>& pushes) {
-  const Robot& robot = world.robot();
-  MapPath planned = MapPath::line("first plan", "#777777");
-  for (const auto& s : sample_trajectory(world.constants(), trip.first_plan, 0.05)) {
-    planned.xs.push_back(s.x.x_m), planned.ys.push_back(s.y.x_m);
+/// The trip as the bag and the picture take it: plain data that refers to `world` and `trip`.
+io::TripRecord trip_record(const NavigationWorld& world, const TripResult& trip, const std::vector<Push>& pushes) {
+  io::TripRecord record;
+  record.grid = &world.grid();
+  record.field = &world.field();
+  record.constants = world.constants();
+  record.limits = world.limits();
+  record.footprint_radius_m = world.robot().footprint_radius_m();
+  record.log = &trip.simulation.log;
+  record.events.push_back({0.0, {}, "plan ok", &trip.first_plan, trip.first_plan_ms});
+  if (!trip.simulation.log.empty())
+    record.events.front().position_m = {trip.simulation.log.front().x.x_m, trip.simulation.log.front().y.x_m};
+  for (std::size_t i = 0; i < trip.replans.size(); ++i) {
+    const Replan& r = trip.replans[i];
+    const bool ok = r.status == PlanStatus::kOk;
+    record.events.push_back({r.t_s, r.position_m,
+                             std::string(to_string(r.kind)) + " " + (ok ? "ok" : to_string(r.status)),
+                             ok ? &trip.replan_plans[i] : nullptr, r.time_ms});
   }
-  MapPath executed = MapPath::line("executed", "#1f77b4");
-  executed.value_label = "speed (m/s)";
-  executed.value_max = robot.limits().normal.speed_limit_mps;
-  executed.width_px = 3.0;
-  MapPath push_marks = MapPath::line("pushes", "#d62728"), replan_marks = MapPath::line("re-plans", "#000000");
-  push_marks.points = replan_marks.points = true;
-  push_marks.point_radius_px = 6.0;
-  replan_marks.point_radius_px = 3.0;
-  std::vector<double> t, lean, planned_lean, push_t, push_lean, saturated_t, saturated_lean;
-  std::size_t next_push = 0;
-  std::vector<Push> sorted = pushes;
-  std::sort(sorted.begin(), sorted.end(), [](const Push& a, const Push& b) { return a.t_s < b.t_s; });
-  for (const LogRow& row : trip.simulation.log) {
-    const double v = std::hypot(row.x.v_mps, row.y.v_mps), l = std::hypot(row.x.lean_rad, row.y.lean_rad) * kDegPerRad;
-    executed.xs.push_back(row.x.x_m), executed.ys.push_back(row.y.x_m), executed.values.push_back(v);
-    t.push_back(row.t_s), lean.push_back(l);
-    planned_lean.push_back(std::hypot(row.ref_lean_x_rad, row.ref_lean_y_rad) * kDegPerRad);
-    if (row.lean_saturated) saturated_t.push_back(row.t_s), saturated_lean.push_back(l);
-    for (; next_push < sorted.size() && sorted[next_push].t_s <= row.t_s; ++next_push) {
-      push_marks.xs.push_back(row.x.x_m), push_marks.ys.push_back(row.y.x_m);
-      push_t.push_back(row.t_s), push_lean.push_back(l);
-    }
-  }
-  for (const Replan& r : trip.replans)
-    replan_marks.xs.push_back(r.position_m[0]), replan_marks.ys.push_back(r.position_m[1]);
-  const std::string verdict = trip.fell       ? "fell"
-                              : trip.collided ? "collided"
-                              : trip.reached  ? "reached the goal"
-                                              : "did not reach the goal";
-  const std::string map = map_svg(title + ": " + verdict, world.grid(), world.field(), robot.footprint_radius_m(),
-                                  {planned, executed, replan_marks, push_marks});
-  Series push_series{"push", "#d62728", push_t, push_lean};
-  push_series.points = true;
-  Series planned_series{"planned lean", "#555555", t, planned_lean};
-  planned_series.dashed = true;
-  Series saturated_series{"lean command saturated", "#9467bd", saturated_t, saturated_lean};
-  saturated_series.points = true;
-  const double t0 = t.empty() ? 0.0 : t.front(), t1 = t.empty() ? 1.0 : t.back();
-  const std::string panels = lean_and_speed_panels(
-      t, lean, executed.values, robot.limits().normal.lean_limit_rad * kDegPerRad,
-      robot.limits().normal.speed_limit_mps,
-      {planned_series, limit_line("emergency limit", "#ff9896", t0, t1, robot.limits().emergency_lean_rad * kDegPerRad),
-       push_series, saturated_series});
-  return stack_svgs({map, panels});
+  record.pushes = pushes;
+  record.duration_s = trip.duration_s;
+  record.verdict = trip.fell()       ? "fell"
+                   : trip.collided() ? "collided"
+                   : trip.reached()  ? "reached the goal"
+                                     : "did not reach the goal";
+  return record;
 }
-
-namespace {
 
 /// The report's files, checked together before any work: none may be an input or another's path.
 /// Files inside a folder that does not exist yet are checked once the run creates it.
@@ -168,7 +142,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   require_on_map(grid, gx, gy, "--goal");
   const NavigationWorld world(robot, std::move(grid), std::move(library));
   const TripResult trip = run_trip(world, {sx, sy}, {gx, gy}, trip_options);
-  JsonLine json;
+  io::JsonLine json;
   if (trip.plan_status != PlanStatus::kOk) {
     std::string reason = to_string(trip.plan_status);
     const bool start = trip.plan_status == PlanStatus::kStartInCollision,
@@ -191,14 +165,14 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   }
   std::vector<double> replan_ms;
   std::vector<double> response_ms;  // the immediate answers to a push: rejoin or stop
-  std::vector<JsonLine> replan_events;
+  std::vector<io::JsonLine> replan_events;
   long rejoined = 0, brakes = 0, searches = 0;
   for (const Replan& r : trip.replans) {
     replan_ms.push_back(r.time_ms);
     if (r.kind != ReplanKind::kSearch) response_ms.push_back(r.time_ms);
     rejoined += r.kind == ReplanKind::kRejoin, brakes += r.kind == ReplanKind::kStop,
         searches += r.kind == ReplanKind::kSearch;
-    JsonLine event;
+    io::JsonLine event;
     event.add("t_s", r.t_s)
         .add("kind", std::string(to_string(r.kind)))
         .add("reason", std::string(r.reason))
@@ -210,7 +184,8 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   }
   // Everything is rendered before anything is written, and the three files are replaced together.
   const auto plan_samples = sample_trajectory(k, trip.first_plan, robot.control_period_s());
-  const std::string svg = trip_svg("flatnav run on " + map_name, world, trip, trip_options.pushes);
+  const io::TripRecord record = trip_record(world, trip, trip_options.pushes);
+  const std::string svg = io::trip_svg("flatnav run on " + map_name, record);
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (error) throw InputError(options.out_dir, "cannot create the output folder: " + error.message());
@@ -218,13 +193,12 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   files.add(report[0], [&](std::FILE* f) { write_trajectory_csv(f, plan_samples); });
   files.add(report[1], [&](std::FILE* f) { write_simulation_log_csv(f, trip.simulation.log); });
   files.add_text(report[2], svg);
-  if (!options.bag_path.empty())
-    files.add_text(options.bag_path, trip_bag(world, trip, trip_options.pushes, start_wall_s));
+  if (!options.bag_path.empty()) files.add_text(options.bag_path, io::trip_bag(record, start_wall_s));
   files.commit();
-  json.add("reached", trip.reached)
-      .add("fell", trip.fell)
+  json.add("reached", trip.reached())
+      .add("fell", trip.fell())
       .add("diverged", trip.simulation.diverged)
-      .add("collided", trip.collided)
+      .add("collided", trip.collided())
       .add("replans", static_cast<long>(trip.replans.size()))
       .add("rejoined", rejoined)
       .add("brakes", brakes)
@@ -251,11 +225,11 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
       .add("svg", report[2]);
   if (!options.bag_path.empty()) json.add("bag", options.bag_path);
   out << json.str() << "\n";
-  if (!trip.reached || trip.fell || trip.collided) {
+  if (!trip.reached() || trip.collided()) {
     err << "flatnav run: the robot "
-        << (trip.fell       ? "fell"
-            : trip.collided ? "touched an obstacle"
-                            : "did not reach the goal")
+        << (trip.fell()       ? "fell"
+            : trip.collided() ? "touched an obstacle"
+                              : "did not reach the goal")
         << " (report in " << options.out_dir << ")\n";
     return 1;
   }

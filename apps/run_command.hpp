@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "flatnav/nav/navigator.hpp"
+#include "flatnav/trips/trip.hpp"
 
 namespace flatnav::apps {
 
@@ -23,15 +23,9 @@ struct RunOptions {
   double time_budget_ms = 2000.0;
   std::string out_dir = "out/run";
   std::string svg_path;  ///< Empty: <out_dir>/run.svg.
-  std::string bag_path;  ///< Empty: no bag; else the trip as a ROS 1 bag (trip_bag.hpp).
+  std::string bag_path;  ///< Empty: no bag; else the trip as a ROS 1 bag (flatnav/io/trip_bag.hpp).
 };
 
 int run_run(const RunOptions& options, std::ostream& out, std::ostream& err);
-
-/// The report: the map with the planned and executed paths (executed coloured by speed), pushes and
-/// re-plans marked; below, the executed lean next to the planned lean (the reference being tracked)
-/// and the speed over time, against their limits, with the instants the lean command was saturated.
-[[nodiscard]] std::string trip_svg(const std::string& title, const NavigationWorld& world, const TripResult& trip,
-                                   const std::vector<Push>& pushes);
 
 }  // namespace flatnav::apps

@@ -7,17 +7,18 @@
 
 #include "common.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/json_line.hpp"
 #include "flatnav/io/log_csv.hpp"
 #include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/map_view.hpp"
 #include "flatnav/io/output_files.hpp"
+#include "flatnav/io/robot_yaml.hpp"
+#include "flatnav/io/svg_plot.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
 #include "flatnav/maps/clearance.hpp"
-#include "flatnav/nav/navigator.hpp"
 #include "flatnav/primitives/stopping.hpp"
 #include "flatnav/sim/simulator.hpp"
-#include "json_line.hpp"
-#include "map_view.hpp"
-#include "svg_plot.hpp"
+#include "flatnav/trips/trip.hpp"
 
 namespace flatnav::apps {
 namespace {
@@ -53,7 +54,7 @@ std::string simulation_svg(const std::vector<TrajectorySample>& plan, const Simu
     tx.push_back(row.torque_x_nm);
     ty.push_back(row.torque_y_nm);
   }
-  const std::vector<Panel> panels = {
+  const std::vector<io::Panel> panels = {
       {"Path seen from above",
        "x (m)",
        "y (m)",
@@ -70,11 +71,11 @@ std::string simulation_svg(const std::vector<TrajectorySample>& plan, const Simu
        "t (s)",
        "degrees",
        {{"lean", "#2ca02c", t, lean},
-        limit_line("limit", "#d62728", t.empty() ? 0.0 : t.front(), t.empty() ? 1.0 : t.back(),
-                   robot.limits().normal.lean_limit_rad / kDegToRad)}},
+        io::limit_line("limit", "#d62728", t.empty() ? 0.0 : t.front(), t.empty() ? 1.0 : t.back(),
+                       robot.limits().normal.lean_limit_rad / kDegToRad)}},
       {"Drive torque", "t (s)", "N m", {{"tau x", "#1f77b4", t, tx}, {"tau y", "#ff7f0e", t, ty}}},
   };
-  return render_panels(result.fell ? "flatnav simulate: the robot fell" : "flatnav simulate", panels);
+  return io::render_panels(result.fell ? "flatnav simulate: the robot fell" : "flatnav simulate", panels);
 }
 
 }  // namespace
@@ -118,7 +119,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   if (!options.map_path.empty()) grid = load_map(options.map_path, robot.model(), {});
 
   const SimulationResult result = simulate(robot, Reference::from_samples(plan), sim);
-  JsonLine json;
+  io::JsonLine json;
   json.add("fell", result.fell)
       .add("diverged", result.diverged)
       .add("max_lean_deg", result.max_lean_rad / kDegToRad)
@@ -134,12 +135,12 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
     collided = min_clearance <= 0.0;
     json.add("collided", collided).add("min_clearance_m", min_clearance);
     if (!options.svg_path.empty()) {
-      MapPath planned = MapPath::line("plan", "#888888");
-      MapPath executed = MapPath::line("executed", "#1f77b4");
+      io::MapPath planned = io::MapPath::line("plan", "#888888");
+      io::MapPath executed = io::MapPath::line("executed", "#1f77b4");
       for (const TrajectorySample& s : plan) planned.xs.push_back(s.x.x_m), planned.ys.push_back(s.y.x_m);
       for (const LogRow& row : result.log) executed.xs.push_back(row.x.x_m), executed.ys.push_back(row.y.x_m);
-      svg = map_svg("flatnav simulate on " + options.map_path, *grid, field, robot.footprint_radius_m(),
-                    {planned, executed});
+      svg = io::map_svg("flatnav simulate on " + options.map_path, *grid, field, robot.footprint_radius_m(),
+                        {planned, executed});
     }
   } else if (!options.svg_path.empty()) {
     svg = simulation_svg(plan, result, robot);
@@ -207,13 +208,13 @@ int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& 
     }
     files.add_text(
         options.svg_path,
-        render_panels("flatnav recover",
-                      {{"Stopping path seen from above", "x (m)", "y (m)", {{"ball", "#1f77b4", sx, sy}}, true},
-                       {"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean}}}}));
+        io::render_panels("flatnav recover",
+                          {{"Stopping path seen from above", "x (m)", "y (m)", {{"ball", "#1f77b4", sx, sy}}, true},
+                           {"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean}}}}));
   }
   files.commit();
   const TrajectorySample& end = samples.back();
-  out << JsonLine()
+  out << io::JsonLine()
              .add("duration_s", chain.duration_s())
              .add("max_lean_deg", max_combined_lean_rad(chain, k.gravity_mps2) / kDegToRad)
              .add("stop_distance_m", std::hypot(end.x.x_m, end.y.x_m))

@@ -6,12 +6,13 @@
 
 #include "common.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/json_line.hpp"
 #include "flatnav/io/output_files.hpp"
+#include "flatnav/io/robot_yaml.hpp"
+#include "flatnav/io/svg_plot.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
 #include "flatnav/io/trajectory_request.hpp"
 #include "flatnav/primitives/trajectory_request.hpp"
-#include "json_line.hpp"
-#include "svg_plot.hpp"
 
 namespace flatnav::apps {
 namespace {
@@ -36,7 +37,7 @@ std::string trajectory_svg(const std::vector<TrajectorySample>& samples, const s
     lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) * kRadToDeg);
     limit.push_back(lean_limit_rad * kRadToDeg);
   }
-  const std::vector<Panel> panels = {
+  const std::vector<io::Panel> panels = {
       {"Ball path seen from above",
        "x (m)",
        "y (m)",
@@ -55,7 +56,7 @@ std::string trajectory_svg(const std::vector<TrajectorySample>& samples, const s
         {"combined", "#2ca02c", t, lean},
         {"limit", "#d62728", t, limit, true}}},
   };
-  return render_panels("flatnav trajectory", panels);
+  return io::render_panels("flatnav trajectory", panels);
 }
 
 /// Why no duration meets the limits, when a keyframe says so itself: a fixed speed or lean above its limit.
@@ -120,7 +121,7 @@ int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ost
   if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);
   files.commit();
 
-  out << JsonLine()
+  out << io::JsonLine()
              .add("duration_s", solved.chain.duration_s())
              .add("max_lean_deg", max_lean_rad * kRadToDeg)
              .add("stretch_factor", solved.stretch_factor)

@@ -18,9 +18,9 @@
 
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
-#include "flatnav/nav/random_trips.hpp"
 #include "flatnav/planner/replan.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
+#include "flatnav/trips/random_trips.hpp"
 
 namespace flatnav {
 namespace {
@@ -125,7 +125,7 @@ void BM_PushedTrips(benchmark::State& state, const char* map_file) {
       options.pushes = spec.pushes;
       const TripResult trip = run_trip(world, spec.start_m, spec.goal_m, options);
       steps.merge(trip.control_step);
-      reached += trip.reached;
+      reached += trip.reached();
       stops += static_cast<long>(trip.stop_reasons.size());
       for (const Replan& r : trip.replans) {
         brakes += r.kind == ReplanKind::kStop;

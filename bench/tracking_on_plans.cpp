@@ -13,8 +13,8 @@
 #include "bench_stats.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
-#include "flatnav/nav/random_trips.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
+#include "flatnav/trips/random_trips.hpp"
 
 int main(int argc, char** argv) {
   using namespace flatnav;

@@ -8,5 +8,6 @@ function(flatnav_library name)
   target_include_directories(flatnav_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:include>)
+  target_compile_features(flatnav_${name} PUBLIC cxx_std_20)  # consumers compile the headers as C++20 too
   target_link_libraries(flatnav_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
 endfunction()

@@ -3,10 +3,10 @@
 # header over plain structs; bridge.cpp is C++20 and drives the same NavigationWorld, Navigator and
 # Simulation as `flatnav run`. flatnav_planner_node plans and answers each control step,
 # flatnav_sim_node is the simulated ballbot, flatnav_map_node publishes a map_server YAML map.
-# Builds on apps (the CLI's robot and library loading), nav and io; nothing below includes ROS.
+# Builds on nav, sim and io; nothing below includes ROS.
 add_library(flatnav_ros_bridge STATIC src/bridge.cpp)
 target_include_directories(flatnav_ros_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(flatnav_ros_bridge PRIVATE flatnav_apps flatnav::nav flatnav::io)
+target_link_libraries(flatnav_ros_bridge PRIVATE flatnav::nav flatnav::sim flatnav::io)
 
 foreach(node planner sim map)
   add_executable(flatnav_${node}_node src/${node}_node.cpp)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The closed-loop campaign (bench/campaign): 1,000 seeded random trips per
+# The closed-loop campaign (`flatnav campaign`): 1,000 seeded random trips per
 # controller (cascaded, LQR, inverse dynamics by default) over the bundled depot
 # map, tests/data/maps' warehouse and 100by100_15, and a generated room with
 # doors, about half of them pushed (0.2-0.5 m/s, random direction), on every
@@ -12,4 +12,4 @@
 # --map, --rooms, --jobs, --out-dir, --robot (see --help).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-./build/bench/campaign "$@"
+./build/flatnav campaign "$@"

@@ -5,13 +5,12 @@
 # position PD outside, plan lean as feed-forward), the inverse-dynamics
 # controller of Section IV-A, an LQR balancer (discrete Riccati design) and
 # feed-forward alone; pushes, and recovery by a
-# stopping trajectory generated from the measured state. Builds on primitives.
+# stopping trajectory generated from the measured state. Builds on control
+# (the reference it tracks, the disturbance detector of its recovery).
 flatnav_library(sim
   SOURCES
     src/dynamics.cpp
     src/controllers.cpp
     src/lqr.cpp
-    src/reference.cpp
-    src/disturbance.cpp
     src/simulator.cpp
-  PUBLIC flatnav::primitives)
+  PUBLIC flatnav::control)

@@ -99,7 +99,7 @@ add_test(NAME InstallAndConsume COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consume
 
 # The closed-loop suite: seeded random trips, planned, simulated with re-planning, checked against the map.
 add_executable(test_closed_loop_trips nav/test_closed_loop_trips.cpp nav/test_navigator.cpp)
-target_link_libraries(test_closed_loop_trips PRIVATE flatnav::nav_testing flatnav::io GTest::gtest_main)
+target_link_libraries(test_closed_loop_trips PRIVATE flatnav::trips flatnav::io GTest::gtest_main)
 gtest_discover_tests(test_closed_loop_trips DISCOVERY_TIMEOUT 30 PROPERTIES LABELS closed-loop)
 # The navigator on a real clock, with its planning worker (a ThreadSanitizer build runs these too).
 add_executable(test_nav nav/test_planning_worker.cpp)
@@ -112,3 +112,9 @@ flatnav_cli_test(test_bad_input_table apps/test_bad_input_table.cpp)
 add_test(NAME CheckDepsCatchesMissingPackage
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts/check_deps_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 flatnav_cli_test(test_output_files apps/test_output_files.cpp)
+
+# `flatnav campaign` end to end, on a small sample (tests/scripts/campaign_test.sh).
+add_test(NAME CampaignWritesItsSummaryAndPicture
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts/campaign_test.sh $<TARGET_FILE:flatnav>
+                 ${CMAKE_BINARY_DIR}/campaign_test)
+set_tests_properties(CampaignWritesItsSummaryAndPicture PROPERTIES LABELS closed-loop)

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "flatnav/io/input_error.hpp"
 #include "flatnav/io/robot_yaml.hpp"
 #include "yaml_helpers.hpp"
 
@@ -141,6 +142,23 @@ LatticeConfig parse_lattice_yaml(const std::string& text, const std::string& sou
 
 LatticeConfig read_lattice_yaml(const std::string& path, const RobotModel& robot) {
   return parse_lattice_yaml(io::read_text_file(path), path, robot);
+}
+
+PrimitiveLibrary load_library(const std::string& path, const Robot& robot) {
+  if (path.empty()) return generate_library(robot.flat(), default_lattice(robot.model()));
+  LibraryFile file = read_library_yaml(path);
+  if (const std::string key = first_differing_key(file.robot, robot.model()); !key.empty()) {
+    throw InputError(path, "was made for another robot: its " + key +
+                               " differs from the robot's (regenerate it, or pass its --robot)");
+  }
+  if (std::abs(file.library.lattice.lean_limit_rad - robot.limits().normal.lean_limit_rad) > 1e-12) {
+    throw InputError(path,
+                     "was made for another lean limit: its lattice lean_limit_deg differs from the robot's lean_limit");
+  }
+  if (std::abs(file.library.lattice.speed_limit_mps - robot.limits().normal.speed_limit_mps) > 1e-12) {
+    throw InputError(path, "was made for another speed limit: its lattice speed_limit_mps differs from the robot's");
+  }
+  return std::move(file.library);
 }
 
 }  // namespace flatnav

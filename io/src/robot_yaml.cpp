@@ -144,4 +144,6 @@ std::string robot_to_yaml(const RobotModel& model) {
   return out.str();
 }
 
+Robot load_robot(const std::string& path) { return Robot(path.empty() ? RobotModel{} : read_robot_yaml(path)); }
+
 }  // namespace flatnav

@@ -7,10 +7,10 @@
 #include <optional>
 #include <string_view>
 
+#include "flatnav/control/reference.hpp"
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/planner/replan.hpp"
 #include "flatnav/primitives/lattice.hpp"
-#include "flatnav/sim/reference.hpp"
 
 namespace flatnav {
 namespace {
@@ -45,15 +45,6 @@ NavigationWorld::NavigationWorld(const Robot& robot, OccupancyGrid grid, Primiti
   field_ = std::make_unique<ClearanceField>(grid_);
   planning_ = std::make_unique<PlanningMap>(*field_, planning_radius_m());
   setup_ms_ = ms_since(begin);
-}
-
-double min_footprint_clearance_m(const ClearanceField& field, const std::vector<LogRow>& log,
-                                 double footprint_radius_m) {
-  double least = std::numeric_limits<double>::infinity();
-  // Exact near contact: a touch is a touch, not a cell's worth of doubt.
-  for (const LogRow& row : log)
-    least = std::min(least, field.clearance_m(row.x.x_m, row.y.x_m, footprint_radius_m + 1.0));
-  return least - footprint_radius_m;
 }
 
 Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan, double t_plan_s, const PlanarState& m,
@@ -344,68 +335,6 @@ void StepTimes::merge(const StepTimes& other) {
   for (int i = 0; i < kBins; ++i) bins_[i] += other.bins_[i];
   count_ += other.count_;
   max_us_ = std::max(max_us_, other.max_us_);
-}
-
-TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& start_m,
-                    const std::array<double, 2>& goal_m, const TripOptions& options) {
-  TripResult trip;
-  NavigatorOptions navigation = options.navigation;
-  navigation.lockstep = true;  // the simulation's clock waits at a hand-over: the same trip on any machine
-  Navigator navigator(world, goal_m, navigation, options.worker);
-  const PlanResult first = navigator.plan_from_rest(start_m, 0.0);
-  trip.plan_status = first.status;
-  trip.first_plan_ms = trip.planning_time_ms = first.planning_time_ms;
-  if (first.status != PlanStatus::kOk) return trip;
-  trip.first_plan = first.chain;
-
-  SimulationOptions sim_options;
-  sim_options.controller = options.controller;
-  sim_options.pushes = options.pushes;
-  sim_options.seed = options.seed;
-  sim_options.imu_noise_rad = options.imu_noise_rad;
-  Simulation sim(world.robot(), {AxisState{start_m[0], 0, 0, 0, 0}, AxisState{start_m[1], 0, 0, 0, 0}}, 0.0,
-                 sim_options);
-  const char* last_moving_failure = nullptr;  // why the latest moving search found no plan
-  bool was_stopping = false;
-  // Given up when the robot is still not there overtime_s after its latest plan should have ended.
-  while (!sim.fell() && sim.time_s() < std::min(navigator.give_up_time_s(), options.max_duration_s)) {
-    const double t_plan_s = sim.time_s();
-    const auto begin = std::chrono::steady_clock::now();
-    const NavigatorStep step = navigator.respond(t_plan_s, sim.measured());
-    trip.control_step.add(1000.0 * (ms_since(begin) - step.waited_ms));
-    if (step.replan) {
-      const Replan& r = *step.replan;
-      trip.replans.push_back(r);
-      trip.replan_plans.push_back(navigator.plan());
-      trip.planning_time_ms += r.time_ms;
-      if (r.kind == ReplanKind::kSearch && r.status != PlanStatus::kOk && std::string_view(r.reason) == "moving") {
-        last_moving_failure = r.late ? "late" : to_string(r.status);
-      }
-      // A search from rest after a stop: the robot stood still first.
-      if (r.kind == ReplanKind::kSearch && was_stopping && std::string_view(r.reason) != "moving") {
-        trip.stop_reasons.push_back(last_moving_failure ? last_moving_failure : "no moving plan asked for");
-      }
-    }
-    was_stopping = step.stopping;
-    if (navigator.lost()) break;  // nowhere to go: not reached
-    sim.step(step.reference, step.lean_command_limit_rad, step.stopping);
-    if (navigator.arrived(t_plan_s, sim.true_state())) {
-      trip.reached = true;
-      break;
-    }
-  }
-  trip.simulation = sim.result();
-  trip.fell = sim.fell();
-  trip.duration_s = sim.time_s();
-  trip.final_error_m = std::hypot(start_m[0] - goal_m[0], start_m[1] - goal_m[1]);
-  if (!trip.simulation.log.empty()) {
-    const LogRow& last = trip.simulation.log.back();
-    trip.final_error_m = std::hypot(last.x.x_m - goal_m[0], last.y.x_m - goal_m[1]);
-  }
-  trip.min_clearance_m =
-      min_footprint_clearance_m(world.field(), trip.simulation.log, world.robot().footprint_radius_m());
-  trip.collided = trip.min_clearance_m <= 0.0;
-  return trip;
 }
 
 }  // namespace flatnav

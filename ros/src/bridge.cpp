@@ -6,9 +6,10 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "common.hpp"  // apps: load_robot, load_library (the CLI's own defaults and checks)
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/io/map_readers.hpp"
+#include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/io/robot_yaml.hpp"
 #include "flatnav/io/rosbag.hpp"
 #include "flatnav/nav/navigator.hpp"
 #include "flatnav/primitives/flat_map.hpp"
@@ -137,8 +138,8 @@ struct Planner::Impl {
 
 Planner::Planner(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) {
   try {
-    impl_->robot = apps::load_robot(config.robot_yaml);
-    impl_->library = apps::load_library(config.primitives_yaml, impl_->robot);
+    impl_->robot = load_robot(config.robot_yaml);
+    impl_->library = load_library(config.primitives_yaml, impl_->robot);
   } catch (const InputError& e) {
     throw std::runtime_error(e.what());
   }
@@ -237,7 +238,7 @@ struct Sim::Impl {
 Sim::Sim(const std::string& robot_yaml, double x_m, double y_m) : impl_(std::make_unique<Impl>()) {
   if (!std::isfinite(x_m) || !std::isfinite(y_m)) throw std::runtime_error("the start is not finite");
   try {
-    impl_->robot = apps::load_robot(robot_yaml);
+    impl_->robot = load_robot(robot_yaml);
   } catch (const InputError& e) {
     throw std::runtime_error(e.what());
   }

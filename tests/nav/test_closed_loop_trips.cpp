@@ -10,7 +10,7 @@
 #include "../planner/planner_test_support.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/maps/generated_map.hpp"
-#include "flatnav/nav/random_trips.hpp"
+#include "flatnav/trips/random_trips.hpp"
 
 namespace flatnav {
 namespace {
@@ -26,13 +26,13 @@ class SeededOmpl : public ::testing::Environment {
 };
 const ::testing::Environment* const kSeededOmpl = ::testing::AddGlobalTestEnvironment(new SeededOmpl);
 
-constexpr int kTripsPerMap = 15;  // CI's bounded sample; bench/campaign runs the big campaign
+constexpr int kTripsPerMap = 15;  // CI's bounded sample; `flatnav campaign` runs the big one
 
 /// Every logged state against the grid, by brute force over the cells under the footprint.
 void expect_safe_arrival(const NavigationWorld& world, const TripSpec& spec, const TripResult& trip) {
   ASSERT_EQ(trip.plan_status, PlanStatus::kOk) << to_string(trip.plan_status);
-  EXPECT_FALSE(trip.fell);
-  EXPECT_TRUE(trip.reached) << "final error " << trip.final_error_m << " m after " << trip.duration_s << " s";
+  EXPECT_FALSE(trip.fell());
+  EXPECT_TRUE(trip.reached()) << "final error " << trip.final_error_m << " m after " << trip.duration_s << " s";
   EXPECT_LT(trip.final_error_m, 0.1);
   const double radius = world.robot().footprint_radius_m();
   for (const LogRow& row : trip.simulation.log) {

@@ -12,6 +12,7 @@
 #include "../planner/planner_test_support.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/nav/navigator.hpp"
+#include "flatnav/sim/simulator.hpp"
 
 namespace flatnav {
 namespace {

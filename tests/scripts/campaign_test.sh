@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# bench/campaign end to end on a small sample: every trip of both controllers arrives (exit 0), the
+# `flatnav campaign` end to end on a small sample: every trip of both controllers arrives (exit 0), the
 # summary JSON has each controller's figures, the picture has a histogram per figure with both
 # controllers, and bad input exits 2 with one line.
-#   campaign_test.sh CAMPAIGN_BINARY WORK_DIR
+#   campaign_test.sh FLATNAV_BINARY WORK_DIR
 set -euo pipefail
-campaign=$1
+flatnav=$1
 dir=$2
 rm -rf "$dir"
-"$campaign" --trips 8 --controllers cascaded,lqr --rooms 1 --jobs 2 --out-dir "$dir" >"$dir.out" 2>"$dir.err" || {
+"$flatnav" campaign --trips 8 --controllers cascaded,lqr --rooms 1 --jobs 2 --out-dir "$dir" >"$dir.out" 2>"$dir.err" || {
   echo "campaign failed:"; cat "$dir.out" "$dir.err"; exit 1; }
 json=$(cat "$dir/campaign.json")
 for key in '"trips_per_controller": 8' '"cascaded": {' '"lqr": {' '"falls": 0' '"unpushed_tracking_error_cm"' \
@@ -18,10 +18,10 @@ svg=$(cat "$dir/campaign.svg")
 for part in '<svg' 'executed minus planned lean' 'tracking error' 're-plan wall time' 'trip duration' '>cascaded<' '>lqr<'; do
   grep -qF -- "$part" <<<"$svg" || { echo "campaign.svg lacks $part"; exit 1; }
 done
-"$campaign" --help | grep -q -- "--controllers" || { echo "--help does not list the options"; exit 1; }
+"$flatnav" campaign --help | grep -q -- "--controllers" || { echo "--help does not list the options"; exit 1; }
 for bad in "--trips 0" "--trips abc" "--jobs 0" "--controllers pid" "--map /nonexistent.yaml" "--rooms -1"; do
   set +e
-  "$campaign" $bad --out-dir "$dir/bad" >/dev/null 2>"$dir.bad"
+  "$flatnav" campaign $bad --out-dir "$dir/bad" >/dev/null 2>"$dir.bad"
   code=$?
   set -e
   [ "$code" -eq 2 ] || { echo "$bad: exit $code, not 2"; exit 1; }

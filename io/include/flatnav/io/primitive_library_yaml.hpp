@@ -21,6 +21,7 @@
 #include <string>
 
 #include "flatnav/primitives/lattice.hpp"
+#include "flatnav/primitives/robot.hpp"
 #include "flatnav/primitives/robot_model.hpp"
 
 namespace flatnav {
@@ -33,6 +34,11 @@ struct LibraryFile {
 [[nodiscard]] std::string library_to_yaml(const RobotModel& robot, const PrimitiveLibrary& library);
 [[nodiscard]] LibraryFile parse_library_yaml(const std::string& text, const std::string& source);
 [[nodiscard]] LibraryFile read_library_yaml(const std::string& path);
+
+/// The library of the file at `path`, checked against `robot`, or the default lattice's, generated in
+/// memory, when `path` is empty. A library made for another robot, or other limits, than `robot` is
+/// bad input: the InputError names the first key that differs.
+[[nodiscard]] PrimitiveLibrary load_library(const std::string& path, const Robot& robot);
 
 /// A lattice file; absent keys keep the defaults; limits default to the robot's.
 [[nodiscard]] LatticeConfig parse_lattice_yaml(const std::string& text, const std::string& source,

@@ -6,9 +6,13 @@
 
 #include <string>
 
+#include "flatnav/primitives/robot.hpp"
 #include "flatnav/primitives/robot_model.hpp"
 
 namespace flatnav {
+
+/// The robot of the file at `path` (read_robot_yaml), or the built-in CMU ballbot when `path` is empty.
+[[nodiscard]] Robot load_robot(const std::string& path);
 
 /// Reads and validates a robot file. Throws InputError naming the file and the problem.
 [[nodiscard]] RobotModel read_robot_yaml(const std::string& path);

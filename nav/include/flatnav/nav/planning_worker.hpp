@@ -15,8 +15,8 @@
 #include <optional>
 #include <thread>
 
+#include "flatnav/control/reference.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
-#include "flatnav/sim/reference.hpp"
 
 namespace flatnav {
 

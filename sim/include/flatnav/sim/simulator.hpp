@@ -8,10 +8,10 @@
 #include <random>
 #include <vector>
 
+#include "flatnav/control/disturbance.hpp"
+#include "flatnav/control/reference.hpp"
 #include "flatnav/sim/controllers.hpp"
-#include "flatnav/sim/disturbance.hpp"
 #include "flatnav/sim/dynamics.hpp"
-#include "flatnav/sim/reference.hpp"
 
 namespace flatnav {
 

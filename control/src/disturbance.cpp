@@ -1,4 +1,4 @@
-#include "flatnav/sim/disturbance.hpp"
+#include "flatnav/control/disturbance.hpp"
 
 #include <algorithm>
 #include <cmath>

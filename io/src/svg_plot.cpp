@@ -1,4 +1,4 @@
-#include "svg_plot.hpp"
+#include "flatnav/io/svg_plot.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <limits>
 
-namespace flatnav::apps {
+namespace flatnav::io {
 namespace {
 
 struct Range {
@@ -177,9 +177,9 @@ std::string render_panels(const std::string& title, const std::vector<Panel>& pa
   return out + "</svg>\n";
 }
 
-}  // namespace flatnav::apps
+}  // namespace flatnav::io
 
-namespace flatnav::apps {
+namespace flatnav::io {
 namespace {
 
 /// The number in attribute `name='...'` of the first tag of an SVG document (0 when absent).
@@ -245,4 +245,4 @@ Series histogram_series(const std::string& label, const std::string& color, cons
   return s;
 }
 
-}  // namespace flatnav::apps
+}  // namespace flatnav::io

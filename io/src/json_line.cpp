@@ -1,9 +1,9 @@
-#include "json_line.hpp"
+#include "flatnav/io/json_line.hpp"
 
 #include <cmath>
 #include <cstdio>
 
-namespace flatnav::apps {
+namespace flatnav::io {
 namespace {
 
 std::string number(double value) {
@@ -87,4 +87,4 @@ JsonLine& JsonLine::add_strings(const std::string& name, const std::vector<std::
   return *this;
 }
 
-}  // namespace flatnav::apps
+}  // namespace flatnav::io

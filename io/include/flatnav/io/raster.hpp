@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace flatnav::apps {
+namespace flatnav::io {
 
 struct Rgb {
   std::uint8_t r, g, b;
@@ -24,4 +24,4 @@ struct Raster {
 /// RFC 4648 base64.
 [[nodiscard]] std::string base64(const std::string& bytes);
 
-}  // namespace flatnav::apps
+}  // namespace flatnav::io

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace flatnav::apps {
+namespace flatnav::io {
 
 /// Text made safe inside SVG/XML elements and single- or double-quoted attributes.
 [[nodiscard]] std::string xml_escape(const std::string& text);
@@ -52,4 +52,4 @@ struct Panel {
 /// Tick positions for [lo, hi]: 1, 2 or 5 times a power of ten, about `target` of them.
 [[nodiscard]] std::vector<double> nice_ticks(double lo, double hi, int target = 6);
 
-}  // namespace flatnav::apps
+}  // namespace flatnav::io

@@ -8,7 +8,6 @@
 #include <optional>
 
 #include "flatnav/primitives/flat_map.hpp"
-#include "flatnav/sim/controllers.hpp"
 
 namespace flatnav {
 
@@ -34,13 +33,11 @@ struct DisturbanceThresholds {
                              const DisturbanceThresholds& thresholds);
 
 /// `disturbed` with a noise floor: the velocity error's running mean square, so that the velocity
-/// threshold is velocity_noise_sigmas RMS when that is above the fixed one, up to the cap. Every
-/// undisturbed step feeds it, so an error that grows over tenths of a second (slower than about
-/// 5 m/s^2) raises its own threshold as it grows and is noticed by its drift instead: building up at
-/// 1 m/s^2, after 0.55 s (0.15 m), where 0.4 m/s after 1 cm noticed it after 0.4 s. Feeding the
-/// floor only small errors (under half the threshold, or clipped there), or capping it at 0.4 m/s,
-/// mended that but not the noise: with 0.2 degrees of IMU noise the trips stopped hundreds of times
-/// and the LQR fell. With an exact sensor the floor stays at mm/s and the fixed threshold holds.
+/// threshold is velocity_noise_sigmas RMS when that is above the fixed one, up to the cap, and a noisy
+/// sensor's jitter is not taken for pushes. Every undisturbed step feeds the floor, so an error that
+/// builds up slowly (over tenths of a second) raises its own velocity threshold as it grows: such an
+/// error is caught by the position threshold instead. With an exact sensor the floor stays near zero
+/// and the fixed threshold holds.
 class DisturbanceDetector {
  public:
   explicit DisturbanceDetector(const DisturbanceThresholds& thresholds) : thresholds_(thresholds) {}

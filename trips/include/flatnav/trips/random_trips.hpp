@@ -1,11 +1,11 @@
 #pragma once
-// Seeded random trips for closed-loop campaigns (tests and benchmarks): start
+// Seeded random trips for closed-loop campaigns (flatnav campaign, tests and benchmarks): start
 // and goal in the same free-space component with room around them, some
 // pushed, the way Nav2 runs its system tests.
 
 #include <vector>
 
-#include "flatnav/nav/navigator.hpp"
+#include "flatnav/trips/trip.hpp"
 
 namespace flatnav {
 

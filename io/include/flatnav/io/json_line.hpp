@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace flatnav::apps {
+namespace flatnav::io {
 
 class JsonLine {
  public:
@@ -25,4 +25,4 @@ class JsonLine {
   std::string body_;
 };
 
-}  // namespace flatnav::apps
+}  // namespace flatnav::io

@@ -1,4 +1,4 @@
-#include "flatnav/nav/random_trips.hpp"
+#include "flatnav/trips/random_trips.hpp"
 
 #include <cmath>
 #include <random>

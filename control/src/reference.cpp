@@ -1,4 +1,4 @@
-#include "flatnav/sim/reference.hpp"
+#include "flatnav/control/reference.hpp"
 
 #include <algorithm>
 

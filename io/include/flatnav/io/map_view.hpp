@@ -8,7 +8,7 @@
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/occupancy_grid.hpp"
 
-namespace flatnav::apps {
+namespace flatnav::io {
 
 struct MapPath {
   std::string label;
@@ -38,4 +38,4 @@ struct MapPath {
 [[nodiscard]] std::string map_svg(const std::string& title, const OccupancyGrid& grid, const ClearanceField& field,
                                   double footprint_radius_m, const std::vector<MapPath>& paths = {});
 
-}  // namespace flatnav::apps
+}  // namespace flatnav::io

@@ -1,13 +1,7 @@
-// The closed-loop campaign: seeded random trips over several maps, each planned, executed in the
-// simulated ballbot with re-planning, and checked from the log against the map, once per
-// controller on the same trips. Runs on every core with a progress bar on a terminal, prints one
-// line per map and controller, and writes a summary JSON and campaign.svg (histograms of executed
-// minus planned lean, tracking error, pushed lean, re-plan time and trip duration, one colour per
-// controller). Exit 0 when every trip of every controller arrives without a fall or a contact, 1
-// otherwise, 2 on bad input. scripts/closed-loop-campaign.sh runs it; --help lists the options.
+#include "campaign_command.hpp"
+
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -21,38 +15,33 @@
 #include <thread>
 #include <vector>
 
-#include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
-#include "bench_stats.hpp"
 #include "common.hpp"
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/io/json_line.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/output_files.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/io/robot_yaml.hpp"
+#include "flatnav/io/svg_plot.hpp"
 #include "flatnav/maps/generated_map.hpp"
-#include "flatnav/nav/random_trips.hpp"
 #include "flatnav/sim/lqr.hpp"
-#include "json_line.hpp"
-#include "svg_plot.hpp"
+#include "flatnav/trips/random_trips.hpp"
 
+namespace flatnav::apps {
 namespace {
 
-using namespace flatnav;
-using bench::percentile;
+using Args = CampaignCommandOptions;
 using Clock = std::chrono::steady_clock;
 constexpr double kDegPerRad = 180.0 / M_PI;
 
-struct Args {
-  int trips = 1000;  // per controller, spread over the maps
-  unsigned seed = 7;
-  std::vector<std::string> controllers{"cascaded", "lqr", "inverse-dynamics"};
-  std::vector<std::string> maps;
-  int rooms = 1;
-  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::string out_dir = "out/campaign";
-  std::string robot_path;
-};
+/// The q-quantile (0..1) of the samples, nearest rank; 0 for none.
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
+}
 
 struct NamedMap {
   std::string name;
@@ -94,7 +83,7 @@ TripRecord run_one(const NavigationWorld& world, std::shared_ptr<PlanningWorker>
   if (!t.planned) return t;
   t.pushed =
       !twin && std::any_of(spec.pushes.begin(), spec.pushes.end(), [&](const Push& p) { return p.t_s < r.duration_s; });
-  t.reached = r.reached, t.fell = r.fell, t.collided = r.collided;
+  t.reached = r.reached(), t.fell = r.fell(), t.collided = r.collided();
   t.max_lean_deg = r.simulation.max_lean_rad * kDegPerRad;
   t.lean_over_plan_deg = r.simulation.max_lean_over_plan_rad * kDegPerRad;
   t.tracking_cm = 100.0 * r.simulation.max_tracking_error_m;
@@ -115,7 +104,7 @@ std::vector<NamedMap> load_maps(const Args& args) {
   std::vector<NamedMap> maps;
   std::vector<std::string> paths = args.maps;
   if (paths.empty()) {
-    paths.push_back(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml");
+    paths.push_back(bundled_file("maps/depot.yaml"));
     for (const char* name : {"warehouse.yaml", "100by100_15.yaml"}) {
       const std::string path = std::string(FLATNAV_SOURCE_DIR "/tests/data/maps/") + name;
       if (std::filesystem::exists(path)) paths.push_back(path);
@@ -249,8 +238,8 @@ std::vector<double> replans(const std::vector<const TripRecord*>& rs, bool searc
   });
 }
 
-apps::JsonLine quantiles(const std::vector<double>& v) {
-  apps::JsonLine j;
+io::JsonLine quantiles(const std::vector<double>& v) {
+  io::JsonLine j;
   j.add("n", static_cast<long>(v.size()))
       .add("p50", percentile(v, 0.5))
       .add("p99", percentile(v, 0.99))
@@ -319,17 +308,17 @@ struct Targets {
 };
 
 /// How often each reason for a full stop came up.
-apps::JsonLine stop_reasons(const std::vector<const TripRecord*>& rs) {
+io::JsonLine stop_reasons(const std::vector<const TripRecord*>& rs) {
   std::map<std::string, long> counts;
   for (const TripRecord* r : rs)
     for (const std::string& why : r->stop_reasons) ++counts[why];
-  apps::JsonLine j;
+  io::JsonLine j;
   for (const auto& [why, n] : counts) j.add(why, n);
   return j;
 }
 
-apps::JsonLine step_times(const StepTimes& t) {
-  apps::JsonLine j;
+io::JsonLine step_times(const StepTimes& t) {
+  io::JsonLine j;
   j.add("steps", t.count())
       .add("p50", t.percentile_us(0.5))
       .add("p99", t.percentile_us(0.99))
@@ -338,8 +327,8 @@ apps::JsonLine step_times(const StepTimes& t) {
   return j;
 }
 
-apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const Targets& targets,
-                                  const StepTimes& control_step) {
+io::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const Targets& targets,
+                                const StepTimes& control_step) {
   const Counts c = count(rs);
   const std::vector<double> unpushed_lean = field(rs, &TripRecord::max_lean_deg, 0),
                             pushed_lean = field(rs, &TripRecord::max_lean_deg, 1);
@@ -350,7 +339,7 @@ apps::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, cons
                      : static_cast<double>(std::count_if(v.begin(), v.end(), [&](double x) { return x <= limit; })) /
                            v.size();
   };
-  apps::JsonLine j;
+  io::JsonLine j;
   j.add("trips", c.trips)
       .add("reached", c.reached)
       .add("falls", c.falls)
@@ -409,28 +398,28 @@ const char* colour(const std::string& controller) {
 }
 
 /// One histogram panel: the same bins for every controller.
-apps::Panel histogram_panel(const std::string& title, const std::string& x_label,
-                            const std::vector<std::vector<double>>& per_controller,
-                            const std::vector<std::string>& names, const std::string& y_label = "trips") {
+io::Panel histogram_panel(const std::string& title, const std::string& x_label,
+                          const std::vector<std::vector<double>>& per_controller, const std::vector<std::string>& names,
+                          const std::string& y_label = "trips") {
   double lo = 0.0, hi = 0.0;
   for (const auto& v : per_controller) {
     for (double x : v) lo = std::min(lo, x), hi = std::max(hi, x);
   }
-  apps::Panel panel{title, x_label, y_label, {}};
+  io::Panel panel{title, x_label, y_label, {}};
   for (std::size_t c = 0; c < names.size(); ++c) {
     panel.series.push_back(
-        apps::histogram_series(names[c], colour(names[c]), per_controller[c], lo, hi > lo ? hi : lo + 1.0, 40));
+        io::histogram_series(names[c], colour(names[c]), per_controller[c], lo, hi > lo ? hi : lo + 1.0, 40));
   }
   return panel;
 }
 
 /// A dashed vertical line at x over the panel's histograms: the limit a reader judges them against.
-void add_limit(apps::Panel& panel, const std::string& label, double x) {
+void add_limit(io::Panel& panel, const std::string& label, double x) {
   double top = 1.0;
-  for (const apps::Series& s : panel.series) {
+  for (const io::Series& s : panel.series) {
     for (double y : s.ys) top = std::max(top, y);
   }
-  apps::Series line{label, "#d62728", {x, x}, {0.0, top}};
+  io::Series line{label, "#d62728", {x, x}, {0.0, top}};
   line.dashed = true;
   panel.series.push_back(line);
 }
@@ -448,17 +437,17 @@ std::string campaign_svg(const std::vector<TripRecord>& records, const std::vect
   }
   const std::string title = "closed-loop campaign: " + std::to_string(select(records, 0).size()) +
                             " trips per controller over " + std::to_string(map_count) + " maps";
-  apps::Panel over_panel =
+  io::Panel over_panel =
       histogram_panel("executed minus planned lean, unpushed trips (max per trip)", "deg", over, names);
   add_limit(over_panel, "0.25 deg", 0.25);
-  apps::Panel track_panel = histogram_panel("tracking error, unpushed trips (max per trip)", "cm", track, names);
+  io::Panel track_panel = histogram_panel("tracking error, unpushed trips (max per trip)", "cm", track, names);
   add_limit(track_panel, "target 3 cm", 3.0);
-  apps::Panel pushed_panel = histogram_panel("executed lean, pushed trips (max per trip)", "deg", pushed, names);
+  io::Panel pushed_panel = histogram_panel("executed lean, pushed trips (max per trip)", "deg", pushed, names);
   add_limit(pushed_panel, "emergency limit", robot.limits().emergency_lean_rad * kDegPerRad);
-  return apps::render_panels(title,
-                             {over_panel, track_panel, pushed_panel,
-                              histogram_panel("re-plan wall time (every re-plan)", "ms", replan, names, "re-plans"),
-                              histogram_panel("trip duration", "s", duration, names)});
+  return io::render_panels(title,
+                           {over_panel, track_panel, pushed_panel,
+                            histogram_panel("re-plan wall time (every re-plan)", "ms", replan, names, "re-plans"),
+                            histogram_panel("trip duration", "s", duration, names)});
 }
 
 /// The trip as `flatnav run` arguments, to replay it on a map file (a generated room has none). The
@@ -498,17 +487,19 @@ void report_failures(const std::vector<TripRecord>& records, const std::vector<N
 /// The output folder, before any trip: one `flatnav run` would accept, whose two files can be replaced.
 void check_out_dir(const std::filesystem::path& dir, const std::vector<std::string>& files,
                    const std::string& option_value) {
-  apps::check_out_folder(dir, option_value);
+  check_out_folder(dir, option_value);
   if (std::filesystem::is_directory(dir)) io::check_outputs({{"--out-dir", files[0]}, {"--out-dir", files[1]}}, {});
 }
 
-int run(const Args& args) {
+}  // namespace
+
+int run_campaign(const CampaignCommandOptions& args) {
   if (args.trips < 1) throw InputError("--trips", "must be at least 1");
   if (args.rooms < 0) throw InputError("--rooms", "must not be negative");
   if (args.jobs < 1 || args.jobs > 256) throw InputError("--jobs", "must be from 1 to 256");
   std::vector<ControllerKind> kinds;
-  for (const std::string& name : args.controllers) kinds.push_back(apps::parse_controller(name));
-  const Robot robot = apps::load_robot(args.robot_path);
+  for (const std::string& name : args.controllers) kinds.push_back(parse_controller(name));
+  const Robot robot = load_robot(args.robot_path);
   if (lqr_design(robot).status != DareStatus::kConverged)
     throw InputError("--robot", "the lqr_* weights have no stabilizing LQR design");
   const std::filesystem::path dir(args.out_dir);
@@ -546,7 +537,7 @@ int run(const Args& args) {
   }
   const double wall_s = std::chrono::duration<double>(Clock::now() - begin).count();
 
-  apps::JsonLine summary, per_controller;
+  io::JsonLine summary, per_controller;
   bool all_ok = true;
   for (std::size_t c = 0; c < kinds.size(); ++c) {
     for (std::size_t m = 0; m < maps.size(); ++m) {
@@ -580,35 +571,4 @@ int run(const Args& args) {
   return all_ok ? 0 : 1;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
-  Args args;
-  CLI::App app{
-      "The closed-loop campaign: seeded random trips on several maps, planned, simulated with re-planning "
-      "and pushes, checked against the map, once per controller; a summary JSON and campaign.svg."};
-  app.add_option("--trips", args.trips, "Trips per controller, spread over the maps (default 1000)");
-  app.add_option("--seed", args.seed, "Seed of the trips and the pushes (default 7)");
-  app.add_option("--controllers", args.controllers,
-                 "Controllers, comma-separated (default cascaded,lqr,inverse-dynamics)")
-      ->delimiter(',');
-  app.add_option("--map", args.maps,
-                 "A map_server YAML map (repeatable; default the bundled depot, warehouse and 100by100_15)");
-  app.add_option("--rooms", args.rooms, "Generated rooms with doors added to the maps (default 1)");
-  app.add_option("--jobs", args.jobs, "Worker threads (default: every core)");
-  app.add_option("--out-dir", args.out_dir, "Where campaign.json and campaign.svg go (default out/campaign)");
-  app.add_option("--robot", args.robot_path, "Robot parameter YAML (default: the built-in CMU ballbot)");
-  try {
-    app.parse(argc, argv);
-    return run(args);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "campaign: %s\n", e.what());  // one line, not CLI11's two
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "campaign: %s\n", e.what());
-    return 2;
-  }
-}
+}  // namespace flatnav::apps

@@ -1,14 +1,14 @@
 #pragma once
 // `flatnav run --bag`: one trip as a ROS 1 bag (format 2.0), on the topics and in the conventions of
-// the ROS nodes (README, "ROS"), so that rosbag info, rqt_bag and rosbag play read it as a robot's
+// the ROS nodes (docs/ros.md), so that rosbag info, rqt_bag and rosbag play read it as a robot's
 // recording.
 
 #include <string>
 #include <vector>
 
-#include "flatnav/nav/navigator.hpp"
+#include "flatnav/io/trip_record.hpp"
 
-namespace flatnav::apps {
+namespace flatnav::io {
 
 /// The bag's topics, in connection order.
 inline constexpr const char* kBagTopics[] = {"/map",          "/flatnav/plan", "/odom",
@@ -23,7 +23,6 @@ inline constexpr const char* kBagTopics[] = {"/map",          "/flatnav/plan", "
 /// - /flatnav/push (geometry_msgs/Vector3): each push's velocity change (m/s), at its time;
 /// - /flatnav/status (std_msgs/String, latched): a JSON event line for the first plan and each re-plan,
 ///   {"event": "plan ok", "planning_ms": ...} as the planner node publishes it (the time only with a plan).
-[[nodiscard]] std::string trip_bag(const NavigationWorld& world, const TripResult& trip,
-                                   const std::vector<Push>& pushes, double start_wall_s);
+[[nodiscard]] std::string trip_bag(const TripRecord& trip, double start_wall_s);
 
-}  // namespace flatnav::apps
+}  // namespace flatnav::io

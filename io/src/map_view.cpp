@@ -1,13 +1,13 @@
-#include "map_view.hpp"
+#include "flatnav/io/map_view.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "raster.hpp"
-#include "svg_plot.hpp"
+#include "flatnav/io/raster.hpp"
+#include "flatnav/io/svg_plot.hpp"
 
-namespace flatnav::apps {
+namespace flatnav::io {
 namespace {
 
 constexpr int kMaxPixels = 1600;
@@ -182,4 +182,4 @@ std::string map_svg(const std::string& title, const OccupancyGrid& grid, const C
   return out + "</svg>\n";
 }
 
-}  // namespace flatnav::apps
+}  // namespace flatnav::io

@@ -1,10 +1,10 @@
-#include "raster.hpp"
+#include "flatnav/io/raster.hpp"
 
 #include <png.h>
 
 #include <stdexcept>
 
-namespace flatnav::apps {
+namespace flatnav::io {
 namespace {
 
 void append_bytes(png_structp png, png_bytep data, png_size_t length) {
@@ -54,4 +54,4 @@ std::string base64(const std::string& bytes) {
   return out;
 }
 
-}  // namespace flatnav::apps
+}  // namespace flatnav::io
