@@ -6,8 +6,8 @@
 // and campaign.svg (histograms of executed minus planned lean, tracking error, pushed lean, re-plan
 // time and trip duration, one colour per controller).
 
-#include <string>
 #include <algorithm>
+#include <string>
 #include <thread>
 #include <vector>
 

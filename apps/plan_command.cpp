@@ -99,7 +99,6 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   if (options.planner == "lattice") {
     const PrimitiveLibrary library = load_library(options.primitives_path, robot);
     PlannerOptions planner;
-    planner.termination.time_budget_ms = options.time_budget_ms;
     planner.heuristic_weight = options.heuristic_weight;
     planner.anytime = options.anytime;
     planner.keyframe_spacing_m = options.keyframe_spacing_m;
@@ -107,7 +106,12 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     const auto begin = std::chrono::steady_clock::now();
     LatticePlanner lattice(k, map, library, planner);
     setup_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
-    plan = lattice.plan(PlanarState{start_x, start_y}, goal, planner);
+    PlanningProblem problem;
+    problem.start = PlanarState{start_x, start_y};
+    problem.goal = goal;
+    problem.limits = robot.limits();
+    problem.termination.time_budget_ms = options.time_budget_ms;
+    plan = lattice.plan(problem, planner);
   } else {
     OmplPlanOptions ompl;
     ompl.source = *parse_ompl_source(options.planner.substr(5));

@@ -51,10 +51,8 @@ io::TripRecord trip_record(const NavigationWorld& world, const TripResult& trip,
     record.events.front().position_m = {trip.simulation.log.front().x.x_m, trip.simulation.log.front().y.x_m};
   for (std::size_t i = 0; i < trip.replans.size(); ++i) {
     const Replan& r = trip.replans[i];
-    const bool ok = r.status == PlanStatus::kOk;
-    record.events.push_back({r.t_s, r.position_m,
-                             std::string(to_string(r.kind)) + " " + (ok ? "ok" : to_string(r.status)),
-                             ok ? &trip.replan_plans[i] : nullptr, r.time_ms});
+    record.events.push_back({r.t_s, r.position_m, std::string(to_string(r.kind)) + " " + r.status_text(),
+                             r.ok() ? &trip.replan_plans[i] : nullptr, r.time_ms});
   }
   record.pushes = pushes;
   record.duration_s = trip.duration_s;
@@ -125,7 +123,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   require_non_negative("--imu-noise-deg", options.imu_noise_deg);
   trip_options.imu_noise_rad = options.imu_noise_deg / kDegPerRad;
   require_positive("--time-budget-ms", options.time_budget_ms);
-  trip_options.navigation.planner.termination.time_budget_ms = options.time_budget_ms;
+  trip_options.navigation.termination.time_budget_ms = options.time_budget_ms;
   std::vector<std::string> pushes = options.pushes;
   if (demo && pushes.empty()) pushes.push_back(kDemoPush);
   for (const std::string& p : pushes) {
@@ -176,9 +174,7 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
     event.add("t_s", r.t_s)
         .add("kind", std::string(to_string(r.kind)))
         .add("reason", std::string(r.reason))
-        .add("status", std::string(r.status == PlanStatus::kOk ? "ok"
-                                   : r.late                    ? "late"
-                                                               : to_string(r.status)))
+        .add("status", std::string(r.status_text()))
         .add("time_ms", r.time_ms);
     replan_events.push_back(event);
   }

@@ -34,8 +34,8 @@ struct PushedStates {
   PushedStates()
       : world(robot, read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml"),
               generate_library(robot.flat(), default_lattice(robot.model()))) {
-    plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest({2.5, 2}),
-                           std::array<double, 2>{25.0, 7.3})
+    plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(),
+                           planning_problem(at_rest({2.5, 2}), {25.0, 7.3}))
                .chain;
     const auto samples = sample_trajectory(world.constants(), plan, 0.002);
     for (int i = 0; i < 64; ++i) {
@@ -58,7 +58,7 @@ void BM_ResponseToAPush(benchmark::State& state) {
     const auto& [t, m] = pushed.states[i++ % pushed.states.size()];
     const Response r = respond_to_disturbance(pushed.world, pushed.plan, t, m);
     benchmark::DoNotOptimize(r.plan.segments.data());
-    rejoined += r.replan.kind == ReplanKind::kRejoin && r.replan.status == PlanStatus::kOk;
+    rejoined += r.replan.kind == ReplanKind::kRejoin && r.replan.ok();
     ++calls;
   }
   state.counters["rejoined_fraction"] = double(rejoined) / double(calls);
@@ -77,7 +77,7 @@ void BM_MapCheckedStopAtAWall(benchmark::State& state) {
     for (int ix = 118; ix < 122; ++ix) grid.at(ix, iy) = Cell::kOccupied;  // x = 5.9 to 6.1 m
   }
   const ClearanceField field(grid);
-  const double bare = robot.footprint_radius_m(), emergency = robot.limits().emergency_plan_lean_rad();
+  const double bare = robot.footprint_radius_m();
   const PlanningMap map(field, bare + 0.1);
   std::vector<PlanarState> states;
   for (int cm = 2; cm <= 30; cm += 2)
@@ -85,8 +85,7 @@ void BM_MapCheckedStopAtAWall(benchmark::State& state) {
   std::size_t i = 0;
   long braking = 0, calls = 0;
   for (auto _ : state) {
-    const CheckedStop stop = map_checked_stop(robot.flat(), map, states[i++ % states.size()],
-                                              robot.limits().normal.lean_limit_rad, emergency, bare);
+    const CheckedStop stop = map_checked_stop(robot.flat(), map, states[i++ % states.size()], robot.limits(), bare);
     benchmark::DoNotOptimize(stop.chain.segments.data());
     braking += stop.chain.segments.size() == 2;
     ++calls;

@@ -107,14 +107,14 @@ int probe_plan(const PlanCase& c) {
   const PrimitiveLibrary library = generate_library(robot.flat(), default_lattice(robot.model()));
   LatticePlanner planner(robot.flat(), map, library);
   auto t = Clock::now();
-  const PlanResult first = planner.plan(at_rest(c.start), c.goal);
+  const PlanResult first = planner.plan(planning_problem(at_rest(c.start), c.goal));
   const double first_us = us_since(t);
   std::vector<double> warm;
   for (int i = 0; i < 5; ++i) {
     // A real query to another goal: the heuristic then starts again for this one.
-    if (planner.plan(at_rest(c.start), c.other).status != PlanStatus::kOk) return 1;
+    if (planner.plan(planning_problem(at_rest(c.start), c.other)).status != PlanStatus::kOk) return 1;
     t = Clock::now();
-    const PlanResult again = planner.plan(at_rest(c.start), c.goal);
+    const PlanResult again = planner.plan(planning_problem(at_rest(c.start), c.goal));
     warm.push_back(us_since(t));
     benchmark::DoNotOptimize(again);
   }

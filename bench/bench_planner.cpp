@@ -217,13 +217,14 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
         continue;
       ++connected;
       PlannerOptions options;
-      if (source == Source::kAnytime) options.anytime = true, options.termination.time_budget_ms = 300;
+      PlanningProblem problem = planning_problem(at_rest(a), b);
+      if (source == Source::kAnytime) options.anytime = true, problem.termination.time_budget_ms = 300;
       if (source == Source::kLatticeNoDivision) options.keyframe_spacing_m = 0.0;
       const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
       const auto plan = [&] {
         return source == Source::kRrtConnect
                    ? plan_with_ompl(k, map, robot.limits().normal, PlanarState{sx, sy}, {b, {}})
-                   : planner.plan(PlanarState{sx, sy}, b, options);
+                   : planner.plan(problem, options);
       };
       const PlanResult r = plan();
       // Repeats time the same query again (the planner is deterministic up to its time budget); the
@@ -327,10 +328,10 @@ void BM_BudgetKept(benchmark::State& state, const std::string& map_name) {
       std::vector<double> wall_ms;
       int plans = 0;
       for (const auto& [a, b] : pairs) {
-        PlannerOptions options;
-        options.termination.time_budget_ms = budget;
+        PlanningProblem problem = planning_problem(at_rest(a), b);
+        problem.termination.time_budget_ms = budget;
         const auto begin = std::chrono::steady_clock::now();
-        const PlanResult r = planner.plan(at_rest(a), b, options);
+        const PlanResult r = planner.plan(problem);
         wall_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
         plans += r.status == PlanStatus::kOk;
         if (verbose && wall_ms.back() > budget + std::max(0.1 * budget, 0.5)) {

@@ -55,8 +55,7 @@ std::string trip_svg(const std::string& title, const TripRecord& trip) {
   saturated_series.points = true;
   const double t0 = t.empty() ? 0.0 : t.front(), t1 = t.empty() ? 1.0 : t.back();
   const std::string panels = lean_and_speed_panels(
-      t, lean, executed.values, trip.limits.normal.lean_limit_rad * kDegPerRad,
-      trip.limits.normal.speed_limit_mps,
+      t, lean, executed.values, trip.limits.normal.lean_limit_rad * kDegPerRad, trip.limits.normal.speed_limit_mps,
       {planned_series, limit_line("emergency limit", "#ff9896", t0, t1, trip.limits.emergency_lean_rad * kDegPerRad),
        push_series, saturated_series});
   return stack_svgs({map, panels});

@@ -52,23 +52,20 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
   const auto begin = Clock::now();
   Response out;
   out.replan = {t_plan_s, {m.x.x_m, m.y.x_m}};
-  RejoinOptions rejoin_options;
   const Limits& limits = world.limits();
-  rejoin_options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
   // Rejoining a stop would drive back to where the first stop ended: stop again from here instead.
   const Rejoin rejoin =
-      stopping ? Rejoin{}
-               : rejoin_plan(world.constants(), world.planning_map(), plan, t_plan_s, m, limits.normal, rejoin_options);
-  if (rejoin.status == PlanStatus::kOk) {
+      stopping ? Rejoin{} : rejoin_plan(world.constants(), world.planning_map(), plan, t_plan_s, m, limits);
+  if (rejoin.status == RecoveryStatus::kOk) {
     out.plan = rejoin.chain;
     out.replan.emergency = rejoin.emergency;
   } else {
-    const CheckedStop stop = map_checked_stop(world.constants(), world.planning_map(), m, limits.normal.lean_limit_rad,
-                                              limits.emergency_plan_lean_rad(), world.robot().footprint_radius_m());
+    const CheckedStop stop =
+        map_checked_stop(world.constants(), world.planning_map(), m, limits, world.robot().footprint_radius_m());
     out.replan.kind = ReplanKind::kStop;
-    out.replan.status = stop.status == SolveStatus::kOk ? PlanStatus::kOk : PlanStatus::kNoSafeStop;
+    out.replan.recovery = stop.status;
     out.replan.emergency = stop.emergency;
-    if (out.replan.status == PlanStatus::kOk) {
+    if (stop.status == RecoveryStatus::kOk) {
       out.plan = stop.chain;
       out.plan.start_time_s = t_plan_s;
     }
@@ -117,21 +114,22 @@ PlanResult Navigator::wait_and_follow(double t_plan_s) {
 }
 
 PlanResult Navigator::plan_from_rest(const std::array<double, 2>& position_m, double t_plan_s) {
-  request(at_rest(position_m), t_plan_s, false, true, "from rest", options_.planner.termination.time_budget_ms,
-          options_.planner.termination.max_expansions);
+  request(at_rest(position_m), t_plan_s, false, true, "from rest", options_.termination.time_budget_ms,
+          options_.termination.max_expansions);
   return wait_and_follow(t_plan_s);
 }
 
 PlanResult Navigator::plan_from_state(const PlanarState& measured, double t_plan_s) {
   if (speed_of(measured) < kMovingSpeed_mps) return plan_from_rest({measured.x.x_m, measured.y.x_m}, t_plan_s);
   const auto begin = std::chrono::steady_clock::now();
-  request(measured, t_plan_s, false, false, "new goal", options_.planner.termination.time_budget_ms, 0);
+  request(measured, t_plan_s, false, false, "new goal", options_.termination.time_budget_ms,
+          options_.termination.max_expansions);
   PlanResult moving = wait_and_follow(t_plan_s);
   if (moving.status == PlanStatus::kOk) return moving;
   // From rest where it is, in what is left of the budget.
-  const double left_ms = options_.planner.termination.time_budget_ms - ms_since(begin);
+  const double left_ms = options_.termination.time_budget_ms - ms_since(begin);
   request(at_rest({measured.x.x_m, measured.y.x_m}), t_plan_s, false, true, "from rest", left_ms,
-          options_.planner.termination.max_expansions);
+          options_.termination.max_expansions);
   PlanResult from_rest = wait_and_follow(t_plan_s);
   from_rest.planning_time_ms = ms_since(begin);
   return from_rest;
@@ -141,17 +139,18 @@ void Navigator::request_goal(const std::array<double, 2>& goal_m, const PlanarSt
   goal_m_ = goal_m;
   goal_plan_.reset();  // to the old goal: no rejoining it
   lost_ = false;
-  const double budget_ms = options_.planner.termination.time_budget_ms;
+  const double budget_ms = options_.termination.time_budget_ms;
   if (reference_ && !stopping_) {
     const double adopt_s = t_plan_s + options_.search_horizon_s;
-    request(reference_->at(adopt_s), adopt_s, true, false, "new goal", options_.moving_search_budget_ms, 0);
+    request(reference_->at(adopt_s), adopt_s, true, false, "new goal", options_.moving_search_budget_ms,
+            options_.termination.max_expansions);
   } else if (reference_ || speed_of(measured) < kMovingSpeed_mps) {
     // Standing (or stopping): from where the reference ends at rest, or where the robot stands.
     const PlanarState at = reference_ ? reference_->at(reference_->end_time_s()) : measured;
     request(at_rest({at.x.x_m, at.y.x_m}), t_plan_s, false, true, "new goal", budget_ms,
-            options_.planner.termination.max_expansions);
+            options_.termination.max_expansions);
   } else {
-    request(measured, t_plan_s, false, false, "new goal", budget_ms, 0);
+    request(measured, t_plan_s, false, false, "new goal", budget_ms, options_.termination.max_expansions);
   }
 }
 
@@ -167,8 +166,8 @@ double Navigator::plan_end_s() const { return plan_.start_time_s + plan_.duratio
 
 void Navigator::request_from_plan_end(const char* reason) {
   const PlanarState end = reference_->at(plan_end_s());
-  request(at_rest({end.x.x_m, end.y.x_m}), plan_end_s(), false, true, reason,
-          options_.planner.termination.time_budget_ms, options_.planner.termination.max_expansions);
+  request(at_rest({end.x.x_m, end.y.x_m}), plan_end_s(), false, true, reason, options_.termination.time_budget_ms,
+          options_.termination.max_expansions);
 }
 
 void Navigator::retry_moving(double t_plan_s) {
@@ -201,8 +200,11 @@ void Navigator::take_answer(double t_plan_s, NavigatorStep& step) {
   if (pending_->moving && t_plan_s > pending_->adopt_at_s + 1.5 * period_s) {
     // A real clock: the hand-over passed before the answer came. Taken over now, the plan would
     // start from a state the reference has left: dropped, and asked for again further on.
-    step.replan = Replan{t_plan_s,         {0.0, 0.0}, ReplanKind::kSearch, false, PlanStatus::kBudgetExhausted, 0.0,
-                         pending_->reason, true};
+    step.replan = Replan{.t_s = t_plan_s,
+                         .kind = ReplanKind::kSearch,
+                         .search_status = PlanStatus::kBudgetExhausted,
+                         .reason = pending_->reason,
+                         .late = true};
     retry_moving(t_plan_s);
     return;
   }
@@ -210,8 +212,11 @@ void Navigator::take_answer(double t_plan_s, NavigatorStep& step) {
   const Pending pending = *pending_;
   pending_.reset();
   PlanResult& result = answer_->result;
-  step.replan = Replan{t_plan_s,      {0.0, 0.0},         ReplanKind::kSearch, false,
-                       result.status, answer_->search_ms, pending.reason,      false};
+  step.replan = Replan{.t_s = t_plan_s,
+                       .kind = ReplanKind::kSearch,
+                       .search_status = result.status,
+                       .time_ms = answer_->search_ms,
+                       .reason = pending.reason};
   last_replan_s_ = t_plan_s;
   if (result.status != PlanStatus::kOk) {
     answer_.reset();
@@ -239,7 +244,7 @@ void Navigator::answer_disturbance(double t_plan_s, const PlanarState& m, Naviga
   step.replan = response.replan;
   step.replan->reason = disturbance_reason(reference_->at(t_plan_s), m, options_.replan);
   last_replan_s_ = t_plan_s;
-  if (response.replan.status != PlanStatus::kOk) return;
+  if (!response.replan.ok()) return;
   plan_ = response.plan;
   reference_ = Reference::from_chain(plan_, world_.constants());
   if (response.replan.kind == ReplanKind::kRejoin) goal_plan_ = std::make_shared<const Chain>(plan_);
@@ -277,11 +282,11 @@ NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
     // Stopped and settled (the balancer absorbs the last mm/s), no moving plan: search from rest at the
     // stop's end, where the robot stands on it (so the plan takes over without a jump). The lattice
     // is capped lower than for a first plan, so the grid path's keyframes come sooner.
-    const long cap = std::min(options_.planner.termination.max_expansions, options_.replan_max_expansions);
+    const long cap = std::min(options_.termination.max_expansions, options_.replan_max_expansions);
     const double adopt_s = t_plan_s + options_.search_horizon_s;
     const PlanarState end = reference_->at(stop_end_s);
     request(at_rest({end.x.x_m, end.y.x_m}), adopt_s, false, true, lost_ ? "retry" : "from rest",
-            options_.planner.termination.time_budget_ms, cap);
+            options_.termination.time_budget_ms, cap);
     last_replan_s_ = t_plan_s;
   }
   step.reference = reference_->at(t_plan_s);

@@ -58,45 +58,47 @@ WorldSearcher::WorldSearcher(const NavigationWorld& world, const PlannerOptions&
     : world_(world), options_(options), planner_(world.constants(), world.planning_map(), world.library(), options) {}
 
 PlanResult WorldSearcher::search(const SearchRequest& request, const std::atomic<bool>& cancelled) {
-  PlannerOptions options = options_;
-  if (request.budget_ms > 0.0) options.termination.time_budget_ms = request.budget_ms;
-  if (request.max_expansions > 0) options.termination.max_expansions = request.max_expansions;
-  options.termination.stop_requested = [&cancelled] { return cancelled.load(std::memory_order_relaxed); };
-  if (request.from_rest) return search_from_rest({request.start.x.x_m, request.start.y.x_m}, request.goal_m, options);
+  PlanningProblem problem;
+  problem.limits = world_.limits();
+  problem.goal.position_m = request.goal_m;
+  if (request.budget_ms > 0.0) problem.termination.time_budget_ms = request.budget_ms;
+  if (request.max_expansions > 0) problem.termination.max_expansions = request.max_expansions;
+  problem.termination.stop_requested = [&cancelled] { return cancelled.load(std::memory_order_relaxed); };
+  if (request.from_rest) {
+    problem.start = at_rest({request.start.x.x_m, request.start.y.x_m});
+    return search_from_rest(problem);
+  }
   // Past the limits: braking back within them first, once, whether a rejoin or a search goes on.
   const Limits& limits = world_.limits();
   std::optional<BrakingPrefix> prefix;
   if (!within_limits(request.start, limits.normal)) {
-    prefix = brake_into_limits(world_.constants(), world_.planning_map(), request.start, limits.normal,
-                               limits.emergency_plan_lean_rad());
+    prefix = brake_into_limits(world_.constants(), world_.planning_map(), request.start, limits);
     if (!prefix) {
       PlanResult none;
-      none.status = PlanStatus::kNoSafeStop;
+      none.status = PlanStatus::kStartPastLimits;
       return none;
     }
   }
-  const PlanarState& from = prefix ? prefix->end : request.start;
+  problem.start = prefix ? prefix->end : request.start;
   const double from_s = request.start_time_s + (prefix ? prefix->chain.duration_s() : 0.0);
-  PlanResult onward = request.rejoin ? rejoin(*request.rejoin, from, from_s) : PlanResult{};
-  if (onward.status != PlanStatus::kOk) onward = planner_.plan(from, request.goal_m, options);
+  std::optional<PlanResult> rejoined;
+  if (request.rejoin) rejoined = rejoin(*request.rejoin, problem.start, from_s);
+  PlanResult onward = rejoined ? std::move(*rejoined) : planner_.plan(problem, options_);
   return prefix ? after_braking(world_.constants(), *prefix, std::move(onward)) : onward;
 }
 
-PlanResult WorldSearcher::rejoin(const Chain& plan, const PlanarState& from, double t_s) {
+std::optional<PlanResult> WorldSearcher::rejoin(const Chain& plan, const PlanarState& from, double t_s) {
   const auto begin = Clock::now();
   const FlatConstants& k = world_.constants();
   const Limits& limits = world_.limits();
-  PlanResult result;
-  result.status = PlanStatus::kNoRejoin;
-  result.limits = limits.normal;
-  RejoinOptions options;
-  options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
-  Rejoin back = rejoin_plan(k, world_.planning_map(), plan, t_s, from, limits.normal, options);
-  if (back.status != PlanStatus::kOk) return result;
+  Rejoin back = rejoin_plan(k, world_.planning_map(), plan, t_s, from, limits);
+  if (back.status != RecoveryStatus::kOk) return std::nullopt;
   // rejoin_plan checked its segment, and the old plan's rest was checked when it was planned: this
   // check of the whole gives the answer's clearance (and holds should the map's check have changed).
   const CollisionReport check = check_collision(world_.field(), back.chain, k, world_.planning_radius_m());
-  if (!check.collision_free) return result;
+  if (!check.collision_free) return std::nullopt;
+  PlanResult result;
+  result.limits = limits.normal;
   result.status = PlanStatus::kOk;
   result.chain = std::move(back.chain);
   result.chain.start_time_s = 0.0;
@@ -106,11 +108,12 @@ PlanResult WorldSearcher::rejoin(const Chain& plan, const PlanarState& from, dou
   return result;
 }
 
-PlanResult WorldSearcher::search_from_rest(const std::array<double, 2>& position_m, const std::array<double, 2>& goal_m,
-                                           const PlannerOptions& options) {
+PlanResult WorldSearcher::search_from_rest(const PlanningProblem& problem) {
   const auto begin = Clock::now();
-  const Deadline deadline = Deadline::after_ms(options.termination.time_budget_ms, begin);
-  PlanResult result = planner_.plan(at_rest(position_m), goal_m, options);
+  const std::array<double, 2> position_m{problem.start.x.x_m, problem.start.y.x_m};
+  const std::array<double, 2>& goal_m = problem.goal.position_m;
+  const Deadline deadline = Deadline::after_ms(problem.termination.time_budget_ms, begin);
+  PlanResult result = planner_.plan(problem, options_);
   const bool cut_off =
       result.status == PlanStatus::kGoalUnreachable && world_.planning_map().component(goal_m[0], goal_m[1]) != 0;
   if (result.status != PlanStatus::kStartInCollision && !cut_off) return result;
@@ -118,9 +121,10 @@ PlanResult WorldSearcher::search_from_rest(const std::array<double, 2>& position
   // what is left of the budget.
   const std::optional<Step> step = step_out_of_margin(world_, position_m, goal_m, deadline);
   if (!step) return result;
-  PlannerOptions onward_options = options;
-  onward_options.termination.time_budget_ms = deadline.remaining_ms();
-  PlanResult onward = planner_.plan(at_rest(step->end_m), goal_m, onward_options);
+  PlanningProblem onward_problem = problem;
+  onward_problem.start = at_rest(step->end_m);
+  onward_problem.termination.time_budget_ms = deadline.remaining_ms();
+  PlanResult onward = planner_.plan(onward_problem, options_);
   onward.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
   if (onward.status != PlanStatus::kOk) return onward;
   onward.chain.segments.insert(onward.chain.segments.begin(), step->segment);

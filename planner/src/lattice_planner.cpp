@@ -72,21 +72,6 @@ int velocity_index(const std::vector<std::array<double, 2>>& velocities, const s
 
 }  // namespace
 
-const char* to_string(PlanStatus status) {
-  switch (status) {
-    case PlanStatus::kOk: return "ok";
-    case PlanStatus::kStartInCollision: return "the start is in collision";
-    case PlanStatus::kGoalInCollision: return "the goal is in collision";
-    case PlanStatus::kGoalUnreachable: return "the goal is unreachable";
-    case PlanStatus::kBudgetExhausted: return "the planning budget is exhausted";
-    case PlanStatus::kSmoothingFailed: return "no collision-free trajectory could be built";
-    case PlanStatus::kRejectedByChecker: return "the plan passes a state the problem's validity checker rejects";
-    case PlanStatus::kNoRejoin: return "no keyframe of the plan can be rejoined within the limits";
-    case PlanStatus::kNoSafeStop: return "no stopping trajectory clears the map";
-  }
-  return "unknown";
-}
-
 const char* to_string(KeyframeSource source) {
   switch (source) {
     case KeyframeSource::kLattice: return "lattice";
@@ -106,16 +91,6 @@ PlanningMap::PlanningMap(const ClearanceField& field, double footprint_radius_m)
 
 bool collision_free(const FlatConstants& k, const PlanningMap& map, const PlanarSegment& segment) {
   return check_collision(map.field(), Chain{{segment}, 0.0}, k, map.footprint_radius_m()).collision_free;
-}
-
-PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const ClearanceField& field,
-                           const PrimitiveLibrary& library, const PlanarState& start,
-                           const std::array<double, 2>& goal_m, const PlannerOptions& options) {
-  const auto begin = Clock::now();
-  const PlanningMap map(field, robot.footprint_radius_m);
-  PlanResult result = plan_on_lattice(k, map, library, start, goal_m, options);
-  result.planning_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
-  return result;
 }
 
 namespace {
@@ -308,13 +283,15 @@ class LatticeSearch {
   /// cleared first.
   LatticeSearch(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
                 const LibraryTables& tables, SearchMemory& memory, GoalDistance& distance, const PlanGoal& goal,
-                const PlannerOptions& options, const Deadline& deadline, const Deadline& search_deadline)
+                const PlannerOptions& options, const Termination& termination, const Deadline& deadline,
+                const Deadline& search_deadline)
       : k_(k),
         map_(map),
         library_(library),
         tables_(tables),
         goal_(goal),
         options_(options),
+        termination_(termination),
         deadline_(deadline),
         search_deadline_(search_deadline),
         res_(library.lattice.resolution_m),
@@ -431,9 +408,8 @@ class LatticeSearch {
   enum class Outcome { kSolved, kExhausted, kBudget };
 
   [[nodiscard]] bool out_of_budget(long expansions) const {
-    if (expansions > options_.termination.max_expansions || distance_.expired() || search_deadline_.passed())
-      return true;
-    const Termination& end = options_.termination;
+    if (expansions > termination_.max_expansions || distance_.expired() || search_deadline_.passed()) return true;
+    const Termination& end = termination_;
     return expansions % 64 == 0 && end.stop_requested && end.stop_requested();
   }
 
@@ -706,6 +682,7 @@ class LatticeSearch {
   const LibraryTables& tables_;
   const PlanGoal goal_;
   const PlannerOptions& options_;
+  const Termination& termination_;
   const Deadline deadline_;
   const Deadline search_deadline_;
   const double res_;
@@ -897,10 +874,10 @@ struct LatticePlanner::Impl {
     if (typical) heuristic.prefill_step_factors(heuristic_cost(map, *typical));
     memory.open.reserve(std::size_t{1} << 16);
   }
-  PlanResult plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options);
+  PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options);
   /// The plan from a start within the limits, its budget counted from `begin`.
   PlanResult plan_from(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options,
-                       Clock::time_point begin);
+                       const Termination& termination, Clock::time_point begin);
   /// The heuristic's goal distance for this query: the last one's when it searched this goal with
   /// this cost (under the new deadline), else a new search.
   GoalDistance& heuristic_for(const PlanGoal& goal, const std::array<double, 2>& start_m, const PlannerOptions& options,
@@ -936,45 +913,40 @@ LatticePlanner& LatticePlanner::operator=(LatticePlanner&&) noexcept = default;
 const PlanningMap& LatticePlanner::map() const { return impl_->map; }
 const PrimitiveLibrary& LatticePlanner::library() const { return impl_->library; }
 
-PlanResult LatticePlanner::plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options) {
-  return impl_->plan(start, goal, options);
-}
-
-PlanResult LatticePlanner::plan(const PlanarState& start, const std::array<double, 2>& goal_m,
-                                const PlannerOptions& options) {
-  return impl_->plan(start, PlanGoal{goal_m, {0.0, 0.0}}, options);
+PlanResult LatticePlanner::plan(const PlanningProblem& problem, const PlannerOptions& options) {
+  return impl_->plan(problem, options);
 }
 
 PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
-                           const PlanarState& start, const std::array<double, 2>& goal_m,
-                           const PlannerOptions& options) {
-  return LatticePlanner(k, map, library, LatticePlanner::OneQuery{}).plan(start, goal_m, options);
+                           const PlanningProblem& problem, const PlannerOptions& options) {
+  return LatticePlanner(k, map, library, LatticePlanner::OneQuery{}).plan(problem, options);
 }
 
-PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
-                           const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options) {
-  return LatticePlanner(k, map, library, LatticePlanner::OneQuery{}).plan(start, goal, options);
-}
-
-PlanResult LatticePlanner::Impl::plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options) {
+PlanResult LatticePlanner::Impl::plan(const PlanningProblem& problem, const PlannerOptions& options) {
   const auto begin = Clock::now();
-  if (options.emergency_lean_limit_rad <= 0.0 || within_limits(start, library.limits()))
-    return plan_from(start, goal, options, begin);
+  const auto none = [&](PlanStatus status) {
+    PlanResult result;
+    result.status = status;
+    result.limits = library.limits();
+    result.planning_time_ms = elapsed_ms(begin);
+    return result;
+  };
+  if (!problem.validate().valid()) return none(PlanStatus::kInvalidProblem);
+  const PlanarState& start = problem.start;
+  const bool can_brake = problem.limits && problem.limits->emergency_plan_lean_rad() > library.limits().lean_limit_rad;
+  if (!can_brake || within_limits(start, library.limits()))
+    return plan_from(start, problem.goal, options, problem.termination, begin);
   // Past the limits (a hard push): brake back within them first, then plan from there.
-  const std::optional<BrakingPrefix> prefix =
-      brake_into_limits(k, map, start, library.limits(), options.emergency_lean_limit_rad);
-  if (!prefix) {
-    PlanResult none;
-    none.status = PlanStatus::kNoSafeStop;
-    none.limits = library.limits();
-    none.planning_time_ms = elapsed_ms(begin);
-    return none;
-  }
-  return after_braking(k, *prefix, plan_from(prefix->end, goal, options, begin));
+  Limits braking = *problem.limits;
+  braking.normal = library.limits();
+  const std::optional<BrakingPrefix> prefix = brake_into_limits(k, map, start, braking);
+  if (!prefix) return none(PlanStatus::kStartPastLimits);
+  return after_braking(k, *prefix, plan_from(prefix->end, problem.goal, options, problem.termination, begin));
 }
 
 PlanResult LatticePlanner::Impl::plan_from(const PlanarState& start, const PlanGoal& goal,
-                                           const PlannerOptions& options, Clock::time_point begin) {
+                                           const PlannerOptions& options, const Termination& termination,
+                                           Clock::time_point begin) {
   PlanResult result;
   result.limits = library.limits();
   const ClearanceField& field = map.field();
@@ -1003,7 +975,7 @@ PlanResult LatticePlanner::Impl::plan_from(const PlanarState& start, const PlanG
   const LatticeConfig& lattice = library.lattice;
   // The budget is a deadline for the whole query; the lattice search has its share of it (in anytime
   // mode, what the smoothing of its best plan leaves; without a grid path to fall back on, all of it).
-  const double budget_ms = options.termination.time_budget_ms;
+  const double budget_ms = termination.time_budget_ms;
   const Deadline deadline = Deadline::after_ms(budget_ms, begin);
   const double search_share = options.anytime         ? options.anytime_search_share
                               : options.grid_fallback ? options.lattice_budget_share
@@ -1011,7 +983,7 @@ PlanResult LatticePlanner::Impl::plan_from(const PlanarState& start, const PlanG
   const Deadline search_deadline = Deadline::after_ms(search_share * budget_ms, begin);
   if (deadline.passed()) return finish(PlanStatus::kBudgetExhausted);
   LatticeSearch search(k, map, library, tables, memory, heuristic_for(goal, start_m, options, deadline), goal, options,
-                       deadline, search_deadline);
+                       termination, deadline, search_deadline);
   if (!search.connected(start_m[0], start_m[1])) return finish(PlanStatus::kGoalUnreachable);
   add_start_states(lattice, start, search);
   const std::optional<LatticePath> path = search.run(result);

@@ -270,9 +270,9 @@ ob::PlannerStatus LatticeOmplPlanner::solve(const ob::PlannerTerminationConditio
   } else {
     return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
   }
-  PlannerOptions options = options_;
-  options.termination.stop_requested = [&ptc] { return ptc(); };
-  last_ = plan_on_lattice(k_, map_, library_, at_rest(start), goal_xy, options);
+  PlanningProblem problem = planning_problem(at_rest(start), goal_xy);
+  problem.termination.stop_requested = [&ptc] { return ptc(); };
+  last_ = plan_on_lattice(k_, map_, library_, problem, options_);
   switch (last_.status) {
     case PlanStatus::kOk: break;
     case PlanStatus::kStartInCollision: return ob::PlannerStatus::INVALID_START;

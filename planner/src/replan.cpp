@@ -18,6 +18,19 @@
 namespace flatnav {
 namespace {
 
+/// A stop as the search for one computes it (CheckedStop is what it returns).
+struct StopCandidate {
+  SolveStatus status = SolveStatus::kInvalidInput;
+  Chain chain;
+  bool emergency = false;
+};
+
+bool finite(const AxisState& a) {
+  return std::isfinite(a.x_m) && std::isfinite(a.v_mps) && std::isfinite(a.lean_rad) &&
+         std::isfinite(a.lean_rate_radps) && std::isfinite(a.lean_accel_radps2);
+}
+bool finite(const PlanarState& s) { return finite(s.x) && finite(s.y); }
+
 /// The best rejoin at one lean limit. The speed may not rise above the limit or the measured speed.
 Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_plan_s,
                      const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options) {
@@ -56,7 +69,7 @@ Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain
     if (best_delay < 1e-6) break;  // on schedule: nothing later can beat it
   }
   if (best_junction == 0) return best;
-  best.status = PlanStatus::kOk;
+  best.status = RecoveryStatus::kOk;
   best.delay_s = best_delay;
   best.chain.start_time_s = t_plan_s;
   best.chain.segments.reserve(plan.segments.size() - best_junction + 1);
@@ -69,13 +82,22 @@ Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain
 }  // namespace
 
 Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_plan_s,
-                   const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options) {
-  Rejoin normal = rejoin_within(k, map, plan, t_plan_s, measured, limits, options);
-  if (normal.status == PlanStatus::kOk || !(options.emergency_lean_limit_rad > limits.lean_limit_rad)) return normal;
-  Rejoin emergency = rejoin_within(
-      k, map, plan, t_plan_s, measured,
-      {options.emergency_lean_limit_rad, limits.speed_limit_mps * options.emergency_speed_factor}, options);
-  emergency.emergency = emergency.status == PlanStatus::kOk;
+                   const PlanarState& measured, const Limits& limits, const RejoinOptions& options) {
+  if (!finite(measured)) {
+    Rejoin invalid;
+    invalid.status = RecoveryStatus::kInvalidState;
+    return invalid;
+  }
+  const ChainLimits& normal_limits = limits.normal;
+  Rejoin normal = rejoin_within(k, map, plan, t_plan_s, measured, normal_limits, options);
+  const double emergency_rad = limits.emergency_plan_lean_rad();
+  if (normal.status == RecoveryStatus::kOk || !options.use_emergency_limit ||
+      !(emergency_rad > normal_limits.lean_limit_rad))
+    return normal;
+  Rejoin emergency =
+      rejoin_within(k, map, plan, t_plan_s, measured,
+                    {emergency_rad, normal_limits.speed_limit_mps * options.emergency_speed_factor}, options);
+  emergency.emergency = emergency.status == RecoveryStatus::kOk;
   emergency.candidates += normal.candidates;
   return emergency;
 }
@@ -105,7 +127,7 @@ StraightStops straight_stops(const FlatConstants& k, const PlanarState& measured
 }
 
 /// A one-segment stop as a chain from t = 0.
-CheckedStop as_checked(const StoppingTrajectory& stop) {
+StopCandidate as_checked(const StoppingTrajectory& stop) {
   return {stop.status, Chain{{stop.segment}, 0.0}, stop.emergency};
 }
 
@@ -175,8 +197,8 @@ enum class BrakingPick {
 };
 
 /// The braking stop that keeps the footprint `radius_m` clear, by `pick`. kOk only when one clears.
-CheckedStop pick_braking_stop(const FlatConstants& k, const ClearanceField& field, double radius_m,
-                              std::span<const Chain> stops, BrakingPick pick) {
+StopCandidate pick_braking_stop(const FlatConstants& k, const ClearanceField& field, double radius_m,
+                                std::span<const Chain> stops, BrakingPick pick) {
   const Chain* best = nullptr;
   double best_clearance_m = 0.0;
   for (const Chain& stop : stops) {
@@ -192,8 +214,8 @@ CheckedStop pick_braking_stop(const FlatConstants& k, const ClearanceField& fiel
 /// The first stop that keeps the footprint `radius_m` clear of the map: the normal straight stop, the
 /// emergency one, else one swerving to a point beside the shortest straight stop's end (on the nearest
 /// ring that has one, the quickest). kOk only when it clears.
-CheckedStop clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m,
-                       const PlanarState& measured, const StraightStops& straight, double emergency_lean_limit_rad) {
+StopCandidate clear_stop(const FlatConstants& k, const ClearanceField& field, double radius_m,
+                         const PlanarState& measured, const StraightStops& straight, double emergency_lean_limit_rad) {
   auto clear = [&](const PlanarSegment& segment) {
     return check_collision(field, Chain{{segment}, 0.0}, k, radius_m).collision_free;
   };
@@ -226,25 +248,24 @@ CheckedStop clear_stop(const FlatConstants& k, const ClearanceField& field, doub
 /// The first braking stop that keeps the map's footprint clear: straight back first (the gentlest
 /// that clears), turned off it, swerving, only when that touches. Every stop solved on the way is
 /// left in `braking` for the bare footprint's pass.
-CheckedStop first_clear_braking_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
-                                     double emergency_lean_limit_rad, std::vector<Chain>& braking) {
+StopCandidate first_clear_braking_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
+                                       double emergency_lean_limit_rad, std::vector<Chain>& braking) {
   ChainSolver solver;  // one workspace for every braking stop
   for (const BrakingTurn& turn : kBrakingTurns) {
     const std::size_t first = braking.size();
     add_braking_stops(k, measured, emergency_lean_limit_rad, turn, solver, braking);
-    const CheckedStop stop = pick_braking_stop(k, map.field(), map.footprint_radius_m(),
-                                               std::span(braking).subspan(first), BrakingPick::kFirst);
+    const StopCandidate stop = pick_braking_stop(k, map.field(), map.footprint_radius_m(),
+                                                 std::span(braking).subspan(first), BrakingPick::kFirst);
     if (stop.status == SolveStatus::kOk) return stop;
   }
   return {};
 }
 
-}  // namespace
-
-CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
-                             double lean_limit_rad, double emergency_lean_limit_rad, double bare_footprint_radius_m) {
+StopCandidate best_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
+                        double lean_limit_rad, double emergency_lean_limit_rad, double bare_footprint_radius_m) {
   const StraightStops straight = straight_stops(k, measured, lean_limit_rad, emergency_lean_limit_rad);
-  CheckedStop stop = clear_stop(k, map.field(), map.footprint_radius_m(), measured, straight, emergency_lean_limit_rad);
+  StopCandidate stop =
+      clear_stop(k, map.field(), map.footprint_radius_m(), measured, straight, emergency_lean_limit_rad);
   if (stop.status == SolveStatus::kOk) return stop;
   std::vector<Chain> braking;
   stop = first_clear_braking_stop(k, map, measured, emergency_lean_limit_rad, braking);
@@ -271,6 +292,17 @@ CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, con
     if (lean < best_lean) best_lean = lean, best = s, best.emergency = true;
   }
   return as_checked(best);
+}
+
+}  // namespace
+
+CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
+                             const Limits& limits, double bare_footprint_radius_m) {
+  if (!finite(measured)) return {RecoveryStatus::kInvalidState, {}, false};
+  const StopCandidate stop = best_stop(k, map, measured, limits.normal.lean_limit_rad, limits.emergency_plan_lean_rad(),
+                                       bare_footprint_radius_m);
+  if (stop.status != SolveStatus::kOk) return {RecoveryStatus::kNoSafeStop, {}, false};
+  return {RecoveryStatus::kOk, stop.chain, stop.emergency};
 }
 
 bool within_limits(const PlanarState& state, const ChainLimits& limits, double fraction) {
@@ -313,7 +345,7 @@ std::optional<BrakingPrefix> slow_down(const FlatConstants& k, const PlanningMap
 std::optional<BrakingPrefix> cut_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& state,
                                       const ChainLimits& limits, double emergency_lean_limit_rad, double fraction) {
   constexpr double kStep_s = 0.01;
-  const CheckedStop stop = map_checked_stop(k, map, state, limits.lean_limit_rad, emergency_lean_limit_rad);
+  const StopCandidate stop = best_stop(k, map, state, limits.lean_limit_rad, emergency_lean_limit_rad, 0.0);
   if (stop.status != SolveStatus::kOk) return std::nullopt;
   BrakingPrefix prefix;
   prefix.emergency = stop.emergency;
@@ -338,10 +370,12 @@ std::optional<BrakingPrefix> cut_stop(const FlatConstants& k, const PlanningMap&
 }  // namespace
 
 std::optional<BrakingPrefix> brake_into_limits(const FlatConstants& k, const PlanningMap& map, const PlanarState& state,
-                                               const ChainLimits& limits, double emergency_lean_limit_rad) {
+                                               const Limits& limits) {
   constexpr double kInside = 0.9;
-  if (auto slowed = slow_down(k, map, state, limits, emergency_lean_limit_rad, kInside)) return slowed;
-  return cut_stop(k, map, state, limits, emergency_lean_limit_rad, kInside);
+  if (!finite(state)) return std::nullopt;
+  const double emergency_rad = limits.emergency_plan_lean_rad();
+  if (auto slowed = slow_down(k, map, state, limits.normal, emergency_rad, kInside)) return slowed;
+  return cut_stop(k, map, state, limits.normal, emergency_rad, kInside);
 }
 
 PlanResult after_braking(const FlatConstants& k, const BrakingPrefix& prefix, PlanResult onward) {

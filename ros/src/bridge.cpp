@@ -150,7 +150,7 @@ Planner::Planner(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) 
   if (!(std::isfinite(config.search_horizon_s) && config.search_horizon_s > 0.0))
     throw std::runtime_error("search_horizon_s must be a positive number");
   impl_->options.planner = closed_loop_planner_options(impl_->robot);
-  impl_->options.planner.termination.time_budget_ms = config.time_budget_ms;
+  impl_->options.termination.time_budget_ms = config.time_budget_ms;
   impl_->options.search_horizon_s = config.search_horizon_s;
   impl_->tracking_margin_m = config.tracking_margin_m;
 }
@@ -198,7 +198,7 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
   out.reference = point_at(m.world->constants(), t_s, s.reference);
   if (s.replan) {
     const Replan& r = *s.replan;
-    const bool ok = r.status == PlanStatus::kOk;
+    const bool ok = r.ok();
     const bool goal_answer =
         !m.goal_event.empty() && r.kind == ReplanKind::kSearch && !r.late && std::string_view(r.reason) == "new goal";
     out.new_plan = ok;
@@ -207,13 +207,13 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
       out.event = m.goal_event;
       m.goal_event.clear();
     } else if (goal_answer && !s.tracking) {
-      out.event = std::string("no plan: ") + to_string(r.status);  // the goal's plan, and none to follow
+      out.event = std::string("no plan: ") + r.status_text();  // the goal's plan, and none to follow
       out.dropped_plan = true;
       m.drop_navigator();
       m.goal.reset();
       return out;
     } else {
-      out.event = std::string(to_string(r.kind)) + " " + (ok ? "ok" : r.late ? "late" : to_string(r.status));
+      out.event = std::string(to_string(r.kind)) + " " + r.status_text();
     }
   }
   if (out.new_plan)

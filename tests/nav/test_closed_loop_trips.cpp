@@ -104,7 +104,7 @@ TEST(ClosedLoop, APushIsAnsweredWithinAControlStepAndTheTripStillArrives) {
   expect_safe_arrival(world, spec, trip);
   ASSERT_FALSE(trip.replans.empty());
   EXPECT_NEAR(trip.replans.front().t_s, 8.0, 0.5);  // noticed soon after the push
-  EXPECT_EQ(trip.replans.front().status, PlanStatus::kOk);
+  EXPECT_TRUE(trip.replans.front().ok());
 }
 
 TEST(ClosedLoop, WithoutPushesTheFirstPlanIsFollowedWithoutReplanning) {
@@ -161,9 +161,10 @@ TEST(ClosedLoopPlans, AGridPathPlanThroughTheAislesHasASaneDuration) {
                               default_library());
   const std::array<double, 2> start{-4.0721145716075569, -21.063203354572629},
       goal{-13.256367654222919, 10.169315739114055};
-  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest(start),
-                                          goal, closed_loop_planner_options(test::kRobot));
-  ASSERT_EQ(plan.status, PlanStatus::kOk);
+  const PlanResult plan =
+      plan_on_lattice(world.constants(), world.planning_map(), world.library(), planning_problem(at_rest(start), goal),
+                      closed_loop_planner_options(test::kRobot));
+  ASSERT_TRUE(plan.ok());
   double longest = 0.0, length_m = 0.0;
   for (const auto& s : plan.chain.segments) longest = std::max(longest, s.duration_s());
   for (std::size_t i = 1; i < plan.keyframes_m.size(); ++i) {

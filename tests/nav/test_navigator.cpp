@@ -44,7 +44,7 @@ TEST(Navigator, APushedStateGetsANewPlanThatStartsThere) {
   pushed.y.x_m -= 0.2;
   const NavigatorStep step = navigator.respond(3.0, measured_at(pushed));
   ASSERT_TRUE(step.replan.has_value());
-  ASSERT_EQ(step.replan->status, PlanStatus::kOk);
+  ASSERT_TRUE(step.replan->ok());
   EXPECT_NE(step.replan->kind, ReplanKind::kSearch);
   // The new reference starts at the measured state, not at the old plan.
   EXPECT_NEAR(step.reference.x.x_m, pushed.x.x_m, 1e-6);
@@ -67,7 +67,7 @@ TEST(Navigator, APushIsNoticedTheControlStepItLandsBeforeAnyDrift) {
   pushed.x.v_mps -= 0.17, pushed.y.v_mps -= 0.17;  // 0.24 m/s, the position still on the plan
   const NavigatorStep step = navigator.respond(3.002, measured_at(pushed));
   ASSERT_TRUE(step.replan.has_value());
-  EXPECT_EQ(step.replan->status, PlanStatus::kOk);
+  EXPECT_TRUE(step.replan->ok());
   EXPECT_NEAR(step.reference.y.v_mps, pushed.y.v_mps, 1e-6);
 }
 
@@ -78,7 +78,7 @@ TEST(Navigator, ANewGoalWhileDrivingIsPlannedFromTheMovingState) {
   ASSERT_GT(std::hypot(driving.x.v_mps, driving.y.v_mps), 0.3);
   Navigator second(depot(), {12.0, 10.5}, {});
   const PlanResult r = second.plan_from_state(driving, 4.0);
-  ASSERT_EQ(r.status, PlanStatus::kOk);
+  ASSERT_TRUE(r.ok());
   // The new plan continues the motion: the whole measured state at its start, not a stop first.
   const Reference reference = Reference::from_chain(second.plan(), depot().constants());
   const PlanarState start = reference.at(4.0);
@@ -117,8 +117,7 @@ TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheReco
     pushed.y.v_mps -= 1.2;
     pushed.y.x_m -= 0.05;
     const NavigatorStep step = candidate.respond(t, measured_at(pushed));
-    if (!step.replan || step.replan->status != PlanStatus::kOk || step.replan->kind != ReplanKind::kStop ||
-        !step.replan->emergency) {
+    if (!step.replan || !step.replan->ok() || step.replan->kind != ReplanKind::kStop || !step.replan->emergency) {
       continue;
     }
     navigator.emplace(std::move(candidate));
@@ -136,7 +135,7 @@ TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheReco
   again.y.x_m += 0.05;
   const NavigatorStep second = navigator->respond(t_push_s + 0.5, measured_at(again));
   ASSERT_TRUE(second.replan.has_value());
-  ASSERT_EQ(second.replan->status, PlanStatus::kOk);
+  ASSERT_TRUE(second.replan->ok());
   EXPECT_EQ(second.replan->kind, ReplanKind::kStop);  // a new stop, not back onto the first one
   EXPECT_TRUE(second.stopping);
   EXPECT_NEAR(second.reference.y.v_mps, again.y.v_mps, 1e-6);
@@ -190,7 +189,9 @@ TEST(Navigator, FromRestInsideTheTrackingMarginItStepsOutAndPlansOn) {
   }
   ASSERT_TRUE(inside.has_value());
   const std::array<double, 2> goal{25.0, 7.3};
-  ASSERT_EQ(plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest(*inside), goal).status,
+  ASSERT_EQ(plan_on_lattice(world.constants(), world.planning_map(), world.library(),
+                            planning_problem(at_rest(*inside), goal))
+                .status,
             PlanStatus::kStartInCollision);
   const Chain plan = expect_steps_out_and_plans_on(world, *inside, goal);
   ASSERT_FALSE(plan.segments.empty());
@@ -215,7 +216,7 @@ TEST(Navigator, FromRestWhereEveryMotionLeavesTheMarginItStepsOutAndPlansOn) {
       if (clearance <= margin_edge || clearance > margin_edge + 0.002) continue;
       ++tried;
       const PlanResult plain = plan_on_lattice(world.constants(), world.planning_map(), world.library(),
-                                               at_rest({px, py}), goal, NavigatorOptions{}.planner);
+                                               planning_problem(at_rest({px, py}), goal), NavigatorOptions{}.planner);
       if (plain.status == PlanStatus::kGoalUnreachable) boxed_in = std::array<double, 2>{px, py};
     }
   }
@@ -231,9 +232,9 @@ TEST(ClosedLoopPlanner, AGridPathThatNeedsManySpeedCapRoundsComesBackSmoothWithi
   const NavigationWorld world(test::kRobot, read_map_server(test::data_map("warehouse.yaml")), test::library());
   const PlannerOptions options = closed_loop_planner_options(world.robot());
   const std::array<double, 2> start{6.107, 20.468}, goal{-11.294, -8.741};
-  const PlanResult plan =
-      plan_on_lattice(world.constants(), world.planning_map(), world.library(), at_rest(start), goal, options);
-  ASSERT_EQ(plan.status, PlanStatus::kOk);
+  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(),
+                                          planning_problem(at_rest(start), goal), options);
+  ASSERT_TRUE(plan.ok());
   EXPECT_TRUE(plan.smoothed);
   test::expect_valid_plan(world.grid(), plan, start, goal);
   // Each segment no faster than its braking distance allows, measured from outside.

@@ -56,7 +56,7 @@ struct RealClockRun {
 
 /// A searched plan was taken over (`reason`: from where).
 bool adopted(const Replan& r, const char* reason) {
-  return r.kind == ReplanKind::kSearch && r.status == PlanStatus::kOk && std::string_view(r.reason) == reason;
+  return r.kind == ReplanKind::kSearch && r.ok() && std::string_view(r.reason) == reason;
 }
 
 /// The depot trip's first plan, then up to `seconds` of it on the wall clock at the control rate,
@@ -108,7 +108,7 @@ HandOver hand_overs(const RealClockRun& run, double period_s) {
   HandOver worst;
   for (std::size_t i = 1; i < run.steps.size(); ++i) {
     const std::optional<Replan>& r = run.steps[i].replan;
-    if (!r || r->kind != ReplanKind::kSearch || r->status != PlanStatus::kOk) continue;
+    if (!r || r->kind != ReplanKind::kSearch || !r->ok()) continue;
     ++worst.count;
     const PlanarState& a = run.steps[i - 1].reference;
     const PlanarState& b = run.steps[i].reference;
@@ -140,9 +140,8 @@ TEST(NavigatorOnARealClock, ASlowSearchNeverHoldsUpAControlStepAndIsTakenOverWit
   // Pushed too hard to rejoin: a stop, then the moving plan, taken over 0.2 s later.
   ASSERT_GE(run.replans.size(), 2u);
   EXPECT_EQ(run.replans[0].kind, ReplanKind::kStop);
-  const auto adopted = std::find_if(run.replans.begin(), run.replans.end(), [](const Replan& r) {
-    return r.kind == ReplanKind::kSearch && r.status == PlanStatus::kOk;
-  });
+  const auto adopted = std::find_if(run.replans.begin(), run.replans.end(),
+                                    [](const Replan& r) { return r.kind == ReplanKind::kSearch && r.ok(); });
   ASSERT_NE(adopted, run.replans.end());
   EXPECT_STREQ(adopted->reason, "moving");
   EXPECT_NEAR(adopted->t_s - run.replans[0].t_s, options.search_horizon_s, 0.01);
@@ -180,9 +179,8 @@ TEST(NavigatorOnARealClock, AMovingPlanTooLateForItsHandOverIsDroppedAndTheStopR
   EXPECT_EQ(run.replans[0].kind, ReplanKind::kStop);
   EXPECT_EQ(run.replans[1].kind, ReplanKind::kSearch);
   EXPECT_TRUE(run.replans[1].late);
-  const auto from_rest = std::find_if(run.replans.begin(), run.replans.end(), [](const Replan& r) {
-    return r.kind == ReplanKind::kSearch && r.status == PlanStatus::kOk;
-  });
+  const auto from_rest = std::find_if(run.replans.begin(), run.replans.end(),
+                                      [](const Replan& r) { return r.kind == ReplanKind::kSearch && r.ok(); });
   ASSERT_NE(from_rest, run.replans.end());
   EXPECT_STREQ(from_rest->reason, "from rest");
   const HandOver handed = hand_overs(run, world.robot().control_period_s());
@@ -202,7 +200,7 @@ TEST(PlanningWorker, AnswersTheLatestRequestAndDropsNone) {
   worker.submit(second);  // supersedes the first, queued or under way
   const SearchAnswer answer = worker.wait_for(2);
   EXPECT_EQ(answer.id, 2);
-  ASSERT_EQ(answer.result.status, PlanStatus::kOk);
+  ASSERT_TRUE(answer.result.ok());
   ASSERT_TRUE(answer.reference.has_value());
   // The answer's reference is on the navigator's clock: it starts at the request's start time.
   EXPECT_DOUBLE_EQ(answer.reference->start_time_s(), 5.0);

@@ -19,7 +19,7 @@ PlanResult plan(const OccupancyGrid& grid, const std::array<double, 2>& start, c
                 const PlannerOptions& options = {}) {
   const ClearanceField field(grid);
   const PlanningMap map(field, kRobot.footprint_radius_m);
-  return plan_on_lattice(kCmu, map, library(), at_rest(start), goal, options);
+  return plan_on_lattice(kCmu, map, library(), planning_problem(at_rest(start), goal), options);
 }
 
 /// A 10 m x 6 m room split by a wall at x = 5 m with one door of the given width centred at y = 3 m.
@@ -95,7 +95,7 @@ TEST(HardCases, RoomsJoinedByDoorsArePlannedThroughSeveralDoors) {
   for (std::size_t i = 0; i < corners.size(); ++i) {
     const auto& start = corners[i];
     const auto& goal = corners[(i + 2) % corners.size()];
-    const PlanResult r = plan_on_lattice(kCmu, map, library(), at_rest(start), goal);
+    const PlanResult r = plan_on_lattice(kCmu, map, library(), planning_problem(at_rest(start), goal));
     expect_valid_plan(grid, r, start, goal);
     EXPECT_TRUE(r.smoothed) << i;
   }

@@ -21,7 +21,8 @@ TEST(LatticePlanner, GoesAroundAWallAndMeetsEveryCondition) {
   const OccupancyGrid grid = walled_room();
   const ClearanceField field(grid);
   const std::array<double, 2> start{2.0, 2.0}, goal{10.0, 2.0};
-  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal);
+  const PlanResult plan = plan_on_lattice(kCmu, PlanningMap(field, kRobot.footprint_radius_m), library(),
+                                          planning_problem(at_rest(start), goal));
   expect_valid_plan(grid, plan, start, goal);
   double top = 0.0;
   for (const auto& s : sample_trajectory(kCmu, plan.chain, 0.05)) top = std::max(top, s.y.x_m);
@@ -33,7 +34,8 @@ TEST(LatticePlanner, PlansOnTheRealDepotMap) {
   const OccupancyGrid grid = read_map_server(depot);
   const ClearanceField field(grid);
   const std::array<double, 2> start{2.53, 2.01}, goal{25.0, 7.3};
-  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal);
+  const PlanResult plan = plan_on_lattice(kCmu, PlanningMap(field, kRobot.footprint_radius_m), library(),
+                                          planning_problem(at_rest(start), goal));
   expect_valid_plan(grid, plan, start, goal);
 }
 
@@ -44,7 +46,8 @@ struct DepotDemo {
   ClearanceField field{grid};
   std::array<double, 2> start{2.5, 2.0}, goal{25.0, 7.3};
   [[nodiscard]] PlanResult plan(const PlannerOptions& options) const {
-    return plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal, options);
+    return plan_on_lattice(kCmu, PlanningMap(field, kRobot.footprint_radius_m), library(),
+                           planning_problem(at_rest(start), goal), options);
   }
   /// The search runs on past the goal it found until it stalls.
   [[nodiscard]] static PlannerOptions without_slack_or_clearance_heuristic() {
@@ -79,11 +82,16 @@ TEST(LatticePlanner, ReportsGoalsInObstaclesAndUnreachableGoalsQuickly) {
   for (int iy = 0; iy < grid.height; ++iy)
     for (int ix = 118; ix < 122; ++ix) grid.at(ix, iy) = Cell::kOccupied;
   const ClearanceField field(grid);
-  EXPECT_EQ(plan_on_lattice(kCmu, kRobot, field, library(), at_rest({2, 2}), {6.0, 2.0}).status,
+  EXPECT_EQ(plan_on_lattice(kCmu, PlanningMap(field, kRobot.footprint_radius_m), library(),
+                            planning_problem(at_rest({2, 2}), {6.0, 2.0}))
+                .status,
             PlanStatus::kGoalInCollision);
-  EXPECT_EQ(plan_on_lattice(kCmu, kRobot, field, library(), at_rest({6.0, 2}), {2.0, 2.0}).status,
+  EXPECT_EQ(plan_on_lattice(kCmu, PlanningMap(field, kRobot.footprint_radius_m), library(),
+                            planning_problem(at_rest({6.0, 2}), {2.0, 2.0}))
+                .status,
             PlanStatus::kStartInCollision);
-  const PlanResult sealed = plan_on_lattice(kCmu, kRobot, field, library(), at_rest({2, 2}), {10.0, 2.0});
+  const PlanResult sealed = plan_on_lattice(kCmu, PlanningMap(field, kRobot.footprint_radius_m), library(),
+                                            planning_problem(at_rest({2, 2}), {10.0, 2.0}));
   EXPECT_EQ(sealed.status, PlanStatus::kGoalUnreachable);
   EXPECT_LT(sealed.planning_time_ms, 1000.0);
 }
@@ -92,19 +100,21 @@ TEST(LatticePlanner, ABudgetStopsTheSearch) {
   const OccupancyGrid grid = walled_room();
   const ClearanceField field(grid);
   PlannerOptions options;
-  options.termination.max_expansions = 3;
   options.grid_fallback = false;
-  const PlanResult r = plan_on_lattice(kCmu, kRobot, field, library(), at_rest({2, 2}), {10.0, 2.0}, options);
+  PlanningProblem problem = planning_problem(at_rest({2, 2}), {10.0, 2.0});
+  problem.termination.max_expansions = 3;
+  const PlanResult r =
+      plan_on_lattice(kCmu, PlanningMap(field, kRobot.footprint_radius_m), library(), problem, options);
   EXPECT_EQ(r.status, PlanStatus::kBudgetExhausted);
 }
 
 TEST(LatticePlanner, WhenTheLatticeRunsOutTheGridPathBuildsTheSameCheckedChain) {
   const OccupancyGrid grid = walled_room();
   const ClearanceField field(grid);
-  PlannerOptions options;
-  options.termination.max_expansions = 3;
   const std::array<double, 2> start{2.0, 2.0}, goal{10.0, 2.0};
-  const PlanResult r = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal, options);
+  PlanningProblem problem = planning_problem(at_rest(start), goal);
+  problem.termination.max_expansions = 3;
+  const PlanResult r = plan_on_lattice(kCmu, PlanningMap(field, kRobot.footprint_radius_m), library(), problem);
   EXPECT_EQ(r.source, KeyframeSource::kGrid);
   expect_valid_plan(grid, r, start, goal);
 }
@@ -113,7 +123,8 @@ TEST(LatticePlanner, AMovingStartIsConnectedByARegeneratedSegment) {
   const OccupancyGrid grid = walled_room();
   const ClearanceField field(grid);
   const AxisState sx{2.0, 0.4, 0.01, 0.0, 0.0}, sy{3.0, 0.0, 0.0, 0.0, 0.0};
-  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), PlanarState{sx, sy}, {4.0, 6.5});
+  const PlanResult plan = plan_on_lattice(kCmu, PlanningMap(field, kRobot.footprint_radius_m), library(),
+                                          planning_problem(PlanarState{sx, sy}, {4.0, 6.5}));
   ASSERT_EQ(plan.status, PlanStatus::kOk) << to_string(plan.status);
   const AxisState first = from_flat(kCmu, plan.chain.segments.front().x.jet(0.0));
   EXPECT_NEAR(first.v_mps, 0.4, 1e-9);
@@ -134,7 +145,8 @@ TEST(LatticePlanner, AGoalWhoseLatticeStateIsBlockedIsReachedFromANeighbour) {
   }
   ASSERT_NE(goal[0], 0.0) << "no such goal position next to the block";
   const std::array<double, 2> start{8.0, 2.0};
-  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, library(), at_rest(start), goal);
+  const PlanResult plan = plan_on_lattice(kCmu, PlanningMap(field, kRobot.footprint_radius_m), library(),
+                                          planning_problem(at_rest(start), goal));
   expect_valid_plan(grid, plan, start, goal);
 }
 
@@ -148,9 +160,10 @@ TEST(LatticePlanner, AnytimeModeImprovesOrKeepsTheFirstPlan) {
   PlannerOptions anytime = first;
   anytime.anytime = true;
   anytime.smooth = first.smooth = false;  // compare the searches' own plans
-  anytime.termination.time_budget_ms = 20000;
-  const PlanResult a = plan_on_lattice(kCmu, map, library(), at_rest(start), goal, first);
-  const PlanResult b = plan_on_lattice(kCmu, map, library(), at_rest(start), goal, anytime);
+  PlanningProblem problem = planning_problem(at_rest(start), goal);
+  const PlanResult a = plan_on_lattice(kCmu, map, library(), problem, first);
+  problem.termination.time_budget_ms = 20000;
+  const PlanResult b = plan_on_lattice(kCmu, map, library(), problem, anytime);
   expect_valid_plan(grid, b, start, goal);
   EXPECT_GT(b.solutions, 1);
   EXPECT_LT(b.final_weight, 3.0);
@@ -163,9 +176,11 @@ TEST(LatticePlanner, AGoalWithAVelocityIsReachedMovingAndUpright) {
   const ClearanceField field(grid);
   const PlanningMap map(field, kRobot.footprint_radius_m);
   const PlanGoal goal{{10.0, 2.0}, {0.0, -0.5}};
-  PlannerOptions options;
-  options.termination.time_budget_ms = 30000;  // not a speed test
-  const PlanResult plan = plan_on_lattice(kCmu, map, library(), at_rest({2, 2}), goal, options);
+  PlanningProblem problem;
+  problem.start = at_rest({2, 2});
+  problem.goal = goal;
+  problem.termination.time_budget_ms = 30000;  // not a speed test
+  const PlanResult plan = plan_on_lattice(kCmu, map, library(), problem);
   expect_valid_plan(grid, plan, {2.0, 2.0}, goal.position_m, goal.velocity_mps);
 }
 
@@ -175,18 +190,18 @@ TEST(LatticePlanner, ABudgetTooSmallForAnythingEndsAtOnceWithThatReason) {
   const PlanningMap map(field, kRobot.footprint_radius_m);
   LatticePlanner planner(kCmu, map, library());
   for (double budget_ms : {1e-9, 0.0, -1.0, std::nan("")}) {
-    PlannerOptions options;
-    options.termination.time_budget_ms = budget_ms;
-    const PlanResult r = planner.plan(at_rest({2, 2}), std::array<double, 2>{10.0, 2.0}, options);
-    EXPECT_EQ(r.status, PlanStatus::kBudgetExhausted) << budget_ms;
+    PlanningProblem problem = planning_problem(at_rest({2, 2}), {10.0, 2.0});
+    problem.termination.time_budget_ms = budget_ms;
+    const PlanResult r = planner.plan(problem);
+    // A budget that is not a number >= 0 is the caller's mistake, not a budget.
+    EXPECT_EQ(r.status, budget_ms >= 0.0 ? PlanStatus::kBudgetExhausted : PlanStatus::kInvalidProblem) << budget_ms;
     EXPECT_EQ(r.expansions, 0) << budget_ms;
     EXPECT_TRUE(r.chain.segments.empty()) << budget_ms;
   }
   // Bad endpoints are still named first: they are the caller's to fix, whatever the budget.
-  PlannerOptions none;
+  PlanningProblem none = planning_problem(at_rest({6.0, 2.0}), {10.0, 2.0});
   none.termination.time_budget_ms = 1e-9;
-  EXPECT_EQ(planner.plan(at_rest({6.0, 2.0}), std::array<double, 2>{10.0, 2.0}, none).status,
-            PlanStatus::kStartInCollision);
+  EXPECT_EQ(planner.plan(none).status, PlanStatus::kStartInCollision);
 }
 
 TEST(LatticePlanner, AnyPlanReturnedWithinATightBudgetIsCompleteAndChecked) {
@@ -198,9 +213,9 @@ TEST(LatticePlanner, AnyPlanReturnedWithinATightBudgetIsCompleteAndChecked) {
   const std::array<double, 2> start{2.0, 2.0}, goal{10.0, 2.0};
   int plans = 0;
   for (double budget_ms : {0.05, 0.2, 0.5, 1.0, 2.0, 5.0, 20.0, 200.0}) {
-    PlannerOptions options;
-    options.termination.time_budget_ms = budget_ms;
-    const PlanResult r = planner.plan(at_rest(start), goal, options);
+    PlanningProblem problem = planning_problem(at_rest(start), goal);
+    problem.termination.time_budget_ms = budget_ms;
+    const PlanResult r = planner.plan(problem);
     ASSERT_TRUE(r.status == PlanStatus::kOk || r.status == PlanStatus::kBudgetExhausted) << to_string(r.status);
     if (r.status != PlanStatus::kOk) continue;
     ++plans;
@@ -221,8 +236,8 @@ TEST(LatticePlanner, AReusedPlannerAnswersAsAFreshOne) {
        {std::array<double, 2>{10.0, 2.0}, std::array<double, 2>{10.0, 2.0}, std::array<double, 2>{3.0, 7.0}}) {
     for (const std::array<double, 2>& start : starts) {
       if (std::hypot(start[0] - goal[0], start[1] - goal[1]) < 1.0) continue;
-      const PlanResult a = reused.plan(at_rest(start), goal);
-      const PlanResult b = plan_on_lattice(kCmu, map, library(), at_rest(start), goal);
+      const PlanResult a = reused.plan(planning_problem(at_rest(start), goal));
+      const PlanResult b = plan_on_lattice(kCmu, map, library(), planning_problem(at_rest(start), goal));
       ASSERT_EQ(a.status, b.status);
       EXPECT_EQ(a.expansions, b.expansions);
       ASSERT_EQ(a.chain.segments.size(), b.chain.segments.size());
@@ -239,11 +254,10 @@ TEST(LatticePlanner, AStartPastTheLimitsBrakesBackWithinThemThenPlans) {
   const Limits limits = limits_of(kRobot);
   const PlanarState pushed{AxisState{2.0, 1.2, -0.04, 0.0, 0.0}, AxisState{5.5, 0.7, -0.02, 0.0, 0.0}};
   const std::array<double, 2> goal{10.0, 2.0};
-  PlannerOptions without;
-  EXPECT_NE(plan_on_lattice(kCmu, map, library(), pushed, goal, without).status, PlanStatus::kOk);
-  PlannerOptions options;
-  options.emergency_lean_limit_rad = limits.emergency_plan_lean_rad();
-  const PlanResult r = plan_on_lattice(kCmu, map, library(), pushed, goal, options);
+  PlanningProblem problem = planning_problem(pushed, goal);
+  EXPECT_NE(plan_on_lattice(kCmu, map, library(), problem).status, PlanStatus::kOk);  // no limits: no braking
+  problem.limits = limits;
+  const PlanResult r = plan_on_lattice(kCmu, map, library(), problem);
   ASSERT_EQ(r.status, PlanStatus::kOk) << to_string(r.status);
   EXPECT_GT(r.braking_s, 0.0);
   const auto samples = sample_trajectory(kCmu, r.chain, 0.005);
@@ -259,7 +273,7 @@ TEST(LatticePlanner, AStartPastTheLimitsBrakesBackWithinThemThenPlans) {
   for (const auto& sample : samples) {
     const double lean = std::hypot(sample.x.lean_rad, sample.y.lean_rad),
                  speed = std::hypot(sample.x.v_mps, sample.y.v_mps);
-    ASSERT_LE(lean, options.emergency_lean_limit_rad * (1 + 1e-6)) << sample.t_s;
+    ASSERT_LE(lean, limits.emergency_plan_lean_rad() * (1 + 1e-6)) << sample.t_s;
     inside = inside || (lean <= 0.9 * kRobot.lean_limit_rad && speed <= 0.9 * kRobot.speed_limit_mps);
     if (inside) {
       ASSERT_LE(lean, kRobot.lean_limit_rad * (1 + 1e-6)) << sample.t_s;

@@ -15,9 +15,10 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
   const OccupancyGrid grid = test::walled_room();
   const ClearanceField field(grid);
   const PlanningMap map(field, kRobot.footprint_radius_m);
-  const PlanResult plan = plan_on_lattice(kCmu, kRobot, field, test::library(), at_rest({2, 2}), {10.0, 2.0});
+  const PlanResult plan = plan_on_lattice(kCmu, PlanningMap(field, kRobot.footprint_radius_m), test::library(),
+                                          planning_problem(at_rest({2, 2}), {10.0, 2.0}));
   ASSERT_EQ(plan.status, PlanStatus::kOk);
-  const ChainLimits limits{kRobot.lean_limit_rad, kRobot.speed_limit_mps};
+  const Limits limits = limits_of(kRobot);
   int rejoined = 0, tried = 0, emergencies = 0;
   for (double t = 1.0; t < plan.chain.duration_s() - 1.0; t += 0.77) {
     ++tried;
@@ -26,10 +27,9 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
     AxisState x = now.x, y = now.y;
     x.v_mps += 0.2, y.v_mps -= 0.15;                  // pushed
     x.lean_accel_radps2 = y.lean_accel_radps2 = 0.0;  // not measured
-    RejoinOptions options;
-    options.emergency_lean_limit_rad = kRobot.emergency_lean_limit_rad;
+    const RejoinOptions options;
     const Rejoin r = rejoin_plan(kCmu, map, plan.chain, now.t_s, {x, y}, limits, options);
-    if (r.status != PlanStatus::kOk) continue;
+    if (r.status != RecoveryStatus::kOk) continue;
     ++rejoined;
     const PlanarSegment& first = r.chain.segments.front();
     const AxisState s0 = from_flat(kCmu, first.x.jet(0.0));
@@ -38,7 +38,7 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
     EXPECT_NEAR(s0.lean_rad, x.lean_rad, 1e-9);
     EXPECT_NEAR(r.chain.start_time_s, now.t_s, 1e-12);
     EXPECT_LE(max_combined_lean_rad(first, kCmu.gravity_mps2),
-              (r.emergency ? kRobot.emergency_lean_limit_rad : kRobot.lean_limit_rad) * (1 + 1e-6));
+              (r.emergency ? limits.emergency_plan_lean_rad() : kRobot.lean_limit_rad) * (1 + 1e-6));
     emergencies += r.emergency;
     const double speed_limit = kRobot.speed_limit_mps * (r.emergency ? options.emergency_speed_factor : 1.0);
     EXPECT_LE(max_speed_mps(first, kCmu), std::max(speed_limit, std::hypot(x.v_mps, y.v_mps)) * (1 + 1e-3));
@@ -62,7 +62,7 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
 
 /// A stop starts at the measured state, ends at rest, keeps the lean limit and is C4 at its junctions.
 void expect_stops_at_rest(const CheckedStop& stop, const PlanarState& measured, double lean_limit_rad) {
-  ASSERT_EQ(stop.status, SolveStatus::kOk);
+  ASSERT_EQ(stop.status, RecoveryStatus::kOk);
   ASSERT_FALSE(stop.chain.segments.empty());
   EXPECT_EQ(stop.chain.start_time_s, 0.0);
   const PlanarState start = segment_state(kCmu, stop.chain.segments.front(), 0.0);
@@ -98,11 +98,11 @@ TEST(MapCheckedStop, MovingTowardAWallItStopsClearOfIt) {
       stopping_trajectory(kCmu, PlanarState{x, y}, kRobot.lean_limit_rad, kRobot.lean_limit_rad);
   ASSERT_EQ(straight.status, SolveStatus::kOk);
   ASSERT_FALSE(check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, kRobot.footprint_radius_m).collision_free);
-  const CheckedStop stop = map_checked_stop(kCmu, PlanningMap(field, kRobot.footprint_radius_m), {x, y},
-                                            kRobot.lean_limit_rad, kRobot.emergency_lean_limit_rad);
-  ASSERT_EQ(stop.status, SolveStatus::kOk);
+  const CheckedStop stop =
+      map_checked_stop(kCmu, PlanningMap(field, kRobot.footprint_radius_m), {x, y}, limits_of(kRobot));
+  ASSERT_EQ(stop.status, RecoveryStatus::kOk);
   EXPECT_TRUE(stop.emergency);
-  expect_stops_at_rest(stop, {x, y}, kRobot.emergency_lean_limit_rad);
+  expect_stops_at_rest(stop, {x, y}, limits_of(kRobot).emergency_plan_lean_rad());
   for (const auto& s : sample_trajectory(kCmu, stop.chain, 0.01)) {
     ASSERT_TRUE(test::footprint_clear(grid, s.x.x_m, s.y.x_m, kRobot.footprint_radius_m)) << s.t_s;
   }
@@ -119,16 +119,16 @@ TEST(MapCheckedStop, WhenNoStopKeepsTheMarginOneClearOfTheBareFootprintIsTaken) 
   const ClearanceField field(grid);
   const double bare = kRobot.footprint_radius_m;
   const PlanningMap with_margin(field, bare + 0.5);
-  const double lean = kRobot.lean_limit_rad, emergency = limits_of(kRobot).emergency_plan_lean_rad();
+  const double emergency = limits_of(kRobot).emergency_plan_lean_rad();
   const auto bare_clear = [&](const CheckedStop& stop) {
-    return stop.status == SolveStatus::kOk && check_collision(field, stop.chain, kCmu, bare).collision_free;
+    return stop.status == RecoveryStatus::kOk && check_collision(field, stop.chain, kCmu, bare).collision_free;
   };
   int rescued = 0;
   for (double d = 0.6; d < 1.4; d += 0.02) {
     const PlanarState moving{{5.8 - bare - d, 1.0, 0.0, 0.0, 0.0}, {2.85, 0.0, 0.0, 0.0, 0.0}};
-    const CheckedStop margin_only = map_checked_stop(kCmu, with_margin, moving, lean, emergency);
-    const CheckedStop stop = map_checked_stop(kCmu, with_margin, moving, lean, emergency, bare);
-    ASSERT_EQ(stop.status, SolveStatus::kOk) << d;
+    const CheckedStop margin_only = map_checked_stop(kCmu, with_margin, moving, limits_of(kRobot));
+    const CheckedStop stop = map_checked_stop(kCmu, with_margin, moving, limits_of(kRobot), bare);
+    ASSERT_EQ(stop.status, RecoveryStatus::kOk) << d;
     // Never worse than without the bare pass, and better where the margin leaves only a contact.
     if (bare_clear(margin_only)) {
       EXPECT_TRUE(bare_clear(stop)) << d;
@@ -156,8 +156,9 @@ StopOutcome checked_stop_from(const OccupancyGrid& grid, const ClearanceField& f
   const StoppingTrajectory straight = stopping_trajectory(kCmu, moving, emergency, emergency);
   EXPECT_EQ(straight.status, SolveStatus::kOk);
   out.straight_clear = check_collision(field, Chain{{straight.segment}, 0.0}, kCmu, bare).collision_free;
-  out.stop = map_checked_stop(kCmu, PlanningMap(field, bare), moving, kRobot.lean_limit_rad, emergency);
-  out.clear = out.stop.status == SolveStatus::kOk && check_collision(field, out.stop.chain, kCmu, bare).collision_free;
+  out.stop = map_checked_stop(kCmu, PlanningMap(field, bare), moving, limits_of(kRobot));
+  out.clear =
+      out.stop.status == RecoveryStatus::kOk && check_collision(field, out.stop.chain, kCmu, bare).collision_free;
   if (!out.clear) {
     EXPECT_FALSE(out.straight_clear);  // never worse than the straight stop
     return out;
@@ -232,8 +233,8 @@ TEST(MapCheckedStop, WithATrackingMarginTheBareFootprintsBrakingStopIsTheLastRes
   int rescued = 0;
   for (double d = 0.2; d < 0.4; d += 0.01) {
     const PlanarState moving{{5.9 - bare - d, 0.5, 0.0, 0.0, 0.0}, {2.5, 0.0, 0.0, 0.0, 0.0}};
-    const CheckedStop stop = map_checked_stop(kCmu, with_margin, moving, kRobot.lean_limit_rad, emergency, bare);
-    ASSERT_EQ(stop.status, SolveStatus::kOk) << d;
+    const CheckedStop stop = map_checked_stop(kCmu, with_margin, moving, limits_of(kRobot), bare);
+    ASSERT_EQ(stop.status, RecoveryStatus::kOk) << d;
     const bool keeps_margin = check_collision(field, stop.chain, kCmu, bare + 0.1).collision_free;
     const bool bare_clear = check_collision(field, stop.chain, kCmu, bare).collision_free;
     if (d > 0.26) {

@@ -68,8 +68,8 @@ TripResult run_trip(const NavigationWorld& world, const std::array<double, 2>& s
       trip.replans.push_back(r);
       trip.replan_plans.push_back(navigator.plan());
       trip.planning_time_ms += r.time_ms;
-      if (r.kind == ReplanKind::kSearch && r.status != PlanStatus::kOk && std::string_view(r.reason) == "moving") {
-        last_moving_failure = r.late ? "late" : to_string(r.status);
+      if (r.kind == ReplanKind::kSearch && !r.ok() && std::string_view(r.reason) == "moving") {
+        last_moving_failure = r.status_text();
       }
       // A search from rest after a stop: the robot stood still first.
       if (r.kind == ReplanKind::kSearch && was_stopping && std::string_view(r.reason) != "moving") {

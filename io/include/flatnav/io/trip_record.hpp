@@ -20,9 +20,9 @@ namespace flatnav::io {
 struct TripEvent {
   double t_s = 0.0;
   std::array<double, 2> position_m{};  ///< Where the robot was.
-  std::string event;                    ///< "plan ok", "rejoin ok", "search goal unreachable", ...
-  const Chain* plan = nullptr;          ///< The plan followed from t_s; null when the re-plan failed.
-  double planning_ms = 0.0;             ///< Reported only with a plan.
+  std::string event;                   ///< "plan ok", "rejoin ok", "search goal unreachable", ...
+  const Chain* plan = nullptr;         ///< The plan followed from t_s; null when the re-plan failed.
+  double planning_ms = 0.0;            ///< Reported only with a plan.
 };
 
 /// What a trip's bag and picture show. The referenced map, field, log and plans must outlive its use.

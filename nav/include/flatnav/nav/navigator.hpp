@@ -67,9 +67,6 @@ class NavigationWorld {
   // The grid path keeps off walls too: hugging them, a sideways push of 0.3-0.45 m/s beside a shelf
   // touched it (2-6 trips in 1,000; none in 9,000 with this).
   options.objective.grid_clearance_cost = true;
-  // Where braking distances leave the lattice only its slow primitives, the grid path's keyframes
-  // are sooner than a long search.
-  options.termination.max_expansions = 3000;
   // The weighted search as it was before flatnav plan's faster settings: with the 1 s goal slack the
   // LQR balancer's pushed trips kept the emergency lean on 98.8% of them (campaign seed 9, 99.3%
   // without) and one touched a wall (seed 7); with the clearance-aware heuristic as well, 98.8% on
@@ -90,8 +87,11 @@ class NavigationWorld {
 /// The navigation policy's knobs.
 struct NavigatorOptions {
   PlannerOptions planner = closed_loop_planner_options();
-  /// Searches from rest after a stop cap the lattice lower: the grid path's keyframes come sooner.
-  /// The first plan keeps planner.termination.max_expansions: the lattice's paths keep off walls
+  /// The budget of a search from rest and its lattice cap: where braking distances leave the lattice
+  /// only its slow primitives, the grid path's keyframes are sooner than a long search.
+  Termination termination{.time_budget_ms = 2000.0, .max_expansions = 3000, .stop_requested = {}};
+  /// Searches from rest after a stop cap the lattice lower still: the grid path's keyframes come
+  /// sooner. The first plan keeps termination.max_expansions: the lattice's paths keep off walls
   /// where the grid path's hug them.
   long replan_max_expansions = 1500;
   double goal_tolerance_m = 0.1;  ///< Reached: this close to the goal, and slower than 0.05 m/s.
@@ -129,18 +129,29 @@ struct Replan {
   double t_s = 0.0;
   std::array<double, 2> position_m{};
   ReplanKind kind = ReplanKind::kRejoin;
-  bool emergency = false;               ///< It needed the emergency lean limit.
-  PlanStatus status = PlanStatus::kOk;  ///< kNoSafeStop: no stop; a search's own status when it failed.
-  double time_ms = 0.0;                 ///< The rejoin's or stop's own time; a search's on the worker.
+  bool emergency = false;                         ///< It needed the emergency lean limit.
+  PlanStatus search_status = PlanStatus::kOk;     ///< kSearch: the search's status.
+  RecoveryStatus recovery = RecoveryStatus::kOk;  ///< kRejoin, kStop: kNoSafeStop when not even a stop was found.
+  double time_ms = 0.0;                           ///< The rejoin's or stop's own time; a search's on the worker.
   /// Why: what the tracking error was ("velocity error", "position error", "lean error") for a
   /// rejoin or stop; for a search, where it started from ("moving", "from rest", "new goal", "retry").
   const char* reason = "";
   bool late = false;  ///< A search whose answer came after its hand-over (dropped).
+
+  /// The re-plan gave the robot a new reference.
+  [[nodiscard]] bool ok() const {
+    return kind == ReplanKind::kSearch ? search_status == PlanStatus::kOk && !late : recovery == RecoveryStatus::kOk;
+  }
+  /// "ok", "late", or the failing status's to_string.
+  [[nodiscard]] const char* status_text() const {
+    if (late) return "late";
+    return kind == ReplanKind::kSearch ? to_string(search_status) : to_string(recovery);
+  }
 };
 
 /// What the loop does the control step it notices a disturbance: rejoin the plan, else stop.
 struct Response {
-  Replan replan;  ///< kRejoin or kStop; status kNoSafeStop when not even a stop could be computed.
+  Replan replan;  ///< kRejoin or kStop; recovery kNoSafeStop when not even a stop could be computed.
   Chain plan;     ///< The new reference from t_plan_s (the rejoined plan, or the stopping trajectory).
 };
 

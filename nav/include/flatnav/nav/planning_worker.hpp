@@ -67,10 +67,9 @@ class WorldSearcher final : public Searcher {
   [[nodiscard]] PlanResult search(const SearchRequest& request, const std::atomic<bool>& cancelled) override;
 
  private:
-  [[nodiscard]] PlanResult search_from_rest(const std::array<double, 2>& position_m,
-                                            const std::array<double, 2>& goal_m, const PlannerOptions& options);
-  /// The rejoin of `plan` (on the navigator's clock) from `from` at t_s; kNoRejoin when none fits.
-  [[nodiscard]] PlanResult rejoin(const Chain& plan, const PlanarState& from, double t_s);
+  [[nodiscard]] PlanResult search_from_rest(const PlanningProblem& problem);
+  /// The rejoin of `plan` (on the navigator's clock) from `from` at t_s; none when none fits.
+  [[nodiscard]] std::optional<PlanResult> rejoin(const Chain& plan, const PlanarState& from, double t_s);
   const NavigationWorld& world_;
   PlannerOptions options_;
   LatticePlanner planner_;

@@ -12,6 +12,7 @@
 
 #include "flatnav/planner/plan_result.hpp"
 #include "flatnav/planner/planning_map.hpp"
+#include "flatnav/planner/planning_problem.hpp"
 #include "flatnav/planner/trajectory_builder.hpp"
 #include "flatnav/primitives/lattice.hpp"
 
@@ -35,14 +36,6 @@ struct PlanningObjective {
   /// cost, and its shortcuts keep what it kept: a push beside a shelf has room to be stopped. Off,
   /// the grid path hugs walls and is found faster (building maps: about 35% less planning time).
   bool grid_clearance_cost = false;
-};
-
-/// When a query ends without (a better) plan (as OMPL's PlannerTerminationCondition): its time
-/// budget, the search's expansion cap, or a caller's request.
-struct Termination {
-  double time_budget_ms = 2000.0;  ///< A deadline for the whole query from its call, smoothing included.
-  long max_expansions = 2000000;
-  std::function<bool()> stop_requested;  ///< Optional: polled during the search; true ends it (as the budget).
 };
 
 struct PlannerOptions {
@@ -79,12 +72,7 @@ struct PlannerOptions {
   bool ramp_keyframes = true;  ///< TrajectoryBuildRequest::ramp_keyframes: brisk starts and stops.
   bool pull_waypoints = true;  ///< TrajectoryBuildRequest::pull_waypoints: straight lines past the lattice's zig-zag.
   bool record_reach = false;   ///< Keep the positions of the expanded states (for pictures).
-  /// A start past the library's speed or lean limit (a hard push) first brakes back within them by a
-  /// map-checked stop, up to this lean (the robot's emergency limit), and the plan goes on from where
-  /// it is back inside (PlanResult::braking_s). 0: no braking; such a start finds no lattice start.
-  double emergency_lean_limit_rad = 0.0;
   PlanningObjective objective;
-  Termination termination;
 };
 
 /// The lattice planner of one map and library, for query after query (as an OMPL Planner holds its
@@ -107,10 +95,15 @@ class LatticePlanner {
   LatticePlanner(LatticePlanner&&) noexcept;
   LatticePlanner& operator=(LatticePlanner&&) noexcept;
 
-  /// As plan_on_lattice below.
-  [[nodiscard]] PlanResult plan(const PlanarState& start, const PlanGoal& goal, const PlannerOptions& options = {});
-  [[nodiscard]] PlanResult plan(const PlanarState& start, const std::array<double, 2>& goal_m,
-                                const PlannerOptions& options = {});
+  /// Plans from problem.start to problem.goal. The footprint is the map's, the lean and speed limits
+  /// the library's lattice (within problem.limits). A goal velocity is rounded to the nearest lattice
+  /// velocity for the search; the last segment reaches the exact goal state. Keyframes come from the
+  /// lattice search or, where it cannot thread a passage within its share of the budget, from the
+  /// footprint's grid path (PlanResult::source); either way they become one checked chain. A start
+  /// equal to a goal at rest is a plan that stays. A start past the limits, with problem.limits
+  /// giving an emergency limit above the normal one, first brakes back within them by a map-checked
+  /// stop (PlanResult::braking_s). kInvalidProblem when problem.validate() fails.
+  [[nodiscard]] PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options = {});
   [[nodiscard]] const PlanningMap& map() const;
   [[nodiscard]] const PrimitiveLibrary& library() const;
 
@@ -119,24 +112,10 @@ class LatticePlanner {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Plans from `start` (any measured state) to the goal. The footprint is the map's, the
-/// lean and speed limits the library's lattice. A goal velocity is rounded to the nearest lattice
-/// velocity for the search; the last segment reaches the exact goal state. Keyframes come from the
-/// lattice search or, where it cannot thread a passage within its share of the budget, from the
-/// footprint's grid path (PlanResult::source); either way they become one checked chain. A start
-/// equal to a goal at rest is a plan that stays.
+/// One query on a planner built for it (workspace pages faulted in as they are used): as
+/// LatticePlanner::plan.
 [[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
-                                         const PrimitiveLibrary& library, const PlanarState& start,
-                                         const PlanGoal& goal, const PlannerOptions& options = {});
-
-/// The same to a goal at rest.
-[[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const PlanningMap& map,
-                                         const PrimitiveLibrary& library, const PlanarState& start,
-                                         const std::array<double, 2>& goal_m, const PlannerOptions& options = {});
-
-/// The same, building the PlanningMap for this one query (its setup costs a pass over the map).
-[[nodiscard]] PlanResult plan_on_lattice(const FlatConstants& k, const RobotModel& robot, const ClearanceField& field,
-                                         const PrimitiveLibrary& library, const PlanarState& start,
-                                         const std::array<double, 2>& goal_m, const PlannerOptions& options = {});
+                                         const PrimitiveLibrary& library, const PlanningProblem& problem,
+                                         const PlannerOptions& options = {});
 
 }  // namespace flatnav

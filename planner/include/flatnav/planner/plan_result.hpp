@@ -6,23 +6,10 @@
 #include <array>
 #include <vector>
 
+#include "flatnav/planner/status.hpp"
 #include "flatnav/primitives/chain.hpp"
 
 namespace flatnav {
-
-enum class PlanStatus {
-  kOk,
-  kStartInCollision,  ///< The footprint at the start touches an obstacle (or leaves the map).
-  kGoalInCollision,
-  kGoalUnreachable,    ///< The footprint cannot reach the goal: another component of its grid.
-  kBudgetExhausted,    ///< Time or expansion budget spent before a plan was found.
-  kSmoothingFailed,    ///< No collision-free chain could be built from the path (should not happen).
-  kRejectedByChecker,  ///< The plan passes a state or motion the problem's own validity checker rejects (OMPL).
-  kNoRejoin,           ///< No keyframe of the plan can be rejoined within the limits clear of the map.
-  kNoSafeStop,         ///< No stopping trajectory clears the map, not even within the emergency limit.
-};
-
-[[nodiscard]] const char* to_string(PlanStatus status);
 
 /// Where a plan's keyframes came from.
 enum class KeyframeSource {
@@ -53,8 +40,10 @@ struct PlanResult {
   double final_weight = 0.0;                  ///< Heuristic weight of the search that found the plan kept.
   int solutions = 0;                          ///< Plans found (more than one only in anytime mode).
   std::vector<std::array<float, 2>> reach_m;  ///< Expanded positions, when options.record_reach.
-  double braking_s =
-      0.0;  ///< > 0: the start was past the limits, and the chain brakes back within them this long first.
+  /// > 0: the start was past the limits, and the chain brakes back within them this long first.
+  double braking_s = 0.0;
+
+  [[nodiscard]] bool ok() const { return status == PlanStatus::kOk; }
 };
 
 }  // namespace flatnav

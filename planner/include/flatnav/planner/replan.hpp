@@ -14,6 +14,7 @@
 #include "flatnav/planner/plan_result.hpp"
 #include "flatnav/planner/planning_map.hpp"
 #include "flatnav/primitives/chain.hpp"
+#include "flatnav/primitives/limits.hpp"
 #include "flatnav/primitives/stopping.hpp"
 
 namespace flatnav {
@@ -23,15 +24,15 @@ struct RejoinOptions {
   double max_lead_s = 6.0;  ///< Nor later than this (plus the first one after, if none is in between).
   int max_candidates = 8;
   /// When no keyframe can be rejoined within the normal lean limit (a hard push), try again within
-  /// this one (the robot's emergency limit); 0: do not.
-  double emergency_lean_limit_rad = 0.0;
+  /// the limits' emergency plan limit (Limits::emergency_plan_lean_rad).
+  bool use_emergency_limit = true;
   /// ... and then the speed may pass its limit by this factor for the rejoining segment (a plan that
   /// cruises at the limit cannot be caught up with otherwise).
   double emergency_speed_factor = 1.15;
 };
 
 struct Rejoin {
-  PlanStatus status = PlanStatus::kNoRejoin;  ///< kOk or kNoRejoin.
+  RecoveryStatus status = RecoveryStatus::kNoRejoin;  ///< kOk, kNoRejoin or kInvalidState.
   Chain chain;             ///< From the measured state at t_plan_s to the plan's end (valid when kOk).
   double delay_s = 0.0;    ///< How much later than the old plan it ends.
   int candidates = 0;      ///< Keyframes tried.
@@ -39,39 +40,38 @@ struct Rejoin {
 };
 
 /// Rejoins `plan` (its start_time_s on the same clock as t_plan_s) from the measured state at t_plan_s, clear of the
-/// map for its footprint. kNoRejoin when no candidate keyframe can be reached within the limits without touching the
-/// map: then stop and plan again.
+/// map for its footprint, within limits.normal (else, with options.use_emergency_limit, within the
+/// emergency plan limit). kNoRejoin when no candidate keyframe can be reached within the limits
+/// without touching the map: then stop and plan again.
 [[nodiscard]] Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_plan_s,
-                                 const PlanarState& measured, const ChainLimits& limits,
-                                 const RejoinOptions& options = {});
+                                 const PlanarState& measured, const Limits& limits, const RejoinOptions& options = {});
 
 /// A stop checked against the map. When kOk its chain starts at t = 0 at the measured state and ends
 /// at rest: one segment (straight, or swerving to a point beside the straight stop's end), or two
 /// (braking: the lean brought to a share of the emergency limit against the motion, or turned 30 or
 /// 60 degrees off it so that the stop swerves, then released).
 struct CheckedStop {
-  SolveStatus status = SolveStatus::kInvalidInput;
+  RecoveryStatus status = RecoveryStatus::kNoSafeStop;  ///< kOk, kNoSafeStop or kInvalidState.
   Chain chain;
   bool emergency = false;  ///< It needs the emergency lean limit.
 };
 
 /// The stop from the measured state that clears the map for its footprint: within the normal lean
-/// limit, else within the emergency one (shorter), else swerving to a point beside the straight stop,
-/// else braking (two segments; the first of 36 straight against the motion, gentlest first, that
-/// clears, whose run-out is 0.5 to 0.75 of the straight stop's; else, turned off it by 30 degrees
-/// either way, then 60, the 12 nearest the limit for each turn, 48 in all); when none clears and
-/// `bare_footprint_radius_m` is below the map's footprint (which holds a tracking margin), the same with the bare
-/// footprint, the clearest braking stop then; when still none clears, the straight stop; when not even the emergency
-/// limit holds, the fixed-duration stop leaning least.
+/// limit, else within the emergency plan limit (Limits::emergency_plan_lean_rad; shorter), else swerving to a point
+/// beside the straight stop, else braking (two segments; the first of 36 straight against the motion, gentlest first,
+/// that clears, whose run-out is 0.5 to 0.75 of the straight stop's; else, turned off it by 30 degrees either way, then
+/// 60, the 12 nearest the limit for each turn, 48 in all); when none clears and `bare_footprint_radius_m` is below the
+/// map's footprint (which holds a tracking margin), the same with the bare footprint, the clearest braking stop then;
+/// when still none clears, the straight stop; when not even the emergency limit holds, the fixed-duration stop leaning
+/// least.
 [[nodiscard]] CheckedStop map_checked_stop(const FlatConstants& k, const PlanningMap& map, const PlanarState& measured,
-                                           double lean_limit_rad, double emergency_lean_limit_rad,
-                                           double bare_footprint_radius_m = 0.0);
+                                           const Limits& limits, double bare_footprint_radius_m = 0.0);
 
 /// Within `fraction` of the limits: the speed and the combined lean.
 [[nodiscard]] bool within_limits(const PlanarState& state, const ChainLimits& limits, double fraction = 1.0);
 
 /// How a plan starts from a state past the speed or lean limit (a hard push): slowing, within the
-/// emergency lean limit, until the robot is back within 90% of both limits, where a plan within them
+/// emergency plan limit, until the robot is back within 90% of both limits, where a plan within them
 /// can take over. One segment to steady upright motion along its own heading at 90% of the speed
 /// limit when it clears the map; else the map-checked stop, cut where the robot is back inside.
 struct BrakingPrefix {
@@ -84,8 +84,7 @@ struct BrakingPrefix {
 /// The braking prefix from `state`, clear of the map for its footprint; nullopt when no clear stop
 /// brings the robot back within the limits.
 [[nodiscard]] std::optional<BrakingPrefix> brake_into_limits(const FlatConstants& k, const PlanningMap& map,
-                                                             const PlanarState& state, const ChainLimits& limits,
-                                                             double emergency_lean_limit_rad);
+                                                             const PlanarState& state, const Limits& limits);
 
 /// `onward` (a plan from prefix.end) started with the prefix: its segments, its start keyframe, its
 /// clearance, and braking_s. An onward plan that is not ok is returned as it is.

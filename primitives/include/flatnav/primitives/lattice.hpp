@@ -27,11 +27,11 @@ struct LatticeConfig {
   std::vector<double> speeds_mps{0.0, 0.3, 0.6,
                                  0.9};  ///< 0 first; below the speed limit leaves room for the lean coupling.
   int directions = 16;
-  std::vector<double> durations_s{1.0, 2.0, 4.0};   ///< Nominal durations that set the displacements of moving
-                                                    ///< primitives (4 s lets 0.9 m/s stop within 5 degrees).
-  std::vector<double> rest_steps_m{0.2, 0.5, 1.0};  ///< Step lengths of rest-to-rest primitives.
-  double lean_limit_rad = 0.087266462599716479;
-  double speed_limit_mps = 1.0;
+  std::vector<double> durations_s{1.0, 2.0, 4.0};       ///< Nominal durations that set the displacements of moving
+                                                        ///< primitives (4 s lets 0.9 m/s stop within 5 degrees).
+  std::vector<double> rest_steps_m{0.2, 0.5, 1.0};      ///< Step lengths of rest-to-rest primitives.
+  double lean_limit_rad = RobotModel{}.lean_limit_rad;  ///< The robot's limits (default_lattice sets them).
+  double speed_limit_mps = RobotModel{}.speed_limit_mps;
 
   /// kOk, or kInvalidInput and what is wrong.
   [[nodiscard]] Validation validate() const;
