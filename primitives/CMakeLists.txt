@@ -15,6 +15,7 @@ flatnav_library(primitives
     src/planar_extrema.cpp
     src/keyframe.cpp
     src/chain.cpp
+    src/chain_value.cpp
     src/auto_timing.cpp
     src/lattice.cpp
     src/stopping.cpp
@@ -26,9 +27,12 @@ flatnav_library(primitives
 target_include_directories(flatnav_primitives SYSTEM PRIVATE ${NLOPT_INCLUDE_DIR})
 
 # The QP's constant tables as constant data: generated once by the build, compiled into the library.
-add_executable(flatnav_generate_qp_tables tools/generate_qp_tables.cpp src/qp_table_builder.cpp)
-target_include_directories(flatnav_generate_qp_tables PRIVATE include)
-target_link_libraries(flatnav_generate_qp_tables PRIVATE Eigen3::Eigen)
+# The builder is its own (internal) library: the generator and the test of its tables link it.
+add_library(flatnav_qp_table_builder STATIC src/qp_table_builder.cpp)
+target_include_directories(flatnav_qp_table_builder PUBLIC include src)
+target_link_libraries(flatnav_qp_table_builder PUBLIC Eigen3::Eigen)
+add_executable(flatnav_generate_qp_tables tools/generate_qp_tables.cpp)
+target_link_libraries(flatnav_generate_qp_tables PRIVATE flatnav_qp_table_builder)
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/qp_tables.cpp
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated

@@ -34,25 +34,14 @@ flatnav_test(test_primitives
   primitives/test_planar_frames.cpp
 )
 
-# The solve must not touch the heap: compile the QP with Eigen's allocation
-# guard armed, into its own executable (the library build has no guard).
-add_executable(test_qp_no_allocation
-  primitives/test_qp_no_allocation.cpp
-  ${PROJECT_SOURCE_DIR}/primitives/src/segment_qp.cpp
-  ${PROJECT_SOURCE_DIR}/primitives/src/segment.cpp
-  ${PROJECT_SOURCE_DIR}/primitives/src/flat_map.cpp
-  ${PROJECT_SOURCE_DIR}/primitives/src/robot_model.cpp
-  ${PROJECT_BINARY_DIR}/primitives/generated/qp_tables.cpp
-)
-target_include_directories(test_qp_no_allocation PRIVATE ${PROJECT_SOURCE_DIR}/primitives/include ${PROJECT_SOURCE_DIR}/primitives/src)
-target_compile_definitions(test_qp_no_allocation PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-target_link_libraries(test_qp_no_allocation PRIVATE Eigen3::Eigen GTest::gtest_main)
+# The solve must not touch the heap: the library itself, in an executable that counts allocations.
+add_executable(test_qp_no_allocation primitives/test_qp_no_allocation.cpp)
+target_link_libraries(test_qp_no_allocation PRIVATE flatnav::primitives GTest::gtest_main)
 gtest_discover_tests(test_qp_no_allocation DISCOVERY_TIMEOUT 30)
 
-# The QP's compiled tables are the builder's, to the bit (the builder's source compiled in).
-add_executable(test_qp_tables primitives/test_qp_tables.cpp ${PROJECT_SOURCE_DIR}/primitives/src/qp_table_builder.cpp)
-target_include_directories(test_qp_tables PRIVATE ${PROJECT_SOURCE_DIR}/primitives/src)
-target_link_libraries(test_qp_tables PRIVATE flatnav::primitives GTest::gtest_main)
+# The QP's compiled tables are the builder's, to the bit (the builder the generator links too).
+add_executable(test_qp_tables primitives/test_qp_tables.cpp)
+target_link_libraries(test_qp_tables PRIVATE flatnav_qp_table_builder flatnav::primitives GTest::gtest_main)
 gtest_discover_tests(test_qp_tables DISCOVERY_TIMEOUT 30)
 
 # A reused chain solver must not touch the heap: its own executable, which counts every allocation.
@@ -61,8 +50,6 @@ target_link_libraries(test_chain_no_allocation PRIVATE flatnav::primitives GTest
 gtest_discover_tests(test_chain_no_allocation DISCOVERY_TIMEOUT 30)
 
 flatnav_cli_test(test_cli apps/test_trajectory_cli.cpp)
-# Assertions must be live for Eigen's allocation guard to fire in a Release build.
-target_compile_options(test_qp_no_allocation PRIVATE -UNDEBUG)
 
 # The I/O edge: every reader and writer, and what each does with bad input.
 add_executable(test_io io/test_io.cpp io/test_map_readers.cpp io/test_rosbag.cpp)

@@ -48,17 +48,8 @@ double Reference::end_time_s() const {
 
 PlanarState Reference::at(double t_s) const {
   if (analytic_) {
-    double local = t_s - chain_.start_time_s;
-    if (local <= 0.0) {
-      const PlanarSegment& s = chain_.segments.front();
-      return segment_state(constants_, s, 0.0);
-    }
-    for (const PlanarSegment& s : chain_.segments) {
-      if (local <= s.duration_s()) return segment_state(constants_, s, local);
-      local -= s.duration_s();
-    }
-    const PlanarSegment& s = chain_.segments.back();
-    const PlanarState end = segment_state(constants_, s, s.duration_s());
+    if (t_s < end_time_s()) return chain_.state(constants_, t_s);
+    const PlanarState end = chain_.state(constants_, t_s);  // held after the end, at rest
     return {at_rest(end.x), at_rest(end.y)};
   }
   if (t_s <= samples_.front().t_s) return {samples_.front().x, samples_.front().y};

@@ -494,18 +494,6 @@ bool valid_durations(std::span<const Keyframe> keyframes, std::span<const double
 
 }  // namespace
 
-double Chain::duration_s() const {
-  double total = 0.0;
-  for (const PlanarSegment& s : segments) total += s.duration_s();
-  return total;
-}
-
-std::vector<double> Chain::junction_times_s() const {
-  std::vector<double> times{start_time_s};
-  for (const PlanarSegment& s : segments) times.push_back(times.back() + s.duration_s());
-  return times;
-}
-
 struct ChainSolver::Workspace {
   double tau = 1.0;
   QuantityMap map;

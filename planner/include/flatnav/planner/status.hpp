@@ -26,7 +26,8 @@ enum class PlanStatus {
     case PlanStatus::kStartInCollision: return "the start is in collision";
     case PlanStatus::kGoalInCollision: return "the goal is in collision";
     case PlanStatus::kGoalUnreachable: return "the goal is unreachable";
-    case PlanStatus::kStartPastLimits: return "the start is past the limits and no stop brings it back clear of the map";
+    case PlanStatus::kStartPastLimits:
+      return "the start is past the limits and no stop brings it back clear of the map";
     case PlanStatus::kBudgetExhausted: return "the planning budget is exhausted";
     case PlanStatus::kSmoothingFailed: return "no collision-free trajectory could be built";
     case PlanStatus::kRejectedByChecker: return "the plan passes a state the problem's validity checker rejects";

@@ -23,12 +23,31 @@
 
 namespace flatnav {
 
-/// Consecutive planar segments; segment i starts where segment i-1 ends.
+/// The full state of the robot at one instant of a trajectory.
+struct TrajectorySample {
+  double t_s = 0.0;
+  AxisState x;  ///< Along the world x axis.
+  AxisState y;  ///< Along the world y axis.
+  double ball_angle_x_rad = 0.0;
+  double ball_angle_y_rad = 0.0;
+  double torque_x_nm = 0.0;  ///< Eq. 19.
+  double torque_y_nm = 0.0;
+};
+
+/// Consecutive planar segments; segment i starts where segment i-1 ends. A trajectory on its own
+/// clock: segment 0 starts at start_time_s, the last segment ends at end_time_s().
 struct Chain {
   std::vector<PlanarSegment> segments;
   double start_time_s = 0.0;
 
   [[nodiscard]] double duration_s() const;
+  [[nodiscard]] double end_time_s() const { return start_time_s + duration_s(); }
+  /// The robot's full state at t_s on the chain's clock: per axis position, velocity, lean, lean
+  /// rate and lean acceleration, the ball angle and the torque (eq. 19). Before the start it is the
+  /// start state, after the end the end state (t_s is clamped). Precondition: at least one segment.
+  [[nodiscard]] TrajectorySample value(const FlatConstants& k, double t_s) const;
+  /// The same state without the ball angle and the torque (fewer operations, for the control step).
+  [[nodiscard]] PlanarState state(const FlatConstants& k, double t_s) const;
   /// Start time of every segment and the end time, size segments + 1.
   [[nodiscard]] std::vector<double> junction_times_s() const;
 };

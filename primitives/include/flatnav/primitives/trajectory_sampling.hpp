@@ -1,6 +1,6 @@
 #pragma once
-// Sampling a planar segment into physical states at a fixed step, the form
-// the CSV writer, the simulator and the plots consume.
+// Sampling a segment or a chain into physical states at a fixed step, the form the CSV writer, the
+// simulator and the plots consume (each sample of a chain is Chain::value).
 
 #include <vector>
 
@@ -8,17 +8,6 @@
 #include "flatnav/primitives/segment.hpp"
 
 namespace flatnav {
-
-/// The full state of the robot at one instant of a trajectory.
-struct TrajectorySample {
-  double t_s = 0.0;
-  AxisState x;  ///< Along the world x axis.
-  AxisState y;  ///< Along the world y axis.
-  double ball_angle_x_rad = 0.0;
-  double ball_angle_y_rad = 0.0;
-  double torque_x_nm = 0.0;  ///< Eq. 19.
-  double torque_y_nm = 0.0;
-};
 
 /// The full state of both axes at t_s seconds from the segment start (lighter than sample_at: no
 /// ball angle, no torque).
