@@ -4,7 +4,7 @@
 #include <array>
 #include <cmath>
 
-#include "flatnav/primitives/bernstein.hpp"
+#include "flatnav/primitives/detail/bernstein.hpp"
 
 namespace flatnav {
 namespace {

@@ -99,7 +99,7 @@ namespace {
 /// time x (1 + weight x the penalty of its least clearance), at least its length over the speed limit
 /// x the factor of every cell it crosses (each cell charged for the clearest point in it; see h() for
 /// the ends). The search then knows a goal among obstacles costs more to reach, and floods less
-/// around it (building maps, seeds 42 and 7: p90 planning time 10-25% lower, interior stops 6 -> 2).
+/// around it.
 ClearanceCost heuristic_cost(const PlanningMap& map, const PlannerOptions& options) {
   if (!options.clearance_aware_heuristic || options.objective.clearance_margin_m <= 0.0 ||
       options.objective.clearance_weight <= 0.0)
@@ -418,9 +418,8 @@ class LatticeSearch {
   /// ends; admissible up to the blocks' discretization; with the clearance cost, heuristic_cost), or
   /// the straight line, over the speed limit. With the cost, the ends' allowance is taken at the plain
   /// rate: near walls h may then exceed the true cost by up to weight x slack_m_ / speed limit (about
-  /// 1 s). Taken at the costliest rate instead, h is a strict bound, but warehouse plans stopped more
-  /// (3 / 1 / 4 of 50 against 1 / 1 / 1, seeds 42 / 7 / 123) and p90 doubled; the search is weighted
-  /// by 2 anyway.
+  /// 1 s). Taken at the costliest rate instead, h would be a strict bound but a looser one, which
+  /// floods more near walls; the search is weighted anyway, so admissibility is not what it buys.
   [[nodiscard]] double h(const NodeKey& key) {
     const double x = key.ix * res_, y = key.iy * res_;
     if (!connected(x, y)) return DistanceField::unreachable();

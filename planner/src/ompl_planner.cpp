@@ -37,7 +37,7 @@ ob::PlannerPtr make_planner(OmplKeyframeSource source, const ob::SpaceInformatio
     case OmplKeyframeSource::kBitStar: {
       auto bit = std::make_shared<og::BITstar>(si);
       // One pruning pass over a large graph is a single step of BIT*'s loop, between two looks at the
-      // termination condition: with it, a 500 ms solve was seen to end after 2.5 s.
+      // termination condition: with pruning, a solve can overrun its budget several times over.
       bit->setPruning(false);
       return bit;
     }

@@ -147,10 +147,9 @@ constexpr BrakingTiming kBrakingTimings[] = {{0.1, 0.4},  {0.15, 0.5}, {0.2, 0.6
                                              {0.3, 1.0},  {0.35, 1.0}, {0.4, 1.2},   {0.5, 1.4}};
 constexpr double kBrakingLeanShares[] = {0.6, 0.8, 0.97};
 /// Where the lean is held, turned from straight against the motion (either way): turned, the stop
-/// swerves as it brakes. A push of 0.27 m/s toward a box corner 0.17 m off (campaign seed 10): every
-/// stop straight against the motion touches it (by 1 cm at best); held 60 degrees off, one clears by
-/// 1-2 cm as planned (7 mm as the inverse-dynamics balancer drove it). Turned, only the lean nearest
-/// the limit is tried: it is both the hardest braking and the widest swerve.
+/// swerves as it brakes, and clears a corner that every straight stop touches (the test
+/// WhereBrakingStraightBackTouchesACornerABrakingStopTurnedOffItSwervesClear). Turned, only the lean
+/// nearest the limit is tried: it is both the hardest braking and the widest swerve.
 struct BrakingTurn {
   double turn_rad;
   bool every_share;  ///< Every share of kBrakingLeanShares, or only the largest.

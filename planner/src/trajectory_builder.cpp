@@ -110,8 +110,7 @@ void pin_around(SmoothingState& state, std::size_t interval) {
 
 /// The waypoints the chain starts from: none within kNearEnds_m of the ends, and, when the request
 /// pulls them, none that a straight line with room around it can skip (a lattice's keyframes zig-zag
-/// about the straight line between its headings: on an open map that made plans 4.5% longer than the
-/// shortest path).
+/// about the straight line between its headings, which would make the plan longer than the path).
 std::vector<std::size_t> kept_waypoints(const PlanningMap& map, const TrajectoryBuildRequest& request) {
   const std::array<double, 2> start{request.start.x.x_m, request.start.y.x_m};
   auto near = [](const std::array<double, 2>& a, const std::array<double, 2>& b) {
@@ -290,9 +289,9 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
     std::vector<std::size_t> touching;
     bool too_fast = false;
     double least = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < smooth.solution.chain.segments.size(); ++i) {
+    for (std::size_t i = 0; i < smooth.chain.segments.size(); ++i) {
       if (request.deadline.passed()) return std::nullopt;
-      const PlanarSegment& segment = smooth.solution.chain.segments[i];
+      const PlanarSegment& segment = smooth.chain.segments[i];
       const CollisionReport check = check_collision(field, Chain{{segment}, 0.0}, k, radius);
       least = std::min(least, check.min_clearance_m);
       if (!check.collision_free) {
@@ -311,7 +310,7 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
       TrajectoryBuild out;
       out.status = PlanStatus::kOk;
       out.smoothed = true;
-      out.chain = smooth.solution.chain;
+      out.chain = smooth.chain;
       out.min_clearance_m = least;
       return out;
     }

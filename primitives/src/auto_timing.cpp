@@ -28,9 +28,9 @@ constexpr double smoothstep_max_curvature() {
 constexpr double kBoundFactor =
     5.0;  // durations may move this far from the starting point (keeps the chain well conditioned)
 constexpr int kPenaltyRounds = 4;  // mu grows a hundredfold per round until the exact maxima meet the limits
-// mu of the first round, per second of the starting timing. A softer first round (1) converges
-// further in its evaluations: median planned durations 2% shorter on the benchmark maps, but 20-35%
-// more planning time, since more segments then sit past the penalty's target and need the adjoint.
+// mu of the first round, per second of the starting timing. Softer first rounds converge further but
+// leave more segments past the penalty's target, each needing the adjoint: a trade of a little
+// duration for planning time (bench_planner).
 constexpr double kFirstPenaltyWeight = 10.0;
 constexpr double kPenaltyTarget = 0.99;       // the penalty aims this far inside the limits: the samples miss a little
 constexpr int kSamples = 11;                  // per segment, s = 0, 0.1, ..., 1
@@ -392,7 +392,8 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   for (double& d : durations) d *= stretched.stretch_factor;
   result.stretch_factor = factor * stretched.stretch_factor;
   result.status = SolveStatus::kOk;
-  result.solution = stretched.solution;
+  result.chain = stretched.chain;
+  result.cost = stretched.cost;
   result.durations_s = durations;
   result.max_lean_rad = stretched.max_lean_rad;
   result.max_speed_mps = stretched.max_speed_mps;

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <type_traits>
 
-#include "flatnav/primitives/scale_search.hpp"
 #include "qp_tables.hpp"
+#include "scale_search.hpp"
 
 namespace flatnav {
 namespace {
@@ -623,12 +623,9 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
   if (out.status != SolveStatus::kOk) return out.status;
   // Both axes usually fix the same quantities: then one factorization serves both.
   w.shared_factor = w.fixed[1] == w.fixed[0];
-  // The free quantities from the fixed ones: K z = -N' A p. One solve is enough. It matches a dense
-  // long-double KKT to 2.5e-12 on equal durations; on durations 0.3-3 s, whose crackle weighs up to
-  // 10^9 apart, the long segments keep 1e-9 to 8e-8 (tested to 2e-6), as with the earlier Cholesky
-  // and its step of iterative refinement (1e-9 to 5e-8). With this factor that step changed neither
-  // figure nor the timing optimizer's count of chain solves (101 in BM_AutoTiming20Keyframes with and
-  // without it; with the Cholesky, 156 without it), and it cost a fifth of the solve.
+  // The free quantities from the fixed ones: K z = -N' A p. One solve, without iterative refinement:
+  // the LDL' factor keeps the solution within the accuracy the tests require of it against a dense
+  // long-double KKT, even where segment durations make the crackle weights 10^9 apart.
   out.status = w.solve_from_fixed_values(durations_s);
   if (out.status != SolveStatus::kOk) return out.status;
 
@@ -778,7 +775,8 @@ ChainStretch stretch_chain(const FlatConstants& k, std::span<const Keyframe> key
     result.status = SolveStatus::kOk;
     result.max_lean_rad = max_combined_lean_rad(s.chain, k.gravity_mps2);
     result.max_speed_mps = max_speed_mps(s.chain, k);
-    result.solution = std::move(s);
+    result.chain = std::move(s.chain);
+    result.cost = s.cost;
     result.stretch_factor = factor;
     return result;
   };

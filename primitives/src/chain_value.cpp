@@ -34,8 +34,13 @@ std::vector<double> Chain::junction_times_s() const {
 TrajectorySample Chain::value(const FlatConstants& k, double t_s) const {
   const auto [segment, local] = locate(*this, t_s);
   const auto [jx, jy] = planar_jets(*segment, local);
-  return {std::clamp(t_s, start_time_s, end_time_s()), from_flat(k, jx), from_flat(k, jy), ball_angle_rad(k, jx),
-          ball_angle_rad(k, jy), torque_nonlinear_nm(k, jx), torque_nonlinear_nm(k, jy)};
+  return {std::clamp(t_s, start_time_s, end_time_s()),
+          from_flat(k, jx),
+          from_flat(k, jy),
+          ball_angle_rad(k, jx),
+          ball_angle_rad(k, jy),
+          torque_nonlinear_nm(k, jx),
+          torque_nonlinear_nm(k, jy)};
 }
 
 PlanarState Chain::state(const FlatConstants& k, double t_s) const {

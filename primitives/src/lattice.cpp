@@ -9,7 +9,7 @@
 
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
-#include "flatnav/primitives/scale_search.hpp"
+#include "scale_search.hpp"
 
 namespace flatnav {
 namespace {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <utility>
 
-#include "flatnav/primitives/bernstein.hpp"
+#include "flatnav/primitives/detail/bernstein.hpp"
 
 namespace flatnav {
 namespace {

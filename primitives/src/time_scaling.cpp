@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "flatnav/primitives/scale_search.hpp"
+#include "scale_search.hpp"
 
 namespace flatnav {
 namespace {

@@ -27,7 +27,7 @@ RequestSolution solve_timed_chain(const FlatConstants& k, const ChainLimits& rob
   if (request.lean_limit_rad) {
     ChainStretch r = stretch_chain(k, request.keyframes, durations, {*request.lean_limit_rad, robot.speed_limit_mps});
     solved.status = r.status;
-    solved.chain = std::move(r.solution.chain);
+    solved.chain = std::move(r.chain);
     solved.stretch_factor = r.stretch_factor;
   } else {
     ChainSolution r = solve_chain(k, request.keyframes, durations);
@@ -75,7 +75,7 @@ RequestSolution solve_auto_timed(const FlatConstants& k, const ChainLimits& robo
   solved.status = r.status;
   solved.solve_time_us = elapsed_us(start);
   if (r.status == SolveStatus::kOk) {
-    solved.chain = std::move(r.solution.chain);
+    solved.chain = std::move(r.chain);
     solved.stretch_factor = r.stretch_factor;
   }
   return solved;

@@ -15,6 +15,7 @@
 #include "flatnav/primitives/flat_map.hpp"
 #include "flatnav/primitives/planar_frames.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
+#include "flatnav/sim/simulator.hpp"
 
 namespace flatnav::ros_bridge {
 namespace {

@@ -55,8 +55,8 @@ double Controller::model_torque(double phi, double phi_rate, double phi_accel, d
   const double theta_accel = (g * phi - constants_.lambda2 * phi_accel) / constants_.lambda1;
   // Eq. 19, plus the model's ball-body friction at the motor rate (all that is known is used).
   const double theta_rate = v_mps / constants_.radius_m - phi_rate;
-  // The plant's series, not the library's sin and cos: within 4 ulps of them (test), and 5% of the
-  // simulation's time went to those calls.
+  // The plant's series, not the library's sin and cos: within 4 ulps of them (test) and cheaper,
+  // for both axes at once.
   detail::LeanPair sin_phi, cos_phi;
   detail::lean_sin_cos(detail::LeanPair::Constant(phi), sin_phi, cos_phi);
   return constants_.alpha * theta_accel + (constants_.alpha + constants_.beta * cos_phi(0)) * phi_accel -
@@ -90,8 +90,8 @@ double Controller::lqr_torque(const AxisState& r, const AxisState& m) const {
   const Eigen::Vector4d error(m.x_m - r.x_m, m.v_mps - r.v_mps, m.lean_rad - r.lean_rad,
                               m.lean_rate_radps - r.lean_rate_radps);
   // The Coulomb friction at the ball's measured speed, not the planned one: where the plan creeps on
-  // one axis (mm/s) the friction's steep smoothed sign holds the ball back, and without an integrator
-  // the LQR lagged 4.3 cm (campaign seed 14, warehouse). The planned lean rate stands in for the
+  // one axis (mm/s) the friction's steep smoothed sign holds the ball back, and the LQR, without an
+  // integrator, would lag by centimetres. The planned lean rate stands in for the
   // measured one, which carries the IMU's noise. (The viscous term stays at the planned speed: the
   // LQR's linear model has it, and its gains answer for the rest.)
   const auto coulomb_nm = [&](double v_mps) {

@@ -24,10 +24,8 @@ struct AxisPair {
 ///
 /// The motor rate of each RK4 stage comes from the previous stage's acceleration, so the friction
 /// (square root, then division) is the chain every stage waits on. It is written to end as soon as
-/// it can: one division a stage, by det sqrt(w^2 + eps^2), with both numerators formed beside it.
-/// Dividing the friction first and the whole by det afterwards was about 72 cycles a stage by the
-/// instructions' latencies; 1/det and then a division by the square root, 1.5% slower than this
-/// (timed alternately).
+/// it can: one division a stage, by det sqrt(w^2 + eps^2), with both numerators formed beside it
+/// (bench_sim times the step).
 [[gnu::always_inline]] inline void pair_accelerations(const Plant& plant, const AxisPair& p, const Pair& tau,
                                                       Pair& theta_acc, Pair& phi_acc) {
   const FlatConstants& k = plant.constants;

@@ -43,12 +43,12 @@ TEST(AutoTiming, MeetsTheLimitsAndEveryKeyframe) {
   const AutoTimingResult r = auto_time_chain(k, keyframes, options);
   ASSERT_EQ(r.status, SolveStatus::kOk);
   ASSERT_EQ(r.durations_s.size(), 19u);
-  EXPECT_LE(max_combined_lean_rad(r.solution.chain, k.gravity_mps2), 5 * kDeg * (1 + 1e-9));
-  EXPECT_LE(max_speed_mps(r.solution.chain, k), 1.0 * (1 + 1e-9));
-  EXPECT_EQ(r.solution.chain.start_time_s, 2.0);
+  EXPECT_LE(max_combined_lean_rad(r.chain, k.gravity_mps2), 5 * kDeg * (1 + 1e-9));
+  EXPECT_LE(max_speed_mps(r.chain, k), 1.0 * (1 + 1e-9));
+  EXPECT_EQ(r.chain.start_time_s, 2.0);
   double t = 0.0;
   for (std::size_t j = 0; j + 1 < keyframes.size(); ++j) {
-    const PlanarSegment& s = r.solution.chain.segments[j];
+    const PlanarSegment& s = r.chain.segments[j];
     EXPECT_NEAR(s.duration_s(), r.durations_s[j], 1e-12);
     EXPECT_NEAR(from_flat(k, s.x.jet(0.0)).x_m, *keyframes[j].axes[0].x_m, 1e-9);
     EXPECT_NEAR(from_flat(k, s.y.jet(0.0)).x_m, *keyframes[j].axes[1].x_m, 1e-9);
@@ -115,10 +115,10 @@ TEST(AutoTiming, TheLimitsAreTheOptimizersNotAStretchAfterwards) {
     const AutoTimingResult r = auto_time_chain(k, keyframes, auto_timing_within(limits));
     ASSERT_EQ(r.status, SolveStatus::kOk) << seed;
     EXPECT_EQ(r.stretch_factor, 1.0) << seed;
-    EXPECT_LE(limit_ratio(k, r.solution.chain, limits), 1.0 + 1e-9) << seed;
-    EXPECT_LT(r.solution.chain.duration_s() / lower_bound, 1.3) << seed;
+    EXPECT_LE(limit_ratio(k, r.chain, limits), 1.0 + 1e-9) << seed;
+    EXPECT_LT(r.chain.duration_s() / lower_bound, 1.3) << seed;
     // The velocity profile it started from was already near; the optimizer kept it feasible.
-    EXPECT_LT(r.solution.chain.duration_s(), 1.1 * total(r.initial_durations_s)) << seed;
+    EXPECT_LT(r.chain.duration_s(), 1.1 * total(r.initial_durations_s)) << seed;
   }
 }
 
@@ -133,7 +133,7 @@ TEST(AutoTiming, SmoothnessWeightTradesTimeForSmoothness) {
   ASSERT_EQ(a.status, SolveStatus::kOk);
   ASSERT_EQ(b.status, SolveStatus::kOk);
   EXPECT_GT(total(a.durations_s), total(b.durations_s));
-  EXPECT_LT(a.solution.cost, b.solution.cost);
+  EXPECT_LT(a.cost, b.cost);
 }
 
 TEST(AutoTiming, ReportsWhatCannotBeDone) {

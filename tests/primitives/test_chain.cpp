@@ -381,8 +381,8 @@ TEST(Chain, StretchMeetsLeanAndSpeedLimitsTightly) {
   const ChainStretch r = stretch_chain(k, keyframes, durations, limits);
   ASSERT_EQ(r.status, SolveStatus::kOk);
   EXPECT_GT(r.stretch_factor, 1.0);
-  EXPECT_LE(max_combined_lean_rad(r.solution.chain, k.gravity_mps2), limits.lean_limit_rad * (1 + 1e-9));
-  EXPECT_LE(max_speed_mps(r.solution.chain, k), limits.speed_limit_mps * (1 + 1e-9));
+  EXPECT_LE(max_combined_lean_rad(r.chain, k.gravity_mps2), limits.lean_limit_rad * (1 + 1e-9));
+  EXPECT_LE(max_speed_mps(r.chain, k), limits.speed_limit_mps * (1 + 1e-9));
   std::vector<double> shorter = durations;
   for (double& d : shorter) d *= r.stretch_factor / 1.01;
   const ChainSolution tight = solve_chain(k, keyframes, shorter);

@@ -49,7 +49,7 @@ Reference lean_limited_turn() {
   const AutoTimingResult timed =
       auto_time_chain(kCmu, keyframes, auto_timing_within({kRobot.lean_limit_rad, kRobot.speed_limit_mps}));
   EXPECT_EQ(timed.status, SolveStatus::kOk);
-  return Reference::from_chain(timed.solution.chain, kCmu);
+  return Reference::from_chain(timed.chain, kCmu);
 }
 
 TEST(ClosedLoop, WithTheTorqueFeedForwardTheExecutedLeanFollowsThePlans) {

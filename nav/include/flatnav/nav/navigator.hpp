@@ -64,20 +64,16 @@ class NavigationWorld {
   PlannerOptions options;
   options.objective.clearance_margin_m = 0.6;
   options.objective.braking_decel_mps2 = robot.limits().accel_mps2();
-  // The grid path keeps off walls too: hugging them, a sideways push of 0.3-0.45 m/s beside a shelf
-  // touched it (2-6 trips in 1,000; none in 9,000 with this).
+  // The grid path keeps off walls too: hugging them, a sideways push beside a shelf can touch it.
   options.objective.grid_clearance_cost = true;
-  // The weighted search as it was before flatnav plan's faster settings: with the 1 s goal slack the
-  // LQR balancer's pushed trips kept the emergency lean on 98.8% of them (campaign seed 9, 99.3%
-  // without) and one touched a wall (seed 7); with the clearance-aware heuristic as well, 98.8% on
-  // seed 8 (99.3% without) and one inverse-dynamics contact on seed 9 (none without). Which path the
-  // weighted search finds decides where the pushes land.
+  // The weighted search without flatnav plan's goal slack and clearance-aware heuristic: which path
+  // the search finds decides where the pushes land, and the full search's paths are the ones the
+  // campaign's pushed trips are held to (tests/nav/test_closed_loop_trips.cpp, `flatnav campaign`).
   options.goal_slack_s = 0.0;
   options.clearance_aware_heuristic = false;
   // The chain through the search's keyframes only, as the search left them: the balancers follow its
-  // gentler lean. With flatnav plan's brisk ramps and divided intervals, trips take 15% less time but
-  // the cascaded balancer leans up to 0.42 deg past the plan where it starts and stops (1,000-trip
-  // campaign, seed 10; the limit is 0.25 deg).
+  // gentler lean. flatnav plan's brisk ramps and divided intervals make trips shorter, but the
+  // balancers then lean past the plan where it starts and stops by more than the campaign allows.
   options.keyframe_spacing_m = 0.0;
   options.ramp_keyframes = false;
   options.pull_waypoints = false;

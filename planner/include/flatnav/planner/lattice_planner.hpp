@@ -34,7 +34,7 @@ struct PlanningObjective {
   double braking_decel_mps2 = 0.0;
   /// The grid path (where the lattice cannot pass in time) keeps off walls by the same clearance
   /// cost, and its shortcuts keep what it kept: a push beside a shelf has room to be stopped. Off,
-  /// the grid path hugs walls and is found faster (building maps: about 35% less planning time).
+  /// the grid path hugs walls and is found faster.
   bool grid_clearance_cost = false;
 };
 
@@ -42,8 +42,8 @@ struct PlannerOptions {
   double heuristic_weight = 2.0;  ///< Weighted A*: cost <= weight x optimal + goal_slack_s (on the lattice).
   /// The search ends once no open state promises a plan more than this much cheaper (cost in s) than
   /// the goal already found. Near a goal at rest, states still moving look cheaper than they are (the
-  /// heuristic knows nothing of braking): 0 expands them all first (depot, 2.5,2 to 25,7.3: 3,000
-  /// expansions). The chain is re-timed afterwards, so a second of lattice cost changes little.
+  /// heuristic knows nothing of braking): 0 expands them all first. The chain is re-timed afterwards,
+  /// so a second of lattice cost changes little.
   /// ARA* (anytime) does not use it: it spends its budget improving the plan.
   double goal_slack_s = 1.0;
   /// The heuristic carries the clearance cost (a lower bound of it on the coarse grid): the search
@@ -83,7 +83,7 @@ struct PlannerOptions {
 class LatticePlanner {
  public:
   /// Builds the tables and allocates the search's workspaces, prefaulted (about 12 bytes a map cell,
-  /// zeroed here: 10 ms for four million cells), so that no query takes a page fault in them, and
+  /// zeroed here), so that no query takes a page fault in them, and
   /// computes the heuristic's clearance cost on every coarse cell for queries with `typical`'s
   /// objective (others compute theirs as they go, and keep it).
   LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,

@@ -22,9 +22,9 @@
 
 namespace flatnav {
 
-/// The keyframe spacing the planners use unless told otherwise (TrajectoryBuildRequest::keyframe_spacing_m).
-/// With it (and the waypoints it lets be pulled) warehouse plans take 1.36 of the straight-line bound
-/// where they take 1.41 without (bench_planner's *_NoDivision rows, seed 42), for similar planning time.
+/// The keyframe spacing the planners use unless told otherwise (TrajectoryBuildRequest::keyframe_spacing_m):
+/// divided intervals, and the waypoints they let be pulled, give the timing room to shorten plans
+/// (bench_planner's *_NoDivision rows compare).
 inline constexpr double kDefaultKeyframeSpacing_m = 1.6;
 
 /// An interior keyframe: a position the trajectory passes, and the velocity it is pinned to when the

@@ -48,7 +48,8 @@ struct AutoTimingOptions {
 
 struct AutoTimingResult {
   SolveStatus status = SolveStatus::kInvalidInput;
-  ChainSolution solution;  ///< Valid only when status == kOk; starts at keyframes[0].t_s.
+  Chain chain;        ///< Valid only when status == kOk; starts at keyframes[0].t_s.
+  double cost = 0.0;  ///< Its crackle, summed over both axes and all segments.
   std::vector<double> durations_s;
   std::vector<double> initial_durations_s;  ///< Where the optimizer started.
   double crackle_weight = 0.0;              ///< The w of the objective, s per unit of crackle.

@@ -119,7 +119,8 @@ void crackle_gradient(const Chain& chain, std::span<double> out);
 
 struct ChainStretch {
   SolveStatus status = SolveStatus::kInvalidInput;
-  ChainSolution solution;
+  Chain chain;                  ///< Valid only when status == kOk.
+  double cost = 0.0;            ///< Its crackle, summed over both axes and all segments.
   double stretch_factor = 1.0;  ///< All durations were multiplied by this (>= 1).
   double max_lean_rad = 0.0;
   double max_speed_mps = 0.0;

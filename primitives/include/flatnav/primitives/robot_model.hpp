@@ -34,16 +34,15 @@ struct RobotModel {
   double position_damping_ratio = 0.9;
   double inverse_dynamics_bandwidth_radps = 2.0;  ///< Flat-output error: quadruple closed-loop pole.
   /// Cascaded controller: the share of the plan's torque (Eq. 19 at the reference state) added to the
-  /// lean PID's, 0 to 1. With all of it the PID only corrects errors: the executed lean follows the
-  /// plan's (over 30 plans on 100by100_15: executed minus planned lean 0.53 -> 0.00 degrees, tracking
-  /// error 4.3 -> 0.3 cm). 0: the PID alone, as before.
+  /// lean PID's, 0 to 1. With all of it the PID only corrects errors and the executed lean follows the
+  /// plan's (bench/tracking_on_plans measures both); 0: the PID alone.
   double torque_feedforward = 1.0;
   /// LQR balancer (`--controller lqr`): the weights of the discrete Riccati design as the deviation
   /// of each state, and of the torque, that is worth one unit of cost (Bryson's rule: Q and R are
   /// diagonal, each entry 1 / scale^2). Smaller is tighter. State: ball position and velocity, lean
   /// and lean rate of one axis, as errors from the plan. The defaults trade tracking against the
-  /// lean a push provokes (200 campaign trips: a 2 cm position scale tracks within 0.8 cm but leans
-  /// 12.8 degrees when pushed; 0.07 m tracks within 2.1 cm and keeps pushed trips within 10).
+  /// lean a push provokes: a tighter position scale tracks closer but leans past the emergency limit
+  /// when pushed (`flatnav campaign --controllers lqr` measures both).
   double lqr_position_m = 0.07;
   double lqr_velocity_mps = 0.3;
   double lqr_lean_rad = 0.005;
