@@ -11,6 +11,7 @@
 flatnav_library(planner
   SOURCES
     src/lattice_planner.cpp
+    src/grid_keyframes.cpp
     src/trajectory_builder.cpp
     src/ompl_planner.cpp
     src/replan.cpp
@@ -18,3 +19,4 @@ flatnav_library(planner
   # flatnav::ompl wraps OMPL in an imported target (cmake/flatnavOmpl.cmake): OMPL's own CMake config
   # sets variables only; flatnavConfig.cmake makes the same wrapper for projects that use flatnav.
   PUBLIC flatnav::primitives flatnav::maps flatnav::ompl)
+target_include_directories(flatnav_planner PRIVATE src)

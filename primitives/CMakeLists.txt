@@ -16,6 +16,7 @@ flatnav_library(primitives
     src/keyframe.cpp
     src/chain.cpp
     src/chain_value.cpp
+    src/chain_limits.cpp
     src/auto_timing.cpp
     src/lattice.cpp
     src/stopping.cpp
