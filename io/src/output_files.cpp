@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -151,11 +152,26 @@ void check_outputs(const std::vector<OutputPath>& outputs, const std::vector<std
   }
 }
 
+namespace {
+
+/// Fault injection for tests: with FLATNAV_TEST_HOLD_BEFORE_RENAME naming a file, a write creates
+/// that file once its temporaries are complete and then waits (up to 60 s) before renaming them into
+/// place, so that a test can interrupt a write at its most delicate point every time, not by timing.
+void hold_before_rename_for_tests() {
+  const char* marker = std::getenv("FLATNAV_TEST_HOLD_BEFORE_RENAME");
+  if (!marker || !*marker) return;
+  if (std::FILE* f = std::fopen(marker, "w")) std::fclose(f);
+  for (int i = 0; i < 600; ++i) ::usleep(100000);
+}
+
+}  // namespace
+
 void write_atomically(const std::string& path, const std::function<void(std::FILE*)>& write) {
   const fs::path target = write_target(path);
   Temporary temporary(target);
   write(temporary.file());
   if (!temporary.close()) throw InputError(path, "write failed (disk full?)");
+  hold_before_rename_for_tests();
   if (!temporary.rename_to(target)) throw InputError(path, std::string("cannot be written: ") + std::strerror(errno));
 }
 
@@ -181,6 +197,7 @@ void OutputSet::commit() {
     e.write(temporaries.back()->file());
     if (!temporaries.back()->close()) throw InputError(e.path, "write failed (disk full?)");
   }
+  hold_before_rename_for_tests();
   for (std::size_t i = 0; i < targets.size(); ++i) {
     if (!temporaries[i]->rename_to(targets[i])) {
       throw InputError(entries_[i].path, std::string("cannot be written: ") + std::strerror(errno));

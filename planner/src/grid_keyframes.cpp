@@ -105,5 +105,4 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   return build_trajectory(k, map, request);
 }
 
-
 }  // namespace flatnav

@@ -121,27 +121,28 @@ TEST(OutputFiles, AnInterruptedWriteLeavesNoTemporary) {
   const fs::path dir = work_dir() / "interrupted";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const fs::path out = dir / "big.csv";
-  // Near the sample limit, so that the write takes long enough to be interrupted.
+  const fs::path out = dir / "trajectory.csv", marker = work_dir() / "interrupted.ready";
+  fs::remove(marker);
+  // The write holds, its temporary complete and not yet renamed, until it is interrupted (the
+  // FLATNAV_TEST_HOLD_BEFORE_RENAME hook): the interrupt comes at that point every time.
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
+    ::setenv("FLATNAV_TEST_HOLD_BEFORE_RENAME", marker.c_str(), 1);
     ::execl(FLATNAV_EXE, FLATNAV_EXE, "trajectory", "--request", (kRequests + "rest_to_rest.yaml").c_str(), "--out",
-            out.c_str(), "--dt", "0.0000036", static_cast<char*>(nullptr));
+            out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::exists(marker)) << "the write never reached its rename";
+  EXPECT_FALSE(temporaries_in(dir).empty());  // the temporary is there, complete
   ::kill(child, SIGINT);
   int status = 0;
   ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_EQ(WTERMSIG(status), SIGINT);
   EXPECT_TRUE(temporaries_in(dir).empty());
-  if (WIFSIGNALED(status)) {
-    EXPECT_EQ(WTERMSIG(status), SIGINT);
-    EXPECT_FALSE(fs::exists(out));  // nothing half written
-  } else {
-    EXPECT_EQ(WEXITSTATUS(status), 0);  // it finished first: then the file is whole
-    EXPECT_EQ(slurp(out).back(), '\n');
-  }
+  EXPECT_FALSE(fs::exists(out));  // nothing half written, nothing renamed
 }
 
 TEST(OutputFiles, ARunWithoutAPlanLeavesNoEarlierReportBehind) {

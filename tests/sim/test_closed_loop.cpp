@@ -217,9 +217,13 @@ TEST(Disturbance, TheVelocityThresholdRisesAboveANoisySensorsJitterAndOnlyThen) 
   EXPECT_DOUBLE_EQ(exact.velocity_threshold_mps(), 0.2);
   pushed.y.v_mps = 0.21;
   EXPECT_TRUE(exact.disturbed(ref, pushed, 4.0));
-  // Jitter of 0.08 m/s for 4 s (four time constants): the threshold is 4 RMS, within 2% of 0.32 m/s.
+  // Jitter of 0.08 m/s for 4 s (four time constants): the threshold is 4 RMS of the running mean
+  // square, a first-order filter from zero: its 1999 updates (the first step has no interval) of
+  // weight dt / tau each leave 0.08^2 (1 - (1 - dt / tau)^1999).
   DisturbanceDetector noisy = after_jitter(0.08, 2000);
-  EXPECT_NEAR(noisy.velocity_threshold_mps(), 0.32, 0.0064);
+  const double w = 0.002 / 1.0;
+  const double mean_square = 0.08 * 0.08 * (1.0 - std::pow(1.0 - w, 1999));
+  EXPECT_NEAR(noisy.velocity_threshold_mps(), 4.0 * std::sqrt(mean_square), 1e-12);
   pushed.y.v_mps = 0.28;
   EXPECT_FALSE(noisy.disturbed(ref, pushed, 4.0));
   pushed.y.v_mps = 0.35;
@@ -229,9 +233,12 @@ TEST(Disturbance, TheVelocityThresholdRisesAboveANoisySensorsJitterAndOnlyThen) 
   pushed.y.v_mps = 1.0;
   EXPECT_TRUE(noisy.disturbed(ref, pushed, 4.004));
   EXPECT_DOUBLE_EQ(noisy.velocity_threshold_mps(), before);
-  // The floor never rises above its cap (1 m/s), however much the sensor jitters.
+  // The floor follows the jitter (2000 more updates toward 0.15^2), but never rises above its cap
+  // (1 m/s), however much the sensor jitters.
   jitter(noisy, 0.15, 2000, 4.006);
-  EXPECT_NEAR(noisy.velocity_threshold_mps(), 0.6, 0.012);
+  const double with_028 = mean_square + w * (0.28 * 0.28 - mean_square);  // the one undisturbed step above
+  const double after = 0.15 * 0.15 + (with_028 - 0.15 * 0.15) * std::pow(1.0 - w, 2000);
+  EXPECT_NEAR(noisy.velocity_threshold_mps(), 4.0 * std::sqrt(after), 1e-12);
   jitter(noisy, 0.3, 2000, 8.008);
   EXPECT_DOUBLE_EQ(noisy.velocity_threshold_mps(), 1.0);
 }
@@ -240,9 +247,13 @@ TEST(Disturbance, AnErrorGrowingOverTenthsOfASecondIsNoticedByItsDrift) {
   // Every undisturbed step feeds the floor, so an error growing slower than about 5 m/s^2 raises
   // its own velocity threshold as it grows (4 RMS of a ramp keeps ahead of it after 0.19 s): a push
   // that builds up over tenths of a second is noticed by its drift, at 0.15 m.
-  EXPECT_NEAR(noticed_after_s(10.0), 0.02, 0.0021);                      // sudden: by its velocity, at 0.2 m/s
-  EXPECT_NEAR(noticed_after_s(1.0), std::sqrt(2 * 0.15 / 1.0), 0.0021);  // by its drift, 0.55 s on
-  EXPECT_NEAR(noticed_after_s(0.5), std::sqrt(2 * 0.15 / 0.5), 0.0021);
+  // Each is noticed at the first control step (2 ms) after its error passes the threshold.
+  const auto within_a_step_after = [](double t_s, double crossing_s) {
+    return t_s > crossing_s - 1e-9 && t_s <= crossing_s + 0.002 + 1e-9;
+  };
+  EXPECT_TRUE(within_a_step_after(noticed_after_s(10.0), 0.2 / 10.0));  // sudden: by its velocity, at 0.2 m/s
+  EXPECT_TRUE(within_a_step_after(noticed_after_s(1.0), std::sqrt(2 * 0.15 / 1.0)));  // by its drift, at 0.15 m
+  EXPECT_TRUE(within_a_step_after(noticed_after_s(0.5), std::sqrt(2 * 0.15 / 0.5)));
 }
 
 }  // namespace
