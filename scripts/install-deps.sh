@@ -7,10 +7,12 @@
 #
 # OMPL's CMake configuration links the unversioned Boost libraries (libboost_serialization.so,
 # libboost_filesystem.so, libboost_system.so), which only the three Boost -dev packages ship.
+# clang-format and clang-tidy are for scripts/format.sh and scripts/tidy.sh, which .ci/run runs.
 set -euo pipefail
 source "$(dirname "$0")/apt-common.sh" "$@"
 $SUDO apt-get install -y -q --no-install-recommends \
   cmake g++ ninja-build \
   libeigen3-dev libyaml-cpp-dev libcli11-dev libnlopt-dev liboctomap-dev libompl-dev libpng-dev \
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev \
-  libgtest-dev libbenchmark-dev
+  libgtest-dev libbenchmark-dev \
+  clang-format clang-tidy

@@ -43,10 +43,8 @@ std::unique_ptr<octomap::OcTree> read_tree(const std::string& bytes) {
   }
   if (bytes.rfind("# Octomap OcTree file", 0) != 0) return nullptr;
   std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(in));
-  if (auto* tree = dynamic_cast<octomap::OcTree*>(any.get())) {
-    any.release();
-    return std::unique_ptr<octomap::OcTree>(tree);
-  }
+  if (dynamic_cast<octomap::OcTree*>(any.get()))
+    return std::unique_ptr<octomap::OcTree>(static_cast<octomap::OcTree*>(any.release()));
   return nullptr;
 }
 

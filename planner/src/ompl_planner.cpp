@@ -242,7 +242,7 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
 
 LatticeOmplPlanner::LatticeOmplPlanner(const ob::SpaceInformationPtr& si, const FlatConstants& k,
                                        const PlanningMap& map, const PrimitiveLibrary& library, PlannerOptions options)
-    : ob::Planner(si, "FlatnavLattice"), k_(k), map_(map), library_(library), options_(std::move(options)) {
+    : ob::Planner(si, "FlatnavLattice"), k_(k), map_(map), library_(library), options_(options) {
   specs_.approximateSolutions = false;
   specs_.optimizingPaths = options_.anytime;
   specs_.directed = true;
