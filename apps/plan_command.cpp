@@ -11,6 +11,7 @@
 #include "flatnav/io/json_line.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/map_view.hpp"
+#include "flatnav/io/pictures.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/io/robot_yaml.hpp"
 #include "flatnav/io/svg_plot.hpp"
@@ -43,34 +44,6 @@ void check_planner_options(const PlanOptions& options) {
 }
 
 }  // namespace
-
-std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const ClearanceField& field,
-                     const Robot& robot, const PlanResult& plan) {
-  const FlatConstants& k = robot.flat();
-  const auto samples = sample_trajectory(k, plan.chain, 0.02);
-  io::MapPath reach = io::MapPath::line("search reach", "#9467bd");
-  reach.points = true;
-  for (const auto& p : plan.reach_m) reach.xs.push_back(p[0]), reach.ys.push_back(p[1]);
-  io::MapPath keyframes = io::MapPath::line("keyframes", "#333333");
-  keyframes.points = true;
-  keyframes.point_radius_px = 2.5;
-  for (const auto& p : plan.keyframes_m) keyframes.xs.push_back(p[0]), keyframes.ys.push_back(p[1]);
-  io::MapPath path = io::MapPath::line("plan", "#1f77b4");
-  path.value_label = "speed (m/s)";
-  path.value_max = robot.limits().normal.speed_limit_mps;
-  path.width_px = 3.0;
-  std::vector<double> t, lean;
-  for (const auto& s : samples) {
-    path.xs.push_back(s.x.x_m), path.ys.push_back(s.y.x_m);
-    path.values.push_back(std::hypot(s.x.v_mps, s.y.v_mps));
-    t.push_back(s.t_s);
-    lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) * kDegPerRad);
-  }
-  const std::string map = io::map_svg(title, grid, field, robot.footprint_radius_m(), {reach, keyframes, path});
-  return io::stack_svgs(
-      {map, io::lean_and_speed_panels(t, lean, path.values, robot.limits().normal.lean_limit_rad * kDegPerRad,
-                                      robot.limits().normal.speed_limit_mps)});
-}
 
 int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   std::vector<std::string> inputs = map_files(options.map_path);
@@ -115,10 +88,14 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   } else {
     OmplPlanOptions ompl;
     ompl.source = *parse_ompl_source(options.planner.substr(5));
-    ompl.time_budget_ms = options.time_budget_ms;
     ompl.record_reach = !options.svg_path.empty();
     ompl.keyframe_spacing_m = options.keyframe_spacing_m;
-    plan = plan_with_ompl(k, map, robot.limits().normal, PlanarState{start_x, start_y}, goal, ompl);
+    PlanningProblem problem;
+    problem.start = PlanarState{start_x, start_y};
+    problem.goal = goal;
+    problem.limits = robot.limits();
+    problem.termination.time_budget_ms = options.time_budget_ms;
+    plan = plan_with_ompl(k, map, problem, ompl);
   }
   io::JsonLine json;
   json.add("status", std::string(plan.status == PlanStatus::kOk ? "ok" : "no_path"))
@@ -142,8 +119,11 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     max_lean = std::max(max_lean, std::hypot(s.x.lean_rad, s.y.lean_rad));
     max_speed = std::max(max_speed, std::hypot(s.x.v_mps, s.y.v_mps));
   }
-  const std::string svg =
-      options.svg_path.empty() ? "" : plan_svg("flatnav plan on " + options.map_path, grid, field, robot, plan);
+  const std::string svg = options.svg_path.empty()
+                              ? ""
+                              : io::plan_svg("flatnav plan on " + options.map_path,
+                                             {&grid, &field, robot.footprint_radius_m(), k, robot.limits(), &plan.chain,
+                                              &plan.keyframes_m, &plan.reach_m});
   io::OutputSet files;
   files.add(options.out_path, [&](std::FILE* f) { write_trajectory_csv(f, samples); });
   if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);

@@ -29,9 +29,4 @@ struct PlanOptions {
 
 int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err);
 
-/// The picture of a plan: the map with the search's reach, the keyframes and the path coloured by
-/// speed, and below it the combined lean and the speed over time against their limits.
-[[nodiscard]] std::string plan_svg(const std::string& title, const OccupancyGrid& grid, const ClearanceField& field,
-                                   const Robot& robot, const PlanResult& plan);
-
 }  // namespace flatnav::apps

@@ -12,6 +12,7 @@
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/map_view.hpp"
 #include "flatnav/io/output_files.hpp"
+#include "flatnav/io/pictures.hpp"
 #include "flatnav/io/robot_yaml.hpp"
 #include "flatnav/io/svg_plot.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
@@ -38,44 +39,6 @@ std::vector<TrajectorySample> read_reference(const std::string& path) {
     }
   }
   return samples;
-}
-
-std::string simulation_svg(const std::vector<TrajectorySample>& plan, const SimulationResult& result,
-                           const Robot& robot) {
-  std::vector<double> pt, px, py, t, x, y, rx, ry, lean, tx, ty;
-  for (const TrajectorySample& s : plan) pt.push_back(s.t_s), px.push_back(s.x.x_m), py.push_back(s.y.x_m);
-  for (const LogRow& row : result.log) {
-    t.push_back(row.t_s);
-    x.push_back(row.x.x_m);
-    y.push_back(row.y.x_m);
-    rx.push_back(row.ref_x_m);
-    ry.push_back(row.ref_y_m);
-    lean.push_back(std::hypot(row.x.lean_rad, row.y.lean_rad) / kDegToRad);
-    tx.push_back(row.torque_x_nm);
-    ty.push_back(row.torque_y_nm);
-  }
-  const std::vector<io::Panel> panels = {
-      {"Path seen from above",
-       "x (m)",
-       "y (m)",
-       {{"plan", "#999999", px, py, true}, {"reference tracked", "#ff7f0e", rx, ry}, {"executed", "#1f77b4", x, y}},
-       true},
-      {"Position",
-       "t (s)",
-       "m",
-       {{"x ref", "#ff7f0e", t, rx, true},
-        {"x", "#1f77b4", t, x},
-        {"y ref", "#d62728", t, ry, true},
-        {"y", "#2ca02c", t, y}}},
-      {"Combined lean",
-       "t (s)",
-       "degrees",
-       {{"lean", "#2ca02c", t, lean},
-        io::limit_line("limit", "#d62728", t.empty() ? 0.0 : t.front(), t.empty() ? 1.0 : t.back(),
-                       robot.limits().normal.lean_limit_rad / kDegToRad)}},
-      {"Drive torque", "t (s)", "N m", {{"tau x", "#1f77b4", t, tx}, {"tau y", "#ff7f0e", t, ty}}},
-  };
-  return io::render_panels(result.fell ? "flatnav simulate: the robot fell" : "flatnav simulate", panels);
 }
 
 }  // namespace
@@ -143,7 +106,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
                         {planned, executed});
     }
   } else if (!options.svg_path.empty()) {
-    svg = simulation_svg(plan, result, robot);
+    svg = io::simulation_svg(plan, result, robot.limits());
   }
   io::OutputSet files;
   files.add(options.out_path, [&](std::FILE* f) { write_simulation_log_csv(f, result.log); });

@@ -8,6 +8,7 @@
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/io/json_line.hpp"
 #include "flatnav/io/output_files.hpp"
+#include "flatnav/io/pictures.hpp"
 #include "flatnav/io/robot_yaml.hpp"
 #include "flatnav/io/svg_plot.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
@@ -18,46 +19,6 @@ namespace flatnav::apps {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
-
-std::string trajectory_svg(const std::vector<TrajectorySample>& samples, const std::vector<Keyframe>& keyframes,
-                           double lean_limit_rad) {
-  std::vector<double> t, x, y, vx, vy, lx, ly, lean, limit, speed, key_x, key_y;
-  for (const Keyframe& kf : keyframes) {
-    if (kf.axes[0].x_m && kf.axes[1].x_m) key_x.push_back(*kf.axes[0].x_m), key_y.push_back(*kf.axes[1].x_m);
-  }
-  for (const TrajectorySample& s : samples) {
-    t.push_back(s.t_s);
-    x.push_back(s.x.x_m);
-    y.push_back(s.y.x_m);
-    vx.push_back(s.x.v_mps);
-    vy.push_back(s.y.v_mps);
-    speed.push_back(std::hypot(s.x.v_mps, s.y.v_mps));
-    lx.push_back(s.x.lean_rad * kRadToDeg);
-    ly.push_back(s.y.lean_rad * kRadToDeg);
-    lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) * kRadToDeg);
-    limit.push_back(lean_limit_rad * kRadToDeg);
-  }
-  const std::vector<io::Panel> panels = {
-      {"Ball path seen from above",
-       "x (m)",
-       "y (m)",
-       {{"ball contact point", "#1f77b4", x, y}, {"keyframes", "#d62728", key_x, key_y, false, true}},
-       true},
-      {"Position", "t (s)", "m", {{"x", "#1f77b4", t, x}, {"y", "#ff7f0e", t, y}}},
-      {"Velocity",
-       "t (s)",
-       "m/s",
-       {{"vx", "#1f77b4", t, vx}, {"vy", "#ff7f0e", t, vy}, {"speed", "#2ca02c", t, speed}}},
-      {"Lean",
-       "t (s)",
-       "degrees",
-       {{"lean x", "#1f77b4", t, lx},
-        {"lean y", "#ff7f0e", t, ly},
-        {"combined", "#2ca02c", t, lean},
-        {"limit", "#d62728", t, limit, true}}},
-  };
-  return io::render_panels("flatnav trajectory", panels);
-}
 
 /// Why no duration meets the limits, when a keyframe says so itself: a fixed speed or lean above its limit.
 std::string unreachable_reason(const TrajectoryRequest& request, const RobotModel& robot) {
@@ -112,10 +73,11 @@ int run_trajectory(const TrajectoryOptions& options, std::ostream& out, std::ost
   }
 
   const auto samples = sample_trajectory(k, solved.chain, dt_s);
-  const std::string svg = options.svg_path.empty()
-                              ? ""
-                              : trajectory_svg(samples, request.keyframes,
-                                               request.lean_limit_rad.value_or(robot.limits().normal.lean_limit_rad));
+  const std::string svg =
+      options.svg_path.empty()
+          ? ""
+          : io::trajectory_svg(samples, request.keyframes,
+                               request.lean_limit_rad.value_or(robot.limits().normal.lean_limit_rad));
   io::OutputSet files;
   files.add(options.out_path, [&](std::FILE* f) { write_trajectory_csv(f, samples); });
   if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);

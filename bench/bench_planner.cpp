@@ -220,11 +220,11 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       PlanningProblem problem = planning_problem(at_rest(a), b);
       if (source == Source::kAnytime) options.anytime = true, problem.termination.time_budget_ms = 300;
       if (source == Source::kLatticeNoDivision) options.keyframe_spacing_m = 0.0;
-      const AxisState sx{a[0], 0, 0, 0, 0}, sy{a[1], 0, 0, 0, 0};
+      PlanningProblem ompl_problem = problem;  // RRT-Connect within the robot's limits, in 1 s
+      ompl_problem.limits = robot.limits();
+      ompl_problem.termination.time_budget_ms = 1000.0;
       const auto plan = [&] {
-        return source == Source::kRrtConnect
-                   ? plan_with_ompl(k, map, robot.limits().normal, PlanarState{sx, sy}, {b, {}})
-                   : planner.plan(problem, options);
+        return source == Source::kRrtConnect ? plan_with_ompl(k, map, ompl_problem) : planner.plan(problem, options);
       };
       const PlanResult r = plan();
       // Repeats time the same query again (the planner is deterministic up to its time budget); the
@@ -377,8 +377,10 @@ void BM_BudgetKept_Ompl(benchmark::State& state) {
         for (OmplKeyframeSource source : {OmplKeyframeSource::kRrtConnect, OmplKeyframeSource::kBitStar}) {
           OmplPlanOptions ompl;
           ompl.source = source;
-          ompl.time_budget_ms = budget;
-          const PlanResult r = plan_with_ompl(k, map, robot.limits().normal, at_rest(a), {b, {}}, ompl);
+          PlanningProblem problem = planning_problem(at_rest(a), b);
+          problem.limits = robot.limits();
+          problem.termination.time_budget_ms = budget;
+          const PlanResult r = plan_with_ompl(k, map, problem, ompl);
           if (r.planning_time_ms > 1.1 * budget) {
             std::fprintf(stderr, "over budget: %s, %.0f ms budget, %.2f of it\n",
                          source == OmplKeyframeSource::kRrtConnect ? "RRT-Connect" : "BIT*", budget,

@@ -32,9 +32,10 @@ int main(int argc, char** argv) {
     double worst_lean = 0.0, worst_excess = 0.0;
     std::vector<double> tracking;
     for (const TripSpec& spec : random_trips(world, trips, 5)) {
+      PlanningProblem problem = planning_problem(at_rest(spec.start_m), spec.goal_m);
+      problem.termination = navigator_termination();  // the loop's cap
       const PlanResult plan =
-          plan_on_lattice(k, world.planning_map(), library, planning_problem(at_rest(spec.start_m), spec.goal_m),
-                          closed_loop_planner_options(robot));
+          plan_on_lattice(k, world.planning_map(), library, problem, closed_loop_planner_options(robot));
       if (plan.status != PlanStatus::kOk) continue;
       SimulationOptions options;
       options.record_log = false;

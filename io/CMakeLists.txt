@@ -28,5 +28,6 @@ flatnav_library(io
     src/map_view.cpp
     src/trip_bag.cpp
     src/trip_svg.cpp
+    src/pictures.cpp
   PUBLIC flatnav::primitives flatnav::maps flatnav::sim
   PRIVATE yaml-cpp octomap octomath PNG::PNG)

@@ -1,7 +1,8 @@
 # planner: plans on maps with flat-output primitives. A* (weighted) over the
 # primitive lattice (states: lattice cell and keyframe velocity), every
-# primitive checked continuously against the clearance field, an admissible
-# heuristic from a coarse grid distance field combined with a dynamic bound;
+# primitive checked continuously against the clearance field, a heuristic from
+# a coarse grid distance field combined with a dynamic bound (admissible up to
+# the blocks' discretization and the clearance cost's ends);
 # then the keyframes found become one keyframe chain, re-timed for least time
 # plus crackle within the lean and speed limits and re-checked, falling back
 # to the primitives themselves where the smooth chain would cut a corner; the

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Runs clang-tidy (.clang-tidy's checks, warnings as errors) on every source of the libraries, the
-# CLI and the ROS bridge, against a build's compile_commands.json (default build/). Exits 1 on any
-# finding.
+# Runs clang-tidy (.clang-tidy's checks, warnings as errors) on every source of the libraries and
+# the CLI, against a build's compile_commands.json (default build/, which has no ROS part). Exits
+# non-zero on any finding.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}

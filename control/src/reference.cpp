@@ -48,7 +48,7 @@ double Reference::end_time_s() const {
 
 PlanarState Reference::at(double t_s) const {
   if (analytic_) {
-    if (t_s < end_time_s()) return chain_.state(constants_, t_s);
+    if (t_s <= end_time_s()) return chain_.state(constants_, t_s);
     const PlanarState end = chain_.state(constants_, t_s);  // held after the end, at rest
     return {at_rest(end.x), at_rest(end.y)};
   }

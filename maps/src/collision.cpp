@@ -32,7 +32,7 @@ double horner(const std::array<double, kNumCoefficients>& c, double s) {
 
 double bernstein_abs_bound(const std::array<double, kNumCoefficients>& a) {
   double bound = 0.0;
-  for (const double b : to_bernstein<kNumCoefficients - 1>(a)) bound = std::max(bound, std::abs(b));
+  for (const double b : detail::to_bernstein<kNumCoefficients - 1>(a)) bound = std::max(bound, std::abs(b));
   return bound;
 }
 

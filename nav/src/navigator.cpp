@@ -176,8 +176,8 @@ void Navigator::retry_moving(double t_plan_s) {
   answer_.reset();
   const double adopt_s = t_plan_s + options_.search_horizon_s;
   if (late.attempt < kMovingAttempts && adopt_s < plan_end_s()) {
-    request(reference_->at(adopt_s), adopt_s, true, false, late.reason, options_.moving_search_budget_ms, 0,
-            stopping_ ? goal_plan_ : nullptr);
+    request(reference_->at(adopt_s), adopt_s, true, false, late.reason, options_.moving_search_budget_ms,
+            options_.termination.max_expansions, stopping_ ? goal_plan_ : nullptr);
     pending_->attempt = late.attempt + 1;
   } else if (!stopping_) {
     request_from_plan_end(late.reason);  // a new goal whose moving plans keep coming late
@@ -264,7 +264,8 @@ void Navigator::answer_disturbance(double t_plan_s, const PlanarState& m, Naviga
   // Carry on rather than stand: a plan from where the stop will be, taken over there.
   const double adopt_s = t_plan_s + options_.search_horizon_s;
   if (adopt_s < plan_end_s()) {
-    request(reference_->at(adopt_s), adopt_s, true, false, "moving", options_.moving_search_budget_ms, 0, goal_plan_);
+    request(reference_->at(adopt_s), adopt_s, true, false, "moving", options_.moving_search_budget_ms,
+            options_.termination.max_expansions, goal_plan_);
   }
 }
 

@@ -54,13 +54,18 @@ std::optional<Step> step_out_of_margin(const NavigationWorld& w, const std::arra
 
 }  // namespace
 
-WorldSearcher::WorldSearcher(const NavigationWorld& world, const PlannerOptions& options)
-    : world_(world), options_(options), planner_(world.constants(), world.planning_map(), world.library(), options) {}
+WorldSearcher::WorldSearcher(const NavigationWorld& world, const PlannerOptions& options,
+                             const Termination& termination)
+    : world_(world),
+      options_(options),
+      termination_(termination),
+      planner_(world.constants(), world.planning_map(), world.library(), options) {}
 
 PlanResult WorldSearcher::search(const SearchRequest& request, const std::atomic<bool>& cancelled) {
   PlanningProblem problem;
   problem.limits = world_.limits();
   problem.goal.position_m = request.goal_m;
+  problem.termination = termination_;
   if (request.budget_ms > 0.0) problem.termination.time_budget_ms = request.budget_ms;
   if (request.max_expansions > 0) problem.termination.max_expansions = request.max_expansions;
   problem.termination.stop_requested = [&cancelled] { return cancelled.load(std::memory_order_relaxed); };

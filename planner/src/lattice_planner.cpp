@@ -358,8 +358,7 @@ class LatticeSearch {
 
   /// A start state reached from the exact start at rest by primitive `id` regenerated, queued at the
   /// primitive's nominal duration and regenerated only when the search takes it: of the primitives
-  /// from rest, the search takes the few that head toward the goal (100by100_15: connecting them all
-  /// first was a quarter of the planning time).
+  /// from rest, the search takes the few that head toward the goal, so the others cost nothing.
   void add_lazy_start(const NodeKey& key, int id, const PlanarState& start) {
     lazy_start_ = start;
     const double nominal = library_.primitives[id].duration_s;

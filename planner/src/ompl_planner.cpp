@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/ProblemDefinition.h>
@@ -198,10 +199,17 @@ PlanResult ompl_attempt(const FlatConstants& k, const PlanningMap& map, const Ch
 
 }  // namespace
 
-PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const ChainLimits& limits,
-                          const PlanarState& start_state, const PlanGoal& goal, const OmplPlanOptions& options) {
+PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const PlanningProblem& problem,
+                          const OmplPlanOptions& options) {
   PlanResult result;
   result.source = KeyframeSource::kOmpl;
+  if (!problem.validate().valid() || !problem.limits) {
+    result.status = PlanStatus::kInvalidProblem;
+    return result;
+  }
+  const ChainLimits& limits = problem.limits->normal;
+  const PlanarState& start_state = problem.start;
+  const PlanGoal& goal = problem.goal;
   result.limits = limits;
   const ClearanceField& field = map.field();
   const double radius = map.footprint_radius_m();
@@ -222,7 +230,7 @@ PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const 
   // time they are given), the chain built from the polyline the rest.
   constexpr double kSolveShare = 0.8;
   const auto begin = Clock::now();
-  const double budget = options.time_budget_ms;
+  const double budget = problem.termination.time_budget_ms;
   const double margin = options.search_margin_m;
   // No smoothing round starts after this, so that the whole call keeps its budget.
   const auto deadline = begin + std::chrono::microseconds(static_cast<long long>(900.0 * budget));
@@ -271,6 +279,8 @@ ob::PlannerStatus LatticeOmplPlanner::solve(const ob::PlannerTerminationConditio
     return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
   }
   PlanningProblem problem = planning_problem(at_rest(start), goal_xy);
+  // OMPL's termination condition governs the query: no budget of its own.
+  problem.termination.time_budget_ms = std::numeric_limits<double>::infinity();
   problem.termination.stop_requested = [&ptc] { return ptc(); };
   last_ = plan_on_lattice(k_, map_, library_, problem, options_);
   switch (last_.status) {

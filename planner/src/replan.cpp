@@ -134,11 +134,9 @@ StopCandidate as_checked(const StoppingTrajectory& stop) {
 /// Braking stops: the lean brought to a share of the emergency limit against the motion, or turned
 /// off it (lean rate zero there), after a ramp, then released to rest (final position free). The
 /// single minimum-crackle stop spreads its lean over a smooth bump; holding the lean at the limit
-/// stops sooner: from 0.5 m/s upright the ball runs 0.25 m where the straight stop runs 0.34 m; from
-/// 0.6 m/s leaning 0.1 rad forward, 0.54 m against 1.03 m. The ramps, releases and shares come from
-/// a wider search (ramps 0.1-0.5 s, releases 0.2-2 s, shares 0.6-1, at 0.2-1 m/s): straight against
-/// the motion, the 11 without (0.2, 0.85) get within 3 cm of its shortest run-out everywhere.
-/// (0.2, 0.85) was added as the one turned stop that cleared the campaign's box corner (below).
+/// stops sooner (the tests of map_checked_stop compare run-outs). The table is a small cover of the
+/// ramps (0.1-0.5 s), releases (0.2-2 s) and shares (0.6-1) that give the shortest run-outs from 0.2
+/// to 1 m/s, with (0.2, 0.85) for the turned stops that swerve round a corner (below).
 struct BrakingTiming {
   double ramp_s, release_s;
 };

@@ -87,7 +87,7 @@ struct BernsteinPiece {
 template <int D>
 constexpr auto kInverseBinomials = [] {
   std::array<double, D + 1> c{};
-  for (int m = 0; m <= D; ++m) c[m] = 1.0 / binomial(D, m);
+  for (int m = 0; m <= D; ++m) c[m] = 1.0 / detail::binomial(D, m);
   return c;
 }();
 
@@ -95,8 +95,9 @@ constexpr auto kInverseBinomials = [] {
 /// B_i B_j = C(N, i) C(N, j) / C(2N, i + j) B_{i+j}.
 template <int N>
 BernsteinPiece<2 * N> squared_norm_on_unit_interval(const PlanarPolynomial& p) {
-  std::array<double, N + 1> bx = to_bernstein<N>(p.x), by = to_bernstein<N>(p.y);
-  for (int i = 0; i <= N; ++i) bx[i] *= binomial(N, i), by[i] *= binomial(N, i);  // the product's weights
+  std::array<double, N + 1> bx = detail::to_bernstein<N>(p.x), by = detail::to_bernstein<N>(p.y);
+  for (int i = 0; i <= N; ++i)
+    bx[i] *= detail::binomial(N, i), by[i] *= detail::binomial(N, i);  // the product's weights
   BernsteinPiece<2 * N> piece;
   piece.lo = 0.0, piece.hi = 1.0;
   // Each coefficient summed in a register: accumulating in place chains loads on stores.
@@ -150,8 +151,8 @@ Shape shape_of(const BernsteinPiece<D>& piece, double noise) {
   return Shape::kUnknown;
 }
 
-/// Whether shape_of() counted some non-zero difference as zero. A pass of its own, only for the
-/// pieces about to be dropped: tracked inside shape_of(), it slowed every piece.
+/// Whether shape_of() counted some non-zero difference as zero. A pass of its own, run only for the
+/// pieces about to be dropped, so that shape_of() stays lean for every piece.
 template <int D>
 bool hides_differences(const BernsteinPiece<D>& piece, double noise) {
   for (int k = 0; k < D; ++k) {

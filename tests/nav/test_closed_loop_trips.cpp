@@ -161,9 +161,11 @@ TEST(ClosedLoopPlans, AGridPathPlanThroughTheAislesHasASaneDuration) {
                               default_library());
   const std::array<double, 2> start{-4.0721145716075569, -21.063203354572629},
       goal{-13.256367654222919, 10.169315739114055};
-  const PlanResult plan =
-      plan_on_lattice(world.constants(), world.planning_map(), world.library(), planning_problem(at_rest(start), goal),
-                      closed_loop_planner_options(test::kRobot));
+  PlanningProblem problem = planning_problem(at_rest(start), goal);
+  problem.termination = navigator_termination();  // the loop's cap
+  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), problem,
+                                          closed_loop_planner_options(test::kRobot));
+  ASSERT_EQ(plan.source, KeyframeSource::kGrid);
   ASSERT_TRUE(plan.ok());
   double longest = 0.0, length_m = 0.0;
   for (const auto& s : plan.chain.segments) longest = std::max(longest, s.duration_s());

@@ -232,8 +232,10 @@ TEST(ClosedLoopPlanner, AGridPathThatNeedsManySpeedCapRoundsComesBackSmoothWithi
   const NavigationWorld world(test::kRobot, read_map_server(test::data_map("warehouse.yaml")), test::library());
   const PlannerOptions options = closed_loop_planner_options(world.robot());
   const std::array<double, 2> start{6.107, 20.468}, goal{-11.294, -8.741};
-  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(),
-                                          planning_problem(at_rest(start), goal), options);
+  PlanningProblem problem = planning_problem(at_rest(start), goal);
+  problem.termination = navigator_termination();  // the loop's cap
+  const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), problem, options);
+  ASSERT_EQ(plan.source, KeyframeSource::kGrid);
   ASSERT_TRUE(plan.ok());
   EXPECT_TRUE(plan.smoothed);
   test::expect_valid_plan(world.grid(), plan, start, goal);

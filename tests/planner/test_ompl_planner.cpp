@@ -23,7 +23,14 @@ using test::expect_valid_plan;
 using test::kCmu;
 using test::kRobot;
 
-const ChainLimits kLimits{kRobot.lean_limit_rad, kRobot.speed_limit_mps};
+/// The problem from rest at `start` to rest at `goal`, within the robot's limits, in `budget_ms`.
+PlanningProblem ompl_problem(const std::array<double, 2>& start, const std::array<double, 2>& goal,
+                             double budget_ms = 1000.0) {
+  PlanningProblem problem = planning_problem(at_rest(start), goal);
+  problem.limits = limits_of(kRobot);
+  problem.termination.time_budget_ms = budget_ms;
+  return problem;
+}
 
 class OmplPlanner : public ::testing::Test {
  protected:
@@ -48,8 +55,7 @@ TEST_F(OmplPlanner, EveryKeyframeSourceGivesAValidTrajectoryAroundTheWall) {
     SCOPED_TRACE(name);
     OmplPlanOptions options;
     options.source = *parse_ompl_source(name);
-    options.time_budget_ms = 300;
-    const PlanResult plan = plan_with_ompl(kCmu, map_, kLimits, at_rest({2, 2}), {{10.0, 2.0}, {}}, options);
+    const PlanResult plan = plan_with_ompl(kCmu, map_, ompl_problem({2, 2}, {10.0, 2.0}, 300.0), options);
     expect_valid_plan(grid_, plan, {2.0, 2.0}, {10.0, 2.0});
     ASSERT_GE(plan.keyframes_m.size(), 3u);  // it must turn round the wall's end
   }
@@ -66,15 +72,13 @@ TEST_F(OmplPlanner, TheMotionValidatorCatchesAThinWallBetweenTwoFreeStates) {
 }
 
 TEST_F(OmplPlanner, UnreachableAndBlockedGoalsAreReported) {
-  EXPECT_EQ(plan_with_ompl(kCmu, map_, kLimits, at_rest({2, 2}), {{6.0, 2.0}, {}}).status,
-            PlanStatus::kGoalInCollision);
+  EXPECT_EQ(plan_with_ompl(kCmu, map_, ompl_problem({2, 2}, {6.0, 2.0})).status, PlanStatus::kGoalInCollision);
   OccupancyGrid sealed = grid_;
   for (int iy = 0; iy < sealed.height; ++iy)
     for (int ix = 118; ix < 122; ++ix) sealed.at(ix, iy) = Cell::kOccupied;
   const ClearanceField field(sealed);
   const PlanningMap map(field, kRobot.footprint_radius_m);
-  EXPECT_EQ(plan_with_ompl(kCmu, map, kLimits, at_rest({2, 2}), {{10.0, 2.0}, {}}).status,
-            PlanStatus::kGoalUnreachable);
+  EXPECT_EQ(plan_with_ompl(kCmu, map, ompl_problem({2, 2}, {10.0, 2.0})).status, PlanStatus::kGoalUnreachable);
 }
 
 TEST_F(OmplPlanner, TheLatticePlannerRunsBehindOmplsInterfaceAndInItsBenchmark) {

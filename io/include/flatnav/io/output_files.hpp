@@ -52,6 +52,10 @@ class OutputSet {
   std::vector<Entry> entries_;
 };
 
+/// For tests only: with the environment variable FLATNAV_TEST_HOLD_BEFORE_RENAME naming a file,
+/// write_atomically and OutputSet::commit create that file once their temporaries are complete and
+/// wait (up to 60 s) before renaming them, so that a test can interrupt a write at that point.
+
 /// Installs SIGINT and SIGTERM handlers that remove the temporaries being written, then end the
 /// process as the signal would. Call once, from main.
 void remove_temporaries_on_signals();

@@ -1,7 +1,7 @@
 #pragma once
 // One executed trip as plain data, for the formats that record it (the trip bag, the trip picture):
-// the map, the simulation log, the plans and re-plans, the pushes. The trips library fills it
-// (trip_record in flatnav/trips/trip.hpp), so that the formats know nothing of the navigator.
+// the map, the simulation log, the plans and re-plans, the pushes. The caller fills it from its trip
+// (`flatnav run` from a TripResult), so that the formats know nothing of the navigator.
 
 #include <array>
 #include <string>

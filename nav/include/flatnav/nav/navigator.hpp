@@ -6,8 +6,8 @@
 // thread. After a stop starts, a plan from the moving stop is searched at once and taken over at a
 // control step boundary where the stop's reference meets its start, so the robot carries on; it
 // stops and searches from rest only where no moving plan exists. The Navigator holds that policy;
-// run_trip drives it through the simulated ballbot, as `flatnav run`, the campaign and the ROS
-// planner node do.
+// run_trip (flatnav/trips/trip.hpp) drives it through the simulated ballbot, as `flatnav run` and
+// the campaign do; the ROS planner node drives it on the robot's clock.
 
 #include <array>
 #include <cmath>
@@ -83,9 +83,9 @@ class NavigationWorld {
 /// The navigation policy's knobs.
 struct NavigatorOptions {
   PlannerOptions planner = closed_loop_planner_options();
-  /// The budget of a search from rest and its lattice cap: where braking distances leave the lattice
-  /// only its slow primitives, the grid path's keyframes are sooner than a long search.
-  Termination termination{.time_budget_ms = 2000.0, .max_expansions = 3000, .stop_requested = {}};
+  /// The budget of a search from rest and the lattice cap of every search (navigator_termination);
+  /// its stop_requested is not used: the worker cancels a search a newer request supersedes.
+  Termination termination = navigator_termination();
   /// Searches from rest after a stop cap the lattice lower still: the grid path's keyframes come
   /// sooner. The first plan keeps termination.max_expansions: the lattice's paths keep off walls
   /// where the grid path's hug them.

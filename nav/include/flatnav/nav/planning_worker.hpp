@@ -23,13 +23,22 @@ namespace flatnav {
 class NavigationWorld;
 
 /// One search: a plan from `start` to a goal at rest, within a budget.
+/// The navigator's searches: Termination's budget, and a lattice cap of 3000 expansions: where
+/// braking distances leave the lattice only its slow primitives, the grid path's keyframes come
+/// sooner than a long search's.
+[[nodiscard]] inline Termination navigator_termination() {
+  Termination termination;
+  termination.max_expansions = 3000;
+  return termination;
+}
+
 struct SearchRequest {
   long id = 0;                ///< The navigator's; the answer carries it back.
   PlanarState start{};        ///< The plan's chain starts here, at t = 0 of its own clock.
   double start_time_s = 0.0;  ///< Where the answer's chain and reference start on the navigator's clock.
   std::array<double, 2> goal_m{};
   double budget_ms = 0.0;   ///< A deadline from when the worker takes the request up.
-  long max_expansions = 0;  ///< The lattice's cap for this search; 0: the searcher's own.
+  long max_expansions = 0;  ///< The lattice's cap for this search; 0: the searcher's own termination's.
   bool from_rest = false;   ///< The robot stands at `start`: it may step out of the tracking margin first.
   /// The plan to this goal the robot followed before it was pushed (on the navigator's clock): the
   /// searcher first tries to rejoin it from `start` (braking within the limits first when `start` is
@@ -63,7 +72,9 @@ class Searcher {
 /// pocket of it steps out first. The world must outlive it.
 class WorldSearcher final : public Searcher {
  public:
-  WorldSearcher(const NavigationWorld& world, const PlannerOptions& options);
+  /// `termination` gives the budget and the cap of a request that leaves them 0.
+  WorldSearcher(const NavigationWorld& world, const PlannerOptions& options,
+                const Termination& termination = navigator_termination());
   [[nodiscard]] PlanResult search(const SearchRequest& request, const std::atomic<bool>& cancelled) override;
 
  private:
@@ -72,6 +83,7 @@ class WorldSearcher final : public Searcher {
   [[nodiscard]] std::optional<PlanResult> rejoin(const Chain& plan, const PlanarState& from, double t_s);
   const NavigationWorld& world_;
   PlannerOptions options_;
+  Termination termination_;
   LatticePlanner planner_;
 };
 

@@ -11,6 +11,7 @@
 
 #include "flatnav/planner/plan_result.hpp"
 #include "flatnav/planner/planning_map.hpp"
+#include "flatnav/planner/planning_problem.hpp"
 #include "flatnav/planner/trajectory_builder.hpp"
 
 namespace flatnav {
@@ -22,7 +23,6 @@ enum class OmplKeyframeSource { kRrtConnect, kBitStar, kPrmStar };
 
 struct OmplPlanOptions {
   OmplKeyframeSource source = OmplKeyframeSource::kRrtConnect;
-  double time_budget_ms = 1000.0;  ///< For the OMPL solve (BIT* and PRM* use all of it to improve).
   bool smooth = true;
   bool record_reach = false;  ///< Keep the planner's graph vertices in PlanResult::reach_m.
   /// Extra clearance for the OMPL search: a rest-to-rest move swings the ball back a little before it
@@ -32,10 +32,11 @@ struct OmplPlanOptions {
   double keyframe_spacing_m = kDefaultKeyframeSpacing_m;  ///< As PlannerOptions::keyframe_spacing_m.
 };
 
-/// From any measured start to a goal state on the map, with keyframes from an OMPL geometric
-/// planner. `limits` are the lean and speed limits of the trajectory.
-[[nodiscard]] PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const ChainLimits& limits,
-                                        const PlanarState& start, const PlanGoal& goal,
+/// From problem.start (any measured state) to problem.goal on the map, with keyframes from an OMPL
+/// geometric planner; the trajectory keeps problem.limits->normal. The time budget is the whole
+/// call's (BIT* and PRM* use their share of it to improve). kInvalidProblem when the problem fails
+/// validate() or has no limits (there is no library to take them from).
+[[nodiscard]] PlanResult plan_with_ompl(const FlatConstants& k, const PlanningMap& map, const PlanningProblem& problem,
                                         const OmplPlanOptions& options = {});
 
 }  // namespace flatnav

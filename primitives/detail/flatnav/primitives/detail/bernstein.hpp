@@ -10,12 +10,11 @@
 
 #include "flatnav/primitives/segment.hpp"
 
-namespace flatnav {
+namespace flatnav::detail {
 
 /// The highest degree the binomial table covers: the square of a unit-time nonic.
 inline constexpr int kMaxBernsteinDegree = 2 * (kNumCoefficients - 1);
 
-namespace detail {
 constexpr std::array<std::array<double, kMaxBernsteinDegree + 1>, kMaxBernsteinDegree + 1> binomial_table() {
   std::array<std::array<double, kMaxBernsteinDegree + 1>, kMaxBernsteinDegree + 1> c{};
   for (int n = 0; n <= kMaxBernsteinDegree; ++n) {
@@ -25,12 +24,10 @@ constexpr std::array<std::array<double, kMaxBernsteinDegree + 1>, kMaxBernsteinD
   return c;
 }
 inline constexpr auto kBinomialTable = binomial_table();
-}  // namespace detail
 
 /// C(n, k) for 0 <= k <= n <= kMaxBernsteinDegree, exact in double.
-constexpr double binomial(int n, int k) { return detail::kBinomialTable[n][k]; }
+constexpr double binomial(int n, int k) { return kBinomialTable[n][k]; }
 
-namespace detail {
 /// Row i: C(i, k) / C(N, k) for k <= i. A variable template, so that the table is built once at
 /// compile time rather than copied onto the stack at every call.
 template <int N>
@@ -41,7 +38,6 @@ inline constexpr auto kToBernstein = [] {
   }
   return r;
 }();
-}  // namespace detail
 
 /// The degree-N Bernstein coefficients of sum_k a_k s^k, whose a_k above N are zero:
 /// b_i = sum over k <= i of C(i, k) / C(N, k) a_k.
@@ -51,10 +47,10 @@ constexpr std::array<double, N + 1> to_bernstein(const std::array<double, M>& mo
   std::array<double, N + 1> b{};
   for (int i = 0; i <= N; ++i) {
     double sum = 0.0;  // in a register: adding into b[i] chains each load on the store before it
-    for (int k = 0; k <= i; ++k) sum += detail::kToBernstein<N>[i][k] * monomial[k];
+    for (int k = 0; k <= i; ++k) sum += kToBernstein<N>[i][k] * monomial[k];
     b[i] = sum;
   }
   return b;
 }
 
-}  // namespace flatnav
+}  // namespace flatnav::detail
