@@ -22,9 +22,9 @@
 #include "flatnav/io/json_line.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/output_files.hpp"
+#include "flatnav/io/pictures.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/io/robot_yaml.hpp"
-#include "flatnav/io/svg_plot.hpp"
 #include "flatnav/maps/generated_map.hpp"
 #include "flatnav/sim/lqr.hpp"
 #include "flatnav/trips/random_trips.hpp"
@@ -390,64 +390,26 @@ io::JsonLine controller_summary(const std::vector<const TripRecord*>& rs, const 
   return j;
 }
 
-const char* colour(const std::string& controller) {
-  static const std::map<std::string, const char*> colours{
-      {"cascaded", "#1f77b4"}, {"lqr", "#2ca02c"}, {"inverse-dynamics", "#ff7f0e"}, {"feedforward", "#9467bd"}};
-  const auto it = colours.find(controller);
-  return it == colours.end() ? "#444444" : it->second;
-}
-
-/// One histogram panel: the same bins for every controller.
-io::Panel histogram_panel(const std::string& title, const std::string& x_label,
-                          const std::vector<std::vector<double>>& per_controller, const std::vector<std::string>& names,
-                          const std::string& y_label = "trips") {
-  double lo = 0.0, hi = 0.0;
-  for (const auto& v : per_controller) {
-    for (double x : v) lo = std::min(lo, x), hi = std::max(hi, x);
-  }
-  io::Panel panel{title, x_label, y_label, {}};
-  for (std::size_t c = 0; c < names.size(); ++c) {
-    panel.series.push_back(
-        io::histogram_series(names[c], colour(names[c]), per_controller[c], lo, hi > lo ? hi : lo + 1.0, 40));
-  }
-  return panel;
-}
-
-/// A dashed vertical line at x over the panel's histograms: the limit a reader judges them against.
-void add_limit(io::Panel& panel, const std::string& label, double x) {
-  double top = 1.0;
-  for (const io::Series& s : panel.series) {
-    for (double y : s.ys) top = std::max(top, y);
-  }
-  io::Series line{label, "#d62728", {x, x}, {0.0, top}};
-  line.dashed = true;
-  panel.series.push_back(line);
-}
-
-std::string campaign_svg(const std::vector<TripRecord>& records, const std::vector<std::string>& names,
-                         std::size_t map_count, const Robot& robot) {
-  std::vector<std::vector<double>> over, track, pushed, replan, duration;
+/// The campaign's figures per controller, as its picture shows them.
+io::CampaignPicture campaign_picture(const std::vector<TripRecord>& records, const std::vector<std::string>& names,
+                                     std::size_t map_count, const Robot& robot) {
+  io::CampaignPicture picture;
+  picture.title = "closed-loop campaign: " + std::to_string(select(records, 0).size()) + " trips per controller over " +
+                  std::to_string(map_count) + " maps";
+  picture.controllers = names;
   for (std::size_t c = 0; c < names.size(); ++c) {
     const auto rs = select(records, static_cast<int>(c));
-    over.push_back(field(rs, &TripRecord::lean_over_plan_deg, 0));
-    track.push_back(field(rs, &TripRecord::tracking_cm, 0));
-    pushed.push_back(field(rs, &TripRecord::max_lean_deg, 1));
-    replan.push_back(replans(rs));
-    duration.push_back(field(rs, &TripRecord::duration_s));
+    picture.lean_over_plan_deg.push_back(field(rs, &TripRecord::lean_over_plan_deg, 0));
+    picture.tracking_cm.push_back(field(rs, &TripRecord::tracking_cm, 0));
+    picture.pushed_lean_deg.push_back(field(rs, &TripRecord::max_lean_deg, 1));
+    picture.replan_ms.push_back(replans(rs));
+    picture.duration_s.push_back(field(rs, &TripRecord::duration_s));
   }
-  const std::string title = "closed-loop campaign: " + std::to_string(select(records, 0).size()) +
-                            " trips per controller over " + std::to_string(map_count) + " maps";
-  io::Panel over_panel =
-      histogram_panel("executed minus planned lean, unpushed trips (max per trip)", "deg", over, names);
-  add_limit(over_panel, "0.25 deg", 0.25);
-  io::Panel track_panel = histogram_panel("tracking error, unpushed trips (max per trip)", "cm", track, names);
-  add_limit(track_panel, "target 3 cm", 3.0);
-  io::Panel pushed_panel = histogram_panel("executed lean, pushed trips (max per trip)", "deg", pushed, names);
-  add_limit(pushed_panel, "emergency limit", robot.limits().emergency_lean_rad * kDegPerRad);
-  return io::render_panels(title,
-                           {over_panel, track_panel, pushed_panel,
-                            histogram_panel("re-plan wall time (every re-plan)", "ms", replan, names, "re-plans"),
-                            histogram_panel("trip duration", "s", duration, names)});
+  const Targets targets(robot);
+  picture.lean_over_plan_limit_deg = targets.unpushed_lean_deg - robot.limits().normal.lean_limit_rad * kDegPerRad;
+  picture.tracking_target_cm = targets.unpushed_tracking_cm;
+  picture.emergency_lean_deg = targets.emergency_lean_deg;
+  return picture;
 }
 
 /// The trip as `flatnav run` arguments, to replay it on a map file (a generated room has none). The
@@ -564,7 +526,7 @@ int run_campaign(const CampaignCommandOptions& args) {
   if (error) throw InputError("--out-dir", args.out_dir + ": cannot create the folder: " + error.message());
   io::OutputSet files;
   files.add_text(json_path, summary.str() + "\n");
-  files.add_text(svg_path, campaign_svg(records, args.controllers, maps.size(), robot));
+  files.add_text(svg_path, io::campaign_svg(campaign_picture(records, args.controllers, maps.size(), robot)));
   files.commit();
   std::printf("%zu trips in %.0f s on %d threads; wrote %s and %s\n", jobs.size(), wall_s, args.jobs, json_path.c_str(),
               svg_path.c_str());

@@ -7,6 +7,7 @@
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/occupancy_grid.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/planner/planning_problem.hpp"
 #include "flatnav/primitives/robot.hpp"
 
 namespace flatnav::apps {
@@ -22,7 +23,7 @@ struct PlanOptions {
   std::string svg_path;
   std::string planner = "lattice";  ///< lattice, ompl-rrtconnect, ompl-bitstar, ompl-prmstar
   bool anytime = false;
-  double time_budget_ms = 2000.0;
+  double time_budget_ms = Termination{}.time_budget_ms;
   double heuristic_weight = 2.0;
   double keyframe_spacing_m = kDefaultKeyframeSpacing_m;  ///< PlannerOptions::keyframe_spacing_m (0: off).
 };

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "flatnav/planner/planning_problem.hpp"
 #include "flatnav/trips/trip.hpp"
 
 namespace flatnav::apps {
@@ -20,7 +21,7 @@ struct RunOptions {
   std::vector<std::string> pushes;  ///< "T,VX,VY" each
   unsigned seed = 1;
   double imu_noise_deg = 0.0;
-  double time_budget_ms = 2000.0;
+  double time_budget_ms = Termination{}.time_budget_ms;
   std::string out_dir = "out/run";
   std::string svg_path;  ///< Empty: <out_dir>/run.svg.
   std::string bag_path;  ///< Empty: no bag; else the trip as a ROS 1 bag (flatnav/io/trip_bag.hpp).

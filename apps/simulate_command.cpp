@@ -98,12 +98,8 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
     collided = min_clearance <= 0.0;
     json.add("collided", collided).add("min_clearance_m", min_clearance);
     if (!options.svg_path.empty()) {
-      io::MapPath planned = io::MapPath::line("plan", "#888888");
-      io::MapPath executed = io::MapPath::line("executed", "#1f77b4");
-      for (const TrajectorySample& s : plan) planned.xs.push_back(s.x.x_m), planned.ys.push_back(s.y.x_m);
-      for (const LogRow& row : result.log) executed.xs.push_back(row.x.x_m), executed.ys.push_back(row.y.x_m);
-      svg = io::map_svg("flatnav simulate on " + options.map_path, *grid, field, robot.footprint_radius_m(),
-                        {planned, executed});
+      svg = io::simulation_map_svg("flatnav simulate on " + options.map_path, *grid, field, robot.footprint_radius_m(),
+                                   plan, result);
     }
   } else if (!options.svg_path.empty()) {
     svg = io::simulation_svg(plan, result, robot.limits());
@@ -163,18 +159,7 @@ int run_recover(const RecoverOptions& options, std::ostream& out, std::ostream& 
   const auto samples = sample_trajectory(k, chain, dt_s);
   io::OutputSet files;
   files.add(options.out_path, [&](std::FILE* f) { write_trajectory_csv(f, samples); });
-  if (!options.svg_path.empty()) {
-    std::vector<double> t, sx, sy, lean;
-    for (const auto& s : samples) {
-      t.push_back(s.t_s), sx.push_back(s.x.x_m), sy.push_back(s.y.x_m);
-      lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) / kDegToRad);
-    }
-    files.add_text(
-        options.svg_path,
-        io::render_panels("flatnav recover",
-                          {{"Stopping path seen from above", "x (m)", "y (m)", {{"ball", "#1f77b4", sx, sy}}, true},
-                           {"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean}}}}));
-  }
+  if (!options.svg_path.empty()) files.add_text(options.svg_path, io::stop_svg(samples));
   files.commit();
   const TrajectorySample& end = samples.back();
   out << io::JsonLine()

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,47 @@ namespace flatnav::io {
 namespace {
 
 constexpr double kDegPerRad = 180.0 / M_PI;
+
+const char* controller_colour(const std::string& controller) {
+  static const std::map<std::string, const char*> colours{
+      {"cascaded", "#1f77b4"}, {"lqr", "#2ca02c"}, {"inverse-dynamics", "#ff7f0e"}, {"feedforward", "#9467bd"}};
+  const auto it = colours.find(controller);
+  return it == colours.end() ? "#444444" : it->second;
+}
+
+/// One histogram panel: the same bins for every controller.
+Panel histogram_panel(const std::string& title, const std::string& x_label,
+                      const std::vector<std::vector<double>>& per_controller, const std::vector<std::string>& names,
+                      const std::string& y_label = "trips") {
+  double lo = 0.0, hi = 0.0;
+  for (const auto& v : per_controller) {
+    for (double x : v) lo = std::min(lo, x), hi = std::max(hi, x);
+  }
+  Panel panel{title, x_label, y_label, {}};
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    panel.series.push_back(
+        histogram_series(names[c], controller_colour(names[c]), per_controller[c], lo, hi > lo ? hi : lo + 1.0, 40));
+  }
+  return panel;
+}
+
+/// A dashed vertical line at x over the panel's histograms: the limit a reader judges them against.
+void add_limit(Panel& panel, const std::string& label, double x) {
+  double top = 1.0;
+  for (const Series& s : panel.series) {
+    for (double y : s.ys) top = std::max(top, y);
+  }
+  Series line{label, "#d62728", {x, x}, {0.0, top}};
+  line.dashed = true;
+  panel.series.push_back(line);
+}
+
+/// "0.25 deg": a limit's label.
+std::string format_limit(double value, const char* unit) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%g %s", value, unit);
+  return text;
+}
 
 }  // namespace
 
@@ -88,7 +131,7 @@ std::string simulation_svg(const std::vector<TrajectorySample>& plan, const Simu
        "degrees",
        {{"lean", "#2ca02c", t, lean},
         limit_line("limit", "#d62728", t.empty() ? 0.0 : t.front(), t.empty() ? 1.0 : t.back(),
-                       limits.normal.lean_limit_rad * kDegPerRad)}},
+                   limits.normal.lean_limit_rad * kDegPerRad)}},
       {"Drive torque", "t (s)", "N m", {{"tau x", "#1f77b4", t, tx}, {"tau y", "#ff7f0e", t, ty}}},
   };
   return render_panels(result.fell ? "flatnav simulate: the robot fell" : "flatnav simulate", panels);
@@ -101,10 +144,10 @@ std::string library_svg(const FlatConstants& k, const PrimitiveLibrary& library)
   for (std::size_t speed = 0; speed < library.lattice.speeds_mps.size(); ++speed) {
     const auto start = velocities[speed == 0 ? 0 : 1 + (speed - 1) * library.lattice.directions];
     Panel panel{"From " + std::to_string(library.lattice.speeds_mps[speed]).substr(0, 4) + " m/s along +x",
-                    "x (m)",
-                    "y (m)",
-                    {},
-                    true};
+                "x (m)",
+                "y (m)",
+                {},
+                true};
     int drawn = 0;
     for (const Primitive& p : library.primitives) {
       if (p.start_velocity_mps != start) continue;
@@ -143,9 +186,44 @@ std::string plan_svg(const std::string& title, const PlanPicture& plan) {
     lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) * kDegPerRad);
   }
   const std::string map = map_svg(title, *plan.grid, *plan.field, plan.footprint_radius_m, {reach, keyframes, path});
-  return stack_svgs(
-      {map, lean_and_speed_panels(t, lean, path.values, plan.limits.normal.lean_limit_rad * kDegPerRad,
-                                      plan.limits.normal.speed_limit_mps)});
+  return stack_svgs({map, lean_and_speed_panels(t, lean, path.values, plan.limits.normal.lean_limit_rad * kDegPerRad,
+                                                plan.limits.normal.speed_limit_mps)});
+}
+
+std::string campaign_svg(const CampaignPicture& c) {
+  const std::vector<std::string>& names = c.controllers;
+  Panel over_panel =
+      histogram_panel("executed minus planned lean, unpushed trips (max per trip)", "deg", c.lean_over_plan_deg, names);
+  add_limit(over_panel, format_limit(c.lean_over_plan_limit_deg, "deg"), c.lean_over_plan_limit_deg);
+  Panel track_panel = histogram_panel("tracking error, unpushed trips (max per trip)", "cm", c.tracking_cm, names);
+  add_limit(track_panel, "target " + format_limit(c.tracking_target_cm, "cm"), c.tracking_target_cm);
+  Panel pushed_panel = histogram_panel("executed lean, pushed trips (max per trip)", "deg", c.pushed_lean_deg, names);
+  add_limit(pushed_panel, "emergency limit", c.emergency_lean_deg);
+  return render_panels(c.title,
+                       {over_panel, track_panel, pushed_panel,
+                        histogram_panel("re-plan wall time (every re-plan)", "ms", c.replan_ms, names, "re-plans"),
+                        histogram_panel("trip duration", "s", c.duration_s, names)});
+}
+
+std::string simulation_map_svg(const std::string& title, const OccupancyGrid& grid, const ClearanceField& field,
+                               double footprint_radius_m, const std::vector<TrajectorySample>& plan,
+                               const SimulationResult& result) {
+  MapPath planned = MapPath::line("plan", "#888888");
+  MapPath executed = MapPath::line("executed", "#1f77b4");
+  for (const TrajectorySample& s : plan) planned.xs.push_back(s.x.x_m), planned.ys.push_back(s.y.x_m);
+  for (const LogRow& row : result.log) executed.xs.push_back(row.x.x_m), executed.ys.push_back(row.y.x_m);
+  return map_svg(title, grid, field, footprint_radius_m, {planned, executed});
+}
+
+std::string stop_svg(const std::vector<TrajectorySample>& samples) {
+  std::vector<double> t, sx, sy, lean;
+  for (const auto& s : samples) {
+    t.push_back(s.t_s), sx.push_back(s.x.x_m), sy.push_back(s.y.x_m);
+    lean.push_back(std::hypot(s.x.lean_rad, s.y.lean_rad) * kDegPerRad);
+  }
+  return render_panels("flatnav recover",
+                       {{"Stopping path seen from above", "x (m)", "y (m)", {{"ball", "#1f77b4", sx, sy}}, true},
+                        {"Combined lean", "t (s)", "degrees", {{"lean", "#2ca02c", t, lean}}}});
 }
 
 }  // namespace flatnav::io

@@ -836,6 +836,12 @@ PlanResult LatticePlanner::Impl::plan(const PlanningProblem& problem, const Plan
     return result;
   };
   if (!problem.validate().valid()) return none(PlanStatus::kInvalidProblem);
+  // The plan keeps the library's lattice limits: they must lie within the problem's.
+  const ChainLimits& lattice = library.limits();
+  if (problem.limits && (lattice.lean_limit_rad > problem.limits->normal.lean_limit_rad * (1.0 + 1e-12) ||
+                         (problem.limits->normal.limits_speed() &&
+                          lattice.speed_limit_mps > problem.limits->normal.speed_limit_mps * (1.0 + 1e-12))))
+    return none(PlanStatus::kInvalidProblem);
   const PlanarState& start = problem.start;
   const bool can_brake = problem.limits && problem.limits->emergency_plan_lean_rad() > library.limits().lean_limit_rad;
   if (!can_brake || within_limits(start, library.limits()))

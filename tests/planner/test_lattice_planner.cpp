@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
@@ -289,6 +290,31 @@ TEST(LatticePlanner, AStartPastTheLimitsBrakesBackWithinThemThenPlans) {
         << i;
     ASSERT_LT(std::abs(samples[i].x.lean_rad - samples[i - 1].x.lean_rad), 0.005) << i;
   }
+}
+
+TEST(PlanningProblem, AnInvalidProblemIsNamedAndNotPlanned) {
+  const OccupancyGrid grid = walled_room();
+  const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
+  PlanningProblem problem = planning_problem(at_rest({2, 2}), {10.0, 2.0});
+  EXPECT_TRUE(problem.validate().valid());
+  problem.start.x.v_mps = std::nan("");
+  EXPECT_FALSE(problem.validate().valid());
+  EXPECT_NE(problem.validate().problem.find("start"), std::string::npos) << problem.validate().problem;
+  EXPECT_EQ(plan_on_lattice(kCmu, map, library(), problem).status, PlanStatus::kInvalidProblem);
+  problem = planning_problem(at_rest({2, 2}), {10.0, std::numeric_limits<double>::infinity()});
+  EXPECT_EQ(plan_on_lattice(kCmu, map, library(), problem).status, PlanStatus::kInvalidProblem);
+  problem = planning_problem(at_rest({2, 2}), {10.0, 2.0});
+  problem.termination.max_expansions = -1;
+  EXPECT_EQ(plan_on_lattice(kCmu, map, library(), problem).status, PlanStatus::kInvalidProblem);
+  // Limits tighter than the library's lattice: the library cannot keep them.
+  Limits tight = limits_of(kRobot);
+  tight.normal.lean_limit_rad *= 0.8;
+  problem.termination = {};
+  problem.limits = tight;
+  EXPECT_EQ(plan_on_lattice(kCmu, map, library(), problem).status, PlanStatus::kInvalidProblem);
+  problem.limits = limits_of(kRobot);
+  EXPECT_EQ(plan_on_lattice(kCmu, map, library(), problem).status, PlanStatus::kOk);
 }
 
 }  // namespace

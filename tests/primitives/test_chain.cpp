@@ -6,6 +6,7 @@
 #include "../test_support.hpp"
 #include "flatnav/primitives/chain.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
+#include "flatnav/primitives/trajectory_sampling.hpp"
 
 namespace flatnav {
 namespace {
@@ -411,6 +412,43 @@ TEST(Chain, HundredThousandKeyframesSolve) {
     EXPECT_NEAR(from_flat(k, sol.chain.segments[j].y.jet(0.0)).x_m, points[j][1], 1e-8);
   }
   EXPECT_NEAR(from_flat(k, sol.chain.segments.back().x.jet(1.0)).v_mps, 0.0, 1e-7);
+}
+
+TEST(Chain, EvaluatesItselfOnItsOwnClockAsItsSegmentsDo) {
+  const FlatConstants k = flat_constants(RobotModel{});
+  const std::vector<Keyframe> keyframes = waypoints({{0, 0}, {1, 0.5}, {2.5, 0.5}, {3, 2}});
+  const std::vector<double> durations{1.0, 1.5, 2.0};
+  const ChainSolution solved = solve_chain(k, keyframes, durations);
+  ASSERT_EQ(solved.status, SolveStatus::kOk);
+  Chain chain = solved.chain;
+  chain.start_time_s = 10.0;
+  EXPECT_DOUBLE_EQ(chain.end_time_s(), 14.5);
+  // Inside each segment: the segment's own state and torque at the local time.
+  double segment_start_s = chain.start_time_s;
+  for (const PlanarSegment& s : chain.segments) {
+    for (double u : {0.0, 0.3, 0.9}) {
+      const double t_s = segment_start_s + u * s.duration_s();
+      const TrajectorySample value = chain.value(k, t_s);
+      const TrajectorySample expected = sample_at(k, s, u * s.duration_s(), segment_start_s);
+      EXPECT_NEAR(value.t_s, t_s, 1e-12);
+      EXPECT_NEAR(value.x.x_m, expected.x.x_m, 1e-12);
+      EXPECT_NEAR(value.y.v_mps, expected.y.v_mps, 1e-12);
+      EXPECT_NEAR(value.x.lean_rad, expected.x.lean_rad, 1e-12);
+      EXPECT_NEAR(value.torque_y_nm, expected.torque_y_nm, 1e-9);
+      const PlanarState state = chain.state(k, t_s);
+      EXPECT_EQ(state.x.x_m, value.x.x_m);
+      EXPECT_EQ(state.y.lean_rate_radps, value.y.lean_rate_radps);
+    }
+    segment_start_s += s.duration_s();
+  }
+  // Before its start the start state, after its end the end state (the time clamped).
+  const TrajectorySample before = chain.value(k, 0.0), after = chain.value(k, 100.0);
+  EXPECT_DOUBLE_EQ(before.t_s, 10.0);
+  EXPECT_NEAR(before.x.x_m, 0.0, 1e-9);
+  EXPECT_DOUBLE_EQ(after.t_s, 14.5);
+  EXPECT_NEAR(after.x.x_m, 3.0, 1e-9);
+  EXPECT_NEAR(after.y.x_m, 2.0, 1e-9);
+  EXPECT_NEAR(after.x.v_mps, 0.0, 1e-9);
 }
 
 }  // namespace

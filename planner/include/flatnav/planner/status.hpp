@@ -7,7 +7,8 @@ namespace flatnav {
 
 enum class PlanStatus {
   kOk,                 ///< A plan: a checked chain from the start state to the goal.
-  kInvalidProblem,     ///< The problem fails PlanningProblem::validate (a NaN, a negative budget, ...).
+  kInvalidProblem,     ///< The problem fails PlanningProblem::validate (a NaN, a negative budget, ...), or
+                       ///< asks for tighter limits than the planner's library was made within.
   kStartInCollision,   ///< The footprint at the start touches an obstacle (or leaves the map).
   kGoalInCollision,    ///< The footprint at the goal touches an obstacle (or leaves the map).
   kGoalUnreachable,    ///< The footprint cannot reach the goal: another component of its grid.

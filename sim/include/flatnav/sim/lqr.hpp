@@ -31,6 +31,16 @@ enum class DareStatus {
   kNotFinite,     ///< A weight or the model is not finite.
 };
 
+/// "converged", "not converged", "not finite".
+[[nodiscard]] constexpr const char* to_string(DareStatus status) {
+  switch (status) {
+    case DareStatus::kConverged: return "converged";
+    case DareStatus::kNotConverged: return "not converged";
+    case DareStatus::kNotFinite: return "not finite";
+  }
+  return "unknown";
+}
+
 /// The stabilizing solution P of P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q and its gain K = (R + B'PB)^-1 B'PA
 /// (u = -K z), by the structure-preserving doubling algorithm (quadratic convergence).
 struct DareSolution {
