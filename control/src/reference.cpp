@@ -29,6 +29,7 @@ Reference Reference::from_chain(Chain chain, const FlatConstants& k) {
   r.chain_ = std::move(chain);
   r.constants_ = k;
   r.analytic_ = true;
+  r.chain_duration_s_ = r.chain_.duration_s();
   return r;
 }
 
@@ -43,7 +44,7 @@ void Reference::start_at(double start_time_s) {
 
 double Reference::start_time_s() const { return analytic_ ? chain_.start_time_s : samples_.front().t_s; }
 double Reference::end_time_s() const {
-  return analytic_ ? chain_.start_time_s + chain_.duration_s() : samples_.back().t_s;
+  return analytic_ ? chain_.start_time_s + chain_duration_s_ : samples_.back().t_s;
 }
 
 PlanarState Reference::at(double t_s) const {

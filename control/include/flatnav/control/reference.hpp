@@ -29,6 +29,7 @@ class Reference {
   Chain chain_;
   FlatConstants constants_;
   bool analytic_ = false;
+  double chain_duration_s_ = 0.0;  // summed once: the control step reads the end time every call
 };
 
 }  // namespace flatnav
