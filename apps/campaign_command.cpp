@@ -456,8 +456,9 @@ void check_out_dir(const std::filesystem::path& dir, const std::vector<std::stri
 }  // namespace
 
 int run_campaign(const CampaignCommandOptions& args) {
-  if (args.trips < 1) throw InputError("--trips", "must be at least 1");
-  if (args.rooms < 0) throw InputError("--rooms", "must not be negative");
+  // Counts bounded where they are read, so that nothing computed from them overflows or floods memory.
+  if (args.trips < 1 || args.trips > 1'000'000) throw InputError("--trips", "must be from 1 to 1,000,000");
+  if (args.rooms < 0 || args.rooms > 100) throw InputError("--rooms", "must be from 0 to 100");
   if (args.jobs < 1 || args.jobs > 256) throw InputError("--jobs", "must be from 1 to 256");
   std::vector<ControllerKind> kinds;
   for (const std::string& name : args.controllers) kinds.push_back(parse_controller(name));

@@ -55,6 +55,18 @@ std::pair<double, double> parse_pair(const std::string& text, const std::string&
   return {a, b};
 }
 
+void require_plannable_extent(const OccupancyGrid& grid, double resolution_m, const std::string& option) {
+  const double cells =
+      (grid.width * grid.resolution_m / resolution_m) * (grid.height * grid.resolution_m / resolution_m);
+  if (!(cells <= kMaxLatticeCells)) {
+    char text[200];
+    std::snprintf(text, sizeof text, "spans %.3g x %.3g m, %.3g cells of the planner's %.3g m: the limit is %.3g cells",
+                  grid.width * grid.resolution_m, grid.height * grid.resolution_m, cells, resolution_m,
+                  kMaxLatticeCells);
+    throw InputError(option, text);
+  }
+}
+
 void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std::string& option) {
   const double x1 = grid.origin_x_m + grid.width * grid.resolution_m,
                y1 = grid.origin_y_m + grid.height * grid.resolution_m;
@@ -76,6 +88,9 @@ void check_out_folder(const std::filesystem::path& dir, const std::string& optio
   }
   std::filesystem::path parent = std::filesystem::absolute(dir, ec).parent_path();
   while (!parent.empty() && !std::filesystem::exists(parent, ec)) parent = parent.parent_path();
+  // The nearest existing ancestor must be a writable folder: below a regular file nothing can be made.
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
+    throw InputError("--out-dir", option_value + " cannot be created: " + parent.string() + " is not a folder");
   if (parent.empty() || ::access(parent.c_str(), W_OK) != 0)
     throw InputError("--out-dir", option_value + " cannot be created");
 }

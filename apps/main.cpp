@@ -3,8 +3,12 @@
 // options and hands a plain options struct to the command's own file.
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "campaign_command.hpp"
 #include "flatnav/io/input_error.hpp"
@@ -24,6 +28,20 @@ constexpr const char* kRobotHelp = "Robot parameter YAML (default: the built-in 
 constexpr const char* kPrimitivesHelp = "Primitive library YAML (default: built in memory)";
 
 constexpr int kExitBadInput = 2;
+
+/// The command's exit code, or kExitBadInput when its report could not be written to standard output
+/// (a full disk, a closed pipe): a report that is lost is not a success.
+int report_written(int code) {
+  std::cout.flush();
+  errno = 0;
+  if (std::fflush(stdout) != 0 || std::ferror(stdout) || std::cout.fail()) {
+    const int error = errno;
+    std::cerr << "flatnav: cannot write the report to standard output"
+              << (error ? std::string(": ") + std::strerror(error) : std::string()) << "\n";
+    return kExitBadInput;
+  }
+  return code;
+}
 
 void add_trajectory(CLI::App& app, flatnav::apps::TrajectoryOptions& options) {
   CLI::App* cmd = app.add_subcommand(
@@ -226,15 +244,16 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
 
+  int code = kExitBadInput;
   try {
-    if (app.got_subcommand("trajectory")) return flatnav::apps::run_trajectory(trajectory, std::cout, std::cerr);
-    if (app.got_subcommand("map")) return flatnav::apps::run_map(map, std::cout, std::cerr);
-    if (app.got_subcommand("simulate")) return flatnav::apps::run_simulate(simulate, std::cout, std::cerr);
-    if (app.got_subcommand("recover")) return flatnav::apps::run_recover(recover, std::cout, std::cerr);
-    if (app.got_subcommand("primitives")) return flatnav::apps::run_primitives(primitives, std::cout, std::cerr);
-    if (app.got_subcommand("plan")) return flatnav::apps::run_plan(plan, std::cout, std::cerr);
-    if (app.got_subcommand("run")) return flatnav::apps::run_run(run, std::cout, std::cerr);
-    if (app.got_subcommand("campaign")) return flatnav::apps::run_campaign(campaign);
+    if (app.got_subcommand("trajectory")) code = flatnav::apps::run_trajectory(trajectory, std::cout, std::cerr);
+    if (app.got_subcommand("map")) code = flatnav::apps::run_map(map, std::cout, std::cerr);
+    if (app.got_subcommand("simulate")) code = flatnav::apps::run_simulate(simulate, std::cout, std::cerr);
+    if (app.got_subcommand("recover")) code = flatnav::apps::run_recover(recover, std::cout, std::cerr);
+    if (app.got_subcommand("primitives")) code = flatnav::apps::run_primitives(primitives, std::cout, std::cerr);
+    if (app.got_subcommand("plan")) code = flatnav::apps::run_plan(plan, std::cout, std::cerr);
+    if (app.got_subcommand("run")) code = flatnav::apps::run_run(run, std::cout, std::cerr);
+    if (app.got_subcommand("campaign")) code = flatnav::apps::run_campaign(campaign);
   } catch (const flatnav::InputError& e) {
     std::cerr << "flatnav: " << e.what() << "\n";
     return kExitBadInput;
@@ -242,5 +261,5 @@ int main(int argc, char** argv) {
     std::cerr << "flatnav: unexpected error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  return kExitBadInput;
+  return report_written(code);
 }

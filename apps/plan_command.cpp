@@ -38,8 +38,9 @@ void check_planner_options(const PlanOptions& options) {
   if (!std::isfinite(spacing) || !(spacing == 0.0 || spacing >= 0.25)) {
     throw InputError("--keyframe-spacing", "must be 0 (off) or a distance of at least 0.25 m");
   }
-  if (!(options.heuristic_weight >= 1.0) || !std::isfinite(options.heuristic_weight)) {
-    throw InputError("--weight", "must be a finite number >= 1");
+  // Above 100 the search is greedy already; larger weights only overflow its costs.
+  if (!(options.heuristic_weight >= 1.0 && options.heuristic_weight <= 100.0)) {
+    throw InputError("--weight", "must be a number from 1 to 100");
   }
 }
 
@@ -62,6 +63,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     goal.velocity_mps = {vx, vy};
   }
   const OccupancyGrid grid = load_map(options.map_path, robot.model(), {});
+  require_plannable_extent(grid, LatticeConfig{}.resolution_m, "--map");
   require_on_map(grid, sx, sy, "--start");
   require_on_map(grid, gx, gy, "--goal");
   const ClearanceField field(grid);

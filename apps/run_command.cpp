@@ -128,14 +128,21 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
   if (demo && pushes.empty()) pushes.push_back(kDemoPush);
   for (const std::string& p : pushes) {
     trip_options.pushes.push_back(parse_push(p));
-    if (trip_options.pushes.back().t_s < 0.0)
-      throw InputError("--push", "at a negative time: the trip starts at t = 0");
+    const double t_s = trip_options.pushes.back().t_s;
+    if (t_s < 0.0) throw InputError("--push", "at a negative time: the trip starts at t = 0");
+    if (t_s > trip_options.max_duration_s) {
+      char text[160];
+      std::snprintf(text, sizeof text, "at t = %.6g s, after every trip has ended (a trip is given up at %.6g s)", t_s,
+                    trip_options.max_duration_s);
+      throw InputError("--push", text);
+    }
   }
   const auto [sx, sy] = parse_pair(demo && options.start.empty() ? kDemoStart : options.start, "--start");
   const auto [gx, gy] = parse_pair(demo && options.goal.empty() ? kDemoGoal : options.goal, "--goal");
 
   PrimitiveLibrary library = load_library(options.primitives_path, robot);
   OccupancyGrid grid = load_map(map_path, robot.model(), {});
+  require_plannable_extent(grid, library.lattice.resolution_m, "--map");
   require_on_map(grid, sx, sy, "--start");
   require_on_map(grid, gx, gy, "--goal");
   const NavigationWorld world(robot, std::move(grid), std::move(library));
@@ -153,11 +160,11 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
     }
     json.add("reached", false).add("status", std::string("no_path")).add("reason", reason);
     out << json.str() << "\n";
-    // No run, no report: an earlier run's files must not pass for this one's (a picture the user
-    // placed elsewhere with --svg is left alone, as `flatnav plan` leaves its own).
-    for (std::size_t i = 0; i < report.size(); ++i) {
-      if (i < 2 || options.svg_path.empty()) std::filesystem::remove(report[i]);
-    }
+    // No run, no report: an earlier run's file at any path this run names (the CSVs, the picture,
+    // the bag) must not pass for this one's.
+    std::vector<std::string> named = report;
+    if (!options.bag_path.empty()) named.push_back(options.bag_path);
+    for (const std::string& path : named) io::remove_output(path);
     err << "flatnav run: no path: " << reason << "\n";
     return 1;
   }
@@ -219,8 +226,15 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
       .add("map_setup_ms", world.setup_ms())
       .add("out_dir", options.out_dir)
       .add("svg", report[2]);
+  long applied = 0;
+  for (const Push& p : trip_options.pushes) applied += p.t_s <= trip.duration_s;
+  json.add("pushes_applied", applied);
   if (!options.bag_path.empty()) json.add("bag", options.bag_path);
   out << json.str() << "\n";
+  if (applied < static_cast<long>(trip_options.pushes.size())) {
+    err << "flatnav run: warning: " << trip_options.pushes.size() - applied << " push(es) came after the trip ended at "
+        << trip.duration_s << " s and were not applied\n";
+  }
   if (!trip.reached() || trip.collided()) {
     err << "flatnav run: the robot "
         << (trip.fell()       ? "fell"

@@ -40,7 +40,8 @@ enum class Mode { kTrinary, kScale, kRaw };
 Cell classify(int value, int maxval, bool negate, double occupied, double free, Mode mode) {
   const int v = maxval == 255 ? value : static_cast<int>(std::lround(255.0 * value / maxval));
   const int shade = negate ? 255 - v : v;
-  if (mode == Mode::kRaw) return v == 255 ? Cell::kUnknown : v >= 50 ? Cell::kOccupied : Cell::kFree;
+  // As map_server: negate applies before every mode, raw included (the raw value is the negated shade).
+  if (mode == Mode::kRaw) return shade == 255 ? Cell::kUnknown : shade >= 50 ? Cell::kOccupied : Cell::kFree;
   const double p = (255.0 - shade) / 255.0;
   if (p > occupied) return Cell::kOccupied;
   if (p < free) return Cell::kFree;

@@ -47,18 +47,24 @@ extern "C" void remove_temporaries_and_reraise(int signal) {
   std::raise(signal);
 }
 
-/// Where a write really goes: a symlink's target (the link stays), otherwise the path itself.
+fs::path folder_of(const fs::path& p) { return p.has_parent_path() ? p.parent_path() : fs::path("."); }
+
+/// Where a write really goes: a symlink's target, followed link by link (the links stay, a dangling
+/// one included: its target is created), otherwise the path itself.
 fs::path write_target(const std::string& path) {
   std::error_code ec;
-  const fs::path p(path);
-  if (fs::is_symlink(fs::symlink_status(p, ec))) {
-    const fs::path resolved = fs::weakly_canonical(p, ec);
-    if (!ec) return resolved;
+  fs::path p(path);
+  bool linked = false;
+  for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(p, ec)); ++hops) {
+    const fs::path target = fs::read_symlink(p, ec);
+    if (ec) break;
+    p = target.is_absolute() ? target : folder_of(p) / target;
+    linked = true;
   }
-  return p;
+  if (!linked) return p;
+  const fs::path resolved = fs::weakly_canonical(p, ec);
+  return ec ? p : resolved;
 }
-
-fs::path folder_of(const fs::path& p) { return p.has_parent_path() ? p.parent_path() : fs::path("."); }
 
 /// A temporary file being filled: unique (mkstemp) in the target's folder, removed unless kept.
 class Temporary {
@@ -166,6 +172,12 @@ void hold_before_rename_for_tests() {
 
 }  // namespace
 
+void remove_output(const std::string& path) {
+  std::error_code ec;
+  const fs::path target = write_target(path);
+  if (fs::is_regular_file(fs::status(target, ec))) fs::remove(target, ec);
+}
+
 void write_atomically(const std::string& path, const std::function<void(std::FILE*)>& write) {
   const fs::path target = write_target(path);
   Temporary temporary(target);
@@ -206,8 +218,10 @@ void OutputSet::commit() {
 }
 
 void remove_temporaries_on_signals() {
-  std::signal(SIGINT, remove_temporaries_and_reraise);
-  std::signal(SIGTERM, remove_temporaries_and_reraise);
+  for (int signal : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) std::signal(signal, remove_temporaries_and_reraise);
+  // Past the file-size limit, a write fails with EFBIG and takes the error path (temporaries removed)
+  // instead of the process dying with them.
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 
 }  // namespace flatnav::io

@@ -218,7 +218,7 @@ int curve_degree(const PlanarPolynomial& p) {
 template <int... N>
 double max_squared_norm_of_degree(const PlanarPolynomial& curve, int degree, std::integer_sequence<int, N...>) {
   double result = 0.0;
-  ((degree == N ? (result = max_squared_norm<N>(curve), true) : false) || ...);
+  (void)((degree == N ? (result = max_squared_norm<N>(curve), true) : false) || ...);
   return result;
 }
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <random>
 
 #include "flatnav/primitives/limits.hpp"
@@ -96,7 +97,7 @@ void Simulation::step(const PlanarState& ref, double lean_command_limit_rad, boo
                       std::isfinite(x.lean_rate_radps) && std::isfinite(y.lean_rate_radps) &&
                       std::isfinite(torque[0]) && std::isfinite(torque[1]);
   if (!finite) {
-    result_.fell = result_.diverged = true;
+    mark_diverged();
     return;
   }
   const LogRow row{t_s_,
@@ -126,12 +127,23 @@ void Simulation::step(const PlanarState& ref, double lean_command_limit_rad, boo
   result_.max_torque_nm = std::max({result_.max_torque_nm, std::abs(torque[0]), std::abs(torque[1])});
   if (lean > options_.fall_lean_rad) {
     result_.fell = true;
+    // Past horizontal the planar model means nothing any more: the run diverged (a control rate far
+    // too low for the plant, say), and says so.
+    if (lean > M_PI_2) mark_diverged();
     return;
   }
   const int substeps = std::max(1, options_.physics_substeps);
   plant_.advance(state_, torque, control_dt_s_ / substeps, substeps);
   t_s_ += control_dt_s_;
   apply_pushes_and_measure();
+}
+
+void Simulation::mark_diverged() {
+  result_.fell = result_.diverged = true;
+  // A diverged run's maxima are unbounded, not the last finite ones (nor the zeros of a run that
+  // diverged at once): reported as infinity (JSON null).
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  result_.max_lean_rad = result_.max_lean_over_plan_rad = result_.max_tracking_error_m = result_.max_torque_nm = kInf;
 }
 
 void Simulation::record_saturation(const ControlOutput& control) {

@@ -42,6 +42,9 @@ fs::path bad_files() {
     const fs::path d = work_dir() / "bad";
     fs::create_directories(d / "a_directory.yaml");
     auto put = [&](const std::string& name, const std::string& text) { std::ofstream(d / name) << text; };
+    // 40 x 40 cells of a million metres: a small file, a map no planner can span.
+    put("huge_cells.pgm", std::string("P5\n40 40\n255\n") + std::string(1600, '\xfe'));
+    put("huge_cells.yaml", "image: huge_cells.pgm\nresolution: 1e6\norigin: [0, 0, 0]\n");
     put("empty.yaml", "");
     put("malformed.yaml", "keyframes: [1, 2\n  - t: {\n");
     put("wrong_type.yaml", "keyframes: 7\n");
@@ -186,6 +189,11 @@ std::vector<BadCase> table() {
       {"plan_start_in_an_obstacle", "plan --out {out} --map {map} --start 7.6,4.0 --goal 2.5,2", 1,
        "start is in collision"},
       {"plan_nan_start", "plan --out {out} --map {map} --start nan,2 --goal 11,9.5", 2, "--start"},
+      {"plan_map_of_huge_cells", "plan --out {out} --map {dir}/huge_cells.yaml --start 2e6,2e6 --goal 3e7,3e7", 2,
+       "--map"},
+      {"run_map_of_huge_cells", "run --out-dir {out} --map {dir}/huge_cells.yaml --start 2e6,2e6 --goal 3e7,3e7", 2,
+       "--map"},
+      {"plan_huge_weight", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --weight 1e307", 2, "--weight"},
       {"plan_negative_budget", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --time-budget-ms -5", 2,
        "--time-budget-ms"},
       {"plan_malformed_library",
@@ -202,6 +210,8 @@ std::vector<BadCase> table() {
        "goal is in collision"},
       {"run_missing_map", "run --out-dir {out} --map {dir}/nope.yaml --start 1,1 --goal 2,2", 2, "nope.yaml"},
       {"run_bad_push", "run --out-dir {out} --push 1,2", 2, "--push"},
+      {"run_push_after_every_trip", "run --out-dir {out} --push 1000,5,5", 2, "--push"},
+      {"run_out_dir_below_a_file", "run --out-dir {dir}/empty.yaml/sub", 2, "--out-dir"},
       {"run_feedforward_cannot_replan", "run --out-dir {out} --controller feedforward", 2, "--controller"},
       {"run_bad_robot", "run --out-dir {out} --robot {dir}/robot_negative_mass.yaml", 2, "robot_negative_mass.yaml"},
       // Outputs never destroy data (the node and input tests: tests/apps/test_output_files.cpp).

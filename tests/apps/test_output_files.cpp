@@ -7,6 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
 #include <string>
 #include <thread>
 #include <vector>
@@ -81,6 +84,24 @@ TEST(OutputFiles, ASymlinkToARegularFileStaysALinkAndItsTargetIsReplaced) {
   EXPECT_EQ(slurp(dir / "target.csv").rfind("t,x,y", 0), 0u);
 }
 
+TEST(OutputFiles, ADanglingSymlinkStaysALinkAndItsTargetIsCreated) {
+  const fs::path dir = work_dir() / "dangling";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  fs::create_symlink("target.csv", dir / "link.csv");  // relative, to a file that does not exist yet
+  const CliRun r =
+      flatnav("trajectory --request " + kRequests + "rest_to_rest.yaml --out " + (dir / "link.csv").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(dir / "link.csv"));
+  EXPECT_EQ(slurp(dir / "target.csv").rfind("t,x,y", 0), 0u);
+  // A dangling link into a folder that does not exist is refused before any work.
+  fs::create_symlink(dir / "nowhere" / "target.csv", dir / "lost.csv");
+  const CliRun lost =
+      flatnav("trajectory --request " + kRequests + "rest_to_rest.yaml --out " + (dir / "lost.csv").string());
+  EXPECT_EQ(lost.exit_code, 2);
+  EXPECT_TRUE(fs::is_symlink(dir / "lost.csv"));
+}
+
 TEST(OutputFiles, TwentyPairsOfConcurrentWritersLeaveOneWholeFileEachTime) {
   const fs::path dir = work_dir() / "race";
   fs::create_directories(dir);
@@ -149,11 +170,13 @@ TEST(OutputFiles, ARunWithoutAPlanLeavesNoEarlierReportBehind) {
   const fs::path dir = work_dir() / "report";
   fs::remove_all(dir);
   const std::string map = " --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml --out-dir " + dir.string();
-  ASSERT_EQ(flatnav("run --start 3,12 --goal 6,12" + map).exit_code, 0);
-  ASSERT_TRUE(fs::exists(dir / "run.svg"));
-  const CliRun blocked = flatnav("run --start 3,12 --goal 7.6,4.0" + map);
+  const std::string named = " --bag " + (dir / "trip.bag").string() + " --svg " + (work_dir() / "report.svg").string();
+  ASSERT_EQ(flatnav("run --start 3,12 --goal 6,12" + map + named).exit_code, 0);
+  ASSERT_TRUE(fs::exists(dir / "trip.bag") && fs::exists(work_dir() / "report.svg"));
+  const CliRun blocked = flatnav("run --start 3,12 --goal 7.6,4.0" + map + named);
   EXPECT_EQ(blocked.exit_code, 1) << blocked.err;
-  for (const char* f : {"plan.csv", "simulation.csv", "run.svg"}) EXPECT_FALSE(fs::exists(dir / f)) << f;
+  for (const char* f : {"plan.csv", "simulation.csv", "trip.bag"}) EXPECT_FALSE(fs::exists(dir / f)) << f;
+  EXPECT_FALSE(fs::exists(work_dir() / "report.svg"));  // the picture it names too, wherever it is
 }
 
 TEST(OutputFiles, ASimulationThatDivergesIsAFallAndExitsOne) {
@@ -167,6 +190,68 @@ TEST(OutputFiles, ASimulationThatDivergesIsAFallAndExitsOne) {
   EXPECT_NE(r.out.find("\"diverged\": true"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"fell\": true"), std::string::npos) << r.out;
   EXPECT_EQ(slurp(dir / "log.csv").find("nan"), std::string::npos);  // the log ends before the state does
+}
+
+TEST(OutputFiles, AReportThatCannotBeWrittenToStandardOutputIsAnError) {
+  // /dev/full takes nothing: the JSON report is lost, so the command must not report success.
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const fs::path err = work_dir() / "full.err";
+  for (const std::string& command : std::vector<std::string>{
+           "map --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml",
+           "trajectory --request " + kRequests + "rest_to_rest.yaml --out " + (work_dir() / "full.csv").string()}) {
+    const std::string shell = std::string(FLATNAV_EXE) + " " + command + " > /dev/full 2> " + err.string();
+    const int status = std::system(shell.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << command;
+    EXPECT_EQ(WEXITSTATUS(status), 2) << command;
+    const std::string message = slurp(err);
+    EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 1) << message;
+    EXPECT_NE(message.find("standard output"), std::string::npos) << message;
+  }
+}
+
+TEST(OutputFiles, AHangUpRemovesTheTemporaryLikeAnInterrupt) {
+  const fs::path dir = work_dir() / "hangup";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path out = dir / "trajectory.csv", marker = work_dir() / "hangup.ready";
+  for (int signal : {SIGHUP, SIGQUIT, SIGPIPE}) {
+    fs::remove(marker);
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      ::setenv("FLATNAV_TEST_HOLD_BEFORE_RENAME", marker.c_str(), 1);
+      ::execl(FLATNAV_EXE, FLATNAV_EXE, "trajectory", "--request", (kRequests + "rest_to_rest.yaml").c_str(), "--out",
+              out.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_TRUE(fs::exists(marker)) << "the write never reached its rename";
+    ::kill(child, signal);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << signal;
+    EXPECT_EQ(WTERMSIG(status), signal);
+    EXPECT_TRUE(temporaries_in(dir).empty()) << signal;
+    EXPECT_FALSE(fs::exists(out)) << signal;
+  }
+}
+
+TEST(OutputFiles, AWritePastTheFileSizeLimitFailsCleanlyInsteadOfKillingTheProcess) {
+  // SIGXFSZ is ignored: the write fails with EFBIG and takes the error path, temporaries removed.
+  const fs::path dir = work_dir() / "fsize";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path out = dir / "big.csv", err = work_dir() / "fsize.err";
+  const std::string shell = "ulimit -f 64; " + std::string(FLATNAV_EXE) + " trajectory --request " + kRequests +
+                            "rest_to_rest.yaml --out " + out.string() + " --dt 0.0001 > /dev/null 2> " + err.string();
+  const int status = std::system(("bash -c '" + shell + "'").c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const std::string message = slurp(err);
+  EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 1) << message;
+  EXPECT_NE(message.find("big.csv"), std::string::npos) << message;
+  EXPECT_TRUE(temporaries_in(dir).empty());
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace

@@ -104,6 +104,33 @@ TEST(MapServer, FollowsMapServerSemantics) {
   EXPECT_EQ(r.at(5, 1), Cell::kUnknown);
 }
 
+TEST(MapServer, EveryModeWithAndWithoutNegateReadsTheImageAsMapServerDoes) {
+  // map_server: the shade is negated first (255 - v) in every mode; raw then takes the shade itself
+  // as the value (255: unknown; flatnav counts 50 and up as occupied); trinary and scale take
+  // p = (255 - shade) / 255 against the thresholds, scale splitting the band between them at 0.5.
+  const int shades[8] = {0, 1, 49, 50, 100, 128, 200, 255};
+  std::string row;
+  for (int v : shades) row += static_cast<char>(v);
+  write_file("modes.pgm", p5(8, 1, row));
+  for (const std::string mode : {"trinary", "scale", "raw"}) {
+    for (int negate : {0, 1}) {
+      const std::string yaml = write_file("modes.yaml", "image: modes.pgm\nresolution: 1\nmode: " + mode +
+                                                            "\nnegate: " + std::to_string(negate) +
+                                                            "\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
+                                   .string();
+      const OccupancyGrid g = read_map_server(yaml);
+      for (int ix = 0; ix < 8; ++ix) {
+        const int shade = negate ? 255 - shades[ix] : shades[ix];
+        const double p = (255.0 - shade) / 255.0;
+        Cell expected = p > 0.65 ? Cell::kOccupied : p < 0.196 ? Cell::kFree : Cell::kUnknown;
+        if (mode == "scale" && expected == Cell::kUnknown) expected = p >= 0.5 ? Cell::kOccupied : Cell::kFree;
+        if (mode == "raw") expected = shade == 255 ? Cell::kUnknown : shade >= 50 ? Cell::kOccupied : Cell::kFree;
+        EXPECT_EQ(g.at(ix, 0), expected) << mode << " negate " << negate << " shade " << shades[ix];
+      }
+    }
+  }
+}
+
 TEST(MapServer, BadYamlIsRejected) {
   write_file("ok.pgm", p5(2, 2, "\xff\xff\xff\xff"));
   auto error = [](const std::string& yaml) {

@@ -19,7 +19,8 @@ for part in '<svg' 'executed minus planned lean' 'tracking error' 're-plan wall 
   grep -qF -- "$part" <<<"$svg" || { echo "campaign.svg lacks $part"; exit 1; }
 done
 "$flatnav" campaign --help | grep -q -- "--controllers" || { echo "--help does not list the options"; exit 1; }
-for bad in "--trips 0" "--trips abc" "--jobs 0" "--controllers pid" "--map /nonexistent.yaml" "--rooms -1"; do
+for bad in "--trips 0" "--trips abc" "--trips 2200000" "--jobs 0" "--controllers pid" "--map /nonexistent.yaml" "--rooms -1" \
+           "--rooms 2147483647"; do
   set +e
   "$flatnav" campaign $bad --out-dir "$dir/bad" >/dev/null 2>"$dir.bad"
   code=$?

@@ -285,5 +285,41 @@ TEST(Simulation, APushNowActsAsTheSameScheduledPush) {
   EXPECT_NEAR(b.true_state().x.lean_rad, a.true_state().x.lean_rad, 1e-12);
 }
 
+TEST(Simulation, ARunThatLeavesTheModelsRangeIsReportedDivergedWithUnboundedMaxima) {
+  const PlanarState rest{AxisState{1.0, 0, 0, 0, 0}, AxisState{2.0, 0, 0, 0, 0}};
+  // A control rate far too low for the plant: the lean runs away past horizontal, finite but
+  // meaningless.
+  RobotModel slow = kRobot;
+  slow.control_rate_hz = 1.0;
+  const Robot slow_robot(slow);
+  PlanarState leaning = rest;
+  leaning.x.lean_rad = 0.05;
+  Simulation a(slow_robot, leaning, 0.0, SimulationOptions{});
+  for (int i = 0; i < 20 && !a.fell(); ++i) a.step(rest, slow_robot.limits().command_lean_rad(), false);
+  ASSERT_TRUE(a.fell());
+  EXPECT_TRUE(a.result().diverged);
+  EXPECT_TRUE(std::isinf(a.result().max_lean_rad));
+  // A sensor whose noise is not finite at once: diverged at the first step, and no maximum is 0.
+  const Robot robot(kRobot);
+  SimulationOptions noisy;
+  noisy.imu_noise_rad = 1e308;
+  Simulation b(robot, rest, 0.0, noisy);
+  for (int i = 0; i < 20 && !b.fell(); ++i) b.step(rest, robot.limits().command_lean_rad(), false);
+  ASSERT_TRUE(b.fell());
+  EXPECT_TRUE(b.result().diverged);
+  EXPECT_TRUE(std::isinf(b.result().max_lean_rad));
+  EXPECT_TRUE(std::isinf(b.result().max_tracking_error_m));
+  // A robot that only tips over (past 20 degrees, not past horizontal) fell without diverging.
+  PlanarState tipped_state = rest;
+  tipped_state.x.lean_rad = 0.3;
+  SimulationOptions tipped;
+  tipped.fall_lean_rad = 0.2;
+  Simulation c(robot, tipped_state, 0.0, tipped);
+  for (int i = 0; i < 20 && !c.fell(); ++i) c.step(rest, robot.limits().command_lean_rad(), false);
+  ASSERT_TRUE(c.fell());
+  EXPECT_FALSE(c.result().diverged);
+  EXPECT_TRUE(std::isfinite(c.result().max_lean_rad));
+}
+
 }  // namespace
 }  // namespace flatnav

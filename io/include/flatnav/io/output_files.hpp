@@ -35,6 +35,10 @@ void check_outputs(const std::vector<OutputPath>& outputs, const std::vector<std
 void write_atomically(const std::string& path, const std::function<void(std::FILE*)>& write);
 void write_file_atomically(const std::string& path, const std::string& text);
 
+/// Removes the regular file a write to `path` would replace (a symlink's target; the link stays), if
+/// there is one: a command that produces nothing leaves no earlier output at the paths it names.
+void remove_output(const std::string& path);
+
 /// Several files that belong together (one run's report): all are written to temporaries first and
 /// renamed into place only when every one is complete.
 class OutputSet {
@@ -56,8 +60,9 @@ class OutputSet {
 /// write_atomically and OutputSet::commit create that file once their temporaries are complete and
 /// wait (up to 60 s) before renaming them, so that a test can interrupt a write at that point.
 
-/// Installs SIGINT and SIGTERM handlers that remove the temporaries being written, then end the
-/// process as the signal would. Call once, from main.
+/// Installs SIGINT, SIGTERM, SIGHUP, SIGQUIT and SIGPIPE handlers that remove the temporaries being
+/// written, then end the process as the signal would, and ignores SIGXFSZ (a write past the file-size
+/// limit then fails with EFBIG, an error like a full disk). Call once, from main.
 void remove_temporaries_on_signals();
 
 }  // namespace flatnav::io

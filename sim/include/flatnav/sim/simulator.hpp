@@ -60,7 +60,9 @@ struct SaturationLog {
 struct SimulationResult {
   std::vector<LogRow> log;
   bool fell = false;
-  bool diverged = false;  ///< The state stopped being finite (counted as fallen too).
+  /// The state stopped being finite, or the lean passed horizontal, out of the model's range (counted
+  /// as fallen too); the maxima are then infinite.
+  bool diverged = false;
   double max_lean_rad = 0.0;
   /// The largest executed combined lean past the planned combined lean at the same instant.
   double max_lean_over_plan_rad = 0.0;
@@ -101,6 +103,7 @@ class Simulation {
  private:
   void apply_pushes_and_measure();
   void apply_push(double vx_mps, double vy_mps);
+  void mark_diverged();
   void record_saturation(const ControlOutput& control);
 
   const Plant plant_;
