@@ -9,6 +9,7 @@
 #include <system_error>
 
 #include "flatnav/io/input_error.hpp"
+#include "flatnav/planner/planning_map.hpp"
 
 namespace flatnav::apps {
 
@@ -56,15 +57,8 @@ std::pair<double, double> parse_pair(const std::string& text, const std::string&
 }
 
 void require_plannable_extent(const OccupancyGrid& grid, double resolution_m, const std::string& option) {
-  const double cells =
-      (grid.width * grid.resolution_m / resolution_m) * (grid.height * grid.resolution_m / resolution_m);
-  if (!(cells <= kMaxLatticeCells)) {
-    char text[200];
-    std::snprintf(text, sizeof text, "spans %.3g x %.3g m, %.3g cells of the planner's %.3g m: the limit is %.3g cells",
-                  grid.width * grid.resolution_m, grid.height * grid.resolution_m, cells, resolution_m,
-                  kMaxLatticeCells);
-    throw InputError(option, text);
-  }
+  if (const std::string problem = extent_problem(grid, resolution_m); !problem.empty())
+    throw InputError(option, problem);
 }
 
 void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std::string& option) {

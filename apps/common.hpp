@@ -26,12 +26,8 @@ void require_non_negative(const std::string& option, double value);
 /// Parses "A,B" into two finite numbers; InputError naming `option` otherwise.
 [[nodiscard]] std::pair<double, double> parse_pair(const std::string& text, const std::string& option);
 
-/// The most lattice cells (of the primitive library's resolution) a map may span: what the planner's
-/// searches and their tables are sized by, whatever the map's own cell size.
-inline constexpr double kMaxLatticeCells = 4e8;
-
-/// InputError naming `option` unless the grid spans at most kMaxLatticeCells cells of `resolution_m`
-/// (a small map of huge cells is as large to the planner as a huge map).
+/// InputError naming `option` unless the planner can take the grid with a lattice of
+/// `resolution_m` (flatnav/planner/planning_map.hpp, extent_problem).
 void require_plannable_extent(const OccupancyGrid& grid, double resolution_m, const std::string& option);
 
 /// InputError naming `option` unless (x, y) lies on the grid.

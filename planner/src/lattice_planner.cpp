@@ -90,6 +90,16 @@ PlanningMap::PlanningMap(const ClearanceField& field, double footprint_radius_m)
       grid_(field, footprint_radius_m, 1e-3),
       coarse_(grid_.coarsened(std::max(1, static_cast<int>(std::lround(kHeuristicCell_m / field.resolution_m()))))) {}
 
+std::string extent_problem(const OccupancyGrid& grid, double lattice_resolution_m) {
+  const double width_m = grid.width * grid.resolution_m, height_m = grid.height * grid.resolution_m;
+  const double cells = (width_m / lattice_resolution_m) * (height_m / lattice_resolution_m);
+  if (cells <= kMaxLatticeCells) return {};
+  char text[200];
+  std::snprintf(text, sizeof text, "spans %.3g x %.3g m, %.3g cells of the planner's %.3g m: the limit is %.3g cells",
+                width_m, height_m, cells, lattice_resolution_m, kMaxLatticeCells);
+  return text;
+}
+
 bool collision_free(const FlatConstants& k, const PlanningMap& map, const PlanarSegment& segment) {
   return check_collision(map.field(), Chain{{segment}, 0.0}, k, map.footprint_radius_m()).collision_free;
 }

@@ -161,6 +161,9 @@ Planner::~Planner() = default;
 std::string Planner::set_map(const GridData& data, const PlanarStateData& measured, double t_s) {
   OccupancyGrid grid;
   if (const auto why = to_grid(data, grid)) return *why;
+  // A map the planner cannot span is refused here, and the old one kept.
+  if (std::string why = extent_problem(grid, impl_->library.lattice.resolution_m); !why.empty())
+    return "the map " + why;
   impl_->drop_navigator();  // it refers to the old world
   impl_->world =
       std::make_unique<NavigationWorld>(impl_->robot, std::move(grid), impl_->library, impl_->tracking_margin_m);

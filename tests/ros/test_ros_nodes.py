@@ -266,6 +266,12 @@ def run(master, node_dir, map_yaml, grid):
     rotated.data = [0, 0, 0, 0]
     map_pub.publish(rotated)
     expect_status("map rejected: the map is rotated", "the rotated map's rejection")
+    huge = OccupancyGrid()  # 40 x 40 cells of a kilometre: refused by its extent in lattice cells, the old map kept
+    huge.info.width, huge.info.height, huge.info.resolution = 40, 40, 1000.0
+    huge.info.origin.orientation.w = 1.0
+    huge.data = [0] * 1600
+    map_pub.publish(huge)
+    expect_status("map rejected: the map spans", "the huge map's rejection")
     goal_pub.publish(goal(500.0, 500.0))
     expect_status("goal rejected: the goal is off the map", "the off-map goal's rejection")
     goal_pub.publish(goal(float("nan"), 3.0))

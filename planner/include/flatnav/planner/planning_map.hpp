@@ -3,6 +3,8 @@
 // footprint (as OMPL's SpaceInformation is): the clearance field, the
 // footprint grid and its coarse version.
 
+#include <string>
+
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/footprint_grid.hpp"
 #include "flatnav/primitives/segment.hpp"
@@ -32,6 +34,15 @@ class PlanningMap {
   FootprintGrid grid_;
   FootprintGrid coarse_;
 };
+
+/// The most lattice cells (of a primitive library's resolution) a map may span: the lattice search
+/// and the chains built from its keyframes are sized by the map's extent over that resolution,
+/// whatever the map's own cell size.
+inline constexpr double kMaxLatticeCells = 4e8;
+
+/// Why the planner cannot take this map with a lattice of `lattice_resolution_m` (it spans more than
+/// kMaxLatticeCells of its cells); empty when it can.
+[[nodiscard]] std::string extent_problem(const OccupancyGrid& grid, double lattice_resolution_m);
 
 /// True when the segment's continuous check keeps the map's footprint clear of the map.
 [[nodiscard]] bool collision_free(const FlatConstants& k, const PlanningMap& map, const PlanarSegment& segment);
