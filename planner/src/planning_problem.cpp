@@ -5,13 +5,8 @@
 namespace flatnav {
 namespace {
 
-bool finite(const AxisState& a) {
-  return std::isfinite(a.x_m) && std::isfinite(a.v_mps) && std::isfinite(a.lean_rad) &&
-         std::isfinite(a.lean_rate_radps) && std::isfinite(a.lean_accel_radps2);
-}
-
 std::string first_problem(const PlanningProblem& p) {
-  if (!finite(p.start.x) || !finite(p.start.y)) return "start: every component must be finite";
+  if (!finite(p.start)) return "start: every component must be finite";
   for (double v : {p.goal.position_m[0], p.goal.position_m[1], p.goal.velocity_mps[0], p.goal.velocity_mps[1]})
     if (!std::isfinite(v)) return "goal: position and velocity must be finite";
   if (!(p.termination.time_budget_ms >= 0.0)) return "termination.time_budget_ms must be >= 0";

@@ -25,12 +25,6 @@ struct StopCandidate {
   bool emergency = false;
 };
 
-bool finite(const AxisState& a) {
-  return std::isfinite(a.x_m) && std::isfinite(a.v_mps) && std::isfinite(a.lean_rad) &&
-         std::isfinite(a.lean_rate_radps) && std::isfinite(a.lean_accel_radps2);
-}
-bool finite(const PlanarState& s) { return finite(s.x) && finite(s.y); }
-
 /// The best rejoin at one lean limit. The speed may not rise above the limit or the measured speed.
 Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_plan_s,
                      const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options) {

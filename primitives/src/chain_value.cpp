@@ -2,19 +2,28 @@
 #include <algorithm>
 
 #include "flatnav/primitives/chain.hpp"
+#include "flatnav/primitives/trajectory_sampling.hpp"
 
 namespace flatnav {
 namespace {
 
-/// The segment that holds t_s (on the chain's clock, clamped to the chain) and the time into it.
-std::pair<const PlanarSegment*, double> locate(const Chain& chain, double t_s) {
-  double local = std::max(0.0, t_s - chain.start_time_s);
+/// The segment that holds t_s (on the chain's clock, clamped to the chain), the time into it, and
+/// its start on the chain's clock.
+struct Located {
+  const PlanarSegment* segment;
+  double local_s;
+  double segment_start_s;
+};
+
+Located locate(const Chain& chain, double t_s) {
+  double local = std::max(0.0, t_s - chain.start_time_s), start = chain.start_time_s;
   for (const PlanarSegment& s : chain.segments) {
-    if (local <= s.duration_s()) return {&s, local};
+    if (local <= s.duration_s()) return {&s, local, start};
     local -= s.duration_s();
+    start += s.duration_s();
   }
   const PlanarSegment& last = chain.segments.back();
-  return {&last, last.duration_s()};
+  return {&last, last.duration_s(), start - last.duration_s()};
 }
 
 }  // namespace
@@ -32,21 +41,13 @@ std::vector<double> Chain::junction_times_s() const {
 }
 
 TrajectorySample Chain::value(const FlatConstants& k, double t_s) const {
-  const auto [segment, local] = locate(*this, t_s);
-  const auto [jx, jy] = planar_jets(*segment, local);
-  return {std::clamp(t_s, start_time_s, end_time_s()),
-          from_flat(k, jx),
-          from_flat(k, jy),
-          ball_angle_rad(k, jx),
-          ball_angle_rad(k, jy),
-          torque_nonlinear_nm(k, jx),
-          torque_nonlinear_nm(k, jy)};
+  const Located at = locate(*this, t_s);
+  return sample_at(k, *at.segment, at.local_s, at.segment_start_s);
 }
 
 PlanarState Chain::state(const FlatConstants& k, double t_s) const {
-  const auto [segment, local] = locate(*this, t_s);
-  const auto [jx, jy] = planar_jets(*segment, local);
-  return {from_flat(k, jx), from_flat(k, jy)};
+  const Located at = locate(*this, t_s);
+  return segment_state(k, *at.segment, at.local_s);
 }
 
 }  // namespace flatnav

@@ -138,14 +138,16 @@ TEST(OutputFiles, TwentyPairsOfConcurrentWritersLeaveOneWholeFileEachTime) {
   EXPECT_TRUE(temporaries_in(dir).empty());
 }
 
-TEST(OutputFiles, AnInterruptedWriteLeavesNoTemporary) {
-  const fs::path dir = work_dir() / "interrupted";
+/// A `flatnav trajectory` whose write holds, its temporary complete and not yet renamed (the
+/// FLATNAV_TEST_HOLD_BEFORE_RENAME hook), is sent `signal` there: the process ends by it, leaving
+/// neither the temporary nor the output. The signal comes at that point every time, not by timing.
+void expect_signal_at_rename_leaves_nothing(int signal, const std::string& name) {
+  SCOPED_TRACE(name);
+  const fs::path dir = work_dir() / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const fs::path out = dir / "trajectory.csv", marker = work_dir() / "interrupted.ready";
+  const fs::path out = dir / "trajectory.csv", marker = work_dir() / (name + ".ready");
   fs::remove(marker);
-  // The write holds, its temporary complete and not yet renamed, until it is interrupted (the
-  // FLATNAV_TEST_HOLD_BEFORE_RENAME hook): the interrupt comes at that point every time.
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
@@ -157,13 +159,17 @@ TEST(OutputFiles, AnInterruptedWriteLeavesNoTemporary) {
   for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ASSERT_TRUE(fs::exists(marker)) << "the write never reached its rename";
   EXPECT_FALSE(temporaries_in(dir).empty());  // the temporary is there, complete
-  ::kill(child, SIGINT);
+  ::kill(child, signal);
   int status = 0;
   ::waitpid(child, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status));
-  EXPECT_EQ(WTERMSIG(status), SIGINT);
+  EXPECT_EQ(WTERMSIG(status), signal);
   EXPECT_TRUE(temporaries_in(dir).empty());
   EXPECT_FALSE(fs::exists(out));  // nothing half written, nothing renamed
+}
+
+TEST(OutputFiles, AnInterruptedWriteLeavesNoTemporary) {
+  expect_signal_at_rename_leaves_nothing(SIGINT, "interrupted");
 }
 
 TEST(OutputFiles, ARunWithoutAPlanLeavesNoEarlierReportBehind) {
@@ -210,30 +216,9 @@ TEST(OutputFiles, AReportThatCannotBeWrittenToStandardOutputIsAnError) {
 }
 
 TEST(OutputFiles, AHangUpRemovesTheTemporaryLikeAnInterrupt) {
-  const fs::path dir = work_dir() / "hangup";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const fs::path out = dir / "trajectory.csv", marker = work_dir() / "hangup.ready";
-  for (int signal : {SIGHUP, SIGQUIT, SIGPIPE}) {
-    fs::remove(marker);
-    const pid_t child = ::fork();
-    ASSERT_GE(child, 0);
-    if (child == 0) {
-      ::setenv("FLATNAV_TEST_HOLD_BEFORE_RENAME", marker.c_str(), 1);
-      ::execl(FLATNAV_EXE, FLATNAV_EXE, "trajectory", "--request", (kRequests + "rest_to_rest.yaml").c_str(), "--out",
-              out.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    ASSERT_TRUE(fs::exists(marker)) << "the write never reached its rename";
-    ::kill(child, signal);
-    int status = 0;
-    ::waitpid(child, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status)) << signal;
-    EXPECT_EQ(WTERMSIG(status), signal);
-    EXPECT_TRUE(temporaries_in(dir).empty()) << signal;
-    EXPECT_FALSE(fs::exists(out)) << signal;
-  }
+  expect_signal_at_rename_leaves_nothing(SIGHUP, "hangup");
+  expect_signal_at_rename_leaves_nothing(SIGQUIT, "quit");
+  expect_signal_at_rename_leaves_nothing(SIGPIPE, "broken_pipe");
 }
 
 TEST(OutputFiles, AWritePastTheFileSizeLimitFailsCleanlyInsteadOfKillingTheProcess) {

@@ -295,7 +295,11 @@ TEST(Simulation, ARunThatLeavesTheModelsRangeIsReportedDivergedWithUnboundedMaxi
   PlanarState leaning = rest;
   leaning.x.lean_rad = 0.05;
   Simulation a(slow_robot, leaning, 0.0, SimulationOptions{});
-  for (int i = 0; i < 20 && !a.fell(); ++i) a.step(rest, slow_robot.limits().command_lean_rad(), false);
+  // Twenty control steps held at rest, or until the robot falls.
+  const auto hold = [&](Simulation& sim, const Robot& r) {
+    for (int i = 0; i < 20 && !sim.fell(); ++i) sim.step(rest, r.limits().command_lean_rad(), false);
+  };
+  hold(a, slow_robot);
   ASSERT_TRUE(a.fell());
   EXPECT_TRUE(a.result().diverged);
   EXPECT_TRUE(std::isinf(a.result().max_lean_rad));
@@ -304,7 +308,7 @@ TEST(Simulation, ARunThatLeavesTheModelsRangeIsReportedDivergedWithUnboundedMaxi
   SimulationOptions noisy;
   noisy.imu_noise_rad = 1e308;
   Simulation b(robot, rest, 0.0, noisy);
-  for (int i = 0; i < 20 && !b.fell(); ++i) b.step(rest, robot.limits().command_lean_rad(), false);
+  hold(b, robot);
   ASSERT_TRUE(b.fell());
   EXPECT_TRUE(b.result().diverged);
   EXPECT_TRUE(std::isinf(b.result().max_lean_rad));
@@ -315,7 +319,7 @@ TEST(Simulation, ARunThatLeavesTheModelsRangeIsReportedDivergedWithUnboundedMaxi
   SimulationOptions tipped;
   tipped.fall_lean_rad = 0.2;
   Simulation c(robot, tipped_state, 0.0, tipped);
-  for (int i = 0; i < 20 && !c.fell(); ++i) c.step(rest, robot.limits().command_lean_rad(), false);
+  hold(c, robot);
   ASSERT_TRUE(c.fell());
   EXPECT_FALSE(c.result().diverged);
   EXPECT_TRUE(std::isfinite(c.result().max_lean_rad));

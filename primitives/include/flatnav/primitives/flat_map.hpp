@@ -8,6 +8,7 @@
 // of the flat-output jet (S, S', S'', S''', S'''') there.
 
 #include <array>
+#include <cmath>
 
 #include "flatnav/primitives/robot_model.hpp"
 
@@ -34,6 +35,16 @@ struct PlanarState {
   [[nodiscard]] const AxisState& operator[](int axis) const { return axis == 0 ? x : y; }
   [[nodiscard]] AxisState& operator[](int axis) { return axis == 0 ? x : y; }
 };
+
+/// Every component of both axes is finite.
+[[nodiscard]] inline bool finite(const PlanarState& s) {
+  for (const AxisState* a : {&s.x, &s.y}) {
+    if (!(std::isfinite(a->x_m) && std::isfinite(a->v_mps) && std::isfinite(a->lean_rad) &&
+          std::isfinite(a->lean_rate_radps) && std::isfinite(a->lean_accel_radps2)))
+      return false;
+  }
+  return true;
+}
 
 /// Standing still, upright, at a position.
 [[nodiscard]] inline PlanarState at_rest(const std::array<double, 2>& position_m) {
