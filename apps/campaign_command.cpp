@@ -110,8 +110,10 @@ std::vector<NamedMap> load_maps(const Args& args) {
       if (std::filesystem::exists(path)) paths.push_back(path);
     }
   }
-  for (const std::string& path : paths)
+  for (const std::string& path : paths) {
     maps.push_back({std::filesystem::path(path).stem().string(), path, read_map_server(path)});
+    require_plannable_extent(maps.back().grid, LatticeConfig{}.resolution_m, "--map");
+  }
   for (int i = 0; i < args.rooms; ++i) {
     const std::string name = "generated room " + std::to_string(i + 1);
     maps.push_back(

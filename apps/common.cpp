@@ -29,6 +29,11 @@ void require_non_negative(const std::string& option, double value) {
   if (!std::isfinite(value) || value < 0.0) throw InputError(option, "must be a finite number >= 0");
 }
 
+void require_seed_has_noise(const std::optional<unsigned>& seed, double imu_noise_deg) {
+  if (seed && !(imu_noise_deg > 0.0))
+    throw InputError("--seed", "seeds the IMU noise only: give --imu-noise-deg too, or leave --seed out");
+}
+
 void require_sample_count(const std::string& option, double duration_s, double dt_s) {
   const double samples = duration_s / dt_s;
   if (!(samples <= kMaxSamples)) {

@@ -2,6 +2,7 @@
 // Helpers every command shares: finding bundled files, parsing and checking option values.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -22,6 +23,9 @@ void require_positive(const std::string& option, double value);
 
 /// InputError("--name", ...) unless value is finite and >= 0.
 void require_non_negative(const std::string& option, double value);
+
+/// InputError("--seed", ...) when a seed is given without IMU noise, which is all it seeds.
+void require_seed_has_noise(const std::optional<unsigned>& seed, double imu_noise_deg);
 
 /// Parses "A,B" into two finite numbers; InputError naming `option` otherwise.
 [[nodiscard]] std::pair<double, double> parse_pair(const std::string& text, const std::string& option);

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <string>
 
 #include "campaign_command.hpp"
@@ -256,6 +257,11 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("campaign")) code = flatnav::apps::run_campaign(campaign);
   } catch (const flatnav::InputError& e) {
     std::cerr << "flatnav: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    // Every count that follows from the input is bounded before it is allocated; this is the last
+    // line, for a machine with less memory than those bounds allow.
+    std::cerr << "flatnav: out of memory: the input needs more memory than this machine has\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "flatnav: unexpected error: " << e.what() << "\n";

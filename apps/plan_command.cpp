@@ -30,16 +30,19 @@ void check_planner_options(const PlanOptions& options) {
     throw InputError("--planner",
                      "expected lattice, ompl-rrtconnect, ompl-bitstar or ompl-prmstar, not '" + options.planner + "'");
   }
-  if (options.anytime && options.planner != "lattice") {
-    throw InputError("--anytime", "applies to --planner lattice only");
-  }
+  // Options that only the lattice uses are refused with OMPL, where they would have no effect.
+  const bool lattice = options.planner == "lattice";
+  if (options.anytime && !lattice) throw InputError("--anytime", "applies to --planner lattice only");
+  if (options.heuristic_weight && !lattice) throw InputError("--weight", "applies to --planner lattice only");
+  if (!options.primitives_path.empty() && !lattice)
+    throw InputError("--primitives", "applies to --planner lattice only");
   require_positive("--time-budget-ms", options.time_budget_ms);
   const double spacing = options.keyframe_spacing_m;
   if (!std::isfinite(spacing) || !(spacing == 0.0 || spacing >= 0.25)) {
     throw InputError("--keyframe-spacing", "must be 0 (off) or a distance of at least 0.25 m");
   }
   // Above 100 the search is greedy already; larger weights only overflow its costs.
-  if (!(options.heuristic_weight >= 1.0 && options.heuristic_weight <= 100.0)) {
+  if (options.heuristic_weight && !(*options.heuristic_weight >= 1.0 && *options.heuristic_weight <= 100.0)) {
     throw InputError("--weight", "must be a number from 1 to 100");
   }
 }
@@ -74,7 +77,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   if (options.planner == "lattice") {
     const PrimitiveLibrary library = load_library(options.primitives_path, robot);
     PlannerOptions planner;
-    planner.heuristic_weight = options.heuristic_weight;
+    planner.heuristic_weight = options.heuristic_weight.value_or(planner.heuristic_weight);
     planner.anytime = options.anytime;
     planner.keyframe_spacing_m = options.keyframe_spacing_m;
     planner.record_reach = !options.svg_path.empty();

@@ -2,6 +2,7 @@
 // `flatnav plan`: a trajectory on a map from a start at rest to a goal (at rest, or moving).
 
 #include <iosfwd>
+#include <optional>
 #include <string>
 
 #include "flatnav/maps/clearance.hpp"
@@ -19,12 +20,12 @@ struct PlanOptions {
   std::string goal_velocity;  ///< "VX,VY"; empty: at rest
   std::string out_path;
   std::string robot_path;
-  std::string primitives_path;  ///< Empty: the default library, built in memory.
+  std::string primitives_path;  ///< Empty: the default library, built in memory. Lattice only.
   std::string svg_path;
   std::string planner = "lattice";  ///< lattice, ompl-rrtconnect, ompl-bitstar, ompl-prmstar
   bool anytime = false;
   double time_budget_ms = Termination{}.time_budget_ms;
-  double heuristic_weight = 2.0;
+  std::optional<double> heuristic_weight;  ///< Lattice only (refused with OMPL, where it has no effect); default 2.
   double keyframe_spacing_m = kDefaultKeyframeSpacing_m;  ///< PlannerOptions::keyframe_spacing_m (0: off).
 };
 

@@ -119,13 +119,15 @@ int run_run(const RunOptions& options, std::ostream& out, std::ostream& err) {
     throw InputError("--controller",
                      "feedforward has no feedback and cannot re-plan: use cascaded, inverse-dynamics or lqr");
   }
-  trip_options.seed = options.seed;
   require_non_negative("--imu-noise-deg", options.imu_noise_deg);
+  require_seed_has_noise(options.seed, options.imu_noise_deg);
+  trip_options.seed = options.seed.value_or(trip_options.seed);
   trip_options.imu_noise_rad = options.imu_noise_deg / kDegPerRad;
   require_positive("--time-budget-ms", options.time_budget_ms);
   trip_options.navigation.termination.time_budget_ms = options.time_budget_ms;
   std::vector<std::string> pushes = options.pushes;
-  if (demo && pushes.empty()) pushes.push_back(kDemoPush);
+  // The demo's push belongs to the demo's own trip: a trip of the user's on the bundled map has none.
+  if (demo && pushes.empty() && options.start.empty() && options.goal.empty()) pushes.push_back(kDemoPush);
   for (const std::string& p : pushes) {
     trip_options.pushes.push_back(parse_push(p));
     const double t_s = trip_options.pushes.back().t_s;

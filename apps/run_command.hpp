@@ -3,6 +3,7 @@
 // and report the trip (plan CSV, simulation log CSV, SVG report, JSON line).
 
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,7 +20,7 @@ struct RunOptions {
   std::string primitives_path;
   std::string controller = "cascaded";
   std::vector<std::string> pushes;  ///< "T,VX,VY" each
-  unsigned seed = 1;
+  std::optional<unsigned> seed;     ///< Of the IMU noise: refused without imu_noise_deg > 0 (no effect); default 1.
   double imu_noise_deg = 0.0;
   double time_budget_ms = Termination{}.time_budget_ms;
   std::string out_dir = "out/run";

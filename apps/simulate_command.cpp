@@ -51,8 +51,9 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   SimulationOptions sim;
   sim.controller = parse_controller(options.controller);
   sim.recover = options.recover;
-  sim.seed = options.seed;
   require_non_negative("--imu-noise-deg", options.imu_noise_deg);
+  require_seed_has_noise(options.seed, options.imu_noise_deg);
+  sim.seed = options.seed.value_or(sim.seed);
   if (options.control_delay_steps < 0) throw InputError("--control-delay-steps", "must not be negative");
   if (options.control_delay_steps > kMaxDelaySteps) {
     throw InputError("--control-delay-steps", "must be at most " + std::to_string(kMaxDelaySteps));

@@ -23,7 +23,7 @@ struct SimulateOptions {
   bool recover = false;
   std::string map_path;
   std::string svg_path;
-  unsigned seed = 1;
+  std::optional<unsigned> seed;  ///< Of the IMU noise: refused without imu_noise_deg > 0 (no effect); default 1.
   double imu_noise_deg = 0.0;
   int control_delay_steps = 0;
 };

@@ -23,7 +23,7 @@ configure_file(launch/depot.launch ${CMAKE_CURRENT_BINARY_DIR}/launch/depot.laun
 add_test(NAME RosNodesEndToEnd
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/ros/test_ros_nodes.py ${CMAKE_CURRENT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR}/config/maps/depot.yaml)
-set_tests_properties(RosNodesEndToEnd PROPERTIES LABELS ros TIMEOUT 60)
+set_tests_properties(RosNodesEndToEnd PROPERTIES LABELS ros TIMEOUT 120)
 
 # `flatnav run --bag` read back by rosbag (info and the Python API).
 add_test(NAME RosTripBagReadsBack

@@ -71,7 +71,8 @@ PgmImage parse_pgm(const std::string& bytes, const std::string& source) {
   if (image.width <= 0 || image.height <= 0) throw InputError(source, "PGM width and height must be positive");
   if (image.maxval < 1 || image.maxval > 255) throw InputError(source, "PGM maxval must be 1..255 (8-bit images only)");
   const std::size_t count = std::size_t(image.width) * image.height;
-  if (count > std::size_t(1) << 28) throw InputError(source, "PGM image is too large");
+  if (const std::string why = grid_size_problem(image.width, image.height); !why.empty())
+    throw InputError(source, "the PGM image is too large: " + why);
   // Every pixel takes at least one byte: a header promising more than the file holds is truncated
   // (checked before allocating, so a tiny file cannot ask for gigabytes).
   if (bytes.size() < pos + 1 + count) throw InputError(source, "truncated PGM: fewer pixels than width x height");

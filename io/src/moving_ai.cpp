@@ -28,6 +28,8 @@ OccupancyGrid parse_moving_ai(const std::string& text, const std::string& path, 
   }
   if (height < 0 || width < 0) throw InputError(path, "expected both 'height' and 'width'");
   if (!(in >> key) || key != "map") throw InputError(path, "expected the 'map' line");
+  if (const std::string why = grid_size_problem(width, height); !why.empty())
+    throw InputError(path, "the map is too large: " + why);
   // Checked before allocating: a header may claim more cells than the file holds.
   const auto rest =
       static_cast<std::size_t>(text.size() - std::min<std::size_t>(text.size(), static_cast<std::size_t>(in.tellg())));

@@ -30,8 +30,6 @@ class SilencedStderr {
   int saved_;
 };
 
-constexpr std::size_t kMaxCells = 200'000'000;  // a 2-D projection larger than this is refused
-
 /// The tree in the bytes: binary (.bt) or full (.ot) OctoMap, told apart by their header line.
 std::unique_ptr<octomap::OcTree> read_tree(const std::string& bytes) {
   SilencedStderr quiet;
@@ -69,14 +67,15 @@ OccupancyGrid parse_octomap(const std::string& bytes, const std::string& path, d
   grid.resolution_m = resolution;
   grid.origin_x_m = std::floor(min_x / resolution) * resolution;
   grid.origin_y_m = std::floor(min_y / resolution) * resolution;
-  grid.width = static_cast<int>(std::ceil((max_x - grid.origin_x_m) / resolution - 1e-9));
-  grid.height = static_cast<int>(std::ceil((max_y - grid.origin_y_m) / resolution - 1e-9));
   if (!(resolution > 0.0) || !std::isfinite(max_x - min_x) || !std::isfinite(max_y - min_y)) {
     throw InputError(path, "the octree has no valid resolution or extent");
   }
-  if ((max_x - grid.origin_x_m) / resolution * ((max_y - grid.origin_y_m) / resolution) > double(kMaxCells)) {
-    throw InputError(path, "the octree's footprint is too large for a 2-D grid (over 200 million cells)");
-  }
+  const double width = std::ceil((max_x - grid.origin_x_m) / resolution - 1e-9),
+               height = std::ceil((max_y - grid.origin_y_m) / resolution - 1e-9);
+  if (const std::string why = grid_size_problem(width, height); !why.empty())
+    throw InputError(path, "the octree's footprint is too large for a 2-D grid: " + why);
+  grid.width = static_cast<int>(width);
+  grid.height = static_cast<int>(height);
   if (grid.width <= 0 || grid.height <= 0) throw InputError(path, "the octree has no horizontal extent");
   grid.cells.assign(std::size_t(grid.width) * grid.height, Cell::kUnknown);
   long known = 0;

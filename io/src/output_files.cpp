@@ -23,6 +23,10 @@ constexpr int kSlots = 16;
 constexpr std::size_t kPathBytes = 4096;
 char g_temporary_paths[kSlots][kPathBytes];
 volatile std::sig_atomic_t g_slot_used[kSlots];
+// While a set's files are renamed into place, a signal is held back (its number kept here) and
+// raised once the last rename is done: the set is then whole, never part old and part new.
+volatile std::sig_atomic_t g_renaming_a_set = 0;
+volatile std::sig_atomic_t g_deferred_signal = 0;
 
 int register_temporary(const std::string& path) {
   if (path.size() >= kPathBytes) return -1;
@@ -40,6 +44,10 @@ void release_temporary(int slot) {
 }
 
 extern "C" void remove_temporaries_and_reraise(int signal) {
+  if (g_renaming_a_set) {
+    g_deferred_signal = signal;
+    return;
+  }
   for (int i = 0; i < kSlots; ++i) {
     if (g_slot_used[i]) ::unlink(g_temporary_paths[i]);
   }
@@ -163,11 +171,33 @@ namespace {
 /// Fault injection for tests: with FLATNAV_TEST_HOLD_BEFORE_RENAME naming a file, a write creates
 /// that file once its temporaries are complete and then waits (up to 60 s) before renaming them into
 /// place, so that a test can interrupt a write at its most delicate point every time, not by timing.
-void hold_before_rename_for_tests() {
-  const char* marker = std::getenv("FLATNAV_TEST_HOLD_BEFORE_RENAME");
+void hold_for_tests(const char* variable) {
+  const char* marker = std::getenv(variable);
   if (!marker || !*marker) return;
   if (std::FILE* f = std::fopen(marker, "w")) std::fclose(f);
-  for (int i = 0; i < 600; ++i) ::usleep(100000);
+  for (int i = 0; i < 600 && !g_deferred_signal; ++i) ::usleep(100000);
+}
+
+void hold_before_rename_for_tests() { hold_for_tests("FLATNAV_TEST_HOLD_BEFORE_RENAME"); }
+
+/// Renames a set's temporaries into place with signals held back, then raises a held signal.
+void rename_set(std::vector<std::unique_ptr<Temporary>>& temporaries, const std::vector<fs::path>& targets,
+                const std::vector<std::string>& paths) {
+  g_deferred_signal = 0;
+  g_renaming_a_set = 1;
+  std::size_t failed = targets.size();
+  std::string problem;
+  for (std::size_t i = 0; i < targets.size() && failed == targets.size(); ++i) {
+    if (!temporaries[i]->rename_to(targets[i])) {
+      failed = i;
+      problem = std::string("cannot be written: ") + std::strerror(errno);
+    } else if (i == 0 && targets.size() > 1) {
+      hold_for_tests("FLATNAV_TEST_HOLD_BETWEEN_RENAMES");
+    }
+  }
+  g_renaming_a_set = 0;
+  if (const int signal = g_deferred_signal) remove_temporaries_and_reraise(signal);
+  if (failed < targets.size()) throw InputError(paths[failed], problem);
 }
 
 }  // namespace
@@ -210,11 +240,9 @@ void OutputSet::commit() {
     if (!temporaries.back()->close()) throw InputError(e.path, "write failed (disk full?)");
   }
   hold_before_rename_for_tests();
-  for (std::size_t i = 0; i < targets.size(); ++i) {
-    if (!temporaries[i]->rename_to(targets[i])) {
-      throw InputError(entries_[i].path, std::string("cannot be written: ") + std::strerror(errno));
-    }
-  }
+  std::vector<std::string> paths;
+  for (const Entry& e : entries_) paths.push_back(e.path);
+  rename_set(temporaries, targets, paths);
 }
 
 void remove_temporaries_on_signals() {

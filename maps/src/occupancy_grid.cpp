@@ -1,12 +1,22 @@
 #include "flatnav/maps/occupancy_grid.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 namespace flatnav {
 
 CellIndex OccupancyGrid::cell_of(double x_m, double y_m) const {
   return {static_cast<int>(std::floor((x_m - origin_x_m) / resolution_m)),
           static_cast<int>(std::floor((y_m - origin_y_m) / resolution_m))};
+}
+
+std::string grid_size_problem(double width, double height) {
+  const double cells = width * height;
+  if (cells <= kMaxGridCells) return {};  // NaN fails this too
+  char text[160];
+  std::snprintf(text, sizeof text, "%.6g x %.6g cells is %.3g cells: the limit is %.3g", width, height, cells,
+                kMaxGridCells);
+  return text;
 }
 
 CellCounts count_cells(const OccupancyGrid& grid) {

@@ -154,6 +154,15 @@ void Navigator::request_goal(const std::array<double, 2>& goal_m, const PlanarSt
   }
 }
 
+void Navigator::cancel_goal(const PlanarState& at) {
+  pending_.reset();
+  answer_.reset();
+  lost_ = false;
+  next_search_s_ = -1e9;
+  const PlanarState end = reference_ ? reference_->at(plan_end_s()) : at;
+  goal_m_ = {end.x.x_m, end.y.x_m};
+}
+
 void Navigator::follow(Chain plan, Reference reference) {
   plan_ = std::move(plan);
   goal_plan_ = std::make_shared<const Chain>(plan_);

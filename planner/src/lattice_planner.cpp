@@ -91,6 +91,7 @@ PlanningMap::PlanningMap(const ClearanceField& field, double footprint_radius_m)
       coarse_(grid_.coarsened(std::max(1, static_cast<int>(std::lround(kHeuristicCell_m / field.resolution_m()))))) {}
 
 std::string extent_problem(const OccupancyGrid& grid, double lattice_resolution_m) {
+  if (std::string why = grid_size_problem(grid.width, grid.height); !why.empty()) return "has " + why;
   const double width_m = grid.width * grid.resolution_m, height_m = grid.height * grid.resolution_m;
   const double cells = (width_m / lattice_resolution_m) * (height_m / lattice_resolution_m);
   if (cells <= kMaxLatticeCells) return {};

@@ -10,14 +10,14 @@
   <!-- A plan from a moving state takes over this far ahead (plan-clock s): raise it with rate_factor. -->
   <arg name="search_horizon_s" default="0.2"/>
   <param name="/use_sim_time" value="true"/>
-  <node pkg="flatnav" type="flatnav_map_node" name="flatnav_map" output="screen">
+  <node pkg="flatnav" type="flatnav_map_node" name="flatnav_map" output="screen" respawn="true">
     <param name="yaml" value="$(arg map)"/>
   </node>
-  <node pkg="flatnav" type="flatnav_planner_node" name="flatnav_planner" output="screen">
+  <node pkg="flatnav" type="flatnav_planner_node" name="flatnav_planner" output="screen" respawn="true">
     <param name="time_budget_ms" value="2000"/>
     <param name="search_horizon_s" value="$(arg search_horizon_s)"/>
   </node>
-  <node pkg="flatnav" type="flatnav_sim_node" name="flatnav_sim" output="screen">
+  <node pkg="flatnav" type="flatnav_sim_node" name="flatnav_sim" output="screen" respawn="true">
     <param name="start_x" value="$(arg start_x)"/>
     <param name="start_y" value="$(arg start_y)"/>
     <param name="rate_factor" value="$(arg rate_factor)"/>

@@ -39,6 +39,13 @@ TrajectoryPoint point_at(const FlatConstants& k, double t_s, const PlanarState& 
   return p;
 }
 
+/// A goal's search that failed so that no later attempt to the same goal can succeed (unlike a
+/// budget spent, which the navigator tries again from the plan's end).
+bool no_plan_ever(PlanStatus status) {
+  return status == PlanStatus::kGoalInCollision || status == PlanStatus::kGoalUnreachable ||
+         status == PlanStatus::kInvalidProblem;
+}
+
 // Positions are taken only this far out, so that cell indices fit an int.
 constexpr double kFar_m = 1e6;
 constexpr double kFinestResolution_m = 1e-4;
@@ -60,6 +67,7 @@ std::optional<std::string> to_grid(const GridData& g, OccupancyGrid& out) {
   if (!(g.resolution_m >= kFinestResolution_m)) return "the map's resolution is finer than 0.1 mm";
   if (double(g.width) * g.resolution_m > kFar_m || double(g.height) * g.resolution_m > kFar_m)
     return "the map is too large";
+  if (const std::string why = grid_size_problem(g.width, g.height); !why.empty()) return "the map has " + why;
   if (g.data.size() != std::size_t(g.width) * std::size_t(g.height))
     return "the map's data does not have width x height cells";
   out.width = g.width, out.height = g.height, out.resolution_m = g.resolution_m;
@@ -216,6 +224,13 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
       m.drop_navigator();
       m.goal.reset();
       return out;
+    } else if (goal_answer && no_plan_ever(r.search_status)) {
+      // Rejected for good while a plan is followed: forgotten (a new map does not bring it back);
+      // the robot finishes what it follows and stands at its end.
+      out.event = std::string("goal rejected: no plan: ") + r.status_text();
+      m.navigator->cancel_goal(to_state(measured));
+      m.goal.reset();
+      m.goal_event.clear();
     } else {
       out.event = std::string(to_string(r.kind)) + " " + r.status_text();
     }

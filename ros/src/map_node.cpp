@@ -7,6 +7,7 @@
 #include <string>
 
 #include "flatnav/ros/bridge.hpp"
+#include "master_watch.hpp"
 #include "ros_messages.hpp"
 
 int main(int argc, char** argv) {
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   pub.publish(msg);
   ROS_INFO("flatnav_map: %s, %d x %d cells at %.3f m, on /map", path.c_str(), grid.width, grid.height,
            grid.resolution_m);
+  const flatnav::ros_nodes::MasterWatch master;
   ros::spin();
-  return 0;
+  return master.exit_code();
 }

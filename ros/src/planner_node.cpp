@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "flatnav/ros/bridge.hpp"
+#include "master_watch.hpp"
 #include "ros_messages.hpp"
 
 namespace {
@@ -374,6 +375,7 @@ int main(int argc, char** argv) {
     else
       ROS_INFO("flatnav_planner: control step on SCHED_FIFO at priority %d", realtime_priority);
   }
+  const flatnav::ros_nodes::MasterWatch master;
   ros::spin();
-  return 0;
+  return master.exit_code();
 }

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "flatnav/ros/bridge.hpp"
+#include "master_watch.hpp"
 #include "ros_messages.hpp"
 
 namespace {
@@ -187,6 +188,7 @@ int main(int argc, char** argv) {
     static_broadcaster.sendTransform(identity);
   }
   SimNode node(nh, std::move(sim), rate_factor, sim_time, odom_frame, base_frame);
+  const flatnav::ros_nodes::MasterWatch master;
   node.run();
-  return 0;
+  return master.exit_code();
 }

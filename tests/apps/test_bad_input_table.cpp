@@ -67,6 +67,9 @@ fs::path bad_files() {
         "image: truncated.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
         "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
     put("huge.map", "type octile\nheight 90000\nwidth 90000\nmap\n..\n");
+    // 20,000 x 20,000 pixels claimed by a few bytes: refused by its count before the size check.
+    put("huge_pixels.pgm", "P5\n20000 20000\n255\n" + std::string(16, '\xfe'));
+    put("huge_pixels.yaml", "image: huge_pixels.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
     put("not_an_octree.bt", "# Octomap OcTree binary file\nid OcTree\nsize 12\nres 0.1\ndata\nxx");
     put("empty.csv", "");
     put("malformed.csv", "t,x,y\n0,1\n");
@@ -145,6 +148,9 @@ std::vector<BadCase> table() {
       {"map_missing_image", "map --svg {out} --map {dir}/map_missing_image.yaml", 2, "nowhere.pgm"},
       {"map_truncated_pgm", "map --svg {out} --map {dir}/map_truncated_pgm.yaml", 2, "truncated.pgm"},
       {"map_huge_moving_ai", "map --svg {out} --map {dir}/huge.map", 2, "huge.map"},
+      {"map_moving_ai_over_the_cell_limit", "map --svg {out} --map {dir}/huge.map", 2, "the limit is 1e+08"},
+      {"map_pgm_over_the_cell_limit", "map --svg {out} --map {dir}/huge_pixels.yaml", 2, "the limit is 1e+08"},
+      {"campaign_map_of_huge_cells", "campaign --out-dir {out} --map {dir}/huge_cells.yaml --trips 1", 2, "--map"},
       {"map_negative_moving_ai_resolution",
        "map --svg {out} --map {src}/tests/fuzz/seeds/fuzz_moving_ai/small.map --resolution -1", 2, "resolution"},
       {"map_bad_octree", "map --svg {out} --map {dir}/not_an_octree.bt", 2, "not_an_octree.bt"},
@@ -193,6 +199,14 @@ std::vector<BadCase> table() {
        "--map"},
       {"run_map_of_huge_cells", "run --out-dir {out} --map {dir}/huge_cells.yaml --start 2e6,2e6 --goal 3e7,3e7", 2,
        "--map"},
+      {"plan_weight_with_ompl",
+       "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --planner ompl-rrtconnect --weight 3", 2, "--weight"},
+      {"plan_library_with_ompl",
+       "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --planner ompl-rrtconnect --primitives "
+       "{dir}/library_malformed.yaml",
+       2, "--primitives"},
+      {"simulate_seed_without_noise", "simulate --out {out} --trajectory {good_csv} --seed 5", 2, "--seed"},
+      {"run_seed_without_noise", "run --out-dir {out} --seed 5", 2, "--seed"},
       {"plan_huge_weight", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --weight 1e307", 2, "--weight"},
       {"plan_negative_budget", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --time-budget-ms -5", 2,
        "--time-budget-ms"},

@@ -172,6 +172,47 @@ TEST(OutputFiles, AnInterruptedWriteLeavesNoTemporary) {
   expect_signal_at_rename_leaves_nothing(SIGINT, "interrupted");
 }
 
+TEST(OutputFiles, ASignalBetweenTheRenamesOfARunsReportLeavesTheWholeNewSet) {
+  // The run is held after the first file of its set is renamed into place (the
+  // FLATNAV_TEST_HOLD_BETWEEN_RENAMES hook) and signalled there, every time, not by timing.
+  const fs::path dir = work_dir() / "between", reference = work_dir() / "between_reference";
+  fs::remove_all(dir), fs::remove_all(reference);
+  const std::string map = " --map " FLATNAV_SOURCE_DIR "/config/maps/depot.yaml";
+  const auto run_to = [&](const fs::path& out, const char* goal) {
+    return "run --start 3,12 --goal " + std::string(goal) + map + " --out-dir " + out.string() + " --bag " +
+           (out / "trip.bag").string();
+  };
+  ASSERT_EQ(flatnav(run_to(dir, "6,12")).exit_code, 0);
+  ASSERT_EQ(flatnav(run_to(reference, "5,12")).exit_code, 0);
+  const std::vector<std::string> files{"plan.csv", "simulation.csv", "run.svg", "trip.bag"};
+  std::vector<std::string> old;
+  for (const std::string& f : files) old.push_back(slurp(dir / f));
+  const fs::path marker = work_dir() / "between.ready";
+  fs::remove(marker);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::setenv("FLATNAV_TEST_HOLD_BETWEEN_RENAMES", marker.c_str(), 1);
+    ::freopen("/dev/null", "w", stdout);
+    const std::string command = std::string(FLATNAV_EXE) + " " + run_to(dir, "5,12");
+    ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::exists(marker)) << "the run never reached its renames";
+  EXPECT_EQ(slurp(dir / "plan.csv"), slurp(reference / "plan.csv"));  // renamed: the new run's
+  EXPECT_EQ(slurp(dir / "simulation.csv"), old[1]);                   // not yet: the old run's
+  ::kill(child, SIGTERM);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_EQ(WTERMSIG(status), SIGTERM);
+  for (std::size_t i = 0; i < files.size(); ++i)
+    EXPECT_NE(slurp(dir / files[i]), old[i]) << files[i] << " is the old run's";
+  EXPECT_EQ(slurp(dir / "simulation.csv"), slurp(reference / "simulation.csv"));
+  EXPECT_TRUE(temporaries_in(dir).empty());
+}
+
 TEST(OutputFiles, ARunWithoutAPlanLeavesNoEarlierReportBehind) {
   const fs::path dir = work_dir() / "report";
   fs::remove_all(dir);

@@ -63,8 +63,10 @@ TEST(Pgm, BadImagesAreRejected) {
   EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5\n-3 4\n255\n", "x.pgm"); }), "whole number"));
   EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm(p5(1, 1, "\xff", 100), "x.pgm"); }), "above maxval"));
   // Found by fuzzing: a few bytes claiming a huge image must fail fast, without allocating it.
-  EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5 16000 16000 255 ", "x.pgm"); }), "truncated"));
-  EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P2 16000 16000 255 1 2 3", "x.pgm"); }), "truncated"));
+  EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5 9000 9000 255 ", "x.pgm"); }), "truncated"));
+  EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P2 9000 9000 255 1 2 3", "x.pgm"); }), "truncated"));
+  // Past the cell limit every grid is refused by its count, whatever the file holds.
+  EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5 16000 16000 255 ", "x.pgm"); }), "the limit is 1e+08"));
 }
 
 TEST(MapServer, FollowsMapServerSemantics) {
@@ -217,10 +219,14 @@ TEST(OctoMap, BadOctreesAreRejected) {
 }
 
 TEST(MovingAi, AHeaderClaimingMoreCellsThanTheFileHoldsIsRejectedBeforeAllocating) {
-  // 100000 x 100000 would be 10 GB of cells: refused from the header and the file length.
+  // 9000 x 9000 (within the cell limit) from two cells of text: refused from the header and the file length.
+  EXPECT_TRUE(
+      has(input_error_of([&] { (void)parse_moving_ai("type octile\nheight 9000\nwidth 9000\nmap\n..\n", "m"); }),
+          "shorter"));
+  // 100000 x 100000, 1e10 cells: refused by the count.
   EXPECT_TRUE(
       has(input_error_of([&] { (void)parse_moving_ai("type octile\nheight 100000\nwidth 100000\nmap\n..\n", "m"); }),
-          "shorter"));
+          "the limit is 1e+08"));
 }
 
 TEST(OctoMap, FuzzFindingsAreRejectedOrReadCleanly) {

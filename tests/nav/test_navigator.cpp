@@ -102,6 +102,23 @@ TEST(Navigator, ANewGoalWhileDrivingIsPlannedFromTheMovingState) {
   EXPECT_NEAR(Reference::from_chain(second.plan(), depot().constants()).at(9.0).x.v_mps, 0.0, 1e-9);
 }
 
+TEST(Navigator, ACancelledGoalIsNeverTakenOverAndTheRobotStandsWhereItsPlanEnds) {
+  NavigatorOptions options;
+  options.lockstep = true;  // a search still asked for would be waited for, and so be seen
+  Navigator navigator(depot(), {25.0, 7.3}, options);
+  ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
+  const Reference reference = Reference::from_chain(navigator.plan(), depot().constants());
+  const double end_s = reference.end_time_s();
+  navigator.request_goal({12.0, 10.5}, measured_at(reference.at(4.0)), 4.0);
+  navigator.cancel_goal(measured_at(reference.at(4.0)));
+  for (double t = 4.0; t < end_s + 1.0; t += 0.002) {
+    const NavigatorStep step = navigator.respond(t, measured_at(reference.at(t)));
+    ASSERT_FALSE(step.replan.has_value()) << "t = " << t;
+    ASSERT_NEAR(step.reference.x.x_m, reference.at(t).x.x_m, 1e-12) << "t = " << t;
+  }
+  EXPECT_TRUE(navigator.arrived(end_s + 1.0, reference.at(end_s + 1.0)));
+}
+
 TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheRecoveryCommandLimit) {
   // The first push must need the emergency limit: where that is depends on the plan, so the test
   // looks along it for a moment where this push gets an emergency stop.

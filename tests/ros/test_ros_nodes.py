@@ -122,6 +122,18 @@ class Master:
         self.procs.append((name, p))
         return p
 
+    def restart(self):
+        """A new rosmaster on the same port: it knows none of the nodes."""
+        for name, p in self.procs:
+            if name == "master":
+                os.killpg(p.pid, signal.SIGTERM)
+                p.wait(timeout=10)
+        self.procs = [(n, p) for n, p in self.procs if n != "master"]
+        self.start("master", ["rosmaster", "--core", "-p", str(self.port)])
+
+    def returncode(self, name):
+        return next(p.poll() for n, p in self.procs if n == name)
+
     def alive(self, name):
         return all(p.poll() is None for n, p in self.procs if n == name)
 
@@ -401,9 +413,27 @@ def run(master, node_dir, map_yaml, grid):
     wait_for(lambda: len(rec.paths) > paths_before_wall, 5, "the empty Path")
     check(not rec.paths[-1][1].poses, "the Path after a dropped plan is not empty")
     check(any("goal rejected: no plan" in st for st in rec.statuses), "no status says why the goal has no plan")
+    # ---- The rejected goal is forgotten: a new map brings no plan to it.
+    with rec.lock:
+        statuses_before_map, paths_before_map = len(rec.statuses), len(rec.paths)
+    map_pub.publish(new_map)
+    wait_for(lambda: any("map ok" in st for st in rec.statuses[statuses_before_map:]), 5, "the new map's acceptance")
+    time.sleep(1.0)
+    with rec.lock:
+        check(not any("plan ok" in st or st == "planning" for st in rec.statuses[statuses_before_map:]),
+              "a new map re-planned to the rejected goal: %s" % rec.statuses[statuses_before_map:])
+        check(all(not p.poses for _, p in rec.paths[paths_before_map:]), "a Path to the rejected goal")
     wait_for(lambda: rec.step_times, 5, "the planner's step times")
     print("planner control step times: " + rec.step_times)  # the 2 ms target is measured here, not asserted
     check(master.alive("planner") and master.alive("sim") and master.alive("map"), "a node stopped")
+    # ---- The master restarts: every node notices that it is forgotten and exits with code 3 (for
+    # roslaunch's respawn), saying why.
+    master.restart()
+    wait_for(lambda: not any(master.alive(n) for n in ("planner", "sim", "map")), 15, "the nodes to exit")
+    for name in ("planner", "sim", "map"):
+        check(master.returncode(name) == 3, "%s exited with %s after the master restarted, not 3"
+              % (name, master.returncode(name)))
+        check("the ROS master restarted" in master.log(name), "%s did not log the master's restart" % name)
 
 
 if __name__ == "__main__":

@@ -40,7 +40,11 @@ void write_file_atomically(const std::string& path, const std::string& text);
 void remove_output(const std::string& path);
 
 /// Several files that belong together (one run's report): all are written to temporaries first and
-/// renamed into place only when every one is complete.
+/// renamed into place only when every one is complete. A SIGINT, SIGTERM, SIGHUP, SIGQUIT or SIGPIPE
+/// that comes during the renames is held until the last one is done, and then ends the process: the
+/// set on disk is all old or all new. What a reader sees meanwhile: the renames take microseconds,
+/// and a reader who opens the files within them can find some new and some old; so can SIGKILL or a
+/// power cut there, which nothing in a process can hold back.
 class OutputSet {
  public:
   void add(const std::string& path, std::function<void(std::FILE*)> write);
@@ -58,7 +62,9 @@ class OutputSet {
 
 /// For tests only: with the environment variable FLATNAV_TEST_HOLD_BEFORE_RENAME naming a file,
 /// write_atomically and OutputSet::commit create that file once their temporaries are complete and
-/// wait (up to 60 s) before renaming them, so that a test can interrupt a write at that point.
+/// wait (up to 60 s) before renaming them, so that a test can interrupt a write at that point. With
+/// FLATNAV_TEST_HOLD_BETWEEN_RENAMES naming a file, OutputSet::commit of two or more files creates it
+/// after the first rename and waits until a signal is held (or 60 s).
 
 /// Installs SIGINT, SIGTERM, SIGHUP, SIGQUIT and SIGPIPE handlers that remove the temporaries being
 /// written, then end the process as the signal would, and ignores SIGXFSZ (a write past the file-size

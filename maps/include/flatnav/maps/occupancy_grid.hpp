@@ -4,6 +4,7 @@
 // the bottom (y up), as ROS map_server stores it.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace flatnav {
@@ -33,6 +34,15 @@ struct OccupancyGrid {
   [[nodiscard]] double center_x_m(int ix) const { return origin_x_m + (ix + 0.5) * resolution_m; }
   [[nodiscard]] double center_y_m(int iy) const { return origin_y_m + (iy + 0.5) * resolution_m; }
 };
+
+/// The most cells a grid may have. Every grid flatnav builds from a map (the clearance field, the
+/// footprint grid and its coarse version) has at most the map's cells, so this one bound, checked by
+/// every map reader before it allocates, bounds them all.
+inline constexpr double kMaxGridCells = 1e8;
+
+/// Why a grid of width x height cells is too large, naming the limit; empty when it is not. Takes
+/// doubles so that no count can overflow on the way in.
+[[nodiscard]] std::string grid_size_problem(double width, double height);
 
 struct CellCounts {
   long free = 0;

@@ -202,6 +202,10 @@ class Navigator {
   /// from where the current reference will be options.search_horizon_s on, and takes over there;
   /// without one, from the measured state (at rest where slow), taken over when it is there.
   void request_goal(const std::array<double, 2>& goal_m, const PlanarState& measured, double t_plan_s);
+  /// Forgets the goal (a goal the caller found to have no plan): no search for it stays pending, is
+  /// retried or taken over. The robot follows what it has, the plan or a stop, to its end and stands
+  /// there, which becomes the goal; without a plan, where it stands (`at`).
+  void cancel_goal(const PlanarState& at);
   /// The answer for the control step at t_plan_s.
   [[nodiscard]] NavigatorStep respond(double t_plan_s, const PlanarState& measured);
   /// At the goal, slow, past the plan's end, and no search pending (with the true or measured state at t_plan_s).

@@ -40,8 +40,8 @@ class PlanningMap {
 /// whatever the map's own cell size.
 inline constexpr double kMaxLatticeCells = 4e8;
 
-/// Why the planner cannot take this map with a lattice of `lattice_resolution_m` (it spans more than
-/// kMaxLatticeCells of its cells); empty when it can.
+/// Why the planner cannot take this map with a lattice of `lattice_resolution_m` (it has more than
+/// kMaxGridCells cells, or spans more than kMaxLatticeCells of the lattice's); empty when it can.
 [[nodiscard]] std::string extent_problem(const OccupancyGrid& grid, double lattice_resolution_m);
 
 /// True when the segment's continuous check keeps the map's footprint clear of the map.
