@@ -21,7 +21,8 @@ option(FLATNAV_HEADER_CHECK "Compile every public header on its own (a build-tim
 # The ROS 1 nodes (ros/): on by default where Debian's roscpp is installed (scripts/install-ros-deps.sh).
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
-  pkg_check_modules(FLATNAV_ROS QUIET IMPORTED_TARGET roscpp nav_msgs geometry_msgs std_msgs rosgraph_msgs tf2_ros)
+  pkg_check_modules(FLATNAV_ROS QUIET IMPORTED_TARGET roscpp nav_msgs geometry_msgs std_msgs rosgraph_msgs tf2_ros
+                    actionlib move_base_msgs diagnostic_msgs sensor_msgs trajectory_msgs)
 endif()
 option(FLATNAV_BUILD_ROS "Build the ROS 1 nodes in ros/ (needs scripts/install-ros-deps.sh)" ${FLATNAV_ROS_FOUND})
 

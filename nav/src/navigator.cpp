@@ -89,7 +89,7 @@ Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& 
 void Navigator::request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason,
                         double budget_ms, long max_expansions, std::shared_ptr<const Chain> rejoin) {
   SearchRequest r;
-  r.id = next_id_++;
+  r.id = worker_->next_id();
   r.start = start;
   r.start_time_s = adopt_at_s;
   r.goal_m = goal_m_;
@@ -137,6 +137,7 @@ PlanResult Navigator::plan_from_state(const PlanarState& measured, double t_plan
 
 void Navigator::request_goal(const std::array<double, 2>& goal_m, const PlanarState& measured, double t_plan_s) {
   goal_m_ = goal_m;
+  has_goal_ = true;
   goal_plan_.reset();  // to the old goal: no rejoining it
   lost_ = false;
   const double budget_ms = options_.termination.time_budget_ms;
@@ -158,9 +159,24 @@ void Navigator::cancel_goal(const PlanarState& at) {
   pending_.reset();
   answer_.reset();
   lost_ = false;
-  next_search_s_ = -1e9;
+  has_goal_ = false;
   const PlanarState end = reference_ ? reference_->at(plan_end_s()) : at;
   goal_m_ = {end.x.x_m, end.y.x_m};
+}
+
+RecoveryStatus Navigator::stop(double t_plan_s, const PlanarState& measured) {
+  const Limits& limits = world_.limits();
+  CheckedStop braking = map_checked_stop(world_.constants(), world_.planning_map(), measured, limits,
+                                         world_.robot().footprint_radius_m());
+  if (braking.status != RecoveryStatus::kOk) return braking.status;
+  braking.chain.start_time_s = t_plan_s;
+  plan_ = std::move(braking.chain);
+  reference_ = Reference::from_chain(plan_, world_.constants());
+  stopping_ = true;
+  emergency_until_s_ = braking.emergency ? std::numeric_limits<double>::infinity() : -1.0;
+  last_replan_s_ = t_plan_s;
+  cancel_goal(measured);
+  return RecoveryStatus::kOk;
 }
 
 void Navigator::follow(Chain plan, Reference reference) {
@@ -265,7 +281,7 @@ void Navigator::answer_disturbance(double t_plan_s, const PlanarState& m, Naviga
                                                               : t_plan_s + plan_.segments.front().duration_s();
   emergency_until_s_ = was_stopping ? std::max(emergency_until_s_, emergency_until_s) : emergency_until_s;
   lost_ = false;
-  if (!stopping_) {
+  if (!stopping_ || !has_goal_) {
     pending_.reset();  // a search under way started from a reference that is no longer followed
     answer_.reset();
     return;
@@ -288,7 +304,8 @@ NavigatorStep Navigator::respond(double t_plan_s, const PlanarState& m) {
   if (t_plan_s - last_replan_s_ > kMinReplanGap_s && disturbed) answer_disturbance(t_plan_s, m, step);
   const double stop_end_s = plan_end_s();
   const bool settled = speed_of(m) < kSettledSpeed_mps || t_plan_s > stop_end_s + kMaxSettle_s;
-  if (stopping_ && !pending_ && t_plan_s > stop_end_s + kSettle_s && settled && t_plan_s >= next_search_s_) {
+  if (has_goal_ && stopping_ && !pending_ && t_plan_s > stop_end_s + kSettle_s && settled &&
+      t_plan_s >= next_search_s_) {
     // Stopped and settled (the balancer absorbs the last mm/s), no moving plan: search from rest at the
     // stop's end, where the robot stands on it (so the plan takes over without a jump). The lattice
     // is capped lower than for a first plan, so the grid path's keyframes come sooner.

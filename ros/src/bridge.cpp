@@ -108,16 +108,23 @@ struct Planner::Impl {
   NavigatorOptions options;
   double tracking_margin_m = 0.1;
   std::unique_ptr<NavigationWorld> world;
-  std::unique_ptr<Navigator> navigator;  // per world: a new goal is asked of the same one
+  std::shared_ptr<PlanningWorker> worker;  // per world, built with it (its tables take milliseconds)
+  std::unique_ptr<Navigator> navigator;    // per world: a new goal is asked of the same one
   std::optional<std::array<double, 2>> goal;
   /// What the goal's search reports when its answer comes ("plan ok", or "plan ok (new map)"); empty
   /// when no goal's search is pending.
   std::string goal_event;
   std::optional<DisturbanceDetector> noise;  // the odometry's noise floor, kept from navigator to navigator
 
+  /// Worlds and navigators no longer used, kept until a node lets them go outside its lock
+  /// (Planner::take_retired): a navigator's destructor waits for its search.
+  std::vector<std::unique_ptr<NavigationWorld>> retired_worlds;
+  std::vector<std::shared_ptr<PlanningWorker>> retired_workers;
+  std::vector<std::unique_ptr<Navigator>> retired_navigators;
+
   void drop_navigator() {
     if (navigator) noise = navigator->detector();
-    navigator.reset();
+    if (navigator) retired_navigators.push_back(std::move(navigator));
     goal_event.clear();
   }
 
@@ -136,7 +143,7 @@ struct Planner::Impl {
 
   void plan(const PlanarStateData& measured, double t_s, const char* event) {
     if (!navigator) {
-      navigator = std::make_unique<Navigator>(*world, *goal, options);
+      navigator = std::make_unique<Navigator>(*world, *goal, options, worker);
       // The same odometry: its noise floor carries on (a fresh one would take the first jitter for a push).
       if (noise) navigator->keep_noise_floor_of(*noise);
     }
@@ -166,15 +173,46 @@ Planner::Planner(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) 
 
 Planner::~Planner() = default;
 
-std::string Planner::set_map(const GridData& data, const PlanarStateData& measured, double t_s) {
+struct PreparedMap::Data {
+  std::unique_ptr<NavigationWorld> world;
+  std::shared_ptr<PlanningWorker> worker;
+};
+
+PreparedMap::PreparedMap() = default;
+PreparedMap::~PreparedMap() = default;
+PreparedMap::PreparedMap(PreparedMap&&) noexcept = default;
+PreparedMap& PreparedMap::operator=(PreparedMap&&) noexcept = default;
+
+PreparedMap Planner::prepare_map(const GridData& data) const {
+  PreparedMap out;
   OccupancyGrid grid;
-  if (const auto why = to_grid(data, grid)) return *why;
+  if (const auto why = to_grid(data, grid)) {
+    out.problem_ = *why;
+    return out;
+  }
   // A map the planner cannot span is refused here, and the old one kept.
-  if (std::string why = extent_problem(grid, impl_->library.lattice.resolution_m); !why.empty())
-    return "the map " + why;
-  impl_->drop_navigator();  // it refers to the old world
-  impl_->world =
+  if (std::string why = extent_problem(grid, impl_->library.lattice.resolution_m); !why.empty()) {
+    out.problem_ = "the map " + why;
+    return out;
+  }
+  out.data_ = std::make_unique<PreparedMap::Data>();
+  out.data_->world =
       std::make_unique<NavigationWorld>(impl_->robot, std::move(grid), impl_->library, impl_->tracking_margin_m);
+  out.data_->worker = make_planning_worker(*out.data_->world, impl_->options.planner);
+  return out;
+}
+
+std::string Planner::set_map(const GridData& data, const PlanarStateData& measured, double t_s) {
+  return use_map(prepare_map(data), measured, t_s);
+}
+
+std::string Planner::use_map(PreparedMap map, const PlanarStateData& measured, double t_s) {
+  if (!map.problem().empty() || !map.data_) return map.problem().empty() ? "the map is not prepared" : map.problem();
+  impl_->drop_navigator();  // it refers to the old world
+  if (impl_->world) impl_->retired_worlds.push_back(std::move(impl_->world));
+  if (impl_->worker) impl_->retired_workers.push_back(std::move(impl_->worker));
+  impl_->world = std::move(map.data_->world);
+  impl_->worker = std::move(map.data_->worker);
   if (!impl_->goal || !finite(measured)) return {};
   if (!impl_->at_once(*impl_->goal, measured).empty()) return {};  // no plan on this map: hold (has_plan() is false)
   impl_->plan(measured, t_s, "plan ok (new map)");
@@ -239,6 +277,52 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
     out.plan.data_ = std::make_shared<const PlanCopy::Data>(PlanCopy::Data{m.navigator->plan(), m.world->constants()});
   out.arrived = m.navigator->arrived(t_s, to_state(measured));
   return out;
+}
+
+std::string Planner::stop(double t_s, const PlanarStateData& measured) {
+  Impl& m = *impl_;
+  m.goal.reset();
+  m.goal_event.clear();
+  if (!m.navigator) return {};  // nothing followed: the robot holds where it is
+  if (!finite(measured) || !std::isfinite(t_s)) return "the odometry is not finite";
+  const RecoveryStatus status = m.navigator->stop(t_s, to_state(measured));
+  if (status != RecoveryStatus::kOk) return std::string("no stop: ") + to_string(status);
+  return {};
+}
+
+struct Retired::Data {  // destroyed from the bottom up: navigators, then their workers, then the worlds
+  std::vector<std::unique_ptr<NavigationWorld>> worlds;
+  std::vector<std::shared_ptr<PlanningWorker>> workers;
+  std::vector<std::unique_ptr<Navigator>> navigators;
+};
+
+Retired::Retired() = default;
+Retired::~Retired() = default;
+Retired::Retired(Retired&&) noexcept = default;
+Retired& Retired::operator=(Retired&&) noexcept = default;
+
+Retired Planner::take_retired() {
+  Retired out;
+  if (impl_->retired_worlds.empty() && impl_->retired_workers.empty() && impl_->retired_navigators.empty()) return out;
+  out.data_ = std::make_unique<Retired::Data>();
+  out.data_->worlds.swap(impl_->retired_worlds);
+  out.data_->workers.swap(impl_->retired_workers);
+  out.data_->navigators.swap(impl_->retired_navigators);
+  return out;
+}
+
+PlanCopy Planner::current_plan() const {
+  PlanCopy copy;
+  if (impl_->navigator)
+    copy.data_ =
+        std::make_shared<const PlanCopy::Data>(PlanCopy::Data{impl_->navigator->plan(), impl_->world->constants()});
+  return copy;
+}
+
+bool Planner::goal(double& x_m, double& y_m) const {
+  if (!impl_->goal) return false;
+  x_m = (*impl_->goal)[0], y_m = (*impl_->goal)[1];
+  return true;
 }
 
 bool Planner::has_plan() const { return impl_->navigator != nullptr; }

@@ -50,9 +50,10 @@ class MasterWatch {
       lock.lock();
       if (!forgotten || done_) continue;
       restarted_ = true;
-      ROS_FATAL("%s: the ROS master restarted and no longer knows this node; exiting (code %d) so that "
-                "roslaunch's respawn starts it again",
-                ros::this_node::getName().c_str(), kExitMasterRestarted);
+      ROS_FATAL(
+          "%s: the ROS master restarted and no longer knows this node; exiting (code %d) so that "
+          "roslaunch's respawn starts it again",
+          ros::this_node::getName().c_str(), kExitMasterRestarted);
       ros::requestShutdown();
       return;
     }

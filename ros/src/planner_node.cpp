@@ -1,19 +1,29 @@
 // flatnav_planner_node: the navigation of `flatnav run` on a ROS master (C++17: ROS 1's headers).
 // Every /odom message is one control step: the Navigator answers it (the reference, and on a push
 // a rejoin or a map-checked stop, then a plan from the moving stop), and the node publishes what
-// changed. The step never waits: searches run on the navigator's worker thread (a goal or a map
-// only asks for one), and a new plan's Path and trajectory are sampled and published on the node's
-// publishing thread, so that a long plan's thousands of samples never hold up a control step.
+// changed: the command (flatnav/command, cmd_vel, flatnav/feedforward). The step never waits:
+// odometry is served by ros::spin on the main thread alone; maps, goals (move_base_simple/goal and
+// the move_base action), diagnostics and action outcomes by a second spinner on a queue of their
+// own, so that a new map's clearance field is built without holding up a step; searches run on the
+// navigator's worker thread, and a new plan's Path and trajectories are sampled and published on
+// the node's publishing thread. One mutex guards the planner; only short work is done under it.
 #include <ros/ros.h>
 
+#include <actionlib/server/action_server.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <move_base_msgs/MoveBaseAction.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
+#include <ros/callback_queue.h>
+#include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/String.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <trajectory_msgs/MultiDOFJointTrajectory.h>
 
 #include <pthread.h>
 #include <sched.h>
@@ -27,6 +37,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -62,18 +73,20 @@ struct StepTimes {
   }
 };
 
-/// At most one log line a second by the wall clock. roscpp's ROS_*_THROTTLE runs on ros::Time, which
+/// At most one log line a period (default a second) by the wall clock. roscpp's ROS_*_THROTTLE runs on ros::Time, which
 /// under /use_sim_time starts at 0: it swallowed every line of the first simulated second.
 class WallThrottle {
  public:
+  explicit WallThrottle(std::chrono::steady_clock::duration period = std::chrono::seconds(1)) : period_(period) {}
   [[nodiscard]] bool ready() {
     const auto now = std::chrono::steady_clock::now();
     if (now < next_) return false;
-    next_ = now + std::chrono::seconds(1);
+    next_ = now + period_;
     return true;
   }
 
  private:
+  std::chrono::steady_clock::duration period_;
   std::chrono::steady_clock::time_point next_{};
 };
 
@@ -87,10 +100,11 @@ std::string status_json(const std::string& event, double ms) {
 /// order the plans came, each followed by the status line that reports it.
 class PlanPublisher {
  public:
-  PlanPublisher(ros::Publisher path, ros::Publisher trajectory, ros::Publisher status, std::string frame,
-                double period_s, double lean_limit_rad)
+  PlanPublisher(ros::Publisher path, ros::Publisher trajectory, ros::Publisher joint_trajectory, ros::Publisher status,
+                std::string frame, double period_s, double lean_limit_rad)
       : path_(std::move(path)),
         trajectory_(std::move(trajectory)),
+        joint_trajectory_(std::move(joint_trajectory)),
         status_(std::move(status)),
         frame_(std::move(frame)),
         period_s_(period_s),
@@ -138,8 +152,9 @@ class PlanPublisher {
       // The Path first, from a tenth of a second's sampling: a viewer has it before the control-rate
       // trajectory (about 500 samples a second) is sampled and sent.
       path_.publish(flatnav::ros_msgs::path_message(item.plan.sample(kPathPeriod_s), frame_));
-      trajectory_.publish(
-          flatnav::ros_msgs::trajectory_message(item.plan.sample(period_s_), lean_limit_rad_, item.number));
+      const std::vector<flatnav::ros_bridge::TrajectoryPoint> samples = item.plan.sample(period_s_);
+      trajectory_.publish(flatnav::ros_msgs::trajectory_message(samples, lean_limit_rad_, item.number));
+      joint_trajectory_.publish(flatnav::ros_msgs::joint_trajectory_message(samples, frame_));
       std_msgs::String s;
       s.data = item.status;
       status_.publish(s);
@@ -147,7 +162,7 @@ class PlanPublisher {
   }
 
   static constexpr double kPathPeriod_s = 0.1;
-  ros::Publisher path_, trajectory_, status_;
+  ros::Publisher path_, trajectory_, joint_trajectory_, status_;
   std::string frame_;
   double period_s_, lean_limit_rad_;
   std::mutex mutex_;
@@ -157,30 +172,79 @@ class PlanPublisher {
   std::thread thread_;  // last: started once everything above is constructed
 };
 
+using MoveBaseServer = actionlib::ActionServer<move_base_msgs::MoveBaseAction>;
+
+/// The node's lock as the second thread's handlers take it: what the planner retired meanwhile (an
+/// old map's world, a navigator whose search still runs) is destroyed after the lock is released,
+/// so that a control step never waits for it.
+class SlowLock {
+ public:
+  SlowLock(std::mutex& mutex, Planner& planner) : planner_(planner), lock_(mutex) {}
+  ~SlowLock() {
+    retired_ = planner_.take_retired();
+    lock_.unlock();
+  }  // then retired_ goes, unlocked
+  SlowLock(const SlowLock&) = delete;
+  SlowLock& operator=(const SlowLock&) = delete;
+
+ private:
+  Planner& planner_;
+  flatnav::ros_bridge::Retired retired_;  // destroyed after lock_
+  std::unique_lock<std::mutex> lock_;
+};
+
+/// The move_base action's goal being driven to, if any, and what became of a goal (the control
+/// thread finds it, the action thread reports it: goal handles are only touched on that thread).
+struct ActionOutcome {
+  enum class Kind { kSucceeded, kAborted } kind = Kind::kSucceeded;
+  long goal_number = 0;
+  std::string text;
+};
+
 class PlannerNode {
  public:
-  PlannerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, std::unique_ptr<Planner> planner, std::string frame)
-      : planner_(std::move(planner)), frame_(std::move(frame)) {
+  PlannerNode(ros::NodeHandle& nh, ros::NodeHandle& slow_nh, ros::NodeHandle& pnh, std::unique_ptr<Planner> planner,
+              std::string frame)
+      : planner_(std::move(planner)), frame_(std::move(frame)), slow_nh_(slow_nh) {
     path_ = nh.advertise<nav_msgs::Path>("flatnav/plan", 1, true);
     trajectory_ = nh.advertise<std_msgs::Float64MultiArray>("flatnav/trajectory", 1, true);
+    joint_trajectory_ = nh.advertise<trajectory_msgs::MultiDOFJointTrajectory>("flatnav/joint_trajectory", 1, true);
     feedforward_ = nh.advertise<std_msgs::Float64MultiArray>("flatnav/feedforward", 10);
+    command_ = nh.advertise<sensor_msgs::JointState>("flatnav/command", 10);
+    cmd_vel_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 10);
     status_ = nh.advertise<std_msgs::String>("flatnav/status", 10, true);
+    status_history_ = nh.advertise<std_msgs::String>("flatnav/status_history", 1, true);
     step_times_ = nh.advertise<std_msgs::String>("flatnav/step_times", 1);
-    publisher_ = std::make_unique<PlanPublisher>(path_, trajectory_, status_, frame_, planner_->control_period_s(),
-                                                 planner_->lean_limit_rad());
-    map_ = nh.subscribe("map", 1, &PlannerNode::on_map, this);
-    goal_ = nh.subscribe("move_base_simple/goal", 1, &PlannerNode::on_goal, this);
-    odom_ = nh.subscribe("odom", 10, &PlannerNode::on_odom, this, ros::TransportHints().tcpNoDelay());
-    report_ = pnh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { report_step_times(); });
+    diagnostics_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 1);
+    publisher_ = std::make_unique<PlanPublisher>(path_, trajectory_, joint_trajectory_, status_, frame_,
+                                                 planner_->control_period_s(), planner_->lean_limit_rad());
+    map_ = slow_nh.subscribe("map", 1, &PlannerNode::on_map, this);
+    goal_ = slow_nh.subscribe("move_base_simple/goal", 1, &PlannerNode::on_simple_goal, this);
+    odom_ = nh.subscribe("odom", 50, &PlannerNode::on_odom, this, ros::TransportHints().tcpNoDelay());
+    action_ = std::make_unique<MoveBaseServer>(
+        slow_nh, "move_base", [this](MoveBaseServer::GoalHandle g) { on_action_goal(std::move(g)); },
+        [this](MoveBaseServer::GoalHandle g) { on_action_cancel(std::move(g)); }, false);
+    action_->start();
+    report_ = slow_nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { report(); });
+    feedback_ =
+        slow_nh.createWallTimer(ros::WallDuration(0.1), [this](const ros::WallTimerEvent&) { action_feedback(); });
+    (void)pnh;
   }
 
  private:
+  // ---- Maps and goals (the second spinner's thread).
+
   void on_map(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
     if (!frame_ok(msg->header.frame_id, "map")) return;
     flatnav::ros_bridge::GridData grid;
+    // The clearance field and the footprint grids are built here, outside the lock: control steps go on.
+    flatnav::ros_bridge::PreparedMap prepared;
+    const bool unrotated = flatnav::ros_msgs::grid_from_message(*msg, grid);
+    if (unrotated) prepared = planner_->prepare_map(grid);
+    const SlowLock lock(mutex_, *planner_);
     const bool had_plan = planner_->has_plan();
-    const std::string why = flatnav::ros_msgs::grid_from_message(*msg, grid)
-                                ? planner_->set_map(grid, measured_, t_s_)
+    const std::string why = unrotated
+                                ? planner_->use_map(std::move(prepared), measured_, t_s_)
                                 : std::string("the map is rotated (its origin's orientation is not the identity)");
     if (!why.empty()) {
       ROS_ERROR("flatnav_planner: map rejected: %s", why.c_str());
@@ -192,29 +256,141 @@ class PlannerNode {
     if (had_plan && !planner_->has_plan()) {
       ROS_ERROR("flatnav_planner: the goal has no plan on the new map");
       publish_hold("new map: no plan for the goal: holding");
+      outcome_of_action_goal(ActionOutcome::Kind::kAborted, "no plan for the goal on the new map");
     }
   }
 
-  void on_goal(const geometry_msgs::PoseStamped::ConstPtr& msg) {
-    if (!frame_ok(msg->header.frame_id, "goal")) return;
+  void on_simple_goal(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+    double x = 0.0, y = 0.0;
+    if (!goal_in_planning_frame(*msg, x, y)) return;
+    const SlowLock lock(mutex_, *planner_);
+    end_action_goal_locked("preempted by a goal on move_base_simple/goal", false);
+    set_goal_locked(x, y);
+  }
+
+  void on_action_goal(MoveBaseServer::GoalHandle handle) {
+    double x = 0.0, y = 0.0;
+    const geometry_msgs::PoseStamped pose = handle.getGoal()->target_pose;
+    if (!goal_in_planning_frame(pose, x, y)) {
+      handle.setRejected(move_base_msgs::MoveBaseResult(), last_goal_problem_);
+      return;
+    }
+    const SlowLock lock(mutex_, *planner_);
+    end_action_goal_locked("preempted by a new goal", false);
+    handle.setAccepted("planning");
+    const std::string why = set_goal_locked(x, y);
+    if (!why.empty()) {
+      handle.setAborted(move_base_msgs::MoveBaseResult(), why);
+      return;
+    }
+    action_goal_ = handle;
+    action_goal_number_ = ++action_goals_;
+  }
+
+  void on_action_cancel(MoveBaseServer::GoalHandle handle) {
+    const SlowLock lock(mutex_, *planner_);
+    if (!action_goal_ || !(*action_goal_ == handle)) {
+      handle.setCanceled(move_base_msgs::MoveBaseResult(), "cancelled before it was driven to");
+      return;
+    }
+    const std::string why = planner_->stop(t_s_, measured_);
+    if (why.empty()) {
+      publish_plan(planner_current_plan(), "stop ok (cancelled)", -1.0);
+      ROS_INFO("flatnav_planner: goal cancelled: braking to a stop");
+    } else {
+      ROS_ERROR("flatnav_planner: goal cancelled, but %s", why.c_str());
+    }
+    end_action_goal_locked(why.empty() ? "cancelled: braking to a stop" : "cancelled: " + why, true);
+  }
+
+  /// Sets the goal; empty when asked for (the answer comes in a later step), else why not.
+  std::string set_goal_locked(double x, double y) {
     if (!have_odom_) {
       ROS_ERROR("flatnav_planner: goal ignored: no odometry yet");
       publish_status("goal ignored: no odometry yet");
-      return;
+      return "no odometry yet";
     }
     const bool had_plan = planner_->has_plan();
-    const std::string why = planner_->set_goal(msg->pose.position.x, msg->pose.position.y, measured_, t_s_);
+    const std::string why = planner_->set_goal(x, y, measured_, t_s_);
     if (!why.empty()) {
-      ROS_ERROR("flatnav_planner: goal (%g, %g) rejected: %s", msg->pose.position.x, msg->pose.position.y, why.c_str());
+      ROS_ERROR("flatnav_planner: goal (%g, %g) rejected: %s", x, y, why.c_str());
       publish_status("goal rejected: " + why);
       if (had_plan && !planner_->has_plan()) publish_hold("no plan: holding");
-      return;
+      return why;
     }
-    ROS_INFO("flatnav_planner: planning to (%g, %g)", msg->pose.position.x, msg->pose.position.y);
+    ROS_INFO("flatnav_planner: planning to (%g, %g)", x, y);
     publish_status("planning");
+    return {};
   }
 
-  // The control step.
+  /// The goal's position in the planning frame, through tf for another frame; false (logged and
+  /// reported) when tf cannot place it. Its orientation is ignored, and said so once.
+  bool goal_in_planning_frame(const geometry_msgs::PoseStamped& goal, double& x, double& y) {
+    const std::string& frame = goal.header.frame_id;
+    x = goal.pose.position.x, y = goal.pose.position.y;
+    const geometry_msgs::Quaternion& q = goal.pose.orientation;
+    if (!yaw_reported_ && std::abs(flatnav::ros_bridge::yaw_of_quaternion(q.w, q.x, q.y, q.z)) > 1e-6) {
+      ROS_INFO("flatnav_planner: a goal's orientation is ignored: the ballbot has no heading to plan (said once)");
+      yaw_reported_ = true;
+    }
+    if (frame.empty() || frame == frame_) return true;
+    geometry_msgs::TransformStamped t;
+    try {
+      t = tf_.lookupTransform(frame_, frame, ros::Time(0));
+    } catch (const tf2::TransformException&) {
+      last_goal_problem_ = "goal ignored: no transform from '" + frame + "' to '" + frame_ + "'";
+      ROS_ERROR("flatnav_planner: %s", last_goal_problem_.c_str());
+      std::lock_guard<std::mutex> lock(mutex_);
+      publish_status(last_goal_problem_);
+      return false;
+    }
+    const geometry_msgs::Quaternion& r = t.transform.rotation;
+    const double yaw = flatnav::ros_bridge::yaw_of_quaternion(r.w, r.x, r.y, r.z);
+    const double gx = x, gy = y;
+    x = t.transform.translation.x + std::cos(yaw) * gx - std::sin(yaw) * gy;
+    y = t.transform.translation.y + std::sin(yaw) * gx + std::cos(yaw) * gy;
+    return true;
+  }
+
+  /// Ends the move_base goal being driven to, if any: cancelled (`cancelled`) or preempted.
+  void end_action_goal_locked(const std::string& text, bool cancelled) {
+    if (!action_goal_) return;
+    (void)cancelled;  // a preempted goal ends as cancelled too (actionlib's PREEMPTED), with the reason
+    action_goal_->setCanceled(move_base_msgs::MoveBaseResult(), text);
+    action_goal_.reset();
+    action_goal_number_ = 0;
+  }
+
+  /// The control thread's finding about the action's goal, reported on the action thread.
+  void outcome_of_action_goal(ActionOutcome::Kind kind, const std::string& text) {
+    if (!action_goal_number_) return;
+    outcomes_.push_back({kind, action_goal_number_, text});
+  }
+
+  void action_feedback() {
+    std::vector<ActionOutcome> outcomes;
+    const SlowLock lock(mutex_, *planner_);
+    outcomes.swap(outcomes_);
+    for (const ActionOutcome& o : outcomes) {
+      if (!action_goal_ || o.goal_number != action_goal_number_) continue;  // a goal since replaced
+      if (o.kind == ActionOutcome::Kind::kSucceeded)
+        action_goal_->setSucceeded(move_base_msgs::MoveBaseResult(), o.text);
+      else
+        action_goal_->setAborted(move_base_msgs::MoveBaseResult(), o.text);
+      action_goal_.reset();
+      action_goal_number_ = 0;
+    }
+    if (!action_goal_ || !have_odom_) return;
+    move_base_msgs::MoveBaseFeedback feedback;
+    feedback.base_position.header.frame_id = frame_;
+    feedback.base_position.header.stamp = ros::Time(std::max(0.0, t_s_));
+    feedback.base_position.pose.position.x = measured_.x_m, feedback.base_position.pose.position.y = measured_.y_m;
+    feedback.base_position.pose.orientation.w = 1.0;
+    action_goal_->publishFeedback(feedback);
+  }
+
+  // ---- The control step (the main thread).
+
   void on_odom(const nav_msgs::Odometry::ConstPtr& msg) {
     const auto begin = std::chrono::steady_clock::now();
     PlanarStateData m = flatnav::ros_msgs::state_from_odometry(*msg);
@@ -224,17 +400,19 @@ class PlannerNode {
       if (untransformed_log_.ready())
         ROS_ERROR("flatnav_planner: odometry in frame '%s' ignored: no transform to '%s'", frame.c_str(),
                   frame_.c_str());
+      std::lock_guard<std::mutex> lock(mutex_);
       if (untransformed_frames_.insert(frame).second)
         publish_status("odometry ignored: no transform from '" + frame + "' to '" + frame_ + "'");
-      answer_refused(msg->header.stamp.toSec());
+      answer_refused(msg->header.stamp);
       return;
     }
+    std::lock_guard<std::mutex> lock(mutex_);
     if (!flatnav::ros_bridge::finite(m)) {
       if (bad_odometry_log_.ready())
         ROS_ERROR("flatnav_planner: odometry with a value that is not finite (or not a unit quaternion): ignored");
       if (!bad_odometry_reported_) publish_status("odometry ignored: a value is not finite");
       bad_odometry_reported_ = true;
-      answer_refused(msg->header.stamp.toSec());
+      answer_refused(msg->header.stamp);
       return;
     }
     if (!have_odom_) publish_status("odometry ok");
@@ -249,19 +427,28 @@ class PlannerNode {
       ROS_ERROR("flatnav_planner: %s", step.event.c_str());
       publish_status("goal rejected: " + step.event);
       publish_hold("no plan: holding");
+      outcome_of_action_goal(ActionOutcome::Kind::kAborted, step.event);
     } else if (!step.event.empty()) {
       publish_status(step.event, step.event_ms);
+      if (step.event.rfind("goal rejected", 0) == 0) outcome_of_action_goal(ActionOutcome::Kind::kAborted, step.event);
     }
     feedforward_.publish(flatnav::ros_msgs::feedforward_message(step, t_s_, step.tracking ? plan_number_ : 0));
-    if (step.arrived && !arrived_) publish_status("arrived");
+    command_.publish(flatnav::ros_msgs::command_message(step, msg->header.stamp));
+    cmd_vel_.publish(flatnav::ros_msgs::velocity_message(step));
+    if (step.arrived && !arrived_) {
+      publish_status("arrived");
+      outcome_of_action_goal(ActionOutcome::Kind::kSucceeded, "arrived");
+    }
     arrived_ = step.arrived;
     step_times_ms_.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
   }
 
   /// Refused odometry is answered all the same (not tracking), so that a simulation in lockstep does
   /// not wait on it.
-  void answer_refused(double t_s) {
-    feedforward_.publish(flatnav::ros_msgs::feedforward_message(ControlStep{}, t_s, 0));
+  void answer_refused(const ros::Time& stamp) {
+    feedforward_.publish(flatnav::ros_msgs::feedforward_message(ControlStep{}, stamp.toSec(), 0));
+    command_.publish(flatnav::ros_msgs::command_message(ControlStep{}, stamp));
+    cmd_vel_.publish(geometry_msgs::Twist());
   }
 
   /// The state brought from `frame` into the planning frame through tf: at its stamp, or the latest
@@ -284,61 +471,142 @@ class PlannerNode {
     if (frame.empty() || frame == frame_) return true;
     ROS_ERROR("flatnav_planner: %s in frame '%s' ignored: this node plans in '%s'", what, frame.c_str(),
               frame_.c_str());
+    std::lock_guard<std::mutex> lock(mutex_);
     publish_status(std::string(what) + " ignored: frame '" + frame + "' is not '" + frame_ + "'");
     return false;
   }
 
-  /// A new plan: its Path and trajectory go out on the publishing thread, then the status line.
+  PlanCopy planner_current_plan() { return planner_->current_plan(); }
+
+  // ---- Publishing (callers hold the mutex).
+
+  /// A new plan: its Path and trajectories go out on the publishing thread, then the status line.
   void publish_plan(PlanCopy plan, const std::string& event, double ms) {
     ++plan_number_;
-    publisher_->publish(std::move(plan), plan_number_, status_json(event, ms));
+    const std::string status = status_json(event, ms);
+    remember_status(status);
+    publisher_->publish(std::move(plan), plan_number_, status);
     if (event.rfind("plan ok", 0) == 0) ROS_INFO("flatnav_planner: %s in %.1f ms", event.c_str(), ms);
+    if (ms >= 0.0) last_planning_ms_ = ms;
   }
 
   // The plan was dropped (a new goal or map without one): an empty Path and trajectory, hold.
   void publish_hold(const std::string& event) {
     ++plan_number_;
-    publisher_->publish(PlanCopy{}, plan_number_, status_json(event, -1.0));
+    const std::string status = status_json(event, -1.0);
+    remember_status(status);
+    publisher_->publish(PlanCopy{}, plan_number_, status);
   }
 
   void publish_status(const std::string& event, double ms = -1.0) {
     std_msgs::String s;
     s.data = status_json(event, ms);
+    remember_status(s.data);
     status_.publish(s);
   }
 
-  void report_step_times() {
-    const StepTimes& t = step_times_ms_;
-    if (t.calls == 0) return;
-    const double p50 = t.percentile_ms(0.5), p99 = t.percentile_ms(0.99), p999 = t.percentile_ms(0.999);
-    ROS_INFO("flatnav_planner: control step %ld calls, median %.3f ms, p99 %.3f ms, p99.9 %.3f ms, max %.3f ms",
-             t.calls, p50, p99, p999, t.max_ms);
-    const StepTimes& n = navigator_times_ms_;
-    char text[320];
-    std::snprintf(text, sizeof text,
-                  "{\"calls\": %ld, \"p50_ms\": %.4f, \"p99_ms\": %.4f, \"p999_ms\": %.4f, \"max_ms\": %.4f, "
-                  "\"navigator_p999_ms\": %.4f, \"navigator_max_ms\": %.4f}",
-                  t.calls, p50, p99, p999, t.max_ms, n.calls ? n.percentile_ms(0.999) : 0.0, n.max_ms);
+  /// The last kHistory status lines, latched on flatnav/status_history as a JSON array (oldest first),
+  /// so that a subscriber that comes late reads what happened.
+  void remember_status(const std::string& line) {
+    history_.push_back(line);
+    while (history_.size() > kHistory) history_.pop_front();
+    last_event_ = line;
     std_msgs::String s;
-    s.data = text;
-    step_times_.publish(s);
+    s.data = "[";
+    for (std::size_t i = 0; i < history_.size(); ++i) s.data += (i ? ", " : "") + history_[i];
+    s.data += "]";
+    status_history_.publish(s);
   }
 
+  // ---- Health (the second spinner's thread, once a second).
+
+  void report() {
+    const SlowLock lock(mutex_, *planner_);
+    const StepTimes& t = step_times_ms_;
+    const StepTimes& n = navigator_times_ms_;
+    if (t.calls > 0) {
+      const double p50 = t.percentile_ms(0.5), p99 = t.percentile_ms(0.99), p999 = t.percentile_ms(0.999);
+      if (step_log_.ready())
+        ROS_INFO("flatnav_planner: control step %ld calls, median %.3f ms, p99 %.3f ms, p99.9 %.3f ms, max %.3f ms",
+                 t.calls, p50, p99, p999, t.max_ms);
+      char text[320];
+      std::snprintf(text, sizeof text,
+                    "{\"calls\": %ld, \"p50_ms\": %.4f, \"p99_ms\": %.4f, \"p999_ms\": %.4f, \"max_ms\": %.4f, "
+                    "\"navigator_p999_ms\": %.4f, \"navigator_max_ms\": %.4f}",
+                    t.calls, p50, p99, p999, t.max_ms, n.calls ? n.percentile_ms(0.999) : 0.0, n.max_ms);
+      std_msgs::String s;
+      s.data = text;
+      step_times_.publish(s);
+    }
+    diagnostics_.publish(diagnostics());
+  }
+
+  diagnostic_msgs::DiagnosticArray diagnostics() const {
+    diagnostic_msgs::DiagnosticStatus status;
+    status.name = "flatnav_planner: navigation";
+    status.hardware_id = "ballbot";
+    const bool failed = last_event_.find("rejected") != std::string::npos ||
+                        last_event_.find("no plan") != std::string::npos ||
+                        last_event_.find("ignored") != std::string::npos;
+    status.level = !have_odom_ ? diagnostic_msgs::DiagnosticStatus::WARN
+                   : failed    ? diagnostic_msgs::DiagnosticStatus::ERROR
+                               : diagnostic_msgs::DiagnosticStatus::OK;
+    status.message = !have_odom_           ? "no odometry yet"
+                     : last_event_.empty() ? "waiting for a map and a goal"
+                                           : last_event_;
+    auto value = [&](const std::string& key, const std::string& v) {
+      diagnostic_msgs::KeyValue kv;
+      kv.key = key, kv.value = v;
+      status.values.push_back(kv);
+    };
+    auto number = [](double v) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.4f", v);
+      return std::string(text);
+    };
+    double gx = 0.0, gy = 0.0;
+    const bool has_goal = planner_->goal(gx, gy);
+    value("last_event", last_event_);
+    value("goal", has_goal ? number(gx) + ", " + number(gy) : "none");
+    value("distance_left_m", has_goal ? number(std::hypot(gx - measured_.x_m, gy - measured_.y_m)) : "");
+    value("has_plan", planner_->has_plan() ? "true" : "false");
+    value("last_planning_ms", number(last_planning_ms_));
+    value("control_steps", std::to_string(step_times_ms_.calls));
+    value("control_step_p99_ms", number(step_times_ms_.calls ? step_times_ms_.percentile_ms(0.99) : 0.0));
+    value("control_step_max_ms", number(step_times_ms_.max_ms));
+    value("navigator_step_max_ms", number(navigator_times_ms_.max_ms));
+    diagnostic_msgs::DiagnosticArray array;
+    array.header.stamp = ros::Time::now();
+    array.status.push_back(status);
+    return array;
+  }
+
+  static constexpr std::size_t kHistory = 50;
   std::unique_ptr<Planner> planner_;
   std::string frame_;
-  ros::Publisher path_, trajectory_, feedforward_, status_, step_times_;
+  ros::NodeHandle slow_nh_;
+  std::mutex mutex_;  // the planner and everything below that two threads touch
+  ros::Publisher path_, trajectory_, joint_trajectory_, feedforward_, command_, cmd_vel_, status_, status_history_,
+      step_times_, diagnostics_;
   ros::Subscriber map_, goal_, odom_;
-  ros::WallTimer report_;
+  ros::WallTimer report_, feedback_;
   PlanarStateData measured_;
-  double t_s_ = 0.0;
-  bool have_odom_ = false, arrived_ = false, bad_odometry_reported_ = false;
+  double t_s_ = 0.0, last_planning_ms_ = 0.0;
+  bool have_odom_ = false, arrived_ = false, bad_odometry_reported_ = false, yaw_reported_ = false;
+  std::string last_goal_problem_, last_event_;
+  std::deque<std::string> history_;
   std::set<std::string> untransformed_frames_;  // reported once each (tf may also lag at start-up)
   WallThrottle untransformed_log_, bad_odometry_log_;
+  WallThrottle step_log_{std::chrono::seconds(10)};  // the step times: a log line every 10 s
   tf2_ros::Buffer tf_;
   tf2_ros::TransformListener tf_listener_{tf_};
   long plan_number_ = 0;  // of the latest trajectory sent
   StepTimes step_times_ms_;
-  StepTimes navigator_times_ms_;              // the navigator's own share of each step (the rest is ROS: tf, messages)
+  StepTimes navigator_times_ms_;  // the navigator's own share of each step (the rest is ROS: tf, messages)
+  std::unique_ptr<MoveBaseServer> action_;
+  std::optional<MoveBaseServer::GoalHandle> action_goal_;
+  long action_goal_number_ = 0, action_goals_ = 0;
+  std::vector<ActionOutcome> outcomes_;
   std::unique_ptr<PlanPublisher> publisher_;  // last: stopped (its queue sent) first
 };
 
@@ -364,7 +632,14 @@ int main(int argc, char** argv) {
   }
   int realtime_priority = 0;
   pnh.param("realtime_priority", realtime_priority, 0);
-  PlannerNode node(nh, pnh, std::move(planner), frame);
+  // Maps, goals, the action and the health reports on a queue and a thread of their own (started
+  // before the main thread may go to SCHED_FIFO, so it keeps the normal priority).
+  ros::CallbackQueue slow_queue;
+  ros::NodeHandle slow_nh;
+  slow_nh.setCallbackQueue(&slow_queue);
+  PlannerNode node(nh, slow_nh, pnh, std::move(planner), frame);
+  ros::AsyncSpinner slow_spinner(1, &slow_queue);
+  slow_spinner.start();
   if (realtime_priority > 0) {
     // The callbacks (the control step) run on this thread: on SCHED_FIFO nothing of normal priority
     // preempts a step. The threads the node starts (searches, publishing) set themselves back to normal.

@@ -15,11 +15,17 @@
 //   `plan` is the number of the plan it belongs to: a simulation in lockstep waits until it holds it.
 
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Twist.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
+#include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
+#include <trajectory_msgs/MultiDOFJointTrajectory.h>
 
+#include <algorithm>
+
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -95,6 +101,20 @@ inline PlanarStateData state_from_odometry(const nav_msgs::Odometry& msg) {
   return s;
 }
 
+/// Standard deviations of the odometry a ballbot's encoders and IMU give (the simulated robot's):
+/// position drift 1 cm, lean (roll, pitch) 0.1 degree, ball speed 1 cm/s, lean rate 0.5 deg/s. What
+/// the robot does not measure (height, heading and their rates) gets 1e6, "unknown", so that an EKF
+/// (robot_localization) takes the message instead of refusing all-zero covariances.
+inline void set_odometry_covariances(nav_msgs::Odometry& msg) {
+  constexpr double kUnknown = 1e6, kDeg = M_PI / 180.0;
+  const std::array<double, 6> pose{1e-4, 1e-4, kUnknown, std::pow(0.1 * kDeg, 2), std::pow(0.1 * kDeg, 2), kUnknown};
+  const std::array<double, 6> twist{1e-4, 1e-4, kUnknown, std::pow(0.5 * kDeg, 2), std::pow(0.5 * kDeg, 2), kUnknown};
+  for (int i = 0; i < 6; ++i) {
+    msg.pose.covariance[static_cast<std::size_t>(7 * i)] = pose[static_cast<std::size_t>(i)];
+    msg.twist.covariance[static_cast<std::size_t>(7 * i)] = twist[static_cast<std::size_t>(i)];
+  }
+}
+
 inline nav_msgs::Odometry odometry_message(const PlanarStateData& s, const std::string& frame,
                                            const std::string& child) {
   nav_msgs::Odometry msg;
@@ -104,6 +124,7 @@ inline nav_msgs::Odometry odometry_message(const PlanarStateData& s, const std::
   msg.pose.pose.orientation = lean_orientation(s.lean_x_rad, s.lean_y_rad);
   msg.twist.twist.linear.x = s.vx_mps, msg.twist.twist.linear.y = s.vy_mps;
   msg.twist.twist.angular.y = s.lean_rate_x_radps, msg.twist.twist.angular.x = -s.lean_rate_y_radps;
+  set_odometry_covariances(msg);
   return msg;
 }
 
@@ -192,6 +213,70 @@ inline nav_msgs::Path path_message(const std::vector<TrajectoryPoint>& samples, 
     path.poses.push_back(pose);
   }
   return path;
+}
+
+/// The plan as trajectory_msgs/MultiDOFJointTrajectory, one joint "base" (the ball's centre in the
+/// planning frame), a point per sample, time_from_start from the first sample (the header's stamp):
+/// transforms[0] the position (z 0) with the lean as the rotation (lean_orientation);
+/// velocities[0] the ball velocity and, as the angular part, the lean rates (x = -lean_rate_y,
+/// y = lean_rate_x); accelerations[0] the ball acceleration (central differences of the sampled
+/// velocity) and the lean accelerations the same way round.
+inline trajectory_msgs::MultiDOFJointTrajectory joint_trajectory_message(const std::vector<TrajectoryPoint>& samples,
+                                                                         const std::string& frame) {
+  trajectory_msgs::MultiDOFJointTrajectory msg;
+  msg.header.frame_id = frame;
+  msg.joint_names = {"base"};
+  if (samples.empty()) return msg;
+  const double t0 = samples.front().t_s;
+  msg.header.stamp = ros::Time(std::max(0.0, t0));
+  msg.points.resize(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const TrajectoryPoint& p = samples[i];
+    const PlanarStateData& s = p.state;
+    const TrajectoryPoint& before = samples[i == 0 ? 0 : i - 1];
+    const TrajectoryPoint& after = samples[std::min(i + 1, samples.size() - 1)];
+    const double dt = after.t_s - before.t_s;
+    trajectory_msgs::MultiDOFJointTrajectoryPoint& point = msg.points[i];
+    point.transforms.resize(1), point.velocities.resize(1), point.accelerations.resize(1);
+    point.transforms[0].translation.x = s.x_m, point.transforms[0].translation.y = s.y_m;
+    point.transforms[0].rotation = lean_orientation(s.lean_x_rad, s.lean_y_rad);
+    point.velocities[0].linear.x = s.vx_mps, point.velocities[0].linear.y = s.vy_mps;
+    point.velocities[0].angular.x = -s.lean_rate_y_radps, point.velocities[0].angular.y = s.lean_rate_x_radps;
+    if (dt > 0.0) {
+      point.accelerations[0].linear.x = (after.state.vx_mps - before.state.vx_mps) / dt;
+      point.accelerations[0].linear.y = (after.state.vy_mps - before.state.vy_mps) / dt;
+    }
+    point.accelerations[0].angular.x = -p.lean_accel_y_radps2, point.accelerations[0].angular.y = p.lean_accel_x_radps2;
+    point.time_from_start = ros::Duration(std::max(0.0, p.t_s - t0));
+  }
+  return msg;
+}
+
+/// The instantaneous command for a balancing controller, as sensor_msgs/JointState: the joints
+/// "ball_x" and "ball_y" (position m, velocity m/s, effort: the torque feed-forward about the ball's
+/// axis that drives it along x or y, N m) and "lean_x" and "lean_y" (position rad, velocity rad/s,
+/// effort 0), at the odometry's stamp. Not tracking: all zero (hold).
+inline sensor_msgs::JointState command_message(const ControlStep& step, const ros::Time& stamp) {
+  sensor_msgs::JointState msg;
+  msg.header.stamp = stamp;
+  msg.name = {"ball_x", "ball_y", "lean_x", "lean_y"};
+  const TrajectoryPoint& r = step.reference;
+  const PlanarStateData& s = r.state;
+  if (step.tracking) {
+    msg.position = {s.x_m, s.y_m, s.lean_x_rad, s.lean_y_rad};
+    msg.velocity = {s.vx_mps, s.vy_mps, s.lean_rate_x_radps, s.lean_rate_y_radps};
+    msg.effort = {r.torque_x_nm, r.torque_y_nm, 0.0, 0.0};
+  } else {
+    msg.position = msg.velocity = msg.effort = {0.0, 0.0, 0.0, 0.0};
+  }
+  return msg;
+}
+
+/// The reference velocity as geometry_msgs/Twist (planning frame; zero when not tracking).
+inline geometry_msgs::Twist velocity_message(const ControlStep& step) {
+  geometry_msgs::Twist msg;
+  if (step.tracking) msg.linear.x = step.reference.state.vx_mps, msg.linear.y = step.reference.state.vy_mps;
+  return msg;
 }
 
 inline std::string json_escaped(const std::string& text) {

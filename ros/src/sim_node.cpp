@@ -1,7 +1,10 @@
 // flatnav_sim_node: the simulated ballbot (nonlinear plant, cascaded controller) on a ROS master.
 // It follows /flatnav/trajectory with the lean command limit of /flatnav/feedforward, takes pushes on
 // /flatnav/push, and publishes /odom, the odom -> base_link transform and the lean every control
-// period. With /use_sim_time it drives /clock from its own time, rate_factor times real time.
+// period. With /use_sim_time it drives /clock from its own time, rate_factor times real time;
+// without, its stamps are the wall clock's (the time it started plus its own). In lockstep
+// (~real_time false, the default under /use_sim_time) each step waits until the planner answered the
+// last odometry; in real time (~real_time true, the default on the wall clock) it never waits.
 #include <ros/ros.h>
 
 #include <geometry_msgs/TransformStamped.h>
@@ -27,14 +30,14 @@ using flatnav::ros_bridge::Sim;
 
 class SimNode {
  public:
-  SimNode(ros::NodeHandle& nh, std::unique_ptr<Sim> sim, double rate_factor, bool sim_time, std::string odom_frame,
-          std::string base_frame)
+  SimNode(ros::NodeHandle& nh, std::unique_ptr<Sim> sim, double rate_factor, bool sim_time, bool real_time,
+          std::string odom_frame, std::string base_frame)
       : sim_(std::move(sim)),
         rate_factor_(rate_factor),
         sim_time_(sim_time),
         odom_frame_(std::move(odom_frame)),
         base_frame_(std::move(base_frame)),
-        lockstep_(sim_time),
+        lockstep_(!real_time),
         wall_start_(sim_time ? ros::Time(0.0) : ros::Time::now()) {
     odom_ = nh.advertise<nav_msgs::Odometry>("odom", 10);
     lean_ = nh.advertise<geometry_msgs::Vector3Stamped>("flatnav/lean", 10);
@@ -47,14 +50,14 @@ class SimNode {
 
   void run() {
     ros::WallRate rate(1.0 / (sim_->control_period_s() / rate_factor_));
-    publish();  // the state at t = 0, before the first step
+    publish(true);  // the state at t = 0, before the first step
     while (ros::ok()) {
       ros::spinOnce();
       wait_for_answer();
       if (!sim_->step()) {
         ROS_ERROR_ONCE("flatnav_sim: the robot fell at t = %.3f s", sim_->time_s());
       }
-      publish();
+      publish(true);
       rate.sleep();
     }
   }
@@ -68,7 +71,8 @@ class SimNode {
       return;
     }
     held_plan_ = std::max(held_plan_, plan);
-    sim_->follow(std::move(samples));  // none: hold where it is
+    for (flatnav::ros_bridge::TrajectoryPoint& p : samples) p.t_s -= clock_offset_s();  // stamps to own time
+    sim_->follow(std::move(samples));                                                   // none: hold where it is
   }
 
   /// In lockstep (simulated time), the step waits until the planner answered the last odometry, as
@@ -84,13 +88,14 @@ class SimNode {
       ros::WallDuration(5e-5).sleep();
       ros::spinOnce();
       // A message sent before the planner connected is lost: the same state again, until answered.
-      if (ros::WallTime::now() > resend) publish(), resend = ros::WallTime::now() + ros::WallDuration(kResend_s);
+      // The transform is not sent again: tf takes a second one at the same stamp for an error.
+      if (ros::WallTime::now() > resend) publish(false), resend = ros::WallTime::now() + ros::WallDuration(kResend_s);
     }
   }
 
   void on_feedforward(const std_msgs::Float64MultiArray::ConstPtr& msg) {
     if (msg->data.size() != flatnav::ros_msgs::kFeedforwardWidth) return;
-    if (std::isfinite(msg->data[0])) answered_s_ = std::max(answered_s_, msg->data[0]);
+    if (std::isfinite(msg->data[0])) answered_s_ = std::max(answered_s_, msg->data[0] - clock_offset_s());
     if (std::isfinite(msg->data[10])) wanted_plan_ = std::max(wanted_plan_, static_cast<long>(msg->data[10]));
     const double limit = msg->data[7];
     const bool stopping = msg->data[8] > 0.5;
@@ -110,7 +115,10 @@ class SimNode {
     sim_->push(msg->x, msg->y);
   }
 
-  void publish() {
+  /// The stamps' time less the simulation's own: 0 on simulated time, the start on the wall clock.
+  [[nodiscard]] double clock_offset_s() const { return wall_start_.toSec(); }
+
+  void publish(bool with_transform) {
     const ros::Time now = sim_time_ ? ros::Time(sim_->time_s()) : wall_start_ + ros::Duration(sim_->time_s());
     if (sim_time_) {
       rosgraph_msgs::Clock c;
@@ -126,7 +134,7 @@ class SimNode {
     tf.child_frame_id = base_frame_;
     tf.transform.translation.x = s.x_m, tf.transform.translation.y = s.y_m;
     tf.transform.rotation = odom.pose.pose.orientation;
-    broadcaster_.sendTransform(tf);
+    if (with_transform) broadcaster_.sendTransform(tf);
     geometry_msgs::Vector3Stamped lean;
     lean.header = odom.header;
     lean.vector.x = s.lean_x_rad, lean.vector.y = s.lean_y_rad;
@@ -157,7 +165,7 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh, pnh("~");
   std::string robot, odom_frame, base_frame;
   double x = 0.0, y = 0.0, rate_factor = 1.0;
-  bool sim_time = false;
+  bool sim_time = false, real_time = false;
   pnh.param<std::string>("robot", robot, "");
   pnh.param("start_x", x, 0.0);
   pnh.param("start_y", y, 0.0);
@@ -167,6 +175,11 @@ int main(int argc, char** argv) {
   pnh.param<std::string>("map_frame", map_frame, "map");
   pnh.param<std::string>("base_frame", base_frame, "base_link");
   nh.param("/use_sim_time", sim_time, false);
+  pnh.param("real_time", real_time, !sim_time);
+  if (real_time && !sim_time && rate_factor != 1.0) {
+    ROS_FATAL("flatnav_sim: on the wall clock (no /use_sim_time) the simulation runs at real time: rate_factor 1");
+    return 2;
+  }
   if (!std::isfinite(rate_factor) || rate_factor <= 0.0) {
     ROS_FATAL("flatnav_sim: rate_factor must be a positive number");
     return 2;
@@ -187,7 +200,9 @@ int main(int argc, char** argv) {
     identity.transform.rotation.w = 1.0;
     static_broadcaster.sendTransform(identity);
   }
-  SimNode node(nh, std::move(sim), rate_factor, sim_time, odom_frame, base_frame);
+  SimNode node(nh, std::move(sim), rate_factor, sim_time, real_time, odom_frame, base_frame);
+  ROS_INFO("flatnav_sim: %s, %s", sim_time ? "on simulated time (/clock)" : "on the wall clock",
+           real_time ? "in real time" : "in lockstep with the planner");
   const flatnav::ros_nodes::MasterWatch master;
   node.run();
   return master.exit_code();

@@ -119,6 +119,29 @@ TEST(Navigator, ACancelledGoalIsNeverTakenOverAndTheRobotStandsWhereItsPlanEnds)
   EXPECT_TRUE(navigator.arrived(end_s + 1.0, reference.at(end_s + 1.0)));
 }
 
+TEST(Navigator, AStopBrakesFromTheMeasuredStateWithinTheLimitsAndSearchesNoMore) {
+  NavigatorOptions options;
+  options.lockstep = true;
+  Navigator navigator(depot(), {25.0, 7.3}, options);
+  ASSERT_EQ(navigator.plan_from_rest({2.5, 2.0}, 0.0).status, PlanStatus::kOk);
+  const PlanarState driving = Reference::from_chain(navigator.plan(), depot().constants()).at(4.0);
+  ASSERT_GT(std::hypot(driving.x.v_mps, driving.y.v_mps), 0.3);
+  ASSERT_EQ(navigator.stop(4.0, measured_at(driving)), RecoveryStatus::kOk);
+  const Reference stop = Reference::from_chain(navigator.plan(), depot().constants());
+  EXPECT_NEAR(stop.at(4.0).x.v_mps, driving.x.v_mps, 1e-6);  // from the measured state, no jump
+  EXPECT_NEAR(stop.at(4.0).y.x_m, driving.y.x_m, 1e-6);
+  const PlanarState end = stop.at(stop.end_time_s());
+  EXPECT_LT(std::hypot(end.x.v_mps, end.y.v_mps), 1e-6);
+  EXPECT_LE(max_combined_lean_rad(navigator.plan(), test::kRobot.gravity_mps2),
+            limits_of(test::kRobot).normal.lean_limit_rad + 1e-9);
+  for (double t = 4.0; t < stop.end_time_s() + 2.0; t += 0.002) {
+    const NavigatorStep step = navigator.respond(t, measured_at(stop.at(t)));
+    ASSERT_FALSE(step.replan.has_value()) << "t = " << t;
+    ASSERT_TRUE(step.stopping);
+    ASSERT_NEAR(step.reference.x.x_m, stop.at(t).x.x_m, 1e-12);
+  }
+}
+
 TEST(Navigator, PushedAgainWhileStoppingItStopsAgainFromTheNewStateWithinTheRecoveryCommandLimit) {
   // The first push must need the emergency limit: where that is depends on the plan, so the test
   // looks along it for a moment where this push gets an emergency stop.

@@ -289,7 +289,7 @@ def run(master, node_dir, map_yaml, grid):
     goal_pub.publish(goal(float("nan"), 3.0))
     expect_status("goal rejected: the goal is not finite", "the NaN goal's rejection")
     goal_pub.publish(goal(10.0, 5.0, frame="elsewhere"))
-    expect_status("goal ignored: frame 'elsewhere'", "the foreign frame's rejection")
+    expect_status("goal ignored: no transform from 'elsewhere' to 'map'", "the untransformable goal's rejection")
     bad = Odometry()
     bad.pose.pose.position.x = float("nan")
     odom_pub.publish(bad)
@@ -301,7 +301,7 @@ def run(master, node_dir, map_yaml, grid):
     odom_pub.publish(lost)
     expect_status("odometry ignored: no transform from 'nowhere' to 'map'", "the untransformable odometry's status")
     check(master.alive("planner") and master.alive("sim"), "a node died on a bad message")
-    for fragment in ("map rejected", "off the map", "not finite", "frame 'elsewhere'"):
+    for fragment in ("map rejected", "off the map", "not finite", "from 'elsewhere'"):
         check(fragment in master.log("planner"), "the planner did not log '%s'" % fragment)
 
     # ---- A goal: the Path within 1 s, from the odometry pose to the goal.

@@ -203,9 +203,14 @@ class Navigator {
   /// without one, from the measured state (at rest where slow), taken over when it is there.
   void request_goal(const std::array<double, 2>& goal_m, const PlanarState& measured, double t_plan_s);
   /// Forgets the goal (a goal the caller found to have no plan): no search for it stays pending, is
-  /// retried or taken over. The robot follows what it has, the plan or a stop, to its end and stands
-  /// there, which becomes the goal; without a plan, where it stands (`at`).
+  /// retried or taken over, and none is asked for until the next request_goal. The robot follows
+  /// what it has, the plan or a stop, to its end and stands there (arrived() there); without a plan,
+  /// where it stands (`at`). A push still gets a rejoin or a stop.
   void cancel_goal(const PlanarState& at);
+  /// Brakes to a stop from the measured state (a cancelled goal): the map-checked stop within the
+  /// limits, followed from t_plan_s, and the goal forgotten as by cancel_goal. Not kOk: no stop could
+  /// be computed, and the navigator goes on as it was.
+  RecoveryStatus stop(double t_plan_s, const PlanarState& measured);
   /// The answer for the control step at t_plan_s.
   [[nodiscard]] NavigatorStep respond(double t_plan_s, const PlanarState& measured);
   /// At the goal, slow, past the plan's end, and no search pending (with the true or measured state at t_plan_s).
@@ -260,10 +265,10 @@ class Navigator {
   std::optional<Reference> reference_;
   std::optional<Pending> pending_;
   std::optional<SearchAnswer> answer_;  // taken from the worker, waiting for its hand-over
-  long next_id_ = 1;
   bool stopping_ = false, lost_ = false;
   double last_replan_s_ = -1e9;
   double next_search_s_ = -1e9;
+  bool has_goal_ = true;  // false after cancel_goal or stop: no search until a new goal
   // Until when the lean command may use the recovery limit: a rejoin at the emergency lean limit until
   // its segment ends, an emergency stop until the next plan, a plan that brakes first until it has.
   double emergency_until_s_ = -1.0;

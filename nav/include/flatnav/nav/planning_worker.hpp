@@ -97,6 +97,9 @@ class PlanningWorker {
   PlanningWorker(const PlanningWorker&) = delete;
   PlanningWorker& operator=(const PlanningWorker&) = delete;
 
+  /// A request id no other request to this worker had (the navigators sharing a worker draw theirs
+  /// here, so that an answer to one is never taken for another's).
+  [[nodiscard]] long next_id() { return next_id_.fetch_add(1) + 1; }
   /// Queues a request. It replaces a queued one the worker has not taken up, and cancels a search
   /// under way (a newer request supersedes it: its answer would be for an id no longer wanted).
   void submit(const SearchRequest& request);
@@ -114,6 +117,7 @@ class PlanningWorker {
 
   std::unique_ptr<Searcher> searcher_;
   FlatConstants constants_;
+  std::atomic<long> next_id_{0};
   std::mutex mutex_;
   std::condition_variable wake_;      // the worker: a request, or stop
   std::condition_variable answered_;  // wait_for: an answer

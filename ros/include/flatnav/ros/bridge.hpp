@@ -91,6 +91,40 @@ struct ControlStep {
   double event_ms = 0.0;  ///< Its wall time.
 };
 
+/// A map made ready for planning (its clearance field and footprint grids built): the long part of
+/// taking a new map, which a node does off its control thread. Cheap to move.
+class PreparedMap {
+ public:
+  PreparedMap();
+  ~PreparedMap();
+  PreparedMap(PreparedMap&&) noexcept;
+  PreparedMap& operator=(PreparedMap&&) noexcept;
+  /// Empty when the map can be used; else why not.
+  [[nodiscard]] const std::string& problem() const { return problem_; }
+
+ private:
+  friend class Planner;
+  struct Data;
+  std::unique_ptr<Data> data_;
+  std::string problem_;
+};
+
+/// What a Planner no longer uses (an old map's world, a navigator whose search may still be
+/// running): destroying it can take as long as that search, so a node takes it out under its lock
+/// (Planner::take_retired) and lets it go outside. Cheap to move.
+class Retired {
+ public:
+  Retired();
+  ~Retired();
+  Retired(Retired&&) noexcept;
+  Retired& operator=(Retired&&) noexcept;
+
+ private:
+  friend class Planner;
+  struct Data;
+  std::unique_ptr<Data> data_;
+};
+
 /// The navigation of `flatnav run` as a node drives it: a map, a goal, and one answer per control
 /// step. Searches run on a worker thread of the navigator's: set_goal and set_map ask for one and
 /// return at once, and a later step reports the plan (event "plan ok") or why there is none.
@@ -103,8 +137,24 @@ class Planner {
   Planner& operator=(const Planner&) = delete;
 
   /// Takes a new map; the goal, if any, is planned again from `measured` (the answer in a later step:
-  /// "plan ok (new map)", or "no plan: why"). Empty: the map is taken; else why not.
+  /// "plan ok (new map)", or "no plan: why"). Empty: the map is taken; else why not. The same as
+  /// use_map(prepare_map(grid), ...).
   [[nodiscard]] std::string set_map(const GridData& grid, const PlanarStateData& measured, double t_s);
+  /// The long part of set_map. It reads only what the constructor loaded, so it may run on another
+  /// thread while step() runs.
+  [[nodiscard]] PreparedMap prepare_map(const GridData& grid) const;
+  /// The quick part of set_map: the prepared map replaces the old one (its problem, if any, is returned
+  /// and the old map kept).
+  [[nodiscard]] std::string use_map(PreparedMap map, const PlanarStateData& measured, double t_s);
+  /// Brakes to a stop from `measured` within the limits (checked against the map) and forgets the
+  /// goal: the robot stands where the stop ends. Empty: stopping (or nothing to stop); else why not.
+  [[nodiscard]] std::string stop(double t_s, const PlanarStateData& measured);
+  /// Hands over what the planner no longer uses, to be destroyed by the caller (see Retired).
+  [[nodiscard]] Retired take_retired();
+  /// The plan followed now (empty: none).
+  [[nodiscard]] PlanCopy current_plan() const;
+  /// The goal being driven to, if any: (x, y) in the planning frame.
+  [[nodiscard]] bool goal(double& x_m, double& y_m) const;
   /// Asks for a plan to the goal (from where the plan followed will be, or from the robot at rest).
   /// Empty: asked (the answer in a later step); else why not, at once: no map yet, off the map, not
   /// finite, "no plan: " in collision or unreachable (then any plan is dropped: hold).
