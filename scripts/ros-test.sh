@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # The ROS 1 nodes: installs their packages, builds them in build-ros/ (the main build/ stays ROS-free,
 # so install-deps.sh alone covers it), checks that the two install scripts cover that build, and runs
-# the `ros` test label (a private rosmaster on a free port, and `flatnav run --bag` read back by rosbag;
-# about 20 s), then the end-to-end test again on the nodes built with ThreadSanitizer (build-ros-tsan/).
+# the `ros` test label (private rosmasters on free ports: the lockstep end-to-end test, the real-robot
+# test on the wall clock with the move_base action, and `flatnav run --bag` read back by rosbag; about
+# 90 s), the `catkin` label (the package built, installed and launched in a catkin workspace; about
+# 4 minutes), then the two end-to-end tests again on the nodes built with ThreadSanitizer
+# (build-ros-tsan/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-ros-deps.sh
@@ -11,6 +14,8 @@ cmake -S . -B build-ros -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLATNAV_BUILD_ROS=
 cmake --build build-ros -j "$(nproc)" --target flatnav_planner_node flatnav_sim_node flatnav_map_node flatnav
 bash scripts/check-deps.sh --build-dir build-ros
 ctest --test-dir build-ros --output-on-failure -L ros
+# The package in a catkin workspace of its own (label `catkin`, about 4 minutes).
+ctest --test-dir build-ros --output-on-failure -L catkin
 
 # The same nodes built with ThreadSanitizer (build-ros-tsan/, -O1), and the end-to-end test run on
 # them: any report fails the run. tests/ros/tsan.supp leaves out the reports inside the ROS
@@ -23,6 +28,8 @@ cmake --build build-ros-tsan -j "$(nproc)" --target flatnav_planner_node flatnav
 reports="$(mktemp -d)"
 TSAN_OPTIONS="log_path=$reports/tsan suppressions=$PWD/tests/ros/tsan.supp" \
   /usr/bin/python3 tests/ros/test_ros_nodes.py build-ros-tsan/ros config/maps/depot.yaml
+TSAN_OPTIONS="log_path=$reports/tsan suppressions=$PWD/tests/ros/tsan.supp" \
+  /usr/bin/python3 tests/ros/test_ros_real_robot.py build-ros-tsan/ros config/maps/depot.yaml
 if compgen -G "$reports/tsan.*" > /dev/null; then
   cat "$reports"/tsan.* >&2
   echo "ros-test: ThreadSanitizer reported on the ROS nodes (above)" >&2

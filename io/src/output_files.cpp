@@ -238,6 +238,7 @@ void OutputSet::commit() {
     temporaries.push_back(std::make_unique<Temporary>(targets.back()));
     e.write(temporaries.back()->file());
     if (!temporaries.back()->close()) throw InputError(e.path, "write failed (disk full?)");
+    if (temporaries.size() == 1 && entries_.size() > 1) hold_for_tests("FLATNAV_TEST_HOLD_WHILE_WRITING");
   }
   hold_before_rename_for_tests();
   std::vector<std::string> paths;

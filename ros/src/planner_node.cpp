@@ -58,17 +58,28 @@ using flatnav::ros_bridge::Planner;
 /// long the run: the percentiles are exact to a microsecond).
 struct StepTimes {
   static constexpr int kBins = 50000;
+  static constexpr int kPerCoarse = 100;  // a coarse bin holds 100 fine ones (0.1 ms)
   std::vector<long> counts = std::vector<long>(kBins + 1, 0);
+  std::vector<long> coarse = std::vector<long>(kBins / kPerCoarse + 1, 0);
   long calls = 0;
   double max_ms = 0.0;
   void add(double ms) {
     ++calls, max_ms = std::max(max_ms, ms);
-    ++counts[static_cast<std::size_t>(std::min<double>(kBins, std::max(0.0, ms * 1000.0)))];
+    const auto bin = static_cast<std::size_t>(std::min<double>(kBins, std::max(0.0, ms * 1000.0)));
+    ++counts[bin], ++coarse[bin / kPerCoarse];
   }
+  /// Through the coarse bins first, then the fine ones of one: a few hundred additions, so that the
+  /// report holds the node's lock for microseconds.
   [[nodiscard]] double percentile_ms(double q) const {
     long seen = 0;
-    for (int i = 0; i <= kBins; ++i)
-      if ((seen += counts[i]) >= q * calls) return (i + 1) / 1000.0;
+    for (std::size_t c = 0; c < coarse.size(); ++c) {
+      if (seen + coarse[c] < q * calls) {
+        seen += coarse[c];
+        continue;
+      }
+      for (std::size_t i = c * kPerCoarse; i < std::min(counts.size(), (c + 1) * kPerCoarse); ++i)
+        if ((seen += counts[i]) >= q * calls) return static_cast<double>(i + 1) / 1000.0;
+    }
     return max_ms;
   }
 };
@@ -330,7 +341,7 @@ class PlannerNode {
     x = goal.pose.position.x, y = goal.pose.position.y;
     const geometry_msgs::Quaternion& q = goal.pose.orientation;
     if (!yaw_reported_ && std::abs(flatnav::ros_bridge::yaw_of_quaternion(q.w, q.x, q.y, q.z)) > 1e-6) {
-      ROS_INFO("flatnav_planner: a goal's orientation is ignored: the ballbot has no heading to plan (said once)");
+      ROS_WARN("flatnav_planner: a goal's orientation is ignored: the ballbot has no heading to plan (said once)");
       yaw_reported_ = true;
     }
     if (frame.empty() || frame == frame_) return true;

@@ -175,7 +175,18 @@ int main(int argc, char** argv) {
   pnh.param<std::string>("map_frame", map_frame, "map");
   pnh.param<std::string>("base_frame", base_frame, "base_link");
   nh.param("/use_sim_time", sim_time, false);
-  pnh.param("real_time", real_time, !sim_time);
+  // ~real_time: true, false, or "auto" (or unset): real time on the wall clock, lockstep on simulated time.
+  real_time = !sim_time;
+  if (!pnh.getParam("real_time", real_time)) {
+    std::string mode = "auto";
+    pnh.getParam("real_time", mode);
+    if (mode == "true" || mode == "false")
+      real_time = mode == "true";
+    else if (mode != "auto") {
+      ROS_FATAL("flatnav_sim: ~real_time must be true, false or auto, not '%s'", mode.c_str());
+      return 2;
+    }
+  }
   if (real_time && !sim_time && rate_factor != 1.0) {
     ROS_FATAL("flatnav_sim: on the wall clock (no /use_sim_time) the simulation runs at real time: rate_factor 1");
     return 2;

@@ -172,6 +172,41 @@ TEST(OutputFiles, AnInterruptedWriteLeavesNoTemporary) {
   expect_signal_at_rename_leaves_nothing(SIGINT, "interrupted");
 }
 
+TEST(OutputFiles, ASignalWhileARunsReportIsWrittenLeavesTheWholeOldSet) {
+  // Held once the first of its files is written to a temporary, the others not yet (the
+  // FLATNAV_TEST_HOLD_WHILE_WRITING hook), and signalled there: nothing of the new run appears.
+  const fs::path dir = work_dir() / "while_writing";
+  fs::remove_all(dir);
+  const std::string run = "run --start 3,12 --goal 6,12 --map " FLATNAV_SOURCE_DIR
+                          "/config/maps/depot.yaml --out-dir " +
+                          dir.string() + " --bag " + (dir / "trip.bag").string();
+  ASSERT_EQ(flatnav(run).exit_code, 0);
+  const std::vector<std::string> files{"plan.csv", "simulation.csv", "run.svg", "trip.bag"};
+  std::vector<std::string> old;
+  for (const std::string& f : files) old.push_back(slurp(dir / f));
+  const fs::path marker = work_dir() / "while_writing.ready";
+  fs::remove(marker);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::setenv("FLATNAV_TEST_HOLD_WHILE_WRITING", marker.c_str(), 1);
+    ::freopen("/dev/null", "w", stdout);
+    const std::string command = std::string(FLATNAV_EXE) + " " + run + " --push 2,0.2,0";  // another run
+    ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::exists(marker)) << "the run never wrote its set";
+  EXPECT_FALSE(temporaries_in(dir).empty());  // the first temporary, complete
+  ::kill(child, SIGTERM);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_EQ(WTERMSIG(status), SIGTERM);
+  for (std::size_t i = 0; i < files.size(); ++i) EXPECT_EQ(slurp(dir / files[i]), old[i]) << files[i] << " changed";
+  EXPECT_TRUE(temporaries_in(dir).empty());
+}
+
 TEST(OutputFiles, ASignalBetweenTheRenamesOfARunsReportLeavesTheWholeNewSet) {
   // The run is held after the first file of its set is renamed into place (the
   // FLATNAV_TEST_HOLD_BETWEEN_RENAMES hook) and signalled there, every time, not by timing.

@@ -64,7 +64,9 @@ class OutputSet {
 /// write_atomically and OutputSet::commit create that file once their temporaries are complete and
 /// wait (up to 60 s) before renaming them, so that a test can interrupt a write at that point. With
 /// FLATNAV_TEST_HOLD_BETWEEN_RENAMES naming a file, OutputSet::commit of two or more files creates it
-/// after the first rename and waits until a signal is held (or 60 s).
+/// after the first rename and waits until a signal is held (or 60 s); with
+/// FLATNAV_TEST_HOLD_WHILE_WRITING, once the first temporary of two or more is complete and the
+/// others are not written yet.
 
 /// Installs SIGINT, SIGTERM, SIGHUP, SIGQUIT and SIGPIPE handlers that remove the temporaries being
 /// written, then end the process as the signal would, and ignores SIGXFSZ (a write past the file-size
