@@ -5,11 +5,9 @@
 #include <cstdint>
 #include <limits>
 
-namespace flatnav {
-namespace {
-constexpr double kFar = 1e20;  // "no site": larger than any squared distance on a map
-}
+#include "flatnav/maps/detail/zeroed_array.hpp"
 
+namespace flatnav {
 void squared_distance_transform_1d(const double* f, int n, double* d, int* v, double* z) {
   // Lower envelope of the parabolas (q - p)^2 + f(p) (Felzenszwalb & Huttenlocher 2012).
   int k = 0;
@@ -35,6 +33,31 @@ void squared_distance_transform_1d(const double* f, int n, double* d, int* v, do
   }
 }
 
+namespace {
+
+/// Phase one of the exact transform (Meijster et al. 2000): each cell's distance, in cells, to the
+/// nearest blocking cell in its own column of the padded grid (a blocking ring around the map), by
+/// one sweep down and one up over whole rows: contiguous and vectorizable, unlike a column at a time.
+detail::ZeroedArray<int> column_distances(const OccupancyGrid& grid, bool unknown_is_obstacle) {
+  const int w = grid.width + 2, h = grid.height + 2;
+  detail::ZeroedArray<int> g(std::size_t(w) * h, detail::Pages::kHuge);  // row 0, the ring, stays 0
+  for (int iy = 1; iy < h - 1; ++iy) {
+    const Cell* cells = &grid.cells[std::size_t(iy - 1) * grid.width];
+    const int* above = &g[std::size_t(iy - 1) * w];
+    int* row = &g[std::size_t(iy) * w];
+    row[0] = row[w - 1] = 0;
+    for (int ix = 1; ix < w - 1; ++ix) row[ix] = blocks(cells[ix - 1], unknown_is_obstacle) ? 0 : above[ix] + 1;
+  }
+  for (int iy = h - 2; iy >= 1; --iy) {  // the last row, the ring, is 0
+    const int* below = &g[std::size_t(iy + 1) * w];
+    int* row = &g[std::size_t(iy) * w];
+    for (int ix = 0; ix < w; ++ix) row[ix] = std::min(row[ix], below[ix] + 1);
+  }
+  return g;
+}
+
+}  // namespace
+
 ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstacle)
     : width_(grid.width),
       height_(grid.height),
@@ -43,37 +66,30 @@ ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstac
       origin_y_m_(grid.origin_y_m) {
   // A ring of blocked cells around the map makes the outside an obstacle.
   const int w = width_ + 2, h = height_ + 2;
-  std::vector<double> squared(std::size_t(w) * h, kFar);
-  for (int iy = 0; iy < h; ++iy) {
-    for (int ix = 0; ix < w; ++ix) {
-      const bool border = ix == 0 || iy == 0 || ix == w - 1 || iy == h - 1;
-      if (border || blocks(grid.at(ix - 1, iy - 1), unknown_is_obstacle)) squared[std::size_t(iy) * w + ix] = 0.0;
-    }
-  }
-  const int longest = std::max(w, h);
-  std::vector<double> f(longest), d(longest), z(longest + 1);
-  std::vector<int> v(longest);
-  for (int ix = 0; ix < w; ++ix) {  // columns
-    for (int iy = 0; iy < h; ++iy) f[iy] = squared[std::size_t(iy) * w + ix];
-    squared_distance_transform_1d(f.data(), h, d.data(), v.data(), z.data());
-    for (int iy = 0; iy < h; ++iy) squared[std::size_t(iy) * w + ix] = d[iy];
-  }
-  distance_m_.resize(std::size_t(width_) * height_);
-  for (int iy = 1; iy < h - 1; ++iy) {  // rows, keeping the interior
-    double* row = &squared[std::size_t(iy) * w];
-    squared_distance_transform_1d(row, w, d.data(), v.data(), z.data());
+  const detail::ZeroedArray<int> g = column_distances(grid, unknown_is_obstacle);
+  // Phase two: along each row, the lower envelope of the parabolas (x - i)^2 + g(i)^2.
+  const auto n = static_cast<std::size_t>(w);
+  std::vector<double> f(n), d(n), z(n + 1);
+  std::vector<int> v(n);
+  distance_m_ = detail::ZeroedArray<float>(std::size_t(width_) * height_, detail::Pages::kHuge);
+  for (int iy = 1; iy < h - 1; ++iy) {  // the interior rows
+    const int* column = &g[std::size_t(iy) * w];
+    for (int ix = 0; ix < w; ++ix) f[std::size_t(ix)] = double(column[ix]) * column[ix];
+    squared_distance_transform_1d(f.data(), w, d.data(), v.data(), z.data());
+    float* out = &distance_m_[std::size_t(iy - 1) * width_];
+    double row_max = 0.0;  // of the squared cell distances: one square root per row for the maximum
     for (int ix = 1; ix < w - 1; ++ix) {
-      const double metres = std::sqrt(d[ix]) * resolution_m_;
-      distance_m_[std::size_t(iy - 1) * width_ + (ix - 1)] = static_cast<float>(metres);
-      max_clearance_m_ = std::max(max_clearance_m_, metres);
+      out[ix - 1] = static_cast<float>(std::sqrt(d[std::size_t(ix)]) * resolution_m_);
+      row_max = std::max(row_max, d[std::size_t(ix)]);
     }
+    max_clearance_m_ = std::max(max_clearance_m_, std::sqrt(row_max) * resolution_m_);
   }
   index_row_neighbours();
 }
 
 void ClearanceField::index_row_neighbours() {
-  blocked_left_.resize(distance_m_.size());
-  blocked_right_.resize(distance_m_.size());
+  blocked_left_ = detail::ZeroedArray<std::uint16_t>(distance_m_.size(), detail::Pages::kHuge);
+  blocked_right_ = detail::ZeroedArray<std::uint16_t>(distance_m_.size(), detail::Pages::kHuge);
   for (int iy = 0; iy < height_; ++iy) {
     const std::size_t row = std::size_t(iy) * width_;
     std::uint16_t run = kNoBlockedCell;

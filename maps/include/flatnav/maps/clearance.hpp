@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "flatnav/maps/detail/zeroed_array.hpp"
 #include "flatnav/maps/occupancy_grid.hpp"
 
 namespace flatnav {
@@ -54,13 +55,14 @@ class ClearanceField {
   int width_ = 0, height_ = 0;
   double resolution_m_ = 0.0, origin_x_m_ = 0.0, origin_y_m_ = 0.0;
   double max_clearance_m_ = 0.0;
-  std::vector<float> distance_m_;
+  // Large, and written once: in huge pages where the kernel allows them (one page fault per 2 MiB).
+  detail::ZeroedArray<float> distance_m_;
   // Per cell, how many cells away the nearest blocking cell of its row is, leftwards and rightwards
   // (0 on a blocking cell; kNoBlockedCell when that side of the row has none). Runs longer than
   // 65,534 cells are recorded as 65,534: far past any search distance, and an under-report only.
   // 4 bytes a cell, as much again as the distances: the exact clearance's index.
   static constexpr std::uint16_t kNoBlockedCell = 0xFFFF;
-  std::vector<std::uint16_t> blocked_left_, blocked_right_;
+  detail::ZeroedArray<std::uint16_t> blocked_left_, blocked_right_;
   void index_row_neighbours();
 };
 

@@ -15,7 +15,9 @@
 
 namespace flatnav::detail {
 
-enum class Pages { kLazy, kPrefaulted };
+/// kHuge: lazy, in transparent huge pages where the kernel allows them (madvise), so that touching
+/// a large array takes one page fault per 2 MiB instead of per 4 KiB.
+enum class Pages { kLazy, kPrefaulted, kHuge };
 
 template <typename T>
 class ZeroedArray {
@@ -30,6 +32,7 @@ class ZeroedArray {
       const int populate = pages == Pages::kPrefaulted ? MAP_POPULATE : 0;
       void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | populate, -1, 0);
       if (p == MAP_FAILED) throw std::bad_alloc();
+      if (pages == Pages::kHuge) madvise(p, bytes_, MADV_HUGEPAGE);  // advice only: ignored where not allowed
       data_ = static_cast<T*>(p);
     } else {
       data_ = static_cast<T*>(std::calloc(n, sizeof(T)));
@@ -47,6 +50,9 @@ class ZeroedArray {
 
   T& operator[](std::size_t i) { return data_[i]; }
   const T& operator[](std::size_t i) const { return data_[i]; }
+  [[nodiscard]] std::size_t size() const { return bytes_ / sizeof(T); }
+  [[nodiscard]] T* data() { return data_; }
+  [[nodiscard]] const T* data() const { return data_; }
 
  private:
   static constexpr std::size_t kMapBytes = std::size_t{128} << 10;
