@@ -1,14 +1,49 @@
 #include "flatnav/io/log_csv.hpp"
 
+#include <charconv>
+
 namespace flatnav {
+namespace {
+
+/// One row as printf's "%.6f" (time) and "%.9g" (values) would write it, by std::to_chars into one buffer.
+class Row {
+ public:
+  Row& fixed6(double v) { return put(v, std::chars_format::fixed, 6); }
+  Row& general9(double v) { return put(v, std::chars_format::general, 9); }
+  Row& flag(bool v) {
+    separate();
+    *at_++ = v ? '1' : '0';
+    return *this;
+  }
+  void write(std::FILE* out) {
+    *at_++ = '\n';
+    std::fwrite(line_, 1, static_cast<std::size_t>(at_ - line_), out);
+  }
+
+ private:
+  Row& put(double v, std::chars_format format, int precision) {
+    separate();
+    at_ = std::to_chars(at_, line_ + sizeof line_ - 2, v, format, precision).ptr;
+    return *this;
+  }
+  void separate() {
+    if (at_ != line_) *at_++ = ',';
+  }
+  char line_[17 * 40];
+  char* at_ = line_;
+};
+
+}  // namespace
 
 void write_simulation_log_csv(std::FILE* out, const std::vector<LogRow>& log) {
   std::fprintf(out, "%s\n", kSimulationLogHeader);
   for (const LogRow& r : log) {
-    std::fprintf(out, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%d\n", r.t_s,
-                 r.x.x_m, r.y.x_m, r.x.v_mps, r.y.v_mps, r.x.lean_rad, r.y.lean_rad, r.ref_x_m, r.ref_y_m,
-                 r.torque_x_nm, r.torque_y_nm, r.x.lean_rate_radps, r.y.lean_rate_radps, r.recovering ? 1 : 0,
-                 r.ref_lean_x_rad, r.ref_lean_y_rad, r.lean_saturated ? 1 : 0);
+    Row row;
+    row.fixed6(r.t_s);
+    for (double v : {r.x.x_m, r.y.x_m, r.x.v_mps, r.y.v_mps, r.x.lean_rad, r.y.lean_rad, r.ref_x_m, r.ref_y_m,
+                     r.torque_x_nm, r.torque_y_nm, r.x.lean_rate_radps, r.y.lean_rate_radps})
+      row.general9(v);
+    row.flag(r.recovering).general9(r.ref_lean_x_rad).general9(r.ref_lean_y_rad).flag(r.lean_saturated).write(out);
   }
 }
 

@@ -1,5 +1,7 @@
 #include "flatnav/io/trajectory_csv.hpp"
 
+#include <charconv>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -31,10 +33,17 @@ void write_row(std::FILE* out, const TrajectorySample& s) {
                                    s.torque_x_nm,
                                    s.torque_y_nm};
   // Time with every digit, so rows stay strictly increasing whatever the clock's offset (t near
-  // 1e9 s, epoch-style); the rest to 12 significant digits.
-  std::fprintf(out, "%.17g", values[0]);
-  for (int i = 1; i < kColumns; ++i) std::fprintf(out, ",%.12g", values[i]);
-  std::fputc('\n', out);
+  // 1e9 s, epoch-style); the rest to 12 significant digits. std::to_chars writes what printf's %.17g
+  // and %.12g write, without the locale and format parsing (a fifth of `flatnav plan` was printf).
+  char line[kColumns * 32];
+  char* at = line;
+  char* const end = line + sizeof line;
+  for (int i = 0; i < kColumns; ++i) {
+    if (i > 0) *at++ = ',';
+    at = std::to_chars(at, end - 1, values[i], std::chars_format::general, i == 0 ? 17 : 12).ptr;
+  }
+  *at++ = '\n';
+  std::fwrite(line, 1, static_cast<std::size_t>(at - line), out);
 }
 
 TrajectorySample from_row(const double* v) {

@@ -66,17 +66,21 @@ FootprintGrid::FootprintGrid(const ClearanceField& field, double radius_m, doubl
 
 void FootprintGrid::label_components() {
   std::vector<int> queue;
+  queue.reserve(labels_.size());  // one component can be the whole grid: no copies while it grows
   std::int32_t label = 0;
+  // A move exists only to a cell of the grid, so its neighbour is an index offset (no division).
+  int offset[8];
+  for (int d = 0; d < 8; ++d) offset[d] = kDy[d] * width_ + kDx[d];
   for (int start = 0; start < width_ * height_; ++start) {
     if (labels_[start] != -1) continue;
     labels_[start] = ++label;
     queue.assign(1, start);
     for (std::size_t head = 0; head < queue.size(); ++head) {
-      const int x = queue[head] % width_, y = queue[head] / width_;
+      const int cell = queue[head];
       for (int d = 0; d < 8; ++d) {
-        if (!(moves_[queue[head]] & (1u << d))) continue;
-        const std::size_t next = index(x + kDx[d], y + kDy[d]);
-        if (labels_[next] == -1) labels_[next] = label, queue.push_back(static_cast<int>(next));
+        if (!(moves_[std::size_t(cell)] & (1u << d))) continue;
+        const int next = cell + offset[d];
+        if (labels_[std::size_t(next)] == -1) labels_[std::size_t(next)] = label, queue.push_back(next);
       }
     }
   }
@@ -92,16 +96,21 @@ FootprintGrid FootprintGrid::coarsened(int block) const {
   c.radius_m_ = radius_m_;
   c.labels_.assign(std::size_t(c.width_) * c.height_, 0);
   c.moves_.assign(c.labels_.size(), 0);
-  for (int iy = 0; iy < height_; ++iy) {
-    for (int ix = 0; ix < width_; ++ix) {
+  // A move leaves its block only from a cell on the block's rim, and then by one block at most: the
+  // blocks and the offsets come from each cell's place in its block, with no division per cell.
+  const auto block_step = [block](int r) { return r < 0 ? -1 : r >= block ? 1 : 0; };
+  for (int iy = 0, by = 0, ry = 0; iy < height_; ++iy, ry == block - 1 ? (ry = 0, ++by) : ++ry) {
+    const bool rim_y = ry == 0 || ry == block - 1;
+    for (int ix = 0, bx = 0, rx = 0; ix < width_; ++ix, rx == block - 1 ? (rx = 0, ++bx) : ++rx) {
       const std::size_t i = index(ix, iy);
       if (labels_[i] == 0) continue;
-      const int bx = ix / block, by = iy / block;
-      c.labels_[c.index(bx, by)] = -1;
+      const std::size_t coarse_cell = c.index(bx, by);
+      c.labels_[coarse_cell] = -1;
+      if (!rim_y && rx != 0 && rx != block - 1) continue;  // inside its block: every move stays there
       for (int d = 0; d < 8; ++d) {
         if (!(moves_[i] & (1u << d))) continue;
-        const int nbx = (ix + kDx[d]) / block, nby = (iy + kDy[d]) / block;
-        if (nbx != bx || nby != by) c.moves_[c.index(bx, by)] |= std::uint8_t(1u << direction_of(nbx - bx, nby - by));
+        const int sx = block_step(rx + kDx[d]), sy = block_step(ry + kDy[d]);
+        if (sx != 0 || sy != 0) c.moves_[coarse_cell] |= std::uint8_t(1u << direction_of(sx, sy));
       }
     }
   }
