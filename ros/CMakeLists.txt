@@ -34,7 +34,7 @@ else()
   set(FLATNAV_SHARE_INSTALL_DIR share/flatnav)
 endif()
 
-add_library(flatnav_ros_bridge STATIC src/bridge.cpp)
+add_library(flatnav_ros_bridge STATIC src/bridge.cpp src/laser.cpp)
 target_include_directories(flatnav_ros_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(flatnav_ros_bridge PRIVATE flatnav::nav flatnav::sim flatnav::io)
 

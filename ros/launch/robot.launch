@@ -18,6 +18,8 @@
   <arg name="rate_factor" default="1.0"/>
   <arg name="start_x" default="0.0"/>
   <arg name="start_y" default="0.0"/>
+  <arg name="laser" default="false"/>
+  <arg name="obstacles" default="[]"/>
   <param if="$(arg set_sim_time)" name="/use_sim_time" value="$(arg use_sim_time)"/>
   <node pkg="flatnav" type="flatnav_map_node" name="flatnav_map" output="screen" respawn="true">
     <param name="yaml" value="$(arg map)"/>

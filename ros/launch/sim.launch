@@ -18,6 +18,8 @@
   <arg name="use_sim_time" default="true"/>
   <arg name="real_time" default="auto" doc="true: never wait for the planner; false: lockstep; auto: real time on the wall clock only"/>
   <arg name="rate_factor" default="1.0" doc="simulated time over wall time (simulated time only)"/>
+  <arg name="laser" default="true" doc="simulate a planar laser on scan (the planner adds what it sees to its map)"/>
+  <arg name="obstacles" default="[]" doc="round obstacles of the sim's world beyond the map: [x, y, radius, ...] (m)"/>
   <arg name="start_x" default="2.5"/>
   <arg name="start_y" default="2.0"/>
   <!-- A plan from a moving state takes over this far ahead (plan-clock s): raise it with rate_factor. -->
@@ -32,6 +34,8 @@
     <param name="start_y" value="$(arg start_y)"/>
     <param name="rate_factor" value="$(arg rate_factor)"/>
     <param name="real_time" value="$(arg real_time)"/>
+    <param name="laser" value="$(arg laser)"/>
+    <rosparam param="obstacles" subst_value="true">$(arg obstacles)</rosparam>
     <param name="map_frame" value="$(arg map_frame)"/>
     <param name="odom_frame" value="$(arg odom_frame)"/>
     <param name="base_frame" value="$(arg base_frame)"/>

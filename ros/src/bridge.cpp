@@ -279,6 +279,19 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
   return out;
 }
 
+bool Planner::plan_blocked(const PlanCopy& copy, const PreparedMap& map, double t_s) {
+  if (copy.empty() || !map.data_ || !map.data_->world) return false;
+  const NavigationWorld& world = *map.data_->world;
+  const Chain& plan = copy.data_->chain;
+  double start_s = plan.start_time_s;
+  for (const PlanarSegment& segment : plan.segments) {
+    const double end_s = start_s + segment.duration_s();
+    if (end_s >= t_s && !collision_free(world.constants(), world.planning_map(), segment)) return true;
+    start_s = end_s;
+  }
+  return false;
+}
+
 std::string Planner::stop(double t_s, const PlanarStateData& measured) {
   Impl& m = *impl_;
   m.goal.reset();

@@ -19,6 +19,7 @@
 #include <nav_msgs/Path.h>
 #include <ros/callback_queue.h>
 #include <sensor_msgs/JointState.h>
+#include <sensor_msgs/LaserScan.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/String.h>
 #include <tf2_ros/buffer.h>
@@ -44,6 +45,7 @@
 #include <vector>
 
 #include "flatnav/ros/bridge.hpp"
+#include "flatnav/ros/laser.hpp"
 #include "master_watch.hpp"
 #include "ros_messages.hpp"
 
@@ -227,10 +229,12 @@ class PlannerNode {
     status_history_ = nh.advertise<std_msgs::String>("flatnav/status_history", 1, true);
     step_times_ = nh.advertise<std_msgs::String>("flatnav/step_times", 1);
     diagnostics_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 1);
+    obstacle_map_ = nh.advertise<nav_msgs::OccupancyGrid>("flatnav/obstacles", 1, true);
     publisher_ = std::make_unique<PlanPublisher>(path_, trajectory_, joint_trajectory_, status_, frame_,
                                                  planner_->control_period_s(), planner_->lean_limit_rad());
     map_ = slow_nh.subscribe("map", 1, &PlannerNode::on_map, this);
     goal_ = slow_nh.subscribe("move_base_simple/goal", 1, &PlannerNode::on_simple_goal, this);
+    scan_ = slow_nh.subscribe("scan", 2, &PlannerNode::on_scan, this);
     odom_ = nh.subscribe("odom", 50, &PlannerNode::on_odom, this, ros::TransportHints().tcpNoDelay());
     action_ = std::make_unique<MoveBaseServer>(
         slow_nh, "move_base", [this](MoveBaseServer::GoalHandle g) { on_action_goal(std::move(g)); },
@@ -264,11 +268,87 @@ class PlannerNode {
     }
     ROS_INFO("flatnav_planner: map %d x %d at %.3f m", msg->info.width, msg->info.height, msg->info.resolution);
     publish_status("map ok");
+    layer_ = std::make_unique<flatnav::ros_bridge::ObstacleLayer>(std::move(grid));  // a new map: nothing seen yet
+    pending_map_.reset();
     if (had_plan && !planner_->has_plan()) {
       ROS_ERROR("flatnav_planner: the goal has no plan on the new map");
       publish_hold("new map: no plan for the goal: holding");
       outcome_of_action_goal(ActionOutcome::Kind::kAborted, "no plan for the goal on the new map");
     }
+  }
+
+  // ---- Obstacles seen by a laser (the second spinner's thread, which alone touches the layer).
+
+  /// Marks and clears the obstacle layer; when it changed, builds the map with its obstacles outside
+  /// the lock. A plan it blocks is planned again on it at once; otherwise it waits as the pending map,
+  /// taken at the next goal or when a later scan finds the plan blocked.
+  void on_scan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+    if (!layer_) return;
+    const auto received = std::chrono::steady_clock::now();
+    double x = 0.0, y = 0.0, yaw = 0.0;
+    if (!sensor_pose(msg->header, x, y, yaw)) return;
+    const flatnav::ros_bridge::ScanGeometry geometry{msg->angle_min, msg->angle_increment, msg->range_min,
+                                                     msg->range_max};
+    layer_changed_ = layer_->integrate(x, y, yaw, geometry, msg->ranges) || layer_changed_;
+    // The map is built again for a change at most every kLayerPeriod (it takes tens of ms); a change
+    // after a quiet spell, an obstacle that appears, is taken at once.
+    if (!layer_changed_ || received < next_layer_build_) return;
+    layer_changed_ = false;
+    next_layer_build_ = received + kLayerPeriod;
+    const flatnav::ros_bridge::GridData seen = layer_->combined();
+    obstacle_map_.publish(flatnav::ros_msgs::grid_message(seen, frame_));
+    flatnav::ros_bridge::PreparedMap prepared = planner_->prepare_map(seen);
+    PlanCopy followed;
+    double t_s = 0.0;
+    {
+      const SlowLock lock(mutex_, *planner_);
+      followed = planner_->current_plan(), t_s = t_s_;
+    }
+    // Checked outside the lock (it runs the continuous collision checks of the whole plan).
+    const bool blocked = Planner::plan_blocked(followed, prepared, t_s);
+    const SlowLock lock(mutex_, *planner_);
+    if (!followed.empty() && !blocked) {
+      pending_map_ = std::make_unique<flatnav::ros_bridge::PreparedMap>(std::move(prepared));
+      return;
+    }
+    pending_map_.reset();
+    const bool had_plan = planner_->has_plan();
+    const std::string why = planner_->use_map(std::move(prepared), measured_, t_s_);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - received).count();
+    if (!why.empty()) {
+      ROS_ERROR("flatnav_planner: the map with the scan's obstacles is refused: %s", why.c_str());
+      return;
+    }
+    if (had_plan) {
+      ROS_WARN("flatnav_planner: an obstacle on the plan (%ld cells seen): planning again", layer_->marked_cells());
+      publish_status("obstacle on the plan: planning again", ms);
+    }
+  }
+
+  /// The scanner's place and heading in the planning frame, through tf at the scan's stamp (or the
+  /// latest); false, reported once per frame, when tf has none.
+  bool sensor_pose(const std_msgs::Header& header, double& x, double& y, double& yaw) {
+    const std::string frame = header.frame_id.empty() ? frame_ : header.frame_id;
+    if (frame == frame_) return x = 0.0, y = 0.0, yaw = 0.0, true;
+    geometry_msgs::TransformStamped t;
+    try {
+      // At the scan's own stamp, never an older pose: a moving robot's scan placed where it was a
+      // tenth of a second earlier would mark walls in free space. The transform may come just after
+      // the scan, so it is waited for a little (this thread is not the control step's).
+      if (!tf_.canTransform(frame_, frame, header.stamp, ros::Duration(0.1))) return false;
+      t = tf_.lookupTransform(frame_, frame, header.stamp);
+    } catch (const tf2::TransformException&) {
+      if (unplaced_scan_frames_.insert(frame).second) {
+        ROS_ERROR("flatnav_planner: scans in frame '%s' ignored: no transform to '%s'", frame.c_str(), frame_.c_str());
+        const SlowLock lock(mutex_, *planner_);
+        publish_status("scan ignored: no transform from '" + frame + "' to '" + frame_ + "'");
+      }
+      return false;
+    }
+    const geometry_msgs::Quaternion& q = t.transform.rotation;
+    x = t.transform.translation.x, y = t.transform.translation.y;
+    yaw = flatnav::ros_bridge::yaw_of_quaternion(q.w, q.x, q.y, q.z);
+    return true;
   }
 
   void on_simple_goal(const geometry_msgs::PoseStamped::ConstPtr& msg) {
@@ -320,6 +400,12 @@ class PlannerNode {
       ROS_ERROR("flatnav_planner: goal ignored: no odometry yet");
       publish_status("goal ignored: no odometry yet");
       return "no odometry yet";
+    }
+    if (pending_map_) {  // what the laser has seen since the plan was made
+      const std::string refused = planner_->use_map(std::move(*pending_map_), measured_, t_s_);
+      if (!refused.empty())
+        ROS_ERROR("flatnav_planner: the map with the scan's obstacles is refused: %s", refused.c_str());
+      pending_map_.reset();
     }
     const bool had_plan = planner_->has_plan();
     const std::string why = planner_->set_goal(x, y, measured_, t_s_);
@@ -586,6 +672,7 @@ class PlannerNode {
     value("control_step_p99_ms", number(step_times_ms_.calls ? step_times_ms_.percentile_ms(0.99) : 0.0));
     value("control_step_max_ms", number(step_times_ms_.max_ms));
     value("navigator_step_max_ms", number(navigator_times_ms_.max_ms));
+    value("obstacle_cells", std::to_string(layer_ ? layer_->marked_cells() : 0));  // seen by the laser, not in the map
     diagnostic_msgs::DiagnosticArray array;
     array.header.stamp = ros::Time::now();
     array.status.push_back(status);
@@ -598,8 +685,14 @@ class PlannerNode {
   ros::NodeHandle slow_nh_;
   std::mutex mutex_;  // the planner and everything below that two threads touch
   ros::Publisher path_, trajectory_, joint_trajectory_, feedforward_, command_, cmd_vel_, status_, status_history_,
-      step_times_, diagnostics_;
-  ros::Subscriber map_, goal_, odom_;
+      step_times_, diagnostics_, obstacle_map_;
+  ros::Subscriber map_, goal_, odom_, scan_;
+  std::unique_ptr<flatnav::ros_bridge::ObstacleLayer> layer_;      // the second thread's only
+  std::unique_ptr<flatnav::ros_bridge::PreparedMap> pending_map_;  // under the mutex
+  std::set<std::string> unplaced_scan_frames_;
+  static constexpr std::chrono::milliseconds kLayerPeriod{200};
+  bool layer_changed_ = false;
+  std::chrono::steady_clock::time_point next_layer_build_{};
   ros::WallTimer report_, feedback_;
   PlanarStateData measured_;
   double t_s_ = 0.0, last_planning_ms_ = 0.0;

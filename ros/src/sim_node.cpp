@@ -10,7 +10,9 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Vector3.h>
 #include <geometry_msgs/Vector3Stamped.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/LaserScan.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -21,6 +23,7 @@
 #include <string>
 
 #include "flatnav/ros/bridge.hpp"
+#include "flatnav/ros/laser.hpp"
 #include "master_watch.hpp"
 #include "ros_messages.hpp"
 
@@ -48,6 +51,17 @@ class SimNode {
     push_ = nh.subscribe("flatnav/push", 10, &SimNode::on_push, this);
   }
 
+  /// A simulated planar laser on `scan` (in the level `laser` frame at the ball, every kScanPeriod_s of the
+  /// simulation's time) against the map on /map and the round obstacles of the sim's own world: `circles` to start
+  /// with, replaced by each flatnav/sim_obstacles message (x, y, radius triples, m).
+  void enable_laser(ros::NodeHandle& nh, std::vector<flatnav::ros_bridge::Circle> circles) {
+    circles_ = std::move(circles);
+    scan_ = nh.advertise<sensor_msgs::LaserScan>("scan", 2);
+    map_ = nh.subscribe("map", 1, &SimNode::on_map, this);
+    obstacles_ = nh.subscribe("flatnav/sim_obstacles", 2, &SimNode::on_obstacles, this);
+    laser_ = true;
+  }
+
   void run() {
     ros::WallRate rate(1.0 / (sim_->control_period_s() / rate_factor_));
     publish(true);  // the state at t = 0, before the first step
@@ -58,6 +72,7 @@ class SimNode {
         ROS_ERROR_ONCE("flatnav_sim: the robot fell at t = %.3f s", sim_->time_s());
       }
       publish(true);
+      if (laser_ && sim_->time_s() >= next_scan_s_) publish_scan(), next_scan_s_ = sim_->time_s() + kScanPeriod_s;
       rate.sleep();
     }
   }
@@ -104,6 +119,46 @@ class SimNode {
       lean_limit_rad_ = limit, stopping_ = stopping;
       sim_->follow_limits(lean_limit_rad_, stopping_);
     }
+  }
+
+  void on_map(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
+    if (!flatnav::ros_msgs::grid_from_message(*msg, world_))
+      ROS_ERROR("flatnav_sim: a rotated map: the laser ignores it");
+  }
+
+  void on_obstacles(const std_msgs::Float64MultiArray::ConstPtr& msg) {
+    if (msg->data.size() % 3 != 0) {
+      ROS_ERROR("flatnav_sim: flatnav/sim_obstacles needs x, y, radius triples: ignored");
+      return;
+    }
+    circles_.clear();
+    for (std::size_t i = 0; i < msg->data.size(); i += 3)
+      circles_.push_back({msg->data[i], msg->data[i + 1], msg->data[i + 2]});
+    ROS_WARN("flatnav_sim: %zu obstacle(s) in the world", circles_.size());
+  }
+
+  void publish_scan() {
+    const flatnav::ros_bridge::PlanarStateData s = sim_->state();
+    flatnav::ros_bridge::ScanGeometry geometry{-M_PI, 2.0 * M_PI / kBeams, 0.05, kRangeMax_m};
+    sensor_msgs::LaserScan scan;
+    scan.header.frame_id = laser_frame_;
+    scan.header.stamp = sim_time_ ? ros::Time(sim_->time_s()) : wall_start_ + ros::Duration(sim_->time_s());
+    // The simulated laser does not lean with the body: its frame is the ball's place, level, no yaw.
+    geometry_msgs::TransformStamped tf;
+    tf.header.frame_id = odom_frame_;
+    tf.header.stamp = scan.header.stamp;
+    tf.child_frame_id = laser_frame_;
+    tf.transform.translation.x = s.x_m, tf.transform.translation.y = s.y_m;
+    tf.transform.rotation.w = 1.0;
+    broadcaster_.sendTransform(tf);
+    scan.angle_min = static_cast<float>(geometry.angle_min_rad);
+    scan.angle_increment = static_cast<float>(geometry.increment_rad);
+    scan.angle_max = static_cast<float>(geometry.angle_min_rad + (kBeams - 1) * geometry.increment_rad);
+    scan.scan_time = static_cast<float>(kScanPeriod_s);
+    scan.range_min = static_cast<float>(geometry.range_min_m);
+    scan.range_max = static_cast<float>(geometry.range_max_m);
+    scan.ranges = flatnav::ros_bridge::simulate_scan(world_, circles_, s.x_m, s.y_m, geometry, kBeams);
+    scan_.publish(scan);
   }
 
   void on_push(const geometry_msgs::Vector3::ConstPtr& msg) {
@@ -153,8 +208,15 @@ class SimNode {
   ros::Time wall_start_;                  // without simulated time, stamps are this plus the simulation's time
   double lean_limit_rad_ = 0.0;
   bool stopping_ = false;
-  ros::Publisher odom_, lean_, clock_;
-  ros::Subscriber trajectory_, feedforward_, push_;
+  ros::Publisher odom_, lean_, clock_, scan_;
+  ros::Subscriber trajectory_, feedforward_, push_, map_, obstacles_;
+  static constexpr int kBeams = 360;
+  static constexpr double kScanPeriod_s = 0.1, kRangeMax_m = 8.0;
+  bool laser_ = false;
+  std::string laser_frame_ = "laser";
+  double next_scan_s_ = 0.0;
+  flatnav::ros_bridge::GridData world_;  // the map the laser sees, with the circles
+  std::vector<flatnav::ros_bridge::Circle> circles_;
   tf2_ros::TransformBroadcaster broadcaster_;
 };
 
@@ -212,6 +274,19 @@ int main(int argc, char** argv) {
     static_broadcaster.sendTransform(identity);
   }
   SimNode node(nh, std::move(sim), rate_factor, sim_time, real_time, odom_frame, base_frame);
+  bool laser = false;
+  pnh.param("laser", laser, false);
+  if (laser) {
+    std::vector<double> flat;  // ~obstacles: x, y, radius triples
+    pnh.param("obstacles", flat, std::vector<double>{});
+    if (flat.size() % 3 != 0) {
+      ROS_FATAL("flatnav_sim: ~obstacles needs x, y, radius triples");
+      return 2;
+    }
+    std::vector<flatnav::ros_bridge::Circle> circles;
+    for (std::size_t i = 0; i < flat.size(); i += 3) circles.push_back({flat[i], flat[i + 1], flat[i + 2]});
+    node.enable_laser(nh, std::move(circles));
+  }
   ROS_INFO("flatnav_sim: %s, %s", sim_time ? "on simulated time (/clock)" : "on the wall clock",
            real_time ? "in real time" : "in lockstep with the planner");
   const flatnav::ros_nodes::MasterWatch master;

@@ -23,7 +23,8 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from test_ros_nodes import LEAN_LIMIT_DEG, Master, Recorder, check, footprint_clear, read_map, wait_for  # noqa: E402
+from test_ros_nodes import (FOOTPRINT_M, LEAN_LIMIT_DEG, Master, Recorder, check, footprint_clear,  # noqa: E402
+                            read_map, wait_for)
 
 START = (2.5, 2.0)
 
@@ -53,12 +54,12 @@ def run(master, node_dir, map_yaml, grid):
     from geometry_msgs.msg import Vector3Stamped
     from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
     from nav_msgs.msg import Odometry
-    from std_msgs.msg import String
+    from std_msgs.msg import Float64MultiArray, String
 
     master.start("map", [os.path.join(node_dir, "flatnav_map_node"), "_yaml:=" + map_yaml])
     master.start("planner", [os.path.join(node_dir, "flatnav_planner_node")])
     master.start("sim", [os.path.join(node_dir, "flatnav_sim_node"), "_start_x:=%g" % START[0],
-                         "_start_y:=%g" % START[1]])
+                         "_start_y:=%g" % START[1], "_laser:=true"])
     rospy.init_node("flatnav_real_robot_test", anonymous=True, disable_signals=True)
     rec = Recorder()
     covariances = []
@@ -165,6 +166,44 @@ def run(master, node_dir, map_yaml, grid):
     client.send_goal(goal(stopped_at[0] - 1.0, stopped_at[1], frame="odom"))
     state, text = result_of("the goal in odom", 40)
     check(state == GoalStatus.SUCCEEDED, "the goal in odom ended %d (%s)" % (state, text))
+
+    # ---- An obstacle in the sim's world that the planner's map lacks: the simulated laser sees it,
+    # the plan it blocks is planned again, and the robot goes round it with no contact. Removed
+    # again, the laser clears it, and a plan passes where it stood.
+    obstacle = (8.0, 2.0, 0.3)
+    obstacles_pub = rospy.Publisher("/flatnav/sim_obstacles", Float64MultiArray, queue_size=1, latch=True)
+    client.send_goal(goal(5.5, 2.0))
+    state, text = result_of("the goal before the obstacle", 40)
+    check(state == GoalStatus.SUCCEEDED, "the goal before the obstacle ended %d (%s)" % (state, text))
+    obstacles_pub.publish(Float64MultiArray(data=list(obstacle)))
+    wait_for(lambda: "1 obstacle(s) in the world" in master.log("sim"), 5, "the obstacle in the sim's world")
+    with rec.lock:
+        odom_before, statuses_before = len(rec.odom), len(rec.statuses)
+    client.send_goal(goal(11.0, 2.0))
+    state, text = result_of("the goal past the obstacle", 60)
+    check(state == GoalStatus.SUCCEEDED, "the goal past the obstacle ended %d (%s)" % (state, text))
+    with rec.lock:
+        track = rec.odom[odom_before:]
+        statuses = rec.statuses[statuses_before:]
+    closest = min(math.hypot(px - obstacle[0], py - obstacle[1]) - obstacle[2] for _, px, py in track)
+    check(closest > FOOTPRINT_M, "the footprint came within %.3f m of the obstacle's centre line" % closest)
+    detour = max(py for _, px, py in track)
+    check(detour > obstacle[1] + obstacle[2], "the robot did not go round the obstacle (highest y %.2f)" % detour)
+    replans = [st for st in statuses if "obstacle on the plan" in st]
+    print("obstacle: passed %.3f m clear of it (footprint %.2f m), %d re-plan(s) for it: %s"
+          % (closest, FOOTPRINT_M, len(replans), replans[:2]))
+    obstacles_pub.publish(Float64MultiArray(data=[]))
+    wait_for(lambda: "0 obstacle(s) in the world" in master.log("sim"), 5, "the obstacle's removal")
+    time.sleep(0.5)  # a few scans clear its cells
+    with rec.lock:
+        odom_before = len(rec.odom)
+    client.send_goal(goal(5.5, 2.0))
+    state, text = result_of("the goal back through the obstacle's place", 60)
+    check(state == GoalStatus.SUCCEEDED, "the goal back ended %d (%s)" % (state, text))
+    count = len(diagnostics)
+    wait_for(lambda: len(diagnostics) > count, 5, "the diagnostics after the way back")
+    cells = int({kv.key: kv.value for kv in diagnostics[-1].status[0].values}["obstacle_cells"])
+    check(cells <= 3, "%d cells of obstacles left in the planner's layer after the obstacle went" % cells)
 
     # ---- Health: diagnostics, and the status history a late subscriber reads.
     wait_for(lambda: diagnostics, 5, "/diagnostics")

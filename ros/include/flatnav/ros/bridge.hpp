@@ -146,6 +146,10 @@ class Planner {
   /// The quick part of set_map: the prepared map replaces the old one (its problem, if any, is returned
   /// and the old map kept).
   [[nodiscard]] std::string use_map(PreparedMap map, const PlanarStateData& measured, double t_s);
+  /// Whether `plan` (a copy of the one followed) touches the prepared map's obstacles with the
+  /// footprint (and the tracking margin) anywhere from t_s on; false for an empty plan. Reads only
+  /// its arguments, so it may run on another thread while step() runs.
+  [[nodiscard]] static bool plan_blocked(const PlanCopy& plan, const PreparedMap& map, double t_s);
   /// Brakes to a stop from `measured` within the limits (checked against the map) and forgets the
   /// goal: the robot stands where the stop ends. Empty: stopping (or nothing to stop); else why not.
   [[nodiscard]] std::string stop(double t_s, const PlanarStateData& measured);
