@@ -46,8 +46,7 @@ std::vector<float> simulate_scan(const GridData& grid, const std::vector<Circle>
   return ranges;
 }
 
-ObstacleLayer::ObstacleLayer(GridData static_map)
-    : static_(std::move(static_map)), marks_(static_.data.size(), 0) {}
+ObstacleLayer::ObstacleLayer(GridData static_map) : static_(std::move(static_map)), marks_(static_.data.size(), 0) {}
 
 bool ObstacleLayer::cell_of(double x_m, double y_m, std::size_t& index) const {
   if (!(static_.resolution_m > 0.0)) return false;
