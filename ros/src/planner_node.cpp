@@ -325,23 +325,28 @@ class PlannerNode {
     }
   }
 
-  /// The scanner's place and heading in the planning frame, through tf at the scan's stamp (or the
-  /// latest); false, reported once per frame, when tf has none.
+  /// The scanner's place and heading in the planning frame, through tf at the scan's stamp (waited
+  /// for up to 0.1 s); false, reported once per frame, when tf has none.
   bool sensor_pose(const std_msgs::Header& header, double& x, double& y, double& yaw) {
     const std::string frame = header.frame_id.empty() ? frame_ : header.frame_id;
     if (frame == frame_) return x = 0.0, y = 0.0, yaw = 0.0, true;
     geometry_msgs::TransformStamped t;
+    bool placed = false;
     try {
       // At the scan's own stamp, never an older pose: a moving robot's scan placed where it was a
       // tenth of a second earlier would mark walls in free space. The transform may come just after
       // the scan, so it is waited for a little (this thread is not the control step's).
-      if (!tf_.canTransform(frame_, frame, header.stamp, ros::Duration(0.1))) return false;
-      t = tf_.lookupTransform(frame_, frame, header.stamp);
+      placed = tf_.canTransform(frame_, frame, header.stamp, ros::Duration(0.1));
+      if (placed) t = tf_.lookupTransform(frame_, frame, header.stamp);
     } catch (const tf2::TransformException&) {
+      placed = false;
+    }
+    if (!placed) {
       if (unplaced_scan_frames_.insert(frame).second) {
-        ROS_ERROR("flatnav_planner: scans in frame '%s' ignored: no transform to '%s'", frame.c_str(), frame_.c_str());
+        ROS_ERROR("flatnav_planner: a scan in frame '%s' ignored: no transform to '%s' at its stamp", frame.c_str(),
+                  frame_.c_str());
         const SlowLock lock(mutex_, *planner_);
-        publish_status("scan ignored: no transform from '" + frame + "' to '" + frame_ + "'");
+        publish_status("scan ignored: no transform from '" + frame + "' to '" + frame_ + "' at its stamp");
       }
       return false;
     }
