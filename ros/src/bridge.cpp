@@ -273,8 +273,7 @@ ControlStep Planner::step(double t_s, const PlanarStateData& measured) {
       out.event = std::string(to_string(r.kind)) + " " + r.status_text();
     }
   }
-  if (out.new_plan)
-    out.plan.data_ = std::make_shared<const PlanCopy::Data>(PlanCopy::Data{m.navigator->plan(), m.world->constants()});
+  if (out.new_plan) out.plan = current_plan();
   out.arrived = m.navigator->arrived(t_s, to_state(measured));
   return out;
 }

@@ -447,10 +447,11 @@ class PlannerNode {
       return false;
     }
     const geometry_msgs::Quaternion& r = t.transform.rotation;
-    const double yaw = flatnav::ros_bridge::yaw_of_quaternion(r.w, r.x, r.y, r.z);
-    const double gx = x, gy = y;
-    x = t.transform.translation.x + std::cos(yaw) * gx - std::sin(yaw) * gy;
-    y = t.transform.translation.y + std::sin(yaw) * gx + std::cos(yaw) * gy;
+    PlanarStateData at;  // the goal as a state at rest, moved into the planning frame as odometry is
+    at.x_m = x, at.y_m = y;
+    at = flatnav::ros_bridge::in_parent_frame(at, t.transform.translation.x, t.transform.translation.y,
+                                              flatnav::ros_bridge::yaw_of_quaternion(r.w, r.x, r.y, r.z));
+    x = at.x_m, y = at.y_m;
     return true;
   }
 

@@ -142,7 +142,7 @@ class SimNode {
     flatnav::ros_bridge::ScanGeometry geometry{-M_PI, 2.0 * M_PI / kBeams, 0.05, kRangeMax_m};
     sensor_msgs::LaserScan scan;
     scan.header.frame_id = laser_frame_;
-    scan.header.stamp = sim_time_ ? ros::Time(sim_->time_s()) : wall_start_ + ros::Duration(sim_->time_s());
+    scan.header.stamp = stamp();
     // The simulated laser does not lean with the body: its frame is the ball's place, level, no yaw.
     geometry_msgs::TransformStamped tf;
     tf.header.frame_id = odom_frame_;
@@ -170,11 +170,13 @@ class SimNode {
     sim_->push(msg->x, msg->y);
   }
 
+  /// The simulation's time now as a stamp: itself on simulated time, the start plus it on the wall clock.
+  [[nodiscard]] ros::Time stamp() const { return wall_start_ + ros::Duration(sim_->time_s()); }
   /// The stamps' time less the simulation's own: 0 on simulated time, the start on the wall clock.
   [[nodiscard]] double clock_offset_s() const { return wall_start_.toSec(); }
 
   void publish(bool with_transform) {
-    const ros::Time now = sim_time_ ? ros::Time(sim_->time_s()) : wall_start_ + ros::Duration(sim_->time_s());
+    const ros::Time now = stamp();
     if (sim_time_) {
       rosgraph_msgs::Clock c;
       c.clock = now;

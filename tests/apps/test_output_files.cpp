@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -138,6 +139,38 @@ TEST(OutputFiles, TwentyPairsOfConcurrentWritersLeaveOneWholeFileEachTime) {
   EXPECT_TRUE(temporaries_in(dir).empty());
 }
 
+/// Runs `flatnav ARGS` (split as a shell splits words) with the test hook `hook` naming a marker file,
+/// waits until the command holds there, calls `while_held`, sends `signal` and returns the wait
+/// status: the signal reaches that stage of the write every time, not by timing.
+int signal_at_hold(const char* hook, const std::string& name, const std::string& args, int signal,
+                   const std::function<void()>& while_held) {
+  const fs::path marker = work_dir() / (name + ".ready");
+  fs::remove(marker);
+  const pid_t child = ::fork();
+  if (child < 0) return -1;
+  if (child == 0) {
+    ::setenv(hook, marker.c_str(), 1);
+    ::freopen("/dev/null", "w", stdout);
+    const std::string command = "exec " + std::string(FLATNAV_EXE) + " " + args;
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_TRUE(fs::exists(marker)) << name << ": the command never reached its hold";
+  while_held();
+  ::kill(child, signal);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return status;
+}
+
+/// The files' contents, in order.
+std::vector<std::string> contents(const fs::path& dir, const std::vector<std::string>& files) {
+  std::vector<std::string> out;
+  for (const std::string& f : files) out.push_back(slurp(dir / f));
+  return out;
+}
+
 /// A `flatnav trajectory` whose write holds, its temporary complete and not yet renamed (the
 /// FLATNAV_TEST_HOLD_BEFORE_RENAME hook), is sent `signal` there: the process ends by it, leaving
 /// neither the temporary nor the output. The signal comes at that point every time, not by timing.
@@ -146,22 +179,11 @@ void expect_signal_at_rename_leaves_nothing(int signal, const std::string& name)
   const fs::path dir = work_dir() / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const fs::path out = dir / "trajectory.csv", marker = work_dir() / (name + ".ready");
-  fs::remove(marker);
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    ::setenv("FLATNAV_TEST_HOLD_BEFORE_RENAME", marker.c_str(), 1);
-    ::execl(FLATNAV_EXE, FLATNAV_EXE, "trajectory", "--request", (kRequests + "rest_to_rest.yaml").c_str(), "--out",
-            out.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_TRUE(fs::exists(marker)) << "the write never reached its rename";
-  EXPECT_FALSE(temporaries_in(dir).empty());  // the temporary is there, complete
-  ::kill(child, signal);
-  int status = 0;
-  ::waitpid(child, &status, 0);
+  const fs::path out = dir / "trajectory.csv";
+  const int status =
+      signal_at_hold("FLATNAV_TEST_HOLD_BEFORE_RENAME", name,
+                     "trajectory --request " + kRequests + "rest_to_rest.yaml --out " + out.string(), signal,
+                     [&] { EXPECT_FALSE(temporaries_in(dir).empty()); });  // the temporary is there, complete
   ASSERT_TRUE(WIFSIGNALED(status));
   EXPECT_EQ(WTERMSIG(status), signal);
   EXPECT_TRUE(temporaries_in(dir).empty());
@@ -182,28 +204,13 @@ TEST(OutputFiles, ASignalWhileARunsReportIsWrittenLeavesTheWholeOldSet) {
                           dir.string() + " --bag " + (dir / "trip.bag").string();
   ASSERT_EQ(flatnav(run).exit_code, 0);
   const std::vector<std::string> files{"plan.csv", "simulation.csv", "run.svg", "trip.bag"};
-  std::vector<std::string> old;
-  for (const std::string& f : files) old.push_back(slurp(dir / f));
-  const fs::path marker = work_dir() / "while_writing.ready";
-  fs::remove(marker);
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    ::setenv("FLATNAV_TEST_HOLD_WHILE_WRITING", marker.c_str(), 1);
-    ::freopen("/dev/null", "w", stdout);
-    const std::string command = std::string(FLATNAV_EXE) + " " + run + " --push 2,0.2,0";  // another run
-    ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_TRUE(fs::exists(marker)) << "the run never wrote its set";
-  EXPECT_FALSE(temporaries_in(dir).empty());  // the first temporary, complete
-  ::kill(child, SIGTERM);
-  int status = 0;
-  ::waitpid(child, &status, 0);
+  const std::vector<std::string> old = contents(dir, files);
+  const int status =
+      signal_at_hold("FLATNAV_TEST_HOLD_WHILE_WRITING", "while_writing", run + " --push 2,0.2,0", SIGTERM,
+                     [&] { EXPECT_FALSE(temporaries_in(dir).empty()); });  // the first, complete
   ASSERT_TRUE(WIFSIGNALED(status));
   EXPECT_EQ(WTERMSIG(status), SIGTERM);
-  for (std::size_t i = 0; i < files.size(); ++i) EXPECT_EQ(slurp(dir / files[i]), old[i]) << files[i] << " changed";
+  EXPECT_EQ(contents(dir, files), old);
   EXPECT_TRUE(temporaries_in(dir).empty());
 }
 
@@ -220,31 +227,16 @@ TEST(OutputFiles, ASignalBetweenTheRenamesOfARunsReportLeavesTheWholeNewSet) {
   ASSERT_EQ(flatnav(run_to(dir, "6,12")).exit_code, 0);
   ASSERT_EQ(flatnav(run_to(reference, "5,12")).exit_code, 0);
   const std::vector<std::string> files{"plan.csv", "simulation.csv", "run.svg", "trip.bag"};
-  std::vector<std::string> old;
-  for (const std::string& f : files) old.push_back(slurp(dir / f));
-  const fs::path marker = work_dir() / "between.ready";
-  fs::remove(marker);
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    ::setenv("FLATNAV_TEST_HOLD_BETWEEN_RENAMES", marker.c_str(), 1);
-    ::freopen("/dev/null", "w", stdout);
-    const std::string command = std::string(FLATNAV_EXE) + " " + run_to(dir, "5,12");
-    ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_TRUE(fs::exists(marker)) << "the run never reached its renames";
-  EXPECT_EQ(slurp(dir / "plan.csv"), slurp(reference / "plan.csv"));  // renamed: the new run's
-  EXPECT_EQ(slurp(dir / "simulation.csv"), old[1]);                   // not yet: the old run's
-  ::kill(child, SIGTERM);
-  int status = 0;
-  ::waitpid(child, &status, 0);
+  const std::vector<std::string> old = contents(dir, files);
+  const int status = signal_at_hold("FLATNAV_TEST_HOLD_BETWEEN_RENAMES", "between", run_to(dir, "5,12"), SIGTERM, [&] {
+    EXPECT_EQ(slurp(dir / "plan.csv"), slurp(reference / "plan.csv"));  // renamed: the new run's
+    EXPECT_EQ(slurp(dir / "simulation.csv"), old[1]);                   // not yet: the old run's
+  });
   ASSERT_TRUE(WIFSIGNALED(status));
   EXPECT_EQ(WTERMSIG(status), SIGTERM);
-  for (std::size_t i = 0; i < files.size(); ++i)
-    EXPECT_NE(slurp(dir / files[i]), old[i]) << files[i] << " is the old run's";
-  EXPECT_EQ(slurp(dir / "simulation.csv"), slurp(reference / "simulation.csv"));
+  const std::vector<std::string> now = contents(dir, files);
+  for (std::size_t i = 0; i < files.size(); ++i) EXPECT_NE(now[i], old[i]) << files[i] << " is the old run's";
+  EXPECT_EQ(now[1], slurp(reference / "simulation.csv"));
   EXPECT_TRUE(temporaries_in(dir).empty());
 }
 

@@ -210,7 +210,9 @@ def check(condition, message):
         raise AssertionError(message)
 
 
-def main():
+def run_on_a_master(run, done):
+    """`run(master, NODE_DIR, MAP_YAML, grid)` on a private master: the nodes' logs on a failure,
+    every process stopped on any exit, `done` printed on success."""
     node_dir, map_yaml = sys.argv[1], sys.argv[2]
     grid = read_map(map_yaml)
     master = Master()
@@ -223,7 +225,11 @@ def main():
         raise
     finally:
         master.stop()
-    print("ros end to end: ok")
+    print(done)
+
+
+def main():
+    run_on_a_master(run, "ros end to end: ok")
 
 
 def run(master, node_dir, map_yaml, grid):

@@ -23,26 +23,14 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from test_ros_nodes import (FOOTPRINT_M, LEAN_LIMIT_DEG, Master, Recorder, check, footprint_clear,  # noqa: E402
-                            read_map, wait_for)
+from test_ros_nodes import (FOOTPRINT_M, LEAN_LIMIT_DEG, Recorder, check, footprint_clear,  # noqa: E402
+                            run_on_a_master, wait_for)
 
 START = (2.5, 2.0)
 
 
 def main():
-    node_dir, map_yaml = sys.argv[1], sys.argv[2]
-    grid = read_map(map_yaml)
-    master = Master()
-    try:
-        run(master, node_dir, map_yaml, grid)
-    except BaseException:
-        for name in master.logs:
-            if name != "master":
-                sys.stderr.write("---- %s log ----\n%s\n" % (name, master.log(name)[-3000:]))
-        raise
-    finally:
-        master.stop()
-    print("ros real robot: ok")
+    run_on_a_master(run, "ros real robot: ok")
 
 
 def run(master, node_dir, map_yaml, grid):
