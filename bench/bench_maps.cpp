@@ -1,6 +1,7 @@
 // Benchmarks of the maps module (issue: maps). Targets: load + EDT of the
 // 2000 x 2000 Nav2 benchmark map <= 100 ms; full-map Dijkstra <= 150 ms;
-// continuous check of a 10 s trajectory <= 20 us (medians).
+// continuous check of a 10 s trajectory <= 20 us (medians). Issue #33: a laser scan of 720 beams
+// integrated, with the clearance field updated, <= 2 ms.
 //   build/bench/bench_maps --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -9,6 +10,7 @@
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/maps/distance_field.hpp"
+#include "flatnav/maps/obstacle_layer.hpp"
 #include "flatnav/primitives/robot.hpp"
 
 namespace flatnav {
@@ -71,6 +73,48 @@ void BM_ContinuousCheck10s(benchmark::State& state) {
   state.counters["steps"] = steps;
 }
 BENCHMARK(BM_ContinuousCheck10s)->Unit(benchmark::kMicrosecond);
+
+/// A 720-beam scan (360 degrees, 10 m) from a sensor driving along +x at 1 m/s and 10 Hz, its scans
+/// integrated into an obstacle layer over the map and the clearance field updated from the cells they
+/// changed. A 0.3 m disc the map lacks stands 1.5 m ahead of the first pose. `flicker`: it is there
+/// on every other scan only, so that each scan marks or clears it (an obstacle that appears or goes,
+/// the layer's costliest case); otherwise it stays, and scans only refine its rim.
+void laser_scans(benchmark::State& state, const std::string& map_yaml, std::array<double, 2> start_m, bool flicker) {
+  const OccupancyGrid grid = read_map_server(map_yaml);
+  ObstacleLayer layer(grid);
+  ClearanceField field(grid);
+  const ScanGeometry scan{-M_PI, 2.0 * M_PI / 720, 0.05, 10.0};
+  const std::vector<Disc> disc{{{start_m[0] + 1.5, start_m[1]}, 0.3}};
+  std::vector<std::vector<float>> scans;  // simulated beforehand: the benchmark times integration only
+  for (int k = 0; k < 64; ++k)
+    scans.push_back(simulate_scan(grid, flicker && k % 2 ? std::vector<Disc>{} : disc,
+                                  {start_m[0] + 0.1 * (k % 8), start_m[1]}, 0.0, scan, 720));
+  long k = 0, rows = 0, changed = 0;
+  for (auto _ : state) {
+    const std::vector<float>& ranges = scans[std::size_t(k % 64)];
+    layer.integrate({start_m[0] + 0.1 * (k % 8), start_m[1]}, 0.0, scan, ranges.data(), ranges.size());
+    const std::vector<CellIndex> changes = layer.take_changes();
+    changed += long(changes.size());
+    rows += field.update(layer.grid(), changes);
+    ++k;
+  }
+  state.counters["cells_changed"] = benchmark::Counter(double(changed), benchmark::Counter::kAvgIterations);
+  state.counters["rows_recomputed"] = benchmark::Counter(double(rows), benchmark::Counter::kAvgIterations);
+  state.counters["marked"] = double(layer.marked_cells());
+}
+
+const std::string kDepot = FLATNAV_SOURCE_DIR "/config/maps/depot.yaml";
+void BM_LaserScan720_Depot(benchmark::State& state) { laser_scans(state, kDepot, {2.5, 2.0}, false); }
+void BM_LaserScan720_DepotObstacleComesAndGoes(benchmark::State& state) {
+  laser_scans(state, kDepot, {2.5, 2.0}, true);
+}
+void BM_LaserScan720_100by100_15ObstacleComesAndGoes(benchmark::State& state) {
+  if (!std::filesystem::exists(kBenchmarkMap)) return state.SkipWithError("tests/data/maps missing");
+  laser_scans(state, kBenchmarkMap, {50.0, 50.0}, true);
+}
+BENCHMARK(BM_LaserScan720_Depot)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LaserScan720_DepotObstacleComesAndGoes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LaserScan720_100by100_15ObstacleComesAndGoes)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace flatnav

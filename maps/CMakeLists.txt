@@ -3,7 +3,8 @@
 # continuous collision checking of flat-output trajectories (stepping by the
 # clearance, never by a fixed step), the 8-connected grid distance field, and
 # the footprint grid with its lazy goal distance that the planner's heuristic
-# and grid paths use. Builds on primitives (segments and chains).
+# and grid paths use, and the obstacle layer that a range sensor marks and clears over a
+# static map. Builds on primitives (segments and chains).
 flatnav_library(maps
   SOURCES
     src/occupancy_grid.cpp
@@ -12,4 +13,5 @@ flatnav_library(maps
     src/distance_field.cpp
     src/footprint_grid.cpp
     src/generated_map.cpp
+    src/obstacle_layer.cpp
   PUBLIC flatnav::primitives)

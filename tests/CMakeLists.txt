@@ -58,6 +58,8 @@ gtest_discover_tests(test_io DISCOVERY_TIMEOUT 30)
 
 add_executable(test_maps
   maps/test_clearance.cpp
+  maps/test_clearance_update.cpp
+  maps/test_obstacle_layer.cpp
   maps/test_collision.cpp
   maps/test_distance_field.cpp
   maps/test_footprint_grid.cpp

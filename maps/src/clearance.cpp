@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "flatnav/maps/detail/zeroed_array.hpp"
 
@@ -63,49 +65,151 @@ ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstac
       height_(grid.height),
       resolution_m_(grid.resolution_m),
       origin_x_m_(grid.origin_x_m),
-      origin_y_m_(grid.origin_y_m) {
-  // A ring of blocked cells around the map makes the outside an obstacle.
-  const int w = width_ + 2, h = height_ + 2;
-  const detail::ZeroedArray<int> g = column_distances(grid, unknown_is_obstacle);
-  // Phase two: along each row, the lower envelope of the parabolas (x - i)^2 + g(i)^2.
-  const auto n = static_cast<std::size_t>(w);
-  std::vector<double> f(n), d(n), z(n + 1);
-  std::vector<int> v(n);
-  distance_m_ = detail::ZeroedArray<float>(std::size_t(width_) * height_, detail::Pages::kHuge);
-  for (int iy = 1; iy < h - 1; ++iy) {  // the interior rows
-    const int* column = &g[std::size_t(iy) * w];
-    for (int ix = 0; ix < w; ++ix) f[std::size_t(ix)] = double(column[ix]) * column[ix];
-    squared_distance_transform_1d(f.data(), w, d.data(), v.data(), z.data());
-    float* out = &distance_m_[std::size_t(iy - 1) * width_];
-    double row_max = 0.0;  // of the squared cell distances: one square root per row for the maximum
-    for (int ix = 1; ix < w - 1; ++ix) {
-      out[ix - 1] = static_cast<float>(std::sqrt(d[std::size_t(ix)]) * resolution_m_);
-      row_max = std::max(row_max, d[std::size_t(ix)]);
-    }
-    max_clearance_m_ = std::max(max_clearance_m_, std::sqrt(row_max) * resolution_m_);
-  }
-  index_row_neighbours();
+      origin_y_m_(grid.origin_y_m),
+      unknown_is_obstacle_(unknown_is_obstacle),
+      columns_(column_distances(grid, unknown_is_obstacle)),
+      row_max_m_(std::size_t(std::max(0, grid.height)), 0.0f),
+      distance_m_(std::size_t(width_) * height_, detail::Pages::kHuge),
+      blocked_left_(distance_m_.size(), detail::Pages::kHuge),
+      blocked_right_(distance_m_.size(), detail::Pages::kHuge) {
+  RowScratch scratch(width_ + 2);
+  for (int iy = 0; iy < height_; ++iy) compute_row(iy, scratch), index_row(iy);
+  max_clearance_m_ = row_max_m_.empty() ? 0.0 : *std::max_element(row_max_m_.begin(), row_max_m_.end());
 }
 
-void ClearanceField::index_row_neighbours() {
-  blocked_left_ = detail::ZeroedArray<std::uint16_t>(distance_m_.size(), detail::Pages::kHuge);
-  blocked_right_ = detail::ZeroedArray<std::uint16_t>(distance_m_.size(), detail::Pages::kHuge);
+ClearanceField::RowScratch::RowScratch(int padded_width)
+    : f(std::size_t(padded_width)),
+      d(std::size_t(padded_width)),
+      z(std::size_t(padded_width) + 1),
+      v(std::size_t(padded_width)) {}
+
+ClearanceField ClearanceField::copy() const {
+  ClearanceField out;
+  out.width_ = width_, out.height_ = height_, out.resolution_m_ = resolution_m_;
+  out.origin_x_m_ = origin_x_m_, out.origin_y_m_ = origin_y_m_;
+  out.max_clearance_m_ = max_clearance_m_, out.unknown_is_obstacle_ = unknown_is_obstacle_;
+  out.row_max_m_ = row_max_m_;
+  out.columns_ = columns_.copy(detail::Pages::kHuge);
+  out.distance_m_ = distance_m_.copy(detail::Pages::kHuge);
+  out.blocked_left_ = blocked_left_.copy(detail::Pages::kHuge);
+  out.blocked_right_ = blocked_right_.copy(detail::Pages::kHuge);
+  return out;
+}
+
+void ClearanceField::compute_row(int iy, RowScratch& scratch) {
+  // Phase two: along the row, the lower envelope of the parabolas (x - i)^2 + g(i)^2.
+  const int w = width_ + 2;
+  const int* column = &columns_[std::size_t(iy + 1) * w];
+  for (int ix = 0; ix < w; ++ix) scratch.f[std::size_t(ix)] = double(column[ix]) * column[ix];
+  squared_distance_transform_1d(scratch.f.data(), w, scratch.d.data(), scratch.v.data(), scratch.z.data());
+  float* out = &distance_m_[std::size_t(iy) * width_];
+  double row_max = 0.0;  // of the squared cell distances: one square root per row for the maximum
+  for (int ix = 1; ix < w - 1; ++ix) {
+    out[ix - 1] = static_cast<float>(std::sqrt(scratch.d[std::size_t(ix)]) * resolution_m_);
+    row_max = std::max(row_max, scratch.d[std::size_t(ix)]);
+  }
+  row_max_m_[std::size_t(iy)] = static_cast<float>(std::sqrt(row_max) * resolution_m_);
+}
+
+void ClearanceField::recompute_column(const OccupancyGrid& grid, int ix, std::vector<ColumnSpan>& changed_rows) {
+  const int w = width_ + 2, h = height_ + 2, column = ix + 1;
+  int* g = &columns_[std::size_t(column)];
+  const auto at = [&](int iy) -> int& { return g[std::size_t(iy) * w]; };
+  // Down, then up, as column_distances does; the old values are compared on the way up.
+  std::vector<int> down(std::size_t(h), 0);
+  for (int iy = 1; iy < h - 1; ++iy)
+    down[std::size_t(iy)] = blocks(grid.at(ix, iy - 1), unknown_is_obstacle_) ? 0 : down[std::size_t(iy - 1)] + 1;
+  int below = 0;  // the ring
+  for (int iy = h - 2; iy >= 1; --iy) {
+    const int value = std::min(down[std::size_t(iy)], below + 1);
+    if (value != at(iy)) {
+      at(iy) = value;
+      ColumnSpan& span = changed_rows[std::size_t(iy - 1)];
+      span.first = std::min(span.first, ix), span.last = std::max(span.last, ix);
+    }
+    below = value;
+  }
+}
+
+bool ClearanceField::update_row_window(int iy, const ColumnSpan& changed, RowScratch& scratch) {
+  // A cell farther from the changed columns than from its old nearest blocking cell keeps its
+  // distance: that blocking cell lies outside the changed columns, and every changed column is
+  // farther. So only [first, last] of the cells can change; the window adds, on either side, as much
+  // as the largest old distance among them (and two cells), and each result is checked to lie within it.
+  const float* old = &distance_m_[std::size_t(iy) * width_];
+  const double cells_per_m = 1.0 / resolution_m_, slack = 1e-3;
+  int first = changed.first, last = changed.last;
+  for (int ix = 0; ix < changed.first; ++ix)
+    if (changed.first - ix <= old[ix] * cells_per_m + slack) {
+      first = ix;
+      break;
+    }
+  for (int ix = width_ - 1; ix > changed.last; --ix)
+    if (ix - changed.last <= old[ix] * cells_per_m + slack) {
+      last = ix;
+      break;
+    }
+  const float reach_m = *std::max_element(old + first, old + last + 1);
+  const int spare = static_cast<int>(std::ceil(reach_m * cells_per_m)) + 2;
+  const int a = std::max(0, first - spare), b = std::min(width_ - 1, last + spare);
+  if (2 * (b - a + 1) > width_) return false;  // most of the row: the whole row costs no more
+  // The window's columns in the padded grid, with the ring's column where it reaches the map's edge.
+  const int p0 = a == 0 ? 0 : a + 1, p1 = b == width_ - 1 ? width_ + 1 : b + 1, n = p1 - p0 + 1;
+  const int* column = &columns_[std::size_t(iy + 1) * (width_ + 2)];
+  for (int i = 0; i < n; ++i) scratch.f[std::size_t(i)] = double(column[p0 + i]) * column[p0 + i];
+  squared_distance_transform_1d(scratch.f.data(), n, scratch.d.data(), scratch.v.data(), scratch.z.data());
+  // A cell whose window distance reaches past the window's edge may be nearer something beyond it.
+  for (int ix = first; ix <= last; ++ix) {
+    const double d_squared = scratch.d[std::size_t(ix + 1 - p0)];
+    const double left = a == 0 ? INFINITY : ix - a + 1, right = b == width_ - 1 ? INFINITY : b - ix + 1;
+    if (d_squared > left * left || d_squared > right * right) return false;
+  }
+  float* out = &distance_m_[std::size_t(iy) * width_];
+  for (int ix = first; ix <= last; ++ix)
+    out[ix] = static_cast<float>(std::sqrt(scratch.d[std::size_t(ix + 1 - p0)]) * resolution_m_);
+  row_max_m_[std::size_t(iy)] = *std::max_element(out, out + width_);
+  return true;
+}
+
+int ClearanceField::update(const OccupancyGrid& grid, const std::vector<CellIndex>& changed) {
+  std::vector<std::uint8_t> column_done(std::size_t(width_), 0), blocking_changed(std::size_t(height_), 0);
+  std::vector<ColumnSpan> changed_rows(static_cast<std::size_t>(height_));
+  for (const CellIndex& cell : changed) {
+    if (cell.ix < 0 || cell.iy < 0 || cell.ix >= width_ || cell.iy >= height_) continue;
+    blocking_changed[std::size_t(cell.iy)] = 1;
+    if (std::exchange(column_done[std::size_t(cell.ix)], std::uint8_t{1})) continue;
+    recompute_column(grid, cell.ix, changed_rows);
+  }
+  RowScratch scratch(width_ + 2);
+  int rows = 0;
   for (int iy = 0; iy < height_; ++iy) {
-    const std::size_t row = std::size_t(iy) * width_;
-    std::uint16_t run = kNoBlockedCell;
-    for (int ix = 0; ix < width_; ++ix) {
-      run = distance_m_[row + ix] == 0.0f
-                ? 0
-                : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
-      blocked_left_[row + ix] = run;
-    }
-    run = kNoBlockedCell;
-    for (int ix = width_ - 1; ix >= 0; --ix) {
-      run = distance_m_[row + ix] == 0.0f
-                ? 0
-                : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
-      blocked_right_[row + ix] = run;
-    }
+    const ColumnSpan& span = changed_rows[std::size_t(iy)];
+    if (span.first > span.last) continue;
+    if (!update_row_window(iy, span, scratch)) compute_row(iy, scratch);
+    ++rows;
+  }
+  // The row index changes only where a cell's blocking did.
+  for (int iy = 0; iy < height_; ++iy)
+    if (blocking_changed[std::size_t(iy)]) index_row(iy);
+  if (rows > 0) max_clearance_m_ = *std::max_element(row_max_m_.begin(), row_max_m_.end());
+  return rows;
+}
+
+void ClearanceField::index_row(int iy) {
+  const std::size_t row = std::size_t(iy) * width_;
+  std::uint16_t run = kNoBlockedCell;
+  for (int ix = 0; ix < width_; ++ix) {
+    run = distance_m_[row + ix] == 0.0f
+              ? 0
+              : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
+    blocked_left_[row + ix] = run;
+  }
+  run = kNoBlockedCell;
+  for (int ix = width_ - 1; ix >= 0; --ix) {
+    run = distance_m_[row + ix] == 0.0f
+              ? 0
+              : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
+    blocked_right_[row + ix] = run;
   }
 }
 

@@ -2,10 +2,12 @@
 // The clearance field: the exact Euclidean distance transform of the blocking
 // cells (Felzenszwalb & Huttenlocher, linear time), in metres, and the round
 // footprint check against it. Outside the map counts as blocked: a plan must
-// stay on its map.
+// stay on its map. A field follows a changing grid (obstacles a sensor sees) by
+// update(), which recomputes only what the changed cells can reach.
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "flatnav/maps/detail/zeroed_array.hpp"
@@ -17,6 +19,18 @@ class ClearanceField {
  public:
   /// Distances for `grid`; unknown cells block unless unknown_is_obstacle is false.
   ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstacle = true);
+  ClearanceField(ClearanceField&&) noexcept = default;
+  ClearanceField& operator=(ClearanceField&&) noexcept = default;
+  /// A copy is explicit: it copies every array (about 16 bytes a cell).
+  [[nodiscard]] ClearanceField copy() const;
+
+  /// Makes this field the one `grid` has, after the cells in `changed` changed whether they block
+  /// (cells listed that did not change, repeats and cells off the grid cost little and do no harm).
+  /// `grid` must have this field's size and origin, and every other cell must block as it did: the
+  /// result is then exactly ClearanceField(grid, unknown_is_obstacle as built). It recomputes the
+  /// changed columns' vertical distances, then only the rows where they changed. Returns how many
+  /// rows it recomputed.
+  int update(const OccupancyGrid& grid, const std::vector<CellIndex>& changed);
 
   /// Centre-to-centre distance from cell (ix, iy) to the nearest blocking cell, m (0 in one).
   [[nodiscard]] float cell_distance_m(int ix, int iy) const { return distance_m_[std::size_t(iy) * width_ + ix]; }
@@ -52,9 +66,15 @@ class ClearanceField {
   [[nodiscard]] double origin_y_m() const { return origin_y_m_; }
 
  private:
+  ClearanceField() = default;
   int width_ = 0, height_ = 0;
   double resolution_m_ = 0.0, origin_x_m_ = 0.0, origin_y_m_ = 0.0;
   double max_clearance_m_ = 0.0;
+  bool unknown_is_obstacle_ = true;
+  // Per cell of the grid padded with a blocking ring, the distance in cells to the nearest blocking
+  // cell of its column (phase one of the transform): what update() starts from.
+  detail::ZeroedArray<int> columns_;
+  std::vector<float> row_max_m_;  // per row, its largest distance (max_clearance_m_ is theirs)
   // Large, and written once: in huge pages where the kernel allows them (one page fault per 2 MiB).
   detail::ZeroedArray<float> distance_m_;
   // Per cell, how many cells away the nearest blocking cell of its row is, leftwards and rightwards
@@ -63,7 +83,24 @@ class ClearanceField {
   // 4 bytes a cell, as much again as the distances: the exact clearance's index.
   static constexpr std::uint16_t kNoBlockedCell = 0xFFFF;
   detail::ZeroedArray<std::uint16_t> blocked_left_, blocked_right_;
-  void index_row_neighbours();
+  /// Phase two and the row index of one row; the scratch has the padded width (v, f, d) and one more (z).
+  struct RowScratch {
+    std::vector<double> f, d, z;
+    std::vector<int> v;
+    explicit RowScratch(int padded_width);
+  };
+  void compute_row(int iy, RowScratch& scratch);
+  void index_row(int iy);
+  /// The map columns of a row whose vertical distances changed; none while first > last.
+  struct ColumnSpan {
+    int first = std::numeric_limits<int>::max(), last = -1;
+  };
+  /// Recomputes column ix (of the map) of columns_ from `grid`, widening in `changed_rows` the spans
+  /// of the map rows where it changed.
+  void recompute_column(const OccupancyGrid& grid, int ix, std::vector<ColumnSpan>& changed_rows);
+  /// Phase two of row iy over a window around its changed columns only; false, with the row
+  /// unchanged, when the window cannot prove its distances exact (then the whole row is recomputed).
+  bool update_row_window(int iy, const ColumnSpan& changed, RowScratch& scratch);
 };
 
 /// True when every point of the straight line from a to b (sampled at half a cell) has at least

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdlib>
+#include <cstring>
 #include <new>
 #include <type_traits>
 #include <utility>
@@ -47,6 +48,12 @@ class ZeroedArray {
   ZeroedArray(const ZeroedArray&) = delete;
   ZeroedArray& operator=(const ZeroedArray&) = delete;
   ~ZeroedArray() { release(); }
+  /// An equal array, in pages of the same kind (copies are explicit: arrays here are large).
+  [[nodiscard]] ZeroedArray copy(Pages pages = Pages::kLazy) const {
+    ZeroedArray out(size(), pages);
+    if (bytes_ > 0) std::memcpy(out.data_, data_, bytes_);
+    return out;
+  }
 
   T& operator[](std::size_t i) { return data_[i]; }
   const T& operator[](std::size_t i) const { return data_[i]; }
