@@ -89,10 +89,10 @@ ClearanceField ClearanceField::copy() const {
   out.origin_x_m_ = origin_x_m_, out.origin_y_m_ = origin_y_m_;
   out.max_clearance_m_ = max_clearance_m_, out.unknown_is_obstacle_ = unknown_is_obstacle_;
   out.row_max_m_ = row_max_m_;
-  out.columns_ = columns_.copy(detail::Pages::kHuge);
-  out.distance_m_ = distance_m_.copy(detail::Pages::kHuge);
-  out.blocked_left_ = blocked_left_.copy(detail::Pages::kHuge);
-  out.blocked_right_ = blocked_right_.copy(detail::Pages::kHuge);
+  out.columns_ = columns_.copy(detail::Pages::kPrefaulted);
+  out.distance_m_ = distance_m_.copy(detail::Pages::kPrefaulted);
+  out.blocked_left_ = blocked_left_.copy(detail::Pages::kPrefaulted);
+  out.blocked_right_ = blocked_right_.copy(detail::Pages::kPrefaulted);
   return out;
 }
 

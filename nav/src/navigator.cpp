@@ -5,7 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string_view>
+#include <utility>
 
 #include "flatnav/control/reference.hpp"
 #include "flatnav/maps/collision.hpp"
@@ -43,6 +45,17 @@ NavigationWorld::NavigationWorld(const Robot& robot, OccupancyGrid grid, Primiti
     : robot_(robot), grid_(std::move(grid)), library_(std::move(library)), tracking_margin_m_(tracking_margin_m) {
   const auto begin = Clock::now();
   field_ = std::make_unique<ClearanceField>(grid_);
+  planning_ = std::make_unique<PlanningMap>(*field_, planning_radius_m());
+  setup_ms_ = ms_since(begin);
+}
+
+NavigationWorld::NavigationWorld(const Robot& robot, OccupancyGrid grid, ClearanceField field, PrimitiveLibrary library,
+                                 double tracking_margin_m)
+    : robot_(robot), grid_(std::move(grid)), library_(std::move(library)), tracking_margin_m_(tracking_margin_m) {
+  if (field.width() != grid_.width || field.height() != grid_.height)
+    throw std::invalid_argument("the clearance field is not the grid's size");
+  const auto begin = Clock::now();
+  field_ = std::make_unique<ClearanceField>(std::move(field));
   planning_ = std::make_unique<PlanningMap>(*field_, planning_radius_m());
   setup_ms_ = ms_since(begin);
 }

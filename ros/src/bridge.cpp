@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "bridge_detail.hpp"
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
@@ -58,8 +59,9 @@ Cell classify(std::int8_t value) {
   return p > defaults.occupied_thresh ? Cell::kOccupied : p < defaults.free_thresh ? Cell::kFree : Cell::kUnknown;
 }
 
-/// The grid, or why a message cannot be one.
-std::optional<std::string> to_grid(const GridData& g, OccupancyGrid& out) {
+}  // namespace
+
+std::optional<std::string> detail::to_grid(const GridData& g, OccupancyGrid& out) {
   if (g.width <= 0 || g.height <= 0) return "the map is empty";
   if (!(std::isfinite(g.resolution_m) && g.resolution_m > 0.0)) return "the map's resolution is not a positive number";
   if (!(std::abs(g.origin_x_m) < kFar_m && std::abs(g.origin_y_m) < kFar_m))
@@ -76,8 +78,6 @@ std::optional<std::string> to_grid(const GridData& g, OccupancyGrid& out) {
   for (std::size_t i = 0; i < g.data.size(); ++i) out.cells[i] = classify(g.data[i]);
   return std::nullopt;
 }
-
-}  // namespace
 
 struct PlanCopy::Data {
   Chain chain;
@@ -102,6 +102,11 @@ std::vector<TrajectoryPoint> PlanCopy::sample(double dt_s) const {
   return out;
 }
 
+struct PreparedMap::Data {
+  std::unique_ptr<NavigationWorld> world;
+  std::shared_ptr<PlanningWorker> worker;
+};
+
 struct Planner::Impl {
   Robot robot;
   PrimitiveLibrary library;
@@ -121,6 +126,19 @@ struct Planner::Impl {
   std::vector<std::unique_ptr<NavigationWorld>> retired_worlds;
   std::vector<std::shared_ptr<PlanningWorker>> retired_workers;
   std::vector<std::unique_ptr<Navigator>> retired_navigators;
+
+  /// The world and worker of a grid (and its field, when one is given); else why not.
+  std::string prepare(OccupancyGrid grid, std::optional<ClearanceField> field,
+                      std::unique_ptr<PreparedMap::Data>& out) const {
+    // A map the planner cannot span is refused here, and the old one kept.
+    if (std::string why = extent_problem(grid, library.lattice.resolution_m); !why.empty()) return "the map " + why;
+    out = std::make_unique<PreparedMap::Data>();
+    out->world =
+        field ? std::make_unique<NavigationWorld>(robot, std::move(grid), std::move(*field), library, tracking_margin_m)
+              : std::make_unique<NavigationWorld>(robot, std::move(grid), library, tracking_margin_m);
+    out->worker = make_planning_worker(*out->world, options.planner);
+    return {};
+  }
 
   void drop_navigator() {
     if (navigator) noise = navigator->detector();
@@ -173,11 +191,6 @@ Planner::Planner(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) 
 
 Planner::~Planner() = default;
 
-struct PreparedMap::Data {
-  std::unique_ptr<NavigationWorld> world;
-  std::shared_ptr<PlanningWorker> worker;
-};
-
 PreparedMap::PreparedMap() = default;
 PreparedMap::~PreparedMap() = default;
 PreparedMap::PreparedMap(PreparedMap&&) noexcept = default;
@@ -186,19 +199,23 @@ PreparedMap& PreparedMap::operator=(PreparedMap&&) noexcept = default;
 PreparedMap Planner::prepare_map(const GridData& data) const {
   PreparedMap out;
   OccupancyGrid grid;
-  if (const auto why = to_grid(data, grid)) {
+  if (const auto why = detail::to_grid(data, grid)) {
     out.problem_ = *why;
     return out;
   }
-  // A map the planner cannot span is refused here, and the old one kept.
-  if (std::string why = extent_problem(grid, impl_->library.lattice.resolution_m); !why.empty()) {
-    out.problem_ = "the map " + why;
+  out.problem_ = impl_->prepare(std::move(grid), std::nullopt, out.data_);
+  return out;
+}
+
+PreparedMap Planner::prepare_map(ObstacleLayer& layer) const {
+  PreparedMap out;
+  ObstacleLayer::Impl& seen = *layer.impl_;
+  if (!seen.layer) {
+    out.problem_ = "the layer's static map was refused";
     return out;
   }
-  out.data_ = std::make_unique<PreparedMap::Data>();
-  out.data_->world =
-      std::make_unique<NavigationWorld>(impl_->robot, std::move(grid), impl_->library, impl_->tracking_margin_m);
-  out.data_->worker = make_planning_worker(*out.data_->world, impl_->options.planner);
+  if (seen.layer->has_changes()) seen.field->update(seen.layer->grid(), seen.layer->take_changes());
+  out.problem_ = impl_->prepare(seen.layer->grid(), seen.field->copy(), out.data_);
   return out;
 }
 

@@ -268,7 +268,7 @@ class PlannerNode {
     }
     ROS_INFO("flatnav_planner: map %d x %d at %.3f m", msg->info.width, msg->info.height, msg->info.resolution);
     publish_status("map ok");
-    layer_ = std::make_unique<flatnav::ros_bridge::ObstacleLayer>(std::move(grid));  // a new map: nothing seen yet
+    layer_ = std::make_unique<flatnav::ros_bridge::ObstacleLayer>(grid);  // a new map: nothing seen yet
     pending_map_.reset();
     if (had_plan && !planner_->has_plan()) {
       ROS_ERROR("flatnav_planner: the goal has no plan on the new map");
@@ -290,14 +290,14 @@ class PlannerNode {
     const flatnav::ros_bridge::ScanGeometry geometry{msg->angle_min, msg->angle_increment, msg->range_min,
                                                      msg->range_max};
     layer_changed_ = layer_->integrate(x, y, yaw, geometry, msg->ranges) || layer_changed_;
-    // The map is built again for a change at most every kLayerPeriod (it takes tens of ms); a change
-    // after a quiet spell, an obstacle that appears, is taken at once.
+    // The map is built again for a change at most every kLayerPeriod (its footprint grids and tables
+    // take milliseconds); a change after a quiet spell, an obstacle that appears, is taken at once.
     if (!layer_changed_ || received < next_layer_build_) return;
     layer_changed_ = false;
     next_layer_build_ = received + kLayerPeriod;
     const flatnav::ros_bridge::GridData seen = layer_->combined();
     obstacle_map_.publish(flatnav::ros_msgs::grid_message(seen, frame_));
-    flatnav::ros_bridge::PreparedMap prepared = planner_->prepare_map(seen);
+    flatnav::ros_bridge::PreparedMap prepared = planner_->prepare_map(*layer_);
     PlanCopy followed;
     double t_s = 0.0;
     {

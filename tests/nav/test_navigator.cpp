@@ -294,5 +294,25 @@ TEST(Navigator, WithoutAPlanItAsksNothing) {
   EXPECT_FALSE(navigator.respond(0.0, measured_at({AxisState{2.5, 0, 0, 0, 0}, AxisState{2.0, 0, 0, 0, 0}})).tracking);
 }
 
+TEST(NavigationWorld, BuiltWithAFieldKeptUpToDateItIsTheWorldOfItsGrid) {
+  OccupancyGrid grid = read_map_server(FLATNAV_SOURCE_DIR "/config/maps/depot.yaml");
+  ClearanceField field(grid);
+  for (int ix = 40; ix < 52; ++ix) grid.at(ix, 40) = Cell::kOccupied;  // a wall the map lacked
+  std::vector<CellIndex> changed;
+  for (int ix = 40; ix < 52; ++ix) changed.push_back({ix, 40});
+  field.update(grid, changed);
+  const NavigationWorld updated(test::kRobot, grid, std::move(field), test::library());
+  const NavigationWorld fresh(test::kRobot, grid, test::library());
+  for (int iy = 0; iy < grid.height; ++iy)
+    for (int ix = 0; ix < grid.width; ++ix) {
+      ASSERT_EQ(updated.field().cell_distance_m(ix, iy), fresh.field().cell_distance_m(ix, iy));
+      ASSERT_EQ(updated.planning_map().footprint().component(ix, iy),
+                fresh.planning_map().footprint().component(ix, iy));
+    }
+  OccupancyGrid other = grid;
+  other.width -= 1, other.cells.resize(std::size_t(other.width) * other.height);
+  EXPECT_THROW(NavigationWorld(test::kRobot, other, ClearanceField(grid), test::library()), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace flatnav

@@ -33,6 +33,11 @@ namespace flatnav {
 class NavigationWorld {
  public:
   NavigationWorld(const Robot& robot, OccupancyGrid grid, PrimitiveLibrary library, double tracking_margin_m = 0.1);
+  /// The same, with the grid's clearance field already computed (say, kept up to date by
+  /// ClearanceField::update as a sensor sees obstacles). Throws std::invalid_argument when the field
+  /// is not the grid's size.
+  NavigationWorld(const Robot& robot, OccupancyGrid grid, ClearanceField field, PrimitiveLibrary library,
+                  double tracking_margin_m = 0.1);
   NavigationWorld(const NavigationWorld&) = delete;
   NavigationWorld& operator=(const NavigationWorld&) = delete;
 

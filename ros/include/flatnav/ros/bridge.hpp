@@ -93,6 +93,8 @@ struct ControlStep {
 
 /// A map made ready for planning (its clearance field and footprint grids built): the long part of
 /// taking a new map, which a node does off its control thread. Cheap to move.
+class ObstacleLayer;  // laser.hpp
+
 class PreparedMap {
  public:
   PreparedMap();
@@ -143,6 +145,10 @@ class Planner {
   /// The long part of set_map. It reads only what the constructor loaded, so it may run on another
   /// thread while step() runs.
   [[nodiscard]] PreparedMap prepare_map(const GridData& grid) const;
+  /// The same for the static map with what the layer's scans have seen. The layer's clearance field
+  /// is first brought up to date from the cells the scans changed (far quicker than the whole map's),
+  /// then copied into the world: the layer changes, so call it from the thread that integrates scans.
+  [[nodiscard]] PreparedMap prepare_map(ObstacleLayer& layer) const;
   /// The quick part of set_map: the prepared map replaces the old one (its problem, if any, is returned
   /// and the old map kept).
   [[nodiscard]] std::string use_map(PreparedMap map, const PlanarStateData& measured, double t_s);

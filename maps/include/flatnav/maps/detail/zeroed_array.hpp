@@ -17,7 +17,8 @@
 namespace flatnav::detail {
 
 /// kHuge: lazy, in transparent huge pages where the kernel allows them (madvise), so that touching
-/// a large array takes one page fault per 2 MiB instead of per 4 KiB.
+/// a large array takes one page fault per 2 MiB instead of per 4 KiB. Arrays under 8 MiB stay in
+/// small pages: zeroing a whole huge page for a part of one costs more than the faults it saves.
 enum class Pages { kLazy, kPrefaulted, kHuge };
 
 template <typename T>
@@ -33,7 +34,8 @@ class ZeroedArray {
       const int populate = pages == Pages::kPrefaulted ? MAP_POPULATE : 0;
       void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | populate, -1, 0);
       if (p == MAP_FAILED) throw std::bad_alloc();
-      if (pages == Pages::kHuge) madvise(p, bytes_, MADV_HUGEPAGE);  // advice only: ignored where not allowed
+      if (pages == Pages::kHuge && bytes_ >= kHugeBytes)
+        madvise(p, bytes_, MADV_HUGEPAGE);  // advice only: ignored where not allowed
       data_ = static_cast<T*>(p);
     } else {
       data_ = static_cast<T*>(std::calloc(n, sizeof(T)));
@@ -63,6 +65,7 @@ class ZeroedArray {
 
  private:
   static constexpr std::size_t kMapBytes = std::size_t{128} << 10;
+  static constexpr std::size_t kHugeBytes = std::size_t{8} << 20;
   void release() {
     if (data_ == nullptr) return;
     if (bytes_ >= kMapBytes)
