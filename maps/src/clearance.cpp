@@ -89,10 +89,10 @@ ClearanceField ClearanceField::copy() const {
   out.origin_x_m_ = origin_x_m_, out.origin_y_m_ = origin_y_m_;
   out.max_clearance_m_ = max_clearance_m_, out.unknown_is_obstacle_ = unknown_is_obstacle_;
   out.row_max_m_ = row_max_m_;
-  out.columns_ = columns_.copy(detail::Pages::kPrefaulted);
-  out.distance_m_ = distance_m_.copy(detail::Pages::kPrefaulted);
-  out.blocked_left_ = blocked_left_.copy(detail::Pages::kPrefaulted);
-  out.blocked_right_ = blocked_right_.copy(detail::Pages::kPrefaulted);
+  out.columns_ = columns_.copy();
+  out.distance_m_ = distance_m_.copy();
+  out.blocked_left_ = blocked_left_.copy();
+  out.blocked_right_ = blocked_right_.copy();
   return out;
 }
 
@@ -237,27 +237,36 @@ double ClearanceField::clearance_m(double x_m, double y_m, double search_m) cons
   if (bound >= search_m) return bound;
   const double fx = (x_m - origin_x_m_) / resolution_m_, fy = (y_m - origin_y_m_) / resolution_m_;
   if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
-  // The outside of the map blocks: the distance to the map's boundary.
-  double best = std::min({fx, width_ - fx, fy, height_ - fy}) * resolution_m_;
+  // The outside of the map blocks: the distance to the map's boundary. The cell's upper bound caps
+  // the search from the start, so that rows farther than it are never read.
+  const double best = std::min(
+      {std::min({fx, width_ - fx, fy, height_ - fy}) * resolution_m_, clearance_upper_bound_m(x_m, y_m), search_m});
+  double best_squared = best * best / (resolution_m_ * resolution_m_);  // in cells^2
   // Every blocking square within search_m of the point lies in these rows.
   const double reach = search_m / resolution_m_;
   const int y0 = std::max(0, static_cast<int>(std::floor(fy - reach))),
             y1 = std::min(height_ - 1, static_cast<int>(fy + reach));
-  double best_squared = best * best / (resolution_m_ * resolution_m_);  // in cells^2
   // In one row the nearest blocking square is the nearest blocking cell on either side of the point's
   // column (or the point's own cell): two candidates a row, not a scan of the row.
-  const int column = std::min(width_ - 1, static_cast<int>(fx));
-  auto consider = [&](int ix, double dy) {
-    const double dx = std::max({ix - fx, 0.0, fx - (ix + 1)});
-    best_squared = std::min(best_squared, dx * dx + dy * dy);
-  };
-  for (int iy = y0; iy <= y1; ++iy) {
-    const double dy = std::max({iy - fy, 0.0, fy - (iy + 1)});
-    if (dy * dy >= best_squared) continue;
+  const int column = std::min(width_ - 1, static_cast<int>(fx)), row = std::min(height_ - 1, static_cast<int>(fy));
+  auto consider_row = [&](int iy, double dy) {
     const std::size_t at = std::size_t(iy) * width_ + column;
-    // Candidates beyond the box are farther than search_m: they change nothing below.
-    if (blocked_left_[at] != kNoBlockedCell) consider(column - blocked_left_[at], dy);
-    if (blocked_right_[at] != kNoBlockedCell) consider(column + blocked_right_[at], dy);
+    for (const int ix : {blocked_left_[at] != kNoBlockedCell ? column - blocked_left_[at] : -1,
+                         blocked_right_[at] != kNoBlockedCell ? column + blocked_right_[at] : -1}) {
+      if (ix < 0) continue;
+      const double dx = std::max({ix - fx, 0.0, fx - (ix + 1)});
+      best_squared = std::min(best_squared, dx * dx + dy * dy);
+    }
+  };
+  // Rows outward from the point's own: the search ends at the first row farther than the best so far.
+  consider_row(row, 0.0);
+  for (int k = 1;; ++k) {
+    const double dy_up = (row + k) - fy, dy_down = fy - (row - k + 1);
+    const bool up = row + k <= y1 && dy_up * dy_up < best_squared;
+    const bool down = row - k >= y0 && dy_down * dy_down < best_squared;
+    if (!up && !down) break;
+    if (up) consider_row(row + k, dy_up);
+    if (down) consider_row(row - k, dy_down);
   }
   // Nothing found within search_m says only that the truth is at least search_m.
   return std::max(bound, std::min(std::sqrt(best_squared) * resolution_m_, search_m));

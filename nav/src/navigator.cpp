@@ -87,8 +87,10 @@ Response respond_to_disturbance(const NavigationWorld& world, const Chain& plan,
   return out;
 }
 
-std::shared_ptr<PlanningWorker> make_planning_worker(const NavigationWorld& world, const PlannerOptions& options) {
-  return std::make_shared<PlanningWorker>(std::make_unique<WorldSearcher>(world, options), world.constants());
+std::shared_ptr<PlanningWorker> make_planning_worker(const NavigationWorld& world, const PlannerOptions& options,
+                                                     LibraryTablesPtr tables) {
+  return std::make_shared<PlanningWorker>(
+      std::make_unique<WorldSearcher>(world, options, navigator_termination(), std::move(tables)), world.constants());
 }
 
 Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& goal_m, const NavigatorOptions& options,

@@ -55,11 +55,11 @@ std::optional<Step> step_out_of_margin(const NavigationWorld& w, const std::arra
 }  // namespace
 
 WorldSearcher::WorldSearcher(const NavigationWorld& world, const PlannerOptions& options,
-                             const Termination& termination)
+                             const Termination& termination, LibraryTablesPtr tables)
     : world_(world),
       options_(options),
       termination_(termination),
-      planner_(world.constants(), world.planning_map(), world.library(), options) {}
+      planner_(world.constants(), world.planning_map(), world.library(), options, std::move(tables)) {}
 
 PlanResult WorldSearcher::search(const SearchRequest& request, const std::atomic<bool>& cancelled) {
   PlanningProblem problem;

@@ -146,8 +146,10 @@ struct LatticePath {
   double clearance_m = 0.0;  // the least clearance of all its segments, as each was checked
 };
 
-/// What every query with one library needs of its primitives, computed once per planner.
-struct LibraryTables {
+}  // namespace
+
+/// What every query with one library needs of its primitives: computed once per library and shared.
+struct detail::LibraryTables {
   LibraryTables(const FlatConstants& k, const PrimitiveLibrary& library)
       : velocities(lattice_velocities(library.lattice)), by_start(velocities.size()) {
     const double res = library.lattice.resolution_m;
@@ -182,6 +184,13 @@ struct LibraryTables {
   std::vector<PreparedSegment> prepared;   // per primitive: its path, ready to be checked from any cell
   double reach_m = 0.0;                    // the longest primitive displacement
 };
+
+LibraryTablesPtr build_library_tables(const FlatConstants& k, const PrimitiveLibrary& library) {
+  return std::make_shared<const detail::LibraryTables>(k, library);
+}
+
+namespace {
+using detail::LibraryTables;
 
 /// A min-heap of open entries that keeps its storage when cleared.
 class OpenList {
@@ -779,11 +788,12 @@ PlanarSegment hold(const FlatConstants& k, const std::array<double, 2>& p) {
 
 struct LatticePlanner::Impl {
   Impl(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, detail::Pages pages,
-       const PlannerOptions* typical)
+       const PlannerOptions* typical, LibraryTablesPtr shared)
       : k(k),
         map(map),
         library(library),
-        tables(k, library),
+        shared_tables(shared ? std::move(shared) : build_library_tables(k, library)),
+        tables(*shared_tables),
         heuristic(map.coarse_footprint(), pages),
         from_start(map.footprint(), pages) {
     if (typical) heuristic.prefill_step_factors(heuristic_cost(map, *typical));
@@ -809,18 +819,19 @@ struct LatticePlanner::Impl {
   const FlatConstants k;
   const PlanningMap& map;
   const PrimitiveLibrary& library;
-  const LibraryTables tables;
+  const LibraryTablesPtr shared_tables;
+  const LibraryTables& tables;
   SearchMemory memory;
   GoalDistance heuristic;   // on the coarse footprint grid, to the last query's goal
   GoalDistance from_start;  // the grid path's search, on the footprint grid
 };
 
 LatticePlanner::LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
-                               const PlannerOptions& typical)
-    : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kPrefaulted, &typical)) {}
+                               const PlannerOptions& typical, LibraryTablesPtr tables)
+    : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kPrefaulted, &typical, std::move(tables))) {}
 LatticePlanner::LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
                                OneQuery)
-    : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kLazy, nullptr)) {}
+    : impl_(std::make_unique<Impl>(k, map, library, detail::Pages::kLazy, nullptr, nullptr)) {}
 LatticePlanner::~LatticePlanner() = default;
 LatticePlanner::LatticePlanner(LatticePlanner&&) noexcept = default;
 LatticePlanner& LatticePlanner::operator=(LatticePlanner&&) noexcept = default;

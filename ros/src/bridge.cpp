@@ -110,6 +110,7 @@ struct PreparedMap::Data {
 struct Planner::Impl {
   Robot robot;
   PrimitiveLibrary library;
+  LibraryTablesPtr tables;  // the library's, shared by the worker of every map
   NavigatorOptions options;
   double tracking_margin_m = 0.1;
   std::unique_ptr<NavigationWorld> world;
@@ -136,7 +137,7 @@ struct Planner::Impl {
     out->world =
         field ? std::make_unique<NavigationWorld>(robot, std::move(grid), std::move(*field), library, tracking_margin_m)
               : std::make_unique<NavigationWorld>(robot, std::move(grid), library, tracking_margin_m);
-    out->worker = make_planning_worker(*out->world, options.planner);
+    out->worker = make_planning_worker(*out->world, options.planner, tables);
     return {};
   }
 
@@ -174,6 +175,7 @@ Planner::Planner(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) 
   try {
     impl_->robot = load_robot(config.robot_yaml);
     impl_->library = load_library(config.primitives_yaml, impl_->robot);
+    impl_->tables = build_library_tables(impl_->robot.flat(), impl_->library);
   } catch (const InputError& e) {
     throw std::runtime_error(e.what());
   }

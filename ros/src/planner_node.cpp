@@ -26,8 +26,10 @@
 #include <tf2_ros/transform_listener.h>
 #include <trajectory_msgs/MultiDOFJointTrajectory.h>
 
+#include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <chrono>
@@ -36,6 +38,7 @@
 #include <cstdio>
 #include <cstring>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -255,7 +258,18 @@ class PlannerNode {
     // The clearance field and the footprint grids are built here, outside the lock: control steps go on.
     flatnav::ros_bridge::PreparedMap prepared;
     const bool unrotated = flatnav::ros_msgs::grid_from_message(*msg, grid);
-    if (unrotated) prepared = planner_->prepare_map(grid);
+    std::unique_ptr<flatnav::ros_bridge::ObstacleLayer> layer;
+    if (unrotated) {
+      prepared = planner_->prepare_map(grid);
+      layer = std::make_unique<flatnav::ros_bridge::ObstacleLayer>(grid);  // a new map: nothing seen yet
+      // Worlds of the layer, built and let go now: with the memory kept mapped (lock_memory), the
+      // obstacles' worlds then reuse their pages and are all as quick to build. Two at once: a
+      // pending world and a new one may be alive beside the one followed.
+      if (prepared.problem().empty()) {
+        flatnav::ros_bridge::PreparedMap first = planner_->prepare_map(*layer);
+        flatnav::ros_bridge::PreparedMap second = planner_->prepare_map(*layer);
+      }
+    }
     const SlowLock lock(mutex_, *planner_);
     const bool had_plan = planner_->has_plan();
     const std::string why = unrotated
@@ -268,7 +282,7 @@ class PlannerNode {
     }
     ROS_INFO("flatnav_planner: map %d x %d at %.3f m", msg->info.width, msg->info.height, msg->info.resolution);
     publish_status("map ok");
-    layer_ = std::make_unique<flatnav::ros_bridge::ObstacleLayer>(grid);  // a new map: nothing seen yet
+    layer_ = std::move(layer);
     pending_map_.reset();
     if (had_plan && !planner_->has_plan()) {
       ROS_ERROR("flatnav_planner: the goal has no plan on the new map");
@@ -322,6 +336,7 @@ class PlannerNode {
     if (had_plan) {
       ROS_WARN("flatnav_planner: an obstacle on the plan (%ld cells seen): planning again", layer_->marked_cells());
       publish_status("obstacle on the plan: planning again", ms);
+      obstacle_scan_ = received;  // the plan that answers it reports the time from this scan
     }
   }
 
@@ -526,6 +541,12 @@ class PlannerNode {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - stepped).count());
     if (step.new_plan) {
       publish_plan(std::move(step.plan), step.event, step.event_ms);
+      if (obstacle_scan_) {
+        const auto since_scan = std::chrono::steady_clock::now() - *obstacle_scan_;
+        publish_status("plan round the obstacle followed (ms from its scan)",
+                       std::chrono::duration<double, std::milli>(since_scan).count());
+        obstacle_scan_.reset();
+      }
     } else if (step.dropped_plan) {
       ROS_ERROR("flatnav_planner: %s", step.event.c_str());
       publish_status("goal rejected: " + step.event);
@@ -698,6 +719,8 @@ class PlannerNode {
   std::set<std::string> unplaced_scan_frames_;
   static constexpr std::chrono::milliseconds kLayerPeriod{200};
   bool layer_changed_ = false;
+  /// When the last scan that found the plan blocked came (its answer not yet followed).
+  std::optional<std::chrono::steady_clock::time_point> obstacle_scan_;
   std::chrono::steady_clock::time_point next_layer_build_{};
   ros::WallTimer report_, feedback_;
   PlanarStateData measured_;
@@ -722,6 +745,19 @@ class PlannerNode {
 
 }  // namespace
 
+/// Memory as a real-time process keeps it: what the allocator frees stays mapped for the next
+/// allocation (no trimming, no allocation of its own mapping), and every page, present and future, is
+/// locked in. A new world's allocations then reuse the last one's pages instead of faulting in fresh
+/// ones, and no control step waits for a page. Locking needs CAP_IPC_LOCK or a large enough
+/// RLIMIT_MEMLOCK; without, the node warns and runs with the allocator's settings alone.
+void keep_memory_mapped() {
+  mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+  mallopt(M_MMAP_MAX, 0);
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    ROS_WARN("flatnav_planner: lock_memory: mlockall refused (%s): pages may still be faulted in during steps",
+             std::strerror(errno));
+}
+
 int main(int argc, char** argv) {
   ros::init(argc, argv, "flatnav_planner");
   ros::NodeHandle nh, pnh("~");
@@ -742,6 +778,9 @@ int main(int argc, char** argv) {
   }
   int realtime_priority = 0;
   pnh.param("realtime_priority", realtime_priority, 0);
+  bool lock_memory = true;
+  pnh.param("lock_memory", lock_memory, true);
+  if (lock_memory) keep_memory_mapped();
   // Maps, goals, the action and the health reports on a queue and a thread of their own (started
   // before the main thread may go to SCHED_FIFO, so it keeps the normal priority).
   ros::CallbackQueue slow_queue;

@@ -247,6 +247,31 @@ TEST(LatticePlanner, AReusedPlannerAnswersAsAFreshOne) {
   }
 }
 
+TEST(LatticePlanner, PlannersOnTwoMapsSharingTheLibrarysTablesAnswerAsTheirOwnWould) {
+  // The second map has a block on the route that the first lacks (an obstacle seen): each planner,
+  // with the tables shared, answers as one that built its own does on its map.
+  const OccupancyGrid open = walled_room();
+  OccupancyGrid walled = open;
+  for (int iy = 20; iy < 60; ++iy)
+    for (int ix = 70; ix < 80; ++ix) walled.at(ix, iy) = Cell::kOccupied;
+  const ClearanceField open_field(open), walled_field(walled);
+  const PlanningMap open_map(open_field, kRobot.footprint_radius_m),
+      walled_map(walled_field, kRobot.footprint_radius_m);
+  const LibraryTablesPtr tables = build_library_tables(kCmu, library());
+  LatticePlanner on_open(kCmu, open_map, library(), {}, tables), on_walled(kCmu, walled_map, library(), {}, tables);
+  for (auto* planner : {&on_open, &on_walled}) {
+    const PlanningMap& map = planner == &on_open ? open_map : walled_map;
+    const PlanResult shared = planner->plan(planning_problem(at_rest({2.0, 2.0}), {10.0, 2.0}));
+    const PlanResult own = plan_on_lattice(kCmu, map, library(), planning_problem(at_rest({2.0, 2.0}), {10.0, 2.0}));
+    ASSERT_EQ(shared.status, own.status);
+    EXPECT_EQ(shared.expansions, own.expansions);
+    ASSERT_EQ(shared.chain.segments.size(), own.chain.segments.size());
+    EXPECT_NEAR(shared.chain.duration_s(), own.chain.duration_s(), 1e-9);
+    if (shared.status == PlanStatus::kOk)
+      expect_valid_plan(planner == &on_open ? open : walled, shared, {2.0, 2.0}, {10.0, 2.0});
+  }
+}
+
 TEST(LatticePlanner, AStartPastTheLimitsBrakesBackWithinThemThenPlans) {
   // Pushed to 1.4 m/s, past the 1 m/s limit and leaning: without braking there is no lattice start.
   const OccupancyGrid grid = walled_room();

@@ -45,7 +45,8 @@ def run(master, node_dir, map_yaml, grid):
     from std_msgs.msg import Float64MultiArray, String
 
     master.start("map", [os.path.join(node_dir, "flatnav_map_node"), "_yaml:=" + map_yaml])
-    master.start("planner", [os.path.join(node_dir, "flatnav_planner_node")])
+    # As on a robot: the control step on SCHED_FIFO (refused without the right, then it runs as before).
+    master.start("planner", [os.path.join(node_dir, "flatnav_planner_node"), "_realtime_priority:=20"])
     master.start("sim", [os.path.join(node_dir, "flatnav_sim_node"), "_start_x:=%g" % START[0],
                          "_start_y:=%g" % START[1], "_laser:=true"])
     rospy.init_node("flatnav_real_robot_test", anonymous=True, disable_signals=True)
@@ -178,11 +179,16 @@ def run(master, node_dir, map_yaml, grid):
     detour = max(py for _, px, py in track)
     check(detour > obstacle[1] + obstacle[2], "the robot did not go round the obstacle (highest y %.2f)" % detour)
     replans = [st for st in statuses if "obstacle on the plan" in st]
-    print("obstacle: passed %.3f m clear of it (footprint %.2f m), %d re-plan(s) for it: %s"
-          % (closest, FOOTPRINT_M, len(replans), replans[:2]))
+    followed = [st for st in statuses if "plan round the obstacle followed" in st]
+    check(followed, "no plan round the obstacle was reported followed")
+    print("obstacle: passed %.3f m clear of it (footprint %.2f m), %d re-plan(s) for it: %s; followed: %s"
+          % (closest, FOOTPRINT_M, len(replans), replans[:2], followed[:2]))
     obstacles_pub.publish(Float64MultiArray(data=[]))
     wait_for(lambda: "0 obstacle(s) in the world" in master.log("sim"), 5, "the obstacle's removal")
-    time.sleep(0.5)  # a few scans clear its cells
+    def obstacle_cells():
+        return int({kv.key: kv.value for kv in diagnostics[-1].status[0].values}["obstacle_cells"]) \
+            if diagnostics else 10**9
+    wait_for(lambda: obstacle_cells() <= 3, 10, "the laser clearing the obstacle's cells")
     with rec.lock:
         odom_before = len(rec.odom)
     client.send_goal(goal(5.5, 2.0))
@@ -190,7 +196,7 @@ def run(master, node_dir, map_yaml, grid):
     check(state == GoalStatus.SUCCEEDED, "the goal back ended %d (%s)" % (state, text))
     count = len(diagnostics)
     wait_for(lambda: len(diagnostics) > count, 5, "the diagnostics after the way back")
-    cells = int({kv.key: kv.value for kv in diagnostics[-1].status[0].values}["obstacle_cells"])
+    cells = obstacle_cells()
     check(cells <= 3, "%d cells of obstacles left in the planner's layer after the obstacle went" % cells)
 
     # ---- Health: diagnostics, and the status history a late subscriber reads.

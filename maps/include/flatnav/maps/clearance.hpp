@@ -21,8 +21,7 @@ class ClearanceField {
   ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstacle = true);
   ClearanceField(ClearanceField&&) noexcept = default;
   ClearanceField& operator=(ClearanceField&&) noexcept = default;
-  /// A copy is explicit: it copies every array (about 16 bytes a cell), into pages mapped at once
-  /// (faulting them in one by one costs more than the copy).
+  /// A copy is explicit: it copies every array (about 16 bytes a cell), in the allocator's memory.
   [[nodiscard]] ClearanceField copy() const;
 
   /// Makes this field the one `grid` has, after the cells in `changed` changed whether they block

@@ -174,8 +174,11 @@ struct NavigatorStep {
 };
 
 /// A worker with flatnav's own searcher for this world (WorldSearcher) and these planner options.
+/// `tables`: the world's library's (build_library_tables), shared with workers of other worlds of
+/// that library; null: the searcher builds its own.
 [[nodiscard]] std::shared_ptr<PlanningWorker> make_planning_worker(const NavigationWorld& world,
-                                                                   const PlannerOptions& options);
+                                                                   const PlannerOptions& options,
+                                                                   LibraryTablesPtr tables = nullptr);
 
 /// Owns the plan to a goal and answers each control step from the measured state with bounded work:
 /// the reference and the lean command limit; on a disturbance, a rejoin or a map-checked stop (both

@@ -72,9 +72,10 @@ class Searcher {
 /// pocket of it steps out first. The world must outlive it.
 class WorldSearcher final : public Searcher {
  public:
-  /// `termination` gives the budget and the cap of a request that leaves them 0.
+  /// `termination` gives the budget and the cap of a request that leaves them 0. `tables`: the
+  /// world's library's, shared (null: built here).
   WorldSearcher(const NavigationWorld& world, const PlannerOptions& options,
-                const Termination& termination = navigator_termination());
+                const Termination& termination = navigator_termination(), LibraryTablesPtr tables = nullptr);
   [[nodiscard]] PlanResult search(const SearchRequest& request, const std::atomic<bool>& cancelled) override;
 
  private:

@@ -75,6 +75,16 @@ struct PlannerOptions {
   PlanningObjective objective;
 };
 
+namespace detail {
+struct LibraryTables;
+}  // namespace detail
+
+/// What the lattice search needs of a library alone (its lattice velocities, the primitives leaving
+/// each, their steps and their paths prepared for collision checks). Building it takes milliseconds,
+/// so planners of one library on several maps (a map that changes as a sensor sees obstacles) share one.
+using LibraryTablesPtr = std::shared_ptr<const detail::LibraryTables>;
+[[nodiscard]] LibraryTablesPtr build_library_tables(const FlatConstants& k, const PrimitiveLibrary& library);
+
 /// The lattice planner of one map and library, for query after query (as an OMPL Planner holds its
 /// SpaceInformation): the per-primitive tables are computed when it is constructed, the search keeps
 /// its memory, and the heuristic's goal distance stays from one query to the next to the same goal,
@@ -85,9 +95,10 @@ class LatticePlanner {
   /// Builds the tables and allocates the search's workspaces, prefaulted (about 12 bytes a map cell,
   /// zeroed here), so that no query takes a page fault in them, and
   /// computes the heuristic's clearance cost on every coarse cell for queries with `typical`'s
-  /// objective (others compute theirs as they go, and keep it).
+  /// objective (others compute theirs as they go, and keep it). `tables`, when given, must have been
+  /// built for this k and library (build_library_tables); null: they are built here.
   LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library,
-                 const PlannerOptions& typical = {});
+                 const PlannerOptions& typical = {}, LibraryTablesPtr tables = nullptr);
   /// For a planner that answers one query (plan_on_lattice): workspace pages are faulted in as used.
   struct OneQuery {};
   LatticePlanner(const FlatConstants& k, const PlanningMap& map, const PrimitiveLibrary& library, OneQuery);

@@ -42,18 +42,28 @@ class ZeroedArray {
       if (data_ == nullptr) throw std::bad_alloc();
     }
   }
-  ZeroedArray(ZeroedArray&& other) noexcept : data_(std::exchange(other.data_, nullptr)), bytes_(other.bytes_) {}
+  ZeroedArray(ZeroedArray&& other) noexcept
+      : data_(std::exchange(other.data_, nullptr)), bytes_(other.bytes_), from_allocator_(other.from_allocator_) {}
   ZeroedArray& operator=(ZeroedArray&& other) noexcept {
-    if (this != &other) release(), data_ = std::exchange(other.data_, nullptr), bytes_ = other.bytes_;
+    if (this != &other) {
+      release();
+      data_ = std::exchange(other.data_, nullptr), bytes_ = other.bytes_, from_allocator_ = other.from_allocator_;
+    }
     return *this;
   }
   ZeroedArray(const ZeroedArray&) = delete;
   ZeroedArray& operator=(const ZeroedArray&) = delete;
   ~ZeroedArray() { release(); }
-  /// An equal array, in pages of the same kind (copies are explicit: arrays here are large).
-  [[nodiscard]] ZeroedArray copy(Pages pages = Pages::kLazy) const {
-    ZeroedArray out(size(), pages);
-    if (bytes_ > 0) std::memcpy(out.data_, data_, bytes_);
+  /// An equal array (copies are explicit: arrays here are large). Its memory comes from the
+  /// allocator, not fresh pages (it is all written here): a process that keeps what it frees mapped
+  /// reuses pages for it instead of faulting in new ones.
+  [[nodiscard]] ZeroedArray copy() const {
+    ZeroedArray out;
+    if (bytes_ == 0) return out;
+    out.data_ = static_cast<T*>(std::malloc(bytes_));
+    if (out.data_ == nullptr) throw std::bad_alloc();
+    out.bytes_ = bytes_, out.from_allocator_ = true;
+    std::memcpy(out.data_, data_, bytes_);
     return out;
   }
 
@@ -68,7 +78,7 @@ class ZeroedArray {
   static constexpr std::size_t kHugeBytes = std::size_t{8} << 20;
   void release() {
     if (data_ == nullptr) return;
-    if (bytes_ >= kMapBytes)
+    if (bytes_ >= kMapBytes && !from_allocator_)
       munmap(data_, bytes_);
     else
       std::free(data_);
@@ -76,6 +86,7 @@ class ZeroedArray {
   }
   T* data_ = nullptr;
   std::size_t bytes_ = 0;
+  bool from_allocator_ = false;  // malloc'd (a copy) whatever its size
 };
 
 }  // namespace flatnav::detail
