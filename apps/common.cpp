@@ -25,28 +25,9 @@ std::string bundled_file(const std::string& relative_path) {
   return fs::exists(source, error) ? source.string() : std::string{};
 }
 
-void require_non_negative(const std::string& option, double value) {
-  if (!std::isfinite(value) || value < 0.0) throw InputError(option, "must be a finite number >= 0");
-}
-
 void require_seed_has_noise(const std::optional<unsigned>& seed, double imu_noise_deg) {
   if (seed && !(imu_noise_deg > 0.0))
     throw InputError("--seed", "seeds the IMU noise only: give --imu-noise-deg too, or leave --seed out");
-}
-
-void require_sample_count(const std::string& option, double duration_s, double dt_s) {
-  const double samples = duration_s / dt_s;
-  if (!(samples <= kMaxSamples)) {
-    char text[200];
-    std::snprintf(text, sizeof text,
-                  "the result would last %.6g s, %.3g samples at %.6g s each: the limit is %.0f samples", duration_s,
-                  samples, dt_s, kMaxSamples);
-    throw InputError(option, text);
-  }
-}
-
-void require_positive(const std::string& option, double value) {
-  if (!std::isfinite(value) || value <= 0.0) throw InputError(option, "must be a positive finite number");
 }
 
 std::pair<double, double> parse_pair(const std::string& text, const std::string& option) {
@@ -66,17 +47,6 @@ void require_plannable_extent(const OccupancyGrid& grid, double resolution_m, co
     throw InputError(option, problem);
 }
 
-void require_on_map(const OccupancyGrid& grid, double x_m, double y_m, const std::string& option) {
-  const double x1 = grid.origin_x_m + grid.width * grid.resolution_m,
-               y1 = grid.origin_y_m + grid.height * grid.resolution_m;
-  if (x_m < grid.origin_x_m || x_m > x1 || y_m < grid.origin_y_m || y_m > y1) {
-    char bounds[160];
-    std::snprintf(bounds, sizeof bounds, "is outside the map (x %.6g to %.6g, y %.6g to %.6g)", grid.origin_x_m, x1,
-                  grid.origin_y_m, y1);
-    throw InputError(option, bounds);
-  }
-}
-
 void check_out_folder(const std::filesystem::path& dir, const std::string& option_value) {
   std::error_code ec;
   if (std::filesystem::exists(dir, ec)) {
@@ -92,14 +62,6 @@ void check_out_folder(const std::filesystem::path& dir, const std::string& optio
     throw InputError("--out-dir", option_value + " cannot be created: " + parent.string() + " is not a folder");
   if (parent.empty() || ::access(parent.c_str(), W_OK) != 0)
     throw InputError("--out-dir", option_value + " cannot be created");
-}
-
-ControllerKind parse_controller(const std::string& name) {
-  if (name == "cascaded") return ControllerKind::kCascaded;
-  if (name == "inverse-dynamics") return ControllerKind::kInverseDynamics;
-  if (name == "feedforward") return ControllerKind::kFeedforward;
-  if (name == "lqr") return ControllerKind::kLqr;
-  throw InputError("--controller", "must be cascaded, inverse-dynamics, lqr or feedforward, not '" + name + "'");
 }
 
 Push parse_push(const std::string& text) {

@@ -53,6 +53,16 @@ void BM_OneAxisFinalPositionFree(benchmark::State& state) {
 }
 BENCHMARK(BM_OneAxisFinalPositionFree);
 
+/// The solve flatnav.solve_segment(robot, rest(0, 0), rest(1, 0.5), 2.0) makes from Python (issue #37:
+/// the Python call at most 1 us; bench/bench_python.py compares the two).
+void BM_PlanarRestToRestFromKeyframes(benchmark::State& state) {
+  const FlatConstants k = Robot().flat();
+  const Keyframe from{0.0, {KeyframeAxis{0.0, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{0.0, 0.0, 0.0, 0.0, 0.0}}};
+  const Keyframe to{1.0, {KeyframeAxis{1.0, 0.0, 0.0, 0.0, 0.0}, KeyframeAxis{0.5, 0.0, 0.0, 0.0, 0.0}}};
+  for (auto _ : state) benchmark::DoNotOptimize(solve_planar(k, planar_problem(from, to), 2.0));
+}
+BENCHMARK(BM_PlanarRestToRestFromKeyframes);
+
 void BM_TwoAxisRecoveryWithLeanStretch(benchmark::State& state) {
   // Pushed to 1 m/s along x and 0.5 m/s along y with a 2 degree lean; stop wherever, within 5 degrees.
   const FlatConstants k = Robot().flat();

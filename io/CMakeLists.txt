@@ -11,6 +11,7 @@ flatnav_library(io
   SOURCES
     src/yaml_helpers.cpp
     src/output_files.cpp
+    src/input_checks.cpp
     src/robot_yaml.cpp
     src/primitive_library_yaml.cpp
     src/trajectory_request.cpp

@@ -84,7 +84,9 @@ gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 30)
 flatnav_cli_test(test_plan_cli apps/test_plan_cli.cpp)
 
 # cmake --install, then another project's find_package(flatnav) + flatnav::flatnav builds and runs.
-add_test(NAME InstallAndConsume COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consumer/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+# With the Python module, `import flatnav` from the prefix plans too.
+add_test(NAME InstallAndConsume COMMAND bash ${PROJECT_SOURCE_DIR}/tests/consumer/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                                        $<IF:$<BOOL:${FLATNAV_BUILD_PYTHON}>,python,no-python>)
 
 # The closed-loop suite: seeded random trips, planned, simulated with re-planning, checked against the map.
 add_executable(test_closed_loop_trips nav/test_closed_loop_trips.cpp nav/test_navigator.cpp)
@@ -107,3 +109,11 @@ add_test(NAME CampaignWritesItsSummaryAndPicture
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts/campaign_test.sh $<TARGET_FILE:flatnav>
                  ${CMAKE_BINARY_DIR}/campaign_test)
 set_tests_properties(CampaignWritesItsSummaryAndPicture PROPERTIES LABELS closed-loop)
+
+# The Python module's tests (pytest, tests/python) and its example, against the build tree's package.
+if(FLATNAV_BUILD_PYTHON)
+  add_test(NAME PythonModule
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(PythonModule PROPERTIES LABELS python
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FLATNAV_SOURCE_DIR=${PROJECT_SOURCE_DIR};FLATNAV_CLI=$<TARGET_FILE:flatnav>;MPLBACKEND=Agg")
+endif()

@@ -180,7 +180,8 @@ def run(master, node_dir, map_yaml, grid):
     check(detour > obstacle[1] + obstacle[2], "the robot did not go round the obstacle (highest y %.2f)" % detour)
     replans = [st for st in statuses if "obstacle on the plan" in st]
     followed = [st for st in statuses if "plan round the obstacle followed" in st]
-    check(followed, "no plan round the obstacle was reported followed")
+    # A plan made once the obstacle was seen needs no re-plan; a re-plan for it must be followed.
+    check(followed or not replans, "a re-plan for the obstacle was never followed: %s" % statuses)
     print("obstacle: passed %.3f m clear of it (footprint %.2f m), %d re-plan(s) for it: %s; followed: %s"
           % (closest, FOOTPRINT_M, len(replans), replans[:2], followed[:2]))
     obstacles_pub.publish(Float64MultiArray(data=[]))

@@ -58,6 +58,8 @@ class ClearanceField {
     return clearance_m(x_m, y_m, radius_m + resolution_m_) > radius_m;
   }
 
+  /// Every cell's distance (cell_distance_m), row by row from row 0: width() x height() values.
+  [[nodiscard]] const float* cell_distances_m() const { return distance_m_.data(); }
   [[nodiscard]] double max_clearance_m() const { return max_clearance_m_; }
   [[nodiscard]] int width() const { return width_; }
   [[nodiscard]] int height() const { return height_; }

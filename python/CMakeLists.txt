@@ -1,0 +1,31 @@
+# python: the `flatnav` Python module (pybind11). The compiled part, flatnav._flatnav, binds the
+# libraries' value types and calls (robot, segments and chains, maps, the planner, the simulation,
+# trips) with NumPy arrays; flatnav/__init__.py adds the plain Python around it (plan reports as
+# dataclasses). The package is assembled in the build tree (build/python/flatnav, importable with
+# PYTHONPATH=build/python) and installed under the prefix's site-packages. Builds on io, planner,
+# nav and trips, like apps.
+pybind11_add_module(flatnav_python MODULE
+  src/module.cpp
+  src/bind_primitives.cpp
+  src/bind_maps.cpp
+  src/bind_planning.cpp)
+target_link_libraries(flatnav_python PRIVATE flatnav::io flatnav::planner flatnav::trips)
+set(FLATNAV_PYTHON_PACKAGE ${CMAKE_BINARY_DIR}/python/flatnav)
+set_target_properties(flatnav_python PROPERTIES
+  OUTPUT_NAME _flatnav
+  LIBRARY_OUTPUT_DIRECTORY ${FLATNAV_PYTHON_PACKAGE})
+# The pure-Python files beside the module, copied at build time so that the build tree is a package.
+set(FLATNAV_PYTHON_FILES __init__.py __init__.pyi _flatnav.pyi py.typed)
+foreach(file IN LISTS FLATNAV_PYTHON_FILES)
+  add_custom_command(TARGET flatnav_python POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/flatnav/${file}
+            ${FLATNAV_PYTHON_PACKAGE}/${file})
+endforeach()
+
+# Installed as <prefix>/lib/python3/dist-packages/flatnav (Debian's layout; FLATNAV_PYTHON_INSTALL_DIR
+# moves it).
+set(FLATNAV_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING "Where the flatnav package is installed, under the prefix")
+install(TARGETS flatnav_python LIBRARY DESTINATION ${FLATNAV_PYTHON_INSTALL_DIR}/flatnav)
+foreach(file IN LISTS FLATNAV_PYTHON_FILES)
+  install(FILES flatnav/${file} DESTINATION ${FLATNAV_PYTHON_INSTALL_DIR}/flatnav)
+endforeach()
