@@ -1,8 +1,8 @@
 # flatnav: flat-output trajectory generation and navigation for the ballbot.
 # One library target per top-level folder; folders depend one way:
 # primitives <- control <- sim; primitives <- maps <- planner; (planner, control) <- nav;
-# (nav, sim) <- trips; io (every file format) on primitives, maps and sim; apps (the CLI) and ros
-# on all of them (docs/architecture.md).
+# (nav, sim) <- trips; io (every file format) on primitives, maps and sim; (trips, io) <- campaigns;
+# apps (the CLI), python and ros on all of them (docs/architecture.md).
 cmake_minimum_required(VERSION 3.25)
 project(flatnav VERSION 0.1.0 LANGUAGES CXX)
 
@@ -68,6 +68,7 @@ add_subdirectory(io)
 add_subdirectory(planner)
 add_subdirectory(nav)
 add_subdirectory(trips)
+add_subdirectory(campaigns)
 if(FLATNAV_BUILD_CLI)
   add_subdirectory(apps)
 endif()

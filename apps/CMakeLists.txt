@@ -13,7 +13,7 @@ add_library(flatnav_apps
 )
 target_include_directories(flatnav_apps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(flatnav_apps PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(flatnav_apps PUBLIC flatnav::io flatnav::planner flatnav::trips)
+target_link_libraries(flatnav_apps PUBLIC flatnav::io flatnav::planner flatnav::trips flatnav::campaigns)
 
 add_executable(flatnav main.cpp)
 target_link_libraries(flatnav PRIVATE flatnav_apps CLI11::CLI11)

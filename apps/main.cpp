@@ -192,6 +192,13 @@ void add_campaign(CLI::App& app, flatnav::apps::CampaignCommandOptions& options)
   cmd->add_option("--jobs", options.jobs, "Worker threads (default: every core)");
   cmd->add_option("--out-dir", options.out_dir, "Where campaign.json and campaign.svg go (default out/campaign)");
   cmd->add_option("--robot", options.robot_path, kRobotHelp);
+  cmd->add_option("--shard", options.shard,
+                  "K/N: run only the K-th of N disjoint parts of the campaign (the same trips and seeds however it "
+                  "is split) and write its trips to OUT_DIR/shard-K-of-N.json");
+  cmd->add_option("--merge", options.merge,
+                  "Shard files (every shard of one campaign): merge them into campaign.json and campaign.svg, as the "
+                  "whole campaign run at once writes them")
+      ->expected(1, -1);
 }
 
 }  // namespace

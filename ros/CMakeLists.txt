@@ -17,6 +17,7 @@ if(NOT TARGET flatnav::nav)
   set(FLATNAV_HEADER_CHECK OFF CACHE BOOL "" FORCE)
   set(FLATNAV_BUILD_ROS OFF CACHE BOOL "" FORCE)  # this folder is the ROS part: not again from the top
   set(FLATNAV_BUILD_CLI OFF CACHE BOOL "" FORCE)  # the nodes need the libraries only
+  set(FLATNAV_BUILD_PYTHON OFF CACHE BOOL "" FORCE)
   add_subdirectory(${FLATNAV_REPO_DIR} ${CMAKE_CURRENT_BINARY_DIR}/flatnav)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(FLATNAV_ROS REQUIRED IMPORTED_TARGET roscpp nav_msgs geometry_msgs std_msgs rosgraph_msgs

@@ -14,7 +14,7 @@ targets=("$@")
 command -v clang++ >/dev/null || { echo "fuzz.sh: clang++ is needed (apt-get install clang libclang-rt-14-dev)"; exit 2; }
 out=build-fuzz
 CC=clang CXX=clang++ cmake -S . -B "$out" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFLATNAV_FUZZ=ON \
-  -DFLATNAV_BUILD_TESTS=OFF -DFLATNAV_BUILD_BENCHMARKS=OFF >/dev/null
+  -DFLATNAV_BUILD_TESTS=OFF -DFLATNAV_BUILD_BENCHMARKS=OFF -DFLATNAV_BUILD_PYTHON=OFF >/dev/null
 cmake --build "$out" --target "${targets[@]}"
 failed=()
 for target in "${targets[@]}"; do

@@ -9,7 +9,8 @@
 # libboost_filesystem.so, libboost_system.so), which only the three Boost -dev packages ship.
 # clang-format and clang-tidy are for scripts/format.sh and scripts/tidy.sh, clang and
 # libclang-rt-14-dev (libFuzzer) for scripts/fuzz.sh: .ci/run runs all three. The Python module is
-# for Debian's /usr/bin/python3: pybind11, NumPy, pytest for its tests and matplotlib for its example.
+# for Debian's /usr/bin/python3: pybind11, NumPy, pytest for its tests, matplotlib for its example and
+# Dask (python3-distributed) for campaigns in shards.
 set -euo pipefail
 source "$(dirname "$0")/apt-common.sh" "$@"
 $SUDO apt-get install -y -q --no-install-recommends \
@@ -18,4 +19,4 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev \
   libgtest-dev libbenchmark-dev \
   clang-format clang-tidy clang libclang-rt-14-dev \
-  python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib python3-distributed

@@ -9,7 +9,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-ros-deps.sh
-cmake -S . -B build-ros -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLATNAV_BUILD_ROS=ON -DFLATNAV_BUILD_TESTS=OFF \
+cmake -S . -B build-ros -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLATNAV_BUILD_ROS=ON -DFLATNAV_BUILD_PYTHON=OFF -DFLATNAV_BUILD_TESTS=OFF \
   -DFLATNAV_BUILD_BENCHMARKS=OFF -DFLATNAV_HEADER_CHECK=OFF
 cmake --build build-ros -j "$(nproc)" --target flatnav_planner_node flatnav_sim_node flatnav_map_node flatnav
 bash scripts/check-deps.sh --build-dir build-ros
@@ -22,7 +22,7 @@ ctest --test-dir build-ros --output-on-failure -L catkin
 # libraries, which Debian does not build with ThreadSanitizer; flatnav's own threads (the planning
 # worker, the planner node's publishing thread) stay checked.
 cmake -S . -B build-ros-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-  -DFLATNAV_BUILD_ROS=ON -DFLATNAV_BUILD_TESTS=OFF -DFLATNAV_BUILD_BENCHMARKS=OFF -DFLATNAV_HEADER_CHECK=OFF \
+  -DFLATNAV_BUILD_ROS=ON -DFLATNAV_BUILD_PYTHON=OFF -DFLATNAV_BUILD_TESTS=OFF -DFLATNAV_BUILD_BENCHMARKS=OFF -DFLATNAV_HEADER_CHECK=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread"
 cmake --build build-ros-tsan -j "$(nproc)" --target flatnav_planner_node flatnav_sim_node flatnav_map_node
 reports="$(mktemp -d)"

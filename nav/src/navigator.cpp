@@ -378,6 +378,19 @@ double StepTimes::percentile_us(double q) const {
   return max_us_;
 }
 
+std::vector<std::pair<int, std::uint32_t>> StepTimes::nonzero_bins() const {
+  std::vector<std::pair<int, std::uint32_t>> out;
+  for (int i = 0; i < kBins; ++i)
+    if (bins_[i] != 0) out.emplace_back(i, bins_[i]);
+  return out;
+}
+
+void StepTimes::add_bin(int bin, std::uint32_t count) {
+  if (bin < 0 || bin >= kBins) return;
+  bins_[bin] += count;
+  count_ += count;
+}
+
 void StepTimes::merge(const StepTimes& other) {
   for (int i = 0; i < kBins; ++i) bins_[i] += other.bins_[i];
   count_ += other.count_;

@@ -28,9 +28,12 @@ from ._flatnav import (  # noqa: F401  (the public API)
     Trajectory,
     at_rest,
     auto_time,
+    campaign_shard,
+    campaign_timing_keys,
     generate_library,
     load_library,
     load_map,
+    merge_campaign,
     run_trip,
     save_library,
     simulate,
@@ -42,6 +45,7 @@ from . import _flatnav
 __all__ = [
     "Axis", "ChainLimits", "InputError", "Keyframe", "Limits", "Map", "PlanReport", "Planner",
     "PrimitiveLibrary", "Robot", "SimulationReport", "SolveResult", "Trajectory", "at_rest", "auto_time",
+    "campaign", "campaign_shard", "campaign_timing_keys", "merge_campaign",
     "generate_library", "load_library", "load_map", "plan", "run_trip", "save_library", "simulate",
     "solve_chain", "solve_segment",
 ]
@@ -66,6 +70,13 @@ def plan(map: Union[str, Map], start: Point, goal: Point, *, robot: Union[Robot,
     Planner answers many queries on one map faster: its tables are built once."""
     return _flatnav._plan(map, tuple(start), tuple(goal), robot, planner, primitives,
                           _arguments(time_budget_ms, heuristic_weight, anytime, keyframe_spacing_m, goal_velocity))
+
+
+def campaign(*, trips: int, maps: Sequence[str], seed: int = 7, controllers: Sequence[str] = ("cascaded",),
+             rooms: int = 1, robot: str = "", threads: int = 1) -> dict:
+    """The whole campaign in this process: the report merge_campaign gives for its one shard."""
+    text = campaign_shard(trips, seed, list(controllers), list(maps), rooms, robot, (1, 1), threads)
+    return merge_campaign([text])
 
 
 class Planner(_flatnav.Planner):

@@ -73,5 +73,6 @@ Robot robot_or_default(const py::object& robot);
 void bind_primitives(py::module_& m);
 void bind_maps(py::module_& m);
 void bind_planning(py::module_& m);
+void bind_campaigns(py::module_& m);
 
 }  // namespace flatnav::python

@@ -12,4 +12,5 @@ PYBIND11_MODULE(_flatnav, m) {
   flatnav::python::bind_primitives(m);
   flatnav::python::bind_maps(m);
   flatnav::python::bind_planning(m);
+  flatnav::python::bind_campaigns(m);
 }

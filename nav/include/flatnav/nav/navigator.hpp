@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "flatnav/control/disturbance.hpp"
@@ -294,6 +295,11 @@ class StepTimes {
   [[nodiscard]] double percentile_us(double q) const;
   /// Adds another run's steps (a campaign's trips).
   void merge(const StepTimes& other);
+  /// The histogram's non-empty bins as (bin, count), to write it out; add_bin() puts them back (with
+  /// the maximum, add_max_us()) into an equal histogram.
+  [[nodiscard]] std::vector<std::pair<int, std::uint32_t>> nonzero_bins() const;
+  void add_bin(int bin, std::uint32_t count);
+  void add_max_us(double us) { max_us_ = std::max(max_us_, us); }
 
  private:
   static constexpr int kFine = 1000, kMedium = 990, kCoarse = 990;  // 0-100 us, 100 us-10 ms, 10 ms-1 s
