@@ -52,8 +52,7 @@ void create_dir(const std::filesystem::path& dir, const std::string& option_valu
   if (error) throw InputError("--out-dir", option_value + ": cannot create the folder: " + error.message());
 }
 
-int write_report(const CampaignReport& report, const std::filesystem::path& dir, const std::string& option_value,
-                 double wall_s, int threads) {
+int write_report(const CampaignReport& report, const std::filesystem::path& dir, const std::string& option_value) {
   for (const std::string& line : report.lines) std::printf("%s\n", line.c_str());
   for (const std::string& line : report.failures) std::fprintf(stderr, "%s\n", line.c_str());
   const std::string json_path = (dir / "campaign.json").string(), svg_path = (dir / "campaign.svg").string();
@@ -62,8 +61,8 @@ int write_report(const CampaignReport& report, const std::filesystem::path& dir,
   files.add_text(json_path, report.json + "\n");
   files.add_text(svg_path, report.svg);
   files.commit();
-  std::printf("%ld trips in %.0f s on %d threads (%.2f trips a second a core); wrote %s and %s\n", report.jobs, wall_s,
-              threads, report.trips_per_core_s, json_path.c_str(), svg_path.c_str());
+  std::printf("%ld trips in %.0f s on %d threads (%.2f trips a second a core); wrote %s and %s\n", report.jobs,
+              report.wall_s, report.threads, report.trips_per_core_s, json_path.c_str(), svg_path.c_str());
   return report.all_ok ? 0 : 1;
 }
 
@@ -76,11 +75,7 @@ int run_campaign(const CampaignCommandOptions& args) {
     check_out_dir(dir, {(dir / "campaign.json").string(), (dir / "campaign.svg").string()}, args.out_dir);
     std::vector<CampaignShardResult> shards;
     for (const std::string& path : args.merge) shards.push_back(read_shard(path));
-    const CampaignReport report = merge_campaign(shards);
-    double wall_s = 0.0;
-    int threads = 0;
-    for (const CampaignShardResult& s : shards) wall_s = std::max(wall_s, s.wall_s), threads += s.threads;
-    return write_report(report, dir, args.out_dir, wall_s, threads);
+    return write_report(merge_campaign(shards), dir, args.out_dir);
   }
   CampaignSpec spec;
   spec.trips = args.trips, spec.seed = args.seed, spec.controllers = args.controllers;
@@ -94,7 +89,7 @@ int run_campaign(const CampaignCommandOptions& args) {
   else
     check_out_dir(dir, {shard_path}, args.out_dir);
   const CampaignShardResult result = run_campaign_shard(spec, shard, args.jobs, true);
-  if (args.shard.empty()) return write_report(merge_campaign({result}), dir, args.out_dir, result.wall_s, args.jobs);
+  if (args.shard.empty()) return write_report(merge_campaign({result}), dir, args.out_dir);
   create_dir(dir, args.out_dir);
   io::OutputSet files;
   files.add_text(shard_path, shard_to_text(result));

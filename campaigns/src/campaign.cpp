@@ -555,6 +555,7 @@ CampaignReport merge_campaign(const std::vector<CampaignShardResult>& shards) {
   }
   CampaignReport report;
   report.jobs = static_cast<long>(records.size());
+  report.wall_s = wall_s, report.threads = threads;
   report.trips_per_core_s = core_s > 0.0 ? static_cast<double>(records.size()) / core_s : 0.0;
   io::JsonLine summary, per_controller;
   report.all_ok = true;

@@ -32,6 +32,13 @@ double clearance_at(const Map& map, double x_m, double y_m, double search_m) {
 
 }  // namespace
 
+Map map_from_file(const std::string& path, const Robot& robot, const MapLoadOptions& options) {
+  py::gil_scoped_release release;
+  Map map{path, load_map(path, robot.model(), options), nullptr};
+  map.field = std::make_shared<const ClearanceField>(map.grid);
+  return map;
+}
+
 void bind_maps(py::module_& m) {
   py::class_<Map>(m, "Map", "An occupancy grid with its exact clearance field (built when it is loaded).")
       .def_readonly("source", &Map::source)

@@ -72,11 +72,14 @@ std::array<double, 2> point(const std::array<double, 2>& p, const char* name) {
 std::shared_ptr<const Map> map_of(const py::object& map, const Robot& robot) {
   if (py::isinstance<Map>(map)) return std::make_shared<const Map>(map.cast<Map>());
   if (!py::isinstance<py::str>(map)) throw InputError("map", "expected a flatnav.Map or a map file's path");
-  const std::string path = map.cast<std::string>();
-  py::gil_scoped_release release;
-  auto out = std::make_shared<Map>(Map{path, load_map(path, robot.model(), {}), nullptr});
-  out->field = std::make_shared<const ClearanceField>(out->grid);
-  return out;
+  return std::make_shared<const Map>(map_from_file(map.cast<std::string>(), robot, {}));
+}
+
+/// The start and the goal finite and on the map, or InputError naming which is not.
+void require_endpoints(const OccupancyGrid& grid, const std::array<double, 2>& start,
+                       const std::array<double, 2>& goal) {
+  io::require_on_map(grid, point(start, "start")[0], start[1], "start");
+  io::require_on_map(grid, point(goal, "goal")[0], goal[1], "goal");
 }
 
 PrimitiveLibrary library_of(const py::object& primitives, const Robot& robot) {
@@ -137,8 +140,7 @@ class Planner {
 
   PlanReport plan(const std::array<double, 2>& start, const std::array<double, 2>& goal, const PlanArguments& a) {
     check(a, robot_);
-    io::require_on_map(map_->grid, point(start, "start")[0], start[1], "start");
-    io::require_on_map(map_->grid, point(goal, "goal")[0], goal[1], "goal");
+    require_endpoints(map_->grid, start, goal);
     PlannerOptions options;
     options.heuristic_weight = a.heuristic_weight.value_or(options.heuristic_weight);
     options.anytime = a.anytime;
@@ -178,8 +180,7 @@ PlanReport plan_py(const py::object& map, const std::array<double, 2>& start, co
   const Robot r = robot_or_default(robot);
   check(a, r);
   const std::shared_ptr<const Map> m = map_of(map, r);
-  io::require_on_map(m->grid, point(start, "start")[0], start[1], "start");
-  io::require_on_map(m->grid, point(goal, "goal")[0], goal[1], "goal");
+  require_endpoints(m->grid, start, goal);
   OmplPlanOptions ompl;
   ompl.source = *source;
   ompl.keyframe_spacing_m = a.keyframe_spacing_m;
@@ -259,8 +260,7 @@ SimulationReport run_trip_py(const py::object& map, const std::array<double, 2>&
                              const py::object& primitives) {
   const Robot r = robot_or_default(robot);
   const std::shared_ptr<const Map> m = map_of(map, r);
-  io::require_on_map(m->grid, point(start, "start")[0], start[1], "start");
-  io::require_on_map(m->grid, point(goal, "goal")[0], goal[1], "goal");
+  require_endpoints(m->grid, start, goal);
   TripOptions options;
   options.controller = io::parse_controller(controller, "controller");
   options.pushes = pushes_of(pushes);

@@ -127,31 +127,37 @@ SolveResult auto_time_py(const Robot& robot, const std::vector<Keyframe>& keyfra
 }
 
 py::dict state_dict(const TrajectorySample& s) {
-  py::dict d = sample_columns({s});
   py::dict out;
-  for (auto item : d) out[item.first] = item.second.cast<py::array_t<double>>().at(0);
+  for (const auto& [name, offset] : trajectory_columns())
+    out[name] = *reinterpret_cast<const double*>(reinterpret_cast<const char*>(&s) + offset);
   return out;
 }
 
 }  // namespace
 
-py::dict sample_columns(std::vector<TrajectorySample> samples) {
+const std::vector<std::pair<const char*, std::size_t>>& trajectory_columns() {
   using S = TrajectorySample;
-  return record_columns(std::move(samples), {{"t", offsetof(S, t_s)},
-                                             {"x", offsetof(S, x) + offsetof(AxisState, x_m)},
-                                             {"y", offsetof(S, y) + offsetof(AxisState, x_m)},
-                                             {"vx", offsetof(S, x) + offsetof(AxisState, v_mps)},
-                                             {"vy", offsetof(S, y) + offsetof(AxisState, v_mps)},
-                                             {"lean_x", offsetof(S, x) + offsetof(AxisState, lean_rad)},
-                                             {"lean_y", offsetof(S, y) + offsetof(AxisState, lean_rad)},
-                                             {"lean_rate_x", offsetof(S, x) + offsetof(AxisState, lean_rate_radps)},
-                                             {"lean_rate_y", offsetof(S, y) + offsetof(AxisState, lean_rate_radps)},
-                                             {"lean_accel_x", offsetof(S, x) + offsetof(AxisState, lean_accel_radps2)},
-                                             {"lean_accel_y", offsetof(S, y) + offsetof(AxisState, lean_accel_radps2)},
-                                             {"theta_x", offsetof(S, ball_angle_x_rad)},
-                                             {"theta_y", offsetof(S, ball_angle_y_rad)},
-                                             {"tau_x", offsetof(S, torque_x_nm)},
-                                             {"tau_y", offsetof(S, torque_y_nm)}});
+  static const std::vector<std::pair<const char*, std::size_t>> columns{
+      {"t", offsetof(S, t_s)},
+      {"x", offsetof(S, x) + offsetof(AxisState, x_m)},
+      {"y", offsetof(S, y) + offsetof(AxisState, x_m)},
+      {"vx", offsetof(S, x) + offsetof(AxisState, v_mps)},
+      {"vy", offsetof(S, y) + offsetof(AxisState, v_mps)},
+      {"lean_x", offsetof(S, x) + offsetof(AxisState, lean_rad)},
+      {"lean_y", offsetof(S, y) + offsetof(AxisState, lean_rad)},
+      {"lean_rate_x", offsetof(S, x) + offsetof(AxisState, lean_rate_radps)},
+      {"lean_rate_y", offsetof(S, y) + offsetof(AxisState, lean_rate_radps)},
+      {"lean_accel_x", offsetof(S, x) + offsetof(AxisState, lean_accel_radps2)},
+      {"lean_accel_y", offsetof(S, y) + offsetof(AxisState, lean_accel_radps2)},
+      {"theta_x", offsetof(S, ball_angle_x_rad)},
+      {"theta_y", offsetof(S, ball_angle_y_rad)},
+      {"tau_x", offsetof(S, torque_x_nm)},
+      {"tau_y", offsetof(S, torque_y_nm)}};
+  return columns;
+}
+
+py::dict sample_columns(std::vector<TrajectorySample> samples) {
+  return record_columns(std::move(samples), trajectory_columns());
 }
 
 void require_finite(const char* name, double value) {

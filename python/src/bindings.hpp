@@ -10,8 +10,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "flatnav/io/map_readers.hpp"
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/occupancy_grid.hpp"
 #include "flatnav/primitives/chain.hpp"
@@ -51,6 +53,11 @@ py::dict record_columns(std::vector<Record> records, const std::vector<std::pair
   return out;
 }
 
+/// A map file read by its extension (io's load_map, the GIL released) with its clearance field.
+Map map_from_file(const std::string& path, const Robot& robot, const MapLoadOptions& options);
+
+/// The trajectory CSV's column names, each with its value's byte offset in a TrajectorySample.
+const std::vector<std::pair<const char*, std::size_t>>& trajectory_columns();
 /// The trajectory CSV's columns (t, x, y, vx, vy, lean_x, ...) of samples, as NumPy arrays.
 py::dict sample_columns(std::vector<TrajectorySample> samples);
 

@@ -78,6 +78,8 @@ struct CampaignReport {
   std::vector<std::string> lines, failures;
   bool all_ok = false;  ///< Every trip of every controller arrived without a fall or a contact.
   long jobs = 0;
+  double wall_s = 0.0;            ///< The longest shard's.
+  int threads = 0;                ///< The shards' together.
   double trips_per_core_s = 0.0;  ///< Trips (twins included) over the shards' summed wall time x threads.
 };
 
