@@ -144,6 +144,10 @@ void add_plan(CLI::App& app, flatnav::apps::PlanOptions& o) {
   cmd->add_option("--keyframe-spacing", o.keyframe_spacing_m,
                   "Divide open keyframe intervals longer than this, m, for a faster chain (default 1.6); "
                   "0: no division, the search's waypoints kept (slower plans)");
+  cmd->add_option("--margin", o.margin_m,
+                  "Keep the footprint this far off every obstacle, m, wherever a path with room for it exists; "
+                  "closer only where none does (the report's margin_kept: false, and the tightest point) "
+                  "(default 0.05; 0: the footprint alone)");
   cmd->add_option(
       "--svg", o.svg_path,
       "Draw the map, the search's reach, the keyframes and the plan coloured by speed; lean and speed below");

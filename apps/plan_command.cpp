@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <optional>
 #include <ostream>
 
 #include "common.hpp"
@@ -37,6 +39,7 @@ void check_planner_options(const PlanOptions& options) {
   if (!options.primitives_path.empty() && !lattice)
     throw InputError("--primitives", "applies to --planner lattice only");
   require_positive("--time-budget-ms", options.time_budget_ms);
+  require_non_negative("--margin", options.margin_m);
   const double spacing = options.keyframe_spacing_m;
   if (!std::isfinite(spacing) || !(spacing == 0.0 || spacing >= 0.25)) {
     throw InputError("--keyframe-spacing", "must be 0 (off) or a distance of at least 0.25 m");
@@ -70,38 +73,45 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   require_on_map(grid, sx, sy, "--start");
   require_on_map(grid, gx, gy, "--goal");
   const ClearanceField field(grid);
-  const PlanningMap map(field, robot.footprint_radius_m());
-  const AxisState start_x{sx, 0.0, 0.0, 0.0, 0.0}, start_y{sy, 0.0, 0.0, 0.0, 0.0};
-  PlanResult plan;
+  const double radius_m = robot.footprint_radius_m();
+  // The plain footprint's map is built only when the grown one has no path (or no margin is asked).
+  const PlanningMap grown(field, radius_m + options.margin_m);
+  std::optional<PlanningMap> plain_map;
+  const auto plain = [&]() -> const PlanningMap& {
+    if (options.margin_m <= 0.0) return grown;
+    if (!plain_map) plain_map.emplace(field, radius_m);
+    return *plain_map;
+  };
+  PlanningProblem problem;
+  problem.start = at_rest({sx, sy});
+  problem.goal = goal;
+  problem.limits = robot.limits();
+  problem.termination.time_budget_ms = options.time_budget_ms;
   double setup_ms = 0.0;  // the planner's own, built before the query: not in its budget
+  std::function<PlanResult(const PlanningMap&, const PlanningProblem&)> plan_on;
+  std::optional<PrimitiveLibrary> library;
+  PlannerOptions planner;
   if (options.planner == "lattice") {
-    const PrimitiveLibrary library = load_library(options.primitives_path, robot);
-    PlannerOptions planner;
+    library = load_library(options.primitives_path, robot);
     planner.heuristic_weight = options.heuristic_weight.value_or(planner.heuristic_weight);
     planner.anytime = options.anytime;
     planner.keyframe_spacing_m = options.keyframe_spacing_m;
     planner.record_reach = !options.svg_path.empty();
-    const auto begin = std::chrono::steady_clock::now();
-    LatticePlanner lattice(k, map, library, planner);
-    setup_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
-    PlanningProblem problem;
-    problem.start = PlanarState{start_x, start_y};
-    problem.goal = goal;
-    problem.limits = robot.limits();
-    problem.termination.time_budget_ms = options.time_budget_ms;
-    plan = lattice.plan(problem, planner);
+    plan_on = [&](const PlanningMap& map, const PlanningProblem& p) {
+      const auto begin = std::chrono::steady_clock::now();
+      LatticePlanner lattice(k, map, *library, planner);
+      setup_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+      return lattice.plan(p, planner);
+    };
   } else {
     OmplPlanOptions ompl;
     ompl.source = *parse_ompl_source(options.planner.substr(5));
     ompl.record_reach = !options.svg_path.empty();
     ompl.keyframe_spacing_m = options.keyframe_spacing_m;
-    PlanningProblem problem;
-    problem.start = PlanarState{start_x, start_y};
-    problem.goal = goal;
-    problem.limits = robot.limits();
-    problem.termination.time_budget_ms = options.time_budget_ms;
-    plan = plan_with_ompl(k, map, problem, ompl);
+    plan_on = [&k, ompl](const PlanningMap& map, const PlanningProblem& p) { return plan_with_ompl(k, map, p, ompl); };
   }
+  const MarginPlan answer = plan_keeping_margin(k, problem, options.margin_m, grown, plain, plan_on);
+  const PlanResult& plan = answer.plan;
   io::JsonLine json;
   json.add("status", std::string(plan.status == PlanStatus::kOk ? "ok" : "no_path"))
       .add("planner", options.planner)
@@ -133,7 +143,11 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   files.add(options.out_path, [&](std::FILE* f) { write_trajectory_csv(f, samples); });
   if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);
   files.commit();
-  json.add("duration_s", plan.chain.duration_s())
+  json.add("margin_m", answer.margin.margin_m)
+      .add("margin_kept", answer.margin.kept)
+      .add_array("tightest_point_m", {answer.margin.tightest_point_m[0], answer.margin.tightest_point_m[1]})
+      .add("tightest_time_s", answer.margin.tightest_time_s)
+      .add("duration_s", plan.chain.duration_s())
       .add("length_m", length)
       .add("max_lean_deg", max_lean * kDegPerRad)
       .add("max_speed_mps", max_speed)

@@ -8,6 +8,7 @@
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/occupancy_grid.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/planner/margin.hpp"
 #include "flatnav/planner/planning_problem.hpp"
 #include "flatnav/primitives/robot.hpp"
 
@@ -27,6 +28,7 @@ struct PlanOptions {
   double time_budget_ms = Termination{}.time_budget_ms;
   std::optional<double> heuristic_weight;  ///< Lattice only (refused with OMPL, where it has no effect); default 2.
   double keyframe_spacing_m = kDefaultKeyframeSpacing_m;  ///< PlannerOptions::keyframe_spacing_m (0: off).
+  double margin_m = kDefaultMargin_m;                     ///< plan_keeping_margin's margin (0: none).
 };
 
 int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err);

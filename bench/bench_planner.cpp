@@ -15,6 +15,12 @@
 //                    geometry alone costs, before any planner
 //   over_path_bound  median plan duration over the path bound: what the planner costs
 //   over_path_length median plan length over the shortest footprint path's: what its route costs
+//   over_topp, over_topp_p90   plan duration over the time-optimal timing of its own path (speed
+//                    limit, and g tan(lean limit) per axis): what its timing costs
+//   margin_kept      share of plans that keep the default 5 cm margin off obstacles (all planning
+//                    is with it, as flatnav plan's is); margin_missed: plans that did not although the
+//                    harness's flood fill joins start and goal for the grown footprint (should be 0)
+//   gap_under_1cm, gap_under_5cm   plans whose footprint passes that close to an obstacle
 // *_NoDivision: the same with PlannerOptions::keyframe_spacing_m = 0: no division and no pulled
 // waypoints (the ramp keyframes stay): what the division buys.
 // BM_BudgetKept/<map>: the lattice planner's wall time against budgets of 1 to 50 ms on every
@@ -39,7 +45,9 @@
 #include "flatnav/maps/distance_field.hpp"
 #include "flatnav/maps/generated_map.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/planner/margin.hpp"
 #include "flatnav/planner/ompl_keyframes.hpp"
+#include "flatnav/planner/time_optimal.hpp"
 #include "flatnav/primitives/robot.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 
@@ -200,14 +208,22 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
   const OccupancyGrid grid = load(map_name);
   const ClearanceField field(grid);
   const PrimitiveLibrary library = generate_library(k, default_lattice(robot.model()));
-  const PlanningMap map(field, robot.footprint_radius_m());  // once per map, as a robot stack would
-  LatticePlanner planner(k, map, library);
-  const auto passable = passable_for_footprint(grid, field, robot.footprint_radius_m());
+  // Once per map, as a robot stack would: the footprint's planning map and the one grown by the
+  // default margin, a lattice planner on each (sharing the library's tables).
+  const double radius_m = robot.footprint_radius_m();
+  const PlanningMap map(field, radius_m), grown(field, radius_m + kDefaultMargin_m);
+  const LibraryTablesPtr tables = build_library_tables(k, library);
+  LatticePlanner planner(k, map, library, {}, tables), grown_planner(k, grown, library, {}, tables);
+  const auto passable = passable_for_footprint(grid, field, radius_m);
   const std::vector<int> component = grid_components(grid, passable);
+  const std::vector<int> roomy_component =
+      grid_components(grid, passable_for_footprint(grid, field, radius_m + kDefaultMargin_m));
+  const PathTimingLimits topp_limits{robot.limits().normal.speed_limit_mps, robot.limits().accel_mps2()};
   auto random_free = free_cell_sampler(grid, passable, static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
   for (auto _ : state) {
-    std::vector<double> times, ratios, path_ratios, over_path, over_length;
+    std::vector<double> times, ratios, path_ratios, over_path, over_length, over_topp;
     int successes = 0, connected = 0, smoothed = 0, grid_source = 0, stop_plans = 0, stops = 0;
+    int margin_kept = 0, margin_missed = 0, gap_under_1cm = 0, gap_under_5cm = 0;
     for (int i = 0; i < pairs; ++i) {
       // Both ends drawn again until they are far enough apart (a small map may leave a start no goal 3 m away).
       std::array<double, 2> a = random_free(), b = random_free();
@@ -223,14 +239,22 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       PlanningProblem ompl_problem = problem;  // RRT-Connect within the robot's limits, in 1 s
       ompl_problem.limits = robot.limits();
       ompl_problem.termination.time_budget_ms = 1000.0;
-      const auto plan = [&] {
-        return source == Source::kRrtConnect ? plan_with_ompl(k, map, ompl_problem) : planner.plan(problem, options);
+      // The default margin, as flatnav plan keeps it: on the grown map where it joins start and goal.
+      const auto plan_on = [&](const PlanningMap& on, const PlanningProblem& p) {
+        if (source == Source::kRrtConnect) return plan_with_ompl(k, on, p);
+        return (&on == &grown ? grown_planner : planner).plan(p, options);
       };
-      const PlanResult r = plan();
+      const auto plan = [&] {
+        return plan_keeping_margin(
+            k, source == Source::kRrtConnect ? ompl_problem : problem, kDefaultMargin_m, grown,
+            [&]() -> const PlanningMap& { return map; }, plan_on);
+      };
+      const MarginPlan answer = plan();
+      const PlanResult& r = answer.plan;
       // Repeats time the same query again (the planner is deterministic up to its time budget); the
       // median of the times counts, so that a stray interrupt on a shared machine does not.
       std::vector<double> repeat_ms{r.planning_time_ms};
-      for (int again = 1; again < repeats; ++again) repeat_ms.push_back(plan().planning_time_ms);
+      for (int again = 1; again < repeats; ++again) repeat_ms.push_back(plan().plan.planning_time_ms);
       times.push_back(percentile(repeat_ms, 0.5));
       if (r.status != PlanStatus::kOk) {
         std::fprintf(stderr, "FAIL %s %.2f,%.2f -> %.2f,%.2f: %s, %ld expansions, %.0f ms\n", map_name.c_str(), a[0],
@@ -238,6 +262,15 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
         continue;
       }
       ++successes;
+      margin_kept += answer.margin.kept;
+      const bool roomy = roomy_component[std::size_t(ga.iy) * grid.width + ga.ix] != 0 &&
+                         roomy_component[std::size_t(ga.iy) * grid.width + ga.ix] ==
+                             roomy_component[std::size_t(gb.iy) * grid.width + gb.ix];
+      margin_missed += roomy && !answer.margin.kept;
+      gap_under_1cm += answer.margin.tightest_gap_m < 0.01;
+      gap_under_5cm += answer.margin.tightest_gap_m < 0.05 - 2e-3;
+      const double topp_s = time_optimal_timing(path_of(k, r.chain, 0.01), topp_limits).duration_s;
+      over_topp.push_back(r.chain.duration_s() / topp_s);
       smoothed += r.smoothed;
       grid_source += r.source == KeyframeSource::kGrid;
       const int n = interior_stops(k, r.chain, a, b);
@@ -271,6 +304,12 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
     state.counters["path_bound_ratio"] = percentile(path_ratios, 0.5);
     state.counters["over_path_bound"] = percentile(over_path, 0.5);
     state.counters["over_path_length"] = percentile(over_length, 0.5);
+    state.counters["over_topp"] = percentile(over_topp, 0.5);
+    state.counters["over_topp_p90"] = percentile(over_topp, 0.9);
+    state.counters["margin_kept"] = successes ? double(margin_kept) / successes : 0.0;
+    state.counters["margin_missed"] = margin_missed;
+    state.counters["gap_under_1cm"] = gap_under_1cm;
+    state.counters["gap_under_5cm"] = gap_under_5cm;
   }
 }
 

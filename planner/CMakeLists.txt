@@ -17,6 +17,8 @@ flatnav_library(planner
     src/ompl_planner.cpp
     src/replan.cpp
     src/planning_problem.cpp
+    src/margin.cpp
+    src/time_optimal.cpp
   # flatnav::ompl wraps OMPL in an imported target (cmake/flatnavOmpl.cmake): OMPL's own CMake config
   # sets variables only; flatnavConfig.cmake makes the same wrapper for projects that use flatnav.
   PUBLIC flatnav::primitives flatnav::maps flatnav::ompl)

@@ -78,7 +78,8 @@ flatnav_cli_test(test_simulate_cli apps/test_simulate_cli.cpp)
 flatnav_cli_test(test_primitives_cli apps/test_primitives_cli.cpp)
 
 add_executable(test_planner planner/test_lattice_planner.cpp planner/test_ompl_planner.cpp planner/test_replan.cpp
-               planner/test_hard_cases.cpp planner/test_trajectory_builder.cpp)
+               planner/test_hard_cases.cpp planner/test_trajectory_builder.cpp planner/test_margin.cpp
+               planner/test_time_optimal.cpp)
 target_link_libraries(test_planner PRIVATE flatnav::planner flatnav::io GTest::gtest_main)
 gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 30)
 flatnav_cli_test(test_plan_cli apps/test_plan_cli.cpp)

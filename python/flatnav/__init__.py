@@ -52,6 +52,7 @@ __all__ = [
 
 Point = Tuple[float, float]
 DEFAULT_KEYFRAME_SPACING_M = 1.6
+DEFAULT_MARGIN_M = 0.05
 
 
 def _arguments(time_budget_ms, heuristic_weight, anytime, keyframe_spacing_m, goal_velocity):
@@ -63,13 +64,15 @@ def plan(map: Union[str, Map], start: Point, goal: Point, *, robot: Union[Robot,
          planner: str = "lattice", primitives: Union[PrimitiveLibrary, str, None] = None,
          time_budget_ms: float = 2000.0, heuristic_weight: Optional[float] = None, anytime: bool = False,
          keyframe_spacing_m: float = DEFAULT_KEYFRAME_SPACING_M,
-         goal_velocity: Sequence[float] = (0.0, 0.0)) -> PlanReport:
+         goal_velocity: Sequence[float] = (0.0, 0.0), margin_m: float = DEFAULT_MARGIN_M) -> PlanReport:
     """Plans from rest at start to goal on a map, as `flatnav plan` does (the same checks, defaults
     and report). map: a flatnav.Map or a map file's path; planner: lattice, ompl-rrtconnect,
-    ompl-bitstar or ompl-prmstar. The report's status is "ok" or "no_path" (with its reason). A
-    Planner answers many queries on one map faster: its tables are built once."""
+    ompl-bitstar or ompl-prmstar; margin_m: kept off obstacles wherever a path with room for it
+    exists (report.margin_kept says whether it was). The report's status is "ok" or "no_path" (with
+    its reason). A Planner answers many queries on one map faster: its tables are built once."""
     return _flatnav._plan(map, tuple(start), tuple(goal), robot, planner, primitives,
-                          _arguments(time_budget_ms, heuristic_weight, anytime, keyframe_spacing_m, goal_velocity))
+                          _arguments(time_budget_ms, heuristic_weight, anytime, keyframe_spacing_m, goal_velocity),
+                          float(margin_m))
 
 
 def campaign(*, trips: int, maps: Sequence[str], seed: int = 7, controllers: Sequence[str] = ("cascaded",),
@@ -80,7 +83,8 @@ def campaign(*, trips: int, maps: Sequence[str], seed: int = 7, controllers: Seq
 
 
 class Planner(_flatnav.Planner):
-    """A lattice planner of one map, robot and primitive library, kept for query after query."""
+    """A lattice planner of one map, robot and primitive library, kept for query after query; its
+    plans keep margin_m (default 0.05 m) off obstacles wherever a path with room for it exists."""
 
     def plan(self, start: Point, goal: Point, *, time_budget_ms: float = 2000.0,
              heuristic_weight: Optional[float] = None, anytime: bool = False,

@@ -14,11 +14,13 @@ from . import _flatnav
 
 Point = Tuple[float, float]
 DEFAULT_KEYFRAME_SPACING_M: float
+DEFAULT_MARGIN_M: float
 
 def plan(map: Union[str, Map], start: Point, goal: Point, *, robot: Union[Robot, str, None] = None,
          planner: str = "lattice", primitives: Union[PrimitiveLibrary, str, None] = None,
          time_budget_ms: float = 2000.0, heuristic_weight: Optional[float] = None, anytime: bool = False,
-         keyframe_spacing_m: float = 1.6, goal_velocity: Sequence[float] = (0.0, 0.0)) -> PlanReport: ...
+         keyframe_spacing_m: float = 1.6, goal_velocity: Sequence[float] = (0.0, 0.0),
+         margin_m: float = 0.05) -> PlanReport: ...
 
 def campaign(*, trips: int, maps: Sequence[str], seed: int = 7, controllers: Sequence[str] = ("cascaded",),
              rooms: int = 1, robot: str = "", threads: int = 1) -> Dict[str, object]: ...

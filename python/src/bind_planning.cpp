@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <optional>
 
 #include "bindings.hpp"
 #include "flatnav/io/input_checks.hpp"
@@ -14,6 +15,7 @@
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
+#include "flatnav/planner/margin.hpp"
 #include "flatnav/planner/ompl_keyframes.hpp"
 #include "flatnav/planner/planning_map.hpp"
 #include "flatnav/trips/trip.hpp"
@@ -33,6 +35,10 @@ struct PlanReport {
   long expansions = 0;
   double duration_s = 0.0;
   double min_clearance_m = 0.0;
+  double margin_m = 0.0;
+  bool margin_kept = false;
+  std::array<double, 2> tightest_point_m{};
+  double tightest_time_s = 0.0;
   bool smoothed = false;
   std::string source;
   int solutions = 0;
@@ -41,8 +47,10 @@ struct PlanReport {
   double control_period_s = 0.002;
 };
 
-PlanReport report_of(const PlanResult& plan, const Robot& robot, const std::string& planner, double setup_ms) {
+PlanReport report_of(const MarginPlan& answer, const Robot& robot, const std::string& planner, double setup_ms) {
+  const PlanResult& plan = answer.plan;
   PlanReport r;
+  r.margin_m = answer.margin.margin_m;
   r.planner = planner;
   r.planning_time_ms = plan.planning_time_ms;
   r.setup_ms = setup_ms;
@@ -55,6 +63,9 @@ PlanReport report_of(const PlanResult& plan, const Robot& robot, const std::stri
   r.status = "ok";
   r.duration_s = plan.chain.duration_s();
   r.min_clearance_m = plan.min_clearance_m;
+  r.margin_kept = answer.margin.kept;
+  r.tightest_point_m = answer.margin.tightest_point_m;
+  r.tightest_time_s = answer.margin.tightest_time_s;
   r.smoothed = plan.smoothed;
   r.source = to_string(plan.source);
   r.solutions = plan.solutions;
@@ -127,14 +138,20 @@ PlanningProblem problem_of(const Robot& robot, const std::array<double, 2>& star
 /// plan at once.
 class Planner {
  public:
-  Planner(const py::object& map, const py::object& robot, const py::object& primitives)
-      : robot_(robot_or_default(robot)), map_(map_of(map, robot_)), library_(library_of(primitives, robot_)) {
+  Planner(const py::object& map, const py::object& robot, const py::object& primitives, double margin_m)
+      : robot_(robot_or_default(robot)),
+        map_(map_of(map, robot_)),
+        library_(library_of(primitives, robot_)),
+        margin_m_(margin_m) {
+    io::require_non_negative("margin_m", margin_m);
     if (const std::string why = extent_problem(map_->grid, library_.lattice.resolution_m); !why.empty())
       throw InputError("map", why);
     py::gil_scoped_release release;
     const auto begin = std::chrono::steady_clock::now();
-    planning_ = std::make_unique<PlanningMap>(*map_->field, robot_.footprint_radius_m());
-    lattice_ = std::make_unique<LatticePlanner>(robot_.flat(), *planning_, library_);
+    const LibraryTablesPtr tables = build_library_tables(robot_.flat(), library_);
+    const double radius_m = robot_.footprint_radius_m();
+    grown_ = std::make_unique<Planning>(robot_, *map_->field, radius_m + margin_m, library_, tables);
+    if (margin_m > 0.0) plain_ = std::make_unique<Planning>(robot_, *map_->field, radius_m, library_, tables);
     setup_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
   }
 
@@ -148,27 +165,43 @@ class Planner {
     const PlanningProblem problem = problem_of(robot_, start, goal, a);
     py::gil_scoped_release release;
     const std::lock_guard<std::mutex> lock(mutex_);
-    return report_of(lattice_->plan(problem, options), robot_, "lattice", setup_ms_);
+    Planning& plain = plain_ ? *plain_ : *grown_;
+    const MarginPlan answer = plan_keeping_margin(
+        robot_.flat(), problem, margin_m_, grown_->map, [&]() -> const PlanningMap& { return plain.map; },
+        [&](const PlanningMap& on, const PlanningProblem& p) {
+          return (&on == &grown_->map ? *grown_ : plain).lattice.plan(p, options);
+        });
+    return report_of(answer, robot_, "lattice", setup_ms_);
   }
 
   [[nodiscard]] const Map& map() const { return *map_; }
   [[nodiscard]] const Robot& robot() const { return robot_; }
   [[nodiscard]] double setup_ms() const { return setup_ms_; }
+  [[nodiscard]] double margin_m() const { return margin_m_; }
 
  private:
+  /// One footprint's planning map and the lattice planner on it.
+  struct Planning {
+    Planning(const Robot& robot, const ClearanceField& field, double radius_m, const PrimitiveLibrary& library,
+             LibraryTablesPtr tables)
+        : map(field, radius_m), lattice(robot.flat(), map, library, PlannerOptions{}, std::move(tables)) {}
+    PlanningMap map;
+    LatticePlanner lattice;
+  };
+
   Robot robot_;
   std::shared_ptr<const Map> map_;
   PrimitiveLibrary library_;
-  std::unique_ptr<PlanningMap> planning_;
-  std::unique_ptr<LatticePlanner> lattice_;
+  double margin_m_ = kDefaultMargin_m;
+  std::unique_ptr<Planning> grown_, plain_;
   double setup_ms_ = 0.0;
   std::mutex mutex_;
 };
 
 PlanReport plan_py(const py::object& map, const std::array<double, 2>& start, const std::array<double, 2>& goal,
                    const py::object& robot, const std::string& planner, const py::object& primitives,
-                   const PlanArguments& a) {
-  if (planner == "lattice") return Planner(map, robot, primitives).plan(start, goal, a);
+                   const PlanArguments& a, double margin_m) {
+  if (planner == "lattice") return Planner(map, robot, primitives, margin_m).plan(start, goal, a);
   const std::optional<OmplKeyframeSource> source =
       planner.rfind("ompl-", 0) == 0 ? parse_ompl_source(planner.substr(5)) : std::nullopt;
   if (!source)
@@ -179,6 +212,7 @@ PlanReport plan_py(const py::object& map, const std::array<double, 2>& start, co
   if (!primitives.is_none()) throw InputError("primitives", "applies to planner lattice only");
   const Robot r = robot_or_default(robot);
   check(a, r);
+  io::require_non_negative("margin_m", margin_m);
   const std::shared_ptr<const Map> m = map_of(map, r);
   require_endpoints(m->grid, start, goal);
   OmplPlanOptions ompl;
@@ -186,8 +220,13 @@ PlanReport plan_py(const py::object& map, const std::array<double, 2>& start, co
   ompl.keyframe_spacing_m = a.keyframe_spacing_m;
   const PlanningProblem problem = problem_of(r, start, goal, a);
   py::gil_scoped_release release;
-  const PlanningMap planning(*m->field, r.footprint_radius_m());
-  return report_of(plan_with_ompl(r.flat(), planning, problem, ompl), r, planner, 0.0);
+  const PlanningMap grown(*m->field, r.footprint_radius_m() + margin_m);
+  std::optional<PlanningMap> plain;
+  const MarginPlan answer = plan_keeping_margin(
+      r.flat(), problem, margin_m, grown,
+      [&]() -> const PlanningMap& { return margin_m > 0.0 ? plain.emplace(*m->field, r.footprint_radius_m()) : grown; },
+      [&](const PlanningMap& on, const PlanningProblem& p) { return plan_with_ompl(r.flat(), on, p, ompl); });
+  return report_of(answer, r, planner, 0.0);
 }
 
 py::dict log_columns(std::vector<LogRow> log) {
@@ -297,7 +336,15 @@ void bind_planning(py::module_& m) {
       .def_readonly("setup_ms", &PlanReport::setup_ms, "The planner's own set-up before the query (not budgeted).")
       .def_readonly("expansions", &PlanReport::expansions)
       .def_readonly("duration_s", &PlanReport::duration_s)
-      .def_readonly("min_clearance_m", &PlanReport::min_clearance_m)
+      .def_readonly("min_clearance_m", &PlanReport::min_clearance_m,
+                    "The footprint's smallest clearance along the plan (its tightest point's), m.")
+      .def_readonly("margin_m", &PlanReport::margin_m, "The margin the plan was asked to keep, m.")
+      .def_readonly("margin_kept", &PlanReport::margin_kept,
+                    "True when the plan keeps margin_m off every obstacle; false where no path with room for "
+                    "it was found, and the plan goes closer (to its tightest point).")
+      .def_readonly("tightest_point_m", &PlanReport::tightest_point_m,
+                    "Where the footprint's centre is when it passes closest to an obstacle (map frame, m).")
+      .def_readonly("tightest_time_s", &PlanReport::tightest_time_s, "When that is, s from the start.")
       .def_readonly("smoothed", &PlanReport::smoothed)
       .def_readonly("source", &PlanReport::source, "Where the keyframes came from: lattice, grid or ompl.")
       .def_readonly("solutions", &PlanReport::solutions)
@@ -333,15 +380,16 @@ void bind_planning(py::module_& m) {
                       "A lattice planner of one map, robot and primitive library, kept for query after query: its "
                       "tables and workspaces are built once, when it is made. Queries on one Planner take turns; "
                       "Planners on different threads plan at once (the GIL is released while they plan).")
-      .def(py::init<const py::object&, const py::object&, const py::object&>(), py::arg("map"),
-           py::arg("robot") = py::none(), py::arg("primitives") = py::none())
+      .def(py::init<const py::object&, const py::object&, const py::object&, double>(), py::arg("map"),
+           py::arg("robot") = py::none(), py::arg("primitives") = py::none(), py::arg("margin_m") = kDefaultMargin_m)
+      .def_property_readonly("margin_m", &Planner::margin_m)
       .def_property_readonly("map", &Planner::map)
       .def_property_readonly("robot", &Planner::robot)
       .def_property_readonly("setup_ms", &Planner::setup_ms)
       .def("_plan", &Planner::plan, py::arg("start"), py::arg("goal"), py::arg("arguments"));
 
   m.def("_plan", &plan_py, py::arg("map"), py::arg("start"), py::arg("goal"), py::arg("robot"), py::arg("planner"),
-        py::arg("primitives"), py::arg("arguments"));
+        py::arg("primitives"), py::arg("arguments"), py::arg("margin_m"));
 
   py::class_<SimulationReport>(m, "SimulationReport", "A simulation's or trip's outcome and its log.")
       .def_readonly("log", &SimulationReport::log,

@@ -49,6 +49,24 @@ TEST(PlanCli, OmplKeyframesAnAnytimeSearchAndAMovingGoal) {
   }
 }
 
+TEST(PlanCli, KeepsTheMarginWhereThereIsRoomAndSaysWhereItPassesClosest) {
+  const fs::path csv = work_dir() / "plan_margin.csv";
+  const std::string query = "plan --map " + kDepot + " --start 2.5,2 --goal 25,7.3 --out " + csv.string();
+  const CliRun with = flatnav(query);
+  ASSERT_EQ(with.exit_code, 0) << with.err;
+  EXPECT_NE(with.out.find("\"margin_kept\": true"), std::string::npos) << with.out;
+  EXPECT_DOUBLE_EQ(json_number(with.out, "margin_m"), 0.05);
+  EXPECT_GE(json_number(with.out, "min_clearance_m"), 0.05 - 2e-3);
+  EXPECT_NE(with.out.find("\"tightest_point_m\": ["), std::string::npos) << with.out;
+  const double tightest_s = json_number(with.out, "tightest_time_s");
+  EXPECT_GE(tightest_s, 0.0);
+  EXPECT_LE(tightest_s, json_number(with.out, "duration_s"));
+  const CliRun without = flatnav(query + " --margin 0");
+  ASSERT_EQ(without.exit_code, 0) << without.err;
+  EXPECT_NE(without.out.find("\"margin_kept\": false"), std::string::npos) << without.out;
+  EXPECT_GT(json_number(without.out, "min_clearance_m"), 0.0);
+}
+
 TEST(PlanCli, NoPathExitsOneWithTheReason) {
   const fs::path csv = work_dir() / "no_plan.csv";
   fs::remove(csv);

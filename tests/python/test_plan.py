@@ -32,6 +32,28 @@ def test_a_plan_on_the_depot_keeps_its_footprint_off_the_map_and_its_lean_within
     assert report.min_clearance_m > 0
 
 
+def test_plans_keep_the_margin_where_there_is_room_and_say_where_they_do_not(depot_yaml):
+    robot = flatnav.Robot()
+    depot = flatnav.load_map(depot_yaml)
+    roomy = flatnav.plan(depot_yaml, (2.5, 2.0), (25.0, 7.3))
+    assert roomy.margin_m == pytest.approx(0.05) and roomy.margin_kept
+    s = roomy.sample(0.01)
+    # Every sample's footprint grown by the margin (less the check's 2 mm tolerance) is free.
+    assert np.all(depot.footprint_free(s["x"], s["y"], robot.footprint_radius_m + 0.048))
+    assert roomy.min_clearance_m >= 0.048
+    # Without a margin the report says it was not kept; the tightest point is where the gap is.
+    bare = flatnav.Planner(depot, margin_m=0.0)
+    assert bare.margin_m == 0.0
+    report = bare.plan((2.5, 2.0), (25.0, 7.3))
+    assert report.status == "ok" and not report.margin_kept
+    x, y = report.tightest_point_m
+    gap = depot.clearance_m([x], [y])[0] - robot.footprint_radius_m
+    assert gap == pytest.approx(report.min_clearance_m, abs=1e-6)
+    with pytest.raises(flatnav.InputError, match="margin_m"):
+        flatnav.plan(depot_yaml, (2.5, 2.0), (25.0, 7.3), margin_m=-0.1)
+    assert flatnav.plan(depot_yaml, (2.5, 2.0), (10.0, 2.0), planner="ompl-rrtconnect").margin_kept
+
+
 def test_a_planner_answers_query_after_query_on_a_generated_hard_map(data_maps):
     robot = flatnav.Robot()
     map_ = flatnav.load_map(str(data_maps / "arena.map"))

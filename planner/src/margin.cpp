@@ -1,0 +1,84 @@
+#include "flatnav/planner/margin.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace flatnav {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr double kScanStep_s = 0.01;
+
+double elapsed_ms(Clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+}
+
+/// Start and goal in one component of the map's footprint grid: a path for its footprint may exist.
+bool joined(const PlanningMap& map, const PlanningProblem& problem) {
+  const int from = map.component(problem.start.x.x_m, problem.start.y.x_m);
+  return from != 0 && from == map.component(problem.goal.position_m[0], problem.goal.position_m[1]);
+}
+
+}  // namespace
+
+MarginReport margin_report(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m,
+                           const Chain& chain, double margin_m, bool kept) {
+  const auto gap_at = [&](double t_s, double below_m) {  // exact when below `below_m`, else >= it
+    const PlanarState s = chain.state(k, t_s);
+    return field.clearance_m(s.x.x_m, s.y.x_m, below_m + footprint_radius_m) - footprint_radius_m;
+  };
+  const double t0 = chain.start_time_s, t1 = chain.end_time_s();
+  const PlanarState first = chain.state(k, t0);
+  double best_t = t0;
+  double best_m = gap_at(t0, field.clearance_upper_bound_m(first.x.x_m, first.y.x_m) + field.resolution_m());
+  // Every kScanStep_s (about a centimetre of travel), the exact gap where the cheap bound allows a smaller one.
+  const int steps = std::max(1, static_cast<int>(std::ceil((t1 - t0) / kScanStep_s)));
+  for (int i = 1; i <= steps; ++i) {
+    const double t = t0 + (t1 - t0) * i / steps;
+    const PlanarState s = chain.state(k, t);
+    if (field.clearance_lower_bound_m(s.x.x_m, s.y.x_m) - footprint_radius_m >= best_m) continue;
+    if (const double g = gap_at(t, best_m); g < best_m) best_m = g, best_t = t;
+  }
+  // Refined between the neighbouring instants by golden-section search (the gap is smooth there).
+  double lo = std::max(t0, best_t - (t1 - t0) / steps), hi = std::min(t1, best_t + (t1 - t0) / steps);
+  constexpr double kGolden = 0.6180339887498949;
+  for (int i = 0; i < 40 && hi - lo > 1e-7; ++i) {
+    const double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
+    const double ga = gap_at(a, best_m + field.resolution_m()), gb = gap_at(b, best_m + field.resolution_m());
+    if (ga < best_m) best_m = ga, best_t = a;
+    if (gb < best_m) best_m = gb, best_t = b;
+    (ga < gb ? hi : lo) = ga < gb ? b : a;
+  }
+  const PlanarState at = chain.state(k, best_t);
+  return MarginReport{margin_m, kept, best_m, best_t - t0, {at.x.x_m, at.y.x_m}};
+}
+
+MarginPlan plan_keeping_margin(const FlatConstants& k, const PlanningProblem& problem, double margin_m,
+                               const PlanningMap& grown, const std::function<const PlanningMap&()>& plain,
+                               const std::function<PlanResult(const PlanningMap&, const PlanningProblem&)>& plan_on) {
+  const auto begin = Clock::now();
+  double attempts_ms = 0.0;
+  const bool try_grown = margin_m > 0.0 && problem.validate().valid() && joined(grown, problem);
+  MarginPlan out;
+  if (try_grown) out.plan = plan_on(grown, problem), attempts_ms = out.plan.planning_time_ms;
+  const bool kept = try_grown && out.plan.ok();
+  if (!kept) {
+    PlanningProblem rest = problem;  // the budget is the whole query's: what the first attempt left of it
+    if (try_grown)
+      rest.termination.time_budget_ms = std::max(0.0, problem.termination.time_budget_ms - elapsed_ms(begin));
+    out.plan = plan_on(plain(), rest);
+    attempts_ms += out.plan.planning_time_ms;
+  }
+  out.plan.planning_time_ms = attempts_ms;
+  out.margin.margin_m = std::max(0.0, margin_m), out.margin.kept = kept;
+  if (out.plan.ok()) {
+    const double radius_m = grown.footprint_radius_m() - std::max(0.0, margin_m);
+    out.margin = margin_report(k, grown.field(), radius_m, out.plan.chain, out.margin.margin_m, kept);
+    out.plan.min_clearance_m = out.margin.tightest_gap_m;
+  }
+  return out;
+}
+
+}  // namespace flatnav
