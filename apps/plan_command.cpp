@@ -99,7 +99,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     planner.record_reach = !options.svg_path.empty();
     plan_on = [&](const PlanningMap& map, const PlanningProblem& p) {
       const auto begin = std::chrono::steady_clock::now();
-      LatticePlanner lattice(k, map, *library, planner);
+      LatticePlanner lattice(k, map, *library, LatticePlanner::OneQuery{});  // one query: pages as used
       setup_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
       return lattice.plan(p, planner);
     };

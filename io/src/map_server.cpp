@@ -1,7 +1,10 @@
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "flatnav/io/map_readers.hpp"
@@ -79,14 +82,14 @@ PgmImage parse_pgm(const std::string& bytes, const std::string& source) {
   image.pixels.resize(count);
   if (binary) {
     ++pos;  // exactly one whitespace byte ends the header
-    for (std::size_t i = 0; i < count; ++i) {
-      image.pixels[i] = static_cast<unsigned char>(bytes[pos + i]);
-      if (image.pixels[i] > image.maxval) throw InputError(source, "PGM pixel above maxval");
-    }
+    std::memcpy(image.pixels.data(), bytes.data() + pos, count);
+    if (*std::max_element(image.pixels.begin(), image.pixels.end()) > image.maxval)
+      throw InputError(source, "PGM pixel above maxval");
   } else {
     for (std::size_t i = 0; i < count; ++i) {
-      image.pixels[i] = header_number(bytes, pos, source, "pixel");
-      if (image.pixels[i] > image.maxval) throw InputError(source, "PGM pixel above maxval");
+      const int value = header_number(bytes, pos, source, "pixel");
+      if (value > image.maxval) throw InputError(source, "PGM pixel above maxval");
+      image.pixels[i] = static_cast<std::uint8_t>(value);
     }
   }
   return image;
@@ -155,12 +158,14 @@ OccupancyGrid read_map_server(const std::string& yaml_path) {
   grid.resolution_m = spec.resolution_m;
   grid.origin_x_m = spec.origin_x_m;
   grid.origin_y_m = spec.origin_y_m;
+  std::array<Cell, 256> cell_of{};  // every pixel value's cell, classified once
+  for (int value = 0; value <= image.maxval; ++value)
+    cell_of[value] = classify(value, image.maxval, spec.negate, spec.occupied_thresh, spec.free_thresh, mode);
   grid.cells.resize(image.pixels.size());
   for (int row = 0; row < image.height; ++row) {  // image rows are top-down, grid rows bottom-up
-    for (int ix = 0; ix < image.width; ++ix) {
-      grid.at(ix, image.height - 1 - row) = classify(image.pixels[std::size_t(row) * image.width + ix], image.maxval,
-                                                     spec.negate, spec.occupied_thresh, spec.free_thresh, mode);
-    }
+    const unsigned char* pixel = image.pixels.data() + std::size_t(row) * image.width;
+    Cell* cell = &grid.at(0, image.height - 1 - row);
+    for (int ix = 0; ix < image.width; ++ix) cell[ix] = cell_of[pixel[ix]];
   }
   return grid;
 }

@@ -25,11 +25,12 @@ std::string read_text_file(const std::string& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot be read");
-  std::ostringstream text;
-  text << in.rdbuf();
+  std::string text(size, '\0');  // read in one piece: a map's image is megabytes
+  in.read(text.data(), static_cast<std::streamsize>(size));
   if (in.bad()) throw InputError(path, "read error");
-  if (text.str().find_first_not_of(" \t\r\n") == std::string::npos) throw InputError(path, "file is empty");
-  return text.str();
+  text.resize(static_cast<std::size_t>(in.gcount()));  // a file that shrank since it was measured
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw InputError(path, "file is empty");
+  return text;
 }
 
 namespace {

@@ -1,6 +1,7 @@
 #include "flatnav/maps/footprint_grid.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -30,32 +31,39 @@ FootprintGrid::FootprintGrid(const ClearanceField& field, double radius_m, doubl
       origin_y_m_(field.origin_y_m()),
       radius_m_(radius_m) {
   const double needed = radius_m + margin_m, res = resolution_m_;
-  labels_.assign(std::size_t(width_) * height_, 0);
-  std::vector<std::uint8_t> open(labels_.size(), 0);
+  // Open cells in a frame one cell wider on every side (closed), so that neighbours need no bounds checks.
+  const int padded_width = width_ + 2;
+  detail::ZeroedArray<std::uint8_t> open_cells(std::size_t(padded_width) * (height_ + 2));
+  std::uint8_t* open = open_cells.data();
   for (int iy = 0; iy < height_; ++iy) {
+    const float* distance = field.cell_distances_m() + std::size_t(iy) * width_;
+    std::uint8_t* row = open + std::size_t(iy + 1) * padded_width + 1;
     for (int ix = 0; ix < width_; ++ix) {
       // The centre's exact clearance lies within [D - res/sqrt(2), D - res/2] of the centre-to-centre
       // distance D: only the band between needs the exact query.
-      const double d = field.cell_distance_m(ix, iy);
+      const double d = distance[ix];
       bool fits = d - res * M_SQRT1_2 > needed;
       if (!fits && d - 0.5 * res > needed) {
         const auto c = center_m(ix, iy);
         fits = field.clearance_m(c[0], c[1], needed + res) > needed;
       }
-      open[index(ix, iy)] = fits;
+      row[ix] = fits;
     }
   }
-  auto is_open = [&](int x, int y) { return contains(x, y) && open[index(x, y)]; };
-  moves_.assign(labels_.size(), 0);
+  int offset[8];
+  for (int d = 0; d < 8; ++d) offset[d] = kDy[d] * padded_width + kDx[d];
+  labels_ = detail::ZeroedArray<std::int32_t>(std::size_t(width_) * height_, detail::Pages::kHuge);
+  moves_ = detail::ZeroedArray<std::uint8_t>(labels_.size(), detail::Pages::kHuge);
   for (int iy = 0; iy < height_; ++iy) {
+    const std::uint8_t* row = open + std::size_t(iy + 1) * padded_width + 1;
     for (int ix = 0; ix < width_; ++ix) {
-      if (!is_open(ix, iy)) continue;
+      const std::uint8_t* cell = row + ix;
+      if (!*cell) continue;
       std::uint8_t mask = 0;
       for (int d = 0; d < 8; ++d) {
         // Into a free cell, and diagonally only past two free side cells (no corner cutting).
-        const bool ok =
-            is_open(ix + kDx[d], iy + kDy[d]) && (d < 4 || (is_open(ix + kDx[d], iy) && is_open(ix, iy + kDy[d])));
-        if (ok) mask |= std::uint8_t(1u << d);
+        const bool ok = cell[offset[d]] && (d < 4 || (cell[kDx[d]] && cell[kDy[d] * padded_width]));
+        mask |= std::uint8_t(ok << d);
       }
       moves_[index(ix, iy)] = mask;
       labels_[index(ix, iy)] = -1;  // free, not labelled yet
@@ -65,24 +73,38 @@ FootprintGrid::FootprintGrid(const ClearanceField& field, double radius_m, doubl
 }
 
 void FootprintGrid::label_components() {
-  std::vector<int> queue;
-  queue.reserve(labels_.size());  // one component can be the whole grid: no copies while it grows
-  std::int32_t label = 0;
-  // A move exists only to a cell of the grid, so its neighbour is an index offset (no division).
+  // Union-find over the cells in scan order, each free cell joined to its free neighbours before it
+  // (west, and the row below) that a move reaches; labels_ holds parent + 1 with every parent at or
+  // before its cell. A second scan then numbers the components in the order of their first cells.
+  const auto find = [this](std::int32_t i) {
+    while (labels_[i] - 1 != i) {
+      const std::int32_t parent = labels_[i] - 1, grandparent = labels_[parent] - 1;
+      labels_[i] = grandparent + 1;  // path halving
+      i = grandparent;
+    }
+    return i;
+  };
+  // Moves to cells already scanned, besides west (1): south (3), south-east (5), south-west (7).
+  constexpr int kEarlier[3] = {3, 5, 7};
   int offset[8];
   for (int d = 0; d < 8; ++d) offset[d] = kDy[d] * width_ + kDx[d];
-  for (int start = 0; start < width_ * height_; ++start) {
-    if (labels_[start] != -1) continue;
-    labels_[start] = ++label;
-    queue.assign(1, start);
-    for (std::size_t head = 0; head < queue.size(); ++head) {
-      const int cell = queue[head];
-      for (int d = 0; d < 8; ++d) {
-        if (!(moves_[std::size_t(cell)] & (1u << d))) continue;
-        const int next = cell + offset[d];
-        if (labels_[std::size_t(next)] == -1) labels_[std::size_t(next)] = label, queue.push_back(next);
-      }
+  const std::int32_t cells = width_ * height_;
+  for (std::int32_t i = 0; i < cells; ++i) {
+    if (labels_[i] == 0) continue;
+    const std::uint8_t moves = moves_[std::size_t(i)];
+    labels_[i] = moves & (1u << 1) ? labels_[i - 1] : i + 1;  // the west cell's set, or a set of its own
+    for (const int d : kEarlier) {
+      const std::int32_t other = i + offset[d];
+      if (!(moves & (1u << d)) || labels_[other] == labels_[i]) continue;  // same parent: same set already
+      const std::int32_t a = find(i), b = find(other);
+      if (a != b) labels_[std::max(a, b)] = std::min(a, b) + 1;  // the later root under the earlier
     }
+  }
+  std::int32_t label = 0;
+  for (std::int32_t i = 0; i < cells; ++i) {
+    if (labels_[i] == 0) continue;
+    const std::int32_t parent = labels_[i] - 1;  // before i, so already numbered, unless i is a root
+    labels_[i] = parent == i ? ++label : labels_[parent];
   }
 }
 
@@ -94,24 +116,33 @@ FootprintGrid FootprintGrid::coarsened(int block) const {
   c.origin_x_m_ = origin_x_m_;
   c.origin_y_m_ = origin_y_m_;
   c.radius_m_ = radius_m_;
-  c.labels_.assign(std::size_t(c.width_) * c.height_, 0);
-  c.moves_.assign(c.labels_.size(), 0);
-  // A move leaves its block only from a cell on the block's rim, and then by one block at most: the
-  // blocks and the offsets come from each cell's place in its block, with no division per cell.
-  const auto block_step = [block](int r) { return r < 0 ? -1 : r >= block ? 1 : 0; };
+  c.labels_ = detail::ZeroedArray<std::int32_t>(std::size_t(c.width_) * c.height_, detail::Pages::kHuge);
+  c.moves_ = detail::ZeroedArray<std::uint8_t>(c.labels_.size(), detail::Pages::kHuge);
+  // A move leaves its block only from a cell on the block's rim, and then by one block at most. Which
+  // block it reaches depends on the move and on which rims the cell is on (first or last column, first
+  // or last row of its block): a table from the cell's moves to its block's, per rim class.
+  const auto rim_class = [block](int r) { return (r == 0 ? 1 : 0) | (r == block - 1 ? 2 : 0); };
+  std::array<std::array<std::uint8_t, 256>, 16> block_moves{};
+  for (int cls = 0; cls < 16; ++cls) {
+    for (int d = 0; d < 8; ++d) {
+      const int rx = cls & 3, ry = cls >> 2;
+      const int sx = kDx[d] < 0 && (rx & 1) ? -1 : kDx[d] > 0 && (rx & 2) ? 1 : 0;
+      const int sy = kDy[d] < 0 && (ry & 1) ? -1 : kDy[d] > 0 && (ry & 2) ? 1 : 0;
+      if (sx == 0 && sy == 0) continue;
+      const auto bit = std::uint8_t(1u << direction_of(sx, sy));
+      for (int mask = 0; mask < 256; ++mask)
+        if (mask & (1 << d)) block_moves[cls][mask] |= bit;
+    }
+  }
   for (int iy = 0, by = 0, ry = 0; iy < height_; ++iy, ry == block - 1 ? (ry = 0, ++by) : ++ry) {
-    const bool rim_y = ry == 0 || ry == block - 1;
+    const int row_class = rim_class(ry) << 2;
+    const std::int32_t* label = labels_.data() + index(0, iy);
+    const std::uint8_t* moves = moves_.data() + index(0, iy);
     for (int ix = 0, bx = 0, rx = 0; ix < width_; ++ix, rx == block - 1 ? (rx = 0, ++bx) : ++rx) {
-      const std::size_t i = index(ix, iy);
-      if (labels_[i] == 0) continue;
+      if (label[ix] == 0) continue;
       const std::size_t coarse_cell = c.index(bx, by);
       c.labels_[coarse_cell] = -1;
-      if (!rim_y && rx != 0 && rx != block - 1) continue;  // inside its block: every move stays there
-      for (int d = 0; d < 8; ++d) {
-        if (!(moves_[i] & (1u << d))) continue;
-        const int sx = block_step(rx + kDx[d]), sy = block_step(ry + kDy[d]);
-        if (sx != 0 || sy != 0) c.moves_[coarse_cell] |= std::uint8_t(1u << direction_of(sx, sy));
-      }
+      c.moves_[coarse_cell] |= block_moves[std::size_t(row_class | rim_class(rx))][moves[ix]];
     }
   }
   c.label_components();

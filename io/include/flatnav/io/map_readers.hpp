@@ -15,6 +15,7 @@
 //    a cell is occupied if any occupied leaf in the band covers it, free if only
 //    free leaves do, unknown otherwise.
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,7 +52,7 @@ struct PgmImage {
   int width = 0;
   int height = 0;
   int maxval = 255;
-  std::vector<int> pixels;
+  std::vector<std::uint8_t> pixels;  ///< Row by row from the top; each at most maxval.
 };
 [[nodiscard]] PgmImage parse_pgm(const std::string& bytes, const std::string& source);
 

@@ -59,8 +59,9 @@ class FootprintGrid {
 
   int width_ = 0, height_ = 0;
   double resolution_m_ = 0.0, origin_x_m_ = 0.0, origin_y_m_ = 0.0, radius_m_ = 0.0;
-  std::vector<std::int32_t> labels_;
-  std::vector<std::uint8_t> moves_;
+  // Fresh zero pages (0: blocked, no moves), in huge pages where large: written once per map.
+  detail::ZeroedArray<std::int32_t> labels_;
+  detail::ZeroedArray<std::uint8_t> moves_;
 };
 
 /// The eight moves of the grids: the four sides first, then the diagonals.
