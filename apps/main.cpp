@@ -77,6 +77,12 @@ void add_map(CLI::App& app, flatnav::apps::MapOptions& options) {
                   "height)");
   cmd->add_option("--resolution", options.resolution_m, "Moving AI only: metres per cell (default 1)");
   cmd->add_flag("--unknown-free", options.unknown_is_free, "Treat unknown cells as free (default: obstacles)");
+  cmd->add_flag("--cache", options.cache,
+                "Write the prepared map (clearance field, footprint grids) beside the map file as "
+                "MAP.flatnav-cache: a later flatnav plan on it loads that in milliseconds (refused once the map "
+                "changes)");
+  cmd->add_option("--margin", options.margin_m,
+                  "With --cache: the plan margin, m, to prepare for (flatnav plan's --margin; default 0.05)");
 }
 
 void add_simulate(CLI::App& app, flatnav::apps::SimulateOptions& o) {

@@ -5,12 +5,15 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <ostream>
 #include <sstream>
+#include <vector>
 
 #include "common.hpp"
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/io/json_line.hpp"
+#include "flatnav/io/map_cache.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/map_view.hpp"
 #include "flatnav/io/map_writer.hpp"
@@ -18,8 +21,26 @@
 #include "flatnav/io/trajectory_csv.hpp"
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/generated_map.hpp"
+#include "flatnav/planner/planning_map.hpp"
 
 namespace flatnav::apps {
+namespace {
+
+/// The prepared map of flatnav plan, for the robot's footprint and for it grown by the margin.
+void write_cache(const std::string& path, const MapOptions& options, const Robot& robot, const OccupancyGrid& grid,
+                 const ClearanceField& field) {
+  const double radius_m = robot.footprint_radius_m();
+  const PlanningMap plain(field, radius_m);
+  std::optional<PlanningMap> grown;
+  std::vector<io::FootprintGrids> footprints{{radius_m, &plain.footprint(), &plain.coarse_footprint()}};
+  if (options.margin_m > 0.0) {
+    grown.emplace(field, radius_m + options.margin_m);
+    footprints.push_back({radius_m + options.margin_m, &grown->footprint(), &grown->coarse_footprint()});
+  }
+  io::write_map_cache(path, io::map_content_hash(options.map_path, robot.model(), {}), grid, field, footprints);
+}
+
+}  // namespace
 
 int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
   if (options.map_path.empty() == !options.generated_room)
@@ -32,6 +53,17 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
       throw InputError("--out", "must name a .yaml file (its image goes beside it, .pgm)");
     outputs.push_back({"--out", options.out_path});
     outputs.push_back({"--out", map_server_image_path(options.out_path)});
+  }
+  const std::string cache_path = options.cache ? io::map_cache_path(options.map_path) : std::string{};
+  if (options.cache) {
+    if (options.generated_room) throw InputError("--cache", "applies to a map file (--map), not a generated room");
+    // flatnav plan reads maps with the default options: a cache of another reading would never be used.
+    if (options.resolution_m || !options.height_band.empty() || options.unknown_is_free)
+      throw InputError("--cache",
+                       "is for flatnav plan, which reads maps with the default options: drop "
+                       "--resolution, --height-band and --unknown-free");
+    require_non_negative("--margin", options.margin_m);
+    outputs.push_back({"--cache", cache_path});
   }
   io::check_outputs(outputs, inputs);
   // Options of one format given with another are mistakes, not no-ops.
@@ -64,8 +96,10 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
     files.add_text(options.svg_path, io::map_svg(name, grid, field, robot.footprint_radius_m()));
   if (!options.out_path.empty()) add_map_server(files, options.out_path, grid);
   files.commit();
-  out << io::JsonLine()
-             .add("width", static_cast<long>(grid.width))
+  if (options.cache) write_cache(cache_path, options, robot, grid, field);
+  io::JsonLine json;
+  if (options.cache) json.add("cache", cache_path);
+  out << json.add("width", static_cast<long>(grid.width))
              .add("height", static_cast<long>(grid.height))
              .add("resolution_m", grid.resolution_m)
              .add_array("origin", {grid.origin_x_m, grid.origin_y_m})

@@ -19,6 +19,8 @@ struct MapOptions {
   std::string height_band;             ///< "ZMIN,ZMAX" for OctoMap files; empty: the robot's height.
   std::optional<double> resolution_m;  ///< For Moving AI maps (default 1 m).
   bool unknown_is_free = false;
+  bool cache = false;      ///< Write the prepared map beside the map file (io::map_cache_path).
+  double margin_m = 0.05;  ///< With cache: the plan margin the cache is for (flatnav plan's --margin).
 };
 
 int run_map(const MapOptions& options, std::ostream& out, std::ostream& err);

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <ostream>
@@ -11,6 +12,7 @@
 #include "common.hpp"
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/io/json_line.hpp"
+#include "flatnav/io/map_cache.hpp"
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/map_view.hpp"
 #include "flatnav/io/pictures.hpp"
@@ -50,6 +52,58 @@ void check_planner_options(const PlanOptions& options) {
   }
 }
 
+/// The map as a plan needs it: the grid, its clearance field and the planning maps of the footprint
+/// grown by the margin and of the footprint itself (built only when asked for), from the map's cache
+/// (flatnav map --cache) when one beside it is valid for this map and footprint.
+class MapForPlanning {
+ public:
+  MapForPlanning(const std::string& path, const Robot& robot, double margin_m, std::ostream& err)
+      : radius_m_(robot.footprint_radius_m()), grown_m_(radius_m_ + margin_m) {
+    const std::string cache_path = io::map_cache_path(path);
+    if (std::filesystem::exists(cache_path)) {
+      std::string why;
+      cached_ = io::read_map_cache(cache_path, io::map_content_hash(path, robot.model(), {}), why);
+      if (cached_ && !cached_->footprint(grown_m_)) cached_.reset(), why = "written for another footprint or margin";
+      if (!cached_) err << "flatnav plan: not using the map cache " << cache_path << ": " << why << "\n";
+      cache_status_ = cached_ ? "used" : "refused";
+    }
+    if (cached_) {
+      grown_.emplace(take(grown_m_));
+      if (grown_m_ != radius_m_ && cached_->footprint(radius_m_)) plain_.emplace(take(radius_m_));
+    } else {
+      grid_ = load_map(path, robot.model(), {});
+      field_.emplace(grid_);
+      grown_.emplace(*field_, grown_m_);
+    }
+  }
+
+  [[nodiscard]] const OccupancyGrid& grid() const { return cached_ ? cached_->grid : grid_; }
+  [[nodiscard]] const ClearanceField& field() const { return cached_ ? *cached_->field : *field_; }
+  [[nodiscard]] const PlanningMap& grown() const { return *grown_; }
+  /// The plain footprint's map (the grown one when no margin is asked).
+  [[nodiscard]] const PlanningMap& plain() {
+    if (grown_m_ == radius_m_) return *grown_;
+    if (!plain_) plain_.emplace(field(), radius_m_);
+    return *plain_;
+  }
+  /// "none" (no cache beside the map), "used", or "refused" (and why, on stderr).
+  [[nodiscard]] const std::string& cache_status() const { return cache_status_; }
+
+ private:
+  PlanningMap take(double radius_m) {
+    for (io::CachedFootprint& f : cached_->footprints)
+      if (f.radius_m == radius_m) return PlanningMap(*cached_->field, radius_m, std::move(f.fine), std::move(f.coarse));
+    return PlanningMap(*cached_->field, radius_m);
+  }
+
+  double radius_m_, grown_m_;
+  std::optional<io::CachedMap> cached_;
+  OccupancyGrid grid_;
+  std::optional<ClearanceField> field_;
+  std::optional<PlanningMap> grown_, plain_;
+  std::string cache_status_ = "none";
+};
+
 }  // namespace
 
 int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
@@ -68,20 +122,14 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
       throw InputError("--goal-velocity", "is above the robot's speed limit");
     goal.velocity_mps = {vx, vy};
   }
-  const OccupancyGrid grid = load_map(options.map_path, robot.model(), {});
+  MapForPlanning prepared(options.map_path, robot, options.margin_m, err);
+  const OccupancyGrid& grid = prepared.grid();
+  const ClearanceField& field = prepared.field();
   require_plannable_extent(grid, LatticeConfig{}.resolution_m, "--map");
   require_on_map(grid, sx, sy, "--start");
   require_on_map(grid, gx, gy, "--goal");
-  const ClearanceField field(grid);
-  const double radius_m = robot.footprint_radius_m();
-  // The plain footprint's map is built only when the grown one has no path (or no margin is asked).
-  const PlanningMap grown(field, radius_m + options.margin_m);
-  std::optional<PlanningMap> plain_map;
-  const auto plain = [&]() -> const PlanningMap& {
-    if (options.margin_m <= 0.0) return grown;
-    if (!plain_map) plain_map.emplace(field, radius_m);
-    return *plain_map;
-  };
+  const PlanningMap& grown = prepared.grown();
+  const auto plain = [&]() -> const PlanningMap& { return prepared.plain(); };
   PlanningProblem problem;
   problem.start = at_rest({sx, sy});
   problem.goal = goal;
@@ -117,6 +165,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
       .add("planner", options.planner)
       .add("planning_time_ms", plan.planning_time_ms)
       .add("setup_ms", setup_ms)
+      .add("map_cache", prepared.cache_status())
       .add("expansions", plan.expansions);
   if (plan.status != PlanStatus::kOk) {
     json.add("reason", std::string(to_string(plan.status)));
@@ -125,22 +174,28 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
     return 1;
   }
   require_sample_count("--map", plan.chain.duration_s(), robot.control_period_s());
-  const auto samples = sample_trajectory(k, plan.chain, robot.control_period_s());
+  // The samples go to the file as they are made (a long plan's are megabytes), measured on the way.
   double length = 0.0, max_lean = 0.0, max_speed = 0.0;
-  for (std::size_t i = 1; i < samples.size(); ++i) {
-    length += std::hypot(samples[i].x.x_m - samples[i - 1].x.x_m, samples[i].y.x_m - samples[i - 1].y.x_m);
-  }
-  for (const auto& s : samples) {
+  std::optional<TrajectorySample> previous;
+  const auto measure = [&](const TrajectorySample& s) {
+    if (previous) length += std::hypot(s.x.x_m - previous->x.x_m, s.y.x_m - previous->y.x_m);
     max_lean = std::max(max_lean, std::hypot(s.x.lean_rad, s.y.lean_rad));
     max_speed = std::max(max_speed, std::hypot(s.x.v_mps, s.y.v_mps));
-  }
+    previous = s;
+  };
   const std::string svg = options.svg_path.empty()
                               ? ""
                               : io::plan_svg("flatnav plan on " + options.map_path,
                                              {&grid, &field, robot.footprint_radius_m(), k, robot.limits(), &plan.chain,
                                               &plan.keyframes_m, &plan.reach_m});
   io::OutputSet files;
-  files.add(options.out_path, [&](std::FILE* f) { write_trajectory_csv(f, samples); });
+  files.add(options.out_path, [&](std::FILE* f) {
+    write_trajectory_csv_header(f);
+    visit_samples(k, plan.chain, robot.control_period_s(), [&](const TrajectorySample& s) {
+      write_trajectory_csv_row(f, s);
+      measure(s);
+    });
+  });
   if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);
   files.commit();
   json.add("margin_m", answer.margin.margin_m)

@@ -17,7 +17,9 @@ target_compile_definitions(bench_planner PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_S
 # The first call in a fresh process against a warm one (each sample a child process of its own).
 add_executable(bench_cold bench_cold.cpp)
 target_link_libraries(bench_cold PRIVATE flatnav::planner flatnav::io benchmark::benchmark)
-target_compile_definitions(bench_cold PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(bench_cold PRIVATE FLATNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              FLATNAV_CLI_PATH="$<TARGET_FILE:flatnav>")
+add_dependencies(bench_cold flatnav)
 
 add_executable(bench_closed_loop bench_closed_loop.cpp)
 target_link_libraries(bench_closed_loop PRIVATE flatnav::trips flatnav::io benchmark::benchmark)

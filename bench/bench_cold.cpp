@@ -9,7 +9,11 @@
 //   stretch   stretch_to_limits on that move in 1 s (flatnav trajectory's one-segment path)
 //   plan_*    LatticePlanner::plan on a loaded map: the first query against the same query later,
 //             with another goal planned in between (so the heuristic's goal distance is not reused)
+// BM_PlanCommand/<map>[_Cached]: `flatnav plan` as a whole process on seeded pairs (median_ms, p90_ms,
+// max_ms of the wall time from spawn to exit; no_path: answers of exit 1), without and with the map's
+// cache. FLATNAV_BENCH_COMMAND_PAIRS (default 20), FLATNAV_BENCH_SEED (42).
 #include <benchmark/benchmark.h>
+#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,6 +24,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -169,6 +175,94 @@ void BM_Cold(benchmark::State& state, const std::string& probe) {
   }
 }
 
+/// Runs `argv` (the program first) with its output discarded; the wall time from spawn to exit, ms,
+/// and its exit code (-1 when it could not run or did not exit).
+std::pair<double, int> run_command_ms(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const auto begin = Clock::now();
+  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) return {0.0, -1};
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return {us_since(begin) / 1000.0, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
+}
+
+/// Seeded start and goal pairs more than 3 m apart where the footprint grown by the default margin
+/// and a little fits (the planner decides whether they are joined).
+std::vector<std::array<std::array<double, 2>, 2>> command_pairs(const OccupancyGrid& grid, int count, unsigned seed) {
+  const Robot robot;
+  const ClearanceField field(grid);
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> ux(0, grid.width - 1), uy(0, grid.height - 1);
+  const auto draw = [&] {
+    for (;;) {
+      const double x = grid.center_x_m(ux(rng)), y = grid.center_y_m(uy(rng));
+      if (field.footprint_free(x, y, robot.footprint_radius_m() + 0.1)) return std::array<double, 2>{x, y};
+    }
+  };
+  std::vector<std::array<std::array<double, 2>, 2>> pairs;
+  while (static_cast<int>(pairs.size()) < count) {
+    const auto a = draw(), b = draw();
+    if (std::hypot(a[0] - b[0], a[1] - b[1]) > 3.0) pairs.push_back({a, b});
+  }
+  return pairs;
+}
+
+/// `flatnav plan` as a whole process (map load, set-up, plan, CSV) on seeded pairs of a map, from a
+/// copy of the map in a scratch folder: without a cache, or with `flatnav map --cache` run first.
+void BM_PlanCommand(benchmark::State& state, const std::string& map, bool cached) {
+  const int count = std::max(1, bench::env_int("FLATNAV_BENCH_COMMAND_PAIRS", 20));
+  char folder[] = "/tmp/flatnav-bench-XXXXXX";
+  if (mkdtemp(folder) == nullptr) return state.SkipWithError("no scratch folder");
+  const std::filesystem::path source = std::filesystem::path(FLATNAV_SOURCE_DIR) / map;
+  for (const std::string& file : map_files(source.string()))
+    std::filesystem::copy_file(file, std::filesystem::path(folder) / std::filesystem::path(file).filename());
+  const std::string copy = (std::filesystem::path(folder) / source.filename()).string();
+  const std::string cli = FLATNAV_CLI_PATH, out = std::string(folder) + "/plan.csv";
+  if (cached && run_command_ms({cli, "map", "--map", copy, "--cache"}).second != 0)
+    return state.SkipWithError("flatnav map --cache failed");
+  const auto pairs = command_pairs(read_map_server(copy), count, unsigned(bench::env_int("FLATNAV_BENCH_SEED", 42)));
+  for (auto _ : state) {
+    std::vector<double> ms;
+    int no_path = 0;
+    for (const auto& [a, b] : pairs) {
+      char start[64], goal[64];
+      std::snprintf(start, sizeof start, "%.3f,%.3f", a[0], a[1]);
+      std::snprintf(goal, sizeof goal, "%.3f,%.3f", b[0], b[1]);
+      const auto [wall_ms, code] =
+          run_command_ms({cli, "plan", "--map", copy, "--start", start, "--goal", goal, "--out", out});
+      if (code != 0 && code != 1) return state.SkipWithError("flatnav plan failed");
+      ms.push_back(wall_ms), no_path += code == 1;
+    }
+    state.counters["median_ms"] = percentile(ms, 0.5);
+    state.counters["p90_ms"] = percentile(ms, 0.9);
+    state.counters["max_ms"] = percentile(ms, 1.0);
+    state.counters["pairs"] = static_cast<double>(pairs.size());
+    state.counters["no_path"] = no_path;
+  }
+  std::filesystem::remove_all(folder);
+}
+
+BENCHMARK_CAPTURE(BM_PlanCommand, 100by100_15, "tests/data/maps/100by100_15.yaml", false)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PlanCommand, 100by100_15_Cached, "tests/data/maps/100by100_15.yaml", true)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PlanCommand, warehouse, "tests/data/maps/warehouse.yaml", false)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PlanCommand, warehouse_Cached, "tests/data/maps/warehouse.yaml", true)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Cold, Segment, "segment")->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Cold, Stretch, "stretch")->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Cold, Plan_Depot, "plan_0")->Iterations(1)->Unit(benchmark::kMillisecond);

@@ -20,6 +20,7 @@ flatnav_library(io
     src/moving_ai.cpp
     src/octomap_reader.cpp
     src/map_loader.cpp
+    src/map_cache.cpp
     src/map_writer.cpp
     src/log_csv.cpp
     src/rosbag.cpp

@@ -52,7 +52,7 @@ gtest_discover_tests(test_chain_no_allocation DISCOVERY_TIMEOUT 30)
 flatnav_cli_test(test_cli apps/test_trajectory_cli.cpp)
 
 # The I/O edge: every reader and writer, and what each does with bad input.
-add_executable(test_io io/test_io.cpp io/test_map_readers.cpp io/test_rosbag.cpp)
+add_executable(test_io io/test_io.cpp io/test_map_readers.cpp io/test_rosbag.cpp io/test_map_cache.cpp)
 target_link_libraries(test_io PRIVATE flatnav::io octomap octomath GTest::gtest_main)
 gtest_discover_tests(test_io DISCOVERY_TIMEOUT 30)
 

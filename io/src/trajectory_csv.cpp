@@ -60,8 +60,12 @@ TrajectorySample from_row(const double* v) {
 
 }  // namespace
 
+void write_trajectory_csv_header(std::FILE* out) { std::fprintf(out, "%s\n", kTrajectoryCsvHeader); }
+
+void write_trajectory_csv_row(std::FILE* out, const TrajectorySample& sample) { write_row(out, sample); }
+
 void write_trajectory_csv(std::FILE* out, const std::vector<TrajectorySample>& samples) {
-  std::fprintf(out, "%s\n", kTrajectoryCsvHeader);
+  write_trajectory_csv_header(out);
   for (const TrajectorySample& s : samples) write_row(out, s);
 }
 

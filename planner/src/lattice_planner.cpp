@@ -217,13 +217,19 @@ class OpenList {
 /// into it hold until the next insertion.
 class NodeTable {
  public:
+  // A planner's table: 64k states (4 MB), what most queries see, allocated and touched when the
+  // planner is built. A planner of one query starts small and grows: faulting in 4 MB would cost more.
+  static constexpr std::size_t kPlannerSlots = std::size_t{1} << 16;
+  static constexpr std::size_t kOneQuerySlots = std::size_t{1} << 12;
+
   struct Slot {
     std::uint64_t first = 0;  // the key
     NodeInfo second;
     std::uint32_t epoch = 0;  // live when the table's
   };
 
-  NodeTable() : slots_(kInitialSlots) {}
+  /// `initial_slots`: a power of two.
+  explicit NodeTable(std::size_t initial_slots) : slots_(initial_slots) {}
   [[nodiscard]] Slot* find(std::uint64_t key) {
     for (std::size_t i = home(key);; i = (i + 1) & mask()) {
       Slot& slot = slots_[i];
@@ -254,8 +260,6 @@ class NodeTable {
   }
 
  private:
-  // 64k states (4 MB): what most queries see, allocated and touched when the planner is built.
-  static constexpr std::size_t kInitialSlots = std::size_t{1} << 16;
   [[nodiscard]] std::size_t mask() const { return slots_.size() - 1; }
   [[nodiscard]] std::size_t home(std::uint64_t key) const {
     key ^= key >> 33, key *= 0xff51afd7ed558ccdULL, key ^= key >> 33;  // a 64-bit mix (MurmurHash3's finalizer)
@@ -285,6 +289,7 @@ class NodeTable {
 
 /// The search's containers, kept by the planner from query to query: cleared, not freed.
 struct SearchMemory {
+  explicit SearchMemory(std::size_t node_slots) : nodes(node_slots) {}
   NodeTable nodes;
   std::unordered_map<std::uint64_t, PlanarSegment> first_segments;
   std::unordered_map<std::uint64_t, int> lazy_starts;  // start states still to connect: their primitive
@@ -794,10 +799,11 @@ struct LatticePlanner::Impl {
         library(library),
         shared_tables(shared ? std::move(shared) : build_library_tables(k, library)),
         tables(*shared_tables),
+        memory(pages == detail::Pages::kLazy ? NodeTable::kOneQuerySlots : NodeTable::kPlannerSlots),
         heuristic(map.coarse_footprint(), pages),
         from_start(map.footprint(), pages) {
     if (typical) heuristic.prefill_step_factors(heuristic_cost(map, *typical));
-    memory.open.reserve(std::size_t{1} << 16);
+    memory.open.reserve(pages == detail::Pages::kLazy ? NodeTable::kOneQuerySlots : std::size_t{1} << 16);
   }
   PlanResult plan(const PlanningProblem& problem, const PlannerOptions& options);
   /// The plan from a start within the limits, its budget counted from `begin`.

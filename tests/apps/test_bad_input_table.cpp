@@ -208,6 +208,8 @@ std::vector<BadCase> table() {
       {"simulate_seed_without_noise", "simulate --out {out} --trajectory {good_csv} --seed 5", 2, "--seed"},
       {"run_seed_without_noise", "run --out-dir {out} --seed 5", 2, "--seed"},
       {"plan_huge_weight", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --weight 1e307", 2, "--weight"},
+      {"map_cache_of_a_generated_room", "map --generated-room 3 --cache", 2, "--cache"},
+      {"map_cache_with_a_resolution", "map --map {dir}/arena.map --resolution 0.5 --cache", 2, "--cache"},
       {"plan_negative_margin", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --margin -0.01", 2,
        "--margin"},
       {"plan_nan_margin", "plan --out {out} --map {map} --start 2.5,2 --goal 11,9.5 --margin nan", 2, "--margin"},

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 
 #include "cli_support.hpp"
 #include "flatnav/io/trajectory_csv.hpp"
@@ -65,6 +66,38 @@ TEST(PlanCli, KeepsTheMarginWhereThereIsRoomAndSaysWhereItPassesClosest) {
   ASSERT_EQ(without.exit_code, 0) << without.err;
   EXPECT_NE(without.out.find("\"margin_kept\": false"), std::string::npos) << without.out;
   EXPECT_GT(json_number(without.out, "min_clearance_m"), 0.0);
+}
+
+TEST(PlanCli, AMapCacheGivesTheSamePlanAndIsRefusedOnceTheMapChanges) {
+  const fs::path dir = work_dir() / "cached";
+  fs::create_directories(dir);
+  for (const char* file : {"depot.yaml", "depot.pgm"})
+    fs::copy_file(fs::path(kDepot).parent_path() / file, dir / file, fs::copy_options::overwrite_existing);
+  const std::string map = (dir / "depot.yaml").string();
+  const CliRun made = flatnav("map --map " + map + " --cache");
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  EXPECT_NE(made.out.find("depot.yaml.flatnav-cache"), std::string::npos) << made.out;
+  ASSERT_TRUE(fs::exists(map + ".flatnav-cache"));
+  const std::string query = " --start 2.5,2 --goal 25,7.3 --out ";
+  const CliRun fresh = flatnav("plan --map " + kDepot + query + (dir / "fresh.csv").string());
+  const CliRun cached = flatnav("plan --map " + map + query + (dir / "cached.csv").string());
+  ASSERT_EQ(cached.exit_code, 0) << cached.err;
+  EXPECT_NE(fresh.out.find("\"map_cache\": \"none\""), std::string::npos) << fresh.out;
+  EXPECT_NE(cached.out.find("\"map_cache\": \"used\""), std::string::npos) << cached.out;
+  EXPECT_EQ(slurp(dir / "cached.csv"), slurp(dir / "fresh.csv"));
+  // Another margin than the cache was made for: refused, and planned afresh.
+  const CliRun other = flatnav("plan --map " + map + query + (dir / "other.csv").string() + " --margin 0.1");
+  ASSERT_EQ(other.exit_code, 0) << other.err;
+  EXPECT_NE(other.out.find("\"map_cache\": \"refused\""), std::string::npos) << other.out;
+  EXPECT_NE(other.err.find("another footprint or margin"), std::string::npos) << other.err;
+  // The map changes (its YAML's text): the cache is stale.
+  std::ofstream(map, std::ios::app) << "# edited\n";
+  const CliRun stale = flatnav("plan --map " + map + query + (dir / "stale.csv").string());
+  ASSERT_EQ(stale.exit_code, 0) << stale.err;
+  EXPECT_NE(stale.out.find("\"map_cache\": \"refused\""), std::string::npos) << stale.out;
+  EXPECT_NE(stale.err.find("stale"), std::string::npos) << stale.err;
+  EXPECT_EQ(std::count(stale.err.begin(), stale.err.end(), '\n'), 1) << stale.err;
+  EXPECT_EQ(slurp(dir / "stale.csv"), slurp(dir / "fresh.csv"));
 }
 
 TEST(PlanCli, NoPathExitsOneWithTheReason) {

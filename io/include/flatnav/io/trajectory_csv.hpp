@@ -14,6 +14,10 @@ namespace flatnav {
 inline constexpr const char* kTrajectoryCsvHeader =
     "t,x,y,vx,vy,lean_x,lean_y,lean_rate_x,lean_rate_y,lean_accel_x,lean_accel_y,theta_x,theta_y,tau_x,tau_y";
 
+/// The CSV's header line, and one sample's row: for writing samples as they are made (visit_samples).
+void write_trajectory_csv_header(std::FILE* out);
+void write_trajectory_csv_row(std::FILE* out, const TrajectorySample& sample);
+
 /// Streams the CSV of the samples, header first.
 void write_trajectory_csv(std::FILE* out, const std::vector<TrajectorySample>& samples);
 

@@ -15,6 +15,10 @@
 
 namespace flatnav {
 
+namespace detail {
+struct MapCacheAccess;  // the map cache (io/map_cache.hpp) writes these arrays and maps them back
+}  // namespace detail
+
 class ClearanceField {
  public:
   /// Distances for `grid`; unknown cells block unless unknown_is_obstacle is false.
@@ -68,6 +72,7 @@ class ClearanceField {
   [[nodiscard]] double origin_y_m() const { return origin_y_m_; }
 
  private:
+  friend struct detail::MapCacheAccess;
   ClearanceField() = default;
   int width_ = 0, height_ = 0;
   double resolution_m_ = 0.0, origin_x_m_ = 0.0, origin_y_m_ = 0.0;

@@ -20,6 +20,10 @@
 
 namespace flatnav {
 
+namespace detail {
+struct MapCacheAccess;  // the map cache (io/map_cache.hpp) writes these arrays and maps them back
+}  // namespace detail
+
 class FootprintGrid {
  public:
   /// Free cells: the footprint at the centre clears every blocking cell by more than margin_m. Moves:
@@ -54,6 +58,7 @@ class FootprintGrid {
   [[nodiscard]] std::uint8_t moves(std::size_t cell) const { return moves_[cell]; }
 
  private:
+  friend struct detail::MapCacheAccess;
   FootprintGrid() = default;
   void label_components();
 

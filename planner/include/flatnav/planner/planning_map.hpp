@@ -4,6 +4,7 @@
 // footprint grid and its coarse version.
 
 #include <string>
+#include <utility>
 
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/maps/footprint_grid.hpp"
@@ -18,6 +19,10 @@ namespace flatnav {
 class PlanningMap {
  public:
   PlanningMap(const ClearanceField& field, double footprint_radius_m);
+  /// From grids built before (a map cache's): `grid` and `coarse` must be what the constructor above
+  /// builds for this field and radius.
+  PlanningMap(const ClearanceField& field, double footprint_radius_m, FootprintGrid grid, FootprintGrid coarse)
+      : field_(&field), radius_m_(footprint_radius_m), grid_(std::move(grid)), coarse_(std::move(coarse)) {}
 
   [[nodiscard]] const ClearanceField& field() const { return *field_; }
   [[nodiscard]] double footprint_radius_m() const { return radius_m_; }

@@ -26,4 +26,30 @@ namespace flatnav {
 /// The same over a whole chain, from chain.start_time_s to its end.
 [[nodiscard]] std::vector<TrajectorySample> sample_trajectory(const FlatConstants& k, const Chain& chain, double dt_s);
 
+/// Calls visit(sample) on each sample sample_trajectory(k, chain, dt_s) returns, in order, without
+/// keeping them (a long plan's samples are megabytes: streamed to a file, they need none).
+template <typename Visit>
+void visit_samples(const FlatConstants& k, const Chain& chain, double dt_s, Visit&& visit) {
+  if (chain.segments.empty()) return;
+  const double duration_s = chain.duration_s();
+  std::size_t segment = 0;
+  double segment_start_s = 0.0;  // relative to the chain start
+  // Chain::value's evaluation (sample_at), walking the segments once rather than locating every
+  // sample from the start. Integer steps avoid accumulating rounding in t; a last step shorter than
+  // dt/1000 merges into the end.
+  for (long i = 0;; ++i) {
+    const double t_s = static_cast<double>(i) * dt_s;
+    if (t_s >= duration_s - dt_s * 1e-3) break;
+    while (segment + 1 < chain.segments.size() && t_s >= segment_start_s + chain.segments[segment].duration_s()) {
+      segment_start_s += chain.segments[segment].duration_s();
+      ++segment;
+    }
+    visit(sample_at(k, chain.segments[segment], t_s - segment_start_s, chain.start_time_s + segment_start_s));
+  }
+  const PlanarSegment& last = chain.segments.back();
+  TrajectorySample end = sample_at(k, last, last.duration_s(), chain.start_time_s + duration_s - last.duration_s());
+  end.t_s = chain.start_time_s + duration_s;
+  visit(end);
+}
+
 }  // namespace flatnav

@@ -1,6 +1,6 @@
 #pragma once
-// An array of zeros. Large ones are fresh anonymous pages from the kernel (mmap), small ones calloc
-// (calloc alone does not promise fresh pages: once glibc's mmap threshold has risen, a large calloc
+// An array of zeros (or of a file's bytes, map_file). Large ones are fresh anonymous pages from the kernel (mmap),
+// small ones calloc (calloc alone does not promise fresh pages: once glibc's mmap threshold has risen, a large calloc
 // reuses heap memory and clears all of it first). Lazy pages cost nothing until they are touched,
 // then a page fault each; prefaulted ones are all mapped at once, here, so that later use of the
 // array takes none (a workspace built once and used in time-budgeted queries).
@@ -42,12 +42,26 @@ class ZeroedArray {
       if (data_ == nullptr) throw std::bad_alloc();
     }
   }
+  /// n elements mapped from an open file at a page-aligned offset, private (writes stay in this
+  /// process) and lazy: a page is read when first touched. Throws std::bad_alloc when it cannot be mapped.
+  [[nodiscard]] static ZeroedArray map_file(int fd, std::size_t offset, std::size_t n) {
+    ZeroedArray out;
+    if (n == 0) return out;
+    void* p = mmap(nullptr, n * sizeof(T), PROT_READ | PROT_WRITE, MAP_PRIVATE, fd, static_cast<off_t>(offset));
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    out.data_ = static_cast<T*>(p), out.bytes_ = n * sizeof(T), out.mapped_ = true;
+    return out;
+  }
   ZeroedArray(ZeroedArray&& other) noexcept
-      : data_(std::exchange(other.data_, nullptr)), bytes_(other.bytes_), from_allocator_(other.from_allocator_) {}
+      : data_(std::exchange(other.data_, nullptr)),
+        bytes_(other.bytes_),
+        from_allocator_(other.from_allocator_),
+        mapped_(other.mapped_) {}
   ZeroedArray& operator=(ZeroedArray&& other) noexcept {
     if (this != &other) {
       release();
-      data_ = std::exchange(other.data_, nullptr), bytes_ = other.bytes_, from_allocator_ = other.from_allocator_;
+      data_ = std::exchange(other.data_, nullptr), bytes_ = other.bytes_;
+      from_allocator_ = other.from_allocator_, mapped_ = other.mapped_;
     }
     return *this;
   }
@@ -78,7 +92,7 @@ class ZeroedArray {
   static constexpr std::size_t kHugeBytes = std::size_t{8} << 20;
   void release() {
     if (data_ == nullptr) return;
-    if (bytes_ >= kMapBytes && !from_allocator_)
+    if (mapped_ || (bytes_ >= kMapBytes && !from_allocator_))
       munmap(data_, bytes_);
     else
       std::free(data_);
@@ -87,6 +101,7 @@ class ZeroedArray {
   T* data_ = nullptr;
   std::size_t bytes_ = 0;
   bool from_allocator_ = false;  // malloc'd (a copy) whatever its size
+  bool mapped_ = false;          // mapped from a file (map_file) whatever its size
 };
 
 }  // namespace flatnav::detail
