@@ -25,9 +25,11 @@ bool joined(const PlanningMap& map, const PlanningProblem& problem) {
 
 MarginReport margin_report(const FlatConstants& k, const ClearanceField& field, double footprint_radius_m,
                            const Chain& chain, double margin_m, bool kept) {
-  const auto gap_at = [&](double t_s, double below_m) {  // exact when below `below_m`, else >= it
+  // Exact when below `below_m`, else at least about it: the query is asked a little farther, so that a
+  // point no nearer than below_m never reads as nearer by a rounding.
+  const auto gap_at = [&](double t_s, double below_m) {
     const PlanarState s = chain.state(k, t_s);
-    return field.clearance_m(s.x.x_m, s.y.x_m, below_m + footprint_radius_m) - footprint_radius_m;
+    return field.clearance_m(s.x.x_m, s.y.x_m, below_m + footprint_radius_m + 1e-9) - footprint_radius_m;
   };
   const double t0 = chain.start_time_s, t1 = chain.end_time_s();
   const PlanarState first = chain.state(k, t0);

@@ -61,7 +61,8 @@ bool valid_options(const AutoTimingOptions& o, std::size_t segments) {
   }
   return std::isfinite(o.limits.lean_limit_rad) && o.limits.lean_limit_rad > 0.0 &&
          std::isfinite(o.smoothness_weight) && o.smoothness_weight >= 0.0 && o.max_evaluations > 0 &&
-         std::isfinite(o.min_duration_s) && o.min_duration_s > 0.0;
+         std::isfinite(o.min_duration_s) && o.min_duration_s > 0.0 && o.relative_tolerance > 0.0 &&
+         o.relative_tolerance < 1.0;
 }
 
 double total(const std::vector<double>& durations) {
@@ -219,6 +220,70 @@ double limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits
   return ratio;
 }
 
+/// How far each segment's duration could shrink before its own exact lean or speed maximum binds,
+/// were it alone: the lean goes about as 1/T^2, the speed as 1/T. 1: at its limits (or past them).
+std::vector<double> shrink_room(const FlatConstants& k, const Chain& chain, const ChainLimits& limits,
+                                std::span<const double> segment_speed_limits) {
+  std::vector<double> room(chain.segments.size(), 1.0);
+  for (std::size_t i = 0; i < chain.segments.size(); ++i) {
+    const PlanarSegment& s = chain.segments[i];
+    double r = std::sqrt(max_combined_lean_rad(s, k.gravity_mps2) / limits.lean_limit_rad);
+    const double speed_limit = segment_speed_limit(limits, segment_speed_limits, i);
+    if (std::isfinite(speed_limit)) r = std::max(r, max_speed_mps(s, k) / speed_limit);
+    room[i] = std::min(1.0, r);
+  }
+  return room;
+}
+
+/// Shortens the segments that are slower than their limits require (the penalty optimizer stops
+/// short of its optimum): each by the room its own maxima leave, re-solved and kept only while the
+/// whole chain stays within the limits. Where a trial passes them, the segments that do and their
+/// neighbours keep their durations and the rest are tried again with half the cut; `durations` and `solution` are a
+/// timing within the limits and its chain, and stay one.
+void tighten(const FlatConstants& k, std::span<const Keyframe> keyframes, const AutoTimingOptions& options,
+             ChainSolver& solver, std::vector<double>& durations, ChainSolution& solution) {
+  constexpr int kTrials = 8;
+  constexpr double kWorthIt = 0.995;  // segments within half a per cent of their limits are left
+  constexpr double kLargestCut = 0.7;
+  const std::size_t n = durations.size();
+  std::vector<double> trial(n), over(n);
+  std::vector<char> held(n, 0);  // kept as they are in this round's retries
+  ChainSolution tried;
+  std::vector<double> room = shrink_room(k, solution.chain, options.limits, options.segment_speed_limits_mps);
+  double step = 1.0;  // of each cut: halved whenever a trial passes the limits
+  for (int i = 0; i < kTrials; ++i) {
+    bool any = false;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double cut = room[j] < kWorthIt && !held[j] ? 1.0 - step * (1.0 - std::max(kLargestCut, room[j])) : 1.0;
+      trial[j] = std::max(options.min_duration_s, durations[j] * cut);
+      any = any || trial[j] < durations[j];
+    }
+    if (!any) return;
+    if (solver.solve(k, keyframes, trial, tried) != SolveStatus::kOk) return;
+    bool within = true;
+    for (std::size_t j = 0; j < n; ++j) {
+      const PlanarSegment& s = tried.chain.segments[j];
+      over[j] = max_combined_lean_rad(s, k.gravity_mps2) / options.limits.lean_limit_rad;
+      const double speed_limit = segment_speed_limit(options.limits, options.segment_speed_limits_mps, j);
+      if (std::isfinite(speed_limit)) over[j] = std::max(over[j], max_speed_mps(s, k) / speed_limit);
+      within = within && over[j] <= 1.0;
+    }
+    if (within) {  // kept: a new round from this timing
+      durations.swap(trial), std::swap(solution, tried);
+      room = shrink_room(k, solution.chain, options.limits, options.segment_speed_limits_mps);
+      std::fill(held.begin(), held.end(), 0);
+      continue;
+    }
+    step *= 0.5;
+    for (std::size_t j = 0; j < n; ++j) {  // hold the segments past their limits, and their neighbours
+      if (over[j] <= 1.0) continue;
+      held[j] = 1;
+      if (j > 0) held[j - 1] = 1;
+      if (j + 1 < n) held[j + 1] = 1;
+    }
+  }
+}
+
 std::array<double, 2> position(const Keyframe& kf) { return {*kf.axes[0].x_m, *kf.axes[1].x_m}; }
 
 /// The speed a keyframe fixes (both axes), if it does.
@@ -340,11 +405,11 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   nlopt_set_min_objective(opt.get(), objective_callback, &objective);
   nlopt_set_lower_bounds(opt.get(), lower.data());
   nlopt_set_upper_bounds(opt.get(), upper.data());
-  // A timing within a part in a thousand of its optimum is as good a plan: no need to polish further.
-  nlopt_set_xtol_rel(opt.get(), 1e-4);
+  nlopt_set_xtol_rel(opt.get(), options.relative_tolerance);
   nlopt_set_ftol_rel(opt.get(), 1e-8);
   ChainSolution solution;
   double ratio = 0.0;
+  bool within = false;  // the last round's timing (x) solved, within the limits: solution is its chain
   for (int round = 0; round < kPenaltyRounds; ++round) {
     objective.mu = kFirstPenaltyWeight * start_total * std::pow(10.0, 2 * round);
     const int left = options.max_evaluations - objective.evaluations;
@@ -356,9 +421,11 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     // Any failure of the optimizer keeps the last good timing.
     if (code > 0 || code == NLOPT_ROUNDOFF_LIMITED || code == NLOPT_MAXEVAL_REACHED) x = trial;
     for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
+    within = false;
     if (objective.solver.solve(k, keyframes, durations, solution) != SolveStatus::kOk) break;
     ratio = limit_ratio(k, solution.chain, options.limits, options.segment_speed_limits_mps);
-    if (ratio <= 1.0) break;
+    within = ratio <= 1.0;
+    if (within) break;
   }
   result.evaluations = objective.evaluations;
   if (options.deadline.passed()) {
@@ -366,6 +433,8 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     return result;
   }
   for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
+  if (options.shorten_to_limits && within && !options.deadline.passed())
+    tighten(k, keyframes, options, objective.solver, durations, solution);
   // The limits are the optimizer's; should the exact maxima still pass them (the penalty samples
   // each segment), a uniform stretch of at most a few per cent settles it: first for the segments'
   // own speed limits (a speed falls about as 1/T), then, exactly, for the chain's.

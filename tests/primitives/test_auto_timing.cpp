@@ -63,6 +63,41 @@ double limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits
                   max_speed_mps(chain, k) / limits.speed_limit_mps);
 }
 
+TEST(AutoTiming, ShorteningToTheLimitsIsFasterAndKeepsThem) {
+  const FlatConstants k = cmu();
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    const auto keyframes = path(16, seed);
+    AutoTimingOptions plain = auto_timing_within({5 * kDeg, 1.0}), shortened = plain;
+    shortened.shorten_to_limits = true;
+    const AutoTimingResult a = auto_time_chain(k, keyframes, plain), b = auto_time_chain(k, keyframes, shortened);
+    ASSERT_EQ(b.status, SolveStatus::kOk) << seed;
+    EXPECT_LE(limit_ratio(k, b.chain, shortened.limits), 1.0 + 1e-9) << seed;
+    EXPECT_LE(total(b.durations_s), total(a.durations_s) + 1e-9) << seed;
+    EXPECT_GE(limit_ratio(k, b.chain, shortened.limits), 0.99) << seed;  // a limit binds
+  }
+}
+
+TEST(AutoTiming, SegmentsALooseOptimizerLeavesSlowAreShortenedToTheirLimits) {
+  const FlatConstants k = cmu();
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    const auto keyframes = path(16, seed);
+    AutoTimingOptions tight = auto_timing_within({5 * kDeg, 1.0});
+    tight.shorten_to_limits = true;
+    AutoTimingOptions loose = tight;
+    tight.relative_tolerance = 1e-6;
+    loose.relative_tolerance = 1e-3;  // the lattice planner's: the optimizer stops early
+    const AutoTimingResult a = auto_time_chain(k, keyframes, tight), b = auto_time_chain(k, keyframes, loose);
+    ASSERT_EQ(a.status, SolveStatus::kOk) << seed;
+    ASSERT_EQ(b.status, SolveStatus::kOk) << seed;
+    EXPECT_LE(limit_ratio(k, b.chain, loose.limits), 1.0 + 1e-9) << seed;
+    EXPECT_LE(total(b.durations_s), 1.07 * total(a.durations_s)) << seed;  // near the polished timing
+    EXPECT_LT(b.evaluations, a.evaluations) << seed;
+  }
+  AutoTimingOptions bad = auto_timing_within({5 * kDeg, 1.0});
+  bad.relative_tolerance = 0.0;
+  EXPECT_EQ(auto_time_chain(k, path(4, 1), bad).status, SolveStatus::kInvalidInput);
+}
+
 TEST(AutoTiming, TheTimingIsALocalMinimumOfTimePlusCrackleWithinTheLimits) {
   const FlatConstants k = cmu();
   const auto keyframes = path(8, 2);

@@ -81,6 +81,8 @@ class NavigationWorld {
   // gentler lean. flatnav plan's brisk ramps and divided intervals make trips shorter, but the
   // balancers then lean past the plan where it starts and stops by more than the campaign allows.
   options.keyframe_spacing_m = 0.0;
+  // Its chains carry braking speed caps that a loose timing leaves slow: the optimizer polishes further.
+  options.timing_tolerance = 1e-4;
   options.ramp_keyframes = false;
   options.pull_waypoints = false;
   return options;

@@ -27,7 +27,14 @@ struct AutoTimingOptions {
   /// Relative weight of the crackle against time: 1 makes the starting timing stationary under
   /// uniform scaling (sum T = 9 w crackle there); smaller is faster, larger smoother.
   double smoothness_weight = 0.1;
-  int max_evaluations = 400;     ///< Objective evaluations allowed to the optimizer, over all rounds.
+  int max_evaluations = 400;  ///< Objective evaluations allowed to the optimizer, over all rounds.
+  /// The optimizer stops once a step changes the durations by less than this share: looser is faster.
+  double relative_tolerance = 1e-4;
+  /// Afterwards, shorten the segments still slower than their own limits require (each by what its
+  /// exact lean and speed maxima leave, re-solved, kept while the chain stays within the limits):
+  /// time first, whatever the smoothness weight traded for it; a loosely optimized timing recovers
+  /// most of what the optimizer left.
+  bool shorten_to_limits = false;
   double min_duration_s = 0.05;  ///< No segment gets shorter.
   /// Where the optimizer starts (one per segment, all positive); empty: the velocity profile.
   std::vector<double> initial_durations_s;
