@@ -60,7 +60,7 @@ class MapForPlanning {
   MapForPlanning(const std::string& path, const Robot& robot, double margin_m, std::ostream& err)
       : radius_m_(robot.footprint_radius_m()), grown_m_(radius_m_ + margin_m) {
     const std::string cache_path = io::map_cache_path(path);
-    if (std::filesystem::exists(cache_path)) {
+    if (std::error_code ec; std::filesystem::exists(cache_path, ec)) {
       std::string why;
       cached_ = io::read_map_cache(cache_path, io::map_content_hash(path, robot.model(), {}), why);
       if (cached_ && !cached_->footprint(grown_m_)) cached_.reset(), why = "written for another footprint or margin";

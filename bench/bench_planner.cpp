@@ -23,6 +23,8 @@
 //   gap_under_1cm, gap_under_5cm   plans whose footprint passes that close to an obstacle
 // *_NoDivision: the same with PlannerOptions::keyframe_spacing_m = 0: no division and no pulled
 // waypoints (the ramp keyframes stay): what the division buys.
+// BM_Geometric/<map>_<planner>: OMPL's RRT-Connect and BIT* alone on the same pairs, in the plane for
+// the footprint: solve() to a first path (median_ms, p90_ms, max_ms, success_rate), side by side.
 // BM_BudgetKept/<map>: the lattice planner's wall time against budgets of 1 to 50 ms on every
 // bench map; BM_BudgetKept_Ompl: OMPL's keyframe sources against 100 and 500 ms.
 // Failed pairs are listed on stderr (every pair with FLATNAV_BENCH_VERBOSE=1). Pairs per map:
@@ -31,6 +33,10 @@
 //   build/bench/bench_planner
 //   build/bench/bench_planner --benchmark_filter=warehouse
 #include <benchmark/benchmark.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 
 #include <algorithm>
@@ -47,6 +53,7 @@
 #include "flatnav/planner/lattice_planner.hpp"
 #include "flatnav/planner/margin.hpp"
 #include "flatnav/planner/ompl_keyframes.hpp"
+#include "flatnav/planner/ompl_planner.hpp"
 #include "flatnav/planner/time_optimal.hpp"
 #include "flatnav/primitives/robot.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
@@ -198,6 +205,25 @@ auto free_cell_sampler(const OccupancyGrid& grid, std::vector<std::uint8_t> pass
   };
 }
 
+/// The harness's pairs: `count` seeded draws of two free cells more than 3 m apart (both drawn
+/// again while nearer), of which those the flood fill joins are kept. Every per-map benchmark below
+/// plans these same pairs.
+std::vector<std::array<std::array<double, 2>, 2>> harness_pairs(const OccupancyGrid& grid,
+                                                                const std::vector<std::uint8_t>& passable,
+                                                                const std::vector<int>& component, int count,
+                                                                unsigned seed) {
+  auto random_free = free_cell_sampler(grid, passable, seed);
+  std::vector<std::array<std::array<double, 2>, 2>> pairs;
+  for (int i = 0; i < count; ++i) {
+    std::array<double, 2> a = random_free(), b = random_free();
+    while (std::hypot(a[0] - b[0], a[1] - b[1]) < 3.0) a = random_free(), b = random_free();
+    const CellIndex ga = grid.cell_of(a[0], a[1]), gb = grid.cell_of(b[0], b[1]);
+    if (component[std::size_t(ga.iy) * grid.width + ga.ix] == component[std::size_t(gb.iy) * grid.width + gb.ix])
+      pairs.push_back({a, b});
+  }
+  return pairs;
+}
+
 void RunPairs(benchmark::State& state, const std::string& map_name, Source source = Source::kLattice) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   const int pairs = env_int("FLATNAV_BENCH_PAIRS", 50);
@@ -219,18 +245,15 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
   const std::vector<int> roomy_component =
       grid_components(grid, passable_for_footprint(grid, field, radius_m + kDefaultMargin_m));
   const PathTimingLimits topp_limits{robot.limits().normal.speed_limit_mps, robot.limits().accel_mps2()};
-  auto random_free = free_cell_sampler(grid, passable, static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
+  const auto harness =
+      harness_pairs(grid, passable, component, pairs, static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
   for (auto _ : state) {
     std::vector<double> times, ratios, path_ratios, over_path, over_length, over_topp;
     int successes = 0, connected = 0, smoothed = 0, grid_source = 0, stop_plans = 0, stops = 0;
     int margin_kept = 0, margin_missed = 0, gap_under_1cm = 0, gap_under_5cm = 0;
-    for (int i = 0; i < pairs; ++i) {
-      // Both ends drawn again until they are far enough apart (a small map may leave a start no goal 3 m away).
-      std::array<double, 2> a = random_free(), b = random_free();
-      while (std::hypot(a[0] - b[0], a[1] - b[1]) < 3.0) a = random_free(), b = random_free();
+    for (std::size_t i = 0; i < harness.size(); ++i) {
+      const auto& [a, b] = harness[i];
       const CellIndex gb = grid.cell_of(b[0], b[1]), ga = grid.cell_of(a[0], a[1]);
-      if (component[std::size_t(ga.iy) * grid.width + ga.ix] != component[std::size_t(gb.iy) * grid.width + gb.ix])
-        continue;
       ++connected;
       PlannerOptions options;
       PlanningProblem problem = planning_problem(at_rest(a), b);
@@ -283,12 +306,12 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       path_ratios.push_back(path_bound_s / straight_bound_s);
       over_path.push_back(r.chain.duration_s() / path_bound_s);
       if (verbose) {
-        std::fprintf(stderr,
-                     "pair %d %s (--start %.4f,%.4f --goal %.4f,%.4f): %.1f ms, source %s, smoothed %d, %zu keyframes, "
-                     "duration/straight bound %.2f, path bound/straight %.2f, %d interior stops\n",
-                     i, map_name.c_str(), a[0], a[1], b[0], b[1], r.planning_time_ms, to_string(r.source),
-                     int(r.smoothed), r.keyframes_m.size(), r.chain.duration_s() / straight_bound_s,
-                     path_bound_s / straight_bound_s, n);
+        std::fprintf(
+            stderr,
+            "pair %zu %s (--start %.4f,%.4f --goal %.4f,%.4f): %.1f ms, source %s, smoothed %d, %zu keyframes, "
+            "duration/straight bound %.2f, path bound/straight %.2f, %d interior stops\n",
+            i, map_name.c_str(), a[0], a[1], b[0], b[1], r.planning_time_ms, to_string(r.source), int(r.smoothed),
+            r.keyframes_m.size(), r.chain.duration_s() / straight_bound_s, path_bound_s / straight_bound_s, n);
       }
     }
     state.counters["pairs"] = connected;
@@ -324,6 +347,66 @@ FLATNAV_PLANNER_BENCH(depot);
 FLATNAV_PLANNER_BENCH(tb3_sandbox);
 FLATNAV_PLANNER_BENCH(building);
 FLATNAV_PLANNER_BENCH(building2);
+
+/// OMPL's geometric planners alone on the same pairs as BM_Plan_<map>, in the plane for the footprint
+/// (make_plane_space: exact footprint validity, continuous straight motions): the wall time of
+/// solve() to a first path, unsimplified, with 1 s at most; the planner and its problem are set up
+/// outside the timing. What flatnav's dynamically feasible plans are compared with.
+void BM_Geometric(benchmark::State& state, const std::string& map_name, const std::string& planner_name) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  const Robot robot;
+  const OccupancyGrid grid = load(map_name);
+  const ClearanceField field(grid);
+  const PlanningMap map(field, robot.footprint_radius_m());
+  const auto passable = passable_for_footprint(grid, field, robot.footprint_radius_m());
+  const auto pairs = harness_pairs(grid, passable, grid_components(grid, passable), env_int("FLATNAV_BENCH_PAIRS", 50),
+                                   static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
+  const ompl::base::SpaceInformationPtr si = make_plane_space(map);
+  for (auto _ : state) {
+    std::vector<double> ms;
+    int solved = 0;
+    for (const auto& [a, b] : pairs) {
+      auto pdef = std::make_shared<ompl::base::ProblemDefinition>(si);
+      ompl::base::ScopedState<ompl::base::RealVectorStateSpace> start(si->getStateSpace()), goal(si->getStateSpace());
+      start[0] = a[0], start[1] = a[1], goal[0] = b[0], goal[1] = b[1];
+      pdef->setStartAndGoalStates(start, goal, 1e-6);
+      pdef->setOptimizationObjective(std::make_shared<ompl::base::PathLengthOptimizationObjective>(si));
+      ompl::base::PlannerPtr planner;
+      if (planner_name == "rrtconnect") {
+        planner = std::make_shared<ompl::geometric::RRTConnect>(si);
+      } else {
+        auto bit = std::make_shared<ompl::geometric::BITstar>(si);
+        bit->setStopOnSolnImprovement(true);  // the first solution
+        planner = bit;
+      }
+      planner->setProblemDefinition(pdef);
+      planner->setup();
+      const auto begin = std::chrono::steady_clock::now();
+      const ompl::base::PlannerStatus status = planner->solve(ompl::base::plannerOrTerminationCondition(
+          ompl::base::timedPlannerTerminationCondition(1.0), ompl::base::exactSolnPlannerTerminationCondition(pdef)));
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+      solved += status == ompl::base::PlannerStatus::EXACT_SOLUTION;
+    }
+    state.counters["pairs"] = static_cast<double>(pairs.size());
+    state.counters["success_rate"] = pairs.empty() ? 0.0 : double(solved) / pairs.size();
+    state.counters["median_ms"] = percentile(ms, 0.5);
+    state.counters["p90_ms"] = percentile(ms, 0.9);
+    state.counters["max_ms"] = percentile(ms, 1.0);
+  }
+}
+
+BENCHMARK_CAPTURE(BM_Geometric, 100by100_15_RrtConnect, "100by100_15", "rrtconnect")
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Geometric, 100by100_15_BitStar, "100by100_15", "bitstar")
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Geometric, warehouse_RrtConnect, "warehouse", "rrtconnect")
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Geometric, warehouse_BitStar, "warehouse", "bitstar")
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 /// Connected pairs of free cells at least 3 m apart (seeded): the harness's own flood fill says a
 /// 2-D grid search joins them for the footprint.
