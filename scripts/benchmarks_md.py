@@ -61,9 +61,18 @@ PROGRAMS = {
         "(median plan duration over the straight-line lower bound at the speed limit and the acceleration "
         "g tan(lean limit)), `path_bound_ratio` (the same bound along the shortest footprint path over the "
         "straight-line bound: what the map's geometry costs), `over_path_bound` (plan duration over the "
-        "path bound: what the planner costs), `over_path_length` (plan length over that path's). "
+        "path bound: what the planner costs), `over_path_length` (plan length over that path's), "
+        "`over_topp` and `over_topp_p90` (median and p90 of the plan duration over the time-optimal "
+        "timing of its own path: |v| at most the speed limit, |a_x| and |a_y| at most g tan(lean limit)), "
+        "`margin_kept` (share of plans that keep the default 5 cm margin: all planning here is with it, as "
+        "`flatnav plan`'s is), `margin_missed` (plans that did not although the flood fill joins the pair "
+        "for the footprint grown by the margin), `gap_under_1cm` and `gap_under_5cm` (plans whose "
+        "footprint passes that close to an obstacle). "
         "`_Anytime300ms` is ARA* with a 300 ms budget, `_NoDivision` the lattice without keyframe "
         "division (`--keyframe-spacing 0`), `_OmplRrtConnect` OMPL's RRT-Connect as the keyframe source.\n\n"
+        "`BM_Geometric/<map>_<planner>`: OMPL's RRT-Connect and BIT* alone on the same pairs, in the "
+        "plane for the footprint: the time of `solve()` to a first path, unsimplified, 1 s at most "
+        "(a geometric path, not a trajectory: the side-by-side figure).\n\n"
         "`BM_BudgetKept/<map>`: one `LatticePlanner` per map, the wall time around every call on "
         "connected pairs at budgets B of 1, 2, 5, 10, 20 and 50 ms. `p99_over_B` is the p99 wall time "
         "over the allowance B + max(10%, 0.5 ms) (target: at most 1), `max_ms_B` the largest wall time, "
@@ -80,7 +89,11 @@ PROGRAMS = {
         "`Stretch`: one segment stretched to the lean and speed limits (`flatnav trajectory`'s path); "
         "`Plan_<map>`: the first `LatticePlanner::plan` on a loaded map against the same query later, "
         "another goal planned in between. Counters: `first_us` and `warm_us` (medians over the samples), "
-        "`first_over_warm` (their ratio), `first_us_max`, `samples`.",
+        "`first_over_warm` (their ratio), `first_us_max`, `samples`.\n\n"
+        "`BM_PlanCommand/<map>[_Cached]`: `flatnav plan` as a whole process (map load, set-up, plan, "
+        "CSV), the wall time from spawn to exit on 20 seeded pairs, from a copy of the map: without a "
+        "cache, and after `flatnav map --cache`. Counters: `median_ms`, `p90_ms`, `max_ms`, `pairs`, "
+        "`no_path`.",
     ),
     "bench_closed_loop": (
         "Closed loop and real time",
@@ -120,13 +133,18 @@ TARGETS = [
     (r"^BM_PushedTrips/", "step p99.9 <= 100 us, max <= 1 ms; moving search p50 <= 2 ms, p90 <= 10 ms"),
     (r"^BM_BudgetKept/", "p99_over_B <= 1"),
     (r"^BM_BudgetKept_Ompl$", "worst_time_over_budget <= 1.1"),
+    (r"^BM_Plan_(100by100_15|warehouse)$",
+     "median_ms <= 2, p90_ms <= 6, max_ms <= 50; over_topp <= 1.08, over_topp_p90 <= 1.15; margin_missed = 0"),
+    (r"^BM_Plan_building2?$", "median_ms <= 10; margin_missed = 0"),
+    (r"^BM_PlanCommand/100by100_15", "median_ms <= 150"),
 ]
 
 # Counters whose value is a time in seconds (Google Benchmark's inverted rates).
 SECONDS_COUNTERS = {"per_segment"}
 # Environment knobs of the programs (bench/bench_stats.hpp env_int), for the page's notes.
 KNOBS = {
-    "FLATNAV_BENCH_PAIRS": "bench_planner: pairs per map for BM_Plan_* (default 50)",
+    "FLATNAV_BENCH_PAIRS": "bench_planner: pairs per map for BM_Plan_* and BM_Geometric (default 50)",
+    "FLATNAV_BENCH_COMMAND_PAIRS": "bench_cold: pairs per map for BM_PlanCommand (default 20)",
     "FLATNAV_BENCH_BUDGET_PAIRS": "bench_planner: pairs per map for BM_BudgetKept (default 100)",
     "FLATNAV_BENCH_REPEATS": "bench_planner: times each pair is planned, the median counts (default 1)",
     "FLATNAV_BENCH_SEED": "bench_planner, bench_closed_loop: the seed of the pairs and trips (default 42)",
