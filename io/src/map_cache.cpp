@@ -38,14 +38,13 @@ struct MapCacheAccess {
     std::uint32_t unknown_is_obstacle = 0, footprints = 0;
     Array cells, columns, row_max, distance, left, right;
     std::array<Grid, io::kMaxCachedFootprints> fine{}, coarse{};
-    std::array<double, io::kMaxCachedFootprints> radius_m{};
     std::uint64_t header_hash = 0;  ///< Of every byte before it.
   };
   static constexpr std::size_t kPage = 4096;
   static_assert(sizeof(Header) <= kPage);
   static constexpr std::array<char, 8> kMagic{'f', 'l', 'a', 't', 'n', 'a', 'v', 'C'};
   // Raised whenever the layout or anything cached changes meaning (the coarse block, the transform).
-  static constexpr std::uint32_t kVersion = 1;
+  static constexpr std::uint32_t kVersion = 2;
   static constexpr std::uint32_t kByteOrder = 0x01020304;
 
   static std::uint64_t hash_of(const Header& h) {
@@ -94,7 +93,6 @@ struct MapCacheAccess {
     h.left = w.put(field.blocked_left_.data(), field.blocked_left_.size() * sizeof(std::uint16_t));
     h.right = w.put(field.blocked_right_.data(), field.blocked_right_.size() * sizeof(std::uint16_t));
     for (std::size_t i = 0; i < footprints.size(); ++i) {
-      h.radius_m[i] = footprints[i].radius_m;
       h.fine[i] = put_grid(w, *footprints[i].fine, footprints[i].radius_m);
       h.coarse[i] = put_grid(w, *footprints[i].coarse, footprints[i].radius_m);
     }
@@ -108,6 +106,10 @@ struct MapCacheAccess {
   static bool fits(const Array& a, std::uint64_t expected_bytes, std::uint64_t file_bytes) {
     return a.bytes == expected_bytes && a.offset % kPage == 0 && a.offset >= kPage && a.offset <= file_bytes &&
            a.bytes <= file_bytes - a.offset;
+  }
+
+  static bool read_exactly(int fd, void* to, const Array& a) {
+    return pread(fd, to, a.bytes, static_cast<off_t>(a.offset)) == static_cast<ssize_t>(a.bytes);
   }
 
   template <typename T>
@@ -165,31 +167,27 @@ struct MapCacheAccess {
       why = "truncated or inconsistent";
       return std::nullopt;
     }
+    // The small arrays are read (the grid's cells are copied into a vector anyway), the large mapped.
     io::CachedMap out;
     out.grid.width = h.width, out.grid.height = h.height, out.grid.resolution_m = h.resolution_m;
     out.grid.origin_x_m = h.origin_x_m, out.grid.origin_y_m = h.origin_y_m;
     out.grid.cells.resize(cells);
-    if (pread(fd, out.grid.cells.data(), cells, static_cast<off_t>(h.cells.offset)) != static_cast<ssize_t>(cells)) {
+    ClearanceField field;
+    field.row_max_m_.resize(std::size_t(h.height));
+    if (!read_exactly(fd, out.grid.cells.data(), h.cells) || !read_exactly(fd, field.row_max_m_.data(), h.row_max)) {
       why = "truncated or inconsistent";
       return std::nullopt;
     }
-    ClearanceField field;
     field.width_ = h.width, field.height_ = h.height, field.resolution_m_ = h.resolution_m;
     field.origin_x_m_ = h.origin_x_m, field.origin_y_m_ = h.origin_y_m, field.max_clearance_m_ = h.max_clearance_m;
     field.unknown_is_obstacle_ = h.unknown_is_obstacle != 0;
     field.columns_ = map<int>(fd, h.columns);
-    field.row_max_m_.resize(std::size_t(h.height));
-    const auto row_bytes = static_cast<ssize_t>(h.row_max.bytes);
-    if (pread(fd, field.row_max_m_.data(), h.row_max.bytes, static_cast<off_t>(h.row_max.offset)) != row_bytes) {
-      why = "truncated or inconsistent";
-      return std::nullopt;
-    }
     field.distance_m_ = map<float>(fd, h.distance);
     field.blocked_left_ = map<std::uint16_t>(fd, h.left);
     field.blocked_right_ = map<std::uint16_t>(fd, h.right);
     out.field = std::make_unique<ClearanceField>(std::move(field));
     for (std::uint32_t i = 0; i < h.footprints; ++i)
-      out.footprints.push_back({h.radius_m[i], map_grid(fd, h.fine[i]), map_grid(fd, h.coarse[i])});
+      out.footprints.push_back({h.fine[i].radius_m, map_grid(fd, h.fine[i]), map_grid(fd, h.coarse[i])});
     return out;
   }
 };

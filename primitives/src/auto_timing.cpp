@@ -207,76 +207,76 @@ double objective_callback(unsigned n, const double* x, double* gradient, void* d
   return (*static_cast<Objective*>(data))(n, x, gradient);
 }
 
+/// Each segment's exact maxima over its limits: max lean / lean limit, max speed / speed limit (0 where
+/// it has no speed limit).
+struct SegmentRatio {
+  double lean = 0.0, speed = 0.0;
+  [[nodiscard]] double worst() const { return std::max(lean, speed); }
+  /// How far its duration could shrink before a maximum binds, were it alone: the lean goes about as
+  /// 1/T^2, the speed as 1/T. 1: at its limits (or past them).
+  [[nodiscard]] double room() const { return std::min(1.0, std::max(std::sqrt(lean), speed)); }
+};
+
+std::vector<SegmentRatio> segment_ratios(const FlatConstants& k, const Chain& chain, const ChainLimits& limits,
+                                         std::span<const double> segment_speed_limits) {
+  std::vector<SegmentRatio> ratios(chain.segments.size());
+  for (std::size_t i = 0; i < chain.segments.size(); ++i) {
+    const PlanarSegment& s = chain.segments[i];
+    ratios[i].lean = max_combined_lean_rad(s, k.gravity_mps2) / limits.lean_limit_rad;
+    const double speed_limit = segment_speed_limit(limits, segment_speed_limits, i);
+    if (std::isfinite(speed_limit)) ratios[i].speed = max_speed_mps(s, k) / speed_limit;
+  }
+  return ratios;
+}
+
 /// The worst of max lean / lean limit and max speed / speed limit over the chain's segments, exactly.
 double limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits& limits,
                    std::span<const double> segment_speed_limits) {
   double ratio = 0.0;
-  for (std::size_t i = 0; i < chain.segments.size(); ++i) {
-    const PlanarSegment& s = chain.segments[i];
-    ratio = std::max(ratio, max_combined_lean_rad(s, k.gravity_mps2) / limits.lean_limit_rad);
-    const double speed_limit = segment_speed_limit(limits, segment_speed_limits, i);
-    if (std::isfinite(speed_limit)) ratio = std::max(ratio, max_speed_mps(s, k) / speed_limit);
-  }
+  for (const SegmentRatio& r : segment_ratios(k, chain, limits, segment_speed_limits))
+    ratio = std::max(ratio, r.worst());
   return ratio;
-}
-
-/// How far each segment's duration could shrink before its own exact lean or speed maximum binds,
-/// were it alone: the lean goes about as 1/T^2, the speed as 1/T. 1: at its limits (or past them).
-std::vector<double> shrink_room(const FlatConstants& k, const Chain& chain, const ChainLimits& limits,
-                                std::span<const double> segment_speed_limits) {
-  std::vector<double> room(chain.segments.size(), 1.0);
-  for (std::size_t i = 0; i < chain.segments.size(); ++i) {
-    const PlanarSegment& s = chain.segments[i];
-    double r = std::sqrt(max_combined_lean_rad(s, k.gravity_mps2) / limits.lean_limit_rad);
-    const double speed_limit = segment_speed_limit(limits, segment_speed_limits, i);
-    if (std::isfinite(speed_limit)) r = std::max(r, max_speed_mps(s, k) / speed_limit);
-    room[i] = std::min(1.0, r);
-  }
-  return room;
 }
 
 /// Shortens the segments that are slower than their limits require (the penalty optimizer stops
 /// short of its optimum): each by the room its own maxima leave, re-solved and kept only while the
 /// whole chain stays within the limits. Where a trial passes them, the segments that do and their
-/// neighbours keep their durations and the rest are tried again with half the cut; `durations` and `solution` are a
-/// timing within the limits and its chain, and stay one.
+/// neighbours keep their durations and the rest are tried again with half the cut. `durations` and
+/// `solution` are a timing within the limits and its chain, and stay one.
 void tighten(const FlatConstants& k, std::span<const Keyframe> keyframes, const AutoTimingOptions& options,
              ChainSolver& solver, std::vector<double>& durations, ChainSolution& solution) {
   constexpr int kTrials = 8;
   constexpr double kWorthIt = 0.995;  // segments within half a per cent of their limits are left
   constexpr double kLargestCut = 0.7;
   const std::size_t n = durations.size();
-  std::vector<double> trial(n), over(n);
+  std::vector<double> trial(n);
   std::vector<char> held(n, 0);  // kept as they are in this round's retries
   ChainSolution tried;
-  std::vector<double> room = shrink_room(k, solution.chain, options.limits, options.segment_speed_limits_mps);
+  std::vector<SegmentRatio> ratios =
+      segment_ratios(k, solution.chain, options.limits, options.segment_speed_limits_mps);
   double step = 1.0;  // of each cut: halved whenever a trial passes the limits
   for (int i = 0; i < kTrials; ++i) {
     bool any = false;
     for (std::size_t j = 0; j < n; ++j) {
-      const double cut = room[j] < kWorthIt && !held[j] ? 1.0 - step * (1.0 - std::max(kLargestCut, room[j])) : 1.0;
+      const double room = ratios[j].room();
+      const double cut = room < kWorthIt && !held[j] ? 1.0 - step * (1.0 - std::max(kLargestCut, room)) : 1.0;
       trial[j] = std::max(options.min_duration_s, durations[j] * cut);
       any = any || trial[j] < durations[j];
     }
     if (!any) return;
     if (solver.solve(k, keyframes, trial, tried) != SolveStatus::kOk) return;
-    bool within = true;
-    for (std::size_t j = 0; j < n; ++j) {
-      const PlanarSegment& s = tried.chain.segments[j];
-      over[j] = max_combined_lean_rad(s, k.gravity_mps2) / options.limits.lean_limit_rad;
-      const double speed_limit = segment_speed_limit(options.limits, options.segment_speed_limits_mps, j);
-      if (std::isfinite(speed_limit)) over[j] = std::max(over[j], max_speed_mps(s, k) / speed_limit);
-      within = within && over[j] <= 1.0;
-    }
+    const std::vector<SegmentRatio> tried_ratios =
+        segment_ratios(k, tried.chain, options.limits, options.segment_speed_limits_mps);
+    const bool within =
+        std::all_of(tried_ratios.begin(), tried_ratios.end(), [](const SegmentRatio& r) { return r.worst() <= 1.0; });
     if (within) {  // kept: a new round from this timing
-      durations.swap(trial), std::swap(solution, tried);
-      room = shrink_room(k, solution.chain, options.limits, options.segment_speed_limits_mps);
+      durations.swap(trial), std::swap(solution, tried), ratios = tried_ratios;
       std::fill(held.begin(), held.end(), 0);
       continue;
     }
     step *= 0.5;
     for (std::size_t j = 0; j < n; ++j) {  // hold the segments past their limits, and their neighbours
-      if (over[j] <= 1.0) continue;
+      if (tried_ratios[j].worst() <= 1.0) continue;
       held[j] = 1;
       if (j > 0) held[j - 1] = 1;
       if (j + 1 < n) held[j + 1] = 1;

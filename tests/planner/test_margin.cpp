@@ -179,7 +179,6 @@ TEST(Margin, IsKeptOnSeededPairsWhereverTheGrownFootprintHasAPath) {
     const CellIndex c = grid.cell_of(p[0], p[1]);
     return label[std::size_t(c.iy) * grid.width + c.ix];
   };
-  int kept = 0;
   for (int pair = 0; pair < 8; ++pair) {
     std::array<double, 2> start = draw(roomy), goal = draw(roomy);
     while (label_at(start) != label_at(goal)) goal = draw(roomy);  // a path with room exists
@@ -187,9 +186,7 @@ TEST(Margin, IsKeptOnSeededPairsWhereverTheGrownFootprintHasAPath) {
     ASSERT_TRUE(answer.plan.ok()) << pair;
     EXPECT_TRUE(answer.margin.kept) << pair;
     expect_margin_kept(grid, answer.plan, kMargin_m);
-    kept += answer.margin.kept;
   }
-  EXPECT_EQ(kept, 8);
   // And a start only the footprint fits at (within the margin of a wall) still has a plan.
   std::array<double, 2> tight{};
   for (;;) {

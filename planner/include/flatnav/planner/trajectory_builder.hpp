@@ -65,7 +65,6 @@ struct TrajectoryBuildRequest {
   /// nearer are given a speed limit of their own and the chain is timed again.
   double braking_decel_mps2 = 0.0;
   double timing_tolerance = 1e-4;  ///< AutoTimingOptions::relative_tolerance of the chain's timing.
-  bool shorten_to_limits = true;   ///< AutoTimingOptions::shorten_to_limits of the chain's timing.
   /// The build's deadline: smoothing stops where it passes (no round starts after it, and a round
   /// under way is dropped), and the fallback is returned instead; without a fallback, kBudgetExhausted.
   Deadline deadline;
