@@ -29,7 +29,8 @@
 // bench map; BM_BudgetKept_Ompl: OMPL's keyframe sources against 100 and 500 ms.
 // Failed pairs are listed on stderr (every pair with FLATNAV_BENCH_VERBOSE=1). Pairs per map:
 // FLATNAV_BENCH_PAIRS (default 50); seed: FLATNAV_BENCH_SEED (default 42); FLATNAV_BENCH_REPEATS (default 1)
-// plans each pair that many times and counts the median time (steadier figures on a shared machine).
+// plans the pairs in that many passes and counts each pair's median time (steadier figures on a shared
+// machine; a pass plans every pair once, so no query reuses a heuristic searched to its own goal).
 //   build/bench/bench_planner
 //   build/bench/bench_planner --benchmark_filter=warehouse
 #include <benchmark/benchmark.h>
@@ -247,7 +248,37 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
   const PathTimingLimits topp_limits{robot.limits().normal.speed_limit_mps, robot.limits().accel_mps2()};
   const auto harness =
       harness_pairs(grid, passable, component, pairs, static_cast<unsigned>(env_int("FLATNAV_BENCH_SEED", 42)));
+  // The plan of pair i, with the options and budget its source asks for.
+  const auto plan_pair = [&](std::size_t i) {
+    const auto& [a, b] = harness[i];
+    PlannerOptions options;
+    PlanningProblem problem = planning_problem(at_rest(a), b);
+    if (source == Source::kAnytime) options.anytime = true, problem.termination.time_budget_ms = 300;
+    if (source == Source::kLatticeNoDivision) options.keyframe_spacing_m = 0.0;
+    PlanningProblem ompl_problem = problem;  // RRT-Connect within the robot's limits, in 1 s
+    ompl_problem.limits = robot.limits();
+    ompl_problem.termination.time_budget_ms = 1000.0;
+    // The default margin, as flatnav plan keeps it: on the grown map where it joins start and goal.
+    const auto plan_on = [&](const PlanningMap& on, const PlanningProblem& p) {
+      if (source == Source::kRrtConnect) return plan_with_ompl(k, on, p);
+      return (&on == &grown ? grown_planner : planner).plan(p, options);
+    };
+    return plan_keeping_margin(
+        k, source == Source::kRrtConnect ? ompl_problem : problem, kDefaultMargin_m, grown,
+        [&]() -> const PlanningMap& { return map; }, plan_on);
+  };
   for (auto _ : state) {
+    // Repeats are passes over all the pairs, so that no query follows one to its own goal (which
+    // would reuse that query's heuristic distances): every time is a query's from a cold heuristic.
+    std::vector<MarginPlan> answers;
+    std::vector<std::vector<double>> repeat_ms(harness.size());
+    for (int pass = 0; pass < repeats; ++pass) {
+      for (std::size_t i = 0; i < harness.size(); ++i) {
+        MarginPlan answer = plan_pair(i);
+        repeat_ms[i].push_back(answer.plan.planning_time_ms);
+        if (pass == 0) answers.push_back(std::move(answer));
+      }
+    }
     std::vector<double> times, ratios, path_ratios, over_path, over_length, over_topp;
     int successes = 0, connected = 0, smoothed = 0, grid_source = 0, stop_plans = 0, stops = 0;
     int margin_kept = 0, margin_missed = 0, gap_under_1cm = 0, gap_under_5cm = 0;
@@ -255,30 +286,10 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       const auto& [a, b] = harness[i];
       const CellIndex gb = grid.cell_of(b[0], b[1]), ga = grid.cell_of(a[0], a[1]);
       ++connected;
-      PlannerOptions options;
-      PlanningProblem problem = planning_problem(at_rest(a), b);
-      if (source == Source::kAnytime) options.anytime = true, problem.termination.time_budget_ms = 300;
-      if (source == Source::kLatticeNoDivision) options.keyframe_spacing_m = 0.0;
-      PlanningProblem ompl_problem = problem;  // RRT-Connect within the robot's limits, in 1 s
-      ompl_problem.limits = robot.limits();
-      ompl_problem.termination.time_budget_ms = 1000.0;
-      // The default margin, as flatnav plan keeps it: on the grown map where it joins start and goal.
-      const auto plan_on = [&](const PlanningMap& on, const PlanningProblem& p) {
-        if (source == Source::kRrtConnect) return plan_with_ompl(k, on, p);
-        return (&on == &grown ? grown_planner : planner).plan(p, options);
-      };
-      const auto plan = [&] {
-        return plan_keeping_margin(
-            k, source == Source::kRrtConnect ? ompl_problem : problem, kDefaultMargin_m, grown,
-            [&]() -> const PlanningMap& { return map; }, plan_on);
-      };
-      const MarginPlan answer = plan();
+      const MarginPlan& answer = answers[i];
       const PlanResult& r = answer.plan;
-      // Repeats time the same query again (the planner is deterministic up to its time budget); the
-      // median of the times counts, so that a stray interrupt on a shared machine does not.
-      std::vector<double> repeat_ms{r.planning_time_ms};
-      for (int again = 1; again < repeats; ++again) repeat_ms.push_back(plan().plan.planning_time_ms);
-      times.push_back(percentile(repeat_ms, 0.5));
+      // The median of the passes' times counts, so that a stray interrupt on a shared machine does not.
+      times.push_back(percentile(repeat_ms[i], 0.5));
       if (r.status != PlanStatus::kOk) {
         std::fprintf(stderr, "FAIL %s %.2f,%.2f -> %.2f,%.2f: %s, %ld expansions, %.0f ms\n", map_name.c_str(), a[0],
                      a[1], b[0], b[1], to_string(r.status), r.expansions, r.planning_time_ms);
@@ -306,12 +317,14 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       path_ratios.push_back(path_bound_s / straight_bound_s);
       over_path.push_back(r.chain.duration_s() / path_bound_s);
       if (verbose) {
-        std::fprintf(
-            stderr,
-            "pair %zu %s (--start %.4f,%.4f --goal %.4f,%.4f): %.1f ms, source %s, smoothed %d, %zu keyframes, "
-            "duration/straight bound %.2f, path bound/straight %.2f, %d interior stops\n",
-            i, map_name.c_str(), a[0], a[1], b[0], b[1], r.planning_time_ms, to_string(r.source), int(r.smoothed),
-            r.keyframes_m.size(), r.chain.duration_s() / straight_bound_s, path_bound_s / straight_bound_s, n);
+        std::fprintf(stderr,
+                     "pair %zu %s (--start %.4f,%.4f --goal %.4f,%.4f): %.1f ms, %ld expansions, source %s, margin %d, "
+                     "smoothed %d, "
+                     "%zu keyframes, "
+                     "duration/straight bound %.2f, path bound/straight %.2f, %d interior stops\n",
+                     i, map_name.c_str(), a[0], a[1], b[0], b[1], r.planning_time_ms, r.expansions, to_string(r.source),
+                     int(answer.margin.kept), int(r.smoothed), r.keyframes_m.size(),
+                     r.chain.duration_s() / straight_bound_s, path_bound_s / straight_bound_s, n);
       }
     }
     state.counters["pairs"] = connected;

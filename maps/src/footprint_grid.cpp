@@ -258,13 +258,15 @@ void GoalDistance::seed_goal() {
   }
 }
 
-float GoalDistance::heuristic_cells(int ix, int iy) const {
+float GoalDistance::heuristic_cells(std::size_t cell) const {
+  const int w = grid_.width();
+  const int ix = static_cast<int>(cell % w), iy = static_cast<int>(cell / w);
   const int dx = std::abs(ix - focus_.ix), dy = std::abs(iy - focus_.iy);
-  const double octile = std::max(dx, dy) + (M_SQRT2 - 1.0) * std::min(dx, dy);
-  if (!guide_) return float(octile);
+  const float bound = float(std::max(dx, dy) + (M_SQRT2 - 1.0) * std::min(dx, dy));
+  if (!guide_) return bound;
   const auto c = grid_.center_m(ix, iy);
   const double guided = (guide_->distance_m(c[0], c[1]) - guide_slack_m_) / grid_.resolution_m();
-  return float(std::max(octile, std::min(guided, 1e30)));
+  return float(std::max(double(bound), std::min(guided, 1e30)));
 }
 
 bool GoalDistance::charges(const ClearanceCost& cost) { return cost.field && cost.margin_m > 0.0 && cost.weight > 0.0; }
@@ -285,40 +287,57 @@ float GoalDistance::step_factor(std::size_t cell) {
 }
 
 void GoalDistance::push(std::size_t cell, float g) {
-  const int w = grid_.width();
-  const float f = g + heuristic_weight_ * heuristic_cells(static_cast<int>(cell % w), static_cast<int>(cell / w));
+  const float f = g + heuristic_weight_ * heuristic_cells(cell);
   open_.push_back({std::llround(double(f) * 1000.0), g, static_cast<std::int32_t>(cell)});
   std::push_heap(open_.begin(), open_.end());
 }
 
 void GoalDistance::settle_until(std::size_t target) {
   constexpr long kCellsPerClockRead = 16;
-  const int w = grid_.width();
   if (expired_) return;
+  if (!settled(target)) refocus(target);
   while (!settled(target) && !open_.empty()) {
     if (++pops_ % kCellsPerClockRead == 0 && deadline_.passed()) {
       expired_ = true;
       return;
     }
-    std::pop_heap(open_.begin(), open_.end());
-    const Open top = open_.back();
-    open_.pop_back();
-    if (settled(top.cell)) continue;
-    marks_[top.cell] = 2 * epoch_ + 1;
-    ++settled_count_;
-    const int x = top.cell % w, y = top.cell / w;
-    const float g = distance_cells_[top.cell];
-    const std::uint8_t moves = grid_.moves(top.cell);
-    for (int d = 0; d < 8; ++d) {
-      if (!(moves & (1u << d))) continue;
-      const std::size_t next = grid_.index(x + kDx[d], y + kDy[d]);
-      if (settled(next)) continue;
-      const float candidate = g + kStep[d] * step_factor(next);
-      if (reached(next) && candidate >= distance_cells_[next]) continue;
-      distance_cells_[next] = candidate;
-      marks_[next] = 2 * epoch_;
-      push(next, candidate);
-    }
+    settle_top();
+  }
+}
+
+void GoalDistance::refocus(std::size_t target) {
+  // Far from the focus only: near it, the cells the focus asks for are those the target does.
+  constexpr int kNearFocusCells = 2;
+  const int w = grid_.width();
+  const CellIndex cell{static_cast<int>(target % w), static_cast<int>(target / w)};
+  if (guide_ || std::max(std::abs(cell.ix - focus_.ix), std::abs(cell.iy - focus_.iy)) <= kNearFocusCells) return;
+  focus_ = cell;
+  for (Open& entry : open_) {
+    entry.f_milli = std::llround(double(entry.g + heuristic_weight_ * heuristic_cells(entry.cell)) * 1000.0);
+  }
+  std::make_heap(open_.begin(), open_.end());
+}
+
+void GoalDistance::settle_top() {
+  const int w = grid_.width();
+  std::pop_heap(open_.begin(), open_.end());
+  const Open top = open_.back();
+  open_.pop_back();
+  if (settled(top.cell)) return;
+  marks_[top.cell] = 2 * epoch_ + 1;
+  ++settled_count_;
+  const int x = top.cell % w, y = top.cell / w;
+  const float g = distance_cells_[top.cell];
+  const std::uint8_t moves = grid_.moves(top.cell);
+  for (int d = 0; d < 8; ++d) {
+    if (!(moves & (1u << d))) continue;
+    const std::size_t next = grid_.index(x + kDx[d], y + kDy[d]);
+    if (settled(next)) continue;
+    const float candidate = g + kStep[d] * step_factor(next);
+    if (reached(next) && candidate >= distance_cells_[next]) continue;
+    distance_cells_[next] = candidate;
+    marks_[next] = 2 * epoch_;
+    push(next, candidate);
   }
 }
 

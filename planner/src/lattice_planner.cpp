@@ -49,7 +49,11 @@ struct NodeInfo {
 struct OpenEntry {
   double f, g;
   std::uint64_t key;
-  bool exact_h = true;  // false: f used the straight-line heuristic, the grid's is still to come
+  bool exact_h = true;  // false: f used the heuristic's promise (promised_h), h() is still to come
+  /// An edge not checked yet (lazy weighted A*): primitive `primitive` from state `parent`, at the cost
+  /// it has if it keeps clear of the walls by the margin (a lower bound). -1: the state's own entry.
+  int primitive = -1;
+  std::uint64_t parent = 0;
   bool operator<(const OpenEntry& o) const { return f > o.f; }  // min-heap
 };
 
@@ -351,15 +355,18 @@ class LatticeSearch {
   /// Adds a start state reached from the measured start by `segment` (none: the start is this state).
   void add_start(const NodeKey& key, std::optional<CheckedSegment> segment, double cost) {
     if (auto it = nodes_.find(key.packed()); it != nodes_.end() && it->second.g <= cost) return;
-    const double to_go = h(key);
-    if (!std::isfinite(to_go)) return;
+    // Queued on the heuristic's promise, as successors are: a start state behind the start (away from
+    // the goal) is seldom taken, and the grid search need not settle the cells around it.
+    const double promised = promised_h(key);
+    if (!std::isfinite(promised)) return;
     const float clearance_m = segment ? static_cast<float>(segment->clearance_m) : HUGE_VALF;
-    nodes_[key.packed()] = {cost, clearance_m, key.packed(), -1, key, false, false, to_go};
+    NodeInfo& node = nodes_[key.packed()];
+    node = {cost, clearance_m, key.packed(), -1, key, false, false, -1.0};
     if (segment)
       first_segments_[key.packed()] = segment->segment;
     else
       first_segments_.erase(key.packed());
-    open_.push({cost + weight_ * to_go, cost, key.packed()});
+    queue(key.packed(), node);
   }
 
   /// The segment's least clearance when it keeps the map's footprint clear of the map.
@@ -455,14 +462,22 @@ class LatticeSearch {
     return std::max(euclid, (along - slack_m_) / kOctileExcess) / library_.lattice.speed_limit_mps;
   }
 
-  /// The straight line over the speed limit: what a successor is queued with until it is taken, when
-  /// the grid's heuristic (which settles cells of the lazy grid search) is computed only for it.
-  [[nodiscard]] double straight_h(const NodeKey& key) const {
+  /// A lower bound on h() that settles no cell of the grid search, the straight line over the speed
+  /// limit: what a state is queued with until it is taken, when h() is computed only for it.
+  [[nodiscard]] double promised_h(const NodeKey& key) const {
     const double x = key.ix * res_, y = key.iy * res_;
     if (!connected(x, y)) return DistanceField::unreachable();
     const double dx = goal_.position_m[0] - x, dy = goal_.position_m[1] - y;
-    const double euclid = std::sqrt(dx * dx + dy * dy);
-    return std::max(0.0, euclid - tolerance_m_) / library_.lattice.speed_limit_mps;
+    return std::max(0.0, std::sqrt(dx * dx + dy * dy) - tolerance_m_) / library_.lattice.speed_limit_mps;
+  }
+
+  /// Queues a state at its cost: with h() when known, else on its promise (h() follows when it is taken).
+  void queue(std::uint64_t key, const NodeInfo& node) {
+    if (node.h >= 0.0) {
+      open_.push({node.g + weight_ * node.h, node.g, key, true});
+    } else {
+      open_.push({node.g + weight_ * promised_h(node.key), node.g, key, false});
+    }
   }
 
   /// The state as a segment end: the lattice position and velocity, upright.
@@ -529,10 +544,14 @@ class LatticeSearch {
         open_.push(top);                       // still open for ARA*'s next weight
         return Outcome::kSolved;
       }
+      if (top.primitive >= 0) {  // an edge taken on its promise: checked now, and queued at its true cost
+        take_edge(top);
+        continue;
+      }
       NodeInfo& node = nodes_[top.key];
       if (node.closed || top.g > node.g || !std::isfinite(node.g)) continue;
       if (connect_lazy_start(node)) continue;  // queued again at its true cost (or not a start after all)
-      if (!top.exact_h) {  // taken on the straight line's promise: queue it again with the grid's heuristic
+      if (!top.exact_h) {                      // taken on the heuristic's promise: queue it again with h()
         if (node.h < 0.0) node.h = h(node.key);
         if (!std::isfinite(node.h)) {
           node.closed = true;  // cannot reach the goal
@@ -586,7 +605,7 @@ class LatticeSearch {
     node.g = first->segment.duration_s();
     node.clearance_m = static_cast<float>(first->clearance_m);
     first_segments_[node.key.packed()] = first->segment;
-    open_.push({node.g + weight_ * node.h, node.g, node.key.packed()});
+    queue(node.key.packed(), node);
   }
 
  public:
@@ -622,8 +641,11 @@ class LatticeSearch {
   }
 
  private:
+  /// The successors of a state. Weighted A* queues each edge unchecked, at the cost it has if it keeps
+  /// the margin, and checks it only when it is taken (lazy weighted A*, Cohen et al. 2014): most
+  /// edges are never taken, and their checks were most of a search's time. ARA* checks every edge as
+  /// it is generated (its INCONS bookkeeping wants each state's true cost at once).
   void expand(const NodeKey key, const double g0, const float clearance_m) {
-    const double x0 = key.ix * res_, y0 = key.iy * res_;
     for (int id : tables_.by_start[key.velocity]) {
       const Primitive& p = library_.primitives[id];
       const NodeKey next = step(key, id);
@@ -632,34 +654,64 @@ class LatticeSearch {
       if (it != nodes_.end() && it->second.closed && !options_.anytime) continue;
       if (it != nodes_.end()) connect_lazy_start(it->second);
       // The cheapest it could cost; skip the check when that cannot improve the state.
-      if (it != nodes_.end() && g0 + p.cost >= it->second.g) continue;
+      const double least_g = g0 + p.cost + options_.objective.smoothness_weight * tables_.velocity_change_s[id];
+      if (it != nodes_.end() && least_g >= it->second.g) continue;
       const bool known = it != nodes_.end() && it->second.h >= 0.0;
-      const double to_go = known ? it->second.h : straight_h(next);
+      const double to_go = known ? it->second.h : promised_h(next);
       if (!std::isfinite(to_go)) continue;
-      const CollisionReport check =
-          check_collision(map_.field(), tables_.prepared[id], x0, y0, map_.footprint_radius_m());
-      if (!check.collision_free) continue;
-      // Time, plus up to as much again where the clearance is below the margin (keep off walls where there is room).
-      // At speed, the robot needs room to stop: the braking distance, as clearance.
-      const double braking_m =
-          options_.objective.braking_decel_mps2 > 0.0
-              ? tables_.speeds[id] * tables_.speeds[id] / (2.0 * options_.objective.braking_decel_mps2)
-              : 0.0;
-      if (check.min_clearance_m < braking_m) continue;
-      const double margin = options_.objective.clearance_margin_m;
-      const double penalty = margin > 0.0 ? std::max(0.0, (margin - check.min_clearance_m) / margin) : 0.0;
-      const double smoothness_s = options_.objective.smoothness_weight * tables_.velocity_change_s[id];
-      const double g = g0 + p.cost * (1.0 + options_.objective.clearance_weight * penalty) + smoothness_s;
-      if (it != nodes_.end() && g >= it->second.g) continue;
-      NodeInfo& n = it != nodes_.end() ? it->second : nodes_[next.packed()];
-      const bool was_closed = n.closed;
-      n.g = g, n.parent = key.packed(), n.primitive = id, n.key = next;
-      n.clearance_m = std::min(clearance_m, static_cast<float>(check.min_clearance_m));
-      if (was_closed) {
-        if (!n.inconsistent) n.inconsistent = true, inconsistent_.push_back(next.packed());
-      } else {
-        open_.push({g + weight_ * to_go, g, next.packed(), known});
+      if (!options_.anytime) {
+        open_.push({least_g + weight_ * to_go, least_g, next.packed(), known, id, key.packed()});
+        continue;
       }
+      const std::optional<double> g = edge_cost(key, id, g0, clearance_m);
+      if (!g || (it != nodes_.end() && *g >= it->second.g)) continue;
+      improve_state(next, *g, key.packed(), id, edge_clearance_);
+    }
+  }
+
+  /// An unchecked edge taken from the open list: checked, and its state improved at its true cost.
+  void take_edge(const OpenEntry& edge) {
+    const auto it = nodes_.find(edge.key);
+    if (it != nodes_.end()) connect_lazy_start(it->second);
+    if (it != nodes_.end() && (it->second.closed || edge.g >= it->second.g)) return;
+    const NodeInfo& parent = nodes_.at(edge.parent);
+    const std::optional<double> g = edge_cost(parent.key, edge.primitive, parent.g, parent.clearance_m);
+    if (!g || (it != nodes_.end() && *g >= it->second.g)) return;
+    improve_state(step(parent.key, edge.primitive), *g, edge.parent, edge.primitive, edge_clearance_);
+  }
+
+  /// The state's cost through primitive `id` from `from` (at cost g0, its path's least clearance
+  /// clearance_m): time, plus up to as much again where the clearance is below the margin (keep off
+  /// walls where there is room), plus the smoothness cost. None where the primitive touches the map
+  /// or, at speed, leaves less room than its braking distance (a push at speed needs room to stop).
+  /// edge_clearance_ is then the path's least clearance through it.
+  std::optional<double> edge_cost(const NodeKey& from, int id, double g0, float clearance_m) {
+    const CollisionReport check =
+        check_collision(map_.field(), tables_.prepared[id], from.ix * res_, from.iy * res_, map_.footprint_radius_m());
+    if (!check.collision_free) return std::nullopt;
+    const double braking_m =
+        options_.objective.braking_decel_mps2 > 0.0
+            ? tables_.speeds[id] * tables_.speeds[id] / (2.0 * options_.objective.braking_decel_mps2)
+            : 0.0;
+    if (check.min_clearance_m < braking_m) return std::nullopt;
+    const double margin = options_.objective.clearance_margin_m;
+    const double penalty = margin > 0.0 ? std::max(0.0, (margin - check.min_clearance_m) / margin) : 0.0;
+    const double smoothness_s = options_.objective.smoothness_weight * tables_.velocity_change_s[id];
+    edge_clearance_ = std::min(clearance_m, static_cast<float>(check.min_clearance_m));
+    return g0 + library_.primitives[id].cost * (1.0 + options_.objective.clearance_weight * penalty) + smoothness_s;
+  }
+
+  /// Records the state's better cost and path, and queues it (ARA*: a state closed already waits in
+  /// INCONS for the next weight).
+  void improve_state(const NodeKey& next, double g, std::uint64_t parent, int id, float clearance_m) {
+    NodeInfo& n = nodes_[next.packed()];
+    const bool was_closed = n.closed;
+    n.g = g, n.parent = parent, n.primitive = id, n.key = next;
+    n.clearance_m = clearance_m;
+    if (was_closed) {
+      if (!n.inconsistent) n.inconsistent = true, inconsistent_.push_back(next.packed());
+    } else {
+      queue(next.packed(), n);
     }
   }
 
@@ -730,6 +782,7 @@ class LatticeSearch {
   std::optional<PlanarSegment> goal_segment_;
   double goal_clearance_m_ = HUGE_VAL;  // of goal_segment_
   double best_to_go_ = DistanceField::unreachable();
+  float edge_clearance_ = HUGE_VALF;  // of the path through the edge edge_cost() last costed
 };
 
 /// The lattice states a measured start connects to. Straight into the lattice: every primitive from

@@ -155,5 +155,49 @@ TEST(FootprintGrid, AGoalDistancePastItsDeadlineStopsAndResumesExactly) {
               GoalDistance(grid, goal, elsewhere).distance_m(elsewhere[0], elsewhere[1]), 1e-5);
 }
 
+TEST(FootprintGrid, AGoalDistanceTurnedTowardEachAskedCellStaysExactWithACost) {
+  const OccupancyGrid g = cluttered(7);
+  const ClearanceField field(g);
+  const FootprintGrid grid(field, 0.25, 1e-3);
+  const ClearanceCost cost{&field, 0.3, 1.0};
+  std::mt19937 rng(8);
+  std::uniform_int_distribution<int> ux(0, g.width - 1), uy(0, g.height - 1);
+  int compared = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    const std::array<double, 2> goal = grid.center_m(ux(rng), uy(rng));
+    // One search asked cell after cell, far apart (each turns it), against a fresh one per cell.
+    GoalDistance asked(grid, goal, grid.center_m(ux(rng), uy(rng)), nullptr, cost);
+    for (int q = 0; q < 60; ++q) {
+      const CellIndex c{ux(rng), uy(rng)};
+      const double expected = GoalDistance(grid, goal, grid.center_m(c.ix, c.iy), nullptr, cost).cell_distance_m(c);
+      const double got = asked.cell_distance_m(c);
+      if (std::isinf(expected)) {
+        ASSERT_TRUE(std::isinf(got));
+        continue;
+      }
+      ASSERT_NEAR(got, expected, 1e-4) << c.ix << "," << c.iy;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 100);
+}
+
+TEST(FootprintGrid, ACellNearTheGoalAskedAfterAFarFocusSettlesFewCells) {
+  // An open room: focused on the far end, the search settles a band along the room; a cell two
+  // metres beside the goal, asked next, turns it there instead of widening that whole band.
+  const OccupancyGrid g = test::free_grid(400, 200, 0.05);
+  const ClearanceField field(g);
+  const FootprintGrid grid(field, 0.25, 1e-3);
+  const std::array<double, 2> goal = grid.center_m(20, 100), far = grid.center_m(380, 100);
+  GoalDistance distance(grid, goal, far);
+  ASSERT_NEAR(distance.distance_m(far[0], far[1]), 18.0, 1e-3);
+  const long along = distance.settled_cells();
+  const CellIndex beside{20, 140};
+  EXPECT_NEAR(distance.cell_distance_m(beside), 2.0, 1e-4);
+  // The cells between the goal and that cell, not the 40-cell-wide band of the room's length.
+  EXPECT_LT(distance.settled_cells() - along, 40 * 40);
+  EXPECT_GT(distance.settled_cells() - along, 0);
+}
+
 }  // namespace
 }  // namespace flatnav

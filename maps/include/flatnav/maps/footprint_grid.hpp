@@ -5,8 +5,9 @@
 // 8-connected components; it is built once per map and footprint. GoalDistance
 // is the grid distance to one goal over those cells, computed lazily: a
 // backward A* from the goal toward the start, resumed whenever a cell that is
-// not settled yet is asked for (reverse resumable A*, Silver 2005), so a query
-// pays only for the cells its forward search actually asks about.
+// not settled yet is asked for (reverse resumable A*, Silver 2005), and turned
+// toward that cell, so a query pays only for the cells its forward search
+// actually asks about.
 
 #include <array>
 #include <cstdint>
@@ -101,8 +102,9 @@ class GoalDistance {
   /// allocated here: as lazy zero pages that cost nothing until a search touches them, or prefaulted
   /// (about 12 bytes a cell, zeroed here) so that no later search takes a page fault.
   explicit GoalDistance(const FootprintGrid& grid, detail::Pages pages = detail::Pages::kLazy);
-  /// `toward_m` focuses the search (usually the start): cells between it and the goal settle first.
-  /// A guide (the distance to toward_m on a coarser grid) focuses it much more narrowly.
+  /// `toward_m` focuses the search (usually the start): cells between it and the goal settle first;
+  /// a cell asked for later that is not settled yet, away from the focus, becomes the focus. A guide
+  /// (the distance to toward_m on a coarser grid) focuses it much more narrowly, and for good.
   GoalDistance(const FootprintGrid& grid, const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m,
                GoalDistance* guide = nullptr, const ClearanceCost& cost = {}, const Deadline& deadline = {});
   GoalDistance(const GoalDistance&) = delete;
@@ -146,7 +148,15 @@ class GoalDistance {
   /// The goal's cells (or the free ones around it) opened at their distance to the goal point.
   void seed_goal();
   void settle_until(std::size_t cell);
-  [[nodiscard]] float heuristic_cells(int ix, int iy) const;
+  /// Focuses the search on a cell it has not settled yet, away from the focus: its open cells are
+  /// ordered anew by their bound toward it. The distances stay exact (every bound is consistent: a
+  /// cell is settled at its distance whatever the focus), and a far cell is settled without first
+  /// settling everything as near the old focus.
+  void refocus(std::size_t target);
+  /// Settles the open cell nearest the goal by its bound toward the focus, and opens its neighbours.
+  void settle_top();
+  /// A lower bound (in cells) on the distance from a cell to the focus.
+  [[nodiscard]] float heuristic_cells(std::size_t cell) const;
   /// Whether the cost adds anything (a field, a positive margin and weight).
   [[nodiscard]] static bool charges(const ClearanceCost& cost);
   /// 1 + the clearance cost's factor for stepping into the cell (1 without a cost), computed once.
