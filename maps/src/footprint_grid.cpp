@@ -177,8 +177,7 @@ int FootprintGrid::component_near(double x_m, double y_m) const {
 
 GoalDistance::GoalDistance(const FootprintGrid& grid, detail::Pages pages)
     : grid_(grid),
-      distance_cells_(std::size_t(grid.width()) * grid.height(), pages),
-      marks_(std::size_t(grid.width()) * grid.height(), pages),
+      cells_(std::size_t(grid.width()) * grid.height(), pages),
       pages_(pages),
       cost_{nullptr},
       step_factor_(std::size_t(grid.width()) * grid.height(), pages),
@@ -221,7 +220,7 @@ void GoalDistance::restart(const std::array<double, 2>& goal_m, const std::array
                            GoalDistance* guide, const ClearanceCost& cost, const Deadline& deadline) {
   // A new epoch: every cell's mark is now older, so unreached, at once, whatever the last search touched.
   if (epoch_ >= kLastEpoch) {
-    marks_ = detail::ZeroedArray<std::uint32_t>(std::size_t(grid_.width()) * grid_.height(), pages_);
+    cells_ = detail::ZeroedArray<CellSearch>(std::size_t(grid_.width()) * grid_.height(), pages_);
     epoch_ = 0;
   }
   ++epoch_;
@@ -251,8 +250,8 @@ void GoalDistance::seed_goal() {
       const auto c = grid_.center_m(x, y);
       const float start = float(std::hypot(c[0] - goal_m_[0], c[1] - goal_m_[1]) / grid_.resolution_m());
       const std::size_t cell = grid_.index(x, y);
-      if (!reached(cell) || start < distance_cells_[cell]) distance_cells_[cell] = start;
-      marks_[cell] = 2 * epoch_;
+      if (!reached(cell) || start < cells_[cell].distance) cells_[cell].distance = start;
+      cells_[cell].mark = 2 * epoch_;
       push(cell, start);
     }
   }
@@ -286,9 +285,13 @@ float GoalDistance::step_factor(std::size_t cell) {
   return factor;
 }
 
+std::int64_t GoalDistance::milli(float f) {
+  return static_cast<std::int64_t>(double(f) * 1000.0 + 0.5);  // f >= 0: rounded, without libm's llround
+}
+
 void GoalDistance::push(std::size_t cell, float g) {
   const float f = g + heuristic_weight_ * heuristic_cells(cell);
-  open_.push_back({std::llround(double(f) * 1000.0), g, static_cast<std::int32_t>(cell)});
+  open_.push_back({milli(f), g, static_cast<std::int32_t>(cell)});
   std::push_heap(open_.begin(), open_.end());
 }
 
@@ -313,7 +316,7 @@ void GoalDistance::refocus(std::size_t target) {
   if (guide_ || std::max(std::abs(cell.ix - focus_.ix), std::abs(cell.iy - focus_.iy)) <= kNearFocusCells) return;
   focus_ = cell;
   for (Open& entry : open_) {
-    entry.f_milli = std::llround(double(entry.g + heuristic_weight_ * heuristic_cells(entry.cell)) * 1000.0);
+    entry.f_milli = milli(entry.g + heuristic_weight_ * heuristic_cells(entry.cell));
   }
   std::make_heap(open_.begin(), open_.end());
 }
@@ -324,19 +327,19 @@ void GoalDistance::settle_top() {
   const Open top = open_.back();
   open_.pop_back();
   if (settled(top.cell)) return;
-  marks_[top.cell] = 2 * epoch_ + 1;
+  cells_[top.cell].mark = 2 * epoch_ + 1;
   ++settled_count_;
   const int x = top.cell % w, y = top.cell / w;
-  const float g = distance_cells_[top.cell];
+  const float g = cells_[top.cell].distance;
   const std::uint8_t moves = grid_.moves(top.cell);
   for (int d = 0; d < 8; ++d) {
     if (!(moves & (1u << d))) continue;
     const std::size_t next = grid_.index(x + kDx[d], y + kDy[d]);
     if (settled(next)) continue;
     const float candidate = g + kStep[d] * step_factor(next);
-    if (reached(next) && candidate >= distance_cells_[next]) continue;
-    distance_cells_[next] = candidate;
-    marks_[next] = 2 * epoch_;
+    if (reached(next) && candidate >= cells_[next].distance) continue;
+    cells_[next].distance = candidate;
+    cells_[next].mark = 2 * epoch_;
     push(next, candidate);
   }
 }
@@ -345,7 +348,7 @@ double GoalDistance::cell_distance_m(CellIndex cell) {
   if (!grid_.free(cell.ix, cell.iy)) return std::numeric_limits<double>::infinity();
   const std::size_t i = grid_.index(cell.ix, cell.iy);
   settle_until(i);
-  return settled(i) ? distance_cells_[i] * grid_.resolution_m() : std::numeric_limits<double>::infinity();
+  return settled(i) ? cells_[i].distance * grid_.resolution_m() : std::numeric_limits<double>::infinity();
 }
 
 double GoalDistance::distance_m(double x_m, double y_m) {
@@ -364,7 +367,7 @@ std::vector<std::array<double, 2>> GoalDistance::path_from(double x_m, double y_
   path.push_back(grid_.center_m(x, y));
   // Downhill over settled cells: a settled cell's predecessor on its shortest path is settled too.
   for (;;) {
-    const float here = distance_cells_[grid_.index(x, y)];
+    const float here = cells_[grid_.index(x, y)].distance;
     int best = -1;
     float best_value = std::numeric_limits<float>::infinity();
     const float factor = step_factor(grid_.index(x, y));  // the cost of having stepped into this cell
@@ -372,8 +375,8 @@ std::vector<std::array<double, 2>> GoalDistance::path_from(double x_m, double y_
     for (int d = 0; d < 8; ++d) {
       if (!(moves & (1u << d))) continue;
       const std::size_t next = grid_.index(x + kDx[d], y + kDy[d]);
-      if (!settled(next) || distance_cells_[next] >= here - 1e-4f) continue;
-      const float value = distance_cells_[next] + kStep[d] * factor;
+      if (!settled(next) || cells_[next].distance >= here - 1e-4f) continue;
+      const float value = cells_[next].distance + kStep[d] * factor;
       if (value < best_value) best_value = value, best = d;
     }
     if (best < 0) break;  // a cell the search started from, next to the goal

@@ -70,7 +70,9 @@ TEST(LatticePlanner, AGoalFoundBeforeTheSearchStallsIsKeptNotTradedForTheGridPat
 
 TEST(LatticePlanner, TheGoalSlackAndTheClearanceAwareHeuristicEndTheSearchSooner) {
   const DepotDemo demo;
-  const PlanResult slow = demo.plan(DepotDemo::without_slack_or_clearance_heuristic());
+  PlannerOptions without = DepotDemo::without_slack_or_clearance_heuristic();
+  without.stall_expansions = 1'000'000;  // to its goal, however long it floods
+  const PlanResult slow = demo.plan(without);
   const PlanResult fast = demo.plan(PlannerOptions{});
   expect_valid_plan(demo.grid, fast, demo.start, demo.goal);
   EXPECT_EQ(fast.source, KeyframeSource::kLattice);

@@ -145,6 +145,8 @@ class GoalDistance {
     bool operator<(const Open& o) const { return f_milli != o.f_milli ? f_milli > o.f_milli : g < o.g; }  // min-heap
   };
   void push(std::size_t cell, float g);
+  /// An open cell's priority: f in thousandths of a cell, rounded.
+  [[nodiscard]] static std::int64_t milli(float f);
   /// The goal's cells (or the free ones around it) opened at their distance to the goal point.
   void seed_goal();
   void settle_until(std::size_t cell);
@@ -171,12 +173,16 @@ class GoalDistance {
   std::array<double, 2> goal_m_{};
   CellIndex focus_{};
   bool has_goal_ = false;
-  [[nodiscard]] bool reached(std::size_t cell) const { return marks_[cell] >> 1 == epoch_; }
-  [[nodiscard]] bool settled(std::size_t cell) const { return marks_[cell] == 2 * epoch_ + 1; }
+  [[nodiscard]] bool reached(std::size_t cell) const { return cells_[cell].mark >> 1 == epoch_; }
+  [[nodiscard]] bool settled(std::size_t cell) const { return cells_[cell].mark == 2 * epoch_ + 1; }
 
   // The arrays are zeroed pages, so the pages a query never touches cost nothing.
-  detail::ZeroedArray<float> distance_cells_;  // distance in cells, where reached
-  detail::ZeroedArray<std::uint32_t> marks_;   // 2 x epoch: reached by this search; 2 x epoch + 1: settled
+  // A cell's search state, together: a relaxation reads both.
+  struct CellSearch {
+    float distance;      // in cells, where reached
+    std::uint32_t mark;  // 2 x epoch: reached by this search; 2 x epoch + 1: settled
+  };
+  detail::ZeroedArray<CellSearch> cells_;
   detail::Pages pages_ = detail::Pages::kLazy;
   static constexpr std::uint32_t kLastEpoch = (std::uint32_t{1} << 31) - 2;
   std::uint32_t epoch_ = 0;        // the search's; 0: none yet (marks start at 0)

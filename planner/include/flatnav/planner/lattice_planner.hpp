@@ -60,7 +60,7 @@ struct PlannerOptions {
   double lattice_budget_share = 0.5;
   /// The lattice search stalls when this many expansions bring it no nearer the goal (by the
   /// heuristic): it is flooding a place its primitives cannot leave the way the grid path does.
-  long stall_expansions = 2500;
+  long stall_expansions = 1000;
   bool grid_fallback = true;      ///< Fall back to the grid path (else report the search's failure).
   double goal_tolerance_m = 0.3;  ///< Lattice states this close to the goal may end the search (then a
                                   ///< regenerated segment reaches the exact goal); for a moving goal at
