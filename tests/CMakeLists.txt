@@ -63,6 +63,7 @@ add_executable(test_maps
   maps/test_collision.cpp
   maps/test_distance_field.cpp
   maps/test_footprint_grid.cpp
+  maps/test_radix_heap.cpp
 )
 target_link_libraries(test_maps PRIVATE flatnav::io GTest::gtest_main)
 gtest_discover_tests(test_maps DISCOVERY_TIMEOUT 30)

@@ -285,14 +285,13 @@ float GoalDistance::step_factor(std::size_t cell) {
   return factor;
 }
 
-std::int64_t GoalDistance::milli(float f) {
-  return static_cast<std::int64_t>(double(f) * 1000.0 + 0.5);  // f >= 0: rounded, without libm's llround
+std::uint64_t GoalDistance::milli(float f) {
+  return static_cast<std::uint64_t>(double(f) * 1000.0 + 0.5);  // f >= 0: rounded, without libm's llround
 }
 
 void GoalDistance::push(std::size_t cell, float g) {
   const float f = g + heuristic_weight_ * heuristic_cells(cell);
-  open_.push_back({milli(f), g, static_cast<std::int32_t>(cell)});
-  std::push_heap(open_.begin(), open_.end());
+  open_.push(milli(f), {g, static_cast<std::int32_t>(cell)});
 }
 
 void GoalDistance::settle_until(std::size_t target) {
@@ -309,23 +308,24 @@ void GoalDistance::settle_until(std::size_t target) {
 }
 
 void GoalDistance::refocus(std::size_t target) {
-  // Far from the focus only: near it, the cells the focus asks for are those the target does.
+  // Only toward a cell far from the focus against its own distance from the goal: a cell near the
+  // goal asked after the start (the search nears the goal off the route) turns the search, while
+  // cells asked all about a frontier (a finer search guided by this one) do not turn it back and forth.
   constexpr int kNearFocusCells = 2;
+  constexpr double kTurnShare = 0.25;
   const int w = grid_.width();
   const CellIndex cell{static_cast<int>(target % w), static_cast<int>(target / w)};
-  if (guide_ || std::max(std::abs(cell.ix - focus_.ix), std::abs(cell.iy - focus_.iy)) <= kNearFocusCells) return;
+  const CellIndex goal = grid_.cell_of(goal_m_[0], goal_m_[1]);
+  const int from_focus = std::max(std::abs(cell.ix - focus_.ix), std::abs(cell.iy - focus_.iy));
+  const int from_goal = std::max(std::abs(cell.ix - goal.ix), std::abs(cell.iy - goal.iy));
+  if (guide_ || from_focus <= kNearFocusCells || from_focus <= kTurnShare * from_goal) return;
   focus_ = cell;
-  for (Open& entry : open_) {
-    entry.f_milli = milli(entry.g + heuristic_weight_ * heuristic_cells(entry.cell));
-  }
-  std::make_heap(open_.begin(), open_.end());
+  open_.rekey([&](const Open& entry) { return milli(entry.g + heuristic_weight_ * heuristic_cells(entry.cell)); });
 }
 
 void GoalDistance::settle_top() {
   const int w = grid_.width();
-  std::pop_heap(open_.begin(), open_.end());
-  const Open top = open_.back();
-  open_.pop_back();
+  const Open top = open_.pop();
   if (settled(top.cell)) return;
   cells_[top.cell].mark = 2 * epoch_ + 1;
   ++settled_count_;

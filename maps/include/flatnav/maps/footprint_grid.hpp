@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "flatnav/maps/clearance.hpp"
+#include "flatnav/maps/detail/radix_heap.hpp"
 #include "flatnav/maps/detail/zeroed_array.hpp"
 #include "flatnav/primitives/deadline.hpp"
 
@@ -136,17 +137,16 @@ class GoalDistance {
   [[nodiscard]] long settled_cells() const { return settled_count_; }
 
  private:
-  // Ordered by f (in thousandths of a cell, so that near-ties are ties), then deeper first: among the
-  // many equally short octile paths, one is followed to the end instead of all being widened together.
+  // Ordered by f in thousandths of a cell, so that near-ties are ties; among ties, the last opened
+  // first: among the many equally short octile paths, one is followed to the end instead of all
+  // being widened together.
   struct Open {
-    std::int64_t f_milli;
     float g;
     std::int32_t cell;
-    bool operator<(const Open& o) const { return f_milli != o.f_milli ? f_milli > o.f_milli : g < o.g; }  // min-heap
   };
   void push(std::size_t cell, float g);
   /// An open cell's priority: f in thousandths of a cell, rounded.
-  [[nodiscard]] static std::int64_t milli(float f);
+  [[nodiscard]] static std::uint64_t milli(float f);
   /// The goal's cells (or the free ones around it) opened at their distance to the goal point.
   void seed_goal();
   void settle_until(std::size_t cell);
@@ -191,7 +191,7 @@ class GoalDistance {
   detail::ZeroedArray<float> step_factor_;  // 0: not computed yet (only with a cost)
   ClearanceCost factored_cost_;             // the cost step_factor_ holds
   std::vector<std::int32_t> factored_;      // the cells whose step_factor_ is computed
-  std::vector<Open> open_;                  // a heap (std::push_heap with Open::operator<)
+  detail::RadixHeap<Open> open_;
   long settled_count_ = 0;
   Deadline deadline_;
   bool expired_ = false;
