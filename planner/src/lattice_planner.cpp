@@ -211,6 +211,11 @@ class OpenList {
   [[nodiscard]] bool empty() const { return entries_.empty(); }
   void clear() { entries_.clear(); }
   void reserve(std::size_t n) { entries_.reserve(n); }
+  /// Multiplies every entry's heuristic part (f - g) by `ratio`: the search's weight changed.
+  void reweight(double ratio) {
+    for (OpenEntry& e : entries_) e.f = e.g + (e.f - e.g) * ratio;
+    std::make_heap(entries_.begin(), entries_.end());
+  }
 
  private:
   std::vector<OpenEntry> entries_;
@@ -563,6 +568,7 @@ class LatticeSearch {
       node.closed = true;
       ++result.expansions;
       if (out_of_budget(result.expansions)) return Outcome::kBudget;
+      if (result.expansions == options_.flood_expansions) raise_weight_if_flooding();
       // Flooding: many expansions and no state nearer the goal (the grid path goes where the primitives cannot).
       const double to_go = weight_ > 0.0 ? (top.f - top.g) / weight_ : 0.0;
       if (to_go < best_to_go_ - kProgress_s) {
@@ -581,6 +587,14 @@ class LatticeSearch {
       if (!open_.empty()) return improve(result, may_stall);
     }
     return Outcome::kExhausted;
+  }
+
+  /// Weighted A* still short of the goal after options_.flood_expansions expansions goes on greedier, at
+  /// options_.flood_weight (ARA* keeps its own schedule).
+  void raise_weight_if_flooding() {
+    if (options_.anytime || goal_g_ < DistanceField::unreachable() || options_.flood_weight <= weight_) return;
+    open_.reweight(options_.flood_weight / weight_);
+    weight_ = options_.flood_weight;
   }
 
   /// Connects a lazy start state now (true when it was one and still reached from the start). Done

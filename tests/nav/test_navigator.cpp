@@ -270,7 +270,8 @@ TEST(ClosedLoopPlanner, AGridPathThatNeedsManySpeedCapRoundsComesBackSmoothWithi
   // speed caps were not enough, and the plan fell back to rest-to-rest moves (119 s, and an LQR
   // tracking error of 4.2 cm).
   const NavigationWorld world(test::kRobot, read_map_server(test::data_map("warehouse.yaml")), test::library());
-  const PlannerOptions options = closed_loop_planner_options(world.robot());
+  PlannerOptions options = closed_loop_planner_options(world.robot());
+  options.flood_weight = options.heuristic_weight;  // no greedier search: the lattice stops at its cap
   const std::array<double, 2> start{6.107, 20.468}, goal{-11.294, -8.741};
   PlanningProblem problem = planning_problem(at_rest(start), goal);
   problem.termination = navigator_termination();  // the loop's cap

@@ -5,6 +5,7 @@
 
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/io/primitive_library_yaml.hpp"
+#include "flatnav/maps/generated_map.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
 #include "planner_test_support.hpp"
@@ -77,6 +78,30 @@ TEST(LatticePlanner, TheGoalSlackAndTheClearanceAwareHeuristicEndTheSearchSooner
   expect_valid_plan(demo.grid, fast, demo.start, demo.goal);
   EXPECT_EQ(fast.source, KeyframeSource::kLattice);
   EXPECT_LT(fast.expansions, slow.expansions / 4);
+}
+
+TEST(LatticePlanner, ASearchThatFloodsGoesOnGreedierAndEndsSooner) {
+  // Across a generated building, room to room through doors: at weight 2 the lattice floods the
+  // rooms for over a thousand expansions; past flood_expansions it goes on at flood_weight.
+  const OccupancyGrid grid = generated_building(1);
+  const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m + 0.05);
+  const std::array<double, 2> start{9.425, 11.275}, goal{27.225, 2.775};
+  PlannerOptions steady;
+  steady.flood_weight = steady.heuristic_weight;
+  steady.stall_expansions = 1'000'000;  // no grid path: the lattice's own search, however long
+  PlannerOptions flooding = steady;
+  flooding.flood_weight = PlannerOptions{}.flood_weight;
+  LatticePlanner planner(kCmu, map, library(), steady);
+  const PlanResult slow = planner.plan(planning_problem(at_rest(start), goal), steady);
+  const PlanResult fast = planner.plan(planning_problem(at_rest(start), goal), flooding);
+  ASSERT_TRUE(slow.ok());
+  ASSERT_GT(slow.expansions, flooding.flood_expansions);
+  EXPECT_EQ(fast.source, KeyframeSource::kLattice);
+  expect_valid_plan(grid, fast, start, goal);
+  EXPECT_LT(fast.expansions, slow.expansions / 2);
+  EXPECT_EQ(fast.final_weight, flooding.flood_weight);
+  EXPECT_EQ(slow.final_weight, steady.heuristic_weight);
 }
 
 TEST(LatticePlanner, ReportsGoalsInObstaclesAndUnreachableGoalsQuickly) {

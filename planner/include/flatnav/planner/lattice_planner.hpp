@@ -40,6 +40,12 @@ struct PlanningObjective {
 
 struct PlannerOptions {
   double heuristic_weight = 2.0;  ///< Weighted A*: cost <= weight x optimal + goal_slack_s (on the lattice).
+  /// A weighted A* search that has not reached the goal after flood_expansions expansions goes on at
+  /// flood_weight (when larger): most queries end well before and keep heuristic_weight's plans, and
+  /// the rare one that floods (aisles the clearance cost makes dear, a door few primitives thread)
+  /// ends soon, with a plan a few per cent slower. 0 expansions: from the start.
+  long flood_expansions = 300;
+  double flood_weight = 3.0;
   /// The search ends once no open state promises a plan more than this much cheaper (cost in s) than
   /// the goal already found. Near a goal at rest, states still moving look cheaper than they are (the
   /// heuristic knows nothing of braking): 0 expands them all first. The chain is re-timed afterwards,

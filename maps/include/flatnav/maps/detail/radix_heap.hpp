@@ -71,9 +71,7 @@ class RadixHeap {
     Item item;
   };
   static bool later(const Entry& a, const Entry& b) { return a.key > b.key; }  // a min-heap by key
-  [[nodiscard]] int bucket_of(std::uint64_t key) const {
-    return key == last_ ? 0 : 64 - __builtin_clzll(key ^ last_);
-  }
+  [[nodiscard]] int bucket_of(std::uint64_t key) const { return key == last_ ? 0 : 64 - __builtin_clzll(key ^ last_); }
   /// Bucket 0 is empty: the least key of the first non-empty bucket becomes the last, and that
   /// bucket's items move to lower buckets (each item moves down at most 64 times in all).
   void refill() {
