@@ -146,7 +146,9 @@ void add_plan(CLI::App& app, flatnav::apps::PlanOptions& o) {
                 "lattice: ARA*, keep improving the plan (weight down to 1) until the time budget is spent");
   cmd->add_option("--time-budget-ms", o.time_budget_ms,
                   "Give up after this long; anytime and BIT*/PRM* use all of it (default 2000)");
-  cmd->add_option("--weight", o.heuristic_weight, "Weighted-A* heuristic weight >= 1 (default 2)");
+  cmd->add_option(
+      "--weight", o.heuristic_weight,
+      "Weighted-A* heuristic weight >= 1, kept throughout (default 2, and 3 once a search floods past 300 expansions)");
   cmd->add_option("--keyframe-spacing", o.keyframe_spacing_m,
                   "Divide open keyframe intervals longer than this, m, for a faster chain (default 1.6); "
                   "0: no division, the search's waypoints kept (slower plans)");

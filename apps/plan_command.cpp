@@ -141,7 +141,8 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
   PlannerOptions planner;
   if (options.planner == "lattice") {
     library = load_library(options.primitives_path, robot);
-    planner.heuristic_weight = options.heuristic_weight.value_or(planner.heuristic_weight);
+    // A weight asked for is kept throughout: no greedier search when it floods.
+    if (options.heuristic_weight) planner.heuristic_weight = planner.flood_weight = *options.heuristic_weight;
     planner.anytime = options.anytime;
     planner.keyframe_spacing_m = options.keyframe_spacing_m;
     planner.record_reach = !options.svg_path.empty();

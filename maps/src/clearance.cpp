@@ -196,20 +196,22 @@ int ClearanceField::update(const OccupancyGrid& grid, const std::vector<CellInde
 }
 
 void ClearanceField::index_row(int iy) {
+  // From the index of the last blocking cell seen (a select, not a branch: the loop runs at memory
+  // speed), the run to it, capped one below kNoBlockedCell.
   const std::size_t row = std::size_t(iy) * width_;
-  std::uint16_t run = kNoBlockedCell;
-  for (int ix = 0; ix < width_; ++ix) {
-    run = distance_m_[row + ix] == 0.0f
-              ? 0
-              : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
-    blocked_left_[row + ix] = run;
+  const float* distance = &distance_m_[row];
+  std::uint16_t* left = &blocked_left_[row];
+  std::uint16_t* right = &blocked_right_[row];
+  constexpr long kLongest = kNoBlockedCell - 1;
+  long last = -1;
+  for (long ix = 0; ix < width_; ++ix) {
+    last = distance[ix] == 0.0f ? ix : last;
+    left[ix] = last < 0 ? kNoBlockedCell : std::uint16_t(std::min(ix - last, kLongest));
   }
-  run = kNoBlockedCell;
-  for (int ix = width_ - 1; ix >= 0; --ix) {
-    run = distance_m_[row + ix] == 0.0f
-              ? 0
-              : (run == kNoBlockedCell ? run : std::uint16_t(std::min(run + 1, kNoBlockedCell - 1)));
-    blocked_right_[row + ix] = run;
+  last = -1;
+  for (long ix = width_ - 1; ix >= 0; --ix) {
+    last = distance[ix] == 0.0f ? ix : last;
+    right[ix] = last < 0 ? kNoBlockedCell : std::uint16_t(std::min(last - ix, kLongest));
   }
 }
 

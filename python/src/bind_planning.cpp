@@ -159,7 +159,8 @@ class Planner {
     check(a, robot_);
     require_endpoints(map_->grid, start, goal);
     PlannerOptions options;
-    options.heuristic_weight = a.heuristic_weight.value_or(options.heuristic_weight);
+    // A weight asked for is kept throughout: no greedier search when it floods.
+    if (a.heuristic_weight) options.heuristic_weight = options.flood_weight = *a.heuristic_weight;
     options.anytime = a.anytime;
     options.keyframe_spacing_m = a.keyframe_spacing_m;
     const PlanningProblem problem = problem_of(robot_, start, goal, a);
