@@ -146,7 +146,7 @@ KNOBS = {
     "FLATNAV_BENCH_PAIRS": "bench_planner: pairs per map for BM_Plan_* and BM_Geometric (default 50)",
     "FLATNAV_BENCH_COMMAND_PAIRS": "bench_cold: pairs per map for BM_PlanCommand (default 20)",
     "FLATNAV_BENCH_BUDGET_PAIRS": "bench_planner: pairs per map for BM_BudgetKept (default 100)",
-    "FLATNAV_BENCH_REPEATS": "bench_planner: times each pair is planned, the median counts (default 1)",
+    "FLATNAV_BENCH_REPEATS": "bench_planner: passes over the pairs (each plans every pair once, so no query reuses a heuristic searched to its own goal); each pair's median time counts (default 1)",
     "FLATNAV_BENCH_SEED": "bench_planner, bench_closed_loop: the seed of the pairs and trips (default 42)",
     "FLATNAV_BENCH_TRIPS": "bench_closed_loop: pushed trips per map for BM_PushedTrips (default 40)",
     "FLATNAV_BENCH_COLD_SAMPLES": "bench_cold: child processes per benchmark (default 20)",
