@@ -677,9 +677,9 @@ class LatticeSearch {
         open_.push({least_g + weight_ * to_go, least_g, next.packed(), known, id, key.packed()});
         continue;
       }
-      const std::optional<double> g = edge_cost(key, id, g0, clearance_m);
-      if (!g || (it != nodes_.end() && *g >= it->second.g)) continue;
-      improve_state(next, *g, key.packed(), id, edge_clearance_);
+      const std::optional<EdgeCost> edge = edge_cost(key, id, g0, clearance_m);
+      if (!edge || (it != nodes_.end() && edge->g >= it->second.g)) continue;
+      improve_state(next, *edge, key.packed(), id);
     }
   }
 
@@ -689,17 +689,22 @@ class LatticeSearch {
     if (it != nodes_.end()) connect_lazy_start(it->second);
     if (it != nodes_.end() && (it->second.closed || edge.g >= it->second.g)) return;
     const NodeInfo& parent = nodes_.at(edge.parent);
-    const std::optional<double> g = edge_cost(parent.key, edge.primitive, parent.g, parent.clearance_m);
-    if (!g || (it != nodes_.end() && *g >= it->second.g)) return;
-    improve_state(step(parent.key, edge.primitive), *g, edge.parent, edge.primitive, edge_clearance_);
+    const std::optional<EdgeCost> cost = edge_cost(parent.key, edge.primitive, parent.g, parent.clearance_m);
+    if (!cost || (it != nodes_.end() && cost->g >= it->second.g)) return;
+    improve_state(step(parent.key, edge.primitive), *cost, edge.parent, edge.primitive);
   }
+
+  /// A state's cost through an edge, and the least clearance of its path through it.
+  struct EdgeCost {
+    double g;
+    float clearance_m;
+  };
 
   /// The state's cost through primitive `id` from `from` (at cost g0, its path's least clearance
   /// clearance_m): time, plus up to as much again where the clearance is below the margin (keep off
   /// walls where there is room), plus the smoothness cost. None where the primitive touches the map
   /// or, at speed, leaves less room than its braking distance (a push at speed needs room to stop).
-  /// edge_clearance_ is then the path's least clearance through it.
-  std::optional<double> edge_cost(const NodeKey& from, int id, double g0, float clearance_m) {
+  [[nodiscard]] std::optional<EdgeCost> edge_cost(const NodeKey& from, int id, double g0, float clearance_m) const {
     const CollisionReport check =
         check_collision(map_.field(), tables_.prepared[id], from.ix * res_, from.iy * res_, map_.footprint_radius_m());
     if (!check.collision_free) return std::nullopt;
@@ -711,17 +716,18 @@ class LatticeSearch {
     const double margin = options_.objective.clearance_margin_m;
     const double penalty = margin > 0.0 ? std::max(0.0, (margin - check.min_clearance_m) / margin) : 0.0;
     const double smoothness_s = options_.objective.smoothness_weight * tables_.velocity_change_s[id];
-    edge_clearance_ = std::min(clearance_m, static_cast<float>(check.min_clearance_m));
-    return g0 + library_.primitives[id].cost * (1.0 + options_.objective.clearance_weight * penalty) + smoothness_s;
+    return EdgeCost{
+        g0 + library_.primitives[id].cost * (1.0 + options_.objective.clearance_weight * penalty) + smoothness_s,
+        std::min(clearance_m, static_cast<float>(check.min_clearance_m))};
   }
 
   /// Records the state's better cost and path, and queues it (ARA*: a state closed already waits in
   /// INCONS for the next weight).
-  void improve_state(const NodeKey& next, double g, std::uint64_t parent, int id, float clearance_m) {
+  void improve_state(const NodeKey& next, const EdgeCost& cost, std::uint64_t parent, int id) {
     NodeInfo& n = nodes_[next.packed()];
     const bool was_closed = n.closed;
-    n.g = g, n.parent = parent, n.primitive = id, n.key = next;
-    n.clearance_m = clearance_m;
+    n.g = cost.g, n.parent = parent, n.primitive = id, n.key = next;
+    n.clearance_m = cost.clearance_m;
     if (was_closed) {
       if (!n.inconsistent) n.inconsistent = true, inconsistent_.push_back(next.packed());
     } else {
@@ -796,7 +802,6 @@ class LatticeSearch {
   std::optional<PlanarSegment> goal_segment_;
   double goal_clearance_m_ = HUGE_VAL;  // of goal_segment_
   double best_to_go_ = DistanceField::unreachable();
-  float edge_clearance_ = HUGE_VALF;  // of the path through the edge edge_cost() last costed
 };
 
 /// The lattice states a measured start connects to. Straight into the lattice: every primitive from
