@@ -280,12 +280,11 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       }
     }
     std::vector<double> times, ratios, path_ratios, over_path, over_length, over_topp;
-    int successes = 0, connected = 0, smoothed = 0, grid_source = 0, stop_plans = 0, stops = 0;
+    int successes = 0, smoothed = 0, grid_source = 0, stop_plans = 0, stops = 0;
     int margin_kept = 0, margin_missed = 0, gap_under_1cm = 0, gap_under_5cm = 0;
     for (std::size_t i = 0; i < harness.size(); ++i) {
       const auto& [a, b] = harness[i];
       const CellIndex gb = grid.cell_of(b[0], b[1]), ga = grid.cell_of(a[0], a[1]);
-      ++connected;
       const MarginPlan& answer = answers[i];
       const PlanResult& r = answer.plan;
       // The median of the passes' times counts, so that a stray interrupt on a shared machine does not.
@@ -327,8 +326,9 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
                      r.chain.duration_s() / straight_bound_s, path_bound_s / straight_bound_s, n);
       }
     }
+    const double connected = static_cast<double>(harness.size());
     state.counters["pairs"] = connected;
-    state.counters["success_rate"] = connected ? double(successes) / connected : 0.0;
+    state.counters["success_rate"] = connected > 0 ? successes / connected : 0.0;
     state.counters["median_ms"] = percentile(times, 0.5);
     state.counters["p90_ms"] = percentile(times, 0.9);
     state.counters["max_ms"] = percentile(times, 1.0);

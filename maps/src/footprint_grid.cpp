@@ -291,7 +291,7 @@ std::uint64_t GoalDistance::milli(float f) {
 
 void GoalDistance::push(std::size_t cell, float g) {
   const float f = g + heuristic_weight_ * heuristic_cells(cell);
-  open_.push(milli(f), {g, static_cast<std::int32_t>(cell)});
+  open_.push(milli(f), static_cast<std::int32_t>(cell));
 }
 
 void GoalDistance::settle_until(std::size_t target) {
@@ -320,18 +320,21 @@ void GoalDistance::refocus(std::size_t target) {
   const int from_goal = std::max(std::abs(cell.ix - goal.ix), std::abs(cell.iy - goal.iy));
   if (guide_ || from_focus <= kNearFocusCells || from_focus <= kTurnShare * from_goal) return;
   focus_ = cell;
-  open_.rekey([&](const Open& entry) { return milli(entry.g + heuristic_weight_ * heuristic_cells(entry.cell)); });
+  // Each entry at its cell's distance now: an entry left from a longer distance sorts with the live one,
+  // and whichever comes first settles the cell at that distance.
+  open_.rekey(
+      [&](std::int32_t cell) { return milli(cells_[cell].distance + heuristic_weight_ * heuristic_cells(cell)); });
 }
 
 void GoalDistance::settle_top() {
   const int w = grid_.width();
-  const Open top = open_.pop();
-  if (settled(top.cell)) return;
-  cells_[top.cell].mark = 2 * epoch_ + 1;
+  const std::int32_t top = open_.pop();
+  if (settled(top)) return;
+  cells_[top].mark = 2 * epoch_ + 1;
   ++settled_count_;
-  const int x = top.cell % w, y = top.cell / w;
-  const float g = cells_[top.cell].distance;
-  const std::uint8_t moves = grid_.moves(top.cell);
+  const int x = top % w, y = top / w;
+  const float g = cells_[top].distance;
+  const std::uint8_t moves = grid_.moves(top);
   for (int d = 0; d < 8; ++d) {
     if (!(moves & (1u << d))) continue;
     const std::size_t next = grid_.index(x + kDx[d], y + kDy[d]);

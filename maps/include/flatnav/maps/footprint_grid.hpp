@@ -137,13 +137,9 @@ class GoalDistance {
   [[nodiscard]] long settled_cells() const { return settled_count_; }
 
  private:
-  // Ordered by f in thousandths of a cell, so that near-ties are ties; among ties, the last opened
-  // first: among the many equally short octile paths, one is followed to the end instead of all
-  // being widened together.
-  struct Open {
-    float g;
-    std::int32_t cell;
-  };
+  /// Opens a cell at distance g (cells): ordered by f in thousandths of a cell, so that near-ties
+  /// are ties; among ties, the last opened first: among the many equally short octile paths, one is
+  /// followed to the end instead of all being widened together.
   void push(std::size_t cell, float g);
   /// An open cell's priority: f in thousandths of a cell, rounded.
   [[nodiscard]] static std::uint64_t milli(float f);
@@ -191,7 +187,7 @@ class GoalDistance {
   detail::ZeroedArray<float> step_factor_;  // 0: not computed yet (only with a cost)
   ClearanceCost factored_cost_;             // the cost step_factor_ holds
   std::vector<std::int32_t> factored_;      // the cells whose step_factor_ is computed
-  detail::RadixHeap<Open> open_;
+  detail::RadixHeap<std::int32_t> open_;    // open cells (a cell again for each better distance)
   long settled_count_ = 0;
   Deadline deadline_;
   bool expired_ = false;
