@@ -1,7 +1,9 @@
 #include "flatnav/io/primitive_library_yaml.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/io/robot_yaml.hpp"
@@ -83,6 +85,8 @@ Primitive primitive_from(const YAML::Node& node, std::size_t index, const std::s
   const auto cost = io::optional_number(node, "cost", source, where);
   if (!id || !duration || !cost) throw InputError(source, where + "id, duration_s and cost are required");
   if (!(*duration > 0.0)) throw InputError(source, where + "duration_s must be positive");
+  if (!(*id >= 0.0 && *id <= std::numeric_limits<int>::max()) || *id != std::floor(*id))
+    throw InputError(source, where + "id must be a whole number from 0");
   p.id = static_cast<int>(*id);
   p.duration_s = *duration;
   p.cost = *cost;

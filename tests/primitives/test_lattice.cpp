@@ -108,6 +108,11 @@ TEST(Lattice, FileRoundTripIsExactAndMalformedFilesAreRejected) {
   std::string bad = text;
   bad.replace(bad.find("duration_s: "), 12, "duration_s: -");
   EXPECT_NE(error(bad).find("duration_s"), std::string::npos);
+  for (const char* id : {"3e+86", "-1", "2.5", "1e10"}) {  // 3e+86 came from scripts/fuzz.sh
+    std::string bad_id = text;
+    bad_id.replace(bad_id.find("id: 0"), 5, std::string("id: ") + id);
+    EXPECT_NE(error(bad_id).find("id must be a whole number"), std::string::npos) << id;
+  }
   EXPECT_NE(
       error("format: flatnav-primitives/1\nrobot: {}\nlattice: {directions: 0}\nprimitives: []\n").find("directions"),
       std::string::npos);
