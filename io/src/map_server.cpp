@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <string_view>
 
 #include "flatnav/io/map_readers.hpp"
 #include "yaml_helpers.hpp"
@@ -14,7 +16,7 @@ namespace flatnav {
 namespace {
 
 /// Next whitespace-separated token of a PGM header, skipping # comments.
-std::string header_token(const std::string& bytes, std::size_t& pos, const std::string& source) {
+std::string_view header_token(std::string_view bytes, std::size_t& pos, const std::string& source) {
   while (pos < bytes.size()) {
     if (std::isspace(static_cast<unsigned char>(bytes[pos]))) {
       ++pos;
@@ -30,12 +32,63 @@ std::string header_token(const std::string& bytes, std::size_t& pos, const std::
   return bytes.substr(start, pos - start);
 }
 
-int header_number(const std::string& bytes, std::size_t& pos, const std::string& source, const char* what) {
-  const std::string token = header_token(bytes, pos, source);
-  if (token.size() > 9 || token.find_first_not_of("0123456789") != std::string::npos) {
-    throw InputError(source, std::string("PGM ") + what + " is not a positive whole number: '" + token + "'");
+int header_number(std::string_view bytes, std::size_t& pos, const std::string& source, const char* what) {
+  const std::string_view token = header_token(bytes, pos, source);
+  int value = 0;
+  const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+  if (token.size() > 9 || error != std::errc() || end != token.data() + token.size() || token[0] == '-') {
+    throw InputError(source,
+                     std::string("PGM ") + what + " is not a positive whole number: '" + std::string(token) + "'");
   }
-  return std::stoi(token);
+  return value;
+}
+
+/// A PGM's header, checked: the size and maxval, and where the pixels begin.
+struct PgmHeader {
+  int width = 0, height = 0, maxval = 255;
+  bool binary = true;
+  std::size_t pixels_at = 0;  ///< the first pixel byte (P5) or the text after the header (P2)
+};
+
+PgmHeader parse_pgm_header(std::string_view bytes, const std::string& source) {
+  if (bytes.size() < 2 || bytes[0] != 'P' || (bytes[1] != '5' && bytes[1] != '2')) {
+    throw InputError(source, "not a PGM image (expected P5 or P2)");
+  }
+  PgmHeader h;
+  h.binary = bytes[1] == '5';
+  std::size_t pos = 2;
+  h.width = header_number(bytes, pos, source, "width");
+  h.height = header_number(bytes, pos, source, "height");
+  h.maxval = header_number(bytes, pos, source, "maxval");
+  if (h.width <= 0 || h.height <= 0) throw InputError(source, "PGM width and height must be positive");
+  if (h.maxval < 1 || h.maxval > 255) throw InputError(source, "PGM maxval must be 1..255 (8-bit images only)");
+  const std::size_t count = std::size_t(h.width) * h.height;
+  if (const std::string why = grid_size_problem(h.width, h.height); !why.empty())
+    throw InputError(source, "the PGM image is too large: " + why);
+  // Every pixel takes at least one byte: a header promising more than the file holds is truncated
+  // (checked before allocating, so a tiny file cannot ask for gigabytes).
+  if (bytes.size() < pos + 1 + count) throw InputError(source, "truncated PGM: fewer pixels than width x height");
+  h.pixels_at = h.binary ? pos + 1 : pos;  // exactly one whitespace byte ends a binary header
+  return h;
+}
+
+/// A binary PGM's pixels where they lie in the file, checked against maxval.
+const std::uint8_t* binary_pixels(std::string_view bytes, const PgmHeader& h, const std::string& source) {
+  const auto* pixels = reinterpret_cast<const std::uint8_t*>(bytes.data() + h.pixels_at);
+  if (*std::max_element(pixels, pixels + std::size_t(h.width) * h.height) > h.maxval)
+    throw InputError(source, "PGM pixel above maxval");
+  return pixels;
+}
+
+std::vector<std::uint8_t> text_pixels(std::string_view bytes, const PgmHeader& h, const std::string& source) {
+  std::vector<std::uint8_t> pixels(std::size_t(h.width) * h.height);
+  std::size_t pos = h.pixels_at;
+  for (std::uint8_t& pixel : pixels) {
+    const int value = header_number(bytes, pos, source, "pixel");
+    if (value > h.maxval) throw InputError(source, "PGM pixel above maxval");
+    pixel = static_cast<std::uint8_t>(value);
+  }
+  return pixels;
 }
 
 enum class Mode { kTrinary, kScale, kRaw };
@@ -61,36 +114,14 @@ double threshold(const YAML::Node& root, const char* key, double fallback, const
 
 }  // namespace
 
-PgmImage parse_pgm(const std::string& bytes, const std::string& source) {
-  if (bytes.size() < 2 || bytes[0] != 'P' || (bytes[1] != '5' && bytes[1] != '2')) {
-    throw InputError(source, "not a PGM image (expected P5 or P2)");
-  }
-  const bool binary = bytes[1] == '5';
-  std::size_t pos = 2;
-  PgmImage image;
-  image.width = header_number(bytes, pos, source, "width");
-  image.height = header_number(bytes, pos, source, "height");
-  image.maxval = header_number(bytes, pos, source, "maxval");
-  if (image.width <= 0 || image.height <= 0) throw InputError(source, "PGM width and height must be positive");
-  if (image.maxval < 1 || image.maxval > 255) throw InputError(source, "PGM maxval must be 1..255 (8-bit images only)");
-  const std::size_t count = std::size_t(image.width) * image.height;
-  if (const std::string why = grid_size_problem(image.width, image.height); !why.empty())
-    throw InputError(source, "the PGM image is too large: " + why);
-  // Every pixel takes at least one byte: a header promising more than the file holds is truncated
-  // (checked before allocating, so a tiny file cannot ask for gigabytes).
-  if (bytes.size() < pos + 1 + count) throw InputError(source, "truncated PGM: fewer pixels than width x height");
-  image.pixels.resize(count);
-  if (binary) {
-    ++pos;  // exactly one whitespace byte ends the header
-    std::memcpy(image.pixels.data(), bytes.data() + pos, count);
-    if (*std::max_element(image.pixels.begin(), image.pixels.end()) > image.maxval)
-      throw InputError(source, "PGM pixel above maxval");
+PgmImage parse_pgm(std::string_view bytes, const std::string& source) {
+  const PgmHeader h = parse_pgm_header(bytes, source);
+  PgmImage image{h.width, h.height, h.maxval, {}};
+  if (h.binary) {
+    const std::uint8_t* pixels = binary_pixels(bytes, h, source);
+    image.pixels.assign(pixels, pixels + std::size_t(h.width) * h.height);
   } else {
-    for (std::size_t i = 0; i < count; ++i) {
-      const int value = header_number(bytes, pos, source, "pixel");
-      if (value > image.maxval) throw InputError(source, "PGM pixel above maxval");
-      image.pixels[i] = static_cast<std::uint8_t>(value);
-    }
+    image.pixels = text_pixels(bytes, h, source);
   }
   return image;
 }
@@ -151,21 +182,26 @@ OccupancyGrid read_map_server(const std::string& yaml_path) {
 
   const std::filesystem::path image_path =
       std::filesystem::path(yaml_path).parent_path() / std::filesystem::path(spec.image);
-  const PgmImage image = parse_pgm(io::read_text_file(image_path.string()), image_path.string());
+  const std::string image_source = image_path.string();
+  const io::FileBytes file = io::read_binary_file(image_source);
+  const PgmHeader h = parse_pgm_header(file.view(), image_source);
+  std::vector<std::uint8_t> text;  // a P2 image's pixels; a P5 image's are classified where they lie
+  const std::uint8_t* pixels = h.binary ? binary_pixels(file.view(), h, image_source)
+                                        : (text = text_pixels(file.view(), h, image_source)).data();
   OccupancyGrid grid;
-  grid.width = image.width;
-  grid.height = image.height;
+  grid.width = h.width;
+  grid.height = h.height;
   grid.resolution_m = spec.resolution_m;
   grid.origin_x_m = spec.origin_x_m;
   grid.origin_y_m = spec.origin_y_m;
   std::array<Cell, 256> cell_of{};  // every pixel value's cell, classified once
-  for (int value = 0; value <= image.maxval; ++value)
-    cell_of[value] = classify(value, image.maxval, spec.negate, spec.occupied_thresh, spec.free_thresh, mode);
-  grid.cells.resize(image.pixels.size());
-  for (int row = 0; row < image.height; ++row) {  // image rows are top-down, grid rows bottom-up
-    const unsigned char* pixel = image.pixels.data() + std::size_t(row) * image.width;
-    Cell* cell = &grid.at(0, image.height - 1 - row);
-    for (int ix = 0; ix < image.width; ++ix) cell[ix] = cell_of[pixel[ix]];
+  for (int value = 0; value <= h.maxval; ++value)
+    cell_of[value] = classify(value, h.maxval, spec.negate, spec.occupied_thresh, spec.free_thresh, mode);
+  grid.cells.resize(std::size_t(h.width) * h.height);
+  for (int row = 0; row < h.height; ++row) {  // image rows are top-down, grid rows bottom-up
+    const std::uint8_t* pixel = pixels + std::size_t(row) * h.width;
+    Cell* cell = &grid.at(0, h.height - 1 - row);
+    for (int ix = 0; ix < h.width; ++ix) cell[ix] = cell_of[pixel[ix]];
   }
   return grid;
 }

@@ -10,7 +10,10 @@
 
 namespace flatnav::io {
 
-std::string read_text_file(const std::string& path) {
+namespace {
+
+/// The size of a regular file within kMaxInputBytes; InputError otherwise.
+std::size_t checked_input_size(const std::string& path) {
   std::error_code ec;
   const std::filesystem::file_status status = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(status)) throw InputError(path, "no such file");
@@ -23,14 +26,37 @@ std::string read_text_file(const std::string& path) {
     throw InputError(path, "is " + std::to_string(size >> 20) + " MiB; inputs are limited to " +
                                std::to_string(kMaxInputBytes >> 20) + " MiB");
   }
+  return static_cast<std::size_t>(size);
+}
+
+/// Reads up to `size` bytes of the file into `out`; the count read.
+std::size_t read_into(const std::string& path, char* out, std::size_t size) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot be read");
-  std::string text(size, '\0');  // read in one piece: a map's image is megabytes
-  in.read(text.data(), static_cast<std::streamsize>(size));
+  in.read(out, static_cast<std::streamsize>(size));  // in one piece: a map's image is megabytes
   if (in.bad()) throw InputError(path, "read error");
-  text.resize(static_cast<std::size_t>(in.gcount()));  // a file that shrank since it was measured
-  if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw InputError(path, "file is empty");
+  return static_cast<std::size_t>(in.gcount());  // less for a file that shrank since it was measured
+}
+
+void require_not_empty(std::string_view text, const std::string& path) {
+  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) throw InputError(path, "file is empty");
+}
+
+}  // namespace
+
+std::string read_text_file(const std::string& path) {
+  std::string text(checked_input_size(path), '\0');
+  text.resize(read_into(path, text.data(), text.size()));
+  require_not_empty(text, path);
   return text;
+}
+
+FileBytes read_binary_file(const std::string& path) {
+  const std::size_t size = checked_input_size(path);
+  FileBytes bytes{detail::ZeroedArray<char>(size, detail::Pages::kHuge), 0};
+  bytes.size = read_into(path, bytes.buffer.data(), size);
+  require_not_empty(bytes.view(), path);
+  return bytes;
 }
 
 namespace {

@@ -7,9 +7,11 @@
 #include <initializer_list>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/io/output_files.hpp"
+#include "flatnav/maps/detail/zeroed_array.hpp"
 
 namespace flatnav::io {
 
@@ -19,6 +21,17 @@ inline constexpr unsigned long long kMaxInputBytes = 128ull << 20;
 /// The whole file as text; InputError when missing, unreadable, not a regular file (a directory, a
 /// device, a FIFO), larger than kMaxInputBytes, or empty.
 std::string read_text_file(const std::string& path);
+
+/// A file's bytes, read whole into fresh huge pages (a map's image is megabytes: a page fault per
+/// 2 MiB, not per 4 KiB, and no zeroing before the read).
+struct FileBytes {
+  detail::ZeroedArray<char> buffer;
+  std::size_t size = 0;  ///< of the file as read (it may have shrunk since it was measured)
+  [[nodiscard]] std::string_view view() const { return {buffer.data(), size}; }
+};
+
+/// The whole file, with read_text_file's checks.
+FileBytes read_binary_file(const std::string& path);
 
 /// Parses YAML text into a map node; InputError on a syntax error or a non-map document.
 YAML::Node parse_yaml_map(const std::string& text, const std::string& source);

@@ -10,27 +10,29 @@
 #include "flatnav/maps/detail/zeroed_array.hpp"
 
 namespace flatnav {
-void squared_distance_transform_1d(const double* f, int n, double* d, int* v, double* z) {
-  // Lower envelope of the parabolas (q - p)^2 + f(p) (Felzenszwalb & Huttenlocher 2012).
+void squared_distance_transform_1d(const std::int64_t* f, int n, std::int64_t* d, int* v, std::int64_t* z_num,
+                                   std::int64_t* z_den) {
+  // Lower envelope of the parabolas (q - p)^2 + f(p) (Felzenszwalb & Huttenlocher 2012), in integers:
+  // breakpoint k is the fraction z_num[k] / z_den[k] (z_den > 0), compared by cross-multiplying, so
+  // that no division is made and every comparison is exact.
+  const auto h = [f](int p) { return f[p] + std::int64_t(p) * p; };
   int k = 0;
   v[0] = 0;
-  z[0] = -std::numeric_limits<double>::infinity();
-  z[1] = std::numeric_limits<double>::infinity();
   for (int q = 1; q < n; ++q) {
-    double s = ((f[q] + double(q) * q) - (f[v[k]] + double(v[k]) * v[k])) / (2.0 * q - 2.0 * v[k]);
-    while (s <= z[k]) {
-      --k;
-      s = ((f[q] + double(q) * q) - (f[v[k]] + double(v[k]) * v[k])) / (2.0 * q - 2.0 * v[k]);
+    const std::int64_t hq = h(q);
+    std::int64_t num = 0, den = 1;
+    for (;; --k) {  // drop the parabolas that the new one hides (never the first)
+      num = hq - h(v[k]), den = 2 * std::int64_t(q - v[k]);
+      if (k == 0 || num * z_den[k] > z_num[k] * den) break;
     }
     ++k;
-    v[k] = q;
-    z[k] = s;
-    z[k + 1] = std::numeric_limits<double>::infinity();
+    v[k] = q, z_num[k] = num, z_den[k] = den;
   }
+  const int last = k;
   k = 0;
   for (int q = 0; q < n; ++q) {
-    while (z[k + 1] < q) ++k;
-    const double dq = q - v[k];
+    while (k < last && z_num[k + 1] < std::int64_t(q) * z_den[k + 1]) ++k;
+    const std::int64_t dq = q - v[k];
     d[q] = dq * dq + f[v[k]];
   }
 }
@@ -80,7 +82,8 @@ ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstac
 ClearanceField::RowScratch::RowScratch(int padded_width)
     : f(std::size_t(padded_width)),
       d(std::size_t(padded_width)),
-      z(std::size_t(padded_width) + 1),
+      z_num(std::size_t(padded_width)),
+      z_den(std::size_t(padded_width)),
       v(std::size_t(padded_width)) {}
 
 ClearanceField ClearanceField::copy() const {
@@ -96,19 +99,24 @@ ClearanceField ClearanceField::copy() const {
   return out;
 }
 
+void ClearanceField::squared_distance_transform(RowScratch& scratch, int n) {
+  squared_distance_transform_1d(scratch.f.data(), n, scratch.d.data(), scratch.v.data(), scratch.z_num.data(),
+                                scratch.z_den.data());
+}
+
 void ClearanceField::compute_row(int iy, RowScratch& scratch) {
   // Phase two: along the row, the lower envelope of the parabolas (x - i)^2 + g(i)^2.
   const int w = width_ + 2;
   const int* column = &columns_[std::size_t(iy + 1) * w];
-  for (int ix = 0; ix < w; ++ix) scratch.f[std::size_t(ix)] = double(column[ix]) * column[ix];
-  squared_distance_transform_1d(scratch.f.data(), w, scratch.d.data(), scratch.v.data(), scratch.z.data());
+  for (int ix = 0; ix < w; ++ix) scratch.f[std::size_t(ix)] = std::int64_t(column[ix]) * column[ix];
+  squared_distance_transform(scratch, w);
   float* out = &distance_m_[std::size_t(iy) * width_];
-  double row_max = 0.0;  // of the squared cell distances: one square root per row for the maximum
+  std::int64_t row_max = 0;  // of the squared cell distances: one square root per row for the maximum
   for (int ix = 1; ix < w - 1; ++ix) {
-    out[ix - 1] = static_cast<float>(std::sqrt(scratch.d[std::size_t(ix)]) * resolution_m_);
+    out[ix - 1] = static_cast<float>(std::sqrt(double(scratch.d[std::size_t(ix)])) * resolution_m_);
     row_max = std::max(row_max, scratch.d[std::size_t(ix)]);
   }
-  row_max_m_[std::size_t(iy)] = static_cast<float>(std::sqrt(row_max) * resolution_m_);
+  row_max_m_[std::size_t(iy)] = static_cast<float>(std::sqrt(double(row_max)) * resolution_m_);
 }
 
 void ClearanceField::recompute_column(const OccupancyGrid& grid, int ix, std::vector<ColumnSpan>& changed_rows) {
@@ -156,17 +164,17 @@ bool ClearanceField::update_row_window(int iy, const ColumnSpan& changed, RowScr
   // The window's columns in the padded grid, with the ring's column where it reaches the map's edge.
   const int p0 = a == 0 ? 0 : a + 1, p1 = b == width_ - 1 ? width_ + 1 : b + 1, n = p1 - p0 + 1;
   const int* column = &columns_[std::size_t(iy + 1) * (width_ + 2)];
-  for (int i = 0; i < n; ++i) scratch.f[std::size_t(i)] = double(column[p0 + i]) * column[p0 + i];
-  squared_distance_transform_1d(scratch.f.data(), n, scratch.d.data(), scratch.v.data(), scratch.z.data());
+  for (int i = 0; i < n; ++i) scratch.f[std::size_t(i)] = std::int64_t(column[p0 + i]) * column[p0 + i];
+  squared_distance_transform(scratch, n);
   // A cell whose window distance reaches past the window's edge may be nearer something beyond it.
   for (int ix = first; ix <= last; ++ix) {
-    const double d_squared = scratch.d[std::size_t(ix + 1 - p0)];
+    const auto d_squared = double(scratch.d[std::size_t(ix + 1 - p0)]);
     const double left = a == 0 ? INFINITY : ix - a + 1, right = b == width_ - 1 ? INFINITY : b - ix + 1;
     if (d_squared > left * left || d_squared > right * right) return false;
   }
   float* out = &distance_m_[std::size_t(iy) * width_];
   for (int ix = first; ix <= last; ++ix)
-    out[ix] = static_cast<float>(std::sqrt(scratch.d[std::size_t(ix + 1 - p0)]) * resolution_m_);
+    out[ix] = static_cast<float>(std::sqrt(double(scratch.d[std::size_t(ix + 1 - p0)])) * resolution_m_);
   row_max_m_[std::size_t(iy)] = *std::max_element(out, out + width_);
   return true;
 }

@@ -33,7 +33,7 @@ FootprintGrid::FootprintGrid(const ClearanceField& field, double radius_m, doubl
   const double needed = radius_m + margin_m, res = resolution_m_;
   // Open cells in a frame one cell wider on every side (closed), so that neighbours need no bounds checks.
   const int padded_width = width_ + 2;
-  detail::ZeroedArray<std::uint8_t> open_cells(std::size_t(padded_width) * (height_ + 2));
+  detail::ZeroedArray<std::uint8_t> open_cells(std::size_t(padded_width) * (height_ + 2), detail::Pages::kHuge);
   std::uint8_t* open = open_cells.data();
   for (int iy = 0; iy < height_; ++iy) {
     const float* distance = field.cell_distances_m() + std::size_t(iy) * width_;

@@ -1,7 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include "flatnav/maps/clearance.hpp"
 #include "maps_test_support.hpp"
@@ -132,14 +136,33 @@ TEST(Clearance, FootprintCheckAndOutsideTheMap) {
 }
 
 TEST(Clearance, OneDimensionalTransformMatchesDefinition) {
-  const double big = 1e20;
-  const double f[7] = {big, 0, big, big, big, 0, big};
-  double d[7];
+  const std::int64_t big = std::int64_t{1} << 40;
+  const std::int64_t f[7] = {big, 0, big, big, big, 0, big};
+  std::int64_t d[7], z_num[7], z_den[7];
   int v[7];
-  double z[8];
-  squared_distance_transform_1d(f, 7, d, v, z);
-  const double expected[7] = {1, 0, 1, 4, 1, 0, 1};
+  squared_distance_transform_1d(f, 7, d, v, z_num, z_den);
+  const std::int64_t expected[7] = {1, 0, 1, 4, 1, 0, 1};
   for (int i = 0; i < 7; ++i) EXPECT_EQ(d[i], expected[i]);
+}
+
+TEST(Clearance, OneDimensionalTransformMatchesBruteForceOnRandomRows) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 1 + int(rng() % 300);
+    const auto size = static_cast<std::size_t>(n);
+    std::vector<std::int64_t> f(size), d(size), z_num(size), z_den(size);
+    std::vector<int> v(size);
+    for (std::int64_t& value : f) {
+      const std::int64_t g = rng() % 4 == 0 ? 0 : std::int64_t(rng() % 400);
+      value = g * g;  // squared column distances, as the field feeds it
+    }
+    squared_distance_transform_1d(f.data(), n, d.data(), v.data(), z_num.data(), z_den.data());
+    for (int q = 0; q < n; ++q) {
+      std::int64_t best = std::numeric_limits<std::int64_t>::max();
+      for (int p = 0; p < n; ++p) best = std::min(best, std::int64_t(q - p) * (q - p) + f[std::size_t(p)]);
+      ASSERT_EQ(d[std::size_t(q)], best) << "trial " << trial << " q " << q;
+    }
+  }
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "flatnav/maps/occupancy_grid.hpp"
@@ -54,7 +55,7 @@ struct PgmImage {
   int maxval = 255;
   std::vector<std::uint8_t> pixels;  ///< Row by row from the top; each at most maxval.
 };
-[[nodiscard]] PgmImage parse_pgm(const std::string& bytes, const std::string& source);
+[[nodiscard]] PgmImage parse_pgm(std::string_view bytes, const std::string& source);
 
 struct MapLoadOptions {
   double moving_ai_resolution_m = 1.0;

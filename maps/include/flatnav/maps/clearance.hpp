@@ -92,10 +92,12 @@ class ClearanceField {
   detail::ZeroedArray<std::uint16_t> blocked_left_, blocked_right_;
   /// Phase two and the row index of one row; the scratch has the padded width (v, f, d) and one more (z).
   struct RowScratch {
-    std::vector<double> f, d, z;
+    std::vector<std::int64_t> f, d, z_num, z_den;
     std::vector<int> v;
     explicit RowScratch(int padded_width);
   };
+  /// The 1-D transform of scratch.f[0, n) into scratch.d.
+  static void squared_distance_transform(RowScratch& scratch, int n);
   void compute_row(int iy, RowScratch& scratch);
   void index_row(int iy);
   /// The map columns of a row whose vertical distances changed; none while first > last.
@@ -115,8 +117,10 @@ class ClearanceField {
 [[nodiscard]] bool line_keeps_clearance(const ClearanceField& field, const std::array<double, 2>& a,
                                         const std::array<double, 2>& b, double clearance_m);
 
-/// The 1-D squared Euclidean distance transform of f (f = 0 at sites, a large number elsewhere),
-/// written to d; v and z are scratch of size n and n + 1. Exposed for tests.
-void squared_distance_transform_1d(const double* f, int n, double* d, int* v, double* z);
+/// The 1-D squared Euclidean distance transform of f, d[q] = min over p of (q - p)^2 + f[p], exact.
+/// v, z_num and z_den are scratch of size n. Precondition: 0 <= f[p] <= 2^40 and n <= 2^20 (the
+/// products stay within 64 bits). Exposed for tests.
+void squared_distance_transform_1d(const std::int64_t* f, int n, std::int64_t* d, int* v, std::int64_t* z_num,
+                                   std::int64_t* z_den);
 
 }  // namespace flatnav

@@ -64,7 +64,7 @@ class ObstacleLayer {
   /// unit (dx, dy), except `keep`.
   void clear_along(double x0, double y0, double dx, double dy, double length_m, std::size_t keep);
   OccupancyGrid grid_;
-  std::vector<Cell> static_;
+  CellVector static_;
   std::vector<std::uint8_t> marked_cell_, listed_;
   std::vector<CellIndex> changes_;
   long marked_ = 0;

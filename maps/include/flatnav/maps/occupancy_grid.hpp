@@ -7,9 +7,14 @@
 #include <string>
 #include <vector>
 
+#include "flatnav/maps/detail/zeroed_array.hpp"
+
 namespace flatnav {
 
 enum class Cell : std::uint8_t { kFree = 0, kOccupied = 1, kUnknown = 2 };
+
+/// A map's cells: a std::vector whose megabytes come in huge pages (a page fault per 2 MiB).
+using CellVector = std::vector<Cell, detail::HugePageAllocator<Cell>>;
 
 struct CellIndex {
   int ix = 0;
@@ -23,7 +28,7 @@ struct OccupancyGrid {
   double resolution_m = 0.0;
   double origin_x_m = 0.0;  ///< World x of the lower-left corner of cell (0, 0).
   double origin_y_m = 0.0;
-  std::vector<Cell> cells;  ///< width * height, index iy * width + ix.
+  CellVector cells;  ///< width * height, index iy * width + ix.
 
   [[nodiscard]] bool contains(int ix, int iy) const { return ix >= 0 && iy >= 0 && ix < width && iy < height; }
   [[nodiscard]] Cell at(int ix, int iy) const { return cells[static_cast<std::size_t>(iy) * width + ix]; }

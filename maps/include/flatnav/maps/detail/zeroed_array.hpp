@@ -17,9 +17,55 @@
 namespace flatnav::detail {
 
 /// kHuge: lazy, in transparent huge pages where the kernel allows them (madvise), so that touching
-/// a large array takes one page fault per 2 MiB instead of per 4 KiB. Arrays under 8 MiB stay in
-/// small pages: zeroing a whole huge page for a part of one costs more than the faults it saves.
+/// a large array takes one page fault per 2 MiB instead of per 4 KiB. An array of 1 MiB or more is
+/// mapped in whole huge pages (its length rounded up to 2 MiB, which also lets the kernel align it):
+/// the tail of a partial huge page would otherwise fall back to small pages, and zeroing the rest of
+/// a huge page costs far less than the small pages' faults. Smaller arrays stay in small pages.
 enum class Pages { kLazy, kPrefaulted, kHuge };
+
+inline constexpr std::size_t kMapBytes = std::size_t{128} << 10;  ///< from here on, fresh pages from mmap
+inline constexpr std::size_t kHugeBytes = std::size_t{1} << 20;   ///< from here on, whole huge pages
+inline constexpr std::size_t kHugePage = std::size_t{2} << 20;
+
+/// The length of the mapping for `bytes` in `pages`: whole huge pages where they are asked for.
+constexpr std::size_t mapping_bytes(std::size_t bytes, Pages pages) {
+  return pages == Pages::kHuge && bytes >= kHugeBytes ? (bytes + kHugePage - 1) / kHugePage * kHugePage : bytes;
+}
+
+/// Fresh anonymous pages, zero, of mapping_bytes(bytes, pages). Throws std::bad_alloc.
+inline void* map_fresh_pages(std::size_t bytes, Pages pages) {
+  const std::size_t length = mapping_bytes(bytes, pages);
+  const int populate = pages == Pages::kPrefaulted ? MAP_POPULATE : 0;
+  void* p = mmap(nullptr, length, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | populate, -1, 0);
+  if (p == MAP_FAILED) throw std::bad_alloc();
+  if (length != bytes) madvise(p, length, MADV_HUGEPAGE);  // advice only: ignored where not allowed
+  return p;
+}
+
+/// A standard allocator whose large blocks are map_fresh_pages(kHuge): for a std::vector of a map's
+/// cells, which is filled as soon as it is made. Small blocks come from operator new.
+template <typename T>
+struct HugePageAllocator {
+  using value_type = T;
+  HugePageAllocator() = default;
+  template <typename U>
+  HugePageAllocator(const HugePageAllocator<U>& /*other*/) {}  // NOLINT(google-explicit-constructor)
+  [[nodiscard]] T* allocate(std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+    return static_cast<T*>(bytes >= kHugeBytes ? map_fresh_pages(bytes, Pages::kHuge) : ::operator new(bytes));
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes >= kHugeBytes)
+      munmap(p, mapping_bytes(bytes, Pages::kHuge));
+    else
+      ::operator delete(p);
+  }
+  template <typename U>
+  friend bool operator==(const HugePageAllocator&, const HugePageAllocator<U>&) {
+    return true;
+  }
+};
 
 template <typename T>
 class ZeroedArray {
@@ -31,12 +77,8 @@ class ZeroedArray {
   explicit ZeroedArray(std::size_t n, Pages pages = Pages::kLazy) : bytes_(n * sizeof(T)) {
     if (n == 0) return;
     if (bytes_ >= kMapBytes) {
-      const int populate = pages == Pages::kPrefaulted ? MAP_POPULATE : 0;
-      void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | populate, -1, 0);
-      if (p == MAP_FAILED) throw std::bad_alloc();
-      if (pages == Pages::kHuge && bytes_ >= kHugeBytes)
-        madvise(p, bytes_, MADV_HUGEPAGE);  // advice only: ignored where not allowed
-      data_ = static_cast<T*>(p);
+      data_ = static_cast<T*>(map_fresh_pages(bytes_, pages));
+      mapped_bytes_ = mapping_bytes(bytes_, pages);
     } else {
       data_ = static_cast<T*>(std::calloc(n, sizeof(T)));
       if (data_ == nullptr) throw std::bad_alloc();
@@ -49,18 +91,19 @@ class ZeroedArray {
     if (n == 0) return out;
     void* p = mmap(nullptr, n * sizeof(T), PROT_READ | PROT_WRITE, MAP_PRIVATE, fd, static_cast<off_t>(offset));
     if (p == MAP_FAILED) throw std::bad_alloc();
-    out.data_ = static_cast<T*>(p), out.bytes_ = n * sizeof(T), out.mapped_ = true;
+    out.data_ = static_cast<T*>(p), out.bytes_ = out.mapped_bytes_ = n * sizeof(T), out.mapped_ = true;
     return out;
   }
   ZeroedArray(ZeroedArray&& other) noexcept
       : data_(std::exchange(other.data_, nullptr)),
         bytes_(other.bytes_),
+        mapped_bytes_(other.mapped_bytes_),
         from_allocator_(other.from_allocator_),
         mapped_(other.mapped_) {}
   ZeroedArray& operator=(ZeroedArray&& other) noexcept {
     if (this != &other) {
       release();
-      data_ = std::exchange(other.data_, nullptr), bytes_ = other.bytes_;
+      data_ = std::exchange(other.data_, nullptr), bytes_ = other.bytes_, mapped_bytes_ = other.mapped_bytes_;
       from_allocator_ = other.from_allocator_, mapped_ = other.mapped_;
     }
     return *this;
@@ -88,20 +131,19 @@ class ZeroedArray {
   [[nodiscard]] const T* data() const { return data_; }
 
  private:
-  static constexpr std::size_t kMapBytes = std::size_t{128} << 10;
-  static constexpr std::size_t kHugeBytes = std::size_t{8} << 20;
   void release() {
     if (data_ == nullptr) return;
     if (mapped_ || (bytes_ >= kMapBytes && !from_allocator_))
-      munmap(data_, bytes_);
+      munmap(data_, mapped_bytes_);
     else
       std::free(data_);
     data_ = nullptr;
   }
   T* data_ = nullptr;
   std::size_t bytes_ = 0;
-  bool from_allocator_ = false;  // malloc'd (a copy) whatever its size
-  bool mapped_ = false;          // mapped from a file (map_file) whatever its size
+  std::size_t mapped_bytes_ = 0;  // of the mapping, whole huge pages where they were asked for
+  bool from_allocator_ = false;   // malloc'd (a copy) whatever its size
+  bool mapped_ = false;           // mapped from a file (map_file) whatever its size
 };
 
 }  // namespace flatnav::detail
