@@ -10,6 +10,7 @@ find_package(PNG REQUIRED)
 flatnav_library(io
   SOURCES
     src/yaml_helpers.cpp
+    src/number_text.cpp
     src/output_files.cpp
     src/input_checks.cpp
     src/robot_yaml.cpp

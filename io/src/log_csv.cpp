@@ -2,14 +2,25 @@
 
 #include <charconv>
 
+#include "number_text.hpp"
+
 namespace flatnav {
 namespace {
 
-/// One row as printf's "%.6f" (time) and "%.9g" (values) would write it, by std::to_chars into one buffer.
+/// One row as printf's "%.6f" (time, by std::to_chars) and "%.9g" (values, by io::write_general)
+/// would write it, into one buffer.
 class Row {
  public:
-  Row& fixed6(double v) { return put(v, std::chars_format::fixed, 6); }
-  Row& general9(double v) { return put(v, std::chars_format::general, 9); }
+  Row& fixed6(double v) {
+    separate();
+    at_ = std::to_chars(at_, line_ + sizeof line_ - 2, v, std::chars_format::fixed, 6).ptr;
+    return *this;
+  }
+  Row& general9(double v) {
+    separate();
+    at_ = io::write_general(at_, v, 9);
+    return *this;
+  }
   Row& flag(bool v) {
     separate();
     *at_++ = v ? '1' : '0';
@@ -21,11 +32,6 @@ class Row {
   }
 
  private:
-  Row& put(double v, std::chars_format format, int precision) {
-    separate();
-    at_ = std::to_chars(at_, line_ + sizeof line_ - 2, v, format, precision).ptr;
-    return *this;
-  }
   void separate() {
     if (at_ != line_) *at_++ = ',';
   }

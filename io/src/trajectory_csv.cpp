@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "flatnav/io/output_files.hpp"
+#include "number_text.hpp"
 #include "yaml_helpers.hpp"
 
 namespace flatnav {
@@ -32,15 +33,13 @@ void write_row(std::FILE* out, const TrajectorySample& s) {
                                    s.ball_angle_y_rad,
                                    s.torque_x_nm,
                                    s.torque_y_nm};
-  // Time with every digit, so rows stay strictly increasing whatever the clock's offset (t near
-  // 1e9 s, epoch-style); the rest to 12 significant digits. std::to_chars writes what printf's %.17g
-  // and %.12g write, without the locale and format parsing (a fifth of `flatnav plan` was printf).
+  // Time with every digit (std::to_chars, exact), so rows stay strictly increasing whatever the
+  // clock's offset (t near 1e9 s, epoch-style); the rest to 12 significant digits.
   char line[kColumns * 32];
-  char* at = line;
-  char* const end = line + sizeof line;
-  for (int i = 0; i < kColumns; ++i) {
-    if (i > 0) *at++ = ',';
-    at = std::to_chars(at, end - 1, values[i], std::chars_format::general, i == 0 ? 17 : 12).ptr;
+  char* at = std::to_chars(line, line + 32, values[0], std::chars_format::general, 17).ptr;
+  for (int i = 1; i < kColumns; ++i) {
+    *at++ = ',';
+    at = io::write_general(at, values[i], 12);
   }
   *at++ = '\n';
   std::fwrite(line, 1, static_cast<std::size_t>(at - line), out);

@@ -2,8 +2,13 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <sstream>
+#include <vector>
 
 #include "../test_support.hpp"
 #include "flatnav/io/input_error.hpp"
@@ -134,6 +139,69 @@ TEST(TrajectoryCsv, RoundTripsWithTwelveDigitsAndTimesStayIncreasingFarFromZero)
   const auto late_back = read_trajectory_csv(path);
   fs::remove(path);
   for (std::size_t i = 1; i < late_back.size(); ++i) ASSERT_GT(late_back[i].t_s, late_back[i - 1].t_s) << i;
+}
+
+TEST(TrajectoryCsv, ValuesAreWrittenAsPrintfsTwelveDigitsWithinTheLastDigit) {
+  // Magnitudes from 1e-14 to 1e17, both signs, zeros and values on tie-like decimals.
+  std::mt19937_64 rng(5);
+  std::vector<TrajectorySample> samples(4000);
+  std::vector<double> written;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    TrajectorySample& s = samples[i];
+    s.t_s = 0.002 * double(i);
+    double* fields[] = {&s.x.x_m,
+                        &s.y.x_m,
+                        &s.x.v_mps,
+                        &s.y.v_mps,
+                        &s.x.lean_rad,
+                        &s.y.lean_rad,
+                        &s.x.lean_rate_radps,
+                        &s.y.lean_rate_radps,
+                        &s.x.lean_accel_radps2,
+                        &s.y.lean_accel_radps2,
+                        &s.ball_angle_x_rad,
+                        &s.ball_angle_y_rad,
+                        &s.torque_x_nm,
+                        &s.torque_y_nm};
+    for (double* field : fields) {
+      const double mantissa = double(rng() % 2000001) / 1000.0 - 1000.0;  // 3 decimals, or a random double
+      *field =
+          rng() % 3 == 0 ? mantissa : mantissa * std::pow(10.0, int(rng() % 32) - 17) * (1 + 1e-9 * double(rng() % 7));
+      written.push_back(*field);
+    }
+  }
+  char* text = nullptr;
+  std::size_t size = 0;
+  std::FILE* memory = open_memstream(&text, &size);
+  write_trajectory_csv(memory, samples);
+  std::fclose(memory);
+  std::istringstream in(std::string(text, size));
+  std::free(text);
+  std::string line;
+  std::getline(in, line);  // the header
+  std::size_t n = 0, exact = 0;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string cell;
+    std::getline(row, cell, ',');  // the time
+    while (std::getline(row, cell, ',')) {
+      ASSERT_LT(n, written.size());
+      const double value = written[n++];
+      char expected[40];
+      std::snprintf(expected, sizeof expected, "%.12g", value);
+      if (cell == expected) {
+        ++exact;
+        continue;
+      }
+      // Otherwise the same notation, one unit away in the twelfth significant digit at most.
+      const double got = std::stod(cell), printf_value = std::stod(expected);
+      EXPECT_EQ(cell.find('e') == std::string::npos, std::string(expected).find('e') == std::string::npos)
+          << cell << " vs " << expected;
+      EXPECT_LE(std::abs(got - printf_value), 1.0000001e-11 * std::abs(printf_value)) << cell << " vs " << expected;
+    }
+  }
+  EXPECT_EQ(n, written.size());
+  EXPECT_GT(double(exact), 0.99 * double(n));
 }
 
 TEST(TrajectoryCsv, BadCsvIsRejected) {
