@@ -200,16 +200,18 @@ std::string map_cache_path(const std::string& map_path) { return map_path + ".fl
 
 std::uint64_t map_content_hash(const std::string& map_path, const RobotModel& robot, const MapLoadOptions& options,
                                bool unknown_is_obstacle) {
-  std::string bytes;
+  // Each file's size and hash (its bytes are read into huge pages and hashed where they lie: an image
+  // is megabytes), then the hash of those and of how the map is read.
+  std::string digest;
   for (const std::string& file : map_files(map_path)) {
-    const std::string content = read_text_file(file);
-    bytes += std::to_string(content.size()) + ":";  // the files' boundaries count, as their bytes do
-    bytes += content;
+    const FileBytes content = read_binary_file(file);
+    const std::uint64_t size_and_hash[] = {content.size, std::hash<std::string_view>{}(content.view())};
+    digest.append(reinterpret_cast<const char*>(size_and_hash), sizeof size_and_hash);
   }
   const double read_with[] = {options.moving_ai_resolution_m, options.z_min_m.value_or(-1.0),
                               options.z_max_m.value_or(-1.0), robot.height_m, unknown_is_obstacle ? 1.0 : 0.0};
-  bytes.append(reinterpret_cast<const char*>(read_with), sizeof read_with);
-  return std::hash<std::string_view>{}(bytes);
+  digest.append(reinterpret_cast<const char*>(read_with), sizeof read_with);
+  return std::hash<std::string_view>{}(digest);
 }
 
 const CachedFootprint* CachedMap::footprint(double radius_m) const {

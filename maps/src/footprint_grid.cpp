@@ -50,26 +50,31 @@ FootprintGrid::FootprintGrid(const ClearanceField& field, double radius_m, doubl
       row[ix] = fits;
     }
   }
-  int offset[8];
-  for (int d = 0; d < 8; ++d) offset[d] = kDy[d] * padded_width + kDx[d];
   labels_ = detail::ZeroedArray<std::int32_t>(std::size_t(width_) * height_, detail::Pages::kHuge);
   moves_ = detail::ZeroedArray<std::uint8_t>(labels_.size(), detail::Pages::kHuge);
   for (int iy = 0; iy < height_; ++iy) {
     const std::uint8_t* row = open + std::size_t(iy + 1) * padded_width + 1;
-    for (int ix = 0; ix < width_; ++ix) {
-      const std::uint8_t* cell = row + ix;
-      if (!*cell) continue;
-      std::uint8_t mask = 0;
-      for (int d = 0; d < 8; ++d) {
-        // Into a free cell, and diagonally only past two free side cells (no corner cutting).
-        const bool ok = cell[offset[d]] && (d < 4 || (cell[kDx[d]] && cell[kDy[d] * padded_width]));
-        mask |= std::uint8_t(ok << d);
-      }
-      moves_[index(ix, iy)] = mask;
-      labels_[index(ix, iy)] = -1;  // free, not labelled yet
-    }
+    write_moves(row, row + padded_width, row - padded_width, moves_.data() + index(0, iy),
+                labels_.data() + index(0, iy));
   }
   label_components();
+}
+
+void FootprintGrid::write_moves(const std::uint8_t* row, const std::uint8_t* above, const std::uint8_t* below,
+                                std::uint8_t* moves, std::int32_t* labels) const {
+  // Per direction d (kGridDx/kGridDy): into a free cell, and diagonally only past two free side cells
+  // (no corner cutting). Open cells are 0 or 1, so the bits combine without branches (vectorized).
+  static_assert(kGridDx[0] == 1 && kGridDx[1] == -1 && kGridDy[2] == 1 && kGridDy[3] == -1);
+  static_assert(kGridDx[4] == 1 && kGridDy[4] == 1 && kGridDx[5] == 1 && kGridDy[5] == -1);
+  static_assert(kGridDx[6] == -1 && kGridDy[6] == 1 && kGridDx[7] == -1 && kGridDy[7] == -1);
+  for (int ix = 0; ix < width_; ++ix) {
+    const unsigned east = row[ix + 1], west = row[ix - 1], north = above[ix], south = below[ix];
+    const unsigned mask = east | west << 1 | north << 2 | south << 3 | (above[ix + 1] & east & north) << 4 |
+                          (below[ix + 1] & east & south) << 5 | (above[ix - 1] & west & north) << 6 |
+                          (below[ix - 1] & west & south) << 7;
+    moves[ix] = static_cast<std::uint8_t>(row[ix] ? mask : 0u);
+    labels[ix] = -static_cast<std::int32_t>(row[ix]);  // -1: free, not labelled yet
+  }
 }
 
 void FootprintGrid::label_components() {

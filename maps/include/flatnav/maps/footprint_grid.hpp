@@ -62,6 +62,10 @@ class FootprintGrid {
  private:
   friend struct detail::MapCacheAccess;
   FootprintGrid() = default;
+  /// One row's moves and initial labels from its open cells (0 or 1, in a frame one cell wider) and
+  /// the rows above and below.
+  void write_moves(const std::uint8_t* row, const std::uint8_t* above, const std::uint8_t* below, std::uint8_t* moves,
+                   std::int32_t* labels) const;
   void label_components();
 
   int width_ = 0, height_ = 0;
