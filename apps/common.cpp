@@ -2,11 +2,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 #include <system_error>
+#include <thread>
 
 #include "flatnav/io/input_error.hpp"
 #include "flatnav/planner/planning_map.hpp"
@@ -75,5 +77,7 @@ Push parse_push(const std::string& text) {
   }
   return {values[0], values[1], values[2]};
 }
+
+int setup_threads() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
 }  // namespace flatnav::apps

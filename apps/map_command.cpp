@@ -89,7 +89,7 @@ int run_map(const MapOptions& options, std::ostream& out, std::ostream&) {
       options.generated_room ? "generated_room(" + std::to_string(*options.generated_room) + ")" : options.map_path;
   const OccupancyGrid grid = options.generated_room ? generated_room(*options.generated_room)
                                                     : load_map(options.map_path, robot.model(), load);
-  const ClearanceField field(grid, !options.unknown_is_free);
+  const ClearanceField field(grid, !options.unknown_is_free, setup_threads());
   const CellCounts counts = count_cells(grid);
   io::OutputSet files;  // the picture and the map together, or neither
   if (!options.svg_path.empty())

@@ -72,7 +72,7 @@ class MapForPlanning {
       if (grown_m_ != radius_m_ && cached_->footprint(radius_m_)) plain_.emplace(take(radius_m_));
     } else {
       grid_ = load_map(path, robot.model(), {});
-      field_.emplace(grid_);
+      field_.emplace(grid_, true, setup_threads());
       grown_.emplace(*field_, grown_m_);
     }
   }

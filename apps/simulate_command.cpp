@@ -94,7 +94,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   std::string svg;
   bool collided = false;
   if (grid) {
-    const ClearanceField field(*grid);
+    const ClearanceField field(*grid, true, setup_threads());
     const double min_clearance = min_footprint_clearance_m(field, result.log, robot.footprint_radius_m());
     collided = min_clearance <= 0.0;
     json.add("collided", collided).add("min_clearance_m", min_clearance);

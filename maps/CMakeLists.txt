@@ -14,4 +14,5 @@ flatnav_library(maps
     src/footprint_grid.cpp
     src/generated_map.cpp
     src/obstacle_layer.cpp
-  PUBLIC flatnav::primitives)
+  PUBLIC flatnav::primitives
+  PRIVATE Threads::Threads)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -39,6 +40,8 @@ void squared_distance_transform_1d(const std::int64_t* f, int n, std::int64_t* d
 
 namespace {
 
+constexpr int kRowsPerThread = 256;  // fewer rows a thread would not repay starting it
+
 /// Phase one of the exact transform (Meijster et al. 2000): each cell's distance, in cells, to the
 /// nearest blocking cell in its own column of the padded grid (a blocking ring around the map), by
 /// one sweep down and one up over whole rows: contiguous and vectorizable, unlike a column at a time.
@@ -62,7 +65,7 @@ detail::ZeroedArray<int> column_distances(const OccupancyGrid& grid, bool unknow
 
 }  // namespace
 
-ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstacle)
+ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstacle, int threads)
     : width_(grid.width),
       height_(grid.height),
       resolution_m_(grid.resolution_m),
@@ -74,8 +77,16 @@ ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstac
       distance_m_(std::size_t(width_) * height_, detail::Pages::kHuge),
       blocked_left_(distance_m_.size(), detail::Pages::kHuge),
       blocked_right_(distance_m_.size(), detail::Pages::kHuge) {
-  RowScratch scratch(width_ + 2);
-  for (int iy = 0; iy < height_; ++iy) compute_row(iy, scratch), index_row(iy);
+  // Rows in bands, one per thread: each row's cells and maximum are its own.
+  const auto band = [this](int first, int last) {
+    RowScratch scratch(width_ + 2);
+    for (int iy = first; iy < last; ++iy) compute_row(iy, scratch), index_row(iy);
+  };
+  const int bands = std::clamp(threads, 1, std::max(1, height_ / kRowsPerThread));
+  std::vector<std::thread> helpers;
+  for (int b = 1; b < bands; ++b) helpers.emplace_back(band, height_ * b / bands, height_ * (b + 1) / bands);
+  band(0, height_ / bands);
+  for (std::thread& helper : helpers) helper.join();
   max_clearance_m_ = row_max_m_.empty() ? 0.0 : *std::max_element(row_max_m_.begin(), row_max_m_.end());
 }
 

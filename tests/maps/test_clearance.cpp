@@ -135,6 +135,20 @@ TEST(Clearance, FootprintCheckAndOutsideTheMap) {
   EXPECT_EQ(field.clearance_lower_bound_m(1.02, 1.0), 0.0);  // inside the wall
 }
 
+TEST(Clearance, RowsOnSeveralThreadsGiveTheSameField) {
+  const OccupancyGrid g = random_grid(300, 1100, 0.02, 9);  // enough rows for three bands
+  const ClearanceField one(g);
+  for (int threads : {2, 3, 64}) {
+    const ClearanceField many(g, true, threads);
+    ASSERT_EQ(many.max_clearance_m(), one.max_clearance_m());
+    EXPECT_TRUE(std::equal(one.cell_distances_m(), one.cell_distances_m() + std::size_t(g.width) * g.height,
+                           many.cell_distances_m()))
+        << threads << " threads";
+    for (double x = -0.95; x < 29.0; x += 1.37)
+      ASSERT_EQ(many.clearance_m(x, 2.05 + x * 3.7, 1.0), one.clearance_m(x, 2.05 + x * 3.7, 1.0)) << threads;
+  }
+}
+
 TEST(Clearance, OneDimensionalTransformMatchesDefinition) {
   const std::int64_t big = std::int64_t{1} << 40;
   const std::int64_t f[7] = {big, 0, big, big, big, 0, big};

@@ -21,8 +21,10 @@ struct MapCacheAccess;  // the map cache (io/map_cache.hpp) writes these arrays 
 
 class ClearanceField {
  public:
-  /// Distances for `grid`; unknown cells block unless unknown_is_obstacle is false.
-  ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstacle = true);
+  /// Distances for `grid`; unknown cells block unless unknown_is_obstacle is false. The rows are
+  /// computed on `threads` threads, the caller's among them: 1 (the default) starts none, as a
+  /// process with a control thread to keep wants; a one-shot command may use every core.
+  explicit ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstacle = true, int threads = 1);
   ClearanceField(ClearanceField&&) noexcept = default;
   ClearanceField& operator=(ClearanceField&&) noexcept = default;
   /// A copy is explicit: it copies every array (about 16 bytes a cell), in the allocator's memory.
