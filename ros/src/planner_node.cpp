@@ -29,13 +29,17 @@
 #include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
+#include <semaphore.h>
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <limits>
@@ -51,6 +55,7 @@
 #include "flatnav/ros/laser.hpp"
 #include "master_watch.hpp"
 #include "ros_messages.hpp"
+#include "serialized_message.hpp"
 
 namespace {
 
@@ -114,6 +119,49 @@ std::string status_json(const std::string& event, double ms) {
 
 /// The Path and the trajectory of each new plan, sampled and published on a thread of its own, in the
 /// order the plans came, each followed by the status line that reports it.
+/// A mutex with priority inheritance. The control step runs on SCHED_FIFO (~realtime_priority): a
+/// thread of normal priority that holds a lock the step waits for then runs at the step's priority
+/// until it lets go. With a std::mutex the holder could be preempted by any other thread meanwhile,
+/// and the step waited for that too (milliseconds, at times).
+class PiMutex {
+ public:
+  PiMutex() {
+    pthread_mutexattr_t attributes;
+    pthread_mutexattr_init(&attributes);
+    pthread_mutexattr_setprotocol(&attributes, PTHREAD_PRIO_INHERIT);
+    pthread_mutex_init(&mutex_, &attributes);
+    pthread_mutexattr_destroy(&attributes);
+  }
+  ~PiMutex() { pthread_mutex_destroy(&mutex_); }
+  PiMutex(const PiMutex&) = delete;
+  PiMutex& operator=(const PiMutex&) = delete;
+  void lock() { pthread_mutex_lock(&mutex_); }
+  bool try_lock() { return pthread_mutex_trylock(&mutex_) == 0; }
+  void unlock() { pthread_mutex_unlock(&mutex_); }
+
+ private:
+  pthread_mutex_t mutex_;
+};
+
+/// A wake-up for a thread that waits for work (a POSIX semaphore, one post per piece of work or
+/// stop). Posting takes no lock: a control step that queues work never waits for the thread it wakes,
+/// as a condition variable's notify may (for the mutex inside it).
+class Wakeup {
+ public:
+  Wakeup() { sem_init(&semaphore_, 0, 0); }
+  ~Wakeup() { sem_destroy(&semaphore_); }
+  Wakeup(const Wakeup&) = delete;
+  Wakeup& operator=(const Wakeup&) = delete;
+  void post() { sem_post(&semaphore_); }
+  void wait() {
+    while (sem_wait(&semaphore_) != 0 && errno == EINTR) {
+    }
+  }
+
+ private:
+  sem_t semaphore_;
+};
+
 class PlanPublisher {
  public:
   PlanPublisher(ros::Publisher path, ros::Publisher trajectory, ros::Publisher joint_trajectory, ros::Publisher status,
@@ -128,22 +176,25 @@ class PlanPublisher {
         thread_([this] { run(); }) {}
   ~PlanPublisher() {
     {
-      const std::lock_guard<std::mutex> lock(mutex_);
+      const std::lock_guard<PiMutex> lock(mutex_);
       stop_ = true;
     }
-    wake_.notify_one();
+    wake_.post();
     thread_.join();
   }
   PlanPublisher(const PlanPublisher&) = delete;
   PlanPublisher& operator=(const PlanPublisher&) = delete;
 
+  /// The control step's real-time priority, which this thread takes while it publishes (0: none).
+  void set_publish_priority(int priority) { publish_priority_ = priority; }
+
   /// Queues plan `number` (empty: hold where you are) and the status line to publish after it.
   void publish(PlanCopy plan, long number, std::string status) {
     {
-      const std::lock_guard<std::mutex> lock(mutex_);
+      const std::lock_guard<PiMutex> lock(mutex_);
       queue_.push_back({std::move(plan), number, std::move(status)});
     }
-    wake_.notify_one();
+    wake_.post();
   }
 
  private:
@@ -159,31 +210,181 @@ class PlanPublisher {
     for (;;) {
       Item item;
       {
-        std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [&] { return stop_ || !queue_.empty(); });
-        if (queue_.empty()) return;  // stopped, and everything queued was sent
+        wake_.wait();
+        const std::lock_guard<PiMutex> lock(mutex_);
+        if (queue_.empty()) {
+          if (stop_) return;  // stopped, and everything queued was sent
+          continue;
+        }
         item = std::move(queue_.front());
         queue_.pop_front();
       }
       // The Path first, from a tenth of a second's sampling: a viewer has it before the control-rate
-      // trajectory (about 500 samples a second) is sampled and sent.
-      path_.publish(flatnav::ros_msgs::path_message(item.plan.sample(kPathPeriod_s), frame_));
+      // trajectory (about 500 samples a second) is sampled and sent. Each is serialized here, not
+      // under roscpp's publishing lock (serialized_message.hpp), and sent at the step's priority
+      // (the step's answers wait for that lock while this thread holds it: it must not be preempted).
+      using flatnav::ros_msgs::serialized;
+      const auto path = serialized(flatnav::ros_msgs::path_message(item.plan.sample(kPathPeriod_s), frame_));
+      at_publish_priority([&] { path_.publish(path); });
       const std::vector<flatnav::ros_bridge::TrajectoryPoint> samples = item.plan.sample(period_s_);
-      trajectory_.publish(flatnav::ros_msgs::trajectory_message(samples, lean_limit_rad_, item.number));
-      joint_trajectory_.publish(flatnav::ros_msgs::joint_trajectory_message(samples, frame_));
+      const auto table = serialized(flatnav::ros_msgs::trajectory_message(samples, lean_limit_rad_, item.number));
+      const auto joints = serialized(flatnav::ros_msgs::joint_trajectory_message(samples, frame_));
       std_msgs::String s;
       s.data = item.status;
-      status_.publish(s);
+      at_publish_priority([&] {
+        trajectory_.publish(table);
+        joint_trajectory_.publish(joints);
+        status_.publish(s);
+      });
     }
   }
 
+  /// Runs `publish` on SCHED_FIFO at publish_priority_ (when one is set), then back at the normal priority.
+  template <class Publish>
+  void at_publish_priority(const Publish& publish) {
+    const int priority = publish_priority_.load();
+    const sched_param raised{priority}, normal{};
+    if (priority > 0) pthread_setschedparam(pthread_self(), SCHED_FIFO, &raised);
+    publish();
+    if (priority > 0) pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  }
+
   static constexpr double kPathPeriod_s = 0.1;
+  std::atomic<int> publish_priority_{0};
   ros::Publisher path_, trajectory_, joint_trajectory_, status_;
   std::string frame_;
   double period_s_, lean_limit_rad_;
-  std::mutex mutex_;
-  std::condition_variable wake_;
+  PiMutex mutex_;
+  Wakeup wake_;
   std::deque<Item> queue_;
+  bool stop_ = false;
+  std::thread thread_;  // last: started once everything above is constructed
+};
+
+/// What the control step sends every step (the feed-forward, the command and cmd_vel) and the status
+/// lines, published on a thread of their own. roscpp takes one lock for every publish in the process,
+/// and a thread holding it may be preempted: a step that published itself waited for it, for
+/// milliseconds at times. A step only queues its answer: a copy into a ring, under a lock that the
+/// sending thread holds for a copy too. Should the sender fall a whole ring behind, the oldest
+/// answers are dropped (counted): a late feed-forward is worth less than the next one.
+class StepPublisher {
+ public:
+  /// A step's answer: what its messages are made of.
+  struct Answer {
+    bool tracking = false, stopping = false;
+    double lean_command_limit_rad = 0.0;
+    flatnav::ros_bridge::TrajectoryPoint reference;
+    double t_s = 0.0;
+    long plan = 0;
+    ros::Time stamp;
+    std::chrono::steady_clock::time_point queued;
+  };
+
+  StepPublisher(ros::Publisher feedforward, ros::Publisher command, ros::Publisher cmd_vel)
+      : feedforward_(std::move(feedforward)),
+        command_(std::move(command)),
+        cmd_vel_(std::move(cmd_vel)),
+        thread_([this] { run(); }) {}
+  ~StepPublisher() {
+    {
+      const std::lock_guard<PiMutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.post();
+    thread_.join();
+  }
+  StepPublisher(const StepPublisher&) = delete;
+  StepPublisher& operator=(const StepPublisher&) = delete;
+
+  /// Queues a step's answer; never waits for roscpp, never allocates.
+  void answer(Answer a) {
+    a.queued = std::chrono::steady_clock::now();
+    {
+      const std::lock_guard<PiMutex> lock(mutex_);
+      if (count_ == kSlots) first_ = (first_ + 1) % kSlots, --count_, ++dropped_;
+      ring_[(first_ + count_) % kSlots] = a;
+      ++count_;
+    }
+    wake_.post();
+  }
+  /// Queues a line for `topic` (a status; it allocates, as events are rare).
+  void text(ros::Publisher* topic, std::string line) {
+    {
+      const std::lock_guard<PiMutex> lock(mutex_);
+      texts_.push_back({topic, std::move(line)});
+    }
+    wake_.post();
+  }
+  /// Sends on SCHED_FIFO at `priority` (the control step's, so that its answers go out as promptly as
+  /// it makes them); false, with errno's text in `why`, when that is refused.
+  bool set_realtime_priority(int priority, std::string& why) {
+    const sched_param param{priority};
+    const int error = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &param);
+    if (error != 0) why = std::strerror(error);
+    return error == 0;
+  }
+  /// Answers dropped so far, and the longest an answer waited to be sent.
+  [[nodiscard]] long dropped() const {
+    const std::lock_guard<PiMutex> lock(mutex_);
+    return dropped_;
+  }
+  [[nodiscard]] double delay_max_ms() const {
+    const std::lock_guard<PiMutex> lock(mutex_);
+    return delay_max_ms_;
+  }
+
+ private:
+  static constexpr std::size_t kSlots = 64;
+  struct Text {
+    ros::Publisher* topic;
+    std::string line;
+  };
+
+  void run() {
+    for (;;) {
+      Answer a;
+      std::deque<Text> texts;
+      bool have_answer = false;
+      {
+        wake_.wait();
+        const std::lock_guard<PiMutex> lock(mutex_);
+        if (count_ == 0 && texts_.empty()) {
+          if (stop_) return;  // stopped, and everything queued was sent
+          continue;
+        }
+        texts.swap(texts_);
+        if (count_ > 0) a = ring_[first_], first_ = (first_ + 1) % kSlots, --count_, have_answer = true;
+      }
+      for (Text& t : texts) {
+        std_msgs::String s;
+        s.data = std::move(t.line);
+        t.topic->publish(s);
+      }
+      if (have_answer) send(a);
+    }
+  }
+
+  void send(const Answer& a) {
+    ControlStep step;
+    step.tracking = a.tracking, step.stopping = a.stopping;
+    step.lean_command_limit_rad = a.lean_command_limit_rad, step.reference = a.reference;
+    feedforward_.publish(flatnav::ros_msgs::feedforward_message(step, a.t_s, a.plan));
+    command_.publish(flatnav::ros_msgs::command_message(step, a.stamp));
+    cmd_vel_.publish(flatnav::ros_msgs::velocity_message(step));
+    const double waited =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a.queued).count();
+    const std::lock_guard<PiMutex> lock(mutex_);
+    delay_max_ms_ = std::max(delay_max_ms_, waited);
+  }
+
+  ros::Publisher feedforward_, command_, cmd_vel_;
+  mutable PiMutex mutex_;
+  Wakeup wake_;
+  std::array<Answer, kSlots> ring_{};
+  std::size_t first_ = 0, count_ = 0;
+  std::deque<Text> texts_;
+  long dropped_ = 0;
+  double delay_max_ms_ = 0.0;
   bool stop_ = false;
   std::thread thread_;  // last: started once everything above is constructed
 };
@@ -195,7 +396,7 @@ using MoveBaseServer = actionlib::ActionServer<move_base_msgs::MoveBaseAction>;
 /// so that a control step never waits for it.
 class SlowLock {
  public:
-  SlowLock(std::mutex& mutex, Planner& planner) : planner_(planner), lock_(mutex) {}
+  SlowLock(PiMutex& mutex, Planner& planner) : planner_(planner), lock_(mutex) {}
   ~SlowLock() {
     retired_ = planner_.take_retired();
     lock_.unlock();
@@ -206,7 +407,7 @@ class SlowLock {
  private:
   Planner& planner_;
   flatnav::ros_bridge::Retired retired_;  // destroyed after lock_
-  std::unique_lock<std::mutex> lock_;
+  std::unique_lock<PiMutex> lock_;
 };
 
 /// The move_base action's goal being driven to, if any, and what became of a goal (the control
@@ -233,6 +434,7 @@ class PlannerNode {
     step_times_ = nh.advertise<std_msgs::String>("flatnav/step_times", 1);
     diagnostics_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 1);
     obstacle_map_ = nh.advertise<nav_msgs::OccupancyGrid>("flatnav/obstacles", 1, true);
+    step_publisher_ = std::make_unique<StepPublisher>(feedforward_, command_, cmd_vel_);
     publisher_ = std::make_unique<PlanPublisher>(path_, trajectory_, joint_trajectory_, status_, frame_,
                                                  planner_->control_period_s(), planner_->lean_limit_rad());
     map_ = slow_nh.subscribe("map", 1, &PlannerNode::on_map, this);
@@ -247,6 +449,12 @@ class PlannerNode {
     feedback_ =
         slow_nh.createWallTimer(ros::WallDuration(0.1), [this](const ros::WallTimerEvent&) { action_feedback(); });
     (void)pnh;
+  }
+
+  /// The step's answers sent at the control step's real-time priority (see StepPublisher).
+  bool answer_at_priority(int priority, std::string& why) {
+    publisher_->set_publish_priority(priority);
+    return step_publisher_->set_realtime_priority(priority, why);
   }
 
  private:
@@ -310,7 +518,7 @@ class PlannerNode {
     layer_changed_ = false;
     next_layer_build_ = received + kLayerPeriod;
     const flatnav::ros_bridge::GridData seen = layer_->combined();
-    obstacle_map_.publish(flatnav::ros_msgs::grid_message(seen, frame_));
+    obstacle_map_.publish(flatnav::ros_msgs::serialized(flatnav::ros_msgs::grid_message(seen, frame_)));
     flatnav::ros_bridge::PreparedMap prepared = planner_->prepare_map(*layer_);
     PlanCopy followed;
     double t_s = 0.0;
@@ -457,7 +665,7 @@ class PlannerNode {
     } catch (const tf2::TransformException&) {
       last_goal_problem_ = "goal ignored: no transform from '" + frame + "' to '" + frame_ + "'";
       ROS_ERROR("flatnav_planner: %s", last_goal_problem_.c_str());
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<PiMutex> lock(mutex_);
       publish_status(last_goal_problem_);
       return false;
     }
@@ -485,26 +693,37 @@ class PlannerNode {
     outcomes_.push_back({kind, action_goal_number_, text});
   }
 
+  /// Ends the goal the control step saw end, or sends its feedback. What is read is read under the
+  /// lock; actionlib publishes after it (a publish waits for roscpp's own lock: the step must not
+  /// wait behind that). The goal handle itself is only touched on this thread.
   void action_feedback() {
     std::vector<ActionOutcome> outcomes;
-    const SlowLock lock(mutex_, *planner_);
-    outcomes.swap(outcomes_);
-    for (const ActionOutcome& o : outcomes) {
-      if (!action_goal_ || o.goal_number != action_goal_number_) continue;  // a goal since replaced
-      if (o.kind == ActionOutcome::Kind::kSucceeded)
-        action_goal_->setSucceeded(move_base_msgs::MoveBaseResult(), o.text);
-      else
-        action_goal_->setAborted(move_base_msgs::MoveBaseResult(), o.text);
-      action_goal_.reset();
-      action_goal_number_ = 0;
+    std::optional<MoveBaseServer::GoalHandle> ended;
+    std::optional<ActionOutcome> outcome;
+    std::optional<move_base_msgs::MoveBaseFeedback> feedback;
+    {
+      const SlowLock lock(mutex_, *planner_);
+      outcomes.swap(outcomes_);
+      for (const ActionOutcome& o : outcomes) {
+        if (!action_goal_ || o.goal_number != action_goal_number_) continue;  // a goal since replaced
+        ended = action_goal_, outcome = o;
+        action_goal_.reset();
+        action_goal_number_ = 0;
+      }
+      if (action_goal_ && have_odom_) {
+        feedback.emplace();
+        feedback->base_position.header.frame_id = frame_;
+        feedback->base_position.header.stamp = ros::Time(std::max(0.0, t_s_));
+        feedback->base_position.pose.position.x = measured_.x_m;
+        feedback->base_position.pose.position.y = measured_.y_m;
+        feedback->base_position.pose.orientation.w = 1.0;
+      }
     }
-    if (!action_goal_ || !have_odom_) return;
-    move_base_msgs::MoveBaseFeedback feedback;
-    feedback.base_position.header.frame_id = frame_;
-    feedback.base_position.header.stamp = ros::Time(std::max(0.0, t_s_));
-    feedback.base_position.pose.position.x = measured_.x_m, feedback.base_position.pose.position.y = measured_.y_m;
-    feedback.base_position.pose.orientation.w = 1.0;
-    action_goal_->publishFeedback(feedback);
+    if (ended && outcome->kind == ActionOutcome::Kind::kSucceeded)
+      ended->setSucceeded(move_base_msgs::MoveBaseResult(), outcome->text);
+    else if (ended)
+      ended->setAborted(move_base_msgs::MoveBaseResult(), outcome->text);
+    if (feedback && action_goal_) action_goal_->publishFeedback(*feedback);
   }
 
   // ---- The control step (the main thread).
@@ -518,13 +737,14 @@ class PlannerNode {
       if (untransformed_log_.ready())
         ROS_ERROR("flatnav_planner: odometry in frame '%s' ignored: no transform to '%s'", frame.c_str(),
                   frame_.c_str());
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<PiMutex> lock(mutex_);
       if (untransformed_frames_.insert(frame).second)
         publish_status("odometry ignored: no transform from '" + frame + "' to '" + frame_ + "'");
       answer_refused(msg->header.stamp);
       return;
     }
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
+    lock_wait_max_ms_ = std::max(lock_wait_max_ms_, since_ms(begin));
     if (!flatnav::ros_bridge::finite(m)) {
       if (bad_odometry_log_.ready())
         ROS_ERROR("flatnav_planner: odometry with a value that is not finite (or not a unit quaternion): ignored");
@@ -537,8 +757,8 @@ class PlannerNode {
     measured_ = m, t_s_ = msg->header.stamp.toSec(), have_odom_ = true;
     const auto stepped = std::chrono::steady_clock::now();
     ControlStep step = planner_->step(t_s_, m);
-    navigator_times_ms_.add(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - stepped).count());
+    navigator_times_ms_.add(since_ms(stepped));
+    const auto answered = std::chrono::steady_clock::now();
     if (step.new_plan) {
       publish_plan(std::move(step.plan), step.event, step.event_ms);
       if (obstacle_scan_) {
@@ -556,23 +776,30 @@ class PlannerNode {
       publish_status(step.event, step.event_ms);
       if (step.event.rfind("goal rejected", 0) == 0) outcome_of_action_goal(ActionOutcome::Kind::kAborted, step.event);
     }
-    feedforward_.publish(flatnav::ros_msgs::feedforward_message(step, t_s_, step.tracking ? plan_number_ : 0));
-    command_.publish(flatnav::ros_msgs::command_message(step, msg->header.stamp));
-    cmd_vel_.publish(flatnav::ros_msgs::velocity_message(step));
+    StepPublisher::Answer answer;
+    answer.tracking = step.tracking, answer.stopping = step.stopping;
+    answer.lean_command_limit_rad = step.lean_command_limit_rad, answer.reference = step.reference;
+    answer.t_s = t_s_, answer.plan = step.tracking ? plan_number_ : 0, answer.stamp = msg->header.stamp;
+    step_publisher_->answer(answer);
     if (step.arrived && !arrived_) {
       publish_status("arrived");
       outcome_of_action_goal(ActionOutcome::Kind::kSucceeded, "arrived");
     }
     arrived_ = step.arrived;
-    step_times_ms_.add(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+    publish_max_ms_ = std::max(publish_max_ms_, since_ms(answered));
+    step_times_ms_.add(since_ms(begin));
+  }
+
+  static double since_ms(std::chrono::steady_clock::time_point from) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - from).count();
   }
 
   /// Refused odometry is answered all the same (not tracking), so that a simulation in lockstep does
   /// not wait on it.
   void answer_refused(const ros::Time& stamp) {
-    feedforward_.publish(flatnav::ros_msgs::feedforward_message(ControlStep{}, stamp.toSec(), 0));
-    command_.publish(flatnav::ros_msgs::command_message(ControlStep{}, stamp));
-    cmd_vel_.publish(geometry_msgs::Twist());
+    StepPublisher::Answer answer;
+    answer.t_s = stamp.toSec(), answer.stamp = stamp;
+    step_publisher_->answer(answer);
   }
 
   /// The state brought from `frame` into the planning frame through tf: at its stamp, or the latest
@@ -595,7 +822,7 @@ class PlannerNode {
     if (frame.empty() || frame == frame_) return true;
     ROS_ERROR("flatnav_planner: %s in frame '%s' ignored: this node plans in '%s'", what, frame.c_str(),
               frame_.c_str());
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     publish_status(std::string(what) + " ignored: frame '" + frame + "' is not '" + frame_ + "'");
     return false;
   }
@@ -622,11 +849,12 @@ class PlannerNode {
     publisher_->publish(PlanCopy{}, plan_number_, status);
   }
 
+  /// A status line, sent by the step publisher's thread (as every status here is: a control step
+  /// that reports an event does not publish itself).
   void publish_status(const std::string& event, double ms = -1.0) {
-    std_msgs::String s;
-    s.data = status_json(event, ms);
-    remember_status(s.data);
-    status_.publish(s);
+    std::string line = status_json(event, ms);
+    remember_status(line);
+    step_publisher_->text(&status_, std::move(line));
   }
 
   /// The last kHistory status lines, latched on flatnav/status_history as a JSON array (oldest first),
@@ -635,17 +863,28 @@ class PlannerNode {
     history_.push_back(line);
     while (history_.size() > kHistory) history_.pop_front();
     last_event_ = line;
-    std_msgs::String s;
-    s.data = "[";
-    for (std::size_t i = 0; i < history_.size(); ++i) s.data += (i ? ", " : "") + history_[i];
-    s.data += "]";
-    status_history_.publish(s);
+    std::string all = "[";
+    for (std::size_t i = 0; i < history_.size(); ++i) all += (i ? ", " : "") + history_[i];
+    all += "]";
+    step_publisher_->text(&status_history_, std::move(all));
   }
 
   // ---- Health (the second spinner's thread, once a second).
 
   void report() {
-    const SlowLock lock(mutex_, *planner_);
+    std::optional<std_msgs::String> times;
+    diagnostic_msgs::DiagnosticArray health;
+    {
+      const SlowLock lock(mutex_, *planner_);
+      times = step_times_message();
+      health = diagnostics();
+    }
+    // Published after the lock: a publish waits for roscpp's own lock, and the step must not wait behind it.
+    if (times) step_times_.publish(*times);
+    diagnostics_.publish(health);
+  }
+
+  std::optional<std_msgs::String> step_times_message() {
     const StepTimes& t = step_times_ms_;
     const StepTimes& n = navigator_times_ms_;
     if (t.calls > 0) {
@@ -660,9 +899,9 @@ class PlannerNode {
                     t.calls, p50, p99, p999, t.max_ms, n.calls ? n.percentile_ms(0.999) : 0.0, n.max_ms);
       std_msgs::String s;
       s.data = text;
-      step_times_.publish(s);
+      return s;
     }
-    diagnostics_.publish(diagnostics());
+    return std::nullopt;
   }
 
   diagnostic_msgs::DiagnosticArray diagnostics() const {
@@ -699,6 +938,10 @@ class PlannerNode {
     value("control_step_p99_ms", number(step_times_ms_.calls ? step_times_ms_.percentile_ms(0.99) : 0.0));
     value("control_step_max_ms", number(step_times_ms_.max_ms));
     value("navigator_step_max_ms", number(navigator_times_ms_.max_ms));
+    value("control_lock_wait_max_ms", number(lock_wait_max_ms_));
+    value("control_publish_max_ms", number(publish_max_ms_));
+    value("answers_dropped", std::to_string(step_publisher_->dropped()));
+    value("answer_send_delay_max_ms", number(step_publisher_->delay_max_ms()));
     value("obstacle_cells", std::to_string(layer_ ? layer_->marked_cells() : 0));  // seen by the laser, not in the map
     diagnostic_msgs::DiagnosticArray array;
     array.header.stamp = ros::Time::now();
@@ -710,7 +953,7 @@ class PlannerNode {
   std::unique_ptr<Planner> planner_;
   std::string frame_;
   ros::NodeHandle slow_nh_;
-  std::mutex mutex_;  // the planner and everything below that two threads touch
+  PiMutex mutex_;  // the planner and everything below that two threads touch
   ros::Publisher path_, trajectory_, joint_trajectory_, feedforward_, command_, cmd_vel_, status_, status_history_,
       step_times_, diagnostics_, obstacle_map_;
   ros::Subscriber map_, goal_, odom_, scan_;
@@ -735,12 +978,15 @@ class PlannerNode {
   tf2_ros::TransformListener tf_listener_{tf_};
   long plan_number_ = 0;  // of the latest trajectory sent
   StepTimes step_times_ms_;
-  StepTimes navigator_times_ms_;  // the navigator's own share of each step (the rest is ROS: tf, messages)
+  StepTimes navigator_times_ms_;   // the navigator's own share of each step (the rest is ROS: tf, messages)
+  double lock_wait_max_ms_ = 0.0;  // of a step, waiting for the node's lock
+  double publish_max_ms_ = 0.0;    // of a step, publishing its answers
   std::unique_ptr<MoveBaseServer> action_;
   std::optional<MoveBaseServer::GoalHandle> action_goal_;
   long action_goal_number_ = 0, action_goals_ = 0;
   std::vector<ActionOutcome> outcomes_;
-  std::unique_ptr<PlanPublisher> publisher_;  // last: stopped (its queue sent) first
+  std::unique_ptr<StepPublisher> step_publisher_;  // stopped (its queue sent) before the publishers go
+  std::unique_ptr<PlanPublisher> publisher_;       // last: stopped (its queue sent) first
 };
 
 }  // namespace
@@ -794,10 +1040,14 @@ int main(int argc, char** argv) {
     // preempts a step. The threads the node starts (searches, publishing) set themselves back to normal.
     const sched_param param{realtime_priority};
     const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+    std::string why;
     if (error != 0)
       ROS_ERROR("flatnav_planner: realtime_priority %d refused: %s", realtime_priority, std::strerror(error));
+    else if (!node.answer_at_priority(realtime_priority, why))
+      ROS_ERROR("flatnav_planner: realtime_priority %d refused for the answers' thread: %s", realtime_priority,
+                why.c_str());
     else
-      ROS_INFO("flatnav_planner: control step on SCHED_FIFO at priority %d", realtime_priority);
+      ROS_INFO("flatnav_planner: control step and its answers on SCHED_FIFO at priority %d", realtime_priority);
   }
   const flatnav::ros_nodes::MasterWatch master;
   ros::spin();
