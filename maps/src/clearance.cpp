@@ -235,7 +235,10 @@ void ClearanceField::index_row(int iy) {
 }
 
 double ClearanceField::clearance_lower_bound_m(double x_m, double y_m) const {
-  const double fx = (x_m - origin_x_m_) / resolution_m_, fy = (y_m - origin_y_m_) / resolution_m_;
+  // By the reciprocal: its division waits for nothing, so it stays off a collision walk's chain of
+  // dependent steps (this is the walk's inner loop).
+  const double per_cell = 1.0 / resolution_m_;
+  const double fx = (x_m - origin_x_m_) * per_cell, fy = (y_m - origin_y_m_) * per_cell;
   if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
   const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
   const double ox = fx - (ix + 0.5), oy = fy - (iy + 0.5);  // sqrt, not hypot: this is the checks' inner loop
@@ -245,7 +248,8 @@ double ClearanceField::clearance_lower_bound_m(double x_m, double y_m) const {
 }
 
 double ClearanceField::clearance_upper_bound_m(double x_m, double y_m) const {
-  const double fx = (x_m - origin_x_m_) / resolution_m_, fy = (y_m - origin_y_m_) / resolution_m_;
+  const double per_cell = 1.0 / resolution_m_;
+  const double fx = (x_m - origin_x_m_) * per_cell, fy = (y_m - origin_y_m_) * per_cell;
   if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
   const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
   const double ox = fx - (ix + 0.5), oy = fy - (iy + 0.5);
@@ -256,7 +260,8 @@ double ClearanceField::clearance_upper_bound_m(double x_m, double y_m) const {
 double ClearanceField::clearance_m(double x_m, double y_m, double search_m) const {
   const double bound = clearance_lower_bound_m(x_m, y_m);
   if (bound >= search_m) return bound;
-  const double fx = (x_m - origin_x_m_) / resolution_m_, fy = (y_m - origin_y_m_) / resolution_m_;
+  const double per_cell = 1.0 / resolution_m_;
+  const double fx = (x_m - origin_x_m_) * per_cell, fy = (y_m - origin_y_m_) * per_cell;
   if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
   // The outside of the map blocks: the distance to the map's boundary. The cell's upper bound caps
   // the search from the start, so that rows farther than it are never read.
