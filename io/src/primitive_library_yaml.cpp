@@ -85,6 +85,7 @@ Primitive primitive_from(const YAML::Node& node, std::size_t index, const std::s
   const auto cost = io::optional_number(node, "cost", source, where);
   if (!id || !duration || !cost) throw InputError(source, where + "id, duration_s and cost are required");
   if (!(*duration > 0.0)) throw InputError(source, where + "duration_s must be positive");
+  if (!(*cost > 0.0)) throw InputError(source, where + "cost must be positive");
   if (!(*id >= 0.0 && *id <= std::numeric_limits<int>::max()) || *id != std::floor(*id))
     throw InputError(source, where + "id must be a whole number from 0");
   p.id = static_cast<int>(*id);

@@ -108,6 +108,11 @@ TEST(Lattice, FileRoundTripIsExactAndMalformedFilesAreRejected) {
   std::string bad = text;
   bad.replace(bad.find("duration_s: "), 12, "duration_s: -");
   EXPECT_NE(error(bad).find("duration_s"), std::string::npos);
+  for (const char* cost : {"0", "-2"}) {  // a cost of 0 came from scripts/fuzz.sh
+    std::string bad_cost = text;
+    bad_cost.replace(bad_cost.find("cost: "), 6, std::string("cost: ") + cost + " #");
+    EXPECT_NE(error(bad_cost).find("cost must be positive"), std::string::npos) << cost;
+  }
   for (const char* id : {"3e+86", "-1", "2.5", "1e10"}) {  // 3e+86 came from scripts/fuzz.sh
     std::string bad_id = text;
     bad_id.replace(bad_id.find("id: 0"), 5, std::string("id: ") + id);
