@@ -40,8 +40,8 @@ int binary_exponent(double a) {
   return static_cast<int>((bits >> 52) & 0x7ff) - 1023;
 }
 
-/// The digits of m (digits long) with its trailing zeros stripped: how many remain.
-int significant(std::uint64_t m, int digits) {
+/// Strips the trailing zeros of m (`digits` long, one digit kept at least): how many digits remain.
+int strip_trailing_zeros(std::uint64_t& m, int digits) {
   while (digits > 1 && m % 10 == 0) m /= 10, --digits;
   return digits;
 }
@@ -74,10 +74,8 @@ char* write_general(char* at, double value, int digits) {
   } else if (m < top / 10.0) {
     if (!scaled(--e, m)) return write_exact(at, value, digits);
   }
-  const auto mantissa = static_cast<std::uint64_t>(m);
-  const int kept = significant(mantissa, digits);
-  std::uint64_t kept_digits = mantissa;
-  for (int i = kept; i < digits; ++i) kept_digits /= 10;
+  auto kept_digits = static_cast<std::uint64_t>(m);
+  const int kept = strip_trailing_zeros(kept_digits, digits);
   if (value < 0.0) *at++ = '-';
   char text[16];
   write_digits(text, kept_digits, kept);
