@@ -32,6 +32,9 @@ option(FLATNAV_BUILD_PYTHON "Build the flatnav Python module in python/" ON)
 
 option(FLATNAV_WERROR "Treat warnings as errors (CI builds with it on)" OFF)
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No code reads errno after a math call: without it, sqrt is one instruction, with no branch to the
+# library for a negative argument (the collision checks' inner loop takes a square root per step).
+add_compile_options(-fno-math-errno)
 if(FLATNAV_WERROR)
   add_compile_options(-Werror)
 endif()

@@ -178,7 +178,7 @@ struct MapCacheAccess {
       why = "truncated or inconsistent";
       return std::nullopt;
     }
-    field.width_ = h.width, field.height_ = h.height, field.resolution_m_ = h.resolution_m;
+    field.width_ = h.width, field.height_ = h.height, field.set_resolution(h.resolution_m);
     field.origin_x_m_ = h.origin_x_m, field.origin_y_m_ = h.origin_y_m, field.max_clearance_m_ = h.max_clearance_m;
     field.unknown_is_obstacle_ = h.unknown_is_obstacle != 0;
     field.columns_ = map<int>(fd, h.columns);

@@ -68,7 +68,6 @@ detail::ZeroedArray<int> column_distances(const OccupancyGrid& grid, bool unknow
 ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstacle, int threads)
     : width_(grid.width),
       height_(grid.height),
-      resolution_m_(grid.resolution_m),
       origin_x_m_(grid.origin_x_m),
       origin_y_m_(grid.origin_y_m),
       unknown_is_obstacle_(unknown_is_obstacle),
@@ -77,6 +76,7 @@ ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstac
       distance_m_(std::size_t(width_) * height_, detail::Pages::kHuge),
       blocked_left_(distance_m_.size(), detail::Pages::kHuge),
       blocked_right_(distance_m_.size(), detail::Pages::kHuge) {
+  set_resolution(grid.resolution_m);
   // Rows in bands, one per thread: each row's cells and maximum are its own.
   const auto band = [this](int first, int last) {
     RowScratch scratch(width_ + 2);
@@ -99,7 +99,7 @@ ClearanceField::RowScratch::RowScratch(int padded_width)
 
 ClearanceField ClearanceField::copy() const {
   ClearanceField out;
-  out.width_ = width_, out.height_ = height_, out.resolution_m_ = resolution_m_;
+  out.width_ = width_, out.height_ = height_, out.set_resolution(resolution_m_);
   out.origin_x_m_ = origin_x_m_, out.origin_y_m_ = origin_y_m_;
   out.max_clearance_m_ = max_clearance_m_, out.unknown_is_obstacle_ = unknown_is_obstacle_;
   out.row_max_m_ = row_max_m_;
@@ -234,34 +234,10 @@ void ClearanceField::index_row(int iy) {
   }
 }
 
-double ClearanceField::clearance_lower_bound_m(double x_m, double y_m) const {
-  // By the reciprocal: its division waits for nothing, so it stays off a collision walk's chain of
-  // dependent steps (this is the walk's inner loop).
-  const double per_cell = 1.0 / resolution_m_;
-  const double fx = (x_m - origin_x_m_) * per_cell, fy = (y_m - origin_y_m_) * per_cell;
-  if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
-  const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
-  const double ox = fx - (ix + 0.5), oy = fy - (iy + 0.5);  // sqrt, not hypot: this is the checks' inner loop
-  const double offset = std::sqrt(ox * ox + oy * oy) * resolution_m_;
-  const double bound = cell_distance_m(ix, iy) - offset - resolution_m_ * M_SQRT1_2;
-  return std::max(0.0, bound);
-}
-
-double ClearanceField::clearance_upper_bound_m(double x_m, double y_m) const {
-  const double per_cell = 1.0 / resolution_m_;
-  const double fx = (x_m - origin_x_m_) * per_cell, fy = (y_m - origin_y_m_) * per_cell;
-  if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
-  const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
-  const double ox = fx - (ix + 0.5), oy = fy - (iy + 0.5);
-  const double d = cell_distance_m(ix, iy);
-  return d == 0.0f ? 0.0 : d + std::sqrt(ox * ox + oy * oy) * resolution_m_ - 0.5 * resolution_m_;
-}
-
 double ClearanceField::clearance_m(double x_m, double y_m, double search_m) const {
   const double bound = clearance_lower_bound_m(x_m, y_m);
   if (bound >= search_m) return bound;
-  const double per_cell = 1.0 / resolution_m_;
-  const double fx = (x_m - origin_x_m_) * per_cell, fy = (y_m - origin_y_m_) * per_cell;
+  const double fx = (x_m - origin_x_m_) * per_cell_, fy = (y_m - origin_y_m_) * per_cell_;
   if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
   // The outside of the map blocks: the distance to the map's boundary. The cell's upper bound caps
   // the search from the start, so that rows farther than it are never read.

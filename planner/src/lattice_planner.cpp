@@ -221,78 +221,84 @@ class OpenList {
   std::vector<OpenEntry> entries_;
 };
 
-/// The lattice states a search has seen, by packed key: open addressing in one array, cleared in
-/// constant time (a new epoch), so a query never pays for the size of the one before. Pointers
-/// into it hold until the next insertion.
+/// The lattice states a search has seen, by packed key: the states in one array in the order they
+/// were first seen, found through an open-addressing index of small slots. The index is what a
+/// lookup touches at random, so it is kept a sixth of the states' size; a search's states lie
+/// together. Cleared in constant time (a new epoch), so a query never pays for the size of the one
+/// before. Pointers into it hold until the next insertion.
 class NodeTable {
  public:
-  // A planner's table: 64k states (4 MB), what most queries see, allocated and touched when the
-  // planner is built. A planner of one query starts small and grows: faulting in 4 MB would cost more.
+  // A planner's table: 64k index slots (1 MB) and room for the 32k states they may index (3 MB),
+  // what most queries see, allocated and touched when the planner is built. A planner of one query
+  // starts small and grows: faulting in 4 MB would cost more.
   static constexpr std::size_t kPlannerSlots = std::size_t{1} << 16;
   static constexpr std::size_t kOneQuerySlots = std::size_t{1} << 12;
 
-  struct Slot {
+  struct Entry {
     std::uint64_t first = 0;  // the key
     NodeInfo second;
-    std::uint32_t epoch = 0;  // live when the table's
   };
 
   /// `initial_slots`: a power of two.
-  explicit NodeTable(std::size_t initial_slots) : slots_(initial_slots) {}
-  [[nodiscard]] Slot* find(std::uint64_t key) {
+  explicit NodeTable(std::size_t initial_slots) : index_(initial_slots) {
+    entries_.resize(initial_slots / 2);  // touched now, so that no query faults its pages in
+    entries_.clear();
+  }
+  [[nodiscard]] Entry* find(std::uint64_t key) {
     for (std::size_t i = home(key);; i = (i + 1) & mask()) {
-      Slot& slot = slots_[i];
+      const IndexSlot& slot = index_[i];
       if (slot.epoch != epoch_) return nullptr;
-      if (slot.first == key) return &slot;
+      if (slot.key == key) return &entries_[slot.entry];
     }
   }
-  [[nodiscard]] static constexpr Slot* end() { return nullptr; }
+  [[nodiscard]] static constexpr Entry* end() { return nullptr; }
   [[nodiscard]] std::size_t count(std::uint64_t key) { return find(key) ? 1 : 0; }
   [[nodiscard]] NodeInfo& at(std::uint64_t key) { return find(key)->second; }
   /// The state's entry, added (default) when it is not there yet.
   NodeInfo& operator[](std::uint64_t key) {
-    if (Slot* slot = find(key)) return slot->second;
-    if (2 * (size_ + 1) > slots_.size()) grow();
-    return insert(key);
+    if (Entry* entry = find(key)) return entry->second;
+    if (2 * (entries_.size() + 1) > index_.size()) grow();
+    index_slot(key, static_cast<std::uint32_t>(entries_.size()));
+    entries_.push_back({key, NodeInfo{}});
+    return entries_.back().second;
   }
   void clear() {
-    size_ = 0;
+    entries_.clear();
     if (++epoch_ == 0) {  // the epoch wrapped: every slot must read as empty again
-      for (Slot& slot : slots_) slot.epoch = 0;
+      for (IndexSlot& slot : index_) slot.epoch = 0;
       epoch_ = 1;
     }
   }
   template <typename F>
   void for_each(F&& f) {
-    for (Slot& slot : slots_)
-      if (slot.epoch == epoch_) f(slot.second);
+    for (Entry& entry : entries_) f(entry.second);
   }
 
  private:
-  [[nodiscard]] std::size_t mask() const { return slots_.size() - 1; }
+  struct IndexSlot {
+    std::uint64_t key = 0;
+    std::uint32_t epoch = 0;  // live when the table's
+    std::uint32_t entry = 0;  // where in entries_
+  };
+
+  [[nodiscard]] std::size_t mask() const { return index_.size() - 1; }
   [[nodiscard]] std::size_t home(std::uint64_t key) const {
     key ^= key >> 33, key *= 0xff51afd7ed558ccdULL, key ^= key >> 33;  // a 64-bit mix (MurmurHash3's finalizer)
     return static_cast<std::size_t>(key) & mask();
   }
-  NodeInfo& insert(std::uint64_t key) {
+  void index_slot(std::uint64_t key, std::uint32_t entry) {
     std::size_t i = home(key);
-    while (slots_[i].epoch == epoch_) i = (i + 1) & mask();
-    slots_[i] = {key, NodeInfo{}, epoch_};
-    ++size_;
-    return slots_[i].second;
+    while (index_[i].epoch == epoch_) i = (i + 1) & mask();
+    index_[i] = {key, epoch_, entry};
   }
   void grow() {
-    std::vector<Slot> old(2 * slots_.size());
-    old.swap(slots_);
-    const std::uint32_t live = epoch_;
-    size_ = 0;
-    for (const Slot& slot : old) {
-      if (slot.epoch == live) insert(slot.first) = slot.second;
-    }
+    index_.assign(2 * index_.size(), IndexSlot{});
+    epoch_ = 1;
+    for (std::uint32_t i = 0; i < entries_.size(); ++i) index_slot(entries_[i].first, i);
   }
 
-  std::vector<Slot> slots_;
-  std::size_t size_ = 0;
+  std::vector<IndexSlot> index_;
+  std::vector<Entry> entries_;
   std::uint32_t epoch_ = 1;
 };
 

@@ -5,7 +5,9 @@
 // stay on its map. A field follows a changing grid (obstacles a sensor sees) by
 // update(), which recomputes only what the changed cells can reach.
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -76,8 +78,10 @@ class ClearanceField {
  private:
   friend struct detail::MapCacheAccess;
   ClearanceField() = default;
+  /// Sets the cell size and its reciprocal, which the bounds multiply by (no division in a walk's chain).
+  void set_resolution(double resolution_m) { resolution_m_ = resolution_m, per_cell_ = 1.0 / resolution_m; }
   int width_ = 0, height_ = 0;
-  double resolution_m_ = 0.0, origin_x_m_ = 0.0, origin_y_m_ = 0.0;
+  double resolution_m_ = 0.0, per_cell_ = 0.0, origin_x_m_ = 0.0, origin_y_m_ = 0.0;
   double max_clearance_m_ = 0.0;
   bool unknown_is_obstacle_ = true;
   // Per cell of the grid padded with a blocking ring, the distance in cells to the nearest blocking
@@ -124,5 +128,25 @@ class ClearanceField {
 /// products stay within 64 bits). Exposed for tests.
 void squared_distance_transform_1d(const std::int64_t* f, int n, std::int64_t* d, int* v, std::int64_t* z_num,
                                    std::int64_t* z_den);
+
+// The bounds are the collision walk's inner loop: defined here, so that the walk inlines them.
+inline double ClearanceField::clearance_lower_bound_m(double x_m, double y_m) const {
+  const double fx = (x_m - origin_x_m_) * per_cell_, fy = (y_m - origin_y_m_) * per_cell_;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
+  const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
+  const double ox = fx - (ix + 0.5), oy = fy - (iy + 0.5);  // sqrt, not hypot: this is the checks' inner loop
+  const double offset = std::sqrt(ox * ox + oy * oy) * resolution_m_;
+  const double bound = cell_distance_m(ix, iy) - offset - resolution_m_ * M_SQRT1_2;
+  return std::max(0.0, bound);
+}
+
+inline double ClearanceField::clearance_upper_bound_m(double x_m, double y_m) const {
+  const double fx = (x_m - origin_x_m_) * per_cell_, fy = (y_m - origin_y_m_) * per_cell_;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
+  const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
+  const double ox = fx - (ix + 0.5), oy = fy - (iy + 0.5);
+  const double d = cell_distance_m(ix, iy);
+  return d == 0.0f ? 0.0 : d + std::sqrt(ox * ox + oy * oy) * resolution_m_ - 0.5 * resolution_m_;
+}
 
 }  // namespace flatnav
