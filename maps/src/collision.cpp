@@ -51,9 +51,11 @@ namespace {
 bool walk_segment(const ClearanceField& field, const PreparedSegment& segment, double dx_m, double dy_m,
                   double footprint_radius_m, double tolerance_m, double start_s, CollisionReport& report) {
   const double search_m = footprint_radius_m + std::max(tolerance_m, field.resolution_m());
+  // Reciprocals: the walk is a chain of dependent steps, and a division would sit on it twice.
+  const double per_duration = 1.0 / segment.duration_s, per_speed = 1.0 / segment.speed_bound_mps;
   double t_s = 0.0;
   while (true) {
-    const double s = t_s / segment.duration_s;
+    const double s = t_s * per_duration;
     const double x = horner(segment.position.x, s) + dx_m, y = horner(segment.position.y, s) + dy_m;
     // The cheap lower bound while it proves the footprint clear; the exact clearance where it cannot
     // (and when the upper bound already shows contact, that is the answer too).
@@ -75,7 +77,7 @@ bool walk_segment(const ClearanceField& field, const PreparedSegment& segment, d
     }
     if (t_s >= segment.duration_s) return true;
     // Within clearance / speed the footprint cannot reach anything.
-    t_s = std::min(segment.duration_s, t_s + clearance / segment.speed_bound_mps);
+    t_s = std::min(segment.duration_s, t_s + clearance * per_speed);
   }
 }
 

@@ -287,8 +287,11 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
     const AutoTimingResult smooth = auto_time_chain(k, state.keyframes, timing);
     if (smooth.status != SolveStatus::kOk) break;
     // Every interval that touches is fixed in this round, not only the first; one that passes an
-    // obstacle nearer than its braking distance gets a speed limit of its own.
-    std::vector<std::size_t> touching;
+    // obstacle nearer than its braking distance gets a speed limit of its own. One still too fast
+    // under its limit is reshaped as a touching one is: slowed between keyframes that keep their
+    // neighbours' speeds, a long segment bows toward the obstacle, and a lower limit alone would
+    // chase a room that shrinks round after round.
+    std::vector<std::size_t> touching, reshaped;
     bool too_fast = false;
     double least = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < smooth.chain.segments.size(); ++i) {
@@ -303,6 +306,7 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
         const double speed = max_speed_mps(segment, k), room = std::max(0.0, check.min_clearance_m);
         const double allowed = std::max(kSlowest_mps, std::sqrt(2.0 * request.braking_decel_mps2 * room));
         if (speed > allowed * (1.0 + 1e-6)) {
+          if (std::isfinite(state.speed_caps[i])) reshaped.push_back(i);
           state.speed_caps[i] = std::min(state.speed_caps[i], std::max(kSlowest_mps, 0.97 * allowed));
           too_fast = true;
         }
@@ -320,8 +324,11 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
     if (!touching.empty() && state.intervals[touching.front()].u0 < 1.0) ++ends.start_rounds;
     if (!touching.empty() && state.intervals[touching.back()].u1 > last_segment) ++ends.goal_rounds;
     state.durations = smooth.durations_s;
+    std::vector<std::size_t> fixed = touching;
+    fixed.insert(fixed.end(), reshaped.begin(), reshaped.end());
+    std::sort(fixed.begin(), fixed.end());
     // From the last to the first, so that the earlier intervals keep their index.
-    for (auto it = touching.rbegin(); it != touching.rend(); ++it) {
+    for (auto it = fixed.rbegin(); it != fixed.rend(); ++it) {
       const std::size_t interval = *it;
       const bool add = refinements[interval] < kInsertRounds && request.fallback;
       if (add && insert_midpoint(k, *request.fallback, interval, state)) {
