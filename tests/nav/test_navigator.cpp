@@ -290,6 +290,38 @@ TEST(ClosedLoopPlanner, AGridPathThatNeedsManySpeedCapRoundsComesBackSmoothWithi
   }
 }
 
+TEST(ClosedLoopPlanner, TripsFromAroundThatStartAllComeBackSmoothWithinTheirBrakingSpeeds) {
+  // The same trip from starts around it: whether the speed rounds converge must not hang on one
+  // start (a change of rounding in the collision walk once sent the trip above back unsmoothed).
+  const NavigationWorld world(test::kRobot, read_map_server(test::data_map("warehouse.yaml")), test::library());
+  PlannerOptions options = closed_loop_planner_options(world.robot());
+  options.flood_weight = options.heuristic_weight;
+  const std::array<double, 2> goal{-11.294, -8.741};
+  int planned = 0;
+  for (const double dx : {-0.3, 0.0, 0.3}) {
+    for (const double dy : {-0.3, 0.0, 0.3}) {
+      const std::array<double, 2> start{6.107 + dx, 20.468 + dy};
+      if (!world.field().footprint_free(start[0], start[1], world.planning_radius_m())) continue;
+      PlanningProblem problem = planning_problem(at_rest(start), goal);
+      problem.termination = navigator_termination();
+      const PlanResult plan =
+          plan_on_lattice(world.constants(), world.planning_map(), world.library(), problem, options);
+      ASSERT_TRUE(plan.ok()) << start[0] << ", " << start[1];
+      ++planned;
+      EXPECT_TRUE(plan.smoothed) << start[0] << ", " << start[1];
+      for (const PlanarSegment& segment : plan.chain.segments) {
+        const CollisionReport check =
+            check_collision(world.field(), Chain{{segment}, 0.0}, world.constants(), world.planning_radius_m());
+        ASSERT_TRUE(check.collision_free);
+        const double allowed =
+            std::max(0.3, std::sqrt(2.0 * options.objective.braking_decel_mps2 * check.min_clearance_m));
+        EXPECT_LE(max_speed_mps(segment, world.constants()), allowed * 1.001) << start[0] << ", " << start[1];
+      }
+    }
+  }
+  EXPECT_GE(planned, 6);
+}
+
 TEST(Navigator, WithoutAPlanItAsksNothing) {
   Navigator navigator(depot(), {25.0, 7.3}, {});
   EXPECT_FALSE(navigator.respond(0.0, measured_at({AxisState{2.5, 0, 0, 0, 0}, AxisState{2.0, 0, 0, 0, 0}})).tracking);
