@@ -45,6 +45,9 @@ foreach(node planner sim map)
   # ROS's headers are not -Wpedantic clean; they are system headers here.
   target_link_libraries(flatnav_${node}_node PRIVATE flatnav_ros_bridge PkgConfig::FLATNAV_ROS)
 endforeach()
+# Its lock is nav's priority-inheriting mutex (a header of C++17; linking nav would make the node C++20,
+# which ROS 1's headers are not).
+target_include_directories(flatnav_planner_node PRIVATE ${FLATNAV_REPO_DIR}/nav/include)
 
 # The package folder of the plain build: package.xml, the launch files and the maps beside the nodes.
 if(NOT CATKIN_DEVEL_PREFIX)

@@ -102,7 +102,8 @@ Navigator::Navigator(const NavigationWorld& world, const std::array<double, 2>& 
       detector_(options.replan) {}
 
 void Navigator::request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason,
-                        double budget_ms, long max_expansions, std::shared_ptr<const Chain> rejoin) {
+                        double budget_ms, long max_expansions, std::shared_ptr<const Chain> rejoin,
+                        PlanningWorker::Wake wake) {
   SearchRequest r;
   r.id = worker_->next_id();
   r.start = start;
@@ -112,7 +113,7 @@ void Navigator::request(const PlanarState& start, double adopt_at_s, bool moving
   r.max_expansions = max_expansions;
   r.from_rest = from_rest;
   r.rejoin = std::move(rejoin);
-  worker_->submit(r);
+  worker_->submit(r, wake);
   pending_ = Pending{r.id, adopt_at_s, moving, reason};
   answer_.reset();
 }
@@ -150,7 +151,8 @@ PlanResult Navigator::plan_from_state(const PlanarState& measured, double t_plan
   return from_rest;
 }
 
-void Navigator::request_goal(const std::array<double, 2>& goal_m, const PlanarState& measured, double t_plan_s) {
+void Navigator::request_goal(const std::array<double, 2>& goal_m, const PlanarState& measured, double t_plan_s,
+                             PlanningWorker::Wake wake) {
   goal_m_ = goal_m;
   has_goal_ = true;
   goal_plan_.reset();  // to the old goal: no rejoining it
@@ -159,14 +161,15 @@ void Navigator::request_goal(const std::array<double, 2>& goal_m, const PlanarSt
   if (reference_ && !stopping_) {
     const double adopt_s = t_plan_s + options_.search_horizon_s;
     request(reference_->at(adopt_s), adopt_s, true, false, "new goal", options_.moving_search_budget_ms,
-            options_.termination.max_expansions);
+            options_.termination.max_expansions, nullptr, wake);
   } else if (reference_ || speed_of(measured) < kMovingSpeed_mps) {
     // Standing (or stopping): from where the reference ends at rest, or where the robot stands.
     const PlanarState at = reference_ ? reference_->at(reference_->end_time_s()) : measured;
     request(at_rest({at.x.x_m, at.y.x_m}), t_plan_s, false, true, "new goal", budget_ms,
-            options_.termination.max_expansions);
+            options_.termination.max_expansions, nullptr, wake);
   } else {
-    request(measured, t_plan_s, false, false, "new goal", budget_ms, options_.termination.max_expansions);
+    request(measured, t_plan_s, false, false, "new goal", budget_ms, options_.termination.max_expansions, nullptr,
+            wake);
   }
 }
 

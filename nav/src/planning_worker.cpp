@@ -146,7 +146,7 @@ PlanningWorker::PlanningWorker(std::unique_ptr<Searcher> searcher, const FlatCon
 
 PlanningWorker::~PlanningWorker() {
   {
-    const std::lock_guard<std::mutex> lock(mutex_);
+    const std::lock_guard<detail::PiMutex> lock(mutex_);
     stop_ = true;
     cancel_.store(true);
   }
@@ -154,17 +154,19 @@ PlanningWorker::~PlanningWorker() {
   thread_.join();
 }
 
-void PlanningWorker::submit(const SearchRequest& request) {
+void PlanningWorker::submit(const SearchRequest& request, Wake wake) {
   {
-    const std::lock_guard<std::mutex> lock(mutex_);
+    const std::lock_guard<detail::PiMutex> lock(mutex_);
     request_ = request;
     if (searching_) cancel_.store(true);
   }
-  wake_.notify_one();
+  if (wake == Wake::kNow) wake_.notify_one();
 }
 
+void PlanningWorker::wake() { wake_.notify_one(); }
+
 std::optional<SearchAnswer> PlanningWorker::poll() {
-  const std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+  const std::unique_lock<detail::PiMutex> lock(mutex_, std::try_to_lock);
   if (!lock.owns_lock() || !answer_) return std::nullopt;
   std::optional<SearchAnswer> out = std::move(answer_);
   answer_.reset();
@@ -172,7 +174,7 @@ std::optional<SearchAnswer> PlanningWorker::poll() {
 }
 
 SearchAnswer PlanningWorker::wait_for(long id) {
-  std::unique_lock<std::mutex> lock(mutex_);
+  std::unique_lock<detail::PiMutex> lock(mutex_);
   for (;;) {
     answered_.wait(lock, [&] { return answer_.has_value(); });
     SearchAnswer out = std::move(*answer_);
@@ -182,7 +184,7 @@ SearchAnswer PlanningWorker::wait_for(long id) {
 }
 
 bool PlanningWorker::busy() {
-  const std::lock_guard<std::mutex> lock(mutex_);
+  const std::lock_guard<detail::PiMutex> lock(mutex_);
   return searching_ || request_.has_value();
 }
 
@@ -194,7 +196,7 @@ void PlanningWorker::run() {
   for (;;) {
     SearchRequest request;
     {
-      std::unique_lock<std::mutex> lock(mutex_);
+      std::unique_lock<detail::PiMutex> lock(mutex_);
       wake_.wait(lock, [&] { return stop_ || request_.has_value(); });
       if (stop_) return;
       request = *request_;
@@ -209,8 +211,10 @@ void PlanningWorker::run() {
       answer.reference = Reference::from_chain(answer.result.chain, constants_);
     }
     answer.search_ms = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+    std::optional<SearchAnswer> unread;  // an answer nobody took: destroyed after the lock
     {
-      const std::lock_guard<std::mutex> lock(mutex_);
+      const std::lock_guard<detail::PiMutex> lock(mutex_);
+      unread = std::move(answer_);
       answer_ = std::move(answer);
       searching_ = false;
     }

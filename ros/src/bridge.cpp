@@ -121,6 +121,8 @@ struct Planner::Impl {
   /// when no goal's search is pending.
   std::string goal_event;
   std::optional<DisturbanceDetector> noise;  // the odometry's noise floor, kept from navigator to navigator
+  bool hold_wakeups = false;                 // Planner::hold_wakeups
+  std::shared_ptr<PlanningWorker> to_wake;   // asked for a search, and not woken yet
 
   /// Worlds and navigators no longer used, kept until a node lets them go outside its lock
   /// (Planner::take_retired): a navigator's destructor waits for its search.
@@ -166,7 +168,9 @@ struct Planner::Impl {
       // The same odometry: its noise floor carries on (a fresh one would take the first jitter for a push).
       if (noise) navigator->keep_noise_floor_of(*noise);
     }
-    navigator->request_goal(*goal, to_state(measured), t_s);
+    navigator->request_goal(*goal, to_state(measured), t_s,
+                            hold_wakeups ? PlanningWorker::Wake::kLater : PlanningWorker::Wake::kNow);
+    if (hold_wakeups) to_wake = worker;
     goal_event = event;
   }
 };
@@ -331,6 +335,13 @@ Retired::Retired() = default;
 Retired::~Retired() = default;
 Retired::Retired(Retired&&) noexcept = default;
 Retired& Retired::operator=(Retired&&) noexcept = default;
+
+void Planner::hold_wakeups() { impl_->hold_wakeups = true; }
+
+std::function<void()> Planner::take_wakeup() {
+  if (!impl_->to_wake) return {};
+  return [worker = std::move(impl_->to_wake)] { worker->wake(); };
+}
 
 Retired Planner::take_retired() {
   Retired out;

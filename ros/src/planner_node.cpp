@@ -42,6 +42,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -51,6 +52,7 @@
 #include <thread>
 #include <vector>
 
+#include "flatnav/nav/detail/pi_mutex.hpp"
 #include "flatnav/ros/bridge.hpp"
 #include "flatnav/ros/laser.hpp"
 #include "master_watch.hpp"
@@ -111,37 +113,22 @@ class WallThrottle {
   std::chrono::steady_clock::time_point next_{};
 };
 
+/// printf into a string (for log lines, which the step publisher's thread writes out).
+template <class... Args>
+std::string printed(const char* format, Args... args) {
+  const int length = std::snprintf(nullptr, 0, format, args...);
+  std::string out(static_cast<std::size_t>(std::max(0, length)), '\0');
+  std::snprintf(out.data(), out.size() + 1, format, args...);
+  return out;
+}
+
 std::string status_json(const std::string& event, double ms) {
   char timing[64] = "";
   if (ms >= 0.0) std::snprintf(timing, sizeof timing, ", \"planning_ms\": %.3f", ms);
   return "{\"event\": \"" + flatnav::ros_msgs::json_escaped(event) + "\"" + timing + "}";
 }
 
-/// The Path and the trajectory of each new plan, sampled and published on a thread of its own, in the
-/// order the plans came, each followed by the status line that reports it.
-/// A mutex with priority inheritance. The control step runs on SCHED_FIFO (~realtime_priority): a
-/// thread of normal priority that holds a lock the step waits for then runs at the step's priority
-/// until it lets go. With a std::mutex the holder could be preempted by any other thread meanwhile,
-/// and the step waited for that too (milliseconds, at times).
-class PiMutex {
- public:
-  PiMutex() {
-    pthread_mutexattr_t attributes;
-    pthread_mutexattr_init(&attributes);
-    pthread_mutexattr_setprotocol(&attributes, PTHREAD_PRIO_INHERIT);
-    pthread_mutex_init(&mutex_, &attributes);
-    pthread_mutexattr_destroy(&attributes);
-  }
-  ~PiMutex() { pthread_mutex_destroy(&mutex_); }
-  PiMutex(const PiMutex&) = delete;
-  PiMutex& operator=(const PiMutex&) = delete;
-  void lock() { pthread_mutex_lock(&mutex_); }
-  bool try_lock() { return pthread_mutex_trylock(&mutex_) == 0; }
-  void unlock() { pthread_mutex_unlock(&mutex_); }
-
- private:
-  pthread_mutex_t mutex_;
-};
+using flatnav::detail::PiMutex;  // the node's lock: a control step on SCHED_FIFO waits for it
 
 /// A wake-up for a thread that waits for work (a POSIX semaphore, one post per piece of work or
 /// stop). Posting takes no lock: a control step that queues work never waits for the thread it wakes,
@@ -162,6 +149,18 @@ class Wakeup {
   sem_t semaphore_;
 };
 
+enum class LogLevel { kInfo, kWarn, kError };
+
+void write_log(LogLevel level, const std::string& line) {
+  switch (level) {
+    case LogLevel::kInfo: ROS_INFO("%s", line.c_str()); break;
+    case LogLevel::kWarn: ROS_WARN("%s", line.c_str()); break;
+    case LogLevel::kError: ROS_ERROR("%s", line.c_str()); break;
+  }
+}
+
+/// The Path and the trajectory of each new plan, sampled and published on a thread of its own, in the
+/// order the plans came, each followed by the status line that reports it; and the node's log lines.
 class PlanPublisher {
  public:
   PlanPublisher(ros::Publisher path, ros::Publisher trajectory, ros::Publisher joint_trajectory, ros::Publisher status,
@@ -196,6 +195,16 @@ class PlanPublisher {
     }
     wake_.post();
   }
+  /// Queues a line for the node's log. rosconsole takes locks of its own and writes the line out (a
+  /// write may wait for the disk): that is done on this thread, at the normal priority, never in a
+  /// control step, under the node's lock or before a step's answer.
+  void log(LogLevel level, std::string line) {
+    {
+      const std::lock_guard<PiMutex> lock(mutex_);
+      logs_.push_back({level, std::move(line)});
+    }
+    wake_.post();
+  }
 
  private:
   struct Item {
@@ -208,29 +217,29 @@ class PlanPublisher {
     const sched_param normal{};  // sampling and sending at the normal priority, whatever the node's
     pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
     for (;;) {
-      Item item;
+      std::optional<Item> item;
+      std::deque<std::pair<LogLevel, std::string>> logs;
       {
         wake_.wait();
         const std::lock_guard<PiMutex> lock(mutex_);
-        if (queue_.empty()) {
-          if (stop_) return;  // stopped, and everything queued was sent
-          continue;
-        }
-        item = std::move(queue_.front());
-        queue_.pop_front();
+        logs.swap(logs_);
+        if (queue_.empty() && logs.empty() && stop_) return;  // stopped, and everything queued was sent
+        if (!queue_.empty()) item = std::move(queue_.front()), queue_.pop_front();
       }
+      for (const auto& [level, line] : logs) write_log(level, line);
+      if (!item) continue;  // a wake-up for log lines only
       // The Path first, from a tenth of a second's sampling: a viewer has it before the control-rate
       // trajectory (about 500 samples a second) is sampled and sent. Each is serialized here, not
       // under roscpp's publishing lock (serialized_message.hpp), and sent at the step's priority
       // (the step's answers wait for that lock while this thread holds it: it must not be preempted).
       using flatnav::ros_msgs::serialized;
-      const auto path = serialized(flatnav::ros_msgs::path_message(item.plan.sample(kPathPeriod_s), frame_));
+      const auto path = serialized(flatnav::ros_msgs::path_message(item->plan.sample(kPathPeriod_s), frame_));
       at_publish_priority([&] { path_.publish(path); });
-      const std::vector<flatnav::ros_bridge::TrajectoryPoint> samples = item.plan.sample(period_s_);
-      const auto table = serialized(flatnav::ros_msgs::trajectory_message(samples, lean_limit_rad_, item.number));
+      const std::vector<flatnav::ros_bridge::TrajectoryPoint> samples = item->plan.sample(period_s_);
+      const auto table = serialized(flatnav::ros_msgs::trajectory_message(samples, lean_limit_rad_, item->number));
       const auto joints = serialized(flatnav::ros_msgs::joint_trajectory_message(samples, frame_));
       std_msgs::String s;
-      s.data = item.status;
+      s.data = item->status;
       at_publish_priority([&] {
         trajectory_.publish(table);
         joint_trajectory_.publish(joints);
@@ -257,6 +266,7 @@ class PlanPublisher {
   PiMutex mutex_;
   Wakeup wake_;
   std::deque<Item> queue_;
+  std::deque<std::pair<LogLevel, std::string>> logs_;
   bool stop_ = false;
   std::thread thread_;  // last: started once everything above is constructed
 };
@@ -315,11 +325,25 @@ class StepPublisher {
     }
     wake_.post();
   }
+
   /// Sends on SCHED_FIFO at `priority` (the control step's, so that its answers go out as promptly as
   /// it makes them); false, with errno's text in `why`, when that is refused.
   bool set_realtime_priority(int priority, std::string& why) {
     const sched_param param{priority};
     const int error = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &param);
+    if (error != 0) why = std::strerror(error);
+    return error == 0;
+  }
+  /// Runs this thread on the caller's CPU, and keeps the caller there too; false, with errno's text
+  /// in `why`, when that is refused. A step then wakes this thread without an interprocessor
+  /// interrupt (on a virtual machine an exit to the host, which held a step for milliseconds at
+  /// times); at the step's priority it sends the answer as soon as the step is done.
+  bool share_cpu_with_caller(std::string& why) {
+    cpu_set_t cpus;
+    CPU_ZERO(&cpus);
+    CPU_SET(sched_getcpu(), &cpus);
+    int error = pthread_setaffinity_np(pthread_self(), sizeof cpus, &cpus);
+    if (error == 0) error = pthread_setaffinity_np(thread_.native_handle(), sizeof cpus, &cpus);
     if (error != 0) why = std::strerror(error);
     return error == 0;
   }
@@ -391,23 +415,50 @@ class StepPublisher {
 
 using MoveBaseServer = actionlib::ActionServer<move_base_msgs::MoveBaseAction>;
 
+/// What a handler does once it has let go of the node's lock: actionlib's replies, each of which
+/// publishes (and waits for roscpp's lock, which threads of normal priority hold too). Declared
+/// before the lock, it runs after the lock is released.
+class AfterUnlock {
+ public:
+  AfterUnlock() = default;
+  ~AfterUnlock() {
+    for (const std::function<void()>& call : calls_) call();
+  }
+  AfterUnlock(const AfterUnlock&) = delete;
+  AfterUnlock& operator=(const AfterUnlock&) = delete;
+  void then(std::function<void()> call) { calls_.push_back(std::move(call)); }
+
+ private:
+  std::vector<std::function<void()>> calls_;
+};
+
 /// The node's lock as the second thread's handlers take it: what the planner retired meanwhile (an
 /// old map's world, a navigator whose search still runs) is destroyed after the lock is released,
-/// so that a control step never waits for it.
+/// and the search it asked for is woken then (Planner::hold_wakeups), so that a control step never
+/// waits for either.
+/// It also keeps the longest its holder held the lock in `held_max_ms` (the node's diagnostics: a
+/// control step waits that long at worst).
 class SlowLock {
  public:
-  SlowLock(PiMutex& mutex, Planner& planner) : planner_(planner), lock_(mutex) {}
+  SlowLock(PiMutex& mutex, Planner& planner, double& held_max_ms)
+      : planner_(planner), held_max_ms_(held_max_ms), lock_(mutex), taken_(std::chrono::steady_clock::now()) {}
   ~SlowLock() {
     retired_ = planner_.take_retired();
+    const std::function<void()> wakeup = planner_.take_wakeup();
+    const double held_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - taken_).count();
+    held_max_ms_ = std::max(held_max_ms_, held_ms);
     lock_.unlock();
-  }  // then retired_ goes, unlocked
+    if (wakeup) wakeup();  // the search asked for under the lock
+  }                        // then retired_ goes, unlocked
   SlowLock(const SlowLock&) = delete;
   SlowLock& operator=(const SlowLock&) = delete;
 
  private:
   Planner& planner_;
+  double& held_max_ms_;
   flatnav::ros_bridge::Retired retired_;  // destroyed after lock_
   std::unique_lock<PiMutex> lock_;
+  std::chrono::steady_clock::time_point taken_;
 };
 
 /// The move_base action's goal being driven to, if any, and what became of a goal (the control
@@ -423,6 +474,7 @@ class PlannerNode {
   PlannerNode(ros::NodeHandle& nh, ros::NodeHandle& slow_nh, ros::NodeHandle& pnh, std::unique_ptr<Planner> planner,
               std::string frame)
       : planner_(std::move(planner)), frame_(std::move(frame)), slow_nh_(slow_nh) {
+    planner_->hold_wakeups();  // every set_goal and use_map is under a SlowLock, which wakes the search
     path_ = nh.advertise<nav_msgs::Path>("flatnav/plan", 1, true);
     trajectory_ = nh.advertise<std_msgs::Float64MultiArray>("flatnav/trajectory", 1, true);
     joint_trajectory_ = nh.advertise<trajectory_msgs::MultiDOFJointTrajectory>("flatnav/joint_trajectory", 1, true);
@@ -454,7 +506,7 @@ class PlannerNode {
   /// The step's answers sent at the control step's real-time priority (see StepPublisher).
   bool answer_at_priority(int priority, std::string& why) {
     publisher_->set_publish_priority(priority);
-    return step_publisher_->set_realtime_priority(priority, why);
+    return step_publisher_->set_realtime_priority(priority, why) && step_publisher_->share_cpu_with_caller(why);
   }
 
  private:
@@ -478,22 +530,26 @@ class PlannerNode {
         flatnav::ros_bridge::PreparedMap second = planner_->prepare_map(*layer);
       }
     }
-    const SlowLock lock(mutex_, *planner_);
+    // What the new map replaces holds whole worlds: destroyed after the lock.
+    std::unique_ptr<flatnav::ros_bridge::PreparedMap> replaced;
+    std::unique_ptr<flatnav::ros_bridge::ObstacleLayer> replaced_layer;
+    const SlowLock lock(mutex_, *planner_, held_max_ms_.map);
     const bool had_plan = planner_->has_plan();
     const std::string why = unrotated
                                 ? planner_->use_map(std::move(prepared), measured_, t_s_)
                                 : std::string("the map is rotated (its origin's orientation is not the identity)");
     if (!why.empty()) {
-      ROS_ERROR("flatnav_planner: map rejected: %s", why.c_str());
+      log(LogLevel::kError, "flatnav_planner: map rejected: %s", why.c_str());
       publish_status("map rejected: " + why);
       return;
     }
-    ROS_INFO("flatnav_planner: map %d x %d at %.3f m", msg->info.width, msg->info.height, msg->info.resolution);
+    log(LogLevel::kInfo, "flatnav_planner: map %d x %d at %.3f m", msg->info.width, msg->info.height,
+        msg->info.resolution);
     publish_status("map ok");
-    layer_ = std::move(layer);
-    pending_map_.reset();
+    replaced_layer = std::move(layer_), layer_ = std::move(layer);
+    replaced = std::move(pending_map_);
     if (had_plan && !planner_->has_plan()) {
-      ROS_ERROR("flatnav_planner: the goal has no plan on the new map");
+      log(LogLevel::kError, "flatnav_planner: the goal has no plan on the new map");
       publish_hold("new map: no plan for the goal: holding");
       outcome_of_action_goal(ActionOutcome::Kind::kAborted, "no plan for the goal on the new map");
     }
@@ -523,26 +579,28 @@ class PlannerNode {
     PlanCopy followed;
     double t_s = 0.0;
     {
-      const SlowLock lock(mutex_, *planner_);
+      const SlowLock lock(mutex_, *planner_, held_max_ms_.scan);
       followed = planner_->current_plan(), t_s = t_s_;
     }
     // Checked outside the lock (it runs the continuous collision checks of the whole plan).
     const bool blocked = Planner::plan_blocked(followed, prepared, t_s);
-    const SlowLock lock(mutex_, *planner_);
+    std::unique_ptr<flatnav::ros_bridge::PreparedMap> replaced;  // a whole world: destroyed after the lock
+    const SlowLock lock(mutex_, *planner_, held_max_ms_.scan);
+    replaced = std::move(pending_map_);
     if (!followed.empty() && !blocked) {
       pending_map_ = std::make_unique<flatnav::ros_bridge::PreparedMap>(std::move(prepared));
       return;
     }
-    pending_map_.reset();
     const bool had_plan = planner_->has_plan();
     const std::string why = planner_->use_map(std::move(prepared), measured_, t_s_);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - received).count();
     if (!why.empty()) {
-      ROS_ERROR("flatnav_planner: the map with the scan's obstacles is refused: %s", why.c_str());
+      log(LogLevel::kError, "flatnav_planner: the map with the scan's obstacles is refused: %s", why.c_str());
       return;
     }
     if (had_plan) {
-      ROS_WARN("flatnav_planner: an obstacle on the plan (%ld cells seen): planning again", layer_->marked_cells());
+      log(LogLevel::kWarn, "flatnav_planner: an obstacle on the plan (%ld cells seen): planning again",
+          layer_->marked_cells());
       publish_status("obstacle on the plan: planning again", ms);
       obstacle_scan_ = received;  // the plan that answers it reports the time from this scan
     }
@@ -566,9 +624,9 @@ class PlannerNode {
     }
     if (!placed) {
       if (unplaced_scan_frames_.insert(frame).second) {
-        ROS_ERROR("flatnav_planner: a scan in frame '%s' ignored: no transform to '%s' at its stamp", frame.c_str(),
-                  frame_.c_str());
-        const SlowLock lock(mutex_, *planner_);
+        log(LogLevel::kError, "flatnav_planner: a scan in frame '%s' ignored: no transform to '%s' at its stamp",
+            frame.c_str(), frame_.c_str());
+        const SlowLock lock(mutex_, *planner_, held_max_ms_.scan);
         publish_status("scan ignored: no transform from '" + frame + "' to '" + frame_ + "' at its stamp");
       }
       return false;
@@ -582,8 +640,9 @@ class PlannerNode {
   void on_simple_goal(const geometry_msgs::PoseStamped::ConstPtr& msg) {
     double x = 0.0, y = 0.0;
     if (!goal_in_planning_frame(*msg, x, y)) return;
-    const SlowLock lock(mutex_, *planner_);
-    end_action_goal_locked("preempted by a goal on move_base_simple/goal", false);
+    AfterUnlock after;
+    const SlowLock lock(mutex_, *planner_, held_max_ms_.goal);
+    end_action_goal_locked("preempted by a goal on move_base_simple/goal", after);
     set_goal_locked(x, y);
   }
 
@@ -594,12 +653,13 @@ class PlannerNode {
       handle.setRejected(move_base_msgs::MoveBaseResult(), last_goal_problem_);
       return;
     }
-    const SlowLock lock(mutex_, *planner_);
-    end_action_goal_locked("preempted by a new goal", false);
-    handle.setAccepted("planning");
+    AfterUnlock after;
+    const SlowLock lock(mutex_, *planner_, held_max_ms_.goal);
+    end_action_goal_locked("preempted by a new goal", after);
+    after.then([handle]() mutable { handle.setAccepted("planning"); });
     const std::string why = set_goal_locked(x, y);
     if (!why.empty()) {
-      handle.setAborted(move_base_msgs::MoveBaseResult(), why);
+      after.then([handle, why]() mutable { handle.setAborted(move_base_msgs::MoveBaseResult(), why); });
       return;
     }
     action_goal_ = handle;
@@ -607,43 +667,46 @@ class PlannerNode {
   }
 
   void on_action_cancel(MoveBaseServer::GoalHandle handle) {
-    const SlowLock lock(mutex_, *planner_);
+    AfterUnlock after;
+    const SlowLock lock(mutex_, *planner_, held_max_ms_.cancel);
     if (!action_goal_ || !(*action_goal_ == handle)) {
-      handle.setCanceled(move_base_msgs::MoveBaseResult(), "cancelled before it was driven to");
+      after.then([handle]() mutable {
+        handle.setCanceled(move_base_msgs::MoveBaseResult(), "cancelled before it was driven to");
+      });
       return;
     }
     const std::string why = planner_->stop(t_s_, measured_);
     if (why.empty()) {
       publish_plan(planner_current_plan(), "stop ok (cancelled)", -1.0);
-      ROS_INFO("flatnav_planner: goal cancelled: braking to a stop");
+      log(LogLevel::kInfo, "flatnav_planner: goal cancelled: braking to a stop");
     } else {
-      ROS_ERROR("flatnav_planner: goal cancelled, but %s", why.c_str());
+      log(LogLevel::kError, "flatnav_planner: goal cancelled, but %s", why.c_str());
     }
-    end_action_goal_locked(why.empty() ? "cancelled: braking to a stop" : "cancelled: " + why, true);
+    end_action_goal_locked(why.empty() ? "cancelled: braking to a stop" : "cancelled: " + why, after);
   }
 
   /// Sets the goal; empty when asked for (the answer comes in a later step), else why not.
   std::string set_goal_locked(double x, double y) {
     if (!have_odom_) {
-      ROS_ERROR("flatnav_planner: goal ignored: no odometry yet");
+      log(LogLevel::kError, "flatnav_planner: goal ignored: no odometry yet");
       publish_status("goal ignored: no odometry yet");
       return "no odometry yet";
     }
     if (pending_map_) {  // what the laser has seen since the plan was made
       const std::string refused = planner_->use_map(std::move(*pending_map_), measured_, t_s_);
       if (!refused.empty())
-        ROS_ERROR("flatnav_planner: the map with the scan's obstacles is refused: %s", refused.c_str());
+        log(LogLevel::kError, "flatnav_planner: the map with the scan's obstacles is refused: %s", refused.c_str());
       pending_map_.reset();
     }
     const bool had_plan = planner_->has_plan();
     const std::string why = planner_->set_goal(x, y, measured_, t_s_);
     if (!why.empty()) {
-      ROS_ERROR("flatnav_planner: goal (%g, %g) rejected: %s", x, y, why.c_str());
+      log(LogLevel::kError, "flatnav_planner: goal (%g, %g) rejected: %s", x, y, why.c_str());
       publish_status("goal rejected: " + why);
       if (had_plan && !planner_->has_plan()) publish_hold("no plan: holding");
       return why;
     }
-    ROS_INFO("flatnav_planner: planning to (%g, %g)", x, y);
+    log(LogLevel::kInfo, "flatnav_planner: planning to (%g, %g)", x, y);
     publish_status("planning");
     return {};
   }
@@ -655,7 +718,8 @@ class PlannerNode {
     x = goal.pose.position.x, y = goal.pose.position.y;
     const geometry_msgs::Quaternion& q = goal.pose.orientation;
     if (!yaw_reported_ && std::abs(flatnav::ros_bridge::yaw_of_quaternion(q.w, q.x, q.y, q.z)) > 1e-6) {
-      ROS_WARN("flatnav_planner: a goal's orientation is ignored: the ballbot has no heading to plan (said once)");
+      log(LogLevel::kWarn,
+          "flatnav_planner: a goal's orientation is ignored: the ballbot has no heading to plan (said once)");
       yaw_reported_ = true;
     }
     if (frame.empty() || frame == frame_) return true;
@@ -664,7 +728,7 @@ class PlannerNode {
       t = tf_.lookupTransform(frame_, frame, ros::Time(0));
     } catch (const tf2::TransformException&) {
       last_goal_problem_ = "goal ignored: no transform from '" + frame + "' to '" + frame_ + "'";
-      ROS_ERROR("flatnav_planner: %s", last_goal_problem_.c_str());
+      log(LogLevel::kError, "flatnav_planner: %s", last_goal_problem_.c_str());
       std::lock_guard<PiMutex> lock(mutex_);
       publish_status(last_goal_problem_);
       return false;
@@ -678,11 +742,12 @@ class PlannerNode {
     return true;
   }
 
-  /// Ends the move_base goal being driven to, if any: cancelled (`cancelled`) or preempted.
-  void end_action_goal_locked(const std::string& text, bool cancelled) {
+  /// Ends the move_base goal being driven to, if any, cancelled or preempted (both end as actionlib's
+  /// PREEMPTED, with the reason), once the lock is released.
+  void end_action_goal_locked(const std::string& text, AfterUnlock& after) {
     if (!action_goal_) return;
-    (void)cancelled;  // a preempted goal ends as cancelled too (actionlib's PREEMPTED), with the reason
-    action_goal_->setCanceled(move_base_msgs::MoveBaseResult(), text);
+    after.then(
+        [handle = *action_goal_, text]() mutable { handle.setCanceled(move_base_msgs::MoveBaseResult(), text); });
     action_goal_.reset();
     action_goal_number_ = 0;
   }
@@ -702,7 +767,7 @@ class PlannerNode {
     std::optional<ActionOutcome> outcome;
     std::optional<move_base_msgs::MoveBaseFeedback> feedback;
     {
-      const SlowLock lock(mutex_, *planner_);
+      const SlowLock lock(mutex_, *planner_, held_max_ms_.feedback);
       outcomes.swap(outcomes_);
       for (const ActionOutcome& o : outcomes) {
         if (!action_goal_ || o.goal_number != action_goal_number_) continue;  // a goal since replaced
@@ -735,8 +800,8 @@ class PlannerNode {
     if (!frame.empty() && frame != frame_ && flatnav::ros_bridge::finite(m) &&
         !to_planning_frame(frame, msg->header.stamp, m)) {
       if (untransformed_log_.ready())
-        ROS_ERROR("flatnav_planner: odometry in frame '%s' ignored: no transform to '%s'", frame.c_str(),
-                  frame_.c_str());
+        log(LogLevel::kError, "flatnav_planner: odometry in frame '%s' ignored: no transform to '%s'", frame.c_str(),
+            frame_.c_str());
       std::lock_guard<PiMutex> lock(mutex_);
       if (untransformed_frames_.insert(frame).second)
         publish_status("odometry ignored: no transform from '" + frame + "' to '" + frame_ + "'");
@@ -744,10 +809,13 @@ class PlannerNode {
       return;
     }
     std::lock_guard<PiMutex> lock(mutex_);
-    lock_wait_max_ms_ = std::max(lock_wait_max_ms_, since_ms(begin));
+    StepSections sections;
+    sections.lock_wait_ms = since_ms(begin);
+    lock_wait_max_ms_ = std::max(lock_wait_max_ms_, sections.lock_wait_ms);
     if (!flatnav::ros_bridge::finite(m)) {
       if (bad_odometry_log_.ready())
-        ROS_ERROR("flatnav_planner: odometry with a value that is not finite (or not a unit quaternion): ignored");
+        log(LogLevel::kError,
+            "flatnav_planner: odometry with a value that is not finite (or not a unit quaternion): ignored");
       if (!bad_odometry_reported_) publish_status("odometry ignored: a value is not finite");
       bad_odometry_reported_ = true;
       answer_refused(msg->header.stamp);
@@ -757,8 +825,13 @@ class PlannerNode {
     measured_ = m, t_s_ = msg->header.stamp.toSec(), have_odom_ = true;
     const auto stepped = std::chrono::steady_clock::now();
     ControlStep step = planner_->step(t_s_, m);
-    navigator_times_ms_.add(since_ms(stepped));
+    sections.navigator_ms = since_ms(stepped);
+    navigator_times_ms_.add(sections.navigator_ms);
     const auto answered = std::chrono::steady_clock::now();
+    sections.kind = step.new_plan         ? "a new plan"
+                    : step.dropped_plan   ? "a dropped plan"
+                    : !step.event.empty() ? "an event"
+                                          : "none";
     if (step.new_plan) {
       publish_plan(std::move(step.plan), step.event, step.event_ms);
       if (obstacle_scan_) {
@@ -768,7 +841,7 @@ class PlannerNode {
         obstacle_scan_.reset();
       }
     } else if (step.dropped_plan) {
-      ROS_ERROR("flatnav_planner: %s", step.event.c_str());
+      log(LogLevel::kError, "flatnav_planner: %s", step.event.c_str());
       publish_status("goal rejected: " + step.event);
       publish_hold("no plan: holding");
       outcome_of_action_goal(ActionOutcome::Kind::kAborted, step.event);
@@ -776,6 +849,8 @@ class PlannerNode {
       publish_status(step.event, step.event_ms);
       if (step.event.rfind("goal rejected", 0) == 0) outcome_of_action_goal(ActionOutcome::Kind::kAborted, step.event);
     }
+    const auto queued = std::chrono::steady_clock::now();
+    sections.events_ms = since_ms(answered);
     StepPublisher::Answer answer;
     answer.tracking = step.tracking, answer.stopping = step.stopping;
     answer.lean_command_limit_rad = step.lean_command_limit_rad, answer.reference = step.reference;
@@ -786,9 +861,18 @@ class PlannerNode {
       outcome_of_action_goal(ActionOutcome::Kind::kSucceeded, "arrived");
     }
     arrived_ = step.arrived;
+    sections.answer_ms = since_ms(queued);
     publish_max_ms_ = std::max(publish_max_ms_, since_ms(answered));
-    step_times_ms_.add(since_ms(begin));
+    sections.total_ms = since_ms(begin);
+    step_times_ms_.add(sections.total_ms);
+    if (sections.total_ms > worst_step_.total_ms) worst_step_ = sections;
   }
+
+  /// Where the slowest control step spent its time, and what it handled (diagnostics).
+  struct StepSections {
+    double total_ms = 0.0, lock_wait_ms = 0.0, navigator_ms = 0.0, events_ms = 0.0, answer_ms = 0.0;
+    const char* kind = "none";  // the navigator's answer: a new plan, an event, ...
+  };
 
   static double since_ms(std::chrono::steady_clock::time_point from) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - from).count();
@@ -820,14 +904,20 @@ class PlannerNode {
 
   bool frame_ok(const std::string& frame, const char* what) {
     if (frame.empty() || frame == frame_) return true;
-    ROS_ERROR("flatnav_planner: %s in frame '%s' ignored: this node plans in '%s'", what, frame.c_str(),
-              frame_.c_str());
+    log(LogLevel::kError, "flatnav_planner: %s in frame '%s' ignored: this node plans in '%s'", what, frame.c_str(),
+        frame_.c_str());
     std::lock_guard<PiMutex> lock(mutex_);
     publish_status(std::string(what) + " ignored: frame '" + frame + "' is not '" + frame_ + "'");
     return false;
   }
 
   PlanCopy planner_current_plan() { return planner_->current_plan(); }
+
+  /// A log line, which the publishing thread writes out (see PlanPublisher::log).
+  template <class... Args>
+  void log(LogLevel level, const char* format, Args... args) {
+    publisher_->log(level, printed(format, args...));
+  }
 
   // ---- Publishing (callers hold the mutex).
 
@@ -837,7 +927,7 @@ class PlannerNode {
     const std::string status = status_json(event, ms);
     remember_status(status);
     publisher_->publish(std::move(plan), plan_number_, status);
-    if (event.rfind("plan ok", 0) == 0) ROS_INFO("flatnav_planner: %s in %.1f ms", event.c_str(), ms);
+    if (event.rfind("plan ok", 0) == 0) log(LogLevel::kInfo, "flatnav_planner: %s in %.1f ms", event.c_str(), ms);
     if (ms >= 0.0) last_planning_ms_ = ms;
   }
 
@@ -875,7 +965,7 @@ class PlannerNode {
     std::optional<std_msgs::String> times;
     diagnostic_msgs::DiagnosticArray health;
     {
-      const SlowLock lock(mutex_, *planner_);
+      const SlowLock lock(mutex_, *planner_, held_max_ms_.report);
       times = step_times_message();
       health = diagnostics();
     }
@@ -890,8 +980,9 @@ class PlannerNode {
     if (t.calls > 0) {
       const double p50 = t.percentile_ms(0.5), p99 = t.percentile_ms(0.99), p999 = t.percentile_ms(0.999);
       if (step_log_.ready())
-        ROS_INFO("flatnav_planner: control step %ld calls, median %.3f ms, p99 %.3f ms, p99.9 %.3f ms, max %.3f ms",
-                 t.calls, p50, p99, p999, t.max_ms);
+        log(LogLevel::kInfo,
+            "flatnav_planner: control step %ld calls, median %.3f ms, p99 %.3f ms, p99.9 %.3f ms, max %.3f ms", t.calls,
+            p50, p99, p999, t.max_ms);
       char text[320];
       std::snprintf(text, sizeof text,
                     "{\"calls\": %ld, \"p50_ms\": %.4f, \"p99_ms\": %.4f, \"p999_ms\": %.4f, \"max_ms\": %.4f, "
@@ -940,6 +1031,17 @@ class PlannerNode {
     value("navigator_step_max_ms", number(navigator_times_ms_.max_ms));
     value("control_lock_wait_max_ms", number(lock_wait_max_ms_));
     value("control_publish_max_ms", number(publish_max_ms_));
+    {
+      const StepSections& w = worst_step_;
+      char text[200];
+      std::snprintf(text, sizeof text, "%.3f ms: lock wait %.3f, navigator %.3f, events %.3f (%s), answer queued %.3f",
+                    w.total_ms, w.lock_wait_ms, w.navigator_ms, w.events_ms, w.kind, w.answer_ms);
+      value("control_slowest_step", text);
+      const LockHolds& h = held_max_ms_;
+      std::snprintf(text, sizeof text, "map %.3f, scan %.3f, goal %.3f, cancel %.3f, feedback %.3f, report %.3f", h.map,
+                    h.scan, h.goal, h.cancel, h.feedback, h.report);
+      value("lock_held_max_ms", text);
+    }
     value("answers_dropped", std::to_string(step_publisher_->dropped()));
     value("answer_send_delay_max_ms", number(step_publisher_->delay_max_ms()));
     value("obstacle_cells", std::to_string(layer_ ? layer_->marked_cells() : 0));  // seen by the laser, not in the map
@@ -981,6 +1083,10 @@ class PlannerNode {
   StepTimes navigator_times_ms_;   // the navigator's own share of each step (the rest is ROS: tf, messages)
   double lock_wait_max_ms_ = 0.0;  // of a step, waiting for the node's lock
   double publish_max_ms_ = 0.0;    // of a step, publishing its answers
+  StepSections worst_step_;
+  struct LockHolds {  // per handler of the second thread: the longest it held the node's lock, ms
+    double map = 0.0, scan = 0.0, goal = 0.0, cancel = 0.0, feedback = 0.0, report = 0.0;
+  } held_max_ms_;
   std::unique_ptr<MoveBaseServer> action_;
   std::optional<MoveBaseServer::GoalHandle> action_goal_;
   long action_goal_number_ = 0, action_goals_ = 0;

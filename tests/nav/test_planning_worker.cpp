@@ -211,5 +211,29 @@ TEST(PlanningWorker, AnswersTheLatestRequestAndDropsNone) {
   EXPECT_FALSE(worker.poll().has_value());
 }
 
+TEST(PlanningWorker, ARequestSubmittedForLaterWaitsForTheWakeUp) {
+  const NavigationWorld& world = depot();
+  auto searcher = std::make_unique<SleepingSearcher>(world, closed_loop_planner_options(world.robot()),
+                                                     std::chrono::milliseconds(0));
+  const SleepingSearcher& counted = *searcher;
+  PlanningWorker worker(std::move(searcher), world.constants());
+  SearchRequest request{1, at_rest({2.5, 2.0}), 0.0, {12.0, 10.5}, 2000.0, 0, true, nullptr};
+  worker.submit(request);  // answered, so that the worker is asleep, waiting for the next request
+  ASSERT_TRUE(worker.wait_for(1).result.ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  request.id = 2;
+  worker.submit(request, PlanningWorker::Wake::kLater);
+  // The sleeping worker is not woken for it: no search starts, however long (a wake-up would have
+  // answered well within this: the search takes milliseconds).
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_EQ(counted.searches.load(), 1);
+  EXPECT_FALSE(worker.poll().has_value());
+  EXPECT_TRUE(worker.busy());  // queued
+  worker.wake();
+  const SearchAnswer answer = worker.wait_for(2);
+  EXPECT_EQ(counted.searches.load(), 2);
+  EXPECT_TRUE(answer.result.ok());
+}
+
 }  // namespace
 }  // namespace flatnav

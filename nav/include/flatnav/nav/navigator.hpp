@@ -212,7 +212,9 @@ class Navigator {
   /// A new goal, without waiting: the search runs on the worker. Following a plan, the new one starts
   /// from where the current reference will be options.search_horizon_s on, and takes over there;
   /// without one, from the measured state (at rest where slow), taken over when it is there.
-  void request_goal(const std::array<double, 2>& goal_m, const PlanarState& measured, double t_plan_s);
+  /// With Wake::kLater the worker sleeps until the caller wakes it (PlanningWorker::wake).
+  void request_goal(const std::array<double, 2>& goal_m, const PlanarState& measured, double t_plan_s,
+                    PlanningWorker::Wake wake = PlanningWorker::Wake::kNow);
   /// Forgets the goal (a goal the caller found to have no plan): no search for it stays pending, is
   /// retried or taken over, and none is asked for until the next request_goal. The robot follows
   /// what it has, the plan or a stop, to its end and stands there (arrived() there); without a plan,
@@ -255,7 +257,8 @@ class Navigator {
   [[nodiscard]] double plan_end_s() const;
   /// Asks the worker for a plan from `start`, to be followed from adopt_at_s.
   void request(const PlanarState& start, double adopt_at_s, bool moving, bool from_rest, const char* reason,
-               double budget_ms, long max_expansions, std::shared_ptr<const Chain> rejoin = nullptr);
+               double budget_ms, long max_expansions, std::shared_ptr<const Chain> rejoin = nullptr,
+               PlanningWorker::Wake wake = PlanningWorker::Wake::kNow);
   /// Takes a finished search in at its hand-over (the step's replan says so).
   void take_answer(double t_plan_s, NavigatorStep& step);
   /// On a disturbance: a rejoin, or a stop and a search from the moving stop.

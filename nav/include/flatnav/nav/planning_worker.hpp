@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "flatnav/control/reference.hpp"
+#include "flatnav/nav/detail/pi_mutex.hpp"
 #include "flatnav/planner/lattice_planner.hpp"
 
 namespace flatnav {
@@ -101,9 +102,15 @@ class PlanningWorker {
   /// A request id no other request to this worker had (the navigators sharing a worker draw theirs
   /// here, so that an answer to one is never taken for another's).
   [[nodiscard]] long next_id() { return next_id_.fetch_add(1) + 1; }
+  /// When a submit wakes the worker: at once, or at the caller's wake() (a caller holding a lock that
+  /// a real-time thread waits for wakes the worker after letting go: a wake-up is a system call, and
+  /// on a virtual machine one took milliseconds at times).
+  enum class Wake { kNow, kLater };
   /// Queues a request. It replaces a queued one the worker has not taken up, and cancels a search
   /// under way (a newer request supersedes it: its answer would be for an id no longer wanted).
-  void submit(const SearchRequest& request);
+  void submit(const SearchRequest& request, Wake wake = Wake::kNow);
+  /// Wakes the worker for a request submitted with Wake::kLater.
+  void wake();
   /// The latest answer, if one is there, without waiting: nullopt also while the worker holds the
   /// mailbox this instant (the caller looks again at its next step).
   [[nodiscard]] std::optional<SearchAnswer> poll();
@@ -119,9 +126,11 @@ class PlanningWorker {
   std::unique_ptr<Searcher> searcher_;
   FlatConstants constants_;
   std::atomic<long> next_id_{0};
-  std::mutex mutex_;
-  std::condition_variable wake_;      // the worker: a request, or stop
-  std::condition_variable answered_;  // wait_for: an answer
+  // Priority-inheriting: a real-time control thread submits and polls, the worker runs at the normal
+  // priority, and a submit must not wait behind the worker's preemption.
+  detail::PiMutex mutex_;
+  std::condition_variable_any wake_;      // the worker: a request, or stop
+  std::condition_variable_any answered_;  // wait_for: an answer
   std::optional<SearchRequest> request_;
   std::optional<SearchAnswer> answer_;
   bool searching_ = false;

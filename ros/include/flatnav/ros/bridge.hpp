@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -161,6 +162,13 @@ class Planner {
   [[nodiscard]] std::string stop(double t_s, const PlanarStateData& measured);
   /// Hands over what the planner no longer uses, to be destroyed by the caller (see Retired).
   [[nodiscard]] Retired take_retired();
+  /// From now on set_goal and use_map ask for their search without waking the search's thread: the
+  /// caller wakes it with take_wakeup() once it has let go of a lock that a control step waits for
+  /// (a wake-up is a system call, and on a virtual machine one took milliseconds at times).
+  void hold_wakeups();
+  /// What wakes the search's thread for the searches asked for since the last call (empty: none).
+  /// It may be called after the caller's lock is released: it holds the thread's mailbox alive.
+  [[nodiscard]] std::function<void()> take_wakeup();
   /// The plan followed now (empty: none).
   [[nodiscard]] PlanCopy current_plan() const;
   /// The goal being driven to, if any: (x, y) in the planning frame.
