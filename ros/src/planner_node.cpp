@@ -1141,6 +1141,9 @@ int main(int argc, char** argv) {
   PlannerNode node(nh, slow_nh, pnh, std::move(planner), frame);
   ros::AsyncSpinner slow_spinner(1, &slow_queue);
   slow_spinner.start();
+  // Its thread too is started before the main thread takes a real-time priority and its CPU (a
+  // thread inherits both): its calls to the master must not run at the step's priority on the step's CPU.
+  const flatnav::ros_nodes::MasterWatch master;
   if (realtime_priority > 0) {
     // The callbacks (the control step) run on this thread: on SCHED_FIFO nothing of normal priority
     // preempts a step. The threads the node starts (searches, publishing) set themselves back to normal.
@@ -1155,7 +1158,6 @@ int main(int argc, char** argv) {
     else
       ROS_INFO("flatnav_planner: control step and its answers on SCHED_FIFO at priority %d", realtime_priority);
   }
-  const flatnav::ros_nodes::MasterWatch master;
   ros::spin();
   return master.exit_code();
 }

@@ -104,7 +104,8 @@ class PlanningWorker {
   [[nodiscard]] long next_id() { return next_id_.fetch_add(1) + 1; }
   /// When a submit wakes the worker: at once, or at the caller's wake() (a caller holding a lock that
   /// a real-time thread waits for wakes the worker after letting go: a wake-up is a system call, and
-  /// on a virtual machine one took milliseconds at times).
+  /// on a virtual machine one took milliseconds at times). A worker that is awake anyway (searching,
+  /// or not yet waiting) takes a kLater request without the wake-up.
   enum class Wake { kNow, kLater };
   /// Queues a request. It replaces a queued one the worker has not taken up, and cancels a search
   /// under way (a newer request supersedes it: its answer would be for an id no longer wanted).
