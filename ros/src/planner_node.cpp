@@ -113,7 +113,7 @@ class WallThrottle {
   std::chrono::steady_clock::time_point next_{};
 };
 
-/// printf into a string (for log lines, which the step publisher's thread writes out).
+/// printf into a string (for log lines, which the plan publisher's thread writes out).
 template <class... Args>
 std::string printed(const char* format, Args... args) {
   const int length = std::snprintf(nullptr, 0, format, args...);
