@@ -222,13 +222,13 @@ class OpenList {
 };
 
 /// The lattice states a search has seen, by packed key: the states in one array in the order they
-/// were first seen, found through an open-addressing index of small slots. The index is what a
-/// lookup touches at random, so it is kept a sixth of the states' size; a search's states lie
-/// together. Cleared in constant time (a new epoch), so a query never pays for the size of the one
-/// before. Pointers into it hold until the next insertion.
+/// were first seen, found through an open-addressing index of 16-byte slots. The index is what a
+/// lookup touches at random, so it is kept small (two slots a state: 32 bytes, against a state's
+/// 80); a search's states lie together. Cleared in constant time (a new epoch), so a query never pays for the size of
+/// the one before. Pointers into it hold until the next insertion.
 class NodeTable {
  public:
-  // A planner's table: 64k index slots (1 MB) and room for the 32k states they may index (3 MB),
+  // A planner's table: 64k index slots (1 MB) and room for the 32k states they may index (2.6 MB),
   // what most queries see, allocated and touched when the planner is built. A planner of one query
   // starts small and grows: faulting in 4 MB would cost more.
   static constexpr std::size_t kPlannerSlots = std::size_t{1} << 16;
