@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "flatnav/primitives/detail/bernstein.hpp"
+#include "flatnav/primitives/planar_extrema.hpp"
 
 namespace flatnav {
 namespace {
@@ -41,21 +42,74 @@ double speed_bound_mps(const PlanarSegment& segment, const FlatConstants& k) {
   return std::hypot(bernstein_abs_bound(v.x), bernstein_abs_bound(v.y));
 }
 
+namespace {
+
+constexpr int kDegree = kNumCoefficients - 1;
+using Bernstein = std::array<double, kDegree + 1>;
+
+/// De Casteljau at the middle: the Bernstein coefficients of the curve's two halves.
+void split_in_half(const Bernstein& b, Bernstein& left, Bernstein& right) {
+  Bernstein work = b;
+  for (int level = 0; level <= kDegree; ++level) {
+    left[level] = work[0];
+    right[kDegree - level] = work[kDegree - level];
+    for (int i = 0; i < kDegree - level; ++i) work[i] = 0.5 * (work[i] + work[i + 1]);
+  }
+}
+
+/// The Bernstein coefficients of the curve on each of kSpeedPieces equal pieces of [0, 1], by halving.
+std::array<Bernstein, kSpeedPieces> pieces_of(const Bernstein& whole) {
+  static_assert((kSpeedPieces & (kSpeedPieces - 1)) == 0, "halving makes a power of two pieces");
+  std::array<Bernstein, kSpeedPieces> pieces{};
+  pieces[0] = whole;
+  for (int count = 1; count < kSpeedPieces; count *= 2) {
+    for (int i = count - 1; i >= 0; --i) split_in_half(Bernstein(pieces[i]), pieces[2 * i], pieces[2 * i + 1]);
+  }
+  return pieces;
+}
+
+double abs_max(const Bernstein& b) {
+  double bound = 0.0;
+  for (const double v : b) bound = std::max(bound, std::abs(v));
+  return bound;
+}
+
+}  // namespace
+
 PreparedSegment prepare_segment(const PlanarSegment& segment, const FlatConstants& k) {
-  return {position_curve(segment, k), segment.duration_s(), std::max(speed_bound_mps(segment, k), 1e-9)};
+  PreparedSegment prepared{position_curve(segment, k), segment.duration_s(), {}, {}};
+  const PlanarPolynomial v = velocity_curve(segment, k);
+  const auto x = pieces_of(detail::to_bernstein<kDegree>(v.x)), y = pieces_of(detail::to_bernstein<kDegree>(v.y));
+  for (int i = 0; i < kSpeedPieces; ++i) {
+    const double speed_bound_mps = std::max(std::hypot(abs_max(x[i]), abs_max(y[i])), 1e-9);
+    prepared.metres_per_unit[i] = speed_bound_mps * prepared.duration_s;
+    prepared.units_per_metre[i] = 1.0 / prepared.metres_per_unit[i];
+  }
+  return prepared;
 }
 
 namespace {
+
+/// The latest clock (unit time, at most 1) up to which the footprint, from clock s, cannot cover
+/// `clearance_m`: the pieces' bounds spent in turn. Past s always (to a piece's end at least, when
+/// the clearance is positive).
+double clear_until(const PreparedSegment& segment, double s, double clearance_m) {
+  for (int i = std::min(static_cast<int>(s * kSpeedPieces), kSpeedPieces - 1); i < kSpeedPieces; ++i) {
+    const double end = static_cast<double>(i + 1) / kSpeedPieces;
+    const double reach = s + clearance_m * segment.units_per_metre[i];
+    if (reach <= end) return reach;
+    clearance_m -= (end - s) * segment.metres_per_unit[i];
+    s = end;
+  }
+  return 1.0;
+}
 
 /// Walks one prepared segment, moved by (dx, dy), whose clock starts at start_s; false at the first contact.
 bool walk_segment(const ClearanceField& field, const PreparedSegment& segment, double dx_m, double dy_m,
                   double footprint_radius_m, double tolerance_m, double start_s, CollisionReport& report) {
   const double search_m = footprint_radius_m + std::max(tolerance_m, field.resolution_m());
-  // Reciprocals: the walk is a chain of dependent steps, and a division would sit on it twice.
-  const double per_duration = 1.0 / segment.duration_s, per_speed = 1.0 / segment.speed_bound_mps;
-  double t_s = 0.0;
+  double s = 0.0;  // the segment's unit clock
   while (true) {
-    const double s = t_s * per_duration;
     const double x = horner(segment.position.x, s) + dx_m, y = horner(segment.position.y, s) + dy_m;
     // The cheap lower bound while it proves the footprint clear; the exact clearance where it cannot
     // (and when the upper bound already shows contact, that is the answer too).
@@ -68,16 +122,15 @@ bool walk_segment(const ClearanceField& field, const PreparedSegment& segment, d
     ++report.steps;
     if (clearance < report.min_clearance_m) {
       report.min_clearance_m = clearance;
-      report.min_clearance_time_s = start_s + t_s;
+      report.min_clearance_time_s = start_s + s * segment.duration_s;
     }
     if (clearance <= tolerance_m) {
       report.collision_free = false;
-      report.first_contact_s = start_s + t_s;
+      report.first_contact_s = start_s + s * segment.duration_s;
       return false;
     }
-    if (t_s >= segment.duration_s) return true;
-    // Within clearance / speed the footprint cannot reach anything.
-    t_s = std::min(segment.duration_s, t_s + clearance * per_speed);
+    if (s >= 1.0) return true;
+    s = clear_until(segment, s, clearance);  // within the clearance the footprint cannot reach anything
   }
 }
 

@@ -4,6 +4,7 @@
 #include <random>
 
 #include "flatnav/maps/collision.hpp"
+#include "flatnav/primitives/planar_extrema.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
 #include "maps_test_support.hpp"
 
@@ -47,6 +48,31 @@ TEST(Collision, SpeedBoundIsAboveTheSampledSpeed) {
   const double bound = speed_bound_mps(chain.segments[0], kCmu);
   EXPECT_GE(bound, max_speed_mps(chain.segments[0], kCmu));
   EXPECT_LE(bound, 3.0 * max_speed_mps(chain.segments[0], kCmu));  // and not uselessly loose
+}
+
+TEST(Collision, EachPieceOfAPreparedSegmentBoundsTheDistanceCoveredThereTighterThanTheWholeSegmentsBound) {
+  const PlanarSegment segment = rest_to_rest(0.0, 0.0, 1.5, 0.4, 3.0).segments.front();
+  const PreparedSegment prepared = prepare_segment(segment, kCmu);
+  const PlanarPolynomial v = velocity_curve(segment, kCmu);
+  const auto at = [](const std::array<double, kNumCoefficients>& c, double s) {
+    double value = 0.0;
+    for (int k = kNumCoefficients - 1; k >= 0; --k) value = value * s + c[k];
+    return value;
+  };
+  double charged_m = 0.0;  // what the walk may assume the whole segment covers
+  for (int i = 0; i < kSpeedPieces; ++i) {
+    for (int j = 0; j <= 200; ++j) {
+      const double s = (i + j / 200.0) / kSpeedPieces;
+      ASSERT_LE(std::hypot(at(v.x, s), at(v.y, s)) * segment.duration_s(), prepared.metres_per_unit[i] + 1e-12) << s;
+    }
+    EXPECT_NEAR(prepared.metres_per_unit[i] * prepared.units_per_metre[i], 1.0, 1e-12);
+    charged_m += prepared.metres_per_unit[i] / kSpeedPieces;
+  }
+  // A rest-to-rest move is slow at its ends, and a piece's Bernstein bound is tighter than the whole
+  // segment's: the pieces charge less than half what the one bound does, and stay within twice the
+  // straight move's own length (which a rest-to-rest nonic covers without turning).
+  EXPECT_LT(charged_m, 0.5 * speed_bound_mps(segment, kCmu) * segment.duration_s());
+  EXPECT_LT(charged_m, 2.0 * std::hypot(1.5, 0.4));
 }
 
 TEST(Collision, FreeMotionIsCollisionFreeWithItsMinimumClearance) {

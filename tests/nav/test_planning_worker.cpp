@@ -65,7 +65,7 @@ bool adopted(const Replan& r, const char* reason) {
 RealClockRun run_on_the_wall_clock(Navigator& navigator, double t_push_s, double seconds, const char* until) {
   const NavigationWorld& world = depot();
   SimulationOptions sim_options;
-  sim_options.pushes = {{t_push_s, 0.6, -0.6}};
+  sim_options.pushes = {{t_push_s, 1.0, -1.0}};
   Simulation sim(world.robot(), at_rest({2.5, 2.0}), 0.0, sim_options);
   const double period_s = world.robot().control_period_s();
   // The plan starts at t = 0; the wall-clock window begins shortly before the push.

@@ -2,8 +2,8 @@
 // Continuous collision checking of flat-output trajectories against a
 // clearance field. Not sampling at a fixed step: from each checked instant the
 // next is as far ahead as the robot can travel within its remaining clearance
-// at a guaranteed speed bound (a Bernstein bound on the ball velocity of the
-// segment), so no obstacle, however thin, can be jumped.
+// at guaranteed speed bounds (Bernstein bounds on the ball velocity over each
+// piece of the segment), so no obstacle, however thin, can be jumped.
 
 #include "flatnav/maps/clearance.hpp"
 #include "flatnav/primitives/chain.hpp"
@@ -25,12 +25,19 @@ struct CollisionReport {
 /// Bound on |p(s)| over [0, 1] of a polynomial from its Bernstein coefficients (convex hull property).
 [[nodiscard]] double bernstein_abs_bound(const std::array<double, kNumCoefficients>& monomial);
 
+/// How many equal pieces of its clock a prepared segment's speed is bounded over, each on its own:
+/// Bernstein bounds tighten as the interval shrinks, and a slow start or end is not charged the
+/// segment's top speed. The walk's steps are inversely proportional to the bound.
+inline constexpr int kSpeedPieces = 8;
+
 /// A segment's ball path prepared once for many checks at different offsets (a lattice primitive tried
-/// from every cell): its position polynomials on unit time and its speed bound.
+/// from every cell): its position polynomials on unit time, and per piece of its clock a guaranteed
+/// bound on the distance the ball covers per unit of that clock (the piece's speed bound x duration).
 struct PreparedSegment {
   PlanarPolynomial position;
   double duration_s = 0.0;
-  double speed_bound_mps = 0.0;
+  std::array<double, kSpeedPieces> metres_per_unit{};  ///< > 0 (a still piece: a tiny floor)
+  std::array<double, kSpeedPieces> units_per_metre{};  ///< Their reciprocals: the walk multiplies.
 };
 
 [[nodiscard]] PreparedSegment prepare_segment(const PlanarSegment& segment, const FlatConstants& k);
