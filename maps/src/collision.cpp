@@ -45,33 +45,49 @@ double speed_bound_mps(const PlanarSegment& segment, const FlatConstants& k) {
 namespace {
 
 constexpr int kDegree = kNumCoefficients - 1;
-using Bernstein = std::array<double, kDegree + 1>;
 
-/// De Casteljau at the middle: the Bernstein coefficients of the curve's two halves.
-void split_in_half(const Bernstein& b, Bernstein& left, Bernstein& right) {
-  Bernstein work = b;
-  for (int level = 0; level <= kDegree; ++level) {
-    left[level] = work[0];
-    right[kDegree - level] = work[kDegree - level];
-    for (int i = 0; i < kDegree - level; ++i) work[i] = 0.5 * (work[i] + work[i + 1]);
+/// Per piece i of kSpeedPieces, the matrix from a polynomial's monomial coefficients on [0, 1] to the
+/// Bernstein coefficients of its restriction to [i / n, (i + 1) / n] (reparametrized to [0, 1]):
+/// the change of basis after the substitution s = (i + u) / n. Built at compile time.
+using PieceMatrix = std::array<std::array<double, kDegree + 1>, kDegree + 1>;
+constexpr std::array<PieceMatrix, kSpeedPieces> piece_matrices() {
+  std::array<PieceMatrix, kSpeedPieces> out{};
+  const double h = 1.0 / kSpeedPieces;
+  for (int piece = 0; piece < kSpeedPieces; ++piece) {
+    const double a = piece * h;
+    // shift[k][m]: the u^k coefficient of (a + h u)^m = C(m, k) a^(m - k) h^k.
+    PieceMatrix shift{};
+    for (int m = 0; m <= kDegree; ++m) {
+      for (int k = 0; k <= m; ++k) {
+        double term = detail::binomial(m, k);
+        for (int e = 0; e < m - k; ++e) term *= a;
+        for (int e = 0; e < k; ++e) term *= h;
+        shift[k][m] = term;
+      }
+    }
+    for (int j = 0; j <= kDegree; ++j) {
+      for (int m = 0; m <= kDegree; ++m) {
+        double sum = 0.0;
+        for (int k = 0; k <= j; ++k) sum += detail::kToBernstein<kDegree>[j][k] * shift[k][m];
+        out[piece][j][m] = sum;
+      }
+    }
   }
+  return out;
 }
+constexpr auto kPieceMatrices = piece_matrices();
 
-/// The Bernstein coefficients of the curve on each of kSpeedPieces equal pieces of [0, 1], by halving.
-std::array<Bernstein, kSpeedPieces> pieces_of(const Bernstein& whole) {
-  static_assert((kSpeedPieces & (kSpeedPieces - 1)) == 0, "halving makes a power of two pieces");
-  std::array<Bernstein, kSpeedPieces> pieces{};
-  pieces[0] = whole;
-  for (int count = 1; count < kSpeedPieces; count *= 2) {
-    for (int i = count - 1; i >= 0; --i) split_in_half(Bernstein(pieces[i]), pieces[2 * i], pieces[2 * i + 1]);
+/// The largest |Bernstein coefficient| of the polynomial on each piece: a bound on |p| there.
+std::array<double, kSpeedPieces> piece_bounds(const std::array<double, kNumCoefficients>& monomial) {
+  std::array<double, kSpeedPieces> bounds{};
+  for (int piece = 0; piece < kSpeedPieces; ++piece) {
+    for (int j = 0; j <= kDegree; ++j) {
+      double b = 0.0;
+      for (int m = 0; m <= kDegree; ++m) b += kPieceMatrices[piece][j][m] * monomial[m];
+      bounds[piece] = std::max(bounds[piece], std::abs(b));
+    }
   }
-  return pieces;
-}
-
-double abs_max(const Bernstein& b) {
-  double bound = 0.0;
-  for (const double v : b) bound = std::max(bound, std::abs(v));
-  return bound;
+  return bounds;
 }
 
 }  // namespace
@@ -79,9 +95,9 @@ double abs_max(const Bernstein& b) {
 PreparedSegment prepare_segment(const PlanarSegment& segment, const FlatConstants& k) {
   PreparedSegment prepared{position_curve(segment, k), segment.duration_s(), {}, {}};
   const PlanarPolynomial v = velocity_curve(segment, k);
-  const auto x = pieces_of(detail::to_bernstein<kDegree>(v.x)), y = pieces_of(detail::to_bernstein<kDegree>(v.y));
+  const auto x = piece_bounds(v.x), y = piece_bounds(v.y);
   for (int i = 0; i < kSpeedPieces; ++i) {
-    const double speed_bound_mps = std::max(std::hypot(abs_max(x[i]), abs_max(y[i])), 1e-9);
+    const double speed_bound_mps = std::max(std::sqrt(x[i] * x[i] + y[i] * y[i]), 1e-9);
     prepared.metres_per_unit[i] = speed_bound_mps * prepared.duration_s;
     prepared.units_per_metre[i] = 1.0 / prepared.metres_per_unit[i];
   }
