@@ -224,8 +224,9 @@ class OpenList {
 /// The lattice states a search has seen, by packed key: the states in one array in the order they
 /// were first seen, found through an open-addressing index of 16-byte slots. The index is what a
 /// lookup touches at random, so it is kept small (two slots a state: 32 bytes, against a state's
-/// 80); a search's states lie together. Cleared in constant time (a new epoch), so a query never pays for the size of
-/// the one before. Pointers into it hold until the next insertion.
+/// 80); a search's states lie together. A 64 KB filter in front of the index answers most lookups of
+/// states never added without reading the index. Cleared in constant time (a new epoch), so a query
+/// never pays for the size of the one before. Pointers into it hold until the next insertion.
 class NodeTable {
  public:
   // A planner's table: 64k index slots (1 MB) and room for the 32k states they may index (2.6 MB),
@@ -240,12 +241,14 @@ class NodeTable {
   };
 
   /// `initial_slots`: a power of two.
-  explicit NodeTable(std::size_t initial_slots) : index_(initial_slots) {
+  explicit NodeTable(std::size_t initial_slots) : index_(initial_slots), filter_(kFilterSize, 0) {
     entries_.resize(initial_slots / 2);  // touched now, so that no query faults its pages in
     entries_.clear();
   }
   [[nodiscard]] Entry* find(std::uint64_t key) {
-    for (std::size_t i = home(key);; i = (i + 1) & mask()) {
+    const std::uint64_t mixed = mix(key);
+    if (filter_[filter_slot(mixed)] != filter_epoch_) return nullptr;  // never added in this epoch
+    for (std::size_t i = mixed & mask();; i = (i + 1) & mask()) {
       const IndexSlot& slot = index_[i];
       if (slot.epoch != epoch_) return nullptr;
       if (slot.key == key) return &entries_[slot.entry];
@@ -259,6 +262,7 @@ class NodeTable {
     if (Entry* entry = find(key)) return entry->second;
     if (2 * (entries_.size() + 1) > index_.size()) grow();
     index_slot(key, static_cast<std::uint32_t>(entries_.size()));
+    filter_[filter_slot(mix(key))] = filter_epoch_;
     entries_.push_back({key, NodeInfo{}});
     return entries_.back().second;
   }
@@ -267,6 +271,10 @@ class NodeTable {
     if (++epoch_ == 0) {  // the epoch wrapped: every slot must read as empty again
       for (IndexSlot& slot : index_) slot.epoch = 0;
       epoch_ = 1;
+    }
+    if (++filter_epoch_ == 0) {  // every 255 queries: 64 KB cleared
+      std::fill(filter_.begin(), filter_.end(), std::uint8_t{0});
+      filter_epoch_ = 1;
     }
   }
   template <typename F>
@@ -282,12 +290,17 @@ class NodeTable {
   };
 
   [[nodiscard]] std::size_t mask() const { return index_.size() - 1; }
-  [[nodiscard]] std::size_t home(std::uint64_t key) const {
-    key ^= key >> 33, key *= 0xff51afd7ed558ccdULL, key ^= key >> 33;  // a 64-bit mix (MurmurHash3's finalizer)
-    return static_cast<std::size_t>(key) & mask();
+  /// A 64-bit mix (MurmurHash3's finalizer): its low bits place a key in the index, its high ones in
+  /// the filter.
+  [[nodiscard]] static std::uint64_t mix(std::uint64_t key) {
+    key ^= key >> 33, key *= 0xff51afd7ed558ccdULL, key ^= key >> 33;
+    return key;
+  }
+  [[nodiscard]] static std::size_t filter_slot(std::uint64_t mixed) {
+    return static_cast<std::size_t>(mixed >> 40) & (kFilterSize - 1);
   }
   void index_slot(std::uint64_t key, std::uint32_t entry) {
-    std::size_t i = home(key);
+    std::size_t i = mix(key) & mask();
     while (index_[i].epoch == epoch_) i = (i + 1) & mask();
     index_[i] = {key, epoch_, entry};
   }
@@ -300,6 +313,13 @@ class NodeTable {
   std::vector<IndexSlot> index_;
   std::vector<Entry> entries_;
   std::uint32_t epoch_ = 1;
+  // In front of the index, per hashed key the epoch (mod 255) that last added a key there: a key
+  // whose entry is not this epoch's was never added. Most lookups of a lazy search are of states
+  // never added (the successors it only queues); they read this small array, which stays in cache,
+  // instead of a slot of the large index.
+  static constexpr std::size_t kFilterSize = std::size_t{1} << 16;
+  std::vector<std::uint8_t> filter_;
+  std::uint8_t filter_epoch_ = 1;
 };
 
 /// The search's containers, kept by the planner from query to query: cleared, not freed.
