@@ -26,7 +26,9 @@ cmake -S . -B build-ros-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_
   -DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread"
 cmake --build build-ros-tsan -j "$(nproc)" --target flatnav_planner_node flatnav_sim_node flatnav_map_node
 reports="$(mktemp -d)"
-TSAN_OPTIONS="log_path=$reports/tsan suppressions=$PWD/tests/ros/tsan.supp" \
+# The lockstep test's simulation at 2 times the wall clock, not 8: its searches from a moving state,
+# several times slower under ThreadSanitizer, get four times the wall time before their hand-over.
+TSAN_OPTIONS="log_path=$reports/tsan suppressions=$PWD/tests/ros/tsan.supp" FLATNAV_ROS_RATE_FACTOR=2 \
   /usr/bin/python3 tests/ros/test_ros_nodes.py build-ros-tsan/ros config/maps/depot.yaml
 TSAN_OPTIONS="log_path=$reports/tsan suppressions=$PWD/tests/ros/tsan.supp" \
   /usr/bin/python3 tests/ros/test_ros_real_robot.py build-ros-tsan/ros config/maps/depot.yaml

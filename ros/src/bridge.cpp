@@ -189,9 +189,12 @@ Planner::Planner(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) 
     throw std::runtime_error("tracking_margin_m must be a number >= 0");
   if (!(std::isfinite(config.search_horizon_s) && config.search_horizon_s > 0.0))
     throw std::runtime_error("search_horizon_s must be a positive number");
+  if (!(std::isfinite(config.moving_search_budget_ms) && config.moving_search_budget_ms > 0.0))
+    throw std::runtime_error("moving_search_budget_ms must be a positive number");
   impl_->options.planner = closed_loop_planner_options(impl_->robot);
   impl_->options.termination.time_budget_ms = config.time_budget_ms;
   impl_->options.search_horizon_s = config.search_horizon_s;
+  impl_->options.moving_search_budget_ms = config.moving_search_budget_ms;
   impl_->tracking_margin_m = config.tracking_margin_m;
 }
 

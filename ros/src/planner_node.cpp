@@ -1119,6 +1119,7 @@ int main(int argc, char** argv) {
   pnh.param("time_budget_ms", config.time_budget_ms, config.time_budget_ms);
   pnh.param("tracking_margin_m", config.tracking_margin_m, config.tracking_margin_m);
   pnh.param("search_horizon_s", config.search_horizon_s, config.search_horizon_s);
+  pnh.param("moving_search_budget_ms", config.moving_search_budget_ms, config.moving_search_budget_ms);
   std::string frame;
   pnh.param<std::string>("frame_id", frame, "map");
   std::unique_ptr<Planner> planner;

@@ -28,7 +28,11 @@ import time
 
 LEAN_LIMIT_DEG = 5.0
 FOOTPRINT_M = 0.25
-RATE_FACTOR = 8.0
+# How much faster than the wall clock the simulation runs: 8, unless FLATNAV_ROS_RATE_FACTOR says
+# (ros-test.sh runs the nodes built with ThreadSanitizer, several times slower, at 2).
+RATE_FACTOR = float(os.environ.get("FLATNAV_ROS_RATE_FACTOR", "8"))
+# A plan from a moving state takes over this far ahead on the plan's clock, whatever the rate.
+SEARCH_HORIZON_S = 2.0
 
 
 def free_port():
@@ -241,8 +245,10 @@ def run(master, node_dir, map_yaml, grid):
 
     master.start("map", [os.path.join(node_dir, "flatnav_map_node"), "_yaml:=" + map_yaml])
     # The simulation runs RATE_FACTOR times faster than the wall clock: the hand-over of a plan from a
-    # moving state is that much further off in plan-clock seconds (0.25 s of wall time).
-    master.start("planner", [os.path.join(node_dir, "flatnav_planner_node"), "_search_horizon_s:=%g" % (0.25 * RATE_FACTOR)])
+    # moving state, SEARCH_HORIZON_S ahead on the plan's clock, is SEARCH_HORIZON_S / RATE_FACTOR of
+    # wall time away, and its search gets three quarters of that.
+    master.start("planner", [os.path.join(node_dir, "flatnav_planner_node"), "_search_horizon_s:=%g" % SEARCH_HORIZON_S,
+                             "_moving_search_budget_ms:=%g" % (750.0 * SEARCH_HORIZON_S / RATE_FACTOR)])
     master.start("sim", [os.path.join(node_dir, "flatnav_sim_node"), "_start_x:=2.5", "_start_y:=2.0",
                          "_rate_factor:=%g" % RATE_FACTOR])
     rospy.init_node("flatnav_test", anonymous=True, disable_signals=True)

@@ -56,6 +56,9 @@ struct PlannerConfig {
   /// reference will be this long (plan-clock seconds) after it is asked for, and takes over there;
   /// its search must end within it (on a clock that runs faster than the wall clock, more).
   double search_horizon_s = 0.2;
+  /// The wall-time budget of that search: it must end before the hand-over, search_horizon_s later
+  /// on the plan's clock. A search past it answers with the budget exhausted, and the robot carries on.
+  double moving_search_budget_ms = 150.0;
 };
 
 /// A plan copied out of the planner, for another thread to sample (the node publishes from one, so
