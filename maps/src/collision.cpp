@@ -93,13 +93,12 @@ std::array<double, kSpeedPieces> piece_bounds(const std::array<double, kNumCoeff
 }  // namespace
 
 PreparedSegment prepare_segment(const PlanarSegment& segment, const FlatConstants& k) {
-  PreparedSegment prepared{position_curve(segment, k), segment.duration_s(), {}, {}};
+  PreparedSegment prepared{position_curve(segment, k), segment.duration_s(), {}};
   const PlanarPolynomial v = velocity_curve(segment, k);
   const auto x = piece_bounds(v.x), y = piece_bounds(v.y);
   for (int i = 0; i < kSpeedPieces; ++i) {
     const double speed_bound_mps = std::max(std::sqrt(x[i] * x[i] + y[i] * y[i]), 1e-9);
-    prepared.metres_per_unit[i] = speed_bound_mps * prepared.duration_s;
-    prepared.units_per_metre[i] = 1.0 / prepared.metres_per_unit[i];
+    prepared.units_per_metre[i] = 1.0 / (speed_bound_mps * prepared.duration_s);
   }
   return prepared;
 }
@@ -114,7 +113,7 @@ double clear_until(const PreparedSegment& segment, double s, double clearance_m)
     const double end = static_cast<double>(i + 1) / kSpeedPieces;
     const double reach = s + clearance_m * segment.units_per_metre[i];
     if (reach <= end) return reach;
-    clearance_m -= (end - s) * segment.metres_per_unit[i];
+    clearance_m -= (end - s) / segment.units_per_metre[i];  // at most once a piece
     s = end;
   }
   return 1.0;

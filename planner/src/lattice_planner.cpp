@@ -245,24 +245,17 @@ class NodeTable {
     entries_.resize(initial_slots / 2);  // touched now, so that no query faults its pages in
     entries_.clear();
   }
-  [[nodiscard]] Entry* find(std::uint64_t key) {
-    const std::uint64_t mixed = mix(key);
-    if (filter_[filter_slot(mixed)] != filter_epoch_) return nullptr;  // never added in this epoch
-    for (std::size_t i = mixed & mask();; i = (i + 1) & mask()) {
-      const IndexSlot& slot = index_[i];
-      if (slot.epoch != epoch_) return nullptr;
-      if (slot.key == key) return &entries_[slot.entry];
-    }
-  }
+  [[nodiscard]] Entry* find(std::uint64_t key) { return find(key, mix(key)); }
   [[nodiscard]] static constexpr Entry* end() { return nullptr; }
   [[nodiscard]] std::size_t count(std::uint64_t key) { return find(key) ? 1 : 0; }
   [[nodiscard]] NodeInfo& at(std::uint64_t key) { return find(key)->second; }
   /// The state's entry, added (default) when it is not there yet.
   NodeInfo& operator[](std::uint64_t key) {
-    if (Entry* entry = find(key)) return entry->second;
+    const std::uint64_t mixed = mix(key);
+    if (Entry* entry = find(key, mixed)) return entry->second;
     if (2 * (entries_.size() + 1) > index_.size()) grow();
-    index_slot(key, static_cast<std::uint32_t>(entries_.size()));
-    filter_[filter_slot(mix(key))] = filter_epoch_;
+    index_slot(key, mixed, static_cast<std::uint32_t>(entries_.size()));
+    filter_[filter_slot(mixed)] = filter_epoch_;
     entries_.push_back({key, NodeInfo{}});
     return entries_.back().second;
   }
@@ -299,15 +292,24 @@ class NodeTable {
   [[nodiscard]] static std::size_t filter_slot(std::uint64_t mixed) {
     return static_cast<std::size_t>(mixed >> 40) & (kFilterSize - 1);
   }
-  void index_slot(std::uint64_t key, std::uint32_t entry) {
-    std::size_t i = mix(key) & mask();
+  /// The key's entry (`mixed` is mix(key)), or null.
+  [[nodiscard]] Entry* find(std::uint64_t key, std::uint64_t mixed) {
+    if (filter_[filter_slot(mixed)] != filter_epoch_) return nullptr;  // never added in this epoch
+    for (std::size_t i = mixed & mask();; i = (i + 1) & mask()) {
+      const IndexSlot& slot = index_[i];
+      if (slot.epoch != epoch_) return nullptr;
+      if (slot.key == key) return &entries_[slot.entry];
+    }
+  }
+  void index_slot(std::uint64_t key, std::uint64_t mixed, std::uint32_t entry) {
+    std::size_t i = mixed & mask();
     while (index_[i].epoch == epoch_) i = (i + 1) & mask();
     index_[i] = {key, epoch_, entry};
   }
   void grow() {
     index_.assign(2 * index_.size(), IndexSlot{});
     epoch_ = 1;
-    for (std::uint32_t i = 0; i < entries_.size(); ++i) index_slot(entries_[i].first, i);
+    for (std::uint32_t i = 0; i < entries_.size(); ++i) index_slot(entries_[i].first, mix(entries_[i].first), i);
   }
 
   std::vector<IndexSlot> index_;

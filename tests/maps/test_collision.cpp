@@ -4,8 +4,8 @@
 #include <random>
 
 #include "flatnav/maps/collision.hpp"
-#include "flatnav/primitives/planar_extrema.hpp"
 #include "flatnav/primitives/time_scaling.hpp"
+#include "flatnav/primitives/trajectory_sampling.hpp"
 #include "maps_test_support.hpp"
 
 namespace flatnav {
@@ -53,25 +53,21 @@ TEST(Collision, SpeedBoundIsAboveTheSampledSpeed) {
 TEST(Collision, EachPieceOfAPreparedSegmentBoundsTheDistanceCoveredThereTighterThanTheWholeSegmentsBound) {
   const PlanarSegment segment = rest_to_rest(0.0, 0.0, 1.5, 0.4, 3.0).segments.front();
   const PreparedSegment prepared = prepare_segment(segment, kCmu);
-  const PlanarPolynomial v = velocity_curve(segment, kCmu);
-  const auto at = [](const std::array<double, kNumCoefficients>& c, double s) {
-    double value = 0.0;
-    for (int k = kNumCoefficients - 1; k >= 0; --k) value = value * s + c[k];
-    return value;
-  };
+  const double duration_s = segment.duration_s();
   double charged_m = 0.0;  // what the walk may assume the whole segment covers
   for (int i = 0; i < kSpeedPieces; ++i) {
+    const double piece_bound_m = 1.0 / prepared.units_per_metre[i];  // per unit of the segment's clock
     for (int j = 0; j <= 200; ++j) {
-      const double s = (i + j / 200.0) / kSpeedPieces;
-      ASSERT_LE(std::hypot(at(v.x, s), at(v.y, s)) * segment.duration_s(), prepared.metres_per_unit[i] + 1e-12) << s;
+      const double t_s = (i + j / 200.0) / kSpeedPieces * duration_s;
+      const PlanarState state = segment_state(kCmu, segment, t_s);
+      ASSERT_LE(std::hypot(state.x.v_mps, state.y.v_mps) * duration_s, piece_bound_m + 1e-12) << t_s;
     }
-    EXPECT_NEAR(prepared.metres_per_unit[i] * prepared.units_per_metre[i], 1.0, 1e-12);
-    charged_m += prepared.metres_per_unit[i] / kSpeedPieces;
+    charged_m += piece_bound_m / kSpeedPieces;
   }
   // A rest-to-rest move is slow at its ends, and a piece's Bernstein bound is tighter than the whole
   // segment's: the pieces charge less than half what the one bound does, and stay within twice the
   // straight move's own length (which a rest-to-rest nonic covers without turning).
-  EXPECT_LT(charged_m, 0.5 * speed_bound_mps(segment, kCmu) * segment.duration_s());
+  EXPECT_LT(charged_m, 0.5 * speed_bound_mps(segment, kCmu) * duration_s);
   EXPECT_LT(charged_m, 2.0 * std::hypot(1.5, 0.4));
 }
 

@@ -31,13 +31,14 @@ struct CollisionReport {
 inline constexpr int kSpeedPieces = 8;
 
 /// A segment's ball path prepared once for many checks at different offsets (a lattice primitive tried
-/// from every cell): its position polynomials on unit time, and per piece of its clock a guaranteed
-/// bound on the distance the ball covers per unit of that clock (the piece's speed bound x duration).
+/// from every cell): its position polynomials on unit time, and per piece of its clock the least
+/// clock the ball can take to cover a metre there: the reciprocal of a guaranteed bound on the distance
+/// it covers per unit of that clock (the piece's speed bound x duration). Reciprocals, because the
+/// walk multiplies by them in its chain of dependent steps.
 struct PreparedSegment {
   PlanarPolynomial position;
   double duration_s = 0.0;
-  std::array<double, kSpeedPieces> metres_per_unit{};  ///< > 0 (a still piece: a tiny floor)
-  std::array<double, kSpeedPieces> units_per_metre{};  ///< Their reciprocals: the walk multiplies.
+  std::array<double, kSpeedPieces> units_per_metre{};  ///< Finite (a still piece's bound has a tiny floor).
 };
 
 [[nodiscard]] PreparedSegment prepare_segment(const PlanarSegment& segment, const FlatConstants& k);
