@@ -286,6 +286,28 @@ void tighten(const FlatConstants& k, std::span<const Keyframe> keyframes, const 
   }
 }
 
+/// Lengthens each segment whose exact maxima pass its limits by what they pass them by (the lean goes
+/// about as 1/T^2, the speed as 1/T; at most kMostStretch), once, and re-solves `solution`. The
+/// optimizer then starts near the limits instead of far past them: from far past them its first
+/// steps stretch the whole chain, and it spends most of its evaluations shortening it again.
+void lengthen_past_limits(const FlatConstants& k, std::span<const Keyframe> keyframes, const AutoTimingOptions& options,
+                          ChainSolver& solver, std::vector<double>& durations, ChainSolution& solution) {
+  constexpr double kMostStretch = 2.0;
+  const std::vector<SegmentRatio> ratios =
+      segment_ratios(k, solution.chain, options.limits, options.segment_speed_limits_mps);
+  std::vector<double> lengthened = durations;
+  bool any = false;
+  for (std::size_t i = 0; i < ratios.size(); ++i) {
+    const double over = std::max(std::sqrt(ratios[i].lean), ratios[i].speed);
+    if (over <= 1.0) continue;
+    lengthened[i] *= std::min(over, kMostStretch);
+    any = true;
+  }
+  ChainSolution tried;
+  if (!any || solver.solve(k, keyframes, lengthened, tried) != SolveStatus::kOk) return;
+  durations.swap(lengthened), std::swap(solution, tried);
+}
+
 std::array<double, 2> position(const Keyframe& kf) { return {*kf.axes[0].x_m, *kf.axes[1].x_m}; }
 
 /// The speed a keyframe fixes (both axes), if it does.
@@ -388,6 +410,7 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     result.status = objective.solution.status;
     return result;
   }
+  lengthen_past_limits(k, keyframes, options, objective.solver, durations, objective.solution);
   result.initial_durations_s = durations;
   // The weight makes the starting timing stationary under uniform scaling (sum T = 9 w J) at
   // smoothness_weight 1, so the option is relative; time is worth mu0 of penalty at the start.
@@ -407,7 +430,8 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   nlopt_set_min_objective(opt.get(), objective_callback, &objective);
   nlopt_set_lower_bounds(opt.get(), lower.data());
   nlopt_set_upper_bounds(opt.get(), upper.data());
-  nlopt_set_xtol_rel(opt.get(), options.relative_tolerance);
+  // The variables are log-durations: an absolute step of x there is a share x of a duration.
+  nlopt_set_xtol_abs1(opt.get(), options.relative_tolerance);
   nlopt_set_ftol_rel(opt.get(), 1e-8);
   ChainSolution solution;
   double ratio = 0.0;

@@ -85,7 +85,7 @@ TEST(AutoTiming, SegmentsALooseOptimizerLeavesSlowAreShortenedToTheirLimits) {
     tight.shorten_to_limits = true;
     AutoTimingOptions loose = tight;
     tight.relative_tolerance = 1e-6;
-    loose.relative_tolerance = 1e-3;  // the lattice planner's: the optimizer stops early
+    loose.relative_tolerance = 4e-3;  // the lattice planner's: the optimizer stops early
     const AutoTimingResult a = auto_time_chain(k, keyframes, tight), b = auto_time_chain(k, keyframes, loose);
     ASSERT_EQ(a.status, SolveStatus::kOk) << seed;
     ASSERT_EQ(b.status, SolveStatus::kOk) << seed;
@@ -96,6 +96,33 @@ TEST(AutoTiming, SegmentsALooseOptimizerLeavesSlowAreShortenedToTheirLimits) {
   AutoTimingOptions bad = auto_timing_within({5 * kDeg, 1.0});
   bad.relative_tolerance = 0.0;
   EXPECT_EQ(auto_time_chain(k, path(4, 1), bad).status, SolveStatus::kInvalidInput);
+}
+
+TEST(AutoTiming, TheOptimizerStartsFromTheProfileLengthenedWhereItPassesTheLimits) {
+  const FlatConstants k = cmu();
+  const AutoTimingOptions options = auto_timing_within({5 * kDeg, 1.0});
+  int lengthened = 0;
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    const auto keyframes = path(16, seed);
+    const std::vector<double> profile = velocity_profile_durations(k, keyframes, options);
+    const AutoTimingResult r = auto_time_chain(k, keyframes, options);
+    ASSERT_EQ(r.status, SolveStatus::kOk) << seed;
+    ASSERT_EQ(r.initial_durations_s.size(), profile.size()) << seed;
+    const Chain from_profile = solve_chain(k, keyframes, profile).chain;
+    for (std::size_t i = 0; i < profile.size(); ++i) {
+      const PlanarSegment& s = from_profile.segments[i];
+      const double over = std::max(std::sqrt(max_combined_lean_rad(s, k.gravity_mps2) / options.limits.lean_limit_rad),
+                                   max_speed_mps(s, k) / options.limits.speed_limit_mps);
+      // Lengthened by what its maxima passed the limits by (at most twice), and only then.
+      EXPECT_NEAR(r.initial_durations_s[i], profile[i] * std::clamp(over, 1.0, 2.0), 1e-9 * profile[i])
+          << seed << " segment " << i;
+      lengthened += over > 1.0;
+    }
+    EXPECT_LE(limit_ratio(k, solve_chain(k, keyframes, r.initial_durations_s).chain, options.limits),
+              limit_ratio(k, from_profile, options.limits))
+        << seed;
+  }
+  EXPECT_GT(lengthened, 0);  // the profile passes the limits somewhere: the test tests something
 }
 
 TEST(AutoTiming, TheTimingIsALocalMinimumOfTimePlusCrackleWithinTheLimits) {
