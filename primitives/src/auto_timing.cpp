@@ -241,13 +241,14 @@ double limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits
 }
 
 /// Shortens the segments that are slower than their limits require (the penalty optimizer stops
-/// short of its optimum): each by the room its own maxima leave, re-solved and kept only while the
-/// whole chain stays within the limits. Where a trial passes them, the segments that do and their
+/// short of its optimum): each by half the room its own maxima leave (the whole room overshoots:
+/// shortening one segment raises its neighbours' maxima), re-solved and kept only while the whole
+/// chain stays within the limits. Where a trial passes them, the segments that do and their
 /// neighbours keep their durations and the rest are tried again with half the cut. `durations` and
 /// `solution` are a timing within the limits and its chain, and stay one.
 void tighten(const FlatConstants& k, std::span<const Keyframe> keyframes, const AutoTimingOptions& options,
              ChainSolver& solver, std::vector<double>& durations, ChainSolution& solution) {
-  constexpr int kTrials = 8;
+  constexpr int kTrials = 6;
   constexpr double kWorthIt = 0.995;  // segments within half a per cent of their limits are left
   constexpr double kLargestCut = 0.7;
   const std::size_t n = durations.size();
@@ -256,7 +257,7 @@ void tighten(const FlatConstants& k, std::span<const Keyframe> keyframes, const 
   ChainSolution tried;
   std::vector<SegmentRatio> ratios =
       segment_ratios(k, solution.chain, options.limits, options.segment_speed_limits_mps);
-  double step = 1.0;  // of each cut: halved whenever a trial passes the limits
+  double step = 0.5;  // of each room: halved whenever a trial passes the limits
   for (int i = 0; i < kTrials; ++i) {
     bool any = false;
     for (std::size_t j = 0; j < n; ++j) {
@@ -477,6 +478,15 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     if (over <= 1.0 || over > 0.99 * previous_over || factor * over * 1.005 > kMaxUniformStretch) break;
     previous_over = over;
     factor *= over * 1.005;
+  }
+  if (within && options.segment_speed_limits_mps.empty()) {  // `solution` is these durations' chain, within the limits
+    result.status = SolveStatus::kOk;
+    result.max_lean_rad = max_combined_lean_rad(solution.chain, k.gravity_mps2);
+    result.max_speed_mps = max_speed_mps(solution.chain, k);
+    result.chain = std::move(solution.chain);
+    result.cost = solution.cost;
+    result.durations_s = durations;
+    return result;
   }
   for (double& d : durations) d *= factor;
   const ChainStretch stretched = stretch_chain(k, keyframes, durations, options.limits);

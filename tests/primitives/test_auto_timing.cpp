@@ -45,6 +45,9 @@ TEST(AutoTiming, MeetsTheLimitsAndEveryKeyframe) {
   ASSERT_EQ(r.durations_s.size(), 19u);
   EXPECT_LE(max_combined_lean_rad(r.chain, k.gravity_mps2), 5 * kDeg * (1 + 1e-9));
   EXPECT_LE(max_speed_mps(r.chain, k), 1.0 * (1 + 1e-9));
+  // The maxima reported are the chain's own.
+  EXPECT_DOUBLE_EQ(r.max_lean_rad, max_combined_lean_rad(r.chain, k.gravity_mps2));
+  EXPECT_DOUBLE_EQ(r.max_speed_mps, max_speed_mps(r.chain, k));
   EXPECT_EQ(r.chain.start_time_s, 2.0);
   double t = 0.0;
   for (std::size_t j = 0; j + 1 < keyframes.size(); ++j) {
