@@ -72,11 +72,11 @@ struct PlannerOptions {
                                   ///< regenerated segment reaches the exact goal); for a moving goal at
                                   ///< least its speed x 1 s, from lattice velocities within 0.35 m/s of its own.
   bool smooth = true;             ///< Re-time the keyframes as one chain (else: the primitives as they are).
-  /// The chain timing optimizer's tolerance (AutoTimingOptions::relative_tolerance), four parts in
+  /// The chain timing optimizer's tolerance (AutoTimingOptions::relative_tolerance), three parts in
   /// a thousand, after which the segments still slower than their limits require are shortened
   /// (AutoTimingOptions::shorten_to_limits). The closed loop asks for a tighter tolerance
   /// (closed_loop_planner_options): its chains carry braking speed caps.
-  double timing_tolerance = 4e-3;
+  double timing_tolerance = 3e-3;
   /// Keyframe intervals longer than this (m) with room around them are divided for the chain
   /// (TrajectoryBuildRequest::keyframe_spacing_m). 0: no division and no pulled waypoints.
   double keyframe_spacing_m = kDefaultKeyframeSpacing_m;
