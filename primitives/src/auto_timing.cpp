@@ -479,29 +479,25 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     previous_over = over;
     factor *= over * 1.005;
   }
+  result.status = SolveStatus::kOk;
   if (within && options.segment_speed_limits_mps.empty()) {  // `solution` is these durations' chain, within the limits
-    result.status = SolveStatus::kOk;
     result.max_lean_rad = max_combined_lean_rad(solution.chain, k.gravity_mps2);
     result.max_speed_mps = max_speed_mps(solution.chain, k);
     result.chain = std::move(solution.chain);
     result.cost = solution.cost;
-    result.durations_s = durations;
-    return result;
-  }
-  for (double& d : durations) d *= factor;
-  const ChainStretch stretched = stretch_chain(k, keyframes, durations, options.limits);
-  if (stretched.status != SolveStatus::kOk) {
+  } else {
+    for (double& d : durations) d *= factor;
+    ChainStretch stretched = stretch_chain(k, keyframes, durations, options.limits);
     result.status = stretched.status;
-    return result;
+    if (stretched.status != SolveStatus::kOk) return result;
+    for (double& d : durations) d *= stretched.stretch_factor;
+    result.stretch_factor = factor * stretched.stretch_factor;
+    result.chain = std::move(stretched.chain);
+    result.cost = stretched.cost;
+    result.max_lean_rad = stretched.max_lean_rad;
+    result.max_speed_mps = stretched.max_speed_mps;
   }
-  for (double& d : durations) d *= stretched.stretch_factor;
-  result.stretch_factor = factor * stretched.stretch_factor;
-  result.status = SolveStatus::kOk;
-  result.chain = stretched.chain;
-  result.cost = stretched.cost;
   result.durations_s = durations;
-  result.max_lean_rad = stretched.max_lean_rad;
-  result.max_speed_mps = stretched.max_speed_mps;
   return result;
 }
 
