@@ -35,27 +35,39 @@ ChainStretch stretch_chain(const FlatConstants& k, std::span<const Keyframe> key
   ChainStretch result;
   if (!std::isfinite(limits.lean_limit_rad) || limits.lean_limit_rad <= 0.0) return result;
   const bool limit_speed = limits.limits_speed();
-  auto measure = [&](const ChainSolution& s) {
-    double ratio = max_combined_lean_rad(s.chain, k.gravity_mps2) / limits.lean_limit_rad;
-    if (limit_speed) ratio = std::max(ratio, max_speed_mps(s.chain, k) / limits.speed_limit_mps);
-    return ratio;
+  // A solved chain with its maxima over the limits, each measured once: the chain kept reports them.
+  struct Measured {
+    ChainSolution solution;
+    double max_lean_rad = 0.0, max_speed_mps = 0.0;  // the speed only when it is limited
+    double ratio = 0.0;                              // the worst maximum over its limit
   };
-  auto finish = [&](ChainSolution s, double factor) {
+  auto measure = [&](ChainSolution s) {
+    Measured m{std::move(s)};
+    m.max_lean_rad = max_combined_lean_rad(m.solution.chain, k.gravity_mps2);
+    m.ratio = m.max_lean_rad / limits.lean_limit_rad;
+    if (limit_speed) {
+      m.max_speed_mps = max_speed_mps(m.solution.chain, k);
+      m.ratio = std::max(m.ratio, m.max_speed_mps / limits.speed_limit_mps);
+    }
+    return m;
+  };
+  auto finish = [&](Measured m, double factor) {
     result.status = SolveStatus::kOk;
-    result.max_lean_rad = max_combined_lean_rad(s.chain, k.gravity_mps2);
-    result.max_speed_mps = max_speed_mps(s.chain, k);
-    result.chain = std::move(s.chain);
-    result.cost = s.cost;
+    result.max_lean_rad = m.max_lean_rad;
+    result.max_speed_mps = limit_speed ? m.max_speed_mps : max_speed_mps(m.solution.chain, k);
+    result.chain = std::move(m.solution.chain);
+    result.cost = m.solution.cost;
     result.stretch_factor = factor;
     return result;
   };
 
-  ChainSolution first = solve_chain(k, keyframes, durations_s);
-  if (first.status != SolveStatus::kOk) {
-    result.status = first.status;
+  ChainSolution first_solution = solve_chain(k, keyframes, durations_s);
+  if (first_solution.status != SolveStatus::kOk) {
+    result.status = first_solution.status;
     return result;
   }
-  const double first_ratio = measure(first);
+  Measured first = measure(std::move(first_solution));
+  const double first_ratio = first.ratio;
   if (first_ratio <= 1.0) return finish(std::move(first), 1.0);
   if (keyframes_exceed_limits(keyframes, limits)) {
     result.status = SolveStatus::kLeanLimitUnreachable;
@@ -63,14 +75,15 @@ ChainStretch stretch_chain(const FlatConstants& k, std::span<const Keyframe> key
   }
 
   std::vector<double> scaled(durations_s.begin(), durations_s.end());
-  ChainSolution best;
+  Measured best;
   double best_scale = 0.0;
   auto trial = [&](double scale) {
     for (std::size_t i = 0; i < scaled.size(); ++i) scaled[i] = durations_s[i] * scale;
     ChainSolution s = solve_chain(k, keyframes, scaled);
     if (s.status != SolveStatus::kOk) return ScaleTrial{s.status, 0.0};
-    const double ratio = measure(s);
-    if (ratio <= 1.0 && (best_scale == 0.0 || scale < best_scale)) best = std::move(s), best_scale = scale;
+    Measured m = measure(std::move(s));
+    const double ratio = m.ratio;
+    if (ratio <= 1.0 && (best_scale == 0.0 || scale < best_scale)) best = std::move(m), best_scale = scale;
     return ScaleTrial{SolveStatus::kOk, ratio};
   };
   const ScaleSearch search = find_shortest_scale(trial, first_ratio);
