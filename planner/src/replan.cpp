@@ -25,26 +25,54 @@ struct StopCandidate {
   bool emergency = false;
 };
 
+/// A point of the plan a rejoin may aim at: inside segment `segment` at `within_s` from its start, or
+/// at its end (within_s equal to its duration: a keyframe).
+struct RejoinTarget {
+  double time_s;  ///< On the plan's clock.
+  std::size_t segment;
+  double within_s;
+};
+
+/// The plan's rejoin targets from t_plan_s + options.min_lead_s, in time order: every keyframe, and
+/// points evenly inside each segment longer than options.max_target_spacing_s; up to options.max_candidates,
+/// none beyond options.max_lead_s but the first.
+std::vector<RejoinTarget> rejoin_targets(const Chain& plan, double t_plan_s, const RejoinOptions& options) {
+  std::vector<RejoinTarget> targets;
+  double start_s = plan.start_time_s;
+  for (std::size_t i = 0; i < plan.segments.size(); ++i) {
+    const double duration_s = plan.segments[i].duration_s();
+    constexpr double kMostPieces = 64.0;  // a tiny spacing is capped by max_candidates anyway
+    const double spacing_s = options.max_target_spacing_s;
+    const int pieces =
+        spacing_s > 0.0 ? static_cast<int>(std::clamp(std::ceil(duration_s / spacing_s - 1e-9), 1.0, kMostPieces)) : 1;
+    for (int p = 1; p <= pieces; ++p) {
+      const double within_s = p == pieces ? duration_s : duration_s * p / pieces;
+      const double lead = start_s + within_s - t_plan_s;
+      if (lead < options.min_lead_s) continue;
+      if (static_cast<int>(targets.size()) >= options.max_candidates || (lead > options.max_lead_s && !targets.empty()))
+        return targets;
+      targets.push_back({start_s + within_s, i, within_s});
+    }
+    start_s += duration_s;
+  }
+  return targets;
+}
+
 /// The best rejoin at one lean limit. The speed may not rise above the limit or the measured speed.
 Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_plan_s,
                      const PlanarState& measured, const ChainLimits& limits, const RejoinOptions& options) {
   Rejoin best;
   const double speed_bound =
       std::max(limits.speed_limit_mps, std::hypot(measured.x.v_mps, measured.y.v_mps)) * (1.0 + 1e-3);
-  const std::vector<double> times = plan.junction_times_s();
   const Keyframe from = keyframe_at_state(0.0, measured);
   double best_delay = 1e300;
-  std::size_t best_junction = 0;
+  std::optional<RejoinTarget> best_target;
   PlanarSegment best_segment;
-  for (std::size_t j = 1; j < times.size() && best.candidates < options.max_candidates; ++j) {
-    const double lead = times[j] - t_plan_s;
-    if (lead < options.min_lead_s) continue;
-    if (lead > options.max_lead_s && best.candidates > 0) break;
+  for (const RejoinTarget& target : rejoin_targets(plan, t_plan_s, options)) {
+    const double lead = target.time_s - t_plan_s;
     ++best.candidates;
-    // The plan's full state at the keyframe: the end of segment j - 1.
-    const PlanarSegment& before = plan.segments[j - 1];
-    const double end = before.duration_s();
-    const Keyframe to = keyframe_at_state(0.0, segment_state(k, before, end));
+    // The plan's full state there.
+    const Keyframe to = keyframe_at_state(0.0, segment_state(k, plan.segments[target.segment], target.within_s));
     // On schedule if it can; else a little later, so a robot pushed back need not race to catch up.
     std::optional<PlanarSegment> found;
     for (double scale : {1.0, 1.4, 2.0}) {
@@ -58,17 +86,21 @@ Rejoin rejoin_within(const FlatConstants& k, const PlanningMap& map, const Chain
     }
     if (!found) continue;
     best_delay = found->duration_s() - lead;
-    best_junction = j;
+    best_target = target;
     best_segment = *found;
     if (best_delay < 1e-6) break;  // on schedule: nothing later can beat it
   }
-  if (best_junction == 0) return best;
+  if (!best_target) return best;
   best.status = RecoveryStatus::kOk;
   best.delay_s = best_delay;
   best.chain.start_time_s = t_plan_s;
-  best.chain.segments.reserve(plan.segments.size() - best_junction + 1);
+  const std::size_t joined = best_target->segment;
+  const PlanarSegment& inside = plan.segments[joined];
+  const bool at_keyframe = best_target->within_s >= inside.duration_s();
+  best.chain.segments.reserve(plan.segments.size() - joined + 1);
   best.chain.segments.push_back(best_segment);
-  best.chain.segments.insert(best.chain.segments.end(), plan.segments.begin() + static_cast<long>(best_junction),
+  if (!at_keyframe) best.chain.segments.push_back(tail(inside, best_target->within_s));
+  best.chain.segments.insert(best.chain.segments.end(), plan.segments.begin() + static_cast<long>(joined) + 1,
                              plan.segments.end());
   return best;
 }

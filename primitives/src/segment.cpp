@@ -122,4 +122,26 @@ PlanarSegment truncated(const PlanarSegment& segment, double duration_s) {
   return {truncated(segment.x, duration_s), truncated(segment.y, duration_s)};
 }
 
+Segment tail(const Segment& segment, double from_s) {
+  // s = a + b u: sum_m c_m (a + b u)^m = sum_k u^k b^k sum_{m >= k} C(m, k) a^(m - k) c_m.
+  const double a = from_s / segment.duration_s, b = 1.0 - a;
+  Segment out{{}, segment.duration_s - from_s};
+  double b_power = 1.0;
+  for (int k = 0; k < kNumCoefficients; ++k) {
+    double sum = 0.0, binomial = 1.0, a_power = 1.0;  // C(m, k) a^(m - k) from m = k
+    for (int m = k; m < kNumCoefficients; ++m) {
+      sum += binomial * a_power * segment.coefficients[m];
+      binomial = binomial * (m + 1) / (m + 1 - k);
+      a_power *= a;
+    }
+    out.coefficients[k] = b_power * sum;
+    b_power *= b;
+  }
+  return out;
+}
+
+PlanarSegment tail(const PlanarSegment& segment, double from_s) {
+  return {tail(segment.x, from_s), tail(segment.y, from_s)};
+}
+
 }  // namespace flatnav

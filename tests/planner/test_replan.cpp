@@ -3,6 +3,7 @@
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/planner/replan.hpp"
 #include "flatnav/primitives/planar_extrema.hpp"
+#include "flatnav/primitives/segment_qp.hpp"
 #include "planner_test_support.hpp"
 
 namespace flatnav {
@@ -58,6 +59,39 @@ TEST(Rejoin, APushedStateRejoinsThePlanWithinTheLimitsAndClearOfTheMap) {
   }
   EXPECT_GE(rejoined, tried / 2) << rejoined << " of " << tried;
   EXPECT_LT(emergencies, rejoined);
+}
+
+TEST(Rejoin, PushedEarlyInALongSegmentItRejoinsInsideIt) {
+  // One slow 12 s segment: its only keyframe is its end, far beyond the rejoin's lead.
+  const OccupancyGrid grid = test::free_grid(240, 160, 0.05);
+  const ClearanceField field(grid);
+  const PlanningMap map(field, kRobot.footprint_radius_m);
+  const PlanarSolution slow = solve_planar(
+      kCmu, planar_problem(keyframe_at_state(0.0, at_rest({2, 4})), keyframe_at_state(0.0, at_rest({10, 4}))), 12.0);
+  ASSERT_EQ(slow.status, SolveStatus::kOk);
+  const Chain plan{{slow.segment}, 0.0};
+  const double t_push_s = 1.0;
+  PlanarState pushed = plan.state(kCmu, t_push_s);
+  pushed.y.v_mps += 0.2;
+  const RejoinOptions options;
+  const Rejoin r = rejoin_plan(kCmu, map, plan, t_push_s, pushed, limits_of(kRobot), options);
+  ASSERT_EQ(r.status, RecoveryStatus::kOk);
+  ASSERT_EQ(r.chain.segments.size(), 2u);
+  const double joined_s = t_push_s + r.chain.segments.front().duration_s();
+  EXPECT_LE(joined_s - t_push_s, options.max_lead_s);
+  // From the joint on, the chain is the plan's own curve, later by the delay.
+  for (double t = joined_s; t <= r.chain.end_time_s(); t += 0.37) {
+    const PlanarState a = r.chain.state(kCmu, t), b = plan.state(kCmu, t - r.delay_s);
+    EXPECT_NEAR(a.x.x_m, b.x.x_m, 1e-9) << t;
+    EXPECT_NEAR(a.y.x_m, b.y.x_m, 1e-9) << t;
+    EXPECT_NEAR(a.x.v_mps, b.x.v_mps, 1e-9) << t;
+  }
+  EXPECT_NEAR(r.chain.end_time_s(), plan.end_time_s() + r.delay_s, 1e-9);
+  const PlanarSegment &connector = r.chain.segments[0], &rest = r.chain.segments[1];
+  for (const auto& [a, b] : {std::pair{connector.x.jet(connector.duration_s()), rest.x.jet(0.0)},
+                             std::pair{connector.y.jet(connector.duration_s()), rest.y.jet(0.0)}}) {
+    for (int d = 0; d <= 4; ++d) EXPECT_NEAR(a[d], b[d], 1e-6 * (1 + std::abs(b[d]))) << d;
+  }
 }
 
 /// A stop starts at the measured state, ends at rest, keeps the lean limit and is C4 at its junctions.

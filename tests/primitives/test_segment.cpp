@@ -94,5 +94,23 @@ TEST(Segment, ATruncatedSegmentIsTheSameCurveOverItsShorterSpan) {
   }
 }
 
+TEST(Segment, TheTailFromAnInstantIsTheSameCurveFromThere) {
+  Segment s;
+  for (int i = 0; i < kNumCoefficients; ++i) s.coefficients[i] = 0.3 * std::sin(1.7 * i + 0.4);
+  s.duration_s = 2.5;
+  for (double from : {0.0, 0.7, 2.1}) {
+    const Segment rest = tail(s, from);
+    EXPECT_NEAR(rest.duration_s, 2.5 - from, 1e-15);
+    for (double t : {0.0, 0.15, 0.3, 0.4}) {
+      for (int order = 0; order <= 5; ++order) {
+        const double expected = s.derivative(from + t, order);
+        EXPECT_NEAR(rest.derivative(t, order), expected, 1e-9 * (1 + std::abs(expected)))
+            << "from " << from << " t " << t << " order " << order;
+      }
+    }
+    EXPECT_NEAR(rest.derivative(rest.duration_s, 0), s.derivative(2.5, 0), 1e-10);
+  }
+}
+
 }  // namespace
 }  // namespace flatnav

@@ -20,7 +20,10 @@
 namespace flatnav {
 
 struct RejoinOptions {
-  double min_lead_s = 0.6;  ///< Keyframes sooner than this are not targets (too abrupt).
+  /// The targets are the plan's keyframes and points evenly inside its segments longer than this (a
+  /// rejoin's own segment, a slow stretch), at most this far apart: a push need not aim at a far keyframe.
+  double max_target_spacing_s = 1.5;
+  double min_lead_s = 0.6;  ///< Targets sooner than this are not tried (too abrupt).
   double max_lead_s = 6.0;  ///< Nor later than this (plus the first one after, if none is in between).
   int max_candidates = 8;
   /// When no keyframe can be rejoined within the normal lean limit (a hard push), try again within
@@ -35,13 +38,13 @@ struct Rejoin {
   RecoveryStatus status = RecoveryStatus::kNoRejoin;  ///< kOk, kNoRejoin or kInvalidState.
   Chain chain;             ///< From the measured state at t_plan_s to the plan's end (valid when kOk).
   double delay_s = 0.0;    ///< How much later than the old plan it ends.
-  int candidates = 0;      ///< Keyframes tried.
+  int candidates = 0;      ///< Targets tried.
   bool emergency = false;  ///< It needed the emergency lean limit.
 };
 
 /// Rejoins `plan` (its start_time_s on the same clock as t_plan_s) from the measured state at t_plan_s, clear of the
 /// map for its footprint, within limits.normal (else, with options.use_emergency_limit, within the
-/// emergency plan limit). kNoRejoin when no candidate keyframe can be reached within the limits
+/// emergency plan limit). kNoRejoin when no target can be reached within the limits
 /// without touching the map: then stop and plan again.
 [[nodiscard]] Rejoin rejoin_plan(const FlatConstants& k, const PlanningMap& map, const Chain& plan, double t_plan_s,
                                  const PlanarState& measured, const Limits& limits, const RejoinOptions& options = {});

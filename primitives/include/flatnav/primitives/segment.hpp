@@ -67,4 +67,10 @@ struct PlanarSegment {
 [[nodiscard]] Segment truncated(const Segment& segment, double duration_s);
 [[nodiscard]] PlanarSegment truncated(const PlanarSegment& segment, double duration_s);
 
+/// The segment from from_s to its end as a segment of its own, exactly: the same S(from_s + t) for t in
+/// [0, duration_s - from_s] (the unit-time polynomial shifted to start at from_s and rescaled).
+/// Precondition: 0 <= from_s < duration_s.
+[[nodiscard]] Segment tail(const Segment& segment, double from_s);
+[[nodiscard]] PlanarSegment tail(const PlanarSegment& segment, double from_s);
+
 }  // namespace flatnav
