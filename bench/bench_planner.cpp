@@ -271,15 +271,18 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
     // Repeats are passes over all the pairs, so that no query follows one to its own goal (which
     // would reuse that query's heuristic distances): every time is a query's from a cold heuristic.
     std::vector<MarginPlan> answers;
-    std::vector<std::vector<double>> repeat_ms(harness.size());
+    std::vector<std::vector<double>> repeat_ms(harness.size()), repeat_call_ms(harness.size());
     for (int pass = 0; pass < repeats; ++pass) {
       for (std::size_t i = 0; i < harness.size(); ++i) {
+        const auto begin = std::chrono::steady_clock::now();
         MarginPlan answer = plan_pair(i);
+        repeat_call_ms[i].push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
         repeat_ms[i].push_back(answer.plan.planning_time_ms);
         if (pass == 0) answers.push_back(std::move(answer));
       }
     }
-    std::vector<double> times, ratios, path_ratios, over_path, over_length, over_topp;
+    std::vector<double> times, call_times, ratios, path_ratios, over_path, over_length, over_topp;
     int successes = 0, smoothed = 0, grid_source = 0, stop_plans = 0, stops = 0;
     int margin_kept = 0, margin_missed = 0, gap_under_1cm = 0, gap_under_5cm = 0;
     for (std::size_t i = 0; i < harness.size(); ++i) {
@@ -289,6 +292,7 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
       const PlanResult& r = answer.plan;
       // The median of the passes' times counts, so that a stray interrupt on a shared machine does not.
       times.push_back(percentile(repeat_ms[i], 0.5));
+      call_times.push_back(percentile(repeat_call_ms[i], 0.5));
       if (r.status != PlanStatus::kOk) {
         std::fprintf(stderr, "FAIL %s %.2f,%.2f -> %.2f,%.2f: %s, %ld expansions, %.0f ms\n", map_name.c_str(), a[0],
                      a[1], b[0], b[1], to_string(r.status), r.expansions, r.planning_time_ms);
@@ -332,6 +336,8 @@ void RunPairs(benchmark::State& state, const std::string& map_name, Source sourc
     state.counters["median_ms"] = percentile(times, 0.5);
     state.counters["p90_ms"] = percentile(times, 0.9);
     state.counters["max_ms"] = percentile(times, 1.0);
+    state.counters["call_median_ms"] = percentile(call_times, 0.5);
+    state.counters["call_p90_ms"] = percentile(call_times, 0.9);
     state.counters["smoothed"] = successes ? double(smoothed) / successes : 0.0;
     state.counters["grid_source"] = grid_source;
     state.counters["stop_plans"] = stop_plans;

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "flatnav/maps/collision.hpp"
+
 namespace flatnav {
 namespace {
 
@@ -13,6 +15,13 @@ constexpr double kScanStep_s = 0.01;
 
 double elapsed_ms(Clock::time_point since) {
   return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+}
+
+/// A bound on the footprint's speed over the whole chain (its gap to the obstacles changes no faster).
+double chain_speed_bound_mps(const FlatConstants& k, const Chain& chain) {
+  double bound = 0.0;
+  for (const PlanarSegment& segment : chain.segments) bound = std::max(bound, speed_bound_mps(segment, k));
+  return bound;
 }
 
 /// Start and goal in one component of the map's footprint grid: a path for its footprint may exist.
@@ -36,22 +45,42 @@ MarginReport margin_report(const FlatConstants& k, const ClearanceField& field, 
   double best_t = t0;
   double best_m = gap_at(t0, field.clearance_upper_bound_m(first.x.x_m, first.y.x_m) + field.resolution_m());
   // Every kScanStep_s (about a centimetre of travel), the exact gap where the cheap bound allows a smaller one.
+  // The gap changes no faster than the footprint moves: after an instant whose gap is at least g, the
+  // instants within (g - best) / speed bound cannot be tighter than the best, and are passed over.
   const int steps = std::max(1, static_cast<int>(std::ceil((t1 - t0) / kScanStep_s)));
-  for (int i = 1; i <= steps; ++i) {
+  const double sample_travel_m = std::max(chain_speed_bound_mps(k, chain), 1e-9) * (t1 - t0) / steps;
+  for (int i = 1; i <= steps;) {
     const double t = t0 + (t1 - t0) * i / steps;
     const PlanarState s = chain.state(k, t);
-    if (field.clearance_lower_bound_m(s.x.x_m, s.y.x_m) - footprint_radius_m >= best_m) continue;
-    if (const double g = gap_at(t, best_m); g < best_m) best_m = g, best_t = t;
+    double g = field.clearance_lower_bound_m(s.x.x_m, s.y.x_m) - footprint_radius_m;  // at most the gap
+    if (g < best_m) {
+      g = gap_at(t, best_m);  // exact below best_m, else at most the gap
+      if (g < best_m) best_m = g, best_t = t;
+    }
+    const double passed_over = std::floor((g - best_m) / sample_travel_m);
+    i += passed_over >= 1.0 ? static_cast<int>(std::min(passed_over, double(steps))) : 1;
   }
-  // Refined between the neighbouring instants by golden-section search (the gap is smooth there).
-  double lo = std::max(t0, best_t - (t1 - t0) / steps), hi = std::min(t1, best_t + (t1 - t0) / steps);
+  // Refined between the neighbouring instants by golden-section search (the gap is smooth there), each
+  // step keeping one of its two inner instants, to a microsecond (a micrometre of travel).
   constexpr double kGolden = 0.6180339887498949;
-  for (int i = 0; i < 40 && hi - lo > 1e-7; ++i) {
-    const double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
-    const double ga = gap_at(a, best_m + field.resolution_m()), gb = gap_at(b, best_m + field.resolution_m());
-    if (ga < best_m) best_m = ga, best_t = a;
-    if (gb < best_m) best_m = gb, best_t = b;
-    (ga < gb ? hi : lo) = ga < gb ? b : a;
+  constexpr double kRefined_s = 1e-6;
+  const double search_m = best_m + field.resolution_m();
+  const auto gap_near_best = [&](double t_s) {
+    const double g = gap_at(t_s, search_m);
+    if (g < best_m) best_m = g, best_t = t_s;
+    return g;
+  };
+  double lo = std::max(t0, best_t - (t1 - t0) / steps), hi = std::min(t1, best_t + (t1 - t0) / steps);
+  double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
+  double ga = gap_near_best(a), gb = gap_near_best(b);
+  while (hi - lo > kRefined_s) {
+    if (ga < gb) {
+      hi = b, b = a, gb = ga;
+      a = hi - kGolden * (hi - lo), ga = gap_near_best(a);
+    } else {
+      lo = a, a = b, ga = gb;
+      b = lo + kGolden * (hi - lo), gb = gap_near_best(b);
+    }
   }
   const PlanarState at = chain.state(k, best_t);
   return MarginReport{margin_m, kept, best_m, best_t - t0, {at.x.x_m, at.y.x_m}};

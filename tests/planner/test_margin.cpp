@@ -200,5 +200,45 @@ TEST(Margin, IsKeptOnSeededPairsWhereverTheGrownFootprintHasAPath) {
   EXPECT_LT(answer.margin.tightest_gap_m, kMargin_m);
 }
 
+TEST(MarginReport, TheTightestGapIsTheLeastOfTheExactGapsEvery10msAndNoInstantIsTighter) {
+  const OccupancyGrid grid = read_map_server(test::data_map("depot.yaml"));
+  MarginQuery query(grid);
+  const double radius_m = kRobot.footprint_radius_m;
+  const std::vector<std::uint8_t> roomy = passable_for_footprint(grid, query.field, radius_m + kMargin_m);
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> ux(0, grid.width - 1), uy(0, grid.height - 1);
+  const auto draw = [&]() {
+    for (;;) {
+      const int ix = ux(rng), iy = uy(rng);
+      if (roomy[std::size_t(iy) * grid.width + ix])
+        return std::array<double, 2>{grid.center_x_m(ix), grid.center_y_m(iy)};
+    }
+  };
+  const auto exact_gap = [&](const Chain& chain, double t_s) {
+    const PlanarState s = chain.state(kCmu, t_s);
+    return query.field.clearance_m(s.x.x_m, s.y.x_m, 1e3) - radius_m;
+  };
+  int plans = 0;
+  for (int pair = 0; pair < 12; ++pair) {
+    const MarginPlan answer = query.plan(draw(), draw());
+    if (!answer.plan.ok()) continue;
+    ++plans;
+    const Chain& chain = answer.plan.chain;
+    const MarginReport report = margin_report(kCmu, query.field, radius_m, chain, kMargin_m, answer.margin.kept);
+    // Every 10 ms, as the report scans (the same instants), each gap exact.
+    const double t0 = chain.start_time_s, t1 = chain.end_time_s();
+    const int steps = std::max(1, static_cast<int>(std::ceil((t1 - t0) / 0.01)));
+    double scanned_m = exact_gap(chain, t0);
+    for (int i = 1; i <= steps; ++i) scanned_m = std::min(scanned_m, exact_gap(chain, t0 + (t1 - t0) * i / steps));
+    EXPECT_LE(report.tightest_gap_m, scanned_m + 1e-12) << pair;
+    EXPECT_NEAR(report.tightest_gap_m, exact_gap(chain, t0 + report.tightest_time_s), 1e-12) << pair;
+    // Between the instants, nothing tighter than the footprint can travel in 1 ms (1 mm at 1 m/s).
+    double fine_m = scanned_m;
+    for (double t = t0; t <= t1; t += 1e-3) fine_m = std::min(fine_m, exact_gap(chain, t));
+    EXPECT_GE(report.tightest_gap_m, fine_m - 1.5e-3) << pair;
+  }
+  EXPECT_GE(plans, 8);
+}
+
 }  // namespace
 }  // namespace flatnav
