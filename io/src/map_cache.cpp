@@ -44,7 +44,7 @@ struct MapCacheAccess {
   static_assert(sizeof(Header) <= kPage);
   static constexpr std::array<char, 8> kMagic{'f', 'l', 'a', 't', 'n', 'a', 'v', 'C'};
   // Raised whenever the layout or anything cached changes meaning (the coarse block, the transform).
-  static constexpr std::uint32_t kVersion = 2;
+  static constexpr std::uint32_t kVersion = 3;
   static constexpr std::uint32_t kByteOrder = 0x01020304;
 
   static std::uint64_t hash_of(const Header& h) {
@@ -90,8 +90,8 @@ struct MapCacheAccess {
     h.columns = w.put(field.columns_.data(), field.columns_.size() * sizeof(int));
     h.row_max = w.put(field.row_max_m_.data(), field.row_max_m_.size() * sizeof(float));
     h.distance = w.put(field.distance_m_.data(), field.distance_m_.size() * sizeof(float));
-    h.left = w.put(field.blocked_left_.data(), field.blocked_left_.size() * sizeof(std::uint16_t));
-    h.right = w.put(field.blocked_right_.data(), field.blocked_right_.size() * sizeof(std::uint16_t));
+    h.left = w.put(field.blocked_left_.data(), field.blocked_left_.size() * sizeof(std::uint8_t));
+    h.right = w.put(field.blocked_right_.data(), field.blocked_right_.size() * sizeof(std::uint8_t));
     for (std::size_t i = 0; i < footprints.size(); ++i) {
       h.fine[i] = put_grid(w, *footprints[i].fine, footprints[i].radius_m);
       h.coarse[i] = put_grid(w, *footprints[i].coarse, footprints[i].radius_m);
@@ -157,8 +157,8 @@ struct MapCacheAccess {
                  fits(h.cells, cells, file_bytes) && fits(h.columns, padded * sizeof(int), file_bytes) &&
                  fits(h.row_max, std::uint64_t(h.height) * sizeof(float), file_bytes) &&
                  fits(h.distance, cells * sizeof(float), file_bytes) &&
-                 fits(h.left, cells * sizeof(std::uint16_t), file_bytes) &&
-                 fits(h.right, cells * sizeof(std::uint16_t), file_bytes);
+                 fits(h.left, cells * sizeof(std::uint8_t), file_bytes) &&
+                 fits(h.right, cells * sizeof(std::uint8_t), file_bytes);
     for (std::uint32_t i = 0; whole && i < h.footprints; ++i) {
       whole = grid_fits(h.fine[i], file_bytes) && grid_fits(h.coarse[i], file_bytes) && h.fine[i].width == h.width &&
               h.fine[i].height == h.height;
@@ -183,8 +183,8 @@ struct MapCacheAccess {
     field.unknown_is_obstacle_ = h.unknown_is_obstacle != 0;
     field.columns_ = map<int>(fd, h.columns);
     field.distance_m_ = map<float>(fd, h.distance);
-    field.blocked_left_ = map<std::uint16_t>(fd, h.left);
-    field.blocked_right_ = map<std::uint16_t>(fd, h.right);
+    field.blocked_left_ = map<std::uint8_t>(fd, h.left);
+    field.blocked_right_ = map<std::uint8_t>(fd, h.right);
     out.field = std::make_unique<ClearanceField>(std::move(field));
     for (std::uint32_t i = 0; i < h.footprints; ++i)
       out.footprints.push_back({h.fine[i].radius_m, map_grid(fd, h.fine[i]), map_grid(fd, h.coarse[i])});

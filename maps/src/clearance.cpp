@@ -216,21 +216,21 @@ int ClearanceField::update(const OccupancyGrid& grid, const std::vector<CellInde
 
 void ClearanceField::index_row(int iy) {
   // From the index of the last blocking cell seen (a select, not a branch: the loop runs at memory
-  // speed), the run to it, capped one below kNoBlockedCell.
+  // speed), the run to it, capped at kFarBlockedCell.
   const std::size_t row = std::size_t(iy) * width_;
   const float* distance = &distance_m_[row];
-  std::uint16_t* left = &blocked_left_[row];
-  std::uint16_t* right = &blocked_right_[row];
-  constexpr long kLongest = kNoBlockedCell - 1;
+  std::uint8_t* left = &blocked_left_[row];
+  std::uint8_t* right = &blocked_right_[row];
+  constexpr long kFar = kFarBlockedCell;
   long last = -1;
   for (long ix = 0; ix < width_; ++ix) {
     last = distance[ix] == 0.0f ? ix : last;
-    left[ix] = last < 0 ? kNoBlockedCell : std::uint16_t(std::min(ix - last, kLongest));
+    left[ix] = last < 0 ? kNoBlockedCell : std::uint8_t(std::min(ix - last, kFar));
   }
   last = -1;
   for (long ix = width_ - 1; ix >= 0; --ix) {
     last = distance[ix] == 0.0f ? ix : last;
-    right[ix] = last < 0 ? kNoBlockedCell : std::uint16_t(std::min(last - ix, kLongest));
+    right[ix] = last < 0 ? kNoBlockedCell : std::uint8_t(std::min(last - ix, kFar));
   }
 }
 
@@ -251,14 +251,26 @@ double ClearanceField::clearance_m(double x_m, double y_m, double search_m) cons
   // In one row the nearest blocking square is the nearest blocking cell on either side of the point's
   // column (or the point's own cell): two candidates a row, not a scan of the row.
   const int column = std::min(width_ - 1, static_cast<int>(fx)), row = std::min(height_ - 1, static_cast<int>(fy));
-  auto consider_row = [&](int iy, double dy) {
-    const std::size_t at = std::size_t(iy) * width_ + column;
-    for (const int ix : {blocked_left_[at] != kNoBlockedCell ? column - blocked_left_[at] : -1,
-                         blocked_right_[at] != kNoBlockedCell ? column + blocked_right_[at] : -1}) {
-      if (ix < 0) continue;
-      const double dx = std::max({ix - fx, 0.0, fx - (ix + 1)});
-      best_squared = std::min(best_squared, dx * dx + dy * dy);
+  const auto squared_to = [&](int ix, double dy) {
+    const double dx = std::max({ix - fx, 0.0, fx - (ix + 1)});
+    return dx * dx + dy * dy;
+  };
+  // Past kFarBlockedCell the index says only "at least that far": the row's cells from there on, in
+  // turn, while they could still be nearer than the best (`step` -1 leftwards, +1 rightwards).
+  const auto scan_far = [&](std::size_t row_start, int from, int step, double dy) {
+    for (int ix = from; ix >= 0 && ix < width_ && squared_to(ix, dy) < best_squared; ix += step) {
+      if (distance_m_[row_start + std::size_t(ix)] != 0.0f) continue;
+      best_squared = squared_to(ix, dy);
+      return;
     }
+  };
+  auto consider_row = [&](int iy, double dy) {
+    const std::size_t row_start = std::size_t(iy) * width_, at = row_start + column;
+    const std::uint8_t left = blocked_left_[at], right = blocked_right_[at];
+    if (left < kFarBlockedCell) best_squared = std::min(best_squared, squared_to(column - left, dy));
+    if (left == kFarBlockedCell) scan_far(row_start, column - kFarBlockedCell, -1, dy);
+    if (right < kFarBlockedCell) best_squared = std::min(best_squared, squared_to(column + right, dy));
+    if (right == kFarBlockedCell) scan_far(row_start, column + kFarBlockedCell, +1, dy);
   };
   // Rows outward from the point's own: the search ends at the first row farther than the best so far.
   consider_row(row, 0.0);

@@ -112,6 +112,28 @@ TEST(Clearance, ExactClearanceEqualsBruteForceWithinTheSearchDistance) {
   expect_exact_clearance_equals_brute_force(0.003, 20);
 }
 
+TEST(Clearance, ExactClearanceEqualsBruteForceWhereARowsNearestObstacleIsFartherThanItsIndexHolds) {
+  // 70 m square, 0.1 m cells, lone obstacles near its sides: about its centre, every obstacle (and the
+  // map's edge) is farther than the row index's 254 cells.
+  OccupancyGrid g = test::free_grid(700, 700, 0.1);
+  g.origin_x_m = -1.0;
+  g.origin_y_m = 2.0;
+  for (const auto& [ix, iy] : {std::pair{5, 5}, {690, 10}, {20, 680}, {650, 690}, {350, 20}, {8, 400}})
+    g.at(ix, iy) = Cell::kOccupied;
+  const ClearanceField field(g);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> ux(g.origin_x_m + 20.0, g.origin_x_m + 50.0),
+      uy(g.origin_y_m + 20.0, g.origin_y_m + 50.0);
+  int far_cases = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const double x = ux(rng), y = uy(rng);
+    const double truth = brute_force_clearance(g, x, y);
+    ASSERT_NEAR(field.clearance_m(x, y, 100.0), truth, 1e-9) << x << "," << y;
+    far_cases += truth > 254 * g.resolution_m;
+  }
+  EXPECT_GT(far_cases, 10);
+}
+
 TEST(Clearance, FootprintCheckIsExactAtTheRadius) {
   OccupancyGrid g = test::free_grid(40, 40, 0.05);  // 2 m x 2 m, wall on the column [1.0, 1.05)
   for (int iy = 0; iy < 40; ++iy) g.at(20, iy) = Cell::kOccupied;

@@ -91,11 +91,11 @@ class ClearanceField {
   // Large, and written once: in huge pages where the kernel allows them (one page fault per 2 MiB).
   detail::ZeroedArray<float> distance_m_;
   // Per cell, how many cells away the nearest blocking cell of its row is, leftwards and rightwards
-  // (0 on a blocking cell; kNoBlockedCell when that side of the row has none). Runs longer than
-  // 65,534 cells are recorded as 65,534: far past any search distance, and an under-report only.
-  // 4 bytes a cell, as much again as the distances: the exact clearance's index.
-  static constexpr std::uint16_t kNoBlockedCell = 0xFFFF;
-  detail::ZeroedArray<std::uint16_t> blocked_left_, blocked_right_;
+  // (0 on a blocking cell; kNoBlockedCell when that side of the row has none; kFarBlockedCell when it
+  // is that many cells away or more, and the row is scanned from there when a search reaches that far).
+  // 2 bytes a cell (their pages are much of a map's set-up): the exact clearance's index.
+  static constexpr std::uint8_t kNoBlockedCell = 0xFF, kFarBlockedCell = 0xFE;
+  detail::ZeroedArray<std::uint8_t> blocked_left_, blocked_right_;
   /// Phase two and the row index of one row; the scratch has the padded width (v, f, d) and one more (z).
   struct RowScratch {
     std::vector<std::int64_t> f, d, z_num, z_den;
