@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <vector>
 
 namespace flatnav {
 namespace {
@@ -31,13 +32,15 @@ FootprintGrid::FootprintGrid(const ClearanceField& field, double radius_m, doubl
       origin_y_m_(field.origin_y_m()),
       radius_m_(radius_m) {
   const double needed = radius_m + margin_m, res = resolution_m_;
-  // Open cells in a frame one cell wider on every side (closed), so that neighbours need no bounds checks.
+  // Open cells, three rows at a time (below, this, above) in a frame one cell wider (closed), so that
+  // neighbours need no bounds checks: a row's moves need only its neighbouring rows.
   const int padded_width = width_ + 2;
-  detail::ZeroedArray<std::uint8_t> open_cells(std::size_t(padded_width) * (height_ + 2), detail::Pages::kHuge);
-  std::uint8_t* open = open_cells.data();
-  for (int iy = 0; iy < height_; ++iy) {
+  std::vector<std::uint8_t> open_rows(std::size_t(3) * padded_width, 0);
+  const auto open_row = [&](int iy) { return open_rows.data() + std::size_t((iy + 3) % 3) * padded_width + 1; };
+  const auto fill_open_row = [&](int iy) {
+    std::uint8_t* row = open_row(iy);
+    if (iy < 0 || iy >= height_) return static_cast<void>(std::fill(row - 1, row + width_ + 1, 0));
     const float* distance = field.cell_distances_m() + std::size_t(iy) * width_;
-    std::uint8_t* row = open + std::size_t(iy + 1) * padded_width + 1;
     for (int ix = 0; ix < width_; ++ix) {
       // The centre's exact clearance lies within [D - res/sqrt(2), D - res/2] of the centre-to-centre
       // distance D: only the band between needs the exact query.
@@ -49,12 +52,13 @@ FootprintGrid::FootprintGrid(const ClearanceField& field, double radius_m, doubl
       }
       row[ix] = fits;
     }
-  }
+  };
   labels_ = detail::ZeroedArray<std::int32_t>(std::size_t(width_) * height_, detail::Pages::kHuge);
   moves_ = detail::ZeroedArray<std::uint8_t>(labels_.size(), detail::Pages::kHuge);
+  fill_open_row(-1), fill_open_row(0);
   for (int iy = 0; iy < height_; ++iy) {
-    const std::uint8_t* row = open + std::size_t(iy + 1) * padded_width + 1;
-    write_moves(row, row + padded_width, row - padded_width, moves_.data() + index(0, iy),
+    fill_open_row(iy + 1);
+    write_moves(open_row(iy), open_row(iy + 1), open_row(iy - 1), moves_.data() + index(0, iy),
                 labels_.data() + index(0, iy));
   }
   label_components();
