@@ -64,6 +64,7 @@ MarginReport margin_report(const FlatConstants& k, const ClearanceField& field, 
   // step keeping one of its two inner instants, to a microsecond (a micrometre of travel).
   constexpr double kGolden = 0.6180339887498949;
   constexpr double kRefined_s = 1e-6;
+  constexpr int kMostSteps = 64;  // where the clock is so large that its doubles are farther apart
   const double search_m = best_m + field.resolution_m();
   const auto gap_near_best = [&](double t_s) {
     const double g = gap_at(t_s, search_m);
@@ -73,7 +74,7 @@ MarginReport margin_report(const FlatConstants& k, const ClearanceField& field, 
   double lo = std::max(t0, best_t - (t1 - t0) / steps), hi = std::min(t1, best_t + (t1 - t0) / steps);
   double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
   double ga = gap_near_best(a), gb = gap_near_best(b);
-  while (hi - lo > kRefined_s) {
+  for (int step = 0; step < kMostSteps && hi - lo > kRefined_s; ++step) {
     if (ga < gb) {
       hi = b, b = a, gb = ga;
       a = hi - kGolden * (hi - lo), ga = gap_near_best(a);

@@ -41,10 +41,12 @@ std::vector<RejoinTarget> rejoin_targets(const Chain& plan, double t_plan_s, con
   double start_s = plan.start_time_s;
   for (std::size_t i = 0; i < plan.segments.size(); ++i) {
     const double duration_s = plan.segments[i].duration_s();
-    constexpr double kMostPieces = 64.0;  // a tiny spacing is capped by max_candidates anyway
+    // At most kMostPieces a segment (a tiny spacing, or a segment over 96 s long, gets fewer): the
+    // candidates are capped at options.max_candidates anyway.
+    constexpr double kMostPieces = 64.0;
     const double spacing_s = options.max_target_spacing_s;
-    const int pieces =
-        spacing_s > 0.0 ? static_cast<int>(std::clamp(std::ceil(duration_s / spacing_s - 1e-9), 1.0, kMostPieces)) : 1;
+    const double wanted = spacing_s > 0.0 ? std::ceil(duration_s / spacing_s - 1e-9) : 1.0;
+    const int pieces = wanted >= 1.0 ? static_cast<int>(std::min(wanted, kMostPieces)) : 1;  // NaN: 1
     for (int p = 1; p <= pieces; ++p) {
       const double within_s = p == pieces ? duration_s : duration_s * p / pieces;
       const double lead = start_s + within_s - t_plan_s;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "flatnav/maps/clearance.hpp"
@@ -113,23 +114,31 @@ TEST(Clearance, ExactClearanceEqualsBruteForceWithinTheSearchDistance) {
 }
 
 TEST(Clearance, ExactClearanceEqualsBruteForceWhereARowsNearestObstacleIsFartherThanItsIndexHolds) {
-  // 70 m square, 0.1 m cells, lone obstacles near its sides: about its centre, every obstacle (and the
-  // map's edge) is farther than the row index's 254 cells.
+  // 70 m square, 0.1 m cells, lone obstacles near its sides: about its centre, the nearest obstacle is
+  // often 254 cells or more along its row, past what the row index holds, and nearer than the map's edge.
   OccupancyGrid g = test::free_grid(700, 700, 0.1);
   g.origin_x_m = -1.0;
   g.origin_y_m = 2.0;
-  for (const auto& [ix, iy] : {std::pair{5, 5}, {690, 10}, {20, 680}, {650, 690}, {350, 20}, {8, 400}})
-    g.at(ix, iy) = Cell::kOccupied;
+  const std::vector<std::pair<int, int>> obstacles{{5, 5}, {690, 10}, {20, 680}, {650, 690}, {350, 20}, {8, 400}};
+  for (const auto& [ix, iy] : obstacles) g.at(ix, iy) = Cell::kOccupied;
   const ClearanceField field(g);
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> ux(g.origin_x_m + 20.0, g.origin_x_m + 50.0),
       uy(g.origin_y_m + 20.0, g.origin_y_m + 50.0);
-  int far_cases = 0;
+  int far_cases = 0;  // decided by an obstacle 254 or more columns away, nearer than the map's edge
   for (int trial = 0; trial < 300; ++trial) {
     const double x = ux(rng), y = uy(rng);
     const double truth = brute_force_clearance(g, x, y);
     ASSERT_NEAR(field.clearance_m(x, y, 100.0), truth, 1e-9) << x << "," << y;
-    far_cases += truth > 254 * g.resolution_m;
+    const CellIndex c = g.cell_of(x, y);
+    const double edge_m =
+        std::min({x - g.origin_x_m, g.origin_x_m + 70.0 - x, y - g.origin_y_m, g.origin_y_m + 70.0 - y});
+    for (const auto& [ix, iy] : obstacles) {
+      const double x0 = g.origin_x_m + ix * g.resolution_m, y0 = g.origin_y_m + iy * g.resolution_m;
+      const double d = std::hypot(std::max({x0 - x, 0.0, x - x0 - g.resolution_m}),
+                                  std::max({y0 - y, 0.0, y - y0 - g.resolution_m}));
+      if (std::abs(ix - c.ix) >= 254 && d < edge_m && std::abs(d - truth) < 1e-9) ++far_cases;
+    }
   }
   EXPECT_GT(far_cases, 10);
 }

@@ -232,9 +232,12 @@ TEST(MarginReport, TheTightestGapIsTheLeastOfTheExactGapsEvery10msAndNoInstantIs
     for (int i = 1; i <= steps; ++i) scanned_m = std::min(scanned_m, exact_gap(chain, t0 + (t1 - t0) * i / steps));
     EXPECT_LE(report.tightest_gap_m, scanned_m + 1e-12) << pair;
     EXPECT_NEAR(report.tightest_gap_m, exact_gap(chain, t0 + report.tightest_time_s), 1e-12) << pair;
-    // Between the instants, nothing tighter than the footprint can travel in 1 ms (1 mm at 1 m/s).
+    // Sampled every 1 ms, no instant is tighter than the report by more than the footprint can travel
+    // in the 5 ms to the nearest 10 ms instant (at most 6 mm at the chains' speeds), and none is
+    // looser than the report by more than it travels in 1 ms.
     double fine_m = scanned_m;
     for (double t = t0; t <= t1; t += 1e-3) fine_m = std::min(fine_m, exact_gap(chain, t));
+    EXPECT_LE(report.tightest_gap_m, fine_m + 6e-3) << pair;
     EXPECT_GE(report.tightest_gap_m, fine_m - 1.5e-3) << pair;
   }
   EXPECT_GE(plans, 8);

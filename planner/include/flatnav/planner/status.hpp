@@ -38,7 +38,7 @@ enum class PlanStatus {
 
 enum class RecoveryStatus {
   kOk,            ///< A trajectory from the measured state: back onto the plan, or to rest.
-  kNoRejoin,      ///< No keyframe of the plan can be rejoined within the limits clear of the map.
+  kNoRejoin,      ///< No point of the plan can be rejoined within the limits clear of the map.
   kNoSafeStop,    ///< No stopping trajectory could be computed, not even within the emergency limit.
   kInvalidState,  ///< The measured state is not finite.
 };
@@ -47,7 +47,7 @@ enum class RecoveryStatus {
 [[nodiscard]] constexpr const char* to_string(RecoveryStatus status) {
   switch (status) {
     case RecoveryStatus::kOk: return "ok";
-    case RecoveryStatus::kNoRejoin: return "no keyframe of the plan can be rejoined within the limits";
+    case RecoveryStatus::kNoRejoin: return "no point of the plan can be rejoined within the limits";
     case RecoveryStatus::kNoSafeStop: return "no stopping trajectory could be computed";
     case RecoveryStatus::kInvalidState: return "the measured state is not finite";
   }
