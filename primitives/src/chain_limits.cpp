@@ -67,8 +67,7 @@ ChainStretch stretch_chain(const FlatConstants& k, std::span<const Keyframe> key
     return result;
   }
   Measured first = measure(std::move(first_solution));
-  const double first_ratio = first.ratio;
-  if (first_ratio <= 1.0) return finish(std::move(first), 1.0);
+  if (first.ratio <= 1.0) return finish(std::move(first), 1.0);
   if (keyframes_exceed_limits(keyframes, limits)) {
     result.status = SolveStatus::kLeanLimitUnreachable;
     return result;
@@ -86,7 +85,7 @@ ChainStretch stretch_chain(const FlatConstants& k, std::span<const Keyframe> key
     if (ratio <= 1.0 && (best_scale == 0.0 || scale < best_scale)) best = std::move(m), best_scale = scale;
     return ScaleTrial{SolveStatus::kOk, ratio};
   };
-  const ScaleSearch search = find_shortest_scale(trial, first_ratio);
+  const ScaleSearch search = find_shortest_scale(trial, first.ratio);
   if (search.status != SolveStatus::kOk) {
     result.status = search.status;
     return result;

@@ -3,6 +3,8 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "flatnav/primitives/detail/bernstein.hpp"
+
 namespace flatnav {
 namespace {
 
@@ -128,12 +130,9 @@ Segment tail(const Segment& segment, double from_s) {
   Segment out{{}, segment.duration_s - from_s};
   double b_power = 1.0;
   for (int k = 0; k < kNumCoefficients; ++k) {
-    double sum = 0.0, binomial = 1.0, a_power = 1.0;  // C(m, k) a^(m - k) from m = k
-    for (int m = k; m < kNumCoefficients; ++m) {
-      sum += binomial * a_power * segment.coefficients[m];
-      binomial = binomial * (m + 1) / (m + 1 - k);
-      a_power *= a;
-    }
+    double sum = 0.0, a_power = 1.0;  // a^(m - k) from m = k
+    for (int m = k; m < kNumCoefficients; ++m, a_power *= a)
+      sum += detail::binomial(m, k) * a_power * segment.coefficients[m];
     out.coefficients[k] = b_power * sum;
     b_power *= b;
   }

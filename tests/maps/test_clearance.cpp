@@ -54,17 +54,26 @@ TEST(Clearance, EdtEqualsBruteForce) {
   }
 }
 
-/// True distance from a point to every blocking square of a 0.1 m grid (and to the outside of the map).
-double brute_force_clearance(const OccupancyGrid& g, double x, double y) {
+/// Distance from a point to the map's edge (the outside of the map blocks).
+double distance_to_edge_m(const OccupancyGrid& g, double x, double y) {
   const double w = g.width * g.resolution_m, h = g.height * g.resolution_m;
-  double truth = std::min({x - g.origin_x_m, g.origin_x_m + w - x, y - g.origin_y_m, g.origin_y_m + h - y});
+  return std::min({x - g.origin_x_m, g.origin_x_m + w - x, y - g.origin_y_m, g.origin_y_m + h - y});
+}
+
+/// Distance from a point to the square of cell (ix, iy).
+double distance_to_cell_m(const OccupancyGrid& g, int ix, int iy, double x, double y) {
+  const double x0 = g.origin_x_m + ix * g.resolution_m, y0 = g.origin_y_m + iy * g.resolution_m;
+  const double dx = std::max({x0 - x, 0.0, x - x0 - g.resolution_m});
+  const double dy = std::max({y0 - y, 0.0, y - y0 - g.resolution_m});
+  return std::hypot(dx, dy);
+}
+
+/// True distance from a point to every blocking square of a grid (and to the outside of the map).
+double brute_force_clearance(const OccupancyGrid& g, double x, double y) {
+  double truth = distance_to_edge_m(g, x, y);
   for (int iy = 0; iy < g.height; ++iy) {
     for (int ix = 0; ix < g.width; ++ix) {
-      if (!blocks(g.at(ix, iy), true)) continue;
-      const double x0 = g.origin_x_m + ix * g.resolution_m, y0 = g.origin_y_m + iy * g.resolution_m;
-      const double dx = std::max({x0 - x, 0.0, x - x0 - g.resolution_m});
-      const double dy = std::max({y0 - y, 0.0, y - y0 - g.resolution_m});
-      truth = std::min(truth, std::hypot(dx, dy));
+      if (blocks(g.at(ix, iy), true)) truth = std::min(truth, distance_to_cell_m(g, ix, iy, x, y));
     }
   }
   return truth;
@@ -131,13 +140,9 @@ TEST(Clearance, ExactClearanceEqualsBruteForceWhereARowsNearestObstacleIsFarther
     const double truth = brute_force_clearance(g, x, y);
     ASSERT_NEAR(field.clearance_m(x, y, 100.0), truth, 1e-9) << x << "," << y;
     const CellIndex c = g.cell_of(x, y);
-    const double edge_m =
-        std::min({x - g.origin_x_m, g.origin_x_m + 70.0 - x, y - g.origin_y_m, g.origin_y_m + 70.0 - y});
     for (const auto& [ix, iy] : obstacles) {
-      const double x0 = g.origin_x_m + ix * g.resolution_m, y0 = g.origin_y_m + iy * g.resolution_m;
-      const double d = std::hypot(std::max({x0 - x, 0.0, x - x0 - g.resolution_m}),
-                                  std::max({y0 - y, 0.0, y - y0 - g.resolution_m}));
-      if (std::abs(ix - c.ix) >= 254 && d < edge_m && std::abs(d - truth) < 1e-9) ++far_cases;
+      const double d = distance_to_cell_m(g, ix, iy, x, y);
+      if (std::abs(ix - c.ix) >= 254 && d < distance_to_edge_m(g, x, y) && std::abs(d - truth) < 1e-9) ++far_cases;
     }
   }
   EXPECT_GT(far_cases, 10);
