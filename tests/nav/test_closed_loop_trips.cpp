@@ -163,6 +163,7 @@ TEST(ClosedLoopPlans, AGridPathPlanThroughTheAislesHasASaneDuration) {
       goal{-13.256367654222919, 10.169315739114055};
   PlanningProblem problem = planning_problem(at_rest(start), goal);
   problem.termination = navigator_termination();  // the loop's cap
+  problem.termination.time_budget_ms = test::kUnhurriedBudgetMs;
   const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), problem,
                                           closed_loop_planner_options(test::kRobot));
   ASSERT_EQ(plan.source, KeyframeSource::kGrid);

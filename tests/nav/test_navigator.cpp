@@ -275,6 +275,7 @@ TEST(ClosedLoopPlanner, AGridPathThatNeedsManySpeedCapRoundsComesBackSmoothWithi
   const std::array<double, 2> start{6.107, 20.468}, goal{-11.294, -8.741};
   PlanningProblem problem = planning_problem(at_rest(start), goal);
   problem.termination = navigator_termination();  // the loop's cap
+  problem.termination.time_budget_ms = test::kUnhurriedBudgetMs;
   const PlanResult plan = plan_on_lattice(world.constants(), world.planning_map(), world.library(), problem, options);
   ASSERT_EQ(plan.source, KeyframeSource::kGrid);
   ASSERT_TRUE(plan.ok());
@@ -304,6 +305,7 @@ TEST(ClosedLoopPlanner, TripsFromAroundThatStartAllComeBackSmoothWithinTheirBrak
       if (!world.field().footprint_free(start[0], start[1], world.planning_radius_m())) continue;
       PlanningProblem problem = planning_problem(at_rest(start), goal);
       problem.termination = navigator_termination();
+      problem.termination.time_budget_ms = test::kUnhurriedBudgetMs;
       const PlanResult plan =
           plan_on_lattice(world.constants(), world.planning_map(), world.library(), problem, options);
       ASSERT_TRUE(plan.ok()) << start[0] << ", " << start[1];

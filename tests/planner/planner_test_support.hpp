@@ -17,6 +17,10 @@ namespace flatnav::test {
 inline const RobotModel kRobot;
 inline const FlatConstants kCmu = flat_constants(kRobot);
 
+/// A deadline no test's search meets, even ten times slower under a sanitizer: a test of what a
+/// search finds (ended by an expansion cap) must not turn on how fast the machine is.
+inline constexpr double kUnhurriedBudgetMs = 600000.0;
+
 inline const PrimitiveLibrary& library() {
   static const PrimitiveLibrary lib = generate_library(kCmu, default_lattice(kRobot));
   return lib;

@@ -92,9 +92,11 @@ TEST(LatticePlanner, ASearchThatFloodsGoesOnGreedierAndEndsSooner) {
   steady.stall_expansions = 1'000'000;  // no grid path: the lattice's own search, however long
   PlannerOptions flooding = steady;
   flooding.flood_weight = PlannerOptions{}.flood_weight;
+  PlanningProblem problem = planning_problem(at_rest(start), goal);
+  problem.termination.time_budget_ms = test::kUnhurriedBudgetMs;  // the weights end the searches, not the clock
   LatticePlanner planner(kCmu, map, library(), steady);
-  const PlanResult slow = planner.plan(planning_problem(at_rest(start), goal), steady);
-  const PlanResult fast = planner.plan(planning_problem(at_rest(start), goal), flooding);
+  const PlanResult slow = planner.plan(problem, steady);
+  const PlanResult fast = planner.plan(problem, flooding);
   ASSERT_TRUE(slow.ok());
   ASSERT_GT(slow.expansions, flooding.flood_expansions);
   EXPECT_EQ(fast.source, KeyframeSource::kLattice);

@@ -55,7 +55,8 @@ TEST_F(OmplPlanner, EveryKeyframeSourceGivesAValidTrajectoryAroundTheWall) {
     SCOPED_TRACE(name);
     OmplPlanOptions options;
     options.source = *parse_ompl_source(name);
-    const PlanResult plan = plan_with_ompl(kCmu, map_, ompl_problem({2, 2}, {10.0, 2.0}, 300.0), options);
+    // BIT* and PRM* search for most of the budget; the chain's timing needs what is left, even on a slow machine.
+    const PlanResult plan = plan_with_ompl(kCmu, map_, ompl_problem({2, 2}, {10.0, 2.0}, 1000.0), options);
     expect_valid_plan(grid_, plan, {2.0, 2.0}, {10.0, 2.0});
     ASSERT_GE(plan.keyframes_m.size(), 3u);  // it must turn round the wall's end
   }
