@@ -258,14 +258,21 @@ SmoothingState initial_state(const FlatConstants& k, const PlanningMap& map, con
 }
 
 /// Which ends of the chain kept touching while it was smoothed: the rounds in which an interval
-/// reaching into the fallback's first (last) segment touched.
+/// reaching into the fallback's first (last) segment touched; and whether the rounds stopped there.
 struct EndContacts {
   int start_rounds = 0, goal_rounds = 0;
+  bool stopped_early = false;  ///< kEndContactRounds rounds in a row touched at one end only
 };
 
-/// The smoothing rounds of build_trajectory: the chain when one comes out collision-free.
+/// The smoothing rounds of build_trajectory: the chain when one comes out collision-free. With
+/// `may_strip`, the rounds stop once only one end has touched for kEndContactRounds rounds in a row
+/// (a start beside a wall: more keyframes there seldom help, and the caller keeps the search's end
+/// segment instead). `timing_rounds` counts the chain timings.
 std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const PlanningMap& map,
-                                            const TrajectoryBuildRequest& request, EndContacts& ends) {
+                                            const TrajectoryBuildRequest& request, bool may_strip, EndContacts& ends,
+                                            int& timing_rounds) {
+  ends = {};
+  int start_only = 0, goal_only = 0;  // rounds in a row in which every touching interval was at that end
   const ClearanceField& field = map.field();
   const double radius = map.footprint_radius_m();
   const double last_segment = request.fallback ? double(request.fallback->segments.size()) - 1.0 : 0.0;
@@ -285,6 +292,7 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
     if (round > 0) timing.initial_durations_s = state.durations;
     if (request.braking_decel_mps2 > 0.0) timing.segment_speed_limits_mps = state.speed_caps;
     const AutoTimingResult smooth = auto_time_chain(k, state.keyframes, timing);
+    ++timing_rounds;
     if (smooth.status != SolveStatus::kOk) break;
     // Every interval that touches is fixed in this round, not only the first; one that passes an
     // obstacle nearer than its braking distance gets a speed limit of its own. One still too fast
@@ -321,8 +329,16 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
       return out;
     }
     if (touching.empty() && speed_rounds < kSpeedRounds) ++speed_rounds;  // a speed round: not counted
-    if (!touching.empty() && state.intervals[touching.front()].u0 < 1.0) ++ends.start_rounds;
-    if (!touching.empty() && state.intervals[touching.back()].u1 > last_segment) ++ends.goal_rounds;
+    if (!touching.empty()) {
+      if (state.intervals[touching.front()].u0 < 1.0) ++ends.start_rounds;
+      if (state.intervals[touching.back()].u1 > last_segment) ++ends.goal_rounds;
+      start_only = state.intervals[touching.back()].u0 < 1.0 ? start_only + 1 : 0;
+      goal_only = state.intervals[touching.front()].u1 > last_segment ? goal_only + 1 : 0;
+      if (may_strip && std::max(start_only, goal_only) >= kEndContactRounds) {
+        ends.stopped_early = true;
+        return std::nullopt;
+      }
+    }
     state.durations = smooth.durations_s;
     std::vector<std::size_t> fixed = touching;
     fixed.insert(fixed.end(), reshaped.begin(), reshaped.end());
@@ -378,21 +394,28 @@ TrajectoryBuild joined(const FlatConstants& k, const PlanningMap& map, const Pla
 /// Smooths the request's keyframes; where the chain keeps touching beside a start or goal that has
 /// little room (a start 0.26 m from a wall: a brisk start swings the ball back into it), the
 /// search's own segment there is kept and the rest is smoothed.
+/// Where the rounds stopped early and no end strip works, the full rounds run after all.
 TrajectoryBuild smooth_with_ends(const FlatConstants& k, const PlanningMap& map, const TrajectoryBuildRequest& request,
-                                 int end_strips_left) {
-  EndContacts ends;
-  if (auto out = smooth_chain(k, map, request, ends)) return *out;
+                                 int end_strips_left, int& timing_rounds) {
   const bool follows = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
-  if (end_strips_left <= 0 || !follows || request.waypoints.empty() || request.deadline.passed()) return {};
+  const bool may_strip = end_strips_left > 0 && follows && !request.waypoints.empty();
+  EndContacts ends;
+  if (auto out = smooth_chain(k, map, request, may_strip, ends, timing_rounds)) return *out;
+  if (!may_strip || request.deadline.passed()) return {};
   if (ends.start_rounds >= kEndContactRounds) {
-    TrajectoryBuild rest = smooth_with_ends(k, map, without_first_segment(k, request), end_strips_left - 1);
+    TrajectoryBuild rest =
+        smooth_with_ends(k, map, without_first_segment(k, request), end_strips_left - 1, timing_rounds);
     if (rest.status == PlanStatus::kOk)
       return joined(k, map, request.fallback->segments.front(), std::move(rest), true);
   }
   if (ends.goal_rounds >= kEndContactRounds) {
-    TrajectoryBuild rest = smooth_with_ends(k, map, without_last_segment(k, request), end_strips_left - 1);
+    TrajectoryBuild rest =
+        smooth_with_ends(k, map, without_last_segment(k, request), end_strips_left - 1, timing_rounds);
     if (rest.status == PlanStatus::kOk)
       return joined(k, map, request.fallback->segments.back(), std::move(rest), false);
+  }
+  if (ends.stopped_early && !request.deadline.passed()) {
+    if (auto out = smooth_chain(k, map, request, /*may_strip=*/false, ends, timing_rounds)) return *out;
   }
   return {};
 }
@@ -432,12 +455,14 @@ Keyframe steady_keyframe(const std::array<double, 2>& p, const std::array<double
 TrajectoryBuild build_trajectory(const FlatConstants& k, const PlanningMap& map,
                                  const TrajectoryBuildRequest& request) {
   TrajectoryBuild out;
-  if (request.smooth) out = smooth_with_ends(k, map, request, kEndStrips);
+  int timing_rounds = 0;
+  if (request.smooth) out = smooth_with_ends(k, map, request, kEndStrips, timing_rounds);
   if (out.status != PlanStatus::kOk && request.fallback)
     out = fallback_build(k, map, request);
   else if (out.status != PlanStatus::kOk && request.deadline.passed())
     out.status = PlanStatus::kBudgetExhausted;
   out.chain.start_time_s = 0.0;
+  out.timing_rounds = timing_rounds;
   return out;
 }
 

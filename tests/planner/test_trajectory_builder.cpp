@@ -172,6 +172,9 @@ TEST(TrajectoryBuilder, BesideAWallTheSearchsFirstSegmentIsKeptAndTheRestSmoothe
   ASSERT_TRUE(request.fallback.has_value());
   const TrajectoryBuild built = build_trajectory(kCmu, map, request);
   ASSERT_EQ(built.status, PlanStatus::kOk);
+  // Three rounds touching beside the wall only, then one for the rest: the strip comes as soon as
+  // the end is plainly the trouble, not after every round has failed (seven timings then).
+  EXPECT_LE(built.timing_rounds, 4);
   EXPECT_TRUE(built.smoothed);
   ASSERT_GT(built.chain.segments.size(), 1u);
   const PlanarSegment& kept = built.chain.segments.front();

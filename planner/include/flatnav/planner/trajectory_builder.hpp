@@ -79,6 +79,7 @@ struct TrajectoryBuild {
   double min_clearance_m = 0;                        ///< Of the chain, by the continuous check.
   bool smoothed = false;  ///< True when the re-timed chain was kept (its first or last segment may be
                           ///< the search's own, kept beside a wall), false for the fallback.
+  int timing_rounds = 0;  ///< Chain timings (auto_time_chain) the smoothing rounds ran, over all attempts.
 };
 
 /// The trajectory of the request on the map, for the map's footprint (see the file comment).
