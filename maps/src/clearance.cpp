@@ -291,10 +291,19 @@ bool line_keeps_clearance(const ClearanceField& field, const std::array<double, 
   const double search = clearance_m + field.resolution_m();
   const double length = std::hypot(b[0] - a[0], b[1] - a[1]);
   const int steps = std::max(1, static_cast<int>(std::ceil(length / (0.5 * field.resolution_m()))));
-  for (int i = 0; i <= steps; ++i) {
-    const double t = double(i) / steps;
-    if (field.clearance_m(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), search) < clearance_m - 1e-9)
-      return false;
+  const double step_m = length / steps;
+  for (int i = 0; i <= steps;) {
+    const double t = double(i) / steps, x = a[0] + t * (b[0] - a[0]), y = a[1] + t * (b[1] - a[1]);
+    // The cheap lower bound where it settles the sample, the exact clearance where it cannot.
+    double here = field.clearance_lower_bound_m(x, y);
+    if (here < clearance_m) {
+      here = field.clearance_m(x, y, search);
+      if (here < clearance_m - 1e-9) return false;
+    }
+    // The clearance changes no faster than the distance moved: every sample within here - clearance_m
+    // of this one keeps clearance_m, and is passed over.
+    const double passed = step_m > 0.0 ? std::floor((here - clearance_m) / step_m) : 0.0;
+    i += passed >= 1.0 ? static_cast<int>(std::min(passed, double(steps))) : 1;
   }
   return true;
 }

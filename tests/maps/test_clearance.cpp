@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -146,6 +147,33 @@ TEST(Clearance, ExactClearanceEqualsBruteForceWhereARowsNearestObstacleIsFarther
     }
   }
   EXPECT_GT(far_cases, 10);
+}
+
+TEST(Clearance, ALineKeepsItsClearanceExactlyWhenEverySampleAlongItDoes) {
+  // The check passes over samples that a clearance met on the way vouches for; its answer must be
+  // that of every half-cell sample, by brute force.
+  const OccupancyGrid g = random_grid(40, 40, 0.01, 23);
+  const ClearanceField field(g);
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> ux(g.origin_x_m, g.origin_x_m + 4.0), uy(g.origin_y_m, g.origin_y_m + 4.0),
+      needed(0.0, 0.6);
+  int kept = 0, lost = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const std::array<double, 2> a{ux(rng), uy(rng)}, b{ux(rng), uy(rng)};
+    const double clearance_m = needed(rng);
+    const double length = std::hypot(b[0] - a[0], b[1] - a[1]);
+    const int steps = std::max(1, static_cast<int>(std::ceil(length / (0.5 * g.resolution_m))));
+    bool every = true;
+    for (int i = 0; i <= steps && every; ++i) {
+      const double t = double(i) / steps;
+      every = brute_force_clearance(g, a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])) >= clearance_m - 1e-9;
+    }
+    ASSERT_EQ(line_keeps_clearance(field, a, b, clearance_m), every)
+        << a[0] << "," << a[1] << " -> " << b[0] << "," << b[1] << " at " << clearance_m;
+    ++(every ? kept : lost);
+  }
+  EXPECT_GT(kept, 30);  // both answers were tried
+  EXPECT_GT(lost, 30);
 }
 
 TEST(Clearance, FootprintCheckIsExactAtTheRadius) {

@@ -119,7 +119,8 @@ class ClearanceField {
 };
 
 /// True when every point of the straight line from a to b (sampled at half a cell) has at least
-/// `clearance_m` of exact clearance.
+/// `clearance_m` of exact clearance. Samples that a clearance found along the way already vouches
+/// for are passed over: the answer is that of checking every one.
 [[nodiscard]] bool line_keeps_clearance(const ClearanceField& field, const std::array<double, 2>& a,
                                         const std::array<double, 2>& b, double clearance_m);
 
