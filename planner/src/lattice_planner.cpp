@@ -485,9 +485,10 @@ class LatticeSearch {
   /// rate: near walls h may then exceed the true cost by up to weight x slack_m_ / speed limit (about
   /// 1 s). Taken at the costliest rate instead, h would be a strict bound but a looser one, which
   /// floods more near walls; the search is weighted anyway, so admissibility is not what it buys.
+  /// Only for a state of the search: each was found in the goal's component when it was first met
+  /// (promised_h), and is not looked up again.
   [[nodiscard]] double h(const NodeKey& key) {
     const double x = key.ix * res_, y = key.iy * res_;
-    if (!connected(x, y)) return DistanceField::unreachable();
     const double along = distance_.distance_m(x, y);
     if (!std::isfinite(along)) return along;
     const double dx = goal_.position_m[0] - x, dy = goal_.position_m[1] - y;
@@ -498,18 +499,22 @@ class LatticeSearch {
   /// A lower bound on h() that settles no cell of the grid search, the straight line over the speed
   /// limit: what a state is queued with until it is taken, when h() is computed only for it.
   [[nodiscard]] double promised_h(const NodeKey& key) const {
-    const double x = key.ix * res_, y = key.iy * res_;
-    if (!connected(x, y)) return DistanceField::unreachable();
-    const double dx = goal_.position_m[0] - x, dy = goal_.position_m[1] - y;
+    return connected(key.ix * res_, key.iy * res_) ? straight_line_h(key) : DistanceField::unreachable();
+  }
+
+  /// The straight line to the goal over the speed limit, wherever the state is.
+  [[nodiscard]] double straight_line_h(const NodeKey& key) const {
+    const double dx = goal_.position_m[0] - key.ix * res_, dy = goal_.position_m[1] - key.iy * res_;
     return std::max(0.0, std::sqrt(dx * dx + dy * dy) - tolerance_m_) / library_.lattice.speed_limit_mps;
   }
 
-  /// Queues a state at its cost: with h() when known, else on its promise (h() follows when it is taken).
+  /// Queues a state of the search at its cost: with h() when known, else on its promise (h() follows
+  /// when it is taken). Every state queued was found in the goal's component when it was first met.
   void queue(std::uint64_t key, const NodeInfo& node) {
     if (node.h >= 0.0) {
       open_.push({node.g + weight_ * node.h, node.g, key, true});
     } else {
-      open_.push({node.g + weight_ * promised_h(node.key), node.g, key, false});
+      open_.push({node.g + weight_ * straight_line_h(node.key), node.g, key, false});
     }
   }
 
@@ -699,7 +704,8 @@ class LatticeSearch {
       const double least_g = g0 + p.cost + options_.objective.smoothness_weight * tables_.velocity_change_s[id];
       if (it != nodes_.end() && least_g >= it->second.g) continue;
       const bool known = it != nodes_.end() && it->second.h >= 0.0;
-      const double to_go = known ? it->second.h : promised_h(next);
+      // A state met before was found in the goal's component then.
+      const double to_go = known ? it->second.h : it != nodes_.end() ? straight_line_h(next) : promised_h(next);
       if (!std::isfinite(to_go)) continue;
       if (!options_.anytime) {
         open_.push({least_g + weight_ * to_go, least_g, next.packed(), known, id, key.packed()});
