@@ -44,7 +44,7 @@ struct MapCacheAccess {
   static_assert(sizeof(Header) <= kPage);
   static constexpr std::array<char, 8> kMagic{'f', 'l', 'a', 't', 'n', 'a', 'v', 'C'};
   // Raised whenever the layout or anything cached changes meaning (the coarse block, the transform).
-  static constexpr std::uint32_t kVersion = 3;
+  static constexpr std::uint32_t kVersion = 4;
   static constexpr std::uint32_t kByteOrder = 0x01020304;
 
   static std::uint64_t hash_of(const Header& h) {
@@ -87,7 +87,7 @@ struct MapCacheAccess {
     if (std::fwrite(first.data(), 1, kPage, f) != kPage) throw std::runtime_error("short write");
     Writer w{f};
     h.cells = w.put(grid.cells.data(), grid.cells.size());
-    h.columns = w.put(field.columns_.data(), field.columns_.size() * sizeof(int));
+    h.columns = w.put(field.columns_.data(), field.columns_.size() * sizeof(std::uint16_t));
     h.row_max = w.put(field.row_max_m_.data(), field.row_max_m_.size() * sizeof(float));
     h.distance = w.put(field.distance_m_.data(), field.distance_m_.size() * sizeof(float));
     h.left = w.put(field.blocked_left_.data(), field.blocked_left_.size() * sizeof(std::uint8_t));
@@ -154,7 +154,7 @@ struct MapCacheAccess {
     const std::uint64_t cells = std::uint64_t(std::max(0, h.width)) * std::uint64_t(std::max(0, h.height));
     const std::uint64_t padded = std::uint64_t(std::max(0, h.width) + 2) * std::uint64_t(std::max(0, h.height) + 2);
     bool whole = h.width > 0 && h.height > 0 && h.footprints <= io::kMaxCachedFootprints &&
-                 fits(h.cells, cells, file_bytes) && fits(h.columns, padded * sizeof(int), file_bytes) &&
+                 fits(h.cells, cells, file_bytes) && fits(h.columns, padded * sizeof(std::uint16_t), file_bytes) &&
                  fits(h.row_max, std::uint64_t(h.height) * sizeof(float), file_bytes) &&
                  fits(h.distance, cells * sizeof(float), file_bytes) &&
                  fits(h.left, cells * sizeof(std::uint8_t), file_bytes) &&
@@ -181,7 +181,7 @@ struct MapCacheAccess {
     field.width_ = h.width, field.height_ = h.height, field.set_resolution(h.resolution_m);
     field.origin_x_m_ = h.origin_x_m, field.origin_y_m_ = h.origin_y_m, field.max_clearance_m_ = h.max_clearance_m;
     field.unknown_is_obstacle_ = h.unknown_is_obstacle != 0;
-    field.columns_ = map<int>(fd, h.columns);
+    field.columns_ = map<std::uint16_t>(fd, h.columns);
     field.distance_m_ = map<float>(fd, h.distance);
     field.blocked_left_ = map<std::uint8_t>(fd, h.left);
     field.blocked_right_ = map<std::uint8_t>(fd, h.right);

@@ -42,23 +42,33 @@ namespace {
 
 constexpr int kRowsPerThread = 256;  // fewer rows a thread would not repay starting it
 
+/// The most a column distance holds, in cells. The cap loses nothing: a grid of at most kMaxGridCells
+/// has every cell within sqrt(kMaxGridCells) / 2 + 1 cells of the ring around it, far fewer, so a
+/// column term of the cap or more is never a cell's nearest.
+constexpr int kColumnCap = 0xffff;
+static_assert(kColumnCap > 1 + 0.5 * 1e4 && kMaxGridCells <= 1e8);
+
+/// One more cell than `d`, at most the cap.
+std::uint16_t one_farther(int d) { return static_cast<std::uint16_t>(std::min(d + 1, kColumnCap)); }
+
 /// Phase one of the exact transform (Meijster et al. 2000): each cell's distance, in cells, to the
 /// nearest blocking cell in its own column of the padded grid (a blocking ring around the map), by
 /// one sweep down and one up over whole rows: contiguous and vectorizable, unlike a column at a time.
-detail::ZeroedArray<int> column_distances(const OccupancyGrid& grid, bool unknown_is_obstacle) {
+detail::ZeroedArray<std::uint16_t> column_distances(const OccupancyGrid& grid, bool unknown_is_obstacle) {
   const int w = grid.width + 2, h = grid.height + 2;
-  detail::ZeroedArray<int> g(std::size_t(w) * h, detail::Pages::kHuge);  // row 0, the ring, stays 0
+  detail::ZeroedArray<std::uint16_t> g(std::size_t(w) * h, detail::Pages::kHuge);  // row 0, the ring, stays 0
   for (int iy = 1; iy < h - 1; ++iy) {
     const Cell* cells = &grid.cells[std::size_t(iy - 1) * grid.width];
-    const int* above = &g[std::size_t(iy - 1) * w];
-    int* row = &g[std::size_t(iy) * w];
+    const std::uint16_t* above = &g[std::size_t(iy - 1) * w];
+    std::uint16_t* row = &g[std::size_t(iy) * w];
     row[0] = row[w - 1] = 0;
-    for (int ix = 1; ix < w - 1; ++ix) row[ix] = blocks(cells[ix - 1], unknown_is_obstacle) ? 0 : above[ix] + 1;
+    for (int ix = 1; ix < w - 1; ++ix)
+      row[ix] = blocks(cells[ix - 1], unknown_is_obstacle) ? std::uint16_t{0} : one_farther(above[ix]);
   }
   for (int iy = h - 2; iy >= 1; --iy) {  // the last row, the ring, is 0
-    const int* below = &g[std::size_t(iy + 1) * w];
-    int* row = &g[std::size_t(iy) * w];
-    for (int ix = 0; ix < w; ++ix) row[ix] = std::min(row[ix], below[ix] + 1);
+    const std::uint16_t* below = &g[std::size_t(iy + 1) * w];
+    std::uint16_t* row = &g[std::size_t(iy) * w];
+    for (int ix = 0; ix < w; ++ix) row[ix] = std::min(row[ix], one_farther(below[ix]));
   }
   return g;
 }
@@ -118,7 +128,7 @@ void ClearanceField::squared_distance_transform(RowScratch& scratch, int n) {
 void ClearanceField::compute_row(int iy, RowScratch& scratch) {
   // Phase two: along the row, the lower envelope of the parabolas (x - i)^2 + g(i)^2.
   const int w = width_ + 2;
-  const int* column = &columns_[std::size_t(iy + 1) * w];
+  const std::uint16_t* column = &columns_[std::size_t(iy + 1) * w];
   for (int ix = 0; ix < w; ++ix) scratch.f[std::size_t(ix)] = std::int64_t(column[ix]) * column[ix];
   squared_distance_transform(scratch, w);
   float* out = &distance_m_[std::size_t(iy) * width_];
@@ -132,17 +142,17 @@ void ClearanceField::compute_row(int iy, RowScratch& scratch) {
 
 void ClearanceField::recompute_column(const OccupancyGrid& grid, int ix, std::vector<ColumnSpan>& changed_rows) {
   const int w = width_ + 2, h = height_ + 2, column = ix + 1;
-  int* g = &columns_[std::size_t(column)];
-  const auto at = [&](int iy) -> int& { return g[std::size_t(iy) * w]; };
+  std::uint16_t* g = &columns_[std::size_t(column)];
+  const auto at = [&](int iy) -> std::uint16_t& { return g[std::size_t(iy) * w]; };
   // Down, then up, as column_distances does; the old values are compared on the way up.
   std::vector<int> down(std::size_t(h), 0);
   for (int iy = 1; iy < h - 1; ++iy)
     down[std::size_t(iy)] = blocks(grid.at(ix, iy - 1), unknown_is_obstacle_) ? 0 : down[std::size_t(iy - 1)] + 1;
   int below = 0;  // the ring
   for (int iy = h - 2; iy >= 1; --iy) {
-    const int value = std::min(down[std::size_t(iy)], below + 1);
+    const int value = std::min({down[std::size_t(iy)], below + 1, kColumnCap});
     if (value != at(iy)) {
-      at(iy) = value;
+      at(iy) = static_cast<std::uint16_t>(value);
       ColumnSpan& span = changed_rows[std::size_t(iy - 1)];
       span.first = std::min(span.first, ix), span.last = std::max(span.last, ix);
     }
@@ -174,7 +184,7 @@ bool ClearanceField::update_row_window(int iy, const ColumnSpan& changed, RowScr
   if (2 * (b - a + 1) > width_) return false;  // most of the row: the whole row costs no more
   // The window's columns in the padded grid, with the ring's column where it reaches the map's edge.
   const int p0 = a == 0 ? 0 : a + 1, p1 = b == width_ - 1 ? width_ + 1 : b + 1, n = p1 - p0 + 1;
-  const int* column = &columns_[std::size_t(iy + 1) * (width_ + 2)];
+  const std::uint16_t* column = &columns_[std::size_t(iy + 1) * (width_ + 2)];
   for (int i = 0; i < n; ++i) scratch.f[std::size_t(i)] = std::int64_t(column[p0 + i]) * column[p0 + i];
   squared_distance_transform(scratch, n);
   // A cell whose window distance reaches past the window's edge may be nearer something beyond it.

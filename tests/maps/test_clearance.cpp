@@ -213,6 +213,25 @@ TEST(Clearance, RowsOnSeveralThreadsGiveTheSameField) {
   }
 }
 
+TEST(Clearance, ColumnsLongerThanTheirDistancesHoldStillGiveExactDistances) {
+  // Three cells wide and 140,000 tall: the middle of the middle column is 70,000 cells from the ring
+  // above and below, more than a column distance holds; its nearest blocking cells are at the sides.
+  OccupancyGrid g = test::free_grid(3, 140000, 0.1);
+  g.cells[std::size_t(100000) * 3 + 1] = Cell::kOccupied;
+  ClearanceField field(g);
+  for (int iy : {0, 1, 70000, 99999, 100000, 139999}) {
+    for (int ix = 0; ix < 3; ++ix) {
+      ASSERT_FLOAT_EQ(field.cell_distance_m(ix, iy), float(brute_force_distance(g, ix, iy, true))) << ix << "," << iy;
+    }
+  }
+  // And after an update that frees the cell again.
+  g.cells[std::size_t(100000) * 3 + 1] = Cell::kFree;
+  field.update(g, {{1, 100000}});
+  const ClearanceField fresh(g);
+  EXPECT_TRUE(
+      std::equal(fresh.cell_distances_m(), fresh.cell_distances_m() + g.cells.size(), field.cell_distances_m()));
+}
+
 TEST(Clearance, OneDimensionalTransformMatchesDefinition) {
   const std::int64_t big = std::int64_t{1} << 40;
   const std::int64_t f[7] = {big, 0, big, big, big, 0, big};

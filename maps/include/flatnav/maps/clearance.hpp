@@ -85,8 +85,8 @@ class ClearanceField {
   double max_clearance_m_ = 0.0;
   bool unknown_is_obstacle_ = true;
   // Per cell of the grid padded with a blocking ring, the distance in cells to the nearest blocking
-  // cell of its column (phase one of the transform): what update() starts from.
-  detail::ZeroedArray<int> columns_;
+  // cell of its column (phase one of the transform), capped at 65535: what update() starts from.
+  detail::ZeroedArray<std::uint16_t> columns_;
   std::vector<float> row_max_m_;  // per row, its largest distance (max_clearance_m_ is theirs)
   // Large, and written once: in huge pages where the kernel allows them (one page fault per 2 MiB).
   detail::ZeroedArray<float> distance_m_;
