@@ -222,7 +222,8 @@ void GoalDistance::prefill_step_factors(const ClearanceCost& cost) {
 
 bool GoalDistance::searches(const std::array<double, 2>& goal_m, const ClearanceCost& cost) const {
   const ClearanceCost c = charges(cost) ? cost : ClearanceCost{nullptr};
-  return has_goal_ && goal_m == goal_m_ && same_cost(c, cost_) && c.heuristic_weight == cost_.heuristic_weight;
+  return has_goal_ && goal_m == goal_m_ && same_cost(c, cost_) &&
+         float(std::max(1.0, cost.heuristic_weight)) == heuristic_weight_;
 }
 
 void GoalDistance::restart(const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m,
@@ -240,7 +241,7 @@ void GoalDistance::restart(const std::array<double, 2>& goal_m, const std::array
   guide_slack_m_ = guide ? 2.0 * M_SQRT2 * guide->grid_.resolution_m() : 0.0;
   goal_m_ = goal_m;
   focus_ = grid_.cell_of(toward_m[0], toward_m[1]);
-  heuristic_weight_ = cost_.field ? float(std::max(1.0, cost.heuristic_weight)) : 1.0f;
+  heuristic_weight_ = float(std::max(1.0, cost.heuristic_weight));
   settled_count_ = 0;
   deadline_ = deadline, expired_ = false;
   has_goal_ = true;

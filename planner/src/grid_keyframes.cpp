@@ -54,8 +54,12 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   // The fine grid's path, searched from the start toward the goal with the coarse distance as guide.
   // With the lattice's clearance cost when asked, so the path keeps off walls where there is room.
   const PlanningObjective& objective = options.objective;
+  // Without the cost, weighted A*: the path is a guide that the shortcuts straighten, and within a
+  // fifth of the shortest it settles about half the cells where the coarse guide is optimistic about
+  // a passage. The costed path (the closed loop's) stays the cheapest: it is what keeps off walls.
+  constexpr double kPlainPathHeuristicWeight = 1.2;
   const ClearanceCost cost{objective.grid_clearance_cost ? &map.field() : nullptr, objective.clearance_margin_m,
-                           objective.clearance_weight};
+                           objective.clearance_weight, objective.grid_clearance_cost ? 1.0 : kPlainPathHeuristicWeight};
   from_start.restart({start.x.x_m, start.y.x_m}, goal.position_m, &distance, cost, deadline);
   std::vector<std::array<double, 2>> path = from_start.path_from(goal.position_m[0], goal.position_m[1]);
   TrajectoryBuild none;

@@ -261,16 +261,18 @@ SmoothingState initial_state(const FlatConstants& k, const PlanningMap& map, con
 /// reaching into the fallback's first (last) segment touched; and whether the rounds stopped there.
 struct EndContacts {
   int start_rounds = 0, goal_rounds = 0;
-  bool stopped_early = false;  ///< kEndContactRounds rounds in a row touched at one end only
+  bool stopped_early = false;  ///< kEndContactRounds touching rounds in a row touched at one end only
 };
 
 /// The smoothing rounds of build_trajectory: the chain when one comes out collision-free. With
-/// `may_strip`, the rounds stop once only one end has touched for kEndContactRounds rounds in a row
-/// (a start beside a wall: more keyframes there seldom help, and the caller keeps the search's end
-/// segment instead). `timing_rounds` counts the chain timings.
+/// `may_stop_early`, the rounds stop once kEndContactRounds rounds in a row that touched touched
+/// only beside one end (every touching interval reaching into the fallback's first segment, or
+/// every one into its last; a round that touches nothing, a speed round, leaves the count): a start
+/// beside a wall, where more keyframes seldom help and the caller keeps the search's end segment
+/// instead. `timing_rounds` counts the chain timings.
 std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const PlanningMap& map,
-                                            const TrajectoryBuildRequest& request, bool may_strip, EndContacts& ends,
-                                            int& timing_rounds) {
+                                            const TrajectoryBuildRequest& request, bool may_stop_early,
+                                            EndContacts& ends, int& timing_rounds) {
   ends = {};
   int start_only = 0, goal_only = 0;  // rounds in a row in which every touching interval was at that end
   const ClearanceField& field = map.field();
@@ -334,7 +336,7 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
       if (state.intervals[touching.back()].u1 > last_segment) ++ends.goal_rounds;
       start_only = state.intervals[touching.back()].u0 < 1.0 ? start_only + 1 : 0;
       goal_only = state.intervals[touching.front()].u1 > last_segment ? goal_only + 1 : 0;
-      if (may_strip && std::max(start_only, goal_only) >= kEndContactRounds) {
+      if (may_stop_early && std::max(start_only, goal_only) >= kEndContactRounds) {
         ends.stopped_early = true;
         return std::nullopt;
       }
@@ -393,31 +395,38 @@ TrajectoryBuild joined(const FlatConstants& k, const PlanningMap& map, const Pla
 
 /// Smooths the request's keyframes; where the chain keeps touching beside a start or goal that has
 /// little room (a start 0.26 m from a wall: a brisk start swings the ball back into it), the
-/// search's own segment there is kept and the rest is smoothed.
-/// Where the rounds stopped early and no end strip works, the full rounds run after all.
+/// search's own segment there is kept and the rest is smoothed. Where the rounds stopped early and
+/// no end strip works, the rounds run again in full (repeating the first few: this is rare), and
+/// then the strips their contacts call for that were not tried yet.
 TrajectoryBuild smooth_with_ends(const FlatConstants& k, const PlanningMap& map, const TrajectoryBuildRequest& request,
                                  int end_strips_left, int& timing_rounds) {
   const bool follows = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
   const bool may_strip = end_strips_left > 0 && follows && !request.waypoints.empty();
+  bool start_tried = false, goal_tried = false;
+  const auto strip = [&](const EndContacts& ends) -> TrajectoryBuild {
+    if (!start_tried && ends.start_rounds >= kEndContactRounds && !request.deadline.passed()) {
+      start_tried = true;
+      TrajectoryBuild rest =
+          smooth_with_ends(k, map, without_first_segment(k, request), end_strips_left - 1, timing_rounds);
+      if (rest.status == PlanStatus::kOk)
+        return joined(k, map, request.fallback->segments.front(), std::move(rest), true);
+    }
+    if (!goal_tried && ends.goal_rounds >= kEndContactRounds && !request.deadline.passed()) {
+      goal_tried = true;
+      TrajectoryBuild rest =
+          smooth_with_ends(k, map, without_last_segment(k, request), end_strips_left - 1, timing_rounds);
+      if (rest.status == PlanStatus::kOk)
+        return joined(k, map, request.fallback->segments.back(), std::move(rest), false);
+    }
+    return {};
+  };
   EndContacts ends;
   if (auto out = smooth_chain(k, map, request, may_strip, ends, timing_rounds)) return *out;
   if (!may_strip || request.deadline.passed()) return {};
-  if (ends.start_rounds >= kEndContactRounds) {
-    TrajectoryBuild rest =
-        smooth_with_ends(k, map, without_first_segment(k, request), end_strips_left - 1, timing_rounds);
-    if (rest.status == PlanStatus::kOk)
-      return joined(k, map, request.fallback->segments.front(), std::move(rest), true);
-  }
-  if (ends.goal_rounds >= kEndContactRounds) {
-    TrajectoryBuild rest =
-        smooth_with_ends(k, map, without_last_segment(k, request), end_strips_left - 1, timing_rounds);
-    if (rest.status == PlanStatus::kOk)
-      return joined(k, map, request.fallback->segments.back(), std::move(rest), false);
-  }
-  if (ends.stopped_early && !request.deadline.passed()) {
-    if (auto out = smooth_chain(k, map, request, /*may_strip=*/false, ends, timing_rounds)) return *out;
-  }
-  return {};
+  if (TrajectoryBuild out = strip(ends); out.status == PlanStatus::kOk || !ends.stopped_early) return out;
+  if (request.deadline.passed()) return {};
+  if (auto out = smooth_chain(k, map, request, /*may_stop_early=*/false, ends, timing_rounds)) return *out;
+  return strip(ends);
 }
 
 /// The fallback as the result, when it clears the map: as the search checked it, or checked here

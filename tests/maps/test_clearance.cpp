@@ -214,22 +214,31 @@ TEST(Clearance, RowsOnSeveralThreadsGiveTheSameField) {
 }
 
 TEST(Clearance, ColumnsLongerThanTheirDistancesHoldStillGiveExactDistances) {
-  // Three cells wide and 140,000 tall: the middle of the middle column is 70,000 cells from the ring
-  // above and below, more than a column distance holds; its nearest blocking cells are at the sides.
+  // Three cells wide and 140,000 tall: the middle column's cells are up to 70,000 cells from the ring
+  // above and below, more than a column distance holds; their nearest blocking cells are the ring's
+  // at the sides (2 cells), the ring's ends, or the one occupied cell. Every cell is compared.
   OccupancyGrid g = test::free_grid(3, 140000, 0.1);
-  g.cells[std::size_t(100000) * 3 + 1] = Cell::kOccupied;
+  const int blocked_row = 100000;
+  const auto expected_cells = [&](int ix, int iy, bool blocked) {
+    if (ix != 1) return 1;
+    int d = std::min({2, iy + 1, g.height - iy});
+    if (blocked) d = std::min(d, std::abs(iy - blocked_row));
+    return d;
+  };
+  const auto expect_exact = [&](const ClearanceField& field, bool blocked) {
+    int wrong = 0;
+    for (int iy = 0; iy < g.height; ++iy)
+      for (int ix = 0; ix < 3; ++ix)
+        wrong += field.cell_distance_m(ix, iy) != float(expected_cells(ix, iy, blocked) * g.resolution_m);
+    return wrong;
+  };
+  g.cells[std::size_t(blocked_row) * 3 + 1] = Cell::kOccupied;
   ClearanceField field(g);
-  for (int iy : {0, 1, 70000, 99999, 100000, 139999}) {
-    for (int ix = 0; ix < 3; ++ix) {
-      ASSERT_FLOAT_EQ(field.cell_distance_m(ix, iy), float(brute_force_distance(g, ix, iy, true))) << ix << "," << iy;
-    }
-  }
+  EXPECT_EQ(expect_exact(field, true), 0);
   // And after an update that frees the cell again.
-  g.cells[std::size_t(100000) * 3 + 1] = Cell::kFree;
-  field.update(g, {{1, 100000}});
-  const ClearanceField fresh(g);
-  EXPECT_TRUE(
-      std::equal(fresh.cell_distances_m(), fresh.cell_distances_m() + g.cells.size(), field.cell_distances_m()));
+  g.cells[std::size_t(blocked_row) * 3 + 1] = Cell::kFree;
+  field.update(g, {{1, blocked_row}});
+  EXPECT_EQ(expect_exact(field, false), 0);
 }
 
 TEST(Clearance, OneDimensionalTransformMatchesDefinition) {

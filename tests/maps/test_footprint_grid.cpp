@@ -92,6 +92,36 @@ TEST(FootprintGrid, ThePathDescendsThroughFreeCellsToTheGoal) {
   EXPECT_LT(distance.settled_cells(), long(g.width) * g.height / 2);
 }
 
+TEST(FootprintGrid, AWeightedPathSettlesFewerCellsAndIsWithinItsWeightOfTheShortest) {
+  for (unsigned seed : {3u, 5u, 8u}) {
+    const OccupancyGrid g = generated_building(seed);
+    const ClearanceField field(g);
+    const FootprintGrid grid(field, 0.25, 1e-3);
+    const std::array<double, 2> start{2.0, 2.0}, goal{27.5, 17.5};
+    GoalDistance exact(grid, goal, start);
+    ClearanceCost weighted_search;
+    weighted_search.field = nullptr, weighted_search.heuristic_weight = 1.5;
+    GoalDistance weighted(grid, goal, start, nullptr, weighted_search);
+    const auto path = weighted.path_from(start[0], start[1]);
+    ASSERT_GE(path.size(), 3u) << seed;
+    double length = 0.0;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      const double step = std::hypot(path[i + 1][0] - path[i][0], path[i + 1][1] - path[i][1]);
+      if (i + 2 < path.size()) {
+        ASSERT_LE(step, g.resolution_m * M_SQRT2 + 1e-9) << seed;
+        const CellIndex c = grid.cell_of(path[i + 1][0], path[i + 1][1]);
+        ASSERT_TRUE(grid.free(c.ix, c.iy)) << seed;
+      }
+      length += step;
+    }
+    EXPECT_EQ(path.back(), goal);
+    const double shortest = exact.distance_m(start[0], start[1]);
+    EXPECT_LE(length, 1.5 * shortest + 2 * g.resolution_m) << seed;
+    EXPECT_LT(weighted.settled_cells(), exact.settled_cells()) << seed;
+    EXPECT_FALSE(weighted.searches(goal, {}));  // not the exact distances a plain search would reuse
+  }
+}
+
 TEST(FootprintGrid, AnotherComponentIsUnreachable) {
   OccupancyGrid g = test::free_grid(100, 40, 0.05);
   for (int iy = 0; iy < 40; ++iy) g.at(50, iy) = Cell::kOccupied;  // a wall across the map

@@ -29,7 +29,7 @@ class ClearanceField {
   explicit ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstacle = true, int threads = 1);
   ClearanceField(ClearanceField&&) noexcept = default;
   ClearanceField& operator=(ClearanceField&&) noexcept = default;
-  /// A copy is explicit: it copies every array (about 16 bytes a cell), in the allocator's memory.
+  /// A copy is explicit: it copies every array (about 8 bytes a cell), in the allocator's memory.
   [[nodiscard]] ClearanceField copy() const;
 
   /// Makes this field the one `grid` has, after the cells in `changed` changed whether they block

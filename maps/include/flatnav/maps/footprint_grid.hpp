@@ -86,8 +86,9 @@ struct ClearanceCost {
   const ClearanceField* field = nullptr;  ///< Null: no cost (plain distances).
   double margin_m = 0.3;
   double weight = 1.0;
-  /// Weighted A* on the costed search: the path is a guide, within this factor of the least cost,
-  /// found settling far fewer cells (the distance heuristic knows nothing of the cost).
+  /// Weighted A*, with or without the cost: the path is a guide, within this factor of the least
+  /// cost, found settling far fewer cells (the distance heuristic knows nothing of the cost, and a
+  /// guide's coarse cells may see passages the fine grid has not). Distances are then not exact.
   double heuristic_weight = 1.0;
   /// Added to each cell centre's clearance before it is charged: half the cell's diagonal makes the
   /// cost a lower bound for any point of the cell (a heuristic's use).
@@ -185,9 +186,9 @@ class GoalDistance {
   detail::ZeroedArray<CellSearch> cells_;
   detail::Pages pages_ = detail::Pages::kLazy;
   static constexpr std::uint32_t kLastEpoch = (std::uint32_t{1} << 31) - 2;
-  std::uint32_t epoch_ = 0;        // the search's; 0: none yet (marks start at 0)
-  ClearanceCost cost_;             // field null: no cost
-  float heuristic_weight_ = 1.0f;  // > 1 only with a clearance cost (weighted A*: a guide path, not a distance)
+  std::uint32_t epoch_ = 0;                 // the search's; 0: none yet (marks start at 0)
+  ClearanceCost cost_;                      // field null: no cost
+  float heuristic_weight_ = 1.0f;           // > 1: weighted A* (a guide path, not a distance)
   detail::ZeroedArray<float> step_factor_;  // 0: not computed yet (only with a cost)
   ClearanceCost factored_cost_;             // the cost step_factor_ holds
   std::vector<std::int32_t> factored_;      // the cells whose step_factor_ is computed
