@@ -403,22 +403,20 @@ TrajectoryBuild smooth_with_ends(const FlatConstants& k, const PlanningMap& map,
   const bool follows = request.fallback && request.fallback->segments.size() == request.waypoints.size() + 1;
   const bool may_strip = end_strips_left > 0 && follows && !request.waypoints.empty();
   bool start_tried = false, goal_tried = false;
-  const auto strip = [&](const EndContacts& ends) -> TrajectoryBuild {
-    if (!start_tried && ends.start_rounds >= kEndContactRounds && !request.deadline.passed()) {
-      start_tried = true;
-      TrajectoryBuild rest =
-          smooth_with_ends(k, map, without_first_segment(k, request), end_strips_left - 1, timing_rounds);
-      if (rest.status == PlanStatus::kOk)
-        return joined(k, map, request.fallback->segments.front(), std::move(rest), true);
-    }
-    if (!goal_tried && ends.goal_rounds >= kEndContactRounds && !request.deadline.passed()) {
-      goal_tried = true;
-      TrajectoryBuild rest =
-          smooth_with_ends(k, map, without_last_segment(k, request), end_strips_left - 1, timing_rounds);
-      if (rest.status == PlanStatus::kOk)
-        return joined(k, map, request.fallback->segments.back(), std::move(rest), false);
-    }
-    return {};
+  // The search's first (last) segment kept and the rest smoothed, once, when that end touched often enough.
+  const auto strip_end = [&](bool first, int contact_rounds, bool& tried) -> TrajectoryBuild {
+    if (tried || contact_rounds < kEndContactRounds || request.deadline.passed()) return {};
+    tried = true;
+    const TrajectoryBuildRequest rest_request =
+        first ? without_first_segment(k, request) : without_last_segment(k, request);
+    TrajectoryBuild rest = smooth_with_ends(k, map, rest_request, end_strips_left - 1, timing_rounds);
+    if (rest.status != PlanStatus::kOk) return {};
+    const PlanarSegment& kept = first ? request.fallback->segments.front() : request.fallback->segments.back();
+    return joined(k, map, kept, std::move(rest), first);
+  };
+  const auto strip = [&](const EndContacts& ends) {
+    TrajectoryBuild out = strip_end(true, ends.start_rounds, start_tried);
+    return out.status == PlanStatus::kOk ? out : strip_end(false, ends.goal_rounds, goal_tried);
   };
   EndContacts ends;
   if (auto out = smooth_chain(k, map, request, may_strip, ends, timing_rounds)) return *out;
