@@ -372,6 +372,16 @@ double GoalDistance::distance_m(double x_m, double y_m) {
   return std::sqrt(dx * dx + dy * dy) + cell_distance_m(*cell);
 }
 
+std::optional<double> GoalDistance::settled_distance_m(double x_m, double y_m) const {
+  const CellIndex cell = grid_.cell_of(x_m, y_m);
+  if (!grid_.free(cell.ix, cell.iy)) return std::nullopt;
+  const std::size_t i = grid_.index(cell.ix, cell.iy);
+  if (!settled(i)) return std::nullopt;
+  const auto c = grid_.center_m(cell.ix, cell.iy);
+  const double dx = c[0] - x_m, dy = c[1] - y_m;
+  return std::sqrt(dx * dx + dy * dy) + cells_[i].distance * grid_.resolution_m();
+}
+
 std::vector<std::array<double, 2>> GoalDistance::path_from(double x_m, double y_m) {
   std::vector<std::array<double, 2>> path;
   const auto start = grid_.free_cell_near(x_m, y_m);

@@ -488,19 +488,30 @@ class LatticeSearch {
   /// Only for a state of the search: each was found in the goal's component when it was first met
   /// (promised_h), and is not looked up again.
   [[nodiscard]] double h(const NodeKey& key) {
-    const double x = key.ix * res_, y = key.iy * res_;
-    const double along = distance_.distance_m(x, y);
-    if (!std::isfinite(along)) return along;
-    const double dx = goal_.position_m[0] - x, dy = goal_.position_m[1] - y;
-    const double euclid = std::max(0.0, std::sqrt(dx * dx + dy * dy) - tolerance_m_);
-    return std::max(euclid, (along - slack_m_) / kOctileExcess) / library_.lattice.speed_limit_mps;
+    return h_along(key, distance_.distance_m(key.ix * res_, key.iy * res_));
   }
 
-  /// A lower bound on h() that settles no cell of the grid search, the straight line over the speed
-  /// limit: what a state is queued with until it is taken, when h() is computed only for it.
-  [[nodiscard]] double promised_h(const NodeKey& key) const {
-    return connected(key.ix * res_, key.iy * res_) ? straight_line_h(key) : DistanceField::unreachable();
+  /// h() where the grid search has settled the state's cell already (looked up, nothing settled).
+  [[nodiscard]] std::optional<double> settled_h(const NodeKey& key) const {
+    const std::optional<double> along = distance_.settled_distance_m(key.ix * res_, key.iy * res_);
+    return along ? std::optional<double>(h_along(key, *along)) : std::nullopt;
   }
+
+  /// h() of a state whose grid distance to the goal is along_m.
+  [[nodiscard]] double h_along(const NodeKey& key, double along_m) const {
+    if (!std::isfinite(along_m)) return along_m;
+    const double dx = goal_.position_m[0] - key.ix * res_, dy = goal_.position_m[1] - key.iy * res_;
+    const double euclid = std::max(0.0, std::sqrt(dx * dx + dy * dy) - tolerance_m_);
+    return std::max(euclid, (along_m - slack_m_) / kOctileExcess) / library_.lattice.speed_limit_mps;
+  }
+
+  /// A lower bound on h() that settles no cell of the grid search: h() itself where the grid search
+  /// has settled the state's cell, else the straight line over the speed limit. What a state is
+  /// queued with until it is taken, when h() is computed only for it.
+  [[nodiscard]] double promised_h(const NodeKey& key) const {
+    return connected(key.ix * res_, key.iy * res_) ? cheap_h(key) : DistanceField::unreachable();
+  }
+  [[nodiscard]] double cheap_h(const NodeKey& key) const { return settled_h(key).value_or(straight_line_h(key)); }
 
   /// The straight line to the goal over the speed limit, wherever the state is.
   [[nodiscard]] double straight_line_h(const NodeKey& key) const {
@@ -510,7 +521,8 @@ class LatticeSearch {
 
   /// Queues a state of the search at its cost: with h() when known, else on its promise (h() follows
   /// when it is taken). Every state queued was found in the goal's component when it was first met.
-  void queue(std::uint64_t key, const NodeInfo& node) {
+  void queue(std::uint64_t key, NodeInfo& node) {
+    if (node.h < 0.0) node.h = settled_h(node.key).value_or(-1.0);
     if (node.h >= 0.0) {
       open_.push({node.g + weight_ * node.h, node.g, key, true});
     } else {
@@ -705,7 +717,7 @@ class LatticeSearch {
       if (it != nodes_.end() && least_g >= it->second.g) continue;
       const bool known = it != nodes_.end() && it->second.h >= 0.0;
       // A state met before was found in the goal's component then.
-      const double to_go = known ? it->second.h : it != nodes_.end() ? straight_line_h(next) : promised_h(next);
+      const double to_go = known ? it->second.h : it != nodes_.end() ? cheap_h(next) : promised_h(next);
       if (!std::isfinite(to_go)) continue;
       if (!options_.anytime) {
         open_.push({least_g + weight_ * to_go, least_g, next.packed(), known, id, key.packed()});

@@ -67,6 +67,39 @@ TEST(FootprintGrid, GoalDistanceEqualsTheFullDijkstraWhereverItIsAsked) {
   EXPECT_GT(compared, 300);
 }
 
+TEST(FootprintGrid, ASettledDistanceIsTheDistanceWhereSettledAndSettlesNothing) {
+  const OccupancyGrid g = cluttered(4);
+  const ClearanceField field(g);
+  const FootprintGrid grid(field, 0.25, 1e-3);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> ux(g.origin_x_m, g.origin_x_m + g.width * g.resolution_m),
+      uy(g.origin_y_m, g.origin_y_m + g.height * g.resolution_m);
+  GoalDistance distance(grid, {0.5, 2.0}, {3.0, 2.0});
+  int answered = 0, unanswered = 0;
+  for (int q = 0; q < 400; ++q) {
+    const double x = ux(rng), y = uy(rng);
+    const long settled_before = distance.settled_cells();
+    const std::optional<double> peeked = distance.settled_distance_m(x, y);
+    ASSERT_EQ(distance.settled_cells(), settled_before);
+    const double asked = distance.distance_m(x, y);  // settles it, where it can be reached
+    if (peeked) {
+      ASSERT_DOUBLE_EQ(*peeked, asked) << x << "," << y;
+      ++answered;
+    } else {
+      ++unanswered;
+    }
+    // Once asked, a point on a free cell reads as settled, at the same distance.
+    const CellIndex c = grid.cell_of(x, y);
+    if (grid.free(c.ix, c.iy) && std::isfinite(asked)) {
+      const std::optional<double> again = distance.settled_distance_m(x, y);
+      ASSERT_TRUE(again.has_value()) << x << "," << y;
+      ASSERT_DOUBLE_EQ(*again, asked);
+    }
+  }
+  EXPECT_GT(answered, 50);
+  EXPECT_GT(unanswered, 50);
+}
+
 TEST(FootprintGrid, ThePathDescendsThroughFreeCellsToTheGoal) {
   const OccupancyGrid g = generated_building(3);
   const ClearanceField field(g);

@@ -136,6 +136,9 @@ class GoalDistance {
   [[nodiscard]] double cell_distance_m(CellIndex cell);
   /// The distance from a point: through the free cells near it; infinity when none reaches the goal.
   [[nodiscard]] double distance_m(double x_m, double y_m);
+  /// distance_m(x, y) when the search has settled its cell already; nullopt when it has not (then it
+  /// settles nothing) or there is no free cell near the point.
+  [[nodiscard]] std::optional<double> settled_distance_m(double x_m, double y_m) const;
   /// The cell centres from the free cell near a point to the goal's cell, then the goal itself;
   /// empty when the goal cannot be reached.
   [[nodiscard]] std::vector<std::array<double, 2>> path_from(double x_m, double y_m);
