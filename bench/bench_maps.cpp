@@ -1,7 +1,8 @@
 // Benchmarks of the maps module (issue: maps). Targets: load + EDT of the
 // 2000 x 2000 Nav2 benchmark map <= 100 ms; full-map Dijkstra <= 150 ms;
 // continuous check of a 10 s trajectory <= 20 us (medians). Issue #33: a laser scan of 720 beams
-// integrated, with the clearance field updated, <= 2 ms.
+// integrated, with the clearance field updated, <= 2 ms. Issue #36: the footprint grid and its
+// coarse version of the same map, the part of `flatnav plan`'s set-up after the EDT.
 //   build/bench/bench_maps --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -10,6 +11,7 @@
 #include "flatnav/io/map_readers.hpp"
 #include "flatnav/maps/collision.hpp"
 #include "flatnav/maps/distance_field.hpp"
+#include "flatnav/maps/footprint_grid.hpp"
 #include "flatnav/maps/obstacle_layer.hpp"
 #include "flatnav/primitives/robot.hpp"
 
@@ -34,6 +36,18 @@ void BM_Edt2000(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(ClearanceField(grid).max_clearance_m());
 }
 BENCHMARK(BM_Edt2000)->Unit(benchmark::kMillisecond);
+
+void BM_FootprintGrid2000(benchmark::State& state) {
+  if (!std::filesystem::exists(kBenchmarkMap)) return state.SkipWithError("tests/data/maps missing");
+  const ClearanceField field(read_map_server(kBenchmarkMap));
+  const double radius_m = Robot().footprint_radius_m();
+  constexpr int kCoarseBlock = 6;  // the lattice planner's 0.3 m blocks on this 5 cm map
+  for (auto _ : state) {
+    const FootprintGrid grid(field, radius_m);
+    benchmark::DoNotOptimize(grid.coarsened(kCoarseBlock).width());
+  }
+}
+BENCHMARK(BM_FootprintGrid2000)->Unit(benchmark::kMillisecond);
 
 void BM_DijkstraFullMap2000(benchmark::State& state) {
   if (!std::filesystem::exists(kBenchmarkMap)) return state.SkipWithError("tests/data/maps missing");

@@ -64,8 +64,9 @@ FootprintGrid::FootprintGrid(const ClearanceField& field, double radius_m, doubl
   label_components();
 }
 
-void FootprintGrid::write_moves(const std::uint8_t* row, const std::uint8_t* above, const std::uint8_t* below,
-                                std::uint8_t* moves, std::int32_t* labels) const {
+void FootprintGrid::write_moves(const std::uint8_t* __restrict row, const std::uint8_t* __restrict above,
+                                const std::uint8_t* __restrict below, std::uint8_t* __restrict moves,
+                                std::int32_t* __restrict labels) const {
   // Per direction d (kGridDx/kGridDy): into a free cell, and diagonally only past two free side cells
   // (no corner cutting). Open cells are 0 or 1, so the bits combine without branches (vectorized).
   static_assert(kGridDx[0] == 1 && kGridDx[1] == -1 && kGridDy[2] == 1 && kGridDy[3] == -1);
@@ -82,9 +83,11 @@ void FootprintGrid::write_moves(const std::uint8_t* row, const std::uint8_t* abo
 }
 
 void FootprintGrid::label_components() {
-  // Union-find over the cells in scan order, each free cell joined to its free neighbours before it
-  // (west, and the row below) that a move reaches; labels_ holds parent + 1 with every parent at or
-  // before its cell. A second scan then numbers the components in the order of their first cells.
+  // Union-find over the cells in scan order, each free cell joined to the free neighbours before it
+  // that a side move reaches (west, south); labels_ holds parent + 1 with every parent at or before
+  // its cell. A diagonal move joins nothing new: it passes two free side cells, which side moves join
+  // to both its ends (in the coarse grid too: a block's diagonal move is a cell's, past two cells of
+  // the side blocks). A second scan then numbers the components in the order of their first cells.
   const auto find = [this](std::int32_t i) {
     while (labels_[i] - 1 != i) {
       const std::int32_t parent = labels_[i] - 1, grandparent = labels_[parent] - 1;
@@ -93,21 +96,26 @@ void FootprintGrid::label_components() {
     }
     return i;
   };
-  // Moves to cells already scanned, besides west (1): south (3), south-east (5), south-west (7).
-  constexpr int kEarlier[3] = {3, 5, 7};
-  int offset[8];
-  for (int d = 0; d < 8; ++d) offset[d] = kDy[d] * width_ + kDx[d];
+  constexpr unsigned kWest = 1u << 1, kSouth = 1u << 3;
+  static_assert(kGridDx[1] == -1 && kGridDy[1] == 0 && kGridDx[3] == 0 && kGridDy[3] == -1);
   const std::int32_t cells = width_ * height_;
+  // Along a run of cells joined westward (one set), the cells below mostly share a parent: one this
+  // run has been joined with already needs no union again.
+  std::int32_t joined = 0;
   for (std::int32_t i = 0; i < cells; ++i) {
     if (labels_[i] == 0) continue;
     const std::uint8_t moves = moves_[std::size_t(i)];
-    labels_[i] = moves & (1u << 1) ? labels_[i - 1] : i + 1;  // the west cell's set, or a set of its own
-    for (const int d : kEarlier) {
-      const std::int32_t other = i + offset[d];
-      if (!(moves & (1u << d)) || labels_[other] == labels_[i]) continue;  // same parent: same set already
-      const std::int32_t a = find(i), b = find(other);
-      if (a != b) labels_[std::max(a, b)] = std::min(a, b) + 1;  // the later root under the earlier
+    if (moves & kWest) {
+      labels_[i] = labels_[i - 1];  // the west cell's set
+    } else {
+      labels_[i] = i + 1, joined = 0;  // a set of its own
     }
+    if (!(moves & kSouth)) continue;
+    const std::int32_t below = labels_[i - width_];
+    if (below == labels_[i] || below == joined) continue;  // same set already
+    joined = below;
+    const std::int32_t a = find(i), b = find(i - width_);
+    if (a != b) labels_[std::max(a, b)] = std::min(a, b) + 1;  // the later root under the earlier
   }
   std::int32_t label = 0;
   for (std::int32_t i = 0; i < cells; ++i) {

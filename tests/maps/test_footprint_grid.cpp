@@ -155,6 +155,59 @@ TEST(FootprintGrid, AWeightedPathSettlesFewerCellsAndIsWithinItsWeightOfTheShort
   }
 }
 
+/// Components by a flood fill over every allowed move (diagonals too), numbered in the order of
+/// their first cells in scan order: what FootprintGrid's labels must be.
+std::vector<int> flood_fill_labels(const FootprintGrid& grid) {
+  std::vector<int> labels(std::size_t(grid.width()) * grid.height(), 0);
+  int next = 0;
+  std::vector<CellIndex> stack;
+  for (int iy = 0; iy < grid.height(); ++iy) {
+    for (int ix = 0; ix < grid.width(); ++ix) {
+      if (!grid.free(ix, iy) || labels[grid.index(ix, iy)] != 0) continue;
+      labels[grid.index(ix, iy)] = ++next;
+      stack.push_back({ix, iy});
+      while (!stack.empty()) {
+        const CellIndex c = stack.back();
+        stack.pop_back();
+        const std::uint8_t moves = grid.moves(grid.index(c.ix, c.iy));
+        for (int d = 0; d < 8; ++d) {
+          if (!(moves & (1u << d))) continue;
+          const CellIndex n{c.ix + kGridDx[d], c.iy + kGridDy[d]};
+          if (labels[grid.index(n.ix, n.iy)] != 0) continue;
+          labels[grid.index(n.ix, n.iy)] = next;
+          stack.push_back(n);
+        }
+      }
+    }
+  }
+  return labels;
+}
+
+TEST(FootprintGrid, ComponentsAreTheFloodFillsOfTheMovesNumberedInScanOrder) {
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    std::mt19937 rng(seed);
+    std::bernoulli_distribution blocked(0.02 + 0.01 * seed);
+    OccupancyGrid g = test::free_grid(150, 110, 0.05);
+    for (Cell& c : g.cells) c = blocked(rng) ? Cell::kOccupied : Cell::kFree;
+    const ClearanceField field(g);
+    const FootprintGrid fine(field, 0.12, 1e-3);
+    for (const int block : {1, 2, 3, 6}) {
+      const FootprintGrid coarse = fine.coarsened(block);  // block 1: a copy of the fine grid
+      const FootprintGrid& grid = block == 1 ? fine : coarse;
+      const std::vector<int> expected = flood_fill_labels(grid);
+      int components = 0;
+      for (int iy = 0; iy < grid.height(); ++iy) {
+        for (int ix = 0; ix < grid.width(); ++ix) {
+          ASSERT_EQ(grid.component(ix, iy), expected[grid.index(ix, iy)])
+              << "seed " << seed << " block " << block << " cell " << ix << "," << iy;
+          components = std::max(components, expected[grid.index(ix, iy)]);
+        }
+      }
+      if (block == 1) EXPECT_GT(components, 3) << seed;  // a map of several components
+    }
+  }
+}
+
 TEST(FootprintGrid, AnotherComponentIsUnreachable) {
   OccupancyGrid g = test::free_grid(100, 40, 0.05);
   for (int iy = 0; iy < 40; ++iy) g.at(50, iy) = Cell::kOccupied;  // a wall across the map
