@@ -94,6 +94,8 @@ class Temporary {
       remove();
       throw InputError(target.string(), "cannot be written");
     }
+    // A trajectory's CSV runs to megabytes: written a page at a time it takes thousands of system calls.
+    std::setvbuf(file_, buffer_.get(), _IOFBF, kBufferBytes);
   }
   Temporary(const Temporary&) = delete;
   Temporary& operator=(const Temporary&) = delete;
@@ -129,8 +131,10 @@ class Temporary {
     slot_ = -1;
   }
 
+  static constexpr std::size_t kBufferBytes = std::size_t{1} << 20;
   std::string path_;
   int slot_ = -1;
+  std::unique_ptr<char[]> buffer_ = std::make_unique_for_overwrite<char[]>(kBufferBytes);  // outlives file_
   std::FILE* file_ = nullptr;
 };
 
