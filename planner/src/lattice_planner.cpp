@@ -49,7 +49,7 @@ struct NodeInfo {
 struct OpenEntry {
   double f, g;
   std::uint64_t key;
-  bool exact_h = true;  // false: f used the heuristic's promise (promised_h), h() is still to come
+  bool exact_h = true;  // false: f used the heuristic's promise (cheap_h), h() is still to come
   /// An edge not checked yet (lazy weighted A*): primitive `primitive` from state `parent`, at the cost
   /// it has if it keeps clear of the walls by the margin (a lower bound). -1: the state's own entry.
   int primitive = -1;
@@ -485,8 +485,8 @@ class LatticeSearch {
   /// rate: near walls h may then exceed the true cost by up to weight x slack_m_ / speed limit (about
   /// 1 s). Taken at the costliest rate instead, h would be a strict bound but a looser one, which
   /// floods more near walls; the search is weighted anyway, so admissibility is not what it buys.
-  /// Only for a state of the search: each was found in the goal's component when it was first met
-  /// (promised_h), and is not looked up again.
+  /// Only for a state of the search: each was found in the goal's component when it was first met,
+  /// and is not looked up again.
   [[nodiscard]] double h(const NodeKey& key) {
     return h_along(key, distance_.distance_m(key.ix * res_, key.iy * res_));
   }
@@ -702,7 +702,8 @@ class LatticeSearch {
  private:
   /// The successors of a state. Weighted A* queues each edge unchecked, at the cost it has if it keeps
   /// the margin, and checks it only when it is taken (lazy weighted A*, Cohen et al. 2014): most
-  /// edges are never taken, and their checks were most of a search's time. ARA* checks every edge as
+  /// edges are never taken, and their checks were most of a search's time. So is the goal's component
+  /// looked up for a state not met yet. ARA* checks every edge as
   /// it is generated (its INCONS bookkeeping wants each state's true cost at once).
   void expand(const NodeKey key, const double g0, const float clearance_m) {
     for (int id : tables_.by_start[key.velocity]) {
@@ -716,13 +717,13 @@ class LatticeSearch {
       const double least_g = g0 + p.cost + options_.objective.smoothness_weight * tables_.velocity_change_s[id];
       if (it != nodes_.end() && least_g >= it->second.g) continue;
       const bool known = it != nodes_.end() && it->second.h >= 0.0;
-      // A state met before was found in the goal's component then.
-      const double to_go = known ? it->second.h : it != nodes_.end() ? cheap_h(next) : promised_h(next);
-      if (!std::isfinite(to_go)) continue;
-      if (!options_.anytime) {
+      if (!options_.anytime) {  // a state not met yet is looked up in the goal's component when taken
+        const double to_go = known ? it->second.h : cheap_h(next);
         open_.push({least_g + weight_ * to_go, least_g, next.packed(), known, id, key.packed()});
         continue;
       }
+      // A state met before was found in the goal's component then.
+      if (it == nodes_.end() && !std::isfinite(promised_h(next))) continue;
       const std::optional<EdgeCost> edge = edge_cost(key, id, g0, clearance_m);
       if (!edge || (it != nodes_.end() && edge->g >= it->second.g)) continue;
       improve_state(next, *edge, key.packed(), id);
@@ -735,9 +736,20 @@ class LatticeSearch {
     if (it != nodes_.end()) connect_lazy_start(it->second);
     if (it != nodes_.end() && (it->second.closed || edge.g >= it->second.g)) return;
     const NodeInfo& parent = nodes_.at(edge.parent);
+    const NodeKey next = step(parent.key, edge.primitive);
+    if (it == nodes_.end() && !connected(next.ix * res_, next.iy * res_)) {
+      close_for_good(next);  // first met: outside the goal's component, so no edge to it is taken again
+      return;
+    }
     const std::optional<EdgeCost> cost = edge_cost(parent.key, edge.primitive, parent.g, parent.clearance_m);
     if (!cost || (it != nodes_.end() && cost->g >= it->second.g)) return;
-    improve_state(step(parent.key, edge.primitive), *cost, edge.parent, edge.primitive);
+    improve_state(next, *cost, edge.parent, edge.primitive);
+  }
+
+  /// A state that cannot reach the goal, as weighted A* leaves a closed state be.
+  void close_for_good(const NodeKey& key) {
+    NodeInfo& n = nodes_[key.packed()];
+    n.key = key, n.g = DistanceField::unreachable(), n.closed = true;
   }
 
   /// A state's cost through an edge, and the least clearance of its path through it.
