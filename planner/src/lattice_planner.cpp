@@ -508,10 +508,12 @@ class LatticeSearch {
   /// A lower bound on h() that settles no cell of the grid search: h() itself where the grid search
   /// has settled the state's cell, else the straight line over the speed limit. What a state is
   /// queued with until it is taken, when h() is computed only for it.
+  [[nodiscard]] double cheap_h(const NodeKey& key) const { return settled_h(key).value_or(straight_line_h(key)); }
+
+  /// cheap_h() of a state in the goal's component; unreachable elsewhere.
   [[nodiscard]] double promised_h(const NodeKey& key) const {
     return connected(key.ix * res_, key.iy * res_) ? cheap_h(key) : DistanceField::unreachable();
   }
-  [[nodiscard]] double cheap_h(const NodeKey& key) const { return settled_h(key).value_or(straight_line_h(key)); }
 
   /// The straight line to the goal over the speed limit, wherever the state is.
   [[nodiscard]] double straight_line_h(const NodeKey& key) const {
@@ -519,8 +521,9 @@ class LatticeSearch {
     return std::max(0.0, std::sqrt(dx * dx + dy * dy) - tolerance_m_) / library_.lattice.speed_limit_mps;
   }
 
-  /// Queues a state of the search at its cost: with h() when known, else on its promise (h() follows
-  /// when it is taken). Every state queued was found in the goal's component when it was first met.
+  /// Queues a state of the search at its cost: with h() when known (or settled already), else on its
+  /// promise (h() follows when it is taken). Every state queued was found in the goal's component
+  /// when it was first met.
   void queue(std::uint64_t key, NodeInfo& node) {
     if (node.h < 0.0) node.h = settled_h(node.key).value_or(-1.0);
     if (node.h >= 0.0) {
@@ -702,9 +705,9 @@ class LatticeSearch {
  private:
   /// The successors of a state. Weighted A* queues each edge unchecked, at the cost it has if it keeps
   /// the margin, and checks it only when it is taken (lazy weighted A*, Cohen et al. 2014): most
-  /// edges are never taken, and their checks were most of a search's time. So is the goal's component
-  /// looked up for a state not met yet. ARA* checks every edge as
-  /// it is generated (its INCONS bookkeeping wants each state's true cost at once).
+  /// edges are never taken, and their checks were most of a search's time. A state not met yet is
+  /// looked up in the goal's component then too. ARA* checks every edge as it is generated (its
+  /// INCONS bookkeeping wants each state's true cost at once).
   void expand(const NodeKey key, const double g0, const float clearance_m) {
     for (int id : tables_.by_start[key.velocity]) {
       const Primitive& p = library_.primitives[id];
