@@ -203,7 +203,9 @@ TEST(FootprintGrid, ComponentsAreTheFloodFillsOfTheMovesNumberedInScanOrder) {
           components = std::max(components, expected[grid.index(ix, iy)]);
         }
       }
-      if (block == 1) EXPECT_GT(components, 3) << seed;  // a map of several components
+      if (block == 1) {
+        EXPECT_GT(components, 3) << seed;  // a map of several components
+      }
     }
   }
 }
