@@ -230,8 +230,7 @@ void GoalDistance::prefill_step_factors(const ClearanceCost& cost) {
 
 bool GoalDistance::searches(const std::array<double, 2>& goal_m, const ClearanceCost& cost) const {
   const ClearanceCost c = charges(cost) ? cost : ClearanceCost{nullptr};
-  return has_goal_ && goal_m == goal_m_ && same_cost(c, cost_) &&
-         float(std::max(1.0, cost.heuristic_weight)) == heuristic_weight_;
+  return has_goal_ && goal_m == goal_m_ && same_cost(c, cost_) && weight_of(cost) == heuristic_weight_;
 }
 
 void GoalDistance::restart(const std::array<double, 2>& goal_m, const std::array<double, 2>& toward_m,
@@ -249,7 +248,7 @@ void GoalDistance::restart(const std::array<double, 2>& goal_m, const std::array
   guide_slack_m_ = guide ? 2.0 * M_SQRT2 * guide->grid_.resolution_m() : 0.0;
   goal_m_ = goal_m;
   focus_ = grid_.cell_of(toward_m[0], toward_m[1]);
-  heuristic_weight_ = float(std::max(1.0, cost.heuristic_weight));
+  heuristic_weight_ = weight_of(cost);
   settled_count_ = 0;
   deadline_ = deadline, expired_ = false;
   has_goal_ = true;
@@ -285,6 +284,8 @@ float GoalDistance::heuristic_cells(std::size_t cell) const {
   const double guided = (guide_->distance_m(c[0], c[1]) - guide_slack_m_) / grid_.resolution_m();
   return float(std::max(double(bound), std::min(guided, 1e30)));
 }
+
+float GoalDistance::weight_of(const ClearanceCost& cost) { return float(std::max(1.0, cost.heuristic_weight)); }
 
 bool GoalDistance::charges(const ClearanceCost& cost) { return cost.field && cost.margin_m > 0.0 && cost.weight > 0.0; }
 
@@ -372,12 +373,16 @@ double GoalDistance::cell_distance_m(CellIndex cell) {
   return settled(i) ? cells_[i].distance * grid_.resolution_m() : std::numeric_limits<double>::infinity();
 }
 
+double GoalDistance::via_centre_m(CellIndex cell, double x_m, double y_m, double cell_m) const {
+  const auto c = grid_.center_m(cell.ix, cell.iy);
+  const double dx = c[0] - x_m, dy = c[1] - y_m;
+  return std::sqrt(dx * dx + dy * dy) + cell_m;
+}
+
 double GoalDistance::distance_m(double x_m, double y_m) {
   const auto cell = grid_.free_cell_near(x_m, y_m);
   if (!cell) return std::numeric_limits<double>::infinity();
-  const auto c = grid_.center_m(cell->ix, cell->iy);
-  const double dx = c[0] - x_m, dy = c[1] - y_m;
-  return std::sqrt(dx * dx + dy * dy) + cell_distance_m(*cell);
+  return via_centre_m(*cell, x_m, y_m, cell_distance_m(*cell));
 }
 
 std::optional<double> GoalDistance::settled_distance_m(double x_m, double y_m) const {
@@ -385,9 +390,7 @@ std::optional<double> GoalDistance::settled_distance_m(double x_m, double y_m) c
   if (!grid_.free(cell.ix, cell.iy)) return std::nullopt;
   const std::size_t i = grid_.index(cell.ix, cell.iy);
   if (!settled(i)) return std::nullopt;
-  const auto c = grid_.center_m(cell.ix, cell.iy);
-  const double dx = c[0] - x_m, dy = c[1] - y_m;
-  return std::sqrt(dx * dx + dy * dy) + cells_[i].distance * grid_.resolution_m();
+  return via_centre_m(cell, x_m, y_m, cells_[i].distance * grid_.resolution_m());
 }
 
 std::vector<std::array<double, 2>> GoalDistance::path_from(double x_m, double y_m) {

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "flatnav/maps/distance_field.hpp"
 #include "flatnav/maps/footprint_grid.hpp"
@@ -184,6 +186,12 @@ std::vector<int> flood_fill_labels(const FootprintGrid& grid) {
 }
 
 TEST(FootprintGrid, ComponentsAreTheFloodFillsOfTheMovesNumberedInScanOrder) {
+  const auto expect_flood_fill_labels = [](const FootprintGrid& grid, const std::string& which) {
+    const std::vector<int> expected = flood_fill_labels(grid);
+    for (int iy = 0; iy < grid.height(); ++iy)
+      for (int ix = 0; ix < grid.width(); ++ix)
+        ASSERT_EQ(grid.component(ix, iy), expected[grid.index(ix, iy)]) << which << " cell " << ix << "," << iy;
+  };
   for (unsigned seed = 1; seed <= 6; ++seed) {
     std::mt19937 rng(seed);
     std::bernoulli_distribution blocked(0.02 + 0.01 * seed);
@@ -191,22 +199,12 @@ TEST(FootprintGrid, ComponentsAreTheFloodFillsOfTheMovesNumberedInScanOrder) {
     for (Cell& c : g.cells) c = blocked(rng) ? Cell::kOccupied : Cell::kFree;
     const ClearanceField field(g);
     const FootprintGrid fine(field, 0.12, 1e-3);
-    for (const int block : {1, 2, 3, 6}) {
-      const FootprintGrid coarse = fine.coarsened(block);  // block 1: a copy of the fine grid
-      const FootprintGrid& grid = block == 1 ? fine : coarse;
-      const std::vector<int> expected = flood_fill_labels(grid);
-      int components = 0;
-      for (int iy = 0; iy < grid.height(); ++iy) {
-        for (int ix = 0; ix < grid.width(); ++ix) {
-          ASSERT_EQ(grid.component(ix, iy), expected[grid.index(ix, iy)])
-              << "seed " << seed << " block " << block << " cell " << ix << "," << iy;
-          components = std::max(components, expected[grid.index(ix, iy)]);
-        }
-      }
-      if (block == 1) {
-        EXPECT_GT(components, 3) << seed;  // a map of several components
-      }
-    }
+    const std::vector<int> fine_labels = flood_fill_labels(fine);
+    EXPECT_GT(*std::max_element(fine_labels.begin(), fine_labels.end()), 3) << seed;  // several components
+    expect_flood_fill_labels(fine, "seed " + std::to_string(seed) + " fine");
+    for (const int block : {2, 3, 6})
+      expect_flood_fill_labels(fine.coarsened(block),
+                               "seed " + std::to_string(seed) + " block " + std::to_string(block));
   }
 }
 

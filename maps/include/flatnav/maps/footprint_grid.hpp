@@ -163,6 +163,10 @@ class GoalDistance {
   void settle_top();
   /// A lower bound (in cells) on the distance from a cell to the focus.
   [[nodiscard]] float heuristic_cells(std::size_t cell) const;
+  /// The distance (m) from a point through a free cell's centre, the cell's own being cell_m.
+  [[nodiscard]] double via_centre_m(CellIndex cell, double x_m, double y_m, double cell_m) const;
+  /// The search's heuristic weight under `cost`: at least 1 (plain A*).
+  [[nodiscard]] static float weight_of(const ClearanceCost& cost);
   /// Whether the cost adds anything (a field, a positive margin and weight).
   [[nodiscard]] static bool charges(const ClearanceCost& cost);
   /// 1 + the clearance cost's factor for stepping into the cell (1 without a cost), computed once.
