@@ -210,9 +210,11 @@ double objective_callback(unsigned n, const double* x, double* gradient, void* d
 }
 
 /// Each segment's exact maxima over its limits: max lean / lean limit, max speed / speed limit (0 where
-/// it has no speed limit).
+/// it has no speed limit); and the maxima themselves (max_speed_mps negative where it has no speed
+/// limit: then it is not worked out).
 struct SegmentRatio {
   double lean = 0.0, speed = 0.0;
+  double max_lean_rad = 0.0, max_speed_mps = -1.0;
   [[nodiscard]] double worst() const { return std::max(lean, speed); }
   /// How far its duration could shrink before a maximum binds, were it alone: the lean goes about as
   /// 1/T^2, the speed as 1/T. 1: at its limits (or past them).
@@ -224,30 +226,51 @@ std::vector<SegmentRatio> segment_ratios(const FlatConstants& k, const Chain& ch
   std::vector<SegmentRatio> ratios(chain.segments.size());
   for (std::size_t i = 0; i < chain.segments.size(); ++i) {
     const PlanarSegment& s = chain.segments[i];
-    ratios[i].lean = max_combined_lean_rad(s, k.gravity_mps2) / limits.lean_limit_rad;
+    ratios[i].max_lean_rad = max_combined_lean_rad(s, k.gravity_mps2);
+    ratios[i].lean = ratios[i].max_lean_rad / limits.lean_limit_rad;
     const double speed_limit = segment_speed_limit(limits, segment_speed_limits, i);
-    if (std::isfinite(speed_limit)) ratios[i].speed = max_speed_mps(s, k) / speed_limit;
+    if (!std::isfinite(speed_limit)) continue;
+    ratios[i].max_speed_mps = max_speed_mps(s, k);
+    ratios[i].speed = ratios[i].max_speed_mps / speed_limit;
   }
   return ratios;
 }
 
-/// The worst of max lean / lean limit and max speed / speed limit over the chain's segments, exactly.
+/// The worst of max lean / lean limit and max speed / speed limit over the chain's segments.
+double limit_ratio(std::span<const SegmentRatio> ratios) {
+  double ratio = 0.0;
+  for (const SegmentRatio& r : ratios) ratio = std::max(ratio, r.worst());
+  return ratio;
+}
+
+/// The same, worked out for `chain`.
 double limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits& limits,
                    std::span<const double> segment_speed_limits) {
-  double ratio = 0.0;
-  for (const SegmentRatio& r : segment_ratios(k, chain, limits, segment_speed_limits))
-    ratio = std::max(ratio, r.worst());
-  return ratio;
+  return limit_ratio(segment_ratios(k, chain, limits, segment_speed_limits));
+}
+
+/// The chain's maxima from its segments' (`ratios`, of `chain`): the max speed is worked out only
+/// where a segment has no speed limit.
+void chain_maxima(const FlatConstants& k, const Chain& chain, std::span<const SegmentRatio> ratios,
+                  AutoTimingResult& result) {
+  result.max_lean_rad = 0.0, result.max_speed_mps = 0.0;
+  for (std::size_t i = 0; i < ratios.size(); ++i) {
+    result.max_lean_rad = std::max(result.max_lean_rad, ratios[i].max_lean_rad);
+    const double speed = ratios[i].max_speed_mps >= 0.0 ? ratios[i].max_speed_mps : max_speed_mps(chain.segments[i], k);
+    result.max_speed_mps = std::max(result.max_speed_mps, speed);
+  }
 }
 
 /// Shortens the segments that are slower than their limits require (the penalty optimizer stops
 /// short of its optimum): each by half the room its own maxima leave (the whole room overshoots:
 /// shortening one segment raises its neighbours' maxima), re-solved and kept only while the whole
 /// chain stays within the limits. Where a trial passes them, the segments that do and their
-/// neighbours keep their durations and the rest are tried again with half the cut. `durations` and
-/// `solution` are a timing within the limits and its chain, and stay one.
+/// neighbours keep their durations and the rest are tried again with half the cut. `durations`,
+/// `solution` and `ratios` are a timing within the limits, its chain and the chain's segment_ratios,
+/// and stay so.
 void tighten(const FlatConstants& k, std::span<const Keyframe> keyframes, const AutoTimingOptions& options,
-             ChainSolver& solver, std::vector<double>& durations, ChainSolution& solution) {
+             ChainSolver& solver, std::vector<double>& durations, ChainSolution& solution,
+             std::vector<SegmentRatio>& ratios) {
   constexpr int kTrials = 6;
   constexpr double kWorthIt = 0.995;  // segments within half a per cent of their limits are left
   constexpr double kLargestCut = 0.7;
@@ -255,8 +278,6 @@ void tighten(const FlatConstants& k, std::span<const Keyframe> keyframes, const 
   std::vector<double> trial(n);
   std::vector<char> held(n, 0);  // kept as they are in this round's retries
   ChainSolution tried;
-  std::vector<SegmentRatio> ratios =
-      segment_ratios(k, solution.chain, options.limits, options.segment_speed_limits_mps);
   double step = 0.5;  // of each room: halved whenever a trial passes the limits
   for (int i = 0; i < kTrials; ++i) {
     bool any = false;
@@ -268,12 +289,12 @@ void tighten(const FlatConstants& k, std::span<const Keyframe> keyframes, const 
     }
     if (!any) return;
     if (solver.solve(k, keyframes, trial, tried) != SolveStatus::kOk) return;
-    const std::vector<SegmentRatio> tried_ratios =
+    std::vector<SegmentRatio> tried_ratios =
         segment_ratios(k, tried.chain, options.limits, options.segment_speed_limits_mps);
     const bool within =
         std::all_of(tried_ratios.begin(), tried_ratios.end(), [](const SegmentRatio& r) { return r.worst() <= 1.0; });
     if (within) {  // kept: a new round from this timing
-      durations.swap(trial), std::swap(solution, tried), ratios = tried_ratios;
+      durations.swap(trial), std::swap(solution, tried), ratios.swap(tried_ratios);
       std::fill(held.begin(), held.end(), 0);
       continue;
     }
@@ -435,8 +456,8 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   nlopt_set_xtol_abs1(opt.get(), options.relative_tolerance);
   nlopt_set_ftol_rel(opt.get(), 1e-8);
   ChainSolution solution;
-  double ratio = 0.0;
-  bool within = false;  // the last round's timing (x) solved, within the limits: solution is its chain
+  std::vector<SegmentRatio> ratios;  // of solution
+  bool within = false;               // the last round's timing (x) solved, within the limits: solution is its chain
   for (int round = 0; round < kPenaltyRounds; ++round) {
     objective.mu = kFirstPenaltyWeight * start_total * std::pow(10.0, 2 * round);
     const int left = options.max_evaluations - objective.evaluations;
@@ -450,8 +471,8 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
     within = false;
     if (objective.solver.solve(k, keyframes, durations, solution) != SolveStatus::kOk) break;
-    ratio = limit_ratio(k, solution.chain, options.limits, options.segment_speed_limits_mps);
-    within = ratio <= 1.0;
+    ratios = segment_ratios(k, solution.chain, options.limits, options.segment_speed_limits_mps);
+    within = limit_ratio(ratios) <= 1.0;
     if (within) break;
   }
   result.evaluations = objective.evaluations;
@@ -461,7 +482,7 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   }
   for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
   if (options.shorten_to_limits && within && !options.deadline.passed())
-    tighten(k, keyframes, options, objective.solver, durations, solution);
+    tighten(k, keyframes, options, objective.solver, durations, solution, ratios);
   // The limits are the optimizer's; should the exact maxima still pass them (the penalty samples
   // each segment), a uniform stretch of at most a few per cent settles it: first for the segments'
   // own speed limits (a speed falls about as 1/T), then, exactly, for the chain's.
@@ -481,8 +502,7 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   }
   result.status = SolveStatus::kOk;
   if (within && options.segment_speed_limits_mps.empty()) {  // `solution` is these durations' chain, within the limits
-    result.max_lean_rad = max_combined_lean_rad(solution.chain, k.gravity_mps2);
-    result.max_speed_mps = max_speed_mps(solution.chain, k);
+    chain_maxima(k, solution.chain, ratios, result);
     result.chain = std::move(solution.chain);
     result.cost = solution.cost;
   } else {
