@@ -3,7 +3,7 @@
 # equality-constrained QP, time scaling and lean-limit stretching, stopping
 # trajectories, keyframe chains and primitive libraries. No file formats: those
 # are in io. Everything else in flatnav builds on this library; it depends only
-# on Eigen (math) and NLopt (the timing optimizer).
+# on Eigen (math) and NLopt (the closed loop's timing optimizer).
 flatnav_library(primitives
   SOURCES
     src/robot_model.cpp
@@ -18,6 +18,8 @@ flatnav_library(primitives
     src/chain_value.cpp
     src/chain_limits.cpp
     src/auto_timing.cpp
+    src/timing_sqp.cpp
+    src/timing_penalty.cpp
     src/lattice.cpp
     src/stopping.cpp
     src/trajectory_sampling.cpp

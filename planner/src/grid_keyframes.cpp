@@ -89,6 +89,7 @@ TrajectoryBuild build_from_grid(const FlatConstants& k, const PlanningMap& map, 
   request.deadline = deadline;
   request.braking_decel_mps2 = options.objective.braking_decel_mps2;
   request.timing_tolerance = options.timing_tolerance;
+  request.timing_method = options.timing_method;
   request.keyframe_spacing_m = options.keyframe_spacing_m;
   request.ramp_keyframes = options.ramp_keyframes;
   request.pull_waypoints = options.pull_waypoints;

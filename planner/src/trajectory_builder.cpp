@@ -287,6 +287,7 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
     timing.limits = request.limits;
     timing.deadline = request.deadline;
     timing.relative_tolerance = request.timing_tolerance;
+    timing.method = request.timing_method;
     timing.shorten_to_limits = true;  // no segment slower than its limits require
     // The first round starts from the optimizer's own speed profile (the search's segments return
     // upright at every keyframe, so their timing is slower than the chain needs); later rounds

@@ -1,6 +1,7 @@
 #include "flatnav/primitives/auto_timing.hpp"
 
-#include <nlopt.h>
+#include "timing_penalty.hpp"
+#include "timing_sqp.hpp"
 
 #include <Eigen/Core>
 
@@ -27,13 +28,11 @@ constexpr double smoothstep_max_curvature() {
 
 constexpr double kBoundFactor =
     5.0;  // durations may move this far from the starting point (keeps the chain well conditioned)
-constexpr int kPenaltyRounds = 4;  // mu grows a hundredfold per round until the exact maxima meet the limits
-// mu of the first round, per second of the starting timing. Softer first rounds converge further but
-// leave more segments past the penalty's target, each needing the adjoint: a trade of a little
-// duration for planning time (bench_planner).
+// The optimizers hold their samples this far inside the limits: the exact maxima pass the samples a little.
+constexpr double kSampleTarget = 0.99;
+constexpr int kPenaltyRounds = 4;  // TimingMethod::kPenalty: mu grows a hundredfold per round
+// mu of the penalty's first round, per second of the starting timing.
 constexpr double kFirstPenaltyWeight = 10.0;
-constexpr double kPenaltyTarget = 0.99;       // the penalty aims this far inside the limits: the samples miss a little
-constexpr int kSamples = 11;                  // per segment, s = 0, 0.1, ..., 1
 constexpr double kCruiseFraction = 0.95;      // of the speed limit, for the starting profile
 constexpr double kProfileLeanFraction = 0.5;  // of g tan(lean limit): the lean ramps up, and the ball swings back first
 
@@ -71,142 +70,12 @@ double total(const std::vector<double>& durations) {
   return sum;
 }
 
-/// The monomial rows of the first three derivatives at the penalty's sample points, one block of
-/// kSamples rows per derivative order: one fixed-size product gives a segment's samples.
-using SampleMatrix = Eigen::Matrix<double, 3 * kSamples, kNumCoefficients, Eigen::RowMajor>;
-using SampleValues = Eigen::Matrix<double, 3 * kSamples, 2>;  // per sample row, both axes
-constexpr auto kSampleRowTable = [] {
-  std::array<double, 3 * kSamples * kNumCoefficients> table{};  // row-major, as SampleMatrix
-  for (int order = 1; order <= 3; ++order) {
-    for (int m = 0; m < kSamples; ++m) {
-      const double s = double(m) / (kSamples - 1);
-      double power = 1.0;
-      for (int j = order; j < kNumCoefficients; ++j, power *= s) {
-        table[((order - 1) * kSamples + m) * kNumCoefficients + j] = falling_factorial(j, order) * power;
-      }
-    }
-  }
-  return table;
-}();
-struct SampleRows {
-  Eigen::Map<const SampleMatrix> rows{kSampleRowTable.data()};  // a compile-time table
-};
-
-/// The speed limit of segment i (scaled by `fraction` where it is a segment's own): the smaller of the
-/// chain's and the segment's; infinity when neither applies.
-double segment_speed_limit(const ChainLimits& limits, std::span<const double> segment_limits, std::size_t i,
-                           double fraction = 1.0) {
+/// The speed limit of segment i: the smaller of the chain's and the segment's; infinity when neither
+/// applies.
+double segment_speed_limit(const ChainLimits& limits, std::span<const double> segment_limits, std::size_t i) {
   double limit = limits.limits_speed() ? limits.speed_limit_mps : std::numeric_limits<double>::infinity();
-  if (i < segment_limits.size() && std::isfinite(segment_limits[i]))
-    limit = std::min(limit, fraction * segment_limits[i]);
+  if (i < segment_limits.size() && std::isfinite(segment_limits[i])) limit = std::min(limit, segment_limits[i]);
   return limit;
-}
-
-/// P: over the samples of every segment, (lean^2 / L^2 - 1)^2 where the combined lean passes L (and
-/// the same for the speed), with its partial derivatives for the adjoint. The partials go first to
-/// the sampled derivatives (`weights`), then, only for a segment with a sample past a limit, through
-/// the rows to the coefficients.
-double limit_penalty(const FlatConstants& k, const Chain& chain, const ChainLimits& target,
-                     std::span<const double> segment_speed_limits, const SampleRows& rows,
-                     ChainFunctionGradient& partial) {
-  constexpr int kFirst = 0, kSecond = kSamples, kThird = 2 * kSamples;  // row blocks of SampleMatrix
-  const double g = k.gravity_mps2, to_x = k.radius_m / k.lambda1, lean_coupling = (k.lambda1 - k.lambda2) / g;
-  const double inv_lean2 = 1.0 / (target.lean_limit_rad * target.lean_limit_rad);
-  const std::size_t n = chain.segments.size();
-  partial.d_coefficients.assign(n, {});
-  partial.d_duration_s.assign(n, 0.0);
-  double penalty = 0.0;
-  Eigen::Matrix<double, kNumCoefficients, 2> c;
-  SampleValues d, weights;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double speed_limit = segment_speed_limit(target, segment_speed_limits, i, kPenaltyTarget);
-    const bool speed = std::isfinite(speed_limit);
-    const double inv_speed2 = speed ? 1.0 / (speed_limit * speed_limit) : 0.0;
-    const PlanarSegment& seg = chain.segments[i];
-    const double t = seg.duration_s(), t2 = t * t, t3 = t2 * t;
-    // Reciprocals once per segment: the samples multiply (this loop is most of an evaluation).
-    const double per_t = 1.0 / t, per_t3 = 1.0 / t3, per_g_t2 = 1.0 / (g * t2);
-    for (int j = 0; j < kNumCoefficients; ++j) c(j, 0) = seg.x.coefficients[j], c(j, 1) = seg.y.coefficients[j];
-    d.noalias() = rows.rows.lazyProduct(c);
-    bool active = false;
-    for (int m = 0; m < kSamples; ++m) {
-      double lean[2], v[2];
-      for (int a = 0; a < 2; ++a) {
-        lean[a] = d(kSecond + m, a) * per_g_t2;
-        v[a] = to_x * (d(kFirst + m, a) * per_t + lean_coupling * d(kThird + m, a) * per_t3);
-      }
-      const double lean_excess = (lean[0] * lean[0] + lean[1] * lean[1]) * inv_lean2 - 1.0;
-      const double speed_excess = speed ? (v[0] * v[0] + v[1] * v[1]) * inv_speed2 - 1.0 : 0.0;
-      if (lean_excess <= 0.0 && speed_excess <= 0.0) continue;
-      if (!active) weights.setZero(), active = true;
-      if (lean_excess > 0.0) {
-        penalty += lean_excess * lean_excess;
-        for (int a = 0; a < 2; ++a) {
-          const double d_lean = 2.0 * lean_excess * 2.0 * lean[a] * inv_lean2;  // dP / d lean_a
-          weights(kSecond + m, a) += d_lean * per_g_t2;
-          partial.d_duration_s[i] += d_lean * (-2.0 * lean[a] * per_t);
-        }
-      }
-      if (speed_excess > 0.0) {
-        penalty += speed_excess * speed_excess;
-        for (int a = 0; a < 2; ++a) {
-          const double d_v = 2.0 * speed_excess * 2.0 * v[a] * inv_speed2;
-          weights(kFirst + m, a) += d_v * to_x * per_t;
-          weights(kThird + m, a) += d_v * to_x * lean_coupling * per_t3;
-          partial.d_duration_s[i] +=
-              d_v * to_x * per_t * (-d(kFirst + m, a) * per_t - 3.0 * lean_coupling * d(kThird + m, a) * per_t3);
-        }
-      }
-    }
-    if (!active) continue;
-    const Eigen::Matrix<double, kNumCoefficients, 2> d_c = rows.rows.transpose().lazyProduct(weights);
-    for (int a = 0; a < 2; ++a)
-      for (int j = 0; j < kNumCoefficients; ++j) partial.d_coefficients[i][a][j] = d_c(j, a);
-  }
-  return penalty;
-}
-
-/// What the optimizer minimizes, over log-durations (which keeps them positive).
-struct Objective {
-  const FlatConstants* k;
-  std::span<const Keyframe> keyframes;
-  ChainLimits target;
-  std::span<const double> segment_speed_limits;
-  double weight = 0.0;
-  double mu = 0.0;
-  const SampleRows* rows;
-  ChainSolver solver;
-  ChainSolution solution;
-  ChainFunctionGradient partial;
-  std::vector<double> durations, penalty_gradient, crackle;
-  int evaluations = 0;
-  Deadline deadline;
-  nlopt_opt optimizer = nullptr;  // stopped from here when the deadline passes
-
-  double operator()(unsigned n, const double* log_durations, double* gradient) {
-    ++evaluations;
-    if (deadline.passed()) {
-      nlopt_force_stop(optimizer);
-      return HUGE_VAL;
-    }
-    for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(log_durations[i]);
-    if (solver.solve(*k, keyframes, durations, solution) != SolveStatus::kOk) return HUGE_VAL;
-    const double penalty = limit_penalty(*k, solution.chain, target, segment_speed_limits, *rows, partial);
-    if (gradient != nullptr) {
-      crackle.resize(n);
-      crackle_gradient(solution.chain, crackle);
-      penalty_gradient.resize(n);
-      solver.total_duration_derivative(partial, penalty_gradient);
-      for (unsigned i = 0; i < n; ++i) {
-        gradient[i] = durations[i] * (1.0 + weight * crackle[i] + mu * penalty_gradient[i]);
-      }
-    }
-    return total(durations) + weight * solution.cost + mu * penalty;
-  }
-};
-
-double objective_callback(unsigned n, const double* x, double* gradient, void* data) {
-  return (*static_cast<Objective*>(data))(n, x, gradient);
 }
 
 /// Each segment's exact maxima over its limits: max lean / lean limit, max speed / speed limit (0 where
@@ -338,6 +207,59 @@ std::optional<double> fixed_speed(const Keyframe& kf) {
   return std::hypot(*kf.axes[0].v_mps, *kf.axes[1].v_mps);
 }
 
+/// TimingMethod::kPenalty: rounds of a hundredfold penalty weight, from kFirstPenaltyWeight per
+/// second of the starting timing, until the exact maxima meet the limits. True when they do; then
+/// `solution` and `ratios` are x's chain and its segments' maxima.
+bool time_by_penalty(const FlatConstants& k, std::span<const Keyframe> keyframes, const AutoTimingOptions& options,
+                     const timing::Problem& problem, double start_total, ChainSolver& solver, std::vector<double>& x,
+                     ChainSolution& solution, std::vector<SegmentRatio>& ratios, int& evaluations) {
+  timing::PenaltyTiming penalty(problem, options.relative_tolerance, options.deadline, solver);
+  std::vector<double> durations(x.size());
+  bool within = false;
+  for (int round = 0; round < kPenaltyRounds; ++round) {
+    const int left = options.max_evaluations - penalty.evaluations();
+    if (left <= 0) break;
+    penalty.round(kFirstPenaltyWeight * start_total * std::pow(10.0, 2 * round), left / (kPenaltyRounds - round), x);
+    for (std::size_t i = 0; i < x.size(); ++i) durations[i] = std::exp(x[i]);
+    within = false;
+    if (solver.solve(k, keyframes, durations, solution) != SolveStatus::kOk) break;
+    ratios = segment_ratios(k, solution.chain, options.limits, options.segment_speed_limits_mps);
+    within = limit_ratio(ratios) <= 1.0;
+    if (within) break;
+  }
+  evaluations = penalty.evaluations();
+  return within;
+}
+
+/// TimingMethod::kSequentialQp, from x (whose chain is `start`). True when the exact maxima meet
+/// the limits; then `solution` and `ratios` are x's chain and its segments' maxima.
+bool time_by_sqp(const FlatConstants& k, std::span<const Keyframe> keyframes, const AutoTimingOptions& options,
+                 const timing::Problem& problem, ChainSolver& solver, ChainSolution& start, std::vector<double>& x,
+                 ChainSolution& solution, std::vector<SegmentRatio>& ratios, int& evaluations) {
+  const timing::SqpOptions sqp_options{options.relative_tolerance, options.max_evaluations, options.deadline};
+  const timing::SqpResult optimized = timing::minimize_sqp(problem, sqp_options, solver, x, solution);
+  if (!optimized.solved) solution = std::move(start);  // x is the start
+  ratios = segment_ratios(k, solution.chain, options.limits, options.segment_speed_limits_mps);
+  bool within = limit_ratio(ratios) <= 1.0;
+  evaluations = optimized.evaluations;
+  // A start far past a new segment speed cap (the closed loop's later rounds) can leave the
+  // optimizer stuck past it, its trust region collapsed: from the segments lengthened where they
+  // pass their limits, once more.
+  if (!optimized.solved || within || options.deadline.passed()) return within;
+  const std::size_t n = x.size();
+  std::vector<double> durations(n);
+  for (std::size_t i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
+  lengthen_past_limits(k, keyframes, options, solver, durations, solution);
+  for (std::size_t i = 0; i < n; ++i) x[i] = std::clamp(std::log(durations[i]), problem.lower[i], problem.upper[i]);
+  timing::SqpOptions again = sqp_options;
+  again.max_evaluations = std::max(1, options.max_evaluations - evaluations);
+  const timing::SqpResult second = timing::minimize_sqp(problem, again, solver, x, solution);
+  evaluations += second.evaluations;
+  if (!second.solved) return false;
+  ratios = segment_ratios(k, solution.chain, options.limits, options.segment_speed_limits_mps);
+  return limit_ratio(ratios) <= 1.0;
+}
+
 }  // namespace
 
 std::vector<double> rest_to_rest_durations(const FlatConstants& k, std::span<const Keyframe> keyframes,
@@ -408,81 +330,48 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   std::vector<double> durations = options.initial_durations_s.empty()
                                       ? velocity_profile_durations(k, keyframes, options)
                                       : options.initial_durations_s;
-  const SampleRows rows;
-  ChainLimits target = options.limits;
-  target.lean_limit_rad *= kPenaltyTarget;
-  target.speed_limit_mps *= kPenaltyTarget;
-  Objective objective{&k,
-                      keyframes,
-                      target,
-                      options.segment_speed_limits_mps,
-                      0.0,
-                      0.0,
-                      &rows,
-                      ChainSolver{},
-                      {},
-                      {},
-                      durations,
-                      {},
-                      {},
-                      0,
-                      options.deadline,
-                      nullptr};
-  if (objective.solver.solve(k, keyframes, durations, objective.solution) != SolveStatus::kOk) {
-    result.status = objective.solution.status;
+  ChainSolver solver;
+  ChainSolution start;
+  if (solver.solve(k, keyframes, durations, start) != SolveStatus::kOk) {
+    result.status = start.status;
     return result;
   }
-  lengthen_past_limits(k, keyframes, options, objective.solver, durations, objective.solution);
+  lengthen_past_limits(k, keyframes, options, solver, durations, start);
   result.initial_durations_s = durations;
   // The weight makes the starting timing stationary under uniform scaling (sum T = 9 w J) at
-  // smoothness_weight 1, so the option is relative; time is worth mu0 of penalty at the start.
-  const double start_total = total(durations), start_cost = objective.solution.cost;
-  objective.weight = start_cost > 0.0 ? options.smoothness_weight * start_total / (9.0 * start_cost) : 0.0;
-  result.crackle_weight = objective.weight;
+  // smoothness_weight 1, so the option is relative.
+  const double start_total = total(durations), start_cost = start.cost;
+  result.crackle_weight = start_cost > 0.0 ? options.smoothness_weight * start_total / (9.0 * start_cost) : 0.0;
 
-  const unsigned n = static_cast<unsigned>(durations.size());
+  const std::size_t n = durations.size();
   std::vector<double> x(n), lower(n), upper(n);
-  for (unsigned i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     x[i] = std::log(durations[i]);
     lower[i] = std::log(std::max(options.min_duration_s, durations[i] / kBoundFactor));
     upper[i] = std::log(durations[i] * kBoundFactor);
   }
-  const std::unique_ptr<nlopt_opt_s, decltype(&nlopt_destroy)> opt(nlopt_create(NLOPT_LD_LBFGS, n), &nlopt_destroy);
-  objective.optimizer = opt.get();
-  nlopt_set_min_objective(opt.get(), objective_callback, &objective);
-  nlopt_set_lower_bounds(opt.get(), lower.data());
-  nlopt_set_upper_bounds(opt.get(), upper.data());
-  // The variables are log-durations: an absolute step of x there is a share x of a duration.
-  nlopt_set_xtol_abs1(opt.get(), options.relative_tolerance);
-  nlopt_set_ftol_rel(opt.get(), 1e-8);
+  ChainLimits target = options.limits;
+  target.lean_limit_rad *= kSampleTarget;
+  target.speed_limit_mps *= kSampleTarget;
+  std::vector<double> target_segment_limits = options.segment_speed_limits_mps;
+  for (double& v : target_segment_limits) v *= kSampleTarget;
+  const timing::Problem problem{&k, keyframes, target, target_segment_limits, result.crackle_weight, lower, upper};
   ChainSolution solution;
   std::vector<SegmentRatio> ratios;  // of solution
-  bool within = false;               // the last round's timing (x) solved, within the limits: solution is its chain
-  for (int round = 0; round < kPenaltyRounds; ++round) {
-    objective.mu = kFirstPenaltyWeight * start_total * std::pow(10.0, 2 * round);
-    const int left = options.max_evaluations - objective.evaluations;
-    if (left <= 0) break;
-    nlopt_set_maxeval(opt.get(), std::max(1, left / (kPenaltyRounds - round)));
-    std::vector<double> trial = x;
-    double minimum = 0.0;
-    const nlopt_result code = nlopt_optimize(opt.get(), trial.data(), &minimum);
-    // Any failure of the optimizer keeps the last good timing.
-    if (code > 0 || code == NLOPT_ROUNDOFF_LIMITED || code == NLOPT_MAXEVAL_REACHED) x = trial;
-    for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
-    within = false;
-    if (objective.solver.solve(k, keyframes, durations, solution) != SolveStatus::kOk) break;
-    ratios = segment_ratios(k, solution.chain, options.limits, options.segment_speed_limits_mps);
-    within = limit_ratio(ratios) <= 1.0;
-    if (within) break;
+  bool within = false;               // the optimizer's timing (x) solved, within the limits: solution is its chain
+  if (options.method == TimingMethod::kPenalty) {
+    within =
+        time_by_penalty(k, keyframes, options, problem, start_total, solver, x, solution, ratios, result.evaluations);
+  } else {
+    within = time_by_sqp(k, keyframes, options, problem, solver, start, x, solution, ratios, result.evaluations);
   }
-  result.evaluations = objective.evaluations;
   if (options.deadline.passed()) {
     result.status = SolveStatus::kDeadlinePassed;
     return result;
   }
   for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
   if (options.shorten_to_limits && within && !options.deadline.passed())
-    tighten(k, keyframes, options, objective.solver, durations, solution, ratios);
+    tighten(k, keyframes, options, solver, durations, solution, ratios);
   // The limits are the optimizer's; should the exact maxima still pass them (the penalty samples
   // each segment), a uniform stretch of at most a few per cent settles it: first for the segments'
   // own speed limits (a speed falls about as 1/T), then, exactly, for the chain's.
@@ -494,7 +383,7 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   for (int attempt = 0; attempt < 8 && !options.segment_speed_limits_mps.empty(); ++attempt) {
     std::vector<double> scaled = durations;
     for (double& d : scaled) d *= factor;
-    if (objective.solver.solve(k, keyframes, scaled, solution) != SolveStatus::kOk) break;
+    if (solver.solve(k, keyframes, scaled, solution) != SolveStatus::kOk) break;
     const double over = limit_ratio(k, solution.chain, options.limits, options.segment_speed_limits_mps);
     if (over <= 1.0 || over > 0.99 * previous_over || factor * over * 1.005 > kMaxUniformStretch) break;
     previous_over = over;

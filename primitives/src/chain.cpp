@@ -265,9 +265,10 @@ class ReducedFactor {
   }
 
   /// The backward sweep, after every keyframe's forward one: z[j] the solution at keyframe j, zero
-  /// at the fixed quantities.
-  void backward(std::vector<Mat52>& z) {
-    for (std::size_t j = z.size(); j-- > 0;) {
+  /// at the fixed quantities. Over keyframes [first, last) only, from the last down, when given
+  /// (z[last] must then be zero).
+  void backward(std::vector<Mat52>& z, std::size_t first = 0, std::size_t last = SIZE_MAX) {
+    for (std::size_t j = std::min(last, z.size()); j-- > first;) {
       dispatch(count_[j], [&](auto size) {
         backward_block<decltype(size)::value>(j, z);
         return true;
@@ -276,10 +277,18 @@ class ReducedFactor {
   }
 
   /// In place: from a gradient g in the quantities per keyframe, z with K z = N' g, zero at the fixed
-  /// quantities. Both columns are solved with this axis's factor.
-  void solve(std::vector<Mat52>& z) {
-    for (std::size_t j = 0; j < z.size(); ++j) forward(j, z[j], z);
+  /// quantities. Both columns are solved with this axis's factor. g must be zero before keyframe
+  /// `first`: the forward sweep starts there.
+  void solve(std::vector<Mat52>& z, std::size_t first = 0) {
+    for (std::size_t j = first; j < z.size(); ++j) forward(j, z[j], z);
     backward(z);
+  }
+
+  /// The same truncated to keyframes [first, last) (zero outside them, and z[last] zero): forward
+  /// from `first` (where the right-hand side starts) to `last`, backward from `last` down to `down_to`.
+  void solve_window(std::vector<Mat52>& z, std::size_t first, std::size_t last, std::size_t down_to) {
+    for (std::size_t j = first; j < last; ++j) forward(j, z[j], z);
+    backward(z, down_to, last);
   }
 
  private:
@@ -505,11 +514,22 @@ struct ChainSolver::Workspace {
   std::vector<Mat52> jets;     // the optimum's scaled jets u = M v
   std::vector<Mat52> scratch;  // the adjoint in total_duration_derivative
   std::vector<Mat52> y_only;   // the y axis's own solve when the axes fix different quantities
+  // segment_functions_jacobian: per segment, M' (dA/d ratio) u at its start and end keyframes; per
+  // row, its function's gradient in the jets of its segment's two keyframes and its direct partial.
+  std::vector<Mat52> moved_start, moved_end;
+  std::vector<std::array<Mat52, 2>> row_jet_gradient;
+  std::vector<double> row_direct;
 
   /// Each keyframe's conditions, per axis, as a mask and the scaled values; kInvalidInput for a NaN.
   SolveStatus set_conditions(std::span<const Keyframe> keyframes);
-  /// In place: g becomes K^-1 N' g, per axis with that axis's factor.
-  void solve_reduced(std::vector<Mat52>& g);
+  /// In place: g becomes K^-1 N' g, per axis with that axis's factor. g is zero before keyframe
+  /// `first` (so the forward sweep starts there).
+  void solve_reduced(std::vector<Mat52>& g, std::size_t first = 0);
+  /// The same truncated as ReducedFactor::solve_window.
+  void solve_reduced_window(std::vector<Mat52>& g, std::size_t first, std::size_t last, std::size_t down_to);
+  /// A function of segment i's coefficients, with partials `dc` (both axes) there: its gradient in
+  /// the scaled jets of keyframes i and i + 1, and (returned) its partial in the ratio at fixed jets.
+  double jet_gradient(std::size_t i, const std::array<Coefficients, 2>& dc, Mat52& at_start, Mat52& at_end) const;
   /// The optimum's jets, from its quantities particular + K^-1 N' (-A particular). One pass over the keyframes
   /// forms each segment's cost blocks, the gradient at the fixed values, the factor and the forward
   /// sweep, so that no cost block is stored (the pass is memory-bound at 10,000 segments); then the
@@ -545,15 +565,50 @@ SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> key
   return SolveStatus::kOk;
 }
 
-void ChainSolver::Workspace::solve_reduced(std::vector<Mat52>& g) {
+void ChainSolver::Workspace::solve_reduced(std::vector<Mat52>& g, std::size_t first) {
   if (shared_factor) {
-    factors[0].solve(g);
+    factors[0].solve(g, first);
     return;
   }
   y_only = g;
-  factors[0].solve(g);
-  factors[1].solve(y_only);
+  factors[0].solve(g, first);
+  factors[1].solve(y_only, first);
   for (std::size_t j = 0; j < g.size(); ++j) g[j].col(1) = y_only[j].col(1);
+}
+
+void ChainSolver::Workspace::solve_reduced_window(std::vector<Mat52>& g, std::size_t first, std::size_t last,
+                                                  std::size_t down_to) {
+  if (shared_factor) {
+    factors[0].solve_window(g, first, last, down_to);
+    return;
+  }
+  y_only.resize(g.size());
+  for (std::size_t j = down_to; j <= std::min(last, g.size() - 1); ++j) y_only[j] = g[j];
+  factors[0].solve_window(g, first, last, down_to);
+  factors[1].solve_window(y_only, first, last, down_to);
+  for (std::size_t j = down_to; j < last; ++j) g[j].col(1) = y_only[j].col(1);
+}
+
+double ChainSolver::Workspace::jet_gradient(std::size_t i, const std::array<Coefficients, 2>& dc, Mat52& at_start,
+                                            Mat52& at_end) const {
+  const auto inverse = hermite().inverse;
+  double power[kJet];
+  power[0] = 1.0;
+  for (int k = 1; k < kJet; ++k) power[k] = power[k - 1] * ratio[i];
+  at_start.setZero(), at_end.setZero();
+  double d_ratio = 0.0;
+  for (int axis = 0; axis < 2; ++axis) {
+    using Row10 = Eigen::Matrix<double, 1, kNumCoefficients>;
+    const Row10 weights = Eigen::Map<const Row10>(dc[axis].data()) * inverse;  // d/d[u0 r^k; u1 r^k]
+    for (int j = 0; j < 2 * kJet; ++j) {
+      const double dw = weights(j);
+      const int order = j % kJet;
+      Mat52& at = j < kJet ? at_start : at_end;
+      at(order, axis) += dw * power[order];
+      if (order > 0) d_ratio += dw * jets[i + j / kJet](order, axis) * order * power[order - 1];
+    }
+  }
+  return d_ratio;
 }
 
 Mat52 ChainSolver::Workspace::fixed_values_gradient(std::size_t j, const Mat5& diagonal, const Mat5* before,
@@ -692,6 +747,48 @@ void ChainSolver::total_duration_derivative(const ChainFunctionGradient& partial
     const Mat52 at_start = d.a00 * u0 + d.a01 * u1, at_end = d.a01.transpose() * u0 + d.a11 * u1;
     const double moved = gradient[i].cwiseProduct(at_start).sum() + gradient[i + 1].cwiseProduct(at_end).sum();
     out[i] -= moved / w.tau;
+  }
+}
+
+void ChainSolver::segment_functions_jacobian(std::span<const SegmentFunctionGradient> rows, std::span<double> out,
+                                             std::size_t band) {
+  Workspace& w = *workspace_;
+  const std::size_t segments = w.ratio.size(), n = segments + 1;
+  // Duration j moves the jets by dz/dT_j = -M K^-1 N' M' (dA/dT_j) u / tau, whose right-hand side
+  // lives at keyframes j and j + 1 only.
+  w.moved_start.resize(segments), w.moved_end.resize(segments);
+  for (std::size_t i = 0; i < segments; ++i) {
+    const SegmentBlocks d = segment_blocks_derivative(w.ratio[i]);
+    const Mat52 &u0 = w.jets[i], &u1 = w.jets[i + 1];
+    w.moved_start[i] = w.map.to_quantity_gradient(d.a00 * u0 + d.a01 * u1);
+    w.moved_end[i] = w.map.to_quantity_gradient(d.a01.transpose() * u0 + d.a11 * u1);
+  }
+  w.row_jet_gradient.resize(rows.size()), w.row_direct.resize(rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    std::array<Mat52, 2>& g = w.row_jet_gradient[r];
+    const double d_ratio = w.jet_gradient(rows[r].segment, rows[r].d_coefficients, g[0], g[1]);
+    w.row_direct[r] = rows[r].d_duration_s + d_ratio / w.tau;
+    // In the quantities, where the solve leaves its result: g' M z = (M' g)' z.
+    g[0] = w.map.to_quantity_gradient(g[0]), g[1] = w.map.to_quantity_gradient(g[1]);
+  }
+  std::fill(out.begin(), out.end(), 0.0);
+  for (std::size_t r = 0; r < rows.size(); ++r) out[r * segments + rows[r].segment] = w.row_direct[r];
+  std::vector<Mat52>& z = w.scratch;
+  z.assign(n, Mat52::Zero());
+  for (std::size_t j = 0; j < segments; ++j) {
+    // Keyframes [down_to, last) carry duration j's response; z is zero elsewhere.
+    const std::size_t down_to = band > 0 && j > band ? j - band : 0;
+    const std::size_t last = band > 0 ? std::min(n, j + band + 2) : n;
+    z[j] = w.moved_start[j], z[j + 1] = w.moved_end[j];
+    w.solve_reduced_window(z, j, last, down_to);
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      const std::size_t i = rows[r].segment;
+      if (i < down_to || i + 1 >= last) continue;
+      const double moved =
+          w.row_jet_gradient[r][0].cwiseProduct(z[i]).sum() + w.row_jet_gradient[r][1].cwiseProduct(z[i + 1]).sum();
+      out[r * segments + j] -= moved / w.tau;
+    }
+    std::fill(z.begin() + std::ptrdiff_t(down_to), z.begin() + std::ptrdiff_t(std::min(n, last + 1)), Mat52::Zero());
   }
 }
 

@@ -66,6 +66,59 @@ double limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits
                   max_speed_mps(chain, k) / limits.speed_limit_mps);
 }
 
+/// The worst exact limit ratio of segments [from, to) of the chain.
+double local_limit_ratio(const FlatConstants& k, const Chain& chain, const ChainLimits& limits, std::size_t from,
+                         std::size_t to) {
+  double worst = 0.0;
+  for (std::size_t i = from; i < std::min(to, chain.segments.size()); ++i) {
+    worst = std::max({worst, max_combined_lean_rad(chain.segments[i], k.gravity_mps2) / limits.lean_limit_rad,
+                      max_speed_mps(chain.segments[i], k) / limits.speed_limit_mps});
+  }
+  return worst;
+}
+
+TEST(AutoTiming, NoSegmentCanBeShortenedAloneWithoutItsNeighbourhoodReachingTheLimits) {
+  // Optimality of time alone (no crackle weight), locally: shortening any one segment by 5% takes it
+  // or a segment up to three away to within a per cent of a limit (the optimizer holds its samples
+  // 1% inside them). A timing stopped short leaves segments with room, which fail this.
+  const FlatConstants k = cmu();
+  int checked = 0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const auto keyframes = path(12, seed);
+    AutoTimingOptions options = auto_timing_within({5 * kDeg, 1.0});
+    options.smoothness_weight = 0.0;
+    const AutoTimingResult r = auto_time_chain(k, keyframes, options);
+    ASSERT_EQ(r.status, SolveStatus::kOk) << seed;
+    for (std::size_t i = 0; i < r.durations_s.size(); ++i) {
+      std::vector<double> shorter = r.durations_s;
+      shorter[i] *= 0.95;
+      const ChainSolution tried = solve_chain(k, keyframes, shorter);
+      ASSERT_EQ(tried.status, SolveStatus::kOk) << seed << " segment " << i;
+      EXPECT_GT(local_limit_ratio(k, tried.chain, options.limits, i > 2 ? i - 3 : 0, i + 4), 0.99)
+          << seed << " segment " << i;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 4 * 11);
+}
+
+TEST(AutoTiming, BothMethodsMeetTheLimitsAndTheSequentialQpMatchesThePolishedPenaltyInFewerSolves) {
+  const FlatConstants k = cmu();
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const auto keyframes = path(16, seed);
+    AutoTimingOptions sqp = auto_timing_within({5 * kDeg, 1.0}), penalty = sqp;
+    penalty.method = TimingMethod::kPenalty;
+    const AutoTimingResult a = auto_time_chain(k, keyframes, sqp), b = auto_time_chain(k, keyframes, penalty);
+    ASSERT_EQ(a.status, SolveStatus::kOk) << seed;
+    ASSERT_EQ(b.status, SolveStatus::kOk) << seed;
+    EXPECT_LE(limit_ratio(k, a.chain, sqp.limits), 1.0 + 1e-9) << seed;
+    EXPECT_LE(limit_ratio(k, b.chain, penalty.limits), 1.0 + 1e-9) << seed;
+    // At this tolerance the penalty polishes for long; the SQP stops within a few parts in a thousand of it.
+    EXPECT_LE(total(a.durations_s), 1.005 * total(b.durations_s)) << seed;
+    EXPECT_LT(a.evaluations, b.evaluations) << seed;
+  }
+}
+
 TEST(AutoTiming, ShorteningToTheLimitsIsFasterAndKeepsThem) {
   const FlatConstants k = cmu();
   for (unsigned seed = 1; seed <= 6; ++seed) {
@@ -77,6 +130,9 @@ TEST(AutoTiming, ShorteningToTheLimitsIsFasterAndKeepsThem) {
     EXPECT_LE(limit_ratio(k, b.chain, shortened.limits), 1.0 + 1e-9) << seed;
     EXPECT_LE(total(b.durations_s), total(a.durations_s) + 1e-9) << seed;
     EXPECT_GE(limit_ratio(k, b.chain, shortened.limits), 0.99) << seed;  // a limit binds
+    // The reported maxima are the shortened chain's, not those of the optimizer's timing.
+    EXPECT_DOUBLE_EQ(b.max_lean_rad, max_combined_lean_rad(b.chain, k.gravity_mps2)) << seed;
+    EXPECT_DOUBLE_EQ(b.max_speed_mps, max_speed_mps(b.chain, k)) << seed;
   }
 }
 
@@ -94,7 +150,7 @@ TEST(AutoTiming, SegmentsALooseOptimizerLeavesSlowAreShortenedToTheirLimits) {
     ASSERT_EQ(b.status, SolveStatus::kOk) << seed;
     EXPECT_LE(limit_ratio(k, b.chain, loose.limits), 1.0 + 1e-9) << seed;
     EXPECT_LE(total(b.durations_s), 1.07 * total(a.durations_s)) << seed;  // near the polished timing
-    EXPECT_LT(b.evaluations, a.evaluations) << seed;
+    EXPECT_LE(b.evaluations, a.evaluations) << seed;
   }
   AutoTimingOptions bad = auto_timing_within({5 * kDeg, 1.0});
   bad.relative_tolerance = 0.0;

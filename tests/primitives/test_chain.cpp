@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <random>
 
@@ -372,6 +374,99 @@ TEST(Chain, TotalDurationDerivativeMatchesFiniteDifferences) {
                            (2 * h);
     EXPECT_NEAR(analytic[i], numeric, 1e-5 * std::abs(numeric) + 1e-7) << "segment " << i;
   }
+}
+
+/// Solves the chain in `solver` and returns one row per segment: its share of sampled_motion, whose
+/// whole partials go to `partial`.
+std::vector<SegmentFunctionGradient> motion_rows(const FlatConstants& k, std::span<const Keyframe> keyframes,
+                                                 const std::vector<double>& durations, ChainSolver& solver,
+                                                 ChainFunctionGradient& partial) {
+  ChainSolution sol;
+  EXPECT_EQ(solver.solve(k, keyframes, durations, sol), SolveStatus::kOk);
+  sampled_motion(sol.chain, &partial);
+  std::vector<SegmentFunctionGradient> rows;
+  for (std::size_t i = 0; i < durations.size(); ++i)
+    rows.push_back({i, partial.d_coefficients[i], partial.d_duration_s[i]});
+  return rows;
+}
+
+TEST(Chain, SegmentFunctionsJacobianRowsAreTheirTotalDurationDerivatives) {
+  const FlatConstants k = cmu();
+  // Axis-mixed keyframes, so that the axes factor apart, as in the test above.
+  auto keyframes = waypoints({{0, 0}, {1, 0.5}, {1.5, 2}, {3, 2}, {4, 1}, {4.5, 2.5}});
+  keyframes.front().axes[0].v_mps = 0.3;
+  keyframes[2].axes[0].v_mps = 0.4;
+  keyframes.back().axes[1].v_mps = -0.2;
+  const std::vector<double> durations{1.3, 2.1, 1.7, 0.9, 1.1};
+  ChainSolver solver;
+  ChainFunctionGradient partial;
+  // One row per segment's share of sampled_motion, and one more on segment 2 with other partials.
+  std::vector<SegmentFunctionGradient> rows = motion_rows(k, keyframes, durations, solver, partial);
+  SegmentFunctionGradient odd{2, {}, -0.7};
+  for (int c = 0; c < kNumCoefficients; ++c)
+    odd.d_coefficients[0][c] = 0.1 * c, odd.d_coefficients[1][c] = 0.3 - 0.05 * c;
+  rows.push_back(odd);
+  std::vector<double> jacobian(rows.size() * durations.size());
+  solver.segment_functions_jacobian(rows, jacobian);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    ChainFunctionGradient one;
+    one.d_coefficients.assign(durations.size(), {});
+    one.d_duration_s.assign(durations.size(), 0.0);
+    one.d_coefficients[rows[r].segment] = rows[r].d_coefficients;
+    one.d_duration_s[rows[r].segment] = rows[r].d_duration_s;
+    std::vector<double> expected(durations.size());
+    solver.total_duration_derivative(one, expected);
+    for (std::size_t j = 0; j < durations.size(); ++j) {
+      EXPECT_NEAR(jacobian[r * durations.size() + j], expected[j], 1e-9 * (1.0 + std::abs(expected[j])))
+          << "row " << r << " duration " << j;
+    }
+  }
+  // The segments' shares add up to the whole function's derivative.
+  std::vector<double> whole(durations.size());
+  solver.total_duration_derivative(partial, whole);
+  for (std::size_t j = 0; j < durations.size(); ++j) {
+    double sum = 0.0;
+    for (std::size_t r = 0; r < durations.size(); ++r) sum += jacobian[r * durations.size() + j];
+    EXPECT_NEAR(sum, whole[j], 1e-9 * (1.0 + std::abs(whole[j]))) << "duration " << j;
+  }
+}
+
+TEST(Chain, ABandedJacobianKeepsItsBandAndNearsTheExactOneAsTheBandWidens) {
+  const FlatConstants k = cmu();
+  std::vector<std::array<double, 2>> points;
+  for (int i = 0; i < 17; ++i) points.push_back({1.0 * i, 0.6 * std::sin(1.3 * i)});
+  const auto keyframes = waypoints(points);
+  const std::vector<double> durations(16, 1.4);
+  const std::size_t n = durations.size();
+  ChainSolver solver;
+  ChainFunctionGradient partial;
+  const std::vector<SegmentFunctionGradient> rows = motion_rows(k, keyframes, durations, solver, partial);
+  std::vector<double> exact(rows.size() * n), whole(rows.size() * n);
+  solver.segment_functions_jacobian(rows, exact);
+  solver.segment_functions_jacobian(rows, whole, n);  // a band over the whole chain is no truncation
+  double largest = 0.0;
+  for (std::size_t e = 0; e < exact.size(); ++e) {
+    EXPECT_NEAR(whole[e], exact[e], 1e-12 * (1.0 + std::abs(exact[e]))) << e;
+    largest = std::max(largest, std::abs(exact[e]));
+  }
+  double previous_error = std::numeric_limits<double>::infinity();
+  for (std::size_t band : {1u, 2u, 4u, 8u}) {
+    std::vector<double> banded(rows.size() * n);
+    solver.segment_functions_jacobian(rows, banded, band);
+    double error = 0.0;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      for (std::size_t j = 0; j < n; ++j) {
+        if ((r > j ? r - j : j - r) > band) {
+          EXPECT_EQ(banded[r * n + j], 0.0) << band << ": " << r << " " << j;
+        } else {
+          error = std::max(error, std::abs(banded[r * n + j] - exact[r * n + j]));
+        }
+      }
+    }
+    EXPECT_LT(error, previous_error) << "band " << band;
+    previous_error = error;
+  }
+  EXPECT_LT(previous_error, 0.05 * largest);  // band 8
 }
 
 TEST(Chain, StretchMeetsLeanAndSpeedLimitsTightly) {

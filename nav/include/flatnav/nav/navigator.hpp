@@ -83,6 +83,10 @@ class NavigationWorld {
   options.keyframe_spacing_m = 0.0;
   // Its chains carry braking speed caps that a loose timing leaves slow: the optimizer polishes further.
   options.timing_tolerance = 1e-4;
+  // The penalty timing stops short of the limits, and the recovery from pushes is tuned on the slack
+  // it leaves: with the SQP's timing the campaign's trips take as long, but a few more pushed ones
+  // track worse (pushed tracking error p99 3.7 to 5.5 cm over seeds 7-16).
+  options.timing_method = TimingMethod::kPenalty;
   options.ramp_keyframes = false;
   options.pull_waypoints = false;
   return options;

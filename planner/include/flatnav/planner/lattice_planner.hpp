@@ -14,6 +14,7 @@
 #include "flatnav/planner/planning_map.hpp"
 #include "flatnav/planner/planning_problem.hpp"
 #include "flatnav/planner/trajectory_builder.hpp"
+#include "flatnav/primitives/auto_timing.hpp"
 #include "flatnav/primitives/lattice.hpp"
 
 namespace flatnav {
@@ -77,6 +78,8 @@ struct PlannerOptions {
   /// (AutoTimingOptions::shorten_to_limits). The closed loop asks for a tighter tolerance
   /// (closed_loop_planner_options): its chains carry braking speed caps.
   double timing_tolerance = 3e-3;
+  /// The chain timing's method (AutoTimingOptions::method).
+  TimingMethod timing_method = TimingMethod::kSequentialQp;
   /// Keyframe intervals longer than this (m) with room around them are divided for the chain
   /// (TrajectoryBuildRequest::keyframe_spacing_m). 0: no division and no pulled waypoints.
   double keyframe_spacing_m = kDefaultKeyframeSpacing_m;

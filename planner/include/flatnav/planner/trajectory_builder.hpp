@@ -17,6 +17,7 @@
 
 #include "flatnav/planner/plan_result.hpp"
 #include "flatnav/planner/planning_map.hpp"
+#include "flatnav/primitives/auto_timing.hpp"
 #include "flatnav/primitives/chain.hpp"
 #include "flatnav/primitives/deadline.hpp"
 
@@ -65,6 +66,7 @@ struct TrajectoryBuildRequest {
   /// nearer are given a speed limit of their own and the chain is timed again.
   double braking_decel_mps2 = 0.0;
   double timing_tolerance = 1e-4;  ///< AutoTimingOptions::relative_tolerance of the chain's timing.
+  TimingMethod timing_method = TimingMethod::kSequentialQp;  ///< AutoTimingOptions::method of its timing.
   /// The build's deadline: smoothing stops where it passes (no round starts after it, and a round
   /// under way is dropped), and the fallback is returned instead; without a fallback, kBudgetExhausted.
   Deadline deadline;

@@ -2,17 +2,16 @@
 // Automatic timing of a keyframe chain: given keyframe positions without
 // times, choose the segment durations. One optimization, limits inside:
 //
-//   minimize  sum_i T_i + w * crackle(T) + mu * P(T)   over the durations (L-BFGS, NLopt)
+//   minimize  sum_i T_i + w * crackle(T)   over the durations,
+//   such that the combined lean and the speed are within their limits at samples of every segment,
 //
-// where crackle(T) is the optimal chain's crackle (its gradient by the envelope
-// theorem, see crackle_gradient) and P(T) penalizes the combined lean and the
-// speed above their limits at samples of every segment. P's gradient is exact:
-// the chain re-optimizes its free jets as the durations move, and one adjoint
-// solve per axis (ChainSolver::total_duration_derivative) carries that through.
-// mu grows over a few rounds until the exact maxima (not only the samples) are
-// within the limits. The optimizer starts from a velocity profile along the
-// keyframe polyline (cruise below the speed limit, lean-limited acceleration
-// and turns), or from durations the caller knows to be good.
+// where crackle(T) is the optimal chain's crackle (its gradient by the envelope theorem, see
+// crackle_gradient). Sequential quadratic programming on the log-durations: each step linearizes
+// the samples near their segments' peaks, the chain re-optimizing its free jets as the durations
+// move (ChainSolver::segment_functions_jacobian), and is kept once an l1 merit falls. The samples
+// are held a little inside the limits, and the exact maxima are checked afterwards. The optimizer
+// starts from a velocity profile along the keyframe polyline (cruise below the speed limit,
+// lean-limited acceleration and turns), or from durations the caller knows to be good.
 
 #include <span>
 #include <vector>
@@ -22,13 +21,25 @@
 
 namespace flatnav {
 
+/// How the durations are optimized.
+enum class TimingMethod {
+  /// Sequential quadratic programming on the samples linearized near their peaks: the default.
+  kSequentialQp,
+  /// A penalty on the samples past the limits, minimized by L-BFGS in rounds of a growing weight: the
+  /// earlier method, slower, and it stops short of the limits. The closed loop keeps it: its recovery
+  /// from pushes is tuned on the slack it leaves (closed_loop_planner_options).
+  kPenalty,
+};
+
 struct AutoTimingOptions {
   ChainLimits limits;  ///< Lean limit (required) and speed limit (ignored when <= 0).
+  TimingMethod method = TimingMethod::kSequentialQp;
   /// Relative weight of the crackle against time: 1 makes the starting timing stationary under
   /// uniform scaling (sum T = 9 w crackle there); smaller is faster, larger smoother.
   double smoothness_weight = 0.1;
-  int max_evaluations = 400;  ///< Objective evaluations allowed to the optimizer, over all rounds.
-  /// The optimizer stops once a step changes the durations by less than this share: looser is faster.
+  int max_evaluations = 400;  ///< Chain solves allowed to the optimizer.
+  /// The optimizer stops once a step changes the durations by less than this share, or once the
+  /// samples are within their limits and a step changes the total by less than it: looser is faster.
   double relative_tolerance = 1e-4;
   /// Afterwards, shorten the segments still slower than their own limits require (each by what its
   /// exact lean and speed maxima leave, re-solved, kept while the chain stays within the limits):

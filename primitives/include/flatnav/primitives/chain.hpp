@@ -75,6 +75,14 @@ struct ChainFunctionGradient {
   std::vector<double> d_duration_s;
 };
 
+/// The same for a function of one segment only: its partials with respect to that segment's
+/// unit-time coefficients (x then y) and to its duration.
+struct SegmentFunctionGradient {
+  std::size_t segment = 0;
+  std::array<Coefficients, 2> d_coefficients{};
+  double d_duration_s = 0.0;
+};
+
 /// The same solve keeping its workspace between calls, for callers that solve
 /// many chains (the planner, the timing optimizer): after the first call of a
 /// size, no allocation. `out` is overwritten; its status is also returned.
@@ -94,6 +102,16 @@ class ChainSolver {
   /// entry per segment. This is what lets the timing optimizer treat the lean and speed limits as
   /// penalties with exact gradients.
   void total_duration_derivative(const ChainFunctionGradient& partial, std::span<double> out);
+
+  /// After a successful solve: the same derivative for many functions of single segments at once,
+  /// row k of `out` (row-major, rows.size() x segments) dF_k/d(duration_j). One linear solve per
+  /// duration (how every jet moves with it) serves all rows, instead of one adjoint solve per row:
+  /// the Jacobian of many sampled limits costs about a chain solve per duration. With `band` > 0,
+  /// each duration's response is followed over the `band` segments either side of its own only (it
+  /// falls geometrically along the chain, about by half a segment on the planners' chains) and the
+  /// entries further out are zero: an approximation, cheaper on long chains.
+  void segment_functions_jacobian(std::span<const SegmentFunctionGradient> rows, std::span<double> out,
+                                  std::size_t band = 0);
 
  private:
   struct Workspace;
