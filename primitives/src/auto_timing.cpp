@@ -70,14 +70,6 @@ double total(const std::vector<double>& durations) {
   return sum;
 }
 
-/// The speed limit of segment i: the smaller of the chain's and the segment's; infinity when neither
-/// applies.
-double segment_speed_limit(const ChainLimits& limits, std::span<const double> segment_limits, std::size_t i) {
-  double limit = limits.limits_speed() ? limits.speed_limit_mps : std::numeric_limits<double>::infinity();
-  if (i < segment_limits.size() && std::isfinite(segment_limits[i])) limit = std::min(limit, segment_limits[i]);
-  return limit;
-}
-
 /// Each segment's exact maxima over its limits: max lean / lean limit, max speed / speed limit (0 where
 /// it has no speed limit); and the maxima themselves (max_speed_mps negative where it has no speed
 /// limit: then it is not worked out).
@@ -97,7 +89,7 @@ std::vector<SegmentRatio> segment_ratios(const FlatConstants& k, const Chain& ch
     const PlanarSegment& s = chain.segments[i];
     ratios[i].max_lean_rad = max_combined_lean_rad(s, k.gravity_mps2);
     ratios[i].lean = ratios[i].max_lean_rad / limits.lean_limit_rad;
-    const double speed_limit = segment_speed_limit(limits, segment_speed_limits, i);
+    const double speed_limit = timing::segment_speed_limit(limits, segment_speed_limits, i);
     if (!std::isfinite(speed_limit)) continue;
     ratios[i].max_speed_mps = max_speed_mps(s, k);
     ratios[i].speed = ratios[i].max_speed_mps / speed_limit;
@@ -130,8 +122,8 @@ void chain_maxima(const FlatConstants& k, const Chain& chain, std::span<const Se
   }
 }
 
-/// Shortens the segments that are slower than their limits require (the penalty optimizer stops
-/// short of its optimum): each by half the room its own maxima leave (the whole room overshoots:
+/// Shortens the segments that are slower than their limits require (an optimizer stopped by its
+/// tolerance leaves some): each by half the room its own maxima leave (the whole room overshoots:
 /// shortening one segment raises its neighbours' maxima), re-solved and kept only while the whole
 /// chain stays within the limits. Where a trial passes them, the segments that do and their
 /// neighbours keep their durations and the rest are tried again with half the cut. `durations`,
@@ -372,8 +364,8 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
   for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
   if (options.shorten_to_limits && within && !options.deadline.passed())
     tighten(k, keyframes, options, solver, durations, solution, ratios);
-  // The limits are the optimizer's; should the exact maxima still pass them (the penalty samples
-  // each segment), a uniform stretch of at most a few per cent settles it: first for the segments'
+  // The limits are the optimizer's; should the exact maxima still pass them (the optimizers hold
+  // samples of each segment), a uniform stretch of at most a few per cent settles it: first for the segments'
   // own speed limits (a speed falls about as 1/T), then, exactly, for the chain's.
   // Stretching cannot lower a speed the keyframes pin, so it stops when it stops helping, and it
   // never passes kMaxUniformStretch (once, 8 such rounds multiplied a chain's time by a million);

@@ -277,15 +277,10 @@ class ReducedFactor {
   }
 
   /// In place: from a gradient g in the quantities per keyframe, z with K z = N' g, zero at the fixed
-  /// quantities. Both columns are solved with this axis's factor. g must be zero before keyframe
-  /// `first`: the forward sweep starts there.
-  void solve(std::vector<Mat52>& z, std::size_t first = 0) {
-    for (std::size_t j = first; j < z.size(); ++j) forward(j, z[j], z);
-    backward(z);
-  }
-
-  /// The same truncated to keyframes [first, last) (zero outside them, and z[last] zero): forward
-  /// from `first` (where the right-hand side starts) to `last`, backward from `last` down to `down_to`.
+  /// quantities. Both columns are solved with this axis's factor. Truncated to keyframes
+  /// [down_to, last) (z zero outside them, and z[last] zero), with g zero before `first`: forward
+  /// from `first` (where the right-hand side starts) to `last`, backward from `last` down to
+  /// `down_to`. The whole chain is first = down_to = 0, last = z.size().
   void solve_window(std::vector<Mat52>& z, std::size_t first, std::size_t last, std::size_t down_to) {
     for (std::size_t j = first; j < last; ++j) forward(j, z[j], z);
     backward(z, down_to, last);
@@ -522,9 +517,8 @@ struct ChainSolver::Workspace {
 
   /// Each keyframe's conditions, per axis, as a mask and the scaled values; kInvalidInput for a NaN.
   SolveStatus set_conditions(std::span<const Keyframe> keyframes);
-  /// In place: g becomes K^-1 N' g, per axis with that axis's factor. g is zero before keyframe
-  /// `first` (so the forward sweep starts there).
-  void solve_reduced(std::vector<Mat52>& g, std::size_t first = 0);
+  /// In place: g becomes K^-1 N' g, per axis with that axis's factor.
+  void solve_reduced(std::vector<Mat52>& g) { solve_reduced_window(g, 0, g.size(), 0); }
   /// The same truncated as ReducedFactor::solve_window.
   void solve_reduced_window(std::vector<Mat52>& g, std::size_t first, std::size_t last, std::size_t down_to);
   /// A function of segment i's coefficients, with partials `dc` (both axes) there: its gradient in
@@ -563,17 +557,6 @@ SolveStatus ChainSolver::Workspace::set_conditions(std::span<const Keyframe> key
     }
   }
   return SolveStatus::kOk;
-}
-
-void ChainSolver::Workspace::solve_reduced(std::vector<Mat52>& g, std::size_t first) {
-  if (shared_factor) {
-    factors[0].solve(g, first);
-    return;
-  }
-  y_only = g;
-  factors[0].solve(g, first);
-  factors[1].solve(y_only, first);
-  for (std::size_t j = 0; j < g.size(); ++j) g[j].col(1) = y_only[j].col(1);
 }
 
 void ChainSolver::Workspace::solve_reduced_window(std::vector<Mat52>& g, std::size_t first, std::size_t last,

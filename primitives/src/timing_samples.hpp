@@ -52,11 +52,17 @@ struct Problem {
   std::span<const double> lower, upper;          ///< Bounds on each log-duration.
 };
 
-/// Segment i's speed limit: the smaller of the chain's and its own; infinity when neither applies.
-inline double speed_limit_of(const Problem& p, std::size_t i) {
-  double limit = p.target.limits_speed() ? p.target.speed_limit_mps : std::numeric_limits<double>::infinity();
-  if (i < p.segment_speed_limits.size()) limit = std::min(limit, p.segment_speed_limits[i]);
+/// The speed limit of segment i: the smaller of the chain's and the segment's own (one per segment,
+/// infinity for none, or none given); infinity when neither applies.
+inline double segment_speed_limit(const ChainLimits& limits, std::span<const double> segment_limits, std::size_t i) {
+  double limit = limits.limits_speed() ? limits.speed_limit_mps : std::numeric_limits<double>::infinity();
+  if (i < segment_limits.size() && std::isfinite(segment_limits[i])) limit = std::min(limit, segment_limits[i]);
   return limit;
+}
+
+/// Segment i's speed limit in the problem: the target's.
+inline double speed_limit_of(const Problem& p, std::size_t i) {
+  return segment_speed_limit(p.target, p.segment_speed_limits, i);
 }
 
 /// A segment's lean and speed at its samples, from its sampled derivatives.

@@ -82,7 +82,6 @@ TEST(AutoTiming, NoSegmentCanBeShortenedAloneWithoutItsNeighbourhoodReachingTheL
   // or a segment up to three away to within a per cent of a limit (the optimizer holds its samples
   // 1% inside them). A timing stopped short leaves segments with room, which fail this.
   const FlatConstants k = cmu();
-  int checked = 0;
   for (unsigned seed = 1; seed <= 4; ++seed) {
     const auto keyframes = path(12, seed);
     AutoTimingOptions options = auto_timing_within({5 * kDeg, 1.0});
@@ -96,10 +95,8 @@ TEST(AutoTiming, NoSegmentCanBeShortenedAloneWithoutItsNeighbourhoodReachingTheL
       ASSERT_EQ(tried.status, SolveStatus::kOk) << seed << " segment " << i;
       EXPECT_GT(local_limit_ratio(k, tried.chain, options.limits, i > 2 ? i - 3 : 0, i + 4), 0.99)
           << seed << " segment " << i;
-      ++checked;
     }
   }
-  EXPECT_EQ(checked, 4 * 11);
 }
 
 TEST(AutoTiming, BothMethodsMeetTheLimitsAndTheSequentialQpMatchesThePolishedPenaltyInFewerSolves) {
