@@ -141,7 +141,7 @@ TEST(AutoTiming, SegmentsALooseOptimizerLeavesSlowAreShortenedToTheirLimits) {
     tight.shorten_to_limits = true;
     AutoTimingOptions loose = tight;
     tight.relative_tolerance = 1e-6;
-    loose.relative_tolerance = 3e-3;  // the lattice planner's: the optimizer stops early
+    loose.relative_tolerance = 3e-3;  // the optimizer stops early
     const AutoTimingResult a = auto_time_chain(k, keyframes, tight), b = auto_time_chain(k, keyframes, loose);
     ASSERT_EQ(a.status, SolveStatus::kOk) << seed;
     ASSERT_EQ(b.status, SolveStatus::kOk) << seed;

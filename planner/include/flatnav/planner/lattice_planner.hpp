@@ -73,11 +73,12 @@ struct PlannerOptions {
                                   ///< regenerated segment reaches the exact goal); for a moving goal at
                                   ///< least its speed x 1 s, from lattice velocities within 0.35 m/s of its own.
   bool smooth = true;             ///< Re-time the keyframes as one chain (else: the primitives as they are).
-  /// The chain timing optimizer's tolerance (AutoTimingOptions::relative_tolerance), three parts in
-  /// a thousand, after which the segments still slower than their limits require are shortened
+  /// The chain timing optimizer's tolerance (AutoTimingOptions::relative_tolerance), a per cent: the
+  /// SQP's later steps change the total duration by less, and cost much of a query. With the
+  /// penalty method, the segments still slower than their limits require are then shortened
   /// (AutoTimingOptions::shorten_to_limits). The closed loop asks for a tighter tolerance
   /// (closed_loop_planner_options): its chains carry braking speed caps.
-  double timing_tolerance = 3e-3;
+  double timing_tolerance = 1e-2;
   /// The chain timing's method (AutoTimingOptions::method).
   TimingMethod timing_method = TimingMethod::kSequentialQp;
   /// Keyframe intervals longer than this (m) with room around them are divided for the chain
