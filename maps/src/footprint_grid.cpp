@@ -269,14 +269,12 @@ void GoalDistance::seed_goal() {
       const std::size_t cell = grid_.index(x, y);
       if (!reached(cell) || start < cells_[cell].distance) cells_[cell].distance = start;
       cells_[cell].mark = 2 * epoch_;
-      push(cell, start);
+      push(cell, x, y, start);
     }
   }
 }
 
-float GoalDistance::heuristic_cells(std::size_t cell) const {
-  const int w = grid_.width();
-  const int ix = static_cast<int>(cell % w), iy = static_cast<int>(cell / w);
+float GoalDistance::heuristic_cells(int ix, int iy) const {
   const int dx = std::abs(ix - focus_.ix), dy = std::abs(iy - focus_.iy);
   const float bound = float(std::max(dx, dy) + (M_SQRT2 - 1.0) * std::min(dx, dy));
   if (!guide_) return bound;
@@ -291,16 +289,19 @@ bool GoalDistance::charges(const ClearanceCost& cost) { return cost.field && cos
 
 float GoalDistance::step_factor(std::size_t cell) {
   if (!cost_.field) return 1.0f;
-  float& factor = step_factor_[cell];
-  if (factor == 0.0f) {
-    factored_.push_back(static_cast<std::int32_t>(cell));
-    const int w = grid_.width();
-    const auto c = grid_.center_m(static_cast<int>(cell % w), static_cast<int>(cell / w));
-    const double radius = grid_.radius_m();
-    const double beyond = cost_.field->clearance_m(c[0], c[1], radius + cost_.margin_m + grid_.resolution_m()) -
-                          radius + cost_.cell_slack_m;
-    factor = float(1.0 + cost_.weight * std::max(0.0, cost_.margin_m - beyond) / cost_.margin_m);
-  }
+  const float factor = step_factor_[cell];
+  return factor != 0.0f ? factor : compute_step_factor(cell);
+}
+
+float GoalDistance::compute_step_factor(std::size_t cell) {
+  factored_.push_back(static_cast<std::int32_t>(cell));
+  const int w = grid_.width();
+  const auto c = grid_.center_m(static_cast<int>(cell % w), static_cast<int>(cell / w));
+  const double radius = grid_.radius_m();
+  const double beyond = cost_.field->clearance_m(c[0], c[1], radius + cost_.margin_m + grid_.resolution_m()) - radius +
+                        cost_.cell_slack_m;
+  const float factor = float(1.0 + cost_.weight * std::max(0.0, cost_.margin_m - beyond) / cost_.margin_m);
+  step_factor_[cell] = factor;
   return factor;
 }
 
@@ -308,8 +309,8 @@ std::uint64_t GoalDistance::milli(float f) {
   return static_cast<std::uint64_t>(double(f) * 1000.0 + 0.5);  // f >= 0: rounded, without libm's llround
 }
 
-void GoalDistance::push(std::size_t cell, float g) {
-  const float f = g + heuristic_weight_ * heuristic_cells(cell);
+void GoalDistance::push(std::size_t cell, int ix, int iy, float g) {
+  const float f = g + heuristic_weight_ * heuristic_cells(ix, iy);
   open_.push(milli(f), static_cast<std::int32_t>(cell));
 }
 
@@ -341,8 +342,9 @@ void GoalDistance::refocus(std::size_t target) {
   focus_ = cell;
   // Each entry at its cell's distance now: an entry left from a longer distance sorts with the live one,
   // and whichever comes first settles the cell at that distance.
-  open_.rekey(
-      [&](std::int32_t cell) { return milli(cells_[cell].distance + heuristic_weight_ * heuristic_cells(cell)); });
+  open_.rekey([&](std::int32_t cell) {
+    return milli(cells_[cell].distance + heuristic_weight_ * heuristic_cells(cell % w, cell / w));
+  });
 }
 
 void GoalDistance::settle_top() {
@@ -362,7 +364,7 @@ void GoalDistance::settle_top() {
     if (reached(next) && candidate >= cells_[next].distance) continue;
     cells_[next].distance = candidate;
     cells_[next].mark = 2 * epoch_;
-    push(next, candidate);
+    push(next, x + kDx[d], y + kDy[d], candidate);
   }
 }
 

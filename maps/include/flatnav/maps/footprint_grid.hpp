@@ -145,10 +145,10 @@ class GoalDistance {
   [[nodiscard]] long settled_cells() const { return settled_count_; }
 
  private:
-  /// Opens a cell at distance g (cells): ordered by f in thousandths of a cell, so that near-ties
+  /// Opens cell (ix, iy), index `cell`, at distance g (cells): ordered by f in thousandths of a cell, so that near-ties
   /// are ties; among ties, the last opened first: among the many equally short octile paths, one is
   /// followed to the end instead of all being widened together.
-  void push(std::size_t cell, float g);
+  void push(std::size_t cell, int ix, int iy, float g);
   /// An open cell's priority: f in thousandths of a cell, rounded.
   [[nodiscard]] static std::uint64_t milli(float f);
   /// The goal's cells (or the free ones around it) opened at their distance to the goal point.
@@ -161,8 +161,8 @@ class GoalDistance {
   void refocus(std::size_t target);
   /// Settles the open cell nearest the goal by its bound toward the focus, and opens its neighbours.
   void settle_top();
-  /// A lower bound (in cells) on the distance from a cell to the focus.
-  [[nodiscard]] float heuristic_cells(std::size_t cell) const;
+  /// A lower bound (in cells) on the distance from cell (ix, iy) to the focus.
+  [[nodiscard]] float heuristic_cells(int ix, int iy) const;
   /// The distance (m) from a point through a free cell's centre, the cell's own being cell_m.
   [[nodiscard]] double via_centre_m(CellIndex cell, double x_m, double y_m, double cell_m) const;
   /// The search's heuristic weight under `cost`: at least 1 (plain A*).
@@ -171,6 +171,8 @@ class GoalDistance {
   [[nodiscard]] static bool charges(const ClearanceCost& cost);
   /// 1 + the clearance cost's factor for stepping into the cell (1 without a cost), computed once.
   [[nodiscard]] float step_factor(std::size_t cell);
+  /// step_factor's first computation of a cell's factor.
+  float compute_step_factor(std::size_t cell);
   /// Makes step_factor_ hold `cost`'s factors (clearing another cost's).
   void use_cost(const ClearanceCost& cost);
   [[nodiscard]] static bool same_cost(const ClearanceCost& a, const ClearanceCost& b);
