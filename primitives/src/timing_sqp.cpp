@@ -22,11 +22,14 @@ constexpr double kLargestRadius = 1.0, kSmallestRadius = 1e-3;
 constexpr double kCurvature[kKinds] = {16.0, 4.0};
 // The dual's sweeps are few: the samples near a peak are nearly parallel, so the sweeps converge
 // slowly, and a rough step serves (the merit decides) ...
-constexpr int kDualSweeps = 5, kTrustPasses = 4, kLineSearchSteps = 8;
+constexpr int kDualSweeps = 5, kTrustPasses = 4;
 // ... but more, up to kMostDualSweeps, while the step passes a linearized limit by more than this.
 constexpr double kStepExcess = 0.005;
 constexpr int kMostDualSweeps = 10;
 constexpr double kArmijo = 1e-4;
+// A step the merit refuses down to an eighth of its length ends the optimization: the timing is then
+// about where the merit stops falling, and each shorter try costs a chain solve.
+constexpr int kLineSearchSteps = 4;
 // The Jacobian follows each duration's effect over this many segments either side: beyond, the
 // samples move by a few per cent of what they do nearby, and a wider band (8) gave the same timings
 // at 7% more work.
@@ -194,6 +197,17 @@ void step_of(const RowMatrix& jacobian, const Eigen::VectorXd& g, const Eigen::V
   d = -inv_b.cwiseProduct(pull);
 }
 
+/// The dot product of two short arrays, in four independent sums: a sweep's rows wait on each
+/// other's steps, and one running sum would add its latency to every row.
+double band_dot(const double* a, const double* b, Eigen::Index count) {
+  double s[4] = {0.0, 0.0, 0.0, 0.0};
+  Eigen::Index c = 0;
+  for (; c + 4 <= count; c += 4)
+    for (int q = 0; q < 4; ++q) s[q] += a[c + q] * b[c + q];
+  for (; c < count; ++c) s[0] += a[c] * b[c];
+  return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
 /// Sweeps of projected Gauss-Seidel on the dual; returns the largest linearized excess at the step
 /// during the last sweep. `scaled` holds each row's B^-1 J_a' over its band, `weight` its J_a B^-1 J_a'.
 double dual_sweeps(const RowMatrix& jacobian, const RowMatrix& scaled, const std::vector<double>& weight,
@@ -207,8 +221,7 @@ double dual_sweeps(const RowMatrix& jacobian, const RowMatrix& scaled, const std
       const double* j = jacobian.row(Eigen::Index(a)).data() + r.first;
       const double* sj = scaled.row(Eigen::Index(a)).data() + r.first;
       double* step = d.data() + r.first;
-      double linearized = r.excess;
-      for (Eigen::Index c = 0; c < r.count; ++c) linearized += j[c] * step[c];
+      const double linearized = r.excess + band_dot(j, step, r.count);
       worst = std::max(worst, linearized);
       const double updated = std::clamp(r.lambda + linearized / weight[a], 0.0, most_lambda);
       if (updated == r.lambda) continue;
