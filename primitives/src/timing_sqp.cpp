@@ -26,6 +26,9 @@ constexpr int kDualSweeps = 5, kTrustPasses = 4;
 // ... but more, up to kMostDualSweeps, while the step passes a linearized limit by more than this.
 constexpr double kStepExcess = 0.005;
 constexpr int kMostDualSweeps = 10;
+// The first trust pass, at the unscaled B, mostly finds how far past the trust region its step goes:
+// one sweep serves, and the multipliers it leaves warm the scaled passes' sweeps.
+constexpr int kFirstPassSweeps = 1;
 constexpr double kArmijo = 1e-4;
 // A step the merit refuses down to an eighth of its length ends the optimization: the timing is then
 // about where the merit stops falling, and each shorter try costs a chain solve.
@@ -235,11 +238,12 @@ double dual_sweeps(const RowMatrix& jacobian, const RowMatrix& scaled, const std
 
 /// The QP step: minimize g'd + d'Bd/2 subject to excess + J d <= 0 over the rows, B diagonal, over
 /// its dual (the rows' multipliers, warm from rows[].lambda, at most most_lambda) by projected
-/// Gauss-Seidel, whose residual of a row is its linearized excess at the current step. A few sweeps
-/// serve, unless the step still passes a linearized limit: the samples near one peak are nearly
-/// parallel, and the sweeps creep.
+/// Gauss-Seidel, whose residual of a row is its linearized excess at the current step: first_sweeps,
+/// then one at a time up to most_sweeps while the step still passes a linearized limit (the samples
+/// near one peak are nearly parallel, and the sweeps creep).
 void dual_step(const RowMatrix& jacobian, const Eigen::VectorXd& g, const Eigen::VectorXd& b, std::vector<Row>& rows,
-               double most_lambda, RowMatrix& scaled, std::vector<double>& weight, Eigen::VectorXd& d) {
+               double most_lambda, int first_sweeps, int most_sweeps, RowMatrix& scaled, std::vector<double>& weight,
+               Eigen::VectorXd& d) {
   const Eigen::VectorXd inv_b = b.cwiseInverse();
   scaled.resize(jacobian.rows(), jacobian.cols());
   weight.resize(rows.size());
@@ -251,8 +255,8 @@ void dual_step(const RowMatrix& jacobian, const Eigen::VectorXd& g, const Eigen:
     weight[a] = j.dot(scaled.row(Eigen::Index(a)).segment(r.first, r.count));
   }
   step_of(jacobian, g, inv_b, rows, d);
-  for (int sweeps = 0; sweeps < kMostDualSweeps;) {
-    const int now = sweeps == 0 ? kDualSweeps : 1;
+  for (int sweeps = 0; sweeps < most_sweeps;) {
+    const int now = sweeps == 0 ? first_sweeps : 1;
     const double worst = dual_sweeps(jacobian, scaled, weight, rows, most_lambda, now, d);
     sweeps += now;
     if (worst <= kStepExcess) break;
@@ -299,7 +303,9 @@ SqpResult minimize_sqp(const Problem& problem, const SqpOptions& options, ChainS
     // The trust region scales B, not the step: a scaled B keeps the step's linearized samples within
     // their limits, a scaled step would not.
     for (int pass = 0; pass < kTrustPasses; ++pass) {
-      dual_step(jacobian, g, b, rows, most_lambda, scaled, weight, d);
+      const bool first = pass == 0;
+      dual_step(jacobian, g, b, rows, most_lambda, first ? kFirstPassSweeps : kDualSweeps,
+                first ? kFirstPassSweeps : kMostDualSweeps, scaled, weight, d);
       const double largest = d.cwiseAbs().maxCoeff();
       if (largest <= radius * 1.01) break;
       b *= largest / radius;
