@@ -582,7 +582,7 @@ double ChainSolver::Workspace::jet_gradient(std::size_t i, const std::array<Coef
   double d_ratio = 0.0;
   for (int axis = 0; axis < 2; ++axis) {
     using Row10 = Eigen::Matrix<double, 1, kNumCoefficients>;
-    const Row10 weights = Eigen::Map<const Row10>(dc[axis].data()) * inverse;  // d/d[u0 r^k; u1 r^k]
+    const Row10 weights = Eigen::Map<const Row10>(dc[axis].data()).lazyProduct(inverse);  // d/d[u0 r^k; u1 r^k]
     for (int j = 0; j < 2 * kJet; ++j) {
       const double dw = weights(j);
       const int order = j % kJet;
