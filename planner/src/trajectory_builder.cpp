@@ -289,8 +289,8 @@ std::optional<TrajectoryBuild> smooth_chain(const FlatConstants& k, const Planni
     timing.relative_tolerance = request.timing_tolerance;
     timing.method = request.timing_method;
     // No segment slower than its limits require: the penalty leaves some, and its timing is shortened
-    // to them; the SQP holds its samples at the limits itself, where shortening gains a fifth of a
-    // per cent at a sixth of the timing's work.
+    // to them; the SQP holds its samples at the limits itself, and shortening after it gains little
+    // for what it costs.
     timing.shorten_to_limits = request.timing_method == TimingMethod::kPenalty;
     // The first round starts from the optimizer's own speed profile (the search's segments return
     // upright at every keyframe, so their timing is slower than the chain needs); later rounds

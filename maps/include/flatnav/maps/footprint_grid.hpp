@@ -145,9 +145,9 @@ class GoalDistance {
   [[nodiscard]] long settled_cells() const { return settled_count_; }
 
  private:
-  /// Opens cell (ix, iy), index `cell`, at distance g (cells): ordered by f in thousandths of a cell, so that near-ties
-  /// are ties; among ties, the last opened first: among the many equally short octile paths, one is
-  /// followed to the end instead of all being widened together.
+  /// Opens cell (ix, iy), index `cell`, at distance g (cells): ordered by f in thousandths of a
+  /// cell, so that near-ties are ties; among ties, the last opened first: among the many equally
+  /// short octile paths, one is followed to the end instead of all being widened together.
   void push(std::size_t cell, int ix, int iy, float g);
   /// An open cell's priority: f in thousandths of a cell, rounded.
   [[nodiscard]] static std::uint64_t milli(float f);
