@@ -361,7 +361,7 @@ AutoTimingResult auto_time_chain(const FlatConstants& k, std::span<const Keyfram
     result.status = SolveStatus::kDeadlinePassed;
     return result;
   }
-  for (unsigned i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
+  for (std::size_t i = 0; i < n; ++i) durations[i] = std::exp(x[i]);
   if (options.shorten_to_limits && within && !options.deadline.passed())
     tighten(k, keyframes, options, solver, durations, solution, ratios);
   // The limits are the optimizer's; should the exact maxima still pass them (the optimizers hold

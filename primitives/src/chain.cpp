@@ -521,9 +521,11 @@ struct ChainSolver::Workspace {
   void solve_reduced(std::vector<Mat52>& g) { solve_reduced_window(g, 0, g.size(), 0); }
   /// The same truncated as ReducedFactor::solve_window.
   void solve_reduced_window(std::vector<Mat52>& g, std::size_t first, std::size_t last, std::size_t down_to);
-  /// A function of segment i's coefficients, with partials `dc` (both axes) there: its gradient in
-  /// the scaled jets of keyframes i and i + 1, and (returned) its partial in the ratio at fixed jets.
-  double jet_gradient(std::size_t i, const std::array<Coefficients, 2>& dc, Mat52& at_start, Mat52& at_end) const;
+  /// One axis of a function of segment i's coefficients, with partials `dc` there, through the
+  /// coefficients c = inverse [u0 r^k; u1 r^k]: adds its gradient in the scaled jets of keyframes i
+  /// and i + 1 to column `axis` of at_start and at_end, and returns its partial in the ratio at
+  /// fixed jets.
+  double add_jet_gradient(std::size_t i, int axis, const Coefficients& dc, Mat52& at_start, Mat52& at_end) const;
   /// The optimum's jets, from its quantities particular + K^-1 N' (-A particular). One pass over the keyframes
   /// forms each segment's cost blocks, the gradient at the fixed values, the factor and the forward
   /// sweep, so that no cost block is stored (the pass is memory-bound at 10,000 segments); then the
@@ -572,24 +574,21 @@ void ChainSolver::Workspace::solve_reduced_window(std::vector<Mat52>& g, std::si
   for (std::size_t j = down_to; j < last; ++j) g[j].col(1) = y_only[j].col(1);
 }
 
-double ChainSolver::Workspace::jet_gradient(std::size_t i, const std::array<Coefficients, 2>& dc, Mat52& at_start,
-                                            Mat52& at_end) const {
+double ChainSolver::Workspace::add_jet_gradient(std::size_t i, int axis, const Coefficients& dc, Mat52& at_start,
+                                                Mat52& at_end) const {
   const auto inverse = hermite().inverse;
   double power[kJet];
   power[0] = 1.0;
   for (int k = 1; k < kJet; ++k) power[k] = power[k - 1] * ratio[i];
-  at_start.setZero(), at_end.setZero();
+  double weights[2 * kJet] = {};  // d/d[u0 r^k; u1 r^k]: dc' inverse, each a sum over c in order
+  for (int c = 0; c < kNumCoefficients; ++c)
+    for (int j = 0; j < 2 * kJet; ++j) weights[j] += dc[c] * inverse(c, j);
   double d_ratio = 0.0;
-  for (int axis = 0; axis < 2; ++axis) {
-    using Row10 = Eigen::Matrix<double, 1, kNumCoefficients>;
-    const Row10 weights = Eigen::Map<const Row10>(dc[axis].data()).lazyProduct(inverse);  // d/d[u0 r^k; u1 r^k]
-    for (int j = 0; j < 2 * kJet; ++j) {
-      const double dw = weights(j);
-      const int order = j % kJet;
-      Mat52& at = j < kJet ? at_start : at_end;
-      at(order, axis) += dw * power[order];
-      if (order > 0) d_ratio += dw * jets[i + j / kJet](order, axis) * order * power[order - 1];
-    }
+  for (int j = 0; j < 2 * kJet; ++j) {
+    const int order = j % kJet;
+    Mat52& at = j < kJet ? at_start : at_end;
+    at(order, axis) += weights[j] * power[order];
+    if (order > 0) d_ratio += weights[j] * jets[i + j / kJet](order, axis) * order * power[order - 1];
   }
   return d_ratio;
 }
@@ -687,10 +686,9 @@ SolveStatus ChainSolver::solve(const FlatConstants& k, std::span<const Keyframe>
 void ChainSolver::total_duration_derivative(const ChainFunctionGradient& partial, std::span<double> out) {
   Workspace& w = *workspace_;
   const std::size_t segments = w.ratio.size(), n = segments + 1;
-  const auto inverse = hermite().inverse;
   for (std::size_t i = 0; i < segments; ++i) out[i] = partial.d_duration_s[i];
-  // Through the coefficients c = inverse [u0 r^k; u1 r^k]: the jets' gradient, and the ratio's at fixed jets.
-  // A function of a few segments (a penalty where the chain passes a limit) leaves the others' zero.
+  // The jets' gradient, and the ratio's at fixed jets. A function of a few segments (a penalty where
+  // the chain passes a limit) leaves the others' zero.
   std::vector<Mat52>& gradient = w.scratch;
   gradient.assign(n, Mat52::Zero());
   bool any = false;
@@ -699,19 +697,7 @@ void ChainSolver::total_duration_derivative(const ChainFunctionGradient& partial
       const Coefficients& dc = partial.d_coefficients[i][axis];
       if (std::all_of(dc.begin(), dc.end(), [](double v) { return v == 0.0; })) continue;
       any = true;
-      double power[kJet];
-      power[0] = 1.0;
-      for (int k = 1; k < kJet; ++k) power[k] = power[k - 1] * w.ratio[i];
-      double d_ratio = 0.0;
-      for (int j = 0; j < 2 * kJet; ++j) {
-        double dw = 0.0;
-        for (int c = 0; c < kNumCoefficients; ++c) dw += dc[c] * inverse(c, j);
-        const int order = j % kJet;
-        const double u = w.jets[i + j / kJet](order, axis);
-        gradient[i + j / kJet](order, axis) += dw * power[order];
-        if (order > 0) d_ratio += dw * u * order * power[order - 1];
-      }
-      out[i] += d_ratio / w.tau;
+      out[i] += w.add_jet_gradient(i, axis, dc, gradient[i], gradient[i + 1]) / w.tau;
     }
   }
   if (!any) return;  // no jet moves the function: the durations act on it directly only
@@ -749,7 +735,10 @@ void ChainSolver::segment_functions_jacobian(std::span<const SegmentFunctionGrad
   w.row_jet_gradient.resize(rows.size()), w.row_direct.resize(rows.size());
   for (std::size_t r = 0; r < rows.size(); ++r) {
     std::array<Mat52, 2>& g = w.row_jet_gradient[r];
-    const double d_ratio = w.jet_gradient(rows[r].segment, rows[r].d_coefficients, g[0], g[1]);
+    g[0].setZero(), g[1].setZero();
+    double d_ratio = 0.0;
+    for (int axis = 0; axis < 2; ++axis)
+      d_ratio += w.add_jet_gradient(rows[r].segment, axis, rows[r].d_coefficients[axis], g[0], g[1]);
     w.row_direct[r] = rows[r].d_duration_s + d_ratio / w.tau;
     // In the quantities, where the solve leaves its result: g' M z = (M' g)' z.
     g[0] = w.map.to_quantity_gradient(g[0]), g[1] = w.map.to_quantity_gradient(g[1]);

@@ -11,10 +11,8 @@ namespace flatnav::timing {
 namespace {
 
 double limit_penalty(const Problem& p, const Chain& chain, ChainFunctionGradient& partial) {
-  const FlatConstants& k = *p.k;
   const ChainLimits& target = p.target;
   const auto rows = sample_rows();
-  const double g = k.gravity_mps2, to_x = k.radius_m / k.lambda1, lean_coupling = (k.lambda1 - k.lambda2) / g;
   const double inv_lean2 = 1.0 / (target.lean_limit_rad * target.lean_limit_rad);
   const std::size_t n = chain.segments.size();
   partial.d_coefficients.assign(n, {});
@@ -27,17 +25,15 @@ double limit_penalty(const Problem& p, const Chain& chain, ChainFunctionGradient
     const bool speed = std::isfinite(speed_limit);
     const double inv_speed2 = speed ? 1.0 / (speed_limit * speed_limit) : 0.0;
     const PlanarSegment& seg = chain.segments[i];
-    const double t = seg.duration_s(), t2 = t * t, t3 = t2 * t;
-    // Reciprocals once per segment: the samples multiply (this loop is most of an evaluation).
-    const double per_t = 1.0 / t, per_t3 = 1.0 / t3, per_g_t2 = 1.0 / (g * t2);
+    const SegmentSampler at(*p.k, seg.duration_s());
     for (int j = 0; j < kNumCoefficients; ++j) c(j, 0) = seg.x.coefficients[j], c(j, 1) = seg.y.coefficients[j];
     d.noalias() = rows.lazyProduct(c);
     bool active = false;
     for (int m = 0; m < kSamples; ++m) {
       double lean[2], v[2];
       for (int a = 0; a < 2; ++a) {
-        lean[a] = d(kSecond + m, a) * per_g_t2;
-        v[a] = to_x * (d(kFirst + m, a) * per_t + lean_coupling * d(kThird + m, a) * per_t3);
+        lean[a] = at.lean(d(kSecond + m, a));
+        v[a] = at.speed(d(kFirst + m, a), d(kThird + m, a));
       }
       const double lean_excess = (lean[0] * lean[0] + lean[1] * lean[1]) * inv_lean2 - 1.0;
       const double speed_excess = speed ? (v[0] * v[0] + v[1] * v[1]) * inv_speed2 - 1.0 : 0.0;
@@ -47,18 +43,19 @@ double limit_penalty(const Problem& p, const Chain& chain, ChainFunctionGradient
         penalty += lean_excess * lean_excess;
         for (int a = 0; a < 2; ++a) {
           const double d_lean = 2.0 * lean_excess * 2.0 * lean[a] * inv_lean2;  // dP / d lean_a
-          weights(kSecond + m, a) += d_lean * per_g_t2;
-          partial.d_duration_s[i] += d_lean * (-2.0 * lean[a] * per_t);
+          weights(kSecond + m, a) += d_lean * at.per_g_t2;
+          partial.d_duration_s[i] += d_lean * (-2.0 * lean[a] * at.per_t);
         }
       }
       if (speed_excess > 0.0) {
         penalty += speed_excess * speed_excess;
         for (int a = 0; a < 2; ++a) {
           const double d_v = 2.0 * speed_excess * 2.0 * v[a] * inv_speed2;
-          weights(kFirst + m, a) += d_v * to_x * per_t;
-          weights(kThird + m, a) += d_v * to_x * lean_coupling * per_t3;
+          weights(kFirst + m, a) += d_v * at.to_x * at.per_t;
+          weights(kThird + m, a) += d_v * at.to_x * at.lean_coupling * at.per_t3;
           partial.d_duration_s[i] +=
-              d_v * to_x * per_t * (-d(kFirst + m, a) * per_t - 3.0 * lean_coupling * d(kThird + m, a) * per_t3);
+              d_v * at.to_x * at.per_t *
+              (-d(kFirst + m, a) * at.per_t - 3.0 * at.lean_coupling * d(kThird + m, a) * at.per_t3);
         }
       }
     }

@@ -71,7 +71,7 @@ struct SegmentSampler {
   SegmentSampler(const FlatConstants& k, double t)
       : per_t(1.0 / t),
         per_t3(1.0 / (t * t * t)),
-        per_g_t2(1.0 / (k.gravity_mps2 * t * t)),
+        per_g_t2(1.0 / (k.gravity_mps2 * (t * t))),
         to_x(k.radius_m / k.lambda1),
         lean_coupling((k.lambda1 - k.lambda2) / k.gravity_mps2) {}
   [[nodiscard]] double lean(double d2) const { return d2 * per_g_t2; }
