@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -78,6 +79,13 @@ Push parse_push(const std::string& text) {
   return {values[0], values[1], values[2]};
 }
 
-int setup_threads() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+int setup_threads() {
+  // The cores this process may run on (taskset, a container's cpuset), not all the machine's: more
+  // threads than those only take turns.
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (sched_getaffinity(0, sizeof allowed, &allowed) == 0) return std::max(1, CPU_COUNT(&allowed));
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 }  // namespace flatnav::apps

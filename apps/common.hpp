@@ -31,8 +31,8 @@ using io::require_sample_count;
 /// (../share/flatnav/), else in the source tree it was built from. Empty when neither exists.
 [[nodiscard]] std::string bundled_file(const std::string& relative_path);
 
-/// The threads a one-shot command builds a map's clearance field on: every core (it has no control
-/// thread to keep).
+/// The threads a one-shot command builds a map's clearance field and writes its CSV on: every core
+/// it may run on (it has no control thread to keep).
 [[nodiscard]] int setup_threads();
 
 /// InputError("--seed", ...) when a seed is given without IMU noise, which is all it seeds.

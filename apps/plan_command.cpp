@@ -191,11 +191,7 @@ int run_plan(const PlanOptions& options, std::ostream& out, std::ostream& err) {
                                               &plan.keyframes_m, &plan.reach_m});
   io::OutputSet files;
   files.add(options.out_path, [&](std::FILE* f) {
-    write_trajectory_csv_header(f);
-    visit_samples(k, plan.chain, robot.control_period_s(), [&](const TrajectorySample& s) {
-      write_trajectory_csv_row(f, s);
-      measure(s);
-    });
+    write_trajectory_csv(f, k, plan.chain, robot.control_period_s(), setup_threads(), measure);
   });
   if (!options.svg_path.empty()) files.add_text(options.svg_path, svg);
   files.commit();

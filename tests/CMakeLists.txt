@@ -32,6 +32,7 @@ flatnav_test(test_primitives
   primitives/test_planar_extrema.cpp
   primitives/test_trajectory_request.cpp
   primitives/test_planar_frames.cpp
+  primitives/test_trajectory_sampling.cpp
 )
 
 # The solve must not touch the heap: the library itself, in an executable that counts allocations.

@@ -17,14 +17,18 @@ constexpr char kPairs[] =
     "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
     "8081828384858687888990919293949596979899";
 
-char* write_digits(char* at, std::uint64_t m, int count) {  // exactly `count` digits, leading zeros kept
-  int i = count;
-  for (; i >= 2; i -= 2, m /= 100) {
-    const char* pair = kPairs + 2 * (m % 100);
-    at[i - 2] = pair[0], at[i - 1] = pair[1];
-  }
-  if (i == 1) at[0] = static_cast<char>('0' + m % 10);
-  return at + count;
+/// m < 10^16 as sixteen digits, leading zeros kept: two halves of eight, each in pairs (32-bit
+/// divisions by constants, which compile to multiplications).
+void write_sixteen_digits(char* text, std::uint64_t m) {
+  const auto eight = [](char* at, std::uint32_t v) {
+    const std::uint32_t high = v / 10000, low = v % 10000;
+    std::memcpy(at, kPairs + 2 * (high / 100), 2);
+    std::memcpy(at + 2, kPairs + 2 * (high % 100), 2);
+    std::memcpy(at + 4, kPairs + 2 * (low / 100), 2);
+    std::memcpy(at + 6, kPairs + 2 * (low % 100), 2);
+  };
+  eight(text, static_cast<std::uint32_t>(m / 100000000));
+  eight(text + 8, static_cast<std::uint32_t>(m % 100000000));
 }
 
 /// The nearest whole number to x in [0, 2^52), ties to even, without a library call.
@@ -38,12 +42,6 @@ int binary_exponent(double a) {
   std::uint64_t bits = 0;
   std::memcpy(&bits, &a, sizeof bits);
   return static_cast<int>((bits >> 52) & 0x7ff) - 1023;
-}
-
-/// Strips the trailing zeros of m (`digits` long, one digit kept at least): how many digits remain.
-int strip_trailing_zeros(std::uint64_t& m, int digits) {
-  while (digits > 1 && m % 10 == 0) m /= 10, --digits;
-  return digits;
 }
 
 char* write_exact(char* at, double value, int digits) {
@@ -74,36 +72,42 @@ char* write_general(char* at, double value, int digits) {
   } else if (m < top / 10.0) {
     if (!scaled(--e, m)) return write_exact(at, value, digits);
   }
-  auto kept_digits = static_cast<std::uint64_t>(m);
-  const int kept = strip_trailing_zeros(kept_digits, digits);
-  if (value < 0.0) *at++ = '-';
-  char text[16];
-  write_digits(text, kept_digits, kept);
+  // The digits in text[0, digits), and zeros after them: the copies below move a fixed 15 bytes
+  // (one instruction, no loop) and keep the characters they need.
+  char sixteen[32];
+  write_sixteen_digits(sixteen, static_cast<std::uint64_t>(m));
+  std::memset(sixteen + 16, '0', 16);
+  const char* text = sixteen + 16 - digits;
+  int kept = digits;  // without the trailing zeros, one digit at least
+  while (kept > 1 && text[kept - 1] == '0') --kept;
+  *at = '-';
+  at += value < 0.0 ? 1 : 0;
   if (e < -4 || e >= digits) {  // d.ddde+XX, as %g
     *at++ = text[0];
     if (kept > 1) {
       *at++ = '.';
-      for (int i = 1; i < kept; ++i) *at++ = text[i];
+      std::memcpy(at, text + 1, 15);
+      at += kept - 1;
     }
     *at++ = 'e';
     *at++ = e < 0 ? '-' : '+';
     const int magnitude = std::abs(e);
-    return magnitude >= 100 ? write_digits(at, std::uint64_t(magnitude), 3)
-                            : write_digits(at, std::uint64_t(magnitude), 2);
+    if (magnitude >= 100) *at++ = static_cast<char>('0' + magnitude / 100);
+    std::memcpy(at, kPairs + 2 * (magnitude % 100), 2);
+    return at + 2;
   }
   if (e < 0) {  // 0.000ddd
-    *at++ = '0';
-    *at++ = '.';
-    for (int i = -1; i > e; --i) *at++ = '0';
-    for (int i = 0; i < kept; ++i) *at++ = text[i];
-    return at;
+    std::memcpy(at, "0.0000", 6);
+    at += 1 - e;
+    std::memcpy(at, text, 15);
+    return at + kept;
   }
-  for (int i = 0; i <= e; ++i) *at++ = i < kept ? text[i] : '0';  // the whole part
-  if (kept > e + 1) {
-    *at++ = '.';
-    for (int i = e + 1; i < kept; ++i) *at++ = text[i];
-  }
-  return at;
+  std::memcpy(at, text, 15);  // the whole part: e + 1 digits, the zeros among them included
+  at += e + 1;
+  if (kept <= e + 1) return at;
+  *at = '.';
+  std::memcpy(at + 1, text + e + 1, 15);
+  return at + 1 + (kept - (e + 1));
 }
 
 }  // namespace flatnav::io

@@ -1,12 +1,16 @@
 #include "flatnav/io/trajectory_csv.hpp"
 
+#include <algorithm>
 #include <charconv>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <memory>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "flatnav/io/output_files.hpp"
 #include "number_text.hpp"
@@ -17,7 +21,10 @@ namespace {
 
 constexpr int kColumns = 15;
 
-void write_row(std::FILE* out, const TrajectorySample& s) {
+constexpr std::size_t kRowRoom = kColumns * 32;  // write_general's room per value, and more
+
+/// One sample's row, newline included, at `at` (with kRowRoom characters of room); returns its end.
+char* format_row(char* at, const TrajectorySample& s) {
   const double values[kColumns] = {s.t_s,
                                    s.x.x_m,
                                    s.y.x_m,
@@ -35,15 +42,36 @@ void write_row(std::FILE* out, const TrajectorySample& s) {
                                    s.torque_y_nm};
   // Time with every digit (std::to_chars, exact), so rows stay strictly increasing whatever the
   // clock's offset (t near 1e9 s, epoch-style); the rest to 12 significant digits.
-  char line[kColumns * 32];
-  char* at = std::to_chars(line, line + 32, values[0], std::chars_format::general, 17).ptr;
+  at = std::to_chars(at, at + 32, values[0], std::chars_format::general, 17).ptr;
   for (int i = 1; i < kColumns; ++i) {
     *at++ = ',';
     at = io::write_general(at, values[i], 12);
   }
   *at++ = '\n';
-  std::fwrite(line, 1, static_cast<std::size_t>(at - line), out);
+  return at;
 }
+
+void write_row(std::FILE* out, const TrajectorySample& s) {
+  char line[kRowRoom];
+  std::fwrite(line, 1, static_cast<std::size_t>(format_row(line, s) - line), out);
+}
+
+/// Rows [first, last) of a chain's samples as text, and the samples themselves.
+struct RowBlock {
+  std::unique_ptr<char[]> text;  // room for kRowsPerBlock rows; only the pages written are touched
+  std::size_t size = 0;
+  std::vector<TrajectorySample> samples;
+
+  void fill(const FlatConstants& k, const Chain& chain, double dt_s, long first, long last) {
+    samples.clear();
+    char* at = text.get();
+    visit_samples(k, chain, dt_s, first, last, [&](const TrajectorySample& s) {
+      at = format_row(at, s);
+      samples.push_back(s);
+    });
+    size = static_cast<std::size_t>(at - text.get());
+  }
+};
 
 TrajectorySample from_row(const double* v) {
   TrajectorySample s;
@@ -59,13 +87,38 @@ TrajectorySample from_row(const double* v) {
 
 }  // namespace
 
-void write_trajectory_csv_header(std::FILE* out) { std::fprintf(out, "%s\n", kTrajectoryCsvHeader); }
-
-void write_trajectory_csv_row(std::FILE* out, const TrajectorySample& sample) { write_row(out, sample); }
-
 void write_trajectory_csv(std::FILE* out, const std::vector<TrajectorySample>& samples) {
-  write_trajectory_csv_header(out);
+  std::fprintf(out, "%s\n", kTrajectoryCsvHeader);
   for (const TrajectorySample& s : samples) write_row(out, s);
+}
+
+void write_trajectory_csv(std::FILE* out, const FlatConstants& k, const Chain& chain, double dt_s, int threads,
+                          const std::function<void(const TrajectorySample&)>& observe) {
+  // Blocks of rows, one per thread at a time, written in order once all of them are made: the text
+  // in memory stays a few megabytes however long the plan.
+  constexpr long kRowsPerBlock = 8192;
+  std::fprintf(out, "%s\n", kTrajectoryCsvHeader);
+  const long count = sample_count(chain, dt_s);
+  const int workers = static_cast<int>(std::clamp<long>(threads, 1, std::max(1L, count / kRowsPerBlock)));
+  std::vector<RowBlock> blocks(static_cast<std::size_t>(workers));
+  for (RowBlock& block : blocks) {
+    block.text.reset(new char[kRowsPerBlock * kRowRoom]);
+    block.samples.reserve(kRowsPerBlock);
+  }
+  for (long first = 0; first < count; first += workers * kRowsPerBlock) {
+    const auto rows_of = [&](int b) { return first + b * kRowsPerBlock; };
+    std::vector<std::thread> helpers;
+    for (int b = 1; b < workers && rows_of(b) < count; ++b)
+      helpers.emplace_back([&, b] { blocks[std::size_t(b)].fill(k, chain, dt_s, rows_of(b), rows_of(b + 1)); });
+    blocks[0].fill(k, chain, dt_s, rows_of(0), rows_of(1));
+    for (std::thread& helper : helpers) helper.join();
+    for (int b = 0; b < workers && rows_of(b) < count; ++b) {
+      const RowBlock& block = blocks[std::size_t(b)];
+      if (observe)
+        for (const TrajectorySample& s : block.samples) observe(s);
+      std::fwrite(block.text.get(), 1, block.size, out);
+    }
+  }
 }
 
 void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples) {

@@ -141,6 +141,45 @@ TEST(TrajectoryCsv, RoundTripsWithTwelveDigitsAndTimesStayIncreasingFarFromZero)
   for (std::size_t i = 1; i < late_back.size(); ++i) ASSERT_GT(late_back[i].t_s, late_back[i - 1].t_s) << i;
 }
 
+/// What `write` puts in a file, as text.
+template <typename Write>
+std::string written_text(Write&& write) {
+  char* text = nullptr;
+  std::size_t size = 0;
+  std::FILE* memory = open_memstream(&text, &size);
+  write(memory);
+  std::fclose(memory);
+  std::string out(text, size);
+  std::free(text);
+  return out;
+}
+
+TEST(TrajectoryCsv, AChainWrittenInBlocksOnThreadsIsTheCsvOfItsSamplesAndEachIsObservedOnceInOrder) {
+  // Long enough for several blocks of rows per thread (8,192 rows each), with segments that end inside them.
+  const FlatConstants k = test::cmu();
+  Chain chain{{}, 3.0};
+  for (int i = 0; i < 5; ++i) {
+    const PlanarSolution s =
+        solve_planar(k, planar_problem(test::rest_keyframe(0, i, 0), test::rest_keyframe(11.3, i + 1.0, 0.5)), 11.3);
+    ASSERT_EQ(s.status, SolveStatus::kOk);
+    chain.segments.push_back(s.segment);
+  }
+  const double dt = 0.002;
+  const auto samples = sample_trajectory(k, chain, dt);
+  ASSERT_GT(samples.size(), 3u * 8192u);
+  const std::string expected = written_text([&](std::FILE* f) { write_trajectory_csv(f, samples); });
+  for (const int threads : {1, 2, 3}) {
+    std::vector<double> observed_times;
+    const std::string text = written_text([&](std::FILE* f) {
+      write_trajectory_csv(f, k, chain, dt, threads,
+                           [&](const TrajectorySample& s) { observed_times.push_back(s.t_s); });
+    });
+    EXPECT_TRUE(text == expected) << threads << " threads";
+    ASSERT_EQ(observed_times.size(), samples.size()) << threads << " threads";
+    for (std::size_t i = 0; i < samples.size(); ++i) ASSERT_EQ(observed_times[i], samples[i].t_s) << i;
+  }
+}
+
 TEST(TrajectoryCsv, ValuesAreWrittenAsPrintfsTwelveDigitsWithinTheLastDigit) {
   // Magnitudes from 1e-14 to 1e17, both signs, zeros and values on tie-like decimals.
   std::mt19937_64 rng(5);

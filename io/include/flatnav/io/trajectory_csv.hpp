@@ -4,6 +4,7 @@
 // SI units and radians; t with 17 significant digits, the rest with 12.
 
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,12 +15,14 @@ namespace flatnav {
 inline constexpr const char* kTrajectoryCsvHeader =
     "t,x,y,vx,vy,lean_x,lean_y,lean_rate_x,lean_rate_y,lean_accel_x,lean_accel_y,theta_x,theta_y,tau_x,tau_y";
 
-/// The CSV's header line, and one sample's row: for writing samples as they are made (visit_samples).
-void write_trajectory_csv_header(std::FILE* out);
-void write_trajectory_csv_row(std::FILE* out, const TrajectorySample& sample);
-
 /// Streams the CSV of the samples, header first.
 void write_trajectory_csv(std::FILE* out, const std::vector<TrajectorySample>& samples);
+
+/// Streams the CSV of `chain` sampled every dt_s (the rows of sample_trajectory(k, chain, dt_s)),
+/// header first, without keeping them: blocks of rows are made on up to `threads` threads and written
+/// in order. `observe`, when set, sees every sample once, in order, on the calling thread.
+void write_trajectory_csv(std::FILE* out, const FlatConstants& k, const Chain& chain, double dt_s, int threads,
+                          const std::function<void(const TrajectorySample&)>& observe = {});
 
 /// Writes the CSV atomically (io::write_atomically): a failure leaves no partial file. Throws
 /// InputError when the file cannot be written.

@@ -2,6 +2,8 @@
 // Sampling a segment or a chain into physical states at a fixed step, the form the CSV writer, the
 // simulator and the plots consume (each sample of a chain is Chain::value).
 
+#include <algorithm>
+#include <utility>
 #include <vector>
 
 #include "flatnav/primitives/chain.hpp"
@@ -26,30 +28,43 @@ namespace flatnav {
 /// The same over a whole chain, from chain.start_time_s to its end.
 [[nodiscard]] std::vector<TrajectorySample> sample_trajectory(const FlatConstants& k, const Chain& chain, double dt_s);
 
-/// Calls visit(sample) on each sample sample_trajectory(k, chain, dt_s) returns, in order, without
-/// keeping them (a long plan's samples are megabytes: streamed to a file, they need none).
+/// How many samples sample_trajectory(k, chain, dt_s) has: one every dt_s from the start, and the end's
+/// (0 for a chain without segments).
+[[nodiscard]] long sample_count(const Chain& chain, double dt_s);
+
+/// Calls visit(sample) on samples [first, last) of those sample_trajectory(k, chain, dt_s) returns, in
+/// order, without keeping them: a long plan's samples are megabytes, and parts of them can be made on
+/// several threads. Indices past sample_count are ignored.
 template <typename Visit>
-void visit_samples(const FlatConstants& k, const Chain& chain, double dt_s, Visit&& visit) {
-  if (chain.segments.empty()) return;
+void visit_samples(const FlatConstants& k, const Chain& chain, double dt_s, long first, long last, Visit&& visit) {
+  const long count = sample_count(chain, dt_s);
+  last = std::min(last, count);
+  if (first >= last) return;
   const double duration_s = chain.duration_s();
   std::size_t segment = 0;
   double segment_start_s = 0.0;  // relative to the chain start
   // Chain::value's evaluation (sample_at), walking the segments once rather than locating every
-  // sample from the start. Integer steps avoid accumulating rounding in t; a last step shorter than
-  // dt/1000 merges into the end.
-  for (long i = 0;; ++i) {
+  // sample from the start. Integer steps avoid accumulating rounding in t; the last sample is the end.
+  for (long i = first; i < std::min(last, count - 1); ++i) {
     const double t_s = static_cast<double>(i) * dt_s;
-    if (t_s >= duration_s - dt_s * 1e-3) break;
     while (segment + 1 < chain.segments.size() && t_s >= segment_start_s + chain.segments[segment].duration_s()) {
       segment_start_s += chain.segments[segment].duration_s();
       ++segment;
     }
     visit(sample_at(k, chain.segments[segment], t_s - segment_start_s, chain.start_time_s + segment_start_s));
   }
-  const PlanarSegment& last = chain.segments.back();
-  TrajectorySample end = sample_at(k, last, last.duration_s(), chain.start_time_s + duration_s - last.duration_s());
+  if (last < count) return;
+  const PlanarSegment& end_segment = chain.segments.back();
+  TrajectorySample end =
+      sample_at(k, end_segment, end_segment.duration_s(), chain.start_time_s + duration_s - end_segment.duration_s());
   end.t_s = chain.start_time_s + duration_s;
   visit(end);
+}
+
+/// All of them: visit_samples(k, chain, dt_s, 0, sample_count(chain, dt_s), visit).
+template <typename Visit>
+void visit_samples(const FlatConstants& k, const Chain& chain, double dt_s, Visit&& visit) {
+  visit_samples(k, chain, dt_s, 0, sample_count(chain, dt_s), std::forward<Visit>(visit));
 }
 
 }  // namespace flatnav
