@@ -15,19 +15,20 @@ void squared_distance_transform_1d(const std::int64_t* f, int n, std::int64_t* d
                                    std::int64_t* z_den) {
   // Lower envelope of the parabolas (q - p)^2 + f(p) (Felzenszwalb & Huttenlocher 2012), in integers:
   // breakpoint k is the fraction z_num[k] / z_den[k] (z_den > 0), compared by cross-multiplying, so
-  // that no division is made and every comparison is exact.
-  const auto h = [f](int p) { return f[p] + std::int64_t(p) * p; };
+  // that no division is made and every comparison is exact. Breakpoint 0 lies below every other (the
+  // first parabola is never dropped), and while the envelope is built d[k] holds parabola k's f(p) + p^2.
+  constexpr std::int64_t kBelowAll = -((std::int64_t{1} << 41) + 1);  // f(p) + p^2 <= 2^41
+  v[0] = 0, d[0] = f[0], z_num[0] = kBelowAll, z_den[0] = 1;
   int k = 0;
-  v[0] = 0;
   for (int q = 1; q < n; ++q) {
-    const std::int64_t hq = h(q);
+    const std::int64_t hq = f[q] + std::int64_t(q) * q;
     std::int64_t num = 0, den = 1;
-    for (;; --k) {  // drop the parabolas that the new one hides (never the first)
-      num = hq - h(v[k]), den = 2 * std::int64_t(q - v[k]);
-      if (k == 0 || num * z_den[k] > z_num[k] * den) break;
+    for (;; --k) {  // drop the parabolas that the new one hides
+      num = hq - d[k], den = 2 * std::int64_t(q - v[k]);
+      if (num * z_den[k] > z_num[k] * den) break;
     }
     ++k;
-    v[k] = q, z_num[k] = num, z_den[k] = den;
+    v[k] = q, d[k] = hq, z_num[k] = num, z_den[k] = den;
   }
   const int last = k;
   k = 0;
@@ -41,6 +42,9 @@ void squared_distance_transform_1d(const std::int64_t* f, int n, std::int64_t* d
 namespace {
 
 constexpr int kRowsPerThread = 256;  // fewer rows a thread would not repay starting it
+/// Squared cell distances below this are looked up (a square root is most of a cell's cost): 64
+/// cells, most of a map's cells, in 16 KiB.
+constexpr std::size_t kTabledSquares = 4096;
 
 /// The most a column distance holds, in cells. The cap loses nothing: a grid of at most kMaxGridCells
 /// has every cell within sqrt(kMaxGridCells) / 2 + 1 cells of the ring around it, far fewer, so a
@@ -51,25 +55,37 @@ static_assert(kColumnCap > 1 + 0.5 * 1e4 && kMaxGridCells <= 1e8);
 /// One more cell than `d`, at most the cap.
 std::uint16_t one_farther(int d) { return static_cast<std::uint16_t>(std::min(d + 1, kColumnCap)); }
 
+/// The bits of a cell's value that make it block: Cell values are 0, 1 and 2, so a cell blocks when
+/// its value has one of them (a test without branches, that vectorizes).
+std::uint8_t blocking_bits(bool unknown_is_obstacle) {
+  static_assert(int(Cell::kFree) == 0 && int(Cell::kOccupied) == 1 && int(Cell::kUnknown) == 2);
+  return unknown_is_obstacle ? 3 : 1;
+}
+
+/// One row of the downward sweep: 0 on a blocking cell, else one more than the row above.
+void sweep_down(const Cell* __restrict cells, const std::uint16_t* __restrict above, std::uint16_t* __restrict row,
+                int width, std::uint8_t blocking) {
+  for (int ix = 0; ix < width; ++ix)
+    row[ix] = (static_cast<std::uint8_t>(cells[ix]) & blocking) != 0 ? std::uint16_t{0} : one_farther(above[ix]);
+}
+
+/// One row of the upward sweep: at most one more than the row below.
+void sweep_up(const std::uint16_t* __restrict below, std::uint16_t* __restrict row, int width) {
+  for (int ix = 0; ix < width; ++ix) row[ix] = std::min(row[ix], one_farther(below[ix]));
+}
+
 /// Phase one of the exact transform (Meijster et al. 2000): each cell's distance, in cells, to the
 /// nearest blocking cell in its own column of the padded grid (a blocking ring around the map), by
 /// one sweep down and one up over whole rows: contiguous and vectorizable, unlike a column at a time.
 detail::ZeroedArray<std::uint16_t> column_distances(const OccupancyGrid& grid, bool unknown_is_obstacle) {
   const int w = grid.width + 2, h = grid.height + 2;
-  detail::ZeroedArray<std::uint16_t> g(std::size_t(w) * h, detail::Pages::kHuge);  // row 0, the ring, stays 0
-  for (int iy = 1; iy < h - 1; ++iy) {
-    const Cell* cells = &grid.cells[std::size_t(iy - 1) * grid.width];
-    const std::uint16_t* above = &g[std::size_t(iy - 1) * w];
-    std::uint16_t* row = &g[std::size_t(iy) * w];
-    row[0] = row[w - 1] = 0;
-    for (int ix = 1; ix < w - 1; ++ix)
-      row[ix] = blocks(cells[ix - 1], unknown_is_obstacle) ? std::uint16_t{0} : one_farther(above[ix]);
-  }
-  for (int iy = h - 2; iy >= 1; --iy) {  // the last row, the ring, is 0
-    const std::uint16_t* below = &g[std::size_t(iy + 1) * w];
-    std::uint16_t* row = &g[std::size_t(iy) * w];
-    for (int ix = 0; ix < w; ++ix) row[ix] = std::min(row[ix], one_farther(below[ix]));
-  }
+  detail::ZeroedArray<std::uint16_t> g(std::size_t(w) * h, detail::Pages::kHuge);  // the ring stays 0
+  const std::uint8_t blocking = blocking_bits(unknown_is_obstacle);
+  for (int iy = 1; iy < h - 1; ++iy)
+    sweep_down(&grid.cells[std::size_t(iy - 1) * grid.width], &g[std::size_t(iy - 1) * w + 1],
+               &g[std::size_t(iy) * w + 1], grid.width, blocking);
+  for (int iy = h - 2; iy >= 1; --iy)  // the last row, the ring, is 0
+    sweep_up(&g[std::size_t(iy + 1) * w + 1], &g[std::size_t(iy) * w + 1], grid.width);
   return g;
 }
 
@@ -89,8 +105,8 @@ ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstac
   set_resolution(grid.resolution_m);
   // Rows in bands, one per thread: each row's cells and maximum are its own.
   const auto band = [this](int first, int last) {
-    RowScratch scratch(width_ + 2);
-    for (int iy = first; iy < last; ++iy) compute_row(iy, scratch), index_row(iy);
+    RowScratch scratch(width_ + 2, resolution_m_);
+    for (int iy = first; iy < last; ++iy) compute_row(iy, scratch);
   };
   const int bands = std::clamp(threads, 1, std::max(1, height_ / kRowsPerThread));
   std::vector<std::thread> helpers;
@@ -100,12 +116,16 @@ ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstac
   max_clearance_m_ = row_max_m_.empty() ? 0.0 : *std::max_element(row_max_m_.begin(), row_max_m_.end());
 }
 
-ClearanceField::RowScratch::RowScratch(int padded_width)
+ClearanceField::RowScratch::RowScratch(int padded_width, double resolution_m)
     : f(std::size_t(padded_width)),
       d(std::size_t(padded_width)),
       z_num(std::size_t(padded_width)),
       z_den(std::size_t(padded_width)),
-      v(std::size_t(padded_width)) {}
+      v(std::size_t(padded_width)),
+      metres_of_squared(kTabledSquares) {
+  for (std::size_t d = 0; d < metres_of_squared.size(); ++d)
+    metres_of_squared[d] = static_cast<float>(std::sqrt(double(d)) * resolution_m);
+}
 
 ClearanceField ClearanceField::copy() const {
   ClearanceField out;
@@ -126,16 +146,36 @@ void ClearanceField::squared_distance_transform(RowScratch& scratch, int n) {
 }
 
 void ClearanceField::compute_row(int iy, RowScratch& scratch) {
-  // Phase two: along the row, the lower envelope of the parabolas (x - i)^2 + g(i)^2.
+  // Phase two: along the row, the lower envelope of the parabolas (x - i)^2 + g(i)^2. A blocking cell
+  // b (g = 0) is at least as near as any cell i beyond it, for every x on its own side: (x - b)^2 <=
+  // (x - i)^2 + g(i)^2. So the stretch between two consecutive blocking cells of the padded row (the
+  // ring ends it) is transformed on its own, a blocking cell is 0 without one, and the stretch's ends
+  // are also the row index's nearest blocking cells.
   const int w = width_ + 2;
   const std::uint16_t* column = &columns_[std::size_t(iy + 1) * w];
-  for (int ix = 0; ix < w; ++ix) scratch.f[std::size_t(ix)] = std::int64_t(column[ix]) * column[ix];
-  squared_distance_transform(scratch, w);
-  float* out = &distance_m_[std::size_t(iy) * width_];
-  std::int64_t row_max = 0;  // of the squared cell distances: one square root per row for the maximum
-  for (int ix = 1; ix < w - 1; ++ix) {
-    out[ix - 1] = static_cast<float>(std::sqrt(double(scratch.d[std::size_t(ix)])) * resolution_m_);
-    row_max = std::max(row_max, scratch.d[std::size_t(ix)]);
+  const std::size_t row = std::size_t(iy) * width_;
+  float* out = &distance_m_[row];
+  std::uint8_t* left = &blocked_left_[row];
+  std::uint8_t* right = &blocked_right_[row];
+  std::int64_t row_max = 0;      // of the squared cell distances: one square root per row for the maximum
+  for (int a = 0; a < w - 1;) {  // a: a blocking column of the padded row; map column ix is padded ix + 1
+    int b = a + 1;
+    while (column[b] != 0) ++b;  // the ring's column ends the row
+    if (b - a > 1) {
+      const int n = b - a + 1;
+      for (int i = 0; i < n; ++i) scratch.f[std::size_t(i)] = std::int64_t(column[a + i]) * column[a + i];
+      squared_distance_transform(scratch, n);
+      for (int i = 1; i < n - 1; ++i) {
+        const std::int64_t d = scratch.d[std::size_t(i)];
+        out[a + i - 1] = scratch.metres(d, resolution_m_);
+        row_max = std::max(row_max, d);
+      }
+      const auto far = [](int cells) { return static_cast<std::uint8_t>(std::min(cells, int(kFarBlockedCell))); };
+      for (int i = 1; i < n - 1; ++i) left[a + i - 1] = a == 0 ? kNoBlockedCell : far(i);
+      for (int i = 1; i < n - 1; ++i) right[a + i - 1] = b == w - 1 ? kNoBlockedCell : far(n - 1 - i);
+    }
+    if (b < w - 1) out[b - 1] = 0.0f, left[b - 1] = right[b - 1] = 0;
+    a = b;
   }
   row_max_m_[std::size_t(iy)] = static_cast<float>(std::sqrt(double(row_max)) * resolution_m_);
 }
@@ -194,8 +234,7 @@ bool ClearanceField::update_row_window(int iy, const ColumnSpan& changed, RowScr
     if (d_squared > left * left || d_squared > right * right) return false;
   }
   float* out = &distance_m_[std::size_t(iy) * width_];
-  for (int ix = first; ix <= last; ++ix)
-    out[ix] = static_cast<float>(std::sqrt(double(scratch.d[std::size_t(ix + 1 - p0)])) * resolution_m_);
+  for (int ix = first; ix <= last; ++ix) out[ix] = scratch.metres(scratch.d[std::size_t(ix + 1 - p0)], resolution_m_);
   row_max_m_[std::size_t(iy)] = *std::max_element(out, out + width_);
   return true;
 }
@@ -209,7 +248,7 @@ int ClearanceField::update(const OccupancyGrid& grid, const std::vector<CellInde
     if (std::exchange(column_done[std::size_t(cell.ix)], std::uint8_t{1})) continue;
     recompute_column(grid, cell.ix, changed_rows);
   }
-  RowScratch scratch(width_ + 2);
+  RowScratch scratch(width_ + 2, resolution_m_);
   int rows = 0;
   for (int iy = 0; iy < height_; ++iy) {
     const ColumnSpan& span = changed_rows[std::size_t(iy)];

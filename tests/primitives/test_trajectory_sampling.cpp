@@ -4,10 +4,10 @@
 #include <cstring>
 #include <vector>
 
+#include "../test_support.hpp"
 #include "flatnav/primitives/keyframe.hpp"
 #include "flatnav/primitives/segment_qp.hpp"
 #include "flatnav/primitives/trajectory_sampling.hpp"
-#include "../test_support.hpp"
 
 namespace flatnav {
 namespace {

@@ -100,7 +100,14 @@ class ClearanceField {
   struct RowScratch {
     std::vector<std::int64_t> f, d, z_num, z_den;
     std::vector<int> v;
-    explicit RowScratch(int padded_width);
+    std::vector<float> metres_of_squared;  // [d]: float(sqrt(d) * resolution), for the nearer cells
+    RowScratch(int padded_width, double resolution_m);
+    /// A squared distance in cells, in metres: the same float as computing it.
+    [[nodiscard]] float metres(std::int64_t squared_cells, double resolution_m) const {
+      return squared_cells < std::int64_t(metres_of_squared.size())
+                 ? metres_of_squared[std::size_t(squared_cells)]
+                 : static_cast<float>(std::sqrt(double(squared_cells)) * resolution_m);
+    }
   };
   /// The 1-D transform of scratch.f[0, n) into scratch.d.
   static void squared_distance_transform(RowScratch& scratch, int n);
