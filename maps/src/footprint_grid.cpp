@@ -83,45 +83,53 @@ void FootprintGrid::write_moves(const std::uint8_t* __restrict row, const std::u
 }
 
 void FootprintGrid::label_components() {
-  // Union-find over the cells in scan order, each free cell joined to the free neighbours before it
-  // that a side move reaches (west, south); labels_ holds parent + 1 with every parent at or before
-  // its cell. A diagonal move joins nothing new: it passes two free side cells, which side moves join
-  // to both its ends (in the coarse grid too: a block's diagonal move is a cell's, past two cells of
-  // the side blocks). A second scan then numbers the components in the order of their first cells.
-  const auto find = [this](std::int32_t i) {
-    while (labels_[i] - 1 != i) {
-      const std::int32_t parent = labels_[i] - 1, grandparent = labels_[parent] - 1;
-      labels_[i] = grandparent + 1;  // path halving
-      i = grandparent;
-    }
-    return i;
-  };
+  // Union-find over runs: a run is the cells of a row joined by west moves, numbered in scan order;
+  // each run is joined to the runs below that its cells' south moves reach, the later root under the
+  // earlier, so that a root is its component's first run. A diagonal move joins nothing new: it
+  // passes two free side cells, which side moves join to both its ends (in the coarse grid too: a
+  // block's diagonal move is a cell's, past two cells of the side blocks). While the runs are found,
+  // labels_ holds each free cell's run + 1; then each run's cells get its component's number, the
+  // components numbered in the order of their first cells.
   constexpr unsigned kWest = 1u << 1, kSouth = 1u << 3;
   static_assert(kGridDx[1] == -1 && kGridDy[1] == 0 && kGridDx[3] == 0 && kGridDy[3] == -1);
-  const std::int32_t cells = width_ * height_;
-  // Along a run of cells joined westward (one set), the cells below mostly share a parent: one this
-  // run has been joined with already needs no union again.
-  std::int32_t joined = 0;
-  for (std::int32_t i = 0; i < cells; ++i) {
-    if (labels_[i] == 0) continue;
-    const std::uint8_t moves = moves_[std::size_t(i)];
-    if (moves & kWest) {
-      labels_[i] = labels_[i - 1];  // the west cell's set
-    } else {
-      labels_[i] = i + 1, joined = 0;  // a set of its own
+  std::vector<std::int32_t> parent, run_start, run_end;
+  const auto find = [&parent](std::int32_t r) {
+    while (parent[std::size_t(r)] != r) {
+      const std::int32_t grandparent = parent[std::size_t(parent[std::size_t(r)])];
+      parent[std::size_t(r)] = grandparent;  // path halving
+      r = grandparent;
     }
-    if (!(moves & kSouth)) continue;
-    const std::int32_t below = labels_[i - width_];
-    if (below == labels_[i] || below == joined) continue;  // same set already
-    joined = below;
-    const std::int32_t a = find(i), b = find(i - width_);
-    if (a != b) labels_[std::max(a, b)] = std::min(a, b) + 1;  // the later root under the earlier
+    return r;
+  };
+  for (int iy = 0; iy < height_; ++iy) {
+    std::int32_t* label = labels_.data() + index(0, iy);
+    const std::uint8_t* moves = moves_.data() + index(0, iy);
+    // The run being read, one past its last cell, and the last run below it that it was joined with.
+    std::int32_t run = -1, end = 0, joined = -1;
+    for (int ix = 0; ix < width_; ++ix) {
+      if (label[ix] == 0) continue;
+      const unsigned m = moves[ix];
+      if (!(m & kWest)) {
+        if (run >= 0) run_end.push_back(end);
+        run = static_cast<std::int32_t>(parent.size()), joined = -1;
+        parent.push_back(run), run_start.push_back(std::int32_t(index(ix, iy)));
+      }
+      label[ix] = run + 1, end = std::int32_t(index(ix, iy)) + 1;
+      if (!(m & kSouth)) continue;
+      const std::int32_t below = label[ix - width_] - 1;
+      if (below == joined) continue;  // this run and that one are joined already
+      joined = below;
+      const std::int32_t a = find(run), b = find(below);
+      if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+    }
+    if (run >= 0) run_end.push_back(end);
   }
   std::int32_t label = 0;
-  for (std::int32_t i = 0; i < cells; ++i) {
-    if (labels_[i] == 0) continue;
-    const std::int32_t parent = labels_[i] - 1;  // before i, so already numbered, unless i is a root
-    labels_[i] = parent == i ? ++label : labels_[parent];
+  std::vector<std::int32_t> component(parent.size());
+  for (std::size_t r = 0; r < parent.size(); ++r) {
+    const std::int32_t root = find(std::int32_t(r));  // at or before r: numbered already, unless r is it
+    component[r] = root == std::int32_t(r) ? ++label : component[std::size_t(root)];
+    std::fill(labels_.data() + run_start[r], labels_.data() + run_end[r], component[r]);
   }
 }
 
@@ -151,15 +159,29 @@ FootprintGrid FootprintGrid::coarsened(int block) const {
         if (mask & (1 << d)) block_moves[cls][mask] |= bit;
     }
   }
+  // Only rim cells' moves can leave a block: in a row inside the blocks, only the first and last
+  // cells of each block are looked at (the others' moves stay inside, and their class maps them to none).
   for (int iy = 0, by = 0, ry = 0; iy < height_; ++iy, ry == block - 1 ? (ry = 0, ++by) : ++ry) {
     const int row_class = rim_class(ry) << 2;
+    const bool rim_row = row_class != 0;
     const std::int32_t* label = labels_.data() + index(0, iy);
     const std::uint8_t* moves = moves_.data() + index(0, iy);
-    for (int ix = 0, bx = 0, rx = 0; ix < width_; ++ix, rx == block - 1 ? (rx = 0, ++bx) : ++rx) {
-      if (label[ix] == 0) continue;
+    for (int bx = 0; bx < c.width_; ++bx) {
+      const int x0 = bx * block, n = std::min(block, width_ - x0);
+      bool any_free = false;
+      for (int r = 0; r < n; ++r) any_free |= label[x0 + r] != 0;
+      if (!any_free) continue;
+      std::uint8_t block_move = 0;
+      const auto add = [&](int r) { block_move |= block_moves[std::size_t(row_class | rim_class(r))][moves[x0 + r]]; };
+      if (rim_row) {
+        for (int r = 0; r < n; ++r) add(r);
+      } else {
+        add(0);
+        if (n == block) add(block - 1);
+      }
       const std::size_t coarse_cell = c.index(bx, by);
       c.labels_[coarse_cell] = -1;
-      c.moves_[coarse_cell] |= block_moves[std::size_t(row_class | rim_class(rx))][moves[ix]];
+      c.moves_[coarse_cell] |= block_move;
     }
   }
   c.label_components();
