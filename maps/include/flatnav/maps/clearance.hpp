@@ -96,7 +96,7 @@ class ClearanceField {
   // 2 bytes a cell (their pages are much of a map's set-up): the exact clearance's index.
   static constexpr std::uint8_t kNoBlockedCell = 0xFF, kFarBlockedCell = 0xFE;
   detail::ZeroedArray<std::uint8_t> blocked_left_, blocked_right_;
-  /// Phase two and the row index of one row; the scratch has the padded width (v, f, d) and one more (z).
+  /// Phase two and the row index of one row: arrays of the padded width, and the square roots table.
   struct RowScratch {
     std::vector<std::int64_t> f, d, z_num, z_den;
     std::vector<int> v;
