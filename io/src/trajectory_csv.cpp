@@ -4,12 +4,15 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <memory>
 #include <sstream>
+#include <system_error>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "flatnav/io/output_files.hpp"
@@ -73,6 +76,31 @@ struct RowBlock {
   }
 };
 
+/// Threads joined when the group goes, so that an exception on the starting thread cannot leave one
+/// running.
+class ThreadGroup {
+ public:
+  explicit ThreadGroup(std::size_t most) { threads_.reserve(most); }
+  ThreadGroup(const ThreadGroup&) = delete;
+  ThreadGroup& operator=(const ThreadGroup&) = delete;
+  ~ThreadGroup() {
+    for (std::thread& t : threads_) t.join();
+  }
+  /// Starts `work` on a thread of its own; false, and nothing started, when no thread can be had.
+  template <class Work>
+  bool try_start(Work work) {
+    try {
+      threads_.emplace_back(std::move(work));
+      return true;
+    } catch (const std::system_error&) {
+      return false;
+    }
+  }
+
+ private:
+  std::vector<std::thread> threads_;
+};
+
 TrajectorySample from_row(const double* v) {
   TrajectorySample s;
   s.t_s = v[0];
@@ -94,25 +122,42 @@ void write_trajectory_csv(std::FILE* out, const std::vector<TrajectorySample>& s
 
 void write_trajectory_csv(std::FILE* out, const FlatConstants& k, const Chain& chain, double dt_s, int threads,
                           const std::function<void(const TrajectorySample&)>& observe) {
-  // Blocks of rows, one per thread at a time, written in order once all of them are made: the text
-  // in memory stays a few megabytes however long the plan.
+  // Blocks of rows, one per thread at a time, written in order once all of them are made: about 5 MB
+  // of text and samples a thread, however long the plan.
   constexpr long kRowsPerBlock = 8192;
+  constexpr int kMostThreads = 8;  // the formatting scales no further than the writing
   std::fprintf(out, "%s\n", kTrajectoryCsvHeader);
   const long count = sample_count(chain, dt_s);
-  const int workers = static_cast<int>(std::clamp<long>(threads, 1, std::max(1L, count / kRowsPerBlock)));
+  const int workers =
+      static_cast<int>(std::clamp<long>(threads, 1, std::clamp(count / kRowsPerBlock, 1L, long(kMostThreads))));
   std::vector<RowBlock> blocks(static_cast<std::size_t>(workers));
   for (RowBlock& block : blocks) {
     block.text.reset(new char[kRowsPerBlock * kRowRoom]);
     block.samples.reserve(kRowsPerBlock);
   }
-  for (long first = 0; first < count; first += workers * kRowsPerBlock) {
+  std::vector<std::exception_ptr> failures(blocks.size());
+  for (long first = 0; first < count && !std::ferror(out); first += workers * kRowsPerBlock) {
     const auto rows_of = [&](int b) { return first + b * kRowsPerBlock; };
-    std::vector<std::thread> helpers;
-    for (int b = 1; b < workers && rows_of(b) < count; ++b)
-      helpers.emplace_back([&, b] { blocks[std::size_t(b)].fill(k, chain, dt_s, rows_of(b), rows_of(b + 1)); });
-    blocks[0].fill(k, chain, dt_s, rows_of(0), rows_of(1));
-    for (std::thread& helper : helpers) helper.join();
-    for (int b = 0; b < workers && rows_of(b) < count; ++b) {
+    const auto fill = [&](int b) {
+      try {
+        blocks[std::size_t(b)].fill(k, chain, dt_s, rows_of(b), rows_of(b + 1));
+      } catch (...) {
+        failures[std::size_t(b)] = std::current_exception();
+      }
+    };
+    const int used = static_cast<int>(std::min<long>(workers, (count - first + kRowsPerBlock - 1) / kRowsPerBlock));
+    {
+      // Joined on the way out, whatever happens; a block whose thread cannot be started is made here.
+      ThreadGroup helpers(static_cast<std::size_t>(used));
+      int b = 1;
+      for (; b < used && helpers.try_start([&fill, b] { fill(b); }); ++b) {
+      }
+      for (; b < used; ++b) fill(b);
+      fill(0);
+    }
+    for (const std::exception_ptr& failure : failures)
+      if (failure) std::rethrow_exception(failure);
+    for (int b = 0; b < used; ++b) {
       const RowBlock& block = blocks[std::size_t(b)];
       if (observe)
         for (const TrajectorySample& s : block.samples) observe(s);

@@ -51,6 +51,9 @@ constexpr std::size_t kTabledSquares = 4096;
 /// column term of the cap or more is never a cell's nearest.
 constexpr int kColumnCap = 0xffff;
 static_assert(kColumnCap > 1 + 0.5 * 1e4 && kMaxGridCells <= 1e8);
+// The padded rows' stretches meet squared_distance_transform_1d's precondition: at most 2^20 cells,
+// and f = g^2 <= 2^32.
+static_assert(kMaxGridSide + 2 <= double(1 << 20));
 
 /// One more cell than `d`, at most the cap.
 std::uint16_t one_farther(int d) { return static_cast<std::uint16_t>(std::min(d + 1, kColumnCap)); }
@@ -105,7 +108,7 @@ ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstac
   set_resolution(grid.resolution_m);
   // Rows in bands, one per thread: each row's cells and maximum are its own.
   const auto band = [this](int first, int last) {
-    RowScratch scratch(width_ + 2, resolution_m_);
+    RowScratch scratch(width_ + 2, resolution_m_, kTabledSquares);
     for (int iy = first; iy < last; ++iy) compute_row(iy, scratch);
   };
   const int bands = std::clamp(threads, 1, std::max(1, height_ / kRowsPerThread));
@@ -116,13 +119,13 @@ ClearanceField::ClearanceField(const OccupancyGrid& grid, bool unknown_is_obstac
   max_clearance_m_ = row_max_m_.empty() ? 0.0 : *std::max_element(row_max_m_.begin(), row_max_m_.end());
 }
 
-ClearanceField::RowScratch::RowScratch(int padded_width, double resolution_m)
+ClearanceField::RowScratch::RowScratch(int padded_width, double resolution_m, std::size_t tabled_squares)
     : f(std::size_t(padded_width)),
       d(std::size_t(padded_width)),
       z_num(std::size_t(padded_width)),
       z_den(std::size_t(padded_width)),
       v(std::size_t(padded_width)),
-      metres_of_squared(kTabledSquares) {
+      metres_of_squared(tabled_squares) {
   for (std::size_t d = 0; d < metres_of_squared.size(); ++d)
     metres_of_squared[d] = static_cast<float>(std::sqrt(double(d)) * resolution_m);
 }
@@ -248,7 +251,7 @@ int ClearanceField::update(const OccupancyGrid& grid, const std::vector<CellInde
     if (std::exchange(column_done[std::size_t(cell.ix)], std::uint8_t{1})) continue;
     recompute_column(grid, cell.ix, changed_rows);
   }
-  RowScratch scratch(width_ + 2, resolution_m_);
+  RowScratch scratch(width_ + 2, resolution_m_, 0);  // an update's few rows: fewer square roots than a table
   int rows = 0;
   for (int iy = 0; iy < height_; ++iy) {
     const ColumnSpan& span = changed_rows[std::size_t(iy)];

@@ -124,12 +124,13 @@ void FootprintGrid::label_components() {
     }
     if (run >= 0) run_end.push_back(end);
   }
+  // Every parent is at or before its run: in run order, a run's parent holds its component already,
+  // and parent[r] becomes -(r's component) in place.
   std::int32_t label = 0;
-  std::vector<std::int32_t> component(parent.size());
   for (std::size_t r = 0; r < parent.size(); ++r) {
-    const std::int32_t root = find(std::int32_t(r));  // at or before r: numbered already, unless r is it
-    component[r] = root == std::int32_t(r) ? ++label : component[std::size_t(root)];
-    std::fill(labels_.data() + run_start[r], labels_.data() + run_end[r], component[r]);
+    const std::int32_t up = parent[r];
+    parent[r] = up == std::int32_t(r) ? -++label : parent[std::size_t(up)];
+    std::fill(labels_.data() + run_start[r], labels_.data() + run_end[r], -parent[r]);
   }
 }
 

@@ -12,10 +12,15 @@ CellIndex OccupancyGrid::cell_of(double x_m, double y_m) const {
 
 std::string grid_size_problem(double width, double height) {
   const double cells = width * height;
-  if (cells <= kMaxGridCells) return {};  // NaN fails this too
   char text[160];
-  std::snprintf(text, sizeof text, "%.6g x %.6g cells is %.3g cells: the limit is %.3g", width, height, cells,
-                kMaxGridCells);
+  if (!(cells <= kMaxGridCells)) {  // NaN fails this too
+    std::snprintf(text, sizeof text, "%.6g x %.6g cells is %.3g cells: the limit is %.3g", width, height, cells,
+                  kMaxGridCells);
+    return text;
+  }
+  if (width <= kMaxGridSide && height <= kMaxGridSide) return {};
+  std::snprintf(text, sizeof text, "%.6g x %.6g cells: a side may have at most %.3g cells", width, height,
+                kMaxGridSide);
   return text;
 }
 

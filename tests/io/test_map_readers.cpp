@@ -67,6 +67,11 @@ TEST(Pgm, BadImagesAreRejected) {
   EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P2 9000 9000 255 1 2 3", "x.pgm"); }), "truncated"));
   // Past the cell limit every grid is refused by its count, whatever the file holds.
   EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5 16000 16000 255 ", "x.pgm"); }), "the limit is 1e+08"));
+  // And a side longer than the distance transform's rows can be, however few its cells.
+  EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5 1000001 2 255 ", "x.pgm"); }),
+                  "a side may have at most 1e+06 cells"));
+  EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5 3 1000001 255 ", "x.pgm"); }),
+                  "a side may have at most 1e+06 cells"));
 }
 
 TEST(MapServer, FollowsMapServerSemantics) {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -269,6 +270,34 @@ TEST(Clearance, OneDimensionalTransformMatchesBruteForceOnRandomRows) {
       ASSERT_EQ(d[std::size_t(q)], best) << "trial " << trial << " q " << q;
     }
   }
+}
+
+TEST(Clearance, OneDimensionalTransformIsExactAtTheBoundsOfItsPrecondition) {
+  // n = 2^20 and f up to 2^40: the cross-multiplied breakpoints at their largest. A few values of f
+  // small and far apart, the rest at the bound, so that the envelope spans the whole row.
+  const int n = 1 << 20;
+  const auto size = static_cast<std::size_t>(n);
+  const std::int64_t big = std::int64_t{1} << 40;
+  std::vector<std::int64_t> f(size, big), d(size), z_num(size), z_den(size);
+  std::vector<int> v(size);
+  std::mt19937 rng(5);
+  for (int i = 0; i < 40; ++i) f[rng() % size] = std::int64_t(rng() % 1000000) * 1000;
+  f[0] = big - 1;
+  squared_distance_transform_1d(f.data(), n, d.data(), v.data(), z_num.data(), z_den.data());
+  std::vector<int> probes = {0, 1, n / 2, n - 2, n - 1};
+  for (int i = 0; i < 40; ++i) probes.push_back(static_cast<int>(rng() % size));
+  for (const int q : probes) {
+    std::int64_t best = std::numeric_limits<std::int64_t>::max();
+    for (int p = 0; p < n; ++p) best = std::min(best, std::int64_t(q - p) * (q - p) + f[std::size_t(p)]);
+    ASSERT_EQ(d[std::size_t(q)], best) << "q " << q;
+  }
+}
+
+TEST(Clearance, AGridWithASideLongerThanTheTransformsRowsIsRefused) {
+  EXPECT_TRUE(grid_size_problem(kMaxGridSide, 1.0).empty());
+  EXPECT_NE(grid_size_problem(kMaxGridSide + 1, 1.0).find("a side may have at most"), std::string::npos);
+  EXPECT_NE(grid_size_problem(2.0, kMaxGridSide + 1).find("a side may have at most"), std::string::npos);
+  EXPECT_NE(grid_size_problem(2e4, 2e4).find("the limit is"), std::string::npos);
 }
 
 }  // namespace

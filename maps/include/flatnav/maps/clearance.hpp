@@ -100,8 +100,8 @@ class ClearanceField {
   struct RowScratch {
     std::vector<std::int64_t> f, d, z_num, z_den;
     std::vector<int> v;
-    std::vector<float> metres_of_squared;  // [d]: float(sqrt(d) * resolution), for the nearer cells
-    RowScratch(int padded_width, double resolution_m);
+    std::vector<float> metres_of_squared;  // [d]: float(sqrt(d) * resolution), d < tabled_squares
+    RowScratch(int padded_width, double resolution_m, std::size_t tabled_squares);
     /// A squared distance in cells, in metres: the same float as computing it.
     [[nodiscard]] float metres(std::int64_t squared_cells, double resolution_m) const {
       return squared_cells < std::int64_t(metres_of_squared.size())
@@ -132,7 +132,7 @@ class ClearanceField {
                                         const std::array<double, 2>& b, double clearance_m);
 
 /// The 1-D squared Euclidean distance transform of f, d[q] = min over p of (q - p)^2 + f[p], exact.
-/// v, z_num and z_den are scratch of size n. Precondition: 0 <= f[p] <= 2^40 and n <= 2^20 (the
+/// v, z_num and z_den are scratch of size n. Precondition: 0 <= f[p] <= 2^40 and 1 <= n <= 2^20 (the
 /// products stay within 64 bits). Exposed for tests.
 void squared_distance_transform_1d(const std::int64_t* f, int n, std::int64_t* d, int* v, std::int64_t* z_num,
                                    std::int64_t* z_den);

@@ -44,8 +44,12 @@ struct OccupancyGrid {
 /// footprint grid and its coarse version) has at most the map's cells, so this one bound, checked by
 /// every map reader before it allocates, bounds them all.
 inline constexpr double kMaxGridCells = 1e8;
+/// The most cells a grid's side may have: the distance transform's exact integer arithmetic holds for
+/// rows of up to 2^20 cells.
+inline constexpr double kMaxGridSide = 1e6;
 
-/// Why a grid of width x height cells is too large, naming the limit; empty when it is not. Takes
+/// Why a grid of width x height cells is too large (in cells, or along a side), naming the limit;
+/// empty when it is not. Takes
 /// doubles so that no count can overflow on the way in.
 [[nodiscard]] std::string grid_size_problem(double width, double height);
 
