@@ -19,7 +19,7 @@ std::string grid_size_problem(double width, double height) {
     return text;
   }
   if (width <= kMaxGridSide && height <= kMaxGridSide) return {};
-  std::snprintf(text, sizeof text, "%.6g x %.6g cells: a side may have at most %.3g cells", width, height,
+  std::snprintf(text, sizeof text, "%.0f x %.0f cells: a side may have at most %.0f cells", width, height,
                 kMaxGridSide);
   return text;
 }

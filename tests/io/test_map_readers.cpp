@@ -69,9 +69,9 @@ TEST(Pgm, BadImagesAreRejected) {
   EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5 16000 16000 255 ", "x.pgm"); }), "the limit is 1e+08"));
   // And a side longer than the distance transform's rows can be, however few its cells.
   EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5 1000001 2 255 ", "x.pgm"); }),
-                  "a side may have at most 1e+06 cells"));
+                  "1000001 x 2 cells: a side may have at most 1000000 cells"));
   EXPECT_TRUE(has(input_error_of([] { (void)parse_pgm("P5 3 1000001 255 ", "x.pgm"); }),
-                  "a side may have at most 1e+06 cells"));
+                  "3 x 1000001 cells: a side may have at most 1000000 cells"));
 }
 
 TEST(MapServer, FollowsMapServerSemantics) {
