@@ -122,9 +122,9 @@ void write_trajectory_csv(std::FILE* out, const std::vector<TrajectorySample>& s
 
 void write_trajectory_csv(std::FILE* out, const FlatConstants& k, const Chain& chain, double dt_s, int threads,
                           const std::function<void(const TrajectorySample&)>& observe) {
-  // Blocks of rows, one per thread at a time, written in order once all of them are made: about 5 MB
-  // of text and samples a thread, however long the plan.
-  constexpr long kRowsPerBlock = 8192;
+  // Blocks of rows, one per thread at a time, written in order once all of them are made: the same
+  // memory for each round, however long the plan.
+  constexpr long kRowsPerBlock = kTrajectoryCsvRowsPerBlock;
   constexpr int kMostThreads = 8;  // the formatting scales no further than the writing
   std::fprintf(out, "%s\n", kTrajectoryCsvHeader);
   const long count = sample_count(chain, dt_s);

@@ -83,54 +83,45 @@ void FootprintGrid::write_moves(const std::uint8_t* __restrict row, const std::u
 }
 
 void FootprintGrid::label_components() {
-  // Union-find over runs: a run is the cells of a row joined by west moves, numbered in scan order;
-  // each run is joined to the runs below that its cells' south moves reach, the later root under the
-  // earlier, so that a root is its component's first run. A diagonal move joins nothing new: it
-  // passes two free side cells, which side moves join to both its ends (in the coarse grid too: a
-  // block's diagonal move is a cell's, past two cells of the side blocks). While the runs are found,
-  // labels_ holds each free cell's run + 1; then each run's cells get its component's number, the
-  // components numbered in the order of their first cells.
+  // Union-find over the cells in scan order, each free cell joined to the free neighbours before it
+  // that a side move reaches (west, south); labels_ holds parent + 1 with every parent at or before
+  // its cell. A diagonal move joins nothing new: it passes two free side cells, which side moves join
+  // to both its ends (in the coarse grid too: a block's diagonal move is a cell's, past two cells of
+  // the side blocks). A second scan then numbers the components in the order of their first cells.
+  const auto find = [this](std::int32_t i) {
+    while (labels_[i] - 1 != i) {
+      const std::int32_t parent = labels_[i] - 1, grandparent = labels_[parent] - 1;
+      labels_[i] = grandparent + 1;  // path halving
+      i = grandparent;
+    }
+    return i;
+  };
   constexpr unsigned kWest = 1u << 1, kSouth = 1u << 3;
   static_assert(kGridDx[1] == -1 && kGridDy[1] == 0 && kGridDx[3] == 0 && kGridDy[3] == -1);
-  std::vector<std::int32_t> parent, run_start, run_end;
-  const auto find = [&parent](std::int32_t r) {
-    while (parent[std::size_t(r)] != r) {
-      const std::int32_t grandparent = parent[std::size_t(parent[std::size_t(r)])];
-      parent[std::size_t(r)] = grandparent;  // path halving
-      r = grandparent;
+  const std::int32_t cells = width_ * height_;
+  // Along a run of cells joined westward (one set), the cells below mostly share a parent: one this
+  // run has been joined with already needs no union again.
+  std::int32_t joined = 0;
+  for (std::int32_t i = 0; i < cells; ++i) {
+    if (labels_[i] == 0) continue;
+    const std::uint8_t moves = moves_[std::size_t(i)];
+    if (moves & kWest) {
+      labels_[i] = labels_[i - 1];  // the west cell's set
+    } else {
+      labels_[i] = i + 1, joined = 0;  // a set of its own
     }
-    return r;
-  };
-  for (int iy = 0; iy < height_; ++iy) {
-    std::int32_t* label = labels_.data() + index(0, iy);
-    const std::uint8_t* moves = moves_.data() + index(0, iy);
-    // The run being read, one past its last cell, and the last run below it that it was joined with.
-    std::int32_t run = -1, end = 0, joined = -1;
-    for (int ix = 0; ix < width_; ++ix) {
-      if (label[ix] == 0) continue;
-      const unsigned m = moves[ix];
-      if (!(m & kWest)) {
-        if (run >= 0) run_end.push_back(end);
-        run = static_cast<std::int32_t>(parent.size()), joined = -1;
-        parent.push_back(run), run_start.push_back(std::int32_t(index(ix, iy)));
-      }
-      label[ix] = run + 1, end = std::int32_t(index(ix, iy)) + 1;
-      if (!(m & kSouth)) continue;
-      const std::int32_t below = label[ix - width_] - 1;
-      if (below == joined) continue;  // this run and that one are joined already
-      joined = below;
-      const std::int32_t a = find(run), b = find(below);
-      if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
-    }
-    if (run >= 0) run_end.push_back(end);
+    if (!(moves & kSouth)) continue;
+    const std::int32_t below = labels_[i - width_];
+    if (below == labels_[i] || below == joined) continue;  // same set already
+    joined = below;
+    const std::int32_t a = find(i), b = find(i - width_);
+    if (a != b) labels_[std::max(a, b)] = std::min(a, b) + 1;  // the later root under the earlier
   }
-  // Every parent is at or before its run: in run order, a run's parent holds its component already,
-  // and parent[r] becomes -(r's component) in place.
   std::int32_t label = 0;
-  for (std::size_t r = 0; r < parent.size(); ++r) {
-    const std::int32_t up = parent[r];
-    parent[r] = up == std::int32_t(r) ? -++label : parent[std::size_t(up)];
-    std::fill(labels_.data() + run_start[r], labels_.data() + run_end[r], -parent[r]);
+  for (std::int32_t i = 0; i < cells; ++i) {
+    if (labels_[i] == 0) continue;
+    const std::int32_t parent = labels_[i] - 1;  // before i, so already numbered, unless i is a root
+    labels_[i] = parent == i ? ++label : labels_[parent];
   }
 }
 

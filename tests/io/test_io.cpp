@@ -155,7 +155,7 @@ std::string written_text(Write&& write) {
 }
 
 TEST(TrajectoryCsv, AChainWrittenInBlocksOnThreadsIsTheCsvOfItsSamplesAndEachIsObservedOnceInOrder) {
-  // Long enough for several blocks of rows per thread (8,192 rows each), with segments that end inside them.
+  // Long enough for several blocks of rows per thread, with segments that end inside them.
   const FlatConstants k = test::cmu();
   Chain chain{{}, 3.0};
   for (int i = 0; i < 5; ++i) {
@@ -166,7 +166,7 @@ TEST(TrajectoryCsv, AChainWrittenInBlocksOnThreadsIsTheCsvOfItsSamplesAndEachIsO
   }
   const double dt = 0.002;
   const auto samples = sample_trajectory(k, chain, dt);
-  ASSERT_GT(samples.size(), 3u * 8192u);
+  ASSERT_GT(static_cast<long>(samples.size()), 3 * 3 * kTrajectoryCsvRowsPerBlock);
   const std::string expected = written_text([&](std::FILE* f) { write_trajectory_csv(f, samples); });
   for (const int threads : {1, 2, 3}) {
     std::vector<double> observed_times;

@@ -18,6 +18,10 @@ inline constexpr const char* kTrajectoryCsvHeader =
 /// Streams the CSV of the samples, header first.
 void write_trajectory_csv(std::FILE* out, const std::vector<TrajectorySample>& samples);
 
+/// The rows write_trajectory_csv(FILE*, k, chain, ...) makes at a time on one thread: about 1 MB of
+/// text and samples, reused block after block (fewer fresh pages than larger blocks, and in cache).
+inline constexpr long kTrajectoryCsvRowsPerBlock = 2048;
+
 /// Streams the CSV of `chain` sampled every dt_s (the rows of sample_trajectory(k, chain, dt_s)),
 /// header first, without keeping them: blocks of rows are made on up to `threads` threads and written
 /// in order. `observe`, when set, sees every sample once, in order, on the calling thread.
