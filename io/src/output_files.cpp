@@ -95,6 +95,8 @@ class Temporary {
       throw InputError(target.string(), "cannot be written");
     }
     // A trajectory's CSV runs to megabytes: written a page at a time it takes thousands of system calls.
+    // 64 KiB makes them a few hundred; more would cost fresh pages (and the large writes of blocks of
+    // rows go past the buffer anyway).
     std::setvbuf(file_, buffer_.get(), _IOFBF, kBufferBytes);
   }
   Temporary(const Temporary&) = delete;
@@ -131,7 +133,7 @@ class Temporary {
     slot_ = -1;
   }
 
-  static constexpr std::size_t kBufferBytes = std::size_t{1} << 20;
+  static constexpr std::size_t kBufferBytes = std::size_t{1} << 16;
   std::string path_;
   int slot_ = -1;
   std::unique_ptr<char[]> buffer_ = std::make_unique_for_overwrite<char[]>(kBufferBytes);  // outlives file_
