@@ -99,23 +99,22 @@ void FootprintGrid::label_components() {
   constexpr unsigned kWest = 1u << 1, kSouth = 1u << 3;
   static_assert(kGridDx[1] == -1 && kGridDy[1] == 0 && kGridDx[3] == 0 && kGridDy[3] == -1);
   const std::int32_t cells = width_ * height_;
-  // Along a run of cells joined westward (one set), the cells below mostly share a parent: one this
-  // run has been joined with already needs no union again.
-  std::int32_t joined = 0;
+  // A run of cells joined westward is one set: its cells take the run's parent, kept in a register
+  // (`current`, the set's root + 1 once it is joined), not read back from the cell before. The cells
+  // below mostly share a parent: one this run has been joined with already needs no union again.
+  std::int32_t joined = 0, current = 0;
   for (std::int32_t i = 0; i < cells; ++i) {
     if (labels_[i] == 0) continue;
     const std::uint8_t moves = moves_[std::size_t(i)];
-    if (moves & kWest) {
-      labels_[i] = labels_[i - 1];  // the west cell's set
-    } else {
-      labels_[i] = i + 1, joined = 0;  // a set of its own
-    }
+    if (!(moves & kWest)) current = i + 1, joined = 0;  // a set of its own
+    labels_[i] = current;
     if (!(moves & kSouth)) continue;
     const std::int32_t below = labels_[i - width_];
-    if (below == labels_[i] || below == joined) continue;  // same set already
+    if (below == current || below == joined) continue;  // same set already
     joined = below;
     const std::int32_t a = find(i), b = find(i - width_);
     if (a != b) labels_[std::max(a, b)] = std::min(a, b) + 1;  // the later root under the earlier
+    current = std::min(a, b) + 1;
   }
   std::int32_t label = 0;
   for (std::int32_t i = 0; i < cells; ++i) {
