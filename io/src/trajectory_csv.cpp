@@ -12,7 +12,6 @@
 #include <sstream>
 #include <system_error>
 #include <thread>
-#include <utility>
 #include <vector>
 
 #include "flatnav/io/output_files.hpp"
@@ -76,31 +75,6 @@ struct RowBlock {
   }
 };
 
-/// Threads joined when the group goes, so that an exception on the starting thread cannot leave one
-/// running.
-class ThreadGroup {
- public:
-  explicit ThreadGroup(std::size_t most) { threads_.reserve(most); }
-  ThreadGroup(const ThreadGroup&) = delete;
-  ThreadGroup& operator=(const ThreadGroup&) = delete;
-  ~ThreadGroup() {
-    for (std::thread& t : threads_) t.join();
-  }
-  /// Starts `work` on a thread of its own; false, and nothing started, when no thread can be had.
-  template <class Work>
-  bool try_start(Work work) {
-    try {
-      threads_.emplace_back(std::move(work));
-      return true;
-    } catch (const std::system_error&) {
-      return false;
-    }
-  }
-
- private:
-  std::vector<std::thread> threads_;
-};
-
 TrajectorySample from_row(const double* v) {
   TrajectorySample s;
   s.t_s = v[0];
@@ -147,10 +121,17 @@ void write_trajectory_csv(std::FILE* out, const FlatConstants& k, const Chain& c
     };
     const int used = static_cast<int>(std::min<long>(workers, (count - first + kRowsPerBlock - 1) / kRowsPerBlock));
     {
-      // Joined on the way out, whatever happens; a block whose thread cannot be started is made here.
-      ThreadGroup helpers(static_cast<std::size_t>(used));
+      // Joined on the way out (std::jthread), whatever happens; a block whose thread cannot be started
+      // is made here.
+      std::vector<std::jthread> helpers;
+      helpers.reserve(static_cast<std::size_t>(used));
       int b = 1;
-      for (; b < used && helpers.try_start([&fill, b] { fill(b); }); ++b) {
+      for (; b < used; ++b) {
+        try {
+          helpers.emplace_back([&fill, b] { fill(b); });
+        } catch (const std::system_error&) {
+          break;
+        }
       }
       for (; b < used; ++b) fill(b);
       fill(0);

@@ -125,6 +125,7 @@ ClearanceField::RowScratch::RowScratch(int padded_width, double resolution_m, st
       z_num(std::size_t(padded_width)),
       z_den(std::size_t(padded_width)),
       v(std::size_t(padded_width)),
+      resolution_m(resolution_m),
       metres_of_squared(tabled_squares) {
   for (std::size_t d = 0; d < metres_of_squared.size(); ++d)
     metres_of_squared[d] = static_cast<float>(std::sqrt(double(d)) * resolution_m);
@@ -170,7 +171,7 @@ void ClearanceField::compute_row(int iy, RowScratch& scratch) {
       squared_distance_transform(scratch, n);
       for (int i = 1; i < n - 1; ++i) {
         const std::int64_t d = scratch.d[std::size_t(i)];
-        out[a + i - 1] = scratch.metres(d, resolution_m_);
+        out[a + i - 1] = scratch.metres(d);
         row_max = std::max(row_max, d);
       }
       const auto far = [](int cells) { return static_cast<std::uint8_t>(std::min(cells, int(kFarBlockedCell))); };
@@ -237,7 +238,7 @@ bool ClearanceField::update_row_window(int iy, const ColumnSpan& changed, RowScr
     if (d_squared > left * left || d_squared > right * right) return false;
   }
   float* out = &distance_m_[std::size_t(iy) * width_];
-  for (int ix = first; ix <= last; ++ix) out[ix] = scratch.metres(scratch.d[std::size_t(ix + 1 - p0)], resolution_m_);
+  for (int ix = first; ix <= last; ++ix) out[ix] = scratch.metres(scratch.d[std::size_t(ix + 1 - p0)]);
   row_max_m_[std::size_t(iy)] = *std::max_element(out, out + width_);
   return true;
 }

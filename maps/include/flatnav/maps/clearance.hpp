@@ -100,10 +100,11 @@ class ClearanceField {
   struct RowScratch {
     std::vector<std::int64_t> f, d, z_num, z_den;
     std::vector<int> v;
-    std::vector<float> metres_of_squared;  // [d]: float(sqrt(d) * resolution), d < tabled_squares
+    double resolution_m;
+    std::vector<float> metres_of_squared;  // [d]: float(sqrt(d) * resolution_m), d < tabled_squares
     RowScratch(int padded_width, double resolution_m, std::size_t tabled_squares);
     /// A squared distance in cells, in metres: the same float as computing it.
-    [[nodiscard]] float metres(std::int64_t squared_cells, double resolution_m) const {
+    [[nodiscard]] float metres(std::int64_t squared_cells) const {
       return squared_cells < std::int64_t(metres_of_squared.size())
                  ? metres_of_squared[std::size_t(squared_cells)]
                  : static_cast<float>(std::sqrt(double(squared_cells)) * resolution_m);

@@ -49,8 +49,7 @@ inline constexpr double kMaxGridCells = 1e8;
 inline constexpr double kMaxGridSide = 1e6;
 
 /// Why a grid of width x height cells is too large (in cells, or along a side), naming the limit;
-/// empty when it is not. Takes
-/// doubles so that no count can overflow on the way in.
+/// empty when it is not. Takes doubles so that no count can overflow on the way in.
 [[nodiscard]] std::string grid_size_problem(double width, double height);
 
 struct CellCounts {
